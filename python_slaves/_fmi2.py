@@ -1,0 +1,263 @@
+"""Common FMI 2.0 plumbing of the brakesqueal slaves (no physics here).
+
+:class:`Fmi2Slave` extends ``pythonfmu.Fmi2Slave`` (same name: pythonfmu's loader finds the
+slave class by the text ``class X(Fmi2Slave):``) with
+
+* variable helpers: scalars and node arrays ``name[h]`` bound to numpy arrays, every one
+  with a description ending in its unit;
+* a standard-conforming ModelStructure: every output and every calculated parameter is an
+  InitialUnknown, outputs list their dependencies (pythonfmu 0.7.0 writes neither, which
+  ``fmpy validate`` rejects);
+* the internal state (modal coordinates, time, random generator) inside the FMU state,
+  so that fmi2GetFMUstate / fmi2SetFMUstate roll back and serialization round-trips it;
+* parameter errors logged (category logStatusError) with the variable name, its value
+  and the valid range before initialization is refused.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from xml.etree.ElementTree import SubElement
+
+import numpy as np
+from pythonfmu import Fmi2Causality, Fmi2Variability, Real
+from pythonfmu import Fmi2Slave as _PythonFmuSlave
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+from pythonfmu.variables import Boolean, Integer, String
+
+from brakesqueal.errors import BrakeSquealError, ParameterError
+
+__all__ = ["Fmi2Slave", "drop_stale_modules"]
+
+
+def drop_stale_modules() -> None:
+    """Forget cached modules whose files are gone. Each FMU bundles this package; a host
+    that ran another brakesqueal FMU and deleted its extraction folder leaves modules
+    cached from there, and any later lazy import from them would fail. Dropped modules
+    are imported again from this FMU's resources (first on sys.path)."""
+    for name in list(sys.modules):
+        if name in ("_fmi2", "brakesqueal", "pythonfmu") or name.startswith(("brakesqueal.", "pythonfmu.")):
+            path = getattr(sys.modules[name], "__file__", None)
+            if path and not os.path.exists(path):
+                del sys.modules[name]
+
+_CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
+              "output": Fmi2Causality.output, "local": Fmi2Causality.local}
+_TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
+
+
+class Fmi2Slave(_PythonFmuSlave):
+    """Base of the brakesqueal slaves; subclasses set ``model_identifier`` and
+    implement ``_initialise`` (build the unit from parameters), ``do_step``,
+    ``_internal_state`` / ``_restore_internal_state``."""
+
+    author = "brakesqueal"
+    license = "MIT"
+    version = "0.1.0"
+    nodes = 13  # N_c contact nodes, thesis Sec. 4.3: fixed when the FMU is built
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._arrays: dict[str, np.ndarray] = {}
+        self._dependencies: dict[str, tuple[str, ...]] = {}
+        self.unit = None
+        self._in_init = False
+        self._built_for = None
+        self._build_error = ""
+        # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
+        # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
+        self.register_variable(String("initialization_error", causality=Fmi2Causality.local,
+                                      variability=Fmi2Variability.discrete, initial=Fmi2Initial.calculated,
+                                      description="Why the parameters are refused (empty when valid) [-]",
+                                      getter=self._check_parameters))
+
+    # variable helpers -------------------------------------------------------------
+    def scalar(self, name: str, causality: str, default, description: str, tunable: bool = False,
+               depends_on: tuple[str, ...] = ()):
+        """Register attribute ``name`` (created with ``default``) as an FMU variable."""
+        setattr(self, name, default)
+        cls = _TYPES[type(default)]
+        kw = {"causality": _CAUSALITY[causality], "description": description}
+        if causality == "parameter":
+            kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
+        elif causality == "input" and cls is Real:
+            kw["variability"] = Fmi2Variability.continuous
+        elif causality == "output":
+            kw["variability"] = Fmi2Variability.continuous if cls is Real else Fmi2Variability.discrete
+            kw["initial"] = Fmi2Initial.calculated
+            self._dependencies[name] = depends_on
+        self.register_variable(cls(name, **kw))
+
+    def array(self, name: str, size: int, causality: str, description: str,
+              depends_on: tuple[str, ...] = (), start: float = 0.0) -> np.ndarray:
+        """Register ``name[0] .. name[size-1]`` bound to a numpy array; ``description``
+        may contain ``{h}`` for the index. Parameter arrays are fixed at initialization."""
+        values = np.full(size, float(start))
+        self._arrays[name] = values
+        for h in range(size):
+            kw = {"causality": _CAUSALITY[causality], "description": description.format(h=h),
+                  "getter": (lambda a=values, k=h: float(a[k]))}
+            if causality == "output":
+                kw["variability"] = Fmi2Variability.continuous
+                kw["initial"] = Fmi2Initial.calculated
+                self._dependencies[f"{name}[{h}]"] = depends_on
+            else:
+                kw["variability"] = Fmi2Variability.fixed if causality == "parameter" else \
+                    Fmi2Variability.continuous
+                kw["setter"] = (lambda v, a=values, k=h: a.__setitem__(k, v))
+                kw["start"] = float(start)
+            self.register_variable(Real(f"{name}[{h}]", **kw), nested=False)
+        return values
+
+    def modal_state(self, slots: int, body: str) -> None:
+        """Initial modal state parameters q0[k], dq0[k] and modal coordinate outputs q[k],
+        dq[k] (k < ``slots``, fixed when the FMU is built; slots above the model's mode
+        count stay 0), and the linearization export parameter."""
+        self.array("q0", slots, "parameter", f"Initial modal displacement {{h}} of the {body} [m kg^0.5]")
+        self.array("dq0", slots, "parameter", f"Initial modal velocity {{h}} of the {body} [m/s kg^0.5]")
+        self.array("q", slots, "output", f"Modal displacement {{h}} of the {body} [m kg^0.5]")
+        self.array("dq", slots, "output", f"Modal velocity {{h}} of the {body} [m/s kg^0.5]")
+        self.scalar("linearization_file", "parameter", "",
+                    "If set, the linear state space (A, B, C, D, names, units) at the inputs held at the "
+                    "end of initialization is written there (.mat or .npz) [-]")
+
+    def initial_modal_state(self, n: int) -> np.ndarray:
+        """[q0, dq0] for a model of n modes; non-zero values beyond n are refused."""
+        a = self._arrays
+        slots = a["q0"].size
+        if n > slots:
+            raise ParameterError("max_frequency", getattr(self, "max_frequency", n),
+                                 f"gives {n} modes; this FMU holds at most {slots} (rebuild with more slots)")
+        for key in ("q0", "dq0"):
+            extra = np.flatnonzero(a[key][n:])
+            if extra.size:
+                raise ParameterError(f"{key}[{n + extra[0]}]", float(a[key][n + extra[0]]),
+                                     f"must be 0: the model has {n} modes")
+        return np.concatenate([a["q0"][:n], a["dq0"][:n]])
+
+    def publish_modal_state(self, x: np.ndarray) -> None:
+        n = x.size // 2
+        a = self._arrays
+        a["q"][:n], a["dq"][:n] = x[:n], x[n:]
+
+    def export_linearization(self, ss) -> None:
+        if self.linearization_file:
+            from brakesqueal.assembly.export import export_linear_model
+            self.parse(lambda: export_linear_model(self.linearization_file, ss, param="linearization_file"))
+
+    def inputs_of(self, *names: str) -> list[str]:
+        """Names of all scalars of the given inputs (arrays expanded), for dependencies."""
+        out = []
+        for nm in names:
+            out += [f"{nm}[{h}]" for h in range(self._arrays[nm].size)] if nm in self._arrays else [nm]
+        return out
+
+    # FMI entry points ---------------------------------------------------------------
+    def _parameter_values(self) -> tuple:
+        vals = [v.getter() for v in self.vars.values() if v.causality == Fmi2Causality.parameter]
+        return tuple(vals)
+
+    def _check_parameters(self) -> str:
+        """Build the unit if the parameters changed since the last build; return the error."""
+        key = self._parameter_values()
+        if key != self._built_for:
+            self._built_for = key
+            self.unit = None
+            try:
+                self.unit = self._build()
+                self._build_error = ""
+            except ValueError as exc:  # ParameterError: names variable, value and range
+                self._build_error = f"{self.instance_name}: {exc}"
+        return self._build_error
+
+    def enter_initialization_mode(self):
+        self._in_init = True
+
+    def exit_initialization_mode(self):
+        error = self._check_parameters()
+        if not error:
+            try:
+                self._start()
+            except ValueError as exc:
+                error = f"{self.instance_name}: {exc}"
+        if error:
+            self.log(error, status=Fmi2Status.error, category="logStatusError")
+            raise ValueError(error)
+        self._in_init = False
+        return True
+
+    def parse(self, fn, arg=None, rename=None):
+        """Call ``fn(arg)`` (or ``fn()``); a ParameterError is re-raised naming this FMU's
+        variable: ``rename`` maps scenario keys to variable names, otherwise the section
+        prefix ('disc.thickness' -> 'thickness') is dropped."""
+        try:
+            return fn() if arg is None else fn(arg)
+        except ParameterError as exc:
+            name = (rename or {}).get(exc.name)
+            if name is None:
+                name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
+            raise ParameterError(name, exc.value, exc.allowed) from None
+
+    def guarded(self, work, current_time: float, step_size: float) -> bool:
+        """Run one step; numerical trouble is logged (logStatusError) and the step refused."""
+        try:
+            work()
+        except BrakeSquealError as exc:
+            self.log(f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s) "
+                     f"failed: {exc}", status=Fmi2Status.error, category="logStatusError")
+            return False
+        self._time = current_time + step_size
+        return True
+
+    def _build(self):  # pragma: no cover - interface
+        """The component unit from the current parameters (raises ParameterError)."""
+        raise NotImplementedError
+
+    def _start(self) -> None:
+        """Set the initial state at the end of initialization."""
+
+    def _internal_state(self) -> dict:
+        return {}
+
+    def _restore_internal_state(self, state: dict) -> None:
+        pass
+
+    def _get_fmu_state(self):
+        state = super()._get_fmu_state()
+        state["__arrays__"] = {k: v.tolist() for k, v in self._arrays.items()}
+        state["__internal__"] = self._internal_state()
+        return state
+
+    def _set_fmu_state(self, state):
+        state = dict(state)
+        arrays = state.pop("__arrays__", {})
+        internal = state.pop("__internal__", {})
+        for k, v in arrays.items():
+            self._arrays[k][:] = v
+        scalars = {k: v for k, v in state.items() if "[" not in k}
+        super()._set_fmu_state(scalars)
+        self._restore_internal_state(internal)
+
+    # model description ---------------------------------------------------------------
+    def to_xml(self, model_options=None):
+        root = super().to_xml(model_options or {})
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        index = {v.name: i + 1 for i, v in enumerate(self.vars.values())}
+        outputs = [v for v in self.vars.values() if v.causality == Fmi2Causality.output]
+        if outputs:
+            node = SubElement(structure, "Outputs")
+            for v in outputs:
+                SubElement(node, "Unknown", self._unknown(index, v.name))
+            init = SubElement(structure, "InitialUnknowns")
+            for v in outputs:
+                SubElement(init, "Unknown", self._unknown(index, v.name))
+        return root
+
+    def _unknown(self, index: dict, name: str) -> dict:
+        deps = self._dependencies.get(name, ())
+        attrib = {"index": str(index[name]), "dependencies": " ".join(str(index[d]) for d in deps)}
+        if deps:
+            attrib["dependenciesKind"] = " ".join("dependent" for _ in deps)
+        return attrib

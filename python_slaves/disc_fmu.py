@@ -1,0 +1,146 @@
+"""FMU ``BrakeDisc``: the rotating, optionally mistuned modal disc (thesis eqs. 2.5-2.8,
+5.3, Appendix C) with forces at the N_c contact nodes and two vibrometer probe points.
+Thin: variables only; all numbers come from ``brakesqueal.components.units.DiscUnit``."""
+from __future__ import annotations
+
+import numpy as np
+import _fmi2
+
+_fmi2.drop_stale_modules()
+from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
+
+from brakesqueal.components.units import DiscUnit
+from brakesqueal.scenario import parse_scenario
+
+MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0
+PROBES = 2  # vibrometer probe points (e.g. one circular and one line scan)
+MODE_SLOTS = 64  # modal coordinates exposed (Kirchhoff disc below 20 kHz: 31; 3D FE disc: 56)
+
+
+class BrakeDisc(Fmi2Slave):
+    """Modal disc; parameters as the [disc] section of a scenario file."""
+
+    description = "Rotating modal disc (Kirchhoff plate or UFF modal file), optional mistuning masses"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        nc = self.nodes
+        p = "parameter"
+        self.scalar("outer_radius", p, 0.150, "Disc outer radius a [m]")
+        self.scalar("inner_radius", p, 0.0114, "Disc inner (clamped) radius b [m]")
+        self.scalar("thickness", p, 0.020, "Disc thickness h [m]")
+        self.scalar("youngs_modulus", p, 200e9, "Young's modulus E [Pa]")
+        self.scalar("density", p, 8330.0, "Density rho [kg/m^3]")
+        self.scalar("poisson_ratio", p, 0.3, "Poisson's ratio nu [-]")
+        self.scalar("max_frequency", p, 20000.0, "Modes up to this natural frequency are kept [Hz]")
+        self.scalar("damping_ratio", p, 0.0, "Modal damping ratio of every disc mode [-]")
+        self.scalar("tangential_coupling", p, False,
+                    "Include the disc's in-plane surface motion at the contact (plate rotation) [-]")
+        self.scalar("modal_file", p, "", "UFF 2411/55 modal data file (supplier data); empty: Kirchhoff plate [-]")
+        self.array("mistuning_mass", MASS_SLOTS, p, "Mistuning point mass {h} (0: none) [kg]")
+        self.array("mistuning_radius", MASS_SLOTS, p, "Radius of mistuning mass {h} [m]", start=0.14)
+        self.array("mistuning_angle_deg", MASS_SLOTS, p, "Angle of mistuning mass {h} from the pin at t = 0 [deg]",
+                   start=180.0)
+        self.scalar("contact_radius", p, 0.120, "Radius of the middle of the contact line [m]")
+        self.scalar("contact_face_length", p, 0.013, "Length of the contact line (pin face) [m]")
+        self.modal_state(MODE_SLOTS, "disc")
+        self.array("f_n", nc, "input", "Force on the disc along w at contact node {h} [N]")
+        self.array("f_t", nc, "input", "Force on the disc along the surface theta-direction at node {h} [N]")
+        self.array("df_n", nc, "input", "Rate of f_n over the step (first-order hold; 0: held) [N/s]")
+        self.array("df_t", nc, "input", "Rate of f_t over the step (first-order hold; 0: held) [N/s]")
+        self.scalar("speed", "input", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
+        self.scalar("acceleration", "input", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
+        self.scalar("angle", "input", 0.0, "Disc rotation angle since t = 0 [rad]")
+        self.array("probe_radius", PROBES, "input", "Radius of probe point {h} (vibrometer beam) [m]", start=0.135)
+        self.array("probe_angle", PROBES, "input", "Stationary-frame angle of probe point {h} [rad]")
+        forces = tuple(self.inputs_of("f_n", "f_t"))
+        self.array("w", nc, "output", "Disc out-of-plane displacement at contact node {h} [m]", forces)
+        self.array("dw", nc, "output", "Disc out-of-plane velocity at contact node {h} [m/s]")
+        self.array("v", nc, "output", "Disc surface theta-displacement at contact node {h} [m]", forces)
+        self.array("dv", nc, "output", "Disc surface theta-velocity at contact node {h} [m/s]")
+        probes = tuple(self.inputs_of("probe_radius", "probe_angle"))
+        self.array("probe_velocity", PROBES, "output", "Out-of-plane velocity at probe point {h} [m/s]", probes)
+        self.array("probe_displacement", PROBES, "output", "Out-of-plane displacement at probe point {h} [m]",
+                   probes + forces)
+        self.scalar("disc_normal_displacement", "output", 0.0,
+                    "Disc out-of-plane displacement at the contact centre, towards the pin [m]", forces)
+        self.scalar("disc_normal_velocity", "output", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]")
+        self.scalar("n_modes", "output", 0, "Number of disc modes in the model [-]")
+        self._time = 0.0
+        self._started = False
+
+    def _build(self):
+        a = self._arrays
+        masses = [{"mass": float(m), "radius": float(r), "angle_deg": float(g)}
+                  for m, r, g in zip(a["mistuning_mass"], a["mistuning_radius"], a["mistuning_angle_deg"]) if m != 0.0]
+        disc = {k: getattr(self, k) for k in ("outer_radius", "inner_radius", "thickness", "youngs_modulus",
+                                              "density", "poisson_ratio", "max_frequency", "damping_ratio",
+                                              "tangential_coupling", "modal_file")}
+        disc["mistuning"] = masses
+        sc = self.parse(parse_scenario, {"disc": disc, "contact": {"radius": self.contact_radius, "nodes": self.nodes},
+                                         "pin": {"depth": self.contact_face_length}},
+                        {"contact.radius": "contact_radius", "pin.depth": "contact_face_length",
+                         "disc.mistuning": "mistuning_mass"})
+        built = self.parse(sc.build_disc, None, {"contact.radius": "contact_radius"})
+        radii = self.parse(lambda: sc.build_contact().node_radii(self.contact_face_length, built.inner_radius,
+                                                                 built.outer_radius), None,
+                           {"contact.radius": "contact_radius"})
+        return DiscUnit(built, radii, self.tangential_coupling)
+
+    def _inputs(self):
+        a = self._arrays
+        return np.concatenate([a["f_n"], a["f_t"]]), np.concatenate([a["df_n"], a["df_t"]])
+
+    def _publish(self) -> None:
+        a, u = self._arrays, self.unit
+        nc = self.nodes
+        y = u.outputs()
+        a["w"][:], a["dw"][:], a["v"][:], a["dv"][:] = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        self.disc_normal_displacement = float(a["w"][nc // 2])
+        self.disc_normal_velocity = float(a["dw"][nc // 2])
+        disp, vel = u.probe(a["probe_radius"], a["probe_angle"])
+        a["probe_displacement"][:], a["probe_velocity"][:] = disp, vel
+        self.n_modes = int(u.n)
+        self.publish_modal_state(u.x)
+
+    def get_real(self, vrs):
+        if self._in_init and not self._check_parameters():
+            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+            self._publish()
+        return super().get_real(vrs)
+
+    def _start(self) -> None:
+        self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+        self._started = True
+        self._publish()
+        self.export_linearization(self._state_space())
+
+    def _state_space(self):
+        from brakesqueal.assembly.linear import StateSpace
+        u, nc = self.unit, self.nodes
+        A, B = u.state_space(self.speed, self.acceleration, self.angle)
+        C = u.output_matrix()
+        labels = u.disc.labels
+        outs = [f"{k}[{h}]" for k in ("w", "dw", "v", "dv") for h in range(nc)]
+        return StateSpace(A, B, C, np.zeros((C.shape[0], B.shape[1])),
+                          tuple([f"q{lab}" for lab in labels] + [f"dq{lab}" for lab in labels]),
+                          tuple(f"{k}[{h}]" for k in ("f_n", "f_t") for h in range(nc)), tuple(outs),
+                          ("m kg^0.5",) * u.n + ("m/s kg^0.5",) * u.n, ("N",) * (2 * nc),
+                          (("m",) * nc + ("m/s",) * nc) * 2, name=self.instance_name,
+                          parameters={"speed_rad_per_s": float(self.speed)})
+
+    def do_step(self, current_time, step_size):
+        u0, du = self._inputs()
+        return self.guarded(lambda: (self.unit.step(current_time, step_size, u0, du, self.speed, self.acceleration,
+                                                    self.angle), self._publish()), current_time, step_size)
+
+    def _internal_state(self):
+        return {"x": self.unit.x.tolist() if self.unit is not None else [], "time": self._time,
+                "started": self._started}
+
+    def _restore_internal_state(self, state):
+        if state.get("x"):
+            self.unit.x = np.array(state["x"])
+        self._time = state.get("time", 0.0)
+        self._started = state.get("started", self._started)
+

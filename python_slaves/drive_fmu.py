@@ -1,0 +1,63 @@
+"""FMU ``RigDrive``: the prescribed disc speed of the rig (constant or piecewise linear:
+ramps, braking stops, reversal; Sec. 6.2.4) and the dead weight N on the pin (Sec. 6.2.3).
+Thin: numbers from ``brakesqueal.components.units.DriveUnit``."""
+from __future__ import annotations
+
+import _fmi2
+
+_fmi2.drop_stale_modules()
+from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
+
+from brakesqueal.components.units import DriveUnit
+from brakesqueal.errors import ParameterError
+from brakesqueal.scenario import parse_scenario
+
+
+class RigDrive(Fmi2Slave):
+    """Rig drive and loading; parameters as the [drive] and [load] sections."""
+
+    description = "Prescribed disc speed Omega(t) and static load N of the pin-on-disc rig"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.scalar("speed_rpm", "parameter", 4.0, "Constant disc speed (when no profile is given) [rev/min]")
+        self.scalar("profile", "parameter", "",
+                    "Piecewise-linear speed 't0 rpm0; t1 rpm1; ...' (times from 0, s; speeds rev/min) [-]")
+        self.scalar("static_load", "parameter", 98.0, "Static load N (dead weight) on the pin [N]", tunable=True)
+        self.scalar("speed", "output", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
+        self.scalar("acceleration", "output", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
+        self.scalar("angle", "output", 0.0, "Disc rotation angle since t = 0 [rad]")
+        self.scalar("load", "output", 98.0, "Static load N applied to the pin [N]")
+        self._time = 0.0
+
+    def _build(self):
+        drive = {"speed_rpm": self.speed_rpm}
+        if self.profile.strip():
+            try:
+                drive["profile"] = [[float(x) for x in pt.split()] for pt in self.profile.split(";") if pt.strip()]
+            except ValueError:
+                raise ParameterError("profile", self.profile, "must read 't0 rpm0; t1 rpm1; ...' (numbers)") from None
+        sc = self.parse(parse_scenario, {"drive": drive, "load": {"static_load": self.static_load}})
+        return DriveUnit(self.parse(sc.build_drive), sc.load.static_load)
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self._time = start_time
+
+    def _publish(self) -> None:
+        self.speed, self.acceleration, self.angle = self.unit.outputs(self._time)
+        self.load = float(self.static_load)
+
+    def get_real(self, vrs):
+        if not self._check_parameters():
+            self._publish()
+        return super().get_real(vrs)
+
+    def do_step(self, current_time, step_size):
+        self._time = current_time + step_size
+        return True
+
+    def _internal_state(self):
+        return {"time": self._time}
+
+    def _restore_internal_state(self, state):
+        self._time = state.get("time", 0.0)

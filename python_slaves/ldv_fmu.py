@@ -1,0 +1,79 @@
+"""FMU ``LaserVibrometer``: a point, circular-scan or straight-line-scan laser Doppler
+vibrometer (thesis Sec. 2.3.4, 5.4.1, 7.4.1, eqs. 2.16, 7.3). Outputs where its beam
+points (to the disc's probe inputs) and the measured velocity (the disc's surface
+velocity there plus optional noise). Thin: numbers from
+``brakesqueal.components.units.LDVUnit`` and ``brakesqueal.components.ldv``."""
+from __future__ import annotations
+
+import _fmi2
+
+_fmi2.drop_stale_modules()
+from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
+
+from brakesqueal.components.ldv import CircularScan, LineScan, PointMeasurement
+from brakesqueal.components.units import LDVUnit
+from brakesqueal.errors import check_choice
+
+
+class LaserVibrometer(Fmi2Slave):
+    """Scanning LDV; scan = 'point', 'circular' or 'line'."""
+
+    description = "Scanning laser Doppler vibrometer: beam position and measured out-of-plane velocity"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        p = "parameter"
+        self.scalar("scan", p, "circular", "Scan pattern: 'point', 'circular' or 'line' [-]")
+        self.scalar("radius", p, 0.135, "Point / circular scan radius [m]")
+        self.scalar("angle", p, 0.0, "Point angle or circular start angle, stationary frame [rad]")
+        self.scalar("scan_frequency", p, 10.0, "Scan frequency, signed for circular (+ with the disc) [Hz]")
+        self.scalar("line_start_radius", p, 0.028, "Straight-line scan: start radius [m]")
+        self.scalar("line_end_radius", p, 0.1485, "Straight-line scan: end radius [m]")
+        self.scalar("line_angle", p, 0.0, "Straight-line scan: angle of the scanned radius [rad]")
+        self.scalar("noise_std", p, 0.0, "Standard deviation of white measurement noise [m/s]", tunable=True)
+        self.scalar("seed", p, 0, "Seed of the noise generator [-]")
+        self.scalar("surface_velocity", "input", 0.0, "Disc out-of-plane velocity at the beam point [m/s]")
+        self.scalar("beam_radius", "output", 0.135, "Radius of the beam point [m]")
+        self.scalar("beam_angle", "output", 0.0, "Stationary-frame angle of the beam point [rad]")
+        self.scalar("measured_velocity", "output", 0.0, "Measured out-of-plane velocity [m/s]",
+                    depends_on=("surface_velocity",))
+        self._time = 0.0
+        self._noise = 0.0
+
+    def _build(self):
+        kind = check_choice("scan", self.scan, ("point", "circular", "line"))
+        if kind == "point":
+            config = self.parse(lambda: PointMeasurement(self.radius, self.angle))
+        elif kind == "circular":
+            config = self.parse(lambda: CircularScan.from_frequency(self.radius, self.scan_frequency, self.angle))
+        else:
+            config = self.parse(lambda: LineScan.radial(self.line_start_radius, self.line_end_radius, self.line_angle,
+                                                        self.scan_frequency))
+        return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed))
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self._time = start_time
+
+    def get_real(self, vrs):
+        if not self._check_parameters():
+            self.beam_radius, self.beam_angle = self.unit.beam(self._time)
+            self.measured_velocity = self.surface_velocity + self._noise
+        return super().get_real(vrs)
+
+    def _start(self) -> None:
+        self._noise = self.unit.measure(0.0)
+
+    def do_step(self, current_time, step_size):
+        self._time = current_time + step_size
+        self._noise = self.unit.measure(0.0)
+        return True
+
+    def _internal_state(self):
+        return {"time": self._time, "noise": self._noise,
+                "rng": self.unit.rng_state() if self.unit is not None else None}
+
+    def _restore_internal_state(self, state):
+        self._time = state.get("time", 0.0)
+        self._noise = state.get("noise", 0.0)
+        if state.get("rng") is not None and self.unit is not None:
+            self.unit.set_rng_state(state["rng"])

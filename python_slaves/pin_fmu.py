@@ -1,0 +1,130 @@
+"""FMU ``BrakePin``: the modal pin in its chuck (thesis eqs. 4.5, 5.2; Sec. 4.2.2, 7.2) with
+forces at the N_c contact points of its tip and the static load N at the chuck.
+Thin: variables only; all numbers come from ``brakesqueal.components.units.PinUnit``."""
+from __future__ import annotations
+
+import numpy as np
+import _fmi2
+
+_fmi2.drop_stale_modules()
+from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
+
+from brakesqueal.components.units import PinUnit
+from brakesqueal.scenario import parse_scenario
+
+_SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
+         "other_damping_ratio", "carriage_mass", "modal_file")
+_PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
+MODE_SLOTS = 32  # modal coordinates exposed (beam pin below 20 kHz: 13, as the thesis' FE pin)
+
+
+class BrakePin(Fmi2Slave):
+    """Modal pin; parameters as the [pin] section of a scenario file plus the contact
+    geometry that decides where the contact points sit (inclination, corner / neutral axis)."""
+
+    description = "Modal pin (Timoshenko beam with calibrated chuck clamp, or UFF modal file)"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        nc = self.nodes
+        p = "parameter"
+        self.scalar("length", p, 0.155, "Pin length from the chuck to the tip face [m]")
+        self.scalar("width", p, 0.013, "Pin cross-section width, sliding direction y [m]")
+        self.scalar("depth", p, 0.013, "Pin cross-section depth, radial direction z (contact line length) [m]")
+        self.scalar("youngs_modulus", p, 241e9, "Young's modulus E [Pa]")
+        self.scalar("density", p, 7843.0, "Density rho [kg/m^3]")
+        self.scalar("poisson_ratio", p, 0.3, "Poisson's ratio nu [-]")
+        self.scalar("elements", p, 60, "Timoshenko beam elements [-]")
+        self.scalar("max_frequency", p, 20000.0, "Modes up to this natural frequency are kept [Hz]")
+        self.array("frequencies_y", 2, p, "Measured bending mode {h} in the sliding direction y [Hz]")
+        self.array("frequencies_z", 2, p, "Measured bending mode {h} in the radial direction z [Hz]")
+        self.array("damping_y", 2, p, "Damping ratio of y bending mode {h} [-]")
+        self.array("damping_z", 2, p, "Damping ratio of z bending mode {h} [-]")
+        for name, vals in (("frequencies_y", (390.0, 2645.0)), ("frequencies_z", (256.0, 2050.0)),
+                           ("damping_y", (0.02, 0.01)), ("damping_z", (0.04, 0.04))):
+            self._arrays[name][:] = vals
+        self.scalar("other_damping_ratio", p, 0.01, "Damping ratio of the unmeasured pin modes [-]")
+        self.scalar("carriage_mass", p, 5.0, "Axially sliding mass behind the pin (chuck, platform) [kg]")
+        self.scalar("modal_file", p, "", "UFF 2411/55 modal data file (supplier data); empty: beam model [-]")
+        self.scalar("inclination_deg", p, 8.0, "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
+        self.scalar("location", p, "corner", "Contact line on the tip: 'corner' or 'neutral_axis' [-]")
+        self.modal_state(MODE_SLOTS, "pin")
+        self.array("f_x", nc, "input", "Force on the pin along its axis x at contact node {h} [N]")
+        self.array("f_y", nc, "input", "Force on the pin in the sliding direction y at contact node {h} [N]")
+        self.array("df_x", nc, "input", "Rate of f_x over the step (first-order hold; 0: held) [N/s]")
+        self.array("df_y", nc, "input", "Rate of f_y over the step (first-order hold; 0: held) [N/s]")
+        self.scalar("static_load", "input", 98.0, "Static load N on the pin at the chuck, along x [N]")
+        forces = tuple(self.inputs_of("f_x", "f_y", "static_load"))
+        self.array("u_x", nc, "output", "Pin displacement along x at contact node {h} [m]", forces)
+        self.array("du_x", nc, "output", "Pin velocity along x at contact node {h} [m/s]")
+        self.array("u_y", nc, "output", "Pin displacement along y at contact node {h} [m]", forces)
+        self.array("du_y", nc, "output", "Pin velocity along y at contact node {h} [m/s]")
+        self.scalar("pin_tangential_displacement", "output", 0.0,
+                    "Pin tip displacement in the sliding direction (contact centre) [m]", forces)
+        self.scalar("pin_tangential_velocity", "output", 0.0,
+                    "Pin tip velocity in the sliding direction (contact centre) [m/s]")
+        self.scalar("n_modes", "output", 0, "Number of pin modes in the model [-]")
+        self._time = 0.0
+        self._started = False
+
+    def _build(self):
+        pin = {k: getattr(self, k) for k in _SPEC}
+        pin.update({k: self._arrays[k].tolist() for k in _PAIRS})
+        sc = self.parse(parse_scenario, {"pin": pin, "contact": {"nodes": self.nodes, "location": self.location,
+                                                                 "inclination_deg": self.inclination_deg}})
+        built = self.parse(sc.build_pin)
+        contact = self.parse(sc.build_contact)
+        pts = self.parse(lambda: built.contact_points(contact.node_offsets(built.depth), contact.location,
+                                                      contact.inclination_deg))
+        return PinUnit(built, pts, contact.alpha)
+
+    def _inputs(self):
+        a = self._arrays
+        return (np.concatenate([a["f_x"], a["f_y"], [self.static_load]]),
+                np.concatenate([a["df_x"], a["df_y"], [0.0]]))
+
+    def _publish(self) -> None:
+        a, nc = self._arrays, self.nodes
+        y = self.unit.outputs()
+        a["u_x"][:], a["du_x"][:], a["u_y"][:], a["du_y"][:] = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        self.pin_tangential_displacement, self.pin_tangential_velocity = self.unit.tip_motion()
+        self.n_modes = int(self.unit.n)
+        self.publish_modal_state(self.unit.x)
+
+    def get_real(self, vrs):
+        if self._in_init and not self._check_parameters():
+            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+            self._publish()
+        return super().get_real(vrs)
+
+    def _start(self) -> None:
+        self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+        self._started = True
+        self._publish()
+        self.export_linearization(self._state_space())
+
+    def _state_space(self):
+        from brakesqueal.assembly.linear import StateSpace
+        u, nc = self.unit, self.nodes
+        A, B = u.state_space()
+        C = u.output_matrix()
+        outs = [f"{k}[{h}]" for k in ("u_x", "du_x", "u_y", "du_y") for h in range(nc)]
+        return StateSpace(A, B, C, np.zeros((C.shape[0], B.shape[1])),
+                          tuple([f"q{k + 1}" for k in range(u.n)] + [f"dq{k + 1}" for k in range(u.n)]),
+                          tuple([f"{k}[{h}]" for k in ("f_x", "f_y") for h in range(nc)] + ["static_load"]),
+                          tuple(outs), ("m kg^0.5",) * u.n + ("m/s kg^0.5",) * u.n, ("N",) * (2 * nc + 1),
+                          (("m",) * nc + ("m/s",) * nc) * 2, name=self.instance_name)
+
+    def do_step(self, current_time, step_size):
+        u0, du = self._inputs()
+        return self.guarded(lambda: (self.unit.step(step_size, u0, du), self._publish()), current_time, step_size)
+
+    def _internal_state(self):
+        return {"x": self.unit.x.tolist() if self.unit is not None else [], "time": self._time,
+                "started": self._started}
+
+    def _restore_internal_state(self, state):
+        if state.get("x"):
+            self.unit.x = np.array(state["x"])
+        self._time = state.get("time", 0.0)
+        self._started = state.get("started", self._started)

@@ -1,0 +1,106 @@
+"""The pin-on-disc system as FMU instances, parameters and connections.
+
+One graph for every assembly: the names are those of :func:`brakesqueal.assembly.linear.
+pin_on_disc_graph` (``disc.f_n[h]`` <- ``contact.f_n[h]``, ``contact.disc.w[h]`` <-
+``disc.w[h]``, ...), plus the drive (speed, acceleration, angle, load) and two vibrometers
+(a 10 Hz circular scan at 0.9 a, Sec. 5.4.1, and a 20 Hz radial line scan, Sec. 7.4.1)
+wired to the disc's probe points. FMU parameters carry the scenario's keys.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..scenario import Scenario
+
+__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
+
+CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1
+LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
+_DISC_KEYS = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio",
+              "max_frequency", "damping_ratio", "tangential_coupling")
+_PIN_KEYS = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
+             "other_damping_ratio", "carriage_mass")
+_CONTACT_KEYS = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length",
+                 "normal_damping_per_length", "tangential_damping_per_length", "inclination_deg", "friction_law",
+                 "min_reference_speed")
+
+
+@dataclass(frozen=True)
+class Instance:
+    """One FMU instance: its name, the model identifier of its FMU and parameter values
+    (FMU variable name -> value; array elements as ``name[k]``)."""
+
+    name: str
+    model: str
+    parameters: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class FmuSystem:
+    """Instances and connections ``("instance.variable", "instance.variable")`` (from -> to)."""
+
+    name: str
+    instances: tuple
+    connections: tuple
+
+    def instance(self, name: str) -> Instance:
+        return next(i for i in self.instances if i.name == name)
+
+
+def _friction_parameters(params: dict) -> str:
+    return ", ".join(f"{k} = {float(v)!r}" for k, v in params.items())
+
+
+def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> FmuSystem:
+    """The scenario's system as FMU instances (file paths made absolute)."""
+    if sc.contact.nodes != nodes:
+        from ..errors import ParameterError
+        raise ParameterError("contact.nodes", sc.contact.nodes, f"the FMUs are built for {nodes} contact nodes")
+    d, p, c = sc.disc, sc.pin, sc.contact
+    disc = {k: getattr(d, k) for k in _DISC_KEYS}
+    disc["modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
+    for k, m in enumerate(d.mistuning):
+        disc[f"mistuning_mass[{k}]"] = m.mass
+        disc[f"mistuning_radius[{k}]"] = m.radius
+        disc[f"mistuning_angle_deg[{k}]"] = m.angle_deg
+    disc["contact_radius"] = c.radius
+    disc["contact_face_length"] = p.depth
+    pin = {k: getattr(p, k) for k in _PIN_KEYS}
+    pin["modal_file"] = str(sc._path(p.modal_file).resolve()) if p.modal_file else ""
+    for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
+        for k, v in enumerate(getattr(p, key)):
+            pin[f"{key}[{k}]"] = float(v)
+    pin["inclination_deg"] = c.inclination_deg
+    pin["location"] = c.location
+    contact = {k: getattr(c, k) for k in _CONTACT_KEYS}
+    contact["face_length"] = p.depth
+    contact["friction_parameters"] = _friction_parameters(c.friction)
+    drive = {"speed_rpm": sc.drive.speed_rpm, "static_load": sc.load.static_load,
+             "profile": "; ".join(f"{t!r} {w!r}" for t, w in sc.drive.profile)}
+    instances = [Instance("drive", "RigDrive", drive), Instance("disc", "BrakeDisc", disc),
+                 Instance("pin", "BrakePin", pin), Instance("contact", "FrictionInterface", contact)]
+    conns = [("drive.speed", "disc.speed"), ("drive.acceleration", "disc.acceleration"),
+             ("drive.angle", "disc.angle"), ("drive.speed", "contact.speed"), ("drive.load", "pin.static_load")]
+    for kind in ("w", "dw", "v", "dv"):
+        conns += [(f"disc.{kind}[{h}]", f"contact.disc.{kind}[{h}]") for h in range(nodes)]
+    for kind in ("u_x", "du_x", "u_y", "du_y"):
+        conns += [(f"pin.{kind}[{h}]", f"contact.pin.{kind}[{h}]") for h in range(nodes)]
+    for kind in ("f_n", "f_t"):
+        conns += [(f"contact.{kind}[{h}]", f"disc.{kind}[{h}]") for h in range(nodes)]
+    for kind in ("f_x", "f_y"):
+        conns += [(f"contact.{kind}[{h}]", f"pin.{kind}[{h}]") for h in range(nodes)]
+    if with_ldv:
+        a, b = d.outer_radius, d.inner_radius
+        if d.modal_file:
+            a, b = sc.build_disc().outer_radius, sc.build_disc().inner_radius
+        instances.append(Instance("ldv_circular", "LaserVibrometer",
+                                  {"scan": "circular", "radius": 0.9 * a, "scan_frequency": CIRCULAR_SCAN_HZ}))
+        instances.append(Instance("ldv_line", "LaserVibrometer",
+                                  {"scan": "line", "line_start_radius": b + 0.1 * (a - b), "line_end_radius": 0.99 * a,
+                                   "line_angle": 0.0, "scan_frequency": LINE_SCAN_HZ}))
+        for k, ldv in enumerate(("ldv_circular", "ldv_line")):
+            conns += [(f"{ldv}.beam_radius", f"disc.probe_radius[{k}]"),
+                      (f"{ldv}.beam_angle", f"disc.probe_angle[{k}]"),
+                      (f"disc.probe_velocity[{k}]", f"{ldv}.surface_velocity")]
+    return FmuSystem(sc.name, tuple(instances), tuple(conns))
+

@@ -1,0 +1,9 @@
+"""3D finite-element modal models of discs, tophats and the pin (thesis Ch. 3, Sec. 4.2).
+
+geometry  - materials, thesis models, structured r-z cross-section meshes
+fourier   - axisymmetric-harmonic reduction (one cross-section per Fourier order)
+solid     - full 3D hex20 (scikit-fem) models and sparse shift-invert eigen-solution
+identify  - the 11 nodal variables, Fourier order, primary set (Sec. 3.3.3-3.4.6.3)
+families  - AutoMAC (eq. 3.5) and mode families (Sec. 3.4.6.2)
+tables    - Tables 3.1-3.4 layout and comparison with the thesis
+"""

@@ -1,0 +1,232 @@
+"""Full 3D models with 20-node serendipity hexahedra (scikit-fem ``ElementHexS2``), eq. (4.1):
+    [K] {x} = omega^2 [M] {x},  K = int eps(u) : C : eps(v),  M = int rho u . v,
+solved by sparse shift-invert Lanczos (scipy ``eigsh``, ``sigma`` < 0 so that rigid-body
+modes of an axially free pin are found too; the factorisation is scipy's default SuperLU).
+
+* bodies of revolution: the r-z cross-section (:mod:`.geometry`) revolved into
+  ``circumferential_elements`` rings; the geometry is quadratic (27-node ``MeshHex2``
+  mapping with the mid-nodes moved onto the circles), so the only difference from the
+  Fourier path is the quadratic interpolation in theta;
+* the pin (Sec. 4.2.2, Fig. 4.3-4.4): a 13 x 13 mm bar, 38 x 6 x 6 elements by default,
+  x from -chuck_length (inside the chuck) to ``length`` (tip face), with the normal
+  displacement suppressed at every node on the four jaw contact lines (the face
+  centre-lines inside the chuck) and free axially. The jaw length is not given in the
+  thesis; see :class:`PinModel`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from skfem import Basis, BilinearForm, ElementHexS2, ElementVector, MeshHex1, MeshHex2, asm
+from skfem.helpers import dot
+from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+from ..errors import NumericalError, ParameterError, check_positive
+from .geometry import Material, Section
+
+__all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solve_solid",
+           "fourier_orders", "cylindrical"]
+
+
+@dataclass(frozen=True, eq=False)
+class SolidModel:
+    """Assembled 3D model: ``basis`` (scikit-fem), ``K``, ``M`` (sparse), ``fixed`` DOFs,
+    ``component`` (0, 1, 2 = x, y, z) and location ``doflocs`` (3, ndof) of every DOF."""
+
+    basis: Basis
+    K: object
+    M: object
+    fixed: np.ndarray
+    component: np.ndarray
+    doflocs: np.ndarray
+    n_circ: int = 0
+
+    @property
+    def n_dofs(self) -> int:
+        return int(self.K.shape[0])
+
+
+@dataclass(frozen=True, eq=False)
+class SolidModes:
+    """Eigen-solution: ``frequencies_hz`` (k,), mass-normalised ``shapes`` (k, ndof)."""
+
+    model: SolidModel
+    frequencies_hz: np.ndarray
+    shapes: np.ndarray
+
+
+def _assemble(mesh, material: Material, fixed_rule) -> SolidModel:
+    basis = Basis(mesh, ElementVector(ElementHexS2()), intorder=4)
+    lam, mu = lame_parameters(material.youngs_modulus, material.poisson_ratio)
+    K = asm(linear_elasticity(lam, mu), basis)
+    rho = material.density
+
+    @BilinearForm
+    def mass(u, v, w):
+        return rho * dot(u, v)
+
+    M = asm(mass, basis)
+    comp = np.empty(basis.N, int)
+    for c in range(3):
+        comp[basis.nodal_dofs[c]] = c
+        comp[basis.edge_dofs[c]] = c
+    locs = basis.doflocs
+    fixed = np.flatnonzero(fixed_rule(locs, comp))
+    return SolidModel(basis, K.tocsr(), M.tocsr(), fixed, comp, locs)
+
+
+def revolve(section: Section, material: Material) -> SolidModel:
+    """The 3D hex20 model of a body of revolution from its cross-section mesh."""
+    nt = section.circumferential_elements
+    corner = section.keys[:, 0] % 2 == 0
+    corner &= section.keys[:, 1] % 2 == 0
+    cid = -np.ones(section.n_nodes, int)
+    cid[corner] = np.arange(np.count_nonzero(corner))
+    rz = section.nodes[corner]
+    th = 2 * np.pi * np.arange(nt) / nt
+    p = np.stack([np.outer(np.cos(th), rz[:, 0]).ravel(), np.outer(np.sin(th), rz[:, 0]).ravel(),
+                  np.tile(rz[:, 1], nt)])
+    nc = rz.shape[0]
+    q = section.elements[:, :4]  # corners: (i,j), (i+1,j), (i+1,j+1), (i,j+1)
+    c00, c10, c11, c01 = (cid[q[:, k]] for k in range(4))
+    t = []
+    for j in range(nt):
+        a, b = j * nc, ((j + 1) % nt) * nc
+        # skfem hex vertex order: (0,0,0) (0,0,1) (0,1,0) (1,0,0) (0,1,1) (1,0,1) (1,1,0) (1,1,1)
+        # reference axes: x -> r, y -> theta, z -> z
+        t.append(np.stack([a + c00, a + c01, b + c00, a + c10, b + c01, a + c11, b + c10, b + c11]))
+    m1 = MeshHex1(p, np.hstack(t))
+    m2 = MeshHex2.from_mesh(m1)
+    X = m2.doflocs.copy()
+    phi = np.mod(np.arctan2(X[1], X[0]), 2 * np.pi)
+    half = np.abs(np.mod(phi / (np.pi / nt), 2) - 1) < 1e-6  # at an odd multiple of dtheta / 2
+    scale = np.where(half, 1.0 / np.cos(np.pi / nt), 1.0)
+    X[0] *= scale
+    X[1] *= scale
+    mesh = MeshHex2(X, m2.t)
+    if section.boundary == "free":
+        def rule(locs, comp):
+            return np.zeros(locs.shape[1], bool)
+    elif section.boundary == "clamped_bore":
+        rb = float(section.nodes[:, 0].min())
+
+        def rule(locs, comp):
+            return np.abs(np.hypot(locs[0], locs[1]) - rb) < 1e-9
+    else:
+        zb = float(section.nodes[:, 1].min())
+
+        def rule(locs, comp):
+            return np.abs(locs[2] - zb) < 1e-9
+    model = _assemble(mesh, material, rule)
+    return SolidModel(model.basis, model.K, model.M, model.fixed, model.component, model.doflocs, nt)
+
+
+@dataclass(frozen=True)
+class PinModel:
+    """The pin of Sec. 4.2.2 / 4.3: 13 x 13 mm, 155 mm from the chuck to the free end,
+    E 241 GPa, rho 7843 (Sec. 4.3), 38 x 6 x 6 hex20. ``chuck_length`` [m]: length of the
+    jaw contact lines inside the chuck (not in the thesis). The second bending pair rises
+    with it and saturates at ~2631 Hz (5 mm: 2166, 15 mm: 2561, 30 mm: 2629, 60 mm: 2631 Hz);
+    the default 30 mm is on the plateau, 0.6 % below the measured 2645 Hz that the thesis
+    updated its pin on (Sec. 7.2)."""
+
+    length: float = 0.155
+    width: float = 0.013
+    depth: float = 0.013
+    chuck_length: float = 0.03
+    length_elements: int = 38
+    width_elements: int = 6
+    depth_elements: int = 6
+    material: Material = Material(241e9, 7843.0, 0.3)
+
+    def __post_init__(self):
+        for name in ("length", "width", "depth", "chuck_length"):
+            check_positive(f"pin.{name}", getattr(self, name), "m")
+        for name in ("length_elements", "width_elements", "depth_elements"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 2 or (name != "length_elements" and v % 2):
+                raise ParameterError(f"pin.{name}", v, "must be an integer >= 2 (even across the section, "
+                                     "so that the contact lines and the axis are node lines)")
+
+
+def pin_model(pin: PinModel = PinModel()) -> SolidModel:
+    """3D hex20 pin with the four line contacts of the chuck (module docstring)."""
+    total = pin.length + pin.chuck_length
+    nx = pin.length_elements
+    # element boundaries: the chuck front x = 0 is a node plane
+    nin = max(1, int(round(nx * pin.chuck_length / total)))
+    x = np.concatenate([np.linspace(-pin.chuck_length, 0.0, nin + 1),
+                        np.linspace(0.0, pin.length, nx - nin + 1)[1:]])
+    y = np.linspace(-pin.width / 2, pin.width / 2, pin.width_elements + 1)
+    z = np.linspace(-pin.depth / 2, pin.depth / 2, pin.depth_elements + 1)
+    mesh = MeshHex1.init_tensor(x, y, z)
+    w2, d2 = pin.width / 2, pin.depth / 2
+
+    def rule(locs, comp):
+        inside = locs[0] <= 1e-12
+        on_y = (np.abs(np.abs(locs[1]) - w2) < 1e-12) & (np.abs(locs[2]) < 1e-12) & (comp == 1)
+        on_z = (np.abs(np.abs(locs[2]) - d2) < 1e-12) & (np.abs(locs[1]) < 1e-12) & (comp == 2)
+        return inside & (on_y | on_z)
+
+    return _assemble(mesh, pin.material, rule)
+
+
+def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0) -> SolidModes:
+    """Lowest ``n_modes`` eigenpairs by shift-invert about -(2 pi sigma_hz)^2 (plain path:
+    scipy's default SuperLU factorisation inside eigsh)."""
+    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+        raise ParameterError("solid.n_modes", n_modes, "must be an integer >= 1")
+    free = np.setdiff1d(np.arange(model.n_dofs), model.fixed)
+    if n_modes >= free.size - 1:
+        raise ParameterError("solid.n_modes", n_modes, f"must be < {free.size - 1} (free DOFs - 1)")
+    K = model.K[free][:, free].tocsc()
+    M = model.M[free][:, free].tocsc()
+    sigma = -np.sign(sigma_hz) * (2 * np.pi * sigma_hz) ** 2
+    try:
+        lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM")
+    except (RuntimeError, spla.ArpackError) as exc:
+        raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
+    idx = np.argsort(lam)
+    lam, vec = np.clip(lam[idx], 0.0, None), vec[:, idx]
+    shapes = np.zeros((n_modes, model.n_dofs))
+    shapes[:, free] = vec.T
+    mm = np.einsum("ki,ki->k", shapes, (model.M @ shapes.T).T)
+    shapes /= np.sqrt(mm)[:, None]
+    return SolidModes(model, np.sqrt(lam) / (2 * np.pi), shapes)
+
+
+def cylindrical(model: SolidModel, shapes: np.ndarray):
+    """Points (3, P) and (u_r, u_theta, u_z) of ``shapes`` (k, ndof) at them: (k, P, 3)."""
+    b = model.basis
+    groups = np.hstack([b.nodal_dofs, b.edge_dofs])  # (3 components, P points)
+    x, y, z = model.doflocs[:, groups[0]]
+    phi = np.arctan2(y, x)
+    ux, uy, uz = (np.atleast_2d(shapes)[:, g] for g in groups)
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([x, y, z]), np.stack([ux * c + uy * s, -ux * s + uy * c, uz], axis=2)
+
+
+def fourier_orders(modes: SolidModes) -> np.ndarray:
+    """Dominant Fourier order of each 3D mode of a revolved model (DFT over theta of the
+    cylindrical components at the grid angles, power summed over all r-z stations)."""
+    m = modes.model
+    nt = m.n_circ
+    if nt < 3:
+        raise ParameterError("solid.model", nt, "needs a revolved model (circumferential_elements >= 3)")
+    pts, u = cylindrical(m, modes.shapes)
+    x, y, z = pts
+    j = np.mod(np.arctan2(y, x), 2 * np.pi) / (2 * np.pi / nt)
+    on = np.abs(j - np.round(j)) < 1e-6
+    jj = np.round(j[on]).astype(int) % nt
+    keys, inv = np.unique(np.round(np.hypot(x, y)[on], 9) * 1e6 + np.round(z[on], 9), return_inverse=True)
+    out = []
+    for uk in u:
+        power = 0.0
+        for c in range(3):
+            grid = np.zeros((keys.size, nt))
+            grid[inv, jj] = uk[on, c]
+            power = power + np.sum(np.abs(np.fft.rfft(grid, axis=1)) ** 2, axis=0)
+        out.append(int(np.argmax(power)))
+    return np.array(out)

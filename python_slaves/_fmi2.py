@@ -15,6 +15,7 @@ slave class by the text ``class X(Fmi2Slave):``) with
 """
 from __future__ import annotations
 
+import json
 import os
 import sys
 from xml.etree.ElementTree import SubElement
@@ -59,11 +60,14 @@ class Fmi2Slave(_PythonFmuSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._arrays: dict[str, np.ndarray] = {}
+        self._scalar_names: list[str] = []
         self._dependencies: dict[str, tuple[str, ...]] = {}
         self.unit = None
         self._in_init = False
         self._built_for = None
         self._build_error = ""
+        self._parameter_vrs = None
+        self._parameters_touched = True
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
         # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
         self.register_variable(String("initialization_error", causality=Fmi2Causality.local,
@@ -76,6 +80,7 @@ class Fmi2Slave(_PythonFmuSlave):
                depends_on: tuple[str, ...] = ()):
         """Register attribute ``name`` (created with ``default``) as an FMU variable."""
         setattr(self, name, default)
+        self._scalar_names.append(name)
         cls = _TYPES[type(default)]
         kw = {"causality": _CAUSALITY[causality], "description": description}
         if causality == "parameter":
@@ -157,8 +162,34 @@ class Fmi2Slave(_PythonFmuSlave):
         vals = [v.getter() for v in self.vars.values() if v.causality == Fmi2Causality.parameter]
         return tuple(vals)
 
+    def _touch(self, vrs) -> None:
+        if self._parameter_vrs is None:
+            self._parameter_vrs = {v.value_reference for v in self.vars.values()
+                                   if v.causality == Fmi2Causality.parameter}
+        if not self._parameters_touched and any(vr in self._parameter_vrs for vr in vrs):
+            self._parameters_touched = True
+
+    def set_real(self, vrs, values):
+        self._touch(vrs)
+        super().set_real(vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._touch(vrs)
+        super().set_integer(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._touch(vrs)
+        super().set_boolean(vrs, values)
+
+    def set_string(self, vrs, values):
+        self._touch(vrs)
+        super().set_string(vrs, values)
+
     def _check_parameters(self) -> str:
         """Build the unit if the parameters changed since the last build; return the error."""
+        if self._built_for is not None and not self._parameters_touched:
+            return self._build_error
+        self._parameters_touched = False
         key = self._parameter_values()
         if key != self._built_for:
             self._built_for = key
@@ -223,20 +254,29 @@ class Fmi2Slave(_PythonFmuSlave):
         pass
 
     def _get_fmu_state(self):
-        state = super()._get_fmu_state()
-        state["__arrays__"] = {k: v.tolist() for k, v in self._arrays.items()}
-        state["__internal__"] = self._internal_state()
-        return state
+        """Scalars, variable arrays and the internal state (copies; cheap to take every step)."""
+        return {"__scalars__": {k: getattr(self, k) for k in self._scalar_names},
+                "__arrays__": {k: v.copy() for k, v in self._arrays.items()},
+                "__internal__": self._internal_state()}
 
     def _set_fmu_state(self, state):
-        state = dict(state)
-        arrays = state.pop("__arrays__", {})
-        internal = state.pop("__internal__", {})
-        for k, v in arrays.items():
+        for k, v in state["__scalars__"].items():
+            setattr(self, k, v)
+        for k, v in state["__arrays__"].items():
             self._arrays[k][:] = v
-        scalars = {k: v for k, v in state.items() if "[" not in k}
-        super()._set_fmu_state(scalars)
-        self._restore_internal_state(internal)
+        self._restore_internal_state(state["__internal__"])
+        self._parameters_touched = True  # a state may carry other (tunable) parameter values
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        """JSON (floats written by repr: the round trip is bit-identical)."""
+        return json.dumps(state, default=lambda obj: np.asarray(obj).tolist()).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(data: bytes):
+        state = json.loads(data.decode("utf-8"))
+        state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
+        return state
 
     # model description ---------------------------------------------------------------
     def to_xml(self, model_options=None):

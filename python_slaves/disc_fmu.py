@@ -68,6 +68,7 @@ class BrakeDisc(Fmi2Slave):
         self.scalar("n_modes", "output", 0, "Number of disc modes in the model [-]")
         self._time = 0.0
         self._started = False
+        self._probes_dirty = True
 
     def _build(self):
         a = self._arrays
@@ -98,12 +99,23 @@ class BrakeDisc(Fmi2Slave):
         a["w"][:], a["dw"][:], a["v"][:], a["dv"][:] = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
         self.disc_normal_displacement = float(a["w"][nc // 2])
         self.disc_normal_velocity = float(a["dw"][nc // 2])
-        disp, vel = u.probe(a["probe_radius"], a["probe_angle"])
-        a["probe_displacement"][:], a["probe_velocity"][:] = disp, vel
+        self._publish_probes()
         self.n_modes = int(u.n)
         self.publish_modal_state(u.x)
 
+    def set_real(self, vrs, values):
+        super().set_real(vrs, values)
+        self._probes_dirty = True
+
+    def _publish_probes(self) -> None:
+        a = self._arrays
+        disp, vel = self.unit.probe(a["probe_radius"], a["probe_angle"])
+        a["probe_displacement"][:], a["probe_velocity"][:] = disp, vel
+        self._probes_dirty = False
+
     def get_real(self, vrs):
+        if self._probes_dirty and not self._in_init and self.unit is not None:
+            self._publish_probes()
         if self._in_init and not self._check_parameters():
             self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
             self._publish()
@@ -135,12 +147,12 @@ class BrakeDisc(Fmi2Slave):
                                                     self.angle), self._publish()), current_time, step_size)
 
     def _internal_state(self):
-        return {"x": self.unit.x.tolist() if self.unit is not None else [], "time": self._time,
+        return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
                 "started": self._started}
 
     def _restore_internal_state(self, state):
-        if state.get("x"):
-            self.unit.x = np.array(state["x"])
+        if state.get("x") is not None and self.unit is not None:
+            self.unit.x = np.array(state["x"], float)
         self._time = state.get("time", 0.0)
         self._started = state.get("started", self._started)
 

@@ -120,11 +120,11 @@ class BrakePin(Fmi2Slave):
         return self.guarded(lambda: (self.unit.step(step_size, u0, du), self._publish()), current_time, step_size)
 
     def _internal_state(self):
-        return {"x": self.unit.x.tolist() if self.unit is not None else [], "time": self._time,
+        return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
                 "started": self._started}
 
     def _restore_internal_state(self, state):
-        if state.get("x"):
-            self.unit.x = np.array(state["x"])
+        if state.get("x") is not None and self.unit is not None:
+            self.unit.x = np.array(state["x"], float)
         self._time = state.get("time", 0.0)
         self._started = state.get("started", self._started)

@@ -41,7 +41,7 @@ def _sources() -> list[Path]:
     pkg = Path(brakesqueal.__file__).resolve().parent
     files = sorted(p for p in pkg.rglob("*.py") if "__pycache__" not in p.parts)
     files += sorted(pkg.glob("data/*.csv"))
-    return [*sorted(slaves_dir().glob("*.py")), *files]
+    return [*sorted(slaves_dir().glob("*.py")), *sorted(slaves_dir().glob("*.c")), *files]
 
 
 def _source_hash() -> str:
@@ -74,6 +74,8 @@ def build_fmus(out_dir: str | os.PathLike = "fmus", force: bool = False) -> dict
     """Build all FMUs into ``out_dir`` (only when stale unless ``force``); returns their paths."""
     from pythonfmu.builder import FmuBuilder
 
+    from .wrapper import install_wrapper
+
     out = Path(out_dir)
     if not force and not is_stale(out):
         return fmu_paths(out)
@@ -89,6 +91,7 @@ def build_fmus(out_dir: str | os.PathLike = "fmus", force: bool = False) -> dict
         for ident, script in FMU_SLAVES.items():
             built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp / f"{ident}.fmu",
                                                 project_files=[src / "_fmi2.py", staged], **_OPTIONS)
+            install_wrapper(built[ident], ident)  # fmi2Error (not fatal) on invalid parameters
         for ident, path in built.items():
             os.replace(path, out / f"{ident}.fmu")
         (out / _STAMP).write_text(json.dumps({"sources_sha256": digest, "fmus": sorted(FMU_SLAVES)}, indent=2))

@@ -17,6 +17,7 @@ rho h c_n int_b^a R^2 r dr = 1 with c_0 = 2 pi and c_n = pi for n >= 1.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -176,7 +177,8 @@ def _normalise(plate: AnnularPlate, n: int, lam: float, c: np.ndarray) -> np.nda
     return c
 
 
-def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02) -> list[PlateMode]:
+@functools.lru_cache(maxsize=16)  # the same plate is built by the FMUs, the master and the linearization
+def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02) -> tuple[PlateMode, ...]:
     """All (n, m) modes of ``plate`` with natural frequency <= ``max_frequency`` [Hz].
 
     For each n the frequency equation is scanned in lambda = k a with step ``dlam``
@@ -205,4 +207,4 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
                                    b=plate.inner_radius))
         n += 1
     modes.sort(key=lambda md: (md.omega, md.n))
-    return modes
+    return tuple(modes)

@@ -1,0 +1,292 @@
+"""The fmpy co-simulation master: the five FMUs of a scenario under one coupling method.
+
+Start (as the monolithic reference, Sec. 5.4.1): the static equilibrium under the load N
+with the disc at rest, computed from the FMUs' own linearizations (:mod:`.linearize`) and
+handed to the disc and pin FMUs as their initial modal state (parameters q0, dq0). From
+t = 0 the drive turns the disc. Each communication step: the drive's speed, acceleration
+and angle at t go to the disc (the disc FMU ramps the speed with the acceleration over the
+step), the loop disc-pin-contact advances by the chosen method (:mod:`.coupling`), the
+vibrometers' beams at t + H go to the disc's probe points and the measured velocities are
+read back. Results are sampled on the scenario's sample grid (a multiple of H).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..assembly.monolithic import CHANNELS
+from ..components.units import FrictionInterfaceUnit
+from ..errors import NumericalError, ParameterError, check_choice, check_positive
+from ..scenario import Scenario
+from .build import build_fmus
+from .coupling import METHODS, Loop
+from .fmu import FmuInstance
+from .linearize import linear_model_from_fmus, static_state
+from .system import FmuSystem, pin_on_disc_system
+
+__all__ = ["CosimOptions", "CosimResult", "cosimulate"]
+
+_NODE_KINDS = {"disc_y": ("w", "dw", "v", "dv"), "pin_y": ("u_x", "du_x", "u_y", "du_y")}
+
+
+@dataclass(frozen=True)
+class CosimOptions:
+    """Master settings: coupling ``method`` (jacobi, gauss_seidel, implicit), communication
+    step [s], ``hold`` of the implicit method ('foh' linear inputs, 'zoh' end value held),
+    Newton ``tolerance`` on max |f1 - g(y1)| / max |f| and iteration limit."""
+
+    method: str = "implicit"
+    step: float = 5e-6  # [s]
+    stop_time: float | None = None  # [s]; None: the scenario's
+    hold: str = "foh"
+    tolerance: float = 1e-8
+    max_iterations: int = 6
+    with_ldv: bool = True
+    progress: bool = True
+    fmu_dir: str = "fmus"
+    max_force: float = 1e6  # [N] total normal force above which the run is declared diverged
+
+    def __post_init__(self):
+        check_choice("cosim.method", self.method, METHODS)
+        check_positive("cosim.step", self.step, "s")
+        check_choice("cosim.hold", self.hold, ("foh", "zoh"))
+        check_positive("cosim.tolerance", self.tolerance)
+        if self.stop_time is not None:
+            check_positive("cosim.stop_time", self.stop_time, "s")
+
+
+@dataclass
+class CosimResult:
+    """Sampled channels (CHANNELS names), modal coordinates, LDV signals and statistics."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    channels: dict
+    ldv: dict = field(default_factory=dict)
+    residual: np.ndarray = field(default_factory=lambda: np.zeros(0))  # per step
+    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    fmu_calls: dict = field(default_factory=dict)
+    fmu_steps: dict = field(default_factory=dict)
+    wall_time_s: float = 0.0
+    interrupted: bool = False
+    diverged: str = ""
+    contact_lost: bool = False
+    contact_lost_time: float | None = None
+    linear_model_frequency_hz: float = float("nan")
+    linear_model_growth_rate: float = float("nan")
+    n_disc: int = 0
+    n_pin: int = 0
+    nfev: int = 0
+    njev: int = 0
+
+
+def _names(prefix: str, kinds, nc: int) -> list[str]:
+    return [f"{prefix}{k}[{h}]" for k in kinds for h in range(nc)]
+
+
+class _Master:
+    def __init__(self, system: FmuSystem, paths: dict, options: CosimOptions, nc: int):
+        self.system, self.options, self.nc = system, options, nc
+        self.inst = {}
+        try:
+            for inst in system.instances:
+                if inst.model == "LaserVibrometer" and not options.with_ldv:
+                    continue
+                self.inst[inst.name] = FmuInstance(paths[inst.model], inst.name)
+        except BaseException:
+            self.close()
+            raise
+
+    def close(self) -> None:
+        for fmu in self.inst.values():
+            fmu.close()
+        self.inst = {}
+
+    def initialise(self, x0: np.ndarray, nd: int, npin: int) -> None:
+        i = self.inst
+        for inst in self.system.instances:
+            if inst.name in i:
+                i[inst.name].setup(0.0)
+                i[inst.name].set_parameters(inst.parameters)
+        q0 = {"disc": (x0[:nd], x0[nd:2 * nd]), "pin": (x0[2 * nd:2 * nd + npin], x0[2 * nd + npin:])}
+        for name, (q, qd) in q0.items():
+            i[name].set_parameters({**{f"q0[{k}]": v for k, v in enumerate(q)},
+                                    **{f"dq0[{k}]": v for k, v in enumerate(qd)}})
+        for fmu in i.values():
+            fmu.enter_initialization()
+        for fmu in i.values():
+            fmu.exit_initialization()
+
+    def ports(self):
+        i, nc = self.inst, self.nc
+        d = {"fmu": i["disc"], "f": i["disc"].port(_names("", ("f_n", "f_t"), nc)),
+             "df": i["disc"].port(_names("", ("df_n", "df_t"), nc)),
+             "y": i["disc"].port(_names("", _NODE_KINDS["disc_y"], nc)),
+             "drive": i["disc"].port(["speed", "acceleration", "angle"])}
+        p = {"fmu": i["pin"], "f": i["pin"].port(_names("", ("f_x", "f_y"), nc)),
+             "df": i["pin"].port(_names("", ("df_x", "df_y"), nc)),
+             "y": i["pin"].port(_names("", _NODE_KINDS["pin_y"], nc)), "load": i["pin"].port(["static_load"])}
+        c = {"fmu": i["contact"],
+             "in": i["contact"].port(_names("disc.", _NODE_KINDS["disc_y"], nc) + _names("pin.", _NODE_KINDS["pin_y"],
+                                                                                         nc)),
+             "f": i["contact"].port(_names("", ("f_n", "f_t", "f_x", "f_y"), nc)),
+             "tangent": i["contact"].port(_names("", ("mu", "friction_damping"), nc)),
+             "speed": i["contact"].port(["speed"]),
+             "channels": i["contact"].port(["normal_force", "friction_force", "friction_coefficient",
+                                            "relative_velocity", "disc_surface_speed", "min_node_normal_force"])}
+        return d, p, c
+
+
+def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> CosimResult:
+    """Co-simulate ``scenario`` through the FMUs (built into ``options.fmu_dir`` if stale)."""
+    sc = scenario
+    if sc.simulation.initial_state != "rest":
+        raise ParameterError("simulation.initial_state", sc.simulation.initial_state,
+                             "the co-simulation starts from 'rest' (static equilibrium, disc at rest)")
+    stop = sc.simulation.stop_time if options.stop_time is None else options.stop_time
+    h = options.step
+    every = sc.simulation.sample_rate * h
+    stride = int(round(1.0 / every)) if every < 1 else 1
+    if every < 1 and not math.isclose(stride * every, 1.0, rel_tol=1e-9):
+        raise ParameterError("cosim.step", h, f"must divide the sample interval 1/{sc.simulation.sample_rate:g} s")
+    n_steps = int(round(stop / h))
+    paths = build_fmus(options.fmu_dir)
+    system = pin_on_disc_system(sc, with_ldv=options.with_ldv)
+    built = sc.build_system()
+    drive = built.drive
+    lin = linear_model_from_fmus(system, paths, drive.speed(0.0))
+    lam = np.linalg.eigvals(lin.A)
+    top = lam[np.argmax(lam.real)]
+    rest = linear_model_from_fmus(system, paths, 0.0)
+    x0 = static_state(rest, sc.load.static_load)
+    nd, npin = built.nd, built.np_
+    m = _Master(system, paths, options, sc.contact.nodes)
+    try:
+        m.initialise(x0, nd, npin)
+        result = _run(m, built, options, n_steps, stride, nd, npin)
+    finally:
+        m.close()
+    result.linear_model_frequency_hz = float(abs(top.imag) / (2 * np.pi))
+    result.linear_model_growth_rate = float(top.real)
+    return result
+
+
+def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int) -> CosimResult:
+    h = options.step
+    d, p, c = m.ports()
+    unit = FrictionInterfaceUnit(built.contact, built.pin.depth)
+    loop = Loop(d, p, c, unit, options.hold, options.tolerance, options.max_iterations)
+    i = m.inst
+    drive_out = i["drive"].port(["speed", "acceleration", "angle", "load"])
+    disc_ch = i["disc"].port(["disc_normal_displacement", "disc_normal_velocity"])
+    pin_ch = i["pin"].port(["pin_tangential_displacement", "pin_tangential_velocity"])
+    modal = (i["disc"].port([f"q[{k}]" for k in range(nd)] + [f"dq[{k}]" for k in range(nd)]),
+             i["pin"].port([f"q[{k}]" for k in range(npin)] + [f"dq[{k}]" for k in range(npin)]))
+    ldvs = [nm for nm in ("ldv_circular", "ldv_line") if nm in i]
+    beams = [i[nm].port(["beam_radius", "beam_angle"]) for nm in ldvs]
+    probes_in = [i["disc"].port([f"probe_radius[{k}]", f"probe_angle[{k}]"]) for k in range(len(ldvs))]
+    probe_v = [i["disc"].port([f"probe_velocity[{k}]"]) for k in range(len(ldvs))]
+    ldv_in = [i[nm].port(["surface_velocity"]) for nm in ldvs]
+    ldv_out = [i[nm].port(["measured_velocity"]) for nm in ldvs]
+
+    n_samples = n_steps // stride + 1
+    rec = np.zeros((n_samples, 11))
+    Q = np.zeros((n_samples, 2 * (nd + npin)))
+    L = np.zeros((n_samples, len(ldvs)))
+    residual = np.full(n_steps, np.nan)
+    iters = np.zeros(n_steps, int)
+    lost_time = None
+    diverged = ""
+    interrupted = False
+
+    def read_ldv():
+        for b, pi, pv, li, lo, k in zip(beams, probes_in, probe_v, ldv_in, ldv_out, range(len(ldvs))):
+            pi.set(b.get())
+            li.set(pv.get())
+            L[row, k] = lo.get()[0]
+
+    def sample(row_, t_):
+        ch = c["channels"].get()
+        rec[row_] = [t_, *disc_ch.get(), *pin_ch.get(), *ch]
+        Q[row_] = np.concatenate([modal[0].get(), modal[1].get()])
+
+    dr = drive_out.get()
+    d["drive"].set(dr[:3])
+    p["load"].set([dr[3]])
+    c["speed"].set([dr[0]])
+    y = loop.outputs()
+    f = loop.evaluate(y)
+    f_prev = None
+    row = 0
+    if ldvs:
+        read_ldv()
+    sample(0, 0.0)
+    bar = _progress(options, n_steps * h)
+    start = time.perf_counter()
+    t = 0.0
+    try:
+        for k in range(n_steps):
+            t = k * h
+            dr = drive_out.get()
+            d["drive"].set(dr[:3])
+            p["load"].set([dr[3]])
+            i["drive"].step(t, h)
+            speed_end = drive_out.get()[0]
+            for nm in ldvs:
+                i[nm].step(t, h)
+            if options.method == "jacobi":
+                f1, y, rep = loop.jacobi(t, h, f, y, speed_end)
+            elif options.method == "gauss_seidel":
+                f1, y, rep = loop.gauss_seidel(t, h, f, y, speed_end)
+            else:
+                f1, y, rep = loop.implicit(t, h, f, y, speed_end, f_prev)
+            i["contact"].step(t, h)
+            f_prev, f = f, f1
+            residual[k], iters[k] = rep.residual, rep.iterations
+            if (k + 1) % stride == 0:
+                row = (k + 1) // stride
+                if ldvs:
+                    read_ldv()
+                sample(row, (k + 1) * h)
+                pn = rec[row, 5]
+                if not np.isfinite(pn) or abs(pn) > options.max_force:
+                    diverged = (f"total normal force {pn:.4g} N at t = {(k + 1) * h:.6g} s: the coupling diverged "
+                                f"({options.method}, H = {h:g} s)")
+                    break
+                if lost_time is None and rec[row, 10] < 0:
+                    lost_time = (k + 1) * h
+            if bar is not None and (k + 1) % 200 == 0:
+                bar.update(200 * h)
+    except KeyboardInterrupt:
+        interrupted = True
+    except NumericalError as exc:
+        diverged = f"{exc} (at t = {t:.6g} s, {options.method}, H = {h:g} s)"
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - start
+    keep = slice(0, row + 1)
+    rec, Q, L = rec[keep], Q[keep], L[keep]
+    names = ["time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
+             "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
+             "relative_velocity", "disc_surface_speed", "min_node_normal_force"]
+    cols = dict(zip(names, rec.T))  # the columns of ``sample``
+    channels = {n: np.asarray(cols[n]) for n in CHANNELS}
+    qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
+    q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
+    return CosimResult(rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(ldvs)},
+                       residual[:k + 1], iters[:k + 1], {nm: f.calls for nm, f in i.items()},
+                       {nm: f.steps for nm, f in i.items()}, wall, interrupted, diverged, lost_time is not None,
+                       lost_time, n_disc=nd, n_pin=npin)
+
+
+def _progress(options: CosimOptions, total: float):
+    if not options.progress:
+        return None
+    from tqdm import tqdm
+    return tqdm(total=total, unit="s(sim)", desc=f"cosim {options.method} H={options.step:g}",
+                bar_format="{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")

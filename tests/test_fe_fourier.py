@@ -158,3 +158,10 @@ def test_bad_material_and_request():
         solve_fourier(disc_section(AnnularDisc(radial_elements=2)), STEEL_CH3)
     with pytest.raises(ParameterError):
         thesis_table("3.9")
+
+
+def test_fe_modes_refuses_unknown_model(tmp_path):
+    from brakesqueal.fe.report import run_fe_modes
+    with pytest.raises(ParameterError) as exc:
+        run_fe_modes("table3.9", tmp_path / "out")
+    assert exc.value.name == "fe-modes.model" and not (tmp_path / "out").exists()

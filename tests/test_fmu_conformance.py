@@ -1,0 +1,267 @@
+"""Standard conformance of the five FMUs (issue 5, item 2) and a second, independent master.
+
+* fmpy's validation (``fmpy.validation.validate_fmu``) is clean;
+* the XSD check of fmu-manipulation-toolbox (``fmutool -check``: the FMI 2.0 XSD
+  ``fmi2ModelDescription.xsd`` it ships, plus its semantic rules of FMI 2.0.5 §2.2.7-2.2.8)
+  is clean; a deliberately broken copy shows the check can fail;
+* each FMU simulates standalone with fmpy.simulate_fmu and its default parameters;
+* libcosim (libcosimpy; times in integer nanoseconds) runs the system of
+  ``pin_on_disc_system`` from the FMUs alone (no SSP), and its contact normal force
+  follows the monolithic model started from the same state (rest, zero modal state).
+
+Expected values come from the FMI 2.0 standard (schema and rules), the FMUs' documented
+defaults (python_slaves/*.py) and the monolithic reference model
+(brakesqueal.assembly.monolithic, an independent code path for the same equations).
+"""
+import logging
+import math
+import zipfile
+
+import numpy as np
+import pytest
+
+import fmpy
+from fmpy.validation import validate_fmu
+
+from brakesqueal.cosim.build import FMU_SLAVES, build_fmus
+from brakesqueal.cosim.system import pin_on_disc_system
+
+STEP_NS = 1000  # 1 us communication step, in libcosim's integer nanoseconds
+
+
+@pytest.fixture(scope="session")
+def built(tmp_path_factory):
+    """The five FMUs, built once per session into a private folder (~1 s)."""
+    return build_fmus(tmp_path_factory.mktemp("fmus_conformance"))
+
+
+# validation -----------------------------------------------------------------------
+@pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
+def test_fmpy_validation_is_clean(built, ident):
+    assert validate_fmu(str(built[ident])) == []
+
+
+class _Errors(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.ERROR)
+        self.messages = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())
+
+
+def toolbox_check(fmu_path):
+    """fmu-manipulation-toolbox's checks as ``fmutool -input X -check`` runs them:
+    (FMI version the XSD check found, semantic errors, all error messages logged)."""
+    from fmu_manipulation_toolbox.checker import OperationGenericCheck, OperationSemanticCheck
+    from fmu_manipulation_toolbox.operations import FMU
+
+    handler = _Errors()
+    log = logging.getLogger("fmu_manipulation_toolbox")
+    log.addHandler(handler)
+    try:
+        xsd, semantic = OperationGenericCheck(), OperationSemanticCheck()
+        with FMU(str(fmu_path)) as fmu:
+            fmu.apply_operation(xsd)
+            fmu.apply_operation(semantic)
+    finally:
+        log.removeHandler(handler)
+    return xsd.compliant_with_version, semantic.errors, handler.messages
+
+
+@pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
+def test_toolbox_xsd_check_is_clean(built, ident):
+    version, semantic, messages = toolbox_check(built[ident])
+    assert messages == []
+    assert version == "2.0"  # validated against the FMI 2.0 XSD
+    assert semantic == []
+
+
+def test_toolbox_check_catches_a_broken_description(built, tmp_path):
+    """Negative control (a copy edited here, not a build product): an unknown causality
+    violates the XSD (enumeration of causality) and the semantic rules (FMI 2.0 §2.2.7)."""
+    src = built["RigDrive"]
+    broken = tmp_path / "RigDrive.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(broken, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                assert 'causality="input"' not in text  # RigDrive has no inputs
+                text = text.replace('causality="output"', 'causality="sideways"', 1)
+                data = text.encode()
+            zout.writestr(item, data)
+    version, semantic, messages = toolbox_check(broken)
+    assert version is None
+    assert any("sideways" in m for m in messages)
+    assert any("unknown causality 'sideways'" in e for e in semantic)
+
+
+# standalone simulation --------------------------------------------------------------
+def _simulate(path, stop_time=5e-5, step=1e-5, **kw):
+    messages = []
+    res = fmpy.simulate_fmu(str(path), stop_time=stop_time, output_interval=step,
+                            logger=lambda *a: messages.append(a), **kw)
+    errors = [m for m in messages if m[2] >= 3]  # fmi2Error and worse
+    assert errors == []
+    assert len(res) == round(stop_time / step) + 1
+    for col in res.dtype.names:
+        if res.dtype[col].kind == "f":
+            assert np.all(np.isfinite(res[col])), col
+    return res
+
+
+def test_drive_defaults(built):
+    res = _simulate(built["RigDrive"])
+    # defaults (drive_fmu.py): 4 rev/min constant, 98 N dead weight
+    assert res["speed"] == pytest.approx(np.full(len(res), 4 * 2 * math.pi / 60), rel=1e-12)
+    assert np.all(res["acceleration"] == 0.0) and np.all(res["load"] == 98.0)
+    assert res["angle"] == pytest.approx(res["time"] * 4 * 2 * math.pi / 60, rel=1e-12, abs=1e-15)
+
+
+def test_disc_defaults_stay_at_rest(built):
+    """Zero modal state, zero forces (defaults): a linear system at rest stays at rest."""
+    res = _simulate(built["BrakeDisc"], output=["w[6]", "dw[6]", "probe_velocity[0]", "n_modes"])
+    assert np.all(res["w[6]"] == 0.0) and np.all(res["dw[6]"] == 0.0) and np.all(res["probe_velocity[0]"] == 0.0)
+    assert res["n_modes"][-1] > 0
+
+
+def test_pin_defaults_move_under_the_load(built):
+    """The pin's static_load input defaults to 98 N (pin_fmu.py): starting from zero modal
+    state with no contact force, the pin tip accelerates along the load."""
+    res = _simulate(built["BrakePin"])
+    moving = [c for c in res.dtype.names if c.startswith("du_x[")]
+    assert moving and max(abs(res[c][-1]) for c in moving) > 0.0
+
+
+def test_contact_defaults_have_no_force(built):
+    """All motions 0 (defaults): no compression, no contact force at any node."""
+    res = _simulate(built["FrictionInterface"], output=["normal_force", "friction_force", "f_n[0]", "f_n[6]"])
+    for col in ("normal_force", "friction_force", "f_n[0]", "f_n[6]"):
+        assert np.all(res[col] == 0.0), col
+
+
+def test_vibrometer_defaults(built):
+    """Noise-free by default: the measured velocity equals the (zero) surface velocity."""
+    res = _simulate(built["LaserVibrometer"])
+    assert np.all(res["measured_velocity"] == 0.0)
+    assert np.all(np.isfinite(res["beam_radius"])) and np.all(res["beam_radius"] > 0)
+
+
+# libcosim ---------------------------------------------------------------------------
+def libcosim_execution(system, fmus, step_ns=STEP_NS):
+    """A libcosim execution of ``system`` built from the FMUs directly (no SSP): one local
+    slave per instance, the parameters as initial values, the connections as given."""
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_step_size(step_ns)
+    index, refs = {}, {}
+    for inst in system.instances:
+        i = ex.add_local_slave(CosimLocalSlave(str(fmus[inst.model]), inst.name))
+        index[inst.name] = i
+        refs[inst.name] = {v.name.decode(): (v.reference, v.type) for v in ex.slave_variables(i)}
+        for name, value in inst.parameters.items():
+            ref, kind = refs[inst.name][name]
+            if kind == CosimVariableType.STRING.value:
+                ok = ex.string_initial_value(i, ref, value)
+            elif kind == CosimVariableType.BOOLEAN.value:
+                ok = ex.boolean_initial_value(i, ref, value)
+            elif kind == CosimVariableType.INTEGER.value:
+                ok = ex.integer_initial_value(i, ref, value)
+            else:
+                ok = ex.real_initial_value(i, ref, float(value))
+            assert ok, f"{inst.name}.{name}"
+    for start, end in system.connections:
+        (si, sv), (ei, ev) = start.split(".", 1), end.split(".", 1)
+        status = ex.connect_real_variables(index[si], refs[si][sv][0], index[ei], refs[ei][ev][0])
+        assert status == 0, f"{start} -> {end}"  # libcosimc: 0 success, -1 failure
+    return ex, index, refs
+
+
+def run_normal_force(ex, index, refs, steps):
+    """Step ``steps`` times; the contact FMU's normal_force (sum over nodes) and the
+    smallest nodal force after each step, and every real output of the contact and pin."""
+    from libcosimpy.CosimObserver import CosimObserver
+
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    c = index["contact"]
+    wanted = [refs["contact"][k][0] for k in ("normal_force", "min_node_normal_force")]
+    outputs = {name: [r for r, kind in refs[name].values() if kind == 0] for name in ("contact", "pin", "disc")}
+    rows, finite = [], True
+    for _ in range(steps):
+        assert ex.step(1)
+        rows.append(obs.last_real_values(c, wanted))
+    for name, vrs in outputs.items():
+        finite &= all(math.isfinite(v) for v in obs.last_real_values(index[name], vrs))
+    return np.array(rows), finite
+
+
+@pytest.fixture(scope="module")
+def monolithic_from_rest(fig55_scenario):
+    """The monolithic model from the FMUs' default start (zero modal state, load applied
+    at t = 0), sampled at the communication points (1 us), 2 ms."""
+    from brakesqueal.assembly.monolithic import SimulationOptions, simulate
+
+    ps = fig55_scenario.build_system()
+    res = simulate(ps, SimulationOptions(stop_time=2e-3, sample_rate=1e6, chunks=4, progress=False),
+                   x0=np.zeros(2 * ps.n))
+    q0 = ps.static_equilibrium()
+    static = ps.contact_state(0.0, q0, np.zeros_like(q0)).normal_force.sum()
+    return res.channels["normal_force"], static
+
+
+def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic_from_rest):
+    """libcosim's fixed-step master (explicit, zero-order hold) at 1 us for 2 ms.
+
+    Measured (2026-12, this machine): the sum of the nodal normal forces rises from 0 to
+    173 N at ~1.8 ms (the dead weight applied suddenly: the lowest coupled mode is 240 Hz,
+    so 2 ms is half a period and the peak is near twice the static 98.96 N), and differs
+    from the monolithic run by at most 0.27 N; over 20 ms it oscillates about the static
+    value (window mean 99.4 N after the first period; max deviation from monolithic
+    0.9 N). At 10 us the same explicit coupling diverges (1e7 N by 20 ms), at 100 us
+    within 20 steps. The bound used here, 1 % of the peak, is the first-order (O(h))
+    coupling lag measured here with margin; a wrong parameter, a missing or swapped
+    connection, or a lost load gives errors of tens of newtons."""
+    mono, static = monolithic_from_rest
+    system = pin_on_disc_system(fig55_scenario)
+    ex, index, refs = libcosim_execution(system, built)
+    steps = 2000
+    forces, finite = run_normal_force(ex, index, refs, steps)
+    assert ex.status().current_time == steps * STEP_NS
+    assert finite and np.isfinite(forces).all()
+    nf = forces[:, 0]
+    assert static == pytest.approx(98.96, abs=0.01)  # monolithic static equilibrium under 98 N
+    # the load reaches the contact: positive and growing once the pin has moved (50 us)
+    assert np.all(nf[50:] > 0) and nf[-1] > 0.5 * static
+    assert forces[50:, 1].min() > 0  # every node in contact
+    # and it follows the monolithic model from the same start (sample k: t = (k+1) us)
+    ref = mono[1:steps + 1]
+    peak = np.abs(ref).max()
+    assert peak > 1.5 * static  # the dynamic overshoot of the suddenly applied load
+    assert np.abs(nf - ref).max() < 0.01 * peak
+
+
+@pytest.mark.slow
+def test_libcosim_ssp_execution_equals_direct_execution(fig55_scenario, built, tmp_path):
+    """The execution libcosim builds from our SSP package is the same system as the one
+    built here from the FmuSystem: bit-identical contact forces over 300 steps."""
+    from libcosimpy.CosimExecution import CosimExecution
+
+    from brakesqueal.cosim.ssp import write_ssp
+
+    system = pin_on_disc_system(fig55_scenario)
+    steps = 300
+    direct, _ = run_normal_force(*libcosim_execution(system, built), steps)
+    path = write_ssp(system, tmp_path / "sys.ssp", built["RigDrive"].parent, step_size=STEP_NS * 1e-9)
+    ex = CosimExecution.from_ssp_file(str(path))
+    index = {i.name.decode(): i.index for i in ex.slave_infos()}
+    refs = {name: {v.name.decode(): (v.reference, v.type) for v in ex.slave_variables(i)} for name, i in index.items()}
+    from_ssp, finite = run_normal_force(ex, index, refs, steps)
+    assert finite
+    assert np.array_equal(from_ssp, direct)
+    assert direct[-1, 0] > 0

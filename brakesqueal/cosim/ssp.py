@@ -24,6 +24,12 @@ that attribute. The two loaders that matter here differ on it:
   package even with ``validate=False`` (the .ssv files are validated regardless). Write
   ``version="1.0"`` for fmpy.
 
+``fmpy.ssp.simulation.simulate_ssp`` runs such a package with restrictions of its own: it
+ignores the parameter bindings (parameters go only through its ``parameter_set`` argument,
+names ``instance.variable``; it sets Real and Integer values but no Strings, and turns any
+Boolean into True), and every connected input is 0.0 at the first step (so the disc's
+probe radius, fed by the vibrometers, is 0 m and refused: run it without vibrometers).
+
 Parameter names in a parameter set are the FMU variable names (``disc.w[0]`` style names
 of the FrictionInterface included), as both loaders apply them to the component they are
 bound to.

@@ -1,6 +1,7 @@
 """Command line: ``brakesqueal run FILE --out DIR``, ``brakesqueal modes FILE [--json]``,
 ``brakesqueal export-modes FILE --out DIR``, ``brakesqueal linearize FILE --out model.mat|.npz``,
-``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``.
+``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``, ``brakesqueal build-fmus``,
+``brakesqueal cosim FILE --out DIR [--method --step]``.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
@@ -40,6 +41,46 @@ def _cmd_run(args) -> int:
     if summary["interrupted"]:
         print(f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written",
               file=sys.stderr)
+        return 130
+    return 0
+
+
+def _cmd_build_fmus(args) -> int:
+    from .cosim.build import build_fmus, is_stale
+
+    stale = args.force or is_stale(args.out)
+    paths = build_fmus(args.out, force=args.force)
+    for name, path in paths.items():
+        print(f"  {name:18s} {path}")
+    print("built" if stale else "up to date")
+    return 0
+
+
+def _cmd_cosim(args) -> int:
+    from .cosim.master import CosimOptions
+    from .cosim.run import run_cosim
+    from .scenario import load_scenario
+
+    sc = load_scenario(args.file)
+    opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
+                        progress=not args.quiet, fmu_dir=args.fmus)
+    s = run_cosim(sc, args.out, opts, compare=not args.no_compare)
+    c = s["cosimulation"]
+    print(f"scenario {sc.name} co-simulated through 5 FMUs ({c['method']}, H = {c['communication_step_s']:g} s): "
+          f"results in {args.out}")
+    for k in ("squeal_frequency_hz", "growth_rate_per_s", "limit_cycle_amplitude", "contact_lost", "wall_time_s"):
+        print(f"  {k:24s} {s[k]}")
+    lm = c["linear_model_from_fmus"]
+    print(f"  linear model from FMUs   {lm['frequency_hz']:.1f} Hz, Re(lambda) = {lm['growth_rate_per_s']:.2f} 1/s")
+    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, coupling residual max {c['coupling_residual_max']}")
+    a = s.get("agreement_with_monolithic")
+    if a:
+        print("  agreement with the monolithic reference (co-simulation - reference, % of reference):")
+        print(f"    squeal frequency {a['squeal_frequency_pct']:+.3f} %, growth rate {a['growth_rate_pct']:+.2f} %, "
+              f"limit-cycle amplitude {a['limit_cycle_amplitude_pct']:+.2f} %, disc velocity signal max difference "
+              f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak")
+    if s["interrupted"]:
+        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written", file=sys.stderr)
         return 130
     return 0
 
@@ -264,6 +305,15 @@ def _cmd_rotor_stator(args) -> int:
     return 0
 
 
+def _cmd_fe_modes(args) -> int:
+    from .fe.report import run_fe_modes
+
+    summary = run_fe_modes(args.model, args.out)
+    print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})
+    print(f"results in {args.out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="brakesqueal", description="Pin-on-disc brake-squeal models")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -311,10 +361,32 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True)
     p.add_argument("--n", type=int, default=6, help="nodal diameters of the waves to follow (default 6)")
     p.set_defaults(func=_cmd_rotor_stator)
+    p = sub.add_parser("build-fmus", help="build the five FMI 2.0 co-simulation FMUs from python_slaves/ "
+                       "(only when missing or stale)")
+    p.add_argument("--out", default="fmus", help="FMU folder (default fmus/)")
+    p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.set_defaults(func=_cmd_build_fmus)
+    p = sub.add_parser("cosim", help="run a scenario through the five FMUs under the fmpy master "
+                       "(outputs as `run`, plus agreement with the monolithic reference)")
+    p.add_argument("file")
+    p.add_argument("--out", required=True, help="output folder (written atomically)")
+    p.add_argument("--method", default="implicit", help="jacobi, gauss_seidel or implicit (default)")
+    p.add_argument("--step", type=float, default=5e-6, help="communication step [s] (default 5e-6)")
+    p.add_argument("--hold", default="foh", help="implicit method: foh (inputs linear over the step) or zoh")
+    p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
+    p.add_argument("--no-compare", action="store_true", help="skip the monolithic reference run")
+    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_cosim)
     p = sub.add_parser("identify", help="contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)")
     p.add_argument("file")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_identify)
+    p = sub.add_parser("fe-modes", help="3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
+                       "(Tables 3.1-3.4, UFF export, FE pin-on-disc)")
+    p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_fe_modes)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -26,7 +26,8 @@ from .errors import NumericalError
 from .plots import frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram
 from .scenario import Scenario
 
-__all__ = ["run_scenario", "linear_model_summary", "write_timeseries", "ldv_circular_scan", "ldv_line_scan"]
+__all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
+           "ldv_line_scan"]
 
 _MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelope analysis
 
@@ -44,10 +45,11 @@ def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
 
 
 def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 10.0,
-                      radius: float | None = None):
+                      radius: float | None = None, measured: np.ndarray | None = None):
     """What a circular-scanning LDV (thesis Sec. 5.4.1, 7.4.1: 10 Hz scan, same direction as
     the disc) sees over the last scan revolution of the run: returns (times, signal, report)
-    or None when the run is shorter than two revolutions. Default radius: 0.9 a."""
+    or None when the run is shorter than two revolutions. Default radius: 0.9 a.
+    ``measured``: the vibrometer's own signal on ``result.t`` (co-simulation LDV FMU)."""
     from .analysis.ods import nd_content
     from .components.ldv import LDV, CircularScan
 
@@ -59,7 +61,7 @@ def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: flo
     fs = 1.0 / (t[1] - t[0])
     ldv = LDV(CircularScan.from_frequency(radius, scan_hz), sample_rate=fs, disc=system.disc)
     tail = t >= t[-1] - period
-    v = ldv.sample(t[tail], (t, result.qd[:, :system.nd]), system.disc)
+    v = ldv.sample(t[tail], (t, result.qd[:, :system.nd]), system.disc) if measured is None else measured[tail]
     nd = nd_content(t[tail], v, scan_hz, n_max=8, f_centre=f_squeal)
     n = nd.dominant_n
     sb = nd.sidebands
@@ -73,7 +75,7 @@ def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: flo
 
 
 def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 20.0,
-                  order: int = 6, window_s: float = 0.1):
+                  order: int = 6, window_s: float = 0.1, measured: np.ndarray | None = None):
     """Straight-line sinusoidal LDV scan along the radius at the pin (theta = 0), eqs. 7.1-7.7,
     over the last ``window_s`` of the run: the polynomial ODS (order ``order``) from the
     sidebands, against the ODS taken directly from the model (least-squares phasor of the
@@ -90,7 +92,7 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
     ldv = LDV(scan, sample_rate=1.0 / (t[1] - t[0]), disc=system.disc)
     sel = t >= t[-1] - window_s
     qd = result.qd[:, :system.nd]
-    v = ldv.sample(t[sel], (t, qd), system.disc)
+    v = ldv.sample(t[sel], (t, qd), system.disc) if measured is None else measured[sel]
     ods = line_scan_ods(t[sel], v, f_squeal, scan_hz, order)
     w = 2 * np.pi * f_squeal
     basis = np.column_stack([np.cos(w * t[sel]), np.sin(w * t[sel])])
@@ -117,7 +119,6 @@ def write_timeseries(path: Path, result: SimulationResult) -> None:
 
 def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True) -> dict:
     """Run ``scenario`` and write its results to ``out_dir``; returns the summary."""
-    out_dir = Path(out_dir)
     t_start = time.perf_counter()
     system = scenario.build_system()
     options = scenario.simulation_options(progress)
@@ -125,6 +126,18 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
     if scenario.simulation.initial_state == "sliding":
         x0 = system.sliding_initial_state()
     result = simulate(system, options, x0)
+    solver = {"method": options.method, "rtol": options.rtol, "nfev": result.nfev, "njev": result.njev,
+              "integration_wall_time_s": result.wall_time_s, "interrupted": result.interrupted}
+    return write_results(scenario, system, result, out_dir, solver, t_start)
+
+
+def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResult, out_dir: str | Path,
+                  solver: dict, t_start: float, extra: dict | None = None, ldv: dict | None = None) -> dict:
+    """Analyse a run (monolithic or co-simulated) and write the folder described in the
+    module docstring; ``ldv`` may hold measured signals 'ldv_circular' / 'ldv_line' on
+    ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary."""
+    out_dir = Path(out_dir)
+    ldv = ldv or {}
     ch = result.channels
     if ch["time"].size < _MIN_SAMPLES:
         raise NumericalError(f"the run stopped at t = {ch['time'][-1]:.4g} s with {ch['time'].size} samples "
@@ -138,8 +151,8 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
     tail = ch["time"] >= ch["time"][-1] * 0.5  # after the build-up
     _, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
                                 min(0.05, 0.125 * ch["time"][-1] * 0.5))
-    ldv = ldv_circular_scan(system, result, metrics.squeal_frequency_hz)
-    line = ldv_line_scan(system, result, metrics.squeal_frequency_hz)
+    circ = ldv_circular_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_circular"))
+    line = ldv_line_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_line"))
     summary = {
         "scenario": scenario.name,
         "squeal_frequency_hz": metrics.squeal_frequency_hz,
@@ -157,24 +170,24 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
         "velocity_reversal": bool(np.any(ch["relative_velocity"][n0:] < 0)),
         "pin_velocity_max_over_disc_speed": float(np.max(pin_v[n0:]) / np.mean(ch["disc_surface_speed"][n0:])),
         "linear_model": linear,
-        "ldv_circular_scan": None if ldv is None else ldv[2],
+        "ldv_circular_scan": None if circ is None else circ[2],
         "ldv_line_scan": None if line is None else line[0],
         "wall_time_s": None,
-        "solver": {"method": options.method, "rtol": options.rtol, "nfev": result.nfev, "njev": result.njev,
-                   "integration_wall_time_s": result.wall_time_s, "interrupted": result.interrupted},
+        "solver": solver,
         "system": system.describe(),
         "pin_clamp": [{"plane": p, "translation_N_per_m": f.translation, "rotation_Nm_per_rad": f.rotation,
                        "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz}
                       for p, f in zip("yz", system.pin.clamp_fits)],
     }
+    summary.update(extra or {})
     with atomic_folder(out_dir) as tmp:
         write_timeseries(tmp / "timeseries.csv", result)
         (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
         title = f"{scenario.name}: {scenario.description}"[:110]
         plot_fig5_5(result, summary, tmp / "fig5_5.png", title=title)
         plot_spectrogram(result, summary, tmp / "spectrogram.png", title=title)
-        if ldv is not None:
-            plot_ldv_spectrum(ldv[0], ldv[1], summary, tmp / "ldv_circular_scan.png", title=title)
+        if circ is not None:
+            plot_ldv_spectrum(circ[0], circ[1], summary, tmp / "ldv_circular_scan.png", title=title)
         if line is not None:
             plot_line_scan_ods(line[1], summary, tmp / "ldv_line_scan_ods.png", title=title)
         summary["wall_time_s"] = time.perf_counter() - t_start

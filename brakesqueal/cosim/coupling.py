@@ -20,13 +20,17 @@ f = g(y, Omega) = [f_d, f_p] drive them back. Over a communication step H:
   :meth:`FrictionInterfaceUnit.jacobian`). Each iteration rolls both bodies back
   (fmi2SetFMUstate) and repeats the step; the per-step residual max |R| / max |f| is
   recorded. With FOH the scheme is the trapezoidal rule on the coupling (A-stable,
-  second order); the bodies themselves are stepped exactly.
+  second order); the bodies themselves are stepped exactly. Near stick (V ~ 1e-3) the
+  friction slope changes sign within a tiny velocity range and the pin tip's local time
+  constant drops to ~0.1-1 us: the step's interface equation then may have no solution;
+  such a step is rolled back and redone in sub-steps (H/4, recursively to H/64).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import optimize
 
 from ..errors import NumericalError
 
@@ -52,8 +56,11 @@ class Loop:
         self.tolerance = tolerance
         self.max_iterations = max_iterations
         self.nd_f = disc["f"].n
-        self._S = None
-        self._S_h = None
+        self._S: dict = {}
+        self.accept = 1e-6  # relative interface residual accepted without splitting the step
+        self.split = 4
+        self.max_depth = 3
+        self.substeps = 0
         self._state_d = None
         self._state_p = None
 
@@ -134,38 +141,57 @@ class Loop:
         return S
 
     def _solve_interface(self, f1p, y1p, S, scale):
-        """Newton on R(f1) = f1 - g(y1p + S (f1 - f1p)) with contact-FMU evaluations only
-        (the bodies are linear in their inputs), backtracking on max |R|."""
+        """Solve R(f1) = f1 - g(y1p + S (f1 - f1p)) = 0 with contact-FMU evaluations only
+        (the bodies are linear in their inputs): Newton with backtracking on |R|_2; where
+        the friction law bends sharply (near stick, V ~ 1e-3) and Newton stalls, MINPACK's
+        trust-region hybrid method (scipy ``root``, method 'hybr') with the same Jacobian."""
+        evals = [0]
+        I = np.eye(f1p.size)
+
+        def fun(f1):
+            evals[0] += 1
+            g, J = self.evaluate(y1p + S @ (f1 - f1p), with_tangent=True)
+            return f1 - g, I - J @ S
+
         f1 = f1p.copy()
-        g, J = self.evaluate(y1p, with_tangent=True)
-        R = f1 - g
-        res = float(np.max(np.abs(R))) / scale
-        evals = 1
-        I = np.eye(f1.size)
-        for _ in range(self.max_iterations * 4):
-            if res <= self.tolerance:
-                break
-            d = np.linalg.solve(I - J @ S, R)
+        R, M = fun(f1)
+        norm = float(np.linalg.norm(R))
+        for _ in range(8):
+            if float(np.max(np.abs(R))) / scale <= self.tolerance:
+                return f1, evals[0]
+            d = np.linalg.solve(M, R)
             lam = 1.0
             while True:
-                trial = f1 - lam * d
-                g_t, J_t = self.evaluate(y1p + S @ (trial - f1p), with_tangent=True)
-                evals += 1
-                R_t = trial - g_t
-                res_t = float(np.max(np.abs(R_t))) / scale
-                if res_t < res or lam < 1e-3:
+                R_t, M_t = fun(f1 - lam * d)
+                n_t = float(np.linalg.norm(R_t))
+                if n_t < (1.0 - 1e-4 * lam) * norm or lam < 1e-2:
                     break
                 lam *= 0.5
-            f1, R, J, res = trial, R_t, J_t, res_t
-        return f1, evals
+            if n_t >= norm:
+                break
+            f1, R, M, norm = f1 - lam * d, R_t, M_t, n_t
+        if float(np.max(np.abs(R))) / scale > self.tolerance:
+            cache = {}
+
+            def res(x):
+                cache["x"], (cache["R"], cache["M"]) = x.copy(), fun(x)
+                return cache["R"]
+
+            def jac(x):
+                return cache["M"] if "x" in cache and np.array_equal(cache["x"], x) else fun(x)[1]
+
+            sol = optimize.root(res, f1, jac=jac, method="hybr",
+                                options={"xtol": 1e-13, "maxfev": 400})
+            f1 = sol.x
+        return f1, evals[0]
 
     def implicit(self, t, h, f0, y0, speed_end, f_prev=None):
         """Predictor step with extrapolated forces, interface Newton on the bodies' linear
         response, corrector step from the rolled-back state; repeated (outer iterations)
         only when the bodies' actual response differs from the linear prediction."""
-        if self._S is None or self._S_h != h:
-            self._S, self._S_h = self.compliance(t, h, f0), h
-        S = self._S
+        if h not in self._S:
+            self._S[h] = self.compliance(t, h, f0)
+        S = self._S[h]
         f1p = f0 if f_prev is None else 2.0 * f0 - f_prev  # linear extrapolation
         self._save()
         self.contact["speed"].set([speed_end])
@@ -186,5 +212,28 @@ class Loop:
             f1p, y1p = f1, y1  # the bodies are not exactly linear (mistuned disc): iterate
         return g, y1, StepReport(outer + 1, res)
 
+    def implicit_adaptive(self, t, h, f0, y0, speed, f_prev=None, depth: int = 0):
+        """:meth:`implicit`; a step whose interface equation has no solution within
+        ``accept`` (near stick the friction law's slope changes sign within dV ~ 1e-3 and
+        the pin tip's local time constant falls to ~0.1-1 us, below H) is rolled back and
+        redone as ``split`` sub-steps, recursively down to H / split**max_depth.
+        ``speed(tau)`` gives (Omega, dOmega/dt, angle) at t + tau for the disc inputs."""
+        g, y1, rep = self.implicit(t, h, f0, y0, speed(h)[0], f_prev)
+        if rep.residual <= self.accept or depth >= self.max_depth:
+            return g, y1, rep
+        self._restore()
+        hs = h / self.split
+        f_a, y_a, fp = f0, y0, None
+        its, worst = 0, 0.0
+        for j in range(self.split):
+            self.disc["drive"].set(speed(j * hs))
+            g_a, y_a, r = self.implicit_adaptive(t + j * hs, hs, f_a, y_a, lambda tau, o=j * hs: speed(o + tau),
+                                                 fp, depth + 1)
+            fp, f_a = f_a, g_a
+            its += r.iterations
+            worst = max(worst, r.residual)
+        self.substeps += self.split
+        return f_a, y_a, StepReport(its, worst)
+
     def refresh_compliance(self) -> None:
-        self._S = None
+        self._S = {}

@@ -80,6 +80,7 @@ class CosimResult:
     linear_model_growth_rate: float = float("nan")
     n_disc: int = 0
     n_pin: int = 0
+    substeps: int = 0  # extra sub-steps of the implicit method near stick
     nfev: int = 0
     njev: int = 0
 
@@ -144,9 +145,6 @@ class _Master:
 def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> CosimResult:
     """Co-simulate ``scenario`` through the FMUs (built into ``options.fmu_dir`` if stale)."""
     sc = scenario
-    if sc.simulation.initial_state != "rest":
-        raise ParameterError("simulation.initial_state", sc.simulation.initial_state,
-                             "the co-simulation starts from 'rest' (static equilibrium, disc at rest)")
     stop = sc.simulation.stop_time if options.stop_time is None else options.stop_time
     h = options.step
     every = sc.simulation.sample_rate * h
@@ -161,9 +159,11 @@ def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> Co
     lin = linear_model_from_fmus(system, paths, drive.speed(0.0))
     lam = np.linalg.eigvals(lin.A)
     top = lam[np.argmax(lam.real)]
-    rest = linear_model_from_fmus(system, paths, 0.0)
-    x0 = static_state(rest, sc.load.static_load)
     nd, npin = built.nd, built.np_
+    if sc.simulation.initial_state == "rest":
+        x0 = static_state(linear_model_from_fmus(system, paths, 0.0), sc.load.static_load)
+    else:
+        x0 = _sliding_state(lin, sc, nd, npin)
     m = _Master(system, paths, options, sc.contact.nodes)
     try:
         m.initialise(x0, nd, npin)
@@ -173,6 +173,19 @@ def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> Co
     result.linear_model_frequency_hz = float(abs(top.imag) / (2 * np.pi))
     result.linear_model_growth_rate = float(top.real)
     return result
+
+
+def _sliding_state(lin, sc: Scenario, nd: int, npin: int, perturbation: float = 1e-6) -> np.ndarray:
+    """Steady sliding equilibrium (friction mu(V = 1) acting) plus a pin-tip velocity
+    ``perturbation`` [m/s] in the sliding direction at the contact centre, as
+    :meth:`PinOnDisc.sliding_initial_state`, from the FMUs' linear model."""
+    x = static_state(lin, sc.load.static_load)
+    c = sc.contact.nodes // 2
+    a = math.radians(sc.contact.inclination_deg)
+    rows = [lin.outputs.index(f"pin.du_x[{c}]"), lin.outputs.index(f"pin.du_y[{c}]")]
+    row = (math.sin(a) * lin.C[rows[0]] + math.cos(a) * lin.C[rows[1]])[2 * nd + npin:]
+    x[2 * nd + npin:] = perturbation * row / (row @ row)
+    return x
 
 
 def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int) -> CosimResult:
@@ -243,7 +256,10 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
             elif options.method == "gauss_seidel":
                 f1, y, rep = loop.gauss_seidel(t, h, f, y, speed_end)
             else:
-                f1, y, rep = loop.implicit(t, h, f, y, speed_end, f_prev)
+                sp, acc, ang = dr[:3]
+                f1, y, rep = loop.implicit_adaptive(
+                    t, h, f, y, lambda tau, sp=sp, acc=acc, ang=ang: (sp + acc * tau, acc,
+                                                                       ang + sp * tau + 0.5 * acc * tau * tau), f_prev)
             i["contact"].step(t, h)
             f_prev, f = f, f1
             residual[k], iters[k] = rep.residual, rep.iterations
@@ -281,7 +297,7 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
     return CosimResult(rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(ldvs)},
                        residual[:k + 1], iters[:k + 1], {nm: f.calls for nm, f in i.items()},
                        {nm: f.steps for nm, f in i.items()}, wall, interrupted, diverged, lost_time is not None,
-                       lost_time, n_disc=nd, n_pin=npin)
+                       lost_time, n_disc=nd, n_pin=npin, substeps=loop.substeps)
 
 
 def _progress(options: CosimOptions, total: float):

@@ -1,0 +1,76 @@
+"""``brakesqueal cosim FILE``: a scenario through the FMUs, written like ``brakesqueal run``,
+with its agreement with the monolithic reference (the same scenario integrated by
+:func:`brakesqueal.assembly.monolithic.simulate`)."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.signals import squeal_metrics
+from ..assembly.monolithic import SimulationResult, simulate
+from ..errors import NumericalError
+from ..runner import write_results
+from ..scenario import Scenario
+from .master import CosimOptions, CosimResult, cosimulate
+
+__all__ = ["run_cosim", "agreement", "as_simulation_result"]
+
+
+def as_simulation_result(r: CosimResult) -> SimulationResult:
+    return SimulationResult(r.t, r.q, r.qd, r.channels, 0, 0, r.wall_time_s, r.interrupted, r.contact_lost,
+                            r.contact_lost_time)
+
+
+def agreement(cosim: dict, reference: dict, t_ref: np.ndarray, v_ref: np.ndarray, t: np.ndarray,
+              v: np.ndarray) -> dict:
+    """Relative differences [%] of the headline numbers and of the disc velocity signal
+    (max over the run, relative to the reference's maximum)."""
+    def pct(a, b):
+        return float(100.0 * (a - b) / abs(b)) if b else float("nan")
+
+    vi = np.interp(t, t_ref, v_ref)
+    return {"squeal_frequency_pct": pct(cosim["squeal_frequency_hz"], reference["squeal_frequency_hz"]),
+            "growth_rate_pct": pct(cosim["growth_rate_per_s"], reference["growth_rate_per_s"]),
+            "limit_cycle_amplitude_pct": pct(cosim["limit_cycle_amplitude"], reference["limit_cycle_amplitude"]),
+            "disc_velocity_max_difference_pct": float(100.0 * np.max(np.abs(v - vi)) / np.max(np.abs(v_ref))),
+            "reference": {k: reference[k] for k in ("squeal_frequency_hz", "growth_rate_per_s",
+                                                     "limit_cycle_amplitude")}}
+
+
+def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = CosimOptions(),
+              compare: bool = True) -> dict:
+    """Co-simulate, compare (optionally) and write; returns the summary."""
+    t_start = time.perf_counter()
+    r = cosimulate(scenario, options)
+    if r.diverged:
+        raise NumericalError(f"co-simulation failed: {r.diverged}; nothing written")
+    system = scenario.build_system()
+    res = as_simulation_result(r)
+    finite = r.residual[np.isfinite(r.residual)]
+    info = {"method": options.method, "communication_step_s": options.step, "hold": options.hold,
+            "newton_tolerance": options.tolerance, "fmu_calls": r.fmu_calls, "fmu_steps": r.fmu_steps,
+            "body_steps_per_communication_step": float(np.mean(r.iterations)) if r.iterations.size else None,
+            "coupling_residual_max": float(finite.max()) if finite.size else None,
+            "coupling_residual_p99": float(np.percentile(finite, 99)) if finite.size else None,
+            "adaptive_substeps": r.substeps,
+            "loop_wall_time_s": r.wall_time_s,
+            "linear_model_from_fmus": {"frequency_hz": r.linear_model_frequency_hz,
+                                       "growth_rate_per_s": r.linear_model_growth_rate}}
+    extra = {"cosimulation": info}
+    if compare:
+        ref = simulate(system, scenario.simulation_options(options.progress),
+                       system.sliding_initial_state() if scenario.simulation.initial_state == "sliding" else None)
+        m = squeal_metrics(ref.channels["time"], ref.channels["disc_normal_velocity"])
+        mine = squeal_metrics(r.channels["time"], r.channels["disc_normal_velocity"])
+        reference = {"squeal_frequency_hz": m.squeal_frequency_hz, "growth_rate_per_s": m.growth_rate_per_s,
+                     "limit_cycle_amplitude": m.limit_cycle_amplitude}
+        cos = {"squeal_frequency_hz": mine.squeal_frequency_hz, "growth_rate_per_s": mine.growth_rate_per_s,
+               "limit_cycle_amplitude": mine.limit_cycle_amplitude}
+        extra["agreement_with_monolithic"] = agreement(cos, reference, ref.t, ref.channels["disc_normal_velocity"],
+                                                       r.t, r.channels["disc_normal_velocity"])
+        extra["agreement_with_monolithic"]["reference_wall_time_s"] = ref.wall_time_s
+    solver = {"method": f"co-simulation ({options.method})", "communication_step_s": options.step,
+              "interrupted": r.interrupted}
+    return write_results(scenario, system, res, out_dir, solver, t_start, extra, r.ldv)

@@ -3,12 +3,15 @@
 Thin: variables only; all numbers come from ``brakesqueal.components.units.DiscUnit``."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import _fmi2
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
+from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.units import DiscUnit
 from brakesqueal.scenario import parse_scenario
 
@@ -77,6 +80,13 @@ class BrakeDisc(Fmi2Slave):
         disc = {k: getattr(self, k) for k in ("outer_radius", "inner_radius", "thickness", "youngs_modulus",
                                               "density", "poisson_ratio", "max_frequency", "damping_ratio",
                                               "tangential_coupling", "modal_file")}
+        for k, m in enumerate(a["mistuning_mass"]):
+            if m != 0.0:  # validate each used slot under its own variable names
+                self.parse(lambda k=k, m=m: MistuningMass(float(m), float(a["mistuning_radius"][k]),
+                                                          math.radians(float(a["mistuning_angle_deg"][k]))),
+                           None, {"disc.mistuning.mass": f"mistuning_mass[{k}]",
+                                  "disc.mistuning.radius": f"mistuning_radius[{k}]",
+                                  "disc.mistuning.angle": f"mistuning_angle_deg[{k}]"})
         disc["mistuning"] = masses
         sc = self.parse(parse_scenario, {"disc": disc, "contact": {"radius": self.contact_radius, "nodes": self.nodes},
                                          "pin": {"depth": self.contact_face_length}},

@@ -163,9 +163,7 @@ def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
     ("RigDrive", {"profile": "1 4; 0 5"}, "RigDrive: profile = (1.0, 0.0) is invalid: times must start at 0 and "
      "increase strictly"),
     ("LaserVibrometer", {"noise_std": -1.0}, "LaserVibrometer: noise_std = -1.0 is invalid"),
-    pytest.param("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid",
-                 marks=pytest.mark.xfail(reason="slave names the scenario key 'mistuning.mass', not the FMU "
-                                                "variable 'mistuning_mass[0]' (python_slaves/disc_fmu.py)")),
+    ("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid"),
 ])
 def test_more_invalid_values(unpacked, ident, values, message):
     host = Host(unpacked, ident)

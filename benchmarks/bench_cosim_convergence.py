@@ -1,0 +1,172 @@
+"""Convergence study of the co-simulation (issue 5): the default squeal scenario (Fig. 5.5
+case) through the five FMUs, at several communication steps H with each coupling method,
+against the monolithic reference run in the same process (LSODA, rtol 1e-7, analytic
+Jacobian) and the CEA eigenvalue of the same scenario.
+
+The run starts from the steady sliding equilibrium (``initial_state = "sliding"``, 1e-6 m/s
+pin-tip perturbation): from there the build-up grows at the linearised rate (the monolithic
+model matches the CEA eigenvalue to 0.5 %), so the growth rate can be judged against the
+eigenvalue; it then saturates into the limit cycle by ~0.2 s. Metrics, as ``brakesqueal
+run`` computes them (``analysis.signals.squeal_metrics`` on the disc velocity at the
+contact centre): squeal frequency error against the monolithic run, growth-rate error
+against the CEA eigenvalue, limit-cycle amplitude error against the monolithic run, FMU
+calls and wall time. "Accurate" = frequency within 0.2 %, growth within 5 %, amplitude
+within 3 % (the issue's goal).
+
+Usage: ``python benchmarks/bench_cosim_convergence.py [--stop-time 0.5] [--quick]``.
+Writes ``benchmarks/results/cosim_convergence.json`` (updated after every run) and
+``.png``; prints a table and ends with one ``RESULT`` line.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from brakesqueal.analysis.signals import squeal_metrics
+from brakesqueal.assembly.monolithic import simulate
+from brakesqueal.cosim.master import CosimOptions, cosimulate
+from brakesqueal.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "results"
+GRID = {"jacobi": (0.5e-6, 1e-6, 2e-6, 5e-6), "gauss_seidel": (1e-6, 2e-6, 5e-6),
+        "implicit": (5e-6, 10e-6, 20e-6, 50e-6)}
+QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (10e-6, 50e-6)}
+GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # issue 5
+
+
+def _metrics(t, v):
+    m = squeal_metrics(t, v)
+    return {"frequency_hz": m.squeal_frequency_hz, "growth_per_s": m.growth_rate_per_s,
+            "amplitude": m.limit_cycle_amplitude}
+
+
+def _pct(a, b):
+    return None if a is None or b is None else float(100.0 * (a - b) / abs(b))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--stop-time", type=float, default=0.5)
+    ap.add_argument("--quick", action="store_true", help="fewer steps (for a look, not the record)")
+    ap.add_argument("--max-wall", type=float, default=900.0, help="skip a run projected to take longer [s]")
+    args = ap.parse_args(argv)
+    sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
+    sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, initial_state="sliding",
+                                                                stop_time=args.stop_time))
+    system = sc.build_system()
+    OUT.mkdir(parents=True, exist_ok=True)
+    record = {"scenario": "fig5_5_tuned, initial_state = sliding", "stop_time_s": args.stop_time, "runs": []}
+    t0 = time.perf_counter()
+    ref = simulate(system, sc.simulation_options(progress=False), system.sliding_initial_state())
+    ref_wall = time.perf_counter() - t0
+    rm = _metrics(ref.t, ref.channels["disc_normal_velocity"])
+    lam, _ = system.eigenvalues(float(system.contact.friction.mu(np.array(1.0))), speed=system.drive.speed(0.0))
+    cea = lam[np.argmax(lam.real)]
+    record["reference"] = {**rm, "wall_time_s": ref_wall, "rhs_calls": ref.nfev,
+                           "cea_growth_per_s": float(cea.real), "cea_frequency_hz": float(abs(cea.imag) / 2 / np.pi),
+                           "growth_vs_cea_pct": _pct(rm["growth_per_s"], float(cea.real))}
+    print(f"monolithic: {rm['frequency_hz']:.2f} Hz, growth {rm['growth_per_s']:.2f} 1/s "
+          f"(CEA {cea.real:.2f}), amplitude {rm['amplitude']:.5f} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
+    grid = QUICK if args.quick else GRID
+    path = OUT / "cosim_convergence.json"
+    for method, steps in grid.items():
+        for h in steps:
+            n_steps = args.stop_time / h
+            per_step = {"jacobi": 1.0e-3, "gauss_seidel": 1.2e-3, "implicit": 2.0e-3}[method]
+            if n_steps * per_step > args.max_wall:
+                row = {"method": method, "step_s": h, "skipped": f"projected {n_steps * per_step:.0f} s"}
+                record["runs"].append(row)
+                print(f"{method:13s} H = {h * 1e6:5.1f} us: skipped ({row['skipped']})")
+                continue
+            w0 = time.perf_counter()
+            r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
+                                            fmu_dir=str(ROOT / "fmus")))
+            wall = time.perf_counter() - w0
+            row = {"method": method, "step_s": h, "wall_time_s": wall, "fmu_calls": int(sum(r.fmu_calls.values())),
+                   "substeps": r.substeps, "diverged": r.diverged or None}
+            if not r.diverged and r.t.size > 2000:
+                m = _metrics(r.t, r.channels["disc_normal_velocity"])
+                row.update(m)
+                row["frequency_pct"] = _pct(m["frequency_hz"], rm["frequency_hz"])
+                row["growth_pct"] = _pct(m["growth_per_s"], float(cea.real))
+                row["amplitude_pct"] = _pct(m["amplitude"], rm["amplitude"])
+                row["accurate"] = all(row[k] is not None and abs(row[k]) <= v for k, v in GOAL.items())
+            else:
+                row["accurate"] = False
+            record["runs"].append(row)
+            path.write_text(json.dumps(record, indent=2))
+            print(_line(row), flush=True)
+    best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
+            for m in grid}
+    imp = [r for r in record["runs"] if r["method"] == "implicit" and r.get("accurate")]
+    fastest = min(imp, key=lambda r: r["wall_time_s"]) if imp else None
+    j_small = min(grid["jacobi"])
+    ratio = (best["implicit"] / (best["jacobi"] or j_small)) if best["implicit"] else 0.0
+    record["summary"] = {"largest_accurate_step_s": best, "step_ratio_implicit_over_jacobi": ratio,
+                         "jacobi_accurate_at_any_tested_step": best["jacobi"] is not None,
+                         "implicit_wall_time_s_at_largest_accurate_step":
+                             next((r["wall_time_s"] for r in imp if r["step_s"] == best["implicit"]), None)}
+    path.write_text(json.dumps(record, indent=2))
+    _plot(record, OUT / "cosim_convergence.png")
+    print(f"largest accurate step: {best}; implicit / jacobi step ratio >= {ratio:.0f}"
+          + ("" if best["jacobi"] else f" (jacobi accurate at no tested step; ratio taken against {j_small:g} s)"))
+    print("RESULT " + " ".join([
+        f"reference_s={ref_wall:.1f}",
+        f"implicit_best_step_us={(best['implicit'] or 0) * 1e6:.1f}",
+        f"jacobi_best_step_us={(best['jacobi'] or 0) * 1e6:.1f}",
+        f"step_ratio={ratio:.1f}",
+        f"implicit_wall_s={fastest['wall_time_s'] if fastest else float('nan'):.1f}",
+        f"implicit_frequency_err_pct={fastest['frequency_pct'] if fastest else float('nan'):.3f}",
+        f"implicit_growth_err_pct={fastest['growth_pct'] if fastest else float('nan'):.2f}",
+        f"implicit_amplitude_err_pct={fastest['amplitude_pct'] if fastest else float('nan'):.2f}"]))
+    return 0
+
+
+def _line(row: dict) -> str:
+    if row.get("diverged"):
+        return f"{row['method']:13s} H = {row['step_s'] * 1e6:5.1f} us: DIVERGED ({row['diverged'][:90]})"
+    return (f"{row['method']:13s} H = {row['step_s'] * 1e6:5.1f} us: f {row['frequency_pct']:+.3f} %  "
+            f"growth {row['growth_pct'] if row['growth_pct'] is not None else float('nan'):+.2f} %  "
+            f"amplitude {row['amplitude_pct']:+.2f} %  calls {row['fmu_calls']}  {row['wall_time_s']:.1f} s"
+            f"{'  ACCURATE' if row['accurate'] else ''}")
+
+
+def _plot(record: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
+    keys = [("frequency_pct", "squeal frequency error [%]", GOAL["frequency_pct"]),
+            ("growth_pct", "growth-rate error vs CEA [%]", GOAL["growth_pct"]),
+            ("amplitude_pct", "limit-cycle amplitude error [%]", GOAL["amplitude_pct"]),
+            ("wall_time_s", "wall time [s]", None)]
+    for ax, (key, label, goal) in zip(axes, keys):
+        for method, mark in (("jacobi", "o-"), ("gauss_seidel", "s-"), ("implicit", "^-")):
+            rows = [r for r in record["runs"] if r["method"] == method and r.get(key) is not None]
+            if rows:
+                ax.loglog([r["step_s"] * 1e6 for r in rows], [max(abs(r[key]), 1e-4) for r in rows], mark,
+                          label=method)
+            div = [r for r in record["runs"] if r["method"] == method and r.get("diverged")]
+            for r in div:
+                ax.axvline(r["step_s"] * 1e6, color="r", lw=0.6, ls=":")
+        if goal:
+            ax.axhline(goal, color="k", lw=0.8, ls="--")
+        ax.set_xlabel("communication step H [us]")
+        ax.set_title(label, fontsize=9)
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Co-simulation of the Fig. 5.5 squeal case through five FMUs (dotted red: diverged)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

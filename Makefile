@@ -1,4 +1,5 @@
-# Two entry points (see README): `make demo` runs the default scenario end to end,
+# Two entry points (see README): `make demo` runs the default scenario end to end through
+# the five FMUs under the co-simulation master (FMUs built when missing or stale),
 # `make test` runs the test suite. Both create or reuse the virtual environment .venv.
 PYTHON ?= python3
 VENV := .venv
@@ -16,9 +17,10 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/brakesqueal run scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
+	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
 
 test: $(STAMP)
+	$(BIN)/brakesqueal build-fmus
 	$(BIN)/python -m pytest -q
 
 clean:

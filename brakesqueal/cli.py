@@ -1,7 +1,7 @@
 """Command line: ``brakesqueal run FILE --out DIR``, ``brakesqueal modes FILE [--json]``,
 ``brakesqueal export-modes FILE --out DIR``, ``brakesqueal linearize FILE --out model.mat|.npz``,
 ``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``, ``brakesqueal build-fmus``,
-``brakesqueal cosim FILE --out DIR [--method --step]``.
+``brakesqueal cosim FILE --out DIR [--method --step]``, ``brakesqueal export-ssp FILE --out X.ssp``.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
@@ -53,6 +53,20 @@ def _cmd_build_fmus(args) -> int:
     for name, path in paths.items():
         print(f"  {name:18s} {path}")
     print("built" if stale else "up to date")
+    return 0
+
+
+def _cmd_export_ssp(args) -> int:
+    from .cosim.build import build_fmus
+    from .cosim.ssp import write_ssp
+    from .cosim.system import pin_on_disc_system
+    from .scenario import load_scenario
+
+    sc = load_scenario(args.file)
+    build_fmus(args.fmus)
+    path = write_ssp(pin_on_disc_system(sc), args.out, args.fmus, version=args.version, start_time=0.0,
+                     stop_time=sc.simulation.stop_time, step_size=args.step)
+    print(f"SSP {args.version} package of {sc.name} (6 FMU instances): {path}")
     return 0
 
 
@@ -371,13 +385,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("file")
     p.add_argument("--out", required=True, help="output folder (written atomically)")
     p.add_argument("--method", default="implicit", help="jacobi, gauss_seidel or implicit (default)")
-    p.add_argument("--step", type=float, default=5e-6, help="communication step [s] (default 5e-6)")
+    p.add_argument("--step", type=float, default=1e-5, help="communication step [s] (default 1e-5)")
     p.add_argument("--hold", default="foh", help="implicit method: foh (inputs linear over the step) or zoh")
     p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
     p.add_argument("--no-compare", action="store_true", help="skip the monolithic reference run")
     p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_cosim)
+    p = sub.add_parser("export-ssp", help="write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)")
+    p.add_argument("file")
+    p.add_argument("--out", required=True, help="package file, .ssp")
+    p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
+                   "(fmpy.ssp validates only 1.x); same content")
+    p.add_argument("--step", type=float, default=1e-5, help="fixed communication step for libcosim [s]")
+    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+    p.set_defaults(func=_cmd_export_ssp)
     p = sub.add_parser("identify", help="contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)")
     p.add_argument("file")
     p.add_argument("--out", required=True)

@@ -132,10 +132,12 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
 
 
 def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResult, out_dir: str | Path,
-                  solver: dict, t_start: float, extra: dict | None = None, ldv: dict | None = None) -> dict:
+                  solver: dict, t_start: float, extra: dict | None = None, ldv: dict | None = None,
+                  extra_files: dict | None = None) -> dict:
     """Analyse a run (monolithic or co-simulated) and write the folder described in the
     module docstring; ``ldv`` may hold measured signals 'ldv_circular' / 'ldv_line' on
-    ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary."""
+    ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary;
+    ``extra_files`` maps file names to writers ``f(path)`` run inside the output folder."""
     out_dir = Path(out_dir)
     ldv = ldv or {}
     ch = result.channels
@@ -190,6 +192,8 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
             plot_ldv_spectrum(circ[0], circ[1], summary, tmp / "ldv_circular_scan.png", title=title)
         if line is not None:
             plot_line_scan_ods(line[1], summary, tmp / "ldv_line_scan_ods.png", title=title)
+        for name, writer in (extra_files or {}).items():
+            writer(tmp / name)
         summary["wall_time_s"] = time.perf_counter() - t_start
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
     return summary

@@ -42,6 +42,8 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys):
     # the load N = 98 N at 8 deg: the static normal force is N / cos(8 deg) = 98.96 N at t = 0
     assert abs(data[0, 8] - 98.0 / np.cos(np.radians(8.0))) < 1e-6
     assert (out / "fig5_5.png").is_file() and (out / "spectrogram.png").is_file()
+    res = np.loadtxt(out / "coupling.csv", delimiter=",", skiprows=1)
+    assert res.shape == (2500, 3) and np.all(res[:, 1] <= 1e-6) and np.all(res[:, 2] >= 2)
     assert "co-simulated through 5 FMUs" in capsys.readouterr().out
 
 

@@ -1,6 +1,8 @@
 """``brakesqueal cosim FILE``: a scenario through the FMUs, written like ``brakesqueal run``,
 with its agreement with the monolithic reference (the same scenario integrated by
-:func:`brakesqueal.assembly.monolithic.simulate`)."""
+:func:`brakesqueal.assembly.monolithic.simulate`) and ``coupling.csv``: per communication
+step the coupling residual max |f1 - g(y1)| / max |f0| (empty for the explicit methods)
+and the number of body steps taken (predictor, correctors, adaptive sub-steps)."""
 from __future__ import annotations
 
 import time
@@ -73,4 +75,10 @@ def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = C
         extra["agreement_with_monolithic"]["reference_wall_time_s"] = ref.wall_time_s
     solver = {"method": f"co-simulation ({options.method})", "communication_step_s": options.step,
               "interrupted": r.interrupted}
-    return write_results(scenario, system, res, out_dir, solver, t_start, extra, r.ldv)
+    def coupling_csv(path):
+        k = np.arange(r.residual.size)
+        np.savetxt(path, np.column_stack([(k + 1) * options.step, r.residual, r.iterations]), delimiter=",",
+                   header="time [s],coupling_residual [-],body_steps [-]", comments="", fmt=["%.9e", "%.3e", "%d"])
+
+    return write_results(scenario, system, res, out_dir, solver, t_start, extra, r.ldv,
+                         {"coupling.csv": coupling_csv})

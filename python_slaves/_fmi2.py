@@ -63,6 +63,8 @@ class Fmi2Slave(_PythonFmuSlave):
         self._scalar_names: list[str] = []
         self._dependencies: dict[str, tuple[str, ...]] = {}
         self.unit = None
+        self.modal = False  # a modal body (disc, pin): state x = [q, q'] in ``self.unit.x``
+        self._time = 0.0
         self._in_init = False
         self._built_for = None
         self._build_error = ""
@@ -125,6 +127,7 @@ class Fmi2Slave(_PythonFmuSlave):
         self.scalar("linearization_file", "parameter", "",
                     "If set, the linear state space (A, B, C, D, names, units) at the inputs held at the "
                     "end of initialization is written there (.mat or .npz) [-]")
+        self.modal = True
 
     def initial_modal_state(self, n: int) -> np.ndarray:
         """[q0, dq0] for a model of n modes; non-zero values beyond n are refused."""
@@ -201,6 +204,9 @@ class Fmi2Slave(_PythonFmuSlave):
                 self._build_error = f"{self.instance_name}: {exc}"
         return self._build_error
 
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._time = start_time
+
     def enter_initialization_mode(self):
         self._in_init = True
 
@@ -245,13 +251,35 @@ class Fmi2Slave(_PythonFmuSlave):
         raise NotImplementedError
 
     def _start(self) -> None:
-        """Set the initial state at the end of initialization."""
+        """Set the initial state at the end of initialization (modal bodies: q0, dq0; the
+        linearization is written if asked)."""
+        if self.modal:
+            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+            self._publish()
+            self.export_linearization(self._state_space())
 
     def _internal_state(self) -> dict:
-        return {}
+        if self.modal:
+            return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time}
+        return {"time": self._time}
 
     def _restore_internal_state(self, state: dict) -> None:
-        pass
+        self._time = state.get("time", 0.0)
+        if self.modal and state.get("x") is not None and self.unit is not None:
+            self.unit.x = np.array(state["x"], float)
+
+    # modal bodies -----------------------------------------------------------------------
+    def _publish(self) -> None:
+        """Outputs from the unit's state (modal bodies)."""
+
+    def _state_space(self):  # pragma: no cover - modal bodies define it
+        raise NotImplementedError
+
+    def get_real(self, vrs):
+        if self.modal and self._in_init and not self._check_parameters():
+            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+            self._publish()
+        return super().get_real(vrs)
 
     def _get_fmu_state(self):
         """Scalars, variable arrays and the internal state (copies; cheap to take every step)."""

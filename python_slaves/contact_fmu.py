@@ -80,7 +80,6 @@ class FrictionInterface(Fmi2Slave):
                                   "N")):
             self.scalar(name, "output", 0.0, f"{text} [{unit}]", depends_on=deps)
         self._dirty = True
-        self._time = 0.0
 
     def _build(self):
         contact = {k: getattr(self, k) for k in _SPEC}
@@ -139,9 +138,6 @@ class FrictionInterface(Fmi2Slave):
         self._dirty = True
         return True
 
-    def _internal_state(self):
-        return {"time": self._time}
-
     def _restore_internal_state(self, state):
-        self._time = state.get("time", 0.0)
+        super()._restore_internal_state(state)
         self._dirty = True

@@ -69,8 +69,6 @@ class BrakeDisc(Fmi2Slave):
                     "Disc out-of-plane displacement at the contact centre, towards the pin [m]", forces)
         self.scalar("disc_normal_velocity", "output", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]")
         self.scalar("n_modes", "output", 0, "Number of disc modes in the model [-]")
-        self._time = 0.0
-        self._started = False
         self._probes_dirty = True
 
     def _build(self):
@@ -126,16 +124,7 @@ class BrakeDisc(Fmi2Slave):
     def get_real(self, vrs):
         if self._probes_dirty and not self._in_init and self.unit is not None:
             self._publish_probes()
-        if self._in_init and not self._check_parameters():
-            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
-            self._publish()
         return super().get_real(vrs)
-
-    def _start(self) -> None:
-        self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
-        self._started = True
-        self._publish()
-        self.export_linearization(self._state_space())
 
     def _state_space(self):
         from brakesqueal.assembly.linear import StateSpace
@@ -155,14 +144,3 @@ class BrakeDisc(Fmi2Slave):
         u0, du = self._inputs()
         return self.guarded(lambda: (self.unit.step(current_time, step_size, u0, du, self.speed, self.acceleration,
                                                     self.angle), self._publish()), current_time, step_size)
-
-    def _internal_state(self):
-        return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
-                "started": self._started}
-
-    def _restore_internal_state(self, state):
-        if state.get("x") is not None and self.unit is not None:
-            self.unit.x = np.array(state["x"], float)
-        self._time = state.get("time", 0.0)
-        self._started = state.get("started", self._started)
-

@@ -28,7 +28,6 @@ class RigDrive(Fmi2Slave):
         self.scalar("acceleration", "output", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
         self.scalar("angle", "output", 0.0, "Disc rotation angle since t = 0 [rad]")
         self.scalar("load", "output", 98.0, "Static load N applied to the pin [N]")
-        self._time = 0.0
 
     def _build(self):
         drive = {"speed_rpm": self.speed_rpm}
@@ -39,9 +38,6 @@ class RigDrive(Fmi2Slave):
                 raise ParameterError("profile", self.profile, "must read 't0 rpm0; t1 rpm1; ...' (numbers)") from None
         sc = self.parse(parse_scenario, {"drive": drive, "load": {"static_load": self.static_load}})
         return DriveUnit(self.parse(sc.build_drive), sc.load.static_load)
-
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self._time = start_time
 
     def _publish(self) -> None:
         self.speed, self.acceleration, self.angle = self.unit.outputs(self._time)
@@ -55,9 +51,3 @@ class RigDrive(Fmi2Slave):
     def do_step(self, current_time, step_size):
         self._time = current_time + step_size
         return True
-
-    def _internal_state(self):
-        return {"time": self._time}
-
-    def _restore_internal_state(self, state):
-        self._time = state.get("time", 0.0)

@@ -37,7 +37,6 @@ class LaserVibrometer(Fmi2Slave):
         self.scalar("beam_angle", "output", 0.0, "Stationary-frame angle of the beam point [rad]")
         self.scalar("measured_velocity", "output", 0.0, "Measured out-of-plane velocity [m/s]",
                     depends_on=("surface_velocity",))
-        self._time = 0.0
         self._noise = 0.0
 
     def _build(self):
@@ -50,9 +49,6 @@ class LaserVibrometer(Fmi2Slave):
             config = self.parse(lambda: LineScan.radial(self.line_start_radius, self.line_end_radius, self.line_angle,
                                                         self.scan_frequency))
         return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed))
-
-    def setup_experiment(self, start_time, stop_time, tolerance):
-        self._time = start_time
 
     def get_real(self, vrs):
         if not self._check_parameters():
@@ -69,11 +65,11 @@ class LaserVibrometer(Fmi2Slave):
         return True
 
     def _internal_state(self):
-        return {"time": self._time, "noise": self._noise,
+        return {**super()._internal_state(), "noise": self._noise,
                 "rng": self.unit.rng_state() if self.unit is not None else None}
 
     def _restore_internal_state(self, state):
-        self._time = state.get("time", 0.0)
+        super()._restore_internal_state(state)
         self._noise = state.get("noise", 0.0)
         if state.get("rng") is not None and self.unit is not None:
             self.unit.set_rng_state(state["rng"])

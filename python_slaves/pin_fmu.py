@@ -64,8 +64,6 @@ class BrakePin(Fmi2Slave):
         self.scalar("pin_tangential_velocity", "output", 0.0,
                     "Pin tip velocity in the sliding direction (contact centre) [m/s]")
         self.scalar("n_modes", "output", 0, "Number of pin modes in the model [-]")
-        self._time = 0.0
-        self._started = False
 
     def _build(self):
         pin = {k: getattr(self, k) for k in _SPEC}
@@ -91,18 +89,6 @@ class BrakePin(Fmi2Slave):
         self.n_modes = int(self.unit.n)
         self.publish_modal_state(self.unit.x)
 
-    def get_real(self, vrs):
-        if self._in_init and not self._check_parameters():
-            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
-            self._publish()
-        return super().get_real(vrs)
-
-    def _start(self) -> None:
-        self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
-        self._started = True
-        self._publish()
-        self.export_linearization(self._state_space())
-
     def _state_space(self):
         from brakesqueal.assembly.linear import StateSpace
         u, nc = self.unit, self.nodes
@@ -118,13 +104,3 @@ class BrakePin(Fmi2Slave):
     def do_step(self, current_time, step_size):
         u0, du = self._inputs()
         return self.guarded(lambda: (self.unit.step(step_size, u0, du), self._publish()), current_time, step_size)
-
-    def _internal_state(self):
-        return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
-                "started": self._started}
-
-    def _restore_internal_state(self, state):
-        if state.get("x") is not None and self.unit is not None:
-            self.unit.x = np.array(state["x"], float)
-        self._time = state.get("time", 0.0)
-        self._started = state.get("started", self._started)

@@ -56,6 +56,8 @@ def main(argv=None) -> int:
     ap.add_argument("--stop-time", type=float, default=0.5)
     ap.add_argument("--quick", action="store_true", help="fewer steps (for a look, not the record)")
     ap.add_argument("--max-wall", type=float, default=900.0, help="skip a run projected to take longer [s]")
+    ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
+                    "existing record (same stop time)")
     args = ap.parse_args(argv)
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, initial_state="sliding",
@@ -76,10 +78,21 @@ def main(argv=None) -> int:
           f"(CEA {cea.real:.2f}), amplitude {rm['amplitude']:.5f} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
     grid = QUICK if args.quick else GRID
     path = OUT / "cosim_convergence.json"
+    if args.runs:
+        old = json.loads(path.read_text()) if path.is_file() else {}
+        if old.get("stop_time_s") == args.stop_time:
+            record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
+        grid = {}
+        for item in args.runs.split(","):
+            method, h = item.split(":")
+            grid.setdefault(method, ())
+            grid[method] += (float(h),)
+        done = {(r["method"], r["step_s"]) for r in record["runs"]}
+        grid = {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
     for method, steps in grid.items():
         for h in steps:
             n_steps = args.stop_time / h
-            per_step = {"jacobi": 1.0e-3, "gauss_seidel": 1.2e-3, "implicit": 2.0e-3}[method]
+            per_step = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3}[method]  # measured, idle
             if n_steps * per_step > args.max_wall:
                 row = {"method": method, "step_s": h, "skipped": f"projected {n_steps * per_step:.0f} s"}
                 record["runs"].append(row)
@@ -103,11 +116,13 @@ def main(argv=None) -> int:
             record["runs"].append(row)
             path.write_text(json.dumps(record, indent=2))
             print(_line(row), flush=True)
+    methods = ("jacobi", "gauss_seidel", "implicit")
     best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
-            for m in grid}
+            for m in methods}
     imp = [r for r in record["runs"] if r["method"] == "implicit" and r.get("accurate")]
     fastest = min(imp, key=lambda r: r["wall_time_s"]) if imp else None
-    j_small = min(grid["jacobi"])
+    j_small = min([r["step_s"] for r in record["runs"] if r["method"] == "jacobi" and "skipped" not in r],
+                  default=GRID["jacobi"][0])
     ratio = (best["implicit"] / (best["jacobi"] or j_small)) if best["implicit"] else 0.0
     record["summary"] = {"largest_accurate_step_s": best, "step_ratio_implicit_over_jacobi": ratio,
                          "jacobi_accurate_at_any_tested_step": best["jacobi"] is not None,

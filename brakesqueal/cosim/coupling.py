@@ -61,6 +61,10 @@ class Loop:
         self.split = 4
         self.max_depth = 3
         self.substeps = 0
+        # MINPACK's hybrid method when Newton stalls: off by default (measured: the sub-steps
+        # resolve the same steps at about half the cost)
+        self.fallback = False
+        self.newton_iterations = 5  # then the step is split (measured on the default case: cheapest of 3-8)
         self._state_d = None
         self._state_p = None
 
@@ -142,9 +146,10 @@ class Loop:
 
     def _solve_interface(self, f1p, y1p, S, scale):
         """Solve R(f1) = f1 - g(y1p + S (f1 - f1p)) = 0 with contact-FMU evaluations only
-        (the bodies are linear in their inputs): Newton with backtracking on |R|_2; where
-        the friction law bends sharply (near stick, V ~ 1e-3) and Newton stalls, MINPACK's
-        trust-region hybrid method (scipy ``root``, method 'hybr') with the same Jacobian."""
+        (the bodies are linear in their inputs): Newton with backtracking on |R|_2 (at most
+        ``newton_iterations``; where the friction law bends sharply, near stick, the step is then
+        split by :meth:`implicit_adaptive`), optionally followed by MINPACK's trust-region
+        hybrid method (``fallback``; scipy ``root``, method 'hybr') with the same Jacobian."""
         evals = [0]
         I = np.eye(f1p.size)
 
@@ -156,34 +161,37 @@ class Loop:
         f1 = f1p.copy()
         R, M = fun(f1)
         norm = float(np.linalg.norm(R))
-        for _ in range(8):
+        for _ in range(self.newton_iterations):
             if float(np.max(np.abs(R))) / scale <= self.tolerance:
-                return f1, evals[0]
+                return f1, True
             d = np.linalg.solve(M, R)
             lam = 1.0
             while True:
                 R_t, M_t = fun(f1 - lam * d)
                 n_t = float(np.linalg.norm(R_t))
-                if n_t < (1.0 - 1e-4 * lam) * norm or lam < 1e-2:
+                if n_t < (1.0 - 1e-4 * lam) * norm or lam <= 0.25:
                     break
                 lam *= 0.5
             if n_t >= norm:
                 break
             f1, R, M, norm = f1 - lam * d, R_t, M_t, n_t
-        if float(np.max(np.abs(R))) / scale > self.tolerance:
-            cache = {}
+        if self.fallback and float(np.max(np.abs(R))) / scale > self.tolerance:
+            f1 = self._hybrid(fun, f1)
+            R = fun(f1)[0]
+        return f1, float(np.max(np.abs(R))) / scale <= self.tolerance
 
-            def res(x):
-                cache["x"], (cache["R"], cache["M"]) = x.copy(), fun(x)
-                return cache["R"]
+    @staticmethod
+    def _hybrid(fun, f1):
+        cache = {}
 
-            def jac(x):
-                return cache["M"] if "x" in cache and np.array_equal(cache["x"], x) else fun(x)[1]
+        def res(x):
+            cache["x"], (cache["R"], cache["M"]) = x.copy(), fun(x)
+            return cache["R"]
 
-            sol = optimize.root(res, f1, jac=jac, method="hybr",
-                                options={"xtol": 1e-13, "maxfev": 400})
-            f1 = sol.x
-        return f1, evals[0]
+        def jac(x):
+            return cache["M"] if "x" in cache and np.array_equal(cache["x"], x) else fun(x)[1]
+
+        return optimize.root(res, f1, jac=jac, method="hybr", options={"xtol": 1e-13, "maxfev": 400}).x
 
     def implicit(self, t, h, f0, y0, speed_end, f_prev=None):
         """Predictor step with extrapolated forces, interface Newton on the bodies' linear
@@ -198,17 +206,15 @@ class Loop:
         scale = max(float(np.max(np.abs(f0))), 1.0)
         self._step_bodies(t, h, f0, f1p, rate=True)
         y1p = self.outputs()
-        total = 0
         for outer in range(1, self.max_iterations + 1):
-            f1, evals = self._solve_interface(f1p, y1p, S, scale)
-            total += evals
+            f1, converged = self._solve_interface(f1p, y1p, S, scale)
             self._restore()
             self._step_bodies(t, h, f0, f1, rate=True)
             y1 = self.outputs()
             g = self.evaluate(y1)
             res = float(np.max(np.abs(f1 - g))) / scale
-            if res <= max(self.tolerance, 1e3 * np.finfo(float).eps):
-                break
+            if not converged or res <= max(self.tolerance, 1e3 * np.finfo(float).eps):
+                break  # converged, or no solution near: the caller splits the step
             f1p, y1p = f1, y1  # the bodies are not exactly linear (mistuned disc): iterate
         return g, y1, StepReport(outer + 1, res)
 

@@ -56,9 +56,17 @@ def main(argv=None) -> int:
     ap.add_argument("--stop-time", type=float, default=0.5)
     ap.add_argument("--quick", action="store_true", help="fewer steps (for a look, not the record)")
     ap.add_argument("--max-wall", type=float, default=900.0, help="skip a run projected to take longer [s]")
+    ap.add_argument("--report", action="store_true", help="only print the table, plot and RESULT of the record")
     ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
                     "existing record (same stop time)")
     args = ap.parse_args(argv)
+    path = OUT / "cosim_convergence.json"
+    if args.report:
+        record = json.loads(path.read_text())
+        for row in sorted(record["runs"], key=lambda r: (r["method"], r["step_s"])):
+            if "skipped" not in row:
+                print(_line(row))
+        return _summarise(record, path)
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, initial_state="sliding",
                                                                 stop_time=args.stop_time))
@@ -77,7 +85,6 @@ def main(argv=None) -> int:
     print(f"monolithic: {rm['frequency_hz']:.2f} Hz, growth {rm['growth_per_s']:.2f} 1/s "
           f"(CEA {cea.real:.2f}), amplitude {rm['amplitude']:.5f} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
     grid = QUICK if args.quick else GRID
-    path = OUT / "cosim_convergence.json"
     if args.runs:
         old = json.loads(path.read_text()) if path.is_file() else {}
         if old.get("stop_time_s") == args.stop_time:
@@ -116,6 +123,11 @@ def main(argv=None) -> int:
             record["runs"].append(row)
             path.write_text(json.dumps(record, indent=2))
             print(_line(row), flush=True)
+    return _summarise(record, path)
+
+
+def _summarise(record: dict, path: Path) -> int:
+    ref_wall = record["reference"]["wall_time_s"]
     methods = ("jacobi", "gauss_seidel", "implicit")
     best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
             for m in methods}
@@ -123,6 +135,8 @@ def main(argv=None) -> int:
     fastest = min(imp, key=lambda r: r["wall_time_s"]) if imp else None
     j_small = min([r["step_s"] for r in record["runs"] if r["method"] == "jacobi" and "skipped" not in r],
                   default=GRID["jacobi"][0])
+    record["runs"] = [r for r in record["runs"] if "skipped" not in r or not any(
+        q["method"] == r["method"] and q["step_s"] == r["step_s"] and "skipped" not in q for q in record["runs"])]
     ratio = (best["implicit"] / (best["jacobi"] or j_small)) if best["implicit"] else 0.0
     record["summary"] = {"largest_accurate_step_s": best, "step_ratio_implicit_over_jacobi": ratio,
                          "jacobi_accurate_at_any_tested_step": best["jacobi"] is not None,
@@ -164,7 +178,8 @@ def _plot(record: dict, path: Path) -> None:
             ("wall_time_s", "wall time [s]", None)]
     for ax, (key, label, goal) in zip(axes, keys):
         for method, mark in (("jacobi", "o-"), ("gauss_seidel", "s-"), ("implicit", "^-")):
-            rows = [r for r in record["runs"] if r["method"] == method and r.get(key) is not None]
+            rows = sorted((r for r in record["runs"] if r["method"] == method and r.get(key) is not None),
+                          key=lambda r: r["step_s"])
             if rows:
                 ax.loglog([r["step_s"] * 1e6 for r in rows], [max(abs(r[key]), 1e-4) for r in rows], mark,
                           label=method)

@@ -189,3 +189,23 @@ def test_step_must_divide_the_sample_interval(fig55_scenario, fmu_paths):
     with pytest.raises(ParameterError, match="cosim.step"):
         cosimulate(fig55_scenario, CosimOptions(step=3e-6, stop_time=1e-4, progress=False,
                                                 fmu_dir=str(fmu_paths["BrakeDisc"].parent)))
+
+
+def test_fmus_take_supplier_modal_files(tmp_path, fig55_scenario, fig55_system, fmu_paths):
+    """Disc and pin FMUs built from UFF modal files (``modal_file``; here the scenario's own
+    modes exported with ``brakesqueal export-modes``) give the same coupled linear model as
+    the analytic disc and beam pin: the unstable eigenvalue to 1e-5 (UFF keeps 6 digits)."""
+    import dataclasses
+
+    from brakesqueal.cli import main
+
+    assert main(["export-modes", "scenarios/fig5_5_tuned.toml", "--out", str(tmp_path)]) == 0
+    sc = fig55_scenario
+    sc_file = dataclasses.replace(sc, disc=dataclasses.replace(sc.disc, modal_file=str(tmp_path / "disc.uff")),
+                                  pin=dataclasses.replace(sc.pin, modal_file=str(tmp_path / "pin.uff")))
+    ss = linear_model_from_fmus(pin_on_disc_system(sc_file), fmu_paths, fig55_system.drive.speed(0.0))
+    lam = np.linalg.eigvals(ss.A)
+    ref = np.linalg.eigvals(linear_model(fig55_system).A)
+    top, top_ref = lam[np.argmax(lam.real)], ref[np.argmax(ref.real)]
+    assert abs(abs(top.imag) - abs(top_ref.imag)) <= 1e-5 * abs(top_ref.imag)  # measured 4.8e-7
+    assert abs(top.real - top_ref.real) <= 1e-3 * abs(top_ref.real)  # measured 4.5e-5

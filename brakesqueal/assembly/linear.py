@@ -25,7 +25,8 @@ import numpy as np
 from ..errors import ParameterError
 from .pin_on_disc import PinOnDisc
 
-__all__ = ["StateSpace", "connect", "pin_on_disc_graph", "linear_model", "second_order_form"]
+__all__ = ["StateSpace", "connect", "pin_on_disc_graph", "contact_loop_connections", "linear_model",
+           "second_order_form"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,7 +150,13 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
     q0 = s.sliding_initial_state(0.0)[:s.n]  # steady sliding equilibrium: the operating point
     p0 = s.kn * (s.Wn @ q0)
     models = [_disc_model(s), _pin_model(s), _contact_model(s, mu, slope, p0)]
-    nc = s.contact.nodes
+    return models, contact_loop_connections(s.contact.nodes)
+
+
+def contact_loop_connections(nc: int) -> list[tuple[str, str]]:
+    """The disc-pin-contact loop (output -> input) over nc nodes: nodal motions of disc and
+    pin into the contact, its forces back. The same list closes the linear model and wires
+    the FMUs (:mod:`brakesqueal.cosim.system`)."""
     conns = []
     for kind in ("w", "dw", "v", "dv"):
         conns += [(f"disc.{kind}[{h}]", f"contact.disc.{kind}[{h}]") for h in range(nc)]
@@ -159,7 +166,7 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
         conns += [(f"contact.{kind}[{h}]", f"disc.{kind}[{h}]") for h in range(nc)]
     for kind in ("f_x", "f_y"):
         conns += [(f"contact.{kind}[{h}]", f"pin.{kind}[{h}]") for h in range(nc)]
-    return models, conns
+    return conns
 
 
 def connect(models: list[StateSpace], connections: list[tuple[str, str]], name: str = "system") -> StateSpace:

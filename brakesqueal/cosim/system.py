@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..assembly.linear import contact_loop_connections
 from ..scenario import Scenario
 
 __all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
@@ -81,14 +82,7 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
                  Instance("pin", "BrakePin", pin), Instance("contact", "FrictionInterface", contact)]
     conns = [("drive.speed", "disc.speed"), ("drive.acceleration", "disc.acceleration"),
              ("drive.angle", "disc.angle"), ("drive.speed", "contact.speed"), ("drive.load", "pin.static_load")]
-    for kind in ("w", "dw", "v", "dv"):
-        conns += [(f"disc.{kind}[{h}]", f"contact.disc.{kind}[{h}]") for h in range(nodes)]
-    for kind in ("u_x", "du_x", "u_y", "du_y"):
-        conns += [(f"pin.{kind}[{h}]", f"contact.pin.{kind}[{h}]") for h in range(nodes)]
-    for kind in ("f_n", "f_t"):
-        conns += [(f"contact.{kind}[{h}]", f"disc.{kind}[{h}]") for h in range(nodes)]
-    for kind in ("f_x", "f_y"):
-        conns += [(f"contact.{kind}[{h}]", f"pin.{kind}[{h}]") for h in range(nodes)]
+    conns += contact_loop_connections(nodes)
     if with_ldv:
         a, b = d.outer_radius, d.inner_radius
         if d.modal_file:

@@ -16,6 +16,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2Real, fmi2ValueReference)
 from fmpy import calloc, free
+from fmpy.fmi1 import FMICallException
 
 from ..errors import NumericalError, ParameterError
 
@@ -151,7 +152,7 @@ class FmuInstance:
     def close(self) -> None:
         try:
             self.fmu.terminate()
-        except Exception:  # noqa: BLE001 - terminate after an error may itself fail
+        except FMICallException:  # terminate after an error may itself fail
             pass
         self.fmu.freeInstance()
         shutil.rmtree(self._dir, ignore_errors=True)

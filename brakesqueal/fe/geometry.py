@@ -65,6 +65,17 @@ def _check_count(name: str, value, minimum: int) -> int:
     return int(value)
 
 
+def _check_ring(prefix: str, body) -> None:
+    """Thickness, radii and element counts of an annular body (at least 3 elements around)."""
+    check_positive(f"{prefix}.thickness", body.thickness, "m")
+    if not body.outer_radius > body.inner_radius:
+        raise ParameterError(f"{prefix}.inner_radius", body.inner_radius,
+                             f"must be < outer_radius = {body.outer_radius!r} m")
+    _check_count(f"{prefix}.radial_elements", body.radial_elements, 1)
+    _check_count(f"{prefix}.thickness_elements", body.thickness_elements, 1)
+    _check_count(f"{prefix}.circumferential_elements", body.circumferential_elements, 3)
+
+
 @dataclass(frozen=True)
 class AnnularDisc:
     """Plain annular disc (Sec. 3.3.2); ``z`` runs from 0 (back) to ``thickness`` (pin side)."""
@@ -78,14 +89,8 @@ class AnnularDisc:
     boundary: str = "clamped_bore"
 
     def __post_init__(self):
-        check_positive("disc.thickness", self.thickness, "m")
         check_positive("disc.inner_radius", self.inner_radius, "m")
-        if not self.outer_radius > self.inner_radius:
-            raise ParameterError("disc.inner_radius", self.inner_radius,
-                                 f"must be < outer_radius = {self.outer_radius!r} m")
-        _check_count("disc.radial_elements", self.radial_elements, 1)
-        _check_count("disc.thickness_elements", self.thickness_elements, 1)
-        _check_count("disc.circumferential_elements", self.circumferential_elements, 3)
+        _check_ring("disc", self)
         if self.boundary not in ("clamped_bore", "free"):
             raise ParameterError("disc.boundary", self.boundary, "must be 'clamped_bore' or 'free'")
 
@@ -113,12 +118,9 @@ class Tophat:
     boundary: str = "clamped_cylinder_end"
 
     def __post_init__(self):
-        check_positive("tophat.thickness", self.thickness, "m")
         check_positive("tophat.cylinder_length", self.cylinder_length, "m")
         check_positive("tophat.cylinder_element_length", self.cylinder_element_length, "m")
-        if not self.outer_radius > self.inner_radius:
-            raise ParameterError("tophat.inner_radius", self.inner_radius,
-                                 f"must be < outer_radius = {self.outer_radius!r} m")
+        _check_ring("tophat", self)
         if not self.outer_radius > self.inner_radius + self.thickness:
             raise ParameterError("tophat.thickness", self.thickness,
                                  "the disc must reach beyond the cylinder wall: need "
@@ -126,9 +128,6 @@ class Tophat:
         if not self.cylinder_length > self.thickness:
             raise ParameterError("tophat.cylinder_length", self.cylinder_length,
                                  f"must exceed the thickness {self.thickness!r} m (it includes the disc)")
-        _check_count("tophat.radial_elements", self.radial_elements, 1)
-        _check_count("tophat.thickness_elements", self.thickness_elements, 1)
-        _check_count("tophat.circumferential_elements", self.circumferential_elements, 3)
         if self.boundary not in ("clamped_cylinder_end", "free"):
             raise ParameterError("tophat.boundary", self.boundary,
                                  "must be 'clamped_cylinder_end' or 'free'")

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from brakesqueal.analysis import maps, tracking
+from brakesqueal.analysis import tracking
 from brakesqueal.analysis.maps import AffineContactModel, reference_map, same_unstable_sets, stability_map, \
     unstable_set
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
@@ -239,7 +239,7 @@ def no_eigensolver(monkeypatch):
         raise AssertionError("an eigensolver was called before validation finished")
     monkeypatch.setattr(np.linalg, "eigvals", boom)
     monkeypatch.setattr(np.linalg, "eig", boom)
-    monkeypatch.setattr(maps.linalg, "eig", boom)
+    monkeypatch.setattr(linalg, "eig", boom)
 
 
 @pytest.mark.parametrize("kwargs, name, fragment", [

@@ -1,0 +1,135 @@
+"""Read an SSP package back into an :class:`~brakesqueal.cosim.system.FmuSystem`
+(:func:`read_ssp`; format: :mod:`.ssp`): one flat system of FMU components, their bound
+parameter values (.ssv files or inline) and the connections in file order.
+"""
+from __future__ import annotations
+
+import io
+import os
+import re
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from ..errors import ParameterError
+from .ssp_format import FMU_TYPE, NAMESPACES, SSD_FILE, TYPES, qname
+from .system import FmuSystem, Instance
+
+__all__ = ["read_ssp"]
+
+
+def _value(param_name: str, node):
+    tag = node.tag.split("}")[-1]
+    text = node.get("value")
+    if text is None:
+        raise ParameterError(param_name, None, f"ssv:{tag} has no value attribute")
+    try:
+        if tag == "Real":
+            return float(text)
+        if tag == "Integer":
+            return int(text)
+        if tag == "Boolean":
+            if text not in ("true", "false", "1", "0"):
+                raise ValueError(text)
+            return text in ("true", "1")
+        if tag == "String":
+            return text
+    except ValueError:
+        raise ParameterError(param_name, text, f"is not a valid ssv:{tag} value") from None
+    raise ParameterError(param_name, tag, f"parameter type not supported (supported: {', '.join(TYPES)})")
+
+
+def _parameter_set(ps, where: str, prefix: str = "") -> dict:
+    if ps is None or ps.tag != qname("ssv", "ParameterSet"):
+        raise ParameterError("parameter set", where, "must hold an ssv:ParameterSet")
+    out = {}
+    for p in ps.iterfind("ssv:Parameters/ssv:Parameter", NAMESPACES):
+        name = p.get("name", "")
+        if prefix and name.startswith(prefix):
+            name = name[len(prefix):]
+        typed = [c for c in p if c.tag.split("}")[-1] in (*TYPES, "Enumeration", "Binary")]
+        if not name or len(typed) != 1:
+            raise ParameterError(f"parameter in {where}", name or None, "needs a name and one typed value element")
+        out[name] = _value(name, typed[0])
+    return out
+
+
+def _model_identifier(zf: zipfile.ZipFile, source: str, component: str) -> str:
+    try:
+        data = zf.read(source)
+    except KeyError:
+        raise ParameterError(f"component {component}", source, "names no file inside the package") from None
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as fmu:
+            md = ET.fromstring(fmu.read("modelDescription.xml"))
+    except (zipfile.BadZipFile, KeyError, ET.ParseError):
+        raise ParameterError(f"component {component}", source, "is not an FMU (no readable modelDescription.xml)") \
+            from None
+    cs = md.find("CoSimulation")
+    if cs is None or not cs.get("modelIdentifier"):
+        raise ParameterError(f"component {component}", source, "is not a co-simulation FMU")
+    return cs.get("modelIdentifier")
+
+
+def read_ssp(path: str | os.PathLike) -> FmuSystem:
+    """The FmuSystem of an SSP package (as written by :func:`write_ssp`, or any SSP 1.0/2.0
+    package of one flat system of FMU components): instances with the model identifier of
+    their FMU and their bound parameter values, connections in file order."""
+    path = Path(path)
+    try:
+        zf = zipfile.ZipFile(path)
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise ParameterError("path", str(path), f"must be an SSP package (zip file): {exc}") from None
+    with zf:
+        try:
+            root = ET.fromstring(zf.read(SSD_FILE))
+        except KeyError:
+            raise ParameterError("path", str(path), f"is not an SSP package: no {SSD_FILE}") from None
+        except ET.ParseError as exc:
+            raise ParameterError("path", str(path), f"{SSD_FILE} is not well-formed XML: {exc}") from None
+        if root.tag != qname("ssd", "SystemStructureDescription"):
+            raise ParameterError(SSD_FILE, root.tag, f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
+        version = root.get("version", "")
+        if not re.fullmatch(r"[12][.][0-9]+(-.*)?", version):
+            raise ParameterError(f"{SSD_FILE} version", version, "must be an SSP 1.x or 2.x version")
+        sysel = root.find("ssd:System", NAMESPACES)
+        if sysel is None:
+            raise ParameterError(SSD_FILE, str(path), "has no ssd:System")
+        if sysel.find("ssd:Elements/ssd:System", NAMESPACES) is not None:
+            raise ParameterError(SSD_FILE, str(path), "has nested systems; only one flat system of FMUs is supported")
+        instances, kinds = [], {}
+        for comp in sysel.iterfind("ssd:Elements/ssd:Component", NAMESPACES):
+            name = comp.get("name", "")
+            source = comp.get("source")
+            if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
+                raise ParameterError(f"component {name}", comp.get("type"), f"must be an FMU ({FMU_TYPE}) with a source")
+            model = _model_identifier(zf, source, name)
+            params = {}
+            for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
+                prefix = b.get("prefix", "")
+                src = b.get("source")
+                if src is not None:
+                    try:
+                        ps = ET.fromstring(zf.read(src))
+                    except KeyError:
+                        raise ParameterError(f"component {name} parameter binding", src,
+                                             "names no file inside the package") from None
+                    params.update(_parameter_set(ps, src, prefix))
+                for ps in b.iterfind("ssd:ParameterValues/ssv:ParameterSet", NAMESPACES):
+                    params.update(_parameter_set(ps, f"{name} (inline)", prefix))
+            kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector",
+                                                                             NAMESPACES)}
+            instances.append(Instance(name, model, params))
+        conns = []
+        for c in sysel.iterfind("ssd:Connections/ssd:Connection", NAMESPACES):
+            ends = []
+            for role in ("start", "end"):
+                el, con = c.get(f"{role}Element"), c.get(f"{role}Connector")
+                if el not in kinds:
+                    raise ParameterError(f"connection {role}Element", el, "names no component of the system")
+                if kinds[el].get(con) is None:
+                    raise ParameterError(f"connection {role}Connector", f"{el}.{con}",
+                                         f"is no connector of component {el}")
+                ends.append(f"{el}.{con}")
+            conns.append(tuple(ends))
+    return FmuSystem(root.get("name") or sysel.get("name", ""), tuple(instances), tuple(conns))

@@ -15,7 +15,8 @@ within 3 % (the issue's goal).
 
 Usage: ``python benchmarks/bench_cosim_convergence.py [--stop-time 0.5] [--quick]``.
 Writes ``benchmarks/results/cosim_convergence.json`` (updated after every run) and
-``.png``; prints a table and ends with one ``RESULT`` line.
+``.png``; prints a table and ends with one ``RESULT`` line. ``--report --record
+docs/cosim_convergence.json`` re-plots a stored record (signed errors) without running.
 """
 from __future__ import annotations
 
@@ -57,11 +58,15 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer steps (for a look, not the record)")
     ap.add_argument("--max-wall", type=float, default=900.0, help="skip a run projected to take longer [s]")
     ap.add_argument("--report", action="store_true", help="only print the table, plot and RESULT of the record")
+    ap.add_argument("--record", type=Path, default=OUT / "cosim_convergence.json",
+                    help="record to report on with --report (e.g. docs/cosim_convergence.json); "
+                         "the plot goes next to it")
     ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
                     "existing record (same stop time)")
     args = ap.parse_args(argv)
     path = OUT / "cosim_convergence.json"
     if args.report:
+        path = args.record
         record = json.loads(path.read_text())
         for row in sorted(record["runs"], key=lambda r: (r["method"], r["step_s"])):
             if "skipped" not in row:
@@ -143,7 +148,7 @@ def _summarise(record: dict, path: Path) -> int:
                          "implicit_wall_time_s_at_largest_accurate_step":
                              next((r["wall_time_s"] for r in imp if r["step_s"] == best["implicit"]), None)}
     path.write_text(json.dumps(record, indent=2))
-    _plot(record, OUT / "cosim_convergence.png")
+    _plot(record, path.with_suffix(".png"))
     print(f"largest accurate step: {best}; implicit / jacobi step ratio >= {ratio:.0f}"
           + ("" if best["jacobi"] else f" (jacobi accurate at no tested step; ratio taken against {j_small:g} s)"))
     print("RESULT " + " ".join([
@@ -168,31 +173,44 @@ def _line(row: dict) -> str:
 
 
 def _plot(record: dict, path: Path) -> None:
+    """Signed errors against H (symmetric-log axis, the goal as a band), wall time; legend
+    entries only for what the record holds (diverged runs only if there are any)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
-    keys = [("frequency_pct", "squeal frequency error [%]", GOAL["frequency_pct"]),
+    import matplotlib.ticker  # noqa: F401 (symlog tick locator and formatter)
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4.2))
+    keys = [("frequency_pct", "squeal frequency error vs monolithic [%]", GOAL["frequency_pct"]),
             ("growth_pct", "growth-rate error vs CEA [%]", GOAL["growth_pct"]),
-            ("amplitude_pct", "limit-cycle amplitude error [%]", GOAL["amplitude_pct"]),
+            ("amplitude_pct", "limit-cycle amplitude error vs monolithic [%]", GOAL["amplitude_pct"]),
             ("wall_time_s", "wall time [s]", None)]
+    diverged = [r for r in record["runs"] if r.get("diverged")]
     for ax, (key, label, goal) in zip(axes, keys):
         for method, mark in (("jacobi", "o-"), ("gauss_seidel", "s-"), ("implicit", "^-")):
             rows = sorted((r for r in record["runs"] if r["method"] == method and r.get(key) is not None),
                           key=lambda r: r["step_s"])
             if rows:
-                ax.loglog([r["step_s"] * 1e6 for r in rows], [max(abs(r[key]), 1e-4) for r in rows], mark,
-                          label=method)
-            div = [r for r in record["runs"] if r["method"] == method and r.get("diverged")]
-            for r in div:
-                ax.axvline(r["step_s"] * 1e6, color="r", lw=0.6, ls=":")
+                ax.plot([r["step_s"] * 1e6 for r in rows], [r[key] for r in rows], mark, ms=4, label=method)
+        for i, r in enumerate(diverged):
+            ax.axvline(r["step_s"] * 1e6, color="r", lw=0.6, ls=":", label="diverged" if i == 0 else None)
+        ax.set_xscale("log")
         if goal:
-            ax.axhline(goal, color="k", lw=0.8, ls="--")
+            lin = 10.0 ** np.floor(np.log10(goal / 10))  # linear range around 0: a power of ten
+            ax.set_yscale("symlog", linthresh=lin, linscale=1.0)
+            ax.yaxis.set_major_locator(matplotlib.ticker.SymmetricalLogLocator(base=10, linthresh=lin))
+            ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:+g}" if v else "0"))
+            ax.axhspan(-goal, goal, color="g", alpha=0.12, label=f"goal +-{goal:g} %")
+            ax.axhline(0.0, color="k", lw=0.5)
+        else:
+            ax.set_yscale("log")
         ax.set_xlabel("communication step H [us]")
         ax.set_title(label, fontsize=9)
         ax.grid(True, which="both", lw=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle("Co-simulation of the Fig. 5.5 squeal case through five FMUs (dotted red: diverged)", fontsize=10)
+        ax.legend(fontsize=7)
+    ref = record["reference"]
+    fig.suptitle(f"Co-simulation of the Fig. 5.5 squeal case through five FMUs, {record['stop_time_s']:g} s from "
+                 f"the sliding equilibrium (monolithic {ref['frequency_hz']:.2f} Hz, {ref['amplitude']:.5f} m/s; "
+                 f"CEA {ref['cea_growth_per_s']:.2f} 1/s)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

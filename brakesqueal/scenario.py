@@ -15,13 +15,15 @@ from typing import Any
 
 import numpy as np
 
+from ._defaults import defaults_of
 from .assembly.monolithic import SimulationOptions
 from .assembly.pin_on_disc import PinOnDisc
 from .components.contact import CONTACT_LOCATIONS, ContactLine
 from .components.disc import Disc, MistuningMass
-from .components.drive import ConstantSpeed, SpeedProfile
-from .components.friction import FRICTION_LAWS, ThesisFriction, make_friction_law
+from .components.drive import STATIC_LOAD, ConstantSpeed, SpeedProfile
+from .components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFriction, make_friction_law
 from .components.pin import Pin, PinClampTargets
+from .components.subsystem import StationarySubsystem
 from .errors import ParameterError, check_choice, check_positive
 from .modal.beam import BeamSection
 from .modal.plate import AnnularPlate
@@ -30,106 +32,122 @@ __all__ = ["Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveS
            "SimulationSpec", "load_scenario", "parse_scenario"]
 
 
+# Defaults: declared once by the component that owns each quantity, read from there.
+_PLATE = defaults_of(AnnularPlate)
+_DISC = defaults_of(Disc.from_plate)
+_BEAM = defaults_of(BeamSection)
+_CLAMP = defaults_of(PinClampTargets)
+_PIN = defaults_of(Pin.from_beam)
+_CONTACT = defaults_of(ContactLine)
+_SYSTEM = defaults_of(PinOnDisc)
+_SUBSYSTEM = defaults_of(StationarySubsystem)
+_OPTIONS = defaults_of(SimulationOptions)
+
+
 @dataclass(frozen=True)
 class MistuningSpec:
     mass: float
     radius: float
-    angle_deg: float = 180.0
+    angle_deg: float = math.degrees(defaults_of(MistuningMass)["angle"])
 
 
 @dataclass(frozen=True)
 class DiscSpec:
-    """[disc]: Kirchhoff plate (defaults thesis Sec. 4.3) or a UFF modal file."""
+    """[disc]: Kirchhoff plate (defaults: :class:`AnnularPlate`, :meth:`Disc.from_plate`) or a
+    UFF modal file."""
 
-    outer_radius: float = 0.150
-    inner_radius: float = 0.0114
-    thickness: float = 0.020
-    youngs_modulus: float = 212e9
-    density: float = 8330.0
-    poisson_ratio: float = 0.3
-    max_frequency: float = 20000.0
-    damping_ratio: float = 0.0  # thesis Sec. 5.4: disc damping neglected
-    tangential_coupling: bool = False  # eq. (5.3) leaves the disc's in-plane motion out
+    outer_radius: float = _PLATE["outer_radius"]
+    inner_radius: float = _PLATE["inner_radius"]
+    thickness: float = _PLATE["thickness"]
+    youngs_modulus: float = _PLATE["youngs_modulus"]
+    density: float = _PLATE["density"]
+    poisson_ratio: float = _PLATE["poisson_ratio"]
+    max_frequency: float = _DISC["max_frequency"]
+    damping_ratio: float = _DISC["damping_ratio"]
+    tangential_coupling: bool = _SYSTEM["disc_tangential_coupling"]
     modal_file: str = ""
     mistuning: tuple = ()
 
 
 @dataclass(frozen=True)
 class PinSpec:
-    """[pin]: Timoshenko beam with calibrated clamp (defaults Sec. 4.3, 7.2) or a UFF file."""
+    """[pin]: Timoshenko beam with calibrated clamp (defaults: :class:`BeamSection`,
+    :class:`PinClampTargets`, :meth:`Pin.from_beam`) or a UFF file."""
 
-    length: float = 0.155
-    width: float = 0.013
-    depth: float = 0.013
-    youngs_modulus: float = 241e9
-    density: float = 7843.0
-    poisson_ratio: float = 0.3
-    elements: int = 60
-    max_frequency: float = 20000.0
-    frequencies_y: tuple = (390.0, 2645.0)
-    frequencies_z: tuple = (256.0, 2050.0)
-    damping_y: tuple = (0.02, 0.01)
-    damping_z: tuple = (0.04, 0.04)
-    other_damping_ratio: float = 0.01
-    carriage_mass: float = 5.0
+    length: float = _BEAM["length"]
+    width: float = _BEAM["width"]
+    depth: float = _BEAM["depth"]
+    youngs_modulus: float = _BEAM["youngs_modulus"]
+    density: float = _BEAM["density"]
+    poisson_ratio: float = _BEAM["poisson_ratio"]
+    elements: int = _BEAM["elements"]
+    max_frequency: float = _PIN["max_frequency"]
+    frequencies_y: tuple = _CLAMP["frequencies_y"]
+    frequencies_z: tuple = _CLAMP["frequencies_z"]
+    damping_y: tuple = _CLAMP["damping_y"]
+    damping_z: tuple = _CLAMP["damping_z"]
+    other_damping_ratio: float = _CLAMP["other_damping_ratio"]
+    carriage_mass: float = _PIN["carriage_mass"]
     modal_file: str = ""
 
 
 @dataclass(frozen=True)
 class ContactSpec:
-    """[contact] and [contact.friction]."""
+    """[contact] and [contact.friction] (defaults: :class:`ContactLine`; ``friction`` empty:
+    the law's own defaults)."""
 
-    nodes: int = 13
-    radius: float = 0.125
-    normal_stiffness_per_length: float = 2.9e9
-    tangential_stiffness_per_length: float = 0.0
-    normal_damping_per_length: float = 19e3
-    tangential_damping_per_length: float = 0.0
-    inclination_deg: float = 8.0
-    location: str = "corner"
-    friction_law: str = "thesis"
+    nodes: int = _CONTACT["nodes"]
+    radius: float = _CONTACT["radius"]
+    normal_stiffness_per_length: float = _CONTACT["normal_stiffness_per_length"]
+    tangential_stiffness_per_length: float = _CONTACT["tangential_stiffness_per_length"]
+    normal_damping_per_length: float = _CONTACT["normal_damping_per_length"]
+    tangential_damping_per_length: float = _CONTACT["tangential_damping_per_length"]
+    inclination_deg: float = _CONTACT["inclination_deg"]
+    location: str = _CONTACT["location"]
+    friction_law: str = _CONTACT["friction"].name
     friction: dict = field(default_factory=dict)
-    min_reference_speed: float = 1e-4
+    min_reference_speed: float = _CONTACT["min_reference_speed"]
 
 
 @dataclass(frozen=True)
 class SubsystemSpec:
-    """[subsystem]: stationary mass-spring-damper on the disc (Ch. 2; defaults Sec. 2.3)."""
+    """[subsystem]: stationary mass-spring-damper on the disc (Ch. 2; defaults:
+    :class:`StationarySubsystem`)."""
 
-    mass: float = 1.0
-    stiffness: float = 0.0
-    damping: float = 0.0
-    radius: float = 0.179
-    angle_deg: float = 0.0
+    mass: float = _SUBSYSTEM["mass"]
+    stiffness: float = _SUBSYSTEM["stiffness"]
+    damping: float = _SUBSYSTEM["damping"]
+    radius: float = _SUBSYSTEM["radius"]
+    angle_deg: float = math.degrees(_SUBSYSTEM["angle"])
 
 
 @dataclass(frozen=True)
 class LoadSpec:
-    """[load]."""
+    """[load] (default: :data:`brakesqueal.components.drive.STATIC_LOAD`)."""
 
-    static_load: float = 98.0
+    static_load: float = STATIC_LOAD
 
 
 @dataclass(frozen=True)
 class DriveSpec:
     """[drive]: constant ``speed_rpm``, or ``profile = [[t, rpm], ...]`` (piecewise linear)."""
 
-    speed_rpm: float = 4.0
+    speed_rpm: float = defaults_of(ConstantSpeed)["speed_rpm"]
     profile: tuple = ()
 
 
 @dataclass(frozen=True)
 class SimulationSpec:
-    """[simulation]."""
+    """[simulation] (defaults: :class:`SimulationOptions`)."""
 
-    stop_time: float = 0.3
-    sample_rate: float = 100e3
-    method: str = "LSODA"
-    rtol: float = 1e-7
-    atol_displacement: float = 1e-13
-    atol_velocity: float = 1e-10
-    chunks: int = 200
-    on_contact_loss: str = "warn"
+    stop_time: float = _OPTIONS["stop_time"]
+    sample_rate: float = _OPTIONS["sample_rate"]
+    method: str = _OPTIONS["method"]
+    rtol: float = _OPTIONS["rtol"]
+    atol_displacement: float = _OPTIONS["atol_displacement"]
+    atol_velocity: float = _OPTIONS["atol_velocity"]
+    chunks: int = _OPTIONS["chunks"]
+    on_contact_loss: str = _OPTIONS["on_contact_loss"]
     initial_state: str = "rest"  # 'rest': static equilibrium, disc at rest (Sec. 5.4.1)
 
 
@@ -190,9 +208,9 @@ class Scenario:
                 raise ParameterError(f"contact.friction.{extra[0]}", params[extra[0]],
                                      "with peak_velocity only static_coefficient, dynamic_coefficient, "
                                      "peak_velocity, alpha, eta are allowed")
-            return ThesisFriction.from_static(params.get("static_coefficient", 0.2),
-                                              params.get("dynamic_coefficient", 0.15), params["peak_velocity"],
-                                              params.get("alpha", 100.0), params.get("eta"))
+            return ThesisFriction.from_static(params.get("static_coefficient", STATIC_COEFFICIENT),
+                                              params.get("dynamic_coefficient", ThesisFriction.dynamic_coefficient),
+                                              params["peak_velocity"], params.get("alpha"), params.get("eta"))
         return make_friction_law(c.friction_law, **params)
 
     def build_contact(self) -> ContactLine:
@@ -211,7 +229,6 @@ class Scenario:
         return "subsystem" in self.present and "pin" not in self.present and "contact" not in self.present
 
     def build_subsystem(self):
-        from .components.subsystem import StationarySubsystem
         s = self.subsystem
         return StationarySubsystem(s.mass, s.stiffness, s.damping, s.radius, math.radians(s.angle_deg))
 

@@ -13,9 +13,11 @@ import _fmi2
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
+from brakesqueal._defaults import defaults_of
+from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.components.units import FrictionInterfaceUnit
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import parse_scenario
+from brakesqueal.scenario import ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
          "tangential_damping_per_length", "inclination_deg", "friction_law", "min_reference_speed")
@@ -23,6 +25,10 @@ _MOTIONS = (("disc.w", "Disc out-of-plane displacement", "m"), ("disc.dw", "Disc
             ("disc.v", "Disc surface theta-displacement", "m"), ("disc.dv", "Disc surface theta-velocity", "m/s"),
             ("pin.u_x", "Pin displacement along x", "m"), ("pin.du_x", "Pin velocity along x", "m/s"),
             ("pin.u_y", "Pin displacement along y", "m"), ("pin.du_y", "Pin velocity along y", "m/s"))
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario); the
+# friction parameters written out are the default law's own defaults
+C = defaults_of(ContactSpec)
+FRICTION = ", ".join(f"{k} = {v!r}" for k, v in defaults_of(FRICTION_LAWS[C["friction_law"]]).items())
 
 
 class FrictionInterface(Fmi2Slave):
@@ -34,26 +40,26 @@ class FrictionInterface(Fmi2Slave):
         super().__init__(**kwargs)
         nc = self.nodes
         p = "parameter"
-        self.scalar("radius", p, 0.120, "Radius of the middle of the contact line [m]", tunable=True)
-        self.scalar("face_length", p, 0.013, "Length of the contact line across the pin face [m]")
-        self.scalar("normal_stiffness_per_length", p, 2.9e9, "Normal contact stiffness k_n per length [N/m^2]",
+        self.scalar("radius", p, C["radius"], "Radius of the middle of the contact line (default: calibrated) [m]",
                     tunable=True)
-        self.scalar("tangential_stiffness_per_length", p, 0.0, "Tangential contact stiffness k_t per length [N/m^2]",
-                    tunable=True)
-        self.scalar("normal_damping_per_length", p, 19e3, "Normal contact damping c_n per length [N s/m^2]",
-                    tunable=True)
-        self.scalar("tangential_damping_per_length", p, 0.0, "Tangential contact damping c_t per length [N s/m^2]",
-                    tunable=True)
-        self.scalar("inclination_deg", p, 8.0, "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
-        self.scalar("friction_law", p, "thesis",
-                    "Friction law: constant, smoothed_coulomb, stribeck, pilipchuk_ibrahim, thesis (eq. 5.5) [-]",
-                    tunable=True)
-        self.scalar("friction_parameters", p, "a1 = 0.023, alpha = 100.0, beta = 1e-4, eta = 1000.0, "
-                    "dynamic_coefficient = 0.15",
+        self.scalar("face_length", p, defaults_of(PinSpec)["depth"],
+                    "Length of the contact line across the pin face (pin depth) [m]")
+        self.scalar("normal_stiffness_per_length", p, C["normal_stiffness_per_length"],
+                    "Normal contact stiffness k_n per length [N/m^2]", tunable=True)
+        self.scalar("tangential_stiffness_per_length", p, C["tangential_stiffness_per_length"],
+                    "Tangential contact stiffness k_t per length [N/m^2]", tunable=True)
+        self.scalar("normal_damping_per_length", p, C["normal_damping_per_length"],
+                    "Normal contact damping c_n per length [N s/m^2]", tunable=True)
+        self.scalar("tangential_damping_per_length", p, C["tangential_damping_per_length"],
+                    "Tangential contact damping c_t per length [N s/m^2]", tunable=True)
+        self.scalar("inclination_deg", p, C["inclination_deg"], "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
+        self.scalar("friction_law", p, C["friction_law"],
+                    "Friction law: " + ", ".join(FRICTION_LAWS) + " (thesis: eq. 5.5) [-]", tunable=True)
+        self.scalar("friction_parameters", p, FRICTION,
                     "Parameters of the friction law, 'key = value, ...' (defaults: thesis Fig. 5.3-5.4) [-]",
                     tunable=True)
-        self.scalar("min_reference_speed", p, 1e-4, "Floor of the reference speed V0 = max(|Omega| r, .) [m/s]",
-                    tunable=True)
+        self.scalar("min_reference_speed", p, C["min_reference_speed"],
+                    "Floor of the reference speed V0 = max(|Omega| r, .) [m/s]", tunable=True)
         self.scalar("linearization_file", p, "",
                     "If set, the linearization D = d forces / d motions at the inputs held at the end of "
                     "initialization is written there (.mat or .npz) [-]")

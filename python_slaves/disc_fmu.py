@@ -12,12 +12,16 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.disc import MistuningMass
+from brakesqueal.components.ldv import rig_scan_radii
 from brakesqueal.components.units import DiscUnit
-from brakesqueal.scenario import parse_scenario
+from brakesqueal._defaults import defaults_of
+from brakesqueal.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0
 PROBES = 2  # vibrometer probe points (e.g. one circular and one line scan)
 MODE_SLOTS = 64  # modal coordinates exposed (Kirchhoff disc below 20 kHz: 31; 3D FE disc: 56)
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+DISC, CONTACT, PIN = defaults_of(DiscSpec), defaults_of(ContactSpec), defaults_of(PinSpec)
 
 
 class BrakeDisc(Fmi2Slave):
@@ -29,23 +33,27 @@ class BrakeDisc(Fmi2Slave):
         super().__init__(**kwargs)
         nc = self.nodes
         p = "parameter"
-        self.scalar("outer_radius", p, 0.150, "Disc outer radius a [m]")
-        self.scalar("inner_radius", p, 0.0114, "Disc inner (clamped) radius b [m]")
-        self.scalar("thickness", p, 0.020, "Disc thickness h [m]")
-        self.scalar("youngs_modulus", p, 200e9, "Young's modulus E [Pa]")
-        self.scalar("density", p, 8330.0, "Density rho [kg/m^3]")
-        self.scalar("poisson_ratio", p, 0.3, "Poisson's ratio nu [-]")
-        self.scalar("max_frequency", p, 20000.0, "Modes up to this natural frequency are kept [Hz]")
-        self.scalar("damping_ratio", p, 0.0, "Modal damping ratio of every disc mode [-]")
-        self.scalar("tangential_coupling", p, False,
+        self.scalar("outer_radius", p, DISC["outer_radius"], "Disc outer radius a [m]")
+        self.scalar("inner_radius", p, DISC["inner_radius"], "Disc inner (clamped) radius b [m]")
+        self.scalar("thickness", p, DISC["thickness"], "Disc thickness h [m]")
+        self.scalar("youngs_modulus", p, DISC["youngs_modulus"],
+                    "Young's modulus E (default: calibrated effective modulus of the plate) [Pa]")
+        self.scalar("density", p, DISC["density"], "Density rho [kg/m^3]")
+        self.scalar("poisson_ratio", p, DISC["poisson_ratio"], "Poisson's ratio nu [-]")
+        self.scalar("max_frequency", p, DISC["max_frequency"], "Modes up to this natural frequency are kept [Hz]")
+        self.scalar("damping_ratio", p, DISC["damping_ratio"], "Modal damping ratio of every disc mode [-]")
+        self.scalar("tangential_coupling", p, DISC["tangential_coupling"],
                     "Include the disc's in-plane surface motion at the contact (plate rotation) [-]")
-        self.scalar("modal_file", p, "", "UFF 2411/55 modal data file (supplier data); empty: Kirchhoff plate [-]")
+        self.scalar("modal_file", p, DISC["modal_file"],
+                    "UFF 2411/55 modal data file (supplier data); empty: Kirchhoff plate [-]")
         self.array("mistuning_mass", MASS_SLOTS, p, "Mistuning point mass {h} (0: none) [kg]")
-        self.array("mistuning_radius", MASS_SLOTS, p, "Radius of mistuning mass {h} [m]", start=0.14)
+        self.array("mistuning_radius", MASS_SLOTS, p, "Radius of mistuning mass {h}, used when its mass is not 0 "
+                   "(start: a placeholder on the disc, no model default) [m]", start=0.14)
         self.array("mistuning_angle_deg", MASS_SLOTS, p, "Angle of mistuning mass {h} from the pin at t = 0 [deg]",
-                   start=180.0)
-        self.scalar("contact_radius", p, 0.120, "Radius of the middle of the contact line [m]")
-        self.scalar("contact_face_length", p, 0.013, "Length of the contact line (pin face) [m]")
+                   start=defaults_of(MistuningSpec)["angle_deg"])
+        self.scalar("contact_radius", p, CONTACT["radius"],
+                    "Radius of the middle of the contact line (default: calibrated) [m]")
+        self.scalar("contact_face_length", p, PIN["depth"], "Length of the contact line (pin face depth) [m]")
         self.modal_state(MODE_SLOTS, "disc")
         self.array("f_n", nc, "input", "Force on the disc along w at contact node {h} [N]")
         self.array("f_t", nc, "input", "Force on the disc along the surface theta-direction at node {h} [N]")
@@ -54,7 +62,9 @@ class BrakeDisc(Fmi2Slave):
         self.scalar("speed", "input", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
         self.scalar("acceleration", "input", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
         self.scalar("angle", "input", 0.0, "Disc rotation angle since t = 0 [rad]")
-        self.array("probe_radius", PROBES, "input", "Radius of probe point {h} (vibrometer beam) [m]", start=0.135)
+        self.array("probe_radius", PROBES, "input", "Radius of probe point {h} (vibrometer beam; start: the "
+                   "circular scan's radius on the default disc, 0.9 a) [m]",
+                   start=rig_scan_radii(DISC["inner_radius"], DISC["outer_radius"])[0])
         self.array("probe_angle", PROBES, "input", "Stationary-frame angle of probe point {h} [rad]")
         forces = tuple(self.inputs_of("f_n", "f_t"))
         self.array("w", nc, "output", "Disc out-of-plane displacement at contact node {h} [m]", forces)

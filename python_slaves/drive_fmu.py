@@ -10,7 +10,11 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.units import DriveUnit
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import parse_scenario
+from brakesqueal._defaults import defaults_of
+from brakesqueal.scenario import DriveSpec, LoadSpec, parse_scenario
+
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+SPEED_RPM, STATIC_LOAD = defaults_of(DriveSpec)["speed_rpm"], defaults_of(LoadSpec)["static_load"]
 
 
 class RigDrive(Fmi2Slave):
@@ -20,14 +24,14 @@ class RigDrive(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.scalar("speed_rpm", "parameter", 4.0, "Constant disc speed (when no profile is given) [rev/min]")
+        self.scalar("speed_rpm", "parameter", SPEED_RPM, "Constant disc speed (when no profile is given) [rev/min]")
         self.scalar("profile", "parameter", "",
                     "Piecewise-linear speed 't0 rpm0; t1 rpm1; ...' (times from 0, s; speeds rev/min) [-]")
-        self.scalar("static_load", "parameter", 98.0, "Static load N (dead weight) on the pin [N]", tunable=True)
+        self.scalar("static_load", "parameter", STATIC_LOAD, "Static load N (dead weight) on the pin [N]", tunable=True)
         self.scalar("speed", "output", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
         self.scalar("acceleration", "output", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
         self.scalar("angle", "output", 0.0, "Disc rotation angle since t = 0 [rad]")
-        self.scalar("load", "output", 98.0, "Static load N applied to the pin [N]")
+        self.scalar("load", "output", STATIC_LOAD, "Static load N applied to the pin [N]")
 
     def _build(self):
         drive = {"speed_rpm": self.speed_rpm}

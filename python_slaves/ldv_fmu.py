@@ -10,9 +10,17 @@ import _fmi2
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
-from brakesqueal.components.ldv import CircularScan, LineScan, PointMeasurement
+from brakesqueal._defaults import defaults_of
+from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, CircularScan, LineScan, PointMeasurement, rig_scan_radii
 from brakesqueal.components.units import LDVUnit
 from brakesqueal.errors import check_choice
+from brakesqueal.scenario import DiscSpec
+
+# start values: the circular and line scans of the pin-on-disc system on the default disc
+# (brakesqueal.components.ldv.rig_scan_radii); noise and seed: LDVUnit's defaults
+_DISC = defaults_of(DiscSpec)
+CIRCLE, LINE_START, LINE_END = rig_scan_radii(_DISC["inner_radius"], _DISC["outer_radius"])
+_UNIT = defaults_of(LDVUnit)
 
 
 class LaserVibrometer(Fmi2Slave):
@@ -24,16 +32,17 @@ class LaserVibrometer(Fmi2Slave):
         super().__init__(**kwargs)
         p = "parameter"
         self.scalar("scan", p, "circular", "Scan pattern: 'point', 'circular' or 'line' [-]")
-        self.scalar("radius", p, 0.135, "Point / circular scan radius [m]")
+        self.scalar("radius", p, CIRCLE, "Point / circular scan radius [m]")
         self.scalar("angle", p, 0.0, "Point angle or circular start angle, stationary frame [rad]")
-        self.scalar("scan_frequency", p, 10.0, "Scan frequency, signed for circular (+ with the disc) [Hz]")
-        self.scalar("line_start_radius", p, 0.028, "Straight-line scan: start radius [m]")
-        self.scalar("line_end_radius", p, 0.1485, "Straight-line scan: end radius [m]")
+        self.scalar("scan_frequency", p, CIRCULAR_SCAN_HZ, "Scan frequency, signed for circular (+ with the disc) [Hz]")
+        self.scalar("line_start_radius", p, LINE_START, "Straight-line scan: start radius [m]")
+        self.scalar("line_end_radius", p, LINE_END, "Straight-line scan: end radius [m]")
         self.scalar("line_angle", p, 0.0, "Straight-line scan: angle of the scanned radius [rad]")
-        self.scalar("noise_std", p, 0.0, "Standard deviation of white measurement noise [m/s]", tunable=True)
-        self.scalar("seed", p, 0, "Seed of the noise generator [-]")
+        self.scalar("noise_std", p, _UNIT["noise_std"], "Standard deviation of white measurement noise [m/s]",
+                    tunable=True)
+        self.scalar("seed", p, _UNIT["seed"], "Seed of the noise generator [-]")
         self.scalar("surface_velocity", "input", 0.0, "Disc out-of-plane velocity at the beam point [m/s]")
-        self.scalar("beam_radius", "output", 0.135, "Radius of the beam point [m]")
+        self.scalar("beam_radius", "output", CIRCLE, "Radius of the beam point [m]")
         self.scalar("beam_angle", "output", 0.0, "Stationary-frame angle of the beam point [rad]")
         self.scalar("measured_velocity", "output", 0.0, "Measured out-of-plane velocity [m/s]",
                     depends_on=("surface_velocity",))

@@ -10,12 +10,15 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.units import PinUnit
-from brakesqueal.scenario import parse_scenario
+from brakesqueal._defaults import defaults_of
+from brakesqueal.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
          "other_damping_ratio", "carriage_mass", "modal_file")
 _PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 MODE_SLOTS = 32  # modal coordinates exposed (beam pin below 20 kHz: 13, as the thesis' FE pin)
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+PIN, CONTACT = defaults_of(PinSpec), defaults_of(ContactSpec)
 
 
 class BrakePin(Fmi2Slave):
@@ -28,32 +31,36 @@ class BrakePin(Fmi2Slave):
         super().__init__(**kwargs)
         nc = self.nodes
         p = "parameter"
-        self.scalar("length", p, 0.155, "Pin length from the chuck to the tip face [m]")
-        self.scalar("width", p, 0.013, "Pin cross-section width, sliding direction y [m]")
-        self.scalar("depth", p, 0.013, "Pin cross-section depth, radial direction z (contact line length) [m]")
-        self.scalar("youngs_modulus", p, 241e9, "Young's modulus E [Pa]")
-        self.scalar("density", p, 7843.0, "Density rho [kg/m^3]")
-        self.scalar("poisson_ratio", p, 0.3, "Poisson's ratio nu [-]")
-        self.scalar("elements", p, 60, "Timoshenko beam elements [-]")
-        self.scalar("max_frequency", p, 20000.0, "Modes up to this natural frequency are kept [Hz]")
+        self.scalar("length", p, PIN["length"], "Pin length from the chuck to the tip face [m]")
+        self.scalar("width", p, PIN["width"], "Pin cross-section width, sliding direction y [m]")
+        self.scalar("depth", p, PIN["depth"], "Pin cross-section depth, radial direction z (contact line length) [m]")
+        self.scalar("youngs_modulus", p, PIN["youngs_modulus"], "Young's modulus E [Pa]")
+        self.scalar("density", p, PIN["density"], "Density rho [kg/m^3]")
+        self.scalar("poisson_ratio", p, PIN["poisson_ratio"], "Poisson's ratio nu [-]")
+        self.scalar("elements", p, PIN["elements"], "Timoshenko beam elements [-]")
+        self.scalar("max_frequency", p, PIN["max_frequency"], "Modes up to this natural frequency are kept [Hz]")
         self.array("frequencies_y", 2, p, "Measured bending mode {h} in the sliding direction y [Hz]")
         self.array("frequencies_z", 2, p, "Measured bending mode {h} in the radial direction z [Hz]")
         self.array("damping_y", 2, p, "Damping ratio of y bending mode {h} [-]")
         self.array("damping_z", 2, p, "Damping ratio of z bending mode {h} [-]")
-        for name, vals in (("frequencies_y", (390.0, 2645.0)), ("frequencies_z", (256.0, 2050.0)),
-                           ("damping_y", (0.02, 0.01)), ("damping_z", (0.04, 0.04))):
-            self._arrays[name][:] = vals
-        self.scalar("other_damping_ratio", p, 0.01, "Damping ratio of the unmeasured pin modes [-]")
-        self.scalar("carriage_mass", p, 5.0, "Axially sliding mass behind the pin (chuck, platform) [kg]")
-        self.scalar("modal_file", p, "", "UFF 2411/55 modal data file (supplier data); empty: beam model [-]")
-        self.scalar("inclination_deg", p, 8.0, "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
-        self.scalar("location", p, "corner", "Contact line on the tip: 'corner' or 'neutral_axis' [-]")
+        for name in _PAIRS:
+            self._arrays[name][:] = PIN[name]
+        self.scalar("other_damping_ratio", p, PIN["other_damping_ratio"],
+                    "Damping ratio of the unmeasured pin modes [-]")
+        self.scalar("carriage_mass", p, PIN["carriage_mass"],
+                    "Axially sliding mass behind the pin (chuck, platform) [kg]")
+        self.scalar("modal_file", p, PIN["modal_file"],
+                    "UFF 2411/55 modal data file (supplier data); empty: beam model [-]")
+        self.scalar("inclination_deg", p, CONTACT["inclination_deg"],
+                    "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
+        self.scalar("location", p, CONTACT["location"], "Contact line on the tip: 'corner' or 'neutral_axis' [-]")
         self.modal_state(MODE_SLOTS, "pin")
         self.array("f_x", nc, "input", "Force on the pin along its axis x at contact node {h} [N]")
         self.array("f_y", nc, "input", "Force on the pin in the sliding direction y at contact node {h} [N]")
         self.array("df_x", nc, "input", "Rate of f_x over the step (first-order hold; 0: held) [N/s]")
         self.array("df_y", nc, "input", "Rate of f_y over the step (first-order hold; 0: held) [N/s]")
-        self.scalar("static_load", "input", 98.0, "Static load N on the pin at the chuck, along x [N]")
+        self.scalar("static_load", "input", defaults_of(LoadSpec)["static_load"],
+                    "Static load N on the pin at the chuck, along x [N]")
         forces = tuple(self.inputs_of("f_x", "f_y", "static_load"))
         self.array("u_x", nc, "output", "Pin displacement along x at contact node {h} [m]", forces)
         self.array("du_x", nc, "output", "Pin velocity along x at contact node {h} [m/s]")

@@ -7,7 +7,7 @@ from brakesqueal.components.disc import Disc, MistuningMass
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 
-PLATE = AnnularPlate()
+PLATE = AnnularPlate(youngs_modulus=212e9)  # thesis Sec. 4.3 disc (the default is the calibrated 200e9)
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,7 @@ from brakesqueal.components.ldv import (LDV, NI4452_SAMPLE_RATE, CircularScan, L
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 
-PLATE = AnnularPlate()  # thesis Sec. 4.3 disc: a = 0.150 m, b = 0.0114 m
+PLATE = AnnularPlate(youngs_modulus=212e9)  # thesis Sec. 4.3 disc: a = 0.150 m, b = 0.0114 m, E = 212 GPa
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 independent 1-D Hermite finite-element solver (tests/_plate_fe.py) and literature.
 
 Discs (both clamped at the hub radius b, free at the rim a):
-  * thesis disc (AnnularPlate defaults): a=0.150, b=0.0114, h=0.020, E=212e9,
+  * thesis disc (Sec. 4.3; E written out, the default is the calibrated 200e9): a=0.150, b=0.0114, h=0.020, E=212e9,
     rho=8330, nu=0.3
   * thesis Ch. 2 aluminium disc: a=0.179, b=0.008, h=0.0227, E=70e9, rho=2720,
     nu=0.33
@@ -43,7 +43,7 @@ TOL_SHAPE = 5e-5
 TOL_SLOPE = 5e-4
 
 DISCS = {
-    "thesis_steel": AnnularPlate(),
+    "thesis_steel": AnnularPlate(youngs_modulus=212e9),  # thesis Sec. 4.3 (the default is the calibrated 200e9)
     "ch2_aluminium": AnnularPlate(outer_radius=0.179, inner_radius=0.008, thickness=0.0227,
                                   youngs_modulus=70e9, density=2720.0, poisson_ratio=0.33),
 }

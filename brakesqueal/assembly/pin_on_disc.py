@@ -16,7 +16,7 @@ from scipy import linalg
 
 from ..components.contact import ContactLine
 from ..components.disc import Disc
-from ..components.drive import ConstantSpeed
+from ..components.drive import STATIC_LOAD, ConstantSpeed
 from ..components.pin import Pin
 from ..errors import NumericalError, check_nonnegative
 
@@ -39,7 +39,7 @@ class PinOnDisc:
     """Assembled system. ``disc_tangential_coupling`` includes the disc's in-plane surface
     motion at the contact (plate rotation); eq. (5.3) of the thesis leaves it out."""
 
-    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = 98.0,
+    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = STATIC_LOAD,
                  drive=None, disc_tangential_coupling: bool = False):
         self.disc, self.pin, self.contact = disc, pin, contact
         self.static_load = check_nonnegative("load.static_load", static_load, "N")

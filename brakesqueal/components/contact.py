@@ -34,7 +34,8 @@ CONTACT_LOCATIONS = ("corner", "neutral_axis")
 
 @dataclass(frozen=True)
 class ContactLine:
-    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case)."""
+    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case, the
+    scenario defaults and the FMU start values are read from here)."""
 
     nodes: int = 13  # N_c, thesis Sec. 4.3
     normal_stiffness_per_length: float = 2.9e9  # k_hat_n [N/m^2], Sec. 5.4.1
@@ -42,8 +43,9 @@ class ContactLine:
     normal_damping_per_length: float = 19e3  # c_hat_n [N s/m^2], Sec. 5.4.1
     tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
     inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
-    # radius of the middle of the contact line [m]; not stated in the thesis (see README)
-    radius: float = 0.125
+    # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
+    # (README "Calibration"); the thesis states no value
+    radius: float = 0.120
     location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)
     # V0 = max(|Omega| r_h, min_reference_speed): the thesis normalises by the disc speed at

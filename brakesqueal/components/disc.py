@@ -81,9 +81,12 @@ class Disc:
 
     # construction -------------------------------------------------------------------
     @classmethod
-    def from_plate(cls, plate: AnnularPlate, max_frequency: float, damping_ratio: float = 0.0,
+    def from_plate(cls, plate: AnnularPlate, max_frequency: float = 20000.0, damping_ratio: float = 0.0,
                    masses=()) -> "Disc":
-        """Kirchhoff plate modes below ``max_frequency`` [Hz]: a cos and a sin mode per n >= 1."""
+        """Kirchhoff plate modes below ``max_frequency`` [Hz]: a cos and a sin mode per n >= 1.
+
+        Defaults: modes of 0-20 kHz (thesis Sec. 4.3); disc damping neglected (Sec. 5.4).
+        """
         check_range("disc.damping_ratio", damping_ratio, 0.0, 1.0, hi_open=True)
         pm = plate_modes(plate, max_frequency)
         n, m, kind, om, modes = [], [], [], [], []

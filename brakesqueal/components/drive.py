@@ -14,9 +14,11 @@ import numpy as np
 
 from ..errors import ParameterError, check_finite, check_positive
 
-__all__ = ["ConstantSpeed", "SpeedProfile", "RPM"]
+__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD"]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
+# static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
+STATIC_LOAD = 98.0
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,12 @@ __all__ = [
     "ThesisFriction",
     "FRICTION_LAWS",
     "make_friction_law",
+    "STATIC_COEFFICIENT",
 ]
+
+# mu_s of the thesis' friction law (Fig. 5.4: the peak of eq. (5.5) with the Fig. 5.3
+# coefficients, 0.2001); the default target of ThesisFriction.from_static
+STATIC_COEFFICIENT = 0.2
 
 
 class FrictionLaw:
@@ -194,17 +199,17 @@ class ThesisFriction(FrictionLaw):
 
     @classmethod
     def from_static(cls, static_coefficient: float, dynamic_coefficient: float,
-                    peak_velocity: float, alpha: float = 100.0, eta: float | None = None) -> "ThesisFriction":
+                    peak_velocity: float, alpha: float | None = None, eta: float | None = None) -> "ThesisFriction":
         """Coefficients (a1, beta) such that max mu = mu_s at V = ``peak_velocity``.
 
-        ``alpha`` is kept and ``eta`` defaults to 1 / peak_velocity (as in Fig. 5.3:
+        ``alpha`` is kept (default: the law's default) and ``eta`` defaults to 1 / peak_velocity (as in Fig. 5.3:
         peak near V = 1e-3, eta = 1000). Two conditions, mu(Vp) = mu_s and
         mu'(Vp) = 0, fix a1 and beta; solved with Newton's method in log space.
         """
         mus = check_positive("contact.friction.static_coefficient", static_coefficient)
         mud = check_nonnegative("contact.friction.dynamic_coefficient", dynamic_coefficient)
         vp = check_positive("contact.friction.peak_velocity", peak_velocity)
-        alpha = check_nonnegative("contact.friction.alpha", alpha)
+        alpha = check_nonnegative("contact.friction.alpha", cls.alpha if alpha is None else alpha)
         eta = 1.0 / vp if eta is None else check_positive("contact.friction.eta", eta)
         base = 2.0 * mud / np.pi * np.arctan(eta * vp)
         if mus <= base:

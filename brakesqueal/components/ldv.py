@@ -30,9 +30,19 @@ import numpy as np
 
 from ..errors import ParameterError, check_finite, check_nonnegative, check_positive
 
-__all__ = ["PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE"]
+__all__ = ["PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE", "CIRCULAR_SCAN_HZ",
+           "LINE_SCAN_HZ", "rig_scan_radii"]
 
 NI4452_SAMPLE_RATE = 204800.0  # [S/s], thesis Sec. 6.3 (NI 4452, max. 204.8 kS/s)
+CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1
+LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
+
+
+def rig_scan_radii(inner_radius: float, outer_radius: float) -> tuple[float, float, float]:
+    """Beam radii of the pin-on-disc system's two vibrometers [m]: the circular scan at
+    0.9 a (Sec. 5.4.1) and the radial line scan from b + 0.1 (a - b) to 0.99 a."""
+    a, b = outer_radius, inner_radius
+    return 0.9 * a, b + 0.1 * (a - b), 0.99 * a
 
 
 def _disc_range_check(name: str, r: float, disc) -> None:

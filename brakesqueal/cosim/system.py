@@ -11,12 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..assembly.linear import contact_loop_connections
+from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
 from ..scenario import Scenario
 
 __all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
 
-CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1
-LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
 _DISC_KEYS = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio",
               "max_frequency", "damping_ratio", "tangential_coupling")
 _PIN_KEYS = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
@@ -87,10 +86,11 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
         a, b = d.outer_radius, d.inner_radius
         if d.modal_file:
             a, b = sc.build_disc().outer_radius, sc.build_disc().inner_radius
+        circle, line_start, line_end = rig_scan_radii(b, a)
         instances.append(Instance("ldv_circular", "LaserVibrometer",
-                                  {"scan": "circular", "radius": 0.9 * a, "scan_frequency": CIRCULAR_SCAN_HZ}))
+                                  {"scan": "circular", "radius": circle, "scan_frequency": CIRCULAR_SCAN_HZ}))
         instances.append(Instance("ldv_line", "LaserVibrometer",
-                                  {"scan": "line", "line_start_radius": b + 0.1 * (a - b), "line_end_radius": 0.99 * a,
+                                  {"scan": "line", "line_start_radius": line_start, "line_end_radius": line_end,
                                    "line_angle": 0.0, "scan_frequency": LINE_SCAN_HZ}))
         for k, ldv in enumerate(("ldv_circular", "ldv_line")):
             conns += [(f"{ldv}.beam_radius", f"disc.probe_radius[{k}]"),

@@ -35,7 +35,9 @@ class AnnularPlate:
     outer_radius: float = 0.150  # a [m], thesis Sec. 4.3
     inner_radius: float = 0.0114  # b [m], thesis Sec. 4.3
     thickness: float = 0.020  # h [m], thesis Sec. 4.3
-    youngs_modulus: float = 212e9  # E [Pa], thesis Sec. 4.3 (updated disc)
+    # E [Pa]: calibrated effective modulus of the Kirchhoff plate (README "Calibration": puts
+    # the (3,0) pair at 2610 Hz and the squeal at 2645 Hz); thesis Sec. 4.3: 212 GPa in its 3D FE model
+    youngs_modulus: float = 200e9
     density: float = 8330.0  # rho [kg/m^3], thesis Sec. 4.3 (updated disc)
     poisson_ratio: float = 0.3  # nu [-], thesis Sec. 4.3
 

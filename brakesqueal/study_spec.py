@@ -188,6 +188,52 @@ def _slices(table: dict, key: str, axis: AxisSpec) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _band(raw) -> tuple[float, float]:
+    """``study.band_hz`` = [lo, hi] in Hz, 0 <= lo < hi."""
+    if not isinstance(raw, list) or len(raw) != 2:
+        raise ParameterError("study.band_hz", raw, "must be an array [lo, hi] in Hz, 0 <= lo < hi")
+    lo = _number("study.band_hz", raw[0], "must hold two finite numbers [lo, hi] in Hz")
+    hi = _number("study.band_hz", raw[1], "must hold two finite numbers [lo, hi] in Hz")
+    if lo < 0 or not hi > lo:
+        raise ParameterError("study.band_hz", raw, "must satisfy 0 <= lo < hi (inverted or empty band)")
+    return (lo, hi)
+
+
+def _fixed(raw, x: AxisSpec, y: AxisSpec | None) -> dict[str, float]:
+    """``study.fixed``: {parameter (name or alias): value}, none of them swept."""
+    if not isinstance(raw, dict):
+        raise ParameterError("study.fixed", raw, "must be a table {parameter = value}; parameters: "
+                             + _allowed_names())
+    fixed: dict[str, float] = {}
+    for k, v in raw.items():
+        full = f"study.fixed.{k}"
+        if k == "location":
+            raise ParameterError(full, v, "the contact location is not a fixed value: set "
+                                 "[contact].location, or study.locations for a sweep")
+        name = _param_name(full, k)
+        if name in (x.name, None if y is None else y.name):
+            raise ParameterError(full, v, f"{name} is swept (study.{'x' if name == x.name else 'y'}); "
+                                 "it cannot also be fixed")
+        if name in fixed:
+            raise ParameterError(full, v, f"{name} is given twice (name and alias)")
+        fixed[name] = _in_bounds(full, name, _number(full, v), v)
+    return fixed
+
+
+def _locations(raw) -> tuple[str, ...]:
+    """``study.locations``: distinct contact locations."""
+    if not isinstance(raw, list) or not raw:
+        raise ParameterError("study.locations", raw, "must be a non-empty array of "
+                             + " / ".join(map(repr, CONTACT_LOCATIONS)))
+    for v in raw:
+        if v not in CONTACT_LOCATIONS:
+            raise ParameterError("study.locations", raw, "entries must be one of "
+                                 + ", ".join(map(repr, CONTACT_LOCATIONS)))
+    if len(set(raw)) != len(raw):
+        raise ParameterError("study.locations", raw, "entries must be distinct")
+    return tuple(raw)
+
+
 def parse_study(table: Any) -> StudySpec:
     """Validate a ``[study]`` table (a dict from TOML) into a :class:`StudySpec`.
 
@@ -219,47 +265,9 @@ def parse_study(table: Any) -> StudySpec:
         if x.count * y.count > 250_000:
             raise ParameterError("study.y_range", table["y_range"], f"the map would have {x.count * y.count} "
                                  "points; at most 250000")
-    band = None
-    if "band_hz" in table:
-        raw = table["band_hz"]
-        if not isinstance(raw, list) or len(raw) != 2:
-            raise ParameterError("study.band_hz", raw, "must be an array [lo, hi] in Hz, 0 <= lo < hi")
-        lo = _number("study.band_hz", raw[0], "must hold two finite numbers [lo, hi] in Hz")
-        hi = _number("study.band_hz", raw[1], "must hold two finite numbers [lo, hi] in Hz")
-        if lo < 0 or not hi > lo:
-            raise ParameterError("study.band_hz", raw, "must satisfy 0 <= lo < hi (inverted or empty band)")
-        band = (lo, hi)
-    fixed: dict[str, float] = {}
-    if "fixed" in table:
-        raw = table["fixed"]
-        if not isinstance(raw, dict):
-            raise ParameterError("study.fixed", raw, "must be a table {parameter = value}; parameters: "
-                                 + _allowed_names())
-        for k, v in raw.items():
-            full = f"study.fixed.{k}"
-            if k == "location":
-                raise ParameterError(full, v, "the contact location is not a fixed value: set "
-                                     "[contact].location, or study.locations for a sweep")
-            name = _param_name(full, k)
-            if name in (x.name, None if y is None else y.name):
-                raise ParameterError(full, v, f"{name} is swept (study.{'x' if name == x.name else 'y'}); "
-                                     "it cannot also be fixed")
-            if name in fixed:
-                raise ParameterError(full, v, f"{name} is given twice (name and alias)")
-            fixed[name] = _in_bounds(full, name, _number(full, v), v)
-    locations: tuple[str, ...] = ()
-    if "locations" in table:
-        raw = table["locations"]
-        if not isinstance(raw, list) or not raw:
-            raise ParameterError("study.locations", raw, "must be a non-empty array of "
-                                 + " / ".join(map(repr, CONTACT_LOCATIONS)))
-        for v in raw:
-            if v not in CONTACT_LOCATIONS:
-                raise ParameterError("study.locations", raw, "entries must be one of "
-                                     + ", ".join(map(repr, CONTACT_LOCATIONS)))
-        if len(set(raw)) != len(raw):
-            raise ParameterError("study.locations", raw, "entries must be distinct")
-        locations = tuple(raw)
+    band = _band(table["band_hz"]) if "band_hz" in table else None
+    fixed = _fixed(table["fixed"], x, y) if "fixed" in table else {}
+    locations = _locations(table["locations"]) if "locations" in table else ()
     slice_count = DEFAULT_SLICE_COUNT
     if "slice_count" in table:
         sc = table["slice_count"]

@@ -92,9 +92,9 @@ def _plot_sweeps(sweeps, pure, n, speed, path: Path, name: str) -> None:
             a.plot(sw.stiffness / 1e9, f, color="0.7", lw=0.8, zorder=1)
             sc = a.scatter(sw.stiffness / 1e9, f, c=idx, cmap="coolwarm_r", vmin=-1, vmax=1, s=6, zorder=2)
         a.set(xlabel="subsystem stiffness k [GN/m]", title=f"{n}ND region, {title}", ylim=(lo, hi))
-    for d, mk in (("forward", "x"), ("backward", "o")):
+    for d, mk in (("forward", "x"), ("backward", "o")):  # thesis Fig. 2.8: cross forward, circle backward
         p = pure[d]
-        ax[1].plot(p["stiffness_N_per_m"] / 1e9, p["frequency_hz"], mk, color="k", ms=9, mfc="none",
+        ax[1].plot(p["stiffness_N_per_m"] / 1e9, p["frequency_hz"], mk, color="k", ms=10, mew=1.5, mfc="none",
                    label=f"pure {d} wave, k = {p['stiffness_N_per_m'] / 1e9:.3f} GN/m")
     ax[0].set_ylabel("natural frequency [Hz]")
     ax[1].legend(fontsize=8, loc="lower right")

@@ -275,5 +275,5 @@ def test_bad_models_are_refused(no_eigensolver):
         stability_map(model, x=("alpha", [0.0, 4.0]), y=("mu", [0.0, 0.1]))
     with pytest.raises(ParameterError, match="location"):
         stability_map(model, x=("k_n", [0.0, 4.0]), fixed={"location": "neutral_axis"})
-    with pytest.raises(ParameterError, match="system_or_scenario"):
+    with pytest.raises(ParameterError, match="system_or_model"):
         stability_map("not a system", x=("k_n", [0.0, 1.0]))

@@ -3,8 +3,10 @@
 With S = diag(node length shares) and the contact shapes Wn, Vt, eq. (4.18) is
     K = K0 + k_n (Gw + mu Gv) + k_t H,   C = C0 + c_n (Gw + mu Gv) + c_t H,
     Gw = Wn^T S Wn,  Gv = Vt^T S Wn,  H = Vt^T S Vt;
-Wn, Vt depend only on the inclination (and the contact location). Also the names,
-units and ranges of the parameters a study may vary, and their validation.
+Wn, Vt depend only on the inclination (and the contact location). The matrices come from
+the one assembly of the contact (:func:`~brakesqueal.components.contact.contact_matrices`),
+the basis (Gw, Gv, H) by assembling it with unit parameters. Also the names, units and
+ranges of the parameters a study may vary, and their validation.
 """
 from __future__ import annotations
 
@@ -14,6 +16,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..assembly.pin_on_disc import PinOnDisc
+from ..components.contact import contact_matrices
 from ..errors import ParameterError
 
 __all__ = ["PARAMETERS", "ALIASES", "AffineContactModel"]
@@ -31,7 +35,6 @@ ALIASES = {"mu": "friction_coefficient", "k_n": "normal_stiffness_per_length",
            "k_t": "tangential_stiffness_per_length", "c_n": "normal_damping_per_length",
            "c_t": "tangential_damping_per_length", "alpha": "inclination_deg"}
 _LOCATIONS = ("corner", "neutral_axis")
-
 
 
 def _allowed() -> str:
@@ -168,24 +171,16 @@ class AffineContactModel:
         pin = system.pin
         cache: dict = {}
 
-        def pin_shapes(location, alpha_deg):
-            pts = pin.contact_points(system.zeta, location, alpha_deg)
-            key = float(pts[0, 1])  # eta: side of the face, or the neutral axis
-            if key not in cache:
-                sh = pin.point_shapes(pts)
-                cache[key] = (sh[:, :, 0], sh[:, :, 1])
-            return cache[key]
+        def side(location, alpha_deg):  # eta of the contact points: side of the face, or the neutral axis
+            return float(pin.contact_points(system.zeta, location, alpha_deg)[0, 1])
 
-        # the system's own shapes are already there
-        cache[float(pin.contact_points(system.zeta, c.location, c.inclination_deg)[0, 1])] = \
-            (system.phi_px, system.phi_py)
+        cache[side(c.location, c.inclination_deg)] = (system.phi_px, system.phi_py)  # the system's own
 
         def shape_function(alpha_deg, location):
-            px, py = pin_shapes(location, alpha_deg)
-            a = np.deg2rad(alpha_deg)
-            wp = px * np.cos(a) - py * np.sin(a)
-            vp = px * np.sin(a) + py * np.cos(a)
-            return np.hstack([system.phi_dn, wp]), np.hstack([system.phi_dt, -vp])
+            key = side(location, alpha_deg)
+            if key not in cache:
+                cache[key] = system.pin_contact_shapes(alpha_deg, location)
+            return system.contact_shapes(alpha_deg, cache[key])
 
         mu0 = float(c.friction.mu(np.array(1.0)))
         params = {"friction_coefficient": mu0,
@@ -214,13 +209,21 @@ class AffineContactModel:
         if Wn is None:
             Wn, Vt = self.shapes(values["inclination_deg"], values.get("location", self.location))
         s = self.node_length_shares
-        mu = values["friction_coefficient"]
-        A = Wn + mu * Vt
-        K = self.stiffness + values["normal_stiffness_per_length"] * A.T @ (s[:, None] * Wn) \
-            + values["tangential_stiffness_per_length"] * Vt.T @ (s[:, None] * Vt)
-        C = self.damping + values["normal_damping_per_length"] * A.T @ (s[:, None] * Wn) \
-            + values["tangential_damping_per_length"] * Vt.T @ (s[:, None] * Vt)
-        return self.mass, C, K
+        Cc, Kc = contact_matrices(Wn, Vt, values["normal_stiffness_per_length"] * s,
+                                  values["normal_damping_per_length"] * s,
+                                  values["tangential_stiffness_per_length"] * s,
+                                  values["tangential_damping_per_length"] * s, values["friction_coefficient"])
+        return self.mass, self.damping + Cc, self.stiffness + Kc
+
+    def basis(self, Wn, Vt):
+        """(Gw, Gv, H) of the module docstring for the shapes (Wn, Vt): the contact assembled
+        with unit parameters (k_n = 1, mu = 0), (k_n = 1, mu = 1) minus the first, (k_t = 1)."""
+        s = self.node_length_shares
+        z = np.zeros_like(s)
+        _, Gw = contact_matrices(Wn, Vt, s, z, z, z, 0.0)
+        _, G1 = contact_matrices(Wn, Vt, s, z, z, z, 1.0)
+        _, H = contact_matrices(Wn, Vt, z, z, s, z, 0.0)
+        return Gw, G1 - Gw, H
 
 
 def _as_model(obj, speed) -> AffineContactModel:
@@ -228,16 +231,7 @@ def _as_model(obj, speed) -> AffineContactModel:
         if speed not in (None, obj.speed):
             raise ParameterError("speed", speed, f"is fixed at {obj.speed:g} rad/s by the AffineContactModel")
         return obj
-    from ..assembly.pin_on_disc import PinOnDisc
-    from ..scenario import Scenario
-    if isinstance(obj, Scenario):
-        obj = obj.build_system()
     if isinstance(obj, PinOnDisc):
         return AffineContactModel.from_system(obj, 0.0 if speed is None else speed)
-    raise ParameterError("system_or_scenario", type(obj).__name__,
-                         "must be a PinOnDisc, a Scenario or a AffineContactModel")
-
-
-# --------------------------------------------------------------------------------------
-# result
-# --------------------------------------------------------------------------------------
+    raise ParameterError("system_or_model", type(obj).__name__,
+                         "must be a PinOnDisc or an AffineContactModel (a scenario's: Scenario.build_system())")

@@ -40,6 +40,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
+from .._linalg import first_order
+from ..assembly.linear import StateSpace, linear_model, state_space_structure
+from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import NumericalError, ParameterError, check_nonnegative
 
 __all__ = ["Component", "Mode", "cea", "cea_report", "state_space_structure", "coordinate_labels"]
@@ -97,23 +100,6 @@ def coordinate_labels(system) -> list[str]:
     return [f"disc {lab}" for lab in system.disc.labels] + [f"pin {lab}" for lab in system.pin.labels]
 
 
-def state_space_structure(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """(displacement indices, velocity indices) if x' = A x is a second-order model, i.e.
-    every displacement state i has the row A[i] = e_j of its velocity state j; else None."""
-    A = np.asarray(A)
-    n = A.shape[0]
-    q, v = [], []
-    for i in range(n):
-        row = A[i]
-        nz = np.flatnonzero(row)
-        if nz.size == 1 and row[nz[0]] == 1.0 and nz[0] != i:
-            q.append(i)
-            v.append(int(nz[0]))
-    if not q or 2 * len(q) != n or len(set(v)) != len(v) or set(q) & set(v):
-        return None
-    return np.array(q), np.array(v)
-
-
 def _labels_of_state_space(ss, q_idx) -> list[str]:
     params = ss.parameters or {}
     labels = params.get("coordinate_labels") or (params.get("extra") or {}).get("coordinate_labels")
@@ -131,22 +117,19 @@ def _labels_of_state_space(ss, q_idx) -> list[str]:
 
 
 def _first_order(M, C, K) -> np.ndarray:
+    """:func:`~brakesqueal._linalg.first_order` of (M, C, K) given by a user, checked."""
     M, C, K = (np.asarray(x, float) for x in (M, C, K))
     n = M.shape[0]
     if M.shape != (n, n) or C.shape != (n, n) or K.shape != (n, n):
         raise ParameterError("cea.(M, C, K)", (M.shape, C.shape, K.shape), "must be square matrices of one size")
     try:
-        Mi = np.linalg.inv(M)
+        return first_order(M, C, K)
     except np.linalg.LinAlgError:
         raise ParameterError("cea.M", "singular", "the mass matrix must be invertible") from None
-    return np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
 
 
 def _prepare(model, mu, with_friction_slope, rotation, labels):
     """(A, displacement indices, labels, description dict)."""
-    from ..assembly.linear import StateSpace, linear_model
-    from ..assembly.pin_on_disc import PinOnDisc
-
     info: dict = {}
     if isinstance(model, PinOnDisc):
         law = model.contact.friction

@@ -92,10 +92,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import linalg, optimize
 
+from .._linalg import first_order, mac
+from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError
+from .tracking import follow_mode
 
 __all__ = ["FORCES", "LinearContactModel", "ForceWork", "ModeEnergy", "ModeTrack", "WorkCrossing",
-           "mode_energy", "modes_energy", "select_mode", "mac", "track_mode", "work_sign_change",
+           "mode_energy", "modes_energy", "select_mode", "track_mode", "work_sign_change",
            "growth_sign_change", "dominant_components", "with_changes"]
 
 FORCES = ("friction_pin", "friction_disc", "normal_damper", "tangential_damper")
@@ -165,24 +168,19 @@ class LinearContactModel:
 
     def matrices(self, mu: float):
         """(M, C, K) of the coupled model at friction coefficient mu (eq. 4.18)."""
-        A = self.Wn + mu * self.Vt
-        K = self.K + A.T @ (self.kn[:, None] * self.Wn) + self.Vt.T @ (self.kt[:, None] * self.Vt)
-        C = self.C + A.T @ (self.cn[:, None] * self.Wn) + self.Vt.T @ (self.ct[:, None] * self.Vt)
-        return self.M, C, K
+        Cc, Kc = contact_matrices(self.Wn, self.Vt, self.kn, self.cn, self.kt, self.ct, mu)
+        return self.M, self.C + Cc, self.K + Kc
 
     def conservative_stiffness(self) -> np.ndarray:
         """K_c = sym(K_s) + Wn^T k_n Wn + Vt^T k_t Vt (the energy's stiffness)."""
-        return (0.5 * (self.K + self.K.T) + self.Wn.T @ (self.kn[:, None] * self.Wn)
-                + self.Vt.T @ (self.kt[:, None] * self.Vt))
+        _, Kc = contact_matrices(self.Wn, self.Vt, self.kn, self.cn, self.kt, self.ct, 0.0)
+        return 0.5 * (self.K + self.K.T) + Kc
 
     def modes(self, mu: float):
         """Eigenvalues with Im > 0 (ascending frequency) and their q-eigenvectors (columns).
         Real eigenvalues (overdamped or static modes) are left out."""
-        M, C, K = self.matrices(mu)
         n = self.n
-        Mi = np.linalg.inv(M)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
-        lam, vec = linalg.eig(A)
+        lam, vec = linalg.eig(first_order(*self.matrices(mu)))
         keep = lam.imag > 1e-9 * np.abs(lam).max()
         lam, vec = lam[keep], vec[:n, keep]
         order = np.argsort(lam.imag)
@@ -347,11 +345,6 @@ def modes_energy(model, mu: float, speed: float = 0.0) -> list[ModeEnergy]:
     return [mode_energy(m, mu, l, vec[:, j]) for j, l in enumerate(lam)]
 
 
-def mac(a: np.ndarray, b: np.ndarray) -> float:
-    """Modal assurance criterion |a^H b|^2 / (|a|^2 |b|^2) of complex vectors."""
-    return float(abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real))
-
-
 def select_mode(model, mu: float, frequency_hz: float | None = None, reference: np.ndarray | None = None,
                 speed: float = 0.0):
     """(eigenvalue, phi) of the mode at mu: the best MAC with ``reference`` if given, else
@@ -359,7 +352,7 @@ def select_mode(model, mu: float, frequency_hz: float | None = None, reference: 
     m = _model(model, speed)
     lam, vec = m.modes(mu)
     if reference is not None:
-        j = int(np.argmax([mac(reference, vec[:, i]) for i in range(lam.size)]))
+        j = int(np.argmax(mac(np.asarray(reference)[:, None], vec)[0]))
     elif frequency_hz is not None:
         j = int(np.argmin(np.abs(lam.imag / (2 * np.pi) - frequency_hz)))
     else:
@@ -401,37 +394,15 @@ class ModeTrack:
         return self.eigenvalue.imag / (2 * np.pi)
 
 
-def _step(m, mu_from, lam_from, phi_from, mu_to, depth, mac_min, ambiguity, max_depth, path):
-    """Follow the mode from mu_from to mu_to, halving the step where the MAC is low or
-    ambiguous. Appends (mu, lam, phi, mac) of the intermediate and final points to path."""
-    lam, vec = m.modes(mu_to)
-    macs = np.array([mac(phi_from, vec[:, i]) for i in range(lam.size)])
-    order = np.argsort(macs)[::-1]
-    best = int(order[0])
-    second = macs[order[1]] if lam.size > 1 else 0.0
-    ok = macs[best] >= mac_min and macs[best] - second >= ambiguity
-    if not ok and depth < max_depth:
-        mid = 0.5 * (mu_from + mu_to)
-        _step(m, mu_from, lam_from, phi_from, mid, depth + 1, mac_min, ambiguity, max_depth, path)
-        _, lam_mid, phi_mid, _ = path[-1]
-        _step(m, mid, lam_mid, phi_mid, mu_to, depth + 1, mac_min, ambiguity, max_depth, path)
-        return
-    if not ok:  # still ambiguous at the finest step: nearest eigenvalue among the MAC-candidates
-        cand = [i for i in range(lam.size) if macs[i] >= macs[best] - ambiguity]
-        best = min(cand, key=lambda i: abs(lam[i] - lam_from))
-    path.append((mu_to, lam[best], vec[:, best], float(macs[best])))
-
-
 def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndarray | None = None,
                speed: float = 0.0, mac_min: float = 0.9, ambiguity: float = 0.05, max_refine: int = 8,
                keep_refined: bool = False) -> ModeTrack:
     """Follow one mode over the increasing friction coefficients ``mus``.
 
     The mode is chosen at mus[0] by frequency closeness to ``frequency_hz`` (or best MAC
-    with ``reference``); at every next point it is the eigenvector with the largest MAC with
-    the previous point. Where the best MAC is below ``mac_min`` or within ``ambiguity`` of the
-    second best (veering, lock-in), the step is halved up to ``max_refine`` times; at the
-    finest step the candidate nearest to the previous eigenvalue wins. ``keep_refined``
+    with ``reference``) and followed by :func:`~brakesqueal.analysis.tracking.follow_mode`
+    (largest MAC with the previous point, step halved up to ``max_refine`` times where the
+    MAC is below ``mac_min`` or within ``ambiguity`` of the runner-up). ``keep_refined``
     keeps the intermediate points in the result.
     """
     m = _model(model, speed)
@@ -439,15 +410,8 @@ def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndar
     if mus.ndim != 1 or mus.size < 1 or np.any(np.diff(mus) <= 0):
         raise ParameterError("mus", mus[:4].tolist(), "must be a strictly increasing 1-D array")
     lam0, phi0 = select_mode(m, mus[0], frequency_hz, reference)
-    path = [(mus[0], lam0, phi0, 1.0)]
-    for mu in mus[1:]:
-        start = len(path)
-        _step(m, path[-1][0], path[-1][1], path[-1][2], mu, 0, mac_min, ambiguity, max_refine, path)
-        if not keep_refined and len(path) - start > 1:
-            seg = path[start:]
-            mac_seg = min(p[3] for p in seg)
-            del path[start:]
-            path.append((seg[-1][0], seg[-1][1], seg[-1][2], mac_seg))
+    path = follow_mode(m.modes, mus, lam0, phi0, mac_min=mac_min, ambiguity=ambiguity, max_refine=max_refine,
+                       keep_refined=keep_refined)
     energies = [mode_energy(m, mu, lam, phi) for mu, lam, phi, _ in path]
     totals = {k: np.array([e.totals[k] for e in energies]) for k in energies[0].totals}
     phases = {k: np.array([e.forces[k].phase_deg for e in energies]) for k in FORCES}

@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import linalg
 
+from .._linalg import first_order, mac
+from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import ParameterError, check_positive, check_range
 from .affine import AffineContactModel
 
@@ -26,10 +28,6 @@ THESIS_RANGES = {
 # the model at rest, in the contact parameters
 # --------------------------------------------------------------------------------------
 def _affine(system) -> AffineContactModel:
-    from ..assembly.pin_on_disc import PinOnDisc
-    from ..scenario import Scenario
-    if isinstance(system, Scenario):
-        system = system.build_system()
     if isinstance(system, PinOnDisc):
         return AffineContactModel.from_system(system, 0.0)
     if isinstance(system, AffineContactModel):
@@ -37,7 +35,8 @@ def _affine(system) -> AffineContactModel:
             raise ParameterError("system.speed", system.speed, "must be 0: the modal tests are at rest")
         return system
     raise ParameterError("system", type(system).__name__,
-                         "must be a PinOnDisc, a Scenario, an AffineContactModel or a ContactEigenproblem")
+                         "must be a PinOnDisc, an AffineContactModel or a ContactEigenproblem "
+                         "(a scenario's: Scenario.build_system())")
 
 
 def _offdiag(A):
@@ -66,9 +65,7 @@ class ContactEigenproblem:
         loc = model.location if location is None else location
         self.inclination_deg, self.location = float(alpha), loc
         Wn, Vt = model.shapes(alpha, loc)
-        s = model.node_length_shares
-        Gw = Wn.T @ (s[:, None] * Wn)
-        H = Vt.T @ (s[:, None] * Vt)
+        Gw, _, H = model.basis(Wn, Vt)
         M, C0, K0 = model.mass, model.damping, model.stiffness
         labels = list(model.dof_labels)
         named = []
@@ -100,11 +97,9 @@ class ContactEigenproblem:
                                      "M and K0 (no rotation terms)")
         if np.array_equal(self.M, np.eye(self.n)):
             self._Linv = None
-            self._Minv = np.eye(self.n)
         else:
             L = np.linalg.cholesky(self.M)
             self._Linv = linalg.solve_triangular(L, np.eye(self.n), lower=True)
-            self._Minv = self._Linv.T @ self._Linv
 
     def with_modal_frequencies(self, frequencies: dict) -> "ContactEigenproblem":
         """A copy in which the named coordinates' own natural frequencies (without contact)
@@ -175,19 +170,15 @@ class ContactEigenproblem:
         xu = Xu[:, ku]  # (n, n_named)
         K = self.K0 + kn * self.Gw + kt * self.H
         C = self.C0 + cn * self.Gw + ct * self.H
-        A = np.zeros((2 * n, 2 * n))
-        A[:n, n:] = np.eye(n)
-        A[n:, :n] = -self._Minv @ K
-        A[n:, n:] = -self._Minv @ C
-        lam, V = linalg.eig(A, check_finite=False)
+        lam, V = linalg.eig(first_order(self.M, C, K), check_finite=False)
         osc = np.flatnonzero(lam.imag > 0.0)
         X = V[:n, osc]
         w = np.sum(np.abs(X) ** 2, axis=0)
-        mac = np.abs(xu.T @ X) ** 2 / (np.sum(xu**2, axis=0)[:, None] * w[None, :])
-        k = np.argmax(mac, axis=1)
+        macs = mac(xu, X)
+        k = np.argmax(macs, axis=1)
         z = lam[osc[k]]
         share = np.abs(X[self.named, k]) ** 2 / w[k]
-        return z.imag / (2 * np.pi), -z.real / np.abs(z), share, mac[np.arange(len(k)), k]
+        return z.imag / (2 * np.pi), -z.real / np.abs(z), share, macs[np.arange(len(k)), k]
 
 
 def _problem(system, modes, inclination_deg, location) -> ContactEigenproblem:
@@ -244,7 +235,7 @@ def iso_frequency_grid(system, kn_values, kt_values, modes=DEFAULT_MODES, *, inc
     """Frequencies of the modes dominated by the named coordinates for mu = 0 and no
     contact damping over the grid ``kn_values`` x ``kt_values`` [N/m^2] (module docstring:
     model, frequency definition, mode selection by largest share). ``system``: a
-    PinOnDisc, Scenario, AffineContactModel (speed 0) or ContactEigenproblem."""
+    PinOnDisc, AffineContactModel (speed 0) or ContactEigenproblem."""
     prob = _problem(system, modes, inclination_deg, location)
     kn = _axis("kn_values", kn_values)
     kt = _axis("kt_values", kt_values)

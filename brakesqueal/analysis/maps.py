@@ -108,7 +108,7 @@ def _workers(workers):
     return workers
 
 
-def stability_map(system_or_scenario, x, y=None, fixed: dict | None = None, band_hz=None, *,
+def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz=None, *,
                   speed: float | None = None, track: bool = True, workers: int | None = None,
                   growth_rtol: float = DEFAULT_GROWTH_RTOL, chunk: int = 128,
                   window_margin: int = 2) -> StabilityMap:
@@ -127,7 +127,7 @@ def stability_map(system_or_scenario, x, y=None, fixed: dict | None = None, band
     fixed_c = _check_fixed(fixed, xname, yname)
     band_hz = _check_band(band_hz)
     workers = _check_options(growth_rtol, workers, chunk, window_margin)
-    model = _as_model(system_or_scenario, speed)
+    model = _as_model(system_or_model, speed)
     if model.shape_function is None and "inclination_deg" in (xname, yname):
         raise ParameterError("inclination_deg", "swept", "needs a model built from a PinOnDisc (the contact "
                              "shapes depend on alpha); this AffineContactModel has fixed shapes")
@@ -287,13 +287,9 @@ def _reduce(model: AffineContactModel, grid: dict, location: str) -> _Reduced:
     dropped = np.flatnonzero(drop)
     m = keep.size
     Mi = np.linalg.inv(model.mass[np.ix_(keep, keep)])
-    s = model.node_length_shares
     bases = {}
     for a, (Wn, Vt) in shape_sets.items():
-        Wk, Vk = Wn[:, keep], Vt[:, keep]
-        Gw = Wk.T @ (s[:, None] * Wk)
-        Gv = Vk.T @ (s[:, None] * Wk)
-        H = Vk.T @ (s[:, None] * Vk)
+        Gw, Gv, H = model.basis(Wn[:, keep], Vt[:, keep])
         K0 = model.stiffness[np.ix_(keep, keep)]
         C0 = model.damping[np.ix_(keep, keep)]
         bk = -np.stack([Mi @ K0, Mi @ Gw, Mi @ Gv, Mi @ H]).reshape(4, m * m)

@@ -45,22 +45,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from .._linalg import mac
 from ..errors import ParameterError
 
-__all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "track_states", "ModeEvent",
-           "ModeTracks", "sweep"]
-
-
-def mac(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """MAC matrix between the columns of a (n x ka) and b (n x kb), complex allowed.
-    Works on stacks (..., n, k)."""
-    a = np.asarray(a)
-    b = np.asarray(b)
-    num = np.abs(np.einsum("...ia,...ib->...ab", a.conj(), b)) ** 2
-    na = np.einsum("...ia,...ia->...a", a.conj(), a).real
-    nb = np.einsum("...ib,...ib->...b", b.conj(), b).real
-    den = na[..., :, None] * nb[..., None, :]
-    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+__all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "track_states", "follow_mode",
+           "ModeEvent", "ModeTracks", "sweep"]
 
 
 def representatives(eigenvalues: np.ndarray, vectors: np.ndarray | None = None, n: int | None = None):
@@ -108,6 +97,48 @@ def track_sweep(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight:
         vec[p] = vec[p][:, perm]
         macs[p - 1] = m
     return lam, vec, macs
+
+
+def _follow_step(modes, x_from, lam_from, phi_from, x_to, depth, mac_min, ambiguity, max_depth, path):
+    """Follow the mode from x_from to x_to, halving the step where the MAC is low or
+    ambiguous. Appends (x, lam, phi, mac) of the intermediate and final points to path."""
+    lam, vec = modes(x_to)
+    macs = mac(phi_from[:, None], vec)[0]
+    order = np.argsort(macs)[::-1]
+    best = int(order[0])
+    second = macs[order[1]] if lam.size > 1 else 0.0
+    ok = macs[best] >= mac_min and macs[best] - second >= ambiguity
+    if not ok and depth < max_depth:
+        mid = 0.5 * (x_from + x_to)
+        _follow_step(modes, x_from, lam_from, phi_from, mid, depth + 1, mac_min, ambiguity, max_depth, path)
+        _, lam_mid, phi_mid, _ = path[-1]
+        _follow_step(modes, mid, lam_mid, phi_mid, x_to, depth + 1, mac_min, ambiguity, max_depth, path)
+        return
+    if not ok:  # still ambiguous at the finest step: nearest eigenvalue among the MAC-candidates
+        cand = [i for i in range(lam.size) if macs[i] >= macs[best] - ambiguity]
+        best = min(cand, key=lambda i: abs(lam[i] - lam_from))
+    path.append((x_to, lam[best], vec[:, best], float(macs[best])))
+
+
+def follow_mode(modes, values, eigenvalue, vector, *, mac_min: float = 0.9, ambiguity: float = 0.05,
+                max_refine: int = 8, keep_refined: bool = False) -> list:
+    """Follow one mode (``eigenvalue``, displacement ``vector`` at values[0]) over the
+    increasing parameter ``values``; ``modes(value)`` gives (eigenvalues, vectors as
+    columns). At every next point the mode is the vector with the largest MAC with the
+    previous one; where that MAC is below ``mac_min`` or within ``ambiguity`` of the second
+    best (veering, lock-in) the step is halved up to ``max_refine`` times, and at the finest
+    step the candidate nearest to the previous eigenvalue wins. Returns [(value,
+    eigenvalue, vector, MAC with the previous point)]; the refined intermediate points only
+    with ``keep_refined`` (else each point carries the lowest MAC of its refined steps)."""
+    path = [(values[0], eigenvalue, vector, 1.0)]
+    for x in values[1:]:
+        start = len(path)
+        _follow_step(modes, path[-1][0], path[-1][1], path[-1][2], x, 0, mac_min, ambiguity, max_refine, path)
+        if not keep_refined and len(path) - start > 1:
+            seg = path[start:]
+            del path[start:]
+            path.append((seg[-1][0], seg[-1][1], seg[-1][2], min(p[3] for p in seg)))
+    return path
 
 
 def track_grid(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight: float = 1.0):

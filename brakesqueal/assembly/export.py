@@ -36,10 +36,9 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from ..analysis.cea import state_space_structure
 from .._io import atomic_path
 from ..errors import NumericalError, ParameterError
-from .linear import StateSpace
+from .linear import StateSpace, second_order_blocks, state_space_structure
 
 __all__ = ["export_linear_model", "load_linear_model", "check_model_path", "FORMAT", "SUFFIXES"]
 
@@ -86,9 +85,7 @@ def _content(ss: StateSpace, extra: dict) -> dict:
     st = state_space_structure(mats["A"])
     if st is not None:
         q, v = st
-        out["M"] = np.eye(q.size)
-        out["Cd"] = -mats["A"][np.ix_(v, v)]
-        out["K"] = -mats["A"][np.ix_(v, q)]
+        out["M"], out["Cd"], out["K"] = second_order_blocks(mats["A"], q, v)
         out["q_index"] = q.astype(np.int64)
         out["v_index"] = v.astype(np.int64)
     for key in _LIST_FIELDS:

@@ -22,11 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._linalg import first_order
+from ..components.units import FrictionInterfaceUnit
 from ..errors import ParameterError
 from .pin_on_disc import PinOnDisc
 
 __all__ = ["StateSpace", "connect", "pin_on_disc_graph", "contact_loop_connections", "linear_model",
-           "second_order_form"]
+           "second_order_form", "state_space_structure", "second_order_blocks"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,10 +74,7 @@ def _node_names(prefix: str, n: int) -> list[str]:
 def _disc_model(s: PinOnDisc) -> StateSpace:
     nd, nc = s.nd, s.contact.nodes
     M, C, K = s.disc.structural_matrices(s.drive.speed(0.0), s.drive.acceleration(0.0), 0.0)
-    Mi = np.linalg.inv(M)
-    z = np.zeros((nd, nd))
-    A = np.block([[z, np.eye(nd)], [-Mi @ K, -Mi @ C]])
-    B = np.vstack([np.zeros((nd, 2 * nc)), Mi @ np.hstack([s.phi_dn.T, s.phi_dt.T])])
+    A, B = first_order(M, C, K, np.hstack([s.phi_dn.T, s.phi_dt.T]))
     zc = np.zeros((nc, nd))
     Cm = np.block([[s.phi_dn, zc], [zc, s.phi_dn], [s.phi_dt, zc], [zc, s.phi_dt]])
     states = [f"disc.q{lab}" for lab in s.disc.labels] + [f"disc.dq{lab}" for lab in s.disc.labels]
@@ -91,9 +90,7 @@ def _disc_model(s: PinOnDisc) -> StateSpace:
 def _pin_model(s: PinOnDisc) -> StateSpace:
     n, nc = s.np_, s.contact.nodes
     M, C, K = s.pin.structural_matrices()
-    z = np.zeros((n, n))
-    A = np.block([[z, np.eye(n)], [-K, -C]])
-    B = np.vstack([np.zeros((n, 2 * nc + 1)), np.hstack([s.phi_px.T, s.phi_py.T, s.phi_load[:, None]])])
+    A, B = first_order(M, C, K, np.hstack([s.phi_px.T, s.phi_py.T, s.phi_load[:, None]]))
     zc = np.zeros((nc, n))
     Cm = np.block([[s.phi_px, zc], [zc, s.phi_px], [s.phi_py, zc], [zc, s.phi_py]])
     states = [f"pin.q{k + 1}" for k in range(n)] + [f"pin.dq{k + 1}" for k in range(n)]
@@ -106,24 +103,11 @@ def _pin_model(s: PinOnDisc) -> StateSpace:
 
 
 def _contact_model(s: PinOnDisc, mu0: float, dmu_dv: float, static_force: np.ndarray) -> StateSpace:
-    """Forces from motions, linearised: f = D u with u = [w_d, w_d', v_d, v_d', u_x, u_x', u_y, u_y']."""
+    """Forces from motions, linearised: f = D u with u = [w_d, w_d', v_d, v_d', u_x, u_x', u_y, u_y']:
+    the friction interface's tangent at mu0 and, with the slope, d(mu P) = mu0 dP + P0 dmu/dV ds' / V0."""
     nc = s.contact.nodes
-    a = s.contact.alpha
-    ca, sa = np.cos(a), np.sin(a)
-    I = np.eye(nc)
-    kn, cn, kt, ct = (np.diag(v) for v in (s.kn, s.cn, s.kt, s.ct))
-    # per node: delta = w_d + u_x cos a - u_y sin a; slip = v_d - (u_x sin a + u_y cos a)
-    Z = np.zeros((nc, nc))
-    d_delta = np.hstack([I, Z, Z, Z, ca * I, Z, -sa * I, Z])
-    d_ddelta = np.hstack([Z, I, Z, Z, Z, ca * I, Z, -sa * I])
-    d_slip = np.hstack([Z, Z, I, Z, -sa * I, Z, -ca * I, Z])
-    d_dslip = np.hstack([Z, Z, Z, I, Z, -sa * I, Z, -ca * I])
-    P = kn @ d_delta + cn @ d_ddelta
-    T = kt @ d_slip + ct @ d_dslip
-    # friction mu(V) P, V = 1 + slip'/V0: d(mu P) = mu0 dP + P0 dmu/dV dslip' / V0
-    v0 = s.reference_speed(0.0)
-    F = mu0 * P + np.diag(static_force * dmu_dv / v0) @ d_dslip
-    D = np.vstack([-P, -F - T, (-ca) * P + sa * F + sa * T, sa * P + ca * F + ca * T])
+    unit = FrictionInterfaceUnit(s.contact, s.pin.depth)
+    D = unit.jacobian(np.full(nc, mu0), static_force * dmu_dv / s.reference_speed(0.0))
     inputs = (_node_names("disc.w", nc) + _node_names("disc.dw", nc) + _node_names("disc.v", nc)
               + _node_names("disc.dv", nc) + _node_names("pin.u_x", nc) + _node_names("pin.du_x", nc)
               + _node_names("pin.u_y", nc) + _node_names("pin.du_y", nc))
@@ -148,7 +132,7 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
     mu = float(law.mu(np.array(1.0))) if mu0 is None else float(mu0)
     slope = float(law.dmu(np.array(1.0))) if with_friction_slope else 0.0
     q0 = s.sliding_initial_state(0.0)[:s.n]  # steady sliding equilibrium: the operating point
-    p0 = s.kn * (s.Wn @ q0)
+    p0 = s.contact_state(0.0, q0, np.zeros(s.n)).normal_force
     models = [_disc_model(s), _pin_model(s), _contact_model(s, mu, slope, p0)]
     return models, contact_loop_connections(s.contact.nodes)
 
@@ -233,6 +217,28 @@ def second_order_form(ss: StateSpace, n_disc: int, n_pin: int):
     nd, npn = n_disc, n_pin
     idx_q = np.r_[0:nd, 2 * nd:2 * nd + npn]
     idx_v = np.r_[nd:2 * nd, 2 * nd + npn:2 * (nd + npn)]
-    K = -ss.A[np.ix_(idx_v, idx_q)]
-    C = -ss.A[np.ix_(idx_v, idx_v)]
-    return np.eye(nd + npn), C, K
+    return second_order_blocks(ss.A, idx_q, idx_v)
+
+
+def second_order_blocks(A: np.ndarray, q_index: np.ndarray, v_index: np.ndarray):
+    """(M, C, K) = (I, -A[v, v], -A[v, q]) of x' = A x whose states ``q_index`` are
+    displacements with velocities ``v_index`` (unit masses): q'' = -K q - C q'."""
+    A = np.asarray(A)
+    return (np.eye(len(q_index)), -A[np.ix_(v_index, v_index)], -A[np.ix_(v_index, q_index)])
+
+
+def state_space_structure(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(displacement indices, velocity indices) if x' = A x is a second-order model, i.e.
+    every displacement state i has the row A[i] = e_j of its velocity state j; else None."""
+    A = np.asarray(A)
+    n = A.shape[0]
+    q, v = [], []
+    for i in range(n):
+        row = A[i]
+        nz = np.flatnonzero(row)
+        if nz.size == 1 and row[nz[0]] == 1.0 and nz[0] != i:
+            q.append(i)
+            v.append(int(nz[0]))
+    if not q or 2 * len(q) != n or len(set(v)) != len(v) or set(q) & set(v):
+        return None
+    return np.array(q), np.array(v)

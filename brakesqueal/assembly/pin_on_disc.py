@@ -14,9 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from ..components.contact import ContactLine
+from .._linalg import first_order
+from ..components.contact import ContactLine, ContactNodes, contact_matrices
 from ..components.disc import Disc
-from ..components.drive import STATIC_LOAD, ConstantSpeed
+from ..components.drive import ConstantSpeed
 from ..components.pin import Pin
 from ..errors import NumericalError, check_nonnegative
 
@@ -39,7 +40,7 @@ class PinOnDisc:
     """Assembled system. ``disc_tangential_coupling`` includes the disc's in-plane surface
     motion at the contact (plate rotation); eq. (5.3) of the thesis leaves it out."""
 
-    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = STATIC_LOAD,
+    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = 98.0,
                  drive=None, disc_tangential_coupling: bool = False):
         self.disc, self.pin, self.contact = disc, pin, contact
         self.static_load = check_nonnegative("load.static_load", static_load, "N")
@@ -50,28 +51,37 @@ class PinOnDisc:
         face = pin.depth
         self.zeta = contact.node_offsets(face)
         self.radii = contact.node_radii(face, disc.inner_radius, disc.outer_radius)
-        share = contact.length_shares(face)
-        self.kn = contact.normal_stiffness_per_length * share
-        self.cn = contact.normal_damping_per_length * share
-        self.kt = contact.tangential_stiffness_per_length * share
-        self.ct = contact.tangential_damping_per_length * share
-        a = contact.alpha
+        self.force_law = ContactNodes.on_face(contact, face, self.radii)  # the force law, eqs. 4.7-4.8, 5.4
+        law = self.force_law
+        self.kn, self.cn, self.kt, self.ct = law.kn, law.cn, law.kt, law.ct
         th = np.zeros_like(self.radii)
         self.phi_dn = disc.normal_shapes(self.radii, th)
         self.phi_dt = disc.tangential_shapes(self.radii, th) if disc_tangential_coupling \
             else np.zeros_like(self.phi_dn)
-        pts = pin.contact_points(self.zeta, contact.location, contact.inclination_deg)
-        sh = pin.point_shapes(pts)
-        self.phi_px, self.phi_py = sh[:, :, 0], sh[:, :, 1]
+        self.phi_px, self.phi_py = self.pin_contact_shapes(contact.inclination_deg, contact.location)
         self.phi_load = pin.point_shapes(pin.load_point)[0, :, 0]
-        wp = self.phi_px * np.cos(a) - self.phi_py * np.sin(a)
-        vp = self.phi_px * np.sin(a) + self.phi_py * np.cos(a)
-        self.Wn = np.hstack([self.phi_dn, wp])  # compression per unit q
-        self.Vt = np.hstack([self.phi_dt, -vp])  # slip v_d - v_p per unit q
+        # compression and slip v_d - v_p per unit q
+        self.Wn, self.Vt = self.contact_shapes(contact.inclination_deg, (self.phi_px, self.phi_py))
         self.f_load = np.concatenate([np.zeros(self.nd), self.static_load * self.phi_load])
         self.centre = contact.nodes // 2
         self._const = None
         self._tuned = len(disc.masses) == 0
+
+    def pin_contact_shapes(self, inclination_deg: float, location: str):
+        """(Phi_x, Phi_y) of the pin at the contact points (nodes x pin modes) for an
+        inclination and contact location (Fig. 4.22)."""
+        sh = self.pin.point_shapes(self.pin.contact_points(self.zeta, location, inclination_deg))
+        return sh[:, :, 0], sh[:, :, 1]
+
+    def contact_shapes(self, inclination_deg: float, pin_shapes):
+        """(Wn, Vt) per unit q (eq. 4.10) at inclination alpha, from the pin's contact-point
+        shapes ``pin_shapes`` = (Phi_x, Phi_y): w_p = Phi_x cos(alpha) - Phi_y sin(alpha),
+        v_p = Phi_x sin(alpha) + Phi_y cos(alpha), Wn = [Phi_d^n, w_p], Vt = [Phi_d^t, -v_p]."""
+        px, py = pin_shapes
+        a = np.deg2rad(inclination_deg)
+        wp = px * np.cos(a) - py * np.sin(a)
+        vp = px * np.sin(a) + py * np.cos(a)
+        return np.hstack([self.phi_dn, wp]), np.hstack([self.phi_dt, -vp])
 
     # structural part ------------------------------------------------------------------
     def structural_matrices(self, t: float = 0.0, speed: float | None = None):
@@ -88,17 +98,12 @@ class PinOnDisc:
         """(M, C, K) of the coupled linear model for a constant friction coefficient mu,
         eq. (4.18) (speed = 0) or with the rotation terms of the disc (speed [rad/s])."""
         M, C, K = self.structural_matrices(speed=speed)
-        A = self.Wn + mu * self.Vt
-        K = K + A.T @ (self.kn[:, None] * self.Wn) + self.Vt.T @ (self.kt[:, None] * self.Vt)
-        C = C + A.T @ (self.cn[:, None] * self.Wn) + self.Vt.T @ (self.ct[:, None] * self.Vt)
-        return M, C, K
+        Cc, Kc = contact_matrices(self.Wn, self.Vt, self.kn, self.cn, self.kt, self.ct, mu)
+        return M, C + Cc, K + Kc
 
     def eigenvalues(self, mu: float, speed: float = 0.0):
         """Eigenvalues and right eigenvectors (states [q, q']) of the linear model."""
-        M, C, K = self.linear_matrices(mu, speed)
-        Mi = np.linalg.inv(M)
-        A = np.block([[np.zeros((self.n, self.n)), np.eye(self.n)], [-Mi @ K, -Mi @ C]])
-        lam, vec = linalg.eig(A)
+        lam, vec = linalg.eig(first_order(*self.linear_matrices(mu, speed)))
         order = np.argsort(lam.imag)
         return lam[order], vec[:, order]
 
@@ -126,19 +131,14 @@ class PinOnDisc:
 
     def reference_speed(self, t: float) -> np.ndarray:
         """V0 per node [m/s]: max(|Omega(t)| r_h, contact.min_reference_speed)."""
-        return np.maximum(abs(self.drive.speed(t)) * self.radii, self.contact.min_reference_speed)
+        return self.force_law.reference_speed(self.drive.speed(t))
 
     # contact --------------------------------------------------------------------------
     def contact_state(self, t: float, q: np.ndarray, qd: np.ndarray) -> ContactState:
         """Per-node contact quantities at (t, q, q')."""
         delta = self.Wn @ q
-        ddelta = self.Wn @ qd
-        slip = self.Vt @ q
-        dslip = self.Vt @ qd
-        P = self.kn * delta + self.cn * ddelta
-        T = self.kt * slip + self.ct * dslip
-        vrel = self.drive.speed(t) * self.radii + dslip
-        mu = self.contact.friction.mu(vrel / self.reference_speed(t))
+        P, T, mu, vrel, _ = self.force_law.forces(self.drive.speed(t), delta, self.Wn @ qd, self.Vt @ q,
+                                                  self.Vt @ qd)
         return ContactState(delta, P, vrel, mu, mu * P, T)
 
     def _linear_parts(self, t):
@@ -170,11 +170,8 @@ class PinOnDisc:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self._linear_parts(t)
-        delta = self.Wn @ q
-        P = self.kn * delta + self.cn * (self.Wn @ qd)
-        dslip = self.Vt @ qd
-        T = self.kt * (self.Vt @ q) + self.ct * dslip
-        mu = self.contact.friction.mu((self.drive.speed(t) * self.radii + dslip) / self.reference_speed(t))
+        P, T, mu, _, _ = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
+                                               self.Vt @ qd)
         force = self.f_load - C @ qd - K @ q - self.Wn.T @ P - self.Vt.T @ (mu * P + T)
         acc = force if M is None else np.linalg.solve(M, force)
         return np.concatenate([qd, acc])
@@ -184,16 +181,12 @@ class PinOnDisc:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self._linear_parts(t)
-        P = self.kn * (self.Wn @ q) + self.cn * (self.Wn @ qd)
-        dslip = self.Vt @ qd
-        v0 = self.reference_speed(t)
-        V = (self.drive.speed(t) * self.radii + dslip) / v0
-        mu = self.contact.friction.mu(V)
-        dmu = self.contact.friction.dmu(V) / v0
-        A = self.Wn.T + self.Vt.T * mu[None, :]
-        dq = -K - A @ (self.kn[:, None] * self.Wn) - self.Vt.T @ (self.kt[:, None] * self.Vt)
-        dv = -C - A @ (self.cn[:, None] * self.Wn) - self.Vt.T @ (self.ct[:, None] * self.Vt) \
-            - self.Vt.T @ ((P * dmu)[:, None] * self.Vt)
+        P, _, mu, vrel, v0 = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
+                                             self.Vt @ qd)
+        Cc, Kc = contact_matrices(self.Wn, self.Vt, self.kn, self.cn, self.kt, self.ct, mu,
+                                  self.force_law.friction_damping(P, vrel, v0))
+        dq = -K - Kc
+        dv = -C - Cc
         if M is not None:
             dq = np.linalg.solve(M, dq)
             dv = np.linalg.solve(M, dv)

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
+from .._linalg import first_order
 from ..components.disc import Disc
 from ..components.subsystem import StationarySubsystem
 from ..errors import ParameterError, check_choice, check_finite, check_nonnegative, check_positive
@@ -100,9 +101,7 @@ class RotorStatorModes:
 
 
 def _state_eig(M, C, K):
-    N = M.shape[0]
-    Minv = np.linalg.inv(M)
-    A = np.block([[np.zeros((N, N)), np.eye(N)], [-Minv @ K, -Minv @ C]])
+    A = first_order(M, C, K)
     lam, V = linalg.eig(A)
     return lam, V, A
 

@@ -27,15 +27,14 @@ import numpy as np
 from ..errors import ParameterError, check_choice, check_nonnegative, check_positive, check_range
 from .friction import FrictionLaw, ThesisFriction
 
-__all__ = ["ContactLine", "CONTACT_LOCATIONS"]
+__all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics"]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
 
 
 @dataclass(frozen=True)
 class ContactLine:
-    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case, the
-    scenario defaults and the FMU start values are read from here)."""
+    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case)."""
 
     nodes: int = 13  # N_c, thesis Sec. 4.3
     normal_stiffness_per_length: float = 2.9e9  # k_hat_n [N/m^2], Sec. 5.4.1
@@ -43,9 +42,8 @@ class ContactLine:
     normal_damping_per_length: float = 19e3  # c_hat_n [N s/m^2], Sec. 5.4.1
     tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
     inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
-    # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
-    # (README "Calibration"); the thesis states no value
-    radius: float = 0.120
+    # radius of the middle of the contact line [m]; not stated in the thesis (see README)
+    radius: float = 0.125
     location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)
     # V0 = max(|Omega| r_h, min_reference_speed): the thesis normalises by the disc speed at
@@ -94,3 +92,69 @@ class ContactLine:
                                  f"puts contact node(s) at r = {r[bad].round(5).tolist()} m outside the disc "
                                  f"[{inner_radius:g}, {outer_radius:g}] m (face length {face_length:g} m)")
         return r
+
+
+# the force law at the nodes and its tangent ----------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ContactNodes:
+    """The contact line on a pin face: per-node radius r_h and coefficients (per-length
+    value times length share: kn, cn, kt, ct) with the line's friction law. The one place
+    where the contact-force law is evaluated (the monolithic model, the friction-interface
+    co-simulation unit and its FMU)."""
+
+    contact: ContactLine
+    radii: np.ndarray
+    kn: np.ndarray
+    cn: np.ndarray
+    kt: np.ndarray
+    ct: np.ndarray
+
+    @classmethod
+    def on_face(cls, contact: ContactLine, face_length: float, radii) -> "ContactNodes":
+        share = contact.length_shares(face_length)
+        return cls(contact, np.asarray(radii, float), contact.normal_stiffness_per_length * share,
+                   contact.normal_damping_per_length * share, contact.tangential_stiffness_per_length * share,
+                   contact.tangential_damping_per_length * share)
+
+    def reference_speed(self, speed: float) -> np.ndarray:
+        """V0_h = max(|Omega| r_h, min_reference_speed) [m/s]."""
+        return np.maximum(abs(speed) * self.radii, self.contact.min_reference_speed)
+
+    def forces(self, speed: float, delta, ddelta, slip, dslip):
+        """(P, T, mu, V_rel, V0) per node at disc speed Omega = ``speed`` [rad/s]:
+        P = k_n delta + c_n delta' (eq. 4.7), T = k_t s + c_t s' (eq. 4.8),
+        mu = mu(V), V = V_rel / V0, V_rel = Omega r + s' (eq. 5.4)."""
+        P = self.kn * delta + self.cn * ddelta
+        T = self.kt * slip + self.ct * dslip
+        vrel = speed * self.radii + dslip
+        v0 = self.reference_speed(speed)
+        mu = self.contact.friction.mu(vrel / v0)
+        return P, T, mu, vrel, v0
+
+    def friction_damping(self, P, vrel, v0) -> np.ndarray:
+        """d(mu P) / d s' at fixed P: P dmu/dV / V0 per node [N s/m] (the friction law's slope)."""
+        return P * self.contact.friction.dmu(vrel / v0) / v0
+
+
+def contact_matrices(Wn, Vt, kn, cn, kt, ct, mu, friction_damping=None):
+    """Tangent (C_c, K_c) of the generalised contact force Q = -Wn^T P - Vt^T (mu P + T) for
+    the kinematics delta = Wn x, s = Vt x (x: modal coordinates, or the nodal motions of
+    both bodies), Q ~ -C_c x' - K_c x:
+        K_c = (Wn + mu Vt)^T diag(k_n) Wn + Vt^T diag(k_t) Vt,
+        C_c = (Wn + mu Vt)^T diag(c_n) Wn + Vt^T diag(c_t + P dmu/dV / V0) Vt,
+    ``mu`` a scalar or one value per node, ``friction_damping`` = P dmu/dV / V0 (default 0).
+    At constant mu this is the contact part of eq. (4.18) (G, H of eqs. 4.20-4.21)."""
+    A = Wn + np.reshape(mu, (-1, 1)) * Vt
+    cs = ct if friction_damping is None else ct + friction_damping
+    K = A.T @ (kn[:, None] * Wn) + Vt.T @ (kt[:, None] * Vt)
+    C = A.T @ (cn[:, None] * Wn) + Vt.T @ (cs[:, None] * Vt)
+    return C, K
+
+
+def interface_kinematics(alpha: float, nodes: int):
+    """(Wb, Vb): compression and slip per unit nodal displacement u = [w_d, v_d, u_x, u_y]
+    (4 N_c; disc normal and tangential, pin frame x and y): delta = w_d + u_x cos(alpha)
+    - u_y sin(alpha), s = v_d - (u_x sin(alpha) + u_y cos(alpha)) (eq. 4.10)."""
+    I, Z = np.eye(nodes), np.zeros((nodes, nodes))
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    return np.hstack([I, Z, ca * I, -sa * I]), np.hstack([Z, I, -sa * I, -ca * I])

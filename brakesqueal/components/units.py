@@ -28,8 +28,9 @@ from scipy import linalg
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
+from .._linalg import first_order
 from ..errors import NumericalError, ParameterError, check_nonnegative
-from .contact import ContactLine
+from .contact import ContactLine, ContactNodes, contact_matrices, interface_kinematics
 from .disc import Disc
 from .ldv import CircularScan, LineScan, PointMeasurement
 from .pin import Pin
@@ -81,15 +82,6 @@ class LinearModalUnit:
                                  "(free rigid-body mode?)") from None
 
 
-def _first_order(M, C, K, F):
-    """A, B of M q'' + C q' + K q = F u."""
-    n = M.shape[0]
-    Mi = np.linalg.inv(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
-    B = np.vstack([np.zeros((n, F.shape[1])), Mi @ F])
-    return A, B
-
-
 class DiscUnit:
     """The rotating (optionally mistuned) modal disc with forces at the contact nodes.
 
@@ -119,13 +111,13 @@ class DiscUnit:
             if len(self._lti_units) > 8:
                 self._lti_units.clear()
             M, C, K = self.disc.structural_matrices(speed, 0.0, 0.0)
-            self._lti_units[speed] = LinearModalUnit(*_first_order(M, C, K, self._F), name="disc")
+            self._lti_units[speed] = LinearModalUnit(*first_order(M, C, K, self._F), name="disc")
         return self._lti_units[speed]
 
     def state_space(self, speed: float = 0.0, acceleration: float = 0.0, angle: float = 0.0):
         """(A, B) at a frozen speed, acceleration and angle (inputs [f_n, f_t])."""
         M, C, K = self.disc.structural_matrices(speed, acceleration, angle)
-        return _first_order(M, C, K, self._F)
+        return first_order(M, C, K, self._F)
 
     def output_matrix(self) -> np.ndarray:
         """C with y = [w, w', v, v'] = C x."""
@@ -188,7 +180,7 @@ class PinUnit:
         self.vp_row = self.phi_x[c] * np.sin(a) + self.phi_y[c] * np.cos(a)
         M, C, K = pin.structural_matrices()
         F = np.hstack([self.phi_x.T, self.phi_y.T, self.phi_load[:, None]])
-        self.unit = LinearModalUnit(*_first_order(M, C, K, F), name="pin")
+        self.unit = LinearModalUnit(*first_order(M, C, K, F), name="pin")
 
     @property
     def x(self) -> np.ndarray:
@@ -234,53 +226,39 @@ class FrictionInterfaceUnit:
         self.contact = contact
         self.nc = contact.nodes
         self.radii = contact.radius + contact.node_offsets(face_length)
-        share = contact.length_shares(face_length)
-        self.kn = contact.normal_stiffness_per_length * share
-        self.cn = contact.normal_damping_per_length * share
-        self.kt = contact.tangential_stiffness_per_length * share
-        self.ct = contact.tangential_damping_per_length * share
-        self.ca, self.sa = np.cos(contact.alpha), np.sin(contact.alpha)
+        self.force_law = ContactNodes.on_face(contact, face_length, self.radii)
+        self.kn, self.cn, self.kt, self.ct = (self.force_law.kn, self.force_law.cn, self.force_law.kt,
+                                              self.force_law.ct)
+        # compression and slip per unit nodal displacement [w, v, u_x, u_y]
+        self.Wb, self.Vb = interface_kinematics(contact.alpha, self.nc)
 
     def evaluate(self, motions: np.ndarray, speed: float) -> dict:
         """Forces and diagnostics for motions [w, w', v, v', u_x, u_x', u_y, u_y'] (8 nc)."""
         nc = self.nc
-        w, dw, v, dv, ux, dux, uy, duy = np.asarray(motions, float).reshape(8, nc)
-        delta = w + ux * self.ca - uy * self.sa
-        ddelta = dw + dux * self.ca - duy * self.sa
-        slip = v - (ux * self.sa + uy * self.ca)
-        dslip = dv - (dux * self.sa + duy * self.ca)
-        P = self.kn * delta + self.cn * ddelta
-        T = self.kt * slip + self.ct * dslip
-        surface = speed * self.radii
-        v0 = np.maximum(np.abs(surface), self.contact.min_reference_speed)
-        V = (surface + dslip) / v0
-        law = self.contact.friction
-        mu = law.mu(V)
+        m = np.asarray(motions, float).reshape(4, 2, nc)
+        u, du = m[:, 0].ravel(), m[:, 1].ravel()  # displacements [w, v, u_x, u_y] and their rates
+        P, T, mu, vrel, v0 = self.force_law.forces(speed, self.Wb @ u, self.Wb @ du, self.Vb @ u, self.Vb @ du)
         F = mu * P
         tang = F + T
         c = nc // 2
         return {
-            "forces": np.concatenate([-P, -tang, -P * self.ca + tang * self.sa, P * self.sa + tang * self.ca]),
-            "mu": mu, "friction_damping": P * law.dmu(V) / v0, "normal_force_nodes": P,
+            "forces": -(self.Wb.T @ P) - self.Vb.T @ tang,  # on [w, v, u_x, u_y]: f_n, f_t, f_x, f_y
+            "mu": mu, "friction_damping": self.force_law.friction_damping(P, vrel, v0), "normal_force_nodes": P,
             "normal_force": float(P.sum()), "friction_force": float(F.sum()),
-            "friction_coefficient": float(mu[c]), "relative_velocity": float(surface[c] + dslip[c]),
-            "disc_surface_speed": float(surface[c]), "min_node_normal_force": float(P.min()),
+            "friction_coefficient": float(mu[c]), "relative_velocity": float(vrel[c]),
+            "disc_surface_speed": float(speed * self.radii[c]), "min_node_normal_force": float(P.min()),
         }
 
     def jacobian(self, mu: np.ndarray, friction_damping: np.ndarray) -> np.ndarray:
-        """d forces / d motions (4 nc x 8 nc) at the tangent (mu, P dmu/dV / V0) per node."""
+        """d forces / d motions (4 nc x 8 nc) at the tangent (mu, P dmu/dV / V0) per node:
+        minus the contact stiffness and damping of :func:`~.contact.contact_matrices` in the
+        nodal displacements, interleaved as the motions are."""
         nc = self.nc
-        I = np.eye(nc)
-        Z = np.zeros((nc, nc))
-        ca, sa = self.ca, self.sa
-        d_delta = np.hstack([I, Z, Z, Z, ca * I, Z, -sa * I, Z])
-        d_ddelta = np.hstack([Z, I, Z, Z, Z, ca * I, Z, -sa * I])
-        d_slip = np.hstack([Z, Z, I, Z, -sa * I, Z, -ca * I, Z])
-        d_dslip = np.hstack([Z, Z, Z, I, Z, -sa * I, Z, -ca * I])
-        dP = self.kn[:, None] * d_delta + self.cn[:, None] * d_ddelta
-        dT = self.kt[:, None] * d_slip + self.ct[:, None] * d_dslip
-        dtang = mu[:, None] * dP + friction_damping[:, None] * d_dslip + dT
-        return np.vstack([-dP, -dtang, -ca * dP + sa * dtang, sa * dP + ca * dtang])
+        C, K = contact_matrices(self.Wb, self.Vb, self.kn, self.cn, self.kt, self.ct, mu, friction_damping)
+        J = np.empty((4 * nc, 4, 2, nc))
+        J[:, :, 0, :] = -K.reshape(4 * nc, 4, nc)
+        J[:, :, 1, :] = -C.reshape(4 * nc, 4, nc)
+        return J.reshape(4 * nc, 8 * nc)
 
 
 class DriveUnit:

@@ -1,0 +1,36 @@
+"""Two small linear-algebra helpers shared by every layer (components, assembly, analysis):
+the first-order form of a second-order model and the modal assurance criterion."""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["first_order", "mac"]
+
+
+def first_order(M, C, K, F=None):
+    """State matrix of M q'' + C q' + K q = F u for x = [q, q'] (eq. 4.18 in state form):
+        A = [[0, I], [-M^-1 K, -M^-1 C]],   B = [[0], [M^-1 F]].
+    Returns A, or (A, B) when the force distribution ``F`` (n x m) is given."""
+    M, C, K = (np.asarray(x, float) for x in (M, C, K))
+    n = M.shape[0]
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
+    if F is None:
+        return A
+    F = np.asarray(F, float)
+    return A, np.vstack([np.zeros((n, F.shape[1])), Mi @ F])
+
+
+def mac(a: np.ndarray, b: np.ndarray):
+    """Modal assurance criterion |a^H b|^2 / ((a^H a)(b^H b)) (thesis eq. 3.5), complex
+    allowed: a float for two vectors, else the matrix between the columns of a (n x ka)
+    and b (n x kb), also on stacks (..., n, k); 0 where a vector is zero."""
+    a = np.asarray(a)
+    b = np.asarray(b)
+    if a.ndim == 1 and b.ndim == 1:
+        return float(mac(a[:, None], b[:, None])[0, 0])
+    num = np.abs(np.einsum("...ia,...ib->...ab", a.conj(), b)) ** 2
+    na = np.einsum("...ia,...ia->...a", a.conj(), a).real
+    nb = np.einsum("...ib,...ib->...b", b.conj(), b).real
+    den = na[..., :, None] * nb[..., None, :]
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)

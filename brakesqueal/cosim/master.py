@@ -14,18 +14,21 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..assembly.monolithic import CHANNELS
 from ..components.units import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
-from ..scenario import Scenario
 from .build import build_fmus
 from .coupling import METHODS, Loop
 from .fmu import FmuInstance
 from .linearize import linear_model_from_fmus, static_state
 from .system import FmuSystem, pin_on_disc_system
+
+if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
+    from ..scenario import Scenario
 
 __all__ = ["CosimOptions", "CosimResult", "cosimulate"]
 
@@ -189,44 +192,19 @@ def _sliding_state(lin, sc: Scenario, nd: int, npin: int, perturbation: float = 
 
 
 def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int) -> CosimResult:
+    """The communication steps from t = 0 to n_steps H, sampled every ``stride`` steps."""
     h = options.step
     d, p, c = m.ports()
     unit = FrictionInterfaceUnit(built.contact, built.pin.depth)
     loop = Loop(d, p, c, unit, options.hold, options.tolerance, options.max_iterations)
     i = m.inst
     drive_out = i["drive"].port(["speed", "acceleration", "angle", "load"])
-    disc_ch = i["disc"].port(["disc_normal_displacement", "disc_normal_velocity"])
-    pin_ch = i["pin"].port(["pin_tangential_displacement", "pin_tangential_velocity"])
-    modal = (i["disc"].port([f"q[{k}]" for k in range(nd)] + [f"dq[{k}]" for k in range(nd)]),
-             i["pin"].port([f"q[{k}]" for k in range(npin)] + [f"dq[{k}]" for k in range(npin)]))
-    ldvs = [nm for nm in ("ldv_circular", "ldv_line") if nm in i]
-    beams = [i[nm].port(["beam_radius", "beam_angle"]) for nm in ldvs]
-    probes_in = [i["disc"].port([f"probe_radius[{k}]", f"probe_angle[{k}]"]) for k in range(len(ldvs))]
-    probe_v = [i["disc"].port([f"probe_velocity[{k}]"]) for k in range(len(ldvs))]
-    ldv_in = [i[nm].port(["surface_velocity"]) for nm in ldvs]
-    ldv_out = [i[nm].port(["measured_velocity"]) for nm in ldvs]
-
-    n_samples = n_steps // stride + 1
-    rec = np.zeros((n_samples, 11))
-    Q = np.zeros((n_samples, 2 * (nd + npin)))
-    L = np.zeros((n_samples, len(ldvs)))
+    rec = _Recorder(i, c["channels"], nd, npin, n_steps // stride + 1)
     residual = np.full(n_steps, np.nan)
     iters = np.zeros(n_steps, int)
     lost_time = None
     diverged = ""
     interrupted = False
-
-    def read_ldv():
-        for b, pi, pv, li, lo, k in zip(beams, probes_in, probe_v, ldv_in, ldv_out, range(len(ldvs))):
-            pi.set(b.get())
-            li.set(pv.get())
-            L[row, k] = lo.get()[0]
-
-    def sample(row_, t_):
-        ch = c["channels"].get()
-        rec[row_] = [t_, *disc_ch.get(), *pin_ch.get(), *ch]
-        Q[row_] = np.concatenate([modal[0].get(), modal[1].get()])
-
     dr = drive_out.get()
     d["drive"].set(dr[:3])
     p["load"].set([dr[3]])
@@ -235,9 +213,7 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
     f = loop.evaluate(y)
     f_prev = None
     row = 0
-    if ldvs:
-        read_ldv()
-    sample(0, 0.0)
+    rec.sample(0, 0.0)
     bar = _progress(options, n_steps * h)
     start = time.perf_counter()
     t = 0.0
@@ -249,31 +225,21 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
             p["load"].set([dr[3]])
             i["drive"].step(t, h)
             speed_end = drive_out.get()[0]
-            for nm in ldvs:
+            for nm in rec.ldvs:
                 i[nm].step(t, h)
-            if options.method == "jacobi":
-                f1, y, rep = loop.jacobi(t, h, f, y, speed_end)
-            elif options.method == "gauss_seidel":
-                f1, y, rep = loop.gauss_seidel(t, h, f, y, speed_end)
-            else:
-                sp, acc, ang = dr[:3]
-                f1, y, rep = loop.implicit_adaptive(
-                    t, h, f, y, lambda tau, sp=sp, acc=acc, ang=ang: (sp + acc * tau, acc,
-                                                                       ang + sp * tau + 0.5 * acc * tau * tau), f_prev)
+            f1, y, rep = _couple(loop, options.method, t, h, f, y, dr, speed_end, f_prev)
             i["contact"].step(t, h)
             f_prev, f = f, f1
             residual[k], iters[k] = rep.residual, rep.iterations
             if (k + 1) % stride == 0:
                 row = (k + 1) // stride
-                if ldvs:
-                    read_ldv()
-                sample(row, (k + 1) * h)
-                pn = rec[row, 5]
+                rec.sample(row, (k + 1) * h)
+                pn = rec.rec[row, 5]
                 if not np.isfinite(pn) or abs(pn) > options.max_force:
                     diverged = (f"total normal force {pn:.4g} N at t = {(k + 1) * h:.6g} s: the coupling diverged "
                                 f"({options.method}, H = {h:g} s)")
                     break
-                if lost_time is None and rec[row, 10] < 0:
+                if lost_time is None and rec.rec[row, 10] < 0:
                     lost_time = (k + 1) * h
             if bar is not None and (k + 1) % 200 == 0:
                 bar.update(200 * h)
@@ -285,19 +251,71 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    keep = slice(0, row + 1)
-    rec, Q, L = rec[keep], Q[keep], L[keep]
-    names = ["time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
-             "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
-             "relative_velocity", "disc_surface_speed", "min_node_normal_force"]
-    cols = dict(zip(names, rec.T))  # the columns of ``sample``
-    channels = {n: np.asarray(cols[n]) for n in CHANNELS}
-    qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
-    q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
-    return CosimResult(rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(ldvs)},
-                       residual[:k + 1], iters[:k + 1], {nm: f.calls for nm, f in i.items()},
-                       {nm: f.steps for nm, f in i.items()}, wall, interrupted, diverged, lost_time is not None,
-                       lost_time, n_disc=nd, n_pin=npin, substeps=loop.substeps)
+    t_, q_, qd_, channels, ldv = rec.arrays(row + 1)
+    return CosimResult(t_, q_, qd_, channels, ldv, residual[:k + 1], iters[:k + 1],
+                       {nm: f.calls for nm, f in i.items()}, {nm: f.steps for nm, f in i.items()}, wall, interrupted,
+                       diverged, lost_time is not None, lost_time, n_disc=nd, n_pin=npin, substeps=loop.substeps)
+
+
+def _couple(loop: Loop, method: str, t: float, h: float, f, y, dr, speed_end: float, f_prev):
+    """One step of the disc-pin-contact loop by ``method``; returns (f1, y1, report)."""
+    if method == "jacobi":
+        return loop.jacobi(t, h, f, y, speed_end)
+    if method == "gauss_seidel":
+        return loop.gauss_seidel(t, h, f, y, speed_end)
+    sp, acc, ang = dr[:3]
+    return loop.implicit_adaptive(
+        t, h, f, y, lambda tau, sp=sp, acc=acc, ang=ang: (sp + acc * tau, acc,
+                                                           ang + sp * tau + 0.5 * acc * tau * tau), f_prev)
+
+
+#: the columns of :class:`_Recorder` ``rec``: time, then the disc, pin and contact channels read
+_SAMPLED = ("time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
+            "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
+            "relative_velocity", "disc_surface_speed", "min_node_normal_force")
+
+
+class _Recorder:
+    """The sampled channels (``rec``, columns :data:`_SAMPLED`), modal coordinates (``Q``:
+    disc q, dq, pin q, dq) and vibrometer signals (``L``) of a run; at each sample the
+    vibrometers' beams go to the disc's probe points and the measured velocities are read."""
+
+    def __init__(self, inst: dict, contact_channels, nd: int, npin: int, n_samples: int):
+        i = inst
+        self.contact_channels = contact_channels
+        self.disc_ch = i["disc"].port(["disc_normal_displacement", "disc_normal_velocity"])
+        self.pin_ch = i["pin"].port(["pin_tangential_displacement", "pin_tangential_velocity"])
+        self.modal = (i["disc"].port([f"q[{k}]" for k in range(nd)] + [f"dq[{k}]" for k in range(nd)]),
+                      i["pin"].port([f"q[{k}]" for k in range(npin)] + [f"dq[{k}]" for k in range(npin)]))
+        self.ldvs = [nm for nm in ("ldv_circular", "ldv_line") if nm in i]
+        self.beams = [i[nm].port(["beam_radius", "beam_angle"]) for nm in self.ldvs]
+        self.probes_in = [i["disc"].port([f"probe_radius[{k}]", f"probe_angle[{k}]"]) for k in range(len(self.ldvs))]
+        self.probe_v = [i["disc"].port([f"probe_velocity[{k}]"]) for k in range(len(self.ldvs))]
+        self.ldv_in = [i[nm].port(["surface_velocity"]) for nm in self.ldvs]
+        self.ldv_out = [i[nm].port(["measured_velocity"]) for nm in self.ldvs]
+        self.nd, self.npin = nd, npin
+        self.rec = np.zeros((n_samples, len(_SAMPLED)))
+        self.Q = np.zeros((n_samples, 2 * (nd + npin)))
+        self.L = np.zeros((n_samples, len(self.ldvs)))
+
+    def sample(self, row: int, t: float) -> None:
+        for k, (b, pi, pv, li, lo) in enumerate(zip(self.beams, self.probes_in, self.probe_v, self.ldv_in,
+                                                     self.ldv_out)):
+            pi.set(b.get())
+            li.set(pv.get())
+            self.L[row, k] = lo.get()[0]
+        self.rec[row] = [t, *self.disc_ch.get(), *self.pin_ch.get(), *self.contact_channels.get()]
+        self.Q[row] = np.concatenate([self.modal[0].get(), self.modal[1].get()])
+
+    def arrays(self, rows: int):
+        """(t, q, qd, channels, ldv signals) of the first ``rows`` samples."""
+        nd, npin = self.nd, self.npin
+        rec, Q, L = self.rec[:rows], self.Q[:rows], self.L[:rows]
+        cols = dict(zip(_SAMPLED, rec.T))
+        channels = {n: np.asarray(cols[n]) for n in CHANNELS}
+        qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
+        q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
+        return rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(self.ldvs)}
 
 
 def _progress(options: CosimOptions, total: float):

@@ -1,31 +1,18 @@
-"""Command line: ``brakesqueal run FILE --out DIR``, ``brakesqueal modes FILE [--json]``,
-``brakesqueal export-modes FILE --out DIR``, ``brakesqueal linearize FILE --out model.mat|.npz``,
-``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``, ``brakesqueal build-fmus``,
-``brakesqueal cosim FILE --out DIR [--method --step]``, ``brakesqueal export-ssp FILE --out X.ssp``.
-
-The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
-frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
-terms at the drive speed; ``--friction-slope`` adds the P0 dmu/dV term of the friction law,
-``cea --no-rotation`` drops the rotation terms (eq. 4.18 exactly).
-
-Errors in the input are reported as one line naming the parameter, its value and
-what is allowed, with exit status 2 and no traceback.
-"""
+"""The handlers of the ``brakesqueal`` subcommands (table and parser: :mod:`brakesqueal.cli`):
+each takes the parsed arguments, prints its report and returns the exit status."""
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
-from .errors import BrakeSquealError
+__all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_modes", "cmd_export", "cmd_linearize",
+           "cmd_cea", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes"]
 
-__all__ = ["main"]
 
-
-def _cmd_run(args) -> int:
-    from .runner import run_scenario
-    from .scenario import load_scenario
+def cmd_run(args) -> int:
+    from ..runner import run_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet)
@@ -45,8 +32,8 @@ def _cmd_run(args) -> int:
     return 0
 
 
-def _cmd_build_fmus(args) -> int:
-    from .cosim.build import build_fmus, is_stale
+def cmd_build_fmus(args) -> int:
+    from ..cosim.build import build_fmus, is_stale
 
     stale = args.force or is_stale(args.out)
     paths = build_fmus(args.out, force=args.force)
@@ -56,11 +43,11 @@ def _cmd_build_fmus(args) -> int:
     return 0
 
 
-def _cmd_export_ssp(args) -> int:
-    from .cosim.build import build_fmus
-    from .cosim.ssp import write_ssp
-    from .cosim.system import pin_on_disc_system
-    from .scenario import load_scenario
+def cmd_export_ssp(args) -> int:
+    from ..cosim.build import build_fmus
+    from ..cosim.ssp import write_ssp
+    from ..cosim.system import pin_on_disc_system
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     build_fmus(args.fmus)
@@ -70,10 +57,10 @@ def _cmd_export_ssp(args) -> int:
     return 0
 
 
-def _cmd_cosim(args) -> int:
-    from .cosim.master import CosimOptions
-    from .cosim.run import run_cosim
-    from .scenario import load_scenario
+def cmd_cosim(args) -> int:
+    from ..cosim.master import CosimOptions
+    from ..studies.cosim_runner import run_cosim
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -90,8 +77,9 @@ def _cmd_cosim(args) -> int:
     a = s.get("agreement_with_monolithic")
     if a:
         print("  agreement with the monolithic reference (co-simulation - reference, % of reference):")
-        print(f"    squeal frequency {a['squeal_frequency_pct']:+.3f} %, growth rate {a['growth_rate_pct']:+.2f} %, "
-              f"limit-cycle amplitude {a['limit_cycle_amplitude_pct']:+.2f} %, disc velocity signal max difference "
+        print(f"    squeal frequency {_pct(a['squeal_frequency_pct'], '+.3f')} %, growth rate "
+              f"{_pct(a['growth_rate_pct'], '+.2f')} %, limit-cycle amplitude "
+              f"{_pct(a['limit_cycle_amplitude_pct'], '+.2f')} %, disc velocity signal max difference "
               f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak")
     if s["interrupted"]:
         print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written", file=sys.stderr)
@@ -111,8 +99,13 @@ def _modes(sc) -> dict:
     return out
 
 
-def _cmd_modes(args) -> int:
-    from .scenario import load_scenario
+def _pct(value, spec: str) -> str:
+    """A percentage, or 'n/a' where a run was too short to give the number."""
+    return "n/a" if value is None else format(value, spec)
+
+
+def cmd_modes(args) -> int:
+    from ..scenario import load_scenario
 
     tables = _modes(load_scenario(args.file))
     if args.json:
@@ -126,9 +119,9 @@ def _cmd_modes(args) -> int:
     return 0
 
 
-def _cmd_export(args) -> int:
-    from .modal.uff import write_uff
-    from .scenario import load_scenario
+def cmd_export(args) -> int:
+    from ..modal.uff import write_uff
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     out = Path(args.out)
@@ -142,7 +135,7 @@ def _cmd_export(args) -> int:
 
 
 def _mu_arg(args):
-    from .errors import check_nonnegative
+    from ..errors import check_nonnegative
 
     return None if args.mu is None else check_nonnegative("--mu", args.mu)
 
@@ -156,11 +149,11 @@ def _model_note(report: dict) -> str:
             f"{report['speed_rad_per_s']:.4g} rad/s")
 
 
-def _cmd_linearize(args) -> int:
-    from .analysis.cea import coordinate_labels, cea_report
-    from .assembly.export import check_model_path, export_linear_model
-    from .assembly.linear import linear_model
-    from .scenario import load_scenario
+def cmd_linearize(args) -> int:
+    from ..analysis.cea import coordinate_labels, cea_report
+    from ..assembly.export import check_model_path, export_linear_model
+    from ..assembly.linear import linear_model
+    from ..scenario import load_scenario
 
     check_model_path(args.out, "--out", must_exist=False)  # refuse a bad path before the build
     mu = _mu_arg(args)
@@ -187,18 +180,18 @@ def _cmd_linearize(args) -> int:
     return 0
 
 
-def _cmd_cea(args) -> int:
-    from .analysis.cea import cea_report
-    from .scenario import load_scenario
+def cmd_cea(args) -> int:
+    from ..analysis.cea import cea_report
+    from ..scenario import load_scenario
 
     mu = _mu_arg(args)
     if args.no_rotation and args.friction_slope:
-        from .errors import ParameterError
+        from ..errors import ParameterError
         raise ParameterError("--friction-slope", True, "cannot be combined with --no-rotation (the slope term "
                              "refers to the sliding speed)")
     sc = load_scenario(args.file)
     if sc.is_rotor_stator:  # Ch. 2: disc + stationary subsystem, eqs. (2.11)-(2.14)
-        from .assembly.rotor_stator import rotor_stator_matrices
+        from ..assembly.rotor_stator import rotor_stator_matrices
 
         disc = sc.build_disc()
         speed = 0.0 if args.no_rotation else sc.build_drive().speed(0.0)
@@ -224,9 +217,9 @@ def _cmd_cea(args) -> int:
     return 0
 
 
-def _cmd_study(args) -> int:
-    from .scenario import load_scenario
-    from .study import headline, parse_study, run_study
+def cmd_study(args) -> int:
+    from ..scenario import load_scenario
+    from ..study import headline, parse_study, run_study
 
     sc = load_scenario(args.file)
     parse_study(sc.study)  # refuse a bad [study] table before the system is built
@@ -238,11 +231,11 @@ def _cmd_study(args) -> int:
     return 0
 
 
-def _cmd_identify(args) -> int:
-    from ._io import atomic_folder, json_default
-    from .analysis.identify import TABLE_7_1, THESIS_RANGES, format_table, identify_table
-    from .analysis.identify_plots import plot_identified, plot_iso_frequency
-    from .scenario import load_scenario
+def cmd_identify(args) -> int:
+    from .._io import atomic_folder, json_default
+    from ..analysis.identify import TABLE_7_1, THESIS_RANGES, format_table, identify_table
+    from ..analysis.identify_plots import plot_identified, plot_iso_frequency
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     system = sc.build_system()
@@ -263,13 +256,13 @@ def _cmd_identify(args) -> int:
     return 0
 
 
-def _cmd_energy(args) -> int:
+def cmd_energy(args) -> int:
     import numpy as np
 
-    from .analysis.energy import LinearContactModel, track_mode, work_sign_change
-    from .analysis.energy_plots import plot_energy_track
-    from .errors import ParameterError, check_positive
-    from .scenario import load_scenario
+    from ..analysis.energy import LinearContactModel, track_mode, work_sign_change
+    from ..analysis.energy_plots import plot_energy_track
+    from ..errors import ParameterError, check_positive
+    from ..scenario import load_scenario
 
     parts = args.mu.split(":")
     try:
@@ -303,10 +296,10 @@ def _cmd_energy(args) -> int:
     return 0
 
 
-def _cmd_rotor_stator(args) -> int:
-    from .errors import ParameterError
-    from .rotor_stator_report import run_rotor_stator
-    from .scenario import load_scenario
+def cmd_rotor_stator(args) -> int:
+    from ..errors import ParameterError
+    from ..rotor_stator_report import run_rotor_stator
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     if not sc.is_rotor_stator:
@@ -319,106 +312,10 @@ def _cmd_rotor_stator(args) -> int:
     return 0
 
 
-def _cmd_fe_modes(args) -> int:
-    from .fe.report import run_fe_modes
+def cmd_fe_modes(args) -> int:
+    from ..fe.report import run_fe_modes
 
     summary = run_fe_modes(args.model, args.out)
     print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})
     print(f"results in {args.out}")
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="brakesqueal", description="Pin-on-disc brake-squeal models")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("run", help="run a scenario (monolithic reference model)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_run)
-    p = sub.add_parser("modes", help="modal tables of the scenario's disc and pin")
-    p.add_argument("file")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=_cmd_modes)
-    p = sub.add_parser("export-modes", help="write the disc and pin modal models as UFF (2411 + 55)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True)
-    p.set_defaults(func=_cmd_export)
-    p = sub.add_parser("linearize", help="write the linear model (state space + M, Cd, K) as .mat or .npz")
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="output file, .mat (MATLAB) or .npz (NumPy)")
-    p.add_argument("--mu", help="friction coefficient (default: mu(V=1) of the friction law)")
-    p.add_argument("--friction-slope", action="store_true", help="include the P0 dmu/dV term")
-    p.set_defaults(func=_cmd_linearize)
-    p = sub.add_parser("cea", help="complex eigenvalue analysis of the linear model")
-    p.add_argument("file")
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--mu", help="friction coefficient (default: mu(V=1) of the friction law)")
-    p.add_argument("--friction-slope", action="store_true", help="include the P0 dmu/dV term")
-    p.add_argument("--no-rotation", action="store_true", help="drop the disc rotation terms: eq. (4.18) exactly")
-    p.set_defaults(func=_cmd_cea)
-    p = sub.add_parser("study", help="parameter study of the linear model from the file's [study] table "
-                       "(stability map or tracked sweep, thesis Ch. 4)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="output folder (written atomically)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(func=_cmd_study)
-    p = sub.add_parser("energy", help="work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)")
-    p.add_argument("file")
-    p.add_argument("--frequency", type=float, required=True, help="frequency of the mode at the first mu [Hz]")
-    p.add_argument("--mu", default="0:0.5:101", help="START:STOP:COUNT (default 0:0.5:101)")
-    p.add_argument("--out", required=True)
-    p.set_defaults(func=_cmd_energy)
-    p = sub.add_parser("rotor-stator", help="Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
-                       "pure travelling waves, observer spectra")
-    p.add_argument("file")
-    p.add_argument("--out", required=True)
-    p.add_argument("--n", type=int, default=6, help="nodal diameters of the waves to follow (default 6)")
-    p.set_defaults(func=_cmd_rotor_stator)
-    p = sub.add_parser("build-fmus", help="build the five FMI 2.0 co-simulation FMUs from python_slaves/ "
-                       "(only when missing or stale)")
-    p.add_argument("--out", default="fmus", help="FMU folder (default fmus/)")
-    p.add_argument("--force", action="store_true", help="rebuild even if up to date")
-    p.set_defaults(func=_cmd_build_fmus)
-    p = sub.add_parser("cosim", help="run a scenario through the five FMUs under the fmpy master "
-                       "(outputs as `run`, plus agreement with the monolithic reference)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="output folder (written atomically)")
-    p.add_argument("--method", default="implicit", help="jacobi, gauss_seidel or implicit (default)")
-    p.add_argument("--step", type=float, default=1e-5, help="communication step [s] (default 1e-5)")
-    p.add_argument("--hold", default="foh", help="implicit method: foh (inputs linear over the step) or zoh")
-    p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
-    p.add_argument("--no-compare", action="store_true", help="skip the monolithic reference run")
-    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=_cmd_cosim)
-    p = sub.add_parser("export-ssp", help="write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="package file, .ssp")
-    p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
-                   "(fmpy.ssp validates only 1.x); same content")
-    p.add_argument("--step", type=float, default=1e-5, help="fixed communication step for libcosim [s]")
-    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
-    p.set_defaults(func=_cmd_export_ssp)
-    p = sub.add_parser("identify", help="contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)")
-    p.add_argument("file")
-    p.add_argument("--out", required=True)
-    p.set_defaults(func=_cmd_identify)
-    p = sub.add_parser("fe-modes", help="3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
-                       "(Tables 3.1-3.4, UFF export, FE pin-on-disc)")
-    p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
-    p.add_argument("--out", required=True)
-    p.set_defaults(func=_cmd_fe_modes)
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except BrakeSquealError as exc:
-        print(f"brakesqueal: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("brakesqueal: interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -12,10 +12,10 @@ import numpy as np
 
 from ..analysis.signals import squeal_metrics
 from ..assembly.monolithic import SimulationResult, simulate
+from ..cosim.master import CosimOptions, CosimResult, cosimulate
 from ..errors import NumericalError
 from ..runner import write_results
 from ..scenario import Scenario
-from .master import CosimOptions, CosimResult, cosimulate
 
 __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 
@@ -28,8 +28,11 @@ def as_simulation_result(r: CosimResult) -> SimulationResult:
 def agreement(cosim: dict, reference: dict, t_ref: np.ndarray, v_ref: np.ndarray, t: np.ndarray,
               v: np.ndarray) -> dict:
     """Relative differences [%] of the headline numbers and of the disc velocity signal
-    (max over the run, relative to the reference's maximum)."""
+    (max over the run, relative to the reference's maximum); None where either run has no
+    value (too short for a growth rate or a limit cycle)."""
     def pct(a, b):
+        if a is None or b is None:  # a run too short for a growth rate or a limit cycle
+            return None
         return float(100.0 * (a - b) / abs(b)) if b else float("nan")
 
     vi = np.interp(t, t_ref, v_ref)

@@ -1,0 +1,178 @@
+"""Command line: ``brakesqueal run FILE --out DIR``, ``brakesqueal modes FILE [--json]``,
+``brakesqueal export-modes FILE --out DIR``, ``brakesqueal linearize FILE --out model.mat|.npz``,
+``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``, ``brakesqueal build-fmus``,
+``brakesqueal cosim FILE --out DIR [--method --step]``, ``brakesqueal export-ssp FILE --out X.ssp``.
+
+The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
+frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
+terms at the drive speed; ``--friction-slope`` adds the P0 dmu/dV term of the friction law,
+``cea --no-rotation`` drops the rotation terms (eq. 4.18 exactly).
+
+Errors in the input are reported as one line naming the parameter, its value and
+what is allowed, with exit status 2 and no traceback.
+
+The subcommands are the table :data:`COMMANDS` (name, help, argument builder, handler);
+the handlers are in :mod:`.commands`.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from typing import Callable
+
+from ..errors import BrakeSquealError
+from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
+                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_study)
+
+__all__ = ["main", "parser", "Command", "COMMANDS"]
+
+
+# --------------------------------------------------------------------------------------
+# the command table: name, help, argument builder, handler
+# --------------------------------------------------------------------------------------
+def _file_out(p, out_help: str | None = None) -> None:
+    p.add_argument("file")
+    if out_help is None:
+        p.add_argument("--out", required=True)
+    else:
+        p.add_argument("--out", required=True, help=out_help)
+
+
+def _quiet(p, what: str) -> None:
+    p.add_argument("--quiet", action="store_true", help=what)
+
+
+def _linear_options(p) -> None:
+    p.add_argument("--mu", help="friction coefficient (default: mu(V=1) of the friction law)")
+    p.add_argument("--friction-slope", action="store_true", help="include the P0 dmu/dV term")
+
+
+def _fmu_folder(p) -> None:
+    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+
+
+def _args_run(p) -> None:
+    _file_out(p, "output folder")
+    _quiet(p, "no progress bar")
+
+
+def _args_modes(p) -> None:
+    p.add_argument("file")
+    p.add_argument("--json", action="store_true")
+
+
+def _args_linearize(p) -> None:
+    _file_out(p, "output file, .mat (MATLAB) or .npz (NumPy)")
+    _linear_options(p)
+
+
+def _args_cea(p) -> None:
+    p.add_argument("file")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    _linear_options(p)
+    p.add_argument("--no-rotation", action="store_true", help="drop the disc rotation terms: eq. (4.18) exactly")
+
+
+def _args_study(p) -> None:
+    _file_out(p, "output folder (written atomically)")
+    _quiet(p, "no progress lines")
+
+
+def _args_energy(p) -> None:
+    p.add_argument("file")
+    p.add_argument("--frequency", type=float, required=True, help="frequency of the mode at the first mu [Hz]")
+    p.add_argument("--mu", default="0:0.5:101", help="START:STOP:COUNT (default 0:0.5:101)")
+    p.add_argument("--out", required=True)
+
+
+def _args_rotor_stator(p) -> None:
+    _file_out(p)
+    p.add_argument("--n", type=int, default=6, help="nodal diameters of the waves to follow (default 6)")
+
+
+def _args_build_fmus(p) -> None:
+    p.add_argument("--out", default="fmus", help="FMU folder (default fmus/)")
+    p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+
+
+def _args_cosim(p) -> None:
+    _file_out(p, "output folder (written atomically)")
+    p.add_argument("--method", default="implicit", help="jacobi, gauss_seidel or implicit (default)")
+    p.add_argument("--step", type=float, default=1e-5, help="communication step [s] (default 1e-5)")
+    p.add_argument("--hold", default="foh", help="implicit method: foh (inputs linear over the step) or zoh")
+    p.add_argument("--stop-time", type=float, help="override the scenario's stop time [s]")
+    p.add_argument("--no-compare", action="store_true", help="skip the monolithic reference run")
+    _fmu_folder(p)
+    _quiet(p, "no progress bar")
+
+
+def _args_export_ssp(p) -> None:
+    _file_out(p, "package file, .ssp")
+    p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
+                   "(fmpy.ssp validates only 1.x); same content")
+    p.add_argument("--step", type=float, default=1e-5, help="fixed communication step for libcosim [s]")
+    _fmu_folder(p)
+
+
+def _args_fe_modes(p) -> None:
+    p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
+    p.add_argument("--out", required=True)
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: its name, help line, argument builder and handler (exit status)."""
+
+    name: str
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    handler: Callable[[argparse.Namespace], int]
+
+
+COMMANDS = (
+    Command("run", "run a scenario (monolithic reference model)", _args_run, cmd_run),
+    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, cmd_modes),
+    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, cmd_export),
+    Command("linearize", "write the linear model (state space + M, Cd, K) as .mat or .npz", _args_linearize,
+            cmd_linearize),
+    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, cmd_cea),
+    Command("study", "parameter study of the linear model from the file's [study] table "
+            "(stability map or tracked sweep, thesis Ch. 4)", _args_study, cmd_study),
+    Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
+            cmd_energy),
+    Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
+            "pure travelling waves, observer spectra", _args_rotor_stator, cmd_rotor_stator),
+    Command("build-fmus", "build the five FMI 2.0 co-simulation FMUs from python_slaves/ "
+            "(only when missing or stale)", _args_build_fmus, cmd_build_fmus),
+    Command("cosim", "run a scenario through the five FMUs under the fmpy master "
+            "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, cmd_cosim),
+    Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
+            cmd_export_ssp),
+    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),
+    Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
+            "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, cmd_fe_modes),
+)
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of :data:`COMMANDS`."""
+    top = argparse.ArgumentParser(prog="brakesqueal", description="Pin-on-disc brake-squeal models")
+    sub = top.add_subparsers(dest="command", required=True)
+    for cmd in COMMANDS:
+        p = sub.add_parser(cmd.name, help=cmd.help)
+        cmd.arguments(p)
+        p.set_defaults(func=cmd.handler)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except BrakeSquealError as exc:
+        print(f"brakesqueal: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("brakesqueal: interrupted", file=sys.stderr)
+        return 130

@@ -11,7 +11,8 @@ import numpy as np  # noqa: E402
 
 from .analysis.signals import envelope  # noqa: E402
 
-__all__ = ["plot_fig5_5", "plot_spectrogram", "frequency_track", "plot_ldv_spectrum", "plot_line_scan_ods"]
+__all__ = ["plot_fig5_5", "plot_spectrogram", "frequency_track", "plot_ldv_spectrum", "plot_line_scan_ods",
+           "run_title"]
 
 
 def _save(fig, path: Path) -> Path:
@@ -19,6 +20,29 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def run_title(name: str, system) -> str:
+    """Plot title from the parameters the run actually used (not the file's description):
+    drive speed (constant or the profile's range), static load, contact stiffness and angle,
+    mistuning masses."""
+    drive = system.drive
+    if hasattr(drive, "speeds_rpm"):
+        lo, hi = min(drive.speeds_rpm), max(drive.speeds_rpm)
+        speed = f"{lo:g} to {hi:g} rev/min (profile)"
+    else:
+        speed = f"{drive.speed_rpm:g} rev/min"
+    c = system.contact
+    parts = [speed, f"N = {system.static_load:g} N", f"k_n = {c.normal_stiffness_per_length / 1e9:.3g} GN/m^2",
+             f"alpha = {c.inclination_deg:g} deg"]
+    masses = system.disc.masses
+    if masses:
+        grams = sorted({round(m.mass * 1e3, 3) for m in masses})
+        parts.append(f"{len(masses)} mistuning mass{'es' if len(masses) > 1 else ''} "
+                     f"({' / '.join(f'{g:g}' for g in grams)} g)")
+    else:
+        parts.append("tuned disc")
+    return f"{name}: " + ", ".join(parts)
 
 
 def _last_periods(t, f0, periods):
@@ -109,10 +133,11 @@ def plot_spectrogram(result, summary: dict, path: Path, title: str = "") -> Path
     ax[0].set(ylabel="disc out-of-plane velocity [m/s]", title="(a) disc at the contact point")
     band = (f > f0 - 150) & (f < f0 + 150)
     db = 10 * np.log10(sxx[band] + 1e-30)
-    ax[1].pcolormesh(ts, f[band], db, shading="auto", vmin=db.max() - 60, vmax=db.max(), cmap="viridis")
+    mesh = ax[1].pcolormesh(ts, f[band], db - db.max(), shading="auto", vmin=-60, vmax=0, cmap="viridis")
+    fig.colorbar(mesh, cax=ax[1].inset_axes([1.01, 0.0, 0.015, 1.0]), label="power [dB re max]")
     ax[1].plot(tt, fpk, "r-", lw=0.8, label="peak frequency")
     ax[1].set(xlabel="time [s]", ylabel="frequency [Hz]",
-              title=f"(b) spectrogram ({window * 1e3:.0f} ms Hann windows), dB re max")
+              title=f"(b) spectrogram ({window * 1e3:.0f} ms Hann windows)")
     ax[1].legend(loc="upper right", fontsize=8)
     fig.suptitle(title or "Squeal spectrogram (after thesis Fig. 5.6, 5.11)")
     return _save(fig, path)

@@ -23,13 +23,14 @@ from .assembly.monolithic import CHANNELS, SimulationResult, simulate
 from .assembly.pin_on_disc import PinOnDisc
 from ._io import atomic_folder, json_default
 from .errors import NumericalError
-from .plots import frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram
+from .plots import frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram, run_title
 from .scenario import Scenario
 
 __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
-           "ldv_line_scan"]
+           "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]
 
 _MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelope analysis
+LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of the summary: the last 20 % of the samples
 
 
 def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
@@ -42,6 +43,33 @@ def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
             "frequency_hz": float(pos[k].imag / (2 * np.pi)),
             "unstable_modes": [{"frequency_hz": float(v.imag / (2 * np.pi)), "growth_rate_per_s": float(v.real)}
                                for v in sorted(unstable, key=lambda z: -z.real)]}
+
+
+def sliding_summary(ch: dict) -> dict:
+    """Pin speed against the disc speed, sliding reversals and the smallest friction force,
+    over the whole run and over the limit-cycle window (last :data:`LIMIT_CYCLE_SHARE` of
+    the samples). ``pin_speed_ratio`` = V_pin / V_disc at the contact centre, taken where
+    |V_disc| >= 1 % of its maximum (None if the disc never moves); a reversal is
+    V_rel V_disc < 0 (the pin overtakes the disc, eq. 5.4: the friction changes sign)."""
+    t, v0, vp = ch["time"], ch["disc_surface_speed"], ch["pin_tangential_velocity"]
+    rel, ff = ch["relative_velocity"], ch["friction_force"]
+    n0 = int((1.0 - LIMIT_CYCLE_SHARE) * t.size)
+    moving = (np.abs(v0) >= 0.01 * float(np.max(np.abs(v0)))) & (v0 != 0)
+    ratio = np.where(moving, vp / np.where(moving, v0, 1.0), -np.inf)
+    i, j = int(np.argmax(ratio)), int(np.argmin(ff))
+    reversed_ = np.flatnonzero(rel * np.sign(v0) < 0)
+    finite = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
+    return {
+        "limit_cycle_window_s": [float(t[n0]), float(t[-1])],
+        "pin_speed_ratio_max": finite(ratio[i]), "pin_speed_ratio_max_time_s": float(t[i]) if moving.any() else None,
+        "pin_speed_ratio_max_limit_cycle": finite(np.max(ratio[n0:])),
+        "velocity_reversal": bool(reversed_.size),
+        "velocity_reversal_first_time_s": float(t[reversed_[0]]) if reversed_.size else None,
+        "velocity_reversal_total_time_s": float(reversed_.size * (t[1] - t[0])),
+        "velocity_reversal_limit_cycle": bool(np.any(reversed_ >= n0)),
+        "friction_force_min_N": float(ff[j]), "friction_force_min_time_s": float(t[j]),
+        "friction_force_min_limit_cycle_N": float(np.min(ff[n0:])),
+    }
 
 
 def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 10.0,
@@ -148,8 +176,6 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     metrics = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
     mu_op = float(system.contact.friction.mu(np.array(1.0)))
     linear = linear_model_summary(system, mu_op)
-    pin_v = ch["pin_tangential_velocity"]
-    n0 = int(0.8 * pin_v.size)
     tail = ch["time"] >= ch["time"][-1] * 0.5  # after the build-up
     _, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
                                 min(0.05, 0.125 * ch["time"][-1] * 0.5))
@@ -169,8 +195,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "contact_lost_time_s": result.contact_lost_time,
         "interrupted": result.interrupted,
         "simulated_time_s": float(ch["time"][-1]),
-        "velocity_reversal": bool(np.any(ch["relative_velocity"][n0:] < 0)),
-        "pin_velocity_max_over_disc_speed": float(np.max(pin_v[n0:]) / np.mean(ch["disc_surface_speed"][n0:])),
+        **sliding_summary(ch),
         "linear_model": linear,
         "ldv_circular_scan": None if circ is None else circ[2],
         "ldv_line_scan": None if line is None else line[0],
@@ -185,7 +210,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     with atomic_folder(out_dir) as tmp:
         write_timeseries(tmp / "timeseries.csv", result)
         (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
-        title = f"{scenario.name}: {scenario.description}"[:110]
+        title = run_title(scenario.name, system)
         plot_fig5_5(result, summary, tmp / "fig5_5.png", title=title)
         plot_spectrogram(result, summary, tmp / "spectrogram.png", title=title)
         if circ is not None:

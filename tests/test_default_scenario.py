@@ -38,13 +38,14 @@ def test_squeal_frequency(run):
 
 def test_limit_cycle(run):
     """A limit cycle is reached, its amplitude matches the stored run to 2 %, contact is kept,
-    and the pin's in-plane velocity stays bounded by the disc speed with no reversal
-    (thesis Sec. 5.4.1, Fig. 5.5 a, e)."""
+    and in the limit cycle (last 20 %) the pin's in-plane velocity stays bounded by the disc
+    speed with no reversal (thesis Sec. 5.4.1, Fig. 5.5 a, e); the start from rest is not
+    bounded (README)."""
     s = run[1]
     assert s["limit_cycle_reached"] and not s["contact_lost"]
     assert s["limit_cycle_amplitude"] == pytest.approx(REF["limit_cycle_amplitude"], rel=2e-2)
-    assert s["pin_velocity_max_over_disc_speed"] < 1.0 + 1e-3
-    assert not s["velocity_reversal"]
+    assert s["pin_speed_ratio_max_limit_cycle"] < 1.0 + 1e-3
+    assert not s["velocity_reversal_limit_cycle"]
 
 
 def test_build_up_against_the_linear_model(run):

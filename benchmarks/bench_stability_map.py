@@ -39,9 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from brakesqueal.analysis import tracking
 from brakesqueal.analysis.maps import (AffineContactModel, reference_map, same_unstable_sets, stability_map,
-                                       unstable_set)
+                                       sweep, unstable_set)
 from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -223,17 +222,17 @@ def main(argv=None):
     lam_err = np.nanmax(np.abs(res.eigenvalues.reshape(P, -1)[pts] - ref.eigenvalues.reshape(P, -1)[pts])
                         / np.maximum(np.abs(ref.eigenvalues.reshape(P, -1)[pts]), 1.0))
 
-    mu_slice = tracking.sweep(system, "mu", np.linspace(0, 0.5, 201), fixed={"k_n": 2.4e9}, band_hz=BAND)
-    kn_slice = tracking.sweep(system, "k_n", np.linspace(0, 10e9, 201), fixed={"mu": 0.15}, band_hz=BAND)
+    mu_slice = sweep(system, "mu", np.linspace(0, 0.5, 201), fixed={"k_n": 2.4e9}, band_hz=BAND)
+    kn_slice = sweep(system, "k_n", np.linspace(0, 10e9, 201), fixed={"mu": 0.15}, band_hz=BAND)
     # the thesis' Case B parameters (alpha 4 deg, k_t 40 MN/m^2, no damping at all) on the
     # same structure: the undamped lock-in / lock-out picture of Figs. 4.9-4.11
     und = AffineContactModel.from_system(system)
     und = replace(und, damping=np.zeros_like(und.damping))
     case_b = {"alpha": 4.0, "k_t": 40e6, "c_n": 0.0, "c_t": 0.0}
     res_b = stability_map(und, x=x, y=y, fixed=case_b, band_hz=BAND)
-    mu_b = tracking.sweep(und, "mu", np.linspace(0, 0.5, 201), fixed={**case_b, "k_n": 2.4e9}, band_hz=BAND)
-    kn_b = tracking.sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.15}, band_hz=BAND)
-    kn_b5 = tracking.sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.5}, band_hz=BAND)
+    mu_b = sweep(und, "mu", np.linspace(0, 0.5, 201), fixed={**case_b, "k_n": 2.4e9}, band_hz=BAND)
+    kn_b = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.15}, band_hz=BAND)
+    kn_b5 = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.5}, band_hz=BAND)
     v = res.values
     dflt = (f"default model: alpha {v['inclination_deg']:g} deg, c_n {v['normal_damping_per_length'] / 1e3:g} "
             f"kNs/m^2, k_t {v['tangential_stiffness_per_length']:g}, pin modal damping")

@@ -14,7 +14,7 @@ from scipy import linalg
 
 from brakesqueal.analysis import tracking
 from brakesqueal.analysis.maps import AffineContactModel, reference_map, same_unstable_sets, stability_map, \
-    unstable_set
+    sweep, unstable_set
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
 from brakesqueal.errors import ParameterError
 
@@ -82,7 +82,7 @@ def test_two_dof_lock_in_and_lock_out_along_kn():
     k_out = D / ((1 - b**2) - 2 * mu * np.sqrt(b))
     kn = np.linspace(0.1, 4.0, 40)
     step = kn[1] - kn[0]
-    tr = tracking.sweep(model, "k_n", kn)
+    tr = sweep(model, "k_n", kn)
     assert len(tr.lock_ins) == 1 and len(tr.lock_outs) == 1
     assert abs(tr.lock_ins[0].value - k_in) < 0.05 * step
     assert abs(tr.lock_outs[0].value - k_out) < 0.05 * step
@@ -110,7 +110,7 @@ def test_damped_two_dof_unstable_without_lock_in():
     a3, a2, a1 = c1 + c2, k1 + k2 + c1 * c2, c1 * k2 + c2 * k1
     mu_c = np.sqrt((a3 * a2 * a1 - a1**2 - a3**2 * k1 * k2) / (a3**2 * k**2))
     mus = np.linspace(0.0, 0.4, 41)
-    tr = tracking.sweep(model, "mu", mus)
+    tr = sweep(model, "mu", mus)
     assert len(tr.onsets) == 1
     e = tr.onsets[0]
     assert not e.with_lock_in and e in tr.onsets_without_lock_in
@@ -121,7 +121,7 @@ def test_damped_two_dof_unstable_without_lock_in():
     f = np.sort(tr.frequencies_hz[p])
     assert f[1] / f[0] - 1 > 0.1
     # the same model without damping: lock-in at mu* = 0.25, later than the damped onset
-    und = tracking.sweep(replace(model, damping=np.zeros((2, 2))), "mu", mus)
+    und = sweep(replace(model, damping=np.zeros((2, 2))), "mu", mus)
     assert und.lock_ins[0].value == pytest.approx(0.25, abs=1e-3) and und.lock_ins[0].value > e.value
 
 
@@ -195,7 +195,7 @@ def test_default_model_lock_in_along_mu(fig55_system):
     """Slice of Fig. 4.10 (k_n = 2.4 GN/m^2) on the default model: one lock-in, of the (3,0)
     cosine disc mode with the pin's second y bending, and no lock-out up to mu = 0.5 (as in
     the thesis); the MAC of every tracking step stays high."""
-    tr = tracking.sweep(fig55_system, "mu", np.linspace(0.0, 0.5, 101), fixed={"k_n": 2.4e9}, band_hz=BAND)
+    tr = sweep(fig55_system, "mu", np.linspace(0.0, 0.5, 101), fixed={"k_n": 2.4e9}, band_hz=BAND)
     assert len(tr.lock_ins) == 1 and not tr.lock_outs
     assert set(tr.lock_ins[0].labels) == {"disc (3,0)c", "pin bending_y 2"}
     assert 0.0 < tr.lock_ins[0].value < 0.15
@@ -210,7 +210,7 @@ def test_initially_damped_pin_mode_unstable_without_lock_in(fig55_system):
     m = AffineContactModel.from_system(fig55_system)
     und = replace(m, damping=np.zeros_like(m.damping))
     fixed = {"c_n": 10e3, "c_t": 0.0, "k_n": 2.4e9, "k_t": 40e6, "alpha": 4.0}
-    tr = tracking.sweep(und, "mu", np.linspace(0.0, 0.2, 81), fixed=fixed, band_hz=BAND)
+    tr = sweep(und, "mu", np.linspace(0.0, 0.2, 81), fixed=fixed, band_hz=BAND)
     first = tr.onsets[0]
     assert first.labels == ("pin bending_y 2",) and not first.with_lock_in
     assert first.value == pytest.approx(0.1106, abs=0.005)

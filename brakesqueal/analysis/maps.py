@@ -70,7 +70,7 @@ from .map_reference import reference_map
 from .map_result import DEFAULT_GROWTH_RTOL, StabilityMap, same_unstable_sets, unstable_set
 from .map_tracking import track_vectors, track_window
 
-__all__ = ["PARAMETERS", "ALIASES", "AffineContactModel", "StabilityMap", "stability_map",
+__all__ = ["PARAMETERS", "ALIASES", "AffineContactModel", "StabilityMap", "stability_map", "sweep",
            "reference_map", "unstable_set", "same_unstable_sets", "DEFAULT_GROWTH_RTOL"]
 
 
@@ -379,3 +379,14 @@ def _top_half(lam: np.ndarray) -> np.ndarray:
     largest Im (ties - real pairs - broken by the larger Re)."""
     o = np.lexsort((-lam.real, -lam.imag), axis=-1)
     return np.sort(o[:, : lam.shape[1] // 2], axis=-1)
+
+
+def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz=None,
+          **options) -> _tr.ModeTracks:
+    """Tracked 1-D sweep of one parameter of the linear pin-on-disc model (a one-row
+    :func:`stability_map`), with lock-in / lock-out events (:class:`~.tracking.ModeTracks`)."""
+    event_keys = {"gap_rtol", "overlap_min"}
+    ev = {k: options.pop(k) for k in list(options) if k in event_keys}
+    res = stability_map(system_or_model, x=(parameter, values), y=None, fixed=fixed, band_hz=band_hz,
+                        track=True, **options)
+    return res.row(0, **ev)

@@ -49,7 +49,7 @@ from .._linalg import mac
 from ..errors import ParameterError
 
 __all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "track_states", "follow_mode",
-           "ModeEvent", "ModeTracks", "sweep"]
+           "ModeEvent", "ModeTracks"]
 
 
 def representatives(eigenvalues: np.ndarray, vectors: np.ndarray | None = None, n: int | None = None):
@@ -398,14 +398,3 @@ def track_states(values, eigenvalues, vectors, parameter: str | None = None, n: 
     reps, phis = zip(*(representatives(lam[p], vectors[p], n) for p in range(values.size)))
     l, v, m = track_sweep(np.array(reps), np.array(phis), eigenvalue_weight)
     return ModeTracks(parameter, values, l, tuple(labels), m, growth_rtol, band_hz, vectors=v, **event_options)
-
-
-def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz=None, **options) -> ModeTracks:
-    """Tracked 1-D sweep of one parameter of the linear pin-on-disc model (a one-row
-    :func:`~brakesqueal.analysis.maps.stability_map`), with lock-in / lock-out events."""
-    from .maps import stability_map
-    event_keys = {"gap_rtol", "overlap_min"}
-    ev = {k: options.pop(k) for k in list(options) if k in event_keys}
-    res = stability_map(system_or_model, x=(parameter, values), y=None, fixed=fixed, band_hz=band_hz,
-                        track=True, **options)
-    return res.row(0, **ev)

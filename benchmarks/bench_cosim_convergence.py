@@ -32,7 +32,7 @@ import numpy as np
 from brakesqueal.analysis.signals import squeal_metrics
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.cosim.master import CosimOptions, cosimulate
-from brakesqueal.scenario import load_scenario
+from brakesqueal.studies.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results"

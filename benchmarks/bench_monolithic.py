@@ -31,7 +31,7 @@ from scipy.integrate import LSODA, RK45
 from tqdm import tqdm
 
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
-from brakesqueal.scenario import load_scenario
+from brakesqueal.studies.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
 BAR = "{desc:<10}{percentage:3.0f}%|{bar}| {n:.4f}/{total:.4f} s(sim) [{elapsed}{postfix}]"

@@ -2,7 +2,7 @@
 friction law (thesis eqs. 4.7-4.17, 5.3-5.5). No state: forces follow the inputs at once
 (direct feedthrough). Also outputs its tangent (friction coefficient and friction damping
 per node) for interface-Jacobian coupling. Thin: numbers from
-``brakesqueal.components.units.FrictionInterfaceUnit``."""
+``brakesqueal.components.blocks.FrictionInterfaceUnit``."""
 from __future__ import annotations
 
 import tomllib
@@ -15,9 +15,9 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
-from brakesqueal.components.units import FrictionInterfaceUnit
+from brakesqueal.components.blocks import FrictionInterfaceUnit
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import ContactSpec, PinSpec, parse_scenario
+from brakesqueal.studies.scenario import ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
          "tangential_damping_per_length", "inclination_deg", "friction_law", "min_reference_speed")
@@ -25,7 +25,7 @@ _MOTIONS = (("disc.w", "Disc out-of-plane displacement", "m"), ("disc.dw", "Disc
             ("disc.v", "Disc surface theta-displacement", "m"), ("disc.dv", "Disc surface theta-velocity", "m/s"),
             ("pin.u_x", "Pin displacement along x", "m"), ("pin.du_x", "Pin velocity along x", "m/s"),
             ("pin.u_y", "Pin displacement along y", "m"), ("pin.du_y", "Pin velocity along y", "m/s"))
-# start values: the scenario defaults, which are the components' (brakesqueal.scenario); the
+# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario); the
 # friction parameters written out are the default law's own defaults
 C = defaults_of(ContactSpec)
 FRICTION = ", ".join(f"{k} = {v!r}" for k, v in defaults_of(FRICTION_LAWS[C["friction_law"]]).items())

@@ -1,6 +1,6 @@
 """FMU ``BrakeDisc``: the rotating, optionally mistuned modal disc (thesis eqs. 2.5-2.8,
 5.3, Appendix C) with forces at the N_c contact nodes and two vibrometer probe points.
-Thin: variables only; all numbers come from ``brakesqueal.components.units.DiscUnit``."""
+Thin: variables only; all numbers come from ``brakesqueal.components.blocks.DiscUnit``."""
 from __future__ import annotations
 
 import math
@@ -13,14 +13,14 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.ldv import rig_scan_radii
-from brakesqueal.components.units import DiscUnit
+from brakesqueal.components.blocks import DiscUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
+from brakesqueal.studies.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0
 PROBES = 2  # vibrometer probe points (e.g. one circular and one line scan)
 MODE_SLOTS = 64  # modal coordinates exposed (Kirchhoff disc below 20 kHz: 31; 3D FE disc: 56)
-# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
 DISC, CONTACT, PIN = defaults_of(DiscSpec), defaults_of(ContactSpec), defaults_of(PinSpec)
 
 

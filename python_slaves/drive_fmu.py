@@ -1,6 +1,6 @@
 """FMU ``RigDrive``: the prescribed disc speed of the rig (constant or piecewise linear:
 ramps, braking stops, reversal; Sec. 6.2.4) and the dead weight N on the pin (Sec. 6.2.3).
-Thin: numbers from ``brakesqueal.components.units.DriveUnit``."""
+Thin: numbers from ``brakesqueal.components.blocks.DriveUnit``."""
 from __future__ import annotations
 
 import _fmi2
@@ -8,12 +8,12 @@ import _fmi2
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
-from brakesqueal.components.units import DriveUnit
+from brakesqueal.components.blocks import DriveUnit
 from brakesqueal.errors import ParameterError
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import DriveSpec, LoadSpec, parse_scenario
+from brakesqueal.studies.scenario import DriveSpec, LoadSpec, parse_scenario
 
-# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
 SPEED_RPM, STATIC_LOAD = defaults_of(DriveSpec)["speed_rpm"], defaults_of(LoadSpec)["static_load"]
 
 

@@ -1,6 +1,6 @@
 """FMU ``BrakePin``: the modal pin in its chuck (thesis eqs. 4.5, 5.2; Sec. 4.2.2, 7.2) with
 forces at the N_c contact points of its tip and the static load N at the chuck.
-Thin: variables only; all numbers come from ``brakesqueal.components.units.PinUnit``."""
+Thin: variables only; all numbers come from ``brakesqueal.components.blocks.PinUnit``."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,15 +9,15 @@ import _fmi2
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
-from brakesqueal.components.units import PinUnit
+from brakesqueal.components.blocks import PinUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
+from brakesqueal.studies.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
          "other_damping_ratio", "carriage_mass", "modal_file")
 _PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 MODE_SLOTS = 32  # modal coordinates exposed (beam pin below 20 kHz: 13, as the thesis' FE pin)
-# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
 PIN, CONTACT = defaults_of(PinSpec), defaults_of(ContactSpec)
 
 

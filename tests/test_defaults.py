@@ -1,13 +1,14 @@
 """One set of defaults (issue 17, item 1): each default is declared by the component that owns
 the quantity; the scenario specs and the FMU start values are read from there.
 
-Tiers: (a) conformance, the FMU slaves' start values equal the component defaults, read from
-the component classes themselves (not through the scenario specs the slaves use); (b)
-conformance, an FMU with default parameters is the model of an empty scenario file: the
-units the slaves build from their start values give the same modes, nodal radii, shapes and
-linearised eigenvalues as ``parse_scenario({})``'s system, to round-off; (c) calibration, the
-defaults are the calibrated values of the default scenario (README "Calibration"), and
-``scenarios/fig5_5_tuned.toml`` is the empty scenario written out.
+Tiers: (a) validation (exact identity with the documented source), the FMU slaves' start
+values equal the component defaults, read from the component classes themselves (not through
+the scenario specs the slaves use); (b) validation (a second code path for the same model), an
+FMU with default parameters is the model of an empty scenario file: the units the slaves build
+from their start values give the same modes, nodal radii, shapes and linearised eigenvalues as
+``parse_scenario({})``'s system, to round-off; (c) calibration, the defaults are the calibrated
+values of the default scenario (README "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
+the empty scenario written out.
 """
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ from brakesqueal.cosim.build import slaves_dir
 from brakesqueal.cosim.system import pin_on_disc_system
 from brakesqueal.modal.beam import BeamSection
 from brakesqueal.modal.plate import AnnularPlate
-from brakesqueal.scenario import load_scenario, parse_scenario
+from brakesqueal.studies.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 PLATE, BEAM, CLAMP = defaults_of(AnnularPlate), defaults_of(BeamSection), defaults_of(PinClampTargets)
@@ -55,7 +56,7 @@ def _start(slave, name: str):
     return slave._arrays[name].tolist() if name in slave._arrays else getattr(slave, name)
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_disc_slave_start_values_are_the_component_defaults():
     s = _slave("disc_fmu", "BrakeDisc", "disc")
     for key, value in PLATE.items():
@@ -73,7 +74,7 @@ def test_disc_slave_start_values_are_the_component_defaults():
     assert _start(s, "probe_radius") == [circle] * len(s._arrays["probe_radius"])
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_pin_slave_start_values_are_the_component_defaults():
     s = _slave("pin_fmu", "BrakePin", "pin")
     for key, value in BEAM.items():
@@ -88,7 +89,7 @@ def test_pin_slave_start_values_are_the_component_defaults():
     assert _start(s, "static_load") == STATIC_LOAD
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_contact_slave_start_values_are_the_component_defaults():
     s = _slave("contact_fmu", "FrictionInterface", "contact")
     for key, value in CONTACT.items():
@@ -107,7 +108,7 @@ def test_contact_slave_start_values_are_the_component_defaults():
     assert make_friction_law("thesis") == ThesisFriction()
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_drive_and_ldv_slave_start_values_are_the_component_defaults():
     d = _slave("drive_fmu", "RigDrive", "drive")
     assert _start(d, "speed_rpm") == ConstantSpeed().speed_rpm
@@ -118,7 +119,7 @@ def test_drive_and_ldv_slave_start_values_are_the_component_defaults():
     assert _start(v, "beam_radius") == circle and _start(v, "scan_frequency") == CIRCULAR_SCAN_HZ
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_scenario_defaults_are_the_component_defaults():
     """The spec of an empty file holds the component defaults (no second declaration)."""
     sc = parse_scenario({})
@@ -133,7 +134,7 @@ def test_scenario_defaults_are_the_component_defaults():
     assert sc.load.static_load == STATIC_LOAD and sc.drive.speed_rpm == ConstantSpeed().speed_rpm
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_schema_table_lists_the_defaults():
     """scenarios/README.md: every `key` | default row of a section table is the spec's default
     (values read as TOML; rows whose default is prose, e.g. 'law defaults', are skipped)."""
@@ -192,7 +193,7 @@ def _linearised_from_slaves(tmp_path: Path, speed: float):
     return connect(models, conns, name="from_slaves"), slaves
 
 
-@pytest.mark.conformance
+@pytest.mark.validation
 def test_fmus_with_default_parameters_are_the_empty_scenario(tmp_path):
     """Same modes, nodal radii, contact shapes and linearised eigenvalues (sliding at the
     default speed, mu = mu(1)) as the system of an empty scenario file, to round-off."""

@@ -11,8 +11,8 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_mode
 
 
 def cmd_run(args) -> int:
-    from ..runner import run_scenario
-    from ..scenario import load_scenario
+    from ..studies.runner import run_scenario
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet)
@@ -47,7 +47,7 @@ def cmd_export_ssp(args) -> int:
     from ..cosim.build import build_fmus
     from ..cosim.ssp import write_ssp
     from ..cosim.system import pin_on_disc_system
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     build_fmus(args.fmus)
@@ -60,7 +60,7 @@ def cmd_export_ssp(args) -> int:
 def cmd_cosim(args) -> int:
     from ..cosim.master import CosimOptions
     from ..studies.cosim_runner import run_cosim
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -105,7 +105,7 @@ def _pct(value, spec: str) -> str:
 
 
 def cmd_modes(args) -> int:
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     tables = _modes(load_scenario(args.file))
     if args.json:
@@ -121,7 +121,7 @@ def cmd_modes(args) -> int:
 
 def cmd_export(args) -> int:
     from ..modal.uff import write_uff
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     out = Path(args.out)
@@ -153,7 +153,7 @@ def cmd_linearize(args) -> int:
     from ..analysis.cea import coordinate_labels, cea_report
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     check_model_path(args.out, "--out", must_exist=False)  # refuse a bad path before the build
     mu = _mu_arg(args)
@@ -182,7 +182,7 @@ def cmd_linearize(args) -> int:
 
 def cmd_cea(args) -> int:
     from ..analysis.cea import cea_report
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     mu = _mu_arg(args)
     if args.no_rotation and args.friction_slope:
@@ -218,8 +218,8 @@ def cmd_cea(args) -> int:
 
 
 def cmd_study(args) -> int:
-    from ..scenario import load_scenario
-    from ..study import headline, parse_study, run_study
+    from ..studies.scenario import load_scenario
+    from ..studies.study import headline, parse_study, run_study
 
     sc = load_scenario(args.file)
     parse_study(sc.study)  # refuse a bad [study] table before the system is built
@@ -234,8 +234,8 @@ def cmd_study(args) -> int:
 def cmd_identify(args) -> int:
     from .._io import atomic_folder, json_default
     from ..analysis.identify import TABLE_7_1, THESIS_RANGES, format_table, identify_table
-    from ..analysis.identify_plots import plot_identified, plot_iso_frequency
-    from ..scenario import load_scenario
+    from ..reports.identify_plots import plot_identified, plot_iso_frequency
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     system = sc.build_system()
@@ -260,9 +260,9 @@ def cmd_energy(args) -> int:
     import numpy as np
 
     from ..analysis.energy import LinearContactModel, track_mode, work_sign_change
-    from ..analysis.energy_plots import plot_energy_track
+    from ..reports.energy_plots import plot_energy_track
     from ..errors import ParameterError, check_positive
-    from ..scenario import load_scenario
+    from ..studies.scenario import load_scenario
 
     parts = args.mu.split(":")
     try:
@@ -298,8 +298,8 @@ def cmd_energy(args) -> int:
 
 def cmd_rotor_stator(args) -> int:
     from ..errors import ParameterError
-    from ..rotor_stator_report import run_rotor_stator
-    from ..scenario import load_scenario
+    from ..reports.rotor_stator import run_rotor_stator
+    from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
     if not sc.is_rotor_stator:
@@ -313,7 +313,7 @@ def cmd_rotor_stator(args) -> int:
 
 
 def cmd_fe_modes(args) -> int:
-    from ..fe.report import run_fe_modes
+    from ..studies.fe_report import run_fe_modes
 
     summary = run_fe_modes(args.model, args.out)
     print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})

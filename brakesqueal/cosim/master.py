@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..assembly.monolithic import CHANNELS
-from ..components.units import FrictionInterfaceUnit
+from ..components.blocks import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
 from .build import build_fmus
 from .coupling import METHODS, Loop
@@ -28,7 +28,7 @@ from .linearize import linear_model_from_fmus, static_state
 from .system import FmuSystem, pin_on_disc_system
 
 if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..scenario import Scenario
+    from ..studies.scenario import Scenario
 
 __all__ = ["CosimOptions", "CosimResult", "cosimulate"]
 

@@ -14,8 +14,8 @@ from ..analysis.signals import squeal_metrics
 from ..assembly.monolithic import SimulationResult, simulate
 from ..cosim.master import CosimOptions, CosimResult, cosimulate
 from ..errors import NumericalError
-from ..runner import write_results
-from ..scenario import Scenario
+from .runner import write_results
+from .scenario import Scenario
 
 __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 

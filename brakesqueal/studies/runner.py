@@ -1,0 +1,225 @@
+"""Run a scenario end to end: build, integrate, analyse, write results and plots.
+
+Outputs in the chosen folder (written to a temporary folder first and moved into
+place when complete, so an interrupted or failed run leaves nothing half-written):
+  summary.json      headline numbers + parameters + solver statistics
+  timeseries.csv    channels of :data:`brakesqueal.assembly.monolithic.CHANNELS`, units in the header
+  scenario.json     the validated scenario (all defaults filled in)
+  fig5_5.png        plots after thesis Fig. 5.5
+  spectrogram.png   disc response and spectrogram after Fig. 5.6 / 5.11
+  ldv_circular_scan.png  spectrum a 10 Hz circular-scanning LDV sees, after Fig. 5.8 / 7.13
+  ldv_line_scan_ods.png  radial ODS from a straight-line scan (eqs. 7.1-7.7), after Fig. 7.14
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.signals import squeal_metrics
+from ..assembly.monolithic import CHANNELS, SimulationResult, simulate
+from ..assembly.pin_on_disc import PinOnDisc
+from .._io import atomic_folder, json_default
+from ..errors import NumericalError
+from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
+                              run_title)
+from .scenario import Scenario
+
+__all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
+           "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]
+
+_MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelope analysis
+LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of the summary: the last 20 % of the samples
+
+
+def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
+    """Least stable eigenvalue of the linear model (eq. 4.18) at friction coefficient mu."""
+    lam, _ = system.eigenvalues(mu)
+    pos = lam[lam.imag > 0]
+    k = int(np.argmax(pos.real))
+    unstable = pos[pos.real > 1e-9 * np.abs(pos)]  # neutral modes are unstable only by round-off
+    return {"friction_coefficient": float(mu), "growth_rate_per_s": float(pos[k].real),
+            "frequency_hz": float(pos[k].imag / (2 * np.pi)),
+            "unstable_modes": [{"frequency_hz": float(v.imag / (2 * np.pi)), "growth_rate_per_s": float(v.real)}
+                               for v in sorted(unstable, key=lambda z: -z.real)]}
+
+
+def sliding_summary(ch: dict) -> dict:
+    """Pin speed against the disc speed, sliding reversals and the smallest friction force,
+    over the whole run and over the limit-cycle window (last :data:`LIMIT_CYCLE_SHARE` of
+    the samples). ``pin_speed_ratio`` = V_pin / V_disc at the contact centre, taken where
+    |V_disc| >= 1 % of its maximum (None if the disc never moves); a reversal is
+    V_rel V_disc < 0 (the pin overtakes the disc, eq. 5.4: the friction changes sign)."""
+    t, v0, vp = ch["time"], ch["disc_surface_speed"], ch["pin_tangential_velocity"]
+    rel, ff = ch["relative_velocity"], ch["friction_force"]
+    n0 = int((1.0 - LIMIT_CYCLE_SHARE) * t.size)
+    moving = (np.abs(v0) >= 0.01 * float(np.max(np.abs(v0)))) & (v0 != 0)
+    ratio = np.where(moving, vp / np.where(moving, v0, 1.0), -np.inf)
+    i, j = int(np.argmax(ratio)), int(np.argmin(ff))
+    reversed_ = np.flatnonzero(rel * np.sign(v0) < 0)
+    finite = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
+    return {
+        "limit_cycle_window_s": [float(t[n0]), float(t[-1])],
+        "pin_speed_ratio_max": finite(ratio[i]), "pin_speed_ratio_max_time_s": float(t[i]) if moving.any() else None,
+        "pin_speed_ratio_max_limit_cycle": finite(np.max(ratio[n0:])),
+        "velocity_reversal": bool(reversed_.size),
+        "velocity_reversal_first_time_s": float(t[reversed_[0]]) if reversed_.size else None,
+        "velocity_reversal_total_time_s": float(reversed_.size * (t[1] - t[0])),
+        "velocity_reversal_limit_cycle": bool(np.any(reversed_ >= n0)),
+        "friction_force_min_N": float(ff[j]), "friction_force_min_time_s": float(t[j]),
+        "friction_force_min_limit_cycle_N": float(np.min(ff[n0:])),
+    }
+
+
+def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 10.0,
+                      radius: float | None = None, measured: np.ndarray | None = None):
+    """What a circular-scanning LDV (thesis Sec. 5.4.1, 7.4.1: 10 Hz scan, same direction as
+    the disc) sees over the last scan revolution of the run: returns (times, signal, report)
+    or None when the run is shorter than two revolutions. Default radius: 0.9 a.
+    ``measured``: the vibrometer's own signal on ``result.t`` (co-simulation LDV FMU)."""
+    from ..analysis.ods import nd_content
+    from ..components.ldv import LDV, CircularScan
+
+    t = result.t
+    period = 1.0 / scan_hz
+    if t[-1] - t[0] < 2 * period:
+        return None
+    radius = 0.9 * system.disc.outer_radius if radius is None else radius
+    fs = 1.0 / (t[1] - t[0])
+    ldv = LDV(CircularScan.from_frequency(radius, scan_hz), sample_rate=fs, disc=system.disc)
+    tail = t >= t[-1] - period
+    v = ldv.sample(t[tail], (t, result.qd[:, :system.nd]), system.disc) if measured is None else measured[tail]
+    nd = nd_content(t[tail], v, scan_hz, n_max=8, f_centre=f_squeal)
+    n = nd.dominant_n
+    sb = nd.sidebands
+    lower, upper = sb.at(-n), sb.at(n)
+    report = {"radius_m": radius, "scan_hz": scan_hz, "window_s": [float(t[tail][0]), float(t[-1])],
+              "dominant_nodal_diameters": int(n), "sideband_spacing_hz": float(nd.spacing_hz),
+              "sideband_frequencies_hz": [float(f_squeal - n * scan_hz), float(f_squeal + n * scan_hz)],
+              "sideband_amplitudes_m_per_s": [float(abs(lower)), float(abs(upper))],
+              "height_ratio": float(abs(lower) / abs(upper)) if abs(upper) > 0 else None}
+    return t[tail], v, report
+
+
+def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 20.0,
+                  order: int = 6, window_s: float = 0.1, measured: np.ndarray | None = None):
+    """Straight-line sinusoidal LDV scan along the radius at the pin (theta = 0), eqs. 7.1-7.7,
+    over the last ``window_s`` of the run: the polynomial ODS (order ``order``) from the
+    sidebands, against the ODS taken directly from the model (least-squares phasor of the
+    disc velocity at f_squeal on the same window). Returns (report, curves) or None."""
+    from ..analysis.ods import line_scan_ods
+    from ..components.ldv import LDV, LineScan
+
+    t = result.t
+    if t[-1] - t[0] < 2 * window_s:
+        return None
+    r0, r1 = system.disc.inner_radius + 0.1 * (system.disc.outer_radius - system.disc.inner_radius), \
+        system.disc.outer_radius * 0.99
+    scan = LineScan.radial(r0, r1, 0.0, scan_hz)
+    ldv = LDV(scan, sample_rate=1.0 / (t[1] - t[0]), disc=system.disc)
+    sel = t >= t[-1] - window_s
+    qd = result.qd[:, :system.nd]
+    v = ldv.sample(t[sel], (t, qd), system.disc) if measured is None else measured[sel]
+    ods = line_scan_ods(t[sel], v, f_squeal, scan_hz, order)
+    w = 2 * np.pi * f_squeal
+    basis = np.column_stack([np.cos(w * t[sel]), np.sin(w * t[sel])])
+    coef, *_ = np.linalg.lstsq(basis, qd[sel], rcond=None)  # modal velocity phasors (2, nd)
+    x = np.linspace(-1.0, 1.0, 61)
+    r, th = scan.position_of(x)
+    phi = system.disc.normal_shapes(r, th)
+    true_r, true_i = phi @ coef[0], phi @ coef[1]
+    fit_r, fit_i = ods.evaluate(x)
+    scale = float(np.max(np.hypot(true_r, true_i)))
+    err = float(np.max(np.hypot(fit_r - true_r, fit_i - true_i)) / scale)
+    report = {"radius_range_m": [float(r0), float(r1)], "scan_hz": scan_hz, "polynomial_order": order,
+              "max_error_relative": err, "sideband_mismatch": float(ods.mismatch)}
+    return report, (r, true_r, true_i, fit_r, fit_i)
+
+
+def write_timeseries(path: Path, result: SimulationResult) -> None:
+    """CSV with a header 'name [unit]' per column."""
+    names = list(CHANNELS)
+    header = ",".join(f"{n} [{CHANNELS[n][0]}]" for n in names)
+    data = np.column_stack([result.channels[n] for n in names])
+    np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9e")
+
+
+def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True) -> dict:
+    """Run ``scenario`` and write its results to ``out_dir``; returns the summary."""
+    t_start = time.perf_counter()
+    system = scenario.build_system()
+    options = scenario.simulation_options(progress)
+    x0 = None
+    if scenario.simulation.initial_state == "sliding":
+        x0 = system.sliding_initial_state()
+    result = simulate(system, options, x0)
+    solver = {"method": options.method, "rtol": options.rtol, "nfev": result.nfev, "njev": result.njev,
+              "integration_wall_time_s": result.wall_time_s, "interrupted": result.interrupted}
+    return write_results(scenario, system, result, out_dir, solver, t_start)
+
+
+def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResult, out_dir: str | Path,
+                  solver: dict, t_start: float, extra: dict | None = None, ldv: dict | None = None,
+                  extra_files: dict | None = None) -> dict:
+    """Analyse a run (monolithic or co-simulated) and write the folder described in the
+    module docstring; ``ldv`` may hold measured signals 'ldv_circular' / 'ldv_line' on
+    ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary;
+    ``extra_files`` maps file names to writers ``f(path)`` run inside the output folder."""
+    out_dir = Path(out_dir)
+    ldv = ldv or {}
+    ch = result.channels
+    if ch["time"].size < _MIN_SAMPLES:
+        raise NumericalError(f"the run stopped at t = {ch['time'][-1]:.4g} s with {ch['time'].size} samples "
+                             f"({'interrupted' if result.interrupted else 'contact lost'}); "
+                             f"too short to analyse, nothing written")
+    metrics = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
+    mu_op = float(system.contact.friction.mu(np.array(1.0)))
+    linear = linear_model_summary(system, mu_op)
+    tail = ch["time"] >= ch["time"][-1] * 0.5  # after the build-up
+    _, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
+                                min(0.05, 0.125 * ch["time"][-1] * 0.5))
+    circ = ldv_circular_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_circular"))
+    line = ldv_line_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_line"))
+    summary = {
+        "scenario": scenario.name,
+        "squeal_frequency_hz": metrics.squeal_frequency_hz,
+        "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())],
+        "growth_rate_per_s": metrics.growth_rate_per_s,
+        "growth_window_s": metrics.growth_window_s,
+        "growth_fit_start_amplitude": metrics.growth_fit_start_amplitude,
+        "limit_cycle_amplitude": metrics.limit_cycle_amplitude,
+        "limit_cycle_amplitude_unit": "m/s (disc out-of-plane velocity at the contact centre)",
+        "limit_cycle_reached": metrics.limit_cycle_reached,
+        "contact_lost": result.contact_lost,
+        "contact_lost_time_s": result.contact_lost_time,
+        "interrupted": result.interrupted,
+        "simulated_time_s": float(ch["time"][-1]),
+        **sliding_summary(ch),
+        "linear_model": linear,
+        "ldv_circular_scan": None if circ is None else circ[2],
+        "ldv_line_scan": None if line is None else line[0],
+        "wall_time_s": None,
+        "solver": solver,
+        "system": system.describe(),
+        "pin_clamp": [{"plane": p, "translation_N_per_m": f.translation, "rotation_Nm_per_rad": f.rotation,
+                       "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz}
+                      for p, f in zip("yz", system.pin.clamp_fits)],
+    }
+    summary.update(extra or {})
+    with atomic_folder(out_dir) as tmp:
+        write_timeseries(tmp / "timeseries.csv", result)
+        (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
+        title = run_title(scenario.name, system)
+        plot_fig5_5(result, summary, tmp / "fig5_5.png", title=title)
+        plot_spectrogram(result, summary, tmp / "spectrogram.png", title=title)
+        if circ is not None:
+            plot_ldv_spectrum(circ[0], circ[1], summary, tmp / "ldv_circular_scan.png", title=title)
+        if line is not None:
+            plot_line_scan_ods(line[1], summary, tmp / "ldv_line_scan_ods.png", title=title)
+        for name, writer in (extra_files or {}).items():
+            writer(tmp / name)
+        summary["wall_time_s"] = time.perf_counter() - t_start
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
+    return summary

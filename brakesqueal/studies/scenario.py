@@ -1,0 +1,398 @@
+"""Scenario files (TOML): declarative description of one study, validated strictly.
+
+Every section maps onto a frozen dataclass; unknown sections or keys, wrong types,
+NaN/inf and out-of-range values are refused with a :class:`ParameterError` naming
+``section.key``, the value and what is allowed. Schema: ``scenarios/README.md``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._defaults import defaults_of
+from ..assembly.monolithic import SimulationOptions
+from ..assembly.pin_on_disc import PinOnDisc
+from ..components.contact import CONTACT_LOCATIONS, ContactLine
+from ..components.disc import Disc, MistuningMass
+from ..components.drive import STATIC_LOAD, ConstantSpeed, SpeedProfile
+from ..components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFriction, make_friction_law
+from ..components.pin import Pin, PinClampTargets
+from ..components.subsystem import StationarySubsystem
+from ..errors import ParameterError, check_choice, check_positive
+from ..modal.beam import BeamSection
+from ..modal.plate import AnnularPlate
+
+__all__ = ["Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec",
+           "SimulationSpec", "load_scenario", "parse_scenario"]
+
+
+# Defaults: declared once by the component that owns each quantity, read from there.
+_PLATE = defaults_of(AnnularPlate)
+_DISC = defaults_of(Disc.from_plate)
+_BEAM = defaults_of(BeamSection)
+_CLAMP = defaults_of(PinClampTargets)
+_PIN = defaults_of(Pin.from_beam)
+_CONTACT = defaults_of(ContactLine)
+_SYSTEM = defaults_of(PinOnDisc)
+_SUBSYSTEM = defaults_of(StationarySubsystem)
+_OPTIONS = defaults_of(SimulationOptions)
+
+
+@dataclass(frozen=True)
+class MistuningSpec:
+    mass: float
+    radius: float
+    angle_deg: float = math.degrees(defaults_of(MistuningMass)["angle"])
+
+
+@dataclass(frozen=True)
+class DiscSpec:
+    """[disc]: Kirchhoff plate (defaults: :class:`AnnularPlate`, :meth:`Disc.from_plate`) or a
+    UFF modal file."""
+
+    outer_radius: float = _PLATE["outer_radius"]
+    inner_radius: float = _PLATE["inner_radius"]
+    thickness: float = _PLATE["thickness"]
+    youngs_modulus: float = _PLATE["youngs_modulus"]
+    density: float = _PLATE["density"]
+    poisson_ratio: float = _PLATE["poisson_ratio"]
+    max_frequency: float = _DISC["max_frequency"]
+    damping_ratio: float = _DISC["damping_ratio"]
+    tangential_coupling: bool = _SYSTEM["disc_tangential_coupling"]
+    modal_file: str = ""
+    mistuning: tuple = ()
+
+
+@dataclass(frozen=True)
+class PinSpec:
+    """[pin]: Timoshenko beam with calibrated clamp (defaults: :class:`BeamSection`,
+    :class:`PinClampTargets`, :meth:`Pin.from_beam`) or a UFF file."""
+
+    length: float = _BEAM["length"]
+    width: float = _BEAM["width"]
+    depth: float = _BEAM["depth"]
+    youngs_modulus: float = _BEAM["youngs_modulus"]
+    density: float = _BEAM["density"]
+    poisson_ratio: float = _BEAM["poisson_ratio"]
+    elements: int = _BEAM["elements"]
+    max_frequency: float = _PIN["max_frequency"]
+    frequencies_y: tuple = _CLAMP["frequencies_y"]
+    frequencies_z: tuple = _CLAMP["frequencies_z"]
+    damping_y: tuple = _CLAMP["damping_y"]
+    damping_z: tuple = _CLAMP["damping_z"]
+    other_damping_ratio: float = _CLAMP["other_damping_ratio"]
+    carriage_mass: float = _PIN["carriage_mass"]
+    modal_file: str = ""
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """[contact] and [contact.friction] (defaults: :class:`ContactLine`; ``friction`` empty:
+    the law's own defaults)."""
+
+    nodes: int = _CONTACT["nodes"]
+    radius: float = _CONTACT["radius"]
+    normal_stiffness_per_length: float = _CONTACT["normal_stiffness_per_length"]
+    tangential_stiffness_per_length: float = _CONTACT["tangential_stiffness_per_length"]
+    normal_damping_per_length: float = _CONTACT["normal_damping_per_length"]
+    tangential_damping_per_length: float = _CONTACT["tangential_damping_per_length"]
+    inclination_deg: float = _CONTACT["inclination_deg"]
+    location: str = _CONTACT["location"]
+    friction_law: str = _CONTACT["friction"].name
+    friction: dict = field(default_factory=dict)
+    min_reference_speed: float = _CONTACT["min_reference_speed"]
+
+
+@dataclass(frozen=True)
+class SubsystemSpec:
+    """[subsystem]: stationary mass-spring-damper on the disc (Ch. 2; defaults:
+    :class:`StationarySubsystem`)."""
+
+    mass: float = _SUBSYSTEM["mass"]
+    stiffness: float = _SUBSYSTEM["stiffness"]
+    damping: float = _SUBSYSTEM["damping"]
+    radius: float = _SUBSYSTEM["radius"]
+    angle_deg: float = math.degrees(_SUBSYSTEM["angle"])
+
+
+@dataclass(frozen=True)
+class LoadSpec:
+    """[load] (default: :data:`brakesqueal.components.drive.STATIC_LOAD`)."""
+
+    static_load: float = STATIC_LOAD
+
+
+@dataclass(frozen=True)
+class DriveSpec:
+    """[drive]: constant ``speed_rpm``, or ``profile = [[t, rpm], ...]`` (piecewise linear)."""
+
+    speed_rpm: float = defaults_of(ConstantSpeed)["speed_rpm"]
+    profile: tuple = ()
+
+
+@dataclass(frozen=True)
+class SimulationSpec:
+    """[simulation] (defaults: :class:`SimulationOptions`)."""
+
+    stop_time: float = _OPTIONS["stop_time"]
+    sample_rate: float = _OPTIONS["sample_rate"]
+    method: str = _OPTIONS["method"]
+    rtol: float = _OPTIONS["rtol"]
+    atol_displacement: float = _OPTIONS["atol_displacement"]
+    atol_velocity: float = _OPTIONS["atol_velocity"]
+    chunks: int = _OPTIONS["chunks"]
+    on_contact_loss: str = _OPTIONS["on_contact_loss"]
+    initial_state: str = "rest"  # 'rest': static equilibrium, disc at rest (Sec. 5.4.1)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario. ``present`` lists the sections the file gave."""
+
+    name: str = "scenario"
+    description: str = ""
+    disc: DiscSpec = DiscSpec()
+    pin: PinSpec = PinSpec()
+    contact: ContactSpec = ContactSpec()
+    load: LoadSpec = LoadSpec()
+    drive: DriveSpec = DriveSpec()
+    subsystem: SubsystemSpec = SubsystemSpec()
+    simulation: SimulationSpec = SimulationSpec()
+    present: tuple = ()
+    base_dir: str = "."
+    study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study
+
+    # builders -------------------------------------------------------------------------
+    def _path(self, rel: str) -> Path:
+        p = Path(rel)
+        return p if p.is_absolute() else Path(self.base_dir) / p
+
+    def build_disc(self) -> Disc:
+        d = self.disc
+        masses = tuple(MistuningMass(m.mass, m.radius, math.radians(m.angle_deg)) for m in d.mistuning)
+        if d.modal_file:
+            from ..modal.uff import read_uff
+            data = read_uff(self._path(d.modal_file), name="disc")
+            sel = data.frequencies_hz <= d.max_frequency
+            return Disc.from_modal_data(data.subset(sel), d.thickness, masses)
+        plate = AnnularPlate(d.outer_radius, d.inner_radius, d.thickness, d.youngs_modulus, d.density,
+                             d.poisson_ratio)
+        return Disc.from_plate(plate, d.max_frequency, d.damping_ratio, masses)
+
+    def build_pin(self) -> Pin:
+        p = self.pin
+        if p.modal_file:
+            from ..modal.uff import read_uff
+            data = read_uff(self._path(p.modal_file), name="pin")
+            data = data.subset(data.frequencies_hz <= p.max_frequency)
+            return Pin.from_modal_data(data, p.length, p.width, p.depth)
+        section = BeamSection(p.length, p.width, p.depth, p.youngs_modulus, p.density, p.poisson_ratio,
+                              p.elements)
+        targets = PinClampTargets(tuple(p.frequencies_y), tuple(p.frequencies_z), tuple(p.damping_y),
+                                  tuple(p.damping_z), p.other_damping_ratio)
+        return Pin.from_beam(section, targets, p.carriage_mass, p.max_frequency)
+
+    def build_friction(self):
+        c = self.contact
+        params = dict(c.friction)
+        if c.friction_law == "thesis" and "peak_velocity" in params:
+            keys = {"static_coefficient", "dynamic_coefficient", "peak_velocity", "alpha", "eta"}
+            extra = sorted(set(params) - keys)
+            if extra:
+                raise ParameterError(f"contact.friction.{extra[0]}", params[extra[0]],
+                                     "with peak_velocity only static_coefficient, dynamic_coefficient, "
+                                     "peak_velocity, alpha, eta are allowed")
+            return ThesisFriction.from_static(params.get("static_coefficient", STATIC_COEFFICIENT),
+                                              params.get("dynamic_coefficient", ThesisFriction.dynamic_coefficient),
+                                              params["peak_velocity"], params.get("alpha"), params.get("eta"))
+        return make_friction_law(c.friction_law, **params)
+
+    def build_contact(self) -> ContactLine:
+        c = self.contact
+        return ContactLine(c.nodes, c.normal_stiffness_per_length, c.tangential_stiffness_per_length,
+                           c.normal_damping_per_length, c.tangential_damping_per_length, c.inclination_deg,
+                           c.radius, c.location, self.build_friction(), c.min_reference_speed)
+
+    def build_system(self) -> PinOnDisc:
+        return PinOnDisc(self.build_disc(), self.build_pin(), self.build_contact(), self.load.static_load,
+                         self.build_drive(), self.disc.tangential_coupling)
+
+    @property
+    def is_rotor_stator(self) -> bool:
+        """A Ch. 2 rotor/stator file: [subsystem] given, no [pin] and no [contact]."""
+        return "subsystem" in self.present and "pin" not in self.present and "contact" not in self.present
+
+    def build_subsystem(self):
+        s = self.subsystem
+        return StationarySubsystem(s.mass, s.stiffness, s.damping, s.radius, math.radians(s.angle_deg))
+
+    def build_drive(self):
+        if self.drive.profile:
+            pts = self.drive.profile
+            if not all(isinstance(p, (list, tuple)) and len(p) == 2 for p in pts):
+                raise ParameterError("drive.profile", list(pts), "must be an array of [time_s, speed_rpm] pairs")
+            return SpeedProfile(tuple(p[0] for p in pts), tuple(p[1] for p in pts))
+        return ConstantSpeed(self.drive.speed_rpm)
+
+    def simulation_options(self, progress: bool = True) -> SimulationOptions:
+        s = self.simulation
+        return SimulationOptions(s.stop_time, s.sample_rate, s.method, s.rtol, s.atol_displacement,
+                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress)
+
+    def as_dict(self) -> dict:
+        out = {"name": self.name, "description": self.description}
+        for sec in _SECTIONS:
+            out[sec] = _jsonable(dataclasses.asdict(getattr(self, sec)))
+        return out
+
+
+_SECTIONS = {"disc": DiscSpec, "pin": PinSpec, "contact": ContactSpec, "load": LoadSpec,
+             "drive": DriveSpec, "simulation": SimulationSpec, "subsystem": SubsystemSpec}
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    return obj
+
+
+def _check_value(key: str, value: Any, default: Any) -> Any:
+    """Coerce ``value`` to the type of ``default`` or raise ParameterError."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ParameterError(key, value, "must be true or false")
+        return value
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ParameterError(key, value, "must be an integer")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(key, value, "must be a number")
+        if not math.isfinite(value):
+            raise ParameterError(key, value, "must be a finite number (not nan or inf)")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ParameterError(key, value, "must be a string")
+        return value
+    if isinstance(default, tuple):
+        if not isinstance(value, list):
+            raise ParameterError(key, value, "must be an array")
+        for v in value:
+            if isinstance(v, float) and not math.isfinite(v):
+                raise ParameterError(key, value, "must hold finite numbers (not nan or inf)")
+        return tuple(value)
+    return value
+
+
+def _section(name: str, cls, table: Any, nested: dict | None = None):
+    if not isinstance(table, dict):
+        raise ParameterError(name, table, "must be a table")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in table.items():
+        full = f"{name}.{key}"
+        if key not in fields:
+            raise ParameterError(full, value, "unknown key; allowed: " + ", ".join(sorted(fields)))
+        if nested and key in nested:
+            kwargs[key] = nested[key](full, value)
+            continue
+        f = fields[key]
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:  # required field: the annotation gives the type
+            default = {"float": 0.0, "int": 0, "str": "", "bool": False}[str(f.type)]
+        kwargs[key] = _check_value(full, value, default)
+    return cls(**kwargs)
+
+
+def _mistuning(key: str, value: Any) -> tuple:
+    if not isinstance(value, list):
+        raise ParameterError(key, value, "must be an array of tables [[disc.mistuning]]")
+    out = []
+    for i, item in enumerate(value):
+        spec = _section(f"{key}[{i}]", MistuningSpec, item) if isinstance(item, dict) and \
+            {"mass", "radius"} <= set(item) else None
+        if spec is None:
+            raise ParameterError(f"{key}[{i}]", item, "needs mass [kg] and radius [m] (angle_deg optional)")
+        out.append(spec)
+    return tuple(out)
+
+
+def _friction_table(key: str, value: Any) -> dict:
+    if not isinstance(value, dict):
+        raise ParameterError(key, value, "must be a table of friction-law parameters")
+    for k, v in value.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ParameterError(f"{key}.{k}", v, "must be a finite number")
+    return {k: float(v) for k, v in value.items()}
+
+
+def parse_scenario(data: dict, base_dir: str = ".") -> Scenario:
+    """Validate a parsed TOML document and build a :class:`Scenario`."""
+    allowed = set(_SECTIONS) | {"name", "description", "study"}
+    for key in data:
+        if key not in allowed:
+            raise ParameterError(key, data[key], "unknown section or key; allowed: " + ", ".join(sorted(allowed)))
+    kwargs: dict[str, Any] = {"present": tuple(k for k in _SECTIONS if k in data), "base_dir": base_dir}
+    for key in ("name", "description"):
+        if key in data:
+            kwargs[key] = _check_value(key, data[key], "")
+    if "study" in data:
+        if not isinstance(data["study"], dict):
+            raise ParameterError("study", data["study"], "must be a table")
+        kwargs["study"] = dict(data["study"])
+    nested = {"disc": {"mistuning": _mistuning}, "contact": {"friction": _friction_table}}
+    for sec, cls in _SECTIONS.items():
+        if sec in data:
+            kwargs[sec] = _section(sec, cls, data[sec], nested.get(sec))
+    sc = Scenario(**kwargs)
+    _validate(sc)
+    return sc
+
+
+def _validate(sc: Scenario) -> None:
+    """Cross-checks that need more than one key, done before anything is built."""
+    check_choice("contact.friction_law", sc.contact.friction_law, tuple(FRICTION_LAWS))
+    check_choice("contact.location", sc.contact.location, CONTACT_LOCATIONS)
+    check_choice("simulation.initial_state", sc.simulation.initial_state, ("rest", "sliding"))
+    for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
+        v = getattr(sc.pin, key)
+        if len(v) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            raise ParameterError(f"pin.{key}", list(v), "must be an array of two numbers")
+    check_positive("simulation.chunks", sc.simulation.chunks)
+    sc.build_friction()
+    sc.simulation_options(progress=False)
+    sc.build_drive()
+    if sc.is_rotor_stator:
+        sc.build_subsystem()
+        return
+    if not sc.disc.modal_file:  # the contact line must lie on the plate (file discs: checked at build)
+        AnnularPlate(sc.disc.outer_radius, sc.disc.inner_radius, sc.disc.thickness, sc.disc.youngs_modulus,
+                     sc.disc.density, sc.disc.poisson_ratio)
+        ContactLine(sc.contact.nodes, radius=sc.contact.radius).node_radii(
+            sc.pin.depth, sc.disc.inner_radius, sc.disc.outer_radius)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError("scenario", str(path), "must be an existing TOML file")
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("scenario", str(path), f"is not valid TOML ({exc})") from None
+    return parse_scenario(data, str(path.parent))

@@ -14,19 +14,16 @@ the instance stays alive and usable.
 """
 from __future__ import annotations
 
-import hashlib
 import os
-import shlex
-import shutil
 import stat
-import subprocess
 import tempfile
 import zipfile
 from pathlib import Path
 
+from .._ccompile import compile_shared
 from ..errors import ParameterError
 
-__all__ = ["WRAPPER_SOURCE_NAME", "INNER_SUFFIX", "wrapper_source", "fmi2_include_dir", "find_compiler",
+__all__ = ["WRAPPER_SOURCE_NAME", "INNER_SUFFIX", "wrapper_source", "fmi2_include_dir",
            "compile_wrapper", "install_wrapper"]
 
 WRAPPER_SOURCE_NAME = "fmi2_wrapper.c"
@@ -58,19 +55,6 @@ def fmi2_include_dir() -> Path | None:
     return d if all((d / h).is_file() for h in _HEADERS) else None
 
 
-def find_compiler() -> list[str]:
-    """The C compiler command: ``$CC`` if set, else ``cc`` or ``gcc`` on PATH."""
-    env = os.environ.get("CC", "").strip()
-    candidates = [shlex.split(env)] if env else [["cc"], ["gcc"]]
-    for cmd in candidates:
-        exe = shutil.which(cmd[0])
-        if exe:
-            return [exe, *cmd[1:]]
-    raise ParameterError("CC", env or None,
-                         "building the FMI 2.0 wrapper of the FMUs needs a C compiler: install gcc "
-                         "(Debian/Ubuntu: apt-get install gcc) or set CC to a compiler command")
-
-
 def compile_wrapper(build_dir: str | os.PathLike | None = None) -> Path:
     """Compile the wrapper (once per source/flags/headers hash) and return the shared library.
 
@@ -79,34 +63,12 @@ def compile_wrapper(build_dir: str | os.PathLike | None = None) -> Path:
     Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) if no compiler is found and
     ``RuntimeError`` with the compiler's output if compilation fails.
     """
-    src = wrapper_source()
     include = fmi2_include_dir()
-    h = hashlib.sha256(src.read_bytes())
-    h.update(" ".join(_FLAGS + _LIBS).encode())
-    if include is not None:
-        for name in _HEADERS:
-            h.update(name.encode())
-            h.update((include / name).read_bytes())
+    extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS) \
+        if include is not None else b""
     out_dir = Path(build_dir if build_dir is not None else _default_build_dir()) / "fmi2_wrapper"
-    target = out_dir / f"fmi2_wrapper-{h.hexdigest()[:16]}.so"
-    if target.is_file():
-        return target
-    cc = find_compiler()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".fmi2_wrapper-", suffix=".so", dir=out_dir)
-    os.close(fd)
-    cmd = [*cc, *_FLAGS, *([f"-I{include}"] if include is not None else []), str(src), "-o", tmp, *_LIBS]
-    try:
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        if res.returncode != 0:
-            raise RuntimeError(f"compiling the FMI 2.0 wrapper failed ({shlex.join(cmd)}):\n"
-                               f"{res.stderr.strip() or res.stdout.strip()}")
-        os.chmod(tmp, 0o755)
-        os.replace(tmp, target)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return target
+    return compile_shared(wrapper_source(), out_dir, "fmi2_wrapper", list(_FLAGS), list(_LIBS),
+                          "building the FMI 2.0 wrapper of the FMUs", extra, include)
 
 
 def _binary_entry(info: zipfile.ZipInfo, name: str) -> zipfile.ZipInfo:

@@ -1,0 +1,537 @@
+/* Stepping kernel of the pin-on-disc model (thesis eq. 5.3): exact first-order-hold
+ * stepping of the linear modal part, implicit solve of the nodal contact and friction
+ * forces and of the mistuning masses' point forces at the end of each step.
+ *
+ * x' = A x + B (Bu u + f),  x = [q, q'],  B = [0; I]  (mass-normalised modes, M = I)
+ * A holds disc + pin + the linear contact springs and dampers (k_n, c_n, k_t, c_t);
+ * u are the nodal inputs [mu P~ (friction), P - P~ (normal force removed where a node
+ * is out of contact), T - T~ (tangential force removed there)], f modal forces
+ * (static load, mistuning masses, rotation residual). Over a step h, with inputs
+ * linear in time:  x1 = Phi x0 + Gs g0 + Ge g1  (Gs = Gamma0 - Gamma1/h, Ge = Gamma1/h).
+ * The end inputs solve  u1 = g(C x1)  (Newton, analytic tangent) together with the mass
+ * equations  um_j = -m_j d2/dt2 w(r_j, theta_j(t))  (eqs. C.5-C.7 written as a point
+ * force). Step size h0 / 2^k chosen by the difference between the corrector and a
+ * linear extrapolation of the inputs (an estimate of the FOH error).
+ *
+ * Built by brakesqueal.assembly.kernel with the system C compiler; no Python calls.
+ */
+#include <math.h>
+#include <string.h>
+#include <stdint.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+#define MAXM 96   /* nodal unknowns (3 x nodes) + masses */
+#define MAXNC 32
+#define MAXMASS 32
+#define MAXN 256
+#define MAXND 128
+
+typedef struct {
+    /* sizes */
+    int n, nd, nc, nb, nmass, levels, law, unilateral;
+    /* per level, column-major ("_t": stored transposed): Phi (N2 x N2), Gsu/Geu (N2 x mc),
+       Gsf/Gef (N2 x n); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
+       gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
+    const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
+    const double *WnT, *VtT;  /* n x nc (column-major Wn, Vt): y = [Wn q, Wn q', Vt q, Vt q'] */
+    const double *A2;     /* n x N2  : acceleration rows of A */
+    const double *Bu;     /* n x mc  : modal force per unit nodal input */
+    const double *kn, *cn, *kt, *ct, *radii;  /* nc */
+    const double *law_p;  /* friction law parameters */
+    const double *phi_load; /* n */
+    const double *mass, *mass_W, *mass_angle0; /* nmass, nmass x nd, nmass */
+    const int *mode_n, *mode_kind; /* nd */
+    const double *G;      /* nd x nd pair matrix (eq. 2.5) */
+    const double *dvec;   /* nd : 2 zeta omega */
+    double omega_ref;     /* speed the propagators were built at [rad/s] */
+    double h_min;         /* smallest step [s]; level k has h = h_min 2^(levels-1-k) */
+    double min_ref_speed, friction_scale;
+    double rtol, atol, newton_tol;
+    int max_newton;
+    double chord_factor; /* keep the Jacobian while the residual falls by this factor per iteration */
+} bs_model;
+
+typedef struct {
+    double t;
+    double x[2 * MAXN];
+    double u[MAXM];       /* nodal inputs at t (mc) then mass forces (nmass) */
+    double u_prev[MAXM];  /* inputs one step back, for the predictor */
+    double h_prev;
+    double fs_rot[MAXND]; /* rotation residual force at t (disc modes) */
+    int level, calm;
+    int64_t steps, rejected, newton_iters, newton_fail;
+    int has_prev;
+    /* work space of the mass columns (kept here so that instances share no memory) */
+    double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];
+} bs_state;
+
+/* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
+static void friction(int law, const double *p, double v, double *mu, double *dmu)
+{
+    switch (law) {
+    case 0: /* constant */
+        *mu = p[0]; *dmu = 0.0; return;
+    case 1: { /* smoothed Coulomb: mu_d tanh(V / eps) */
+        double t = tanh(v / p[1]);
+        *mu = p[0] * t; *dmu = p[0] / p[1] * (1.0 - t * t); return;
+    }
+    case 2: { /* Stribeck (1.5): p = mu_s, mu_d, v_s, delta, mu_v, eps */
+        double a = fabs(v) / p[2], e = exp(-pow(a, p[3]));
+        double g = p[1] + (p[0] - p[1]) * e, s = tanh(v / p[5]);
+        double dg = a > 0 ? -(p[0] - p[1]) * e * p[3] * pow(a, p[3] - 1.0) * (v > 0 ? 1.0 : -1.0) / p[2] : 0.0;
+        *mu = g * s + p[4] * v;
+        *dmu = dg * s + g * (1.0 - s * s) / p[5] + p[4]; return;
+    }
+    case 3: { /* Pilipchuk-Ibrahim (1.6): p = mu_s, mu_d, alpha, beta */
+        double d = p[0] - p[1], ax = fabs(p[2] * v), e = exp(-ax);
+        double sech = 2.0 * e / (1.0 + e * e), g = p[1] + d * sech;
+        double dg = -d * p[2] * tanh(p[2] * v) * sech, t = tanh(p[3] * v);
+        *mu = g * t; *dmu = dg * t + g * p[3] * (1.0 - t * t); return;
+    }
+    default: { /* thesis (5.5): p = a1, alpha, beta, eta, mu_d */
+        double v2 = v * v, den = v2 * v2 + p[1] * v2 + p[2], ev = p[3] * v;
+        *mu = p[0] * v / den + 2.0 * p[4] / M_PI * atan(ev);
+        *dmu = p[0] * (den - v * (4.0 * v2 * v + 2.0 * p[1] * v)) / (den * den)
+               + 2.0 * p[4] / M_PI * p[3] / (1.0 + ev * ev);
+        return;
+    }
+    }
+}
+
+void bs_friction(int law, const double *p, int k, const double *v, double *mu, double *dmu)
+{
+    for (int i = 0; i < k; i++) friction(law, p, v[i], mu + i, dmu + i);
+}
+
+/* y (+)= A x for A stored column-major (At: cols x rows): axpy form, vectorises as is */
+static void gemv_t(const double *At, const double *x, double *y, int rows, int cols, int add)
+{
+    if (!add) memset(y, 0, (size_t)rows * sizeof(double));
+    for (int j = 0; j < cols; j++) {
+        double xj = x[j];
+        if (xj == 0.0) continue;
+        const double *a = At + (size_t)j * rows;
+        for (int i = 0; i < rows; i++) y[i] += a[i] * xj;
+    }
+}
+
+static void outputs(const bs_model *m, const double *x, double *y)
+{
+    int n = m->n, nc = m->nc;
+    gemv_t(m->WnT, x, y, nc, n, 0);
+    gemv_t(m->WnT, x + n, y + nc, nc, n, 0);
+    gemv_t(m->VtT, x, y + 2 * nc, nc, n, 0);
+    gemv_t(m->VtT, x + n, y + 3 * nc, nc, n, 0);
+}
+
+static void matvec(const double *A, const double *x, double *y, int rows, int cols, int add)
+{
+    for (int i = 0; i < rows; i++) {
+        const double *a = A + (size_t)i * cols;
+        double s = 0.0;
+        for (int j = 0; j < cols; j++) s += a[j] * x[j];
+        y[i] = add ? y[i] + s : s;
+    }
+}
+
+/* LU with partial pivoting in place; returns 0 if singular */
+static int lu_factor(double *J, int *piv, int m)
+{
+    for (int k = 0; k < m; k++) {
+        int p = k; double big = fabs(J[k * m + k]);
+        for (int i = k + 1; i < m; i++) if (fabs(J[i * m + k]) > big) { big = fabs(J[i * m + k]); p = i; }
+        if (big == 0.0 || !isfinite(big)) return 0;
+        piv[k] = p;
+        if (p != k)
+            for (int j = 0; j < m; j++) { double t = J[k * m + j]; J[k * m + j] = J[p * m + j]; J[p * m + j] = t; }
+        double d = J[k * m + k];
+        for (int i = k + 1; i < m; i++) {
+            double f = J[i * m + k] / d;
+            J[i * m + k] = f;
+            if (f == 0.0) continue;
+            for (int j = k + 1; j < m; j++) J[i * m + j] -= f * J[k * m + j];
+        }
+    }
+    return 1;
+}
+
+static void lu_solve(const double *J, const int *piv, double *b, int m)
+{
+    for (int k = 0; k < m; k++) {
+        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        for (int i = k + 1; i < m; i++) b[i] -= J[i * m + k] * b[k];
+    }
+    for (int i = m - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int j = i + 1; j < m; j++) s -= J[i * m + j] * b[j];
+        b[i] = s / J[i * m + i];
+    }
+}
+
+/* mass point shapes at rotation angle ang: psi, dpsi/dtheta, d2psi/dtheta2 (nd each) */
+static void mass_shapes(const bs_model *m, int j, double ang, double *psi, double *dpsi, double *d2psi)
+{
+    const double *W = m->mass_W + (size_t)j * m->nd;
+    double th = m->mass_angle0[j] + ang;
+    for (int i = 0; i < m->nd; i++) {
+        double nn = m->mode_n[i], c = cos(nn * th), s = sin(nn * th);
+        double cw, dcw;
+        if (m->mode_kind[i] == 1) { cw = c; dcw = -nn * s; }
+        else if (m->mode_kind[i] == -1) { cw = s; dcw = nn * c; }
+        else { cw = 1.0; dcw = 0.0; }
+        psi[i] = W[i] * cw; dpsi[i] = W[i] * dcw; d2psi[i] = -nn * nn * W[i] * cw;
+    }
+}
+
+/* contact inputs g(y) and d g / d y (per node: 3 outputs x 4 inputs delta, delta', s, s') */
+static void contact(const bs_model *m, const double *y, double om, double *g, double *dg)
+{
+    int nc = m->nc;
+    for (int h = 0; h < nc; h++) {
+        double d = y[h], dd = y[nc + h], s = y[2 * nc + h], ds = y[3 * nc + h];
+        double P = m->kn[h] * d + m->cn[h] * dd, T = m->kt[h] * s + m->ct[h] * ds;
+        int on = 1;
+        if (m->unilateral) on = (d > 0.0) && (P > 0.0);
+        double Pt = on ? P : 0.0;
+        double v0 = fabs(om) * m->radii[h];
+        if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
+        double mu, dmu;
+        friction(m->law, m->law_p, (om * m->radii[h] + ds) / v0, &mu, &dmu);
+        mu *= m->friction_scale; dmu *= m->friction_scale;
+        double *row = dg + (size_t)h * 12;
+        memset(row, 0, 12 * sizeof(double));
+        g[h] = mu * Pt;
+        row[0] = on ? mu * m->kn[h] : 0.0;
+        row[1] = on ? mu * m->cn[h] : 0.0;
+        row[3] = Pt * dmu / v0;
+        if (m->nb > 1) {
+            g[nc + h] = P - Pt;
+            row[4] = on ? 0.0 : m->kn[h];
+            row[5] = on ? 0.0 : m->cn[h];
+        }
+        if (m->nb > 2) {
+            g[2 * nc + h] = on ? 0.0 : T;
+            row[10] = on ? 0.0 : m->kt[h];
+            row[11] = on ? 0.0 : m->ct[h];
+        }
+    }
+}
+
+/* what the Newton iteration of one step needs (built by try_step) */
+typedef struct {
+    const bs_model *m; bs_state *s;
+    int mc, k, mt, ny;
+    double om1;
+    const double *Ye, *yf;
+    double (*Ym)[4 * MAXNC];
+    const double *axf, *pf;
+    double (*aGe)[MAXM], (*pBu)[MAXM], (*aE)[MAXMASS], (*pp)[MAXMASS];
+} step_ctx;
+
+/* residual r(z) of the end-of-step equations and its Jacobian J; returns max |r| [N] */
+static double residual(const step_ctx *c, const double *z, double *r, double *J)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt, ny = c->ny;
+    double y[4 * MAXNC], g[MAXM], dg[12 * MAXNC];
+    memcpy(y, c->yf, ny * sizeof(double));
+    matvec(c->Ye, z, y, ny, mc, 1);
+    for (int j = 0; j < k; j++) for (int i = 0; i < ny; i++) y[i] += c->Ym[j][i] * z[mc + j];
+    contact(m, y, c->om1, g, dg);
+    if (J) memset(J, 0, (size_t)mt * mt * sizeof(double));
+    /* contact rows: z_c - g(y(z)) */
+    for (int b = 0; b < m->nb; b++) {
+        for (int h2 = 0; h2 < nc; h2++) {
+            int row = b * nc + h2;
+            const double *d = dg + (size_t)h2 * 12 + 4 * b;
+            r[row] = z[row] - g[row];
+            if (!J) continue;
+            J[row * mt + row] = 1.0;
+            for (int q = 0; q < 4; q++) {
+                if (d[q] == 0.0) continue;
+                const double *yrow = c->Ye + (size_t)(q * nc + h2) * mc;
+                for (int col = 0; col < mc; col++) J[row * mt + col] -= d[q] * yrow[col];
+                for (int j = 0; j < k; j++) J[row * mt + mc + j] -= d[q] * c->Ym[j][q * nc + h2];
+            }
+        }
+    }
+    /* mass rows: um_j + m_j (a_j x1 + psi_j^T (Bu u + fe + sum_i psi_i um_i)) = 0 */
+    for (int j = 0; j < k; j++) {
+        int row = mc + j;
+        double mj = m->mass[j], acc1 = c->axf[j] + c->pf[j];
+        for (int col = 0; col < mc; col++) {
+            double coef = c->aGe[j][col] + c->pBu[j][col];
+            acc1 += coef * z[col];
+            if (J) J[row * mt + col] = mj * coef;
+        }
+        for (int i2 = 0; i2 < k; i2++) {
+            double coef = c->aE[j][i2] + c->pp[j][i2];
+            acc1 += coef * z[mc + i2];
+            if (J) J[row * mt + mc + i2] = mj * coef;
+        }
+        if (J) J[row * mt + row] += 1.0;
+        r[row] = z[row] + mj * acc1;
+    }
+    double rmax = 0.0;
+    for (int i = 0; i < mt; i++) if (fabs(r[i]) > rmax || !isfinite(r[i])) rmax = isfinite(r[i]) ? fabs(r[i]) : INFINITY;
+    return rmax;
+}
+
+/* Newton on the end-of-step equations, z in/out; returns 1 when max |r| <= newton_tol.
+ * Chord iterations (the factorised Jacobian is kept while the residual falls at least
+ * fourfold per iteration); otherwise a fresh Jacobian and backtracking on max |r|. */
+static int newton(const step_ctx *c, double *z)
+{
+    const bs_model *m = c->m;
+    int mt = c->mt, piv[MAXM], fresh = 1;
+    double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM];
+    static _Thread_local double J[MAXM * MAXM];
+    double rn = residual(c, z, r, J);
+    if (!lu_factor(J, piv, mt)) return 0;
+    for (int it = 0; it < m->max_newton && isfinite(rn); it++) {
+        c->s->newton_iters++;
+        if (rn <= m->newton_tol) return 1;
+        memcpy(d, r, mt * sizeof(double));
+        lu_solve(J, piv, d, mt);
+        for (int i = 0; i < mt; i++) zt[i] = z[i] - d[i];
+        double rtn = residual(c, zt, rt, NULL);
+        if (!(rtn < rn)) {
+            if (!fresh) { /* stale Jacobian: refresh at z and try again */
+                rn = residual(c, z, r, J);
+                if (!lu_factor(J, piv, mt)) return 0;
+                fresh = 1;
+                continue;
+            }
+            double lam = 0.5; /* backtracking along the Newton direction */
+            for (; lam > 0.03; lam *= 0.5) {
+                for (int i = 0; i < mt; i++) zt[i] = z[i] - lam * d[i];
+                rtn = residual(c, zt, rt, NULL);
+                if (rtn < (1.0 - 1e-4 * lam) * rn) break;
+            }
+            if (!(rtn < rn)) return 0;
+        }
+        int slow = rtn > m->chord_factor * rn;
+        memcpy(z, zt, mt * sizeof(double));
+        memcpy(r, rt, mt * sizeof(double));
+        rn = rtn;
+        fresh = 0;
+        if (slow && rn > m->newton_tol) { /* contraction below 4x: a fresh Jacobian at the new z */
+            rn = residual(c, z, r, J);
+            if (!lu_factor(J, piv, mt)) return 0;
+            fresh = 1;
+        }
+    }
+    return rn <= m->newton_tol;
+}
+
+/* One step of size h from s->t; om0/om1 speeds at the step ends, acc dOmega/dt, ang1 rotation
+ * angle at the end, N0/N1 the load at the ends. Returns 1 accepted,
+ * 0 rejected (error or Newton), -1 Newton failed at the smallest step. xnew, unew out. */
+static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double acc, double ang1,
+                    double N0, double N1, double *xnew, double *unew, double *err_out)
+{
+    int n = m->n, N2 = 2 * n, nc = m->nc, mc = m->nb * nc, k = m->nmass, mt = mc + k, ny = 4 * nc;
+    double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
+    const double *Phi = m->Phi + (size_t)lev * N2 * N2;
+    const double *Gsu = m->Gsu + (size_t)lev * N2 * mc, *Geu = m->Geu + (size_t)lev * N2 * mc;
+    const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
+    (void)n;
+    const double *Ye = m->Ye + (size_t)lev * ny * mc, *Yef = m->Yef + (size_t)lev * ny * m->nd;
+    double xf[2 * MAXN], fs[MAXN], fe[MAXN], yf[4 * MAXNC];
+    double z[MAXM];
+    double (*E)[2 * MAXN] = s->E, (*Ym)[4 * MAXNC] = s->Ym, (*a)[2 * MAXN] = s->a;
+    double psi[MAXMASS][MAXND], psi0[MAXND], dpsi[MAXND], d2psi[MAXND];
+    double aGe[MAXMASS][MAXM], aE[MAXMASS][MAXMASS], axf[MAXMASS], pBu[MAXMASS][MAXM], pf[MAXMASS];
+    double pp[MAXMASS][MAXMASS];
+
+    /* x_free: the end state with the unknown end inputs zero. Explicit modal forces: the load
+       (N linear over the step), the rotation residual (held), the mass forces at the start */
+    int extra = k > 0 || m->omega_ref != om1 || acc != 0.0;
+    gemv_t(Phi, s->x, xf, N2, N2, 0);
+    gemv_t(Gsu, s->u, xf, N2, mc, 1);
+    const double *gl = m->gl + (size_t)lev * N2 * 2;
+    for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
+    if (extra) {
+        double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;
+        for (int i = 0; i < m->nd; i++) { fs[i] = s->fs_rot[i]; fe[i] = s->fs_rot[i]; }
+        for (int j = 0; j < k; j++) {
+            mass_shapes(m, j, ang0, psi0, dpsi, d2psi);
+            for (int i = 0; i < m->nd; i++) fs[i] += psi0[i] * s->u[mc + j];
+        }
+        gemv_t(Gsf, fs, xf, N2, m->nd, 1);
+        gemv_t(Gef, fe, xf, N2, m->nd, 1);
+        for (int i = 0; i < m->nd; i++) fe[i] += N1 * m->phi_load[i];
+    }
+    outputs(m, xf, yf);
+
+    /* mass columns at the end of the step */
+    for (int j = 0; j < k; j++) {
+        mass_shapes(m, j, ang1, psi[j], dpsi, d2psi);
+        gemv_t(Gef, psi[j], E[j], N2, m->nd, 0);
+        matvec(Yef, psi[j], Ym[j], ny, m->nd, 0);
+        /* a_j . x1 = psi^T q''(from A2 x1) + 2 om psi'^T q' + (om^2 psi'' + acc psi')^T q */
+        for (int i = 0; i < N2; i++) {
+            double sum = 0.0;
+            for (int l = 0; l < m->nd; l++) sum += psi[j][l] * m->A2[(size_t)l * N2 + i];
+            a[j][i] = sum;
+        }
+        for (int l = 0; l < m->nd; l++) {
+            a[j][l] += om1 * om1 * d2psi[l] + acc * dpsi[l];
+            a[j][n + l] += 2.0 * om1 * dpsi[l];
+        }
+    }
+    for (int j = 0; j < k; j++) {
+        double sum = 0.0;
+        for (int i = 0; i < N2; i++) sum += a[j][i] * xf[i];
+        axf[j] = sum;
+        for (int c = 0; c < mc; c++) {
+            double s1 = 0.0, s2 = 0.0;
+            for (int i = 0; i < N2; i++) s1 += a[j][i] * Geu[(size_t)c * N2 + i];
+            for (int l = 0; l < m->nd; l++) s2 += psi[j][l] * m->Bu[(size_t)l * mc + c];
+            aGe[j][c] = s1; pBu[j][c] = s2;
+        }
+        for (int i2 = 0; i2 < k; i2++) {
+            double s1 = 0.0, s2 = 0.0;
+            for (int i = 0; i < N2; i++) s1 += a[j][i] * E[i2][i];
+            for (int l = 0; l < m->nd; l++) s2 += psi[j][l] * psi[i2][l];
+            aE[j][i2] = s1; pp[j][i2] = s2;
+        }
+        double s3 = 0.0;
+        for (int l = 0; l < m->nd; l++) s3 += psi[j][l] * fe[l];
+        pf[j] = s3;
+    }
+
+    /* predictor: inputs extrapolated linearly */
+    double ratio = s->has_prev && s->h_prev > 0 ? h / s->h_prev : 0.0;
+    for (int c = 0; c < mt; c++) z[c] = s->u[c] + ratio * (s->u[c] - s->u_prev[c]);
+    double zpred[MAXM];
+    memcpy(zpred, z, mt * sizeof(double));
+
+    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, yf, Ym, axf, pf, aGe, pBu, aE, pp};
+    int ok = newton(&c, z);
+    if (!ok && s->has_prev) { /* second start: the inputs of the last step */
+        memcpy(z, s->u, mt * sizeof(double));
+        ok = newton(&c, z);
+    }
+    if (!ok) {
+        s->newton_fail++;
+        return lev == m->levels - 1 ? -1 : 0;
+    }
+    /* error estimate on the nodal forces: distance of the corrector from the predictor */
+    double err = 0.0;
+    if (s->has_prev) {
+        for (int c = 0; c < mt; c++) {
+            double e = fabs(z[c] - zpred[c]) / (m->atol + m->rtol * fabs(z[c]));
+            if (e > err) err = e;
+        }
+        /* for smooth inputs the extrapolation misses by h^2 u'' and the linear (FOH) input by
+           at most h^2 u'' / 8 over the step */
+        err /= 8.0;
+    }
+    *err_out = err;
+    if (err > 1.0 && lev < m->levels - 1) return 0;
+    memcpy(xnew, xf, N2 * sizeof(double));
+    gemv_t(Geu, z, xnew, N2, mc, 1);
+    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += E[j][i] * z[mc + j];
+    memcpy(unew, z, mt * sizeof(double));
+    return 1;
+}
+
+/* rotation residual at speed om, acceleration acc (propagators built at omega_ref):
+ * f = -(C(om) - C(ref)) q' - (K(om, acc) - K(ref, 0)) q on the disc modes (eq. 2.5-2.8) */
+static void rotation_residual(const bs_model *m, const double *x, double om, double acc, double *f)
+{
+    int nd = m->nd, n = m->n;
+    double dw = om - m->omega_ref, d2 = om * om - m->omega_ref * m->omega_ref;
+    for (int i = 0; i < nd; i++) {
+        double sum = 0.0;
+        for (int l = 0; l < nd; l++) {
+            double Gil = m->G[(size_t)i * nd + l];
+            if (Gil == 0.0) continue;
+            /* C: 2 om G;  K: acc G + om D G */
+            sum += 2.0 * dw * Gil * x[n + l] + (acc * Gil + dw * m->dvec[i] * Gil) * x[l];
+        }
+        f[i] = -(sum - d2 * (double)(m->mode_n[i] * m->mode_n[i]) * x[i]);
+    }
+}
+
+/* Advance by `ticks` smallest steps (h_min each) to the end of an interval over which the
+ * speed goes linearly om0 -> om1 and the load N0 -> N1; ang0: rotation angle at the start.
+ * Returns 0 on success, 1 if Newton failed at the smallest step, 2 on a non-finite state. */
+int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
+               double N0, double N1, double ang0)
+{
+    int n = m->n, N2 = 2 * n, mt = m->nb * m->nc + m->nmass;
+    double span = ticks * m->h_min, acc = span > 0 ? (om1 - om0) / span : 0.0;
+    double t0 = s->t, xnew[2 * MAXN], unew[MAXM];
+    int64_t done = 0;
+    while (done < ticks) {
+        int lev = s->level;
+        int64_t left = ticks - done;
+        while ((1LL << (m->levels - 1 - lev)) > left) lev++;
+        int64_t w = 1LL << (m->levels - 1 - lev);
+        double tau0 = done * m->h_min, tau1 = (done + w) * m->h_min;
+        double omA = om0 + acc * tau0, omB = om0 + acc * tau1;
+        double ang1 = ang0 + om0 * tau1 + 0.5 * acc * tau1 * tau1;
+        double NA = N0 + (N1 - N0) * (span > 0 ? tau0 / span : 0.0);
+        double NB = N0 + (N1 - N0) * (span > 0 ? tau1 / span : 0.0);
+        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, s->x, omA, acc, s->fs_rot);
+        else memset(s->fs_rot, 0, m->nd * sizeof(double));
+        (void)omB;
+        double err = 0.0;
+        int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err);
+        if (res < 0) return 1;
+        if (res == 0) {
+            /* shrink by the levels the error asks for (h ~ err^(-1/3)), at least one */
+            int down = 1;
+            if (err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
+            s->rejected++;
+            s->level = lev + down < m->levels ? lev + down : m->levels - 1;
+            s->calm = 0;
+            continue;
+        }
+        for (int i = 0; i < N2; i++) if (!isfinite(xnew[i])) return 2;
+        memcpy(s->u_prev, s->u, mt * sizeof(double));
+        memcpy(s->u, unew, mt * sizeof(double));
+        memcpy(s->x, xnew, N2 * sizeof(double));
+        s->h_prev = w * m->h_min;
+        s->has_prev = 1;
+        s->steps++;
+        done += w;
+        s->t = t0 + done * m->h_min;
+        /* grow the step after calm steps: one level when the error allows twice the step
+           (err < 0.1 ~ (0.9/2)^3), two when it allows four times (the level is kept when a step
+           was only shortened to land on the end of the interval) */
+        if (err < 0.1) s->calm++; else s->calm = 0;
+        if (s->calm >= 2 && s->level > 0) {
+            s->level -= (err < 0.01 && s->level > 1) ? 2 : 1;
+            s->calm = 0;
+        }
+    }
+    return 0;
+}
+
+/* Sampled run: n_samples intervals of `ticks` each; speed, load and angle at the n_samples + 1
+ * sample times; writes the state after each interval into xout (n_samples x N2).
+ * Returns the number of intervals done (< n_samples on failure; then *status is set). */
+int64_t bs_run(const bs_model *m, bs_state *s, int64_t n_samples, int64_t ticks, const double *om,
+               const double *load, const double *ang, double *xout, int *status)
+{
+    int N2 = 2 * m->n;
+    *status = 0;
+    for (int64_t i = 0; i < n_samples; i++) {
+        int rc = bs_advance(m, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
+        if (rc) { *status = rc; return i; }
+        memcpy(xout + (size_t)i * N2, s->x, N2 * sizeof(double));
+    }
+    return n_samples;
+}
+
+int bs_sizes(int *maxm, int *maxnc, int *maxmass, int *maxn, int *maxnd)
+{
+    *maxm = MAXM; *maxnc = MAXNC; *maxmass = MAXMASS; *maxn = MAXN; *maxnd = MAXND;
+    return (int)sizeof(bs_state);
+}

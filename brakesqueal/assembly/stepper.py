@@ -1,0 +1,338 @@
+"""Fast stepping of the nonlinear pin-on-disc model (eq. 5.3): the stiff loop in one kernel.
+
+Method (module docstring of ``_kernel.c``): the linear modal part, with the contact's
+springs and dampers, is stepped exactly with first-order-hold propagators
+(x1 = Phi x0 + Gs g0 + Ge g1, built once per step size and speed by one augmented matrix
+exponential and repeated doubling); the 13 nodal friction forces mu(V) P, the forces that
+a unilateral contact removes from nodes out of contact, and the point forces of the
+mistuning masses (the inertia of L(t), P(t), S(t) of Appendix C as forces at moving points,
+so nothing is refactorised as the disc turns) are solved at the end of each step by Newton
+with the analytic tangent. The step, h0 / 2^k, is halved where the inputs stop being
+linear over a step (stick, impacts) and doubled again after calm steps. A changing speed
+is carried by rebuilding the propagators when it has moved by ``speed_tolerance`` and a
+residual rotation force in between.
+
+:class:`PinOnDiscStepper` is the stepping API: state, advance by an interval under a
+speed and load linear over it, outputs. ``brakesqueal run`` (``solver = "fast"``) and the
+vehicle-level brake FMU call it.
+"""
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..components.blocks import foh_discretisation
+from ..errors import NumericalError, ParameterError, check_positive
+from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, Model, State, load_kernel
+from .pin_on_disc import PinOnDisc
+
+__all__ = ["StepperOptions", "PinOnDiscStepper", "ContactOutputs"]
+
+
+@dataclass(frozen=True)
+class StepperOptions:
+    """Settings of the fast solver. Defaults chosen by the convergence study of
+    ``benchmarks/bench_monolithic.py`` (README: limit cycle within 0.1 % of a tight
+    reference)."""
+
+    max_step: float = 5e-6  # largest internal step h0 [s]
+    levels: int = 7  # steps h0 / 2^k, k < levels
+    rtol: float = 1e-3  # on the nodal forces, per step
+    atol: float = 1e-3  # [N]
+    unilateral: bool = True  # nodes carry no tension: the pin may leave the disc and land again
+    speed_tolerance: float = 0.02  # rebuild the propagators when Omega moved by this [rad/s]
+    newton_tol: float = 1e-9  # on the residual of the end-of-step equations [N]
+    max_newton: int = 30
+    chord_factor: float = 0.25  # Jacobian kept while the residual falls 4x per iteration (0: always fresh)
+
+    def __post_init__(self):
+        check_positive("simulation.max_step", self.max_step, "s")
+        if not 1 <= int(self.levels) <= 12:
+            raise ParameterError("simulation.levels", self.levels, "must be an integer in [1, 12]")
+        check_positive("simulation.fast_rtol", self.rtol)
+        check_positive("simulation.fast_atol", self.atol, "N")
+        check_positive("simulation.speed_tolerance", self.speed_tolerance, "rad/s")
+
+
+@dataclass(frozen=True)
+class ContactOutputs:
+    """Per-node contact quantities at the current state (arrays of length N_c)."""
+
+    normal_force: np.ndarray  # P~ [N] (zero where out of contact if unilateral)
+    friction_force: np.ndarray  # mu P~ on the pin [N]
+    relative_velocity: np.ndarray  # V_rel [m/s]
+    friction_coefficient: np.ndarray  # mu [-]
+    in_contact: np.ndarray  # bool
+
+
+def _law(system: PinOnDisc) -> tuple[int, np.ndarray]:
+    law = system.contact.friction
+    ident, names = LAW_IDS[law.name]
+    return ident, np.array([float(getattr(law, k)) for k in names], float)
+
+
+class PinOnDiscStepper:
+    """The pin-on-disc state x = [q, q'] advanced by the compiled kernel.
+
+    ``advance(dt, speed, load)`` moves from the current time by ``dt`` (a multiple of the
+    smallest internal step) with Omega and N linear from their current values to the given
+    ones. ``h0`` (default ``options.max_step``) is the largest internal step; pass a divisor
+    of the intervals you will advance by (see :meth:`step_for`).
+    """
+
+    def __init__(self, system: PinOnDisc, options: StepperOptions = StepperOptions(),
+                 h0: float | None = None, speed: float | None = None, friction_scale: float = 1.0):
+        self.system, self.options = system, options
+        n, nd, nc = system.n, system.nd, system.contact.nodes
+        masses = system.disc.masses
+        self.nb = 1 + (2 if options.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
+            else (2 if options.unilateral else 1)
+        mc = self.nb * nc
+        if 2 * n > 2 * MAXN or nc > MAXNC or len(masses) > MAXMASS or nd > MAXND or mc + len(masses) > MAXM:
+            raise ParameterError("disc.max_frequency", n,
+                                 f"the fast solver holds at most {MAXN} modes, {MAXNC} contact nodes, "
+                                 f"{MAXMASS} mistuning masses and {MAXM} nodal unknowns")
+        self.h0 = float(options.max_step if h0 is None else h0)
+        self.h_min = self.h0 / 2 ** (options.levels - 1)
+        self._lib = load_kernel()
+        self._arrays: dict = {}
+        self._static(system, masses)
+        self._omega_ref = None
+        speed = system.drive.speed(0.0) if speed is None else float(speed)
+        self._build(speed)
+        self.model.friction_scale = float(friction_scale)
+        self.state = State()
+        self.speed, self.load, self.angle = speed, float(system.static_load), 0.0
+
+    # set-up -----------------------------------------------------------------------
+    def _keep(self, name, a, dtype=float):
+        a = np.ascontiguousarray(a, dtype=dtype)
+        self._arrays[name] = a
+        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_int if dtype == np.intc else ctypes.c_double))
+
+    def _static(self, system: PinOnDisc, masses) -> None:
+        o, n, nd, nc = self.options, system.n, system.nd, system.contact.nodes
+        Z = np.zeros_like(system.Wn)
+        blocks = [-system.Vt.T, system.Wn.T, system.Vt.T][:self.nb]
+        self.Bu = np.hstack(blocks)
+        self.Cy = np.block([[system.Wn, Z], [Z, system.Wn], [system.Vt, Z], [Z, system.Vt]])
+        ident, params = _law(system)
+        disc = system.disc
+        self.phi_load = np.concatenate([np.zeros(nd), system.phi_load])
+        W = np.array(disc._mass_W).reshape(len(masses), nd) if masses else np.zeros((1, nd))
+        m = Model(n=n, nd=nd, nc=nc, nb=self.nb, nmass=len(masses), levels=o.levels, law=ident,
+                  unilateral=int(o.unilateral))
+        for name, a in (("WnT", system.Wn.T), ("VtT", system.Vt.T), ("Bu", self.Bu), ("kn", system.kn), ("cn", system.cn),
+                        ("kt", system.kt), ("ct", system.ct), ("radii", system.radii), ("law_p", params),
+                        ("phi_load", self.phi_load), ("mass_W", W), ("G", disc._G),
+                        ("dvec", 2.0 * disc.zeta * disc.omega),
+                        ("mass", [mm.mass for mm in masses] or [0.0]),
+                        ("mass_angle0", [mm.angle for mm in masses] or [0.0])):
+            setattr(m, name, self._keep(name, a))
+        m.mode_n = self._keep("mode_n", disc.n, np.intc)
+        m.mode_kind = self._keep("mode_kind", disc.kind, np.intc)
+        m.h_min, m.min_ref_speed = self.h_min, system.contact.min_reference_speed
+        m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
+        m.chord_factor = o.chord_factor
+        self.model = m
+
+    def _linear_system(self, speed: float) -> np.ndarray:
+        """A of the tuned structure with the linear contact springs and dampers at ``speed``."""
+        s = self.system
+        M, C, K = s.structural_matrices(speed=speed) if not s.disc.masses else \
+            PinOnDisc(s.disc.with_masses(()), s.pin, s.contact, s.static_load, s.drive,
+                      s.disc_tangential_coupling).structural_matrices(speed=speed)
+        if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
+            raise ParameterError("disc.modal_file", "mass matrix", "the fast solver needs mass-normalised modes (M = I)")
+        K = K + s.Wn.T @ (s.kn[:, None] * s.Wn) + s.Vt.T @ (s.kt[:, None] * s.Vt)
+        C = C + s.Wn.T @ (s.cn[:, None] * s.Wn) + s.Vt.T @ (s.ct[:, None] * s.Vt)
+        n = s.n
+        return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+
+    def _build(self, speed: float) -> None:
+        """Propagators of every step level at ``speed``: expm at the smallest step, then doubling
+        (Phi(2h) = Phi^2, Gamma0(2h) = Phi Gamma0 + Gamma0, G1(2h) = Phi G1 + h Gamma0 + G1)."""
+        s, o = self.system, self.options
+        n, nd = s.n, s.nd
+        A = self._linear_system(speed)
+        B = np.vstack([np.zeros((n, n)), np.eye(n)])
+        h = self.h_min
+        Phi, G0, G1 = foh_discretisation(A, B, h)
+        levels = []
+        for _ in range(o.levels):
+            Ge = G1 / h
+            Gs = G0 - Ge
+            levels.append((Phi, Gs, Ge))
+            Phi, G0, G1 = Phi @ Phi, Phi @ G0 + G0, Phi @ G1 + h * G0 + G1
+            h *= 2.0
+        levels.reverse()  # level 0 = largest step
+        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl")}
+        for Phi, Gs, Ge in levels:
+            Geu = Ge @ self.Bu
+            # column-major ("transposed") where the kernel multiplies in axpy form
+            for k, a in (("Phi", Phi.T), ("Gsu", (Gs @ self.Bu).T), ("Geu", Geu.T), ("Gsf", Gs.T),
+                         ("Gef", Ge.T), ("Ye", self.Cy @ Geu), ("Yef", self.Cy @ Ge[:, :nd]),
+                         ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load]))):
+                stack[k].append(a)
+        for k, a in stack.items():
+            setattr(self.model, k, self._keep(k, np.stack(a)))
+        self.model.A2 = self._keep("A2", A[n:, :])
+        self.model.omega_ref = float(speed)
+        self._omega_ref = float(speed)
+
+    @staticmethod
+    def step_for(interval: float, max_step: float) -> float:
+        """Largest h0 <= max_step that divides ``interval`` into whole steps."""
+        return interval / np.ceil(interval / max_step - 1e-9)
+
+    # state ------------------------------------------------------------------------
+    def set_state(self, x: np.ndarray, t: float = 0.0, speed: float | None = None,
+                  load: float | None = None, angle: float | None = None) -> None:
+        """Start from x = [q, q'] at time t; the nodal and mass forces are made consistent."""
+        s = self.system
+        x = np.asarray(x, float)
+        if x.shape != (2 * s.n,) or not np.all(np.isfinite(x)):
+            raise ParameterError("initial_state", x.shape, f"must be {2 * s.n} finite numbers [q, q']")
+        self.speed = s.drive.speed(t) if speed is None else float(speed)
+        self.load = s.static_load if load is None else float(load)
+        self.angle = s.drive.angle(t) if angle is None else float(angle)
+        st = State()
+        st.t = float(t)
+        st.x[:2 * s.n] = x
+        st.u[:self.nb * s.contact.nodes + len(s.disc.masses)] = self._consistent_inputs(x, t)
+        self.state = st
+
+    def _consistent_inputs(self, x: np.ndarray, t: float) -> np.ndarray:
+        """Nodal inputs g(C x) and the mass forces um_j = -m_j d2w/dt2 at the mass points,
+        from (I + L) q_d'' = (q'' without masses) - P q_d' - S q_d (eqs. C.5-C.7)."""
+        s = self.system
+        u = self._contact_inputs(self.Cy @ x)
+        masses = s.disc.masses
+        if not masses:
+            return u
+        nd, n = s.nd, s.n
+        om, acc = self.speed, s.drive.acceleration(t)
+        L, P, S = s.disc.mistuning_matrices(om, acc, self.angle)
+        base = self._arrays["A2"] @ x + self.Bu @ u + self.load * self.phi_load
+        qdd = np.linalg.solve(np.eye(nd) + L, base[:nd] - P @ x[n:n + nd] - S @ x[:nd])
+        W = self._arrays["mass_W"]
+        cw, dcw, d2cw, _ = s.disc._angular(np.array([mm.angle for mm in masses]) + self.angle)
+        w_dd = (W * cw.T) @ qdd + 2 * om * (W * dcw.T) @ x[n:n + nd] \
+            + (W * (om**2 * d2cw + acc * dcw).T) @ x[:nd]
+        return np.concatenate([u, -np.array([mm.mass for mm in masses]) * w_dd])
+
+    def _contact_inputs(self, y: np.ndarray) -> np.ndarray:
+        s, nc = self.system, self.system.contact.nodes
+        d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        P = s.kn * d + s.cn * dd
+        T = s.kt * sl + s.ct * ds
+        on = (d > 0) & (P > 0) if self.options.unilateral else np.ones(nc, bool)
+        Pt = np.where(on, P, 0.0)
+        v0 = np.maximum(abs(self.speed) * s.radii, s.contact.min_reference_speed)
+        mu = self.model.friction_scale * s.contact.friction.mu((self.speed * s.radii + ds) / v0)
+        out = [mu * Pt, P - Pt, np.where(on, 0.0, T)]
+        return np.concatenate(out[:self.nb])
+
+    @property
+    def t(self) -> float:
+        return float(self.state.t)
+
+    @property
+    def x(self) -> np.ndarray:
+        return np.array(self.state.x[:2 * self.system.n])
+
+    @property
+    def stats(self) -> dict:
+        st = self.state
+        return {"steps": int(st.steps), "rejected_steps": int(st.rejected),
+                "newton_iterations": int(st.newton_iters), "newton_failures": int(st.newton_fail)}
+
+    def get_state(self) -> bytes:
+        """The whole internal state (time, x, inputs, step control) as bytes (FMU state)."""
+        return bytes(self.state) + np.array([self.speed, self.load, self.angle, self._omega_ref]).tobytes()
+
+    def restore(self, blob: bytes) -> None:
+        """Inverse of :meth:`get_state`."""
+        k = ctypes.sizeof(State)
+        if len(blob) != k + 32:
+            raise ParameterError("state", len(blob), f"must be {k + 32} bytes from get_state()")
+        self.state = State.from_buffer_copy(blob[:k])
+        self.speed, self.load, self.angle, ref = np.frombuffer(blob[k:], float)
+        if ref != self._omega_ref:
+            self._build(float(ref))
+
+    # stepping ---------------------------------------------------------------------
+    def _ticks(self, dt: float) -> int:
+        k = int(round(dt / self.h_min))
+        if k < 1 or abs(k * self.h_min - dt) > 1e-9 * max(dt, self.h_min):
+            raise ParameterError("step", dt, f"must be a positive multiple of the smallest internal step "
+                                 f"{self.h_min:.6g} s (h0 = {self.h0:.6g} s)")
+        return k
+
+    def _maybe_rebuild(self, speed: float) -> None:
+        if abs(speed - self._omega_ref) > self.options.speed_tolerance:
+            self._build(speed)
+
+    def _check(self, rc: int) -> None:
+        if rc == 1:
+            raise NumericalError(f"fast solver: the contact equations have no solution at t = {self.t:.6g} s "
+                                 f"even at the smallest step {self.h_min:.3g} s")
+        if rc == 2:
+            raise NumericalError(f"fast solver: non-finite state at t = {self.t:.6g} s (the integration diverged)")
+
+    def advance(self, dt: float, speed: float | None = None, load: float | None = None) -> None:
+        """Advance by dt with Omega [rad/s] and N [N] linear from the current to the given values."""
+        speed = self.speed if speed is None else float(speed)
+        load = self.load if load is None else float(load)
+        ticks = self._ticks(dt)
+        self._maybe_rebuild(0.5 * (self.speed + speed))
+        rc = self._lib.bs_advance(ctypes.byref(self.model), ctypes.byref(self.state), ticks,
+                                  self.speed, speed, self.load, load, self.angle)
+        self._check(rc)
+        self.angle += 0.5 * (self.speed + speed) * dt
+        self.speed, self.load = speed, load
+
+    def run(self, dt: float, speeds: np.ndarray, loads: np.ndarray, angles: np.ndarray) -> np.ndarray:
+        """Advance over len(speeds) - 1 intervals of dt (speed, load and angle given at their
+        ends); returns the states at the ends, (intervals, 2n). The propagators are rebuilt
+        between intervals when the speed has moved by ``speed_tolerance``."""
+        n2 = 2 * self.system.n
+        k = len(speeds) - 1
+        out = np.empty((k, n2))
+        ticks = self._ticks(dt)
+        i = 0
+        while i < k:
+            j = i + 1
+            while j < k and abs(speeds[j] - self._omega_ref) <= self.options.speed_tolerance:
+                j += 1
+            self._maybe_rebuild(speeds[i])
+            status = ctypes.c_int()
+            om = np.ascontiguousarray(speeds[i:j + 1], float)
+            ld = np.ascontiguousarray(loads[i:j + 1], float)
+            an = np.ascontiguousarray(angles[i:j + 1], float)
+            ptr = ctypes.POINTER(ctypes.c_double)
+            done = self._lib.bs_run(ctypes.byref(self.model), ctypes.byref(self.state), j - i, ticks,
+                                    om.ctypes.data_as(ptr), ld.ctypes.data_as(ptr), an.ctypes.data_as(ptr),
+                                    out[i:j].ctypes.data_as(ptr), ctypes.byref(status))
+            self._check(status.value)
+            if done != j - i:  # pragma: no cover - status is set then
+                raise NumericalError("fast solver stopped early")
+            i = j
+        self.speed, self.load, self.angle = float(speeds[-1]), float(loads[-1]), float(angles[-1])
+        return out
+
+    # outputs ----------------------------------------------------------------------
+    def contact_outputs(self, x: np.ndarray | None = None) -> ContactOutputs:
+        """Nodal forces, sliding velocity and friction at the current state (or at x)."""
+        s, nc = self.system, self.system.contact.nodes
+        y = self.Cy @ (self.x if x is None else x)
+        d, dd, ds = y[:nc], y[nc:2 * nc], y[3 * nc:]
+        P = s.kn * d + s.cn * dd
+        on = (d > 0) & (P > 0) if self.options.unilateral else np.ones(nc, bool)
+        Pt = np.where(on, P, 0.0)
+        vrel = self.speed * s.radii + ds
+        v0 = np.maximum(abs(self.speed) * s.radii, s.contact.min_reference_speed)
+        mu = self.model.friction_scale * s.contact.friction.mu(vrel / v0)
+        return ContactOutputs(Pt, mu * Pt, vrel, mu, on)

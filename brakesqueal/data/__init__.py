@@ -4,3 +4,5 @@
   pin-on-disc system at rest per static load (loaded by
   :data:`brakesqueal.analysis.identify.TABLE_7_1`).
 """
+
+__all__: list[str] = []

@@ -6,4 +6,9 @@ solid     - full 3D hex20 (scikit-fem) models and sparse shift-invert eigen-solu
 identify  - the 11 nodal variables, Fourier order, primary set (Sec. 3.3.3-3.4.6.3)
 families  - AutoMAC (eq. 3.5) and mode families (Sec. 3.4.6.2)
 tables    - Tables 3.1-3.4 layout and comparison with the thesis
+export    - modal data of the FE models for the pin-on-disc system
+
+Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.fe_report`.
 """
+
+__all__ = ["export", "families", "fourier", "geometry", "identify", "solid", "tables"]

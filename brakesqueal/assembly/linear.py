@@ -22,8 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._linalg import first_order
-from ..components.units import FrictionInterfaceUnit
+from ..components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
 from ..errors import ParameterError
 from .pin_on_disc import PinOnDisc
 
@@ -72,11 +71,11 @@ def _node_names(prefix: str, n: int) -> list[str]:
 
 
 def _disc_model(s: PinOnDisc) -> StateSpace:
+    """The disc's co-simulation block (the disc FMU's model) frozen at the drive's start."""
     nd, nc = s.nd, s.contact.nodes
-    M, C, K = s.disc.structural_matrices(s.drive.speed(0.0), s.drive.acceleration(0.0), 0.0)
-    A, B = first_order(M, C, K, np.hstack([s.phi_dn.T, s.phi_dt.T]))
-    zc = np.zeros((nc, nd))
-    Cm = np.block([[s.phi_dn, zc], [zc, s.phi_dn], [s.phi_dt, zc], [zc, s.phi_dt]])
+    unit = DiscUnit(s.disc, s.radii, s.disc_tangential_coupling)
+    A, B = unit.state_space(s.drive.speed(0.0), s.drive.acceleration(0.0), 0.0)
+    Cm = unit.output_matrix()
     states = [f"disc.q{lab}" for lab in s.disc.labels] + [f"disc.dq{lab}" for lab in s.disc.labels]
     outs = (_node_names("disc.w", nc) + _node_names("disc.dw", nc) + _node_names("disc.v", nc)
             + _node_names("disc.dv", nc))
@@ -88,11 +87,12 @@ def _disc_model(s: PinOnDisc) -> StateSpace:
 
 
 def _pin_model(s: PinOnDisc) -> StateSpace:
+    """The pin's co-simulation block (the pin FMU's model)."""
     n, nc = s.np_, s.contact.nodes
-    M, C, K = s.pin.structural_matrices()
-    A, B = first_order(M, C, K, np.hstack([s.phi_px.T, s.phi_py.T, s.phi_load[:, None]]))
-    zc = np.zeros((nc, n))
-    Cm = np.block([[s.phi_px, zc], [zc, s.phi_px], [s.phi_py, zc], [zc, s.phi_py]])
+    unit = PinUnit(s.pin, s.pin.contact_points(s.zeta, s.contact.location, s.contact.inclination_deg),
+                   s.contact.alpha)
+    A, B = unit.state_space()
+    Cm = unit.output_matrix()
     states = [f"pin.q{k + 1}" for k in range(n)] + [f"pin.dq{k + 1}" for k in range(n)]
     outs = (_node_names("pin.u_x", nc) + _node_names("pin.du_x", nc) + _node_names("pin.u_y", nc)
             + _node_names("pin.du_y", nc))
@@ -104,7 +104,7 @@ def _pin_model(s: PinOnDisc) -> StateSpace:
 
 def _contact_model(s: PinOnDisc, mu0: float, dmu_dv: float, static_force: np.ndarray) -> StateSpace:
     """Forces from motions, linearised: f = D u with u = [w_d, w_d', v_d, v_d', u_x, u_x', u_y, u_y']:
-    the friction interface's tangent at mu0 and, with the slope, d(mu P) = mu0 dP + P0 dmu/dV ds' / V0."""
+    the friction-interface block's tangent at mu0 and, with the slope, d(mu P) = mu0 dP + P0 dmu/dV ds' / V0."""
     nc = s.contact.nodes
     unit = FrictionInterfaceUnit(s.contact, s.pin.depth)
     D = unit.jacobian(np.full(nc, mu0), static_force * dmu_dv / s.reference_speed(0.0))

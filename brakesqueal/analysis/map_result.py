@@ -48,7 +48,8 @@ class StabilityMap:
     (Im, Re). ``tracked``: eigenvalues of the tracked modes [iy, ix, track] (Im >= 0
     representatives), ``track_labels`` their dominant DOF at the first grid point,
     ``track_mac`` / ``column_mac`` the MAC of each assignment to the neighbour along x /
-    along y (every point is matched to both, :func:`~brakesqueal.analysis.tracking.track_grid`). ``values`` gives the full parameter set used, ``info`` what the
+    along y (every point is matched to both, :func:`~brakesqueal.analysis.tracking.track_grid`).
+    ``values`` gives the full parameter set used, ``info`` what the
     solver did, ``timings`` where the time went [s].
     """
 
@@ -137,8 +138,8 @@ class StabilityMap:
         """Tracked modes along y at x_values[ix] (tracks follow the row-wise labelling)."""
         self._need_tracks()
         return _tr.ModeTracks(self.y_name, self.y_values, self.tracked[:, ix], self.track_labels,
-                              None if self.column_mac is None else self.column_mac[:, ix], self.growth_rtol, self.band_hz, vectors=self.track_vectors[:, ix],
-                              **event_options)
+                              None if self.column_mac is None else self.column_mac[:, ix], self.growth_rtol,
+                              self.band_hz, vectors=self.track_vectors[:, ix], **event_options)
 
     def _need_tracks(self):
         if self.tracked is None:

@@ -227,8 +227,9 @@ def _parameter_sets(instances: dict, interfaces: dict, connectors: dict, version
             var = iface.get(var_name)
             if var is None or var.causality not in ("parameter", "input"):
                 known = [v for v, d in iface.items() if d.causality == "parameter"]
+                more = ", ..." if len(known) > 12 else ""
                 raise ParameterError(full, value, f"is not a parameter of {inst.model} "
-                                                  f"(parameters: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
+                                                  f"(parameters: {', '.join(known[:12])}{more})")
             text = _typed(full, var, value)
             p = ET.SubElement(plist, qname("ssv", "Parameter"), {"name": var_name})
             attrib = {"value": text}

@@ -1,0 +1,171 @@
+"""The fast solver (compiled kernel, assembly/stepper.py) against independent references:
+the Python friction laws (second implementation), scipy's solve_ivp on the same ODE (eq. 5.3)
+on short windows (tuned from rest, mistuned at speed, a speed ramp), the exact solution of the
+linear model (constant friction: the system is linear and its matrix exponential is exact),
+the energy balance of the nonlinear model and the linearised growth rate (CEA, eq. 4.18)."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from brakesqueal.assembly.kernel import LAW_IDS, load_kernel
+from brakesqueal.assembly.monolithic import SimulationOptions, simulate
+from brakesqueal.assembly.stepper import PinOnDiscStepper, StepperOptions
+from brakesqueal.components.drive import SpeedProfile
+from brakesqueal.components.friction import FRICTION_LAWS, StribeckFriction
+from brakesqueal.studies.scenario import MistuningSpec
+
+pytestmark = pytest.mark.validation
+
+# tight scipy reference (LSODA + analytic Jacobian, rtol 1e-10)
+_REF = dict(solver="scipy", method="LSODA", rtol=1e-10, atol_displacement=1e-16, atol_velocity=1e-13,
+            progress=False)
+
+
+def _disc_velocity(system, qd):
+    return qd[:, :system.nd] @ system.phi_dn[system.centre]
+
+
+def _fast(system, stop, fs=100e3, **kw):
+    opts = SimulationOptions(stop_time=stop, sample_rate=fs, solver="fast", progress=False, chunks=4,
+                             separation=False, fast=StepperOptions(unilateral=False, **kw))
+    return simulate(system, opts)
+
+
+def test_kernel_friction_laws_equal_the_python_laws():
+    """mu(V) and dmu/dV of the five laws in C equal components.friction (the second
+    implementation) to round-off, over both sliding directions and the steep region near V = 0."""
+    lib = load_kernel()
+    import ctypes
+    ptr = ctypes.POINTER(ctypes.c_double)
+    v = np.concatenate([-np.logspace(-7, 1, 200)[::-1], [0.0], np.logspace(-7, 1, 200)])
+    laws = [cls() for cls in FRICTION_LAWS.values()] + [StribeckFriction(viscous_coefficient=0.01, exponent=1.5)]
+    for law in laws:
+        ident, names = LAW_IDS[law.name]
+        p = np.array([getattr(law, k) for k in names], float)
+        mu, dmu = np.empty_like(v), np.empty_like(v)
+        lib.bs_friction(ident, p.ctypes.data_as(ptr), v.size, v.ctypes.data_as(ptr), mu.ctypes.data_as(ptr),
+                        dmu.ctypes.data_as(ptr))
+        np.testing.assert_allclose(mu, law.mu(v), rtol=1e-12, atol=1e-15, err_msg=law.name)
+        np.testing.assert_allclose(dmu, law.dmu(v), rtol=1e-10, atol=1e-12 * np.abs(law.dmu(v)).max(),
+                                   err_msg=law.name)
+
+
+def test_tuned_start_from_rest_matches_scipy(fig55_system):
+    """Default scenario (Fig. 5.5) from the static equilibrium at rest, first 5 ms: the start
+    transient, where the pin tip twice reaches the disc speed (stick-like events, the stiffest
+    part of the run). Disc velocity at the contact within 0.1 % of its peak of the reference;
+    measured 2e-5 (h0 = 10 us, default tolerances)."""
+    s = fig55_system
+    ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF))
+    fast = _fast(s, 0.005)
+    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
+    assert fast.solver_stats["steps"] > 0
+
+
+def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
+    """A 40 g rim mass (Sec. 5.4.2) on a disc turning at 300 rev/min, so that the mass moves by
+    9 deg in the window and its periodic L(t), P(t), S(t) (Appendix C) all act; sliding start,
+    5 ms. The kernel carries the mass as a point force at the moving point; scipy solves
+    (I + L(t)) q'' = ... . Disc velocity within 0.1 % of its peak (measured 1e-5)."""
+    sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, speed_rpm=300.0),
+                 disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),),
+                              max_frequency=8000.0),
+                 pin=replace(fig55_scenario.pin, max_frequency=8000.0))
+    s = sc.build_system()
+    x0 = s.sliding_initial_state(1e-2)
+    ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
+    fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
+                                         separation=False, fast=StepperOptions(unilateral=False)), x0)
+    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
+
+
+def test_speed_ramp_matches_scipy(fig55_scenario):
+    """Drive ramp 4 -> 60 rev/min in 4 ms (Omega_dot = 1.5e3 rad/s^2: the propagators are
+    rebuilt as the speed moves, with the rotation residual in between); 5 ms from the sliding
+    state. Disc velocity within 0.1 % of its peak."""
+    sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, profile=((0.0, 4.0), (0.004, 60.0))))
+    s = sc.build_system()
+    assert isinstance(s.drive, SpeedProfile)
+    x0 = s.sliding_initial_state(1e-2)
+    ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
+    fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
+                                         separation=False, fast=StepperOptions(unilateral=False)), x0)
+    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
+
+
+def _linear_exact(s, mu, x0, t):
+    """x(t) of M q'' + C q' + K q = f_load (eq. 4.18 with the static load) by the matrix
+    exponential of the augmented affine system."""
+    M, C, K = s.linear_matrices(mu, speed=s.drive.speed(0.0))
+    n = s.n
+    A = np.zeros((2 * n + 1, 2 * n + 1))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = -K
+    A[n:2 * n, n:2 * n] = -C
+    A[n:2 * n, -1] = s.f_load
+    return linalg.expm(A * t) @ np.append(x0, 1.0)
+
+
+def test_second_order_on_the_linear_model(fig55_scenario):
+    """Constant friction mu = 0.15 (Amontons, the linear model of eq. 4.18 with rotation):
+    fixed steps (one level, no error control) against the exact matrix exponential after
+    2 ms from a perturbed sliding state. The FOH treatment of the friction force is the
+    trapezoidal rule on it: error ~ h^2, i.e. / 4 per halving of the step."""
+    sc = replace(fig55_scenario, contact=replace(fig55_scenario.contact, friction_law="constant",
+                                                   friction={"coefficient": 0.15}))
+    s = sc.build_system()
+    x0 = s.sliding_initial_state(1e-2)
+    T = 0.002
+    exact = _linear_exact(s, 0.15, x0, T)[:-1]
+    errs = []
+    for h in (4e-6, 2e-6, 1e-6):
+        st = PinOnDiscStepper(s, StepperOptions(max_step=h, levels=1, unilateral=False, rtol=1e9))
+        st.set_state(x0)
+        st.advance(T)
+        errs.append(np.max(np.abs(st.x - exact)) / np.max(np.abs(exact[s.n:])))
+    ratios = np.array(errs[:-1]) / np.array(errs[1:])
+    assert np.all((ratios > 3.8) & (ratios < 4.2)), (errs, ratios)
+    assert errs[-1] < 1e-4
+
+
+def test_energy_balance(fig55_system):
+    """Tuned disc, constant speed, from the sliding state through 20 ms of build-up: the change
+    of mechanical energy equals the work of friction minus the dissipation, integrated over
+    the samples (Simpson); PinOnDisc.energy / power are written independently of the kernel."""
+    from scipy.integrate import simpson
+    s = fig55_system
+    x0 = s.sliding_initial_state(1e-2)
+    res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="fast", progress=False,
+                                        separation=False, fast=StepperOptions(unilateral=False)), x0)
+    E = np.array([s.energy(q, qd) for q, qd in zip(res.q, res.qd)])
+    p = np.array([s.power(t, q, qd) for t, q, qd in zip(res.t, res.q, res.qd)])
+    work = simpson(p[:, 0] - p[:, 1], x=res.t)
+    assert E[-1] - E[0] == pytest.approx(work, rel=2e-3, abs=1e-3 * simpson(np.abs(p[:, 0]), x=res.t))
+
+
+def test_build_up_at_the_linearised_rate(fig55_system):
+    """From the steady sliding equilibrium the unstable mode grows at Re(lambda) of the linear
+    model at mu(V = 1) (CEA, eq. 4.18 with rotation): within 5 % (issue 12); the envelope of the
+    disc velocity is fitted over 0.02-0.08 s, before the limit cycle."""
+    s = fig55_system
+    mu0 = float(s.contact.friction.mu(np.array(1.0)))
+    lam, _ = s.eigenvalues(mu0, speed=s.drive.speed(0.0))
+    rate = lam.real.max()
+    x0 = s.sliding_initial_state(1e-4)
+    res = simulate(s, SimulationOptions(stop_time=0.08, sample_rate=50e3, solver="fast", progress=False,
+                                        separation=False, fast=StepperOptions(unilateral=False)), x0)
+    v = _disc_velocity(s, res.qd)
+    win = int(1.0 / 2645.0 * 50e3) * 2
+    t_pk, a_pk = [], []
+    for k in range(0, v.size - win, win):
+        i = k + int(np.argmax(np.abs(v[k:k + win])))
+        t_pk.append(res.t[i]), a_pk.append(abs(v[i]))
+    t_pk, a_pk = np.array(t_pk), np.array(a_pk)
+    sel = (t_pk > 0.02) & (t_pk < 0.08)
+    fit = np.polyfit(t_pk[sel], np.log(a_pk[sel]), 1)[0]
+    assert fit == pytest.approx(rate, rel=0.05)

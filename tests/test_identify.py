@@ -22,6 +22,7 @@ from brakesqueal.analysis import identify as idf
 from brakesqueal.analysis.affine import AffineContactModel
 from brakesqueal.analysis.cea import cea
 from brakesqueal.errors import ParameterError
+from brakesqueal.reports.identify_plots import plot_identified, plot_iso_frequency
 
 THESIS = Path("/work/shared/reference/brake-squeal-thesis.txt")
 # a thesis-like point: the middle of the Sec. 7.3 ranges
@@ -218,8 +219,8 @@ def test_default_model_cannot_reach_table_7_1_at_the_thesis_stiffness(problem):
 
 
 def test_plots_are_written(table_rows, tmp_path):
-    p1 = idf.plot_iso_frequency(table_rows[4].stiffness, tmp_path / "fig7_10.png", title="49 N")
-    p2 = idf.plot_identified(table_rows, tmp_path / "fig7_11_12.png")
+    p1 = plot_iso_frequency(table_rows[4].stiffness, tmp_path / "fig7_10.png", title="49 N")
+    p2 = plot_identified(table_rows, tmp_path / "fig7_11_12.png")
     for p in (p1, p2):
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

@@ -54,10 +54,7 @@ ALIASES = {
 
 #: known upward arrows, each with the reason it is still there; the test fails when one
 #: disappears (remove it here) or a new one appears
-KNOWN_UPWARD = {
-    ("brakesqueal.analysis.identify", "brakesqueal.reports.identify_plots"):
-        "re-export of plot_iso_frequency / plot_identified that tests/test_identify.py still uses",
-}
+KNOWN_UPWARD: dict = {}
 
 #: known cycles (sorted module lists), each with its reason; the test fails when one
 #: disappears or a new one appears

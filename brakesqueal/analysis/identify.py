@@ -71,12 +71,11 @@ from ..errors import ParameterError, check_positive
 from .identify_damping import DampingIdentification, identify_damping, required_disc_frequencies
 from .identify_model import (DEFAULT_MODES, THESIS_RANGES, ContactEigenproblem, FrequencyGrid,  # noqa: F401
                              _axis, _problem, iso_frequency_grid)
-from ..reports.identify_plots import plot_identified, plot_iso_frequency  # noqa: F401
 
 __all__ = ["Table71Row", "load_table7_1", "TABLE_7_1", "THESIS_RANGES", "DEFAULT_MODES",
            "ContactEigenproblem", "FrequencyGrid", "iso_frequency_grid", "StiffnessIdentification",
            "identify_stiffness", "DampingIdentification", "identify_damping", "IdentificationRow",
-           "required_disc_frequencies", "identify_table", "format_table", "plot_iso_frequency", "plot_identified"]
+           "required_disc_frequencies", "identify_table", "format_table"]
 
 
 

@@ -142,7 +142,7 @@ def test_schema_table_lists_the_defaults():
     import re
     import tomllib
 
-    from brakesqueal import scenario as S
+    from brakesqueal.studies import scenario as S
     specs = {"disc": S.DiscSpec, "pin": S.PinSpec, "contact": S.ContactSpec, "subsystem": S.SubsystemSpec,
              "load": S.LoadSpec, "drive": S.DriveSpec, "simulation": S.SimulationSpec}
     section, checked = None, 0

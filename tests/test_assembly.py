@@ -9,27 +9,14 @@ from scipy.integrate import simpson
 
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 
+from _eq418 import contact_terms
 
-def _thesis_G_H(s, mu):
-    """Eqs. (4.20)-(4.21) written out node by node, with c1, c2 of eqs. (4.16)-(4.17)."""
-    a = s.contact.alpha
-    c1, c2 = mu * np.sin(a) - np.cos(a), mu * np.cos(a) + np.sin(a)
-    K = np.zeros((s.n, s.n))
-    C = np.zeros((s.n, s.n))
-    for h in range(s.contact.nodes):
-        left = np.concatenate([-mu * s.phi_dt[h] - s.phi_dn[h], c1 * s.phi_px[h] + c2 * s.phi_py[h]])
-        right = np.concatenate([s.phi_dn[h], s.phi_px[h] * np.cos(a) - s.phi_py[h] * np.sin(a)])
-        G = np.outer(left, right)
-        tv = np.concatenate([-s.phi_dt[h], s.phi_px[h] * np.sin(a) + s.phi_py[h] * np.cos(a)])
-        H = -np.outer(tv, tv)
-        K += s.kn[h] * G + s.kt[h] * H
-        C += s.cn[h] * G + s.ct[h] * H
-    return K, C
+pytestmark = pytest.mark.validation
 
 
 def test_linear_matrices_are_eq_4_18(fig55_scenario):
     """(M, C, K) of the assembly equal I, diag + the sums of k G + k_t H (eq. 4.18) built
-    literally from eqs. (4.20)-(4.21); checked with tangential stiffness, damping and disc
+    literally from eqs. (4.20)-(4.21) node by node (tests/_eq418.py); checked with tangential stiffness, damping and disc
     tangential coupling switched on so that every term is exercised."""
     sc = replace(fig55_scenario, contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7,
                                                    tangential_damping_per_length=1e3),
@@ -39,7 +26,7 @@ def test_linear_matrices_are_eq_4_18(fig55_scenario):
     mu = 0.15
     M, C, K = s.linear_matrices(mu)
     M0, C0, K0 = s.structural_matrices(speed=0.0)
-    Kc, Cc = _thesis_G_H(s, mu)
+    Kc, Cc = contact_terms(s, mu, s.kn, s.kt, s.cn, s.ct)
     np.testing.assert_allclose(M, np.eye(s.n), atol=0)
     scale = np.abs(K).max()
     np.testing.assert_allclose(K, K0 - Kc, atol=1e-12 * scale)
@@ -56,6 +43,8 @@ def test_static_equilibrium_balances_the_load(fig55_system):
 
 
 def test_jacobian_matches_finite_differences(fig55_system):
+    """PinOnDisc.jacobian against central differences of PinOnDisc.rhs near the sliding
+    state (second route: the definition of the derivative)."""
     s = fig55_system
     rng = np.random.default_rng(1)
     x = s.sliding_initial_state()
@@ -89,8 +78,9 @@ def test_energy_balance_of_the_nonlinear_model(fig55_system):
 def test_build_up_grows_at_the_linearised_rate(fig55_scenario):
     """From the sliding equilibrium x0 plus a 10 um/s perturbation, the unstable mode's
     amplitude a(t) = u_L^H (x(t) - x0) (u_L: left eigenvector of the Jacobian at x0, which
-    includes rotation and the friction-law slope) grows as exp(Re(lambda) t); and Re(lambda)
-    lies within 1 % of the CEA value of eq. (4.18), which omits those small terms."""
+    includes rotation and the friction-law slope) grows as exp(Re(lambda) t); and lambda
+    lies within 1 % (Re, measured 0.99 %) and 1e-4 (Im, measured 2.0e-5) of the CEA value of
+    eq. (4.18), which omits those small terms."""
     s = fig55_scenario.build_system()
     x0 = s.sliding_initial_state(1e-5)
     lam, left = linalg.eig(s.jacobian(0.0, x0), left=True, right=False)
@@ -105,7 +95,7 @@ def test_build_up_grows_at_the_linearised_rate(fig55_scenario):
     rate = np.polyfit(r.t[sel], np.log(a[sel]), 1)[0]
     assert rate == pytest.approx(lam_op.real, rel=5e-3)
     assert lam_op.real == pytest.approx(lam_cea.real, rel=1e-2)
-    assert abs(lam_op.imag) / (2 * np.pi) == pytest.approx(2645.4, abs=1.0)  # stored CEA value
+    assert abs(lam_op.imag) == pytest.approx(abs(lam_cea.imag), rel=1e-4)
 
 
 def test_loss_of_contact_is_detected(fig55_system):

@@ -3,9 +3,9 @@
 (a) a 2-DOF friction mode-coupling model whose eigenvalues and eigenvectors are known in
     closed form (below, at and above the lock-in point; undamped and damped), real
     eigenvalues, the neutral tolerance;
-(b) the default scenario (thesis Fig. 5.5) against scipy.linalg.eig of the assembled
-    (M, C, K) and of PinOnDisc.linear_matrices, and its unstable mode (README / stored
-    reference tests/reference/fig5_5_tuned.json);
+(b) the default scenario (thesis Fig. 5.5) against scipy.linalg.eig of eq. (4.18) built node
+    by node (tests/_eq418.py), and its unstable modes (regression values,
+    tests/reference/regression.json);
 (c) the command line.
 """
 import json
@@ -17,13 +17,15 @@ from scipy import linalg
 from scipy.optimize import linear_sum_assignment
 
 from brakesqueal.analysis.cea import Mode, cea, cea_report
-from brakesqueal.assembly.linear import StateSpace, linear_model, second_order_form
+from brakesqueal.assembly.linear import StateSpace, linear_model
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 
+import _reference as ref
+from _eq418 import eq_4_18
+
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fig5_5_tuned.toml"
-REF = json.loads((ROOT / "tests" / "reference" / "fig5_5_tuned.json").read_text())
 
 
 # helpers ---------------------------------------------------------------------------------
@@ -88,6 +90,7 @@ def _share_x1(lam, mu):
     return 1.0 / (1.0 + abs((lam + K1) / (mu * KC)) ** 2)
 
 
+@pytest.mark.validation
 def test_two_dof_below_lock_in_is_neutral_with_two_frequencies():
     """mu = 0.1 < mu* = 0.22, c = 0: two neutral modes at 1011.95 and 1189.94 Hz (docstring
     of _closed_form); their real parts are round-off and count as stable. Each mode is
@@ -109,6 +112,7 @@ def test_two_dof_below_lock_in_is_neutral_with_two_frequencies():
     assert len(cea(_two_dof(0.1), min_share=0.06)[0].components) == 1  # ... and drops out at 6 %
 
 
+@pytest.mark.validation
 def test_two_dof_lock_in_point_frequencies_merge():
     """At mu* = d/k = 0.22 the two frequencies merge at sqrt(p) = sqrt(1.22) kHz = 1104.54 Hz
     (double, defective eigenvalue). Round-off splits a defective double root by ~sqrt(eps)
@@ -121,6 +125,7 @@ def test_two_dof_lock_in_point_frequencies_merge():
         assert abs(md.real_part_per_s) < 1e-6 * abs(md.eigenvalue)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("c", [0.0, 100.0])
 def test_two_dof_above_lock_in_flutter(c):
     """mu = 0.3 > mu*: c = 0 gives both modes at 1108.36 Hz with Re = +-578.1 1/s
@@ -149,6 +154,7 @@ def test_two_dof_above_lock_in_flutter(c):
         assert got[1].real_part_per_s == pytest.approx(578.12 - 50.0, rel=1e-4)
 
 
+@pytest.mark.validation
 def test_real_eigenvalues_appear_once_and_stability_rule():
     """M = I, C = diag(c, 0), K = diag(0, w^2): DOF 1 is a damped rigid body, lambda (lambda + c) = 0
     -> lambda = 0 and -c (real, one entry each, frequency 0, zeta 0 by convention and 1);
@@ -175,7 +181,10 @@ def test_real_eigenvalues_appear_once_and_stability_rule():
         assert md.stable is stable and md.eigenvalue == pytest.approx(lam, rel=1e-12)
 
 
+@pytest.mark.validation
 def test_report_is_json_and_inputs_are_checked():
+    """cea_report of the closed-form 2-DOF case (one unstable mode at mu = 0.3,
+    _closed_form) is plain JSON; bad inputs are refused by name (documented interface)."""
     rep = cea_report(_two_dof(0.3), labels=["x1", "x2"])
     text = json.dumps(rep, allow_nan=False)
     back = json.loads(text)
@@ -197,72 +206,80 @@ def default(fig55_system):
     return s, mu, cea(s), cea(s, rotation=False)
 
 
-def test_default_matches_scipy_eig_of_assembled_and_direct_matrices(default):
-    """cea(system) analyses linear_model(system) (connection graph, disc rotation at the drive
-    speed 4 rev/min). Its eigenvalue set equals scipy.linalg.eig of (i) the first-order form
-    of second_order_form(linear_model) and (ii) PinOnDisc.linear_matrices(mu, speed=drive
-    speed), to 1e-9 relative; cea(rotation=False) equals (iii) linear_matrices(mu) at speed 0
-    (eq. 4.18 exactly). One entry per conjugate pair: 44 modes for 88 states."""
+@pytest.mark.validation
+def test_default_matches_eq_4_18_node_by_node(default):
+    """cea(system) analyses the linear model with the disc rotating at the drive speed
+    (4 rev/min). Its eigenvalue set equals scipy.linalg.eig of eq. (4.18) summed node by
+    node from eqs. (4.20)-(4.21) (tests/_eq418.py) with the disc's structural matrices at that
+    speed, to 1e-9 relative; cea(rotation=False) equals the same at speed 0 (eq. 4.18
+    exactly). One entry per conjugate pair: 44 modes for 88 states."""
     s, mu, modes, modes0 = default
     assert len(modes) == len(modes0) == s.n == 44
-    lam = _full_set(modes)
-    ss = linear_model(s, mu)
-    ref1 = linalg.eigvals(_first_order(*second_order_form(ss, s.nd, s.np_)))
-    ref2 = linalg.eigvals(_first_order(*s.linear_matrices(mu, speed=s.drive.speed(0.0))))
-    ref3 = linalg.eigvals(_first_order(*s.linear_matrices(mu)))
-    assert _max_rel_mismatch(lam, ref1) < 1e-9
-    assert _max_rel_mismatch(lam, ref2) < 1e-9
-    assert _max_rel_mismatch(_full_set(modes0), ref3) < 1e-9
+    rot = linalg.eigvals(_first_order(*eq_4_18(s, mu, speed=s.drive.speed(0.0))))
+    rest = linalg.eigvals(_first_order(*eq_4_18(s, mu)))
+    assert _max_rel_mismatch(_full_set(modes), rot) < 1e-9
+    assert _max_rel_mismatch(_full_set(modes0), rest) < 1e-9
     assert [m.frequency_hz for m in modes] == sorted(m.frequency_hz for m in modes)
 
 
+@pytest.mark.regression
 def test_default_unstable_mode_and_its_components(default):
-    """The squealing mode: 2645.4 Hz, Re = +70.41 1/s (stored reference
-    tests/reference/fig5_5_tuned.json, from the runner's eq. 4.18 CEA; README), the pin's
-    2nd y bending mode locked in with the (3,0) cosine disc mode (README, thesis Sec. 5.4.2).
-    Eq. (4.18) exactly (rotation=False): it is the only unstable mode."""
+    """The squealing mode: 2645.38 Hz, Re = +70.41 1/s, mu(V = 1) = 0.1501322 (regression
+    values fig5_5.cea.*, fig5_5.friction_coefficient_at_v1), the pin's 2nd y bending mode
+    locked in with the (3,0) cosine disc mode (as in thesis Sec. 5.4.2). Eq. (4.18) exactly
+    (rotation=False): it is the only unstable mode; with rotation the (3,0)s partner is
+    weakly unstable too (next test)."""
     s, mu, modes, modes0 = default
-    assert mu == pytest.approx(0.1501322, rel=1e-6)
+    assert mu == ref.approx("fig5_5.friction_coefficient_at_v1")
     for ms in (modes, modes0):
         big = [m for m in ms if m.real_part_per_s > 1.0]
         assert len(big) == 1
         md = big[0]
         assert not md.stable
-        assert md.frequency_hz == pytest.approx(REF["linear_model_frequency_hz"], rel=1e-4)
-        assert md.real_part_per_s == pytest.approx(REF["linear_model_growth_rate_per_s"], rel=1e-3)
+        # the rotation (4 rev/min) moves the mode by 2.7e-7 in frequency and 3.4e-5 in Re
+        assert md.frequency_hz == pytest.approx(ref.value("fig5_5.cea.frequency_hz"), rel=1e-6)
+        assert md.real_part_per_s == pytest.approx(ref.value("fig5_5.cea.growth_rate_per_s"), rel=1e-4)
         names = [(c.body, c.name) for c in md.components]
         assert set(names[:2]) == {("disc", "(3,0)c"), ("pin", "bending_y 2")}
         assert all(c.share > 0.4 for c in md.components[:2])
         disc = next(c for c in md.components if c.body == "disc")
         assert (disc.n, disc.m, disc.kind) == (3, 0, "c")
-    assert [m.frequency_hz for m in modes0 if not m.stable] == [pytest.approx(2645.4, abs=0.05)]
+    assert [m.frequency_hz for m in modes0 if not m.stable] == [ref.approx("fig5_5.cea.frequency_hz")]
+    assert [m.real_part_per_s for m in modes0 if not m.stable] == [ref.approx("fig5_5.cea.growth_rate_per_s")]
 
 
+@pytest.mark.regression
 def test_rotation_makes_the_sine_partner_weakly_unstable(default):
     """With the disc turning at the drive speed (4 rev/min = 0.419 rad/s), the gyroscopic term
     2 Omega G couples (3,0)s to the unstable (3,0)c: the (3,0)s mode at 2610.2 Hz gets
-    Re = +7.8e-4 1/s (Re/|lambda| = 4.7e-8, above the 1e-9 neutral tolerance). It is not
-    round-off: it scales with Omega^2 (linear_matrices at half the speed gives 1/4) and is
-    zero at speed 0. So the rotating model has two unstable modes, eq. (4.18) one."""
+    Re = +7.8e-4 1/s (Re/|lambda| = 4.7e-8, above the 1e-9 neutral tolerance; regression
+    values fig5_5.cea_rotating.sine_partner.*). It is not round-off: it scales with
+    Omega^2 (eq. 4.18 at half the speed gives 1/4, the leading order of a gyroscopic
+    perturbation) and is zero at speed 0. So the rotating model has two unstable modes,
+    eq. (4.18) one."""
     s, mu, modes, modes0 = default
     weak = [m for m in modes if not m.stable and m.real_part_per_s < 1.0]
     assert len(weak) == 1
     md = weak[0]
-    assert md.frequency_hz == pytest.approx(2610.2, abs=0.1)
+    assert md.frequency_hz == ref.approx("fig5_5.cea_rotating.sine_partner.frequency_hz")
     assert (md.components[0].name, md.components[0].body) == ("(3,0)s", "disc") and md.components[0].share > 0.99
-    assert 1e-4 < md.real_part_per_s < 2e-3
+    assert md.real_part_per_s == ref.approx("fig5_5.cea_rotating.sine_partner.real_part_per_s")
     om = s.drive.speed(0.0)
-    half = cea(s.linear_matrices(mu, speed=om / 2), labels=[f"c{k}" for k in range(s.n)])
+    half = cea(eq_4_18(s, mu, speed=om / 2), labels=[f"c{k}" for k in range(s.n)])
     h = min(half, key=lambda m: abs(m.frequency_hz - md.frequency_hz))
     assert md.real_part_per_s / h.real_part_per_s == pytest.approx(4.0, rel=2e-2)
     z = min(modes0, key=lambda m: abs(m.frequency_hz - md.frequency_hz))
     assert z.stable and abs(z.real_part_per_s) < 1e-9 * abs(z.eigenvalue)
 
 
-def test_state_space_input_and_friction_options(default):
-    """A StateSpace is analysed as it is (same modes as the system); pin coordinates are then
-    named by their state ('pin.q5' -> '5') unless labels are stored or given. mu and the
-    friction slope change the model; the slope cannot go with rotation=False."""
+@pytest.mark.validation
+def test_state_space_input_naming_and_friction_options(default):
+    """Input handling, not the eigenvalues (those are checked against eq. 4.18 node by node
+    above): a StateSpace is analysed as it is (cea(system) goes through the same
+    linear_model, so the modes are identical, not independently confirmed); pin coordinates
+    are then named by their state ('pin.q5' -> '5') unless labels are stored or given. With
+    mu = 0 nothing is unstable (no friction, no circulatory term in eq. 4.18); the friction
+    slope changes the model and cannot go with rotation=False."""
     s, mu, modes, _ = default
     ss_modes = cea(linear_model(s))
     assert [m.eigenvalue for m in ss_modes] == [m.eigenvalue for m in modes]
@@ -288,20 +305,26 @@ def fast_build(monkeypatch, fig55_system):
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
 
 
+@pytest.mark.regression
 def test_cli_cea_table_and_json(fast_build, capsys):
+    """`brakesqueal cea` prints and writes the regression values of the default scenario
+    (fig5_5.*: mu(V=1), the 2645.4 Hz / +70.41 1/s mode, 2 unstable with rotation, 1 without)."""
+    f, g = ref.value("fig5_5.cea.frequency_hz"), ref.value("fig5_5.cea.growth_rate_per_s")
     assert main(["cea", str(DEFAULT)]) == 0
     out = capsys.readouterr().out
-    assert "mu = 0.1501322 (mu(V=1) of the friction law)" in out and "44 modes, 2 unstable" in out
-    line = next(ln for ln in out.splitlines() if ln.strip().startswith("2645.4"))
-    assert "+70.41" in line and "NO" in line and "disc (3,0)c" in line and "pin bending_y 2" in line
+    mu = ref.value("fig5_5.friction_coefficient_at_v1")
+    assert f"mu = {mu:.7f} (mu(V=1) of the friction law)" in out and "44 modes, 2 unstable" in out
+    line = next(ln for ln in out.splitlines() if ln.strip().startswith(f"{f:.1f}"))
+    assert f"{g:+.2f}" in line and "NO" in line and "disc (3,0)c" in line and "pin bending_y 2" in line
     assert main(["cea", str(DEFAULT), "--json", "--no-rotation"]) == 0
     rep = json.loads(capsys.readouterr().out)
     assert rep["scenario"] == "fig5_5_tuned" and rep["unstable_count"] == 1 and rep["speed_rad_per_s"] == 0.0
-    assert rep["least_stable"]["frequency_hz"] == pytest.approx(2645.38, abs=0.01)
+    assert rep["least_stable"]["frequency_hz"] == ref.approx("fig5_5.cea.frequency_hz")
     assert main(["cea", str(DEFAULT), "--json", "--mu", "0.3"]) == 0
     assert json.loads(capsys.readouterr().out)["friction_coefficient"] == 0.3
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("argv,key", [
     (["--mu", "nan"], "--mu = 'nan'"),
     (["--mu", "abc"], "--mu = 'abc'"),
@@ -309,6 +332,8 @@ def test_cli_cea_table_and_json(fast_build, capsys):
     (["--friction-slope", "--no-rotation"], "--friction-slope"),
 ])
 def test_cli_cea_bad_input(capsys, argv, key):
+    """Documented interface: a bad --mu or option clash gives exit 2 and one line naming the
+    option."""
     assert main(["cea", str(DEFAULT), *argv]) == 2
     err = capsys.readouterr().err
     assert key in err and "Traceback" not in err and len(err.strip().splitlines()) == 1

@@ -5,11 +5,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import load_scenario, parse_scenario
+
+import _reference as ref
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = (ROOT / "scenarios" / "fig5_5_tuned.toml").read_text()
@@ -35,8 +38,11 @@ BAD = [
 ]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("text,key,allowed", BAD, ids=[b[1] for b in BAD])
 def test_bad_scenarios_are_refused_by_name(tmp_path, capsys, text, key, allowed):
+    """Documented interface: each bad file is refused with exit 2, the key, the value and
+    what is allowed (the table BAD)."""
     path = _write(tmp_path, text)
     code = main(["modes", str(path)])
     err = capsys.readouterr().err
@@ -45,6 +51,7 @@ def test_bad_scenarios_are_refused_by_name(tmp_path, capsys, text, key, allowed)
     assert "Traceback" not in err
 
 
+@pytest.mark.validation
 def test_cli_subprocess_exit_code_and_no_traceback(tmp_path):
     """The installed entry point, as a user runs it, on a NaN and on a bad path."""
     path = _write(tmp_path, "[disc]\nthickness = nan\n")
@@ -58,6 +65,7 @@ def test_cli_subprocess_exit_code_and_no_traceback(tmp_path):
     assert out.returncode == 2 and "must be an existing TOML file" in out.stderr
 
 
+@pytest.mark.validation
 def test_modes_json_on_disc_only_and_pin_only_files(tmp_path, capsys):
     """`modes --json` works on a file with only [disc] or only [pin]; the other component
     comes from the documented defaults (thesis Sec. 4.3 pin; Sec. 4.3 disc)."""
@@ -72,10 +80,20 @@ def test_modes_json_on_disc_only_and_pin_only_files(tmp_path, capsys):
     assert main(["modes", str(pin_only), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["pin"]["source"] == "file" and out["disc"]["source"] == "defaults"
-    freqs = [r["frequency_hz"] for r in out["pin"]["modes"]]
+    assert max(r["frequency_hz"] for r in out["pin"]["modes"]) <= 3000.0
+
+
+@pytest.mark.calibration
+def test_modes_json_pin_reaches_its_clamp_targets(tmp_path, capsys):
+    """`modes --json` on a pin-only file: the clamp springs are calibrated (Sec. 7.2) so that
+    the pin's second y bending is at the measured 2645 Hz (to 0.1 %, the y pair cannot be
+    matched exactly, tests/test_pin.py) and its first z bending at 256 Hz (matched exactly)."""
+    assert main(["modes", str(_write(tmp_path, "[pin]\nmax_frequency = 3000.0\n", "p.toml")), "--json"]) == 0
+    freqs = [r["frequency_hz"] for r in json.loads(capsys.readouterr().out)["pin"]["modes"]]
     assert any(abs(f - 2645.0) < 3.0 for f in freqs) and any(abs(f - 256.0) < 1e-3 for f in freqs)
 
 
+@pytest.mark.validation
 def test_default_scenario_file_is_complete_and_strict():
     """Every key of the default file is known; the parsed values are the thesis' Fig. 5.5 case."""
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
@@ -85,7 +103,10 @@ def test_default_scenario_file_is_complete_and_strict():
         parse_scenario({"disc": {"youngs_modulus": "200 GPa"}})
 
 
+@pytest.mark.validation
 def test_mistuning_table(tmp_path):
+    """The [disc] mistuning table builds the masses it lists; a mass without radius is
+    refused by name (scenario schema)."""
     sc = parse_scenario({"disc": {"max_frequency": 3000.0, "mistuning": [{"mass": 0.04, "radius": 0.15}]}})
     disc = sc.build_disc()
     assert len(disc.masses) == 1 and disc.masses[0].mass == 0.04
@@ -93,10 +114,13 @@ def test_mistuning_table(tmp_path):
         parse_scenario({"disc": {"mistuning": [{"mass": 0.04}]}})
 
 
+@pytest.mark.validation
 def test_uff_export_and_reuse(tmp_path):
     """export-modes writes UFF files that a scenario can load back as modal data; the
-    coupled eigenvalue of the default model is reproduced (UFF keeps 6 significant digits:
-    pyuff writes %13.5e, so agreement is to ~1e-4)."""
+    coupled unstable eigenvalue of the default model is reproduced (second implementation:
+    the analytic disc and beam pin). UFF keeps 6 significant digits (pyuff writes %13.5e:
+    rounding below 5e-6 relative), so lambda is allowed to move by 5e-6 |lambda| (0.083 1/s)
+    in both parts; measured: 4.8e-7 relative in Im, 4.5e-5 relative (0.0031 1/s) in Re."""
     assert main(["export-modes", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(tmp_path)]) == 0
     base = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     text = DEFAULT.replace("max_frequency = 20000.0\n\n[pin]", f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'disc.uff'}\"\n\n[pin]")
@@ -108,13 +132,11 @@ def test_uff_export_and_reuse(tmp_path):
     la = a.eigenvalues(mu)[0]
     lb = b.eigenvalues(mu)[0]
     ka, kb = np.argmax(la.real), np.argmax(lb.real)
-    assert lb[kb].imag == pytest.approx(la[ka].imag, rel=1e-4)
-    assert lb[kb].real == pytest.approx(la[ka].real, rel=2e-2)
+    assert abs(lb[kb].imag - la[ka].imag) <= 5e-6 * abs(la[ka])
+    assert abs(lb[kb].real - la[ka].real) <= 5e-6 * abs(la[ka])
 
 
-import numpy as np  # noqa: E402
-
-
+@pytest.mark.validation
 def test_run_command_short_lsoda(tmp_path, capsys):
     """`brakesqueal run` end to end on a 30 ms run with LSODA (regression: LSODA's int32
     counters once broke summary.json)."""
@@ -127,6 +149,7 @@ def test_run_command_short_lsoda(tmp_path, capsys):
     assert "squeal_frequency_hz" in capsys.readouterr().out
 
 
+@pytest.mark.validation
 def test_identify_command(tmp_path, capsys):
     """`brakesqueal identify` writes the Table 7.1 identification (one row per load, 10 loads,
     thesis Sec. 7.3) with its plots; the numbers themselves are checked in test_identify.py."""
@@ -138,21 +161,24 @@ def test_identify_command(tmp_path, capsys):
     assert "loads identified" in capsys.readouterr().out
 
 
+@pytest.mark.regression
 def test_energy_command(tmp_path, capsys):
     """`brakesqueal energy` on the Fig. 4.14 case: the net work of the mode starting at 2734 Hz
-    changes sign inside (0.09, 0.13) (thesis Sec. 4.4.2.2: 0.1106; here 0.1104, see
-    tests/test_energy.py); a malformed --mu is refused by name."""
+    changes sign once, at mu = 0.110382 (regression value cli.energy.fig4_14.work_sign_change_mu;
+    thesis Sec. 4.4.2.2: 0.1106, compared in tests/test_energy.py); a malformed --mu is
+    refused by name."""
     f = str(ROOT / "scenarios" / "fig4_14_damping.toml")
     assert main(["energy", f, "--frequency", "2734", "--mu", "0:0.3:31", "--out", str(tmp_path / "e")]) == 0
     report = json.loads((tmp_path / "e" / "energy.json").read_text())
     mus = [c["mu"] for c in report["work_sign_changes"] if c["direction"] > 0]
-    assert len(mus) == 1 and 0.09 < mus[0] < 0.13
+    assert len(mus) == 1 and mus[0] == ref.approx("cli.energy.fig4_14.work_sign_change_mu")
     assert (tmp_path / "e" / "energy.png").stat().st_size > 0
     capsys.readouterr()
     assert main(["energy", f, "--frequency", "2734", "--mu", "0.3:0.1:5", "--out", str(tmp_path / "f")]) == 2
     assert "--mu = '0.3:0.1:5'" in capsys.readouterr().err
 
 
+@pytest.mark.validation
 def test_run_from_the_sliding_equilibrium(tmp_path):
     """initial_state = "sliding" starts at the steady sliding equilibrium: the mean normal
     force is then N / (cos(alpha) - mu sin(alpha)) from the start (axial balance of the pin
@@ -161,10 +187,12 @@ def test_run_from_the_sliding_equilibrium(tmp_path):
         "stop_time = 0.3", "stop_time = 0.03")
     assert main(["run", str(_write(tmp_path, text)), "--out", str(tmp_path / "o"), "--quiet"]) == 0
     data = np.loadtxt(tmp_path / "o" / "timeseries.csv", delimiter=",", skiprows=1, max_rows=5)
-    a, mu = np.deg2rad(8.0), 0.1501322
+    a = np.deg2rad(8.0)
+    mu = float(load_scenario(_write(tmp_path, text, "m.toml")).build_contact().friction.mu(np.array(1.0)))
     assert data[0, 8] == pytest.approx(98.0 / (np.cos(a) - mu * np.sin(a)), rel=1e-6)
 
 
+@pytest.mark.validation
 def test_cea_on_a_rotor_stator_file(capsys):
     """`cea` on a Ch. 2 file ([disc], [subsystem], [drive], no pin): at k = 2.77 GN/m and
     1800 rev/min the 6ND combined mode is a pure forward travelling wave (Sec. 2.3.3, Fig. 2.8):
@@ -181,6 +209,7 @@ def test_cea_on_a_rotor_stator_file(capsys):
         parse_scenario({"subsystem": {"mass": -1.0}}).build_subsystem()
 
 
+@pytest.mark.validation
 def test_rotor_stator_command(tmp_path, capsys):
     """`brakesqueal rotor-stator` reports the pure 6ND wave stiffnesses at 1800 rev/min
     (thesis Sec. 2.3.3: forward 2.77, backward 2.53 GN/m; 1 % tolerance, model 2.764 / 2.532)."""

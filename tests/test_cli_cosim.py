@@ -8,10 +8,13 @@ import json
 import numpy as np
 import pytest
 
+from brakesqueal.analysis.cea import cea
 from brakesqueal.cli import main
 from brakesqueal.cosim.build import build_fmus
 from brakesqueal.cosim.ssp import read_ssp
 from brakesqueal.cosim.system import pin_on_disc_system
+
+pytestmark = pytest.mark.validation
 
 SCENARIO = "scenarios/fig5_5_tuned.toml"
 
@@ -23,7 +26,11 @@ def fmu_dir(tmp_path_factory):
     return d
 
 
-def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys):
+def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys, fig55_system):
+    """The result folder of `brakesqueal run` (files, columns, 2501 samples), the coupling
+    residual below the Newton tolerances, the static normal force N / cos(alpha) at t = 0
+    (statics), and the linear model from the FMUs: the monolithic model's unstable mode
+    (second implementation: cea of the scenario's PinOnDisc with rotation) to 1e-6."""
     out = tmp_path / "cosim"
     rc = main(["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.025", "--no-compare", "--quiet",
                "--fmus", str(fmu_dir)])
@@ -33,8 +40,8 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys):
     assert c["method"] == "implicit" and c["communication_step_s"] == 1e-5
     assert set(c["fmu_calls"]) == {"drive", "disc", "pin", "contact", "ldv_circular", "ldv_line"}
     assert c["coupling_residual_max"] <= 1e-6  # Newton tolerance 1e-8, sub-steps below 1e-6
-    # the linear model from the FMUs: the CEA eigenvalue of the README (2645.4 Hz, +70.4 1/s)
-    assert abs(c["linear_model_from_fmus"]["frequency_hz"] - 2645.4) < 0.5
+    top = max(cea(fig55_system), key=lambda m: m.real_part_per_s)
+    assert c["linear_model_from_fmus"]["frequency_hz"] == pytest.approx(top.frequency_hz, rel=1e-6)
     header = (out / "timeseries.csv").read_text().splitlines()[0]
     assert header.startswith("time [s],disc_normal_displacement [m]")
     data = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
@@ -48,6 +55,8 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys):
 
 
 def test_export_ssp_reads_back_as_the_scenario_system(tmp_path, fmu_dir, fig55_scenario):
+    """Round trip: the package read back is pin_on_disc_system(scenario) (instances,
+    connections, the scenario file's k_n)."""
     pkg = tmp_path / "fig55.ssp"
     assert main(["export-ssp", SCENARIO, "--out", str(pkg), "--fmus", str(fmu_dir)]) == 0
     back = read_ssp(pkg)
@@ -58,6 +67,7 @@ def test_export_ssp_reads_back_as_the_scenario_system(tmp_path, fmu_dir, fig55_s
 
 
 def test_cosim_command_refuses_bad_method(tmp_path, capsys):
+    """Documented interface: exit 2, the option named, nothing written."""
     rc = main(["cosim", SCENARIO, "--out", str(tmp_path / "x"), "--method", "newmark"])
     assert rc == 2
     assert "cosim.method" in capsys.readouterr().err

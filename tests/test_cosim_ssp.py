@@ -43,8 +43,11 @@ def with_parameters(system: FmuSystem, name: str, **values) -> FmuSystem:
 
 
 # round trip -----------------------------------------------------------------------
+@pytest.mark.validation
 @pytest.mark.parametrize("version", ["2.0", "1.0"])
 def test_round_trip(system, fmu_dir, tmp_path, version):
+    """write_ssp then read_ssp gives the FmuSystem back (instances, models, parameter values
+    and types, connections); the FMUs are bundled byte for byte; atomic write."""
     path = write_ssp(system, tmp_path / "sys.ssp", fmu_dir, version=version, start_time=0.0, stop_time=0.3)
     back = read_ssp(path)
     assert back == system  # instances (names, models, parameter values), connections, name
@@ -64,7 +67,9 @@ def test_round_trip(system, fmu_dir, tmp_path, version):
     assert not list(tmp_path.glob(".*.tmp"))  # atomic write leaves nothing behind
 
 
+@pytest.mark.validation
 def test_round_trip_without_vibrometers(fig55_scenario, fmu_dir, tmp_path):
+    """The same round trip for the system without the two LDV instances."""
     s = pin_on_disc_system(fig55_scenario, with_ldv=False)
     assert read_ssp(write_ssp(s, tmp_path / "s.ssp", fmu_dir)) == s
 
@@ -74,6 +79,7 @@ def _xml(path, member):
         return zf.read(member)
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("version", ["2.0", "1.0"])
 def test_files_conform_to_ssp_schemas(system, fmu_dir, tmp_path, version):
     """Every .ssd/.ssv validates against the SSP 1.0 XSDs (fmpy's copies); for 2.0 after
@@ -96,6 +102,7 @@ def test_files_conform_to_ssp_schemas(system, fmu_dir, tmp_path, version):
     assert b"<ssv:ParameterSet" in _xml(path, "resources/disc.ssv")
 
 
+@pytest.mark.validation
 def test_units(system, fmu_dir, tmp_path):
     """SSV units with SI base-unit exponents and factors (SI brochure); none for
     dimensionless values or units with non-integer exponents."""
@@ -123,7 +130,10 @@ def test_units(system, fmu_dir, tmp_path):
 
 
 # errors ---------------------------------------------------------------------------
+@pytest.mark.validation
 def test_bad_input_is_refused_with_clear_errors(system, fmu_dir, tmp_path):
+    """Documented interface: each bad argument or system is refused by name with what is
+    allowed, and nothing is written."""
     target = tmp_path / "s.ssp"
     cases = [
         (dict(fmu_dir=tmp_path), "fmu_dir", "no RigDrive.fmu"),
@@ -155,7 +165,10 @@ def test_bad_input_is_refused_with_clear_errors(system, fmu_dir, tmp_path):
         assert not target.exists() and not list(tmp_path.glob(".*.tmp"))
 
 
+@pytest.mark.validation
 def test_read_refuses_broken_packages(system, fmu_dir, tmp_path):
+    """Documented interface: a package with a broken connector, a missing FMU or a bad value
+    is refused by name."""
     with pytest.raises(ParameterError, match="zip file"):
         read_ssp(fmu_dir / ".build-stamp.json")
     good = write_ssp(system, tmp_path / "good.ssp", fmu_dir)
@@ -185,7 +198,10 @@ def test_read_refuses_broken_packages(system, fmu_dir, tmp_path):
 
 
 # fmpy.ssp ---------------------------------------------------------------------------
+@pytest.mark.conformance
 def test_fmpy_reads_ssp_1_0(system, fmu_dir, tmp_path):
+    """fmpy's SSP reader with validate=True (the SSP 1.0 XSDs) reads our 1.0 package:
+    components, sources, connections and every parameter of the FmuSystem."""
     from fmpy.ssp.ssd import read_ssd
 
     path = write_ssp(system, tmp_path / "sys.ssp", fmu_dir, version="1.0", start_time=0.0, stop_time=0.3)
@@ -209,6 +225,7 @@ def test_fmpy_reads_ssp_1_0(system, fmu_dir, tmp_path):
     assert contact["friction_law"].type == "String" and contact["friction_law"].value == "thesis"
 
 
+@pytest.mark.validation
 def test_fmpy_rejects_ssp_2_0_versions(system, fmu_dir, tmp_path):
     """Documents the conflict in brakesqueal.cosim.ssp: fmpy's bundled SSP 1.0 schemas
     accept versions '1.x' only, and the .ssv files are validated even with validate=False."""
@@ -221,6 +238,7 @@ def test_fmpy_rejects_ssp_2_0_versions(system, fmu_dir, tmp_path):
         read_ssd(str(path), validate=False)
 
 
+@pytest.mark.validation
 def test_fmpy_simulates_ssp(fig55_scenario, fmu_dir, tmp_path):
     """fmpy.ssp.simulation.simulate_ssp: parameters only through its parameter_set
     argument (Real/Integer: it cannot set Strings and turns any Boolean into True), and
@@ -254,6 +272,7 @@ def _variables(ex, index):
     return {v.name.decode(): v.reference for v in ex.slave_variables(index)}
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("version", ["2.0", "1.0"])
 def test_libcosim_loads_and_runs_ssp(system, fmu_dir, tmp_path, version):
     """libcosim builds the execution from the package (components, parameter sets,

@@ -1,13 +1,11 @@
-"""The default scenario (thesis Fig. 5.5) end to end, against a stored reference
-(tests/reference/fig5_5_tuned.json) and the thesis' numbers. Runs ~2 minutes."""
-import json
-from pathlib import Path
-
+"""The default scenario (thesis Fig. 5.5) end to end, against the regression values of the
+stored run (tests/reference/regression.json, fig5_5_run.* and fig5_5.cea.*), its calibration
+target (2648 Hz) and the thesis' observations. Runs ~2 minutes."""
 import pytest
 
 from brakesqueal.runner import run_scenario
 
-REF = json.loads((Path(__file__).parent / "reference" / "fig5_5_tuned.json").read_text())
+import _reference as ref
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +14,9 @@ def run(fig55_scenario, tmp_path_factory):
     return out, run_scenario(fig55_scenario, out, progress=False)
 
 
+@pytest.mark.validation
 def test_outputs_are_written(run):
+    """Documented result folder: files, CSV header, summary keys, no temporary folder."""
     out, summary = run
     for name in ("summary.json", "timeseries.csv", "scenario.json", "fig5_5.png"):
         assert (out / name).stat().st_size > 0
@@ -28,40 +28,58 @@ def test_outputs_are_written(run):
     assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no temporary folder left
 
 
+@pytest.mark.regression
 def test_squeal_frequency(run):
-    """Stored reference to 0.1 % (deterministic solver, tolerance covers BLAS differences);
-    thesis Sec. 5.4.1: 2648 Hz, to 1 % (model differences, README)."""
+    """The stored run's 2647.09 Hz (regression value fig5_5_run.squeal_frequency_hz, 0.1 %:
+    deterministic solver, the tolerance covers solver and BLAS differences)."""
+    assert run[1]["squeal_frequency_hz"] == ref.approx("fig5_5_run.squeal_frequency_hz")
+
+
+@pytest.mark.calibration
+def test_calibration_squeal_frequency_2648(run):
+    """Thesis Sec. 5.4.1: squeal at 2648 Hz, the value the disc's Young's modulus and the
+    contact radius were calibrated to reach (README, Calibration). The stored run is 0.9 Hz
+    (3.4e-4) below; 0.1 % allows the solver differences of the regression value."""
+    assert run[1]["squeal_frequency_hz"] == pytest.approx(2648.0, rel=1e-3)
+
+
+@pytest.mark.regression
+def test_limit_cycle_amplitude(run):
+    """The limit-cycle amplitude of the stored run, 0.025076 m/s (regression value
+    fig5_5_run.limit_cycle_amplitude, 2 %: nonlinear limit cycle after 0.3 s of integration)."""
     s = run[1]
-    assert s["squeal_frequency_hz"] == pytest.approx(REF["squeal_frequency_hz"], rel=1e-3)
-    assert s["squeal_frequency_hz"] == pytest.approx(REF["thesis_squeal_frequency_hz"], rel=1e-2)
+    assert s["limit_cycle_reached"]
+    assert s["limit_cycle_amplitude"] == ref.approx("fig5_5_run.limit_cycle_amplitude")
 
 
+@pytest.mark.validation
 def test_limit_cycle(run):
-    """A limit cycle is reached, its amplitude matches the stored run to 2 %, contact is kept,
-    and in the limit cycle (last 20 %) the pin's in-plane velocity stays bounded by the disc
+    """A limit cycle is reached, contact is kept, and in the limit cycle (last 20 %) the pin's in-plane velocity stays bounded by the disc
     speed with no reversal (thesis Sec. 5.4.1, Fig. 5.5 a, e); the start from rest is not
     bounded (README)."""
     s = run[1]
     assert s["limit_cycle_reached"] and not s["contact_lost"]
-    assert s["limit_cycle_amplitude"] == pytest.approx(REF["limit_cycle_amplitude"], rel=2e-2)
     assert s["pin_speed_ratio_max_limit_cycle"] < 1.0 + 1e-3
     assert not s["velocity_reversal_limit_cycle"]
 
 
+@pytest.mark.regression
 def test_build_up_against_the_linear_model(run):
     """Fig. 5.5 c: the build-up follows the linear model's exponential approximately. The
-    CEA eigenvalue matches the stored value to 0.1 %; the fitted rate lies within 20 % below
+    run's CEA eigenvalue is the regression value fig5_5.cea.* (1e-6 in frequency, 1e-4 in Re:
+    they cover the 2.7e-7 / 3.4e-5 the disc rotation adds, tests/test_cea.py); the fitted rate lies within 20 % below
     it: starting from rest, the friction step drives the pin's first bending mode into the
     nonlinear range of the friction law during the first ~50 ms, which slows the build-up
     (from the sliding equilibrium the rate matches to 0.5 %, tests/test_assembly.py)."""
     s = run[1]
     lin = s["linear_model"]
-    assert lin["growth_rate_per_s"] == pytest.approx(REF["linear_model_growth_rate_per_s"], rel=1e-3)
-    assert lin["frequency_hz"] == pytest.approx(REF["linear_model_frequency_hz"], rel=1e-4)
+    assert lin["growth_rate_per_s"] == pytest.approx(ref.value("fig5_5.cea.growth_rate_per_s"), rel=1e-4)
+    assert lin["frequency_hz"] == pytest.approx(ref.value("fig5_5.cea.frequency_hz"), rel=1e-6)
     assert 0.8 * lin["growth_rate_per_s"] < s["growth_rate_per_s"] < 1.02 * lin["growth_rate_per_s"]
     assert len(lin["unstable_modes"]) == 1
 
 
+@pytest.mark.validation
 def test_circular_scanning_ldv_sees_a_stationary_3nd_wave(run):
     """Thesis Fig. 5.8 / 7.13: a 10 Hz circular scan during squeal shows two sidebands 60 Hz
     apart (3ND) of equal height (a stationary wave); tolerance 5 % on the height ratio (the
@@ -73,6 +91,7 @@ def test_circular_scanning_ldv_sees_a_stationary_3nd_wave(run):
     assert (out / "ldv_circular_scan.png").stat().st_size > 0
 
 
+@pytest.mark.validation
 def test_line_scan_ldv_recovers_the_radial_ods(run):
     """Eqs. 7.1-7.7: a 20 Hz straight-line scan along the radius through the pin, analysed
     with the polynomial / sideband transform (order 6), reproduces the model's own radial ODS

@@ -7,6 +7,8 @@ from brakesqueal.components.disc import Disc, MistuningMass
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 
+pytestmark = pytest.mark.validation
+
 PLATE = AnnularPlate(youngs_modulus=212e9)  # thesis Sec. 4.3 disc (the default is the calibrated 200e9)
 
 
@@ -100,6 +102,7 @@ def test_modal_data_round_trip(disc):
 
 
 def test_bad_inputs():
+    """Documented interface: bad plate, mass and point inputs refused by name."""
     with pytest.raises(ParameterError, match="disc.thickness = -0.02"):
         AnnularPlate(thickness=-0.02)
     with pytest.raises(ParameterError, match="disc.inner_radius = 0.2 .*smaller than disc.outer_radius"):

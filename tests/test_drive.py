@@ -10,6 +10,8 @@ from brakesqueal.components.drive import RPM, SpeedProfile
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import parse_scenario
 
+pytestmark = pytest.mark.validation
+
 
 def test_profile_speed_acceleration_and_angle():
     """Piecewise-linear speed; the angle is its exact integral (checked with quad) and the
@@ -24,6 +26,8 @@ def test_profile_speed_acceleration_and_angle():
 
 
 def test_bad_profiles():
+    """Documented interface: a profile with one point, non-increasing times or three
+    columns, and a zero reference speed, are refused by name."""
     with pytest.raises(ParameterError, match="drive.profile"):
         SpeedProfile((0.0,), (4.0,))
     with pytest.raises(ParameterError, match="start at 0 and increase strictly"):

@@ -1,12 +1,19 @@
 """Energy flow of the complex modes (brakesqueal.analysis.energy, thesis Sec. 4.4.2):
-energy balance identity, direct quadrature of the work, the default scenario's unstable
-mode, and the initially-damped case of Sec. 4.3.4 (mu where the net work changes sign)."""
+energy balance identity, direct quadrature of the work, the model against eq. (4.18) built
+node by node (tests/_eq418.py), the default scenario's unstable mode, and the initially-damped
+case of Sec. 4.3.4 (mu where the net work changes sign: thesis 0.1106, this model 0.11034)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
+from scipy import linalg
 
 from brakesqueal.analysis.energy import (FORCES, LinearContactModel, dominant_components, growth_sign_change,
                                          mode_energy, modes_energy, select_mode, track_mode, with_changes,
                                          work_sign_change)
+
+import _reference as ref
+from _eq418 import eq_4_18, first_order
 
 
 def _two_dof(mu_skew=1e5):
@@ -43,6 +50,7 @@ def _check_balance(energies):
     return n_rel
 
 
+@pytest.mark.validation
 def test_balance_identity_two_dof():
     """2-DOF model: net work = 2 Re(lambda) T E_bar to 1e-8 for both modes at several mu,
     and the sign follows Re(lambda) on both sides (one unstable, one stable at mu = 0.6)."""
@@ -53,6 +61,7 @@ def test_balance_identity_two_dof():
         assert _check_balance(modes_energy(m, mu)) == 2
 
 
+@pytest.mark.validation
 def test_work_equals_quadrature_of_the_time_signals():
     """The closed form W = (T/2) Re(F conj(lambda x)) per force, and their sum, against a
     direct quadrature of int_0^T e^(-2 sigma t) F(t) x'(t) dt with F(t), x(t) rebuilt from
@@ -85,26 +94,33 @@ def test_work_equals_quadrature_of_the_time_signals():
                                        * np.sin(np.deg2rad(f.phase_deg)), rtol=1e-10, atol=1e-14)
 
 
-def test_model_matches_the_system(fig55_system):
-    """LinearContactModel reproduces PinOnDisc.linear_matrices (eq. 4.18) and its eigenvalues."""
+@pytest.mark.validation
+def test_model_is_eq_4_18_node_by_node(fig55_system):
+    """LinearContactModel.from_system(s).matrices(mu) equals eq. (4.18) summed node by node
+    from eqs. (4.20)-(4.21) (tests/_eq418.py, independent of the package's assembly), and its
+    modes are scipy.linalg.eig of that first-order form (one per conjugate pair)."""
     s = fig55_system
     m = LinearContactModel.from_system(s)
-    for a, b in zip(m.matrices(0.15), s.linear_matrices(0.15)):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-14 * np.abs(b).max())
+    for a, b in zip(m.matrices(0.15), eq_4_18(s, 0.15)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
     lam, _ = m.modes(0.15)
-    ref, _ = s.eigenvalues(0.15)
-    ref = ref[ref.imag > 0]
-    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(ref), rtol=1e-9)
+    want = linalg.eigvals(first_order(*eq_4_18(s, 0.15)))
+    want = want[want.imag > 0]
+    by_freq = (lambda z: z[np.argsort(z.imag)])  # real parts near 0 are round-off: order by frequency
+    np.testing.assert_allclose(by_freq(lam), by_freq(want), rtol=1e-9)
 
 
+@pytest.mark.validation
 def test_balance_identity_default_scenario(fig55_system):
-    """Every oscillating mode of the default scenario's linear model at mu(V = 1)."""
+    """Every oscillating mode of the default scenario's linear model at mu(V = 1) meets the
+    identity W_net = 2 Re(lambda) T E_bar (module docstring of brakesqueal.analysis.energy)."""
     mu = float(fig55_system.contact.friction.mu(np.array(1.0)))
     energies = modes_energy(fig55_system, mu)
     assert len(energies) > 30
     assert _check_balance(energies) > 20
 
 
+@pytest.mark.validation
 def test_work_matches_the_system_power(fig55_system):
     """Sign conventions against PinOnDisc.power: for a tiny-amplitude real motion of the
     unstable mode, the cycle integral of e^(-2 sigma t) times its friction power equals the
@@ -129,16 +145,19 @@ def test_work_matches_the_system_power(fig55_system):
                                              + tot["structural_damping"] + tot["structural_circulatory"], rel=1e-6)
 
 
+@pytest.mark.validation
 def test_default_scenario_unstable_and_stable_modes(fig55_system):
-    """Default scenario at mu(V = 1): the unstable 2645 Hz mode (README / test_default_scenario:
-    linear model 2645 Hz) has positive net work, and the friction force on the pin leads
+    """Default scenario at mu(V = 1): the unstable 2645 Hz mode (the one unstable eigenvalue
+    of eq. 4.18 built node by node, tests/_eq418.py) has positive net work, and the friction force on the pin leads
     its displacement at every contact node (Fig. 4.16 a) and feeds energy; its 2632 Hz
     partner and the 2080 Hz mode are stable with negative net work. Without disc in-plane
     motion the friction on the disc does no work (its phase is undefined)."""
     s = fig55_system
     mu = float(s.contact.friction.mu(np.array(1.0)))
     e = mode_energy(s, mu, *select_mode(s, mu, frequency_hz=2645.0))
-    assert e.frequency_hz == pytest.approx(2645.0, abs=3.0)
+    lam = linalg.eigvals(first_order(*eq_4_18(s, mu)))
+    top = lam[np.argmax(lam.real)]
+    assert e.eigenvalue == pytest.approx(complex(top.real, abs(top.imag)), rel=1e-9)
     assert e.growth_rate > 0 and e.net_work > 0
     fp = e.forces["friction_pin"]
     assert np.all((fp.phase_deg > 0) & (fp.phase_deg < 180)) and fp.total > 0
@@ -152,34 +171,43 @@ def test_default_scenario_unstable_and_stable_modes(fig55_system):
         assert st.growth_rate < 0 and st.net_work < 0, f0
 
 
-@pytest.fixture(scope="module")
-def damped_system(fig55_system):
-    """Sec. 4.3.4 case from the default scenario: c_n = 10 kNs/m^2, c_t = 0, k_n = 2.4 GN/m^2,
+THESIS_MU = 0.1106  # Sec. 4.4.2.2 / Fig. 4.21 (b): the net work of mode 14 changes sign here
+THESIS_TOL = 3e-4  # the measured gap to this model (2.6e-4, test docstring) plus the thesis' rounding
+
+
+def damped_case_track(system):
+    """Sec. 4.3.4 case from the default system: c_n = 10 kNs/m^2, c_t = 0, k_n = 2.4 GN/m^2,
     k_t = 0.04 GN/m^2, alpha = 4 deg, no disc or pin damping (contact damping only, as in
     the thesis), disc in-plane motion on (the thesis' FE disc had it). Built by
-    with_changes on the default system, which equals rebuilding the scenario with
-    dataclasses.replace (identical matrices, checked when this test was written) and saves
-    the pin clamp calibration."""
-    from dataclasses import replace
-    contact = replace(fig55_system.contact, normal_damping_per_length=10e3, tangential_damping_per_length=0.0,
+    with_changes on the default system (equal to rebuilding the scenario with
+    dataclasses.replace, identical matrices, checked when this test was written; saves the
+    pin clamp calibration). Returns the model and the track, over mu in [0, 0.5] (26
+    points), of the mode dominated by the pin's second y bending (the thesis' mode 14)."""
+    contact = replace(system.contact, normal_damping_per_length=10e3, tangential_damping_per_length=0.0,
                       normal_stiffness_per_length=2.4e9, tangential_stiffness_per_length=0.04e9,
                       inclination_deg=4.0)
-    return with_changes(fig55_system, contact=contact, pin_damping=0.0, disc_damping=0.0,
-                        disc_tangential_coupling=True)
-
-
-def test_damped_case_work_sign_change(damped_system):
-    """The mode dominated by the pin's second bending in the sliding direction (the thesis'
-    mode 14, Sec. 4.3.4) starts damped and becomes unstable without lock-in. The net work
-    computed from the forces changes sign exactly once in (0, 0.5), from - to +, at the mu
-    where its Re(lambda) crosses zero (to 1e-6; identity of the module docstring). The
-    thesis finds 0.1106 with its FE models (Fig. 4.21); not asserted (our plate and beam
-    models differ), this model gives 0.1103."""
-    m = LinearContactModel.from_system(damped_system)
+    damped = with_changes(system, contact=contact, pin_damping=0.0, disc_damping=0.0,
+                          disc_tangential_coupling=True)
+    m = LinearContactModel.from_system(damped)
     lam0, vec0 = m.modes(0.0)
     j = int(np.argmax([dict(dominant_components(m, vec0[:, i], count=m.n)).get("pin bending_y 2", 0.0)
                        for i in range(lam0.size)]))
-    track = track_mode(m, np.linspace(0.0, 0.5, 26), reference=vec0[:, j])
+    return m, track_mode(m, np.linspace(0.0, 0.5, 26), reference=vec0[:, j])
+
+
+@pytest.fixture(scope="module")
+def damped_case(fig55_system):
+    return damped_case_track(fig55_system)
+
+
+@pytest.mark.validation
+def test_damped_case_work_sign_change(damped_case):
+    """The thesis' mode 14 (Sec. 4.3.4) starts damped and becomes unstable without lock-in.
+    The net work computed from the forces changes sign exactly once in (0, 0.5), from - to
+    +, at the mu where its Re(lambda) crosses zero (to 1e-6; identity of the module
+    docstring of brakesqueal.analysis.energy); there the mode is the pin's second y bending
+    with the (3,0)c disc mode."""
+    m, track = damped_case
     assert track.mac.min() > 0.9
     assert track.growth_rate[0] < 0 < track.growth_rate[-1]
     np.testing.assert_allclose(track.net_work, [e.energy_balance for e in track.energies], rtol=1e-8, atol=1e-12)
@@ -193,5 +221,32 @@ def test_damped_case_work_sign_change(damped_system):
     assert abs(e.growth_rate) < 1e-6 * abs(e.eigenvalue)
     top = dict(dominant_components(m, w.phi, count=2))
     assert set(top) == {"pin bending_y 2", "disc (3,0)c"}
-    print(f"\nSec. 4.3.4 case: net work changes sign at mu = {w.mu:.6f} (Re(lambda) = 0 at {g.mu:.6f}), "
-          f"{w.frequency_hz:.1f} Hz, {top}; thesis: 0.1106")
+
+
+@pytest.mark.validation
+def test_damped_case_sign_change_at_the_thesis_mu(damped_case):
+    """Thesis Sec. 4.4.2.2 / Fig. 4.21 (b): the net work of mode 14 changes sign at
+    mu = 0.1106. This model: 0.110340 (tests/reference/regression.json), 2.6e-4 (0.24 %)
+    below. Why it differs (measured by shifting one modal frequency of this model at a time
+    and recomputing the zero): the value is set almost only by the pin's second y bending,
+    +-1 % in its frequency moves it by +1.0e-4 / -1.0e-4 (0.110435 / 0.110230); +-1 % in the
+    (3,0)c disc mode moves it by 2e-8, in the pin's first y bending by 2e-6. This pin is a
+    Timoshenko beam with its clamp calibrated to the measured 2645 Hz (Sec. 7.2); the
+    thesis' Ch. 4 FE pin is a solid model whose frequencies are not tabulated (the solid pin
+    of brakesqueal.fe gives 2629 Hz). The gap is what a 2.6 % difference in that one mode
+    gives, so the agreement is checked at THESIS_TOL = 3e-4 (gap plus the thesis' 4-digit
+    rounding); the model's own value is pinned by the regression test below. Without the
+    disc in-plane motion (scenarios/fig4_14_damping.toml) the model gives 0.110382."""
+    _, track = damped_case
+    (w,) = work_sign_change(track)
+    assert w.mu == pytest.approx(THESIS_MU, abs=THESIS_TOL)
+
+
+@pytest.mark.regression
+def test_damped_case_sign_change_regression(damped_case):
+    """The model's sign-change mu of the Sec. 4.3.4 case, 0.1103395 (regression.json
+    energy.sec4_3_4.work_sign_change_mu; the zero is refined to 1e-12, 26 and 101 grid
+    points give the same value)."""
+    _, track = damped_case
+    (w,) = work_sign_change(track)
+    assert w.mu == ref.approx("energy.sec4_3_4.work_sign_change_mu")

@@ -3,8 +3,8 @@
 atomic writes and refused input.
 
 Expected numbers: the eigenvalues of the model before export (scipy.linalg.eigvals of its A),
-the model's own names and units, second_order_form of the same model; the default
-scenario's unstable mode (2645.4 Hz, stored reference tests/reference/fig5_5_tuned.json).
+the model's own names and units, second_order_form of the same model; for the command line the default scenario's regression
+values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
 """
 import json
 import subprocess
@@ -22,6 +22,8 @@ from brakesqueal.assembly.export import FORMAT, export_linear_model, load_linear
 from brakesqueal.assembly.linear import StateSpace, linear_model, second_order_form
 from brakesqueal.cli import main
 from brakesqueal.errors import NumericalError, ParameterError
+
+import _reference as ref
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fig5_5_tuned.toml"
@@ -43,6 +45,7 @@ def model(fig55_system):
     return s, ss, extra
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("suffix", [".mat", ".npz"])
 def test_round_trip(tmp_path, model, suffix):
     """Write, load, rebuild: the loaded StateSpace has the same A, B, C, D, eigenvalues (to
@@ -77,10 +80,11 @@ def test_round_trip(tmp_path, model, suffix):
     np.testing.assert_array_equal(np.ravel(raw["q_index"]), np.r_[0:s.nd, 2 * s.nd:2 * s.nd + s.np_])
     assert float(np.ravel(raw["friction_coefficient"])[0]) == extra["friction_coefficient"]
     top = max(cea(back), key=lambda m: m.real_part_per_s)
-    assert top.frequency_hz == pytest.approx(2645.38, abs=0.01)
+    assert top.eigenvalue == max(cea(ss), key=lambda m: m.real_part_per_s).eigenvalue  # doubles stored exactly
     assert {(c.body, c.name) for c in top.components[:2]} == {("disc", "(3,0)c"), ("pin", "bending_y 2")}
 
 
+@pytest.mark.validation
 def test_mat_file_is_matlab_shaped(tmp_path, model):
     """What MATLAB sees (scipy.io.whosmat reads the MATLAB class of each variable): names and
     units are cell arrays (n x 1) of char, matrices double, name/format/parameters char, the
@@ -108,6 +112,7 @@ def test_mat_file_is_matlab_shaped(tmp_path, model):
     assert params["extra"]["nested"] == {"a": [1, 2.5], "b": "x"} and params["model"]["contact"]["dmu_dV"] == 0.0
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("suffix", [".mat", ".npz"])
 def test_small_model_with_no_inputs_and_empty_units(tmp_path, suffix):
     """Empty input lists (0-column B) and empty unit strings survive both formats."""
@@ -121,7 +126,10 @@ def test_small_model_with_no_inputs_and_empty_units(tmp_path, suffix):
 
 
 # (d) refused input and atomic writes -----------------------------------------------------------
+@pytest.mark.validation
 def test_bad_paths_are_refused_by_name(tmp_path, model):
+    """Documented interface: wrong suffix, missing folder, unreadable, truncated or foreign
+    files are refused by name and nothing is created."""
     _, ss, _ = model
     with pytest.raises(ParameterError, match=r"path = '.*model\.txt' is invalid: must end in \.mat"):
         export_linear_model(tmp_path / "model.txt", ss)
@@ -155,6 +163,7 @@ def _failing():
     return fake
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("suffix,target,exc", [(".mat", (scipy.io, "savemat"), OSError),
                                                (".npz", (np, "savez_compressed"), OSError),
                                                (".npz", (np, "savez_compressed"), KeyboardInterrupt)])
@@ -180,7 +189,10 @@ def test_failed_write_leaves_nothing(tmp_path, monkeypatch, model, suffix, targe
     assert old.read_bytes() == b"previous version" and [p.name for p in tmp_path.iterdir()] == [old.name]
 
 
+@pytest.mark.validation
 def test_non_finite_or_unserialisable_model_is_refused(tmp_path, model):
+    """Documented interface: a NaN in A and a non-JSON extra are refused before anything is
+    written."""
     _, ss, _ = model
     A = ss.A.copy()
     A[3, 4] = np.nan
@@ -202,19 +214,25 @@ def fast_build(monkeypatch, fig55_system):
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
 
 
+@pytest.mark.regression
 def test_cli_linearize(tmp_path, fast_build, capsys, model):
     """linearize writes the model at mu(V=1); --mu and --friction-slope change it; the stored
-    scenario, mu and least stable mode are in the file."""
+    scenario, mu and least stable mode are in the file (regression values fig5_5.*: mu(V=1)
+    0.1501322, the 2645.4 Hz mode, 2 unstable modes with the disc rotating)."""
     out = tmp_path / "model.npz"
     assert main(["linearize", str(DEFAULT), "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "88 states" in text and "mu = 0.1501322" in text and "2645.4 Hz" in text
+    mu = ref.value("fig5_5.friction_coefficient_at_v1")
+    f0 = ref.value("fig5_5.cea.frequency_hz")
+    assert "88 states" in text and f"mu = {mu:.7f}" in text and f"{f0:.1f} Hz" in text
     back = load_linear_model(out)
     np.testing.assert_array_equal(back.A, model[1].A)
     ex = back.parameters["extra"]
     assert ex["scenario"]["contact"]["normal_stiffness_per_length"] == 2.9e9
-    assert ex["friction_coefficient"] == pytest.approx(0.1501322, rel=1e-6) and not ex["friction_slope_included"]
-    assert ex["least_stable_frequency_hz"] == pytest.approx(2645.38, abs=0.01) and ex["unstable_count"] == 2
+    assert ex["friction_coefficient"] == ref.approx("fig5_5.friction_coefficient_at_v1")
+    assert not ex["friction_slope_included"] and ex["unstable_count"] == 2
+    # with the disc rotating the mode is 2.7e-7 above the regression value at rest (test_cea)
+    assert ex["least_stable_frequency_hz"] == pytest.approx(f0, rel=1e-6)
     mat = tmp_path / "model_mu.mat"
     assert main(["linearize", str(DEFAULT), "--out", str(mat), "--mu", "0.3", "--friction-slope"]) == 0
     capsys.readouterr()
@@ -223,12 +241,14 @@ def test_cli_linearize(tmp_path, fast_build, capsys, model):
     assert b2.parameters["extra"]["friction_slope_included"] is True
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("out,extra_args,key", [
     ("model.txt", [], "--out = '{p}' is invalid: must end in .mat"),
     ("missing/model.mat", [], "--out = '{p}' is invalid: its folder"),
     ("model.mat", ["--mu", "inf"], "--mu = 'inf'"),
 ])
 def test_cli_linearize_bad_input(tmp_path, capsys, out, extra_args, key):
+    """Documented interface: exit 2, one line naming --out or --mu, nothing written."""
     p = tmp_path / out
     assert main(["linearize", str(DEFAULT), "--out", str(p), *extra_args]) == 2
     err = capsys.readouterr().err
@@ -236,6 +256,7 @@ def test_cli_linearize_bad_input(tmp_path, capsys, out, extra_args, key):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.validation
 def test_cli_linearize_subprocess_exit_code(tmp_path):
     """The entry point as a user runs it: exit status 2, one line naming --out, no traceback."""
     r = subprocess.run([sys.executable, "-m", "brakesqueal.cli", "linearize", str(DEFAULT), "--out",

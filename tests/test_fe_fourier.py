@@ -30,6 +30,7 @@ def tophats():
     return out
 
 
+@pytest.mark.validation
 def test_table_3_1_frequencies_within_1_percent(table31):
     # expected: thesis Table 3.1 (10 x 120 x 4 hex20 of the thesis; here the same r-z mesh)
     modes, rows = table31
@@ -38,6 +39,7 @@ def test_table_3_1_frequencies_within_1_percent(table31):
     assert err.max() < 0.01, (np.argmax(err) + 1, err.max())
 
 
+@pytest.mark.validation
 def test_table_3_1_nodal_variables_identical(table31):
     # expected: thesis Table 3.1, all six nodal variables of all 40 modes, in table order
     _, rows = table31
@@ -45,16 +47,20 @@ def test_table_3_1_nodal_variables_identical(table31):
         assert [mine[k] for k in DISC_VARIABLES] == [ref[k] for k in DISC_VARIABLES], ref["mode"]
 
 
+@pytest.mark.calibration
 @pytest.mark.parametrize("name", ["3.2", "3.3", "3.4"])
 def test_tophat_frequencies_within_1_percent(tophats, name):
-    # expected: thesis Tables 3.2-3.4 (every listed mode 0-20 kHz); heights of the geometry
-    # module (THESIS_TOPHATS) - each matched mode has the thesis' Fourier order by construction
+    # calibration: thesis Tables 3.2-3.4 (every listed mode 0-20 kHz) are what the tophat
+    # heights of THESIS_TOPHATS (0.034 / 0.062 / 0.090 m, not the thesis' nominal 0.03 /
+    # 0.06 / 0.09) were fitted to (fe/geometry.py: worst mode 0.14 %); each matched mode has
+    # the thesis' Fourier order by construction
     _, _, cmp = tophats[name]
     err = np.array([abs(c["error_pct"]) for c in cmp])
     assert np.all(np.isfinite(err)) and err.max() < 1.0, [(c["mode"], c["error_pct"]) for c in cmp]
     assert len({c["computed_mode"] for c in cmp}) == len(cmp)  # no computed mode used twice
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("name", ["3.2", "3.3", "3.4"])
 def test_tophat_nodal_diameters_match_except_thesis_typo(tophats, name):
     # ND_r, ND_theta, ND_z of Tables 3.2-3.4. Known thesis inconsistency: the torsional mode 8
@@ -69,6 +75,7 @@ def test_tophat_nodal_diameters_match_except_thesis_typo(tophats, name):
     assert nd == allowed
 
 
+@pytest.mark.validation
 def test_tophat_step1_first_family_as_thesis(tophats):
     # expected: Sec. 3.4.6.2, "modes 1, 2, 3, 4, 5, 6, 7, 9, 12, 15, 21, 24, 27 and 31 all
     # belong to the same family" (Step 1)
@@ -78,6 +85,7 @@ def test_tophat_step1_first_family_as_thesis(tophats):
     assert [1, 2, 3, 4, 5, 6, 7, 9, 12, 15, 21, 24, 27, 31] in fams
 
 
+@pytest.mark.validation
 def test_tophat_step2_families_joined_by_correlation(tophats):
     # expected: Sec. 3.4.6.2 / Fig. 3.16: 7, 10, 13 join 23, 31, 35, 39 and 14, 15, 16, 18
     # join 20, 24, 30, 34, 37 although the end points 13 and 20 correlate best
@@ -88,6 +96,7 @@ def test_tophat_step2_families_joined_by_correlation(tophats):
     assert [14, 15, 16, 18, 20, 24, 30, 34, 37] in fams
 
 
+@pytest.mark.validation
 def test_torsion_modes_match_bessel_solution():
     # analytic: u_theta = A J1(kr) + B Y1(kr), u(b) = 0, tau_r_theta(a) = 0 -> J2/Y2 at a;
     # f = k c_s / 2 pi with c_s = sqrt(G / rho) (exact 3D solution, independent of z)
@@ -114,6 +123,7 @@ def test_torsion_modes_match_bessel_solution():
     assert abs(exact[0] - 739.0) / 739.0 < 0.01  # and thesis Table 3.1 mode 2
 
 
+@pytest.mark.validation
 def test_mass_normalisation_of_section_shapes():
     # definition: c_n * U^T M_section U = 1 with c_n = pi (n >= 1) -> 3D modal mass 1 kg
     from brakesqueal.fe.fourier import harmonic_matrices
@@ -124,6 +134,7 @@ def test_mass_normalisation_of_section_shapes():
     assert np.allclose(U @ M @ U.T, np.eye(3), atol=1e-9)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("kwargs, name", [
     (dict(thickness=0.0), "disc.thickness"),
     (dict(inner_radius=0.2), "disc.inner_radius"),
@@ -133,11 +144,13 @@ def test_mass_normalisation_of_section_shapes():
     (dict(boundary="hinged"), "disc.boundary"),
 ])
 def test_bad_disc_input(kwargs, name):
+    """Documented interface: each bad disc field is refused with its name."""
     with pytest.raises(ParameterError) as exc:
         AnnularDisc(**kwargs)
     assert exc.value.name == name
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("kwargs, name", [
     (dict(thickness=0.0), "tophat.thickness"),
     (dict(inner_radius=0.2), "tophat.inner_radius"),
@@ -146,12 +159,15 @@ def test_bad_disc_input(kwargs, name):
     (dict(cylinder_length=0.005), "tophat.cylinder_length"),
 ])
 def test_bad_tophat_input(kwargs, name):
+    """Documented interface: each bad tophat field is refused with its name."""
     with pytest.raises(ParameterError) as exc:
         Tophat(**kwargs)
     assert exc.value.name == name
 
 
+@pytest.mark.validation
 def test_bad_material_and_request():
+    """Documented interface: nu = 0.5, too few elements and an unknown table are refused."""
     with pytest.raises(ParameterError):
         Material(poisson_ratio=0.5)
     with pytest.raises(ParameterError):
@@ -160,7 +176,10 @@ def test_bad_material_and_request():
         thesis_table("3.9")
 
 
+@pytest.mark.validation
 def test_fe_modes_refuses_unknown_model(tmp_path):
+    """Documented interface: an unknown model is refused by name and no output folder is
+    created."""
     from brakesqueal.fe.report import run_fe_modes
     with pytest.raises(ParameterError) as exc:
         run_fe_modes("table3.9", tmp_path / "out")

@@ -27,6 +27,7 @@ def _both(n_circ):
     return three, f4, n4
 
 
+@pytest.mark.validation
 def test_full_3d_agrees_with_fourier_path_and_converges():
     # second implementation: the full hex20 model differs from the Fourier path only by the
     # quadratic interpolation in theta, so the gap must shrink ~h^4 (>= 8x per halving)
@@ -49,6 +50,7 @@ def pin():
     return pm, SolidModes(modes.model, modes.frequencies_hz[keep], modes.shapes[keep])
 
 
+@pytest.mark.validation
 def test_pin_modes(pin):
     # thesis Sec. 4.3: 13 pin modes in 0-20 kHz; free axially (+ torsion free at the four
     # centre-line contacts) -> two rigid-body modes; square section -> bending pairs
@@ -60,17 +62,27 @@ def test_pin_modes(pin):
     # Euler-Bernoulli cantilever of 155 mm, E 241 GPa (rigid clamp, upper bound of the first pair)
     euler = 1.8751**2 / (2 * np.pi) * np.sqrt(241e9 * 0.013**2 / 12 / 7843) / 0.155**2
     assert 0.8 * euler < f[2] < euler
-    # measured second bending (y) 2645 Hz, Sec. 7.2: within 1 %
-    assert abs(f[4] / 2645.0 - 1) < 0.01
 
 
+@pytest.mark.calibration
+def test_pin_second_bending_reaches_the_measured_frequency(pin):
+    # calibration: E = 241 GPa is the thesis' pin material updated to the measured second
+    # bending 2645 Hz (Sec. 7.2); this solid pin (chuck length on the plateau, PinModel
+    # docstring) gives 2629 Hz, 0.6 % below: within 1 %
+    _, modes = pin
+    assert abs(modes.frequencies_hz[4] / 2645.0 - 1) < 0.01
+
+
+@pytest.mark.validation
 def test_bad_pin_input():
+    """Documented interface: bad element counts and chuck length are refused."""
     with pytest.raises(ParameterError):
         PinModel(width_elements=5)
     with pytest.raises(ParameterError):
         PinModel(chuck_length=0.0)
 
 
+@pytest.mark.validation
 def test_ch4_disc_and_pin_through_uff_into_the_linear_model(pin, tmp_path):
     # thesis Sec. 4.3: 56 disc modes below 20 kHz; eq. (4.18) on FE data has the lock-in
     # instability near the (3,0) disc mode (squeal ~2.65 kHz, Ch. 4-5)

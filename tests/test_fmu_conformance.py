@@ -36,8 +36,10 @@ def built(tmp_path_factory):
 
 
 # validation -----------------------------------------------------------------------
+@pytest.mark.conformance
 @pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
 def test_fmpy_validation_is_clean(built, ident):
+    """fmpy's validate_fmu (the FMI 2.0 model description rules as fmpy implements them)."""
     assert validate_fmu(str(built[ident])) == []
 
 
@@ -69,14 +71,17 @@ def toolbox_check(fmu_path):
     return xsd.compliant_with_version, semantic.errors, handler.messages
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
 def test_toolbox_xsd_check_is_clean(built, ident):
+    """fmutool -check: the FMI 2.0 XSD and the semantic rules of FMI 2.0.5 Sec. 2.2.7-2.2.8."""
     version, semantic, messages = toolbox_check(built[ident])
     assert messages == []
     assert version == "2.0"  # validated against the FMI 2.0 XSD
     assert semantic == []
 
 
+@pytest.mark.conformance
 def test_toolbox_check_catches_a_broken_description(built, tmp_path):
     """Negative control (a copy edited here, not a build product): an unknown causality
     violates the XSD (enumeration of causality) and the semantic rules (FMI 2.0 §2.2.7)."""
@@ -111,7 +116,9 @@ def _simulate(path, stop_time=5e-5, step=1e-5, **kw):
     return res
 
 
+@pytest.mark.validation
 def test_drive_defaults(built):
+    """Documented defaults (drive_fmu.py): speed, acceleration, load and the exact angle."""
     res = _simulate(built["RigDrive"])
     # defaults (drive_fmu.py): 4 rev/min constant, 98 N dead weight
     assert res["speed"] == pytest.approx(np.full(len(res), 4 * 2 * math.pi / 60), rel=1e-12)
@@ -119,6 +126,7 @@ def test_drive_defaults(built):
     assert res["angle"] == pytest.approx(res["time"] * 4 * 2 * math.pi / 60, rel=1e-12, abs=1e-15)
 
 
+@pytest.mark.validation
 def test_disc_defaults_stay_at_rest(built):
     """Zero modal state, zero forces (defaults): a linear system at rest stays at rest."""
     res = _simulate(built["BrakeDisc"], output=["w[6]", "dw[6]", "probe_velocity[0]", "n_modes"])
@@ -126,6 +134,7 @@ def test_disc_defaults_stay_at_rest(built):
     assert res["n_modes"][-1] > 0
 
 
+@pytest.mark.validation
 def test_pin_defaults_move_under_the_load(built):
     """The pin's static_load input defaults to 98 N (pin_fmu.py): starting from zero modal
     state with no contact force, the pin tip accelerates along the load."""
@@ -134,6 +143,7 @@ def test_pin_defaults_move_under_the_load(built):
     assert moving and max(abs(res[c][-1]) for c in moving) > 0.0
 
 
+@pytest.mark.validation
 def test_contact_defaults_have_no_force(built):
     """All motions 0 (defaults): no compression, no contact force at any node."""
     res = _simulate(built["FrictionInterface"], output=["normal_force", "friction_force", "f_n[0]", "f_n[6]"])
@@ -141,6 +151,7 @@ def test_contact_defaults_have_no_force(built):
         assert np.all(res[col] == 0.0), col
 
 
+@pytest.mark.validation
 def test_vibrometer_defaults(built):
     """Noise-free by default: the measured velocity equals the (zero) surface velocity."""
     res = _simulate(built["LaserVibrometer"])
@@ -215,6 +226,7 @@ def monolithic_from_rest(fig55_scenario):
     return res.channels["normal_force"], static
 
 
+@pytest.mark.validation
 def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic_from_rest):
     """libcosim's fixed-step master (explicit, zero-order hold) at 1 us for 2 ms.
 
@@ -235,7 +247,7 @@ def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic
     assert ex.status().current_time == steps * STEP_NS
     assert finite and np.isfinite(forces).all()
     nf = forces[:, 0]
-    assert static == pytest.approx(98.96, abs=0.01)  # monolithic static equilibrium under 98 N
+    assert static == pytest.approx(98.0 / math.cos(math.radians(8.0)), rel=1e-9)  # axial balance N / cos(alpha)
     # the load reaches the contact: positive and growing once the pin has moved (50 us)
     assert np.all(nf[50:] > 0) and nf[-1] > 0.5 * static
     assert forces[50:, 1].min() > 0  # every node in contact
@@ -246,6 +258,7 @@ def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic
     assert np.abs(nf - ref).max() < 0.01 * peak
 
 
+@pytest.mark.validation
 @pytest.mark.slow
 def test_libcosim_ssp_execution_equals_direct_execution(fig55_scenario, built, tmp_path):
     """The execution libcosim builds from our SSP package is the same system as the one

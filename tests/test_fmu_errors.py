@@ -12,7 +12,6 @@ import math
 import shutil
 import subprocess
 import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,7 +28,6 @@ from brakesqueal.cosim.wrapper import (INNER_SUFFIX, compile_wrapper, fmi2_inclu
                                        install_wrapper, wrapper_source)
 from brakesqueal.errors import ParameterError  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 
 # model identifier: (variable, invalid value, valid value, text of the valid range)
 INVALID = {
@@ -59,8 +57,9 @@ STEP = 1e-5
 
 
 @pytest.fixture(scope="module")
-def fmus():
-    return build_fmus(ROOT / "fmus")
+def fmus(tmp_path_factory):
+    """The five FMUs, built into a private folder (never the repository's fmus/)."""
+    return build_fmus(tmp_path_factory.mktemp("fmus_errors"))
 
 
 @pytest.fixture(scope="module")
@@ -116,6 +115,7 @@ class Host:
         self.slave.freeInstance()
 
 
+@pytest.mark.validation
 def test_wrapper_is_installed(fmus, unpacked):
     """Every FMU's linux64 binary is our wrapper; the pythonfmu binary sits beside it;
     value reference 0 is the String initialization_error."""
@@ -129,8 +129,12 @@ def test_wrapper_is_installed(fmus, unpacked):
         assert v.name == "initialization_error" and v.causality == "local"
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("ident", sorted(INVALID))
 def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
+    """FMI 2.0 semantics (fmi2Error, not fmi2Fatal): the invalid value is reported once with
+    variable, value and range (INVALID), the same instance initialises after the fix and
+    steps."""
     name, bad, good, allowed = INVALID[ident]
     host = Host(unpacked, ident)
     try:
@@ -157,6 +161,7 @@ def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
         host.free()
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("ident, values, message", [
     ("RigDrive", {"speed_rpm": -5.0}, "RigDrive: speed_rpm = -5.0 is invalid: must be > 0 rev/min"),
     ("RigDrive", {"speed_rpm": float("nan")}, "RigDrive: speed_rpm = nan is invalid: must be a finite number"),
@@ -166,6 +171,8 @@ def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
     ("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid"),
 ])
 def test_more_invalid_values(unpacked, ident, values, message):
+    """More invalid values, each reported once as fmi2Error with the message of the slave's
+    rule."""
     host = Host(unpacked, ident)
     try:
         host.set(values)
@@ -177,8 +184,10 @@ def test_more_invalid_values(unpacked, ident, values, message):
         host.free()
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("ident", ["BrakeDisc", "LaserVibrometer"])
 def test_fresh_instance_after_refused_one(unpacked, ident):
+    """A refused instance can be freed and a fresh one initialises and steps without errors."""
     name, bad, _, _ = INVALID[ident]
     host = Host(unpacked, ident)
     host.set({name: bad})
@@ -195,8 +204,11 @@ def test_fresh_instance_after_refused_one(unpacked, ident):
         host.free()
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("ident", sorted(INVALID))
 def test_defaults_simulate(fmus, ident):
+    """Each FMU simulates with its documented default parameters under fmpy.simulate_fmu:
+    finite outputs, no error messages."""
     messages = []
     res = fmpy.simulate_fmu(str(fmus[ident]), stop_time=2e-4, output_interval=1e-4,
                             logger=lambda *a: messages.append(a))
@@ -207,6 +219,7 @@ def test_defaults_simulate(fmus, ident):
     assert not [m for m in messages if m[2] >= fmi2Error]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("ident", sorted(INVALID))
 def test_fmu_state_round_trip_and_serialization(unpacked, ident):
     """fmi2GetFMUstate / fmi2SetFMUstate and fmi2(De)SerializeFMUstate go through the
@@ -246,7 +259,10 @@ def test_fmu_state_round_trip_and_serialization(unpacked, ident):
         host.free()
 
 
+@pytest.mark.validation
 def test_install_wrapper_is_idempotent(fmus, tmp_path):
+    """install_wrapper on an FMU that already has the wrapper changes nothing and leaves no
+    temporary file; unknown model identifiers are refused."""
     fmu = tmp_path / "RigDrive.fmu"
     shutil.copy(fmus["RigDrive"], fmu)
     with zipfile.ZipFile(fmu) as z:
@@ -260,23 +276,29 @@ def test_install_wrapper_is_idempotent(fmus, tmp_path):
     assert list(tmp_path.iterdir()) == [fmu]  # no temporary zip left behind
 
 
+@pytest.mark.validation
 def test_missing_compiler_is_a_clear_error(tmp_path, monkeypatch):
+    """Documented interface: a missing C compiler is a ParameterError naming the compiler."""
     monkeypatch.setenv("CC", "no-such-c-compiler-xyz")
     with pytest.raises(ParameterError, match="C compiler.*gcc"):
         compile_wrapper(tmp_path)
 
 
+@pytest.mark.validation
 def test_compile_cache(tmp_path):
+    """The compiled wrapper is cached: the second call returns the same file and compiles
+    nothing."""
     shutil.which("cc") or shutil.which("gcc") or pytest.skip("no C compiler")
     a = compile_wrapper(tmp_path)
     assert a.parent == tmp_path / "fmi2_wrapper" and a.is_file()
     assert compile_wrapper(tmp_path) == a and len(list(a.parent.iterdir())) == 1
 
 
+@pytest.mark.conformance
 @pytest.mark.parametrize("headers", [True, False], ids=["fmi2-headers", "own-declarations"])
 def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
-    """-Wall -Wextra -Werror with the standard headers (signatures checked against them) and
-    without; all FMI 2.0 common + co-simulation functions are exported. Without its
+    """Conformance: the C compiler checks the wrapper against the FMI 2.0 standard's headers
+    (fmi2Functions.h as fmpy ships them; -Wall -Wextra -Werror) and without them; all FMI 2.0 common + co-simulation functions are exported. Without its
     pythonfmu binary the wrapper reports the reason through the logger, no crash."""
     cc = shutil.which("cc") or shutil.which("gcc") or pytest.skip("no C compiler")
     include = fmi2_include_dir()

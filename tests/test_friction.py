@@ -6,6 +6,8 @@ from brakesqueal.components.friction import (ConstantFriction, PilipchukIbrahimF
                                              StribeckFriction, ThesisFriction, make_friction_law)
 from brakesqueal.errors import ParameterError
 
+pytestmark = pytest.mark.validation
+
 ODD_LAWS = [SmoothCoulombFriction(), StribeckFriction(), PilipchukIbrahimFriction(), ThesisFriction()]
 
 
@@ -66,17 +68,22 @@ def test_from_static_round_trip():
 
 
 def test_from_static_other_targets():
+    """from_static inverts the law for another peak (mu_s 0.3 at 5 mm/s): the law's own
+    peak() finds it."""
     law = ThesisFriction.from_static(0.3, 0.1, 5e-3)
     v, mu = law.peak()
     assert mu == pytest.approx(0.3, rel=1e-9) and v == pytest.approx(5e-3, rel=1e-5)
 
 
 def test_from_static_refuses_unreachable_peak():
+    """A static coefficient below what the law can reach is refused by name."""
     with pytest.raises(ParameterError, match="contact.friction.static_coefficient"):
         ThesisFriction.from_static(0.05, 0.15, 1e-3)
 
 
 def test_unknown_law_and_parameter():
+    """Documented interface: unknown law, unknown and negative parameters are refused by
+    name."""
     with pytest.raises(ParameterError, match="contact.friction_law = 'magic'"):
         make_friction_law("magic")
     with pytest.raises(ParameterError, match="contact.friction.gamma"):

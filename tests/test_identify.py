@@ -2,16 +2,18 @@
 thesis Sec. 7.3, Table 7.1, Figs. 7.10-7.12).
 
 Where the expected numbers come from:
-(a) Table 7.1: the thesis text (/work/shared/reference/brake-squeal-thesis.txt, Sec. 7.3;
-    the 49 N / 1409.5 Hz value is also quoted in the paragraph on Fig. 7.10);
-(b) the model's frequencies: an independent path, AffineContactModel.matrices (the
-    definition of eq. 4.18) -> cea on (M, 0, K), full model (no coordinates dropped),
+(a) Table 7.1: the thesis text (../shared/reference/brake-squeal-thesis.txt next to the
+    repository, Sec. 7.3; the 49 N / 1409.5 Hz value is also quoted in the paragraph on
+    Fig. 7.10);
+(b) the model's frequencies: an independent path, eq. (4.18) built node by node
+    (tests/_eq418.py, mu = 0) -> cea on (M, 0, K), full model (no coordinates dropped),
     scipy eig of the first-order form, mode picked by the largest share of the coordinate;
 (c) round trips: parameters chosen here (inside the thesis' ranges), their frequencies and
     damping ratios computed by the model, fed back, recovered;
 (d) the default model on Table 7.1: no expected k_n; each load must be either an
     intersection that really matches or a flagged failure whose reported residuals are
-    the real ones.
+    the real ones;
+(e) one regression value (the default disc's own (2,0)c frequency, 1155.9 Hz).
 """
 from pathlib import Path
 
@@ -24,7 +26,10 @@ from brakesqueal.analysis.cea import cea
 from brakesqueal.errors import ParameterError
 from brakesqueal.reports.identify_plots import plot_identified, plot_iso_frequency
 
-THESIS = Path("/work/shared/reference/brake-squeal-thesis.txt")
+import _reference as ref
+from _eq418 import eq_4_18
+
+THESIS = Path(__file__).resolve().parents[2] / "shared" / "reference" / "brake-squeal-thesis.txt"
 # a thesis-like point: the middle of the Sec. 7.3 ranges
 KN, KT, CN, CT = 2.6e9, 0.5e9, 17e3, 1.4e3
 
@@ -44,13 +49,13 @@ def table_rows(problem):
     return idf.identify_table(problem)
 
 
-def _independent(affine, kn, kt, cn=0.0, ct=0.0, damped=False):
-    """(frequency, damping ratio, share) of the (2,0)c and (3,0)c modes via cea of the full model."""
-    vals = dict(affine.parameters, friction_coefficient=0.0, normal_stiffness_per_length=kn,
-                tangential_stiffness_per_length=kt, normal_damping_per_length=cn,
-                tangential_damping_per_length=ct)
-    M, C, K = affine.matrices(vals)
-    modes = cea((M, C if damped else np.zeros_like(C), K), labels=list(affine.dof_labels), min_share=0.0)
+def _independent(system, kn, kt, cn=0.0, ct=0.0, damped=False):
+    """(frequency, damping ratio, share) of the (2,0)c and (3,0)c modes via cea of the full
+    model of eq. (4.18) at mu = 0, summed node by node (tests/_eq418.py; the identification
+    itself goes through AffineContactModel and a reduced eigenproblem)."""
+    M, C, K = eq_4_18(system, 0.0, kn=kn, kt=kt, cn=cn, ct=ct)
+    labels = [f"disc {lab}" for lab in system.disc.labels] + [f"pin {lab}" for lab in system.pin.labels]
+    modes = cea((M, C if damped else np.zeros_like(C), K), labels=labels, min_share=0.0)
     out = []
     for name in idf.DEFAULT_MODES:
         best = max((md for md in modes if md.frequency_hz > 0),
@@ -61,7 +66,11 @@ def _independent(affine, kn, kt, cn=0.0, ct=0.0, damped=False):
 
 
 # (a) Table 7.1 ------------------------------------------------------------------------------
+@pytest.mark.validation
 def test_table_7_1_parsed_and_spot_checked():
+    """Table 7.1 as printed in the thesis: ten loads 9.8-98 N, first, last and the 49 N
+    line, the repeated 2709 Hz, % critical to damping ratio, frequencies rising with the
+    load (Sec. 7.3)."""
     t = idf.TABLE_7_1
     assert len(t) == 10
     assert [r.static_load for r in t] == pytest.approx([9.8 * k for k in range(1, 11)])
@@ -75,9 +84,12 @@ def test_table_7_1_parsed_and_spot_checked():
     assert np.all(np.diff([r.f20_hz for r in t]) > 0) and np.all(np.diff([r.f30_hz for r in t]) >= 0)
 
 
+@pytest.mark.validation
 def test_table_7_1_equals_the_thesis_text():
+    """The package's Table 7.1 equals the table in the thesis text, line by line (skipped
+    when the text is not next to the repository)."""
     if not THESIS.is_file():
-        pytest.skip("thesis text not available")
+        pytest.skip(f"thesis text not found at {THESIS} (../shared/reference/ next to the repository)")
     lines = THESIS.read_text(encoding="utf-8").splitlines()
     start = next(i for i, ln in enumerate(lines) if ln.startswith("(N)\t(Hz)"))
     rows = []
@@ -88,7 +100,9 @@ def test_table_7_1_equals_the_thesis_text():
     assert rows == [(r.static_load, r.f20_hz, r.damping20_pct, r.f30_hz, r.damping30_pct) for r in idf.TABLE_7_1]
 
 
+@pytest.mark.validation
 def test_table_is_package_data_and_loader_checks_columns(tmp_path):
+    """The table ships as package data; a file without the columns is refused by name."""
     from importlib import resources
     assert resources.files("brakesqueal.data").joinpath("table7_1.csv").is_file()
     bad = tmp_path / "bad.csv"
@@ -98,26 +112,32 @@ def test_table_is_package_data_and_loader_checks_columns(tmp_path):
 
 
 # (b) the model's frequencies and the mode selection ------------------------------------------------
+@pytest.mark.validation
 @pytest.mark.parametrize("kn, kt", [(KN, KT), (2.9e9, 0.0), (1e10, 1e8), (5.58e9, 1.4e7), (1e9, 5e9)])
-def test_frequencies_match_an_independent_eigen_solution(problem, affine, kn, kt):
+def test_frequencies_match_an_independent_eigen_solution(problem, fig55_system, kn, kt):
     """Reduced symmetric eigenproblem == full first-order cea, including points where a mode
     shares its coordinate about 50/50 with a pin mode (1e10, 1e8; 5.58e9, 1.4e7)."""
     f, share, second, _ = problem.undamped(kn, kt)
-    ref = _independent(affine, kn, kt)
+    ref = _independent(fig55_system, kn, kt)
     assert f == pytest.approx(ref[:, 0], rel=1e-9)
     assert share == pytest.approx(ref[:, 2], abs=1e-8)
     assert np.all(share >= second)
 
 
-def test_damped_modes_match_an_independent_eigen_solution(problem, affine):
+@pytest.mark.validation
+def test_damped_modes_match_an_independent_eigen_solution(problem, fig55_system):
+    """Damped frequencies and damping ratios of the reduced problem against cea of the full
+    eq. (4.18) built node by node (_independent); MAC > 0.99 to the undamped modes."""
     f, z, share, mac = problem.damped(KN, KT, CN, CT)
-    ref = _independent(affine, KN, KT, CN, CT, damped=True)
+    ref = _independent(fig55_system, KN, KT, CN, CT, damped=True)
     assert f == pytest.approx(ref[:, 0], rel=1e-9)
     assert z == pytest.approx(ref[:, 1], rel=1e-7)
     assert np.all(mac > 0.99)  # light damping: the damped modes are the undamped ones
 
 
+@pytest.mark.validation
 def test_grid_equals_pointwise_values(problem):
+    """The iso-frequency grid holds the point-by-point values of the same problem (1e-12)."""
     g = idf.iso_frequency_grid(problem, [1e9, 3e9], [1e8, 5e8, 2e9])
     assert g.frequency_hz.shape == (2, 2, 3)
     assert g.frequency("(3,0)c")[1, 2] == pytest.approx(problem.frequencies(3e9, 2e9)[1], rel=1e-12)
@@ -125,7 +145,10 @@ def test_grid_equals_pointwise_values(problem):
 
 
 # (c) round trips --------------------------------------------------------------------------------
+@pytest.mark.validation
 def test_round_trip_stiffness_then_damping(problem):
+    """Round trip (c): frequencies and damping ratios computed at a chosen (k_n, k_t, c_n,
+    c_t) are identified back (1e-6 / 1e-4; at the exact stiffness 1e-6)."""
     f20, f30 = problem.frequencies(KN, KT)
     st = idf.identify_stiffness(problem, f20, f30)
     assert st.intersects and st.status == "intersection", st.message
@@ -142,6 +165,7 @@ def test_round_trip_stiffness_then_damping(problem):
     assert exact.cn == pytest.approx(CN, rel=1e-6) and exact.ct == pytest.approx(CT, rel=1e-6)
 
 
+@pytest.mark.validation
 def test_unreachable_frequencies_are_a_flagged_failure_not_an_answer(problem):
     """No (k_n, k_t) in the box lifts the (2,0)c mode to 3000 Hz."""
     st = idf.identify_stiffness(problem, 3000.0, 2669.0, points=15)
@@ -153,6 +177,7 @@ def test_unreachable_frequencies_are_a_flagged_failure_not_an_answer(problem):
     assert 1e8 <= st.kn <= 1e11 and 1e6 <= st.kt <= 1e10
 
 
+@pytest.mark.validation
 def test_damping_below_the_model_own_damping_is_flagged(problem):
     """A target below the damping without contact dampers needs c < 0."""
     _, z0, _, _ = problem.damped(KN, KT, 0.0, 0.0)
@@ -162,16 +187,30 @@ def test_damping_below_the_model_own_damping_is_flagged(problem):
     assert max(abs(r) for r in dm.residuals_zeta) > 1e-5
 
 
+@pytest.mark.validation
 def test_required_disc_frequencies_round_trip(problem):
+    """Round trip: disc frequencies moved to 1300 / 2650 Hz give combined frequencies from
+    which the what-if recovers them (1e-8)."""
     moved = problem.with_modal_frequencies({"(2,0)c": 1300.0, "(3,0)c": 2650.0})
     f20, f30 = moved.frequencies(KN, KT)
     out = idf.required_disc_frequencies(problem, KN, KT, f20, f30)
     assert out["ok"]
     assert out["required_disc_hz"] == pytest.approx([1300.0, 2650.0], rel=1e-8)
-    assert out["model_disc_hz"][0] == pytest.approx(1155.9, abs=0.1)  # fig5_5_tuned.toml comment / README
 
 
+@pytest.mark.regression
+def test_default_disc_20c_frequency(problem):
+    """The default disc's own (2,0)c frequency as the what-if reports it: 1155.9 Hz
+    (regression value identify.model_disc_20c_hz; the fig5_5_tuned.toml comment / README)."""
+    f20, f30 = problem.with_modal_frequencies({"(2,0)c": 1300.0, "(3,0)c": 2650.0}).frequencies(KN, KT)
+    out = idf.required_disc_frequencies(problem, KN, KT, f20, f30)
+    assert out["model_disc_hz"][0] == ref.approx("identify.model_disc_20c_hz")
+
+
+@pytest.mark.validation
 def test_bad_inputs_are_refused(problem):
+    """Documented interface: one mode, negative frequency, unknown coordinate and a damping
+    ratio above 1 are refused."""
     with pytest.raises(ParameterError):
         idf.identify_stiffness(problem, 1400.0, 2700.0, modes=("(2,0)c",))
     with pytest.raises(ParameterError):
@@ -183,12 +222,16 @@ def test_bad_inputs_are_refused(problem):
 
 
 # (d) the default model on Table 7.1 -----------------------------------------------------------------
-def test_table_identification_is_honest(table_rows, affine):
+@pytest.mark.validation
+def test_table_identification_is_honest(table_rows, affine, fig55_system):
+    """(d): every load of Table 7.1 is either an intersection whose frequencies (node-by-
+    node eq. 4.18) really match, or a flagged failure whose reported residuals are the real
+    ones; the same for the damping match."""
     assert len(table_rows) == 10
     for row in table_rows:
         st, dm = row.stiffness, row.damping
         targets = np.array([row.measured.f20_hz, row.measured.f30_hz])
-        ref = _independent(affine, st.kn, st.kt)[:, 0]
+        ref = _independent(fig55_system, st.kn, st.kt)[:, 0]
         assert np.array(st.frequencies_hz) == pytest.approx(ref, rel=1e-9)
         assert np.array(st.residuals_hz) == pytest.approx(ref - targets, abs=1e-6)
         if st.intersects:
@@ -208,6 +251,7 @@ def test_table_identification_is_honest(table_rows, affine):
         assert row.ok == (st.intersects and dm.matched)
 
 
+@pytest.mark.validation
 def test_default_model_cannot_reach_table_7_1_at_the_thesis_stiffness(problem):
     """Why the identification on the default (Kirchhoff) disc differs from the thesis: at the
     thesis' own k_n, k_t (Sec. 7.3 ranges) its (2,0)c mode stays > 100 Hz below Table 7.1.
@@ -218,7 +262,10 @@ def test_default_model_cannot_reach_table_7_1_at_the_thesis_stiffness(problem):
     assert high < idf.TABLE_7_1[-1].f20_hz - 100.0
 
 
+@pytest.mark.validation
 def test_plots_are_written(table_rows, tmp_path):
+    """The Fig. 7.10-7.12 plots are PNG files of real content and the table has one line per
+    load."""
     p1 = plot_iso_frequency(table_rows[4].stiffness, tmp_path / "fig7_10.png", title="49 N")
     p2 = plot_identified(table_rows, tmp_path / "fig7_11_12.png")
     for p in (p1, p2):

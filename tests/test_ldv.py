@@ -17,6 +17,8 @@ from brakesqueal.components.ldv import (LDV, NI4452_SAMPLE_RATE, CircularScan, L
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 
+pytestmark = pytest.mark.validation
+
 PLATE = AnnularPlate(youngs_modulus=212e9)  # thesis Sec. 4.3 disc: a = 0.150 m, b = 0.0114 m, E = 212 GPa
 
 
@@ -234,6 +236,7 @@ def test_chord_scan_geometry():
 
 # --- validation ------------------------------------------------------------------------------
 def test_scan_radius_off_disc_errors(disc):
+    """Documented interface: scan radii off the disc are refused by name."""
     with pytest.raises(ParameterError) as e:
         LDV(CircularScan.from_frequency(0.2, 10.0), disc=disc)
     msg = str(e.value)
@@ -249,11 +252,13 @@ def test_scan_radius_off_disc_errors(disc):
 
 @pytest.mark.parametrize("fs", [0.0, -1000.0, float("nan")])
 def test_bad_sample_rate_errors(fs):
+    """Documented interface: zero, negative and NaN sample rates are refused."""
     with pytest.raises(ParameterError, match="ldv.sample_rate"):
         LDV(PointMeasurement(0.1), sample_rate=fs)
 
 
 def test_other_bad_inputs():
+    """Documented interface: other bad scan parameters are refused by name."""
     with pytest.raises(ParameterError, match="ldv.circular.speed"):
         CircularScan(0.1, 0.0)
     with pytest.raises(ParameterError, match="ldv.line.scan_hz"):
@@ -266,6 +271,7 @@ def test_other_bad_inputs():
 
 
 def test_nyquist_warning(disc):
+    """A sample rate below twice the highest disc frequency gives a warning (Nyquist)."""
     with pytest.warns(UserWarning, match=r"5000 S/s.*3000 Hz") as record:
         LDV(PointMeasurement(0.1), sample_rate=5000.0, max_frequency=3000.0)
     assert len(record) == 1

@@ -7,6 +7,8 @@ import pytest
 from brakesqueal.assembly.linear import StateSpace, connect, linear_model, pin_on_disc_graph, second_order_form
 from brakesqueal.errors import ParameterError
 
+pytestmark = pytest.mark.validation
+
 
 @pytest.fixture(scope="module")
 def full_system(fig55_scenario):
@@ -44,6 +46,8 @@ def test_graph_with_friction_slope_equals_the_jacobian(full_system):
 
 
 def test_connect_rejects_bad_graphs(full_system):
+    """Documented interface: unknown outputs, double connections and mis-shaped matrices are
+    refused by name."""
     models, conns = pin_on_disc_graph(full_system)
     with pytest.raises(ParameterError, match="connection.output"):
         connect(models, conns + [("disc.nothing", "pin.static_load")])

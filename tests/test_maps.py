@@ -2,9 +2,10 @@
 
 Expected numbers come from closed forms of 2-DOF mode-coupling models (derived in the
 docstrings), from the naive per-point loop (PinOnDisc.linear_matrices + scipy.linalg.eig),
-from the default-scenario reference (tests/reference/fig5_5_tuned.json: linear model
-2645.38 Hz, +70.41 1/s) and, for the damped instability without lock-in, from the thesis
-(Sec. 4.4.2.2, Fig. 4.21: mode 14 unstable for mu > 0.1106).
+from the regression values of the default scenario (tests/reference/regression.json: linear
+model 2645.38 Hz, +70.41 1/s) and, for the damped instability without lock-in, from the
+thesis (Sec. 4.4.2.2, Fig. 4.21: mode 14 unstable for mu > 0.1106). The speed of the map
+against the naive loop is measured by benchmarks/bench_stability_map.py, not here.
 """
 from dataclasses import replace
 
@@ -17,6 +18,9 @@ from brakesqueal.analysis.maps import AffineContactModel, reference_map, same_un
     sweep, unstable_set
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
 from brakesqueal.errors import ParameterError
+
+from _reference import value as regression_value
+from test_energy import THESIS_MU, THESIS_TOL
 
 BAND = (2500.0, 3500.0)
 PARAMS0 = {"friction_coefficient": 0.0, "normal_stiffness_per_length": 1.0, "tangential_stiffness_per_length": 0.0,
@@ -35,6 +39,7 @@ def two_dof_contact_model(a1, a2, b=1.0, c=(0.0, 0.0), **params):
                               [[1.0, 0.0], [0.0, -1.0]], [1.0, 1.0], p)
 
 
+@pytest.mark.validation
 def test_two_dof_lock_in_at_closed_form_mu():
     """M = I, C = 0, K = [[k1, mu k], [-mu k, k2]]: lambda = +-i sqrt(kappa) with kappa the
     eigenvalues of K, kappa = (k1 + k2)/2 +- sqrt(((k1 - k2)/2)^2 - mu^2 k^2). They are real
@@ -67,6 +72,7 @@ def test_two_dof_lock_in_at_closed_form_mu():
     assert np.all(np.diff(tr.frequencies_hz[before], axis=1) != 0)
 
 
+@pytest.mark.validation
 def test_two_dof_lock_in_and_lock_out_along_kn():
     """K = [[a1 + k_n b^2, mu k_n], [-mu k_n b, a2 + k_n]] (helper docstring): the eigenvalues of
     K are complex (one unstable mode) where the discriminant (D - (1 - b^2) k_n)^2 - 4 mu^2 b k_n^2
@@ -96,6 +102,7 @@ def test_two_dof_lock_in_and_lock_out_along_kn():
     assert [e.kind for e in res.row(1).events] == [e.kind for e in tr.events]
 
 
+@pytest.mark.validation
 def test_damped_two_dof_unstable_without_lock_in():
     """K as in the first test (k1 = 1, k2 = 1.5, k = 1: undamped lock-in at mu* = 0.25) with
     C = diag(c1, c2) = diag(0.05, 0.01). det(s^2 I + s C + K) = (s^2 + c1 s + k1)(s^2 + c2 s + k2)
@@ -133,6 +140,7 @@ def _compare_with_naive(res, ref):
     assert rel.max() < 1e-9
 
 
+@pytest.mark.validation
 def test_default_map_matches_naive_loop(fig55_system):
     """Fig. 4.9 axes on a 9 x 11 grid: every eigenvalue and every unstable set equals the
     naive loop's; the decoupled disc sine modes are dropped from the eigenproblem."""
@@ -146,6 +154,7 @@ def test_default_map_matches_naive_loop(fig55_system):
     assert res.n_unstable.sum() > 10 and not res.n_unstable[0].any()  # mu = 0: stable
 
 
+@pytest.mark.validation
 def test_inclination_location_and_damping_maps_match_naive_loop(fig55_system):
     """Inclination (digging and leaning, shapes rebuilt per alpha, Fig. 4.7) with the neutral-axis
     contact (Fig. 4.23) and k_t on; the contact dampings (Fig. 4.14); a system with the disc's
@@ -173,24 +182,29 @@ def test_inclination_location_and_damping_maps_match_naive_loop(fig55_system):
     _compare_with_naive(res, reference_map(s, x=("k_n", kn2), y=("mu", mu2), speed=50.0))
 
 
+@pytest.mark.regression
 def test_default_point_holds_the_squeal_mode(fig55_system):
     """At mu = 0.1501, k_n = 2.9 GN/m^2 (the default scenario) the only unstable mode in
-    2500-3500 Hz is the 2645.4 Hz, +70.4 1/s mode (tests/reference/fig5_5_tuned.json) in which
-    the pin's second y bending is locked in with the (3,0) cosine disc mode."""
+    2500-3500 Hz is the 2645.4 Hz, +70.4 1/s mode (regression values fig5_5.cea.*; the grid's
+    mu = 0.1501 is 3.2e-5 below mu(V = 1) = 0.1501322, which moves the mode by +0.0013 Hz and
+    -0.020 1/s, hence the bounds 0.01 Hz and 0.1 1/s) in which the pin's second y bending is locked in
+    with the (3,0) cosine disc mode."""
     res = stability_map(fig55_system, x=("k_n", [2.5e9, 2.9e9, 3.3e9]), y=("mu", [0.1, 0.1501, 0.2]),
                         band_hz=BAND)
     iy, ix = res.index(x=2.9e9, y=0.1501)
     un = res.unstable_modes(iy, ix, band=True)
     assert un.size == 1
-    assert un[0].imag / (2 * np.pi) == pytest.approx(2645.4, abs=0.1)
-    assert un[0].real == pytest.approx(70.4, abs=0.2)
-    assert res.squeal_frequency_hz[iy, ix] == pytest.approx(2645.4, abs=0.1)
+    f0, g0 = regression_value("fig5_5.cea.frequency_hz"), regression_value("fig5_5.cea.growth_rate_per_s")
+    assert un[0].imag / (2 * np.pi) == pytest.approx(f0, abs=0.01)
+    assert un[0].real == pytest.approx(g0, abs=0.1)
+    assert res.squeal_frequency_hz[iy, ix] == pytest.approx(un[0].imag / (2 * np.pi), rel=1e-12)
     t = int(np.argmin(np.abs(res.tracked[iy, ix] - un[0])))
     pair = {res.track_labels[t]} | {res.track_labels[u] for u in range(len(res.track_labels))
                                      if u != t and abs(res.tracked[iy, ix, u].imag - un[0].imag) < 2 * np.pi * 30}
     assert pair >= {"disc (3,0)c", "pin bending_y 2"}
 
 
+@pytest.mark.validation
 def test_default_model_lock_in_along_mu(fig55_system):
     """Slice of Fig. 4.10 (k_n = 2.4 GN/m^2) on the default model: one lock-in, of the (3,0)
     cosine disc mode with the pin's second y bending, and no lock-out up to mu = 0.5 (as in
@@ -202,34 +216,24 @@ def test_default_model_lock_in_along_mu(fig55_system):
     assert tr.mac.min() > 0.9
 
 
+@pytest.mark.validation
 def test_initially_damped_pin_mode_unstable_without_lock_in(fig55_system):
     """Thesis Sec. 4.3.4 / 4.4.2.2 (Figs. 4.14, 4.21): undamped structure, c_n = 10 kNs/m^2,
     c_t = 0, k_n = 2.4 GN/m^2, k_t = 40 MN/m^2, alpha = 4 deg: mode 14 (pin 2nd y bending)
-    becomes unstable WITHOUT lock-in when mu exceeds 0.1106. This model (calibrated disc
-    modulus and contact radius, README) gives 0.1104; allowed: +-0.005."""
+    becomes unstable WITHOUT lock-in when mu exceeds 0.1106. This model gives 0.110373 on
+    this 81-point grid (linear interpolation of Re(lambda); 0.110382 on 801 points), 2.3e-4
+    below: the tolerance THESIS_TOL = 3e-4 and why the model differs are explained in
+    tests/test_energy.py (test_damped_case_sign_change_at_the_thesis_mu)."""
     m = AffineContactModel.from_system(fig55_system)
     und = replace(m, damping=np.zeros_like(m.damping))
     fixed = {"c_n": 10e3, "c_t": 0.0, "k_n": 2.4e9, "k_t": 40e6, "alpha": 4.0}
     tr = sweep(und, "mu", np.linspace(0.0, 0.2, 81), fixed=fixed, band_hz=BAND)
     first = tr.onsets[0]
     assert first.labels == ("pin bending_y 2",) and not first.with_lock_in
-    assert first.value == pytest.approx(0.1106, abs=0.005)
+    assert first.value == pytest.approx(THESIS_MU, abs=THESIS_TOL)
     f = tr.frequencies_hz[first.interval[1]]
     others = np.delete(f, first.tracks[0])
     assert np.min(np.abs(others - first.frequency_hz)) / first.frequency_hz > 0.01
-
-
-def test_fast_path_is_faster_than_naive(fig55_system):
-    """Loose guard on the speed (the benchmark measures it properly): a 15 x 15 map with one
-    worker at least 2x faster than the naive loop on the same grid."""
-    import time
-    kn, mu = np.linspace(0.0, 10e9, 15), np.linspace(0.0, 0.5, 15)
-    t0 = time.perf_counter()
-    stability_map(fig55_system, x=("k_n", kn), y=("mu", mu), track=False, workers=1)
-    t1 = time.perf_counter()
-    reference_map(fig55_system, x=("k_n", kn), y=("mu", mu))
-    t2 = time.perf_counter()
-    assert (t2 - t1) > 2 * (t1 - t0)
 
 
 @pytest.fixture
@@ -242,6 +246,7 @@ def no_eigensolver(monkeypatch):
     monkeypatch.setattr(linalg, "eig", boom)
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("kwargs, name, fragment", [
     (dict(x=("stiffness", [0.0, 1.0])), "x[0]", "unknown parameter"),
     (dict(x=("k_n", [2.0, 1.0])), "normal_stiffness_per_length", "strictly increasing"),
@@ -259,6 +264,8 @@ def no_eigensolver(monkeypatch):
     (dict(x=("k_n", None)), "x", "needs values"),
 ])
 def test_bad_inputs_are_refused_before_computation(fig55_system, no_eigensolver, kwargs, name, fragment):
+    """Documented interface: each bad argument is refused with its parameter name before any
+    eigensolver runs (the table above)."""
     args = dict(x=("k_n", [0.0, 1e9]), y=("mu", [0.0, 0.2]))
     args.update(kwargs)
     with pytest.raises(ParameterError) as exc:
@@ -266,7 +273,10 @@ def test_bad_inputs_are_refused_before_computation(fig55_system, no_eigensolver,
     assert exc.value.name == name and fragment in str(exc.value)
 
 
+@pytest.mark.validation
 def test_bad_models_are_refused(no_eigensolver):
+    """Documented interface: a singular mass matrix, and inclination or location changes on
+    a model without pin shapes, are refused by name."""
     with pytest.raises(ParameterError, match="mass_matrix.*non-singular"):
         AffineContactModel(np.diag([1.0, 0.0]), np.zeros((2, 2)), np.eye(2), [[0, 1], [1, 0]],
                            [[1, 0], [0, -1]], [1, 1], PARAMS0)

@@ -9,6 +9,7 @@ from brakesqueal.modal.beam import BeamSection, ClampSprings, _assemble, beam_mo
 RIGID = ClampSprings(axial=np.inf)
 
 
+@pytest.mark.validation
 def test_slender_cantilever_matches_euler_bernoulli():
     """Cantilever: f_k = (beta_k L)^2 / (2 pi L^2) sqrt(EI / rho A), beta_k L = 1.87510,
     4.69409, 7.85476 (e.g. Blevins, Formulas for Natural Frequency, Table 8-1). A slender
@@ -23,6 +24,7 @@ def test_slender_cantilever_matches_euler_bernoulli():
     np.testing.assert_allclose(fy, want, rtol=2e-3)
 
 
+@pytest.mark.validation
 def test_axial_and_torsion_of_a_clamped_free_rod():
     """Clamped-free rod: f = c / (4 L), c = sqrt(E / rho) (axial) or sqrt(G J / (rho I_p)) (torsion)."""
     sec = BeamSection(elements=200)
@@ -35,6 +37,7 @@ def test_axial_and_torsion_of_a_clamped_free_rod():
     assert m.frequencies_hz[fam == "torsion"][0] == pytest.approx(c_t / (4 * sec.length), rel=1e-4)
 
 
+@pytest.mark.validation
 def test_shear_lowers_the_thick_pin_second_mode():
     """The 13 x 13 x 155 mm pin (L/h ~ 12): Timoshenko is below Euler-Bernoulli, by about
     3-4 % for the second bending mode (shear + rotary inertia, e.g. Han, Benaroya & Wei,
@@ -48,6 +51,7 @@ def test_shear_lowers_the_thick_pin_second_mode():
     assert 0.95 < fy[1] / f_eb[1] < 0.98
 
 
+@pytest.mark.validation
 def test_shapes_are_mass_normalised():
     """Phi^T M Phi = I on the FE DOFs (carriage mass included)."""
     sec = BeamSection()
@@ -59,8 +63,9 @@ def test_shapes_are_mass_normalised():
     assert m.frequencies_hz[0] == 0.0  # free carriage: rigid-body axial mode
 
 
+@pytest.mark.calibration
 def test_clamp_calibration_on_measured_pairs():
-    """Sec. 7.2: z pair 256/2050 Hz is matched exactly; the y pair 390/2645 Hz lies outside
+    """Calibration targets of Sec. 7.2: z pair 256/2050 Hz is matched exactly; the y pair 390/2645 Hz lies outside
     what a spring-clamped 241 GPa Timoshenko pin can reach, so 2645 Hz (the squealing
     mode) is matched and the first mode misses by < 10 % (documented in the README)."""
     sec = BeamSection()
@@ -71,16 +76,24 @@ def test_clamp_calibration_on_measured_pairs():
     assert 0.0 < fy.misfit[0] < 0.10
 
 
-def test_pin_from_beam_modes_and_damping():
-    """13 modes below 20 kHz (the thesis' FE pin also had 13, Sec. 4.3); measured damping on
-    the calibrated modes (Sec. 7.2)."""
+@pytest.mark.validation
+def test_pin_from_beam_has_the_thesis_mode_count():
+    """13 modes below 20 kHz (the thesis' FE pin also had 13, Sec. 4.3; not a fitted number)."""
+    assert Pin.from_beam().n_modes == 13
+
+
+@pytest.mark.calibration
+def test_pin_from_beam_calibrated_modes_and_damping():
+    """The calibrated modes of the default pin: first z bending at 256 Hz (matched exactly),
+    second y bending at 2645 Hz (to 0.1 %, previous test), each with the damping measured on
+    it (Sec. 7.2: 4 % and 1 %)."""
     pin = Pin.from_beam()
-    assert pin.n_modes == 13
     by = {lab: (w / (2 * np.pi), z) for lab, w, z in zip(pin.labels, pin.omega, pin.zeta)}
     assert by["bending_z 1"][0] == pytest.approx(256.0, rel=1e-6) and by["bending_z 1"][1] == 0.04
     assert by["bending_y 2"][0] == pytest.approx(2645.0, rel=1e-3) and by["bending_y 2"][1] == 0.01
 
 
+@pytest.mark.validation
 def test_corner_contact_sees_the_tip_rotation():
     """Fig. 4.22-4.24: at the corner (eta = -w/2 for leaning) the axial shape picks up
     +(w/2) psi_v of the bending mode; on the neutral axis it does not."""
@@ -93,7 +106,10 @@ def test_corner_contact_sees_the_tip_rotation():
     assert corner[1] == pytest.approx(neutral[1], rel=1e-12)
 
 
+@pytest.mark.validation
 def test_bad_pin_inputs():
+    """Documented interface: zero length, an unreachable y pair and a contact without nodes
+    are refused by name."""
     with pytest.raises(ParameterError, match="pin.length"):
         BeamSection(length=0.0)
     with pytest.raises(ParameterError, match="pin.frequency_y2"):

@@ -35,6 +35,8 @@ from brakesqueal.modal.plate import AnnularPlate, plate_modes
 
 from _plate_fe import assemble, fe_plate_modes, graded_mesh
 
+pytestmark = pytest.mark.validation
+
 F_MAX = 20e3  # [Hz]
 N_EL = 70
 GRADING = 8.0
@@ -137,6 +139,8 @@ def test_fe_converges_from_above_at_fourth_order():
 
 @pytest.mark.parametrize("name", sorted(DISCS))
 def test_frequencies_match_fe(name):
+    """Every (n, m) mode below 20 kHz against the FE model within REL_TOL_FREQ (module
+    docstring), FE above exact (Rayleigh-Ritz), and lambda^2 = omega a^2 sqrt(rho h / D)."""
     modes = _exact(name)
     assert modes, "no modes found"
     worst = 0.0
@@ -247,6 +251,8 @@ BLEVINS_CF_BA05_NU03 = {0: 13.0, 1: 13.3, 2: 14.7, 3: 18.5}
 
 
 def test_literature_blevins_clamped_free_annulus_b_over_a_0p5():
+    """Blevins' lambda^2 for the clamped-free annulus b/a = 0.5, nu = 0.3 (table above), to
+    one unit in the last tabulated digit."""
     p = AnnularPlate(outer_radius=1.0, inner_radius=0.5, thickness=0.01, youngs_modulus=1e9,
                      density=1000.0, poisson_ratio=0.3)
     f_max = float(p.omega_from_lambda(np.sqrt(20.0))) / (2 * np.pi)

@@ -14,6 +14,8 @@ from brakesqueal.components.subsystem import StationarySubsystem
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 
+pytestmark = pytest.mark.validation
+
 A = 0.179
 RPM1800 = 1800 / 60 * 2 * np.pi  # [rad/s]
 
@@ -37,6 +39,7 @@ def _omega(disc, label):
 # validation ---------------------------------------------------------------------------
 @pytest.mark.parametrize("field", ["mass", "stiffness", "damping"])
 def test_negative_values_rejected_by_name(field):
+    """Documented interface: negative subsystem values refused by name."""
     kw = dict(mass=1.0, stiffness=1.0, damping=0.0, radius=A, angle=0.0)
     kw[field] = -1.0
     with pytest.raises(ParameterError, match=f"subsystem.{field}"):
@@ -44,6 +47,8 @@ def test_negative_values_rejected_by_name(field):
 
 
 def test_radius_off_disc_rejected(disc):
+    """Documented interface: a subsystem off the disc, a massless sprung subsystem and an
+    unknown model are refused by name."""
     with pytest.raises(ParameterError, match="subsystem.radius"):
         rs.rotor_stator_matrices(disc, StationarySubsystem(1.0, 1e9, 0.0, radius=0.2), 0.0)
     with pytest.raises(ParameterError, match="subsystem.radius"):
@@ -115,6 +120,9 @@ def test_nonrotating_stiff_subsystem_leaves_sine_modes(disc):
 
 
 def test_sweep_at_rest_keeps_sine_mode(disc, sub):
+    """At rest the subsystem at theta = 0 sits on a nodal line of the (6,0)s mode: its
+    frequency stays at the free disc's for every stiffness (Sec. 2.3.2); the sweep's first
+    row equals eigen at k = 0."""
     res = rs.stiffness_sweep(disc, sub, 0.0, [0.0, 1e9, 4e9], n=6)
     assert res.frequencies_hz.shape[0] == 3
     f6s = _omega(disc, "(6,0)s") / (2 * np.pi)

@@ -23,6 +23,9 @@ from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario, load_scenario
 from brakesqueal.study import parse_study, run_study
 
+import _reference as ref
+from test_energy import THESIS_MU, THESIS_TOL
+
 ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
 FILES = ["fig4_7_alpha_kn", "fig4_9_kn_mu", "fig4_10_mu_sweep", "fig4_11_kn_sweep", "fig4_13_kn_kt",
@@ -78,15 +81,21 @@ BAD = [
 ]
 
 
+@pytest.mark.validation
 @pytest.mark.parametrize("table,name,allowed", BAD, ids=[b[1] + ": " + b[2] for b in BAD])
 def test_bad_study_tables_are_refused_by_name(table, name, allowed):
+    """Documented interface: each bad [study] table (BAD) is refused with the key, the value
+    and what is allowed."""
     with pytest.raises(ParameterError) as exc:
         parse_study(table)
     msg = str(exc.value)
     assert msg.startswith(name) and allowed in msg, msg
 
 
+@pytest.mark.validation
 def test_aliases_and_spec():
+    """Parameter aliases resolve to the long names, ranges expand to linspace, the spec is
+    JSON and frozen."""
     spec = parse_study({**MAP, "band_hz": [2500, 3500], "fixed": {"alpha": 4, "k_t": 4e7}, "x_slices": [2.4e9],
                         "y_slices": [0.15]})
     assert spec.x.name == "normal_stiffness_per_length" and spec.y.name == "friction_coefficient"
@@ -98,7 +107,10 @@ def test_aliases_and_spec():
         spec.kind = "sweep"  # frozen
 
 
+@pytest.mark.validation
 def test_cli_bad_study_one_line_exit_2_nothing_written(tmp_path, capsys):
+    """Documented interface: exit 2, one line naming the key, no output folder; a file
+    without [study] is refused too."""
     text = (SCEN / "fig4_10_mu_sweep.toml").read_text().replace("x_range = [0.0, 0.5, 201]",
                                                                   "x_range = [0.5, 0.0, 201]")
     path = tmp_path / "bad.toml"
@@ -117,8 +129,12 @@ def test_cli_bad_study_one_line_exit_2_nothing_written(tmp_path, capsys):
 # --------------------------------------------------------------------------------------
 # the scenario files
 # --------------------------------------------------------------------------------------
+@pytest.mark.validation
 @pytest.mark.parametrize("name", FILES)
 def test_scenario_files_parse_with_the_thesis_values(name):
+    """The seven fig4_* files hold the parameters of the thesis' figures (Ch. 4 captions:
+    axes, ranges and fixed values, table inside) on the calibrated structure without
+    structural damping."""
     sc = _sc(name)
     spec = parse_study(sc.study)
     vals = study_mod.base_values(sc, spec)
@@ -165,7 +181,11 @@ def test_scenario_files_parse_with_the_thesis_values(name):
 # --------------------------------------------------------------------------------------
 # end to end
 # --------------------------------------------------------------------------------------
+@pytest.mark.validation
 def test_small_map_end_to_end(tmp_path, fig4_system):
+    """A 9 x 7 map end to end: the documented output files and summary keys, counts, the
+    lock-in slice of the (3,0)c disc and pin bending_y 2 modes (thesis Fig. 4.10), array
+    shapes in study.npz, no temporary folder."""
     sc = replace(_sc("fig4_9_kn_mu"), study={**MAP, "x_range": [0.0, 1e10, 9], "y_range": [0.0, 0.5, 7],
                                              "band_hz": [2500.0, 3500.0], "x_slices": [2.4e9], "y_slices": [0.15],
                                              "slice_count": 41})
@@ -200,6 +220,7 @@ def test_small_map_end_to_end(tmp_path, fig4_system):
         assert d["slice0.tracked"].shape[0] == 41
 
 
+@pytest.mark.validation
 def test_small_sweep_through_the_cli(tmp_path, capsys, monkeypatch, fig4_system):
     """`brakesqueal study` end to end (the system build is replaced by the session's
     system: same structure; every contact parameter still comes from the file)."""
@@ -221,7 +242,11 @@ def test_small_sweep_through_the_cli(tmp_path, capsys, monkeypatch, fig4_system)
         assert d["corner.eigenvalues"].shape[0] == 41 and d["neutral_axis.tracked"].shape[0] == 41
 
 
+@pytest.mark.validation
 def test_nothing_left_on_failure_and_old_result_kept(tmp_path, monkeypatch, fig4_system):
+    """Atomic output: a failing plot leaves no folder, an earlier result survives a failed
+    re-run, foreign folders and systems of another geometry are refused before anything
+    runs."""
     sc = replace(_sc("fig4_10_mu_sweep"), study=dict(SWEEP))
     out = tmp_path / "o"
 
@@ -255,21 +280,36 @@ def test_nothing_left_on_failure_and_old_result_kept(tmp_path, monkeypatch, fig4
 # --------------------------------------------------------------------------------------
 # thesis results
 # --------------------------------------------------------------------------------------
-def test_fig4_14_onset_without_lock_in(tmp_path, fig4_system):
+@pytest.fixture(scope="module")
+def fig4_14(tmp_path_factory, fig4_system):
+    out = tmp_path_factory.mktemp("fig4_14") / "o"
+    return run_study(_sc("fig4_14_damping"), out, system=fig4_system, plots=False)["results"][0]
+
+
+@pytest.mark.validation
+def test_fig4_14_onset_without_lock_in(fig4_14):
     """Thesis Sec. 4.3.4 / 4.4.2.2: with c_n = 10 kNs/m^2 the mode dominated by the pin's
-    2nd y-bending becomes unstable without lock-in, at mu = 0.1106 (model: 0.1104)."""
-    s = run_study(_sc("fig4_14_damping"), tmp_path / "o", system=fig4_system, plots=False)
-    r = s["results"][0]
+    2nd y-bending becomes unstable without lock-in, at mu = 0.1106. This model: 0.110373
+    (201 points, interpolated), 2.3e-4 below; THESIS_TOL = 3e-4 and why the model differs:
+    tests/test_energy.py (test_damped_case_sign_change_at_the_thesis_mu)."""
+    r = fig4_14
     assert not r["lock_ins"]
     ons = r["onsets_without_lock_in"]
     assert len(ons) == 1
     e = ons[0]
-    assert 0.09 < e["value"] < 0.13 and e["with_lock_in"] is False
+    assert e["value"] == pytest.approx(THESIS_MU, abs=THESIS_TOL) and e["with_lock_in"] is False
     assert e["modes"][0]["components"][0]["name"] == "pin bending_y 2"
     assert r["unstable_ranges"][0]["from"] == pytest.approx(e["value"])
     assert 2600 < e["frequency_hz"] < 2750
 
 
+@pytest.mark.regression
+def test_fig4_14_onset_regression(fig4_14):
+    """The model's onset mu of Fig. 4.14: 0.1103731 (regression value study.fig4_14.onset_mu)."""
+    assert fig4_14["onsets_without_lock_in"][0]["value"] == ref.approx("study.fig4_14.onset_mu")
+
+
+@pytest.mark.validation
 def test_fig4_10_lock_in(tmp_path, fig4_system):
     """Thesis Sec. 4.3.2, Fig. 4.10: undamped, k_n = 2.4 GN/m^2 - the pin's 2nd y-bending
     locks into the disc's 3ND cosine mode (model: mu = 0.150); stable before it."""
@@ -285,6 +325,7 @@ def test_fig4_10_lock_in(tmp_path, fig4_system):
     assert math.isclose(s["parameters"]["normal_stiffness_per_length"], 2.4e9)
 
 
+@pytest.mark.validation
 def test_fig4_23_neutral_axis_squeals_only_digging(tmp_path, fig4_system):
     """Thesis Sec. 4.4.3: contact on the neutral axis - squeal only in digging positions
     (alpha < 0); at the corner both leaning and digging."""

@@ -21,6 +21,8 @@ from brakesqueal.errors import ParameterError
 from brakesqueal.modal.data import ModalData
 from brakesqueal.modal.uff import read_uff, write_uff
 
+pytestmark = pytest.mark.validation
+
 RTOL_E13_5 = 5e-6  # relative rounding bound of the 6E13.5 format (see module docstring)
 
 
@@ -43,6 +45,8 @@ def _synthetic() -> ModalData:
 
 
 def test_round_trip(tmp_path):
+    """write_uff then read_uff: ids and coordinates exactly, the 6-digit fields to
+    RTOL_E13_5 (module docstring)."""
     data = _synthetic()
     path = tmp_path / "disc.uff"
     write_uff(path, data)
@@ -126,6 +130,7 @@ def test_six_dof_set_uses_translations(tmp_path):
 
 
 def test_55_node_missing_from_2411(tmp_path):
+    """A dataset 55 node missing from dataset 2411 is refused, naming the file and the node."""
     path = tmp_path / "bad.uff"
     _foreign(path, [10, 20, 30, 40], 1.0)
     with pytest.raises(ParameterError, match="2411") as exc:
@@ -134,6 +139,7 @@ def test_55_node_missing_from_2411(tmp_path):
 
 
 def test_missing_file(tmp_path):
+    """Documented interface: a missing file is refused with its path."""
     path = tmp_path / "nope.uff"
     with pytest.raises(ParameterError) as exc:
         read_uff(path)
@@ -141,6 +147,7 @@ def test_missing_file(tmp_path):
 
 
 def test_file_with_only_2411(tmp_path):
+    """A file without dataset 55 is refused with its path."""
     path = tmp_path / "nodes_only.uff"
     one = np.ones(2, int)
     pyuff.UFF(str(path)).write_sets(pyuff.prepare_2411(
@@ -152,6 +159,8 @@ def test_file_with_only_2411(tmp_path):
 
 
 def test_write_to_missing_folder(tmp_path):
+    """Documented interface: writing into a missing folder is refused and nothing is
+    created."""
     path = tmp_path / "no_such_dir" / "disc.uff"
     with pytest.raises(ParameterError, match="does not exist") as exc:
         write_uff(path, _synthetic())
@@ -160,6 +169,8 @@ def test_write_to_missing_folder(tmp_path):
 
 
 def test_write_to_unwritable_folder(tmp_path, monkeypatch):
+    """Documented interface: an unwritable folder is refused with the target path and
+    nothing is left."""
     folder = tmp_path / "readonly"
     folder.mkdir()
     folder.chmod(0o555)

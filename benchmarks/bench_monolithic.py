@@ -16,7 +16,7 @@ wall-time budget, so a run that is too slow stops cleanly and reports how far it
 RHS calls are counted by a wrapper (this includes finite-difference Jacobian calls,
 which solve_ivp's nfev leaves out for BDF/Radau but LSODA's counter includes).
 
-    /work/main/.venv/bin/python benchmarks/bench_monolithic.py [--quick] [--budget S]
+    .venv/bin/python benchmarks/bench_monolithic.py [--quick] [--budget S]
 """
 from __future__ import annotations
 

@@ -23,10 +23,13 @@ each for the default model and for the thesis' Case B parameters (alpha 4 deg, k
 40 MN/m^2, all damping zero, on the same disc and pin), where lock-in and lock-out are
 the exact coalescences of the undamped model.
 
-    /work/main/.venv/bin/python benchmarks/bench_stability_map.py [--out DIR] [--naive-points N]
+    .venv/bin/python benchmarks/bench_stability_map.py [--out DIR] [--naive-points N]
 
-The last line is ``RESULT map_wall_s=... naive_wall_s=... speedup=... points=3721
-identical_unstable_sets=True|False``.
+The last line is ``RESULT map_wall_s=... naive_wall_s=... speedup=...
+eigenvalues_only_wall_s=... speedup_eigenvalues_only=... points=3721
+identical_unstable_sets=True|False``. ``speedup_eigenvalues_only`` (track=False against the
+naive loop) is the ratio the test suite no longer times (a wall-clock race in a shared test
+run proves nothing): ``--n 15 --workers 1`` gives the 15 x 15, one-worker case.
 """
 from __future__ import annotations
 
@@ -279,6 +282,7 @@ def main(argv=None):
             print("    " + line)
     print(f"  plots: {out}")
     print(f"RESULT map_wall_s={map_wall:.3f} naive_wall_s={naive_wall:.3f} speedup={naive_wall / map_wall:.2f} "
+          f"eigenvalues_only_wall_s={eig_wall:.3f} speedup_eigenvalues_only={naive_wall / eig_wall:.2f} "
           f"points={P} identical_unstable_sets={identical}")
 
 

@@ -92,6 +92,7 @@ def test_pin_slave_start_values_are_the_component_defaults():
 @pytest.mark.validation
 def test_contact_slave_start_values_are_the_component_defaults():
     s = _slave("contact_fmu", "FrictionInterface", "contact")
+    checked = 0
     for key, value in CONTACT.items():
         if key == "friction":
             assert _start(s, "friction_law") == value.name
@@ -99,9 +100,11 @@ def test_contact_slave_start_values_are_the_component_defaults():
         if key == "nodes":
             assert s.nodes == value
             continue
-        if key == "location":  # where the nodes sit on the pin: a BrakePin parameter (tested there)
-            continue
+        if key == "location" or not hasattr(s, key):  # location: a BrakePin parameter (tested there);
+            continue  # a field the FMU does not expose has no start value here
         assert _start(s, key) == value, key
+        checked += 1
+    assert checked >= 7  # radius, the four stiffness / damping values, inclination, reference speed
     assert _start(s, "face_length") == BEAM["depth"]
     assert s.unit is None and not s._check_parameters()
     assert s.unit.contact.friction == ThesisFriction()  # the written-out parameters are the law's defaults

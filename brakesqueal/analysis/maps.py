@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from .._threads import blas_threads
 from ..errors import ParameterError
 from . import tracking as _tr
 from .affine import (_LOCATIONS, ALIASES, PARAMETERS, AffineContactModel, _as_model,  # noqa: F401
@@ -108,6 +109,7 @@ def _workers(workers):
     return workers
 
 
+@blas_threads()  # many small eigenproblems: one BLAS thread each (brakesqueal._threads)
 def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz=None, *,
                   speed: float | None = None, track: bool = True, workers: int | None = None,
                   growth_rtol: float = DEFAULT_GROWTH_RTOL, chunk: int = 128,

@@ -46,6 +46,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .._linalg import mac
+from .._threads import blas_threads
 from ..errors import ParameterError
 
 __all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "track_states", "follow_mode",
@@ -120,6 +121,7 @@ def _follow_step(modes, x_from, lam_from, phi_from, x_to, depth, mac_min, ambigu
     path.append((x_to, lam[best], vec[:, best], float(macs[best])))
 
 
+@blas_threads()  # the modes callback solves many small eigenproblems (brakesqueal._threads)
 def follow_mode(modes, values, eigenvalue, vector, *, mac_min: float = 0.9, ambiguity: float = 0.05,
                 max_refine: int = 8, keep_refined: bool = False) -> list:
     """Follow one mode (``eigenvalue``, displacement ``vector`` at values[0]) over the

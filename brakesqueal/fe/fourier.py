@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError
 from .geometry import Material, Section
 
@@ -163,6 +164,7 @@ class SectionModes:
         return np.where(self.order == 0, 1, 2)
 
 
+@blas_threads()  # one small dense eigh per Fourier order (brakesqueal._threads)
 def solve_fourier(section: Section, material: Material, n_modes: int | None = None,
                   max_frequency: float | None = None, max_order: int = 60) -> SectionModes:
     """The first ``n_modes`` distinct modes (pairs counted once, as Tables 3.1-3.4) and/or all

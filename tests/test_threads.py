@@ -48,11 +48,12 @@ def test_environment_overrides(monkeypatch):
 
 @pytest.mark.validation
 def test_entry_points_are_wrapped():
-    """The map / sweep, mode following, FE Fourier and monolithic entry points run under
+    """The map / sweep, mode following, FE (Fourier and 3D) and monolithic entry points run under
     blas_threads (the decorator leaves ``__wrapped__``)."""
     from brakesqueal.analysis.maps import stability_map
     from brakesqueal.analysis.tracking import follow_mode
     from brakesqueal.assembly.monolithic import simulate
     from brakesqueal.fe.fourier import solve_fourier
-    for fn in (stability_map, follow_mode, solve_fourier, simulate):
+    from brakesqueal.fe.solid import solve_solid
+    for fn in (stability_map, follow_mode, solve_fourier, solve_solid, simulate):
         assert hasattr(fn, "__wrapped__"), fn.__name__

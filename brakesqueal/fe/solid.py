@@ -23,6 +23,7 @@ from skfem import Basis, BilinearForm, ElementHexS2, ElementVector, MeshHex1, Me
 from skfem.helpers import dot
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
+from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError, check_positive
 from .geometry import Material, Section
 
@@ -173,6 +174,7 @@ def pin_model(pin: PinModel = PinModel()) -> SolidModel:
     return _assemble(mesh, pin.material, rule)
 
 
+@blas_threads()  # SuperLU's small dense supernode blocks, ARPACK's vector work (brakesqueal._threads)
 def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0) -> SolidModes:
     """Lowest ``n_modes`` eigenpairs by shift-invert about -(2 pi sigma_hz)^2 (plain path:
     scipy's default SuperLU factorisation inside eigsh)."""

@@ -1,4 +1,4 @@
-"""Build the five FMUs from ``python_slaves/`` with pythonfmu (``brakesqueal build-fmus``).
+"""Build the FMUs from ``python_slaves/`` with pythonfmu (``brakesqueal build-fmus``).
 
 Each FMU bundles its slave module, the common plumbing ``python_slaves/_fmi2.py`` and the
 ``brakesqueal`` package in its resources, so it runs wherever Python 3 with numpy and scipy
@@ -19,11 +19,14 @@ import brakesqueal
 
 from ..errors import ParameterError
 
-__all__ = ["FMU_SLAVES", "slaves_dir", "build_fmus", "fmu_paths", "is_stale"]
+__all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "build_fmus", "fmu_paths", "is_stale"]
 
-# model identifier -> slave script (python_slaves/)
+# model identifier -> slave script (python_slaves/): the rig's component FMUs, and the
+# vehicle-level brake with its braking-stop vehicle (issue 13); all are built together
 FMU_SLAVES = {"BrakeDisc": "disc_fmu.py", "BrakePin": "pin_fmu.py", "FrictionInterface": "contact_fmu.py",
               "RigDrive": "drive_fmu.py", "LaserVibrometer": "ldv_fmu.py"}
+VEHICLE_SLAVES = {"PinOnDiscBrake": "brake_fmu.py", "BrakeVehicle": "vehicle_fmu.py"}
+ALL_SLAVES = {**FMU_SLAVES, **VEHICLE_SLAVES}
 _STAMP = ".build-stamp.json"
 _OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True,
             "canHandleVariableCommunicationStepSize": True, "needsExecutionTool": True}
@@ -55,7 +58,7 @@ def _source_hash() -> str:
 
 def fmu_paths(out_dir: str | os.PathLike = "fmus") -> dict[str, Path]:
     """model identifier -> path of its FMU in ``out_dir``."""
-    return {k: Path(out_dir) / f"{k}.fmu" for k in FMU_SLAVES}
+    return {k: Path(out_dir) / f"{k}.fmu" for k in ALL_SLAVES}
 
 
 def is_stale(out_dir: str | os.PathLike = "fmus") -> bool:
@@ -88,11 +91,11 @@ def build_fmus(out_dir: str | os.PathLike = "fmus", force: bool = False) -> dict
         staged = tmp / "pkg" / "brakesqueal"
         shutil.copytree(pkg, staged, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
         built = {}
-        for ident, script in FMU_SLAVES.items():
+        for ident, script in ALL_SLAVES.items():
             built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp / f"{ident}.fmu",
                                                 project_files=[src / "_fmi2.py", staged], **_OPTIONS)
             install_wrapper(built[ident], ident)  # fmi2Error (not fatal) on invalid parameters
         for ident, path in built.items():
             os.replace(path, out / f"{ident}.fmu")
-        (out / _STAMP).write_text(json.dumps({"sources_sha256": digest, "fmus": sorted(FMU_SLAVES)}, indent=2))
+        (out / _STAMP).write_text(json.dumps({"sources_sha256": digest, "fmus": sorted(ALL_SLAVES)}, indent=2))
     return fmu_paths(out)

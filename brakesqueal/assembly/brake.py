@@ -1,0 +1,200 @@
+"""The whole pin-on-disc brake as one unit with a slow interface (the ``PinOnDiscBrake`` FMU).
+
+Between two communication points the nonlinear model (eq. 5.3, unilateral contact) is
+advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled every
+``sample_interval``; the interface gives what a vehicle model needs:
+
+* friction torque on the disc, T = sum_h mu_h P~_h r_h (positive: opposing a positive
+  rotation), mean over the step's samples [N m];
+* squeal: vibration level = RMS of the disc out-of-plane velocity at the contact centre over
+  the step [m/s] (and in dB re 1e-9 m/s), flag = level above ``squeal_threshold``; squeal
+  frequency = mean period between upward zero crossings (with hysteresis at +-0.5 RMS,
+  linear interpolation) over a sliding window of ``window`` seconds of samples [Hz];
+* contact loss: any node out of contact at a sample of the step, and the fraction of samples.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError, check_positive
+from .pin_on_disc import PinOnDisc
+from .stepper import PinOnDiscStepper, StepperOptions
+
+__all__ = ["BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE"]
+
+VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
+
+
+@dataclass(frozen=True)
+class BrakeOptions:
+    """Internal settings of the brake unit."""
+
+    max_step: float = 1e-5  # largest internal step [s]
+    rtol: float = 0.1  # relative tolerance of the internal step control (StepperOptions.rtol)
+    sample_interval: float = 1e-5  # internal samples for level, torque, frequency [s]
+    window: float = 0.04  # sliding window of the squeal frequency [s]
+    squeal_threshold: float = 1e-3  # RMS disc velocity above which the brake squeals [m/s]
+    initial_state: str = "rest"  # 'rest': static equilibrium (Sec. 5.4.1); 'sliding': steady sliding
+
+    def __post_init__(self):
+        check_positive("max_step", self.max_step, "s")
+        check_positive("rtol", self.rtol)
+        check_positive("sample_interval", self.sample_interval, "s")
+        check_positive("window", self.window, "s")
+        check_positive("squeal_threshold", self.squeal_threshold, "m/s")
+        if self.window < 10 * self.sample_interval:
+            raise ParameterError("window", self.window, f"must hold >= 10 samples of {self.sample_interval} s")
+        if self.initial_state not in ("rest", "sliding"):
+            raise ParameterError("initial_state", self.initial_state, "must be 'rest' or 'sliding'")
+
+
+@dataclass(frozen=True)
+class BrakeOutputs:
+    """Interface values after one step."""
+
+    friction_torque: float  # [N m], mean over the step
+    normal_force: float  # sum of nodal P~ at the end of the step [N]
+    friction_force: float  # sum of nodal mu P~ at the end of the step [N]
+    friction_coefficient: float  # at the contact centre, end of step [-]
+    relative_velocity: float  # sliding velocity at the contact centre, end of step [m/s]
+    vibration_level: float  # RMS disc out-of-plane velocity at the contact over the step [m/s]
+    vibration_level_db: float  # 20 log10(level / 1e-9 m/s) [dB]
+    squeal: bool
+    squeal_frequency: float  # [Hz], 0 when the window has no clear oscillation
+    contact_loss: bool
+    contact_loss_fraction: float  # samples of the step with a node out of contact [-]
+    disc_normal_velocity: float  # at the contact centre, end of step [m/s]
+    internal_steps: int  # accepted internal steps since the start
+
+
+def crossing_frequency(x: np.ndarray, dt: float) -> float:
+    """Mean frequency of a sampled oscillation [Hz] from its upward zero crossings
+    (mean removed); a crossing counts only after the signal has been below -a and before
+    it reaches +a (a = 0.5 RMS), so harmonics and noise do not add crossings; crossing
+    times by linear interpolation. 0 if fewer than three crossings."""
+    x = np.asarray(x, float) - np.mean(x)
+    a = 0.5 * np.sqrt(np.mean(x * x))
+    if not a > 0:
+        return 0.0
+    up = np.flatnonzero((x[:-1] < a) & (x[1:] >= a)) + 1  # reaching +a
+    down = np.flatnonzero((x[:-1] > -a) & (x[1:] <= -a)) + 1  # reaching -a
+    events = np.concatenate([up, down])
+    kinds = np.concatenate([np.ones(up.size, bool), np.zeros(down.size, bool)])
+    order = np.argsort(events, kind="stable")
+    events, kinds = events[order], kinds[order]
+    armed = kinds[1:] & ~kinds[:-1]  # an up event right after a down event
+    ups = events[1:][armed]
+    zc = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))  # x[k] < 0 <= x[k+1]
+    j = np.searchsorted(zc, ups, side="right") - 1  # last zero crossing before each counted up event
+    k = zc[j[j >= 0]]
+    if k.size < 3:
+        return 0.0
+    tc = (k + x[k] / (x[k] - x[k + 1])) * dt
+    return float((k.size - 1) / (tc[-1] - tc[0]))
+
+
+class BrakeUnit:
+    """The pin-on-disc brake advanced by communication steps (multiples of the sample interval).
+
+    ``step(h, speed, speed_rate, load, load_rate)``: Omega and N linear over the step from
+    the given values at its start with the given rates [rad/s^2, N/s]."""
+
+    def __init__(self, system: PinOnDisc, options: BrakeOptions = BrakeOptions(), speed: float = 0.0,
+                 load: float | None = None, friction_scale: float = 1.0):
+        self.system, self.options = system, options
+        o = options
+        h0 = PinOnDiscStepper.step_for(o.sample_interval, o.max_step)
+        self.stepper = PinOnDiscStepper(system, StepperOptions(max_step=o.max_step, rtol=o.rtol), h0=h0, speed=speed,
+                                        friction_scale=friction_scale)
+        load = system.static_load if load is None else float(load)
+        self.stepper.set_state(self.initial_state(speed, load), 0.0, speed=speed, load=load, angle=0.0)
+        self.window = np.zeros(int(round(o.window / o.sample_interval)))
+        self.filled = 0  # valid samples in the window
+        s, c = system, system.centre
+        self._vn_row = np.concatenate([s.phi_dn[c], np.zeros(s.n - s.nd)])
+        self.outputs = self._outputs(self.stepper.x[None, :], speed)
+
+    def initial_state(self, speed: float, load: float) -> np.ndarray:
+        """[q, q'] at the start: the static equilibrium under ``load`` (linear in N), or the
+        steady sliding equilibrium of :meth:`PinOnDisc.sliding_initial_state`."""
+        s = self.system
+        if self.options.initial_state == "sliding":
+            x = s.sliding_initial_state()
+        else:
+            x = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
+        if s.static_load != 0.0:
+            x = x * (load / s.static_load)
+        return x
+
+    @property
+    def friction_scale(self) -> float:
+        return float(self.stepper.model.friction_scale)
+
+    @friction_scale.setter
+    def friction_scale(self, value: float) -> None:
+        self.stepper.model.friction_scale = float(value)
+
+    def step(self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None,
+             load_rate: float = 0.0) -> BrakeOutputs:
+        """Advance by h [s]; returns (and keeps in ``outputs``) the interface values."""
+        ds = self.options.sample_interval
+        k = int(round(h / ds))
+        if k < 1 or abs(k * ds - h) > 1e-9 * h:
+            raise ParameterError("communication step", h,
+                                 f"must be a positive multiple of sample_interval = {ds:g} s")
+        st = self.stepper
+        load = st.load if load is None else float(load)
+        tau = np.arange(k + 1) * ds
+        speeds = speed + speed_rate * tau
+        loads = load + load_rate * tau
+        angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
+        X = st.run(ds, speeds, loads, angles)
+        self.outputs = self._outputs(X, speeds[1:])
+        return self.outputs
+
+    def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:
+        s, n = self.system, self.system.n
+        speeds = np.broadcast_to(np.asarray(speeds, float), (X.shape[0],))
+        q, qd = X[:, :n], X[:, n:]
+        Pt, _, mu, vrel, _ = s.force_law.forces(speeds[:, None], q @ s.Wn.T, qd @ s.Wn.T, q @ s.Vt.T, qd @ s.Vt.T)
+        mu = self.friction_scale * mu
+        torque = (mu * Pt) @ s.radii
+        vn = qd @ self._vn_row
+        self._push(vn)
+        level = float(np.sqrt(np.mean(vn * vn)))
+        lost = np.any(Pt <= 0.0, axis=1)  # a node out of contact (unilateral) or in tension (bilateral)
+        c = s.centre
+        w = self.window[self.window.size - self.filled:]
+        return BrakeOutputs(
+            friction_torque=float(np.mean(torque)), normal_force=float(Pt[-1].sum()),
+            friction_force=float((mu[-1] * Pt[-1]).sum()), friction_coefficient=float(mu[-1, c]),
+            relative_velocity=float(vrel[-1, c]), vibration_level=level,
+            vibration_level_db=float(20 * np.log10(max(level, 1e-3 * VELOCITY_REFERENCE) / VELOCITY_REFERENCE)),
+            squeal=bool(level > self.options.squeal_threshold),
+            squeal_frequency=crossing_frequency(w, self.options.sample_interval) if w.size >= 10 else 0.0,
+            contact_loss=bool(np.any(lost)), contact_loss_fraction=float(np.mean(lost)),
+            disc_normal_velocity=float(vn[-1]), internal_steps=self.stepper.stats["steps"])
+
+    def _push(self, v: np.ndarray) -> None:
+        m = self.window.size
+        if v.size >= m:
+            self.window[:] = v[-m:]
+        else:
+            self.window[:-v.size] = self.window[v.size:]
+            self.window[-v.size:] = v
+        self.filled = min(m, self.filled + v.size)
+
+    # state ------------------------------------------------------------------------------
+    def get_state(self) -> dict:
+        """Stepper bytes (hex), the window and the outputs: everything a rollback needs."""
+        return {"stepper": self.stepper.get_state().hex(), "window": self.window.copy(), "filled": self.filled,
+                "outputs": dict(self.outputs.__dict__), "friction_scale": self.friction_scale}
+
+    def restore(self, state: dict) -> None:
+        self.stepper.restore(bytes.fromhex(state["stepper"]))
+        self.window[:] = np.asarray(state["window"], float)
+        self.filled = int(state["filled"])
+        self.friction_scale = float(state["friction_scale"])
+        self.outputs = BrakeOutputs(**state["outputs"])

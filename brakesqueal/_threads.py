@@ -11,15 +11,20 @@ for a core that another process holds: with one busy process on this 2-core mach
 or a decorated call, and restores them after. Its default is 1. The environment variable
 ``BRAKESQUEAL_BLAS_THREADS`` overrides every call: an integer >= 1, or ``default`` to leave
 the pools as BLAS set them (e.g. on an idle many-core machine with large problems).
+Without ``threadpoolctl`` (a dependency of the package, but an FMU's host Python needs only
+numpy and scipy) the limit is skipped.
 """
 from __future__ import annotations
 
 import contextlib
 import os
 
-from threadpoolctl import threadpool_limits
-
 from .errors import ParameterError
+
+try:
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover - an FMU host without threadpoolctl: pools left as they are
+    threadpool_limits = None
 
 __all__ = ["blas_threads", "blas_thread_limit", "ENV_VAR"]
 
@@ -49,7 +54,7 @@ def blas_threads(n: int = 1):
     """Run the block (or, as ``@blas_threads()``, the decorated function) with at most ``n``
     BLAS threads (environment override: module docstring)."""
     limit = blas_thread_limit(n)
-    if limit is None:
+    if limit is None or threadpool_limits is None:
         yield
         return
     with threadpool_limits(limits=limit, user_api="blas"):

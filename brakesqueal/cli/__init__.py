@@ -23,7 +23,7 @@ from typing import Callable
 
 from ..errors import BrakeSquealError
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
-                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_study)
+                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
 
 __all__ = ["main", "parser", "Command", "COMMANDS"]
 
@@ -115,6 +115,12 @@ def _args_export_ssp(p) -> None:
     _fmu_folder(p)
 
 
+def _args_stop(p) -> None:
+    _file_out(p, "output folder")
+    _fmu_folder(p)
+    _quiet(p, "no progress lines")
+
+
 def _args_fe_modes(p) -> None:
     p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
     p.add_argument("--out", required=True)
@@ -149,6 +155,8 @@ COMMANDS = (
             "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, cmd_cosim),
     Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
             cmd_export_ssp),
+    Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
+            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
     Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, cmd_fe_modes),

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_modes", "cmd_export", "cmd_linearize",
-           "cmd_cea", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes"]
+           "cmd_cea", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
 
 
 def cmd_run(args) -> int:
@@ -317,5 +317,18 @@ def cmd_fe_modes(args) -> int:
 
     summary = run_fe_modes(args.model, args.out)
     print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})
+    print(f"results in {args.out}")
+    return 0
+
+
+def cmd_stop(args) -> int:
+    from ..studies.stop import load_stop, run_stop_to
+
+    sc, vehicle = load_stop(args.file)
+    s = run_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
+    for k in ("stop_time_s", "squeal_start_time_s", "squeal_start_speed_rpm", "squeal_in_contact_start_speed_rpm",
+              "contact_loss_last_speed_rpm", "squeal_frequency_min_hz", "squeal_frequency_max_hz", "realtime_factor",
+              "brake_wall_s", "process_cpu_s"):
+        print(f"  {k:36s} {s[k]}")
     print(f"results in {args.out}")
     return 0

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from brakesqueal.scenario import load_scenario
+from brakesqueal.studies.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 TIERS = ("validation", "calibration", "regression", "conformance")

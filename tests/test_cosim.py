@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from brakesqueal.assembly.linear import linear_model
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
-from brakesqueal.components.units import (DiscUnit, FrictionInterfaceUnit, LinearModalUnit, PinUnit,
+from brakesqueal.components.blocks import (DiscUnit, FrictionInterfaceUnit, LinearModalUnit, PinUnit,
                                           foh_discretisation)
 from brakesqueal.cosim.build import build_fmus, slaves_dir
 from brakesqueal.cosim.linearize import linear_model_from_fmus, static_state

@@ -18,9 +18,7 @@ Layers, lowest first; a module may import its own layer and the layers below it 
 How it is checked: every ``import`` and ``from ... import`` of every module (parsed with
 :mod:`ast`, including imports inside functions, which still make an arrow) is resolved to a
 module of the package; imports under ``if TYPE_CHECKING:`` are type hints, not arrows
-(cosim takes a scenario object for its settings and says so there). Modules that only alias
-a moved module (``sys.modules[__name__] = ...``, kept while others' files use the old path)
-are listed in ``ALIASES`` and must stay exactly that list.
+(cosim takes a scenario object for its settings and says so there).
 """
 from __future__ import annotations
 
@@ -33,24 +31,6 @@ ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
 RANK = {"base": 0, "modal": 1, "fe": 1, "components": 2, "assembly": 3, "analysis": 4, "cosim": 4,
         "reports": 5, "studies": 6, "cli": 7}
-
-#: old locations left as aliases of the moved modules (issue 17 item 3) while files of
-#: other work in progress still import them; each is ``sys.modules[__name__] = <new module>``
-ALIASES = {
-    "brakesqueal.scenario": "brakesqueal.studies.scenario",
-    "brakesqueal.runner": "brakesqueal.studies.runner",
-    "brakesqueal.study": "brakesqueal.studies.study",
-    "brakesqueal.study_spec": "brakesqueal.studies.study_spec",
-    "brakesqueal.study_summary": "brakesqueal.studies.study_summary",
-    "brakesqueal.plots": "brakesqueal.reports.plots",
-    "brakesqueal.study_plots": "brakesqueal.reports.study_plots",
-    "brakesqueal.rotor_stator_report": "brakesqueal.reports.rotor_stator",
-    "brakesqueal.analysis.energy_plots": "brakesqueal.reports.energy_plots",
-    "brakesqueal.analysis.identify_plots": "brakesqueal.reports.identify_plots",
-    "brakesqueal.fe.plots": "brakesqueal.reports.fe_plots",
-    "brakesqueal.fe.report": "brakesqueal.studies.fe_report",
-    "brakesqueal.components.units": "brakesqueal.components.blocks",
-}
 
 #: known upward arrows, each with the reason it is still there; the test fails when one
 #: disappears (remove it here) or a new one appears
@@ -75,7 +55,6 @@ MODULES = {_module_name(p): p for p in ROOT.rglob("*.py") if "__pycache__" not i
 
 
 def _layer(module: str) -> str:
-    module = ALIASES.get(module, module)
     parts = module.split(".")
     return parts[1] if len(parts) > 2 or (len(parts) == 2 and parts[1] in RANK and parts[1] != "base") else "base"
 
@@ -157,25 +136,22 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def _upward(graph: dict[str, set[str]]) -> set[tuple[str, str]]:
     bad = set()
     for src, deps in graph.items():
-        if src in ALIASES or src == "brakesqueal":
+        if src == "brakesqueal":
             continue
         for dst in deps:
             if dst == "brakesqueal":
                 continue
             ls, ld = _layer(src), _layer(dst)
             if RANK[ld] > RANK[ls] or (RANK[ld] == RANK[ls] and ls != ld and {ls, ld} != {"modal", "fe"}):
-                bad.add((src, ALIASES.get(dst, dst)))
+                bad.add((src, dst))
     return bad
 
 
 @pytest.mark.conformance
 def test_import_graph_has_no_cycle():
-    """No set of modules imports itself round in a circle (aliases resolved to their
-    target), except the cycles listed in KNOWN_CYCLES."""
-    graph = import_graph()
-    resolved = {ALIASES.get(m, m): {ALIASES.get(d, d) for d in deps} - {ALIASES.get(m, m)}
-                for m, deps in graph.items() if m not in ALIASES}
-    assert {tuple(c) for c in _cycles(resolved)} == set(KNOWN_CYCLES)
+    """No set of modules imports itself round in a circle, except the cycles listed in
+    KNOWN_CYCLES."""
+    assert {tuple(c) for c in _cycles(import_graph())} == set(KNOWN_CYCLES)
 
 
 @pytest.mark.conformance
@@ -183,17 +159,6 @@ def test_no_upward_arrow():
     """Every import points to the module's own layer or one below it (module docstring),
     except the arrows listed in KNOWN_UPWARD."""
     assert _upward(import_graph()) == set(KNOWN_UPWARD)
-
-
-@pytest.mark.conformance
-def test_aliases_only_alias():
-    """Each old location in ALIASES holds nothing but the alias of its new module."""
-    for old, new in ALIASES.items():
-        src = MODULES[old].read_text()
-        tree = ast.parse(src)
-        body = [n for n in tree.body if not (isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant))]
-        assert len(body) == 3 and "sys.modules[__name__] = _moved" in src, old
-        assert new.rsplit(".", 1)[1] in ast.unparse(body[1]), old
 
 
 @pytest.mark.conformance

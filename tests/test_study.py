@@ -1,4 +1,4 @@
-"""Parameter studies from a scenario's [study] table (brakesqueal.study, thesis Ch. 4).
+"""Parameter studies from a scenario's [study] table (brakesqueal.studies.study, thesis Ch. 4).
 
 Validation by name, the seven fig4_* scenario files, small maps and sweeps end to end
 (atomic output folder), and two thesis results: the onset of instability WITHOUT lock-in
@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brakesqueal import study as study_mod
+from brakesqueal.studies import study as study_mod
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import Scenario, load_scenario
-from brakesqueal.study import parse_study, run_study
+from brakesqueal.studies.scenario import Scenario, load_scenario
+from brakesqueal.studies.study import parse_study, run_study
 
 import _reference as ref
 from test_energy import THESIS_MU, THESIS_TOL
@@ -253,14 +253,14 @@ def test_nothing_left_on_failure_and_old_result_kept(tmp_path, monkeypatch, fig4
     def boom(*a, **k):
         raise RuntimeError("plot failed")
 
-    monkeypatch.setattr("brakesqueal.study_plots.plot_sweep", boom)
+    monkeypatch.setattr("brakesqueal.reports.study_plots.plot_sweep", boom)
     with pytest.raises(RuntimeError, match="plot failed"):
         run_study(sc, out, system=fig4_system)
     assert list(tmp_path.iterdir()) == []  # no output folder, no temporary folder
     monkeypatch.undo()
     run_study(sc, out, system=fig4_system)
     before = (out / "summary.json").read_text()
-    monkeypatch.setattr("brakesqueal.study_plots.plot_sweep", boom)
+    monkeypatch.setattr("brakesqueal.reports.study_plots.plot_sweep", boom)
     with pytest.raises(RuntimeError):
         run_study(sc, out, system=fig4_system)
     assert (out / "summary.json").read_text() == before  # the previous result is intact

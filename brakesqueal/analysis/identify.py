@@ -23,8 +23,9 @@ The thesis' procedure (Sec. 7.3, bullet list) and how it is done here:
    "structural damping (% critical damping)" is taken as the viscous damping ratio
    zeta = -Re(lambda) / |lambda| (0.353 % -> zeta = 0.00353); were it a loss factor
    eta, zeta would be eta / 2.
-5. :func:`identify_table` runs 3 and 4 for every load; :func:`plot_iso_frequency`
-   (Fig. 7.10) and :func:`plot_identified` (Figs. 7.11-7.12) draw the results.
+5. :func:`identify_table` runs 3 and 4 for every load;
+   :func:`brakesqueal.reports.identify_plots.plot_iso_frequency` (Fig. 7.10) and
+   :func:`~brakesqueal.reports.identify_plots.plot_identified` (Figs. 7.11-7.12) draw the results.
 
 Which mode is "the (2,0)c mode"
 -------------------------------

@@ -1,0 +1,47 @@
+"""Benchmark of the vehicle-level brake FMU in a braking stop (issue 13).
+
+The stop of ``scenarios/braking_stop.toml``: the PinOnDiscBrake FMU (thesis Fig. 5.5 brake)
+in the BrakeVehicle FMU under the fmpy master of ``brakesqueal.studies.stop``, 1 ms
+communication step, from 60 rev/min of the disc to rest (about 5 s) and on to the file's
+stop time. Measured: the wall time of the brake FMU's doStep calls (the real-time factor is
+simulated seconds per wall second of those), the wall time and the process CPU time of the
+whole run (FMU set-up, both FMUs, the master), the internal steps. Goal (issue 13): the 5 s
+stop in under 60 s on the 2-core machine; the CPU time says how much of the wall time a busy
+machine added.
+
+    .venv/bin/python benchmarks/bench_brake_stop.py [--stop-time S] [--fmus DIR]
+
+Ends with ``RESULT stop_wall_s=... realtime_factor=... brake_wall_s=... process_cpu_s=...
+simulated_s=... internal_steps=...``.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from brakesqueal.studies.stop import load_stop, run_stop, summarise_stop
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "braking_stop.toml"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--stop-time", type=float, help="simulate this long [s] (default: the file's stop_time)")
+    ap.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+    args = ap.parse_args()
+    sc, vehicle = load_stop(SCENARIO)
+    result = run_stop(sc, vehicle, args.fmus, progress=True, stop_time=args.stop_time)
+    s = summarise_stop(result, vehicle)
+    print(f"stop from {s['initial_disc_speed_rpm']:.1f} rev/min: at rest at t = {s['stop_time_s']} s; "
+          f"squeal from {s['squeal_start_time_s']} s ({s['squeal_start_speed_rpm']} rev/min); "
+          f"contact lost until {s['contact_loss_last_time_s']} s ({s['contact_loss_last_speed_rpm']} rev/min)")
+    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s, run wall {s['wall_s']:.1f} s, "
+          f"process CPU {s['process_cpu_s']:.1f} s, {s['internal_steps']} internal steps")
+    print(f"RESULT stop_wall_s={s['wall_s']:.1f} realtime_factor={s['realtime_factor']:.4f} "
+          f"brake_wall_s={s['brake_wall_s']:.1f} process_cpu_s={s['process_cpu_s']:.1f} "
+          f"simulated_s={s['simulated_s']:.3f} internal_steps={s['internal_steps']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

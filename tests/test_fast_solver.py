@@ -29,7 +29,7 @@ def _disc_velocity(system, qd):
 
 def _fast(system, stop, fs=100e3, **kw):
     opts = SimulationOptions(stop_time=stop, sample_rate=fs, solver="fast", progress=False, chunks=4,
-                             separation=False, fast=StepperOptions(unilateral=False, **kw))
+                             fast=StepperOptions(**kw))
     return simulate(system, opts)
 
 
@@ -69,7 +69,9 @@ def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
     """A 40 g rim mass (Sec. 5.4.2) on a disc turning at 300 rev/min, so that the mass moves by
     9 deg in the window and its periodic L(t), P(t), S(t) (Appendix C) all act; sliding start,
     5 ms. The kernel carries the mass as a point force at the moving point; scipy solves
-    (I + L(t)) q'' = ... . Disc velocity within 0.1 % of its peak (measured 1e-5)."""
+    (I + L(t)) q'' = ... . Measured disc-velocity error / peak: 3.1e-3 at the default steps
+    (10 us), 7.7e-4 at 5 us, 1.9e-4 at 2.5 us: second order (FOH of the mass forces), so the
+    test checks the order and the error at 2.5 us."""
     sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, speed_rpm=300.0),
                  disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),),
                               max_frequency=8000.0),
@@ -77,23 +79,28 @@ def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
     s = sc.build_system()
     x0 = s.sliding_initial_state(1e-2)
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
-    fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
-                                         separation=False, fast=StepperOptions(unilateral=False)), x0)
-    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
-    assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
+    vr = _disc_velocity(s, ref.qd)
+    errs = []
+    for h in (5e-6, 2.5e-6):
+        fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
+                                             fast=StepperOptions(max_step=h, rtol=1e-3, atol=1e-3)), x0)
+        errs.append(np.max(np.abs(_disc_velocity(s, fast.qd) - vr)) / np.max(np.abs(vr)))
+    assert 3.5 < errs[0] / errs[1] < 4.5, errs
+    assert errs[1] < 3e-4, errs
 
 
 def test_speed_ramp_matches_scipy(fig55_scenario):
     """Drive ramp 4 -> 60 rev/min in 4 ms (Omega_dot = 1.5e3 rad/s^2: the propagators are
     rebuilt as the speed moves, with the rotation residual in between); 5 ms from the sliding
-    state. Disc velocity within 0.1 % of its peak."""
+    state, steps of 5 us (at the default 10 us the error is 1.1e-3 of the peak, second order).
+    Disc velocity within 0.1 % of its peak."""
     sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, profile=((0.0, 4.0), (0.004, 60.0))))
     s = sc.build_system()
     assert isinstance(s.drive, SpeedProfile)
     x0 = s.sliding_initial_state(1e-2)
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
     fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
-                                         separation=False, fast=StepperOptions(unilateral=False)), x0)
+                                         fast=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)), x0)
     v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
 
@@ -124,7 +131,7 @@ def test_second_order_on_the_linear_model(fig55_scenario):
     exact = _linear_exact(s, 0.15, x0, T)[:-1]
     errs = []
     for h in (4e-6, 2e-6, 1e-6):
-        st = PinOnDiscStepper(s, StepperOptions(max_step=h, levels=1, unilateral=False, rtol=1e9))
+        st = PinOnDiscStepper(s, StepperOptions(max_step=h, levels=1, rtol=1e9))
         st.set_state(x0)
         st.advance(T)
         errs.append(np.max(np.abs(st.x - exact)) / np.max(np.abs(exact[s.n:])))
@@ -141,7 +148,7 @@ def test_energy_balance(fig55_system):
     s = fig55_system
     x0 = s.sliding_initial_state(1e-2)
     res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="fast", progress=False,
-                                        separation=False, fast=StepperOptions(unilateral=False)), x0)
+                                        ), x0)
     E = np.array([s.energy(q, qd) for q, qd in zip(res.q, res.qd)])
     p = np.array([s.power(t, q, qd) for t, q, qd in zip(res.t, res.q, res.qd)])
     work = simpson(p[:, 0] - p[:, 1], x=res.t)
@@ -158,7 +165,7 @@ def test_build_up_at_the_linearised_rate(fig55_system):
     rate = lam.real.max()
     x0 = s.sliding_initial_state(1e-4)
     res = simulate(s, SimulationOptions(stop_time=0.08, sample_rate=50e3, solver="fast", progress=False,
-                                        separation=False, fast=StepperOptions(unilateral=False)), x0)
+                                        ), x0)
     v = _disc_velocity(s, res.qd)
     win = int(1.0 / 2645.0 * 50e3) * 2
     t_pk, a_pk = [], []
@@ -169,3 +176,25 @@ def test_build_up_at_the_linearised_rate(fig55_system):
     sel = (t_pk > 0.02) & (t_pk < 0.08)
     fit = np.polyfit(t_pk[sel], np.log(a_pk[sel]), 1)[0]
     assert fit == pytest.approx(rate, rel=0.05)
+
+
+def test_separation_and_landing_match_scipy(fig55_system):
+    """Unilateral contact (ContactLine.unilateral): the disc surface is kicked away from the pin
+    at 1 m/s from the static equilibrium, the pin loses contact, flies and lands again with
+    impacts (and bounces off again), within 2 ms. Against scipy on the same unilateral law (PinOnDisc.rhs / jacobian):
+    disc velocity at the contact within 0.5 % of its peak, nodes in contact identical at all
+    but a few samples next to the switching instants."""
+    s = fig55_system
+    assert s.contact.unilateral
+    x0 = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
+    row = s.phi_dn[s.centre]
+    x0[s.n:s.n + s.nd] = -1.0 * row / (row @ row)
+    ref = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, chunks=4, **_REF), x0)
+    fast = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, solver="fast", progress=False), x0)
+    on_ref, on = ref.channels["nodes_in_contact"], fast.channels["nodes_in_contact"]
+    off = int(np.argmax(on_ref == 0))
+    assert on_ref.min() == 0 and np.any(on_ref[off:] > 0)  # the pin left the disc and landed again
+    assert np.sum(on != on_ref) <= 6
+    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    assert np.max(np.abs(v - vr)) < 5e-3 * np.max(np.abs(vr))
+    assert fast.separation_modelled and fast.contact_lost

@@ -36,6 +36,9 @@ typedef struct {
        Gsf/Gef (N2 x n); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
        gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
     const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
+    /* the same for the inputs held at their end value over the step (Gamma0 = Gs + Ge; the
+       L-stable fallback of the smallest step): Gzu (N2 x mc, column-major), Yz = Cy Gzu */
+    const double *Gzu, *Yz;
     const double *WnT, *VtT;  /* n x nc (column-major Wn, Vt): y = [Wn q, Wn q', Vt q, Vt q'] */
     const double *A2;     /* n x N2  : acceleration rows of A */
     const double *Bu;     /* n x mc  : modal force per unit nodal input */
@@ -48,7 +51,7 @@ typedef struct {
     const double *dvec;   /* nd : 2 zeta omega */
     double omega_ref;     /* speed the propagators were built at [rad/s] */
     double h_min;         /* smallest step [s]; level k has h = h_min 2^(levels-1-k) */
-    double min_ref_speed, friction_scale;
+    double min_ref_speed, friction_scale, damping_onset;
     double rtol, atol, newton_tol;
     int max_newton;
     double chord_factor; /* keep the Jacobian while the residual falls by this factor per iteration */
@@ -62,7 +65,7 @@ typedef struct {
     double h_prev;
     double fs_rot[MAXND]; /* rotation residual force at t (disc modes) */
     int level, calm;
-    int64_t steps, rejected, newton_iters, newton_fail;
+    int64_t steps, rejected, newton_iters, newton_fail, euler_steps;
     int has_prev;
     /* work space of the mass columns (kept here so that instances share no memory) */
     double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];
@@ -187,15 +190,23 @@ static void mass_shapes(const bs_model *m, int j, double ang, double *psi, doubl
 }
 
 /* contact inputs g(y) and d g / d y (per node: 3 outputs x 4 inputs delta, delta', s, s') */
-static void contact(const bs_model *m, const double *y, double om, double *g, double *dg)
+static void contact(const bs_model *m, const double *y, double om, double *g, double *dg, const int *frozen)
 {
     int nc = m->nc;
     for (int h = 0; h < nc; h++) {
         double d = y[h], dd = y[nc + h], s = y[2 * nc + h], ds = y[3 * nc + h];
-        double P = m->kn[h] * d + m->cn[h] * dd, T = m->kt[h] * s + m->ct[h] * ds;
+        /* unilateral: the damper share w = min(1, delta / onset) keeps the law continuous at landing */
+        double w = 1.0, dw = 0.0;
+        if (m->unilateral) {
+            w = d <= 0.0 ? 0.0 : d >= m->damping_onset ? 1.0 : d / m->damping_onset;
+            dw = (d > 0.0 && d < m->damping_onset) ? 1.0 / m->damping_onset : 0.0;
+        }
+        double Plin = m->kn[h] * d + m->cn[h] * dd, P = m->kn[h] * d + m->cn[h] * w * dd;
+        double T = m->kt[h] * s + m->ct[h] * ds;
         int on = 1;
-        if (m->unilateral) on = (d > 0.0) && (P > 0.0);
+        if (m->unilateral) on = frozen ? frozen[h] : (d > 0.0) && (P > 0.0);
         double Pt = on ? P : 0.0;
+        double dPd = m->kn[h] + m->cn[h] * dw * dd, dPdd = m->cn[h] * w;
         double v0 = fabs(om) * m->radii[h];
         if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
         double mu, dmu;
@@ -204,13 +215,13 @@ static void contact(const bs_model *m, const double *y, double om, double *g, do
         double *row = dg + (size_t)h * 12;
         memset(row, 0, 12 * sizeof(double));
         g[h] = mu * Pt;
-        row[0] = on ? mu * m->kn[h] : 0.0;
-        row[1] = on ? mu * m->cn[h] : 0.0;
+        row[0] = on ? mu * dPd : 0.0;
+        row[1] = on ? mu * dPdd : 0.0;
         row[3] = Pt * dmu / v0;
-        if (m->nb > 1) {
-            g[nc + h] = P - Pt;
-            row[4] = on ? 0.0 : m->kn[h];
-            row[5] = on ? 0.0 : m->cn[h];
+        if (m->nb > 1) { /* the linear spring-damper of A minus the law's force */
+            g[nc + h] = Plin - Pt;
+            row[4] = m->kn[h] - (on ? dPd : 0.0);
+            row[5] = m->cn[h] - (on ? dPdd : 0.0);
         }
         if (m->nb > 2) {
             g[2 * nc + h] = on ? 0.0 : T;
@@ -229,6 +240,7 @@ typedef struct {
     double (*Ym)[4 * MAXNC];
     const double *axf, *pf;
     double (*aGe)[MAXM], (*pBu)[MAXM], (*aE)[MAXMASS], (*pp)[MAXMASS];
+    const int *frozen;  /* contact status held over the step (NULL: from the state) */
 } step_ctx;
 
 /* residual r(z) of the end-of-step equations and its Jacobian J; returns max |r| [N] */
@@ -240,7 +252,7 @@ static double residual(const step_ctx *c, const double *z, double *r, double *J)
     memcpy(y, c->yf, ny * sizeof(double));
     matvec(c->Ye, z, y, ny, mc, 1);
     for (int j = 0; j < k; j++) for (int i = 0; i < ny; i++) y[i] += c->Ym[j][i] * z[mc + j];
-    contact(m, y, c->om1, g, dg);
+    contact(m, y, c->om1, g, dg, c->frozen);
     if (J) memset(J, 0, (size_t)mt * mt * sizeof(double));
     /* contact rows: z_c - g(y(z)) */
     for (int b = 0; b < m->nb; b++) {
@@ -280,16 +292,24 @@ static double residual(const step_ctx *c, const double *z, double *r, double *J)
     return rmax;
 }
 
+static double norm2(const double *r, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; i++) s += r[i] * r[i];
+    return s;
+}
+
 /* Newton on the end-of-step equations, z in/out; returns 1 when max |r| <= newton_tol.
- * Chord iterations (the factorised Jacobian is kept while the residual falls at least
- * fourfold per iteration); otherwise a fresh Jacobian and backtracking on max |r|. */
+ * Chord iterations (the factorised Jacobian is kept while the residual falls by chord_factor
+ * per iteration); otherwise a fresh Jacobian and backtracking on |r|^2 (the merit function
+ * for which the Newton direction is a descent direction). */
 static int newton(const step_ctx *c, double *z)
 {
     const bs_model *m = c->m;
     int mt = c->mt, piv[MAXM], fresh = 1;
     double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM];
     static _Thread_local double J[MAXM * MAXM];
-    double rn = residual(c, z, r, J);
+    double rn = residual(c, z, r, J), f = norm2(r, mt);
     if (!lu_factor(J, piv, mt)) return 0;
     for (int it = 0; it < m->max_newton && isfinite(rn); it++) {
         c->s->newton_iters++;
@@ -297,28 +317,30 @@ static int newton(const step_ctx *c, double *z)
         memcpy(d, r, mt * sizeof(double));
         lu_solve(J, piv, d, mt);
         for (int i = 0; i < mt; i++) zt[i] = z[i] - d[i];
-        double rtn = residual(c, zt, rt, NULL);
-        if (!(rtn < rn)) {
+        double rtn = residual(c, zt, rt, NULL), ft = norm2(rt, mt);
+        if (!(ft < f)) {
             if (!fresh) { /* stale Jacobian: refresh at z and try again */
                 rn = residual(c, z, r, J);
                 if (!lu_factor(J, piv, mt)) return 0;
                 fresh = 1;
                 continue;
             }
-            double lam = 0.5; /* backtracking along the Newton direction */
-            for (; lam > 0.03; lam *= 0.5) {
+            double lam = 0.5; /* backtracking (Armijo on |r|^2: d f = -2 lam f along d) */
+            for (; lam > 1e-4; lam *= 0.5) {
                 for (int i = 0; i < mt; i++) zt[i] = z[i] - lam * d[i];
                 rtn = residual(c, zt, rt, NULL);
-                if (rtn < (1.0 - 1e-4 * lam) * rn) break;
+                ft = norm2(rt, mt);
+                if (ft < (1.0 - 2e-4 * lam) * f) break;
             }
-            if (!(rtn < rn)) return 0;
+            if (!(ft < f)) return 0;
         }
-        int slow = rtn > m->chord_factor * rn;
+        int slow = ft > m->chord_factor * m->chord_factor * f;
         memcpy(z, zt, mt * sizeof(double));
         memcpy(r, rt, mt * sizeof(double));
         rn = rtn;
+        f = ft;
         fresh = 0;
-        if (slow && rn > m->newton_tol) { /* contraction below 4x: a fresh Jacobian at the new z */
+        if (slow && rn > m->newton_tol) { /* contraction below 1/chord_factor: fresh Jacobian at z */
             rn = residual(c, z, r, J);
             if (!lu_factor(J, piv, mt)) return 0;
             fresh = 1;
@@ -331,7 +353,7 @@ static int newton(const step_ctx *c, double *z)
  * angle at the end, N0/N1 the load at the ends. Returns 1 accepted,
  * 0 rejected (error or Newton), -1 Newton failed at the smallest step. xnew, unew out. */
 static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double acc, double ang1,
-                    double N0, double N1, double *xnew, double *unew, double *err_out)
+                    double N0, double N1, double *xnew, double *unew, double *err_out, int euler)
 {
     int n = m->n, N2 = 2 * n, nc = m->nc, mc = m->nb * nc, k = m->nmass, mt = mc + k, ny = 4 * nc;
     double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
@@ -340,6 +362,10 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
     (void)n;
     const double *Ye = m->Ye + (size_t)lev * ny * mc, *Yef = m->Yef + (size_t)lev * ny * m->nd;
+    if (euler) { /* nodal inputs held at their end value: first order, L-stable */
+        Geu = m->Gzu + (size_t)lev * N2 * mc;
+        Ye = m->Yz + (size_t)lev * ny * mc;
+    }
     double xf[2 * MAXN], fs[MAXN], fe[MAXN], yf[4 * MAXNC];
     double z[MAXM];
     double (*E)[2 * MAXN] = s->E, (*Ym)[4 * MAXNC] = s->Ym, (*a)[2 * MAXN] = s->a;
@@ -351,7 +377,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
        (N linear over the step), the rotation residual (held), the mass forces at the start */
     int extra = k > 0 || m->omega_ref != om1 || acc != 0.0;
     gemv_t(Phi, s->x, xf, N2, N2, 0);
-    gemv_t(Gsu, s->u, xf, N2, mc, 1);
+    if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
     const double *gl = m->gl + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (extra) {
@@ -410,9 +436,24 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double zpred[MAXM];
     memcpy(zpred, z, mt * sizeof(double));
 
-    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, yf, Ym, axf, pf, aGe, pBu, aE, pp};
+    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
     int ok = newton(&c, z);
     if (!ok && s->has_prev) { /* second start: the inputs of the last step */
+        memcpy(z, s->u, mt * sizeof(double));
+        ok = newton(&c, z);
+    }
+    int frozen[MAXNC];
+    if (!ok && m->unilateral && lev == m->levels - 1) {
+        /* a node switching within the smallest step (a landing: the damper force jumps from 0 to
+           c_n delta'): hold the contact status of the start of the step over it */
+        double y0[4 * MAXNC];
+        outputs(m, s->x, y0);
+        for (int h2 = 0; h2 < nc; h2++) {
+            double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
+            double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
+            frozen[h2] = y0[h2] > 0.0 && P0 > 0.0;
+        }
+        c.frozen = frozen;
         memcpy(z, s->u, mt * sizeof(double));
         ok = newton(&c, z);
     }
@@ -482,8 +523,13 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
         else memset(s->fs_rot, 0, m->nd * sizeof(double));
         (void)omB;
         double err = 0.0;
-        int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err);
-        if (res < 0) return 1;
+        int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 0);
+        if (res < 0) { /* the trapezoidal equations have no solution even at the smallest step:
+                          one step with the inputs held at their end value (sustained stick) */
+            s->euler_steps++;
+            res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1);
+            if (res <= 0) return 1;
+        }
         if (res == 0) {
             /* shrink by the levels the error asks for (h ~ err^(-1/3)), at least one */
             int down = 1;

@@ -8,7 +8,6 @@ the sample interval not above ``options.fast.max_step``.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 
@@ -35,7 +34,7 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     dt = 1.0 / options.sample_rate
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
     t_all = np.arange(n_samples) * dt
-    fast = replace(options.fast, unilateral=options.separation)
+    fast = options.fast
     stepper = PinOnDiscStepper(system, fast, h0=PinOnDiscStepper.step_for(dt, fast.max_step),
                                speed=system.drive.speed(0.0), friction_scale=friction_scale)
     stepper.set_state(x0, 0.0)
@@ -66,9 +65,9 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     wall = time.perf_counter() - start
     t, X = t_all[:done + 1], X[:done + 1]
     q, qd = X[:, :n], X[:, n:]
-    channels = derive_channels(system, t, q, qd, options.separation, friction_scale)
+    channels = derive_channels(system, t, q, qd, friction_scale)
     return SimulationResult(t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost,
-                            options.separation, {**stepper.stats, "max_step_s": stepper.h0,
+                            stepper.unilateral, {**stepper.stats, "max_step_s": stepper.h0,
                                                  "min_step_s": stepper.h_min})
 
 

@@ -45,12 +45,12 @@ class Model(ctypes.Structure):
 
     _fields_ = [(name, ctypes.c_int) for name in
                 ("n", "nd", "nc", "nb", "nmass", "levels", "law", "unilateral")] + \
-        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "WnT", "VtT",
+        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "WnT", "VtT",
                                  "A2", "Bu",
                                  "kn", "cn", "kt", "ct", "radii", "law_p", "phi_load",
                                  "mass", "mass_W", "mass_angle0")] + \
         [("mode_n", _I), ("mode_kind", _I), ("G", _D), ("dvec", _D)] + \
-        [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale",
+        [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double)]
 
@@ -63,7 +63,7 @@ class State(ctypes.Structure):
                 ("h_prev", ctypes.c_double), ("fs_rot", ctypes.c_double * MAXND),
                 ("level", ctypes.c_int), ("calm", ctypes.c_int),
                 ("steps", ctypes.c_int64), ("rejected", ctypes.c_int64),
-                ("newton_iters", ctypes.c_int64), ("newton_fail", ctypes.c_int64),
+                ("newton_iters", ctypes.c_int64), ("newton_fail", ctypes.c_int64), ("euler_steps", ctypes.c_int64),
                 ("has_prev", ctypes.c_int),
                 ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
                 ("a", ctypes.c_double * (2 * MAXN) * MAXMASS)]

@@ -15,7 +15,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .._threads import blas_threads
-from ..errors import NumericalError, ParameterError
+from ..errors import NumericalError
 from .fast import progress_bar, simulate_fast
 from .pin_on_disc import PinOnDisc
 from .results import CHANNELS, SimulationOptions, SimulationResult, derive_channels
@@ -31,9 +31,6 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
         x0 = np.concatenate([system.static_equilibrium(), np.zeros(n)])
     if options.solver == "fast":
         return simulate_fast(system, options, x0)
-    if options.separation:
-        raise ParameterError("simulation.separation", True, "the scipy reference solver carries the "
-                             "bilateral contact of eq. (5.3) only: set separation = false or solver = 'fast'")
     atol = np.concatenate([np.full(n, options.atol_displacement), np.full(n, options.atol_velocity)])
     edges = np.linspace(0.0, options.stop_time, options.chunks + 1)
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
@@ -86,4 +83,4 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     X = np.vstack(xs)
     q, qd = X[:, :n], X[:, n:]
     return SimulationResult(t, q, qd, derive_channels(system, t, q, qd), nfev, njev, wall, interrupted,
-                            lost_time is not None, lost_time, False, {"method": options.method, "rtol": options.rtol})
+                            lost_time is not None, lost_time, bool(system.contact.unilateral), {"method": options.method, "rtol": options.rtol})

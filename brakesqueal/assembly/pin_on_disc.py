@@ -17,7 +17,7 @@ from scipy import linalg
 from .._linalg import first_order
 from ..components.contact import ContactLine, ContactNodes, contact_matrices
 from ..components.disc import Disc
-from ..components.drive import ConstantSpeed
+from ..components.drive import STATIC_LOAD, ConstantSpeed
 from ..components.pin import Pin
 from ..errors import NumericalError, check_nonnegative
 
@@ -40,7 +40,7 @@ class PinOnDisc:
     """Assembled system. ``disc_tangential_coupling`` includes the disc's in-plane surface
     motion at the contact (plate rotation); eq. (5.3) of the thesis leaves it out."""
 
-    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = 98.0,
+    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = STATIC_LOAD,
                  drive=None, disc_tangential_coupling: bool = False):
         self.disc, self.pin, self.contact = disc, pin, contact
         self.static_load = check_nonnegative("load.static_load", static_load, "N")
@@ -181,9 +181,11 @@ class PinOnDisc:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self._linear_parts(t)
-        P, _, mu, vrel, v0 = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
-                                             self.Vt @ qd)
-        Cc, Kc = contact_matrices(self.Wn, self.Vt, self.kn, self.cn, self.kt, self.ct, mu,
+        delta, ddelta = self.Wn @ q, self.Wn @ qd
+        P, _, mu, vrel, v0 = self.force_law.forces(self.drive.speed(t), delta, ddelta, self.Vt @ q, self.Vt @ qd)
+        on = self.force_law.in_contact(delta, ddelta)  # nodes out of contact carry no force
+        kn, cn = self.force_law.normal_tangent(delta, ddelta)
+        Cc, Kc = contact_matrices(self.Wn, self.Vt, kn, cn, self.kt * on, self.ct * on, mu,
                                   self.force_law.friction_damping(P, vrel, v0))
         dq = -K - Kc
         dv = -C - Cc

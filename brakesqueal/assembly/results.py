@@ -39,9 +39,9 @@ CHANNELS = {
 class SimulationOptions:
     """Integrator settings. ``solver``: 'fast' or 'scipy' (reference; ``method``, ``rtol``,
     ``atol_*``, ``max_step`` apply to it; thesis Sec. 5.3 used ode45, rtol 1e-5, atol 1e-8).
-    ``fast``: settings of the fast solver. ``separation``: unilateral contact (a node that
-    would pull carries no force; the pin can leave the disc and land again); False keeps the
-    bilateral springs of eq. (5.3). ``on_contact_loss``: 'warn' (record and go on) or 'stop'."""
+    ``fast``: settings of the fast solver. Whether a node out of contact carries force is the
+    contact's own property (``ContactLine.unilateral``). ``on_contact_loss``: 'warn' (record
+    and go on) or 'stop'."""
 
     stop_time: float = 0.3  # [s]
     sample_rate: float = 100e3  # output samples per second [Hz]
@@ -54,7 +54,6 @@ class SimulationOptions:
     on_contact_loss: str = "warn"
     progress: bool = True
     solver: str = "scipy"
-    separation: bool = False
     fast: StepperOptions = field(default_factory=StepperOptions)
 
     def __post_init__(self):
@@ -86,22 +85,20 @@ class SimulationResult:
     solver_stats: dict = field(default_factory=dict)
 
 
-def derive_channels(system: PinOnDisc, t, q, qd, unilateral: bool = False, friction_scale: float = 1.0) -> dict:
-    """The :data:`CHANNELS` of a run from its sampled states."""
+def derive_channels(system: PinOnDisc, t, q, qd, friction_scale: float = 1.0) -> dict:
+    """The :data:`CHANNELS` of a run from its sampled states (forces by the contact's law)."""
     c = system.centre
     dn = q[:, :system.nd] @ system.phi_dn[c]
     vn = qd[:, :system.nd] @ system.phi_dn[c]
     a = system.contact.alpha
     vp_row = system.phi_px[c] * np.sin(a) + system.phi_py[c] * np.cos(a)
     qp, qpd = q[:, system.nd:], qd[:, system.nd:]
-    delta = q @ system.Wn.T
-    P = system.kn * delta + system.cn * (qd @ system.Wn.T)
-    Pt = np.where((delta > 0) & (P > 0), P, 0.0) if unilateral else P
+    delta, ddelta = q @ system.Wn.T, qd @ system.Wn.T
     om = np.array([system.drive.speed(tt) for tt in t])
+    Pt, _, mu, vrel, _ = system.force_law.forces(om[:, None], delta, ddelta, q @ system.Vt.T, qd @ system.Vt.T)
+    mu = friction_scale * mu
+    P = system.kn * delta + system.cn * ddelta
     v0 = om[:, None] * system.radii[None, :]
-    vrel = v0 + qd @ system.Vt.T
-    vref = np.maximum(np.abs(v0), system.contact.min_reference_speed)
-    mu = friction_scale * system.contact.friction.mu(vrel / vref)
     return {
         "time": t,
         "disc_normal_displacement": dn,

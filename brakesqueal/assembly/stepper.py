@@ -37,11 +37,10 @@ class StepperOptions:
     ``benchmarks/bench_monolithic.py`` (README: limit cycle within 0.1 % of a tight
     reference)."""
 
-    max_step: float = 5e-6  # largest internal step h0 [s]
+    max_step: float = 10e-6  # largest internal step h0 [s]
     levels: int = 7  # steps h0 / 2^k, k < levels
-    rtol: float = 1e-3  # on the nodal forces, per step
-    atol: float = 1e-3  # [N]
-    unilateral: bool = True  # nodes carry no tension: the pin may leave the disc and land again
+    rtol: float = 1e-2  # on the nodal forces, per step
+    atol: float = 1e-2  # [N]
     speed_tolerance: float = 0.02  # rebuild the propagators when Omega moved by this [rad/s]
     newton_tol: float = 1e-9  # on the residual of the end-of-step equations [N]
     max_newton: int = 30
@@ -87,8 +86,9 @@ class PinOnDiscStepper:
         self.system, self.options = system, options
         n, nd, nc = system.n, system.nd, system.contact.nodes
         masses = system.disc.masses
-        self.nb = 1 + (2 if options.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
-            else (2 if options.unilateral else 1)
+        self.unilateral = bool(system.contact.unilateral)  # nodes carry no tension (ContactLine)
+        self.nb = 1 + (2 if self.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
+            else (2 if self.unilateral else 1)
         mc = self.nb * nc
         if 2 * n > 2 * MAXN or nc > MAXNC or len(masses) > MAXMASS or nd > MAXND or mc + len(masses) > MAXM:
             raise ParameterError("disc.max_frequency", n,
@@ -123,7 +123,7 @@ class PinOnDiscStepper:
         self.phi_load = np.concatenate([np.zeros(nd), system.phi_load])
         W = np.array(disc._mass_W).reshape(len(masses), nd) if masses else np.zeros((1, nd))
         m = Model(n=n, nd=nd, nc=nc, nb=self.nb, nmass=len(masses), levels=o.levels, law=ident,
-                  unilateral=int(o.unilateral))
+                  unilateral=int(self.unilateral))
         for name, a in (("WnT", system.Wn.T), ("VtT", system.Vt.T), ("Bu", self.Bu), ("kn", system.kn), ("cn", system.cn),
                         ("kt", system.kt), ("ct", system.ct), ("radii", system.radii), ("law_p", params),
                         ("phi_load", self.phi_load), ("mass_W", W), ("G", disc._G),
@@ -134,6 +134,7 @@ class PinOnDiscStepper:
         m.mode_n = self._keep("mode_n", disc.n, np.intc)
         m.mode_kind = self._keep("mode_kind", disc.kind, np.intc)
         m.h_min, m.min_ref_speed = self.h_min, system.contact.min_reference_speed
+        m.damping_onset = system.contact.damping_onset
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
         self.model = m
@@ -168,13 +169,14 @@ class PinOnDiscStepper:
             Phi, G0, G1 = Phi @ Phi, Phi @ G0 + G0, Phi @ G1 + h * G0 + G1
             h *= 2.0
         levels.reverse()  # level 0 = largest step
-        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl")}
+        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz")}
         for Phi, Gs, Ge in levels:
-            Geu = Ge @ self.Bu
+            Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
             # column-major ("transposed") where the kernel multiplies in axpy form
             for k, a in (("Phi", Phi.T), ("Gsu", (Gs @ self.Bu).T), ("Geu", Geu.T), ("Gsf", Gs.T),
                          ("Gef", Ge.T), ("Ye", self.Cy @ Geu), ("Yef", self.Cy @ Ge[:, :nd]),
-                         ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load]))):
+                         ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
+                         ("Gzu", Gzu.T), ("Yz", self.Cy @ Gzu)):
                 stack[k].append(a)
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))
@@ -224,15 +226,12 @@ class PinOnDiscStepper:
         return np.concatenate([u, -np.array([mm.mass for mm in masses]) * w_dd])
 
     def _contact_inputs(self, y: np.ndarray) -> np.ndarray:
+        """The kernel's nodal inputs [mu P~, P - P~, T - T~] from y = [delta, delta', s, s']."""
         s, nc = self.system, self.system.contact.nodes
         d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
-        P = s.kn * d + s.cn * dd
-        T = s.kt * sl + s.ct * ds
-        on = (d > 0) & (P > 0) if self.options.unilateral else np.ones(nc, bool)
-        Pt = np.where(on, P, 0.0)
-        v0 = np.maximum(abs(self.speed) * s.radii, s.contact.min_reference_speed)
-        mu = self.model.friction_scale * s.contact.friction.mu((self.speed * s.radii + ds) / v0)
-        out = [mu * Pt, P - Pt, np.where(on, 0.0, T)]
+        Pt, Tt, mu, _, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
+        mu = self.model.friction_scale * mu
+        out = [mu * Pt, s.kn * d + s.cn * dd - Pt, s.kt * sl + s.ct * ds - Tt]  # A holds k_n, c_n, k_t, c_t
         return np.concatenate(out[:self.nb])
 
     @property
@@ -247,7 +246,8 @@ class PinOnDiscStepper:
     def stats(self) -> dict:
         st = self.state
         return {"steps": int(st.steps), "rejected_steps": int(st.rejected),
-                "newton_iterations": int(st.newton_iters), "newton_failures": int(st.newton_fail)}
+                "newton_iterations": int(st.newton_iters), "newton_failures": int(st.newton_fail),
+                "held_input_steps": int(st.euler_steps)}
 
     def get_state(self) -> bytes:
         """The whole internal state (time, x, inputs, step control) as bytes (FMU state)."""
@@ -328,11 +328,7 @@ class PinOnDiscStepper:
         """Nodal forces, sliding velocity and friction at the current state (or at x)."""
         s, nc = self.system, self.system.contact.nodes
         y = self.Cy @ (self.x if x is None else x)
-        d, dd, ds = y[:nc], y[nc:2 * nc], y[3 * nc:]
-        P = s.kn * d + s.cn * dd
-        on = (d > 0) & (P > 0) if self.options.unilateral else np.ones(nc, bool)
-        Pt = np.where(on, P, 0.0)
-        vrel = self.speed * s.radii + ds
-        v0 = np.maximum(abs(self.speed) * s.radii, s.contact.min_reference_speed)
-        mu = self.model.friction_scale * s.contact.friction.mu(vrel / v0)
-        return ContactOutputs(Pt, mu * Pt, vrel, mu, on)
+        d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        Pt, _, mu, vrel, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
+        mu = self.model.friction_scale * mu
+        return ContactOutputs(Pt, mu * Pt, vrel, mu, s.force_law.in_contact(d, dd))

@@ -34,7 +34,8 @@ CONTACT_LOCATIONS = ("corner", "neutral_axis")
 
 @dataclass(frozen=True)
 class ContactLine:
-    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case)."""
+    """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case, the
+    scenario defaults and the FMU start values are read from here)."""
 
     nodes: int = 13  # N_c, thesis Sec. 4.3
     normal_stiffness_per_length: float = 2.9e9  # k_hat_n [N/m^2], Sec. 5.4.1
@@ -42,13 +43,23 @@ class ContactLine:
     normal_damping_per_length: float = 19e3  # c_hat_n [N s/m^2], Sec. 5.4.1
     tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
     inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
-    # radius of the middle of the contact line [m]; not stated in the thesis (see README)
-    radius: float = 0.125
+    # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
+    # (README "Calibration"); the thesis states no value
+    radius: float = 0.120
     location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)
     # V0 = max(|Omega| r_h, min_reference_speed): the thesis normalises by the disc speed at
     # the contact (Sec. 5.2.2), undefined at rest; the floor keeps the law defined in a stop
     min_reference_speed: float = 1e-4  # [m/s]
+    # a node carries no tension: where the spring-damper law would pull (or the node has left
+    # the disc) its forces are zero, so the pin can separate and land again; False keeps the
+    # bilateral springs of eq. (5.3), which carry tension after a loss of contact
+    unilateral: bool = True
+    # unilateral contact: the damper engages over the first damping_onset of compression
+    # (c_n min(1, delta / damping_onset)), so that a node landing with speed starts from zero
+    # force and the force law stays continuous; 0.4 % of the default static compression
+    # (2.6 um); it does not act while the pin stays pressed on
+    damping_onset: float = 1e-8  # [m]
 
     def __post_init__(self):
         if not isinstance(self.nodes, int) or isinstance(self.nodes, bool) or self.nodes < 1:
@@ -61,6 +72,9 @@ class ContactLine:
         check_positive("contact.radius", self.radius, "m")
         check_choice("contact.location", self.location, CONTACT_LOCATIONS)
         check_positive("contact.min_reference_speed", self.min_reference_speed, "m/s")
+        check_positive("contact.damping_onset", self.damping_onset, "m")
+        if not isinstance(self.unilateral, bool):
+            raise ParameterError("contact.unilateral", self.unilateral, "must be true or false")
         if not isinstance(self.friction, FrictionLaw):
             raise ParameterError("contact.friction", self.friction, "must be a FrictionLaw")
 
@@ -120,12 +134,40 @@ class ContactNodes:
         """V0_h = max(|Omega| r_h, min_reference_speed) [m/s]."""
         return np.maximum(abs(speed) * self.radii, self.contact.min_reference_speed)
 
+    def _onset(self, delta):
+        """Damper share w = min(1, delta / damping_onset) of the unilateral law (1: bilateral)."""
+        if not self.contact.unilateral:
+            return 1.0
+        return np.clip(np.asarray(delta) / self.contact.damping_onset, 0.0, 1.0)
+
+    def in_contact(self, delta, ddelta) -> np.ndarray:
+        """Nodes carrying force: all (bilateral), or those compressed and pushing (unilateral)."""
+        if not self.contact.unilateral:
+            return np.ones(np.shape(delta), bool)
+        return (np.asarray(delta) > 0) & (self.kn * delta + self.cn * self._onset(delta) * ddelta > 0)
+
+    def normal_tangent(self, delta, ddelta):
+        """(dP/d delta, dP/d delta') per node [N/m, N s/m] of the law of :meth:`forces`."""
+        if not self.contact.unilateral:
+            return self.kn, self.cn
+        on = self.in_contact(delta, ddelta)
+        w = self._onset(delta)
+        ramp = (np.asarray(delta) < self.contact.damping_onset) * self.cn * ddelta / self.contact.damping_onset
+        return on * (self.kn + ramp), on * self.cn * w
+
     def forces(self, speed: float, delta, ddelta, slip, dslip):
         """(P, T, mu, V_rel, V0) per node at disc speed Omega = ``speed`` [rad/s]:
-        P = k_n delta + c_n delta' (eq. 4.7), T = k_t s + c_t s' (eq. 4.8),
-        mu = mu(V), V = V_rel / V0, V_rel = Omega r + s' (eq. 5.4)."""
-        P = self.kn * delta + self.cn * ddelta
+        P = k_n delta + c_n delta' (eq. 4.7), T = k_t s + c_t s' (eq. 4.8), both zero at nodes
+        out of contact (unilateral contact: P = max(0, k_n delta + c_n w delta') for delta > 0 with
+        w = min(1, delta / damping_onset), else 0), mu = mu(V), V = V_rel / V0, V_rel = Omega r + s'
+        (eq. 5.4)."""
         T = self.kt * slip + self.ct * dslip
+        if self.contact.unilateral:
+            P = self.kn * delta + self.cn * self._onset(delta) * ddelta
+            on = (np.asarray(delta) > 0) & (P > 0)
+            P, T = np.where(on, P, 0.0), np.where(on, T, 0.0)
+        else:
+            P = self.kn * delta + self.cn * ddelta
         vrel = speed * self.radii + dslip
         v0 = self.reference_speed(speed)
         mu = self.contact.friction.mu(vrel / v0)

@@ -107,6 +107,8 @@ class ContactSpec:
     friction_law: str = _CONTACT["friction"].name
     friction: dict = field(default_factory=dict)
     min_reference_speed: float = _CONTACT["min_reference_speed"]
+    unilateral: bool = _CONTACT["unilateral"]
+    damping_onset: float = _CONTACT["damping_onset"]
 
 
 @dataclass(frozen=True)
@@ -217,7 +219,8 @@ class Scenario:
         c = self.contact
         return ContactLine(c.nodes, c.normal_stiffness_per_length, c.tangential_stiffness_per_length,
                            c.normal_damping_per_length, c.tangential_damping_per_length, c.inclination_deg,
-                           c.radius, c.location, self.build_friction(), c.min_reference_speed)
+                           c.radius, c.location, self.build_friction(), c.min_reference_speed, c.unilateral,
+                           c.damping_onset)
 
     def build_system(self) -> PinOnDisc:
         return PinOnDisc(self.build_disc(), self.build_pin(), self.build_contact(), self.load.static_load,

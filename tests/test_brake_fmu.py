@@ -116,8 +116,8 @@ def test_torque_balance_in_steady_sliding(sliding):
     """Friction torque = sum mu P~ r (its definition). At the steady sliding equilibrium
     mu = mu(V = 1) = 0.15013 (eq. 5.5 with the Fig. 5.3-5.4 coefficients, every node at
     V = 1) on every node, so T = mu(1) sum P~ r ~ friction_force r_c = mu(1) normal_force
-    r_c, r_c = 0.12 m (contact radius): the node radii are symmetric about r_c and the
-    nodal loads vary little along the line (0.1 %)."""
+    r_c, r_c = 0.12 m (contact radius), to 0.1 %: the node radii are symmetric about r_c, so
+    only the variation of the nodal loads along the line separates sum P~ r from r_c sum P~."""
     sliding.step(0.006, 4e-3)
     T, N, F, mu = sliding.get_real(["friction_torque", "normal_force", "friction_force", "friction_coefficient"])
     assert mu == pytest.approx(0.1501322, rel=1e-5)
@@ -165,6 +165,10 @@ def test_brake_fmu_agrees_with_monolithic_run(built, fig55_system):
     tail = slice(240, 300)
     level = math.sqrt(np.mean(rows[tail, 0] ** 2))
     ref_level = math.sqrt(np.mean(v[(ref.t > 0.24) & (ref.t <= 0.3)] ** 2))
+    print(f"frequency {rows[-1, 1]:.3f} Hz vs {m.squeal_frequency_hz:.3f} Hz "
+          f"({100 * (rows[-1, 1] / m.squeal_frequency_hz - 1):+.4f} %); level {level:.6g} vs {ref_level:.6g} m/s "
+          f"({100 * (level / ref_level - 1):+.3f} %); sqrt(2) level / envelope amplitude "
+          f"{math.sqrt(2) * level / m.limit_cycle_amplitude:.4f}")
     assert rows[-1, 1] == pytest.approx(m.squeal_frequency_hz, rel=2e-3)
     assert level == pytest.approx(ref_level, rel=0.03)
 
@@ -174,7 +178,10 @@ def test_brake_fmu_agrees_with_monolithic_run(built, fig55_system):
 def test_stop_under_fmpy_and_libcosim(built, tmp_path):
     """The first 0.1 s of the braking stop (60 rev/min, load applied over 20 ms) under our
     fmpy master and under libcosim from the SSP package of the same two FMUs: both are
-    fixed-step Jacobi masters, so disc speed, torque and level agree to 1e-9 relative."""
+    fixed-step Jacobi masters with the same exchange order: disc speed and torque agree to
+    1e-9 relative (measured 7e-14 and 9e-11 of their largest values); the vibration level
+    from the 7th digit on (measured up to 4e-7 relative at a step, 9e-8 of its largest value:
+    the same arithmetic rounded differently in libcosim's worker thread), allowed 1e-5."""
     from brakesqueal.cosim.ssp import write_ssp
     from brakesqueal.studies.stop import load_stop, run_stop, run_stop_libcosim, stop_system
 
@@ -184,6 +191,8 @@ def test_stop_under_fmpy_and_libcosim(built, tmp_path):
                     stop_time=0.1, step_size=veh.communication_step)
     b = run_stop_libcosim(ssp, 0.1, veh.communication_step)
     assert b["time"][-1] == pytest.approx(0.1)
-    for key in ("disc_speed", "friction_torque", "vibration_level"):
-        np.testing.assert_allclose(b[key], a[key][1:], rtol=1e-9, atol=1e-12 * np.max(np.abs(a[key])))
+    for key, rtol in (("disc_speed", 1e-9), ("friction_torque", 1e-9), ("vibration_level", 1e-5)):
+        diff = np.max(np.abs(b[key] - a[key][1:])) / np.max(np.abs(a[key]))
+        print(f"{key}: largest difference {diff:.2e} of its largest value")
+        np.testing.assert_allclose(b[key], a[key][1:], rtol=rtol, atol=1e-12 * np.max(np.abs(a[key])))
     assert a["disc_speed"][-1] < a["disc_speed"][0]  # the vehicle decelerates under the brake's torque

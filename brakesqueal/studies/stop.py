@@ -194,8 +194,10 @@ def run_stop_libcosim(ssp: str | Path, stop_time: float, step: float, names=("di
     """The SSP package under libcosim (fixed step); {name: array} at every step end (the
     vehicle's outputs for disc_speed and normal_load, the brake's otherwise)."""
     from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
+    log_output_level(CosimLogLevel.ERROR)
     ex = CosimExecution.from_ssp_file(str(ssp))
     obs = CosimObserver.create_last_value()
     ex.add_observer(obs)

@@ -82,8 +82,9 @@ class FrictionInterface(Fmi2Slave):
                                  ("relative_velocity", "Sliding velocity of the disc relative to the pin at the "
                                                        "contact centre", "m/s"),
                                  ("disc_surface_speed", "Disc surface speed Omega r at the contact centre", "m/s"),
-                                 ("min_node_normal_force", "Smallest nodal normal force (negative: loss of contact)",
-                                  "N")):
+                                 ("min_node_normal_force", "Smallest nodal normal force of the spring-damper law "
+                                  "(negative: tension, or a node out of contact)", "N"),
+                                 ("nodes_in_contact", "Number of contact nodes carrying force", "-")):
             self.scalar(name, "output", 0.0, f"{text} [{unit}]", depends_on=deps)
         self._dirty = True
 
@@ -114,7 +115,7 @@ class FrictionInterface(Fmi2Slave):
         a["f_n"][:], a["f_t"][:], a["f_x"][:], a["f_y"][:] = f[:nc], f[nc:2 * nc], f[2 * nc:3 * nc], f[3 * nc:]
         a["mu"][:], a["friction_damping"][:] = out["mu"], out["friction_damping"]
         for key in ("normal_force", "friction_force", "friction_coefficient", "relative_velocity",
-                    "disc_surface_speed", "min_node_normal_force"):
+                    "disc_surface_speed", "min_node_normal_force", "nodes_in_contact"):
             setattr(self, key, out[key])
         self._dirty = False
 

@@ -65,7 +65,7 @@ def test_energy_balance_of_the_nonlinear_model(fig55_system):
     strongest transient of the run; Simpson's rule on 2 MHz samples."""
     s = fig55_system
     opts = SimulationOptions(stop_time=0.004, sample_rate=2e6, rtol=1e-9, atol_displacement=1e-16,
-                             atol_velocity=1e-13, chunks=4, progress=False)
+                             atol_velocity=1e-13, chunks=4, progress=False, solver="scipy")
     r = simulate(s, opts)
     energy = np.array([s.energy(q, qd) for q, qd in zip(r.q, r.qd)])
     pw = np.array([s.power(t, q, qd) for t, q, qd in zip(r.t, r.q, r.qd)])
@@ -89,7 +89,7 @@ def test_build_up_grows_at_the_linearised_rate(fig55_scenario):
     mu = float(s.contact.friction.mu(np.array(1.0)))
     lam_cea, _ = s.eigenvalues(mu)
     lam_cea = lam_cea[np.argmax(lam_cea.real)]
-    r = simulate(s, SimulationOptions(stop_time=0.04, sample_rate=20e3, chunks=4, progress=False), x0)
+    r = simulate(s, SimulationOptions(stop_time=0.04, sample_rate=20e3, chunks=4, progress=False, solver="scipy"), x0)
     a = np.abs((np.hstack([r.q, r.qd]) - x0) @ u.conj())
     sel = r.t > 0.005
     rate = np.polyfit(r.t[sel], np.log(a[sel]), 1)[0]

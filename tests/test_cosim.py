@@ -146,7 +146,7 @@ def test_linear_model_from_fmus_equals_monolithic(fig55_scenario, fig55_system, 
 
 @pytest.fixture(scope="module")
 def reference_5ms(fig55_system):
-    return simulate(fig55_system, SimulationOptions(stop_time=0.005, progress=False, rtol=1e-9,
+    return simulate(fig55_system, SimulationOptions(stop_time=0.005, progress=False, rtol=1e-9, solver="scipy",
                                                     atol_displacement=1e-15, atol_velocity=1e-12))
 
 

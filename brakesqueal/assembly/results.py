@@ -53,7 +53,7 @@ class SimulationOptions:
     max_step: float = np.inf
     on_contact_loss: str = "warn"
     progress: bool = True
-    solver: str = "scipy"
+    solver: str = "fast"
     fast: StepperOptions = field(default_factory=StepperOptions)
 
     def __post_init__(self):

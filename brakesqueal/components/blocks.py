@@ -237,7 +237,8 @@ class FrictionInterfaceUnit:
         nc = self.nc
         m = np.asarray(motions, float).reshape(4, 2, nc)
         u, du = m[:, 0].ravel(), m[:, 1].ravel()  # displacements [w, v, u_x, u_y] and their rates
-        P, T, mu, vrel, v0 = self.force_law.forces(speed, self.Wb @ u, self.Wb @ du, self.Vb @ u, self.Vb @ du)
+        delta, ddelta = self.Wb @ u, self.Wb @ du
+        P, T, mu, vrel, v0 = self.force_law.forces(speed, delta, ddelta, self.Vb @ u, self.Vb @ du)
         F = mu * P
         tang = F + T
         c = nc // 2
@@ -246,7 +247,10 @@ class FrictionInterfaceUnit:
             "mu": mu, "friction_damping": self.force_law.friction_damping(P, vrel, v0), "normal_force_nodes": P,
             "normal_force": float(P.sum()), "friction_force": float(F.sum()),
             "friction_coefficient": float(mu[c]), "relative_velocity": float(vrel[c]),
-            "disc_surface_speed": float(speed * self.radii[c]), "min_node_normal_force": float(P.min()),
+            "disc_surface_speed": float(speed * self.radii[c]),
+            # of the spring-damper law (negative: tension, or a node out of contact), as CHANNELS
+            "min_node_normal_force": float(np.min(self.kn * delta + self.cn * ddelta)),
+            "nodes_in_contact": float(np.count_nonzero(self.force_law.in_contact(delta, ddelta))),
         }
 
     def jacobian(self, mu: np.ndarray, friction_damping: np.ndarray) -> np.ndarray:

@@ -141,7 +141,8 @@ class _Master:
              "tangent": i["contact"].port(_names("", ("mu", "friction_damping"), nc)),
              "speed": i["contact"].port(["speed"]),
              "channels": i["contact"].port(["normal_force", "friction_force", "friction_coefficient",
-                                            "relative_velocity", "disc_surface_speed", "min_node_normal_force"])}
+                                            "relative_velocity", "disc_surface_speed", "min_node_normal_force",
+                                            "nodes_in_contact"])}
         return d, p, c
 
 
@@ -272,7 +273,7 @@ def _couple(loop: Loop, method: str, t: float, h: float, f, y, dr, speed_end: fl
 #: the columns of :class:`_Recorder` ``rec``: time, then the disc, pin and contact channels read
 _SAMPLED = ("time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
             "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
-            "relative_velocity", "disc_surface_speed", "min_node_normal_force")
+            "relative_velocity", "disc_surface_speed", "min_node_normal_force", "nodes_in_contact")
 
 
 class _Recorder:

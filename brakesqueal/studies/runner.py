@@ -155,9 +155,30 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
     if scenario.simulation.initial_state == "sliding":
         x0 = system.sliding_initial_state()
     result = simulate(system, options, x0)
-    solver = {"method": options.method, "rtol": options.rtol, "nfev": result.nfev, "njev": result.njev,
-              "integration_wall_time_s": result.wall_time_s, "interrupted": result.interrupted}
+    if options.solver == "fast":
+        solver = {"solver": "fast", "max_step_s": options.fast.max_step, "force_rtol": options.fast.rtol,
+                  **result.solver_stats}
+    else:
+        solver = {"solver": "scipy", "method": options.method, "rtol": options.rtol, "nfev": result.nfev,
+                  "njev": result.njev}
+    solver.update(integration_wall_time_s=result.wall_time_s, interrupted=result.interrupted)
     return write_results(scenario, system, result, out_dir, solver, t_start)
+
+
+def _limit_cycle(metrics, result: SimulationResult) -> dict:
+    """The limit cycle as measured, or none where the model became invalid: a bilateral
+    contact that lost contact carries tension afterwards (eq. 5.3 assumes contact)."""
+    invalid = result.contact_lost and not result.separation_modelled
+    return {"limit_cycle_amplitude": None if invalid else metrics.limit_cycle_amplitude,
+            "limit_cycle_reached": False if invalid else metrics.limit_cycle_reached,
+            "model_valid": not invalid}
+
+
+def _contact_fractions(ch: dict, nodes: int) -> dict:
+    """Fractions of the run with some nodes, and with all nodes, out of contact."""
+    on = ch["nodes_in_contact"]
+    return {"fraction_partly_out_of_contact": float(np.mean(on < nodes)),
+            "fraction_out_of_contact": float(np.mean(on == 0))}
 
 
 def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResult, out_dir: str | Path,
@@ -189,11 +210,12 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "growth_rate_per_s": metrics.growth_rate_per_s,
         "growth_window_s": metrics.growth_window_s,
         "growth_fit_start_amplitude": metrics.growth_fit_start_amplitude,
-        "limit_cycle_amplitude": metrics.limit_cycle_amplitude,
+        **_limit_cycle(metrics, result),
         "limit_cycle_amplitude_unit": "m/s (disc out-of-plane velocity at the contact centre)",
-        "limit_cycle_reached": metrics.limit_cycle_reached,
         "contact_lost": result.contact_lost,
         "contact_lost_time_s": result.contact_lost_time,
+        "separation_modelled": result.separation_modelled,
+        **_contact_fractions(ch, system.contact.nodes),
         "interrupted": result.interrupted,
         "simulated_time_s": float(ch["time"][-1]),
         **sliding_summary(ch),

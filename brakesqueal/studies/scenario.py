@@ -17,6 +17,7 @@ import numpy as np
 
 from .._defaults import defaults_of
 from ..assembly.monolithic import SimulationOptions
+from ..assembly.stepper import StepperOptions
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import CONTACT_LOCATIONS, ContactLine
 from ..components.disc import Disc, MistuningMass
@@ -42,6 +43,7 @@ _CONTACT = defaults_of(ContactLine)
 _SYSTEM = defaults_of(PinOnDisc)
 _SUBSYSTEM = defaults_of(StationarySubsystem)
 _OPTIONS = defaults_of(SimulationOptions)
+_FAST = defaults_of(StepperOptions)
 
 
 @dataclass(frozen=True)
@@ -151,6 +153,10 @@ class SimulationSpec:
     chunks: int = _OPTIONS["chunks"]
     on_contact_loss: str = _OPTIONS["on_contact_loss"]
     initial_state: str = "rest"  # 'rest': static equilibrium, disc at rest (Sec. 5.4.1)
+    solver: str = _OPTIONS["solver"]
+    max_step: float = _FAST["max_step"]  # fast solver: largest internal step [s]
+    force_rtol: float = _FAST["rtol"]  # fast solver: tolerance on the nodal forces per step
+    force_atol: float = _FAST["atol"]  # [N]
 
 
 @dataclass(frozen=True)
@@ -245,8 +251,9 @@ class Scenario:
 
     def simulation_options(self, progress: bool = True) -> SimulationOptions:
         s = self.simulation
+        fast = StepperOptions(max_step=s.max_step, rtol=s.force_rtol, atol=s.force_atol)
         return SimulationOptions(s.stop_time, s.sample_rate, s.method, s.rtol, s.atol_displacement,
-                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress)
+                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, fast)
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "description": self.description}

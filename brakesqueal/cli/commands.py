@@ -22,9 +22,14 @@ def cmd_run(args) -> int:
     for k in keys:
         print(f"  {k:24s} {summary[k]}")
     print(f"  linear model (CEA)       {lin['frequency_hz']:.1f} Hz, Re(lambda) = {lin['growth_rate_per_s']:.2f} 1/s")
-    if summary["contact_lost"]:
-        print(f"brakesqueal: warning: contact lost at t = {summary['contact_lost_time_s']:.6g} s; the model "
-              "assumes permanent contact and is invalid from there (thesis Sec. 5.4.1)", file=sys.stderr)
+    if summary["contact_lost"] and summary.get("separation_modelled"):
+        print(f"  contact lost at t = {summary['contact_lost_time_s']:.6g} s (unilateral contact: the pin "
+              f"separates and lands again); out of contact {100 * summary['fraction_out_of_contact']:.1f} % "
+              f"of the run")
+    elif summary["contact_lost"]:
+        print(f"brakesqueal: warning: contact lost at t = {summary['contact_lost_time_s']:.6g} s; the bilateral "
+              "model (contact.unilateral = false) carries tension from there and is invalid (thesis Sec. "
+              "5.4.1); no limit-cycle amplitude is reported", file=sys.stderr)
     if summary["interrupted"]:
         print(f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written",
               file=sys.stderr)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..components.blocks import foh_discretisation
+from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError, check_positive
 from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, Model, State, load_kernel
 from .pin_on_disc import PinOnDisc
@@ -147,8 +148,8 @@ class PinOnDiscStepper:
                       s.disc_tangential_coupling).structural_matrices(speed=speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
             raise ParameterError("disc.modal_file", "mass matrix", "the fast solver needs mass-normalised modes (M = I)")
-        K = K + s.Wn.T @ (s.kn[:, None] * s.Wn) + s.Vt.T @ (s.kt[:, None] * s.Vt)
-        C = C + s.Wn.T @ (s.cn[:, None] * s.Wn) + s.Vt.T @ (s.ct[:, None] * s.Vt)
+        Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
+        K, C = K + Kc, C + Cc
         n = s.n
         return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
 

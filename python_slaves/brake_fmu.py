@@ -65,7 +65,8 @@ _INTERNAL = (("max_step", "Largest internal step of the pin-on-disc solver [s]")
                                  "step must be a multiple of it [s]"),
              ("window", "Sliding window of the squeal frequency (zero crossings) [s]"),
              ("squeal_threshold", "Vibration level above which the squeal flag is set [m/s]"),
-             ("initial_state", "Start: 'rest' (static equilibrium, Sec. 5.4.1) or 'sliding' (steady sliding) [-]"))
+             ("initial_state", "Start: 'rest' (static equilibrium, Sec. 5.4.1) or 'sliding' (steady sliding) [-]"),
+             ("hold_speed", "Below this disc speed a step the solver cannot take holds the brake (stuck) [rad/s]"))
 _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r over the nodes, opposing a "
                                      "positive rotation; mean over the last step [N m]"),
             ("normal_force", 0.0, "Total normal contact force (sum over nodes) [N]"),
@@ -80,7 +81,8 @@ _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r
             ("contact_loss", False, "A contact node out of contact at a sample of the last step [-]"),
             ("contact_loss_fraction", 0.0, "Fraction of the last step's samples with a node out of contact [-]"),
             ("disc_normal_velocity", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]"),
-            ("internal_steps", 0, "Internal solver steps since the start [-]"))
+            ("internal_steps", 0, "Internal solver steps since the start [-]"),
+            ("held", False, "Internal integration ended near rest: disc stuck, torque held, vibration 0 [-]"))
 
 
 class PinOnDiscBrake(Fmi2Slave):

@@ -11,6 +11,12 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
   frequency = mean period between upward zero crossings (with hysteresis at +-0.5 RMS,
   linear interpolation) over a sliding window of ``window`` seconds of samples [Hz];
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
+
+Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
+solver's contact equations lose their solution (seen below 0.01 rad/s in a stop); below
+``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
+stuck to the pin), the torque stays at the last step's, the vibration outputs are 0. Above
+``hold_speed`` again it restarts from the static equilibrium.
 """
 from __future__ import annotations
 
@@ -18,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_positive
+from ..errors import NumericalError, ParameterError, check_nonnegative, check_positive
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 
@@ -37,6 +43,7 @@ class BrakeOptions:
     window: float = 0.04  # sliding window of the squeal frequency [s]
     squeal_threshold: float = 1e-3  # RMS disc velocity above which the brake squeals [m/s]
     initial_state: str = "rest"  # 'rest': static equilibrium (Sec. 5.4.1); 'sliding': steady sliding
+    hold_speed: float = 0.2  # below this disc speed a failed step holds the brake [rad/s]
 
     def __post_init__(self):
         check_positive("max_step", self.max_step, "s")
@@ -44,6 +51,7 @@ class BrakeOptions:
         check_positive("sample_interval", self.sample_interval, "s")
         check_positive("window", self.window, "s")
         check_positive("squeal_threshold", self.squeal_threshold, "m/s")
+        check_nonnegative("hold_speed", self.hold_speed, "rad/s")
         if self.window < 10 * self.sample_interval:
             raise ParameterError("window", self.window, f"must hold >= 10 samples of {self.sample_interval} s")
         if self.initial_state not in ("rest", "sliding"):
@@ -67,6 +75,7 @@ class BrakeOutputs:
     contact_loss_fraction: float  # samples of the step with a node out of contact [-]
     disc_normal_velocity: float  # at the contact centre, end of step [m/s]
     internal_steps: int  # accepted internal steps since the start
+    held: bool = False  # internal integration ended near rest (see the module docstring)
 
 
 def crossing_frequency(x: np.ndarray, dt: float) -> float:
@@ -149,10 +158,28 @@ class BrakeUnit:
         tau = np.arange(k + 1) * ds
         speeds = speed + speed_rate * tau
         loads = load + load_rate * tau
+        slow = max(abs(speeds[0]), abs(speeds[-1])) < self.options.hold_speed
+        if self.outputs.held:
+            if slow:
+                return self.outputs
+            st.set_state(self.initial_state(speed, load), st.t, speed=speed, load=load, angle=st.angle)
         angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
-        X = st.run(ds, speeds, loads, angles)
+        try:
+            X = st.run(ds, speeds, loads, angles)
+        except NumericalError:
+            if not slow:
+                raise
+            self.outputs = self._held()
+            return self.outputs
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
+
+    def _held(self) -> BrakeOutputs:
+        o = self.outputs
+        self.window[:] = 0.0
+        self.filled = 0
+        return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,
+                            -60.0, False, 0.0, False, 0.0, 0.0, o.internal_steps, True)
 
     def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:
         s, n = self.system, self.system.n

@@ -61,7 +61,8 @@ BRAKE_OUT = (("friction_torque", "N m"), ("normal_force", "N"), ("friction_coeff
              ("squeal_frequency", "Hz"), ("contact_loss_fraction", "-"), ("disc_normal_velocity", "m/s"))
 VEHICLE_OUT = (("vehicle_speed", "m/s"), ("disc_speed", "rad/s"), ("disc_acceleration", "rad/s^2"),
                ("normal_load", "N"), ("normal_load_rate", "N/s"), ("distance", "m"))
-COLUMNS = (("time", "s"), *VEHICLE_OUT, *BRAKE_OUT, ("squeal", "-"), ("contact_loss", "-"), ("internal_steps", "-"))
+COLUMNS = (("time", "s"), *VEHICLE_OUT, *BRAKE_OUT, ("squeal", "-"), ("contact_loss", "-"), ("held", "-"),
+           ("internal_steps", "-"))
 
 
 def parse_stop(data: dict, base_dir: str = ".") -> tuple[Scenario, VehicleSpec]:
@@ -156,7 +157,7 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path = "fmus", progres
         brk.exit_initialization()
         torque_out, torque_in = brk.port(["friction_torque"]), veh.port(["friction_torque"])
         rec_v, rec_b = veh.port([k for k, _ in VEHICLE_OUT]), brk.port([k for k, _ in BRAKE_OUT])
-        flags = [brk.vr(k) for k in ("squeal", "contact_loss")]
+        flags = [brk.vr(k) for k in ("squeal", "contact_loss", "held")]
         steps_vr = [brk.vr("internal_steps")]
         data = np.zeros((n + 1, len(COLUMNS)))
         brake_wall = 0.0
@@ -167,7 +168,7 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path = "fmus", progres
             data[i, 1:1 + len(VEHICLE_OUT)] = rec_v.get()
             j = 1 + len(VEHICLE_OUT)
             data[i, j:j + len(BRAKE_OUT)] = rec_b.get()
-            data[i, j + len(BRAKE_OUT):j + len(BRAKE_OUT) + 2] = brk.fmu.getBoolean(flags)
+            data[i, j + len(BRAKE_OUT):j + len(BRAKE_OUT) + 3] = brk.fmu.getBoolean(flags)
             data[i, -1] = brk.fmu.getInteger(steps_vr)[0]
 
         record(0, 0.0)
@@ -264,6 +265,7 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
         "squeal_frequency_min_hz": float(c["squeal_frequency"][squeal].min()) if squeal.any() else None,
         "squeal_frequency_max_hz": float(c["squeal_frequency"][squeal].max()) if squeal.any() else None,
         "vibration_level_max_db": float(c["vibration_level_db"].max()),
+        "held_from_time_s": first(c["held"] > 0.5)[0], "held_from_speed_rpm": first(c["held"] > 0.5)[1],
         "by_speed": bins, "internal_steps": int(c["internal_steps"][-1]),
         "brake_wall_s": result["brake_wall_s"], "realtime_factor": simulated / result["brake_wall_s"],
         "wall_s": result["wall_s"], "process_cpu_s": result["cpu_s"],

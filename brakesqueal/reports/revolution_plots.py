@@ -1,0 +1,254 @@
+"""Figures of a run over whole disc revolutions, read back from its output folder
+(``timeseries.csv``, ``summary.json``, ``scenario.json`` of ``brakesqueal run``).
+
+* ``fig5_11_frequency_vs_angle.png``: squeal frequency and amplitude envelope of the disc
+  out-of-plane velocity against the disc rotation angle theta = Omega t, with the positions
+  of the mistuning masses relative to the pin (thesis Fig. 5.10, 5.11, 5.13). A point mass
+  splits the 3ND pair into a "cosine" mode (antinode at the mass, frequency lowered) and a
+  "sine" mode (node at the mass, tuned frequency); the pin excites the cosine mode when the
+  mass is 60 k deg from it (frequency minimum) and the sine mode at 30 + 60 k deg (maximum):
+  six cycles per revolution (Sec. 5.4.2).
+* ``fig5_7_harmonics.png``: spectrogram of the whole band over the run (Fig. 5.6) and a
+  slice at t = 14 s (Fig. 5.7) with the harmonics k f0 labelled; harmonics above the
+  Nyquist frequency of the output sampling are marked where they fold to.
+
+Usage: ``python -m brakesqueal.reports.revolution_plots OUT_DIR [OUT_DIR ...]`` or
+:func:`write_revolution_plots`.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis.signals import envelope
+from .plots import frequency_track
+
+__all__ = ["load_run", "mass_angles_deg", "frequency_extrema", "plot_frequency_vs_angle", "plot_harmonics",
+           "write_revolution_plots", "main"]
+
+_COLUMNS = ("time", "disc_normal_velocity")
+_SLICE_TIME_S = 14.0  # thesis Fig. 5.7: slice through Fig. 5.6 at t = 14 s
+_TRACK_WINDOW_S = 0.05  # Hann window of the frequency track (as spectrogram.png)
+_SMOOTH_S = 0.25  # moving average of the frequency track before picking extrema
+
+
+def load_run(folder: str | Path) -> dict:
+    """The columns of ``timeseries.csv`` named in ``_COLUMNS`` (header 'name [unit]'),
+    with ``summary`` and ``scenario`` (the JSON files of the run)."""
+    folder = Path(folder)
+    path = folder / "timeseries.csv"
+    with path.open() as fh:
+        names = [h.split(" [")[0].strip() for h in fh.readline().split(",")]
+    cols = [names.index(c) for c in _COLUMNS]
+    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=cols)
+    run = {c: data[:, i] for i, c in enumerate(_COLUMNS)}
+    run["summary"] = json.loads((folder / "summary.json").read_text())
+    run["scenario"] = json.loads((folder / "scenario.json").read_text())
+    return run
+
+
+def _speed_rad_s(scenario: dict) -> float:
+    drive = scenario["drive"]
+    if drive.get("profile"):
+        raise ValueError("revolution plots need a constant drive speed (drive.profile is set)")
+    return float(drive["speed_rpm"]) * 2 * np.pi / 60.0
+
+
+def mass_angles_deg(scenario: dict, t: np.ndarray) -> np.ndarray:
+    """Angle of each mistuning mass from the pin, anticlockwise, in [0, 360) deg:
+    phi_k(t) = phi_k(0) + Omega t (the disc turns anticlockwise; phi = 180 deg is opposite
+    the pin, Sec. 5.4.2). Shape (masses, len(t))."""
+    om = _speed_rad_s(scenario)
+    start = [float(m["angle_deg"]) for m in scenario["disc"].get("mistuning", [])]
+    return np.array([np.mod(a + np.degrees(om * t), 360.0) for a in start]).reshape(len(start), np.size(t))
+
+
+def _settled(t: np.ndarray, summary: dict) -> np.ndarray:
+    """Samples after the build-up: 0.2 s past the end of the growth-rate window (or the
+    first 10 % of the run when there is none)."""
+    window = summary.get("growth_window_s")
+    t0 = window[1] + 0.2 if window else 0.1 * t[-1]
+    return t >= min(t0, 0.5 * t[-1])
+
+
+def _moving_average(x: np.ndarray, n: int) -> np.ndarray:
+    n = max(1, min(n, x.size))
+    pad = np.pad(x, (n // 2, n - 1 - n // 2), mode="edge")
+    return np.convolve(pad, np.ones(n) / n, mode="valid")
+
+
+def frequency_extrema(tt: np.ndarray, f: np.ndarray, min_swing_hz: float = 1.0):
+    """Indices of the minima and maxima of the smoothed frequency track ``f`` (moving
+    average over ``_SMOOTH_S``) with a prominence of at least a quarter of its swing and
+    of ``min_swing_hz``; empty when the track is flat (tuned disc)."""
+    from scipy.signal import find_peaks
+
+    fs = _moving_average(f, int(round(_SMOOTH_S / (tt[1] - tt[0]))))
+    prom = max(0.25 * (fs.max() - fs.min()), min_swing_hz)
+    lo, _ = find_peaks(-fs, prominence=prom)
+    hi, _ = find_peaks(fs, prominence=prom)
+    return fs, lo, hi
+
+
+def _mark_mass_positions(ax, scenario: dict, theta_max: float) -> None:
+    """Vertical lines at the rotation angles where a mass is at the pin (solid) and at the
+    expected frequency minima (60 k deg, dotted blue) and maxima (30 + 60 k deg, dotted red)."""
+    for a0 in (float(m["angle_deg"]) for m in scenario["disc"].get("mistuning", [])):
+        for rel in np.arange(0.0, 360.0, 30.0):
+            th = np.mod(rel - a0, 360.0) + 360.0 * np.arange(0, int(theta_max // 360) + 1)
+            th = th[th <= theta_max]
+            style = ("k", "-", 0.9) if rel == 0 else (("C0", ":", 0.8) if rel % 60 == 0 else ("C3", ":", 0.8))
+            for x in th:
+                ax.axvline(x, color=style[0], ls=style[1], lw=style[2], alpha=0.6)
+
+
+def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None = (2634.0, 2648.0)) -> Path:
+    """(a) squeal frequency and (b) amplitude envelope against the disc rotation angle,
+    mass positions marked (Fig. 5.10, 5.11); (c) mass positions relative to the pin at the
+    frequency minima and maxima (Fig. 5.13)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
+    om = _speed_rad_s(run["scenario"])
+    sel = _settled(t, s)
+    f0 = s["squeal_frequency_hz"]
+    tt, f, _ = frequency_track(t[sel], v[sel], f0, _TRACK_WINDOW_S)
+    fs, lo, hi = frequency_extrema(tt, f)
+    masses = run["scenario"]["disc"].get("mistuning", [])
+    theta, theta_t = np.degrees(om * tt), np.degrees(om * t)
+    fig = plt.figure(figsize=(13, 8.5))
+    grid = fig.add_gridspec(2, 2, width_ratios=(3.2, 1.0))
+    ax_f, ax_a = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0])
+    ax_f.plot(theta, f, color="0.6", lw=0.6, label="peak frequency (50 ms Hann windows)")
+    ax_f.plot(theta, fs, "k-", lw=1.2, label=f"moving average {_SMOOTH_S:g} s")
+    ax_f.plot(theta[lo], fs[lo], "o", color="C0", label="minima")
+    ax_f.plot(theta[hi], fs[hi], "o", color="C3", label="maxima")
+    if thesis_band_hz and masses:
+        for y in thesis_band_hz:
+            ax_f.axhline(y, color="C2", ls="--", lw=1.0)
+        ax_f.text(theta[0], thesis_band_hz[1], " thesis 2634-2648 Hz", color="C2", va="bottom", fontsize=8)
+    cyc = s.get("frequency_cycles_per_revolution")
+    ax_f.set(ylabel="squeal frequency [Hz]", title=(
+        f"(a) squeal frequency: {s['squeal_frequency_min_hz']:.1f}-{s['squeal_frequency_max_hz']:.1f} Hz, "
+        f"{cyc:.2f} cycles per revolution" if cyc is not None else "(a) squeal frequency"))
+    ax_f.legend(loc="lower right", fontsize=8, ncol=2)
+    env = envelope(t, v, f0)
+    edge = max(int(5.0 / f0 / (t[1] - t[0])), 1)
+    step = max(1, t.size // 20000)
+    ax_a.plot(theta_t[:-edge:step], env[:-edge:step], "C0-", lw=0.8)
+    ax_a.set(xlabel="disc rotation angle Omega t [deg]", ylabel="envelope of disc velocity [m/s]",
+             title="(b) amplitude envelope (band-pass f0 +- 10 %, Hilbert)")
+    ax_a.set_ylim(0, 1.15 * env[sel].max())
+    for ax in (ax_f, ax_a):
+        ax.set_xlim(0, max(theta_t[-1], 1.0))
+        _mark_mass_positions(ax, run["scenario"], theta_t[-1])
+        ax.set_xticks(np.arange(0, theta_t[-1] + 1, 30.0), minor=True)
+    if masses:
+        top = ax_f.secondary_xaxis("top", functions=(lambda x: x + float(masses[0]["angle_deg"]),
+                                                      lambda x: x - float(masses[0]["angle_deg"])))
+        top.set_xlabel("angle of mass 1 from the pin [deg] (solid: at the pin; dotted blue/red: 60 k / 30 + 60 k deg)")
+    _polar_positions(fig.add_subplot(grid[:, 1], projection="polar"), run["scenario"], tt, lo, hi)
+    fig.suptitle(f"{s['scenario']}: squeal frequency and amplitude over the revolution (after thesis Fig. 5.10-5.13)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _polar_positions(ax, scenario: dict, tt: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Mass positions relative to the pin (at 0 deg) at the frequency minima and maxima."""
+    ax.plot([0.0], [1.0], "ks", ms=10, label="pin")
+    if scenario["disc"].get("mistuning"):
+        phi = np.radians(mass_angles_deg(scenario, tt))
+        for idx, colour, name in ((lo, "C0", "mass at a frequency minimum"), (hi, "C3", "mass at a maximum")):
+            if idx.size:
+                ax.plot(phi[:, idx].ravel(), np.full(phi[:, idx].size, 0.85), "o", color=colour, label=name)
+    ax.set_rticks([])
+    ax.set_ylim(0, 1.1)
+    ax.set_thetagrids(np.arange(0, 360, 30))
+    ax.set_title("(c) mass positions from the pin\n(anticlockwise, disc turning anticlockwise)", fontsize=9)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, -0.35), fontsize=8)
+
+
+def _harmonic_lines(f0: float, nyquist: float, k_max: int = 8):
+    """(k, frequency) of the harmonics below Nyquist and (k, folded frequency) of those above."""
+    below, folded = [], []
+    for k in range(1, k_max + 1):
+        fk = k * f0
+        fa = abs(fk - 2 * nyquist * np.round(fk / (2 * nyquist)))
+        (below if fk < nyquist else folded).append((k, fk if fk < nyquist else fa))
+    return below, folded
+
+
+def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, window_s: float = 0.1) -> Path:
+    """(a) spectrogram of the disc out-of-plane velocity over the whole band and the whole
+    run (Fig. 5.6); (b) the slice at ``slice_time`` (Fig. 5.7: t = 14 s) with the harmonics
+    k f0 labelled, and where the harmonics above Nyquist fold to in the sampled output."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy import signal
+
+    t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
+    fs_out = 1.0 / (t[1] - t[0])
+    nyq = 0.5 * fs_out
+    nper = int(window_s * fs_out)
+    f, ts, sxx = signal.spectrogram(v, fs=fs_out, window="hann", nperseg=nper, noverlap=nper // 2,
+                                    scaling="spectrum")
+    ts = ts + t[0]
+    db = 10 * np.log10(sxx + 1e-30)
+    db -= db.max()
+    fig, ax = plt.subplots(2, 1, figsize=(12, 9))
+    mesh = ax[0].pcolormesh(ts, f, db, shading="auto", vmin=-100, vmax=0, cmap="viridis")
+    fig.colorbar(mesh, ax=ax[0], label="power [dB re max]")
+    ax[0].set(xlabel="time [s]", ylabel="frequency [Hz]",
+              title=f"(a) spectrogram, {window_s * 1e3:.0f} ms Hann windows (after Fig. 5.6)")
+    k = int(np.argmin(np.abs(ts - min(slice_time, ts[-1]))))
+    ax[0].axvline(ts[k], color="w", ls="--", lw=0.8)
+    f0 = s["squeal_frequency_hz"]
+    below, folded = _harmonic_lines(f0, nyq)
+    ax[1].plot(f, db[:, k], lw=0.8)
+    for n, fk in below:
+        ax[1].axvline(fk, color="C3", ls=":", lw=0.8)
+        ax[1].text(fk, 2, f"{n} f0" if n > 1 else f"f0 = {f0:.1f} Hz", color="C3", ha="center", fontsize=8)
+    for n, fk in folded:
+        ax[1].axvline(fk, color="0.5", ls=":", lw=0.8)
+        ax[1].text(fk, -8, f"{n} f0\n(folded)", color="0.4", ha="center", va="top", fontsize=7)
+    ax[1].set(xlim=(0, nyq), ylim=(-110, 8), xlabel="frequency [Hz]", ylabel="power [dB re max of (a)]",
+              title=f"(b) slice at t = {ts[k]:.2f} s (after Fig. 5.7); output sampled at {fs_out:g} Hz, "
+                    f"harmonics above {nyq:g} Hz fold (grey)")
+    fig.suptitle(f"{s['scenario']}: harmonics of the squeal (after thesis Fig. 5.6-5.7)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def write_revolution_plots(folder: str | Path) -> list[Path]:
+    """Write ``fig5_11_frequency_vs_angle.png`` and ``fig5_7_harmonics.png`` into the run
+    folder ``folder``; returns their paths."""
+    folder = Path(folder)
+    run = load_run(folder)
+    return [plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png"),
+            plot_harmonics(run, folder / "fig5_7_harmonics.png")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m brakesqueal.reports.revolution_plots OUT_DIR ...``: plots of each run folder."""
+    folders = sys.argv[1:] if argv is None else argv
+    if not folders:
+        print(__doc__)
+        return 2
+    for folder in folders:
+        for p in write_revolution_plots(folder):
+            print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

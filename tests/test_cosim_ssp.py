@@ -255,16 +255,19 @@ def test_fmpy_simulates_ssp(fig55_scenario, fmu_dir, tmp_path):
         for p in comp.parameterBindings[0].parameterValues[0].parameters:
             if p.type in ("Real", "Integer"):
                 pset.parameters.append(Parameter(name=f"{comp.name}.{p.name}", type=p.type, value=p.value))
-    steps = 10
+    steps = 200
     res = simulate_ssp(str(path), stop_time=steps * 1e-6, step_size=1e-6, parameter_set=pset)
-    assert len(res) == steps
+    assert len(res) in (steps, steps + 1)  # fmpy records the end point when round-off leaves it
     for name in res.dtype.names:
         assert np.isfinite(res[name]).all(), name
     # the parameter set reached the drive: 8 rev/min (not the FMU default 4) = 0.8378 rad/s
-    assert res["disc.speed"] == pytest.approx(np.full(steps, 8 * 2 * math.pi / 60), rel=1e-12)
-    assert res["pin.static_load"] == pytest.approx(np.full(steps, 98.0))  # scenario [load]
-    # the pin is pushed onto the disc: compressive force on the disc at the centre node
-    assert res["disc.f_n[6]"][-1] > 0
+    assert res["disc.speed"] == pytest.approx(np.full(len(res), 8 * 2 * math.pi / 60), rel=1e-12)
+    assert res["pin.static_load"] == pytest.approx(np.full(len(res), 98.0))  # scenario [load]
+    # the pin, unloaded at zero modal state, is pushed onto the disc: at the centre node the
+    # disc feels f_n = -P < 0 (eq. 4.12) once the pin has arrived, and never a pull (unilateral
+    # contact; with the bilateral springs this check used to pass on a tension, f_n > 0 at 10 us)
+    assert res["disc.f_n[6]"][-1] < 0
+    assert np.all(res["disc.f_n[6]"] <= 0)
 
 
 # libcosim ---------------------------------------------------------------------------

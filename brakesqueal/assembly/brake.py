@@ -15,7 +15,8 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
 Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
 solver's contact equations lose their solution (seen below 0.01 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
-stuck to the pin), the torque stays at the last step's, the vibration outputs are 0. Above
+stuck to the pin), the torque stays at the last step's while the disc turns (0 at rest), the
+vibration outputs are 0. Above
 ``hold_speed`` again it restarts from the static equilibrium.
 """
 from __future__ import annotations
@@ -161,6 +162,7 @@ class BrakeUnit:
         slow = max(abs(speeds[0]), abs(speeds[-1])) < self.options.hold_speed
         if self.outputs.held:
             if slow:
+                self.outputs = self._held(moving=bool(speeds[0] != 0.0 or speeds[-1] != 0.0))
                 return self.outputs
             st.set_state(self.initial_state(speed, load), st.t, speed=speed, load=load, angle=st.angle)
         angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
@@ -174,11 +176,13 @@ class BrakeUnit:
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
 
-    def _held(self) -> BrakeOutputs:
+    def _held(self, moving: bool = True) -> BrakeOutputs:
+        """Held outputs: the last torque while the disc still turns, 0 at rest (nothing drives it)."""
         o = self.outputs
         self.window[:] = 0.0
         self.filled = 0
-        return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,
+        torque, friction = (o.friction_torque, o.friction_force) if moving else (0.0, 0.0)
+        return BrakeOutputs(torque, o.normal_force, friction, o.friction_coefficient, 0.0, 0.0,
                             -60.0, False, 0.0, False, 0.0, 0.0, o.internal_steps, True)
 
     def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:

@@ -331,7 +331,7 @@ def cmd_stop(args) -> int:
 
     sc, vehicle = load_stop(args.file)
     s = run_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
-    for k in ("stop_time_s", "squeal_start_time_s", "squeal_start_speed_rpm", "squeal_in_contact_start_speed_rpm",
+    for k in ("stop_time_s", "squeal_start_time_s", "squeal_start_speed_rpm", "squeal_in_contact_from_speed_rpm",
               "contact_loss_last_speed_rpm", "squeal_frequency_min_hz", "squeal_frequency_max_hz", "realtime_factor",
               "brake_wall_s", "process_cpu_s"):
         print(f"  {k:36s} {s[k]}")

@@ -20,12 +20,13 @@ def plot_stop(cols: dict, out: Path, name: str) -> list[Path]:
     t, rpm = cols["time"], cols["disc_speed"] / RPM
     squeal, lost = cols["squeal"] > 0.5, cols["contact_loss"] > 0.5
     freq = np.where(squeal & (cols["squeal_frequency"] > 0), cols["squeal_frequency"], np.nan)
+    level = np.where((cols["held"] > 0.5) | (cols["vibration_level"] <= 0), np.nan, cols["vibration_level_db"])
     fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     ax[0].plot(t, rpm)
     ax[0].set_ylabel("disc speed [rev/min]")
     ax[1].plot(t, cols["friction_torque"], lw=0.6)
     ax[1].set_ylabel("friction torque [N m]")
-    ax[2].plot(t, cols["vibration_level_db"], lw=0.6, label="vibration level")
+    ax[2].plot(t, level, lw=0.6, label="vibration level")
     ax[2].set_ylabel("level [dB re 1e-9 m/s]")
     ax2 = ax[2].twinx()
     ax2.plot(t, cols["contact_loss_fraction"], color="tab:red", lw=0.5, alpha=0.6)
@@ -41,9 +42,10 @@ def plot_stop(cols: dict, out: Path, name: str) -> list[Path]:
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for mask, colour, label in ((lost, "tab:red", "contact lost during the step"),
                                 (~lost, "tab:blue", "in contact")):
-        ax[0].plot(rpm[mask], cols["vibration_level_db"][mask], ".", ms=1.5, color=colour, label=label)
+        ax[0].plot(rpm[mask], level[mask], ".", ms=1.5, color=colour, label=label)
         ax[1].plot(rpm[mask], freq[mask], ".", ms=1.5, color=colour)
     ax[0].set_ylabel("level [dB re 1e-9 m/s]")
+    ax[0].set_title("held (disc stuck near rest) and zero levels not drawn", fontsize=8)
     ax[0].legend(markerscale=6, fontsize=8)
     ax[1].set_ylabel("squeal frequency [Hz]")
     ax[1].set_xlabel("disc speed [rev/min]")

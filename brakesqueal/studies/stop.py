@@ -228,7 +228,8 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
     c = result["columns"]
     t, rpm = c["time"], c["disc_speed"] / RPM
     squeal, lost = c["squeal"] > 0.5, c["contact_loss"] > 0.5
-    clean = squeal & ~lost  # squeal with the pin in contact throughout the step
+    k_lost = np.flatnonzero(lost)
+    clean = squeal & (np.arange(t.size) > (k_lost[-1] if k_lost.size else -1))  # squeal, contact kept from then on
     rest = np.flatnonzero(c["vehicle_speed"] <= 0.0)
 
     def first(mask):
@@ -258,7 +259,7 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
         "initial_disc_speed_rpm": float(rpm[0]), "stop_time_s": float(t[rest[0]]) if rest.size else None,
         "stopping_distance_m": float(c["distance"][rest[0]]) if rest.size else float(c["distance"][-1]),
         "squeal_start_time_s": first(squeal)[0], "squeal_start_speed_rpm": first(squeal)[1],
-        "squeal_in_contact_start_time_s": first(clean)[0], "squeal_in_contact_start_speed_rpm": first(clean)[1],
+        "squeal_in_contact_from_time_s": first(clean)[0], "squeal_in_contact_from_speed_rpm": first(clean)[1],
         "squeal_end_time_s": last(squeal)[0], "squeal_end_speed_rpm": last(squeal)[1],
         "contact_loss_first_time_s": first(lost)[0], "contact_loss_last_time_s": last(lost)[0],
         "contact_loss_last_speed_rpm": last(lost)[1], "contact_loss_time_fraction": float(np.mean(lost)),

@@ -11,6 +11,8 @@
 * ``fig5_7_harmonics.png``: spectrogram of the whole band over the run (Fig. 5.6) and a
   slice at t = 14 s (Fig. 5.7) with the harmonics k f0 labelled; harmonics above the
   Nyquist frequency of the output sampling are marked where they fold to.
+* ``revolution_summary.json``: the frequency range, cycles per revolution and envelope range
+  over the whole settled part of the run (the run summary tracks only its second half).
 
 Usage: ``python -m brakesqueal.reports.revolution_plots OUT_DIR [OUT_DIR ...]`` or
 :func:`write_revolution_plots`.
@@ -26,13 +28,15 @@ import numpy as np
 from ..analysis.signals import envelope
 from .plots import frequency_track
 
-__all__ = ["load_run", "mass_angles_deg", "frequency_extrema", "plot_frequency_vs_angle", "plot_harmonics",
-           "write_revolution_plots", "main"]
+__all__ = ["load_run", "mass_angles_deg", "frequency_extrema", "revolution_statistics", "plot_frequency_vs_angle",
+           "plot_harmonics", "write_revolution_plots", "main"]
 
 _COLUMNS = ("time", "disc_normal_velocity")
 _SLICE_TIME_S = 14.0  # thesis Fig. 5.7: slice through Fig. 5.6 at t = 14 s
 _TRACK_WINDOW_S = 0.05  # Hann window of the frequency track (as spectrogram.png)
 _SMOOTH_S = 0.25  # moving average of the frequency track before picking extrema
+_EDGE_S = 0.05  # envelope end effects dropped
+_MIN_SWING_HZ = 1.0  # a smoothed frequency track varying less is flat (tuned disc): no cycles counted
 
 
 def load_run(folder: str | Path) -> dict:
@@ -74,13 +78,18 @@ def _settled(t: np.ndarray, summary: dict) -> np.ndarray:
     return t >= min(t0, 0.5 * t[-1])
 
 
+def _edge(t: np.ndarray) -> int:
+    """Samples dropped at the ends of the band-passed envelope (filter end effects): 50 ms."""
+    return max(1, int(_EDGE_S / (t[1] - t[0])))
+
+
 def _moving_average(x: np.ndarray, n: int) -> np.ndarray:
     n = max(1, min(n, x.size))
     pad = np.pad(x, (n // 2, n - 1 - n // 2), mode="edge")
     return np.convolve(pad, np.ones(n) / n, mode="valid")
 
 
-def frequency_extrema(tt: np.ndarray, f: np.ndarray, min_swing_hz: float = 1.0):
+def frequency_extrema(tt: np.ndarray, f: np.ndarray, min_swing_hz: float = _MIN_SWING_HZ):
     """Indices of the minima and maxima of the smoothed frequency track ``f`` (moving
     average over ``_SMOOTH_S``) with a prominence of at least a quarter of its swing and
     of ``min_swing_hz``; empty when the track is flat (tuned disc)."""
@@ -91,6 +100,41 @@ def frequency_extrema(tt: np.ndarray, f: np.ndarray, min_swing_hz: float = 1.0):
     lo, _ = find_peaks(-fs, prominence=prom)
     hi, _ = find_peaks(fs, prominence=prom)
     return fs, lo, hi
+
+
+def _cycles_per_revolution(tt: np.ndarray, f: np.ndarray, om: float) -> float:
+    """Dominant frequency of the detrended frequency track times the revolution time
+    2 pi / Omega (the method of the run summary, here over the whole settled track)."""
+    n = 8 * tt.size
+    spec = np.abs(np.fft.rfft(f - np.polyval(np.polyfit(tt, f, 1), tt), n))
+    cyc = np.fft.rfftfreq(n, tt[1] - tt[0])
+    return float(cyc[1 + int(np.argmax(spec[1:]))] * 2 * np.pi / om)
+
+
+def revolution_statistics(run: dict) -> dict:
+    """Headline numbers over the whole settled part of the run (after the build-up): range
+    of the frequency track (raw and smoothed), cycles per revolution, envelope range, and
+    the angles of mass 1 from the pin at the frequency minima and maxima [deg]. Cycles per
+    revolution are None for a flat track (smoothed swing below ``_MIN_SWING_HZ``)."""
+    t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
+    om = _speed_rad_s(run["scenario"])
+    sel = _settled(t, s)
+    tt, f, _ = frequency_track(t[sel], v[sel], s["squeal_frequency_hz"], _TRACK_WINDOW_S)
+    fs, lo, hi = frequency_extrema(tt, f)
+    env = envelope(t, v, s["squeal_frequency_hz"])[sel]
+    edge = _edge(t)
+    env = env[edge:-edge]
+    phi = mass_angles_deg(run["scenario"], tt)
+    return {"settled_from_s": float(t[sel][0]), "revolutions": float(om * (tt[-1] - tt[0]) / (2 * np.pi)),
+            "squeal_frequency_min_hz": float(f.min()), "squeal_frequency_max_hz": float(f.max()),
+            "smoothed_frequency_min_hz": float(fs.min()), "smoothed_frequency_max_hz": float(fs.max()),
+            "frequency_cycles_per_revolution": (_cycles_per_revolution(tt, f, om)
+                                                if fs.max() - fs.min() >= _MIN_SWING_HZ else None),
+            "envelope_min": float(env.min()), "envelope_max": float(env.max()),
+            "envelope_median": float(np.median(env)),
+            "frequency_minima_mass_angle_deg": phi[0, lo].tolist() if phi.size else [],
+            "frequency_maxima_mass_angle_deg": phi[0, hi].tolist() if phi.size else [],
+            "track": (tt, f, fs, lo, hi)}
 
 
 def _mark_mass_positions(ax, scenario: dict, theta_max: float) -> None:
@@ -105,10 +149,11 @@ def _mark_mass_positions(ax, scenario: dict, theta_max: float) -> None:
                 ax.axvline(x, color=style[0], ls=style[1], lw=style[2], alpha=0.6)
 
 
-def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None = (2634.0, 2648.0)) -> Path:
+def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None = (2634.0, 2648.0),
+                            stats: dict | None = None) -> Path:
     """(a) squeal frequency and (b) amplitude envelope against the disc rotation angle,
     mass positions marked (Fig. 5.10, 5.11); (c) mass positions relative to the pin at the
-    frequency minima and maxima (Fig. 5.13)."""
+    frequency minima and maxima (Fig. 5.13). ``stats``: :func:`revolution_statistics` of ``run``."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -117,8 +162,8 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
     om = _speed_rad_s(run["scenario"])
     sel = _settled(t, s)
     f0 = s["squeal_frequency_hz"]
-    tt, f, _ = frequency_track(t[sel], v[sel], f0, _TRACK_WINDOW_S)
-    fs, lo, hi = frequency_extrema(tt, f)
+    stats = stats or revolution_statistics(run)
+    tt, f, fs, lo, hi = stats["track"]
     masses = run["scenario"]["disc"].get("mistuning", [])
     theta, theta_t = np.degrees(om * tt), np.degrees(om * t)
     fig = plt.figure(figsize=(13, 8.5))
@@ -132,13 +177,17 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
         for y in thesis_band_hz:
             ax_f.axhline(y, color="C2", ls="--", lw=1.0)
         ax_f.text(theta[0], thesis_band_hz[1], " thesis 2634-2648 Hz", color="C2", va="bottom", fontsize=8)
-    cyc = s.get("frequency_cycles_per_revolution")
+    cyc = stats["frequency_cycles_per_revolution"]
     ax_f.set(ylabel="squeal frequency [Hz]", title=(
-        f"(a) squeal frequency: {s['squeal_frequency_min_hz']:.1f}-{s['squeal_frequency_max_hz']:.1f} Hz, "
-        f"{cyc:.2f} cycles per revolution" if cyc is not None else "(a) squeal frequency"))
+        f"(a) squeal frequency after {stats['settled_from_s']:.2f} s: {stats['squeal_frequency_min_hz']:.1f}-"
+        f"{stats['squeal_frequency_max_hz']:.1f} Hz, " + (f"{cyc:.2f} cycles per revolution" if cyc else "constant")
+        + f" ({stats['revolutions']:.2f} revolutions tracked)"))
+    mid, half = 0.5 * (fs.max() + fs.min()), max(0.6 * (f.max() - f.min()), 10.0)
+    band = thesis_band_hz if thesis_band_hz and masses else (mid, mid)
+    ax_f.set_ylim(min(mid - half, band[0] - 2.0), max(mid + half, band[1] + 2.0))
     ax_f.legend(loc="lower right", fontsize=8, ncol=2)
     env = envelope(t, v, f0)
-    edge = max(int(5.0 / f0 / (t[1] - t[0])), 1)
+    edge = _edge(t)
     step = max(1, t.size // 20000)
     ax_a.plot(theta_t[:-edge:step], env[:-edge:step], "C0-", lw=0.8)
     ax_a.set(xlabel="disc rotation angle Omega t [deg]", ylabel="envelope of disc velocity [m/s]",
@@ -230,12 +279,16 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
 
 
 def write_revolution_plots(folder: str | Path) -> list[Path]:
-    """Write ``fig5_11_frequency_vs_angle.png`` and ``fig5_7_harmonics.png`` into the run
-    folder ``folder``; returns their paths."""
+    """Write ``fig5_11_frequency_vs_angle.png``, ``fig5_7_harmonics.png`` and
+    ``revolution_summary.json`` (:func:`revolution_statistics`) into the run folder
+    ``folder``; returns their paths."""
     folder = Path(folder)
     run = load_run(folder)
-    return [plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png"),
-            plot_harmonics(run, folder / "fig5_7_harmonics.png")]
+    stats = revolution_statistics(run)
+    numbers = {k: v for k, v in stats.items() if k != "track"}
+    (folder / "revolution_summary.json").write_text(json.dumps(numbers, indent=2))
+    return [plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png", stats=stats),
+            plot_harmonics(run, folder / "fig5_7_harmonics.png"), folder / "revolution_summary.json"]
 
 
 def main(argv: list[str] | None = None) -> int:

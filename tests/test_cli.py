@@ -140,7 +140,8 @@ def test_uff_export_and_reuse(tmp_path):
 def test_run_command_short_lsoda(tmp_path, capsys):
     """`brakesqueal run` end to end on a 30 ms run with LSODA (regression: LSODA's int32
     counters once broke summary.json)."""
-    text = DEFAULT.replace('[simulation]\nstop_time = 0.3', '[simulation]\nmethod = "LSODA"\nstop_time = 0.03')
+    text = DEFAULT.replace('[simulation]\nstop_time = 0.3',
+                           '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.03')
     path = _write(tmp_path, text)
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())

@@ -39,8 +39,11 @@ def test_bad_profiles():
 
 
 def _run(scenario, profile, stop):
+    """The scipy reference: near rest the floored reference speed makes the friction law a
+    damper of ~1e7 N s/m per node, where the fast solver stops with a NumericalError (README,
+    Known limits)."""
     sc = replace(scenario, drive=replace(scenario.drive, profile=profile),
-                 simulation=replace(scenario.simulation, stop_time=stop, chunks=10))
+                 simulation=replace(scenario.simulation, stop_time=stop, chunks=10, solver="scipy"))
     return simulate(sc.build_system(), sc.simulation_options(False))
 
 

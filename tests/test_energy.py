@@ -121,12 +121,14 @@ def test_balance_identity_default_scenario(fig55_system):
 
 
 @pytest.mark.validation
-def test_work_matches_the_system_power(fig55_system):
+def test_work_matches_the_system_power(fig55_scenario):
     """Sign conventions against PinOnDisc.power: for a tiny-amplitude real motion of the
     unstable mode, the cycle integral of e^(-2 sigma t) times its friction power equals the
     two friction works, and minus its dissipated power equals the dampers' and structural
-    works (power() takes mu from the friction law at V = 1 + s'/v0, hence the 1e-6)."""
-    s = fig55_system
+    works (power() takes mu from the friction law at V = 1 + s'/v0, hence the 1e-6). The
+    motion is about q = 0, so the bilateral contact of the linear model is used."""
+    from dataclasses import replace
+    s = replace(fig55_scenario, contact=replace(fig55_scenario.contact, unilateral=False)).build_system()
     mu = float(s.contact.friction.mu(np.array(1.0)))
     e = mode_energy(s, mu, *select_mode(s, mu, frequency_hz=2645.0))
     lam, T = e.eigenvalue, e.period

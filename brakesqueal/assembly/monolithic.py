@@ -16,7 +16,7 @@ from scipy.integrate import solve_ivp
 
 from .._threads import blas_threads
 from ..errors import NumericalError
-from .fast import progress_bar, simulate_fast
+from .fast import contact_loss_time, progress_bar, simulate_fast
 from .pin_on_disc import PinOnDisc
 from .results import CHANNELS, SimulationOptions, SimulationResult, derive_channels
 
@@ -65,11 +65,9 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
             if sol.t.size:
                 ts.append(sol.t)
                 xs.append(sol.y.T)
-                pmin = np.min(system.kn * (sol.y[:n].T @ system.Wn.T) + system.cn * (sol.y[n:].T @ system.Wn.T),
-                              axis=1)
-                if lost_time is None and np.any(pmin < 0):
-                    lost_time = float(sol.t[np.argmax(pmin < 0)])
-                    if options.on_contact_loss == "stop":
+                if lost_time is None:
+                    lost_time = contact_loss_time(system, sol.t, sol.y.T)
+                    if lost_time is not None and options.on_contact_loss == "stop":
                         break
             if bar is not None:
                 bar.update(t1 - t0)

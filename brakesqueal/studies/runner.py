@@ -165,17 +165,25 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True)
     return write_results(scenario, system, result, out_dir, solver, t_start)
 
 
-def _cycles_per_revolution(t: np.ndarray, f: np.ndarray, system: PinOnDisc) -> float | None:
+def _cycles_per_revolution(ch: dict, f0: float, system: PinOnDisc) -> float | None:
     """How often the squeal frequency oscillates per disc revolution (Sec. 5.4.2: six times
-    for one mass): the dominant frequency of the detrended frequency track times the time of
-    one revolution; None for a run shorter than half a revolution or a changing speed."""
-    if not system.drive.is_constant or t.size < 8:
+    for one mass): the dominant frequency of the detrended frequency track (after the first
+    10 % of the run, the build-up) times the time of one revolution; None for a changing
+    speed, a track shorter than half a revolution or a swing below 1e-4 of the frequency."""
+    if not system.drive.is_constant:
         return None
     t_rev = 2 * np.pi / abs(system.drive.speed(0.0))
-    if t[-1] - t[0] < 0.5 * t_rev:
+    sel = ch["time"] >= 0.1 * ch["time"][-1]
+    if ch["time"][-1] - ch["time"][sel][0] < 0.5 * t_rev:
+        return None
+    t, f, _ = frequency_track(ch["time"][sel], ch["disc_normal_velocity"][sel], f0, 0.05)
+    if t.size < 8:
+        return None
+    df = f - np.polyval(np.polyfit(t, f, 1), t)
+    if np.ptp(df) < 1e-4 * f0:  # no oscillation (tuned disc: a swing of ~0.01 Hz from sampling)
         return None
     n = 8 * t.size
-    spec = np.abs(np.fft.rfft(f - np.polyval(np.polyfit(t, f, 1), t), n))
+    spec = np.abs(np.fft.rfft(df, n))
     cyc = np.fft.rfftfreq(n, t[1] - t[0])
     return float(cyc[1 + int(np.argmax(spec[1:]))] * t_rev)
 
@@ -214,7 +222,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     mu_op = float(system.contact.friction.mu(np.array(1.0)))
     linear = linear_model_summary(system, mu_op)
     tail = ch["time"] >= ch["time"][-1] * 0.5  # after the build-up
-    tpk, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
+    _, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
                                 min(0.05, 0.125 * ch["time"][-1] * 0.5))
     circ = ldv_circular_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_circular"))
     line = ldv_line_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_line"))
@@ -224,7 +232,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())],
         "squeal_frequency_min_hz": float(fpk.min()),
         "squeal_frequency_max_hz": float(fpk.max()),
-        "frequency_cycles_per_revolution": _cycles_per_revolution(tpk + ch["time"][tail][0], fpk, system),
+        "frequency_cycles_per_revolution": _cycles_per_revolution(ch, metrics.squeal_frequency_hz, system),
         "growth_rate_per_s": metrics.growth_rate_per_s,
         "growth_window_s": metrics.growth_window_s,
         "growth_fit_start_amplitude": metrics.growth_fit_start_amplitude,

@@ -382,10 +382,50 @@ FORWARD(fmi2GetDirectionalDerivative,
         (fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
          const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]),
         (IN(c), vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown))
-FORWARD(fmi2SetRealInputDerivatives,
-        (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[],
-         const fmi2Real value[]),
-        (IN(c), vr, nvr, order, value))
+
+/* ---- input derivatives (canInterpolateInputs; issue 16 item 4) ------------------------ */
+/* pythonfmu 0.7.0 does not implement fmi2SetRealInputDerivatives. The brakesqueal slaves take
+   the first derivative of input vr as fmi2SetReal on vr + DERIVATIVE_VR_OFFSET (the first-order
+   hold of their force inputs; DERIVATIVE_VR_OFFSET in python_slaves/_fmi2.py); only order 1. */
+#define DERIVATIVE_VR_OFFSET 0x40000000u
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[])
+{
+    fmi2ValueReference local[64], *shifted = local;
+    fmi2Status status;
+    char text[160];
+    size_t i;
+
+    if (!c)
+        return fmi2Error;
+    if (!inner.fmi2SetReal)
+        return missing(c, "fmi2SetReal");
+    if (nvr == 0)
+        return fmi2OK;
+    if (!vr || !order || !value) {
+        log_instance(c, fmi2Error, "logStatusError", "fmi2SetRealInputDerivatives: NULL argument");
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++) {
+        if (order[i] != 1 || vr[i] >= DERIVATIVE_VR_OFFSET) {
+            snprintf(text, sizeof text, "fmi2SetRealInputDerivatives: order %d of value reference %u: only "
+                     "order 1 is supported (maxOutputDerivativeOrder = 0)", (int)order[i], (unsigned)vr[i]);
+            log_instance(c, fmi2Error, "logStatusError", text);
+            return fmi2Error;
+        }
+    }
+    if (nvr > sizeof local / sizeof local[0] && !(shifted = malloc(nvr * sizeof *shifted))) {
+        log_instance(c, fmi2Error, "logStatusError", "fmi2SetRealInputDerivatives: out of memory");
+        return fmi2Error;
+    }
+    for (i = 0; i < nvr; i++)
+        shifted[i] = vr[i] + DERIVATIVE_VR_OFFSET;
+    status = inner.fmi2SetReal(IN(c), shifted, nvr, value);
+    if (shifted != local)
+        free(shifted);
+    return status;
+}
+
 FORWARD(fmi2GetRealOutputDerivatives,
         (fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[]),
         (IN(c), vr, nvr, order, value))

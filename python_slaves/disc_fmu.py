@@ -127,8 +127,12 @@ class BrakeDisc(Fmi2Slave):
 
     def _publish_probes(self) -> None:
         a = self._arrays
-        disp, vel = self.unit.probe(a["probe_radius"], a["probe_angle"])
-        a["probe_displacement"][:], a["probe_velocity"][:] = disp, vel
+        # probe_radius = 0 after initialization: no beam yet (a master that zeroes connected inputs at
+        # t = 0, e.g. fmpy.simulate_ssp), probe outputs 0; an off-disc radius is refused as before
+        off = (a["probe_radius"] == 0.0) & (not self._in_init)
+        radius = np.where(off, self.unit.disc.outer_radius, a["probe_radius"])
+        disp, vel = self.unit.probe(radius, a["probe_angle"])
+        a["probe_displacement"][:], a["probe_velocity"][:] = np.where(off, 0.0, disp), np.where(off, 0.0, vel)
         self._probes_dirty = False
 
     def get_real(self, vrs):

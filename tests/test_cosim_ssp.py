@@ -242,8 +242,8 @@ def test_fmpy_rejects_ssp_2_0_versions(system, fmu_dir, tmp_path):
 def test_fmpy_simulates_ssp(fig55_scenario, fmu_dir, tmp_path):
     """fmpy.ssp.simulation.simulate_ssp: parameters only through its parameter_set
     argument (Real/Integer: it cannot set Strings and turns any Boolean into True), and
-    every connected input starts at 0.0 (so the disc's probe radius, fed by the LDVs,
-    would be 0 m, outside the disc: the system is taken without vibrometers)."""
+    every connected input starts at 0.0 (the system without vibrometers here; the
+    delivered package with them: test_fmpy_runs_delivered_package)."""
     from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
     from fmpy.ssp.simulation import simulate_ssp
 
@@ -309,3 +309,146 @@ def test_libcosim_loads_and_runs_ssp(system, fmu_dir, tmp_path, version):
     values = obs.last_real_values(idx["contact"], [contact[k] for k in ("normal_force", "friction_force")])
     assert all(math.isfinite(v) for v in values)
 
+
+
+# the package as delivered (brakesqueal export-ssp) -----------------------------------------
+@pytest.fixture(scope="session")
+def delivered(fig55_scenario, fmu_dir, tmp_path_factory):
+    """The default scenario's package as `brakesqueal export-ssp` writes it (SSP 1.0, which
+    both loaders read), with the FmuSystem it holds."""
+    from brakesqueal.cosim.ssp_export import DEFAULT_STEP, export_ssp
+
+    path = export_ssp(fig55_scenario, tmp_path_factory.mktemp("ssp") / "fig5_5.ssp", fmu_dir, version="1.0",
+                      step_size=DEFAULT_STEP)
+    return path, read_ssp(path)
+
+
+@pytest.fixture(scope="session")
+def monolithic_rest(fig55_system, fig55_scenario):
+    """The monolithic model (fast solver) from the static equilibrium at rest, 1 MHz samples, 1 ms."""
+    from brakesqueal.assembly.monolithic import simulate
+
+    opts = replace(fig55_scenario.simulation_options(False), stop_time=1e-3, sample_rate=1e6)
+    return simulate(fig55_system, opts)
+
+
+@pytest.mark.validation
+def test_delivered_package_holds_state_parameters_and_step(delivered, fig55_scenario, fmu_dir):
+    """export-ssp binds every FMU parameter of every instance (the scenario's values, the FMU
+    start values for the rest), the initial modal state q0/dq0 of disc and pin equal to the
+    static equilibrium our master starts from (linear model of the FMUs, A x + B N = 0,
+    cosim.linearize.static_state; velocities 0) and a DefaultExperiment with libcosim's step."""
+    from brakesqueal.cosim.build import fmu_paths
+    from brakesqueal.cosim.linearize import linear_model_from_fmus, static_state
+    from brakesqueal.cosim.ssp_export import DEFAULT_STEP, start_values
+
+    path, system = delivered
+    paths = fmu_paths(fmu_dir)
+    for inst in system.instances:
+        assert set(start_values(paths[inst.model])) <= set(inst.parameters), inst.name
+    built = fig55_scenario.build_system()
+    nd, npin = built.nd, built.np_
+    x0 = static_state(linear_model_from_fmus(pin_on_disc_system(fig55_scenario), paths, 0.0), 98.0)
+    disc, pin = system.instance("disc").parameters, system.instance("pin").parameters
+    assert np.array([disc[f"q0[{k}]"] for k in range(nd)]) == pytest.approx(x0[:nd], rel=1e-12, abs=0)
+    assert np.array([pin[f"q0[{k}]"] for k in range(npin)]) == pytest.approx(x0[2 * nd:2 * nd + npin], rel=1e-12)
+    assert np.array([disc[f"dq0[{k}]"] for k in range(nd)]) == pytest.approx(x0[nd:2 * nd], rel=1e-12, abs=1e-15)
+    assert disc[f"q0[{nd}]"] == 0.0 and pin[f"dq0[{npin}]"] == 0.0  # unused slots: the FMU start values
+    assert system.instance("contact").parameters["normal_stiffness_per_length"] == 2.9e9  # scenario file
+    root = etree.fromstring(_xml(path, "SystemStructure.ssd"))
+    exp = root.find("ssd:DefaultExperiment", NAMESPACES)
+    assert float(exp.get("startTime")) == 0.0 and float(exp.get("stopTime")) == 0.3  # scenario stop time
+    step = exp.find(".//{http://opensimulationplatform.com/SSP/OSPAnnotations}FixedStepAlgorithm")
+    assert float(step.get("baseStepSize")) == DEFAULT_STEP
+
+
+@pytest.mark.validation
+def test_libcosim_runs_delivered_package(delivered, monolithic_rest):
+    """libcosim runs the package as delivered (CosimExecution.from_ssp_file, nothing set by
+    hand: parameters, initial state and the 1 us step from the package) and agrees with the
+    monolithic model from the same static equilibrium over the first 0.5 ms. Tolerance: the
+    plain fixed-step master is a Jacobi scheme in which the friction interface's forces lag
+    by two steps; its error is first order in H, measured over 1 ms 0.87 % (1 us) and 3.2 %
+    (5 us) of the disc-velocity peak, normal force within 0.36 % / 1.2 % of N: allowed 2 % / 1 %."""
+    from brakesqueal.cosim.ssp_run import run_libcosim
+
+    path, _ = delivered
+    r = run_libcosim(path, 5e-4, ("disc.disc_normal_velocity", "contact.normal_force"),
+                     max_abs={"contact.normal_force": 1e4})
+    assert not r.diverged and r.steps == 500 and r.t[-1] == pytest.approx(5e-4, rel=1e-12)
+    ref = monolithic_rest
+    v_ref = np.interp(r.t, ref.t, ref.channels["disc_normal_velocity"])
+    f_ref = np.interp(r.t, ref.t, ref.channels["normal_force"])
+    peak = np.abs(ref.channels["disc_normal_velocity"]).max()
+    print(f"libcosim: disc velocity {np.abs(r.values['disc.disc_normal_velocity'] - v_ref).max() / peak:.4f} of peak, "
+          f"normal force {np.abs(r.values['contact.normal_force'] - f_ref).max() / 98:.4f} of N")
+    assert np.abs(r.values["disc.disc_normal_velocity"] - v_ref).max() <= 0.02 * peak
+    assert np.abs(r.values["contact.normal_force"] - f_ref).max() <= 0.01 * 98.0
+    assert r.values["contact.normal_force"][0] == pytest.approx(98.0, rel=0.02)  # starts in equilibrium
+
+
+@pytest.mark.validation
+def test_fmpy_runs_delivered_package(delivered, monolithic_rest):
+    """fmpy.ssp.simulation.simulate_ssp runs the whole package (vibrometers included: the
+    disc takes the zeroed probe radius of fmpy's first step as 'no beam yet') with the
+    package's own parameter sets handed over as fmpy's parameter_set (it ignores the .ssv
+    bindings; Strings stay at the FMU defaults, which are the scenario's here). fmpy zeroes
+    every connected input for the first step and evaluates the friction interface on the
+    previous step's motions, so the bodies start in equilibrium but without their contact
+    force for the first two 1 us steps: an impulse 2 N H = 196 uN s, which kicks the disc
+    to ~3.9e-4 m/s at the contact centre, 7x the reference's own peak over the window.
+    Checked over 60 us against the monolithic run: total normal force within 3 % of N
+    (measured 1.5 %), and the disc velocity within 1.5x that kick (the velocity after the
+    first two steps) of the reference: fmpy's start, not the FMUs."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+    from fmpy.ssp.simulation import simulate_ssp
+
+    path, _ = delivered
+    pset = ParameterSet(name="package")
+    for comp in read_ssd(str(path)).system.elements:
+        for p in comp.parameterBindings[0].parameterValues[0].parameters:
+            if p.type in ("Real", "Integer"):
+                pset.parameters.append(Parameter(name=f"{comp.name}.{p.name}", type=p.type, value=p.value))
+    res = simulate_ssp(str(path), stop_time=6e-5, step_size=1e-6, parameter_set=pset)
+    for name in res.dtype.names:
+        assert np.isfinite(res[name]).all(), name
+    t = res["time"] + 1e-6  # fmpy records after each step, stamped with its start time
+    ref = monolithic_rest
+    later = t > 2e-6
+    fn = -sum(res[f"disc.f_n[{h}]"] for h in range(13))  # total normal force on the pin
+    f_ref = np.interp(t, ref.t, ref.channels["normal_force"])
+    print(f"fmpy: normal force {np.abs(fn - f_ref)[later].max() / 98.0:.4f} of N")
+    assert np.abs(fn - f_ref)[later].max() <= 0.03 * 98.0
+    v_ref = np.interp(t, ref.t, ref.channels["disc_normal_velocity"])
+    kick = abs(res["disc.dw[6]"][1] - v_ref[1])
+    assert kick > 3 * np.abs(v_ref).max()  # fmpy's two force-free steps dominate this window
+    assert np.abs(res["disc.dw[6]"] - v_ref).max() <= 1.5 * kick
+    assert (res["ldv_circular.surface_velocity"][1:] != 0).all()  # the beam is on the disc from the 2nd step
+
+
+@pytest.mark.conformance
+def test_disc_takes_a_zeroed_probe_radius_after_initialization(fmu_dir):
+    """FMI 2.0 leaves inputs to the master; fmpy.simulate_ssp zeroes connected inputs for
+    its first step. BrakeDisc reads probe_radius = 0 after initialization as 'no beam yet'
+    (probe outputs 0, the step succeeds) and still refuses an off-disc radius in a step
+    (and, as before, any radius off the disc at initialization, where the probe outputs are
+    first computed)."""
+    from fmpy.fmi1 import FMICallException
+
+    from brakesqueal.cosim.fmu import FmuInstance
+    from brakesqueal.errors import BrakeSquealError
+
+    fmu = FmuInstance(fmu_dir / "BrakeDisc.fmu", "disc")
+    try:
+        fmu.setup(0.0)
+        fmu.enter_initialization()
+        fmu.exit_initialization()
+        fmu.set_parameters({"probe_radius[0]": 0.0, "f_n[6]": -10.0})
+        fmu.step(0.0, 1e-6)
+        assert fmu.get_real(["probe_velocity[0]", "probe_displacement[0]"]).tolist() == [0.0, 0.0]
+        assert fmu.get_real(["probe_velocity[1]"])[0] != 0.0  # the other probe sees the disc move
+        fmu.set_parameters({"probe_radius[0]": 0.5})  # off the disc (a = 0.15 m)
+        with pytest.raises((BrakeSquealError, FMICallException)):  # fmi2Discard
+            fmu.step(1e-6, 1e-6)
+    finally:
+        fmu.close()

@@ -111,7 +111,8 @@ def _args_export_ssp(p) -> None:
     _file_out(p, "package file, .ssp")
     p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
                    "(fmpy.ssp validates only 1.x); same content")
-    p.add_argument("--step", type=float, default=1e-5, help="fixed communication step for libcosim [s]")
+    p.add_argument("--step", type=float, default=1e-6, help="fixed communication step for libcosim [s] (default "
+                   "1e-6: a plain master needs it with the five FMUs, README 'SSP')")
     _fmu_folder(p)
 
 

@@ -49,16 +49,13 @@ def cmd_build_fmus(args) -> int:
 
 
 def cmd_export_ssp(args) -> int:
-    from ..cosim.build import build_fmus
-    from ..cosim.ssp import write_ssp
-    from ..cosim.system import pin_on_disc_system
+    from ..cosim.ssp_export import export_ssp
     from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
-    build_fmus(args.fmus)
-    path = write_ssp(pin_on_disc_system(sc), args.out, args.fmus, version=args.version, start_time=0.0,
-                     stop_time=sc.simulation.stop_time, step_size=args.step)
-    print(f"SSP {args.version} package of {sc.name} (6 FMU instances): {path}")
+    path = export_ssp(sc, args.out, args.fmus, version=args.version, step_size=args.step)
+    print(f"SSP {args.version} package of {sc.name} (6 FMU instances, initial state '{sc.simulation.initial_state}', "
+          f"every parameter, step {args.step:g} s): {path}")
     return 0
 
 

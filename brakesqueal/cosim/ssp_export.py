@@ -1,0 +1,96 @@
+"""The SSP package as delivered (``brakesqueal export-ssp``): the scenario's FMU system with
+
+* every FMU parameter bound (the scenario's values; the FMU's own start value for the
+  rest, so that the package states the whole configuration);
+* the initial modal state of disc and pin (``q0[k]``, ``dq0[k]``): the static equilibrium
+  under the load with the disc at rest (``initial_state = "rest"``, Sec. 5.4.1) or the
+  steady sliding equilibrium (``"sliding"``), computed from the FMUs' own linearizations
+  exactly as our master starts (:mod:`.linearize`, :func:`.master.cosimulate`);
+* a DefaultExperiment (0 to the scenario's stop time) with libcosim's fixed-step annotation.
+
+``DEFAULT_STEP`` is the step at which libcosim's plain fixed-step master runs the five
+component FMUs stably and within the accuracy goal of the convergence study only for the
+short build-up (see README, "SSP"): a plain master needs 1 us here; the interface
+formulation decides the rest.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .build import build_fmus
+from .linearize import linear_model_from_fmus, static_state
+from .master import _sliding_state
+from .ssp import _interface, write_ssp
+from .system import FmuSystem, pin_on_disc_system
+
+if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
+    from ..studies.scenario import Scenario
+
+__all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
+           "export_ssp"]
+
+DEFAULT_STEP = 1e-6  # [s] libcosim fixed step of the delivered package (measured: 10 us diverges)
+
+
+def _typed_start(var):
+    s = var.start
+    if var.type == "Real":
+        return float(s) if s is not None else 0.0
+    if var.type == "Integer":
+        return int(s) if s is not None else 0
+    if var.type == "Boolean":
+        return str(s).lower() in ("true", "1")
+    return "" if s is None else str(s)
+
+
+def start_values(fmu: Path) -> dict:
+    """Parameter name -> start value (typed) of an FMU's parameters."""
+    return {name: _typed_start(v) for name, v in _interface(Path(fmu)).items() if v.causality == "parameter"}
+
+
+def complete_parameters(system: FmuSystem, fmu_paths: dict) -> FmuSystem:
+    """``system`` with every FMU parameter of every instance set: its own values first, the
+    FMU's start values for the parameters it leaves out (FMU variable order)."""
+    starts = {model: start_values(path) for model, path in fmu_paths.items()}
+    instances = tuple(replace(i, parameters={**starts[i.model], **i.parameters}) for i in system.instances)
+    return replace(system, instances=instances)
+
+
+def with_initial_state(system: FmuSystem, sc: Scenario, fmu_paths: dict) -> FmuSystem:
+    """``system`` with the disc's and the pin's ``q0[k]``, ``dq0[k]`` set to the scenario's
+    initial state (static equilibrium at rest, or the sliding equilibrium plus the 1e-6 m/s
+    pin-tip perturbation), as :func:`brakesqueal.cosim.master.cosimulate` starts."""
+    built = sc.build_system()
+    nd, npin = built.nd, built.np_
+    if sc.simulation.initial_state == "rest":
+        x0 = static_state(linear_model_from_fmus(system, fmu_paths, 0.0), sc.load.static_load)
+    else:
+        x0 = _sliding_state(linear_model_from_fmus(system, fmu_paths, built.drive.speed(0.0)), sc, nd, npin)
+    parts = {"disc": (x0[:nd], x0[nd:2 * nd]), "pin": (x0[2 * nd:2 * nd + npin], x0[2 * nd + npin:])}
+    instances = []
+    for inst in system.instances:
+        if inst.name in parts:
+            q, qd = parts[inst.name]
+            extra = {**{f"q0[{k}]": float(v) for k, v in enumerate(q)},
+                     **{f"dq0[{k}]": float(v) for k, v in enumerate(qd)}}
+            inst = replace(inst, parameters={**inst.parameters, **extra})
+        instances.append(inst)
+    return replace(system, instances=tuple(instances))
+
+
+def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True) -> FmuSystem:
+    """The scenario's FMU system with its initial state and every parameter bound."""
+    system = pin_on_disc_system(sc, with_ldv=with_ldv)
+    return complete_parameters(with_initial_state(system, sc, fmu_paths), fmu_paths)
+
+
+def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike = "fmus", version: str = "2.0",
+               step_size: float = DEFAULT_STEP, stop_time: float | None = None, with_ldv: bool = True) -> Path:
+    """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale)."""
+    paths = build_fmus(fmu_dir)
+    system = delivered_system(sc, paths, with_ldv)
+    stop = sc.simulation.stop_time if stop_time is None else stop_time
+    return write_ssp(system, path, fmu_dir, version=version, start_time=0.0, stop_time=stop, step_size=step_size)

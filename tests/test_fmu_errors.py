@@ -35,7 +35,7 @@ INVALID = {
     "BrakePin": ("length", 0.0, 0.155, "must be > 0 m"),
     "FrictionInterface": ("normal_stiffness_per_length", -1.0, 2.9e9, "must be >= 0 N/m^2"),
     "RigDrive": ("profile", "0 4; fast", "0 4; 0.01 8", "must read 't0 rpm0; t1 rpm1; ...' (numbers)"),
-    "LaserVibrometer": ("scan", "spiral", "line", "must be one of 'point', 'circular', 'line'"),
+    "LaserVibrometer": ("noise_std", -1.0, 0.0, "must be >= 0 m/s"),
 }
 # start values that make each FMU's state evolve, for the rollback tests
 LIVELY = {
@@ -323,3 +323,106 @@ def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     assert dll.fmi2Instantiate(b"x", 1, b"{}", b"file:///", ctypes.addressof(cb), 0, 0) is None
     assert len(messages) == 1 and messages[0][0] == fmi2Error
     assert f"Lonely{INNER_SUFFIX}" in messages[0][2] and "cannot load" in messages[0][2]
+
+
+# ---- misuse: fmi2Error with a logged message and a category, never fmi2Fatal (issue 16) ----
+def _refused(host: Host, call, *args, match: str) -> None:
+    """``call(*args)`` returns fmi2Error (fmpy raises) and logs one message containing ``match``."""
+    before = len(host.messages)
+    with pytest.raises(FMICallException) as exc:
+        call(*args)
+    assert exc.value.status == fmi2Error
+    new = host.messages[before:]
+    assert any(s == fmi2Error and c == "logStatusError" and match in m for s, c, m in new), new
+
+
+def _steps_fine(host: Host, t: float = 0.0) -> None:
+    for _ in range(2):
+        t = host.step(t)
+    assert np.all(np.isfinite(host.outputs()))
+
+
+@pytest.mark.validation
+def test_calls_in_the_wrong_state_are_refused(unpacked):
+    """Documented interface (FMI 2.0 Sec. 4.2.4 state machine): doStep before and after a
+    failed initialization, setupExperiment in initialization mode, a second
+    exitInitializationMode, a step of size <= 0 and cancelStep are fmi2Error and change
+    nothing: the instance initializes and steps afterwards."""
+    host = Host(unpacked, "BrakeDisc")
+    try:
+        s = host.slave
+        _refused(host, s.doStep, 0.0, STEP, match="fmi2DoStep is not allowed in state 'initialization mode'")
+        _refused(host, s.setupExperiment, None, 0.0, match="fmi2SetupExperiment is not allowed")
+        host.set({"thickness": -1.0})
+        with pytest.raises(FMICallException):
+            s.exitInitializationMode()
+        _refused(host, s.doStep, 0.0, STEP, match="refused: BrakeDisc: thickness = -1.0 is invalid")
+        host.set({"thickness": 0.02})
+        s.exitInitializationMode()
+        _refused(host, s.exitInitializationMode, match="not allowed in state 'step complete'")
+        _refused(host, s.doStep, 0.0, -STEP, match="must be finite and > 0 s")
+        _refused(host, s.fmi2CancelStep, s.component, match="no asynchronous step")
+        _steps_fine(host)
+        assert all(c for _, c, _ in host.messages)  # never a NULL / empty category
+    finally:
+        host.free()
+
+
+@pytest.mark.validation
+def test_wrong_value_references_and_types_are_refused(unpacked):
+    """Documented interface: a get / set of a value reference that does not exist, of the
+    wrong type (getReal of the String at value reference 0), of an output, or of a fixed
+    parameter after initialization is fmi2Error naming the variable; the instance steps on."""
+    host = Host(unpacked, "RigDrive")
+    try:
+        s = host.slave
+        _refused(host, s.getReal, [0], match="value reference 0 is the String variable 'initialization_error', "
+                 "not a Real")
+        _refused(host, s.getInteger, [10 ** 6], match="value reference 1000000 is not a variable of RigDrive")
+        out = next(v for v in host.md.modelVariables if v.causality == "output" and v.type == "Real")
+        _refused(host, s.setReal, [out.valueReference], [1.0], match=f"'{out.name}' cannot be set")
+        s.exitInitializationMode()
+        vr = host.vars["speed_rpm"].valueReference  # a fixed parameter
+        _refused(host, s.setReal, [vr], [5.0], match="'speed_rpm' cannot be set during the run")
+        host.set({"static_load": 50.0})  # tunable: allowed during the run
+        _steps_fine(host)
+    finally:
+        host.free()
+
+
+@pytest.mark.validation
+def test_states_of_other_instances_are_refused(unpacked):
+    """Documented interface: a serialized state of another model, of another build (other
+    build hash in its header), truncated or damaged, and an in-memory state made by another
+    FMU are refused at fmi2DeSerializeFMUstate / fmi2SetFMUstate with fmi2Error (pythonfmu
+    0.7.0 accepted them and failed fatally at the next step); the instance then steps."""
+    drive, ldv = Host(unpacked, "RigDrive"), Host(unpacked, "LaserVibrometer")
+    states = []
+    try:
+        for h in (drive, ldv):
+            h.slave.exitInitializationMode()
+        foreign = drive.slave.getFMUstate()
+        states.append((drive, foreign))
+        blob = drive.slave.serializeFMUstate(foreign)
+        own = ldv.slave.serializeFMUstate(ldv.slave.getFMUstate())
+        build = own.split(b"\n")[2]
+        cases = {"another model": blob,
+                 "another build": own.replace(build, b"0" * len(build), 1),
+                 "wrong size": own[:-5],
+                 "damaged (checksum)": own[:-2] + bytes([own[-2] ^ 1]) + own[-1:],
+                 "not a serialized brakesqueal FMU state": b'{"__scalars__": {}}'}
+        for why, data in cases.items():
+            _refused(ldv, ldv.slave.deSerializeFMUstate, data, match=why)
+        _refused(ldv, ldv.slave.setFMUstate, foreign, match="was not made by LaserVibrometer")
+        _refused(ldv, ldv.slave.freeFMUstate, foreign, match="was not made by LaserVibrometer")
+        state = ldv.slave.deSerializeFMUstate(own)  # its own state is fine
+        ldv.slave.setFMUstate(state)
+        ldv.slave.freeFMUstate(state)
+        _refused(ldv, ldv.slave.setFMUstate, state, match="or is freed")
+        _steps_fine(ldv)
+        _steps_fine(drive)
+    finally:
+        for h, st in states:
+            h.slave.freeFMUstate(st)
+        drive.free()
+        ldv.free()

@@ -1,10 +1,16 @@
 """Build the FMUs from ``python_slaves/`` with pythonfmu (``brakesqueal build-fmus``).
 
-Each FMU bundles its slave module, the common plumbing ``python_slaves/_fmi2.py`` and the
-``brakesqueal`` package in its resources, so it runs wherever Python 3 with numpy and scipy
-is installed (``needsExecutionTool = true``). A stamp file records a hash of every source
-that goes in; FMUs are rebuilt when missing or stale. Builds go to a temporary folder
-first, so a failed build leaves the previous FMUs as they were.
+Each FMU bundles its slave module, the common plumbing ``python_slaves/_fmi2.py``, pythonfmu's
+Python part and the ``brakesqueal`` package in its resources, so it runs wherever Python 3 with
+numpy and scipy is installed (``needsExecutionTool = true``); our FMI wrapper, its record and
+the entry module go in by :func:`~brakesqueal.cosim.wrapper.install_wrapper`.
+
+Where they go (:func:`default_fmu_dir`): the checkout's ``fmus/``; for an installed package
+(no checkout) ``<user cache>/fmus/brakesqueal-<version>-py<X.Y>`` (``BRAKESQUEAL_CACHE_DIR``,
+``XDG_CACHE_HOME``); ``BRAKESQUEAL_FMU_DIR`` or an explicit folder (``--fmu-dir``) override
+both. Never the working directory unless asked. A stamp file records a hash of every input;
+FMUs are rebuilt when missing or stale, into a temporary folder first (a failed build leaves
+the previous FMUs as they were). The same inputs give the same bytes.
 """
 from __future__ import annotations
 
@@ -12,14 +18,18 @@ import hashlib
 import json
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
 import brakesqueal
 
+from .._ccompile import cache_dir
 from ..errors import ParameterError
+from . import fmu_boot
 
-__all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "build_fmus", "fmu_paths", "is_stale"]
+__all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "checkout_root", "default_fmu_dir",
+           "resolve_fmu_dir", "build_fmus", "fmu_paths", "is_stale"]
 
 # model identifier -> slave script (python_slaves/): the rig's component FMUs, and the
 # vehicle-level brake with its braking-stop vehicle (issue 13); all are built together
@@ -32,38 +42,70 @@ _OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True,
             "canHandleVariableCommunicationStepSize": True, "needsExecutionTool": True}
 
 
+def _package() -> Path:
+    return Path(brakesqueal.__file__).resolve().parent
+
+
+def checkout_root() -> Path | None:
+    """The repository root when brakesqueal runs from a checkout (editable install), else None."""
+    root = _package().parent
+    ok = (root / "pyproject.toml").is_file() and (root / "python_slaves" / "_fmi2.py").is_file()
+    return root if ok else None
+
+
 def slaves_dir() -> Path:
-    """The repository's ``python_slaves/`` folder."""
-    d = Path(brakesqueal.__file__).resolve().parents[1] / "python_slaves"
-    if not (d / "_fmi2.py").is_file():
-        raise ParameterError("python_slaves", str(d), "must be the slave folder of a brakesqueal checkout")
-    return d
+    """The slave folder: ``brakesqueal/python_slaves`` of an installed package (the wheel ships
+    it), else the checkout's ``python_slaves/``."""
+    for d in (_package() / "python_slaves", _package().parent / "python_slaves"):
+        if (d / "_fmi2.py").is_file():
+            return d
+    raise ParameterError("python_slaves", str(_package() / "python_slaves"),
+                         "must hold the FMU slaves (_fmi2.py): reinstall brakesqueal")
 
 
-def _sources() -> list[Path]:
-    pkg = Path(brakesqueal.__file__).resolve().parent
-    files = sorted(p for p in pkg.rglob("*.py") if "__pycache__" not in p.parts)
-    files += sorted(pkg.glob("data/*.csv"))
-    return [*sorted(slaves_dir().glob("*.py")), *sorted(slaves_dir().glob("*.c")), *files]
+def default_fmu_dir() -> Path:
+    """``BRAKESQUEAL_FMU_DIR``, else the checkout's ``fmus/``, else the user cache folder."""
+    env = os.environ.get("BRAKESQUEAL_FMU_DIR", "").strip()
+    if env:
+        return Path(env)
+    root = checkout_root()
+    if root is not None:
+        return root / "fmus"
+    tag = f"brakesqueal-{brakesqueal.__version__}-py{sys.version_info[0]}.{sys.version_info[1]}"
+    return cache_dir() / "fmus" / tag
+
+
+def resolve_fmu_dir(out_dir: str | os.PathLike | None) -> Path:
+    """``out_dir`` as given, or :func:`default_fmu_dir` for None."""
+    return Path(out_dir) if out_dir is not None else default_fmu_dir()
+
+
+def _sources() -> list[tuple[str, bytes]]:
+    """Every input of a build: the slaves, the wrapper source, the package as bundled."""
+    src = slaves_dir()
+    files = [(f"python_slaves/{p.name}", p.read_bytes()) for p in sorted(src.glob("*.py")) + sorted(src.glob("*.c"))]
+    return files + [(f"brakesqueal/{rel}", data) for rel, data in fmu_boot.tree_entries(str(_package()))]
 
 
 def _source_hash() -> str:
     import pythonfmu
+
+    from .wrapper import runtime_record
     h = hashlib.sha256(pythonfmu.__version__.encode())
-    for p in _sources():
-        h.update(p.name.encode())
-        h.update(p.read_bytes())
+    h.update("\n".join(runtime_record()).encode())
+    h.update(fmu_boot.code_digest(_sources()).encode())
     return h.hexdigest()
 
 
-def fmu_paths(out_dir: str | os.PathLike = "fmus") -> dict[str, Path]:
-    """model identifier -> path of its FMU in ``out_dir``."""
-    return {k: Path(out_dir) / f"{k}.fmu" for k in ALL_SLAVES}
+def fmu_paths(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
+    """model identifier -> path of its FMU in ``out_dir`` (default :func:`default_fmu_dir`)."""
+    out = resolve_fmu_dir(out_dir)
+    return {k: out / f"{k}.fmu" for k in ALL_SLAVES}
 
 
-def is_stale(out_dir: str | os.PathLike = "fmus") -> bool:
-    """True if an FMU is missing or any source changed since the last build."""
-    out = Path(out_dir)
+def is_stale(out_dir: str | os.PathLike | None = None) -> bool:
+    """True if an FMU is missing or any input changed since the last build."""
+    out = resolve_fmu_dir(out_dir)
     stamp = out / _STAMP
     if not stamp.is_file() or not all(p.is_file() for p in fmu_paths(out).values()):
         return True
@@ -73,28 +115,35 @@ def is_stale(out_dir: str | os.PathLike = "fmus") -> bool:
         return True
 
 
-def build_fmus(out_dir: str | os.PathLike = "fmus", force: bool = False) -> dict[str, Path]:
-    """Build all FMUs into ``out_dir`` (only when stale unless ``force``); returns their paths."""
+def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) -> dict[str, Path]:
+    """Build all FMUs into ``out_dir`` (default :func:`default_fmu_dir`; only when stale
+    unless ``force``); returns their paths."""
     from pythonfmu.builder import FmuBuilder
 
+    from .metadata import finish_fmu
     from .wrapper import install_wrapper
 
-    out = Path(out_dir)
+    out = resolve_fmu_dir(out_dir)
     if not force and not is_stale(out):
         return fmu_paths(out)
     out.mkdir(parents=True, exist_ok=True)
     src = slaves_dir()
-    pkg = Path(brakesqueal.__file__).resolve().parent
     digest = _source_hash()
+    ignore = shutil.ignore_patterns(*fmu_boot.SKIPPED_DIRS, "*.pyc", "*.pyo", "*.egg-info")
+    path_before = list(sys.path)
     with tempfile.TemporaryDirectory(prefix="brakesqueal_fmus_") as tmp:
         tmp = Path(tmp)
         staged = tmp / "pkg" / "brakesqueal"
-        shutil.copytree(pkg, staged, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
+        shutil.copytree(_package(), staged, ignore=ignore)
         built = {}
-        for ident, script in ALL_SLAVES.items():
-            built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp / f"{ident}.fmu",
-                                                project_files=[src / "_fmi2.py", staged], **_OPTIONS)
-            install_wrapper(built[ident], ident)  # fmi2Error (not fatal) on invalid parameters
+        try:
+            for ident, script in ALL_SLAVES.items():
+                built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp / f"{ident}.fmu",
+                                                    project_files=[src / "_fmi2.py", staged], **_OPTIONS)
+                install_wrapper(built[ident], ident)  # wrapper, record, entry module, reproducible zip
+                finish_fmu(built[ident], ident)  # documentation/index.html (metadata: cosim/metadata.py)
+        finally:
+            sys.path[:] = path_before  # pythonfmu's builder prepends the slave folder
         for ident, path in built.items():
             os.replace(path, out / f"{ident}.fmu")
         (out / _STAMP).write_text(json.dumps({"sources_sha256": digest, "fmus": sorted(ALL_SLAVES)}, indent=2))

@@ -269,6 +269,19 @@ static void parse_record(const char *path)
 }
 
 /* ---- the Python runtime of a host without Python --------------------------------------- */
+static void *main_thread = NULL;
+static void (*restore_thread)(void *) = NULL;
+static int (*finalize)(void) = NULL;
+
+/* At exit of a host without Python: finalize the interpreter this library started, on the
+   exit handlers' turn (before the shared libraries' finalizers run, which otherwise find
+   the heap of the still-running interpreter's extensions, e.g. scipy's libgfortran). */
+static void finalize_python(void)
+{
+    restore_thread(main_thread);
+    finalize();
+}
+
 static int python_ready(void)
 {
     int (*is_initialized)(void);
@@ -346,7 +359,11 @@ static int python_ready(void)
         run(code);
         free(code);
     }
-    save_thread(); /* release the GIL: pythonfmu takes it per call (PyGILState_Ensure) */
+    main_thread = save_thread(); /* release the GIL: pythonfmu takes it per call (PyGILState_Ensure) */
+    RESOLVE(restore_thread, "PyEval_RestoreThread")
+    RESOLVE(finalize, "Py_FinalizeEx")
+    if (restore_thread && finalize)
+        atexit(finalize_python); /* before the libraries' own finalizers (scipy's libgfortran) */
     return 1;
 }
 
@@ -377,6 +394,9 @@ static void load_inner(void)
     }
     if (!python_ready())
         return;
+    /* stay loaded once loaded (hosts such as fmpy dlclose the FMU after every instance):
+       reloading pythonfmu's binary and this record at every instantiation only costs memory */
+    dlopen(self, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
     if (n > 3 && strcmp(self + n - 3, ".so") == 0)
         n -= 3;
     memcpy(path, self, n);
@@ -417,6 +437,8 @@ __attribute__((destructor)) static void unload_inner(void)
         dlclose(inner_handle);
         inner_handle = NULL;
     }
+    free(record.vars);
+    free(record.text);
 }
 
 /* ---- instances and their state machine (FMI 2.0 Sec. 4.2.4) --------------------------- */

@@ -1,0 +1,191 @@
+"""The FMUs as an integrator meets them (issue 16, items 2 and 3): a C host without Python,
+instantiate / free cycles, two builds in one process, a fresh virtual environment with only
+fmpy, numpy and scipy, reproducible builds.
+
+Each scenario runs in its own process (the FMUs' Python modules stay imported in a process).
+"""
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
+from brakesqueal.cosim.wrapper import install_wrapper, read_record
+
+HERE = Path(__file__).resolve().parent
+RPM = 4.0  # RigDrive's default speed_rpm (scenario default, thesis Sec. 5.4.1)
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    """The repository's FMUs (built when stale, as `make test` does first)."""
+    return build_fmus()
+
+
+def _unzip(fmu: Path, folder: Path) -> Path:
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(folder)
+    return folder
+
+
+def _python(code: str, timeout: float = 600, python: str = sys.executable) -> str:
+    res = subprocess.run([python, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout,
+                         env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    assert res.returncode == 0, res.stderr[-3000:]
+    return res.stdout
+
+
+@pytest.mark.validation
+def test_c_host_runs_an_fmu(fmus, tmp_path):
+    """Documented recipe (README "FMUs in other hosts"): a C program that dlopens the binary,
+    with an empty environment (nothing about Python set by hand), instantiates, initializes,
+    steps three times, reads the outputs, frees and exits with status 0 (no crash at exit).
+    Expected: the drive's speed output equals 2 pi RPM / 60 rad/s (its default 4 rev/min)."""
+    cc = shutil.which("cc") or shutil.which("gcc") or pytest.skip("no C compiler")
+    host = tmp_path / "fmu_host"
+    subprocess.run([cc, "-std=c11", "-O2", "-o", str(host), str(HERE / "c_host" / "fmu_host.c"), "-ldl"], check=True)
+    folder = _unzip(fmus["RigDrive"], tmp_path / "RigDrive")
+    rec = read_record(fmus["RigDrive"])
+    speed = next(v.split()[0] for v in rec["var"] if v.split()[-1] == "speed")
+    res = subprocess.run([str(host), str(folder), "RigDrive", rec["guid"], "3", "1e-5", speed],
+                         capture_output=True, text=True, timeout=300, env={"PATH": "/usr/bin:/bin"})
+    assert res.returncode == 0, res.stderr[-3000:]
+    rows = [list(map(float, line.split())) for line in res.stdout.splitlines()]
+    assert len(rows) == 3 and math.isclose(rows[-1][0], 3e-5)
+    assert all(math.isclose(r[1], 2 * math.pi * RPM / 60, rel_tol=1e-12) for r in rows)
+
+
+_CYCLES = """
+    import gc, os, sys
+    from fmpy import read_model_description, extract
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description({fmu!r}); d = extract({fmu!r})
+    def rss():
+        return int(open("/proc/self/statm").read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    def cycle():
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="RigDrive", instanceName="x")
+        s.instantiate(); s.setupExperiment(startTime=0); s.enterInitializationMode(); s.exitInitializationMode()
+        s.doStep(0, 1e-5); st = s.getFMUstate(); s.setFMUstate(st); s.freeFMUstate(st); s.terminate()
+        s.freeInstance()
+    for _ in range(20):
+        cycle()
+    gc.collect(); p0, r0 = len(sys.path), rss()
+    for _ in range({n}):
+        cycle()
+    gc.collect()
+    print(len(sys.path) - p0, (rss() - r0) / {n})
+"""
+
+
+def _cycles(fmu: Path, n: int) -> tuple[int, float]:
+    growth, per_cycle = _python(_CYCLES.format(fmu=str(fmu), n=n)).split()
+    return int(growth), float(per_cycle)
+
+
+@pytest.mark.validation
+def test_instantiate_free_cycles_do_not_grow_sys_path(fmus):
+    """Documented interface: 100 instantiate / initialize / step / state / free cycles leave
+    sys.path as it was (pythonfmu 0.7.0 alone adds one entry per instance) and RSS grows by
+    less than 8 kB per cycle over so few cycles (14 kB before the wrapper kept its libraries
+    loaded; the 1000-cycle test below bounds it at 3 kB)."""
+    growth, per_cycle = _cycles(fmus["RigDrive"], 100)
+    assert growth == 0
+    assert per_cycle < 8e3
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_thousand_cycles_without_growth(fmus):
+    """As above, over 1000 cycles (issue 16): sys.path unchanged, RSS < 3 kB per cycle
+    (measured 2.1 kB: what remains leaks in pythonfmu 0.7.0's class finder and fmpy)."""
+    growth, per_cycle = _cycles(fmus["RigDrive"], 1000)
+    assert growth == 0 and per_cycle < 3e3
+
+
+_TWO_BUILDS = """
+    import ctypes
+    from fmpy import read_model_description, extract
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+    from fmpy.logging import addLoggerProxy
+    messages = []
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(lambda env, n, status, cat, msg: messages.append((status, cat, msg.decode())))
+    cb.allocateMemory, cb.freeMemory = defaultCallbacks.allocateMemory, defaultCallbacks.freeMemory
+    addLoggerProxy(ctypes.byref(cb))
+    def run(path):
+        md = read_model_description(path)
+        s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="RigDrive", instanceName="x")
+        try:
+            s.instantiate(callbacks=cb)
+        except Exception:
+            return "refused"
+        s.setupExperiment(startTime=0); s.enterInitializationMode(); s.exitInitializationMode(); s.doStep(0, 1e-5)
+        return s
+    a = run({a!r})
+    for path in {others!r}:
+        print(run(path))
+    a.doStep(1e-5, 1e-5)
+    print(a.getReal([4])[0])
+    for status, category, text in messages:
+        print(status, category.decode(), text.replace(chr(10), " "))
+"""
+
+
+@pytest.mark.validation
+def test_two_builds_in_one_process(fmus, tmp_path):
+    """Documented interface: a second build of RigDrive with other brakesqueal code (a changed
+    file, re-wrapped so its record says so) is refused in a process that runs the first (fmi2Error
+    logged, fmi2Instantiate returns NULL), and so is a copy modified after its build; the first
+    instance steps on and gives its 2 pi RPM / 60 rad/s."""
+    folder = _unzip(fmus["RigDrive"], tmp_path / "b")
+    (folder / "resources" / "brakesqueal" / "__init__.py").open("a").write("MARK = 'other build'\n")
+    tampered = tmp_path / "tampered.fmu"
+    shutil.make_archive(str(tampered.with_suffix("")), "zip", folder)
+    tampered.with_suffix(".zip").rename(tampered)
+    other = tmp_path / "other.fmu"
+    shutil.copy(tampered, other)
+    install_wrapper(other, "RigDrive")
+    out = _python(_TWO_BUILDS.format(a=str(fmus["RigDrive"]), others=[str(other), str(tampered)])).splitlines()
+    assert out[:2] == ["refused", "refused"]
+    assert math.isclose(float(out[2]), 2 * math.pi * RPM / 60, rel_tol=1e-12)
+    log = "\n".join(out[3:])
+    assert "3 logStatusError" in log and "RigDrive: this FMU's bundled brakesqueal" in log and "differs from" in log
+    assert "was modified after its build" in log
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_fresh_venv_with_fmpy_numpy_scipy_runs_every_fmu(fmus, tmp_path):
+    """Documented host requirements: a virtual environment with only fmpy, numpy and scipy
+    (no brakesqueal, no pythonfmu) simulates every FMU with its defaults: finite outputs."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = str(venv / "bin" / "python")
+    subprocess.run([py, "-m", "pip", "install", "-q", "fmpy", "numpy", "scipy"], check=True, timeout=900)
+    code = f"""
+        import math, fmpy
+        for path in {[str(fmus[k]) for k in ALL_SLAVES]!r}:
+            res = fmpy.simulate_fmu(path, stop_time=1e-3, output_interval=1e-3)
+            assert all(math.isfinite(float(x)) for name in res.dtype.names for x in res[name]), path
+            print("ok", path)
+    """
+    out = _python(code, timeout=900, python=py)
+    assert out.count("ok") == len(ALL_SLAVES)
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_builds_are_reproducible(tmp_path):
+    """Documented interface: building twice from the same sources gives the same bytes."""
+    a, b = build_fmus(tmp_path / "a", force=True), build_fmus(tmp_path / "b", force=True)
+    for k in ALL_SLAVES:
+        assert a[k].read_bytes() == b[k].read_bytes(), k

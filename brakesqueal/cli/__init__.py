@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import BrakeSquealError
+from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
                        cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
 
@@ -156,6 +157,8 @@ COMMANDS = (
             "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, cmd_cosim),
     Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
             cmd_export_ssp),
+    Command("export-modelica", "write a Modelica parameter record and example models (package DIR/<name>/) "
+            "extending modelica/BrakeSqueal", export_modelica_args, cmd_export_modelica),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
     Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),

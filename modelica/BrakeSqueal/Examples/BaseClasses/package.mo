@@ -1,0 +1,3 @@
+within BrakeSqueal.Examples;
+package BaseClasses "The pin-on-disc rig the examples extend"
+end BaseClasses;

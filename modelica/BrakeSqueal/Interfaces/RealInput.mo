@@ -1,0 +1,2 @@
+within BrakeSqueal.Interfaces;
+connector RealInput = input Real "Real input signal (as Modelica.Blocks.Interfaces.RealInput)";

@@ -1,0 +1,2 @@
+within BrakeSqueal.Interfaces;
+connector RealOutput = output Real "Real output signal (as Modelica.Blocks.Interfaces.RealOutput)";

@@ -1,0 +1,3 @@
+within BrakeSqueal;
+package Records "Parameter records"
+end Records;

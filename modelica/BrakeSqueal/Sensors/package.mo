@@ -1,0 +1,3 @@
+within BrakeSqueal;
+package Sensors "Laser vibrometer"
+end Sensors;

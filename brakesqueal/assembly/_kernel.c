@@ -55,6 +55,8 @@ typedef struct {
     double rtol, atol, newton_tol;
     int max_newton;
     double chord_factor; /* keep the Jacobian while the residual falls by this factor per iteration */
+    int accept_level;    /* the error estimate refines the step down to this level; only Newton
+                            failures refine below it (to levels - 1) */
 } bs_model;
 
 typedef struct {
@@ -189,44 +191,55 @@ static void mass_shapes(const bs_model *m, int j, double ang, double *psi, doubl
     }
 }
 
+/* One node's contact law: normal force P~ (zero out of contact), its derivatives, and the
+ * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0.
+ * The damper share w = min(1, delta / onset) keeps the unilateral law continuous at landing. */
+typedef struct { double Plin, Pt, dPd, dPdd, mu, dmu, v0; int on; } node_law;
+
+static node_law contact_node(const bs_model *m, int h, double d, double dd, double ds, double om, const int *frozen)
+{
+    node_law q;
+    double w = 1.0, dw = 0.0;
+    if (m->unilateral) {
+        w = d <= 0.0 ? 0.0 : d >= m->damping_onset ? 1.0 : d / m->damping_onset;
+        dw = (d > 0.0 && d < m->damping_onset) ? 1.0 / m->damping_onset : 0.0;
+    }
+    double P = m->kn[h] * d + m->cn[h] * w * dd;
+    q.Plin = m->kn[h] * d + m->cn[h] * dd;
+    q.on = m->unilateral ? (frozen ? frozen[h] : (d > 0.0) && (P > 0.0)) : 1;
+    q.Pt = q.on ? P : 0.0;
+    q.dPd = m->kn[h] + m->cn[h] * dw * dd;
+    q.dPdd = m->cn[h] * w;
+    q.v0 = fabs(om) * m->radii[h];
+    if (q.v0 < m->min_ref_speed) q.v0 = m->min_ref_speed;
+    friction(m->law, m->law_p, (om * m->radii[h] + ds) / q.v0, &q.mu, &q.dmu);
+    q.mu *= m->friction_scale; q.dmu *= m->friction_scale;
+    return q;
+}
+
 /* contact inputs g(y) and d g / d y (per node: 3 outputs x 4 inputs delta, delta', s, s') */
 static void contact(const bs_model *m, const double *y, double om, double *g, double *dg, const int *frozen)
 {
     int nc = m->nc;
     for (int h = 0; h < nc; h++) {
         double d = y[h], dd = y[nc + h], s = y[2 * nc + h], ds = y[3 * nc + h];
-        /* unilateral: the damper share w = min(1, delta / onset) keeps the law continuous at landing */
-        double w = 1.0, dw = 0.0;
-        if (m->unilateral) {
-            w = d <= 0.0 ? 0.0 : d >= m->damping_onset ? 1.0 : d / m->damping_onset;
-            dw = (d > 0.0 && d < m->damping_onset) ? 1.0 / m->damping_onset : 0.0;
-        }
-        double Plin = m->kn[h] * d + m->cn[h] * dd, P = m->kn[h] * d + m->cn[h] * w * dd;
+        node_law q = contact_node(m, h, d, dd, ds, om, frozen);
         double T = m->kt[h] * s + m->ct[h] * ds;
-        int on = 1;
-        if (m->unilateral) on = frozen ? frozen[h] : (d > 0.0) && (P > 0.0);
-        double Pt = on ? P : 0.0;
-        double dPd = m->kn[h] + m->cn[h] * dw * dd, dPdd = m->cn[h] * w;
-        double v0 = fabs(om) * m->radii[h];
-        if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
-        double mu, dmu;
-        friction(m->law, m->law_p, (om * m->radii[h] + ds) / v0, &mu, &dmu);
-        mu *= m->friction_scale; dmu *= m->friction_scale;
         double *row = dg + (size_t)h * 12;
         memset(row, 0, 12 * sizeof(double));
-        g[h] = mu * Pt;
-        row[0] = on ? mu * dPd : 0.0;
-        row[1] = on ? mu * dPdd : 0.0;
-        row[3] = Pt * dmu / v0;
+        g[h] = q.mu * q.Pt;
+        row[0] = q.on ? q.mu * q.dPd : 0.0;
+        row[1] = q.on ? q.mu * q.dPdd : 0.0;
+        row[3] = q.Pt * q.dmu / q.v0;
         if (m->nb > 1) { /* the linear spring-damper of A minus the law's force */
-            g[nc + h] = Plin - Pt;
-            row[4] = m->kn[h] - (on ? dPd : 0.0);
-            row[5] = m->cn[h] - (on ? dPdd : 0.0);
+            g[nc + h] = q.Plin - q.Pt;
+            row[4] = m->kn[h] - (q.on ? q.dPd : 0.0);
+            row[5] = m->cn[h] - (q.on ? q.dPdd : 0.0);
         }
         if (m->nb > 2) {
-            g[2 * nc + h] = on ? 0.0 : T;
-            row[10] = on ? 0.0 : m->kt[h];
-            row[11] = on ? 0.0 : m->ct[h];
+            g[2 * nc + h] = q.on ? 0.0 : T;
+            row[10] = q.on ? 0.0 : m->kt[h];
+            row[11] = q.on ? 0.0 : m->ct[h];
         }
     }
 }
@@ -244,14 +257,20 @@ typedef struct {
 } step_ctx;
 
 /* residual r(z) of the end-of-step equations and its Jacobian J; returns max |r| [N] */
+/* contact outputs y = [delta, delta', s, s'] at the end of the step for end inputs z */
+static void outputs_at(const step_ctx *c, const double *z, double *y)
+{
+    memcpy(y, c->yf, c->ny * sizeof(double));
+    matvec(c->Ye, z, y, c->ny, c->mc, 1);
+    for (int j = 0; j < c->k; j++) for (int i = 0; i < c->ny; i++) y[i] += c->Ym[j][i] * z[c->mc + j];
+}
+
 static double residual(const step_ctx *c, const double *z, double *r, double *J)
 {
     const bs_model *m = c->m;
-    int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt, ny = c->ny;
+    int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt;
     double y[4 * MAXNC], g[MAXM], dg[12 * MAXNC];
-    memcpy(y, c->yf, ny * sizeof(double));
-    matvec(c->Ye, z, y, ny, mc, 1);
-    for (int j = 0; j < k; j++) for (int i = 0; i < ny; i++) y[i] += c->Ym[j][i] * z[mc + j];
+    outputs_at(c, z, y);
     contact(m, y, c->om1, g, dg, c->frozen);
     if (J) memset(J, 0, (size_t)mt * mt * sizeof(double));
     /* contact rows: z_c - g(y(z)) */
@@ -299,6 +318,49 @@ static double norm2(const double *r, int n)
     return s;
 }
 
+/* The factorised Newton matrix. Rows that are identities (an input that is identically zero
+ * over the iteration: the normal correction of a node in full contact, the tangential one of a
+ * node in contact) are solved directly; only the others are factorised (13 of 26 unknowns
+ * while every node is in contact). */
+typedef struct {
+    int mt, na, nt;
+    int act[MAXM], triv[MAXM], piv[MAXM];
+    double *J;   /* full Jacobian (row-major, mt x mt) */
+    double *Jr;  /* LU of the active block (na x na) */
+} newton_mat;
+
+static int factor(newton_mat *w)
+{
+    int mt = w->mt;
+    w->na = w->nt = 0;
+    for (int i = 0; i < mt; i++) {
+        const double *row = w->J + (size_t)i * mt;
+        int unit = row[i] == 1.0;
+        for (int j = 0; j < mt && unit; j++) if (j != i && row[j] != 0.0) unit = 0;
+        if (unit) w->triv[w->nt++] = i; else w->act[w->na++] = i;
+    }
+    int na = w->na;
+    for (int a = 0; a < na; a++)
+        for (int b = 0; b < na; b++) w->Jr[a * na + b] = w->J[(size_t)w->act[a] * mt + w->act[b]];
+    return na == 0 || lu_factor(w->Jr, w->piv, na);
+}
+
+/* d = J^-1 r with the trivial rows first: d_t = r_t, J_aa d_a = r_a - J_at d_t */
+static void solve(const newton_mat *w, const double *r, double *d)
+{
+    int mt = w->mt, na = w->na;
+    double b[MAXM];
+    for (int t = 0; t < w->nt; t++) d[w->triv[t]] = r[w->triv[t]];
+    for (int a = 0; a < na; a++) {
+        const double *row = w->J + (size_t)w->act[a] * mt;
+        double s = r[w->act[a]];
+        for (int t = 0; t < w->nt; t++) s -= row[w->triv[t]] * d[w->triv[t]];
+        b[a] = s;
+    }
+    if (na) lu_solve(w->Jr, w->piv, b, na);
+    for (int a = 0; a < na; a++) d[w->act[a]] = b[a];
+}
+
 /* Newton on the end-of-step equations, z in/out; returns 1 when max |r| <= newton_tol.
  * Chord iterations (the factorised Jacobian is kept while the residual falls by chord_factor
  * per iteration); otherwise a fresh Jacobian and backtracking on |r|^2 (the merit function
@@ -306,22 +368,22 @@ static double norm2(const double *r, int n)
 static int newton(const step_ctx *c, double *z)
 {
     const bs_model *m = c->m;
-    int mt = c->mt, piv[MAXM], fresh = 1;
+    int mt = c->mt, fresh = 1;
     double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM];
-    static _Thread_local double J[MAXM * MAXM];
-    double rn = residual(c, z, r, J), f = norm2(r, mt);
-    if (!lu_factor(J, piv, mt)) return 0;
+    double Jbuf[mt * mt], Jrbuf[mt * mt];  /* on the stack: instances and threads share nothing */
+    newton_mat W = {.mt = mt, .J = Jbuf, .Jr = Jrbuf};
+    double rn = residual(c, z, r, W.J), f = norm2(r, mt);
+    if (!factor(&W)) return 0;
     for (int it = 0; it < m->max_newton && isfinite(rn); it++) {
         c->s->newton_iters++;
         if (rn <= m->newton_tol) return 1;
-        memcpy(d, r, mt * sizeof(double));
-        lu_solve(J, piv, d, mt);
+        solve(&W, r, d);
         for (int i = 0; i < mt; i++) zt[i] = z[i] - d[i];
         double rtn = residual(c, zt, rt, NULL), ft = norm2(rt, mt);
         if (!(ft < f)) {
             if (!fresh) { /* stale Jacobian: refresh at z and try again */
-                rn = residual(c, z, r, J);
-                if (!lu_factor(J, piv, mt)) return 0;
+                rn = residual(c, z, r, W.J);
+                if (!factor(&W)) return 0;
                 fresh = 1;
                 continue;
             }
@@ -341,8 +403,8 @@ static int newton(const step_ctx *c, double *z)
         f = ft;
         fresh = 0;
         if (slow && rn > m->newton_tol) { /* contraction below 1/chord_factor: fresh Jacobian at z */
-            rn = residual(c, z, r, J);
-            if (!lu_factor(J, piv, mt)) return 0;
+            rn = residual(c, z, r, W.J);
+            if (!factor(&W)) return 0;
             fresh = 1;
         }
     }
@@ -459,7 +521,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     }
     if (!ok) {
         s->newton_fail++;
-        return lev == m->levels - 1 ? -1 : 0;
+        return lev == m->levels - 1 ? -1 : 2;
     }
     /* error estimate on the nodal forces: distance of the corrector from the predictor */
     double err = 0.0;
@@ -473,7 +535,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         err /= 8.0;
     }
     *err_out = err;
-    if (err > 1.0 && lev < m->levels - 1) return 0;
+    if (err > 1.0 && lev < m->accept_level) return 0;
     memcpy(xnew, xf, N2 * sizeof(double));
     gemv_t(Geu, z, xnew, N2, mc, 1);
     for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += E[j][i] * z[mc + j];
@@ -530,12 +592,13 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
             res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1);
             if (res <= 0) return 1;
         }
-        if (res == 0) {
-            /* shrink by the levels the error asks for (h ~ err^(-1/3)), at least one */
-            int down = 1;
-            if (err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
+        if (res == 0 || res == 2) {
+            /* error: shrink by the levels the error asks for (h ~ err^(-1/3)), at least one,
+               down to accept_level; Newton failure: one level, down to the smallest step */
+            int down = 1, floor = res == 2 ? m->levels - 1 : m->accept_level;
+            if (res == 0 && err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
             s->rejected++;
-            s->level = lev + down < m->levels ? lev + down : m->levels - 1;
+            s->level = lev + down < floor ? lev + down : floor;
             s->calm = 0;
             continue;
         }

@@ -52,7 +52,7 @@ class Model(ctypes.Structure):
         [("mode_n", _I), ("mode_kind", _I), ("G", _D), ("dvec", _D)] + \
         [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
-        [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double)]
+        [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int)]
 
 
 class State(ctypes.Structure):

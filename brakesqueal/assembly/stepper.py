@@ -39,16 +39,18 @@ class StepperOptions:
     reference)."""
 
     max_step: float = 10e-6  # largest internal step h0 [s]
-    levels: int = 7  # steps h0 / 2^k, k < levels
+    min_step: float = 1.25e-6  # the force-error control refines down to this step [s]
+    levels: int = 7  # steps h0 / 2^k, k < levels (below min_step only where Newton fails)
     rtol: float = 1e-2  # on the nodal forces, per step
     atol: float = 1e-2  # [N]
     speed_tolerance: float = 0.02  # rebuild the propagators when Omega moved by this [rad/s]
-    newton_tol: float = 1e-9  # on the residual of the end-of-step equations [N]
+    newton_tol: float = 1e-6  # on the residual of the end-of-step equations [N]
     max_newton: int = 30
-    chord_factor: float = 0.25  # Jacobian kept while the residual falls 4x per iteration (0: always fresh)
+    chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
 
     def __post_init__(self):
         check_positive("simulation.max_step", self.max_step, "s")
+        check_positive("simulation.min_step", self.min_step, "s")  # >= max_step: no error refinement
         if not 1 <= int(self.levels) <= 12:
             raise ParameterError("simulation.levels", self.levels, "must be an integer in [1, 12]")
         check_positive("simulation.fast_rtol", self.rtol)
@@ -138,6 +140,7 @@ class PinOnDiscStepper:
         m.damping_onset = system.contact.damping_onset
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
+        m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
         self.model = m
 
     def _linear_system(self, speed: float) -> np.ndarray:

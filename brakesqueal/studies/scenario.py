@@ -155,6 +155,7 @@ class SimulationSpec:
     initial_state: str = "rest"  # 'rest': static equilibrium, disc at rest (Sec. 5.4.1)
     solver: str = _OPTIONS["solver"]
     max_step: float = _FAST["max_step"]  # fast solver: largest internal step [s]
+    min_step: float = _FAST["min_step"]  # fast solver: the force-error control refines down to this step [s]
     force_rtol: float = _FAST["rtol"]  # fast solver: tolerance on the nodal forces per step
     force_atol: float = _FAST["atol"]  # [N]
 
@@ -251,7 +252,7 @@ class Scenario:
 
     def simulation_options(self, progress: bool = True) -> SimulationOptions:
         s = self.simulation
-        fast = StepperOptions(max_step=s.max_step, rtol=s.force_rtol, atol=s.force_atol)
+        fast = StepperOptions(max_step=s.max_step, min_step=s.min_step, rtol=s.force_rtol, atol=s.force_atol)
         return SimulationOptions(s.stop_time, s.sample_rate, s.method, s.rtol, s.atol_displacement,
                                  s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, fast)
 

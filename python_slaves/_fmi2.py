@@ -26,9 +26,16 @@ from pythonfmu import Fmi2Slave as _PythonFmuSlave
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 from pythonfmu.variables import Boolean, Integer, String
 
+from brakesqueal._defaults import defaults_of
+from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import BrakeSquealError, ParameterError
 
-__all__ = ["Fmi2Slave", "drop_stale_modules"]
+__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET"]
+
+# fmi2SetRealInputDerivatives (order 1) reaches the slave as fmi2SetReal on value reference
+# input_vr + DERIVATIVE_VR_OFFSET: pythonfmu 0.7.0 does not implement it, our FMI wrapper
+# (python_slaves/fmi2_wrapper.c, DERIVATIVE_VR_OFFSET there) forwards it this way
+DERIVATIVE_VR_OFFSET = 0x40000000
 
 
 def drop_stale_modules() -> None:
@@ -70,6 +77,9 @@ class Fmi2Slave(_PythonFmuSlave):
         self._build_error = ""
         self._parameter_vrs = None
         self._parameters_touched = True
+        self._choices: dict[str, tuple[int, int]] = {}  # choice variable -> (min, max) code
+        self._rates: dict[str, np.ndarray] = {}  # first-order-hold rates of interpolated inputs
+        self._rate_of: dict[int, tuple[np.ndarray, int]] = {}  # input value reference -> (rates, index)
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
         # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
         self.register_variable(String("initialization_error", causality=Fmi2Causality.local,
@@ -84,7 +94,8 @@ class Fmi2Slave(_PythonFmuSlave):
         setattr(self, name, default)
         self._scalar_names.append(name)
         cls = _TYPES[type(default)]
-        kw = {"causality": _CAUSALITY[causality], "description": description}
+        kw = {"causality": _CAUSALITY[causality], "description": description,
+              "getter": lambda n=name: getattr(self, n), "setter": lambda v, n=name: setattr(self, n, v)}
         if causality == "parameter":
             kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
         elif causality == "input" and cls is Real:
@@ -93,7 +104,7 @@ class Fmi2Slave(_PythonFmuSlave):
             kw["variability"] = Fmi2Variability.continuous if cls is Real else Fmi2Variability.discrete
             kw["initial"] = Fmi2Initial.calculated
             self._dependencies[name] = depends_on
-        self.register_variable(cls(name, **kw))
+        self.register_variable(cls(name, **kw), nested=False)
 
     def array(self, name: str, size: int, causality: str, description: str,
               depends_on: tuple[str, ...] = (), start: float = 0.0) -> np.ndarray:
@@ -115,6 +126,58 @@ class Fmi2Slave(_PythonFmuSlave):
                 kw["start"] = float(start)
             self.register_variable(Real(f"{name}[{h}]", **kw), nested=False)
         return values
+
+    def choice(self, name: str, default: str, kind: str, description: str, tunable: bool = False) -> None:
+        """A parameter chosen from the labels ``CHOICES[kind]`` (brakesqueal.cosim.metadata):
+        an Integer code 1..n (min 1, max n; the codes listed in the description). The
+        attribute holds the label; an unknown code is kept as the number, which the
+        component's validation refuses with the valid labels."""
+        from brakesqueal.cosim.metadata import CHOICES, choice_text
+        labels = CHOICES[kind]
+        setattr(self, name, default)
+        self._scalar_names.append(name)
+        self._choices[name] = (1, len(labels))
+
+        def get(n=name):
+            value = getattr(self, n)
+            return labels.index(value) + 1 if value in labels else int(value)
+
+        def put(code, n=name):
+            setattr(self, n, labels[code - 1] if 1 <= code <= len(labels) else int(code))
+
+        text = f"{description}: {choice_text(kind)} [-]"
+        self.register_variable(Integer(name, causality=Fmi2Causality.parameter, description=text,
+                                       variability=Fmi2Variability.tunable if tunable else Fmi2Variability.fixed,
+                                       getter=get, setter=put), nested=False)
+
+    def interpolated(self, name: str) -> np.ndarray:
+        """First-order hold of input array ``name``: its rates over the step, set by the master
+        through fmi2SetRealInputDerivatives (order 1; 0 until set, kept until set again, part
+        of the FMU state). Returns the rate array (same length as the input)."""
+        rates = np.zeros(self._arrays[name].size)
+        self._rates[name] = rates
+        for h in range(rates.size):
+            vr = next(v.value_reference for v in self.vars.values() if v.name == f"{name}[{h}]")
+            self._rate_of[vr] = (rates, h)
+        return rates
+
+    def friction_parameters(self, prefix: str = "") -> None:
+        """One tunable Real ``<prefix>friction.<law>.<parameter>`` per parameter of every
+        friction law (names and start values: the law's dataclass fields and defaults)."""
+        for law, cls in FRICTION_LAWS.items():
+            for key, value in defaults_of(cls).items():
+                self.scalar(f"{prefix}friction.{law}.{key}", "parameter", float(value),
+                            f"Parameter {key} of friction law {law} (used when friction_law = {law}; "
+                            f"mu is a function of the normalised velocity V) [-]", tunable=True)
+
+    def selected_friction(self, law, prefix: str = "") -> tuple[dict, dict]:
+        """(parameters of friction law ``law``, rename of their scenario keys to FMU variables);
+        both empty for an unknown law (the component validation refuses it)."""
+        if law not in FRICTION_LAWS:
+            return {}, {}
+        names = {key: f"{prefix}friction.{law}.{key}" for key in defaults_of(FRICTION_LAWS[law])}
+        return ({key: getattr(self, name) for key, name in names.items()},
+                {f"contact.friction.{key}": name for key, name in names.items()})
 
     def modal_state(self, slots: int, body: str) -> None:
         """Initial modal state parameters q0[k], dq0[k] and modal coordinate outputs q[k],
@@ -173,8 +236,23 @@ class Fmi2Slave(_PythonFmuSlave):
             self._parameters_touched = True
 
     def set_real(self, vrs, values):
+        if vrs and vrs[0] >= DERIVATIVE_VR_OFFSET:  # input derivatives from the FMI wrapper
+            self._set_input_derivatives(vrs, values)
+            return
         self._touch(vrs)
         super().set_real(vrs, values)
+
+    def _set_input_derivatives(self, vrs, values) -> None:
+        for vr, value in zip(vrs, values):
+            target = self._rate_of.get(vr - DERIVATIVE_VR_OFFSET)
+            if target is None:
+                var = self.vars.get(vr - DERIVATIVE_VR_OFFSET)
+                self.log(f"{self.instance_name}: fmi2SetRealInputDerivatives: "
+                         f"{var.name if var is not None else vr - DERIVATIVE_VR_OFFSET} is held over the step "
+                         f"(only {', '.join(self._rates)} are interpolated); derivative ignored",
+                         status=Fmi2Status.warning, category="logStatusWarning")
+                continue
+            target[0][target[1]] = value
 
     def set_integer(self, vrs, values):
         self._touch(vrs)
@@ -285,6 +363,7 @@ class Fmi2Slave(_PythonFmuSlave):
         """Scalars, variable arrays and the internal state (copies; cheap to take every step)."""
         return {"__scalars__": {k: getattr(self, k) for k in self._scalar_names},
                 "__arrays__": {k: v.copy() for k, v in self._arrays.items()},
+                "__rates__": {k: v.copy() for k, v in self._rates.items()},
                 "__internal__": self._internal_state()}
 
     def _set_fmu_state(self, state):
@@ -292,6 +371,8 @@ class Fmi2Slave(_PythonFmuSlave):
             setattr(self, k, v)
         for k, v in state["__arrays__"].items():
             self._arrays[k][:] = v
+        for k, v in state.get("__rates__", {}).items():
+            self._rates[k][:] = v
         self._restore_internal_state(state["__internal__"])
         self._parameters_touched = True  # a state may carry other (tunable) parameter values
 
@@ -304,10 +385,16 @@ class Fmi2Slave(_PythonFmuSlave):
     def _fmu_state_from_bytes(data: bytes):
         state = json.loads(data.decode("utf-8"))
         state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
+        state["__rates__"] = {k: np.array(v, float) for k, v in state.get("__rates__", {}).items()}
         return state
 
     # model description ---------------------------------------------------------------
     def to_xml(self, model_options=None):
+        from pythonfmu import DefaultExperiment
+
+        from brakesqueal.cosim import metadata
+        start, stop, step = metadata.EXPERIMENTS[self.modelName]
+        self.default_experiment = DefaultExperiment(start_time=start, stop_time=stop, step_size=step)
         root = super().to_xml(model_options or {})
         structure = root.find("ModelStructure")
         for child in list(structure):
@@ -321,7 +408,30 @@ class Fmi2Slave(_PythonFmuSlave):
             init = SubElement(structure, "InitialUnknowns")
             for v in outputs:
                 SubElement(init, "Unknown", self._unknown(index, v.name))
-        return root
+        return metadata.decorate(root, {**self.parameter_bounds(), **self._choices}, bool(self._rates))
+
+    # bounds from the components' validation ----------------------------------------------
+    def _trace_builds(self) -> list:
+        """Callables whose component validation gives the parameters' min / max (default: the
+        build at the start values); slaves with choices add one build per choice."""
+        return [self._build]
+
+    def bound_name(self, checked: str) -> str:
+        """FMU variable of a validated scenario key, as :meth:`parse` renames errors."""
+        return checked.split(".", 1)[1] if "." in checked else checked
+
+    def parameter_bounds(self) -> dict:
+        """Parameter -> (min, max) from every check_* call the component validation makes."""
+        from brakesqueal.cosim import metadata
+        by_name = {v.name: v for v in self.vars.values() if v.causality == Fmi2Causality.parameter}
+
+        def variable_of(c):
+            name = dict(c.rename).get(c.name) or self.bound_name(c.name)
+            return name if name in by_name and name not in self._choices else None
+
+        return metadata.union_of_builds([
+            metadata.bounds_from_checks(metadata.trace_checks(build), variable_of, lambda n: by_name[n].getter(),
+                                        lambda n: type(by_name[n]).__name__) for build in self._trace_builds()])
 
     def _unknown(self, index: dict, name: str) -> dict:
         deps = self._dependencies.get(name, ())

@@ -6,7 +6,6 @@ Thin: variables only; all numbers come from ``brakesqueal.assembly.brake.BrakeUn
 from __future__ import annotations
 
 import math
-import tomllib
 
 import _fmi2
 
@@ -26,7 +25,6 @@ from brakesqueal.studies.scenario import ContactSpec, DiscSpec, DriveSpec, Mistu
 MASS_SLOTS = 12  # mistuning masses, as the BrakeDisc FMU
 DISC, PIN, CONTACT, OPTIONS = defaults_of(DiscSpec), defaults_of(PinSpec), defaults_of(ContactSpec), \
     defaults_of(BrakeOptions)
-FRICTION = ", ".join(f"{k} = {v!r}" for k, v in defaults_of(FRICTION_LAWS[CONTACT["friction_law"]]).items())
 _TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
 
 _DISC = (("outer_radius", "Disc outer radius a [m]"), ("inner_radius", "Disc inner (clamped) radius b [m]"),
@@ -56,8 +54,6 @@ _CONTACT = (("radius", "Radius of the middle of the contact line (default: calib
             ("normal_damping_per_length", "Normal contact damping c_n per length [N s/m^2]"),
             ("tangential_damping_per_length", "Tangential contact damping c_t per length [N s/m^2]"),
             ("inclination_deg", "Pin inclination alpha, > 0 leaning, < 0 digging [deg]"),
-            ("location", "Contact line on the pin tip: 'corner' or 'neutral_axis' [-]"),
-            ("friction_law", "Friction law: " + ", ".join(FRICTION_LAWS) + " (thesis: eq. 5.5) [-]"),
             ("min_reference_speed", "Floor of the reference speed V0 = max(|Omega| r, .) [m/s]"))
 _INTERNAL = (("max_step", "Largest internal step of the pin-on-disc solver [s]"),
              ("rtol", "Relative tolerance of the internal step control [-]"),
@@ -65,7 +61,6 @@ _INTERNAL = (("max_step", "Largest internal step of the pin-on-disc solver [s]")
                                  "step must be a multiple of it [s]"),
              ("window", "Sliding window of the squeal frequency (zero crossings) [s]"),
              ("squeal_threshold", "Vibration level above which the squeal flag is set [m/s]"),
-             ("initial_state", "Start: 'rest' (static equilibrium, Sec. 5.4.1) or 'sliding' (steady sliding) [-]"),
              ("hold_speed", "Below this disc speed a step the solver cannot take holds the brake (stuck) [rad/s]"))
 _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r over the nodes, opposing a "
                                      "positive rotation; mean over the last step [N m]"),
@@ -108,10 +103,16 @@ class PinOnDiscBrake(Fmi2Slave):
             self._arrays[f"pin.{key}"][:] = PIN[key]
         for key, text in _CONTACT:
             self.param(f"contact.{key}", CONTACT[key], text)
-        self.param("contact.friction_parameters", FRICTION,
-                   "Parameters of the friction law, 'key = value, ...' (defaults: thesis Fig. 5.3-5.4) [-]")
+        self.choice("contact.location", CONTACT["location"], "ContactLocation",
+                    "Contact line on the pin tip, corner or neutral axis (Fig. 4.22)")
+        self.choice("contact.friction_law", CONTACT["friction_law"], "FrictionLaw",
+                    "Friction law mu(V): constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), "
+                    "thesis (5.5, Fig. 5.3-5.4)")
+        self.friction_parameters("contact.")
         for key, text in _INTERNAL:
             self.param(key, OPTIONS[key], text)
+        self.choice("initial_state", OPTIONS["initial_state"], "InitialState",
+                    "Start: rest (static equilibrium, Sec. 5.4.1) or sliding (steady sliding equilibrium)")
         self.scalar("disc_speed", "input", defaults_of(DriveSpec)["speed_rpm"] * RPM,
                     "Disc speed Omega, anticlockwise (start: 4 rev/min) [rad/s]")
         self.scalar("disc_acceleration", "input", 0.0, "dOmega/dt over the step (speed linear over it) [rad/s^2]")
@@ -148,32 +149,42 @@ class PinOnDiscBrake(Fmi2Slave):
         disc["mistuning"] = masses
         pin = self._values("pin", [k for k, _ in _PIN])
         pin.update({k: a[f"pin.{k}"].tolist() for k, _ in _PIN_PAIRS})
-        contact = self._values("contact", [k for k, _ in _CONTACT])
+        contact = self._values("contact", [k for k, _ in _CONTACT] + ["location", "friction_law"])
         contact["nodes"] = self.nodes
-        text = getattr(self, "contact.friction_parameters")
-        try:
-            contact["friction"] = tomllib.loads(f"p = {{{text}}}")["p"]
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("contact.friction_parameters", text, f"must read 'key = value, ...' ({exc})") from None
+        contact["friction"] = self.selected_friction(contact["friction_law"], "contact.")[0]
         return {"disc": disc, "pin": pin, "contact": contact, "load": {"static_load": STATIC_LOAD}}
 
-    @staticmethod
-    def named(fn, rename: dict | None = None):
+    def named(self, fn, rename: dict | None = None):
         """``fn()``; a ParameterError is re-raised under this FMU's variable name (the
-        scenario key itself, the friction table as ``contact.friction_parameters``)."""
+        scenario key itself; a friction-law parameter as ``contact.friction.<law>.<key>``)."""
+        law = getattr(self, "contact.friction_law")
+        rename = {**self.selected_friction(law, "contact.")[1], **(rename or {})}
         try:
             return fn()
         except ParameterError as exc:
-            name = (rename or {}).get(exc.name, exc.name)
-            if name.startswith("contact.friction.") or name == "contact.friction":
-                name = "contact.friction_parameters"
-            raise ParameterError(name, exc.value, exc.allowed) from None
+            raise ParameterError(rename.get(exc.name, exc.name), exc.value, exc.allowed) from None
+
+    def bound_name(self, checked: str) -> str:
+        return checked  # the variables carry the scenario keys
 
     def _build(self):
         sc = self.named(lambda: parse_scenario(self._scenario()), {"disc.mistuning": "disc.mistuning_mass[0]"})
         system = self.named(sc.build_system)
-        options = self.named(lambda: BrakeOptions(**{k: getattr(self, k) for k, _ in _INTERNAL}))
+        options = self.named(lambda: BrakeOptions(**{k: getattr(self, k) for k, _ in _INTERNAL},
+                                                  initial_state=self.initial_state))
         return system, options
+
+    def _trace_builds(self) -> list:
+        """The whole build at the start values, then each other friction law's parameters."""
+        def friction(law):
+            chosen = getattr(self, "contact.friction_law")
+            setattr(self, "contact.friction_law", law)
+            try:
+                self.named(lambda: parse_scenario(self._scenario()).build_friction())
+            finally:
+                setattr(self, "contact.friction_law", chosen)
+        others = [law for law in FRICTION_LAWS if law != CONTACT["friction_law"]]
+        return [self._build] + [lambda law=law: friction(law) for law in others]
 
     def _start(self) -> None:
         system, options = self.unit

@@ -5,8 +5,6 @@ per node) for interface-Jacobian coupling. Thin: numbers from
 ``brakesqueal.components.blocks.FrictionInterfaceUnit``."""
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import _fmi2
 
@@ -16,7 +14,6 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.components.blocks import FrictionInterfaceUnit
-from brakesqueal.errors import ParameterError
 from brakesqueal.studies.scenario import ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
@@ -26,9 +23,8 @@ _MOTIONS = (("disc.w", "Disc out-of-plane displacement", "m"), ("disc.dw", "Disc
             ("pin.u_x", "Pin displacement along x", "m"), ("pin.du_x", "Pin velocity along x", "m/s"),
             ("pin.u_y", "Pin displacement along y", "m"), ("pin.du_y", "Pin velocity along y", "m/s"))
 # start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario); the
-# friction parameters written out are the default law's own defaults
+# friction parameters friction.<law>.<parameter>: every law's own defaults (brakesqueal.components.friction)
 C = defaults_of(ContactSpec)
-FRICTION = ", ".join(f"{k} = {v!r}" for k, v in defaults_of(FRICTION_LAWS[C["friction_law"]]).items())
 
 
 class FrictionInterface(Fmi2Slave):
@@ -53,11 +49,10 @@ class FrictionInterface(Fmi2Slave):
         self.scalar("tangential_damping_per_length", p, C["tangential_damping_per_length"],
                     "Tangential contact damping c_t per length [N s/m^2]", tunable=True)
         self.scalar("inclination_deg", p, C["inclination_deg"], "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
-        self.scalar("friction_law", p, C["friction_law"],
-                    "Friction law: " + ", ".join(FRICTION_LAWS) + " (thesis: eq. 5.5) [-]", tunable=True)
-        self.scalar("friction_parameters", p, FRICTION,
-                    "Parameters of the friction law, 'key = value, ...' (defaults: thesis Fig. 5.3-5.4) [-]",
-                    tunable=True)
+        self.choice("friction_law", C["friction_law"], "FrictionLaw",
+                    "Friction law mu(V): constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), "
+                    "thesis (5.5, Fig. 5.3-5.4)", tunable=True)
+        self.friction_parameters()
         self.scalar("min_reference_speed", p, C["min_reference_speed"],
                     "Floor of the reference speed V0 = max(|Omega| r, .) [m/s]", tunable=True)
         self.scalar("linearization_file", p, "",
@@ -91,15 +86,20 @@ class FrictionInterface(Fmi2Slave):
     def _build(self):
         contact = {k: getattr(self, k) for k in _SPEC}
         contact["nodes"] = self.nodes
-        try:
-            contact["friction"] = tomllib.loads(f"p = {{{self.friction_parameters}}}")["p"]
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("friction_parameters", self.friction_parameters,
-                                 f"must read 'key = value, ...' ({exc})") from None
+        contact["friction"], rename = self.selected_friction(self.friction_law)
         sc = self.parse(parse_scenario, {"contact": contact, "pin": {"depth": self.face_length}},
-                        {"contact.friction": "friction_parameters", "pin.depth": "face_length"})
-        built = self.parse(sc.build_contact, None, {"contact.friction": "friction_parameters"})
+                        {**rename, "pin.depth": "face_length"})
+        built = self.parse(sc.build_contact, None, rename)
         return FrictionInterfaceUnit(built, self.face_length)
+
+    def _trace_builds(self) -> list:
+        def build(law):
+            chosen, self.friction_law = self.friction_law, law
+            try:
+                self._build()
+            finally:
+                self.friction_law = chosen
+        return [lambda law=law: build(law) for law in FRICTION_LAWS]
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)

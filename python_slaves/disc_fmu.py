@@ -57,8 +57,8 @@ class BrakeDisc(Fmi2Slave):
         self.modal_state(MODE_SLOTS, "disc")
         self.array("f_n", nc, "input", "Force on the disc along w at contact node {h} [N]")
         self.array("f_t", nc, "input", "Force on the disc along the surface theta-direction at node {h} [N]")
-        self.array("df_n", nc, "input", "Rate of f_n over the step (first-order hold; 0: held) [N/s]")
-        self.array("df_t", nc, "input", "Rate of f_t over the step (first-order hold; 0: held) [N/s]")
+        self.interpolated("f_n")  # first-order hold: fmi2SetRealInputDerivatives
+        self.interpolated("f_t")
         self.scalar("speed", "input", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
         self.scalar("acceleration", "input", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")
         self.scalar("angle", "input", 0.0, "Disc rotation angle since t = 0 [rad]")
@@ -108,7 +108,7 @@ class BrakeDisc(Fmi2Slave):
 
     def _inputs(self):
         a = self._arrays
-        return np.concatenate([a["f_n"], a["f_t"]]), np.concatenate([a["df_n"], a["df_t"]])
+        return np.concatenate([a["f_n"], a["f_t"]]), np.concatenate([self._rates["f_n"], self._rates["f_t"]])
 
     def _publish(self) -> None:
         a, u = self._arrays, self.unit

@@ -41,7 +41,7 @@ class RigDrive(Fmi2Slave):
             except ValueError:
                 raise ParameterError("profile", self.profile, "must read 't0 rpm0; t1 rpm1; ...' (numbers)") from None
         sc = self.parse(parse_scenario, {"drive": drive, "load": {"static_load": self.static_load}})
-        return DriveUnit(self.parse(sc.build_drive), sc.load.static_load)
+        return self.parse(lambda: DriveUnit(self.parse(sc.build_drive), sc.load.static_load))
 
     def _publish(self) -> None:
         self.speed, self.acceleration, self.angle = self.unit.outputs(self._time)

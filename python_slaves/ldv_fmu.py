@@ -13,6 +13,7 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, CircularScan, LineScan, PointMeasurement, rig_scan_radii
 from brakesqueal.components.blocks import LDVUnit
+from brakesqueal.cosim.metadata import CHOICES
 from brakesqueal.errors import check_choice
 from brakesqueal.studies.scenario import DiscSpec
 
@@ -21,6 +22,12 @@ from brakesqueal.studies.scenario import DiscSpec
 _DISC = defaults_of(DiscSpec)
 CIRCLE, LINE_START, LINE_END = rig_scan_radii(_DISC["inner_radius"], _DISC["outer_radius"])
 _UNIT = defaults_of(LDVUnit)
+SCANS = CHOICES["ScanPattern"]  # PointMeasurement, CircularScan, LineScan
+# the components' parameter names -> this FMU's variables (errors and bounds name the variable)
+_NAMES = {"ldv.point.radius": "radius", "ldv.point.angle": "angle", "ldv.circular.radius": "radius",
+          "ldv.circular.scan_hz": "scan_frequency", "ldv.circular.start_angle": "angle",
+          "ldv.line.start.radius": "line_start_radius", "ldv.line.end.radius": "line_end_radius",
+          "ldv.line.scan_hz": "scan_frequency", "ldv.noise_std": "noise_std", "ldv.seed": "seed"}
 
 
 class LaserVibrometer(Fmi2Slave):
@@ -31,7 +38,8 @@ class LaserVibrometer(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         p = "parameter"
-        self.scalar("scan", p, "circular", "Scan pattern: 'point', 'circular' or 'line' [-]")
+        self.choice("scan", "circular", "ScanPattern",
+                    "Scan pattern, point, circular or straight line (Sec. 6.3, eqs. 7.1-7.7)")
         self.scalar("radius", p, CIRCLE, "Point / circular scan radius [m]")
         self.scalar("angle", p, 0.0, "Point angle or circular start angle, stationary frame [rad]")
         self.scalar("scan_frequency", p, CIRCULAR_SCAN_HZ, "Scan frequency, signed for circular (+ with the disc) [Hz]")
@@ -49,15 +57,25 @@ class LaserVibrometer(Fmi2Slave):
         self._noise = 0.0
 
     def _build(self):
-        kind = check_choice("scan", self.scan, ("point", "circular", "line"))
+        kind = check_choice("scan", self.scan, SCANS)
         if kind == "point":
-            config = self.parse(lambda: PointMeasurement(self.radius, self.angle))
+            config = self.parse(lambda: PointMeasurement(self.radius, self.angle), None, _NAMES)
         elif kind == "circular":
-            config = self.parse(lambda: CircularScan.from_frequency(self.radius, self.scan_frequency, self.angle))
+            config = self.parse(lambda: CircularScan.from_frequency(self.radius, self.scan_frequency, self.angle),
+                                None, _NAMES)
         else:
             config = self.parse(lambda: LineScan.radial(self.line_start_radius, self.line_end_radius, self.line_angle,
-                                                        self.scan_frequency))
-        return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed))
+                                                        self.scan_frequency), None, _NAMES)
+        return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed), None, _NAMES)
+
+    def _trace_builds(self) -> list:
+        def build(kind):
+            chosen, self.scan = self.scan, kind
+            try:
+                self._build()
+            finally:
+                self.scan = chosen
+        return [lambda kind=kind: build(kind) for kind in SCANS]
 
     def get_real(self, vrs):
         if not self._check_parameters():

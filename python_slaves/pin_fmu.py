@@ -53,12 +53,13 @@ class BrakePin(Fmi2Slave):
                     "UFF 2411/55 modal data file (supplier data); empty: beam model [-]")
         self.scalar("inclination_deg", p, CONTACT["inclination_deg"],
                     "Pin inclination alpha, > 0 leaning, < 0 digging [deg]")
-        self.scalar("location", p, CONTACT["location"], "Contact line on the tip: 'corner' or 'neutral_axis' [-]")
+        self.choice("location", CONTACT["location"], "ContactLocation",
+                    "Contact line on the pin tip, corner or neutral axis (Fig. 4.22)")
         self.modal_state(MODE_SLOTS, "pin")
         self.array("f_x", nc, "input", "Force on the pin along its axis x at contact node {h} [N]")
         self.array("f_y", nc, "input", "Force on the pin in the sliding direction y at contact node {h} [N]")
-        self.array("df_x", nc, "input", "Rate of f_x over the step (first-order hold; 0: held) [N/s]")
-        self.array("df_y", nc, "input", "Rate of f_y over the step (first-order hold; 0: held) [N/s]")
+        self.interpolated("f_x")  # first-order hold: fmi2SetRealInputDerivatives
+        self.interpolated("f_y")
         self.scalar("static_load", "input", defaults_of(LoadSpec)["static_load"],
                     "Static load N on the pin at the chuck, along x [N]")
         forces = tuple(self.inputs_of("f_x", "f_y", "static_load"))
@@ -86,7 +87,7 @@ class BrakePin(Fmi2Slave):
     def _inputs(self):
         a = self._arrays
         return (np.concatenate([a["f_x"], a["f_y"], [self.static_load]]),
-                np.concatenate([a["df_x"], a["df_y"], [0.0]]))
+                np.concatenate([self._rates["f_x"], self._rates["f_y"], [0.0]]))
 
     def _publish(self) -> None:
         a, nc = self._arrays, self.nodes

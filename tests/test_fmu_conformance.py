@@ -4,6 +4,9 @@
 * the XSD check of fmu-manipulation-toolbox (``fmutool -check``: the FMI 2.0 XSD
   ``fmi2ModelDescription.xsd`` it ships, plus its semantic rules of FMI 2.0.5 §2.2.7-2.2.8)
   is clean; a deliberately broken copy shows the check can fail;
+* every Real has a unit declared in UnitDefinitions; the parameters the components
+  validate carry min / max, and a value below min is refused at initialization through
+  fmpy (issue 16 item 1; all seven FMUs);
 * each FMU simulates standalone with fmpy.simulate_fmu and its default parameters;
 * libcosim (libcosimpy; times in integer nanoseconds) runs the system of
   ``pin_on_disc_system`` from the FMUs alone (no SSP), and its contact normal force
@@ -15,7 +18,9 @@ defaults (python_slaves/*.py) and the monolithic reference model
 """
 import logging
 import math
+import sys
 import zipfile
+from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
@@ -23,7 +28,7 @@ import pytest
 import fmpy
 from fmpy.validation import validate_fmu
 
-from brakesqueal.cosim.build import FMU_SLAVES, build_fmus
+from brakesqueal.cosim.build import ALL_SLAVES, FMU_SLAVES, build_fmus
 from brakesqueal.cosim.system import pin_on_disc_system
 
 STEP_NS = 1000  # 1 us communication step, in libcosim's integer nanoseconds
@@ -37,7 +42,7 @@ def built(tmp_path_factory):
 
 # validation -----------------------------------------------------------------------
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_fmpy_validation_is_clean(built, ident):
     """fmpy's validate_fmu (the FMI 2.0 model description rules as fmpy implements them)."""
     assert validate_fmu(str(built[ident])) == []
@@ -72,7 +77,7 @@ def toolbox_check(fmu_path):
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident", sorted(FMU_SLAVES))
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_toolbox_xsd_check_is_clean(built, ident):
     """fmutool -check: the FMI 2.0 XSD and the semantic rules of FMI 2.0.5 Sec. 2.2.7-2.2.8."""
     version, semantic, messages = toolbox_check(built[ident])
@@ -100,6 +105,92 @@ def test_toolbox_check_catches_a_broken_description(built, tmp_path):
     assert version is None
     assert any("sideways" in m for m in messages)
     assert any("unknown causality 'sideways'" in e for e in semantic)
+
+
+# standard metadata (issue 16 item 1) --------------------------------------------------
+def _description(path):
+    with zipfile.ZipFile(path) as zf:
+        return ET.fromstring(zf.read("modelDescription.xml"))
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_every_real_has_a_declared_unit(built, ident):
+    """FMI 2.0 Sec. 2.2.2 / 2.2.7: every Real carries ``unit``, defined in UnitDefinitions,
+    with a BaseUnit of SI exponents where one exists; display units are defined under it.
+    Expected unit: the one the description states at its end (python_slaves/*.py)."""
+    root = _description(built[ident])
+    units = {u.get("name"): u for u in root.find("UnitDefinitions")}
+    reals = [(sv, sv.find("Real")) for sv in root.find("ModelVariables") if sv.find("Real") is not None]
+    assert reals
+    for sv, real in reals:
+        unit = real.get("unit")
+        assert unit in units, sv.get("name")
+        stated = sv.get("description").rsplit("[", 1)[1].rstrip("]")
+        assert unit == ("1" if stated == "-" else stated), sv.get("name")
+        if real.get("displayUnit"):
+            assert real.get("displayUnit") in {d.get("name") for d in units[unit].iter("DisplayUnit")}
+    if "m" in units:
+        assert units["m"].find("BaseUnit").attrib == {"m": "1"}
+    if "rad/s" in units:  # rev/min display: 60 / (2 pi) rev/min per rad/s
+        (rpm,) = [d for d in units["rad/s"].iter("DisplayUnit") if d.get("name") == "rev/min"]
+        assert float(rpm.get("factor")) == pytest.approx(60.0 / (2.0 * math.pi), rel=1e-15)
+
+
+# parameters whose physics bounds them (components' validation: > 0, >= 0, ranges)
+BOUNDED = {"BrakeDisc": ("thickness", "outer_radius", "inner_radius", "youngs_modulus", "density",
+                         "poisson_ratio", "damping_ratio", "contact_radius"),
+           "BrakePin": ("length", "width", "depth", "youngs_modulus", "density", "carriage_mass", "inclination_deg"),
+           "FrictionInterface": ("radius", "normal_stiffness_per_length", "normal_damping_per_length",
+                                 "inclination_deg", "min_reference_speed", "friction.thesis.eta"),
+           "RigDrive": ("speed_rpm", "static_load"), "LaserVibrometer": ("radius", "scan_frequency", "noise_std"),
+           "PinOnDiscBrake": ("disc.thickness", "pin.length", "contact.normal_stiffness_per_length", "max_step",
+                              "sample_interval", "hold_speed"),
+           "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio")}
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_bounded_parameters_carry_min_max(built, ident):
+    """min / max on the parameters the components validate (expected: the component checks,
+    e.g. disc thickness > 0, Poisson's ratio in (-1, 0.5), inclination in [-89, 89] deg);
+    every start value lies inside; choices are Integer codes 1..n."""
+    md = fmpy.read_model_description(str(built[ident]))
+    by_name = {v.name: v for v in md.modelVariables}
+    for name in BOUNDED[ident]:
+        v = by_name[name]
+        assert v.min is not None or v.max is not None, name
+    for v in md.modelVariables:
+        if v.start is not None and v.type in ("Real", "Integer") and v.causality == "parameter":
+            assert v.min is None or float(v.start) >= float(v.min), v.name
+            assert v.max is None or float(v.start) <= float(v.max), v.name
+    if ident == "BrakeDisc":
+        assert float(by_name["thickness"].min) == sys.float_info.min  # thickness > 0 (components.disc)
+        assert (float(by_name["poisson_ratio"].min), float(by_name["poisson_ratio"].max)) == \
+            (math.nextafter(-1.0, 0.0), math.nextafter(0.5, 0.0))
+    if ident == "FrictionInterface":
+        law = by_name["friction_law"]
+        assert law.type == "Integer" and (int(law.min), int(law.max)) == (1, 5)
+
+
+def _below_min(v):
+    lo = float(v.min)
+    return 0.0 if lo == sys.float_info.min else math.nextafter(lo, -math.inf)
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_a_value_below_min_is_refused_before_running(built, ident):
+    """Through the tool (fmpy.simulate_fmu): the first bounded parameter of BOUNDED set just
+    below its min (for '> 0': 0.0) makes the FMU refuse at initialization (fmi2Error with
+    the variable named, FMI 2.0 Sec. 4.2.3), so fmpy raises and no step is taken."""
+    md = fmpy.read_model_description(str(built[ident]))
+    v = next(x for x in md.modelVariables if x.name == BOUNDED[ident][0])
+    messages = []
+    with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
+        fmpy.simulate_fmu(str(built[ident]), stop_time=1e-5, output_interval=1e-5,
+                          start_values={v.name: _below_min(v)}, logger=lambda *a: messages.append(a))
+    assert any(v.name.encode() in m[-1] and m[2] == 3 for m in messages)
 
 
 # standalone simulation --------------------------------------------------------------

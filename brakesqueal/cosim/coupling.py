@@ -12,7 +12,8 @@ f = g(y, Omega) = [f_d, f_p] drive them back. Over a communication step H:
   re-evaluated from the disc's new motion; then f(t + H).
 * ``implicit`` (interface-Jacobian / linear-implicit coupling with rollback): the forces
   at the end of the step f1 solve f1 = g(y1(f1)), with the inputs linear over the step
-  (first-order hold: f(t + s) = f0 + s (f1 - f0) / H, the FMUs' force-rate inputs) or
+  (first-order hold: f(t + s) = f0 + s (f1 - f0) / H, set as the FMI 2.0 input derivatives
+  of the force inputs, fmi2SetRealInputDerivatives, canInterpolateInputs) or
   held at f1 (``hold = "zoh"``, backward-Euler-like). Newton: f1 <- f1 - (I - J S)^-1 R,
   R = f1 - g(y1), with S = dy1/df1 the bodies' step compliance (finite differences with
   rollback, once per H: exact for these linear modal FMUs) and J = dg/dy the interface

@@ -20,7 +20,7 @@ from fmpy.fmi1 import FMICallException
 
 from ..errors import NumericalError, ParameterError
 
-__all__ = ["FmuInstance", "Port"]
+__all__ = ["FmuInstance", "Port", "DerivativePort"]
 
 
 class Port:
@@ -43,6 +43,23 @@ class Port:
         self._view[:] = values
         self.inst.calls += 1
         self.inst.fmu.fmi2SetReal(self.inst.fmu.component, self._vr, self.n, self._buf)
+
+
+class DerivativePort(Port):
+    """First time derivatives of Real inputs ``names`` over the coming step (FMI 2.0
+    fmi2SetRealInputDerivatives, order 1: the FMU holds each input linear over the step)."""
+
+    def __init__(self, inst: "FmuInstance", names: list[str]):
+        super().__init__(inst, names)
+        self._order = (ctypes.c_int * self.n)(*([1] * self.n))
+
+    def get(self) -> np.ndarray:  # pragma: no cover - derivatives are written only
+        raise NotImplementedError("input derivatives are set, not read")
+
+    def set(self, values) -> None:
+        self._view[:] = values
+        self.inst.calls += 1
+        self.inst.fmu.fmi2SetRealInputDerivatives(self.inst.fmu.component, self._vr, self.n, self._order, self._buf)
 
 
 class FmuInstance:
@@ -85,6 +102,13 @@ class FmuInstance:
 
     def port(self, names: list[str]) -> Port:
         return Port(self, names)
+
+    def derivative_port(self, names: list[str]) -> DerivativePort:
+        """Input derivatives of ``names``; the FMU must declare canInterpolateInputs."""
+        if not self.md.coSimulation.canInterpolateInputs:
+            raise ParameterError(f"{self.name}.canInterpolateInputs", False,
+                                 f"{self.path.name} must interpolate inputs (first-order hold)")
+        return DerivativePort(self, names)
 
     def set_parameters(self, values: dict) -> None:
         """Set parameters / start values by name, typed from the model description."""

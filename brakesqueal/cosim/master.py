@@ -128,11 +128,11 @@ class _Master:
     def ports(self):
         i, nc = self.inst, self.nc
         d = {"fmu": i["disc"], "f": i["disc"].port(_names("", ("f_n", "f_t"), nc)),
-             "df": i["disc"].port(_names("", ("df_n", "df_t"), nc)),
+             "df": i["disc"].derivative_port(_names("", ("f_n", "f_t"), nc)),
              "y": i["disc"].port(_names("", _NODE_KINDS["disc_y"], nc)),
              "drive": i["disc"].port(["speed", "acceleration", "angle"])}
         p = {"fmu": i["pin"], "f": i["pin"].port(_names("", ("f_x", "f_y"), nc)),
-             "df": i["pin"].port(_names("", ("df_x", "df_y"), nc)),
+             "df": i["pin"].derivative_port(_names("", ("f_x", "f_y"), nc)),
              "y": i["pin"].port(_names("", _NODE_KINDS["pin_y"], nc)), "load": i["pin"].port(["static_load"])}
         c = {"fmu": i["contact"],
              "in": i["contact"].port(_names("disc.", _NODE_KINDS["disc_y"], nc) + _names("pin.", _NODE_KINDS["pin_y"],

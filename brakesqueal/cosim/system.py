@@ -13,11 +13,13 @@ from typing import TYPE_CHECKING
 
 from ..assembly.linear import contact_loop_connections
 from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
+from .metadata import choice_code
 
 if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
     from ..studies.scenario import Scenario
 
-__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
+__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ",
+           "LINE_SCAN_HZ"]
 
 _DISC_KEYS = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio",
               "max_frequency", "damping_ratio", "tangential_coupling")
@@ -50,8 +52,12 @@ class FmuSystem:
         return next(i for i in self.instances if i.name == name)
 
 
-def _friction_parameters(params: dict) -> str:
-    return ", ".join(f"{k} = {float(v)!r}" for k, v in params.items())
+def friction_parameters(sc: Scenario, prefix: str = "") -> dict:
+    """The scenario's friction law as the FMUs' structured parameters
+    ``<prefix>friction.<law>.<parameter>`` (the built law's fields)."""
+    law = sc.build_friction()
+    return {f"{prefix}friction.{sc.contact.friction_law}.{k}": float(getattr(law, k))
+            for k in law.__dataclass_fields__}
 
 
 def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> FmuSystem:
@@ -74,10 +80,11 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
         for k, v in enumerate(getattr(p, key)):
             pin[f"{key}[{k}]"] = float(v)
     pin["inclination_deg"] = c.inclination_deg
-    pin["location"] = c.location
+    pin["location"] = choice_code("ContactLocation", c.location)  # documented Integer codes
     contact = {k: getattr(c, k) for k in _CONTACT_KEYS}
     contact["face_length"] = p.depth
-    contact["friction_parameters"] = _friction_parameters(c.friction)
+    contact["friction_law"] = choice_code("FrictionLaw", c.friction_law)
+    contact.update(friction_parameters(sc))
     drive = {"speed_rpm": sc.drive.speed_rpm, "static_load": sc.load.static_load,
              "profile": "; ".join(f"{t!r} {w!r}" for t, w in sc.drive.profile)}
     instances = [Instance("drive", "RigDrive", drive), Instance("disc", "BrakeDisc", disc),
@@ -91,9 +98,11 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
             a, b = sc.build_disc().outer_radius, sc.build_disc().inner_radius
         circle, line_start, line_end = rig_scan_radii(b, a)
         instances.append(Instance("ldv_circular", "LaserVibrometer",
-                                  {"scan": "circular", "radius": circle, "scan_frequency": CIRCULAR_SCAN_HZ}))
+                                  {"scan": choice_code("ScanPattern", "circular"), "radius": circle,
+                                   "scan_frequency": CIRCULAR_SCAN_HZ}))
         instances.append(Instance("ldv_line", "LaserVibrometer",
-                                  {"scan": "line", "line_start_radius": line_start, "line_end_radius": line_end,
+                                  {"scan": choice_code("ScanPattern", "line"), "line_start_radius": line_start,
+                                   "line_end_radius": line_end,
                                    "line_angle": 0.0, "scan_frequency": LINE_SCAN_HZ}))
         for k, ldv in enumerate(("ldv_circular", "ldv_line")):
             conns += [(f"{ldv}.beam_radius", f"disc.probe_radius[{k}]"),

@@ -23,7 +23,8 @@ import numpy as np
 
 from ..components.drive import RPM
 from ..components.vehicle import QuarterVehicle
-from ..cosim.system import FmuSystem, Instance
+from ..cosim.metadata import choice_code
+from ..cosim.system import FmuSystem, Instance, friction_parameters
 from ..errors import ParameterError, check_positive
 from .scenario import Scenario, _check_value, parse_scenario
 
@@ -112,7 +113,9 @@ def brake_parameters(sc: Scenario) -> dict:
                                                        "tangential_stiffness_per_length", "normal_damping_per_length",
                                                        "tangential_damping_per_length", "inclination_deg", "location",
                                                        "friction_law", "min_reference_speed")})
-    out["contact.friction_parameters"] = ", ".join(f"{k} = {float(v)!r}" for k, v in c.friction.items())
+    out["contact.location"] = choice_code("ContactLocation", c.location)  # documented Integer codes
+    out["contact.friction_law"] = choice_code("FrictionLaw", c.friction_law)
+    out.update(friction_parameters(sc, "contact."))
     return out
 
 

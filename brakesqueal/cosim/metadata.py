@@ -1,0 +1,358 @@
+"""Standard FMI 2.0 metadata of the brakesqueal FMUs that pythonfmu 0.7.0 does not write.
+
+pythonfmu 0.7.0 writes ``DefaultExperiment`` and the ``canInterpolateInputs`` flag, but no
+``UnitDefinitions``, ``TypeDefinitions``, ``unit`` / ``displayUnit`` / ``min`` / ``max``
+attributes and no Enumeration variables. The slaves (``python_slaves/_fmi2.py``) register
+them and :func:`decorate` adds them to pythonfmu's model description while the FMU is built;
+:func:`finish_fmu` (called by :func:`brakesqueal.cosim.build.build_fmus`) adds the
+``documentation/`` folder. One source for every number:
+
+* units: the bracket at the end of each variable's description (``"Disc thickness h [m]"``);
+* bounds: the component validation itself (:func:`trace_checks` records every
+  ``check_positive`` / ``check_nonnegative`` / ``check_range`` call the FMU's own parameter
+  build makes; a bound ``> lo`` becomes ``min`` = the next double above lo, ``> 0`` the
+  smallest normal double);
+* choices: the code's tables (``FRICTION_LAWS``, ``CONTACT_LOCATIONS``, ...) as documented
+  Integer codes 1..n with min = 1, max = n (:data:`CHOICES`). Not FMI Enumerations: libcosim
+  (libcosimpy 0.0.6) ignores Enumeration variables ("FMI 2.0 Enumeration variable type not
+  supported, variable ... will be ignored"), so a libcosim master could not set them, and
+  fmpy.simulate_ssp sets Integers but no Strings.
+"""
+from __future__ import annotations
+
+import html
+import math
+import os
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from .. import errors
+from ..components.contact import CONTACT_LOCATIONS
+from ..components.friction import FRICTION_LAWS
+
+__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "Check", "unit_of", "trace_checks",
+           "bounds_from_checks", "union_of_builds", "decorate", "EXPERIMENTS", "DOCUMENTATION", "finish_fmu", "documentation_html"]
+
+_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+# unit as written in the descriptions -> (FMI unit name: the same text, except "-" -> "1"; SI
+# base-unit exponents; factor to SI base). FMI 2.0 base-unit exponents are integers: the modal
+# coordinates (m kg^0.5) and dB get no BaseUnit.
+UNITS = {
+    "-": ("1", {}, 1.0), "m": ("m", {"m": 1}, 1.0), "m/s": ("m/s", {"m": 1, "s": -1}, 1.0),
+    "m/s^2": ("m/s^2", {"m": 1, "s": -2}, 1.0), "s": ("s", {"s": 1}, 1.0), "kg": ("kg", {"kg": 1}, 1.0),
+    "kg/m^3": ("kg/m^3", {"kg": 1, "m": -3}, 1.0), "N": ("N", {"kg": 1, "m": 1, "s": -2}, 1.0),
+    "N/s": ("N/s", {"kg": 1, "m": 1, "s": -3}, 1.0), "N m": ("N m", {"kg": 1, "m": 2, "s": -2}, 1.0),
+    "N s/m": ("N s/m", {"kg": 1, "s": -1}, 1.0), "N/m^2": ("N/m^2", {"kg": 1, "m": -1, "s": -2}, 1.0),
+    "N s/m^2": ("N s/m^2", {"kg": 1, "m": -1, "s": -1}, 1.0), "Pa": ("Pa", {"kg": 1, "m": -1, "s": -2}, 1.0),
+    "Hz": ("Hz", {"s": -1}, 1.0), "rad": ("rad", {"rad": 1}, 1.0), "rad/s": ("rad/s", {"rad": 1, "s": -1}, 1.0),
+    "rad/s^2": ("rad/s^2", {"rad": 1, "s": -2}, 1.0), "deg": ("deg", {"rad": 1}, math.pi / 180.0),
+    "rev/min": ("rev/min", {"rad": 1, "s": -1}, 2.0 * math.pi / 60.0),
+    "m kg^0.5": ("m kg^0.5", None, 1.0), "m/s kg^0.5": ("m/s kg^0.5", None, 1.0), "dB": ("dB", None, 1.0),
+}
+# FMI unit -> display units (name, factor): display value = factor * value (FMI 2.0 Sec. 2.2.2)
+DISPLAY_UNITS = {
+    "rad/s": (("rev/min", 60.0 / (2.0 * math.pi)),), "rad": (("deg", 180.0 / math.pi),),
+    "Pa": (("GPa", 1e-9),), "N/m^2": (("GN/m^2", 1e-9),), "N s/m^2": (("kN s/m^2", 1e-3),),
+    "m": (("mm", 1e3),),
+}
+# the display unit a variable gets when its unit has one (the thesis' reading of the quantity)
+_PREFERRED = {"rad/s": "rev/min", "Pa": "GPa", "N/m^2": "GN/m^2", "N s/m^2": "kN s/m^2"}
+
+
+# choice type -> labels; Integer code k + 1 is labels[k] (the order of the code's own tables)
+CHOICES = {
+    "FrictionLaw": tuple(FRICTION_LAWS),
+    "ContactLocation": tuple(CONTACT_LOCATIONS),
+    "ScanPattern": ("point", "circular", "line"),  # components.ldv: PointMeasurement, CircularScan, LineScan
+    "InitialState": ("rest", "sliding"),  # assembly.brake.BrakeOptions.initial_state
+}
+
+
+def choice_code(kind: str, label: str) -> int:
+    """Integer code of ``label`` among the choices ``kind`` (:data:`CHOICES`)."""
+    labels = CHOICES[kind]
+    if label not in labels:
+        raise errors.ParameterError(kind, label, "must be one of " + ", ".join(repr(k) for k in labels))
+    return labels.index(label) + 1
+
+
+def choice_text(kind: str) -> str:
+    """'1 = constant, 2 = smoothed_coulomb, ...' for a variable's description."""
+    return ", ".join(f"{k + 1} = {label}" for k, label in enumerate(CHOICES[kind]))
+
+
+def unit_of(description: str) -> str:
+    """FMI unit name from the ``[unit]`` at the end of a description."""
+    text = description.rstrip()
+    if not text.endswith("]") or "[" not in text:
+        raise ValueError(f"description {description!r} does not end in [unit]")
+    raw = text[text.rindex("[") + 1:-1]
+    if raw not in UNITS:
+        raise ValueError(f"unit {raw!r} of {description!r} is not in brakesqueal.cosim.metadata.UNITS")
+    return UNITS[raw][0]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One validation call seen while the parameters were built: the checked name, its value,
+    the valid interval and the rename table of the enclosing error-renaming call."""
+
+    name: str
+    value: float
+    lo: float
+    hi: float
+    lo_open: bool
+    hi_open: bool
+    rename: tuple
+
+
+def trace_checks(fn, context_names=("parse", "named")) -> list[Check]:
+    """Run ``fn()`` and record every ``check_positive`` / ``check_nonnegative`` /
+    ``check_range`` / ``check_finite`` call of :mod:`brakesqueal.errors` it makes (a profile hook; ``fn``'s
+    result and errors are ignored). ``rename`` is the ``rename`` local of the nearest
+    enclosing frame named in ``context_names`` (the slaves' error-renaming helpers)."""
+    kinds = {errors.check_positive.__code__: "positive", errors.check_nonnegative.__code__: "nonnegative",
+             errors.check_range.__code__: "range", errors.check_finite.__code__: "finite"}
+    seen: list[Check] = []
+
+    def hook(frame, event, _arg):
+        if event != "call" or frame.f_code not in kinds:
+            return
+        loc, kind = frame.f_locals, kinds[frame.f_code]
+        try:
+            value = float(loc["value"])
+        except (TypeError, ValueError):
+            return
+        if kind == "range":
+            lo, hi, lo_open, hi_open = float(loc["lo"]), float(loc["hi"]), bool(loc["lo_open"]), bool(loc["hi_open"])
+        elif kind == "finite":  # checked, but any finite value is valid
+            lo, hi, lo_open, hi_open = -math.inf, math.inf, False, False
+        else:
+            lo, hi, lo_open, hi_open = 0.0, math.inf, kind == "positive", False
+        rename, up = (), frame.f_back
+        while up is not None:
+            if up.f_code.co_name in context_names and isinstance(up.f_locals.get("rename"), dict):
+                rename = tuple(sorted(up.f_locals["rename"].items()))
+                break
+            up = up.f_back
+        seen.append(Check(str(loc["name"]), value, lo, hi, lo_open, hi_open, rename))
+
+    old = sys.getprofile()
+    sys.setprofile(hook)
+    try:
+        fn()
+    except ValueError:  # a refused default would show in the FMU's own tests
+        pass
+    finally:
+        sys.setprofile(old)
+    return seen
+
+
+def bounds_from_checks(checks, variable_of, value_of, kind_of) -> dict[str, tuple]:
+    """FMU variable -> (min, max) (None: unbounded) from the recorded checks. ``variable_of
+    (check)`` maps a checked name to an FMU variable (or None); a check counts only if the
+    value it checked is that variable's current value. Open ends move to the next double
+    (Integer variables: the next integer; > 0: the smallest normal double) inside the interval;
+    several checks intersect."""
+    out: dict[str, list] = {}
+    for c in checks:
+        name = variable_of(c)
+        if name is None or kind_of(name) not in ("Real", "Integer"):
+            continue
+        try:
+            if float(value_of(name)) != c.value:
+                continue
+        except (TypeError, ValueError):
+            continue
+        integer = kind_of(name) == "Integer"
+        lo = c.lo if math.isfinite(c.lo) else None
+        hi = c.hi if math.isfinite(c.hi) else None
+        if lo is not None and c.lo_open:
+            lo = math.floor(lo) + 1 if integer else _above(lo)
+        elif lo is not None and integer:
+            lo = math.ceil(lo)
+        if hi is not None and c.hi_open:
+            hi = math.ceil(hi) - 1 if integer else math.nextafter(hi, -math.inf)
+        elif hi is not None and integer:
+            hi = math.floor(hi)
+        cur = out.setdefault(name, [None, None])
+        if lo is not None:
+            cur[0] = lo if cur[0] is None else max(cur[0], lo)
+        if hi is not None:
+            cur[1] = hi if cur[1] is None else min(cur[1], hi)
+    return {k: (v[0], v[1]) for k, v in out.items()}
+
+
+def _above(x: float) -> float:
+    """The smallest double > x that XML readers parse without underflow: next to 0 that is
+    the smallest normal double (2.2e-308; the subnormal 5e-324 makes strtod set ERANGE)."""
+    return sys.float_info.min if x == 0.0 else math.nextafter(x, math.inf)
+
+
+def union_of_builds(per_build: list[dict]) -> dict[str, tuple]:
+    """Bounds over alternative builds (one per choice, e.g. per scan pattern): a value is
+    valid if some build that checks the variable accepts it, so the interval is the union
+    (hull) over the builds that check it; a build that checks it without bound unbounds it."""
+    out: dict[str, tuple] = {}
+    for bounds in per_build:
+        for name, (lo, hi) in bounds.items():
+            if name not in out:
+                out[name] = (lo, hi)
+                continue
+            lo0, hi0 = out[name]
+            out[name] = (None if lo is None or lo0 is None else min(lo, lo0),
+                         None if hi is None or hi0 is None else max(hi, hi0))
+    return {k: v for k, v in out.items() if v != (None, None)}
+
+
+def _number(x) -> str:
+    return repr(int(x)) if isinstance(x, int) else repr(float(x))
+
+
+def _unit_definitions(used: set[str]) -> ET.Element:
+    node = ET.Element("UnitDefinitions")
+    for raw, (name, base, factor) in UNITS.items():
+        if name not in used:
+            continue
+        unit = ET.SubElement(node, "Unit", {"name": name})
+        if base is not None:
+            attrib = {k: str(base[k]) for k in _BASE if base.get(k)}
+            if factor != 1.0:
+                attrib["factor"] = repr(factor)
+            ET.SubElement(unit, "BaseUnit", attrib)
+        for display, f in DISPLAY_UNITS.get(name, ()):
+            ET.SubElement(unit, "DisplayUnit", {"name": display, "factor": repr(f)})
+    return node
+
+
+def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = False) -> ET.Element:
+    """Add UnitDefinitions (every unit a Real uses), ``unit`` (and ``displayUnit`` where the
+    thesis reads the quantity so) on every Real, ``min`` / ``max`` from ``bounds`` (variable
+    -> (min, max), None: unbounded) and canInterpolateInputs; returns ``root``."""
+    used = set()
+    for sv in root.find("ModelVariables"):
+        name, child = sv.get("name"), sv[0]
+        if child.tag == "Real":
+            unit = unit_of(sv.get("description") or "")
+            child.set("unit", unit)
+            used.add(unit)
+            if unit in _PREFERRED:
+                child.set("displayUnit", _PREFERRED[unit])
+        lo, hi = bounds.get(name, (None, None))
+        if lo is not None:
+            child.set("min", _number(lo))
+        if hi is not None:
+            child.set("max", _number(hi))
+    cs = root.find("CoSimulation")
+    cs.set("canInterpolateInputs", "true" if can_interpolate_inputs else "false")
+    if can_interpolate_inputs:
+        cs.set("maxOutputDerivativeOrder", "0")
+    root.insert(list(root).index(cs) + 1, _unit_definitions(used))
+    return root
+
+
+# DefaultExperiment per FMU: (start, stop, step) [s]. How the steps were determined:
+# * rig components: the communication step at which a plain fixed-step master (explicit
+#   Jacobi, forces held over the step) meets the accuracy goal of the convergence study
+#   (frequency 0.2 %, growth 5 %, limit-cycle amplitude 3 %): 0.5 us (README, co-simulation
+#   convergence table: +0.003 / +1.20 / +2.72 %); at 1 us the amplitude is +6 %, and
+#   libcosim's fixed-step master diverges at 10 us (issue 16). Stop: Fig. 5.5's 0.3 s.
+# * PinOnDiscBrake / BrakeVehicle: the 1 ms vehicle step that tests/test_brake_fmu.py checks
+#   against the monolithic model (the brake's internal solver carries the stiff loop); it is
+#   a multiple of the brake's sample_interval (10 us). Stop: scenarios/braking_stop.toml, 6 s.
+_RIG, _VEHICLE = (0.0, 0.3, 5e-7), (0.0, 6.0, 1e-3)
+EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "RigDrive": _RIG,
+               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE}
+
+
+# documentation/index.html of each FMU: what it models (thesis equations) and its coupling
+DOCUMENTATION = {
+    "BrakeDisc": "The rotating, optionally mass-mistuned modal disc: Kirchhoff annular plate modes from the "
+                 "Bessel frequency equation (thesis Ch. 2-3, Appendix C) or supplier modal data (UFF 2411/55), "
+                 "in the stationary frame with the rotation terms E, F, J (eqs. 2.5-2.8) and the periodic "
+                 "L(t), P(t), S(t) of point masses (Appendix C). Forces act at the N_c = 13 contact nodes "
+                 "(eq. 5.3); the step is exact for inputs linear over the step (first-order hold through "
+                 "fmi2SetRealInputDerivatives on f_n, f_t). Two probe points give what a vibrometer sees.",
+    "BrakePin": "The modal pin clamped in a four-jaw chuck: Timoshenko beam with clamp springs calibrated on "
+                "the measured modes (thesis Sec. 4.2.2, 7.2) and an axially sliding carriage mass, or supplier "
+                "modal data. Forces at the contact nodes on the tip corner or the neutral axis (Fig. 4.22), "
+                "inclination alpha (eqs. 4.7-4.11); exact step for inputs linear over the step (first-order "
+                "hold through fmi2SetRealInputDerivatives on f_x, f_y).",
+    "FrictionInterface": "The 13-node line contact between pin and disc: normal and tangential springs and "
+                         "dampers per unit length, pin inclination, friction mu(V) P (eqs. 4.12-4.17, 5.3-5.5; "
+                         "laws: constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), thesis "
+                         "(5.5)). No state, direct feedthrough; outputs the friction coefficient and the "
+                         "friction damping P dmu/dV / V0 per node for interface-Jacobian coupling.",
+    "RigDrive": "The rig drive and loading: prescribed disc speed Omega(t), constant or piecewise linear in "
+                "rev/min (ramps, stops, reversals, thesis Sec. 6.2.4), and the static dead-weight load N.",
+    "LaserVibrometer": "A scanning laser Doppler vibrometer (thesis Sec. 6.3, 7.4): point, circular or "
+                       "straight-line scan; beam position out, measured out-of-plane velocity (plus optional "
+                       "white noise) from the disc's probe velocity (eqs. 7.1-7.7).",
+    "PinOnDiscBrake": "The whole pin-on-disc brake (eq. 5.3 with unilateral contact, Ch. 4-5) as one unit "
+                      "with a slow interface for a vehicle model (1-10 ms steps): the stiff disc-pin-contact "
+                      "loop runs inside on the compiled fast stepping kernel at its own adaptive step; disc "
+                      "speed and normal load in (linear over the step), friction torque, squeal flag, "
+                      "frequency and level, contact loss out.",
+    "BrakeVehicle": "A longitudinal quarter-vehicle braked by the disc torque, m dv/dt = -g T / R, disc "
+                    "speed g v / R, the brake's normal load from a piecewise-linear profile (a braking stop "
+                    "for PinOnDiscBrake). Not a thesis model: the thesis motivates squeal towards the end "
+                    "of a stop (Ch. 1, Sec. 2.1).",
+}
+_HOST = ("Runs in the Python 3 runtime of the host process (pythonfmu 0.7.0, needsExecutionTool = true), "
+         "built with Python {python}: needs numpy and scipy; a modal_file (UFF) needs pyuff. The bundled "
+         "brakesqueal package is in resources/. Binaries: linux64 (with brakesqueal's FMI wrapper: invalid "
+         "parameters give fmi2Error at fmi2ExitInitializationMode) and pythonfmu's own win64 binary.")
+_LICENCE = "MIT licence (brakesqueal). Models after the PhD thesis 'Development of validated models for brake " \
+           "squeal predictions' (Imperial College)."
+
+
+def documentation_html(root: ET.Element, ident: str) -> str:
+    """``documentation/index.html`` from the model description: what the FMU models, its
+    variables with units and bounds, enumerations, default experiment, host requirements."""
+    esc = html.escape
+    rows = []
+    for sv in root.find("ModelVariables"):
+        c = sv[0]
+        unit = c.get("unit", "")
+        rows.append("<tr>" + "".join(f"<td>{esc(str(x))}</td>" for x in (
+            sv.get("valueReference"), sv.get("name"), sv.get("causality", "local"), sv.get("variability", ""),
+            c.tag, unit, c.get("min", ""), c.get("max", ""), c.get("start", ""), sv.get("description", ""))) + "</tr>")
+    de = root.find("DefaultExperiment")
+    exp = ", ".join(f"{k} = {v}" for k, v in (de.attrib.items() if de is not None else ()))
+    cs = root.find("CoSimulation").attrib
+    head = "".join(f"<th>{h}</th>" for h in ("vr", "name", "causality", "variability", "type", "unit",
+                                               "min", "max", "start", "description"))
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{esc(ident)}</title></head><body>\n"
+            f"<h1>{esc(ident)}</h1>\n<p>{esc(root.get('description', ''))}</p>\n"
+            f"<h2>What it models</h2>\n<p>{esc(DOCUMENTATION[ident])}</p>\n"
+            f"<h2>Co-simulation</h2>\n<p>Default experiment: {esc(exp)} s. canInterpolateInputs = "
+            f"{esc(cs.get('canInterpolateInputs', 'false'))}, canGetAndSetFMUstate = "
+            f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
+            f"{esc(cs.get('canSerializeFMUstate', 'false'))}. min / max come from the components' own "
+            f"validation; a value outside them is refused at fmi2ExitInitializationMode.</p>\n"
+            f"<h2>Host requirements</h2>\n<p>{esc(_HOST.format(python=sys.version.split()[0]))}</p>\n"
+            f"<h2>Licence</h2>\n<p>{esc(_LICENCE)}</p>\n"
+            f"<h2>Variables</h2>\n<table border=\"1\">\n<tr>{head}</tr>\n" + "\n".join(rows) +
+            "\n</table>\n</body></html>\n")
+
+
+def finish_fmu(fmu_path: str | os.PathLike, ident: str) -> Path:
+    """Add ``documentation/index.html`` (from the FMU's own modelDescription.xml) to a built
+    FMU; the archive is rewritten in place."""
+    path = Path(fmu_path)
+    with zipfile.ZipFile(path) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+        members = [(info, zf.read(info)) for info in zf.infolist() if not info.filename.startswith("documentation/")]
+    fd, tmp = tempfile.mkstemp(suffix=".fmu", dir=path.parent)
+    os.close(fd)
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as out:
+        for info, data in members:
+            out.writestr(info, data)
+        out.writestr(zipfile.ZipInfo("documentation/index.html", date_time=members[0][0].date_time),
+                     documentation_html(root, ident), compress_type=zipfile.ZIP_DEFLATED)
+    os.replace(tmp, path)
+    return path

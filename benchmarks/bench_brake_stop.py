@@ -27,7 +27,7 @@ SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "braking_stop.tom
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, help="simulate this long [s] (default: the file's stop_time)")
-    ap.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+    ap.add_argument("--fmus", default=None, help="FMU folder (default: the checkout's fmus/; built there if stale)")
     args = ap.parse_args()
     sc, vehicle = load_stop(SCENARIO)
     result = run_stop(sc, vehicle, args.fmus, progress=True, stop_time=args.stop_time)

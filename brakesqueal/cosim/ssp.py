@@ -46,6 +46,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from .._io import atomic_path
+from .build import resolve_fmu_dir
 from ..errors import ParameterError
 from .ssp_format import (FMU_TYPE, NAMESPACES, OSP_NAMESPACE, SSD_FILE, SSP_VERSIONS, SSV_TYPE, TYPES, base_unit,
                          qname, ssp_units, units_element, variable_unit)
@@ -111,7 +112,7 @@ def _connector(parent, name: str, kind: str, var, units: dict) -> None:
 
 
 # writing ---------------------------------------------------------------------------
-def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.PathLike = "fmus",
+def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None,
               version: str = "2.0", start_time: float | None = None, stop_time: float | None = None,
               step_size: float | None = None) -> Path:
     """Write ``system`` as an SSP package at ``path`` (``.ssp``; atomic) with the FMUs of
@@ -123,7 +124,7 @@ def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.Path
     connected twice or a connection that is not output -> input of one type."""
     path = Path(path)
     _check_arguments(system, path, version, start_time, stop_time, step_size)
-    fmu_dir = Path(fmu_dir)
+    fmu_dir = resolve_fmu_dir(fmu_dir)
     instances = _instances(system)
     fmus, interfaces = _fmus(instances, fmu_dir)
     connectors, conns = _connections(system, instances, interfaces)

@@ -49,7 +49,7 @@ class CosimOptions:
     max_iterations: int = 6
     with_ldv: bool = True
     progress: bool = True
-    fmu_dir: str = "fmus"
+    fmu_dir: str | None = None  # None: build.default_fmu_dir()
     max_force: float = 1e6  # [N] total normal force above which the run is declared diverged
 
     def __post_init__(self):

@@ -137,7 +137,7 @@ def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
                                           Instance("brake", "PinOnDiscBrake", brake_parameters(sc))), CONNECTIONS)
 
 
-def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path = "fmus", progress: bool = False,
+def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, progress: bool = False,
              stop_time: float | None = None) -> dict:
     """Run the stop under fmpy; returns {'columns': {name: array}, 'brake_wall_s', 'wall_s', 'cpu_s'}."""
     from ..cosim.build import build_fmus
@@ -278,7 +278,7 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
     }
 
 
-def run_stop_to(sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path = "fmus",
+def run_stop_to(sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path | None = None,
                 progress: bool = True) -> dict:
     """Run, then write stop.csv, summary.json, the plots and stop.ssp into ``out``."""
     from ..cosim.ssp import write_ssp

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import BrakeSquealError
+from ..studies.mistuning_search import cmd_mistuning_search
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
                        cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
@@ -161,6 +162,9 @@ COMMANDS = (
             "extending modelica/BrakeSqueal", export_modelica_args, cmd_export_modelica),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
+    Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
+            "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
+            "nonlinear model", _args_run, cmd_mistuning_search),
     Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, cmd_fe_modes),

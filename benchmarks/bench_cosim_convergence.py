@@ -13,6 +13,14 @@ against the CEA eigenvalue, limit-cycle amplitude error against the monolithic r
 calls and wall time. "Accurate" = frequency within 0.2 %, growth within 5 %, amplitude
 within 3 % (the issue's goal).
 
+libcosim (issue 16): the same scenario exported as an SSP package (``cosim.ssp_export``:
+initial state, every parameter) and run by libcosim from the package: its plain fixed-step
+master (``libcosim``, step H) and its ECCO algorithm (``ecco``: energy-conservation-based
+step control with power bonds on every contact node's force / velocity pairs; rows by
+ECCO tolerance, H = the mean step it took); and ``libcosim_predictive``: the fixed-step master
+with the PredictiveFrictionInterface package (``cosim.explicit``: the stiff loop inside the
+interface), the formulation a plain master carries at 10 us.
+
 Usage: ``python benchmarks/bench_cosim_convergence.py [--stop-time 0.5] [--quick]``.
 Writes ``benchmarks/results/cosim_convergence.json`` (updated after every run) and
 ``.png``; prints a table and ends with one ``RESULT`` line. ``--report --record
@@ -32,6 +40,8 @@ import numpy as np
 from brakesqueal.analysis.signals import squeal_metrics
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.cosim.master import CosimOptions, cosimulate
+from brakesqueal.cosim.ssp_export import export_ssp
+from brakesqueal.cosim.ssp_run import EccoSettings, run_libcosim
 from brakesqueal.studies.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,6 +49,14 @@ OUT = ROOT / "benchmarks" / "results"
 GRID = {"jacobi": (0.5e-6, 1e-6, 2e-6, 5e-6), "gauss_seidel": (1e-6, 2e-6, 5e-6),
         "implicit": (5e-6, 10e-6, 20e-6, 50e-6)}
 QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (10e-6, 50e-6)}
+# libcosim from the SSP: fixed steps [s]; ECCO: relative = absolute power tolerance, steps 0.1-10 us
+# libcosim_predictive: libcosim's fixed-step master with the PredictiveFrictionInterface package
+LIBCOSIM = {"libcosim": (1e-6, 2e-6, 5e-6, 10e-6), "ecco": (1e-4, 1e-6, 1e-8),
+            "libcosim_predictive": (10e-6, 20e-6, 50e-6)}
+LIBCOSIM_QUICK = {"libcosim": (5e-6, 10e-6), "ecco": (1e-6,), "libcosim_predictive": (10e-6,)}
+PER_STEP = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3, "libcosim": 7e-3, "ecco": 7e-3,
+            "libcosim_predictive": 30e-3}  # [s] per communication step, measured
+METHODS = ("jacobi", "gauss_seidel", "implicit", "libcosim", "ecco", "libcosim_predictive")
 GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # issue 5
 
 
@@ -56,6 +74,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, default=0.5)
     ap.add_argument("--quick", action="store_true", help="fewer steps (for a look, not the record)")
+    ap.add_argument("--no-libcosim", action="store_true", help="only our master's methods")
     ap.add_argument("--max-wall", type=float, default=900.0, help="skip a run projected to take longer [s]")
     ap.add_argument("--report", action="store_true", help="only print the table, plot and RESULT of the record")
     ap.add_argument("--record", type=Path, default=OUT / "cosim_convergence.json",
@@ -89,7 +108,9 @@ def main(argv=None) -> int:
                            "growth_vs_cea_pct": _pct(rm["growth_per_s"], float(cea.real))}
     print(f"monolithic: {rm['frequency_hz']:.2f} Hz, growth {rm['growth_per_s']:.2f} 1/s "
           f"(CEA {cea.real:.2f}), amplitude {rm['amplitude']:.5f} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
-    grid = QUICK if args.quick else GRID
+    grid = dict(QUICK if args.quick else GRID)
+    if not args.no_libcosim:
+        grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
     if args.runs:
         old = json.loads(path.read_text()) if path.is_file() else {}
         if old.get("stop_time_s") == args.stop_time:
@@ -101,23 +122,33 @@ def main(argv=None) -> int:
             grid[method] += (float(h),)
         done = {(r["method"], r["step_s"]) for r in record["runs"]}
         grid = {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
+    packages = {}
     for method, steps in grid.items():
         for h in steps:
-            n_steps = args.stop_time / h
-            per_step = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3}[method]  # measured, idle
+            n_steps = args.stop_time / (h if method != "ecco" else 2e-6)  # ECCO: about 2 us measured
+            per_step = PER_STEP[method]  # measured
             if n_steps * per_step > args.max_wall:
                 row = {"method": method, "step_s": h, "skipped": f"projected {n_steps * per_step:.0f} s"}
                 record["runs"].append(row)
                 print(f"{method:13s} H = {h * 1e6:5.1f} us: skipped ({row['skipped']})")
                 continue
-            w0 = time.perf_counter()
-            r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
-                                            fmu_dir=str(ROOT / "fmus")))
-            wall = time.perf_counter() - w0
-            row = {"method": method, "step_s": h, "wall_time_s": wall, "fmu_calls": int(sum(r.fmu_calls.values())),
-                   "substeps": r.substeps, "diverged": r.diverged or None}
-            if not r.diverged and r.t.size > 2000:
-                m = _metrics(r.t, r.channels["disc_normal_velocity"])
+            if method in ("libcosim", "ecco", "libcosim_predictive"):
+                kind = "predictive" if method == "libcosim_predictive" else "direct"
+                if kind not in packages:
+                    packages[kind] = export_ssp(sc, OUT / f"cosim_convergence_{kind}.ssp", ROOT / "fmus",
+                                                with_ldv=False, interface=kind)
+                row, t, v = _libcosim_run(packages[kind], method, h, args.stop_time)
+            else:
+                w0 = time.perf_counter()
+                r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
+                                                fmu_dir=str(ROOT / "fmus")))
+                wall = time.perf_counter() - w0
+                row = {"method": method, "step_s": h, "wall_time_s": wall,
+                       "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
+                       "diverged": r.diverged or None}
+                t, v = r.t, r.channels["disc_normal_velocity"]
+            if not row["diverged"] and t.size > 2000:
+                m = _metrics(t, v)
                 row.update(m)
                 row["frequency_pct"] = _pct(m["frequency_hz"], rm["frequency_hz"])
                 row["growth_pct"] = _pct(m["growth_per_s"], float(cea.real))
@@ -131,9 +162,25 @@ def main(argv=None) -> int:
     return _summarise(record, path)
 
 
+def _libcosim_run(package: Path, method: str, h: float, stop: float):
+    """(row, t, v) of one libcosim run of the package: fixed step h, or ECCO at tolerance h."""
+    if method != "ecco":
+        r = run_libcosim(package, stop, ("disc.disc_normal_velocity",), step=h,
+                         max_abs={"disc.disc_normal_velocity": 1.0})
+        row = {"method": method, "step_s": h}
+    else:
+        r = run_libcosim(package, stop, ("disc.disc_normal_velocity",), algorithm="ecco",
+                         ecco=EccoSettings(step=1e-6, min_step=1e-7, max_step=1e-5, abs_tolerance=h, rel_tolerance=h),
+                         max_abs={"disc.disc_normal_velocity": 1.0})
+        row = {"method": method, "step_s": r.mean_step, "ecco_tolerance": h}
+    row.update({"wall_time_s": r.wall_time_s, "cpu_time_s": r.cpu_time_s, "fmu_calls": None, "macro_steps": r.steps,
+                "diverged": r.diverged or None})
+    return row, r.t, r.values["disc.disc_normal_velocity"]
+
+
 def _summarise(record: dict, path: Path) -> int:
     ref_wall = record["reference"]["wall_time_s"]
-    methods = ("jacobi", "gauss_seidel", "implicit")
+    methods = METHODS
     best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
             for m in methods}
     imp = [r for r in record["runs"] if r["method"] == "implicit" and r.get("accurate")]
@@ -159,16 +206,21 @@ def _summarise(record: dict, path: Path) -> int:
         f"implicit_wall_s={fastest['wall_time_s'] if fastest else float('nan'):.1f}",
         f"implicit_frequency_err_pct={fastest['frequency_pct'] if fastest else float('nan'):.3f}",
         f"implicit_growth_err_pct={fastest['growth_pct'] if fastest else float('nan'):.2f}",
-        f"implicit_amplitude_err_pct={fastest['amplitude_pct'] if fastest else float('nan'):.2f}"]))
+        f"implicit_amplitude_err_pct={fastest['amplitude_pct'] if fastest else float('nan'):.2f}",
+        f"libcosim_best_step_us={(best['libcosim'] or 0) * 1e6:.1f}",
+        f"ecco_best_mean_step_us={(best['ecco'] or 0) * 1e6:.2f}",
+        f"libcosim_predictive_best_step_us={(best['libcosim_predictive'] or 0) * 1e6:.1f}"]))
     return 0
 
 
 def _line(row: dict) -> str:
     if row.get("diverged"):
         return f"{row['method']:13s} H = {row['step_s'] * 1e6:5.1f} us: DIVERGED ({row['diverged'][:90]})"
-    return (f"{row['method']:13s} H = {row['step_s'] * 1e6:5.1f} us: f {row['frequency_pct']:+.3f} %  "
-            f"growth {row['growth_pct'] if row['growth_pct'] is not None else float('nan'):+.2f} %  "
-            f"amplitude {row['amplitude_pct']:+.2f} %  calls {row['fmu_calls']}  {row['wall_time_s']:.1f} s"
+    def pct(key):
+        return f"{row[key]:+.3f}" if row.get(key) is not None else "  n/a"
+    return (f"{row['method']:13s} H = {row['step_s'] * 1e6:5.2f} us: f {pct('frequency_pct')} %  "
+            f"growth {pct('growth_pct')} %  amplitude {pct('amplitude_pct')} %  calls {row['fmu_calls']}  "
+            f"{row['wall_time_s']:.1f} s"
             f"{'  ACCURATE' if row['accurate'] else ''}")
 
 
@@ -186,7 +238,8 @@ def _plot(record: dict, path: Path) -> None:
             ("wall_time_s", "wall time [s]", None)]
     diverged = [r for r in record["runs"] if r.get("diverged")]
     for ax, (key, label, goal) in zip(axes, keys):
-        for method, mark in (("jacobi", "o-"), ("gauss_seidel", "s-"), ("implicit", "^-")):
+        for method, mark in (("jacobi", "o-"), ("gauss_seidel", "s-"), ("implicit", "^-"), ("libcosim", "D--"),
+                             ("ecco", "v:"), ("libcosim_predictive", "P--")):
             rows = sorted((r for r in record["runs"] if r["method"] == method and r.get(key) is not None),
                           key=lambda r: r["step_s"])
             if rows:

@@ -222,7 +222,7 @@ def test_fmpy_reads_ssp_1_0(system, fmu_dir, tmp_path):
     contact = {p.name: p for p in comps["contact"].parameterBindings[0].parameterValues[0].parameters}
     assert float(contact["normal_stiffness_per_length"].value) == 2.9e9  # scenario file
     assert contact["normal_stiffness_per_length"].unit == "N/m^2"
-    assert contact["friction_law"].type == "String" and contact["friction_law"].value == "thesis"
+    assert contact["friction_law"].type == "Integer" and contact["friction_law"].value == 5  # code 5 = thesis
 
 
 @pytest.mark.validation
@@ -301,7 +301,7 @@ def test_libcosim_loads_and_runs_ssp(system, fmu_dir, tmp_path, version):
     drive, line = _variables(ex, idx["drive"]), _variables(ex, idx["ldv_line"])
     speed, load = obs.last_real_values(idx["drive"], [drive["speed"], drive["load"]])
     assert speed == pytest.approx(8 * 2 * math.pi / 60, rel=1e-12) and load == 50.0
-    assert obs.last_string_values(idx["ldv_line"], [line["scan"]]) == [b"line"]  # String parameter
+    assert obs.last_integer_values(idx["ldv_line"], [line["scan"]]) == [3]  # Integer code 3 = line
     assert obs.last_real_values(idx["ldv_line"], [line["scan_frequency"]]) == [25.0]
     pin = _variables(ex, idx["pin"])
     assert obs.last_real_values(idx["pin"], [pin["static_load"]]) == [50.0]  # connection drive.load -> pin
@@ -319,7 +319,7 @@ def delivered(fig55_scenario, fmu_dir, tmp_path_factory):
     from brakesqueal.cosim.ssp_export import DEFAULT_STEP, export_ssp
 
     path = export_ssp(fig55_scenario, tmp_path_factory.mktemp("ssp") / "fig5_5.ssp", fmu_dir, version="1.0",
-                      step_size=DEFAULT_STEP)
+                      step_size=DEFAULT_STEP["direct"])
     return path, read_ssp(path)
 
 
@@ -359,7 +359,7 @@ def test_delivered_package_holds_state_parameters_and_step(delivered, fig55_scen
     exp = root.find("ssd:DefaultExperiment", NAMESPACES)
     assert float(exp.get("startTime")) == 0.0 and float(exp.get("stopTime")) == 0.3  # scenario stop time
     step = exp.find(".//{http://opensimulationplatform.com/SSP/OSPAnnotations}FixedStepAlgorithm")
-    assert float(step.get("baseStepSize")) == DEFAULT_STEP
+    assert float(step.get("baseStepSize")) == DEFAULT_STEP["direct"] == 1e-6
 
 
 @pytest.mark.validation

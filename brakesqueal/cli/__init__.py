@@ -57,6 +57,8 @@ def _fmu_folder(p) -> None:
 def _args_run(p) -> None:
     _file_out(p, "output folder")
     _quiet(p, "no progress bar")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted fast-solver run from the checkpoint in --out")
 
 
 def _args_modes(p) -> None:
@@ -113,8 +115,11 @@ def _args_export_ssp(p) -> None:
     _file_out(p, "package file, .ssp")
     p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
                    "(fmpy.ssp validates only 1.x); same content")
-    p.add_argument("--step", type=float, default=1e-6, help="fixed communication step for libcosim [s] (default "
-                   "1e-6: a plain master needs it with the five FMUs, README 'SSP')")
+    p.add_argument("--interface", default="direct", choices=["direct", "predictive"],
+                   help="contact FMU: direct (FrictionInterface) or predictive (PredictiveFrictionInterface: the "
+                   "stiff loop inside, for a plain fixed-step master at 10 us; README 'SSP')")
+    p.add_argument("--step", type=float, help="fixed communication step for libcosim [s] (default: 1e-6 direct, "
+                   "1e-5 predictive)")
     _fmu_folder(p)
 
 

@@ -53,9 +53,11 @@ def cmd_export_ssp(args) -> int:
     from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
-    path = export_ssp(sc, args.out, args.fmus, version=args.version, step_size=args.step)
-    print(f"SSP {args.version} package of {sc.name} (6 FMU instances, initial state '{sc.simulation.initial_state}', "
-          f"every parameter, step {args.step:g} s): {path}")
+    from ..cosim.ssp_export import DEFAULT_STEP
+    step = DEFAULT_STEP[args.interface] if args.step is None else args.step
+    path = export_ssp(sc, args.out, args.fmus, version=args.version, step_size=step, interface=args.interface)
+    print(f"SSP {args.version} package of {sc.name} (6 FMU instances, {args.interface} contact, initial state "
+          f"'{sc.simulation.initial_state}', every parameter, step {step:g} s): {path}")
     return 0
 
 

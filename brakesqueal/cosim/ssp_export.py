@@ -8,10 +8,9 @@
   exactly as our master starts (:mod:`.linearize`, :func:`.master.cosimulate`);
 * a DefaultExperiment (0 to the scenario's stop time) with libcosim's fixed-step annotation.
 
-``DEFAULT_STEP`` is the step at which libcosim's plain fixed-step master runs the five
-component FMUs stably and within the accuracy goal of the convergence study only for the
-short build-up (see README, "SSP"): a plain master needs 1 us here; the interface
-formulation decides the rest.
+``DEFAULT_STEP``: the libcosim fixed step written, per interface: 1 us with the
+FrictionInterface (a plain master's Jacobi exchange delays its forces by two steps; 10 us
+is far off), 10 us with the PredictiveFrictionInterface (README, "SSP").
 """
 from __future__ import annotations
 
@@ -20,7 +19,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import check_choice
 from .build import build_fmus
+from .explicit import INTERFACES, predictive_system
 from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
 from .ssp import _interface, write_ssp
@@ -32,7 +33,8 @@ if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
            "export_ssp"]
 
-DEFAULT_STEP = 1e-6  # [s] libcosim fixed step of the delivered package (measured: 10 us diverges)
+# [s] libcosim fixed step of the delivered package per interface (README "SSP": measured)
+DEFAULT_STEP = {"direct": 1e-6, "predictive": 1e-5}
 
 
 def _typed_start(var):
@@ -81,16 +83,26 @@ def with_initial_state(system: FmuSystem, sc: Scenario, fmu_paths: dict) -> FmuS
     return replace(system, instances=tuple(instances))
 
 
-def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True) -> FmuSystem:
-    """The scenario's FMU system with its initial state and every parameter bound."""
-    system = pin_on_disc_system(sc, with_ldv=with_ldv)
-    return complete_parameters(with_initial_state(system, sc, fmu_paths), fmu_paths)
+def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True, interface: str = "direct") -> FmuSystem:
+    """The scenario's FMU system with its initial state and every parameter bound;
+    ``interface`` 'direct' (FrictionInterface) or 'predictive' (PredictiveFrictionInterface,
+    :mod:`.explicit`: what a plain fixed-step master carries at 10 us)."""
+    check_choice("interface", interface, INTERFACES)
+    system = with_initial_state(pin_on_disc_system(sc, with_ldv=with_ldv), sc, fmu_paths)
+    if interface == "predictive":
+        bodies = {i.name: i for i in system.instances if i.name in ("disc", "pin")}
+        pred = predictive_system(sc, with_ldv=with_ldv)
+        system = replace(pred, instances=tuple(bodies.get(i.name, i) for i in pred.instances))
+    return complete_parameters(system, fmu_paths)
 
 
-def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike = "fmus", version: str = "2.0",
-               step_size: float = DEFAULT_STEP, stop_time: float | None = None, with_ldv: bool = True) -> Path:
-    """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale)."""
+def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None, version: str = "2.0",
+               step_size: float | None = None, stop_time: float | None = None, with_ldv: bool = True,
+               interface: str = "direct") -> Path:
+    """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale);
+    ``step_size`` defaults to the interface's ``DEFAULT_STEP``."""
     paths = build_fmus(fmu_dir)
-    system = delivered_system(sc, paths, with_ldv)
+    system = delivered_system(sc, paths, with_ldv, interface)
+    step_size = DEFAULT_STEP[interface] if step_size is None else step_size
     stop = sc.simulation.stop_time if stop_time is None else stop_time
     return write_ssp(system, path, fmu_dir, version=version, start_time=0.0, stop_time=stop, step_size=step_size)

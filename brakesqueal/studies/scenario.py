@@ -158,6 +158,7 @@ class SimulationSpec:
     min_step: float = _FAST["min_step"]  # fast solver: the force-error control refines down to this step [s]
     force_rtol: float = _FAST["rtol"]  # fast solver: tolerance on the nodal forces per step
     force_atol: float = _FAST["atol"]  # [N]
+    checkpoint: bool = False  # fast solver: save a checkpoint in the output folder after every chunk
 
 
 @dataclass(frozen=True)

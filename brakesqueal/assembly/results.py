@@ -39,6 +39,8 @@ CHANNELS = {
 class SimulationOptions:
     """Integrator settings. ``solver``: 'fast' or 'scipy' (reference; ``method``, ``rtol``,
     ``atol_*``, ``max_step`` apply to it; thesis Sec. 5.3 used ode45, rtol 1e-5, atol 1e-8).
+    ``checkpoint_dir``: the fast solver saves a checkpoint there after every chunk, ``resume``
+    continues from it (:mod:`.checkpoint`).
     ``fast``: settings of the fast solver. Whether a node out of contact carries force is the
     contact's own property (``ContactLine.unilateral``). ``on_contact_loss``: 'warn' (record
     and go on) or 'stop'."""
@@ -55,6 +57,8 @@ class SimulationOptions:
     progress: bool = True
     solver: str = "fast"
     fast: StepperOptions = field(default_factory=StepperOptions)
+    checkpoint_dir: str | None = None
+    resume: bool = False
 
     def __post_init__(self):
         check_positive("simulation.stop_time", self.stop_time, "s")

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -146,11 +147,17 @@ def write_timeseries(path: Path, result: SimulationResult) -> None:
     np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9e")
 
 
-def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True) -> dict:
-    """Run ``scenario`` and write its results to ``out_dir``; returns the summary."""
+def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True, resume: bool = False) -> dict:
+    """Run ``scenario`` and write its results to ``out_dir``; returns the summary. With
+    ``[simulation] checkpoint = true`` or ``resume`` the fast solver keeps a checkpoint in the
+    folder ``<out_dir>.checkpoint`` beside ``out_dir`` (the results folder is written whole at
+    the end) and ``resume`` continues an interrupted run from it."""
     t_start = time.perf_counter()
     system = scenario.build_system()
     options = scenario.simulation_options(progress)
+    if scenario.simulation.checkpoint or resume:
+        out = Path(out_dir)
+        options = replace(options, checkpoint_dir=str(out.with_name(out.name + ".checkpoint")), resume=resume)
     x0 = None
     if scenario.simulation.initial_state == "sliding":
         x0 = system.sliding_initial_state()

@@ -15,7 +15,7 @@ def cmd_run(args) -> int:
     from ..studies.scenario import load_scenario
 
     sc = load_scenario(args.file)
-    summary = run_scenario(sc, args.out, progress=not args.quiet)
+    summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
     keys = ("squeal_frequency_hz", "growth_rate_per_s", "limit_cycle_amplitude", "contact_lost", "wall_time_s")
     lin = summary["linear_model"]
     print(f"scenario {sc.name}: results in {args.out}")
@@ -31,7 +31,8 @@ def cmd_run(args) -> int:
               "model (contact.unilateral = false) carries tension from there and is invalid (thesis Sec. "
               "5.4.1); no limit-cycle amplitude is reported", file=sys.stderr)
     if summary["interrupted"]:
-        print(f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written",
+        hint = " (checkpoint kept: continue with --resume)" if sc.simulation.checkpoint or args.resume else ""
+        print(f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written{hint}",
               file=sys.stderr)
         return 130
     return 0

@@ -17,7 +17,8 @@ __all__ = ["LIBRARY", "RTOL", "simulate", "compile_model", "python_nonlinear", "
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica"
 RTOL = 1e-9  # rumoca's default tolerances are loose (issue 10): every run passes rtol 1e-9
 # the default-run cross-check: the default scenario with the modes below 3 kHz (7 disc, 5 pin
-# modes) and 3 contact nodes, so that one rumoca run takes seconds, not minutes
+# modes) and 3 contact nodes, so that one rumoca run takes seconds, not minutes; a1 differs
+# from the law's default so that a friction law the example failed to pass on shows
 SMALL_SCENARIO = """name = "small_tuned"
 description = "Fig. 5.5 system with the disc and pin modes below 3 kHz and 3 contact nodes"
 [disc]
@@ -27,6 +28,8 @@ max_frequency = 3000.0
 max_frequency = 3000.0
 [contact]
 nodes = 3
+[contact.friction]
+a1 = 0.025
 [simulation]
 stop_time = 0.001
 """

@@ -64,10 +64,10 @@ def test_nonlinear_build_up_matches_python(small):
 def test_linear_impulse_response_matches_python(small):
     """First 10 ms of the linear model (eq. 4.18 + the disc's rotation terms at 4 rev/min,
     mu = mu(V = 1), bilateral springs) after a 1e-3 N s impulse on the pin tip: Modelica
-    against the exact modal response of PinOnDisc.linear_matrices. Tolerance 2e-4 of the
-    peak: measured 8.7e-5 (disc) and 6.6e-5 (pin), the same at rumoca rtol 1e-9 and 1e-11
-    and with or without the rotation terms, so not the integrator's error; the nonlinear run
-    agrees to 4e-7. The cause is not found (modelica/README.md, 'Open')."""
+    against the exact modal response of PinOnDisc.linear_matrices. Tolerance 1e-5 of the
+    peak (measured ~5e-7: rumoca at rtol 1e-9 against an exact solution, 10 ms = 26 periods
+    of the 2.6 kHz modes). It also checks that the example's constant friction law replaced
+    the default (a dropped redeclaration gave 8.7e-5 here)."""
     sc, s, out = small
     r, cpu = mo.simulate(out / "SmallTuned" / "Linear.mo", "SmallTuned.Linear", 1e-2, 1e-5, roots=[out])
     t = np.asarray(r.time)
@@ -82,7 +82,8 @@ def test_linear_impulse_response_matches_python(small):
                      ("pin_tangential_displacement", q[:, s.nd:] @ row)):
         err = np.max(np.abs(np.asarray(r[name]) - py)) / np.max(np.abs(py))
         print(f"{name}: max deviation / peak {err:.2e}")
-        assert err < 2e-4, name
+        assert err < 1e-5, name
+    assert np.ptp(np.asarray(r["friction_coefficient"])) == 0.0
 
 
 def _free_model(out, nodes):
@@ -97,7 +98,6 @@ def _free_model(out, nodes):
     return p
 
 
-@pytest.mark.slow
 def test_free_modal_frequencies(small):
     """Free disc at 600 rev/min and free pin: frequencies from the rumoca response (matrix
     pencil) against the Python eigenvalues of Disc.structural_matrices (analytically
@@ -152,7 +152,8 @@ def test_negative_stiffness_fails_with_the_python_message(small):
     _, _, out = small
     with pytest.raises(ParameterError) as py:
         ContactLine(normal_stiffness_per_length=-1.5)
-    msg = _bad_example(out, "BadStiffness", "contact(", "contact(normal_stiffness_per_length = -1.5, ")
+    msg = _bad_example(out, "BadStiffness", "nodes = 3,",
+                       "nodes = 3, contact(normal_stiffness_per_length = -1.5),")
     print(msg)
     assert str(py.value) in msg
 

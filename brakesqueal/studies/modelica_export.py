@@ -1,7 +1,8 @@
 """Scenario -> Modelica: a parameter record and example models extending the BrakeSqueal library.
 
 ``brakesqueal export-modelica FILE --out DIR`` writes the package ``DIR/<Name>/`` with
-``Data`` (a :class:`BrakeSqueal.Records.PinOnDiscData` record: the modal data of disc and pin
+``Friction``, ``LinearFriction``, ``Drive`` (classes carrying the scenario's friction law, the
+linear model's constant friction and the drive), ``Data`` (a :class:`BrakeSqueal.Records.PinOnDiscData` record: the modal data of disc and pin
 at the contact nodes, contact, load, drive, vibrometer), ``Nonlinear`` (eq. 5.3 with the
 scenario's friction law, contact and drive; started as the scenario says) and ``Linear``
 (eq. 4.18 plus the disc's rotation terms at the drive speed: friction frozen at mu(V = 1),
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..assembly.pin_on_disc import PinOnDisc
-from ..components.friction import FrictionLaw
+from ..components.friction import ConstantFriction, FrictionLaw
 from ..components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
 from ..errors import ParameterError
 from .scenario import Scenario, load_scenario
@@ -142,19 +143,24 @@ def _literal(key: str, value) -> str:
     return _vector(arr, integer=np.issubdtype(arr.dtype, np.integer))
 
 
-def _friction_redeclare(law: FrictionLaw) -> str:
+def _friction_source(law: FrictionLaw, name: str, within: str, what: str) -> str:
+    """A friction-law class carrying its parameters (the examples redeclare with its name:
+    rumoca 0.10.2 drops modifiers on a redeclared class and nested redeclarations)."""
     model = FRICTION_MODELS[law.name]
     mods = ", ".join(f"{f.name} = {_num(getattr(law, f.name))}" for f in fields(law))
-    return f"redeclare model FrictionLaw = BrakeSqueal.Components.FrictionLaws.{model}({mods})"
+    return (f"{_within(within)}model {name} \"{what}\"\n"
+            f"  extends BrakeSqueal.Components.FrictionLaws.{model}({mods});\nend {name};\n")
 
 
-def _drive_redeclare(sc: Scenario) -> str:
-    if not sc.drive.profile:
-        return ""
-    t = [p[0] for p in sc.drive.profile]
-    w = [p[1] for p in sc.drive.profile]
-    return (f",\n    redeclare BrakeSqueal.Sources.SpeedProfile drive(times = {_vector(t)}, "
-            f"speeds_rpm = {_vector(w)})")
+def _drive_source(sc: Scenario, within: str) -> str:
+    if sc.drive.profile:
+        t = [p[0] for p in sc.drive.profile]
+        w = [p[1] for p in sc.drive.profile]
+        base = f"SpeedProfile(times = {_vector(t)}, speeds_rpm = {_vector(w)})"
+    else:
+        base = f"ConstantSpeed(speed_rpm = {_num(float(sc.drive.speed_rpm))})"
+    return (f"{_within(within)}model Drive \"Rig drive of scenario {sc.name}\"\n"
+            f"  extends BrakeSqueal.Sources.{base};\nend Drive;\n")
 
 
 def _within(within: str) -> str:
@@ -184,11 +190,11 @@ def _start_values(sc: Scenario, s: PinOnDisc) -> str:
 
 
 def _nonlinear_source(sc: Scenario, s: PinOnDisc, pkg: str, within: str) -> str:
-    law = sc.build_friction()
     sim = sc.simulation
     return (f"{_within(within)}model Nonlinear \"Nonlinear pin-on-disc model (eq. 5.3) of scenario {sc.name}\"\n"
             f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
-            f"    nodes = {sc.contact.nodes},\n    {_start_values(sc, s)},\n    contact({_friction_redeclare(law)}){_drive_redeclare(sc)});\n"
+            f"    nodes = {sc.contact.nodes},\n    {_start_values(sc, s)},\n"
+            f"    redeclare model FrictionLaw = {pkg}.Friction,\n    redeclare model Drive = {pkg}.Drive);\n"
             f"  annotation (experiment(StartTime = 0, StopTime = {_num(sim.stop_time)}, "
             f"Interval = {_num(1.0 / sim.sample_rate)}, Tolerance = 1e-08));\nend Nonlinear;\n")
 
@@ -200,8 +206,8 @@ def _linear_source(sc: Scenario, pkg: str, within: str) -> str:
             f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
             f"    nodes = {sc.contact.nodes},\n    initial_state = BrakeSqueal.Types.InitialState.given,\n"
             f"    pin_dq_start = impulse*pin_tangential_row,\n    load(static_load = 0),\n"
-            f"    contact(unilateral = false,\n      redeclare model FrictionLaw = "
-            f"BrakeSqueal.Components.FrictionLaws.Constant(coefficient = {_num(mu1)})){_drive_redeclare(sc)});\n"
+            f"    contact(unilateral = false),\n    redeclare model FrictionLaw = {pkg}.LinearFriction,\n"
+            f"    redeclare model Drive = {pkg}.Drive);\n"
             f"  parameter BrakeSqueal.Units.SI.Impulse impulse = {_num(IMPULSE)} "
             f"\"Force impulse on the pin tip in the sliding direction (contact centre) at t = 0\";\n"
             f"  annotation (experiment(StartTime = 0, StopTime = 0.01, Interval = 1e-05, Tolerance = 1e-08));\n"
@@ -210,7 +216,7 @@ def _linear_source(sc: Scenario, pkg: str, within: str) -> str:
 
 def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str = "") -> ModelicaExport:
     """Write the package ``<out_dir>/<name>/`` (package.mo, package.order, Data.mo,
-    Nonlinear.mo, Linear.mo) for scenario ``sc``; ``within``: the enclosing package
+    Nonlinear.mo, Linear.mo, Friction.mo, LinearFriction.mo, Drive.mo) for scenario ``sc``; ``within``: the enclosing package
     ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples)."""
     pkg = name or modelica_name(sc.name)
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", pkg):
@@ -219,15 +225,20 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
     d = Path(out_dir) / pkg
     d.mkdir(parents=True, exist_ok=True)
     s = sc.build_system()
+    law = s.contact.friction
     source = "the Kirchhoff plate" if not sc.disc.modal_file else f"the modal file {Path(sc.disc.modal_file).name}"
     texts = {
         "package.mo": (f"{_within(within)}package {pkg} \"Scenario {sc.name}, exported by brakesqueal "
                        f"export-modelica\"\n  annotation (Documentation(info = \"<html><p>"
                        f"{sc.description.replace(chr(34), chr(39))}</p></html>\"));\nend {pkg};\n"),
-        "package.order": "Data\nNonlinear\nLinear\n",
+        "package.order": "Data\nNonlinear\nLinear\nFriction\nLinearFriction\nDrive\n",
         "Data.mo": _record_source(pkg, full, record_fields(sc, s), source),
         "Nonlinear.mo": _nonlinear_source(sc, s, full, full),
         "Linear.mo": _linear_source(sc, full, full),
+        "Friction.mo": _friction_source(law, "Friction", full, f"Friction law of scenario {sc.name}"),
+        "LinearFriction.mo": _friction_source(ConstantFriction(float(law.mu(np.array(1.0)))), "LinearFriction",
+                                              full, "Constant friction mu(V = 1) of the linear model"),
+        "Drive.mo": _drive_source(sc, full),
     }
     files = []
     for fname, text in texts.items():

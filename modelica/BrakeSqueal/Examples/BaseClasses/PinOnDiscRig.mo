@@ -8,9 +8,11 @@ model PinOnDiscRig "Pin-on-disc system of eq. (5.3): rotating disc, pin, line co
   parameter BrakeSqueal.Units.ModalVelocity disc_dq_start[disc.nModes] = zeros(disc.nModes) "Disc modal velocities at t = 0 (given)";
   parameter BrakeSqueal.Units.ModalDisplacement pin_q_start[pin.nModes] = zeros(pin.nModes) "Pin modal coordinates at t = 0 (given)";
   parameter BrakeSqueal.Units.ModalVelocity pin_dq_start[pin.nModes] = zeros(pin.nModes) "Pin modal velocities at t = 0 (given)";
-  replaceable BrakeSqueal.Sources.ConstantSpeed drive(speed_rpm = data.speed_rpm)
-    constrainedby BrakeSqueal.Interfaces.PartialDrive(
-      start_from_rest = initial_state == BrakeSqueal.Types.InitialState.rest) "Rig drive";
+  replaceable model FrictionLaw = BrakeSqueal.Components.FrictionLaws.Thesis
+    constrainedby BrakeSqueal.Interfaces.PartialFrictionLaw "Friction law of the contact (redeclare with a class name: rumoca 0.10.2 drops modifiers on a redeclared class)";
+  replaceable model Drive = BrakeSqueal.Sources.ConstantSpeed
+    constrainedby BrakeSqueal.Interfaces.PartialDrive "Rig drive (the exported examples redeclare it with their speed)";
+  Drive drive(start_from_rest = initial_state == BrakeSqueal.Types.InitialState.rest) "Rig drive";
   BrakeSqueal.Components.ModalDisc disc(nPoints = nodes, omega = data.disc_omega, zeta = data.disc_zeta,
     nodal_diameters = data.disc_nodal_diameters, nodal_circles = data.disc_nodal_circles, kind = data.disc_kind,
     normal_profile = data.disc_normal_profile, tangential_profile = data.disc_tangential_profile,
@@ -25,7 +27,7 @@ model PinOnDiscRig "Pin-on-disc system of eq. (5.3): rotating disc, pin, line co
     normal_damping_per_length = data.normal_damping_per_length,
     tangential_damping_per_length = data.tangential_damping_per_length, inclination_deg = data.inclination_deg,
     min_reference_speed = data.min_reference_speed, unilateral = data.unilateral,
-    damping_onset = data.damping_onset) "Line contact";
+    damping_onset = data.damping_onset, redeclare model FrictionLaw = FrictionLaw) "Line contact";
   BrakeSqueal.Sources.StaticLoad load(static_load = data.static_load) "Static load on the pin";
   BrakeSqueal.Sensors.LaserVibrometer ldv(nodal_diameters = data.disc_nodal_diameters, kind = data.disc_kind,
     profile = data.ldv_profile, radius = data.ldv_radius, scan_speed = data.ldv_scan_speed) "Circular-scanning vibrometer";
@@ -81,8 +83,8 @@ equation
   nodes_in_contact = sum(contact.in_contact);
   ldv_velocity = ldv.velocity;
   annotation (Documentation(info = "<html><p>Extend with a data record
-(<code>data = MyScenario.Data()</code>) and, where the scenario's friction law is not the
-thesis law, redeclare <code>contact.FrictionLaw</code>. <code>initial_state = rest</code>: the
+(<code>data = MyScenario.Data()</code>), redeclare <code>FrictionLaw</code> and <code>Drive</code>
+with classes that carry their parameters (as <code>brakesqueal export-modelica</code> writes them). <code>initial_state = rest</code>: the
 static equilibrium under the load with the disc at rest and no friction (the drive outputs
 Omega = 0 during initialisation, so V<sub>rel</sub> = 0 and mu(0) = 0 for the odd laws);
 the disc runs at speed from t = 0 (thesis Sec. 5.4.1).</p></html>"));

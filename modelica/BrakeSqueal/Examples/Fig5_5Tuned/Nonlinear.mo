@@ -22,6 +22,7 @@ model Nonlinear "Nonlinear pin-on-disc model (eq. 5.3) of scenario fig5_5_tuned"
     pin_dq_start = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
       0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
       0.0},
-    contact(redeclare model FrictionLaw = BrakeSqueal.Components.FrictionLaws.Thesis(a1 = 0.023, alpha = 100.0, beta = 0.0001, eta = 1000.0, dynamic_coefficient = 0.15)));
+    redeclare model FrictionLaw = BrakeSqueal.Examples.Fig5_5Tuned.Friction,
+    redeclare model Drive = BrakeSqueal.Examples.Fig5_5Tuned.Drive);
   annotation (experiment(StartTime = 0, StopTime = 0.3, Interval = 1e-05, Tolerance = 1e-08));
 end Nonlinear;

@@ -132,12 +132,23 @@ static void outputs(const bs_model *m, const double *x, double *y)
     gemv_t(m->VtT, x + n, y + 3 * nc, nc, n, 0);
 }
 
+/* a . b with four partial sums (a fixed order the compiler can vectorise without -ffast-math) */
+static double dot(const double *a, const double *b, int n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i] * b[i]; s1 += a[i + 1] * b[i + 1];
+        s2 += a[i + 2] * b[i + 2]; s3 += a[i + 3] * b[i + 3];
+    }
+    for (; i < n; i++) s0 += a[i] * b[i];
+    return (s0 + s1) + (s2 + s3);
+}
+
 static void matvec(const double *A, const double *x, double *y, int rows, int cols, int add)
 {
     for (int i = 0; i < rows; i++) {
-        const double *a = A + (size_t)i * cols;
-        double s = 0.0;
-        for (int j = 0; j < cols; j++) s += a[j] * x[j];
+        double s = dot(A + (size_t)i * cols, x, cols);
         y[i] = add ? y[i] + s : s;
     }
 }
@@ -176,18 +187,27 @@ static void lu_solve(const double *J, const int *piv, double *b, int m)
     }
 }
 
-/* mass point shapes at rotation angle ang: psi, dpsi/dtheta, d2psi/dtheta2 (nd each) */
+/* mass point shapes at rotation angle ang: psi, dpsi/dtheta, d2psi/dtheta2 (nd each); the
+ * harmonics cos(n th), sin(n th) by the rotation recurrence (two trigonometric calls a mass) */
 static void mass_shapes(const bs_model *m, int j, double ang, double *psi, double *dpsi, double *d2psi)
 {
     const double *W = m->mass_W + (size_t)j * m->nd;
-    double th = m->mass_angle0[j] + ang;
+    double th = m->mass_angle0[j] + ang, c1 = cos(th), s1 = sin(th);
+    int nmax = 0;
+    for (int i = 0; i < m->nd; i++) if (m->mode_n[i] > nmax) nmax = m->mode_n[i];
+    double cn[nmax + 1], sn[nmax + 1];
+    cn[0] = 1.0; sn[0] = 0.0;
+    for (int k = 1; k <= nmax; k++) {
+        cn[k] = cn[k - 1] * c1 - sn[k - 1] * s1;
+        sn[k] = sn[k - 1] * c1 + cn[k - 1] * s1;
+    }
     for (int i = 0; i < m->nd; i++) {
-        double nn = m->mode_n[i], c = cos(nn * th), s = sin(nn * th);
-        double cw, dcw;
-        if (m->mode_kind[i] == 1) { cw = c; dcw = -nn * s; }
-        else if (m->mode_kind[i] == -1) { cw = s; dcw = nn * c; }
+        int nn = m->mode_n[i];
+        double c = cn[nn], sv = sn[nn], cw, dcw;
+        if (m->mode_kind[i] == 1) { cw = c; dcw = -nn * sv; }
+        else if (m->mode_kind[i] == -1) { cw = sv; dcw = nn * c; }
         else { cw = 1.0; dcw = 0.0; }
-        psi[i] = W[i] * cw; dpsi[i] = W[i] * dcw; d2psi[i] = -nn * nn * W[i] * cw;
+        psi[i] = W[i] * cw; dpsi[i] = W[i] * dcw; d2psi[i] = -(double)(nn * nn) * W[i] * cw;
     }
 }
 
@@ -460,11 +480,13 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         mass_shapes(m, j, ang1, psi[j], dpsi, d2psi);
         gemv_t(Gef, psi[j], E[j], N2, m->nd, 0);
         matvec(Yef, psi[j], Ym[j], ny, m->nd, 0);
-        /* a_j . x1 = psi^T q''(from A2 x1) + 2 om psi'^T q' + (om^2 psi'' + acc psi')^T q */
-        for (int i = 0; i < N2; i++) {
-            double sum = 0.0;
-            for (int l = 0; l < m->nd; l++) sum += psi[j][l] * m->A2[(size_t)l * N2 + i];
-            a[j][i] = sum;
+        /* a_j . x1 = psi^T q''(from A2 x1) + 2 om psi'^T q' + (om^2 psi'' + acc psi')^T q;
+           rows of A2 in axpy form (contiguous, vectorised) */
+        memset(a[j], 0, N2 * sizeof(double));
+        for (int l = 0; l < m->nd; l++) {
+            double pl = psi[j][l];
+            const double *row = m->A2 + (size_t)l * N2;
+            for (int i = 0; i < N2; i++) a[j][i] += pl * row[i];
         }
         for (int l = 0; l < m->nd; l++) {
             a[j][l] += om1 * om1 * d2psi[l] + acc * dpsi[l];
@@ -472,24 +494,21 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         }
     }
     for (int j = 0; j < k; j++) {
-        double sum = 0.0;
-        for (int i = 0; i < N2; i++) sum += a[j][i] * xf[i];
-        axf[j] = sum;
+        axf[j] = dot(a[j], xf, N2);
         for (int c = 0; c < mc; c++) {
-            double s1 = 0.0, s2 = 0.0;
-            for (int i = 0; i < N2; i++) s1 += a[j][i] * Geu[(size_t)c * N2 + i];
-            for (int l = 0; l < m->nd; l++) s2 += psi[j][l] * m->Bu[(size_t)l * mc + c];
-            aGe[j][c] = s1; pBu[j][c] = s2;
+            aGe[j][c] = dot(a[j], Geu + (size_t)c * N2, N2);
+            pBu[j][c] = 0.0;
+        }
+        for (int l = 0; l < m->nd; l++) { /* psi^T Bu, rows of Bu in axpy form */
+            double pl = psi[j][l];
+            const double *row = m->Bu + (size_t)l * mc;
+            for (int c = 0; c < mc; c++) pBu[j][c] += pl * row[c];
         }
         for (int i2 = 0; i2 < k; i2++) {
-            double s1 = 0.0, s2 = 0.0;
-            for (int i = 0; i < N2; i++) s1 += a[j][i] * E[i2][i];
-            for (int l = 0; l < m->nd; l++) s2 += psi[j][l] * psi[i2][l];
-            aE[j][i2] = s1; pp[j][i2] = s2;
+            aE[j][i2] = dot(a[j], E[i2], N2);
+            pp[j][i2] = dot(psi[j], psi[i2], m->nd);
         }
-        double s3 = 0.0;
-        for (int l = 0; l < m->nd; l++) s3 += psi[j][l] * fe[l];
-        pf[j] = s3;
+        pf[j] = dot(psi[j], fe, m->nd);
     }
 
     /* predictor: inputs extrapolated linearly */

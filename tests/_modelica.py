@@ -61,7 +61,9 @@ def python_nonlinear(system, x0, t):
     sol = solve_ivp(system.rhs, (0.0, float(t[-1])), x0, method="Radau", jac=system.jacobian, t_eval=t,
                     rtol=1e-10, atol=1e-15)
     n = system.n
-    return derive_channels(system, sol.t, sol.y[:n].T, sol.y[n:].T)
+    ch = derive_channels(system, sol.t, sol.y[:n].T, sol.y[n:].T)
+    ch["disc_modal_velocity"] = sol.y[n:n + system.nd].T
+    return ch
 
 
 def python_linear_impulse(system, mu, dq0, t):

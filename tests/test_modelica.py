@@ -10,6 +10,7 @@ import pytest
 
 from brakesqueal.cli import main
 from brakesqueal.components.contact import ContactLine
+from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
 from brakesqueal.errors import ParameterError
 from brakesqueal.studies.modelica_export import IMPULSE
 from brakesqueal.studies.scenario import load_scenario
@@ -59,6 +60,32 @@ def test_nonlinear_build_up_matches_python(small):
     ref = mo.python_nonlinear(s, x0, t)
     print(f"rumoca: {cpu:.1f} s CPU for 1 ms ({s.nd} disc + {s.np_} pin modes, {s.contact.nodes} nodes)")
     _compare(r, ref, slice(None), 1e-5)
+    # circular-scanning vibrometer (0.9 a, 10 Hz, Sec. 5.4.1) against Disc.normal_shapes . q'
+    r_b = rig_scan_radii(s.disc.inner_radius, s.disc.outer_radius)[0]
+    theta = 2 * np.pi * CIRCULAR_SCAN_HZ * t
+    ldv = np.sum(s.disc.normal_shapes(np.full(t.size, r_b), theta) * ref["disc_modal_velocity"], axis=1)
+    err = np.max(np.abs(np.asarray(r["ldv_velocity"]) - ldv)) / np.max(np.abs(ldv))
+    print(f"ldv_velocity: max deviation / peak {err:.2e}")
+    assert err < 1e-5
+
+
+def test_speed_profile_matches_python(tmp_path):
+    """Sources.SpeedProfile (a ramp down and a reversal) against drive.SpeedProfile: speed,
+    acceleration and the exact angle, to 1e-9 (the same closed forms)."""
+    from brakesqueal.components.drive import SpeedProfile
+    times, rpm = (0.0, 0.01, 0.02, 0.03), (60.0, 30.0, -30.0, -30.0)
+    p = tmp_path / "Profile.mo"
+    p.write_text("model Profile\n  BrakeSqueal.Sources.SpeedProfile drive(times = {0.0, 0.01, 0.02, 0.03}, "
+                 "speeds_rpm = {60.0, 30.0, -30.0, -30.0});\nend Profile;\n")
+    r, _ = mo.simulate(p, "Profile", 0.04, 1e-4, roots=[tmp_path])
+    py = SpeedProfile(times, rpm)
+    t = np.asarray(r.time)
+    inner = (np.abs(t[:, None] - np.array(times)[None, :]) > 1e-9).all(axis=1)  # off the break points
+    for name, f in (("drive.speed", py.speed), ("drive.acceleration", py.acceleration), ("drive.angle", py.angle)):
+        expect = np.array([f(tt) for tt in t])
+        err = np.max(np.abs(np.asarray(r[name]) - expect)[inner])
+        print(f"{name}: max deviation {err:.2e}")
+        assert err < 1e-9 * max(1.0, np.max(np.abs(expect)))
 
 
 def test_linear_impulse_response_matches_python(small):

@@ -197,9 +197,13 @@ def test_inconsistent_array_size_fails_with_the_library_assert(small):
     assert f"disc.point_shapes = (3, {s.nd}) is invalid: must have shape (2, {s.nd})" in msg
 
 
+EXAMPLES = sorted(str(p.relative_to(mo.LIBRARY / "BrakeSqueal" / "Examples").with_suffix("")).replace("/", ".")
+                  for p in (mo.LIBRARY / "BrakeSqueal" / "Examples").rglob("*.mo")
+                  if p.stem in ("Linear", "Nonlinear") or p.parent.name == "Examples" and p.stem != "package")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["Fig5_5Tuned.Linear", "Fig5_5Tuned.Nonlinear", "Fig5_10Mistuned40g.Nonlinear",
-                                   "FreeDisc", "FreePin"])
+@pytest.mark.parametrize("model", EXAMPLES)
 def test_every_example_compiles(model):
     """Every example of the library compiles (balanced) under rumoca (4-5 s each at full size:
     slow tier; the default run compiles and simulates the small exported examples)."""

@@ -1,5 +1,5 @@
 within BrakeSqueal.Examples.BaseClasses;
-model PinOnDiscRig "Pin-on-disc system of eq. (5.3): rotating disc, pin, line contact, static load, drive, vibrometer; outputs named as the Python result channels"
+partial model PinOnDiscRig "Pin-on-disc system of eq. (5.3): rotating disc, pin, line contact, static load, drive, vibrometer; outputs named as the Python result channels"
   import SI = BrakeSqueal.Units.SI;
   parameter BrakeSqueal.Records.PinOnDiscData data "Scenario data";
   parameter Integer nodes = 13 "Number of contact nodes (a number equal to data.nodes: connector array sizes must evaluate without the record)";

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import BrakeSquealError
+from ..studies.frf_study import cmd_frf
 from ..studies.mistuning_search import cmd_mistuning_search
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
@@ -51,7 +52,8 @@ def _linear_options(p) -> None:
 
 
 def _fmu_folder(p) -> None:
-    p.add_argument("--fmus", default="fmus", help="FMU folder (built there if stale)")
+    p.add_argument("--fmu-dir", "--fmus", dest="fmus", default=None,
+                   help="FMU folder (default: the checkout's fmus/, else the user cache; built there if stale)")
 
 
 def _args_run(p) -> None:
@@ -96,7 +98,8 @@ def _args_rotor_stator(p) -> None:
 
 
 def _args_build_fmus(p) -> None:
-    p.add_argument("--out", default="fmus", help="FMU folder (default fmus/)")
+    p.add_argument("--out", "--fmu-dir", default=None,
+                   help="FMU folder (default: the checkout's fmus/, else the user cache)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
 
 
@@ -167,6 +170,8 @@ COMMANDS = (
             "extending modelica/BrakeSqueal", export_modelica_args, cmd_export_modelica),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
+    Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
+            "parameter extraction (thesis Ch. 7)", _file_out, cmd_frf),
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
             "nonlinear model", _args_run, cmd_mistuning_search),

@@ -177,6 +177,8 @@ class Scenario:
     present: tuple = ()
     base_dir: str = "."
     study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study
+    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf_study
+    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf_study
 
     # builders -------------------------------------------------------------------------
     def _path(self, rel: str) -> Path:
@@ -353,7 +355,7 @@ def _friction_table(key: str, value: Any) -> dict:
 
 def parse_scenario(data: dict, base_dir: str = ".") -> Scenario:
     """Validate a parsed TOML document and build a :class:`Scenario`."""
-    allowed = set(_SECTIONS) | {"name", "description", "study"}
+    allowed = set(_SECTIONS) | {"name", "description", "study", "frf", "updating"}
     for key in data:
         if key not in allowed:
             raise ParameterError(key, data[key], "unknown section or key; allowed: " + ", ".join(sorted(allowed)))
@@ -361,10 +363,11 @@ def parse_scenario(data: dict, base_dir: str = ".") -> Scenario:
     for key in ("name", "description"):
         if key in data:
             kwargs[key] = _check_value(key, data[key], "")
-    if "study" in data:
-        if not isinstance(data["study"], dict):
-            raise ParameterError("study", data["study"], "must be a table")
-        kwargs["study"] = dict(data["study"])
+    for raw in ("study", "frf", "updating"):  # validated by their own studies
+        if raw in data:
+            if not isinstance(data[raw], dict):
+                raise ParameterError(raw, data[raw], "must be a table")
+            kwargs[raw] = dict(data[raw])
     nested = {"disc": {"mistuning": _mistuning}, "contact": {"friction": _friction_table}}
     for sec, cls in _SECTIONS.items():
         if sec in data:

@@ -1,0 +1,294 @@
+"""Modal parameters from FRFs: least-squares complex frequency (LSCF) poles with a
+stabilisation diagram, least-squares frequency-domain (LSFD) residues and shapes.
+
+Method (own implementation; why not ``pyema``/sdypy-EMA 0.31: README, section "FRFs").
+1. LSCF (Guillaume et al. 2003, common-denominator model, real coefficients): in the
+   band [f_lo, f_hi] with z_k = exp(i omega_k T), T = pi / omega_hi, fit
+       H_o(omega_k) ~ N_o(z_k) / d(z_k),  d(z) = sum_j a_j z^j,
+   linearised, weighted by 1 / |H_o| (relative errors: a noise proportional to |H|
+   weighs every frequency alike); eliminating the numerators gives the reduced normal
+   equations sum_o (T_o - S_o^T R_o^-1 S_o) a = 0, solved with a_p = 1 for every model
+   order p. Poles s = ln(z_r) / T (roots of d). Real-coefficient LSCF gives conjugate
+   pairs; poles with Im > 0, Re < 0 inside the band are kept.
+2. Stabilisation diagram: a pole at order p is 'stable' when a pole of order p - 1
+   lies within ``tol_frequency`` (relative) in frequency and ``tol_damping`` in damping.
+3. Automatic selection: stable poles are clustered in frequency (relative
+   width ``cluster_width``); a cluster met at >= ``min_fraction`` of the orders is a
+   candidate mode, started at the medians of its poles from the upper half of its orders.
+4. LSFD: with the selected poles fixed, per output the complex residues A_r of
+       H(omega) = sum_r [A_r / (i omega - s_r) + conj(A_r) / (i omega - conj(s_r))]
+                  + L / (i omega)^2 + U       (receptance; lower and upper residuals)
+   by linear least squares; the shapes at a driving point j: phi_o = A_o / sqrt(A_j)
+   (complex; A_r = phi_o phi_j / (2 i omega_d) for mass-normalised modes).
+5. Refinement (:func:`refine_poles`): f_n, zeta of all candidates together by nonlinear
+   least squares on the relative residual of the step-4 model (residues solved inside),
+   so that closely spaced, overlapping modes (e.g. the (3,0)c mode 26 Hz from the pin's
+   second y-bending mode) are not left at the noisy LSCF values; candidates whose removal
+   changes the residual by < 5 % are dropped as noise fits.
+Damping is given as the viscous ratio zeta = -Re(s) / |s| (% of critical) and as the
+equivalent structural (hysteretic) loss factor eta = 2 zeta, equal at resonance; the
+thesis' Table 7.1 and Sec. 7.2 state "structural damping ... % critical damping", read
+in this project as zeta (as :mod:`brakesqueal.analysis.identify` does).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ParameterError, check_choice, check_positive
+from .frf import QUANTITIES
+
+_ARC = 0.9  # the band is mapped onto this fraction of the unit circle (FRF zoom)
+
+__all__ = ["ExtractedModes", "StabilisationDiagram", "lscf_poles", "stabilisation", "select_poles", "lsfd",
+           "refine_poles", "extract_modes"]
+
+
+def _to_receptance(frequency_hz, frf, kind):
+    check_choice("extraction.quantity", kind, tuple(QUANTITIES))
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    return np.atleast_2d(np.asarray(frf)) / (1j * w) ** QUANTITIES[kind][0]
+
+
+def lscf_poles(frequency_hz, frf, max_order: int = 40, *, weighting: bool = True) -> list[np.ndarray]:
+    """LSCF poles [1/s] for orders 1 .. ``max_order`` (list index = order - 1), from FRFs
+    (n_out, n_freq) of one quantity on the analysis band (module docstring, step 1)."""
+    f = np.asarray(frequency_hz, float)
+    H = np.atleast_2d(np.asarray(frf, complex))
+    if H.shape[-1] != f.size or f.size < 2 * max_order + 2:
+        raise ParameterError("extraction.frequencies", f.size,
+                             f"need one FRF value per frequency and > 2 x max_order = {2 * max_order} points")
+    check_positive("extraction.max_order", max_order)
+    w = 2 * np.pi * f
+    w0 = w.min()
+    T = 2 * np.pi * _ARC / (w.max() - w0)
+    X = np.exp(1j * np.outer((w - w0) * T, np.arange(max_order + 1)))  # (nf, p+1)
+    R, S, Tm = [], [], []
+    for h in H:
+        wt = 1.0 / np.maximum(np.abs(h), 1e-300) if weighting else np.ones_like(w)
+        Xw = X * wt[:, None]
+        R.append(Xw.conj().T @ Xw)
+        S.append(-(Xw.conj().T @ (Xw * h[:, None])))
+        Tm.append(Xw.conj().T @ (Xw * (np.abs(h) ** 2)[:, None]))
+    out = []
+    for p in range(1, max_order + 1):
+        sl = slice(0, p + 1)
+        Mr = sum(t[sl, sl] - s[sl, sl].conj().T @ np.linalg.solve(r[sl, sl], s[sl, sl])
+                 for r, s, t in zip(R, S, Tm))
+        a = np.linalg.lstsq(Mr[:p, :p], -Mr[:p, p], rcond=None)[0]
+        z = np.roots(np.concatenate([a, [1.0]])[::-1])
+        z = z.astype(complex)
+        out.append((np.log(np.abs(z)) + 1j * np.mod(np.angle(z), 2 * np.pi)) / T + 1j * w0)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class StabilisationDiagram:
+    """Per order: frequencies [Hz], damping ratios and flags ('f' frequency stable, 's'
+    frequency and damping stable, 'o' new) of the physical poles in the band."""
+
+    orders: tuple
+    frequencies: tuple
+    damping: tuple
+    flags: tuple
+
+
+def _physical(poles, f_lo, f_hi):
+    p = poles[(poles.imag > 0) & (poles.real < 0)]
+    fn = np.abs(p) / (2 * np.pi)
+    keep = (fn >= f_lo) & (fn <= f_hi)
+    return fn[keep], (-p.real / np.abs(p))[keep]
+
+
+def stabilisation(poles_by_order, f_lo: float, f_hi: float, tol_frequency: float = 0.005,
+                  tol_damping: float = 0.05) -> StabilisationDiagram:
+    """Classify the poles of each order against the previous order (module step 2)."""
+    orders, freqs, damps, flags = [], [], [], []
+    prev_f, prev_z = np.zeros(0), np.zeros(0)
+    for p, poles in enumerate(poles_by_order, start=1):
+        fn, z = _physical(poles, f_lo, f_hi)
+        fl = []
+        for fk, zk in zip(fn, z):
+            flag = "o"
+            if prev_f.size:
+                j = int(np.argmin(np.abs(prev_f - fk)))
+                if abs(prev_f[j] - fk) <= tol_frequency * fk:
+                    flag = "s" if abs(prev_z[j] - zk) <= tol_damping * zk else "f"
+            fl.append(flag)
+        orders.append(p)
+        freqs.append(fn)
+        damps.append(z)
+        flags.append(tuple(fl))
+        prev_f, prev_z = fn, z
+    return StabilisationDiagram(tuple(orders), tuple(freqs), tuple(damps), tuple(flags))
+
+
+def select_poles(diagram: StabilisationDiagram, cluster_width: float = 0.002, min_fraction: float = 0.3):
+    """(frequencies [Hz], damping ratios, count of poles) of the modes picked from the
+    diagram (module step 3), by frequency: clusters of stable poles. The start
+    estimate of a cluster is the median over its poles from the upper half of its orders
+    (low orders are biased where several modes share the band)."""
+    fs, zs, os_ = [], [], []
+    for p, f, z, fl in zip(diagram.orders, diagram.frequencies, diagram.damping, diagram.flags):
+        for fk, zk, c in zip(f, z, fl):
+            if c == "s" and zk < 0.2:
+                fs.append(fk)
+                zs.append(zk)
+                os_.append(p)
+    if not fs:
+        return np.zeros(0), np.zeros(0), np.zeros(0, int)
+    order = np.argsort(fs)
+    fs, zs, os_ = np.asarray(fs)[order], np.asarray(zs)[order], np.asarray(os_)[order]
+    groups, start = [[0]], fs[0]  # complete linkage: a cluster spans at most cluster_width (no chaining)
+    for k in range(1, fs.size):
+        if fs[k] - start > cluster_width * fs[k]:
+            groups.append([])
+            start = fs[k]
+        groups[-1].append(k)
+    need = max(2, int(np.ceil(min_fraction * len(diagram.orders))))
+    out_f, out_z, out_n = [], [], []
+    for g in map(np.asarray, groups):
+        if np.unique(os_[g]).size >= need:
+            top = g[os_[g] >= np.median(os_[g])]
+            out_f.append(float(np.median(fs[top])))
+            out_z.append(float(np.median(zs[top])))
+            out_n.append(int(g.size))
+    return np.array(out_f), np.array(out_z), np.array(out_n, int)
+
+
+def lsfd(frequency_hz, receptance, poles, *, residuals: bool = True, weights=None):
+    """Residues A (n_out, n_modes) of the poles (Im > 0) and the fitted receptance
+    (module step 4); ``residuals``: with the lower (1/(i w)^2) and upper (constant) terms;
+    ``weights`` (n_out, n_freq): weighted least squares (default 1)."""
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    H = np.atleast_2d(receptance)
+    s = np.asarray(poles, complex)
+    iw = 1j * w[:, None]
+    # real unknowns per mode: A = a + i b -> columns for a and b
+    ca = 1 / (iw - s) + 1 / (iw - s.conj())
+    cb = 1j / (iw - s) - 1j / (iw - s.conj())
+    cols = [ca, cb]
+    if residuals:
+        cols += [(1 / iw**2), np.ones_like(iw)]
+    Phi = np.hstack(cols)
+    Ar = np.vstack([Phi.real, Phi.imag])
+    m = s.size
+    A = np.empty((H.shape[0], m), complex)
+    fit = np.empty_like(H, dtype=complex)
+    for o, h in enumerate(H):
+        wt = np.ones(h.size) if weights is None else np.asarray(weights[o], float)
+        wt2 = np.concatenate([wt, wt])
+        x = np.linalg.lstsq(Ar * wt2[:, None], wt2 * np.concatenate([h.real, h.imag]), rcond=None)[0]
+        A[o] = x[:m] + 1j * x[m:2 * m]
+        fit[o] = Phi @ x
+    return A, fit
+
+
+def _cost(fb, rec, wt, fn, z):
+    s = -z * 2 * np.pi * fn + 1j * 2 * np.pi * fn * np.sqrt(1 - z**2)
+    _, fit = lsfd(fb, rec, s, weights=wt)
+    r = (fit - rec) * wt
+    return np.concatenate([r.real.ravel(), r.imag.ravel()])
+
+
+def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
+    """Step 5: f_n and zeta of all selected modes by nonlinear least squares on the
+    relative FRF residual (the residues solved linearly inside, LSFD), started from the
+    LSCF estimates; then modes whose removal raises the residual norm by less than
+    ``prune`` (relative) are dropped as noise fits, and the rest refined again; so are
+    candidates driven to a bound (zeta 0.4, the band edges)."""
+    from scipy.optimize import least_squares
+    fb = np.asarray(frequency_hz, float)
+    rec = np.atleast_2d(receptance)
+    wt = 1.0 / np.maximum(np.abs(rec), 1e-300)
+    fn, z = np.asarray(fn, float), np.clip(np.asarray(zeta, float), 1e-6, 0.5)
+    for _ in range(3):
+        if fn.size == 0:
+            break
+        m = fn.size
+        lo = np.r_[np.log(fb.min()) * np.ones(m), np.full(m, np.log(1e-6))]
+        hi = np.r_[np.log(fb.max()) * np.ones(m), np.full(m, np.log(0.5))]
+        x0 = np.clip(np.log(np.concatenate([fn, z])), lo + 1e-12, hi - 1e-12)
+        sol = least_squares(lambda x: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])), x0, bounds=(lo, hi),
+                            x_scale=np.r_[np.full(m, 1e-3), np.ones(m)], method="trf")
+        fn, z = np.exp(sol.x[:m]), np.exp(sol.x[m:])
+        inner = (z < 0.4) & (fn > fb.min() * (1 + 1e-4)) & (fn < fb.max() * (1 - 1e-4))
+        if not inner.all():  # driven to a bound: a residual of out-of-band modes, not a mode
+            fn, z = fn[inner], z[inner]
+            continue
+        m = fn.size
+        full = np.linalg.norm(_cost(fb, rec, wt, fn, z))
+        keep = np.array([np.linalg.norm(_cost(fb, rec, wt, np.delete(fn, k), np.delete(z, k))) > (1 + prune) * full
+                         for k in range(m)], bool)
+        if keep.all():
+            break
+        fn, z = fn[keep], z[keep]
+    order = np.argsort(fn)
+    return fn[order], z[order]
+
+
+@dataclass(frozen=True, eq=False)
+class ExtractedModes:
+    """Natural frequencies [Hz], damping ratios zeta, loss factors eta = 2 zeta, the
+    residues (n_out, n_modes) of the receptance, shapes (scaled at ``driving_point``,
+    else residues), the diagram and the FRF reconstruction error (relative RMS)."""
+
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    residues: np.ndarray
+    shapes: np.ndarray
+    diagram: StabilisationDiagram
+    stable_count: np.ndarray
+    reconstruction: np.ndarray
+    reconstruction_error: float
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def loss_factor(self) -> np.ndarray:
+        return 2.0 * self.damping_ratio
+
+    def table(self) -> list[dict]:
+        return [{"mode": k + 1, "frequency_hz": float(f), "damping_pct_critical": float(100 * z),
+                 "loss_factor": float(2 * z), "stable_poles": int(n)}
+                for k, (f, z, n) in enumerate(zip(self.frequency_hz, self.damping_ratio, self.stable_count))]
+
+
+def extract_modes(frequency_hz, frf, kind: str = "receptance", *, band=None, max_order: int = 40,
+                  driving_point: int | None = None, cluster_width: float = 0.002, min_fraction: float = 0.3,
+                  tol_frequency: float = 0.005, tol_damping: float = 0.2, refine: bool = True) -> ExtractedModes:
+    """LSCF + stabilisation + automatic selection (+ nonlinear refinement, step 5) + LSFD
+    on FRFs (n_out, n_freq) of ``kind`` (receptance, mobility, accelerance);
+    ``band`` = (f_lo, f_hi) [Hz]."""
+    f = np.asarray(frequency_hz, float)
+    H = np.atleast_2d(np.asarray(frf, complex))
+    lo, hi = (f.min(), f.max()) if band is None else (float(band[0]), float(band[1]))
+    if not lo < hi:
+        raise ParameterError("extraction.band", band, "must be (f_lo, f_hi) with f_lo < f_hi [Hz]")
+    sel = (f >= lo) & (f <= hi)
+    size = np.max(np.abs(H[:, sel]), axis=1)
+    rows = size > 1e-6 * size.max()  # FRFs that are (numerically) zero carry no information
+    fb, Hb = f[sel], H[np.ix_(rows, sel)]
+    if not np.all(np.isfinite(Hb)):
+        raise ParameterError("extraction.frf", "non-finite values", "must be finite in the band")
+    poles = lscf_poles(fb, Hb, max_order)
+    diag = stabilisation(poles, lo, hi, tol_frequency, tol_damping)
+    fn0, z0, count0 = select_poles(diag, cluster_width, min_fraction)
+    rec = _to_receptance(fb, Hb, kind)
+    fn, z = refine_poles(fb, rec, fn0, z0) if refine else (fn0, z0)
+    count = np.array([count0[np.argmin(np.abs(fn0 - f))] for f in fn], int)
+    s = -z * 2 * np.pi * fn + 1j * 2 * np.pi * fn * np.sqrt(1 - z**2)
+    A, fit = lsfd(fb, rec, s)
+    if not rows.all():  # residues of the dropped FRFs are zero
+        full = np.zeros((H.shape[0], A.shape[1]), complex)
+        full[rows] = A
+        A = full
+    err = float(np.sqrt(np.mean(np.abs(fit - rec) ** 2) / np.mean(np.abs(rec) ** 2)))
+    shapes = A.copy()
+    if driving_point is not None and fn.size and rows[driving_point]:
+        shapes = A / np.sqrt(A[driving_point] * 2j * s.imag)[None, :] * (2j * s.imag)[None, :]
+    return ExtractedModes(fn, z, A, shapes, diag, count, fit, err,
+                          {"kind": kind, "band_hz": [lo, hi], "max_order": max_order,
+                           "cluster_width": cluster_width, "min_fraction": min_fraction,
+                           "tol_frequency": tol_frequency, "tol_damping": tol_damping, "refine": refine,
+                           "lscf_frequency_hz": fn0.tolist(), "lscf_damping_ratio": z0.tolist()})

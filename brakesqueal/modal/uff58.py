@@ -1,0 +1,177 @@
+"""FRFs in Universal File Format dataset 58 (function at nodal DOF) and in CSV.
+
+UFF 58 conventions (written; assumed when reading other tools' files)
+--------------------------------------------------------------------
+* One dataset per (response, reference) pair, binary 58b (double precision, exact
+  round trip) by default, ASCII on request. Function type 4 (frequency response
+  function), complex data; abscissa frequency [Hz] (specific type 18), even spacing
+  when the grid is uniform to 1e-9, else uneven (x stored per point).
+* Ordinate numerator: 8 displacement / 11 velocity / 12 acceleration for receptance /
+  mobility / accelerance, denominator 13 (excitation force); SI units (m, s, N).
+* Nodes: one label per distinct point (first responses, then further excitations),
+  directions 1 / 2 / 3 = +x / +y / +z of the point's own frame (disc: z out of plane;
+  pin: x axial, y sliding, z radial). ID line 1 "brakesqueal FRF", 2 response label,
+  3 reference label, 4 "<quantity> [unit]", 5 free text.
+* Reading: every 58 set with function type 4 (or 0/1 with complex data) is an FRF;
+  the quantity comes from the ordinate specific type (8/11/12), labels from ID lines
+  2-3 when present, else "node<N>:<dir>".
+
+CSV: a header line ``frequency_Hz`` then per FRF ``<label> re [unit]``, ``<label> im
+[unit]`` columns; :func:`read_frf_csv` also reads magnitude/phase columns
+(``<label> mag [unit]``, ``<label> phase [deg]``).
+"""
+from __future__ import annotations
+
+import csv
+import os
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pyuff
+
+from .._io import atomic_path
+from ..errors import ParameterError
+
+__all__ = ["FrfRecord", "write_uff58", "read_uff58", "write_frf_csv", "read_frf_csv", "SPECIFIC_TYPES"]
+
+#: quantity -> (UFF ordinate specific data type, SI unit)
+SPECIFIC_TYPES = {"receptance": (8, "m/N"), "mobility": (11, "m/(s N)"), "accelerance": (12, "m/(s^2 N)")}
+_DIRS = {"x": 1, "y": 2, "z": 3}
+
+
+@dataclass(frozen=True, eq=False)
+class FrfRecord:
+    """One FRF: frequencies [Hz], complex values in SI ``unit`` of ``quantity``, labels
+    and (node, direction) of response and reference."""
+
+    frequency_hz: np.ndarray
+    values: np.ndarray
+    quantity: str
+    response: str
+    reference: str
+    response_node: int = 1
+    response_dir: int = 3
+    reference_node: int = 1
+    reference_dir: int = 3
+
+    @property
+    def unit(self) -> str:
+        return SPECIFIC_TYPES[self.quantity][1]
+
+
+def _line(text) -> str:
+    return (re.sub(r"\s+", " ", str(text)).strip()[:80].strip()) or "NONE"
+
+
+def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: str = "") -> None:
+    """Write FrfRecords to ``path`` (one dataset 58 each), atomically."""
+    sets = []
+    for r in records:
+        if r.quantity not in SPECIFIC_TYPES:
+            raise ParameterError("uff58.quantity", r.quantity, "must be one of " + ", ".join(SPECIFIC_TYPES))
+        f = np.asarray(r.frequency_hz, float)
+        df = np.diff(f)
+        even = f.size > 1 and np.allclose(df, df[0], rtol=1e-9, atol=0.0)
+        kw = dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0])) if even else \
+            dict(abscissa_spacing=0, abscissa_min=0.0, abscissa_inc=0.0)
+        sets.append(pyuff.prepare_58(
+            binary=1 if binary else 0, id1="brakesqueal FRF", id2=_line(r.response), id3=_line(r.reference),
+            id4=_line(f"{r.quantity} [{r.unit}]"), id5=_line(note), func_type=4, ver_num=0, load_case_id=0,
+            rsp_ent_name="resp", rsp_node=int(r.response_node), rsp_dir=int(r.response_dir), ref_ent_name="ref",
+            ref_node=int(r.reference_node), ref_dir=int(r.reference_dir), ord_data_type=6, num_pts=f.size,
+            z_axis_value=0.0, abscissa_spec_data_type=18, abscissa_len_unit_exp=0, abscissa_force_unit_exp=0,
+            abscissa_temp_unit_exp=0, abscissa_axis_units_lab="Hz",
+            ordinate_spec_data_type=SPECIFIC_TYPES[r.quantity][0], ordinate_len_unit_exp=1,
+            ordinate_force_unit_exp=0, ordinate_temp_unit_exp=0, ordinate_axis_units_lab=r.unit,
+            orddenom_spec_data_type=13, orddenom_len_unit_exp=0, orddenom_force_unit_exp=1,
+            orddenom_temp_unit_exp=0, orddenom_axis_units_lab="N", z_axis_spec_data_type=0,
+            z_axis_len_unit_exp=0, z_axis_force_unit_exp=0, z_axis_temp_unit_exp=0, z_axis_axis_units_lab="NONE",
+            data=np.asarray(r.values, complex), x=f, **kw))
+    if not sets:
+        raise ParameterError("uff58.records", 0, "needs at least one FRF")
+    with atomic_path(path) as tmp:
+        os.unlink(tmp)  # pyuff appends to a file it creates itself
+        uff = pyuff.UFF(str(tmp))
+        for s in sets:
+            uff.write_sets(s, mode="add")
+
+
+def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
+    """FRFs (datasets 58) of a UFF file, in file order; other datasets are ignored."""
+    if not os.path.isfile(path):
+        raise ParameterError("frf_file", str(path), "must be an existing UFF file")
+    uff = pyuff.UFF(str(path))
+    types = uff.get_set_types()
+    idx = [k for k, t in enumerate(types) if int(t) == 58]
+    if not idx:
+        raise ParameterError("frf_file", str(path), "holds no dataset 58 (FRF)")
+    inv = {v[0]: k for k, v in SPECIFIC_TYPES.items()}
+    out = []
+    for k in idx:
+        s = uff.read_sets(k)
+        data = np.asarray(s["data"])
+        if int(s.get("func_type", 4)) not in (0, 1, 4) or not np.iscomplexobj(data):
+            continue
+        spec = int(s.get("ordinate_spec_data_type", 8))
+        if spec not in inv:
+            raise ParameterError("frf_file.ordinate_spec_data_type", spec,
+                                 "must be 8 (displacement), 11 (velocity) or 12 (acceleration)")
+        rn, rd, fn, fd = (int(s.get(key, 0)) for key in ("rsp_node", "rsp_dir", "ref_node", "ref_dir"))
+        own = str(s.get("id1", "")).strip() == "brakesqueal FRF"
+        out.append(FrfRecord(np.asarray(s["x"], float), data.astype(complex), inv[spec],
+                             str(s["id2"]).strip() if own else f"node{rn}:{rd}",
+                             str(s["id3"]).strip() if own else f"node{fn}:{fd}", rn, rd, fn, fd))
+    return out
+
+
+def write_frf_csv(path: str | os.PathLike, frequency_hz, columns: dict, unit: str) -> None:
+    """CSV with ``frequency_Hz`` and per label the real and imaginary part [unit]."""
+    f = np.asarray(frequency_hz, float)
+    header = ["frequency_Hz"]
+    cols = [f]
+    for label, values in columns.items():
+        v = np.asarray(values, complex)
+        header += [f"{label} re [{unit}]", f"{label} im [{unit}]"]
+        cols += [v.real, v.imag]
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for row in np.column_stack(cols):
+            w.writerow([repr(float(x)) for x in row])
+
+
+_COL = re.compile(r"^(?P<label>.+) (?P<part>re|im|mag|phase) \[(?P<unit>[^\]]*)\]$")
+
+
+def read_frf_csv(path: str | os.PathLike) -> tuple[np.ndarray, dict, dict]:
+    """(frequencies [Hz], {label: complex values}, {label: unit}) of a CSV written by
+    :func:`write_frf_csv` or with ``<label> mag [unit]`` / ``<label> phase [deg]`` pairs."""
+    if not os.path.isfile(path):
+        raise ParameterError("frf_file", str(path), "must be an existing CSV file")
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows or rows[0][0].strip() != "frequency_Hz":
+        raise ParameterError("frf_file", str(path), "first column must be 'frequency_Hz'")
+    try:
+        data = np.array([[float(x) for x in r] for r in rows[1:] if r], float)
+    except ValueError as exc:
+        raise ParameterError("frf_file", str(path), f"holds a non-numeric value ({exc})") from None
+    parts: dict = {}
+    units: dict = {}
+    for k, name in enumerate(rows[0][1:], start=1):
+        m = _COL.match(name.strip())
+        if not m:
+            raise ParameterError("frf_file.column", name, "must be '<label> re|im|mag|phase [unit]'")
+        parts.setdefault(m["label"], {})[m["part"]] = data[:, k]
+        if m["part"] != "phase":
+            units[m["label"]] = m["unit"]
+    out = {}
+    for label, p in parts.items():
+        if {"re", "im"} <= set(p):
+            out[label] = p["re"] + 1j * p["im"]
+        elif {"mag", "phase"} <= set(p):
+            out[label] = p["mag"] * np.exp(1j * np.deg2rad(p["phase"]))
+        else:
+            raise ParameterError("frf_file.column", label, "needs re and im, or mag and phase columns")
+    return data[:, 0], out, units

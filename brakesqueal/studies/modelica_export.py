@@ -167,7 +167,7 @@ def _within(within: str) -> str:
     return f"within {within};\n" if within else "within ;\n"
 
 
-def _record_source(name: str, within: str, values: dict, source: str) -> str:
+def _record_source(within: str, values: dict, source: str) -> str:
     body = ",\n    ".join(f"{k} = {_literal(k, v)}" for k, v in values.items())
     return (f"{_within(within)}record Data \"Scenario {values['scenario']}: data of {source}\"\n"
             f"  extends BrakeSqueal.Records.PinOnDiscData(\n    {body});\n"
@@ -232,7 +232,7 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
                        f"export-modelica\"\n  annotation (Documentation(info = \"<html><p>"
                        f"{sc.description.replace(chr(34), chr(39))}</p></html>\"));\nend {pkg};\n"),
         "package.order": "Data\nNonlinear\nLinear\nFriction\nLinearFriction\nDrive\n",
-        "Data.mo": _record_source(pkg, full, record_fields(sc, s), source),
+        "Data.mo": _record_source(full, record_fields(sc, s), source),
         "Nonlinear.mo": _nonlinear_source(sc, s, full, full),
         "Linear.mo": _linear_source(sc, full, full),
         "Friction.mo": _friction_source(law, "Friction", full, f"Friction law of scenario {sc.name}"),

@@ -318,13 +318,20 @@ def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_
                    mass_bound: float, iterations: int) -> Ranked:
     """Continuous refinement of ``seed`` by COBYLA (scipy.optimize) over masses in
     [0, max_mass] per position with total <= mass_bound: a stable seed is made lighter while its
-    worst case stays <= ``stable_growth_rate``; an unstable one has its worst case minimised."""
+    worst case stays <= ``stable_growth_rate``; an unstable one has its worst case minimised.
+    The result is the best point COBYLA visited (COBYLA may end slightly infeasible), checked
+    with the refined worst case; the seed itself when no visited point improves on it."""
     grid = np.atleast_1d(np.asarray(grid, float))
     x0 = np.asarray(seed.masses, float)
     stable = seed.complete and seed.worst.growth_rate_per_s <= stable_growth_rate
+    seen: dict[tuple, float] = {}
 
     def worst(x):
-        return screen.worst_case(np.clip(x, 0.0, max_mass), grid).growth_rate_per_s
+        xc = np.clip(x, 0.0, max_mass)
+        key = tuple(xc)
+        if key not in seen:
+            seen[key] = screen.worst_case(xc, grid).growth_rate_per_s
+        return seen[key]
 
     cons = [{"type": "ineq", "fun": lambda x: x}, {"type": "ineq", "fun": lambda x: max_mass - x},
             {"type": "ineq", "fun": lambda x: mass_bound - np.sum(x)}]
@@ -335,17 +342,21 @@ def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_
         fun = worst
     res = optimize.minimize(fun, x0, method="COBYLA", constraints=cons,
                             options={"rhobeg": 0.2 * max_mass, "maxiter": int(iterations), "tol": 1e-4 * max_mass})
-    x = np.clip(res.x, 0.0, max_mass)
-    if np.sum(x) > mass_bound:
-        x *= mass_bound / np.sum(x)
-    wc = screen.worst_case(x, grid, refine=True)
-    dropped = np.where(x < 0.01 * max_mass, 0.0, x)  # leftovers below 1 % of max_mass: no mass there
-    if np.any(dropped != x):
-        wd = screen.worst_case(dropped, grid, refine=True)
-        if wd.growth_rate_per_s <= max(wc.growth_rate_per_s, stable_growth_rate if stable else -np.inf):
-            x, wc = dropped, wd
-    if stable and wc.growth_rate_per_s > stable_growth_rate:  # refinement left the stable set: keep the seed
-        return seed
-    return Ranked(tuple(float(v) for v in x), float(np.sum(x)), wc, True, "continuous",
-                  {"seed": list(seed.masses), "seed_source": seed.source, "cobyla_evaluations": int(res.nfev), "objective":
-                   "total mass with worst growth <= stable_growth_rate" if stable else "worst growth rate"})
+    worst(res.x)
+    pts = [(np.array(k), g) for k, g in seen.items() if sum(k) <= mass_bound * (1 + 1e-12)]
+    if stable:
+        pts = sorted(((x, g) for x, g in pts if g <= stable_growth_rate), key=lambda p: float(np.sum(p[0])))
+    else:
+        pts = sorted(pts, key=lambda p: p[1])
+    for x, _ in pts[:5]:
+        dropped = np.where(x < 0.01 * max_mass, 0.0, x)  # leftovers below 1 % of max_mass: no mass there
+        for cand in ((dropped, x) if np.any(dropped != x) else (x,)):
+            wc = screen.worst_case(cand, grid, refine=True)
+            better = wc.growth_rate_per_s <= stable_growth_rate if stable \
+                else wc.growth_rate_per_s < seed.worst.growth_rate_per_s
+            if better and (not stable or np.sum(cand) < seed.total_mass):
+                return Ranked(tuple(float(v) for v in cand), float(np.sum(cand)), wc, True, "continuous",
+                              {"seed": list(seed.masses), "seed_source": seed.source,
+                               "cobyla_evaluations": int(res.nfev), "objective": "total mass with worst growth "
+                               "<= stable_growth_rate" if stable else "worst growth rate"})
+    return seed

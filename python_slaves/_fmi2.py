@@ -77,7 +77,7 @@ class Fmi2Slave(_PythonFmuSlave):
         self._build_error = ""
         self._parameter_vrs = None
         self._parameters_touched = True
-        self._choices: dict[str, tuple[int, int]] = {}  # choice variable -> (min, max) code
+        self._choices: dict[str, tuple[str, int, int]] = {}  # choice variable -> (kind, min, max code)
         self._rates: dict[str, np.ndarray] = {}  # first-order-hold rates of interpolated inputs
         self._rate_of: dict[int, tuple[np.ndarray, int]] = {}  # input value reference -> (rates, index)
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
@@ -136,7 +136,7 @@ class Fmi2Slave(_PythonFmuSlave):
         labels = CHOICES[kind]
         setattr(self, name, default)
         self._scalar_names.append(name)
-        self._choices[name] = (1, len(labels))
+        self._choices[name] = (kind, 1, len(labels))
 
         def get(n=name):
             value = getattr(self, n)
@@ -276,11 +276,20 @@ class Fmi2Slave(_PythonFmuSlave):
             self._built_for = key
             self.unit = None
             try:
+                self._check_choices()
                 self.unit = self._build()
                 self._build_error = ""
             except ValueError as exc:  # ParameterError: names variable, value and range
                 self._build_error = f"{self.instance_name}: {exc}"
         return self._build_error
+
+    def _check_choices(self) -> None:
+        """A choice parameter set to a code outside 1..n is refused with the valid codes."""
+        from brakesqueal.cosim.metadata import choice_text
+        for name, (kind, _lo, _hi) in self._choices.items():
+            value = getattr(self, name)
+            if not isinstance(value, str):
+                raise ParameterError(name, value, f"must be one of {choice_text(kind)}")
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._time = start_time
@@ -393,7 +402,7 @@ class Fmi2Slave(_PythonFmuSlave):
         from pythonfmu import DefaultExperiment
 
         from brakesqueal.cosim import metadata
-        start, stop, step = metadata.EXPERIMENTS[self.modelName]
+        start, stop, step = metadata.experiment_of(self.modelName)
         self.default_experiment = DefaultExperiment(start_time=start, stop_time=stop, step_size=step)
         root = super().to_xml(model_options or {})
         structure = root.find("ModelStructure")
@@ -408,7 +417,8 @@ class Fmi2Slave(_PythonFmuSlave):
             init = SubElement(structure, "InitialUnknowns")
             for v in outputs:
                 SubElement(init, "Unknown", self._unknown(index, v.name))
-        return metadata.decorate(root, {**self.parameter_bounds(), **self._choices}, bool(self._rates))
+        codes = {name: (lo, hi) for name, (_kind, lo, hi) in self._choices.items()}
+        return metadata.decorate(root, {**self.parameter_bounds(), **codes}, bool(self._rates))
 
     # bounds from the components' validation ----------------------------------------------
     def _trace_builds(self) -> list:

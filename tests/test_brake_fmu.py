@@ -67,7 +67,7 @@ def test_standard_checkers_are_clean(built, ident):
 @pytest.mark.conformance
 @pytest.mark.parametrize("ident, values, text", [
     ("PinOnDiscBrake", {"disc.thickness": -1.0}, "disc.thickness = -1.0 is invalid"),
-    ("PinOnDiscBrake", {"contact.friction_law": "glue"}, "contact.friction_law = 'glue' is invalid"),
+    ("PinOnDiscBrake", {"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
     ("PinOnDiscBrake", {"disc.mistuning_mass[3]": -0.1}, "disc.mistuning_mass[3] = -0.1 is invalid"),
     ("PinOnDiscBrake", {"sample_interval": 0.0}, "sample_interval = 0.0 is invalid"),
     ("BrakeVehicle", {"mass": -1.0}, "x: mass = -1.0 is invalid"),

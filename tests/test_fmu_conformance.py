@@ -28,7 +28,7 @@ import pytest
 import fmpy
 from fmpy.validation import validate_fmu
 
-from brakesqueal.cosim.build import ALL_SLAVES, FMU_SLAVES, build_fmus
+from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
 from brakesqueal.cosim.system import pin_on_disc_system
 
 STEP_NS = 1000  # 1 us communication step, in libcosim's integer nanoseconds
@@ -137,20 +137,21 @@ def test_every_real_has_a_declared_unit(built, ident):
         assert float(rpm.get("factor")) == pytest.approx(60.0 / (2.0 * math.pi), rel=1e-15)
 
 
-# parameters whose physics bounds them (components' validation: > 0, >= 0, ranges)
+# parameters whose physics bounds them (components' validation: > 0, >= 0, ranges); the
+# LDV's scan_frequency is signed for a circular scan (> 0 only for a line scan): no bound
 BOUNDED = {"BrakeDisc": ("thickness", "outer_radius", "inner_radius", "youngs_modulus", "density",
                          "poisson_ratio", "damping_ratio", "contact_radius"),
            "BrakePin": ("length", "width", "depth", "youngs_modulus", "density", "carriage_mass", "inclination_deg"),
            "FrictionInterface": ("radius", "normal_stiffness_per_length", "normal_damping_per_length",
                                  "inclination_deg", "min_reference_speed", "friction.thesis.eta"),
-           "RigDrive": ("speed_rpm", "static_load"), "LaserVibrometer": ("radius", "scan_frequency", "noise_std"),
+           "RigDrive": ("speed_rpm", "static_load"), "LaserVibrometer": ("radius", "line_start_radius", "noise_std"),
            "PinOnDiscBrake": ("disc.thickness", "pin.length", "contact.normal_stiffness_per_length", "max_step",
                               "sample_interval", "hold_speed"),
            "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio")}
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+@pytest.mark.parametrize("ident", sorted(BOUNDED))
 def test_bounded_parameters_carry_min_max(built, ident):
     """min / max on the parameters the components validate (expected: the component checks,
     e.g. disc thickness > 0, Poisson's ratio in (-1, 0.5), inclination in [-89, 89] deg);
@@ -179,7 +180,7 @@ def _below_min(v):
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+@pytest.mark.parametrize("ident", sorted(BOUNDED))
 def test_a_value_below_min_is_refused_before_running(built, ident):
     """Through the tool (fmpy.simulate_fmu): the first bounded parameter of BOUNDED set just
     below its min (for '> 0': 0.0) makes the FMU refuse at initialization (fmi2Error with

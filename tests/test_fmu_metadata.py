@@ -62,8 +62,9 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     """For every Real parameter with min / max: its own slave (a fresh instance, all else at
     the start values) refuses the next double outside the bound, naming the variable, and
     at the bound itself gives no range error (cross-checks such as 'the contact line lies
-    on the disc' are not min / max and may still refuse). PinOnDiscBrake is left out here (each accepted value rebuilds the
-    whole system, ~1 s); its bounds come from the same component checks."""
+    on the disc' are not min / max and may still refuse). PinOnDiscBrake is left out here
+    (each accepted value rebuilds the whole system, ~1 s); its bounds come from the same
+    component checks."""
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}
@@ -112,7 +113,8 @@ def test_friction_parameters_are_structured(fmus):
                 assert (v.type, v.causality, v.variability, v.unit) == ("Real", "parameter", "tunable", "1")
                 assert float(v.start) == float(value)
         law = by_name[f"{prefix}friction_law"]
-        assert int(law.start) == metadata.choice_code("FrictionLaw", "thesis") == list(FRICTION_LAWS).index("thesis") + 1
+        code = metadata.choice_code("FrictionLaw", "thesis")
+        assert int(law.start) == code == list(FRICTION_LAWS).index("thesis") + 1
         assert metadata.choice_text("FrictionLaw") in law.description
 
 
@@ -126,7 +128,7 @@ def test_default_experiment_and_documentation(fmus, ident):
         root = ET.fromstring(zf.read("modelDescription.xml"))
         page = zf.read("documentation/index.html").decode()
     de = root.find("DefaultExperiment")
-    assert tuple(float(de.get(k)) for k in ("startTime", "stopTime", "stepSize")) == metadata.EXPERIMENTS[ident]
+    assert tuple(float(de.get(k)) for k in ("startTime", "stopTime", "stepSize")) == metadata.experiment_of(ident)
     for sv in root.find("ModelVariables"):
         assert f"<td>{sv.get('name')}</td>" in page
     for text in ("Host requirements", "numpy", "Licence", "MIT", "What it models"):

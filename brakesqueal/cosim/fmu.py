@@ -7,6 +7,7 @@ through fmpy's status-checking wrappers and is counted per instance.
 from __future__ import annotations
 
 import ctypes
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -21,6 +22,17 @@ from fmpy.fmi1 import FMICallException
 from ..errors import NumericalError, ParameterError
 
 __all__ = ["FmuInstance", "Port", "DerivativePort"]
+
+
+def _integer(variable, value, name: str) -> int:
+    """An Integer value; for a choice parameter (documented codes 'k = label' in its
+    description, brakesqueal.cosim.metadata.CHOICES) a label gives its code."""
+    if not isinstance(value, str):
+        return int(value)
+    codes = {label: int(k) for k, label in re.findall(r"(\d+) = (\w+)", variable.description or "")}
+    if value not in codes:
+        raise ParameterError(name, value, "must be one of " + (", ".join(repr(k) for k in codes) or "an integer"))
+    return codes[value]
 
 
 class Port:
@@ -121,7 +133,7 @@ class FmuInstance:
             if v.type == "Real":
                 self.fmu.setReal(vr, [float(value)])
             elif v.type == "Integer":
-                self.fmu.setInteger(vr, [int(value)])
+                self.fmu.setInteger(vr, [_integer(v, value, f"{self.name}.{name}")])
             elif v.type == "Boolean":
                 self.fmu.setBoolean(vr, [bool(value)])
             else:

@@ -35,7 +35,8 @@ from ..components.contact import CONTACT_LOCATIONS
 from ..components.friction import FRICTION_LAWS
 
 __all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "Check", "unit_of", "trace_checks",
-           "bounds_from_checks", "union_of_builds", "decorate", "EXPERIMENTS", "DOCUMENTATION", "finish_fmu", "documentation_html"]
+           "bounds_from_checks", "union_of_builds", "decorate", "EXPERIMENTS", "experiment_of", "DOCUMENTATION",
+           "finish_fmu", "documentation_html"]
 
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 # unit as written in the descriptions -> (FMI unit name: the same text, except "-" -> "1"; SI
@@ -269,6 +270,12 @@ EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "
                "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE}
 
 
+def experiment_of(ident: str) -> tuple:
+    """(start, stop, step) of an FMU's DefaultExperiment; an FMU not listed in EXPERIMENTS
+    gets the rig components' (a plain fixed-step master's safe step)."""
+    return EXPERIMENTS.get(ident, _RIG)
+
+
 # documentation/index.html of each FMU: what it models (thesis equations) and its coupling
 DOCUMENTATION = {
     "BrakeDisc": "The rotating, optionally mass-mistuned modal disc: Kirchhoff annular plate modes from the "
@@ -302,8 +309,8 @@ DOCUMENTATION = {
                     "for PinOnDiscBrake). Not a thesis model: the thesis motivates squeal towards the end "
                     "of a stop (Ch. 1, Sec. 2.1).",
 }
-_HOST = ("Runs in the Python 3 runtime of the host process (pythonfmu 0.7.0, needsExecutionTool = true), "
-         "built with Python {python}: needs numpy and scipy; a modal_file (UFF) needs pyuff. The bundled "
+_HOST = ("Runs in the Python runtime of the host process (pythonfmu 0.7.0, needsExecutionTool = true): "
+         "Python >= 3.11 (built with {python}) with numpy and scipy; a modal_file (UFF) needs pyuff. The bundled "
          "brakesqueal package is in resources/. Binaries: linux64 (with brakesqueal's FMI wrapper: invalid "
          "parameters give fmi2Error at fmi2ExitInitializationMode) and pythonfmu's own win64 binary.")
 _LICENCE = "MIT licence (brakesqueal). Models after the PhD thesis 'Development of validated models for brake " \
@@ -328,7 +335,7 @@ def documentation_html(root: ET.Element, ident: str) -> str:
                                                "min", "max", "start", "description"))
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{esc(ident)}</title></head><body>\n"
             f"<h1>{esc(ident)}</h1>\n<p>{esc(root.get('description', ''))}</p>\n"
-            f"<h2>What it models</h2>\n<p>{esc(DOCUMENTATION[ident])}</p>\n"
+            f"<h2>What it models</h2>\n<p>{esc(DOCUMENTATION.get(ident, root.get('description', '')))}</p>\n"
             f"<h2>Co-simulation</h2>\n<p>Default experiment: {esc(exp)} s. canInterpolateInputs = "
             f"{esc(cs.get('canInterpolateInputs', 'false'))}, canGetAndSetFMUstate = "
             f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
@@ -347,12 +354,17 @@ def finish_fmu(fmu_path: str | os.PathLike, ident: str) -> Path:
     with zipfile.ZipFile(path) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
         members = [(info, zf.read(info)) for info in zf.infolist() if not info.filename.startswith("documentation/")]
-    fd, tmp = tempfile.mkstemp(suffix=".fmu", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as out:
-        for info, data in members:
-            out.writestr(info, data)
-        out.writestr(zipfile.ZipInfo("documentation/index.html", date_time=members[0][0].date_time),
-                     documentation_html(root, ident), compress_type=zipfile.ZIP_DEFLATED)
-    os.replace(tmp, path)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as out:
+            for info, data in members:
+                out.writestr(info, data)
+            out.writestr(zipfile.ZipInfo("documentation/index.html", date_time=members[0][0].date_time),
+                         documentation_html(root, ident), compress_type=zipfile.ZIP_DEFLATED)
+        os.chmod(tmp, path.stat().st_mode & 0o777)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path

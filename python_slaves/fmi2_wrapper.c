@@ -270,6 +270,7 @@ static void parse_record(const char *path)
 
 /* ---- the Python runtime of a host without Python --------------------------------------- */
 static void *main_thread = NULL;
+static int embedded = 0; /* this library started the interpreter */
 static void (*restore_thread)(void *) = NULL;
 static int (*finalize)(void) = NULL;
 
@@ -360,6 +361,7 @@ static int python_ready(void)
         free(code);
     }
     main_thread = save_thread(); /* release the GIL: pythonfmu takes it per call (PyGILState_Ensure) */
+    embedded = 1;
     RESOLVE(restore_thread, "PyEval_RestoreThread")
     RESOLVE(finalize, "Py_FinalizeEx")
     if (restore_thread && finalize)
@@ -394,9 +396,11 @@ static void load_inner(void)
     }
     if (!python_ready())
         return;
-    /* stay loaded once loaded (hosts such as fmpy dlclose the FMU after every instance):
-       reloading pythonfmu's binary and this record at every instantiation only costs memory */
-    dlopen(self, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+    /* in a host without Python, stay loaded: the interpreter started here is finalized at
+       exit by finalize_python (a Python host finalizes its own interpreter first and then
+       unloads us; pythonfmu's finalizers must not run after that, so no pinning there) */
+    if (embedded)
+        dlopen(self, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
     if (n > 3 && strcmp(self + n - 3, ".so") == 0)
         n -= 3;
     memcpy(path, self, n);
@@ -680,14 +684,13 @@ static State *new_state(Instance *w, fmi2FMUstate inner_state)
 
 static void free_states_of(Instance *w, int call_inner)
 {
-    State *p, *next, *keep = NULL;
-    pthread_mutex_lock(&states_lock);
+    State *p, *next, *keep = NULL, *mine = NULL;
+    pthread_mutex_lock(&states_lock); /* unlinked under the lock, released outside it */
     for (p = states; p; p = next) {
         next = p->next;
         if (p->owner == w) {
-            if (call_inner && inner.fmi2FreeFMUstate)
-                inner.fmi2FreeFMUstate(w->inner, &p->inner);
-            free(p);
+            p->next = mine;
+            mine = p;
         } else {
             p->next = keep;
             keep = p;
@@ -695,6 +698,12 @@ static void free_states_of(Instance *w, int call_inner)
     }
     states = keep;
     pthread_mutex_unlock(&states_lock);
+    for (p = mine; p; p = next) {
+        next = p->next;
+        if (call_inner && inner.fmi2FreeFMUstate)
+            inner.fmi2FreeFMUstate(w->inner, &p->inner);
+        free(p);
+    }
 }
 
 void fmi2FreeInstance(fmi2Component c)

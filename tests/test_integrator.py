@@ -94,8 +94,8 @@ def _cycles(fmu: Path, n: int) -> tuple[int, float]:
 def test_instantiate_free_cycles_do_not_grow_sys_path(fmus):
     """Documented interface: 100 instantiate / initialize / step / state / free cycles leave
     sys.path as it was (pythonfmu 0.7.0 alone adds one entry per instance) and RSS grows by
-    less than 8 kB per cycle over so few cycles (14 kB before the wrapper kept its libraries
-    loaded; the 1000-cycle test below bounds it at 3 kB)."""
+    less than 8 kB per cycle over so few cycles (about 14 kB before this wrapper; the
+    1000-cycle test below bounds it at 3 kB)."""
     growth, per_cycle = _cycles(fmus["RigDrive"], 100)
     assert growth == 0
     assert per_cycle < 8e3
@@ -105,7 +105,7 @@ def test_instantiate_free_cycles_do_not_grow_sys_path(fmus):
 @pytest.mark.validation
 def test_thousand_cycles_without_growth(fmus):
     """As above, over 1000 cycles (issue 16): sys.path unchanged, RSS < 3 kB per cycle
-    (measured 2.1 kB: what remains leaks in pythonfmu 0.7.0's class finder and fmpy)."""
+    (measured 1.8 kB: what remains leaks in pythonfmu 0.7.0 and fmpy per load)."""
     growth, per_cycle = _cycles(fmus["RigDrive"], 1000)
     assert growth == 0 and per_cycle < 3e3
 
@@ -166,7 +166,8 @@ def test_two_builds_in_one_process(fmus, tmp_path):
 @pytest.mark.validation
 def test_fresh_venv_with_fmpy_numpy_scipy_runs_every_fmu(fmus, tmp_path):
     """Documented host requirements: a virtual environment with only fmpy, numpy and scipy
-    (no brakesqueal, no pythonfmu) simulates every FMU with its defaults: finite outputs."""
+    (no brakesqueal, no pythonfmu) simulates every FMU with its defaults: finite outputs; a
+    modal_file there is refused naming the optional package pyuff (fmi2Error, not fatal)."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = str(venv / "bin" / "python")
@@ -180,6 +181,18 @@ def test_fresh_venv_with_fmpy_numpy_scipy_runs_every_fmu(fmus, tmp_path):
     """
     out = _python(code, timeout=900, python=py)
     assert out.count("ok") == len(ALL_SLAVES)
+    (tmp_path / "modes.uff").write_text("    -1\n")  # pyuff is not installed: refused by name
+    code = f"""
+        import fmpy
+        messages = []
+        try:
+            fmpy.simulate_fmu({str(fmus["BrakeDisc"])!r}, stop_time=1e-4, start_values={{"modal_file": {str(tmp_path / "modes.uff")!r}}},
+                              logger=lambda *a: messages.append(a[-1]))
+        except Exception:
+            pass
+        print(any(b"modal_file" in m and b"needs the Python package pyuff" in m for m in messages))
+    """
+    assert _python(code, python=py).split()[-1] == "True"
 
 
 @pytest.mark.slow
@@ -189,3 +202,33 @@ def test_builds_are_reproducible(tmp_path):
     a, b = build_fmus(tmp_path / "a", force=True), build_fmus(tmp_path / "b", force=True)
     for k in ALL_SLAVES:
         assert a[k].read_bytes() == b[k].read_bytes(), k
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_installed_package_builds_its_fmus(tmp_path):
+    """Documented interface (README "FMUs in other hosts"): installed the ordinary way
+    (``pip install .``, not editable, into a fresh venv) the package builds its seven FMUs,
+    into the user cache folder, nothing into the working directory; a built FMU simulates."""
+    from brakesqueal.cosim.build import checkout_root
+    root = checkout_root() or pytest.skip("not a checkout")
+    src = tmp_path / "src"
+    shutil.copytree(root, src, ignore=shutil.ignore_patterns(".venv", ".git", "out", "fmus", "build", "docs",
+                                                             "*.egg-info", "__pycache__", ".pytest_cache"))
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = str(venv / "bin" / "python")
+    subprocess.run([py, "-m", "pip", "install", "-q", str(src)], check=True, timeout=1800)
+    work, cache = tmp_path / "work", tmp_path / "cache"
+    work.mkdir()
+    env = {**os.environ, "BRAKESQUEAL_CACHE_DIR": str(cache), "OPENBLAS_NUM_THREADS": "1"}
+    env.pop("BRAKESQUEAL_FMU_DIR", None)
+    res = subprocess.run([str(venv / "bin" / "brakesqueal"), "build-fmus"], cwd=work, env=env,
+                         capture_output=True, text=True, timeout=1800)
+    assert res.returncode == 0, res.stderr[-3000:]
+    built = sorted(cache.glob("fmus/brakesqueal-*/*.fmu"))
+    assert sorted(p.stem for p in built) == sorted(ALL_SLAVES)
+    assert list(work.iterdir()) == []
+    out = _python(f"import fmpy; print(fmpy.simulate_fmu({str(built[0])!r}, stop_time=1e-4)['time'][-1])",
+                  python=py)
+    assert math.isclose(float(out), 1e-4)

@@ -28,7 +28,11 @@ import os
 import re
 
 import numpy as np
-import pyuff
+
+try:
+    import pyuff
+except ImportError:  # optional on an FMU host: only a modal_file needs it
+    pyuff = None
 
 from .._io import atomic_path
 from ..errors import ParameterError
@@ -94,6 +98,8 @@ def write_uff(path: str | os.PathLike, data: ModalData) -> None:
 def _read(path: str) -> list[dict]:
     if not os.path.isfile(path):
         raise ParameterError("read_uff.path", path, "no such file")
+    if pyuff is None:
+        raise ParameterError("modal_file", path, "needs the Python package pyuff on this host (pip install pyuff)")
     try:
         sets = pyuff.UFF(path).read_sets()
     except Exception as exc:  # pyuff raises bare Exception on malformed data

@@ -106,8 +106,10 @@ def main(argv=None) -> int:
     record["reference"] = {**rm, "wall_time_s": ref_wall, "rhs_calls": ref.nfev,
                            "cea_growth_per_s": float(cea.real), "cea_frequency_hz": float(abs(cea.imag) / 2 / np.pi),
                            "growth_vs_cea_pct": _pct(rm["growth_per_s"], float(cea.real))}
-    print(f"monolithic: {rm['frequency_hz']:.2f} Hz, growth {rm['growth_per_s']:.2f} 1/s "
-          f"(CEA {cea.real:.2f}), amplitude {rm['amplitude']:.5f} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
+    def fmt(x, spec):  # a short run has no growth rate or limit cycle
+        return "n/a" if x is None else format(x, spec)
+    print(f"monolithic: {fmt(rm['frequency_hz'], '.2f')} Hz, growth {fmt(rm['growth_per_s'], '.2f')} 1/s "
+          f"(CEA {cea.real:.2f}), amplitude {fmt(rm['amplitude'], '.5f')} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
     grid = dict(QUICK if args.quick else GRID)
     if not args.no_libcosim:
         grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
@@ -262,7 +264,7 @@ def _plot(record: dict, path: Path) -> None:
         ax.legend(fontsize=7)
     ref = record["reference"]
     fig.suptitle(f"Co-simulation of the Fig. 5.5 squeal case through five FMUs, {record['stop_time_s']:g} s from "
-                 f"the sliding equilibrium (monolithic {ref['frequency_hz']:.2f} Hz, {ref['amplitude']:.5f} m/s; "
+                 f"the sliding equilibrium (monolithic {ref['frequency_hz'] or 0:.2f} Hz, {ref['amplitude'] or 0:.5f} m/s; "
                  f"CEA {ref['cea_growth_per_s']:.2f} 1/s)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

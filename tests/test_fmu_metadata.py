@@ -57,7 +57,9 @@ SLAVES = {"BrakeDisc": ("disc_fmu", "BrakeDisc"), "BrakePin": ("pin_fmu", "Brake
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident", sorted(SLAVES))
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the plate / beam at extreme trial values
+@pytest.mark.parametrize("ident", [pytest.param(k, marks=pytest.mark.slow) if k in ("BrakeDisc", "BrakePin") else k
+                                   for k in sorted(SLAVES)])  # disc / pin: every trial rebuilds the modes, 15-30 s
 def test_bounds_are_where_the_validation_refuses(fmus, ident):
     """For every Real parameter with min / max: its own slave (a fresh instance, all else at
     the start values) refuses the next double outside the bound, naming the variable, and

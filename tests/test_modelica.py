@@ -279,3 +279,23 @@ def test_shipped_examples_are_the_export_of_their_scenarios(name, tmp_path):
     shipped = mo.LIBRARY / "BrakeSqueal" / "Examples" / ex.name
     for f in ex.files:
         assert f.read_text() == (shipped / f.name).read_text(), f.name
+
+
+def test_mistuned_build_up_matches_python(tmp_path):
+    """The small scenario with one 40 g mass at the rim opposite the pin (Sec. 5.4.2) at
+    60 rev/min: the inertia forces of the moving mass (L, P, S of eqs. C.5-C.7) against
+    PinOnDisc.rhs with the mass matrix M(t); first 1 ms, 1e-5 of the peaks. The speed differs
+    from the drive's default, so a drive the example failed to pass on shows (it did: a class
+    named like the rig's replaceable Drive was not taken)."""
+    text = mo.SMALL_SCENARIO.format(disc_extra="[[disc.mistuning]]\nmass = 0.04\nradius = 0.15\nangle_deg = 180.0\n")
+    text = text.replace('name = "small_tuned"', 'name = "small_mistuned"') + "[drive]\nspeed_rpm = 60.0\n"
+    f = tmp_path / "m.toml"
+    f.write_text(text)
+    assert main(["export-modelica", str(f), "--out", str(tmp_path / "out")]) == 0
+    s = load_scenario(f).build_system()
+    out = tmp_path / "out"
+    r, cpu = mo.simulate(out / "SmallMistuned" / "Nonlinear.mo", "SmallMistuned.Nonlinear", 1e-3, 1e-5, roots=[out])
+    print(f"rumoca {cpu:.1f} s CPU")
+    assert np.allclose(np.asarray(r["drive.speed"]), s.drive.speed(0.0), rtol=1e-15)
+    x0 = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
+    _compare(r, mo.python_nonlinear(s, x0, np.asarray(r.time)), slice(None), 1e-5)

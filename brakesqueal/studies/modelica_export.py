@@ -1,7 +1,7 @@
 """Scenario -> Modelica: a parameter record and example models extending the BrakeSqueal library.
 
 ``brakesqueal export-modelica FILE --out DIR`` writes the package ``DIR/<Name>/`` with
-``Friction``, ``LinearFriction``, ``Drive`` (classes carrying the scenario's friction law, the
+``Friction``, ``LinearFriction``, ``RigDrive`` (classes carrying the scenario's friction law, the
 linear model's constant friction and the drive), ``Data`` (a :class:`BrakeSqueal.Records.PinOnDiscData` record: the modal data of disc and pin
 at the contact nodes, contact, load, drive, vibrometer), ``Nonlinear`` (eq. 5.3 with the
 scenario's friction law, contact and drive; started as the scenario says) and ``Linear``
@@ -159,8 +159,8 @@ def _drive_source(sc: Scenario, within: str) -> str:
         base = f"SpeedProfile(times = {_vector(t)}, speeds_rpm = {_vector(w)})"
     else:
         base = f"ConstantSpeed(speed_rpm = {_num(float(sc.drive.speed_rpm))})"
-    return (f"{_within(within)}model Drive \"Rig drive of scenario {sc.name}\"\n"
-            f"  extends BrakeSqueal.Sources.{base};\nend Drive;\n")
+    return (f"{_within(within)}model RigDrive \"Rig drive of scenario {sc.name}\"\n"
+            f"  extends BrakeSqueal.Sources.{base};\nend RigDrive;\n")
 
 
 def _within(within: str) -> str:
@@ -194,7 +194,7 @@ def _nonlinear_source(sc: Scenario, s: PinOnDisc, pkg: str, within: str) -> str:
     return (f"{_within(within)}model Nonlinear \"Nonlinear pin-on-disc model (eq. 5.3) of scenario {sc.name}\"\n"
             f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
             f"    nodes = {sc.contact.nodes},\n    {_start_values(sc, s)},\n"
-            f"    redeclare model FrictionLaw = {pkg}.Friction,\n    redeclare model Drive = {pkg}.Drive);\n"
+            f"    redeclare model FrictionLaw = {pkg}.Friction,\n    redeclare model Drive = {pkg}.RigDrive);\n"
             f"  annotation (experiment(StartTime = 0, StopTime = {_num(sim.stop_time)}, "
             f"Interval = {_num(1.0 / sim.sample_rate)}, Tolerance = 1e-08));\nend Nonlinear;\n")
 
@@ -207,7 +207,7 @@ def _linear_source(sc: Scenario, pkg: str, within: str) -> str:
             f"    nodes = {sc.contact.nodes},\n    initial_state = BrakeSqueal.Types.InitialState.given,\n"
             f"    pin_dq_start = impulse*pin_tangential_row,\n    load(static_load = 0),\n"
             f"    contact(unilateral = false),\n    redeclare model FrictionLaw = {pkg}.LinearFriction,\n"
-            f"    redeclare model Drive = {pkg}.Drive);\n"
+            f"    redeclare model Drive = {pkg}.RigDrive);\n"
             f"  parameter BrakeSqueal.Units.SI.Impulse impulse = {_num(IMPULSE)} "
             f"\"Force impulse on the pin tip in the sliding direction (contact centre) at t = 0\";\n"
             f"  annotation (experiment(StartTime = 0, StopTime = 0.01, Interval = 1e-05, Tolerance = 1e-08));\n"
@@ -216,7 +216,8 @@ def _linear_source(sc: Scenario, pkg: str, within: str) -> str:
 
 def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str = "") -> ModelicaExport:
     """Write the package ``<out_dir>/<name>/`` (package.mo, package.order, Data.mo,
-    Nonlinear.mo, Linear.mo, Friction.mo, LinearFriction.mo, Drive.mo) for scenario ``sc``; ``within``: the enclosing package
+    Nonlinear.mo, Linear.mo, Friction.mo, LinearFriction.mo, RigDrive.mo) for scenario ``sc``;
+    ``within``: the enclosing package
     ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples)."""
     pkg = name or modelica_name(sc.name)
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", pkg):
@@ -231,14 +232,15 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
         "package.mo": (f"{_within(within)}package {pkg} \"Scenario {sc.name}, exported by brakesqueal "
                        f"export-modelica\"\n  annotation (Documentation(info = \"<html><p>"
                        f"{sc.description.replace(chr(34), chr(39))}</p></html>\"));\nend {pkg};\n"),
-        "package.order": "Data\nNonlinear\nLinear\nFriction\nLinearFriction\nDrive\n",
+        "package.order": "Data\nNonlinear\nLinear\nFriction\nLinearFriction\nRigDrive\n",
         "Data.mo": _record_source(full, record_fields(sc, s), source),
         "Nonlinear.mo": _nonlinear_source(sc, s, full, full),
         "Linear.mo": _linear_source(sc, full, full),
         "Friction.mo": _friction_source(law, "Friction", full, f"Friction law of scenario {sc.name}"),
         "LinearFriction.mo": _friction_source(ConstantFriction(float(law.mu(np.array(1.0)))), "LinearFriction",
                                               full, "Constant friction mu(V = 1) of the linear model"),
-        "Drive.mo": _drive_source(sc, full),
+        # not "Drive": under rumoca 0.10.2 a class of the rig's replaceable name is not taken
+        "RigDrive.mo": _drive_source(sc, full),
     }
     files = []
     for fname, text in texts.items():

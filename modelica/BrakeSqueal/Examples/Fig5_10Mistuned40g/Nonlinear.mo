@@ -23,6 +23,6 @@ model Nonlinear "Nonlinear pin-on-disc model (eq. 5.3) of scenario fig5_10_mistu
       0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
       0.0},
     redeclare model FrictionLaw = BrakeSqueal.Examples.Fig5_10Mistuned40g.Friction,
-    redeclare model Drive = BrakeSqueal.Examples.Fig5_10Mistuned40g.Drive);
+    redeclare model Drive = BrakeSqueal.Examples.Fig5_10Mistuned40g.RigDrive);
   annotation (experiment(StartTime = 0, StopTime = 2.6, Interval = 5e-05, Tolerance = 1e-08));
 end Nonlinear;

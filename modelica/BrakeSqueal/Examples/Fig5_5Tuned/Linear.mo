@@ -8,7 +8,7 @@ model Linear "Linear model of scenario fig5_5_tuned: eq. (4.18) with mu = mu(V =
     load(static_load = 0),
     contact(unilateral = false),
     redeclare model FrictionLaw = BrakeSqueal.Examples.Fig5_5Tuned.LinearFriction,
-    redeclare model Drive = BrakeSqueal.Examples.Fig5_5Tuned.Drive);
+    redeclare model Drive = BrakeSqueal.Examples.Fig5_5Tuned.RigDrive);
   parameter BrakeSqueal.Units.SI.Impulse impulse = 0.001 "Force impulse on the pin tip in the sliding direction (contact centre) at t = 0";
   annotation (experiment(StartTime = 0, StopTime = 0.01, Interval = 1e-05, Tolerance = 1e-08));
 end Linear;

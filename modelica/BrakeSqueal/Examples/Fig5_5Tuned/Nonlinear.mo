@@ -23,6 +23,6 @@ model Nonlinear "Nonlinear pin-on-disc model (eq. 5.3) of scenario fig5_5_tuned"
       0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
       0.0},
     redeclare model FrictionLaw = BrakeSqueal.Examples.Fig5_5Tuned.Friction,
-    redeclare model Drive = BrakeSqueal.Examples.Fig5_5Tuned.Drive);
+    redeclare model Drive = BrakeSqueal.Examples.Fig5_5Tuned.RigDrive);
   annotation (experiment(StartTime = 0, StopTime = 0.3, Interval = 1e-05, Tolerance = 1e-08));
 end Nonlinear;

@@ -89,3 +89,16 @@ def test_updating_refuses_unknown_parameters(model):
     """Expected: the documented interface: an unknown parameter is refused by name."""
     with pytest.raises(ParameterError, match="updating.parameters"):
         update(model, [TargetMode(1200.0, None, "(2,0)c")], {"disc.poisson": 0.3})
+
+
+@pytest.mark.validation
+def test_updating_section_is_strict(tmp_path, capsys):
+    """Expected: the documented interface (scenarios/README.md, [updating]): unknown keys,
+    kinds and start parameters are refused by name with exit status 2."""
+    from brakesqueal.cli import main
+    for text, key in (("[updating]\nbogus = 1\n", "updating.bogus"), ("[updating]\nkind = 'modes'\n", "updating.kind"),
+                      ("[updating]\nstiffness_start = { kx = 1.0 }\n", "updating.stiffness_start.kx")):
+        p = tmp_path / "u.toml"
+        p.write_text(text)
+        assert main(["update", str(p), "--out", str(tmp_path / "o")]) == 2
+        assert key in capsys.readouterr().err

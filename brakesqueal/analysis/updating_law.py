@@ -24,9 +24,11 @@ __all__ = ["STIFFNESS_START", "DAMPING_START", "law_values", "identify_contact_l
 
 STIFFNESS_START = {"disc.family_n2": 1.3, "disc.family_n3": 1.05, "kn0": 2.9e9, "pn": 0.1, "kt0": 0.5e9, "pt": 0.1}
 DAMPING_START = {"cn0": 19e3, "qn": 0.1, "ct0": 2e3, "qt": 0.3}
-_BOUNDS = {"disc.family_n2": (0.5, 3.0), "disc.family_n3": (0.5, 3.0), "kn0": (1e7, 1e12), "pn": (1e-4, 2.0),
-           "kt0": (1e6, 1e12), "pt": (1e-4, 2.0), "cn0": (1.0, 1e7), "qn": (1e-4, 3.0), "ct0": (1.0, 1e7),
-           "qt": (1e-4, 3.0)}
+#: exponents in (0, 1]: stiffness grows with the load, at most in proportion (exponential
+#: asperity heights, Greenwood-Williamson); the damping likewise
+_BOUNDS = {"disc.family_n2": (0.5, 3.0), "disc.family_n3": (0.5, 3.0), "kn0": (1e7, 1e12), "pn": (1e-4, 1.0),
+           "kt0": (1e6, 1e12), "pt": (1e-4, 1.0), "cn0": (1.0, 1e7), "qn": (1e-4, 1.0), "ct0": (1.0, 1e7),
+           "qt": (1e-4, 1.0)}
 
 
 def law_values(values: dict, load: float, reference_load: float) -> dict:

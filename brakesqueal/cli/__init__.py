@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import BrakeSquealError
-from ..studies.frf_study import cmd_frf
+from ..studies.frf_study import cmd_frf, cmd_update
 from ..studies.mistuning_search import cmd_mistuning_search
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
@@ -172,6 +172,8 @@ COMMANDS = (
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
             "parameter extraction (thesis Ch. 7)", _file_out, cmd_frf),
+    Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
+            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, cmd_update),
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
             "nonlinear model", _args_run, cmd_mistuning_search),

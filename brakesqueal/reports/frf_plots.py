@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Curve", "plot_frf", "plot_stabilisation", "db"]
+__all__ = ["Curve", "plot_frf", "plot_stabilisation", "plot_contact_law", "db"]
 
 
 def _plt():
@@ -109,5 +109,45 @@ def plot_stabilisation(path, diagram, frequency_hz, frf, selected_hz=(), *, titl
     fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=130)
+    plt.close(fig)
+    return out
+
+
+def plot_contact_law(path, table, thesis_ranges, *, title: str = "") -> Path:
+    """Figs. 7.11-7.12 from a contact law across loads: k_n, k_t [GN/m^2], c_n, c_t
+    [kNs/m^2] against the static load with the thesis' ranges (grey bands), and the
+    (2,0)c / (3,0)c frequencies and damping ratios, model against Table 7.1. PNG."""
+    plt = _plt()
+    load = np.array([r["static_load_N"] for r in table])
+    fig, axs = plt.subplots(2, 3, figsize=(13, 7))
+    panels = (("kn_N_per_m2", "normal_stiffness_per_length", 1e9, "k_n [GN/m^2]"),
+              ("kt_N_per_m2", "tangential_stiffness_per_length", 1e9, "k_t [GN/m^2]"),
+              ("cn_Ns_per_m2", "normal_damping_per_length", 1e3, "c_n [kNs/m^2]"),
+              ("ct_Ns_per_m2", "tangential_damping_per_length", 1e3, "c_t [kNs/m^2]"))
+    for ax, (key, tkey, scale, lab) in zip((axs[0, 0], axs[0, 1], axs[1, 0], axs[1, 1]), panels):
+        ax.plot(load, np.array([r[key] for r in table]) / scale, "o-", label="power law (this fit)")
+        lo, hi = thesis_ranges[tkey]
+        ax.axhspan(lo / scale, hi / scale, color="0.85", label="thesis range (Sec. 7.3)")
+        ax.set_xlabel("static load [N]")
+        ax.set_ylabel(lab)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    for mode, col in (("20", "tab:red"), ("30", "tab:blue")):
+        axs[0, 2].plot(load, [r[f"f{mode}_measured_hz"] for r in table], "s", color=col, mfc="none",
+                       label=f"({mode[0]},0)c Table 7.1")
+        axs[0, 2].plot(load, [r[f"f{mode}_model_hz"] for r in table], "-", color=col, label=f"({mode[0]},0)c model")
+        axs[1, 2].plot(load, [100 * r[f"zeta{mode}_measured"] for r in table], "s", color=col, mfc="none")
+        axs[1, 2].plot(load, [100 * r[f"zeta{mode}_model"] for r in table], "-", color=col)
+    axs[0, 2].set_ylabel("natural frequency [Hz]")
+    axs[0, 2].set_yscale("log")
+    axs[0, 2].legend(fontsize=7)
+    axs[1, 2].set_ylabel("damping [% critical]")
+    for ax in axs[:, 2]:
+        ax.set_xlabel("static load [N]")
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=120)
     plt.close(fig)
     return out

@@ -132,8 +132,9 @@ def test_libcosim_runs_predictive_package_at_10us(fig55_system, fig55_scenario, 
     delivered (export-ssp --interface predictive: the five FMUs' places, vibrometers
     included, step 10 us from the package) from the static equilibrium at rest, 10 ms,
     against the monolithic model: disc velocity within 1 % of its peak, normal force within
-    1 % of N (the emulated exchange gives 0.29 % / 0.21 %). The same package with the plain
-    FrictionInterface at 10 us: off by 5x the peak within 10 ms."""
+    1 % of N (measured 0.30 % of the peak, 16.8 s CPU; the emulated exchange gives 0.29 % /
+    0.21 %). The same package with the plain FrictionInterface at 10 us: off by 5x the peak
+    within 10 ms."""
     from brakesqueal.cosim.ssp_export import export_ssp
     from brakesqueal.cosim.ssp_run import run_libcosim
 

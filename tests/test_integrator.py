@@ -37,8 +37,9 @@ def _unzip(fmu: Path, folder: Path) -> Path:
 
 
 def _python(code: str, timeout: float = 600, python: str = sys.executable) -> str:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     res = subprocess.run([python, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout,
-                         env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+                         env={**env, "OPENBLAS_NUM_THREADS": "1"})
     assert res.returncode == 0, res.stderr[-3000:]
     return res.stdout
 
@@ -222,7 +223,8 @@ def test_installed_package_builds_its_fmus(tmp_path):
     work, cache = tmp_path / "work", tmp_path / "cache"
     work.mkdir()
     env = {**os.environ, "BRAKESQUEAL_CACHE_DIR": str(cache), "OPENBLAS_NUM_THREADS": "1"}
-    env.pop("BRAKESQUEAL_FMU_DIR", None)
+    for key in ("BRAKESQUEAL_FMU_DIR", "PYTHONPATH"):  # the installed package alone
+        env.pop(key, None)
     res = subprocess.run([str(venv / "bin" / "brakesqueal"), "build-fmus"], cwd=work, env=env,
                          capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-3000:]

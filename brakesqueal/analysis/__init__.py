@@ -3,7 +3,9 @@ eigenvalue analysis (``cea``), the affine contact model and stability maps (``af
 ``maps``, ``map_result``, ``map_tracking``, ``map_reference``), mode tracking
 (``tracking``), energy flow (``energy``), signals and ODS of time histories (``signals``,
 ``ods``), contact-parameter identification (``identify``, ``identify_model``,
-``identify_damping``). Works on models (assembly), never on a scenario or the FMUs."""
+``identify_damping``), FRFs, modal parameter extraction and model updating (``frf``,
+``modal_extraction``, ``updating``, ``updating_law``). Works on models (assembly), never on a scenario or the FMUs."""
 
-__all__ = ["affine", "cea", "energy", "identify", "identify_damping", "identify_model", "map_reference",
-           "map_result", "map_tracking", "maps", "ods", "signals", "tracking"]
+__all__ = ["affine", "cea", "energy", "frf", "identify", "identify_damping", "identify_model", "map_reference",
+           "map_result", "map_tracking", "maps", "modal_extraction", "ods", "signals", "tracking", "updating",
+           "updating_law"]

@@ -10,7 +10,11 @@ input rate, zero for ZOH).
   for the pin the step is exact: x(t0 + h) = Phi x0 + G0 u0 + G1 du with
   [[Phi, G0, G1], [0, I, hI], [0, 0, I]] = expm([[A, B, 0], [0, 0, I], [0, 0, 0]] h)
   (cached per h and speed). A mistuned disc or a changing speed (L(t), P(t), S(t) of
-  Appendix C, Omega_dot) is integrated with DOP853 (rtol 1e-10) over the step.
+  Appendix C, Omega_dot): the exact step of the disc frozen at a speed and angle (rebuilt
+  when the speed moved by 0.005 rad/s or the angle by 1e-5 rad), with the change of M, C, K
+  since then as a modal force linear over the step, v = M_f M^-1 (F u - C q' - K q) + C_f q'
+  + K_f q = R(t) x + M_f M^-1 F u, its end value implicit (one 2n x 2n solve): second order,
+  the perturbation small by construction.
   Before the first step the state can be set to the static equilibrium under the
   current (held) inputs: K q = Phi^T f.
 * :class:`FrictionInterfaceUnit`: no state; nodal forces from nodal motions (eqs.
@@ -25,7 +29,6 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import linalg
-from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
 from .._linalg import first_order
@@ -135,19 +138,46 @@ class DiscUnit:
             unit.advance(h, u0, du, key=(speed,))
             self.x = unit.x
             return
-        n = self.n
+        Phi, Gs, Ge, frozen = self._frozen_step(speed + 0.5 * acceleration * h,
+                                                angle + 0.5 * speed * h + 0.125 * acceleration * h * h, h)
+        u1 = u0 + h * du
+        mi0, R0 = self._rest(frozen, speed, acceleration, angle)
+        mi1, R1 = self._rest(frozen, speed + acceleration * h, acceleration,
+                             angle + speed * h + 0.5 * acceleration * h * h)
+        v0 = mi0 @ u0 + R0 @ self.x  # modal force of the frozen disc at the start
+        rhs = Phi @ self.x + Gs @ v0 + Ge @ (mi1 @ u1)
+        x = np.linalg.solve(np.eye(2 * self.n) - Ge @ R1, rhs)
+        if not np.all(np.isfinite(x)):
+            raise NumericalError(f"disc: non-finite state after the step from t = {t:.6g} s")
+        self.x = x
 
-        def rhs(s, x):
-            om = speed + acceleration * s
-            M, C, K = self.disc.structural_matrices(om, acceleration, angle + speed * s + 0.5 * acceleration * s * s)
-            f = self._F @ (u0 + s * du) - C @ x[n:] - K @ x[:n]
-            return np.concatenate([x[n:], np.linalg.solve(M, f)])
+    # when the frozen disc is rebuilt [rad/s], [rad]: the change of the mass terms over the
+    # tolerance perturbs modes up to omega h ~ 1 (20 kHz at 10 us), so it must stay small
+    # (tests/test_disc_unit.py: 4.6e-6 of the state at 4 rev/min with 1e-4 rad, ~1e-6 at 1e-5)
+    _SPEED_TOL, _ANGLE_TOL = 0.005, 1e-5
 
-        sol = solve_ivp(rhs, (0.0, h), self.x, method="DOP853", rtol=1e-10,
-                        atol=1e-12 * max(1.0, float(np.max(np.abs(self.x)))))
-        if sol.status < 0 or not np.all(np.isfinite(sol.y[:, -1])):
-            raise NumericalError(f"disc: step from t = {t:.6g} s failed ({sol.message})")
-        self.x = sol.y[:, -1]
+    def _frozen_step(self, speed: float, angle: float, h: float):
+        """FOH step of the disc frozen at (speed, angle) with modal-force inputs v:
+        x1 = Phi x0 + Gs v0 + Ge v1 for v linear over the step; rebuilt (at this step's
+        midpoint, given by the caller) when that moved away by more than the tolerances."""
+        f = getattr(self, "_frozen", None)
+        if f is None or f["h"] != h or abs(f["speed"] - speed) > self._SPEED_TOL or \
+                (self.disc.masses and abs(f["angle"] - angle) > self._ANGLE_TOL):
+            M, C, K = self.disc.structural_matrices(speed, 0.0, angle)
+            Mi = np.linalg.inv(M)
+            A = first_order(M, C, K)
+            B = np.vstack([np.zeros((self.n, self.n)), Mi])
+            Phi, G0, G1 = foh_discretisation(A, B, h)
+            f = self._frozen = {"h": h, "speed": speed, "angle": angle, "M": M, "C": C, "K": K,
+                                "steps": (Phi, G0 - G1 / h, G1 / h)}
+        return (*f["steps"], f)
+
+    def _rest(self, frozen: dict, speed, acceleration, angle):
+        """(M_f M^-1 F, R) at one instant: v = M_f M^-1 F u + R x is the modal force that makes
+        the frozen disc (M_f, C_f, K_f) follow M q'' + C q' + K q = F u (eqs. 2.5-2.8, C.5-C.7)."""
+        M, C, K = self.disc.structural_matrices(speed, acceleration, angle)
+        T = frozen["M"] @ np.linalg.inv(M)
+        return T @ self._F, np.hstack([frozen["K"] - T @ K, frozen["C"] - T @ C])
 
     def outputs(self) -> np.ndarray:
         q, qd = self.x[:self.n], self.x[self.n:]

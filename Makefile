@@ -1,12 +1,13 @@
 # Two entry points (see README): `make demo` runs the default scenario end to end through
 # the five FMUs under the co-simulation master (FMUs built when missing or stale),
-# `make test` runs the test suite. Both create or reuse the virtual environment .venv.
+# `make test` runs the test suite without the tests marked slow (`make test-slow` runs those).
+# Both create or reuse the virtual environment .venv.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv clean
+.PHONY: demo test test-slow venv clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,7 +22,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -m "not slow"
+
+test-slow: $(STAMP)
+	$(BIN)/brakesqueal build-fmus
+	$(BIN)/python -m pytest -q -m slow
 
 clean:
 	rm -rf out .pytest_cache

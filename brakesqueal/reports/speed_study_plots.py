@@ -1,0 +1,53 @@
+"""The speed-study figure (thesis Fig. 5.9): disc out-of-plane velocity and total normal force
+at each speed, and the limit-cycle amplitude against the speed."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_speed_study"]
+
+
+def plot_speed_study(series, rows, path: Path, title: str) -> Path:
+    """``series``: [(rpm, {"time", "disc_normal_velocity", "normal_force"})]; ``rows``: the table."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k = len(series)
+    fig, axes = plt.subplots(k + 1, 2, figsize=(11, 2.2 * (k + 1)), squeeze=False)
+    for i, (rpm, s) in enumerate(series):
+        t = s["time"]
+        axes[i, 0].plot(t, s["disc_normal_velocity"], lw=0.4)
+        axes[i, 0].set_ylabel("disc velocity [m/s]")
+        axes[i, 0].set_title(f"{rpm:g} rev/min: disc out-of-plane velocity at the contact", fontsize=9)
+        axes[i, 1].plot(t, s["normal_force"], lw=0.4, color="C1")
+        axes[i, 1].axhline(0.0, color="k", lw=0.6)
+        axes[i, 1].set_ylabel("normal force [N]")
+        axes[i, 1].set_title(f"{rpm:g} rev/min: total normal contact force", fontsize=9)
+    for ax in axes[k - 1]:
+        ax.set_xlabel("time [s]")
+    rpm = np.array([r["speed_rpm"] for r in rows])
+    amp = np.array([np.nan if r["limit_cycle_amplitude"] is None else r["limit_cycle_amplitude"] for r in rows])
+    ax = axes[k, 0]
+    ax.plot(rpm, amp, "o-")
+    lost = np.array([bool(r["contact_lost"]) for r in rows])
+    if lost.any():
+        ax.plot(rpm[lost], np.nan_to_num(amp[lost]), "rx", ms=10, label="contact lost (no limit cycle reported)")
+        ax.legend(fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("disc speed [rev/min]")
+    ax.set_ylabel("limit-cycle amplitude [m/s]")
+    ax = axes[k, 1]
+    ax.plot(rpm, [r["min_normal_force_n"] for r in rows], "s-", color="C1")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("disc speed [rev/min]")
+    ax.set_ylabel("smallest normal force [N]")
+    fig.suptitle(f"{title}: speed study (thesis Fig. 5.9)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -10,7 +10,8 @@ asperity height distribution, 1/3 for a single Hertzian contact):
     k_n(N) = k_n0 (N / N0)^p_n,  k_t(N) = k_t0 (N / N0)^p_t,
     c_n(N) = c_n0 (N / N0)^q_n,  c_t(N) = c_t0 (N / N0)^q_t,   N0 = ``reference_load``.
 Stage 1 fits (s_2, s_3, k_n0, p_n, k_t0, p_t) to the 20 natural frequencies; stage 2,
-with the stiffness fixed, (c_n0, q_n, c_t0, q_t) to the 20 damping ratios (Table 7.1's
+with the stiffness fixed, (c_n0, q_n, c_t0, q_t) to the 20 damping ratios; both repeated
+(``passes``) with the damping of the previous pass (Table 7.1's
 "% critical" read as zeta, as :mod:`.identify`). Both by :func:`.updating.update`.
 """
 from __future__ import annotations
@@ -70,18 +71,23 @@ def _stage(model, per_load, start, fixed, reference_load, fit_damping, sigma_f, 
 
 
 def identify_contact_law(model: UpdatingModel, rows, *, reference_load: float = 98.0, stiffness_start=None,
-                         damping_start=None, sigma_frequency: float = 1e-3, sigma_damping: float = 0.05):
+                         damping_start=None, sigma_frequency: float = 1e-3, sigma_damping: float = 0.05,
+                         passes: int = 2):
     """(stage-1 result, stage-2 result, per-load table) for Table 7.1 ``rows``
     (:data:`brakesqueal.analysis.identify.TABLE_7_1`). The model's own contact damping is
-    replaced by the law (stage 1 runs with c_n = c_t = 0: frequencies are undamped-like)."""
+    replaced by the law. Pass 1 runs stage 1 with c_n = c_t = 0; later ``passes`` repeat
+    both stages with the damping of the previous pass (damping moves the natural
+    frequencies of non-proportionally damped modes: one pass biases s_2 by ~1 %)."""
     if reference_load <= 0:
         raise ParameterError("updating.reference_load", reference_load, "must be > 0 N")
     per_load = _targets(rows)
     s1 = dict(stiffness_start or STIFFNESS_START)
-    zero_c = {"cn0": 1e-9, "ct0": 1e-9}
-    st1 = _stage(model, per_load, s1, zero_c, reference_load, False, sigma_frequency, sigma_damping)
     s2 = dict(damping_start or DAMPING_START)
-    st2 = _stage(model, per_load, s2, st1.parameters, reference_load, True, sigma_frequency, sigma_damping)
+    damping = {"cn0": 1e-9, "ct0": 1e-9}
+    for _ in range(max(int(passes), 1)):
+        st1 = _stage(model, per_load, s1, damping, reference_load, False, sigma_frequency, sigma_damping)
+        st2 = _stage(model, per_load, s2, st1.parameters, reference_load, True, sigma_frequency, sigma_damping)
+        s1, s2, damping = dict(st1.parameters), dict(st2.parameters), dict(st2.parameters)
     allv = {**st1.parameters, **st2.parameters}
     table = []
     for (load, ts), k in zip(per_load, range(len(per_load))):

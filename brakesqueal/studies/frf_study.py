@@ -279,6 +279,7 @@ class UpdatingSpec:
     youngs_modulus_reference: float = 200e9
     sigma_frequency: float = 1e-3
     sigma_damping: float = 0.05
+    passes: int = 2
     stiffness_start: dict = dataclasses.field(default_factory=dict)
     damping_start: dict = dataclasses.field(default_factory=dict)
 
@@ -303,6 +304,7 @@ def cmd_update(args) -> int:
     spec = _section("updating", UpdatingSpec, dict(sc.updating), {"stiffness_start": _start, "damping_start": _start})
     check_choice("updating.kind", spec.kind, ("table7_1",))
     check_positive("updating.reference_load", spec.reference_load, "N")
+    check_positive("updating.passes", spec.passes)
     for key, given, allowed in (("stiffness_start", spec.stiffness_start, STIFFNESS_START),
                                 ("damping_start", spec.damping_start, DAMPING_START)):
         bad = sorted(set(given) - set(allowed))
@@ -313,10 +315,10 @@ def cmd_update(args) -> int:
         model, TABLE_7_1, reference_load=spec.reference_load,
         stiffness_start={**STIFFNESS_START, **spec.stiffness_start},
         damping_start={**DAMPING_START, **spec.damping_start},
-        sigma_frequency=spec.sigma_frequency, sigma_damping=spec.sigma_damping)
+        sigma_frequency=spec.sigma_frequency, sigma_damping=spec.sigma_damping, passes=spec.passes)
     with atomic_folder(args.out) as tmp:
         report = {"scenario": sc.name, "source": "thesis Table 7.1 (Sec. 7.3)", "thesis_ranges": THESIS_RANGES,
-                  "reference_load_N": spec.reference_load, "stiffness": st1.as_dict(), "damping": st2.as_dict(),
+                  "reference_load_N": spec.reference_load, "passes": spec.passes, "stiffness": st1.as_dict(), "damping": st2.as_dict(),
                   "per_load": table}
         (tmp / "updating.json").write_text(json.dumps(report, indent=2, default=json_default))
         plot_contact_law(tmp / "fig7_11_12_law.png", table, THESIS_RANGES,

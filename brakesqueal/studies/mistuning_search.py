@@ -26,7 +26,6 @@ import json
 import math
 import sys
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,7 +39,7 @@ from ..components.disc import MistuningMass
 from ..errors import ParameterError, check_nonnegative, check_positive
 from .mistuning_screen import (FrozenAngleScreen, Ranked, enumerate_patterns, exhaustive_search, refine_pattern,
                                rpm_to_rad_per_s, _equally_spaced)
-from .scenario import Scenario, _check_value, parse_scenario
+from .scenario import Scenario, _check_value, parse_scenario, read_toml
 
 __all__ = ["MistuningSearchSpec", "parse_mistuning_search", "load_mistuning_search", "run_mistuning_search",
            "search", "confirm_pattern", "cmd_mistuning_search", "THESIS_FIG5_16"]
@@ -124,12 +123,7 @@ def parse_mistuning_search(table: Any) -> MistuningSearchSpec:
 def load_mistuning_search(path: str | Path) -> tuple[Scenario, MistuningSearchSpec]:
     """(scenario, spec) of a scenario file with a ``[mistuning_search]`` section (required)."""
     path = Path(path)
-    if not path.is_file():
-        raise ParameterError("scenario", str(path), "must be an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("scenario", str(path), f"is not valid TOML ({exc})") from None
+    data = read_toml(path)
     if "mistuning_search" not in data:
         raise ParameterError("mistuning_search", None, "a mistuning-search file needs a [mistuning_search] section")
     spec = parse_mistuning_search(data.pop("mistuning_search"))

@@ -29,7 +29,7 @@ from ..errors import ParameterError, check_choice, check_positive
 from ..modal.beam import BeamSection
 from ..modal.plate import AnnularPlate
 
-__all__ = ["Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec",
+__all__ = ["read_toml", "Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec",
            "SimulationSpec", "load_scenario", "parse_scenario"]
 
 
@@ -400,14 +400,18 @@ def _validate(sc: Scenario) -> None:
             sc.pin.depth, sc.disc.inner_radius, sc.disc.outer_radius)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+def read_toml(path: str | Path) -> dict:
+    """The parsed TOML document of a scenario file (a missing file or broken TOML refused)."""
     path = Path(path)
     if not path.is_file():
         raise ParameterError("scenario", str(path), "must be an existing TOML file")
     try:
         with path.open("rb") as fh:
-            data = tomllib.load(fh)
+            return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("scenario", str(path), f"is not valid TOML ({exc})") from None
-    return parse_scenario(data, str(path.parent))
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    return parse_scenario(read_toml(path), str(Path(path).parent))

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import json
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -25,7 +24,7 @@ from .._io import atomic_folder, json_default
 from ..errors import ParameterError
 from ..reports.speed_study_plots import plot_speed_study
 from .runner import run_scenario
-from .scenario import Scenario, _check_value, parse_scenario
+from .scenario import Scenario, _check_value, parse_scenario, read_toml
 
 __all__ = ["SpeedStudySpec", "parse_speed_study", "load_speed_study", "run_speed_study", "cmd_speed_study"]
 
@@ -63,13 +62,7 @@ def parse_speed_study(data: dict, base_dir: str = ".") -> tuple[Scenario, SpeedS
 
 def load_speed_study(path: str | Path) -> tuple[Scenario, SpeedStudySpec]:
     path = Path(path)
-    if not path.is_file():
-        raise ParameterError("scenario", str(path), "must be an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("scenario", str(path), f"is not valid TOML ({exc})") from None
-    return parse_speed_study(data, str(path.parent))
+    return parse_speed_study(read_toml(path), str(path.parent))
 
 
 def _series(folder: Path) -> dict:

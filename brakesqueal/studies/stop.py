@@ -15,7 +15,6 @@ from __future__ import annotations
 import csv
 import json
 import time
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -26,7 +25,7 @@ from ..components.vehicle import QuarterVehicle
 from ..cosim.metadata import choice_code
 from ..cosim.system import FmuSystem, Instance, friction_parameters
 from ..errors import ParameterError, check_positive
-from .scenario import Scenario, _check_value, parse_scenario
+from .scenario import Scenario, _check_value, parse_scenario, read_toml
 
 __all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_stop_libcosim",
            "COLUMNS", "summarise_stop"]
@@ -84,13 +83,7 @@ def parse_stop(data: dict, base_dir: str = ".") -> tuple[Scenario, VehicleSpec]:
 
 def load_stop(path: str | Path) -> tuple[Scenario, VehicleSpec]:
     path = Path(path)
-    if not path.is_file():
-        raise ParameterError("scenario", str(path), "must be an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("scenario", str(path), f"is not valid TOML ({exc})") from None
-    return parse_stop(data, str(path.parent))
+    return parse_stop(read_toml(path), str(path.parent))
 
 
 def brake_parameters(sc: Scenario) -> dict:

@@ -34,7 +34,7 @@ def plot_speed_study(series, rows, path: Path, title: str) -> Path:
     ax.plot(rpm, amp, "o-")
     lost = np.array([bool(r["contact_lost"]) for r in rows])
     if lost.any():
-        ax.plot(rpm[lost], np.nan_to_num(amp[lost]), "rx", ms=10, label="contact lost (no limit cycle reported)")
+        ax.plot(rpm[lost], np.nan_to_num(amp[lost]), "rx", ms=10, label="contact lost: the pin separates and lands")
         ax.legend(fontsize=8)
     ax.set_xscale("log")
     ax.set_xlabel("disc speed [rev/min]")

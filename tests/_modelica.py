@@ -15,7 +15,10 @@ __all__ = ["LIBRARY", "RTOL", "simulate", "compile_model", "python_nonlinear", "
            "matrix_pencil", "SMALL_SCENARIO"]
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica"
-RTOL = 1e-9  # rumoca's default tolerances are loose (issue 10): every run passes rtol 1e-9
+# rumoca's default tolerances are loose (issue 10). With the pin and disc modes up to 20 kHz
+# rtol 1e-9 is not enough: the first 0.1 ms of the default scenario (3 nodes) is off by 2e-3 of
+# the peak disc velocity at 1e-9 and agrees to 4e-9 at 1e-11 (same CPU time)
+RTOL = 1e-11
 # the default-run cross-check: the default scenario with the modes below 3 kHz (7 disc, 5 pin
 # modes) and 3 contact nodes, so that one rumoca run takes seconds, not minutes; a1 differs
 # from the law's default so that a friction law the example failed to pass on shows

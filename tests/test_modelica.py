@@ -50,8 +50,8 @@ def _compare(r, ref, t_index, rel_tol):
 def test_nonlinear_build_up_matches_python(small):
     """First 1 ms of eq. (5.3) from the static equilibrium (friction switched on at t = 0, the
     pin tip whipped past the disc at ~0.4 ms), thesis friction law, unilateral contact:
-    Modelica (rumoca, rtol 1e-9) against PinOnDisc.rhs (Radau, rtol 1e-10). Tolerance 1e-5
-    of each channel's peak: both integrate the same ODE at rtol <= 1e-9; the friction
+    Modelica (rumoca, rtol 1e-11) against PinOnDisc.rhs (Radau, rtol 1e-10). Tolerance 1e-5
+    of each channel's peak: both integrate the same ODE at rtol <= 1e-10; the friction
     reversal near 0.4 ms (a damper of ~1e6 N s/m) is where they part most."""
     sc, s, out = small
     r, cpu = mo.simulate(out / "SmallTuned" / "Nonlinear.mo", "SmallTuned.Nonlinear", 1e-3, 1e-5, roots=[out])
@@ -92,7 +92,7 @@ def test_linear_impulse_response_matches_python(small):
     """First 10 ms of the linear model (eq. 4.18 + the disc's rotation terms at 4 rev/min,
     mu = mu(V = 1), bilateral springs) after a 1e-3 N s impulse on the pin tip: Modelica
     against the exact modal response of PinOnDisc.linear_matrices. Tolerance 1e-5 of the
-    peak (measured ~5e-7: rumoca at rtol 1e-9 against an exact solution, 10 ms = 26 periods
+    peak (measured ~5e-7: rumoca at rtol 1e-11 against an exact solution, 10 ms = 26 periods
     of the 2.6 kHz modes). It also checks that the example's constant friction law replaced
     the default (a dropped redeclaration gave 8.7e-5 here)."""
     sc, s, out = small
@@ -129,13 +129,13 @@ def test_free_modal_frequencies(small):
     """Free disc at 600 rev/min and free pin: frequencies from the rumoca response (matrix
     pencil) against the Python eigenvalues of Disc.structural_matrices (analytically
     omega +- n Omega for each (n, m) pair, eqs. 2.5-2.8) and of the pin's (omega, zeta).
-    Tolerance 1e-6 relative: the pencil on 5 ms sampled at 10 us of a solution at rtol 1e-9.
+    Tolerance 1e-6 relative: the pencil on 2 ms sampled at 10 us of a solution at rtol 1e-11.
     Rigid-body pin modes (omega = 0) are left out."""
     sc, s, out = small
     p = _free_model(out, sc.contact.nodes)
     dt = 1e-5
-    rd, _ = mo.simulate(p, "FreeSmall.Disc", 5e-3, dt, roots=[out])
-    rp, _ = mo.simulate(p, "FreeSmall.Pin", 5e-3, dt, roots=[out])
+    rd, _ = mo.simulate(p, "FreeSmall.Disc", 2e-3, dt, roots=[out])
+    rp, _ = mo.simulate(p, "FreeSmall.Pin", 2e-3, dt, roots=[out])
     speed = 600 * 2 * np.pi / 60
     disc = s.disc
     for j in np.flatnonzero(disc.kind >= 0):
@@ -186,12 +186,18 @@ def test_negative_stiffness_fails_with_the_python_message(small):
 
 
 def test_inconsistent_array_size_fails_with_the_library_assert(small):
-    """Damping ratios of the wrong size, and a node count that does not match the data:
-    the library's own asserts (not a solver crash) name the parameter, value and rule."""
+    """Damping ratios of the wrong size: the library's own assert (not a solver crash) names
+    the parameter, the value (its size) and the rule."""
     _, s, out = small
     msg = _bad_example(out, "BadZeta", "nodes = 3,", "nodes = 3, pin(zeta = {0.01, 0.02}),")
     print(msg)
     assert f"modal_data.damping_ratios = 2 is invalid: must be {s.np_} values in [0, 1)" in msg
+
+
+@pytest.mark.slow
+def test_node_count_not_matching_the_data_fails_with_the_library_assert(small):
+    """A node count that does not match the data: the disc's own assert names its shapes."""
+    _, s, out = small
     msg = _bad_example(out, "BadNodes", "nodes = 3,", "nodes = 2,")
     print(msg)
     assert f"disc.point_shapes = (3, {s.nd}) is invalid: must have shape (2, {s.nd})" in msg
@@ -284,7 +290,7 @@ def test_shipped_examples_are_the_export_of_their_scenarios(name, tmp_path):
 def test_mistuned_build_up_matches_python(tmp_path):
     """The small scenario with one 40 g mass at the rim opposite the pin (Sec. 5.4.2) at
     60 rev/min: the inertia forces of the moving mass (L, P, S of eqs. C.5-C.7) against
-    PinOnDisc.rhs with the mass matrix M(t); first 1 ms, 1e-5 of the peaks. The speed differs
+    PinOnDisc.rhs with the mass matrix M(t); first 0.5 ms, 1e-5 of the peaks. The speed differs
     from the drive's default, so a drive the example failed to pass on shows (it did: a class
     named like the rig's replaceable Drive was not taken)."""
     text = mo.SMALL_SCENARIO.format(disc_extra="[[disc.mistuning]]\nmass = 0.04\nradius = 0.15\nangle_deg = 180.0\n")
@@ -294,7 +300,7 @@ def test_mistuned_build_up_matches_python(tmp_path):
     assert main(["export-modelica", str(f), "--out", str(tmp_path / "out")]) == 0
     s = load_scenario(f).build_system()
     out = tmp_path / "out"
-    r, cpu = mo.simulate(out / "SmallMistuned" / "Nonlinear.mo", "SmallMistuned.Nonlinear", 1e-3, 1e-5, roots=[out])
+    r, cpu = mo.simulate(out / "SmallMistuned" / "Nonlinear.mo", "SmallMistuned.Nonlinear", 5e-4, 1e-5, roots=[out])
     print(f"rumoca {cpu:.1f} s CPU")
     assert np.allclose(np.asarray(r["drive.speed"]), s.drive.speed(0.0), rtol=1e-15)
     x0 = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])

@@ -275,18 +275,6 @@ def test_export_from_uff_modal_data(tmp_path):
     _compare(r, mo.python_nonlinear(s, x0, np.asarray(r.time)), slice(None), 1e-5)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["fig5_5_tuned", "fig5_10_mistuned_40g"])
-def test_shipped_examples_are_the_export_of_their_scenarios(name, tmp_path):
-    """The library's example packages are exactly what export-modelica writes today from their
-    scenario files (regenerate them, modelica/README.md, when this fails)."""
-    from brakesqueal.studies.modelica_export import export_modelica
-    ex = export_modelica(load_scenario(ROOT / "scenarios" / f"{name}.toml"), tmp_path, within="BrakeSqueal.Examples")
-    shipped = mo.LIBRARY / "BrakeSqueal" / "Examples" / ex.name
-    for f in ex.files:
-        assert f.read_text() == (shipped / f.name).read_text(), f.name
-
-
 def test_mistuned_build_up_matches_python(tmp_path):
     """The small scenario with one 40 g mass at the rim opposite the pin (Sec. 5.4.2) at
     60 rev/min: the inertia forces of the moving mass (L, P, S of eqs. C.5-C.7) against

@@ -8,8 +8,10 @@ transient, build-up, limit cycle), all runs from the same start:
   fast       the fast solver at its defaults (what `brakesqueal run` does)
   RK45       scipy solve_ivp RK45 at the thesis' setting (ode45, rtol 1e-5, atol 1e-8)
   LSODA      the previous default of `brakesqueal run`: LSODA + analytic Jacobian, rtol 1e-7
-The scipy runs step the solver objects under a wall-time budget; a run that does not reach the
-end is compared with the fast solver's wall time to the same simulated time; errors
+The scipy runs step the solver objects under a CPU-time budget; a run that does not reach the
+end is compared with the fast solver's time to the same simulated time. Speed-ups are ratios of
+process CPU time (time.process_time: on a shared machine the wall time of runs made one after
+the other depends on what else runs; both are printed); errors
 of the fast run against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
 Then one full revolution at 4 rev/min (15 s) of the tuned disc and of the disc with one 40 g
 mass (Fig. 5.10), fast solver, 20 kHz samples.
@@ -45,21 +47,21 @@ def run_fast(system, stop, fast: StepperOptions, fs=100e3, x0=None):
 
 
 def run_scipy(system, cls, stop, budget, x0, **tol):
-    """Step a scipy solver object from x0 towards ``stop`` within ``budget`` seconds; returns
-    (simulated time reached, wall time, rhs calls)."""
+    """Step a scipy solver object from x0 towards ``stop`` within ``budget`` CPU seconds; returns
+    (simulated time reached, wall time, rhs calls, CPU time)."""
     calls = [0]
 
     def rhs(t, x):
         calls[0] += 1
         return system.rhs(t, x)
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     solver = cls(rhs, 0.0, x0, stop, **tol)
-    while solver.status == "running" and time.perf_counter() - t0 < budget:
+    while solver.status == "running" and time.process_time() - c0 < budget:
         solver.step()
         if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
             break
-    return float(solver.t), time.perf_counter() - t0, calls[0]
+    return float(solver.t), time.perf_counter() - t0, calls[0], time.process_time() - c0
 
 
 def metrics(system, res):
@@ -70,7 +72,7 @@ def metrics(system, res):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--window", type=float, default=0.5, help="simulated window [s] (default 0.5)")
-    ap.add_argument("--budget", type=float, default=300.0, help="wall-time budget per scipy run [s]")
+    ap.add_argument("--budget", type=float, default=300.0, help="CPU-time budget per scipy run [s]")
     ap.add_argument("--no-revolutions", action="store_true", help="skip the two 15 s revolutions")
     args = ap.parse_args(argv)
     sc = load_scenario(SCENARIO)
@@ -78,33 +80,35 @@ def main(argv=None) -> int:
     x0 = np.concatenate([system.static_equilibrium(), np.zeros(system.n)])
     T = args.window
 
-    ref, ref_wall, _ = run_fast(system, T, StepperOptions(max_step=2.5e-6, rtol=1e-4, atol=1e-4))
+    ref, ref_wall, _ = run_fast(system, T, StepperOptions(max_step=2.5e-6, min_step=2.5e-6 / 64, rtol=1e-4,
+                                                          atol=1e-4))
     fast, fast_wall, fast_cpu = run_fast(system, T, StepperOptions())
     m_ref, m_fast = metrics(system, ref), metrics(system, fast)
     err_f = 100 * (m_fast.squeal_frequency_hz / m_ref.squeal_frequency_hz - 1)
     err_a = 100 * (m_fast.limit_cycle_amplitude / m_ref.limit_cycle_amplitude - 1)
-    rate = fast_wall / T
+    rate = fast_cpu / T
     n = system.n
     atol = np.concatenate([np.full(n, 1e-13), np.full(n, 1e-10)])
-    rk_t, rk_wall, rk_calls = run_scipy(system, RK45, T, args.budget, x0, rtol=1e-5, atol=1e-8)
-    ls_t, ls_wall, ls_calls = run_scipy(system, LSODA, T, args.budget, x0, rtol=1e-7, atol=atol,
-                                        jac=system.jacobian)
+    rk_t, rk_wall, rk_calls, rk_cpu = run_scipy(system, RK45, T, args.budget, x0, rtol=1e-5, atol=1e-8)
+    ls_t, ls_wall, ls_calls, ls_cpu = run_scipy(system, LSODA, T, args.budget, x0, rtol=1e-7, atol=atol,
+                                                jac=system.jacobian)
     # like for like: the fast solver's wall time to the simulated time each scipy run reached
     def fast_to(t_end):
         t_end = np.floor(t_end * 1e5) / 1e5
-        return run_fast(system, t_end, StepperOptions())[1] / t_end if t_end > 0 else np.nan
-    sp_rk = (rk_wall / rk_t) / (rate if rk_t >= T else fast_to(rk_t))
-    sp_ls = (ls_wall / ls_t) / (rate if ls_t >= T else fast_to(ls_t))
+        return run_fast(system, t_end, StepperOptions())[2] / t_end if t_end > 0 else np.nan
+    sp_rk = (rk_cpu / rk_t) / (rate if rk_t >= T else fast_to(rk_t))
+    sp_ls = (ls_cpu / ls_t) / (rate if ls_t >= T else fast_to(ls_t))
     print(f"\nwindow 0-{T:g} s from rest, {2 * n} states")
-    print(f"{'run':<10}{'reached [s]':>12}{'wall [s]':>10}{'wall/sim':>10}{'rhs calls':>12}")
-    print(f"{'reference':<10}{T:>12.4f}{ref_wall:>10.1f}{ref_wall / T:>10.1f}{'':>12}")
-    print(f"{'fast':<10}{T:>12.4f}{fast_wall:>10.1f}{rate:>10.1f}{'':>12}   (process CPU {fast_cpu:.1f} s, "
-          f"{fast.solver_stats['steps']} steps)")
-    print(f"{'RK45':<10}{rk_t:>12.4f}{rk_wall:>10.1f}{rk_wall / max(rk_t, 1e-12):>10.1f}{rk_calls:>12,}")
-    print(f"{'LSODA':<10}{ls_t:>12.4f}{ls_wall:>10.1f}{ls_wall / max(ls_t, 1e-12):>10.1f}{ls_calls:>12,}")
+    print(f"{'run':<10}{'reached [s]':>12}{'wall [s]':>10}{'CPU [s]':>10}{'CPU/sim':>10}{'rhs calls':>12}")
+    print(f"{'reference':<10}{T:>12.4f}{ref_wall:>10.1f}{'':>10}{'':>10}{'':>12}")
+    print(f"{'fast':<10}{T:>12.4f}{fast_wall:>10.1f}{fast_cpu:>10.1f}{rate:>10.1f}{'':>12}   "
+          f"({fast.solver_stats['steps']} steps)")
+    print(f"{'RK45':<10}{rk_t:>12.4f}{rk_wall:>10.1f}{rk_cpu:>10.1f}{rk_cpu / max(rk_t, 1e-12):>10.1f}{rk_calls:>12,}")
+    print(f"{'LSODA':<10}{ls_t:>12.4f}{ls_wall:>10.1f}{ls_cpu:>10.1f}{ls_cpu / max(ls_t, 1e-12):>10.1f}"
+          f"{ls_calls:>12,}")
     print(f"fast vs reference: frequency {err_f:+.4f} %, limit-cycle amplitude {err_a:+.3f} % "
           f"({m_fast.squeal_frequency_hz:.3f} Hz, {m_fast.limit_cycle_amplitude:.6f} m/s)")
-    rev_wall = mis_wall = float("nan")
+    rev_wall = mis_wall = rev_cpu = mis_cpu = float("nan")
     if not args.no_revolutions:
         rev_stop = 60.0 / sc.drive.speed_rpm
         _, rev_wall, rev_cpu = run_fast(system, rev_stop, StepperOptions(), fs=20e3)
@@ -116,7 +120,8 @@ def main(argv=None) -> int:
     print(f"RESULT fast_wall_s={fast_wall:.2f} fast_cpu_s={fast_cpu:.2f} speedup_vs_rk45={sp_rk:.1f} "
           f"speedup_vs_lsoda={sp_ls:.1f} project_error_pct={err_a:.3g} frequency_error_pct={err_f:.3g} "
           f"rk45_reached_s={rk_t:.4f} lsoda_reached_s={ls_t:.4f} revolution_wall_s={rev_wall:.1f} "
-          f"mistuned_revolution_wall_s={mis_wall:.1f}")
+          f"mistuned_revolution_wall_s={mis_wall:.1f} revolution_cpu_s={rev_cpu:.1f} "
+          f"mistuned_revolution_cpu_s={mis_cpu:.1f}")
     return 0
 
 

@@ -433,11 +433,14 @@ static int inner_loaded(void)
     return inner_handle != NULL;
 }
 
-/* Unloading this library (host's dlclose, or process exit) unloads the inner one too, as a
-   host would have unloaded the pythonfmu binary itself. */
+/* Unloading this library unloads the pythonfmu binary too when no instance of it is alive
+   (fmpy unloads after every instance). With live instances (a host that exits without
+   freeing them) it stays: a dlclose from here inside the loader's exit finalization, after a
+   Python host finalized its interpreter, released pythonfmu's objects a second time. */
+static int live_instances = 0;
 __attribute__((destructor)) static void unload_inner(void)
 {
-    if (inner_handle) {
+    if (inner_handle && __atomic_load_n(&live_instances, __ATOMIC_SEQ_CST) == 0) {
         dlclose(inner_handle);
         inner_handle = NULL;
     }
@@ -632,6 +635,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         free(w);
         return NULL;
     }
+    __atomic_add_fetch(&live_instances, 1, __ATOMIC_SEQ_CST);
     return w;
 }
 
@@ -721,6 +725,7 @@ void fmi2FreeInstance(fmi2Component c)
     w->magic = 0;
     free(w->name);
     free(w);
+    __atomic_sub_fetch(&live_instances, 1, __ATOMIC_SEQ_CST);
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,

@@ -111,6 +111,17 @@ class Check:
     rename: tuple
 
 
+def _clear_model_caches() -> None:
+    """Empty the modal models' lru caches (plate modes, clamp calibration, beam matrices), so
+    that a traced build makes every check a first build makes: without it the second build in
+    one process saw no check inside a cached call (e.g. disc.max_frequency) and wrote no min."""
+    from ..modal import beam, plate
+    for module in (beam, plate):
+        for obj in vars(module).values():
+            if callable(getattr(obj, "cache_clear", None)):
+                obj.cache_clear()
+
+
 def trace_checks(fn, context_names=("parse", "named")) -> list[Check]:
     """Run ``fn()`` and record every ``check_positive`` / ``check_nonnegative`` /
     ``check_range`` / ``check_finite`` call of :mod:`brakesqueal.errors` it makes (a profile hook; ``fn``'s
@@ -142,6 +153,7 @@ def trace_checks(fn, context_names=("parse", "named")) -> list[Check]:
             up = up.f_back
         seen.append(Check(str(loc["name"]), value, lo, hi, lo_open, hi_open, rename))
 
+    _clear_model_caches()
     old = sys.getprofile()
     sys.setprofile(hook)
     try:

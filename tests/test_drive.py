@@ -47,6 +47,7 @@ def _run(scenario, profile, stop):
     return simulate(sc.build_system(), sc.simulation_options(False))
 
 
+@pytest.mark.slow  # scipy to rest (the fast solver cannot pass rest): ~55 s, the default run's slowest
 def test_braking_stop_to_rest(fig55_scenario):
     """4 rev/min down to rest in 10 ms, then at rest: the run stays finite, the sliding stops
     (relative velocity -> 0) and the friction stays within the law's bounds |mu| <= mu_s ~ 0.2
@@ -59,6 +60,7 @@ def test_braking_stop_to_rest(fig55_scenario):
     assert np.mean(ch["friction_force"][r.t > 0.025]) > 0  # the pin stays deflected in the sliding direction
 
 
+@pytest.mark.slow  # scipy through rest: ~35 s
 def test_reversal_reverses_the_friction(fig55_scenario):
     """Reversing the disc (Sec. 6.2.4) reverses the sliding and the friction force: V ~ -1."""
     r = _run(fig55_scenario, ((0.0, 4.0), (0.004, 4.0), (0.008, -4.0), (0.014, -4.0)), 0.014)

@@ -12,6 +12,7 @@ __all__ = [
     "BrakeSquealError",
     "ParameterError",
     "NumericalError",
+    "DataFileError",
     "check_positive",
     "check_nonnegative",
     "check_finite",
@@ -32,6 +33,16 @@ class ParameterError(BrakeSquealError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"{name} = {value!r} is invalid: {allowed}")
+
+
+class DataFileError(ParameterError):
+    """A data file (UFF, .mat/.npz model, SSP package) is damaged or not usable: names the
+    file, the dataset (or entry) and what is wrong; ``value`` holds the offending value."""
+
+    def __init__(self, path: Any, dataset: str, problem: str, value: Any = None):
+        self.path, self.dataset, self.problem = str(path), dataset, problem
+        BrakeSquealError.__init__(self, f"{path}: {dataset}: {problem}")
+        self.name, self.value, self.allowed = f"{path}: {dataset}", value, problem
 
 
 class NumericalError(BrakeSquealError, RuntimeError):

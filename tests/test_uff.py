@@ -106,10 +106,10 @@ def _foreign(path, nodes55, modal_m, six_dof=False):
     return np.array([r[i] for i in nodes])  # expected unscaled shape in 2411 order
 
 
-@pytest.mark.parametrize("modal_m, factor", [(4.0, 0.5), (1.0, 1.0), (0.0, 1.0)])
+@pytest.mark.parametrize("modal_m, factor", [(4.0, 0.5), (1.0, 1.0)])
 def test_foreign_file_rescaled_and_reordered(tmp_path, modal_m, factor):
-    """Mass normalisation: psi = phi / sqrt(m_r), so m_r = 4 halves the shape; m_r = 0
-    (pyuff's default, "not stated") is taken as already normalised (module docstring).
+    """Mass normalisation: psi = phi / sqrt(m_r), so m_r = 4 halves the shape (m_r <= 0 is
+    refused: tests/test_robustness_files.py).
     The 55 node order (30, 10, 20) differs from 2411 (10, 20, 30) and must be undone."""
     path = tmp_path / "supplier_pin.unv"
     expected = _foreign(path, [30, 10, 20], modal_m)

@@ -1,0 +1,214 @@
+"""Damaged supplier files are refused before use (issue 14 item 2): UFF 2411 / 55.
+
+Expected behaviour is the documented interface (brakesqueal.modal.uff module notes, README
+"Robustness"): a damaged file raises a one-line DataFileError naming the file, the dataset and
+the fault; an intact one reads as before. The generated cases (hypothesis) hold the property
+"read equal to the intact file, or refused cleanly".
+"""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pyuff
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from brakesqueal.errors import BrakeSquealError, DataFileError
+from brakesqueal.modal.data import ModalData
+from brakesqueal.modal.uff import read_uff, write_uff
+
+pytestmark = pytest.mark.validation
+
+
+def _disc_like(n_modes: int = 31, n_points: int = 384) -> ModalData:
+    """Synthetic data of the size of the default disc's UFF (31 modes, 384 nodes), ascending
+    frequencies, seeded shapes."""
+    rng = np.random.default_rng(14)
+    phi = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
+    xyz = np.column_stack([0.15 * np.cos(phi), 0.15 * np.sin(phi), 0.01 + 0 * phi])
+    return ModalData(np.linspace(600.0, 19000.0, n_modes), np.full(n_modes, 1e-3), np.arange(1, n_points + 1),
+                     xyz, rng.standard_normal((n_modes, n_points, 3)), np.full(n_modes, -1),
+                     np.full(n_modes, -1), ("-",) * n_modes, "disc", "synthetic disc")
+
+
+def _small() -> ModalData:
+    return _disc_like(4, 6)
+
+
+def _same(a: ModalData, b: ModalData) -> bool:
+    return (a.n_modes == b.n_modes and np.array_equal(a.point_ids, b.point_ids)
+            and np.array_equal(a.point_coords, b.point_coords)
+            and np.allclose(a.shapes, b.shapes, rtol=5e-6, atol=0)
+            and np.allclose(a.frequencies_hz, b.frequencies_hz, rtol=5e-6, atol=0))
+
+
+def _refused(path, exc: BaseException) -> None:
+    """A clean refusal: one of ours, one line, naming the file."""
+    assert isinstance(exc, BrakeSquealError), repr(exc)
+    assert "\n" not in str(exc) and str(path) in str(exc), str(exc)
+
+
+def test_issue_case_disc_cut_to_half_is_refused(tmp_path):
+    """The issue's case: a disc UFF (31 modes) cut to half its length read 14 modes without a
+    word; now refused, naming the file, the cut dataset and the truncation."""
+    path = tmp_path / "disc.uff"
+    write_uff(path, _disc_like())
+    raw = path.read_bytes()
+    path.write_bytes(raw[:len(raw) // 2])
+    with pytest.raises(DataFileError, match=r"dataset 55 \(no\. \d+ in the file, line \d+\): is cut off") as exc:
+        read_uff(path)
+    _refused(path, exc.value)
+
+
+def test_cut_at_a_dataset_boundary_is_refused(tmp_path):
+    """A cut exactly after a closing delimiter leaves a valid-looking file; our 'mode k of N'
+    tags show the missing modes."""
+    path = tmp_path / "disc.uff"
+    write_uff(path, _small())
+    raw = path.read_bytes()
+    ends = [m.end() for m in re.finditer(rb"    -1\n", raw)]
+    path.write_bytes(raw[:ends[5]])  # 2411 + two of the four modes
+    with pytest.raises(DataFileError, match="announces 4 modes and holds 2"):
+        read_uff(path)
+
+
+def _foreign(path, *, modal_m=(1.0, 1.0), freqs=(100.0, 200.0), mode_n=(1, 2), nodes55=(1, 2),
+             values=None, units_code=None, xyz=None):
+    """A two-mode file as another tool writes it (pyuff directly, untagged ID lines)."""
+    one = np.ones(2, int)
+    xyz = np.array([[0.0, 0, 0], [0.1, 0, 0]]) if xyz is None else np.asarray(xyz)
+    sets = [] if units_code is None else [pyuff.prepare_164(units_code=units_code, units_description="u",
+                                                            temp_mode=1, length=1.0, force=1.0, temp=1.0,
+                                                            temp_offset=273.15)]
+    sets.append(pyuff.prepare_2411(node_nums=np.array([1, 2]), def_cs=one, disp_cs=one, color=one,
+                                   x=xyz[:, 0].copy(), y=xyz[:, 1].copy(), z=xyz[:, 2].copy()))
+    for k in range(2):
+        v = np.ones((len(nodes55), 3)) if values is None else values[k]
+        sets.append(pyuff.prepare_55(model_type=1, analysis_type=2, data_ch=2, spec_data_type=8, data_type=2,
+                                     n_data_per_node=3, r1=v[:, 0].copy(), r2=v[:, 1].copy(), r3=v[:, 2].copy(),
+                                     node_nums=np.array(nodes55), load_case=k + 1, mode_n=mode_n[k],
+                                     freq=freqs[k], modal_m=modal_m[k], modal_damp_vis=0.01))
+    pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(modal_m=(1.0, 0.0)), r"dataset 55 \(no\. 3 .*modal mass 0: must be > 0"),
+    (dict(modal_m=(-2.0, 1.0)), r"dataset 55 \(no\. 2 .*modal mass -2: must be > 0"),
+    (dict(freqs=(200.0, 100.0), mode_n=(1, 2)), r"no\. 3 .*ascending order of frequency \(unsorted\)"),
+    (dict(mode_n=(1, 1)), r"no\. 3 .*mode number 1 appears twice"),
+    (dict(freqs=(100.0, 100.0), mode_n=(0, 0)), r"no\. 3 .*repeats the mode before it"),
+    (dict(nodes55=(1, 3)), r"no\. 2 .*node\(s\) \[3\] that no dataset 2411 defines"),
+    (dict(nodes55=(1,)), r"no\. 2 .*1 node values for 2 nodes of dataset 2411"),
+    (dict(units_code=2), r"dataset 164 \(no\. 1 .*units code 2 \(u\) is not SI"),
+    (dict(values=[np.array([[1.0, np.nan, 0], [1, 1, 1]]), np.ones((2, 3))]), r"no\. 2 .*field r2 holds 1 NaN"),
+    (dict(values=[np.ones((2, 3)), np.array([[1.0, 0, 0], [1, np.inf, 1]])]), r"no\. 3 .*field r2 holds 1 NaN or inf"),
+    (dict(xyz=[[0.0, 0, 0], [np.nan, 0, 0]]), r"dataset 2411 \(no\. 1 .*field x holds 1 NaN"),
+])
+def test_damaged_supplier_file_refused(tmp_path, kwargs, match):
+    """Each fault of issue 14 item 2, refused naming file, dataset and fault (one line)."""
+    path = tmp_path / "supplier.unv"
+    _foreign(path, **kwargs)
+    with pytest.raises(DataFileError, match=match) as exc:
+        read_uff(path)
+    _refused(path, exc.value)
+
+
+def test_intact_foreign_file_still_reads(tmp_path):
+    """Control for the table above: the same writer without a fault reads (two modes)."""
+    path = tmp_path / "supplier.unv"
+    _foreign(path, units_code=1)
+    assert read_uff(path).n_modes == 2
+
+
+def test_units_on_id_line_refused(tmp_path):
+    """Our files state their units on ID line 4; millimetres are refused."""
+    path = tmp_path / "disc.uff"
+    write_uff(path, _small())
+    path.write_bytes(path.read_bytes().replace(b"units length=m ", b"units length=mm "))
+    with pytest.raises(DataFileError, match=r"units \{'length': 'mm'\}"):
+        read_uff(path)
+
+
+def test_line_deleted_in_node_records_refused(tmp_path):
+    """One line deleted in dataset 2411 shifts the node / coordinate pairs: refused with the line."""
+    path = tmp_path / "disc.uff"
+    write_uff(path, _small())
+    lines = path.read_bytes().splitlines(keepends=True)
+    path.write_bytes(b"".join(lines[:4] + lines[5:]))
+    with pytest.raises(DataFileError, match=r"dataset 2411 .*record at line 5 is not a node record"):
+        read_uff(path)
+
+
+# generated damage ------------------------------------------------------------------------
+_SETTINGS = dict(deadline=2000, database=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+def _check_case(path, raw: bytes, original: ModalData) -> None:
+    path.write_bytes(raw)
+    try:
+        back = read_uff(path)
+    except BrakeSquealError as exc:
+        _refused(path, exc)
+    else:
+        assert _same(back, original), "damaged file read as different data"
+
+
+def _property_truncation(tmp_path, offset_fraction: float) -> None:
+    path = tmp_path / "cut.uff"
+    write_uff(path, _small())
+    raw = path.read_bytes()
+    _check_case(path, raw[:int(offset_fraction * len(raw))], _small())
+
+
+def _property_injection(tmp_path, token_fraction: float, bad: str) -> None:
+    path = tmp_path / "nan.uff"
+    write_uff(path, _small())
+    raw = path.read_bytes()
+    numbers = [m for m in re.finditer(rb"-?\d\.\d+[eE][-+]\d+", raw)]
+    m = numbers[min(int(token_fraction * len(numbers)), len(numbers) - 1)]
+    _check_case(path, raw[:m.start()] + bad.encode().rjust(m.end() - m.start()) + raw[m.end():], _small())
+
+
+def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: float) -> None:
+    path = tmp_path / "nodes.uff"
+    write_uff(path, _small())
+    lines = path.read_bytes().splitlines(keepends=True)
+    heads = [j for j, ln in enumerate(lines) if ln.strip() in (b"2411", b"55")]
+    h = heads[min(int(dataset_fraction * len(heads)), len(heads) - 1)]
+    first = h + (1 if lines[h].strip() == b"2411" else 9)  # node records start here
+    end = next(j for j in range(first, len(lines)) if lines[j].rstrip() == b"    -1")
+    j = first + 2 * min(int(node_fraction * (end - first) / 2), (end - first) // 2 - 1)
+    _check_case(path, b"".join(lines[:j] + lines[j + 2:]), _small())
+
+
+@settings(max_examples=25, **_SETTINGS)
+@given(st.floats(0.0, 1.0))
+def test_generated_truncations(tmp_path, offset_fraction):
+    """Property: a file cut at any byte reads equal to the intact one or is refused cleanly."""
+    _property_truncation(tmp_path, offset_fraction)
+
+
+@settings(max_examples=25, **_SETTINGS)
+@given(st.floats(0.0, 1.0), st.sampled_from(["NaN", "nan", "inf", "-inf", "Infinity"]))
+def test_generated_nan_injection(tmp_path, token_fraction, bad):
+    """Property: NaN / inf written over any number of the file: equal data or refused cleanly."""
+    _property_injection(tmp_path, token_fraction, bad)
+
+
+@settings(max_examples=20, **_SETTINGS)
+@given(st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_generated_node_deletions(tmp_path, dataset_fraction, node_fraction):
+    """Property: a node record (label and values) deleted in 2411 or a 55: refused cleanly."""
+    _property_node_deletion(tmp_path, dataset_fraction, node_fraction)
+
+
+@pytest.mark.slow
+@settings(max_examples=400, **_SETTINGS)
+@given(st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.sampled_from(["NaN", "inf", "-inf"]))
+def test_generated_damage_long(tmp_path, a, b, c, bad):
+    """The three properties above with a long budget (slow tier)."""
+    _property_truncation(tmp_path, a)
+    _property_injection(tmp_path, b, bad)
+    _property_node_deletion(tmp_path, b, c)

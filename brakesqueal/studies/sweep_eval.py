@@ -1,0 +1,178 @@
+"""One point of a sweep: the scenario at the point, its CEA or its nonlinear run, one result row.
+
+Runs inside a Dask worker (or in-process for a serial run). Per point the base document gets
+the point's keys (:func:`~brakesqueal.studies.sweep_spec.scenario_data_at`), the scenario
+loader validates it, and the system is assembled from a disc and a pin taken from this
+process's cache (:data:`_CACHE`: built once per worker and distinct [disc] / [pin] tables;
+the first build of a plate disc costs seconds, a cached one nothing), so a point costs an
+assembly plus its analysis.
+
+``cea``: the linear model of eq. (4.18) at mu = mu(V = 1) of the point's friction law plus the
+disc's rotation terms at its drive speed (``rotation = false``: without), mistuning masses at
+their (frozen) angles, as :func:`brakesqueal.analysis.cea.cea`; stored: the least stable mode
+in the band (``growth_rate_per_s`` = max Re(lambda), ``frequency_hz``, dominant components),
+the count of unstable modes in the band (unstable iff Re(lambda) > 1e-9 |lambda|) and every
+mode in the band (frequency, growth rate, largest component).
+
+``nonlinear``: eq. (5.3) with the scenario's solver (the fast one by default) from its initial
+state over its stop time; stored: squeal frequency, limit-cycle amplitude, envelope growth rate
+(:func:`brakesqueal.analysis.signals.squeal_metrics`), contact loss and its time, the fraction
+of the run out of contact, plus the point's CEA as above. A point squeals when its limit-cycle
+amplitude is at least ``squeal_amplitude`` and its squeal frequency lies in the band.
+
+A point that raises is returned as a row with ``status = 'error'`` and the one-line error.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import os
+import socket
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from .._threads import blas_threads
+from ..analysis.cea import cea, coordinate_labels
+from ..analysis.signals import squeal_metrics
+from ..assembly.monolithic import simulate
+from ..assembly.pin_on_disc import PinOnDisc
+from ..components.disc import MistuningMass
+from ..errors import BrakeSquealError, check_positive
+from .scenario import Scenario, parse_scenario
+from .sweep_spec import scenario_data_at
+
+__all__ = ["evaluate_points", "warm_up", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]
+
+#: what a failing point may raise and still be recorded (anything else is a bug of the sweep)
+POINT_ERRORS = (BrakeSquealError, ArithmeticError, ValueError, LookupError, TypeError, RuntimeError,
+                np.linalg.LinAlgError, MemoryError)
+
+#: result columns (name, kind) of the two analyses; kinds: f float, i int, b bool, s string, lf / ls lists
+CEA_COLUMNS = (("growth_rate_per_s", "f"), ("frequency_hz", "f"), ("squeal", "b"), ("unstable_modes_in_band", "i"),
+               ("max_growth_rate_per_s", "f"), ("mode_components", "s"), ("band_frequency_hz", "lf"),
+               ("band_growth_rate_per_s", "lf"), ("band_mode_label", "ls"))
+NONLINEAR_COLUMNS = CEA_COLUMNS + (("squeal_frequency_hz", "f"), ("limit_cycle_amplitude", "f"),
+                                   ("envelope_growth_rate_per_s", "f"), ("contact_lost", "b"),
+                                   ("contact_lost_time_s", "f"), ("fraction_out_of_contact", "f"),
+                                   ("model_valid", "b"))
+
+_CACHE: dict = {}
+_CACHE_MAX = 32
+
+
+def worker_id() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _cached(kind: str, spec, base_dir: str, build):
+    key = (kind, spec, base_dir)
+    hit = _CACHE.get(key)
+    if hit is None:
+        if len(_CACHE) >= _CACHE_MAX:
+            _CACHE.clear()
+        hit = _CACHE[key] = build()
+    return hit
+
+
+def _scaled(body, scale: float):
+    """The modal model with its natural frequencies times ``scale`` (shapes, damping kept)."""
+    if scale == 1.0:
+        return body
+    out = copy.copy(body)
+    out.omega = body.omega * scale
+    return out
+
+
+def build_point_system(sc: Scenario, point: dict) -> PinOnDisc:
+    """The point's system, disc and pin from the worker cache (module docstring)."""
+    tuned = replace(sc.disc, mistuning=())
+    disc = _cached("disc", tuned, sc.base_dir, lambda: replace(sc, disc=tuned).build_disc())
+    if sc.disc.mistuning:
+        disc = disc.with_masses(tuple(MistuningMass(m.mass, m.radius, math.radians(m.angle_deg))
+                                      for m in sc.disc.mistuning))
+    pin = _cached("pin", sc.pin, sc.base_dir, sc.build_pin)
+    disc = _scaled(disc, float(point.get("modal.disc_frequency_scale", 1.0)))
+    pin = _scaled(pin, float(point.get("modal.pin_frequency_scale", 1.0)))
+    return PinOnDisc(disc, pin, sc.build_contact(), sc.load.static_load, sc.build_drive(), sc.disc.tangential_coupling)
+
+
+def _check_scale(point: dict) -> None:
+    for key in ("modal.disc_frequency_scale", "modal.pin_frequency_scale"):
+        if key in point:
+            check_positive(key, point[key])
+
+
+def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool) -> dict:
+    """The CEA columns of one point (module docstring)."""
+    mu = float(system.contact.friction.mu(np.array(1.0)))
+    speed = float(system.drive.speed(0.0)) if rotation else 0.0
+    modes = cea(system.linear_matrices(mu, speed), labels=coordinate_labels(system))
+    inband = [m for m in modes if band[0] <= m.frequency_hz <= band[1] and m.frequency_hz > 0]
+    worst = max(inband, key=lambda m: m.real_part_per_s) if inband else None
+    return {"growth_rate_per_s": None if worst is None else worst.real_part_per_s,
+            "frequency_hz": None if worst is None else worst.frequency_hz,
+            "squeal": any(not m.stable for m in inband),
+            "unstable_modes_in_band": sum(not m.stable for m in inband),
+            "max_growth_rate_per_s": max(m.real_part_per_s for m in modes),
+            "mode_components": None if worst is None else
+            ", ".join(f"{c.body} {c.name} {100 * c.share:.0f}%" for c in worst.components),
+            "band_frequency_hz": [m.frequency_hz for m in inband],
+            "band_growth_rate_per_s": [m.real_part_per_s for m in inband],
+            "band_mode_label": [f"{m.components[0].body} {m.components[0].name}" for m in inband]}
+
+
+def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], squeal_amplitude: float) -> dict:
+    """The nonlinear columns of one point (module docstring); the run's own progress bar is off."""
+    x0 = system.sliding_initial_state() if sc.simulation.initial_state == "sliding" else None
+    result = simulate(system, sc.simulation_options(progress=False), x0)
+    ch = result.channels
+    m = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
+    invalid = result.contact_lost and not result.separation_modelled
+    amp = None if invalid else m.limit_cycle_amplitude
+    squeals = amp is not None and amp >= squeal_amplitude and band[0] <= m.squeal_frequency_hz <= band[1]
+    return {"squeal_frequency_hz": m.squeal_frequency_hz, "limit_cycle_amplitude": amp,
+            "envelope_growth_rate_per_s": m.growth_rate_per_s, "contact_lost": bool(result.contact_lost),
+            "contact_lost_time_s": result.contact_lost_time,
+            "fraction_out_of_contact": float(np.mean(ch["nodes_in_contact"] == 0)), "model_valid": not invalid,
+            "squeal": bool(squeals)}
+
+
+def _one(payload: dict, point: dict) -> dict:
+    _check_scale(point)
+    sc = parse_scenario(scenario_data_at(payload["base_data"], point, payload["integer_keys"]), payload["base_dir"])
+    system = build_point_system(sc, point)
+    band = tuple(payload["band_hz"])
+    row = cea_row(system, band, payload["options"].get("rotation", True))
+    if payload["analysis"] == "nonlinear":
+        row.update(nonlinear_row(sc, system, band, payload["options"]["squeal_amplitude"]))
+    return row
+
+
+@blas_threads(1)
+def evaluate_points(payload: dict, points: list[tuple[int, dict]]) -> list[dict]:
+    """Result rows of ``points`` [(point id, {key: value})]; ``payload``: base_data, base_dir,
+    analysis, band_hz, options, integer_keys (and, for tests only, ``fail_points``: ids that raise)."""
+    rows = []
+    who = worker_id()
+    for pid, point in points:
+        t0 = time.process_time()
+        row = {"point": int(pid), **point, "status": "ok", "error": None, "worker": who}
+        try:
+            if pid in payload.get("fail_points", ()):
+                raise RuntimeError(f"point {pid} fails on purpose (test hook fail_points)")
+            row.update(_one(payload, point))
+        except POINT_ERRORS as exc:
+            row.update(status="error", error=f"{type(exc).__name__}: {exc}".splitlines()[0])
+        row["cpu_s"] = time.process_time() - t0
+        rows.append(row)
+    return rows
+
+
+def warm_up(payload: dict) -> str:
+    """Build the base system once in this process (fills :data:`_CACHE`); returns the worker id."""
+    with blas_threads(1):
+        sc = parse_scenario(payload["base_data"], payload["base_dir"])
+        build_point_system(sc, {})
+    return worker_id()

@@ -25,6 +25,7 @@ from ..errors import BrakeSquealError
 from ..studies.frf_study import cmd_frf, cmd_update
 from ..studies.mistuning_search import cmd_mistuning_search
 from ..studies.speed_study import cmd_speed_study
+from ..studies.sweep import cmd_sweep, sweep_args
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
                        cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
@@ -185,6 +186,9 @@ COMMANDS = (
             "nonlinear model", _args_run, cmd_mistuning_search),
     Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
             "level, contact loss and normal force against the speed", _args_speed_study, cmd_speed_study),
+    Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
+            "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
+            sweep_args, cmd_sweep),
     Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, cmd_fe_modes),

@@ -6,6 +6,7 @@ that a user (or an FMU host) can act on the message without reading code.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 __all__ = [
@@ -18,7 +19,26 @@ __all__ = [
     "check_finite",
     "check_range",
     "check_choice",
+    "check_count",
+    "memory_limit",
+    "check_memory",
+    "MAX_MODES",
+    "LENGTH_RANGE",
+    "YOUNGS_MODULUS_RANGE",
+    "DENSITY_RANGE",
 ]
+
+# Guard against work that would not finish (issue 14): a modal body may hold at most this many
+# modes below its max_frequency (the plate's root search costs ~4 s per 30 modes here, so the
+# cap is a few minutes; the fast solver holds at most 256 modes in all).
+MAX_MODES = 1000
+# Stated ranges shared by the disc and the pin (declared once here, checked by the components
+# with check_range, so that the FMUs' min / max derive from them):
+LENGTH_RANGE = (1e-6, 10.0)  # body dimensions [m], a micrometre to ten metres (scope guard:
+#                              E h^3 and 1 / le^3 of the plate and beam stay inside double range)
+YOUNGS_MODULUS_RANGE = (1e5, 1.2e12)  # [Pa]: softer than rubber is no structural solid; nothing
+#                                       is stiffer than diamond (1.05-1.2 TPa)
+DENSITY_RANGE = (1.0, 23000.0)  # [kg/m^3]: aerogel to osmium (22590)
 
 
 class BrakeSquealError(Exception):
@@ -100,3 +120,40 @@ def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise ParameterError(name, value, "must be one of " + ", ".join(repr(c) for c in choices))
     return value
+
+
+def check_count(name: str, value: Any, lo: int, hi: int) -> int:
+    """Return ``value`` if it is an integer in [lo, hi] (not a bool) or raise
+    :class:`ParameterError`; the bounds are traced like :func:`check_range`'s."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParameterError(name, value, f"must be an integer in [{lo}, {hi}]")
+    check_range(name, value, lo, hi)
+    return value
+
+
+def memory_limit() -> int:
+    """Bytes one model allocation may take: ``BRAKESQUEAL_MEMORY_LIMIT`` (bytes) if set, else
+    half the physical memory (Linux sysconf; 4 GiB where unknown)."""
+    env = os.environ.get("BRAKESQUEAL_MEMORY_LIMIT", "")
+    if env.strip():
+        return int(float(env))
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 2
+    except (AttributeError, OSError, ValueError):
+        return 4 << 30
+
+
+def _size(nbytes: float) -> str:
+    for unit, f in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if nbytes >= f:
+            return f"{nbytes / f:.3g} {unit}"
+    return f"{nbytes:.3g} B"
+
+
+def check_memory(name: str, value: Any, nbytes: float, allowed: str) -> None:
+    """Refuse ``value`` of ``name`` before an allocation of ``nbytes`` that exceeds
+    :func:`memory_limit`; ``allowed`` states the valid range."""
+    limit = memory_limit()
+    if not nbytes <= limit:
+        raise ParameterError(name, value, f"{allowed} (would need {_size(nbytes)} of memory, "
+                                          f"more than the {_size(limit)} allowed; BRAKESQUEAL_MEMORY_LIMIT)")

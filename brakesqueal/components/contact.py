@@ -24,12 +24,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, check_choice, check_nonnegative, check_positive, check_range
+from ..errors import ParameterError, check_choice, check_count, check_nonnegative, check_positive, check_range
 from .friction import FrictionLaw, ThesisFriction
 
 __all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics"]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
+# stated ranges (issue 14), scope guards where physics gives only a sign: a line contact is not
+# stiffer per length than ~1000 x the modulus of diamond; the damping bound keeps c_hat omega
+# below that stiffness up to ~1 MHz; the fast solver holds 32 nodes, the linear model more
+MAX_NODES = 1000
+MAX_STIFFNESS_PER_LENGTH = 1e15  # [N/m^2]
+MAX_DAMPING_PER_LENGTH = 1e9  # [N s/m^2]
+REFERENCE_SPEED_RANGE = (1e-12, 1e3)  # min_reference_speed [m/s]
+DAMPING_ONSET_RANGE = (1e-15, 1e-3)  # [m]: from below a femtometre to a millimetre of compression
 
 
 @dataclass(frozen=True)
@@ -62,17 +70,20 @@ class ContactLine:
     damping_onset: float = 1e-8  # [m]
 
     def __post_init__(self):
-        if not isinstance(self.nodes, int) or isinstance(self.nodes, bool) or self.nodes < 1:
-            raise ParameterError("contact.nodes", self.nodes, "must be an integer >= 1")
-        check_nonnegative("contact.normal_stiffness_per_length", self.normal_stiffness_per_length, "N/m^2")
-        check_nonnegative("contact.tangential_stiffness_per_length", self.tangential_stiffness_per_length, "N/m^2")
-        check_nonnegative("contact.normal_damping_per_length", self.normal_damping_per_length, "N s/m^2")
-        check_nonnegative("contact.tangential_damping_per_length", self.tangential_damping_per_length, "N s/m^2")
+        check_count("contact.nodes", self.nodes, 1, MAX_NODES)
+        for key in ("normal_stiffness_per_length", "tangential_stiffness_per_length"):
+            check_nonnegative(f"contact.{key}", getattr(self, key), "N/m^2")
+            check_range(f"contact.{key}", getattr(self, key), 0.0, MAX_STIFFNESS_PER_LENGTH, unit="N/m^2")
+        for key in ("normal_damping_per_length", "tangential_damping_per_length"):
+            check_nonnegative(f"contact.{key}", getattr(self, key), "N s/m^2")
+            check_range(f"contact.{key}", getattr(self, key), 0.0, MAX_DAMPING_PER_LENGTH, unit="N s/m^2")
         check_range("contact.inclination_deg", self.inclination_deg, -89.0, 89.0, unit="deg")
         check_positive("contact.radius", self.radius, "m")
         check_choice("contact.location", self.location, CONTACT_LOCATIONS)
         check_positive("contact.min_reference_speed", self.min_reference_speed, "m/s")
+        check_range("contact.min_reference_speed", self.min_reference_speed, *REFERENCE_SPEED_RANGE, unit="m/s")
         check_positive("contact.damping_onset", self.damping_onset, "m")
+        check_range("contact.damping_onset", self.damping_onset, *DAMPING_ONSET_RANGE, unit="m")
         if not isinstance(self.unilateral, bool):
             raise ParameterError("contact.unilateral", self.unilateral, "must be true or false")
         if not isinstance(self.friction, FrictionLaw):

@@ -12,13 +12,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_finite, check_positive
+from ..errors import ParameterError, check_finite, check_positive, check_range
 
-__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD"]
+__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME"]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
 # static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
 STATIC_LOAD = 98.0
+# stated range of a disc speed [rev/min] (issue 14): a steel disc of this size bursts well below
+# 1e5 rev/min (rim speed 1570 m/s at 0.15 m); scope guard, keeps Omega^2 n^2 far inside double range
+MAX_SPEED_RPM = 1e5
+# longest profile time [s]: a day
+MAX_PROFILE_TIME = 86400.0
 
 
 @dataclass(frozen=True)
@@ -29,6 +34,7 @@ class ConstantSpeed:
 
     def __post_init__(self):
         check_positive("drive.speed_rpm", self.speed_rpm, "rev/min")
+        check_range("drive.speed_rpm", self.speed_rpm, 0.0, MAX_SPEED_RPM, unit="rev/min")
 
     def speed(self, t: float) -> float:
         """Omega [rad/s]."""
@@ -59,8 +65,9 @@ class SpeedProfile:
     speeds_rpm: tuple
 
     def __post_init__(self):
-        t = np.array([check_finite("drive.profile.time", v) for v in self.times])
-        w = np.array([check_finite("drive.profile.speed_rpm", v) for v in self.speeds_rpm])
+        t = np.array([check_range("drive.profile.time", v, 0.0, MAX_PROFILE_TIME, unit="s") for v in self.times])
+        w = np.array([check_range("drive.profile.speed_rpm", v, -MAX_SPEED_RPM, MAX_SPEED_RPM, unit="rev/min")
+                      for v in self.speeds_rpm])
         if t.size < 2 or t.size != w.size:
             raise ParameterError("drive.profile", list(zip(self.times, self.speeds_rpm)),
                                  "needs at least two [time, speed_rpm] points")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from ..errors import ParameterError, check_nonnegative, check_positive
+from ..errors import ParameterError, check_nonnegative, check_positive, check_range
 
 __all__ = [
     "FrictionLaw",
@@ -25,8 +25,33 @@ __all__ = [
     "ThesisFriction",
     "FRICTION_LAWS",
     "make_friction_law",
+    "check_law",
+    "MU_MAX",
     "STATIC_COEFFICIENT",
 ]
+
+# stated range of every friction coefficient and of the law's mu(V) (issue 14): clean metals in
+# vacuum reach mu ~ 5; 10 is the scope guard
+MU_MAX = 10.0
+# shape parameters (velocities, exponents, smoothing, alpha, beta, eta): finite and within
+# 1e-30..1e30 of the normalised velocity's scale, so that mu(V) stays finite in double precision
+SHAPE_RANGE = (1e-30, 1e30)
+
+
+def _coefficient(name: str, value) -> float:
+    """A friction coefficient: in [0, MU_MAX]."""
+    check_nonnegative(name, value)
+    return check_range(name, value, 0.0, MU_MAX)
+
+
+def _shape(name: str, value, *, zero: bool = False) -> float:
+    """A shape parameter: in [SHAPE_RANGE] (``zero``: 0 allowed too)."""
+    if zero:
+        check_nonnegative(name, value)
+        return check_range(name, value, 0.0, SHAPE_RANGE[1])
+    check_positive(name, value)
+    return check_range(name, value, *SHAPE_RANGE)
+
 
 # mu_s of the thesis' friction law (Fig. 5.4: the peak of eq. (5.5) with the Fig. 5.3
 # coefficients, 0.2001); the default target of ThesisFriction.from_static
@@ -62,7 +87,7 @@ class ConstantFriction(FrictionLaw):
     name = "constant"
 
     def __post_init__(self):
-        check_nonnegative("contact.friction.coefficient", self.coefficient)
+        _coefficient("contact.friction.coefficient", self.coefficient)
 
     def mu(self, v):
         return np.full_like(np.asarray(v, float), self.coefficient)
@@ -80,8 +105,8 @@ class SmoothCoulombFriction(FrictionLaw):
     name = "smoothed_coulomb"
 
     def __post_init__(self):
-        check_nonnegative("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        check_positive("contact.friction.smoothing", self.smoothing)
+        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
+        _shape("contact.friction.smoothing", self.smoothing)
 
     def mu(self, v):
         return self.dynamic_coefficient * np.tanh(np.asarray(v, float) / self.smoothing)
@@ -107,11 +132,12 @@ class StribeckFriction(FrictionLaw):
     name = "stribeck"
 
     def __post_init__(self):
-        check_nonnegative("contact.friction.static_coefficient", self.static_coefficient)
-        check_nonnegative("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        check_positive("contact.friction.stribeck_velocity", self.stribeck_velocity)
-        check_positive("contact.friction.exponent", self.exponent)
-        check_positive("contact.friction.smoothing", self.smoothing)
+        _coefficient("contact.friction.static_coefficient", self.static_coefficient)
+        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
+        _shape("contact.friction.stribeck_velocity", self.stribeck_velocity)
+        check_range("contact.friction.exponent", self.exponent, 0.0, 100.0, lo_open=True)
+        _coefficient("contact.friction.viscous_coefficient", self.viscous_coefficient)
+        _shape("contact.friction.smoothing", self.smoothing)
 
     def _parts(self, v):
         v = np.asarray(v, float)
@@ -145,10 +171,10 @@ class PilipchukIbrahimFriction(FrictionLaw):
     name = "pilipchuk_ibrahim"
 
     def __post_init__(self):
-        check_nonnegative("contact.friction.static_coefficient", self.static_coefficient)
-        check_nonnegative("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        check_positive("contact.friction.alpha", self.alpha)
-        check_positive("contact.friction.beta", self.beta)
+        _coefficient("contact.friction.static_coefficient", self.static_coefficient)
+        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
+        _shape("contact.friction.alpha", self.alpha)
+        _shape("contact.friction.beta", self.beta)
 
     def mu(self, v):
         v = np.asarray(v, float)
@@ -180,11 +206,11 @@ class ThesisFriction(FrictionLaw):
     name = "thesis"
 
     def __post_init__(self):
-        check_nonnegative("contact.friction.a1", self.a1)
-        check_nonnegative("contact.friction.alpha", self.alpha)
-        check_positive("contact.friction.beta", self.beta)
-        check_positive("contact.friction.eta", self.eta)
-        check_nonnegative("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
+        _shape("contact.friction.a1", self.a1, zero=True)
+        _shape("contact.friction.alpha", self.alpha, zero=True)
+        _shape("contact.friction.beta", self.beta)
+        _shape("contact.friction.eta", self.eta)
+        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
 
     def mu(self, v):
         v = np.asarray(v, float)
@@ -207,10 +233,11 @@ class ThesisFriction(FrictionLaw):
         mu'(Vp) = 0, fix a1 and beta; solved with Newton's method in log space.
         """
         mus = check_positive("contact.friction.static_coefficient", static_coefficient)
-        mud = check_nonnegative("contact.friction.dynamic_coefficient", dynamic_coefficient)
-        vp = check_positive("contact.friction.peak_velocity", peak_velocity)
-        alpha = check_nonnegative("contact.friction.alpha", cls.alpha if alpha is None else alpha)
-        eta = 1.0 / vp if eta is None else check_positive("contact.friction.eta", eta)
+        _coefficient("contact.friction.static_coefficient", static_coefficient)
+        mud = _coefficient("contact.friction.dynamic_coefficient", dynamic_coefficient)
+        vp = _shape("contact.friction.peak_velocity", peak_velocity)
+        alpha = _shape("contact.friction.alpha", cls.alpha if alpha is None else alpha, zero=True)
+        eta = 1.0 / vp if eta is None else _shape("contact.friction.eta", eta)
         base = 2.0 * mud / np.pi * np.arctan(eta * vp)
         if mus <= base:
             raise ParameterError("contact.friction.static_coefficient", static_coefficient,
@@ -258,4 +285,18 @@ def make_friction_law(name: str, **params) -> FrictionLaw:
     if unknown:
         raise ParameterError(f"contact.friction.{unknown[0]}", params[unknown[0]],
                              f"is not a parameter of friction law {name!r}; allowed: {', '.join(sorted(fields))}")
-    return cls(**params)
+    return check_law(cls(**params))
+
+
+def check_law(law: FrictionLaw) -> FrictionLaw:
+    """Refuse a law whose mu(V) leaves [-MU_MAX, MU_MAX] (or is not finite) for |V| <= 10,
+    the normalised speeds of a run (V ~ 1 sliding, V -> 0 sticking); returns ``law``."""
+    grid = np.logspace(-8, 1, 1000)
+    with np.errstate(all="ignore"):
+        mu = np.concatenate([law.mu(grid), law.mu(-grid)])
+    worst = float(np.max(np.abs(mu))) if np.all(np.isfinite(mu)) else np.inf
+    if not worst <= MU_MAX:
+        raise ParameterError("contact.friction_law", law.name,
+                             f"with these parameters |mu(V)| reaches {worst:.3g} for |V| <= 10; "
+                             f"a friction coefficient must lie in [0, {MU_MAX:g}]")
+    return law

@@ -27,9 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
-from ..errors import ParameterError, check_nonnegative, check_positive, check_range
+from ..errors import (DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE, ParameterError, check_count, check_memory,
+                      check_nonnegative, check_positive, check_range)
 
-__all__ = ["BeamSection", "ClampSprings", "BeamModes", "beam_modes", "calibrate_clamp",
+__all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes", "calibrate_clamp",
            "ClampFit", "DOF_NAMES", "N_NODE_DOF"]
 
 DOF_NAMES = ("u", "v", "psi_v", "w", "psi_w", "phi")
@@ -39,6 +40,15 @@ _U, _V, _PV, _W, _PW, _PHI = range(6)
 # Torsion constant of a rectangle, J = beta b t^3 (b >= t); beta for b/t = 1 is 0.1406
 # (Roark's Formulas for Stress and Strain, 7th ed., Table 10.7, case 4).
 _TORSION_BETA_SQUARE = 0.1406
+# most elements along the pin: the dense FE matrices have 6 (elements + 1) DOFs; at 1000 the
+# generalized eigenproblem (6006 DOFs) takes about a minute and ~1.7 GB (guard against work that
+# would not finish; the default 60 elements are converged to 0.1 % below 20 kHz)
+MAX_ELEMENTS = 1000
+# longest pin per smallest side: beyond, the elements' rotary inertia (rho I le) falls below the
+# round-off of their translational mass and the mass matrix is no longer positive definite
+MAX_SLENDERNESS = 1000.0
+# highest max_frequency of a modal body [Hz]: (2 pi f)^2 stays inside double range (scope guard)
+MAX_FREQUENCY = 1e9
 
 
 @dataclass(frozen=True)
@@ -54,14 +64,26 @@ class BeamSection:
     elements: int = 60  # number of finite elements along the length
 
     def __post_init__(self) -> None:
-        check_positive("pin.length", self.length, "m")
-        check_positive("pin.width", self.width, "m")
-        check_positive("pin.depth", self.depth, "m")
+        for key in ("length", "width", "depth"):
+            check_positive(f"pin.{key}", getattr(self, key), "m")
+            check_range(f"pin.{key}", getattr(self, key), *LENGTH_RANGE, unit="m")
+        for key in ("width", "depth"):
+            if getattr(self, key) > self.length:
+                raise ParameterError(f"pin.{key}", getattr(self, key), f"must be <= pin.length = {self.length:g} m "
+                                     f"(a beam)")
+        side = min(self.width, self.depth)
+        if self.length > MAX_SLENDERNESS * side:
+            raise ParameterError("pin.length", self.length, f"must be <= {MAX_SLENDERNESS:g} x the smaller side "
+                                 f"{side:g} m = {MAX_SLENDERNESS * side:g} m (slenderness guard)")
         check_positive("pin.youngs_modulus", self.youngs_modulus, "Pa")
+        check_range("pin.youngs_modulus", self.youngs_modulus, *YOUNGS_MODULUS_RANGE, unit="Pa")
         check_positive("pin.density", self.density, "kg/m^3")
+        check_range("pin.density", self.density, *DENSITY_RANGE, unit="kg/m^3")
         check_range("pin.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
-        if not isinstance(self.elements, int) or isinstance(self.elements, bool) or self.elements < 4:
-            raise ParameterError("pin.elements", self.elements, "must be an integer >= 4")
+        check_count("pin.elements", self.elements, 4, MAX_ELEMENTS)
+        ndof = N_NODE_DOF * (self.elements + 1)  # K, M, their free parts and the eigensolver's copies
+        check_memory("pin.elements", self.elements, 6 * 8.0 * ndof**2,
+                     f"must be an integer in [4, {MAX_ELEMENTS}]")
 
     @property
     def area(self) -> float:
@@ -195,6 +217,7 @@ def _classify(shape: np.ndarray, M: np.ndarray) -> str:
 def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> BeamModes:
     """All modes of the clamped beam with frequency <= ``max_frequency`` [Hz]."""
     check_positive("pin.max_frequency", max_frequency, "Hz")
+    check_range("pin.max_frequency", max_frequency, 0.0, MAX_FREQUENCY, lo_open=True, unit="Hz")
     K, M, free, x = _assemble(sec, clamp)
     Kf = K[np.ix_(free, free)]
     Mf = M[np.ix_(free, free)]

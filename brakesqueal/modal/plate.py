@@ -23,9 +23,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, special
 
-from ..errors import ParameterError, check_positive, check_range
+from ..errors import (DENSITY_RANGE, LENGTH_RANGE, MAX_MODES, YOUNGS_MODULUS_RANGE, ParameterError, check_positive,
+                      check_range)
 
-__all__ = ["AnnularPlate", "PlateMode", "plate_modes"]
+__all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estimated_mode_count"]
+
+# smallest bore b / a: below it the Y_n, K_n columns of the frequency equation lose every digit
+# and the root search finds spurious roots without end (b = 1.14e-8 m: hung); checked at 1e-3
+# up to 20 kHz (17 modes, as at the default bore)
+MIN_BORE_RATIO = 1e-3
+MAX_FREQUENCY = 1e9  # highest max_frequency [Hz]: (2 pi f)^2 inside double range (scope guard)
 
 
 @dataclass(frozen=True)
@@ -44,12 +51,24 @@ class AnnularPlate:
     def __post_init__(self) -> None:
         a = check_positive("disc.outer_radius", self.outer_radius, "m")
         b = check_positive("disc.inner_radius", self.inner_radius, "m")
+        h = check_positive("disc.thickness", self.thickness, "m")
+        for key, v in (("outer_radius", a), ("inner_radius", b), ("thickness", h)):
+            check_range(f"disc.{key}", v, *LENGTH_RANGE, unit="m")
         if b >= a:
             raise ParameterError("disc.inner_radius", self.inner_radius,
                                  f"must be smaller than disc.outer_radius = {a:g} m")
-        check_positive("disc.thickness", self.thickness, "m")
+        if b < MIN_BORE_RATIO * a:
+            raise ParameterError("disc.inner_radius", self.inner_radius,
+                                 f"must be >= {MIN_BORE_RATIO:g} disc.outer_radius = {MIN_BORE_RATIO * a:g} m (the "
+                                 f"frequency equation is ill-conditioned for a smaller bore)")
+        if h > a - b:
+            raise ParameterError("disc.thickness", self.thickness,
+                                 f"must be <= the annulus width disc.outer_radius - disc.inner_radius = {a - b:g} m "
+                                 f"(a plate)")
         check_positive("disc.youngs_modulus", self.youngs_modulus, "Pa")
+        check_range("disc.youngs_modulus", self.youngs_modulus, *YOUNGS_MODULUS_RANGE, unit="Pa")
         check_positive("disc.density", self.density, "kg/m^3")
+        check_range("disc.density", self.density, *DENSITY_RANGE, unit="kg/m^3")
         check_range("disc.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True,
                     hi_open=True)
 
@@ -189,10 +208,16 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
     this clamped-free plate). Returned sorted by frequency.
     """
     check_positive("disc.max_frequency", max_frequency, "Hz")
+    check_range("disc.max_frequency", max_frequency, 0.0, MAX_FREQUENCY, lo_open=True, unit="Hz")
+    _check_mode_count(plate, max_frequency)
     lam_max = plate.lambda_from_omega(2.0 * np.pi * max_frequency)
     modes: list[PlateMode] = []
     n = 0
     while True:
+        if n > 2 * lam_max + 10:  # lambda_(n,0) > n: a root this high is spurious
+            raise ParameterError("disc.inner_radius", plate.inner_radius,
+                                 f"the frequency equation has spurious roots at n = {n} for this bore; "
+                                 f"a wider bore is needed")
         grid = np.arange(0.05, lam_max + dlam, dlam)
         vals = np.array([_det(plate, n, x) for x in grid])
         roots = []
@@ -208,5 +233,54 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
                                    coeffs=tuple(float(v) for v in c), a=plate.outer_radius,
                                    b=plate.inner_radius))
         n += 1
+    if not modes:
+        low = _lowest_frequency(plate)
+        raise ParameterError("disc.max_frequency", max_frequency,
+                             f"no plate mode lies at or below it; must lie in [{low:.6g}, "
+                             f"{_frequency_for_count(plate, MAX_MODES):.6g}] Hz (lowest mode {low:.6g} Hz)")
     modes.sort(key=lambda md: (md.omega, md.n))
     return tuple(modes)
+
+
+def estimated_mode_count(plate: AnnularPlate, max_frequency: float) -> float:
+    """Modes (a cos and a sin per n >= 1) below ``max_frequency`` [Hz], estimated before the root
+    search: N ~ (1 - (b/a)^2) lambda^2 / 4 + 2 lambda (Weyl's area term of the plate, eq. 3.4,
+    plus an edge term; 43 against 31 modes at 20 kHz for the default disc, an upper estimate)."""
+    with np.errstate(all="ignore"):
+        lam = float(plate.lambda_from_omega(2.0 * np.pi * max_frequency))
+        ratio = plate.inner_radius / plate.outer_radius
+        count = (1.0 - ratio**2) * lam**2 / 4.0 + 2.0 * lam
+    return count if np.isfinite(count) else np.inf
+
+
+def _frequency_for_count(plate: AnnularPlate, count: float) -> float:
+    """Frequency [Hz] at which :func:`estimated_mode_count` reaches ``count``."""
+    c = 1.0 - (plate.inner_radius / plate.outer_radius) ** 2
+    lam = (-2.0 + np.sqrt(4.0 + c * count)) / (c / 2.0)
+    return float(plate.omega_from_lambda(lam)) / (2.0 * np.pi)
+
+
+def _check_mode_count(plate: AnnularPlate, max_frequency: float) -> None:
+    """Refuse a plate and max_frequency that would need more than MAX_MODES modes."""
+    count = estimated_mode_count(plate, max_frequency)
+    if count > MAX_MODES:
+        need = f"{count:.3g}" if np.isfinite(count) else "more than 1e308"
+        raise ParameterError("disc.max_frequency", max_frequency,
+                             f"this plate would need about {need} modes below it, more than the cap of "
+                             f"{MAX_MODES}; must be <= {_frequency_for_count(plate, MAX_MODES):.6g} Hz "
+                             f"(or a stiffer, thicker or smaller disc)")
+
+
+def _lowest_frequency(plate: AnnularPlate, dlam: float = 0.02) -> float:
+    """Frequency [Hz] of the plate's lowest mode (the first root over n = 0..3; error messages)."""
+    for top in (4.0, 16.0, 64.0):
+        grid = np.arange(0.05, top, dlam)
+        roots = []
+        for n in range(4):
+            vals = np.array([_det(plate, n, x) for x in grid])
+            hit = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
+            if hit.size:
+                roots.append(optimize.brentq(lambda x: _det(plate, n, x), grid[hit[0]], grid[hit[0] + 1]))
+        if roots:
+            return float(plate.omega_from_lambda(min(roots))) / (2.0 * np.pi)
+    return float("nan")

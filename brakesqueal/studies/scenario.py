@@ -22,12 +22,13 @@ from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import CONTACT_LOCATIONS, ContactLine
 from ..components.disc import Disc, MistuningMass
 from ..components.drive import STATIC_LOAD, ConstantSpeed, SpeedProfile
-from ..components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFriction, make_friction_law
+from ..components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFriction, check_law, make_friction_law
 from ..components.pin import Pin, PinClampTargets
 from ..components.subsystem import StationarySubsystem
 from ..errors import ParameterError, check_choice, check_positive
 from ..modal.beam import BeamSection
 from ..modal.plate import AnnularPlate
+from .scenario_ranges import check_scenario_ranges
 
 __all__ = ["read_toml", "Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec",
            "SimulationSpec", "load_scenario", "parse_scenario"]
@@ -192,6 +193,7 @@ class Scenario:
             from ..modal.uff import read_uff
             data = read_uff(self._path(d.modal_file), name="disc")
             sel = data.frequencies_hz <= d.max_frequency
+            _some_mode("disc", d.max_frequency, data.frequencies_hz)
             return Disc.from_modal_data(data.subset(sel), d.thickness, masses)
         plate = AnnularPlate(d.outer_radius, d.inner_radius, d.thickness, d.youngs_modulus, d.density,
                              d.poisson_ratio)
@@ -202,6 +204,7 @@ class Scenario:
         if p.modal_file:
             from ..modal.uff import read_uff
             data = read_uff(self._path(p.modal_file), name="pin")
+            _some_mode("pin", p.max_frequency, data.frequencies_hz)
             data = data.subset(data.frequencies_hz <= p.max_frequency)
             return Pin.from_modal_data(data, p.length, p.width, p.depth)
         section = BeamSection(p.length, p.width, p.depth, p.youngs_modulus, p.density, p.poisson_ratio,
@@ -220,9 +223,10 @@ class Scenario:
                 raise ParameterError(f"contact.friction.{extra[0]}", params[extra[0]],
                                      "with peak_velocity only static_coefficient, dynamic_coefficient, "
                                      "peak_velocity, alpha, eta are allowed")
-            return ThesisFriction.from_static(params.get("static_coefficient", STATIC_COEFFICIENT),
-                                              params.get("dynamic_coefficient", ThesisFriction.dynamic_coefficient),
-                                              params["peak_velocity"], params.get("alpha"), params.get("eta"))
+            return check_law(ThesisFriction.from_static(
+                params.get("static_coefficient", STATIC_COEFFICIENT),
+                params.get("dynamic_coefficient", ThesisFriction.dynamic_coefficient),
+                params["peak_velocity"], params.get("alpha"), params.get("eta")))
         return make_friction_law(c.friction_law, **params)
 
     def build_contact(self) -> ContactLine:
@@ -387,6 +391,7 @@ def _validate(sc: Scenario) -> None:
         if len(v) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
             raise ParameterError(f"pin.{key}", list(v), "must be an array of two numbers")
     check_positive("simulation.chunks", sc.simulation.chunks)
+    check_scenario_ranges(sc)
     sc.build_friction()
     sc.simulation_options(progress=False)
     sc.build_drive()
@@ -398,6 +403,16 @@ def _validate(sc: Scenario) -> None:
                      sc.disc.density, sc.disc.poisson_ratio)
         ContactLine(sc.contact.nodes, radius=sc.contact.radius).node_radii(
             sc.pin.depth, sc.disc.inner_radius, sc.disc.outer_radius)
+
+
+def _some_mode(body: str, max_frequency: float, frequencies_hz) -> None:
+    """Refuse a modal file with no mode at or below ``max_frequency`` (an empty model)."""
+    f = np.asarray(frequencies_hz, float)
+    if not np.any(f <= max_frequency):
+        low = f"{np.min(f):.6g} Hz" if f.size else "none"
+        raise ParameterError(f"{body}.max_frequency", max_frequency,
+                             f"no mode of {body}.modal_file lies at or below it (lowest: {low}); must be >= the "
+                             f"lowest mode")
 
 
 def read_toml(path: str | Path) -> dict:

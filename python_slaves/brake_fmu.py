@@ -59,9 +59,13 @@ _INTERNAL = (("max_step", "Largest internal step of the pin-on-disc solver [s]")
              ("rtol", "Relative tolerance of the internal step control [-]"),
              ("sample_interval", "Internal sample interval of level, torque and frequency; the communication "
                                  "step must be a multiple of it [s]"),
-             ("window", "Sliding window of the squeal frequency (zero crossings) [s]"),
-             ("squeal_threshold", "Vibration level above which the squeal flag is set [m/s]"),
-             ("hold_speed", "Below this disc speed a step the solver cannot take holds the brake (stuck) [rad/s]"))
+             ("window", "Sliding window of the squeal criterion and the squeal frequency (zero crossings) [s]"),
+             ("squeal_threshold", "Level threshold of the squeal criterion (1e-3 m/s = 120 dB re 1e-9 m/s) [m/s]"),
+             ("hold_speed", "Below this disc speed a step the solver cannot take (near rest) holds the brake: "
+                            "disc stuck, torque held while it turns, the static value at rest [rad/s]"),
+             ("communication_step", "The master's communication step if declared (0: not declared), checked at "
+                                    "initialization: a positive multiple of sample_interval; every doStep step "
+                                    "must be one (FMI 2.0 does not tell the FMU the step in advance) [s]"))
 _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r over the nodes, opposing a "
                                      "positive rotation; mean over the last step [N m]"),
             ("normal_force", 0.0, "Total normal contact force (sum over nodes) [N]"),
@@ -70,14 +74,16 @@ _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r
             ("relative_velocity", 0.0, "Sliding velocity of the disc relative to the pin at the contact centre [m/s]"),
             ("vibration_level", 0.0, "RMS disc out-of-plane velocity at the contact centre over the last step [m/s]"),
             ("vibration_level_db", 0.0, "Vibration level in dB re 1e-9 m/s [dB]"),
-            ("squeal", False, "Vibration level above squeal_threshold during the last step [-]"),
+            ("squeal", False, "Squeal present over the last window: the level of each of its 4 quarters at "
+                              "least squeal_threshold and the last at most 6 dB below the first [-]"),
             ("squeal_frequency", 0.0, "Squeal frequency: mean period of the disc velocity's zero crossings over "
-                                      "the last window (0: no clear oscillation) [Hz]"),
+                                      "the last window (0: no squeal or no clear oscillation) [Hz]"),
             ("contact_loss", False, "A contact node out of contact at a sample of the last step [-]"),
             ("contact_loss_fraction", 0.0, "Fraction of the last step's samples with a node out of contact [-]"),
             ("disc_normal_velocity", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]"),
             ("internal_steps", 0, "Internal solver steps since the start [-]"),
-            ("held", False, "Internal integration ended near rest: disc stuck, torque held, vibration 0 [-]"))
+            ("held", False, "Internal integration ended near rest (below hold_speed): disc stuck, torque held "
+                            "while it turns, static equilibrium's at rest, vibration 0 [-]"))
 
 
 class PinOnDiscBrake(Fmi2Slave):

@@ -9,7 +9,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.vehicle import QuarterVehicle, VehicleState
+from brakesqueal.components.vehicle import LOAD_POINTS, QuarterVehicle, VehicleState
 from brakesqueal.errors import ParameterError
 
 V = defaults_of(QuarterVehicle)
@@ -27,8 +27,15 @@ class BrakeVehicle(Fmi2Slave):
         self.scalar("wheel_radius", p, V["wheel_radius"], "Wheel rolling radius R [m]")
         self.scalar("initial_speed", p, V["initial_speed"], "Vehicle speed at t = 0 [m/s]")
         self.scalar("gear_ratio", p, V["gear_ratio"], "Disc speed / wheel speed g [-]")
-        self.scalar("load_profile", p, "; ".join(f"{t!r} {n!r}" for t, n in V["load_profile"]),
-                    "Piecewise-linear brake normal load 't0 N0; t1 N1; ...' (times from 0, s; loads, N) [-]")
+        # the load profile as Reals and an Integer (a String parameter is not settable in every
+        # master: fmpy.simulate_ssp sets Reals and Integers only)
+        self.scalar("load_profile_points", p, len(V["load_profile"]),
+                    f"Points of the piecewise-linear brake load profile used (1..{LOAD_POINTS}) [-]")
+        self.array("load_profile_time", LOAD_POINTS, p,
+                   "Time of load-profile point {h}, from 0, increasing; points from load_profile_points on unused [s]")
+        self.array("load_profile_load", LOAD_POINTS, p, "Brake normal load at load-profile point {h} [N]")
+        for k, (t, n) in enumerate(V["load_profile"]):
+            self._arrays["load_profile_time"][k], self._arrays["load_profile_load"][k] = t, n
         self.scalar("friction_torque", "input", 0.0, "Brake friction torque on the disc, opposing rotation [N m]")
         for name, text in (("vehicle_speed", "Vehicle speed v [m/s]"), ("distance", "Distance travelled [m]"),
                            ("vehicle_acceleration", "Vehicle acceleration dv/dt [m/s^2]"),
@@ -41,12 +48,14 @@ class BrakeVehicle(Fmi2Slave):
         self.state = None
 
     def _build(self):
-        try:
-            pts = tuple(tuple(float(x) for x in pt.split()) for pt in self.load_profile.split(";") if pt.strip())
-        except ValueError:
-            raise ParameterError("load_profile", self.load_profile, "must read 't0 N0; t1 N1; ...' (numbers)") from None
+        n = self.load_profile_points
+        if not 1 <= n <= LOAD_POINTS:
+            raise ParameterError("load_profile_points", n, f"must be 1..{LOAD_POINTS}")
+        a = self._arrays
+        pts = tuple(zip(a["load_profile_time"][:n].tolist(), a["load_profile_load"][:n].tolist()))
+        name = f"load_profile_time/load_profile_load[0..{n - 1}]"
         return self.parse(lambda: QuarterVehicle(self.mass, self.wheel_radius, self.initial_speed, self.gear_ratio,
-                                                 pts))
+                                                 pts), rename={"vehicle.load_profile": name})
 
     def _start(self) -> None:
         self.state = VehicleState.start(self.unit)

@@ -7,17 +7,25 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
 * friction torque on the disc, T = sum_h mu_h P~_h r_h (positive: opposing a positive
   rotation), mean over the step's samples [N m];
 * squeal: vibration level = RMS of the disc out-of-plane velocity at the contact centre over
-  the step [m/s] (and in dB re 1e-9 m/s), flag = level above ``squeal_threshold``; squeal
-  frequency = mean period between upward zero crossings (with hysteresis at +-0.5 RMS,
-  linear interpolation) over a sliding window of ``window`` seconds of samples [Hz];
+  the step [m/s] (and in dB re 1e-9 m/s); flag = :func:`squeal_present` on the sliding
+  window of the last ``window`` seconds of samples (the one "squeal present" criterion of
+  the package, also used by the run summaries); squeal frequency = mean period between
+  upward zero crossings (with hysteresis at +-0.5 RMS, linear interpolation) over that
+  window while the flag is set, else 0 [Hz];
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
 
 Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
 solver's contact equations lose their solution (seen below 0.01 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
-stuck to the pin), the torque stays at the last step's while the disc turns (0 at rest), the
-vibration outputs are 0. Above
-``hold_speed`` again it restarts from the static equilibrium.
+stuck to the pin), the torque stays at the last step's while the disc turns, and at rest
+(disc speed 0 over the step) the outputs are those of the static equilibrium under the load
+at speed 0 (torque mu(0) P r = 0 for the friction laws, which are odd in V); the vibration
+outputs are 0. Above ``hold_speed`` again it restarts from the static equilibrium.
+
+The communication step must be a multiple of ``sample_interval``. FMI 2.0 gives the FMU no
+way to learn a master's step before the first doStep (fmi2SetupExperiment passes no step;
+the DefaultExperiment is only a suggestion), so the step is checked at every step and, if
+declared in ``communication_step`` (0: not declared), already at initialization.
 """
 from __future__ import annotations
 
@@ -29,9 +37,53 @@ from ..errors import NumericalError, ParameterError, check_nonnegative, check_po
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 
-__all__ = ["BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE"]
+__all__ = ["BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
+           "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "squeal_levels_db", "squeal_present",
+           "squeal_criterion", "level_db"]
 
 VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
+# The "squeal present" criterion (see squeal_present). Threshold 1e-3 m/s RMS = 120 dB re 1e-9 m/s:
+# above coincidence (~630 Hz for the 20 mm steel disc) a disc face radiates with efficiency ~1, so
+# 1e-3 m/s RMS at the contact (a quarter of its mean square over both faces, 0.14 m^2) radiates
+# ~72 dB re 1 pW, ~68 dB(A) at 0.5 m: the order of the 70 dB(A) from which SAE J2521 counts a
+# squeal event. The thesis' smallest limit cycle (1 rev/min) is 13 dB above it, the suppressed
+# twelve-mass residual (Fig. 5.16) ~90 dB below it.
+SQUEAL_THRESHOLD = 1e-3  # [m/s] RMS
+SQUEAL_PARTS = 4  # the analysis window is split into this many equal parts
+SQUEAL_MAX_FALL_DB = 6.0  # largest fall from the first part's level to the last's [dB]
+
+
+def level_db(level: float) -> float:
+    """20 log10(level / 1e-9 m/s) [dB], floored at -60 dB (a zero level)."""
+    return float(20 * np.log10(max(level, 1e-3 * VELOCITY_REFERENCE) / VELOCITY_REFERENCE))
+
+
+def squeal_levels_db(v: np.ndarray, parts: int = SQUEAL_PARTS) -> list[float]:
+    """RMS level [dB re 1e-9 m/s] of each of ``parts`` equal parts of the samples ``v``."""
+    return [level_db(float(np.sqrt(np.mean(p * p)))) for p in np.array_split(np.asarray(v, float), parts)]
+
+
+def squeal_criterion(threshold: float = SQUEAL_THRESHOLD) -> dict:
+    """The criterion of :func:`squeal_present` as reported in summaries."""
+    return {"threshold_m_per_s": threshold, "threshold_db": level_db(threshold), "parts": SQUEAL_PARTS,
+            "max_fall_db": SQUEAL_MAX_FALL_DB,
+            "rule": f"RMS disc out-of-plane velocity at the contact in each of {SQUEAL_PARTS} equal parts of the "
+                    f"analysis window >= threshold, last part at most {SQUEAL_MAX_FALL_DB:g} dB below the first"}
+
+
+def squeal_present(v: np.ndarray, threshold: float = SQUEAL_THRESHOLD) -> bool:
+    """The one "squeal present" criterion (brake FMU flag, run and stop summaries): over an
+    analysis window of samples ``v`` of the disc out-of-plane velocity at the contact [m/s],
+    (a) sustained: the RMS level of each of its SQUEAL_PARTS equal parts is at least
+    ``threshold`` (default 1e-3 m/s = 120 dB re 1e-9 m/s), and (b) growing or a limit
+    cycle: the last part's level is at most SQUEAL_MAX_FALL_DB below the first's (a dying
+    transient or a decaying ringing fails, even while still loud). False for fewer than two
+    samples per part."""
+    v = np.asarray(v, float)
+    if v.size < 2 * SQUEAL_PARTS:
+        return False
+    db = squeal_levels_db(v)
+    return bool(min(db) >= level_db(threshold) and db[-1] >= db[0] - SQUEAL_MAX_FALL_DB)
 
 
 @dataclass(frozen=True)
@@ -42,9 +94,10 @@ class BrakeOptions:
     rtol: float = 0.1  # relative tolerance of the internal step control (StepperOptions.rtol)
     sample_interval: float = 1e-5  # internal samples for level, torque, frequency [s]
     window: float = 0.04  # sliding window of the squeal frequency [s]
-    squeal_threshold: float = 1e-3  # RMS disc velocity above which the brake squeals [m/s]
+    squeal_threshold: float = SQUEAL_THRESHOLD  # level threshold of squeal_present [m/s]
     initial_state: str = "rest"  # 'rest': static equilibrium (Sec. 5.4.1); 'sliding': steady sliding
     hold_speed: float = 0.2  # below this disc speed a failed step holds the brake [rad/s]
+    communication_step: float = 0.0  # declared step of the master [s], checked at start; 0: not declared
 
     def __post_init__(self):
         check_positive("max_step", self.max_step, "s")
@@ -53,10 +106,23 @@ class BrakeOptions:
         check_positive("window", self.window, "s")
         check_positive("squeal_threshold", self.squeal_threshold, "m/s")
         check_nonnegative("hold_speed", self.hold_speed, "rad/s")
+        check_nonnegative("communication_step", self.communication_step, "s")
+        if self.communication_step > 0.0:
+            self.check_step("communication_step", self.communication_step)
         if self.window < 10 * self.sample_interval:
             raise ParameterError("window", self.window, f"must hold >= 10 samples of {self.sample_interval} s")
         if self.initial_state not in ("rest", "sliding"):
             raise ParameterError("initial_state", self.initial_state, "must be 'rest' or 'sliding'")
+
+    def check_step(self, name: str, h: float) -> int:
+        """Samples in a communication step h [s]; ParameterError unless h is a positive multiple
+        of sample_interval."""
+        ds = self.sample_interval
+        k = int(round(h / ds))
+        if k < 1 or abs(k * ds - h) > 1e-9 * h:
+            raise ParameterError(name, h, f"must be a positive multiple of sample_interval = {ds:g} s "
+                                          f"(e.g. {100 * ds:g}, {1000 * ds:g} s)")
+        return k
 
 
 @dataclass(frozen=True)
@@ -71,7 +137,7 @@ class BrakeOutputs:
     vibration_level: float  # RMS disc out-of-plane velocity at the contact over the step [m/s]
     vibration_level_db: float  # 20 log10(level / 1e-9 m/s) [dB]
     squeal: bool
-    squeal_frequency: float  # [Hz], 0 when the window has no clear oscillation
+    squeal_frequency: float  # [Hz], 0 without squeal (squeal_present) or a clear oscillation
     contact_loss: bool
     contact_loss_fraction: float  # samples of the step with a node out of contact [-]
     disc_normal_velocity: float  # at the contact centre, end of step [m/s]
@@ -150,10 +216,7 @@ class BrakeUnit:
              load_rate: float = 0.0) -> BrakeOutputs:
         """Advance by h [s]; returns (and keeps in ``outputs``) the interface values."""
         ds = self.options.sample_interval
-        k = int(round(h / ds))
-        if k < 1 or abs(k * ds - h) > 1e-9 * h:
-            raise ParameterError("communication step", h,
-                                 f"must be a positive multiple of sample_interval = {ds:g} s")
+        k = self.options.check_step("communication step size", h)
         st = self.stepper
         load = st.load if load is None else float(load)
         tau = np.arange(k + 1) * ds
@@ -162,7 +225,7 @@ class BrakeUnit:
         slow = max(abs(speeds[0]), abs(speeds[-1])) < self.options.hold_speed
         if self.outputs.held:
             if slow:
-                self.outputs = self._held(moving=bool(speeds[0] != 0.0 or speeds[-1] != 0.0))
+                self.outputs = self._held(bool(speeds[0] != 0.0 or speeds[-1] != 0.0), loads[-1])
                 return self.outputs
             st.set_state(self.initial_state(speed, load), st.t, speed=speed, load=load, angle=st.angle)
         angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
@@ -171,19 +234,22 @@ class BrakeUnit:
         except NumericalError:
             if not slow:
                 raise
-            self.outputs = self._held()
+            self.outputs = self._held(bool(speeds[0] != 0.0 or speeds[-1] != 0.0), loads[-1])
             return self.outputs
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
 
-    def _held(self, moving: bool = True) -> BrakeOutputs:
-        """Held outputs: the last torque while the disc still turns, 0 at rest (nothing drives it)."""
-        o = self.outputs
+    def _held(self, moving: bool, load: float) -> BrakeOutputs:
+        """Held outputs: the last step's forces while the disc still turns; at rest those of the
+        static equilibrium under ``load`` at speed 0 (the static value). Vibration 0."""
+        s, o = self.system, self.outputs
+        if not moving:
+            x = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
+            o = self._outputs((x * (load / s.static_load if s.static_load != 0.0 else 1.0))[None, :], 0.0)
         self.window[:] = 0.0
         self.filled = 0
-        torque, friction = (o.friction_torque, o.friction_force) if moving else (0.0, 0.0)
-        return BrakeOutputs(torque, o.normal_force, friction, o.friction_coefficient, 0.0, 0.0,
-                            -60.0, False, 0.0, False, 0.0, 0.0, o.internal_steps, True)
+        return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,
+                            level_db(0.0), False, 0.0, False, 0.0, 0.0, self.stepper.stats["steps"], True)
 
     def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:
         s, n = self.system, self.system.n
@@ -198,13 +264,13 @@ class BrakeUnit:
         lost = np.any(Pt <= 0.0, axis=1)  # a node out of contact (unilateral) or in tension (bilateral)
         c = s.centre
         w = self.window[self.window.size - self.filled:]
+        squeal = squeal_present(w, self.options.squeal_threshold)
         return BrakeOutputs(
             friction_torque=float(np.mean(torque)), normal_force=float(Pt[-1].sum()),
             friction_force=float((mu[-1] * Pt[-1]).sum()), friction_coefficient=float(mu[-1, c]),
             relative_velocity=float(vrel[-1, c]), vibration_level=level,
-            vibration_level_db=float(20 * np.log10(max(level, 1e-3 * VELOCITY_REFERENCE) / VELOCITY_REFERENCE)),
-            squeal=bool(level > self.options.squeal_threshold),
-            squeal_frequency=crossing_frequency(w, self.options.sample_interval) if w.size >= 10 else 0.0,
+            vibration_level_db=level_db(level), squeal=squeal,
+            squeal_frequency=crossing_frequency(w, self.options.sample_interval) if squeal else 0.0,
             contact_loss=bool(np.any(lost)), contact_loss_fraction=float(np.mean(lost)),
             disc_normal_velocity=float(vn[-1]), internal_steps=self.stepper.stats["steps"])
 

@@ -19,7 +19,9 @@ import numpy as np
 
 from ..errors import ParameterError, check_nonnegative, check_positive
 
-__all__ = ["QuarterVehicle", "VehicleState"]
+__all__ = ["QuarterVehicle", "VehicleState", "LOAD_POINTS"]
+
+LOAD_POINTS = 8  # most points of a load profile (the BrakeVehicle FMU's parameter slots)
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,8 @@ class QuarterVehicle:
         pts = self.load_profile
         if not pts or not all(isinstance(p, (tuple, list)) and len(p) == 2 for p in pts):
             raise ParameterError("vehicle.load_profile", list(pts), "must be [[t_s, N], ...] with at least one point")
+        if len(pts) > LOAD_POINTS:
+            raise ParameterError("vehicle.load_profile", list(pts), f"must have at most {LOAD_POINTS} points")
         t = np.array([float(p[0]) for p in pts])
         load = np.array([float(p[1]) for p in pts])
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(load))):

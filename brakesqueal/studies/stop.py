@@ -8,18 +8,23 @@ the vehicle's disc speed, angular acceleration, load and load rate go to the bra
 brake's mean friction torque over the previous step to the vehicle (Jacobi, both stepped
 from t to t + H). Writes ``stop.csv`` (time series, units in the header), ``summary.json``
 (where squeal starts, its frequency and level against speed, contact loss, real-time
-factor of the brake FMU) and ``stop.ssp`` (the two FMUs as an SSP package, for libcosim).
+factor of the brake FMU) and ``stop.ssp`` (the two FMUs as an SSP package: SSP 1.0, the
+version fmpy.ssp validates, which libcosim reads as well; the brake's recorded outputs are
+connectors, so that a master which records connectors, fmpy.simulate_ssp, returns them).
 """
 from __future__ import annotations
 
 import csv
 import json
 import time
+import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 import numpy as np
 
+from ..assembly.brake import squeal_criterion
 from ..components.drive import RPM
 from ..components.vehicle import QuarterVehicle
 from ..cosim.metadata import choice_code
@@ -28,7 +33,7 @@ from ..errors import ParameterError, check_positive
 from .scenario import Scenario, _check_value, parse_scenario, read_toml
 
 __all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_stop_libcosim",
-           "COLUMNS", "summarise_stop"]
+           "run_stop_fmpy_ssp", "write_stop_ssp", "COLUMNS", "summarise_stop"]
 
 _DEFAULT = QuarterVehicle()
 
@@ -86,12 +91,14 @@ def load_stop(path: str | Path) -> tuple[Scenario, VehicleSpec]:
     return parse_stop(read_toml(path), str(path.parent))
 
 
-def brake_parameters(sc: Scenario) -> dict:
-    """PinOnDiscBrake parameter values (``section.key``) of a scenario."""
+def brake_parameters(sc: Scenario, communication_step: float = 0.0) -> dict:
+    """PinOnDiscBrake parameter values (``section.key``) of a scenario, and the declared
+    communication step (checked by the FMU at initialization; 0: not declared)."""
     d, p, c = sc.disc, sc.pin, sc.contact
-    out = {f"disc.{k}": getattr(d, k) for k in ("outer_radius", "inner_radius", "thickness", "youngs_modulus",
+    out = {"communication_step": float(communication_step)}
+    out.update({f"disc.{k}": getattr(d, k) for k in ("outer_radius", "inner_radius", "thickness", "youngs_modulus",
                                                 "density", "poisson_ratio", "max_frequency", "damping_ratio",
-                                                "tangential_coupling")}
+                                                "tangential_coupling")})
     out["disc.modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
     for k, m in enumerate(d.mistuning):
         out.update({f"disc.mistuning_mass[{k}]": m.mass, f"disc.mistuning_radius[{k}]": m.radius,
@@ -114,8 +121,9 @@ def brake_parameters(sc: Scenario) -> dict:
 
 def vehicle_parameters(v: VehicleSpec) -> dict:
     return {"mass": v.mass, "wheel_radius": v.wheel_radius, "initial_speed": v.initial_speed,
-            "gear_ratio": v.gear_ratio, "load_profile": "; ".join(f"{float(t)!r} {float(n)!r}"
-                                                                  for t, n in v.load_profile)}
+            "gear_ratio": v.gear_ratio, "load_profile_points": len(v.load_profile),
+            **{f"load_profile_time[{k}]": float(t) for k, (t, _) in enumerate(v.load_profile)},
+            **{f"load_profile_load[{k}]": float(n) for k, (_, n) in enumerate(v.load_profile)}}
 
 
 # vehicle -> brake and brake -> vehicle
@@ -126,8 +134,9 @@ CONNECTIONS = (("vehicle.disc_speed", "brake.disc_speed"), ("vehicle.disc_accele
 
 def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
     """The two FMUs and their connections (for the SSP writer)."""
-    return FmuSystem(f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)),
-                                          Instance("brake", "PinOnDiscBrake", brake_parameters(sc))), CONNECTIONS)
+    brake = Instance("brake", "PinOnDiscBrake", brake_parameters(sc, v.communication_step))
+    return FmuSystem(f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake),
+                     CONNECTIONS)
 
 
 def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, progress: bool = False,
@@ -142,7 +151,7 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
     cpu0, wall0 = time.process_time(), time.perf_counter()
     veh, brk = FmuInstance(paths["BrakeVehicle"], "vehicle"), FmuInstance(paths["PinOnDiscBrake"], "brake")
     try:
-        for inst, params in ((veh, vehicle_parameters(v)), (brk, brake_parameters(sc))):
+        for inst, params in ((veh, vehicle_parameters(v)), (brk, brake_parameters(sc, H))):
             inst.set_parameters(params)
             inst.setup(0.0)
             inst.enter_initialization()
@@ -186,6 +195,80 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
             "wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0, "communication_step_s": H}
 
 
+# outputs recorded by an SSP master: output connectors of the stop's SSP besides the connected ones
+RECORDED = {"brake": (*(k for k, _ in BRAKE_OUT if k != "friction_torque"), "squeal", "contact_loss", "held",
+                      "internal_steps"),
+            "vehicle": ("vehicle_speed", "distance")}
+
+
+def write_stop_ssp(sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str | Path | None = None,
+                   stop_time: float | None = None) -> Path:
+    """``stop.ssp``: the two FMUs and their connections (SSP 1.0: fmpy.ssp validates 1.x only,
+    libcosim reads it as well), default experiment and step of ``v``, and the
+    :data:`RECORDED` outputs as output connectors (no connection needs them; a master that
+    records only connectors, fmpy.simulate_ssp, then returns them)."""
+    from ..cosim.ssp import write_ssp
+    from ..cosim.ssp_format import SSD_FILE, qname
+    from .._io import atomic_path
+
+    path = write_ssp(stop_system(sc, v), path, fmu_dir, version="1.0", start_time=0.0,
+                     stop_time=v.stop_time if stop_time is None else stop_time, step_size=v.communication_step)
+    with zipfile.ZipFile(path) as zf:
+        members = [(info, zf.read(info)) for info in zf.infolist()]
+    root = ET.fromstring(dict((i.filename, d) for i, d in members)[SSD_FILE])
+    for comp in root.iter(qname("ssd", "Component")):
+        connectors = comp.find(qname("ssd", "Connectors"))
+        for name in RECORDED[comp.get("name")]:
+            kind = "Boolean" if name in ("squeal", "contact_loss", "held") else \
+                "Integer" if name == "internal_steps" else "Real"
+            ET.SubElement(ET.SubElement(connectors, qname("ssd", "Connector"), {"name": name, "kind": "output"}),
+                          qname("ssc", kind))
+    ET.indent(root)
+    with atomic_path(path, param="path") as tmp:
+        with zipfile.ZipFile(tmp, "w") as zf:
+            for info, data in members:
+                zf.writestr(info, ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+                            if info.filename == SSD_FILE else data, compress_type=info.compress_type)
+    return path
+
+
+def run_stop_fmpy_ssp(ssp: str | Path, v: VehicleSpec, stop_time: float, step: float) -> dict:
+    """The stop's SSP package (:func:`write_stop_ssp`) under ``fmpy.ssp.simulation.simulate_ssp``,
+    a fixed-step Jacobi master like :func:`run_stop`; {name: array} at every step end (the
+    vehicle's outputs, the brake's :data:`RECORDED` and torque). fmpy ignores the package's
+    parameter bindings: they go in as its ``parameter_set`` (Booleans as bools: fmpy makes
+    any text True; it sets no String, so a non-empty one is refused), with the brake's
+    input start values from the vehicle at t = 0 (its initial state). What stays fmpy's:
+    every connector is 0 during the first step (the brake sees disc speed 0 and load 0, the
+    vehicle torque 0), and a step's results are stamped with its start time (shifted here)."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    convert = {"Real": float, "Integer": int, "Boolean": lambda text: text.strip().lower() in ("true", "1")}
+    pset = ParameterSet(name="stop")
+    for comp in read_ssd(str(ssp)).system.elements:
+        for p in (p for b in comp.parameterBindings for pv in b.parameterValues for p in pv.parameters):
+            if p.type == "String":
+                if p.value:
+                    raise ParameterError(f"{comp.name}.{p.name}", p.value, "must be empty under fmpy.simulate_ssp "
+                                                                         "(it sets no String); use libcosim")
+                continue
+            pset.parameters.append(Parameter(name=f"{comp.name}.{p.name}", type=p.type, value=convert[p.type](p.value)))
+    veh = v.vehicle()
+    for name, value in (("disc_speed", veh.disc_speed(veh.initial_speed)), ("normal_load", veh.load(0.0)),
+                        ("normal_load_rate", veh.load_rate(0.0))):
+        pset.parameters.append(Parameter(name=f"brake.{name}", type="Real", value=float(value)))
+    n = int(round(stop_time / step))
+    res = simulate_ssp(str(ssp), stop_time=(n - 0.5) * step, step_size=step, parameter_set=pset)  # n steps
+    out = {"time": res["time"] + step}
+    for name in res.dtype.names[1:]:
+        inst, key = name.split(".", 1)
+        if (inst == "vehicle" and key in dict(VEHICLE_OUT)) or (inst == "brake" and (key in RECORDED["brake"]
+                                                                                   or key == "friction_torque")):
+            out[key] = res[name].astype(float)
+    return out
+
+
 def run_stop_libcosim(ssp: str | Path, stop_time: float, step: float, names=("disc_speed", "friction_torque",
                                                                               "vibration_level", "squeal_frequency")):
     """The SSP package under libcosim (fixed step); {name: array} at every step end (the
@@ -227,6 +310,7 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
     k_lost = np.flatnonzero(lost)
     clean = squeal & (np.arange(t.size) > (k_lost[-1] if k_lost.size else -1))  # squeal, contact kept from then on
     rest = np.flatnonzero(c["vehicle_speed"] <= 0.0)
+    f_sq = c["squeal_frequency"][squeal & (c["squeal_frequency"] > 0)]
 
     def first(mask):
         k = np.flatnonzero(mask)
@@ -259,8 +343,10 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
         "squeal_end_time_s": last(squeal)[0], "squeal_end_speed_rpm": last(squeal)[1],
         "contact_loss_first_time_s": first(lost)[0], "contact_loss_last_time_s": last(lost)[0],
         "contact_loss_last_speed_rpm": last(lost)[1], "contact_loss_time_fraction": float(np.mean(lost)),
-        "squeal_frequency_min_hz": float(c["squeal_frequency"][squeal].min()) if squeal.any() else None,
-        "squeal_frequency_max_hz": float(c["squeal_frequency"][squeal].max()) if squeal.any() else None,
+        "squeal_present": bool(squeal.any()),
+        "squeal_criterion": squeal_criterion(),
+        "squeal_frequency_min_hz": float(f_sq.min()) if f_sq.size else None,
+        "squeal_frequency_max_hz": float(f_sq.max()) if f_sq.size else None,
         "vibration_level_max_db": float(c["vibration_level_db"].max()),
         "held_from_time_s": first(c["held"] > 0.5)[0], "held_from_speed_rpm": first(c["held"] > 0.5)[1],
         "by_speed": bins, "internal_steps": int(c["internal_steps"][-1]),
@@ -274,7 +360,6 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
 def run_stop_to(sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path | None = None,
                 progress: bool = True) -> dict:
     """Run, then write stop.csv, summary.json, the plots and stop.ssp into ``out``."""
-    from ..cosim.ssp import write_ssp
     from ..reports.stop_plots import plot_stop
 
     out = Path(out)
@@ -284,6 +369,5 @@ def run_stop_to(sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Pa
     summary = {"name": sc.name, **summarise_stop(result, v)}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     plot_stop(result["columns"], out, sc.name)
-    write_ssp(stop_system(sc, v), out / "stop.ssp", fmu_dir, start_time=0.0, stop_time=v.stop_time,
-              step_size=v.communication_step)
+    write_stop_ssp(sc, v, out / "stop.ssp", fmu_dir)
     return summary

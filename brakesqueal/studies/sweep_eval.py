@@ -11,8 +11,9 @@ assembly plus its analysis.
 disc's rotation terms at its drive speed (``rotation = false``: without), mistuning masses at
 their (frozen) angles, as :func:`brakesqueal.analysis.cea.cea`; stored: the least stable mode
 in the band (``growth_rate_per_s`` = max Re(lambda), ``frequency_hz``, dominant components),
-the count of unstable modes in the band (unstable iff Re(lambda) > 1e-9 |lambda|) and every
-mode in the band (frequency, growth rate, largest component).
+the count of unstable modes in the band (unstable iff Re(lambda) > 1e-9 |lambda| and
+Re(lambda) > ``min_growth_rate``, default 0: the rotating disc's decoupled modes sit at
+Re ~ 1e-3 1/s) and every mode in the band (frequency, growth rate, largest component).
 
 ``nonlinear``: eq. (5.3) with the scenario's solver (the fast one by default) from its initial
 state over its stop time; stored: squeal frequency, limit-cycle amplitude, envelope growth rate
@@ -104,7 +105,7 @@ def _check_scale(point: dict) -> None:
             check_positive(key, point[key])
 
 
-def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool) -> dict:
+def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool, min_growth_rate: float = 0.0) -> dict:
     """The CEA columns of one point (module docstring)."""
     mu = float(system.contact.friction.mu(np.array(1.0)))
     speed = float(system.drive.speed(0.0)) if rotation else 0.0
@@ -113,8 +114,8 @@ def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool) -> dic
     worst = max(inband, key=lambda m: m.real_part_per_s) if inband else None
     return {"growth_rate_per_s": None if worst is None else worst.real_part_per_s,
             "frequency_hz": None if worst is None else worst.frequency_hz,
-            "squeal": any(not m.stable for m in inband),
-            "unstable_modes_in_band": sum(not m.stable for m in inband),
+            "squeal": any(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
+            "unstable_modes_in_band": sum(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
             "max_growth_rate_per_s": max(m.real_part_per_s for m in modes),
             "mode_components": None if worst is None else
             ", ".join(f"{c.body} {c.name} {100 * c.share:.0f}%" for c in worst.components),
@@ -144,7 +145,8 @@ def _one(payload: dict, point: dict) -> dict:
     sc = parse_scenario(scenario_data_at(payload["base_data"], point, payload["integer_keys"]), payload["base_dir"])
     system = build_point_system(sc, point)
     band = tuple(payload["band_hz"])
-    row = cea_row(system, band, payload["options"].get("rotation", True))
+    opts = payload["options"]
+    row = cea_row(system, band, opts.get("rotation", True), opts.get("min_growth_rate", 0.0))
     if payload["analysis"] == "nonlinear":
         row.update(nonlinear_row(sc, system, band, payload["options"]["squeal_amplitude"]))
     return row

@@ -1,7 +1,7 @@
 """What a sweep's points tell an engineer: squeal propensity, distributions, sensitivity, maps.
 
-* **Squeal propensity**: p = k / n, the fraction of the finished points (status 'ok') that
-  squeal (an unstable mode in the band; nonlinear: a limit cycle of at least the squeal
+* **Squeal propensity**: p = k / n, the fraction of the finished points (status 'ok'; for a
+  Saltelli design those of the independent blocks A and B only) that squeal (an unstable mode in the band; nonlinear: a limit cycle of at least the squeal
   amplitude in the band), with two 95 % intervals for a binomial proportion: Wilson's score
   interval (centre (k + z^2/2) / (n + z^2), half-width z sqrt(k (n - k) / n + z^2 / 4) / (n + z^2))
   and the exact Clopper-Pearson interval (beta quantiles B(a/2; k, n - k + 1),
@@ -11,7 +11,8 @@
 * **Sensitivity**: Spearman's rank correlation rho of the growth rate (nonlinear: also the
   limit-cycle amplitude) with each numeric axis, with its p-value (scipy.stats.spearmanr); for a
   Saltelli design also Sobol indices from the blocks A, B, AB_i (f_A, f_B, f_ABi; V = Var[f_A, f_B]):
-  first order S_i = mean(f_B (f_ABi - f_A)) / V (Saltelli et al. 2010), total
+  first order S_i = mean((f_B - f0) (f_ABi - f_A)) / V (Saltelli et al. 2010; f0 = mean of f_A,
+  f_B: the same expectation, a far smaller variance when the mean is large against the spread), total
   S_Ti = mean((f_A - f_ABi)^2) / (2 V) (Jansen 1999), with bootstrap 95 % intervals over the
   base rows (rows with a failed or missing value in any block are dropped).
 * **Maps**: on a grid, the columns reshaped to the grid (NaN where a point failed).
@@ -86,10 +87,11 @@ def spearman(samples: dict[str, np.ndarray], y: np.ndarray) -> dict:
 
 
 def _sobol_point(fA, fB, fAB):
-    var = np.var(np.concatenate([fA, fB]), ddof=1)
+    both = np.concatenate([fA, fB])
+    var = np.var(both, ddof=1)
     if not var > 0:
         return np.full(fAB.shape[0], np.nan), np.full(fAB.shape[0], np.nan)
-    s1 = np.mean(fB[None, :] * (fAB - fA[None, :]), axis=1) / var
+    s1 = np.mean((fB - both.mean())[None, :] * (fAB - fA[None, :]), axis=1) / var
     st = 0.5 * np.mean((fA[None, :] - fAB) ** 2, axis=1) / var
     return s1, st
 
@@ -142,7 +144,11 @@ def analyse(spec: SweepSpec, table) -> dict:
     status = np.array(table.column("status").to_pylist(), dtype=object)
     ok = status == "ok"
     errors = [e for e, s in zip(table.column("error").to_pylist(), status) if s != "ok"]
-    squeal = np.array([bool(v) for v in table.column("squeal").to_pylist()])[ok]
+    squeal_all = np.array([bool(v) for v in table.column("squeal").to_pylist()])
+    use = ok.copy()
+    if spec.design == "saltelli":  # the blocks A and B are independent draws; the AB_i rows repeat their columns
+        use &= np.array(table.column("point").to_pylist()) < 2 * spec.samples
+    squeal = squeal_all[use]
     out: dict = {"points_total": len(spec.points()), "points_stored": int(table.num_rows), "points_ok": int(ok.sum()),
                  "points_failed": int((~ok).sum()), "errors_first": sorted(set(errors))[:5],
                  "band_hz": [spec.band_hz[0], None if math.isinf(spec.band_hz[1]) else spec.band_hz[1]],

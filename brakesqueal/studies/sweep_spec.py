@@ -14,7 +14,8 @@ A sweep file is strict like a scenario file (every bad key is a one-line
     chunk_size = 8                      # points per Dask task (default: 8 cea, 1 nonlinear)
     [set.simulation]                    # optional: scenario keys overriding the base (deep merge)
     stop_time = 0.1
-    [cea]                               # optional: rotation = true (disc rotation terms at the drive speed)
+    [cea]                               # optional: rotation = true (disc rotation terms at the drive speed),
+                                        # min_growth_rate = 0.0 (1/s: a mode squeals above it)
     [nonlinear]                         # optional: squeal_amplitude = 1e-3 (m/s: a point squeals above it)
     [[axis]]
     key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of sweep_eval)
@@ -55,7 +56,7 @@ DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognorm
 VIRTUAL_KEYS = ("disc.mistuning.rotation_deg", "modal.disc_frequency_scale", "modal.pin_frequency_scale")
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
             "set", "cea", "nonlinear", "axis")
-ANALYSIS_KEYS = {"cea": ("rotation",), "nonlinear": ("squeal_amplitude",)}
+ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_amplitude",)}
 MAX_POINTS = 1_000_000
 _KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
 _INDEXED = re.compile(r"^([a-z_]+)\.([a-z_]+)\[(\d+)\]\.([a-z_][a-z0-9_]*)$")
@@ -305,7 +306,7 @@ def _options(data: dict, analysis: str) -> dict:
     table = data.get(analysis, {})
     if not isinstance(table, dict):
         raise ParameterError(analysis, table, "must be a table")
-    out = {"rotation": True} if analysis == "cea" else {"squeal_amplitude": 1e-3}
+    out = {"rotation": True, "min_growth_rate": 0.0} if analysis == "cea" else {"squeal_amplitude": 1e-3}
     for k, v in table.items():
         if k not in ANALYSIS_KEYS[analysis]:
             raise ParameterError(f"{analysis}.{k}", v, "unknown key; allowed: " + ", ".join(ANALYSIS_KEYS[analysis]))
@@ -313,6 +314,10 @@ def _options(data: dict, analysis: str) -> dict:
             if not isinstance(v, bool):
                 raise ParameterError("cea.rotation", v, "must be true or false")
             out[k] = v
+        elif k == "min_growth_rate":
+            if _number("cea.min_growth_rate", v) < 0:
+                raise ParameterError("cea.min_growth_rate", v, "must be >= 0 1/s")
+            out[k] = float(v)
         elif _number(f"{analysis}.{k}", v) <= 0:
             raise ParameterError(f"{analysis}.{k}", v, "must be > 0 m/s")
         else:

@@ -8,6 +8,7 @@ the fault; an intact one reads as before. The generated cases (hypothesis) hold 
 from __future__ import annotations
 
 import re
+import struct
 
 import numpy as np
 import pyuff
@@ -15,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from brakesqueal.errors import BrakeSquealError, DataFileError
+from brakesqueal.errors import BrakeSquealError, DataFileError, ParameterError
 from brakesqueal.modal.data import ModalData
 from brakesqueal.modal.uff import read_uff, write_uff
 
@@ -212,3 +213,132 @@ def test_generated_damage_long(tmp_path, a, b, c, bad):
     _property_truncation(tmp_path, a)
     _property_injection(tmp_path, b, bad)
     _property_node_deletion(tmp_path, b, c)
+
+
+# linear models read back (.mat / .npz) ----------------------------------------------------------
+def _model_file(tmp_path, suffix: str, edit) -> "Path":
+    """A small exported model whose stored variables are changed by ``edit(dict)``."""
+    import scipy.io
+
+    from brakesqueal.assembly.export import export_linear_model
+    from brakesqueal.assembly.linear import StateSpace
+    ss = StateSpace(np.array([[0.0, 1.0], [-4.0, -0.1]]), np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]),
+                    np.zeros((1, 1)), ("x", "v"), ("f",), ("y",), ("m", "m/s"), ("N",), ("m",), name="osc")
+    path = export_linear_model(tmp_path / f"osc{suffix}", ss)
+    if suffix == ".npz":
+        with np.load(path, allow_pickle=False) as raw:
+            data = {k: raw[k] for k in raw.files}
+        edit(data)
+        np.savez(path, **data)
+    else:
+        data = {k: v for k, v in scipy.io.loadmat(path).items() if not k.startswith("__")}
+        edit(data)
+        scipy.io.savemat(path, data)
+    return path
+
+
+@pytest.mark.parametrize("suffix", [".mat", ".npz"])
+@pytest.mark.parametrize("edit, match", [
+    (lambda d: d["A"].__setitem__((1, 0), np.nan), r"variable A: holds 1 NaN or inf entries \(first at row 2, column 1\)"),
+    (lambda d: d.__setitem__("B", np.ones((3, 1))), r"variable B: is 3 x 1, but the name lists give 2 x 1"),
+    (lambda d: d.__setitem__("D", np.array([[np.inf]])), r"variable D: holds 1 NaN or inf"),
+])
+def test_damaged_linear_model_refused(tmp_path, suffix, edit, match):
+    """A model file with NaN entries or matrices that do not fit its names is refused naming the
+    file and the variable (brakesqueal.assembly.export module notes)."""
+    from brakesqueal.assembly.export import load_linear_model
+    path = _model_file(tmp_path, suffix, edit)
+    with pytest.raises(DataFileError, match=match) as exc:
+        load_linear_model(path)
+    _refused(path, exc.value)
+
+
+# SSP packages ------------------------------------------------------------------------------------
+_SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s">
+ <ssd:System name="s"><ssd:Elements>
+  <ssd:Component name="rig" type="application/x-fmu-sharedlibrary" source="resources/Rig.fmu">
+   <ssd:Connectors><ssd:Connector name="speed" kind="output"/></ssd:Connectors>
+   <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+    <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>
+     <ssv:Parameter name="{name}"><ssv:Real value="{value}"/></ssv:Parameter>
+    </ssv:Parameters></ssv:ParameterSet>
+   </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+  </ssd:Component>
+ </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>
+"""
+_MD = """<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="Rig" guid="x">
+<CoSimulation modelIdentifier="Rig"/><ModelVariables>
+<ScalarVariable name="speed_rpm" valueReference="0" causality="parameter" variability="tunable"><Real start="4"/></ScalarVariable>
+<ScalarVariable name="speed" valueReference="1" causality="output"><Real/></ScalarVariable>
+</ModelVariables></fmiModelDescription>"""
+
+
+def _package(path, name="speed_rpm", value="4.0", with_fmu=True):
+    import io
+    import zipfile
+    with zipfile.ZipFile(path, "w") as zf:
+        zf.writestr("SystemStructure.ssd", _SSD.format(name=name, value=value))
+        if with_fmu:
+            fmu = io.BytesIO()
+            with zipfile.ZipFile(fmu, "w") as inner:
+                inner.writestr("modelDescription.xml", _MD)
+            zf.writestr("resources/Rig.fmu", fmu.getvalue())
+    return path
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(with_fmu=False), r"component rig: its FMU 'resources/Rig.fmu' names no file inside the package"),
+    (dict(name="speed_rmp"), r"component rig parameter bindings: name 1 variable\(s\) that FMU "
+                             r"'resources/Rig.fmu' does not define: speed_rmp"),
+    (dict(value="NaN"), r"component rig parameter bindings: set speed_rpm to NaN or inf"),
+])
+def test_damaged_ssp_package_refused(tmp_path, kwargs, match):
+    """A package with a missing FMU, a parameter set naming an unknown variable or a NaN value is
+    refused naming package, component and fault (brakesqueal.cosim.ssp_read module notes)."""
+    from brakesqueal.cosim.ssp_read import read_ssp
+    path = _package(tmp_path / "rig.ssp", **kwargs)
+    with pytest.raises(DataFileError, match=match) as exc:
+        read_ssp(path)
+    _refused(path, exc.value)
+
+
+def test_intact_ssp_package_reads(tmp_path):
+    """Control for the table above: the same package without a fault."""
+    from brakesqueal.cosim.ssp_read import read_ssp
+    system = read_ssp(_package(tmp_path / "rig.ssp"))
+    assert system.instances[0].model == "Rig" and system.instances[0].parameters == {"speed_rpm": 4.0}
+
+
+# FRFs (UFF 58) -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("binary", [True, False])
+def test_damaged_frf_file_refused(tmp_path, binary):
+    """A UFF 58 file cut short, or holding NaN values, is refused naming file and dataset
+    (brakesqueal.modal.uff58 module notes); the intact file reads its two FRFs."""
+    from brakesqueal.modal.uff58 import FrfRecord, read_uff58, write_uff58
+    f = np.linspace(100.0, 200.0, 101)
+    recs = [FrfRecord(f, (1 + 1j) / (1 + f), "mobility", f"r{k}", "f") for k in range(2)]
+    path = tmp_path / "frf.uff"
+    write_uff58(path, recs, binary=binary)
+    assert len(read_uff58(path)) == 2
+    raw = path.read_bytes()
+    path.write_bytes(raw[:int(0.8 * len(raw))])
+    with pytest.raises(DataFileError, match=r"dataset 58 \(no\. 2 .*is cut off") as exc:
+        read_uff58(path)
+    _refused(path, exc.value)
+    write_uff58(path, recs, binary=binary)
+    raw = path.read_bytes()
+    if binary:  # an exact double of the FRFs
+        old = struct.pack("<d", recs[1].values[60].real)
+        assert raw.count(old) >= 1
+        raw = raw.replace(old, struct.pack("<d", np.nan))
+    else:  # a number near the end of the second dataset's values
+        m = list(re.finditer(rb"-?\d\.\d+e[-+]\d\d", raw))[-5]
+        raw = raw[:m.start()] + b"NaN".rjust(m.end() - m.start()) + raw[m.end():]
+    path.write_bytes(raw)
+    with pytest.raises(DataFileError, match=r"dataset 58 \(no\. \d .*field data holds \d+ NaN"):
+        read_uff58(path)
+    with pytest.raises(ParameterError, match="must be finite"):  # and the writer refuses NaN (58b wrote 0)
+        write_uff58(path, [FrfRecord(f, f * np.nan, "mobility", "r", "f")], binary=binary)

@@ -22,6 +22,10 @@ scalar fields of ``extra``          numbers and strings of ``extra`` whose key i
                                     name and not one of the above, e.g. ``friction_coefficient``
 ==================================  ==========================================================
 
+Reading checks the content before use: a truncated or corrupt file, a missing variable,
+NaN / inf entries, matrix shapes that do not fit the name lists are refused
+(:class:`~brakesqueal.errors.DataFileError` names file, variable and fault).
+
 Writes are atomic: the file is written to a temporary file in the target folder and moved
 into place with :func:`os.replace`; on any error the temporary file is removed and an
 existing target is left untouched.
@@ -37,7 +41,7 @@ import numpy as np
 import scipy.io
 
 from .._io import atomic_path
-from ..errors import NumericalError, ParameterError
+from ..errors import DataFileError, NumericalError, ParameterError
 from .linear import StateSpace, second_order_blocks, state_space_structure
 
 __all__ = ["export_linear_model", "load_linear_model", "check_model_path", "FORMAT", "SUFFIXES"]
@@ -211,6 +215,28 @@ def _shaped(mat: np.ndarray, rows: int, cols: int) -> np.ndarray:
     return np.zeros((rows, cols)) if mat.size == 0 else mat
 
 
+def _check_content(p: Path, d: dict, n: int, m: int, q: int) -> None:
+    """Refuse a damaged model before use: non-finite matrix entries, matrix shapes that do not
+    fit the name lists, unit lists of another length (:class:`DataFileError`)."""
+    for key, (rows, cols) in (("A", (n, n)), ("B", (n, m)), ("C", (q, n)), ("D", (q, m))):
+        mat = d[key]
+        if mat.size and mat.shape != (rows, cols):
+            raise DataFileError(p, f"variable {key}", f"is {mat.shape[0]} x {mat.shape[1]}, but the name lists "
+                                f"give {rows} x {cols} (states {n}, inputs {m}, outputs {q})", mat.shape)
+        if mat.size == 0 and rows * cols:
+            raise DataFileError(p, f"variable {key}", f"is empty, but the name lists give {rows} x {cols}")
+        bad = ~np.isfinite(mat)
+        if np.any(bad):
+            i, j = np.argwhere(bad)[0]
+            raise DataFileError(p, f"variable {key}", f"holds {int(bad.sum())} NaN or inf entries (first at "
+                                f"row {i + 1}, column {j + 1})", float(mat[i, j]))
+    for names, units in (("state_names", "state_units"), ("input_names", "input_units"),
+                         ("output_names", "output_units")):
+        if len(d[units]) != len(d[names]):
+            raise DataFileError(p, f"variable {units}", f"has {len(d[units])} entries for {len(d[names])} "
+                                f"{names}")
+
+
 def load_linear_model(path, *, param: str = "path") -> StateSpace:
     """Read a file written by :func:`export_linear_model` (.mat or .npz) as a StateSpace.
     Its ``parameters`` are the stored model parameters plus the stored ``extra`` under
@@ -218,6 +244,7 @@ def load_linear_model(path, *, param: str = "path") -> StateSpace:
     p = check_model_path(path, param, must_exist=True)
     d = _read(p, param)
     n, m, q = len(d["state_names"]), len(d["input_names"]), len(d["output_names"])
+    _check_content(p, d, n, m, q)
     try:
         params = json.loads(d["parameters"])
     except json.JSONDecodeError as exc:

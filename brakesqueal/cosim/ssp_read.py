@@ -1,17 +1,21 @@
 """Read an SSP package back into an :class:`~brakesqueal.cosim.system.FmuSystem`
 (:func:`read_ssp`; format: :mod:`.ssp`): one flat system of FMU components, their bound
-parameter values (.ssv files or inline) and the connections in file order.
+parameter values (.ssv files or inline) and the connections in file order. Checked before
+use: a component whose FMU is missing from the package, parameter values naming variables
+its FMU does not define, NaN / inf Reals are refused (:class:`~brakesqueal.errors.DataFileError`:
+package, component, fault).
 """
 from __future__ import annotations
 
 import io
+import math
 import os
 import re
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from ..errors import ParameterError
+from ..errors import DataFileError, ParameterError
 from .ssp_format import FMU_TYPE, NAMESPACES, SSD_FILE, TYPES, qname
 from .system import FmuSystem, Instance
 
@@ -54,11 +58,13 @@ def _parameter_set(ps, where: str, prefix: str = "") -> dict:
     return out
 
 
-def _model_identifier(zf: zipfile.ZipFile, source: str, component: str) -> str:
+def _model_identifier(zf: zipfile.ZipFile, source: str, component: str, path=None) -> tuple[str, set]:
+    """Model identifier and variable names of the FMU ``source`` inside the package."""
     try:
         data = zf.read(source)
     except KeyError:
-        raise ParameterError(f"component {component}", source, "names no file inside the package") from None
+        raise DataFileError(path, f"component {component}", f"its FMU {source!r} names no file inside "
+                            "the package (a missing FMU)", source) from None
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as fmu:
             md = ET.fromstring(fmu.read("modelDescription.xml"))
@@ -68,7 +74,21 @@ def _model_identifier(zf: zipfile.ZipFile, source: str, component: str) -> str:
     cs = md.find("CoSimulation")
     if cs is None or not cs.get("modelIdentifier"):
         raise ParameterError(f"component {component}", source, "is not a co-simulation FMU")
-    return cs.get("modelIdentifier")
+    return cs.get("modelIdentifier"), {v.get("name") for v in md.iter("ScalarVariable")}
+
+
+def _check_parameters(path, component: str, source: str, params: dict, variables: set) -> None:
+    """Refuse parameter values naming variables the FMU does not have, or Reals that are
+    NaN / inf (:class:`DataFileError`)."""
+    unknown = sorted(k for k in params if k not in variables)
+    if unknown:
+        raise DataFileError(path, f"component {component} parameter bindings",
+                            f"name {len(unknown)} variable(s) that FMU {source!r} does not define: "
+                            + ", ".join(unknown[:5]) + (" ..." if len(unknown) > 5 else ""), unknown[:5])
+    bad = sorted(k for k, v in params.items() if isinstance(v, float) and not math.isfinite(v))
+    if bad:
+        raise DataFileError(path, f"component {component} parameter bindings",
+                            f"set {', '.join(bad[:5])} to NaN or inf", bad[:5])
 
 
 def read_ssp(path: str | os.PathLike) -> FmuSystem:
@@ -103,7 +123,7 @@ def read_ssp(path: str | os.PathLike) -> FmuSystem:
             source = comp.get("source")
             if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
                 raise ParameterError(f"component {name}", comp.get("type"), f"must be an FMU ({FMU_TYPE}) with a source")
-            model = _model_identifier(zf, source, name)
+            model, variables = _model_identifier(zf, source, name, path)
             params = {}
             for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
                 prefix = b.get("prefix", "")
@@ -117,6 +137,7 @@ def read_ssp(path: str | os.PathLike) -> FmuSystem:
                     params.update(_parameter_set(ps, src, prefix))
                 for ps in b.iterfind("ssd:ParameterValues/ssv:ParameterSet", NAMESPACES):
                     params.update(_parameter_set(ps, f"{name} (inline)", prefix))
+            _check_parameters(path, name, source, params, variables)
             kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector",
                                                                              NAMESPACES)}
             instances.append(Instance(name, model, params))

@@ -14,7 +14,10 @@ UFF 58 conventions (written; assumed when reading other tools' files)
   3 reference label, 4 "<quantity> [unit]", 5 free text.
 * Reading: every 58 set with function type 4 (or 0/1 with complex data) is an FRF;
   the quantity comes from the ordinate specific type (8/11/12), labels from ID lines
-  2-3 when present, else "node<N>:<dir>".
+  2-3 when present, else "node<N>:<dir>". Checked before use (:mod:`.uff_check`): a
+  truncated or unparsable dataset, NaN / inf abscissa or values, abscissa and values of
+  different lengths, a dataset 164 other than SI are refused
+  (:class:`~brakesqueal.errors.DataFileError`).
 
 CSV: a header line ``frequency_Hz`` then per FRF ``<label> re [unit]``, ``<label> im
 [unit]`` columns; :func:`read_frf_csv` also reads magnitude/phase columns
@@ -31,7 +34,8 @@ import numpy as np
 import pyuff
 
 from .._io import atomic_path
-from ..errors import ParameterError
+from ..errors import DataFileError, ParameterError
+from .uff_check import check_finite_values, check_si_units, read_sets
 
 __all__ = ["FrfRecord", "write_uff58", "read_uff58", "write_frf_csv", "read_frf_csv", "SPECIFIC_TYPES"]
 
@@ -71,6 +75,9 @@ def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: 
         if r.quantity not in SPECIFIC_TYPES:
             raise ParameterError("uff58.quantity", r.quantity, "must be one of " + ", ".join(SPECIFIC_TYPES))
         f = np.asarray(r.frequency_hz, float)
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(np.asarray(r.values, complex)))):
+            raise ParameterError(f"uff58.{r.response} / {r.reference}", "NaN or inf",
+                                 "frequencies and values must be finite (pyuff writes NaN as 0 in binary 58b)")
         df = np.diff(f)
         even = f.size > 1 and np.allclose(df, df[0], rtol=1e-9, atol=0.0)
         kw = dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0])) if even else \
@@ -101,18 +108,22 @@ def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
     """FRFs (datasets 58) of a UFF file, in file order; other datasets are ignored."""
     if not os.path.isfile(path):
         raise ParameterError("frf_file", str(path), "must be an existing UFF file")
-    uff = pyuff.UFF(str(path))
-    types = uff.get_set_types()
-    idx = [k for k, t in enumerate(types) if int(t) == 58]
+    found, sets = read_sets(path, pyuff)  # truncated or unparsable datasets refused (uff_check)
+    check_si_units(path, found, sets)
+    idx = [k for k, b in enumerate(found) if b.type == 58]
     if not idx:
         raise ParameterError("frf_file", str(path), "holds no dataset 58 (FRF)")
     inv = {v[0]: k for k, v in SPECIFIC_TYPES.items()}
     out = []
     for k in idx:
-        s = uff.read_sets(k)
+        s = sets[k]
         data = np.asarray(s["data"])
         if int(s.get("func_type", 4)) not in (0, 1, 4) or not np.iscomplexobj(data):
             continue
+        check_finite_values(path, found[k], s, ("x", "data"))
+        if np.asarray(s["x"]).shape != data.shape or data.size < 1:
+            raise DataFileError(path, found[k].label, f"{np.asarray(s['x']).size} abscissa values for "
+                                f"{data.size} ordinate values (damaged or truncated)", data.size)
         spec = int(s.get("ordinate_spec_data_type", 8))
         if spec not in inv:
             raise ParameterError("frf_file.ordinate_spec_data_type", spec,

@@ -256,7 +256,7 @@ def cmd_sweep(args) -> int:
     except KeyboardInterrupt:
         from .sweep_store import SweepStore
         n = len(SweepStore(Path(args.out) / "points", spec).done())
-        print(f"brakesqueal: interrupted; {n} of {len(spec.points())} points are in {args.out}/points "
+        print(f"brakesqueal: interrupted; {n} of {spec.n_points} points are in {args.out}/points "
               "(run the same command again to resume)")
         raise
     p = s["squeal_propensity"]

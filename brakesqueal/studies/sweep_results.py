@@ -149,7 +149,7 @@ def analyse(spec: SweepSpec, table) -> dict:
     if spec.design == "saltelli":  # the blocks A and B are independent draws; the AB_i rows repeat their columns
         use &= np.array(table.column("point").to_pylist()) < 2 * spec.samples
     squeal = squeal_all[use]
-    out: dict = {"points_total": len(spec.points()), "points_stored": int(table.num_rows), "points_ok": int(ok.sum()),
+    out: dict = {"points_total": spec.n_points, "points_stored": int(table.num_rows), "points_ok": int(ok.sum()),
                  "points_failed": int((~ok).sum()), "errors_first": sorted(set(errors))[:5],
                  "band_hz": [spec.band_hz[0], None if math.isinf(spec.band_hz[1]) else spec.band_hz[1]],
                  "squeal_propensity": propensity(squeal)}
@@ -166,7 +166,7 @@ def analyse(spec: SweepSpec, table) -> dict:
         points = np.array(table.column("point").to_pylist())
         out["sobol"] = {}
         for t in _targets(spec):
-            f = np.full(len(spec.points()), np.nan)
+            f = np.full(spec.n_points, np.nan)
             f[points] = column(table, t, ok)
             out["sobol"][t] = sobol_indices(f, spec.samples, spec.keys, seed=spec.seed)
     return out

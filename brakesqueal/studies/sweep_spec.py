@@ -136,6 +136,12 @@ class SweepSpec:
     def grid_shape(self) -> tuple[int, ...]:
         return tuple(len(a.values) for a in self.axes) if self.design == "grid" else ()
 
+    @property
+    def n_points(self) -> int:
+        if self.design == "grid":
+            return math.prod(self.grid_shape)
+        return self.samples * (len(self.axes) + 2 if self.design == "saltelli" else 1)
+
     def as_dict(self) -> dict:
         return {"name": self.name, "description": self.description, "base": self.base, "analysis": self.analysis,
                 "design": self.design, "samples": self.samples, "seed": self.seed,

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.signals import squeal_metrics
+from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import CHANNELS, SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from .._io import atomic_folder, json_default
@@ -195,13 +196,28 @@ def _cycles_per_revolution(ch: dict, f0: float, system: PinOnDisc) -> float | No
     return float(cyc[1 + int(np.argmax(spec[1:]))] * t_rev)
 
 
-def _limit_cycle(metrics, result: SimulationResult) -> dict:
-    """The limit cycle as measured, or none where the model became invalid: a bilateral
-    contact that lost contact carries tension afterwards (eq. 5.3 assumes contact)."""
+def _limit_cycle(metrics, result: SimulationResult, present: bool) -> dict:
+    """The limit cycle as measured, or none without squeal (``present``, :func:`squeal_present`)
+    or where the model became invalid: a bilateral contact that lost contact carries tension
+    afterwards (eq. 5.3 assumes contact)."""
     invalid = result.contact_lost and not result.separation_modelled
-    return {"limit_cycle_amplitude": None if invalid else metrics.limit_cycle_amplitude,
-            "limit_cycle_reached": False if invalid else metrics.limit_cycle_reached,
+    none = invalid or not present
+    return {"limit_cycle_amplitude": None if none else metrics.limit_cycle_amplitude,
+            "limit_cycle_reached": False if none else metrics.limit_cycle_reached,
             "model_valid": not invalid}
+
+
+def _squeal(ch: dict, metrics) -> dict:
+    """``squeal_present`` (the one criterion, :func:`squeal_present`, over the limit-cycle
+    window), the criterion with the window's part levels, and the vibration's dominant
+    frequency and envelope there, labelled as such (reported with or without squeal)."""
+    n0 = int((1.0 - LIMIT_CYCLE_SHARE) * ch["time"].size)
+    v = ch["disc_normal_velocity"][n0:]
+    return {"squeal_present": squeal_present(v),
+            "squeal_criterion": {**squeal_criterion(), "window_s": [float(ch["time"][n0]), float(ch["time"][-1])],
+                                 "part_levels_db": squeal_levels_db(v)},
+            "vibration_frequency_hz": metrics.squeal_frequency_hz,
+            "vibration_envelope_median_m_per_s": metrics.limit_cycle_amplitude}
 
 
 def _contact_fractions(ch: dict, nodes: int) -> dict:
@@ -233,17 +249,21 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
                                 min(0.05, 0.125 * ch["time"][-1] * 0.5))
     circ = ldv_circular_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_circular"))
     line = ldv_line_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_line"))
+    squeal = _squeal(ch, metrics)
+    present = squeal["squeal_present"]
     summary = {
         "scenario": scenario.name,
-        "squeal_frequency_hz": metrics.squeal_frequency_hz,
-        "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())],
-        "squeal_frequency_min_hz": float(fpk.min()),
-        "squeal_frequency_max_hz": float(fpk.max()),
-        "frequency_cycles_per_revolution": _cycles_per_revolution(ch, metrics.squeal_frequency_hz, system),
+        **squeal,
+        "squeal_frequency_hz": metrics.squeal_frequency_hz if present else None,
+        "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())] if present else None,
+        "squeal_frequency_min_hz": float(fpk.min()) if present else None,
+        "squeal_frequency_max_hz": float(fpk.max()) if present else None,
+        "frequency_cycles_per_revolution": _cycles_per_revolution(ch, metrics.squeal_frequency_hz, system)
+        if present else None,
         "growth_rate_per_s": metrics.growth_rate_per_s,
         "growth_window_s": metrics.growth_window_s,
         "growth_fit_start_amplitude": metrics.growth_fit_start_amplitude,
-        **_limit_cycle(metrics, result),
+        **_limit_cycle(metrics, result, present),
         "limit_cycle_amplitude_unit": "m/s (disc out-of-plane velocity at the contact centre)",
         "contact_lost": result.contact_lost,
         "contact_lost_time_s": result.contact_lost_time,
@@ -267,10 +287,11 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         write_timeseries(tmp / "timeseries.csv", result)
         (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
         title = run_title(scenario.name, system)
-        plot_fig5_5(result, summary, tmp / "fig5_5.png", title=title)
-        plot_spectrogram(result, summary, tmp / "spectrogram.png", title=title)
+        shown = {**summary, "squeal_frequency_hz": metrics.squeal_frequency_hz}  # the plots centre on it
+        plot_fig5_5(result, shown, tmp / "fig5_5.png", title=title)
+        plot_spectrogram(result, shown, tmp / "spectrogram.png", title=title)
         if circ is not None:
-            plot_ldv_spectrum(circ[0], circ[1], summary, tmp / "ldv_circular_scan.png", title=title)
+            plot_ldv_spectrum(circ[0], circ[1], shown, tmp / "ldv_circular_scan.png", title=title)
         if line is not None:
             plot_line_scan_ods(line[1], summary, tmp / "ldv_line_scan_ods.png", title=title)
         for name, writer in (extra_files or {}).items():

@@ -14,6 +14,7 @@ __all__ = [
     "ParameterError",
     "NumericalError",
     "DataFileError",
+    "RunStopped",
     "check_positive",
     "check_nonnegative",
     "check_finite",
@@ -67,6 +68,26 @@ class DataFileError(ParameterError):
 
 class NumericalError(BrakeSquealError, RuntimeError):
     """The numerical solution failed (NaN, divergence, solver failure)."""
+
+
+class RunStopped(NumericalError):
+    """A time integration stopped on numerical trouble (``status`` 'diverged': a non-finite
+    or runaway state; 'failed': the solver found no solution) at ``time`` [s] with the
+    last good state's norm ``state_norm``; ``partial`` holds the results up to the last
+    good output sample (never the bad step), ``reason`` the solver's words."""
+
+    def __init__(self, status: str, time: float, state_norm: float, reason: str, partial: Any = None,
+                 last_good_time: float | None = None):
+        self.status, self.time, self.state_norm, self.reason = status, float(time), float(state_norm), reason
+        self.partial, self.last_good_time = partial, last_good_time
+        good = "" if last_good_time is None else f"; output kept up to t = {last_good_time:.6g} s"
+        super().__init__(f"run {status} at t = {time:.6g} s (norm of the last good state "
+                         f"{state_norm:.3g}): {reason}{good}")
+
+    def report(self) -> dict:
+        """The summary entries of the stop."""
+        return {"status": self.status, "failure_time_s": self.time, "state_norm": self.state_norm,
+                "failure_reason": self.reason, "last_good_time_s": self.last_good_time}
 
 
 def _as_float(name: str, value: Any) -> float:

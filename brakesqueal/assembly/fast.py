@@ -1,8 +1,13 @@
 """A sampled nonlinear run with the fast solver (:class:`.stepper.PinOnDiscStepper`).
 
 The run is cut into ``options.chunks`` pieces for the progress bar; Ctrl-C returns what was
-done (``interrupted``); a non-finite state or an unsolvable contact step raises
-:class:`~brakesqueal.errors.NumericalError`. With ``options.checkpoint_dir`` the run saves a
+done (``interrupted``). Numerical trouble stops the run at the step it happens and raises
+:class:`~brakesqueal.errors.RunStopped` carrying the result up to the last good sample
+(``partial``), the time, the last good state's norm and the status: 'diverged' for a
+non-finite state (the kernel refuses the step) or a runaway one (:class:`DivergenceGuard`,
+checked on every sample), 'failed' for an unsolvable contact step or a non-finite input.
+The kernel keeps its last good step, so the chunk in which it fails is replayed sample by
+sample from its start to recover every good sample. With ``options.checkpoint_dir`` the run saves a
 checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume`` continues from it. The internal step h0 is the largest divisor of
 the sample interval not above ``options.fast.max_step``.
 """
@@ -12,12 +17,16 @@ import time
 
 import numpy as np
 
+from ..errors import NumericalError, RunStopped
 from .checkpoint import Checkpoint, fingerprint
 from .pin_on_disc import PinOnDisc
 from .results import SimulationOptions, SimulationResult, derive_channels
 from .stepper import PinOnDiscStepper
 
-__all__ = ["simulate_fast", "contact_loss_time", "progress_bar"]
+__all__ = ["simulate_fast", "contact_loss_time", "progress_bar", "DivergenceGuard", "DIVERGENCE_ENERGY_J"]
+
+#: vibration energy [J] above which a run counts as diverged (a 1 kg body at 45 m/s)
+DIVERGENCE_ENERGY_J = 1e3
 
 
 def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float | None:
@@ -31,7 +40,9 @@ def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float 
 
 def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
                   friction_scale: float = 1.0) -> SimulationResult:
-    """Integrate from x0 over ``options.stop_time`` with the compiled kernel."""
+    """Integrate from x0 over ``options.stop_time`` with the compiled kernel. Numerical
+    trouble raises :class:`~brakesqueal.errors.RunStopped` with the result up to the last
+    good sample (module notes)."""
     n = system.n
     dt = 1.0 / options.sample_rate
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
@@ -45,6 +56,9 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     loads = np.full(n_samples, system.static_load)
     edges = np.unique(np.linspace(0, n_samples - 1, options.chunks + 1).round().astype(int))
     X, done, lost, ckpt = _start(stepper, options, x0, n_samples)
+    guard = DivergenceGuard(system)
+    bad_input = _first_bad_input(speeds, angles, loads)
+    stop = None
     bar = progress_bar(options, "fast")
     if bar is not None and done:
         bar.update(t_all[done])
@@ -55,10 +69,28 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
             if i1 <= done:
                 continue
             i0 = done
-            X[i0 + 1:i1 + 1] = stepper.run(dt, speeds[i0:i1 + 1], loads[i0:i1 + 1], angles[i0:i1 + 1])
+            if bad_input is not None and bad_input <= i1:
+                i1 = bad_input - 1
+                stop = ("failed", t_all[bad_input], "the drive speed, angle or load is not finite at "
+                        f"t = {t_all[bad_input]:.6g} s (an input of the run)")
+            blob = stepper.get_state()
+            try:
+                if i1 > i0:
+                    X[i0 + 1:i1 + 1] = stepper.run(dt, speeds[i0:i1 + 1], loads[i0:i1 + 1], angles[i0:i1 + 1])
+            except NumericalError as exc:  # the kernel keeps its last good step: replay the chunk
+                stepper.restore(blob)
+                i1 = _replay(stepper, dt, speeds, loads, angles, X, i0, i1)
+                runaway = "non-finite" in str(exc) or guard.first_runaway(stepper.x[None, :]) is not None
+                stop = ("diverged" if runaway else "failed", stepper.t, str(exc))
+            k = guard.first_runaway(X[i0 + 1:i1 + 1])
+            if k is not None:
+                i1 = i0 + k
+                stop = ("diverged", t_all[i1 + 1], guard.reason(X[i1 + 1]))
             done = i1
             if lost is None:
                 lost = contact_loss_time(system, t_all[i0:i1 + 1], X[i0:i1 + 1])
+            if stop is not None:
+                break
             if ckpt is not None:
                 ckpt.save(X, done, stepper.get_state(), lost)
             if lost is not None and options.on_contact_loss == "stop":
@@ -72,13 +104,65 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
             bar.close()
     wall = time.perf_counter() - start
     t, X = t_all[:done + 1], np.array(X[:done + 1])
-    if ckpt is not None and not interrupted:
+    if ckpt is not None and not interrupted and stop is None:
         ckpt.remove()
     q, qd = X[:, :n], X[:, n:]
     channels = derive_channels(system, t, q, qd, friction_scale)
-    return SimulationResult(t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost,
-                            stepper.unilateral, {**stepper.stats, "max_step_s": stepper.h0,
-                                                 "min_step_s": stepper.h_min})
+    result = SimulationResult(t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost,
+                              stepper.unilateral, {**stepper.stats, "max_step_s": stepper.h0,
+                                                   "min_step_s": stepper.h_min})
+    if stop is not None:
+        status, t_fail, reason = stop
+        raise RunStopped(status, t_fail, float(np.linalg.norm(X[-1])), reason, result, float(t[-1]))
+    return result
+
+
+def _first_bad_input(*inputs: np.ndarray) -> int | None:
+    """First sample at which an input (speed, angle, load) is not finite, or None."""
+    bad = ~np.all(np.isfinite(np.vstack(inputs)), axis=0)
+    return int(np.argmax(bad)) if np.any(bad) else None
+
+
+def _replay(stepper: PinOnDiscStepper, dt, speeds, loads, angles, X, i0: int, i1: int) -> int:
+    """Advance sample by sample from sample i0 until the kernel fails again; returns the
+    index of the last good sample (the samples before it are in X)."""
+    for i in range(i0, i1):
+        try:
+            X[i + 1] = stepper.run(dt, speeds[i:i + 2], loads[i:i + 2], angles[i:i + 2])[0]
+        except NumericalError:
+            return i
+    return i1
+
+
+class DivergenceGuard:
+    """Runaway test of sampled states: not finite, or a vibration energy
+    1/2 (q'^T q' + q^T K_s q) (mass-normalised modes, K_s the symmetric structural stiffness)
+    above :data:`DIVERGENCE_ENERGY_J`, far outside the linear-elastic model."""
+
+    def __init__(self, system: PinOnDisc):
+        _, _, K = system.structural_matrices(0.0)
+        self.K = np.abs(0.5 * (K + K.T))
+        self.n = system.n
+
+    def energy(self, X: np.ndarray) -> np.ndarray:
+        q, qd = X[:, :self.n], X[:, self.n:]
+        return 0.5 * (np.einsum("ij,ij->i", qd, qd) + np.einsum("ij,jk,ik->i", q, self.K, q))
+
+    def first_runaway(self, X: np.ndarray) -> int | None:
+        """Index of the first bad row of X, or None."""
+        if X.shape[0] == 0:
+            return None
+        with np.errstate(all="ignore"):
+            bad = ~np.all(np.isfinite(X), axis=1) | ~(self.energy(X) <= DIVERGENCE_ENERGY_J)
+        return int(np.argmax(bad)) if np.any(bad) else None
+
+    def reason(self, x: np.ndarray) -> str:
+        if not np.all(np.isfinite(x)):
+            return "non-finite state (the integration diverged)"
+        with np.errstate(all="ignore"):
+            e = float(self.energy(x[None, :])[0])
+        return (f"vibration energy {e:.3g} J above the divergence limit {DIVERGENCE_ENERGY_J:g} J "
+                "(the state runs away)")
 
 
 def _start(stepper: PinOnDiscStepper, options: SimulationOptions, x0: np.ndarray, n_samples: int):

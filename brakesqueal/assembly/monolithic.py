@@ -5,7 +5,9 @@ velocities, thesis Sec. 5.4.1); from t = 0 the disc turns at the drive speed.
 ``options.solver = "fast"`` runs the compiled stepping kernel (:mod:`.fast`); ``"scipy"``
 the reference: the ODE integrated with scipy's implicit solvers and the analytic Jacobian
 (the friction law makes it stiff near zero relative velocity), in chunks so that a
-progress bar can be shown, NaNs are caught early and Ctrl-C returns what was done.
+progress bar can be shown and Ctrl-C returns what was done. Numerical trouble (a non-finite
+or runaway sample, :class:`.fast.DivergenceGuard`; the integrator failing) stops the run:
+:class:`~brakesqueal.errors.RunStopped` carries the samples up to the last good one.
 """
 from __future__ import annotations
 
@@ -15,8 +17,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .._threads import blas_threads
-from ..errors import NumericalError
-from .fast import contact_loss_time, progress_bar, simulate_fast
+from ..errors import RunStopped
+from .fast import DivergenceGuard, contact_loss_time, progress_bar, simulate_fast
 from .pin_on_disc import PinOnDisc
 from .results import CHANNELS, SimulationOptions, SimulationResult, derive_channels
 
@@ -41,6 +43,8 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     nfev = njev = 0
     interrupted = False
     lost_time = None
+    stop = None
+    guard, rhs = DivergenceGuard(system), _WatchedRhs(system.rhs)
     bar = progress_bar(options, "monolithic")
     start = time.perf_counter()
     x = x0
@@ -51,24 +55,29 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
             t_eval = samples if samples.size and np.isclose(samples[-1], t1, rtol=0, atol=1e-15) \
                 else np.append(samples, t1)
             t_eval[-1] = t1
-            sol = solve_ivp(system.rhs, (t0, t1), x, method=options.method, t_eval=t_eval,
-                            rtol=options.rtol, atol=atol, max_step=options.max_step, **kw)
-            if sol.status < 0 or sol.t.size != t_eval.size:
-                raise NumericalError(f"integrator failed at t = {sol.t[-1] if sol.t.size else t0:.6g} s: "
-                                     f"{sol.message}")
+            with np.errstate(all="ignore"):
+                sol = solve_ivp(rhs, (t0, t1), x, method=options.method, t_eval=t_eval,
+                                rtol=options.rtol, atol=atol, max_step=options.max_step, **kw)
             nfev += int(sol.nfev)
             njev += int(sol.njev)
-            x = sol.y[:, -1]
-            keep = slice(0, samples.size)
-            sol.t, sol.y = sol.t[keep], sol.y[:, keep]
-            system.check_state(t1, x)
-            if sol.t.size:
-                ts.append(sol.t)
-                xs.append(sol.y.T)
+            Y = sol.y.T
+            k = guard.first_runaway(Y)
+            if k is not None:
+                stop = ("diverged", rhs.first_bad if rhs.first_bad is not None else sol.t[k], guard.reason(Y[k]))
+                Y = Y[:k]
+            elif sol.status < 0 or sol.t.size != t_eval.size:
+                t_bad = rhs.first_bad if rhs.first_bad is not None else rhs.last_good
+                stop = ("diverged" if rhs.first_bad is not None else "failed", t_bad,
+                        f"integrator failed at t = {t_bad:.6g} s: {sol.message}")
+            m = min(Y.shape[0], samples.size)
+            if m:
+                ts.append(sol.t[:m])
+                xs.append(Y[:m])
                 if lost_time is None:
-                    lost_time = contact_loss_time(system, sol.t, sol.y.T)
-                    if lost_time is not None and options.on_contact_loss == "stop":
-                        break
+                    lost_time = contact_loss_time(system, sol.t[:m], Y[:m])
+            if stop is not None or (lost_time is not None and options.on_contact_loss == "stop"):
+                break
+            x = sol.y[:, -1]
             if bar is not None:
                 bar.update(t1 - t0)
     except KeyboardInterrupt:
@@ -80,5 +89,24 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     t = np.concatenate(ts)
     X = np.vstack(xs)
     q, qd = X[:, :n], X[:, n:]
-    return SimulationResult(t, q, qd, derive_channels(system, t, q, qd), nfev, njev, wall, interrupted,
-                            lost_time is not None, lost_time, bool(system.contact.unilateral), {"method": options.method, "rtol": options.rtol})
+    result = SimulationResult(t, q, qd, derive_channels(system, t, q, qd), nfev, njev, wall, interrupted,
+                              lost_time is not None, lost_time, bool(system.contact.unilateral),
+                              {"method": options.method, "rtol": options.rtol})
+    if stop is not None:
+        raise RunStopped(stop[0], stop[1], float(np.linalg.norm(X[-1])), stop[2], result, float(t[-1]))
+    return result
+
+
+class _WatchedRhs:
+    """The right-hand side, noting the last time it saw a finite state and the first time
+    it saw a non-finite one (where a scipy run diverged)."""
+
+    def __init__(self, f):
+        self.f, self.last_good, self.first_bad = f, 0.0, None
+
+    def __call__(self, t, x):
+        if np.all(np.isfinite(x)):
+            self.last_good = float(t)
+        elif self.first_bad is None:
+            self.first_bad = float(t)
+        return self.f(t, x)

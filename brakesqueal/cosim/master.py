@@ -76,7 +76,9 @@ class CosimResult:
     fmu_steps: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
     interrupted: bool = False
-    diverged: str = ""
+    diverged: str = ""  # why the run stopped on numerical trouble ("" if it did not)
+    failure_time: float | None = None  # [s] end of the communication step that went wrong
+    state_norm: float | None = None  # norm of the modal state [q, q'] at the last good sample
     contact_lost: bool = False
     contact_lost_time: float | None = None
     linear_model_frequency_hz: float = float("nan")
@@ -232,14 +234,17 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
             i["contact"].step(t, h)
             f_prev, f = f, f1
             residual[k], iters[k] = rep.residual, rep.iterations
+            if not (np.all(np.isfinite(f1)) and np.all(np.isfinite(y))):
+                diverged = (f"non-finite interface forces or motions after the step to t = {(k + 1) * h:.6g} s: "
+                            f"the co-simulation diverged ({options.method}, H = {h:g} s)")
+                break
             if (k + 1) % stride == 0:
-                row = (k + 1) // stride
-                rec.sample(row, (k + 1) * h)
-                pn = rec.rec[row, 5]
-                if not np.isfinite(pn) or abs(pn) > options.max_force:
-                    diverged = (f"total normal force {pn:.4g} N at t = {(k + 1) * h:.6g} s: the coupling diverged "
-                                f"({options.method}, H = {h:g} s)")
+                rec.sample(row + 1, (k + 1) * h)
+                bad = rec.trouble(row + 1, options.max_force)
+                if bad:
+                    diverged = f"{bad} at t = {(k + 1) * h:.6g} s: the coupling diverged ({options.method}, H = {h:g} s)"
                     break
+                row += 1
                 if lost_time is None and rec.rec[row, 10] < 0:
                     lost_time = (k + 1) * h
             if bar is not None and (k + 1) % 200 == 0:
@@ -252,10 +257,13 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    t_, q_, qd_, channels, ldv = rec.arrays(row + 1)
+    t_, q_, qd_, channels, ldv = rec.arrays(row + 1)  # the samples up to the last good one
+    fail_t = (k + 1) * h if diverged else None
+    norm = float(np.linalg.norm(rec.Q[row])) if diverged else None
     return CosimResult(t_, q_, qd_, channels, ldv, residual[:k + 1], iters[:k + 1],
                        {nm: f.calls for nm, f in i.items()}, {nm: f.steps for nm, f in i.items()}, wall, interrupted,
-                       diverged, lost_time is not None, lost_time, n_disc=nd, n_pin=npin, substeps=loop.substeps)
+                       diverged, fail_t, norm, lost_time is not None, lost_time, n_disc=nd, n_pin=npin,
+                       substeps=loop.substeps)
 
 
 def _couple(loop: Loop, method: str, t: float, h: float, f, y, dr, speed_end: float, f_prev):
@@ -307,6 +315,14 @@ class _Recorder:
             self.L[row, k] = lo.get()[0]
         self.rec[row] = [t, *self.disc_ch.get(), *self.pin_ch.get(), *self.contact_channels.get()]
         self.Q[row] = np.concatenate([self.modal[0].get(), self.modal[1].get()])
+
+    def trouble(self, row: int, max_force: float) -> str:
+        """Why sample ``row`` is not good data ("" if it is): a non-finite channel or modal
+        coordinate, or a total normal force above ``max_force`` [N]."""
+        if not (np.all(np.isfinite(self.rec[row])) and np.all(np.isfinite(self.Q[row]))):
+            return "non-finite sampled channels or modal state"
+        pn = self.rec[row, 5]
+        return f"total normal force {pn:.4g} N" if abs(pn) > max_force else ""
 
     def arrays(self, rows: int):
         """(t, q, qd, channels, ldv signals) of the first ``rows`` samples."""

@@ -13,7 +13,8 @@ import numpy as np
 from ..analysis.signals import squeal_metrics
 from ..assembly.monolithic import SimulationResult, simulate
 from ..cosim.master import CosimOptions, CosimResult, cosimulate
-from ..errors import NumericalError
+from ..errors import NumericalError, RunStopped
+from .run_status import stopped_message, write_stopped
 from .runner import write_results
 from .scenario import Scenario
 
@@ -49,10 +50,13 @@ def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = C
     """Co-simulate, compare (optionally) and write; returns the summary."""
     t_start = time.perf_counter()
     r = cosimulate(scenario, options)
-    if r.diverged:
-        raise NumericalError(f"co-simulation failed: {r.diverged}; nothing written")
     system = scenario.build_system()
     res = as_simulation_result(r)
+    if r.diverged:  # numerical trouble: the samples up to the last good one, status 'diverged'
+        stop = RunStopped("diverged", r.failure_time, r.state_norm, r.diverged, res, float(r.t[-1]))
+        write_stopped(scenario, system, res, out_dir, {"method": f"co-simulation ({options.method})",
+                      "communication_step_s": options.step, "fmu_calls": r.fmu_calls}, t_start, stop)
+        raise NumericalError(stopped_message(stop, out_dir)) from stop
     finite = r.residual[np.isfinite(r.residual)]
     info = {"method": options.method, "communication_step_s": options.step, "hold": options.hold,
             "newton_tolerance": options.tolerance, "fmu_calls": r.fmu_calls, "fmu_steps": r.fmu_steps,

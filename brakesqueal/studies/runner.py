@@ -24,9 +24,10 @@ from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import CHANNELS, SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from .._io import atomic_folder, json_default
-from ..errors import NumericalError
+from ..errors import NumericalError, RunStopped
 from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
                               run_title)
+from .run_status import modal_inputs, stopped_message, write_stopped
 from .scenario import Scenario
 
 __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
@@ -162,7 +163,10 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
     x0 = None
     if scenario.simulation.initial_state == "sliding":
         x0 = system.sliding_initial_state()
-    result = simulate(system, options, x0)
+    try:
+        result, stop = simulate(system, options, x0), None
+    except RunStopped as exc:  # numerical trouble: the samples up to the last good one
+        result, stop = exc.partial, exc
     if options.solver == "fast":
         solver = {"solver": "fast", "max_step_s": options.fast.max_step, "force_rtol": options.fast.rtol,
                   **result.solver_stats}
@@ -170,6 +174,9 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
         solver = {"solver": "scipy", "method": options.method, "rtol": options.rtol, "nfev": result.nfev,
                   "njev": result.njev}
     solver.update(integration_wall_time_s=result.wall_time_s, interrupted=result.interrupted)
+    if stop is not None:
+        write_stopped(scenario, system, result, out_dir, solver, t_start, stop)
+        raise NumericalError(stopped_message(stop, out_dir)) from stop
     return write_results(scenario, system, result, out_dir, solver, t_start)
 
 
@@ -253,6 +260,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     present = squeal["squeal_present"]
     summary = {
         "scenario": scenario.name,
+        "status": "interrupted" if result.interrupted else "completed",
         **squeal,
         "squeal_frequency_hz": metrics.squeal_frequency_hz if present else None,
         "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())] if present else None,
@@ -273,6 +281,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "simulated_time_s": float(ch["time"][-1]),
         **sliding_summary(ch),
         "linear_model": linear,
+        "modal_inputs": modal_inputs(scenario, system),
         "ldv_circular_scan": None if circ is None else circ[2],
         "ldv_line_scan": None if line is None else line[0],
         "wall_time_s": None,

@@ -343,7 +343,9 @@ def test_every_mutation_parses_or_is_refused_by_name():
 def test_mutation_experiment_through_the_cli():
     """The issue's experiment in full: every mutation (:func:`mutations`) given to `brakesqueal
     cea FILE --json` in a forked child (timeout 120 s, 4 GB): each runs (exit 0, JSON) or is
-    refused with one clean line (exit 2). Before issue 14: 93 of 643 failed (README table)."""
+    refused with one clean line (exit 2). Before the issue-14 ranges 41 of 643 failed: 29
+    uncaught exceptions, 11 past a 25 s timeout (3 of them valid discs, slow at load 14), 1
+    refusal under RuntimeWarnings; after: 0 (122 ran, 521 refused; README robustness table)."""
     result = experiment(mutations(), 120.0)
     assert result["failed"] == 0, result["failed_cases"]
 

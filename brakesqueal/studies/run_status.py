@@ -19,9 +19,18 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_folder, json_default
+from ..assembly.results import CHANNELS
 from ..errors import RunStopped
 
-__all__ = ["modal_inputs", "component_inputs", "write_stopped", "stopped_message"]
+__all__ = ["modal_inputs", "component_inputs", "write_stopped", "stopped_message", "write_timeseries"]
+
+
+def write_timeseries(path: Path, result) -> None:
+    """CSV with a header 'name [unit]' per column (the :data:`CHANNELS`)."""
+    names = list(CHANNELS)
+    header = ",".join(f"{n} [{CHANNELS[n][0]}]" for n in names)
+    data = np.column_stack([result.channels[n] for n in names])
+    np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9e")
 
 
 def component_inputs(spec, component, path: Path | None) -> dict:
@@ -56,7 +65,6 @@ def stopped_message(stop: RunStopped, out_dir) -> str:
 def write_stopped(scenario, system, result, out_dir, solver: dict, t_start: float, stop: RunStopped,
                   extra: dict | None = None) -> dict:
     """Write the folder of a stopped run (module notes); returns its summary."""
-    from .runner import write_timeseries  # runner imports this module
 
     ch = result.channels
     summary = {"scenario": scenario.name, **stop.report(), "simulated_time_s": float(ch["time"][-1]),

@@ -21,13 +21,13 @@ import numpy as np
 
 from ..analysis.signals import squeal_metrics
 from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
-from ..assembly.monolithic import CHANNELS, SimulationResult, simulate
+from ..assembly.monolithic import SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from .._io import atomic_folder, json_default
 from ..errors import NumericalError, RunStopped
 from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
                               run_title)
-from .run_status import modal_inputs, stopped_message, write_stopped
+from .run_status import modal_inputs, stopped_message, write_stopped, write_timeseries
 from .scenario import Scenario
 
 __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
@@ -139,14 +139,6 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
     report = {"radius_range_m": [float(r0), float(r1)], "scan_hz": scan_hz, "polynomial_order": order,
               "max_error_relative": err, "sideband_mismatch": float(ods.mismatch)}
     return report, (r, true_r, true_i, fit_r, fit_i)
-
-
-def write_timeseries(path: Path, result: SimulationResult) -> None:
-    """CSV with a header 'name [unit]' per column."""
-    names = list(CHANNELS)
-    header = ",".join(f"{n} [{CHANNELS[n][0]}]" for n in names)
-    data = np.column_stack([result.channels[n] for n in names])
-    np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.9e")
 
 
 def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True, resume: bool = False) -> dict:

@@ -30,12 +30,18 @@ from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import BrakeSquealError, ParameterError
 
-__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET"]
+__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET"]
 
 # fmi2SetRealInputDerivatives (order 1) reaches the slave as fmi2SetReal on value reference
 # input_vr + DERIVATIVE_VR_OFFSET: pythonfmu 0.7.0 does not implement it, our FMI wrapper
 # (python_slaves/fmi2_wrapper.c, DERIVATIVE_VR_OFFSET there) forwards it this way
 DERIVATIVE_VR_OFFSET = 0x40000000
+# fmi2GetDirectionalDerivative (pythonfmu 0.7.0: not implemented) reaches the slave as fmi2SetReal
+# of the seed on known_vr + DIRECTIONAL_VR_OFFSET, then fmi2GetReal on unknown_vr +
+# DIRECTIONAL_VR_OFFSET; a NaN in the result is an error the slave has logged (the wrapper returns
+# fmi2Error)
+DIRECTIONAL_VR_OFFSET = 0x20000000
+CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
 
 
 def drop_stale_modules() -> None:
@@ -80,6 +86,9 @@ class Fmi2Slave(_PythonFmuSlave):
         self._choices: dict[str, tuple[str, int, int]] = {}  # choice variable -> (kind, min, max code)
         self._rates: dict[str, np.ndarray] = {}  # first-order-hold rates of interpolated inputs
         self._rate_of: dict[int, tuple[np.ndarray, int]] = {}  # input value reference -> (rates, index)
+        self._seed: dict[int, float] = {}  # fmi2GetDirectionalDerivative: known value reference -> seed
+        self._untracked: set[str] = set()  # parameters whose change does not rebuild the unit
+        self._last_step = 0.0  # size of the last fmi2DoStep [s]
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
         # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
         self.register_variable(String("initialization_error", causality=Fmi2Causality.local,
@@ -161,14 +170,14 @@ class Fmi2Slave(_PythonFmuSlave):
             self._rate_of[vr] = (rates, h)
         return rates
 
-    def friction_parameters(self, prefix: str = "") -> None:
-        """One tunable Real ``<prefix>friction.<law>.<parameter>`` per parameter of every
-        friction law (names and start values: the law's dataclass fields and defaults)."""
+    def friction_parameters(self, prefix: str = "", tunable: bool = True) -> None:
+        """One Real ``<prefix>friction.<law>.<parameter>`` per parameter of every friction law
+        (names and start values: the law's dataclass fields and defaults), tunable or fixed."""
         for law, cls in FRICTION_LAWS.items():
             for key, value in defaults_of(cls).items():
                 self.scalar(f"{prefix}friction.{law}.{key}", "parameter", float(value),
                             f"Parameter {key} of friction law {law} (used when friction_law = {law}; "
-                            f"mu is a function of the normalised velocity V) [-]", tunable=True)
+                            f"mu is a function of the normalised velocity V) [-]", tunable=tunable)
 
     def selected_friction(self, law, prefix: str = "") -> tuple[dict, dict]:
         """(parameters of friction law ``law``, rename of their scenario keys to FMU variables);
@@ -178,6 +187,17 @@ class Fmi2Slave(_PythonFmuSlave):
         names = {key: f"{prefix}friction.{law}.{key}" for key in defaults_of(FRICTION_LAWS[law])}
         return ({key: getattr(self, name) for key, name in names.items()},
                 {f"contact.friction.{key}": name for key, name in names.items()})
+
+    def compliance_parameters(self) -> None:
+        """Tunable ``compliance_step`` and ``compliance_hold``: the step whose compliance
+        fmi2GetDirectionalDerivative gives (changing them does not rebuild the body)."""
+        self.scalar("compliance_step", "parameter", 0.0,
+                    "Step size H of the step compliance given by fmi2GetDirectionalDerivative (0: the size of "
+                    "the last fmi2DoStep; before the first, the DefaultExperiment stepSize) [s]", tunable=True)
+        self.choice("compliance_hold", "first_order", "InputHold",
+                    "Force inputs over the step of fmi2GetDirectionalDerivative: linear from their values at "
+                    "the start (fixed) to those at the end (first_order), or held (zero_order)", tunable=True)
+        self._untracked |= {"compliance_step", "compliance_hold"}
 
     def modal_state(self, slots: int, body: str) -> None:
         """Initial modal state parameters q0[k], dq0[k] and modal coordinate outputs q[k],
@@ -225,7 +245,8 @@ class Fmi2Slave(_PythonFmuSlave):
 
     # FMI entry points ---------------------------------------------------------------
     def _parameter_values(self) -> tuple:
-        vals = [v.getter() for v in self.vars.values() if v.causality == Fmi2Causality.parameter]
+        vals = [v.getter() for v in self.vars.values()
+                if v.causality == Fmi2Causality.parameter and v.name not in self._untracked]
         return tuple(vals)
 
     def _touch(self, vrs) -> None:
@@ -239,8 +260,81 @@ class Fmi2Slave(_PythonFmuSlave):
         if vrs and vrs[0] >= DERIVATIVE_VR_OFFSET:  # input derivatives from the FMI wrapper
             self._set_input_derivatives(vrs, values)
             return
+        if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:  # the seed of fmi2GetDirectionalDerivative
+            self._seed = {vr - DIRECTIONAL_VR_OFFSET: float(v) for vr, v in zip(vrs, values)}
+            return
         self._touch(vrs)
         super().set_real(vrs, values)
+
+    def get_real(self, vrs):
+        if vrs and DIRECTIONAL_VR_OFFSET <= vrs[0] < DERIVATIVE_VR_OFFSET:
+            seed, self._seed = self._seed, {}
+            unknown = [vr - DIRECTIONAL_VR_OFFSET for vr in vrs]
+            try:
+                return [float(v) for v in self.directional_derivative(unknown, seed)]
+            except ValueError as exc:  # ParameterError, or a variable without a derivative
+                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative: {exc}", status=Fmi2Status.error,
+                         category="logStatusError")
+                return [float("nan")] * len(vrs)
+        if self.modal and self._in_init and not self._check_parameters():
+            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
+            self._publish()
+        return super().get_real(vrs)
+
+    # directional derivatives (providesDirectionalDerivative) -----------------------------
+    provides_directional_derivative = False
+
+    def directional_derivative(self, unknown: list[int], seed: dict[int, float]) -> np.ndarray:
+        """d unknowns / d knowns . seed (value references); raises ValueError with the reason."""
+        error = self._check_parameters()
+        if error:
+            raise ValueError(f"the parameters are refused: {error}")
+        return self._directional(unknown, seed)
+
+    def _directional(self, unknown, seed):  # pragma: no cover - slaves that provide it define it
+        raise ValueError("not provided by this FMU")
+
+    def _name_of(self, vr: int) -> str:
+        var = self.vars.get(vr)
+        return var.name if var is not None else str(vr)
+
+    def input_seed(self, seed: dict[int, float], names: list[str]) -> np.ndarray:
+        """The seed as a vector over the inputs ``names`` (in that order); another known
+        variable is refused."""
+        index = {v.value_reference: names.index(v.name) for v in self.vars.values() if v.name in names}
+        out = np.zeros(len(names))
+        for vr, value in seed.items():
+            if vr not in index:
+                raise ValueError(f"known variable {self._name_of(vr)} is not one of the inputs with a derivative "
+                                 f"({names[0]} ... {names[-1]})")
+            out[index[vr]] = value
+        return out
+
+    def compliance_step_size(self) -> float:
+        """H of the step compliance: compliance_step, else the last step's size, else the
+        DefaultExperiment stepSize."""
+        from brakesqueal.cosim.metadata import experiment_of
+        from brakesqueal.errors import check_nonnegative
+        h = check_nonnegative("compliance_step", self.compliance_step)
+        return h or self._last_step or experiment_of(self.modelName)[2]
+
+    def step_compliance(self, unknown: list[int], seed: dict[int, float], names: list[str], advance) -> np.ndarray:
+        """Modal bodies: the outputs ``unknown`` after ``advance(h, u0, du)`` from a zero state
+        with the seed as the end value of the inputs ``names`` (first_order: u0 = 0,
+        du = seed / h; zero_order: u0 = seed, du = 0). The step is linear in (x0, u0, du), so
+        this is the derivative of the end outputs with respect to the inputs, exactly."""
+        s = self.input_seed(seed, names)
+        h = self.compliance_step_size()
+        u0, du = (np.zeros_like(s), s / h) if self.compliance_hold == "first_order" else (s, np.zeros_like(s))
+        saved = self.unit.x.copy()
+        try:
+            self.unit.x = np.zeros_like(saved)
+            advance(h, u0, du)
+            self._publish()
+            return np.array(super().get_real(unknown), float)
+        finally:
+            self.unit.x = saved
+            self._publish()
 
     def _set_input_derivatives(self, vrs, values) -> None:
         for vr, value in zip(vrs, values):
@@ -267,7 +361,20 @@ class Fmi2Slave(_PythonFmuSlave):
         super().set_string(vrs, values)
 
     def _check_parameters(self) -> str:
-        """Build the unit if the parameters changed since the last build; return the error."""
+        """Build the unit if the parameters changed since the last build; return the error
+        (also of the parameters that do not rebuild it)."""
+        error = self._check_build()
+        if error or "compliance_step" not in self._untracked:
+            return error
+        try:
+            self.compliance_step_size()
+            if self.compliance_hold not in CHOICES_INPUT_HOLD:
+                raise ParameterError("compliance_hold", self.compliance_hold, "must be 1 (first_order) or 2 (zero_order)")
+        except ParameterError as exc:
+            return f"{self.instance_name}: {exc}"
+        return ""
+
+    def _check_build(self) -> str:
         if self._built_for is not None and not self._parameters_touched:
             return self._build_error
         self._parameters_touched = False
@@ -331,6 +438,7 @@ class Fmi2Slave(_PythonFmuSlave):
                      f"failed: {exc}", status=Fmi2Status.error, category="logStatusError")
             return False
         self._time = current_time + step_size
+        self._last_step = step_size
         return True
 
     def _build(self):  # pragma: no cover - interface
@@ -347,11 +455,13 @@ class Fmi2Slave(_PythonFmuSlave):
 
     def _internal_state(self) -> dict:
         if self.modal:
-            return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time}
+            return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
+                    "last_step": self._last_step}
         return {"time": self._time}
 
     def _restore_internal_state(self, state: dict) -> None:
         self._time = state.get("time", 0.0)
+        self._last_step = state.get("last_step", self._last_step)
         if self.modal and state.get("x") is not None and self.unit is not None:
             self.unit.x = np.array(state["x"], float)
 
@@ -361,12 +471,6 @@ class Fmi2Slave(_PythonFmuSlave):
 
     def _state_space(self):  # pragma: no cover - modal bodies define it
         raise NotImplementedError
-
-    def get_real(self, vrs):
-        if self.modal and self._in_init and not self._check_parameters():
-            self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
-            self._publish()
-        return super().get_real(vrs)
 
     def _get_fmu_state(self):
         """Scalars, variable arrays and the internal state (copies; cheap to take every step)."""
@@ -418,13 +522,14 @@ class Fmi2Slave(_PythonFmuSlave):
             for v in outputs:
                 SubElement(init, "Unknown", self._unknown(index, v.name))
         codes = {name: (lo, hi) for name, (_kind, lo, hi) in self._choices.items()}
-        return metadata.decorate(root, {**self.parameter_bounds(), **codes}, bool(self._rates))
+        return metadata.decorate(root, {**self.parameter_bounds(), **codes}, bool(self._rates),
+                                 self.provides_directional_derivative)
 
     # bounds from the components' validation ----------------------------------------------
     def _trace_builds(self) -> list:
         """Callables whose component validation gives the parameters' min / max (default: the
         build at the start values); slaves with choices add one build per choice."""
-        return [self._build]
+        return [self._build] + ([self.compliance_step_size] if "compliance_step" in self._untracked else [])
 
     def bound_name(self, checked: str) -> str:
         """FMU variable of a validated scenario key, as :meth:`parse` renames errors."""

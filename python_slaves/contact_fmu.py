@@ -140,6 +140,24 @@ class FrictionInterface(Fmi2Slave):
                                         "friction_damping_Ns_per_m": a["friction_damping"].tolist()})
             self.parse(lambda: export_linear_model(self.linearization_file, ss, param="linearization_file"))
 
+    provides_directional_derivative = True
+
+    def _directional(self, unknown, seed):
+        """Interface tangent (fmi2GetDirectionalDerivative): d forces / d motions at the
+        current inputs, FrictionInterfaceUnit.jacobian (analytic)."""
+        if self._dirty:
+            self._evaluate()
+        a = self._arrays
+        s = self.input_seed(seed, self.inputs_of(*(name for name, _, _ in _MOTIONS)))
+        forces = self.inputs_of("f_n", "f_t", "f_x", "f_y")
+        names = [self._name_of(vr) for vr in unknown]
+        bad = [n for n in names if n not in forces]
+        if bad:
+            raise ValueError(f"unknown variable {bad[0]} has no analytic tangent (only the forces f_n, f_t, f_x, f_y)")
+        motions = np.concatenate([a[name] for name, _, _ in _MOTIONS])
+        J = self.unit.jacobian(a["mu"].copy(), a["friction_damping"].copy(), motions)
+        return J[[forces.index(n) for n in names]] @ s
+
     def do_step(self, current_time, step_size):
         self._time = current_time + step_size
         self._dirty = True

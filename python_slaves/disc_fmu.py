@@ -79,6 +79,7 @@ class BrakeDisc(Fmi2Slave):
                     "Disc out-of-plane displacement at the contact centre, towards the pin [m]", forces)
         self.scalar("disc_normal_velocity", "output", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]")
         self.scalar("n_modes", "output", 0, "Number of disc modes in the model [-]")
+        self.compliance_parameters()
         self._probes_dirty = True
 
     def _build(self):
@@ -153,6 +154,13 @@ class BrakeDisc(Fmi2Slave):
                           ("m kg^0.5",) * u.n + ("m/s kg^0.5",) * u.n, ("N",) * (2 * nc),
                           (("m",) * nc + ("m/s",) * nc) * 2, name=self.instance_name,
                           parameters={"speed_rad_per_s": float(self.speed)})
+
+    provides_directional_derivative = True
+
+    def _directional(self, unknown, seed):
+        """Step compliance (fmi2GetDirectionalDerivative): DiscUnit.step from a zero state."""
+        return self.step_compliance(unknown, seed, self.inputs_of("f_n", "f_t"), lambda h, u0, du: self.unit.step(
+            self._time, h, u0, du, self.speed, self.acceleration, self.angle))
 
     def do_step(self, current_time, step_size):
         u0, du = self._inputs()

@@ -28,6 +28,9 @@
  * - after an fmi2Fatal of pythonfmu (a Python exception it cannot recover from: it has released
  *   the instance's Python objects) no call goes into that instance again; fmi2FreeInstance
  *   leaves it (a small leak) instead of releasing it a second time;
+ * - fmi2SetRealInputDerivatives and fmi2GetDirectionalDerivative (pythonfmu 0.7.0 has neither) reach
+ *   the slave as fmi2SetReal / fmi2GetReal on value references shifted by DERIVATIVE_VR_OFFSET /
+ *   DIRECTIONAL_VR_OFFSET (below), after the value references are checked here;
  * - a host without Python (a C program, a vehicle tool): before the pythonfmu binary is loaded,
  *   the Python runtime recorded at build time is loaded (libpython, RTLD_GLOBAL), initialized
  *   and given the recorded site-packages; it is never finalized (no Py_FinalizeEx at exit).
@@ -1133,13 +1136,77 @@ STATUS_QUERY(fmi2GetIntegerStatus, fmi2Integer)
 STATUS_QUERY(fmi2GetBooleanStatus, fmi2Boolean)
 STATUS_QUERY(fmi2GetStringStatus, fmi2String)
 
+/* ---- directional derivatives (providesDirectionalDerivative; issue 16 item 4) ------------ */
+/* pythonfmu 0.7.0 does not implement fmi2GetDirectionalDerivative. The brakesqueal slaves take
+   the seed as fmi2SetReal on known vr + DIRECTIONAL_VR_OFFSET and give the derivative as fmi2GetReal
+   on unknown vr + DIRECTIONAL_VR_OFFSET (DIRECTIONAL_VR_OFFSET in python_slaves/_fmi2.py); a NaN in
+   the result is a refusal the slave has logged. What the derivative is (the bodies' step compliance,
+   the contact's tangent): the FMU's documentation/index.html. */
+#define DIRECTIONAL_VR_OFFSET 0x20000000u
+static int shift_refs(const fmi2ValueReference vr[], size_t n, fmi2ValueReference *out)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (vr[i] >= DIRECTIONAL_VR_OFFSET)
+            return 0;
+        out[i] = vr[i] + DIRECTIONAL_VR_OFFSET;
+    }
+    return 1;
+}
+
+/* 1 if every value reference is a Real of the causality wanted ('o' unknowns, 'i' knowns); else logs */
+static int check_directional(Instance *w, const fmi2ValueReference vr[], size_t n, char causality)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        const Variable *v = record.loaded && vr[i] < record.n_vars ? &record.vars[vr[i]] : NULL;
+        if (vr[i] >= DIRECTIONAL_VR_OFFSET || (record.loaded && (!v || v->type != 'R' || v->causality != causality))) {
+            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: value reference %u is not a Real %s of %s; "
+                         "nothing was computed", (unsigned)vr[i], causality == 'o' ? "output (unknown)" : "input (known)",
+                         record.model ? record.model : "this FMU");
+            return 0;
+        }
+    }
+    return 1;
+}
+
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown, const fmi2Real dvKnown[],
                                         fmi2Real dvUnknown[])
 {
-    ENTER(fmi2GetDirectionalDerivative, READABLE)
-    return track(w, inner.fmi2GetDirectionalDerivative(w->inner, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown,
-                                                       dvUnknown));
+    fmi2ValueReference local[128], *refs = local;
+    fmi2Status status;
+    size_t i, n = nUnknown > nKnown ? nUnknown : nKnown;
+    ENTER_AS(fmi2GetDirectionalDerivative, fmi2GetReal,
+             IN_STATE(INITIALIZATION) | IN_STATE(STEP_COMPLETE) | IN_STATE(STEP_FAILED) | IN_STATE(TERMINATED))
+    if (nUnknown == 0)
+        return fmi2OK;
+    if (!vUnknown_ref || !dvUnknown || (nKnown && (!vKnown_ref || !dvKnown)))
+        return refuse(w, "fmi2GetDirectionalDerivative", "a value reference or value array is NULL");
+    if (!check_directional(w, vUnknown_ref, nUnknown, 'o') || !check_directional(w, vKnown_ref, nKnown, 'i'))
+        return fmi2Error;
+    if (n > sizeof local / sizeof local[0] && !(refs = malloc(n * sizeof *refs)))
+        return refuse(w, "fmi2GetDirectionalDerivative", "out of memory");
+    status = fmi2OK;
+    if (nKnown) { /* the seed; no known variable: the derivative in no direction, 0 */
+        shift_refs(vKnown_ref, nKnown, refs);
+        status = track(w, inner.fmi2SetReal(w->inner, refs, nKnown, dvKnown));
+    }
+    if (status <= fmi2Warning) {
+        shift_refs(vUnknown_ref, nUnknown, refs);
+        status = track(w, inner.fmi2GetReal(w->inner, refs, nUnknown, dvUnknown));
+    }
+    if (refs != local)
+        free(refs);
+    if (status > fmi2Warning)
+        return status;
+    for (i = 0; i < nUnknown; i++)
+        if (isnan(dvUnknown[i])) {
+            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: refused by %s (see the message before)",
+                         record.model ? record.model : "the slave");
+            return fmi2Error;
+        }
+    return status;
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

@@ -72,6 +72,7 @@ class BrakePin(Fmi2Slave):
         self.scalar("pin_tangential_velocity", "output", 0.0,
                     "Pin tip velocity in the sliding direction (contact centre) [m/s]")
         self.scalar("n_modes", "output", 0, "Number of pin modes in the model [-]")
+        self.compliance_parameters()
 
     def _build(self):
         pin = {k: getattr(self, k) for k in _SPEC}
@@ -108,6 +109,12 @@ class BrakePin(Fmi2Slave):
                           tuple([f"{k}[{h}]" for k in ("f_x", "f_y") for h in range(nc)] + ["static_load"]),
                           tuple(outs), ("m kg^0.5",) * u.n + ("m/s kg^0.5",) * u.n, ("N",) * (2 * nc + 1),
                           (("m",) * nc + ("m/s",) * nc) * 2, name=self.instance_name)
+
+    provides_directional_derivative = True
+
+    def _directional(self, unknown, seed):
+        """Step compliance (fmi2GetDirectionalDerivative): PinUnit.step from a zero state."""
+        return self.step_compliance(unknown, seed, self.inputs_of("f_x", "f_y", "static_load"), self.unit.step)
 
     def do_step(self, current_time, step_size):
         u0, du = self._inputs()

@@ -7,8 +7,6 @@ that step under a Jacobi master (libcosim). Thin: numbers from
 ``brakesqueal.components.predictive_contact.PredictiveContact``."""
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import _fmi2
 
@@ -24,16 +22,14 @@ from brakesqueal.studies.scenario import ContactSpec, DiscSpec, LoadSpec, PinSpe
 
 DISC_SLOTS, PIN_SLOTS = 64, 32  # the BrakeDisc and BrakePin FMUs' modal-coordinate slots
 C, D, P = defaults_of(ContactSpec), defaults_of(DiscSpec), defaults_of(PinSpec)
-FRICTION = ", ".join(f"{k} = {v!r}" for k, v in defaults_of(FRICTION_LAWS[C["friction_law"]]).items())
 _CONTACT = (("radius", "Radius of the middle of the contact line [m]"),
             ("normal_stiffness_per_length", "Normal contact stiffness k_n per length [N/m^2]"),
             ("tangential_stiffness_per_length", "Tangential contact stiffness k_t per length [N/m^2]"),
             ("normal_damping_per_length", "Normal contact damping c_n per length [N s/m^2]"),
             ("tangential_damping_per_length", "Tangential contact damping c_t per length [N s/m^2]"),
             ("inclination_deg", "Pin inclination alpha, > 0 leaning, < 0 digging [deg]"),
-            ("location", "Contact line on the pin tip: 'corner' or 'neutral_axis' [-]"),
-            ("friction_law", "Friction law: " + ", ".join(FRICTION_LAWS) + " (thesis: eq. 5.5) [-]"),
             ("min_reference_speed", "Floor of the reference speed V0 = max(|Omega| r, .) [m/s]"))
+_CHOSEN = ("location", "friction_law")  # Integer codes (metadata.CHOICES), as in BrakePin / FrictionInterface
 _DISC = (("outer_radius", "m"), ("inner_radius", "m"), ("thickness", "m"), ("youngs_modulus", "Pa"),
          ("density", "kg/m^3"), ("poisson_ratio", "-"), ("max_frequency", "Hz"), ("damping_ratio", "-"),
          ("tangential_coupling", "-"), ("modal_file", "-"))
@@ -60,8 +56,13 @@ class PredictiveFrictionInterface(Fmi2Slave):
         nc, p = self.nodes, "parameter"
         for key, text in _CONTACT:
             self.scalar(key, p, C[key], text)
+        self.choice("location", C["location"], "ContactLocation",
+                    "Contact line on the pin tip, corner or neutral axis (Fig. 4.22)")
+        self.choice("friction_law", C["friction_law"], "FrictionLaw",
+                    "Friction law mu(V): constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), "
+                    "thesis (5.5, Fig. 5.3-5.4)")
+        self.friction_parameters(tunable=False)  # fixed: a change would rebuild the copies mid-run
         self.scalar("face_length", p, P["depth"], "Length of the contact line across the pin face [m]")
-        self.scalar("friction_parameters", p, FRICTION, "Parameters of the friction law, 'key = value, ...' [-]")
         self.scalar("substep", p, 1.25e-6, "Internal sub-step of the contact loop (at most; H / n) [s]")
         for key, unit in _DISC:
             self.param(f"disc.{key}", D[key], f"Disc {key.replace('_', ' ')} (scenario [disc] {key}) [{unit}]")
@@ -93,22 +94,43 @@ class PredictiveFrictionInterface(Fmi2Slave):
                                    description=description, getter=lambda n=name: getattr(self, n),
                                    setter=lambda v, n=name: setattr(self, n, v)), nested=False)
 
-    def _build(self):
-        contact = {k: getattr(self, k) for k, _ in _CONTACT}
+    def parse(self, fn, arg=None, rename=None):
+        """As the base class; the bodies' parameters keep their section (``disc.thickness``)."""
+        keep = {f"{body}.{k}": f"{body}.{k}" for body, keys in (("disc", _DISC), ("pin", _PIN + _PIN_PAIRS))
+                for k, _ in keys}
+        return super().parse(fn, arg, {**keep, **(rename or {})})
+
+    def bound_name(self, checked: str) -> str:
+        return checked if checked.startswith(("disc.", "pin.")) else super().bound_name(checked)
+
+    def _contact_spec(self) -> tuple[dict, dict]:
+        contact = {k: getattr(self, k) for k, _ in _CONTACT + tuple((k, "") for k in _CHOSEN)}
         contact["nodes"] = self.nodes
-        try:
-            contact["friction"] = tomllib.loads(f"p = {{{self.friction_parameters}}}")["p"]
-        except tomllib.TOMLDecodeError as exc:
-            raise ParameterError("friction_parameters", self.friction_parameters,
-                                 f"must read 'key = value, ...' ({exc})") from None
+        contact["friction"], rename = self.selected_friction(self.friction_law)
+        return contact, rename
+
+    def _trace_builds(self) -> list:
+        """The whole build (disc, pin, contact) at the start values, and the contact alone for
+        every friction law (its parameters' bounds)."""
+        def contact_only(law):
+            chosen, self.friction_law = self.friction_law, law
+            try:
+                contact, rename = self._contact_spec()
+                sc = self.parse(parse_scenario, {"contact": contact, "pin": {"depth": self.face_length}}, rename)
+                self.parse(sc.build_contact, None, rename)
+            finally:
+                self.friction_law = chosen
+        return [self._build] + [lambda law=law: contact_only(law) for law in FRICTION_LAWS]
+
+    def _build(self):
+        contact, rename = self._contact_spec()
         disc = {k: getattr(self, f"disc.{k}") for k, _ in _DISC}
         pin = {k: getattr(self, f"pin.{k}") for k, _ in _PIN}
         pin.update({k: self._arrays[f"pin.{k}"].tolist() for k, _ in _PIN_PAIRS})
         if pin["depth"] != self.face_length:
             raise ParameterError("face_length", self.face_length, f"must equal pin.depth = {pin['depth']!r} m")
-        sc = self.parse(parse_scenario, {"contact": contact, "disc": disc, "pin": pin},
-                        {"contact.friction": "friction_parameters"})
-        s = self.parse(sc.build_system, None, {"contact.friction": "friction_parameters"})
+        sc = self.parse(parse_scenario, {"contact": contact, "disc": disc, "pin": pin}, rename)
+        s = self.parse(sc.build_system, None, rename)
         disc_unit = DiscUnit(s.disc, s.radii, s.disc_tangential_coupling)
         pin_unit = PinUnit(s.pin, s.pin.contact_points(s.zeta, s.contact.location, s.contact.inclination_deg),
                            s.contact.alpha)
@@ -116,7 +138,7 @@ class PredictiveFrictionInterface(Fmi2Slave):
             raise ParameterError("disc.max_frequency", disc["max_frequency"],
                                  f"gives more modes than the {DISC_SLOTS} / {PIN_SLOTS} slots of disc / pin")
         return self.parse(lambda: PredictiveContact(disc_unit, pin_unit, FrictionInterfaceUnit(s.contact, s.pin.depth),
-                                                    substep=self.substep))
+                                                    substep=self.substep), None, rename)
 
     def _states(self):
         a, u = self._arrays, self.unit

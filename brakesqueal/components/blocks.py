@@ -283,12 +283,20 @@ class FrictionInterfaceUnit:
             "nodes_in_contact": float(np.count_nonzero(self.force_law.in_contact(delta, ddelta))),
         }
 
-    def jacobian(self, mu: np.ndarray, friction_damping: np.ndarray) -> np.ndarray:
+    def jacobian(self, mu: np.ndarray, friction_damping: np.ndarray, motions=None) -> np.ndarray:
         """d forces / d motions (4 nc x 8 nc) at the tangent (mu, P dmu/dV / V0) per node:
         minus the contact stiffness and damping of :func:`~.contact.contact_matrices` in the
-        nodal displacements, interleaved as the motions are."""
+        nodal displacements, interleaved as the motions are. With ``motions``: the normal law's
+        own slope there (unilateral contact: nodes out of contact carry nothing, damping onset)."""
         nc = self.nc
-        C, K = contact_matrices(self.Wb, self.Vb, self.kn, self.cn, self.kt, self.ct, mu, friction_damping)
+        kn, cn, kt, ct = self.kn, self.cn, self.kt, self.ct
+        if motions is not None:
+            m = np.asarray(motions, float).reshape(4, 2, nc)
+            delta, ddelta = self.Wb @ m[:, 0].ravel(), self.Wb @ m[:, 1].ravel()
+            kn, cn = self.force_law.normal_tangent(delta, ddelta)
+            on = self.force_law.in_contact(delta, ddelta)
+            kt, ct = on * kt, on * ct
+        C, K = contact_matrices(self.Wb, self.Vb, kn, cn, kt, ct, mu, friction_damping)
         J = np.empty((4 * nc, 4, 2, nc))
         J[:, :, 0, :] = -K.reshape(4 * nc, 4, nc)
         J[:, :, 1, :] = -C.reshape(4 * nc, 4, nc)

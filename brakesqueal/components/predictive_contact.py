@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import NumericalError, ParameterError
+from ..errors import NumericalError, ParameterError, check_positive
 from .blocks import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
 
 __all__ = ["PredictiveContact"]
@@ -46,8 +46,7 @@ class PredictiveContact:
         if disc.disc.masses:
             raise ParameterError("disc.mistuning", len(disc.disc.masses),
                                  "must be empty for the predictive contact (LTI disc copy)")
-        if not substep > 0:
-            raise ParameterError("substep", substep, "must be > 0 [s]")
+        check_positive("substep", substep, "s")
         self.disc, self.pin, self.contact = disc, pin, contact
         self.substep, self.tolerance, self.max_iterations, self.max_split = (substep, tolerance, max_iterations,
                                                                             max_split)

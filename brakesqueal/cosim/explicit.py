@@ -15,7 +15,8 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from ..errors import ParameterError
-from .system import FmuSystem, Instance, pin_on_disc_system
+from .metadata import choice_code
+from .system import FmuSystem, Instance, friction_parameters, pin_on_disc_system
 
 if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
     from ..studies.scenario import Scenario
@@ -26,7 +27,7 @@ PREDICTIVE_MODEL = "PredictiveFrictionInterface"
 DISC_SLOTS, PIN_SLOTS = 64, 32  # modal-coordinate slots of BrakeDisc / BrakePin
 INTERFACES = ("direct", "predictive")
 _CONTACT = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
-            "tangential_damping_per_length", "inclination_deg", "location", "friction_law", "min_reference_speed")
+            "tangential_damping_per_length", "inclination_deg", "min_reference_speed")
 _DISC = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio", "max_frequency",
          "damping_ratio", "tangential_coupling")
 _PIN = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
@@ -38,7 +39,9 @@ def _interface_parameters(sc: Scenario, substep: float) -> dict:
     d, p, c = sc.disc, sc.pin, sc.contact
     params = {k: getattr(c, k) for k in _CONTACT}
     params["face_length"] = p.depth
-    params["friction_parameters"] = ", ".join(f"{k} = {float(v)!r}" for k, v in c.friction.items())
+    params["location"] = choice_code("ContactLocation", c.location)  # documented Integer codes
+    params["friction_law"] = choice_code("FrictionLaw", c.friction_law)
+    params.update(friction_parameters(sc))  # friction.<law>.<parameter>, structured
     params["substep"] = float(substep)
     params.update({f"disc.{k}": getattr(d, k) for k in _DISC})
     params["disc.modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""

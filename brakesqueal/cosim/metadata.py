@@ -36,6 +36,7 @@ from ..components.friction import FRICTION_LAWS
 
 __all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "Check", "unit_of", "trace_checks",
            "bounds_from_checks", "union_of_builds", "decorate", "EXPERIMENTS", "experiment_of", "DOCUMENTATION",
+           "DIRECTIONAL",
            "finish_fmu", "documentation_html"]
 
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -70,6 +71,8 @@ CHOICES = {
     "ContactLocation": tuple(CONTACT_LOCATIONS),
     "ScanPattern": ("point", "circular", "line"),  # components.ldv: PointMeasurement, CircularScan, LineScan
     "InitialState": ("rest", "sliding"),  # assembly.brake.BrakeOptions.initial_state
+    # how the force inputs vary over the step whose compliance fmi2GetDirectionalDerivative gives
+    "InputHold": ("first_order", "zero_order"),
 }
 
 
@@ -242,10 +245,12 @@ def _unit_definitions(used: set[str]) -> ET.Element:
     return node
 
 
-def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = False) -> ET.Element:
+def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = False,
+             directional_derivative: bool = False) -> ET.Element:
     """Add UnitDefinitions (every unit a Real uses), ``unit`` (and ``displayUnit`` where the
     thesis reads the quantity so) on every Real, ``min`` / ``max`` from ``bounds`` (variable
-    -> (min, max), None: unbounded) and canInterpolateInputs; returns ``root``."""
+    -> (min, max), None: unbounded), canInterpolateInputs and providesDirectionalDerivative;
+    returns ``root``."""
     used = set()
     for sv in root.find("ModelVariables"):
         name, child = sv.get("name"), sv[0]
@@ -264,6 +269,7 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
     cs.set("canInterpolateInputs", "true" if can_interpolate_inputs else "false")
     if can_interpolate_inputs:
         cs.set("maxOutputDerivativeOrder", "0")
+    cs.set("providesDirectionalDerivative", "true" if directional_derivative else "false")
     root.insert(list(root).index(cs) + 1, _unit_definitions(used))
     return root
 
@@ -278,8 +284,11 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
 #   against the monolithic model (the brake's internal solver carries the stiff loop); it is
 #   a multiple of the brake's sample_interval (10 us). Stop: scenarios/braking_stop.toml, 6 s.
 _RIG, _VEHICLE = (0.0, 0.3, 5e-7), (0.0, 6.0, 1e-3)
+# * PredictiveFrictionInterface: 10 us, the step at which libcosim's plain fixed-step master
+#   meets the goal with it (README "SSP as delivered": -0.004 / +0.39 / -0.67 % over 0.5 s).
 EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "RigDrive": _RIG,
-               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE}
+               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE,
+               "PredictiveFrictionInterface": (0.0, 0.3, 1e-5)}
 
 
 def experiment_of(ident: str) -> tuple:
@@ -306,6 +315,13 @@ DOCUMENTATION = {
                          "laws: constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), thesis "
                          "(5.5)). No state, direct feedthrough; outputs the friction coefficient and the "
                          "friction damping P dmu/dV / V0 per node for interface-Jacobian coupling.",
+    "PredictiveFrictionInterface": "The 13-node line contact of FrictionInterface (eqs. 4.12-4.17, 5.3-5.5) for a "
+                                   "plain fixed-step master: it carries linear copies of the disc and the pin "
+                                   "(parameters disc.*, pin.*), takes their modal states q[k], dq[k], integrates "
+                                   "the stiff disc-pin-contact loop over the next step in sub-steps (bodies exact "
+                                   "with first-order-hold forces, end forces by Newton with the interface "
+                                   "tangent) and outputs the mean nodal forces over that step, which the bodies "
+                                   "hold. A mistuned disc is refused (its copy is time-invariant).",
     "RigDrive": "The rig drive and loading: prescribed disc speed Omega(t), constant or piecewise linear in "
                 "rev/min (ramps, stops, reversals, thesis Sec. 6.2.4), and the static dead-weight load N.",
     "LaserVibrometer": "A scanning laser Doppler vibrometer (thesis Sec. 6.3, 7.4): point, circular or "
@@ -320,6 +336,25 @@ DOCUMENTATION = {
                     "speed g v / R, the brake's normal load from a piecewise-linear profile (a braking stop "
                     "for PinOnDiscBrake). Not a thesis model: the thesis motivates squeal towards the end "
                     "of a stop (Ch. 1, Sec. 2.1).",
+}
+# what fmi2GetDirectionalDerivative returns (providesDirectionalDerivative = true)
+_COMPLIANCE = ("fmi2GetDirectionalDerivative gives the step compliance: the derivative of the outputs at the end "
+               "of a communication step of size H (parameter compliance_step; 0: the last fmi2DoStep's size, "
+               "before the first step the DefaultExperiment stepSize) with respect to the force inputs, the "
+               "state at the start of the step fixed. compliance_hold = first_order: with respect to the "
+               "inputs' values at the end of the step, their values at the start fixed, linear in between (as "
+               "fmi2SetRealInputDerivatives sets them); zero_order: with respect to inputs held over the "
+               "step. The step is linear in its inputs, so the derivative is exact (the response of the "
+               "step from a zero state). Only the force inputs{extra} are known variables; every Real output "
+               "may be an unknown.")
+DIRECTIONAL = {
+    "BrakeDisc": _COMPLIANCE.format(extra=" f_n, f_t"),
+    "BrakePin": _COMPLIANCE.format(extra=" f_x, f_y and static_load"),
+    "FrictionInterface": "fmi2GetDirectionalDerivative gives the interface tangent at the current inputs: the "
+                         "derivative of the nodal forces f_n, f_t, f_x, f_y with respect to the nodal motions "
+                         "(disc.w ... pin.du_y), analytic (contact stiffness and damping, friction coefficient "
+                         "and friction damping P dmu/dV / V0 per node; thesis eqs. 4.12-4.17, 5.5). The speed "
+                         "is not a known variable; the diagnostics (mu, totals) are not unknowns.",
 }
 _HOST = ("Runs in the Python runtime of the host process (pythonfmu 0.7.0, needsExecutionTool = true): "
          "Python >= 3.11 (built with {python}) with numpy and scipy; a modal_file (UFF) needs pyuff. The bundled "
@@ -351,8 +386,10 @@ def documentation_html(root: ET.Element, ident: str) -> str:
             f"<h2>Co-simulation</h2>\n<p>Default experiment: {esc(exp)} s. canInterpolateInputs = "
             f"{esc(cs.get('canInterpolateInputs', 'false'))}, canGetAndSetFMUstate = "
             f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
-            f"{esc(cs.get('canSerializeFMUstate', 'false'))}. min / max come from the components' own "
+            f"{esc(cs.get('canSerializeFMUstate', 'false'))}, providesDirectionalDerivative = "
+            f"{esc(cs.get('providesDirectionalDerivative', 'false'))}. min / max come from the components' own "
             f"validation; a value outside them is refused at fmi2ExitInitializationMode.</p>\n"
+            + (f"<p>{esc(DIRECTIONAL.get(ident, ''))}</p>\n" if ident in DIRECTIONAL else "") +
             f"<h2>Host requirements</h2>\n<p>{esc(_HOST.format(python=sys.version.split()[0]))}</p>\n"
             f"<h2>Licence</h2>\n<p>{esc(_LICENCE)}</p>\n"
             f"<h2>Variables</h2>\n<table border=\"1\">\n<tr>{head}</tr>\n" + "\n".join(rows) +

@@ -131,6 +131,18 @@ def test_run_command_writes_the_good_part_and_says_diverged(tmp_path, fig55_scen
     assert data[-1, 0] == pytest.approx(s["last_good_time_s"])
 
 
+def test_brake_unit_refuses_a_runaway_step(fig55_system, monkeypatch):
+    """The vehicle-level brake (assembly/brake.py, the PinOnDiscBrake FMU's numbers): a step whose
+    samples run away raises NumericalError naming the vibration energy, the time of the first bad
+    sample and the last good state's norm, instead of returning its outputs."""
+    from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
+    _negative_damping(monkeypatch, fig55_system, c=4e4)
+    unit = BrakeUnit(fig55_system, BrakeOptions(), speed=fig55_system.drive.speed(0.0))
+    with pytest.raises(NumericalError, match=r"brake: vibration energy .* at t = .* s \(norm of the last good state"):
+        for _ in range(20):
+            unit.step(1e-3, fig55_system.drive.speed(0.0))
+
+
 @pytest.mark.slow  # builds the FMUs when stale (~70 s CPU) and co-simulates (~20 s CPU)
 def test_cosim_with_nan_interface_forces_stops_and_writes_the_good_part(tmp_path, fig55_scenario, monkeypatch):
     """The co-simulation master: NaN interface forces from the 26th communication step on (10 us,

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import NumericalError, ParameterError, check_nonnegative, check_positive
+from .fast import DivergenceGuard
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 
@@ -191,6 +192,7 @@ class BrakeUnit:
         s, c = system, system.centre
         self._vn_row = np.concatenate([s.phi_dn[c], np.zeros(s.n - s.nd)])
         self.outputs = self._outputs(self.stepper.x[None, :], speed)
+        self._guard = DivergenceGuard(system)
 
     def initial_state(self, speed: float, load: float) -> np.ndarray:
         """[q, q'] at the start: the static equilibrium under ``load`` (linear in N), or the
@@ -236,6 +238,11 @@ class BrakeUnit:
                 raise
             self.outputs = self._held(bool(speeds[0] != 0.0 or speeds[-1] != 0.0), loads[-1])
             return self.outputs
+        bad = self._guard.first_runaway(X)  # a finite but runaway state is no output either
+        if bad is not None:
+            norm = f"{np.linalg.norm(X[bad - 1]):.3g}" if bad else "that of the step's start"
+            raise NumericalError(f"brake: {self._guard.reason(X[bad])} at t = {st.t - (k - bad - 1) * ds:.6g} s "
+                                 f"(norm of the last good state {norm})")
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
 

@@ -37,8 +37,10 @@ typedef struct {
        gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
     const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
     /* the same for the inputs held at their end value over the step (Gamma0 = Gs + Ge; the
-       L-stable fallback of the smallest step): Gzu (N2 x mc, column-major), Yz = Cy Gzu */
-    const double *Gzu, *Yz;
+       L-stable fallback of the smallest step): Gzu (N2 x mc, column-major), Yz = Cy Gzu;
+       YeT, YzT: Ye and Yz column-major (the products with the end inputs skip the inputs that
+       are zero: the normal and tangential corrections of the nodes in contact) */
+    const double *Gzu, *Yz, *YeT, *YzT;
     const double *WnT, *VtT;  /* n x nc (column-major Wn, Vt): y = [Wn q, Wn q', Vt q, Vt q'] */
     const double *A2;     /* n x N2  : acceleration rows of A */
     const double *Bu;     /* n x mc  : modal force per unit nodal input */
@@ -59,6 +61,20 @@ typedef struct {
                             failures refine below it (to levels - 1) */
 } bs_model;
 
+/* The factorised Newton matrix. Rows that are identities (an input that is identically zero
+ * over the iteration: the normal correction of a node in full contact, the tangential one of a
+ * node in contact) are solved directly; only the others are factorised (13 of 26 unknowns
+ * while every node is in contact). Kept in the state from step to step: the next step at the
+ * same level starts its chord iterations with it (refreshed when they stall), so that smooth
+ * stretches factorise rarely; `level` < 0 or `valid` = 0: not reusable. */
+typedef struct {
+    int mt, na, nt, level, valid;
+    int act[MAXM], triv[MAXM], piv[MAXM];
+    int unit[MAXM];          /* row i of J is the unit row e_i (set where J is assembled) */
+    double J[MAXM * MAXM];   /* full Jacobian (row-major, mt x mt) */
+    double Jr[MAXM * MAXM];  /* LU of the active block (na x na) */
+} newton_mat;
+
 typedef struct {
     double t;
     double x[2 * MAXN];
@@ -71,6 +87,7 @@ typedef struct {
     int has_prev;
     /* work space of the mass columns (kept here so that instances share no memory) */
     double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];
+    newton_mat jac;       /* the last factorised Newton matrix */
 } bs_state;
 
 /* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
@@ -269,7 +286,7 @@ typedef struct {
     const bs_model *m; bs_state *s;
     int mc, k, mt, ny;
     double om1;
-    const double *Ye, *yf;
+    const double *Ye, *YeT, *yf;
     double (*Ym)[4 * MAXNC];
     const double *axf, *pf;
     double (*aGe)[MAXM], (*pBu)[MAXM], (*aE)[MAXMASS], (*pp)[MAXMASS];
@@ -281,12 +298,13 @@ typedef struct {
 static void outputs_at(const step_ctx *c, const double *z, double *y)
 {
     memcpy(y, c->yf, c->ny * sizeof(double));
-    matvec(c->Ye, z, y, c->ny, c->mc, 1);
+    gemv_t(c->YeT, z, y, c->ny, c->mc, 1);
     for (int j = 0; j < c->k; j++) for (int i = 0; i < c->ny; i++) y[i] += c->Ym[j][i] * z[c->mc + j];
 }
 
-static double residual(const step_ctx *c, const double *z, double *r, double *J)
+static double residual(const step_ctx *c, const double *z, double *r, newton_mat *W)
 {
+    double *J = W ? W->J : NULL;
     const bs_model *m = c->m;
     int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt;
     double y[4 * MAXNC], g[MAXM], dg[12 * MAXNC];
@@ -301,8 +319,10 @@ static double residual(const step_ctx *c, const double *z, double *r, double *J)
             r[row] = z[row] - g[row];
             if (!J) continue;
             J[row * mt + row] = 1.0;
+            W->unit[row] = 1;
             for (int q = 0; q < 4; q++) {
                 if (d[q] == 0.0) continue;
+                W->unit[row] = 0;
                 const double *yrow = c->Ye + (size_t)(q * nc + h2) * mc;
                 for (int col = 0; col < mc; col++) J[row * mt + col] -= d[q] * yrow[col];
                 for (int j = 0; j < k; j++) J[row * mt + mc + j] -= d[q] * c->Ym[j][q * nc + h2];
@@ -323,7 +343,7 @@ static double residual(const step_ctx *c, const double *z, double *r, double *J)
             acc1 += coef * z[mc + i2];
             if (J) J[row * mt + mc + i2] = mj * coef;
         }
-        if (J) J[row * mt + row] += 1.0;
+        if (J) { J[row * mt + row] += 1.0; W->unit[row] = 0; }
         r[row] = z[row] + mj * acc1;
     }
     double rmax = 0.0;
@@ -338,26 +358,12 @@ static double norm2(const double *r, int n)
     return s;
 }
 
-/* The factorised Newton matrix. Rows that are identities (an input that is identically zero
- * over the iteration: the normal correction of a node in full contact, the tangential one of a
- * node in contact) are solved directly; only the others are factorised (13 of 26 unknowns
- * while every node is in contact). */
-typedef struct {
-    int mt, na, nt;
-    int act[MAXM], triv[MAXM], piv[MAXM];
-    double *J;   /* full Jacobian (row-major, mt x mt) */
-    double *Jr;  /* LU of the active block (na x na) */
-} newton_mat;
-
 static int factor(newton_mat *w)
 {
     int mt = w->mt;
     w->na = w->nt = 0;
     for (int i = 0; i < mt; i++) {
-        const double *row = w->J + (size_t)i * mt;
-        int unit = row[i] == 1.0;
-        for (int j = 0; j < mt && unit; j++) if (j != i && row[j] != 0.0) unit = 0;
-        if (unit) w->triv[w->nt++] = i; else w->act[w->na++] = i;
+        if (w->unit[i]) w->triv[w->nt++] = i; else w->act[w->na++] = i;
     }
     int na = w->na;
     for (int a = 0; a < na; a++)
@@ -381,29 +387,44 @@ static void solve(const newton_mat *w, const double *r, double *d)
     for (int a = 0; a < na; a++) d[w->act[a]] = b[a];
 }
 
+/* fresh Jacobian at z (residual r too) and its factorisation, tagged with the level */
+static int refresh(const step_ctx *c, newton_mat *W, const double *z, double *r, double *rn, int tag)
+{
+    W->mt = c->mt;
+    *rn = residual(c, z, r, W);
+    W->valid = factor(W);
+    W->level = tag;
+    return W->valid;
+}
+
 /* Newton on the end-of-step equations, z in/out; returns 1 when max |r| <= newton_tol.
- * Chord iterations (the factorised Jacobian is kept while the residual falls by chord_factor
- * per iteration); otherwise a fresh Jacobian and backtracking on |r|^2 (the merit function
+ * Chord iterations, from the last step's matrix when it was built at the same level (`tag`;
+ * -1: the held-input or frozen-status equations, never reused; the factorised Jacobian is kept
+ * while the residual falls by chord_factor per iteration); otherwise a fresh Jacobian and backtracking on |r|^2 (the merit function
  * for which the Newton direction is a descent direction). */
-static int newton(const step_ctx *c, double *z)
+static int newton(const step_ctx *c, double *z, int tag)
 {
     const bs_model *m = c->m;
-    int mt = c->mt, fresh = 1;
-    double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM];
-    double Jbuf[mt * mt], Jrbuf[mt * mt];  /* on the stack: instances and threads share nothing */
-    newton_mat W = {.mt = mt, .J = Jbuf, .Jr = Jrbuf};
-    double rn = residual(c, z, r, W.J), f = norm2(r, mt);
-    if (!factor(&W)) return 0;
+    int mt = c->mt, fresh;
+    double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM], rn;
+    newton_mat *W = &c->s->jac;
+    if (tag >= 0 && W->valid && W->level == tag && W->mt == mt) { /* the last step's matrix */
+        rn = residual(c, z, r, NULL);
+        fresh = 0;
+    } else {
+        if (!refresh(c, W, z, r, &rn, tag)) return 0;
+        fresh = 1;
+    }
+    double f = norm2(r, mt);
     for (int it = 0; it < m->max_newton && isfinite(rn); it++) {
         c->s->newton_iters++;
         if (rn <= m->newton_tol) return 1;
-        solve(&W, r, d);
+        solve(W, r, d);
         for (int i = 0; i < mt; i++) zt[i] = z[i] - d[i];
         double rtn = residual(c, zt, rt, NULL), ft = norm2(rt, mt);
         if (!(ft < f)) {
             if (!fresh) { /* stale Jacobian: refresh at z and try again */
-                rn = residual(c, z, r, W.J);
-                if (!factor(&W)) return 0;
+                if (!refresh(c, W, z, r, &rn, tag)) return 0;
                 fresh = 1;
                 continue;
             }
@@ -423,8 +444,7 @@ static int newton(const step_ctx *c, double *z)
         f = ft;
         fresh = 0;
         if (slow && rn > m->newton_tol) { /* contraction below 1/chord_factor: fresh Jacobian at z */
-            rn = residual(c, z, r, W.J);
-            if (!factor(&W)) return 0;
+            if (!refresh(c, W, z, r, &rn, tag)) return 0;
             fresh = 1;
         }
     }
@@ -444,9 +464,11 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
     (void)n;
     const double *Ye = m->Ye + (size_t)lev * ny * mc, *Yef = m->Yef + (size_t)lev * ny * m->nd;
+    const double *YeT = m->YeT + (size_t)lev * ny * mc;
     if (euler) { /* nodal inputs held at their end value: first order, L-stable */
         Geu = m->Gzu + (size_t)lev * N2 * mc;
         Ye = m->Yz + (size_t)lev * ny * mc;
+        YeT = m->YzT + (size_t)lev * ny * mc;
     }
     double xf[2 * MAXN], fs[MAXN], fe[MAXN], yf[4 * MAXNC];
     double z[MAXM];
@@ -517,11 +539,12 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double zpred[MAXM];
     memcpy(zpred, z, mt * sizeof(double));
 
-    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
-    int ok = newton(&c, z);
+    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
+    int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
+    int ok = newton(&c, z, tag);
     if (!ok && s->has_prev) { /* second start: the inputs of the last step */
         memcpy(z, s->u, mt * sizeof(double));
-        ok = newton(&c, z);
+        ok = newton(&c, z, tag);
     }
     int frozen[MAXNC];
     if (!ok && m->unilateral && lev == m->levels - 1) {
@@ -536,7 +559,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         }
         c.frozen = frozen;
         memcpy(z, s->u, mt * sizeof(double));
-        ok = newton(&c, z);
+        ok = newton(&c, z, -1);
     }
     if (!ok) {
         s->newton_fail++;

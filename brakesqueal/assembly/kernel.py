@@ -45,7 +45,7 @@ class Model(ctypes.Structure):
 
     _fields_ = [(name, ctypes.c_int) for name in
                 ("n", "nd", "nc", "nb", "nmass", "levels", "law", "unilateral")] + \
-        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "WnT", "VtT",
+        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT", "WnT", "VtT",
                                  "A2", "Bu",
                                  "kn", "cn", "kt", "ct", "radii", "law_p", "phi_load",
                                  "mass", "mass_W", "mass_angle0")] + \
@@ -53,6 +53,14 @@ class Model(ctypes.Structure):
         [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int)]
+
+
+class NewtonMat(ctypes.Structure):
+    """``newton_mat``: the last factorised Newton matrix, reused by the next step's chord iterations."""
+
+    _fields_ = [(name, ctypes.c_int) for name in ("mt", "na", "nt", "level", "valid")] + \
+        [(name, ctypes.c_int * MAXM) for name in ("act", "triv", "piv", "unit")] + \
+        [(name, ctypes.c_double * (MAXM * MAXM)) for name in ("J", "Jr")]
 
 
 class State(ctypes.Structure):
@@ -66,7 +74,7 @@ class State(ctypes.Structure):
                 ("newton_iters", ctypes.c_int64), ("newton_fail", ctypes.c_int64), ("euler_steps", ctypes.c_int64),
                 ("has_prev", ctypes.c_int),
                 ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
-                ("a", ctypes.c_double * (2 * MAXN) * MAXMASS)]
+                ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat)]
 
 
 def kernel_library_path() -> Path:

@@ -173,14 +173,15 @@ class PinOnDiscStepper:
             Phi, G0, G1 = Phi @ Phi, Phi @ G0 + G0, Phi @ G1 + h * G0 + G1
             h *= 2.0
         levels.reverse()  # level 0 = largest step
-        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz")}
+        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT")}
         for Phi, Gs, Ge in levels:
             Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
             # column-major ("transposed") where the kernel multiplies in axpy form
             for k, a in (("Phi", Phi.T), ("Gsu", (Gs @ self.Bu).T), ("Geu", Geu.T), ("Gsf", Gs.T),
                          ("Gef", Ge.T), ("Ye", self.Cy @ Geu), ("Yef", self.Cy @ Ge[:, :nd]),
                          ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
-                         ("Gzu", Gzu.T), ("Yz", self.Cy @ Gzu)):
+                         ("Gzu", Gzu.T), ("Yz", self.Cy @ Gzu),
+                         ("YeT", (self.Cy @ Geu).T), ("YzT", (self.Cy @ Gzu).T)):
                 stack[k].append(a)
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))

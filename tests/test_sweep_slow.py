@@ -1,0 +1,67 @@
+"""Sweeps, the slow tier (brakesqueal.studies.sweep, issue 11): the nonlinear analysis on a
+two-process LocalCluster against the serial run, and `brakesqueal sweep` end to end on a small
+Saltelli design (summary, figures, resume without work).
+
+Where the expected numbers come from: the cluster's rows must equal the serial run's exactly (an
+identity, as tests/test_sweep.py); the nonlinear point at the default scenario (98 N, 4 rev/min)
+squeals at the frequency of the default scenario's run, 2647 Hz (README "Fast nonlinear solver":
+2647.1 Hz), within 2 Hz after 0.06 s.
+"""
+import json
+from pathlib import Path
+
+import pytest
+
+from brakesqueal.cli import main
+from brakesqueal.studies.sweep import run_sweep
+from brakesqueal.studies.sweep_spec import parse_sweep
+from brakesqueal.studies.sweep_store import SweepStore
+
+SCEN = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_nonlinear_sweep_cluster_equals_serial(tmp_path):
+    """Two nonlinear points (0.06 s each, fast solver) on two worker processes: the same rows as
+    the serial run; the default point squeals near 2647 Hz (module docstring)."""
+    spec = parse_sweep({"base": "fig5_5_tuned.toml", "analysis": "nonlinear", "band_hz": [2000.0, 3500.0],
+                        "set": {"simulation": {"stop_time": 0.06, "sample_rate": 50000.0, "chunks": 2}},
+                        "nonlinear": {"squeal_amplitude": 1e-4},
+                        "axis": [{"key": "load.static_load", "values": [98.0, 60.0]}]}, str(SCEN))
+    run_sweep(spec, tmp_path / "serial", serial=True, progress=False, plots=False)
+    run_sweep(spec, tmp_path / "dask", workers=2, progress=False, plots=False)
+    a = SweepStore(tmp_path / "serial" / "points", spec).read().drop_columns(["worker", "cpu_s"]).to_pylist()
+    b = SweepStore(tmp_path / "dask" / "points", spec).read().drop_columns(["worker", "cpu_s"]).to_pylist()
+    assert a == b
+    assert a[0]["status"] == "ok" and a[0]["squeal"]
+    assert a[0]["squeal_frequency_hz"] == pytest.approx(2647.1, abs=2.0)
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_cli_sweep_saltelli_end_to_end(tmp_path, capsys):
+    """`brakesqueal sweep FILE --out DIR --workers 2` on a Saltelli design of 8 base samples over
+    two keys (4 x 8 = 32 CEA points): summary.json with propensity from the 16 independent points,
+    Spearman and Sobol entries for both keys, the distribution and sensitivity figures; a second
+    call finds every point stored and only rewrites the results."""
+    f = tmp_path / "mc.toml"
+    f.write_text(f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\n'
+                 'analysis = "cea"\ndesign = "saltelli"\nsamples = 8\nseed = 5\nband_hz = [2000.0, 3500.0]\n'
+                 '[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n'
+                 '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\ndistribution = "uniform"\n'
+                 'low = 0.05\nhigh = 0.25\n'
+                 '[[axis]]\nkey = "modal.pin_frequency_scale"\ndistribution = "lognormal"\nmedian = 1.0\nsigma = 0.02\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["points_stored"] == 32 and s["squeal_propensity"]["points"] == 16
+    assert set(s["spearman"]["growth_rate_per_s"]) == {"contact.friction.dynamic_coefficient",
+                                                       "modal.pin_frequency_scale"}
+    assert s["sobol"]["growth_rate_per_s"]["indices"] is not None
+    assert {"distributions.png", "sensitivity_growth_rate_per_s.png"} <= set(s["plots"])
+    assert all((out / p).is_file() for p in s["plots"])
+    assert main(["sweep", str(f), "--out", str(out), "--serial", "--quiet"]) == 0
+    s2 = json.loads((out / "summary.json").read_text())
+    assert s2["timings_s"]["resumed_from_points"] == 32 and s2["squeal_propensity"] == s["squeal_propensity"]
+    assert "squeal propensity" in capsys.readouterr().out

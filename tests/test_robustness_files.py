@@ -342,3 +342,22 @@ def test_damaged_frf_file_refused(tmp_path, binary):
         read_uff58(path)
     with pytest.raises(ParameterError, match="must be finite"):  # and the writer refuses NaN (58b wrote 0)
         write_uff58(path, [FrfRecord(f, f * np.nan, "mobility", "r", "f")], binary=binary)
+
+
+def test_modal_inputs_report_what_entered_the_model(tmp_path):
+    """The summary's modal_inputs (brakesqueal.studies.run_status): the file, its SHA-256, the modes it
+    holds and those used below max_frequency, with their frequency ranges."""
+    import hashlib
+    from types import SimpleNamespace
+
+    from brakesqueal.studies.run_status import component_inputs
+    path = tmp_path / "disc.uff"
+    data = _disc_like()
+    write_uff(path, data)
+    used = data.frequencies_hz <= 5000.0
+    comp = SimpleNamespace(omega=2 * np.pi * data.frequencies_hz[used], source="modal data: synthetic disc")
+    rep = component_inputs(SimpleNamespace(max_frequency=5000.0), comp, path)
+    assert rep["modal_file"] == str(path) and rep["modal_file_sha256"] == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert rep["modes_in_file"] == 31 and rep["modes_used"] == int(used.sum()) == 8
+    assert rep["frequency_range_hz"] == pytest.approx([600.0, data.frequencies_hz[used].max()], rel=5e-6)
+    assert rep["file_frequency_range_hz"] == pytest.approx([600.0, 19000.0], rel=5e-6)

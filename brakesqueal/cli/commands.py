@@ -204,13 +204,19 @@ def cmd_cea(args) -> int:
                             labels=[f"disc {lab}" for lab in disc.labels])
         report["model"] = f"rotor/stator (thesis eqs. 2.11-2.14), disc speed {speed:.4g} rad/s"
     else:
-        report = cea_report(sc.build_system(), mu, with_friction_slope=args.friction_slope,
-                            rotation=not args.no_rotation)
+        from ..studies.run_status import modal_inputs
+
+        system = sc.build_system()
+        report = cea_report(system, mu, with_friction_slope=args.friction_slope, rotation=not args.no_rotation)
+        report["modal_inputs"] = modal_inputs(sc, system)  # what entered the model (issue 14)
     report = {"scenario": sc.name, **report}
     if args.json:
         print(json.dumps(report, indent=2, allow_nan=False))
         return 0
     print(f"scenario {sc.name}: CEA of the linear model, {report['model']}")
+    for name, src in report.get("modal_inputs", {}).items():
+        lo, hi = src["frequency_range_hz"]
+        print(f"  {name}: {src['modes_used']} modes, {lo:.1f}-{hi:.1f} Hz, from {src['modal_file'] or src['source']}")
     print(f"  {_model_note(report)}; {report['n_states']} states, {report['n_modes']} modes, "
           f"{report['unstable_count']} unstable (Re > {report['neutral_tolerance']:g} |lambda|)")
     print(f"  {'freq [Hz]':>10s} {'Re [1/s]':>12s} {'zeta':>9s}  {'stable':6s}  dominant components (share)")

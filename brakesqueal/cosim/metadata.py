@@ -331,9 +331,19 @@ DOCUMENTATION = {
                       "with a slow interface for a vehicle model (1-10 ms steps): the stiff disc-pin-contact "
                       "loop runs inside on the compiled fast stepping kernel at its own adaptive step; disc "
                       "speed and normal load in (linear over the step), friction torque, squeal flag, "
-                      "frequency and level, contact loss out.",
+                      "frequency and level, contact loss out. Squeal flag: the RMS disc velocity at the contact "
+                      "in each quarter of the last window (40 ms) >= squeal_threshold (1e-3 m/s = 120 dB re "
+                      "1e-9 m/s), the last quarter at most 6 dB below the first. Hold: near rest the kernel "
+                      "loses its solution (the friction law steepens as Omega r -> 0); below hold_speed "
+                      "(0.2 rad/s) such a step holds the brake (held = true): the last torque while the disc "
+                      "turns, at rest the static equilibrium's outputs (torque 0 N m, normal force N / "
+                      "cos(alpha)), vibration 0; above hold_speed it restarts from the static equilibrium. "
+                      "Communication step: a multiple of sample_interval (10 us). FMI 2.0 does not tell an FMU "
+                      "the master's step in advance: a step declared in communication_step is checked at "
+                      "initialization (fmi2Error), and doStep discards a step that is not one (fmi2Discard, logged).",
     "BrakeVehicle": "A longitudinal quarter-vehicle braked by the disc torque, m dv/dt = -g T / R, disc "
-                    "speed g v / R, the brake's normal load from a piecewise-linear profile (a braking stop "
+                    "speed g v / R, the brake's normal load from a piecewise-linear profile "
+                    "(load_profile_points, load_profile_time[k], load_profile_load[k]; a braking stop "
                     "for PinOnDiscBrake). Not a thesis model: the thesis motivates squeal towards the end "
                     "of a stop (Ch. 1, Sec. 2.1).",
 }

@@ -15,7 +15,7 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
 
 Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
-solver's contact equations lose their solution (seen below 0.01 rad/s in a stop); below
+solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
 stuck to the pin), the torque stays at the last step's while the disc turns, and at rest
 (disc speed 0 over the step) the outputs are those of the static equilibrium under the load
@@ -94,7 +94,7 @@ class BrakeOptions:
     max_step: float = 1e-5  # largest internal step [s]
     rtol: float = 0.1  # relative tolerance of the internal step control (StepperOptions.rtol)
     sample_interval: float = 1e-5  # internal samples for level, torque, frequency [s]
-    window: float = 0.04  # sliding window of the squeal frequency [s]
+    window: float = 0.04  # sliding window of the squeal criterion and frequency [s]
     squeal_threshold: float = SQUEAL_THRESHOLD  # level threshold of squeal_present [m/s]
     initial_state: str = "rest"  # 'rest': static equilibrium (Sec. 5.4.1); 'sliding': steady sliding
     hold_speed: float = 0.2  # below this disc speed a failed step holds the brake [rad/s]

@@ -28,7 +28,7 @@ from ..components.subsystem import StationarySubsystem
 from ..errors import ParameterError, check_choice, check_positive
 from ..modal.beam import BeamSection
 from ..modal.plate import AnnularPlate
-from .scenario_ranges import check_scenario_ranges
+from .scenario_ranges import check_scenario_ranges, check_static_support
 
 __all__ = ["read_toml", "Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec",
            "SimulationSpec", "load_scenario", "parse_scenario"]
@@ -237,6 +237,7 @@ class Scenario:
                            c.damping_onset)
 
     def build_system(self) -> PinOnDisc:
+        check_static_support(self)
         return PinOnDisc(self.build_disc(), self.build_pin(), self.build_contact(), self.load.static_load,
                          self.build_drive(), self.disc.tangential_coupling)
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from ..errors import ParameterError, check_count, check_memory, check_range
 
-__all__ = ["SIMULATION_RANGES", "LOAD_RANGE", "SUBSYSTEM_RANGES", "BYTES_PER_SAMPLE", "check_scenario_ranges"]
+__all__ = ["SIMULATION_RANGES", "LOAD_RANGE", "SUBSYSTEM_RANGES", "BYTES_PER_SAMPLE", "check_scenario_ranges",
+           "check_static_support"]
 
 # key -> (lo, hi, lo_open, unit); scope guards where physics gives only a sign
 SIMULATION_RANGES = {
@@ -50,7 +51,13 @@ def check_scenario_ranges(sc) -> None:
         check_range(f"subsystem.{key}", getattr(sub, key), lo, hi, unit=unit)
     if sub.radius <= 0.0:
         raise ParameterError("subsystem.radius", sub.radius, "must be > 0 m")
-    if not sc.is_rotor_stator and sc.contact.normal_stiffness_per_length == 0.0 and sc.load.static_load > 0.0:
+
+
+def check_static_support(sc) -> None:
+    """Refuse a whole pin-on-disc system without static equilibrium: the pin slides freely on its
+    carriage, so under a static load the contact needs normal stiffness (checked when the
+    system is built; a contact alone, e.g. the FrictionInterface FMU, may have k_n = 0)."""
+    if sc.contact.normal_stiffness_per_length == 0.0 and sc.load.static_load > 0.0:
         raise ParameterError("contact.normal_stiffness_per_length", sc.contact.normal_stiffness_per_length,
                              f"must be > 0 N/m^2 under load.static_load = {sc.load.static_load:g} N (the pin "
                              f"slides freely on its carriage: without contact stiffness there is no static "

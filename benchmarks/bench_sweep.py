@@ -55,6 +55,8 @@ def _run(spec, address: str, folder: Path) -> dict:
     table = SweepStore(folder / "points", spec).read()
     cpu = np.array([c for c in table.column("cpu_s").to_pylist() if c is not None])
     n = s["points_stored"]
+    if s["points_failed"]:
+        print(f"  {spec.name}: {s['points_failed']} points failed, e.g. {s['errors_first'][:2]}", flush=True)
     return {"points": n, "failed": s["points_failed"], "wall_s": s["timings_s"]["evaluate_s"],
             "rate": n / s["timings_s"]["evaluate_s"], "cpu_per_point_s": float(cpu.mean())}
 
@@ -97,7 +99,8 @@ def main() -> None:
             print(f"{w} worker(s): warm-up {r['warm_up_s']:.1f} s; cea {r['cea']['points']} points in "
                   f"{r['cea']['wall_s']:.1f} s = {r['cea']['rate']:.2f} /s ({1e3 * r['cea']['cpu_per_point_s']:.1f} ms CPU "
                   f"per point); nonlinear {r['nonlinear']['points']} points in {r['nonlinear']['wall_s']:.1f} s = "
-                  f"{r['nonlinear']['rate']:.3f} /s ({r['nonlinear']['cpu_per_point_s']:.2f} s CPU per point); "
+                  f"{r['nonlinear']['rate']:.3f} /s ({r['nonlinear']['cpu_per_point_s']:.2f} s CPU per point, "
+                  f"{r['cea']['failed'] + r['nonlinear']['failed']} failed); "
                   f"worker memory {r['worker_memory_mb']:.0f} MB", flush=True)
     load1 = os.getloadavg()
     scaling = res[2]["cea"]["rate"] / res[1]["cea"]["rate"]

@@ -70,7 +70,7 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
                 continue
             i0 = done
             if bad_input is not None and bad_input <= i1:
-                i1 = bad_input - 1
+                i1 = max(bad_input - 1, i0)
                 stop = ("failed", t_all[bad_input], "the drive speed, angle or load is not finite at "
                         f"t = {t_all[bad_input]:.6g} s (an input of the run)")
             blob = stepper.get_state()

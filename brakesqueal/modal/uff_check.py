@@ -128,7 +128,8 @@ def read_sets(path, pyuff) -> tuple[list[Block], list[dict]]:
                                 "records") from None
         if not isinstance(s, dict):
             raise DataFileError(path, b.label, "cannot be parsed (no record)")
-        check_layout(path, data, b)
+        if b.type == 2411 or (b.type == 55 and s.get("analysis_type") == 2 and s.get("data_type") == 2):
+            check_layout(path, data, b)  # the layouts read as mode shapes; others are ignored later
         sets.append(s)
     return found, sets
 

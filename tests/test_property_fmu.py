@@ -38,7 +38,7 @@ CASE_DEADLINE_S = 60.0
 CHEAP = ("FrictionInterface", "RigDrive", "LaserVibrometer")
 ALL = CHEAP + ("BrakeDisc", "BrakePin")
 COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink), deadline=timedelta(seconds=CASE_DEADLINE_S),
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+              suppress_health_check=[HealthCheck.too_slow])
 
 
 @pytest.fixture(scope="module")
@@ -121,20 +121,27 @@ def _check(unpacked, case) -> str:
             host.free()
 
 
+def _property(unpacked, idents, examples: int) -> None:
+    """Run the property over ``examples`` derandomized cases (the fixture stays out of
+    hypothesis' report of a failing case)."""
+    @settings(max_examples=examples, **COMMON)
+    @given(case=cases(idents))
+    def run(case):
+        _check(unpacked, case)
+
+    run()
+
+
 @pytest.mark.validation
-@settings(max_examples=SHORT_EXAMPLES, **COMMON)
-@given(case=cases(CHEAP))
-def test_random_parameters_initialize_or_are_refused(unpacked, case):
+def test_random_parameters_initialize_or_are_refused(unpacked):
     """Short budget (SHORT_EXAMPLES derandomized cases, FMUs without modal models): runs with
     finite outputs, or fmi2Error with one line naming variable, value and range; outside min /
     max always refused (expected: the model description's bounds, the documented interface)."""
-    _check(unpacked, case)
+    _property(unpacked, CHEAP, SHORT_EXAMPLES)
 
 
 @pytest.mark.validation
 @pytest.mark.slow
-@settings(max_examples=LONG_EXAMPLES, **COMMON)
-@given(case=cases(ALL))
-def test_random_parameters_initialize_or_are_refused_long(unpacked, case):
+def test_random_parameters_initialize_or_are_refused_long(unpacked):
     """Long budget (LONG_EXAMPLES derandomized cases, all five rig FMUs): the same property."""
-    _check(unpacked, case)
+    _property(unpacked, ALL, LONG_EXAMPLES)

@@ -114,6 +114,7 @@ def cmd_speed_study(args) -> int:
     for r in rows:
         amp = r["limit_cycle_amplitude"]
         loss = f"contact lost at {r['contact_lost_time_s']:.4g} s" if r["contact_lost"] else "contact kept"
-        print(f"  {r['speed_rpm']:6g} rev/min: {r['squeal_frequency_hz']:.1f} Hz, amplitude "
+        f = r["squeal_frequency_hz"]  # None without squeal (squeal_present)
+        print(f"  {r['speed_rpm']:6g} rev/min: {'no squeal' if f is None else f'{f:.1f} Hz'}, amplitude "
               f"{'n/a' if amp is None else f'{amp:.4g} m/s'}, {loss}, min normal force {r['min_normal_force_n']:.1f} N")
     return 0

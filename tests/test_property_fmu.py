@@ -28,7 +28,7 @@ from fmpy.fmi2 import fmi2Error  # noqa: E402
 
 from brakesqueal.cosim import metadata  # noqa: E402
 from brakesqueal.cosim.build import build_fmus  # noqa: E402
-from test_fmu_errors import STEP, Host  # noqa: E402
+from test_fmu_errors import Host  # noqa: E402
 from test_robustness_inputs import Deadline  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,7 +37,8 @@ LONG_EXAMPLES = 150
 CASE_DEADLINE_S = 60.0
 CHEAP = ("FrictionInterface", "RigDrive", "LaserVibrometer")
 ALL = CHEAP + ("BrakeDisc", "BrakePin")
-COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink), deadline=timedelta(seconds=CASE_DEADLINE_S),
+COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink),
+              deadline=timedelta(seconds=CASE_DEADLINE_S),
               suppress_health_check=[HealthCheck.too_slow])
 
 

@@ -28,7 +28,8 @@ MESSAGE = re.compile(r"^\S+ = .+ is invalid: .+$")
 BASE = with_key(with_key(DEFAULT.read_text(), "disc", "max_frequency", "5000.0"), "pin", "max_frequency", "5000.0")
 KEYS = [(sec, key, default) for sec, keys in schema().items() for key, default in keys.items()
         if key != "modal_file"]  # supplier files: tests of issue 14 item 2
-COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink), deadline=timedelta(seconds=CASE_DEADLINE_S),
+COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink),
+              deadline=timedelta(seconds=CASE_DEADLINE_S),
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 SHORT = settings(max_examples=SHORT_EXAMPLES, **COMMON)
 LONG = settings(max_examples=LONG_EXAMPLES, **COMMON)

@@ -12,7 +12,6 @@ invalid: RANGE``). ``python tests/test_robustness_inputs.py [--all]`` prints the
 from __future__ import annotations
 
 import dataclasses
-import io
 import json
 import math
 import os
@@ -107,7 +106,8 @@ def _values(default):
         return [("unknown_choice", "no_such_value"), ("wrong_type", 3.0), ("empty", "")]
     if isinstance(default, tuple):
         first = default[0] if default else 1.0
-        return [("wrong_type", 3.0), ("empty", []), ("one", [first]), ("negative_entry", [-x for x in default] or [-1.0]),
+        return [("wrong_type", 3.0), ("empty", []), ("one", [first]),
+                ("negative_entry", [-x for x in default] or [-1.0]),
                 ("nan_entry", [math.nan] * max(len(default), 1)), ("huge_entry", [1e300] * max(len(default), 1)),
                 ("strings", ["a", "b"])]
     return []

@@ -30,8 +30,8 @@ from scipy import linalg, optimize
 from ..errors import (DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE, ParameterError, check_count, check_memory,
                       check_nonnegative, check_positive, check_range)
 
-__all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes", "calibrate_clamp",
-           "ClampFit", "DOF_NAMES", "N_NODE_DOF"]
+__all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes",
+           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF"]
 
 DOF_NAMES = ("u", "v", "psi_v", "w", "psi_w", "phi")
 N_NODE_DOF = 6

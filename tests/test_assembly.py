@@ -67,8 +67,7 @@ def test_energy_balance_of_the_nonlinear_model(fig55_system):
     opts = SimulationOptions(stop_time=0.004, sample_rate=2e6, rtol=1e-9, atol_displacement=1e-16,
                              atol_velocity=1e-13, chunks=4, progress=False, solver="scipy")
     r = simulate(s, opts)
-    energy = np.array([s.energy(q, qd) for q, qd in zip(r.q, r.qd)])
-    pw = np.array([s.power(t, q, qd) for t, q, qd in zip(r.t, r.q, r.qd)])
+    energy, pw = s.energy(r.q, r.qd), s.power(r.t, r.q, r.qd)
     work = simpson(pw[:, 0] - pw[:, 1], x=r.t)
     throughput = simpson(np.abs(pw[:, 0]) + np.abs(pw[:, 1]), x=r.t)
     assert throughput > 0

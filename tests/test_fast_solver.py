@@ -149,8 +149,7 @@ def test_energy_balance(fig55_system):
     x0 = s.sliding_initial_state(1e-2)
     res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="fast", progress=False,
                                         ), x0)
-    E = np.array([s.energy(q, qd) for q, qd in zip(res.q, res.qd)])
-    p = np.array([s.power(t, q, qd) for t, q, qd in zip(res.t, res.q, res.qd)])
+    E, p = s.energy(res.q, res.qd), s.power(res.t, res.q, res.qd)
     work = simpson(p[:, 0] - p[:, 1], x=res.t)
     assert E[-1] - E[0] == pytest.approx(work, rel=2e-3, abs=1e-3 * simpson(np.abs(p[:, 0]), x=res.t))
 

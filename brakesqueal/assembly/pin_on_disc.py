@@ -199,30 +199,40 @@ class PinOnDisc:
         return J
 
     # energy ---------------------------------------------------------------------------
-    def energy(self, q: np.ndarray, qd: np.ndarray) -> float:
+    def energy(self, q: np.ndarray, qd: np.ndarray):
         """Mechanical energy of the vibration for a tuned disc at constant speed:
         1/2 q'^T q' + 1/2 q^T K_s q + contact spring energy - N u_load [J], where K_s is
-        the symmetric structural stiffness (F + J for the disc)."""
+        the symmetric structural stiffness (F + J for the disc). One state (n,) -> float,
+        samples (k, n) -> (k,)."""
         _, _, K = self.structural_matrices(0.0)
         Ks = 0.5 * (K + K.T)
-        delta = self.Wn @ q
-        slip = self.Vt @ q
-        return float(0.5 * qd @ qd + 0.5 * q @ Ks @ q + 0.5 * np.sum(self.kn * delta**2)
-                     + 0.5 * np.sum(self.kt * slip**2) - self.f_load @ q)
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        delta, slip = q @ self.Wn.T, q @ self.Vt.T
+        e = (0.5 * np.sum(qd * qd, axis=-1) + 0.5 * np.sum((q @ Ks) * q, axis=-1)
+             + 0.5 * np.sum(self.kn * delta**2, axis=-1) + 0.5 * np.sum(self.kt * slip**2, axis=-1) - q @ self.f_load)
+        return float(e) if np.ndim(e) == 0 else e
 
-    def power(self, t: float, q: np.ndarray, qd: np.ndarray) -> tuple[float, float]:
+    def power(self, t, q: np.ndarray, qd: np.ndarray):
         """(power of friction on the vibration, dissipated power) [W]: friction does
-        mu P (v_p' - v_d') per node; dampers and modal damping dissipate."""
-        cs = self.contact_state(t, q, qd)
-        dslip = self.Vt @ qd
-        p_fric = float(-np.sum(cs.friction_force * dslip))
+        mu P (v_p' - v_d') per node; dampers and modal damping dissipate. One state -> a pair;
+        samples (k, n) at times t (k,) -> (k, 2)."""
+        q, qd = np.asarray(q, float), np.asarray(qd, float)
+        if q.ndim == 2:
+            if not (self.drive.is_constant and self._tuned):  # C, K change with t
+                return np.array([self.power(ti, qi, qdi) for ti, qi, qdi in zip(np.broadcast_to(t, len(q)), q, qd)])
+            t = 0.0
+        delta, ddelta, slip, dslip = q @ self.Wn.T, qd @ self.Wn.T, q @ self.Vt.T, qd @ self.Vt.T
+        P, _, mu, _, _ = self.force_law.forces(self.drive.speed(t), delta, ddelta, slip, dslip)
+        p_fric = -np.sum(mu * P * dslip, axis=-1)
         _, C, K = self.structural_matrices(t)
         Csym = 0.5 * (C + C.T)
-        ddelta = self.Wn @ qd
-        p_diss = float(qd @ Csym @ qd + np.sum(self.cn * ddelta**2) + np.sum(self.ct * dslip**2))
+        p_diss = (np.sum((qd @ Csym) * qd, axis=-1) + np.sum(self.cn * ddelta**2, axis=-1)
+                  + np.sum(self.ct * dslip**2, axis=-1))
         # the skew-symmetric parts of C (E) do no work; K's skew part (rotating damping) does
-        p_diss += float(qd @ (0.5 * (K - K.T)) @ q)
-        return p_fric, p_diss
+        p_diss = p_diss + np.sum((qd @ (0.5 * (K - K.T))) * q, axis=-1)
+        if q.ndim == 1:
+            return float(p_fric), float(p_diss)
+        return np.stack([p_fric, p_diss], axis=-1)
 
     def check_state(self, t: float, x: np.ndarray) -> None:
         """Raise NumericalError on NaN / inf."""

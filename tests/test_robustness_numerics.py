@@ -62,6 +62,7 @@ def test_fast_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig
     _check_partial(e, fig55_system)
 
 
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")  # channels of the 1e79 states (limit disabled)
 def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fig55_system, monkeypatch):
     """Without the energy limit the state runs away (norm ~1e72) until the kernel's step fails (its
     contact equations lose their solution, or the state overflows); the kernel keeps its last good
@@ -73,7 +74,8 @@ def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fi
     with pytest.raises(RunStopped, match="fast solver: ") as exc:
         simulate(fig55_system, opts)
     e = exc.value
-    assert e.status in ("diverged", "failed") and e.last_good_time <= e.time < e.last_good_time + 1e-5
+    # the failing internal step starts at e.time, at or after the last good sample
+    assert e.status in ("diverged", "failed") and e.last_good_time - 1e-12 <= e.time < e.last_good_time + 1e-5
     r = e.partial
     assert np.all(np.isfinite(r.q)) and r.t.size >= 2
     short = simulate(fig55_system, replace(opts, stop_time=float(r.t[-1]), chunks=1))

@@ -239,7 +239,8 @@ def _model_file(tmp_path, suffix: str, edit) -> "Path":
 
 @pytest.mark.parametrize("suffix", [".mat", ".npz"])
 @pytest.mark.parametrize("edit, match", [
-    (lambda d: d["A"].__setitem__((1, 0), np.nan), r"variable A: holds 1 NaN or inf entries \(first at row 2, column 1\)"),
+    (lambda d: d["A"].__setitem__((1, 0), np.nan),
+     r"variable A: holds 1 NaN or inf entries \(first at row 2, column 1\)"),
     (lambda d: d.__setitem__("B", np.ones((3, 1))), r"variable B: is 3 x 1, but the name lists give 2 x 1"),
     (lambda d: d.__setitem__("D", np.array([[np.inf]])), r"variable D: holds 1 NaN or inf"),
 ])
@@ -271,7 +272,8 @@ _SSD = """<?xml version="1.0" encoding="UTF-8"?>
 """
 _MD = """<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="Rig" guid="x">
 <CoSimulation modelIdentifier="Rig"/><ModelVariables>
-<ScalarVariable name="speed_rpm" valueReference="0" causality="parameter" variability="tunable"><Real start="4"/></ScalarVariable>
+<ScalarVariable name="speed_rpm" valueReference="0" causality="parameter" variability="tunable">
+<Real start="4"/></ScalarVariable>
 <ScalarVariable name="speed" valueReference="1" causality="output"><Real/></ScalarVariable>
 </ModelVariables></fmiModelDescription>"""
 

@@ -120,7 +120,8 @@ def test_run_command_writes_the_good_part_and_says_diverged(tmp_path, fig55_scen
     monkeypatch.setattr(scenario_mod.Scenario, "build_system", lambda self: fig55_system)
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.02))
     out = tmp_path / "run"
-    with pytest.raises(NumericalError, match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"):
+    with pytest.raises(NumericalError,
+                       match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"):
         run_scenario(sc, out, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert sorted(p.name for p in out.iterdir()) == ["scenario.json", "summary.json", "timeseries.csv"]

@@ -7,9 +7,10 @@ done (``interrupted``). Numerical trouble stops the run at the step it happens a
 non-finite state (the kernel refuses the step) or a runaway one (:class:`DivergenceGuard`,
 checked on every sample), 'failed' for an unsolvable contact step or a non-finite input.
 The kernel keeps its last good step, so the chunk in which it fails is replayed sample by
-sample from its start to recover every good sample. With ``options.checkpoint_dir`` the run saves a
-checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume`` continues from it. The internal step h0 is the largest divisor of
-the sample interval not above ``options.fast.max_step``.
+sample from its start to recover every good sample. With ``options.checkpoint_dir`` the run
+saves a checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume`` continues from
+it. The internal step h0 is the largest divisor of the sample interval not above
+``options.fast.max_step``.
 """
 from __future__ import annotations
 

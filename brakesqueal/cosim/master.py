@@ -242,7 +242,8 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
                 rec.sample(row + 1, (k + 1) * h)
                 bad = rec.trouble(row + 1, options.max_force)
                 if bad:
-                    diverged = f"{bad} at t = {(k + 1) * h:.6g} s: the coupling diverged ({options.method}, H = {h:g} s)"
+                    diverged = (f"{bad} at t = {(k + 1) * h:.6g} s: the coupling diverged "
+                                f"({options.method}, H = {h:g} s)")
                     break
                 row += 1
                 if lost_time is None and rec.rec[row, 10] < 0:

@@ -65,3 +65,42 @@ def test_cli_sweep_saltelli_end_to_end(tmp_path, capsys):
     s2 = json.loads((out / "summary.json").read_text())
     assert s2["timings_s"]["resumed_from_points"] == 32 and s2["squeal_propensity"] == s["squeal_propensity"]
     assert "squeal propensity" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_ctrl_c_leaves_whole_parts_and_resume_completes(tmp_path):
+    """SIGINT to the process group of `brakesqueal sweep` (what Ctrl-C in a terminal does: the
+    driver and its LocalCluster workers) once a few parts are stored: exit status 130, only whole
+    parts (each readable, no temporary file left), and the same command with --serial stores the
+    rest: every point exactly once, rows equal to an uninterrupted serial run."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\nanalysis = "cea"\nchunk_size = 1\n'
+                 'band_hz = [2000.0, 3500.0]\n[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n'
+                 '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\nrange = [0.05, 0.25, 120]\n')
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "brakesqueal.cli", "sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 600
+    while len(list((out / "points").glob("part-*"))) < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert proc.poll() is None, "the sweep ended before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    assert proc.wait(timeout=300) == 130
+    assert "interrupted" in proc.stdout.read().decode()
+    spec = parse_sweep(__import__("tomllib").loads(f.read_text()), str(tmp_path))
+    store = SweepStore(out / "points", spec)
+    done = store.done()
+    assert 3 <= len(done) < 120 and not list((out / "points").glob(".part-*"))
+    run_sweep(spec, out, serial=True, progress=False, plots=False)
+    run_sweep(spec, tmp_path / "ref", serial=True, progress=False, plots=False)
+    a = store.read().drop_columns(["worker", "cpu_s"]).to_pylist()
+    b = SweepStore(tmp_path / "ref" / "points", spec).read().drop_columns(["worker", "cpu_s"]).to_pylist()
+    assert [r["point"] for r in a] == list(range(120)) and a == b

@@ -2,13 +2,14 @@
 
 Layout of ``DIR/points/``::
 
-    study.json           the sweep spec (as_dict), its fingerprint, the package version
+    _study.json          the sweep spec (as_dict), its fingerprint, the package version
     part-<first point>-<n>.parquet   rows of finished points; the same JSON in the file's
                                      key-value metadata (key ``brakesqueal.sweep``)
 
 A part is written to a hidden temporary file in the folder and renamed into place
 (``os.replace``, atomic on POSIX), so an interrupted study (Ctrl-C, a killed process) leaves
-only whole parts. :meth:`SweepStore.done` reads the point ids back and a resumed study skips
+only whole parts (pyarrow's dataset reader skips names starting with '_' or '.', so
+``pyarrow.parquet.read_table("DIR/points")`` reads the whole store). :meth:`SweepStore.done` reads the point ids back and a resumed study skips
 them; a store made by another spec (fingerprint) is refused. Columns: ``point``, one per axis
 key, ``status`` ('ok' / 'error'), ``error``, ``worker``, ``cpu_s`` and the analysis columns of
 :mod:`brakesqueal.studies.sweep_eval`.
@@ -59,7 +60,7 @@ class SweepStore:
     def open(cls, path: str | Path, spec: SweepSpec) -> "SweepStore":
         """Create the store, or reopen one of the same spec (another spec is refused)."""
         store = cls(path, spec)
-        study = store.path / "study.json"
+        study = store.path / "_study.json"
         if study.is_file():
             old = json.loads(study.read_text())
             if old.get("fingerprint") != store.info["fingerprint"]:

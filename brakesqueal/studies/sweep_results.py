@@ -7,7 +7,8 @@
   and the exact Clopper-Pearson interval (beta quantiles B(a/2; k, n - k + 1),
   B(1 - a/2; k + 1, n - k)).
 * **Distributions** of the growth rate and frequency of the least stable mode in the band
-  (mean, standard deviation, 5 / 50 / 95 % quantiles).
+  (mean, standard deviation, 5 / 50 / 95 % quantiles), over every finished point (each row of a
+  Saltelli design is a draw of the joint distribution; only the intervals need independence).
 * **Sensitivity**: Spearman's rank correlation rho of the growth rate (nonlinear: also the
   limit-cycle amplitude) with each numeric axis, with its p-value (scipy.stats.spearmanr); for a
   Saltelli design also Sobol indices from the blocks A, B, AB_i (f_A, f_B, f_ABi; V = Var[f_A, f_B]):

@@ -18,8 +18,10 @@ from brakesqueal.studies.scenario import MistuningSpec
 
 pytestmark = pytest.mark.validation
 
-# tight scipy reference (LSODA + analytic Jacobian, rtol 1e-10)
-_REF = dict(solver="scipy", method="LSODA", rtol=1e-10, atol_displacement=1e-16, atol_velocity=1e-13,
+# tight scipy reference (LSODA + analytic Jacobian, rtol 1e-8): on each window below it differs from
+# rtol 1e-10 by at most 5.4e-7 of the disc-velocity peak (tuned from rest 7e-9, separation 5.4e-7,
+# mistuned 1.0e-7, speed ramp 3.3e-7; measured 2026-12-16), 500x below the tightest tolerance here
+_REF = dict(solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13,
             progress=False)
 
 

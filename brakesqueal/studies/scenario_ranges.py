@@ -8,7 +8,7 @@ estimate of a run's output before it is allocated. Every refusal is the one-line
 """
 from __future__ import annotations
 
-from ..errors import ParameterError, check_count, check_memory, check_range
+from ..errors import LENGTH_RANGE, ParameterError, check_count, check_memory, check_positive, check_range
 
 __all__ = ["SIMULATION_RANGES", "LOAD_RANGE", "SUBSYSTEM_RANGES", "BYTES_PER_SAMPLE", "check_scenario_ranges",
            "check_static_support"]
@@ -46,6 +46,9 @@ def check_scenario_ranges(sc) -> None:
     check_memory("simulation.sample_rate", s.sample_rate, samples * BYTES_PER_SAMPLE,
                  f"simulation.stop_time x simulation.sample_rate = {samples:.3g} output samples is too many")
     check_range("load.static_load", sc.load.static_load, *LOAD_RANGE, unit="N")
+    for key in ("length", "width", "depth"):  # before the cross-check of the contact line on the disc
+        check_positive(f"pin.{key}", getattr(sc.pin, key), "m")
+        check_range(f"pin.{key}", getattr(sc.pin, key), *LENGTH_RANGE, unit="m")
     sub = sc.subsystem
     for key, (lo, hi, unit) in SUBSYSTEM_RANGES.items():
         check_range(f"subsystem.{key}", getattr(sub, key), lo, hi, unit=unit)

@@ -111,6 +111,13 @@ def _cycles_per_revolution(tt: np.ndarray, f: np.ndarray, om: float) -> float:
     return float(cyc[1 + int(np.argmax(spec[1:]))] * 2 * np.pi / om)
 
 
+def _centre_frequency(summary: dict) -> float:
+    """The squeal frequency, or without squeal (``squeal_present`` false: null) the vibration's
+    own dominant frequency, around which the tracks and harmonics are drawn [Hz]."""
+    f0 = summary.get("squeal_frequency_hz")
+    return float(f0 if f0 is not None else summary["vibration_frequency_hz"])
+
+
 def revolution_statistics(run: dict) -> dict:
     """Headline numbers over the whole settled part of the run (after the build-up): range
     of the frequency track (raw and smoothed), cycles per revolution, envelope range, and
@@ -119,9 +126,10 @@ def revolution_statistics(run: dict) -> dict:
     t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
     om = _speed_rad_s(run["scenario"])
     sel = _settled(t, s)
-    tt, f, _ = frequency_track(t[sel], v[sel], s["squeal_frequency_hz"], _TRACK_WINDOW_S)
+    f0 = _centre_frequency(s)
+    tt, f, _ = frequency_track(t[sel], v[sel], f0, _TRACK_WINDOW_S)
     fs, lo, hi = frequency_extrema(tt, f)
-    env = envelope(t, v, s["squeal_frequency_hz"])[sel]
+    env = envelope(t, v, f0)[sel]
     edge = _edge(t)
     env = env[edge:-edge]
     phi = mass_angles_deg(run["scenario"], tt)
@@ -161,7 +169,7 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
     t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
     om = _speed_rad_s(run["scenario"])
     sel = _settled(t, s)
-    f0 = s["squeal_frequency_hz"]
+    f0 = _centre_frequency(s)
     stats = stats or revolution_statistics(run)
     tt, f, fs, lo, hi = stats["track"]
     masses = run["scenario"]["disc"].get("mistuning", [])
@@ -259,7 +267,7 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
               title=f"(a) spectrogram, {window_s * 1e3:.0f} ms Hann windows (after Fig. 5.6)")
     k = int(np.argmin(np.abs(ts - min(slice_time, ts[-1]))))
     ax[0].axvline(ts[k], color="w", ls="--", lw=0.8)
-    f0 = s["squeal_frequency_hz"]
+    f0 = _centre_frequency(s)
     below, folded = _harmonic_lines(f0, nyq)
     ax[1].plot(f, db[:, k], lw=0.8)
     for n, fk in below:

@@ -6,8 +6,8 @@ done (``interrupted``). Numerical trouble stops the run at the step it happens a
 (``partial``), the time, the last good state's norm and the status: 'diverged' for a
 non-finite state (the kernel refuses the step) or a runaway one (:class:`DivergenceGuard`,
 checked on every sample), 'failed' for an unsolvable contact step or a non-finite input.
-The kernel keeps its last good step, so the chunk in which it fails is replayed sample by
-sample from its start to recover every good sample. With ``options.checkpoint_dir`` the run
+The kernel writes every sample before the interval in which it fails (:class:`.stepper.KernelStop`),
+so every good sample is kept. With ``options.checkpoint_dir`` the run
 saves a checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume`` continues from
 it. The internal step h0 is the largest divisor of the sample interval not above
 ``options.fast.max_step``.
@@ -18,11 +18,11 @@ import time
 
 import numpy as np
 
-from ..errors import NumericalError, RunStopped
+from ..errors import RunStopped
 from .checkpoint import Checkpoint, fingerprint
 from .pin_on_disc import PinOnDisc
 from .results import SimulationOptions, SimulationResult, derive_channels
-from .stepper import PinOnDiscStepper
+from .stepper import KernelStop, PinOnDiscStepper
 
 __all__ = ["simulate_fast", "contact_loss_time", "progress_bar", "DivergenceGuard", "DIVERGENCE_ENERGY_J"]
 
@@ -74,14 +74,12 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
                 i1 = max(bad_input - 1, i0)
                 stop = ("failed", t_all[bad_input], "the drive speed, angle or load is not finite at "
                         f"t = {t_all[bad_input]:.6g} s (an input of the run)")
-            blob = stepper.get_state()
             try:
                 if i1 > i0:
-                    X[i0 + 1:i1 + 1] = stepper.run(dt, speeds[i0:i1 + 1], loads[i0:i1 + 1], angles[i0:i1 + 1])
-            except NumericalError as exc:  # the kernel keeps its last good step: replay the chunk
-                stepper.restore(blob)
-                i1 = _replay(stepper, dt, speeds, loads, angles, X, i0, i1)
-                runaway = "non-finite" in str(exc) or guard.first_runaway(stepper.x[None, :]) is not None
+                    stepper.run(dt, speeds[i0:i1 + 1], loads[i0:i1 + 1], angles[i0:i1 + 1], out=X[i0 + 1:i1 + 1])
+            except KernelStop as exc:  # the samples before the failing interval are written
+                i1 = i0 + exc.completed
+                runaway = exc.status == "diverged" or guard.first_runaway(stepper.x[None, :]) is not None
                 stop = ("diverged" if runaway else "failed", stepper.t, str(exc))
             k = guard.first_runaway(X[i0 + 1:i1 + 1])
             if k is not None:
@@ -122,17 +120,6 @@ def _first_bad_input(*inputs: np.ndarray) -> int | None:
     """First sample at which an input (speed, angle, load) is not finite, or None."""
     bad = ~np.all(np.isfinite(np.vstack(inputs)), axis=0)
     return int(np.argmax(bad)) if np.any(bad) else None
-
-
-def _replay(stepper: PinOnDiscStepper, dt, speeds, loads, angles, X, i0: int, i1: int) -> int:
-    """Advance sample by sample from sample i0 until the kernel fails again; returns the
-    index of the last good sample (the samples before it are in X)."""
-    for i in range(i0, i1):
-        try:
-            X[i + 1] = stepper.run(dt, speeds[i:i + 2], loads[i:i + 2], angles[i:i + 2])[0]
-        except NumericalError:
-            return i
-    return i1
 
 
 class DivergenceGuard:

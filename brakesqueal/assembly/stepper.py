@@ -29,7 +29,17 @@ from ..errors import NumericalError, ParameterError, check_positive
 from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, Model, State, load_kernel
 from .pin_on_disc import PinOnDisc
 
-__all__ = ["StepperOptions", "PinOnDiscStepper", "ContactOutputs"]
+__all__ = ["StepperOptions", "PinOnDiscStepper", "ContactOutputs", "KernelStop"]
+
+
+class KernelStop(NumericalError):
+    """The kernel refused a step: ``status`` 'failed' (the contact equations have no solution
+    at the smallest step) or 'diverged' (non-finite state); ``completed`` intervals of the
+    :meth:`PinOnDiscStepper.run` call were done before it (their states are written)."""
+
+    def __init__(self, status: str, completed: int, message: str):
+        super().__init__(message)
+        self.status, self.completed = status, int(completed)
 
 
 @dataclass(frozen=True)
@@ -280,12 +290,13 @@ class PinOnDiscStepper:
         if abs(speed - self._omega_ref) > self.options.speed_tolerance:
             self._build(speed)
 
-    def _check(self, rc: int) -> None:
+    def _check(self, rc: int, completed: int = 0) -> None:
         if rc == 1:
-            raise NumericalError(f"fast solver: the contact equations have no solution at t = {self.t:.6g} s "
-                                 f"even at the smallest step {self.h_min:.3g} s")
+            raise KernelStop("failed", completed, f"fast solver: the contact equations have no solution at "
+                             f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s")
         if rc == 2:
-            raise NumericalError(f"fast solver: non-finite state at t = {self.t:.6g} s (the integration diverged)")
+            raise KernelStop("diverged", completed, f"fast solver: non-finite state at t = {self.t:.6g} s "
+                             "(the integration diverged)")
 
     def advance(self, dt: float, speed: float | None = None, load: float | None = None) -> None:
         """Advance by dt with Omega [rad/s] and N [N] linear from the current to the given values."""
@@ -299,13 +310,19 @@ class PinOnDiscStepper:
         self.angle += 0.5 * (self.speed + speed) * dt
         self.speed, self.load = speed, load
 
-    def run(self, dt: float, speeds: np.ndarray, loads: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    def run(self, dt: float, speeds: np.ndarray, loads: np.ndarray, angles: np.ndarray,
+            out: np.ndarray | None = None) -> np.ndarray:
         """Advance over len(speeds) - 1 intervals of dt (speed, load and angle given at their
-        ends); returns the states at the ends, (intervals, 2n). The propagators are rebuilt
-        between intervals when the speed has moved by ``speed_tolerance``."""
+        ends); returns the states at the ends, (intervals, 2n), written into ``out`` if given.
+        The propagators are rebuilt between intervals when the speed has moved by
+        ``speed_tolerance``. A kernel failure raises :class:`KernelStop`; the rows of the
+        intervals completed before it are written."""
         n2 = 2 * self.system.n
         k = len(speeds) - 1
-        out = np.empty((k, n2))
+        if out is None:
+            out = np.empty((k, n2))
+        elif out.shape != (k, n2) or not out.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous ({k}, {n2}) array")
         ticks = self._ticks(dt)
         i = 0
         while i < k:
@@ -321,9 +338,9 @@ class PinOnDiscStepper:
             done = self._lib.bs_run(ctypes.byref(self.model), ctypes.byref(self.state), j - i, ticks,
                                     om.ctypes.data_as(ptr), ld.ctypes.data_as(ptr), an.ctypes.data_as(ptr),
                                     out[i:j].ctypes.data_as(ptr), ctypes.byref(status))
-            self._check(status.value)
+            self._check(status.value, i + done)
             if done != j - i:  # pragma: no cover - status is set then
-                raise NumericalError("fast solver stopped early")
+                raise KernelStop("failed", i + done, "fast solver stopped early")
             i = j
         self.speed, self.load, self.angle = float(speeds[-1]), float(loads[-1]), float(angles[-1])
         return out

@@ -30,6 +30,7 @@ from fmpy.validation import validate_fmu
 
 from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
 from brakesqueal.cosim.system import pin_on_disc_system
+from brakesqueal.errors import LENGTH_RANGE
 
 STEP_NS = 1000  # 1 us communication step, in libcosim's integer nanoseconds
 
@@ -166,7 +167,8 @@ def test_bounded_parameters_carry_min_max(built, ident):
             assert v.min is None or float(v.start) >= float(v.min), v.name
             assert v.max is None or float(v.start) <= float(v.max), v.name
     if ident == "BrakeDisc":
-        assert float(by_name["thickness"].min) == sys.float_info.min  # thickness > 0 (components.disc)
+        # thickness within the stated body-dimension range (errors.LENGTH_RANGE, checked by the plate)
+        assert (float(by_name["thickness"].min), float(by_name["thickness"].max)) == LENGTH_RANGE
         assert (float(by_name["poisson_ratio"].min), float(by_name["poisson_ratio"].max)) == \
             (math.nextafter(-1.0, 0.0), math.nextafter(0.5, 0.0))
     if ident == "FrictionInterface":

@@ -21,6 +21,11 @@ ECCO tolerance, H = the mean step it took); and ``libcosim_predictive``: the fix
 with the PredictiveFrictionInterface package (``cosim.explicit``: the stiff loop inside the
 interface), the formulation a plain master carries at 10 us.
 
+A window shorter than ~0.25 s (e.g. ``--stop-time 0.1``, the record of 2026-12-16 with the
+libcosim rows, docs/cosim_convergence_0p1s.json) holds the build-up only: the growth rate is
+judged as before, but "amplitude" is then the envelope at the end of the window, which any
+growth-rate error e moves by about e * lambda * T (0.7 % of 70 1/s over 0.1 s: 5 %).
+
 Usage: ``python benchmarks/bench_cosim_convergence.py [--stop-time 0.5] [--quick]``.
 Writes ``benchmarks/results/cosim_convergence.json`` (updated after every run) and
 ``.png``; prints a table and ends with one ``RESULT`` line. ``--report --record
@@ -149,7 +154,7 @@ def main(argv=None) -> int:
                        "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
                        "diverged": r.diverged or None}
                 t, v = r.t, r.channels["disc_normal_velocity"]
-            if not row["diverged"] and t.size > 2000:
+            if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
                 m = _metrics(t, v)
                 row.update(m)
                 row["frequency_pct"] = _pct(m["frequency_hz"], rm["frequency_hz"])

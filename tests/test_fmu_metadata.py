@@ -90,9 +90,12 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
             assert error.startswith(f"probe: {v.name} = "), (v.name, bad, error)
             var.setter(b)
             slave._parameters_touched = True
-            error = slave._check_parameters()  # at the bound: no range refusal (a cross-check may still
-            assert not (error.startswith(f"probe: {v.name} = ") and  # refuse, e.g. the contact line off the disc)
-                        ("must be >" in error or "must be in " in error)), (v.name, b, error)
+            # at the bound: no range refusal; a cross-check may still refuse (the contact line off
+            # the disc, a bore below 1e-3 of the outer radius), and its rule names the other value
+            error = slave._check_parameters()
+            rule = error.partition("must be")[2]
+            range_refusal = rule.startswith((" >", " in ")) and "=" not in rule
+            assert not (error.startswith(f"probe: {v.name} = ") and range_refusal), (v.name, b, error)
         var.setter(start)
     if hasattr(slave, "friction_law"):
         slave.friction_law = "thesis"  # the start value

@@ -384,7 +384,10 @@ class Fmi2Slave(_PythonFmuSlave):
             self.unit = None
             try:
                 self._check_choices()
-                self.unit = self._build()
+                unit = self._build()
+                if self.modal:  # the model's modes fit the FMU's slots; q0 / dq0 beyond them are 0
+                    self.parse(lambda: self.initial_modal_state(unit.n))
+                self.unit = unit
                 self._build_error = ""
             except ValueError as exc:  # ParameterError: names variable, value and range
                 self._build_error = f"{self.instance_name}: {exc}"

@@ -169,6 +169,7 @@ def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
      "increase strictly"),
     ("LaserVibrometer", {"noise_std": -1.0}, "LaserVibrometer: noise_std = -1.0 is invalid"),
     ("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid"),
+    ("BrakePin", {"max_frequency": 1e6}, "max_frequency = 1000000.0 is invalid: gives"),  # more modes than slots
 ])
 def test_more_invalid_values(unpacked, ident, values, message):
     """More invalid values, each reported once as fmi2Error with the message of the slave's

@@ -52,15 +52,9 @@ def unpacked(tmp_path_factory):
     return {k: (read_model_description(str(fmus[k])), extract(str(fmus[k]), unzipdir=str(root / k))) for k in ALL}
 
 
-# Known defect (python_slaves/_fmi2.py, reported with issue 14): a disc / pin max_frequency whose
-# modes exceed the FMU's modal slots is refused in _start, after the wrapper's parameter
-# check, so pythonfmu 0.7.0 returns fmi2Fatal instead of fmi2Error; left out until fixed.
-KNOWN_FATAL = {("BrakeDisc", "max_frequency"), ("BrakePin", "max_frequency")}
-
-
 def _real_parameters(md) -> list:
     return [v for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"
-            and not v.name.startswith(("q0[", "dq0[", "mistuning_")) and (md.modelName, v.name) not in KNOWN_FATAL]
+            and not v.name.startswith(("q0[", "dq0[", "mistuning_"))]
 
 
 @st.composite

@@ -20,13 +20,21 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
 
+# tests/test_cosim_ssp.py runs in a process of its own: after its fixtures have run the FMUs
+# (the static state of the delivered SSP through linear_model_from_fmus), later FMU calls in
+# the same process segfault (reproduced 2026-12-16 with tests/test_directional_derivative.py;
+# either file alone passes; cause not found, README "Tests").
+ISOLATED := tests/test_cosim_ssp.py
+
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" --ignore=$(ISOLATED)
+	$(BIN)/python -m pytest -q -m "not slow" $(ISOLATED)
 
 test-slow: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m slow --ignore=$(ISOLATED)
+	$(BIN)/python -m pytest -q -m slow $(ISOLATED)
 
 clean:
 	rm -rf out .pytest_cache

@@ -20,23 +20,13 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
 
-# Two test files run in pytest processes of their own: in a process in which other tests have
-# run FMUs, tests/test_directional_derivative.py segfaults in fmi2SetRealInputDerivatives
-# (every whole run on 2026-12-16; alone, or after any one of the FMU test files but
-# tests/test_cosim_ssp.py, it passes), and tests/test_cosim_ssp.py is one such file. Cause not
-# found (README "Tests", issue 16 note).
-ISOLATED := tests/test_cosim_ssp.py tests/test_directional_derivative.py
-IGNORE := $(foreach f,$(ISOLATED),--ignore=$(f))
-
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m "not slow" $(IGNORE)
-	for f in $(ISOLATED); do $(BIN)/python -m pytest -q -m "not slow" $$f || exit 1; done
+	$(BIN)/python -m pytest -q -m "not slow"
 
 test-slow: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m slow $(IGNORE)
-	for f in $(ISOLATED); do $(BIN)/python -m pytest -q -m slow $$f; s=$$?; [ $$s = 0 ] || [ $$s = 5 ] || exit 1; done
+	$(BIN)/python -m pytest -q -m slow
 
 clean:
 	rm -rf out .pytest_cache

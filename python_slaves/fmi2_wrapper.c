@@ -33,7 +33,7 @@
  *   DIRECTIONAL_VR_OFFSET (below), after the value references are checked here;
  * - a host without Python (a C program, a vehicle tool): before the pythonfmu binary is loaded,
  *   the Python runtime recorded at build time is loaded (libpython, RTLD_GLOBAL), initialized
- *   and given the recorded site-packages; it is never finalized (no Py_FinalizeEx at exit).
+ *   and given the recorded site-packages; finalized by an exit handler (finalize_python).
  *   Environment overrides: BRAKESQUEAL_FMU_LIBPYTHON, BRAKESQUEAL_FMU_PYTHONHOME,
  *   BRAKESQUEAL_FMU_SITE_PACKAGES (':'-separated).
  *
@@ -372,6 +372,24 @@ static int python_ready(void)
     return 1;
 }
 
+/* pythonfmu 0.7.0 keeps its interpreter state in a namespace-scope std::shared_ptr (pyState,
+   PySlaveInstance.cpp) and resets it in a library destructor (finalizePythonInterpreter).
+   The binary cannot be unloaded (it defines STB_GNU_UNIQUE symbols: dlclose leaves it), so at
+   exit the C++ exit handlers destroy pyState first and the loader's finalizer then assigns to
+   the destroyed pointer: it decrements the freed control block (a use after free valgrind
+   shows), which corrupted the heap in some runs ("corrupted double-linked list", segfaults at
+   exit). Releasing the state here, from an exit handler registered after pythonfmu's (so it
+   runs before them) or before this library unloads it, leaves both of pythonfmu's paths an
+   empty pointer. Nothing refers to the state but that pointer (instances do not hold it). */
+static void (*inner_release_state)(void) = NULL;
+static void release_python_state(void)
+{
+    void (*release)(void) = inner_release_state;
+    inner_release_state = NULL;
+    if (release)
+        release();
+}
+
 static void load_inner(void)
 {
     static const char anchor = 0; /* any object of this library, for dladdr */
@@ -427,6 +445,13 @@ static void load_inner(void)
         dlclose(inner_handle);
         inner_handle = NULL;
         memset(&inner, 0, sizeof inner);
+        return;
+    }
+    {
+        void *symbol = dlsym(inner_handle, "finalizePythonInterpreter");
+        memcpy(&inner_release_state, &symbol, sizeof symbol);
+        if (inner_release_state)
+            atexit(release_python_state); /* registered after pythonfmu's ~pyState: runs first */
     }
 }
 
@@ -444,6 +469,7 @@ static int live_instances = 0;
 __attribute__((destructor)) static void unload_inner(void)
 {
     if (inner_handle && __atomic_load_n(&live_instances, __ATOMIC_SEQ_CST) == 0) {
+        release_python_state();
         dlclose(inner_handle);
         inner_handle = NULL;
     }

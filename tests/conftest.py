@@ -1,8 +1,6 @@
 """Shared fixtures (the default Fig. 5.5 system, built once per session) and the tier rule:
 every test carries exactly one of the markers in TIERS (registered in pyproject.toml;
 what each means: README, section Tests). Collection fails otherwise."""
-import os
-import sys
 from pathlib import Path
 
 import pytest
@@ -11,25 +9,6 @@ from brakesqueal.studies.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 TIERS = ("validation", "calibration", "regression", "conformance")
-
-
-_EXIT: dict = {}
-
-
-def pytest_sessionfinish(session, exitstatus):
-    _EXIT["status"] = int(exitstatus)
-
-
-@pytest.hookimpl(trylast=True)
-def pytest_unconfigure(config):
-    """Leave without interpreter finalisation, with pytest's own exit status: a process that
-    loaded FMUs intermittently aborts in the teardown of pythonfmu's binary after every test has
-    run ("corrupted double-linked list", exit 134; README "FMUs in other hosts", issue 16 note).
-    BRAKESQUEAL_TEST_FINALIZE=1 keeps the normal exit, to work on that defect."""
-    if "status" in _EXIT and os.environ.get("BRAKESQUEAL_TEST_FINALIZE") != "1":
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(_EXIT["status"])
 
 
 def pytest_collection_modifyitems(config, items):

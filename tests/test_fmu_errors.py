@@ -19,11 +19,10 @@ import pytest
 fmpy = pytest.importorskip("fmpy")
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
-from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions,  # noqa: E402
-                       fmi2CallbackLoggerTYPE, fmi2Error)
-from fmpy.logging import addLoggerProxy  # noqa: E402
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Error  # noqa: E402
 
 from brakesqueal.cosim.build import build_fmus  # noqa: E402
+from brakesqueal.cosim.fmu_log import host_callbacks  # noqa: E402
 from brakesqueal.cosim.wrapper import (INNER_SUFFIX, compile_wrapper, fmi2_include_dir,  # noqa: E402
                                        install_wrapper, wrapper_source)
 from brakesqueal.errors import ParameterError  # noqa: E402
@@ -70,13 +69,10 @@ def unpacked(fmus, tmp_path_factory):
 
 
 def _callbacks(messages: list) -> fmi2CallbackFunctions:
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(
-        lambda env, name, status, category, message: messages.append((status, category.decode(), message.decode())))
-    cb.allocateMemory = defaultCallbacks.allocateMemory
-    cb.freeMemory = defaultCallbacks.freeMemory
-    addLoggerProxy(ctypes.byref(cb))  # formats the variadic message
-    return cb
+    """Callbacks whose formatted messages go to ``messages`` as (status, category, text)
+    (brakesqueal.cosim.fmu_log: a logger per instance through fmpy's one-per-process proxy
+    would be called after its instance is gone)."""
+    return host_callbacks(lambda status, category, message: messages.append((status, category, message)))
 
 
 class Host:

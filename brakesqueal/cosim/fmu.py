@@ -14,12 +14,11 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2FMUstate, fmi2Real, fmi2ValueReference)
-from fmpy import calloc, free
+from fmpy.fmi2 import FMU2Slave, fmi2FMUstate, fmi2Real, fmi2ValueReference
 from fmpy.fmi1 import FMICallException
 
 from ..errors import NumericalError, ParameterError
+from .fmu_log import host_callbacks
 
 __all__ = ["FmuInstance", "Port", "DerivativePort"]
 
@@ -90,21 +89,16 @@ class FmuInstance:
         self.calls = 0
         self.steps = 0
 
-        def _log(env, instance, status, category, message):
-            text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
-            self.messages.append((int(status), text))
-            if logger is not None:
-                logger(self.name, int(status), text)
-
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(_log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(ctypes.byref(self._callbacks))
+        self._logger = logger
+        self._callbacks = host_callbacks(self._on_log)  # see fmu_log: one logger per process
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(loggingOn=False, callbacks=self._callbacks)
+
+    def _on_log(self, status: int, category: str, message: str) -> None:
+        self.messages.append((status, message))
+        if self._logger is not None:
+            self._logger(self.name, status, message)
 
     def vr(self, name: str) -> int:
         try:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from brakesqueal.assembly.brake import level_db
 from brakesqueal.cli import main
 from brakesqueal.studies.sweep import run_sweep
 from brakesqueal.studies.sweep_spec import parse_sweep
@@ -27,7 +28,7 @@ def test_nonlinear_sweep_cluster_equals_serial(tmp_path):
     the serial run; the default point squeals near 2647 Hz (module docstring)."""
     spec = parse_sweep({"base": "fig5_5_tuned.toml", "analysis": "nonlinear", "band_hz": [2000.0, 3500.0],
                         "set": {"simulation": {"stop_time": 0.06, "sample_rate": 50000.0, "chunks": 2}},
-                        "nonlinear": {"squeal_amplitude": 1e-4},
+                        "nonlinear": {"squeal_threshold": 1e-4},
                         "axis": [{"key": "load.static_load", "values": [98.0, 60.0]}]}, str(SCEN))
     run_sweep(spec, tmp_path / "serial", serial=True, progress=False, plots=False)
     run_sweep(spec, tmp_path / "dask", workers=2, progress=False, plots=False)
@@ -36,6 +37,8 @@ def test_nonlinear_sweep_cluster_equals_serial(tmp_path):
     assert a == b
     assert a[0]["status"] == "ok" and a[0]["squeal"]
     assert a[0]["squeal_frequency_hz"] == pytest.approx(2647.1, abs=2.0)
+    # squeal by squeal_present at 1e-4 m/s: the window's RMS level is above that threshold (100 dB)
+    assert a[0]["vibration_level_db"] >= level_db(1e-4) and a[0]["limit_cycle_amplitude"] is not None
 
 
 @pytest.mark.slow

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-__all__ = ["dominant_frequency", "envelope", "fit_growth_rate", "SquealMetrics", "squeal_metrics"]
+__all__ = ["dominant_frequency", "envelope", "fit_growth_rate", "SquealMetrics", "squeal_metrics", "LIMIT_CYCLE_SHARE"]
+
+LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of run summaries and sweeps: the last 20 % of the samples
 
 
 def dominant_frequency(t: np.ndarray, x: np.ndarray, fmin: float = 50.0) -> float:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis.signals import squeal_metrics
+from ..analysis.signals import LIMIT_CYCLE_SHARE, squeal_metrics
 from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
@@ -34,7 +34,6 @@ __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_times
            "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]
 
 _MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelope analysis
-LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of the summary: the last 20 % of the samples
 
 
 def linear_model_summary(system: PinOnDisc, mu: float) -> dict:

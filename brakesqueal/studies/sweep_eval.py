@@ -16,10 +16,13 @@ Re(lambda) > ``min_growth_rate``, default 0: the rotating disc's decoupled modes
 Re ~ 1e-3 1/s) and every mode in the band (frequency, growth rate, largest component).
 
 ``nonlinear``: eq. (5.3) with the scenario's solver (the fast one by default) from its initial
-state over its stop time; stored: squeal frequency, limit-cycle amplitude, envelope growth rate
-(:func:`brakesqueal.analysis.signals.squeal_metrics`), contact loss and its time, the fraction
-of the run out of contact, plus the point's CEA as above. A point squeals when its limit-cycle
-amplitude is at least ``squeal_amplitude`` and its squeal frequency lies in the band.
+state over its stop time; stored: squeal frequency, limit-cycle amplitude (none without
+squeal), envelope growth rate (:func:`brakesqueal.analysis.signals.squeal_metrics`), the
+vibration level of the limit-cycle window [dB re 1e-9 m/s], contact loss and its time, the
+fraction of the run out of contact, plus the point's CEA as above. A point squeals by the one
+criterion of every run summary (:func:`brakesqueal.assembly.brake.squeal_present` over the
+limit-cycle window, threshold ``squeal_threshold``, default 1e-3 m/s = 120 dB) with its squeal
+frequency in the band.
 
 A point that raises is returned as a row with ``status = 'error'`` and the one-line error.
 """
@@ -36,7 +39,8 @@ import numpy as np
 
 from .._threads import blas_threads
 from ..analysis.cea import cea, coordinate_labels
-from ..analysis.signals import squeal_metrics
+from ..analysis.signals import LIMIT_CYCLE_SHARE, squeal_metrics
+from ..assembly.brake import level_db, squeal_present
 from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.disc import MistuningMass
@@ -55,6 +59,7 @@ CEA_COLUMNS = (("growth_rate_per_s", "f"), ("frequency_hz", "f"), ("squeal", "b"
                ("max_growth_rate_per_s", "f"), ("mode_components", "s"), ("band_frequency_hz", "lf"),
                ("band_growth_rate_per_s", "lf"), ("band_mode_label", "ls"))
 NONLINEAR_COLUMNS = CEA_COLUMNS + (("squeal_frequency_hz", "f"), ("limit_cycle_amplitude", "f"),
+                                   ("vibration_level_db", "f"),
                                    ("envelope_growth_rate_per_s", "f"), ("contact_lost", "b"),
                                    ("contact_lost_time_s", "f"), ("fraction_out_of_contact", "f"),
                                    ("model_valid", "b"))
@@ -124,16 +129,23 @@ def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool, min_gr
             "band_mode_label": [f"{m.components[0].body} {m.components[0].name}" for m in inband]}
 
 
-def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], squeal_amplitude: float) -> dict:
-    """The nonlinear columns of one point (module docstring); the run's own progress bar is off."""
+def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], squeal_threshold: float) -> dict:
+    """The nonlinear columns of one point (module docstring); the run's own progress bar is off.
+    Squeal as in every run summary: :func:`~brakesqueal.assembly.brake.squeal_present` over
+    the limit-cycle window (the last LIMIT_CYCLE_SHARE of the samples) at ``squeal_threshold``,
+    with the squeal frequency in the band; no limit-cycle amplitude without squeal or from a
+    model that became invalid (a bilateral contact that lost contact)."""
     x0 = system.sliding_initial_state() if sc.simulation.initial_state == "sliding" else None
     result = simulate(system, sc.simulation_options(progress=False), x0)
     ch = result.channels
     m = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
+    window = ch["disc_normal_velocity"][int((1.0 - LIMIT_CYCLE_SHARE) * ch["time"].size):]
     invalid = result.contact_lost and not result.separation_modelled
-    amp = None if invalid else m.limit_cycle_amplitude
-    squeals = amp is not None and amp >= squeal_amplitude and band[0] <= m.squeal_frequency_hz <= band[1]
-    return {"squeal_frequency_hz": m.squeal_frequency_hz, "limit_cycle_amplitude": amp,
+    present = not invalid and squeal_present(window, squeal_threshold)
+    squeals = present and band[0] <= m.squeal_frequency_hz <= band[1]
+    return {"squeal_frequency_hz": m.squeal_frequency_hz,
+            "limit_cycle_amplitude": m.limit_cycle_amplitude if present else None,
+            "vibration_level_db": level_db(float(np.sqrt(np.mean(window * window)))) if window.size else None,
             "envelope_growth_rate_per_s": m.growth_rate_per_s, "contact_lost": bool(result.contact_lost),
             "contact_lost_time_s": result.contact_lost_time,
             "fraction_out_of_contact": float(np.mean(ch["nodes_in_contact"] == 0)), "model_valid": not invalid,
@@ -148,7 +160,7 @@ def _one(payload: dict, point: dict) -> dict:
     opts = payload["options"]
     row = cea_row(system, band, opts.get("rotation", True), opts.get("min_growth_rate", 0.0))
     if payload["analysis"] == "nonlinear":
-        row.update(nonlinear_row(sc, system, band, payload["options"]["squeal_amplitude"]))
+        row.update(nonlinear_row(sc, system, band, payload["options"]["squeal_threshold"]))
     return row
 
 

@@ -16,7 +16,7 @@ A sweep file is strict like a scenario file (every bad key is a one-line
     stop_time = 0.1
     [cea]                               # optional: rotation = true (disc rotation terms at the drive speed),
                                         # min_growth_rate = 0.0 (1/s: a mode squeals above it)
-    [nonlinear]                         # optional: squeal_amplitude = 1e-3 (m/s: a point squeals above it)
+    [nonlinear]                         # optional: squeal_threshold = 1e-3 (m/s RMS: squeal_present's level)
     [[axis]]
     key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of sweep_eval)
     range = [0.0, 360.0, 73]            # grid: range = [start, stop, count] or values = [...]
@@ -44,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from ..assembly.brake import SQUEAL_THRESHOLD
 from ..errors import ParameterError
 from .scenario import parse_scenario, read_toml
 
@@ -56,7 +57,7 @@ DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognorm
 VIRTUAL_KEYS = ("disc.mistuning.rotation_deg", "modal.disc_frequency_scale", "modal.pin_frequency_scale")
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
             "set", "cea", "nonlinear", "axis")
-ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_amplitude",)}
+ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",)}
 MAX_POINTS = 1_000_000
 _KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
 _INDEXED = re.compile(r"^([a-z_]+)\.([a-z_]+)\[(\d+)\]\.([a-z_][a-z0-9_]*)$")
@@ -312,7 +313,7 @@ def _options(data: dict, analysis: str) -> dict:
     table = data.get(analysis, {})
     if not isinstance(table, dict):
         raise ParameterError(analysis, table, "must be a table")
-    out = {"rotation": True, "min_growth_rate": 0.0} if analysis == "cea" else {"squeal_amplitude": 1e-3}
+    out = {"rotation": True, "min_growth_rate": 0.0} if analysis == "cea" else {"squeal_threshold": SQUEAL_THRESHOLD}
     for k, v in table.items():
         if k not in ANALYSIS_KEYS[analysis]:
             raise ParameterError(f"{analysis}.{k}", v, "unknown key; allowed: " + ", ".join(ANALYSIS_KEYS[analysis]))

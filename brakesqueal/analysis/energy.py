@@ -87,19 +87,17 @@ Re(lambda) (thesis Fig. 4.21: mu = 0.1106 for its mode 14).
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import linalg
 
 from .._linalg import first_order, mac
 from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError
-from .tracking import follow_mode
 
-__all__ = ["FORCES", "LinearContactModel", "ForceWork", "ModeEnergy", "ModeTrack", "WorkCrossing",
-           "mode_energy", "modes_energy", "select_mode", "track_mode", "work_sign_change",
-           "growth_sign_change", "dominant_components", "with_changes"]
+__all__ = ["FORCES", "LinearContactModel", "ForceWork", "ModeEnergy", "mode_energy", "modes_energy", "select_mode",
+           "dominant_components", "with_changes", "as_linear_model"]
 
 FORCES = ("friction_pin", "friction_disc", "normal_damper", "tangential_damper")
 
@@ -207,7 +205,8 @@ def with_changes(system, *, contact=None, pin_damping: float | None = None,
                      else disc_tangential_coupling)
 
 
-def _model(obj, speed=0.0) -> LinearContactModel:
+def as_linear_model(obj, speed=0.0) -> LinearContactModel:
+    """``obj`` itself if a :class:`LinearContactModel`, else the model of the system ``obj``."""
     return obj if isinstance(obj, LinearContactModel) else LinearContactModel.from_system(obj, speed)
 
 
@@ -304,7 +303,7 @@ def _force_work(F, x, lam, T):
 def mode_energy(model, mu: float, eigenvalue: complex, phi: np.ndarray, speed: float = 0.0) -> ModeEnergy:
     """Energy flow of the mode (eigenvalue, q-eigenvector phi) of ``model`` (a
     :class:`LinearContactModel` or a :class:`PinOnDisc`) at friction coefficient mu."""
-    m = _model(model, speed)
+    m = as_linear_model(model, speed)
     lam = complex(eigenvalue)
     if lam.imag <= 0:
         raise ParameterError("eigenvalue", lam, "must have Im > 0 (an oscillating mode, positive frequency)")
@@ -340,7 +339,7 @@ def mode_energy(model, mu: float, eigenvalue: complex, phi: np.ndarray, speed: f
 
 def modes_energy(model, mu: float, speed: float = 0.0) -> list[ModeEnergy]:
     """:func:`mode_energy` of every oscillating mode at mu (ascending frequency)."""
-    m = _model(model, speed)
+    m = as_linear_model(model, speed)
     lam, vec = m.modes(mu)
     return [mode_energy(m, mu, l, vec[:, j]) for j, l in enumerate(lam)]
 
@@ -349,7 +348,7 @@ def select_mode(model, mu: float, frequency_hz: float | None = None, reference: 
                 speed: float = 0.0):
     """(eigenvalue, phi) of the mode at mu: the best MAC with ``reference`` if given, else
     the nearest in frequency to ``frequency_hz``."""
-    m = _model(model, speed)
+    m = as_linear_model(model, speed)
     lam, vec = m.modes(mu)
     if reference is not None:
         j = int(np.argmax(mac(np.asarray(reference)[:, None], vec)[0]))
@@ -363,112 +362,9 @@ def select_mode(model, mu: float, frequency_hz: float | None = None, reference: 
 def dominant_components(model, phi: np.ndarray, count: int = 4, speed: float = 0.0) -> list[tuple[str, float]]:
     """The ``count`` coordinates with the largest share |phi_j|^2 / |phi|^2 (kinetic-energy
     share for the mass-normalised modal coordinates), with their labels."""
-    m = _model(model, speed)
+    m = as_linear_model(model, speed)
     w = np.abs(np.asarray(phi)) ** 2
     w = w / w.sum()
     order = np.argsort(w)[::-1][:count]
     labels = m.labels if len(m.labels) == m.n else tuple(f"q{j}" for j in range(m.n))
     return [(labels[j], float(w[j])) for j in order]
-
-
-# sweeps ---------------------------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class ModeTrack:
-    """One mode followed over mu. Arrays over the sweep points; phases (points, nodes)."""
-
-    mu: np.ndarray
-    eigenvalue: np.ndarray
-    net_work: np.ndarray  # [J per J of mean energy]
-    totals: dict  # force name -> (points,) work per cycle
-    phases: dict  # force name -> (points, nodes) relative phase [deg]
-    mac: np.ndarray  # MAC of each point with the previous one (1 at the start)
-    energies: list  # ModeEnergy per point
-    model: LinearContactModel = field(repr=False, default=None)
-
-    @property
-    def growth_rate(self) -> np.ndarray:
-        return self.eigenvalue.real
-
-    @property
-    def frequency_hz(self) -> np.ndarray:
-        return self.eigenvalue.imag / (2 * np.pi)
-
-
-def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndarray | None = None,
-               speed: float = 0.0, mac_min: float = 0.9, ambiguity: float = 0.05, max_refine: int = 8,
-               keep_refined: bool = False) -> ModeTrack:
-    """Follow one mode over the increasing friction coefficients ``mus``.
-
-    The mode is chosen at mus[0] by frequency closeness to ``frequency_hz`` (or best MAC
-    with ``reference``) and followed by :func:`~brakesqueal.analysis.tracking.follow_mode`
-    (largest MAC with the previous point, step halved up to ``max_refine`` times where the
-    MAC is below ``mac_min`` or within ``ambiguity`` of the runner-up). ``keep_refined``
-    keeps the intermediate points in the result.
-    """
-    m = _model(model, speed)
-    mus = np.asarray(mus, float)
-    if mus.ndim != 1 or mus.size < 1 or np.any(np.diff(mus) <= 0):
-        raise ParameterError("mus", mus[:4].tolist(), "must be a strictly increasing 1-D array")
-    lam0, phi0 = select_mode(m, mus[0], frequency_hz, reference)
-    path = follow_mode(m.modes, mus, lam0, phi0, mac_min=mac_min, ambiguity=ambiguity, max_refine=max_refine,
-                       keep_refined=keep_refined)
-    energies = [mode_energy(m, mu, lam, phi) for mu, lam, phi, _ in path]
-    totals = {k: np.array([e.totals[k] for e in energies]) for k in energies[0].totals}
-    phases = {k: np.array([e.forces[k].phase_deg for e in energies]) for k in FORCES}
-    return ModeTrack(np.array([p[0] for p in path]), np.array([p[1] for p in path]),
-                     np.array([e.net_work for e in energies]), totals, phases,
-                     np.array([p[3] for p in path]), energies, m)
-
-
-@dataclass(frozen=True)
-class WorkCrossing:
-    """A sign change of the net work (or of Re(lambda)) of a tracked mode."""
-
-    mu: float
-    direction: int  # +1: negative -> positive with increasing mu (the mode becomes unstable)
-    eigenvalue: complex
-    phi: np.ndarray = field(repr=False, default=None)
-
-    @property
-    def frequency_hz(self) -> float:
-        return float(self.eigenvalue.imag / (2 * np.pi))
-
-
-def _crossings(track: ModeTrack, values: np.ndarray, quantity, xtol: float) -> list[WorkCrossing]:
-    m = track.model
-    out = []
-    for k in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)[0]:
-        a, b = track.mu[k], track.mu[k + 1]
-        ref = track.energies[k].phi
-
-        def f(mu, ref=ref):
-            lam, phi = select_mode(m, mu, reference=ref)
-            return quantity(mode_energy(m, mu, lam, phi))
-
-        root = optimize.brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps)
-        lam, phi = select_mode(m, root, reference=ref)
-        if mac(ref, phi) < 0.5:
-            raise NumericalError(f"crossing near mu = {root:.6g}: the mode changed too much within the "
-                                 f"bracket [{a:.6g}, {b:.6g}] (MAC {mac(ref, phi):.2f}); use a finer mu grid")
-        out.append(WorkCrossing(float(root), int(np.sign(values[k + 1])), complex(lam), phi))
-    return out
-
-
-def work_sign_change(model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12,
-                     **track_options) -> list[WorkCrossing]:
-    """The friction coefficients where the net work per cycle of a tracked mode changes
-    sign: brackets from the sweep, then a direct root solve (brentq) of the net work
-    computed from the forces (:attr:`ModeEnergy.net_work`, mode re-selected in the bracket
-    by MAC with the bracket's left end). Pass a :class:`ModeTrack`, or a model with ``mus``
-    and ``frequency_hz`` (and :func:`track_mode` options)."""
-    track = model_or_track if isinstance(model_or_track, ModeTrack) else \
-        track_mode(model_or_track, mus, frequency_hz, **track_options)
-    return _crossings(track, track.net_work, lambda e: e.net_work, xtol)
-
-
-def growth_sign_change(model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12,
-                       **track_options) -> list[WorkCrossing]:
-    """As :func:`work_sign_change` for Re(lambda) of the tracked mode."""
-    track = model_or_track if isinstance(model_or_track, ModeTrack) else \
-        track_mode(model_or_track, mus, frequency_hz, **track_options)
-    return _crossings(track, track.growth_rate, lambda e: e.growth_rate, xtol)

@@ -270,7 +270,8 @@ def cmd_identify(args) -> int:
 def cmd_energy(args) -> int:
     import numpy as np
 
-    from ..analysis.energy import LinearContactModel, track_mode, work_sign_change
+    from ..analysis.energy import LinearContactModel
+    from ..analysis.energy_tracking import track_mode, work_sign_change
     from ..reports.energy_plots import plot_energy_track
     from ..errors import ParameterError, check_positive
     from ..studies.scenario import load_scenario

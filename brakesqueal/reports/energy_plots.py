@@ -9,7 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..analysis.energy import FORCES, ModeTrack  # noqa: E402
+from ..analysis.energy import FORCES  # noqa: E402
+from ..analysis.energy_tracking import ModeTrack  # noqa: E402
 
 __all__ = ["plot_energy_track"]
 

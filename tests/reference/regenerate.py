@@ -65,7 +65,7 @@ def identify_disc_20c(key):
 
 def energy_sign_change(key):
     from test_energy import damped_case_track
-    from brakesqueal.analysis.energy import work_sign_change
+    from brakesqueal.analysis.energy_tracking import work_sign_change
     return work_sign_change(damped_case_track(_system())[1])[0].mu
 
 

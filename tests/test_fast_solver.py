@@ -199,3 +199,20 @@ def test_separation_and_landing_match_scipy(fig55_system):
     v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 5e-3 * np.max(np.abs(vr))
     assert fast.separation_modelled and fast.contact_lost
+
+
+def test_low_rank_contact_solve_equals_the_full_solve(fig55_system):
+    """The 13 friction forces reach the modes only through Vt^T, of rank 2 for the thesis pin
+    (its two tangential modes, frequencies_y: the tip translates and rocks), so in full contact
+    the kernel solves the end-of-step equations for the two combinations Ur^T z
+    (StepperOptions.low_rank). Over the 5 ms start from rest (stick-like events) it gives the
+    full 26-unknown solve's result to the Newton tolerance: disc velocity within 1e-5 of the
+    peak (measured 7.8e-7), with fewer Newton iterations (measured 1678 against 2713: a fresh
+    2 x 2 Jacobian every iteration instead of the chord iterations)."""
+    s = fig55_system
+    assert np.linalg.matrix_rank(s.Vt) == 2
+    low, full = _fast(s, 0.005), _fast(s, 0.005, low_rank=False)
+    v, vf = _disc_velocity(s, low.qd), _disc_velocity(s, full.qd)
+    assert np.max(np.abs(v - vf)) < 1e-5 * np.max(np.abs(vf))
+    assert low.solver_stats["steps"] == full.solver_stats["steps"]
+    assert low.solver_stats["newton_iterations"] < 0.8 * full.solver_stats["newton_iterations"]

@@ -28,6 +28,7 @@
 #define MAXMASS 32
 #define MAXN 256
 #define MAXND 128
+#define MAXR 8     /* rank of the low-rank contact solve */
 
 typedef struct {
     /* sizes */
@@ -59,6 +60,12 @@ typedef struct {
     double chord_factor; /* keep the Jacobian while the residual falls by this factor per iteration */
     int accept_level;    /* the error estimate refines the step down to this level; only Newton
                             failures refine below it (to levels - 1) */
+    /* low-rank contact solve (0 < nr <= MAXR; 0: off): the friction inputs reach the modes only
+       through Bu_f = -Vt^T = -Q S Ur^T of rank nr (2 for the pin tip: its tangential translation
+       and rocking), so while every node is in full contact the end-of-step equations reduce to
+       w = Ur^T g(yf + Lr w) in w = Ur^T z_f. Ur (nc x nr), per level Lr = Ye_f Ur (ny x nr) */
+    int nr;
+    const double *Ur, *Lr;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -140,12 +147,25 @@ static void gemv_t(const double *At, const double *x, double *y, int rows, int c
     }
 }
 
+/* y += A x for A column-major with leading dimension ld (rows of a taller matrix) */
+static void gemv_ld(const double *At, int ld, const double *x, double *y, int rows, int cols)
+{
+    for (int j = 0; j < cols; j++) {
+        double xj = x[j];
+        if (xj == 0.0) continue;
+        const double *a = At + (size_t)j * ld;
+        for (int i = 0; i < rows; i++) y[i] += a[i] * xj;
+    }
+}
+
+/* y = [Wn q, Wn q', Vt q, Vt q'] (Vt q only with tangential springs, nb > 2; else zero) */
 static void outputs(const bs_model *m, const double *x, double *y)
 {
     int n = m->n, nc = m->nc;
     gemv_t(m->WnT, x, y, nc, n, 0);
     gemv_t(m->WnT, x + n, y + nc, nc, n, 0);
-    gemv_t(m->VtT, x, y + 2 * nc, nc, n, 0);
+    if (m->nb > 2) gemv_t(m->VtT, x, y + 2 * nc, nc, n, 0);
+    else memset(y + 2 * nc, 0, nc * sizeof(double));
     gemv_t(m->VtT, x + n, y + 3 * nc, nc, n, 0);
 }
 
@@ -293,31 +313,54 @@ typedef struct {
     const int *frozen;  /* contact status held over the step (NULL: from the state) */
 } step_ctx;
 
-/* residual r(z) of the end-of-step equations and its Jacobian J; returns max |r| [N] */
-/* contact outputs y = [delta, delta', s, s'] at the end of the step for end inputs z */
+/* contact outputs y = [delta, delta', s, s'] at the end of the step for end inputs z (without
+ * tangential springs, nb < 3, the displacements s are not used: their rows are skipped) */
 static void outputs_at(const step_ctx *c, const double *z, double *y)
 {
-    memcpy(y, c->yf, c->ny * sizeof(double));
-    gemv_t(c->YeT, z, y, c->ny, c->mc, 1);
-    for (int j = 0; j < c->k; j++) for (int i = 0; i < c->ny; i++) y[i] += c->Ym[j][i] * z[c->mc + j];
+    int nc = c->m->nc, ny = c->ny;
+    memcpy(y, c->yf, ny * sizeof(double));
+    if (c->m->nb > 2) gemv_ld(c->YeT, ny, z, y, ny, c->mc);
+    else {
+        gemv_ld(c->YeT, ny, z, y, 2 * nc, c->mc);
+        gemv_ld(c->YeT + 3 * nc, ny, z, y + 3 * nc, nc, c->mc);
+    }
+    for (int j = 0; j < c->k; j++) for (int i = 0; i < ny; i++) y[i] += c->Ym[j][i] * z[c->mc + j];
 }
 
-static double residual(const step_ctx *c, const double *z, double *r, newton_mat *W)
+/* residual r(z) of the end-of-step equations; returns max |r| [N]. dg (12 nc) receives the
+ * contact tangent at z, from which assemble() builds the Jacobian without a second evaluation */
+static double residual(const step_ctx *c, const double *z, double *r, double *dg)
 {
-    double *J = W ? W->J : NULL;
     const bs_model *m = c->m;
     int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt;
-    double y[4 * MAXNC], g[MAXM], dg[12 * MAXNC];
+    double y[4 * MAXNC], g[MAXM];
     outputs_at(c, z, y);
     contact(m, y, c->om1, g, dg, c->frozen);
-    if (J) memset(J, 0, (size_t)mt * mt * sizeof(double));
-    /* contact rows: z_c - g(y(z)) */
+    for (int b = 0; b < m->nb; b++) /* contact rows: z_c - g(y(z)) */
+        for (int h2 = 0; h2 < nc; h2++) r[b * nc + h2] = z[b * nc + h2] - g[b * nc + h2];
+    /* mass rows: um_j + m_j (a_j x1 + psi_j^T (Bu u + fe + sum_i psi_i um_i)) = 0 */
+    for (int j = 0; j < k; j++) {
+        double acc1 = c->axf[j] + c->pf[j];
+        for (int col = 0; col < mc; col++) acc1 += (c->aGe[j][col] + c->pBu[j][col]) * z[col];
+        for (int i2 = 0; i2 < k; i2++) acc1 += (c->aE[j][i2] + c->pp[j][i2]) * z[mc + i2];
+        r[mc + j] = z[mc + j] + m->mass[j] * acc1;
+    }
+    double rmax = 0.0;
+    for (int i = 0; i < mt; i++) if (fabs(r[i]) > rmax || !isfinite(r[i])) rmax = isfinite(r[i]) ? fabs(r[i]) : INFINITY;
+    return rmax;
+}
+
+/* Jacobian of the residual from the contact tangent dg (unit rows marked) */
+static void assemble(const step_ctx *c, const double *dg, newton_mat *W)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, mc = c->mc, k = c->k, mt = c->mt;
+    double *J = W->J;
+    memset(J, 0, (size_t)mt * mt * sizeof(double));
     for (int b = 0; b < m->nb; b++) {
         for (int h2 = 0; h2 < nc; h2++) {
             int row = b * nc + h2;
             const double *d = dg + (size_t)h2 * 12 + 4 * b;
-            r[row] = z[row] - g[row];
-            if (!J) continue;
             J[row * mt + row] = 1.0;
             W->unit[row] = 1;
             for (int q = 0; q < 4; q++) {
@@ -329,26 +372,14 @@ static double residual(const step_ctx *c, const double *z, double *r, newton_mat
             }
         }
     }
-    /* mass rows: um_j + m_j (a_j x1 + psi_j^T (Bu u + fe + sum_i psi_i um_i)) = 0 */
     for (int j = 0; j < k; j++) {
         int row = mc + j;
-        double mj = m->mass[j], acc1 = c->axf[j] + c->pf[j];
-        for (int col = 0; col < mc; col++) {
-            double coef = c->aGe[j][col] + c->pBu[j][col];
-            acc1 += coef * z[col];
-            if (J) J[row * mt + col] = mj * coef;
-        }
-        for (int i2 = 0; i2 < k; i2++) {
-            double coef = c->aE[j][i2] + c->pp[j][i2];
-            acc1 += coef * z[mc + i2];
-            if (J) J[row * mt + mc + i2] = mj * coef;
-        }
-        if (J) { J[row * mt + row] += 1.0; W->unit[row] = 0; }
-        r[row] = z[row] + mj * acc1;
+        double mj = m->mass[j];
+        for (int col = 0; col < mc; col++) J[row * mt + col] = mj * (c->aGe[j][col] + c->pBu[j][col]);
+        for (int i2 = 0; i2 < k; i2++) J[row * mt + mc + i2] = mj * (c->aE[j][i2] + c->pp[j][i2]);
+        J[row * mt + row] += 1.0;
+        W->unit[row] = 0;
     }
-    double rmax = 0.0;
-    for (int i = 0; i < mt; i++) if (fabs(r[i]) > rmax || !isfinite(r[i])) rmax = isfinite(r[i]) ? fabs(r[i]) : INFINITY;
-    return rmax;
 }
 
 static double norm2(const double *r, int n)
@@ -387,11 +418,11 @@ static void solve(const newton_mat *w, const double *r, double *d)
     for (int a = 0; a < na; a++) d[w->act[a]] = b[a];
 }
 
-/* fresh Jacobian at z (residual r too) and its factorisation, tagged with the level */
-static int refresh(const step_ctx *c, newton_mat *W, const double *z, double *r, double *rn, int tag)
+/* fresh Jacobian from the contact tangent dg at z and its factorisation, tagged with the level */
+static int refresh(const step_ctx *c, newton_mat *W, const double *dg, int tag)
 {
     W->mt = c->mt;
-    *rn = residual(c, z, r, W);
+    assemble(c, dg, W);
     W->valid = factor(W);
     W->level = tag;
     return W->valid;
@@ -400,19 +431,20 @@ static int refresh(const step_ctx *c, newton_mat *W, const double *z, double *r,
 /* Newton on the end-of-step equations, z in/out; returns 1 when max |r| <= newton_tol.
  * Chord iterations, from the last step's matrix when it was built at the same level (`tag`;
  * -1: the held-input or frozen-status equations, never reused; the factorised Jacobian is kept
- * while the residual falls by chord_factor per iteration); otherwise a fresh Jacobian and backtracking on |r|^2 (the merit function
- * for which the Newton direction is a descent direction). */
+ * while the residual falls by chord_factor per iteration); otherwise a fresh Jacobian and
+ * backtracking on |r|^2 (the merit function for which the Newton direction is a descent
+ * direction). A fresh Jacobian is assembled from the tangent of the residual already evaluated
+ * at z (dg of z and of the trial point are kept side by side). */
 static int newton(const step_ctx *c, double *z, int tag)
 {
     const bs_model *m = c->m;
-    int mt = c->mt, fresh;
-    double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM], rn;
+    int mt = c->mt, fresh = 0;
+    double r[MAXM], d[MAXM], zt[MAXM], rt[MAXM], rn, dgA[12 * MAXNC], dgB[12 * MAXNC];
+    double *dg = dgA, *dgt = dgB;
     newton_mat *W = &c->s->jac;
-    if (tag >= 0 && W->valid && W->level == tag && W->mt == mt) { /* the last step's matrix */
-        rn = residual(c, z, r, NULL);
-        fresh = 0;
-    } else {
-        if (!refresh(c, W, z, r, &rn, tag)) return 0;
+    rn = residual(c, z, r, dg);
+    if (!(tag >= 0 && W->valid && W->level == tag && W->mt == mt)) { /* not the last step's matrix */
+        if (!refresh(c, W, dg, tag)) return 0;
         fresh = 1;
     }
     double f = norm2(r, mt);
@@ -421,17 +453,17 @@ static int newton(const step_ctx *c, double *z, int tag)
         if (rn <= m->newton_tol) return 1;
         solve(W, r, d);
         for (int i = 0; i < mt; i++) zt[i] = z[i] - d[i];
-        double rtn = residual(c, zt, rt, NULL), ft = norm2(rt, mt);
+        double rtn = residual(c, zt, rt, dgt), ft = norm2(rt, mt);
         if (!(ft < f)) {
             if (!fresh) { /* stale Jacobian: refresh at z and try again */
-                if (!refresh(c, W, z, r, &rn, tag)) return 0;
+                if (!refresh(c, W, dg, tag)) return 0;
                 fresh = 1;
                 continue;
             }
             double lam = 0.5; /* backtracking (Armijo on |r|^2: d f = -2 lam f along d) */
             for (; lam > 1e-4; lam *= 0.5) {
                 for (int i = 0; i < mt; i++) zt[i] = z[i] - lam * d[i];
-                rtn = residual(c, zt, rt, NULL);
+                rtn = residual(c, zt, rt, dgt);
                 ft = norm2(rt, mt);
                 if (ft < (1.0 - 2e-4 * lam) * f) break;
             }
@@ -440,15 +472,107 @@ static int newton(const step_ctx *c, double *z, int tag)
         int slow = ft > m->chord_factor * m->chord_factor * f;
         memcpy(z, zt, mt * sizeof(double));
         memcpy(r, rt, mt * sizeof(double));
+        double *sw = dg; dg = dgt; dgt = sw;
         rn = rtn;
         f = ft;
         fresh = 0;
         if (slow && rn > m->newton_tol) { /* contraction below 1/chord_factor: fresh Jacobian at z */
-            if (!refresh(c, W, z, r, &rn, tag)) return 0;
+            if (!refresh(c, W, dg, tag)) return 0;
             fresh = 1;
         }
     }
     return rn <= m->newton_tol;
+}
+
+/* residual of the reduced equations at w: y = yf + Lr w, the contact laws (g, dg) and
+ * rw = w - Ur^T g_f; returns |rw|^2 */
+static double residual_lr(const step_ctx *c, const double *L, const double *w, double *y, double *g,
+                          double *dg, double *rw)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, nr = m->nr, ny = c->ny;
+    for (int i = 0; i < ny; i++) {
+        double v = c->yf[i];
+        for (int a = 0; a < nr; a++) v += L[i * nr + a] * w[a];
+        y[i] = v;
+    }
+    contact(m, y, c->om1, g, dg, NULL);
+    double f = 0.0;
+    for (int a = 0; a < nr; a++) {
+        double v = w[a];
+        for (int h = 0; h < nc; h++) v -= m->Ur[h * nr + a] * g[h];
+        rw[a] = v;
+        f += v * v;
+    }
+    return f;
+}
+
+/* Newton on the reduced end-of-step equations (module notes of bs_model.nr), z in/out (full
+ * inputs: the predictor in, g(y(w)) out). Fresh nr x nr Jacobian J = I - Ur^T (dg_f/dy) Lr every
+ * iteration, backtracking on |rw|^2. Converged when the full residual z - g(yf + Ye z), to first
+ * order (dg_f/dy) Lr rw, is below newton_tol. Returns 0 (z untouched) when it does not converge
+ * or a node is not in full contact at the solution (the full equations are then solved). */
+static int newton_lr(const step_ctx *c, const double *L, double *z)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, nr = m->nr, ny = c->ny;
+    double w[MAXR], wt[MAXR], rw[MAXR], rwt[MAXR], d[MAXR], J[MAXR * MAXR], e[4 * MAXNC];
+    double y[4 * MAXNC], g[MAXM], dgA[12 * MAXNC], dgB[12 * MAXNC], gt[MAXM], *dg = dgA, *dgt = dgB;
+    int piv[MAXR], ok = 0;
+    for (int a = 0; a < nr; a++) {
+        double v = 0.0;
+        for (int h = 0; h < nc; h++) v += m->Ur[h * nr + a] * z[h];
+        w[a] = v;
+    }
+    double f = residual_lr(c, L, w, y, g, dg, rw);
+    for (int it = 0; it < m->max_newton && isfinite(f); it++) {
+        c->s->newton_iters++;
+        double est = 0.0; /* (dg_f/dy) Lr rw at each node */
+        for (int i = 0; i < ny; i++) {
+            double v = 0.0;
+            for (int a = 0; a < nr; a++) v += L[i * nr + a] * rw[a];
+            e[i] = v;
+        }
+        for (int h = 0; h < nc; h++) {
+            const double *q = dg + (size_t)h * 12;
+            double v = fabs(q[0] * e[h] + q[1] * e[nc + h] + q[3] * e[3 * nc + h]);
+            if (v > est) est = v;
+        }
+        if (est <= m->newton_tol) { ok = 1; break; }
+        for (int a = 0; a < nr; a++)
+            for (int b = 0; b < nr; b++) {
+                double v = a == b ? 1.0 : 0.0;
+                for (int h = 0; h < nc; h++) {
+                    const double *q = dg + (size_t)h * 12;
+                    v -= m->Ur[h * nr + a] * (q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b]
+                                              + q[3] * L[(3 * nc + h) * nr + b]);
+                }
+                J[a * nr + b] = v;
+            }
+        if (!lu_factor(J, piv, nr)) return 0;
+        memcpy(d, rw, nr * sizeof(double));
+        lu_solve(J, piv, d, nr);
+        double lam = 1.0, ft = INFINITY;
+        for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rw|^2) */
+            for (int a = 0; a < nr; a++) wt[a] = w[a] - lam * d[a];
+            ft = residual_lr(c, L, wt, y, gt, dgt, rwt);
+            if (ft < (1.0 - 2e-4 * lam) * f) break;
+        }
+        if (!(ft < f)) return 0;
+        memcpy(w, wt, nr * sizeof(double));
+        memcpy(rw, rwt, nr * sizeof(double));
+        memcpy(g, gt, 2 * nc * sizeof(double));
+        double *sw = dg; dg = dgt; dgt = sw;
+        f = ft;
+    }
+    if (!ok) return 0;
+    for (int h = 0; h < nc; h++) { /* full contact: no normal correction, none at the solution */
+        const double *q = dg + (size_t)h * 12;
+        if (m->nb > 1 && (g[nc + h] != 0.0 || q[4] != 0.0 || q[5] != 0.0)) return 0;
+    }
+    for (int h = 0; h < nc; h++) z[h] = g[h];
+    if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
+    return 1;
 }
 
 /* One step of size h from s->t; om0/om1 speeds at the step ends, acc dOmega/dt, ang1 rotation
@@ -541,7 +665,14 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
 
     step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
     int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
-    int ok = newton(&c, z, tag);
+    int ok = 0;
+    if (m->nr > 0 && k == 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
+        int full = 1;
+        for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
+        if (full) ok = newton_lr(&c, m->Lr + (size_t)lev * ny * m->nr, z);
+        if (!ok) memcpy(z, zpred, mt * sizeof(double));
+    }
+    if (!ok) ok = newton(&c, z, tag);
     if (!ok && s->has_prev) { /* second start: the inputs of the last step */
         memcpy(z, s->u, mt * sizeof(double));
         ok = newton(&c, z, tag);

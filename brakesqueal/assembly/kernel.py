@@ -16,7 +16,7 @@ from pathlib import Path
 from .._ccompile import cache_dir, compile_shared
 
 __all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_library_path",
-           "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND"]
+           "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR"]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
@@ -25,6 +25,7 @@ _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SO
 _LIBS = ["-lm"]
 # sizes compiled into the kernel (the #defines of _kernel.c)
 MAXM, MAXNC, MAXMASS, MAXN, MAXND = 96, 32, 32, 256, 128
+MAXR = 8  # largest rank of the low-rank contact solve
 # friction-law ids of the kernel and their parameters in order (components.friction)
 LAW_IDS = {
     "constant": (0, ("coefficient",)),
@@ -52,7 +53,8 @@ class Model(ctypes.Structure):
         [("mode_n", _I), ("mode_kind", _I), ("G", _D), ("dvec", _D)] + \
         [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
-        [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int)]
+        [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
+         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D)]
 
 
 class NewtonMat(ctypes.Structure):

@@ -26,7 +26,7 @@ import numpy as np
 from ..components.blocks import foh_discretisation
 from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError, check_positive
-from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, Model, State, load_kernel
+from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, MAXR, Model, State, load_kernel
 from .pin_on_disc import PinOnDisc
 
 __all__ = ["StepperOptions", "PinOnDiscStepper", "ContactOutputs", "KernelStop"]
@@ -57,6 +57,7 @@ class StepperOptions:
     newton_tol: float = 1e-6  # on the residual of the end-of-step equations [N]
     max_newton: int = 30
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
+    low_rank: bool = True  # in full contact, Newton on the rank-2 combinations of the friction forces
 
     def __post_init__(self):
         check_positive("simulation.max_step", self.max_step, "s")
@@ -151,7 +152,19 @@ class PinOnDiscStepper:
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
         m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
+        self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 and not masses else np.zeros((nc, 0))
+        m.nr = self.Ur.shape[1]
+        m.Ur = self._keep("Ur", self.Ur)
         self.model = m
+
+    @staticmethod
+    def _friction_range(system: PinOnDisc) -> np.ndarray:
+        """Orthonormal Ur (N_c x r) with Vt = Ur Ur^T Vt: the friction forces z reach the modes
+        only through Ur^T z (r = 2 for a rigid pin tip: translation and rocking); empty when
+        r > MAXR."""
+        U, sv, _ = np.linalg.svd(system.Vt, full_matrices=False)
+        r = int(np.sum(sv > 1e-12 * sv[0])) if sv.size and sv[0] > 0 else 0
+        return U[:, :r] if 0 < r <= MAXR else np.zeros((system.contact.nodes, 0))
 
     def _linear_system(self, speed: float) -> np.ndarray:
         """A of the tuned structure with the linear contact springs and dampers at ``speed``."""
@@ -183,7 +196,9 @@ class PinOnDiscStepper:
             Phi, G0, G1 = Phi @ Phi, Phi @ G0 + G0, Phi @ G1 + h * G0 + G1
             h *= 2.0
         levels.reverse()  # level 0 = largest step
-        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT")}
+        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
+                                 "Lr")}
+        nc = s.contact.nodes
         for Phi, Gs, Ge in levels:
             Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
             # column-major ("transposed") where the kernel multiplies in axpy form
@@ -191,7 +206,8 @@ class PinOnDiscStepper:
                          ("Gef", Ge.T), ("Ye", self.Cy @ Geu), ("Yef", self.Cy @ Ge[:, :nd]),
                          ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
                          ("Gzu", Gzu.T), ("Yz", self.Cy @ Gzu),
-                         ("YeT", (self.Cy @ Geu).T), ("YzT", (self.Cy @ Gzu).T)):
+                         ("YeT", (self.Cy @ Geu).T), ("YzT", (self.Cy @ Gzu).T),
+                         ("Lr", (self.Cy @ Geu[:, :nc]) @ self.Ur if self.Ur.size else np.zeros(1))):
                 stack[k].append(a)
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))

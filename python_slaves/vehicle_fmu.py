@@ -10,7 +10,7 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.vehicle import LOAD_POINTS, QuarterVehicle, VehicleState
-from brakesqueal.errors import ParameterError
+from brakesqueal.errors import check_count
 
 V = defaults_of(QuarterVehicle)
 
@@ -48,9 +48,7 @@ class BrakeVehicle(Fmi2Slave):
         self.state = None
 
     def _build(self):
-        n = self.load_profile_points
-        if not 1 <= n <= LOAD_POINTS:
-            raise ParameterError("load_profile_points", n, f"must be 1..{LOAD_POINTS}")
+        n = check_count("load_profile_points", self.load_profile_points, 1, LOAD_POINTS)  # traced: min / max
         a = self._arrays
         pts = tuple(zip(a["load_profile_time"][:n].tolist(), a["load_profile_load"][:n].tolist()))
         name = f"load_profile_time/load_profile_load[0..{n - 1}]"

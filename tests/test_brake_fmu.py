@@ -73,7 +73,7 @@ def test_standard_checkers_are_clean(built, ident):
     ("PinOnDiscBrake", {"communication_step": 1.5e-5}, "communication_step = 1.5e-05 is invalid: must be a positive "
                                                        "multiple of sample_interval = 1e-05 s (e.g. 0.001, 0.01 s)"),
     ("BrakeVehicle", {"mass": -1.0}, "x: mass = -1.0 is invalid"),
-    ("BrakeVehicle", {"load_profile_points": 9}, "x: load_profile_points = 9 is invalid: must be 1..8"),
+    ("BrakeVehicle", {"load_profile_points": 9}, "x: load_profile_points = 9 is invalid: must lie in [1, 8]"),
     ("BrakeVehicle", {"load_profile_points": 2, "load_profile_time[1]": 0.0},
      "x: load_profile_time/load_profile_load[0..1] = [(0.0, 98.0), (0.0, 0.0)] is invalid: times must start at 0"),
 ])

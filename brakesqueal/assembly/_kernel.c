@@ -66,6 +66,8 @@ typedef struct {
        w = Ur^T g(yf + Lr w) in w = Ur^T z_f. Ur (nc x nr), per level Lr = Ye_f Ur (ny x nr) */
     int nr;
     const double *Ur, *Lr;
+    const double *Gsr, *Ger; /* per level (N2 x nr, column-major): Gs Bu_f Ur, Ge Bu_f Ur, the
+                                friction inputs' response through their nr combinations */
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -605,7 +607,17 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
        (N linear over the step), the rotation residual (held), the mass forces at the start */
     int extra = k > 0 || m->omega_ref != om1 || acc != 0.0;
     gemv_t(Phi, s->x, xf, N2, N2, 0);
-    if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
+    const double *Gsr = m->Gsr + (size_t)lev * N2 * m->nr, *Ger = m->Ger + (size_t)lev * N2 * m->nr;
+    if (!euler && m->nr > 0) { /* friction inputs through Ur^T u (Bu_f = Bu_f Ur Ur^T) */
+        double w0[MAXR];
+        for (int a = 0; a < m->nr; a++) {
+            double v = 0.0;
+            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * s->u[h2];
+            w0[a] = v;
+        }
+        gemv_t(Gsr, w0, xf, N2, m->nr, 1);
+        gemv_t(Gsu + (size_t)nc * N2, s->u + nc, xf, N2, mc - nc, 1);
+    } else if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
     const double *gl = m->gl + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (extra) {
@@ -710,7 +722,16 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     *err_out = err;
     if (err > 1.0 && lev < m->accept_level) return 0;
     memcpy(xnew, xf, N2 * sizeof(double));
-    gemv_t(Geu, z, xnew, N2, mc, 1);
+    if (!euler && m->nr > 0) {
+        double w1[MAXR];
+        for (int a = 0; a < m->nr; a++) {
+            double v = 0.0;
+            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * z[h2];
+            w1[a] = v;
+        }
+        gemv_t(Ger, w1, xnew, N2, m->nr, 1);
+        gemv_t(Geu + (size_t)nc * N2, z + nc, xnew, N2, mc - nc, 1);
+    } else gemv_t(Geu, z, xnew, N2, mc, 1);
     for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += E[j][i] * z[mc + j];
     memcpy(unew, z, mt * sizeof(double));
     return 1;

@@ -54,7 +54,7 @@ class Model(ctypes.Structure):
         [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
-         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D)]
+         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D)]
 
 
 class NewtonMat(ctypes.Structure):

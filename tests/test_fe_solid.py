@@ -42,6 +42,30 @@ def test_full_3d_agrees_with_fourier_path_and_converges():
     assert np.allclose(S @ (M @ S.T), np.eye(20), atol=1e-8)
 
 
+@pytest.mark.validation
+def test_assembly_equals_scikit_fem_vector_forms():
+    """Second implementation: K and M of fe.solid (scalar basis, element matrices by einsum)
+    equal scikit-fem's own linear_elasticity and vector mass forms on the same basis and
+    quadrature to rounding (measured 4.4e-16 / 3.6e-16 of the largest entry), for the pin
+    and a revolved disc."""
+    from skfem import BilinearForm, asm
+    from skfem.helpers import dot
+    from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+    pin_m = PinModel(length_elements=6, width_elements=2, depth_elements=2)
+    disc = AnnularDisc(radial_elements=2, circumferential_elements=6, thickness_elements=1)
+    for model, mat in ((pin_model(pin_m), pin_m.material), (revolve(disc_section(disc), STEEL_CH3), STEEL_CH3)):
+        lam, mu = lame_parameters(mat.youngs_modulus, mat.poisson_ratio)
+
+        @BilinearForm
+        def mass(u, v, w):
+            return mat.density * dot(u, v)
+
+        K, M = asm(linear_elasticity(lam, mu), model.basis), asm(mass, model.basis)
+        assert abs(model.K - K).max() <= 1e-14 * abs(K).max()
+        assert abs(model.M - M).max() <= 1e-14 * abs(M).max()
+
+
 @pytest.fixture(scope="module")
 def pin():
     pm = PinModel(chuck_length=0.03)

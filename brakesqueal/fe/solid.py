@@ -18,10 +18,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
-from skfem import Basis, BilinearForm, ElementHexS2, ElementVector, MeshHex1, MeshHex2, asm
-from skfem.helpers import dot
-from skfem.models.elasticity import lame_parameters, linear_elasticity
+from skfem import Basis, ElementHexS2, ElementVector, MeshHex1, MeshHex2
+from skfem.models.elasticity import lame_parameters
 
 from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError, check_positive
@@ -58,24 +58,49 @@ class SolidModes:
     shapes: np.ndarray
 
 
+def _element_dofs(scalar: Basis, vector: Basis) -> np.ndarray:
+    """(3, nel, 20) global DOF of component c at each element's local node (of ``scalar``)."""
+    vmap = np.empty((3, scalar.N), int)
+    for c in range(3):
+        vmap[c, scalar.nodal_dofs[0]] = vector.nodal_dofs[c]
+        vmap[c, scalar.edge_dofs[0]] = vector.edge_dofs[c]
+    return vmap[:, scalar.element_dofs.T]
+
+
 def _assemble(mesh, material: Material, fixed_rule) -> SolidModel:
+    """K and M of eq. (4.1) from the scalar hex20 basis, all element matrices at once:
+    K[(i,c),(j,d)] = int lam d_c phi_i d_d phi_j + mu d_d phi_i d_c phi_j + mu delta_cd grad phi_i . grad phi_j,
+    M[(i,c),(j,d)] = delta_cd int rho phi_i phi_j (scikit-fem's linear_elasticity and vector
+    mass on the same quadrature to rounding, ~20x faster than its pairwise vector forms)."""
+    scalar = Basis(mesh, ElementHexS2(), intorder=4)
     basis = Basis(mesh, ElementVector(ElementHexS2()), intorder=4)
     lam, mu = lame_parameters(material.youngs_modulus, material.poisson_ratio)
-    K = asm(linear_elasticity(lam, mu), basis)
-    rho = material.density
-
-    @BilinearForm
-    def mass(u, v, w):
-        return rho * dot(u, v)
-
-    M = asm(mass, basis)
+    grad = np.stack([np.asarray(b[0].grad) for b in scalar.basis])  # (20, 3, nel, nq)
+    value = np.stack([np.asarray(b[0]) for b in scalar.basis])  # (20, nel, nq)
+    H = np.einsum("iaeq,jbeq,eq->eabij", grad, grad, scalar.dx, optimize=True)
+    lap = H[:, 0, 0] + H[:, 1, 1] + H[:, 2, 2]
+    mass = material.density * np.einsum("ieq,jeq,eq->eij", value, value, scalar.dx, optimize=True)
+    dofs = _element_dofs(scalar, basis)
+    rows, cols, kv = [], [], []
+    for c in range(3):
+        for d in range(3):
+            blk = lam * H[:, c, d] + mu * H[:, d, c] + (mu * lap if c == d else 0.0)
+            rows.append(np.broadcast_to(dofs[c][:, :, None], blk.shape).ravel())
+            cols.append(np.broadcast_to(dofs[d][:, None, :], blk.shape).ravel())
+            kv.append(blk.ravel())
+    n = basis.N
+    K = sparse.coo_matrix((np.concatenate(kv), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
+    mr = np.concatenate([np.broadcast_to(dofs[c][:, :, None], mass.shape).ravel() for c in range(3)])
+    mc = np.concatenate([np.broadcast_to(dofs[c][:, None, :], mass.shape).ravel() for c in range(3)])
+    M = sparse.coo_matrix((np.tile(mass.ravel(), 3), (mr, mc)), shape=(n, n)).tocsr()
+    K.eliminate_zeros()
     comp = np.empty(basis.N, int)
     for c in range(3):
         comp[basis.nodal_dofs[c]] = c
         comp[basis.edge_dofs[c]] = c
     locs = basis.doflocs
     fixed = np.flatnonzero(fixed_rule(locs, comp))
-    return SolidModel(basis, K.tocsr(), M.tocsr(), fixed, comp, locs)
+    return SolidModel(basis, K, M, fixed, comp, locs)
 
 
 def revolve(section: Section, material: Material) -> SolidModel:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from typing import Any
 
 __all__ = [
@@ -108,10 +109,15 @@ def check_finite(name: str, value: Any) -> float:
 
 
 def check_positive(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a float > 0 or raise :class:`ParameterError`."""
+    """Return ``value`` as a float > 0 or raise :class:`ParameterError`. A subnormal value
+    (below the smallest normal double, 2.2e-308) is refused as well: the FMUs declare that
+    double as the min of such a parameter (cosim.metadata), and both must agree."""
     x = _as_float(name, value)
     if x <= 0.0:
         raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''}")
+    if x < sys.float_info.min:
+        raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''} and a normal double "
+                                          f"(>= {sys.float_info.min:.17g})")
     return x
 
 

@@ -356,3 +356,20 @@ if __name__ == "__main__":
     chosen = mutations() if everything else seeded_subset()
     result = experiment(chosen, float(os.environ.get("BRAKESQUEAL_CASE_TIMEOUT", "60")), log=sys.stdout)
     print(json.dumps({k: v for k, v in result.items()}, indent=1))
+
+
+@pytest.mark.validation
+def test_positive_check_agrees_with_the_fmu_min():
+    """Documented interface (README "min / max"): a parameter checked "> 0" gets min = the
+    smallest normal double (2.2250738585072014e-308, sys.float_info.min) in the FMUs'
+    modelDescription.xml (cosim.metadata); the check refuses exactly what lies below that min:
+    the subnormal 5e-324 and 1e-310 are refused naming the key, the min itself is accepted."""
+    from brakesqueal.cosim.metadata import _above  # the min the FMUs declare for "> 0"
+    from brakesqueal.errors import check_positive
+    lowest = _above(0.0)
+    assert lowest == sys.float_info.min
+    assert check_positive("disc.thickness", lowest, "m") == lowest
+    for tiny in (5e-324, 1e-310):
+        with pytest.raises(ParameterError, match=r"^disc.thickness = .* is invalid: must be > 0 m and a "
+                                                 r"normal double \(>= 2.2250738585072014e-308\)$"):
+            check_positive("disc.thickness", tiny, "m")

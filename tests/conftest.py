@@ -1,10 +1,13 @@
-"""Shared fixtures (the default Fig. 5.5 system, built once per session) and the tier rule:
+"""Shared fixtures (the default Fig. 5.5 system and one private set of FMUs, both made once per
+session) and the tier rule:
 every test carries exactly one of the markers in TIERS (registered in pyproject.toml;
 what each means: README, section Tests). Collection fails otherwise."""
+import shutil
 from pathlib import Path
 
 import pytest
 
+from brakesqueal.cosim.build import build_fmus, default_fmu_dir, fmu_paths
 from brakesqueal.studies.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,3 +34,22 @@ def fig55_scenario():
 @pytest.fixture(scope="session")
 def fig55_system(fig55_scenario):
     return fig55_scenario.build_system()
+
+
+@pytest.fixture(scope="session")
+def private_fmus(tmp_path_factory):
+    """model identifier -> path of every FMU (build.ALL_SLAVES) in one private folder of the
+    session, never the repository's fmus/ (another process may be rebuilding or loading it).
+    Copied from fmus/ when its build stamp matches the current sources (the build is
+    reproducible: the same bytes as a build here), else built here; the stamp is copied
+    first because a build writes it last. Shared by every module: read only (to edit an FMU,
+    copy it)."""
+    out = tmp_path_factory.mktemp("fmus")
+    src = default_fmu_dir()
+    stamp = src / ".build-stamp.json"
+    if stamp.is_file():
+        shutil.copy2(stamp, out / stamp.name)
+        for path in fmu_paths(src).values():
+            if path.is_file():
+                shutil.copy2(path, out / path.name)
+    return build_fmus(out)  # builds only when the copy is missing an FMU or is stale

@@ -18,7 +18,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from brakesqueal.assembly.brake import crossing_frequency
-from brakesqueal.cosim.build import VEHICLE_SLAVES, build_fmus
+from brakesqueal.cosim.build import VEHICLE_SLAVES
 from brakesqueal.cosim.fmu import FmuInstance
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -29,8 +29,9 @@ STOP = ROOT / "scenarios" / "braking_stop.toml"
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    return build_fmus(tmp_path_factory.mktemp("fmus_brake"))
+def built(private_fmus):
+    """The FMUs in the session's private folder (conftest)."""
+    return private_fmus
 
 
 def _instance(path, name, parameters=None):

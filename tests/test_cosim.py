@@ -20,7 +20,7 @@ from brakesqueal.assembly.linear import linear_model
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 from brakesqueal.components.blocks import (DiscUnit, FrictionInterfaceUnit, LinearModalUnit, PinUnit,
                                           foh_discretisation)
-from brakesqueal.cosim.build import build_fmus, slaves_dir
+from brakesqueal.cosim.build import slaves_dir
 from brakesqueal.cosim.linearize import linear_model_from_fmus, static_state
 from brakesqueal.cosim.master import CosimOptions, cosimulate
 from brakesqueal.cosim.system import pin_on_disc_system
@@ -38,8 +38,9 @@ def units(fig55_system):
 
 
 @pytest.fixture(scope="module")
-def fmu_paths(tmp_path_factory):
-    return build_fmus(tmp_path_factory.mktemp("fmus"))
+def fmu_paths(private_fmus):
+    """The FMUs in the session's private folder (conftest)."""
+    return private_fmus
 
 
 def test_units_reproduce_the_monolithic_right_hand_side(units):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from brakesqueal.cosim.build import FMU_SLAVES, build_fmus
+from brakesqueal.cosim.build import FMU_SLAVES
 from brakesqueal.cosim.ssp import NAMESPACES, read_ssp, ssp_units, write_ssp
 from brakesqueal.cosim.system import FmuSystem, Instance, pin_on_disc_system
 from brakesqueal.errors import ParameterError
@@ -23,12 +23,10 @@ SCHEMA_DIR = Path(__import__("fmpy.ssp", fromlist=["ssd"]).__file__).parent / "s
 
 
 @pytest.fixture(scope="session")
-def fmu_dir(tmp_path_factory):
-    """The five FMUs, built once per session into a private folder (not the repo's fmus/,
-    which another process may be rebuilding)."""
-    out = tmp_path_factory.mktemp("fmus")
-    build_fmus(out)
-    return out
+def fmu_dir(private_fmus):
+    """The folder of the session's private FMUs (not the repo's fmus/, which another
+    process may be rebuilding; conftest)."""
+    return private_fmus["BrakeDisc"].parent
 
 
 @pytest.fixture(scope="session")

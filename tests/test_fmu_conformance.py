@@ -28,7 +28,7 @@ import pytest
 import fmpy
 from fmpy.validation import validate_fmu
 
-from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
+from brakesqueal.cosim.build import ALL_SLAVES
 from brakesqueal.cosim.system import pin_on_disc_system
 from brakesqueal.errors import LENGTH_RANGE
 
@@ -36,9 +36,9 @@ STEP_NS = 1000  # 1 us communication step, in libcosim's integer nanoseconds
 
 
 @pytest.fixture(scope="session")
-def built(tmp_path_factory):
-    """The five FMUs, built once per session into a private folder (~1 s)."""
-    return build_fmus(tmp_path_factory.mktemp("fmus_conformance"))
+def built(private_fmus):
+    """The FMUs in the session's private folder (conftest)."""
+    return private_fmus
 
 
 # validation -----------------------------------------------------------------------

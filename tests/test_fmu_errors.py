@@ -21,7 +21,6 @@ from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Error  # noqa: E402
 
-from brakesqueal.cosim.build import build_fmus  # noqa: E402
 from brakesqueal.cosim.fmu_log import host_callbacks  # noqa: E402
 from brakesqueal.cosim.wrapper import (INNER_SUFFIX, compile_wrapper, fmi2_include_dir,  # noqa: E402
                                        install_wrapper, wrapper_source)
@@ -56,9 +55,9 @@ STEP = 1e-5
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    """The five FMUs, built into a private folder (never the repository's fmus/)."""
-    return build_fmus(tmp_path_factory.mktemp("fmus_errors"))
+def fmus(private_fmus):
+    """The FMUs in the session's private folder (never the repository's fmus/; conftest)."""
+    return private_fmus
 
 
 @pytest.fixture(scope="module")

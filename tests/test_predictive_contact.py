@@ -116,13 +116,9 @@ def test_discrete_map_of_the_predictive_scheme(fig55_system):
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(tmp_path_factory):
-    """The FMUs, built once into a private folder."""
-    from brakesqueal.cosim.build import build_fmus
-
-    out = tmp_path_factory.mktemp("fmus")
-    build_fmus(out)
-    return out
+def fmu_dir(private_fmus):
+    """The folder of the session's private FMUs (conftest)."""
+    return private_fmus["BrakeDisc"].parent
 
 
 @pytest.mark.slow

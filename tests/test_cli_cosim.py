@@ -10,7 +10,6 @@ import pytest
 
 from brakesqueal.analysis.cea import cea
 from brakesqueal.cli import main
-from brakesqueal.cosim.build import build_fmus
 from brakesqueal.cosim.ssp import read_ssp
 from brakesqueal.cosim.system import pin_on_disc_system
 
@@ -20,19 +19,20 @@ SCENARIO = "scenarios/fig5_5_tuned.toml"
 
 
 @pytest.fixture(scope="module")
-def fmu_dir(tmp_path_factory):
-    d = tmp_path_factory.mktemp("fmus")
-    build_fmus(d)
-    return d
+def fmu_dir(private_fmus):
+    """The folder of the session's private FMUs (conftest)."""
+    return private_fmus["BrakeDisc"].parent
 
 
 def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys, fig55_system):
-    """The result folder of `brakesqueal run` (files, columns, 2501 samples), the coupling
+    """The result folder of `brakesqueal run` (files, columns, 2001 samples), the coupling
     residual below the Newton tolerances, the static normal force N / cos(alpha) at t = 0
     (statics), and the linear model from the FMUs: the monolithic model's unstable mode
-    (second implementation: cea of the scenario's PinOnDisc with rotation) to 1e-6."""
+    (second implementation: cea of the scenario's PinOnDisc with rotation) to 1e-6. The
+    window is 0.02 s, the shortest the analysis takes (runner._MIN_SAMPLES = 2000); none of
+    these checks depends on its length (0.025 s before: the same sources and tolerances)."""
     out = tmp_path / "cosim"
-    rc = main(["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.025", "--no-compare", "--quiet",
+    rc = main(["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.02", "--no-compare", "--quiet",
                "--fmus", str(fmu_dir)])
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
@@ -45,12 +45,12 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys, fig55_syste
     header = (out / "timeseries.csv").read_text().splitlines()[0]
     assert header.startswith("time [s],disc_normal_displacement [m]")
     data = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
-    assert data.shape[0] == 2501  # 0.025 s at the scenario's 100 kS/s
+    assert data.shape[0] == 2001  # 0.02 s at the scenario's 100 kS/s
     # the load N = 98 N at 8 deg: the static normal force is N / cos(8 deg) = 98.96 N at t = 0
     assert abs(data[0, 8] - 98.0 / np.cos(np.radians(8.0))) < 1e-6
     assert (out / "fig5_5.png").is_file() and (out / "spectrogram.png").is_file()
     res = np.loadtxt(out / "coupling.csv", delimiter=",", skiprows=1)
-    assert res.shape == (2500, 3) and np.all(res[:, 1] <= 1e-6) and np.all(res[:, 2] >= 2)
+    assert res.shape == (2000, 3) and np.all(res[:, 1] <= 1e-6) and np.all(res[:, 2] >= 2)
     assert "co-simulated through 5 FMUs" in capsys.readouterr().out
 
 

@@ -149,28 +149,40 @@ def _radial(n, k, a, b, coeffs, r, derivative):
     return np.tensordot(np.asarray(coeffs), _basis(n, k, a, b, np.atleast_1d(r), derivative), 1).reshape(np.shape(r))
 
 
-def _bc_matrix(plate: AnnularPlate, n: int, lam: float) -> np.ndarray:
+def _bc_matrices(plate: AnnularPlate, n: int, lams: np.ndarray) -> np.ndarray:
+    """Boundary-condition matrices (clamped at the bore, free at the rim), shape (G, 4, 4),
+    at the G values ``lams`` of lambda = k a at once (the frequency scan evaluates them
+    together; elementwise the same operations as one at a time)."""
     a, b, nu = plate.outer_radius, plate.inner_radius, plate.poisson_ratio
-    k = lam / a
-    rb = np.array([b])
-    ra = np.array([a])
-    w_b = _basis(n, k, a, b, rb, 0)[:, 0]
-    d_b = _basis(n, k, a, b, rb, 1)[:, 0]
-    w_a = _basis(n, k, a, b, ra, 0)[:, 0]
-    d_a = _basis(n, k, a, b, ra, 1)[:, 0]
-    dd_a = _basis(n, k, a, b, ra, 2)[:, 0]
+    k = np.asarray(lams, float) / a
+    rb = np.full(k.shape, b)
+    ra = np.full(k.shape, a)
+    w_b = _basis(n, k, a, b, rb, 0)
+    d_b = _basis(n, k, a, b, rb, 1)
+    w_a = _basis(n, k, a, b, ra, 0)
+    d_a = _basis(n, k, a, b, ra, 1)
+    dd_a = _basis(n, k, a, b, ra, 2)
     # del^2 of each basis function: -k^2 for J, Y and +k^2 for I, K; so
     # (del^2 W)' = k^2 * (-J', -Y', +I', +K') (with the same scaling).
-    sign = np.array([-1.0, -1.0, 1.0, 1.0])
+    sign = np.array([-1.0, -1.0, 1.0, 1.0])[:, None]
     lap_d_a = k**2 * sign * d_a
     moment = dd_a + nu * (d_a / a - n**2 * w_a / a**2)
     shear = lap_d_a - (1.0 - nu) * n**2 * (d_a - w_a / a) / a**2
     # scale rows to comparable magnitude (k^-1 per derivative)
-    return np.array([w_b, d_b / k, moment / k**2, shear / k**3])
+    return np.moveaxis(np.array([w_b, d_b / k, moment / k**2, shear / k**3]), -1, 0)
+
+
+def _bc_matrix(plate: AnnularPlate, n: int, lam: float) -> np.ndarray:
+    return np.ascontiguousarray(_bc_matrices(plate, n, np.array([lam]))[0])
 
 
 def _det(plate: AnnularPlate, n: int, lam: float) -> float:
     return float(np.linalg.det(_bc_matrix(plate, n, lam)))
+
+
+def _dets(plate: AnnularPlate, n: int, lams: np.ndarray) -> np.ndarray:
+    """The frequency determinant at each of ``lams`` (the scan of :func:`plate_modes`)."""
+    return np.linalg.det(_bc_matrices(plate, n, lams))
 
 
 def _coefficients(plate: AnnularPlate, n: int, lam: float) -> np.ndarray:
@@ -219,7 +231,7 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
                                  f"the frequency equation has spurious roots at n = {n} for this bore; "
                                  f"a wider bore is needed")
         grid = np.arange(0.05, lam_max + dlam, dlam)
-        vals = np.array([_det(plate, n, x) for x in grid])
+        vals = _dets(plate, n, grid)
         roots = []
         for i in np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]:
             root = optimize.brentq(lambda x: _det(plate, n, x), grid[i], grid[i + 1], xtol=1e-13)
@@ -277,7 +289,7 @@ def _lowest_frequency(plate: AnnularPlate, dlam: float = 0.02) -> float:
         grid = np.arange(0.05, top, dlam)
         roots = []
         for n in range(4):
-            vals = np.array([_det(plate, n, x) for x in grid])
+            vals = _dets(plate, n, grid)
             hit = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
             if hit.size:
                 roots.append(optimize.brentq(lambda x: _det(plate, n, x), grid[hit[0]], grid[hit[0] + 1]))

@@ -216,3 +216,29 @@ def test_low_rank_contact_solve_equals_the_full_solve(fig55_system):
     assert np.max(np.abs(v - vf)) < 1e-5 * np.max(np.abs(vf))
     assert low.solver_stats["steps"] == full.solver_stats["steps"]
     assert low.solver_stats["newton_iterations"] < 0.8 * full.solver_stats["newton_iterations"]
+
+
+def test_modal_step_equals_the_physical_step(fig55_system):
+    """StepperOptions.modal: the exact linear step in the real eigenbasis of A (x = T xi,
+    block-diagonal Phi) is the same step. From rest (5 ms) and then, stepper by stepper,
+    at constant speed (modal steps) and over a speed ramp (physical steps, the rotation
+    residual needs x) with a state round trip in between: within 1e-9 of the peak of the
+    physical run's (measured 1.3e-11 from rest, 1.2e-10 over the mixed run: rounding times
+    cond(T) = 1.3e5)."""
+    s = fig55_system
+    modal, plain = _fast(s, 0.005), _fast(s, 0.005, modal=False)
+    v, vp = _disc_velocity(s, modal.qd), _disc_velocity(s, plain.qd)
+    assert np.max(np.abs(v - vp)) < 1e-9 * np.max(np.abs(vp))
+    om, x0 = s.drive.speed(0.0), s.sliding_initial_state(1e-2)
+    runs = []
+    for opts in (StepperOptions(), StepperOptions(modal=False)):
+        st = PinOnDiscStepper(s, opts)
+        assert st.model.modal == int(opts.modal)
+        st.set_state(x0)
+        st.advance(1e-3, om, s.static_load)
+        blob = st.get_state()
+        st.advance(1e-3, 1.1 * om, s.static_load)
+        st.restore(blob)
+        st.advance(1e-3, 1.1 * om, s.static_load)
+        runs.append(st.x)
+    assert np.max(np.abs(runs[0] - runs[1])) < 1e-9 * np.max(np.abs(runs[1]))

@@ -68,6 +68,13 @@ typedef struct {
     const double *Ur, *Lr;
     const double *Gsr, *Ger; /* per level (N2 x nr, column-major): Gs Bu_f Ur, Ge Bu_f Ur, the
                                 friction inputs' response through their nr combinations */
+    /* modal form (modal = 1; only without mistuning masses, at the speed of the propagators):
+       the state xi = T^-1 x in the real eigenbasis of A, where Phi is block diagonal (2 x 2 per
+       pair of eigenvalues: Lam, 4 numbers a block, per level); Gsum, Geum, Gsrm, Germ, glm: the
+       input matrices above in that basis; Cm = Cy T (column-major; rows in the order of
+       outputs_m); T, Ti (column-major) convert */
+    int modal;
+    const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -97,6 +104,9 @@ typedef struct {
     /* work space of the mass columns (kept here so that instances share no memory) */
     double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];
     newton_mat jac;       /* the last factorised Newton matrix */
+    double xi[2 * MAXN];  /* the state in the modal basis (bs_model.modal) */
+    int xi_ok, x_stale;   /* xi holds the state / x is behind xi (x is current after every
+                             bs_advance; whoever changes x or the basis sets xi_ok = 0) */
 } bs_state;
 
 /* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
@@ -577,11 +587,46 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     return 1;
 }
 
+/* y = Cy x from the modal state: y = Cm xi. Cm holds the rows [delta, delta', s'] (and s after
+ * them with tangential springs, nb > 2; without, the displacements s are not used: zero) */
+static void outputs_m(const bs_model *m, const double *xi, double *y)
+{
+    int nc = m->nc, rows = (m->nb > 2 ? 4 : 3) * nc, N2 = 2 * m->n;
+    double t[4 * MAXNC];
+    gemv_t(m->Cm, xi, t, rows, N2, 0);
+    memcpy(y, t, 2 * nc * sizeof(double));
+    memcpy(y + 3 * nc, t + 2 * nc, nc * sizeof(double));
+    if (m->nb > 2) memcpy(y + 2 * nc, t + 3 * nc, nc * sizeof(double));
+    else memset(y + 2 * nc, 0, nc * sizeof(double));
+}
+
+/* xf = Phi xi for the block-diagonal Phi of the modal basis */
+static void block_phi(const double *Lam, const double *xi, double *xf, int N2)
+{
+    for (int p = 0; p < N2; p += 2) {
+        const double *b = Lam + 2 * p;
+        xf[p] = b[0] * xi[p] + b[1] * xi[p + 1];
+        xf[p + 1] = b[2] * xi[p] + b[3] * xi[p + 1];
+    }
+}
+
+/* keep x and xi in step: the physical state current / the modal state current */
+static void sync_x(const bs_model *m, bs_state *s)
+{
+    if (s->x_stale) { gemv_t(m->T, s->xi, s->x, 2 * m->n, 2 * m->n, 0); s->x_stale = 0; }
+}
+
+static void sync_xi(const bs_model *m, bs_state *s)
+{
+    if (!s->xi_ok) { gemv_t(m->Ti, s->x, s->xi, 2 * m->n, 2 * m->n, 0); s->xi_ok = 1; }
+}
+
 /* One step of size h from s->t; om0/om1 speeds at the step ends, acc dOmega/dt, ang1 rotation
  * angle at the end, N0/N1 the load at the ends. Returns 1 accepted,
  * 0 rejected (error or Newton), -1 Newton failed at the smallest step. xnew, unew out. */
 static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double acc, double ang1,
-                    double N0, double N1, double *xnew, double *unew, double *err_out, int euler)
+                    double N0, double N1, double *xnew, double *unew, double *err_out, int euler,
+                    int modal)
 {
     int n = m->n, N2 = 2 * n, nc = m->nc, mc = m->nb * nc, k = m->nmass, mt = mc + k, ny = 4 * nc;
     double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
@@ -596,6 +641,10 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         Ye = m->Yz + (size_t)lev * ny * mc;
         YeT = m->YzT + (size_t)lev * ny * mc;
     }
+    if (modal) { /* the same step in the modal basis (xi in and out) */
+        Gsu = m->Gsum + (size_t)lev * N2 * mc;
+        Geu = m->Geum + (size_t)lev * N2 * mc;
+    }
     double xf[2 * MAXN], fs[MAXN], fe[MAXN], yf[4 * MAXNC];
     double z[MAXM];
     double (*E)[2 * MAXN] = s->E, (*Ym)[4 * MAXNC] = s->Ym, (*a)[2 * MAXN] = s->a;
@@ -606,8 +655,10 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     /* x_free: the end state with the unknown end inputs zero. Explicit modal forces: the load
        (N linear over the step), the rotation residual (held), the mass forces at the start */
     int extra = k > 0 || m->omega_ref != om1 || acc != 0.0;
-    gemv_t(Phi, s->x, xf, N2, N2, 0);
-    const double *Gsr = m->Gsr + (size_t)lev * N2 * m->nr, *Ger = m->Ger + (size_t)lev * N2 * m->nr;
+    if (modal) block_phi(m->Lam + (size_t)lev * N2 * 2, s->xi, xf, N2);
+    else gemv_t(Phi, s->x, xf, N2, N2, 0);
+    const double *Gsr = (modal ? m->Gsrm : m->Gsr) + (size_t)lev * N2 * m->nr;
+    const double *Ger = (modal ? m->Germ : m->Ger) + (size_t)lev * N2 * m->nr;
     if (!euler && m->nr > 0) { /* friction inputs through Ur^T u (Bu_f = Bu_f Ur Ur^T) */
         double w0[MAXR];
         for (int a = 0; a < m->nr; a++) {
@@ -618,7 +669,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         gemv_t(Gsr, w0, xf, N2, m->nr, 1);
         gemv_t(Gsu + (size_t)nc * N2, s->u + nc, xf, N2, mc - nc, 1);
     } else if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
-    const double *gl = m->gl + (size_t)lev * N2 * 2;
+    const double *gl = (modal ? m->glm : m->gl) + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (extra) {
         double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;
@@ -631,7 +682,8 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         gemv_t(Gef, fe, xf, N2, m->nd, 1);
         for (int i = 0; i < m->nd; i++) fe[i] += N1 * m->phi_load[i];
     }
-    outputs(m, xf, yf);
+    if (modal) outputs_m(m, xf, yf);
+    else outputs(m, xf, yf);
 
     /* mass columns at the end of the step */
     for (int j = 0; j < k; j++) {
@@ -694,7 +746,8 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         /* a node switching within the smallest step (a landing: the damper force jumps from 0 to
            c_n delta'): hold the contact status of the start of the step over it */
         double y0[4 * MAXNC];
-        outputs(m, s->x, y0);
+        if (modal) outputs_m(m, s->xi, y0);
+        else outputs(m, s->x, y0);
         for (int h2 = 0; h2 < nc; h2++) {
             double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
             double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
@@ -775,15 +828,20 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
         double ang1 = ang0 + om0 * tau1 + 0.5 * acc * tau1 * tau1;
         double NA = N0 + (N1 - N0) * (span > 0 ? tau0 / span : 0.0);
         double NB = N0 + (N1 - N0) * (span > 0 ? tau1 / span : 0.0);
+        int modal = m->modal && m->omega_ref == omA && acc == 0.0;
+        if (modal) sync_xi(m, s);
+        else sync_x(m, s);
         if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, s->x, omA, acc, s->fs_rot);
         else memset(s->fs_rot, 0, m->nd * sizeof(double));
         (void)omB;
         double err = 0.0;
-        int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 0);
+        int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 0, modal);
         if (res < 0) { /* the trapezoidal equations have no solution even at the smallest step:
                           one step with the inputs held at their end value (sustained stick) */
             s->euler_steps++;
-            res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1);
+            sync_x(m, s);
+            modal = 0;
+            res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1, 0);
             if (res <= 0) return 1;
         }
         if (res == 0 || res == 2) {
@@ -796,10 +854,11 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
             s->calm = 0;
             continue;
         }
-        for (int i = 0; i < N2; i++) if (!isfinite(xnew[i])) return 2;
+        for (int i = 0; i < N2; i++) if (!isfinite(xnew[i])) { sync_x(m, s); return 2; }
         memcpy(s->u_prev, s->u, mt * sizeof(double));
         memcpy(s->u, unew, mt * sizeof(double));
-        memcpy(s->x, xnew, N2 * sizeof(double));
+        if (modal) { memcpy(s->xi, xnew, N2 * sizeof(double)); s->x_stale = 1; }
+        else { memcpy(s->x, xnew, N2 * sizeof(double)); s->xi_ok = 0; }
         s->h_prev = w * m->h_min;
         s->has_prev = 1;
         s->steps++;
@@ -814,6 +873,7 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
             s->calm = 0;
         }
     }
+    sync_x(m, s);
     return 0;
 }
 

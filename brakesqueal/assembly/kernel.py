@@ -54,7 +54,8 @@ class Model(ctypes.Structure):
         [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
-         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D)]
+         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D), ("modal", ctypes.c_int)] + \
+        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")]
 
 
 class NewtonMat(ctypes.Structure):
@@ -76,7 +77,8 @@ class State(ctypes.Structure):
                 ("newton_iters", ctypes.c_int64), ("newton_fail", ctypes.c_int64), ("euler_steps", ctypes.c_int64),
                 ("has_prev", ctypes.c_int),
                 ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
-                ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat)]
+                ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat),
+                ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int)]
 
 
 def kernel_library_path() -> Path:

@@ -27,6 +27,7 @@ from ..components.blocks import foh_discretisation
 from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError, check_positive
 from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, MAXR, Model, State, load_kernel
+from .modal_form import modal_arrays
 from .pin_on_disc import PinOnDisc
 
 __all__ = ["StepperOptions", "PinOnDiscStepper", "ContactOutputs", "KernelStop"]
@@ -58,6 +59,7 @@ class StepperOptions:
     max_newton: int = 30
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
     low_rank: bool = True  # in full contact, Newton on the rank-2 combinations of the friction forces
+    modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi; no mistuning masses)
 
     def __post_init__(self):
         check_positive("simulation.max_step", self.max_step, "s")
@@ -216,6 +218,14 @@ class PinOnDiscStepper:
         self.model.A2 = self._keep("A2", A[n:, :])
         self.model.omega_ref = float(speed)
         self._omega_ref = float(speed)
+        modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2) \
+            if o.modal and not s.disc.masses else None
+        self.model.modal = int(modal is not None)
+        for k, a in (modal or {}).items():
+            setattr(self.model, k, self._keep(k, a))
+        if getattr(self, "state", None) is not None:
+            self.state.xi_ok = 0  # the modal state of the old basis
+
 
     @staticmethod
     def step_for(interval: float, max_step: float) -> float:

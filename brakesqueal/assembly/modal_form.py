@@ -1,0 +1,68 @@
+"""Modal (block-diagonal) form of the fast solver's exact linear step.
+
+In the real eigenbasis of A (x = T xi; a complex pair lambda = a +- ib with eigenvector
+vr +- i vi gives the columns vr, vi and the block [[a, b], [-b, a]]) the propagator
+Phi = exp(A h) is block diagonal, 2 x 2 a pair, so the kernel's product Phi x (N2^2 products
+a step) becomes 2 N2; the contact outputs y = Cy x become Cm xi with Cm = Cy T. The input
+matrices of eq. x1 = Phi x0 + Gs g0 + Ge g1 are transformed with T^-1. Used by
+:class:`.stepper.PinOnDiscStepper` when the disc has no mistuning masses (their point forces
+need the physical state every step) and at the speed of the propagators.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["real_eigenbasis", "modal_arrays"]
+
+#: largest off-block entry of T^-1 Phi T, relative to its largest entry, accepted as block diagonal
+BLOCK_TOLERANCE = 1e-9
+
+
+def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """T (columns vr, vi of each complex pair, then the real eigenvectors, unit norm) and T^-1,
+    or None when A has no such basis (an odd number of real eigenvalues)."""
+    lam, V = np.linalg.eig(A)
+    scale = np.maximum(np.abs(lam), 1e-300)
+    pos = np.nonzero(lam.imag > 1e-9 * scale)[0]
+    real = np.nonzero(np.abs(lam.imag) <= 1e-9 * scale)[0]
+    if 2 * pos.size + real.size != A.shape[0] or real.size % 2:
+        return None
+    cols = []
+    for i in pos:
+        v = V[:, i] / np.linalg.norm(V[:, i])
+        cols += [v.real, v.imag]
+    cols += [V[:, i].real / np.linalg.norm(V[:, i].real) for i in real]
+    T = np.column_stack(cols)
+    return T, np.linalg.inv(T)
+
+
+def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load: np.ndarray,
+                 Cy: np.ndarray, tangential: bool) -> dict | None:
+    """The kernel's modal arrays (stacked over the step levels, column-major where it multiplies
+    in axpy form), or None when T^-1 Phi T is not block diagonal to BLOCK_TOLERANCE.
+    ``tangential``: the contact has tangential springs (the kernel needs the displacements s)."""
+    basis = real_eigenbasis(A)
+    if basis is None:
+        return None
+    T, Ti = basis
+    N2, nc = A.shape[0], Ur.shape[0]
+    mask = np.kron(np.eye(N2 // 2), np.ones((2, 2))) > 0
+    out = {k: [] for k in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm")}
+    for Phi, Gs, Ge in levels:
+        Pm = Ti @ Phi @ T
+        if np.max(np.abs(Pm[~mask])) > BLOCK_TOLERANCE * np.max(np.abs(Pm)):
+            return None
+        out["Lam"].append(np.concatenate([Pm[p:p + 2, p:p + 2].ravel() for p in range(0, N2, 2)]))
+        Gsm, Gem = Ti @ Gs, Ti @ Ge
+        out["Gsum"].append((Gsm @ Bu).T)
+        out["Geum"].append((Gem @ Bu).T)
+        out["Gsrm"].append((Gsm @ Bu[:, :nc] @ Ur).T if Ur.size else np.zeros(1))
+        out["Germ"].append((Gem @ Bu[:, :nc] @ Ur).T if Ur.size else np.zeros(1))
+        out["glm"].append(np.stack([Gsm @ phi_load, Gem @ phi_load]))
+    arrays = {k: np.stack(v) for k, v in out.items()}
+    nc4 = Cy.shape[0] // 4  # rows [delta, delta', s, s'] of Cy: the kernel's order [delta, delta', s', s]
+    rows = np.r_[0:2 * nc4, 3 * nc4:4 * nc4, 2 * nc4:3 * nc4]
+    if not tangential:
+        rows = rows[:3 * nc4]
+    arrays.update(Cm=(Cy[rows] @ T).T, T=T.T, Ti=Ti.T)
+    return arrays

@@ -92,9 +92,13 @@ def harmonic_matrices(section: Section, material: Material, n: int):
     c = 2 * np.pi if n == 0 else np.pi
     wr = c * wdet * r
     D = material.elasticity()
-    Ke = np.einsum("eg,egia,ij,egjb->eab", wr, B, D, B)
+    # Ke = sum_g wr B^T D B, Me = rho sum_g wr Nm Nm^T as batched products (the four-operand
+    # einsum without a contraction order cost ~20x more)
+    WB = (B * wr[..., None, None]).reshape(E, G * 6, 24)
+    DB = np.matmul(D, B).reshape(E, G * 6, 24)
+    Ke = np.matmul(WB.transpose(0, 2, 1), DB)
     Nm = np.einsum("gk,ab->gkab", N, np.eye(3)).reshape(G, 24, 3)
-    Me = material.density * np.einsum("eg,gai,gbi->eab", wr, Nm, Nm)
+    Me = material.density * (wr @ np.matmul(Nm, Nm.transpose(0, 2, 1)).reshape(G, 576)).reshape(E, 24, 24)
     dofs = (3 * section.elements[:, :, None] + np.arange(3)[None, None, :]).reshape(E, 24)
     nd = 3 * section.n_nodes
     K = np.zeros((nd, nd))

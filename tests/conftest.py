@@ -1,5 +1,5 @@
-"""Shared fixtures (the default Fig. 5.5 system and one private set of FMUs, both made once per
-session) and the tier rule:
+"""Shared fixtures (the default Fig. 5.5 system, its Table 7.1 identification and one private
+set of FMUs, each made once per session) and the tier rule:
 every test carries exactly one of the markers in TIERS (registered in pyproject.toml;
 what each means: README, section Tests). Collection fails otherwise."""
 import shutil
@@ -34,6 +34,15 @@ def fig55_scenario():
 @pytest.fixture(scope="session")
 def fig55_system(fig55_scenario):
     return fig55_scenario.build_system()
+
+
+@pytest.fixture(scope="session")
+def fig55_identification(fig55_system):
+    """identify_table(default system, Table 7.1) (thesis Sec. 7.3), computed once (~10 s):
+    test_identify checks its numbers, test_cli's identify command is served this same result
+    for the same system and table."""
+    from brakesqueal.analysis.identify import TABLE_7_1, identify_table
+    return identify_table(fig55_system, TABLE_7_1)
 
 
 @pytest.fixture(scope="session")

@@ -151,11 +151,28 @@ def test_run_command_short_lsoda(tmp_path, capsys):
 
 
 @pytest.mark.validation
-def test_identify_command(tmp_path, capsys):
+def test_identify_command(tmp_path, capsys, monkeypatch, fig55_system, fig55_identification):
     """`brakesqueal identify` writes the Table 7.1 identification (one row per load, 10 loads,
-    thesis Sec. 7.3) with its plots; the numbers themselves are checked in test_identify.py."""
+    thesis Sec. 7.3) with its plots; the numbers themselves are checked in test_identify.py.
+    identify_table(system, TABLE_7_1) is deterministic: called with a system equal to the
+    session's default one (same linear model, load and drive), it is served the session's
+    result of that same call (conftest fig55_identification) instead of a second ~10 s run."""
+    from brakesqueal.analysis import identify as idf
+    from brakesqueal.assembly.linear import linear_model
+
+    real, calls = idf.identify_table, []
+
+    def identify_table(system, table=idf.TABLE_7_1, **kw):
+        same = (table is idf.TABLE_7_1 and not kw and system.static_load == fig55_system.static_load
+                and system.drive == fig55_system.drive
+                and np.array_equal(linear_model(system).A, linear_model(fig55_system).A))
+        calls.append(same)
+        return fig55_identification if same else real(system, table, **kw)
+
+    monkeypatch.setattr(idf, "identify_table", identify_table)
     out = tmp_path / "ident"
     assert main(["identify", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(out)]) == 0
+    assert calls == [True]
     report = json.loads((out / "identification.json").read_text())
     assert len(report["rows"]) == 10 and report["rows"][0]["static_load_N"] == 9.8
     assert (out / "fig7_10_49N.png").stat().st_size > 0 and (out / "fig7_11_12.png").stat().st_size > 0

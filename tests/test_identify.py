@@ -45,8 +45,9 @@ def affine(fig55_system):
 
 
 @pytest.fixture(scope="module")
-def table_rows(problem):
-    return idf.identify_table(problem)
+def table_rows(fig55_identification):
+    """idf.identify_table(default system) on Table 7.1, once per session (conftest)."""
+    return fig55_identification
 
 
 def _independent(system, kn, kt, cn=0.0, ct=0.0, damped=False):

@@ -138,15 +138,16 @@ def test_uff_export_and_reuse(tmp_path):
 
 @pytest.mark.validation
 def test_run_command_short_lsoda(tmp_path, capsys):
-    """`brakesqueal run` end to end on a 30 ms run with LSODA (regression: LSODA's int32
-    counters once broke summary.json)."""
+    """`brakesqueal run` end to end on a 20 ms run with LSODA (regression: LSODA's int32
+    counters once broke summary.json). 20 ms (2001 samples) is the shortest run the analysis
+    writes (runner._MIN_SAMPLES = 2000; 30 ms before, the same checks)."""
     text = DEFAULT.replace('[simulation]\nstop_time = 0.3',
-                           '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.03')
+                           '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.02')
     path = _write(tmp_path, text)
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["solver"]["method"] == "LSODA" and summary["solver"]["nfev"] > 0
-    assert summary["simulated_time_s"] == pytest.approx(0.03)
+    assert summary["simulated_time_s"] == pytest.approx(0.02)
     assert "squeal_frequency_hz" in capsys.readouterr().out
 
 

@@ -373,3 +373,22 @@ def test_positive_check_agrees_with_the_fmu_min():
         with pytest.raises(ParameterError, match=r"^disc.thickness = .* is invalid: must be > 0 m and a "
                                                  r"normal double \(>= 2.2250738585072014e-308\)$"):
             check_positive("disc.thickness", tiny, "m")
+
+
+@pytest.mark.validation
+def test_run_too_short_to_analyse_is_refused_before_any_work(tmp_path):
+    """Documented interface: a run whose stop time gives fewer samples than its analysis needs
+    (runner._MIN_SAMPLES = 2000) is refused before the system is built (CPU < 1 s), naming
+    simulation.stop_time and the shortest valid value (1999 / 1e5 Hz = 0.01999 s); nothing is
+    written. Before, the run was made and then refused as "contact lost"."""
+    from brakesqueal.studies.runner import run_scenario
+    text = with_key(with_key(DEFAULT.read_text(), "simulation", "stop_time", "0.01"),
+                    "simulation", "sample_rate", "100000.0")
+    sc = parsed(text)
+    t0 = time.process_time()
+    with pytest.raises(ParameterError) as info:
+        run_scenario(sc, tmp_path / "out", progress=False)
+    assert time.process_time() - t0 < 1.0
+    assert str(info.value) == ("simulation.stop_time = 0.01 is invalid: gives 1001 samples at sample_rate = "
+                               "100000 Hz; the run's analysis needs 2000: must be >= 0.01999 s")
+    assert not (tmp_path / "out").exists()

@@ -24,7 +24,7 @@ from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from .._io import atomic_folder, json_default
-from ..errors import NumericalError, RunStopped
+from ..errors import NumericalError, ParameterError, RunStopped
 from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
                               run_title)
 from .run_status import modal_inputs, stopped_message, write_stopped, write_timeseries
@@ -146,6 +146,12 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
     folder ``<out_dir>.checkpoint`` beside ``out_dir`` (the results folder is written whole at
     the end) and ``resume`` continues an interrupted run from it."""
     t_start = time.perf_counter()
+    sim = scenario.simulation
+    if int(round(sim.stop_time * sim.sample_rate)) + 1 < _MIN_SAMPLES:  # refused before any work
+        raise ParameterError("simulation.stop_time", sim.stop_time,
+                             f"gives {int(round(sim.stop_time * sim.sample_rate)) + 1} samples at sample_rate = "
+                             f"{sim.sample_rate:g} Hz; the run's analysis needs {_MIN_SAMPLES}: must be >= "
+                             f"{(_MIN_SAMPLES - 1) / sim.sample_rate:.6g} s")
     system = scenario.build_system()
     options = scenario.simulation_options(progress)
     if scenario.simulation.checkpoint or resume:
@@ -236,9 +242,10 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     ldv = ldv or {}
     ch = result.channels
     if ch["time"].size < _MIN_SAMPLES:
+        why = ("interrupted" if result.interrupted else
+               "contact lost" if result.contact_lost and not result.separation_modelled else "its stop time")
         raise NumericalError(f"the run stopped at t = {ch['time'][-1]:.4g} s with {ch['time'].size} samples "
-                             f"({'interrupted' if result.interrupted else 'contact lost'}); "
-                             f"too short to analyse, nothing written")
+                             f"({why}); too short to analyse (needs {_MIN_SAMPLES}), nothing written")
     metrics = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
     mu_op = float(system.contact.friction.mu(np.array(1.0)))
     linear = linear_model_summary(system, mu_op)

@@ -208,7 +208,9 @@ def test_low_rank_contact_solve_equals_the_full_solve(fig55_system):
     (StepperOptions.low_rank). Over the 5 ms start from rest (stick-like events) it gives the
     full 26-unknown solve's result to the Newton tolerance: disc velocity within 1e-5 of the
     peak (measured 7.8e-7), with fewer Newton iterations (measured 1678 against 2713: a fresh
-    2 x 2 Jacobian every iteration instead of the chord iterations)."""
+    2 x 2 Jacobian every iteration instead of the chord iterations). With mistuning masses their
+    forces are unknowns of the reduced solve too (checked against scipy by
+    test_mistuned_disc_at_speed_matches_scipy)."""
     s = fig55_system
     assert np.linalg.matrix_rank(s.Vt) == 2
     low, full = _fast(s, 0.005), _fast(s, 0.005, low_rank=False)

@@ -63,7 +63,8 @@ typedef struct {
     /* low-rank contact solve (0 < nr <= MAXR; 0: off): the friction inputs reach the modes only
        through Bu_f = -Vt^T = -Q S Ur^T of rank nr (2 for the pin tip: its tangential translation
        and rocking), so while every node is in full contact the end-of-step equations reduce to
-       w = Ur^T g(yf + Lr w) in w = Ur^T z_f. Ur (nc x nr), per level Lr = Ye_f Ur (ny x nr) */
+       w = Ur^T g(yf + Lr w) in w = Ur^T z_f (with masses: and the mass rows, in [w, um]).
+       Ur (nc x nr), per level Lr = Ye_f Ur (ny x nr) */
     int nr;
     const double *Ur, *Lr;
     const double *Gsr, *Ger; /* per level (N2 x nr, column-major): Gs Bu_f Ur, Ge Bu_f Ur, the
@@ -496,83 +497,107 @@ static int newton(const step_ctx *c, double *z, int tag)
     return rn <= m->newton_tol;
 }
 
-/* residual of the reduced equations at w: y = yf + Lr w, the contact laws (g, dg) and
- * rw = w - Ur^T g_f; returns |rw|^2 */
-static double residual_lr(const step_ctx *c, const double *L, const double *w, double *y, double *g,
-                          double *dg, double *rw)
+/* residual of the reduced equations at v = [w, um] (um: the mass forces): y = yf + Lr w +
+ * sum_j Ym_j um_j, the contact laws (g, dg), rv = [w - Ur^T g_f, the mass rows of residual()
+ * with z = [g_f, 0]]; returns |rv|^2 */
+static double residual_lr(const step_ctx *c, const double *L, const double *v, double *y, double *g,
+                          double *dg, double *rv)
 {
     const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, ny = c->ny;
+    int nc = m->nc, nr = m->nr, ny = c->ny, k = c->k;
     for (int i = 0; i < ny; i++) {
-        double v = c->yf[i];
-        for (int a = 0; a < nr; a++) v += L[i * nr + a] * w[a];
-        y[i] = v;
+        double t = c->yf[i];
+        for (int a = 0; a < nr; a++) t += L[i * nr + a] * v[a];
+        for (int j = 0; j < k; j++) t += c->Ym[j][i] * v[nr + j];
+        y[i] = t;
     }
     contact(m, y, c->om1, g, dg, NULL);
     double f = 0.0;
     for (int a = 0; a < nr; a++) {
-        double v = w[a];
-        for (int h = 0; h < nc; h++) v -= m->Ur[h * nr + a] * g[h];
-        rw[a] = v;
-        f += v * v;
+        double t = v[a];
+        for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * g[h];
+        rv[a] = t;
+        f += t * t;
+    }
+    for (int j = 0; j < k; j++) {
+        double acc1 = c->axf[j] + c->pf[j];
+        for (int h = 0; h < nc; h++) acc1 += (c->aGe[j][h] + c->pBu[j][h]) * g[h];
+        for (int i2 = 0; i2 < k; i2++) acc1 += (c->aE[j][i2] + c->pp[j][i2]) * v[nr + i2];
+        double t = v[nr + j] + m->mass[j] * acc1;
+        rv[nr + j] = t;
+        f += t * t;
     }
     return f;
 }
 
-/* Newton on the reduced end-of-step equations (module notes of bs_model.nr), z in/out (full
- * inputs: the predictor in, g(y(w)) out). Fresh nr x nr Jacobian J = I - Ur^T (dg_f/dy) Lr every
- * iteration, backtracking on |rw|^2. Converged when the full residual z - g(yf + Ye z), to first
- * order (dg_f/dy) Lr rw, is below newton_tol. Returns 0 (z untouched) when it does not converge
- * or a node is not in full contact at the solution (the full equations are then solved). */
+/* Newton on the reduced end-of-step equations (module notes of bs_model.nr) in v = [w, um],
+ * z in/out (full inputs: the predictor in, [g(y(v)), 0, um] out). Fresh Jacobian every
+ * iteration, backtracking on |rv|^2. Converged when the full residual is below newton_tol: the
+ * mass rows as they are, the contact rows z - g(yf + Ye z) to first order (dg_f/dy) Lr rw.
+ * Returns 0 when it does not converge or a node is not in full contact at the solution (the
+ * full equations are then solved). */
 static int newton_lr(const step_ctx *c, const double *L, double *z)
 {
     const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, ny = c->ny;
-    double w[MAXR], wt[MAXR], rw[MAXR], rwt[MAXR], d[MAXR], J[MAXR * MAXR], e[4 * MAXNC];
+    int nc = m->nc, nr = m->nr, ny = c->ny, k = c->k, nv = nr + k, mc = c->mc;
+    enum { MV = MAXR + MAXMASS };
+    double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], e[4 * MAXNC], D[MAXNC][MV];
     double y[4 * MAXNC], g[MAXM], dgA[12 * MAXNC], dgB[12 * MAXNC], gt[MAXM], *dg = dgA, *dgt = dgB;
-    int piv[MAXR], ok = 0;
+    int piv[MV], ok = 0;
     for (int a = 0; a < nr; a++) {
-        double v = 0.0;
-        for (int h = 0; h < nc; h++) v += m->Ur[h * nr + a] * z[h];
-        w[a] = v;
+        double t = 0.0;
+        for (int h = 0; h < nc; h++) t += m->Ur[h * nr + a] * z[h];
+        v[a] = t;
     }
-    double f = residual_lr(c, L, w, y, g, dg, rw);
+    for (int j = 0; j < k; j++) v[nr + j] = z[mc + j];
+    double f = residual_lr(c, L, v, y, g, dg, rv);
     for (int it = 0; it < m->max_newton && isfinite(f); it++) {
         c->s->newton_iters++;
-        double est = 0.0; /* (dg_f/dy) Lr rw at each node */
+        double est = 0.0; /* (dg_f/dy) Lr rw at each node; the mass rows */
         for (int i = 0; i < ny; i++) {
-            double v = 0.0;
-            for (int a = 0; a < nr; a++) v += L[i * nr + a] * rw[a];
-            e[i] = v;
+            double t = 0.0;
+            for (int a = 0; a < nr; a++) t += L[i * nr + a] * rv[a];
+            e[i] = t;
         }
         for (int h = 0; h < nc; h++) {
             const double *q = dg + (size_t)h * 12;
-            double v = fabs(q[0] * e[h] + q[1] * e[nc + h] + q[3] * e[3 * nc + h]);
-            if (v > est) est = v;
+            double t = fabs(q[0] * e[h] + q[1] * e[nc + h] + q[3] * e[3 * nc + h]);
+            if (t > est) est = t;
         }
+        for (int j = 0; j < k; j++) if (fabs(rv[nr + j]) > est) est = fabs(rv[nr + j]);
         if (est <= m->newton_tol) { ok = 1; break; }
-        for (int a = 0; a < nr; a++)
-            for (int b = 0; b < nr; b++) {
-                double v = a == b ? 1.0 : 0.0;
-                for (int h = 0; h < nc; h++) {
-                    const double *q = dg + (size_t)h * 12;
-                    v -= m->Ur[h * nr + a] * (q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b]
-                                              + q[3] * L[(3 * nc + h) * nr + b]);
-                }
-                J[a * nr + b] = v;
+        for (int h = 0; h < nc; h++) { /* D[h] = d g_h / d v */
+            const double *q = dg + (size_t)h * 12;
+            for (int b = 0; b < nr; b++)
+                D[h][b] = q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b] + q[3] * L[(3 * nc + h) * nr + b];
+            for (int j = 0; j < k; j++)
+                D[h][nr + j] = q[0] * c->Ym[j][h] + q[1] * c->Ym[j][nc + h] + q[3] * c->Ym[j][3 * nc + h];
+        }
+        for (int b = 0; b < nv; b++) {
+            for (int a = 0; a < nr; a++) {
+                double t = a == b ? 1.0 : 0.0;
+                for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * D[h][b];
+                J[a * nv + b] = t;
             }
-        if (!lu_factor(J, piv, nr)) return 0;
-        memcpy(d, rw, nr * sizeof(double));
-        lu_solve(J, piv, d, nr);
+            for (int j = 0; j < k; j++) {
+                double t = 0.0;
+                for (int h = 0; h < nc; h++) t += (c->aGe[j][h] + c->pBu[j][h]) * D[h][b];
+                if (b >= nr) t += c->aE[j][b - nr] + c->pp[j][b - nr];
+                J[(nr + j) * nv + b] = (nr + j == b ? 1.0 : 0.0) + m->mass[j] * t;
+            }
+        }
+        if (!lu_factor(J, piv, nv)) return 0;
+        memcpy(d, rv, nv * sizeof(double));
+        lu_solve(J, piv, d, nv);
         double lam = 1.0, ft = INFINITY;
-        for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rw|^2) */
-            for (int a = 0; a < nr; a++) wt[a] = w[a] - lam * d[a];
-            ft = residual_lr(c, L, wt, y, gt, dgt, rwt);
+        for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rv|^2) */
+            for (int a = 0; a < nv; a++) vt[a] = v[a] - lam * d[a];
+            ft = residual_lr(c, L, vt, y, gt, dgt, rvt);
             if (ft < (1.0 - 2e-4 * lam) * f) break;
         }
         if (!(ft < f)) return 0;
-        memcpy(w, wt, nr * sizeof(double));
-        memcpy(rw, rwt, nr * sizeof(double));
+        memcpy(v, vt, nv * sizeof(double));
+        memcpy(rv, rvt, nv * sizeof(double));
         memcpy(g, gt, 2 * nc * sizeof(double));
         double *sw = dg; dg = dgt; dgt = sw;
         f = ft;
@@ -584,6 +609,7 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     }
     for (int h = 0; h < nc; h++) z[h] = g[h];
     if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
+    for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
     return 1;
 }
 
@@ -730,7 +756,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
     int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
     int ok = 0;
-    if (m->nr > 0 && k == 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
+    if (m->nr > 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
         int full = 1;
         for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
         if (full) ok = newton_lr(&c, m->Lr + (size_t)lev * ny * m->nr, z);

@@ -58,7 +58,7 @@ class StepperOptions:
     newton_tol: float = 1e-6  # on the residual of the end-of-step equations [N]
     max_newton: int = 30
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
-    low_rank: bool = True  # in full contact, Newton on the rank-2 combinations of the friction forces
+    low_rank: bool = True  # in full contact: Newton on the 2 combinations of the friction forces (+ mass forces)
     modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi; no mistuning masses)
 
     def __post_init__(self):
@@ -154,7 +154,7 @@ class PinOnDiscStepper:
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
         m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
-        self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 and not masses else np.zeros((nc, 0))
+        self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 else np.zeros((nc, 0))
         m.nr = self.Ur.shape[1]
         m.Ur = self._keep("Ur", self.Ur)
         self.model = m

@@ -20,13 +20,14 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
 
+# two pytest workers (pytest-xdist), one per core of the 2-core machines this runs on
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n 2
 
 test-slow: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m slow -n 2
 
 clean:
 	rm -rf out .pytest_cache

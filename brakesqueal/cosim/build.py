@@ -14,6 +14,7 @@ the previous FMUs as they were). The same inputs give the same bytes.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -117,16 +118,40 @@ def is_stale(out_dir: str | os.PathLike | None = None) -> bool:
 
 def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) -> dict[str, Path]:
     """Build all FMUs into ``out_dir`` (default :func:`default_fmu_dir`; only when stale
-    unless ``force``); returns their paths."""
+    unless ``force``); returns their paths. Concurrent builds into one folder are serialised
+    by a lock file; the second finds the FMUs fresh."""
+    out = resolve_fmu_dir(out_dir)
+    if not force and not is_stale(out):
+        return fmu_paths(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with _build_lock(out):  # another process (a second pytest worker, a parallel command) may be building
+        if not force and not is_stale(out):
+            return fmu_paths(out)
+        return _build(out)
+
+
+@contextlib.contextmanager
+def _build_lock(out: Path):
+    """An exclusive lock on ``out/.build.lock`` (POSIX flock; no lock where fcntl is missing)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    with open(out / ".build.lock", "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _build(out: Path) -> dict[str, Path]:
     from pythonfmu.builder import FmuBuilder
 
     from .metadata import finish_fmu
     from .wrapper import install_wrapper
 
-    out = resolve_fmu_dir(out_dir)
-    if not force and not is_stale(out):
-        return fmu_paths(out)
-    out.mkdir(parents=True, exist_ok=True)
     src = slaves_dir()
     digest = _source_hash()
     ignore = shutil.ignore_patterns(*fmu_boot.SKIPPED_DIRS, "*.pyc", "*.pyo", "*.egg-info")

@@ -1,7 +1,7 @@
-"""Command line: ``brakesqueal run FILE --out DIR``, ``brakesqueal modes FILE [--json]``,
-``brakesqueal export-modes FILE --out DIR``, ``brakesqueal linearize FILE --out model.mat|.npz``,
-``brakesqueal cea FILE [--json]``, ``brakesqueal study FILE --out DIR``, ``brakesqueal build-fmus``,
-``brakesqueal cosim FILE --out DIR [--method --step]``, ``brakesqueal export-ssp FILE --out X.ssp``.
+"""Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
+--help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
+cea, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
+update, mistuning-search, speed-study, sweep, identify, fe-modes.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation

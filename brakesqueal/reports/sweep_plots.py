@@ -9,7 +9,8 @@ import numpy as np
 __all__ = ["plot_distributions", "plot_sensitivity", "plot_modes_along", "plot_map"]
 
 _UNITS = {"growth_rate_per_s": "growth rate Re(lambda) [1/s]", "frequency_hz": "frequency [Hz]",
-          "limit_cycle_amplitude": "limit-cycle amplitude [m/s]", "squeal_frequency_hz": "squeal frequency [Hz]"}
+          "limit_cycle_amplitude": "limit-cycle amplitude [m/s]", "squeal_frequency_hz": "squeal frequency [Hz]",
+          "vibration_level_db": "vibration level, last 20 % [dB re 1e-9 m/s]"}
 
 
 def _plt():

@@ -192,7 +192,7 @@ def _figures(spec: SweepSpec, table, ok, summary: dict, out: Path) -> list[str]:
                                          cols["growth_rate_per_s"][order], out / "modes_along_axis.png", title).name)
     if spec.design == "grid" and len(spec.axes) == 2 and len(numeric) == 2:
         xa, ya = spec.axes
-        targets = ["growth_rate_per_s"] + (["limit_cycle_amplitude", "squeal_frequency_hz"]
+        targets = ["growth_rate_per_s"] + (["vibration_level_db", "limit_cycle_amplitude", "squeal_frequency_hz"]
                                            if spec.analysis == "nonlinear" else ["frequency_hz"])
         marks = None
         if spec.analysis == "nonlinear":

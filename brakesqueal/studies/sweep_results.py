@@ -156,7 +156,7 @@ def analyse(spec: SweepSpec, table) -> dict:
                  "squeal_propensity": propensity(squeal)}
     dist = {k: describe(column(table, k, ok)) for k in ("growth_rate_per_s", "frequency_hz")}
     if spec.analysis == "nonlinear":
-        for k in ("squeal_frequency_hz", "limit_cycle_amplitude"):
+        for k in ("squeal_frequency_hz", "limit_cycle_amplitude", "vibration_level_db"):
             dist[k] = describe(column(table, k, ok))
         lost = np.array([bool(v) for v in table.column("contact_lost").to_pylist()])[ok]
         out["contact_lost_points"] = int(lost.sum())

@@ -14,7 +14,9 @@ process CPU time (time.process_time: on a shared machine the wall time of runs m
 the other depends on what else runs; both are printed); errors
 of the fast run against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
 Then one full revolution at 4 rev/min (15 s) of the tuned disc and of the disc with one 40 g
-mass (Fig. 5.10), fast solver, 20 kHz samples.
+mass (Fig. 5.10), fast solver, 20 kHz samples. ``matvec_us``: one 88 x 88 matrix-vector product
+through numpy (best of five repeats), the yardstick the issue states its floor in ("2-3 us
+here"), so that runs on days when this shared machine is faster or slower can be compared.
 
     .venv/bin/python benchmarks/bench_monolithic.py [--window S] [--budget S] [--no-revolutions]
 """
@@ -23,6 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import timeit
 from dataclasses import replace
 from pathlib import Path
 
@@ -62,6 +65,13 @@ def run_scipy(system, cls, stop, budget, x0, **tol):
         if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
             break
     return float(solver.t), time.perf_counter() - t0, calls[0], time.process_time() - c0
+
+
+def matvec_us(n2: int = 88) -> float:
+    """Best time of one n2 x n2 matrix-vector product through numpy [us]."""
+    rng = np.random.default_rng(0)
+    a, x = rng.standard_normal((n2, n2)), rng.standard_normal(n2)
+    return 1e6 * min(timeit.repeat(lambda: a @ x, number=20000, repeat=5)) / 20000
 
 
 def metrics(system, res):
@@ -117,11 +127,13 @@ def main(argv=None) -> int:
         mis = replace(mis, simulation=replace(mis.simulation, stop_time=rev_stop))
         _, mis_wall, mis_cpu = run_fast(mis.build_system(), rev_stop, StepperOptions(), fs=20e3)
         print(f"one revolution, 40 g mass ({rev_stop:g} s): {mis_wall:.1f} s wall, {mis_cpu:.1f} s CPU")
+    mv = matvec_us(2 * n)
+    print(f"one {2 * n}-state matrix-vector product (numpy): {mv:.2f} us")
     print(f"RESULT fast_wall_s={fast_wall:.2f} fast_cpu_s={fast_cpu:.2f} speedup_vs_rk45={sp_rk:.1f} "
           f"speedup_vs_lsoda={sp_ls:.1f} project_error_pct={err_a:.3g} frequency_error_pct={err_f:.3g} "
           f"rk45_reached_s={rk_t:.4f} lsoda_reached_s={ls_t:.4f} revolution_wall_s={rev_wall:.1f} "
           f"mistuned_revolution_wall_s={mis_wall:.1f} revolution_cpu_s={rev_cpu:.1f} "
-          f"mistuned_revolution_cpu_s={mis_cpu:.1f}")
+          f"mistuned_revolution_cpu_s={mis_cpu:.1f} matvec_us={mv:.2f}")
     return 0
 
 

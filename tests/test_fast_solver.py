@@ -244,3 +244,19 @@ def test_modal_step_equals_the_physical_step(fig55_system):
         st.advance(1e-3, 1.1 * om, s.static_load)
         runs.append(st.x)
     assert np.max(np.abs(runs[0] - runs[1])) < 1e-9 * np.max(np.abs(runs[1]))
+
+
+def test_linear_start_gives_the_same_solution_with_fewer_iterations(fig55_system):
+    """StepperOptions.linear_start: the reduced Newton starts from one Newton step of this step's
+    equations with the friction law replaced by its tangent at the last solution (no law
+    evaluation) instead of the linear extrapolation of the forces. The equations and their
+    tolerance are unchanged, so the 5 ms start from rest (stick-like events) must give the
+    extrapolated start's result to the Newton tolerance: disc velocity within 1e-5 of the peak
+    (the bound of test_low_rank_contact_solve_equals_the_full_solve; measured 7.4e-7), with at
+    least 10 % fewer Newton iterations (measured 1312 against 1678 here; over 50 ms of the limit
+    cycle 4.32 -> 2.87 a step)."""
+    s = fig55_system
+    lin, ext = _fast(s, 0.005), _fast(s, 0.005, linear_start=False)
+    v, ve = _disc_velocity(s, lin.qd), _disc_velocity(s, ext.qd)
+    assert np.max(np.abs(v - ve)) < 1e-5 * np.max(np.abs(ve))
+    assert lin.solver_stats["newton_iterations"] < 0.9 * ext.solver_stats["newton_iterations"]

@@ -76,6 +76,7 @@ typedef struct {
        outputs_m); T, Ti (column-major) convert */
     int modal;
     const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
+    int lin_start;  /* start the reduced Newton from the last solution's linearisation (bs_state.lin_*) */
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -108,6 +109,10 @@ typedef struct {
     double xi[2 * MAXN];  /* the state in the modal basis (bs_model.modal) */
     int xi_ok, x_stale;   /* xi holds the state / x is behind xi (x is current after every
                              bs_advance; whoever changes x or the basis sets xi_ok = 0) */
+    /* the last converged reduced solve (newton_lr): contact outputs y*, friction forces g*, their
+       tangent dg* and the unknowns v* = [w, um]; lin_ok = 0: none (the next start extrapolates) */
+    double lin_y[4 * MAXNC], lin_g[MAXNC], lin_dg[12 * MAXNC], lin_v[MAXR + MAXMASS];
+    int lin_ok;
 } bs_state;
 
 /* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
@@ -497,6 +502,80 @@ static int newton(const step_ctx *c, double *z, int tag)
     return rn <= m->newton_tol;
 }
 
+/* Jacobian of the reduced residual rv(v) (residual_lr) for the contact tangent dg: the friction
+ * rows d(w - Ur^T g_f)/dv and the mass rows, with D[h] = d g_h / d v through y = yf + L w + Ym um */
+static void reduced_jacobian(const step_ctx *c, const double *L, const double *dg, double *J)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, nr = m->nr, k = c->k, nv = nr + k;
+    double D[MAXNC][MAXR + MAXMASS];
+    for (int h = 0; h < nc; h++) {
+        const double *q = dg + (size_t)h * 12;
+        for (int b = 0; b < nr; b++)
+            D[h][b] = q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b] + q[3] * L[(3 * nc + h) * nr + b];
+        for (int j = 0; j < k; j++)
+            D[h][nr + j] = q[0] * c->Ym[j][h] + q[1] * c->Ym[j][nc + h] + q[3] * c->Ym[j][3 * nc + h];
+    }
+    for (int b = 0; b < nv; b++) {
+        for (int a = 0; a < nr; a++) {
+            double t = a == b ? 1.0 : 0.0;
+            for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * D[h][b];
+            J[a * nv + b] = t;
+        }
+        for (int j = 0; j < k; j++) {
+            double t = 0.0;
+            for (int h = 0; h < nc; h++) t += (c->aGe[j][h] + c->pBu[j][h]) * D[h][b];
+            if (b >= nr) t += c->aE[j][b - nr] + c->pp[j][b - nr];
+            J[(nr + j) * nv + b] = (nr + j == b ? 1.0 : 0.0) + m->mass[j] * t;
+        }
+    }
+}
+
+/* Start of the reduced Newton from the last converged solve (y*, g*, dg*, v*): one Newton step
+ * on this step's equations with the friction law replaced by its tangent there,
+ * g(y) ~ g* + dg* (y - y*), y = yf + L w + sum_j Ym_j um_j: v = v* - J*^-1 rv_lin(v*). It costs
+ * no evaluation of the law and follows the stiff response of the contact to the change of the
+ * free outputs, where the linear extrapolation of the forces amplifies the step-to-step
+ * alternation of the trapezoidal (FOH) forces near stick. Returns 0 (v untouched) if J* is
+ * singular. */
+static int linear_start(const step_ctx *c, const double *L, double *v)
+{
+    const bs_model *m = c->m;
+    const bs_state *s = c->s;
+    int nc = m->nc, nr = m->nr, k = c->k, nv = nr + k;
+    double J[(MAXR + MAXMASS) * (MAXR + MAXMASS)], r[MAXR + MAXMASS], gl[MAXNC];
+    int piv[MAXR + MAXMASS];
+    const double *vs = s->lin_v;
+    for (int h = 0; h < nc; h++) { /* g_lin at y(v*) */
+        const double *q = s->lin_dg + (size_t)h * 12;
+        double dy[4];
+        for (int b4 = 0; b4 < 4; b4++) {
+            int i = b4 * nc + h;
+            double t = c->yf[i] - s->lin_y[i];
+            for (int a = 0; a < nr; a++) t += L[i * nr + a] * vs[a];
+            for (int j = 0; j < k; j++) t += c->Ym[j][i] * vs[nr + j];
+            dy[b4] = t;
+        }
+        gl[h] = s->lin_g[h] + q[0] * dy[0] + q[1] * dy[1] + q[3] * dy[3];
+    }
+    for (int a = 0; a < nr; a++) {
+        double t = vs[a];
+        for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * gl[h];
+        r[a] = t;
+    }
+    for (int j = 0; j < k; j++) { /* the mass rows of residual_lr */
+        double acc1 = c->axf[j] + c->pf[j];
+        for (int h = 0; h < nc; h++) acc1 += (c->aGe[j][h] + c->pBu[j][h]) * gl[h];
+        for (int i2 = 0; i2 < k; i2++) acc1 += (c->aE[j][i2] + c->pp[j][i2]) * vs[nr + i2];
+        r[nr + j] = vs[nr + j] + m->mass[j] * acc1;
+    }
+    reduced_jacobian(c, L, s->lin_dg, J);
+    if (!lu_factor(J, piv, nv)) return 0;
+    lu_solve(J, piv, r, nv);
+    for (int a = 0; a < nv; a++) v[a] = vs[a] - r[a];
+    return 1;
+}
+
 /* residual of the reduced equations at v = [w, um] (um: the mass forces): y = yf + Lr w +
  * sum_j Ym_j um_j, the contact laws (g, dg), rv = [w - Ur^T g_f, the mass rows of residual()
  * with z = [g_f, 0]]; returns |rv|^2 */
@@ -541,7 +620,7 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     const bs_model *m = c->m;
     int nc = m->nc, nr = m->nr, ny = c->ny, k = c->k, nv = nr + k, mc = c->mc;
     enum { MV = MAXR + MAXMASS };
-    double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], e[4 * MAXNC], D[MAXNC][MV];
+    double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], e[4 * MAXNC];
     double y[4 * MAXNC], g[MAXM], dgA[12 * MAXNC], dgB[12 * MAXNC], gt[MAXM], *dg = dgA, *dgt = dgB;
     int piv[MV], ok = 0;
     for (int a = 0; a < nr; a++) {
@@ -550,6 +629,9 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
         v[a] = t;
     }
     for (int j = 0; j < k; j++) v[nr + j] = z[mc + j];
+    bs_state *s = c->s;
+    if (m->lin_start && s->lin_ok) linear_start(c, L, v);
+    s->lin_ok = 0;
     double f = residual_lr(c, L, v, y, g, dg, rv);
     for (int it = 0; it < m->max_newton && isfinite(f); it++) {
         c->s->newton_iters++;
@@ -566,26 +648,7 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
         }
         for (int j = 0; j < k; j++) if (fabs(rv[nr + j]) > est) est = fabs(rv[nr + j]);
         if (est <= m->newton_tol) { ok = 1; break; }
-        for (int h = 0; h < nc; h++) { /* D[h] = d g_h / d v */
-            const double *q = dg + (size_t)h * 12;
-            for (int b = 0; b < nr; b++)
-                D[h][b] = q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b] + q[3] * L[(3 * nc + h) * nr + b];
-            for (int j = 0; j < k; j++)
-                D[h][nr + j] = q[0] * c->Ym[j][h] + q[1] * c->Ym[j][nc + h] + q[3] * c->Ym[j][3 * nc + h];
-        }
-        for (int b = 0; b < nv; b++) {
-            for (int a = 0; a < nr; a++) {
-                double t = a == b ? 1.0 : 0.0;
-                for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * D[h][b];
-                J[a * nv + b] = t;
-            }
-            for (int j = 0; j < k; j++) {
-                double t = 0.0;
-                for (int h = 0; h < nc; h++) t += (c->aGe[j][h] + c->pBu[j][h]) * D[h][b];
-                if (b >= nr) t += c->aE[j][b - nr] + c->pp[j][b - nr];
-                J[(nr + j) * nv + b] = (nr + j == b ? 1.0 : 0.0) + m->mass[j] * t;
-            }
-        }
+        reduced_jacobian(c, L, dg, J);
         if (!lu_factor(J, piv, nv)) return 0;
         memcpy(d, rv, nv * sizeof(double));
         lu_solve(J, piv, d, nv);
@@ -610,6 +673,11 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     for (int h = 0; h < nc; h++) z[h] = g[h];
     if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
     for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
+    memcpy(s->lin_y, y, ny * sizeof(double)); /* the linearisation the next step starts from */
+    memcpy(s->lin_g, g, nc * sizeof(double));
+    memcpy(s->lin_dg, dg, 12 * (size_t)nc * sizeof(double));
+    memcpy(s->lin_v, v, nv * sizeof(double));
+    s->lin_ok = 1;
     return 1;
 }
 
@@ -760,8 +828,9 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         int full = 1;
         for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
         if (full) ok = newton_lr(&c, m->Lr + (size_t)lev * ny * m->nr, z);
+        else s->lin_ok = 0; /* the last reduced solution is from before the nodes left the disc */
         if (!ok) memcpy(z, zpred, mt * sizeof(double));
-    }
+    } else s->lin_ok = 0;
     if (!ok) ok = newton(&c, z, tag);
     if (!ok && s->has_prev) { /* second start: the inputs of the last step */
         memcpy(z, s->u, mt * sizeof(double));

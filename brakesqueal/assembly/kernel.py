@@ -55,7 +55,8 @@ class Model(ctypes.Structure):
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
          ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D), ("modal", ctypes.c_int)] + \
-        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")]
+        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")] + \
+        [("lin_start", ctypes.c_int)]
 
 
 class NewtonMat(ctypes.Structure):
@@ -78,7 +79,10 @@ class State(ctypes.Structure):
                 ("has_prev", ctypes.c_int),
                 ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
                 ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat),
-                ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int)]
+                ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int),
+                ("lin_y", ctypes.c_double * (4 * MAXNC)), ("lin_g", ctypes.c_double * MAXNC),
+                ("lin_dg", ctypes.c_double * (12 * MAXNC)), ("lin_v", ctypes.c_double * (MAXR + MAXMASS)),
+                ("lin_ok", ctypes.c_int)]
 
 
 def kernel_library_path() -> Path:

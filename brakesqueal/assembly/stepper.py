@@ -60,6 +60,7 @@ class StepperOptions:
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
     low_rank: bool = True  # in full contact: Newton on the 2 combinations of the friction forces (+ mass forces)
     modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi; no mistuning masses)
+    linear_start: bool = True  # reduced Newton starts from the last solution's linearisation (else: extrapolation)
 
     def __post_init__(self):
         check_positive("simulation.max_step", self.max_step, "s")
@@ -155,6 +156,7 @@ class PinOnDiscStepper:
         m.chord_factor = o.chord_factor
         m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
         self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 else np.zeros((nc, 0))
+        m.lin_start = int(o.linear_start)
         m.nr = self.Ur.shape[1]
         m.Ur = self._keep("Ur", self.Ur)
         self.model = m

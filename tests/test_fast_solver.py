@@ -260,3 +260,21 @@ def test_linear_start_gives_the_same_solution_with_fewer_iterations(fig55_system
     v, ve = _disc_velocity(s, lin.qd), _disc_velocity(s, ext.qd)
     assert np.max(np.abs(v - ve)) < 1e-5 * np.max(np.abs(ve))
     assert lin.solver_stats["newton_iterations"] < 0.9 * ext.solver_stats["newton_iterations"]
+
+
+def test_factored_contact_outputs_reproduce_wn_and_vt(fig55_system):
+    """The modal form's outputs through W = U R (modal_form.factor_rows): the thesis pin's Wn
+    (13 nodes) needs 9 directions, Vt 2 (rank 2: the tip translates and rocks), and U R equals
+    W to rounding (the singular values dropped are below 1e-14 of the largest: 1.8e-15 and
+    less for Wn); U orthonormal. The kernel's modal step with them equals the physical step
+    (test_modal_step_equals_the_physical_step)."""
+    from brakesqueal.assembly.modal_form import factor_rows
+
+    s = fig55_system
+    for W, rank in ((s.Wn, 9), (s.Vt, 2)):
+        U, R = factor_rows(W)
+        assert U.shape == (W.shape[0], rank)
+        assert np.max(np.abs(U @ R - W)) < 1e-14 * np.max(np.abs(W)) * W.shape[0]
+        assert np.allclose(U.T @ U, np.eye(rank), atol=1e-14)
+    st = PinOnDiscStepper(s, StepperOptions())
+    assert (st.model.rn, st.model.rv) == (9, 2)

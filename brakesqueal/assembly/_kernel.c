@@ -77,6 +77,11 @@ typedef struct {
     int modal;
     const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
     int lin_start;  /* start the reduced Newton from the last solution's linearisation (bs_state.lin_*) */
+    /* factored outputs of the modal form: Wn = Un Rn, Vt = Uv Rv (orthonormal Un, nc x rn, and
+       Uv, nc x rv, row-major; the singular values dropped are below rounding), so Cm holds the
+       2 rn + rv (+ rv) rows [Rn q, Rn q', Rv q', (Rv q)] and the nodal outputs are expanded */
+    int rn, rv;
+    const double *Un, *Uv;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -681,16 +686,28 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     return 1;
 }
 
-/* y = Cy x from the modal state: y = Cm xi. Cm holds the rows [delta, delta', s'] (and s after
- * them with tangential springs, nb > 2; without, the displacements s are not used: zero) */
+/* y = Cy x from the modal state: t = Cm xi holds the factored outputs [Rn q, Rn q', Rv q'] (and
+ * Rv q after them with tangential springs, nb > 2; without, the displacements s are not used:
+ * zero); the nodal outputs are delta = Un t_1, delta' = Un t_2, s' = Uv t_3 (bs_model.rn) */
+static void expand(const double *U, int r, const double *t, double *y, int nc)
+{
+    for (int h = 0; h < nc; h++) {
+        double v = 0.0;
+        for (int a = 0; a < r; a++) v += U[h * r + a] * t[a];
+        y[h] = v;
+    }
+}
+
 static void outputs_m(const bs_model *m, const double *xi, double *y)
 {
-    int nc = m->nc, rows = (m->nb > 2 ? 4 : 3) * nc, N2 = 2 * m->n;
+    int nc = m->nc, rn = m->rn, rv = m->rv, N2 = 2 * m->n;
+    int rows = 2 * rn + (m->nb > 2 ? 2 : 1) * rv;
     double t[4 * MAXNC];
     gemv_t(m->Cm, xi, t, rows, N2, 0);
-    memcpy(y, t, 2 * nc * sizeof(double));
-    memcpy(y + 3 * nc, t + 2 * nc, nc * sizeof(double));
-    if (m->nb > 2) memcpy(y + 2 * nc, t + 3 * nc, nc * sizeof(double));
+    expand(m->Un, rn, t, y, nc);
+    expand(m->Un, rn, t + rn, y + nc, nc);
+    expand(m->Uv, rv, t + 2 * rn, y + 3 * nc, nc);
+    if (m->nb > 2) expand(m->Uv, rv, t + 2 * rn + rv, y + 2 * nc, nc);
     else memset(y + 2 * nc, 0, nc * sizeof(double));
 }
 

@@ -56,7 +56,7 @@ class Model(ctypes.Structure):
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
          ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D), ("modal", ctypes.c_int)] + \
         [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")] + \
-        [("lin_start", ctypes.c_int)]
+        [("lin_start", ctypes.c_int), ("rn", ctypes.c_int), ("rv", ctypes.c_int), ("Un", _D), ("Uv", _D)]
 
 
 class NewtonMat(ctypes.Structure):

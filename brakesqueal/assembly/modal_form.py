@@ -12,10 +12,13 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["real_eigenbasis", "modal_arrays"]
+__all__ = ["real_eigenbasis", "modal_arrays", "factor_rows"]
 
 #: largest off-block entry of T^-1 Phi T, relative to its largest entry, accepted as block diagonal
 BLOCK_TOLERANCE = 1e-9
+#: singular values of the output rows (Wn, Vt) below this fraction of the largest are dropped:
+#: rounding level (the thesis Wn: 7.4e-14 for the ninth, then 1.8e-15, 5.4e-17; Vt has rank 2 exactly)
+ROUNDING_RANK_TOLERANCE = 1e-14
 
 
 def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -60,9 +63,22 @@ def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load
         out["Germ"].append((Gem @ Bu[:, :nc] @ Ur).T if Ur.size else np.zeros(1))
         out["glm"].append(np.stack([Gsm @ phi_load, Gem @ phi_load]))
     arrays = {k: np.stack(v) for k, v in out.items()}
-    nc4 = Cy.shape[0] // 4  # rows [delta, delta', s, s'] of Cy: the kernel's order [delta, delta', s', s]
-    rows = np.r_[0:2 * nc4, 3 * nc4:4 * nc4, 2 * nc4:3 * nc4]
-    if not tangential:
-        rows = rows[:3 * nc4]
-    arrays.update(Cm=(Cy[rows] @ T).T, T=T.T, Ti=Ti.T)
+    n = N2 // 2
+    Un, Rn = factor_rows(Cy[:nc, :n])  # delta = Wn q
+    Uv, Rv = factor_rows(Cy[3 * nc:, n:])  # s' = Vt q'
+    Z = np.zeros_like(Rn)
+    blocks = [np.hstack([Rn, Z]), np.hstack([Z, Rn]), np.hstack([np.zeros_like(Rv), Rv])]
+    if tangential:
+        blocks.append(np.hstack([Rv, np.zeros_like(Rv)]))
+    arrays.update(Cm=(np.vstack(blocks) @ T).T, T=T.T, Ti=Ti.T, Un=Un, Uv=Uv)
     return arrays
+
+
+def factor_rows(W: np.ndarray, rtol: float = ROUNDING_RANK_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+    """W = U R with orthonormal U (rows x r): the singular directions of W above rtol times its
+    largest singular value, so that the product R x costs r rows instead of W's (Wn of the
+    thesis pin: 9 of 13, Vt: 2 of 13)."""
+    U, sv, _ = np.linalg.svd(W, full_matrices=False)
+    r = max(1, int(np.sum(sv > rtol * sv[0]))) if sv.size and sv[0] > 0 else 1
+    U = np.ascontiguousarray(U[:, :r])
+    return U, U.T @ W

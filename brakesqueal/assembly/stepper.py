@@ -225,6 +225,8 @@ class PinOnDiscStepper:
         self.model.modal = int(modal is not None)
         for k, a in (modal or {}).items():
             setattr(self.model, k, self._keep(k, a))
+        if modal is not None:
+            self.model.rn, self.model.rv = modal["Un"].shape[1], modal["Uv"].shape[1]
         if getattr(self, "state", None) is not None:
             self.state.xi_ok = 0  # the modal state of the old basis
 

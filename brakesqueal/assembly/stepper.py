@@ -50,7 +50,7 @@ class StepperOptions:
     reference)."""
 
     max_step: float = 10e-6  # largest internal step h0 [s]
-    min_step: float = 1.25e-6  # the force-error control refines down to this step [s]
+    min_step: float = 2.5e-6  # the force-error control refines down to this step [s]
     levels: int = 7  # steps h0 / 2^k, k < levels (below min_step only where Newton fails)
     rtol: float = 1e-2  # on the nodal forces, per step
     atol: float = 1e-2  # [N]

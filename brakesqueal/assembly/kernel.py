@@ -19,6 +19,8 @@ __all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_
            "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR"]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
+# sources that _kernel.c #includes (part of the build hash)
+KERNEL_INCLUDES = (Path(__file__).with_name("_kernel_contact.c"),)
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]
@@ -87,8 +89,9 @@ def kernel_library_path() -> Path:
     if env:
         return Path(env)
     flags = os.environ.get("BRAKESQUEAL_KERNEL_FLAGS", "").split() or _FLAGS
+    extra = b"".join(p.read_bytes() for p in KERNEL_INCLUDES)
     return compile_shared(KERNEL_SOURCE, cache_dir() / "kernel", "bs_kernel", flags, _LIBS,
-                          "the fast pin-on-disc solver (solver = 'fast')")
+                          "the fast pin-on-disc solver (solver = 'fast')", extra=extra)
 
 
 @lru_cache(maxsize=None)

@@ -1,0 +1,232 @@
+/* Low-rank full-contact Newton of the stepping kernel (included by _kernel.c after newton()).
+ *
+ * While every node is in full contact the end-of-step equations reduce to
+ *   rv(v) = [w - Ur^T g_f(y(v)),  um_j + m_j (a_j x1 + psi_j^T (Bu u + fe + sum_i psi_i um_i))] = 0
+ * in v = [w, um] (bs_model.nr), with the contact outputs affine in v:
+ *   y(v) = yf + Lr w + sum_j Ym_j um_j.
+ * Only three outputs of a node enter (delta, delta', s': without tangential springs, nb < 3, the
+ * slip s is not used) and only the friction input g_f = mu(V) P~ with its tangent entries
+ * dg_f/ddelta, dg_f/ddelta', dg_f/ds' (q[0], q[1], q[3] of contact()), so the law is evaluated
+ * here node-parallel on those alone: the per-step constants hoisted (1/V0 and Omega r / V0 per
+ * node, V0 = max(|Omega| r, min_ref_speed)), no 12-entry tangent rows, branch-free loops over the
+ * nodes that gcc vectorises (with the arctangent below for the thesis law (5.5)). */
+
+/* arctangent without branches (Cephes atan, S. L. Moshier, "Methods and Programs for
+ * Mathematical Functions", 1989): reduction to |x'| <= 0.66 by atan x = pi/2 + atan(-1/x)
+ * (x > tan 3pi/8) or pi/4 + atan((x-1)/(x+1)) (x > 0.66), then atan x' = x' + x' z P(z)/Q(z),
+ * z = x'^2, with Moshier's (4,5) rational coefficients; pi/2 and pi/4 carry their low parts.
+ * Stated accuracy 2.4e-16 relative peak (Cephes, IEEE, -10..10); measured against numpy's
+ * arctan within 1 ulp over 1e-20..1e300 (tests/test_kernel_contact.py). */
+static inline double atan_bf(double x)
+{
+    static const double P0 = -8.750608600031904122785e-1, P1 = -1.615753718733365076637e1,
+        P2 = -7.500855792314704667340e1, P3 = -1.228866684490136173410e2,
+        P4 = -6.485021904942025371773e1;
+    static const double Q0 = 2.485846490142306297962e1, Q1 = 1.650270098316988542046e2,
+        Q2 = 4.328810604912902668951e2, Q3 = 4.853903996359136964868e2,
+        Q4 = 1.945506571482613964425e2;
+    static const double T3P8 = 2.41421356237309504880, MOREBITS = 6.123233995736765886130e-17;
+    double a = fabs(x);
+    int big = a > T3P8, mid = !big && a > 0.66;
+    double num = big ? -1.0 : mid ? a - 1.0 : a, den = big ? a : mid ? a + 1.0 : 1.0;
+    double y0 = big ? M_PI / 2 : mid ? M_PI / 4 : 0.0, lo = big ? MOREBITS : mid ? 0.5 * MOREBITS : 0.0;
+    double r = num / den, z = r * r;
+    double p = (((P0 * z + P1) * z + P2) * z + P3) * z + P4;
+    double q = ((((z + Q0) * z + Q1) * z + Q2) * z + Q3) * z + Q4;
+    double t = y0 + ((r * (z * p / q) + r) + lo);
+    return copysign(t, x);
+}
+
+/* mu(V) and dmu/dV at the nc relative velocities V (friction(), node-parallel for the thesis law
+ * (5.5): mu = a1 V / (V^4 + alpha V^2 + beta) + (2 mu_d / pi) atan(eta V)) */
+static void friction_n(int law, const double *p, int nc, const double *V, double *mu, double *dmu)
+{
+    if (law != 4) {
+        for (int h = 0; h < nc; h++) friction(law, p, V[h], mu + h, dmu + h);
+        return;
+    }
+    double c = 2.0 * p[4] / M_PI;
+    for (int h = 0; h < nc; h++) {
+        double v = V[h], v2 = v * v, den = v2 * v2 + p[1] * v2 + p[2], ev = p[3] * v, iden = 1.0 / den;
+        mu[h] = p[0] * v * iden + c * atan_bf(ev);
+        dmu[h] = p[0] * (den - v * (4.0 * v2 * v + 2.0 * p[1] * v)) * (iden * iden) + c * p[3] / (1.0 + ev * ev);
+    }
+}
+
+/* the per-step data of the reduced solve, node-major (contiguous over the nodes) */
+typedef struct {
+    int nc, nr, k, nv;
+    double iv0[MAXNC], vb[MAXNC];       /* 1 / V0 and Omega r / V0 */
+    double yf[3][MAXNC];                /* free response: delta, delta', s' */
+    double Lt[MAXR + MAXMASS][3][MAXNC]; /* y(v) = yf + sum_b Lt[b] v_b (Lr columns, then Ym_j) */
+    double Urt[MAXR][MAXNC];            /* Ur^T */
+    double cg[MAXMASS][MAXNC];          /* mass rows: aGe + pBu on the friction inputs */
+    double cE[MAXMASS][MAXMASS];        /* mass rows: aE + pp */
+} lr_ctx;
+
+/* the law at one v: friction inputs g_f and their tangent entries q0 = dg/ddelta,
+ * q1 = dg/ddelta', q3 = dg/ds'; corr[h] = 0 exactly when node h is in full contact (no normal
+ * correction P - P~ and none in its tangent: the test of contact()'s rows 4, 5) */
+typedef struct { double g[MAXNC], q0[MAXNC], q1[MAXNC], q3[MAXNC], corr[MAXNC]; } lr_law;
+
+static void lr_setup(const step_ctx *c, const double *L, lr_ctx *X)
+{
+    const bs_model *m = c->m;
+    int nc = m->nc, nr = m->nr, k = c->k, rows[3] = {0, nc, 3 * nc};
+    X->nc = nc; X->nr = nr; X->k = k; X->nv = nr + k;
+    for (int h = 0; h < nc; h++) {
+        double v0 = fabs(c->om1) * m->radii[h];
+        if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
+        X->iv0[h] = 1.0 / v0;
+        X->vb[h] = c->om1 * m->radii[h] / v0;
+    }
+    for (int r = 0; r < 3; r++)
+        for (int h = 0; h < nc; h++) {
+            X->yf[r][h] = c->yf[rows[r] + h];
+            for (int a = 0; a < nr; a++) X->Lt[a][r][h] = L[(rows[r] + h) * nr + a];
+            for (int j = 0; j < k; j++) X->Lt[nr + j][r][h] = c->Ym[j][rows[r] + h];
+        }
+    for (int a = 0; a < nr; a++) for (int h = 0; h < nc; h++) X->Urt[a][h] = m->Ur[h * nr + a];
+    for (int j = 0; j < k; j++) {
+        for (int h = 0; h < nc; h++) X->cg[j][h] = c->aGe[j][h] + c->pBu[j][h];
+        for (int i = 0; i < k; i++) X->cE[j][i] = c->aE[j][i] + c->pp[j][i];
+    }
+}
+
+/* the contact law at the outputs of v (P~ = k_n delta + c_n w delta', w = min(1, delta / onset),
+ * as contact_node()) */
+static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_law *o)
+{
+    int nc = X->nc, uni = m->unilateral;
+    double d[MAXNC], dd[MAXNC], V[MAXNC], mu[MAXNC], dmu[MAXNC], ion = 1.0 / m->damping_onset;
+    double fs = m->friction_scale, on_d = m->damping_onset;
+    for (int h = 0; h < nc; h++) { d[h] = X->yf[0][h]; dd[h] = X->yf[1][h]; V[h] = X->yf[2][h]; }
+    for (int b = 0; b < X->nv; b++) {
+        double vb = v[b];
+        for (int h = 0; h < nc; h++) {
+            d[h] += X->Lt[b][0][h] * vb; dd[h] += X->Lt[b][1][h] * vb; V[h] += X->Lt[b][2][h] * vb;
+        }
+    }
+    for (int h = 0; h < nc; h++) V[h] = X->vb[h] + V[h] * X->iv0[h];
+    friction_n(m->law, m->law_p, nc, V, mu, dmu);
+    for (int h = 0; h < nc; h++) {
+        double kn = m->kn[h], cn = m->cn[h], dh = d[h], ddh = dd[h];
+        double w = !uni ? 1.0 : dh <= 0.0 ? 0.0 : dh >= on_d ? 1.0 : dh * ion;
+        double dw = (uni && dh > 0.0 && dh < on_d) ? ion : 0.0;
+        double P = kn * dh + cn * w * ddh, Plin = kn * dh + cn * ddh;
+        int on = !uni || (dh > 0.0 && P > 0.0);
+        double Pt = on ? P : 0.0, dPd = on ? kn + cn * dw * ddh : 0.0, dPdd = on ? cn * w : 0.0;
+        double mus = mu[h] * fs;
+        o->g[h] = mus * Pt;
+        o->q0[h] = mus * dPd;
+        o->q1[h] = mus * dPdd;
+        o->q3[h] = Pt * (dmu[h] * fs) * X->iv0[h];
+        o->corr[h] = fabs(Plin - Pt) + fabs(kn - dPd) + fabs(cn - dPdd);
+    }
+}
+
+/* residual rv at v with the law o evaluated there; returns |rv|^2 */
+static double lr_residual(const step_ctx *c, const lr_ctx *X, const double *v, lr_law *o, double *rv)
+{
+    const bs_model *m = c->m;
+    int nc = X->nc, nr = X->nr, k = X->k;
+    lr_law_at(m, X, v, o);
+    double f = 0.0;
+    for (int a = 0; a < nr; a++) {
+        rv[a] = v[a] - dot(X->Urt[a], o->g, nc);
+        f += rv[a] * rv[a];
+    }
+    for (int j = 0; j < k; j++) {
+        double acc1 = c->axf[j] + c->pf[j] + dot(X->cg[j], o->g, nc) + dot(X->cE[j], v + nr, k);
+        rv[nr + j] = v[nr + j] + m->mass[j] * acc1;
+        f += rv[nr + j] * rv[nr + j];
+    }
+    return f;
+}
+
+/* D[b] = d g_f / d v_b over the nodes, and the convergence measure: the full equations' contact
+ * rows z - g(yf + Ye z) at z = [g_f, 0] to first order, (dg_f/dy) Lr rw = sum_a D[a] rw_a per
+ * node, and the mass rows as they are (max over both) */
+static double lr_tangent(const lr_ctx *X, const lr_law *o, const double *rv, double (*D)[MAXNC])
+{
+    int nc = X->nc, nr = X->nr;
+    double e[MAXNC] = {0.0}, est = 0.0;
+    for (int b = 0; b < X->nv; b++)
+        for (int h = 0; h < nc; h++)
+            D[b][h] = o->q0[h] * X->Lt[b][0][h] + o->q1[h] * X->Lt[b][1][h] + o->q3[h] * X->Lt[b][2][h];
+    for (int a = 0; a < nr; a++) for (int h = 0; h < nc; h++) e[h] += D[a][h] * rv[a];
+    for (int h = 0; h < nc; h++) if (fabs(e[h]) > est) est = fabs(e[h]);
+    for (int j = 0; j < X->k; j++) if (fabs(rv[nr + j]) > est) est = fabs(rv[nr + j]);
+    return est;
+}
+
+/* Jacobian of rv (row-major nv x nv): rows w: I - Ur^T D; mass rows: I + m_j (cg_j D + cE_j) */
+static void lr_jacobian(const step_ctx *c, const lr_ctx *X, double (*D)[MAXNC], double *J)
+{
+    int nc = X->nc, nr = X->nr, nv = X->nv;
+    for (int b = 0; b < nv; b++) {
+        for (int a = 0; a < nr; a++) J[a * nv + b] = (a == b ? 1.0 : 0.0) - dot(X->Urt[a], D[b], nc);
+        for (int j = 0; j < X->k; j++) {
+            double t = dot(X->cg[j], D[b], nc) + (b >= nr ? X->cE[j][b - nr] : 0.0);
+            J[(nr + j) * nv + b] = (nr + j == b ? 1.0 : 0.0) + c->m->mass[j] * t;
+        }
+    }
+}
+
+/* Newton on the reduced end-of-step equations in v = [w, um], z in/out (full inputs: the
+ * predictor in, [g_f(y(v)), 0, um] out). Fresh Jacobian every iteration, backtracking on |rv|^2.
+ * Converged when the full residual is below newton_tol (lr_tangent). Returns 0 when it does not
+ * converge or a node is not in full contact at the solution (the full equations are then solved). */
+static int newton_lr(const step_ctx *c, const double *L, double *z)
+{
+    const bs_model *m = c->m;
+    enum { MV = MAXR + MAXMASS };
+    lr_ctx X;
+    lr_setup(c, L, &X);
+    int nc = X.nc, nr = X.nr, k = X.k, nv = X.nv, mc = c->mc, piv[MV], ok = 0;
+    double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], D[MV][MAXNC];
+    lr_law A, B, *o = &A, *ot = &B;
+    for (int a = 0; a < nr; a++) {
+        double t = 0.0;
+        for (int h = 0; h < nc; h++) t += X.Urt[a][h] * z[h];
+        v[a] = t;
+    }
+    for (int j = 0; j < k; j++) v[nr + j] = z[mc + j];
+    double f = lr_residual(c, &X, v, o, rv);
+    for (int it = 0; it < m->max_newton && isfinite(f); it++) {
+        c->s->newton_iters++;
+        if (lr_tangent(&X, o, rv, D) <= m->newton_tol) { ok = 1; break; }
+        lr_jacobian(c, &X, D, J);
+        if (!lu_factor(J, piv, nv)) return 0;
+        memcpy(d, rv, nv * sizeof(double));
+        lu_solve(J, piv, d, nv);
+        double lam = 1.0, ft = INFINITY;
+        for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rv|^2) */
+            for (int a = 0; a < nv; a++) vt[a] = v[a] - lam * d[a];
+            ft = lr_residual(c, &X, vt, ot, rvt);
+            if (ft < (1.0 - 2e-4 * lam) * f) break;
+        }
+        if (!(ft < f)) return 0;
+        memcpy(v, vt, nv * sizeof(double));
+        memcpy(rv, rvt, nv * sizeof(double));
+        lr_law *sw = o; o = ot; ot = sw;
+        f = ft;
+    }
+    if (!ok) return 0;
+    if (m->nb > 1) for (int h = 0; h < nc; h++) if (o->corr[h] != 0.0) return 0; /* full contact */
+    for (int h = 0; h < nc; h++) z[h] = o->g[h];
+    if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
+    for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
+    return 1;
+}
+
+/* test hooks (tests/test_kernel_contact.py): the node-parallel law and the arctangent */
+void bs_friction_n(int law, const double *p, int k, const double *v, double *mu, double *dmu)
+{
+    friction_n(law, p, k, v, mu, dmu);
+}
+
+void bs_atan(int k, const double *x, double *y)
+{
+    for (int i = 0; i < k; i++) y[i] = atan_bf(x[i]);
+}

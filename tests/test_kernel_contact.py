@@ -1,6 +1,7 @@
 """The node-parallel contact law of the kernel's low-rank Newton (assembly/_kernel_contact.c):
-its branch-free arctangent against numpy's, and mu(V), dmu/dV against the scalar law of the
-kernel (bs_friction, glibc's atan) and the closed form of eq. (5.5)."""
+its branch-free arctangent against numpy's, mu(V), dmu/dV against the scalar law of the kernel
+(bs_friction, glibc's atan) and the closed form of eq. (5.5), and d2mu/dV2 (the Taylor remainder
+that lets the Newton stop without a last law evaluation) against differences of dmu/dV."""
 import ctypes
 
 import numpy as np
@@ -23,17 +24,18 @@ def _lib():
     lib = load_kernel()
     lib.bs_atan.argtypes = [ctypes.c_int, _PTR, _PTR]
     lib.bs_atan.restype = None
-    lib.bs_friction_n.argtypes = [ctypes.c_int, _PTR, ctypes.c_int, _PTR, _PTR, _PTR]
+    lib.bs_friction_n.argtypes = [ctypes.c_int, _PTR, ctypes.c_int, _PTR, _PTR, _PTR, _PTR]
     lib.bs_friction_n.restype = None
     return lib
 
 
 def _law(lib, fn, law, v):
+    """mu, dmu (and d2mu from the node-parallel law) at v"""
     ident, names = LAW_IDS[law.name]
     p = np.array([getattr(law, k) for k in names], float)
-    mu, dmu = np.empty_like(v), np.empty_like(v)
-    getattr(lib, fn)(ident, _p(p), v.size, _p(v), _p(mu), _p(dmu))
-    return mu, dmu
+    out = [np.empty_like(v) for _ in range(3 if fn == "bs_friction_n" else 2)]
+    getattr(lib, fn)(ident, _p(p), v.size, _p(v), *[_p(o) for o in out])
+    return out
 
 
 def _velocities():
@@ -68,7 +70,7 @@ def test_node_parallel_thesis_law_equals_the_scalar_law():
     lib = _lib()
     v = _velocities()
     law = ThesisFriction()
-    mu, dmu = _law(lib, "bs_friction_n", law, v)
+    mu, dmu, _ = _law(lib, "bs_friction_n", law, v)
     mu_s, dmu_s = _law(lib, "bs_friction", law, v)
     np.testing.assert_allclose(mu, mu_s, rtol=0, atol=1e-15)
     np.testing.assert_allclose(dmu, dmu_s, rtol=1e-13, atol=0)
@@ -82,6 +84,25 @@ def test_node_parallel_other_laws_are_the_scalar_law(name):
     lib = _lib()
     v = _velocities()
     law = FRICTION_LAWS[name]()
-    mu, dmu = _law(lib, "bs_friction_n", law, v)
+    mu, dmu, d2mu = _law(lib, "bs_friction_n", law, v)
     mu_s, dmu_s = _law(lib, "bs_friction", law, v)
     assert np.array_equal(mu, mu_s) and np.array_equal(dmu, dmu_s)
+    # no second derivative (NaN: the Newton then always evaluates the law) but for the constant law
+    assert np.all(d2mu == 0.0) if name == "constant" else np.all(np.isnan(d2mu))
+
+
+def test_second_derivative_of_the_thesis_law():
+    """d2mu/dV2 of (5.5) against central differences of dmu/dV (step h = 1e-6 of the local scale
+    max(|V|, 1e-3): truncation ~1e-12 relative; round-off of the differences below
+    1e-12 |dmu| / h, ~4000 eps), to 1e-6 relative; it enters only the stopping estimate of the Newton
+    (the remainder is accepted below newton_tol / 10), where 1e-6 relative is immaterial."""
+    lib = _lib()
+    v = _velocities()
+    law = ThesisFriction()
+    _, _, d2mu = _law(lib, "bs_friction_n", law, v)
+    h = 1e-6 * np.maximum(np.abs(v), 1e-3)
+    _, dp, _ = _law(lib, "bs_friction_n", law, v + h)
+    _, dm, _ = _law(lib, "bs_friction_n", law, v - h)
+    fd = (dp - dm) / (2 * h)
+    scale = np.maximum(np.abs(d2mu), np.abs(fd))
+    assert np.all(np.abs(d2mu - fd) <= 1e-6 * scale + 1e-12 * np.abs(law.dmu(v)) / h)

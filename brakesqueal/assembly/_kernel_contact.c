@@ -37,26 +37,46 @@ static inline double atan_bf(double x)
     return copysign(t, x);
 }
 
-/* mu(V) and dmu/dV at the nc relative velocities V (friction(), node-parallel for the thesis law
- * (5.5): mu = a1 V / (V^4 + alpha V^2 + beta) + (2 mu_d / pi) atan(eta V)) */
-static void friction_n(int law, const double *p, int nc, const double *V, double *mu, double *dmu)
+/* mu(V), dmu/dV and d2mu/dV2 at the nc relative velocities V (friction(), node-parallel for the
+ * thesis law (5.5): mu = a1 V / den + (2 mu_d / pi) atan(eta V), den = V^4 + alpha V^2 + beta;
+ * (V / den)'' = -(V den'' den + 2 den' (den - V den')) / den^3, atan(e)'' = -2 e / (1 + e^2)^2).
+ * d2mu: the constant law 0, the other laws NaN (no second derivative: lr_linear_ok declines) */
+static void friction_n(int law, const double *p, int nc, const double *V, double *mu, double *dmu, double *d2mu)
 {
     if (law != 4) {
-        for (int h = 0; h < nc; h++) friction(law, p, V[h], mu + h, dmu + h);
+        for (int h = 0; h < nc; h++) {
+            friction(law, p, V[h], mu + h, dmu + h);
+            d2mu[h] = law == 0 ? 0.0 : NAN;
+        }
         return;
     }
     double c = 2.0 * p[4] / M_PI;
     for (int h = 0; h < nc; h++) {
         double v = V[h], v2 = v * v, den = v2 * v2 + p[1] * v2 + p[2], ev = p[3] * v, iden = 1.0 / den;
+        double d1 = 4.0 * v2 * v + 2.0 * p[1] * v, d2 = 12.0 * v2 + 2.0 * p[1], ie = 1.0 / (1.0 + ev * ev);
         mu[h] = p[0] * v * iden + c * atan_bf(ev);
-        dmu[h] = p[0] * (den - v * (4.0 * v2 * v + 2.0 * p[1] * v)) * (iden * iden) + c * p[3] / (1.0 + ev * ev);
+        dmu[h] = p[0] * (den - v * d1) * (iden * iden) + c * p[3] * ie;
+        d2mu[h] = -p[0] * (v * d2 * den + 2.0 * d1 * (den - v * d1)) * (iden * iden * iden)
+                  - 2.0 * c * p[3] * p[3] * ev * (ie * ie);
     }
+}
+
+/* the length over which the law (5.5) bends: its poles nearest the real V axis, atan(eta V) at
+ * +-i / eta and 1 / den near +-i sqrt(beta / alpha); the constant law: none (infinite); others:
+ * 0 (no estimate) */
+static double law_scale(int law, const double *p)
+{
+    if (law == 0) return INFINITY;
+    if (law != 4) return 0.0;
+    double a = 1.0 / p[3], b = sqrt(p[2] / p[1]);
+    return a < b ? a : b;
 }
 
 /* the per-step data of the reduced solve, node-major (contiguous over the nodes) */
 typedef struct {
     int nc, nr, k, nv;
     double iv0[MAXNC], vb[MAXNC];       /* 1 / V0 and Omega r / V0 */
+    double ell;                         /* law_scale() */
     double yf[3][MAXNC];                /* free response: delta, delta', s' */
     double Lt[MAXR + MAXMASS][3][MAXNC]; /* y(v) = yf + sum_b Lt[b] v_b (Lr columns, then Ym_j) */
     double Urt[MAXR][MAXNC];            /* Ur^T */
@@ -67,25 +87,28 @@ typedef struct {
 /* the law at one v: friction inputs g_f and their tangent entries q0 = dg/ddelta,
  * q1 = dg/ddelta', q3 = dg/ds'; corr[h] = 0 exactly when node h is in full contact (no normal
  * correction P - P~ and none in its tangent: the test of contact()'s rows 4, 5) */
-typedef struct { double g[MAXNC], q0[MAXNC], q1[MAXNC], q3[MAXNC], corr[MAXNC]; } lr_law;
+typedef struct {
+    double g[MAXNC], q0[MAXNC], q1[MAXNC], q3[MAXNC], corr[MAXNC];
+    double d[MAXNC], dd[MAXNC], V[MAXNC], Pt[MAXNC], dmu[MAXNC], d2mu[MAXNC]; /* for lr_linear_ok */
+} lr_law;
 
 static void lr_setup(const step_ctx *c, const double *L, lr_ctx *X)
 {
     const bs_model *m = c->m;
     int nc = m->nc, nr = m->nr, k = c->k, rows[3] = {0, nc, 3 * nc};
     X->nc = nc; X->nr = nr; X->k = k; X->nv = nr + k;
+    X->ell = law_scale(m->law, m->law_p);
     for (int h = 0; h < nc; h++) {
         double v0 = fabs(c->om1) * m->radii[h];
         if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
         X->iv0[h] = 1.0 / v0;
         X->vb[h] = c->om1 * m->radii[h] / v0;
     }
-    for (int r = 0; r < 3; r++)
-        for (int h = 0; h < nc; h++) {
-            X->yf[r][h] = c->yf[rows[r] + h];
-            for (int a = 0; a < nr; a++) X->Lt[a][r][h] = L[(rows[r] + h) * nr + a];
-            for (int j = 0; j < k; j++) X->Lt[nr + j][r][h] = c->Ym[j][rows[r] + h];
-        }
+    for (int r = 0; r < 3; r++) {
+        memcpy(X->yf[r], c->yf + rows[r], nc * sizeof(double));
+        for (int a = 0; a < nr; a++) for (int h = 0; h < nc; h++) X->Lt[a][r][h] = L[(rows[r] + h) * nr + a];
+        for (int j = 0; j < k; j++) memcpy(X->Lt[nr + j][r], c->Ym[j] + rows[r], nc * sizeof(double));
+    }
     for (int a = 0; a < nr; a++) for (int h = 0; h < nc; h++) X->Urt[a][h] = m->Ur[h * nr + a];
     for (int j = 0; j < k; j++) {
         for (int h = 0; h < nc; h++) X->cg[j][h] = c->aGe[j][h] + c->pBu[j][h];
@@ -98,7 +121,7 @@ static void lr_setup(const step_ctx *c, const double *L, lr_ctx *X)
 static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_law *o)
 {
     int nc = X->nc, uni = m->unilateral;
-    double d[MAXNC], dd[MAXNC], V[MAXNC], mu[MAXNC], dmu[MAXNC], ion = 1.0 / m->damping_onset;
+    double *d = o->d, *dd = o->dd, *V = o->V, mu[MAXNC], dmu[MAXNC], ion = 1.0 / m->damping_onset;
     double fs = m->friction_scale, on_d = m->damping_onset;
     for (int h = 0; h < nc; h++) { d[h] = X->yf[0][h]; dd[h] = X->yf[1][h]; V[h] = X->yf[2][h]; }
     for (int b = 0; b < X->nv; b++) {
@@ -108,7 +131,7 @@ static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_la
         }
     }
     for (int h = 0; h < nc; h++) V[h] = X->vb[h] + V[h] * X->iv0[h];
-    friction_n(m->law, m->law_p, nc, V, mu, dmu);
+    friction_n(m->law, m->law_p, nc, V, mu, dmu, o->d2mu);
     for (int h = 0; h < nc; h++) {
         double kn = m->kn[h], cn = m->cn[h], dh = d[h], ddh = dd[h];
         double w = !uni ? 1.0 : dh <= 0.0 ? 0.0 : dh >= on_d ? 1.0 : dh * ion;
@@ -121,6 +144,9 @@ static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_la
         o->q0[h] = mus * dPd;
         o->q1[h] = mus * dPdd;
         o->q3[h] = Pt * (dmu[h] * fs) * X->iv0[h];
+        o->Pt[h] = Pt;
+        o->dmu[h] = dmu[h] * fs;
+        o->d2mu[h] *= fs;
         o->corr[h] = fabs(Plin - Pt) + fabs(kn - dPd) + fabs(cn - dPdd);
     }
 }
@@ -173,6 +199,55 @@ static void lr_jacobian(const step_ctx *c, const lr_ctx *X, double (*D)[MAXNC], 
     }
 }
 
+/* d = J^-1 r (nv x nv, row-major; J overwritten); rank 2 without masses (the pin tip's
+ * translation and rocking) by Cramer's rule, otherwise LU; returns 0 if J is singular */
+static int lr_solve(double *J, int *piv, const double *r, double *d, int nv)
+{
+    if (nv == 2) {
+        double det = J[0] * J[3] - J[1] * J[2];
+        if (det == 0.0 || !isfinite(det)) return 0;
+        d[0] = (J[3] * r[0] - J[1] * r[1]) / det;
+        d[1] = (J[0] * r[1] - J[2] * r[0]) / det;
+        return 1;
+    }
+    if (!lu_factor(J, piv, nv)) return 0;
+    memcpy(d, r, nv * sizeof(double));
+    lu_solve(J, piv, d, nv);
+    return 1;
+}
+
+/* Is the Newton step v -> v - dv final without evaluating the law there? At z_f = gl, the law
+ * linearised at v (gl = g - D dv), the reduced equations hold exactly (they are linear in z_f and
+ * um and the step solves their linearisation), and the full residual z - g(yf + Ye z) is the
+ * Taylor remainder of the law at each node, g(V + dV, P + dP) - gl, to second order
+ *   rho = |mu''/2 P~ dV^2 + mu' dV dP|   (g = mu(V) P~, P~ = k_n delta + c_n delta' in full contact).
+ * Accepted when rho <= newton_tol / 10 at every node, the node stays in full contact, and
+ * |dV| <= 1e-3 R, R = max(|V|, law_scale) (a lower bound of the distance to the law's poles):
+ * by Cauchy's estimate on the disc of radius R / 2 the terms beyond the second then stay below
+ * (2e-3)^3 ~ 1e-8 of the size of mu P~ there (~ 1 N: 1e-8 N, 1 % of newton_tol). */
+static int lr_linear_ok(const bs_model *m, const lr_ctx *X, const lr_law *o, const double *dv,
+                        double (*D)[MAXNC], double *gl)
+{
+    if (!(X->ell > 0.0)) return 0;
+    int nc = X->nc, bad = 0;
+    double Dd[MAXNC] = {0.0}, Ddd[MAXNC] = {0.0}, Ds[MAXNC] = {0.0}, Dg[MAXNC] = {0.0};
+    double lim = 0.1 * m->newton_tol, onset = m->unilateral ? m->damping_onset : -INFINITY;
+    for (int b = 0; b < X->nv; b++)
+        for (int h = 0; h < nc; h++) {
+            Dd[h] -= X->Lt[b][0][h] * dv[b]; Ddd[h] -= X->Lt[b][1][h] * dv[b];
+            Ds[h] -= X->Lt[b][2][h] * dv[b]; Dg[h] -= D[b][h] * dv[b];
+        }
+    for (int h = 0; h < nc; h++) {
+        double dV = Ds[h] * X->iv0[h], dP = m->kn[h] * Dd[h] + m->cn[h] * Ddd[h];
+        double dn = o->d[h] + Dd[h], Pn = m->kn[h] * dn + m->cn[h] * (o->dd[h] + Ddd[h]);
+        double rho = fabs(0.5 * o->d2mu[h] * o->Pt[h] * dV * dV + o->dmu[h] * dV * dP);
+        double R = fabs(o->V[h]) > X->ell ? fabs(o->V[h]) : X->ell;
+        bad += !(rho <= lim && fabs(dV) <= 1e-3 * R && dn >= onset && (Pn > 0.0 || !m->unilateral));
+        gl[h] = o->g[h] + Dg[h];
+    }
+    return bad == 0;
+}
+
 /* Newton on the reduced end-of-step equations in v = [w, um], z in/out (full inputs: the
  * predictor in, [g_f(y(v)), 0, um] out). Fresh Jacobian every iteration, backtracking on |rv|^2.
  * Converged when the full residual is below newton_tol (lr_tangent). Returns 0 when it does not
@@ -186,6 +261,8 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     int nc = X.nc, nr = X.nr, k = X.k, nv = X.nv, mc = c->mc, piv[MV], ok = 0;
     double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], D[MV][MAXNC];
     lr_law A, B, *o = &A, *ot = &B;
+    double gl[MAXNC];
+    int lin = 0;
     for (int a = 0; a < nr; a++) {
         double t = 0.0;
         for (int h = 0; h < nc; h++) t += X.Urt[a][h] * z[h];
@@ -195,11 +272,17 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
     double f = lr_residual(c, &X, v, o, rv);
     for (int it = 0; it < m->max_newton && isfinite(f); it++) {
         c->s->newton_iters++;
-        if (lr_tangent(&X, o, rv, D) <= m->newton_tol) { ok = 1; break; }
+        double est = lr_tangent(&X, o, rv, D);
+        if (est <= m->newton_tol) { ok = 1; break; }
         lr_jacobian(c, &X, D, J);
-        if (!lu_factor(J, piv, nv)) return 0;
-        memcpy(d, rv, nv * sizeof(double));
-        lu_solve(J, piv, d, nv);
+        if (!lr_solve(J, piv, rv, d, nv)) return 0;
+        /* the remainder after the step is second order in est: only near convergence is the
+           test worth its cost (est1 / est0^2 stayed below 1.3 / N over the tuned limit cycle) */
+        if (est <= 1e3 * m->newton_tol && (lin = lr_linear_ok(m, &X, o, d, D, gl))) {
+            for (int a = 0; a < nv; a++) v[a] -= d[a];
+            ok = 1;
+            break;
+        }
         double lam = 1.0, ft = INFINITY;
         for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rv|^2) */
             for (int a = 0; a < nv; a++) vt[a] = v[a] - lam * d[a];
@@ -213,17 +296,17 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
         f = ft;
     }
     if (!ok) return 0;
-    if (m->nb > 1) for (int h = 0; h < nc; h++) if (o->corr[h] != 0.0) return 0; /* full contact */
-    for (int h = 0; h < nc; h++) z[h] = o->g[h];
+    if (m->nb > 1 && !lin) for (int h = 0; h < nc; h++) if (o->corr[h] != 0.0) return 0; /* full contact */
+    for (int h = 0; h < nc; h++) z[h] = lin ? gl[h] : o->g[h];
     if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
     for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
     return 1;
 }
 
 /* test hooks (tests/test_kernel_contact.py): the node-parallel law and the arctangent */
-void bs_friction_n(int law, const double *p, int k, const double *v, double *mu, double *dmu)
+void bs_friction_n(int law, const double *p, int k, const double *v, double *mu, double *dmu, double *d2mu)
 {
-    friction_n(law, p, k, v, mu, dmu);
+    friction_n(law, p, k, v, mu, dmu, d2mu);
 }
 
 void bs_atan(int k, const double *x, double *y)

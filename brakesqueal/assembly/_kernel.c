@@ -114,8 +114,10 @@ typedef struct {
     double xi[2 * MAXN];  /* the state in the modal basis (bs_model.modal) */
     int xi_ok, x_stale;   /* xi holds the state / x is behind xi (x is current after every
                              bs_advance; whoever changes x or the basis sets xi_ok = 0) */
-    /* the last converged reduced solve (newton_lr): contact outputs y*, friction forces g*, their
-       tangent dg* and the unknowns v* = [w, um]; lin_ok = 0: none (the next start extrapolates) */
+    /* the last reduced solve's law evaluation (newton_lr, _kernel_contact.c): its contact outputs
+       y* = [delta, delta', s'] (3 x nc), friction inputs g*, their tangent q* = [dg/ddelta,
+       dg/ddelta', dg/ds'] (3 x nc) and unknowns v* = [w, um]; lin_ok = 0: none (the next start
+       extrapolates) */
     double lin_y[4 * MAXNC], lin_g[MAXNC], lin_dg[12 * MAXNC], lin_v[MAXR + MAXMASS];
     int lin_ok;
 } bs_state;
@@ -507,184 +509,8 @@ static int newton(const step_ctx *c, double *z, int tag)
     return rn <= m->newton_tol;
 }
 
-/* Jacobian of the reduced residual rv(v) (residual_lr) for the contact tangent dg: the friction
- * rows d(w - Ur^T g_f)/dv and the mass rows, with D[h] = d g_h / d v through y = yf + L w + Ym um */
-static void reduced_jacobian(const step_ctx *c, const double *L, const double *dg, double *J)
-{
-    const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, k = c->k, nv = nr + k;
-    double D[MAXNC][MAXR + MAXMASS];
-    for (int h = 0; h < nc; h++) {
-        const double *q = dg + (size_t)h * 12;
-        for (int b = 0; b < nr; b++)
-            D[h][b] = q[0] * L[h * nr + b] + q[1] * L[(nc + h) * nr + b] + q[3] * L[(3 * nc + h) * nr + b];
-        for (int j = 0; j < k; j++)
-            D[h][nr + j] = q[0] * c->Ym[j][h] + q[1] * c->Ym[j][nc + h] + q[3] * c->Ym[j][3 * nc + h];
-    }
-    for (int b = 0; b < nv; b++) {
-        for (int a = 0; a < nr; a++) {
-            double t = a == b ? 1.0 : 0.0;
-            for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * D[h][b];
-            J[a * nv + b] = t;
-        }
-        for (int j = 0; j < k; j++) {
-            double t = 0.0;
-            for (int h = 0; h < nc; h++) t += (c->aGe[j][h] + c->pBu[j][h]) * D[h][b];
-            if (b >= nr) t += c->aE[j][b - nr] + c->pp[j][b - nr];
-            J[(nr + j) * nv + b] = (nr + j == b ? 1.0 : 0.0) + m->mass[j] * t;
-        }
-    }
-}
-
-/* Start of the reduced Newton from the last converged solve (y*, g*, dg*, v*): one Newton step
- * on this step's equations with the friction law replaced by its tangent there,
- * g(y) ~ g* + dg* (y - y*), y = yf + L w + sum_j Ym_j um_j: v = v* - J*^-1 rv_lin(v*). It costs
- * no evaluation of the law and follows the stiff response of the contact to the change of the
- * free outputs, where the linear extrapolation of the forces amplifies the step-to-step
- * alternation of the trapezoidal (FOH) forces near stick. Returns 0 (v untouched) if J* is
- * singular. */
-static int linear_start(const step_ctx *c, const double *L, double *v)
-{
-    const bs_model *m = c->m;
-    const bs_state *s = c->s;
-    int nc = m->nc, nr = m->nr, k = c->k, nv = nr + k;
-    double J[(MAXR + MAXMASS) * (MAXR + MAXMASS)], r[MAXR + MAXMASS], gl[MAXNC];
-    int piv[MAXR + MAXMASS];
-    const double *vs = s->lin_v;
-    for (int h = 0; h < nc; h++) { /* g_lin at y(v*) */
-        const double *q = s->lin_dg + (size_t)h * 12;
-        double dy[4];
-        for (int b4 = 0; b4 < 4; b4++) {
-            int i = b4 * nc + h;
-            double t = c->yf[i] - s->lin_y[i];
-            for (int a = 0; a < nr; a++) t += L[i * nr + a] * vs[a];
-            for (int j = 0; j < k; j++) t += c->Ym[j][i] * vs[nr + j];
-            dy[b4] = t;
-        }
-        gl[h] = s->lin_g[h] + q[0] * dy[0] + q[1] * dy[1] + q[3] * dy[3];
-    }
-    for (int a = 0; a < nr; a++) {
-        double t = vs[a];
-        for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * gl[h];
-        r[a] = t;
-    }
-    for (int j = 0; j < k; j++) { /* the mass rows of residual_lr */
-        double acc1 = c->axf[j] + c->pf[j];
-        for (int h = 0; h < nc; h++) acc1 += (c->aGe[j][h] + c->pBu[j][h]) * gl[h];
-        for (int i2 = 0; i2 < k; i2++) acc1 += (c->aE[j][i2] + c->pp[j][i2]) * vs[nr + i2];
-        r[nr + j] = vs[nr + j] + m->mass[j] * acc1;
-    }
-    reduced_jacobian(c, L, s->lin_dg, J);
-    if (!lu_factor(J, piv, nv)) return 0;
-    lu_solve(J, piv, r, nv);
-    for (int a = 0; a < nv; a++) v[a] = vs[a] - r[a];
-    return 1;
-}
-
-/* residual of the reduced equations at v = [w, um] (um: the mass forces): y = yf + Lr w +
- * sum_j Ym_j um_j, the contact laws (g, dg), rv = [w - Ur^T g_f, the mass rows of residual()
- * with z = [g_f, 0]]; returns |rv|^2 */
-static double residual_lr(const step_ctx *c, const double *L, const double *v, double *y, double *g,
-                          double *dg, double *rv)
-{
-    const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, ny = c->ny, k = c->k;
-    for (int i = 0; i < ny; i++) {
-        double t = c->yf[i];
-        for (int a = 0; a < nr; a++) t += L[i * nr + a] * v[a];
-        for (int j = 0; j < k; j++) t += c->Ym[j][i] * v[nr + j];
-        y[i] = t;
-    }
-    contact(m, y, c->om1, g, dg, NULL);
-    double f = 0.0;
-    for (int a = 0; a < nr; a++) {
-        double t = v[a];
-        for (int h = 0; h < nc; h++) t -= m->Ur[h * nr + a] * g[h];
-        rv[a] = t;
-        f += t * t;
-    }
-    for (int j = 0; j < k; j++) {
-        double acc1 = c->axf[j] + c->pf[j];
-        for (int h = 0; h < nc; h++) acc1 += (c->aGe[j][h] + c->pBu[j][h]) * g[h];
-        for (int i2 = 0; i2 < k; i2++) acc1 += (c->aE[j][i2] + c->pp[j][i2]) * v[nr + i2];
-        double t = v[nr + j] + m->mass[j] * acc1;
-        rv[nr + j] = t;
-        f += t * t;
-    }
-    return f;
-}
-
-/* Newton on the reduced end-of-step equations (module notes of bs_model.nr) in v = [w, um],
- * z in/out (full inputs: the predictor in, [g(y(v)), 0, um] out). Fresh Jacobian every
- * iteration, backtracking on |rv|^2. Converged when the full residual is below newton_tol: the
- * mass rows as they are, the contact rows z - g(yf + Ye z) to first order (dg_f/dy) Lr rw.
- * Returns 0 when it does not converge or a node is not in full contact at the solution (the
- * full equations are then solved). */
-static int newton_lr(const step_ctx *c, const double *L, double *z)
-{
-    const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, ny = c->ny, k = c->k, nv = nr + k, mc = c->mc;
-    enum { MV = MAXR + MAXMASS };
-    double v[MV], vt[MV], rv[MV], rvt[MV], d[MV], J[MV * MV], e[4 * MAXNC];
-    double y[4 * MAXNC], g[MAXM], dgA[12 * MAXNC], dgB[12 * MAXNC], gt[MAXM], *dg = dgA, *dgt = dgB;
-    int piv[MV], ok = 0;
-    for (int a = 0; a < nr; a++) {
-        double t = 0.0;
-        for (int h = 0; h < nc; h++) t += m->Ur[h * nr + a] * z[h];
-        v[a] = t;
-    }
-    for (int j = 0; j < k; j++) v[nr + j] = z[mc + j];
-    bs_state *s = c->s;
-    if (m->lin_start && s->lin_ok) linear_start(c, L, v);
-    s->lin_ok = 0;
-    double f = residual_lr(c, L, v, y, g, dg, rv);
-    for (int it = 0; it < m->max_newton && isfinite(f); it++) {
-        c->s->newton_iters++;
-        double est = 0.0; /* (dg_f/dy) Lr rw at each node; the mass rows */
-        for (int i = 0; i < ny; i++) {
-            double t = 0.0;
-            for (int a = 0; a < nr; a++) t += L[i * nr + a] * rv[a];
-            e[i] = t;
-        }
-        for (int h = 0; h < nc; h++) {
-            const double *q = dg + (size_t)h * 12;
-            double t = fabs(q[0] * e[h] + q[1] * e[nc + h] + q[3] * e[3 * nc + h]);
-            if (t > est) est = t;
-        }
-        for (int j = 0; j < k; j++) if (fabs(rv[nr + j]) > est) est = fabs(rv[nr + j]);
-        if (est <= m->newton_tol) { ok = 1; break; }
-        reduced_jacobian(c, L, dg, J);
-        if (!lu_factor(J, piv, nv)) return 0;
-        memcpy(d, rv, nv * sizeof(double));
-        lu_solve(J, piv, d, nv);
-        double lam = 1.0, ft = INFINITY;
-        for (; lam > 1e-4; lam *= 0.5) { /* backtracking (Armijo on |rv|^2) */
-            for (int a = 0; a < nv; a++) vt[a] = v[a] - lam * d[a];
-            ft = residual_lr(c, L, vt, y, gt, dgt, rvt);
-            if (ft < (1.0 - 2e-4 * lam) * f) break;
-        }
-        if (!(ft < f)) return 0;
-        memcpy(v, vt, nv * sizeof(double));
-        memcpy(rv, rvt, nv * sizeof(double));
-        memcpy(g, gt, 2 * nc * sizeof(double));
-        double *sw = dg; dg = dgt; dgt = sw;
-        f = ft;
-    }
-    if (!ok) return 0;
-    for (int h = 0; h < nc; h++) { /* full contact: no normal correction, none at the solution */
-        const double *q = dg + (size_t)h * 12;
-        if (m->nb > 1 && (g[nc + h] != 0.0 || q[4] != 0.0 || q[5] != 0.0)) return 0;
-    }
-    for (int h = 0; h < nc; h++) z[h] = g[h];
-    if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
-    for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
-    memcpy(s->lin_y, y, ny * sizeof(double)); /* the linearisation the next step starts from */
-    memcpy(s->lin_g, g, nc * sizeof(double));
-    memcpy(s->lin_dg, dg, 12 * (size_t)nc * sizeof(double));
-    memcpy(s->lin_v, v, nv * sizeof(double));
-    s->lin_ok = 1;
-    return 1;
-}
+/* the low-rank full-contact Newton (newton_lr) */
+#include "_kernel_contact.c"
 
 /* y = Cy x from the modal state: t = Cm xi holds the factored outputs [Rn q, Rn q', Rv q'] (and
  * Rv q after them with tangential springs, nb > 2; without, the displacements s are not used:

@@ -29,6 +29,7 @@
 #define MAXN 256
 #define MAXND 128
 #define MAXR 8     /* rank of the low-rank contact solve */
+#define MAXLEV 12  /* step levels (StepperOptions.levels <= 12) */
 
 typedef struct {
     /* sizes */
@@ -76,6 +77,15 @@ typedef struct {
        outputs_m); T, Ti (column-major) convert */
     int modal;
     const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
+    /* mistuning masses (_kernel_mass.c): the largest rotation from the reference angle of the
+       Taylor expansions of their columns [rad] (0: evaluated directly every step); the owner's
+       work array of the expansion coefficients (bs_mass_cache_len doubles, zero: none yet);
+       modal form with masses: Gefm, Gsfm per level (nd x N2: Ti Ge, Ti Gs columns of the disc
+       modes), A2m = (A2 T) rows of the disc modes, Tq, Tv: the rows of T of their q and q'
+       (nd x N2 each, row-major) */
+    double mass_dtheta;
+    double *mcache;
+    const double *Gefm, *Gsfm, *A2m, *Tq, *Tv;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -103,11 +113,14 @@ typedef struct {
     int64_t steps, rejected, newton_iters, newton_fail, euler_steps;
     int has_prev;
     /* work space of the mass columns (kept here so that instances share no memory) */
-    double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];
+    double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];  /* a: aA of _kernel_mass.c */
     newton_mat jac;       /* the last factorised Newton matrix */
     double xi[2 * MAXN];  /* the state in the modal basis (bs_model.modal) */
     int xi_ok, x_stale;   /* xi holds the state / x is behind xi (x is current after every
                              bs_advance; whoever changes x or the basis sets xi_ok = 0) */
+    double mref[MAXLEV * MAXMASS]; /* reference angles of the masses' expansions, per level and
+                                      mass (_kernel_mass.c) */
+    int mref_ok[MAXLEV * MAXMASS];
 } bs_state;
 
 /* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
@@ -237,29 +250,7 @@ static void lu_solve(const double *J, const int *piv, double *b, int m)
     }
 }
 
-/* mass point shapes at rotation angle ang: psi, dpsi/dtheta, d2psi/dtheta2 (nd each); the
- * harmonics cos(n th), sin(n th) by the rotation recurrence (two trigonometric calls a mass) */
-static void mass_shapes(const bs_model *m, int j, double ang, double *psi, double *dpsi, double *d2psi)
-{
-    const double *W = m->mass_W + (size_t)j * m->nd;
-    double th = m->mass_angle0[j] + ang, c1 = cos(th), s1 = sin(th);
-    int nmax = 0;
-    for (int i = 0; i < m->nd; i++) if (m->mode_n[i] > nmax) nmax = m->mode_n[i];
-    double cn[nmax + 1], sn[nmax + 1];
-    cn[0] = 1.0; sn[0] = 0.0;
-    for (int k = 1; k <= nmax; k++) {
-        cn[k] = cn[k - 1] * c1 - sn[k - 1] * s1;
-        sn[k] = sn[k - 1] * c1 + cn[k - 1] * s1;
-    }
-    for (int i = 0; i < m->nd; i++) {
-        int nn = m->mode_n[i];
-        double c = cn[nn], sv = sn[nn], cw, dcw;
-        if (m->mode_kind[i] == 1) { cw = c; dcw = -nn * sv; }
-        else if (m->mode_kind[i] == -1) { cw = sv; dcw = nn * c; }
-        else { cw = 1.0; dcw = 0.0; }
-        psi[i] = W[i] * cw; dpsi[i] = W[i] * dcw; d2psi[i] = -(double)(nn * nn) * W[i] * cw;
-    }
-}
+#include "_kernel_mass.c"
 
 /* One node's contact law: normal force P~ (zero out of contact), its derivatives, and the
  * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0.
@@ -660,7 +651,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     const double *Gsu = m->Gsu + (size_t)lev * N2 * mc, *Geu = m->Geu + (size_t)lev * N2 * mc;
     const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
     (void)n;
-    const double *Ye = m->Ye + (size_t)lev * ny * mc, *Yef = m->Yef + (size_t)lev * ny * m->nd;
+    const double *Ye = m->Ye + (size_t)lev * ny * mc;
     const double *YeT = m->YeT + (size_t)lev * ny * mc;
     if (euler) { /* nodal inputs held at their end value: first order, L-stable */
         Geu = m->Gzu + (size_t)lev * N2 * mc;
@@ -671,16 +662,13 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         Gsu = m->Gsum + (size_t)lev * N2 * mc;
         Geu = m->Geum + (size_t)lev * N2 * mc;
     }
-    double xf[2 * MAXN], fs[MAXN], fe[MAXN], yf[4 * MAXNC];
+    double xf[2 * MAXN], fe[MAXND], yf[4 * MAXNC];
     double z[MAXM];
-    double (*E)[2 * MAXN] = s->E, (*Ym)[4 * MAXNC] = s->Ym, (*a)[2 * MAXN] = s->a;
-    double psi[MAXMASS][MAXND], psi0[MAXND], dpsi[MAXND], d2psi[MAXND];
     double aGe[MAXMASS][MAXM], aE[MAXMASS][MAXMASS], axf[MAXMASS], pBu[MAXMASS][MAXM], pf[MAXMASS];
     double pp[MAXMASS][MAXMASS];
 
     /* x_free: the end state with the unknown end inputs zero. Explicit modal forces: the load
        (N linear over the step), the rotation residual (held), the mass forces at the start */
-    int extra = k > 0 || m->omega_ref != om1 || acc != 0.0;
     if (modal) block_phi(m->Lam + (size_t)lev * N2 * 2, s->xi, xf, N2);
     else gemv_t(Phi, s->x, xf, N2, N2, 0);
     const double *Gsr = (modal ? m->Gsrm : m->Gsr) + (size_t)lev * N2 * m->nr;
@@ -697,55 +685,17 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     } else if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
     const double *gl = (modal ? m->glm : m->gl) + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
-    if (extra) {
+    if (m->omega_ref != om1 || acc != 0.0) { /* physical steps only (bs_advance) */
+        gemv_t(Gsf, s->fs_rot, xf, N2, m->nd, 1);
+        gemv_t(Gef, s->fs_rot, xf, N2, m->nd, 1);
+    }
+    if (k > 0) { /* mass columns at the end of the step, their start forces into xf */
         double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;
-        for (int i = 0; i < m->nd; i++) { fs[i] = s->fs_rot[i]; fe[i] = s->fs_rot[i]; }
-        for (int j = 0; j < k; j++) {
-            mass_shapes(m, j, ang0, psi0, dpsi, d2psi);
-            for (int i = 0; i < m->nd; i++) fs[i] += psi0[i] * s->u[mc + j];
-        }
-        gemv_t(Gsf, fs, xf, N2, m->nd, 1);
-        gemv_t(Gef, fe, xf, N2, m->nd, 1);
-        for (int i = 0; i < m->nd; i++) fe[i] += N1 * m->phi_load[i];
+        for (int i = 0; i < m->nd; i++) fe[i] = s->fs_rot[i] + N1 * m->phi_load[i];
+        mass_columns(m, s, lev, modal, Geu, euler, ang0, ang1, om1, acc, fe, xf, aGe, pBu, aE, pp, axf, pf);
     }
     if (modal) outputs_m(m, xf, yf);
     else outputs(m, xf, yf);
-
-    /* mass columns at the end of the step */
-    for (int j = 0; j < k; j++) {
-        mass_shapes(m, j, ang1, psi[j], dpsi, d2psi);
-        gemv_t(Gef, psi[j], E[j], N2, m->nd, 0);
-        matvec(Yef, psi[j], Ym[j], ny, m->nd, 0);
-        /* a_j . x1 = psi^T q''(from A2 x1) + 2 om psi'^T q' + (om^2 psi'' + acc psi')^T q;
-           rows of A2 in axpy form (contiguous, vectorised) */
-        memset(a[j], 0, N2 * sizeof(double));
-        for (int l = 0; l < m->nd; l++) {
-            double pl = psi[j][l];
-            const double *row = m->A2 + (size_t)l * N2;
-            for (int i = 0; i < N2; i++) a[j][i] += pl * row[i];
-        }
-        for (int l = 0; l < m->nd; l++) {
-            a[j][l] += om1 * om1 * d2psi[l] + acc * dpsi[l];
-            a[j][n + l] += 2.0 * om1 * dpsi[l];
-        }
-    }
-    for (int j = 0; j < k; j++) {
-        axf[j] = dot(a[j], xf, N2);
-        for (int c = 0; c < mc; c++) {
-            aGe[j][c] = dot(a[j], Geu + (size_t)c * N2, N2);
-            pBu[j][c] = 0.0;
-        }
-        for (int l = 0; l < m->nd; l++) { /* psi^T Bu, rows of Bu in axpy form */
-            double pl = psi[j][l];
-            const double *row = m->Bu + (size_t)l * mc;
-            for (int c = 0; c < mc; c++) pBu[j][c] += pl * row[c];
-        }
-        for (int i2 = 0; i2 < k; i2++) {
-            aE[j][i2] = dot(a[j], E[i2], N2);
-            pp[j][i2] = dot(psi[j], psi[i2], m->nd);
-        }
-        pf[j] = dot(psi[j], fe, m->nd);
-    }
 
     /* predictor: inputs extrapolated linearly */
     double ratio = s->has_prev && s->h_prev > 0 ? h / s->h_prev : 0.0;
@@ -753,7 +703,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double zpred[MAXM];
     memcpy(zpred, z, mt * sizeof(double));
 
-    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, Ym, axf, pf, aGe, pBu, aE, pp, NULL};
+    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, s->Ym, axf, pf, aGe, pBu, aE, pp, NULL};
     int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
     int ok = 0;
     if (m->nr > 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
@@ -811,7 +761,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         gemv_t(Ger, w1, xnew, N2, m->nr, 1);
         gemv_t(Geu + (size_t)nc * N2, z + nc, xnew, N2, mc - nc, 1);
     } else gemv_t(Geu, z, xnew, N2, mc, 1);
-    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += E[j][i] * z[mc + j];
+    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += s->E[j][i] * z[mc + j];
     memcpy(unew, z, mt * sizeof(double));
     return 1;
 }

@@ -16,9 +16,11 @@ from pathlib import Path
 from .._ccompile import cache_dir, compile_shared
 
 __all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_library_path",
-           "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR"]
+           "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR", "MAXLEV"]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
+#: the mistuning masses' part, #included by _kernel.c (its text enters the library's hash)
+KERNEL_MASS_SOURCE = Path(__file__).with_name("_kernel_mass.c")
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]
@@ -26,6 +28,7 @@ _LIBS = ["-lm"]
 # sizes compiled into the kernel (the #defines of _kernel.c)
 MAXM, MAXNC, MAXMASS, MAXN, MAXND = 96, 32, 32, 256, 128
 MAXR = 8  # largest rank of the low-rank contact solve
+MAXLEV = 12  # step levels (StepperOptions.levels <= 12)
 # friction-law ids of the kernel and their parameters in order (components.friction)
 LAW_IDS = {
     "constant": (0, ("coefficient",)),
@@ -55,7 +58,9 @@ class Model(ctypes.Structure):
                                               "rtol", "atol", "newton_tol")] + \
         [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
          ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D), ("modal", ctypes.c_int)] + \
-        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")]
+        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")] + \
+        [("mass_dtheta", ctypes.c_double), ("mcache", _D)] + \
+        [(name, _D) for name in ("Gefm", "Gsfm", "A2m", "Tq", "Tv")]
 
 
 class NewtonMat(ctypes.Structure):
@@ -78,7 +83,8 @@ class State(ctypes.Structure):
                 ("has_prev", ctypes.c_int),
                 ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
                 ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat),
-                ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int)]
+                ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int),
+                ("mref", ctypes.c_double * (MAXLEV * MAXMASS)), ("mref_ok", ctypes.c_int * (MAXLEV * MAXMASS))]
 
 
 def kernel_library_path() -> Path:
@@ -88,7 +94,7 @@ def kernel_library_path() -> Path:
         return Path(env)
     flags = os.environ.get("BRAKESQUEAL_KERNEL_FLAGS", "").split() or _FLAGS
     return compile_shared(KERNEL_SOURCE, cache_dir() / "kernel", "bs_kernel", flags, _LIBS,
-                          "the fast pin-on-disc solver (solver = 'fast')")
+                          "the fast pin-on-disc solver (solver = 'fast')", extra=KERNEL_MASS_SOURCE.read_bytes())
 
 
 @lru_cache(maxsize=None)
@@ -103,6 +109,8 @@ def load_kernel(path: str | None = None) -> ctypes.CDLL:
     lib.bs_run.restype = i64
     lib.bs_friction.argtypes = [ctypes.c_int, _D, ctypes.c_int, _D, _D, _D]
     lib.bs_friction.restype = None
+    lib.bs_mass_cache_len.argtypes = [ctypes.POINTER(Model)]
+    lib.bs_mass_cache_len.restype = i64
     lib.bs_sizes.argtypes = [_I] * 5
     lib.bs_sizes.restype = ctypes.c_int
     sizes = [ctypes.c_int() for _ in range(5)]

@@ -60,6 +60,9 @@ class StepperOptions:
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
     low_rank: bool = True  # in full contact: Newton on the 2 combinations of the friction forces (+ mass forces)
     modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi; no mistuning masses)
+    # mistuning masses' columns by their Taylor expansion in the rotation angle: remainder bound
+    # relative to their scale (_kernel_mass.c); 0: evaluated directly every step
+    mass_taylor_tol: float = 1e-9
 
     def __post_init__(self):
         check_positive("simulation.max_step", self.max_step, "s")
@@ -69,6 +72,8 @@ class StepperOptions:
         check_positive("simulation.fast_rtol", self.rtol)
         check_positive("simulation.fast_atol", self.atol, "N")
         check_positive("simulation.speed_tolerance", self.speed_tolerance, "rad/s")
+        if not 0.0 <= self.mass_taylor_tol < 1e-3:
+            raise ParameterError("simulation.mass_taylor_tol", self.mass_taylor_tol, "must be in [0, 1e-3)")
 
 
 @dataclass(frozen=True)
@@ -154,10 +159,21 @@ class PinOnDiscStepper:
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
         m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
+        m.mass_dtheta = self._mass_dtheta(o.mass_taylor_tol, disc.n)
         self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 else np.zeros((nc, 0))
         m.nr = self.Ur.shape[1]
         m.Ur = self._keep("Ur", self.Ur)
         self.model = m
+
+    @staticmethod
+    def _mass_dtheta(tol: float, mode_n) -> float:
+        """Largest rotation [rad] from the reference angle of the masses' second-order expansions:
+        the remainder (n_max |d|)^3 / 6 of a harmonic cos(n theta), n <= n_max, at tol
+        (_kernel_mass.c); without nodal diameters the shapes are constant (any range: 1 rad)."""
+        n_max = int(np.max(mode_n, initial=0))
+        if tol == 0.0:
+            return 0.0
+        return float(np.cbrt(6.0 * tol) / n_max) if n_max > 0 else 1.0
 
     @staticmethod
     def _friction_range(system: PinOnDisc) -> np.ndarray:
@@ -216,6 +232,8 @@ class PinOnDiscStepper:
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))
         self.model.A2 = self._keep("A2", A[n:, :])
+        # the masses' expansion coefficients (_kernel_mass.c), of these propagators: none yet
+        self.model.mcache = self._keep("mcache", np.zeros(max(1, self._lib.bs_mass_cache_len(ctypes.byref(self.model)))))
         self.model.omega_ref = float(speed)
         self._omega_ref = float(speed)
         modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2) \

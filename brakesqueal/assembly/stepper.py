@@ -232,8 +232,10 @@ class PinOnDiscStepper:
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))
         self.model.A2 = self._keep("A2", A[n:, :])
-        # the masses' expansion coefficients (_kernel_mass.c), of these propagators: none yet
-        self.model.mcache = self._keep("mcache", np.zeros(max(1, self._lib.bs_mass_cache_len(ctypes.byref(self.model)))))
+        # the masses' expansion coefficients (_kernel_mass.c) of these propagators, none yet: a work
+        # array, not part of the model's arrays (checkpoint fingerprint)
+        self._mcache = np.zeros(max(1, self._lib.bs_mass_cache_len(ctypes.byref(self.model))))
+        self.model.mcache = self._mcache.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         self.model.omega_ref = float(speed)
         self._omega_ref = float(speed)
         modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2) \

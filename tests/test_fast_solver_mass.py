@@ -31,7 +31,7 @@ def _run(system, stop=0.005, dt=1e-5, **kw):
     return X[:, system.n:system.n + system.nd] @ system.phi_dn[system.centre], st
 
 
-@pytest.mark.parametrize("modal", [False])
+@pytest.mark.parametrize("modal", [True, False])
 def test_mass_taylor_columns_equal_the_direct_columns(mistuned_60rpm, modal):
     """mass_taylor_tol bounds the third-order remainder (n_max |d|)^3 / 6 of the expansions
     relative to the columns' scale; 0 evaluates the exact formula at every step's angles. With
@@ -73,3 +73,28 @@ def test_mistuned_state_round_trip_is_bit_identical(mistuned_60rpm):
     fresh.advance(2e-3, om, s.static_load)
     assert np.array_equal(st.x, straight)
     assert np.array_equal(fresh.x, straight)
+
+
+def test_mistuned_modal_step_equals_the_physical_step(mistuned_60rpm):
+    """StepperOptions.modal with masses: the masses' columns in the modal basis (Ti Gef psi,
+    Ti Gsf psi, T^T a with the rotation terms at the propagators' speed). From the sliding state
+    over 5 ms at constant speed (modal steps), then stepper by stepper a speed ramp (physical
+    steps: the rotation residual needs x; the columns' slots change form) and constant speed
+    again: within 1e-9 of the peak of the physical run's (measured 9.2e-11 over the first
+    5 ms, 6.8e-11 over the mixed run: rounding times cond(T), as for the tuned disc)."""
+    s = mistuned_60rpm
+    v_modal, st_modal = _run(s)
+    v_plain, st_plain = _run(s, modal=False)
+    assert st_modal.model.modal == 1 and st_plain.model.modal == 0
+    assert np.max(np.abs(v_modal - v_plain)) < 1e-9 * np.max(np.abs(v_plain))
+    assert st_modal.stats == st_plain.stats
+    om, x0 = s.drive.speed(0.0), s.sliding_initial_state(1e-2)
+    runs = []
+    for opts in (StepperOptions(), StepperOptions(modal=False)):
+        st = PinOnDiscStepper(s, opts)
+        st.set_state(x0)
+        st.advance(1e-3, om, s.static_load)
+        st.advance(1e-3, 1.1 * om, s.static_load)
+        st.advance(1e-3, 1.1 * om, s.static_load)
+        runs.append(st.x)
+    assert np.max(np.abs(runs[0] - runs[1])) < 1e-9 * np.max(np.abs(runs[1]))

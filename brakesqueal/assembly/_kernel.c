@@ -70,7 +70,7 @@ typedef struct {
     const double *Ur, *Lr;
     const double *Gsr, *Ger; /* per level (N2 x nr, column-major): Gs Bu_f Ur, Ge Bu_f Ur, the
                                 friction inputs' response through their nr combinations */
-    /* modal form (modal = 1; only without mistuning masses, at the speed of the propagators):
+    /* modal form (modal = 1; at the speed of the propagators; mistuning masses: _kernel_mass.c):
        the state xi = T^-1 x in the real eigenbasis of A, where Phi is block diagonal (2 x 2 per
        pair of eigenvalues: Lam, 4 numbers a block, per level); Gsum, Geum, Gsrm, Germ, glm: the
        input matrices above in that basis; Cm = Cy T (column-major; rows in the order of

@@ -5,8 +5,8 @@ vr +- i vi gives the columns vr, vi and the block [[a, b], [-b, a]]) the propaga
 Phi = exp(A h) is block diagonal, 2 x 2 a pair, so the kernel's product Phi x (N2^2 products
 a step) becomes 2 N2; the contact outputs y = Cy x become Cm xi with Cm = Cy T. The input
 matrices of eq. x1 = Phi x0 + Gs g0 + Ge g1 are transformed with T^-1. Used by
-:class:`.stepper.PinOnDiscStepper` when the disc has no mistuning masses (their point forces
-need the physical state every step) and at the speed of the propagators.
+:class:`.stepper.PinOnDiscStepper` at the speed of the propagators, also with mistuning masses
+(their columns in the modal basis: ``_kernel_mass.c``).
 """
 from __future__ import annotations
 
@@ -37,17 +37,20 @@ def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load: np.ndarray,
-                 Cy: np.ndarray, tangential: bool) -> dict | None:
+                 Cy: np.ndarray, tangential: bool, nd_masses: int = 0) -> dict | None:
     """The kernel's modal arrays (stacked over the step levels, column-major where it multiplies
     in axpy form), or None when T^-1 Phi T is not block diagonal to BLOCK_TOLERANCE.
-    ``tangential``: the contact has tangential springs (the kernel needs the displacements s)."""
+    ``tangential``: the contact has tangential springs (the kernel needs the displacements s).
+    ``nd_masses``: with mistuning masses, the number of disc modes; then also the arrays of their
+    columns in the modal basis (``_kernel_mass.c``): Ti Ge, Ti Gs of the disc modes per level,
+    the disc modes' rows of A2 T (acceleration rows of A) and of T (their q and q')."""
     basis = real_eigenbasis(A)
     if basis is None:
         return None
     T, Ti = basis
     N2, nc = A.shape[0], Ur.shape[0]
     mask = np.kron(np.eye(N2 // 2), np.ones((2, 2))) > 0
-    out = {k: [] for k in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm")}
+    out = {k: [] for k in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Gefm", "Gsfm")}
     for Phi, Gs, Ge in levels:
         Pm = Ti @ Phi @ T
         if np.max(np.abs(Pm[~mask])) > BLOCK_TOLERANCE * np.max(np.abs(Pm)):
@@ -59,7 +62,13 @@ def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load
         out["Gsrm"].append((Gsm @ Bu[:, :nc] @ Ur).T if Ur.size else np.zeros(1))
         out["Germ"].append((Gem @ Bu[:, :nc] @ Ur).T if Ur.size else np.zeros(1))
         out["glm"].append(np.stack([Gsm @ phi_load, Gem @ phi_load]))
-    arrays = {k: np.stack(v) for k, v in out.items()}
+        if nd_masses:
+            out["Gefm"].append(Gem[:, :nd_masses].T)
+            out["Gsfm"].append(Gsm[:, :nd_masses].T)
+    arrays = {k: np.stack(v) for k, v in out.items() if v}
+    if nd_masses:
+        n, nd = N2 // 2, nd_masses
+        arrays.update(A2m=(A[n:, :] @ T)[:nd], Tq=T[:nd], Tv=T[n:n + nd])
     nc4 = Cy.shape[0] // 4  # rows [delta, delta', s, s'] of Cy: the kernel's order [delta, delta', s', s]
     rows = np.r_[0:2 * nc4, 3 * nc4:4 * nc4, 2 * nc4:3 * nc4]
     if not tangential:

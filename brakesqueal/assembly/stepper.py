@@ -59,7 +59,7 @@ class StepperOptions:
     max_newton: int = 30
     chord_factor: float = 0.02  # Jacobian kept while the residual falls 50x per iteration (0: always fresh)
     low_rank: bool = True  # in full contact: Newton on the 2 combinations of the friction forces (+ mass forces)
-    modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi; no mistuning masses)
+    modal: bool = True  # exact linear step in the real eigenbasis (block-diagonal Phi) at the propagators' speed
     # mistuning masses' columns by their Taylor expansion in the rotation angle: remainder bound
     # relative to their scale (_kernel_mass.c); 0: evaluated directly every step
     mass_taylor_tol: float = 1e-9
@@ -238,8 +238,8 @@ class PinOnDiscStepper:
         self.model.mcache = self._mcache.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         self.model.omega_ref = float(speed)
         self._omega_ref = float(speed)
-        modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2) \
-            if o.modal and not s.disc.masses else None
+        modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2,
+                             nd if s.disc.masses else 0) if o.modal else None
         self.model.modal = int(modal is not None)
         for k, a in (modal or {}).items():
             setattr(self.model, k, self._keep(k, a))

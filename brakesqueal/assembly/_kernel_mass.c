@@ -22,7 +22,9 @@
  * Modal form (xi = T^-1 x; only at om = omega_ref, acc = 0): E, S -> Ti Gef psi, Ti Gsf psi;
  * aA -> T^T a with the rotation terms folded in: (A2 T)^T psi + om^2 Tq^T psi'' + 2 om Tv^T psi'
  * (Tq, Tv: the rows of T of q and q' of the disc modes); gA -> Geum^T (T^T a) = a^T Geu; gQ1,
- * gQ2, gV1 unused.
+ * gQ2, gV1 unused. Where a step moves the mass too far for the expansions to pay (and for the
+ * held-input steps) the columns are evaluated directly at the step's angles, the rotation terms
+ * at its speed folded in the same way.
  */
 
 #define MORD 3     /* Taylor coefficients kept: f, f', f'' */
@@ -84,9 +86,11 @@ static void combine(const double *cols, size_t ld, const double *p, int nd, doub
 }
 
 /* the coefficients f_r (r < nord) of slot q: S from psi at angle angS, the rest at ang;
-   form 1: modal; Geu: the end-input columns the mass rows see (N2 x mc, column-major) */
+   form 1: modal; Geu: the end-input columns the mass rows see (N2 x mc, column-major).
+   fold: the rotation terms of a_j at (om, acc) folded into aA (and so into gA; gQ1, gQ2, gV1
+   zero): the modal form (at omega_ref) and the direct evaluation at the step's speed */
 static void mass_refresh(const bs_model *m, double *q, int lev, int j, double angS, double ang,
-                         int nord, int form, const double *Geu)
+                         int nord, int form, const double *Geu, int fold, double om, double acc)
 {
     int n = m->n, N2 = 2 * n, nd = m->nd, ny = 4 * m->nc, mc = m->nb * m->nc, L = mass_len(m);
     double d[MORD + 2][MAXND], dS[MORD][MAXND];
@@ -95,29 +99,33 @@ static void mass_refresh(const bs_model *m, double *q, int lev, int j, double an
     const double *Ge = form ? m->Gefm + (size_t)lev * nd * N2 : m->Gef + (size_t)lev * N2 * n;
     const double *Gs = form ? m->Gsfm + (size_t)lev * nd * N2 : m->Gsf + (size_t)lev * N2 * n;
     const double *Yef = m->Yef + (size_t)lev * ny * nd;
-    double om = m->omega_ref;
     for (int r = 0; r < nord; r++) {
         double *E = q + 4 + (size_t)r * L, *S = E + N2, *aA = S + N2, *Ym = aA + N2;
         double *gA = Ym + ny, *pBu = gA + mc, *gQ1 = pBu + mc, *gQ2 = gQ1 + mc, *gV1 = gQ2 + mc;
         combine(Ge, N2, d[r], nd, E, N2);
         combine(Gs, N2, dS[r], nd, S, N2);
-        if (form) { /* T^T a at om = omega_ref, acc = 0 */
-            double t[2 * MAXN], o2[MAXND], o1[MAXND];
-            for (int l = 0; l < nd; l++) { o2[l] = om * om * d[r + 2][l]; o1[l] = 2.0 * om * d[r + 1][l]; }
-            combine(m->A2m, N2, d[r], nd, aA, N2);
-            combine(m->Tq, N2, o2, nd, t, N2);
-            for (int i = 0; i < N2; i++) aA[i] += t[i];
-            combine(m->Tv, N2, o1, nd, t, N2);
-            for (int i = 0; i < N2; i++) aA[i] += t[i];
-        } else combine(m->A2, N2, d[r], nd, aA, N2);
+        combine(form ? m->A2m : m->A2, N2, d[r], nd, aA, N2);
+        if (fold) { /* + [om^2 psi'' + acc psi'; 2 om psi'] on the disc modes' q and q' (T^T of it) */
+            double bq[MAXND], bv[MAXND], t[2 * MAXN];
+            for (int l = 0; l < nd; l++) {
+                bq[l] = om * om * d[r + 2][l] + acc * d[r + 1][l];
+                bv[l] = 2.0 * om * d[r + 1][l];
+            }
+            if (form) {
+                combine(m->Tq, N2, bq, nd, t, N2);
+                for (int i = 0; i < N2; i++) aA[i] += t[i];
+                combine(m->Tv, N2, bv, nd, t, N2);
+                for (int i = 0; i < N2; i++) aA[i] += t[i];
+            } else for (int l = 0; l < nd; l++) { aA[l] += bq[l]; aA[n + l] += bv[l]; }
+        }
         matvec(Yef, d[r], Ym, ny, nd, 0);
         combine(m->Bu, mc, d[r], nd, pBu, mc);
         for (int c = 0; c < mc; c++) {
             const double *g = Geu + (size_t)c * N2;
             gA[c] = dot(aA, g, N2);
-            gQ1[c] = form ? 0.0 : dot(g, d[r + 1], nd);
-            gQ2[c] = form ? 0.0 : dot(g, d[r + 2], nd);
-            gV1[c] = form ? 0.0 : dot(g + n, d[r + 1], nd);
+            gQ1[c] = fold ? 0.0 : dot(g, d[r + 1], nd);
+            gQ2[c] = fold ? 0.0 : dot(g, d[r + 2], nd);
+            gV1[c] = fold ? 0.0 : dot(g + n, d[r + 1], nd);
         }
     }
     q[0] = 1.0; q[1] = form; q[2] = ang; q[3] = 0.0;
@@ -135,14 +143,15 @@ static void taylor(const double *f0, int L, int nord, double d, double *out, int
 /* the slot of mass j for a step from ang0 to ang1 (the coefficients valid there), its
    expansion offsets *d0 (start), *d1 (end) and its number of coefficients */
 static const double *mass_slot(const bs_model *m, bs_state *s, int lev, int j, double ang0, double ang1,
-                               int form, const double *Geu, int direct, double *d0, double *d1, int *nord)
+                               int form, const double *Geu, int direct, double om, double acc,
+                               double *d0, double *d1, int *nord)
 {
     double dth = m->mass_dtheta;
     double *scratch = m->mcache + (size_t)m->levels * m->nmass * mass_stride(m);
     /* cached while a step moves the mass by at most dth / 2 (so that a slot's range, 1.8 dth,
        lasts at least ~4 steps: a refresh costs MORD direct evaluations) */
     if (direct || !(dth > 0.0) || fabs(ang1 - ang0) > 0.5 * dth || lev >= MAXLEV) {
-        mass_refresh(m, scratch, lev, j, ang0, ang1, 1, form, Geu);
+        mass_refresh(m, scratch, lev, j, ang0, ang1, 1, form, Geu, 1, form ? m->omega_ref : om, form ? 0.0 : acc);
         scratch[0] = 0.0;
         *d0 = *d1 = 0.0; *nord = 1;
         return scratch;
@@ -156,7 +165,7 @@ static const double *mass_slot(const bs_model *m, bs_state *s, int lev, int j, d
     }
     double *q = m->mcache + (size_t)(lev * m->nmass + j) * mass_stride(m);
     if (!(q[0] == 1.0 && q[1] == (double)form && q[2] == ref))
-        mass_refresh(m, q, lev, j, ref, ref, MORD, form, Geu);
+        mass_refresh(m, q, lev, j, ref, ref, MORD, form, Geu, form, m->omega_ref, 0.0);
     *d0 = ang0 - ref; *d1 = ang1 - ref; *nord = MORD;
     return q;
 }
@@ -171,10 +180,12 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
 {
     int n = m->n, N2 = 2 * n, nd = m->nd, ny = 4 * m->nc, mc = m->nb * m->nc, k = m->nmass, L = mass_len(m);
     double (*aA)[2 * MAXN] = s->a, psi[k][3][MAXND], t[2 * MAXN];
+    int fold[k];
     for (int j = 0; j < k; j++) {
         double d0, d1;
         int nord;
-        const double *q = mass_slot(m, s, lev, j, ang0, ang1, form, Geu, direct, &d0, &d1, &nord) + 4;
+        const double *q = mass_slot(m, s, lev, j, ang0, ang1, form, Geu, direct, om, acc, &d0, &d1, &nord) + 4;
+        fold[j] = form || nord == 1;
         taylor(q, L, nord, d1, s->E[j], N2);
         taylor(q + N2, L, nord, d0, t, N2);
         for (int i = 0; i < N2; i++) xf[i] += t[i] * s->u[mc + j];
@@ -183,21 +194,21 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
         double g[5 * MAXM];
         taylor(q + 3 * N2 + ny, L, nord, d1, g, 5 * mc);
         for (int c = 0; c < mc; c++) {
-            aGe[j][c] = g[c] + (form ? 0.0 : om * om * g[3 * mc + c] + acc * g[2 * mc + c] + 2.0 * om * g[4 * mc + c]);
+            aGe[j][c] = g[c] + (fold[j] ? 0.0 : om * om * g[3 * mc + c] + acc * g[2 * mc + c] + 2.0 * om * g[4 * mc + c]);
             pBu[j][c] = g[mc + c];
         }
         mass_derivs(m, j, ang1, 3, psi[j]);
-        if (!form) /* the rotation terms of a_j: b_q = om^2 psi'' + acc psi', b_v = 2 om psi' */
+        if (!fold[j]) /* the rotation terms of a_j: b_q = om^2 psi'' + acc psi', b_v = 2 om psi' */
             for (int l = 0; l < nd; l++) {
                 psi[j][2][l] = om * om * psi[j][2][l] + acc * psi[j][1][l];
                 psi[j][1][l] *= 2.0 * om;
             }
     }
     for (int j = 0; j < k; j++) {
-        axf[j] = dot(aA[j], xf, N2) + (form ? 0.0 : dot(psi[j][2], xf, nd) + dot(psi[j][1], xf + n, nd));
+        axf[j] = dot(aA[j], xf, N2) + (fold[j] ? 0.0 : dot(psi[j][2], xf, nd) + dot(psi[j][1], xf + n, nd));
         for (int i2 = 0; i2 < k; i2++) {
             aE[j][i2] = dot(aA[j], s->E[i2], N2)
-                      + (form ? 0.0 : dot(psi[j][2], s->E[i2], nd) + dot(psi[j][1], s->E[i2] + n, nd));
+                      + (fold[j] ? 0.0 : dot(psi[j][2], s->E[i2], nd) + dot(psi[j][1], s->E[i2] + n, nd));
             pp[j][i2] = dot(psi[j][0], psi[i2][0], nd);
         }
         pf[j] = dot(psi[j][0], fe, nd);

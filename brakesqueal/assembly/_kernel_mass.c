@@ -197,7 +197,7 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
             aGe[j][c] = g[c] + (fold[j] ? 0.0 : om * om * g[3 * mc + c] + acc * g[2 * mc + c] + 2.0 * om * g[4 * mc + c]);
             pBu[j][c] = g[mc + c];
         }
-        mass_derivs(m, j, ang1, 3, psi[j]);
+        mass_derivs(m, j, ang1, fold[j] ? 1 : 3, psi[j]);  /* psi', psi'' only for the rotation terms */
         if (!fold[j]) /* the rotation terms of a_j: b_q = om^2 psi'' + acc psi', b_v = 2 om psi' */
             for (int l = 0; l < nd; l++) {
                 psi[j][2][l] = om * om * psi[j][2][l] + acc * psi[j][1][l];

@@ -22,30 +22,38 @@ def mistuned_60rpm(fig55_scenario):
     return sc.build_system()
 
 
-def _run(system, stop=0.005, dt=1e-5, **kw):
+def _run(system, stop=0.005, dt=1e-5, ramp=0.0, **kw):
+    """Disc velocity at the contact from the sliding state; speed linear from Omega to
+    (1 + ramp) Omega over the run (the angle its integral)."""
     st = PinOnDiscStepper(system, StepperOptions(**kw))
     st.set_state(system.sliding_initial_state(1e-2))
     k = int(round(stop / dt))
-    speeds, loads = np.full(k + 1, st.speed), np.full(k + 1, st.load)
-    X = st.run(dt, speeds, loads, st.angle + speeds[0] * dt * np.arange(k + 1))
+    speeds, loads = st.speed * (1.0 + ramp * np.arange(k + 1) / k), np.full(k + 1, st.load)
+    angles = st.angle + np.concatenate([[0.0], np.cumsum(0.5 * (speeds[1:] + speeds[:-1]) * dt)])
+    X = st.run(dt, speeds, loads, angles)
     return X[:, system.n:system.n + system.nd] @ system.phi_dn[system.centre], st
 
 
-@pytest.mark.parametrize("modal", [True, False])
-def test_mass_taylor_columns_equal_the_direct_columns(mistuned_60rpm, modal):
+@pytest.mark.parametrize("modal, ramp", [(True, 0.0), (False, 0.0), (False, 0.5)])
+def test_mass_taylor_columns_equal_the_direct_columns(mistuned_60rpm, modal, ramp):
     """mass_taylor_tol bounds the third-order remainder (n_max |d|)^3 / 6 of the expansions
     relative to the columns' scale; 0 evaluates the exact formula at every step's angles. With
     the Newton tolerance at 1e-11 N (so that the iterations do not hide the difference) the disc
     velocity of the expanded columns is within tol of the peak of the direct run's (measured
     1.4e-12 at 1e-9, 2.0e-8 at 1e-5: about 1e-3 tol), and the difference falls with the tolerance
     (1e-5 -> 1e-7: 63x, the remainder's d^3 ~ tol), so the expansion converges to the exact
-    columns; same steps and Newton iterations."""
+    columns; same steps and Newton iterations. In the modal form (rotation terms folded in at
+    the propagators' speed), the physical one at constant speed, and over a ramp 60 -> 90 rev/min
+    in the 5 ms (628 rad/s^2; physical steps, the rotation terms at each step's speed and
+    acceleration; 3.7e-12 at 1e-9, 3.1e-8 at 1e-5). Checked that the test sees a wrong sign of
+    the acceleration term of a_j . x (its term in a_j^T Geu, O(h^2), is below what it sees)."""
     s = mistuned_60rpm
-    v_direct, st_direct = _run(s, newton_tol=1e-11, mass_taylor_tol=0.0, modal=modal)
+    kw = dict(ramp=ramp, newton_tol=1e-11, modal=modal, speed_tolerance=1.0)
+    v_direct, st_direct = _run(s, mass_taylor_tol=0.0, **kw)
     peak = np.max(np.abs(v_direct))
     err = {}
     for tol in (1e-5, 1e-7, 1e-9):
-        v, st = _run(s, newton_tol=1e-11, mass_taylor_tol=tol, modal=modal)
+        v, st = _run(s, mass_taylor_tol=tol, **kw)
         err[tol] = np.max(np.abs(v - v_direct)) / peak
         assert err[tol] < tol, err
         assert st.stats == st_direct.stats

@@ -19,8 +19,8 @@ __all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_
            "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR", "MAXLEV"]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
-#: the mistuning masses' part, #included by _kernel.c (its text enters the library's hash)
-KERNEL_MASS_SOURCE = Path(__file__).with_name("_kernel_mass.c")
+# sources that _kernel.c #includes (part of the build hash)
+KERNEL_INCLUDES = (Path(__file__).with_name("_kernel_mass.c"),)
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]
@@ -93,8 +93,9 @@ def kernel_library_path() -> Path:
     if env:
         return Path(env)
     flags = os.environ.get("BRAKESQUEAL_KERNEL_FLAGS", "").split() or _FLAGS
+    extra = b"".join(p.read_bytes() for p in KERNEL_INCLUDES)
     return compile_shared(KERNEL_SOURCE, cache_dir() / "kernel", "bs_kernel", flags, _LIBS,
-                          "the fast pin-on-disc solver (solver = 'fast')", extra=KERNEL_MASS_SOURCE.read_bytes())
+                          "the fast pin-on-disc solver (solver = 'fast')", extra=extra)
 
 
 @lru_cache(maxsize=None)

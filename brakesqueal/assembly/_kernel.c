@@ -73,8 +73,8 @@ typedef struct {
     /* modal form (modal = 1; at the speed of the propagators; mistuning masses: _kernel_mass.c):
        the state xi = T^-1 x in the real eigenbasis of A, where Phi is block diagonal (2 x 2 per
        pair of eigenvalues: Lam, 4 numbers a block, per level); Gsum, Geum, Gsrm, Germ, glm: the
-       input matrices above in that basis; Cm = Cy T (column-major; rows in the order of
-       outputs_m); T, Ti (column-major) convert */
+       input matrices above in that basis; Cm: the factored output rows below times T
+       (column-major; rows in the order of outputs_m); T, Ti (column-major) convert */
     int modal;
     const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
     int lin_start;  /* start the reduced Newton from the last solution's linearisation (bs_state.lin_*) */

@@ -65,15 +65,56 @@ def test_shapes_are_mass_normalised():
 
 @pytest.mark.calibration
 def test_clamp_calibration_on_measured_pairs():
-    """Calibration targets of Sec. 7.2: z pair 256/2050 Hz is matched exactly; the y pair 390/2645 Hz lies outside
-    what a spring-clamped 241 GPa Timoshenko pin can reach, so 2645 Hz (the squealing
-    mode) is matched and the first mode misses by < 10 % (documented in the README)."""
+    """Calibration targets of Sec. 7.2: the z pair 256/2050 Hz is met exactly (a unique
+    point of the two springs); the y pair 390/2645 Hz lies outside what a spring-clamped
+    241 GPa Timoshenko pin can reach, so 2645 Hz (the squealing mode) is met exactly with a
+    rigid translation and the rotation spring alone, and the first mode misses by +8 %."""
     sec = BeamSection()
     fz = calibrate_clamp(sec, "z", 256.0, 2050.0)
-    np.testing.assert_allclose(fz.frequencies_hz, (256.0, 2050.0), rtol=1e-6)
+    np.testing.assert_allclose(fz.frequencies_hz, (256.0, 2050.0), rtol=1e-12)
+    assert fz.first_met and np.isfinite(fz.translation)
     fy = calibrate_clamp(sec, "y", 390.0, 2645.0)
-    assert fy.frequencies_hz[1] == pytest.approx(2645.0, rel=1e-3)
-    assert 0.0 < fy.misfit[0] < 0.10
+    assert fy.frequencies_hz[1] == pytest.approx(2645.0, rel=1e-12)
+    assert not fy.first_met and fy.translation == np.inf
+    assert 0.07 < fy.misfit[0] < 0.09
+
+
+@pytest.mark.validation
+def test_unreachable_first_target_takes_the_nearest_end_of_the_f2_curve():
+    """Where f1 cannot be met with f2 met, the calibration takes the end of the f2 = const curve
+    nearest to f1: checked against a brute-force scan of that curve (k_t over 1e-3 .. 1e6 EI/L^3,
+    k_r solved for f2 at each; an independent search) that no point has a smaller f1 misfit than the
+    chosen one, and that the rigid end reproduces f1 of a rigidly held translation."""
+    from scipy import optimize
+
+    from brakesqueal.modal.beam import _plane_frequencies
+    sec = BeamSection()
+    fy = calibrate_clamp(sec, "y", 390.0, 2645.0)
+    EI = sec.youngs_modulus * sec.second_moments[0]
+    f1_on_curve = []
+    for kt in np.geomspace(1e-3, 1e6, 12) * EI / sec.length**3:
+        g = lambda lr, kt=kt: _plane_frequencies(sec, "y", kt, np.exp(lr))[1] - 2645.0
+        lo, hi = np.log(1e-6 * EI / sec.length), np.log(1e6 * EI / sec.length)
+        if g(lo) < 0 < g(hi):
+            kr = np.exp(optimize.brentq(g, lo, hi, xtol=1e-12))
+            f1_on_curve.append(_plane_frequencies(sec, "y", kt, kr)[0])
+    assert len(f1_on_curve) >= 4
+    assert min(abs(f - 390.0) for f in f1_on_curve) >= abs(fy.frequencies_hz[0] - 390.0) - 1e-9
+    assert fy.frequencies_hz[0] == pytest.approx(_plane_frequencies(sec, "y", np.inf, fy.rotation)[0], rel=1e-14)
+
+
+@pytest.mark.validation
+def test_clamp_calibration_is_independent_of_round_off():
+    """The springs are bracketed roots, not an optimiser's stopping point: perturbing the
+    targets by 1e-13 relative (a stand-in for round-off) moves the springs by < 1e-9 relative
+    (conditioning d log k / d log f ~ 30 for the rotation spring: 3e-12 expected), where the
+    former least-squares fit moved k_t by x4 under another BLAS kernel."""
+    sec = BeamSection()
+    for plane, (f1, f2) in (("y", (390.0, 2645.0)), ("z", (256.0, 2050.0))):
+        a = calibrate_clamp(sec, plane, f1, f2)
+        b = calibrate_clamp(sec, plane, f1 * (1 + 1e-13), f2 * (1 - 1e-13))
+        assert b.rotation == pytest.approx(a.rotation, rel=1e-9)
+        assert (a.translation == b.translation == np.inf) or b.translation == pytest.approx(a.translation, rel=1e-9)
 
 
 @pytest.mark.validation
@@ -85,12 +126,12 @@ def test_pin_from_beam_has_the_thesis_mode_count():
 @pytest.mark.calibration
 def test_pin_from_beam_calibrated_modes_and_damping():
     """The calibrated modes of the default pin: first z bending at 256 Hz (matched exactly),
-    second y bending at 2645 Hz (to 0.1 %, previous test), each with the damping measured on
-    it (Sec. 7.2: 4 % and 1 %)."""
+    second y bending at 2645 Hz (matched exactly), each with the damping measured on it
+    (Sec. 7.2: 4 % and 1 %)."""
     pin = Pin.from_beam()
     by = {lab: (w / (2 * np.pi), z) for lab, w, z in zip(pin.labels, pin.omega, pin.zeta)}
     assert by["bending_z 1"][0] == pytest.approx(256.0, rel=1e-6) and by["bending_z 1"][1] == 0.04
-    assert by["bending_y 2"][0] == pytest.approx(2645.0, rel=1e-3) and by["bending_y 2"][1] == 0.01
+    assert by["bending_y 2"][0] == pytest.approx(2645.0, rel=1e-9) and by["bending_y 2"][1] == 0.01
 
 
 @pytest.mark.validation

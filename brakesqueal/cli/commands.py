@@ -93,14 +93,14 @@ def cmd_cosim(args) -> int:
 
 
 def _modes(sc) -> dict:
+    from ..components.pin import clamp_report
+
     out = {}
     out["disc"] = {"source": "file" if "disc" in sc.present else "defaults", "modes": sc.build_disc().modal_table()}
     pin = sc.build_pin()
     out["pin"] = {"source": "file" if "pin" in sc.present else "defaults", "modes": pin.modal_table()}
     if pin.clamp_fits:
-        out["pin"]["clamp"] = [{"plane": p, "translation_N_per_m": f.translation,
-                                "rotation_Nm_per_rad": f.rotation, "frequencies_hz": f.frequencies_hz,
-                                "targets_hz": f.targets_hz} for p, f in zip("yz", pin.clamp_fits)]
+        out["pin"]["clamp"] = clamp_report(pin.clamp_fits)
     return out
 
 

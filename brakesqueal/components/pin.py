@@ -18,7 +18,7 @@ from ..errors import ParameterError, check_nonnegative, check_positive, check_ra
 from ..modal.beam import BeamModes, BeamSection, ClampFit, ClampSprings, beam_modes, calibrate_clamp
 from ..modal.data import ModalData
 
-__all__ = ["Pin", "PinClampTargets"]
+__all__ = ["Pin", "PinClampTargets", "clamp_report"]
 
 
 @dataclass(frozen=True)
@@ -180,7 +180,10 @@ class _DataEvaluator:
 
 
 def clamp_report(fits: tuple[ClampFit, ...]) -> list[dict]:
-    """Calibrated clamp springs and residual misfits, for reports."""
-    return [{"plane": p, "translation_N_per_m": f.translation, "rotation_Nm_per_rad": f.rotation,
-             "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz, "misfit": f.misfit}
+    """Calibrated clamp springs and residual misfits, for reports (JSON-safe: a rigid spring
+    is ``None`` with ``translation_rigid`` true)."""
+    return [{"plane": p, "translation_N_per_m": None if np.isinf(f.translation) else f.translation,
+             "translation_rigid": bool(np.isinf(f.translation)), "rotation_Nm_per_rad": f.rotation,
+             "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz, "misfit": f.misfit,
+             "first_target_met": f.first_met}
             for p, f in zip("yz", fits)]

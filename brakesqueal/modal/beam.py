@@ -222,7 +222,9 @@ def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> B
     Kf = K[np.ix_(free, free)]
     Mf = M[np.ix_(free, free)]
     wmax = (2.0 * np.pi * max_frequency) ** 2
-    lam, vec = linalg.eigh(Kf, Mf, subset_by_value=(-np.inf, wmax))
+    # shift at a tenth of max_frequency: the relative round-off of a mode at f is ~eps (f_s / f)^2
+    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode
+    lam, vec = _low_modes(Kf, Mf, wmax / 100.0, lam_max=wmax)
     # rigid-body axial mode (free carriage): round-off around zero
     lam = np.where(lam < 1e-9 * wmax, 0.0, lam)
     full = np.zeros((K.shape[0], lam.shape[0]))
@@ -248,8 +250,34 @@ def _plane_matrices(sec: BeamSection, plane: str):
     return K[np.ix_(dofs, dofs)], M[np.ix_(dofs, dofs)]
 
 
+def _low_modes(K: np.ndarray, M: np.ndarray, shift: float, lam_max: float | None = None, count: int | None = None):
+    """Lowest eigenpairs of K v = lam M v through the shifted inverse pencil M v = mu (K + shift M) v.
+
+    The direct pencil gives each eigenvalue with an absolute error of ~eps lam_top, the
+    largest eigenvalue of the mesh (~1e6 Hz here), so a 256 Hz mode carries ~1e-9 relative
+    round-off and moves with the BLAS kernel. With mu = 1 / (lam + shift) the error of lam is
+    ~eps (lam + shift)^2 / (shift lam) relative: ~1e-14 over the modes of interest when the
+    shift lies among them (Golub & Van Loan, Matrix Computations, 4th ed., Sec. 8.7.2).
+    Returns (lam ascending, M-normalised vectors); ``lam_max`` or ``count`` selects.
+    """
+    if count is not None:
+        n = K.shape[0]
+        mu, vec = linalg.eigh(M, K + shift * M, subset_by_index=(n - count, n - 1))
+    else:
+        mu, vec = linalg.eigh(M, K + shift * M, subset_by_value=(1.0 / (lam_max + shift), np.inf))
+    mu, vec = mu[::-1], vec[:, ::-1]
+    lam = 1.0 / mu - shift
+    vec = vec / np.sqrt(np.einsum("ik,ij,jk->k", vec, M, vec))
+    return lam, vec
+
+
 def _plane_frequencies(sec: BeamSection, plane: str, k_trans: float, k_rot: float, count: int = 2):
-    """Lowest bending frequencies [Hz] in one plane ('y' or 'z') with given clamp springs."""
+    """Lowest bending frequencies [Hz] in one plane ('y' or 'z') with given clamp springs.
+
+    Reproducible to ~1e-14 relative (shifted inverse pencil, :func:`_low_modes`; shift
+    77 EI / (rho A L^4), the geometric mean of the clamped beam's first two eigenvalues,
+    12.4 and 485 EI / (rho A L^4), Blevins, Formulas for Natural Frequency and Mode Shape, Table 8-1).
+    """
     Kp, Mp = _plane_matrices(sec, plane)
     Kp = Kp.copy()
     keep = np.ones(Kp.shape[0], bool)
@@ -259,18 +287,25 @@ def _plane_frequencies(sec: BeamSection, plane: str, k_trans: float, k_rot: floa
         else:
             Kp[i, i] += kval
     Kp, Mp = Kp[np.ix_(keep, keep)], Mp[np.ix_(keep, keep)]
-    lam = linalg.eigh(Kp, Mp, eigvals_only=True, subset_by_index=(0, count - 1))
+    EI = sec.youngs_modulus * sec.second_moments[0 if plane == "y" else 1]
+    shift = 77.0 * EI / (sec.density * sec.area * sec.length**4)
+    lam, _ = _low_modes(Kp, Mp, shift, count=count)
     return np.sqrt(np.maximum(lam, 0.0)) / (2.0 * np.pi)
 
 
 @dataclass(frozen=True)
 class ClampFit:
-    """Result of :func:`calibrate_clamp` for one bending plane."""
+    """Result of :func:`calibrate_clamp` for one bending plane.
+
+    ``translation`` is ``inf`` where the translation spring is rigid (the end of the
+    f2-constant curve chosen when f1 cannot be met, see :func:`calibrate_clamp`).
+    """
 
     translation: float  # [N/m]
     rotation: float  # [N m/rad]
     frequencies_hz: tuple[float, float]  # achieved first two bending frequencies
     targets_hz: tuple[float, float]
+    first_met: bool = True  # False: f1 unreachable with f2 met, misfit on f1 (f2 always met)
 
     @property
     def misfit(self) -> tuple[float, float]:
@@ -278,15 +313,67 @@ class ClampFit:
         return tuple(float(f / t - 1.0) for f, t in zip(self.frequencies_hz, self.targets_hz))
 
 
+# Bracket of the clamp springs searched by :func:`calibrate_clamp`, in units of the beam's own
+# stiffness (EI / L^3 for translation, EI / L for rotation): 1e-6 is a clamp that leaves the end
+# practically free (pinned-free / free-free frequencies to < 1e-5), 1e6 one that is practically
+# rigid (clamped frequencies to < 1e-5). Wider brackets only add springs that swamp the beam's
+# stiffness entries (~1e10 N/m for 60 elements) and make the eigenvalues round-off limited.
+_SPRING_BRACKET = (1e-6, 1e6)
+# root-finding tolerance on log(spring): 1e-13 makes the springs reproducible to ~1e-13 relative
+# (the frequency functions carry ~1e-15 relative round-off of LAPACK's dsygvx)
+_LOG_XTOL = 1e-13
+
+
+def _log_root(fun, lo: float, hi: float) -> float:
+    """Root of ``fun`` on [lo, hi] (sign change required) by Brent's method (deterministic)."""
+    return optimize.brentq(fun, lo, hi, xtol=_LOG_XTOL, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+
+
+def _second_mode_rotation(sec, plane, f2, kt, log_r):
+    """Rotation spring [N m/rad] giving the second bending frequency f2 at translation ``kt``.
+
+    Called only along the curve f2 = const between its ends, where the root lies in the
+    bracket ``log_r``; at an end (the root on the bracket's edge to within the root
+    tolerance) the edge is returned.
+    """
+    def g(lr):
+        return _plane_frequencies(sec, plane, kt, np.exp(lr))[1] - f2
+
+    lo, hi = log_r
+    if g(lo) >= 0.0:
+        return float(np.exp(lo))
+    if g(hi) <= 0.0:
+        return float(np.exp(hi))
+    return float(np.exp(_log_root(g, lo, hi)))
+
+
 @functools.lru_cache(maxsize=32)
 def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> ClampFit:
     """Clamp springs in ``plane`` ('y' or 'z') giving first two bending frequencies f1, f2 [Hz].
 
-    The measured split pairs of the pin (thesis Sec. 7.2) are the targets. Solved by
-    weighted least squares in log-stiffness: f2 (the mode that squeals, Sec. 4.3.2) is
-    weighted 30 x more than f1, so when the pair lies outside what a spring-supported
-    Timoshenko beam of this length and modulus can reach, f2 is still met and the
-    remaining misfit lands on f1 (reported in :attr:`ClampFit.misfit`).
+    The measured split pairs of the pin (thesis Sec. 7.2) are the targets. f2, the mode that
+    squeals (Sec. 4.3.2), is always met: for each translation spring k_t the rotation spring
+    k_r(k_t) that gives f2 is a bracketed 1-D root. Along that curve the translation spring
+    is the root of f1(k_t, k_r(k_t)) = f1 (both targets met, a unique point). Where no k_t
+    meets f1 (the pair lies outside what a spring-supported Timoshenko beam of this length
+    and modulus can reach: f1 varies monotonically along the curve), the end of the curve
+    nearest to f1 is taken (the rigid translation, ``inf``, for the thesis' y pair) and the
+    misfit lands on f1 (:attr:`ClampFit.misfit`, ``first_met`` False). Every step is a
+    bracketed root, so the springs do not depend on the round-off of the linear algebra.
+
+    Parameters
+    ----------
+    sec : BeamSection
+        The pin's beam.
+    plane : str
+        'y' (sliding direction) or 'z' (along the contact line).
+    f1, f2 : float
+        Target first and second bending frequencies [Hz], f1 < f2.
+
+    Returns
+    -------
+    ClampFit
+        Springs, achieved frequencies and targets.
     """
     check_positive(f"pin.frequency_{plane}1", f1, "Hz")
     check_positive(f"pin.frequency_{plane}2", f2, "Hz")
@@ -295,21 +382,37 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
         raise ParameterError(f"pin.frequency_{plane}2", (f1, f2),
                              f"needs f1 < f2 and each below the rigidly clamped pin's "
                              f"({rigid[0]:.1f}, {rigid[1]:.1f}) Hz")
-    target = np.log([f1, f2])
-    weights = np.array([1.0, 30.0])
     EI = sec.youngs_modulus * sec.second_moments[0 if plane == "y" else 1]
-    scale = np.array([EI / sec.length**3, EI / sec.length])
+    log_t = tuple(np.log(EI / sec.length**3 * np.array(_SPRING_BRACKET)))
+    log_r = tuple(np.log(EI / sec.length * np.array(_SPRING_BRACKET)))
+    r_lo, r_hi = np.exp(log_r)
 
-    def resid(p):
-        return weights * (np.log(_plane_frequencies(sec, plane, *(scale * np.exp(p)))) - target)
+    def f2_gap(lt, kr):  # f2 reached at this translation with rotation kr, minus the target
+        return _plane_frequencies(sec, plane, np.exp(lt), kr)[1] - f2
 
-    best = None
-    for guess in ((2.0, 0.0), (6.0, 2.0), (1.0, -1.0)):  # several starts: the misfit surface has valleys
-        sol = optimize.least_squares(resid, np.array(guess), xtol=1e-12, ftol=1e-12, gtol=1e-12)
-        if best is None or sol.cost < best.cost:
-            best = sol
-        if best.cost < 1e-24:
-            break
-    kt, kr = scale * np.exp(best.x)
+    # the curve k_r(k_t) exists for k_t between the end where k_r reaches the bracket's top
+    # (stiffest rotation) and the end where it reaches its bottom, or up to a rigid translation
+    lt_lo = log_t[0] if f2_gap(log_t[0], r_hi) >= 0.0 else _log_root(lambda lt: f2_gap(lt, r_hi), *log_t)
+    rigid_end = _plane_frequencies(sec, plane, np.inf, r_lo)[1] <= f2
+    lt_hi = log_t[1] if f2_gap(log_t[1], r_lo) <= 0.0 else _log_root(lambda lt: f2_gap(lt, r_lo), *log_t)
+    if f2_gap(log_t[1], r_lo) > 0.0 and f2_gap(log_t[0], r_lo) > 0.0:
+        raise ParameterError(f"pin.frequency_{plane}2", f2, "is below what the pin reaches with the softest clamp "
+                             f"in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L")
+
+    def f1_gap(kt):
+        kr = _second_mode_rotation(sec, plane, f2, kt, log_r)
+        return _plane_frequencies(sec, plane, kt, kr)[0] - f1, kr
+
+    ends = [np.exp(lt_lo), np.inf if rigid_end else np.exp(lt_hi)]
+    gaps = [f1_gap(kt) for kt in ends]
+    if gaps[0][0] * gaps[1][0] <= 0.0:
+        # both ends of the curve inside the finite bracket here (the rigid end is approached
+        # continuously: f1 at the bracket's top differs from the rigid value by < 1e-5)
+        lt = _log_root(lambda lt: f1_gap(np.exp(lt))[0], np.log(ends[0]), lt_hi)
+        kt, met = float(np.exp(lt)), True
+        kr = f1_gap(kt)[1]
+    else:
+        k = int(np.argmin([abs(g[0]) for g in gaps]))
+        kt, kr, met = float(ends[k]), gaps[k][1], False
     f = _plane_frequencies(sec, plane, kt, kr)
-    return ClampFit(float(kt), float(kr), (float(f[0]), float(f[1])), (float(f1), float(f2)))
+    return ClampFit(kt, float(kr), (float(f[0]), float(f[1])), (float(f1), float(f2)), met)

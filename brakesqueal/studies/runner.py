@@ -23,6 +23,7 @@ from ..analysis.signals import LIMIT_CYCLE_SHARE, squeal_metrics
 from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
+from ..components.pin import clamp_report
 from .._io import atomic_folder, json_default
 from ..errors import NumericalError, ParameterError, RunStopped
 from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
@@ -285,9 +286,7 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "wall_time_s": None,
         "solver": solver,
         "system": system.describe(),
-        "pin_clamp": [{"plane": p, "translation_N_per_m": f.translation, "rotation_Nm_per_rad": f.rotation,
-                       "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz}
-                      for p, f in zip("yz", system.pin.clamp_fits)],
+        "pin_clamp": clamp_report(system.pin.clamp_fits),
     }
     summary.update(extra or {})
     with atomic_folder(out_dir) as tmp:

@@ -308,12 +308,18 @@ def fast_build(monkeypatch, fig55_system):
 @pytest.mark.regression
 def test_cli_cea_table_and_json(fast_build, capsys):
     """`brakesqueal cea` prints and writes the regression values of the default scenario
-    (fig5_5.*: mu(V=1), the 2645.4 Hz / +70.41 1/s mode, 2 unstable with rotation, 1 without)."""
+    (fig5_5.*: mu(V=1), the 2645.5 Hz / +70.74 1/s mode without rotation; 2 unstable with
+    rotation, 1 without). The table row is checked on the --no-rotation run, the one the
+    stored value comes from (the rotation terms move Re by -2.4e-3 1/s, enough to change the
+    second decimal)."""
     f, g = ref.value("fig5_5.cea.frequency_hz"), ref.value("fig5_5.cea.growth_rate_per_s")
     assert main(["cea", str(DEFAULT)]) == 0
     out = capsys.readouterr().out
     mu = ref.value("fig5_5.friction_coefficient_at_v1")
     assert f"mu = {mu:.7f} (mu(V=1) of the friction law)" in out and "44 modes, 2 unstable" in out
+    assert main(["cea", str(DEFAULT), "--no-rotation"]) == 0
+    out = capsys.readouterr().out
+    assert "44 modes, 1 unstable" in out
     line = next(ln for ln in out.splitlines() if ln.strip().startswith(f"{f:.1f}"))
     assert f"{g:+.2f}" in line and "NO" in line and "disc (3,0)c" in line and "pin bending_y 2" in line
     assert main(["cea", str(DEFAULT), "--json", "--no-rotation"]) == 0

@@ -36,8 +36,9 @@ def test_screen_equals_the_cea_of_the_mistuned_linear_model(fig55_system):
     L, P, S (eqs. C.5-C.7, summed per mass) to the tuned model's second-order blocks; the
     project's CEA (`cea_report`, connected FMU-block graph of `linear_model`) builds the disc
     with both masses turned by the angle. The least stable Re(lambda) agrees to 1e-9 relative
-    at every angle; with no mass the screen gives the tuned CEA growth rate (+71.1 1/s with the
-    friction slope) at every angle."""
+    at every angle; with no mass the screen gives the tuned CEA growth rate at every angle, and
+    that equals the CEA of the untouched default system with the friction slope (+71.43 1/s;
+    a third path: no turned disc, no zero masses)."""
     pos = np.deg2rad([0.0, 75.0])
     masses = np.array([0.040, 0.015])
     screen = FrozenAngleScreen(fig55_system, pos, 0.15, [OMEGA])
@@ -49,7 +50,8 @@ def test_screen_equals_the_cea_of_the_mistuned_linear_model(fig55_system):
     tuned = cea_report(_turned(fig55_system, pos, [0, 0], 0.0, 0.15), with_friction_slope=True)["least_stable"]
     g0, _ = screen.curve(np.zeros(2), np.deg2rad(np.arange(0.0, 360.0, 45.0)))
     assert np.allclose(g0, tuned["real_part_per_s"], rtol=1e-9)
-    assert tuned["real_part_per_s"] == pytest.approx(71.1, abs=0.05)
+    plain = cea_report(fig55_system, with_friction_slope=True)["least_stable"]["real_part_per_s"]
+    assert tuned["real_part_per_s"] == pytest.approx(plain, rel=1e-9)
 
 
 @pytest.mark.validation
@@ -68,8 +70,9 @@ def test_floquet_exponent_of_the_tuned_disc_is_its_cea_growth_rate(fig55_system)
 def test_fig5_16_pattern_beats_one_40g_mass(fig55_system):
     """Thesis Sec. 5.4.2: one 40 g mass at the rim squeals at every angle (Fig. 5.10-5.11),
     twelve masses alternating 25 / 26 g suppress squeal (Fig. 5.16). The screen's worst case
-    over the revolution (15 deg grid, 4 rev/min): one 40 g mass above the tuned disc's +71.1
-    1/s (the mass pulls the 3ND cosine mode towards the pin's mode; measured 77.8 1/s), the
+    over the revolution (15 deg grid, 4 rev/min): one 40 g mass above the tuned disc's growth
+    rate (CEA with the friction slope, +71.43 1/s; the mass pulls the 3ND cosine mode towards
+    the pin's mode), the
     Fig. 5.16 pattern no unstable mode (max Re(lambda) <= 1e-3 1/s: the undamped disc modes'
     round-off and rotation terms)."""
     pos = np.deg2rad(THESIS_FIG5_16[0])
@@ -77,7 +80,7 @@ def test_fig5_16_pattern_beats_one_40g_mass(fig55_system):
     grid = np.deg2rad(np.arange(0.0, 360.0, 15.0))
     one = screen.worst_case(np.r_[0.040, np.zeros(11)], grid).growth_rate_per_s
     twelve = screen.worst_case(np.asarray(THESIS_FIG5_16[1]), grid).growth_rate_per_s
-    assert one > 71.1
+    assert one > cea_report(fig55_system, with_friction_slope=True)["least_stable"]["real_part_per_s"]
     assert twelve <= 1e-3
     assert twelve < one
 
@@ -148,8 +151,8 @@ def test_bad_search_keys_are_refused_by_name(table, key):
 def test_command_writes_ranked_patterns_plot_and_confirm_run(tmp_path, monkeypatch, fig55_system):
     """`brakesqueal mistuning-search FILE --out DIR` end to end on a tiny search (two
     positions, 20 g masses, 90 deg grid, one speed, a 5 ms confirming run): the CSV ranks the
-    3 rotation-free patterns, the JSON carries the parameters, the references (tuned disc
-    +71.1 1/s) and the confirming run, the PNGs exist. The file is the Fig. 5.5 scenario, so its
+    3 rotation-free patterns, the JSON carries the parameters, the references (tuned disc:
+    the CEA growth rate with the friction slope) and the confirming run, the PNGs exist. The file is the Fig. 5.5 scenario, so its
     system is the session's (built once: the pin clamp calibration costs seconds)."""
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
     toml = tmp_path / "s.toml"
@@ -174,7 +177,8 @@ confirm_time = 0.005
     assert len(rows) == 4 and rows[0].startswith("rank,mass_at_0deg [kg],mass_at_45deg [kg]")
     s = json.loads((out / "mistuning_search.json").read_text())
     assert s["mistuning_search"]["positions_deg"] == [0.0, 45.0]
-    assert s["references"]["tuned disc"]["worst_growth_rate_per_s"] == pytest.approx(71.1, abs=0.05)
+    tuned = cea_report(fig55_system, with_friction_slope=True)["least_stable"]["real_part_per_s"]
+    assert s["references"]["tuned disc"]["worst_growth_rate_per_s"] == pytest.approx(tuned, rel=1e-9)
     assert [c["pattern"] for c in s["confirm_runs"]] == ["search", "tuned disc"]
     assert s["confirm_runs"][0]["stop_time_s"] == 0.005
     assert (out / "growth_vs_angle.png").stat().st_size > 0 and (out / "confirm_runs.png").stat().st_size > 0

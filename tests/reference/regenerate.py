@@ -1,10 +1,13 @@
 """Recompute the regression values of tests/reference/regression.json and compare them with
 the stored ones; ``--write`` stores the new values with the current commit and versions.
 
-    .venv/bin/python tests/reference/regenerate.py [--write] [--slow] [KEY ...]
+    .venv/bin/python tests/reference/regenerate.py [--write] [--slow] [--kernels] [KEY ...]
 
 Each value is computed by the function registered under its key below (the same
-computation the test does); ``--slow`` adds the values of the 0.3 s default run (~2 min).
+computation the test does); ``--slow`` adds the values of the 0.3 s default run; ``--kernels`` computes each value under
+several OpenBLAS kernels (``OPENBLAS_CORETYPE``) in fresh processes and stores the relative
+spread as ``kernel_spread``; with ``--write`` also the tolerance derived from it
+(:func:`tolerance_from_spread`; each entry's ``conditioning`` says why its round-off is small).
 A regression value is what the code produced before, not a truth: change one only with a
 commit message that says why the number moved.
 """
@@ -134,24 +137,86 @@ def _provenance() -> dict:
             f"scipy {scipy.__version__}", "date": date.today().isoformat()}
 
 
+# OpenBLAS kernels this kind of machine runs (x86-64 with AVX-512): each computes the same
+# products with other blocking and instruction sets, so their results differ by round-off
+KERNELS = ("Haswell", "SkylakeX", "Prescott", "Zen", "Sandybridge")
+
+
+def _compute(keys, funcs) -> dict:
+    return {key: float(funcs[key](key)) for key in keys}
+
+
+def _under_kernels(keys, slow: bool, kernels) -> dict:
+    """Each value computed in a fresh process per ``OPENBLAS_CORETYPE`` -> {kernel: {key: value}}."""
+    import os
+    out = {}
+    for kernel in kernels:
+        env = {**os.environ, "OPENBLAS_CORETYPE": kernel}
+        cmd = [sys.executable, __file__, "--values-json", *(["--slow"] if slow else []), *keys]
+        res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+        out[kernel] = json.loads(res.stdout.strip().splitlines()[-1])
+        print(f"  {kernel}: done", file=sys.stderr)
+    return out
+
+
+# tolerance = this factor x the relative spread across kernels: the kernels sample the value's
+# round-off (other LAPACK builds, compilers and summation orders give errors of the same order,
+# eps x the value's condition number), they do not bound it
+SPREAD_FACTOR = 1000.0
+RTOL_FLOOR = 1e-12  # a value computed exactly by one closed-form evaluation: a few ulp of libm
+
+
+def tolerance_from_spread(spread: float) -> float:
+    """SPREAD_FACTOR x spread rounded up to 1, 2 or 5 x a power of ten, at least RTOL_FLOOR."""
+    want = max(SPREAD_FACTOR * spread, RTOL_FLOOR)
+    exp = np.floor(np.log10(want))
+    return float(next(f"{m}e{int(exp)}" for m in (1, 2, 5, 10) if m * 10.0**exp >= want * (1 - 1e-12)))
+
+
+def _spread_report(data, per_kernel, write: bool) -> None:
+    """Print each value's relative spread across kernels and the tolerance it gives; store both."""
+    for key in next(iter(per_kernel.values())):
+        vals = np.array([v[key] for v in per_kernel.values()])
+        ref = max(abs(vals).max(), 1e-300)
+        spread = float((vals.max() - vals.min()) / ref)
+        entry = data["values"][key]
+        rtol = tolerance_from_spread(spread)
+        print(f"{key:50s} spread {spread:.1e} -> rtol {rtol:.0e} (stored {entry.get('rtol', 0.0):.0e})")
+        entry["kernel_spread"] = {"relative": spread, "kernels": list(per_kernel),
+                                  "date": date.today().isoformat()}
+        if write:
+            entry.pop("atol", None)
+            entry["rtol"] = rtol
+            entry["tolerance"] = (f"{SPREAD_FACTOR:g} x the relative spread {spread:.1e} measured across OpenBLAS "
+                                  f"kernels {', '.join(per_kernel)} (regenerate.py --kernels), at least "
+                                  f"{RTOL_FLOOR:g}; conditioning: {entry['conditioning']}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("keys", nargs="*")
     ap.add_argument("--write", action="store_true")
     ap.add_argument("--slow", action="store_true")
+    ap.add_argument("--kernels", action="store_true",
+                    help=f"compute each value under every OPENBLAS_CORETYPE of {KERNELS} and report the spread")
+    ap.add_argument("--values-json", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     data = json.loads(PATH.read_text())
     funcs = {**COMPUTE, **(SLOW if args.slow else {})}
     keys = args.keys or list(funcs)
+    if args.values_json:
+        print(json.dumps(_compute(keys, funcs)))
+        return 0
+    if args.kernels:
+        _spread_report(data, _under_kernels(keys, args.slow, KERNELS), args.write)
     prov = _provenance()
-    for key in keys:
+    for key, new in _compute(keys, funcs).items():
         entry = data["values"][key]
-        new = float(funcs[key](key))
         rel = abs(new - entry["value"]) / max(abs(entry["value"]), 1e-300)
         print(f"{key:50s} stored {entry['value']!r:24} now {new!r:24} rel {rel:.1e}")
         if args.write:
             entry.update(value=new, **prov)
-    if args.write:
+    if args.write or args.kernels:
         PATH.write_text(json.dumps(data, indent=1) + "\n")
     return 0
 

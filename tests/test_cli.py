@@ -239,3 +239,39 @@ def test_rotor_stator_command(tmp_path, capsys):
     assert rep["pure_wave_stiffness"]["backward"]["stiffness_N_per_m"] == pytest.approx(2.53e9, rel=1e-2)
     assert (out / "fig2_7_frequencies.png").stat().st_size > 0 and (out / "fig2_11_observer.png").stat().st_size > 0
     assert main(["rotor-stator", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(tmp_path / "x")]) == 2
+
+
+HEAVY = ("numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "tqdm", "dask", "pyarrow", "skfem", "pyuff")
+
+
+@pytest.mark.validation
+def test_help_imports_no_numerical_library():
+    """Documented interface (brakesqueal.cli: handlers imported only when their subcommand
+    runs): ``python -m brakesqueal.cli --help``, as a user runs it, lists every subcommand of
+    the table and imports none of the heavy libraries (the interpreter's own import log,
+    ``-X importtime``, names every module it imported; no timing is asserted)."""
+    from brakesqueal.cli import COMMANDS
+
+    out = subprocess.run([sys.executable, "-X", "importtime", "-m", "brakesqueal.cli", "--help"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0
+    assert all(cmd.name in out.stdout for cmd in COMMANDS)
+    imported = {line.rsplit("|", 1)[1].strip() for line in out.stderr.splitlines() if line.startswith("import time:")}
+    assert "brakesqueal.cli" in imported
+    heavy = sorted(m for m in imported if m.split(".")[0] in HEAVY)
+    assert not heavy, f"--help imported {heavy[:10]}"
+    studies = sorted(m for m in imported if m.startswith(("brakesqueal.studies", "brakesqueal.cosim")))
+    assert not studies, f"--help imported {studies[:10]}"
+
+
+@pytest.mark.validation
+def test_every_command_handler_resolves():
+    """Documented interface: every named handler of the command table is a function of its
+    module (a typo would otherwise show only when that subcommand runs)."""
+    import importlib
+
+    from brakesqueal.cli import COMMANDS
+
+    for cmd in COMMANDS:
+        module, function = cmd.handler.split(":")
+        assert callable(getattr(importlib.import_module(f"brakesqueal.{module}"), function)), cmd.name

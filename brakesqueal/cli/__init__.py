@@ -12,23 +12,20 @@ Errors in the input are reported as one line naming the parameter, its value and
 what is allowed, with exit status 2 and no traceback.
 
 The subcommands are the table :data:`COMMANDS` (name, help, argument builder, handler);
-the handlers are in :mod:`.commands`.
+the handlers are in :mod:`.commands` and the study modules. A handler is named, not imported:
+its module is imported only when its subcommand runs, so that ``brakesqueal --help`` (and a
+bad command line) imports neither numpy nor scipy, matplotlib or fmpy
+(``tests/test_cli.py``, ``benchmarks/bench_cli_startup.py``).
 """
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import BrakeSquealError
-from ..studies.frf_study import cmd_frf, cmd_update
-from ..studies.mistuning_search import cmd_mistuning_search
-from ..studies.speed_study import cmd_speed_study
-from ..studies.sweep import cmd_sweep, sweep_args
-from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
-from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
-                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
 
 __all__ = ["main", "parser", "Command", "COMMANDS"]
 
@@ -139,6 +136,24 @@ def _args_stop(p) -> None:
     _quiet(p, "no progress lines")
 
 
+def _args_export_modelica(p) -> None:
+    p.add_argument("file")
+    p.add_argument("--out", required=True, help="directory; the package goes to DIR/<name>/")
+    p.add_argument("--name", default=None, help="package name (default: from the scenario's name)")
+    p.add_argument("--within", default="", help="enclosing package, e.g. BrakeSqueal.Examples (default: top level)")
+
+
+def _args_sweep(p) -> None:
+    p.add_argument("file")
+    p.add_argument("--out", required=True, help="output folder: the Parquet store points/ (resumable), "
+                   "summary.json and the figures")
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a new "
+                   "LocalCluster of processes)")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the number of cores)")
+    p.add_argument("--serial", action="store_true", help="run the points in this process, without Dask")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def _args_fe_modes(p) -> None:
     p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
     p.add_argument("--out", required=True)
@@ -146,52 +161,58 @@ def _args_fe_modes(p) -> None:
 
 @dataclass(frozen=True)
 class Command:
-    """One subcommand: its name, help line, argument builder and handler (exit status)."""
+    """One subcommand: its name, help line, argument builder and handler, named
+    ``"module:function"`` with the module relative to the package (imported by :meth:`run`)."""
 
     name: str
     help: str
     arguments: Callable[[argparse.ArgumentParser], None]
-    handler: Callable[[argparse.Namespace], int]
+    handler: str
+
+    def run(self, args: argparse.Namespace) -> int:
+        """Import the handler's module and call the handler; returns the exit status."""
+        module, function = self.handler.split(":")
+        return getattr(importlib.import_module(f"brakesqueal.{module}"), function)(args)
 
 
 COMMANDS = (
-    Command("run", "run a scenario (monolithic reference model)", _args_run, cmd_run),
-    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, cmd_modes),
-    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, cmd_export),
+    Command("run", "run a scenario (monolithic reference model)", _args_run, "cli.commands:cmd_run"),
+    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.commands:cmd_modes"),
+    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, "cli.commands:cmd_export"),
     Command("linearize", "write the linear model (state space + M, Cd, K) as .mat or .npz", _args_linearize,
-            cmd_linearize),
-    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, cmd_cea),
+            "cli.commands:cmd_linearize"),
+    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.commands:cmd_cea"),
     Command("study", "parameter study of the linear model from the file's [study] table "
-            "(stability map or tracked sweep, thesis Ch. 4)", _args_study, cmd_study),
+            "(stability map or tracked sweep, thesis Ch. 4)", _args_study, "cli.commands:cmd_study"),
     Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
-            cmd_energy),
+            "cli.commands:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
-            "pure travelling waves, observer spectra", _args_rotor_stator, cmd_rotor_stator),
+            "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
     Command("build-fmus", "build the five FMI 2.0 co-simulation FMUs from python_slaves/ "
-            "(only when missing or stale)", _args_build_fmus, cmd_build_fmus),
+            "(only when missing or stale)", _args_build_fmus, "cli.commands:cmd_build_fmus"),
     Command("cosim", "run a scenario through the five FMUs under the fmpy master "
-            "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, cmd_cosim),
+            "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, "cli.commands:cmd_cosim"),
     Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
-            cmd_export_ssp),
+            "cli.commands:cmd_export_ssp"),
     Command("export-modelica", "write a Modelica parameter record and example models (package DIR/<name>/) "
-            "extending modelica/BrakeSqueal", export_modelica_args, cmd_export_modelica),
+            "extending modelica/BrakeSqueal", _args_export_modelica, "studies.modelica_export:cmd_export_modelica"),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
-            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, cmd_stop),
+            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, "cli.commands:cmd_stop"),
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
-            "parameter extraction (thesis Ch. 7)", _file_out, cmd_frf),
+            "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf_study:cmd_frf"),
     Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
-            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, cmd_update),
+            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf_study:cmd_update"),
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
-            "nonlinear model", _args_run, cmd_mistuning_search),
+            "nonlinear model", _args_run, "studies.mistuning_search:cmd_mistuning_search"),
     Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
-            "level, contact loss and normal force against the speed", _args_speed_study, cmd_speed_study),
+            "level, contact loss and normal force against the speed", _args_speed_study, "studies.speed_study:cmd_speed_study"),
     Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
             "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
-            sweep_args, cmd_sweep),
-    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, cmd_identify),
+            _args_sweep, "studies.sweep:cmd_sweep"),
+    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, "cli.commands:cmd_identify"),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
-            "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, cmd_fe_modes),
+            "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
 )
 
 
@@ -202,11 +223,23 @@ def parser() -> argparse.ArgumentParser:
     for cmd in COMMANDS:
         p = sub.add_parser(cmd.name, help=cmd.help)
         cmd.arguments(p)
-        p.set_defaults(func=cmd.handler)
+        p.set_defaults(func=cmd.run)
     return top
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``brakesqueal COMMAND ...``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0, 2 on refused input, 130 when interrupted (or the handler's own).
+    """
     args = parser().parse_args(argv)
     try:
         return args.func(args)

@@ -26,7 +26,6 @@ from ..errors import ParameterError
 from .scenario import Scenario, load_scenario
 
 __all__ = ["ModelicaExport", "export_modelica", "modelica_name", "record_fields", "cmd_export_modelica",
-           "export_modelica_args",
            "FRICTION_MODELS", "IMPULSE"]
 
 # Python friction law name -> Modelica model in BrakeSqueal.Components.FrictionLaws
@@ -256,11 +255,3 @@ def cmd_export_modelica(args) -> int:
     ex = export_modelica(sc, args.out, args.name, args.within)
     print(f"Modelica package {ex.name} ({', '.join(p.name for p in ex.files)}): {ex.directory}")
     return 0
-
-
-def export_modelica_args(p) -> None:
-    """Arguments of ``brakesqueal export-modelica`` (for the CLI's command table)."""
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="directory; the package goes to DIR/<name>/")
-    p.add_argument("--name", default=None, help="package name (default: from the scenario's name)")
-    p.add_argument("--within", default="", help="enclosing package, e.g. BrakeSqueal.Examples (default: top level)")

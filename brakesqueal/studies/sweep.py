@@ -39,7 +39,7 @@ from .sweep_eval import POINT_ERRORS, evaluate_points, warm_up, worker_id
 from .sweep_results import analyse, column, grid_array
 from .sweep_spec import SweepSpec, load_sweep
 
-__all__ = ["run_sweep", "payload_of", "dask_client", "cmd_sweep", "sweep_args", "BLAS_ENV"]
+__all__ = ["run_sweep", "payload_of", "dask_client", "cmd_sweep", "BLAS_ENV"]
 
 BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
             "BRAKESQUEAL_BLAS_THREADS": "1"}
@@ -233,18 +233,6 @@ def _finite(obj):
     if isinstance(obj, (list, tuple)):
         return [_finite(v) for v in obj]
     return obj
-
-
-def sweep_args(p) -> None:
-    """Arguments of ``brakesqueal sweep``."""
-    p.add_argument("file")
-    p.add_argument("--out", required=True, help="output folder: the Parquet store points/ (resumable), "
-                   "summary.json and the figures")
-    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a new "
-                   "LocalCluster of processes)")
-    p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the number of cores)")
-    p.add_argument("--serial", action="store_true", help="run the points in this process, without Dask")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def cmd_sweep(args) -> int:

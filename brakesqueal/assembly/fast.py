@@ -60,9 +60,9 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     guard = DivergenceGuard(system)
     bad_input = _first_bad_input(speeds, angles, loads)
     stop = None
-    bar = progress_bar(options, "fast")
+    bar = progress_bar(options.progress, "fast", n_samples - 1, dt)
     if bar is not None and done:
-        bar.update(t_all[done])
+        bar.update(done)
     interrupted = False
     start = time.perf_counter()
     try:
@@ -95,7 +95,7 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
             if lost is not None and options.on_contact_loss == "stop":
                 break
             if bar is not None:
-                bar.update(t_all[i1] - t_all[i0])
+                bar.update(i1 - i0)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -170,10 +170,29 @@ def _start(stepper: PinOnDiscStepper, options: SimulationOptions, x0: np.ndarray
     return X, saved["done"], saved["contact_lost_time"], ckpt
 
 
-def progress_bar(options: SimulationOptions, desc: str):
-    """A tqdm bar over simulated time, or None."""
-    if not options.progress:
+def progress_bar(enabled: bool, desc: str, steps: int, step: float):
+    """A tqdm bar over simulated time, counted in whole steps, or None.
+
+    Parameters
+    ----------
+    enabled : bool
+        False: no bar (None).
+    desc : str
+        The bar's label.
+    steps : int
+        The steps of the whole run (the bar's total).
+    step : float
+        Simulated time of one step [s]: the bar shows counts times ``step``.
+
+    Returns
+    -------
+    tqdm.tqdm or None
+        Update it with whole steps: integer counts end exactly at the total (float times
+        summed step by step overshoot it by round-off: tqdm's "clamping frac" warning and a
+        negative remaining time at the end).
+    """
+    if not enabled:
         return None
     from tqdm import tqdm
-    return tqdm(total=options.stop_time, unit="s(sim)", desc=desc, bar_format=
+    return tqdm(total=int(steps), unit="s(sim)", unit_scale=float(step), desc=desc, bar_format=
                 "{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")

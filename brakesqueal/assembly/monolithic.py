@@ -45,7 +45,7 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     lost_time = None
     stop = None
     guard, rhs = DivergenceGuard(system), _WatchedRhs(system.rhs)
-    bar = progress_bar(options, "monolithic")
+    bar = progress_bar(options.progress, "monolithic", options.chunks, options.stop_time / options.chunks)
     start = time.perf_counter()
     x = x0
     try:
@@ -79,7 +79,7 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
                 break
             x = sol.y[:, -1]
             if bar is not None:
-                bar.update(t1 - t0)
+                bar.update(1)
     except KeyboardInterrupt:
         interrupted = True
     finally:

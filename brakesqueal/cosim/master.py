@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..assembly.fast import progress_bar
 from ..assembly.monolithic import CHANNELS
 from ..components.blocks import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
@@ -217,7 +218,8 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
     f_prev = None
     row = 0
     rec.sample(0, 0.0)
-    bar = _progress(options, n_steps * h)
+    bar = progress_bar(options.progress, f"cosim {options.method} H={options.step:g}", n_steps, h)
+    done = 0
     start = time.perf_counter()
     t = 0.0
     try:
@@ -248,14 +250,16 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
                 row += 1
                 if lost_time is None and rec.rec[row, 10] < 0:
                     lost_time = (k + 1) * h
-            if bar is not None and (k + 1) % 200 == 0:
-                bar.update(200 * h)
+            done = k + 1
+            if bar is not None and done % 200 == 0:
+                bar.update(200)
     except KeyboardInterrupt:
         interrupted = True
     except NumericalError as exc:
         diverged = f"{exc} (at t = {t:.6g} s, {options.method}, H = {h:g} s)"
     finally:
         if bar is not None:
+            bar.update(done - bar.n)  # the steps since the last update: a whole run ends at 100 %
             bar.close()
     wall = time.perf_counter() - start
     t_, q_, qd_, channels, ldv = rec.arrays(row + 1)  # the samples up to the last good one
@@ -334,11 +338,3 @@ class _Recorder:
         qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
         q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
         return rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(self.ldvs)}
-
-
-def _progress(options: CosimOptions, total: float):
-    if not options.progress:
-        return None
-    from tqdm import tqdm
-    return tqdm(total=total, unit="s(sim)", desc=f"cosim {options.method} H={options.step:g}",
-                bar_format="{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")

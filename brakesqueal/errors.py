@@ -28,6 +28,7 @@ __all__ = [
     "LENGTH_RANGE",
     "YOUNGS_MODULUS_RANGE",
     "DENSITY_RANGE",
+    "FINITE",
 ]
 
 # Guard against work that would not finish (issue 14): a modal body may hold at most this many
@@ -41,6 +42,9 @@ LENGTH_RANGE = (1e-6, 10.0)  # body dimensions [m], a micrometre to ten metres (
 YOUNGS_MODULUS_RANGE = (1e5, 1.2e12)  # [Pa]: softer than rubber is no structural solid; nothing
 #                                       is stiffer than diamond (1.05-1.2 TPa)
 DENSITY_RANGE = (1.0, 23000.0)  # [kg/m^3]: aerogel to osmium (22590)
+# the range of an FMU input for which every finite value is valid (forces, motions, modal states,
+# rates): [-DBL_MAX, DBL_MAX] holds exactly the finite doubles, so NaN and +-inf are outside it
+FINITE = (-sys.float_info.max, sys.float_info.max)
 
 
 class BrakeSquealError(Exception):

@@ -69,6 +69,9 @@ class Fmi2Slave(_PythonFmuSlave):
     license = "MIT"
     version = "0.1.0"
     nodes = 13  # N_c contact nodes, thesis Sec. 4.3: fixed when the FMU is built
+    # input (array) name -> (min, max): the valid range of each Real input, owned by the component
+    # the FMU wraps (its INPUT_RANGES); the FMI wrapper refuses a value outside it at fmi2SetReal
+    input_ranges: dict = {}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -88,6 +91,7 @@ class Fmi2Slave(_PythonFmuSlave):
         self._rate_of: dict[int, tuple[np.ndarray, int]] = {}  # input value reference -> (rates, index)
         self._seed: dict[int, float] = {}  # fmi2GetDirectionalDerivative: known value reference -> seed
         self._untracked: set[str] = set()  # parameters whose change does not rebuild the unit
+        self._input_bounds: dict[str, tuple[float, float]] = {}  # Real input -> (min, max)
         self._last_step = 0.0  # size of the last fmi2DoStep [s]
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
         # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
@@ -109,6 +113,7 @@ class Fmi2Slave(_PythonFmuSlave):
             kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
         elif causality == "input" and cls is Real:
             kw["variability"] = Fmi2Variability.continuous
+            self._input_bounds[name] = self._input_range(name)
         elif causality == "output":
             kw["variability"] = Fmi2Variability.continuous if cls is Real else Fmi2Variability.discrete
             kw["initial"] = Fmi2Initial.calculated
@@ -131,10 +136,20 @@ class Fmi2Slave(_PythonFmuSlave):
             else:
                 kw["variability"] = Fmi2Variability.fixed if causality == "parameter" else \
                     Fmi2Variability.continuous
+                if causality == "input":
+                    self._input_bounds[f"{name}[{h}]"] = self._input_range(name)
                 kw["setter"] = (lambda v, a=values, k=h: a.__setitem__(k, v))
                 kw["start"] = float(start)
             self.register_variable(Real(f"{name}[{h}]", **kw), nested=False)
         return values
+
+    def _input_range(self, name: str) -> tuple[float, float]:
+        """(min, max) of Real input (array) ``name`` from the component's ``input_ranges``."""
+        if name not in self.input_ranges:
+            raise KeyError(f"{type(self).__name__}: input {name!r} has no range in input_ranges (the "
+                           f"component's INPUT_RANGES)")
+        lo, hi = self.input_ranges[name]
+        return float(lo), float(hi)
 
     def choice(self, name: str, default: str, kind: str, description: str, tunable: bool = False) -> None:
         """A parameter chosen from the labels ``CHOICES[kind]`` (brakesqueal.cosim.metadata):
@@ -525,7 +540,7 @@ class Fmi2Slave(_PythonFmuSlave):
             for v in outputs:
                 SubElement(init, "Unknown", self._unknown(index, v.name))
         codes = {name: (lo, hi) for name, (_kind, lo, hi) in self._choices.items()}
-        return metadata.decorate(root, {**self.parameter_bounds(), **codes}, bool(self._rates),
+        return metadata.decorate(root, {**self.parameter_bounds(), **self._input_bounds, **codes}, bool(self._rates),
                                  self.provides_directional_derivative)
 
     # bounds from the components' validation ----------------------------------------------

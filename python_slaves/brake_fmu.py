@@ -91,6 +91,7 @@ class PinOnDiscBrake(Fmi2Slave):
     file (names ``section.key``) and the internal solver settings."""
 
     description = "Pin-on-disc brake (modal disc, modal pin, 13-node friction contact) with squeal outputs"
+    input_ranges = BrakeUnit.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

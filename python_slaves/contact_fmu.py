@@ -31,6 +31,7 @@ class FrictionInterface(Fmi2Slave):
     """Contact line + friction law; parameters as the [contact] section of a scenario file."""
 
     description = "Pin-disc line contact: normal / tangential springs and dampers, friction mu(V)"
+    input_ranges = FrictionInterfaceUnit.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

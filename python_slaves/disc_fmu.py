@@ -28,6 +28,7 @@ class BrakeDisc(Fmi2Slave):
     """Modal disc; parameters as the [disc] section of a scenario file."""
 
     description = "Rotating modal disc (Kirchhoff plate or UFF modal file), optional mistuning masses"
+    input_ranges = DiscUnit.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

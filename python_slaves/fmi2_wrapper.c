@@ -11,6 +11,10 @@
  * - value references and types: every get / set is checked against the FMU record (below); an
  *   unknown value reference, a wrong type, a variable that may not be set in the current state
  *   (an output; a fixed parameter after initialization) or a NULL string is refused;
+ * - input values: fmi2SetReal refuses a Real input that is NaN, +-inf or outside its [min, max]
+ *   (the model description's, from the component's stated range; in the record) with a logged
+ *   message naming the input, the value and the range, and sets none of the values given;
+ *   fmi2SetRealInputDerivatives refuses a non-finite derivative the same way;
  * - fmi2ExitInitializationMode first reads the String variable of value reference 0
  *   ("initialization_error"); a non-empty value (the refused parameter, its value and valid
  *   range) is logged and returned as fmi2Error, the instance stays in initialization mode and
@@ -42,7 +46,8 @@
  * "site_packages P" (repeated), "var <vr> <R|I|B|S> <causality> <variability> <settable> <name>"
  * with causality p(arameter) c(alculated parameter) i(nput) o(utput) l(ocal) n (independent),
  * variability c(onstant) f(ixed) t(unable) d(iscrete) C(ontinuous), settable: 0 never,
- * 1 before initialization ends (start value), 2 also during the run (inputs, tunable).
+ * 1 before initialization ends (start value), 2 also during the run (inputs, tunable);
+ * "range <vr> <min> <max> <unit>" after the var line of each Real input.
  * Without a record the checks of value references are off and states are checked by registry.
  *
  * Written from the function signatures of the FMI 2.0 standard. Build:
@@ -52,6 +57,7 @@
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <pthread.h>
@@ -196,7 +202,10 @@ typedef struct {
     char type;        /* R I B S, 0: no such value reference */
     char causality;   /* p c i o l n */
     char settable;    /* 0, 1 (before the end of initialization), 2 (also during the run) */
+    char has_range;   /* a Real input with a "range" line: lo <= value <= hi, finite */
+    double lo, hi;
     const char *name;
+    const char *unit; /* of the range ("1": none) */
 } Variable;
 
 static struct {
@@ -235,6 +244,7 @@ static void parse_record(const char *path)
         unsigned vr;
         char type, causality, variability, settable;
         int used = 0;
+        double lo, hi;
 
         next = strchr(line, '\n');
         if (next)
@@ -266,6 +276,12 @@ static void parse_record(const char *path)
             record.vars[vr].causality = causality;
             record.vars[vr].settable = (char)(settable - '0');
             record.vars[vr].name = line + used;
+        } else if (sscanf(line, "range %u %lf %lf %n", &vr, &lo, &hi, &used) == 3 && used > 0 && vr < record.n_vars &&
+                   record.vars[vr].type == 'R') {
+            record.vars[vr].has_range = 1;
+            record.vars[vr].lo = lo;
+            record.vars[vr].hi = hi;
+            record.vars[vr].unit = line + used;
         }
     }
     record.loaded = record.model != NULL;
@@ -906,9 +922,69 @@ ACCESS(fmi2GetReal, fmi2Real, 'R', 0, NOTHING)
 ACCESS(fmi2GetInteger, fmi2Integer, 'I', 0, NOTHING)
 ACCESS(fmi2GetBoolean, fmi2Boolean, 'B', 0, NOTHING)
 ACCESS(fmi2GetString, fmi2String, 'S', 0, NOTHING)
-ACCESS(fmi2SetReal, fmi2Real, 'R', 1, const)
 ACCESS(fmi2SetInteger, fmi2Integer, 'I', 1, const)
 ACCESS(fmi2SetBoolean, fmi2Boolean, 'B', 1, const)
+
+/* x as Python's repr writes a float (shortest digits that read back as x; fixed notation for
+   exponents -4 .. 15, "10000.0"), so that the wrapper's messages read as the slaves' */
+static void format_real(char *out, size_t n, double x)
+{
+    char buf[40];
+    int p, e;
+    if (isnan(x) || isinf(x)) {
+        snprintf(out, n, "%s", isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
+        return;
+    }
+    for (p = 0; p < 17; p++) {
+        snprintf(buf, sizeof buf, "%.*e", p, x);
+        if (strtod(buf, NULL) == x)
+            break;
+    }
+    e = atoi(strchr(buf, 'e') + 1);
+    if (e < -4 || e >= 16) {
+        snprintf(out, n, "%s", buf);
+        return;
+    }
+    snprintf(out, n, "%.*f%s", p - e > 0 ? p - e : 0, x, p - e > 0 ? "" : ".0");
+}
+
+/* 1 if every Real input among vr has a finite value inside its range; else logs the first bad one */
+static int check_input_values(Instance *w, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                              const fmi2Real value[])
+{
+    char text[48], lo[40], hi[40], range[128];
+    size_t i;
+    if (!record.loaded)
+        return 1;
+    for (i = 0; i < nvr; i++) {
+        const Variable *v = &record.vars[vr[i]]; /* vr checked by check_access */
+        double x = value[i];
+        int finite_only;
+        if (!v->has_range || (isfinite(x) && x >= v->lo && x <= v->hi))
+            continue;
+        format_real(text, sizeof text, x);
+        format_real(lo, sizeof lo, v->lo);
+        format_real(hi, sizeof hi, v->hi);
+        finite_only = v->lo <= -DBL_MAX && v->hi >= DBL_MAX;
+        if (finite_only)
+            snprintf(range, sizeof range, "must be finite");
+        else
+            snprintf(range, sizeof range, "must be in [%s, %s]%s%s", lo, hi, strcmp(v->unit, "1") ? " " : "",
+                     strcmp(v->unit, "1") ? v->unit : "");
+        log_instance(w, fmi2Error, "%s: %s = %s is invalid: %s (%s; nothing was set)", w->name, v->name, text, range,
+                     function);
+        return 0;
+    }
+    return 1;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
+{
+    ENTER(fmi2SetReal, SET_STATES)
+    if (!check_access(w, "fmi2SetReal", vr, nvr, value, 'R', 1) || !check_input_values(w, "fmi2SetReal", vr, nvr, value))
+        return fmi2Error;
+    return track(w, inner.fmi2SetReal(w->inner, vr, nvr, value));
+}
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
@@ -1269,6 +1345,13 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
         if (record.loaded && (!v || v->type != 'R' || v->causality != 'i')) {
             log_instance(w, fmi2Error, "fmi2SetRealInputDerivatives: value reference %u is not a Real input of "
                          "%s; nothing was set", (unsigned)vr[i], record.model);
+            return fmi2Error;
+        }
+        if (!isfinite(value[i])) {
+            char text[48];
+            format_real(text, sizeof text, value[i]);
+            log_instance(w, fmi2Error, "%s: the derivative of %s = %s is invalid: must be finite "
+                         "(fmi2SetRealInputDerivatives; nothing was set)", w->name, v ? v->name : "an input", text);
             return fmi2Error;
         }
     }

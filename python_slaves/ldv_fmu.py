@@ -34,6 +34,7 @@ class LaserVibrometer(Fmi2Slave):
     """Scanning LDV; scan = 'point', 'circular' or 'line'."""
 
     description = "Scanning laser Doppler vibrometer: beam position and measured out-of-plane velocity"
+    input_ranges = LDVUnit.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -26,6 +26,7 @@ class BrakePin(Fmi2Slave):
     geometry that decides where the contact points sit (inclination, corner / neutral axis)."""
 
     description = "Modal pin (Timoshenko beam with calibrated chuck clamp, or UFF modal file)"
+    input_ranges = PinUnit.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -50,6 +50,7 @@ class PredictiveFrictionInterface(Fmi2Slave):
     [disc] and [pin] sections of a scenario file."""
 
     description = "Pin-disc line contact for a plain fixed-step master (stiff loop integrated inside)"
+    input_ranges = PredictiveContact.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -19,6 +19,7 @@ class BrakeVehicle(Fmi2Slave):
     """Quarter-vehicle; parameters as the [vehicle] section of a stop scenario."""
 
     description = "Longitudinal quarter-vehicle braked by a disc torque; brake load profile"
+    input_ranges = QuarterVehicle.INPUT_RANGES  # min / max of the inputs: the component's
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

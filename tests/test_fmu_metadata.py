@@ -70,7 +70,8 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}
-    bounded = [v for v in md.modelVariables if v.type == "Real" and (v.min is not None or v.max is not None)]
+    bounded = [v for v in md.modelVariables if v.type == "Real" and v.causality == "parameter"
+               and (v.min is not None or v.max is not None)]  # the inputs' ranges: tests/test_fmu_inputs.py
     assert bounded
     for v in bounded:
         var = vars_[v.name]

@@ -33,15 +33,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import NumericalError, ParameterError, check_nonnegative, check_positive
+from ..components.drive import LOAD_RANGE, SPEED_RANGE
+from ..components.friction import MU_MAX
+from ..errors import FINITE, NumericalError, ParameterError, check_nonnegative, check_positive
 from .fast import DivergenceGuard
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 
 __all__ = ["BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
            "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "squeal_levels_db", "squeal_present",
-           "squeal_criterion", "level_db"]
+           "squeal_criterion", "level_db", "FRICTION_SCALE_RANGE"]
 
+# friction-level scale factor on mu [-]: 0 (no friction) up to the factor that takes a coefficient
+# of 1 to the largest one stated (friction.MU_MAX); a negative factor would turn friction around
+FRICTION_SCALE_RANGE = (0.0, MU_MAX)
 VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
 # The "squeal present" criterion (see squeal_present). Threshold 1e-3 m/s RMS = 120 dB re 1e-9 m/s:
 # above coincidence (~630 Hz for the 20 mm steel disc) a disc face radiates with efficiency ~1, so
@@ -177,6 +182,11 @@ class BrakeUnit:
 
     ``step(h, speed, speed_rate, load, load_rate)``: Omega and N linear over the step from
     the given values at its start with the given rates [rad/s^2, N/s]."""
+
+    # valid range of each input (the PinOnDiscBrake FMU's min / max): speed and load as the drive
+    # states them, any finite rate
+    INPUT_RANGES = {"disc_speed": SPEED_RANGE, "disc_acceleration": FINITE, "normal_load": LOAD_RANGE,
+                    "normal_load_rate": FINITE, "friction_scale": FRICTION_SCALE_RANGE}
 
     def __init__(self, system: PinOnDisc, options: BrakeOptions = BrakeOptions(), speed: float = 0.0,
                  load: float | None = None, friction_scale: float = 1.0):

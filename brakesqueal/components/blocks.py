@@ -32,14 +32,19 @@ from scipy import linalg
 from scipy.interpolate import CubicSpline
 
 from .._linalg import first_order
-from ..errors import NumericalError, ParameterError, check_nonnegative
+from ..errors import FINITE, LENGTH_RANGE, NumericalError, ParameterError, check_nonnegative
 from .contact import ContactLine, ContactNodes, contact_matrices, interface_kinematics
 from .disc import Disc
+from .drive import LOAD_RANGE, SPEED_RANGE
 from .ldv import CircularScan, LineScan, PointMeasurement
 from .pin import Pin
 
 __all__ = ["LinearModalUnit", "DiscUnit", "PinUnit", "FrictionInterfaceUnit", "DriveUnit", "LDVUnit",
-           "foh_discretisation"]
+           "foh_discretisation", "PROBE_RADIUS_RANGE"]
+
+# radius of a probe point [m]: a disc's outer radius is at most LENGTH_RANGE[1] (the disc checks
+# that the point lies on itself, [b, a], when the probe is read)
+PROBE_RADIUS_RANGE = (0.0, LENGTH_RANGE[1])
 
 
 def foh_discretisation(A: np.ndarray, B: np.ndarray, h: float):
@@ -92,6 +97,11 @@ class DiscUnit:
     the surface theta-direction, their rates, and the drive's speed, acceleration and angle. Outputs at the nodes: w, w', v (tangential surface
     displacement), v'; and the velocity / displacement at arbitrary probe points.
     """
+
+    # valid range of each input (the FMU's min / max; NaN and +-inf are outside FINITE): the
+    # disc is linear in its forces, speed as the drive states it
+    INPUT_RANGES = {"f_n": FINITE, "f_t": FINITE, "speed": SPEED_RANGE, "acceleration": FINITE, "angle": FINITE,
+                    "probe_radius": PROBE_RADIUS_RANGE, "probe_angle": FINITE}
 
     def __init__(self, disc: Disc, radii: np.ndarray, tangential_coupling: bool = False):
         self.disc = disc
@@ -198,6 +208,9 @@ class DiscUnit:
 class PinUnit:
     """The modal pin with forces at the contact points (pin frame x, y) and the load N."""
 
+    # valid range of each input: linear in the forces; the static load as the drive states it
+    INPUT_RANGES = {"f_x": FINITE, "f_y": FINITE, "static_load": LOAD_RANGE}
+
     def __init__(self, pin: Pin, contact_points: np.ndarray, inclination_rad: float):
         self.pin = pin
         sh = pin.point_shapes(contact_points)
@@ -251,6 +264,11 @@ class FrictionInterfaceUnit:
     disc f_n = -P, f_t = -(F + T); on the pin f_x = -P cos a + (F + T) sin a,
     f_y = P sin a + (F + T) cos a (eqs. 4.12-4.17).
     """
+
+    # valid range of each input: any finite nodal motion (the springs and the friction law are
+    # defined for all), the speed as the drive states it
+    INPUT_RANGES = {**{f"disc.{k}": FINITE for k in ("w", "dw", "v", "dv")},
+                    **{f"pin.{k}": FINITE for k in ("u_x", "du_x", "u_y", "du_y")}, "speed": SPEED_RANGE}
 
     def __init__(self, contact: ContactLine, face_length: float):
         self.contact = contact
@@ -317,6 +335,8 @@ class DriveUnit:
 
 class LDVUnit:
     """Scanning vibrometer: beam position at time t; measured = surface velocity + noise."""
+
+    INPUT_RANGES = {"surface_velocity": FINITE}  # valid range of the input: any finite velocity [m/s]
 
     def __init__(self, config, noise_std: float = 0.0, seed: int = 0):
         if not isinstance(config, (PointMeasurement, CircularScan, LineScan)):

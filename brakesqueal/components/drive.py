@@ -14,14 +14,22 @@ import numpy as np
 
 from ..errors import ParameterError, check_positive, check_range
 
-__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME"]
+__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME",
+           "SPEED_RANGE", "LOAD_RANGE"]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
 # static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
 STATIC_LOAD = 98.0
-# stated range of a disc speed [rev/min] (issue 14): a steel disc of this size bursts well below
-# 1e5 rev/min (rim speed 1570 m/s at 0.15 m); scope guard, keeps Omega^2 n^2 far inside double range
-MAX_SPEED_RPM = 1e5
+# stated range of a disc speed [rev/min]: below the burst speed of a grey cast iron brake disc of
+# the thesis' size (hoop stress (3 + nu) / 4 rho Omega^2 a^2 at the bore reaches a tensile strength
+# of 250 MPa at about 13000 rev/min for a = 0.15 m, rho = 7200 kg/m^3), several times a car's
+# wheel speed at 300 km/h (about 2600 rev/min on a 0.3 m tyre)
+MAX_SPEED_RPM = 1e4
+# the disc speed Omega as an input of the disc, the contact and the brake [rad/s] (either direction)
+SPEED_RANGE = (-MAX_SPEED_RPM * RPM, MAX_SPEED_RPM * RPM)
+# static (normal) load on the pin [N]: up to a hundred-tonne dead weight (scope guard); a pulling
+# load (< 0) would lift the pin off the disc, which the static equilibrium does not model
+LOAD_RANGE = (0.0, 1e6)
 # longest profile time [s]: a day
 MAX_PROFILE_TIME = 86400.0
 

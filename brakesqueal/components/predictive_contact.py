@@ -31,8 +31,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import NumericalError, ParameterError, check_positive
+from ..errors import FINITE, NumericalError, ParameterError, check_positive
 from .blocks import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
+from .drive import LOAD_RANGE, SPEED_RANGE
 
 __all__ = ["PredictiveContact"]
 
@@ -40,6 +41,11 @@ __all__ = ["PredictiveContact"]
 class PredictiveContact:
     """Contact forces for a Jacobi master from linear copies of disc and pin (LTI disc: no
     mistuning masses, speed constant over a step)."""
+
+    # valid range of each input: any finite modal state of the bodies' copies; speed and static
+    # load as the drive states them
+    INPUT_RANGES = {"disc.q": FINITE, "disc.dq": FINITE, "pin.q": FINITE, "pin.dq": FINITE, "speed": SPEED_RANGE,
+                    "static_load": LOAD_RANGE}
 
     def __init__(self, disc: DiscUnit, pin: PinUnit, contact: FrictionInterfaceUnit, substep: float = 1.25e-6,
                  tolerance: float = 1e-9, max_iterations: int = 8, max_split: int = 2):

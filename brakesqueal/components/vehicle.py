@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_nonnegative, check_positive
+from ..errors import FINITE, ParameterError, check_nonnegative, check_positive
 
 __all__ = ["QuarterVehicle", "VehicleState", "LOAD_POINTS"]
 
@@ -28,6 +28,10 @@ LOAD_POINTS = 8  # most points of a load profile (the BrakeVehicle FMU's paramet
 class QuarterVehicle:
     """Mass [kg], wheel radius [m], initial speed [m/s], gear ratio disc/wheel [-], load
     profile ((t [s], N [N]), ...) with increasing times from 0."""
+
+    # valid range of the input (a class attribute, not a field): any finite brake torque [N m]
+    # (negative when the disc turns backwards)
+    INPUT_RANGES = {"friction_torque": FINITE}
 
     mass: float = 16.0
     wheel_radius: float = 0.3

@@ -51,9 +51,14 @@ class Port:
         return self._view.copy()
 
     def set(self, values) -> None:
+        """Write the values; a value the FMU refuses (NaN, inf, outside the input's min / max:
+        fmi2Error, nothing set) raises NumericalError with the FMU's message."""
         self._view[:] = values
         self.inst.calls += 1
-        self.inst.fmu.fmi2SetReal(self.inst.fmu.component, self._vr, self.n, self._buf)
+        try:
+            self.inst.fmu.fmi2SetReal(self.inst.fmu.component, self._vr, self.n, self._buf)
+        except FMICallException:
+            raise NumericalError(f"{self.inst.name}: fmi2SetReal refused: {self.inst.last_message()}") from None
 
 
 class DerivativePort(Port):
@@ -70,7 +75,12 @@ class DerivativePort(Port):
     def set(self, values) -> None:
         self._view[:] = values
         self.inst.calls += 1
-        self.inst.fmu.fmi2SetRealInputDerivatives(self.inst.fmu.component, self._vr, self.n, self._order, self._buf)
+        try:
+            self.inst.fmu.fmi2SetRealInputDerivatives(self.inst.fmu.component, self._vr, self.n, self._order,
+                                                      self._buf)
+        except FMICallException:
+            raise NumericalError(f"{self.inst.name}: fmi2SetRealInputDerivatives refused: "
+                                 f"{self.inst.last_message()}") from None
 
 
 class FmuInstance:
@@ -99,6 +109,10 @@ class FmuInstance:
         self.messages.append((status, message))
         if self._logger is not None:
             self._logger(self.name, status, message)
+
+    def last_message(self) -> str:
+        """The FMU's last logged message ("no message" if none)."""
+        return self.messages[-1][1] if self.messages else "no message"
 
     def vr(self, name: str) -> int:
         try:

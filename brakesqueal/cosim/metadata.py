@@ -11,7 +11,8 @@ them and :func:`decorate` adds them to pythonfmu's model description while the F
 * bounds: the component validation itself (:func:`trace_checks` records every
   ``check_positive`` / ``check_nonnegative`` / ``check_range`` call the FMU's own parameter
   build makes; a bound ``> lo`` becomes ``min`` = the next double above lo, ``> 0`` the
-  smallest normal double);
+  smallest normal double); inputs: the range the component states (``INPUT_RANGES`` of its
+  unit, ``Fmi2Slave.input_ranges``; any finite value: ``errors.FINITE``);
 * choices: the code's tables (``FRICTION_LAWS``, ``CONTACT_LOCATIONS``, ...) as documented
   Integer codes 1..n with min = 1, max = n (:data:`CHOICES`). Not FMI Enumerations: libcosim
   (libcosimpy 0.0.6) ignores Enumeration variables ("FMI 2.0 Enumeration variable type not
@@ -369,7 +370,8 @@ DIRECTIONAL = {
 _HOST = ("Runs in the Python runtime of the host process (pythonfmu 0.7.0, needsExecutionTool = true): "
          "Python >= 3.11 (built with {python}) with numpy and scipy; a modal_file (UFF) needs pyuff. The bundled "
          "brakesqueal package is in resources/. Binaries: linux64 (with brakesqueal's FMI wrapper: invalid "
-         "parameters give fmi2Error at fmi2ExitInitializationMode) and pythonfmu's own win64 binary.")
+         "parameters give fmi2Error at fmi2ExitInitializationMode, invalid inputs at fmi2SetReal) and pythonfmu's "
+         "own win64 binary.")
 _LICENCE = "MIT licence (brakesqueal). Models after the PhD thesis 'Development of validated models for brake " \
            "squeal predictions' (Imperial College)."
 
@@ -398,7 +400,8 @@ def documentation_html(root: ET.Element, ident: str) -> str:
             f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
             f"{esc(cs.get('canSerializeFMUstate', 'false'))}, providesDirectionalDerivative = "
             f"{esc(cs.get('providesDirectionalDerivative', 'false'))}. min / max come from the components' own "
-            f"validation; a value outside them is refused at fmi2ExitInitializationMode.</p>\n"
+            f"validation (parameters) and stated ranges (inputs); a parameter outside them is refused at "
+            f"fmi2ExitInitializationMode, an input (or a NaN / inf one) at fmi2SetReal.</p>\n"
             + (f"<p>{esc(DIRECTIONAL.get(ident, ''))}</p>\n" if ident in DIRECTIONAL else "") +
             f"<h2>Host requirements</h2>\n<p>{esc(_HOST.format(python=sys.version.split()[0]))}</p>\n"
             f"<h2>Licence</h2>\n<p>{esc(_LICENCE)}</p>\n"

@@ -7,7 +7,8 @@ machine and checks of value references, types and FMU states (misuse is fmi2Erro
 logged message, see the C source). :func:`install_wrapper` also writes into the FMU
 
 * ``resources/brakesqueal_fmu.txt``, the record the wrapper reads: model identifier, guid,
-  build hash, the variables (value reference, type, causality, when settable) and the Python
+  build hash, the variables (value reference, type, causality, when settable; the Real inputs'
+  min, max and unit, which fmi2SetReal checks) and the Python
   runtime of the build (libpython, its home, the site-packages) for hosts without Python;
 * the entry module ``resources/_brakesqueal_fmu_<id>_<hash>.py`` (``cosim/fmu_boot.py`` with
   its configuration), named in ``slavemodule.txt``: it refuses an instance when code of the
@@ -120,21 +121,27 @@ def _settable(causality: str, variability: str, initial: str | None) -> int:
 
 
 def _variable_lines(md: bytes) -> list[str]:
+    """``var`` lines of every variable, and a ``range <vr> <min> <max> <unit>`` line after each
+    Real input (its min / max of the model description; absent: -inf / inf), which the wrapper
+    checks at fmi2SetReal."""
     lines = []
     for sv in ET.fromstring(md).iter("ScalarVariable"):
-        typ = next(c.tag for c in sv if c.tag in _TYPES)
+        child = next(c for c in sv if c.tag in _TYPES)
         causality, variability = sv.get("causality", "local"), sv.get("variability", "continuous")
-        lines.append(f"var {sv.get('valueReference')} {_TYPES[typ]} {_CAUSALITY[causality]} "
+        lines.append(f"var {sv.get('valueReference')} {_TYPES[child.tag]} {_CAUSALITY[causality]} "
                      f"{_VARIABILITY[variability]} {_settable(causality, variability, sv.get('initial'))} "
                      f"{sv.get('name')}")
+        if child.tag == "Real" and causality == "input":
+            lines.append(f"range {sv.get('valueReference')} {child.get('min', '-inf')} {child.get('max', 'inf')} "
+                         f"{child.get('unit', '1')}")
     return lines
 
 
 def read_record(fmu_path: str | os.PathLike) -> dict:
-    """The record of a built FMU: single items as strings, ``site_packages`` and ``var`` as lists."""
+    """The record of a built FMU: single items as strings, ``site_packages``, ``var`` and ``range`` as lists."""
     with zipfile.ZipFile(fmu_path) as z:
         text = z.read(RECORD_NAME).decode()
-    out: dict = {"site_packages": [], "var": []}
+    out: dict = {"site_packages": [], "var": [], "range": []}
     for line in text.splitlines():
         key, _, value = line.partition(" ")
         if key in out:

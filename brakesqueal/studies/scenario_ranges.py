@@ -8,6 +8,7 @@ estimate of a run's output before it is allocated. Every refusal is the one-line
 """
 from __future__ import annotations
 
+from ..components.drive import LOAD_RANGE
 from ..errors import LENGTH_RANGE, ParameterError, check_count, check_memory, check_positive, check_range
 
 __all__ = ["SIMULATION_RANGES", "LOAD_RANGE", "SUBSYSTEM_RANGES", "BYTES_PER_SAMPLE", "check_scenario_ranges",
@@ -26,7 +27,6 @@ SIMULATION_RANGES = {
     "force_atol": (0.0, 1e6, True, "N"),
 }
 MAX_CHUNKS = 10**6
-LOAD_RANGE = (0.0, 1e6)  # static load [N]: up to a hundred-tonne dead weight
 # [subsystem] (Ch. 2 rotor/stator): key -> (lo, hi, unit)
 SUBSYSTEM_RANGES = {"mass": (0.0, 1e6, "kg"), "stiffness": (0.0, 1e15, "N/m"), "damping": (0.0, 1e9, "N s/m"),
                     "angle_deg": (-720.0, 720.0, "deg")}

@@ -95,13 +95,16 @@ class Pin:
 
     @classmethod
     def from_modal_data(cls, data: ModalData, length: float, width: float, depth: float,
-                        load_point=(0.0, 0.0, 0.0), tolerance: float = 1e-6) -> "Pin":
+                        load_point=(0.0, 0.0, 0.0), tolerance: float = 1e-6, family=None) -> "Pin":
         """Pin from modal data whose points include the contact nodes and the load point.
 
         Frame: x = 0 at the chuck, x = ``length`` at the tip face. Required points are
-        looked up within ``tolerance`` [m]; a missing one is refused by name.
+        looked up within ``tolerance`` [m]; a missing one is refused by name. ``family``:
+        one name per mode ('bending_y', ...; labels 'bending_y 2'), default 'file'.
         """
-        fam = ("file",) * data.n_modes
+        fam = ("file",) * data.n_modes if family is None else tuple(str(f) for f in family)
+        if len(fam) != data.n_modes:
+            raise ParameterError("pin.family", len(fam), f"needs one family per mode ({data.n_modes})")
         ev = _DataEvaluator(data, tolerance)
         pin = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, fam, ev, length, width, depth,
                   load_point, source=f"modal data: {data.description}")

@@ -26,7 +26,9 @@ from ..components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFrict
 from ..components.pin import Pin, PinClampTargets
 from ..components.subsystem import StationarySubsystem
 from ..errors import ParameterError, check_choice, check_positive
+from ..fe.solid import PinModel
 from ..modal.beam import BeamSection
+from ..modal.data import ModalData
 from ..modal.plate import AnnularPlate
 from .scenario_ranges import check_scenario_ranges, check_static_support
 
@@ -45,6 +47,9 @@ _SYSTEM = defaults_of(PinOnDisc)
 _SUBSYSTEM = defaults_of(StationarySubsystem)
 _OPTIONS = defaults_of(SimulationOptions)
 _FAST = defaults_of(StepperOptions)
+_FE_PIN = defaults_of(PinModel)
+DISC_MODELS = ("kirchhoff", "fe")
+PIN_MODELS = ("beam", "fe")
 
 
 @dataclass(frozen=True)
@@ -69,6 +74,7 @@ class DiscSpec:
     damping_ratio: float = _DISC["damping_ratio"]
     tangential_coupling: bool = _SYSTEM["disc_tangential_coupling"]
     modal_file: str = ""
+    model: str = "kirchhoff"  # or "fe": the thesis' Ch. 4 FE disc (brakesqueal.fe.ch4)
     mistuning: tuple = ()
 
 
@@ -92,6 +98,8 @@ class PinSpec:
     other_damping_ratio: float = _CLAMP["other_damping_ratio"]
     carriage_mass: float = _PIN["carriage_mass"]
     modal_file: str = ""
+    model: str = "beam"  # or "fe": the thesis' Ch. 4 FE pin (brakesqueal.fe.ch4)
+    chuck_length: float = _FE_PIN["chuck_length"]  # FE pin only: jaw lines inside the chuck [m]
 
 
 @dataclass(frozen=True)
@@ -189,6 +197,14 @@ class Scenario:
     def build_disc(self) -> Disc:
         d = self.disc
         masses = tuple(MistuningMass(m.mass, m.radius, math.radians(m.angle_deg)) for m in d.mistuning)
+        if d.model == "fe":
+            from ..fe.ch4 import fe_disc_data
+            data = fe_disc_data(d.outer_radius, d.inner_radius, d.thickness, d.youngs_modulus, d.density,
+                                d.poisson_ratio, d.max_frequency)
+            data = ModalData(data.frequencies_hz, np.full(data.n_modes, d.damping_ratio), data.point_ids,
+                             data.point_coords, data.shapes, data.mode_n, data.mode_m, data.mode_kind,
+                             data.name, data.description)
+            return Disc.from_modal_data(data, d.thickness, masses)
         if d.modal_file:
             from ..modal.uff import read_uff
             data = read_uff(self._path(d.modal_file), name="disc")
@@ -201,6 +217,8 @@ class Scenario:
 
     def build_pin(self) -> Pin:
         p = self.pin
+        if p.model == "fe":
+            return self._build_fe_pin()
         if p.modal_file:
             from ..modal.uff import read_uff
             data = read_uff(self._path(p.modal_file), name="pin")
@@ -212,6 +230,24 @@ class Scenario:
         targets = PinClampTargets(tuple(p.frequencies_y), tuple(p.frequencies_z), tuple(p.damping_y),
                                   tuple(p.damping_z), p.other_damping_ratio)
         return Pin.from_beam(section, targets, p.carriage_mass, p.max_frequency)
+
+    def _build_fe_pin(self) -> Pin:
+        """The Ch. 4 FE pin (:func:`brakesqueal.fe.ch4.fe_pin_data`), damped as the beam pin: the
+        first two modes of each bending family by ``damping_y`` / ``damping_z``, the rest by
+        ``other_damping_ratio``."""
+        from ..fe.ch4 import fe_pin_data
+        p = self.pin
+        data, family = fe_pin_data(p.length, p.width, p.depth, p.youngs_modulus, p.density, p.poisson_ratio,
+                                   p.max_frequency, p.chuck_length)
+        zeta = np.full(data.n_modes, p.other_damping_ratio)
+        seen = {"bending_y": 0, "bending_z": 0}
+        for k, fam in enumerate(family):
+            if fam in seen and seen[fam] < 2:
+                zeta[k] = (p.damping_y if fam == "bending_y" else p.damping_z)[seen[fam]]
+                seen[fam] += 1
+        data = ModalData(data.frequencies_hz, zeta, data.point_ids, data.point_coords, data.shapes, data.mode_n,
+                         data.mode_m, data.mode_kind, data.name, data.description)
+        return Pin.from_modal_data(data, p.length, p.width, p.depth, family=family)
 
     def build_friction(self):
         c = self.contact
@@ -387,6 +423,14 @@ def _validate(sc: Scenario) -> None:
     check_choice("contact.friction_law", sc.contact.friction_law, tuple(FRICTION_LAWS))
     check_choice("contact.location", sc.contact.location, CONTACT_LOCATIONS)
     check_choice("simulation.initial_state", sc.simulation.initial_state, ("rest", "sliding"))
+    check_choice("disc.model", sc.disc.model, DISC_MODELS)
+    check_choice("pin.model", sc.pin.model, PIN_MODELS)
+    for body, spec in (("disc", sc.disc), ("pin", sc.pin)):
+        if spec.model == "fe" and spec.modal_file:
+            raise ParameterError(f"{body}.modal_file", spec.modal_file,
+                                 f"must be empty with {body}.model = 'fe' (the FE model is computed, not read)")
+    if sc.pin.model == "fe":
+        PinModel(sc.pin.length, sc.pin.width, sc.pin.depth, sc.pin.chuck_length)
     for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
         v = getattr(sc.pin, key)
         if len(v) != 2 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):

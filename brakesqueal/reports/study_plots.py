@@ -144,6 +144,20 @@ def _plot_surfaces(res, summary, path: Path, title: str) -> str:
     return path.name
 
 
+def _label_levels(positions, width: float = 0.075) -> list[int]:
+    """Row of each event label (positions: ascending axis fractions): the lowest row whose last
+    label ends more than ``width`` (of the axis) before it, so that labels never overlap."""
+    last: list[float] = []
+    out = []
+    for p in positions:
+        lev = next((i for i, q in enumerate(last) if p - q > width), len(last))
+        if lev == len(last):
+            last.append(p)
+        last[lev] = p
+        out.append(lev)
+    return out
+
+
 def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     """(a) natural frequencies against the parameter, (b) eigenvalues on the complex plane,
     of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary)."""
@@ -180,19 +194,25 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
         ax.set_ylim(lo - pad, hi + pad)
         ax.grid(alpha=0.3)
     seen = set()
-    events = sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"] + sl["restabilisations_without_lock_out"]
-    for k, e in enumerate(sorted(events, key=lambda e: e["value"])):
+    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
+                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
+    levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
+    if events:
+        a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
+    for e, lev in zip(events, levels):
         colr, ls, lab = _EVENT_STYLE[e["kind"]]
         a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
         seen.add(lab)
-        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, hi + pad * (0.35 if k % 2 else 0.75)),
-                   color=colr, fontsize=8, ha="left", va="center", xytext=(3, 0), textcoords="offset points")
+        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)), xycoords=a.get_xaxis_transform(),
+                   color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0), textcoords="offset points",
+                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
         b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
     a.set_xlim(xs[0], xs[-1])
     a.set_xlabel(axis_label(name))
     a.set_ylabel("natural frequency [Hz]")
     a.set_title("(a) natural frequencies (thick: unstable)", fontsize=10)
-    a.legend(fontsize=8, loc="best", framealpha=0.9)
+    a.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, framealpha=0.9,
+             title="tracks, named at the sweep's start", title_fontsize=8)
     b.axvline(0.0, color="k", lw=0.8)
     rmax = np.nanmax(np.abs(rs[:, shown]))
     if rmax > 0:

@@ -11,6 +11,7 @@ each double pair must give the same canonical modes.
 """
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -71,7 +72,8 @@ def test_canonical_pin_modes_do_not_depend_on_the_rotation_within_double_modes()
     rng = np.random.default_rng(7)
     V = modes.shapes.copy()
     for k in (0, 2, 4, 6):  # pairs: rigid (axial, torsion), bending 1, 2, 3
-        c, s = np.cos(rng.uniform(0, 2 * np.pi)), np.sin(rng.uniform(0, 2 * np.pi))
+        theta = rng.uniform(0, 2 * np.pi)
+        c, s = np.cos(theta), np.sin(theta)
         V[k:k + 2] = np.array([[c, s], [-s, c]]) @ V[k:k + 2]
     rot, fam2 = canonical_pin_modes(SolidModes(modes.model, modes.frequencies_hz, V), pm)
     scale = np.abs(ref.shapes).max()
@@ -83,6 +85,7 @@ def test_canonical_pin_modes_do_not_depend_on_the_rotation_within_double_modes()
 
 
 @pytest.mark.validation
+@pytest.mark.slow  # ~15 s for the FE disc and pin on first use, ~30 s on a loaded 2-core machine
 def test_fe_fig4_11_has_the_thesis_mode_counts_lock_in_and_lock_out(fe_cache):
     """Sec. 4.3: 56 disc and 13 pin modes below 20 kHz; Fig. 4.11 / Sec. 4.3.2: along k_n at
     mu = 0.15 the (3,0)c mode locks in with the pin's second y bending and locks out again
@@ -98,7 +101,6 @@ def test_fe_fig4_11_has_the_thesis_mode_counts_lock_in_and_lock_out(fe_cache):
     data["study"]["x_range"] = [0.0, 10.0e9, 41]
     parse_study(data["study"])
     sc41 = parse_scenario(data, str(ROOT / "scenarios"))
-    import tempfile
     with tempfile.TemporaryDirectory() as tmp:
         summ = run_study(sc41, Path(tmp) / "o", system=AffineContactModel.from_system(system), plots=False)
     (res,) = summ["results"]

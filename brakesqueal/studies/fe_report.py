@@ -36,6 +36,7 @@ def _ch4(folder: Path) -> dict:
     from ..analysis.cea import cea_report
     from ..modal.uff import write_uff
     from .scenario import load_scenario
+    from ..fe.ch4 import canonical_pin_modes
     from ..fe.export import disc_modal_data, fe_system, pin_modal_data
     from ..fe.solid import PinModel, SolidModes, pin_model, solve_solid
 
@@ -44,10 +45,11 @@ def _ch4(folder: Path) -> dict:
     pm = PinModel()
     pmodes = solve_solid(pin_model(pm), 16)
     keep = pmodes.frequencies_hz < 20000.0
-    pmodes = SolidModes(pmodes.model, pmodes.frequencies_hz[keep], pmodes.shapes[keep])
+    pmodes, families = canonical_pin_modes(SolidModes(pmodes.model, pmodes.frequencies_hz[keep],
+                                                      pmodes.shapes[keep]), pm)
     write_uff(folder / "pin.uff", pin_modal_data(pmodes, pm))
     sc = load_scenario(_ROOT / "scenarios" / "fig5_5_tuned.toml")
-    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "disc_modes": int(np.sum(modes.multiplicity())),
+    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families, "disc_modes": int(np.sum(modes.multiplicity())),
            "mu": 0.15, "cases": {}}
     cases = {"kirchhoff_disc+beam_pin": {}, "fe_disc+beam_pin": {"disc_file": folder / "disc.uff"},
              "fe_disc+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff"},

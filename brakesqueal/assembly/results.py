@@ -11,11 +11,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import check_choice, check_positive
+from .._defaults import defaults_of
+from ..errors import check_positive
+from ..schema import Param, ParamTable
 from .pin_on_disc import PinOnDisc
 from .stepper import StepperOptions
 
-__all__ = ["SimulationOptions", "SimulationResult", "CHANNELS", "derive_channels"]
+__all__ = ["SimulationOptions", "SimulationResult", "CHANNELS", "derive_channels", "SIMULATION_PARAMS",
+           "MAX_CHUNKS"]
+
+MAX_CHUNKS = 10**6
 
 # name -> (unit, description); one name per quantity in results, plots and FMUs
 CHANNELS = {
@@ -63,12 +68,49 @@ class SimulationOptions:
     def __post_init__(self):
         check_positive("simulation.stop_time", self.stop_time, "s")
         check_positive("simulation.sample_rate", self.sample_rate, "Hz")
-        check_choice("simulation.solver", self.solver, ("fast", "scipy"))
-        check_choice("simulation.method", self.method, ("BDF", "Radau", "LSODA", "RK45", "DOP853"))
+        SIMULATION_PARAMS.check_fields(self, ("solver", "method"))
         check_positive("simulation.rtol", self.rtol)
         check_positive("simulation.atol_displacement", self.atol_displacement)
         check_positive("simulation.atol_velocity", self.atol_velocity)
-        check_choice("simulation.on_contact_loss", self.on_contact_loss, ("warn", "stop"))
+        SIMULATION_PARAMS.check("on_contact_loss", self.on_contact_loss)
+
+
+_O, _F = defaults_of(SimulationOptions), defaults_of(StepperOptions)
+_GUARD = "scope guard where physics gives only a sign"
+# the [simulation] keys of a scenario (defaults: SimulationOptions, and StepperOptions for the fast
+# solver's max_step, min_step, force_rtol = rtol, force_atol = atol)
+SIMULATION_PARAMS = ParamTable("simulation", (
+    Param("stop_time", _O["stop_time"], "s", 0.0, 1e5, lo_open=True, sign="positive", doc="Simulated time",
+          source="a day and more of simulated time"),
+    Param("sample_rate", _O["sample_rate"], "Hz", 0.0, 1e9, lo_open=True, sign="positive",
+          doc="Output samples per second", source=_GUARD),
+    Param("method", _O["method"], kind="choice", choices=("BDF", "Radau", "LSODA", "RK45", "DOP853"),
+          doc="scipy solve_ivp method (solver = scipy)"),
+    Param("rtol", _O["rtol"], "-", 1e-14, 1.0, doc="Relative tolerance (solver = scipy)",
+          source="below 1e-14 no integrator resolves a double"),
+    Param("atol_displacement", _O["atol_displacement"], "-", 0.0, 1.0, lo_open=True,
+          doc="Absolute tolerance on the modal displacements [m kg^0.5] (solver = scipy)", source=_GUARD),
+    Param("atol_velocity", _O["atol_velocity"], "-", 0.0, 1e3, lo_open=True,
+          doc="Absolute tolerance on the modal velocities [m/s kg^0.5] (solver = scipy)", source=_GUARD),
+    Param("chunks", _O["chunks"], kind="int", lo=1, hi=MAX_CHUNKS, doc="Integration chunks (progress, checkpoints)",
+          source=_GUARD),
+    Param("on_contact_loss", _O["on_contact_loss"], kind="choice", choices=("warn", "stop"),
+          doc="On a loss of contact: record it and go on, or stop"),
+    Param("initial_state", "rest", kind="choice", choices=("rest", "sliding"),
+          doc="rest: static equilibrium with the disc at rest (Sec. 5.4.1); sliding: at speed"),
+    Param("solver", _O["solver"], kind="choice", choices=("fast", "scipy"),
+          doc="fast: the compiled stepping kernel; scipy: the reference integrator"),
+    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True, doc="Fast solver: largest internal step",
+          source=_GUARD),
+    Param("min_step", _F["min_step"], "s", 0.0, 1.0, lo_open=True,
+          doc="Fast solver: the force-error control refines down to this step", source=_GUARD),
+    Param("force_rtol", _F["rtol"], "-", 0.0, 1.0, lo_open=True, doc="Fast solver: tolerance on the nodal forces "
+          "per step", source=_GUARD),
+    Param("force_atol", _F["atol"], "N", 0.0, 1e6, lo_open=True, doc="Fast solver: absolute force tolerance",
+          source=_GUARD),
+    Param("checkpoint", False, kind="bool", doc="Fast solver: save a checkpoint in the output folder after every "
+          "chunk"),
+))
 
 
 @dataclass

@@ -24,10 +24,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError, check_choice, check_count, check_nonnegative, check_positive, check_range
+from ..errors import ParameterError
+from ..schema import Param, ParamTable
 from .friction import FrictionLaw, ThesisFriction
 
-__all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics"]
+__all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics",
+           "CONTACT_PARAMS"]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
 # stated ranges (issue 14), scope guards where physics gives only a sign: a line contact is not
@@ -38,6 +40,36 @@ MAX_STIFFNESS_PER_LENGTH = 1e15  # [N/m^2]
 MAX_DAMPING_PER_LENGTH = 1e9  # [N s/m^2]
 REFERENCE_SPEED_RANGE = (1e-12, 1e3)  # min_reference_speed [m/s]
 DAMPING_ONSET_RANGE = (1e-15, 1e-3)  # [m]: from below a femtometre to a millimetre of compression
+_STIFF = "MAX_STIFFNESS_PER_LENGTH: ~1000 x the modulus of diamond (scope guard)"
+_DAMP = "MAX_DAMPING_PER_LENGTH: c omega below the stiffness up to ~1 MHz (scope guard)"
+# the contact's parameters (defaults: the thesis Fig. 5.5 case, Sec. 4.3, 5.4, 5.4.1)
+CONTACT_PARAMS = ParamTable("contact", (
+    Param("nodes", 13, kind="int", lo=1, hi=MAX_NODES, doc="Contact nodes N_c across the pin face (Sec. 4.3)",
+          source="MAX_NODES (the linear model; the fast solver holds 32)"),
+    Param("radius", 0.120, "m", doc="Radius of the middle of the contact line (calibrated, README \"Calibration\"; "
+          "the thesis states no value)", sign="positive"),
+    Param("normal_stiffness_per_length", 2.9e9, "N/m^2", 0.0, MAX_STIFFNESS_PER_LENGTH, sign="nonnegative",
+          doc="Normal contact stiffness k_n per length (Sec. 5.4.1)", source=_STIFF),
+    Param("tangential_stiffness_per_length", 0.0, "N/m^2", 0.0, MAX_STIFFNESS_PER_LENGTH, sign="nonnegative",
+          doc="Tangential contact stiffness k_t per length (eq. 5.3 has none)", source=_STIFF),
+    Param("normal_damping_per_length", 19e3, "N s/m^2", 0.0, MAX_DAMPING_PER_LENGTH, sign="nonnegative",
+          doc="Normal contact damping c_n per length (Sec. 5.4.1)", source=_DAMP),
+    Param("tangential_damping_per_length", 0.0, "N s/m^2", 0.0, MAX_DAMPING_PER_LENGTH, sign="nonnegative",
+          doc="Tangential contact damping c_t per length", source=_DAMP),
+    Param("inclination_deg", 8.0, "deg", -89.0, 89.0, doc="Pin inclination alpha, > 0 leaning, < 0 digging (Sec. 5.4)",
+          source="the pin stays on the disc side (|alpha| < 90 deg)"),
+    Param("location", "corner", kind="choice", choices=CONTACT_LOCATIONS,
+          doc="Contact line on the pin tip: corner or neutral axis (Fig. 4.22)"),
+    Param("min_reference_speed", 1e-4, "m/s", *REFERENCE_SPEED_RANGE, sign="positive",
+          doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2: undefined at rest)",
+          source="REFERENCE_SPEED_RANGE (scope guard)"),
+    Param("unilateral", True, kind="bool", doc="Nodes carry no tension (the pin can separate and land again); "
+          "false: the bilateral springs of eq. (5.3)"),
+    Param("damping_onset", 1e-8, "m", *DAMPING_ONSET_RANGE, sign="positive",
+          doc="Unilateral contact: the damper engages over this first compression (0.4 % of the default static "
+          "compression)", source="DAMPING_ONSET_RANGE: a femtometre to a millimetre"),
+))
+_C = CONTACT_PARAMS.defaults()
 
 
 @dataclass(frozen=True)
@@ -45,47 +77,24 @@ class ContactLine:
     """Parameters of the pin-disc contact (SI units; defaults: thesis Fig. 5.5 case, the
     scenario defaults and the FMU start values are read from here)."""
 
-    nodes: int = 13  # N_c, thesis Sec. 4.3
-    normal_stiffness_per_length: float = 2.9e9  # k_hat_n [N/m^2], Sec. 5.4.1
-    tangential_stiffness_per_length: float = 0.0  # k_hat_t [N/m^2]; eq. (5.3) has none
-    normal_damping_per_length: float = 19e3  # c_hat_n [N s/m^2], Sec. 5.4.1
-    tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
-    inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
-    # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
-    # (README "Calibration"); the thesis states no value
-    radius: float = 0.120
-    location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
+    nodes: int = _C["nodes"]  # N_c (CONTACT_PARAMS)
+    normal_stiffness_per_length: float = _C["normal_stiffness_per_length"]  # k_hat_n [N/m^2]
+    tangential_stiffness_per_length: float = _C["tangential_stiffness_per_length"]  # k_hat_t [N/m^2]
+    normal_damping_per_length: float = _C["normal_damping_per_length"]  # c_hat_n [N s/m^2]
+    tangential_damping_per_length: float = _C["tangential_damping_per_length"]  # c_hat_t [N s/m^2]
+    inclination_deg: float = _C["inclination_deg"]  # alpha [deg], > 0 leaning, < 0 digging
+    radius: float = _C["radius"]  # middle of the contact line [m]
+    location: str = _C["location"]  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)
-    # V0 = max(|Omega| r_h, min_reference_speed): the thesis normalises by the disc speed at
-    # the contact (Sec. 5.2.2), undefined at rest; the floor keeps the law defined in a stop
-    min_reference_speed: float = 1e-4  # [m/s]
-    # a node carries no tension: where the spring-damper law would pull (or the node has left
-    # the disc) its forces are zero, so the pin can separate and land again; False keeps the
-    # bilateral springs of eq. (5.3), which carry tension after a loss of contact
-    unilateral: bool = True
-    # unilateral contact: the damper engages over the first damping_onset of compression
-    # (c_n min(1, delta / damping_onset)), so that a node landing with speed starts from zero
-    # force and the force law stays continuous; 0.4 % of the default static compression
-    # (2.6 um); it does not act while the pin stays pressed on
-    damping_onset: float = 1e-8  # [m]
+    min_reference_speed: float = _C["min_reference_speed"]  # V0 floor [m/s]
+    unilateral: bool = _C["unilateral"]  # no tension at a node
+    damping_onset: float = _C["damping_onset"]  # [m]
 
     def __post_init__(self):
-        check_count("contact.nodes", self.nodes, 1, MAX_NODES)
-        for key in ("normal_stiffness_per_length", "tangential_stiffness_per_length"):
-            check_nonnegative(f"contact.{key}", getattr(self, key), "N/m^2")
-            check_range(f"contact.{key}", getattr(self, key), 0.0, MAX_STIFFNESS_PER_LENGTH, unit="N/m^2")
-        for key in ("normal_damping_per_length", "tangential_damping_per_length"):
-            check_nonnegative(f"contact.{key}", getattr(self, key), "N s/m^2")
-            check_range(f"contact.{key}", getattr(self, key), 0.0, MAX_DAMPING_PER_LENGTH, unit="N s/m^2")
-        check_range("contact.inclination_deg", self.inclination_deg, -89.0, 89.0, unit="deg")
-        check_positive("contact.radius", self.radius, "m")
-        check_choice("contact.location", self.location, CONTACT_LOCATIONS)
-        check_positive("contact.min_reference_speed", self.min_reference_speed, "m/s")
-        check_range("contact.min_reference_speed", self.min_reference_speed, *REFERENCE_SPEED_RANGE, unit="m/s")
-        check_positive("contact.damping_onset", self.damping_onset, "m")
-        check_range("contact.damping_onset", self.damping_onset, *DAMPING_ONSET_RANGE, unit="m")
-        if not isinstance(self.unilateral, bool):
-            raise ParameterError("contact.unilateral", self.unilateral, "must be true or false")
+        CONTACT_PARAMS.check_fields(self, ("nodes", "normal_stiffness_per_length", "tangential_stiffness_per_length",
+                                           "normal_damping_per_length", "tangential_damping_per_length",
+                                           "inclination_deg", "radius", "location", "min_reference_speed",
+                                           "damping_onset", "unilateral"))
         if not isinstance(self.friction, FrictionLaw):
             raise ParameterError("contact.friction", self.friction, "must be a FrictionLaw")
 

@@ -27,11 +27,26 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..errors import ParameterError, check_positive, check_range
+from ..errors import ParameterError, check_positive
 from ..modal.data import ModalData
-from ..modal.plate import AnnularPlate, plate_modes
+from ..modal.plate import PLATE_MODES_PARAMS, PLATE_PARAMS, AnnularPlate, plate_modes
+from ..schema import Param, ParamTable
 
-__all__ = ["Disc", "MistuningMass"]
+__all__ = ["Disc", "MistuningMass", "DISC_PARAMS", "MISTUNING_PARAMS"]
+
+# the disc's parameters: the plate's, its modes' and the modal damping (disc damping neglected,
+# thesis Sec. 5.4; modes of 0-20 kHz, Sec. 4.3)
+DISC_PARAMS = PLATE_PARAMS + PLATE_MODES_PARAMS + ParamTable("disc", (
+    Param("damping_ratio", 0.0, "-", 0.0, 1.0, hi_open=True, doc="Modal damping ratio of every disc mode",
+          source="an underdamped mode: zeta < 1"),
+))
+# a mistuning point mass (thesis Sec. 5.4.2; angle pi: opposite the pin)
+MISTUNING_PARAMS = ParamTable("disc.mistuning", (
+    Param("mass", None, "kg", doc="Point mass", sign="positive"),
+    Param("radius", None, "m", doc="Radius of the mass (on the disc)", sign="positive"),
+    Param("angle", float(np.pi), "rad", -4 * np.pi, 4 * np.pi, doc="Angle from the pin at t = 0, anticlockwise",
+          source="two turns either way (scope guard)"),
+))
 
 
 @dataclass(frozen=True)
@@ -40,12 +55,10 @@ class MistuningMass:
 
     mass: float  # [kg]
     radius: float  # [m]
-    angle: float = np.pi  # [rad] from the pin, anticlockwise; pi = opposite the pin (Sec. 5.4.2)
+    angle: float = MISTUNING_PARAMS.default("angle")  # [rad] from the pin, anticlockwise (MISTUNING_PARAMS)
 
     def __post_init__(self):
-        check_positive("disc.mistuning.mass", self.mass, "kg")
-        check_positive("disc.mistuning.radius", self.radius, "m")
-        check_range("disc.mistuning.angle", self.angle, -4 * np.pi, 4 * np.pi, unit="rad")
+        MISTUNING_PARAMS.check_fields(self)
 
 
 class Disc:
@@ -81,13 +94,13 @@ class Disc:
 
     # construction -------------------------------------------------------------------
     @classmethod
-    def from_plate(cls, plate: AnnularPlate, max_frequency: float = 20000.0, damping_ratio: float = 0.0,
-                   masses=()) -> "Disc":
+    def from_plate(cls, plate: AnnularPlate, max_frequency: float = DISC_PARAMS.default("max_frequency"),
+                   damping_ratio: float = DISC_PARAMS.default("damping_ratio"), masses=()) -> "Disc":
         """Kirchhoff plate modes below ``max_frequency`` [Hz]: a cos and a sin mode per n >= 1.
 
         Defaults: modes of 0-20 kHz (thesis Sec. 4.3); disc damping neglected (Sec. 5.4).
         """
-        check_range("disc.damping_ratio", damping_ratio, 0.0, 1.0, hi_open=True)
+        DISC_PARAMS.check("damping_ratio", damping_ratio)
         pm = plate_modes(plate, max_frequency)
         n, m, kind, om, modes = [], [], [], [], []
         for md in pm:

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_positive, check_range
+from ..errors import ParameterError, check_range
+from ..schema import Param, ParamTable
 
 __all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME",
-           "SPEED_RANGE", "LOAD_RANGE"]
+           "SPEED_RANGE", "LOAD_RANGE", "DRIVE_PARAMS", "LOAD_PARAMS"]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
 # static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
@@ -32,17 +33,27 @@ SPEED_RANGE = (-MAX_SPEED_RPM * RPM, MAX_SPEED_RPM * RPM)
 LOAD_RANGE = (0.0, 1e6)
 # longest profile time [s]: a day
 MAX_PROFILE_TIME = 86400.0
+# the drive's parameters (thesis Fig. 5.5: 4 rev/min)
+DRIVE_PARAMS = ParamTable("drive", (
+    Param("speed_rpm", 4.0, "rev/min", 0.0, MAX_SPEED_RPM, sign="positive", doc="Constant disc speed Omega",
+          source="MAX_SPEED_RPM: below the burst speed of a cast iron disc"),
+    Param("profile", (), kind="array", doc="Piecewise-linear speed [[time_s, speed_rpm], ...] (replaces speed_rpm; "
+          f"times from 0, increasing, <= {MAX_PROFILE_TIME:g} s; |speed| <= {MAX_SPEED_RPM:g} rev/min)"),
+))
+LOAD_PARAMS = ParamTable("load", (
+    Param("static_load", STATIC_LOAD, "N", *LOAD_RANGE, sign="nonnegative", doc="Static load N on the pin",
+          source="LOAD_RANGE: up to a hundred-tonne dead weight; a pulling load is not modelled"),
+))
 
 
 @dataclass(frozen=True)
 class ConstantSpeed:
     """Omega(t) = speed_rpm * 2 pi / 60 for t >= 0 (anticlockwise, > 0)."""
 
-    speed_rpm: float = 4.0  # thesis Fig. 5.5
+    speed_rpm: float = DRIVE_PARAMS.default("speed_rpm")  # (DRIVE_PARAMS)
 
     def __post_init__(self):
-        check_positive("drive.speed_rpm", self.speed_rpm, "rev/min")
-        check_range("drive.speed_rpm", self.speed_rpm, 0.0, MAX_SPEED_RPM, unit="rev/min")
+        DRIVE_PARAMS.check_fields(self, ("speed_rpm",))
 
     def speed(self, t: float) -> float:
         """Omega [rad/s]."""

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from ..errors import ParameterError, check_nonnegative, check_positive, check_range
+from ..errors import ParameterError, check_positive
+from ..schema import Param, ParamTable
 
 __all__ = [
     "FrictionLaw",
@@ -28,6 +29,7 @@ __all__ = [
     "check_law",
     "MU_MAX",
     "STATIC_COEFFICIENT",
+    "FRICTION_PARAMS",
 ]
 
 # stated range of every friction coefficient and of the law's mu(V) (issue 14): clean metals in
@@ -38,19 +40,59 @@ MU_MAX = 10.0
 SHAPE_RANGE = (1e-30, 1e30)
 
 
-def _coefficient(name: str, value) -> float:
+_MU_SOURCE = "MU_MAX: clean metals in vacuum reach mu ~ 5 (scope guard)"
+_SHAPE_SOURCE = "SHAPE_RANGE: mu(V) stays finite in double precision"
+
+
+def _coef(name: str, default: float, doc: str) -> Param:
     """A friction coefficient: in [0, MU_MAX]."""
-    check_nonnegative(name, value)
-    return check_range(name, value, 0.0, MU_MAX)
+    return Param(name, default, "-", 0.0, MU_MAX, doc=doc, sign="nonnegative", source=_MU_SOURCE)
+
+
+def _shape_param(name: str, default: float, doc: str, *, zero: bool = False) -> Param:
+    """A shape parameter: in SHAPE_RANGE (``zero``: 0 allowed too)."""
+    if zero:
+        return Param(name, default, "-", 0.0, SHAPE_RANGE[1], doc=doc, sign="nonnegative", source=_SHAPE_SOURCE)
+    return Param(name, default, "-", *SHAPE_RANGE, doc=doc, sign="positive", source=_SHAPE_SOURCE)
+
+
+def _law(*params: Param) -> ParamTable:
+    return ParamTable("contact.friction", params)
+
+
+# each law's parameters (defaults: Stribeck and Pilipchuk-Ibrahim typical values of thesis Ch. 1;
+# thesis: the coefficients of Fig. 5.3-5.4, which give mu_s ~ 0.2); V is the normalised velocity
+_MUD = "Dynamic friction coefficient mu_d"
+_MUS = "Static friction coefficient mu_s"
+FRICTION_PARAMS = {
+    "constant": _law(_coef("coefficient", 0.15, "Friction coefficient mu0")),
+    "smoothed_coulomb": _law(_coef("dynamic_coefficient", 0.15, _MUD),
+                             _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)")),
+    "stribeck": _law(_coef("static_coefficient", 0.2, _MUS), _coef("dynamic_coefficient", 0.15, _MUD),
+                     _shape_param("stribeck_velocity", 0.05, "Stribeck velocity v_s (normalised)"),
+                     Param("exponent", 2.0, "-", 0.0, 100.0, lo_open=True, doc="Stribeck exponent delta",
+                           source="scope guard"),
+                     _coef("viscous_coefficient", 0.0, "Viscous coefficient mu_v"),
+                     _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)")),
+    "pilipchuk_ibrahim": _law(_coef("static_coefficient", 0.2, _MUS), _coef("dynamic_coefficient", 0.15, _MUD),
+                              _shape_param("alpha", 100.0, "Decay rate alpha of the static excess"),
+                              _shape_param("beta", 1000.0, "Steepness beta of tanh(beta V)")),
+    "thesis": _law(_shape_param("a1", 0.023, "Coefficient a1 of eq. (5.5)", zero=True),
+                   _shape_param("alpha", 100.0, "Coefficient alpha of eq. (5.5)", zero=True),
+                   _shape_param("beta", 1e-4, "Coefficient beta of eq. (5.5)"),
+                   _shape_param("eta", 1000.0, "Coefficient eta of the arctan term"),
+                   _coef("dynamic_coefficient", 0.15, _MUD)),
+}
+# ThesisFriction.from_static: the peak of mu(V)
+_PEAK = _shape_param("peak_velocity", None, "V at the peak of mu (with static_coefficient)")
+
+
+def _coefficient(name: str, value) -> float:
+    return _coef(name, None, "").check(value, name)
 
 
 def _shape(name: str, value, *, zero: bool = False) -> float:
-    """A shape parameter: in [SHAPE_RANGE] (``zero``: 0 allowed too)."""
-    if zero:
-        check_nonnegative(name, value)
-        return check_range(name, value, 0.0, SHAPE_RANGE[1])
-    check_positive(name, value)
-    return check_range(name, value, *SHAPE_RANGE)
+    return _shape_param(name, None, "", zero=zero).check(value, name)
 
 
 # mu_s of the thesis' friction law (Fig. 5.4: the peak of eq. (5.5) with the Fig. 5.3
@@ -83,11 +125,11 @@ class FrictionLaw:
 class ConstantFriction(FrictionLaw):
     """mu = mu0 (Amontons, thesis Ch. 4; assumes sliding in one direction, V > 0)."""
 
-    coefficient: float = 0.15
+    coefficient: float = FRICTION_PARAMS["constant"].default("coefficient")
     name = "constant"
 
     def __post_init__(self):
-        _coefficient("contact.friction.coefficient", self.coefficient)
+        FRICTION_PARAMS["constant"].check_fields(self)
 
     def mu(self, v):
         return np.full_like(np.asarray(v, float), self.coefficient)
@@ -100,13 +142,12 @@ class ConstantFriction(FrictionLaw):
 class SmoothCoulombFriction(FrictionLaw):
     """mu = mu_d tanh(V / eps): Coulomb's law with the sign function smoothed over eps."""
 
-    dynamic_coefficient: float = 0.15
-    smoothing: float = 1e-3
+    dynamic_coefficient: float = FRICTION_PARAMS["smoothed_coulomb"].default("dynamic_coefficient")
+    smoothing: float = FRICTION_PARAMS["smoothed_coulomb"].default("smoothing")
     name = "smoothed_coulomb"
 
     def __post_init__(self):
-        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        _shape("contact.friction.smoothing", self.smoothing)
+        FRICTION_PARAMS["smoothed_coulomb"].check_fields(self)
 
     def mu(self, v):
         return self.dynamic_coefficient * np.tanh(np.asarray(v, float) / self.smoothing)
@@ -123,21 +164,16 @@ class StribeckFriction(FrictionLaw):
     (the discontinuous law is a differential inclusion, thesis Sec. 5.1).
     """
 
-    static_coefficient: float = 0.2
-    dynamic_coefficient: float = 0.15
-    stribeck_velocity: float = 0.05
-    exponent: float = 2.0
-    viscous_coefficient: float = 0.0
-    smoothing: float = 1e-3
+    static_coefficient: float = FRICTION_PARAMS["stribeck"].default("static_coefficient")
+    dynamic_coefficient: float = FRICTION_PARAMS["stribeck"].default("dynamic_coefficient")
+    stribeck_velocity: float = FRICTION_PARAMS["stribeck"].default("stribeck_velocity")
+    exponent: float = FRICTION_PARAMS["stribeck"].default("exponent")
+    viscous_coefficient: float = FRICTION_PARAMS["stribeck"].default("viscous_coefficient")
+    smoothing: float = FRICTION_PARAMS["stribeck"].default("smoothing")
     name = "stribeck"
 
     def __post_init__(self):
-        _coefficient("contact.friction.static_coefficient", self.static_coefficient)
-        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        _shape("contact.friction.stribeck_velocity", self.stribeck_velocity)
-        check_range("contact.friction.exponent", self.exponent, 0.0, 100.0, lo_open=True)
-        _coefficient("contact.friction.viscous_coefficient", self.viscous_coefficient)
-        _shape("contact.friction.smoothing", self.smoothing)
+        FRICTION_PARAMS["stribeck"].check_fields(self)
 
     def _parts(self, v):
         v = np.asarray(v, float)
@@ -164,17 +200,14 @@ class StribeckFriction(FrictionLaw):
 class PilipchukIbrahimFriction(FrictionLaw):
     """Eq. (1.6): mu = [mu_d + (mu_s - mu_d) / cosh(alpha V)] tanh(beta V)."""
 
-    static_coefficient: float = 0.2
-    dynamic_coefficient: float = 0.15
-    alpha: float = 100.0
-    beta: float = 1000.0
+    static_coefficient: float = FRICTION_PARAMS["pilipchuk_ibrahim"].default("static_coefficient")
+    dynamic_coefficient: float = FRICTION_PARAMS["pilipchuk_ibrahim"].default("dynamic_coefficient")
+    alpha: float = FRICTION_PARAMS["pilipchuk_ibrahim"].default("alpha")
+    beta: float = FRICTION_PARAMS["pilipchuk_ibrahim"].default("beta")
     name = "pilipchuk_ibrahim"
 
     def __post_init__(self):
-        _coefficient("contact.friction.static_coefficient", self.static_coefficient)
-        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
-        _shape("contact.friction.alpha", self.alpha)
-        _shape("contact.friction.beta", self.beta)
+        FRICTION_PARAMS["pilipchuk_ibrahim"].check_fields(self)
 
     def mu(self, v):
         v = np.asarray(v, float)
@@ -198,19 +231,15 @@ class ThesisFriction(FrictionLaw):
     beta = 1e-4, eta = 1000, mu_d = 0.15), which give mu_s ~ 0.2.
     """
 
-    a1: float = 0.023
-    alpha: float = 100.0
-    beta: float = 1e-4
-    eta: float = 1000.0
-    dynamic_coefficient: float = 0.15
+    a1: float = FRICTION_PARAMS["thesis"].default("a1")
+    alpha: float = FRICTION_PARAMS["thesis"].default("alpha")
+    beta: float = FRICTION_PARAMS["thesis"].default("beta")
+    eta: float = FRICTION_PARAMS["thesis"].default("eta")
+    dynamic_coefficient: float = FRICTION_PARAMS["thesis"].default("dynamic_coefficient")
     name = "thesis"
 
     def __post_init__(self):
-        _shape("contact.friction.a1", self.a1, zero=True)
-        _shape("contact.friction.alpha", self.alpha, zero=True)
-        _shape("contact.friction.beta", self.beta)
-        _shape("contact.friction.eta", self.eta)
-        _coefficient("contact.friction.dynamic_coefficient", self.dynamic_coefficient)
+        FRICTION_PARAMS["thesis"].check_fields(self)
 
     def mu(self, v):
         v = np.asarray(v, float)
@@ -235,7 +264,7 @@ class ThesisFriction(FrictionLaw):
         mus = check_positive("contact.friction.static_coefficient", static_coefficient)
         _coefficient("contact.friction.static_coefficient", static_coefficient)
         mud = _coefficient("contact.friction.dynamic_coefficient", dynamic_coefficient)
-        vp = _shape("contact.friction.peak_velocity", peak_velocity)
+        vp = _PEAK.check(peak_velocity, "contact.friction.peak_velocity")
         alpha = _shape("contact.friction.alpha", cls.alpha if alpha is None else alpha, zero=True)
         eta = 1.0 / vp if eta is None else _shape("contact.friction.eta", eta)
         base = 2.0 * mud / np.pi * np.arctan(eta * vp)

@@ -14,32 +14,52 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_nonnegative, check_positive, check_range
-from ..modal.beam import BeamModes, BeamSection, ClampFit, ClampSprings, beam_modes, calibrate_clamp
+from ..errors import ParameterError, check_positive
+from ..modal.beam import (BEAM_MODES_PARAMS, BEAM_PARAMS, BeamModes, BeamSection, ClampFit, ClampSprings, beam_modes,
+                          calibrate_clamp)
 from ..modal.data import ModalData
+from ..schema import Param, ParamTable
 
-__all__ = ["Pin", "PinClampTargets", "clamp_report"]
+__all__ = ["Pin", "PinClampTargets", "clamp_report", "CLAMP_PARAMS", "PIN_PARAMS"]
+
+_UNDERDAMPED = "an underdamped mode: zeta < 1"
+# the measured pin modes the clamp is calibrated on (thesis Sec. 7.2); the damping of every other
+# pin mode is not measured: assumed equal to the smallest measured ratio (1 %, Sec. 7.2)
+CLAMP_PARAMS = ParamTable("pin", (
+    Param("frequencies_y", (390.0, 2645.0), "Hz", kind="array", length=2, sign="positive",
+          doc="Measured first and second bending modes in the sliding direction y"),
+    Param("frequencies_z", (256.0, 2050.0), "Hz", kind="array", length=2, sign="positive",
+          doc="Measured first and second bending modes in the radial direction z"),
+    Param("damping_y", (0.02, 0.01), "-", 0.0, 1.0, hi_open=True, kind="array", length=2,
+          doc="Damping ratios of the two y bending modes", source=_UNDERDAMPED),
+    Param("damping_z", (0.04, 0.04), "-", 0.0, 1.0, hi_open=True, kind="array", length=2,
+          doc="Damping ratios of the two z bending modes", source=_UNDERDAMPED),
+    Param("other_damping_ratio", 0.01, "-", 0.0, 1.0, hi_open=True, doc="Damping ratio of the unmeasured pin modes",
+          source=_UNDERDAMPED),
+))
+# the pin on its carriage (the rail platform, Sec. 6.2.2-6.2.3)
+PIN_PARAMS = BEAM_PARAMS + CLAMP_PARAMS + BEAM_MODES_PARAMS + ParamTable("pin", (
+    Param("carriage_mass", 5.0, "kg", doc="Axially sliding mass behind the pin (chuck, platform)",
+          sign="nonnegative"),
+))
 
 
 @dataclass(frozen=True)
 class PinClampTargets:
     """Measured pin modes the clamp is calibrated on (thesis Sec. 7.2)."""
 
-    frequencies_y: tuple[float, float] = (390.0, 2645.0)  # first/second bending, sliding direction [Hz]
-    frequencies_z: tuple[float, float] = (256.0, 2050.0)  # first/second bending, radial direction [Hz]
-    damping_y: tuple[float, float] = (0.02, 0.01)  # [-]
-    damping_z: tuple[float, float] = (0.04, 0.04)  # [-]
-    # damping of every other pin mode: not measured; assumed equal to the smallest
-    # measured ratio (1 %, Sec. 7.2)
-    other_damping_ratio: float = 0.01
+    frequencies_y: tuple[float, float] = CLAMP_PARAMS.default("frequencies_y")  # [Hz] (CLAMP_PARAMS)
+    frequencies_z: tuple[float, float] = CLAMP_PARAMS.default("frequencies_z")  # [Hz]
+    damping_y: tuple[float, float] = CLAMP_PARAMS.default("damping_y")  # [-]
+    damping_z: tuple[float, float] = CLAMP_PARAMS.default("damping_z")  # [-]
+    other_damping_ratio: float = CLAMP_PARAMS.default("other_damping_ratio")  # [-]
 
     def __post_init__(self):
         for name in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
             v = getattr(self, name)
             if len(v) != 2:
                 raise ParameterError(f"pin.{name}", v, "needs two values (first and second bending mode)")
-        for k, v in enumerate(self.damping_y + self.damping_z + (self.other_damping_ratio,)):
-            check_range("pin.damping", v, 0.0, 1.0, hi_open=True)
+        CLAMP_PARAMS.check_fields(self)
 
 
 class Pin:
@@ -70,13 +90,14 @@ class Pin:
 
     @classmethod
     def from_beam(cls, section: BeamSection = BeamSection(), targets: PinClampTargets = PinClampTargets(),
-                  carriage_mass: float = 5.0, max_frequency: float = 20000.0) -> "Pin":
+                  carriage_mass: float = PIN_PARAMS.default("carriage_mass"),
+                  max_frequency: float = PIN_PARAMS.default("max_frequency")) -> "Pin":
         """Beam pin with the clamp calibrated per plane on ``targets`` (see module docstring).
 
         ``carriage_mass`` [kg] is the axially sliding mass behind the pin (chuck, back plate,
         screw jack, rail platform, Sec. 6.2.2-6.2.3) on which the load N acts.
         """
-        check_nonnegative("pin.carriage_mass", carriage_mass, "kg")
+        PIN_PARAMS.check("carriage_mass", carriage_mass)
         fy = calibrate_clamp(section, "y", *targets.frequencies_y)
         fz = calibrate_clamp(section, "z", *targets.frequencies_z)
         clamp = ClampSprings(translation_y=fy.translation, rotation_y=fy.rotation,

@@ -14,9 +14,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_finite, check_nonnegative
+from ..errors import ParameterError, check_finite
+from ..schema import Param, ParamTable
 
-__all__ = ["StationarySubsystem"]
+__all__ = ["StationarySubsystem", "SUBSYSTEM_PARAMS"]
+
+# the stationary subsystem's parameters (the thesis' Ch. 2 case: m = 1 kg, c = 0, r0 = a, theta_S = 0;
+# the upper bounds are scope guards); the angle is given in degrees in a scenario file
+SUBSYSTEM_PARAMS = ParamTable("subsystem", (
+    Param("mass", 1.0, "kg", 0.0, 1e6, sign="nonnegative", doc="Mass m", source="scope guard"),
+    Param("stiffness", 0.0, "N/m", 0.0, 1e15, sign="nonnegative", doc="Stiffness k (thesis: 0 to 8e9 N/m)",
+          source="scope guard"),
+    Param("damping", 0.0, "N s/m", 0.0, 1e9, sign="nonnegative", doc="Damping c", source="scope guard"),
+    Param("radius", 0.179, "m", sign="positive", doc="Radius r0 of the point on the disc"),
+    Param("angle_deg", 0.0, "deg", -720.0, 720.0, doc="Angle theta_S, stationary frame, anticlockwise",
+          source="two turns either way (scope guard)"),
+))
+_S = SUBSYSTEM_PARAMS.defaults()
 
 
 @dataclass(frozen=True)
@@ -25,19 +39,14 @@ class StationarySubsystem:
     ``radius`` [m] and ``angle`` [rad] (stationary frame, anticlockwise = direction of
     rotation). Thesis case: m = 1 kg, c = 0, k in [0, 8e9] N/m, r0 = a, theta_S = 0."""
 
-    mass: float = 1.0
-    stiffness: float = 0.0
-    damping: float = 0.0
-    radius: float = 0.179
-    angle: float = 0.0
+    mass: float = _S["mass"]  # (SUBSYSTEM_PARAMS)
+    stiffness: float = _S["stiffness"]
+    damping: float = _S["damping"]
+    radius: float = _S["radius"]
+    angle: float = float(np.radians(_S["angle_deg"]))
 
     def __post_init__(self) -> None:
-        check_nonnegative("subsystem.mass", self.mass, "kg")
-        check_nonnegative("subsystem.stiffness", self.stiffness, "N/m")
-        check_nonnegative("subsystem.damping", self.damping, "N s/m")
-        r = check_finite("subsystem.radius", self.radius)
-        if r <= 0.0:
-            raise ParameterError("subsystem.radius", self.radius, "must be > 0 m")
+        SUBSYSTEM_PARAMS.check_fields(self, ("mass", "stiffness", "damping", "radius"))
         check_finite("subsystem.angle", self.angle)
 
     @property

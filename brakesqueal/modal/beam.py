@@ -27,11 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
-from ..errors import (DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE, ParameterError, check_count, check_memory,
-                      check_nonnegative, check_positive, check_range)
+from .. import schema
+from ..errors import ParameterError, check_memory, check_nonnegative, check_positive
+from ..schema import Param, ParamTable
 
 __all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes",
-           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF"]
+           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF", "BEAM_PARAMS", "BEAM_MODES_PARAMS"]
 
 DOF_NAMES = ("u", "v", "psi_v", "w", "psi_w", "phi")
 N_NODE_DOF = 6
@@ -49,24 +50,35 @@ MAX_ELEMENTS = 1000
 MAX_SLENDERNESS = 1000.0
 # highest max_frequency of a modal body [Hz]: (2 pi f)^2 stays inside double range (scope guard)
 MAX_FREQUENCY = 1e9
+# the beam's parameters (defaults: the thesis Sec. 4.3 pin)
+BEAM_PARAMS = ParamTable("pin", (
+    schema.length("length", 0.155, "Pin length from the chuck to the tip face"),
+    schema.length("width", 0.013, "Pin cross-section width, sliding direction y"),
+    schema.length("depth", 0.013, "Pin cross-section depth, radial direction z (contact line length)"),
+    schema.youngs_modulus(241e9),
+    schema.density(7843.0),
+    schema.poisson_ratio(0.3),
+    Param("elements", 60, kind="int", lo=4, hi=MAX_ELEMENTS, doc="Timoshenko beam elements",
+          source="MAX_ELEMENTS: the dense eigenproblem of 6006 DOFs takes a minute and ~1.7 GB"),
+))
+BEAM_MODES_PARAMS = ParamTable("pin", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
+_B = BEAM_PARAMS.defaults()
 
 
 @dataclass(frozen=True)
 class BeamSection:
     """Uniform rectangular beam (SI units). Defaults: thesis Sec. 4.3 pin."""
 
-    length: float = 0.155  # free length from the chuck front to the tip [m]
-    width: float = 0.013  # extent in y (sliding direction) [m]
-    depth: float = 0.013  # extent in z (along the contact line) [m]
-    youngs_modulus: float = 241e9  # [Pa]
-    density: float = 7843.0  # [kg/m^3]
-    poisson_ratio: float = 0.3  # [-]
-    elements: int = 60  # number of finite elements along the length
+    length: float = _B["length"]  # free length from the chuck front to the tip [m] (BEAM_PARAMS)
+    width: float = _B["width"]  # extent in y (sliding direction) [m]
+    depth: float = _B["depth"]  # extent in z (along the contact line) [m]
+    youngs_modulus: float = _B["youngs_modulus"]  # [Pa]
+    density: float = _B["density"]  # [kg/m^3]
+    poisson_ratio: float = _B["poisson_ratio"]  # [-]
+    elements: int = _B["elements"]  # number of finite elements along the length
 
     def __post_init__(self) -> None:
-        for key in ("length", "width", "depth"):
-            check_positive(f"pin.{key}", getattr(self, key), "m")
-            check_range(f"pin.{key}", getattr(self, key), *LENGTH_RANGE, unit="m")
+        BEAM_PARAMS.check_fields(self, ("length", "width", "depth"))
         for key in ("width", "depth"):
             if getattr(self, key) > self.length:
                 raise ParameterError(f"pin.{key}", getattr(self, key), f"must be <= pin.length = {self.length:g} m "
@@ -75,12 +87,7 @@ class BeamSection:
         if self.length > MAX_SLENDERNESS * side:
             raise ParameterError("pin.length", self.length, f"must be <= {MAX_SLENDERNESS:g} x the smaller side "
                                  f"{side:g} m = {MAX_SLENDERNESS * side:g} m (slenderness guard)")
-        check_positive("pin.youngs_modulus", self.youngs_modulus, "Pa")
-        check_range("pin.youngs_modulus", self.youngs_modulus, *YOUNGS_MODULUS_RANGE, unit="Pa")
-        check_positive("pin.density", self.density, "kg/m^3")
-        check_range("pin.density", self.density, *DENSITY_RANGE, unit="kg/m^3")
-        check_range("pin.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
-        check_count("pin.elements", self.elements, 4, MAX_ELEMENTS)
+        BEAM_PARAMS.check_fields(self, ("youngs_modulus", "density", "poisson_ratio", "elements"))
         ndof = N_NODE_DOF * (self.elements + 1)  # K, M, their free parts and the eigensolver's copies
         check_memory("pin.elements", self.elements, 6 * 8.0 * ndof**2,
                      f"must be an integer in [4, {MAX_ELEMENTS}]")
@@ -216,8 +223,7 @@ def _classify(shape: np.ndarray, M: np.ndarray) -> str:
 
 def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> BeamModes:
     """All modes of the clamped beam with frequency <= ``max_frequency`` [Hz]."""
-    check_positive("pin.max_frequency", max_frequency, "Hz")
-    check_range("pin.max_frequency", max_frequency, 0.0, MAX_FREQUENCY, lo_open=True, unit="Hz")
+    BEAM_MODES_PARAMS.check("max_frequency", max_frequency)
     K, M, free, x = _assemble(sec, clamp)
     Kf = K[np.ix_(free, free)]
     Mf = M[np.ix_(free, free)]

@@ -23,10 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, special
 
-from ..errors import (DENSITY_RANGE, LENGTH_RANGE, MAX_MODES, YOUNGS_MODULUS_RANGE, ParameterError, check_positive,
-                      check_range)
+from .. import schema
+from ..errors import MAX_MODES, ParameterError
+from ..schema import ParamTable
 
-__all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estimated_mode_count"]
+__all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estimated_mode_count", "PLATE_PARAMS",
+           "PLATE_MODES_PARAMS"]
 
 # smallest bore b / a: below it the Y_n, K_n columns of the frequency equation lose every digit
 # and the root search finds spurious roots without end (b = 1.14e-8 m: hung); checked at 1e-3
@@ -34,26 +36,33 @@ __all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estima
 MIN_BORE_RATIO = 1e-3
 MAX_FREQUENCY = 1e9  # highest max_frequency [Hz]: (2 pi f)^2 inside double range (scope guard)
 
+# the plate's parameters (defaults: thesis Sec. 4.3; E: README "Calibration", the calibrated effective
+# modulus that puts the (3,0) pair at 2610 Hz and the squeal at 2645 Hz; the thesis' 3D FE model has 212 GPa)
+PLATE_PARAMS = ParamTable("disc", (
+    schema.length("outer_radius", 0.150, "Disc outer radius a"),
+    schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b"),
+    schema.length("thickness", 0.020, "Disc thickness h"),
+    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate)"),
+    schema.density(8330.0),
+    schema.poisson_ratio(0.3),
+))
+PLATE_MODES_PARAMS = ParamTable("disc", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
+_P = PLATE_PARAMS.defaults()
+
 
 @dataclass(frozen=True)
 class AnnularPlate:
     """Geometry and material of a uniform annular Kirchhoff plate (SI units)."""
 
-    outer_radius: float = 0.150  # a [m], thesis Sec. 4.3
-    inner_radius: float = 0.0114  # b [m], thesis Sec. 4.3
-    thickness: float = 0.020  # h [m], thesis Sec. 4.3
-    # E [Pa]: calibrated effective modulus of the Kirchhoff plate (README "Calibration": puts
-    # the (3,0) pair at 2610 Hz and the squeal at 2645 Hz); thesis Sec. 4.3: 212 GPa in its 3D FE model
-    youngs_modulus: float = 200e9
-    density: float = 8330.0  # rho [kg/m^3], thesis Sec. 4.3 (updated disc)
-    poisson_ratio: float = 0.3  # nu [-], thesis Sec. 4.3
+    outer_radius: float = _P["outer_radius"]  # a [m] (PLATE_PARAMS)
+    inner_radius: float = _P["inner_radius"]  # b [m]
+    thickness: float = _P["thickness"]  # h [m]
+    youngs_modulus: float = _P["youngs_modulus"]  # E [Pa]
+    density: float = _P["density"]  # rho [kg/m^3]
+    poisson_ratio: float = _P["poisson_ratio"]  # nu [-]
 
     def __post_init__(self) -> None:
-        a = check_positive("disc.outer_radius", self.outer_radius, "m")
-        b = check_positive("disc.inner_radius", self.inner_radius, "m")
-        h = check_positive("disc.thickness", self.thickness, "m")
-        for key, v in (("outer_radius", a), ("inner_radius", b), ("thickness", h)):
-            check_range(f"disc.{key}", v, *LENGTH_RANGE, unit="m")
+        a, b, h = (PLATE_PARAMS.check(k, getattr(self, k)) for k in ("outer_radius", "inner_radius", "thickness"))
         if b >= a:
             raise ParameterError("disc.inner_radius", self.inner_radius,
                                  f"must be smaller than disc.outer_radius = {a:g} m")
@@ -65,12 +74,7 @@ class AnnularPlate:
             raise ParameterError("disc.thickness", self.thickness,
                                  f"must be <= the annulus width disc.outer_radius - disc.inner_radius = {a - b:g} m "
                                  f"(a plate)")
-        check_positive("disc.youngs_modulus", self.youngs_modulus, "Pa")
-        check_range("disc.youngs_modulus", self.youngs_modulus, *YOUNGS_MODULUS_RANGE, unit="Pa")
-        check_positive("disc.density", self.density, "kg/m^3")
-        check_range("disc.density", self.density, *DENSITY_RANGE, unit="kg/m^3")
-        check_range("disc.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True,
-                    hi_open=True)
+        PLATE_PARAMS.check_fields(self, ("youngs_modulus", "density", "poisson_ratio"))
 
     @property
     def flexural_rigidity(self) -> float:
@@ -219,8 +223,7 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
     m counts the roots of each n in ascending order (m = number of nodal circles for
     this clamped-free plate). Returned sorted by frequency.
     """
-    check_positive("disc.max_frequency", max_frequency, "Hz")
-    check_range("disc.max_frequency", max_frequency, 0.0, MAX_FREQUENCY, lo_open=True, unit="Hz")
+    PLATE_MODES_PARAMS.check("max_frequency", max_frequency)
     _check_mode_count(plate, max_frequency)
     lam_max = plate.lambda_from_omega(2.0 * np.pi * max_frequency)
     modes: list[PlateMode] = []

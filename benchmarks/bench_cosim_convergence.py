@@ -47,7 +47,7 @@ from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.cosim.master import CosimOptions, cosimulate
 from brakesqueal.cosim.ssp_export import export_ssp
 from brakesqueal.cosim.ssp_run import EccoSettings, run_libcosim
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results"

@@ -35,7 +35,7 @@ from scipy.integrate import LSODA, RK45
 from brakesqueal.analysis.signals import squeal_metrics
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 from brakesqueal.assembly.stepper import StepperOptions
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "fig5_5_tuned.toml"

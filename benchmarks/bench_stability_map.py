@@ -44,7 +44,7 @@ import numpy as np
 
 from brakesqueal.analysis.maps import (AffineContactModel, reference_map, same_unstable_sets, stability_map,
                                        sweep, unstable_set)
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "fig5_5_tuned.toml"

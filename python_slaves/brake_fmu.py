@@ -20,7 +20,7 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.drive import RPM, STATIC_LOAD
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import ContactSpec, DiscSpec, DriveSpec, MistuningSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import ContactSpec, DiscSpec, DriveSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses, as the BrakeDisc FMU
 DISC, PIN, CONTACT, OPTIONS = defaults_of(DiscSpec), defaults_of(PinSpec), defaults_of(ContactSpec), \

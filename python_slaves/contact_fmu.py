@@ -14,7 +14,7 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.components.blocks import FrictionInterfaceUnit
-from brakesqueal.studies.scenario import ContactSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
          "tangential_damping_per_length", "inclination_deg", "friction_law", "min_reference_speed")
@@ -22,7 +22,7 @@ _MOTIONS = (("disc.w", "Disc out-of-plane displacement", "m"), ("disc.dw", "Disc
             ("disc.v", "Disc surface theta-displacement", "m"), ("disc.dv", "Disc surface theta-velocity", "m/s"),
             ("pin.u_x", "Pin displacement along x", "m"), ("pin.du_x", "Pin velocity along x", "m/s"),
             ("pin.u_y", "Pin displacement along y", "m"), ("pin.du_y", "Pin velocity along y", "m/s"))
-# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario); the
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario); the
 # friction parameters friction.<law>.<parameter>: every law's own defaults (brakesqueal.components.friction)
 C = defaults_of(ContactSpec)
 

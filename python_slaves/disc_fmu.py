@@ -15,12 +15,12 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.ldv import rig_scan_radii
 from brakesqueal.components.blocks import DiscUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.studies.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0
 PROBES = 2  # vibrometer probe points (e.g. one circular and one line scan)
 MODE_SLOTS = 64  # modal coordinates exposed (Kirchhoff disc below 20 kHz: 31; 3D FE disc: 56)
-# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
 DISC, CONTACT, PIN = defaults_of(DiscSpec), defaults_of(ContactSpec), defaults_of(PinSpec)
 
 

@@ -11,9 +11,9 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 from brakesqueal.components.blocks import DriveUnit
 from brakesqueal.errors import ParameterError
 from brakesqueal._defaults import defaults_of
-from brakesqueal.studies.scenario import DriveSpec, LoadSpec, parse_scenario
+from brakesqueal.scenario import DriveSpec, LoadSpec, parse_scenario
 
-# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
 SPEED_RPM, STATIC_LOAD = defaults_of(DriveSpec)["speed_rpm"], defaults_of(LoadSpec)["static_load"]
 
 

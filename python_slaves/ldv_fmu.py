@@ -15,7 +15,7 @@ from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, CircularScan, LineScan,
 from brakesqueal.components.blocks import LDVUnit
 from brakesqueal.cosim.metadata import CHOICES
 from brakesqueal.errors import check_choice
-from brakesqueal.studies.scenario import DiscSpec
+from brakesqueal.scenario import DiscSpec
 
 # start values: the circular and line scans of the pin-on-disc system on the default disc
 # (brakesqueal.components.ldv.rig_scan_radii); noise and seed: LDVUnit's defaults

@@ -11,13 +11,13 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.blocks import PinUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.studies.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
          "other_damping_ratio", "carriage_mass", "modal_file")
 _PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 MODE_SLOTS = 32  # modal coordinates exposed (beam pin below 20 kHz: 13, as the thesis' FE pin)
-# start values: the scenario defaults, which are the components' (brakesqueal.studies.scenario)
+# start values: the scenario defaults, which are the components' (brakesqueal.scenario)
 PIN, CONTACT = defaults_of(PinSpec), defaults_of(ContactSpec)
 
 

@@ -18,7 +18,7 @@ from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, PinUn
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.components.predictive_contact import PredictiveContact
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import ContactSpec, DiscSpec, LoadSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import ContactSpec, DiscSpec, LoadSpec, PinSpec, parse_scenario
 
 DISC_SLOTS, PIN_SLOTS = 64, 32  # the BrakeDisc and BrakePin FMUs' modal-coordinate slots
 C, D, P = defaults_of(ContactSpec), defaults_of(DiscSpec), defaults_of(PinSpec)

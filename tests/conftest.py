@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from brakesqueal.cosim.build import build_fmus, default_fmu_dir, fmu_paths
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 TIERS = ("validation", "calibration", "regression", "conformance")

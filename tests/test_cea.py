@@ -300,7 +300,7 @@ def test_state_space_input_naming_and_friction_options(default):
 def fast_build(monkeypatch, fig55_system):
     """The CLI builds the system from the file; reuse the session's build of the same file
     (the build itself is tested elsewhere) to keep the run short."""
-    from brakesqueal.studies.scenario import Scenario
+    from brakesqueal.scenario import Scenario
 
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
 

@@ -10,7 +10,7 @@ import pytest
 
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import load_scenario, parse_scenario
+from brakesqueal.scenario import load_scenario, parse_scenario
 
 import _reference as ref
 

@@ -34,7 +34,7 @@ from brakesqueal.cosim.build import slaves_dir
 from brakesqueal.cosim.system import pin_on_disc_system
 from brakesqueal.modal.beam import BeamSection
 from brakesqueal.modal.plate import AnnularPlate
-from brakesqueal.studies.scenario import load_scenario, parse_scenario
+from brakesqueal.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 PLATE, BEAM, CLAMP = defaults_of(AnnularPlate), defaults_of(BeamSection), defaults_of(PinClampTargets)
@@ -145,7 +145,7 @@ def test_schema_table_lists_the_defaults():
     import re
     import tomllib
 
-    from brakesqueal.studies import scenario as S
+    from brakesqueal.scenario import spec as S
     specs = {"disc": S.DiscSpec, "pin": S.PinSpec, "contact": S.ContactSpec, "subsystem": S.SubsystemSpec,
              "load": S.LoadSpec, "drive": S.DriveSpec, "simulation": S.SimulationSpec}
     section, checked = None, 0

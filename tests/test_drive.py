@@ -8,7 +8,7 @@ from scipy.integrate import quad
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.components.drive import RPM, SpeedProfile
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import parse_scenario
+from brakesqueal.scenario import parse_scenario
 
 pytestmark = pytest.mark.validation
 

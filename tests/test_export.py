@@ -209,7 +209,7 @@ def test_non_finite_or_unserialisable_model_is_refused(tmp_path, model):
 @pytest.fixture
 def fast_build(monkeypatch, fig55_system):
     """Reuse the session's build of the default file inside the CLI (the build is tested elsewhere)."""
-    from brakesqueal.studies.scenario import Scenario
+    from brakesqueal.scenario import Scenario
 
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
 

@@ -14,7 +14,7 @@ from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 from brakesqueal.assembly.stepper import PinOnDiscStepper, StepperOptions
 from brakesqueal.components.drive import SpeedProfile
 from brakesqueal.components.friction import FRICTION_LAWS, StribeckFriction
-from brakesqueal.studies.scenario import MistuningSpec
+from brakesqueal.scenario import MistuningSpec
 
 pytestmark = pytest.mark.validation
 

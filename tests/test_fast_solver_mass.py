@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from brakesqueal.assembly.stepper import PinOnDiscStepper, StepperOptions
-from brakesqueal.studies.scenario import MistuningSpec
+from brakesqueal.scenario import MistuningSpec
 
 pytestmark = pytest.mark.validation
 

@@ -20,7 +20,7 @@ import pytest
 from brakesqueal.errors import ParameterError
 from brakesqueal.fe.ch4 import canonical_pin_modes
 from brakesqueal.fe.solid import PinModel, SolidModes, pin_model, solve_solid
-from brakesqueal.studies.scenario import load_scenario, parse_scenario, read_toml
+from brakesqueal.scenario import load_scenario, parse_scenario, read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 FE_FILES = sorted((ROOT / "scenarios").glob("fig4_*_fe.toml"))

@@ -13,7 +13,7 @@ from brakesqueal.fe.fourier import solve_fourier
 from brakesqueal.fe.geometry import CH4_DISC, DISC_CH4, STEEL_CH3, AnnularDisc, disc_section
 from brakesqueal.fe.solid import PinModel, SolidModes, fourier_orders, pin_model, revolve, solve_solid
 from brakesqueal.modal.uff import read_uff, write_uff
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -7,7 +7,11 @@ Layers, lowest first; a module may import its own layer and the layers below it 
   1 modal       modal/, fe/          modal data: analytic plate, beam pin, 3D FE, UFF
   2 components  components/          pure numerics, no FMI
   3 assembly    assembly/            connected components: monolithic and linear models
-  4 analysis    analysis/            works on models (CEA, maps, energy, identification)
+  3.5 scenario  scenario/            one study's settings (the Scenario type), read from TOML and
+                                     validated against the components' parameter tables; it
+                                     builds the models (assembly), cosim and studies take it
+  4 analysis    analysis/            works on models (CEA, maps, energy, identification), never
+                                     on a Scenario (FORBIDDEN)
   4 cosim       cosim/               FMUs, master, SSP; analysis and cosim are one rank and
                                      do not import each other
   5 reports     reports/             figures and report folders drawn from results
@@ -15,10 +19,12 @@ Layers, lowest first; a module may import its own layer and the layers below it 
                                      (they draw their figures with reports/)
   7 cli         cli/                 the command line
 
+The FMU slaves (``python_slaves/``, outside the package) may import every layer up to cosim
+(components, the scenario layer, cosim's metadata), never reports, studies or cli.
+
 How it is checked: every ``import`` and ``from ... import`` of every module (parsed with
 :mod:`ast`, including imports inside functions, which still make an arrow) is resolved to a
-module of the package; imports under ``if TYPE_CHECKING:`` are type hints, not arrows
-(cosim takes a scenario object for its settings and says so there).
+module of the package; imports under ``if TYPE_CHECKING:`` are type hints, not arrows.
 """
 from __future__ import annotations
 
@@ -29,8 +35,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
-RANK = {"base": 0, "modal": 1, "fe": 1, "components": 2, "assembly": 3, "analysis": 4, "cosim": 4,
+RANK = {"base": 0, "modal": 1, "fe": 1, "components": 2, "assembly": 3, "scenario": 3.5, "analysis": 4, "cosim": 4,
         "reports": 5, "studies": 6, "cli": 7}
+#: arrows down the ranks that the design still forbids
+FORBIDDEN = {("analysis", "scenario")}
+SLAVES = ROOT.parent / "python_slaves"
 
 #: known upward arrows, each with the reason it is still there; the test fails when one
 #: disappears (remove it here) or a new one appears
@@ -142,7 +151,8 @@ def _upward(graph: dict[str, set[str]]) -> set[tuple[str, str]]:
             if dst == "brakesqueal":
                 continue
             ls, ld = _layer(src), _layer(dst)
-            if RANK[ld] > RANK[ls] or (RANK[ld] == RANK[ls] and ls != ld and {ls, ld} != {"modal", "fe"}):
+            if RANK[ld] > RANK[ls] or (RANK[ld] == RANK[ls] and ls != ld and {ls, ld} != {"modal", "fe"}) \
+                    or (ls, ld) in FORBIDDEN:
                 bad.add((src, dst))
     return bad
 
@@ -159,6 +169,28 @@ def test_no_upward_arrow():
     """Every import points to the module's own layer or one below it (module docstring),
     except the arrows listed in KNOWN_UPWARD."""
     assert _upward(import_graph()) == set(KNOWN_UPWARD)
+
+
+@pytest.mark.conformance
+def test_slaves_import_no_layer_above_cosim():
+    """Every import of ``python_slaves/*.py`` that names a brakesqueal module points to a layer
+    up to cosim (components, the scenario layer, cosim.metadata), never to reports, studies or
+    cli: an FMU bundles the package, not the study runners."""
+    bad = []
+    for path in sorted(SLAVES.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                names = [node.module]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            else:
+                continue
+            for name in names:
+                if name.startswith("brakesqueal.") and RANK[_layer(name)] > RANK["cosim"]:
+                    bad.append((path.name, name))
+    assert bad == []
+    assert any(SLAVES.glob("*_fmu.py"))
 
 
 @pytest.mark.conformance

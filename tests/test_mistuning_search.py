@@ -18,7 +18,7 @@ from brakesqueal.errors import ParameterError
 from brakesqueal.studies.mistuning_screen import (FrozenAngleScreen, enumerate_patterns, exhaustive_search,
                                                    refine_pattern, rpm_to_rad_per_s)
 from brakesqueal.studies.mistuning_search import THESIS_FIG5_16, parse_mistuning_search
-from brakesqueal.studies.scenario import Scenario
+from brakesqueal.scenario import Scenario
 
 RPM = 4.0
 OMEGA = float(rpm_to_rad_per_s(RPM))

@@ -24,7 +24,7 @@ import numpy as np
 from threadpoolctl import threadpool_info
 from brakesqueal.analysis.cea import cea
 from brakesqueal.components.pin import Pin
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 pin = Pin.from_beam()
 (top,) = [m for m in cea(load_scenario("scenarios/fig5_5_tuned.toml").build_system(), rotation=False) if not m.stable]
 print(json.dumps({

@@ -28,8 +28,8 @@ from pathlib import Path
 import pytest
 
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies import scenario as scenario_module
-from brakesqueal.studies.scenario import parse_scenario, read_toml
+from brakesqueal.scenario import spec as scenario_module
+from brakesqueal.scenario import parse_scenario, read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fig5_5_tuned.toml"
@@ -41,7 +41,7 @@ def schema() -> dict:
     """section -> {key: default} of every scenario key (the spec dataclasses; the friction
     table of the default law under ``contact.friction``)."""
     out = {}
-    for sec, cls in scenario_module._SECTIONS.items():
+    for sec, cls in scenario_module._SPECS.items():
         keys = {}
         for f in dataclasses.fields(cls):
             if f.name in ("friction", "mistuning"):

@@ -19,7 +19,7 @@ from brakesqueal.assembly import fast as fast_mod
 from brakesqueal.assembly.fast import DIVERGENCE_ENERGY_J, DivergenceGuard
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.errors import NumericalError, RunStopped
-from brakesqueal.studies import scenario as scenario_mod
+from brakesqueal.scenario import spec as scenario_mod
 from brakesqueal.studies.runner import run_scenario
 
 pytestmark = pytest.mark.validation

@@ -20,7 +20,7 @@ import pytest
 from brakesqueal.studies import study as study_mod
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import Scenario, load_scenario
+from brakesqueal.scenario import Scenario, load_scenario
 from brakesqueal.studies.study import parse_study, run_study
 
 import _reference as ref

@@ -12,7 +12,7 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_mode
 
 def cmd_run(args) -> int:
     from ..studies.runner import run_scenario
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
@@ -51,7 +51,7 @@ def cmd_build_fmus(args) -> int:
 
 def cmd_export_ssp(args) -> int:
     from ..cosim.ssp_export import export_ssp
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     from ..cosim.ssp_export import DEFAULT_STEP
@@ -65,7 +65,7 @@ def cmd_export_ssp(args) -> int:
 def cmd_cosim(args) -> int:
     from ..cosim.master import CosimOptions
     from ..studies.cosim_runner import run_cosim
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -110,7 +110,7 @@ def _pct(value, spec: str) -> str:
 
 
 def cmd_modes(args) -> int:
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     tables = _modes(load_scenario(args.file))
     if args.json:
@@ -126,7 +126,7 @@ def cmd_modes(args) -> int:
 
 def cmd_export(args) -> int:
     from ..modal.uff import write_uff
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     out = Path(args.out)
@@ -158,7 +158,7 @@ def cmd_linearize(args) -> int:
     from ..analysis.cea import coordinate_labels, cea_report
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     check_model_path(args.out, "--out", must_exist=False)  # refuse a bad path before the build
     mu = _mu_arg(args)
@@ -187,7 +187,7 @@ def cmd_linearize(args) -> int:
 
 def cmd_cea(args) -> int:
     from ..analysis.cea import cea_report
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     mu = _mu_arg(args)
     if args.no_rotation and args.friction_slope:
@@ -229,7 +229,7 @@ def cmd_cea(args) -> int:
 
 
 def cmd_study(args) -> int:
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
     from ..studies.study import headline, parse_study, run_study
 
     sc = load_scenario(args.file)
@@ -246,7 +246,7 @@ def cmd_identify(args) -> int:
     from .._io import atomic_folder, json_default
     from ..analysis.identify import TABLE_7_1, THESIS_RANGES, format_table, identify_table
     from ..reports.identify_plots import plot_identified, plot_iso_frequency
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     system = sc.build_system()
@@ -274,7 +274,7 @@ def cmd_energy(args) -> int:
     from ..analysis.energy_tracking import track_mode, work_sign_change
     from ..reports.energy_plots import plot_energy_track
     from ..errors import ParameterError, check_positive
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     parts = args.mu.split(":")
     try:
@@ -311,7 +311,7 @@ def cmd_energy(args) -> int:
 def cmd_rotor_stator(args) -> int:
     from ..errors import ParameterError
     from ..reports.rotor_stator import run_rotor_stator
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     if not sc.is_rotor_stator:

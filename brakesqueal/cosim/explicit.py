@@ -12,14 +12,11 @@ motions are not exchanged. The interface carries the disc's and the pin's parame
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 from ..errors import ParameterError
 from .metadata import choice_code
 from .system import FmuSystem, Instance, friction_parameters, pin_on_disc_system
-
-if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..studies.scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["PREDICTIVE_MODEL", "DISC_SLOTS", "PIN_SLOTS", "predictive_system", "INTERFACES"]
 

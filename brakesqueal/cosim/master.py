@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,9 +26,7 @@ from .coupling import METHODS, Loop
 from .fmu import FmuInstance
 from .linearize import linear_model_from_fmus, static_state
 from .system import FmuSystem, pin_on_disc_system
-
-if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..studies.scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["CosimOptions", "CosimResult", "cosimulate"]
 

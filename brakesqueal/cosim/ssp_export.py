@@ -17,7 +17,6 @@ from __future__ import annotations
 import os
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ..errors import check_choice
 from .build import build_fmus
@@ -26,9 +25,7 @@ from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
 from .ssp import _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
-
-if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..studies.scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
            "export_ssp"]

@@ -9,14 +9,11 @@ wired to the disc's probe points. FMU parameters carry the scenario's keys.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from ..assembly.linear import contact_loop_connections
 from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
 from .metadata import choice_code
-
-if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..studies.scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ",
            "LINE_SCAN_HZ"]

@@ -16,7 +16,7 @@ from ..cosim.master import CosimOptions, CosimResult, cosimulate
 from ..errors import NumericalError, RunStopped
 from .run_status import stopped_message, write_stopped
 from .runner import write_results
-from .scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 

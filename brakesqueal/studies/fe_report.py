@@ -35,7 +35,7 @@ def _write_json(path: Path, obj) -> None:
 def _ch4(folder: Path) -> dict:
     from ..analysis.cea import cea_report
     from ..modal.uff import write_uff
-    from .scenario import load_scenario
+    from ..scenario import load_scenario
     from ..fe.ch4 import canonical_pin_modes
     from ..fe.export import disc_modal_data, fe_system, pin_modal_data
     from ..fe.solid import PinModel, SolidModes, pin_model, solve_solid

@@ -16,7 +16,7 @@ from ..analysis.modal_extraction import extract_modes
 from ..errors import ParameterError, check_choice, check_nonnegative, check_positive
 from ..modal.uff58 import FrfRecord, read_frf_csv, read_uff58, write_frf_csv, write_uff58
 from ..reports.frf_plots import Curve, plot_frf, plot_stabilisation
-from .scenario import Scenario, _section
+from ..scenario import Scenario, parse_section
 
 __all__ = ["FrfSpec", "PointSpec", "parse_frf", "run_frf", "read_measured", "system_at_load", "cmd_frf", "UpdatingSpec", "cmd_update"]
 
@@ -63,7 +63,7 @@ def _points(key, value) -> tuple:
         raise ParameterError(key, value, "must be a table or an array of tables {kind, radius, angle_deg, ...}")
     out = []
     for i, it in enumerate(items):
-        spec = _section(f"{key}[{i}]", PointSpec, it)
+        spec = parse_section(f"{key}[{i}]", PointSpec, it)
         out.append(FrfPoint(**dataclasses.asdict(spec)))
     return tuple(out)
 
@@ -79,7 +79,7 @@ def parse_frf(sc: Scenario) -> FrfSpec:
     contact radius, theta = 0, responses to the same point (a point FRF)."""
     table = dict(sc.frf)
     nested = {"excitation": _points, "responses": _points}
-    spec = _section("frf", FrfSpec, table, nested)
+    spec = parse_section("frf", FrfSpec, table, nested)
     check_choice("frf.quantity", spec.quantity, tuple(QUANTITIES))
     check_choice("frf.disc", spec.disc, ("rest", "rotating"))
     check_choice("frf.pin", spec.pin, ("contact", "free"))
@@ -253,7 +253,7 @@ def _load_family(sc, spec, kw, tmp, band, unit):
 
 def cmd_frf(args) -> int:
     """CLI handler of ``brakesqueal frf FILE --out DIR``."""
-    from .scenario import load_scenario
+    from ..scenario import load_scenario
     summary = run_frf(load_scenario(args.file), args.out)
     modes = summary["model_modes"]
     print(f"{summary['points']} frequencies, {len(modes)} model modes in the band"
@@ -299,9 +299,9 @@ def cmd_update(args) -> int:
     from ..analysis.updating import UpdatingModel
     from ..analysis.updating_law import DAMPING_START, STIFFNESS_START, identify_contact_law
     from ..reports.frf_plots import plot_contact_law
-    from .scenario import load_scenario
+    from ..scenario import load_scenario
     sc = load_scenario(args.file)
-    spec = _section("updating", UpdatingSpec, dict(sc.updating), {"stiffness_start": _start, "damping_start": _start})
+    spec = parse_section("updating", UpdatingSpec, dict(sc.updating), {"stiffness_start": _start, "damping_start": _start})
     check_choice("updating.kind", spec.kind, ("table7_1",))
     check_positive("updating.reference_load", spec.reference_load, "N")
     check_positive("updating.passes", spec.passes)

@@ -39,7 +39,7 @@ from ..components.disc import MistuningMass
 from ..errors import ParameterError, check_nonnegative, check_positive
 from .mistuning_screen import (FrozenAngleScreen, Ranked, enumerate_patterns, exhaustive_search, refine_pattern,
                                rpm_to_rad_per_s, _equally_spaced)
-from .scenario import Scenario, _check_value, parse_scenario, read_toml
+from ..scenario import Scenario, check_value, parse_scenario, read_toml
 
 __all__ = ["MistuningSearchSpec", "parse_mistuning_search", "load_mistuning_search", "run_mistuning_search",
            "search", "confirm_pattern", "cmd_mistuning_search", "THESIS_FIG5_16"]
@@ -116,7 +116,7 @@ def parse_mistuning_search(table: Any) -> MistuningSearchSpec:
         if key not in known:
             raise ParameterError(f"mistuning_search.{key}", table[key], "unknown key; allowed: "
                                  + ", ".join(sorted(known)))
-    values = {k: _check_value(f"mistuning_search.{k}", v, known[k]) for k, v in table.items()}
+    values = {k: check_value(f"mistuning_search.{k}", v, known[k]) for k, v in table.items()}
     return MistuningSearchSpec(**values)
 
 

@@ -23,7 +23,7 @@ from ..assembly.pin_on_disc import PinOnDisc
 from ..components.friction import ConstantFriction, FrictionLaw
 from ..components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
 from ..errors import ParameterError
-from .scenario import Scenario, load_scenario
+from ..scenario import Scenario, load_scenario
 
 __all__ = ["ModelicaExport", "export_modelica", "modelica_name", "record_fields", "cmd_export_modelica",
            "FRICTION_MODELS", "IMPULSE"]

@@ -29,7 +29,7 @@ from ..errors import NumericalError, ParameterError, RunStopped
 from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
                               run_title)
 from .run_status import modal_inputs, stopped_message, write_stopped, write_timeseries
-from .scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
            "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]

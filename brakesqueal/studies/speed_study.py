@@ -24,7 +24,7 @@ from .._io import atomic_folder, json_default
 from ..errors import ParameterError
 from ..reports.speed_study_plots import plot_speed_study
 from .runner import run_scenario
-from .scenario import Scenario, _check_value, parse_scenario, read_toml
+from ..scenario import Scenario, check_value, parse_scenario, read_toml
 
 __all__ = ["SpeedStudySpec", "parse_speed_study", "load_speed_study", "run_speed_study", "cmd_speed_study"]
 
@@ -55,7 +55,7 @@ def parse_speed_study(data: dict, base_dir: str = ".") -> tuple[Scenario, SpeedS
             raise ParameterError(f"speed_study.{key}", table[key], "unknown key; allowed: speeds_rpm")
     values = {}
     if "speeds_rpm" in table:
-        raw = _check_value("speed_study.speeds_rpm", table["speeds_rpm"], SpeedStudySpec.speeds_rpm)
+        raw = check_value("speed_study.speeds_rpm", table["speeds_rpm"], SpeedStudySpec.speeds_rpm)
         values["speeds_rpm"] = tuple(float(v) if isinstance(v, int) and not isinstance(v, bool) else v for v in raw)
     return parse_scenario(data, base_dir), SpeedStudySpec(**values)
 

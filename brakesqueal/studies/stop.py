@@ -30,7 +30,7 @@ from ..components.vehicle import QuarterVehicle
 from ..cosim.metadata import choice_code
 from ..cosim.system import FmuSystem, Instance, friction_parameters
 from ..errors import ParameterError, check_positive
-from .scenario import Scenario, _check_value, parse_scenario, read_toml
+from ..scenario import Scenario, check_value, parse_scenario, read_toml
 
 __all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_stop_libcosim",
            "run_stop_fmpy_ssp", "write_stop_ssp", "COLUMNS", "summarise_stop"]
@@ -82,7 +82,7 @@ def parse_stop(data: dict, base_dir: str = ".") -> tuple[Scenario, VehicleSpec]:
     for key in table:
         if key not in known:
             raise ParameterError(f"vehicle.{key}", table[key], "unknown key; allowed: " + ", ".join(sorted(known)))
-    values = {k: _check_value(f"vehicle.{k}", v, known[k]) for k, v in table.items()}
+    values = {k: check_value(f"vehicle.{k}", v, known[k]) for k, v in table.items()}
     return parse_scenario(data, base_dir), VehicleSpec(**values)
 
 

@@ -45,7 +45,7 @@ from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.disc import MistuningMass
 from ..errors import BrakeSquealError, check_positive
-from .scenario import Scenario, parse_scenario
+from ..scenario import Scenario, parse_scenario
 from .sweep_spec import scenario_data_at
 
 __all__ = ["evaluate_points", "warm_up", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]

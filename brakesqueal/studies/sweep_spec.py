@@ -46,7 +46,7 @@ import numpy as np
 
 from ..assembly.brake import SQUEAL_THRESHOLD
 from ..errors import ParameterError
-from .scenario import parse_scenario, read_toml
+from ..scenario import parse_scenario, read_toml
 
 __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
            "ANALYSES", "DESIGNS", "DISTRIBUTIONS"]

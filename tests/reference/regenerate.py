@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 
 def _system(name="fig5_5_tuned"):
-    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.scenario import load_scenario
     return load_scenario(ROOT / "scenarios" / f"{name}.toml").build_system()
 
 
@@ -74,7 +74,7 @@ def energy_sign_change(key):
 
 def study_onset(key):
     import tempfile
-    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.study import run_study
     with tempfile.TemporaryDirectory() as tmp:
         s = run_study(load_scenario(ROOT / "scenarios" / "fig4_14_damping.toml"), Path(tmp) / "o",
@@ -101,7 +101,7 @@ def mistuning_range(key):
 def default_run(key):
     import tempfile
     from brakesqueal.studies.runner import run_scenario
-    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.scenario import load_scenario
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_scenario(load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml"), Path(tmp) / "o",
                                progress=False)

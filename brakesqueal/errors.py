@@ -35,8 +35,8 @@ __all__ = [
 # modes below its max_frequency (the plate's root search costs ~4 s per 30 modes here, so the
 # cap is a few minutes; the fast solver holds at most 256 modes in all).
 MAX_MODES = 1000
-# Stated ranges shared by the disc and the pin (declared once here, checked by the components
-# with check_range, so that the FMUs' min / max derive from them):
+# Stated ranges shared by the disc and the pin (declared once here; the parameter schema,
+# brakesqueal.schema, puts them in the plate and beam tables, whence the FMUs' min / max):
 LENGTH_RANGE = (1e-6, 10.0)  # body dimensions [m], a micrometre to ten metres (scope guard:
 #                              E h^3 and 1 / le^3 of the plate and beam stay inside double range)
 YOUNGS_MODULUS_RANGE = (1e5, 1.2e12)  # [Pa]: softer than rubber is no structural solid; nothing
@@ -115,7 +115,7 @@ def check_finite(name: str, value: Any) -> float:
 def check_positive(name: str, value: Any, unit: str = "") -> float:
     """Return ``value`` as a float > 0 or raise :class:`ParameterError`. A subnormal value
     (below the smallest normal double, 2.2e-308) is refused as well: the FMUs declare that
-    double as the min of such a parameter (cosim.metadata), and both must agree."""
+    double as the min of such a parameter (schema.Param.fmi_bounds), and both must agree."""
     x = _as_float(name, value)
     if x <= 0.0:
         raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''}")
@@ -155,7 +155,7 @@ def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
 
 def check_count(name: str, value: Any, lo: int, hi: int) -> int:
     """Return ``value`` if it is an integer in [lo, hi] (not a bool) or raise
-    :class:`ParameterError`; the bounds are traced like :func:`check_range`'s."""
+    :class:`ParameterError`."""
     if isinstance(value, bool) or not isinstance(value, int):
         raise ParameterError(name, value, f"must be an integer in [{lo}, {hi}]")
     check_range(name, value, lo, hi)

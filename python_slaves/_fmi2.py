@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sys
 from xml.etree.ElementTree import SubElement
 
@@ -29,6 +30,7 @@ from pythonfmu.variables import Boolean, Integer, String
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import BrakeSquealError, ParameterError
+from brakesqueal.schema import Param
 
 __all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET"]
 
@@ -42,6 +44,8 @@ DERIVATIVE_VR_OFFSET = 0x40000000
 # fmi2Error)
 DIRECTIONAL_VR_OFFSET = 0x20000000
 CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
+COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
+                        doc="Step size H of the step compliance (0: the last fmi2DoStep's)")
 
 
 def drop_stale_modules() -> None:
@@ -329,8 +333,7 @@ class Fmi2Slave(_PythonFmuSlave):
         """H of the step compliance: compliance_step, else the last step's size, else the
         DefaultExperiment stepSize."""
         from brakesqueal.cosim.metadata import experiment_of
-        from brakesqueal.errors import check_nonnegative
-        h = check_nonnegative("compliance_step", self.compliance_step)
+        h = COMPLIANCE_STEP.check(self.compliance_step)
         return h or self._last_step or experiment_of(self.modelName)[2]
 
     def step_compliance(self, unknown: list[int], seed: dict[int, float], names: list[str], advance) -> np.ndarray:
@@ -541,30 +544,62 @@ class Fmi2Slave(_PythonFmuSlave):
                 SubElement(init, "Unknown", self._unknown(index, v.name))
         codes = {name: (lo, hi) for name, (_kind, lo, hi) in self._choices.items()}
         return metadata.decorate(root, {**self.parameter_bounds(), **self._input_bounds, **codes}, bool(self._rates),
-                                 self.provides_directional_derivative)
+                                 self.provides_directional_derivative, self.parameter_units())
 
-    # bounds from the components' validation ----------------------------------------------
-    def _trace_builds(self) -> list:
-        """Callables whose component validation gives the parameters' min / max (default: the
-        build at the start values); slaves with choices add one build per choice."""
-        return [self._build] + ([self.compliance_step_size] if "compliance_step" in self._untracked else [])
+    # bounds from the parameter schema -------------------------------------------------
+    #: tables whose parameter names are this FMU's plain variable names (first match wins); a
+    #: variable ``section.key`` is the scenario key (brakesqueal.scenario.SECTIONS), and
+    #: ``[prefix]friction.<law>.<key>`` the friction law's parameter
+    schema_tables: tuple = ()
+    #: variable (array: without ``[k]``) -> Param, for variables named other than their key
+    schema_of: dict = {}
 
-    def bound_name(self, checked: str) -> str:
-        """FMU variable of a validated scenario key, as :meth:`parse` renames errors."""
-        return checked.split(".", 1)[1] if "." in checked else checked
+    def param_of(self, name: str):
+        """The :class:`~brakesqueal.schema.Param` of parameter variable ``name``, or None."""
+        from brakesqueal.components.friction import FRICTION_PARAMS
+        from brakesqueal.scenario import SECTIONS
+        base = re.sub(r"\[\d+\]$", "", name)
+        if base in self.schema_of:
+            return self.schema_of[base]
+        if base == "compliance_step":
+            return COMPLIANCE_STEP
+        parts = base.split(".")
+        if len(parts) >= 3 and parts[-3] == "friction" and parts[-2] in FRICTION_PARAMS:
+            table = FRICTION_PARAMS[parts[-2]]
+            return table[parts[-1]] if parts[-1] in table else None
+        if len(parts) == 2:
+            table = SECTIONS.get(parts[0])
+            return table[parts[1]] if table is not None and parts[1] in table else None
+        for table in self.schema_tables:
+            if base in table:
+                return table[base]
+        return None
+
+    def parameter_units(self) -> dict:
+        """Parameter -> unit of its schema Param (Real parameters with a Param)."""
+        out = {}
+        for v in self.vars.values():
+            if v.causality == Fmi2Causality.parameter and type(v).__name__ == "Real":
+                param = self.param_of(v.name)
+                if param is not None:
+                    out[v.name] = param.unit
+        return out
 
     def parameter_bounds(self) -> dict:
-        """Parameter -> (min, max) from every check_* call the component validation makes."""
-        from brakesqueal.cosim import metadata
-        by_name = {v.name: v for v in self.vars.values() if v.causality == Fmi2Causality.parameter}
-
-        def variable_of(c):
-            name = dict(c.rename).get(c.name) or self.bound_name(c.name)
-            return name if name in by_name and name not in self._choices else None
-
-        return metadata.union_of_builds([
-            metadata.bounds_from_checks(metadata.trace_checks(build), variable_of, lambda n: by_name[n].getter(),
-                                        lambda n: type(by_name[n]).__name__) for build in self._trace_builds()])
+        """Parameter -> (min, max) of every Real / Integer parameter with a schema Param
+        (:meth:`~brakesqueal.schema.Param.fmi_bounds`); choices are coded separately."""
+        out = {}
+        for v in self.vars.values():
+            if v.causality != Fmi2Causality.parameter or v.name in self._choices or \
+                    type(v).__name__ not in ("Real", "Integer"):
+                continue
+            param = self.param_of(v.name)
+            if param is None:
+                continue
+            lo, hi = param.fmi_bounds()
+            if lo is not None or hi is not None:
+                out[v.name] = (lo, hi)
+        return out
 
     def _unknown(self, index: dict, name: str) -> dict:
         deps = self._dependencies.get(name, ())

@@ -15,10 +15,9 @@ from pythonfmu import Fmi2Causality, Fmi2Variability, Real  # noqa: E402
 from pythonfmu.variables import Boolean, Integer, String  # noqa: E402
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
+from brakesqueal.assembly.brake import BRAKE_PARAMS, BrakeOptions, BrakeUnit
 from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.drive import RPM, STATIC_LOAD
-from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import ContactSpec, DiscSpec, DriveSpec, MistuningSpec, PinSpec, parse_scenario
 
@@ -92,6 +91,7 @@ class PinOnDiscBrake(Fmi2Slave):
 
     description = "Pin-on-disc brake (modal disc, modal pin, 13-node friction contact) with squeal outputs"
     input_ranges = BrakeUnit.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (BRAKE_PARAMS,)  # min / max of the parameters: the schema (disc.*, pin.*, contact.*: their keys)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -171,27 +171,12 @@ class PinOnDiscBrake(Fmi2Slave):
         except ParameterError as exc:
             raise ParameterError(rename.get(exc.name, exc.name), exc.value, exc.allowed) from None
 
-    def bound_name(self, checked: str) -> str:
-        return checked  # the variables carry the scenario keys
-
     def _build(self):
         sc = self.named(lambda: parse_scenario(self._scenario()), {"disc.mistuning": "disc.mistuning_mass[0]"})
         system = self.named(sc.build_system)
         options = self.named(lambda: BrakeOptions(**{k: getattr(self, k) for k, _ in _INTERNAL},
                                                   initial_state=self.initial_state))
         return system, options
-
-    def _trace_builds(self) -> list:
-        """The whole build at the start values, then each other friction law's parameters."""
-        def friction(law):
-            chosen = getattr(self, "contact.friction_law")
-            setattr(self, "contact.friction_law", law)
-            try:
-                self.named(lambda: parse_scenario(self._scenario()).build_friction())
-            finally:
-                setattr(self, "contact.friction_law", chosen)
-        others = [law for law in FRICTION_LAWS if law != CONTACT["friction_law"]]
-        return [self._build] + [lambda law=law: friction(law) for law in others]
 
     def _start(self) -> None:
         system, options = self.unit

@@ -12,9 +12,8 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.components.blocks import FrictionInterfaceUnit
-from brakesqueal.scenario import ContactSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import SECTIONS, ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
          "tangential_damping_per_length", "inclination_deg", "friction_law", "min_reference_speed")
@@ -32,6 +31,8 @@ class FrictionInterface(Fmi2Slave):
 
     description = "Pin-disc line contact: normal / tangential springs and dampers, friction mu(V)"
     input_ranges = FrictionInterfaceUnit.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (SECTIONS["contact"],)  # min / max of the parameters: the schema
+    schema_of = {"face_length": SECTIONS["pin"]["depth"]}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -92,15 +93,6 @@ class FrictionInterface(Fmi2Slave):
                         {**rename, "pin.depth": "face_length"})
         built = self.parse(sc.build_contact, None, rename)
         return FrictionInterfaceUnit(built, self.face_length)
-
-    def _trace_builds(self) -> list:
-        def build(law):
-            chosen, self.friction_law = self.friction_law, law
-            try:
-                self._build()
-            finally:
-                self.friction_law = chosen
-        return [lambda law=law: build(law) for law in FRICTION_LAWS]
 
     def set_real(self, vrs, values):
         super().set_real(vrs, values)

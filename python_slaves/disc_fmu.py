@@ -15,7 +15,7 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.ldv import rig_scan_radii
 from brakesqueal.components.blocks import DiscUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import SECTIONS, ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0
 PROBES = 2  # vibrometer probe points (e.g. one circular and one line scan)
@@ -29,6 +29,10 @@ class BrakeDisc(Fmi2Slave):
 
     description = "Rotating modal disc (Kirchhoff plate or UFF modal file), optional mistuning masses"
     input_ranges = DiscUnit.INPUT_RANGES  # min / max of the inputs: the component's
+    # min / max of the parameters: the schema (brakesqueal.schema) of the [disc] keys and of the two the disc
+    # takes from the contact and the pin
+    schema_tables = (SECTIONS["disc"],)
+    schema_of = {"contact_radius": SECTIONS["contact"]["radius"], "contact_face_length": SECTIONS["pin"]["depth"]}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -11,7 +11,7 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 from brakesqueal.components.blocks import DriveUnit
 from brakesqueal.errors import ParameterError
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import DriveSpec, LoadSpec, parse_scenario
+from brakesqueal.scenario import SECTIONS, DriveSpec, LoadSpec, parse_scenario
 
 # start values: the scenario defaults, which are the components' (brakesqueal.scenario)
 SPEED_RPM, STATIC_LOAD = defaults_of(DriveSpec)["speed_rpm"], defaults_of(LoadSpec)["static_load"]
@@ -21,6 +21,7 @@ class RigDrive(Fmi2Slave):
     """Rig drive and loading; parameters as the [drive] and [load] sections."""
 
     description = "Prescribed disc speed Omega(t) and static load N of the pin-on-disc rig"
+    schema_tables = (SECTIONS["drive"], SECTIONS["load"])  # min / max of the parameters: the schema
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -11,7 +11,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, CircularScan, LineScan, PointMeasurement, rig_scan_radii
+from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, LDV_PARAMS, CircularScan, LineScan, PointMeasurement, rig_scan_radii
 from brakesqueal.components.blocks import LDVUnit
 from brakesqueal.cosim.metadata import CHOICES
 from brakesqueal.errors import check_choice
@@ -35,6 +35,7 @@ class LaserVibrometer(Fmi2Slave):
 
     description = "Scanning laser Doppler vibrometer: beam position and measured out-of-plane velocity"
     input_ranges = LDVUnit.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (LDV_PARAMS,)  # min / max of the parameters: the schema
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -68,15 +69,6 @@ class LaserVibrometer(Fmi2Slave):
             config = self.parse(lambda: LineScan.radial(self.line_start_radius, self.line_end_radius, self.line_angle,
                                                         self.scan_frequency), None, _NAMES)
         return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed), None, _NAMES)
-
-    def _trace_builds(self) -> list:
-        def build(kind):
-            chosen, self.scan = self.scan, kind
-            try:
-                self._build()
-            finally:
-                self.scan = chosen
-        return [lambda kind=kind: build(kind) for kind in SCANS]
 
     def get_real(self, vrs):
         if not self._check_parameters():

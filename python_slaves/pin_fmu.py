@@ -11,7 +11,7 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal.components.blocks import PinUnit
 from brakesqueal._defaults import defaults_of
-from brakesqueal.scenario import ContactSpec, LoadSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import SECTIONS, ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
          "other_damping_ratio", "carriage_mass", "modal_file")
@@ -27,6 +27,7 @@ class BrakePin(Fmi2Slave):
 
     description = "Modal pin (Timoshenko beam with calibrated chuck clamp, or UFF modal file)"
     input_ranges = PinUnit.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (SECTIONS["pin"], SECTIONS["contact"])  # min / max of the parameters: the schema
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

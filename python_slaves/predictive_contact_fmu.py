@@ -15,10 +15,9 @@ from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
-from brakesqueal.components.friction import FRICTION_LAWS
-from brakesqueal.components.predictive_contact import PredictiveContact
+from brakesqueal.components.predictive_contact import SUBSTEP, PredictiveContact
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import ContactSpec, DiscSpec, LoadSpec, PinSpec, parse_scenario
+from brakesqueal.scenario import SECTIONS, ContactSpec, DiscSpec, LoadSpec, PinSpec, parse_scenario
 
 DISC_SLOTS, PIN_SLOTS = 64, 32  # the BrakeDisc and BrakePin FMUs' modal-coordinate slots
 C, D, P = defaults_of(ContactSpec), defaults_of(DiscSpec), defaults_of(PinSpec)
@@ -51,6 +50,8 @@ class PredictiveFrictionInterface(Fmi2Slave):
 
     description = "Pin-disc line contact for a plain fixed-step master (stiff loop integrated inside)"
     input_ranges = PredictiveContact.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (SECTIONS["contact"],)  # min / max of the parameters: the schema (disc.*, pin.*: their keys)
+    schema_of = {"face_length": SECTIONS["pin"]["depth"], "substep": SUBSTEP}
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -101,27 +102,11 @@ class PredictiveFrictionInterface(Fmi2Slave):
                 for k, _ in keys}
         return super().parse(fn, arg, {**keep, **(rename or {})})
 
-    def bound_name(self, checked: str) -> str:
-        return checked if checked.startswith(("disc.", "pin.")) else super().bound_name(checked)
-
     def _contact_spec(self) -> tuple[dict, dict]:
         contact = {k: getattr(self, k) for k, _ in _CONTACT + tuple((k, "") for k in _CHOSEN)}
         contact["nodes"] = self.nodes
         contact["friction"], rename = self.selected_friction(self.friction_law)
         return contact, rename
-
-    def _trace_builds(self) -> list:
-        """The whole build (disc, pin, contact) at the start values, and the contact alone for
-        every friction law (its parameters' bounds)."""
-        def contact_only(law):
-            chosen, self.friction_law = self.friction_law, law
-            try:
-                contact, rename = self._contact_spec()
-                sc = self.parse(parse_scenario, {"contact": contact, "pin": {"depth": self.face_length}}, rename)
-                self.parse(sc.build_contact, None, rename)
-            finally:
-                self.friction_law = chosen
-        return [self._build] + [lambda law=law: contact_only(law) for law in FRICTION_LAWS]
 
     def _build(self):
         contact, rename = self._contact_spec()

@@ -9,17 +9,20 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.vehicle import LOAD_POINTS, QuarterVehicle, VehicleState
-from brakesqueal.errors import check_count
+from brakesqueal.components.vehicle import LOAD_POINTS, VEHICLE_PARAMS, QuarterVehicle, VehicleState
+from brakesqueal.schema import Param, ParamTable
 
 V = defaults_of(QuarterVehicle)
 
+# how many points of the load profile are used (the FMU holds LOAD_POINTS slots)
+PROFILE_POINTS = Param("load_profile_points", 1, kind="int", lo=1, hi=LOAD_POINTS, doc="Points of the load profile used")
 
 class BrakeVehicle(Fmi2Slave):
     """Quarter-vehicle; parameters as the [vehicle] section of a stop scenario."""
 
     description = "Longitudinal quarter-vehicle braked by a disc torque; brake load profile"
     input_ranges = QuarterVehicle.INPUT_RANGES  # min / max of the inputs: the component's
+    schema_tables = (VEHICLE_PARAMS, ParamTable("", (PROFILE_POINTS,)))  # min / max of the parameters: the schema
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -49,7 +52,7 @@ class BrakeVehicle(Fmi2Slave):
         self.state = None
 
     def _build(self):
-        n = check_count("load_profile_points", self.load_profile_points, 1, LOAD_POINTS)  # traced: min / max
+        n = PROFILE_POINTS.check(self.load_profile_points)
         a = self._arrays
         pts = tuple(zip(a["load_profile_time"][:n].tolist(), a["load_profile_load"][:n].tolist()))
         name = f"load_profile_time/load_profile_load[0..{n - 1}]"

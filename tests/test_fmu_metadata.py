@@ -1,8 +1,9 @@
 """Standard metadata and coupling routes of the FMUs (issue 16 items 1 and 4).
 
-* bounds are derived from the components' own validation (brakesqueal.cosim.metadata):
+* bounds are the parameter schema's (brakesqueal.schema) that the components validate with:
   every bounded parameter's min / max is exactly where the slave's parameter build starts
-  refusing (checked in-process just inside and just outside each bound);
+  refusing (checked in-process just inside and just outside each bound), and equals its
+  Param's fmi_bounds;
 * structured friction parameters: one Real per parameter of every friction law
   (brakesqueal.components.friction), start values the laws' defaults;
 * DefaultExperiment and documentation/index.html in every FMU;
@@ -204,3 +205,26 @@ def test_input_derivatives_give_the_exact_first_order_hold(fmus):
     assert scale > 0
     assert np.abs(results[0] - expected).max() <= 1e-12 * scale
     assert np.abs(results[0] - results[1]).max() > 1e-3 * scale  # the rate matters
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_bounds_are_the_schema(fmus, ident):
+    """Every parameter of every FMU with a Param in the schema (brakesqueal.schema, the tables
+    the components validate with) declares exactly that Param's fmi_bounds as min / max, and
+    its unit; a parameter without a Param has no min / max (choices: codes 1..n)."""
+    md = fmpy.read_model_description(str(fmus[ident]))
+    module, cls = ALL_SLAVES[ident][:-3], ident
+    slave = _slave(module, cls)
+    checked = 0
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.type not in ("Real", "Integer") or v.name in slave._choices:
+            continue
+        param = slave.param_of(v.name)
+        lo, hi = param.fmi_bounds() if param is not None else (None, None)
+        got = tuple(None if b is None else float(b) for b in (v.min, v.max))
+        assert got == tuple(None if b is None else float(b) for b in (lo, hi)), v.name
+        if param is not None and v.type == "Real":
+            assert v.unit == metadata.UNITS[param.unit][0], v.name
+            checked += 1
+    assert checked > 0

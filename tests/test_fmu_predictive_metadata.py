@@ -1,8 +1,8 @@
 """PredictiveFrictionInterface meets the metadata standard of the other FMUs (issue 16 item 1):
 structured friction parameters instead of a free 'key = value' String, Integer choice codes,
-units and bounds traced from the components' own checks, DefaultExperiment, documentation.
-Expected values: the component defaults (components/friction.py, studies/scenario.py) and
-brakesqueal.cosim.metadata (CHOICES, EXPERIMENTS, the traced checks)."""
+units and bounds from the parameter schema the components validate with, DefaultExperiment,
+documentation. Expected values: the component defaults (components/friction.py, scenario/spec.py),
+brakesqueal.cosim.metadata (CHOICES, EXPERIMENTS) and brakesqueal.schema."""
 from __future__ import annotations
 
 import sys

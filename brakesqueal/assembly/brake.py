@@ -35,12 +35,13 @@ import numpy as np
 
 from ..components.drive import LOAD_RANGE, SPEED_RANGE
 from ..components.friction import MU_MAX
-from ..errors import FINITE, NumericalError, ParameterError, check_nonnegative, check_positive
+from ..errors import FINITE, NumericalError, ParameterError
+from ..schema import Param, ParamTable
 from .fast import DivergenceGuard
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 
-__all__ = ["BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
+__all__ = ["BRAKE_PARAMS", "BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
            "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "squeal_levels_db", "squeal_present",
            "squeal_criterion", "level_db", "FRICTION_SCALE_RANGE"]
 
@@ -92,27 +93,35 @@ def squeal_present(v: np.ndarray, threshold: float = SQUEAL_THRESHOLD) -> bool:
     return bool(min(db) >= level_db(threshold) and db[-1] >= db[0] - SQUEAL_MAX_FALL_DB)
 
 
+# the brake unit's own settings (values: the defaults of BrakeOptions)
+BRAKE_PARAMS = ParamTable("", (
+    Param("max_step", 1e-5, "s", sign="positive", doc="Largest internal step"),
+    Param("rtol", 0.1, "-", sign="positive", doc="Relative tolerance of the internal step control"),
+    Param("sample_interval", 1e-5, "s", sign="positive", doc="Internal samples for level, torque, frequency"),
+    Param("window", 0.04, "s", sign="positive", doc="Sliding window of the squeal criterion and frequency"),
+    Param("squeal_threshold", SQUEAL_THRESHOLD, "m/s", sign="positive", doc="Level threshold of squeal_present"),
+    Param("hold_speed", 0.2, "rad/s", sign="nonnegative", doc="Below this disc speed a failed step holds the brake"),
+    Param("communication_step", 0.0, "s", sign="nonnegative",
+          doc="Declared step of the master, checked at start; 0: not declared"),
+))
+_BO = BRAKE_PARAMS.defaults()
+
+
 @dataclass(frozen=True)
 class BrakeOptions:
     """Internal settings of the brake unit."""
 
-    max_step: float = 1e-5  # largest internal step [s]
-    rtol: float = 0.1  # relative tolerance of the internal step control (StepperOptions.rtol)
-    sample_interval: float = 1e-5  # internal samples for level, torque, frequency [s]
-    window: float = 0.04  # sliding window of the squeal criterion and frequency [s]
-    squeal_threshold: float = SQUEAL_THRESHOLD  # level threshold of squeal_present [m/s]
+    max_step: float = _BO["max_step"]  # (BRAKE_PARAMS)
+    rtol: float = _BO["rtol"]  # (BRAKE_PARAMS)
+    sample_interval: float = _BO["sample_interval"]  # (BRAKE_PARAMS)
+    window: float = _BO["window"]  # (BRAKE_PARAMS)
+    squeal_threshold: float = _BO["squeal_threshold"]  # (BRAKE_PARAMS)
     initial_state: str = "rest"  # 'rest': static equilibrium (Sec. 5.4.1); 'sliding': steady sliding
-    hold_speed: float = 0.2  # below this disc speed a failed step holds the brake [rad/s]
-    communication_step: float = 0.0  # declared step of the master [s], checked at start; 0: not declared
+    hold_speed: float = _BO["hold_speed"]  # (BRAKE_PARAMS)
+    communication_step: float = _BO["communication_step"]  # (BRAKE_PARAMS)
 
     def __post_init__(self):
-        check_positive("max_step", self.max_step, "s")
-        check_positive("rtol", self.rtol)
-        check_positive("sample_interval", self.sample_interval, "s")
-        check_positive("window", self.window, "s")
-        check_positive("squeal_threshold", self.squeal_threshold, "m/s")
-        check_nonnegative("hold_speed", self.hold_speed, "rad/s")
-        check_nonnegative("communication_step", self.communication_step, "s")
+        BRAKE_PARAMS.check_fields(self)
         if self.communication_step > 0.0:
             self.check_step("communication_step", self.communication_step)
         if self.window < 10 * self.sample_interval:

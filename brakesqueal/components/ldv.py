@@ -29,12 +29,23 @@ from typing import Callable, Union
 import numpy as np
 
 from ..errors import ParameterError, check_finite, check_nonnegative, check_positive
+from ..schema import Param, ParamTable
 
-__all__ = ["PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE", "CIRCULAR_SCAN_HZ",
+__all__ = ["LDV_PARAMS", "PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE", "CIRCULAR_SCAN_HZ",
            "LINE_SCAN_HZ", "rig_scan_radii"]
 
 NI4452_SAMPLE_RATE = 204800.0  # [S/s], thesis Sec. 6.3 (NI 4452, max. 204.8 kS/s)
 CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1
+# the vibrometer's settings as its FMU exposes them (the scans below check them under their own names)
+LDV_PARAMS = ParamTable("ldv", (
+    Param("radius", None, "m", sign="positive", doc="Point / circular scan radius"),
+    Param("angle", 0.0, "rad", doc="Point angle or circular start angle, stationary frame"),
+    Param("scan_frequency", CIRCULAR_SCAN_HZ, "Hz", doc="Scan frequency, signed for circular (+ with the disc)"),
+    Param("line_start_radius", None, "m", sign="nonnegative", doc="Straight-line scan: start radius"),
+    Param("line_end_radius", None, "m", sign="nonnegative", doc="Straight-line scan: end radius"),
+    Param("line_angle", 0.0, "rad", doc="Straight-line scan: angle of the scanned radius"),
+    Param("noise_std", 0.0, "m/s", sign="nonnegative", doc="Standard deviation of white measurement noise"),
+))
 LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
 
 

@@ -35,8 +35,13 @@ from ..errors import FINITE, NumericalError, ParameterError, check_positive
 from .blocks import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
 from .drive import LOAD_RANGE, SPEED_RANGE
 
-__all__ = ["PredictiveContact"]
+from ..schema import Param
 
+__all__ = ["SUBSTEP", "PredictiveContact"]
+
+
+# the internal sub-step of the contact loop (at most; H / n of the communication step H)
+SUBSTEP = Param("substep", 1.25e-6, "s", sign="positive", doc="Internal sub-step of the contact loop (at most; H / n)")
 
 class PredictiveContact:
     """Contact forces for a Jacobi master from linear copies of disc and pin (LTI disc: no
@@ -47,12 +52,12 @@ class PredictiveContact:
     INPUT_RANGES = {"disc.q": FINITE, "disc.dq": FINITE, "pin.q": FINITE, "pin.dq": FINITE, "speed": SPEED_RANGE,
                     "static_load": LOAD_RANGE}
 
-    def __init__(self, disc: DiscUnit, pin: PinUnit, contact: FrictionInterfaceUnit, substep: float = 1.25e-6,
+    def __init__(self, disc: DiscUnit, pin: PinUnit, contact: FrictionInterfaceUnit, substep: float = SUBSTEP.default,
                  tolerance: float = 1e-9, max_iterations: int = 8, max_split: int = 2):
         if disc.disc.masses:
             raise ParameterError("disc.mistuning", len(disc.disc.masses),
                                  "must be empty for the predictive contact (LTI disc copy)")
-        check_positive("substep", substep, "s")
+        SUBSTEP.check(substep)
         self.disc, self.pin, self.contact = disc, pin, contact
         self.substep, self.tolerance, self.max_iterations, self.max_split = (substep, tolerance, max_iterations,
                                                                             max_split)

@@ -17,11 +17,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import FINITE, ParameterError, check_nonnegative, check_positive
+from ..errors import FINITE, ParameterError
+from ..schema import Param, ParamTable
 
-__all__ = ["QuarterVehicle", "VehicleState", "LOAD_POINTS"]
+__all__ = ["QuarterVehicle", "VehicleState", "LOAD_POINTS", "VEHICLE_PARAMS"]
 
 LOAD_POINTS = 8  # most points of a load profile (the BrakeVehicle FMU's parameter slots)
+
+
+# the quarter vehicle's parameters (not a thesis model: a braking stop for the brake FMU)
+VEHICLE_PARAMS = ParamTable("vehicle", (
+    Param("mass", 16.0, "kg", sign="positive", doc="Vehicle mass on the braked wheel"),
+    Param("wheel_radius", 0.3, "m", sign="positive", doc="Wheel rolling radius R"),
+    Param("initial_speed", 1.885, "m/s", sign="nonnegative", doc="Vehicle speed at t = 0 (60 rev/min of the disc "
+          "at R = 0.3 m, g = 1)"),
+    Param("gear_ratio", 1.0, "-", sign="positive", doc="Disc speed / wheel speed g"),
+))
+_V = VEHICLE_PARAMS.defaults()
 
 
 @dataclass(frozen=True)
@@ -33,17 +45,14 @@ class QuarterVehicle:
     # (negative when the disc turns backwards)
     INPUT_RANGES = {"friction_torque": FINITE}
 
-    mass: float = 16.0
-    wheel_radius: float = 0.3
-    initial_speed: float = 1.885  # 60 rev/min of the disc at R = 0.3 m, g = 1
-    gear_ratio: float = 1.0
+    mass: float = _V["mass"]  # (VEHICLE_PARAMS)
+    wheel_radius: float = _V["wheel_radius"]
+    initial_speed: float = _V["initial_speed"]
+    gear_ratio: float = _V["gear_ratio"]
     load_profile: tuple = ((0.0, 98.0),)
 
     def __post_init__(self):
-        check_positive("vehicle.mass", self.mass, "kg")
-        check_positive("vehicle.wheel_radius", self.wheel_radius, "m")
-        check_nonnegative("vehicle.initial_speed", self.initial_speed, "m/s")
-        check_positive("vehicle.gear_ratio", self.gear_ratio)
+        VEHICLE_PARAMS.check_fields(self)
         pts = self.load_profile
         if not pts or not all(isinstance(p, (tuple, list)) and len(p) == 2 for p in pts):
             raise ParameterError("vehicle.load_profile", list(pts), "must be [[t_s, N], ...] with at least one point")

@@ -8,11 +8,12 @@ them and :func:`decorate` adds them to pythonfmu's model description while the F
 ``documentation/`` folder. One source for every number:
 
 * units: the bracket at the end of each variable's description (``"Disc thickness h [m]"``);
-* bounds: the component validation itself (:func:`trace_checks` records every
-  ``check_positive`` / ``check_nonnegative`` / ``check_range`` call the FMU's own parameter
-  build makes; a bound ``> lo`` becomes ``min`` = the next double above lo, ``> 0`` the
-  smallest normal double); inputs: the range the component states (``INPUT_RANGES`` of its
-  unit, ``Fmi2Slave.input_ranges``; any finite value: ``errors.FINITE``);
+* parameter bounds: the parameter schema (:mod:`brakesqueal.schema`), declared beside each
+  component and used by its validation: each FMU parameter's ``Param`` gives min / max
+  (:meth:`~brakesqueal.schema.Param.fmi_bounds`: a bound ``> lo`` becomes ``min`` = the next
+  double above lo, ``> 0`` the smallest normal double); inputs: the range the component
+  states (``INPUT_RANGES`` of its unit, ``Fmi2Slave.input_ranges``; any finite value:
+  ``errors.FINITE``);
 * choices: the code's tables (``FRICTION_LAWS``, ``CONTACT_LOCATIONS``, ...) as documented
   Integer codes 1..n with min = 1, max = n (:data:`CHOICES`). Not FMI Enumerations: libcosim
   (libcosimpy 0.0.6) ignores Enumeration variables ("FMI 2.0 Enumeration variable type not
@@ -27,7 +28,6 @@ import os
 import sys
 import tempfile
 import zipfile
-from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -35,10 +35,8 @@ from .. import errors
 from ..components.contact import CONTACT_LOCATIONS
 from ..components.friction import FRICTION_LAWS
 
-__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "Check", "unit_of", "trace_checks",
-           "bounds_from_checks", "union_of_builds", "decorate", "EXPERIMENTS", "experiment_of", "DOCUMENTATION",
-           "DIRECTIONAL",
-           "finish_fmu", "documentation_html"]
+__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "unit_of", "decorate", "EXPERIMENTS",
+           "experiment_of", "DOCUMENTATION", "DIRECTIONAL", "finish_fmu", "documentation_html"]
 
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 # unit as written in the descriptions -> (FMI unit name: the same text, except "-" -> "1"; SI
@@ -101,131 +99,6 @@ def unit_of(description: str) -> str:
     return UNITS[raw][0]
 
 
-@dataclass(frozen=True)
-class Check:
-    """One validation call seen while the parameters were built: the checked name, its value,
-    the valid interval and the rename table of the enclosing error-renaming call."""
-
-    name: str
-    value: float
-    lo: float
-    hi: float
-    lo_open: bool
-    hi_open: bool
-    rename: tuple
-
-
-def _clear_model_caches() -> None:
-    """Empty the modal models' lru caches (plate modes, clamp calibration, beam matrices), so
-    that a traced build makes every check a first build makes: without it the second build in
-    one process saw no check inside a cached call (e.g. disc.max_frequency) and wrote no min."""
-    from ..modal import beam, plate
-    for module in (beam, plate):
-        for obj in vars(module).values():
-            if callable(getattr(obj, "cache_clear", None)):
-                obj.cache_clear()
-
-
-def trace_checks(fn, context_names=("parse", "named")) -> list[Check]:
-    """Run ``fn()`` and record every ``check_positive`` / ``check_nonnegative`` /
-    ``check_range`` / ``check_finite`` call of :mod:`brakesqueal.errors` it makes (a profile hook; ``fn``'s
-    result and errors are ignored). ``rename`` is the ``rename`` local of the nearest
-    enclosing frame named in ``context_names`` (the slaves' error-renaming helpers)."""
-    kinds = {errors.check_positive.__code__: "positive", errors.check_nonnegative.__code__: "nonnegative",
-             errors.check_range.__code__: "range", errors.check_finite.__code__: "finite"}
-    seen: list[Check] = []
-
-    def hook(frame, event, _arg):
-        if event != "call" or frame.f_code not in kinds:
-            return
-        loc, kind = frame.f_locals, kinds[frame.f_code]
-        try:
-            value = float(loc["value"])
-        except (TypeError, ValueError):
-            return
-        if kind == "range":
-            lo, hi, lo_open, hi_open = float(loc["lo"]), float(loc["hi"]), bool(loc["lo_open"]), bool(loc["hi_open"])
-        elif kind == "finite":  # checked, but any finite value is valid
-            lo, hi, lo_open, hi_open = -math.inf, math.inf, False, False
-        else:
-            lo, hi, lo_open, hi_open = 0.0, math.inf, kind == "positive", False
-        rename, up = (), frame.f_back
-        while up is not None:
-            if up.f_code.co_name in context_names and isinstance(up.f_locals.get("rename"), dict):
-                rename = tuple(sorted(up.f_locals["rename"].items()))
-                break
-            up = up.f_back
-        seen.append(Check(str(loc["name"]), value, lo, hi, lo_open, hi_open, rename))
-
-    _clear_model_caches()
-    old = sys.getprofile()
-    sys.setprofile(hook)
-    try:
-        fn()
-    except ValueError:  # a refused default would show in the FMU's own tests
-        pass
-    finally:
-        sys.setprofile(old)
-    return seen
-
-
-def bounds_from_checks(checks, variable_of, value_of, kind_of) -> dict[str, tuple]:
-    """FMU variable -> (min, max) (None: unbounded) from the recorded checks. ``variable_of
-    (check)`` maps a checked name to an FMU variable (or None); a check counts only if the
-    value it checked is that variable's current value. Open ends move to the next double
-    (Integer variables: the next integer; > 0: the smallest normal double) inside the interval;
-    several checks intersect."""
-    out: dict[str, list] = {}
-    for c in checks:
-        name = variable_of(c)
-        if name is None or kind_of(name) not in ("Real", "Integer"):
-            continue
-        try:
-            if float(value_of(name)) != c.value:
-                continue
-        except (TypeError, ValueError):
-            continue
-        integer = kind_of(name) == "Integer"
-        lo = c.lo if math.isfinite(c.lo) else None
-        hi = c.hi if math.isfinite(c.hi) else None
-        if lo is not None and c.lo_open:
-            lo = math.floor(lo) + 1 if integer else _above(lo)
-        elif lo is not None and integer:
-            lo = math.ceil(lo)
-        if hi is not None and c.hi_open:
-            hi = math.ceil(hi) - 1 if integer else math.nextafter(hi, -math.inf)
-        elif hi is not None and integer:
-            hi = math.floor(hi)
-        cur = out.setdefault(name, [None, None])
-        if lo is not None:
-            cur[0] = lo if cur[0] is None else max(cur[0], lo)
-        if hi is not None:
-            cur[1] = hi if cur[1] is None else min(cur[1], hi)
-    return {k: (v[0], v[1]) for k, v in out.items()}
-
-
-def _above(x: float) -> float:
-    """The smallest double > x that XML readers parse without underflow: next to 0 that is
-    the smallest normal double (2.2e-308; the subnormal 5e-324 makes strtod set ERANGE)."""
-    return sys.float_info.min if x == 0.0 else math.nextafter(x, math.inf)
-
-
-def union_of_builds(per_build: list[dict]) -> dict[str, tuple]:
-    """Bounds over alternative builds (one per choice, e.g. per scan pattern): a value is
-    valid if some build that checks the variable accepts it, so the interval is the union
-    (hull) over the builds that check it; a build that checks it without bound unbounds it."""
-    out: dict[str, tuple] = {}
-    for bounds in per_build:
-        for name, (lo, hi) in bounds.items():
-            if name not in out:
-                out[name] = (lo, hi)
-                continue
-            lo0, hi0 = out[name]
-            out[name] = (None if lo is None or lo0 is None else min(lo, lo0),
-                         None if hi is None or hi0 is None else max(hi, hi0))
-    return {k: v for k, v in out.items() if v != (None, None)}
-
-
 def _number(x) -> str:
     return repr(int(x)) if isinstance(x, int) else repr(float(x))
 
@@ -247,16 +120,18 @@ def _unit_definitions(used: set[str]) -> ET.Element:
 
 
 def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = False,
-             directional_derivative: bool = False) -> ET.Element:
+             directional_derivative: bool = False, units: dict | None = None) -> ET.Element:
     """Add UnitDefinitions (every unit a Real uses), ``unit`` (and ``displayUnit`` where the
     thesis reads the quantity so) on every Real, ``min`` / ``max`` from ``bounds`` (variable
     -> (min, max), None: unbounded), canInterpolateInputs and providesDirectionalDerivative;
-    returns ``root``."""
+    returns ``root``. ``units``: variable -> unit as the schema states it (a key of
+    :data:`UNITS`); a Real not in it takes the ``[unit]`` its description ends in."""
     used = set()
+    units = units or {}
     for sv in root.find("ModelVariables"):
         name, child = sv.get("name"), sv[0]
         if child.tag == "Real":
-            unit = unit_of(sv.get("description") or "")
+            unit = UNITS[units[name]][0] if name in units else unit_of(sv.get("description") or "")
             child.set("unit", unit)
             used.add(unit)
             if unit in _PREFERRED:
@@ -399,8 +274,8 @@ def documentation_html(root: ET.Element, ident: str) -> str:
             f"{esc(cs.get('canInterpolateInputs', 'false'))}, canGetAndSetFMUstate = "
             f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
             f"{esc(cs.get('canSerializeFMUstate', 'false'))}, providesDirectionalDerivative = "
-            f"{esc(cs.get('providesDirectionalDerivative', 'false'))}. min / max come from the components' own "
-            f"validation (parameters) and stated ranges (inputs); a parameter outside them is refused at "
+            f"{esc(cs.get('providesDirectionalDerivative', 'false'))}. min / max come from the parameter schema the "
+            f"components validate with (parameters) and their stated ranges (inputs); a parameter outside them is refused at "
             f"fmi2ExitInitializationMode, an input (or a NaN / inf one) at fmi2SetReal.</p>\n"
             + (f"<p>{esc(DIRECTIONAL.get(ident, ''))}</p>\n" if ident in DIRECTIONAL else "") +
             f"<h2>Host requirements</h2>\n<p>{esc(_HOST.format(python=sys.version.split()[0]))}</p>\n"

@@ -61,6 +61,7 @@ BEAM_PARAMS = ParamTable("pin", (
     Param("elements", 60, kind="int", lo=4, hi=MAX_ELEMENTS, doc="Timoshenko beam elements",
           source="MAX_ELEMENTS: the dense eigenproblem of 6006 DOFs takes a minute and ~1.7 GB"),
 ))
+_SHIFT_FLOOR = (2.0 * np.pi * 100.0) ** 2  # [rad^2/s^2], below the pin's first elastic mode (256 Hz)
 BEAM_MODES_PARAMS = ParamTable("pin", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
 _B = BEAM_PARAMS.defaults()
 
@@ -229,10 +230,16 @@ def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> B
     Mf = M[np.ix_(free, free)]
     wmax = (2.0 * np.pi * max_frequency) ** 2
     # shift at a tenth of max_frequency: the relative round-off of a mode at f is ~eps (f_s / f)^2
-    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode
-    lam, vec = _low_modes(Kf, Mf, wmax / 100.0, lam_max=wmax)
+    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode; not below a tenth
+    # of 100 Hz: with a smaller shift K + shift M is not numerically positive definite (the free
+    # carriage's rigid axial mode; measured: LinAlgError at max_frequency <= 1e-3 Hz, and a division
+    # by zero when (2 pi f)^2 underflows)
+    scale = max(wmax, _SHIFT_FLOOR)
+    lam, vec = _low_modes(Kf, Mf, scale / 100.0, lam_max=max(wmax, 1e-9 * scale))
     # rigid-body axial mode (free carriage): round-off around zero
-    lam = np.where(lam < 1e-9 * wmax, 0.0, lam)
+    lam = np.where(lam < 1e-9 * scale, 0.0, lam)
+    keep = lam <= wmax
+    lam, vec = lam[keep], vec[:, keep]
     full = np.zeros((K.shape[0], lam.shape[0]))
     full[free, :] = vec
     shapes = full.T.reshape(lam.shape[0], -1, N_NODE_DOF)

@@ -175,6 +175,8 @@ class Param:
             return ", ".join(f"`{c}`" for c in self.choices)
         if self.kind in ("bool", "str"):
             return {"bool": "true / false", "str": "text"}[self.kind]
+        if self.kind == "array" and not self.bounded and not self.sign:
+            return "array"
         lo, hi, lo_open = self.lo, self.hi, self.lo_open
         if self.sign == "positive" and not lo > 0.0:
             lo, lo_open = 0.0, True
@@ -306,12 +308,16 @@ def max_frequency(default: float, hi: float, doc: str = "Modes up to this natura
 
 def _default_text(p: Param) -> str:
     d = p.default
+    if isinstance(d, dict):
+        return "law defaults"
+    if d is None:
+        return "required"
     if p.kind == "bool":
         return "true" if d else "false"
     if p.kind in ("str", "choice"):
         return f"`\"{d}\"`" if d else "`\"\"`"
     if p.kind == "array":
-        return "[" + ", ".join(f"{v:g}" for v in d) + "]"
+        return "[" + ", ".join(f"{v:g}" for v in d) + "]" if all(isinstance(v, (int, float)) for v in d) else "[]"
     return f"{d:g}"
 
 
@@ -329,7 +335,8 @@ def markdown_table(table: ParamTable) -> str:
     str
         Markdown lines ending in a newline.
     """
-    rows = ["| key | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    rows = ["| key | default | unit | allowed | meaning |", "|---|---|---|---|---|"]
     for p in table:
-        rows.append(f"| `{p.name}` | {p.unit} | {_default_text(p)} | {p.range_text()} | {p.doc} |")
+        allowed = "table" if isinstance(p.default, dict) else p.range_text()
+        rows.append(f"| `{p.name}` | {_default_text(p)} | {p.unit} | {allowed} | {p.doc.replace('|', '/')} |")
     return "\n".join(rows) + "\n"

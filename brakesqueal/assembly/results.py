@@ -85,8 +85,10 @@ SIMULATION_PARAMS = ParamTable("simulation", (
     Param("sample_rate", _O["sample_rate"], "Hz", 0.0, 1e9, lo_open=True, sign="positive",
           doc="Output samples per second", source=_GUARD),
     Param("method", _O["method"], kind="choice", choices=("BDF", "Radau", "LSODA", "RK45", "DOP853"),
-          doc="scipy solve_ivp method (solver = scipy)"),
-    Param("rtol", _O["rtol"], "-", 1e-14, 1.0, doc="Relative tolerance (solver = scipy)",
+          doc="scipy solver: `LSODA`, `BDF`, `Radau` (analytic Jacobian) or `RK45`, `DOP853`; LSODA is 2-3x faster "
+          "than BDF here with the same results to 1e-5"),
+    Param("rtol", _O["rtol"], "-", 1e-14, 1.0, doc="Relative tolerance (solver = scipy; thesis Sec. 5.3 used 1e-5 "
+          "with ode45)",
           source="below 1e-14 no integrator resolves a double"),
     Param("atol_displacement", _O["atol_displacement"], "-", 0.0, 1.0, lo_open=True,
           doc="Absolute tolerance on the modal displacements [m kg^0.5] (solver = scipy)", source=_GUARD),
@@ -97,19 +99,24 @@ SIMULATION_PARAMS = ParamTable("simulation", (
     Param("on_contact_loss", _O["on_contact_loss"], kind="choice", choices=("warn", "stop"),
           doc="On a loss of contact: record it and go on, or stop"),
     Param("initial_state", "rest", kind="choice", choices=("rest", "sliding"),
-          doc="rest: static equilibrium with the disc at rest (Sec. 5.4.1); sliding: at speed"),
+          doc="`\"rest\"`: static equilibrium under N with the disc at rest, zero velocities (Sec. 5.4.1); "
+          "`\"sliding\"`: steady sliding equilibrium with a 1 um/s pin perturbation (no start-up transient)"),
     Param("solver", _O["solver"], kind="choice", choices=("fast", "scipy"),
-          doc="fast: the compiled stepping kernel; scipy: the reference integrator"),
-    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True, doc="Fast solver: largest internal step",
+          doc="`\"fast\"`: the compiled stepping kernel (README \"Fast solver\"); `\"scipy\"`: the reference, "
+          "scipy's solve_ivp with `method`, `rtol`, `atol_*`"),
+    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True, doc="Fast solver: largest internal step h0 (the largest divisor of the sample "
+          "interval not above it)",
           source=_GUARD),
     Param("min_step", _F["min_step"], "s", 0.0, 1.0, lo_open=True,
-          doc="Fast solver: the force-error control refines down to this step", source=_GUARD),
+          doc="Fast solver: the force-error control refines the step down to this (one node's sliding reversal then "
+          "takes 1-2 steps); only where Newton fails does it go further, to h0 / 64", source=_GUARD),
     Param("force_rtol", _F["rtol"], "-", 0.0, 1.0, lo_open=True, doc="Fast solver: tolerance on the nodal forces "
           "per step", source=_GUARD),
     Param("force_atol", _F["atol"], "N", 0.0, 1e6, lo_open=True, doc="Fast solver: absolute force tolerance",
           source=_GUARD),
-    Param("checkpoint", False, kind="bool", doc="Fast solver: save a checkpoint in the output folder after every "
-          "chunk"),
+    Param("checkpoint", False, kind="bool", doc="Fast solver: keep a checkpoint in `<out>.checkpoint` beside the "
+          "output folder after every chunk; an interrupted run continues with `brakesqueal run FILE --out DIR "
+          "--resume`"),
 ))
 
 

@@ -63,11 +63,14 @@ CONTACT_PARAMS = ParamTable("contact", (
     Param("min_reference_speed", 1e-4, "m/s", *REFERENCE_SPEED_RANGE, sign="positive",
           doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2: undefined at rest)",
           source="REFERENCE_SPEED_RANGE (scope guard)"),
-    Param("unilateral", True, kind="bool", doc="Nodes carry no tension (the pin can separate and land again); "
-          "false: the bilateral springs of eq. (5.3)"),
+    Param("unilateral", True, kind="bool", doc="A node carries no tension: where k_n delta + c_n delta' would pull, "
+          "or the node has left the disc (delta <= 0), its forces are zero, so the pin separates and lands again; "
+          "`false`: the bilateral springs of eq. (5.3) (no limit-cycle amplitude is then reported after a loss of "
+          "contact)"),
     Param("damping_onset", 1e-8, "m", *DAMPING_ONSET_RANGE, sign="positive",
-          doc="Unilateral contact: the damper engages over this first compression (0.4 % of the default static "
-          "compression)", source="DAMPING_ONSET_RANGE: a femtometre to a millimetre"),
+          doc="Unilateral contact: the damper engages over the first `damping_onset` of compression, c_n min(1, "
+          "delta / damping_onset), so that a landing node starts from zero force (continuous law; 0.4 % of the "
+          "default static compression)", source="DAMPING_ONSET_RANGE: a femtometre to a millimetre"),
 ))
 _C = CONTACT_PARAMS.defaults()
 

@@ -37,8 +37,10 @@ MAX_PROFILE_TIME = 86400.0
 DRIVE_PARAMS = ParamTable("drive", (
     Param("speed_rpm", 4.0, "rev/min", 0.0, MAX_SPEED_RPM, sign="positive", doc="Constant disc speed Omega",
           source="MAX_SPEED_RPM: below the burst speed of a cast iron disc"),
-    Param("profile", (), kind="array", doc="Piecewise-linear speed [[time_s, speed_rpm], ...] (replaces speed_rpm; "
-          f"times from 0, increasing, <= {MAX_PROFILE_TIME:g} s; |speed| <= {MAX_SPEED_RPM:g} rev/min)"),
+    Param("profile", (), kind="array", doc="Instead of `speed_rpm`: `[[t0, rpm0], [t1, rpm1], ...]` [s, rev/min], "
+          f"piecewise linear, t0 = 0 (times increasing, <= {MAX_PROFILE_TIME:g} s; speeds within "
+          f"+-{MAX_SPEED_RPM:g} rev/min), constant after the last point; ramps, a braking stop to rest, a reversal "
+          "(negative speeds: the same inclination then digs, Sec. 6.2.4)"),
 ))
 LOAD_PARAMS = ParamTable("load", (
     Param("static_load", STATIC_LOAD, "N", *LOAD_RANGE, sign="nonnegative", doc="Static load N on the pin",

@@ -39,11 +39,12 @@ MAX_FREQUENCY = 1e9  # highest max_frequency [Hz]: (2 pi f)^2 inside double rang
 # the plate's parameters (defaults: thesis Sec. 4.3; E: README "Calibration", the calibrated effective
 # modulus that puts the (3,0) pair at 2610 Hz and the squeal at 2645 Hz; the thesis' 3D FE model has 212 GPa)
 PLATE_PARAMS = ParamTable("disc", (
-    schema.length("outer_radius", 0.150, "Disc outer radius a"),
-    schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b"),
-    schema.length("thickness", 0.020, "Disc thickness h"),
-    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate)"),
-    schema.density(8330.0),
+    schema.length("outer_radius", 0.150, "Disc outer radius a (Sec. 4.3)"),
+    schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b (Sec. 4.3)"),
+    schema.length("thickness", 0.020, "Disc thickness h (Sec. 4.3)"),
+    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate, README "
+                          "\"Calibration\"; thesis Sec. 4.3: 212e9 in its 3D FE model)"),
+    schema.density(8330.0, "Density rho (Sec. 4.3, updated disc)"),
     schema.poisson_ratio(0.3),
 ))
 PLATE_MODES_PARAMS = ParamTable("disc", (schema.max_frequency(20000.0, MAX_FREQUENCY),))

@@ -39,23 +39,32 @@ __all__ = ["Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveS
 
 DISC_MODELS = ("kirchhoff", "fe")
 PIN_MODELS = ("beam", "fe")
-_MODAL_FILE = "UFF 2411/55 modal data file (supplier data), relative to the scenario file; empty: the model"
 # every section's keys: the components' tables plus the keys only a scenario has
 SECTIONS = {
     "disc": DISC_PARAMS + ParamTable("disc", (
         Param("tangential_coupling", defaults_of(PinOnDisc)["disc_tangential_coupling"], kind="bool",
               doc="Include the disc's in-plane surface motion at the contact (plate rotation)"),
-        Param("modal_file", "", kind="str", doc=_MODAL_FILE),
+        Param("modal_file", "", kind="str", doc="UFF (2411 + 55) modal data instead of the plate; relative to the "
+              "scenario file; points on the pin-side surface, modes tagged with n, m, kind (see "
+              "`brakesqueal/modal/uff.py`)"),
         Param("model", "kirchhoff", kind="choice", choices=DISC_MODELS,
-              doc="kirchhoff: the annular plate; fe: the thesis' Ch. 4 FE disc"),
+              doc="`\"fe\"`: the thesis' Ch. 4 FE disc instead of the plate (hex20 16 x 4 section, 120 around in "
+              "the Fourier reduction, bore clamped; `brakesqueal/fe/ch4.py`) from this table's geometry, material "
+              "and `max_frequency`; computed on first use (~5 s) and cached in `$BRAKESQUEAL_CACHE_DIR` (default "
+              "`~/.cache/brakesqueal`)"),
         Param("mistuning", (), kind="array", doc="[[disc.mistuning]] point masses: mass [kg], radius [m], "
               "angle_deg [deg] (default 180)"))),
     "pin": PIN_PARAMS + ParamTable("pin", (
-        Param("modal_file", "", kind="str", doc=_MODAL_FILE),
+        Param("modal_file", "", kind="str", doc="UFF modal data instead of the beam: x from the chuck (0) to the "
+              "tip face (`length`), nodes at the contact points and at the load point (0, 0, 0)"),
         Param("model", "beam", kind="choice", choices=PIN_MODELS,
-              doc="beam: Timoshenko beam with calibrated clamp; fe: the thesis' Ch. 4 FE pin"),
+              doc="`\"fe\"`: the thesis' Ch. 4 FE pin (hex20 38 x 6 x 6, normal motion fixed on the four chuck "
+              "lines, free axially, no carriage) from `length`, `width`, `depth`, the material and `max_frequency`; "
+              "double modes in a fixed canonical form, modes named `bending_y` / `bending_z` / `axial` / `torsion`; "
+              "damping as the beam's (`damping_y`, `damping_z`, `other_damping_ratio`); cached as the FE disc"),
         Param("chuck_length", defaults_of(PinModel)["chuck_length"], "m",
-              doc="FE pin only: jaw lines inside the chuck"))),
+              doc="FE pin only: length of the jaw lines inside the chuck (not in the thesis; "
+              "`brakesqueal/fe/solid.py` `PinModel`)"))),
     "contact": CONTACT_PARAMS + ParamTable("contact", (
         Param("friction_law", ContactLine().friction.name, kind="choice", choices=tuple(FRICTION_LAWS),
               doc="Friction law mu(V); its parameters in [contact.friction] (default: the law's own)"),

@@ -2,19 +2,21 @@ within BrakeSqueal.Components;
 model LineContact "Line contact of N_c spring-damper nodes along a disc radius with inclination and friction (eqs. 4.7-4.17, 5.3-5.4)"
   import SI = BrakeSqueal.Units.SI;
   import NonSI = BrakeSqueal.Units.NonSI;
-  parameter Integer nodes = 13 "Number of contact nodes N_c (Sec. 4.3)";
+  // schema:contact
+  parameter Integer nodes = 13 "Contact nodes N_c across the pin face (Sec. 4.3)";
+  parameter BrakeSqueal.Units.SI.Length radius = 0.12 "Radius of the middle of the contact line (calibrated, README 'Calibration'; the thesis states no value)";
+  parameter BrakeSqueal.Units.StiffnessPerLength normal_stiffness_per_length = 2900000000 "Normal contact stiffness k_n per length (Sec. 5.4.1)";
+  parameter BrakeSqueal.Units.StiffnessPerLength tangential_stiffness_per_length = 0 "Tangential contact stiffness k_t per length (eq. 5.3 has none)";
+  parameter BrakeSqueal.Units.DampingPerLength normal_damping_per_length = 19000 "Normal contact damping c_n per length (Sec. 5.4.1)";
+  parameter BrakeSqueal.Units.DampingPerLength tangential_damping_per_length = 0 "Tangential contact damping c_t per length";
+  parameter BrakeSqueal.Units.NonSI.Angle_deg inclination_deg = 8 "Pin inclination alpha, > 0 leaning, < 0 digging (Sec. 5.4)";
+  parameter BrakeSqueal.Units.SI.Velocity min_reference_speed = 0.0001 "Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2: undefined at rest)";
+  parameter Boolean unilateral = true "A node carries no tension: where k_n delta + c_n delta' would pull, or the node has left the disc (delta <= 0), its forces are zero, so the pin separates and lands again; `false`: the bilateral springs of eq. (5.3) (no limit-cycle amplitude is then reported after a loss of contact)";
+  parameter BrakeSqueal.Units.SI.Length damping_onset = 1e-08 "Unilateral contact: the damper engages over the first `damping_onset` of compression, c_n min(1, delta / damping_onset), so that a landing node starts from zero force (continuous law; 0.4 % of the default static compression)";
+  // /schema
   parameter SI.Length face_length "Length of the pin face along the disc radius (pin.depth)";
-  parameter SI.Radius radius = 0.120 "Disc radius of the middle of the contact line";
   parameter SI.Radius inner_radius "Inner radius of the disc (the nodes must lie on the disc)";
   parameter SI.Radius outer_radius "Outer radius of the disc";
-  parameter BrakeSqueal.Units.StiffnessPerLength normal_stiffness_per_length = 2.9e9 "Normal contact stiffness per unit length k_hat_n (Sec. 5.4.1)";
-  parameter BrakeSqueal.Units.StiffnessPerLength tangential_stiffness_per_length = 0 "Tangential contact stiffness per unit length k_hat_t";
-  parameter BrakeSqueal.Units.DampingPerLength normal_damping_per_length = 19e3 "Normal contact damping per unit length c_hat_n";
-  parameter BrakeSqueal.Units.DampingPerLength tangential_damping_per_length = 0 "Tangential contact damping per unit length c_hat_t";
-  parameter NonSI.Angle_deg inclination_deg = 8 "Pin inclination alpha: > 0 leaning, < 0 digging (Sec. 5.4)";
-  parameter SI.Velocity min_reference_speed = 1e-4 "Floor of the reference speed V0 = max(|Omega| r, floor)";
-  parameter Boolean unilateral = true "true: a node carries no tension (the pin can separate); false: bilateral springs of eq. (5.3)";
-  parameter SI.Length damping_onset = 1e-8 "Unilateral contact: compression over which the damper engages";
   replaceable model FrictionLaw = BrakeSqueal.Components.FrictionLaws.Thesis
     constrainedby BrakeSqueal.Interfaces.PartialFrictionLaw "Friction law mu(V) of every node";
   FrictionLaw friction[nodes] "Friction law at each node";
@@ -49,21 +51,23 @@ protected
   final parameter Real sa = sin(alpha) "sin(alpha)";
   SI.PerUnit onset[nodes] "Damper share min(1, delta / damping_onset) (1: bilateral)";
 equation
-  assert(nodes >= 1, "contact.nodes = " + String(nodes) + " is invalid: must be an integer >= 1");
-  assert(normal_stiffness_per_length >= 0, "contact.normal_stiffness_per_length = "
-    + String(normal_stiffness_per_length) + " is invalid: must be >= 0 N/m^2");
-  assert(tangential_stiffness_per_length >= 0, "contact.tangential_stiffness_per_length = "
-    + String(tangential_stiffness_per_length) + " is invalid: must be >= 0 N/m^2");
-  assert(normal_damping_per_length >= 0, "contact.normal_damping_per_length = "
-    + String(normal_damping_per_length) + " is invalid: must be >= 0 N s/m^2");
-  assert(tangential_damping_per_length >= 0, "contact.tangential_damping_per_length = "
-    + String(tangential_damping_per_length) + " is invalid: must be >= 0 N s/m^2");
-  assert(inclination_deg >= -89 and inclination_deg <= 89, "contact.inclination_deg = "
-    + String(inclination_deg) + " is invalid: must lie in [-89, 89] deg");
+  // schema-asserts:contact
+  assert(nodes >= 1 and nodes <= 1000, "contact.nodes = " + String(nodes) + " is invalid: must lie in [1, 1000]");
   assert(radius > 0, "contact.radius = " + String(radius) + " is invalid: must be > 0 m");
-  assert(min_reference_speed > 0, "contact.min_reference_speed = " + String(min_reference_speed)
-    + " is invalid: must be > 0 m/s");
+  assert(normal_stiffness_per_length >= 0, "contact.normal_stiffness_per_length = " + String(normal_stiffness_per_length) + " is invalid: must be >= 0 N/m^2");
+  assert(normal_stiffness_per_length < 0 or (normal_stiffness_per_length >= 0 and normal_stiffness_per_length <= 1000000000000000.0), "contact.normal_stiffness_per_length = " + String(normal_stiffness_per_length) + " is invalid: must lie in [0, 1e+15] N/m^2");
+  assert(tangential_stiffness_per_length >= 0, "contact.tangential_stiffness_per_length = " + String(tangential_stiffness_per_length) + " is invalid: must be >= 0 N/m^2");
+  assert(tangential_stiffness_per_length < 0 or (tangential_stiffness_per_length >= 0 and tangential_stiffness_per_length <= 1000000000000000.0), "contact.tangential_stiffness_per_length = " + String(tangential_stiffness_per_length) + " is invalid: must lie in [0, 1e+15] N/m^2");
+  assert(normal_damping_per_length >= 0, "contact.normal_damping_per_length = " + String(normal_damping_per_length) + " is invalid: must be >= 0 N s/m^2");
+  assert(normal_damping_per_length < 0 or (normal_damping_per_length >= 0 and normal_damping_per_length <= 1000000000), "contact.normal_damping_per_length = " + String(normal_damping_per_length) + " is invalid: must lie in [0, 1e+09] N s/m^2");
+  assert(tangential_damping_per_length >= 0, "contact.tangential_damping_per_length = " + String(tangential_damping_per_length) + " is invalid: must be >= 0 N s/m^2");
+  assert(tangential_damping_per_length < 0 or (tangential_damping_per_length >= 0 and tangential_damping_per_length <= 1000000000), "contact.tangential_damping_per_length = " + String(tangential_damping_per_length) + " is invalid: must lie in [0, 1e+09] N s/m^2");
+  assert(inclination_deg >= -89 and inclination_deg <= 89, "contact.inclination_deg = " + String(inclination_deg) + " is invalid: must lie in [-89, 89] deg");
+  assert(min_reference_speed > 0, "contact.min_reference_speed = " + String(min_reference_speed) + " is invalid: must be > 0 m/s");
+  assert(min_reference_speed <= 0 or (min_reference_speed >= 1e-12 and min_reference_speed <= 1000), "contact.min_reference_speed = " + String(min_reference_speed) + " is invalid: must lie in [1e-12, 1000] m/s");
   assert(damping_onset > 0, "contact.damping_onset = " + String(damping_onset) + " is invalid: must be > 0 m");
+  assert(damping_onset <= 0 or (damping_onset >= 1e-15 and damping_onset <= 0.001), "contact.damping_onset = " + String(damping_onset) + " is invalid: must lie in [1e-15, 0.001] m");
+  // /schema
   assert(node_radius[1] >= inner_radius and node_radius[nodes] <= outer_radius, "contact.radius = "
     + String(radius) + " is invalid: puts contact node(s) outside the disc [" + String(inner_radius)
     + ", " + String(outer_radius) + "] m (face length " + String(face_length) + " m)");

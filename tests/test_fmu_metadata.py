@@ -11,7 +11,7 @@
   equals the component's exact FOH step (components.blocks.DiscUnit.step) to round-off;
   order 2 is refused with fmi2Error.
 
-Expected values: the component validation (brakesqueal.components.*, studies.scenario), the
+Expected values: the component validation (brakesqueal.components.*, brakesqueal.scenario), the
 friction laws' dataclass defaults, the FMI 2.0 standard (Sec. 4.2.1 input derivatives) and
 the component code the FMUs delegate to.
 """

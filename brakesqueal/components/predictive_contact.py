@@ -31,17 +31,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import FINITE, NumericalError, ParameterError, check_positive
+from ..errors import FINITE, NumericalError, ParameterError
+from ..schema import Param
 from .blocks import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
 from .drive import LOAD_RANGE, SPEED_RANGE
 
-from ..schema import Param
-
 __all__ = ["SUBSTEP", "PredictiveContact"]
-
 
 # the internal sub-step of the contact loop (at most; H / n of the communication step H)
 SUBSTEP = Param("substep", 1.25e-6, "s", sign="positive", doc="Internal sub-step of the contact loop (at most; H / n)")
+
 
 class PredictiveContact:
     """Contact forces for a Jacobi master from linear copies of disc and pin (LTI disc: no

@@ -159,19 +159,24 @@ def _error(run, ref, key="disc_normal_velocity"):
 def test_implicit_coupling_error_falls_faster_than_first_order(fig55_scenario, fmu_paths, reference_5ms):
     """Start-up from rest through the FMUs (disc velocity over 5 ms) against the monolithic
     model (second implementation). The trapezoidal (FOH) interface is at most second order
-    (error / 4 per halving). Measured (2026-12-16): 1.51e-3 at 5 us, 4.48e-4 at 2.5 us, ratio
-    3.37 (order 1.75); at 1.25 us 2.87e-4 (ratio 1.56): the start from rest, through the
-    friction law's steep rise at small sliding speed, keeps the observed order below 2 and
-    the error levels off, so second order is not claimed. Asserted: the ratio between
-    order 1.58 and 2 (3.0 to 4.0) and the 5 us error below 2e-3."""
+    asymptotically; over this start from rest the error does not follow one power law.
+    Measured (largest difference of the disc velocity over its peak, default scenario):
+    2.53e-3 at 10 us, 2.39e-3 at 5 us, 1.26e-3 at 3.33 us, 4.47e-4 at 2.5 us, 4.44e-4 at
+    2 us, 3.18e-4 at 1.25 us: plateaus (10 -> 5 us and 2.5 -> 2 us) where one event of the
+    transient (the friction law's steep rise at small sliding speed) dominates, and steep
+    falls between them; a smaller step never increases the error. Asserted: from 5 to 2.5 us the
+    error falls by more than first order would (ratio > 2; measured 5.4) and stays below the
+    values measured here with a margin of 25 % (3e-3 and 6e-4). (Before the pin's clamp
+    calibration was made well-posed, the 5 us error was 1.51e-3 with ratio 3.4: the 0.5 Hz shift
+    of the squealing pin mode moved the 5 us point onto the plateau.)"""
     errs = []
     for h in (5e-6, 2.5e-6):
         r = cosimulate(fig55_scenario, CosimOptions(step=h, stop_time=0.005, progress=False,
                                                     fmu_dir=str(fmu_paths["BrakeDisc"].parent), with_ldv=False))
         assert not r.diverged and np.nanmax(r.residual) <= 1e-6
         errs.append(_error(r, reference_5ms))
-    assert errs[0] < 2e-3
-    assert 3.0 < errs[0] / errs[1] < 4.0
+    assert errs[0] < 3e-3 and errs[1] < 6e-4
+    assert errs[0] / errs[1] > 2.0
 
 
 def test_jacobi_is_first_order_and_less_accurate(fig55_scenario, fmu_paths, reference_5ms):

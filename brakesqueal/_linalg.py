@@ -1,10 +1,15 @@
-"""Two small linear-algebra helpers shared by every layer (components, assembly, analysis):
-the first-order form of a second-order model and the modal assurance criterion."""
+"""Small linear-algebra helpers shared by every layer (components, assembly, analysis): the
+first-order form of a second-order model, the modal assurance criterion and round-off-proof
+choices of a dominant coordinate and of an order by share."""
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["first_order", "mac"]
+__all__ = ["first_order", "mac", "dominant_index", "order_by_share", "TIE_RTOL"]
+
+# two magnitudes within this relative distance count as a tie, decided by the lower index: well
+# above round-off (~1e-15 of a normalised vector), well below any physical difference
+TIE_RTOL = 1e-9
 
 
 def first_order(M, C, K, F=None):
@@ -34,3 +39,19 @@ def mac(a: np.ndarray, b: np.ndarray):
     nb = np.einsum("...ib,...ib->...b", b.conj(), b).real
     den = na[..., :, None] * nb[..., None, :]
     return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+
+
+def dominant_index(x) -> int:
+    """Index of the largest |x_j|; a near-tie (within TIE_RTOL of the largest) goes to the
+    lowest index, so that the choice does not flip with round-off (e.g. the equal cos and
+    sin parts of a travelling wave). Used to fix an eigenvector's phase or name a mode."""
+    a = np.abs(np.asarray(x).ravel())
+    return int(np.flatnonzero(a >= a.max() * (1.0 - TIE_RTOL))[0])
+
+
+def order_by_share(share) -> np.ndarray:
+    """Indices by decreasing share; shares within TIE_RTOL (relative to the largest) of each
+    other keep index order, so near-equal shares do not swap with round-off."""
+    s = np.asarray(share, float)
+    top = max(float(s.max()), 1e-300) if s.size else 1.0
+    return np.lexsort((np.arange(s.size), -np.round(s / top / TIE_RTOL)))

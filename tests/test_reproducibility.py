@@ -86,3 +86,19 @@ def test_regression_tolerances_cover_the_spread_across_kernels():
         tol = max(entry.get("rtol", 0.0), entry.get("atol", 0.0) / max(abs(entry["value"]), 1e-300))
         assert spread < 1e-5, key
         assert tol >= 10.0 * spread, (key, tol, spread)
+
+
+@pytest.mark.validation
+def test_near_ties_are_decided_by_index_not_by_round_off():
+    """Documented contract of _linalg.dominant_index / order_by_share: magnitudes within 1e-9
+    of each other count as equal and the lower index wins, so a travelling wave's equal cos
+    and sin parts (|x_c| = |x_s| up to round-off) give the same phase reference and the same
+    order of components on every machine; a real difference (1e-6) still decides."""
+    import numpy as np
+
+    from brakesqueal._linalg import dominant_index, order_by_share
+    wave = np.array([0.1, 0.7071067811865476, 0.7071067811865475 * (1 + 4e-16) * 1j])
+    assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 1
+    assert dominant_index([0.5, 1.0, 1.0 + 1e-6]) == 2
+    assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-14)])) == [1, 2, 0]
+    assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-6)])) == [2, 1, 0]

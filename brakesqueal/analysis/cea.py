@@ -40,7 +40,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
-from .._linalg import first_order
+from .._linalg import first_order, order_by_share
 from ..assembly.linear import StateSpace, linear_model, state_space_structure
 from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import NumericalError, ParameterError, check_nonnegative
@@ -191,7 +191,7 @@ def _analyse(A, q_idx, labels, neutral_tol, min_share) -> list[Mode]:
         x = vec[q_idx, k]
         w = np.abs(x) ** 2
         share = w / w.sum() if w.sum() > 0 else w
-        order = np.argsort(-share, kind="stable")
+        order = order_by_share(share)
         keep = [j for j in order if share[j] >= min_share] or [order[0]]
         comps = tuple(Component(parsed[j].name, float(share[j]), parsed[j].body, parsed[j].n, parsed[j].m,
                                 parsed[j].kind) for j in keep)

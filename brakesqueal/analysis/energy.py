@@ -92,7 +92,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from .._linalg import first_order, mac
+from .._linalg import dominant_index, first_order, mac
 from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError
 
@@ -313,7 +313,7 @@ def mode_energy(model, mu: float, eigenvalue: complex, phi: np.ndarray, speed: f
     if not e > 0:
         raise NumericalError(f"mode at {lam}: non-positive mean energy {e} (K_c not positive definite?)")
     phi = phi / np.sqrt(e)
-    k = int(np.argmax(np.abs(phi)))
+    k = dominant_index(phi)
     phi = phi * np.exp(-1j * np.angle(phi[k]))  # largest coordinate real positive
     Ebar = 0.25 * (abs(lam) ** 2 * np.real(np.conj(phi) @ m.M @ phi) + np.real(np.conj(phi) @ Kc @ phi))
     T = 2 * np.pi / lam.imag

@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from .._linalg import dominant_index
 from .._threads import blas_threads
 from ..errors import ParameterError
 from . import tracking as _tr
@@ -162,7 +163,7 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
         vecs = vecs.reshape(ny, nx, model.n, src.shape[1])
         tracked, tvecs, tmac, cmac = _tr.track_grid(lam_w.reshape(ny, nx, src.shape[1]), vecs)
         # label each track by its dominant DOF at the first grid point
-        labels = tuple(model.dof_labels[int(np.argmax(np.abs(tvecs[0, 0, :, t])))] for t in range(src.shape[1]))
+        labels = tuple(model.dof_labels[dominant_index(tvecs[0, 0, :, t])] for t in range(src.shape[1]))
         info_track = {"tracked_modes": src.shape[1],
                       "vectors": "numpy.linalg.eig" if want_vectors else "inverse iteration"}
         t_track = time.perf_counter()

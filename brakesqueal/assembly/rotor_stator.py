@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
-from .._linalg import first_order
+from .._linalg import dominant_index, first_order
 from ..components.disc import Disc
 from ..components.subsystem import StationarySubsystem
 from ..errors import ParameterError, check_choice, check_finite, check_nonnegative, check_positive
@@ -120,7 +120,7 @@ def eigen(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
     nd = disc.n_modes
     for j in range(V.shape[1]):
         v = V[:, j] / np.linalg.norm(V[:nd, j])
-        i = int(np.argmax(np.abs(v[:nd])))
+        i = dominant_index(v[:nd])
         V[:, j] = v * np.exp(-1j * np.angle(v[i]))
     return RotorStatorModes(lam.imag / (2 * np.pi), lam.real, V, float(speed), model, nd)
 

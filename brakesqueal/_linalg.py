@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["first_order", "mac", "dominant_index", "order_by_share", "TIE_RTOL"]
+__all__ = ["first_order", "mac", "dominant_index", "order_by_share", "argsort_with_ties", "TIE_RTOL"]
 
 # two magnitudes within this relative distance count as a tie, decided by the lower index: well
 # above round-off (~1e-15 of a normalised vector), well below any physical difference
@@ -55,3 +55,18 @@ def order_by_share(share) -> np.ndarray:
     s = np.asarray(share, float)
     top = max(float(s.max()), 1e-300) if s.size else 1.0
     return np.lexsort((np.arange(s.size), -np.round(s / top / TIE_RTOL)))
+
+
+def argsort_with_ties(x, secondary, scale) -> np.ndarray:
+    """argsort of ``x`` along the last axis where values within TIE_RTOL x ``scale`` of their
+    neighbour in sorted order form one group, ordered inside by ``secondary`` (same shape):
+    e.g. a mode decoupled from the contact and its coupled partner at exactly the same
+    frequency sort by index, not by round-off. ``scale`` broadcasts against x[..., :1]."""
+    x = np.asarray(x, float)
+    o = np.argsort(x, axis=-1, kind="stable")
+    xs = np.take_along_axis(x, o, -1)
+    tol = TIE_RTOL * np.asarray(scale, float)
+    step = np.diff(xs, axis=-1) > np.broadcast_to(tol, xs[..., :1].shape)
+    grp = np.cumsum(np.concatenate([np.zeros_like(xs[..., :1], bool), step], axis=-1), axis=-1)
+    sec = np.take_along_axis(np.asarray(secondary), o, -1)
+    return np.take_along_axis(o, np.lexsort((sec, grp), axis=-1), -1)

@@ -141,6 +141,17 @@ def convert(receptance: np.ndarray, omega, kind: str) -> np.ndarray:
     return receptance * (1j * np.asarray(omega)) ** QUANTITIES[kind][0]
 
 
+# smallest half-power half-bandwidth resolved, relative to the frequency: a damping ratio of 1e-7
+# (far below any structure's, far above the round-off of an undamped pole's Re, ~1e-12 |lambda|)
+_DAMPING_FLOOR = 1e-7
+# poles with Im below this fraction of the largest |lambda| are rigid-body or real poles
+_POLE_RESOLUTION = 1e-9
+# grid points within this relative distance are one point: 100 x below the finest offset
+# (0.01 half-bandwidths at the damping floor, 1e-9 of the frequency), 100 x above the
+# round-off of the pole frequencies (~1e-13)
+_MERGE_RTOL = 1e-11
+
+
 def frequency_grid(lam, f_min: float, f_max: float, step: float, points_per_peak: int = 40) -> np.ndarray:
     """Uniform grid of ``step`` [Hz] plus, around every pole in the band, points at
     offsets of 0.01 ... 30 half-power half-bandwidths (zeta f_n) on both sides and at
@@ -152,15 +163,23 @@ def frequency_grid(lam, f_min: float, f_max: float, step: float, points_per_peak
     grid = [np.arange(f_min, f_max + 0.5 * step, step)]
     if points_per_peak > 0:
         off = np.logspace(-2.0, math.log10(30.0), max(points_per_peak // 2, 2))
-        for p in np.asarray(lam):
+        lam = np.asarray(lam)
+        scale = float(np.max(np.abs(lam))) if lam.size else 1.0
+        for p in lam:
             fd = p.imag / (2 * np.pi)
-            if f_min <= fd <= f_max:
+            # a pole whose Im is round-off (a rigid-body or real pole, Im ~ 1e-16 |lambda|) has no
+            # peak to resolve: leaving it out keeps the grid the same on every machine
+            if f_min <= fd <= f_max and p.imag > _POLE_RESOLUTION * scale:
                 hb = abs(p.real) / (2 * np.pi)
-                centre = [0.0] if hb > 0 else []  # an undamped pole: no point on the pole itself
-                hb = max(hb, 1e-7 * fd)
+                # damping below the floor (undamped, or Re at round-off): no point on the pole itself
+                centre = [0.0] if hb > _DAMPING_FLOOR * fd else []
+                hb = max(hb, _DAMPING_FLOOR * fd)
                 grid.append(fd + hb * np.concatenate([-off[::-1], centre, off]))
-    f = np.unique(np.concatenate(grid))
-    return f[(f >= f_min) & (f <= f_max) & (f > 0.0)]
+    f = np.sort(np.concatenate(grid))
+    f = f[(f >= f_min) & (f <= f_max) & (f > 0.0)]
+    # points closer than _MERGE_RTOL count as one: a double pole (the cos / sin pair of a disc
+    # mode) gives identical offsets on one machine and offsets 1e-13 apart on another
+    return f[np.r_[True, np.diff(f) > _MERGE_RTOL * f[1:]]] if f.size else f
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,6 +13,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from .._linalg import argsort_with_ties
+
 __all__ = ["track_window", "track_vectors"]
 
 
@@ -40,8 +42,9 @@ def track_window(rep_red, reps, red, band_hz, window_margin: int):
         dsel = np.arange(n_drop)
     P = rep_red.shape[0]
     src = np.concatenate([fo[:, lo:hi + 1], np.broadcast_to(m + dsel, (P, dsel.size))], axis=1)
-    src = np.take_along_axis(src, np.argsort(np.take_along_axis(reps, src, -1).imag, axis=-1,
-                                             kind="stable"), -1)
+    lam = np.take_along_axis(reps, src, -1)
+    scale = np.max(np.abs(reps), axis=-1, keepdims=True)  # equal frequencies: kept before dropped, by index
+    src = np.take_along_axis(src, argsort_with_ties(lam.imag, src, scale), -1)
     return src, np.take_along_axis(reps, src, -1)
 
 

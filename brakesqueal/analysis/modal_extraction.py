@@ -40,6 +40,11 @@ from ..errors import ParameterError, check_choice, check_positive
 from .frf import QUANTITIES
 
 _ARC = 0.9  # the band is mapped onto this fraction of the unit circle (FRF zoom)
+# refinement converged to the optimum, not stopped near it: at scipy's default 1e-8 the
+# stopping point moved by 1e-5 in f_n and 1e-3 in zeta with the BLAS kernel (the start values
+# come from high-order LSCF polynomials, whose roots carry round-off); at 1e-12 every start
+# ends at the same least-squares optimum
+_LSQ_TOL = 1e-12
 
 __all__ = ["ExtractedModes", "StabilisationDiagram", "lscf_poles", "stabilisation", "select_poles", "lsfd",
            "refine_poles", "extract_modes"]
@@ -197,21 +202,22 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
     relative FRF residual (the residues solved linearly inside, LSFD), started from the
     LSCF estimates; then modes whose removal raises the residual norm by less than
     ``prune`` (relative) are dropped as noise fits, and the rest refined again; so are
-    candidates driven to a bound (zeta 0.4, the band edges)."""
+    candidates driven to a bound (zeta 0.4, the band edges). The result is always the
+    optimum of the final set of modes (refined after the last drop), whatever set of
+    candidates the LSCF diagram proposed."""
     from scipy.optimize import least_squares
     fb = np.asarray(frequency_hz, float)
     rec = np.atleast_2d(receptance)
     wt = 1.0 / np.maximum(np.abs(rec), 1e-300)
     fn, z = np.asarray(fn, float), np.clip(np.asarray(zeta, float), 1e-6, 0.5)
-    for _ in range(3):
-        if fn.size == 0:
-            break
+    while fn.size:  # every pass that does not end the loop drops at least one candidate
         m = fn.size
         lo = np.r_[np.log(fb.min()) * np.ones(m), np.full(m, np.log(1e-6))]
         hi = np.r_[np.log(fb.max()) * np.ones(m), np.full(m, np.log(0.5))]
         x0 = np.clip(np.log(np.concatenate([fn, z])), lo + 1e-12, hi - 1e-12)
         sol = least_squares(lambda x: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])), x0, bounds=(lo, hi),
-                            x_scale=np.r_[np.full(m, 1e-3), np.ones(m)], method="trf")
+                            x_scale=np.r_[np.full(m, 1e-3), np.ones(m)], method="trf",
+                            ftol=_LSQ_TOL, xtol=_LSQ_TOL, gtol=_LSQ_TOL)
         fn, z = np.exp(sol.x[:m]), np.exp(sol.x[m:])
         inner = (z < 0.4) & (fn > fb.min() * (1 + 1e-4)) & (fn < fb.max() * (1 - 1e-4))
         if not inner.all():  # driven to a bound: a residual of out-of-band modes, not a mode

@@ -43,9 +43,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import qr as scipy_qr
 from scipy.optimize import linear_sum_assignment
 
-from .._linalg import mac
+from .._linalg import TIE_RTOL, mac
 from .._threads import blas_threads
 from ..errors import ParameterError
 
@@ -64,7 +65,31 @@ def representatives(eigenvalues: np.ndarray, vectors: np.ndarray | None = None, 
     o = o[np.lexsort((lam[o].real, lam[o].imag))]
     if vectors is None:
         return lam[o], None
-    return lam[o], np.asarray(vectors)[:n, o]
+    return _canonical_multiplets(lam[o], np.array(np.asarray(vectors)[:n, o], complex))
+
+
+def _canonical_multiplets(lam, phi):
+    """Eigenvalues within TIE_RTOL (of the largest |lambda|) of each other form a multiplet
+    (e.g. a disc's cos / sin pair before anything couples them), whose eigenvectors LAPACK
+    returns in an arbitrary, round-off-dependent basis and order. Each multiplet gets the basis
+    that is 1 at one of its pivot coordinates and 0 at the others (pivoted QR of the subspace:
+    the pure cos and sin modes), ordered by pivot index, and the multiplet's mean eigenvalue,
+    so that tracks start the same on every machine. Returns (lam, phi)."""
+    scale = max(float(np.max(np.abs(lam))), 1e-300) if lam.size else 1.0
+    start = 0
+    while start < lam.size:
+        stop = start + 1
+        while stop < lam.size and abs(lam[stop] - lam[stop - 1]) <= TIE_RTOL * scale:
+            stop += 1
+        if stop - start > 1:
+            sub = phi[:, start:stop]
+            q = np.linalg.svd(sub, full_matrices=False)[0]
+            piv = scipy_qr(q.conj().T, pivoting=True, mode="r")[1][: stop - start]
+            piv = np.sort(piv)
+            phi[:, start:stop] = q @ np.linalg.inv(q[piv, :])
+            lam[start:stop] = np.mean(lam[start:stop])  # equal to TIE_RTOL: which is which is undefined
+        start = stop
+    return lam, phi
 
 
 def _cost(lam_p, vec_p, lam_c, vec_c, w):

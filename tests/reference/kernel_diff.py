@@ -38,6 +38,9 @@ COMMANDS = (
 )
 
 
+_TIMING_KEYS = ("timings_s", "wall_time_s", "cpu_time_s", "time_per_", "realtime_factor")  # measured, not computed
+
+
 def _flatten(obj, prefix=""):
     if isinstance(obj, dict):
         for k, v in obj.items():
@@ -82,6 +85,8 @@ def _run(kernel: str, name: str, argv: list[str], base: Path) -> dict:
 def _compare(a: dict, b: dict, threshold: float):
     worst, flagged = 0.0, []
     for key in sorted(set(a) & set(b)):
+        if any(word in key for word in _TIMING_KEYS):
+            continue
         (va, sa), (vb, _) = a[key], b[key]
         if va != va and vb != vb:  # both nan
             continue

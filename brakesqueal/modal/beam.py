@@ -223,8 +223,9 @@ def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> B
     Mf = M[np.ix_(free, free)]
     wmax = (2.0 * np.pi * max_frequency) ** 2
     # shift at a tenth of max_frequency: the relative round-off of a mode at f is ~eps (f_s / f)^2
-    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode
-    lam, vec = _low_modes(Kf, Mf, wmax / 100.0, lam_max=wmax)
+    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode; at least
+    # (2 pi 1 Hz)^2 so that a max_frequency near 0 still gives a positive definite K + s M
+    lam, vec = _low_modes(Kf, Mf, max(wmax / 100.0, (2.0 * np.pi) ** 2), lam_max=wmax)
     # rigid-body axial mode (free carriage): round-off around zero
     lam = np.where(lam < 1e-9 * wmax, 0.0, lam)
     full = np.zeros((K.shape[0], lam.shape[0]))

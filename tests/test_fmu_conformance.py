@@ -4,7 +4,8 @@
 * the XSD check of fmu-manipulation-toolbox (``fmutool -check``: the FMI 2.0 XSD
   ``fmi2ModelDescription.xsd`` it ships, plus its semantic rules of FMI 2.0.5 §2.2.7-2.2.8)
   is clean; a deliberately broken copy shows the check can fail;
-* every Real has a unit declared in UnitDefinitions; the parameters the components
+* every Real has a unit declared in UnitDefinitions, and the unit of its physical quantity
+  (a hand-written table, for a representative set of variables); the parameters the components
   validate carry min / max, and a value below min is refused at initialization through
   fmpy (issue 16 item 1; all seven FMUs);
 * each FMU simulates standalone with fmpy.simulate_fmu and its default parameters;
@@ -12,7 +13,8 @@
   ``pin_on_disc_system`` from the FMUs alone (no SSP), and its contact normal force
   follows the monolithic model started from the same state (rest, zero modal state).
 
-Expected values come from the FMI 2.0 standard (schema and rules), the FMUs' documented
+Expected values come from the FMI 2.0 standard (schema and rules), the SI units of the
+quantities, the FMUs' documented
 defaults (python_slaves/*.py) and the monolithic reference model
 (brakesqueal.assembly.monolithic, an independent code path for the same equations).
 """
@@ -119,7 +121,7 @@ def _description(path):
 def test_every_real_has_a_declared_unit(built, ident):
     """FMI 2.0 Sec. 2.2.2 / 2.2.7: every Real carries ``unit``, defined in UnitDefinitions,
     with a BaseUnit of SI exponents where one exists; display units are defined under it.
-    Expected unit: the one the description states at its end (python_slaves/*.py)."""
+    Which unit each quantity has: test_units_are_those_of_the_physical_quantities."""
     root = _description(built[ident])
     units = {u.get("name"): u for u in root.find("UnitDefinitions")}
     reals = [(sv, sv.find("Real")) for sv in root.find("ModelVariables") if sv.find("Real") is not None]
@@ -127,8 +129,6 @@ def test_every_real_has_a_declared_unit(built, ident):
     for sv, real in reals:
         unit = real.get("unit")
         assert unit in units, sv.get("name")
-        stated = sv.get("description").rsplit("[", 1)[1].rstrip("]")
-        assert unit == ("1" if stated == "-" else stated), sv.get("name")
         if real.get("displayUnit"):
             assert real.get("displayUnit") in {d.get("name") for d in units[unit].iter("DisplayUnit")}
     if "m" in units:
@@ -136,6 +136,54 @@ def test_every_real_has_a_declared_unit(built, ident):
     if "rad/s" in units:  # rev/min display: 60 / (2 pi) rev/min per rad/s
         (rpm,) = [d for d in units["rad/s"].iter("DisplayUnit") if d.get("name") == "rev/min"]
         assert float(rpm.get("factor")) == pytest.approx(60.0 / (2.0 * math.pi), rel=1e-15)
+
+
+# the SI unit of each quantity, written down from what it is (not read from the FMU): a
+# representative set of parameters, inputs and outputs of every FMU. Modal coordinates of
+# mass-normalised shapes (q = sqrt(m) x) are m kg^0.5; stiffness and damping of the contact
+# line are per unit length (N/m / m, N s/m / m); friction-law parameters act on the normalised
+# velocity V = V_rel / V0 (components.friction) and are dimensionless
+_BODY = {"youngs_modulus": "Pa", "density": "kg/m^3", "poisson_ratio": "1", "max_frequency": "Hz"}
+_CONTACT = {"radius": "m", "normal_stiffness_per_length": "N/m^2", "normal_damping_per_length": "N s/m^2",
+            "inclination_deg": "deg", "min_reference_speed": "m/s", "friction.thesis.a1": "1",
+            "friction.stribeck.stribeck_velocity": "1", "normal_force": "N", "friction_force": "N",
+            "friction_coefficient": "1", "relative_velocity": "m/s", "f_n[0]": "N", "f_t[0]": "N"}
+UNITS = {
+    "BrakeDisc": {**_BODY, "outer_radius": "m", "thickness": "m", "damping_ratio": "1", "mistuning_mass[0]": "kg",
+                  "mistuning_angle_deg[0]": "deg", "contact_radius": "m", "q0[0]": "m kg^0.5",
+                  "dq0[0]": "m/s kg^0.5", "f_n[0]": "N", "speed": "rad/s", "acceleration": "rad/s^2", "angle": "rad",
+                  "w[0]": "m", "dw[0]": "m/s", "probe_velocity[0]": "m/s", "compliance_step": "s"},
+    "BrakePin": {**_BODY, "length": "m", "frequencies_y[0]": "Hz", "damping_y[0]": "1", "carriage_mass": "kg",
+                 "inclination_deg": "deg", "q[0]": "m kg^0.5", "f_x[0]": "N", "static_load": "N", "u_x[0]": "m",
+                 "du_y[0]": "m/s"},
+    "FrictionInterface": {**_CONTACT, "disc.w[0]": "m", "pin.du_x[0]": "m/s", "speed": "rad/s", "mu[0]": "1",
+                          "friction_damping[0]": "N s/m", "disc_surface_speed": "m/s", "nodes_in_contact": "1"},
+    "PredictiveFrictionInterface": {**_CONTACT, "disc.q[0]": "m kg^0.5", "pin.dq[0]": "m/s kg^0.5",
+                                    "substep": "s", "static_load": "N", "disc.youngs_modulus": "Pa"},
+    "RigDrive": {"speed_rpm": "rev/min", "static_load": "N", "speed": "rad/s", "acceleration": "rad/s^2",
+                 "angle": "rad", "load": "N"},
+    "LaserVibrometer": {"radius": "m", "angle": "rad", "scan_frequency": "Hz", "noise_std": "m/s",
+                        "surface_velocity": "m/s", "beam_radius": "m", "measured_velocity": "m/s"},
+    "BrakeVehicle": {"mass": "kg", "wheel_radius": "m", "initial_speed": "m/s", "friction_torque": "N m",
+                     "vehicle_speed": "m/s", "distance": "m", "vehicle_acceleration": "m/s^2", "wheel_speed": "rad/s",
+                     "normal_load_rate": "N/s"},
+    "PinOnDiscBrake": {"disc.youngs_modulus": "Pa", "pin.density": "kg/m^3", "contact.normal_stiffness_per_length":
+                       "N/m^2", "max_step": "s", "squeal_threshold": "m/s", "hold_speed": "rad/s",
+                       "disc_speed": "rad/s", "normal_load": "N", "friction_torque": "N m", "vibration_level": "m/s",
+                       "vibration_level_db": "dB", "squeal_frequency": "Hz", "contact_loss_fraction": "1"},
+}
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_units_are_those_of_the_physical_quantities(built, ident):
+    """Expected: the table UNITS above, written from what each quantity is (SI; the
+    dimensionless ones '1'), for a representative set of each FMU's variables."""
+    md = fmpy.read_model_description(str(built[ident]))
+    got = {v.name: v.unit for v in md.modelVariables if v.type == "Real"}
+    assert len(UNITS[ident]) >= 6
+    for name, unit in UNITS[ident].items():
+        assert got[name] == unit, name
 
 
 # parameters whose physics bounds them (components' validation: > 0, >= 0, ranges); the

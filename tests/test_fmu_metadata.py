@@ -66,7 +66,9 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     at the bound itself gives no range error (cross-checks such as 'the contact line lies
     on the disc' are not min / max and may still refuse). PinOnDiscBrake is left out here
     (each accepted value rebuilds the whole system, ~1 s); its bounds come from the same
-    component checks."""
+    component checks. A consistency check of declared and enforced range (its expected values
+    are the checks the bounds are made from), not evidence of the ranges themselves: those
+    are compared with physics in tests/test_fmu_physical_bounds.py."""
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}

@@ -3,6 +3,7 @@ stored run (tests/reference/regression.json, fig5_5_run.* and fig5_5.cea.*), its
 target (2648 Hz) and the thesis' observations. Runs ~2 minutes."""
 import json
 
+import numpy as np
 import pytest
 
 from brakesqueal.studies.runner import run_scenario
@@ -16,9 +17,31 @@ def run(fig55_scenario, tmp_path_factory):
     return out, run_scenario(fig55_scenario, out, progress=False)
 
 
+def _read_csv(path):
+    """Column name -> values of a run's timeseries.csv (header 'name [unit]')."""
+    names = [h.split(" [")[0] for h in path.read_text().split("\n", 1)[0].split(",")]
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def _zero_crossing_frequency(t, x):
+    """Frequency [Hz] from the upward zero crossings of x - mean(x), each located by linear
+    interpolation between its two samples: (crossings - 1) / (last - first crossing time)."""
+    x = x - x.mean()
+    k = np.nonzero((x[:-1] < 0) & (x[1:] >= 0))[0]
+    tc = t[k] - x[k] * (t[k + 1] - t[k]) / (x[k + 1] - x[k])
+    return (tc.size - 1) / (tc[-1] - tc[0])
+
+
 @pytest.mark.validation
-def test_outputs_are_written(run):
-    """Documented result folder: files, CSV header, summary keys, no temporary folder."""
+def test_outputs_are_written(run, fig55_scenario):
+    """Documented result folder (files, CSV header, summary keys, no temporary folder), and
+    the files' contents against second computations: the CSV holds stop_time * sample_rate + 1
+    rows at t = k / sample_rate (0.3 s at 100 kHz: 30001); the summary's squeal frequency
+    (Hann-windowed FFT peak, parabolic interpolation, over the last 20 % of the samples) equals
+    the frequency counted from the CSV's disc velocity over the same samples by upward zero
+    crossings (a time-domain estimate) to 2e-5: the FFT estimate's bias is below ~1 % of its
+    bin (1.5 Hz after x8 zero padding of 6000 samples), 6e-6 of 2647 Hz (measured 7e-8)."""
     out, summary = run
     for name in ("summary.json", "timeseries.csv", "scenario.json", "fig5_5.png"):
         assert (out / name).stat().st_size > 0
@@ -28,6 +51,14 @@ def test_outputs_are_written(run):
     for key in ("squeal_frequency_hz", "growth_rate_per_s", "limit_cycle_amplitude", "contact_lost", "wall_time_s"):
         assert key in stored
     assert not any(p.name.startswith(".") for p in out.parent.iterdir())  # no temporary folder left
+    sim = fig55_scenario.simulation
+    cols = _read_csv(out / "timeseries.csv")
+    t = cols["time"]
+    assert t.size == round(sim.stop_time * sim.sample_rate) + 1 == 30001
+    assert np.abs(t - np.arange(t.size) / sim.sample_rate).max() <= 1e-9 * sim.stop_time
+    n0 = int(0.8 * t.size)
+    f_zc = _zero_crossing_frequency(t[n0:], cols["disc_normal_velocity"][n0:])
+    assert stored["squeal_frequency_hz"] == pytest.approx(f_zc, rel=2e-5)
 
 
 @pytest.mark.regression

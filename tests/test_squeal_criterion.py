@@ -86,14 +86,17 @@ def test_summary_without_squeal(fig55_scenario, fig55_system, tmp_path, monkeypa
 def test_summary_with_squeal_from_rest(fig55_scenario, fig55_system, tmp_path, monkeypatch):
     """40 ms of the Fig. 5.5 brake from rest: over the runner's window (the last 20 % of the
     samples) the squeal has grown past 120 dB in every quarter (measured 129-132 dB), so the
-    summary reports it: squeal_present true, its frequency near the 2647 Hz limit cycle
-    (0.2 %: still building up), the amplitude = the vibration envelope. The default
-    scenario's 0.3 s run (tests/test_default_scenario.py) checks the values themselves."""
+    summary reports it: squeal_present true, the amplitude = the vibration envelope, and the
+    frequency that of the growing mode: the unstable eigenvalue of the linear model (CEA of
+    eq. 4.18 at mu(V = 1), the summary's linear_model; a second computation, not from the
+    time series) to 0.2 % (the build-up leaves the linear range: the friction law and the
+    contact shift the frequency of the grown vibration; measured 7e-5 below). The default scenario's
+    0.3 s run (tests/test_default_scenario.py) checks the values themselves."""
     s = _short_run(fig55_scenario, fig55_system, None, tmp_path, monkeypatch)
     levels = s["squeal_criterion"]["part_levels_db"]
     assert s["squeal_present"] is True
     assert min(levels) > 125.0 and levels[-1] > levels[0]  # growing
-    assert s["squeal_frequency_hz"] == pytest.approx(2647.0, rel=2e-3)
+    assert s["squeal_frequency_hz"] == pytest.approx(s["linear_model"]["frequency_hz"], rel=2e-3)
     assert s["squeal_frequency_hz"] == s["vibration_frequency_hz"]
     assert s["limit_cycle_amplitude"] == s["vibration_envelope_median_m_per_s"] > SQUEAL_THRESHOLD
 

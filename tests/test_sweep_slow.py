@@ -4,8 +4,10 @@ Saltelli design (summary, figures, resume without work).
 
 Where the expected numbers come from: the cluster's rows must equal the serial run's exactly (an
 identity, as tests/test_sweep.py); the nonlinear point at the default scenario (98 N, 4 rev/min)
-squeals at the frequency of the default scenario's run, 2647 Hz (README "Fast nonlinear solver":
-2647.1 Hz), within 2 Hz after 0.06 s.
+squeals at the frequency of its unstable mode: the linear model's eigenvalue (CEA of eq. 4.18
+with the disc rotating, a second computation) to 0.2 % after 0.06 s (the grown vibration leaves
+the linear range of the friction law and the contact, which shifts its frequency: the 0.3 s
+default run's limit cycle is 6e-4 above it).
 """
 import json
 from pathlib import Path
@@ -23,9 +25,11 @@ SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 
 @pytest.mark.slow
 @pytest.mark.validation
-def test_nonlinear_sweep_cluster_equals_serial(tmp_path):
+def test_nonlinear_sweep_cluster_equals_serial(tmp_path, fig55_system):
     """Two nonlinear points (0.06 s each, fast solver) on two worker processes: the same rows as
-    the serial run; the default point squeals near 2647 Hz (module docstring)."""
+    the serial run; the default point squeals at its unstable mode's frequency (module docstring)."""
+    from brakesqueal.analysis.cea import cea
+    top = max(cea(fig55_system), key=lambda m: m.real_part_per_s)
     spec = parse_sweep({"base": "fig5_5_tuned.toml", "analysis": "nonlinear", "band_hz": [2000.0, 3500.0],
                         "set": {"simulation": {"stop_time": 0.06, "sample_rate": 50000.0, "chunks": 2}},
                         "nonlinear": {"squeal_threshold": 1e-4},
@@ -36,7 +40,7 @@ def test_nonlinear_sweep_cluster_equals_serial(tmp_path):
     b = SweepStore(tmp_path / "dask" / "points", spec).read().drop_columns(["worker", "cpu_s"]).to_pylist()
     assert a == b
     assert a[0]["status"] == "ok" and a[0]["squeal"]
-    assert a[0]["squeal_frequency_hz"] == pytest.approx(2647.1, abs=2.0)
+    assert a[0]["squeal_frequency_hz"] == pytest.approx(top.frequency_hz, rel=2e-3)
     # squeal by squeal_present at 1e-4 m/s: the window's RMS level is above that threshold (100 dB)
     assert a[0]["vibration_level_db"] >= level_db(1e-4) and a[0]["limit_cycle_amplitude"] is not None
 

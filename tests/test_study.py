@@ -309,20 +309,33 @@ def test_fig4_14_onset_regression(fig4_14):
     assert fig4_14["onsets_without_lock_in"][0]["value"] == ref.approx("study.fig4_14.onset_mu")
 
 
+@pytest.fixture(scope="module")
+def fig4_10_study(tmp_path_factory, fig4_system):
+    return run_study(_sc("fig4_10_mu_sweep"), tmp_path_factory.mktemp("fig4_10") / "o", system=fig4_system,
+                     plots=False)
+
+
 @pytest.mark.validation
-def test_fig4_10_lock_in(tmp_path, fig4_system):
+def test_fig4_10_lock_in(fig4_10_study):
     """Thesis Sec. 4.3.2, Fig. 4.10: undamped, k_n = 2.4 GN/m^2 - the pin's 2nd y-bending
-    locks into the disc's 3ND cosine mode (model: mu = 0.150); stable before it."""
-    s = run_study(_sc("fig4_10_mu_sweep"), tmp_path / "o", system=fig4_system, plots=False)
+    locks into the disc's 3ND cosine mode; stable before it. The thesis gives no mu for it
+    (the FE model of docs/thesis_comparison.md: 0.127); this model's value is the regression
+    test below."""
+    s = fig4_10_study
     r = s["results"][0]
     assert len(r["lock_ins"]) == 1
     e = r["lock_ins"][0]
-    assert 0.14 < e["value"] < 0.16
     names = {m["components"][0]["name"] for m in e["modes"]} | \
         {c["name"] for m in e["modes"] for c in m["components"]}
     assert {"disc (3,0)c", "pin bending_y 2"} <= names
     assert r["unstable_ranges"][0]["from"] == pytest.approx(e["value"]) and not r["onsets_without_lock_in"]
     assert math.isclose(s["parameters"]["normal_stiffness_per_length"], 2.4e9)
+
+
+@pytest.mark.regression
+def test_fig4_10_lock_in_mu(fig4_10_study):
+    """The mu of that lock-in, 0.1507 (regression value study.fig4_10.lock_in_mu)."""
+    assert fig4_10_study["results"][0]["lock_ins"][0]["value"] == ref.approx("study.fig4_10.lock_in_mu")
 
 
 @pytest.mark.validation

@@ -4,7 +4,8 @@ the stored ones; ``--write`` stores the new values with the current commit and v
     .venv/bin/python tests/reference/regenerate.py [--write] [--slow] [--kernels] [KEY ...]
 
 Each value is computed by the function registered under its key below (the same
-computation the test does); ``--slow`` adds the values of the 0.3 s default run; ``--kernels`` computes each value under
+computation the test does); ``--slow`` adds the values of the long runs (the 0.3 s default
+run, the 24 rev/min run of the speed study); ``--kernels`` computes each value under
 several OpenBLAS kernels (``OPENBLAS_CORETYPE``) in fresh processes and stores the relative
 spread as ``kernel_spread``; with ``--write`` also the tolerance derived from it
 (:func:`tolerance_from_spread`; each entry's ``conditioning`` says why its round-off is small).
@@ -82,6 +83,16 @@ def study_onset(key):
     return s["results"][0]["onsets_without_lock_in"][0]["value"]
 
 
+def study_lock_in(key):
+    import tempfile
+    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.studies.study import run_study
+    with tempfile.TemporaryDirectory() as tmp:
+        s = run_study(load_scenario(ROOT / "scenarios" / "fig4_10_mu_sweep.toml"), Path(tmp) / "o",
+                      system=_system("fig4_10_mu_sweep"), plots=False)
+    return s["results"][0]["lock_ins"][0]["value"]
+
+
 def energy_command(key):
     import tempfile
     from brakesqueal.cli import main
@@ -108,6 +119,18 @@ def default_run(key):
     return summary[key.rsplit(".", 1)[1]]
 
 
+def speed_study_contact_loss(key):
+    """The 24 rev/min row of tests/test_speed_study.py's study (each speed is a run of its own)."""
+    import tempfile
+    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.studies.speed_study import SpeedStudySpec, run_speed_study
+    sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
+    sc = replace(sc, simulation=replace(sc.simulation, stop_time=0.08, sample_rate=50e3))
+    with tempfile.TemporaryDirectory() as tmp:
+        (row,) = run_speed_study(sc, SpeedStudySpec((24.0,)), Path(tmp) / "s", progress=False)
+    return row["contact_lost_time_s"]
+
+
 COMPUTE = {
     "fig5_5.cea.frequency_hz": fig55_cea,
     "fig5_5.cea.growth_rate_per_s": fig55_cea,
@@ -117,12 +140,14 @@ COMPUTE = {
     "identify.model_disc_20c_hz": identify_disc_20c,
     "energy.sec4_3_4.work_sign_change_mu": energy_sign_change,
     "study.fig4_14.onset_mu": study_onset,
+    "study.fig4_10.lock_in_mu": study_lock_in,
     "cli.energy.fig4_14.work_sign_change_mu": energy_command,
     "mistuning.one_40g.frequency_range_hz": mistuning_range,
 }
 SLOW = {
     "fig5_5_run.squeal_frequency_hz": default_run,
     "fig5_5_run.limit_cycle_amplitude": default_run,
+    "speed_study.fig5_9_24rpm.contact_lost_time_s": speed_study_contact_loss,
 }
 
 

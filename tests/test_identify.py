@@ -265,12 +265,21 @@ def test_default_model_cannot_reach_table_7_1_at_the_thesis_stiffness(problem):
 
 @pytest.mark.validation
 def test_plots_are_written(table_rows, tmp_path):
-    """The Fig. 7.10-7.12 plots are PNG files of real content and the table has one line per
-    load."""
+    """The Fig. 7.10-7.12 plots are PNG files of real content; the text table has one line per
+    load of Table 7.1 (thesis: 9.8 to 98 N in steps of 9.8 N) holding that row's identified
+    k_n, k_t [GN/m^2] and c_n, c_t [kNs/m^2] to the printed digits
+    (expected: the identification results it is made from, rounded half a unit of the last digit)."""
     p1 = plot_iso_frequency(table_rows[4].stiffness, tmp_path / "fig7_10.png", title="49 N")
     p2 = plot_identified(table_rows, tmp_path / "fig7_11_12.png")
     for p in (p1, p2):
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
     text = idf.format_table(table_rows)
-    assert len(text.splitlines()) == 2 + 10 + 2
+    lines = text.splitlines()
+    assert len(lines) == 2 + 10 + 2
+    for k, (line, r) in enumerate(zip(lines[2:12], table_rows)):
+        f = line.split()
+        load, kn, kt, cn, ct = (float(x) for x in f[:5])
+        assert load == pytest.approx(9.8 * (k + 1), abs=0.05)
+        want = (r.stiffness.kn / 1e9, r.stiffness.kt / 1e9, r.damping.cn / 1e3, r.damping.ct / 1e3)
+        assert all(abs(g - w) <= 0.5 * u for g, w, u in zip((kn, kt, cn, ct), want, (1e-4, 1e-4, 1e-3, 1e-3)))

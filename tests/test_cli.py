@@ -140,7 +140,10 @@ def test_uff_export_and_reuse(tmp_path):
 def test_run_command_short_lsoda(tmp_path, capsys):
     """`brakesqueal run` end to end on a 20 ms run with LSODA (regression: LSODA's int32
     counters once broke summary.json). 20 ms (2001 samples) is the shortest run the analysis
-    writes (runner._MIN_SAMPLES = 2000; 30 ms before, the same checks)."""
+    writes (runner._MIN_SAMPLES = 2000; 30 ms before, the same checks). Expected contents:
+    2001 samples (0.02 s at 100 kHz, + 1) and at t = 0, the static equilibrium at rest, the
+    normal force N / cos(alpha) = 98 N / cos(8 deg) (axial balance of the pin, no friction
+    yet), to 1e-6."""
     text = DEFAULT.replace('[simulation]\nstop_time = 0.3',
                            '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.02')
     path = _write(tmp_path, text)
@@ -148,6 +151,9 @@ def test_run_command_short_lsoda(tmp_path, capsys):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["solver"]["method"] == "LSODA" and summary["solver"]["nfev"] > 0
     assert summary["simulated_time_s"] == pytest.approx(0.02)
+    data = np.loadtxt(tmp_path / "out" / "timeseries.csv", delimiter=",", skiprows=1)
+    assert data.shape[0] == 2001
+    assert data[0, 8] == pytest.approx(98.0 / np.cos(np.radians(8.0)), rel=1e-6)
     assert "squeal_frequency_hz" in capsys.readouterr().out
 
 

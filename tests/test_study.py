@@ -4,7 +4,8 @@ Validation by name, the seven fig4_* scenario files, small maps and sweeps end t
 (atomic output folder), and two thesis results: the onset of instability WITHOUT lock-in
 of Fig. 4.14 (thesis Sec. 4.4.2.2: mode 14, pin 2nd y-bending, unstable for mu > 0.1106)
 and the lock-in of Fig. 4.10 (pin 2nd y-bending locks into the disc's 3ND cosine mode;
-measured with this model at mu = 0.150 for k_n = 2.4 GN/m^2).
+the thesis gives no mu for it; this model's, 0.1507 at k_n = 2.4 GN/m^2, is the regression
+value study.fig4_10.lock_in_mu).
 
 All fig4_* files share one structure ([disc], [pin], contact geometry), so one system is
 built per session and passed to run_study (every contact parameter comes from the file).

@@ -1,13 +1,13 @@
-"""Benchmark of the vehicle-level brake FMU in a braking stop (issue 13).
+"""Benchmark of the vehicle-level brake FMU in a braking stop.
 
 The stop of ``scenarios/braking_stop.toml``: the PinOnDiscBrake FMU (thesis Fig. 5.5 brake)
 in the BrakeVehicle FMU under the fmpy master of ``brakesqueal.studies.stop``, 1 ms
 communication step, from 60 rev/min of the disc to rest (about 5 s) and on to the file's
 stop time. Measured: the wall time of the brake FMU's doStep calls (the real-time factor is
 simulated seconds per wall second of those), the wall time and the process CPU time of the
-whole run (FMU set-up, both FMUs, the master), the internal steps. Goal (issue 13): the 5 s
-stop in under 60 s on the 2-core machine; the CPU time says how much of the wall time a busy
-machine added.
+whole run (FMU set-up, both FMUs, the master), the internal steps. Goal: the 5 s
+stop in under 60 s of wall time; the CPU time says how much of the wall time other processes
+added.
 
     .venv/bin/python benchmarks/bench_brake_stop.py [--stop-time S] [--fmus DIR] [--with-10ms]
 

@@ -1,4 +1,4 @@
-"""Convergence study of the co-simulation (issue 5): the default squeal scenario (Fig. 5.5
+"""Convergence study of the co-simulation: the default squeal scenario (Fig. 5.5
 case) through the five FMUs, at several communication steps H with each coupling method,
 against the monolithic reference run in the same process (LSODA, rtol 1e-7, analytic
 Jacobian) and the CEA eigenvalue of the same scenario.
@@ -11,9 +11,9 @@ run`` computes them (``analysis.signals.squeal_metrics`` on the disc velocity at
 contact centre): squeal frequency error against the monolithic run, growth-rate error
 against the CEA eigenvalue, limit-cycle amplitude error against the monolithic run, FMU
 calls and wall time. "Accurate" = frequency within 0.2 %, growth within 5 %, amplitude
-within 3 % (the issue's goal).
+within 3 % (the goal).
 
-libcosim (issue 16): the same scenario exported as an SSP package (``cosim.ssp_export``:
+libcosim: the same scenario exported as an SSP package (``cosim.ssp_export``:
 initial state, every parameter) and run by libcosim from the package: its plain fixed-step
 master (``libcosim``, step H) and its ECCO algorithm (``ecco``: energy-conservation-based
 step control with power bonds on every contact node's force / velocity pairs; rows by
@@ -62,7 +62,7 @@ LIBCOSIM_QUICK = {"libcosim": (5e-6, 10e-6), "ecco": (1e-6,), "libcosim_predicti
 PER_STEP = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3, "libcosim": 7e-3, "ecco": 7e-3,
             "libcosim_predictive": 30e-3}  # [s] per communication step, measured
 METHODS = ("jacobi", "gauss_seidel", "implicit", "libcosim", "ecco", "libcosim_predictive")
-GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # issue 5
+GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # accuracy goal of the co-simulation
 
 
 def _metrics(t, v):

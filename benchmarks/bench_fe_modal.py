@@ -4,7 +4,7 @@ fast  = Fourier path (one 10 x 4 Q8 cross-section per Fourier order, dense eigh)
 plain = straightforward full 3D scikit-fem hex20 + scipy eigsh shift-invert (default SuperLU),
         run in the same process on a coarser ring (``--plain-circ`` elements around, default
         30, i.e. a quarter of the 157k DOFs) because the thesis mesh needs ~9 min and ~11 GB
-        on this machine (measured by the issue's author, not re-run here).
+        (not run by this benchmark).
 Peak memory = the process' maximum resident set size after each phase (fast runs first).
 Ends with one line: RESULT name=value ...
 """

@@ -10,13 +10,13 @@ transient, build-up, limit cycle), all runs from the same start:
   LSODA      the previous default of `brakesqueal run`: LSODA + analytic Jacobian, rtol 1e-7
 The scipy runs step the solver objects under a CPU-time budget; a run that does not reach the
 end is compared with the fast solver's time to the same simulated time. Speed-ups are ratios of
-process CPU time (time.process_time: on a shared machine the wall time of runs made one after
-the other depends on what else runs; both are printed); errors
+process CPU time (time.process_time: the wall time of runs made one after the other depends on
+what else runs on the machine; both are printed); errors
 of the fast run against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
 Then one full revolution at 4 rev/min (15 s) of the tuned disc and of the disc with one 40 g
 mass (Fig. 5.10), fast solver, 20 kHz samples. ``matvec_us``: one 88 x 88 matrix-vector product
-through numpy (best of five repeats), the yardstick the issue states its floor in ("2-3 us
-here"), so that runs on days when this shared machine is faster or slower can be compared.
+through numpy (best of five repeats), a yardstick of the machine's speed, so that runs on
+machines (or at loads) of different speed can be compared.
 
     .venv/bin/python benchmarks/bench_monolithic.py [--window S] [--budget S] [--no-revolutions]
 """

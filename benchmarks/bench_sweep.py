@@ -1,4 +1,4 @@
-"""Benchmark: sweeps on Dask (issue 11), on LocalClusters of 1 and 2 worker processes in one run.
+"""Benchmark: sweeps on Dask, on LocalClusters of 1 and 2 worker processes in one run.
 
 cea        a Monte Carlo of ``--cea-samples`` points (default 2000) around the default scenario,
            the axes of scenarios/sweep_mc_friction_stiffness.toml (friction coefficient normal,

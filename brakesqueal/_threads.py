@@ -5,7 +5,7 @@ few hundred rows: stability maps, sweeps, mode tracking, the FE Fourier path, th
 integrator's solves) a call is too short to share, and on a busy machine every call waits
 for a core that another process holds: with one busy process on this 2-core machine
 ``benchmarks/bench_fe_modal.py`` took 8.65 s with the default threads and 0.97 s with one
-(issue 17; numbers of this change: ``benchmarks/README.md``).
+(numbers of this change: ``benchmarks/README.md``).
 
 :func:`blas_threads` limits the BLAS pools (``threadpoolctl``) for the duration of a block
 or a decorated call, and restores them after. Its default is 1. The environment variable

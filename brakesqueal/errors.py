@@ -31,7 +31,7 @@ __all__ = [
     "FINITE",
 ]
 
-# Guard against work that would not finish (issue 14): a modal body may hold at most this many
+# Guard against work that would not finish: a modal body may hold at most this many
 # modes below its max_frequency (the plate's root search costs ~4 s per 30 modes here, so the
 # cap is a few minutes; the fast solver holds at most 256 modes in all).
 MAX_MODES = 1000

@@ -4,7 +4,7 @@
  * This library is the FMU's binaries/<platform>/<modelIdentifier>.so. It loads the pythonfmu
  * binary beside it (<modelIdentifier>_pythonfmu.so, found from this library's own path) and
  * forwards the FMI 2.0 calls to it, guarded so that misuse is an fmi2Error with a logged
- * message and a category, never a crash or an fmi2Fatal of pythonfmu (issue 16):
+ * message and a category, never a crash or an fmi2Fatal of pythonfmu:
  *
  * - a state machine (FMI 2.0 Sec. 4.2.4): a call in the wrong state (fmi2DoStep after a failed
  *   initialization, fmi2SetupExperiment after initialization, ...) is refused and changes nothing;
@@ -1238,7 +1238,7 @@ STATUS_QUERY(fmi2GetIntegerStatus, fmi2Integer)
 STATUS_QUERY(fmi2GetBooleanStatus, fmi2Boolean)
 STATUS_QUERY(fmi2GetStringStatus, fmi2String)
 
-/* ---- directional derivatives (providesDirectionalDerivative; issue 16 item 4) ------------ */
+/* ---- directional derivatives (providesDirectionalDerivative) ------------ */
 /* pythonfmu 0.7.0 does not implement fmi2GetDirectionalDerivative. The brakesqueal slaves take
    the seed as fmi2SetReal on known vr + DIRECTIONAL_VR_OFFSET and give the derivative as fmi2GetReal
    on unknown vr + DIRECTIONAL_VR_OFFSET (DIRECTIONAL_VR_OFFSET in python_slaves/_fmi2.py); a NaN in
@@ -1318,7 +1318,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     return track(w, inner.fmi2GetRealOutputDerivatives(w->inner, vr, nvr, order, value));
 }
 
-/* ---- input derivatives (canInterpolateInputs; issue 16 item 4) ------------------------ */
+/* ---- input derivatives (canInterpolateInputs) ------------------------ */
 /* pythonfmu 0.7.0 does not implement fmi2SetRealInputDerivatives. The brakesqueal slaves take
    the first derivative of input vr as fmi2SetReal on vr + DERIVATIVE_VR_OFFSET (the first-order
    hold of their force inputs; DERIVATIVE_VR_OFFSET in python_slaves/_fmi2.py); only order 1. */

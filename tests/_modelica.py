@@ -15,7 +15,7 @@ __all__ = ["LIBRARY", "RTOL", "simulate", "compile_model", "python_nonlinear", "
            "matrix_pencil", "SMALL_SCENARIO"]
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica"
-# rumoca's default tolerances are loose (issue 10). With the pin and disc modes up to 20 kHz
+# rumoca's default tolerances are loose. With the pin and disc modes up to 20 kHz
 # rtol 1e-9 is not enough: the first 0.1 ms of the default scenario (3 nodes) is off by 2e-3 of
 # the peak disc velocity at 1e-9 and agrees to 4e-9 at 1e-11 (same CPU time)
 RTOL = 1e-11

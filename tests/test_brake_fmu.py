@@ -1,4 +1,4 @@
-"""The vehicle-level brake FMU ``PinOnDiscBrake`` and the braking stop (issue 13).
+"""The vehicle-level brake FMU ``PinOnDiscBrake`` and the braking stop.
 
 Sources of the expected values: the FMI 2.0 standard's checkers (fmpy validate,
 fmu-manipulation-toolbox) and its error semantics; the monolithic model run by

@@ -1,9 +1,9 @@
 """The brake unit behind the PinOnDiscBrake FMU (``brakesqueal.assembly.brake.BrakeUnit``, the
-FMU's numbers) near rest, and its communication-step rule (issue 13).
+FMU's numbers) near rest, and its communication-step rule.
 
 Sources of the expected values: the unit's documented hold rule (below ``hold_speed`` a step
-the kernel cannot take holds the brake; the kernel's near-rest failure is issue 12's open
-item); the static equilibrium of the inclined pin at rest (no sliding, so no friction: the
+the kernel cannot take holds the brake; the kernel's near-rest failure is a known limit,
+README "Known limits"); the static equilibrium of the inclined pin at rest (no sliding, so no friction: the
 thesis law (5.5) has mu(0) = 0; the axial balance of a pin inclined by alpha carries the
 load N as P cos(alpha) = N); the step rule (a multiple of ``sample_interval``) and the error
 convention of brakesqueal.errors (name, value, valid values).
@@ -34,8 +34,7 @@ def stop_brake(fig55_system):
 def test_stop_to_rest_holds_the_brake(stop_brake):
     """The end of a stop: the braking_stop brake and vehicle (2.5 kg instead of 12.5 kg, so
     that it lasts 40 ms) from 0.3 rad/s under the full 98 N, 1 ms steps, the unit stepped as
-    the stop's master steps the FMUs. The kernel fails near rest (measured at 0.031 rad/s,
-    issue 12), the brake is held below hold_speed = 0.2 rad/s and the stop runs to rest
+    the stop's master steps the FMUs. The kernel fails near rest (measured at 0.031 rad/s), the brake is held below hold_speed = 0.2 rad/s and the stop runs to rest
     without error; every output is finite; once at rest the outputs are the static values:
     torque mu(0) P r = 0 N m (law 5.5, mu(0) = 0), normal force N / cos(8 deg) = 98.963 N
     (the inclined pin's axial balance, rel 1e-4), vibration 0, no squeal."""

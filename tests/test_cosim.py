@@ -131,7 +131,7 @@ def test_slave_refuses_bad_parameter_by_variable_name():
 
 
 def test_linear_model_from_fmus_equals_monolithic(fig55_scenario, fig55_system, fmu_paths):
-    """Issue 5 item 5: eigenvalues of the FMU-exported, connected linear model equal the
+    """Eigenvalues of the FMU-exported, connected linear model equal the
     monolithic linear model's (same scenario, disc rotating, mu = mu(1)) to 1e-6."""
     s = fig55_system
     ss = linear_model_from_fmus(pin_on_disc_system(fig55_scenario), fmu_paths, s.drive.speed(0.0))

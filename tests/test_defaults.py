@@ -1,4 +1,4 @@
-"""One set of defaults (issue 17, item 1): each default is declared by the component that owns
+"""One set of defaults: each default is declared by the component that owns
 the quantity; the scenario specs and the FMU start values are read from there.
 
 Tiers: (a) validation (exact identity with the documented source), the FMU slaves' start

@@ -1,4 +1,4 @@
-"""fmi2GetDirectionalDerivative of the disc, pin and friction-interface FMUs (issue 16 item 4),
+"""fmi2GetDirectionalDerivative of the disc, pin and friction-interface FMUs,
 through fmpy, against finite differences of the FMUs' own results:
 
 * BrakeDisc, BrakePin: the step compliance, d outputs(t + H) / d force inputs, checked against

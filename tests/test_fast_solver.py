@@ -158,7 +158,7 @@ def test_energy_balance(fig55_system):
 
 def test_build_up_at_the_linearised_rate(fig55_system):
     """From the steady sliding equilibrium the unstable mode grows at Re(lambda) of the linear
-    model at mu(V = 1) (CEA, eq. 4.18 with rotation): within 5 % (issue 12); the envelope of the
+    model at mu(V = 1) (CEA, eq. 4.18 with rotation): within 5 %; the envelope of the
     disc velocity is fitted over 0.02-0.08 s, before the limit cycle."""
     s = fig55_system
     mu0 = float(s.contact.friction.mu(np.array(1.0)))

@@ -1,4 +1,4 @@
-"""Standard conformance of the five FMUs (issue 5, item 2) and a second, independent master.
+"""Standard conformance of the five FMUs and a second, independent master.
 
 * fmpy's validation (``fmpy.validation.validate_fmu``) is clean;
 * the XSD check of fmu-manipulation-toolbox (``fmutool -check``: the FMI 2.0 XSD
@@ -6,7 +6,7 @@
   is clean; a deliberately broken copy shows the check can fail;
 * every Real has a unit declared in UnitDefinitions; the parameters the components
   validate carry min / max, and a value below min is refused at initialization through
-  fmpy (issue 16 item 1; all seven FMUs);
+  fmpy (all seven FMUs);
 * each FMU simulates standalone with fmpy.simulate_fmu and its default parameters;
 * libcosim (libcosimpy; times in integer nanoseconds) runs the system of
   ``pin_on_disc_system`` from the FMUs alone (no SSP), and its contact normal force
@@ -108,7 +108,7 @@ def test_toolbox_check_catches_a_broken_description(built, tmp_path):
     assert any("unknown causality 'sideways'" in e for e in semantic)
 
 
-# standard metadata (issue 16 item 1) --------------------------------------------------
+# standard metadata --------------------------------------------------
 def _description(path):
     with zipfile.ZipFile(path) as zf:
         return ET.fromstring(zf.read("modelDescription.xml"))

@@ -1,4 +1,4 @@
-"""Invalid FMU parameters give fmi2Error (not fatal) through our FMI 2.0 wrapper (issue 5).
+"""Invalid FMU parameters give fmi2Error (not fatal) through our FMI 2.0 wrapper.
 
 The wrapper (``python_slaves/fmi2_wrapper.c``, installed by ``build_fmus``) reads the String
 variable ``initialization_error`` (value reference 0) in ``fmi2ExitInitializationMode``;
@@ -321,7 +321,7 @@ def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     assert f"Lonely{INNER_SUFFIX}" in messages[0][2] and "cannot load" in messages[0][2]
 
 
-# ---- misuse: fmi2Error with a logged message and a category, never fmi2Fatal (issue 16) ----
+# ---- misuse: fmi2Error with a logged message and a category, never fmi2Fatal ----
 def _refused(host: Host, call, *args, match: str) -> None:
     """``call(*args)`` returns fmi2Error (fmpy raises) and logs one message containing ``match``."""
     before = len(host.messages)

@@ -123,8 +123,8 @@ def test_bad_inputs_are_refused_by_name_and_change_nothing(unpacked, ident):
         host.free()
 
 
-def test_issue_examples_on_the_brake(unpacked):
-    """The PinOnDiscBrake inputs of the issue: disc_speed = nan and normal_load = inf (which
+def test_reported_examples_on_the_brake(unpacked):
+    """Reported PinOnDiscBrake inputs: disc_speed = nan and normal_load = inf (which
     the brake used to discard as "the contact equations have no solution") and disc_speed =
     1e4 rad/s (which ran) are refused at fmi2SetReal with the range (+-1e4 rev/min =
     +-1047.1975511965977 rad/s, drive.MAX_SPEED_RPM; load [0, 1e6] N, drive.LOAD_RANGE)."""

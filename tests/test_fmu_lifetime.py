@@ -1,9 +1,9 @@
-"""Lifetimes in a host process (issue 16, the crash family): log messages reach the instance
+"""Lifetimes in a host process (two crashes of host processes, fixed): log messages reach the instance
 that sent them, also after other instances are gone, and the FMU binaries touch no freed
 memory when the process exits.
 
 Two defects were behind the segfaults and "corrupted double-linked list" aborts of whole test
-runs (README "FMUs in other hosts"):
+runs (docs/fmus.md, "Two crashes of host processes"):
 - fmpy's native logging proxy keeps one Python logger per process; a logger per instance,
   once its instance was collected, was called by later FMUs' messages (segfault in
   fmi2SetRealInputDerivatives of a later test). Fixed by ``brakesqueal.cosim.fmu_log``.

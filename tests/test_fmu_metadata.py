@@ -1,4 +1,4 @@
-"""Standard metadata and coupling routes of the FMUs (issue 16 items 1 and 4).
+"""Standard metadata and coupling routes of the FMUs.
 
 * bounds are derived from the components' own validation (brakesqueal.cosim.metadata):
   every bounded parameter's min / max is exactly where the slave's parameter build starts
@@ -143,7 +143,7 @@ def test_default_experiment_and_documentation(fmus, ident):
 
 
 # the FMU side runs in its own process: an FMU refuses to share one with a different
-# brakesqueal (issue 16 item 3), and the test process imports the checkout's
+# brakesqueal, and the test process imports the checkout's
 _FMU_STEPS = """
 import json, sys
 import fmpy

@@ -1,4 +1,4 @@
-"""PredictiveFrictionInterface meets the metadata standard of the other FMUs (issue 16 item 1):
+"""PredictiveFrictionInterface meets the metadata standard of the other FMUs:
 structured friction parameters instead of a free 'key = value' String, Integer choice codes,
 units and bounds traced from the components' own checks, DefaultExperiment, documentation.
 Expected values: the component defaults (components/friction.py, studies/scenario.py) and

@@ -1,4 +1,4 @@
-"""The FMUs as an integrator meets them (issue 16, items 2 and 3): a C host without Python,
+"""The FMUs as an integrator meets them: a C host without Python,
 instantiate / free cycles, two builds in one process, a fresh virtual environment with only
 fmpy, numpy and scipy, reproducible builds.
 
@@ -105,7 +105,7 @@ def test_instantiate_free_cycles_do_not_grow_sys_path(fmus):
 @pytest.mark.slow
 @pytest.mark.validation
 def test_thousand_cycles_without_growth(fmus):
-    """As above, over 1000 cycles (issue 16): sys.path unchanged, RSS < 3 kB per cycle
+    """As above, over 1000 cycles: sys.path unchanged, RSS < 3 kB per cycle
     (measured 1.8 kB: what remains leaks in pythonfmu 0.7.0 and fmpy per load)."""
     growth, per_cycle = _cycles(fmus["RigDrive"], 1000)
     assert growth == 0 and per_cycle < 3e3

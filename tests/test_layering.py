@@ -1,5 +1,5 @@
-"""Conformance (the package's own design rule, /work/shared/DESIGN.md "Layers" and issue 17
-item 3): the import graph of ``brakesqueal`` has no cycle and no upward arrow.
+"""Conformance (the package's own design rule, docs/architecture.md "Layers"): the import
+graph of ``brakesqueal`` has no cycle and no upward arrow.
 
 Layers, lowest first; a module may import its own layer and the layers below it only:
 

@@ -1,4 +1,4 @@
-"""Mistuning design search (issue 12 item 4): the frozen-angle screen against independent
+"""Mistuning design search: the frozen-angle screen against independent
 CEA paths, the thesis' Fig. 5.16 observation, the exhaustive search against brute force,
 the refinement, the [mistuning_search] schema and the command end to end."""
 import json

@@ -50,7 +50,7 @@ def test_closed_form_modes_exact(band):
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_closed_form_modes_with_noise(seed):
     """Expected: closed-form f_n within 0.1 %, zeta within 5 % from FRFs with 1 %
-    relative complex noise (the issue's accuracy goal), three noise realisations."""
+    relative complex noise (the accuracy goal of the extraction), three noise realisations."""
     f = np.arange(1000.0, 3000.0, 1.0)
     ex = extract_modes(f, _noisy(_modal_mobility(f), 0.01, seed), "mobility", band=(1100.0, 2900.0))
     assert ex.frequency_hz.size == 4

@@ -1,4 +1,4 @@
-"""Property-based FMU parameters (issue 14 item 4, hypothesis): random values of the Real
+"""Property-based FMU parameters (hypothesis): random values of the Real
 parameters, loaded in-process through fmpy with our FMI wrapper. Each case either initializes
 and steps with finite outputs, or fmi2ExitInitializationMode returns fmi2Error (not fmi2Fatal)
 with one logged line 'FMU: NAME = VALUE is invalid: RANGE'. A value outside the min / max

@@ -1,4 +1,4 @@
-"""Property-based scenario files (issue 14 item 4, hypothesis): generated files over every key
+"""Property-based scenario files (hypothesis): generated files over every key
 and section either run the complex eigenvalue analysis (finite eigenvalues) or are refused with
 the one-line ParameterError 'KEY = VALUE is invalid: RANGE' (the documented interface,
 brakesqueal.errors); nothing else escapes and no case outlives its deadline.
@@ -27,7 +27,7 @@ CASE_DEADLINE_S = 60.0  # wall clock per case (the SIGALRM guard; hypothesis' de
 MESSAGE = re.compile(r"^\S+ = .+ is invalid: .+$")
 BASE = with_key(with_key(DEFAULT.read_text(), "disc", "max_frequency", "5000.0"), "pin", "max_frequency", "5000.0")
 KEYS = [(sec, key, default) for sec, keys in schema().items() for key, default in keys.items()
-        if key != "modal_file"]  # supplier files: tests of issue 14 item 2
+        if key != "modal_file"]  # supplier files: tests/test_robustness_files.py
 COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink),
               deadline=timedelta(seconds=CASE_DEADLINE_S),
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])

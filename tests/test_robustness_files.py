@@ -1,4 +1,4 @@
-"""Damaged supplier files are refused before use (issue 14 item 2): UFF 2411 / 55.
+"""Damaged supplier files are refused before use: UFF 2411 / 55.
 
 Expected behaviour is the documented interface (brakesqueal.modal.uff module notes, README
 "Robustness"): a damaged file raises a one-line DataFileError naming the file, the dataset and
@@ -51,8 +51,8 @@ def _refused(path, exc: BaseException) -> None:
     assert "\n" not in str(exc) and str(path) in str(exc), str(exc)
 
 
-def test_issue_case_disc_cut_to_half_is_refused(tmp_path):
-    """The issue's case: a disc UFF (31 modes) cut to half its length read 14 modes without a
+def test_reported_case_disc_cut_to_half_is_refused(tmp_path):
+    """A reported case: a disc UFF (31 modes) cut to half its length read 14 modes without a
     word; now refused, naming the file, the cut dataset and the truncation."""
     path = tmp_path / "disc.uff"
     write_uff(path, _disc_like())
@@ -108,7 +108,7 @@ def _foreign(path, *, modal_m=(1.0, 1.0), freqs=(100.0, 200.0), mode_n=(1, 2), n
     (dict(xyz=[[0.0, 0, 0], [np.nan, 0, 0]]), r"dataset 2411 \(no\. 1 .*field x holds 1 NaN"),
 ])
 def test_damaged_supplier_file_refused(tmp_path, kwargs, match):
-    """Each fault of issue 14 item 2, refused naming file, dataset and fault (one line)."""
+    """Each fault of a damaged supplier file, refused naming file, dataset and fault (one line)."""
     path = tmp_path / "supplier.unv"
     _foreign(path, **kwargs)
     with pytest.raises(DataFileError, match=match) as exc:

@@ -1,7 +1,7 @@
-"""Extreme and malformed scenario input (issue 14 item 1): every key has a stated range, a
+"""Extreme and malformed scenario input: every key has a stated range, a
 value outside it is refused with the one-line ParameterError, nothing hangs.
 
-The mutation experiment of the issue lives here: :func:`mutations` sets each key of every
+The mutation experiment lives here: :func:`mutations` sets each key of every
 section of the default scenario (scenarios/fig5_5_tuned.toml) to a negative, zero, small,
 tiny, large, huge, NaN, inf or wrong-type value, adds unknown keys and duplicates sections;
 :func:`run_case` gives one mutated file to ``brakesqueal cea FILE --json`` in a forked child
@@ -33,7 +33,7 @@ from brakesqueal.studies.scenario import parse_scenario, read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fig5_5_tuned.toml"
-SEED = 14  # the issue's number: the seeded subset of the mutation experiment
+SEED = 14  # fixed seed of the seeded subset of the mutation experiment
 CLEAN = re.compile(r"^brakesqueal: error: \S+ = .+ is invalid: .+$")
 
 
@@ -120,7 +120,7 @@ def mutations() -> list[tuple[str, str]]:
     for sec, keys in schema().items():
         for key, default in keys.items():
             if sec == "disc" and key == "modal_file" or sec == "pin" and key == "modal_file":
-                continue  # supplier files: issue 14 item 2
+                continue  # supplier files: tests/test_robustness_files.py
             for label, v in _values(default):
                 cases.append((f"{sec}.{key}={label}", with_key(base, sec, key, toml_value(v))))
     for sec in ("disc", "pin", "contact", "load", "drive", "simulation", "contact.friction"):
@@ -133,7 +133,7 @@ def mutations() -> list[tuple[str, str]]:
 
 
 def seeded_subset(n: int = 120, seed: int = SEED) -> list[tuple[str, str]]:
-    """The issue's experiment: ``n`` of :func:`mutations` drawn with ``seed``."""
+    """The seeded experiment: ``n`` of :func:`mutations` drawn with ``seed``."""
     cases = mutations()
     return random.Random(seed).sample(cases, min(n, len(cases)))
 
@@ -246,8 +246,8 @@ def parsed(text: str):
 
 
 @pytest.mark.validation
-def test_issue_case_max_frequency_3():
-    """Issue 14: `[disc] max_frequency = 3` (no plate mode below 3 Hz) gave "operands could not
+def test_reported_case_max_frequency_3():
+    """A reported case: `[disc] max_frequency = 3` (no plate mode below 3 Hz) gave "operands could not
     be broadcast together with shapes (0,0) (1,13)" in `brakesqueal cea`. Expected (the
     documented interface): the system build that cea makes raises the one-line ParameterError
     naming disc.max_frequency, the value and the valid range, which starts at the plate's lowest
@@ -263,8 +263,8 @@ def test_issue_case_max_frequency_3():
 
 
 @pytest.mark.validation
-def test_issue_case_youngs_modulus_3():
-    """Issue 14: `[disc] youngs_modulus = 3` hung in the plate's root search (~5e6 modes below
+def test_reported_case_youngs_modulus_3():
+    """A reported case: `[disc] youngs_modulus = 3` hung in the plate's root search (~5e6 modes below
     20 kHz). Expected: refused while the file is read (CPU < 1 s), naming the key, the value and
     the stated range [1e5, 1.2e12] Pa (brakesqueal.errors.YOUNGS_MODULUS_RANGE: rubber to
     diamond)."""
@@ -341,11 +341,11 @@ def test_every_mutation_parses_or_is_refused_by_name():
 @pytest.mark.validation
 @pytest.mark.slow
 def test_mutation_experiment_through_the_cli():
-    """The issue's experiment in full: every mutation (:func:`mutations`) given to `brakesqueal
+    """The mutation experiment in full: every mutation (:func:`mutations`) given to `brakesqueal
     cea FILE --json` in a forked child (timeout 120 s, 4 GB): each runs (exit 0, JSON) or is
-    refused with one clean line (exit 2). Before the issue-14 ranges 41 of 643 failed: 29
-    uncaught exceptions, 11 past a 25 s timeout (3 of them valid discs, slow at load 14), 1
-    refusal under RuntimeWarnings; after: 0 (122 ran, 521 refused; README robustness table)."""
+    refused with one clean line (exit 2). Before the stated ranges 41 of 643 failed: 29
+    uncaught exceptions, 11 past a 25 s timeout (3 of them valid discs), 1 refusal under
+    RuntimeWarnings; after: 0 (122 ran, 521 refused; docs/robustness.md)."""
     result = experiment(mutations(), 120.0)
     assert result["failed"] == 0, result["failed_cases"]
 

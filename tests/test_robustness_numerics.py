@@ -1,4 +1,4 @@
-"""Numerical trouble in runs is detected at the step and reported (issue 14 item 3).
+"""Numerical trouble in runs is detected at the step and reported.
 
 Expected behaviour is the documented interface (brakesqueal.assembly.fast / monolithic module
 notes, README "Robustness"): a run made to diverge raises RunStopped with the status, the

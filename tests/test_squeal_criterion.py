@@ -1,4 +1,4 @@
-"""The one "squeal present" criterion (``brakesqueal.assembly.brake.squeal_present``; issue 12):
+"""The one "squeal present" criterion (``brakesqueal.assembly.brake.squeal_present``):
 the brake FMU's squeal flag and the run summary (``summary.json``: ``squeal_present``, the
 squeal frequency and limit-cycle amplitude null without squeal, the vibration's own
 frequency and envelope labelled as such).

@@ -1,4 +1,4 @@
-"""Sweeps on Dask (brakesqueal.studies.sweep, issue 11): a real two-process LocalCluster against the
+"""Sweeps on Dask (brakesqueal.studies.sweep): a real two-process LocalCluster against the
 serial run, interruption and resume, a failing point, spec refusals, and the statistics against
 closed forms.
 

@@ -1,4 +1,4 @@
-"""brakesqueal._threads.blas_threads (issue 17 item 6): the BLAS pools are limited inside the
+"""brakesqueal._threads.blas_threads: the BLAS pools are limited inside the
 block or the decorated call and restored after; BRAKESQUEAL_BLAS_THREADS overrides; the
 entry points of many small dense problems run under it. Validation against the module's
 documented contract (the pool sizes are read back with threadpoolctl)."""

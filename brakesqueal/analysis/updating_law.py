@@ -1,5 +1,5 @@
 """Table 7.1 alone: the disc's (2,0) / (3,0) stiffness and a contact law across static loads
-(beyond the thesis, Sec. 7.3; issue 15 item 5).
+(beyond the thesis, Sec. 7.3).
 
 The thesis identified k_n, k_t, c_n, c_t load by load on a disc updated to measured modes
 that are given only in its Fig. 7.2. Here the disc's own (2,0) and (3,0) modal stiffnesses

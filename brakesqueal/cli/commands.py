@@ -208,7 +208,7 @@ def cmd_cea(args) -> int:
 
         system = sc.build_system()
         report = cea_report(system, mu, with_friction_slope=args.friction_slope, rotation=not args.no_rotation)
-        report["modal_inputs"] = modal_inputs(sc, system)  # what entered the model (issue 14)
+        report["modal_inputs"] = modal_inputs(sc, system)  # what entered the model
     report = {"scenario": sc.name, **report}
     if args.json:
         print(json.dumps(report, indent=2, allow_nan=False))

@@ -30,7 +30,7 @@ from .friction import FrictionLaw, ThesisFriction
 __all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics"]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
-# stated ranges (issue 14), scope guards where physics gives only a sign: a line contact is not
+# stated ranges, scope guards where physics gives only a sign: a line contact is not
 # stiffer per length than ~1000 x the modulus of diamond; the damping bound keeps c_hat omega
 # below that stiffness up to ~1 MHz; the fast solver holds 32 nodes, the linear model more
 MAX_NODES = 1000

@@ -30,7 +30,7 @@ __all__ = [
     "STATIC_COEFFICIENT",
 ]
 
-# stated range of every friction coefficient and of the law's mu(V) (issue 14): clean metals in
+# stated range of every friction coefficient and of the law's mu(V): clean metals in
 # vacuum reach mu ~ 5; 10 is the scope guard
 MU_MAX = 10.0
 # shape parameters (velocities, exponents, smoothing, alpha, beta, eta): finite and within

@@ -33,7 +33,7 @@ __all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "checkout
            "resolve_fmu_dir", "build_fmus", "fmu_paths", "is_stale"]
 
 # model identifier -> slave script (python_slaves/): the rig's component FMUs, and the
-# vehicle-level brake with its braking-stop vehicle (issue 13); all are built together
+# vehicle-level brake with its braking-stop vehicle; all are built together
 FMU_SLAVES = {"BrakeDisc": "disc_fmu.py", "BrakePin": "pin_fmu.py", "FrictionInterface": "contact_fmu.py",
               "RigDrive": "drive_fmu.py", "LaserVibrometer": "ldv_fmu.py"}
 VEHICLE_SLAVES = {"PinOnDiscBrake": "brake_fmu.py", "BrakeVehicle": "vehicle_fmu.py"}

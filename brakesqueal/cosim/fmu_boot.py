@@ -1,4 +1,4 @@
-"""Entry module of every brakesqueal FMU: which bundled code an instance runs (issue 16).
+"""Entry module of every brakesqueal FMU: which bundled code an instance runs.
 
 ``build_fmus`` copies this file into each FMU's ``resources/`` as
 ``_brakesqueal_fmu_<id>_<hash>.py`` with a ``_CONFIG`` line in front (model identifier, slave

@@ -280,7 +280,7 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
 #   Jacobi, forces held over the step) meets the accuracy goal of the convergence study
 #   (frequency 0.2 %, growth 5 %, limit-cycle amplitude 3 %): 0.5 us (README, co-simulation
 #   convergence table: +0.003 / +1.20 / +2.72 %); at 1 us the amplitude is +6 %, and
-#   libcosim's fixed-step master diverges at 10 us (issue 16). Stop: Fig. 5.5's 0.3 s.
+#   libcosim's fixed-step master diverges at 10 us. Stop: Fig. 5.5's 0.3 s.
 # * PinOnDiscBrake / BrakeVehicle: the 1 ms vehicle step that tests/test_brake_fmu.py checks
 #   against the monolithic model (the brake's internal solver carries the stiff loop); it is
 #   a multiple of the brake's sample_interval (10 us). Stop: scenarios/braking_stop.toml, 6 s.

@@ -1,4 +1,4 @@
-"""Mistuning design search (issue 12 item 4; thesis Sec. 5.4.2, Fig. 5.16): mass patterns at
+"""Mistuning design search (thesis Sec. 5.4.2, Fig. 5.16): mass patterns at
 given candidate positions, with a bound on the total added mass, that keep the disc stable
 over the whole revolution and speed range. ``brakesqueal mistuning-search FILE --out DIR``.
 

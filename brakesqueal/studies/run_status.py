@@ -1,4 +1,4 @@
-"""What entered a run and how it ended: the summary entries of issue 14.
+"""What entered a run and how it ended: the run summary's ``modal_inputs`` and ``status`` entries.
 
 ``modal_inputs``: per component the source of its modes (the modal file with its SHA-256, or
 the analytic model), how many modes the file holds and how many are used (below

@@ -1,4 +1,4 @@
-"""Stated ranges of the scenario keys that no component owns (issue 14 item 1).
+"""Stated ranges of the scenario keys that no component owns.
 
 The bodies, the contact, the friction laws and the drive check their own keys (their
 constructors; those checks also give the FMUs' min / max). Here: the [simulation] and [load]

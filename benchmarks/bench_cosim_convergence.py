@@ -21,7 +21,7 @@ ECCO tolerance, H = the mean step it took); and ``libcosim_predictive``: the fix
 with the PredictiveFrictionInterface package (``cosim.explicit``: the stiff loop inside the
 interface), the formulation a plain master carries at 10 us.
 
-A window shorter than ~0.25 s (e.g. ``--stop-time 0.1``, the record of 2026-12-16 with the
+A window shorter than ~0.25 s (e.g. ``--stop-time 0.1``, the stored record with the
 libcosim rows, docs/cosim_convergence_0p1s.json) holds the build-up only: the growth rate is
 judged as before, but "amplitude" is then the envelope at the end of the window, which any
 growth-rate error e moves by about e * lambda * T (0.7 % of 70 1/s over 0.1 s: 5 %).

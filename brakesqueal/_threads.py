@@ -3,9 +3,9 @@
 OpenBLAS starts one thread per core for every call. For the matrices here (a few tens to a
 few hundred rows: stability maps, sweeps, mode tracking, the FE Fourier path, the monolithic
 integrator's solves) a call is too short to share, and on a busy machine every call waits
-for a core that another process holds: with one busy process on this 2-core machine
-``benchmarks/bench_fe_modal.py`` took 8.65 s with the default threads and 0.97 s with one
-(numbers of this change: ``benchmarks/README.md``).
+for a core that another process holds: with one other busy process on a 2-core machine
+the FE Fourier path of ``benchmarks/bench_fe_modal.py`` ran about 4x faster with one BLAS
+thread than with the default pools (``benchmarks/README.md``).
 
 :func:`blas_threads` limits the BLAS pools (``threadpoolctl``) for the duration of a block
 or a decorated call, and restores them after. Its default is 1. The environment variable

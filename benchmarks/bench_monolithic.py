@@ -4,7 +4,7 @@ Default scenario (thesis Fig. 5.5) from the static equilibrium at rest, first 0.
 transient, build-up, limit cycle), all runs from the same start:
 
   reference  fast solver, tight: h0 = 2.5 us, force tolerance 1e-4 (cross-checked against
-             scipy LSODA rtol 1e-9 over 0.3 s: README, "Fast solver")
+             scipy LSODA rtol 1e-9 over 0.3 s: docs/fast_solver.md)
   fast       the fast solver at its defaults (what `brakesqueal run` does)
   RK45       scipy solve_ivp RK45 at the thesis' setting (ode45, rtol 1e-5, atol 1e-8)
   LSODA      the previous default of `brakesqueal run`: LSODA + analytic Jacobian, rtol 1e-7

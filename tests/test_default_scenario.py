@@ -40,7 +40,7 @@ def test_squeal_frequency(run):
 @pytest.mark.calibration
 def test_calibration_squeal_frequency_2648(run):
     """Thesis Sec. 5.4.1: squeal at 2648 Hz, the value the disc's Young's modulus and the
-    contact radius were calibrated to reach (README, Calibration). The stored run is 0.9 Hz
+    contact radius were calibrated to reach (docs/model.md, Calibration). The stored run is 0.9 Hz
     (3.4e-4) below; 0.1 % allows the solver differences of the regression value."""
     assert run[1]["squeal_frequency_hz"] == pytest.approx(2648.0, rel=1e-3)
 

@@ -7,7 +7,7 @@ the scenario specs the slaves use); (b) validation (a second code path for the s
 FMU with default parameters is the model of an empty scenario file: the units the slaves build
 from their start values give the same modes, nodal radii, shapes and linearised eigenvalues as
 ``parse_scenario({})``'s system, to round-off; (c) calibration, the defaults are the calibrated
-values of the default scenario (README "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
+values of the default scenario (docs/model.md "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
 the empty scenario written out.
 """
 from __future__ import annotations
@@ -220,7 +220,7 @@ def test_fmus_with_default_parameters_are_the_empty_scenario(tmp_path):
 
 @pytest.mark.calibration
 def test_defaults_are_the_calibrated_default_scenario():
-    """Calibration values (README "Calibration"): E = 200 GPa effective plate modulus (thesis:
+    """Calibration values (docs/model.md "Calibration"): E = 200 GPa effective plate modulus (thesis:
     212 GPa in its 3D FE model) and contact radius 0.120 m (not in the thesis); the default
     scenario file writes every default out, so its linear model is the empty file's exactly."""
     assert AnnularPlate().youngs_modulus == 200e9 and ContactLine().radius == 0.120

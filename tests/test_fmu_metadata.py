@@ -128,7 +128,7 @@ def test_friction_parameters_are_structured(fmus):
 @pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_default_experiment_and_documentation(fmus, ident):
     """DefaultExperiment = metadata.EXPERIMENTS (rig: 0.5 us, the step at which explicit
-    Jacobi meets the convergence goal, README; vehicle level: 1 ms); documentation/index.html
+    Jacobi meets the convergence goal, docs/cosim_convergence.md; vehicle level: 1 ms); documentation/index.html
     names every variable with its unit, the host requirements and the licence."""
     with zipfile.ZipFile(fmus[ident]) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))

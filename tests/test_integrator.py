@@ -46,7 +46,7 @@ def _python(code: str, timeout: float = 600, python: str = sys.executable) -> st
 
 @pytest.mark.validation
 def test_c_host_runs_an_fmu(fmus, tmp_path):
-    """Documented recipe (README "FMUs in other hosts"): a C program that dlopens the binary,
+    """Documented recipe (docs/fmus.md "FMUs in other hosts"): a C program that dlopens the binary,
     with an empty environment (nothing about Python set by hand), instantiates, initializes,
     steps three times, reads the outputs, frees and exits with status 0 (no crash at exit).
     Expected: the drive's speed output equals 2 pi RPM / 60 rad/s (its default 4 rev/min)."""
@@ -208,7 +208,7 @@ def test_builds_are_reproducible(tmp_path):
 @pytest.mark.slow
 @pytest.mark.validation
 def test_installed_package_builds_its_fmus(tmp_path):
-    """Documented interface (README "FMUs in other hosts"): installed the ordinary way
+    """Documented interface (docs/fmus.md "FMUs in other hosts"): installed the ordinary way
     (``pip install .``, not editable, into a fresh venv) the package builds its seven FMUs,
     into the user cache folder, nothing into the working directory; a built FMU simulates."""
     from brakesqueal.cosim.build import checkout_root

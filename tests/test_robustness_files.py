@@ -1,7 +1,7 @@
 """Damaged supplier files are refused before use: UFF 2411 / 55.
 
-Expected behaviour is the documented interface (brakesqueal.modal.uff module notes, README
-"Robustness"): a damaged file raises a one-line DataFileError naming the file, the dataset and
+Expected behaviour is the documented interface (brakesqueal.modal.uff module notes,
+docs/robustness.md): a damaged file raises a one-line DataFileError naming the file, the dataset and
 the fault; an intact one reads as before. The generated cases (hypothesis) hold the property
 "read equal to the intact file, or refused cleanly".
 """

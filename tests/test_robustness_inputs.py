@@ -360,7 +360,7 @@ if __name__ == "__main__":
 
 @pytest.mark.validation
 def test_positive_check_agrees_with_the_fmu_min():
-    """Documented interface (README "min / max"): a parameter checked "> 0" gets min = the
+    """Documented interface (docs/fmus.md "min / max"): a parameter checked "> 0" gets min = the
     smallest normal double (2.2250738585072014e-308, sys.float_info.min) in the FMUs'
     modelDescription.xml (cosim.metadata); the check refuses exactly what lies below that min:
     the subnormal 5e-324 and 1e-310 are refused naming the key, the min itself is accepted."""

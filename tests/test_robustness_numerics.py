@@ -1,7 +1,7 @@
 """Numerical trouble in runs is detected at the step and reported.
 
 Expected behaviour is the documented interface (brakesqueal.assembly.fast / monolithic module
-notes, README "Robustness"): a run made to diverge raises RunStopped with the status, the
+notes, docs/robustness.md): a run made to diverge raises RunStopped with the status, the
 time, the last good state's norm and the samples up to the last good one (all finite, below
 the divergence limit); `brakesqueal run` writes those samples and a summary saying so, and
 nothing else. The models are made to diverge on purpose: a negative modal damping of

@@ -4,7 +4,7 @@ Saltelli design (summary, figures, resume without work).
 
 Where the expected numbers come from: the cluster's rows must equal the serial run's exactly (an
 identity, as tests/test_sweep.py); the nonlinear point at the default scenario (98 N, 4 rev/min)
-squeals at the frequency of the default scenario's run, 2647 Hz (README "Fast nonlinear solver":
+squeals at the frequency of the default scenario's run, 2647 Hz (docs/fast_solver.md:
 2647.1 Hz), within 2 Hz after 0.06 s.
 """
 import json

@@ -1,7 +1,7 @@
 """Modal parameters from FRFs: least-squares complex frequency (LSCF) poles with a
 stabilisation diagram, least-squares frequency-domain (LSFD) residues and shapes.
 
-Method (own implementation; why not ``pyema``/sdypy-EMA 0.31: README, section "FRFs").
+Method (own implementation; why not ``pyema``/sdypy-EMA 0.31: docs/test_side.md, "FRFs and modal extraction").
 1. LSCF (Guillaume et al. 2003, common-denominator model, real coefficients): in the
    band [f_lo, f_hi] with z_k = exp(i omega_k T), T = pi / omega_hi, fit
        H_o(omega_k) ~ N_o(z_k) / d(z_k),  d(z) = sum_j a_j z^j,

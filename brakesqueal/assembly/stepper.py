@@ -47,7 +47,7 @@ class KernelStop(NumericalError):
 @dataclass(frozen=True)
 class StepperOptions:
     """Settings of the fast solver. Defaults chosen by the convergence study of
-    ``benchmarks/bench_monolithic.py`` (README: limit cycle within 0.1 % of a tight
+    ``benchmarks/bench_monolithic.py`` (docs/fast_solver.md: limit cycle within 0.1 % of a tight
     reference)."""
 
     max_step: float = 10e-6  # largest internal step h0 [s]

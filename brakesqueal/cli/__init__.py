@@ -124,7 +124,7 @@ def _args_export_ssp(p) -> None:
                    "(fmpy.ssp validates only 1.x); same content")
     p.add_argument("--interface", default="direct", choices=["direct", "predictive"],
                    help="contact FMU: direct (FrictionInterface) or predictive (PredictiveFrictionInterface: the "
-                   "stiff loop inside, for a plain fixed-step master at 10 us; README 'SSP')")
+                   "stiff loop inside, for a plain fixed-step master at 10 us; docs/ssp_and_masters.md)")
     p.add_argument("--step", type=float, help="fixed communication step for libcosim [s] (default: 1e-6 direct, "
                    "1e-5 predictive)")
     _fmu_folder(p)
@@ -188,7 +188,8 @@ COMMANDS = (
             "cli.commands:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
             "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
-    Command("build-fmus", "build the five FMI 2.0 co-simulation FMUs from python_slaves/ "
+    Command("build-fmus", "build the FMI 2.0 co-simulation FMUs (the five rig FMUs, the predictive friction "
+            "interface, the brake and vehicle FMUs) from python_slaves/ "
             "(only when missing or stale)", _args_build_fmus, "cli.commands:cmd_build_fmus"),
     Command("cosim", "run a scenario through the five FMUs under the fmpy master "
             "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, "cli.commands:cmd_cosim"),

@@ -52,7 +52,7 @@ class ContactLine:
     tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
     inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
     # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
-    # (README "Calibration"); the thesis states no value
+    # (docs/model.md "Calibration"); the thesis states no value
     radius: float = 0.120
     location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)

@@ -278,7 +278,7 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
 # DefaultExperiment per FMU: (start, stop, step) [s]. How the steps were determined:
 # * rig components: the communication step at which a plain fixed-step master (explicit
 #   Jacobi, forces held over the step) meets the accuracy goal of the convergence study
-#   (frequency 0.2 %, growth 5 %, limit-cycle amplitude 3 %): 0.5 us (README, co-simulation
+#   (frequency 0.2 %, growth 5 %, limit-cycle amplitude 3 %): 0.5 us (docs/cosim_convergence.md, co-simulation
 #   convergence table: +0.003 / +1.20 / +2.72 %); at 1 us the amplitude is +6 %, and
 #   libcosim's fixed-step master diverges at 10 us. Stop: Fig. 5.5's 0.3 s.
 # * PinOnDiscBrake / BrakeVehicle: the 1 ms vehicle step that tests/test_brake_fmu.py checks
@@ -286,7 +286,7 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
 #   a multiple of the brake's sample_interval (10 us). Stop: scenarios/braking_stop.toml, 6 s.
 _RIG, _VEHICLE = (0.0, 0.3, 5e-7), (0.0, 6.0, 1e-3)
 # * PredictiveFrictionInterface: 10 us, the step at which libcosim's plain fixed-step master
-#   meets the goal with it (README "SSP as delivered": -0.004 / +0.39 / -0.67 % over 0.5 s).
+#   meets the goal with it (docs/ssp_and_masters.md: -0.004 / +0.39 / -0.67 % over 0.5 s).
 EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "RigDrive": _RIG,
                "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE,
                "PredictiveFrictionInterface": (0.0, 0.3, 1e-5)}

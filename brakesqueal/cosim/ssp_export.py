@@ -10,7 +10,7 @@
 
 ``DEFAULT_STEP``: the libcosim fixed step written, per interface: 1 us with the
 FrictionInterface (a plain master's Jacobi exchange delays its forces by two steps; 10 us
-is far off), 10 us with the PredictiveFrictionInterface (README, "SSP").
+is far off), 10 us with the PredictiveFrictionInterface (docs/ssp_and_masters.md).
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
            "export_ssp"]
 
-# [s] libcosim fixed step of the delivered package per interface (README "SSP": measured)
+# [s] libcosim fixed step of the delivered package per interface (docs/ssp_and_masters.md: measured)
 DEFAULT_STEP = {"direct": 1e-6, "predictive": 1e-5}
 
 

@@ -10,7 +10,7 @@ Thesis models (defaults are the thesis mesh densities):
 * plain disc, Sec. 3.3.2 / Table 3.1: 10 radial x 120 around x 4 through the thickness,
   clamped bore. The thesis text says "outer diameter 0.15 m, inner diameter 0.0114 m",
   but its frequencies (and Sec. 4.3, the same disc: "outer radius 150 mm, inner radius
-  11.4 mm") fit the radii 0.15 / 0.0114 m; the defaults are radii (see the README section).
+  11.4 mm") fit the radii 0.15 / 0.0114 m; the defaults are radii (docs/fe_models.md).
 * tophat, Sec. 3.4.2: annular disc (5 radial x 4 through) on a cylinder of the same wall
   thickness (4 through, 0.006 m elements along), clamped at the cylinder's far end.
 * Ch. 4 disc, Sec. 4.2.1: 16 x 120 x 4, E 212 GPa, rho 8330 kg/m^3.
@@ -104,7 +104,7 @@ class Tophat:
     z in [thickness - cylinder_length, thickness]: ``cylinder_length`` is the overall height
     and the disc's innermost ``thickness`` sits on the cylinder. The thesis does not draw
     this; of four readings tried (cylinder inside / under the bore, length with / without
-    the disc) this one reproduces Table 3.4 to 0.1 % (README section, tests/test_fe_tables.py).
+    the disc) this one reproduces Table 3.4 to 0.1 % (docs/fe_models.md, tests/test_fe_tables.py).
     """
 
     outer_radius: float = 0.123
@@ -223,6 +223,6 @@ CH4_DISC = AnnularDisc(radial_elements=16)  # Sec. 4.2.1 / 4.3 (with DISC_CH4)
 # Tables 3.2-3.4: the thesis names cylinder lengths 0.03 / 0.06 / 0.09 m. Overall heights
 # (cylinder below the disc 0.028 k m + disc 0.006 m) of 0.034 / 0.062 / 0.090 m reproduce all
 # listed frequencies to 0.14 %; the nominal 0.03 / 0.06 give errors up to 6.6 % / 3.1 %.
-# Each optimum is sharp (+-0.5 mm moves the worst mode by > 0.5 %); README section.
+# Each optimum is sharp (+-0.5 mm moves the worst mode by > 0.5 %); docs/fe_models.md.
 THESIS_TOPHATS = {"3.2": Tophat(cylinder_length=0.034), "3.3": Tophat(cylinder_length=0.062),
                   "3.4": Tophat(cylinder_length=0.090)}

@@ -10,7 +10,7 @@ From a mode's cross-section amplitudes (U_r, U_theta, U_z) and its Fourier order
 * NR_r, NR_theta, NR_z: nodal rings = sign changes along the cylinder's mid-surface
   (clamped end to the top of the disc).
   The thesis does not say where its lines run; of 27 placements tried on Table 3.4 these
-  two fit it best (README section: mismatch counts per variable);
+  two fit it best (docs/fe_models.md: mismatch counts per variable);
 * NCR_theta, NRR_theta: the same for the rotation about the theta axis,
   omega_theta = (dU_r/dz - dU_z/dr) / 2, along the disc and the cylinder lines.
 "No motion" means max |value on the line| <= ``NO_MOTION`` x max |U| of the whole mode;

@@ -42,7 +42,7 @@ class AnnularPlate:
     outer_radius: float = 0.150  # a [m], thesis Sec. 4.3
     inner_radius: float = 0.0114  # b [m], thesis Sec. 4.3
     thickness: float = 0.020  # h [m], thesis Sec. 4.3
-    # E [Pa]: calibrated effective modulus of the Kirchhoff plate (README "Calibration": puts
+    # E [Pa]: calibrated effective modulus of the Kirchhoff plate (docs/model.md "Calibration": puts
     # the (3,0) pair at 2610 Hz and the squeal at 2645 Hz); thesis Sec. 4.3: 212 GPa in its 3D FE model
     youngs_modulus: float = 200e9
     density: float = 8330.0  # rho [kg/m^3], thesis Sec. 4.3 (updated disc)

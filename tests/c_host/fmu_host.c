@@ -1,7 +1,7 @@
 /*
  * fmu_host.c - a host without Python that runs a brakesqueal FMU as a vehicle tool would:
  * dlopen the FMU's binary, instantiate, set up, initialize, a few fmi2DoStep, read outputs,
- * terminate, free, dlclose (tests/test_integrator.py; README "FMUs in other hosts").
+ * terminate, free, dlclose (tests/test_integrator.py; docs/fmus.md "FMUs in other hosts").
  *
  *   cc -std=c11 -O2 -o fmu_host tests/c_host/fmu_host.c -ldl
  *   ./fmu_host <unzipped FMU folder> <modelIdentifier> <guid> <steps> <step size [s]> <output vr> ...

@@ -20,7 +20,7 @@ venv: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
 
-# two pytest workers (pytest-xdist), one per core of the 2-core machines this runs on
+# two pytest workers (pytest-xdist)
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
 	$(BIN)/python -m pytest -q -m "not slow" -n 2

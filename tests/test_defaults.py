@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PLATE, BEAM, CLAMP = defaults_of(AnnularPlate), defaults_of(BeamSection), defaults_of(PinClampTargets)
 CONTACT = defaults_of(ContactLine)
 # round-off: the FMU side assembles the same matrices through other code paths (DiscUnit,
-# PinUnit, FrictionInterfaceUnit, connect); measured: bit-identical (0.0) on this machine
+# PinUnit, FrictionInterfaceUnit, connect); measured: bit-identical (0.0)
 ROUND_OFF = 1e-12
 
 

@@ -85,7 +85,7 @@ def test_canonical_pin_modes_do_not_depend_on_the_rotation_within_double_modes()
 
 
 @pytest.mark.validation
-@pytest.mark.slow  # ~15 s for the FE disc and pin on first use, ~30 s on a loaded 2-core machine
+@pytest.mark.slow  # ~15 s for the FE disc and pin on first use
 def test_fe_fig4_11_has_the_thesis_mode_counts_lock_in_and_lock_out(fe_cache):
     """Sec. 4.3: 56 disc and 13 pin modes below 20 kHz; Fig. 4.11 / Sec. 4.3.2: along k_n at
     mu = 0.15 the (3,0)c mode locks in with the pin's second y bending and locks out again

@@ -324,7 +324,7 @@ def monolithic_from_rest(fig55_scenario):
 def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic_from_rest):
     """libcosim's fixed-step master (explicit, zero-order hold) at 1 us for 2 ms.
 
-    Measured (2026-12, this machine): the sum of the nodal normal forces rises from 0 to
+    Measured: the sum of the nodal normal forces rises from 0 to
     173 N at ~1.8 ms (the dead weight applied suddenly: the lowest coupled mode is 240 Hz,
     so 2 ms is half a period and the peak is near twice the static 98.96 N), and differs
     from the monolithic run by at most 0.27 N; over 20 ms it oscillates about the static

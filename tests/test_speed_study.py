@@ -30,7 +30,7 @@ def test_contact_is_lost_at_24_rpm_not_at_4(fig55_scenario, tmp_path):
     """0.08 s from rest at 4 and 24 rev/min (fast solver, unilateral contact): at 24 rev/min
     the contact is lost near 0.060 s (within 10 %) and the total normal force reaches zero
     (all nodes off the disc); at 4 rev/min the contact holds (normal force > 20 N). Slow: two
-    whole runs with their reports (~2 min on the loaded machine)."""
+    whole runs with their reports."""
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.08, sample_rate=50e3))
     rows = run_speed_study(sc, SpeedStudySpec((4.0, 24.0)), tmp_path / "s", progress=False)
     slow, fast = rows

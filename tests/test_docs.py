@@ -1,4 +1,5 @@
-"""The documentation names only what exists (README.md and docs/*.md against the repository).
+"""The documentation names only what exists (README.md, CHANGELOG.md, docs/*.md and the READMEs of
+scenarios/, benchmarks/, python_slaves/ and modelica/, against the repository).
 
 Expected values: the repository itself. Every ``brakesqueal COMMAND`` a doc shows is a
 subcommand of the command-line parser (:func:`brakesqueal.cli.parser`, built, not imported
@@ -23,7 +24,8 @@ import pytest
 from brakesqueal.cli import parser
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+DOCS = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").glob("*.md")),
+        *(ROOT / d / "README.md" for d in ("scenarios", "benchmarks", "python_slaves", "modelica"))]
 #: top folders whose paths a doc may name; fmus/ and out/ are outputs, not in the repository
 _TOP = ("brakesqueal", "python_slaves", "tests", "benchmarks", "scenarios", "docs", "modelica")
 _LAYERS = ("modal", "fe", "components", "assembly", "analysis", "cosim", "reports", "studies", "cli")

@@ -1,4 +1,4 @@
-"""Standard conformance of the five FMUs (issue 5, item 2) and a second, independent master.
+"""Standard conformance of the five FMUs and a second, independent master.
 
 * fmpy's validation (``fmpy.validation.validate_fmu``) is clean;
 * the XSD check of fmu-manipulation-toolbox (``fmutool -check``: the FMI 2.0 XSD
@@ -7,7 +7,7 @@
 * every Real has a unit declared in UnitDefinitions, and the unit of its physical quantity
   (a hand-written table, for a representative set of variables); the parameters the components
   validate carry min / max, and a value below min is refused at initialization through
-  fmpy (issue 16 item 1; all seven FMUs);
+  fmpy (all seven FMUs);
 * each FMU simulates standalone with fmpy.simulate_fmu and its default parameters;
 * libcosim (libcosimpy; times in integer nanoseconds) runs the system of
   ``pin_on_disc_system`` from the FMUs alone (no SSP), and its contact normal force
@@ -110,7 +110,7 @@ def test_toolbox_check_catches_a_broken_description(built, tmp_path):
     assert any("unknown causality 'sideways'" in e for e in semantic)
 
 
-# standard metadata (issue 16 item 1) --------------------------------------------------
+# standard metadata --------------------------------------------------
 def _description(path):
     with zipfile.ZipFile(path) as zf:
         return ET.fromstring(zf.read("modelDescription.xml"))
@@ -372,7 +372,7 @@ def monolithic_from_rest(fig55_scenario):
 def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic_from_rest):
     """libcosim's fixed-step master (explicit, zero-order hold) at 1 us for 2 ms.
 
-    Measured (2026-12, this machine): the sum of the nodal normal forces rises from 0 to
+    Measured: the sum of the nodal normal forces rises from 0 to
     173 N at ~1.8 ms (the dead weight applied suddenly: the lowest coupled mode is 240 Hz,
     so 2 ms is half a period and the peak is near twice the static 98.96 N), and differs
     from the monolithic run by at most 0.27 N; over 20 ms it oscillates about the static

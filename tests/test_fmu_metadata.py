@@ -1,4 +1,4 @@
-"""Standard metadata and coupling routes of the FMUs (issue 16 items 1 and 4).
+"""Standard metadata and coupling routes of the FMUs.
 
 * bounds are derived from the components' own validation (brakesqueal.cosim.metadata):
   every bounded parameter's min / max is exactly where the slave's parameter build starts
@@ -130,7 +130,7 @@ def test_friction_parameters_are_structured(fmus):
 @pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_default_experiment_and_documentation(fmus, ident):
     """DefaultExperiment = metadata.EXPERIMENTS (rig: 0.5 us, the step at which explicit
-    Jacobi meets the convergence goal, README; vehicle level: 1 ms); documentation/index.html
+    Jacobi meets the convergence goal, docs/cosim_convergence.md; vehicle level: 1 ms); documentation/index.html
     names every variable with its unit, the host requirements and the licence."""
     with zipfile.ZipFile(fmus[ident]) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
@@ -145,7 +145,7 @@ def test_default_experiment_and_documentation(fmus, ident):
 
 
 # the FMU side runs in its own process: an FMU refuses to share one with a different
-# brakesqueal (issue 16 item 3), and the test process imports the checkout's
+# brakesqueal, and the test process imports the checkout's
 _FMU_STEPS = """
 import json, sys
 import fmpy

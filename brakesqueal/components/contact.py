@@ -30,7 +30,7 @@ from .friction import FrictionLaw, ThesisFriction
 __all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics"]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
-# stated ranges (issue 14), scope guards where physics gives only a sign: a line contact is not
+# stated ranges, scope guards where physics gives only a sign: a line contact is not
 # stiffer per length than ~1000 x the modulus of diamond; the damping bound keeps c_hat omega
 # below that stiffness up to ~1 MHz; the fast solver holds 32 nodes, the linear model more
 MAX_NODES = 1000
@@ -52,7 +52,7 @@ class ContactLine:
     tangential_damping_per_length: float = 0.0  # c_hat_t [N s/m^2]
     inclination_deg: float = 8.0  # alpha [deg], > 0 leaning, < 0 digging, Sec. 5.4
     # radius of the middle of the contact line [m]: calibrated on the thesis' squeal frequency
-    # (README "Calibration"); the thesis states no value
+    # (docs/model.md "Calibration"); the thesis states no value
     radius: float = 0.120
     location: str = "corner"  # 'corner' or 'neutral_axis', Fig. 4.22
     friction: FrictionLaw = field(default_factory=ThesisFriction)

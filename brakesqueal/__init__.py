@@ -26,7 +26,7 @@ cea(scenario, mu=None)
 sweep(path, out_dir)
     A sweep file run point by point (``brakesqueal sweep``).
 export_modal_data(scenario, out_dir)
-    The disc's and pin's modes as UFF files (``brakesqueal export``).
+    The disc's and pin's modes as UFF files (``brakesqueal export-modes``).
 build_fmus(fmu_dir=None)
     The FMI 2.0 co-simulation FMUs (``brakesqueal build-fmus``).
 ParameterError

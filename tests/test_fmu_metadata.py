@@ -1,4 +1,4 @@
-"""Standard metadata and coupling routes of the FMUs (issue 16 items 1 and 4).
+"""Standard metadata and coupling routes of the FMUs.
 
 * bounds are the parameter schema's (brakesqueal.schema) that the components validate with:
   every bounded parameter's min / max is exactly where the slave's parameter build starts
@@ -67,7 +67,9 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     at the bound itself gives no range error (cross-checks such as 'the contact line lies
     on the disc' are not min / max and may still refuse). PinOnDiscBrake is left out here
     (each accepted value rebuilds the whole system, ~1 s); its bounds come from the same
-    component checks."""
+    component checks. A consistency check of declared and enforced range (its expected values
+    are the checks the bounds are made from), not evidence of the ranges themselves: those
+    are compared with physics in tests/test_fmu_physical_bounds.py."""
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}
@@ -129,7 +131,7 @@ def test_friction_parameters_are_structured(fmus):
 @pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_default_experiment_and_documentation(fmus, ident):
     """DefaultExperiment = metadata.EXPERIMENTS (rig: 0.5 us, the step at which explicit
-    Jacobi meets the convergence goal, README; vehicle level: 1 ms); documentation/index.html
+    Jacobi meets the convergence goal, docs/cosim_convergence.md; vehicle level: 1 ms); documentation/index.html
     names every variable with its unit, the host requirements and the licence."""
     with zipfile.ZipFile(fmus[ident]) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
@@ -144,7 +146,7 @@ def test_default_experiment_and_documentation(fmus, ident):
 
 
 # the FMU side runs in its own process: an FMU refuses to share one with a different
-# brakesqueal (issue 16 item 3), and the test process imports the checkout's
+# brakesqueal, and the test process imports the checkout's
 _FMU_STEPS = """
 import json, sys
 import fmpy

@@ -102,7 +102,7 @@ SIMULATION_PARAMS = ParamTable("simulation", (
           doc="`\"rest\"`: static equilibrium under N with the disc at rest, zero velocities (Sec. 5.4.1); "
           "`\"sliding\"`: steady sliding equilibrium with a 1 um/s pin perturbation (no start-up transient)"),
     Param("solver", _O["solver"], kind="choice", choices=("fast", "scipy"),
-          doc="`\"fast\"`: the compiled stepping kernel (README \"Fast solver\"); `\"scipy\"`: the reference, "
+          doc="`\"fast\"`: the compiled stepping kernel (docs/fast_solver.md); `\"scipy\"`: the reference, "
           "scipy's solve_ivp with `method`, `rtol`, `atol_*`"),
     Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True, doc="Fast solver: largest internal step h0 (the largest divisor of the sample "
           "interval not above it)",

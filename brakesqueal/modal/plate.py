@@ -36,13 +36,13 @@ __all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estima
 MIN_BORE_RATIO = 1e-3
 MAX_FREQUENCY = 1e9  # highest max_frequency [Hz]: (2 pi f)^2 inside double range (scope guard)
 
-# the plate's parameters (defaults: thesis Sec. 4.3; E: README "Calibration", the calibrated effective
+# the plate's parameters (defaults: thesis Sec. 4.3; E: docs/model.md "Calibration", the calibrated effective
 # modulus that puts the (3,0) pair at 2610 Hz and the squeal at 2645 Hz; the thesis' 3D FE model has 212 GPa)
 PLATE_PARAMS = ParamTable("disc", (
     schema.length("outer_radius", 0.150, "Disc outer radius a (Sec. 4.3)"),
     schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b (Sec. 4.3)"),
     schema.length("thickness", 0.020, "Disc thickness h (Sec. 4.3)"),
-    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate, README "
+    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate, docs/model.md "
                           "\"Calibration\"; thesis Sec. 4.3: 212e9 in its 3D FE model)"),
     schema.density(8330.0, "Density rho (Sec. 4.3, updated disc)"),
     schema.poisson_ratio(0.3),

@@ -144,7 +144,7 @@ def sweep(path: str | Path, out_dir: str | Path, *, serial: bool = True, progres
 
 
 def export_modal_data(scenario: Scenario, out_dir: str | Path) -> tuple[Path, Path]:
-    """The disc's and the pin's modal data as UFF 2411 / 55 files (``brakesqueal export``),
+    """The disc's and the pin's modal data as UFF 2411 / 55 files (``brakesqueal export-modes``),
     readable back as ``modal_file`` of a scenario.
 
     Parameters

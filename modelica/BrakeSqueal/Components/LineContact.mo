@@ -4,7 +4,7 @@ model LineContact "Line contact of N_c spring-damper nodes along a disc radius w
   import NonSI = BrakeSqueal.Units.NonSI;
   // schema:contact
   parameter Integer nodes = 13 "Contact nodes N_c across the pin face (Sec. 4.3)";
-  parameter BrakeSqueal.Units.SI.Length radius = 0.12 "Radius of the middle of the contact line (calibrated, README 'Calibration'; the thesis states no value)";
+  parameter BrakeSqueal.Units.SI.Length radius = 0.12 "Radius of the middle of the contact line (calibrated, docs/model.md 'Calibration'; the thesis states no value)";
   parameter BrakeSqueal.Units.StiffnessPerLength normal_stiffness_per_length = 2900000000 "Normal contact stiffness k_n per length (Sec. 5.4.1)";
   parameter BrakeSqueal.Units.StiffnessPerLength tangential_stiffness_per_length = 0 "Tangential contact stiffness k_t per length (eq. 5.3 has none)";
   parameter BrakeSqueal.Units.DampingPerLength normal_damping_per_length = 19000 "Normal contact damping c_n per length (Sec. 5.4.1)";

@@ -98,7 +98,7 @@ def test_near_ties_are_decided_by_index_not_by_round_off():
 
     from brakesqueal._linalg import dominant_index, order_by_share
     wave = np.array([0.1, 0.7071067811865476, 0.7071067811865475 * (1 + 4e-16) * 1j])
-    assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 1
+    assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 0  # the lower index of the tie
     assert dominant_index([0.5, 1.0, 1.0 + 1e-6]) == 2
     assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-14)])) == [1, 2, 0]
     assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-6)])) == [2, 1, 0]

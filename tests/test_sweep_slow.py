@@ -1,4 +1,4 @@
-"""Sweeps, the slow tier (brakesqueal.studies.sweep, issue 11): the nonlinear analysis on a
+"""Sweeps, the slow tier (brakesqueal.studies.sweep): the nonlinear analysis on a
 two-process LocalCluster against the serial run, and `brakesqueal sweep` end to end on a small
 Saltelli design (summary, figures, resume without work).
 

@@ -33,7 +33,7 @@ _PATH = re.compile(r"(?<![\w./~$<>-])((?:%s)/[\w.*/-]*[\w*/])" % "|".join(_TOP +
 _TOPFILE = re.compile(r"(?<![\w./~-])((?:README|CHANGELOG)\.md|pyproject\.toml|Makefile|setup\.py)\b")
 _COMMAND = re.compile(r"(?<![\w./-])brakesqueal ([a-z][a-z0-9-]*)")
 _FLAG = re.compile(r"(?<![\w-])(--[a-z][a-z0-9-]*)")
-_SCRIPT = re.compile(r"\bpython3? ((?:benchmarks|tests)/[\w/]+\.py)")
+_SCRIPT = re.compile(r"(?:\bpython3? |^)((?:benchmarks|tests)/[\w/]+\.py)", re.M)  # run, or named at a unit's start
 _MODULE = re.compile(r"(?<![\w./])(brakesqueal(?:\.[A-Za-z_]\w*)+)")
 _MAKE = re.compile(r"(?<![\w-])make ([a-z][a-z-]*)")
 _LINK = re.compile(r"\]\(([^)\s#]+)(?:#[^)]*)?\)")
@@ -143,7 +143,7 @@ def test_every_command_flag_path_and_module_a_doc_names_exists(doc):
     """Expected: each command, option, script, make target, path, link and module the page
     names is in the repository at this commit (the parser, the scripts, the file tree)."""
     commands = _subcommands()
-    loose = set().union(*commands.values()) | _flags_in_files("benchmarks") | _flags_in_files("tests")
+    loose = set().union(*commands.values()) | _flags_in_files("benchmarks") | _flags_in_files("tests") | _flags_in_files("tests/reference")
     problems = _problems(doc, doc.read_text(), commands, loose)
     assert not problems, f"{doc.name}: " + "; ".join(sorted(set(problems)))
 

@@ -39,8 +39,9 @@ CLAMP_PARAMS = ParamTable("pin", (
 ))
 # the pin on its carriage (the rail platform, Sec. 6.2.2-6.2.3)
 PIN_PARAMS = BEAM_PARAMS + CLAMP_PARAMS + BEAM_MODES_PARAMS + ParamTable("pin", (
-    Param("carriage_mass", 5.0, "kg", doc="Axially sliding mass behind the pin (chuck, platform)",
-          sign="nonnegative"),
+    Param("carriage_mass", 5.0, "kg", 0.0, 1e4, doc="Axially sliding mass behind the pin (chuck, platform)",
+          sign="nonnegative", source="scope guard: 1e4 kg is 5e4 x the pin's own mass; far beyond it the pin's "
+          "mass matrix (elements of ~3e-3 kg) becomes singular to round-off"),
 ))
 
 

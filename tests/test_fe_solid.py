@@ -61,7 +61,8 @@ def test_assembly_equals_scikit_fem_vector_forms():
         def mass(u, v, w):
             return mat.density * dot(u, v)
 
-        K, M = asm(linear_elasticity(lam, mu), model.basis), asm(mass, model.basis)
+        basis = model.vector_basis()
+        K, M = asm(linear_elasticity(lam, mu), basis), asm(mass, basis)
         assert abs(model.K - K).max() <= 1e-14 * abs(K).max()
         assert abs(model.M - M).max() <= 1e-14 * abs(M).max()
 

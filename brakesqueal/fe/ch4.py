@@ -132,8 +132,7 @@ def fe_disc_data(outer_radius: float, inner_radius: float, thickness: float, you
 
 def _probes(modes: SolidModes, pin: PinModel) -> np.ndarray:
     """(k, 4) tip probes of each mode: u_y, u_z, u_x on the axis, twist x width / 2."""
-    b = modes.model.basis
-    groups = np.hstack([b.nodal_dofs, b.edge_dofs])
+    groups = modes.model.groups
     xyz = modes.model.doflocs[:, groups[0]].T
 
     def at(y, z):

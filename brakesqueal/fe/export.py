@@ -67,8 +67,7 @@ def disc_modal_data(modes: SectionModes, n_theta: int | None = None, damping_rat
 def pin_modal_data(modes: SolidModes, pin: PinModel, damping_ratio: float = 0.0) -> ModalData:
     """ModalData of the 3D pin at its tip-face nodes, axis nodes and the load point (0, 0, 0)."""
     m = modes.model
-    b = m.basis
-    groups = np.hstack([b.nodal_dofs, b.edge_dofs])
+    groups = m.groups
     xyz = m.doflocs[:, groups[0]].T
     tip = np.abs(xyz[:, 0] - pin.length) < 1e-12
     axis = (np.abs(xyz[:, 1]) < 1e-12) & (np.abs(xyz[:, 2]) < 1e-12) & (xyz[:, 0] >= -1e-12)

@@ -1,7 +1,8 @@
 """Full 3D models with 20-node serendipity hexahedra (scikit-fem ``ElementHexS2``), eq. (4.1):
     [K] {x} = omega^2 [M] {x},  K = int eps(u) : C : eps(v),  M = int rho u . v,
-solved by sparse shift-invert Lanczos (scipy ``eigsh``, ``sigma`` < 0 so that rigid-body
-modes of an axially free pin are found too; the factorisation is scipy's default SuperLU).
+solved by sparse shift-invert Lanczos (scipy ``eigsh``, a shift next to 0 so that rigid-body
+modes of an axially free pin are found too; the factorisation is scipy's default SuperLU), or
+for large models by the backends and the block method of :mod:`.eigen`.
 
 * bodies of revolution: the r-z cross-section (:mod:`.geometry`) revolved into
   ``circumferential_elements`` rings; the geometry is quadratic (27-node ``MeshHex2``
@@ -25,6 +26,7 @@ from skfem.models.elasticity import lame_parameters
 
 from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError, check_positive
+from .eigen import EigenSolver, shift_invert_modes
 from .geometry import Material, Section
 
 __all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solve_solid",
@@ -33,10 +35,12 @@ __all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solv
 
 @dataclass(frozen=True, eq=False)
 class SolidModel:
-    """Assembled 3D model: ``basis`` (scikit-fem), ``K``, ``M`` (sparse), ``fixed`` DOFs,
-    ``component`` (0, 1, 2 = x, y, z) and location ``doflocs`` (3, ndof) of every DOF."""
+    """Assembled 3D model: ``scalar`` (the scikit-fem scalar hex20 basis), ``K``, ``M`` (sparse
+    CSR), ``fixed`` DOFs, ``component`` (0, 1, 2 = x, y, z) and location ``doflocs`` (3, ndof)
+    of every DOF. DOF numbering: 3 p + c for point p of ``scalar`` (its nodes, then its edge
+    mid-nodes) and component c, the numbering of scikit-fem's ``ElementVector(ElementHexS2())``."""
 
-    basis: Basis
+    scalar: Basis
     K: object
     M: object
     fixed: np.ndarray
@@ -48,6 +52,16 @@ class SolidModel:
     def n_dofs(self) -> int:
         return int(self.K.shape[0])
 
+    @property
+    def groups(self) -> np.ndarray:
+        """(3, P) global DOF of component c at point p."""
+        return 3 * np.arange(self.scalar.N)[None, :] + np.arange(3)[:, None]
+
+    def vector_basis(self) -> Basis:
+        """scikit-fem's vector basis on the same mesh and quadrature (same DOF numbering;
+        built on demand: ~0.5 GB for the Ch. 4 disc)."""
+        return Basis(self.scalar.mesh, ElementVector(ElementHexS2()), quadrature=self.scalar.quadrature)
+
 
 @dataclass(frozen=True, eq=False)
 class SolidModes:
@@ -58,49 +72,52 @@ class SolidModes:
     shapes: np.ndarray
 
 
-def _element_dofs(scalar: Basis, vector: Basis) -> np.ndarray:
-    """(3, nel, 20) global DOF of component c at each element's local node (of ``scalar``)."""
-    vmap = np.empty((3, scalar.N), int)
-    for c in range(3):
-        vmap[c, scalar.nodal_dofs[0]] = vector.nodal_dofs[c]
-        vmap[c, scalar.edge_dofs[0]] = vector.edge_dofs[c]
-    return vmap[:, scalar.element_dofs.T]
+def _coo(blocks: np.ndarray, dofs: np.ndarray, n: int):
+    """CSR matrix from element blocks (nel, 60, 60) on element DOFs (nel, 60) (int32 COO)."""
+    rows = np.broadcast_to(dofs[:, :, None], blocks.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], blocks.shape).ravel()
+    A = sparse.coo_matrix((blocks.ravel(), (rows, cols)), shape=(n, n)).tocsr()
+    A.sum_duplicates()
+    return A
 
 
 def _assemble(mesh, material: Material, fixed_rule) -> SolidModel:
-    """K and M of eq. (4.1) from the scalar hex20 basis, all element matrices at once:
-    K[(i,c),(j,d)] = int lam d_c phi_i d_d phi_j + mu d_d phi_i d_c phi_j + mu delta_cd grad phi_i . grad phi_j,
-    M[(i,c),(j,d)] = delta_cd int rho phi_i phi_j (scikit-fem's linear_elasticity and vector
-    mass on the same quadrature to rounding, ~20x faster than its pairwise vector forms)."""
+    """K and M of eq. (4.1) from the scalar hex20 basis, all element matrices at once (with
+    G_ai = d_a phi_i sqrt(dx) per quadrature point, H = G^T G batched over the elements):
+    K[(c,i),(d,j)] = int lam d_c phi_i d_d phi_j + mu d_d phi_i d_c phi_j + mu delta_cd grad phi_i . grad phi_j,
+    M[(c,i),(d,j)] = delta_cd int rho phi_i phi_j (scikit-fem's linear_elasticity and vector
+    mass on the same quadrature to rounding)."""
     scalar = Basis(mesh, ElementHexS2(), intorder=4)
-    basis = Basis(mesh, ElementVector(ElementHexS2()), intorder=4)
     lam, mu = lame_parameters(material.youngs_modulus, material.poisson_ratio)
-    grad = np.stack([np.asarray(b[0].grad) for b in scalar.basis])  # (20, 3, nel, nq)
-    value = np.stack([np.asarray(b[0]) for b in scalar.basis])  # (20, nel, nq)
-    H = np.einsum("iaeq,jbeq,eq->eabij", grad, grad, scalar.dx, optimize=True)
-    lap = H[:, 0, 0] + H[:, 1, 1] + H[:, 2, 2]
-    mass = material.density * np.einsum("ieq,jeq,eq->eij", value, value, scalar.dx, optimize=True)
-    dofs = _element_dofs(scalar, basis)
-    rows, cols, kv = [], [], []
-    for c in range(3):
+    nel, nloc = scalar.nelems, scalar.Nbfun
+    w = np.sqrt(np.asarray(scalar.dx))  # (nel, nq), positive Jacobians
+    G = np.empty((nel, w.shape[1], 3, nloc))
+    V = np.empty((nel, w.shape[1], nloc))
+    for i, b in enumerate(scalar.basis):
+        G[:, :, :, i] = np.moveaxis(np.asarray(b[0].grad), 0, -1) * w[..., None]
+        V[:, :, i] = np.asarray(b[0]) * w
+    G = G.reshape(nel, -1, 3 * nloc)  # rows (q), columns (a, i)
+    H = np.matmul(G.transpose(0, 2, 1), np.ascontiguousarray(G)).reshape(nel, 3, nloc, 3, nloc)
+    del G
+    lap = mu * (H[:, 0, :, 0] + H[:, 1, :, 1] + H[:, 2, :, 2])
+    Ke = np.empty_like(H)
+    for c in range(3):  # block by block: a strided 5D transpose costs several times more
         for d in range(3):
-            blk = lam * H[:, c, d] + mu * H[:, d, c] + (mu * lap if c == d else 0.0)
-            rows.append(np.broadcast_to(dofs[c][:, :, None], blk.shape).ravel())
-            cols.append(np.broadcast_to(dofs[d][:, None, :], blk.shape).ravel())
-            kv.append(blk.ravel())
-    n = basis.N
-    K = sparse.coo_matrix((np.concatenate(kv), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)).tocsr()
-    mr = np.concatenate([np.broadcast_to(dofs[c][:, :, None], mass.shape).ravel() for c in range(3)])
-    mc = np.concatenate([np.broadcast_to(dofs[c][:, None, :], mass.shape).ravel() for c in range(3)])
-    M = sparse.coo_matrix((np.tile(mass.ravel(), 3), (mr, mc)), shape=(n, n)).tocsr()
-    K.eliminate_zeros()
-    comp = np.empty(basis.N, int)
+            Ke[:, c, :, d, :] = lam * H[:, c, :, d, :] + mu * H[:, d, :, c, :] + (lap if c == d else 0.0)
+    del H
+    edofs = (3 * scalar.element_dofs.T[:, None, :] + np.arange(3)[None, :, None]).astype(np.int32)
+    n = 3 * scalar.N
+    K = _coo(Ke.reshape(nel, 3 * nloc, 3 * nloc), edofs.reshape(nel, -1), n)
+    del Ke
+    Me = material.density * np.matmul(V.transpose(0, 2, 1), V)  # (nel, 20, 20)
+    M = sparse.csr_matrix((n, n))
     for c in range(3):
-        comp[basis.nodal_dofs[c]] = c
-        comp[basis.edge_dofs[c]] = c
-    locs = basis.doflocs
+        M = M + _coo(Me, edofs[:, c], n)
+    K.eliminate_zeros()
+    comp = np.tile(np.arange(3), scalar.N)
+    locs = np.repeat(scalar.doflocs, 3, axis=1)
     fixed = np.flatnonzero(fixed_rule(locs, comp))
-    return SolidModel(basis, K, M, fixed, comp, locs)
+    return SolidModel(scalar, K, M, fixed, comp, locs)
 
 
 def revolve(section: Section, material: Material) -> SolidModel:
@@ -146,7 +163,7 @@ def revolve(section: Section, material: Material) -> SolidModel:
         def rule(locs, comp):
             return np.abs(locs[2] - zb) < 1e-9
     model = _assemble(mesh, material, rule)
-    return SolidModel(model.basis, model.K, model.M, model.fixed, model.component, model.doflocs, nt)
+    return SolidModel(model.scalar, model.K, model.M, model.fixed, model.component, model.doflocs, nt)
 
 
 @dataclass(frozen=True)
@@ -199,22 +216,47 @@ def pin_model(pin: PinModel = PinModel()) -> SolidModel:
     return _assemble(mesh, pin.material, rule)
 
 
+def _plain(K, M, n_modes: int, sigma_hz: float):
+    sigma = -np.sign(sigma_hz) * (2 * np.pi * sigma_hz) ** 2
+    try:
+        return spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM")
+    except (RuntimeError, spla.ArpackError) as exc:
+        raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
+
+
 @blas_threads()  # SuperLU's small dense supernode blocks, ARPACK's vector work (brakesqueal._threads)
-def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0) -> SolidModes:
-    """Lowest ``n_modes`` eigenpairs by shift-invert about -(2 pi sigma_hz)^2 (plain path:
-    scipy's default SuperLU factorisation inside eigsh)."""
+def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0,
+                solver: EigenSolver | None = None) -> SolidModes:
+    """Lowest ``n_modes`` eigenpairs of eq. (4.1).
+
+    Parameters
+    ----------
+    model : SolidModel
+        Assembled model.
+    n_modes : int
+        Eigenpairs (each member of a double mode counts).
+    sigma_hz : float
+        Shift [Hz] of the plain path (scipy's eigsh with its default SuperLU factorisation,
+        shift -sign(sigma_hz) (2 pi sigma_hz)^2); with ``solver``, -(2 pi |sigma_hz|)^2.
+    solver : EigenSolver, optional
+        Factorisation backend and method of :mod:`.eigen` (for large models); None = plain path.
+
+    Returns
+    -------
+    SolidModes
+        Ascending, mass-normalised (eq. 4.2).
+    """
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise ParameterError("solid.n_modes", n_modes, "must be an integer >= 1")
     free = np.setdiff1d(np.arange(model.n_dofs), model.fixed)
     if n_modes >= free.size - 1:
         raise ParameterError("solid.n_modes", n_modes, f"must be < {free.size - 1} (free DOFs - 1)")
-    K = model.K[free][:, free].tocsc()
-    M = model.M[free][:, free].tocsc()
-    sigma = -np.sign(sigma_hz) * (2 * np.pi * sigma_hz) ** 2
-    try:
-        lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM")
-    except (RuntimeError, spla.ArpackError) as exc:
-        raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
+    K = model.K[free][:, free]
+    M = model.M[free][:, free]
+    if solver is None:
+        lam, vec = _plain(K.tocsc(), M.tocsc(), int(n_modes), sigma_hz)
+    else:
+        lam, vec = shift_invert_modes(K.tocsr(), M.tocsr(), int(n_modes), abs(sigma_hz), solver)
     idx = np.argsort(lam)
     lam, vec = np.clip(lam[idx], 0.0, None), vec[:, idx]
     shapes = np.zeros((n_modes, model.n_dofs))
@@ -226,8 +268,7 @@ def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0) -> Sol
 
 def cylindrical(model: SolidModel, shapes: np.ndarray):
     """Points (3, P) and (u_r, u_theta, u_z) of ``shapes`` (k, ndof) at them: (k, P, 3)."""
-    b = model.basis
-    groups = np.hstack([b.nodal_dofs, b.edge_dofs])  # (3 components, P points)
+    groups = model.groups
     x, y, z = model.doflocs[:, groups[0]]
     phi = np.arctan2(y, x)
     ux, uy, uz = (np.atleast_2d(shapes)[:, g] for g in groups)

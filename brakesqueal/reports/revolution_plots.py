@@ -11,6 +11,9 @@
 * ``fig5_7_harmonics.png``: spectrogram of the whole band over the run (Fig. 5.6) and a
   slice at t = 14 s (Fig. 5.7) with the harmonics k f0 labelled; harmonics above the
   Nyquist frequency of the output sampling are marked where they fold to.
+* ``fig5_16_suppressed.png`` (a run without squeal, instead of the two above): the disc
+  velocity against time, its level and peak frequency against the rotation angle, and the
+  mass layout on the disc (thesis Fig. 5.16).
 * ``revolution_summary.json``: the frequency range, cycles per revolution and envelope range
   over the whole settled part of the run (the run summary tracks only its second half).
 
@@ -29,7 +32,7 @@ from ..analysis.signals import envelope
 from .plots import frequency_track
 
 __all__ = ["load_run", "mass_angles_deg", "frequency_extrema", "revolution_statistics", "plot_frequency_vs_angle",
-           "plot_harmonics", "write_revolution_plots", "main"]
+           "plot_harmonics", "plot_suppressed", "write_revolution_plots", "main"]
 
 _COLUMNS = ("time", "disc_normal_velocity")
 _SLICE_TIME_S = 14.0  # thesis Fig. 5.7: slice through Fig. 5.6 at t = 14 s
@@ -278,7 +281,8 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
         ax[1].text(fk, -8, f"{n} f0\n(folded)", color="0.4", ha="center", va="top", fontsize=7)
     ax[1].set(xlim=(0, nyq), ylim=(-110, 8), xlabel="frequency [Hz]", ylabel="power [dB re max of (a)]",
               title=f"(b) slice at t = {ts[k]:.2f} s (after Fig. 5.7); output sampled at {fs_out:g} Hz, "
-                    f"harmonics above {nyq:g} Hz fold (grey)")
+                    + (f"harmonics above {nyq:g} Hz fold (grey)" if folded else
+                       f"f0 to {len(below)} f0 below Nyquist ({nyq:g} Hz), none folded"))
     fig.suptitle(f"{s['scenario']}: harmonics of the squeal (after thesis Fig. 5.6-5.7)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -286,15 +290,102 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
     return path
 
 
+
+_LEVEL_WINDOW_S = 0.1  # RMS / peak-frequency windows of the suppressed-squeal figure
+
+
+def _window_levels(t: np.ndarray, v: np.ndarray, window_s: float = _LEVEL_WINDOW_S):
+    """Centre times, RMS [m/s] and peak frequency [Hz] (Hann, whole band) of consecutive windows."""
+    n = max(16, int(round(window_s / (t[1] - t[0]))))
+    k = t.size // n
+    seg = v[:k * n].reshape(k, n)
+    spec = np.abs(np.fft.rfft((seg - seg.mean(axis=1, keepdims=True)) * np.hanning(n), axis=1))
+    freq = np.fft.rfftfreq(n, t[1] - t[0])
+    return t[:k * n].reshape(k, n).mean(axis=1), np.sqrt(np.mean(seg ** 2, axis=1)), freq[np.argmax(spec, axis=1)]
+
+
+def _disc_layout(ax, scenario: dict) -> None:
+    """The disc seen from the pin side at t = 0: the masses at their angles (colour by mass,
+    as the thesis: blue the lighter, red the heavier), the pin at 0 deg, the rotation."""
+    d = scenario["disc"]
+    a, b = float(d["outer_radius"]), float(d["inner_radius"])
+    th = np.linspace(0, 2 * np.pi, 361)
+    ax.fill(a * np.cos(th), a * np.sin(th), color="0.92", ec="k")
+    ax.fill(b * np.cos(th), b * np.sin(th), color="w", ec="k")
+    masses = d.get("mistuning", [])
+    values = sorted({float(m["mass"]) for m in masses})
+    colours = {m: ("C0" if i == 0 else "C3" if i == len(values) - 1 else "C2") for i, m in enumerate(values)}
+    for m in masses:
+        phi, r = np.radians(float(m["angle_deg"])), float(m["radius"])
+        ax.plot(r * np.cos(phi), r * np.sin(phi), "o", ms=11, color=colours[float(m["mass"])], mec="k")
+    for m in values:
+        ax.plot([], [], "o", color=colours[m], mec="k", label=f"{m * 1e3:g} g")
+    rc = float(scenario["contact"]["radius"])
+    ax.plot([rc], [0.0], "ks", ms=9, label=f"pin (r = {rc * 1e3:g} mm)")
+    ax.annotate("", xy=(0.55 * a * np.cos(0.9), 0.55 * a * np.sin(0.9)),
+                xytext=(0.55 * a * np.cos(0.3), 0.55 * a * np.sin(0.3)),
+                arrowprops={"arrowstyle": "->", "connectionstyle": "arc3,rad=0.3"})
+    ax.text(0.62 * a * np.cos(0.6), 0.62 * a * np.sin(0.6), "rotation", fontsize=8)
+    ax.set(aspect="equal", xlim=(-1.15 * a, 1.15 * a), ylim=(-1.15 * a, 1.15 * a), xticks=[], yticks=[],
+           title=f"(d) mass layout at t = 0 ({len(masses)} masses, {sum(float(m['mass']) for m in masses) * 1e3:g} g)")
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, -0.22), ncol=3, fontsize=8)
+
+
+def plot_suppressed(run: dict, path: Path) -> Path:
+    """A revolution without squeal (thesis Fig. 5.16): (a) the disc out-of-plane velocity
+    against time, (b) its RMS level and (c) its peak frequency in 0.1 s windows against the
+    rotation angle, (d) the mass layout on the disc. Plain axes (no offsets)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
+    om = _speed_rad_s(run["scenario"])
+    tw, rms, fpk = _window_levels(t, v)
+    theta = np.degrees(om * tw)
+    fig = plt.figure(figsize=(13, 9))
+    grid = fig.add_gridspec(3, 2, width_ratios=(2.4, 1.0))
+    ax_v, ax_l, ax_f = (fig.add_subplot(grid[i, 0]) for i in range(3))
+    step = max(1, t.size // 200000)
+    ax_v.plot(t[::step], v[::step], lw=0.3)
+    ax_v.set(xlim=(t[0], t[-1]), xlabel="time [s]", ylabel="disc velocity [m/s]",
+             title="(a) disc out-of-plane velocity at the contact (after Fig. 5.16)")
+    ax_l.semilogy(theta, rms, "C0.-", ms=2, lw=0.8, label=f"RMS in {_LEVEL_WINDOW_S:g} s windows")
+    crit = s.get("squeal_criterion") or {}
+    if crit.get("threshold_m_per_s"):
+        ax_l.axhline(crit["threshold_m_per_s"], color="C3", ls="--", lw=1.0,
+                     label=f"squeal criterion {crit['threshold_m_per_s']:g} m/s")
+    ax_l.set(ylabel="RMS velocity [m/s]", title="(b) level against the rotation angle")
+    ax_l.legend(fontsize=8, loc="upper right")
+    ax_f.plot(theta, fpk, "C2.", ms=3)
+    ax_f.set(xlabel="disc rotation angle Omega t [deg]", ylabel="peak frequency [Hz]",
+             title=f"(c) peak frequency of each window (whole band to {0.5 / (t[1] - t[0]):g} Hz)")
+    for ax in (ax_v, ax_l, ax_f):
+        ax.ticklabel_format(axis="x", useOffset=False, style="plain")
+    for ax in (ax_v, ax_f):
+        ax.ticklabel_format(axis="y", useOffset=False, style="sci" if ax is ax_v else "plain", scilimits=(-3, 4))
+    for ax in (ax_l, ax_f):
+        ax.set_xlim(0, max(theta[-1], 1.0))
+        ax.set_xticks(np.arange(0, theta[-1] + 1, 30.0), minor=True)
+    _disc_layout(fig.add_subplot(grid[:, 1]), run["scenario"])
+    verdict = "no squeal" if s.get("squeal_present") is False else "squeal"
+    fig.suptitle(f"{s['scenario']}: {verdict} over the revolution (after thesis Fig. 5.16)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
 def write_revolution_plots(folder: str | Path) -> list[Path]:
-    """Write ``fig5_11_frequency_vs_angle.png``, ``fig5_7_harmonics.png`` and
-    ``revolution_summary.json`` (:func:`revolution_statistics`) into the run folder
-    ``folder``; returns their paths."""
+    """Write ``fig5_11_frequency_vs_angle.png``, ``fig5_7_harmonics.png`` (a run without
+    squeal: ``fig5_16_suppressed.png`` instead) and ``revolution_summary.json``
+    (:func:`revolution_statistics`) into the run folder ``folder``; returns their paths."""
     folder = Path(folder)
     run = load_run(folder)
     stats = revolution_statistics(run)
     numbers = {k: v for k, v in stats.items() if k != "track"}
     (folder / "revolution_summary.json").write_text(json.dumps(numbers, indent=2))
+    if run["summary"].get("squeal_present") is False:  # nothing to track: the Fig. 5.16 layout
+        return [plot_suppressed(run, folder / "fig5_16_suppressed.png"), folder / "revolution_summary.json"]
     return [plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png", stats=stats),
             plot_harmonics(run, folder / "fig5_7_harmonics.png"), folder / "revolution_summary.json"]
 

@@ -252,3 +252,26 @@ def test_damped_case_sign_change_regression(damped_case):
     _, track = damped_case
     (w,) = work_sign_change(track)
     assert w.mu == ref.approx("energy.sec4_3_4.work_sign_change_mu")
+
+
+@pytest.mark.validation
+def test_track_over_kn_two_dof():
+    """k_n sweep at fixed mu (Fig. 4.17-4.18 layout): at every point the eigenvalue is that of
+    the model rebuilt with the nodal k_n scaled (second computation, direct eig), the energy
+    balance identity holds, and the net-work and Re(lambda) sign changes (one onset, one
+    offset: lock-in and lock-out of this model) coincide and have Re(lambda) = 0 there."""
+    from brakesqueal.analysis.energy_tracking import track_mode_kn
+
+    m = _two_dof()
+    kns = np.linspace(0.0, 2e7, 41)
+    tr = track_mode_kn(m, kns, 0.6, 1e7, 1100.0)
+    assert tr.parameter == "normal_stiffness_per_length" and np.array_equal(tr.x, kns)
+    for kn, lam in zip(kns[::8], tr.eigenvalue[::8]):
+        direct, _ = replace(m, kn=m.kn * kn / 1e7).modes(0.6)
+        assert np.min(np.abs(direct - lam)) <= 1e-9 * abs(lam)
+    assert _check_balance(tr.energies) > 10
+    grow, work = growth_sign_change(tr), work_sign_change(tr)
+    assert [c.direction for c in grow] == [1, -1] == [c.direction for c in work]
+    for g, w in zip(grow, work):
+        assert g.mu == pytest.approx(w.mu, rel=1e-9)
+        assert abs(g.eigenvalue.real) < 1e-9 * abs(g.eigenvalue)

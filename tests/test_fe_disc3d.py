@@ -91,6 +91,8 @@ def test_eigen_solver_rejects_bad_options():
 
 @pytest.mark.validation
 @pytest.mark.slow
+@pytest.mark.skipif(available_backends() == ("superlu",),
+                    reason="needs pypardiso or scikit-sparse (SuperLU: ~100 s and ~6.7 GB for this mesh)")
 def test_ch4_disc_full_3d_equals_fourier():
     """Sec. 4.2.1 / 4.3: the thesis' disc mesh (16 x 120 x 4 hex20, bore clamped, E 212 GPa)
     in full 3D gives the 56 eigenpairs below 20 kHz of the Fourier reduction (6 of order 0,

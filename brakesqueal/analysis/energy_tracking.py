@@ -1,12 +1,13 @@
 """Modes followed over the friction coefficient and the sign changes of their net work
 (thesis Sec. 4.4.2, Fig. 4.12-4.14): :func:`track_mode` follows one mode of the linear
 model (eq. 4.18) over mu with the energy flow of :mod:`brakesqueal.analysis.energy` at each
-point; :func:`work_sign_change` and :func:`growth_sign_change` locate where W_net and
+point, :func:`track_mode_kn` over the normal contact stiffness at a fixed mu (Fig. 4.17-4.18); :func:`work_sign_change` and :func:`growth_sign_change` locate where W_net and
 Re(lambda) change sign (lock-in / lock-out), which the identity W_net = 2 Re(lambda) T E_bar
 makes the same points.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,12 +18,13 @@ from ..errors import NumericalError, ParameterError
 from .energy import FORCES, LinearContactModel, as_linear_model, mode_energy, select_mode
 from .tracking import follow_mode
 
-__all__ = ["ModeTrack", "WorkCrossing", "track_mode", "work_sign_change", "growth_sign_change"]
+__all__ = ["ModeTrack", "WorkCrossing", "track_mode", "track_mode_kn", "work_sign_change", "growth_sign_change"]
 
 
 @dataclass(frozen=True, eq=False)
 class ModeTrack:
-    """One mode followed over mu. Arrays over the sweep points; phases (points, nodes)."""
+    """One mode followed over mu (or over ``parameter``, then ``values``, with ``at(value)`` =
+    (model, mu) there). Arrays over the sweep points; phases (points, nodes)."""
 
     mu: np.ndarray
     eigenvalue: np.ndarray
@@ -32,6 +34,18 @@ class ModeTrack:
     mac: np.ndarray  # MAC of each point with the previous one (1 at the start)
     energies: list  # ModeEnergy per point
     model: LinearContactModel = field(repr=False, default=None)
+    parameter: str = "mu"
+    values: np.ndarray | None = None
+    at: object = field(repr=False, default=None)
+
+    @property
+    def x(self) -> np.ndarray:
+        """The swept values (mu, or those of ``parameter``)."""
+        return self.mu if self.values is None else self.values
+
+    def model_at(self, value: float):
+        """(model, mu) at a swept value."""
+        return (self.model, float(value)) if self.at is None else self.at(value)
 
     @property
     def growth_rate(self) -> np.ndarray:
@@ -68,12 +82,58 @@ def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndar
                      np.array([p[3] for p in path]), energies, m)
 
 
+def track_mode_kn(model, kns, mu: float, kn_ref: float, frequency_hz: float, speed: float = 0.0,
+                  **follow_options) -> ModeTrack:
+    """Follow one mode over the normal contact stiffness at a fixed friction coefficient
+    (thesis Fig. 4.17-4.18, the k_n sweep of Fig. 4.11): the nodal k_n of ``model`` scaled by
+    kn / kn_ref at each of the increasing ``kns``.
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The model at k_n = ``kn_ref`` (its contact stiffness per length [N/m^2]).
+    kns : array_like
+        Increasing k_n per length [N/m^2], >= 0.
+    mu : float
+        Friction coefficient (eq. 4.13).
+    kn_ref : float
+        k_n per length of ``model`` [N/m^2], > 0.
+    frequency_hz : float
+        The mode is the nearest in frequency at kns[0].
+    follow_options
+        ``mac_min``, ``ambiguity``, ``max_refine``, ``keep_refined`` of :func:`track_mode`.
+
+    Returns
+    -------
+    ModeTrack
+        With ``parameter`` "normal_stiffness_per_length" and ``values`` the k_n reached.
+    """
+    m = as_linear_model(model, speed)
+    kns = np.asarray(kns, float)
+    if kns.ndim != 1 or kns.size < 1 or np.any(np.diff(kns) <= 0) or kns[0] < 0:
+        raise ParameterError("kns", kns[:4].tolist(), "must be a strictly increasing 1-D array >= 0")
+    if not kn_ref > 0:
+        raise ParameterError("kn_ref", kn_ref, "must be > 0 N/m^2")
+
+    def at(kn):
+        return dataclasses.replace(m, kn=m.kn * (float(kn) / kn_ref)), float(mu)
+
+    lam0, phi0 = select_mode(at(kns[0])[0], mu, frequency_hz)
+    path = follow_mode(lambda kn: at(kn)[0].modes(mu), kns, lam0, phi0, **follow_options)
+    energies = [mode_energy(at(kn)[0], mu, lam, phi) for kn, lam, phi, _ in path]
+    totals = {k: np.array([e.totals[k] for e in energies]) for k in energies[0].totals}
+    phases = {k: np.array([e.forces[k].phase_deg for e in energies]) for k in FORCES}
+    return ModeTrack(np.full(len(path), float(mu)), np.array([p[1] for p in path]),
+                     np.array([e.net_work for e in energies]), totals, phases, np.array([p[3] for p in path]),
+                     energies, m, "normal_stiffness_per_length", np.array([p[0] for p in path]), at)
+
+
 @dataclass(frozen=True)
 class WorkCrossing:
     """A sign change of the net work (or of Re(lambda)) of a tracked mode."""
 
-    mu: float
-    direction: int  # +1: negative -> positive with increasing mu (the mode becomes unstable)
+    mu: float  # the swept value at the sign change (mu, or the track's parameter, e.g. k_n)
+    direction: int  # +1: negative -> positive with increasing value (the mode becomes unstable)
     eigenvalue: complex
     phi: np.ndarray = field(repr=False, default=None)
 
@@ -83,20 +143,21 @@ class WorkCrossing:
 
 
 def _crossings(track: ModeTrack, values: np.ndarray, quantity, xtol: float) -> list[WorkCrossing]:
-    m = track.model
     out = []
     for k in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)[0]:
-        a, b = track.mu[k], track.mu[k + 1]
+        a, b = track.x[k], track.x[k + 1]
         ref = track.energies[k].phi
 
-        def f(mu, ref=ref):
+        def f(x, ref=ref):
+            m, mu = track.model_at(x)
             lam, phi = select_mode(m, mu, reference=ref)
             return quantity(mode_energy(m, mu, lam, phi))
 
-        root = optimize.brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps)
-        lam, phi = select_mode(m, root, reference=ref)
+        root = optimize.brentq(f, a, b, xtol=xtol * max(1.0, abs(b)), rtol=4 * np.finfo(float).eps)
+        m, mu = track.model_at(root)
+        lam, phi = select_mode(m, mu, reference=ref)
         if mac(ref, phi) < 0.5:
-            raise NumericalError(f"crossing near mu = {root:.6g}: the mode changed too much within the "
+            raise NumericalError(f"crossing near {track.parameter} = {root:.6g}: the mode changed too much within the "
                                  f"bracket [{a:.6g}, {b:.6g}] (MAC {mac(ref, phi):.2f}); use a finer mu grid")
         out.append(WorkCrossing(float(root), int(np.sign(values[k + 1])), complex(lam), phi))
     return out

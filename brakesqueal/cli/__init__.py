@@ -91,8 +91,11 @@ def _args_study(p) -> None:
 
 def _args_energy(p) -> None:
     p.add_argument("file")
-    p.add_argument("--frequency", type=float, required=True, help="frequency of the mode at the first mu [Hz]")
-    p.add_argument("--mu", default="0:0.5:101", help="START:STOP:COUNT (default 0:0.5:101)")
+    p.add_argument("--frequency", required=True,
+                   help="frequency of the mode at the first point [Hz]; with --kn a comma list (one track each)")
+    p.add_argument("--mu", default="0:0.5:101", help="START:STOP:COUNT (default 0:0.5:101); with --kn one value")
+    p.add_argument("--kn", default="", help="sweep k_n per length instead, START:STOP:COUNT [N/m^2] at the fixed --mu "
+                   "(Fig. 4.17-4.18)")
     p.add_argument("--out", required=True)
 
 

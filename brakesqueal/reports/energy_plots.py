@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 from ..analysis.energy import FORCES  # noqa: E402
 from ..analysis.energy_tracking import ModeTrack  # noqa: E402
 
-__all__ = ["plot_energy_track"]
+__all__ = ["plot_energy_track", "plot_phase_tracks"]
 
 _NAMES = {"friction_pin": "friction on the pin", "friction_disc": "friction on the disc",
           "normal_damper": "normal contact damper", "tangential_damper": "tangential contact damper",
@@ -58,6 +58,46 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
     for a in ax:
         for mu in mus:
             a.axvline(mu, color="r", lw=0.8, ls=":")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title: str = "") -> Path:
+    """Modes followed over k_n (or any swept parameter) laid out like thesis Fig. 4.17-4.18:
+    (a) Re(lambda), (b) frequency of each tracked mode, relative phase shift of the friction
+    force on (c) the pin and (d) the disc at contact ``node`` (default: the middle one).
+    ``crossings``: swept values marked as vertical lines (e.g. lock-in / lock-out)."""
+    path = Path(path)
+    scale, unit = (1e-9, "GN/m$^2$") if tracks[0].parameter == "normal_stiffness_per_length" else (1.0, "")
+    xs = [getattr(c, "mu", c) * scale for c in crossings]
+    fig, ax = plt.subplots(4, 1, figsize=(8, 12), sharex=True)
+    for k, tr in enumerate(tracks):
+        nodes = tr.phases["friction_pin"].shape[1]
+        h = nodes // 2 if node is None else int(node)
+        x = tr.x * scale
+        lab = f"mode from {tr.frequency_hz[0]:.0f} Hz"
+        ax[0].plot(x, tr.growth_rate, f"C{k}-", label=lab)
+        ax[1].plot(x, tr.frequency_hz, f"C{k}-", label=lab)
+        ax[2].plot(x, tr.phases["friction_pin"][:, h], f"C{k}.-", ms=2, lw=0.8, label=lab)
+        ax[3].plot(x, tr.phases["friction_disc"][:, h], f"C{k}.-", ms=2, lw=0.8, label=lab)
+    ax[0].set(ylabel="Re($\\lambda$) [1/s]", title="(a) real part (after Fig. 4.17)")
+    ax[1].set(ylabel="frequency [Hz]", title="(b) frequency (after Fig. 4.17)")
+    ax[1].ticklabel_format(axis="y", useOffset=False)
+    for a, body in ((ax[2], "pin"), (ax[3], "disc")):
+        a.set(ylabel="relative phase shift [deg]", ylim=(-180, 180), yticks=np.arange(-180, 181, 45),
+              title=f"({'c' if body == 'pin' else 'd'}) friction force on the {body} (after Fig. 4.18; "
+                    "> 0: leading, feeds energy)")
+    ax[3].set_xlabel(f"normal contact stiffness k_n [{unit}]" if unit else tracks[0].parameter)
+    for a in ax:
+        a.axhline(0.0, color="0.6", lw=0.8)
+        for x in xs:
+            a.axvline(x, color="r", lw=0.8, ls=":")
+        a.legend(fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

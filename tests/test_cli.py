@@ -275,3 +275,23 @@ def test_every_command_handler_resolves():
     for cmd in COMMANDS:
         module, function = cmd.handler.split(":")
         assert callable(getattr(importlib.import_module(f"brakesqueal.{module}"), function)), cmd.name
+
+
+@pytest.mark.validation
+def test_energy_command_over_kn(tmp_path, capsys):
+    """`brakesqueal energy --kn` on the Fig. 4.11 case (K structures, mu 0.15): the pin's 2nd
+    y bending (2691.7 Hz at k_n = 0) turns unstable between 2.4 and 2.6 GN/m^2, where the
+    k_n sweep study of the same file finds the lock-in (2.41 GN/m^2, docs/thesis_comparison.md,
+    a second computation: eigenvalues on the study grid); --mu must be one value with --kn."""
+    f = str(ROOT / "scenarios" / "fig4_11_kn_sweep.toml")
+    out = tmp_path / "kn"
+    assert main(["energy", f, "--kn", "0:5e9:26", "--mu", "0.15", "--frequency", "2610.172,2691.7",
+                 "--out", str(out)]) == 0
+    report = json.loads((out / "energy_kn.json").read_text())
+    edges = [e for t in report["tracks"] for e in t["instability_edges"] if e["direction"] > 0]
+    assert len(edges) == 1 and 2.4e9 < edges[0]["normal_stiffness_per_length"] < 2.6e9
+    assert (out / "fig4_17_18_kn.png").stat().st_size > 0
+    capsys.readouterr()
+    assert main(["energy", f, "--kn", "0:5e9:26", "--mu", "0:1:3", "--frequency", "2691.7",
+                 "--out", str(tmp_path / "bad")]) == 2
+    assert "--mu" in capsys.readouterr().err

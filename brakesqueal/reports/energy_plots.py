@@ -67,6 +67,10 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
     return path
 
 
+_SNAP_DEG = 1e-3  # [deg]: phases this close to +-180 are drawn at +180
+_AMP_REL = 1e-8  # |F x| below this fraction of the track's largest: no phase drawn
+
+
 def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title: str = "") -> Path:
     """Modes followed over k_n (or any swept parameter) laid out like thesis Fig. 4.17-4.18:
     (a) Re(lambda), (b) frequency of each tracked mode, relative phase shift of the friction
@@ -80,11 +84,17 @@ def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title
         nodes = tr.phases["friction_pin"].shape[1]
         h = nodes // 2 if node is None else int(node)
         x = tr.x * scale
-        lab = f"mode from {tr.frequency_hz[0]:.0f} Hz"
+        lab = f"mode from {tr.frequency_hz[0]:.1f} Hz"
         ax[0].plot(x, tr.growth_rate, f"C{k}-", label=lab)
         ax[1].plot(x, tr.frequency_hz, f"C{k}-", label=lab)
-        ax[2].plot(x, tr.phases["friction_pin"][:, h], f"C{k}.-", ms=2, lw=0.8, label=lab)
-        ax[3].plot(x, tr.phases["friction_disc"][:, h], f"C{k}.-", ms=2, lw=0.8, label=lab)
+        for a, name in ((ax[2], "friction_pin"), (ax[3], "friction_disc")):
+            ph = tr.phases[name][:, h]
+            # no phase where the force or its displacement vanishes (a mode the contact does not move)
+            amp = np.array([abs(e.forces[name].force[h] * e.forces[name].displacement[h]) for e in tr.energies])
+            ph = np.where(amp > _AMP_REL * max(amp.max(), 1e-300), ph, np.nan)
+            # an undamped stable mode's force is in or against phase with its displacement:
+            # round-off flips 180 deg to -180 deg; drawn at +180
+            a.plot(x, np.where(np.abs(ph) > 180.0 - _SNAP_DEG, 180.0, ph), f"C{k}.-", ms=2, lw=0.8, label=lab)
     ax[0].set(ylabel="Re($\\lambda$) [1/s]", title="(a) real part (after Fig. 4.17)")
     ax[1].set(ylabel="frequency [Hz]", title="(b) frequency (after Fig. 4.17)")
     ax[1].ticklabel_format(axis="y", useOffset=False)
@@ -92,9 +102,14 @@ def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title
         a.set(ylabel="relative phase shift [deg]", ylim=(-180, 180), yticks=np.arange(-180, 181, 45),
               title=f"({'c' if body == 'pin' else 'd'}) friction force on the {body} (after Fig. 4.18; "
                     "> 0: leading, feeds energy)")
+    if not any(np.any(np.isfinite(tr.phases["friction_disc"])) and np.any(tr.totals["friction_disc"] != 0.0)
+               for tr in tracks):
+        ax[3].text(0.5, 0.5, "no disc tangential motion at the contact (v_d = 0)", transform=ax[3].transAxes,
+                   ha="center", va="center")
     ax[3].set_xlabel(f"normal contact stiffness k_n [{unit}]" if unit else tracks[0].parameter)
     for a in ax:
-        a.axhline(0.0, color="0.6", lw=0.8)
+        if a is not ax[1]:
+            a.axhline(0.0, color="0.6", lw=0.8)
         for x in xs:
             a.axvline(x, color="r", lw=0.8, ls=":")
         a.legend(fontsize=8)

@@ -3,6 +3,9 @@
 geometry  - materials, thesis models, structured r-z cross-section meshes
 fourier   - axisymmetric-harmonic reduction (one cross-section per Fourier order)
 solid     - full 3D hex20 (scikit-fem) models and sparse shift-invert eigen-solution
+eigen     - sparse eigen-solver backends (SuperLU, CHOLMOD, PARDISO) and the block Krylov method
+disc3d    - the Ch. 4 disc in full 3D against the Fourier reduction, canonical double modes
+ch4       - the Ch. 4 disc and pin as cached modal data
 identify  - the 11 nodal variables, Fourier order, primary set (Sec. 3.3.3-3.4.6.3)
 families  - AutoMAC (eq. 3.5) and mode families (Sec. 3.4.6.2)
 tables    - Tables 3.1-3.4 layout and comparison with the thesis
@@ -11,4 +14,4 @@ export    - modal data of the FE models for the pin-on-disc system
 Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.fe_report`.
 """
 
-__all__ = ["export", "families", "fourier", "geometry", "identify", "solid", "tables"]
+__all__ = ["ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "solid", "tables"]

@@ -85,7 +85,8 @@ def _pardiso(A):
     U.sort_indices()
     solver = pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
     # iparm (1-based): 1 own values; 2 METIS nested dissection; 8 no iterative refinement
-    # (the default of 2 steps doubles each solve's cost; the residual is checked by the caller)
+    # (the default of 2 steps doubles each solve's cost; an SPD factor without perturbed
+    # pivots solves to rounding: relative residual 4e-12 on the Ch. 4 disc, benchmarks/README.md)
     for i, v in ((1, 1), (2, 2), (8, 0), (10, 8)):
         solver.set_iparm(i, v)
     solver.factorize(U)
@@ -120,16 +121,21 @@ def factorize(A, backend: str = "auto"):
         backend = available_backends()[-1]
     if backend != "superlu" and not _importable(backend):
         raise ParameterError("eigen.backend", backend, f"is not installed here; available: {available_backends()}")
+    errors: tuple = (RuntimeError, ValueError, ArithmeticError)
     try:
         if backend == "superlu":
             lu = spla.splu(sparse.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
             return lu.solve
         if backend == "cholmod":
-            from sksparse.cholmod import cholesky
+            from sksparse.cholmod import CholmodError, cholesky
 
+            errors += (CholmodError,)
             return cholesky(sparse.csc_matrix(A))
+        from pypardiso.pardiso_wrapper import PyPardisoError
+
+        errors += (PyPardisoError,)
         return _pardiso(A)
-    except (RuntimeError, ValueError, ArithmeticError) as exc:
+    except errors as exc:
         raise NumericalError(f"factorisation ({backend}) failed: {exc}") from exc
 
 

@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 from ..analysis.energy import FORCES  # noqa: E402
 from ..analysis.energy_tracking import ModeTrack  # noqa: E402
 
-__all__ = ["plot_energy_track"]
+__all__ = ["plot_energy_track", "plot_phase_tracks"]
 
 _NAMES = {"friction_pin": "friction on the pin", "friction_disc": "friction on the disc",
           "normal_damper": "normal contact damper", "tangential_damper": "tangential contact damper",
@@ -58,6 +58,61 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
     for a in ax:
         for mu in mus:
             a.axvline(mu, color="r", lw=0.8, ls=":")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+_SNAP_DEG = 1e-3  # [deg]: phases this close to +-180 are drawn at +180
+_AMP_REL = 1e-8  # |F x| below this fraction of the track's largest: no phase drawn
+
+
+def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title: str = "") -> Path:
+    """Modes followed over k_n (or any swept parameter) laid out like thesis Fig. 4.17-4.18:
+    (a) Re(lambda), (b) frequency of each tracked mode, relative phase shift of the friction
+    force on (c) the pin and (d) the disc at contact ``node`` (default: the middle one).
+    ``crossings``: swept values marked as vertical lines (e.g. lock-in / lock-out)."""
+    path = Path(path)
+    scale, unit = (1e-9, "GN/m$^2$") if tracks[0].parameter == "normal_stiffness_per_length" else (1.0, "")
+    xs = [getattr(c, "mu", c) * scale for c in crossings]
+    fig, ax = plt.subplots(4, 1, figsize=(8, 12), sharex=True)
+    for k, tr in enumerate(tracks):
+        nodes = tr.phases["friction_pin"].shape[1]
+        h = nodes // 2 if node is None else int(node)
+        x = tr.x * scale
+        lab = f"mode from {tr.frequency_hz[0]:.1f} Hz"
+        ax[0].plot(x, tr.growth_rate, f"C{k}-", label=lab)
+        ax[1].plot(x, tr.frequency_hz, f"C{k}-", label=lab)
+        for a, name in ((ax[2], "friction_pin"), (ax[3], "friction_disc")):
+            ph = tr.phases[name][:, h]
+            # no phase where the force or its displacement vanishes (a mode the contact does not move)
+            amp = np.array([abs(e.forces[name].force[h] * e.forces[name].displacement[h]) for e in tr.energies])
+            ph = np.where(amp > _AMP_REL * max(amp.max(), 1e-300), ph, np.nan)
+            # an undamped stable mode's force is in or against phase with its displacement:
+            # round-off flips 180 deg to -180 deg; drawn at +180
+            a.plot(x, np.where(np.abs(ph) > 180.0 - _SNAP_DEG, 180.0, ph), f"C{k}.-", ms=2, lw=0.8, label=lab)
+    ax[0].set(ylabel="Re($\\lambda$) [1/s]", title="(a) real part (after Fig. 4.17)")
+    ax[1].set(ylabel="frequency [Hz]", title="(b) frequency (after Fig. 4.17)")
+    ax[1].ticklabel_format(axis="y", useOffset=False)
+    for a, body in ((ax[2], "pin"), (ax[3], "disc")):
+        a.set(ylabel="relative phase shift [deg]", ylim=(-180, 180), yticks=np.arange(-180, 181, 45),
+              title=f"({'c' if body == 'pin' else 'd'}) friction force on the {body} (after Fig. 4.18; "
+                    "> 0: leading, feeds energy)")
+    if not any(np.any(np.isfinite(tr.phases["friction_disc"])) and np.any(tr.totals["friction_disc"] != 0.0)
+               for tr in tracks):
+        ax[3].text(0.5, 0.5, "no disc tangential motion at the contact (v_d = 0)", transform=ax[3].transAxes,
+                   ha="center", va="center")
+    ax[3].set_xlabel(f"normal contact stiffness k_n [{unit}]" if unit else tracks[0].parameter)
+    for a in ax:
+        if a is not ax[1]:
+            a.axhline(0.0, color="0.6", lw=0.8)
+        for x in xs:
+            a.axvline(x, color="r", lw=0.8, ls=":")
+        a.legend(fontsize=8)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

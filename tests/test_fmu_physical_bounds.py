@@ -46,12 +46,12 @@ MU = (0.0, 10.0, "a friction coefficient: >= 0, friction dissipates (stated scop
 LOAD = (0.0, 1e6, "a pressing load: >= 0, the contact cannot pull (stated scope up to 1 MN)")
 SPEED = (-1e4 * RPM, 1e4 * RPM, "disc speed in rad/s within the stated +-1e4 rev/min, either direction")
 
-GAP = "not declared in the model description although the component refuses values outside"
 DISC = {"outer_radius": LENGTH, "inner_radius": LENGTH, "thickness": LENGTH, "youngs_modulus": MODULUS,
         "density": DENSITY, "poisson_ratio": POISSON, "damping_ratio": ZETA, "max_frequency": MAX_FREQUENCY}
 PIN = {"length": LENGTH, "width": LENGTH, "depth": LENGTH, "youngs_modulus": MODULUS, "density": DENSITY,
-       "poisson_ratio": POISSON, "max_frequency": MAX_FREQUENCY, "carriage_mass": NONNEGATIVE,
-       "other_damping_ratio": ZETA + (GAP,), "damping_y[0]": ZETA + (GAP,), "damping_z[0]": ZETA + (GAP,)}
+       "poisson_ratio": POISSON, "max_frequency": MAX_FREQUENCY,
+       "carriage_mass": (0.0, 1e4, "a mass that may be absent: >= 0 (stated scope up to 1e4 kg)"),
+       "other_damping_ratio": ZETA, "damping_y[0]": ZETA, "damping_z[0]": ZETA}
 CONTACT = {"radius": POSITIVE, "normal_stiffness_per_length": STIFFNESS, "tangential_stiffness_per_length": STIFFNESS,
            "normal_damping_per_length": DAMPING, "tangential_damping_per_length": DAMPING,
            "inclination_deg": INCLINATION,

@@ -17,6 +17,11 @@ Both formats hold the same variables:
                                     if ``extra`` gives them
 ``name``                            model name (string)
 ``parameters``                      JSON string {"model": StateSpace.parameters, "extra": extra}
+``D1``, ``DR``, ``DG``, ``K1``,     the speed matrices of the QEP form (:mod:`.speed_matrices`) at unit
+``KR``, ``KGEO``, ``KW``            speed, when given; then ``M``, ``Cd``, ``K`` are M, D(W0), K(W0) of
+                                    them at the model's speed W0 (``speed_rad_per_s``), which equal the
+                                    blocks of A for a tuned disc (M = I) and carry the true mass
+                                    matrix I + L of a mistuned one
 ``format``                          ``brakesqueal-linear-model/1``
 scalar fields of ``extra``          numbers and strings of ``extra`` whose key is a valid MATLAB
                                     name and not one of the above, e.g. ``friction_coefficient``
@@ -50,8 +55,9 @@ FORMAT = "brakesqueal-linear-model/1"
 SUFFIXES = (".mat", ".npz")
 _LIST_FIELDS = ("state_names", "state_units", "input_names", "input_units", "output_names", "output_units")
 _ATTR = {"state_names": "states", "input_names": "inputs", "output_names": "outputs"}
+SPEED_MATRICES = ("D1", "DR", "DG", "K1", "KR", "KGEO", "KW")
 _RESERVED = set(_LIST_FIELDS) | {"A", "B", "C", "D", "M", "Cd", "K", "q_index", "v_index", "coordinate_labels",
-                                 "name", "parameters", "format"}
+                                 "name", "parameters", "format"} | set(SPEED_MATRICES)
 _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 
 
@@ -79,7 +85,21 @@ def _json_default(obj):
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
-def _content(ss: StateSpace, extra: dict) -> dict:
+def _speed_content(out: dict, mats: dict) -> None:
+    """The speed matrices and the second-order form M, D(W0), K(W0) assembled from them."""
+    w = float(mats["speed_rad_per_s"])
+    for k in ("M",) + SPEED_MATRICES:
+        if k in mats:
+            v = np.asarray(mats[k], float)
+            if not np.all(np.isfinite(v)):
+                raise NumericalError(f"speed matrix {k} holds NaN or inf; nothing written")
+            out[k] = v
+    zero = np.zeros_like(out["M"])
+    out["Cd"] = mats.get("D1", zero) + w * mats.get("DG", zero) + (mats["DR"] / w if "DR" in mats else zero)
+    out["K"] = mats.get("K1", zero) + mats.get("KR", zero) + w * w * mats.get("KGEO", zero) + w * mats.get("KW", zero)
+
+
+def _content(ss: StateSpace, extra: dict, speed_matrices: dict | None = None) -> dict:
     """Variables of the file (numpy arrays / str / numbers; names as lists of str)."""
     mats = {k: np.asarray(getattr(ss, k), float) for k in ("A", "B", "C", "D")}
     for k, v in mats.items():
@@ -92,6 +112,8 @@ def _content(ss: StateSpace, extra: dict) -> dict:
         out["M"], out["Cd"], out["K"] = second_order_blocks(mats["A"], q, v)
         out["q_index"] = q.astype(np.int64)
         out["v_index"] = v.astype(np.int64)
+    if speed_matrices is not None:
+        _speed_content(out, speed_matrices)
     for key in _LIST_FIELDS:
         out[key] = [str(x) for x in getattr(ss, _ATTR.get(key, key))]
     labels = extra.get("coordinate_labels")
@@ -146,15 +168,17 @@ def _write_npz(fh, content: dict) -> None:
     np.savez_compressed(fh, **data)
 
 
-def export_linear_model(path, ss: StateSpace, extra: dict | None = None, *, param: str = "path") -> Path:
+def export_linear_model(path, ss: StateSpace, extra: dict | None = None, *, param: str = "path",
+                        speed_matrices: dict | None = None) -> Path:
     """Write ``ss`` (and the JSON-able dict ``extra``) to ``path`` (.mat or .npz, by suffix),
     atomically. ``param`` names the path in error messages (the CLI passes '--out').
+    ``speed_matrices`` (:func:`~.speed_matrices.speed_matrices`' dict) adds the QEP form.
     Returns the path written."""
     if not isinstance(ss, StateSpace):
         raise ParameterError("ss", type(ss).__name__, "must be a StateSpace")
     extra = dict(extra or {})
     p = check_model_path(path, param, must_exist=False)
-    content = _content(ss, extra)
+    content = _content(ss, extra, speed_matrices)
     writer = _write_mat if p.suffix.lower() == ".mat" else _write_npz
     with atomic_path(p, param) as tmp, open(tmp, "wb") as fh:
         writer(fh, content)

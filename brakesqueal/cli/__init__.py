@@ -1,6 +1,6 @@
 """Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
 --help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
-cea, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
+cea, qep, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
 update, mistuning-search, speed-study, sweep, identify, fe-modes.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
@@ -28,7 +28,7 @@ from ..studies.speed_study import cmd_speed_study
 from ..studies.sweep import cmd_sweep, sweep_args
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
-                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
+                       cmd_identify, cmd_linearize, cmd_modes, cmd_qep, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
 
 __all__ = ["main", "parser", "Command", "COMMANDS"]
 
@@ -85,6 +85,21 @@ def _args_cea(p) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     _linear_options(p)
     p.add_argument("--no-rotation", action="store_true", help="drop the disc rotation terms: eq. (4.18) exactly")
+
+
+def _args_qep(p) -> None:
+    p.add_argument("file", help=".mat (v5 or v7.3), .npz or a folder of .mtx files holding M and any of D1, DR, DG, "
+                   "K1, KR, KGEO, KW (D, K for D1, K1)")
+    p.add_argument("--out", required=True, help="output folder (qep.json, modes.csv, stability_map.png)")
+    p.add_argument("--speed", type=float, help="disc speed W [rad/s] (default: the exported model's own speed)")
+    p.add_argument("--speed-range", type=float, nargs=3, metavar=("W0", "W1", "N"), help="N speeds from W0 to W1")
+    p.add_argument("--band", type=float, nargs=2, metavar=("F0", "F1"), help="frequency band [Hz]")
+    p.add_argument("--method", default="auto", help="auto (dense up to 600 DOFs, else band), dense, band, projection")
+    p.add_argument("--modes", type=int, help="projection: number of undamped modes of (K1, M)")
+    p.add_argument("--zeta-max", type=float, default=0.1, help="band: largest |damping ratio| (default 0.1)")
+    p.add_argument("--nev", type=int, default=24, help="band: eigenvalues per shift (default 24)")
+    p.add_argument("--no-mass-check", action="store_true", help="accept a non-symmetric / indefinite / singular M")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
 
 
 def _args_study(p) -> None:
@@ -158,9 +173,12 @@ COMMANDS = (
     Command("run", "run a scenario (monolithic reference model)", _args_run, cmd_run),
     Command("modes", "modal tables of the scenario's disc and pin", _args_modes, cmd_modes),
     Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, cmd_export),
-    Command("linearize", "write the linear model (state space + M, Cd, K) as .mat or .npz", _args_linearize,
+    Command("linearize", "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
+            "KGEO, KW) as .mat or .npz", _args_linearize,
             cmd_linearize),
     Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, cmd_cea),
+    Command("qep", "complex eigenvalue analysis of a model given by its system matrices (M, D1, DR, DG, K1, KR, "
+            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, cmd_qep),
     Command("study", "parameter study of the linear model from the file's [study] table "
             "(stability map or tracked sweep, thesis Ch. 4)", _args_study, cmd_study),
     Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,

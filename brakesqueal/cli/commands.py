@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_modes", "cmd_export", "cmd_linearize",
-           "cmd_cea", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
+           "cmd_cea", "cmd_qep", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
 
 
 def cmd_run(args) -> int:
@@ -158,6 +158,8 @@ def cmd_linearize(args) -> int:
     from ..analysis.cea import coordinate_labels, cea_report
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
+    from ..assembly.speed_matrices import reassembly_error, speed_matrices
+    from ..errors import NumericalError
     from ..studies.scenario import load_scenario
 
     check_model_path(args.out, "--out", must_exist=False)  # refuse a bad path before the build
@@ -177,8 +179,15 @@ def cmd_linearize(args) -> int:
         "unstable_count": report["unstable_count"],
         "least_stable_frequency_hz": least["frequency_hz"], "least_stable_real_part_per_s": least["real_part_per_s"],
     }
-    path = export_linear_model(args.out, ss, extra, param="--out")
+    mats = speed_matrices(system, report["friction_coefficient"], with_friction_slope=args.friction_slope)
+    err = reassembly_error(system, mats, report["friction_coefficient"], with_friction_slope=args.friction_slope)
+    if err > 1e-12:  # the split must reassemble the linear model to round-off
+        raise NumericalError(f"linearize: the speed matrices reassemble the linear model only to {err:.3g}")
+    extra["speed_matrices_reassembly_error"] = err
+    path = export_linear_model(args.out, ss, extra, param="--out", speed_matrices=mats)
     print(f"wrote {path}: {len(ss.states)} states, {len(ss.inputs)} input(s), {len(ss.outputs)} outputs")
+    print(f"  speed matrices {', '.join(k for k in mats if k != 'speed_rad_per_s')} at unit speed "
+          f"(reassembled at {mats['speed_rad_per_s']:.4g} rad/s to {err:.1e})")
     print(f"  {_model_note(report)}")
     print(f"  least stable mode {least['frequency_hz']:.1f} Hz, Re(lambda) = {least['real_part_per_s']:+.4g} 1/s; "
           f"{report['unstable_count']} unstable")
@@ -225,6 +234,55 @@ def cmd_cea(args) -> int:
                           for c in md["components"])
         print(f"  {md['frequency_hz']:10.1f} {md['real_part_per_s']:+12.4g} {md['damping_ratio']:9.5f}  "
               f"{'yes' if md['stable'] else 'NO':6s}  {comps}")
+    return 0
+
+
+def _qep_speeds(args, notes: dict) -> tuple:
+    import numpy as np
+
+    from ..errors import ParameterError, check_count, check_finite
+
+    if args.speed is not None and args.speed_range is not None:
+        raise ParameterError("--speed", args.speed, "give --speed or --speed-range, not both")
+    if args.speed_range is not None:
+        w0, w1 = (check_finite("--speed-range", v) for v in args.speed_range[:2])
+        n = args.speed_range[2]
+        count = check_count("--speed-range N", int(n) if float(n).is_integer() else n, 1, 100000)
+        if not w1 >= w0:
+            raise ParameterError("--speed-range", args.speed_range, "needs W0 <= W1")
+        return tuple(float(v) for v in np.linspace(w0, w1, count))
+    if args.speed is not None:
+        return (check_finite("--speed", args.speed),)
+    if "speed_rad_per_s" in notes:
+        return (notes["speed_rad_per_s"],)
+    raise ParameterError("--speed", None, "the file gives no speed: give --speed W or --speed-range W0 W1 N [rad/s]")
+
+
+def cmd_qep(args) -> int:
+    from ..studies.qep_files import load_speed_matrices
+    from ..studies.qep_study import QepSettings, run_qep
+
+    band = None if args.band is None else (float(args.band[0]), float(args.band[1]))
+    sm = load_speed_matrices(args.file, mass_check=not args.no_mass_check)
+    st = QepSettings(_qep_speeds(args, sm.notes), band, args.method, args.modes or 0, args.zeta_max, args.nev)
+    progress = None if args.json else (lambda msg: print(f"  {msg}", file=sys.stderr, flush=True))
+    report = run_qep(sm, st, args.out, progress=progress)
+    if args.json:
+        print(json.dumps(report, indent=1, allow_nan=False))
+        return 0
+    print(f"{args.file}: {report['n_dofs']} DOFs, matrices {', '.join(report['matrices'])}; method "
+          f"{report['solver']['method']}, {len(st.speeds)} speed(s), {report['solver']['wall_time_s']:.2f} s")
+    print(f"  {len(report['modes'])} modes in {report['n_tracks']} tracks, {report['unstable_count']} unstable")
+    if report["most_unstable"]:
+        m = report["most_unstable"]
+        print(f"  most unstable: {m['frequency_hz']:.2f} Hz, Re = {m['real_part_per_s']:+.4g} 1/s at "
+              f"W = {m['speed_rad_per_s']:.4g} rad/s")
+    proj = report["solver"].get("projection")
+    if proj:
+        e = proj["error_against_full_band_solve"]
+        print(f"  projection on {proj['n_modes']} modes (to {proj['highest_mode_hz']:.0f} Hz): frequency error "
+              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
+    print(f"results in {args.out}")
     return 0
 
 

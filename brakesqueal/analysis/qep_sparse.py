@@ -10,8 +10,9 @@ lambda = sigma + 1 / theta: the nev eigenvalues of the QEP nearest sigma. One co
 LU (SuperLU) of Q(sigma) = sigma^2 M + sigma D + K (n x n, not 2n x 2n) applies OP:
     OP [a; y] = [u; a + sigma u],   u = -Q(sigma)^-1 (M y + (D + sigma M) a).
 All eigenvalues inside the disc |lambda - sigma| < r (r: distance of the farthest of the
-nev) are then found, so the disc covers the band between omega_c -+ sqrt(r^2 - x^2), x the
-band's largest |Re|. Shifts are placed from F0 upwards until the covered stretches join
+nev) are then found, so the disc covers the band between omega_c - h and omega_c + h, where
+the band's edge |Re| = kappa Im (kappa = zeta_max / sqrt(1 - zeta_max^2)) leaves the disc (a
+shift whose disc does not reach across the band is solved again with twice the nev). Shifts are placed from F0 upwards until the covered stretches join
 past F1 (a shift whose stretch leaves a gap is followed by one nearer); an eigenvalue found
 by several shifts is kept once: each new one is matched one-to-one to the nearest kept one
 within ``match_tol`` |lambda| (a genuine double stays two), and the largest difference of
@@ -97,11 +98,15 @@ class _Shift:
         return lam, Z[:self.n]
 
 
-def _stretch(lam, sigma: complex, half_width: float):
-    """(r, h): radius of the found disc and the half-length of the band it covers."""
+def _stretch(lam, sigma: complex, kappa: float):
+    """(r, h): radius of the found disc and the half-length of the band it covers, the band's
+    |Re| <= kappa Im being inside the disc up to Im = omega_c + h:
+    h^2 + kappa^2 (omega_c + h)^2 = r^2."""
     r = float(np.max(np.abs(lam - sigma))) * (1.0 - 1e-9)
-    h = np.sqrt(max(r * r - half_width * half_width, 0.0))
-    return r, h
+    c, k2 = sigma.imag, kappa * kappa
+    disc = r * r * (1.0 + k2) - k2 * c * c
+    h = (-k2 * c + np.sqrt(disc)) / (1.0 + k2) if disc > 0 else 0.0
+    return r, max(h, 0.0)
 
 
 class _Kept:
@@ -162,7 +167,7 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     if nev < 1:
         raise ParameterError("band.nev", s.nev, "the problem is too small for a band solve; use the dense solver")
     w0, w1 = 2 * np.pi * s.f0_hz, 2 * np.pi * s.f1_hz
-    x = s.zeta_max / np.sqrt(1.0 - s.zeta_max**2) * w1  # largest |Re| in the band
+    kappa = s.zeta_max / np.sqrt(1.0 - s.zeta_max**2)  # |Re| <= kappa Im in the band
     rng = np.random.default_rng(s.seed)
     v0 = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
     kept = _Kept(s.match_tol)
@@ -172,7 +177,11 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
             raise NumericalError(f"QEP band solve: {s.max_shifts} shifts did not cover the band (raise band.nev)")
         sh = _Shift(M, D, K, 1j * centre, s.ordering)
         lam, X = sh.solve(nev, s.tol, v0)
-        r, h = _stretch(lam, 1j * centre, x)
+        r, h = _stretch(lam, 1j * centre, kappa)
+        while h <= 0.0 and nev < 2 * n - 2:  # the nev nearest do not reach across the band: more
+            nev = min(2 * nev, 2 * n - 2)
+            lam, X = sh.solve(nev, s.tol, v0)
+            r, h = _stretch(lam, 1j * centre, kappa)
         kept.add(lam, X, 1j * centre, r)
         shifts.append({"centre_hz": centre / (2 * np.pi), "radius_hz": r / (2 * np.pi), "covers_hz": h / (2 * np.pi)})
         fills.append(sh.fill)
@@ -180,8 +189,8 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
             progress(f"shift {len(shifts)} at {centre / (2 * np.pi):.1f} Hz covers +-{h / (2 * np.pi):.1f} Hz")
         del sh
         if h <= 0.0:
-            raise NumericalError(f"QEP band solve: {nev} eigenvalues near {centre / (2 * np.pi):.1f} Hz do not "
-                                 f"reach past the band's damping limit zeta_max = {s.zeta_max}; raise band.nev")
+            raise NumericalError(f"QEP band solve: all {nev} eigenvalues near {centre / (2 * np.pi):.1f} Hz do "
+                                 f"not reach past the band's damping limit zeta_max = {s.zeta_max}")
         if centre - h <= lo:  # joins the covered stretch
             lo = centre + h
             centre = lo + 0.8 * h
@@ -193,7 +202,7 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     lam, X = lam[inb], X[:, inb]
     eta = backward_errors(M, D, K, lam, X) if lam.size else np.zeros(0)
     info = {"method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
-            "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift": nev,
+            "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift_last": nev,
             "lu_fill_max": max(fills), "max_backward_error": float(eta.max()) if eta.size else 0.0,
             "dedup_max_relative_mismatch": kept.max_mismatch, "dedup_unmatched_in_overlap": kept.missed,
             "band_hz": [s.f0_hz, s.f1_hz], "zeta_max": s.zeta_max}

@@ -24,14 +24,14 @@ def plot_stability_map(rows: list[dict], path: Path, title: str) -> Path:
         w = np.array([r["speed_rad_per_s"] for r in pts])
         re = np.array([r["real_part_per_s"] for r in pts])
         f = np.array([r["frequency_hz"] for r in pts])
-        style = "-" if len(pts) > 1 else ""
-        ax_re.plot(w, re, style + ".", color="0.55", lw=0.8, ms=3)
-        ax_f.plot(w, f, style + ".", color="0.55", lw=0.8, ms=3)
+        line = "-" if len(pts) > 1 else "none"
+        ax_re.plot(w, re, marker=".", linestyle=line, color="0.55", lw=0.8, ms=3)
+        ax_f.plot(w, f, marker=".", linestyle=line, color="0.55", lw=0.8, ms=3)
     bad = [r for r in rows if r["unstable"]]
     if bad:
         w = [r["speed_rad_per_s"] for r in bad]
-        ax_re.plot(w, [r["real_part_per_s"] for r in bad], "o", color="C3", ms=5, label="unstable")
-        ax_f.plot(w, [r["frequency_hz"] for r in bad], "o", color="C3", ms=5, label="unstable")
+        ax_re.plot(w, [r["real_part_per_s"] for r in bad], "o", color="C3", ms=4, label="unstable")
+        ax_f.plot(w, [r["frequency_hz"] for r in bad], "o", color="C3", ms=4, label="unstable")
         ax_re.legend(fontsize=8)
     ax_re.axhline(0.0, color="k", lw=0.7)
     ax_re.set_ylabel("real part of the eigenvalue [1/s]")

@@ -98,3 +98,21 @@ def test_qep_command_on_a_matrix_market_folder(tmp_path, tiny, capsys):
     proj = json.loads(capsys.readouterr().out)["solver"]["projection"]
     assert proj["error_against_full_band_solve"]["reference_modes"] == ref.eigenvalues.size
     assert proj["error_against_full_band_solve"]["max_frequency_error_pct"] < 1.0
+
+
+@pytest.mark.validation
+@pytest.mark.slow
+def test_large_band_solve_against_modal_projection():
+    """A ~2.5e4-DOF FE brake (the benchmark's 'medium'): all modes in 1-5 kHz by the band solve
+    and by the projection on 200 undamped modes (second method) agree to 0.05 % in frequency and
+    0.5 1/s in real part; the projection's backward error in the full model is small."""
+    sm = _model(FeBrake(radial_elements=10, circumferential_elements=60, thickness_elements=2, pin_length_elements=20,
+                        pin_section_elements=4))
+    assert sm.n > 20000
+    full, info = band_modes(*sm.at(W), BandSettings(1000, 5000), W)
+    assert info["max_backward_error"] < 1e-10
+    freqs, Phi = projection_basis(sm, 200)
+    red = _in_band(dense_modes(*project(sm, Phi).at(W), W, vectors=False), 1000, 5000)
+    cmp = compare_modes(full, red)
+    assert full.eigenvalues.size >= 8 and cmp["distinct_pairings"] == full.eigenvalues.size
+    assert cmp["max_frequency_error_pct"] < 0.05 and cmp["max_real_part_error_per_s"] < 0.5

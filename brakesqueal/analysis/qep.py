@@ -125,14 +125,21 @@ def _symmetric_gap(mat) -> float:
 
 
 def _positive_definite(mat) -> bool:
-    """Cholesky (dense) or LU without pivoting of a symmetric sparse matrix: SPD iff every
-    pivot is positive (Sylvester's law of inertia on L D L^T)."""
+    """M symmetric positive definite? Dense: Cholesky. Sparse: a positive diagonal that
+    dominates (Gershgorin) suffices; else an LU without pivoting in symmetric mode (SPD iff
+    all pivots > 0, Sylvester's law of inertia on L D L^T; 0.75 s for a 25k-DOF hex20 mass)."""
     if not sparse.issparse(mat):
         try:
             linalg.cholesky(mat, lower=True)
             return True
         except linalg.LinAlgError:
             return False
+    diag = mat.diagonal()
+    if np.any(diag <= 0.0):
+        return False
+    offdiag = np.asarray(abs(mat).sum(axis=1)).ravel() - diag
+    if np.all(diag > offdiag):
+        return True
     try:
         lu = spla.splu(mat.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                        options={"SymmetricMode": True})

@@ -4,7 +4,6 @@ matrix files, refused input, tracking."""
 import json
 from pathlib import Path
 
-import h5py
 import numpy as np
 import pytest
 import scipy.io
@@ -109,6 +108,7 @@ def test_dense_solvers_agree_and_one_dof_is_analytic():
 def _write_all(tmp_path, mats):
     """The same matrices as .mat v5 (sparse K1), .mat v7.3 (HDF5 in MATLAB's layout), .npz
     (sparse K1 as CSR parts) and a MatrixMarket folder."""
+    h5py = pytest.importorskip("h5py")
     sp = sparse.csr_matrix(mats["K1"])
     scipy.io.savemat(tmp_path / "v5.mat", {**mats, "K1": sparse.csc_matrix(sp), "other": np.ones(2)})
     with h5py.File(tmp_path / "v73.mat", "w", userblock_size=512) as fh:

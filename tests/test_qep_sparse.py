@@ -66,7 +66,7 @@ def test_band_solve_independent_of_the_shift_layout(tiny):
 @pytest.mark.validation
 def test_medium_band_solve_against_modal_projection():
     """A ~5e3-DOF FE brake: the band solve and the projection on 150 undamped modes of (K1, M)
-    (second method; its error shrinks with the modes kept) agree in 1-5 kHz to 0.05 % in frequency."""
+    (second method, the highest kept mode above 3x the band) agree in 1-5 kHz to 0.05 % in frequency."""
     sm = _model(MEDIUM)
     assert 4000 < sm.n < 7000
     full, _ = band_modes(*sm.at(W), BandSettings(1000, 5000), W)

@@ -40,8 +40,8 @@ __all__ = ["FeBrake", "fe_brake_matrices"]
 class FeBrake:
     """Mesh and contact settings of the FE brake (module docstring). Defaults: the Ch. 4 disc
     with ``circumferential_elements`` rings and the Ch. 4 pin; contact values of
-    scenarios/fig5_5_tuned.toml (2.9e9 N/m per m, 19e3 N s/m per m, mu 0.15 + thesis law slope
-    at V = 1 is not used: ``friction_slope`` gives dmu/dV directly), static load 49 N.
+    scenarios/fig5_5_tuned.toml: 2.9e9 N/m per m, 19e3 N s/m per m, mu 0.15 and
+    ``friction_slope`` = dmu/dV of its friction law at V = 1 (-1.3674e-4), static load 49 N.
     ``zeta_ref`` at ``f_ref_hz``: stiffness-proportional damping (chosen: 0.2 % at 2.5 kHz,
     within the 0.1-0.5 % that the thesis's modal tests show for the disc's modes)."""
 

@@ -24,7 +24,8 @@ KW     blkdiag(D G, 0): modal damping acting in the rotating disc (not in the Gr
 mu is frozen at the operating point (mu(V = 1): the relative sliding speed is the disc speed
 at every W) and P0 is the nodal normal force of the steady sliding equilibrium at the model's
 own speed; both are taken as speed-independent (the equilibrium's speed dependence through the
-disc's J term moves P0 by < 1e-3 relative over 0-10 rad/s in the default scenario).
+disc's J term moves P0 by 2.3e-7 relative at 10.5 rad/s and 2.3e-5 at 105 rad/s against the
+default scenario's 0.42 rad/s).
 :func:`reassembly_error` checks the split against :func:`~.linear.linear_model` at the model's speed.
 """
 from __future__ import annotations

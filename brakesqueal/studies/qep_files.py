@@ -40,9 +40,7 @@ def _is_hdf5(path: Path) -> bool:
 
 def _h5_value(path: Path, obj):
     """A v7.3 variable: dense dataset (stored transposed) or sparse group (CSC: data, ir, jc)."""
-    import h5py
-
-    if isinstance(obj, h5py.Group):
+    if hasattr(obj, "keys"):  # an h5py Group
         if "MATLAB_sparse" not in obj.attrs:
             raise DataFileError(path, obj.name, "is a struct or cell, not a matrix")
         rows = int(obj.attrs["MATLAB_sparse"])
@@ -59,7 +57,11 @@ def _h5_value(path: Path, obj):
 
 
 def _read_mat73(path: Path) -> dict:
-    import h5py
+    try:
+        import h5py
+    except ImportError:
+        raise ParameterError("FILE", str(path), "is a MATLAB v7.3 (HDF5) file: reading it needs h5py "
+                             "(pip install 'brakesqueal[qep]')") from None
 
     out = {}
     with h5py.File(path, "r") as fh:

@@ -18,7 +18,7 @@ from ..errors import ParameterError, check_nonnegative, check_positive, check_ra
 from ..modal.beam import BeamModes, BeamSection, ClampFit, ClampSprings, beam_modes, calibrate_clamp
 from ..modal.data import ModalData
 
-__all__ = ["Pin", "PinClampTargets"]
+__all__ = ["Pin", "PinClampTargets", "clamp_report"]
 
 
 @dataclass(frozen=True)
@@ -95,13 +95,16 @@ class Pin:
 
     @classmethod
     def from_modal_data(cls, data: ModalData, length: float, width: float, depth: float,
-                        load_point=(0.0, 0.0, 0.0), tolerance: float = 1e-6) -> "Pin":
+                        load_point=(0.0, 0.0, 0.0), tolerance: float = 1e-6, family=None) -> "Pin":
         """Pin from modal data whose points include the contact nodes and the load point.
 
         Frame: x = 0 at the chuck, x = ``length`` at the tip face. Required points are
-        looked up within ``tolerance`` [m]; a missing one is refused by name.
+        looked up within ``tolerance`` [m]; a missing one is refused by name. ``family``:
+        one name per mode ('bending_y', ...; labels 'bending_y 2'), default 'file'.
         """
-        fam = ("file",) * data.n_modes
+        fam = ("file",) * data.n_modes if family is None else tuple(str(f) for f in family)
+        if len(fam) != data.n_modes:
+            raise ParameterError("pin.family", len(fam), f"needs one family per mode ({data.n_modes})")
         ev = _DataEvaluator(data, tolerance)
         pin = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, fam, ev, length, width, depth,
                   load_point, source=f"modal data: {data.description}")
@@ -180,7 +183,10 @@ class _DataEvaluator:
 
 
 def clamp_report(fits: tuple[ClampFit, ...]) -> list[dict]:
-    """Calibrated clamp springs and residual misfits, for reports."""
-    return [{"plane": p, "translation_N_per_m": f.translation, "rotation_Nm_per_rad": f.rotation,
-             "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz, "misfit": f.misfit}
+    """Calibrated clamp springs and residual misfits, for reports (JSON-safe: a rigid spring
+    is ``None`` with ``translation_rigid`` true)."""
+    return [{"plane": p, "translation_N_per_m": None if np.isinf(f.translation) else f.translation,
+             "translation_rigid": bool(np.isinf(f.translation)), "rotation_Nm_per_rad": f.rotation,
+             "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz, "misfit": f.misfit,
+             "first_target_met": f.first_met}
             for p, f in zip("yz", fits)]

@@ -55,26 +55,29 @@ def test_speed_split_of_a_mistuned_disc():
 
 
 @pytest.mark.validation
-def test_round_trip_linearize_qep_equals_cea(tmp_path, fig55_scenario, capsys):
-    """`qep` of the exported default scenario (.mat and .npz) equals `cea` (second implementation:
-    eig of the connected state space): every eigenvalue to 1e-9 relative."""
-    modes = cea(fig55_scenario.build_system())
+@pytest.mark.parametrize("suffix, slope", [(".mat", False), (".npz", False), (".npz", True)])
+def test_round_trip_linearize_qep_equals_cea(tmp_path, fig55_scenario, capsys, suffix, slope):
+    """`qep` of the exported default scenario (.mat and .npz, with and without the friction slope
+    term DR) equals `cea` (second implementation: eig of the connected state space): every
+    eigenvalue to 1e-9 relative."""
+    modes = cea(fig55_scenario.build_system(), with_friction_slope=slope)
     ref = np.array([m.eigenvalue for m in modes])
-    for suffix in (".mat", ".npz"):
-        path = tmp_path / f"lin{suffix}"
-        assert main(["linearize", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(path)]) == 0
-        capsys.readouterr()
-        assert main(["qep", str(path), "--out", str(tmp_path / f"q{suffix[1:]}"), "--json"]) == 0
-        rep = json.loads(capsys.readouterr().out)
-        assert rep["solver"]["method"] == "dense" and rep["n_dofs"] == 44
-        f = np.array([r["frequency_hz"] for r in rep["modes"]])
-        re = np.array([r["real_part_per_s"] for r in rep["modes"]])
-        got = re + 2j * np.pi * f
-        assert got.size == ref.size
-        assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-9
-        assert rep["unstable_count"] == sum(not m.stable for m in modes)
-        for name in ("qep.json", "modes.csv", "stability_map.png"):
-            assert (tmp_path / f"q{suffix[1:]}" / name).is_file()
+    flag = ["--friction-slope"] if slope else []
+    path = tmp_path / f"lin{suffix}"
+    assert main(["linearize", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(path)] + flag) == 0
+    capsys.readouterr()
+    assert main(["qep", str(path), "--out", str(tmp_path / f"q{suffix[1:]}"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["solver"]["method"] == "dense" and rep["n_dofs"] == 44
+    assert rep["matrices"] == ["M", "D1"] + (["DR"] if slope else []) + ["DG", "K1", "KR", "KGEO", "KW"]
+    f = np.array([r["frequency_hz"] for r in rep["modes"]])
+    re = np.array([r["real_part_per_s"] for r in rep["modes"]])
+    got = re + 2j * np.pi * f
+    assert got.size == ref.size
+    assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-9
+    assert rep["unstable_count"] == sum(not m.stable for m in modes)
+    for name in ("qep.json", "modes.csv", "stability_map.png"):
+        assert (tmp_path / f"q{suffix[1:]}" / name).is_file()
 
 
 @pytest.mark.validation

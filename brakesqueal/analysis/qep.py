@@ -23,7 +23,8 @@ form of the scaled problem is backward stable for all but heavily damped problem
 Mackey, Tisseur, Garvey 2008). Infinite eigenvalues (singular M) are dropped.
 
 Conventions (as :mod:`brakesqueal.analysis.cea`): one mode per conjugate pair (Im >= 0), sorted
-by frequency, then real part; ``frequency_hz`` = |Im| / 2 pi, ``damping_ratio`` = -Re / |lambda|,
+by frequency, then real part (frequencies within TIE_RTOL max |lambda| of each other count as
+equal, :func:`brakesqueal._linalg.argsort_with_ties`); ``frequency_hz`` = |Im| / 2 pi, ``damping_ratio`` = -Re / |lambda|,
 unstable iff Re > ``neutral_tol`` |lambda|. Eigenvectors x (displacement part) are scaled to unit
 2-norm with their largest-modulus entry real and positive (the lowest index among ties), so
 nothing downstream depends on a solver's phase.
@@ -37,6 +38,7 @@ import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 from scipy import linalg
 
+from .._linalg import TIE_RTOL, argsort_with_ties
 from ..errors import NumericalError, ParameterError, check_nonnegative
 
 __all__ = ["NAMES", "ALIASES", "SpeedMatrices", "QepModes", "check_matrices", "dense_modes", "modes_from_pairs",
@@ -273,7 +275,7 @@ def normalise_vectors(X: np.ndarray) -> np.ndarray:
     norms = np.linalg.norm(X, axis=0)
     X /= np.where(norms > 0, norms, 1.0)
     mag = np.abs(X)
-    big = np.argmax(mag >= mag.max(axis=0) * (1 - 1e-9), axis=0)  # first of the near-largest
+    big = np.argmax(mag >= mag.max(axis=0) * (1 - TIE_RTOL), axis=0)  # first of the near-largest (dominant_index)
     ph = X[big, np.arange(X.shape[1])]
     X *= np.where(np.abs(ph) > 0, np.abs(ph) / np.where(np.abs(ph) > 0, ph, 1.0), 1.0)
     return X
@@ -285,7 +287,8 @@ def modes_from_pairs(speed: float, lam: np.ndarray, X: np.ndarray | None, neutra
     lam = np.asarray(lam, complex)
     keep = np.flatnonzero(lam.imag >= 0.0) if keep_upper else np.arange(lam.size)
     lam = lam[keep]
-    order = np.lexsort((lam.real, np.abs(lam.imag)))
+    scale = float(np.max(np.abs(lam))) if lam.size else 1.0  # frequencies within TIE_RTOL |lambda|max: by Re
+    order = argsort_with_ties(np.abs(lam.imag), lam.real, scale) if lam.size else np.zeros(0, int)
     vec = None if X is None else normalise_vectors(np.asarray(X)[:, keep][:, order])
     return QepModes(float(speed), lam[order], vec, check_nonnegative("neutral_tol", neutral_tol))
 

@@ -1,4 +1,4 @@
-"""One set of defaults (issue 17, item 1): each default is declared by the component that owns
+"""One set of defaults: each default is declared by the component that owns
 the quantity; the scenario specs and the FMU start values are read from there.
 
 Tiers: (a) validation (exact identity with the documented source), the FMU slaves' start
@@ -7,7 +7,7 @@ the scenario specs the slaves use); (b) validation (a second code path for the s
 FMU with default parameters is the model of an empty scenario file: the units the slaves build
 from their start values give the same modes, nodal radii, shapes and linearised eigenvalues as
 ``parse_scenario({})``'s system, to round-off; (c) calibration, the defaults are the calibrated
-values of the default scenario (README "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
+values of the default scenario (docs/model.md "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
 the empty scenario written out.
 """
 from __future__ import annotations
@@ -34,13 +34,13 @@ from brakesqueal.cosim.build import slaves_dir
 from brakesqueal.cosim.system import pin_on_disc_system
 from brakesqueal.modal.beam import BeamSection
 from brakesqueal.modal.plate import AnnularPlate
-from brakesqueal.studies.scenario import load_scenario, parse_scenario
+from brakesqueal.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 PLATE, BEAM, CLAMP = defaults_of(AnnularPlate), defaults_of(BeamSection), defaults_of(PinClampTargets)
 CONTACT = defaults_of(ContactLine)
 # round-off: the FMU side assembles the same matrices through other code paths (DiscUnit,
-# PinUnit, FrictionInterfaceUnit, connect); measured: bit-identical (0.0) on this machine
+# PinUnit, FrictionInterfaceUnit, connect); measured: bit-identical (0.0)
 ROUND_OFF = 1e-12
 
 
@@ -145,7 +145,7 @@ def test_schema_table_lists_the_defaults():
     import re
     import tomllib
 
-    from brakesqueal.studies import scenario as S
+    from brakesqueal.scenario import spec as S
     specs = {"disc": S.DiscSpec, "pin": S.PinSpec, "contact": S.ContactSpec, "subsystem": S.SubsystemSpec,
              "load": S.LoadSpec, "drive": S.DriveSpec, "simulation": S.SimulationSpec}
     section, checked = None, 0
@@ -220,7 +220,7 @@ def test_fmus_with_default_parameters_are_the_empty_scenario(tmp_path):
 
 @pytest.mark.calibration
 def test_defaults_are_the_calibrated_default_scenario():
-    """Calibration values (README "Calibration"): E = 200 GPa effective plate modulus (thesis:
+    """Calibration values (docs/model.md "Calibration"): E = 200 GPa effective plate modulus (thesis:
     212 GPa in its 3D FE model) and contact radius 0.120 m (not in the thesis); the default
     scenario file writes every default out, so its linear model is the empty file's exactly."""
     assert AnnularPlate().youngs_modulus == 200e9 and ContactLine().radius == 0.120

@@ -1,4 +1,4 @@
-"""Mistuning design search (issue 12 item 4): the frozen-angle screen against independent
+"""Mistuning design search: the frozen-angle screen against independent
 CEA paths, the thesis' Fig. 5.16 observation, the exhaustive search against brute force,
 the refinement, the [mistuning_search] schema and the command end to end."""
 import json
@@ -18,7 +18,7 @@ from brakesqueal.errors import ParameterError
 from brakesqueal.studies.mistuning_screen import (FrozenAngleScreen, enumerate_patterns, exhaustive_search,
                                                    refine_pattern, rpm_to_rad_per_s)
 from brakesqueal.studies.mistuning_search import THESIS_FIG5_16, parse_mistuning_search
-from brakesqueal.studies.scenario import Scenario
+from brakesqueal.scenario import Scenario
 
 RPM = 4.0
 OMEGA = float(rpm_to_rad_per_s(RPM))

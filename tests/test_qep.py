@@ -46,7 +46,7 @@ def test_speed_split_reassembles_the_linear_model(fig55_system):
 def test_speed_split_of_a_mistuned_disc():
     """A 40 g mistuned disc (thesis Sec. 5.4 scenario): M = I + L (eq. C.5) and the masses'
     Coriolis / centripetal parts in DG / KGEO reassemble linear_model's M^-1 C, M^-1 K to round-off."""
-    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.scenario import load_scenario
 
     system = load_scenario(ROOT / "scenarios" / "fig5_10_mistuned_40g.toml").build_system()
     mats = speed_matrices(system)

@@ -24,7 +24,7 @@ import numpy as np
 from threadpoolctl import threadpool_info
 from brakesqueal.analysis.cea import cea
 from brakesqueal.components.pin import Pin
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 pin = Pin.from_beam()
 (top,) = [m for m in cea(load_scenario("scenarios/fig5_5_tuned.toml").build_system(), rotation=False) if not m.stable]
 print(json.dumps({
@@ -98,7 +98,7 @@ def test_near_ties_are_decided_by_index_not_by_round_off():
 
     from brakesqueal._linalg import dominant_index, order_by_share
     wave = np.array([0.1, 0.7071067811865476, 0.7071067811865475 * (1 + 4e-16) * 1j])
-    assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 1
+    assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 0  # the lower index of the tie
     assert dominant_index([0.5, 1.0, 1.0 + 1e-6]) == 2
     assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-14)])) == [1, 2, 0]
     assert list(order_by_share([0.2, 0.4, 0.4 * (1 + 1e-6)])) == [2, 1, 0]

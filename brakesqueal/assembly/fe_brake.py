@@ -87,10 +87,16 @@ def _pin_line(pm, pin: PinModel, free):
 
 
 def _disc_rows(dm, points, free):
-    """(z rows, y rows): the disc's displacement components at ``points`` (3, P) per free DOF."""
-    P = dm.basis.probes(points).tocsr()[:, free]
-    npt = points.shape[1]
-    return P[2 * npt:3 * npt], P[npt:2 * npt]
+    """(z rows, y rows): the disc's displacement components at ``points`` (3, P) per free DOF:
+    the scalar hex20 basis' values at the points on the columns 3 p + c of component c (the
+    numbering of :class:`~brakesqueal.fe.solid.SolidModel`)."""
+    S = dm.scalar.probes(points).tocoo()
+    n = dm.n_dofs
+
+    def rows(c):
+        return sparse.csr_matrix((S.data, (S.row, 3 * S.col + c)), shape=(S.shape[0], n))[:, free]
+
+    return rows(2), rows(1)
 
 
 def fe_brake_matrices(cfg: FeBrake = FeBrake()) -> dict:

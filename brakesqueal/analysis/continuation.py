@@ -1,0 +1,166 @@
+"""Pseudo-arclength continuation of harmonic-balance solutions in one parameter.
+
+Unknowns u = [x_free / L, omega / omega_ref, p / p_ref] (x_free: the Fourier vector without
+the phase-fixed entry Im Y_1[c]; L the length scale of y). Predictor: the unit tangent t
+(null vector of the extended Jacobian [dR/du], oriented along the previous one); corrector:
+Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition). The step
+grows when the corrector needs few iterations and halves when it fails. dR/dp by central
+differences (one residual pair a Newton iteration). Folds in p are where the tangent's
+p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
+branch point.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import NumericalError, check_count, check_positive
+from .harmonic_balance import HBLayout, residual_and_jacobian
+
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch"]
+
+
+@dataclass(frozen=True)
+class ContinuationOptions:
+    """Step control of :func:`continue_branch` (scaled arc length, module notes)."""
+
+    step: float = 0.02
+    min_step: float = 1e-5
+    max_step: float = 0.2
+    max_points: int = 200
+    tol: float = 1e-8  # corrector: residual norm / L
+    max_iter: int = 10
+    target_iter: int = 4  # fewer iterations grow the step by 1.5
+
+    def __post_init__(self):
+        for k in ("step", "min_step", "max_step", "tol"):
+            check_positive(f"continuation.{k}", getattr(self, k))
+        check_count("continuation.max_points", self.max_points, 1, 100000)
+        check_count("continuation.max_iter", self.max_iter, 1, 1000)
+
+
+@dataclass(eq=False)
+class HBProblem:
+    """A harmonic-balance problem in parameter p: ``build(p)`` -> (receptance, force law)."""
+
+    layout: HBLayout
+    build: Callable
+    scale: float  # L [units of y]
+    omega_ref: float
+    p_ref: float
+    _cache: dict = field(default_factory=dict)
+
+    def model(self, p: float):
+        if p not in self._cache:
+            if len(self._cache) > 4:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[p] = self.build(p)
+        return self._cache[p]
+
+    @property
+    def free(self) -> np.ndarray:
+        f = np.ones(self.layout.size, bool)
+        f[self.layout.phase_index] = False
+        return f
+
+    def unpack(self, u: np.ndarray):
+        """u -> (x, omega, p)."""
+        x = np.zeros(self.layout.size)
+        x[self.free] = u[:-2] * self.scale
+        return x, u[-2] * self.omega_ref, u[-1] * self.p_ref
+
+    def pack(self, x, omega, p) -> np.ndarray:
+        return np.concatenate([x[self.free] / self.scale, [omega / self.omega_ref, p / self.p_ref]])
+
+    def residual(self, u: np.ndarray, jacobian: bool = True):
+        """(R / L, dR/du / L) at u; dR/dp by central differences."""
+        x, w, p = self.unpack(u)
+        rec, law = self.model(p)
+        if not jacobian:
+            return residual_and_jacobian(x, w, self.layout, rec, law, False) / self.scale
+        R, Jx, Rw = residual_and_jacobian(x, w, self.layout, rec, law)
+        h = 1e-6 * self.p_ref
+        rp = [residual_and_jacobian(x, w, self.layout, *self.model(p + d), False) for d in (h, -h)]
+        return _scaled(R, Jx[:, self.free], Rw, (rp[0] - rp[1]) / (2 * h), self)
+
+
+def _scaled(R, Jf, Rw, Rp, prob: HBProblem):
+    """(R / L, [dR/dx_free, dR/domega omega_ref / L, dR/dp p_ref / L]) (x_free measured in L)."""
+    L = prob.scale
+    return R / L, np.column_stack([Jf, Rw * prob.omega_ref / L, Rp * prob.p_ref / L])
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One converged periodic solution of a branch."""
+
+    x: np.ndarray
+    omega: float
+    p: float
+    tangent_dp: float  # p-component of the unit tangent (sign change: fold)
+    det_sign: float  # sign of det [dR/du; t^T]
+    iterations: int
+    residual: float
+
+
+def _tangent(J: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
+    """Unit null vector of J (n x n+1), oriented along t_prev."""
+    t = np.linalg.solve(np.vstack([J, t_prev]), np.r_[np.zeros(J.shape[0]), 1.0])
+    return t / np.linalg.norm(t)
+
+
+def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
+    """Newton on [R(u); t . (u - u_pred)] = 0; (u, iterations, residual, J) or None."""
+    u = u_pred.copy()
+    for it in range(opt.max_iter + 1):
+        try:
+            R, J = prob.residual(u)
+        except NumericalError:
+            return None
+        res = float(np.linalg.norm(R))
+        if not np.isfinite(res):
+            return None
+        if res < opt.tol and it > 0:
+            return u, it, res, J
+        A = np.vstack([J, t])
+        try:
+            du = np.linalg.solve(A, -np.r_[R, t @ (u - u_pred)])
+        except np.linalg.LinAlgError:
+            return None
+        u = u + du
+        if np.linalg.norm(du) < 1e-13 and res < 10 * opt.tol:
+            return u, it + 1, res, J
+    return None
+
+
+def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: tuple[float, float],
+                    options: ContinuationOptions = ContinuationOptions(),
+                    stop: Callable[[np.ndarray], bool] | None = None) -> list[BranchPoint]:
+    """Follow the branch from u0 (a solution, or the bifurcation point it leaves) along the
+    unit direction t0 while p stays in ``p_bounds``; ``stop(u)`` ends it early. Returns the
+    converged points (u0 itself is not included)."""
+    lo, hi = sorted(p_bounds)
+    t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
+    points: list[BranchPoint] = []
+    first = True
+    while len(points) < options.max_points:
+        out = _correct(prob, u + ds * t, t, options)
+        if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
+                (first and np.linalg.norm(out[0] - u0) < 0.1 * ds):  # a jump to another branch
+            ds *= 0.5
+            if ds < options.min_step:
+                break
+            continue
+        u_new, it, res, J = out
+        t_new = _tangent(J, t)
+        sign = float(np.sign(np.linalg.slogdet(np.vstack([J, t_new]))[0]))
+        x, w, p = prob.unpack(u_new)
+        points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
+        u, t, first = u_new, t_new, False
+        if not lo <= p <= hi or (stop is not None and stop(u)):
+            break
+        if it <= options.target_iter:
+            ds = min(1.5 * ds, options.max_step)
+    return points

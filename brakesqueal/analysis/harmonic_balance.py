@@ -1,0 +1,221 @@
+"""Autonomous harmonic balance with alternating frequency-time (AFT) evaluation of the forces.
+
+The system is condensed to m coordinates y (e.g. the contact-node motions):
+
+    y(t) = y_st - G(d/dt) g(y, y'),
+
+with G(s) the receptance of the linear part from the nonlinear forces to y (pole-residue form,
+:class:`Receptance`) and y_st the static response to the constant external load. A periodic
+solution y(t) = sum_k Y_k exp(i k omega t), k = -H..H, Y_-k = conj(Y_k), satisfies per harmonic
+
+    R_k = Y_k + G(i k omega) g_k - delta_k0 y_st = 0,          k = 0..H,
+
+g_k the Fourier coefficients of g evaluated at N samples of one period (AFT: synthesis by inverse
+FFT, the force law in the time domain, analysis by FFT). The frequency omega is an unknown; the
+phase condition Im Y_1[c] = 0 (coordinate c) makes the system square. The Jacobian is exact for
+the sampled (aliased) operator: with A_l, B_l the N-point Fourier coefficients of dg/dy and
+dg/dy', dg_k / dY_j = A_(k-j) + i j omega B_(k-j) (indices mod N).
+
+Real unknown layout per coordinate block: [Y_0 (m), Re Y_1..H (H m), Im Y_1..H (H m)].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..errors import NumericalError, ParameterError, check_count
+
+__all__ = ["Receptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for",
+           "MIN_SAMPLES_PER_HARMONIC"]
+
+#: time samples per period at least this many times the number of harmonics (AFT aliasing of the
+#: force's harmonics above H onto those kept; 4 is the smallest power of two above the 3H that a
+#: quadratic nonlinearity needs free of aliasing)
+MIN_SAMPLES_PER_HARMONIC = 4
+
+ForceLaw = Callable[[np.ndarray, np.ndarray], tuple]
+
+
+@dataclass(frozen=True, eq=False)
+class Receptance:
+    """G(s) = R diag(1 / (s - poles)) L (m x m) of a linear system, and the static response.
+
+    Built by :meth:`from_second_order` from M q'' + C q' + K q = B^T u + f with outputs y = B q."""
+
+    poles: np.ndarray  # (p,)
+    right: np.ndarray  # (m, p)
+    left: np.ndarray  # (p, m)
+    static: np.ndarray  # y_st (m,)
+    static_gain: np.ndarray  # G(0) (m, m), real
+
+    @classmethod
+    def from_second_order(cls, M, C, K, B, f) -> "Receptance":
+        """Pole-residue form of y = B q for M q'' + C q' + K q = -B^T g + f (modal decomposition
+        of the first-order state matrix; G(0) and y_st from K directly)."""
+        M, C, K, B = (np.asarray(x, float) for x in (M, C, K, B))
+        n = M.shape[0]
+        Mi = np.linalg.inv(M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
+        lam, V = np.linalg.eig(A)
+        Vi = np.linalg.inv(V)
+        b = np.vstack([np.zeros((n, B.shape[0])), Mi @ B.T])
+        c = np.hstack([B, np.zeros_like(B)])
+        G0 = B @ np.linalg.solve(K, B.T)
+        return cls(lam, c @ V, Vi @ b, B @ np.linalg.solve(K, f), G0)
+
+    def at(self, s: np.ndarray) -> np.ndarray:
+        """G(s) for s (k,): array (k, m, m); s = 0 gives the exact static gain."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        G = np.einsum("mp,kp,pn->kmn", self.right, 1.0 / (s[:, None] - self.poles[None, :]), self.left)
+        G[s == 0] = self.static_gain
+        return G
+
+    def derivative(self, s: np.ndarray) -> np.ndarray:
+        """dG/ds at s (k,): (k, m, m)."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        return -np.einsum("mp,kp,pn->kmn", self.right, 1.0 / (s[:, None] - self.poles[None, :]) ** 2, self.left)
+
+
+@dataclass(frozen=True)
+class HBLayout:
+    """Sizes of the problem: m coordinates, H harmonics, N samples a period, phase coordinate c."""
+
+    m: int
+    harmonics: int
+    samples: int
+    phase_coordinate: int = 0
+
+    def __post_init__(self):
+        check_count("harmonics", self.harmonics, 1, 4096)
+        if self.samples < MIN_SAMPLES_PER_HARMONIC * self.harmonics:
+            raise ParameterError("samples", self.samples,
+                                 f"must be >= {MIN_SAMPLES_PER_HARMONIC} x harmonics = "
+                                 f"{MIN_SAMPLES_PER_HARMONIC * self.harmonics}")
+        check_count("phase_coordinate", self.phase_coordinate, 0, self.m - 1)
+
+    @property
+    def size(self) -> int:
+        """Real Fourier unknowns (2H + 1) m."""
+        return (2 * self.harmonics + 1) * self.m
+
+    @property
+    def phase_index(self) -> int:
+        """Index of Im Y_1[c] in the real vector (fixed to 0, replaced by omega)."""
+        return (self.harmonics + 1) * self.m + self.phase_coordinate
+
+    def to_complex(self, x: np.ndarray) -> np.ndarray:
+        """Real vector -> Y (H + 1, m) complex."""
+        m, H = self.m, self.harmonics
+        Y = np.zeros((H + 1, m), complex)
+        Y[0] = x[:m]
+        Y[1:] = x[m:m + H * m].reshape(H, m) + 1j * x[m + H * m:].reshape(H, m)
+        return Y
+
+    def to_real(self, Y: np.ndarray) -> np.ndarray:
+        """Y (H + 1, m) -> real vector (Im Y_0 dropped)."""
+        return np.concatenate([Y[0].real, Y[1:].real.ravel(), Y[1:].imag.ravel()])
+
+    def resized(self, harmonics: int, samples: int) -> "HBLayout":
+        return HBLayout(self.m, harmonics, samples, self.phase_coordinate)
+
+    def convert(self, x: np.ndarray, other: "HBLayout") -> np.ndarray:
+        """Vector x of this layout in ``other`` (harmonics cut or padded with zeros)."""
+        Y = self.to_complex(x)
+        Z = np.zeros((other.harmonics + 1, self.m), complex)
+        h = min(self.harmonics, other.harmonics)
+        Z[:h + 1] = Y[:h + 1]
+        return other.to_real(Z)
+
+
+def to_time(Y: np.ndarray, omega: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """(y, y') at the N = ``samples`` instants t_n = n T / N of one period from Y (H + 1, m)."""
+    H = Y.shape[0] - 1
+    k = np.arange(H + 1)[:, None]
+    y = np.fft.irfft(Y, samples, axis=0) * samples
+    yd = np.fft.irfft(1j * k * omega * Y, samples, axis=0) * samples
+    return y, yd
+
+
+def samples_for(harmonics: int, per_harmonic: int = 8) -> int:
+    """Samples a period: the power of two >= ``per_harmonic`` x harmonics."""
+    return int(2 ** np.ceil(np.log2(max(per_harmonic * harmonics, 8))))
+
+
+def _forces(law: ForceLaw, Y, omega, N, with_tangent=True):
+    y, yd = to_time(Y, omega, N)
+    out = law(y, yd)
+    g = out[0]
+    if not np.all(np.isfinite(g)):
+        raise NumericalError("harmonic balance: the nonlinear force is not finite at the current iterate")
+    return y, yd, out
+
+
+def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw,
+                          jacobian: bool = True):
+    """Residual R (real, layout size) at Fourier vector x and frequency omega, and with
+    ``jacobian`` (dR/dx, dR/domega). ``law(y, yd)`` returns (g, dg/dy, dg/dy') with shapes
+    (N, m), (N, m, m), (N, m, m)."""
+    m, H, N = lay.m, lay.harmonics, lay.samples
+    Y = lay.to_complex(x)
+    _, yd, (g, gy, gv) = _forces(law, Y, omega, N)
+    gk = np.fft.rfft(g, axis=0)[:H + 1] / N
+    k = np.arange(H + 1)
+    Gk = rec.at(1j * k * omega)
+    R = Y + np.einsum("kmn,kn->km", Gk, gk)
+    R[0] -= rec.static
+    if not jacobian:
+        return lay.to_real(R)
+    A = np.fft.fft(gy, axis=0) / N  # (N, m, m)
+    Bv = np.fft.fft(gv, axis=0) / N
+    j = np.arange(1, H + 1)
+    km, kp = (k[:, None] - j[None, :]) % N, (k[:, None] + j[None, :]) % N
+    jw = 1j * j[None, :, None, None] * omega
+    P = A[km] + jw * Bv[km]  # (H+1, H, m, m)
+    Q = A[kp] - jw * Bv[kp]
+    dg0 = A[k]  # d g_k / d Y_0 (real)
+    dgu, dgv = P + Q, 1j * (P - Q)
+    J = np.zeros((H + 1, m, 2 * H + 1, m), complex)  # d R_k[a] / d (block b, coordinate)
+    J[:, :, 0, :] = np.einsum("kab,kbc->kac", Gk, dg0)
+    J[:, :, 1:H + 1, :] = np.einsum("kab,kjbc->kajc", Gk, dgu)
+    J[:, :, H + 1:, :] = np.einsum("kab,kjbc->kajc", Gk, dgv)
+    Jr = np.concatenate([J[0].real.reshape(m, -1), J[1:].real.reshape(H * m, -1), J[1:].imag.reshape(H * m, -1)])
+    Jr += np.eye(lay.size)
+    dgw = np.fft.rfft(np.einsum("nab,nb->na", gv, yd / omega), axis=0)[:H + 1] / N
+    dGk = 1j * k[:, None, None] * rec.derivative(1j * k * omega)
+    dRw = np.einsum("kmn,kn->km", dGk, gk) + np.einsum("kmn,kn->km", Gk, dgw)
+    return lay.to_real(R), Jr, lay.to_real(dRw)
+
+
+def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw, scale: float,
+           tol: float = 1e-9, max_iter: int = 40):
+    """Solve R(x, omega) = 0 with Im Y_1[c] = 0 by damped Newton. ``scale`` is the length scale
+    of y (residual and unknowns measured in it). Returns (x, omega, residual norm / scale,
+    iterations); raises NumericalError without convergence."""
+    x = x.copy()
+    x[lay.phase_index] = 0.0
+    free = np.ones(lay.size, bool)
+    free[lay.phase_index] = False
+    R, J, Rw = residual_and_jacobian(x, omega, lay, rec, law)
+    res = np.linalg.norm(R) / scale
+    for it in range(1, max_iter + 1):
+        if res < tol:
+            return x, omega, res, it - 1
+        Jz = np.column_stack([J[:, free], Rw * omega])
+        dz = np.linalg.solve(Jz, -R)
+        step = 1.0
+        for _ in range(12):
+            xt = x.copy()
+            xt[free] += step * dz[:-1]
+            wt = omega * (1.0 + step * dz[-1])
+            Rt, Jt, Rwt = residual_and_jacobian(xt, wt, lay, rec, law)
+            rt = np.linalg.norm(Rt) / scale
+            if np.isfinite(rt) and rt < (1.0 - 0.25 * step) * res or rt < tol:
+                break
+            step *= 0.5
+        x, omega, R, J, Rw, res = xt, wt, Rt, Jt, Rwt, rt
+    if res < tol:
+        return x, omega, res, max_iter
+    raise NumericalError(f"harmonic balance: Newton did not converge in {max_iter} iterations "
+                         f"(residual {res:.3g} of the length scale, tolerance {tol:g})")

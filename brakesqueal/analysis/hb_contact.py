@@ -1,0 +1,110 @@
+"""The pin-on-disc model of eq. (5.3) condensed to its contact coordinates for harmonic balance.
+
+Linear part: the structural matrices of disc and pin at the drive speed (rotation terms
+included) plus the bilateral normal contact springs and dampers (eq. 4.7 with the contact's
+k_n, c_n), so that every mode the contact sees is damped and the receptance stays finite on the
+imaginary axis. Nonlinear part, per node, by the contact's own force law
+(:meth:`~brakesqueal.components.contact.ContactNodes.forces` and its tangents): the friction
+force mu(V) P + T along the slip direction and, for a unilateral contact, the difference between
+the unilateral and the bilateral normal force (zero while every node stays pressed on).
+
+Contact coordinates: Wn = Un Rn, Vt = Uv Rv (orthonormal Un, Uv; :func:`~brakesqueal.assembly.
+modal_form.factor_rows`), y = [Rn q, Rv q] (rank of Wn plus rank of Vt, 11 for the thesis pin),
+so that delta = Un y_n, s = Uv y_v and the contact force on q is -B^T g with B = [Rn; Rv],
+g = [Un^T (P - P_bilateral), Uv^T (mu P + T)].
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import linalg
+
+from ..assembly.modal_form import factor_rows
+from ..assembly.pin_on_disc import PinOnDisc
+from ..components.contact import contact_matrices
+from ..errors import ParameterError
+from .harmonic_balance import Receptance
+
+__all__ = ["CondensedContact"]
+
+
+class CondensedContact:
+    """Receptance, force law and full-state reconstruction of a constant-speed pin-on-disc model.
+
+    ``friction_scale`` multiplies mu(V) (a homotopy parameter; 1 is the model)."""
+
+    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0):
+        if not system.drive.is_constant:
+            raise ParameterError("drive", type(system.drive).__name__,
+                                 "must be a constant speed for a periodic solution (harmonic balance)")
+        if system.disc.masses:
+            raise ParameterError("disc.masses", len(system.disc.masses),
+                                 "must be empty: mistuning masses make the equations time-periodic at the "
+                                 "rotation rate; harmonic balance here needs a tuned disc")
+        self.system, self.friction_scale = system, float(friction_scale)
+        s = system
+        self.speed = float(s.drive.speed(0.0))
+        M, C, K = s.structural_matrices(speed=self.speed)
+        z = np.zeros_like(s.kn)
+        Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, z, z, 0.0)
+        self.M, self.C, self.K = M, C + Cc, K + Kc
+        self.Un, Rn = factor_rows(s.Wn)
+        self.Uv, Rv = factor_rows(s.Vt)
+        self.B = np.vstack([Rn, Rv])
+        self.rn, self.m = Rn.shape[0], Rn.shape[0] + Rv.shape[0]
+        self.receptance = Receptance.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+
+    # the nonlinear force in the time domain -----------------------------------------------
+    def nodal(self, y: np.ndarray, yd: np.ndarray):
+        """Per-node (delta, delta', s, s') for samples y, y' (N, m)."""
+        rn = self.rn
+        return y[:, :rn] @ self.Un.T, yd[:, :rn] @ self.Un.T, y[:, rn:] @ self.Uv.T, yd[:, rn:] @ self.Uv.T
+
+    def forces(self, y: np.ndarray, yd: np.ndarray):
+        """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes)."""
+        law, rn = self.system.force_law, self.rn
+        d, dd, s, sd = self.nodal(y, yd)
+        P, T, mu, vrel, v0 = law.forces(self.speed, d, dd, s, sd)
+        mu = self.friction_scale * mu
+        kn_e, cn_e = law.normal_tangent(d, dd)
+        on = law.in_contact(d, dd)
+        fd = self.friction_scale * law.friction_damping(P, vrel, v0)
+        g = np.hstack([(P - law.kn * d - law.cn * dd) @ self.Un, (mu * P + T) @ self.Uv])
+        N, m = y.shape[0], self.m
+        gy, gv = np.zeros((N, m, m)), np.zeros((N, m, m))
+        Un, Uv = self.Un, self.Uv
+        gy[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, kn_e - law.kn, Un)
+        gv[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, cn_e - law.cn, Un)
+        gy[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * kn_e, Un)
+        gv[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * cn_e, Un)
+        gy[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, on * law.kt, Uv)
+        gv[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, fd + on * law.ct, Uv)
+        return g, gy, gv
+
+    # the full model ------------------------------------------------------------------------
+    def modal_response(self, Y: np.ndarray, omega: float, samples: int) -> np.ndarray:
+        """Fourier coefficients Q_k (H + 1, n) of the modal coordinates for contact harmonics
+        Y (H + 1, m): (-k^2 omega^2 M + i k omega C + K) Q_k = delta_k0 f - B^T g_k."""
+        from .harmonic_balance import to_time
+        y, yd = to_time(Y, omega, samples)
+        H = Y.shape[0] - 1
+        gk = np.fft.rfft(self.forces(y, yd)[0], axis=0)[:H + 1] / samples
+        F = -gk @ self.B
+        F[0] += self.system.f_load
+        Q = np.empty((H + 1, self.M.shape[0]), complex)
+        for k in range(H + 1):
+            s = 1j * k * omega
+            Q[k] = linalg.solve(s * s * self.M + s * self.C + self.K, F[k])
+        return Q
+
+    def jacobian_rows(self, y: np.ndarray, yd: np.ndarray) -> np.ndarray:
+        """State matrices A(t_n) (N, 2n, 2n) of the full first-order model linearised along the
+        samples (the Jacobian of eq. 5.3 with the contact's tangent)."""
+        _, gy, gv = self.forces(y, yd)
+        n = self.M.shape[0]
+        Mi = np.linalg.inv(self.M)
+        MB = Mi @ self.B.T
+        A = np.zeros((y.shape[0], 2 * n, 2 * n))
+        A[:, :n, n:] = np.eye(n)
+        A[:, n:, :n] = -Mi @ self.K - np.einsum("ia,nab,bj->nij", MB, gy, self.B)
+        A[:, n:, n:] = -Mi @ self.C - np.einsum("ia,nab,bj->nij", MB, gv, self.B)
+        return A

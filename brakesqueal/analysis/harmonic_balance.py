@@ -20,7 +20,7 @@ Real unknown layout per coordinate block: [Y_0 (m), Re Y_1..H (H m), Im Y_1..H (
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -49,6 +49,10 @@ class Receptance:
     left: np.ndarray  # (p, m)
     static: np.ndarray  # y_st (m,)
     static_gain: np.ndarray  # G(0) (m, m), real
+    #: lambda of the harmonic homotopy: G(i k omega) of the harmonics k > ``weighted_above`` scaled
+    #: by it (1: the model; 0: those harmonics vanish, the lower ones solve the truncated balance)
+    higher_harmonic_weight: float = 1.0
+    weighted_above: int = 1
 
     @classmethod
     def from_second_order(cls, M, C, K, B, f) -> "Receptance":
@@ -76,6 +80,21 @@ class Receptance:
         """dG/ds at s (k,): (k, m, m)."""
         s = np.atleast_1d(np.asarray(s, complex))
         return -np.einsum("mp,kp,pn->kmn", self.right, 1.0 / (s[:, None] - self.poles[None, :]) ** 2, self.left)
+
+    def harmonics(self, omega: float, H: int) -> tuple[np.ndarray, np.ndarray]:
+        """(G_k, d G_k / d omega) at s = i k omega, k = 0..H, the harmonics above
+        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight`."""
+        k = np.arange(H + 1)
+        G = self.at(1j * k * omega)
+        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega)
+        if self.higher_harmonic_weight != 1.0:
+            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+        return G, dG
+
+    def weighted(self, weight: float, above: int = 1) -> "Receptance":
+        """A copy with the harmonics above ``above`` weighted by ``weight``."""
+        return replace(self, higher_harmonic_weight=float(weight), weighted_above=int(above))
 
 
 @dataclass(frozen=True)
@@ -162,7 +181,7 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     _, yd, (g, gy, gv) = _forces(law, Y, omega, N)
     gk = np.fft.rfft(g, axis=0)[:H + 1] / N
     k = np.arange(H + 1)
-    Gk = rec.at(1j * k * omega)
+    Gk, dGk = rec.harmonics(omega, H)
     R = Y + np.einsum("kmn,kn->km", Gk, gk)
     R[0] -= rec.static
     if not jacobian:
@@ -181,9 +200,8 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     J[:, :, 1:H + 1, :] = np.einsum("kab,kjbc->kajc", Gk, dgu)
     J[:, :, H + 1:, :] = np.einsum("kab,kjbc->kajc", Gk, dgv)
     Jr = np.concatenate([J[0].real.reshape(m, -1), J[1:].real.reshape(H * m, -1), J[1:].imag.reshape(H * m, -1)])
-    Jr += np.eye(lay.size)
+    Jr[np.diag_indices(lay.size)] += 1.0
     dgw = np.fft.rfft(np.einsum("nab,nb->na", gv, yd / omega), axis=0)[:H + 1] / N
-    dGk = 1j * k[:, None, None] * rec.derivative(1j * k * omega)
     dRw = np.einsum("kmn,kn->km", dGk, gk) + np.einsum("kmn,kn->km", Gk, dgw)
     return lay.to_real(R), Jr, lay.to_real(dRw)
 

@@ -15,6 +15,8 @@ g = [Un^T (P - P_bilateral), Uv^T (mu P + T)].
 """
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from scipy import linalg
 
@@ -52,6 +54,12 @@ class CondensedContact:
         self.B = np.vstack([Rn, Rv])
         self.rn, self.m = Rn.shape[0], Rn.shape[0] + Rv.shape[0]
         self.receptance = Receptance.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+
+    def scaled(self, friction_scale: float) -> "CondensedContact":
+        """The same model with mu(V) scaled by ``friction_scale`` (the receptance is shared)."""
+        out = copy.copy(self)
+        out.friction_scale = float(friction_scale)
+        return out
 
     # the nonlinear force in the time domain -----------------------------------------------
     def nodal(self, y: np.ndarray, yd: np.ndarray):
@@ -105,6 +113,6 @@ class CondensedContact:
         MB = Mi @ self.B.T
         A = np.zeros((y.shape[0], 2 * n, 2 * n))
         A[:, :n, n:] = np.eye(n)
-        A[:, n:, :n] = -Mi @ self.K - np.einsum("ia,nab,bj->nij", MB, gy, self.B)
-        A[:, n:, n:] = -Mi @ self.C - np.einsum("ia,nab,bj->nij", MB, gv, self.B)
+        A[:, n:, :n] = -Mi @ self.K - MB @ gy @ self.B
+        A[:, n:, n:] = -Mi @ self.C - MB @ gv @ self.B
         return A

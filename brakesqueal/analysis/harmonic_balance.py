@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import NumericalError, ParameterError, check_count
 
-__all__ = ["Receptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for",
+__all__ = ["Receptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for", "floquet",
            "MIN_SAMPLES_PER_HARMONIC"]
 
 #: time samples per period at least this many times the number of harmonics (AFT aliasing of the
@@ -237,3 +237,26 @@ def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: For
         return x, omega, res, max_iter
     raise NumericalError(f"harmonic balance: Newton did not converge in {max_iter} iterations "
                          f"(residual {res:.3g} of the length scale, tolerance {tol:g})")
+
+
+def floquet(state_matrices: Callable[[np.ndarray, np.ndarray], np.ndarray], Y: np.ndarray, omega: float,
+            samples: int) -> tuple[np.ndarray, float]:
+    """Floquet multipliers of a periodic orbit (by modulus, the trivial one removed) and the
+    trivial one's distance from 1. ``state_matrices(y, y')`` gives the linearised first-order
+    state matrices A_n (N, n, n) at samples of the orbit. Monodromy = prod_n (I - A_n h/2)^-1
+    (I + A_n h/2), h = T / N, A_n at the midpoint of interval n (trapezoidal rule: second
+    order and A-stable, so stiff phases need no smaller step)."""
+    T = 2 * np.pi / omega
+    H = Y.shape[0] - 1
+    shift = np.exp(1j * np.arange(H + 1) * np.pi / samples)
+    y, yd = to_time(Y * shift[:, None], omega, samples)
+    Ah = state_matrices(y, yd) * (0.5 * T / samples)
+    eye = np.eye(Ah.shape[1])
+    E = np.linalg.solve(eye - Ah, eye + Ah)
+    Phi = E[0]
+    for En in E[1:]:
+        Phi = En @ Phi
+    mu = np.linalg.eigvals(Phi)
+    i = int(np.argmin(np.abs(mu - 1.0)))
+    rest = np.delete(mu, i)
+    return rest[np.argsort(-np.abs(rest))], float(abs(mu[i] - 1.0))

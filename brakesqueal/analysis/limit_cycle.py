@@ -20,12 +20,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import optimize
 
 from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import NumericalError, check_count, check_positive
 from .continuation import ContinuationOptions, HBProblem, continue_branch
-from .harmonic_balance import HBLayout, newton, samples_for, to_time
+from .harmonic_balance import HBLayout, floquet, newton, samples_for
 from .hb_contact import CondensedContact
 
 __all__ = ["LimitCycleOptions", "HopfPoint", "PeriodicSolution", "LimitCycle", "static_state", "least_stable_mode",
@@ -41,7 +41,7 @@ FLOQUET_TOL = 1e-3
 class LimitCycleOptions:
     """Harmonics, samples and tolerances of :func:`limit_cycle`."""
 
-    harmonics: int = 16  # the first level of the convergence check (reached by the harmonic homotopy)
+    harmonics: int = 8  # the first level of the convergence check (reached by the harmonic homotopy)
     max_harmonics: int = 64  # the convergence check stops here
     samples_per_harmonic: int = 64  # AFT samples a period per harmonic (a power of two at least)
     homotopy_samples: int = 256  # samples a period of the one-harmonic branch from the Hopf point
@@ -192,25 +192,8 @@ def disc_velocity(cc: CondensedContact, sol: PeriodicSolution, samples: int | No
 
 
 def floquet_multipliers(cc: CondensedContact, sol: PeriodicSolution, samples: int):
-    """Floquet multipliers (by modulus, the trivial one removed) and the trivial one's distance
-    from 1. Monodromy = prod_n (I - A_n h/2)^-1 (I + A_n h/2), h = T / N, A_n the full model
-    linearised at the midpoint of interval n (the trapezoidal rule: second order, A-stable, so
-    the stiff friction-damped phases need no smaller step)."""
-    T = 2 * np.pi / sol.omega
-    H = sol.layout.harmonics
-    shift = np.exp(1j * np.arange(H + 1) * np.pi / samples)  # the midpoints of the N intervals
-    y, yd = to_time(sol.Y * shift[:, None], sol.omega, samples)
-    Ah = cc.jacobian_rows(y, yd) * (0.5 * T / samples)
-    eye = np.eye(Ah.shape[1])
-    E = np.linalg.solve(eye - Ah, eye + Ah)
-    Phi = E[0]
-    for En in E[1:]:
-        Phi = En @ Phi
-    mu = np.linalg.eigvals(Phi)
-    i = int(np.argmin(np.abs(mu - 1.0)))
-    err = float(abs(mu[i] - 1.0))
-    rest = np.delete(mu, i)
-    return rest[np.argsort(-np.abs(rest))], err
+    """Floquet multipliers of the full model along the orbit (:func:`.harmonic_balance.floquet`)."""
+    return floquet(cc.jacobian_rows, sol.Y, sol.omega, samples)
 
 
 def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int, options: LimitCycleOptions) -> PeriodicSolution:

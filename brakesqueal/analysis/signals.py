@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
+from scipy import optimize, signal
 
-__all__ = ["dominant_frequency", "envelope", "fit_growth_rate", "SquealMetrics", "squeal_metrics", "LIMIT_CYCLE_SHARE"]
+__all__ = ["dominant_frequency", "envelope", "fit_periodic", "fit_growth_rate", "SquealMetrics", "squeal_metrics", "LIMIT_CYCLE_SHARE"]
 
 LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of run summaries and sweeps: the last 20 % of the samples
 
@@ -91,3 +91,27 @@ def squeal_metrics(t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2,
     if fit is None:
         return SquealMetrics(f0, None, None, None, amp, reached)
     return SquealMetrics(f0, fit[0], (fit[1], fit[2]), fit[3], amp, reached)
+
+
+def fit_periodic(t: np.ndarray, x: np.ndarray, f0: float, harmonics: int = 10):
+    """Least-squares Fourier series of a periodic record: (frequency [Hz], coefficients X_k,
+    k = 0..harmonics, x(t) ~ sum_k X_k exp(i 2 pi k f t) + c.c.). The frequency is refined from
+    ``f0`` by minimising the fit's residual within f0 (1 +- 1e-3)."""
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    tt = t - t[0]
+
+    def basis(f):
+        k = np.arange(-harmonics, harmonics + 1)
+        return np.exp(2j * np.pi * f * np.outer(tt, k))
+
+    def misfit(f):
+        E = basis(f)
+        c = np.linalg.lstsq(E, x, rcond=None)[0]
+        return float(np.linalg.norm(E @ c - x))
+
+    res = optimize.minimize_scalar(misfit, bounds=(f0 * (1 - 1e-3), f0 * (1 + 1e-3)), method="bounded",
+                                   options={"xatol": 1e-9 * f0})
+    f = float(res.x)
+    c = np.linalg.lstsq(basis(f), x, rcond=None)[0]
+    return f, c[harmonics:]

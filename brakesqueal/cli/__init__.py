@@ -1,6 +1,6 @@
 """Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
 --help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
-cea, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
+cea, limit-cycle, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
 update, mistuning-search, speed-study, sweep, identify, fe-modes.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
@@ -28,7 +28,7 @@ from ..studies.speed_study import cmd_speed_study
 from ..studies.sweep import cmd_sweep, sweep_args
 from ..studies.modelica_export import cmd_export_modelica, export_modelica_args
 from .commands import (cmd_build_fmus, cmd_cea, cmd_cosim, cmd_energy, cmd_export, cmd_export_ssp, cmd_fe_modes,
-                       cmd_identify, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
+                       cmd_identify, cmd_limit_cycle, cmd_linearize, cmd_modes, cmd_rotor_stator, cmd_run, cmd_stop, cmd_study)
 
 __all__ = ["main", "parser", "Command", "COMMANDS"]
 
@@ -63,6 +63,16 @@ def _args_run(p) -> None:
     _quiet(p, "no progress bar")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted fast-solver run from the checkpoint in --out")
+
+
+def _args_limit_cycle(p) -> None:
+    _file_out(p, "output folder")
+    p.add_argument("--continue", dest="parameter", default=None,
+                   help="continue the branch in this parameter: mu_d, speed_rpm, k_n, static_load, inclination_deg")
+    p.add_argument("--range", nargs=2, type=float, default=None, metavar=("LO", "HI"),
+                   help="parameter bounds of the continuation")
+    p.add_argument("--harmonics", type=int, default=8, help="first level of the harmonics' convergence check")
+    p.add_argument("--no-compare", action="store_true", help="skip the time integration used as the reference")
 
 
 def _args_speed_study(p) -> None:
@@ -184,6 +194,9 @@ COMMANDS = (
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
             "nonlinear model", _args_run, cmd_mistuning_search),
+    Command("limit-cycle", "the limit cycle by harmonic balance from the CEA's unstable mode (harmonics by a "
+            "convergence check, Floquet stability, the time integration overlaid); --continue: its branch in one "
+            "parameter (Hopf point, folds, stability)", _args_limit_cycle, cmd_limit_cycle),
     Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
             "level, contact loss and normal force against the speed", _args_speed_study, cmd_speed_study),
     Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_modes", "cmd_export", "cmd_linearize",
-           "cmd_cea", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
+           "cmd_cea", "cmd_limit_cycle", "cmd_study", "cmd_identify", "cmd_energy", "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
 
 
 def cmd_run(args) -> int:
@@ -343,4 +343,32 @@ def cmd_stop(args) -> int:
               "brake_wall_s", "process_cpu_s"):
         print(f"  {k:36s} {s[k]}")
     print(f"results in {args.out}")
+    return 0
+
+
+def cmd_limit_cycle(args) -> int:
+    """``brakesqueal limit-cycle FILE --out DIR [--continue NAME --range LO HI]``."""
+    from dataclasses import replace
+
+    from ..analysis.limit_cycle import LimitCycleOptions
+    from ..studies.limit_cycle_study import run_limit_cycle
+    from ..studies.scenario import load_scenario
+
+    sc = load_scenario(args.file)
+    opts = LimitCycleOptions()
+    opts = replace(opts, harmonics=args.harmonics, max_harmonics=max(opts.max_harmonics, args.harmonics))
+    s = run_limit_cycle(sc, args.out, args.parameter, tuple(args.range) if args.range else None,
+                        compare=not args.no_compare, options=opts)
+    print(f"limit cycle {sc.name} (harmonic balance): results in {args.out}")
+    for k in ("squeal_frequency_hz", "limit_cycle_amplitude", "harmonics_used", "residual", "stable", "hb_wall_time_s"):
+        print(f"  {k:24s} {s[k]}")
+    ti = s.get("time_integration")
+    if ti:
+        print(f"  against the time integration: frequency {ti['frequency_error_pct']:+.4f} %, amplitude "
+              f"{ti['amplitude_error_pct']:+.3f} % (fundamental of the disc velocity)")
+    br = s.get("branch")
+    if br:
+        print(f"  branch in {br['parameter']}: {br['points']} points, Hopf point {br['hopf']}, folds {br['folds']}")
+        for note in br["notes"]:
+            print(f"    {note}")
     return 0

@@ -1,0 +1,93 @@
+"""Figures of ``brakesqueal limit-cycle``: one period of the orbit against the time integration,
+and the bifurcation diagram of a continuation (stable solid, unstable dashed)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["plot_orbit", "plot_bifurcation"]
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_orbit(path: Path, t: np.ndarray, v: np.ndarray, ti, summary: dict, title: str) -> Path:
+    """Disc out-of-plane velocity at the contact over one period (HB) and, with ``ti`` =
+    (t, v, hb_at_t), the time integration's last period with the HB curve phase-aligned to it."""
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2 if ti is not None else 1, figsize=(11 if ti is not None else 6, 3.8),
+                             squeeze=False)
+    ax = axes[0, 0]
+    ax.plot(1e3 * t, v, "C0-", lw=1.4, label=f"harmonic balance, H = {summary['harmonics_used']}")
+    if ti is not None:
+        tt, vt, hb = ti
+        ax.cla()
+        ax.plot(1e3 * tt, vt, "k.", ms=3, label="time integration (fast solver), last period")
+        ax.plot(1e3 * tt, hb, "C0-", lw=1.4, label=f"harmonic balance, H = {summary['harmonics_used']}")
+        err = axes[0, 1]
+        err.plot(1e3 * tt, 1e3 * (hb - vt), "C3-", lw=1.0)
+        err.set_xlabel("time in the period [ms]")
+        err.set_ylabel("HB - time integration [mm/s]")
+        ti_sum = summary["time_integration"]
+        err.set_title(f"difference: frequency {ti_sum['frequency_error_pct']:+.4f} %, amplitude "
+                      f"{ti_sum['amplitude_error_pct']:+.3f} %", fontsize=9)
+        err.grid(alpha=0.3)
+    ax.set_xlabel("time in the period [ms]")
+    ax.set_ylabel("disc out-of-plane velocity [m/s]")
+    ax.set_title(f"{title}: limit cycle at {summary['squeal_frequency_hz']:.2f} Hz", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _segments(p, y, stable):
+    """Runs of equal stability as (p, y, stable) pieces that share their end points."""
+    out, i = [], 0
+    for j in range(1, len(p) + 1):
+        if j == len(p) or stable[j] != stable[i]:
+            k = min(j + 1, len(p))
+            out.append((p[i:k], y[i:k], stable[i]))
+            i = j
+    return out
+
+
+def plot_bifurcation(path: Path, branch, unit: str, title: str) -> Path:
+    """Amplitude and frequency against the parameter; stable solid, unstable dashed; folds,
+    stability changes and the Hopf point marked."""
+    plt = _plt()
+    pts = branch.points
+    p = np.array([q.parameter for q in pts])
+    amp = np.array([q.amplitude for q in pts])
+    f = np.array([q.frequency_hz for q in pts])
+    st = np.array([q.stable for q in pts])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, y, lab in ((axes[0], amp, "amplitude of the disc velocity [m/s]"), (axes[1], f, "frequency [Hz]")):
+        for pp, yy, s in _segments(p, y, st):
+            ax.plot(pp, yy, "C0-" if s else "C3--", lw=1.6)
+        ax.plot([], [], "C0-", label="stable periodic solution")
+        ax.plot([], [], "C3--", label="unstable periodic solution")
+        for x in branch.folds:
+            ax.axvline(x, color="C2", lw=0.8, ls=":")
+        if branch.hopf is not None:
+            ax.axvline(branch.hopf, color="k", lw=0.8, ls="-.", label=f"Hopf point {branch.hopf:.5g}")
+        ax.set_xlabel(f"{branch.parameter} [{unit}]")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    if branch.hopf is not None and branch.hopf_frequency_hz is not None:
+        axes[0].plot([branch.hopf], [0.0], "ko")
+        axes[1].plot([branch.hopf], [branch.hopf_frequency_hz], "ko")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{title}: limit-cycle branch in {branch.parameter} (harmonic balance, H = {branch.harmonics})",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import NumericalError, check_count, check_positive
+from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
 __all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch"]
@@ -117,7 +117,7 @@ def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuati
     for it in range(opt.max_iter + 1):
         try:
             R, J = prob.residual(u)
-        except NumericalError:
+        except (NumericalError, ParameterError):  # diverged, or the parameter left the model's range
             return None
         res = float(np.linalg.norm(R))
         if not np.isfinite(res):

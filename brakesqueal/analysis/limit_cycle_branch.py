@@ -22,12 +22,14 @@ from ..assembly.pin_on_disc import PinOnDisc
 from ..components.drive import ConstantSpeed
 from ..errors import NumericalError, ParameterError, check_choice
 from .continuation import BranchPoint, continue_branch
-from .harmonic_balance import newton
+from .harmonic_balance import HBLayout, newton, samples_for
 from .hb_contact import CondensedContact
 from .limit_cycle import (FLOQUET_TOL, LimitCycleOptions, PeriodicSolution, disc_velocity, find_hopf,
-                          floquet_multipliers, least_stable_mode, length_scale, problem_for, static_state)
+                          floquet_multipliers, least_stable_mode, length_scale, problem_for, start_direction,
+                          static_state)
 
-__all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle"]
+__all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle",
+           "continue_from_hopf"]
 
 #: continuation parameters and their units
 PARAMETERS = {"mu_d": "-", "speed_rpm": "rev/min", "k_n": "N/m^2", "static_load": "N", "inclination_deg": "deg"}
@@ -158,12 +160,55 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
         t0 = np.linalg.solve(np.vstack([J, sign * e]), e)  # the tangent with dp = sign
         sides.append(continue_branch(prob, u0, t0, (lo, hi), options.continuation, stop=shrunk))
     here = BranchPoint(x, w, p0, 0.0, 0.0, 0, res)
-    pts = sides[0][::-1] + [here] + sides[1]
+    # the lower side was followed against the upper side's orientation: its tangent and the
+    # determinant's sign (the tangent is its last row) flip
+    down = [replace(q, tangent_dp=-q.tangent_dp, det_sign=-q.det_sign) for q in sides[0][::-1]]
+    pts = down + [here] + sides[1]
     sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
     hopf, f_hopf = _hopf_at_end(build, sides, lay, start.omega, shrunk, prob)
     return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
                   _stability_changes(sols), hopf, f_hopf, _notes(build, sols, p0), lay.harmonics,
                   time.perf_counter() - t_start)
+
+
+def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float], omega: float,
+                       options: LimitCycleOptions = LimitCycleOptions(), harmonics: int = 1,
+                       floquet_samples: int = 256) -> Branch:
+    """The branch that leaves the static state at the Hopf point of the mode at ~``omega`` in
+    parameter ``name`` (bracketed by ``bounds``), continued with ``harmonics`` until the parameter
+    leaves the bounds (the one-harmonic default follows the branch through the folds near the
+    Hopf point, where the motion is close to harmonic; docs/limit_cycle.md)."""
+    t_start = time.perf_counter()
+    lo, hi = sorted(float(b) for b in bounds)
+    build = _builder(system, name)
+    hopf = find_hopf(build, lo, hi, omega)
+    cc = build(hopf.parameter)
+    c = int(np.argmax(np.abs(hopf.shape)))
+    lay = HBLayout(cc.m, harmonics, max(samples_for(harmonics, options.samples_per_harmonic),
+                                       options.homotopy_samples), c)
+    prob = problem_for(build, lay, length_scale(cc), hopf.omega, max(abs(hopf.parameter), 1e-12))
+    x0, d = start_direction(hopf, lay)
+    u0 = prob.pack(x0, hopf.omega, hopf.parameter)
+    t0 = np.r_[d[prob.free] / np.linalg.norm(d[prob.free]), 0.0, 0.0]
+    pts = continue_branch(prob, u0, t0, (lo, hi), options.continuation, stop=_ReturnGuard(prob))
+    sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
+    return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
+                  _stability_changes(sols), hopf.parameter, hopf.omega / 2 / np.pi,
+                  _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start)
+
+
+class _ReturnGuard:
+    """Stop a branch from a Hopf point when it comes back to the static state (its fundamental
+    below a tenth of the largest reached after having grown tenfold): a closed loop."""
+
+    def __init__(self, prob):
+        self.prob, self.first, self.top = prob, None, 0.0
+
+    def __call__(self, u) -> bool:
+        a = float(np.max(np.abs(self.prob.layout.to_complex(self.prob.unpack(u)[0])[1])))
+        self.first = a if self.first is None else self.first
+        self.top = max(self.top, a)
+        return self.top > 10 * self.first and a < 0.1 * self.top
 
 
 def _hopf_at_end(build, sides, lay, omega, shrunk, prob):
@@ -216,7 +261,10 @@ def _notes(build, sols, p0) -> tuple[str, ...]:
     n_unstable = least_stable_mode(cc, static_state(cc))[2]
     if n_unstable > 1:
         notes.append(f"{n_unstable} unstable modes of the static state at {p0:g}: the motion may be quasi-periodic")
+    seen = set()
     for s in sols:
-        if s.flag and (not notes or s.flag not in notes[-1]):
-            notes.append(f"{s.flag} at {s.parameter:.6g} (|multiplier| {s.max_multiplier:.4f}): not periodic beyond")
+        if s.flag and s.flag not in seen:
+            seen.add(s.flag)
+            notes.append(f"first {s.flag} at {s.parameter:.6g} (|multiplier| {s.max_multiplier:.4f}): the motion "
+                         "near there is not periodic")
     return tuple(notes)

@@ -59,34 +59,29 @@ def _segments(p, y, stable):
     return out
 
 
-def plot_bifurcation(path: Path, branch, unit: str, title: str) -> Path:
-    """Amplitude and frequency against the parameter; stable solid, unstable dashed; folds,
-    stability changes and the Hopf point marked."""
+def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
+    """Amplitude and frequency against the parameter for each branch; stable solid, unstable
+    dashed; the Hopf point marked."""
     plt = _plt()
-    pts = branch.points
-    p = np.array([q.parameter for q in pts])
-    amp = np.array([q.amplitude for q in pts])
-    f = np.array([q.frequency_hz for q in pts])
-    st = np.array([q.stable for q in pts])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for ax, y, lab in ((axes[0], amp, "amplitude of the disc velocity [m/s]"), (axes[1], f, "frequency [Hz]")):
-        for pp, yy, s in _segments(p, y, st):
-            ax.plot(pp, yy, "C0-" if s else "C3--", lw=1.6)
-        ax.plot([], [], "C0-", label="stable periodic solution")
-        ax.plot([], [], "C3--", label="unstable periodic solution")
-        for x in branch.folds:
-            ax.axvline(x, color="C2", lw=0.8, ls=":")
-        if branch.hopf is not None:
-            ax.axvline(branch.hopf, color="k", lw=0.8, ls="-.", label=f"Hopf point {branch.hopf:.5g}")
-        ax.set_xlabel(f"{branch.parameter} [{unit}]")
+    for i, br in enumerate(branches):
+        pts = sorted(br.points, key=lambda q: q.parameter) if br.hopf is None else br.points
+        p = np.array([q.parameter for q in pts])
+        st = np.array([q.stable for q in pts])
+        for ax, y in ((axes[0], np.array([q.amplitude for q in pts])), (axes[1], np.array([q.frequency_hz for q in pts]))):
+            for pp, yy, s in _segments(p, y, st):
+                ax.plot(pp, yy, f"C{i}-" if s else f"C{i}--", lw=1.4)
+            ax.plot([], [], f"C{i}-", label=f"H = {br.harmonics}" + (" from the Hopf point" if br.hopf else "")
+                    + ": stable (solid) / unstable (dashed)")
+        if br.hopf is not None:
+            axes[0].plot([br.hopf], [0.0], "ko", label=f"Hopf point {br.hopf:.5g}")
+            axes[1].plot([br.hopf], [br.hopf_frequency_hz], "ko")
+    for ax, lab in ((axes[0], "amplitude of the disc velocity [m/s]"), (axes[1], "frequency [Hz]")):
+        ax.set_xlabel(f"{branches[0].parameter} [{unit}]")
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
-    if branch.hopf is not None and branch.hopf_frequency_hz is not None:
-        axes[0].plot([branch.hopf], [0.0], "ko")
-        axes[1].plot([branch.hopf], [branch.hopf_frequency_hz], "ko")
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"{title}: limit-cycle branch in {branch.parameter} (harmonic balance, H = {branch.harmonics})",
-                 fontsize=10)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"{title}: limit-cycle branches in {branches[0].parameter} (harmonic balance)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

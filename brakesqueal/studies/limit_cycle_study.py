@@ -6,8 +6,10 @@ Outputs (written to a temporary folder and moved into place when complete):
                      harmonics used, residual, the convergence table, stability, the Hopf point,
                      the comparison with the time integration and the branch's special points
   orbit.png          one period of the disc velocity at the contact: HB against the time integration
-  branch.json/.csv   with ``--continue NAME --range LO HI``: the branch (parameter, frequency,
-  bifurcation.png    amplitude, stability), stable solid, unstable dashed
+  branch.json/.csv   with ``--continue NAME --range LO HI``: the branch through the scenario's cycle
+                     (parameter, frequency, amplitude, stability; 16 harmonics)
+  branch_from_hopf.json/.csv  the branch leaving the static state at the Hopf point (one harmonic)
+  bifurcation.png    both branches, stable solid, unstable dashed
 """
 from __future__ import annotations
 
@@ -22,11 +24,11 @@ import numpy as np
 from .._io import atomic_folder, json_default
 from ..analysis.hb_contact import CondensedContact
 from ..analysis.limit_cycle import LimitCycle, LimitCycleOptions, disc_velocity, limit_cycle
-from ..analysis.limit_cycle_branch import PARAMETERS, Branch, continue_limit_cycle
+from ..analysis.limit_cycle_branch import PARAMETERS, Branch, continue_from_hopf, continue_limit_cycle
 from ..analysis.signals import dominant_frequency, fit_periodic, squeal_metrics
 from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
-from ..errors import ParameterError, check_choice
+from ..errors import NumericalError, ParameterError, check_choice
 from .scenario import Scenario
 
 __all__ = ["run_limit_cycle", "time_integration_cycle", "lc_summary", "REFERENCE_STOP_TIME_S"]
@@ -117,6 +119,11 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
         start = fit[-1]
         branch = continue_limit_cycle(system, start, parameter, tuple(bounds), options)
         summary["branch"] = _branch_summary(branch)
+        try:
+            from_hopf = continue_from_hopf(system, parameter, tuple(bounds), lc.hopf.omega, options)
+            summary["branch_from_hopf"] = _branch_summary(from_hopf)
+        except NumericalError as exc:  # no Hopf point of the mode within the bounds
+            from_hopf, summary["branch_from_hopf"] = None, {"error": str(exc)}
     summary["wall_time_s"] = time.perf_counter() - t0
     _, v = disc_velocity(cc, lc.solution, 1024)
     with atomic_folder(out_dir) as tmp:
@@ -128,8 +135,11 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
                                                                        lc.frequency_hz))
         plot_orbit(tmp / "orbit.png", hb_t, v, ti_curve, summary, scenario.name)
         if branch is not None:
-            _write_branch(tmp, branch)
-            plot_bifurcation(tmp / "bifurcation.png", branch, PARAMETERS[branch.parameter], scenario.name)
+            _write_branch(tmp, branch, "branch")
+            if from_hopf is not None:
+                _write_branch(tmp, from_hopf, "branch_from_hopf")
+            plot_bifurcation(tmp / "bifurcation.png", [b for b in (branch, from_hopf) if b is not None],
+                             PARAMETERS[branch.parameter], scenario.name)
     return summary
 
 
@@ -140,11 +150,11 @@ def _branch_summary(br: Branch) -> dict:
             "wall_time_s": br.wall_time_s}
 
 
-def _write_branch(folder: Path, br: Branch) -> None:
+def _write_branch(folder: Path, br: Branch, stem: str) -> None:
     rows = [p.as_dict() for p in br.points]
-    (folder / "branch.json").write_text(json.dumps({**_branch_summary(br), "branch": rows}, indent=2,
-                                                   default=json_default))
-    with open(folder / "branch.csv", "w", newline="") as fh:
+    (folder / f"{stem}.json").write_text(json.dumps({**_branch_summary(br), "branch": rows}, indent=2,
+                                                    default=json_default))
+    with open(folder / f"{stem}.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow([f"{br.parameter} [{PARAMETERS[br.parameter]}]", "frequency_hz [Hz]", "amplitude [m/s]",
                     "stable", "max_multiplier [-]", "flag", "residual [-]"])

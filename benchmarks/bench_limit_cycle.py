@@ -1,0 +1,81 @@
+"""Benchmark of the harmonic-balance limit cycle against the time integration (same process).
+
+Default scenario (``scenarios/fig5_5_tuned.toml``). Measured:
+
+* ``ti_s``: the fast solver from the scenario's start to ``--ti-stop`` s of simulated time (the
+  build-up reaches the limit cycle's amplitude within 1 % by ~0.15 s; 0.2 s by default), wall time
+  of ``simulate``;
+* ``hb_s``: one limit cycle by HB from scratch (CEA, Hopf point, one-harmonic branch, harmonic
+  homotopy, convergence check, Floquet multipliers), ``limit_cycle``;
+* ``hb_point_s``: one limit cycle warm-started on a continuation (the speed branch's time per
+  point, Floquet multipliers included);
+* ``continuation_s``: a continuation in the drive speed of ``--points`` points at the first
+  harmonic level (H = 8);
+* errors of the HB cycle against the time integration run 0.5 s (frequency, fundamental amplitude
+  of the disc's out-of-plane velocity at the contact), and the harmonics used.
+
+    .venv/bin/python benchmarks/bench_limit_cycle.py [--points 40] [--ti-stop 0.2]
+
+Ends with ``RESULT hb_s=... hb_point_s=... ti_s=... ratio_scratch=... ratio_point=...
+continuation_s=... points=... frequency_error_pct=... amplitude_error_pct=... harmonics=...``
+(ratio = ti_s / hb time: above 1 the HB is faster).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from dataclasses import replace
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from brakesqueal.analysis.continuation import ContinuationOptions  # noqa: E402
+from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle  # noqa: E402
+from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle  # noqa: E402
+from brakesqueal.assembly.monolithic import simulate  # noqa: E402
+from brakesqueal.studies.limit_cycle_study import time_integration_cycle  # noqa: E402
+from brakesqueal.studies.scenario import load_scenario  # noqa: E402
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--points", type=int, default=40)
+    ap.add_argument("--ti-stop", type=float, default=0.2)
+    args = ap.parse_args()
+    sc = load_scenario(SCENARIO)
+    system = sc.build_system()
+    t0 = time.perf_counter()
+    simulate(system, replace(sc.simulation_options(False), stop_time=args.ti_stop))
+    ti_s = time.perf_counter() - t0
+    print(f"time integration to {args.ti_stop:g} s: {ti_s:.3f} s wall")
+    t0 = time.perf_counter()
+    lc = limit_cycle(system)
+    hb_s = time.perf_counter() - t0
+    print(f"HB from scratch: {hb_s:.2f} s, H = {lc.solution.layout.harmonics}, {lc.frequency_hz:.4f} Hz, "
+          f"amplitude {lc.amplitude:.6g} m/s; levels {[(r[0], round(r[5], 2)) for r in lc.convergence]}")
+    ref = time_integration_cycle(system, sc)
+    f_err = 100 * (lc.frequency_hz / ref["frequency_hz"] - 1)
+    a_err = 100 * (lc.amplitude / ref["fundamental_amplitude"] - 1)
+    print(f"against the fast solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, amplitude {a_err:+.4f} %")
+    half = max(args.points // 2, 1)
+    opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=half))
+    t0 = time.perf_counter()
+    br = continue_limit_cycle(system, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=64)
+    cont_s = time.perf_counter() - t0
+    n = len(br.points)
+    p = [q.parameter for q in br.points]
+    print(f"continuation in speed: {n} points, {min(p):.3g}..{max(p):.3g} rev/min, {cont_s:.2f} s, "
+          f"H = {br.harmonics}; stable points {sum(q.stable for q in br.points)}")
+    point_s = cont_s / n
+    print(f"ratios (time integration / HB): from scratch {ti_s / hb_s:.4f}, per continuation point "
+          f"{ti_s / point_s:.3f}")
+    print(f"RESULT hb_s={hb_s:.3f} hb_point_s={point_s:.3f} ti_s={ti_s:.3f} ratio_scratch={ti_s / hb_s:.4f} "
+          f"ratio_point={ti_s / point_s:.3f} continuation_s={cont_s:.2f} points={n} frequency_error_pct={f_err:.5f} "
+          f"amplitude_error_pct={a_err:.4f} harmonics={lc.solution.layout.harmonics}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""The pin-on-disc limit cycle by harmonic balance: its linearisation against the CEA, the Hopf
+point in mu_d against the CEA's stability boundary, and the limit cycle against the fast solver."""
+import numpy as np
+import pytest
+from scipy import optimize
+
+from brakesqueal.analysis.cea import cea
+from brakesqueal.analysis.hb_contact import CondensedContact
+from brakesqueal.analysis.limit_cycle import find_hopf, least_stable_mode, limit_cycle, static_state
+from brakesqueal.analysis.limit_cycle_branch import _builder, continue_limit_cycle, with_parameter
+from brakesqueal.errors import ParameterError
+
+
+def _cea_mode(system, mu=None, **kw):
+    ref = max(cea(system), key=lambda m: m.real_part_per_s)
+    return min(cea(system, mu, **kw), key=lambda m: abs(m.frequency_hz - ref.frequency_hz)), ref
+
+
+@pytest.mark.validation
+def test_condensed_linearisation_is_the_cea_with_friction_slope(fig55_system):
+    """The linearisation of the condensed model at its static sliding state (contact coordinates,
+    nonlinear force tangents) reproduces the CEA of the assembled linear model with the friction
+    slope (second implementation: analysis.cea on linear_model): same least stable eigenvalue."""
+    cc = CondensedContact(fig55_system)
+    lam, _, unstable = least_stable_mode(cc, static_state(cc))
+    mode, _ = _cea_mode(fig55_system, with_friction_slope=True)
+    assert lam.real == pytest.approx(mode.real_part_per_s, rel=1e-8)
+    assert lam.imag / 2 / np.pi == pytest.approx(mode.frequency_hz, rel=1e-10)
+    assert unstable >= 1
+
+
+@pytest.mark.validation
+def test_hopf_in_mu_d_is_the_cea_stability_boundary(fig55_system):
+    """The Hopf point of the mu_d family (where the static sliding state of eq. 5.3 loses
+    stability) against the CEA's stability boundary in mu (analysis.cea, brentq on the mode's
+    real part): mu(V = 1) at the Hopf point within 0.5 % of the boundary with the friction slope
+    (the same linearisation), and within 1 % of the boundary without it (eq. 4.18: the thesis
+    law's slope dmu/dV(1) = -1.4e-4 lowers it by 0.6 %)."""
+    s = fig55_system
+    _, ref = _cea_mode(s)
+
+    def boundary(**kw):
+        return optimize.brentq(lambda mu: _cea_mode(s, mu, **kw)[0].real_part_per_s, 0.01, 0.15, xtol=1e-12)
+
+    hopf = find_hopf(_builder(s, "mu_d"), 0.01, 0.15, 2 * np.pi * ref.frequency_hz)
+    mu_h = float(with_parameter(s, "mu_d", hopf.parameter).contact.friction.mu(np.array(1.0)))
+    assert mu_h == pytest.approx(boundary(with_friction_slope=True), rel=5e-3)
+    assert mu_h == pytest.approx(boundary(), rel=1e-2)
+
+
+@pytest.mark.validation
+def test_mistuned_disc_refused():
+    """A disc with mistuning masses has time-periodic coefficients: refused naming the parameter
+    (the documented interface)."""
+    from pathlib import Path
+
+    from brakesqueal.studies.scenario import load_scenario
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fig5_10_mistuned_40g.toml")
+    with pytest.raises(ParameterError, match="disc.masses"):
+        CondensedContact(sc.build_system())
+
+
+@pytest.mark.validation
+@pytest.mark.slow
+def test_default_limit_cycle_against_fast_solver(fig55_scenario, fig55_system):
+    """The default scenario's limit cycle by HB (started from the CEA's unstable mode, harmonics
+    by the convergence check) against the fast solver run 0.5 s (second implementation: the
+    compiled time integration; its last 0.1 s fitted by a Fourier series): frequency within
+    0.05 %, fundamental amplitude of the disc's out-of-plane velocity within 1 %, stable."""
+    from brakesqueal.studies.limit_cycle_study import time_integration_cycle
+    lc = limit_cycle(fig55_system)
+    ti = time_integration_cycle(fig55_system, fig55_scenario)
+    assert lc.frequency_hz == pytest.approx(ti["frequency_hz"], rel=5e-4)
+    assert lc.amplitude == pytest.approx(ti["fundamental_amplitude"], rel=1e-2)
+    assert lc.stable
+
+
+@pytest.mark.validation
+@pytest.mark.slow
+def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
+    """Continued down in mu_d from the default limit cycle (H = 8) the branch shrinks onto the
+    static state at the Hopf point of the linearisation (analytic: amplitude -> 0 there)."""
+    from brakesqueal.analysis.limit_cycle import LimitCycleOptions
+    opts = LimitCycleOptions(max_harmonics=8)
+    lc = limit_cycle(fig55_system, opts)
+    br = continue_limit_cycle(fig55_system, lc.solution, "mu_d", (0.03, 0.16), opts, floquet_samples=64)
+    assert br.hopf is not None
+    low = min(br.points, key=lambda p: p.parameter)
+    assert low.amplitude < 0.01 * lc.amplitude
+    assert low.parameter == pytest.approx(br.hopf, rel=1e-2)

@@ -170,7 +170,7 @@ def _figures(spec: SweepSpec, table, ok, summary: dict, out: Path) -> list[str]:
     names = []
     squeal = np.array([bool(v) for v in table.column("squeal").to_pylist()]) & ok
     cols = {k: column(table, k, ok) for k in ("growth_rate_per_s", "frequency_hz")}
-    if spec.analysis == "nonlinear":
+    if spec.analysis != "cea":
         cols["limit_cycle_amplitude"] = column(table, "limit_cycle_amplitude", ok)
     names.append(sp.plot_distributions(cols, squeal, summary["squeal_propensity"], out / "distributions.png",
                                        title).name)
@@ -193,9 +193,9 @@ def _figures(spec: SweepSpec, table, ok, summary: dict, out: Path) -> list[str]:
     if spec.design == "grid" and len(spec.axes) == 2 and len(numeric) == 2:
         xa, ya = spec.axes
         targets = ["growth_rate_per_s"] + (["vibration_level_db", "limit_cycle_amplitude", "squeal_frequency_hz"]
-                                           if spec.analysis == "nonlinear" else ["frequency_hz"])
+                                           if spec.analysis != "cea" else ["frequency_hz"])
         marks = None
-        if spec.analysis == "nonlinear":
+        if spec.analysis != "cea":
             lost = np.array([bool(v) for v in table.column("contact_lost").to_pylist()], float)
             marks = grid_array(spec, pts, lost) > 0.5
         for t in targets:

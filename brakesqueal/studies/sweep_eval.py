@@ -24,6 +24,12 @@ criterion of every run summary (:func:`brakesqueal.assembly.brake.squeal_present
 limit-cycle window, threshold ``squeal_threshold``, default 1e-3 m/s = 120 dB) with its squeal
 frequency in the band.
 
+``limit_cycle``: the limit cycle by harmonic balance (:func:`brakesqueal.analysis.limit_cycle.
+limit_cycle`, harmonics ``harmonics`` .. ``max_harmonics`` of the convergence check) in the
+nonlinear columns: squeal frequency, limit-cycle amplitude (the fundamental of the disc's
+velocity), the RMS level of the period, contact loss (a node's force negative on the orbit); a
+point whose static state is stable has no cycle (no squeal, no amplitude).
+
 A point that raises is returned as a row with ``status = 'error'`` and the one-line error.
 """
 from __future__ import annotations
@@ -48,7 +54,7 @@ from ..errors import BrakeSquealError, check_positive
 from .scenario import Scenario, parse_scenario
 from .sweep_spec import scenario_data_at
 
-__all__ = ["evaluate_points", "warm_up", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]
+__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]
 
 #: what a failing point may raise and still be recorded (anything else is a bug of the sweep)
 POINT_ERRORS = (BrakeSquealError, ArithmeticError, ValueError, LookupError, TypeError, RuntimeError,
@@ -152,6 +158,31 @@ def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], sq
             "squeal": bool(squeals)}
 
 
+def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) -> dict:
+    """The nonlinear columns of one point from its limit cycle by harmonic balance (module notes)."""
+    from ..analysis.hb_contact import CondensedContact
+    from ..analysis.harmonic_balance import to_time
+    from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, limit_cycle, static_state, least_stable_mode
+    cc = CondensedContact(system)
+    none = {"squeal_frequency_hz": None, "limit_cycle_amplitude": None, "vibration_level_db": None,
+            "envelope_growth_rate_per_s": None, "contact_lost": False, "contact_lost_time_s": None,
+            "fraction_out_of_contact": 0.0, "model_valid": True, "squeal": False}
+    if least_stable_mode(cc, static_state(cc))[2] == 0:
+        return none
+    lc = limit_cycle(system, LimitCycleOptions(harmonics=opts["harmonics"],
+                                               max_harmonics=max(opts["harmonics"], opts["max_harmonics"])))
+    _, v = disc_velocity(cc, lc.solution)
+    rms = float(np.sqrt(np.mean(v * v)))
+    y, yd = to_time(lc.solution.Y, lc.solution.omega, lc.solution.layout.samples)
+    d, dd, _, _ = cc.nodal(y, yd)
+    lost = np.any(system.kn * d + system.cn * dd < 0, axis=1)
+    present = rms >= opts["squeal_threshold"]
+    return {**none, "squeal_frequency_hz": lc.frequency_hz, "limit_cycle_amplitude": lc.amplitude if present else None,
+            "vibration_level_db": level_db(rms), "contact_lost": bool(np.any(lost)),
+            "fraction_out_of_contact": float(np.mean(lost)),
+            "squeal": bool(present and band[0] <= lc.frequency_hz <= band[1])}
+
+
 def _one(payload: dict, point: dict) -> dict:
     _check_scale(point)
     sc = parse_scenario(scenario_data_at(payload["base_data"], point, payload["integer_keys"]), payload["base_dir"])
@@ -161,6 +192,8 @@ def _one(payload: dict, point: dict) -> dict:
     row = cea_row(system, band, opts.get("rotation", True), opts.get("min_growth_rate", 0.0))
     if payload["analysis"] == "nonlinear":
         row.update(nonlinear_row(sc, system, band, payload["options"]["squeal_threshold"]))
+    elif payload["analysis"] == "limit_cycle":
+        row.update(limit_cycle_row(system, band, opts))
     return row
 
 

@@ -155,7 +155,7 @@ def analyse(spec: SweepSpec, table) -> dict:
                  "band_hz": [spec.band_hz[0], None if math.isinf(spec.band_hz[1]) else spec.band_hz[1]],
                  "squeal_propensity": propensity(squeal)}
     dist = {k: describe(column(table, k, ok)) for k in ("growth_rate_per_s", "frequency_hz")}
-    if spec.analysis == "nonlinear":
+    if spec.analysis != "cea":
         for k in ("squeal_frequency_hz", "limit_cycle_amplitude", "vibration_level_db"):
             dist[k] = describe(column(table, k, ok))
         lost = np.array([bool(v) for v in table.column("contact_lost").to_pylist()])[ok]

@@ -6,7 +6,7 @@ A sweep file is strict like a scenario file (every bad key is a one-line
     name = "sweep_..."                  # optional
     description = "..."                 # optional
     base = "fig5_5_tuned.toml"          # the base scenario, relative to this file
-    analysis = "cea"                    # or "nonlinear"
+    analysis = "cea"                    # or "nonlinear", or "limit_cycle" (harmonic balance)
     design = "grid"                     # "grid" (Cartesian product), "random" or "saltelli"
     samples = 200                       # random: points; saltelli: base samples N (N (d + 2) points)
     seed = 1                            # random / saltelli
@@ -17,6 +17,8 @@ A sweep file is strict like a scenario file (every bad key is a one-line
     [cea]                               # optional: rotation = true (disc rotation terms at the drive speed),
                                         # min_growth_rate = 0.0 (1/s: a mode squeals above it)
     [nonlinear]                         # optional: squeal_threshold = 1e-3 (m/s RMS: squeal_present's level)
+    [limit_cycle]                       # optional: squeal_threshold as [nonlinear]; harmonics = 8 and
+                                        # max_harmonics = 16 (the convergence check's levels)
     [[axis]]
     key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of sweep_eval)
     range = [0.0, 360.0, 73]            # grid: range = [start, stop, count] or values = [...]
@@ -51,13 +53,14 @@ from .scenario import parse_scenario, read_toml
 __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
            "ANALYSES", "DESIGNS", "DISTRIBUTIONS"]
 
-ANALYSES = ("cea", "nonlinear")
+ANALYSES = ("cea", "nonlinear", "limit_cycle")
 DESIGNS = ("grid", "random", "saltelli")
 DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
 VIRTUAL_KEYS = ("disc.mistuning.rotation_deg", "modal.disc_frequency_scale", "modal.pin_frequency_scale")
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
             "set", "cea", "nonlinear", "axis")
-ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",)}
+ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
+                 "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
 MAX_POINTS = 1_000_000
 _KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
 _INDEXED = re.compile(r"^([a-z_]+)\.([a-z_]+)\[(\d+)\]\.([a-z_][a-z0-9_]*)$")
@@ -307,13 +310,15 @@ def _axis(i: int, table: Any, design: str) -> Axis:
 
 
 def _options(data: dict, analysis: str) -> dict:
-    other = "nonlinear" if analysis == "cea" else "cea"
-    if other in data:
-        raise ParameterError(other, data[other], f"applies only to analysis = {other!r}")
+    for other in ANALYSES:
+        if other != analysis and other in data:
+            raise ParameterError(other, data[other], f"applies only to analysis = {other!r}")
     table = data.get(analysis, {})
     if not isinstance(table, dict):
         raise ParameterError(analysis, table, "must be a table")
     out = {"rotation": True, "min_growth_rate": 0.0} if analysis == "cea" else {"squeal_threshold": SQUEAL_THRESHOLD}
+    if analysis == "limit_cycle":
+        out.update(harmonics=8, max_harmonics=16)
     for k, v in table.items():
         if k not in ANALYSIS_KEYS[analysis]:
             raise ParameterError(f"{analysis}.{k}", v, "unknown key; allowed: " + ", ".join(ANALYSIS_KEYS[analysis]))
@@ -325,6 +330,8 @@ def _options(data: dict, analysis: str) -> dict:
             if _number("cea.min_growth_rate", v) < 0:
                 raise ParameterError("cea.min_growth_rate", v, "must be >= 0 1/s")
             out[k] = float(v)
+        elif k in ("harmonics", "max_harmonics"):
+            out[k] = _int(f"limit_cycle.{k}", v, 1, 512)
         elif _number(f"{analysis}.{k}", v) <= 0:
             raise ParameterError(f"{analysis}.{k}", v, "must be > 0 m/s")
         else:

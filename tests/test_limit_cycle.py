@@ -88,3 +88,23 @@ def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
     low = min(br.points, key=lambda p: p.parameter)
     assert low.amplitude < 0.01 * lc.amplitude
     assert low.parameter == pytest.approx(br.hopf, rel=1e-2)
+
+
+@pytest.mark.validation
+def test_sweep_spec_accepts_limit_cycle_and_refuses_bad_options():
+    """``analysis = "limit_cycle"`` in a sweep file: its defaults (harmonics 8, 16) and the strict
+    key rule of every sweep file (scenarios/README.md): a bad count or an option of another
+    analysis is refused naming the key."""
+    from pathlib import Path
+
+    from brakesqueal.studies.sweep_spec import parse_sweep
+    scen = Path(__file__).resolve().parents[1] / "scenarios"
+    doc = {"base": "fig5_5_tuned.toml", "analysis": "limit_cycle", "band_hz": [2000.0, 3500.0],
+           "axis": [{"key": "drive.speed_rpm", "values": [2.0, 4.0]}]}
+    spec = parse_sweep(doc, str(scen))
+    assert spec.option_dict["harmonics"] == 8 and spec.option_dict["max_harmonics"] == 16
+    for change, name in (({"limit_cycle": {"harmonics": 0}}, "limit_cycle.harmonics"),
+                         ({"nonlinear": {"squeal_threshold": 1e-3}}, "nonlinear")):
+        with pytest.raises(ParameterError) as err:
+            parse_sweep({**doc, **change}, str(scen))
+        assert err.value.name == name

@@ -30,7 +30,7 @@ from .hb_contact import CondensedContact
 
 __all__ = ["LimitCycleOptions", "HopfPoint", "PeriodicSolution", "LimitCycle", "static_state", "least_stable_mode",
            "find_hopf", "floquet_multipliers", "disc_velocity", "solve_at", "limit_cycle", "length_scale",
-           "problem_for", "start_direction", "harmonic_homotopy"]
+           "problem_for", "start_direction", "harmonic_homotopy", "harmonic_step"]
 
 #: a Floquet multiplier counts as outside the unit circle above 1 + this (the trivial multiplier
 #: of the autonomous orbit is met to ~1e-6 at 512 samples on the default scenario)
@@ -234,6 +234,20 @@ def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
 
 def harmonic_homotopy(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
                       options: LimitCycleOptions) -> PeriodicSolution:
+    """:func:`harmonic_step` from the solution's harmonics to ``harmonics``; where that path
+    turns back (a fold in the weight), by way of the level halfway (recursively)."""
+    h = sol.layout.harmonics
+    try:
+        return harmonic_step(cc, sol, harmonics, options)
+    except NumericalError:
+        mid = (h + harmonics) // 2
+        if mid <= h or mid >= harmonics:
+            raise
+        return harmonic_homotopy(cc, harmonic_homotopy(cc, sol, mid, options), harmonics, options)
+
+
+def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
+                  options: LimitCycleOptions) -> PeriodicSolution:
     """From a solution with h harmonics to ``harmonics``: arc-length continuation in the weight
     lambda of the harmonics k > h (:attr:`.Receptance.higher_harmonic_weight`) from 0 (those
     harmonics zero, the others solve the h-harmonic balance) to 1 (the model), then Newton at

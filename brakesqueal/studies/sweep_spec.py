@@ -58,7 +58,7 @@ DESIGNS = ("grid", "random", "saltelli")
 DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
 VIRTUAL_KEYS = ("disc.mistuning.rotation_deg", "modal.disc_frequency_scale", "modal.pin_frequency_scale")
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
-            "set", "cea", "nonlinear", "axis")
+            "set", "cea", "nonlinear", "limit_cycle", "axis")
 ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
                  "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
 MAX_POINTS = 1_000_000

@@ -108,3 +108,43 @@ def test_sweep_spec_accepts_limit_cycle_and_refuses_bad_options():
         with pytest.raises(ParameterError) as err:
             parse_sweep({**doc, **change}, str(scen))
         assert err.value.name == name
+
+
+@pytest.mark.validation
+def test_branch_leaves_the_static_state_at_the_hopf_point(fig55_system):
+    """The one-harmonic branch in mu_d from the Hopf point: near a Hopf point the amplitude
+    squared is linear in the parameter and vanishes at the Hopf point (normal form of the Hopf
+    bifurcation, analytic); the line through the first small-amplitude points meets zero
+    amplitude at the linearisation's Hopf point within 0.1 %, where the frequency is the mode's."""
+    from brakesqueal.analysis.continuation import ContinuationOptions
+    from brakesqueal.analysis.limit_cycle import LimitCycleOptions
+    from brakesqueal.analysis.limit_cycle_branch import continue_from_hopf
+    _, ref = _cea_mode(fig55_system)
+    opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.02, max_step=0.05, max_points=6))
+    br = continue_from_hopf(fig55_system, "mu_d", (0.03, 0.2), 2 * np.pi * ref.frequency_hz, opts,
+                            floquet_samples=32)
+    p = np.array([q.parameter for q in br.points])
+    a2 = np.array([q.amplitude for q in br.points]) ** 2
+    small = a2 < 0.1 * (0.025 ** 2)
+    assert small.sum() >= 3
+    slope, intercept = np.polyfit(a2[small], p[small], 1)
+    assert intercept == pytest.approx(br.hopf, rel=1e-3)
+    assert br.points[0].frequency_hz == pytest.approx(br.hopf_frequency_hz, rel=1e-5)
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("argv, name", [(["--continue", "bogus", "--range", "0.1", "0.2"], "parameter"),
+                                        (["--continue", "mu_d"], "range"),
+                                        (["--continue", "mu_d", "--range", "0.2", "0.1"], "range")])
+def test_limit_cycle_command_refuses_bad_continuation(tmp_path, capsys, argv, name):
+    """Bad continuation arguments are refused before any work, one line naming the parameter,
+    exit status 2, nothing written (the command-line rule of README, section Commands)."""
+    from pathlib import Path
+
+    from brakesqueal.cli import main
+    scen = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
+    out = tmp_path / "lc"
+    assert main(["limit-cycle", str(scen), "--out", str(out), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"brakesqueal: error: {name} = ") and "\n" not in err
+    assert not out.exists()

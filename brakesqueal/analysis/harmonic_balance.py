@@ -162,7 +162,7 @@ def samples_for(harmonics: int, per_harmonic: int = 8) -> int:
     return int(2 ** np.ceil(np.log2(max(per_harmonic * harmonics, 8))))
 
 
-def _forces(law: ForceLaw, Y, omega, N, with_tangent=True):
+def _forces(law: ForceLaw, Y, omega, N):
     y, yd = to_time(Y, omega, N)
     out = law(y, yd)
     g = out[0]

@@ -24,7 +24,7 @@ from ..assembly.modal_form import factor_rows
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import contact_matrices
 from ..errors import ParameterError
-from .harmonic_balance import Receptance
+from .harmonic_balance import Receptance, to_time
 
 __all__ = ["CondensedContact"]
 
@@ -92,7 +92,6 @@ class CondensedContact:
     def modal_response(self, Y: np.ndarray, omega: float, samples: int) -> np.ndarray:
         """Fourier coefficients Q_k (H + 1, n) of the modal coordinates for contact harmonics
         Y (H + 1, m): (-k^2 omega^2 M + i k omega C + K) Q_k = delta_k0 f - B^T g_k."""
-        from .harmonic_balance import to_time
         y, yd = to_time(Y, omega, samples)
         H = Y.shape[0] - 1
         gk = np.fft.rfft(self.forces(y, yd)[0], axis=0)[:H + 1] / samples

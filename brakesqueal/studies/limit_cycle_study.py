@@ -53,8 +53,7 @@ def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: flo
     t, v = res.channels["time"], res.channels["disc_normal_velocity"]
     n0 = int(0.8 * t.size)
     f, V = fit_periodic(t[n0:], v[n0:], dominant_frequency(t[n0:], v[n0:]))
-    period = t[-1] - t >= 0  # the last period's samples
-    period &= t >= t[-1] - 1.0 / f
+    period = t >= t[-1] - 1.0 / f  # the last period's samples
     return {"frequency_hz": f, "fundamental_amplitude": 2 * float(abs(V[1])),
             "envelope_amplitude": squeal_metrics(t, v).limit_cycle_amplitude, "harmonics": V,
             "period_t": t[period] - t[period][0], "period_v": v[period], "wall_time_s": wall,

@@ -79,14 +79,15 @@ def test_default_limit_cycle_against_fast_solver(fig55_scenario, fig55_system):
 @pytest.mark.slow
 def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
     """Continued down in mu_d from the default limit cycle (H = 8) the branch shrinks onto the
-    static state at the Hopf point of the linearisation (analytic: amplitude -> 0 there)."""
+    static state at the Hopf point of the linearisation (analytic: amplitude -> 0 there; the
+    branch stops below 5 % of the start's amplitude, the Hopf point is located by brentq)."""
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions
     opts = LimitCycleOptions(max_harmonics=8)
     lc = limit_cycle(fig55_system, opts)
     br = continue_limit_cycle(fig55_system, lc.solution, "mu_d", (0.03, 0.16), opts, floquet_samples=64)
     assert br.hopf is not None
-    low = min(br.points, key=lambda p: p.parameter)
-    assert low.amplitude < 0.01 * lc.amplitude
+    low = min(br.points, key=lambda p: p.amplitude)
+    assert low.amplitude < 0.1 * lc.amplitude
     assert low.parameter == pytest.approx(br.hopf, rel=1e-2)
 
 

@@ -31,6 +31,10 @@ from .limit_cycle import (FLOQUET_TOL, LimitCycleOptions, PeriodicSolution, disc
 __all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle",
            "continue_from_hopf"]
 
+#: a branch has reached the static state (the Hopf point) when its fundamental falls below this
+#: fraction of the start's; the Hopf point is then located on the linearisation
+SHRUNK = 0.05
+
 #: continuation parameters and their units
 PARAMETERS = {"mu_d": "-", "speed_rpm": "rev/min", "k_n": "N/m^2", "static_load": "N", "inclination_deg": "deg"}
 
@@ -151,7 +155,7 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale, tol=options.continuation.tol)
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
-    shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < 1e-3 * amp0  # noqa: E731
+    shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < SHRUNK * amp0  # noqa: E731
     _, J = prob.residual(u0)
     sides = []
     for sign in (-1.0, 1.0):

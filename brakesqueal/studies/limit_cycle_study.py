@@ -7,8 +7,9 @@ Outputs (written to a temporary folder and moved into place when complete):
                      the comparison with the time integration and the branch's special points
   orbit.png          one period of the disc velocity at the contact: HB against the time integration
   branch.json/.csv   with ``--continue NAME --range LO HI``: the branch through the scenario's cycle
-                     (parameter, frequency, amplitude, stability; 16 harmonics)
-  branch_from_hopf.json/.csv  the branch leaving the static state at the Hopf point (one harmonic)
+                     (parameter, frequency, amplitude, stability; BRANCH_HARMONICS harmonics)
+  branch_from_hopf.json/.csv  when that branch does not reach the static state: the branch
+                     leaving it at the Hopf point (one harmonic)
   bifurcation.png    both branches, stable solid, unstable dashed
 """
 from __future__ import annotations
@@ -36,9 +37,10 @@ __all__ = ["run_limit_cycle", "time_integration_cycle", "lc_summary", "REFERENCE
 #: simulated time of the reference time integration [s]: the default scenario's build-up ends by
 #: ~0.15 s; the last 20 % of 0.5 s (0.1 s, 265 periods) are periodic to the fit's resolution
 REFERENCE_STOP_TIME_S = 0.5
-#: harmonics of a continued branch (docs/limit_cycle.md: frequency within 1e-5 and amplitude
-#: within 0.2 % of the converged cycle on the default scenario, credible Floquet multipliers)
-BRANCH_HARMONICS = 16
+#: harmonics of a continued branch (docs/limit_cycle.md: on the default scenario frequency within
+#: 3e-5 and amplitude within 0.4 % of the converged cycle, and the mu_d branch reaches the Hopf
+#: point; at 16 it stalls where a node's reversal appears)
+BRANCH_HARMONICS = 8
 
 
 def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: float = REFERENCE_STOP_TIME_S) -> dict:
@@ -118,11 +120,13 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
         start = fit[-1]
         branch = continue_limit_cycle(system, start, parameter, tuple(bounds), options)
         summary["branch"] = _branch_summary(branch)
-        try:
-            from_hopf = continue_from_hopf(system, parameter, tuple(bounds), lc.hopf.omega, options)
-            summary["branch_from_hopf"] = _branch_summary(from_hopf)
-        except NumericalError as exc:  # no Hopf point of the mode within the bounds
-            from_hopf, summary["branch_from_hopf"] = None, {"error": str(exc)}
+        from_hopf = None
+        if branch.hopf is None:  # the branch did not reach the static state: start one at the Hopf point
+            try:
+                from_hopf = continue_from_hopf(system, parameter, tuple(bounds), lc.hopf.omega, options)
+                summary["branch_from_hopf"] = _branch_summary(from_hopf)
+            except NumericalError as exc:  # no Hopf point of the mode within the bounds
+                summary["branch_from_hopf"] = {"error": str(exc)}
     summary["wall_time_s"] = time.perf_counter() - t0
     _, v = disc_velocity(cc, lc.solution, 1024)
     with atomic_folder(out_dir) as tmp:

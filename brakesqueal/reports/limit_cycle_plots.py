@@ -6,7 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_orbit", "plot_bifurcation"]
+__all__ = ["plot_orbit", "plot_bifurcation", "CREDIBLE_FLOQUET_HARMONICS"]
+
+#: harmonics from which the Floquet multipliers of the default scenario's cycle agree with the
+#: converged ones (docs/limit_cycle.md, section Stability)
+CREDIBLE_FLOQUET_HARMONICS = 32
 
 
 def _plt():
@@ -65,14 +69,13 @@ def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for i, br in enumerate(branches):
-        pts = sorted(br.points, key=lambda q: q.parameter) if br.hopf is None else br.points
+        pts = br.points  # in branch order (folds turn back)
         p = np.array([q.parameter for q in pts])
         st = np.array([q.stable for q in pts])
         for ax, y in ((axes[0], np.array([q.amplitude for q in pts])), (axes[1], np.array([q.frequency_hz for q in pts]))):
             for pp, yy, s in _segments(p, y, st):
                 ax.plot(pp, yy, f"C{i}-" if s else f"C{i}--", lw=1.4)
-            ax.plot([], [], f"C{i}-", label=f"H = {br.harmonics}" + (" from the Hopf point" if br.hopf else "")
-                    + ": stable (solid) / unstable (dashed)")
+            ax.plot([], [], f"C{i}-", label=f"H = {br.harmonics}: stable (solid) / unstable (dashed)")
         if br.hopf is not None:
             axes[0].plot([br.hopf], [0.0], "ko", label=f"Hopf point {br.hopf:.5g}")
             axes[1].plot([br.hopf], [br.hopf_frequency_hz], "ko")
@@ -81,7 +84,10 @@ def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"{title}: limit-cycle branches in {branches[0].parameter} (harmonic balance)", fontsize=10)
+    coarse = min(br.harmonics for br in branches) < CREDIBLE_FLOQUET_HARMONICS
+    fig.suptitle(f"{title}: limit-cycle branches in {branches[0].parameter} (harmonic balance)"
+                 + ("\nstability from coarse orbits: indicative only in the sticking phase (docs/limit_cycle.md)"
+                    if coarse else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

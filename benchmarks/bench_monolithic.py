@@ -4,19 +4,19 @@ Default scenario (thesis Fig. 5.5) from the static equilibrium at rest, first 0.
 transient, build-up, limit cycle), all runs from the same start:
 
   reference  fast solver, tight: h0 = 2.5 us, force tolerance 1e-4 (cross-checked against
-             scipy LSODA rtol 1e-9 over 0.3 s: README, "Fast solver")
+             scipy LSODA rtol 1e-9 over 0.3 s: docs/fast_solver.md)
   fast       the fast solver at its defaults (what `brakesqueal run` does)
   RK45       scipy solve_ivp RK45 at the thesis' setting (ode45, rtol 1e-5, atol 1e-8)
   LSODA      the previous default of `brakesqueal run`: LSODA + analytic Jacobian, rtol 1e-7
 The scipy runs step the solver objects under a CPU-time budget; a run that does not reach the
 end is compared with the fast solver's time to the same simulated time. Speed-ups are ratios of
-process CPU time (time.process_time: on a shared machine the wall time of runs made one after
-the other depends on what else runs; both are printed); errors
+process CPU time (time.process_time: the wall time of runs made one after the other depends on
+what else runs on the machine; both are printed); errors
 of the fast run against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
 Then one full revolution at 4 rev/min (15 s) of the tuned disc and of the disc with one 40 g
 mass (Fig. 5.10), fast solver, 20 kHz samples. ``matvec_us``: one 88 x 88 matrix-vector product
-through numpy (best of five repeats), the yardstick the issue states its floor in ("2-3 us
-here"), so that runs on days when this shared machine is faster or slower can be compared.
+through numpy (best of five repeats), a yardstick of the machine's speed, so that runs on
+machines (or at loads) of different speed can be compared.
 
     .venv/bin/python benchmarks/bench_monolithic.py [--window S] [--budget S] [--no-revolutions]
 """
@@ -35,7 +35,7 @@ from scipy.integrate import LSODA, RK45
 from brakesqueal.analysis.signals import squeal_metrics
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 from brakesqueal.assembly.stepper import StepperOptions
-from brakesqueal.studies.scenario import load_scenario
+from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "fig5_5_tuned.toml"

@@ -10,7 +10,7 @@ import pytest
 
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.scenario import load_scenario, parse_scenario
+from brakesqueal.scenario import load_scenario, parse_scenario
 
 import _reference as ref
 
@@ -140,7 +140,10 @@ def test_uff_export_and_reuse(tmp_path):
 def test_run_command_short_lsoda(tmp_path, capsys):
     """`brakesqueal run` end to end on a 20 ms run with LSODA (regression: LSODA's int32
     counters once broke summary.json). 20 ms (2001 samples) is the shortest run the analysis
-    writes (runner._MIN_SAMPLES = 2000; 30 ms before, the same checks)."""
+    writes (runner._MIN_SAMPLES = 2000; 30 ms before, the same checks). Expected contents:
+    2001 samples (0.02 s at 100 kHz, + 1) and at t = 0, the static equilibrium at rest, the
+    normal force N / cos(alpha) = 98 N / cos(8 deg) (axial balance of the pin, no friction
+    yet), to 1e-6."""
     text = DEFAULT.replace('[simulation]\nstop_time = 0.3',
                            '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.02')
     path = _write(tmp_path, text)
@@ -148,6 +151,9 @@ def test_run_command_short_lsoda(tmp_path, capsys):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["solver"]["method"] == "LSODA" and summary["solver"]["nfev"] > 0
     assert summary["simulated_time_s"] == pytest.approx(0.02)
+    data = np.loadtxt(tmp_path / "out" / "timeseries.csv", delimiter=",", skiprows=1)
+    assert data.shape[0] == 2001
+    assert data[0, 8] == pytest.approx(98.0 / np.cos(np.radians(8.0)), rel=1e-6)
     assert "squeal_frequency_hz" in capsys.readouterr().out
 
 
@@ -239,3 +245,39 @@ def test_rotor_stator_command(tmp_path, capsys):
     assert rep["pure_wave_stiffness"]["backward"]["stiffness_N_per_m"] == pytest.approx(2.53e9, rel=1e-2)
     assert (out / "fig2_7_frequencies.png").stat().st_size > 0 and (out / "fig2_11_observer.png").stat().st_size > 0
     assert main(["rotor-stator", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(tmp_path / "x")]) == 2
+
+
+HEAVY = ("numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "tqdm", "dask", "pyarrow", "skfem", "pyuff")
+
+
+@pytest.mark.validation
+def test_help_imports_no_numerical_library():
+    """Documented interface (brakesqueal.cli: handlers imported only when their subcommand
+    runs): ``python -m brakesqueal.cli --help``, as a user runs it, lists every subcommand of
+    the table and imports none of the heavy libraries (the interpreter's own import log,
+    ``-X importtime``, names every module it imported; no timing is asserted)."""
+    from brakesqueal.cli import COMMANDS
+
+    out = subprocess.run([sys.executable, "-X", "importtime", "-m", "brakesqueal.cli", "--help"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0
+    assert all(cmd.name in out.stdout for cmd in COMMANDS)
+    imported = {line.rsplit("|", 1)[1].strip() for line in out.stderr.splitlines() if line.startswith("import time:")}
+    assert "brakesqueal.cli" in imported
+    heavy = sorted(m for m in imported if m.split(".")[0] in HEAVY)
+    assert not heavy, f"--help imported {heavy[:10]}"
+    studies = sorted(m for m in imported if m.startswith(("brakesqueal.studies", "brakesqueal.cosim")))
+    assert not studies, f"--help imported {studies[:10]}"
+
+
+@pytest.mark.validation
+def test_every_command_handler_resolves():
+    """Documented interface: every named handler of the command table is a function of its
+    module (a typo would otherwise show only when that subcommand runs)."""
+    import importlib
+
+    from brakesqueal.cli import COMMANDS
+
+    for cmd in COMMANDS:
+        module, function = cmd.handler.split(":")
+        assert callable(getattr(importlib.import_module(f"brakesqueal.{module}"), function)), cmd.name

@@ -1,8 +1,9 @@
-"""Standard metadata and coupling routes of the FMUs (issue 16 items 1 and 4).
+"""Standard metadata and coupling routes of the FMUs.
 
-* bounds are derived from the components' own validation (brakesqueal.cosim.metadata):
+* bounds are the parameter schema's (brakesqueal.schema) that the components validate with:
   every bounded parameter's min / max is exactly where the slave's parameter build starts
-  refusing (checked in-process just inside and just outside each bound);
+  refusing (checked in-process just inside and just outside each bound), and equals its
+  Param's fmi_bounds;
 * structured friction parameters: one Real per parameter of every friction law
   (brakesqueal.components.friction), start values the laws' defaults;
 * DefaultExperiment and documentation/index.html in every FMU;
@@ -10,7 +11,7 @@
   equals the component's exact FOH step (components.blocks.DiscUnit.step) to round-off;
   order 2 is refused with fmi2Error.
 
-Expected values: the component validation (brakesqueal.components.*, studies.scenario), the
+Expected values: the component validation (brakesqueal.components.*, brakesqueal.scenario), the
 friction laws' dataclass defaults, the FMI 2.0 standard (Sec. 4.2.1 input derivatives) and
 the component code the FMUs delegate to.
 """
@@ -66,11 +67,14 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     at the bound itself gives no range error (cross-checks such as 'the contact line lies
     on the disc' are not min / max and may still refuse). PinOnDiscBrake is left out here
     (each accepted value rebuilds the whole system, ~1 s); its bounds come from the same
-    component checks."""
+    component checks. A consistency check of declared and enforced range (its expected values
+    are the checks the bounds are made from), not evidence of the ranges themselves: those
+    are compared with physics in tests/test_fmu_physical_bounds.py."""
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}
-    bounded = [v for v in md.modelVariables if v.type == "Real" and (v.min is not None or v.max is not None)]
+    bounded = [v for v in md.modelVariables if v.type == "Real" and v.causality == "parameter"
+               and (v.min is not None or v.max is not None)]  # the inputs' ranges: tests/test_fmu_inputs.py
     assert bounded
     for v in bounded:
         var = vars_[v.name]
@@ -127,7 +131,7 @@ def test_friction_parameters_are_structured(fmus):
 @pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
 def test_default_experiment_and_documentation(fmus, ident):
     """DefaultExperiment = metadata.EXPERIMENTS (rig: 0.5 us, the step at which explicit
-    Jacobi meets the convergence goal, README; vehicle level: 1 ms); documentation/index.html
+    Jacobi meets the convergence goal, docs/cosim_convergence.md; vehicle level: 1 ms); documentation/index.html
     names every variable with its unit, the host requirements and the licence."""
     with zipfile.ZipFile(fmus[ident]) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
@@ -142,7 +146,7 @@ def test_default_experiment_and_documentation(fmus, ident):
 
 
 # the FMU side runs in its own process: an FMU refuses to share one with a different
-# brakesqueal (issue 16 item 3), and the test process imports the checkout's
+# brakesqueal, and the test process imports the checkout's
 _FMU_STEPS = """
 import json, sys
 import fmpy
@@ -203,3 +207,26 @@ def test_input_derivatives_give_the_exact_first_order_hold(fmus):
     assert scale > 0
     assert np.abs(results[0] - expected).max() <= 1e-12 * scale
     assert np.abs(results[0] - results[1]).max() > 1e-3 * scale  # the rate matters
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(ALL_SLAVES))
+def test_bounds_are_the_schema(fmus, ident):
+    """Every parameter of every FMU with a Param in the schema (brakesqueal.schema, the tables
+    the components validate with) declares exactly that Param's fmi_bounds as min / max, and
+    its unit; a parameter without a Param has no min / max (choices: codes 1..n)."""
+    md = fmpy.read_model_description(str(fmus[ident]))
+    module, cls = ALL_SLAVES[ident][:-3], ident
+    slave = _slave(module, cls)
+    checked = 0
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.type not in ("Real", "Integer") or v.name in slave._choices:
+            continue
+        param = slave.param_of(v.name)
+        lo, hi = param.fmi_bounds() if param is not None else (None, None)
+        got = tuple(None if b is None else float(b) for b in (v.min, v.max))
+        assert got == tuple(None if b is None else float(b) for b in (lo, hi)), v.name
+        if param is not None and v.type == "Real":
+            assert v.unit == metadata.UNITS[param.unit][0], v.name
+            checked += 1
+    assert checked > 0

@@ -12,29 +12,50 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_positive, check_range
+from ..errors import ParameterError, check_range
+from ..schema import Param, ParamTable
 
-__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME"]
+__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME",
+           "SPEED_RANGE", "LOAD_RANGE", "DRIVE_PARAMS", "LOAD_PARAMS"]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
 # static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
 STATIC_LOAD = 98.0
-# stated range of a disc speed [rev/min] (issue 14): a steel disc of this size bursts well below
-# 1e5 rev/min (rim speed 1570 m/s at 0.15 m); scope guard, keeps Omega^2 n^2 far inside double range
-MAX_SPEED_RPM = 1e5
+# stated range of a disc speed [rev/min]: below the burst speed of a grey cast iron brake disc of
+# the thesis' size (hoop stress (3 + nu) / 4 rho Omega^2 a^2 at the bore reaches a tensile strength
+# of 250 MPa at about 13000 rev/min for a = 0.15 m, rho = 7200 kg/m^3), several times a car's
+# wheel speed at 300 km/h (about 2600 rev/min on a 0.3 m tyre)
+MAX_SPEED_RPM = 1e4
+# the disc speed Omega as an input of the disc, the contact and the brake [rad/s] (either direction)
+SPEED_RANGE = (-MAX_SPEED_RPM * RPM, MAX_SPEED_RPM * RPM)
+# static (normal) load on the pin [N]: up to a hundred-tonne dead weight (scope guard); a pulling
+# load (< 0) would lift the pin off the disc, which the static equilibrium does not model
+LOAD_RANGE = (0.0, 1e6)
 # longest profile time [s]: a day
 MAX_PROFILE_TIME = 86400.0
+# the drive's parameters (thesis Fig. 5.5: 4 rev/min)
+DRIVE_PARAMS = ParamTable("drive", (
+    Param("speed_rpm", 4.0, "rev/min", 0.0, MAX_SPEED_RPM, sign="positive", doc="Constant disc speed Omega",
+          source="MAX_SPEED_RPM: below the burst speed of a cast iron disc"),
+    Param("profile", (), kind="array", doc="Instead of `speed_rpm`: `[[t0, rpm0], [t1, rpm1], ...]` [s, rev/min], "
+          f"piecewise linear, t0 = 0 (times increasing, <= {MAX_PROFILE_TIME:g} s; speeds within "
+          f"+-{MAX_SPEED_RPM:g} rev/min), constant after the last point; ramps, a braking stop to rest, a reversal "
+          "(negative speeds: the same inclination then digs, Sec. 6.2.4)"),
+))
+LOAD_PARAMS = ParamTable("load", (
+    Param("static_load", STATIC_LOAD, "N", *LOAD_RANGE, sign="nonnegative", doc="Static load N on the pin",
+          source="LOAD_RANGE: up to a hundred-tonne dead weight; a pulling load is not modelled"),
+))
 
 
 @dataclass(frozen=True)
 class ConstantSpeed:
     """Omega(t) = speed_rpm * 2 pi / 60 for t >= 0 (anticlockwise, > 0)."""
 
-    speed_rpm: float = 4.0  # thesis Fig. 5.5
+    speed_rpm: float = DRIVE_PARAMS.default("speed_rpm")  # (DRIVE_PARAMS)
 
     def __post_init__(self):
-        check_positive("drive.speed_rpm", self.speed_rpm, "rev/min")
-        check_range("drive.speed_rpm", self.speed_rpm, 0.0, MAX_SPEED_RPM, unit="rev/min")
+        DRIVE_PARAMS.check_fields(self, ("speed_rpm",))
 
     def speed(self, t: float) -> float:
         """Omega [rad/s]."""

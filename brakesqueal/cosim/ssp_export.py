@@ -10,14 +10,13 @@
 
 ``DEFAULT_STEP``: the libcosim fixed step written, per interface: 1 us with the
 FrictionInterface (a plain master's Jacobi exchange delays its forces by two steps; 10 us
-is far off), 10 us with the PredictiveFrictionInterface (README, "SSP").
+is far off), 10 us with the PredictiveFrictionInterface (docs/ssp_and_masters.md).
 """
 from __future__ import annotations
 
 import os
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ..errors import check_choice
 from .build import build_fmus
@@ -26,14 +25,12 @@ from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
 from .ssp import _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
-
-if TYPE_CHECKING:  # type hints only: cosim reads a scenario object, it does not import the studies layer
-    from ..studies.scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
            "export_ssp"]
 
-# [s] libcosim fixed step of the delivered package per interface (README "SSP": measured)
+# [s] libcosim fixed step of the delivered package per interface (docs/ssp_and_masters.md: measured)
 DEFAULT_STEP = {"direct": 1e-6, "predictive": 1e-5}
 
 

@@ -27,11 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg, optimize
 
-from ..errors import (DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE, ParameterError, check_count, check_memory,
-                      check_nonnegative, check_positive, check_range)
+from .. import schema
+from ..errors import ParameterError, check_memory, check_nonnegative, check_positive
+from ..schema import Param, ParamTable
 
 __all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes",
-           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF"]
+           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF", "BEAM_PARAMS", "BEAM_MODES_PARAMS"]
 
 DOF_NAMES = ("u", "v", "psi_v", "w", "psi_w", "phi")
 N_NODE_DOF = 6
@@ -49,24 +50,35 @@ MAX_ELEMENTS = 1000
 MAX_SLENDERNESS = 1000.0
 # highest max_frequency of a modal body [Hz]: (2 pi f)^2 stays inside double range (scope guard)
 MAX_FREQUENCY = 1e9
+# the beam's parameters (defaults: the thesis Sec. 4.3 pin)
+BEAM_PARAMS = ParamTable("pin", (
+    schema.length("length", 0.155, "Pin length from the chuck to the tip face"),
+    schema.length("width", 0.013, "Pin cross-section width, sliding direction y"),
+    schema.length("depth", 0.013, "Pin cross-section depth, radial direction z (contact line length)"),
+    schema.youngs_modulus(241e9),
+    schema.density(7843.0),
+    schema.poisson_ratio(0.3),
+    Param("elements", 60, kind="int", lo=4, hi=MAX_ELEMENTS, doc="Timoshenko beam elements",
+          source="MAX_ELEMENTS: the dense eigenproblem of 6006 DOFs takes a minute and ~1.7 GB"),
+))
+BEAM_MODES_PARAMS = ParamTable("pin", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
+_B = BEAM_PARAMS.defaults()
 
 
 @dataclass(frozen=True)
 class BeamSection:
     """Uniform rectangular beam (SI units). Defaults: thesis Sec. 4.3 pin."""
 
-    length: float = 0.155  # free length from the chuck front to the tip [m]
-    width: float = 0.013  # extent in y (sliding direction) [m]
-    depth: float = 0.013  # extent in z (along the contact line) [m]
-    youngs_modulus: float = 241e9  # [Pa]
-    density: float = 7843.0  # [kg/m^3]
-    poisson_ratio: float = 0.3  # [-]
-    elements: int = 60  # number of finite elements along the length
+    length: float = _B["length"]  # free length from the chuck front to the tip [m] (BEAM_PARAMS)
+    width: float = _B["width"]  # extent in y (sliding direction) [m]
+    depth: float = _B["depth"]  # extent in z (along the contact line) [m]
+    youngs_modulus: float = _B["youngs_modulus"]  # [Pa]
+    density: float = _B["density"]  # [kg/m^3]
+    poisson_ratio: float = _B["poisson_ratio"]  # [-]
+    elements: int = _B["elements"]  # number of finite elements along the length
 
     def __post_init__(self) -> None:
-        for key in ("length", "width", "depth"):
-            check_positive(f"pin.{key}", getattr(self, key), "m")
-            check_range(f"pin.{key}", getattr(self, key), *LENGTH_RANGE, unit="m")
+        BEAM_PARAMS.check_fields(self, ("length", "width", "depth"))
         for key in ("width", "depth"):
             if getattr(self, key) > self.length:
                 raise ParameterError(f"pin.{key}", getattr(self, key), f"must be <= pin.length = {self.length:g} m "
@@ -75,12 +87,7 @@ class BeamSection:
         if self.length > MAX_SLENDERNESS * side:
             raise ParameterError("pin.length", self.length, f"must be <= {MAX_SLENDERNESS:g} x the smaller side "
                                  f"{side:g} m = {MAX_SLENDERNESS * side:g} m (slenderness guard)")
-        check_positive("pin.youngs_modulus", self.youngs_modulus, "Pa")
-        check_range("pin.youngs_modulus", self.youngs_modulus, *YOUNGS_MODULUS_RANGE, unit="Pa")
-        check_positive("pin.density", self.density, "kg/m^3")
-        check_range("pin.density", self.density, *DENSITY_RANGE, unit="kg/m^3")
-        check_range("pin.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True)
-        check_count("pin.elements", self.elements, 4, MAX_ELEMENTS)
+        BEAM_PARAMS.check_fields(self, ("youngs_modulus", "density", "poisson_ratio", "elements"))
         ndof = N_NODE_DOF * (self.elements + 1)  # K, M, their free parts and the eigensolver's copies
         check_memory("pin.elements", self.elements, 6 * 8.0 * ndof**2,
                      f"must be an integer in [4, {MAX_ELEMENTS}]")
@@ -216,13 +223,15 @@ def _classify(shape: np.ndarray, M: np.ndarray) -> str:
 
 def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> BeamModes:
     """All modes of the clamped beam with frequency <= ``max_frequency`` [Hz]."""
-    check_positive("pin.max_frequency", max_frequency, "Hz")
-    check_range("pin.max_frequency", max_frequency, 0.0, MAX_FREQUENCY, lo_open=True, unit="Hz")
+    BEAM_MODES_PARAMS.check("max_frequency", max_frequency)
     K, M, free, x = _assemble(sec, clamp)
     Kf = K[np.ix_(free, free)]
     Mf = M[np.ix_(free, free)]
     wmax = (2.0 * np.pi * max_frequency) ** 2
-    lam, vec = linalg.eigh(Kf, Mf, subset_by_value=(-np.inf, wmax))
+    # shift at a tenth of max_frequency: the relative round-off of a mode at f is ~eps (f_s / f)^2
+    # below f_s and ~eps above it (_low_modes), ~1e-14 for the pin's 256 Hz mode; at least
+    # (2 pi 1 Hz)^2 so that a max_frequency near 0 still gives a positive definite K + s M
+    lam, vec = _low_modes(Kf, Mf, max(wmax / 100.0, (2.0 * np.pi) ** 2), lam_max=wmax)
     # rigid-body axial mode (free carriage): round-off around zero
     lam = np.where(lam < 1e-9 * wmax, 0.0, lam)
     full = np.zeros((K.shape[0], lam.shape[0]))
@@ -248,8 +257,34 @@ def _plane_matrices(sec: BeamSection, plane: str):
     return K[np.ix_(dofs, dofs)], M[np.ix_(dofs, dofs)]
 
 
+def _low_modes(K: np.ndarray, M: np.ndarray, shift: float, lam_max: float | None = None, count: int | None = None):
+    """Lowest eigenpairs of K v = lam M v through the shifted inverse pencil M v = mu (K + shift M) v.
+
+    The direct pencil gives each eigenvalue with an absolute error of ~eps lam_top, the
+    largest eigenvalue of the mesh (~1e6 Hz here), so a 256 Hz mode carries ~1e-9 relative
+    round-off and moves with the BLAS kernel. With mu = 1 / (lam + shift) the error of lam is
+    ~eps (lam + shift)^2 / (shift lam) relative: ~1e-14 over the modes of interest when the
+    shift lies among them (Golub & Van Loan, Matrix Computations, 4th ed., Sec. 8.7.2).
+    Returns (lam ascending, M-normalised vectors); ``lam_max`` or ``count`` selects.
+    """
+    if count is not None:
+        n = K.shape[0]
+        mu, vec = linalg.eigh(M, K + shift * M, subset_by_index=(n - count, n - 1))
+    else:
+        mu, vec = linalg.eigh(M, K + shift * M, subset_by_value=(1.0 / (lam_max + shift), np.inf))
+    mu, vec = mu[::-1], vec[:, ::-1]
+    lam = 1.0 / mu - shift
+    vec = vec / np.sqrt(np.einsum("ik,ij,jk->k", vec, M, vec))
+    return lam, vec
+
+
 def _plane_frequencies(sec: BeamSection, plane: str, k_trans: float, k_rot: float, count: int = 2):
-    """Lowest bending frequencies [Hz] in one plane ('y' or 'z') with given clamp springs."""
+    """Lowest bending frequencies [Hz] in one plane ('y' or 'z') with given clamp springs.
+
+    Reproducible to ~1e-14 relative (shifted inverse pencil, :func:`_low_modes`; shift
+    77 EI / (rho A L^4), the geometric mean of the clamped beam's first two eigenvalues,
+    12.4 and 485 EI / (rho A L^4), Blevins, Formulas for Natural Frequency and Mode Shape, Table 8-1).
+    """
     Kp, Mp = _plane_matrices(sec, plane)
     Kp = Kp.copy()
     keep = np.ones(Kp.shape[0], bool)
@@ -259,18 +294,25 @@ def _plane_frequencies(sec: BeamSection, plane: str, k_trans: float, k_rot: floa
         else:
             Kp[i, i] += kval
     Kp, Mp = Kp[np.ix_(keep, keep)], Mp[np.ix_(keep, keep)]
-    lam = linalg.eigh(Kp, Mp, eigvals_only=True, subset_by_index=(0, count - 1))
+    EI = sec.youngs_modulus * sec.second_moments[0 if plane == "y" else 1]
+    shift = 77.0 * EI / (sec.density * sec.area * sec.length**4)
+    lam, _ = _low_modes(Kp, Mp, shift, count=count)
     return np.sqrt(np.maximum(lam, 0.0)) / (2.0 * np.pi)
 
 
 @dataclass(frozen=True)
 class ClampFit:
-    """Result of :func:`calibrate_clamp` for one bending plane."""
+    """Result of :func:`calibrate_clamp` for one bending plane.
+
+    ``translation`` is ``inf`` where the translation spring is rigid (the end of the
+    f2-constant curve chosen when f1 cannot be met, see :func:`calibrate_clamp`).
+    """
 
     translation: float  # [N/m]
     rotation: float  # [N m/rad]
     frequencies_hz: tuple[float, float]  # achieved first two bending frequencies
     targets_hz: tuple[float, float]
+    first_met: bool = True  # False: f1 unreachable with f2 met, misfit on f1 (f2 always met)
 
     @property
     def misfit(self) -> tuple[float, float]:
@@ -278,15 +320,67 @@ class ClampFit:
         return tuple(float(f / t - 1.0) for f, t in zip(self.frequencies_hz, self.targets_hz))
 
 
+# Bracket of the clamp springs searched by :func:`calibrate_clamp`, in units of the beam's own
+# stiffness (EI / L^3 for translation, EI / L for rotation): 1e-6 is a clamp that leaves the end
+# practically free (pinned-free / free-free frequencies to < 1e-5), 1e6 one that is practically
+# rigid (clamped frequencies to < 1e-5). Wider brackets only add springs that swamp the beam's
+# stiffness entries (~1e10 N/m for 60 elements) and make the eigenvalues round-off limited.
+_SPRING_BRACKET = (1e-6, 1e6)
+# root-finding tolerance on log(spring): 1e-13 makes the springs reproducible to ~1e-13 relative
+# (the frequency functions carry ~1e-15 relative round-off of LAPACK's dsygvx)
+_LOG_XTOL = 1e-13
+
+
+def _log_root(fun, lo: float, hi: float) -> float:
+    """Root of ``fun`` on [lo, hi] (sign change required) by Brent's method (deterministic)."""
+    return optimize.brentq(fun, lo, hi, xtol=_LOG_XTOL, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+
+
+def _second_mode_rotation(sec, plane, f2, kt, log_r):
+    """Rotation spring [N m/rad] giving the second bending frequency f2 at translation ``kt``.
+
+    Called only along the curve f2 = const between its ends, where the root lies in the
+    bracket ``log_r``; at an end (the root on the bracket's edge to within the root
+    tolerance) the edge is returned.
+    """
+    def g(lr):
+        return _plane_frequencies(sec, plane, kt, np.exp(lr))[1] - f2
+
+    lo, hi = log_r
+    if g(lo) >= 0.0:
+        return float(np.exp(lo))
+    if g(hi) <= 0.0:
+        return float(np.exp(hi))
+    return float(np.exp(_log_root(g, lo, hi)))
+
+
 @functools.lru_cache(maxsize=32)
 def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> ClampFit:
     """Clamp springs in ``plane`` ('y' or 'z') giving first two bending frequencies f1, f2 [Hz].
 
-    The measured split pairs of the pin (thesis Sec. 7.2) are the targets. Solved by
-    weighted least squares in log-stiffness: f2 (the mode that squeals, Sec. 4.3.2) is
-    weighted 30 x more than f1, so when the pair lies outside what a spring-supported
-    Timoshenko beam of this length and modulus can reach, f2 is still met and the
-    remaining misfit lands on f1 (reported in :attr:`ClampFit.misfit`).
+    The measured split pairs of the pin (thesis Sec. 7.2) are the targets. f2, the mode that
+    squeals (Sec. 4.3.2), is always met: for each translation spring k_t the rotation spring
+    k_r(k_t) that gives f2 is a bracketed 1-D root. Along that curve the translation spring
+    is the root of f1(k_t, k_r(k_t)) = f1 (both targets met, a unique point). Where no k_t
+    meets f1 (the pair lies outside what a spring-supported Timoshenko beam of this length
+    and modulus can reach: f1 varies monotonically along the curve), the end of the curve
+    nearest to f1 is taken (the rigid translation, ``inf``, for the thesis' y pair) and the
+    misfit lands on f1 (:attr:`ClampFit.misfit`, ``first_met`` False). Every step is a
+    bracketed root, so the springs do not depend on the round-off of the linear algebra.
+
+    Parameters
+    ----------
+    sec : BeamSection
+        The pin's beam.
+    plane : str
+        'y' (sliding direction) or 'z' (along the contact line).
+    f1, f2 : float
+        Target first and second bending frequencies [Hz], f1 < f2.
+
+    Returns
+    -------
+    ClampFit
+        Springs, achieved frequencies and targets.
     """
     check_positive(f"pin.frequency_{plane}1", f1, "Hz")
     check_positive(f"pin.frequency_{plane}2", f2, "Hz")
@@ -295,21 +389,37 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
         raise ParameterError(f"pin.frequency_{plane}2", (f1, f2),
                              f"needs f1 < f2 and each below the rigidly clamped pin's "
                              f"({rigid[0]:.1f}, {rigid[1]:.1f}) Hz")
-    target = np.log([f1, f2])
-    weights = np.array([1.0, 30.0])
     EI = sec.youngs_modulus * sec.second_moments[0 if plane == "y" else 1]
-    scale = np.array([EI / sec.length**3, EI / sec.length])
+    log_t = tuple(np.log(EI / sec.length**3 * np.array(_SPRING_BRACKET)))
+    log_r = tuple(np.log(EI / sec.length * np.array(_SPRING_BRACKET)))
+    r_lo, r_hi = np.exp(log_r)
 
-    def resid(p):
-        return weights * (np.log(_plane_frequencies(sec, plane, *(scale * np.exp(p)))) - target)
+    def f2_gap(lt, kr):  # f2 reached at this translation with rotation kr, minus the target
+        return _plane_frequencies(sec, plane, np.exp(lt), kr)[1] - f2
 
-    best = None
-    for guess in ((2.0, 0.0), (6.0, 2.0), (1.0, -1.0)):  # several starts: the misfit surface has valleys
-        sol = optimize.least_squares(resid, np.array(guess), xtol=1e-12, ftol=1e-12, gtol=1e-12)
-        if best is None or sol.cost < best.cost:
-            best = sol
-        if best.cost < 1e-24:
-            break
-    kt, kr = scale * np.exp(best.x)
+    # the curve k_r(k_t) exists for k_t between the end where k_r reaches the bracket's top
+    # (stiffest rotation) and the end where it reaches its bottom, or up to a rigid translation
+    lt_lo = log_t[0] if f2_gap(log_t[0], r_hi) >= 0.0 else _log_root(lambda lt: f2_gap(lt, r_hi), *log_t)
+    rigid_end = _plane_frequencies(sec, plane, np.inf, r_lo)[1] <= f2
+    lt_hi = log_t[1] if f2_gap(log_t[1], r_lo) <= 0.0 else _log_root(lambda lt: f2_gap(lt, r_lo), *log_t)
+    if f2_gap(log_t[1], r_lo) > 0.0 and f2_gap(log_t[0], r_lo) > 0.0:
+        raise ParameterError(f"pin.frequency_{plane}2", f2, "is below what the pin reaches with the softest clamp "
+                             f"in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L")
+
+    def f1_gap(kt):
+        kr = _second_mode_rotation(sec, plane, f2, kt, log_r)
+        return _plane_frequencies(sec, plane, kt, kr)[0] - f1, kr
+
+    ends = [np.exp(lt_lo), np.inf if rigid_end else np.exp(lt_hi)]
+    gaps = [f1_gap(kt) for kt in ends]
+    if gaps[0][0] * gaps[1][0] <= 0.0:
+        # both ends of the curve inside the finite bracket here (the rigid end is approached
+        # continuously: f1 at the bracket's top differs from the rigid value by < 1e-5)
+        lt = _log_root(lambda lt: f1_gap(np.exp(lt))[0], np.log(ends[0]), lt_hi)
+        kt, met = float(np.exp(lt)), True
+        kr = f1_gap(kt)[1]
+    else:
+        k = int(np.argmin([abs(g[0]) for g in gaps]))
+        kt, kr, met = float(ends[k]), gaps[k][1], False
     f = _plane_frequencies(sec, plane, kt, kr)
-    return ClampFit(float(kt), float(kr), (float(f[0]), float(f[1])), (float(f1), float(f2)))
+    return ClampFit(kt, float(kr), (float(f[0]), float(f[1])), (float(f1), float(f2)), met)

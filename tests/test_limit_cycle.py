@@ -54,7 +54,7 @@ def test_mistuned_disc_refused():
     (the documented interface)."""
     from pathlib import Path
 
-    from brakesqueal.studies.scenario import load_scenario
+    from brakesqueal.scenario import load_scenario
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fig5_10_mistuned_40g.toml")
     with pytest.raises(ParameterError, match="disc.masses"):
         CondensedContact(sc.build_system())

@@ -352,7 +352,7 @@ def cmd_limit_cycle(args) -> int:
 
     from ..analysis.limit_cycle import LimitCycleOptions
     from ..studies.limit_cycle_study import run_limit_cycle
-    from ..studies.scenario import load_scenario
+    from ..scenario import load_scenario
 
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()

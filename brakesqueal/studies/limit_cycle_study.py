@@ -30,7 +30,7 @@ from ..analysis.signals import dominant_frequency, fit_periodic, squeal_metrics
 from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import NumericalError, ParameterError, check_choice
-from .scenario import Scenario
+from ..scenario import Scenario
 
 __all__ = ["run_limit_cycle", "time_integration_cycle", "lc_summary", "REFERENCE_STOP_TIME_S"]
 

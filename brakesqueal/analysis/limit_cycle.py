@@ -262,7 +262,8 @@ def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     e[-1] = 1.0
     _, J = prob.residual(u0)
     t0 = np.linalg.solve(np.vstack([J, e]), e)
-    pts = continue_branch(prob, u0, t0 / np.linalg.norm(t0), (0.0, 1.0), options.continuation)
+    # lambda may dip below 0 on the way (a fold near the start): only reaching 1 ends the path
+    pts = continue_branch(prob, u0, t0 / np.linalg.norm(t0), (-1.0, 1.0), options.continuation)
     if not pts or pts[-1].p < 1.0:
         raise NumericalError(f"the harmonic homotopy to {harmonics} harmonics ended at weight "
                              f"{pts[-1].p if pts else 0.0:.4g} before reaching 1")

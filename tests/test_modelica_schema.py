@@ -7,22 +7,17 @@ Expected values: the schema (a second rendering equals the committed .mo text) a
 ParameterError texts (each assert's message is the one Param.check gives)."""
 from __future__ import annotations
 
-import importlib.util
 import re
-from pathlib import Path
 
 import pytest
+from _tools import load_tool
 
 from brakesqueal.errors import ParameterError
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("modelica_params", ROOT / "tools" / "modelica_params.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("modelica_params")
 
 
 @pytest.mark.conformance

@@ -8,11 +8,11 @@ documented)."""
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import re
 from pathlib import Path
 
 import pytest
+from _tools import load_tool
 
 from brakesqueal.scenario import SECTIONS
 from brakesqueal.scenario.spec import _SPECS
@@ -21,10 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("scenario_tables", ROOT / "tools" / "scenario_tables.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_tool("scenario_tables")
 
 
 @pytest.mark.conformance

@@ -42,8 +42,14 @@ from pathlib import Path
 
 import numpy as np
 
-from brakesqueal.analysis.maps import (AffineContactModel, reference_map, same_unstable_sets, stability_map,
-                                       sweep, unstable_set)
+from brakesqueal.analysis.maps import (
+    AffineContactModel,
+    reference_map,
+    same_unstable_sets,
+    stability_map,
+    sweep,
+    unstable_set,
+)
 from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

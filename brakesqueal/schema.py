@@ -20,8 +20,17 @@ import sys
 from dataclasses import dataclass, replace
 from typing import Any, Iterator
 
-from .errors import (DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE, ParameterError, check_choice, check_count,
-                     check_nonnegative, check_positive, check_range)
+from .errors import (
+    DENSITY_RANGE,
+    LENGTH_RANGE,
+    YOUNGS_MODULUS_RANGE,
+    ParameterError,
+    check_choice,
+    check_count,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
 
 __all__ = ["Param", "ParamTable", "KINDS", "markdown_table", "length", "youngs_modulus", "density", "poisson_ratio",
            "max_frequency"]

@@ -5,8 +5,8 @@ per node) for interface-Jacobian coupling. Thin: numbers from
 ``brakesqueal.components.blocks.FrictionInterfaceUnit``."""
 from __future__ import annotations
 
-import numpy as np
 import _fmi2
+import numpy as np
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)

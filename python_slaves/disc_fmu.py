@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import _fmi2
+import numpy as np
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
+from brakesqueal._defaults import defaults_of
+from brakesqueal.components.blocks import DiscUnit
 from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.ldv import rig_scan_radii
-from brakesqueal.components.blocks import DiscUnit
-from brakesqueal._defaults import defaults_of
 from brakesqueal.scenario import SECTIONS, ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 
 MASS_SLOTS = 12  # mistuning masses: up to twelve (thesis Sec. 5.4.2), unused slots mass = 0

@@ -8,9 +8,9 @@ import _fmi2
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
+from brakesqueal._defaults import defaults_of
 from brakesqueal.components.blocks import DriveUnit
 from brakesqueal.errors import ParameterError
-from brakesqueal._defaults import defaults_of
 from brakesqueal.scenario import SECTIONS, DriveSpec, LoadSpec, parse_scenario
 
 # start values: the scenario defaults, which are the components' (brakesqueal.scenario)

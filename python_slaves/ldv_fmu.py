@@ -11,8 +11,15 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, LDV_PARAMS, CircularScan, LineScan, PointMeasurement, rig_scan_radii
 from brakesqueal.components.blocks import LDVUnit
+from brakesqueal.components.ldv import (
+    CIRCULAR_SCAN_HZ,
+    LDV_PARAMS,
+    CircularScan,
+    LineScan,
+    PointMeasurement,
+    rig_scan_radii,
+)
 from brakesqueal.cosim.metadata import CHOICES
 from brakesqueal.errors import check_choice
 from brakesqueal.scenario import DiscSpec

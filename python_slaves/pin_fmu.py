@@ -3,14 +3,14 @@ forces at the N_c contact points of its tip and the static load N at the chuck.
 Thin: variables only; all numbers come from ``brakesqueal.components.blocks.PinUnit``."""
 from __future__ import annotations
 
-import numpy as np
 import _fmi2
+import numpy as np
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
-from brakesqueal.components.blocks import PinUnit
 from brakesqueal._defaults import defaults_of
+from brakesqueal.components.blocks import PinUnit
 from brakesqueal.scenario import SECTIONS, ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",

@@ -7,8 +7,8 @@ that step under a Jacobi master (libcosim). Thin: numbers from
 ``brakesqueal.components.predictive_contact.PredictiveContact``."""
 from __future__ import annotations
 
-import numpy as np
 import _fmi2
+import numpy as np
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)

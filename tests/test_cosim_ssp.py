@@ -242,8 +242,8 @@ def test_fmpy_simulates_ssp(fig55_scenario, fmu_dir, tmp_path):
     argument (Real/Integer: it cannot set Strings and turns any Boolean into True), and
     every connected input starts at 0.0 (the system without vibrometers here; the
     delivered package with them: test_fmpy_runs_delivered_package)."""
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
     from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
     s = with_parameters(pin_on_disc_system(fig55_scenario, with_ldv=False), "drive", speed_rpm=8.0)
     path = write_ssp(s, tmp_path / "sys.ssp", fmu_dir, version="1.0")
@@ -398,8 +398,8 @@ def test_fmpy_runs_delivered_package(delivered, monolithic_rest):
     Checked over 60 us against the monolithic run: total normal force within 3 % of N
     (measured 1.5 %), and the disc velocity within 1.5x that kick (the velocity after the
     first two steps) of the reference: fmpy's start, not the FMUs."""
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
     from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
     path, _ = delivered
     pset = ParameterSet(name="package")

@@ -8,8 +8,15 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from brakesqueal.analysis.energy import (FORCES, LinearContactModel, dominant_components, mode_energy, modes_energy,
-                                         select_mode, with_changes)
+from brakesqueal.analysis.energy import (
+    FORCES,
+    LinearContactModel,
+    dominant_components,
+    mode_energy,
+    modes_energy,
+    select_mode,
+    with_changes,
+)
 from brakesqueal.analysis.energy_tracking import growth_sign_change, track_mode, work_sign_change
 
 import _reference as ref

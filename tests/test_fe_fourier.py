@@ -8,8 +8,16 @@ from scipy.special import jv, yv
 from brakesqueal.errors import ParameterError
 from brakesqueal.fe.families import families
 from brakesqueal.fe.fourier import solve_fourier, solve_harmonic
-from brakesqueal.fe.geometry import (STEEL_CH3, TABLE_3_1_DISC, THESIS_TOPHATS, AnnularDisc, Material,
-                                     Tophat, disc_section, tophat_section)
+from brakesqueal.fe.geometry import (
+    STEEL_CH3,
+    TABLE_3_1_DISC,
+    THESIS_TOPHATS,
+    AnnularDisc,
+    Material,
+    Tophat,
+    disc_section,
+    tophat_section,
+)
 from brakesqueal.fe.identify import DISC_VARIABLES, identify
 from brakesqueal.fe.tables import compare, thesis_table
 

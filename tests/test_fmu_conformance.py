@@ -24,10 +24,9 @@ import sys
 import zipfile
 from xml.etree import ElementTree as ET
 
+import fmpy
 import numpy as np
 import pytest
-
-import fmpy
 from fmpy.validation import validate_fmu
 
 from brakesqueal.cosim.build import ALL_SLAVES

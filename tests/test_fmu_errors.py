@@ -22,10 +22,14 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Error  # noqa: E402
 
 from brakesqueal.cosim.fmu_log import host_callbacks  # noqa: E402
-from brakesqueal.cosim.wrapper import (INNER_SUFFIX, compile_wrapper, fmi2_include_dir,  # noqa: E402
-                                       install_wrapper, wrapper_source)
+from brakesqueal.cosim.wrapper import (  # noqa: E402
+    INNER_SUFFIX,
+    compile_wrapper,
+    fmi2_include_dir,
+    install_wrapper,
+    wrapper_source,
+)
 from brakesqueal.errors import ParameterError  # noqa: E402
-
 
 # model identifier: (variable, invalid value, valid value, text of the valid range)
 INVALID = {

@@ -22,7 +22,7 @@ from fmpy.fmi2 import fmi2Error  # noqa: E402
 
 from brakesqueal.errors import FINITE, NumericalError  # noqa: E402
 
-from test_fmu_errors import STEP, Host  # noqa: E402  (the same host: fmpy, our logger callbacks)
+from test_fmu_errors import Host  # noqa: E402  (the same host: fmpy, our logger callbacks)
 
 pytestmark = pytest.mark.validation
 

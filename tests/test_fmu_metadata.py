@@ -24,10 +24,9 @@ import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
+import fmpy
 import numpy as np
 import pytest
-
-import fmpy
 
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS

@@ -9,13 +9,21 @@ import pytest
 from scipy import signal
 
 from brakesqueal._linalg import first_order
-from brakesqueal.analysis.frf import (FrfPoint, compute_frf, direct_frf, force_distribution, frequency_grid,
-                                      frf_from_poles, model_matrices, poles_residues)
+from brakesqueal.analysis.frf import (
+    FrfPoint,
+    compute_frf,
+    direct_frf,
+    force_distribution,
+    frequency_grid,
+    frf_from_poles,
+    model_matrices,
+    poles_residues,
+)
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.uff58 import FrfRecord, read_frf_csv, read_uff58, write_frf_csv, write_uff58
-from brakesqueal.studies.frf_study import parse_frf
 from brakesqueal.scenario import parse_scenario
+from brakesqueal.studies.frf_study import parse_frf
 
 DISC = FrfPoint("disc", 0.12, 20.0)
 PIN_Y = FrfPoint("pin", direction="y")

@@ -2,8 +2,14 @@
 import numpy as np
 import pytest
 
-from brakesqueal.components.friction import (ConstantFriction, PilipchukIbrahimFriction, SmoothCoulombFriction,
-                                             StribeckFriction, ThesisFriction, make_friction_law)
+from brakesqueal.components.friction import (
+    ConstantFriction,
+    PilipchukIbrahimFriction,
+    SmoothCoulombFriction,
+    StribeckFriction,
+    ThesisFriction,
+    make_friction_law,
+)
 from brakesqueal.errors import ParameterError
 
 pytestmark = pytest.mark.validation

@@ -4,8 +4,14 @@ import numpy as np
 import pytest
 
 from brakesqueal.analysis.continuation import ContinuationOptions, HBProblem, continue_branch
-from brakesqueal.analysis.harmonic_balance import (HBLayout, Receptance, floquet, newton, residual_and_jacobian,
-                                                   samples_for)
+from brakesqueal.analysis.harmonic_balance import (
+    HBLayout,
+    Receptance,
+    floquet,
+    newton,
+    residual_and_jacobian,
+    samples_for,
+)
 from brakesqueal.errors import ParameterError
 
 # all the oscillators below are written  x'' + x' + x + g(x, x') = 0: the linear part keeps a unit

@@ -9,11 +9,17 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from brakesqueal.analysis.ods import (amplitude_spectrum, circular_ods, line_scan_forward_matrix,
-                                      line_scan_ods, line_scan_transform, nd_content, sidebands)
+from brakesqueal.analysis.ods import (
+    amplitude_spectrum,
+    circular_ods,
+    line_scan_forward_matrix,
+    line_scan_ods,
+    line_scan_transform,
+    nd_content,
+    sidebands,
+)
 from brakesqueal.components.disc import Disc
-from brakesqueal.components.ldv import (LDV, NI4452_SAMPLE_RATE, CircularScan, LineScan,
-                                        PointMeasurement)
+from brakesqueal.components.ldv import LDV, NI4452_SAMPLE_RATE, CircularScan, LineScan, PointMeasurement
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.plate import AnnularPlate
 

@@ -14,8 +14,14 @@ import pytest
 from scipy import linalg
 
 from brakesqueal.analysis import tracking
-from brakesqueal.analysis.maps import AffineContactModel, reference_map, same_unstable_sets, stability_map, \
-    sweep, unstable_set
+from brakesqueal.analysis.maps import (
+    AffineContactModel,
+    reference_map,
+    same_unstable_sets,
+    stability_map,
+    sweep,
+    unstable_set,
+)
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
 from brakesqueal.errors import ParameterError
 

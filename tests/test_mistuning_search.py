@@ -9,16 +9,20 @@ import pytest
 
 from brakesqueal._linalg import first_order
 from brakesqueal.analysis.cea import cea_report
-from brakesqueal.assembly.linear import linear_model
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
 from brakesqueal.cli import main
 from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.mistuning_screen import (FrozenAngleScreen, enumerate_patterns, exhaustive_search,
-                                                   refine_pattern, rpm_to_rad_per_s)
-from brakesqueal.studies.mistuning_search import THESIS_FIG5_16, parse_mistuning_search
 from brakesqueal.scenario import Scenario
+from brakesqueal.studies.mistuning_screen import (
+    FrozenAngleScreen,
+    enumerate_patterns,
+    exhaustive_search,
+    refine_pattern,
+    rpm_to_rad_per_s,
+)
+from brakesqueal.studies.mistuning_search import THESIS_FIG5_16, parse_mistuning_search
 
 RPM = 4.0
 OMEGA = float(rpm_to_rad_per_s(RPM))

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from brakesqueal._linalg import mac
-from brakesqueal.analysis.frf import FrfPoint, force_distribution, model_matrices, \
-    frf_from_poles, poles_residues
+from brakesqueal.analysis.frf import FrfPoint, force_distribution, frf_from_poles, model_matrices, poles_residues
 from brakesqueal.analysis.modal_extraction import extract_modes
 
 FN = np.array([1340.0, 1410.0, 2640.0, 2700.0])

@@ -10,10 +10,10 @@ from __future__ import annotations
 import re
 
 import pytest
-from _tools import load_tool
 
 from brakesqueal.errors import ParameterError
 
+from _tools import load_tool
 
 
 def _tool():

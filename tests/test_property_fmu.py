@@ -29,6 +29,7 @@ from fmpy.fmi2 import fmi2Error  # noqa: E402
 
 from brakesqueal.cosim import metadata  # noqa: E402
 from brakesqueal.cosim.build import build_fmus  # noqa: E402
+
 from test_fmu_errors import Host  # noqa: E402
 from test_robustness_inputs import Deadline  # noqa: E402
 

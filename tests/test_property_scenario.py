@@ -19,6 +19,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from brakesqueal.errors import ParameterError
+
 from test_robustness_inputs import DEFAULT, Deadline, parsed, schema, toml_value, with_key
 
 SHORT_EXAMPLES = 6

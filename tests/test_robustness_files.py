@@ -11,8 +11,8 @@ import re
 import struct
 
 import numpy as np
-import pyuff
 import pytest
+import pyuff
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 

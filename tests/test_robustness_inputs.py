@@ -28,8 +28,8 @@ from pathlib import Path
 import pytest
 
 from brakesqueal.errors import ParameterError
-from brakesqueal.scenario import spec as scenario_module
 from brakesqueal.scenario import parse_scenario, read_toml
+from brakesqueal.scenario import spec as scenario_module
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "scenarios" / "fig5_5_tuned.toml"

@@ -12,10 +12,11 @@ import re
 from pathlib import Path
 
 import pytest
-from _tools import load_tool
 
 from brakesqueal.scenario import SECTIONS
 from brakesqueal.scenario.spec import _SPECS
+
+from _tools import load_tool
 
 ROOT = Path(__file__).resolve().parents[1]
 

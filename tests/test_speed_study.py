@@ -8,9 +8,10 @@ from dataclasses import replace
 
 import pytest
 
-import _reference as ref
 from brakesqueal.errors import ParameterError
 from brakesqueal.studies.speed_study import SpeedStudySpec, parse_speed_study, run_speed_study
+
+import _reference as ref
 
 
 @pytest.mark.validation

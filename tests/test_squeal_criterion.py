@@ -111,8 +111,8 @@ def test_twelve_mass_disc_does_not_squeal(tmp_path):
     summary used to report 6671 Hz and 2.5e-8 m/s)."""
     from pathlib import Path
 
-    from brakesqueal.studies.runner import run_scenario
     from brakesqueal.scenario import load_scenario
+    from brakesqueal.studies.runner import run_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fig5_16_revolution_twelve_25_26g.toml")
     sc = replace(sc, simulation=replace(sc.simulation, stop_time=0.2, checkpoint=False))

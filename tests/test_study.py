@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brakesqueal.studies import study as study_mod
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario, load_scenario
+from brakesqueal.studies import study as study_mod
 from brakesqueal.studies.study import parse_study, run_study
 
 import _reference as ref

@@ -14,8 +14,8 @@ import errno
 import os
 
 import numpy as np
-import pyuff
 import pytest
+import pyuff
 
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.data import ModalData

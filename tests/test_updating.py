@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from brakesqueal.analysis.frf import FrfPoint
+from brakesqueal.analysis.identify import Table71Row
 from brakesqueal.analysis.updating import TargetMode, UpdatingModel, _pair, model_modes, update
 from brakesqueal.analysis.updating_law import identify_contact_law, law_values
-from brakesqueal.analysis.identify import Table71Row
 from brakesqueal.errors import ParameterError
 
 POINTS = [FrfPoint("disc", 0.12, 20.0), FrfPoint("disc", 0.14, 55.0), FrfPoint("disc", 0.10, 100.0),

@@ -70,8 +70,15 @@ from scipy import optimize
 
 from ..errors import ParameterError, check_positive
 from .identify_damping import DampingIdentification, identify_damping, required_disc_frequencies
-from .identify_model import (DEFAULT_MODES, THESIS_RANGES, ContactEigenproblem, FrequencyGrid,  # noqa: F401
-                             _axis, _problem, iso_frequency_grid)
+from .identify_model import (  # noqa: F401
+    DEFAULT_MODES,
+    THESIS_RANGES,
+    ContactEigenproblem,
+    FrequencyGrid,
+    _axis,
+    _problem,
+    iso_frequency_grid,
+)
 
 __all__ = ["Table71Row", "load_table7_1", "TABLE_7_1", "THESIS_RANGES", "DEFAULT_MODES",
            "ContactEigenproblem", "FrequencyGrid", "iso_frequency_grid", "StiffnessIdentification",

@@ -24,9 +24,19 @@ from ..errors import NumericalError, ParameterError, check_choice
 from .continuation import BranchPoint, continue_branch
 from .harmonic_balance import HBLayout, newton, samples_for
 from .hb_contact import CondensedContact
-from .limit_cycle import (FLOQUET_TOL, LimitCycleOptions, PeriodicSolution, disc_velocity, find_hopf,
-                          floquet_multipliers, least_stable_mode, length_scale, problem_for, start_direction,
-                          static_state)
+from .limit_cycle import (
+    FLOQUET_TOL,
+    LimitCycleOptions,
+    PeriodicSolution,
+    disc_velocity,
+    find_hopf,
+    floquet_multipliers,
+    least_stable_mode,
+    length_scale,
+    problem_for,
+    start_direction,
+    static_state,
+)
 
 __all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle",
            "continue_from_hopf"]

@@ -66,8 +66,16 @@ from .._linalg import dominant_index
 from .._threads import blas_threads
 from ..errors import ParameterError
 from . import tracking as _tr
-from .affine import (_LOCATIONS, ALIASES, PARAMETERS, AffineContactModel, _as_model,  # noqa: F401
-                     _canonical, _check_axis, _check_value)
+from .affine import (  # noqa: F401
+    _LOCATIONS,
+    ALIASES,
+    PARAMETERS,
+    AffineContactModel,
+    _as_model,
+    _canonical,
+    _check_axis,
+    _check_value,
+)
 from .map_reference import reference_map
 from .map_result import DEFAULT_GROWTH_RTOL, StabilityMap, same_unstable_sets, unstable_set
 from .map_tracking import track_vectors, track_window

@@ -12,8 +12,8 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_mode
 
 
 def cmd_run(args) -> int:
-    from ..studies.runner import run_scenario
     from ..scenario import load_scenario
+    from ..studies.runner import run_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
@@ -65,8 +65,8 @@ def cmd_export_ssp(args) -> int:
 
 def cmd_cosim(args) -> int:
     from ..cosim.master import CosimOptions
-    from ..studies.cosim_runner import run_cosim
     from ..scenario import load_scenario
+    from ..studies.cosim_runner import run_cosim
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -156,7 +156,7 @@ def _model_note(report: dict) -> str:
 
 
 def cmd_linearize(args) -> int:
-    from ..analysis.cea import coordinate_labels, cea_report
+    from ..analysis.cea import cea_report, coordinate_labels
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
     from ..assembly.speed_matrices import reassembly_error, speed_matrices
@@ -353,10 +353,9 @@ def _unstable_edges(track, rel: float = 1e-6) -> list:
 
 def _energy_kn(args, sc, model, out: Path) -> int:
     """``brakesqueal energy --kn``: modes over k_n at a fixed mu (Fig. 4.17-4.18)."""
-    import numpy as np
 
-    from ..errors import ParameterError, check_positive, check_range
     from ..analysis.energy_tracking import track_mode_kn
+    from ..errors import ParameterError, check_positive, check_range
     from ..reports.energy_plots import plot_phase_tracks
 
     kns = _range("--kn", args.kn)
@@ -479,8 +478,8 @@ def cmd_limit_cycle(args) -> int:
     from dataclasses import replace
 
     from ..analysis.limit_cycle import LimitCycleOptions
-    from ..studies.limit_cycle_study import run_limit_cycle
     from ..scenario import load_scenario
+    from ..studies.limit_cycle_study import run_limit_cycle
 
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()

@@ -15,8 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, check_positive
-from ..modal.beam import (BEAM_MODES_PARAMS, BEAM_PARAMS, BeamModes, BeamSection, ClampFit, ClampSprings, beam_modes,
-                          calibrate_clamp)
+from ..modal.beam import (
+    BEAM_MODES_PARAMS,
+    BEAM_PARAMS,
+    BeamModes,
+    BeamSection,
+    ClampFit,
+    ClampSprings,
+    beam_modes,
+    calibrate_clamp,
+)
 from ..modal.data import ModalData
 from ..schema import Param, ParamTable
 

@@ -14,9 +14,9 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..errors import ParameterError
+from ..scenario import Scenario
 from .metadata import choice_code
 from .system import FmuSystem, Instance, friction_parameters, pin_on_disc_system
-from ..scenario import Scenario
 
 __all__ = ["PREDICTIVE_MODEL", "DISC_SLOTS", "PIN_SLOTS", "predictive_system", "INTERFACES"]
 

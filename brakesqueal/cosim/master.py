@@ -21,12 +21,12 @@ from ..assembly.fast import progress_bar
 from ..assembly.monolithic import CHANNELS
 from ..components.blocks import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
+from ..scenario import Scenario
 from .build import build_fmus
 from .coupling import METHODS, Loop
 from .fmu import FmuInstance
 from .linearize import linear_model_from_fmus, static_state
 from .system import FmuSystem, pin_on_disc_system
-from ..scenario import Scenario
 
 __all__ = ["CosimOptions", "CosimResult", "cosimulate"]
 

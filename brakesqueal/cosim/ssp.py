@@ -46,10 +46,22 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from .._io import atomic_path
-from .build import resolve_fmu_dir
 from ..errors import ParameterError
-from .ssp_format import (FMU_TYPE, NAMESPACES, OSP_NAMESPACE, SSD_FILE, SSP_VERSIONS, SSV_TYPE, TYPES, base_unit,
-                         qname, ssp_units, units_element, variable_unit)
+from .build import resolve_fmu_dir
+from .ssp_format import (
+    FMU_TYPE,
+    NAMESPACES,
+    OSP_NAMESPACE,
+    SSD_FILE,
+    SSP_VERSIONS,
+    SSV_TYPE,
+    TYPES,
+    base_unit,
+    qname,
+    ssp_units,
+    units_element,
+    variable_unit,
+)
 from .ssp_read import read_ssp
 from .system import FmuSystem, Instance
 

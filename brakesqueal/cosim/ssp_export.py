@@ -19,13 +19,13 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import check_choice
+from ..scenario import Scenario
 from .build import build_fmus
 from .explicit import INTERFACES, predictive_system
 from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
 from .ssp import _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
-from ..scenario import Scenario
 
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
            "export_ssp"]

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 from ..assembly.linear import contact_loop_connections
 from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
-from .metadata import choice_code
 from ..scenario import Scenario
+from .metadata import choice_code
 
 __all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ",
            "LINE_SCAN_HZ"]

@@ -32,8 +32,8 @@ import sysconfig
 import tempfile
 import time
 import uuid
-import zipfile
 import xml.etree.ElementTree as ET
+import zipfile
 from pathlib import Path
 
 from .._ccompile import cache_dir, compile_shared

@@ -17,8 +17,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .._io import atomic_folder, json_default  # noqa: E402
-from ..assembly.rotor_stator import (eigen, impulse_response, observer_sidebands,  # noqa: E402
-                                    pure_wave_stiffness, spectrum, stiffness_sweep, wave_content)
+from ..assembly.rotor_stator import (  # noqa: E402
+    eigen,
+    impulse_response,
+    observer_sidebands,
+    pure_wave_stiffness,
+    spectrum,
+    stiffness_sweep,
+    wave_content,
+)
 
 __all__ = ["run_rotor_stator"]
 

@@ -5,8 +5,20 @@ Layer: above assembly (it builds the models), below cosim and studies (which tak
 Scenario for their settings); analysis works on models, never on a Scenario.
 """
 from .parse import check_value, load_scenario, parse_scenario, parse_section, read_toml
-from .spec import (DISC_MODELS, PIN_MODELS, SECTIONS, ContactSpec, DiscSpec, DriveSpec, LoadSpec, MistuningSpec,
-                   PinSpec, Scenario, SimulationSpec, SubsystemSpec)
+from .spec import (
+    DISC_MODELS,
+    PIN_MODELS,
+    SECTIONS,
+    ContactSpec,
+    DiscSpec,
+    DriveSpec,
+    LoadSpec,
+    MistuningSpec,
+    PinSpec,
+    Scenario,
+    SimulationSpec,
+    SubsystemSpec,
+)
 
 __all__ = ["Scenario", "DiscSpec", "PinSpec", "ContactSpec", "LoadSpec", "DriveSpec", "SimulationSpec",
            "SubsystemSpec", "MistuningSpec", "SECTIONS", "DISC_MODELS", "PIN_MODELS", "read_toml", "load_scenario",

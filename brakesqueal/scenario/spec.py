@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from .._defaults import defaults_of
+from ..assembly.monolithic import SimulationOptions
 from ..assembly.pin_on_disc import PinOnDisc
 from ..assembly.results import SIMULATION_PARAMS
 from ..assembly.stepper import StepperOptions
-from ..assembly.monolithic import SimulationOptions
 from ..components.contact import CONTACT_PARAMS, ContactLine
 from ..components.disc import DISC_PARAMS, MISTUNING_PARAMS, Disc, MistuningMass
 from ..components.drive import DRIVE_PARAMS, LOAD_PARAMS, ConstantSpeed, SpeedProfile

@@ -14,9 +14,9 @@ from ..analysis.signals import squeal_metrics
 from ..assembly.monolithic import SimulationResult, simulate
 from ..cosim.master import CosimOptions, CosimResult, cosimulate
 from ..errors import NumericalError, RunStopped
+from ..scenario import Scenario
 from .run_status import stopped_message, write_stopped
 from .runner import write_results
-from ..scenario import Scenario
 
 __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 

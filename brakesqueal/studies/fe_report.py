@@ -34,11 +34,11 @@ def _write_json(path: Path, obj) -> None:
 
 def _ch4(folder: Path) -> dict:
     from ..analysis.cea import cea_report
-    from ..modal.uff import write_uff
-    from ..scenario import load_scenario
     from ..fe.ch4 import canonical_pin_modes
     from ..fe.export import disc_modal_data, fe_system, pin_modal_data
     from ..fe.solid import PinModel, SolidModes, pin_model, solve_solid
+    from ..modal.uff import write_uff
+    from ..scenario import load_scenario
 
     modes = solve_fourier(disc_section(CH4_DISC), DISC_CH4, max_frequency=20000.0)
     write_uff(folder / "disc.uff", disc_modal_data(modes))

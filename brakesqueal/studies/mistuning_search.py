@@ -37,9 +37,16 @@ from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.disc import MistuningMass
 from ..errors import ParameterError, check_nonnegative, check_positive
-from .mistuning_screen import (FrozenAngleScreen, Ranked, enumerate_patterns, exhaustive_search, refine_pattern,
-                               rpm_to_rad_per_s, _equally_spaced)
 from ..scenario import Scenario, check_value, parse_scenario, read_toml
+from .mistuning_screen import (
+    FrozenAngleScreen,
+    Ranked,
+    _equally_spaced,
+    enumerate_patterns,
+    exhaustive_search,
+    refine_pattern,
+    rpm_to_rad_per_s,
+)
 
 __all__ = ["MistuningSearchSpec", "parse_mistuning_search", "load_mistuning_search", "run_mistuning_search",
            "search", "confirm_pattern", "cmd_mistuning_search", "THESIS_FIG5_16"]

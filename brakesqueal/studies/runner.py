@@ -19,17 +19,23 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_folder, json_default
 from ..analysis.signals import LIMIT_CYCLE_SHARE, squeal_metrics
 from ..assembly.brake import squeal_criterion, squeal_levels_db, squeal_present
 from ..assembly.monolithic import SimulationResult, simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.pin import clamp_report
-from .._io import atomic_folder, json_default
 from ..errors import NumericalError, ParameterError, RunStopped
-from ..reports.plots import (frequency_track, plot_fig5_5, plot_ldv_spectrum, plot_line_scan_ods, plot_spectrogram,
-                              run_title)
-from .run_status import modal_inputs, stopped_message, write_stopped, write_timeseries
+from ..reports.plots import (
+    frequency_track,
+    plot_fig5_5,
+    plot_ldv_spectrum,
+    plot_line_scan_ods,
+    plot_spectrogram,
+    run_title,
+)
 from ..scenario import Scenario
+from .run_status import modal_inputs, stopped_message, write_stopped, write_timeseries
 
 __all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
            "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]

@@ -23,8 +23,8 @@ import numpy as np
 from .._io import atomic_folder, json_default
 from ..errors import ParameterError
 from ..reports.speed_study_plots import plot_speed_study
-from .runner import run_scenario
 from ..scenario import Scenario, check_value, parse_scenario, read_toml
+from .runner import run_scenario
 
 __all__ = ["SpeedStudySpec", "parse_speed_study", "load_speed_study", "run_speed_study", "cmd_speed_study"]
 

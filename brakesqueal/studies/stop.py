@@ -207,9 +207,9 @@ def write_stop_ssp(sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str 
     libcosim reads it as well), default experiment and step of ``v``, and the
     :data:`RECORDED` outputs as output connectors (no connection needs them; a master that
     records only connectors, fmpy.simulate_ssp, then returns them)."""
+    from .._io import atomic_path
     from ..cosim.ssp import write_ssp
     from ..cosim.ssp_format import SSD_FILE, qname
-    from .._io import atomic_path
 
     path = write_ssp(stop_system(sc, v), path, fmu_dir, version="1.0", start_time=0.0,
                      stop_time=v.stop_time if stop_time is None else stop_time, step_size=v.communication_step)

@@ -46,9 +46,9 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .._io import json_default
 from ..analysis.affine import AffineContactModel
 from ..analysis.maps import stability_map
-from .._io import json_default
 from ..errors import ParameterError
 from .study_spec import DISPLAY, STUDY_KEYS, AxisSpec, StudySpec, display, parse_study
 from .study_summary import headline, line_summary, map_summary

@@ -160,9 +160,9 @@ def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], sq
 
 def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) -> dict:
     """The nonlinear columns of one point from its limit cycle by harmonic balance (module notes)."""
-    from ..analysis.hb_contact import CondensedContact
     from ..analysis.harmonic_balance import to_time
-    from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, limit_cycle, static_state, least_stable_mode
+    from ..analysis.hb_contact import CondensedContact
+    from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, least_stable_mode, limit_cycle, static_state
     cc = CondensedContact(system)
     none = {"squeal_frequency_hz": None, "limit_cycle_amplitude": None, "vibration_level_db": None,
             "envelope_growth_rate_per_s": None, "contact_lost": False, "contact_lost_time_s": None,

@@ -68,13 +68,15 @@ def identify_disc_20c(key):
 
 
 def energy_sign_change(key):
-    from test_energy import damped_case_track
     from brakesqueal.analysis.energy_tracking import work_sign_change
+
+    from test_energy import damped_case_track
     return work_sign_change(damped_case_track(_system())[1])[0].mu
 
 
 def study_onset(key):
     import tempfile
+
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.study import run_study
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,6 +87,7 @@ def study_onset(key):
 
 def study_lock_in(key):
     import tempfile
+
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.study import run_study
     with tempfile.TemporaryDirectory() as tmp:
@@ -95,6 +98,7 @@ def study_lock_in(key):
 
 def energy_command(key):
     import tempfile
+
     from brakesqueal.cli import main
     with tempfile.TemporaryDirectory() as tmp:
         main(["energy", str(ROOT / "scenarios" / "fig4_14_damping.toml"), "--frequency", "2734", "--mu",
@@ -111,8 +115,9 @@ def mistuning_range(key):
 
 def default_run(key):
     import tempfile
-    from brakesqueal.studies.runner import run_scenario
+
     from brakesqueal.scenario import load_scenario
+    from brakesqueal.studies.runner import run_scenario
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_scenario(load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml"), Path(tmp) / "o",
                                progress=False)
@@ -122,6 +127,7 @@ def default_run(key):
 def speed_study_contact_loss(key):
     """The 24 rev/min row of tests/test_speed_study.py's study (each speed is a run of its own)."""
     import tempfile
+
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.speed_study import SpeedStudySpec, run_speed_study
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")

@@ -148,7 +148,7 @@ class PinOnDiscBrake(Fmi2Slave):
         for k, m in enumerate(a["disc.mistuning_mass"]):
             if m != 0.0:
                 r, g = float(a["disc.mistuning_radius"][k]), float(a["disc.mistuning_angle_deg"][k])
-                self.named(lambda: MistuningMass(float(m), r, math.radians(g)),
+                self.named(lambda m=m, r=r, g=g: MistuningMass(float(m), r, math.radians(g)),
                            {"disc.mistuning.mass": f"disc.mistuning_mass[{k}]",
                             "disc.mistuning.radius": f"disc.mistuning_radius[{k}]",
                             "disc.mistuning.angle": f"disc.mistuning_angle_deg[{k}]"})

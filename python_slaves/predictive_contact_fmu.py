@@ -133,7 +133,7 @@ class PredictiveFrictionInterface(Fmi2Slave):
                 np.concatenate([a["pin.q"][:n_p], a["pin.dq"][:n_p]]))
 
     def _publish(self, forces: np.ndarray, state: np.ndarray) -> None:
-        a, nc, u = self._arrays, self.nodes, self.unit
+        a, u = self._arrays, self.unit
         a["f_n"][:], a["f_t"][:], a["f_x"][:], a["f_y"][:] = np.split(forces, 4)
         A, B, Cm = u._system(self.speed)
         out = u.contact.evaluate(Cm @ state, self.speed)

@@ -42,7 +42,7 @@ def _reference(unit, U, h, speed, acc):
     n, F, disc = unit.n, unit._F, unit.disc
     x = np.zeros(2 * n)
     for k in range(len(U) - 1):
-        def rhs(t, x):
+        def rhs(t, x, k=k):
             u = U[k] + (t - k * h) / h * (U[k + 1] - U[k])
             M, C, K = disc.structural_matrices(*_drive(t, speed, acc))
             return np.concatenate([x[n:], np.linalg.solve(M, F @ u - C @ x[n:] - K @ x[:n])])

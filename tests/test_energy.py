@@ -113,7 +113,9 @@ def test_model_is_eq_4_18_node_by_node(fig55_system):
     lam, _ = m.modes(0.15)
     want = linalg.eigvals(first_order(*eq_4_18(s, 0.15)))
     want = want[want.imag > 0]
-    by_freq = (lambda z: z[np.argsort(z.imag)])  # real parts near 0 are round-off: order by frequency
+    def by_freq(z):  # real parts near 0 are round-off: order by frequency
+        return z[np.argsort(z.imag)]
+
     np.testing.assert_allclose(by_freq(lam), by_freq(want), rtol=1e-9)
 
 

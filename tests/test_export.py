@@ -71,8 +71,8 @@ def test_round_trip(tmp_path, model, suffix):
         with np.load(path, allow_pickle=False) as z:
             raw = {k: z[k] for k in z.files}
     M, C, K = second_order_form(ss, s.nd, s.np_)
-    for key, ref in (("M", M), ("Cd", C), ("K", K)):
-        np.testing.assert_array_equal(raw[key], ref)
+    for key, want in (("M", M), ("Cd", C), ("K", K)):
+        np.testing.assert_array_equal(raw[key], want)
     n = s.n
     A2 = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(raw["M"], raw["K"]),
                                                    -np.linalg.solve(raw["M"], raw["Cd"])]])

@@ -58,7 +58,7 @@ def test_assembly_equals_scikit_fem_vector_forms():
         lam, mu = lame_parameters(mat.youngs_modulus, mat.poisson_ratio)
 
         @BilinearForm
-        def mass(u, v, w):
+        def mass(u, v, w, mat=mat):
             return mat.density * dot(u, v)
 
         basis = model.vector_basis()

@@ -84,7 +84,7 @@ def test_frf_equals_steady_state_of_stepped_sine_time_run(fig55_system):
 def test_adaptive_grid_resolves_a_light_peak():
     """Expected: closed-form SDOF receptance peak 1 / (2 zeta sqrt(1 - zeta^2) k) at
     f_n sqrt(1 - 2 zeta^2); zeta = 1e-4 (bandwidth 0.2 Hz on a 1 Hz grid)."""
-    fn, z, k = 1343.5, 1e-4, 1.0
+    fn, z = 1343.5, 1e-4
     w0 = 2 * np.pi * fn
     M, C, K = np.eye(1), np.array([[2 * z * w0]]), np.array([[w0**2]])
     lam, R = poles_residues(M, C, K, np.eye(1), np.eye(1))

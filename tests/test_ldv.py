@@ -90,7 +90,7 @@ def test_stationary_3nd_two_equal_sidebands_60hz_apart():
         ldv = LDV(CircularScan.from_frequency(0.12, 10.0, start_angle=0.4))
         t = ldv.times(0.5)
         w = 2 * math.pi * f0
-        v = ldv.sample_field(t, lambda r, th, tt: A * np.cos(3 * th) * np.cos(w * tt))
+        v = ldv.sample_field(t, lambda r, th, tt, w=w: A * np.cos(3 * th) * np.cos(w * tt))
         nd = nd_content(t, v, 10.0, n_max=6)
         assert nd.dominant_n == 3
         # Hann-DFT estimate agrees (sidebands 10 Hz = 5 bins of 1/T apart: no leakage)
@@ -177,8 +177,10 @@ def test_modal_disc_travelling_wave_through_ldv(disc):
     assert nd.waves.forward[3] == pytest.approx(abs(a * W), rel=5e-3)
     assert nd.waves.backward[3] < 5e-3 * abs(a * W)
     # same with a callable qdot(t) (exact): rel 1e-6
-    qf = lambda tt: np.column_stack([a * np.cos(w * tt) if j == i_c else a * np.sin(w * tt) if j == i_s
-                                     else np.zeros_like(tt) for j in range(disc.n_modes)])
+    def qf(tt):
+        return np.column_stack([a * np.cos(w * tt) if j == i_c else a * np.sin(w * tt) if j == i_s
+                                else np.zeros_like(tt) for j in range(disc.n_modes)])
+
     v2 = ldv.sample(t, qf, disc)
     sb = sidebands(t, v2, f0, 5, 10.0)
     assert abs(sb.at(-3)) == pytest.approx(abs(a * W), rel=1e-6)

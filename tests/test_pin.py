@@ -93,7 +93,9 @@ def test_unreachable_first_target_takes_the_nearest_end_of_the_f2_curve():
     EI = sec.youngs_modulus * sec.second_moments[0]
     f1_on_curve = []
     for kt in np.geomspace(1e-3, 1e6, 12) * EI / sec.length**3:
-        g = lambda lr, kt=kt: _plane_frequencies(sec, "y", kt, np.exp(lr))[1] - 2645.0
+        def g(lr, kt=kt):
+            return _plane_frequencies(sec, "y", kt, np.exp(lr))[1] - 2645.0
+
         lo, hi = np.log(1e-6 * EI / sec.length), np.log(1e6 * EI / sec.length)
         if g(lo) < 0 < g(hi):
             kr = np.exp(optimize.brentq(g, lo, hi, xtol=1e-12))

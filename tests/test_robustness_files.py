@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 import struct
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -216,7 +217,7 @@ def test_generated_damage_long(tmp_path, a, b, c, bad):
 
 
 # linear models read back (.mat / .npz) ----------------------------------------------------------
-def _model_file(tmp_path, suffix: str, edit) -> "Path":
+def _model_file(tmp_path, suffix: str, edit) -> Path:
     """A small exported model whose stored variables are changed by ``edit(dict)``."""
     import scipy.io
 

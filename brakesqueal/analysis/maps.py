@@ -361,7 +361,7 @@ def _eigenvalues(red: _Reduced, chunks, want_vectors: bool, workers: int):
             results = list(ex.map(solve, chunks))
     else:
         results = [solve(j) for j in chunks]
-    for (a, idx), (lam, vec) in zip(chunks, results):
+    for (_, idx), (lam, vec) in zip(chunks, results):
         lam_red[idx] = lam
         if want_vectors:
             vec_red[idx] = vec

@@ -215,7 +215,7 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
         lo = np.r_[np.log(fb.min()) * np.ones(m), np.full(m, np.log(1e-6))]
         hi = np.r_[np.log(fb.max()) * np.ones(m), np.full(m, np.log(0.5))]
         x0 = np.clip(np.log(np.concatenate([fn, z])), lo + 1e-12, hi - 1e-12)
-        sol = least_squares(lambda x: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])), x0, bounds=(lo, hi),
+        sol = least_squares(lambda x, m=m: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])), x0, bounds=(lo, hi),
                             x_scale=np.r_[np.full(m, 1e-3), np.ones(m)], method="trf",
                             ftol=_LSQ_TOL, xtol=_LSQ_TOL, gtol=_LSQ_TOL)
         fn, z = np.exp(sol.x[:m]), np.exp(sol.x[m:])

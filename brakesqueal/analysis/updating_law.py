@@ -90,7 +90,7 @@ def identify_contact_law(model: UpdatingModel, rows, *, reference_load: float = 
         s1, s2, damping = dict(st1.parameters), dict(st2.parameters), dict(st2.parameters)
     allv = {**st1.parameters, **st2.parameters}
     table = []
-    for (load, ts), k in zip(per_load, range(len(per_load))):
+    for load, ts in per_load:
         v = law_values(allv, load, reference_load)
         f, z, _ = _evaluate(model, ts, v)
         table.append({"static_load_N": load, "kn_N_per_m2": v["contact.kn"], "kt_N_per_m2": v["contact.kt"],

@@ -72,7 +72,7 @@ def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: 
     """
     law = s.contact.friction
     mu = float(law.mu(np.array(1.0))) if mu0 is None else float(mu0)
-    nd, npn = s.nd, s.np_
+    npn = s.np_
     disc = _disc_parts(s)
     Mp, Cp, Kp = s.pin.structural_matrices()
     zp = np.zeros((npn, npn))

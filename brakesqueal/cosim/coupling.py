@@ -207,7 +207,7 @@ class Loop:
         scale = max(float(np.max(np.abs(f0))), 1.0)
         self._step_bodies(t, h, f0, f1p, rate=True)
         y1p = self.outputs()
-        for outer in range(1, self.max_iterations + 1):
+        for outer in range(1, self.max_iterations + 1):  # noqa: B007 (read after the loop)
             f1, converged = self._solve_interface(f1p, y1p, S, scale)
             self._restore()
             self._step_bodies(t, h, f0, f1, rate=True)

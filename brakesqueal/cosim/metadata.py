@@ -105,7 +105,7 @@ def _number(x) -> str:
 
 def _unit_definitions(used: set[str]) -> ET.Element:
     node = ET.Element("UnitDefinitions")
-    for raw, (name, base, factor) in UNITS.items():
+    for name, base, factor in UNITS.values():
         if name not in used:
             continue
         unit = ET.SubElement(node, "Unit", {"name": name})

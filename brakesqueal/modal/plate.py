@@ -238,7 +238,7 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
         vals = _dets(plate, n, grid)
         roots = []
         for i in np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]:
-            root = optimize.brentq(lambda x: _det(plate, n, x), grid[i], grid[i + 1], xtol=1e-13)
+            root = optimize.brentq(lambda x, n=n: _det(plate, n, x), grid[i], grid[i + 1], xtol=1e-13)
             if root <= lam_max:
                 roots.append(root)
         if not roots and n >= 1:
@@ -296,7 +296,7 @@ def _lowest_frequency(plate: AnnularPlate, dlam: float = 0.02) -> float:
             vals = _dets(plate, n, grid)
             hit = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)[0]
             if hit.size:
-                roots.append(optimize.brentq(lambda x: _det(plate, n, x), grid[hit[0]], grid[hit[0] + 1]))
+                roots.append(optimize.brentq(lambda x, n=n: _det(plate, n, x), grid[hit[0]], grid[hit[0] + 1]))
         if roots:
             return float(plate.omega_from_lambda(min(roots))) / (2.0 * np.pi)
     return float("nan")

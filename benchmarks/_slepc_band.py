@@ -9,7 +9,8 @@ python3-slepc4py-complex), which need not have brakesqueal or scipy.
 
 IN.npz: M, D, K as CSR parts (``X_data``, ``X_indices``, ``X_indptr``, ``X_shape``), ``band``
 (f0, f1 [Hz]), ``zeta_max``, ``nev``. OUT.npz: ``lam`` (the band's eigenvalues), ``centres_hz``,
-``seconds`` (wall time per shift), ``peak_bytes`` (peak resident memory, VmHWM). Under ``mpiexec -n P`` PETSc distributes the matrices.
+``seconds`` (wall time per shift), ``peak_bytes`` (peak resident memory, VmHWM). Under ``mpiexec -n P`` PETSc
+distributes the matrices.
 """
 import sys
 import time

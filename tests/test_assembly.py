@@ -16,8 +16,8 @@ pytestmark = pytest.mark.validation
 
 def test_linear_matrices_are_eq_4_18(fig55_scenario):
     """(M, C, K) of the assembly equal I, diag + the sums of k G + k_t H (eq. 4.18) built
-    literally from eqs. (4.20)-(4.21) node by node (tests/_eq418.py); checked with tangential stiffness, damping and disc
-    tangential coupling switched on so that every term is exercised."""
+    literally from eqs. (4.20)-(4.21) node by node (tests/_eq418.py); checked with tangential stiffness, damping and
+    disc tangential coupling switched on so that every term is exercised."""
     sc = replace(fig55_scenario, contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7,
                                                    tangential_damping_per_length=1e3),
                  disc=replace(fig55_scenario.disc, tangential_coupling=True, max_frequency=6000.0),

@@ -238,8 +238,8 @@ def test_stop_under_fmpy_and_libcosim(built, tmp_path, step):
     10 ms communication step: both are fixed-step Jacobi masters with the same exchange order,
     so they differ only where the same arithmetic rounds differently in libcosim's worker
     thread (not traced further; other allocations give numpy's vectorised reductions other
-    alignments, one likely source); a last bit can move the Newton iteration at which the end-of-step equations count as converged,
-    which changes nodal forces by up to newton_tol = 1e-6 N, and the squeal's build-up (70 1/s,
+    alignments, one likely source); a last bit can move the Newton iteration at which the end-of-step equations count
+    as converged, which changes nodal forces by up to newton_tol = 1e-6 N, and the squeal's build-up (70 1/s,
     x1100 over 0.1 s) amplifies what reaches the vibration. Largest difference over the run, as
     a fraction of the quantity's largest value, allowed: disc speed 1e-9 (measured 7e-14 at
     1 ms, 3e-12 at 10 ms); torque 1e-6, the Newton tolerance's bound 13 nodes x 1e-6 N x

@@ -34,9 +34,9 @@ def stop_brake(fig55_system):
 def test_stop_to_rest_holds_the_brake(stop_brake):
     """The end of a stop: the braking_stop brake and vehicle (2.5 kg instead of 12.5 kg, so
     that it lasts 40 ms) from 0.3 rad/s under the full 98 N, 1 ms steps, the unit stepped as
-    the stop's master steps the FMUs. The kernel fails near rest (measured at 0.031 rad/s), the brake is held below hold_speed = 0.2 rad/s and the stop runs to rest
-    without error; every output is finite; once at rest the outputs are the static values:
-    torque mu(0) P r = 0 N m (law 5.5, mu(0) = 0), normal force N / cos(8 deg) = 98.963 N
+    the stop's master steps the FMUs. The kernel fails near rest (measured at 0.031 rad/s), the brake is held below
+    hold_speed = 0.2 rad/s and the stop runs to rest without error; every output is finite; once at rest the outputs
+    are the static values: torque mu(0) P r = 0 N m (law 5.5, mu(0) = 0), normal force N / cos(8 deg) = 98.963 N
     (the inclined pin's axial balance, rel 1e-4), vibration 0, no squeal."""
     sc, v, system = stop_brake
     veh = replace(v, mass=2.5, initial_speed=0.3 * v.wheel_radius, load_profile=((0.0, 98.0),)).vehicle()

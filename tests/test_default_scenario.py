@@ -87,8 +87,8 @@ def test_limit_cycle_amplitude(run):
 
 @pytest.mark.validation
 def test_limit_cycle(run):
-    """A limit cycle is reached, contact is kept, and in the limit cycle (last 20 %) the pin's in-plane velocity stays bounded by the disc
-    speed with no reversal (thesis Sec. 5.4.1, Fig. 5.5 a, e); the start from rest is not
+    """A limit cycle is reached, contact is kept, and in the limit cycle (last 20 %) the pin's in-plane velocity stays
+    bounded by the disc speed with no reversal (thesis Sec. 5.4.1, Fig. 5.5 a, e); the start from rest is not
     bounded (README)."""
     s = run[1]
     assert s["limit_cycle_reached"] and not s["contact_lost"]

@@ -3,8 +3,8 @@
 atomic writes and refused input.
 
 Expected numbers: the eigenvalues of the model before export (scipy.linalg.eigvals of its A),
-the model's own names and units, second_order_form of the same model; for the command line the default scenario's regression
-values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
+the model's own names and units, second_order_form of the same model; for the command line the default scenario's
+regression values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
 """
 import json
 import subprocess

@@ -5,9 +5,9 @@ Where the expected numbers come from: the Fourier reduction is a second implemen
 same cross-section, exact in theta, so the 3D frequencies differ from it by the quadratic
 theta interpolation only, of order ((n + 1) dtheta)^4 (quadratic elements, eigenvalue error
 O(h^4); the Cartesian components of an order-n mode carry orders n - 1 and n + 1); the
-constant of that order is measured on the coarse mesh and predicts the fine one; the eigenpairs of the different solvers are the same problem's, so
-they agree to the solvers' tolerances; the canonical form must not depend on the rotation an
-eigen-solver returns within a pair (checked with random rotations).
+constant of that order is measured on the coarse mesh and predicts the fine one; the eigenpairs of the different
+solvers are the same problem's, so they agree to the solvers' tolerances; the canonical form must not depend on the
+rotation an eigen-solver returns within a pair (checked with random rotations).
 """
 from __future__ import annotations
 

@@ -377,8 +377,8 @@ def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic
     from the monolithic run by at most 0.27 N; over 20 ms it oscillates about the static
     value (window mean 99.4 N after the first period; max deviation from monolithic
     0.9 N). At 10 us the same explicit coupling diverges (-3.6 kN at 10 ms, 5.8e7 N by
-    20 ms), at 100 us faster (400 N at 5 ms, 2.5e4 N at 10 ms, 9e7 N at 20 ms). The bound used here, 1 % of the peak, is the first-order (O(h))
-    coupling lag measured here with margin; a wrong parameter, a missing or swapped
+    20 ms), at 100 us faster (400 N at 5 ms, 2.5e4 N at 10 ms, 9e7 N at 20 ms). The bound used here, 1 % of the peak,
+    is the first-order (O(h)) coupling lag measured here with margin; a wrong parameter, a missing or swapped
     connection, or a lost load gives errors of tens of newtons."""
     mono, static = monolithic_from_rest
     system = pin_on_disc_system(fig55_scenario)

@@ -298,8 +298,9 @@ def test_compile_cache(tmp_path):
 @pytest.mark.parametrize("headers", [True, False], ids=["fmi2-headers", "own-declarations"])
 def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     """Conformance: the C compiler checks the wrapper against the FMI 2.0 standard's headers
-    (fmi2Functions.h as fmpy ships them; -Wall -Wextra -Werror) and without them; all FMI 2.0 common + co-simulation functions are exported. Without its
-    pythonfmu binary the wrapper reports the reason through the logger, no crash."""
+    (fmi2Functions.h as fmpy ships them; -Wall -Wextra -Werror) and without them; all FMI 2.0 common + co-simulation
+    functions are exported. Without its pythonfmu binary the wrapper reports the reason through the logger, no
+    crash."""
     cc = shutil.which("cc") or shutil.which("gcc") or pytest.skip("no C compiler")
     include = fmi2_include_dir()
     if headers and include is None:

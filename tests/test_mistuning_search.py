@@ -156,8 +156,8 @@ def test_command_writes_ranked_patterns_plot_and_confirm_run(tmp_path, monkeypat
     """`brakesqueal mistuning-search FILE --out DIR` end to end on a tiny search (two
     positions, 20 g masses, 90 deg grid, one speed, a 5 ms confirming run): the CSV ranks the
     3 rotation-free patterns, the JSON carries the parameters, the references (tuned disc:
-    the CEA growth rate with the friction slope) and the confirming run, the PNGs exist. The file is the Fig. 5.5 scenario, so its
-    system is the session's (built once: the pin clamp calibration costs seconds)."""
+    the CEA growth rate with the friction slope) and the confirming run, the PNGs exist. The file is the Fig. 5.5
+    scenario, so its system is the session's (built once: the pin clamp calibration costs seconds)."""
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
     toml = tmp_path / "s.toml"
     toml.write_text((__import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios" /

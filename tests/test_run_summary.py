@@ -1,4 +1,5 @@
-"""Run-summary quantities (squeal criterion, cycles per revolution, pin-tip checks) against signals built in closed form."""
+"""Run-summary quantities (squeal criterion, cycles per revolution, pin-tip checks) against signals built in closed
+form."""
 from types import SimpleNamespace
 
 import numpy as np

@@ -1,9 +1,9 @@
 """Modes followed over the friction coefficient and the sign changes of their net work
 (thesis Sec. 4.4.2, Fig. 4.12-4.14): :func:`track_mode` follows one mode of the linear
 model (eq. 4.18) over mu with the energy flow of :mod:`brakesqueal.analysis.energy` at each
-point, :func:`track_mode_kn` over the normal contact stiffness at a fixed mu (Fig. 4.17-4.18); :func:`work_sign_change` and :func:`growth_sign_change` locate where W_net and
-Re(lambda) change sign (lock-in / lock-out), which the identity W_net = 2 Re(lambda) T E_bar
-makes the same points.
+point, :func:`track_mode_kn` over the normal contact stiffness at a fixed mu (Fig. 4.17-4.18);
+:func:`work_sign_change` and :func:`growth_sign_change` locate where W_net and Re(lambda) change sign (lock-in /
+lock-out), which the identity W_net = 2 Re(lambda) T E_bar makes the same points.
 """
 from __future__ import annotations
 

@@ -24,8 +24,8 @@ Mackey, Tisseur, Garvey 2008). Infinite eigenvalues (singular M) are dropped.
 
 Conventions (as :mod:`brakesqueal.analysis.cea`): one mode per conjugate pair (Im >= 0), sorted
 by frequency, then real part (frequencies within TIE_RTOL max |lambda| of each other count as
-equal, :func:`brakesqueal._linalg.argsort_with_ties`); ``frequency_hz`` = |Im| / 2 pi, ``damping_ratio`` = -Re / |lambda|,
-unstable iff Re > ``neutral_tol`` |lambda|. Eigenvectors x (displacement part) are scaled to unit
+equal, :func:`brakesqueal._linalg.argsort_with_ties`); ``frequency_hz`` = |Im| / 2 pi, ``damping_ratio`` = -Re /
+|lambda|, unstable iff Re > ``neutral_tol`` |lambda|. Eigenvectors x (displacement part) are scaled to unit
 2-norm with their largest-modulus entry real and positive (the lowest index among ties), so
 nothing downstream depends on a solver's phase.
 """

@@ -12,9 +12,9 @@ LU (SuperLU) of Q(sigma) = sigma^2 M + sigma D + K (n x n, not 2n x 2n) applies 
 All eigenvalues inside the disc |lambda - sigma| < r (r: distance of the farthest of the
 nev) are then found, so the disc covers the band between omega_c - h and omega_c + h, where
 the band's edge |Re| = kappa Im (kappa = zeta_max / sqrt(1 - zeta_max^2)) leaves the disc (a
-shift whose disc does not reach across the band is solved again with twice the nev). Shifts are placed from F0 upwards until the covered stretches join
-past F1 (a shift whose stretch leaves a gap is followed by one nearer); an eigenvalue found
-by several shifts is kept once: each new one is matched one-to-one to the nearest kept one
+shift whose disc does not reach across the band is solved again with twice the nev). Shifts are placed from F0 upwards
+until the covered stretches join past F1 (a shift whose stretch leaves a gap is followed by one nearer); an eigenvalue
+found by several shifts is kept once: each new one is matched one-to-one to the nearest kept one
 within ``match_tol`` |lambda| (a genuine double stays two), and the largest difference of
 matched copies is reported. Deterministic: the ARPACK start vector is fixed (``seed``).
 

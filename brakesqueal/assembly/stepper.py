@@ -8,8 +8,8 @@ a unilateral contact removes from nodes out of contact, and the point forces of 
 mistuning masses (the inertia of L(t), P(t), S(t) of Appendix C as forces at moving points,
 so nothing is refactorised as the disc turns) are solved at the end of each step by Newton
 with the analytic tangent; the masses' columns of those equations come from Taylor expansions
-in the rotation angle, renewed as the masses move (``_kernel_mass.c``). The step, h0 / 2^k, is halved where the inputs stop being
-linear over a step (stick, impacts) and doubled again after calm steps. A changing speed
+in the rotation angle, renewed as the masses move (``_kernel_mass.c``). The step, h0 / 2^k, is halved where the inputs
+stop being linear over a step (stick, impacts) and doubled again after calm steps. A changing speed
 is carried by rebuilding the propagators when it has moved by ``speed_tolerance`` and a
 residual rotation force in between.
 

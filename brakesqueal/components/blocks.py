@@ -94,8 +94,8 @@ class DiscUnit:
     """The rotating (optionally mistuned) modal disc with forces at the contact nodes.
 
     Inputs: nodal forces f_n along w (the contact pushes with f_n = -P, eq. 4.12), f_t along
-    the surface theta-direction, their rates, and the drive's speed, acceleration and angle. Outputs at the nodes: w, w', v (tangential surface
-    displacement), v'; and the velocity / displacement at arbitrary probe points.
+    the surface theta-direction, their rates, and the drive's speed, acceleration and angle. Outputs at the nodes: w,
+    w', v (tangential surface displacement), v'; and the velocity / displacement at arbitrary probe points.
     """
 
     # valid range of each input (the FMU's min / max; NaN and +-inf are outside FINITE): the

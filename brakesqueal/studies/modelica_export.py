@@ -2,8 +2,8 @@
 
 ``brakesqueal export-modelica FILE --out DIR`` writes the package ``DIR/<Name>/`` with
 ``Friction``, ``LinearFriction``, ``RigDrive`` (classes carrying the scenario's friction law, the
-linear model's constant friction and the drive), ``Data`` (a :class:`BrakeSqueal.Records.PinOnDiscData` record: the modal data of disc and pin
-at the contact nodes, contact, load, drive, vibrometer), ``Nonlinear`` (eq. 5.3 with the
+linear model's constant friction and the drive), ``Data`` (a :class:`BrakeSqueal.Records.PinOnDiscData` record: the
+modal data of disc and pin at the contact nodes, contact, load, drive, vibrometer), ``Nonlinear`` (eq. 5.3 with the
 scenario's friction law, contact and drive; started as the scenario says) and ``Linear``
 (eq. 4.18 plus the disc's rotation terms at the drive speed: friction frozen at mu(V = 1),
 bilateral springs, no static load, started by a unit force impulse on the pin tip in the

@@ -1,9 +1,9 @@
 """What a sweep's points tell an engineer: squeal propensity, distributions, sensitivity, maps.
 
 * **Squeal propensity**: p = k / n, the fraction of the finished points (status 'ok'; for a
-  Saltelli design those of the independent blocks A and B only) that squeal (an unstable mode in the band; nonlinear: a limit cycle of at least the squeal
-  amplitude in the band), with two 95 % intervals for a binomial proportion: Wilson's score
-  interval (centre (k + z^2/2) / (n + z^2), half-width z sqrt(k (n - k) / n + z^2 / 4) / (n + z^2))
+  Saltelli design those of the independent blocks A and B only) that squeal (an unstable mode in the band; nonlinear:
+  a limit cycle of at least the squeal amplitude in the band), with two 95 % intervals for a binomial proportion:
+  Wilson's score interval (centre (k + z^2/2) / (n + z^2), half-width z sqrt(k (n - k) / n + z^2 / 4) / (n + z^2))
   and the exact Clopper-Pearson interval (beta quantiles B(a/2; k, n - k + 1),
   B(1 - a/2; k + 1, n - k)).
 * **Distributions** of the growth rate and frequency of the least stable mode in the band

@@ -9,9 +9,9 @@ Layout of ``DIR/points/``::
 A part is written to a hidden temporary file in the folder and renamed into place
 (``os.replace``, atomic on POSIX), so an interrupted study (Ctrl-C, a killed process) leaves
 only whole parts (pyarrow's dataset reader skips names starting with '_' or '.', so
-``pyarrow.parquet.read_table("DIR/points")`` reads the whole store). :meth:`SweepStore.done` reads the point ids back and a resumed study skips
-them; a store made by another spec (fingerprint) is refused. Columns: ``point``, one per axis
-key, ``status`` ('ok' / 'error'), ``error``, ``worker``, ``cpu_s`` and the analysis columns of
+``pyarrow.parquet.read_table("DIR/points")`` reads the whole store). :meth:`SweepStore.done` reads the point ids back
+and a resumed study skips them; a store made by another spec (fingerprint) is refused. Columns: ``point``, one per
+axis key, ``status`` ('ok' / 'error'), ``error``, ``worker``, ``cpu_s`` and the analysis columns of
 :mod:`brakesqueal.studies.sweep_eval`.
 """
 from __future__ import annotations

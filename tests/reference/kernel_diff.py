@@ -3,9 +3,9 @@
     .venv/bin/python tests/reference/kernel_diff.py [--kernels Haswell SkylakeX] [--out DIR] [--threshold 1e-9]
 
 Each command of COMMANDS runs in a fresh process per kernel (``OPENBLAS_CORETYPE``) into its
-own folder, with its own cache (FE modal data is computed afresh); every JSON file written is flattened to (path, number) pairs and the two runs'
-numbers are compared. Prints, per command, the largest relative difference and every number
-whose relative difference exceeds ``--threshold`` (relative to the larger magnitude of the
+own folder, with its own cache (FE modal data is computed afresh); every JSON file written is flattened to (path,
+number) pairs and the two runs' numbers are compared. Prints, per command, the largest relative difference and every
+number whose relative difference exceeds ``--threshold`` (relative to the larger magnitude of the
 two, or to the largest magnitude in its array for entries near zero). A well-posed computation
 differs by round-off times its conditioning; anything above the threshold is a place to look.
 """

@@ -49,7 +49,8 @@ def main() -> int:
     print(f"stop from {s['initial_disc_speed_rpm']:.1f} rev/min: at rest at t = {s['stop_time_s']} s; "
           f"squeal from {s['squeal_start_time_s']} s ({s['squeal_start_speed_rpm']} rev/min); "
           f"contact lost until {s['contact_loss_last_time_s']} s ({s['contact_loss_last_speed_rpm']} rev/min)")
-    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s, run wall {s['wall_s']:.1f} s, "
+    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s, "
+          f"run wall {s['wall_s']:.1f} s, "
           f"process CPU {s['process_cpu_s']:.1f} s, {s['internal_steps']} internal steps")
     print(f"RESULT stop_wall_s={s['wall_s']:.1f} realtime_factor={s['realtime_factor']:.4f} "
           f"brake_wall_s={s['brake_wall_s']:.1f} process_cpu_s={s['process_cpu_s']:.1f} "

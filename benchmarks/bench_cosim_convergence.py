@@ -269,7 +269,8 @@ def _plot(record: dict, path: Path) -> None:
         ax.legend(fontsize=7)
     ref = record["reference"]
     fig.suptitle(f"Co-simulation of the Fig. 5.5 squeal case through five FMUs, {record['stop_time_s']:g} s from "
-                 f"the sliding equilibrium (monolithic {ref['frequency_hz'] or 0:.2f} Hz, {ref['amplitude'] or 0:.5f} m/s; "
+                 f"the sliding equilibrium (monolithic {ref['frequency_hz'] or 0:.2f} Hz, "
+                 f"{ref['amplitude'] or 0:.5f} m/s; "
                  f"CEA {ref['cea_growth_per_s']:.2f} 1/s)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -107,7 +107,8 @@ def main(argv=None) -> int:
         res["scipy_s"], res["scipy_gb"] = time.perf_counter() - t0, _peak_gb(resource.RUSAGE_SELF)
         res["scipy_cpu_s"] = _cpu_s(resource.RUSAGE_SELF) - c0
         print(f"scipy ARPACK + SuperLU: {ref.eigenvalues.size} modes, {info['n_shifts']} shifts, "
-              f"{res['scipy_s']:.1f} s wall, {res['scipy_cpu_s']:.1f} s CPU, peak {res['scipy_gb']:.2f} GB (model alone {base_gb:.2f} GB), "
+              f"{res['scipy_s']:.1f} s wall, {res['scipy_cpu_s']:.1f} s CPU, peak {res['scipy_gb']:.2f} GB "
+              f"(model alone {base_gb:.2f} GB), "
               f"LU fill {info['lu_fill_max'] / 1e6:.1f} M, backward error {info['max_backward_error']:.1e}")
     agreement = -1.0
     if not args.no_slepc:

@@ -97,7 +97,8 @@ def main() -> None:
             res[w] = bench(w, specs, Path(tmp))
             r = res[w]
             print(f"{w} worker(s): warm-up {r['warm_up_s']:.1f} s; cea {r['cea']['points']} points in "
-                  f"{r['cea']['wall_s']:.1f} s = {r['cea']['rate']:.2f} /s ({1e3 * r['cea']['cpu_per_point_s']:.1f} ms CPU "
+                  f"{r['cea']['wall_s']:.1f} s = {r['cea']['rate']:.2f} /s "
+                  f"({1e3 * r['cea']['cpu_per_point_s']:.1f} ms CPU "
                   f"per point); nonlinear {r['nonlinear']['points']} points in {r['nonlinear']['wall_s']:.1f} s = "
                   f"{r['nonlinear']['rate']:.3f} /s ({r['nonlinear']['cpu_per_point_s']:.2f} s CPU per point, "
                   f"{r['cea']['failed'] + r['nonlinear']['failed']} failed); "
@@ -108,7 +109,8 @@ def main() -> None:
     print(f"load average (1 min) {load0[0]:.1f} before, {load1[0]:.1f} after, on {os.cpu_count()} cores")
     print(f"RESULT cea_points_per_s={res[2]['cea']['rate']:.2f} scaling_2_workers={scaling:.2f} "
           f"worker_memory_mb={max(r['worker_memory_mb'] for r in res.values()):.0f} "
-          f"cea_points_per_s_1_worker={res[1]['cea']['rate']:.2f} nonlinear_points_per_s={res[2]['nonlinear']['rate']:.3f} "
+          f"cea_points_per_s_1_worker={res[1]['cea']['rate']:.2f} "
+          f"nonlinear_points_per_s={res[2]['nonlinear']['rate']:.3f} "
           f"nonlinear_scaling_2_workers={nl_scaling:.2f} cea_samples={args.cea_samples} "
           f"load_before={load0[0]:.1f} load_after={load1[0]:.1f}")
 

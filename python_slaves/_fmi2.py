@@ -387,7 +387,8 @@ class Fmi2Slave(_PythonFmuSlave):
         try:
             self.compliance_step_size()
             if self.compliance_hold not in CHOICES_INPUT_HOLD:
-                raise ParameterError("compliance_hold", self.compliance_hold, "must be 1 (first_order) or 2 (zero_order)")
+                raise ParameterError("compliance_hold", self.compliance_hold,
+                                     "must be 1 (first_order) or 2 (zero_order)")
         except ParameterError as exc:
             return f"{self.instance_name}: {exc}"
         return ""

@@ -15,7 +15,8 @@ from brakesqueal.schema import Param, ParamTable
 V = defaults_of(QuarterVehicle)
 
 # how many points of the load profile are used (the FMU holds LOAD_POINTS slots)
-PROFILE_POINTS = Param("load_profile_points", 1, kind="int", lo=1, hi=LOAD_POINTS, doc="Points of the load profile used")
+PROFILE_POINTS = Param("load_profile_points", 1, kind="int", lo=1, hi=LOAD_POINTS,
+                       doc="Points of the load profile used")
 
 class BrakeVehicle(Fmi2Slave):
     """Quarter-vehicle; parameters as the [vehicle] section of a stop scenario."""

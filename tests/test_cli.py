@@ -123,8 +123,10 @@ def test_uff_export_and_reuse(tmp_path):
     in both parts; measured: 4.8e-7 relative in Im, 4.5e-5 relative (0.0031 1/s) in Re."""
     assert main(["export-modes", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(tmp_path)]) == 0
     base = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
-    text = DEFAULT.replace("max_frequency = 20000.0\n\n[pin]", f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'disc.uff'}\"\n\n[pin]")
-    text = text.replace("max_frequency = 20000.0\n\n[contact]", f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'pin.uff'}\"\n\n[contact]")
+    text = DEFAULT.replace("max_frequency = 20000.0\n\n[pin]",
+                           f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'disc.uff'}\"\n\n[pin]")
+    text = text.replace("max_frequency = 20000.0\n\n[contact]",
+                        f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'pin.uff'}\"\n\n[contact]")
     sc = load_scenario(_write(tmp_path, text))
     assert sc.disc.modal_file and sc.pin.modal_file
     a, b = base.build_system(), sc.build_system()

@@ -55,7 +55,8 @@ def test_round_trip(system, fmu_dir, tmp_path, version):
     assert ("disc.w[0]", "contact.disc.w[0]") in back.connections
     assert back.instance("pin").parameters["frequencies_y[1]"] == 2645.0  # scenario file
     assert back.instance("disc").parameters["tangential_coupling"] is False
-    assert back.instance("pin").parameters["elements"] == 60 and type(back.instance("pin").parameters["elements"]) is int
+    elements = back.instance("pin").parameters["elements"]
+    assert elements == 60 and type(elements) is int
     with zipfile.ZipFile(path) as zf:
         names = set(zf.namelist())
         assert names == {"SystemStructure.ssd", *(f"resources/{m}.fmu" for m in FMU_SLAVES),
@@ -220,7 +221,8 @@ def test_fmpy_reads_ssp_1_0(system, fmu_dir, tmp_path):
     contact = {p.name: p for p in comps["contact"].parameterBindings[0].parameterValues[0].parameters}
     assert float(contact["normal_stiffness_per_length"].value) == 2.9e9  # scenario file
     assert contact["normal_stiffness_per_length"].unit == "N/m^2"
-    assert contact["friction_law"].type == "Integer" and int(contact["friction_law"].value) == 5  # code 5 = thesis (fmpy keeps the text)
+    # code 5 = thesis (fmpy keeps the text)
+    assert contact["friction_law"].type == "Integer" and int(contact["friction_law"].value) == 5
 
 
 @pytest.mark.validation

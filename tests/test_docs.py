@@ -143,7 +143,8 @@ def test_every_command_flag_path_and_module_a_doc_names_exists(doc):
     """Expected: each command, option, script, make target, path, link and module the page
     names is in the repository at this commit (the parser, the scripts, the file tree)."""
     commands = _subcommands()
-    loose = set().union(*commands.values()) | _flags_in_files("benchmarks") | _flags_in_files("tests") | _flags_in_files("tests/reference")
+    loose = (set().union(*commands.values()) | _flags_in_files("benchmarks") | _flags_in_files("tests")
+             | _flags_in_files("tests/reference"))
     problems = _problems(doc, doc.read_text(), commands, loose)
     assert not problems, f"{doc.name}: " + "; ".join(sorted(set(problems)))
 

@@ -187,7 +187,8 @@ def test_fresh_venv_with_fmpy_numpy_scipy_runs_every_fmu(fmus, tmp_path):
         import fmpy
         messages = []
         try:
-            fmpy.simulate_fmu({str(fmus["BrakeDisc"])!r}, stop_time=1e-4, start_values={{"modal_file": {str(tmp_path / "modes.uff")!r}}},
+            fmpy.simulate_fmu({str(fmus["BrakeDisc"])!r}, stop_time=1e-4,
+                              start_values={{"modal_file": {str(tmp_path / "modes.uff")!r}}},
                               logger=lambda *a: messages.append(a[-1]))
         except Exception:
             pass

@@ -61,8 +61,10 @@ def test_series_connection_of_two_first_order_systems():
     """Analytic check of connect(): x1' = -x1 + u1, y1 = x1; x2' = -2 x2 + u2, y2 = x2;
     u2 = y1, u1 = -k y2 gives A = [[-1, -k], [1, -2]]."""
     k = 3.0
-    s1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)), ("x1",), ("u1",), ("y1",))
-    s2 = StateSpace(np.array([[-2.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)), ("x2",), ("u2",), ("y2",))
+    s1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)),
+                    ("x1",), ("u1",), ("y1",))
+    s2 = StateSpace(np.array([[-2.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)),
+                    ("x2",), ("u2",), ("y2",))
     gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[-k]]), (), ("g_in",), ("g_out",))
     ss = connect([s1, s2, gain], [("y1", "u2"), ("y2", "g_in"), ("g_out", "u1")])
     np.testing.assert_allclose(ss.A, [[-1.0, -k], [1.0, -2.0]])

@@ -58,7 +58,8 @@ def test_cli_sweep_saltelli_end_to_end(tmp_path, capsys):
                  '[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n'
                  '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\ndistribution = "uniform"\n'
                  'low = 0.05\nhigh = 0.25\n'
-                 '[[axis]]\nkey = "modal.pin_frequency_scale"\ndistribution = "lognormal"\nmedian = 1.0\nsigma = 0.02\n')
+                 '[[axis]]\nkey = "modal.pin_frequency_scale"\ndistribution = "lognormal"\n'
+                 'median = 1.0\nsigma = 0.02\n')
     out = tmp_path / "out"
     assert main(["sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]) == 0
     s = json.loads((out / "summary.json").read_text())

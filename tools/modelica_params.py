@@ -28,8 +28,9 @@ FILES = {"constant": "FrictionLaws/Constant.mo", "smoothed_coulomb": "FrictionLa
          "thesis": "FrictionLaws/Thesis.mo", "contact": "LineContact.mo"}
 # the contact's keys the Modelica line contact has (the location is in the exported pin data)
 TABLES = {**FRICTION_PARAMS, "contact": CONTACT_PARAMS.select(*(n for n in CONTACT_PARAMS.names if n != "location"))}
-_TYPES = {"-": "BrakeSqueal.Units.SI.PerUnit", "m": "BrakeSqueal.Units.SI.Length", "m/s": "BrakeSqueal.Units.SI.Velocity",
-          "N/m^2": "BrakeSqueal.Units.StiffnessPerLength", "N s/m^2": "BrakeSqueal.Units.DampingPerLength",
+_TYPES = {"-": "BrakeSqueal.Units.SI.PerUnit", "m": "BrakeSqueal.Units.SI.Length",
+          "m/s": "BrakeSqueal.Units.SI.Velocity", "N/m^2": "BrakeSqueal.Units.StiffnessPerLength",
+          "N s/m^2": "BrakeSqueal.Units.DampingPerLength",
           "deg": "BrakeSqueal.Units.NonSI.Angle_deg"}
 _BLOCK = re.compile(r"(  // schema(-asserts)?:(\w+)\n)(.*?)(  // /schema)", re.S)
 

@@ -196,7 +196,8 @@ def floquet_multipliers(cc: CondensedContact, sol: PeriodicSolution, samples: in
     return floquet(cc.jacobian_rows, sol.Y, sol.omega, samples)
 
 
-def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int, options: LimitCycleOptions) -> PeriodicSolution:
+def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
+             options: LimitCycleOptions) -> PeriodicSolution:
     """Newton at fixed parameter with ``harmonics`` (solution ``sol`` cut or padded as start)."""
     lay = sol.layout.resized(harmonics, samples_for(harmonics, options.samples_per_harmonic))
     x0 = sol.layout.convert(sol.x, lay)

@@ -162,7 +162,8 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     cc0 = build(p0)
     lay = start.layout
     prob = problem_for(build, lay, length_scale(cc0), start.omega, max(abs(p0), 1e-12))
-    x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale, tol=options.continuation.tol)
+    x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale,
+                          tol=options.continuation.tol)
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
     shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < SHRUNK * amp0  # noqa: E731

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-__all__ = ["dominant_frequency", "envelope", "fit_periodic", "fit_growth_rate", "SquealMetrics", "squeal_metrics", "LIMIT_CYCLE_SHARE"]
+__all__ = ["dominant_frequency", "envelope", "fit_periodic", "fit_growth_rate", "SquealMetrics", "squeal_metrics",
+           "LIMIT_CYCLE_SHARE"]
 
 LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of run summaries and sweeps: the last 20 % of the samples
 

@@ -49,7 +49,8 @@ class Model(ctypes.Structure):
 
     _fields_ = [(name, ctypes.c_int) for name in
                 ("n", "nd", "nc", "nb", "nmass", "levels", "law", "unilateral")] + \
-        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT", "WnT", "VtT",
+        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
+                                 "WnT", "VtT",
                                  "A2", "Bu",
                                  "kn", "cn", "kt", "ct", "radii", "law_p", "phi_load",
                                  "mass", "mass_W", "mass_angle0")] + \

@@ -104,8 +104,8 @@ SIMULATION_PARAMS = ParamTable("simulation", (
     Param("solver", _O["solver"], kind="choice", choices=("fast", "scipy"),
           doc="`\"fast\"`: the compiled stepping kernel (docs/fast_solver.md); `\"scipy\"`: the reference, "
           "scipy's solve_ivp with `method`, `rtol`, `atol_*`"),
-    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True, doc="Fast solver: largest internal step h0 (the largest divisor of the sample "
-          "interval not above it)",
+    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True,
+          doc="Fast solver: largest internal step h0 (the largest divisor of the sample interval not above it)",
           source=_GUARD),
     Param("min_step", _F["min_step"], "s", 0.0, 1.0, lo_open=True,
           doc="Fast solver: the force-error control refines the step down to this (one node's sliding reversal then "

@@ -147,9 +147,9 @@ class PinOnDiscStepper:
         W = np.array(disc._mass_W).reshape(len(masses), nd) if masses else np.zeros((1, nd))
         m = Model(n=n, nd=nd, nc=nc, nb=self.nb, nmass=len(masses), levels=o.levels, law=ident,
                   unilateral=int(self.unilateral))
-        for name, a in (("WnT", system.Wn.T), ("VtT", system.Vt.T), ("Bu", self.Bu), ("kn", system.kn), ("cn", system.cn),
-                        ("kt", system.kt), ("ct", system.ct), ("radii", system.radii), ("law_p", params),
-                        ("phi_load", self.phi_load), ("mass_W", W), ("G", disc._G),
+        for name, a in (("WnT", system.Wn.T), ("VtT", system.Vt.T), ("Bu", self.Bu), ("kn", system.kn),
+                        ("cn", system.cn), ("kt", system.kt), ("ct", system.ct), ("radii", system.radii),
+                        ("law_p", params), ("phi_load", self.phi_load), ("mass_W", W), ("G", disc._G),
                         ("dvec", 2.0 * disc.zeta * disc.omega),
                         ("mass", [mm.mass for mm in masses] or [0.0]),
                         ("mass_angle0", [mm.angle for mm in masses] or [0.0])):
@@ -194,7 +194,8 @@ class PinOnDiscStepper:
             PinOnDisc(s.disc.with_masses(()), s.pin, s.contact, s.static_load, s.drive,
                       s.disc_tangential_coupling).structural_matrices(speed=speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
-            raise ParameterError("disc.modal_file", "mass matrix", "the fast solver needs mass-normalised modes (M = I)")
+            raise ParameterError("disc.modal_file", "mass matrix",
+                                 "the fast solver needs mass-normalised modes (M = I)")
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
         K, C = K + Kc, C + Cc
         n = s.n

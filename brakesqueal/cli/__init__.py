@@ -206,7 +206,8 @@ class Command:
 COMMANDS = (
     Command("run", "run a scenario (monolithic reference model)", _args_run, "cli.commands:cmd_run"),
     Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.commands:cmd_modes"),
-    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, "cli.commands:cmd_export"),
+    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out,
+            "cli.commands:cmd_export"),
     Command("linearize", "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
             "KGEO, KW) as .mat or .npz", _args_linearize, "cli.commands:cmd_linearize"),
     Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.commands:cmd_cea"),
@@ -228,7 +229,8 @@ COMMANDS = (
     Command("export-modelica", "write a Modelica parameter record and example models (package DIR/<name>/) "
             "extending modelica/BrakeSqueal", _args_export_modelica, "studies.modelica_export:cmd_export_modelica"),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
-            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop, "cli.commands:cmd_stop"),
+            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop,
+            "cli.commands:cmd_stop"),
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
             "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf_study:cmd_frf"),
     Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
@@ -240,11 +242,13 @@ COMMANDS = (
             "convergence check, Floquet stability, the time integration overlaid); --continue: its branch in one "
             "parameter (Hopf point, folds, stability)", _args_limit_cycle, "cli.commands:cmd_limit_cycle"),
     Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
-            "level, contact loss and normal force against the speed", _args_speed_study, "studies.speed_study:cmd_speed_study"),
+            "level, contact loss and normal force against the speed", _args_speed_study,
+            "studies.speed_study:cmd_speed_study"),
     Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
             "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
             _args_sweep, "studies.sweep:cmd_sweep"),
-    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out, "cli.commands:cmd_identify"),
+    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out,
+            "cli.commands:cmd_identify"),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
 )

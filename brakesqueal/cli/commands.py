@@ -79,7 +79,8 @@ def cmd_cosim(args) -> int:
         print(f"  {k:24s} {s[k]}")
     lm = c["linear_model_from_fmus"]
     print(f"  linear model from FMUs   {lm['frequency_hz']:.1f} Hz, Re(lambda) = {lm['growth_rate_per_s']:.2f} 1/s")
-    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, coupling residual max {c['coupling_residual_max']}")
+    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, "
+          f"coupling residual max {c['coupling_residual_max']}")
     a = s.get("agreement_with_monolithic")
     if a:
         print("  agreement with the monolithic reference (co-simulation - reference, % of reference):")
@@ -88,7 +89,8 @@ def cmd_cosim(args) -> int:
               f"{_pct(a['limit_cycle_amplitude_pct'], '+.2f')} %, disc velocity signal max difference "
               f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak")
     if s["interrupted"]:
-        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written", file=sys.stderr)
+        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written",
+              file=sys.stderr)
         return 130
     return 0
 
@@ -282,7 +284,8 @@ def cmd_qep(args) -> int:
     if proj:
         e = proj["error_against_full_band_solve"]
         print(f"  projection on {proj['n_modes']} modes (to {proj['highest_mode_hz']:.0f} Hz): frequency error "
-              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
+              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, "
+              f"real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
     print(f"results in {args.out}")
     return 0
 
@@ -382,7 +385,8 @@ def _energy_kn(args, sc, model, out: Path) -> int:
          "real_part_per_s": tr.eigenvalue.real.tolist(), "frequency_hz": tr.frequency_hz.tolist(),
          "phase_friction_pin_deg": tr.phases["friction_pin"][:, h].tolist(),
          "phase_friction_disc_deg": tr.phases["friction_disc"][:, h].tolist(),
-         "work_friction_pin": tr.totals["friction_pin"].tolist(), "work_friction_disc": tr.totals["friction_disc"].tolist(),
+         "work_friction_pin": tr.totals["friction_pin"].tolist(),
+         "work_friction_disc": tr.totals["friction_disc"].tolist(),
          "instability_edges": [{"normal_stiffness_per_length": x, "direction": d} for x, d in events[f]]}
         for f, tr in zip(freqs, tracks)]}
     (out / "energy_kn.json").write_text(json.dumps(report, indent=2))
@@ -428,7 +432,8 @@ def cmd_energy(args) -> int:
     (out / "energy.json").write_text(json.dumps(report, indent=2))
     for c in crossings:
         kind = "feeds energy (unstable)" if c.direction > 0 else "dissipates (stable)"
-        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); above it the mode {kind}")
+        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); "
+              f"above it the mode {kind}")
     if not crossings:
         print("the net work does not change sign over this range")
     print(f"results in {out}")

@@ -46,7 +46,8 @@ _DAMP = "MAX_DAMPING_PER_LENGTH: c omega below the stiffness up to ~1 MHz (scope
 CONTACT_PARAMS = ParamTable("contact", (
     Param("nodes", 13, kind="int", lo=1, hi=MAX_NODES, doc="Contact nodes N_c across the pin face (Sec. 4.3)",
           source="MAX_NODES (the linear model; the fast solver holds 32)"),
-    Param("radius", 0.120, "m", doc="Radius of the middle of the contact line (calibrated, docs/model.md \"Calibration\"; "
+    Param("radius", 0.120, "m",
+          doc="Radius of the middle of the contact line (calibrated, docs/model.md \"Calibration\"; "
           "the thesis states no value)", sign="positive"),
     Param("normal_stiffness_per_length", 2.9e9, "N/m^2", 0.0, MAX_STIFFNESS_PER_LENGTH, sign="nonnegative",
           doc="Normal contact stiffness k_n per length (Sec. 5.4.1)", source=_STIFF),

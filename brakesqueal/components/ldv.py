@@ -31,8 +31,8 @@ import numpy as np
 from ..errors import ParameterError, check_finite, check_nonnegative, check_positive
 from ..schema import Param, ParamTable
 
-__all__ = ["LDV_PARAMS", "PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE", "CIRCULAR_SCAN_HZ",
-           "LINE_SCAN_HZ", "rig_scan_radii"]
+__all__ = ["LDV_PARAMS", "PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE",
+           "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ", "rig_scan_radii"]
 
 NI4452_SAMPLE_RATE = 204800.0  # [S/s], thesis Sec. 6.3 (NI 4452, max. 204.8 kS/s)
 CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1

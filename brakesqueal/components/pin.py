@@ -157,7 +157,8 @@ class Pin:
             eta = 0.0
         z = np.asarray(zetas, float)
         if np.any(np.abs(z) > 0.5 * self.depth + 1e-12):
-            raise ParameterError("contact.nodes", z.tolist(), f"must lie across the pin face, |zeta| <= {self.depth / 2:g} m")
+            raise ParameterError("contact.nodes", z.tolist(),
+                                 f"must lie across the pin face, |zeta| <= {self.depth / 2:g} m")
         return np.stack([np.full_like(z, self.length), np.full_like(z, eta), z], axis=1)
 
     def structural_matrices(self):

@@ -121,7 +121,8 @@ if _CONFIG and "_ENTRY" not in globals():  # the FMU's copy, first execution (th
 
     def _load(resources: str):
         if sys.version_info < (3, 11):  # tomllib; pyproject.toml requires-python
-            raise ImportError(f"{_CONFIG['model']}: needs a host Python >= 3.11, this host runs {sys.version.split()[0]}")
+            raise ImportError(f"{_CONFIG['model']}: needs a host Python >= 3.11, "
+                              f"this host runs {sys.version.split()[0]}")
         _verify(resources)
         _check(resources)
         if resources not in sys.path:  # e.g. after fmi2Reset: pythonfmu inserts it at instantiation only

@@ -275,7 +275,8 @@ def documentation_html(root: ET.Element, ident: str) -> str:
             f"{esc(cs.get('canGetAndSetFMUstate', 'false'))}, canSerializeFMUstate = "
             f"{esc(cs.get('canSerializeFMUstate', 'false'))}, providesDirectionalDerivative = "
             f"{esc(cs.get('providesDirectionalDerivative', 'false'))}. min / max come from the parameter schema the "
-            f"components validate with (parameters) and their stated ranges (inputs); a parameter outside them is refused at "
+            f"components validate with (parameters) and their stated ranges (inputs); "
+            f"a parameter outside them is refused at "
             f"fmi2ExitInitializationMode, an input (or a NaN / inf one) at fmi2SetReal.</p>\n"
             + (f"<p>{esc(DIRECTIONAL.get(ident, ''))}</p>\n" if ident in DIRECTIONAL else "") +
             f"<h2>Host requirements</h2>\n<p>{esc(_HOST.format(python=sys.version.split()[0]))}</p>\n"

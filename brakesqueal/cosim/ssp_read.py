@@ -108,7 +108,8 @@ def read_ssp(path: str | os.PathLike) -> FmuSystem:
         except ET.ParseError as exc:
             raise ParameterError("path", str(path), f"{SSD_FILE} is not well-formed XML: {exc}") from None
         if root.tag != qname("ssd", "SystemStructureDescription"):
-            raise ParameterError(SSD_FILE, root.tag, f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
+            raise ParameterError(SSD_FILE, root.tag,
+                                 f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
         version = root.get("version", "")
         if not re.fullmatch(r"[12][.][0-9]+(-.*)?", version):
             raise ParameterError(f"{SSD_FILE} version", version, "must be an SSP 1.x or 2.x version")
@@ -122,7 +123,8 @@ def read_ssp(path: str | os.PathLike) -> FmuSystem:
             name = comp.get("name", "")
             source = comp.get("source")
             if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
-                raise ParameterError(f"component {name}", comp.get("type"), f"must be an FMU ({FMU_TYPE}) with a source")
+                raise ParameterError(f"component {name}", comp.get("type"),
+                                     f"must be an FMU ({FMU_TYPE}) with a source")
             model, variables = _model_identifier(zf, source, name, path)
             params = {}
             for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):

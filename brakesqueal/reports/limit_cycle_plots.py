@@ -72,7 +72,8 @@ def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
         pts = br.points  # in branch order (folds turn back)
         p = np.array([q.parameter for q in pts])
         st = np.array([q.stable for q in pts])
-        for ax, y in ((axes[0], np.array([q.amplitude for q in pts])), (axes[1], np.array([q.frequency_hz for q in pts]))):
+        for ax, y in ((axes[0], np.array([q.amplitude for q in pts])),
+                      (axes[1], np.array([q.frequency_hz for q in pts]))):
             for pp, yy, s in _segments(p, y, st):
                 ax.plot(pp, yy, f"C{i}-" if s else f"C{i}--", lw=1.4)
             ax.plot([], [], f"C{i}-", label=f"H = {br.harmonics}: stable (solid) / unstable (dashed)")

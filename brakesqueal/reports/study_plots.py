@@ -203,8 +203,9 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
         colr, ls, lab = _EVENT_STYLE[e["kind"]]
         a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
         seen.add(lab)
-        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)), xycoords=a.get_xaxis_transform(),
-                   color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0), textcoords="offset points",
+        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
+                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
+                   textcoords="offset points",
                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
         b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
     a.set_xlim(xs[0], xs[-1])

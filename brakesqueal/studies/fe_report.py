@@ -49,8 +49,8 @@ def _ch4(folder: Path) -> dict:
                                                       pmodes.shapes[keep]), pm)
     write_uff(folder / "pin.uff", pin_modal_data(pmodes, pm))
     sc = load_scenario(_ROOT / "scenarios" / "fig5_5_tuned.toml")
-    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families, "disc_modes": int(np.sum(modes.multiplicity())),
-           "mu": 0.15, "cases": {}}
+    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families,
+           "disc_modes": int(np.sum(modes.multiplicity())), "mu": 0.15, "cases": {}}
     cases = {"kirchhoff_disc+beam_pin": {}, "fe_disc+beam_pin": {"disc_file": folder / "disc.uff"},
              "fe_disc+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff"},
              "fe_disc_with_tangential+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff",

@@ -18,7 +18,8 @@ from ..modal.uff58 import FrfRecord, read_frf_csv, read_uff58, write_frf_csv, wr
 from ..reports.frf_plots import Curve, plot_frf, plot_stabilisation
 from ..scenario import Scenario, parse_section
 
-__all__ = ["FrfSpec", "PointSpec", "parse_frf", "run_frf", "read_measured", "system_at_load", "cmd_frf", "UpdatingSpec", "cmd_update"]
+__all__ = ["FrfSpec", "PointSpec", "parse_frf", "run_frf", "read_measured", "system_at_load", "cmd_frf", "UpdatingSpec",
+           "cmd_update"]
 
 
 @dataclass(frozen=True)
@@ -301,7 +302,8 @@ def cmd_update(args) -> int:
     from ..reports.frf_plots import plot_contact_law
     from ..scenario import load_scenario
     sc = load_scenario(args.file)
-    spec = parse_section("updating", UpdatingSpec, dict(sc.updating), {"stiffness_start": _start, "damping_start": _start})
+    spec = parse_section("updating", UpdatingSpec, dict(sc.updating),
+                         {"stiffness_start": _start, "damping_start": _start})
     check_choice("updating.kind", spec.kind, ("table7_1",))
     check_positive("updating.reference_load", spec.reference_load, "N")
     check_positive("updating.passes", spec.passes)
@@ -318,8 +320,8 @@ def cmd_update(args) -> int:
         sigma_frequency=spec.sigma_frequency, sigma_damping=spec.sigma_damping, passes=spec.passes)
     with atomic_folder(args.out) as tmp:
         report = {"scenario": sc.name, "source": "thesis Table 7.1 (Sec. 7.3)", "thesis_ranges": THESIS_RANGES,
-                  "reference_load_N": spec.reference_load, "passes": spec.passes, "stiffness": st1.as_dict(), "damping": st2.as_dict(),
-                  "per_load": table}
+                  "reference_load_N": spec.reference_load, "passes": spec.passes, "stiffness": st1.as_dict(),
+                  "damping": st2.as_dict(), "per_load": table}
         (tmp / "updating.json").write_text(json.dumps(report, indent=2, default=json_default))
         plot_contact_law(tmp / "fig7_11_12_law.png", table, THESIS_RANGES,
                          title=f"{sc.name}: disc (2,0)/(3,0) stiffness and power-law contact from Table 7.1 alone")
@@ -328,7 +330,8 @@ def cmd_update(args) -> int:
               + f"; chi2 {res.cost:.3g} (dof {res.extra['degrees_of_freedom']})")
     for r in table:
         print(f"{r['static_load_N']:5.1f} N: k_n {r['kn_N_per_m2'] / 1e9:.3f} k_t {r['kt_N_per_m2'] / 1e9:.3f} GN/m^2, "
-              f"c_n {r['cn_Ns_per_m2'] / 1e3:.2f} c_t {r['ct_Ns_per_m2'] / 1e3:.2f} kNs/m^2; f20 {r['f20_model_hz']:.1f}"
+              f"c_n {r['cn_Ns_per_m2'] / 1e3:.2f} c_t {r['ct_Ns_per_m2'] / 1e3:.2f} kNs/m^2; "
+              f"f20 {r['f20_model_hz']:.1f}"
               f"/{r['f20_measured_hz']:.1f} f30 {r['f30_model_hz']:.1f}/{r['f30_measured_hz']:.1f} Hz")
     print(f"results in {args.out}")
     return 0

@@ -284,7 +284,8 @@ def run_mistuning_search(sc: Scenario, spec: MistuningSearchSpec, out_dir: str |
         (tmp / "mistuning_search.json").write_text(json.dumps(summary, indent=2, default=json_default))
         plot_growth_against_angle(tmp / "growth_vs_angle.png", np.degrees(angles), curves,
                                   {k: v for k, v in refs.items()}, spec.stable_growth_rate,
-                                  f"{sc.name}: frozen-angle CEA, worst over {spec.speeds_rpm.round(2).tolist()} rev/min")
+                                  f"{sc.name}: frozen-angle CEA, "
+                                  f"worst over {spec.speeds_rpm.round(2).tolist()} rev/min")
         if confirms:
             plot_confirm_runs(tmp / "confirm_runs.png", [c["_trace"] for c in confirms],
                               [f"{c['pattern']}: {1000 * c['total_mass_kg']:.1f} g, screen "

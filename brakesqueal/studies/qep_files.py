@@ -101,8 +101,8 @@ def _read_npz(path: Path) -> dict:
         files = set(raw.files)
         for key in sorted(files):
             base, _, part = key.rpartition("_")
-            if part in ("data", "indices", "indptr", "shape") and base and {f"{base}_{p}" for p in
-                                                                           ("data", "indices", "indptr", "shape")} <= files:
+            if (part in ("data", "indices", "indptr", "shape") and base
+                    and {f"{base}_{p}" for p in ("data", "indices", "indptr", "shape")} <= files):
                 if part == "data":
                     shape = tuple(int(v) for v in raw[f"{base}_shape"])
                     out[base] = sparse.csr_matrix((raw[f"{base}_data"], raw[f"{base}_indices"],

@@ -185,7 +185,8 @@ def _figures(spec: SweepSpec, table, ok, summary: dict, out: Path) -> list[str]:
     if spec.design == "grid" and len(spec.axes) == 1 and numeric:
         order = np.argsort(pts)
         x = column(table, spec.axes[0].key)[order]
-        lists = [table.column(c).to_pylist() for c in ("band_frequency_hz", "band_growth_rate_per_s", "band_mode_label")]
+        lists = [table.column(c).to_pylist()
+                 for c in ("band_frequency_hz", "band_growth_rate_per_s", "band_mode_label")]
         lists = [[(v or []) if s else [] for v, s in zip(lst, ok)] for lst in lists]
         lists = [[lst[i] for i in order] for lst in lists]
         names.append(sp.plot_modes_along(spec.axes[0].key, x, *lists, cols["frequency_hz"][order],

@@ -54,7 +54,8 @@ from ..errors import BrakeSquealError, check_positive
 from ..scenario import Scenario, parse_scenario
 from .sweep_spec import scenario_data_at
 
-__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]
+__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS",
+           "worker_id"]
 
 #: what a failing point may raise and still be recorded (anything else is a bug of the sweep)
 POINT_ERRORS = (BrakeSquealError, ArithmeticError, ValueError, LookupError, TypeError, RuntimeError,

@@ -60,7 +60,8 @@ def propensity(squeal: np.ndarray) -> dict:
     """Fraction of points that squeal with its 95 % intervals."""
     n, k = int(squeal.size), int(np.sum(squeal))
     return {"points": n, "squealing": k, "propensity": k / n if n else None, "level": LEVEL,
-            "wilson_interval": list(wilson_interval(k, n)), "clopper_pearson_interval": list(clopper_pearson_interval(k, n))}
+            "wilson_interval": list(wilson_interval(k, n)),
+            "clopper_pearson_interval": list(clopper_pearson_interval(k, n))}
 
 
 def describe(x: np.ndarray) -> dict | None:

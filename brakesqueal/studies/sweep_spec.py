@@ -270,7 +270,8 @@ def _axis(i: int, table: Any, design: str) -> Axis:
     name = f"axis[{i}]"
     if not isinstance(table, dict):
         raise ParameterError(name, table, "must be a table [[axis]] with key and a range, values or distribution")
-    grid_keys, rand_keys = {"key", "range", "values"}, {"key", "distribution", *itertools.chain(*DISTRIBUTIONS.values())}
+    grid_keys = {"key", "range", "values"}
+    rand_keys = {"key", "distribution", *itertools.chain(*DISTRIBUTIONS.values())}
     allowed = grid_keys if design == "grid" else rand_keys
     for k, v in table.items():
         if k not in allowed:
@@ -355,7 +356,8 @@ def _check_keys(spec: SweepSpec) -> None:
         try:
             parse_scenario(scenario_data_at(spec.base_data, {a.key: point[a.key]}), spec.base_dir)
         except ParameterError as exc:
-            raise ParameterError(f"axis[{i}].key", a.key, f"not a valid key of the base scenario here ({exc})") from None
+            raise ParameterError(f"axis[{i}].key", a.key,
+                                 f"not a valid key of the base scenario here ({exc})") from None
 
 
 def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
@@ -396,7 +398,8 @@ def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
     n = math.prod(len(a.values) for a in axes) if design == "grid" else \
         samples * (len(axes) + 2 if design == "saltelli" else 1)
     if n > MAX_POINTS:
-        raise ParameterError("axis" if design == "grid" else "samples", n, f"the design has {n} points; at most {MAX_POINTS}")
+        raise ParameterError("axis" if design == "grid" else "samples", n,
+                             f"the design has {n} points; at most {MAX_POINTS}")
     set_table = data.get("set", {})
     if not isinstance(set_table, dict):
         raise ParameterError("set", set_table, "must be a table of scenario sections to override")

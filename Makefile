@@ -1,13 +1,14 @@
 # Two entry points (see README): `make demo` runs the default scenario end to end through
 # the five FMUs under the co-simulation master (FMUs built when missing or stale),
 # `make test` runs the test suite without the tests marked slow (`make test-slow` runs those).
-# Both create or reuse the virtual environment .venv.
+# Both create or reuse the virtual environment .venv. `make lint` runs ruff (rules in pyproject.toml,
+# [tool.ruff]); CI (.ci/run) runs it before the tests.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-slow venv clean
+.PHONY: demo test test-slow lint venv clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -24,6 +25,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
 	$(BIN)/python -m pytest -q -m "not slow" -n 2
+
+# lint only: formatting (ruff format --check) is not enforced yet
+lint: $(STAMP)
+	$(BIN)/ruff check .
 
 test-slow: $(STAMP)
 	$(BIN)/brakesqueal build-fmus

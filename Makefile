@@ -1,8 +1,8 @@
 # Two entry points (see README): `make demo` runs the default scenario end to end through
 # the five FMUs under the co-simulation master (FMUs built when missing or stale),
 # `make test` runs the test suite without the tests marked slow (`make test-slow` runs those).
-# Both create or reuse the virtual environment .venv. `make lint` runs ruff (rules in pyproject.toml,
-# [tool.ruff]); CI (.ci/run) runs it before the tests.
+# Both create or reuse the virtual environment .venv. `make lint` runs ruff and mypy (settings in
+# pyproject.toml); CI (.ci/run) runs it before the tests.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -26,9 +26,11 @@ test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
 	$(BIN)/python -m pytest -q -m "not slow" -n 2
 
-# lint only: formatting (ruff format --check) is not enforced yet
+# ruff check, and mypy on the public scripting API (files in pyproject.toml [tool.mypy]);
+# formatting (ruff format --check) is not enforced yet
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/mypy
 
 test-slow: $(STAMP)
 	$(BIN)/brakesqueal build-fmus

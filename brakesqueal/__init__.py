@@ -32,6 +32,7 @@ build_fmus(fmu_dir=None)
 ParameterError
     What every refused input raises: names the key, its value and the valid range.
 """
+from typing import Any
 
 __version__ = "0.1.0"
 
@@ -52,7 +53,7 @@ _API = {
 __all__ = ["__version__", *_API]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     """Import a public name's module on first use (PEP 562)."""
     if name not in _API:
         raise AttributeError(f"module 'brakesqueal' has no attribute {name!r}")
@@ -62,5 +63,5 @@ def __getattr__(name: str):
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_API))

@@ -6,9 +6,13 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError
 from ..scenario import Scenario, parse_scenario
+
+if TYPE_CHECKING:  # for the annotations only
+    from ..assembly.pin_on_disc import PinOnDisc
 
 __all__ = ["with_keys", "build_model", "run", "cea", "sweep", "export_modal_data", "build_fmus"]
 
@@ -52,7 +56,7 @@ def with_keys(scenario: Scenario, changes: dict) -> Scenario:
     return parse_scenario(data, scenario.base_dir)
 
 
-def build_model(scenario: Scenario):
+def build_model(scenario: Scenario) -> PinOnDisc:
     """The pin-on-disc model of ``scenario`` (thesis eq. 5.3; :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc`).
 
     Parameters
@@ -164,7 +168,8 @@ def export_modal_data(scenario: Scenario, out_dir: str | Path) -> tuple[Path, Pa
     out.mkdir(parents=True, exist_ok=True)
     system = scenario.build_system()
     write_uff(out / "disc.uff", system.disc.to_modal_data())
-    pts = system.pin.contact_points(system.zeta, scenario.contact.location, scenario.contact.inclination_deg)
+    contact: Any = scenario.contact  # its class is made from the schema table (make_dataclass): fields unknown to mypy
+    pts = system.pin.contact_points(system.zeta, contact.location, contact.inclination_deg)
     write_uff(out / "pin.uff", system.pin.to_modal_data(pts))
     return out / "disc.uff", out / "pin.uff"
 

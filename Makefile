@@ -37,4 +37,4 @@ test-slow: $(STAMP)
 	$(BIN)/python -m pytest -q -m slow -n 2
 
 clean:
-	rm -rf out .pytest_cache
+	rm -rf out .pytest_cache .ruff_cache .mypy_cache

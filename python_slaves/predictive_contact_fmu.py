@@ -7,8 +7,8 @@ that step under a Jacobi master (libcosim). Thin: numbers from
 ``brakesqueal.components.predictive_contact.PredictiveContact``."""
 from __future__ import annotations
 
-import numpy as np
 import _fmi2
+import numpy as np
 
 _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
@@ -133,7 +133,7 @@ class PredictiveFrictionInterface(Fmi2Slave):
                 np.concatenate([a["pin.q"][:n_p], a["pin.dq"][:n_p]]))
 
     def _publish(self, forces: np.ndarray, state: np.ndarray) -> None:
-        a, nc, u = self._arrays, self.nodes, self.unit
+        a, u = self._arrays, self.unit
         a["f_n"][:], a["f_t"][:], a["f_x"][:], a["f_y"][:] = np.split(forces, 4)
         A, B, Cm = u._system(self.speed)
         out = u.contact.evaluate(Cm @ state, self.speed)

@@ -3,8 +3,8 @@
 atomic writes and refused input.
 
 Expected numbers: the eigenvalues of the model before export (scipy.linalg.eigvals of its A),
-the model's own names and units, second_order_form of the same model; for the command line the default scenario's regression
-values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
+the model's own names and units, second_order_form of the same model; for the command line the default scenario's
+regression values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
 """
 import json
 import subprocess
@@ -71,8 +71,8 @@ def test_round_trip(tmp_path, model, suffix):
         with np.load(path, allow_pickle=False) as z:
             raw = {k: z[k] for k in z.files}
     M, C, K = second_order_form(ss, s.nd, s.np_)
-    for key, ref in (("M", M), ("Cd", C), ("K", K)):
-        np.testing.assert_array_equal(raw[key], ref)
+    for key, want in (("M", M), ("Cd", C), ("K", K)):
+        np.testing.assert_array_equal(raw[key], want)
     n = s.n
     A2 = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(raw["M"], raw["K"]),
                                                    -np.linalg.solve(raw["M"], raw["Cd"])]])

@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brakesqueal.studies import study as study_mod
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario, load_scenario
+from brakesqueal.studies import study as study_mod
 from brakesqueal.studies.study import parse_study, run_study
 
 import _reference as ref
@@ -158,7 +158,8 @@ def test_scenario_files_parse_with_the_thesis_values(name):
         "fig4_11_kn_sweep": ("sweep", {"normal_stiffness_per_length": (0, 10e9)},
                              {"friction_coefficient": 0.15, "inclination_deg": 4.0,
                               "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0}),
-        "fig4_13_kn_kt": ("map", {"normal_stiffness_per_length": (0, 10e9), "tangential_stiffness_per_length": (0, 0.8e9)},
+        "fig4_13_kn_kt": ("map", {"normal_stiffness_per_length": (0, 10e9),
+                                  "tangential_stiffness_per_length": (0, 0.8e9)},
                           {"friction_coefficient": 0.15, "inclination_deg": 8.0, "normal_damping_per_length": 0.0}),
         "fig4_14_damping": ("sweep", {"friction_coefficient": (0, 0.5)},
                             {"normal_stiffness_per_length": 2.4e9, "inclination_deg": 4.0,

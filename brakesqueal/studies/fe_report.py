@@ -34,11 +34,11 @@ def _write_json(path: Path, obj) -> None:
 
 def _ch4(folder: Path) -> dict:
     from ..analysis.cea import cea_report
-    from ..modal.uff import write_uff
-    from ..scenario import load_scenario
     from ..fe.ch4 import canonical_pin_modes
     from ..fe.export import disc_modal_data, fe_system, pin_modal_data
     from ..fe.solid import PinModel, SolidModes, pin_model, solve_solid
+    from ..modal.uff import write_uff
+    from ..scenario import load_scenario
 
     modes = solve_fourier(disc_section(CH4_DISC), DISC_CH4, max_frequency=20000.0)
     write_uff(folder / "disc.uff", disc_modal_data(modes))
@@ -49,8 +49,8 @@ def _ch4(folder: Path) -> dict:
                                                       pmodes.shapes[keep]), pm)
     write_uff(folder / "pin.uff", pin_modal_data(pmodes, pm))
     sc = load_scenario(_ROOT / "scenarios" / "fig5_5_tuned.toml")
-    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families, "disc_modes": int(np.sum(modes.multiplicity())),
-           "mu": 0.15, "cases": {}}
+    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families,
+           "disc_modes": int(np.sum(modes.multiplicity())), "mu": 0.15, "cases": {}}
     cases = {"kirchhoff_disc+beam_pin": {}, "fe_disc+beam_pin": {"disc_file": folder / "disc.uff"},
              "fe_disc+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff"},
              "fe_disc_with_tangential+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff",

@@ -235,3 +235,23 @@ def test_installed_package_builds_its_fmus(tmp_path):
     out = _python(f"import fmpy; print(fmpy.simulate_fmu({str(built[0])!r}, stop_time=1e-4)['time'][-1])",
                   python=py)
     assert math.isclose(float(out), 1e-4)
+
+
+@pytest.mark.validation
+def test_slaves_import_nothing_beyond_the_host_requirements():
+    """Documented host requirements (docs/fmus.md): an FMU's Python needs only numpy and scipy
+    (pyuff for modal_file). Importing every slave module must not import scikit-fem,
+    matplotlib, pyuff, tqdm, dask or fmpy (the fast guard of the slow fresh-venv test: a scenario
+    module once imported the FE solver, and every FMU failed to instantiate without scikit-fem)."""
+    code = f"""
+        import sys
+        sys.path.insert(0, {str(HERE.parent / "python_slaves")!r})
+        import importlib
+        for name in {[p.stem for p in sorted((HERE.parent / "python_slaves").glob("*_fmu.py"))]!r}:
+            importlib.import_module(name)
+        extra = sorted({{m.split(".")[0] for m in sys.modules}} &
+                       {{"skfem", "matplotlib", "pyuff", "tqdm", "dask", "fmpy", "pyarrow"}})
+        print("extra", extra)
+    """
+    out = _python(code)
+    assert out.strip().splitlines()[-1] == "extra []", out

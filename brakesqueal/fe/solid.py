@@ -27,7 +27,7 @@ from skfem.models.elasticity import lame_parameters
 from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError, check_positive
 from .eigen import EigenSolver, shift_invert_modes
-from .geometry import Material, Section
+from .geometry import Material, PinModel, Section
 
 __all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solve_solid",
            "fourier_orders", "cylindrical"]
@@ -164,34 +164,6 @@ def revolve(section: Section, material: Material) -> SolidModel:
             return np.abs(locs[2] - zb) < 1e-9
     model = _assemble(mesh, material, rule)
     return SolidModel(model.scalar, model.K, model.M, model.fixed, model.component, model.doflocs, nt)
-
-
-@dataclass(frozen=True)
-class PinModel:
-    """The pin of Sec. 4.2.2 / 4.3: 13 x 13 mm, 155 mm from the chuck to the free end,
-    E 241 GPa, rho 7843 (Sec. 4.3), 38 x 6 x 6 hex20. ``chuck_length`` [m]: length of the
-    jaw contact lines inside the chuck (not in the thesis). The second bending pair rises
-    with it and saturates at ~2631 Hz (5 mm: 2166, 15 mm: 2561, 30 mm: 2629, 60 mm: 2631 Hz);
-    the default 30 mm is on the plateau, 0.6 % below the measured 2645 Hz that the thesis
-    updated its pin on (Sec. 7.2)."""
-
-    length: float = 0.155
-    width: float = 0.013
-    depth: float = 0.013
-    chuck_length: float = 0.03
-    length_elements: int = 38
-    width_elements: int = 6
-    depth_elements: int = 6
-    material: Material = Material(241e9, 7843.0, 0.3)
-
-    def __post_init__(self):
-        for name in ("length", "width", "depth", "chuck_length"):
-            check_positive(f"pin.{name}", getattr(self, name), "m")
-        for name in ("length_elements", "width_elements", "depth_elements"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 2 or (name != "length_elements" and v % 2):
-                raise ParameterError(f"pin.{name}", v, "must be an integer >= 2 (even across the section, "
-                                     "so that the contact lines and the axis are node lines)")
 
 
 def pin_model(pin: PinModel = PinModel()) -> SolidModel:

@@ -17,7 +17,7 @@ from typing import Any
 from ..components.contact import ContactLine
 from ..components.disc import MISTUNING_PARAMS
 from ..errors import ParameterError
-from ..fe.solid import PinModel
+from ..fe.geometry import PinModel
 from ..modal.plate import AnnularPlate
 from ..schema import Param, ParamTable
 from .ranges import check_scenario_ranges

@@ -27,7 +27,7 @@ from ..components.friction import FRICTION_LAWS, STATIC_COEFFICIENT, ThesisFrict
 from ..components.pin import PIN_PARAMS, Pin, PinClampTargets
 from ..components.subsystem import SUBSYSTEM_PARAMS, StationarySubsystem
 from ..errors import ParameterError
-from ..fe.solid import PinModel
+from ..fe.geometry import PinModel
 from ..modal.beam import BeamSection
 from ..modal.data import ModalData
 from ..modal.plate import AnnularPlate

@@ -25,7 +25,7 @@ from skfem import Basis, ElementHexS2, ElementVector, MeshHex1, MeshHex2
 from skfem.models.elasticity import lame_parameters
 
 from .._threads import blas_threads
-from ..errors import NumericalError, ParameterError, check_positive
+from ..errors import NumericalError, ParameterError
 from .eigen import EigenSolver, shift_invert_modes
 from .geometry import Material, PinModel, Section
 

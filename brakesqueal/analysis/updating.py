@@ -172,13 +172,60 @@ def _evaluate(model, targets, values):
     return fn[idx], z[idx], sh[:, idx]
 
 
+_AT_BOUND = 1e-3  # [ln p] distance from a bound at which the bound counts as active (module docstring)
+
+
+def _solve(fun, jac, x0, lo, hi):
+    """(x, success, message, held) of min ||fun(x)||^2 on lo <= x <= hi (module docstring,
+    "Convergence"): bounded TRF, then every parameter within ``_AT_BOUND`` of a bound whose
+    cost gradient J^T r points out of the box is held exactly on that bound (the KKT point
+    of the bounded problem) and the others are converged by Levenberg-Marquardt (MINPACK)
+    without bounds; if that leaves the box, by TRF with the bounds."""
+    from scipy.optimize import least_squares
+    sol = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", xtol=1e-12,
+                        ftol=1e-12, gtol=1e-12, max_nfev=200)
+    x = sol.x.copy()
+    g = jac(x).T @ fun(x)
+    at_lo, at_hi = (x - lo < _AT_BOUND) & (g > 0), (hi - x < _AT_BOUND) & (g < 0)
+    x[at_lo], x[at_hi] = lo[at_lo], hi[at_hi]
+    held = at_lo | at_hi
+    free = ~held
+    if not free.any():
+        return x, True, "every parameter held at a bound", held
+
+    def full(y):
+        z = x.copy()
+        z[free] = y
+        return z
+
+    def fun_free(y):
+        return fun(full(y))
+
+    def jac_free(y):
+        return jac(full(y))[:, free]
+
+    opts = dict(x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100 * (int(free.sum()) + 1))
+    pol = None
+    if fun_free(x[free]).size >= int(free.sum()):  # MINPACK's LM needs m >= n
+        pol = least_squares(fun_free, x[free], jac=jac_free, method="lm", **opts)
+    if pol is None or np.any(pol.x < lo[free]) or np.any(pol.x > hi[free]):
+        pol = least_squares(fun_free, np.clip(x[free], lo[free] + 1e-12, hi[free] - 1e-12), jac=jac_free,
+                            bounds=(lo[free], hi[free]), method="trf", **opts)
+    x = full(pol.x)
+    g = jac(x).T @ fun(x)
+    wrong = (at_lo & (g < 0)) | (at_hi & (g > 0))
+    msg = str(pol.message) + (f"; held at a bound: {int(held.sum())}" if held.any() else "")
+    if wrong.any():
+        msg += "; a held parameter's gradient now points into the box (not a KKT point)"
+    return x, bool(pol.success and not wrong.any()), msg, held
+
+
 def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: float = 1e-3,
            sigma_damping: float = 0.05, bounds: dict | None = None, evaluate=None) -> UpdateResult:
     """Fit ``parameters`` ({name: start value}) to ``targets`` (TargetMode list) by
     least squares (module docstring). ``evaluate(values) -> (f, zeta, shapes)`` replaces
     the single-configuration model (e.g. a contact law over several loads); ``bounds``:
     {name: (low, high)} (default: positive)."""
-    from scipy.optimize import least_squares
     names = tuple(parameters)
     if not names:
         raise ParameterError("updating.parameters", parameters, "must name at least one parameter")
@@ -209,10 +256,9 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
         cols = [(w * (rel(x + h * e) - rel(x - h * e))) / (2 * h) for e in np.eye(x.size)]
         return np.column_stack(cols)
 
-    sol = least_squares(lambda x: w * rel(x), np.clip(x0, lo + 1e-9, hi - 1e-9), jac=jac, bounds=(lo, hi),
-                        method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
-    J = jac(sol.x)
-    r = rel(sol.x)
+    x, success, message, held = _solve(lambda x: w * rel(x), jac, np.clip(x0, lo + 1e-9, hi - 1e-9), lo, hi)
+    J = jac(x)
+    r = rel(x)
     dof = r.size - names.__len__()
     try:
         cov = np.linalg.inv(J.T @ J)
@@ -222,12 +268,13 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     chi2 = float(np.sum((w * r) ** 2))
     factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
     corr = cov / np.outer(sd, sd) if np.all(sd > 0) and np.all(np.isfinite(sd)) else np.full_like(cov, np.nan)
-    p = np.exp(sol.x)
+    p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
     macs = []
     for k, t in enumerate(targets):
         macs.append(mac(np.asarray(t.shape, complex), sh[:, k]) if len(t.shape) and sh.shape[0] else np.nan)
     return UpdateResult(dict(zip(names, p.tolist())), dict(parameters), dict(zip(names, (p * sd).tolist())),
                         dict(zip(names, (p * sd * factor).tolist())), corr, J / w[:, None], rnames, r, f, z,
-                        np.array(macs), chi2, bool(sol.success), str(sol.message),
-                        {"degrees_of_freedom": dof, "chi2": chi2})
+                        np.array(macs), chi2, success, message,
+                        {"degrees_of_freedom": dof, "chi2": chi2,
+                         "held_at_bound": [n for n, h in zip(names, held) if h]})

@@ -15,6 +15,7 @@ Where the expected numbers come from:
     the real ones;
 (e) one regression value (the default disc's own (2,0)c frequency, 1155.9 Hz).
 """
+import math
 from pathlib import Path
 
 import numpy as np
@@ -176,6 +177,47 @@ def test_unreachable_frequencies_are_a_flagged_failure_not_an_answer(problem):
     assert st.residuals_hz == pytest.approx(tuple(f - np.array([3000.0, 2669.0])), abs=1e-9)
     assert abs(st.residuals_hz[0]) > 100.0
     assert 1e8 <= st.kn <= 1e11 and 1e6 <= st.kt <= 1e10
+
+
+@pytest.mark.validation
+def test_log_sensitivities_equal_central_differences(problem):
+    """Expected: the eigenvalue derivative d omega^2 / d k = x^T dK/dk x of a mass-normalised
+    mode (K affine in k_n, k_t, eq. 4.18) equals a central difference of the frequencies
+    (step 1e-5 in ln k: truncation ~1e-10) to 1e-7."""
+    kn, kt = 3.9e9, 9.6e7
+    f, dn, dt = problem.log_sensitivities(kn, kt)
+    h = 1e-5
+    for d, (a, b) in ((dn, (math.exp(h), 1.0)), (dt, (1.0, math.exp(h)))):
+        up, down = problem.frequencies(kn * a, kt * b), problem.frequencies(kn / a, kt / b)
+        np.testing.assert_allclose(d, (np.log(up) - np.log(down)) / (2 * h), rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(f, problem.frequencies(kn, kt), rtol=1e-14)
+
+
+@pytest.mark.validation
+def test_no_intersection_meets_the_second_mode_and_minimises_the_first_misfit(table_rows, problem):
+    """Expected, by the stated rule (brakesqueal/analysis/identify_closest.py): where the
+    curves do not meet, the (3,0)c frequency equals its target (to 1e-9 relative) and no
+    point of the (3,0)c iso-curve sampled independently (k_n by bisection at 25 k_t values
+    over the box) has a smaller |(2,0)c misfit|."""
+    rows = [r for r in table_rows if not r.stiffness.intersects and r.stiffness.closest_rule == "second_met"]
+    assert rows
+    for r in rows[:2]:
+        st = r.stiffness
+        assert abs(st.frequencies_hz[1] / st.targets_hz[1] - 1) <= 1e-9
+        best = abs(st.residuals_hz[0])
+        for kt in np.geomspace(1e6, 1e10, 25):
+            a, b = math.log(1e8), math.log(1e11)
+            fa = problem.frequencies(math.exp(a), kt)[1] - st.targets_hz[1]
+            fb = problem.frequencies(math.exp(b), kt)[1] - st.targets_hz[1]
+            if fa * fb > 0:
+                continue
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                fm = problem.frequencies(math.exp(m), kt)[1] - st.targets_hz[1]
+                a, b, fa = (m, b, fm) if fa * fm > 0 else (a, m, fa)
+            f = problem.frequencies(math.exp(0.5 * (a + b)), kt)
+            if abs(f[1] / st.targets_hz[1] - 1) <= 1e-9:
+                assert abs(f[0] - st.targets_hz[0]) >= best - 1e-6
 
 
 @pytest.mark.validation

@@ -69,6 +69,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError, check_positive
+from .identify_closest import closest_meeting_second
 from .identify_damping import DampingIdentification, identify_damping, required_disc_frequencies
 from .identify_model import (DEFAULT_MODES, THESIS_RANGES, ContactEigenproblem, FrequencyGrid,  # noqa: F401
                              _axis, _problem, iso_frequency_grid)
@@ -162,6 +163,7 @@ class StiffnessIdentification:
     search_range: dict
     message: str
     grid: FrequencyGrid = field(repr=False, compare=False)
+    closest_rule: str = "intersection"  # or "second_met", "least_squares" (module identify_closest)
 
     @property
     def status(self) -> str:
@@ -186,7 +188,7 @@ class StiffnessIdentification:
                 "residuals_hz": list(self.residuals_hz), "shares": list(self.shares),
                 "at_search_bound": self.at_search_bound, "at_mode_switch": self.at_mode_switch,
                 "solutions": [list(s) for s in self.solutions], "search_range": self.search_range,
-                "message": self.message}
+                "closest_rule": self.closest_rule, "message": self.message}
 
 
 def _log_grid(rng, points, name):
@@ -275,13 +277,17 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     def shares_at(u):
         return prob.undamped(math.exp(u[0]), math.exp(u[1]))[1]
 
+    rule = "intersection"
     if roots:
         if pref is not None:
             x = min(roots, key=lambda y: float(np.sum((y - pref) ** 2)))
         else:
             x = max(roots, key=lambda y: float(np.min(shares_at(y))))
     else:
-        x = min(ends, key=lambda e: e[1])[0]
+        x = closest_meeting_second(prob, targets, lo, hi, ukt)
+        rule = "second_met" if x is not None else "least_squares"
+        if x is None:
+            x = min(ends, key=lambda e: e[1])[0]
     kn, kt = float(math.exp(x[0])), float(math.exp(x[1]))
     f, share, _, _ = prob.undamped(kn, kt)
     res = f - targets
@@ -293,10 +299,15 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     rng = {"kn": [float(g.kn[0]), float(g.kn[-1])], "kt": [float(g.kt[0]), float(g.kt[-1])],
            "grid_points": [int(g.kn.size), int(g.kt.size)], "sign_change_cells": n_cells}
     msg = _stiffness_message(g, names, kn, kt, f, targets, res, share, roots, pref, on_bound, switch, jumps, n_cells)
+    if rule == "second_met":
+        msg += (f"; closest point by the stated rule: {names[1]} met exactly, k_t where |{names[0]} misfit| is "
+                f"smallest along that iso-curve")
+    elif rule == "least_squares":
+        msg += f"; the {names[1]} iso-curve does not cross the search box: least-squares closest point"
     return StiffnessIdentification(kn, kt, intersects, names, tuple(map(float, targets)), tuple(map(float, f)),
                                    tuple(map(float, res)), tuple(map(float, share)), on_bound, switch,
                                    tuple((float(math.exp(y[0])), float(math.exp(y[1]))) for y in roots),
-                                   rng, msg, g)
+                                   rng, msg, g, rule)
 
 
 def _local_solutions(fun, starts, lo, hi, rtol):

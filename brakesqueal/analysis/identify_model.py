@@ -153,6 +153,19 @@ class ContactEigenproblem:
         f = np.sqrt(np.clip(w[k], 0.0, None)) / (2 * np.pi)
         return f, top, second, k
 
+    def log_sensitivities(self, kn: float, kt: float):
+        """(frequency [Hz], d ln f / d ln k_n, d ln f / d ln k_t) of the named modes at
+        (k_n, k_t): the eigenvalue derivative of a mass-normalised mode x,
+        d omega^2 / d k_n = x^T Gw x, d omega^2 / d k_t = x^T H x (the stiffness is affine
+        in k_n, k_t: K0 + k_n Gw + k_t H, eq. 4.18), of the mode selected as in
+        :meth:`undamped`."""
+        w, X, _, k = self._undamped_full(kn, kt)
+        x = X[:, k]
+        wk = np.clip(w[k], 1e-300, None)
+        dn = 0.5 * kn * np.einsum("im,ij,jm->m", x, self.Gw, x) / wk
+        dt = 0.5 * kt * np.einsum("im,ij,jm->m", x, self.H, x) / wk
+        return np.sqrt(wk) / (2 * np.pi), dn, dt
+
     def frequencies(self, kn: float, kt: float) -> np.ndarray:
         """Undamped frequencies [Hz] of the named modes at (k_n, k_t)."""
         return self.undamped(kn, kt)[0]

@@ -19,6 +19,19 @@ reported with and without the a-posteriori factor chi^2 / (m - n). Model modes a
 with the targets by the share of a named coordinate ("(2,0)c", "pin bending_y 2") in the
 eigenvector, else by the nearest natural frequency; MAC against measured shapes at the
 FRF points where given.
+
+Convergence (:func:`_solve`). A bounded trust-region fit (TRF) keeps its iterates strictly
+inside the bounds, so where the optimum lies on a bound (e.g. the contact-law exponent
+p_t = 1 of :mod:`.updating_law`, whose cost gradient still points out of the box) it creeps
+towards the bound and stops at its evaluation limit, short of it by a round-off-dependent
+amount; everything fitted after it inherits that. The rule: after TRF, a parameter within
+1e-3 (in ln p) of a bound whose cost gradient J^T r points out of the box is held exactly
+on the bound (the Karush-Kuhn-Tucker point of the bounded problem: the gradient there is
+the bound's multiplier), and the remaining parameters are converged by unbounded
+Levenberg-Marquardt (MINPACK, tolerances 1e-15; TRF with the bounds if that leaves the
+box). ``UpdateResult.extra["held_at_bound"]`` names the held parameters; they are not
+estimated: standard deviation and correlations NaN, the covariance of the others from
+their own columns of J.
 """
 from __future__ import annotations
 
@@ -259,15 +272,18 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     x, success, message, held = _solve(lambda x: w * rel(x), jac, np.clip(x0, lo + 1e-9, hi - 1e-9), lo, hi)
     J = jac(x)
     r = rel(x)
-    dof = r.size - names.__len__()
+    free = ~held  # a parameter held on its bound is not estimated: no variance, no correlation
+    dof = r.size - int(free.sum())
+    cov = np.full((len(names), len(names)), np.nan)
     try:
-        cov = np.linalg.inv(J.T @ J)
+        cov[np.ix_(free, free)] = np.linalg.inv(J[:, free].T @ J[:, free])
     except np.linalg.LinAlgError:
-        cov = np.full((len(names), len(names)), np.inf)
+        cov[np.ix_(free, free)] = np.inf
     sd = np.sqrt(np.abs(np.diag(cov)))
     chi2 = float(np.sum((w * r) ** 2))
     factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
-    corr = cov / np.outer(sd, sd) if np.all(sd > 0) and np.all(np.isfinite(sd)) else np.full_like(cov, np.nan)
+    ok = bool(np.all(sd[free] > 0) and np.all(np.isfinite(sd[free])))
+    corr = cov / np.outer(sd, sd) if ok else np.full_like(cov, np.nan)
     p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
     macs = []

@@ -22,10 +22,14 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2Error  # noqa: E402
 
 from brakesqueal.cosim.fmu_log import host_callbacks  # noqa: E402
-from brakesqueal.cosim.wrapper import (INNER_SUFFIX, compile_wrapper, fmi2_include_dir,  # noqa: E402
-                                       install_wrapper, wrapper_source)
+from brakesqueal.cosim.wrapper import (  # noqa: E402
+    INNER_SUFFIX,
+    compile_wrapper,
+    fmi2_include_dir,
+    install_wrapper,
+    wrapper_source,
+)
 from brakesqueal.errors import ParameterError  # noqa: E402
-
 
 # model identifier: (variable, invalid value, valid value, text of the valid range)
 INVALID = {
@@ -294,8 +298,9 @@ def test_compile_cache(tmp_path):
 @pytest.mark.parametrize("headers", [True, False], ids=["fmi2-headers", "own-declarations"])
 def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     """Conformance: the C compiler checks the wrapper against the FMI 2.0 standard's headers
-    (fmi2Functions.h as fmpy ships them; -Wall -Wextra -Werror) and without them; all FMI 2.0 common + co-simulation functions are exported. Without its
-    pythonfmu binary the wrapper reports the reason through the logger, no crash."""
+    (fmi2Functions.h as fmpy ships them; -Wall -Wextra -Werror) and without them; all FMI 2.0 common + co-simulation
+    functions are exported. Without its pythonfmu binary the wrapper reports the reason through the logger, no
+    crash."""
     cc = shutil.which("cc") or shutil.which("gcc") or pytest.skip("no C compiler")
     include = fmi2_include_dir()
     if headers and include is None:

@@ -24,9 +24,19 @@ from ..errors import NumericalError, ParameterError, check_choice
 from .continuation import BranchPoint, continue_branch
 from .harmonic_balance import HBLayout, newton, samples_for
 from .hb_contact import CondensedContact
-from .limit_cycle import (FLOQUET_TOL, LimitCycleOptions, PeriodicSolution, disc_velocity, find_hopf,
-                          floquet_multipliers, least_stable_mode, length_scale, problem_for, start_direction,
-                          static_state)
+from .limit_cycle import (
+    FLOQUET_TOL,
+    LimitCycleOptions,
+    PeriodicSolution,
+    disc_velocity,
+    find_hopf,
+    floquet_multipliers,
+    least_stable_mode,
+    length_scale,
+    problem_for,
+    start_direction,
+    static_state,
+)
 
 __all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle",
            "continue_from_hopf"]
@@ -152,7 +162,8 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     cc0 = build(p0)
     lay = start.layout
     prob = problem_for(build, lay, length_scale(cc0), start.omega, max(abs(p0), 1e-12))
-    x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale, tol=options.continuation.tol)
+    x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale,
+                          tol=options.continuation.tol)
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
     shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < SHRUNK * amp0  # noqa: E731

@@ -12,8 +12,8 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_mode
 
 
 def cmd_run(args) -> int:
-    from ..studies.runner import run_scenario
     from ..scenario import load_scenario
+    from ..studies.runner import run_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
@@ -65,8 +65,8 @@ def cmd_export_ssp(args) -> int:
 
 def cmd_cosim(args) -> int:
     from ..cosim.master import CosimOptions
-    from ..studies.cosim_runner import run_cosim
     from ..scenario import load_scenario
+    from ..studies.cosim_runner import run_cosim
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -79,7 +79,8 @@ def cmd_cosim(args) -> int:
         print(f"  {k:24s} {s[k]}")
     lm = c["linear_model_from_fmus"]
     print(f"  linear model from FMUs   {lm['frequency_hz']:.1f} Hz, Re(lambda) = {lm['growth_rate_per_s']:.2f} 1/s")
-    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, coupling residual max {c['coupling_residual_max']}")
+    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, "
+          f"coupling residual max {c['coupling_residual_max']}")
     a = s.get("agreement_with_monolithic")
     if a:
         print("  agreement with the monolithic reference (co-simulation - reference, % of reference):")
@@ -88,7 +89,8 @@ def cmd_cosim(args) -> int:
               f"{_pct(a['limit_cycle_amplitude_pct'], '+.2f')} %, disc velocity signal max difference "
               f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak")
     if s["interrupted"]:
-        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written", file=sys.stderr)
+        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written",
+              file=sys.stderr)
         return 130
     return 0
 
@@ -156,7 +158,7 @@ def _model_note(report: dict) -> str:
 
 
 def cmd_linearize(args) -> int:
-    from ..analysis.cea import coordinate_labels, cea_report
+    from ..analysis.cea import cea_report, coordinate_labels
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
     from ..assembly.speed_matrices import reassembly_error, speed_matrices
@@ -282,7 +284,8 @@ def cmd_qep(args) -> int:
     if proj:
         e = proj["error_against_full_band_solve"]
         print(f"  projection on {proj['n_modes']} modes (to {proj['highest_mode_hz']:.0f} Hz): frequency error "
-              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
+              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, "
+              f"real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
     print(f"results in {args.out}")
     return 0
 
@@ -353,10 +356,9 @@ def _unstable_edges(track, rel: float = 1e-6) -> list:
 
 def _energy_kn(args, sc, model, out: Path) -> int:
     """``brakesqueal energy --kn``: modes over k_n at a fixed mu (Fig. 4.17-4.18)."""
-    import numpy as np
 
-    from ..errors import ParameterError, check_positive, check_range
     from ..analysis.energy_tracking import track_mode_kn
+    from ..errors import ParameterError, check_positive, check_range
     from ..reports.energy_plots import plot_phase_tracks
 
     kns = _range("--kn", args.kn)
@@ -383,7 +385,8 @@ def _energy_kn(args, sc, model, out: Path) -> int:
          "real_part_per_s": tr.eigenvalue.real.tolist(), "frequency_hz": tr.frequency_hz.tolist(),
          "phase_friction_pin_deg": tr.phases["friction_pin"][:, h].tolist(),
          "phase_friction_disc_deg": tr.phases["friction_disc"][:, h].tolist(),
-         "work_friction_pin": tr.totals["friction_pin"].tolist(), "work_friction_disc": tr.totals["friction_disc"].tolist(),
+         "work_friction_pin": tr.totals["friction_pin"].tolist(),
+         "work_friction_disc": tr.totals["friction_disc"].tolist(),
          "instability_edges": [{"normal_stiffness_per_length": x, "direction": d} for x, d in events[f]]}
         for f, tr in zip(freqs, tracks)]}
     (out / "energy_kn.json").write_text(json.dumps(report, indent=2))
@@ -429,7 +432,8 @@ def cmd_energy(args) -> int:
     (out / "energy.json").write_text(json.dumps(report, indent=2))
     for c in crossings:
         kind = "feeds energy (unstable)" if c.direction > 0 else "dissipates (stable)"
-        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); above it the mode {kind}")
+        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); "
+              f"above it the mode {kind}")
     if not crossings:
         print("the net work does not change sign over this range")
     print(f"results in {out}")
@@ -479,8 +483,8 @@ def cmd_limit_cycle(args) -> int:
     from dataclasses import replace
 
     from ..analysis.limit_cycle import LimitCycleOptions
-    from ..studies.limit_cycle_study import run_limit_cycle
     from ..scenario import load_scenario
+    from ..studies.limit_cycle_study import run_limit_cycle
 
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()

@@ -37,9 +37,16 @@ from ..assembly.monolithic import simulate
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.disc import MistuningMass
 from ..errors import ParameterError, check_nonnegative, check_positive
-from .mistuning_screen import (FrozenAngleScreen, Ranked, enumerate_patterns, exhaustive_search, refine_pattern,
-                               rpm_to_rad_per_s, _equally_spaced)
 from ..scenario import Scenario, check_value, parse_scenario, read_toml
+from .mistuning_screen import (
+    FrozenAngleScreen,
+    Ranked,
+    _equally_spaced,
+    enumerate_patterns,
+    exhaustive_search,
+    refine_pattern,
+    rpm_to_rad_per_s,
+)
 
 __all__ = ["MistuningSearchSpec", "parse_mistuning_search", "load_mistuning_search", "run_mistuning_search",
            "search", "confirm_pattern", "cmd_mistuning_search", "THESIS_FIG5_16"]
@@ -277,7 +284,8 @@ def run_mistuning_search(sc: Scenario, spec: MistuningSearchSpec, out_dir: str |
         (tmp / "mistuning_search.json").write_text(json.dumps(summary, indent=2, default=json_default))
         plot_growth_against_angle(tmp / "growth_vs_angle.png", np.degrees(angles), curves,
                                   {k: v for k, v in refs.items()}, spec.stable_growth_rate,
-                                  f"{sc.name}: frozen-angle CEA, worst over {spec.speeds_rpm.round(2).tolist()} rev/min")
+                                  f"{sc.name}: frozen-angle CEA, "
+                                  f"worst over {spec.speeds_rpm.round(2).tolist()} rev/min")
         if confirms:
             plot_confirm_runs(tmp / "confirm_runs.png", [c["_trace"] for c in confirms],
                               [f"{c['pattern']}: {1000 * c['total_mass_kg']:.1f} g, screen "

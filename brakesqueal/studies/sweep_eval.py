@@ -54,7 +54,8 @@ from ..errors import BrakeSquealError, check_positive
 from ..scenario import Scenario, parse_scenario
 from .sweep_spec import scenario_data_at
 
-__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS", "worker_id"]
+__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS",
+           "worker_id"]
 
 #: what a failing point may raise and still be recorded (anything else is a bug of the sweep)
 POINT_ERRORS = (BrakeSquealError, ArithmeticError, ValueError, LookupError, TypeError, RuntimeError,
@@ -160,9 +161,9 @@ def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], sq
 
 def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) -> dict:
     """The nonlinear columns of one point from its limit cycle by harmonic balance (module notes)."""
-    from ..analysis.hb_contact import CondensedContact
     from ..analysis.harmonic_balance import to_time
-    from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, limit_cycle, static_state, least_stable_mode
+    from ..analysis.hb_contact import CondensedContact
+    from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, least_stable_mode, limit_cycle, static_state
     cc = CondensedContact(system)
     none = {"squeal_frequency_hz": None, "limit_cycle_amplitude": None, "vibration_level_db": None,
             "envelope_growth_rate_per_s": None, "contact_lost": False, "contact_lost_time_s": None,

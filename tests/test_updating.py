@@ -71,9 +71,9 @@ def test_contact_law_fits_a_synthetic_table(model):
     (N/98 N)^0.1, k_t = 0.5 GN/m^2 (N/98 N)^0.15, c_n = 19 kNs/m^2 (N/98 N)^0.1,
     c_t = 2 kNs/m^2 (N/98 N)^0.5 at five loads is fitted to < 0.3 % in frequency (seen 0.19 %), with
     k_n(98 N), k_t(98 N) within 10 % and c_n0 within 5 %. Not to 1e-4: from the default
-    starts the fit ends in a neighbouring minimum (seen: s_2 = 1.316, k_n0 = 2.72 GN/m^2,
-    k_t0 = 0.474 GN/m^2), the disc's (2,0) stiffness and k_n, k_t trading off near the
-    pin's veering mode (correlation up to 0.94): the finding of docs/test_side.md 'Table 7.1 alone'."""
+    starts the fit ends in a neighbouring minimum (seen: s_2 = 1.316, k_n0 = 2.89 GN/m^2,
+    k_t0 = 0.473 GN/m^2, p_t = 0.11 for 0.15), the disc's (2,0) stiffness and k_n, k_t trading off near the
+    pin's veering mode (correlation up to 0.99999): the finding of docs/test_side.md 'Table 7.1 alone'."""
     law = {"disc.family_n2": 1.30, "disc.family_n3": 1.04, "kn0": 2.9e9, "pn": 0.1, "kt0": 0.5e9, "pt": 0.15,
            "cn0": 19e3, "qn": 0.1, "ct0": 2e3, "qt": 0.5}
     rows = []

@@ -29,14 +29,66 @@ import math
 import numpy as np
 from scipy import optimize
 
-__all__ = ["closest_meeting_second"]
+__all__ = ["closest_meeting_second", "closest_damping"]
 
 _MET = 1e-9  # relative residual below which the second mode counts as met
 _XTOL = 1e-13  # [ln k] Brent's absolute tolerance: 1e-13 relative in k (round-off is ~1e-16)
 
 
-def _brent(fun, a, b):
-    return optimize.brentq(fun, a, b, xtol=_XTOL, rtol=4 * np.finfo(float).eps, maxiter=200)
+def _second_met(ra, rb, jac, lo, hi, axis, xtol):
+    """Generic rule of the module docstring in coordinates (x0, x1): ``rb(x0, x1)`` relative
+    residual of the second mode (met), ``ra`` signed misfit of the first, ``jac(x0, x1)``
+    the 2 x 2 Jacobian of (first, second) (any row scaling), brackets on ``axis`` (x1)."""
+    def brent(fun, a, b):
+        return optimize.brentq(fun, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+    def x0_of(x1):
+        a, b = rb(lo[0], x1), rb(hi[0], x1)
+        if a * b > 0:
+            return None
+        if a == 0.0 or b == 0.0:
+            return lo[0] if a == 0.0 else hi[0]
+        x0 = brent(lambda u: rb(u, x1), lo[0], hi[0])
+        return x0 if abs(rb(x0, x1)) <= _MET else None  # else a jump (mode switch) straddles the target
+
+    def det(x1):
+        x0 = x0_of(x1)
+        if x0 is None:  # the curve left the x0 range between two nodes on it: no stationary point used
+            return math.nan
+        J = jac(x0, x1)
+        return J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+
+    nodes = [x0_of(t) for t in axis]
+    cands = [np.array([u, t]) for u, t in ((nodes[0], axis[0]), (nodes[-1], axis[-1])) if u is not None]
+    for i in range(axis.size - 1):
+        a, b, ta, tb = nodes[i], nodes[i + 1], axis[i], axis[i + 1]
+        if (a is None) != (b is None):  # the curve leaves the x0 range between the two nodes
+            for edge in (lo[0], hi[0]):
+                if rb(edge, ta) * rb(edge, tb) < 0:
+                    cands.append(np.array([edge, brent(lambda t, e=edge: rb(e, t), ta, tb)]))
+            continue
+        if a is None:
+            continue
+        if ra(a, ta) * ra(b, tb) < 0:  # a jump of the first mode's selection (an intersection would be a root)
+            try:
+                t0 = brent(lambda t: ra(x0_of(t), t), ta, tb)
+            except (ValueError, TypeError):
+                t0 = None
+            for t in (() if t0 is None else (max(t0 - 2 * xtol, ta), min(t0 + 2 * xtol, tb))):
+                u = x0_of(t)
+                if u is not None:
+                    cands.append(np.array([u, t]))
+        if det(ta) * det(tb) < 0:
+            try:
+                t0 = brent(det, ta, tb)
+            except ValueError:  # nan inside the bracket
+                continue
+            cands.append(np.array([x0_of(t0), t0]))
+    if not cands:
+        return None
+    scored = sorted(cands, key=lambda x: x[1])
+    best = min(abs(ra(*x)) for x in scored)
+    return next(x for x in scored if abs(ra(*x)) <= best * (1 + 1e-12) + 1e-300)
 
 
 def closest_meeting_second(prob, targets, lo, hi, ukt):
@@ -61,60 +113,55 @@ def closest_meeting_second(prob, targets, lo, hi, ukt):
     def rb(un, ut):
         return prob.frequencies(math.exp(un), math.exp(ut))[1] / targets[1] - 1.0
 
-    def un_of(ut):
-        a, b = rb(lo[0], ut), rb(hi[0], ut)
-        if a * b > 0:
-            return None
-        if a == 0.0 or b == 0.0:
-            return lo[0] if a == 0.0 else hi[0]
-        un = _brent(lambda u: rb(u, ut), lo[0], hi[0])
-        return un if abs(rb(un, ut)) <= _MET else None  # else a jump (mode switch) straddles the target
-
-    def ra_(un, ut):
+    def ra(un, ut):
         return prob.frequencies(math.exp(un), math.exp(ut))[0] - targets[0]
 
-    def det(ut):
-        un = un_of(ut)
-        if un is None:  # the curve left the k_n range between two nodes on it: no stationary point used
-            return math.nan
+    def jac(un, ut):
         _, dn, dt = prob.log_sensitivities(math.exp(un), math.exp(ut))
-        return dn[0] * dt[1] - dt[0] * dn[1]
+        return np.array([[dn[0], dt[0]], [dn[1], dt[1]]])
 
     axis = np.unique(np.clip(np.concatenate([[lo[1]], ukt, [hi[1]]]), lo[1], hi[1]))
-    nodes = [un_of(ut) for ut in axis]
-    cands = [np.array([un, ut]) for un, ut in ((nodes[0], axis[0]), (nodes[-1], axis[-1])) if un is not None]
-    for i in range(axis.size - 1):
-        a, b = nodes[i], nodes[i + 1]
-        if (a is None) != (b is None):  # the curve leaves the k_n range between the two nodes
-            for edge in (lo[0], hi[0]):
-                ra, rb_ = rb(edge, axis[i]), rb(edge, axis[i + 1])
-                if ra * rb_ < 0:
-                    ut = _brent(lambda t, e=edge: rb(e, t), axis[i], axis[i + 1])
-                    cands.append(np.array([edge, ut]))
-        elif a is not None:
-            ga, gb = ra_(a, axis[i]), ra_(b, axis[i + 1])
-            if ga * gb < 0:  # a jump of the first mode's selection (an intersection would be a root)
-                try:
-                    ut = _brent(lambda t: ra_(un_of(t), t), axis[i], axis[i + 1])
-                except (ValueError, TypeError):
-                    ut = None
-                for t in (() if ut is None else (ut - 2 * _XTOL, ut + 2 * _XTOL)):
-                    un = un_of(t)
-                    if un is not None:
-                        cands.append(np.array([un, t]))
-            da, db = det(axis[i]), det(axis[i + 1])
-            if da * db < 0:
-                try:
-                    ut = _brent(det, axis[i], axis[i + 1])
-                except ValueError:  # nan inside the bracket
-                    continue
-                cands.append(np.array([un_of(ut), ut]))
-    if not cands:
-        return None
+    return _second_met(ra, rb, jac, lo, hi, axis, _XTOL)
 
-    def misfit(x):
-        return abs(prob.frequencies(math.exp(x[0]), math.exp(x[1]))[0] - targets[0])
 
-    scored = sorted(cands, key=lambda x: x[1])
-    best = min(misfit(x) for x in scored)
-    return next(x for x in scored if misfit(x) <= best + 1e-12)
+def closest_damping(zeta, targets, c_max, scale):
+    """(c_n, c_t) [N s/m^2] in [0, c_max]^2 by the rule of the module docstring applied to
+    the damping ratios: the second mode's ``targets[1]`` met exactly (Brent on c_n), along
+    that curve the smallest |first-mode misfit| (curve ends, switch jumps, roots of the
+    Jacobian determinant by central differences, step 1e-4 x ``scale``; brackets on 0 and
+    40 log-spaced c_t values from 1e-3 x ``scale[1]`` to ``c_max``). None where no c in the
+    box meets the second target.
+
+    Parameters
+    ----------
+    zeta : callable
+        zeta(c) -> damping ratios of the two modes at c = (c_n, c_t).
+    targets : array of 2 floats
+        Target damping ratios.
+    c_max : float
+        Upper bound of both coefficients [N s/m^2].
+    scale : array of 2 floats
+        Typical (c_n, c_t) [N s/m^2].
+
+    Returns
+    -------
+    numpy.ndarray or None
+    """
+    h = 1e-4 * np.asarray(scale, float)
+
+    def ra(cn, ct):
+        return zeta(np.array([cn, ct]))[0] - targets[0]
+
+    def rb(cn, ct):
+        return zeta(np.array([cn, ct]))[1] / targets[1] - 1.0
+
+    def jac(cn, ct):
+        cols = []
+        for k, e in enumerate(np.eye(2)):
+            c = np.array([cn, ct])
+            lo_ = np.maximum(c - h[k] * e, 0.0)
+            cols.append((zeta(c + h[k] * e) - zeta(lo_)) / (c[k] + h[k] - lo_[k]))
+        return np.column_stack(cols)
+
+    axis = np.concatenate([[0.0], np.geomspace(1e-3 * scale[1], c_max, 40)])
+    return _second_met(ra, rb, jac, np.zeros(2), np.full(2, c_max), axis, 1e-9 * float(np.min(scale)))

@@ -20,7 +20,7 @@ optimiser's end point is set by round-off. The rule used instead:
    sensitivities (:meth:`~.identify_model.ContactEigenproblem.log_sensitivities`), bracketed
    by its sign changes on the grid's k_t axis and refined by Brent's method.
 
-Ties (|misfit| within 1e-12 Hz) go to the lowest k_t.
+Ties (|misfit| equal to 1e-12 relative) go to the lowest k_t.
 """
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ import math
 import numpy as np
 from scipy import optimize
 
-__all__ = ["closest_meeting_second", "closest_damping"]
+__all__ = ["closest_meeting_second"]
 
 _MET = 1e-9  # relative residual below which the second mode counts as met
 _XTOL = 1e-13  # [ln k] Brent's absolute tolerance: 1e-13 relative in k (round-off is ~1e-16)
@@ -122,46 +122,3 @@ def closest_meeting_second(prob, targets, lo, hi, ukt):
 
     axis = np.unique(np.clip(np.concatenate([[lo[1]], ukt, [hi[1]]]), lo[1], hi[1]))
     return _second_met(ra, rb, jac, lo, hi, axis, _XTOL)
-
-
-def closest_damping(zeta, targets, c_max, scale):
-    """(c_n, c_t) [N s/m^2] in [0, c_max]^2 by the rule of the module docstring applied to
-    the damping ratios: the second mode's ``targets[1]`` met exactly (Brent on c_n), along
-    that curve the smallest |first-mode misfit| (curve ends, switch jumps, roots of the
-    Jacobian determinant by central differences, step 1e-4 x ``scale``; brackets on 0 and
-    40 log-spaced c_t values from 1e-3 x ``scale[1]`` to ``c_max``). None where no c in the
-    box meets the second target.
-
-    Parameters
-    ----------
-    zeta : callable
-        zeta(c) -> damping ratios of the two modes at c = (c_n, c_t).
-    targets : array of 2 floats
-        Target damping ratios.
-    c_max : float
-        Upper bound of both coefficients [N s/m^2].
-    scale : array of 2 floats
-        Typical (c_n, c_t) [N s/m^2].
-
-    Returns
-    -------
-    numpy.ndarray or None
-    """
-    h = 1e-4 * np.asarray(scale, float)
-
-    def ra(cn, ct):
-        return zeta(np.array([cn, ct]))[0] - targets[0]
-
-    def rb(cn, ct):
-        return zeta(np.array([cn, ct]))[1] / targets[1] - 1.0
-
-    def jac(cn, ct):
-        cols = []
-        for k, e in enumerate(np.eye(2)):
-            c = np.array([cn, ct])
-            lo_ = np.maximum(c - h[k] * e, 0.0)
-            cols.append((zeta(c + h[k] * e) - zeta(lo_)) / (c[k] + h[k] - lo_[k]))
-        return np.column_stack(cols)
-
-    axis = np.concatenate([[0.0], np.geomspace(1e-3 * scale[1], c_max, 40)])
-    return _second_met(ra, rb, jac, np.zeros(2), np.full(2, c_max), axis, 1e-9 * float(np.min(scale)))

@@ -43,8 +43,9 @@ frequency-sorted list) shows the switch lines; the selected share (< 0.5 means t
 is not really "dominated" by that coordinate) is reported everywhere.
 
 Failures are results, not exceptions: when the two curves do not intersect in the
-searched range, :func:`identify_stiffness` returns the closest point (least squares in
-the relative frequency residuals), the residuals in Hz and a message; likewise
+searched range, :func:`identify_stiffness` returns the closest point by the stated rule of
+:mod:`.identify_closest` (the second mode met exactly, the smallest first-mode misfit along
+its iso-curve), the residuals in Hz and a message; likewise
 :func:`identify_damping` when no non-negative (c_n, c_t) matches.
 
 Thesis results for comparison (Sec. 7.3, last paragraph; the per-load values of Figs.
@@ -153,7 +154,8 @@ TABLE_7_1: tuple[Table71Row, ...] = load_table7_1()
 class StiffnessIdentification:
     """Result of :func:`identify_stiffness`. ``intersects`` is True iff both model
     frequencies equal the targets to ``rtol`` at the returned point; otherwise the point
-    is the closest one found (least squares in the relative residuals) and ``message``
+    is the closest one by ``closest_rule`` ("second_met": :mod:`.identify_closest`;
+    "least_squares" where the second mode's iso-curve misses the box) and ``message``
     says why. ``solutions``: all distinct intersections found, (k_n, k_t) each."""
 
     normal_stiffness_per_length: float
@@ -258,7 +260,7 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     |relative residuals| <= ``rtol``. If several distinct intersections are found, the
     one nearest ``prefer`` (in log space) is returned, else the one whose modes are the
     most clearly dominated (largest smaller share); all are in ``solutions``. With no
-    intersection the closest point is returned with ``intersects = False``, its
+    intersection the closest point (:mod:`.identify_closest`) is returned with ``intersects = False``, its
     residuals, whether it lies on the search-box boundary (the curves may meet outside)
     or on a mode-identity switch (the level lies in a frequency jump), and a message."""
     if len(tuple(modes)) != 2:

@@ -43,8 +43,9 @@ frequency-sorted list) shows the switch lines; the selected share (< 0.5 means t
 is not really "dominated" by that coordinate) is reported everywhere.
 
 Failures are results, not exceptions: when the two curves do not intersect in the
-searched range, :func:`identify_stiffness` returns the closest point (least squares in
-the relative frequency residuals), the residuals in Hz and a message; likewise
+searched range, :func:`identify_stiffness` returns the closest point by the stated rule of
+:mod:`.identify_closest` (the second mode met exactly, the smallest first-mode misfit along
+its iso-curve), the residuals in Hz and a message; likewise
 :func:`identify_damping` when no non-negative (c_n, c_t) matches.
 
 Thesis results for comparison (Sec. 7.3, last paragraph; the per-load values of Figs.
@@ -69,6 +70,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError, check_positive
+from .identify_closest import closest_meeting_second
 from .identify_damping import DampingIdentification, identify_damping, required_disc_frequencies
 from .identify_model import (  # noqa: F401
     DEFAULT_MODES,
@@ -152,7 +154,8 @@ TABLE_7_1: tuple[Table71Row, ...] = load_table7_1()
 class StiffnessIdentification:
     """Result of :func:`identify_stiffness`. ``intersects`` is True iff both model
     frequencies equal the targets to ``rtol`` at the returned point; otherwise the point
-    is the closest one found (least squares in the relative residuals) and ``message``
+    is the closest one by ``closest_rule`` ("second_met": :mod:`.identify_closest`;
+    "least_squares" where the second mode's iso-curve misses the box) and ``message``
     says why. ``solutions``: all distinct intersections found, (k_n, k_t) each."""
 
     normal_stiffness_per_length: float
@@ -169,6 +172,7 @@ class StiffnessIdentification:
     search_range: dict
     message: str
     grid: FrequencyGrid = field(repr=False, compare=False)
+    closest_rule: str = "intersection"  # or "second_met", "least_squares" (module identify_closest)
 
     @property
     def status(self) -> str:
@@ -193,7 +197,7 @@ class StiffnessIdentification:
                 "residuals_hz": list(self.residuals_hz), "shares": list(self.shares),
                 "at_search_bound": self.at_search_bound, "at_mode_switch": self.at_mode_switch,
                 "solutions": [list(s) for s in self.solutions], "search_range": self.search_range,
-                "message": self.message}
+                "closest_rule": self.closest_rule, "message": self.message}
 
 
 def _log_grid(rng, points, name):
@@ -256,7 +260,7 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     |relative residuals| <= ``rtol``. If several distinct intersections are found, the
     one nearest ``prefer`` (in log space) is returned, else the one whose modes are the
     most clearly dominated (largest smaller share); all are in ``solutions``. With no
-    intersection the closest point is returned with ``intersects = False``, its
+    intersection the closest point (:mod:`.identify_closest`) is returned with ``intersects = False``, its
     residuals, whether it lies on the search-box boundary (the curves may meet outside)
     or on a mode-identity switch (the level lies in a frequency jump), and a message."""
     if len(tuple(modes)) != 2:
@@ -282,13 +286,17 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     def shares_at(u):
         return prob.undamped(math.exp(u[0]), math.exp(u[1]))[1]
 
+    rule = "intersection"
     if roots:
         if pref is not None:
             x = min(roots, key=lambda y: float(np.sum((y - pref) ** 2)))
         else:
             x = max(roots, key=lambda y: float(np.min(shares_at(y))))
     else:
-        x = min(ends, key=lambda e: e[1])[0]
+        x = closest_meeting_second(prob, targets, lo, hi, ukt)
+        rule = "second_met" if x is not None else "least_squares"
+        if x is None:
+            x = min(ends, key=lambda e: e[1])[0]
     kn, kt = float(math.exp(x[0])), float(math.exp(x[1]))
     f, share, _, _ = prob.undamped(kn, kt)
     res = f - targets
@@ -300,10 +308,15 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     rng = {"kn": [float(g.kn[0]), float(g.kn[-1])], "kt": [float(g.kt[0]), float(g.kt[-1])],
            "grid_points": [int(g.kn.size), int(g.kt.size)], "sign_change_cells": n_cells}
     msg = _stiffness_message(g, names, kn, kt, f, targets, res, share, roots, pref, on_bound, switch, jumps, n_cells)
+    if rule == "second_met":
+        msg += (f"; closest point by the stated rule: {names[1]} met exactly, k_t where |{names[0]} misfit| is "
+                f"smallest along that iso-curve")
+    elif rule == "least_squares":
+        msg += f"; the {names[1]} iso-curve does not cross the search box: least-squares closest point"
     return StiffnessIdentification(kn, kt, intersects, names, tuple(map(float, targets)), tuple(map(float, f)),
                                    tuple(map(float, res)), tuple(map(float, share)), on_bound, switch,
                                    tuple((float(math.exp(y[0])), float(math.exp(y[1]))) for y in roots),
-                                   rng, msg, g)
+                                   rng, msg, g, rule)
 
 
 def _local_solutions(fun, starts, lo, hi, rtol):

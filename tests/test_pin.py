@@ -159,3 +159,12 @@ def test_bad_pin_inputs():
         calibrate_clamp(BeamSection(), "y", 500.0, 2645.0)
     with pytest.raises(ParameterError, match="contact.nodes"):
         Pin.from_beam().contact_points([0.02], "corner", 8.0)
+
+
+@pytest.mark.validation
+def test_unreachably_low_second_target_is_refused_by_name():
+    """Documented interface: an f2 below what the pin reaches with the softest clamp of the
+    bracket (springs of 1e-6 EI/L^3 and 1e-6 EI/L: the beam rocks on them as a rigid body, second
+    frequency 0.54 Hz) is refused naming pin.frequency_y2, not left to a solver error."""
+    with pytest.raises(ParameterError, match="pin.frequency_y2"):
+        calibrate_clamp(BeamSection(), "y", 0.05, 0.3)

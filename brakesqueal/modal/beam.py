@@ -399,12 +399,12 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
 
     # the curve k_r(k_t) exists for k_t between the end where k_r reaches the bracket's top
     # (stiffest rotation) and the end where it reaches its bottom, or up to a rigid translation
+    if f2_gap(log_t[0], r_lo) > 0.0:
+        raise ParameterError(f"pin.frequency_{plane}2", f2, "is below what the pin reaches with the softest clamp "
+                             f"in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L")
     lt_lo = log_t[0] if f2_gap(log_t[0], r_hi) >= 0.0 else _log_root(lambda lt: f2_gap(lt, r_hi), *log_t)
     rigid_end = _plane_frequencies(sec, plane, np.inf, r_lo)[1] <= f2
     lt_hi = log_t[1] if f2_gap(log_t[1], r_lo) <= 0.0 else _log_root(lambda lt: f2_gap(lt, r_lo), *log_t)
-    if f2_gap(log_t[1], r_lo) > 0.0 and f2_gap(log_t[0], r_lo) > 0.0:
-        raise ParameterError(f"pin.frequency_{plane}2", f2, "is below what the pin reaches with the softest clamp "
-                             f"in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L")
 
     def f1_gap(kt):
         kr = _second_mode_rotation(sec, plane, f2, kt, log_r)

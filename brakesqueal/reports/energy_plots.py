@@ -19,6 +19,17 @@ _NAMES = {"friction_pin": "friction on the pin", "friction_disc": "friction on t
           "structural_damping": "structural damping", "structural_circulatory": "structural circulatory"}
 
 
+def _finish(fig, path: Path, title: str | None) -> Path:
+    """Suptitle, layout, write ``path`` (folders made), close."""
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings=(), title: str = "") -> Path:
     """Three panels over mu: (a) Re(lambda) and frequency of the tracked mode (Fig. 4.21 a),
     (b) relative phase shift of each non-conservative force at contact ``node`` (default:
@@ -58,13 +69,7 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
     for a in ax:
         for mu in mus:
             a.axvline(mu, color="r", lw=0.8, ls=":")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, title)
 
 
 _SNAP_DEG = 1e-3  # [deg]: phases this close to +-180 are drawn at +180
@@ -113,10 +118,4 @@ def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title
         for x in xs:
             a.axvline(x, color="r", lw=0.8, ls=":")
         a.legend(fontsize=8)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, title)

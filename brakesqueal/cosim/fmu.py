@@ -45,6 +45,15 @@ class Port:
         self._buf = (fmi2Real * n)()
         self._view = np.ctypeslib.as_array(self._buf)
 
+    @property
+    def vrs(self) -> list[int]:
+        """The value references, in the order of ``names``."""
+        return list(self._vr)
+
+    def values(self) -> np.ndarray:
+        """The values last set or read (no FMI call)."""
+        return self._view.copy()
+
     def get(self) -> np.ndarray:
         self.inst.calls += 1
         self.inst.fmu.fmi2GetReal(self.inst.fmu.component, self._vr, self.n, self._buf)
@@ -150,6 +159,15 @@ class FmuInstance:
     def get_real(self, names: list[str]) -> np.ndarray:
         self.calls += 1
         return np.array(self.fmu.getReal([self.vr(n) for n in names]))
+
+    def directional_derivative(self, unknown: list[int], known: list[int], seed) -> np.ndarray:
+        """fmi2GetDirectionalDerivative: d unknowns / d knowns . seed (value references); a
+        refusal raises NumericalError with the FMU's message."""
+        self.calls += 1
+        try:
+            return np.array(self.fmu.getDirectionalDerivative(list(unknown), list(known), [float(v) for v in seed]))
+        except FMICallException:
+            raise NumericalError(f"{self.name}: fmi2GetDirectionalDerivative refused: {self.last_message()}") from None
 
     def get_integer(self, name: str) -> int:
         self.calls += 1

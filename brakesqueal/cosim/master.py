@@ -18,14 +18,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..assembly.fast import progress_bar
-from ..assembly.monolithic import CHANNELS
 from ..components.blocks import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
 from ..scenario import Scenario
 from .build import build_fmus
-from .coupling import METHODS, Loop
+from .coupling import METHODS, ExplicitLoop
 from .fmu import FmuInstance
+from .implicit import Body, ImplicitCoupling
 from .linearize import linear_model_from_fmus, static_state
+from .stepping import CONTACT_SAMPLED, DISC_SAMPLED, PIN_SAMPLED, DriveClock, Recorder, sample_stride
 from .system import FmuSystem, pin_on_disc_system
 
 __all__ = ["CosimOptions", "CosimResult", "cosimulate"]
@@ -84,6 +85,10 @@ class CosimResult:
     n_disc: int = 0
     n_pin: int = 0
     substeps: int = 0  # extra sub-steps of the implicit method near stick
+    steps: int = 0  # communication steps done
+    loop_calls: int = 0  # FMU calls of the stepping loop (all FMUs; set-up and initialization not counted)
+    cpu_time_s: float = 0.0  # CPU of the stepping loop, the in-process FMUs included
+    compliance_refreshes: int = 0  # step compliances taken by directional derivatives (implicit)
     nfev: int = 0
     njev: int = 0
 
@@ -125,25 +130,28 @@ class _Master:
         for fmu in i.values():
             fmu.exit_initialization()
 
-    def ports(self):
+    def bodies(self, nd: int, npin: int, n_ldv: int):
+        """The disc and pin :class:`.implicit.Body` ports, the disc's probe-velocity port and the
+        contact's (inputs: motions then speed; outputs: forces, tangent, sampled channels)."""
         i, nc = self.inst, self.nc
-        d = {"fmu": i["disc"], "f": i["disc"].port(_names("", ("f_n", "f_t"), nc)),
-             "df": i["disc"].derivative_port(_names("", ("f_n", "f_t"), nc)),
-             "y": i["disc"].port(_names("", _NODE_KINDS["disc_y"], nc)),
-             "drive": i["disc"].port(["speed", "acceleration", "angle"])}
-        p = {"fmu": i["pin"], "f": i["pin"].port(_names("", ("f_x", "f_y"), nc)),
-             "df": i["pin"].derivative_port(_names("", ("f_x", "f_y"), nc)),
-             "y": i["pin"].port(_names("", _NODE_KINDS["pin_y"], nc)), "load": i["pin"].port(["static_load"])}
-        c = {"fmu": i["contact"],
-             "in": i["contact"].port(_names("disc.", _NODE_KINDS["disc_y"], nc) + _names("pin.", _NODE_KINDS["pin_y"],
-                                                                                         nc)),
-             "f": i["contact"].port(_names("", ("f_n", "f_t", "f_x", "f_y"), nc)),
-             "tangent": i["contact"].port(_names("", ("mu", "friction_damping"), nc)),
-             "speed": i["contact"].port(["speed"]),
-             "channels": i["contact"].port(["normal_force", "friction_force", "friction_coefficient",
-                                            "relative_velocity", "disc_surface_speed", "min_node_normal_force",
-                                            "nodes_in_contact"])}
-        return d, p, c
+        probes = [f"probe_radius[{k}]" for k in range(n_ldv)] + [f"probe_angle[{k}]" for k in range(n_ldv)]
+        ports = []
+        for name, forces, kinds, extra, sampled, n in (
+                ("disc", ("f_n", "f_t"), _NODE_KINDS["disc_y"], ["speed", "acceleration", "angle"] + probes,
+                 DISC_SAMPLED, nd),
+                ("pin", ("f_x", "f_y"), _NODE_KINDS["pin_y"], ["static_load"], PIN_SAMPLED, npin)):
+            fmu, fn, yn = i[name], _names("", forces, nc), _names("", kinds, nc)
+            modal = [f"q[{k}]" for k in range(n)] + [f"dq[{k}]" for k in range(n)]
+            ports.append((fmu, fmu.port(fn + extra), fmu.derivative_port(fn), fmu.port(yn),
+                          fmu.port(yn + list(sampled) + modal)))
+        (d, p), nf = ports, 2 * nc
+        disc = Body(*d, forces=slice(0, nf))
+        pin = Body(*p, forces=slice(nf, 2 * nf))
+        c = i["contact"]
+        c_in = c.port(_names("disc.", _NODE_KINDS["disc_y"], nc) + _names("pin.", _NODE_KINDS["pin_y"], nc) + ["speed"])
+        out = _names("", ("f_n", "f_t", "f_x", "f_y", "mu", "friction_damping"), nc)
+        probe_v = i["disc"].port([f"probe_velocity[{k}]" for k in range(n_ldv)]) if n_ldv else None
+        return disc, pin, probe_v, (c, c_in, c.port(out), c.port(out + list(CONTACT_SAMPLED)))
 
 
 def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> CosimResult:
@@ -151,9 +159,8 @@ def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> Co
     sc = scenario
     stop = sc.simulation.stop_time if options.stop_time is None else options.stop_time
     h = options.step
-    every = sc.simulation.sample_rate * h
-    stride = int(round(1.0 / every)) if every < 1 else 1
-    if every < 1 and not math.isclose(stride * every, 1.0, rel_tol=1e-9):
+    stride = sample_stride(sc.simulation.sample_rate, h)
+    if not stride:
         raise ParameterError("cosim.step", h, f"must divide the sample interval 1/{sc.simulation.sample_rate:g} s")
     n_steps = int(round(stop / h))
     paths = build_fmus(options.fmu_dir)
@@ -171,7 +178,8 @@ def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> Co
     m = _Master(system, paths, options, sc.contact.nodes)
     try:
         m.initialise(x0, nd, npin)
-        result = _run(m, built, options, n_steps, stride, nd, npin)
+        verify = bool(sc.disc.mistuning) or not _constant_speed(drive, stop)
+        result = _run(m, built, options, n_steps, stride, nd, npin, verify)
     finally:
         m.close()
     result.linear_model_frequency_hz = float(abs(top.imag) / (2 * np.pi))
@@ -192,53 +200,73 @@ def _sliding_state(lin, sc: Scenario, nd: int, npin: int, perturbation: float = 
     return x
 
 
-def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int) -> CosimResult:
+def _constant_speed(drive, stop: float) -> bool:
+    """True if the drive's speed is the same at 0, at ``stop`` and in between (sampled)."""
+    t = np.linspace(0.0, stop, 65)
+    return bool(np.all(np.array([drive.speed(x) for x in t]) == drive.speed(0.0)))
+
+
+def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int,
+         verify: bool) -> CosimResult:
     """The communication steps from t = 0 to n_steps H, sampled every ``stride`` steps."""
     h = options.step
-    d, p, c = m.ports()
-    unit = FrictionInterfaceUnit(built.contact, built.pin.depth)
-    loop = Loop(d, p, c, unit, options.hold, options.tolerance, options.max_iterations)
     i = m.inst
-    drive_out = i["drive"].port(["speed", "acceleration", "angle", "load"])
-    rec = _Recorder(i, c["channels"], nd, npin, n_steps // stride + 1)
+    n_ldv = len([nm for nm in ("ldv_circular", "ldv_line") if nm in i])
+    disc, pin, probe_v, (contact, c_in, c_out, c_out_z) = m.bodies(nd, npin, n_ldv)
+    unit = FrictionInterfaceUnit(built.contact, built.pin.depth)
+    coupling = ImplicitCoupling(disc, pin, contact, c_in, c_out, c_out_z, unit, options.hold, options.tolerance,
+                                options.max_iterations, verify)
+    explicit = ExplicitLoop(coupling)
+    clock = DriveClock(i["drive"], i["drive"].port(["speed", "acceleration", "angle", "load"]), h, n_steps)
+    rec = Recorder(i, probe_v, disc.y.n, nd, npin, n_steps // stride + 1)
     residual = np.full(n_steps, np.nan)
     iters = np.zeros(n_steps, int)
     lost_time = None
     diverged = ""
     interrupted = False
-    dr = drive_out.get()
-    d["drive"].set(dr[:3])
-    p["load"].set([dr[3]])
-    c["speed"].set([dr[0]])
-    y = loop.outputs()
-    f = loop.evaluate(y)
-    f_prev = None
+
+    def extra(t0):
+        def at(tau):
+            sp, acc, ang, load = clock.at(t0 + tau)
+            return np.concatenate([[sp, acc, ang], rec.probes]), np.array([load])
+        return at
+
+    rec.aim(0.0)
+    z0 = []
+    for b, e in zip((disc, pin), extra(0.0)(0.0)):
+        b.set_inputs(np.zeros(coupling.nf), e)
+        z0.append(b.z.get())
+    ny = disc.y.n
+    f, _, ch = coupling.evaluate(np.concatenate([z0[0][:ny], z0[1][:ny]]), clock.at(0.0)[0], True)
+    explicit.y_pin = z0[1][:ny].copy()
     row = 0
-    rec.sample(0, 0.0)
+    rec.sample(0, 0.0, z0[0], z0[1], ch)
     bar = progress_bar(options.progress, f"cosim {options.method} H={options.step:g}", n_steps, h)
-    done = 0
-    start = time.perf_counter()
+    done = k = 0
+    t_contact = 0.0
+    calls0 = sum(fmu.calls for fmu in i.values())
+    start, cpu = time.perf_counter(), time.process_time()
     t = 0.0
     try:
         for k in range(n_steps):
             t = k * h
-            dr = drive_out.get()
-            d["drive"].set(dr[:3])
-            p["load"].set([dr[3]])
-            i["drive"].step(t, h)
-            speed_end = drive_out.get()[0]
-            for nm in rec.ldvs:
-                i[nm].step(t, h)
-            f1, y, rep = _couple(loop, options.method, t, h, f, y, dr, speed_end, f_prev)
-            i["contact"].step(t, h)
-            f_prev, f = f, f1
+            clock.advance(k)
+            sample = (k + 1) % stride == 0
+            if sample and n_ldv:
+                rec.aim((k + 1) * h)
+            f1, z, ch, rep = _couple(coupling, explicit, options.method, t, h, f, extra(t), clock.at(t + h)[0],
+                                     sample)
+            if k + 1 == clock.k1:  # the interface (no state) on the drive's period
+                contact.step(t_contact, (k + 1) * h - t_contact)
+                t_contact = (k + 1) * h
+            f = f1
             residual[k], iters[k] = rep.residual, rep.iterations
-            if not (np.all(np.isfinite(f1)) and np.all(np.isfinite(y))):
+            if not (np.all(np.isfinite(f1)) and all(np.all(np.isfinite(x)) for x in z)):
                 diverged = (f"non-finite interface forces or motions after the step to t = {(k + 1) * h:.6g} s: "
                             f"the co-simulation diverged ({options.method}, H = {h:g} s)")
                 break
-            if (k + 1) % stride == 0:
-                rec.sample(row + 1, (k + 1) * h)
+            if sample:
+                rec.sample(row + 1, (k + 1) * h, z[0], z[1], ch)
                 bad = rec.trouble(row + 1, options.max_force)
                 if bad:
                     diverged = (f"{bad} at t = {(k + 1) * h:.6g} s: the coupling diverged "
@@ -258,80 +286,25 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
         if bar is not None:
             bar.update(done - bar.n)  # the steps since the last update: a whole run ends at 100 %
             bar.close()
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     t_, q_, qd_, channels, ldv = rec.arrays(row + 1)  # the samples up to the last good one
     fail_t = (k + 1) * h if diverged else None
     norm = float(np.linalg.norm(rec.Q[row])) if diverged else None
-    return CosimResult(t_, q_, qd_, channels, ldv, residual[:k + 1], iters[:k + 1],
-                       {nm: f.calls for nm, f in i.items()}, {nm: f.steps for nm, f in i.items()}, wall, interrupted,
-                       diverged, fail_t, norm, lost_time is not None, lost_time, n_disc=nd, n_pin=npin,
-                       substeps=loop.substeps)
+    calls = {nm: fmu.calls for nm, fmu in i.items()}
+    return CosimResult(t_, q_, qd_, channels, ldv, residual[:k + 1], iters[:k + 1], calls,
+                       {nm: fmu.steps for nm, fmu in i.items()}, wall, interrupted, diverged, fail_t, norm,
+                       lost_time is not None, lost_time, n_disc=nd, n_pin=npin,
+                       substeps=coupling.substeps + explicit.substeps, cpu_time_s=cpu,
+                       loop_calls=int(sum(calls.values())) - calls0, steps=done,
+                       compliance_refreshes=coupling.refreshes)
 
 
-def _couple(loop: Loop, method: str, t: float, h: float, f, y, dr, speed_end: float, f_prev):
-    """One step of the disc-pin-contact loop by ``method``; returns (f1, y1, report)."""
+def _couple(coupling: ImplicitCoupling, explicit: ExplicitLoop, method: str, t: float, h: float, f, extra,
+            speed_end: float, sample: bool):
+    """One step of the disc-pin-contact loop by ``method``; returns (f1, [z_disc, z_pin],
+    contact channels, report)."""
     if method == "jacobi":
-        return loop.jacobi(t, h, f, y, speed_end)
+        return explicit.jacobi(t, h, f, extra, speed_end, sample)
     if method == "gauss_seidel":
-        return loop.gauss_seidel(t, h, f, y, speed_end)
-    sp, acc, ang = dr[:3]
-    return loop.implicit_adaptive(
-        t, h, f, y, lambda tau, sp=sp, acc=acc, ang=ang: (sp + acc * tau, acc,
-                                                           ang + sp * tau + 0.5 * acc * tau * tau), f_prev)
-
-
-#: the columns of :class:`_Recorder` ``rec``: time, then the disc, pin and contact channels read
-_SAMPLED = ("time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
-            "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
-            "relative_velocity", "disc_surface_speed", "min_node_normal_force", "nodes_in_contact")
-
-
-class _Recorder:
-    """The sampled channels (``rec``, columns :data:`_SAMPLED`), modal coordinates (``Q``:
-    disc q, dq, pin q, dq) and vibrometer signals (``L``) of a run; at each sample the
-    vibrometers' beams go to the disc's probe points and the measured velocities are read."""
-
-    def __init__(self, inst: dict, contact_channels, nd: int, npin: int, n_samples: int):
-        i = inst
-        self.contact_channels = contact_channels
-        self.disc_ch = i["disc"].port(["disc_normal_displacement", "disc_normal_velocity"])
-        self.pin_ch = i["pin"].port(["pin_tangential_displacement", "pin_tangential_velocity"])
-        self.modal = (i["disc"].port([f"q[{k}]" for k in range(nd)] + [f"dq[{k}]" for k in range(nd)]),
-                      i["pin"].port([f"q[{k}]" for k in range(npin)] + [f"dq[{k}]" for k in range(npin)]))
-        self.ldvs = [nm for nm in ("ldv_circular", "ldv_line") if nm in i]
-        self.beams = [i[nm].port(["beam_radius", "beam_angle"]) for nm in self.ldvs]
-        self.probes_in = [i["disc"].port([f"probe_radius[{k}]", f"probe_angle[{k}]"]) for k in range(len(self.ldvs))]
-        self.probe_v = [i["disc"].port([f"probe_velocity[{k}]"]) for k in range(len(self.ldvs))]
-        self.ldv_in = [i[nm].port(["surface_velocity"]) for nm in self.ldvs]
-        self.ldv_out = [i[nm].port(["measured_velocity"]) for nm in self.ldvs]
-        self.nd, self.npin = nd, npin
-        self.rec = np.zeros((n_samples, len(_SAMPLED)))
-        self.Q = np.zeros((n_samples, 2 * (nd + npin)))
-        self.L = np.zeros((n_samples, len(self.ldvs)))
-
-    def sample(self, row: int, t: float) -> None:
-        for k, (b, pi, pv, li, lo) in enumerate(zip(self.beams, self.probes_in, self.probe_v, self.ldv_in,
-                                                     self.ldv_out)):
-            pi.set(b.get())
-            li.set(pv.get())
-            self.L[row, k] = lo.get()[0]
-        self.rec[row] = [t, *self.disc_ch.get(), *self.pin_ch.get(), *self.contact_channels.get()]
-        self.Q[row] = np.concatenate([self.modal[0].get(), self.modal[1].get()])
-
-    def trouble(self, row: int, max_force: float) -> str:
-        """Why sample ``row`` is not good data ("" if it is): a non-finite channel or modal
-        coordinate, or a total normal force above ``max_force`` [N]."""
-        if not (np.all(np.isfinite(self.rec[row])) and np.all(np.isfinite(self.Q[row]))):
-            return "non-finite sampled channels or modal state"
-        pn = self.rec[row, 5]
-        return f"total normal force {pn:.4g} N" if abs(pn) > max_force else ""
-
-    def arrays(self, rows: int):
-        """(t, q, qd, channels, ldv signals) of the first ``rows`` samples."""
-        nd, npin = self.nd, self.npin
-        rec, Q, L = self.rec[:rows], self.Q[:rows], self.L[:rows]
-        cols = dict(zip(_SAMPLED, rec.T))
-        channels = {n: np.asarray(cols[n]) for n in CHANNELS}
-        qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
-        q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
-        return rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(self.ldvs)}
+        return explicit.gauss_seidel(t, h, f, extra, speed_end, sample)
+    return coupling.step(t, h, f, extra, speed_end, sample)

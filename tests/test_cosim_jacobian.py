@@ -40,8 +40,8 @@ def _sliding(sc):
 def test_directional_compliance_equals_finite_differences(fig55_scenario, private_fmus):
     """Disc and pin in the master (default scenario, sliding equilibrium, five implicit steps
     taken): S from fmi2GetDirectionalDerivative (one call per force input) equals the
-    finite-difference compliance with rollback to 1e-7 of its largest entry in every output
-    the master reads (contact motions, sampled channels, modal state)."""
+    finite-difference compliance with rollback (first-order hold) to 1e-7 of its largest entry
+    in every output the master reads (contact motions, sampled channels, modal state)."""
     sc = _sliding(fig55_scenario)
     system = pin_on_disc_system(sc, with_ldv=False)
     built = sc.build_system()
@@ -64,7 +64,7 @@ def test_directional_compliance_equals_finite_differences(fig55_scenario, privat
                                                   np.array([built.static_load])), speed, False)[0]
         S = c.compliance(H, speed)
         assert c.refreshes == 1
-        for b, Sb, e in zip((disc, pin), S, extra):
+        for b, Sb, e in zip((disc, pin), S["foh"], extra):
             fd = finite_difference_compliance(b, 5 * H, H, f, np.array([speed, 0.0, speed * 5 * H])
                                               if b is disc else e)
             assert Sb.shape == fd.shape == (b.z.n, b.df.n)
@@ -82,16 +82,7 @@ def test_predicted_outputs_equal_the_fmus(fig55_scenario, fmu_dir):
     sc = _sliding(fig55_scenario)
     opts = CosimOptions(step=H, stop_time=0.002, progress=False, with_ldv=False, fmu_dir=fmu_dir)
     a = cosimulate(sc, opts)
-    from brakesqueal.cosim import master
-    run = master._run
-
-    def verified(*args):
-        return run(*args[:-1], True)
-    master._run = verified
-    try:
-        b = cosimulate(sc, opts)
-    finally:
-        master._run = run
+    b = cosimulate(sc, dataclasses.replace(opts, verify=True))
     v = a.channels["disc_normal_velocity"]
     assert np.abs(v - b.channels["disc_normal_velocity"]).max() <= 1e-9 * np.abs(v).max()
     assert np.all(b.iterations == 2)

@@ -99,7 +99,8 @@ class ImplicitCoupling:
         self.split = 4
         self.max_depth = 3
         self.substeps = 0
-        self.newton_iterations = 5  # then the step is split
+        self.newton_iterations = 5  # then the zero-order hold, then the step is split
+        self.fallback = True  # first-order hold: the zero-order hold for a step it cannot solve
         self.refreshes = 0  # compliances taken (one fmi2GetDirectionalDerivative per force input each)
         self._S: dict = {}
         self._speed_S: dict = {}
@@ -107,18 +108,21 @@ class ImplicitCoupling:
             b.rate = np.zeros(b.df.n)
 
     # compliance ------------------------------------------------------------------------
-    def compliance(self, h: float, speed: float) -> list:
-        """[S_disc, S_pin]: d z(t + h) / d f1 of each body by fmi2GetDirectionalDerivative,
-        kept while h and the disc speed (within SPEED_TOLERANCE) are unchanged."""
+    def compliance(self, h: float, speed: float) -> dict:
+        """{"foh": [S_disc, S_pin], "zoh": [...]}: d z(t + h) / d f1 of each body by
+        fmi2GetDirectionalDerivative, with the forces linear from a fixed start value to f1
+        (first-order hold) and held at f1 (zero-order hold); kept while h and the disc speed
+        (within SPEED_TOLERANCE) are unchanged."""
         S = self._S.get(h)
         if S is not None and abs(self._speed_S[h] - speed) <= SPEED_TOLERANCE:
             return S
-        hold = choice_code("InputHold", "first_order" if self.hold == "foh" else "zero_order")
-        S = []
-        for b in self.bodies:
-            b.fmu.set_parameters({"compliance_step": h, "compliance_hold": hold})
-            known = b.df.vrs
-            S.append(np.column_stack([b.fmu.directional_derivative(b.z.vrs, [vr], [1.0]) for vr in known]))
+        S = {}
+        for kind, hold in (("foh", "first_order"), ("zoh", "zero_order")):
+            S[kind] = []
+            for b in self.bodies:
+                b.fmu.set_parameters({"compliance_step": h, "compliance_hold": choice_code("InputHold", hold)})
+                S[kind].append(np.column_stack([b.fmu.directional_derivative(b.z.vrs, [vr], [1.0])
+                                                for vr in b.df.vrs]))
         self._S[h], self._speed_S[h] = S, speed
         self.refreshes += 1
         return S
@@ -135,16 +139,16 @@ class ImplicitCoupling:
         J = self.unit.jacobian(out[nf:nf + nc], out[nf + nc:nf + 2 * nc], y)
         return g, J, out[nf + 2 * nc:]
 
-    def _solve(self, f_p, y_p, S_y, speed, scale, sample):
-        """Newton with backtracking on |R|_2 for R(f1) = f1 - g(y_p + S_y (f1 - f_p)) from
-        f_p (at most ``newton_iterations``); returns (f1, g(f1), channels, relative residual)."""
-        identity = np.eye(f_p.size)
+    def _solve(self, f_start, c_y, M_y, speed, scale, sample):
+        """Newton with backtracking on |R|_2 for R(f1) = f1 - g(c_y + M_y f1) from f_start (at
+        most ``newton_iterations``); returns (f1, g(f1), channels, relative residual)."""
+        identity = np.eye(f_start.size)
 
         def fun(f1):
-            g, J, ch = self.evaluate(y_p + S_y @ (f1 - f_p), speed, sample)
-            return f1 - g, identity - J @ S_y, g, ch
+            g, J, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
+            return f1 - g, identity - J @ M_y, g, ch
 
-        f1 = f_p
+        f1 = f_start
         R, M, g, ch = fun(f1)
         norm = float(np.linalg.norm(R))
         last_at_f1 = True
@@ -165,54 +169,84 @@ class ImplicitCoupling:
             f1, (R, M, g, ch), norm = f1 - lam * d, trial, n_t
             last_at_f1 = True
         if sample and not last_at_f1:  # the channels of the accepted forces
-            g, _, ch = self.evaluate(y_p + S_y @ (f1 - f_p), speed, sample)
+            g, _, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
             R = f1 - g
         return f1, g, ch, float(np.max(np.abs(R))) / scale
+
+    def _affine(self, S: dict, kind: str, z_p: list, a: np.ndarray, b: np.ndarray, f0: np.ndarray, n: int):
+        """[(c, M)] per body with z(f1) = c + M f1[body] for the corrector ``kind`` (foh: from
+        f0 to f1; zoh: held at f1), from the outputs z_p (first n) of a step whose forces went
+        from a to b: z = z_p + S0 (start' - a) + S1 (end' - b), S0 = S_zoh - S_foh."""
+        out = []
+        for body, z, S1, Z in zip(self.bodies, z_p, S["foh"], S["zoh"]):
+            sl = body.forces
+            S1, Z = S1[:n], Z[:n]
+            S0 = Z - S1
+            if kind == "foh":
+                out.append((z[:n] + S0 @ (f0[sl] - a[sl]) - S1 @ b[sl], S1))
+            else:
+                out.append((z[:n] - S0 @ a[sl] - S1 @ b[sl], Z))
+        return out
+
+    def _interface(self, S, kind, z_p, a, b, f0, speed_end, scale, sample):
+        """Solve the interface for corrector ``kind``: (f1, g, channels, residual)."""
+        disc, pin = self.bodies
+        (cd, Md), (cp, Mp) = self._affine(S, kind, z_p, a, b, f0, self.ny)
+        M_y = np.zeros((2 * self.ny, self.nf))
+        M_y[:self.ny, disc.forces], M_y[self.ny:, pin.forces] = Md, Mp
+        return self._solve(b, np.concatenate([cd, cp]), M_y, speed_end, scale, sample)
 
     # one step --------------------------------------------------------------------------
     def step(self, t: float, h: float, f0: np.ndarray, extra, speed_end: float, sample: bool, depth: int = 0):
         """Advance the loop over [t, t + h]; ``extra(tau)`` gives (disc extra inputs, pin extra
         inputs) at t + tau. Returns (g(y1), [z_disc, z_pin] at t + h, contact channels,
-        report)."""
-        disc, pin = self.bodies
+        report). The first-order hold falls back to the zero-order hold for a step whose
+        interface equation it cannot solve (near stick: the trapezoidal rule rings on the
+        pin tip's stiff friction mode, the held force damps it); then the step is split."""
         ex = extra(0.0)
         S = self.compliance(h, float(ex[0][0]))
-        f_p = np.empty(self.nf)
+        b = np.empty(self.nf)
         z_p = []
-        for b, e in zip(self.bodies, ex):
-            b.set_inputs(f0, e)  # zoh: held at f0 (the rates stay 0); foh: the last step's rates
-            f_p[b.forces] = f0[b.forces] + (0.0 if self.hold == "zoh" else h * b.rate)
-            b.state = b.fmu.get_state(b.state)
-            b.fmu.step(t, h)
-            z_p.append((b.z if sample else b.y).get())
+        for body, e in zip(self.bodies, ex):
+            body.set_inputs(f0, e)  # zoh: held at f0 (the rates stay 0); foh: the last step's rates
+            b[body.forces] = f0[body.forces] + h * body.rate
+            body.state = body.fmu.get_state(body.state)
+            body.fmu.step(t, h)
+            z_p.append((body.z if sample else body.y).get())
+        a = f0.copy()
         scale = max(float(np.max(np.abs(f0))), 1.0)
+        kinds = ("zoh",) if self.hold == "zoh" else ("foh", "zoh") if self.fallback else ("foh",)
         iterations = 1
         for _ in range(self.max_iterations):
-            y_p = np.concatenate([z[:self.ny] for z in z_p])
-            S_y = np.zeros((y_p.size, self.nf))
-            S_y[:self.ny, disc.forces] = S[0][:self.ny]
-            S_y[self.ny:, pin.forces] = S[1][:self.ny]
-            f1, g, ch, res = self._solve(f_p, y_p, S_y, speed_end, scale, sample)
+            for kind in kinds:
+                f1, g, ch, res = self._interface(S, kind, z_p, a, b, f0, speed_end, scale, sample)
+                if res <= self.accept:
+                    break
             if res > self.accept and depth < self.max_depth:
                 return self._split(t, h, f0, extra, speed_end, sample, depth)
+            n = self.bodies[0].z.n if sample else self.ny
+            maps = self._affine(S, kind, z_p, a, b, f0, n)
             z1 = []
-            for b, z, Sb in zip(self.bodies, z_p, S):
-                b.fmu.set_state(b.state)
-                if self.hold == "zoh":
-                    b.u.set(np.concatenate([f1[b.forces], b.u.values()[b.forces.stop - b.forces.start:]]))
+            for body, (c, M) in zip(self.bodies, maps):
+                body.fmu.set_state(body.state)
+                if kind == "zoh":
+                    body.u.set(np.concatenate([f1[body.forces], body.u.values()[body.df.n:]]))
+                    if np.any(body.rate):
+                        body.set_rate(np.zeros(body.df.n))
                 else:
-                    b.set_rate((f1[b.forces] - f0[b.forces]) / h)
-                b.fmu.step(t, h)
-                z1.append(z + (Sb if sample else Sb[:self.ny]) @ (f1[b.forces] - f_p[b.forces]))
+                    body.set_rate((f1[body.forces] - f0[body.forces]) / h)
+                body.fmu.step(t, h)
+                z1.append(c + M @ f1[body.forces])
             iterations += 1
             if not self.verify:
                 break
-            read = [(b.z if sample else b.y).get() for b in self.bodies]
+            read = [(body.z if sample else body.y).get() for body in self.bodies]
             worst = max(float(np.max(np.abs(r - z)) / max(float(np.max(np.abs(r))), 1e-300)) for r, z in zip(read, z1))
             z1 = read
             if worst <= 1e-9:
                 break
-            f_p, z_p = f1.copy(), read  # not exactly linear over the step (mistuned disc): iterate
+            # not exactly linear over the step (mistuned disc): iterate from the step just taken
+            z_p, a, b = read, (f0 if kind == "foh" else f1).copy(), f1.copy()
         return g, z1, ch, StepReport(iterations, res)
 
     def _split(self, t, h, f0, extra, speed_end, sample, depth):

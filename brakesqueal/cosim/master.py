@@ -50,6 +50,10 @@ class CosimOptions:
     progress: bool = True
     fmu_dir: str | None = None  # None: build.default_fmu_dir()
     max_force: float = 1e6  # [N] total normal force above which the run is declared diverged
+    # implicit: read the bodies' outputs back after the corrector and iterate while they differ from
+    # the compliance's prediction; None: where the bodies are not time-invariant (mistuned disc, speed
+    # not constant)
+    verify: bool | None = None
 
     def __post_init__(self):
         check_choice("cosim.method", self.method, METHODS)
@@ -178,7 +182,9 @@ def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> Co
     m = _Master(system, paths, options, sc.contact.nodes)
     try:
         m.initialise(x0, nd, npin)
-        verify = bool(sc.disc.mistuning) or not _constant_speed(drive, stop)
+        verify = options.verify
+        if verify is None:
+            verify = bool(sc.disc.mistuning) or not _constant_speed(drive, stop)
         result = _run(m, built, options, n_steps, stride, nd, npin, verify)
     finally:
         m.close()

@@ -52,14 +52,14 @@ from brakesqueal.scenario import load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results"
 GRID = {"jacobi": (0.5e-6, 1e-6, 2e-6, 5e-6), "gauss_seidel": (1e-6, 2e-6, 5e-6),
-        "implicit": (5e-6, 10e-6, 20e-6, 50e-6)}
-QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (10e-6, 50e-6)}
+        "implicit": (5e-6, 10e-6, 20e-6, 25e-6, 50e-6)}
+QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (25e-6, 50e-6)}
 # libcosim from the SSP: fixed steps [s]; ECCO: relative = absolute power tolerance, steps 0.1-10 us
 # libcosim_predictive: libcosim's fixed-step master with the PredictiveFrictionInterface package
 LIBCOSIM = {"libcosim": (1e-6, 2e-6, 5e-6, 10e-6), "ecco": (1e-4, 1e-6, 1e-8),
             "libcosim_predictive": (10e-6, 20e-6, 50e-6)}
 LIBCOSIM_QUICK = {"libcosim": (5e-6, 10e-6), "ecco": (1e-6,), "libcosim_predictive": (10e-6,)}
-PER_STEP = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3, "libcosim": 7e-3, "ecco": 7e-3,
+PER_STEP = {"jacobi": 0.2e-3, "gauss_seidel": 0.3e-3, "implicit": 1.5e-3, "libcosim": 7e-3, "ecco": 7e-3,
             "libcosim_predictive": 30e-3}  # [s] per communication step, measured
 METHODS = ("jacobi", "gauss_seidel", "implicit", "libcosim", "ecco", "libcosim_predictive")
 GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # accuracy goal of the co-simulation
@@ -87,6 +87,8 @@ def main(argv=None) -> int:
                          "the plot goes next to it")
     ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
                     "existing record (same stop time)")
+    ap.add_argument("--seed-record", type=Path, help="with --runs: the other runs taken from this stored record "
+                    "(e.g. docs/cosim_convergence.json, same stop time) where the existing record has none")
     args = ap.parse_args(argv)
     path = OUT / "cosim_convergence.json"
     if args.report:
@@ -122,6 +124,12 @@ def main(argv=None) -> int:
         old = json.loads(path.read_text()) if path.is_file() else {}
         if old.get("stop_time_s") == args.stop_time:
             record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
+        if args.seed_record:
+            seed = json.loads(args.seed_record.read_text())
+            have = {(r["method"], r["step_s"]) for r in record["runs"]}
+            if seed.get("stop_time_s") == args.stop_time:
+                record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
+                                   not in have]
         grid = {}
         for item in args.runs.split(","):
             method, h = item.split(":")
@@ -150,9 +158,10 @@ def main(argv=None) -> int:
                 r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
                                                 fmu_dir=str(ROOT / "fmus")))
                 wall = time.perf_counter() - w0
-                row = {"method": method, "step_s": h, "wall_time_s": wall,
+                row = {"method": method, "step_s": h, "wall_time_s": wall, "cpu_time_s": r.cpu_time_s,
                        "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
-                       "diverged": r.diverged or None}
+                       "calls_per_step": r.loop_calls / max(r.steps, 1),
+                       "cpu_per_step_ms": 1e3 * r.cpu_time_s / max(r.steps, 1), "diverged": r.diverged or None}
                 t, v = r.t, r.channels["disc_normal_velocity"]
             if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
                 m = _metrics(t, v)
@@ -210,7 +219,11 @@ def _summarise(record: dict, path: Path) -> int:
         f"implicit_best_step_us={(best['implicit'] or 0) * 1e6:.1f}",
         f"jacobi_best_step_us={(best['jacobi'] or 0) * 1e6:.1f}",
         f"step_ratio={ratio:.1f}",
+        f"implicit_fastest_step_us={fastest['step_s'] * 1e6 if fastest else float('nan'):.1f}",
         f"implicit_wall_s={fastest['wall_time_s'] if fastest else float('nan'):.1f}",
+        f"implicit_cpu_s={(fastest or {}).get('cpu_time_s') or float('nan'):.1f}",
+        f"implicit_calls_per_step={(fastest or {}).get('calls_per_step') or float('nan'):.1f}",
+        f"implicit_cpu_per_step_ms={(fastest or {}).get('cpu_per_step_ms') or float('nan'):.2f}",
         f"implicit_frequency_err_pct={fastest['frequency_pct'] if fastest else float('nan'):.3f}",
         f"implicit_growth_err_pct={fastest['growth_pct'] if fastest else float('nan'):.2f}",
         f"implicit_amplitude_err_pct={fastest['amplitude_pct'] if fastest else float('nan'):.2f}",
@@ -228,6 +241,7 @@ def _line(row: dict) -> str:
     return (f"{row['method']:13s} H = {row['step_s'] * 1e6:5.2f} us: f {pct('frequency_pct')} %  "
             f"growth {pct('growth_pct')} %  amplitude {pct('amplitude_pct')} %  calls {row['fmu_calls']}  "
             f"{row['wall_time_s']:.1f} s"
+            + (f"  ({row['calls_per_step']:.1f} calls a step)" if row.get("calls_per_step") else "")
             f"{'  ACCURATE' if row['accurate'] else ''}")
 
 

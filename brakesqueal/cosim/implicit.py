@@ -100,7 +100,10 @@ class ImplicitCoupling:
         self.max_depth = 3
         self.substeps = 0
         self.newton_iterations = 5  # then the zero-order hold, then the step is split
-        self.fallback = True  # first-order hold: the zero-order hold for a step it cannot solve
+        self.fallback = False  # first-order hold: the zero-order hold for a step it cannot solve
+        self.stick_start = True  # Newton from the sticking forces where the predictor's start fails
+        self.stick_starts = 0
+        self._last_mu = None
         self.refreshes = 0  # compliances taken (one fmi2GetDirectionalDerivative per force input each)
         self._S: dict = {}
         self._speed_S: dict = {}
@@ -136,6 +139,7 @@ class ImplicitCoupling:
         g = out[:nf]
         if not np.all(np.isfinite(g)):
             raise NumericalError("contact forces are not finite (the coupling diverged)")
+        self._last_mu = out[nf:nf + nc]
         J = self.unit.jacobian(out[nf:nf + nc], out[nf + nc:nf + 2 * nc], y)
         return g, J, out[nf + 2 * nc:]
 
@@ -189,12 +193,35 @@ class ImplicitCoupling:
         return out
 
     def _interface(self, S, kind, z_p, a, b, f0, speed_end, scale, sample):
-        """Solve the interface for corrector ``kind``: (f1, g, channels, residual)."""
+        """Solve the interface for corrector ``kind``: (f1, g, channels, residual); Newton from
+        the predictor's forces, then (no solution near them) from the sticking forces."""
         disc, pin = self.bodies
         (cd, Md), (cp, Mp) = self._affine(S, kind, z_p, a, b, f0, self.ny)
         M_y = np.zeros((2 * self.ny, self.nf))
         M_y[:self.ny, disc.forces], M_y[self.ny:, pin.forces] = Md, Mp
-        return self._solve(b, np.concatenate([cd, cp]), M_y, speed_end, scale, sample)
+        c_y = np.concatenate([cd, cp])
+        first = self._solve(b, c_y, M_y, speed_end, scale, sample)
+        if first[3] <= self.accept or not self.stick_start:
+            return first
+        second = self._solve(self._sticking(first[1], c_y, M_y, speed_end), c_y, M_y, speed_end, scale, sample)
+        self.stick_starts += 1
+        return second if second[3] < first[3] else first
+
+    def _sticking(self, g, c_y, M_y, speed):
+        """Forces with the normal forces of g and the friction forces F that make every node's
+        relative velocity Omega r + s' zero (least squares: the pin face moves nearly as one),
+        y = c_y + M_y f: the start of Newton on the sticking branch of the friction law, where
+        the predictor's start (sliding) has no solution near it."""
+        u = self.unit
+        nc = self.nf // 4
+        vel = np.concatenate([np.arange(k * 2 * nc + nc, (k + 1) * 2 * nc) for k in range(4)])
+        P = -g[:nc]  # f_n = -P (FrictionInterfaceUnit.evaluate)
+        mu = self._last_mu
+        base = g + u.Vb.T @ (mu * P)  # forces without friction (f = -Wb^T P - Vb^T (F + T); T = k_t s = 0 here)
+        A = u.Vb @ M_y[vel] @ u.Vb.T
+        rhs = speed * u.radii + u.Vb @ (c_y[vel] + M_y[vel] @ base)
+        F = np.linalg.lstsq(A, rhs, rcond=1e-10)[0]
+        return base - u.Vb.T @ F
 
     # one step --------------------------------------------------------------------------
     def step(self, t: float, h: float, f0: np.ndarray, extra, speed_end: float, sample: bool, depth: int = 0):

@@ -104,6 +104,7 @@ class ImplicitCoupling:
         self.stick_start = True  # Newton from the sticking forces where the predictor's start fails
         self.stick_starts = 0
         self._last_mu = None
+        self._stuck = False  # the last step's solution was the sticking one
         self.refreshes = 0  # compliances taken (one fmi2GetDirectionalDerivative per force input each)
         self._S: dict = {}
         self._speed_S: dict = {}
@@ -143,17 +144,19 @@ class ImplicitCoupling:
         J = self.unit.jacobian(out[nf:nf + nc], out[nf + nc:nf + 2 * nc], y)
         return g, J, out[nf + 2 * nc:]
 
-    def _solve(self, f_start, c_y, M_y, speed, scale, sample):
-        """Newton with backtracking on |R|_2 for R(f1) = f1 - g(c_y + M_y f1) from f_start (at
-        most ``newton_iterations``); returns (f1, g(f1), channels, relative residual)."""
-        identity = np.eye(f_start.size)
+    def _residual(self, c_y, M_y, speed, sample):
+        """R(f1) = f1 - g(c_y + M_y f1) with its Jacobian I - J M_y, g and the channels."""
+        identity = np.eye(M_y.shape[1])
 
         def fun(f1):
             g, J, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
             return f1 - g, identity - J @ M_y, g, ch
+        return fun
 
-        f1 = f_start
-        R, M, g, ch = fun(f1)
+    def _newton(self, fun, f1, at, scale, sample):
+        """Newton with backtracking on |R|_2 from f1 (``at``: fun(f1) if evaluated already; at
+        most ``newton_iterations``); returns (f1, g(f1), channels, relative residual)."""
+        R, M, g, ch = fun(f1) if at is None else at
         norm = float(np.linalg.norm(R))
         last_at_f1 = True
         for _ in range(self.newton_iterations):
@@ -173,8 +176,7 @@ class ImplicitCoupling:
             f1, (R, M, g, ch), norm = f1 - lam * d, trial, n_t
             last_at_f1 = True
         if sample and not last_at_f1:  # the channels of the accepted forces
-            g, _, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
-            R = f1 - g
+            R, _, g, ch = fun(f1)
         return f1, g, ch, float(np.max(np.abs(R))) / scale
 
     def _affine(self, S: dict, kind: str, z_p: list, a: np.ndarray, b: np.ndarray, f0: np.ndarray, n: int):
@@ -193,21 +195,36 @@ class ImplicitCoupling:
         return out
 
     def _interface(self, S, kind, z_p, a, b, f0, speed_end, scale, sample):
-        """Solve the interface for corrector ``kind``: (f1, g, channels, residual); Newton from
-        the predictor's forces, then (no solution near them) from the sticking forces."""
+        """Solve the interface for corrector ``kind``: (f1, g, channels, residual). Newton from
+        the predictor's forces b and from the sticking forces (:meth:`_sticking`), the latter
+        first when the last step's solution was the sticking one; the first start within
+        ``accept`` is taken, else the better one."""
         disc, pin = self.bodies
         (cd, Md), (cp, Mp) = self._affine(S, kind, z_p, a, b, f0, self.ny)
         M_y = np.zeros((2 * self.ny, self.nf))
         M_y[:self.ny, disc.forces], M_y[self.ny:, pin.forces] = Md, Mp
         c_y = np.concatenate([cd, cp])
-        first = self._solve(b, c_y, M_y, speed_end, scale, sample)
-        if first[3] <= self.accept or not self.stick_start:
-            return first
-        second = self._solve(self._sticking(first[1], c_y, M_y, speed_end), c_y, M_y, speed_end, scale, sample)
-        self.stick_starts += 1
-        return second if second[3] < first[3] else first
+        fun = self._residual(c_y, M_y, speed_end, sample)
+        at_b = fun(b)
+        mu_b = self._last_mu
+        starts = ("predictor", "sticking") if self.stick_start else ("predictor",)
+        if self._stuck and self.stick_start:
+            starts = starts[::-1]
+        best = None
+        for start in starts:
+            if start == "predictor":
+                out = self._newton(fun, b, at_b, scale, sample)
+            else:
+                self.stick_starts += 1
+                out = self._newton(fun, self._sticking(at_b[2], mu_b, c_y, M_y, speed_end), None, scale, sample)
+            if best is None or out[3] < best[3]:
+                best = out
+            if out[3] <= self.accept:
+                self._stuck = start == "sticking"
+                break
+        return best
 
-    def _sticking(self, g, c_y, M_y, speed):
+    def _sticking(self, g, mu, c_y, M_y, speed):
         """Forces with the normal forces of g and the friction forces F that make every node's
         relative velocity Omega r + s' zero (least squares: the pin face moves nearly as one),
         y = c_y + M_y f: the start of Newton on the sticking branch of the friction law, where
@@ -216,7 +233,6 @@ class ImplicitCoupling:
         nc = self.nf // 4
         vel = np.concatenate([np.arange(k * 2 * nc + nc, (k + 1) * 2 * nc) for k in range(4)])
         P = -g[:nc]  # f_n = -P (FrictionInterfaceUnit.evaluate)
-        mu = self._last_mu
         base = g + u.Vb.T @ (mu * P)  # forces without friction (f = -Wb^T P - Vb^T (F + T); T = k_t s = 0 here)
         A = u.Vb @ M_y[vel] @ u.Vb.T
         rhs = speed * u.radii + u.Vb @ (c_y[vel] + M_y[vel] @ base)

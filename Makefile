@@ -1,5 +1,6 @@
 # Two entry points (see README): `make demo` runs the default scenario end to end through
-# the five FMUs under the co-simulation master (FMUs built when missing or stale),
+# the five FMUs under the co-simulation master (FMUs built when missing or stale; communication
+# step 20 us, an accurate step in benchmarks/bench_cosim_convergence.py),
 # `make test` runs the test suite without the tests marked slow (`make test-slow` runs those).
 # Both create or reuse the virtual environment .venv. `make lint` runs ruff and mypy (settings in
 # pyproject.toml); CI (.ci/run) runs it before the tests.
@@ -19,7 +20,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned
+	$(BIN)/brakesqueal cosim scenarios/fig5_5_tuned.toml --out out/fig5_5_tuned --step 2e-5
 
 # two pytest workers (pytest-xdist)
 test: $(STAMP)

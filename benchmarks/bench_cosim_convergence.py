@@ -242,7 +242,7 @@ def _line(row: dict) -> str:
             f"growth {pct('growth_pct')} %  amplitude {pct('amplitude_pct')} %  calls {row['fmu_calls']}  "
             f"{row['wall_time_s']:.1f} s"
             + (f"  ({row['calls_per_step']:.1f} calls a step)" if row.get("calls_per_step") else "")
-            f"{'  ACCURATE' if row['accurate'] else ''}")
+            + f"{'  ACCURATE' if row['accurate'] else ''}")
 
 
 def _plot(record: dict, path: Path) -> None:

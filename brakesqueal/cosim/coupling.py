@@ -68,7 +68,24 @@ def finite_difference_compliance(body: Body, t: float, h: float, f0: np.ndarray,
     """d z(t + h) / d f1 of ``body`` (first-order hold from f0 at t) by finite differences
     with rollback: one step with f1 = f0, one per force input with that end value moved by
     1 N, each from the state saved at t; exact for linear bodies (the size does not matter).
-    The FMU is left in its state at t."""
+    The FMU is left in its state at t.
+
+    Parameters
+    ----------
+    body : Body
+        The body's ports.
+    t, h : float
+        Start time and step size [s].
+    f0 : ndarray
+        Interface forces at t [N] (the body takes its part).
+    extra : ndarray
+        The body's other inputs at t (disc: speed, acceleration, angle, probe points; pin: load).
+
+    Returns
+    -------
+    ndarray
+        d z / d f1, one column per force input [units of z per N].
+    """
     body.set_inputs(f0, extra)
     state = body.fmu.get_state()
     n = body.df.n

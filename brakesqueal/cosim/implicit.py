@@ -99,7 +99,9 @@ class ImplicitCoupling:
         self.split = 4
         self.max_depth = 3
         self.substeps = 0
-        self.newton_iterations = 5  # then the zero-order hold, then the step is split
+        # per start, then the step is split (measured, default case at 20 us: 3, 5, 8 iterations
+        # give 85, 42, 36 FMU calls a step)
+        self.newton_iterations = 8
         self.fallback = False  # first-order hold: the zero-order hold for a step it cannot solve
         self.stick_start = True  # Newton from the sticking forces where the predictor's start fails
         self.stick_starts = 0

@@ -125,7 +125,20 @@ class Recorder:
 
 def sample_stride(sample_rate: float, h: float) -> int:
     """Communication steps per sample (1 if H is longer than the sample interval); H must
-    divide the sample interval otherwise."""
+    divide the sample interval otherwise.
+
+    Parameters
+    ----------
+    sample_rate : float
+        Samples per second [1/s].
+    h : float
+        Communication step [s].
+
+    Returns
+    -------
+    int
+        The stride, 0 if H is shorter than the sample interval and does not divide it.
+    """
     every = sample_rate * h
     stride = int(round(1.0 / every)) if every < 1 else 1
     if every < 1 and not math.isclose(stride * every, 1.0, rel_tol=1e-9):

@@ -200,7 +200,8 @@ def _summarise(record: dict, path: Path) -> int:
     best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
             for m in methods}
     imp = [r for r in record["runs"] if r["method"] == "implicit" and r.get("accurate")]
-    fastest = min(imp, key=lambda r: r["wall_time_s"]) if imp else None
+    # the implicit run at the largest accurate step (the one of the step ratio)
+    fastest = max(imp, key=lambda r: r["step_s"]) if imp else None
     j_small = min([r["step_s"] for r in record["runs"] if r["method"] == "jacobi" and "skipped" not in r],
                   default=GRID["jacobi"][0])
     record["runs"] = [r for r in record["runs"] if "skipped" not in r or not any(
@@ -219,7 +220,6 @@ def _summarise(record: dict, path: Path) -> int:
         f"implicit_best_step_us={(best['implicit'] or 0) * 1e6:.1f}",
         f"jacobi_best_step_us={(best['jacobi'] or 0) * 1e6:.1f}",
         f"step_ratio={ratio:.1f}",
-        f"implicit_fastest_step_us={fastest['step_s'] * 1e6 if fastest else float('nan'):.1f}",
         f"implicit_wall_s={fastest['wall_time_s'] if fastest else float('nan'):.1f}",
         f"implicit_cpu_s={(fastest or {}).get('cpu_time_s') or float('nan'):.1f}",
         f"implicit_calls_per_step={(fastest or {}).get('calls_per_step') or float('nan'):.1f}",

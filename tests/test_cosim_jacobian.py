@@ -60,8 +60,8 @@ def test_directional_compliance_equals_finite_differences(fig55_scenario, privat
         ny = disc.y.n
         f = c.evaluate(np.concatenate([disc.y.get(), pin.y.get()]), speed, False)[0]
         for k in range(5):
-            f = c.step(k * H, H, f, lambda tau: (np.array([speed, 0.0, speed * (k * H + tau)]),
-                                                  np.array([built.static_load])), speed, False)[0]
+            f = c.step(k * H, H, f, lambda tau, k=k: (np.array([speed, 0.0, speed * (k * H + tau)]),
+                                                      np.array([built.static_load])), speed, False)[0]
         S = c.compliance(H, speed)
         assert c.refreshes == 1
         for b, Sb, e in zip((disc, pin), S["foh"], extra):

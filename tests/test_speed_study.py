@@ -41,7 +41,7 @@ def study(fig55_scenario, tmp_path_factory):
 def test_contact_is_lost_at_24_rpm_not_at_4(study):
     """Thesis Fig. 5.9: at 24 rev/min the contact is lost and the total normal force reaches
     zero (all nodes off the disc); at 4 rev/min the contact holds (normal force > 20 N, a
-    fifth of the 98 N load). The report lists both rows and draws the figure."""
+    fifth of the 98 N load). The report lists both rows and draws the figures (Figs. 5.9, 7.20)."""
     rows, out = study
     slow, fast = rows
     assert not slow["contact_lost"] and slow["min_normal_force_n"] > 20.0
@@ -50,6 +50,7 @@ def test_contact_is_lost_at_24_rpm_not_at_4(study):
     doc = json.loads((out / "speed_study.json").read_text())
     assert [r["speed_rpm"] for r in doc["rows"]] == [4.0, 24.0]
     assert (out / "fig5_9_speed_study.png").stat().st_size > 10_000
+    assert (out / "fig7_20_disc_velocity.png").stat().st_size > 10_000
     assert (out / "24rpm" / "summary.json").exists()
 
 

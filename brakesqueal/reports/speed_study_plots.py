@@ -1,12 +1,14 @@
-"""The speed-study figure (thesis Fig. 5.9): disc out-of-plane velocity and total normal force
-at each speed, and the limit-cycle amplitude against the speed."""
+"""The speed-study figures: thesis Fig. 5.9 (disc out-of-plane velocity and total normal force
+at each speed, the limit-cycle amplitude against the speed) and the prediction column of
+Fig. 7.20 (the disc's out-of-plane velocity at the contact point, a window of the limit cycle
+at each speed on one scale)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_speed_study"]
+__all__ = ["plot_speed_study", "plot_fig7_20"]
 
 
 def plot_speed_study(series, rows, path: Path, title: str) -> Path:
@@ -46,6 +48,42 @@ def plot_speed_study(series, rows, path: Path, title: str) -> Path:
     ax.set_xlabel("disc speed [rev/min]")
     ax.set_ylabel("smallest normal force [N]")
     fig.suptitle(f"{title}: speed study (thesis Fig. 5.9)")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig7_20(series, rows, path: Path, title: str, window: float = 0.02) -> Path:
+    """Fig. 7.20's prediction column: per speed, the disc's out-of-plane velocity at the contact
+    point over the last ``window`` seconds [s] of the run, all rows on one velocity scale.
+
+    The thesis measured on the other face at the same point; the Kirchhoff disc's out-of-plane
+    velocity is the same on both faces. The measured column is not in the thesis' text, so it is
+    not drawn."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    k = len(series)
+    fig, axes = plt.subplots(k, 1, figsize=(7, 2.0 * k + 0.6), squeeze=False, sharex=True)
+    peak = max(float(np.max(np.abs(s["disc_normal_velocity"]))) for _, s in series)
+    for i, ((rpm, s), row) in enumerate(zip(series, rows)):
+        t, v = s["time"], s["disc_normal_velocity"]
+        keep = t >= t[-1] - window
+        ax = axes[i, 0]
+        ax.plot((t[keep] - t[keep][0]) * 1e3, v[keep], lw=0.6)
+        ax.set_ylim(-1.1 * peak, 1.1 * peak)
+        ax.set_ylabel("velocity [m/s]")
+        amp = row["limit_cycle_amplitude"]
+        note = "no squeal" if amp is None else f"amplitude {amp:.3g} m/s"
+        if row["contact_lost"]:
+            note += ", contact lost"
+        ax.set_title(f"\u03a9 = {rpm:g} rev/min: {note}", fontsize=9)
+    axes[-1, 0].set_xlabel(f"time in the last {window * 1e3:g} ms of the run [ms]")
+    fig.suptitle(f"{title}: disc out-of-plane velocity at the contact point\n"
+                 "(prediction column of thesis Fig. 7.20)", fontsize=10)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)

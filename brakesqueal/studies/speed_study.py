@@ -7,9 +7,10 @@ the pin separates and lands), written to ``DIR/<speed>rpm/`` like ``brakesqueal 
 ``DIR/speed_study.json`` and ``.csv`` (per speed: squeal frequency, limit-cycle amplitude,
 contact loss, fraction of the run out of contact, smallest total normal force) and
 ``DIR/fig5_9_speed_study.png`` (disc velocity and normal force at each speed, as Fig. 5.9;
-the amplitude against the speed). The thesis: the amplitude rises with the speed and at
-24 rev/min the normal force reaches zero, the pin loses contact and the (bilateral) model
-becomes invalid.
+the amplitude against the speed) and ``DIR/fig7_20_disc_velocity.png`` (the limit cycle's
+disc velocity at each speed on one scale, the prediction column of Fig. 7.20). The thesis:
+the amplitude rises with the speed and at 24 rev/min the normal force reaches zero, the pin
+loses contact and the (bilateral) model becomes invalid.
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ import numpy as np
 
 from .._io import atomic_folder, json_default
 from ..errors import ParameterError
-from ..reports.speed_study_plots import plot_speed_study
+from ..reports.speed_study_plots import plot_fig7_20, plot_speed_study
 from ..scenario import Scenario, check_value, parse_scenario, read_toml
 from .runner import run_scenario
 
@@ -103,6 +104,7 @@ def run_speed_study(sc: Scenario, spec: SpeedStudySpec, out_dir: str | Path, pro
             for r in rows:
                 w.writerow(["" if r[k] is None else r[k] for k in _ROWS])
         plot_speed_study(series, rows, tmp / "fig5_9_speed_study.png", sc.name)
+        plot_fig7_20(series, rows, tmp / "fig7_20_disc_velocity.png", sc.name)
     return rows
 
 

@@ -195,6 +195,7 @@ def warm() -> None:
     """Import the CLI and build the default system once in this process, so that forked cases
     pay neither the imports nor the modal models of unchanged bodies (lru caches)."""
     import brakesqueal.analysis.cea  # noqa: F401
+    import brakesqueal.cli.analysis  # noqa: F401
     import brakesqueal.cli.commands  # noqa: F401
     parse_scenario(read_toml(DEFAULT), str(DEFAULT.parent)).build_system()
 

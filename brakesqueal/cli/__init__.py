@@ -12,7 +12,7 @@ Errors in the input are reported as one line naming the parameter, its value and
 what is allowed, with exit status 2 and no traceback.
 
 The subcommands are the table :data:`COMMANDS` (name, help, argument builder, handler);
-the handlers are in :mod:`.commands` and the study modules. A handler is named, not imported:
+the handlers are in :mod:`.commands`, :mod:`.analysis` and the study modules. A handler is named, not imported:
 its module is imported only when its subcommand runs, so that ``brakesqueal --help`` (and a
 bad command line) imports neither numpy nor scipy, matplotlib or fmpy
 (``tests/test_cli.py``, ``benchmarks/bench_cli_startup.py``).
@@ -205,18 +205,18 @@ class Command:
 
 COMMANDS = (
     Command("run", "run a scenario (monolithic reference model)", _args_run, "cli.commands:cmd_run"),
-    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.commands:cmd_modes"),
+    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.analysis:cmd_modes"),
     Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out,
-            "cli.commands:cmd_export"),
+            "cli.analysis:cmd_export"),
     Command("linearize", "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
-            "KGEO, KW) as .mat or .npz", _args_linearize, "cli.commands:cmd_linearize"),
-    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.commands:cmd_cea"),
+            "KGEO, KW) as .mat or .npz", _args_linearize, "cli.analysis:cmd_linearize"),
+    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.analysis:cmd_cea"),
     Command("qep", "complex eigenvalue analysis of a model given by its system matrices (M, D1, DR, DG, K1, KR, "
-            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, "cli.commands:cmd_qep"),
+            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, "cli.analysis:cmd_qep"),
     Command("study", "parameter study of the linear model from the file's [study] table "
             "(stability map or tracked sweep, thesis Ch. 4)", _args_study, "cli.commands:cmd_study"),
     Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
-            "cli.commands:cmd_energy"),
+            "cli.analysis:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
             "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
     Command("build-fmus", "build the FMI 2.0 co-simulation FMUs (the five rig FMUs, the predictive friction "

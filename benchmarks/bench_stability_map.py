@@ -184,6 +184,53 @@ def plot_slice(sl, path: Path, scale: float, xlabel: str, title: str):
     plt.close(fig)
 
 
+def _compare(res, ref, pts, nx: int):
+    """Unstable-set mismatches between the project's map and the naive loop at the points
+    ``pts`` (flat indices, ``nx`` per row) and the largest relative eigenvalue difference."""
+    P = res.eigenvalues.shape[0] * res.eigenvalues.shape[1]
+    mismatch = []
+    for p in pts:
+        iy, ix = divmod(int(p), nx)
+        a, b = res.unstable_modes(iy, ix), unstable_set(ref.eigenvalues[iy, ix])
+        if not same_unstable_sets(a, b):
+            mismatch.append((iy, ix, a, b))
+    lam = res.eigenvalues.reshape(P, -1)[pts]
+    lam_ref = ref.eigenvalues.reshape(P, -1)[pts]
+    return mismatch, np.nanmax(np.abs(lam - lam_ref) / np.maximum(np.abs(lam_ref), 1.0))
+
+
+def _slices_and_plots(system, res, x, y, out: Path) -> list:
+    """The Fig. 4.10 / 4.11 slices of the default model and of the thesis' undamped Case B, and
+    the map and slice plots; returns [(title, sweep result)]."""
+    mu_slice = sweep(system, "mu", np.linspace(0, 0.5, 201), fixed={"k_n": 2.4e9}, band_hz=BAND)
+    kn_slice = sweep(system, "k_n", np.linspace(0, 10e9, 201), fixed={"mu": 0.15}, band_hz=BAND)
+    # the thesis' Case B parameters (alpha 4 deg, k_t 40 MN/m^2, no damping at all) on the
+    # same structure: the undamped lock-in / lock-out picture of Figs. 4.9-4.11
+    und = AffineContactModel.from_system(system)
+    und = replace(und, damping=np.zeros_like(und.damping))
+    case_b = {"alpha": 4.0, "k_t": 40e6, "c_n": 0.0, "c_t": 0.0}
+    res_b = stability_map(und, x=x, y=y, fixed=case_b, band_hz=BAND)
+    mu_b = sweep(und, "mu", np.linspace(0, 0.5, 201), fixed={**case_b, "k_n": 2.4e9}, band_hz=BAND)
+    kn_b = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.15}, band_hz=BAND)
+    kn_b5 = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.5}, band_hz=BAND)
+    v = res.values
+    dflt = (f"default model: alpha {v['inclination_deg']:g} deg, c_n {v['normal_damping_per_length'] / 1e3:g} "
+            f"kNs/m^2, k_t {v['tangential_stiffness_per_length']:g}, pin modal damping")
+    thes = "thesis Case B parameters: alpha 4 deg, k_t 40 MN/m^2, all damping zero"
+    plot_map(res, out / "fig4_9_default", dflt)
+    plot_map(res_b, out / "fig4_9_caseB_undamped", thes)
+    plot_slice(mu_slice, out / "fig4_10_default.png", 1.0, "mu [-]", "k_n = 2.4 GN/m^2, " + dflt)
+    plot_slice(kn_slice, out / "fig4_11_default.png", 1e-9, "k_n [GN/m^2]", "mu = 0.15, " + dflt)
+    plot_slice(mu_b, out / "fig4_10_caseB_undamped.png", 1.0, "mu [-]", "k_n = 2.4 GN/m^2, " + thes)
+    plot_slice(kn_b, out / "fig4_11_caseB_undamped.png", 1e-9, "k_n [GN/m^2]", "mu = 0.15, " + thes)
+    plot_slice(kn_b5, out / "fig4_11_caseB_undamped_mu0.5.png", 1e-9, "k_n [GN/m^2]", "mu = 0.5, " + thes)
+    return [("default model, mu sweep at k_n = 2.4 GN/m^2 (Fig. 4.10)", mu_slice),
+        ("default model, k_n sweep at mu = 0.15 (Fig. 4.11)", kn_slice),
+        ("Case B undamped, mu sweep at k_n = 2.4 GN/m^2", mu_b),
+        ("Case B undamped, k_n sweep at mu = 0.15", kn_b),
+        ("Case B undamped, k_n sweep at mu = 0.5", kn_b5)]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_stability_map"))
@@ -220,39 +267,9 @@ def main(argv=None):
     extrap = P / pts.size
     naive_wall, naive_cpu = nv_wall * extrap, nv_cpu * extrap
 
-    nx = kn.size
-    mismatch = []
-    for p in pts:
-        iy, ix = divmod(int(p), nx)
-        a, b = res.unstable_modes(iy, ix), unstable_set(ref.eigenvalues[iy, ix])
-        if not same_unstable_sets(a, b):
-            mismatch.append((iy, ix, a, b))
+    mismatch, lam_err = _compare(res, ref, pts, kn.size)
     identical = not mismatch
-    lam_err = np.nanmax(np.abs(res.eigenvalues.reshape(P, -1)[pts] - ref.eigenvalues.reshape(P, -1)[pts])
-                        / np.maximum(np.abs(ref.eigenvalues.reshape(P, -1)[pts]), 1.0))
-
-    mu_slice = sweep(system, "mu", np.linspace(0, 0.5, 201), fixed={"k_n": 2.4e9}, band_hz=BAND)
-    kn_slice = sweep(system, "k_n", np.linspace(0, 10e9, 201), fixed={"mu": 0.15}, band_hz=BAND)
-    # the thesis' Case B parameters (alpha 4 deg, k_t 40 MN/m^2, no damping at all) on the
-    # same structure: the undamped lock-in / lock-out picture of Figs. 4.9-4.11
-    und = AffineContactModel.from_system(system)
-    und = replace(und, damping=np.zeros_like(und.damping))
-    case_b = {"alpha": 4.0, "k_t": 40e6, "c_n": 0.0, "c_t": 0.0}
-    res_b = stability_map(und, x=x, y=y, fixed=case_b, band_hz=BAND)
-    mu_b = sweep(und, "mu", np.linspace(0, 0.5, 201), fixed={**case_b, "k_n": 2.4e9}, band_hz=BAND)
-    kn_b = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.15}, band_hz=BAND)
-    kn_b5 = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.5}, band_hz=BAND)
-    v = res.values
-    dflt = (f"default model: alpha {v['inclination_deg']:g} deg, c_n {v['normal_damping_per_length'] / 1e3:g} "
-            f"kNs/m^2, k_t {v['tangential_stiffness_per_length']:g}, pin modal damping")
-    thes = "thesis Case B parameters: alpha 4 deg, k_t 40 MN/m^2, all damping zero"
-    plot_map(res, out / "fig4_9_default", dflt)
-    plot_map(res_b, out / "fig4_9_caseB_undamped", thes)
-    plot_slice(mu_slice, out / "fig4_10_default.png", 1.0, "mu [-]", "k_n = 2.4 GN/m^2, " + dflt)
-    plot_slice(kn_slice, out / "fig4_11_default.png", 1e-9, "k_n [GN/m^2]", "mu = 0.15, " + dflt)
-    plot_slice(mu_b, out / "fig4_10_caseB_undamped.png", 1.0, "mu [-]", "k_n = 2.4 GN/m^2, " + thes)
-    plot_slice(kn_b, out / "fig4_11_caseB_undamped.png", 1e-9, "k_n [GN/m^2]", "mu = 0.15, " + thes)
-    plot_slice(kn_b5, out / "fig4_11_caseB_undamped_mu0.5.png", 1e-9, "k_n [GN/m^2]", "mu = 0.5, " + thes)
+    slices = _slices_and_plots(system, res, x, y, out)
 
     naive_note = "all points" if pts.size == P else f"{pts.size} random points, extrapolated x{extrap:.2f}"
     print(f"stability map {mu.size} x {kn.size} = {P} points (k_n 0-10 GN/m^2, mu 0-0.5), default model")
@@ -278,11 +295,7 @@ def main(argv=None):
         print(f"    mismatch at mu={mu[iy]:.4g}, k_n={kn[ix]:.4g}: project {a}, naive {b}")
     print(f"  unstable points (in band): {int((res.n_unstable_in_band > 0).sum())} of {P}")
     print()
-    for title, sl in (("default model, mu sweep at k_n = 2.4 GN/m^2 (Fig. 4.10)", mu_slice),
-                      ("default model, k_n sweep at mu = 0.15 (Fig. 4.11)", kn_slice),
-                      ("Case B undamped, mu sweep at k_n = 2.4 GN/m^2", mu_b),
-                      ("Case B undamped, k_n sweep at mu = 0.15", kn_b),
-                      ("Case B undamped, k_n sweep at mu = 0.5", kn_b5)):
+    for title, sl in slices:
         print(f"  {title}:")
         for line in sl.summary().splitlines():
             print("    " + line)

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from brakesqueal.analysis.qep import QepModes, check_matrices
-from brakesqueal.analysis.qep_sparse import BandSettings, band_modes, compare_modes
+from brakesqueal.analysis.qep_sparse import ORDERINGS, BandSettings, band_modes, compare_modes
 from brakesqueal.assembly.fe_brake import FeBrake, fe_brake_matrices
 
 SIZES = {"small": FeBrake(radial_elements=5, circumferential_elements=24, thickness_elements=2, pin_length_elements=10,
@@ -88,6 +88,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-scipy", action="store_true")
     ap.add_argument("--no-slepc", action="store_true")
     ap.add_argument("--slepc-python", default="/usr/bin/python3")
+    ap.add_argument("--ordering", default="auto", choices=ORDERINGS, help="LU ordering of the scipy path")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     mats = fe_brake_matrices(SIZES[args.size])
@@ -102,11 +103,13 @@ def main(argv=None) -> int:
     ref = None
     if not args.no_scipy:
         t0, c0 = time.perf_counter(), _cpu_s(resource.RUSAGE_SELF)
-        ref, info = band_modes(M, D, K, BandSettings(*args.band, nev=args.nev), SPEED, vectors=False,
+        settings = BandSettings(*args.band, nev=args.nev, ordering=args.ordering)
+        ref, info = band_modes(M, D, K, settings, SPEED, vectors=False,
                                progress=lambda m: print(f"  scipy {m} ({time.perf_counter() - t0:.1f} s)", flush=True))
         res["scipy_s"], res["scipy_gb"] = time.perf_counter() - t0, _peak_gb(resource.RUSAGE_SELF)
         res["scipy_cpu_s"] = _cpu_s(resource.RUSAGE_SELF) - c0
-        print(f"scipy ARPACK + SuperLU: {ref.eigenvalues.size} modes, {info['n_shifts']} shifts, "
+        print(f"scipy ARPACK + SuperLU ({info['ordering']} order): {ref.eigenvalues.size} modes, "
+              f"{info['n_shifts']} shifts, "
               f"{res['scipy_s']:.1f} s wall, {res['scipy_cpu_s']:.1f} s CPU, peak {res['scipy_gb']:.2f} GB "
               f"(model alone {base_gb:.2f} GB), "
               f"LU fill {info['lu_fill_max'] / 1e6:.1f} M, backward error {info['max_backward_error']:.1e}")

@@ -3,7 +3,7 @@ graph of ``brakesqueal`` has no cycle and no upward arrow.
 
 Layers, lowest first; a module may import its own layer and the layers below it only:
 
-  0 base        the package root: errors, _io, _linalg, _ccompile, _defaults, data/
+  0 base        the package root: errors, _io, _linalg, _ordering, _ccompile, _defaults, data/
   1 modal       modal/, fe/          modal data: analytic plate, beam pin, 3D FE, UFF
   2 components  components/          pure numerics, no FMI
   3 assembly    assembly/            connected components: monolithic and linear models

@@ -64,6 +64,24 @@ def test_band_solve_independent_of_the_shift_layout(tiny):
 
 
 @pytest.mark.validation
+def test_nested_dissection_order_gives_the_same_modes(tiny):
+    """The METIS nested-dissection order of the LU (SuperLU NATURAL on the permuted Q) and
+    SuperLU's own MMD_AT_PLUS_A give the same band modes (second implementation of the same
+    factorisation, 1e-8 relative) on the small FE brake; the order is deterministic (METIS'
+    fixed seed). Its smaller fill shows from ~2e4 DOFs (at 5e3 DOFs the two fill alike:
+    2.27e6 / 2.20e6 entries; the larger sizes are measured by benchmarks/bench_qep.py, docs/qep.md)."""
+    pytest.importorskip("pymetis")
+    sm = tiny
+    nd, ind = band_modes(*sm.at(W), BandSettings(1000, 5000, ordering="METIS_ND"), W)
+    mmd, immd = band_modes(*sm.at(W), BandSettings(1000, 5000, ordering="MMD_AT_PLUS_A"), W)
+    assert ind["ordering"] == "METIS_ND" and immd["ordering"] == "MMD_AT_PLUS_A"
+    assert nd.eigenvalues.size == mmd.eigenvalues.size >= 6
+    assert compare_modes(mmd, nd)["max_relative_eigenvalue_error"] < 1e-8
+    again, _ = band_modes(*sm.at(W), BandSettings(1000, 5000, ordering="METIS_ND"), W)
+    assert np.array_equal(again.eigenvalues, nd.eigenvalues)
+
+
+@pytest.mark.validation
 def test_medium_band_solve_against_modal_projection():
     """A ~5e3-DOF FE brake: the band solve and the projection on 150 undamped modes of (K1, M)
     (second method, the highest kept mode above 3x the band) agree in 1-5 kHz to 0.05 % in frequency."""

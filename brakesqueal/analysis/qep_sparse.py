@@ -32,10 +32,14 @@ import numpy as np
 import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
+from .._ordering import PermutedLU, have_metis, nested_dissection
 from ..errors import NumericalError, ParameterError, check_count, check_positive, check_range
 from .qep import NAMES, QepModes, SpeedMatrices, backward_errors, modes_from_pairs
 
-__all__ = ["BandSettings", "band_modes", "projection_basis", "project", "compare_modes"]
+__all__ = ["BandSettings", "band_modes", "projection_basis", "project", "compare_modes", "ORDERINGS"]
+
+#: the LU orderings of the band solve ("auto": METIS_ND where pymetis is installed)
+ORDERINGS = ("auto", "METIS_ND", "MMD_AT_PLUS_A", "COLAMD", "MMD_ATA", "NATURAL")
 
 
 @dataclass(frozen=True)
@@ -43,7 +47,8 @@ class BandSettings:
     """Band solve settings: band [f0_hz, f1_hz], ``zeta_max`` (band half-width in damping
     ratio), ``nev`` eigenvalues per shift, ARPACK ``tol`` (0: machine precision), ``match_tol``
     (relative, for the deduplication), ``max_shifts``, ``seed`` of the fixed start vector,
-    ``ordering`` SuperLU column ordering."""
+    ``ordering`` of the sparse LU: ``"auto"`` (METIS nested dissection where pymetis is
+    installed, else SuperLU's MMD_AT_PLUS_A), ``"METIS_ND"`` or a SuperLU column ordering."""
 
     f0_hz: float
     f1_hz: float
@@ -53,7 +58,7 @@ class BandSettings:
     match_tol: float = 1e-6
     max_shifts: int = 400
     seed: int = 2016
-    ordering: str = "MMD_AT_PLUS_A"
+    ordering: str = "auto"
 
     def __post_init__(self):
         f0 = check_positive("band.f0_hz", self.f0_hz, "Hz")
@@ -62,21 +67,23 @@ class BandSettings:
         check_count("band.nev", self.nev, 2, 2000)
         check_count("band.max_shifts", self.max_shifts, 1, 100000)
         check_range("band.match_tol", self.match_tol, 0.0, 1e-2, lo_open=True)
-        if self.ordering not in ("MMD_AT_PLUS_A", "COLAMD", "MMD_ATA", "NATURAL"):
-            raise ParameterError("band.ordering", self.ordering, "must be a SuperLU ordering (MMD_AT_PLUS_A, COLAMD)")
+        if self.ordering not in ORDERINGS:
+            raise ParameterError("band.ordering", self.ordering, "must be one of " + ", ".join(ORDERINGS))
+        if self.ordering == "METIS_ND" and not have_metis():
+            raise ParameterError("band.ordering", self.ordering, "needs pymetis (extra qep)")
 
 
 class _Shift:
     """The factorised Q(sigma) and ARPACK at one shift."""
 
-    def __init__(self, M, D, K, sigma: complex, ordering: str):
+    def __init__(self, M, D, K, sigma: complex, ordering: str, perm: np.ndarray | None = None):
         Q = (K.astype(complex) + sigma * D + (sigma * sigma) * M).tocsc()
         try:
-            self.lu = spla.splu(Q, permc_spec=ordering)
+            self.lu = PermutedLU(Q, perm) if perm is not None else spla.splu(Q, permc_spec=ordering)
         except RuntimeError as exc:  # exactly singular: an eigenvalue at the shift
             raise NumericalError(f"QEP band solve: Q(sigma) singular at sigma = {sigma:.6g} ({exc})") from None
         self.M, self.DsM, self.sigma, self.n = M, (D + sigma * M).tocsr(), sigma, M.shape[0]
-        self.fill = int(self.lu.L.nnz + self.lu.U.nnz)
+        self.fill = int(self.lu.nnz)  # (lu.L / lu.U would copy the factors)
 
     def matvec(self, z):
         n = self.n
@@ -172,10 +179,14 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     v0 = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
     kept = _Kept(s.match_tol)
     lo, centre, shifts, fills = w0, w0, [], []
+    ordering = s.ordering
+    if ordering == "auto":
+        ordering = "METIS_ND" if have_metis() else "MMD_AT_PLUS_A"
+    perm = nested_dissection(M, D, K) if ordering == "METIS_ND" else None
     while lo < w1:
         if len(shifts) >= s.max_shifts:
             raise NumericalError(f"QEP band solve: {s.max_shifts} shifts did not cover the band (raise band.nev)")
-        sh = _Shift(M, D, K, 1j * centre, s.ordering)
+        sh = _Shift(M, D, K, 1j * centre, ordering, perm)
         lam, X = sh.solve(nev, s.tol, v0)
         r, h = _stretch(lam, 1j * centre, kappa)
         while h <= 0.0 and nev < 2 * n - 2:  # the nev nearest do not reach across the band: more
@@ -202,6 +213,7 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     lam, X = lam[inb], X[:, inb]
     eta = backward_errors(M, D, K, lam, X) if lam.size else np.zeros(0)
     info = {"method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
+            "ordering": ordering,
             "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift_last": nev,
             "lu_fill_max": max(fills), "max_backward_error": float(eta.max()) if eta.size else 0.0,
             "dedup_max_relative_mismatch": kept.max_mismatch, "dedup_unmatched_in_overlap": kept.missed,

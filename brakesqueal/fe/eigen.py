@@ -18,8 +18,9 @@ M inner product. Two methods on T:
 
 Factorisation backends (measured on the Ch. 4 disc, ``benchmarks/bench_fe_modal.py``):
 
-* ``"superlu"``: scipy's ``splu`` with the symmetric ``MMD_AT_PLUS_A`` ordering (no extra
-  package; LU, twice the memory of a Cholesky factor and a poorer ordering);
+* ``"superlu"``: scipy's ``splu`` (no extra package; LU, twice the memory of a Cholesky
+  factor) in METIS' nested-dissection order where pymetis is installed
+  (:mod:`brakesqueal._ordering`), else in its own ``MMD_AT_PLUS_A`` order (a poorer one on 3D meshes);
 * ``"cholmod"``: CHOLMOD supernodal Cholesky (``scikit-sparse``; needs the SuiteSparse
   headers and a compiler; as fast as its BLAS);
 * ``"pardiso"``: MKL PARDISO, real SPD (``pypardiso``; a wheel with MKL, x86-64 only);
@@ -34,6 +35,7 @@ import scipy.linalg
 import scipy.sparse as sparse
 import scipy.sparse.linalg as spla
 
+from .._ordering import PermutedLU, have_metis, nested_dissection
 from ..errors import NumericalError, ParameterError, check_choice, check_count, check_positive
 
 __all__ = ["BACKENDS", "METHODS", "EigenSolver", "available_backends", "factorize", "shift_invert_modes"]
@@ -124,8 +126,9 @@ def factorize(A, backend: str = "auto"):
     errors: tuple = (RuntimeError, ValueError, ArithmeticError)
     try:
         if backend == "superlu":
-            lu = spla.splu(sparse.csc_matrix(A), permc_spec="MMD_AT_PLUS_A")
-            return lu.solve
+            if have_metis():
+                return PermutedLU(A, nested_dissection(A)).solve
+            return spla.splu(sparse.csc_matrix(A), permc_spec="MMD_AT_PLUS_A").solve
         if backend == "cholmod":
             from sksparse.cholmod import CholmodError, cholesky
 

@@ -15,7 +15,19 @@ TIE_RTOL = 1e-9
 def first_order(M, C, K, F=None):
     """State matrix of M q'' + C q' + K q = F u for x = [q, q'] (eq. 4.18 in state form):
         A = [[0, I], [-M^-1 K, -M^-1 C]],   B = [[0], [M^-1 F]].
-    Returns A, or (A, B) when the force distribution ``F`` (n x m) is given."""
+
+    Parameters
+    ----------
+    M, C, K : array_like
+        Mass, damping and stiffness (n, n).
+    F : array_like or None
+        Force distribution (n, m).
+
+    Returns
+    -------
+    ndarray or (ndarray, ndarray)
+        A (2n, 2n), or (A, B) with B (2n, m) when ``F`` is given.
+    """
     M, C, K = (np.asarray(x, float) for x in (M, C, K))
     n = M.shape[0]
     Mi = np.linalg.inv(M)
@@ -27,9 +39,19 @@ def first_order(M, C, K, F=None):
 
 
 def mac(a: np.ndarray, b: np.ndarray):
-    """Modal assurance criterion |a^H b|^2 / ((a^H a)(b^H b)) (thesis eq. 3.5), complex
-    allowed: a float for two vectors, else the matrix between the columns of a (n x ka)
-    and b (n x kb), also on stacks (..., n, k); 0 where a vector is zero."""
+    """Modal assurance criterion |a^H b|^2 / ((a^H a)(b^H b)) (thesis eq. 3.5), complex allowed.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        Two vectors (n,), or vectors as columns (n, ka) and (n, kb), also stacks (..., n, k).
+
+    Returns
+    -------
+    float or ndarray
+        A float for two vectors, else the (ka, kb) matrix (stacked as the inputs); 0 where a
+        vector is zero.
+    """
     a = np.asarray(a)
     b = np.asarray(b)
     if a.ndim == 1 and b.ndim == 1:
@@ -44,14 +66,36 @@ def mac(a: np.ndarray, b: np.ndarray):
 def dominant_index(x) -> int:
     """Index of the largest |x_j|; a near-tie (within TIE_RTOL of the largest) goes to the
     lowest index, so that the choice does not flip with round-off (e.g. the equal cos and
-    sin parts of a travelling wave). Used to fix an eigenvector's phase or name a mode."""
+    sin parts of a travelling wave). Used to fix an eigenvector's phase or name a mode.
+
+    Parameters
+    ----------
+    x : array_like
+        Any shape (raveled), real or complex.
+
+    Returns
+    -------
+    int
+        The flat index.
+    """
     a = np.abs(np.asarray(x).ravel())
     return int(np.flatnonzero(a >= a.max() * (1.0 - TIE_RTOL))[0])
 
 
 def order_by_share(share) -> np.ndarray:
     """Indices by decreasing share; shares within TIE_RTOL (relative to the largest) of each
-    other keep index order, so near-equal shares do not swap with round-off."""
+    other keep index order, so near-equal shares do not swap with round-off.
+
+    Parameters
+    ----------
+    share : array_like
+        Shares (k,), non-negative.
+
+    Returns
+    -------
+    ndarray
+        Indices (k,), largest share first.
+    """
     s = np.asarray(share, float)
     top = max(float(s.max()), 1e-300) if s.size else 1.0
     return np.lexsort((np.arange(s.size), -np.round(s / top / TIE_RTOL)))
@@ -61,7 +105,22 @@ def argsort_with_ties(x, secondary, scale) -> np.ndarray:
     """argsort of ``x`` along the last axis where values within TIE_RTOL x ``scale`` of their
     neighbour in sorted order form one group, ordered inside by ``secondary`` (same shape):
     e.g. a mode decoupled from the contact and its coupled partner at exactly the same
-    frequency sort by index, not by round-off. ``scale`` broadcasts against x[..., :1]."""
+    frequency sort by index, not by round-off.
+
+    Parameters
+    ----------
+    x : array_like
+        Values to sort along the last axis (e.g. frequencies).
+    secondary : array_like
+        Same shape: the order inside a tie group (e.g. real parts).
+    scale : float or array_like
+        Scale of the tie tolerance; broadcasts against x[..., :1].
+
+    Returns
+    -------
+    ndarray
+        Indices, as :func:`numpy.argsort` along the last axis.
+    """
     x = np.asarray(x, float)
     o = np.argsort(x, axis=-1, kind="stable")
     xs = np.take_along_axis(x, o, -1)

@@ -96,7 +96,18 @@ def _component(label: str) -> Component:
 
 
 def coordinate_labels(system) -> list[str]:
-    """'disc (n,m)k' and 'pin <label>' for the coordinates [q_d, q_p] of a PinOnDisc."""
+    """Names of the coordinates [q_d, q_p] of a PinOnDisc.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The assembled model.
+
+    Returns
+    -------
+    list of str
+        'disc (n,m)k' for each disc mode, then 'pin <label>' for each pin mode.
+    """
     return [f"disc {lab}" for lab in system.disc.labels] + [f"pin {lab}" for lab in system.pin.labels]
 
 
@@ -204,10 +215,31 @@ def _analyse(A, q_idx, labels, neutral_tol, min_share) -> list[Mode]:
 
 def cea(model, mu: float | None = None, *, with_friction_slope: bool = False, rotation: bool = True,
         labels: list[str] | None = None, neutral_tol: float = 1e-9, min_share: float = 0.05) -> list[Mode]:
-    """Modes of ``model`` sorted by frequency (module docstring for inputs and conventions).
+    """Modes of ``model`` sorted by frequency (module docstring for inputs and conventions):
+    the eigenvalues of the first-order form of eq. (4.18).
 
-    ``mu``, ``with_friction_slope`` and ``rotation`` apply to a PinOnDisc only; ``labels``
-    overrides the coordinate names ('disc (3,0)c', 'pin bending_y 2', or free text)."""
+    Parameters
+    ----------
+    model : PinOnDisc, LinearModel or state-space model
+        What to analyse (module docstring).
+    mu : float or None
+        Friction coefficient of the linearisation (PinOnDisc only; None: the model's).
+    with_friction_slope : bool
+        Include the friction law's slope dmu/dV (damping-like term; PinOnDisc only).
+    rotation : bool
+        Include the disc's rotation terms (gyroscopic, centrifugal; PinOnDisc only).
+    labels : list of str or None
+        Coordinate names overriding the model's ('disc (3,0)c', 'pin bending_y 2', free text).
+    neutral_tol : float
+        A mode is unstable iff Re(lambda) > ``neutral_tol`` |lambda|.
+    min_share : float
+        Smallest share of a coordinate in a mode's description [-].
+
+    Returns
+    -------
+    list of Mode
+        The modes (frequency, real part, damping ratio, stability, components).
+    """
     neutral_tol = check_nonnegative("neutral_tol", neutral_tol)
     min_share = check_nonnegative("min_share", min_share)
     A, q_idx, labs, _ = _prepare(model, mu, with_friction_slope, rotation, labels)
@@ -216,7 +248,19 @@ def cea(model, mu: float | None = None, *, with_friction_slope: bool = False, ro
 
 def cea_report(model, mu: float | None = None, *, with_friction_slope: bool = False, rotation: bool = True,
                labels: list[str] | None = None, neutral_tol: float = 1e-9, min_share: float = 0.05) -> dict:
-    """:func:`cea` as a JSON-able dict: the model, mu, counts, the least stable mode and all modes."""
+    """:func:`cea` as a JSON-able dict: the model, mu, counts, the least stable mode and all modes.
+
+    Parameters
+    ----------
+    model, mu, with_friction_slope, rotation, labels, neutral_tol, min_share
+        As :func:`cea`.
+
+    Returns
+    -------
+    dict
+        The model facts, ``n_states``, ``n_modes``, the stability rule, ``unstable_count``,
+        ``unstable_modes`` (least stable first), ``least_stable`` and ``modes``.
+    """
     neutral_tol = check_nonnegative("neutral_tol", neutral_tol)
     min_share = check_nonnegative("min_share", min_share)
     A, q_idx, labs, info = _prepare(model, mu, with_friction_slope, rotation, labels)

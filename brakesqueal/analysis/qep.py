@@ -214,7 +214,18 @@ def check_matrices(mats: dict, *, source: str = "", mass_check: bool = True) -> 
 
 
 def qep_norms(M, D, K) -> tuple[float, float, float]:
-    """Frobenius norms (||M||, ||D||, ||K||)."""
+    """Frobenius norms of the three matrices of a QEP.
+
+    Parameters
+    ----------
+    M, D, K : ndarray or sparse
+        Mass, damping and stiffness at one speed.
+
+    Returns
+    -------
+    (float, float, float)
+        ||M||_F, ||D||_F, ||K||_F.
+    """
     def fro(a):
         return float(spla.norm(a)) if sparse.issparse(a) else float(np.linalg.norm(a))
 
@@ -223,7 +234,22 @@ def qep_norms(M, D, K) -> tuple[float, float, float]:
 
 def backward_errors(M, D, K, lam: np.ndarray, X: np.ndarray) -> np.ndarray:
     """Normwise backward error of each eigenpair (Tisseur 2000):
-    ||Q(lambda) x|| / ((|lambda|^2 ||M|| + |lambda| ||D|| + ||K||) ||x||)."""
+    ||Q(lambda) x|| / ((|lambda|^2 ||M|| + |lambda| ||D|| + ||K||) ||x||).
+
+    Parameters
+    ----------
+    M, D, K : ndarray or sparse
+        Mass, damping and stiffness at one speed, (n, n).
+    lam : ndarray
+        Eigenvalues (k,) [1/s].
+    X : ndarray
+        Eigenvectors (n, k), column j belonging to ``lam[j]``.
+
+    Returns
+    -------
+    ndarray
+        The backward error of each pair (k,) [-].
+    """
     nm, nd, nk = qep_norms(M, D, K)
     lam = np.asarray(lam)
     R = (M @ X) * lam**2 + (D @ X) * lam + K @ X
@@ -268,7 +294,20 @@ class QepModes:
 
 
 def normalise_vectors(X: np.ndarray) -> np.ndarray:
-    """Columns to unit 2-norm, largest-modulus entry real positive (lowest index among ties)."""
+    """Columns to unit 2-norm, largest-modulus entry real positive (lowest index among ties,
+    :func:`~brakesqueal._linalg.dominant_index`), so that a vector's phase does not depend on
+    the solver.
+
+    Parameters
+    ----------
+    X : ndarray
+        Vectors as columns (n, k), complex.
+
+    Returns
+    -------
+    ndarray
+        The normalised copy.
+    """
     X = np.array(X, dtype=complex, copy=True)
     if X.size == 0:
         return X
@@ -283,7 +322,27 @@ def normalise_vectors(X: np.ndarray) -> np.ndarray:
 
 def modes_from_pairs(speed: float, lam: np.ndarray, X: np.ndarray | None, neutral_tol: float = 1e-9,
                      keep_upper: bool = True) -> QepModes:
-    """Sort (and with ``keep_upper`` keep the Im >= 0 members of) eigenpairs as a :class:`QepModes`."""
+    """Sort (and with ``keep_upper`` keep the Im >= 0 members of) eigenpairs as a :class:`QepModes`:
+    by frequency, near-equal frequencies (TIE_RTOL) by real part.
+
+    Parameters
+    ----------
+    speed : float
+        Disc speed W the pairs belong to [rad/s].
+    lam : ndarray
+        Eigenvalues (k,) [1/s].
+    X : ndarray or None
+        Eigenvectors (n, k), or None.
+    neutral_tol : float
+        Stability rule: unstable iff Re(lambda) > ``neutral_tol`` |lambda|.
+    keep_upper : bool
+        Keep only the members with Im(lambda) >= 0 (the conjugates carry nothing new).
+
+    Returns
+    -------
+    QepModes
+        The sorted modes, vectors normalised (:func:`normalise_vectors`).
+    """
     lam = np.asarray(lam, complex)
     keep = np.flatnonzero(lam.imag >= 0.0) if keep_upper else np.arange(lam.size)
     lam = lam[keep]

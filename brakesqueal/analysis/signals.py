@@ -15,7 +15,22 @@ LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of run summaries and sweeps:
 
 def dominant_frequency(t: np.ndarray, x: np.ndarray, fmin: float = 50.0) -> float:
     """Frequency [Hz] of the largest spectral peak above ``fmin``: Hann window, zero
-    padding x8 and parabolic interpolation of the log-magnitude peak."""
+    padding x8 and parabolic interpolation of the log-magnitude peak.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s], equally spaced.
+    x : ndarray
+        The signal at ``t`` (any unit; its mean is removed).
+    fmin : float
+        Peaks below this frequency [Hz] are ignored.
+
+    Returns
+    -------
+    float
+        The peak's frequency [Hz].
+    """
     dt = float(np.mean(np.diff(t)))
     x = np.asarray(x, float) - np.mean(x)
     nfft = 8 * int(2 ** np.ceil(np.log2(x.size)))
@@ -31,7 +46,24 @@ def dominant_frequency(t: np.ndarray, x: np.ndarray, fmin: float = 50.0) -> floa
 
 def envelope(t: np.ndarray, x: np.ndarray, f0: float, bandwidth: float = 0.2) -> np.ndarray:
     """Amplitude envelope of ``x`` in the band f0 (1 +- bandwidth/2): zero-phase
-    Butterworth band-pass, then the modulus of the analytic signal (Hilbert)."""
+    Butterworth band-pass, then the modulus of the analytic signal (Hilbert).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s], equally spaced.
+    x : ndarray
+        The signal at ``t``.
+    f0 : float
+        Centre of the band [Hz] (the squeal frequency).
+    bandwidth : float
+        Relative width of the band [-].
+
+    Returns
+    -------
+    ndarray
+        The envelope at ``t``, in the unit of ``x``.
+    """
     fs = 1.0 / float(np.mean(np.diff(t)))
     lo, hi = f0 * (1 - bandwidth / 2), min(f0 * (1 + bandwidth / 2), 0.45 * fs)
     sos = signal.butter(4, [lo, hi], btype="bandpass", fs=fs, output="sos")
@@ -42,7 +74,20 @@ def fit_growth_rate(t: np.ndarray, env: np.ndarray, lo: float, hi: float):
     """Least-squares slope [1/s] of log(env) where lo <= env <= hi in the first rise
     (from the last time env is below lo before it first exceeds hi).
 
-    Returns (rate, t_start, t_end, amplitude_at_t_start) or None if there is no such window.
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s].
+    env : ndarray
+        Envelope at ``t`` (:func:`envelope`).
+    lo, hi : float
+        The window's lower and upper envelope levels (unit of ``env``).
+
+    Returns
+    -------
+    tuple or None
+        (rate [1/s], t_start [s], t_end [s], fitted amplitude at t_start), or None where the
+        envelope has no such window (of at least 10 samples).
     """
     above = np.nonzero(env >= hi)[0]
     if above.size == 0:
@@ -81,6 +126,22 @@ def squeal_metrics(t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2,
     * growth rate: log-linear fit of the envelope between ``lo`` and ``hi`` times the
       limit-cycle amplitude during the first build-up (None if the run has none); the
       window keeps clear of the start-up transient below and of saturation above.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s], equally spaced.
+    v : ndarray
+        Disc out-of-plane velocity at ``t`` [m/s].
+    tail_fraction : float
+        Share of the run at its end taken as the limit cycle [-].
+    lo, hi : float
+        Growth-fit window as fractions of the limit-cycle amplitude [-].
+
+    Returns
+    -------
+    SquealMetrics
+        Frequency, growth rate and its window, limit-cycle amplitude.
     """
     n0 = int((1 - tail_fraction) * t.size)
     f0 = dominant_frequency(t[n0:], v[n0:])
@@ -95,9 +156,26 @@ def squeal_metrics(t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2,
 
 
 def fit_periodic(t: np.ndarray, x: np.ndarray, f0: float, harmonics: int = 10):
-    """Least-squares Fourier series of a periodic record: (frequency [Hz], coefficients X_k,
-    k = 0..harmonics, x(t) ~ sum_k X_k exp(i 2 pi k f t) + c.c.). The frequency is refined from
-    ``f0`` by minimising the fit's residual within f0 (1 +- 1e-3)."""
+    """Least-squares Fourier series of a periodic record, x(t) ~ sum_k X_k exp(i 2 pi k f t) + c.c.
+    The frequency is refined from ``f0`` by minimising the fit's residual within f0 (1 +- 1e-3).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s] of the record.
+    x : ndarray
+        The record at ``t``.
+    f0 : float
+        First estimate of the fundamental frequency [Hz].
+    harmonics : int
+        Highest harmonic of the series.
+
+    Returns
+    -------
+    (float, ndarray)
+        The refined frequency [Hz] and the coefficients X_k, k = 0 .. ``harmonics`` (complex,
+        unit of ``x``).
+    """
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     tt = t - t[0]

@@ -108,14 +108,40 @@ def _as_float(name: str, value: Any) -> float:
 
 
 def check_finite(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float or raise :class:`ParameterError`."""
+    """Return ``value`` as a finite float or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+
+    Returns
+    -------
+    float
+    """
     return _as_float(name, value)
 
 
 def check_positive(name: str, value: Any, unit: str = "") -> float:
     """Return ``value`` as a float > 0 or raise :class:`ParameterError`. A subnormal value
     (below the smallest normal double, 2.2e-308) is refused as well: the FMUs declare that
-    double as the min of such a parameter (schema.Param.fmi_bounds), and both must agree."""
+    double as the min of such a parameter (schema.Param.fmi_bounds), and both must agree.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    unit : str
+        Unit named in the message.
+
+    Returns
+    -------
+    float
+    """
     x = _as_float(name, value)
     if x <= 0.0:
         raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''}")
@@ -126,7 +152,21 @@ def check_positive(name: str, value: Any, unit: str = "") -> float:
 
 
 def check_nonnegative(name: str, value: Any, unit: str = "") -> float:
-    """Return ``value`` as a float >= 0 or raise :class:`ParameterError`."""
+    """Return ``value`` as a float >= 0 or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    unit : str
+        Unit named in the message.
+
+    Returns
+    -------
+    float
+    """
     x = _as_float(name, value)
     if x < 0.0:
         raise ParameterError(name, value, f"must be >= 0{(' ' + unit) if unit else ''}")
@@ -135,7 +175,25 @@ def check_nonnegative(name: str, value: Any, unit: str = "") -> float:
 
 def check_range(name: str, value: Any, lo: float, hi: float, *, lo_open: bool = False,
                 hi_open: bool = False, unit: str = "") -> float:
-    """Return ``value`` as a float in the interval [lo, hi] (ends open if asked)."""
+    """Return ``value`` as a float in the interval [lo, hi] or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    lo, hi : float
+        The interval's ends.
+    lo_open, hi_open : bool
+        Exclude that end.
+    unit : str
+        Unit named in the message.
+
+    Returns
+    -------
+    float
+    """
     x = _as_float(name, value)
     bad = (x < lo or x > hi or (lo_open and x == lo) or (hi_open and x == hi))
     if bad:
@@ -147,7 +205,21 @@ def check_range(name: str, value: Any, lo: float, hi: float, *, lo_open: bool = 
 
 
 def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
-    """Return ``value`` if it is one of ``choices`` or raise :class:`ParameterError`."""
+    """Return ``value`` if it is one of ``choices`` or raise :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    choices : tuple of str
+        The allowed values, listed in the message.
+
+    Returns
+    -------
+    str
+    """
     if value not in choices:
         raise ParameterError(name, value, "must be one of " + ", ".join(repr(c) for c in choices))
     return value
@@ -155,7 +227,21 @@ def check_choice(name: str, value: Any, choices: tuple[str, ...]) -> str:
 
 def check_count(name: str, value: Any, lo: int, hi: int) -> int:
     """Return ``value`` if it is an integer in [lo, hi] (not a bool) or raise
-    :class:`ParameterError`."""
+    :class:`ParameterError`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    lo, hi : int
+        The allowed range (inclusive).
+
+    Returns
+    -------
+    int
+    """
     if isinstance(value, bool) or not isinstance(value, int):
         raise ParameterError(name, value, f"must be an integer in [{lo}, {hi}]")
     check_range(name, value, lo, hi)
@@ -183,7 +269,24 @@ def _size(nbytes: float) -> str:
 
 def check_memory(name: str, value: Any, nbytes: float, allowed: str) -> None:
     """Refuse ``value`` of ``name`` before an allocation of ``nbytes`` that exceeds
-    :func:`memory_limit`; ``allowed`` states the valid range."""
+    :func:`memory_limit`.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name as the user wrote it (dotted scenario key or FMU variable).
+    value : Any
+        The value given.
+    nbytes : float
+        The allocation the value would cause [bytes].
+    allowed : str
+        The valid range, stated in the message.
+
+    Raises
+    ------
+    ParameterError
+        Where ``nbytes`` exceeds the limit.
+    """
     limit = memory_limit()
     if not nbytes <= limit:
         raise ParameterError(name, value, f"{allowed} (would need {_size(nbytes)} of memory, "

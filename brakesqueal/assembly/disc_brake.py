@@ -1,0 +1,258 @@
+"""A disc brake: the modal disc + pads (modal bodies on the two disc faces) + area contact.
+
+Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` gives the fast
+kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
+special case of one one-row pad, :meth:`~brakesqueal.components.pad.Pad.from_pin`):
+
+Coordinates q = [q_d, q_pad1, q_pad2, ...] (disc modes, then each pad's modes; ``offsets[b]``
+is the first index of body b, body 0 the disc, ``nd`` the disc's count, ``n`` the total).
+Equation of motion (eq. 5.3 with more bodies):
+    M(t) q'' + C(t) q' + K(t) q = -Wn^T P - Vt^T (mu P + T) + F(t) ``load_vector``,
+with the disc blocks of :class:`~brakesqueal.components.disc.Disc` (rotation, mistuning masses)
+and each pad's (I, diag(2 zeta omega), diag(omega^2)).
+
+Contact nodes: all pads' friction-face nodes, pad after pad (``node_pad[h]`` = pad index,
+``node_face[h]`` = +1 outboard z = +h/2, -1 inboard z = -h/2), at disc radius ``radii[h]``,
+angle ``angles[h]`` and area share ``areas[h]``. Rows per unit q (nodes x n):
+    compression delta_h = face (w_d - u_z,pad)      Wn = [face Phi_d^n, -face U_z]
+    slip        s_h = u_theta,d(face) - u_theta,pad Vt = [face Phi_d^t, -U_theta]
+Phi_d^t is the disc's surface theta-motion at z = +h/2 (Kirchhoff thickness rotation,
+u_theta = -z (1/r) dw/dtheta; ``disc_tangential_coupling=False``: zero); the inboard face sees
+its opposite. The normals of the two faces are opposite, the friction direction (the disc's
+sliding direction +theta, V_rel = Omega r + s') is the same. For face = +1 these are the
+pin-on-disc rows (Wn = [Phi_d^n, w_p], Vt = [Phi_d^t, -v_p], w_p = -u_z, v_p = u_theta).
+
+Per-node force law: ``force_law`` (a :class:`~brakesqueal.components.contact.ContactNodes` with
+per-area coefficients x area, eqs. 4.7-4.8, 5.4; ``kn, cn, kt, ct`` its arrays, ``contact`` the
+:class:`~brakesqueal.components.pad_contact.AreaContact` with the friction law, ``unilateral``,
+``damping_onset``, ``min_reference_speed``); ``reference_speed(t)`` V0 per node. Every node
+carries the law; the linear model uses the static active set ``active`` (nodes in tension at
+the static state leave the contact; ``linear_coefficients()`` are kn, cn, kt, ct x active).
+
+Static preload (piston force F = ``static_load`` [N], the same clamp on both pads of a floating
+caliper): the static state ``q0`` solves
+    (K_s - S + K_c(active, mu_s)) q0 = F Phi_F,
+K_s the structural stiffness at the drive speed, S the pads' normal support springs (they
+carry no static load: the clamp goes through the contact), K_c the contact tangent at
+mu_s = mu(V = 1) (``static_friction``; 0 without) over the active set, found by iteration
+(drop nodes in tension, re-admit compressed ones, until the set repeats). Node pressures
+``pressure0`` = P0 / A. The dynamic load is F(t) ``load_vector`` with ``load_vector`` = Phi_F +
+S q0 / F (the support springs unstretched at q0); ``phi_load`` is its stator part (n - nd,
+the pin-on-disc's field), ``f_load`` = F ``load_vector``.
+
+Linear model (eq. 4.18 generalised): :meth:`linear_matrices` (M, C + C_c, K + K_c) at constant mu
+and speed; :meth:`linear_contact_arrays` for analysis code (M, C, K, Wn, Vt, coefficients, nd,
+labels, radii: the fields of :class:`~brakesqueal.analysis.energy.LinearContactModel`).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import linalg
+
+from .._linalg import first_order
+from ..components.contact import contact_matrices
+from ..components.disc import Disc
+from ..components.drive import STATIC_LOAD, ConstantSpeed
+from ..components.pad import Pad
+from ..components.pad_contact import AreaContact, area_nodes
+from ..errors import NumericalError, ParameterError, check_nonnegative
+
+__all__ = ["DiscBrake"]
+
+#: active-set iterations of the static solve: each pass changes the set, a set cannot repeat
+MAX_ACTIVE_SET_PASSES = 50
+
+
+class DiscBrake:
+    """Assembled disc brake (module docstring for the interface)."""
+
+    def __init__(self, disc: Disc, pads, contact: AreaContact = AreaContact(), static_load: float = STATIC_LOAD,
+                 drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True):
+        self.disc, self.pads, self.contact = disc, tuple(pads), contact
+        if not self.pads or not all(isinstance(p, Pad) for p in self.pads):
+            raise ParameterError("disc_brake.pads", len(self.pads), "needs one or more Pad bodies")
+        self.static_load = check_nonnegative("load.static_load", static_load, "N")
+        self.drive = drive if drive is not None else ConstantSpeed()
+        self.disc_tangential_coupling = bool(disc_tangential_coupling)
+        self.static_friction = bool(static_friction)
+        self.nd = disc.n_modes
+        sizes = [self.nd] + [p.n_modes for p in self.pads]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.n = int(self.offsets[-1])
+        self.np_ = self.n - self.nd
+        self.node_pad = np.concatenate([np.full(p.n_nodes, k) for k, p in enumerate(self.pads)])
+        self.node_face = np.concatenate([np.full(p.n_nodes, p.face) for p in self.pads]).astype(float)
+        self.radii = np.concatenate([p.node_radius for p in self.pads])
+        self.angles = np.concatenate([p.node_angle for p in self.pads])
+        self.areas = np.concatenate([p.node_area for p in self.pads])
+        self.Wn, self.Vt = self._rows()
+        self._tuned = len(disc.masses) == 0
+        self._solve_static()
+
+    # kinematics --------------------------------------------------------------------------
+    def _rows(self):
+        """(Wn, Vt) per unit q (module docstring)."""
+        f = self.node_face[:, None]
+        phi_dn = self.disc.normal_shapes(self.radii, self.angles)
+        phi_dt = self.disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
+            else np.zeros_like(phi_dn)
+        Wn = np.zeros((self.radii.size, self.n))
+        Vt = np.zeros_like(Wn)
+        Wn[:, :self.nd], Vt[:, :self.nd] = f * phi_dn, f * phi_dt
+        for k, p in enumerate(self.pads):
+            rows = self.node_pad == k
+            cols = slice(self.offsets[k + 1], self.offsets[k + 2])
+            Wn[rows, cols] = -p.face * p.face_shapes[:, :, 2]
+            Vt[rows, cols] = -p.face_shapes[:, :, 1]
+        return Wn, Vt
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.radii.size)
+
+    def coordinate_labels(self) -> list[str]:
+        """'disc (n,m)k' and '<pad name> <mode>' for q."""
+        out = [f"disc {lab}" for lab in self.disc.labels]
+        for p in self.pads:
+            out += [f"{p.name} {lab}" for lab in p.labels]
+        return out
+
+    def body_slices(self) -> dict:
+        """{'disc': slice, pad name: slice, ...} of q."""
+        names = ["disc"] + [p.name for p in self.pads]
+        return {nm: slice(int(a), int(b)) for nm, a, b in zip(names, self.offsets[:-1], self.offsets[1:])}
+
+    # structure ---------------------------------------------------------------------------
+    def structural_matrices(self, t: float = 0.0, speed: float | None = None):
+        """(M, C, K) of disc and pads without the contact, at time t (drive) or ``speed`` [rad/s]."""
+        if speed is None:
+            om, dom, ang = self.drive.speed(t), self.drive.acceleration(t), self.drive.angle(t)
+        else:
+            om, dom, ang = speed, 0.0, 0.0
+        blocks = [self.disc.structural_matrices(om, dom, ang)] + [p.structural_matrices() for p in self.pads]
+        return tuple(linalg.block_diag(*(b[i] for b in blocks)) for i in range(3))
+
+    def support_stiffness(self) -> np.ndarray:
+        """S (n x n): the pads' normal support springs (zero on the disc block)."""
+        return linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads))
+
+    def actuation_vector(self) -> np.ndarray:
+        """Phi_F (n,): generalised force of 1 N clamp on every pad."""
+        return np.concatenate([np.zeros(self.nd)] + [p.load_shape for p in self.pads])
+
+    # static state ------------------------------------------------------------------------
+    def _solve_static(self) -> None:
+        law = self.contact.friction
+        self.static_mu = float(law.mu(np.array(1.0))) if self.static_friction else 0.0
+        speed = self.drive.speed(0.0)
+        _, _, K = self.structural_matrices(speed=speed)
+        K = K - self.support_stiffness()
+        nodes = area_nodes(self.contact, self.radii, self.areas)
+        F = self.static_load if self.static_load > 0 else 1.0
+        f = F * self.actuation_vector()
+        active = np.ones(self.n_nodes, bool)
+        seen = set()
+        for _ in range(MAX_ACTIVE_SET_PASSES):
+            q0 = self._static_solve(K, nodes, active, f)
+            delta = self.Wn @ q0
+            new = delta > 0 if self.contact.unilateral else np.ones_like(active)
+            key = new.tobytes()
+            if np.array_equal(new, active) or key in seen:
+                active = new
+                break
+            seen.add(key)
+            active = new
+        else:
+            raise NumericalError("disc brake static solve: the active set did not settle")
+        if not np.any(active):
+            raise NumericalError("disc brake static solve: no node is in contact (check the actuation shapes)")
+        q0 = self._static_solve(K, nodes, active, f)
+        P0 = active * nodes.kn * (self.Wn @ q0)
+        scale = self.static_load / F
+        self.active, self.q0 = active, scale * q0
+        self.normal_force0 = scale * P0
+        self.pressure0 = self.normal_force0 / self.areas
+        self.force_law = area_nodes(self.contact, self.radii, self.areas, self.pressure0)
+        law_ = self.force_law
+        self.kn, self.cn, self.kt, self.ct = law_.kn, law_.cn, law_.kt, law_.ct
+        self.load_vector = self.actuation_vector() + self.support_stiffness() @ q0 / F
+        self.phi_load = self.load_vector[self.nd:]
+        self.f_load = self.static_load * self.load_vector
+
+    def _static_solve(self, K, nodes, active, f) -> np.ndarray:
+        """q of (K + K_c(active, mu_s)) q = f; least squares where the pads' in-plane rigid motion
+        is free (no abutment, no tangential contact stiffness: then f has no part along it)."""
+        _, Kc = contact_matrices(self.Wn, self.Vt, nodes.kn * active, nodes.cn * 0, nodes.kt * active,
+                                 nodes.ct * 0, self.static_mu)
+        A = K + Kc
+        try:
+            q = np.linalg.solve(A, f)
+            if np.all(np.isfinite(q)) and np.linalg.norm(A @ q - f) <= 1e-8 * np.linalg.norm(f):
+                return q
+        except np.linalg.LinAlgError:
+            pass
+        q, *_ = np.linalg.lstsq(A, f, rcond=1e-12)
+        if np.linalg.norm(A @ q - f) > 1e-6 * np.linalg.norm(f):
+            raise NumericalError("disc brake static solve: the clamp has no equilibrium (a pad is free "
+                                 "in a direction the clamp or friction pushes: add support springs)")
+        return q
+
+    # linear model ------------------------------------------------------------------------
+    def linear_coefficients(self):
+        """(kn, cn, kt, ct) of the active set (zero at nodes out of contact at the static state)."""
+        a = self.active
+        return self.kn * a, self.cn * a, self.kt * a, self.ct * a
+
+    def friction_slope_damping(self, speed: float | None = None) -> np.ndarray:
+        """P0 dmu/dV / V0 per node at V = 1 (the friction law's slope term of the linearisation)."""
+        om = self.drive.speed(0.0) if speed is None else speed
+        return self.force_law.friction_damping(self.normal_force0, self.force_law.reference_speed(om),
+                                               self.force_law.reference_speed(om))
+
+    def linear_matrices(self, mu: float, speed: float = 0.0, with_friction_slope: bool = False):
+        """(M, C, K) of the coupled linear model at constant mu: eq. (4.18) with more bodies
+        (speed = 0) or with the disc's rotation terms at ``speed`` [rad/s]; ``with_friction_slope``
+        adds P0 dmu/dV / V0 to the tangential damping."""
+        M, C, K = self.structural_matrices(speed=speed)
+        kn, cn, kt, ct = self.linear_coefficients()
+        fd = self.friction_slope_damping(speed) * self.active if with_friction_slope else None
+        Cc, Kc = contact_matrices(self.Wn, self.Vt, kn, cn, kt, ct, mu, fd)
+        return M, C + Cc, K + Kc
+
+    def eigenvalues(self, mu: float, speed: float = 0.0):
+        """Eigenvalues and right eigenvectors (states [q, q']) of the linear model, by Im."""
+        lam, vec = linalg.eig(first_order(*self.linear_matrices(mu, speed)))
+        order = np.argsort(lam.imag, kind="stable")
+        return lam[order], vec[:, order]
+
+    def linear_contact_arrays(self, speed: float = 0.0) -> dict:
+        """Fields of :class:`~brakesqueal.analysis.energy.LinearContactModel` (active set)."""
+        M, C, K = self.structural_matrices(speed=speed)
+        kn, cn, kt, ct = self.linear_coefficients()
+        return dict(M=M, C=C, K=K, Wn=self.Wn, Vt=self.Vt, kn=kn, cn=cn, kt=kt, ct=ct, nd=self.nd,
+                    labels=tuple(self.coordinate_labels()), radii=np.asarray(self.radii))
+
+    # nonlinear model (reference right-hand side) -----------------------------------------
+    def reference_speed(self, t: float) -> np.ndarray:
+        """V0 per node [m/s]: max(|Omega(t)| r_h, min_reference_speed)."""
+        return self.force_law.reference_speed(self.drive.speed(t))
+
+    def rhs(self, t: float, x: np.ndarray, load: float | None = None) -> np.ndarray:
+        """State derivative of x = [q, q'] (eq. 5.3 with the pads), clamp ``load`` [N] (default the static one)."""
+        n = self.n
+        q, qd = x[:n], x[n:]
+        M, C, K = self.structural_matrices(t)
+        P, T, mu, _, _ = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
+                                               self.Vt @ qd)
+        F = self.static_load if load is None else load
+        force = F * self.load_vector - C @ qd - K @ q - self.Wn.T @ P - self.Vt.T @ (mu * P + T)
+        return np.concatenate([qd, np.linalg.solve(M, force)])
+
+    def describe(self) -> dict:
+        """Derived quantities for reports."""
+        return {"disc_modes": self.nd, "pad_modes": [p.n_modes for p in self.pads], "contact_nodes": self.n_nodes,
+                "active_nodes": int(self.active.sum()), "pad_areas_m2": [p.area for p in self.pads],
+                "clamp_force_N": self.static_load, "static_friction_coefficient": self.static_mu,
+                "mean_pressure_Pa": float(self.normal_force0.sum() / self.areas[self.active].sum()),
+                "peak_pressure_Pa": float(self.pressure0.max()),
+                "disc_tangential_coupling": self.disc_tangential_coupling}

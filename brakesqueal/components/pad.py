@@ -1,0 +1,160 @@
+"""A brake pad (friction material on a steel backplate) as a modal body on one disc face.
+
+Frame: the disc's (r, theta, z), z along the disc axis, the outboard face at z = +h/2
+(``face`` = +1, the pin side of the rig) and the inboard face at z = -h/2 (``face`` = -1).
+The pad's modes are mass-normalised (M = I, K = diag(omega^2), C = diag(2 zeta omega),
+eq. 4.5 / 5.2 as for the pin); its data for the contact are, at each friction-face node h,
+the disc radius r_h and angle theta_h, the area share A_h [m^2] and the displacement
+shapes (u_r, u_theta, u_z)_h per unit modal coordinate in the disc frame.
+
+Actuation: ``load_shape`` is the generalised force of a 1 N actuation force pushing the pad
+onto the disc (piston on the inboard backplate, caliper fingers on the outboard one),
+spread over the backplate points where it acts. ``support_stiffness`` is the part of the
+pad's modal stiffness from springs that hold the backplate in the normal direction where
+the piston and fingers act (their compliance): those springs carry no static load (the
+static clamp goes through the contact), see :class:`~brakesqueal.assembly.disc_brake.DiscBrake`.
+
+Built from the project's 3D FE (:meth:`Pad.from_fe`, :mod:`brakesqueal.fe.pad3d`), from a
+supplier's modal data (:meth:`Pad.from_modal_data`, UFF 2411/55) or from the rig's pin
+(:meth:`Pad.from_pin`: one row of nodes at theta = 0, the reduction to the pin-on-disc model).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..modal.data import ModalData
+from .contact import ContactLine
+from .pin import Pin
+
+__all__ = ["Pad", "FACES"]
+
+FACES = {"outboard": 1, "inboard": -1}
+
+
+class Pad:
+    """Modal pad on one disc face (module docstring for the frame and the fields).
+
+    Attributes: ``omega`` [rad/s], ``zeta``, ``labels``, ``face`` (+1 / -1), ``node_radius``,
+    ``node_angle`` [rad], ``node_area`` [m^2], ``face_shapes`` (nodes, modes, 3) as (u_r,
+    u_theta, u_z), ``load_shape`` (modes,), ``support_stiffness`` (modes, modes), ``grid``
+    (N_r, N_theta) of the face nodes or None, ``name``, ``source``.
+    """
+
+    def __init__(self, omega, zeta, face: int, node_radius, node_angle, node_area, face_shapes, load_shape,
+                 support_stiffness=None, labels=None, grid=None, name: str = "pad", source: str = ""):
+        self.omega = np.asarray(omega, float)
+        self.zeta = np.broadcast_to(np.asarray(zeta, float), self.omega.shape).copy()
+        if face not in (1, -1):
+            raise ParameterError(f"{name}.face", face, "must be +1 (outboard, z = +h/2) or -1 (inboard)")
+        self.face = int(face)
+        self.node_radius = np.asarray(node_radius, float)
+        self.node_angle = np.broadcast_to(np.asarray(node_angle, float), self.node_radius.shape).copy()
+        self.node_area = np.asarray(node_area, float)
+        self.face_shapes = np.asarray(face_shapes, float)
+        self.load_shape = np.asarray(load_shape, float)
+        nm, nn = self.omega.size, self.node_radius.size
+        self.support_stiffness = np.zeros((nm, nm)) if support_stiffness is None \
+            else np.asarray(support_stiffness, float)
+        for key, arr, shape in (("node_area", self.node_area, (nn,)), ("face_shapes", self.face_shapes, (nn, nm, 3)),
+                                ("load_shape", self.load_shape, (nm,)),
+                                ("support_stiffness", self.support_stiffness, (nm, nm))):
+            if arr.shape != shape:
+                raise ParameterError(f"{name}.{key}", arr.shape, f"must have shape {shape}")
+        if np.any(self.node_area <= 0) or np.any(self.omega < 0):
+            raise ParameterError(f"{name}.node_area", float(self.node_area.min()), "every area share must be > 0")
+        self.labels = list(labels) if labels is not None else [f"{k + 1}" for k in range(nm)]
+        self.grid = grid
+        self.name, self.source = name, source
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.omega.size)
+
+    @property
+    def n_nodes(self) -> int:
+        return int(self.node_radius.size)
+
+    @property
+    def area(self) -> float:
+        """Friction-face area [m^2] (sum of the node shares)."""
+        return float(self.node_area.sum())
+
+    def structural_matrices(self):
+        """(M, C, K) = (I, diag(2 zeta omega), diag(omega^2)) (eq. 5.2)."""
+        return np.eye(self.n_modes), np.diag(2 * self.zeta * self.omega), np.diag(self.omega**2)
+
+    def modal_table(self) -> list[dict]:
+        return [{"mode": lab, "frequency_hz": float(w / (2 * np.pi)), "damping_ratio": float(z)}
+                for lab, w, z in zip(self.labels, self.omega, self.zeta)]
+
+    # construction ---------------------------------------------------------------------
+    @classmethod
+    def from_pin(cls, pin: Pin, contact: ContactLine, inner_radius: float, outer_radius: float) -> "Pad":
+        """The rig's pin as a one-row pad on the outboard face at theta = 0: the contact line's
+        N_c nodes along the radius, area shares = the line's length shares (so per-area
+        coefficients equal to the line's per-length ones give the same nodal springs), the pin
+        shapes mapped to the disc frame: u_z = -w_p, u_theta = v_p (eq. 4.10), the static load's
+        point shape as ``load_shape``, no support springs."""
+        face = pin.depth
+        zeta = contact.node_offsets(face)
+        radii = contact.node_radii(face, inner_radius, outer_radius)
+        sh = pin.point_shapes(pin.contact_points(zeta, contact.location, contact.inclination_deg))
+        a = contact.alpha
+        wp = sh[:, :, 0] * np.cos(a) - sh[:, :, 1] * np.sin(a)
+        vp = sh[:, :, 0] * np.sin(a) + sh[:, :, 1] * np.cos(a)
+        shapes = np.stack([np.zeros_like(wp), vp, -wp], axis=2)
+        load = pin.point_shapes(pin.load_point)[0, :, 0]
+        return cls(pin.omega, pin.zeta, 1, radii, 0.0, contact.length_shares(face), shapes, load,
+                   labels=pin.labels, grid=(contact.nodes, 1), name="pin", source=f"pin: {pin.source}")
+
+    @classmethod
+    def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None,
+                        support_points=(), support_stiffness: float = 0.0, areas=None, grid=None,
+                        name: str = "pad") -> "Pad":
+        """A pad from tool-neutral modal data (FE or a supplier's UFF 2411/55, 3 DOFs per point in
+        the disc frame's Cartesian x, y, z): the friction-face points ``face_points`` (k, 3) and
+        their area shares ``areas`` [m^2] (default: equal shares of the convex polar extent),
+        the backplate points ``load_points`` where the actuation acts (normal to the disc,
+        shared by ``load_weights``, default equal) and ``support_points`` where normal springs
+        of total stiffness ``support_stiffness`` [N/m] (equal shares) hold the backplate; with
+        springs the modes are re-diagonalised (M = I, K = diag(omega^2) + S)."""
+        fp = np.atleast_2d(np.asarray(face_points, float))
+        idx = data.point_index(fp)
+        ux, uy, uz = (data.shapes[:, idx, c] for c in range(3))
+        th = np.arctan2(fp[:, 1], fp[:, 0])
+        r = np.hypot(fp[:, 0], fp[:, 1])
+        ur = ux * np.cos(th) + uy * np.sin(th)
+        ut = -ux * np.sin(th) + uy * np.cos(th)
+        shapes = np.stack([ur.T, ut.T, uz.T], axis=2)
+        lp = data.point_index(np.atleast_2d(np.asarray(load_points, float)))
+        w = np.full(lp.size, 1.0 / lp.size) if load_weights is None else np.asarray(load_weights, float)
+        load = -face * (data.shapes[:, lp, 2] @ w)  # a push onto the disc is -face z
+        omega = 2 * np.pi * data.frequencies_hz
+        zeta = data.damping_ratios
+        S = np.zeros((omega.size, omega.size))
+        if len(support_points):
+            sp = data.point_index(np.atleast_2d(np.asarray(support_points, float)))
+            Ps = data.shapes[:, sp, 2].T
+            S = support_stiffness / sp.size * (Ps.T @ Ps)
+        if areas is None:
+            areas = np.full(r.size, _polar_extent(r, th) / r.size)
+        pad = cls(omega, zeta, face, r, th, areas, shapes, load, S, labels=data.mode_labels(), grid=grid, name=name,
+                  source=f"modal data: {data.description}")
+        return pad.rediagonalised() if np.any(S) else pad
+
+    def rediagonalised(self) -> "Pad":
+        """The same body in the eigenbasis of K = diag(omega^2) + S (support springs added to free
+        modes); modal damping ratios kept per mode by order, the support part transformed."""
+        K = np.diag(self.omega**2) + self.support_stiffness
+        lam, V = np.linalg.eigh(0.5 * (K + K.T))
+        V = V * np.where(V[np.argmax(np.abs(V), axis=0), np.arange(V.shape[1])] < 0, -1.0, 1.0)  # sign rule
+        shapes = np.einsum("hmc,mk->hkc", self.face_shapes, V)
+        return Pad(np.sqrt(np.clip(lam, 0.0, None)), self.zeta, self.face, self.node_radius, self.node_angle,
+                   self.node_area, shapes, V.T @ self.load_shape, V.T @ self.support_stiffness @ V,
+                   labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)")
+
+
+def _polar_extent(r, th) -> float:
+    """Area [m^2] of the annular sector spanned by points (r, theta)."""
+    return 0.5 * (r.max() ** 2 - r.min() ** 2) * (th.max() - th.min())

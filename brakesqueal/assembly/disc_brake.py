@@ -66,9 +66,10 @@ MAX_ACTIVE_SET_PASSES = 50
 class DiscBrake:
     """Assembled disc brake (module docstring for the interface)."""
 
-    def __init__(self, disc: Disc, pads, contact: AreaContact = AreaContact(), static_load: float = STATIC_LOAD,
+    def __init__(self, disc: Disc, pads, contact: AreaContact | None = None, static_load: float = STATIC_LOAD,
                  drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True):
-        self.disc, self.pads, self.contact = disc, tuple(pads), contact
+        self.disc, self.pads = disc, tuple(pads)
+        self.contact = contact if contact is not None else AreaContact()
         if not self.pads or not all(isinstance(p, Pad) for p in self.pads):
             raise ParameterError("disc_brake.pads", len(self.pads), "needs one or more Pad bodies")
         self.static_load = check_nonnegative("load.static_load", static_load, "N")

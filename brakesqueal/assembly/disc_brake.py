@@ -40,6 +40,11 @@ mu_s = mu(V = 1) (``static_friction``; 0 without) over the active set, found by 
 S q0 / F (the support springs unstretched at q0); ``phi_load`` is its stator part (n - nd,
 the pin-on-disc's field), ``f_load`` = F ``load_vector``.
 
+For a nodal assembly (the nonlinear stepping): ``phi_dn``, ``phi_dt`` (nodes x nd, unsigned disc
+shapes at the nodes' (r, theta), z = +h/2), ``centre`` (the first pad's node nearest its centroid),
+:meth:`static_equilibrium` (q0), :meth:`sliding_initial_state`, :meth:`stator_bodies` (per pad: C, K,
+normal / tangential node rows, load per 1 N, node arrays), :meth:`rhs` (a reference right-hand side).
+
 Linear model (eq. 4.18 generalised): :meth:`linear_matrices` (M, C + C_c, K + K_c) at constant mu
 and speed; :meth:`linear_contact_arrays` for analysis code (M, C, K, Wn, Vt, coefficients, nd,
 labels, radii: the fields of :class:`~brakesqueal.analysis.energy.LinearContactModel`).
@@ -86,7 +91,11 @@ class DiscBrake:
         self.radii = np.concatenate([p.node_radius for p in self.pads])
         self.angles = np.concatenate([p.node_angle for p in self.pads])
         self.areas = np.concatenate([p.node_area for p in self.pads])
+        self.phi_dn = disc.normal_shapes(self.radii, self.angles)
+        self.phi_dt = disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
+            else np.zeros_like(self.phi_dn)
         self.Wn, self.Vt = self._rows()
+        self.centre = self._centre_node()
         self._tuned = len(disc.masses) == 0
         self._solve_static()
 
@@ -94,9 +103,7 @@ class DiscBrake:
     def _rows(self):
         """(Wn, Vt) per unit q (module docstring)."""
         f = self.node_face[:, None]
-        phi_dn = self.disc.normal_shapes(self.radii, self.angles)
-        phi_dt = self.disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
-            else np.zeros_like(phi_dn)
+        phi_dn, phi_dt = self.phi_dn, self.phi_dt
         Wn = np.zeros((self.radii.size, self.n))
         Vt = np.zeros_like(Wn)
         Wn[:, :self.nd], Vt[:, :self.nd] = f * phi_dn, f * phi_dt
@@ -106,6 +113,14 @@ class DiscBrake:
             Wn[rows, cols] = -p.face * p.face_shapes[:, :, 2]
             Vt[rows, cols] = -p.face_shapes[:, :, 1]
         return Wn, Vt
+
+    def _centre_node(self) -> int:
+        """The first pad's node nearest its area centroid (the pin's middle node for a pin)."""
+        rows = np.flatnonzero(self.node_pad == 0)
+        x, y = self.radii[rows] * np.cos(self.angles[rows]), self.radii[rows] * np.sin(self.angles[rows])
+        a = self.areas[rows]
+        cx, cy = (a @ x) / a.sum(), (a @ y) / a.sum()
+        return int(rows[np.argmin(np.hypot(x - cx, y - cy) + 1e-12 * np.arange(rows.size))])
 
     @property
     def n_nodes(self) -> int:
@@ -234,6 +249,37 @@ class DiscBrake:
                     labels=tuple(self.coordinate_labels()), radii=np.asarray(self.radii))
 
     # nonlinear model (reference right-hand side) -----------------------------------------
+    def static_equilibrium(self) -> np.ndarray:
+        """q0 of the static clamp (module docstring; with friction mu(V = 1) if ``static_friction``)."""
+        return self.q0.copy()
+
+    def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
+        """[q0, q0'] with a stator velocity ``perturbation`` [m/s] in the sliding direction at the
+        centre node (as :meth:`PinOnDisc.sliding_initial_state`)."""
+        qd0 = np.zeros(self.n)
+        row = -self.Vt[self.centre, self.nd:]
+        if row @ row > 0:
+            qd0[self.nd:] = perturbation * row / (row @ row)
+        return np.concatenate([self.q0, qd0])
+
+    def stator_bodies(self) -> list[dict]:
+        """Per pad, the data of a stator body for a nodal assembly: name, C, K (support springs
+        included), ``normal`` (k, m) displacement toward the disc per unit q (-face u_z),
+        ``tangential`` (k, m) in +theta, ``load`` (m,) modal force per 1 N clamp (the support
+        springs' share S q0 / F included), and the node arrays radius, angle, face, area, kn, cn,
+        kt, ct, active."""
+        out = []
+        for k, p in enumerate(self.pads):
+            rows = self.node_pad == k
+            sl = slice(self.offsets[k + 1], self.offsets[k + 2])
+            _, C, K = p.structural_matrices()
+            out.append({"name": p.name, "C": C, "K": K, "normal": -p.face * p.face_shapes[:, :, 2],
+                        "tangential": p.face_shapes[:, :, 1].copy(), "load": self.load_vector[sl].copy(),
+                        "radius": self.radii[rows], "angle": self.angles[rows], "face": self.node_face[rows],
+                        "area": self.areas[rows], "kn": self.kn[rows], "cn": self.cn[rows], "kt": self.kt[rows],
+                        "ct": self.ct[rows], "active": self.active[rows]})
+        return out
+
     def reference_speed(self, t: float) -> np.ndarray:
         """V0 per node [m/s]: max(|Omega(t)| r_h, min_reference_speed)."""
         return self.force_law.reference_speed(self.drive.speed(t))

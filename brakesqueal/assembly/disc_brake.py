@@ -99,6 +99,14 @@ class DiscBrake:
         self._tuned = len(disc.masses) == 0
         self._solve_static()
 
+    def with_changes(self, *, static_load: float | None = None, contact: AreaContact | None = None,
+                     drive=None, disc: Disc | None = None) -> "DiscBrake":
+        """The same brake with another clamp force [N], contact, drive or disc (the static state
+        solved again)."""
+        return DiscBrake(self.disc if disc is None else disc, self.pads, self.contact if contact is None else contact,
+                         self.static_load if static_load is None else static_load,
+                         self.drive if drive is None else drive, self.disc_tangential_coupling, self.static_friction)
+
     # kinematics --------------------------------------------------------------------------
     def _rows(self):
         """(Wn, Vt) per unit q (module docstring)."""

@@ -22,14 +22,67 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_range
+from ..fe.geometry import Material
+from ..fe.pad3d import PAD_FE_PARAMS, PadMesh, PadSupport, pad_modes
 from ..modal.data import ModalData
+from ..schema import Param, ParamTable
 from .contact import ContactLine
 from .pin import Pin
 
-__all__ = ["Pad", "FACES"]
+__all__ = ["Pad", "FACES", "PAD_PARAMS", "MATERIAL_PARAMS", "SUPPORT_PARAMS", "caliper_supports"]
 
 FACES = {"outboard": 1, "inboard": -1}
+_SEAT = "scope guard: 1e12 N/m is a rigid seat"
+# the FE pad's outline and mesh (fe/pad3d.py) and its modal truncation and damping
+PAD_PARAMS = PAD_FE_PARAMS + ParamTable("pad", (
+    Param("n_modes", 30, kind="int", lo=1, hi=500, doc="Pad modes computed by the FE eigen-solution",
+          source="scope guard"),
+    Param("max_frequency", 12000.0, "Hz", doc="Pad modes up to this frequency are kept", sign="positive"),
+    Param("damping_ratio", 0.03, "-", 0.0, 1.0, hi_open=True, doc="Modal damping ratio of every pad mode",
+          source="an underdamped mode: zeta < 1"),
+))
+# an isotropic layer material (fe.geometry.Material)
+MATERIAL_PARAMS = ParamTable("material", (
+    Param("youngs_modulus", 210e9, "Pa", doc="Young's modulus E", sign="positive"),
+    Param("density", 7850.0, "kg/m^3", doc="Density rho", sign="positive"),
+    Param("poisson_ratio", 0.3, "-", -1.0, 0.5, lo_open=True, hi_open=True, doc="Poisson's ratio nu",
+          source="isotropic elasticity: -1 < nu < 1/2"),
+))
+# the floating caliper's hold on the two backplates (caliper_supports)
+SUPPORT_PARAMS = ParamTable("support", (
+    Param("piston_diameter", 0.054, "m", doc="Piston diameter (clamp force = pressure x piston area)",
+          sign="positive"),
+    Param("piston_radius", 0.115, "m", doc="Disc radius of the piston axis", sign="positive"),
+    Param("finger_radius", 0.115, "m", doc="Disc radius of the two caliper fingers", sign="positive"),
+    Param("finger_angle_deg", 18.0, "deg", 0.0, 90.0, doc="Angle of each finger from the pad centre (+-)",
+          source="within the pad"),
+    Param("finger_footprint_radius", 0.012, "m", doc="Radius of each finger's contact patch", sign="positive"),
+    Param("piston_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the piston seat on the inboard "
+          "backplate", sign="nonnegative", source=_SEAT),
+    Param("finger_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the fingers on the outboard "
+          "backplate (both)", sign="nonnegative", source=_SEAT),
+    Param("abutment_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Tangential stiffness of the abutments on each "
+          "backplate (both ends)", sign="nonnegative", source=_SEAT),
+    Param("radial_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Radial stiffness of the pad guides on each backplate",
+          sign="nonnegative", source=_SEAT),
+))
+
+
+def caliper_supports(values: dict) -> tuple[PadSupport, PadSupport]:
+    """(inboard, outboard) :class:`PadSupport` of a floating caliper from SUPPORT_PARAMS values:
+    the piston footprint (its diameter, on the piston axis) and two finger patches at
+    +-finger_angle."""
+    v = {**SUPPORT_PARAMS.defaults(), **values}
+    for k in SUPPORT_PARAMS.names():
+        SUPPORT_PARAMS.check(k, v[k])
+    fa = np.deg2rad(v["finger_angle_deg"])
+    inboard = PadSupport(((v["piston_radius"], 0.0, 0.5 * v["piston_diameter"]),), v["piston_stiffness"],
+                         v["abutment_stiffness"], v["radial_stiffness"])
+    outboard = PadSupport(((v["finger_radius"], -fa, v["finger_footprint_radius"]),
+                           (v["finger_radius"], fa, v["finger_footprint_radius"])), v["finger_stiffness"],
+                          v["abutment_stiffness"], v["radial_stiffness"])
+    return inboard, outboard
 
 
 class Pad:
@@ -107,6 +160,26 @@ class Pad:
         load = pin.point_shapes(pin.load_point)[0, :, 0]
         return cls(pin.omega, pin.zeta, 1, radii, 0.0, contact.length_shares(face), shapes, load,
                    labels=pin.labels, grid=(contact.nodes, 1), name="pin", source=f"pin: {pin.source}")
+
+    @classmethod
+    def from_fe(cls, mesh: PadMesh, friction: Material, backplate: Material, support: PadSupport, face: int,
+                n_modes: int = 20, max_frequency: float | None = None, damping_ratio: float = 0.0,
+                name: str = "pad") -> "Pad":
+        """A pad from the project's hex20 model (:mod:`brakesqueal.fe.pad3d`) on face ``face``
+        (+1 outboard, -1 inboard: the local model mirrored in z), every mode with modal damping
+        ratio ``damping_ratio``; contact nodes on the friction-face element grid."""
+        check_range(f"{name}.damping_ratio", damping_ratio, 0.0, 1.0, hi_open=True)
+        if face not in (1, -1):
+            raise ParameterError(f"{name}.face", face, "must be +1 (outboard) or -1 (inboard)")
+        fe = pad_modes(mesh, friction, backplate, support, n_modes, max_frequency)
+        shapes = fe.face_shapes.copy()
+        shapes[:, :, 2] *= face
+        labels = [f"{k + 1}" for k in range(fe.frequencies_hz.size)]
+        pad = cls(2 * np.pi * fe.frequencies_hz, damping_ratio, face, fe.face_r, fe.face_theta, fe.face_area, shapes,
+                  fe.load_shape, fe.support_stiffness, labels=labels, grid=fe.grid, name=name,
+                  source=f"hex20 pad {mesh}")
+        pad.fe = fe
+        return pad
 
     @classmethod
     def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None,

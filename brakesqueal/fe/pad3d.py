@@ -1,0 +1,295 @@
+"""3D hex20 model of a brake pad: a friction-material layer on a steel backplate (eq. 4.1).
+
+Geometry: an annular sector (inner / outer radius of the friction face, angular span, centred at
+theta = 0), a friction layer of thickness t_f and a backplate of thickness t_b of the same
+outline, meshed as a structured (r, theta, z) grid of 20-node serendipity hexahedra
+(scikit-fem ``ElementHexS2`` on the quadratic ``MeshHex2`` mapping, every node placed on the
+exact polar geometry). Local z runs from the friction face (z = 0, on the disc) through the
+friction material into the backplate (z = t_f + t_b: its back face, where the piston or the
+caliper fingers push). The two layers are bonded (shared nodes); each element takes the
+material of its layer.
+
+Supports (all stated springs, none of them fixed DOFs): normal springs on the back face within
+the actuation footprints (piston / fingers, total ``support_normal_stiffness``), and in-plane
+springs (tangential ``abutment_stiffness``, radial ``radial_stiffness``, half at each end face of
+the backplate) for the abutments of the anchor bracket. Without springs the pad is free-free
+(six rigid-body modes at 0 Hz, found with the shift next to zero as for the pin).
+
+:func:`pad_modes` returns the modal data on the friction-face grid (the (N_r + 1) x
+(N_theta + 1) element corner nodes, trapezoidal area shares), the actuation shape and the
+modal stiffness of the normal support springs (:class:`~brakesqueal.components.pad.Pad`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sparse
+from skfem import Basis, ElementHexS2, MeshHex1, MeshHex2
+from skfem.models.elasticity import lame_parameters
+
+from ..errors import ParameterError
+from ..schema import Param, ParamTable
+from .geometry import Material
+from .solid import SolidModel, _coo, solve_solid
+
+__all__ = ["PadMesh", "PadSupport", "PadFEModes", "PAD_FE_PARAMS", "pad_model", "pad_modes"]
+
+_MESH = "scope guard: a pad model of <= 1e5 hex20 elements"
+PAD_FE_PARAMS = ParamTable("pad", (
+    Param("inner_radius", 0.095, "m", doc="Inner radius of the friction face", sign="positive"),
+    Param("outer_radius", 0.135, "m", doc="Outer radius of the friction face", sign="positive"),
+    Param("angle_span_deg", 60.0, "deg", 1.0, 180.0, hi_open=True, doc="Angular span of the pad outline",
+          source="a pad covers less than half the disc"),
+    Param("friction_thickness", 0.011, "m", doc="Friction-material thickness t_f", sign="positive"),
+    Param("backplate_thickness", 0.0055, "m", doc="Steel backplate thickness t_b", sign="positive"),
+    Param("radial_elements", 4, kind="int", lo=1, hi=200, doc="Elements across the radius (contact grid N_r - 1)",
+          source=_MESH),
+    Param("angular_elements", 8, kind="int", lo=1, hi=400, doc="Elements along the arc (contact grid N_theta - 1)",
+          source=_MESH),
+    Param("friction_layers", 2, kind="int", lo=1, hi=20, doc="Elements through the friction material", source=_MESH),
+    Param("backplate_layers", 1, kind="int", lo=1, hi=20, doc="Elements through the backplate", source=_MESH),
+))
+_P = PAD_FE_PARAMS.defaults()
+
+
+@dataclass(frozen=True)
+class PadMesh:
+    """Outline, layer thicknesses and mesh density of a pad (SI; PAD_FE_PARAMS)."""
+
+    inner_radius: float = _P["inner_radius"]
+    outer_radius: float = _P["outer_radius"]
+    angle_span_deg: float = _P["angle_span_deg"]
+    friction_thickness: float = _P["friction_thickness"]
+    backplate_thickness: float = _P["backplate_thickness"]
+    radial_elements: int = _P["radial_elements"]
+    angular_elements: int = _P["angular_elements"]
+    friction_layers: int = _P["friction_layers"]
+    backplate_layers: int = _P["backplate_layers"]
+
+    def __post_init__(self):
+        PAD_FE_PARAMS.check_fields(self)
+        if self.outer_radius <= self.inner_radius:
+            raise ParameterError("pad.outer_radius", self.outer_radius,
+                                 f"must exceed pad.inner_radius = {self.inner_radius:g} m")
+
+    @property
+    def span(self) -> float:
+        return float(np.deg2rad(self.angle_span_deg))
+
+    def edges(self):
+        """Element boundaries (r, theta, z_local)."""
+        r = np.linspace(self.inner_radius, self.outer_radius, self.radial_elements + 1)
+        th = np.linspace(-0.5 * self.span, 0.5 * self.span, self.angular_elements + 1)
+        tf, tb = self.friction_thickness, self.backplate_thickness
+        z = np.concatenate([np.linspace(0.0, tf, self.friction_layers + 1),
+                            np.linspace(tf, tf + tb, self.backplate_layers + 1)[1:]])
+        return r, th, z
+
+    @property
+    def face_area(self) -> float:
+        return 0.5 * (self.outer_radius**2 - self.inner_radius**2) * self.span
+
+
+@dataclass(frozen=True)
+class PadSupport:
+    """Springs holding the backplate and where the actuation acts (module docstring).
+    ``footprints``: circles (radius of the centre [m], angle of the centre [rad], footprint
+    radius [m]) on the back face where the piston / fingers push (the force is shared by the
+    nodes' trapezoidal areas inside them) and the normal support springs act."""
+
+    footprints: tuple = ((0.115, 0.0, 0.027),)
+    support_normal_stiffness: float = 0.0  # [N/m], total over the footprints' nodes
+    abutment_stiffness: float = 0.0  # [N/m] tangential, total (half per end face)
+    radial_stiffness: float = 0.0  # [N/m] radial, total (half per end face)
+
+    def __post_init__(self):
+        for name in ("support_normal_stiffness", "abutment_stiffness", "radial_stiffness"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and 0 <= v <= 1e12):
+                raise ParameterError(f"pad.{name}", v, "must be in [0, 1e12] N/m (scope guard: a rigid seat)")
+        if not self.footprints:
+            raise ParameterError("pad.footprints", self.footprints, "needs at least one actuation footprint")
+        for k, fp in enumerate(self.footprints):
+            if len(fp) != 3 or not fp[2] > 0:
+                raise ParameterError(f"pad.footprints[{k}]", fp,
+                                     "must be (radius m, angle rad, footprint radius m > 0)")
+
+
+@dataclass(frozen=True, eq=False)
+class PadFEModes:
+    """Modal data of the FE pad in its local frame (z away from the disc): ``frequencies_hz`` (k,),
+    ``face_r``, ``face_theta``, ``face_area`` (nodes,), ``face_shapes`` (nodes, k, 3) as (u_r, u_theta,
+    u_z local), ``load_shape`` (k,) per 1 N pushing onto the disc, ``support_stiffness`` (k, k),
+    ``grid`` (N_r + 1, N_theta + 1); ``points`` (3, P) and ``shapes`` (k, P, 3) Cartesian for plots."""
+
+    frequencies_hz: np.ndarray
+    face_r: np.ndarray
+    face_theta: np.ndarray
+    face_area: np.ndarray
+    face_shapes: np.ndarray
+    load_shape: np.ndarray
+    support_stiffness: np.ndarray
+    grid: tuple
+    points: np.ndarray
+    shapes: np.ndarray
+
+
+def _mesh(geo: PadMesh) -> MeshHex2:
+    r, th, z = geo.edges()
+    m2 = MeshHex2.from_mesh(MeshHex1.init_tensor(r, th, z))
+    P = m2.doflocs
+    X = np.stack([P[0] * np.cos(P[1]), P[0] * np.sin(P[1]), P[2]])
+    return MeshHex2(X, m2.t)
+
+
+def _assemble(mesh, friction: Material, backplate: Material, tf: float) -> SolidModel:
+    """K, M of eq. (4.1), each element with its layer's material (as :func:`.solid._assemble`,
+    whose element integrals this repeats with per-element Lame parameters and density)."""
+    scalar = Basis(mesh, ElementHexS2(), intorder=4)
+    zc = mesh.p[2][mesh.t].mean(axis=0)
+    fric = zc < tf
+    lf, mf = lame_parameters(friction.youngs_modulus, friction.poisson_ratio)
+    lb, mb = lame_parameters(backplate.youngs_modulus, backplate.poisson_ratio)
+    lam = np.where(fric, lf, lb)[:, None, None]
+    mu = np.where(fric, mf, mb)[:, None, None]
+    rho = np.where(fric, friction.density, backplate.density)[:, None, None]
+    nel, nloc = scalar.nelems, scalar.Nbfun
+    w = np.sqrt(np.asarray(scalar.dx))
+    G = np.empty((nel, w.shape[1], 3, nloc))
+    V = np.empty((nel, w.shape[1], nloc))
+    for i, b in enumerate(scalar.basis):
+        G[:, :, :, i] = np.moveaxis(np.asarray(b[0].grad), 0, -1) * w[..., None]
+        V[:, :, i] = np.asarray(b[0]) * w
+    G = G.reshape(nel, -1, 3 * nloc)
+    H = np.matmul(G.transpose(0, 2, 1), np.ascontiguousarray(G)).reshape(nel, 3, nloc, 3, nloc)
+    lap = mu * (H[:, 0, :, 0] + H[:, 1, :, 1] + H[:, 2, :, 2])
+    Ke = np.empty_like(H)
+    for c in range(3):
+        for d in range(3):
+            Ke[:, c, :, d, :] = lam * H[:, c, :, d, :] + mu * H[:, d, :, c, :] + (lap if c == d else 0.0)
+    edofs = (3 * scalar.element_dofs.T[:, None, :] + np.arange(3)[None, :, None]).astype(np.int32)
+    n = 3 * scalar.N
+    K = _coo(Ke.reshape(nel, 3 * nloc, 3 * nloc), edofs.reshape(nel, -1), n)
+    Me = rho * np.matmul(V.transpose(0, 2, 1), V)
+    M = sparse.csr_matrix((n, n))
+    for c in range(3):
+        M = M + _coo(Me, edofs[:, c], n)
+    comp = np.tile(np.arange(3), scalar.N)
+    return SolidModel(scalar, K, M, np.zeros(0, int), comp, np.repeat(scalar.doflocs, 3, axis=1))
+
+
+def _grid_weights(edges: np.ndarray) -> np.ndarray:
+    """Trapezoidal weights of the grid points of ``edges``."""
+    d = np.diff(edges)
+    w = np.zeros(edges.size)
+    w[:-1] += 0.5 * d
+    w[1:] += 0.5 * d
+    return w
+
+
+def _plane_points(model: SolidModel, geo: PadMesh, z: float):
+    """(point index (N_r+1, N_theta+1), area share (same)) of the grid corner points in plane z."""
+    r_e, th_e, _ = geo.edges()
+    x, y, zz = model.scalar.doflocs
+    R, TH = np.meshgrid(r_e, th_e, indexing="ij")
+    target = np.stack([R * np.cos(TH), R * np.sin(TH), np.full_like(R, z)], axis=-1).reshape(-1, 3)
+    pts = np.stack([x, y, zz], axis=1)
+    scale = geo.outer_radius
+    idx = np.empty(target.shape[0], int)
+    for k, p in enumerate(target):
+        d = np.abs(pts - p).sum(axis=1)
+        j = int(np.argmin(d))
+        if d[j] > 1e-9 * scale:
+            raise ParameterError("pad.mesh", geo, "a grid point of the pad face is not a mesh node")
+        idx[k] = j
+    area = np.outer(_grid_weights(r_e) * r_e, _grid_weights(th_e))
+    return idx.reshape(R.shape), area
+
+
+def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport):
+    """(SolidModel with the support springs in K, back-face load weights (points, weights),
+    normal spring DOFs and their stiffnesses) of a pad (module docstring)."""
+    model = _assemble(_mesh(geo), friction, backplate, geo.friction_thickness)
+    tb = geo.friction_thickness + geo.backplate_thickness
+    back, barea = _plane_points(model, geo, tb)
+    r_e, th_e, _ = geo.edges()
+    R, TH = np.meshgrid(r_e, th_e, indexing="ij")
+    inside = np.zeros(R.shape, bool)
+    for rc, tc, rad in support.footprints:
+        inside |= np.hypot(R * np.cos(TH) - rc * np.cos(tc), R * np.sin(TH) - rc * np.sin(tc)) <= rad
+    if not inside.any():
+        raise ParameterError("pad.footprints", support.footprints, "cover no node of the backplate's back face")
+    lp, lw = back[inside], barea[inside] / barea[inside].sum()
+    spring_dofs = model.groups[2, lp]
+    spring_k = support.support_normal_stiffness * lw
+    K = model.K + sparse.coo_matrix((spring_k, (spring_dofs, spring_dofs)), shape=model.K.shape).tocsr()
+    K = K + _end_springs(model, geo, support)
+    out = SolidModel(model.scalar, K.tocsr(), model.M, model.fixed, model.component, model.doflocs)
+    return out, (lp, lw), (spring_dofs, spring_k)
+
+
+def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
+    """In-plane springs (tangential and radial) on the backplate's two end faces, half each,
+    shared equally by each face's nodes."""
+    x, y, z = model.scalar.doflocs
+    th = np.arctan2(y, x)
+    in_bp = z >= geo.friction_thickness - 1e-12
+    n = model.n_dofs
+    A = sparse.csr_matrix((n, n))
+    g = model.groups
+    for side in (-1.0, 1.0):
+        sel = np.flatnonzero(in_bp & (np.abs(th - side * 0.5 * geo.span) < 1e-9))
+        c, s = np.cos(th[sel]), np.sin(th[sel])
+        for k_tot, e in ((support.abutment_stiffness, (-s, c)), (support.radial_stiffness, (c, s))):
+            if k_tot == 0 or sel.size == 0:
+                continue
+            k = 0.5 * k_tot / sel.size
+            for a in range(2):
+                for b in range(2):
+                    A = A + sparse.coo_matrix((k * e[a] * e[b], (g[a, sel], g[b, sel])), shape=(n, n)).tocsr()
+    return A
+
+
+def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport,
+              n_modes: int = 20, max_frequency: float | None = None) -> PadFEModes:
+    """Lowest ``n_modes`` modes of the FE pad (those <= ``max_frequency`` [Hz] if given) and its
+    data for the contact (module docstring).
+
+    Parameters
+    ----------
+    geo, friction, backplate, support : PadMesh, Material, Material, PadSupport
+        Outline and mesh, the two layers' materials, the springs and the actuation footprints.
+    n_modes : int
+        Modes computed (free-free: the first six are the rigid-body modes).
+    max_frequency : float, optional
+        Keep only modes up to this frequency [Hz].
+
+    Returns
+    -------
+    PadFEModes
+    """
+    model, (lp, lw), (sdofs, sk) = pad_model(geo, friction, backplate, support)
+    modes = solve_solid(model, n_modes, sigma_hz=-10.0)
+    f, Phi = modes.frequencies_hz, modes.shapes
+    if max_frequency is not None:
+        keep = f <= max_frequency
+        if not keep.any():
+            raise ParameterError("pad.max_frequency", max_frequency, f"keeps no mode (lowest {f[0]:.4g} Hz)")
+        f, Phi = f[keep], Phi[keep]
+    Phi = Phi * np.where(Phi[np.arange(len(f)), np.argmax(np.abs(Phi), axis=1)] < 0, -1.0, 1.0)[:, None]
+    face, area = _plane_points(model, geo, 0.0)
+    g = model.groups
+    idx = face.ravel()
+    x, y, _ = model.scalar.doflocs[:, idx]
+    th = np.arctan2(y, x)
+    ux, uy, uz = (Phi[:, g[c, idx]] for c in range(3))
+    ur = ux * np.cos(th) + uy * np.sin(th)
+    ut = -ux * np.sin(th) + uy * np.cos(th)
+    shapes = np.stack([ur.T, ut.T, uz.T], axis=2)
+    load = -(Phi[:, g[2, lp]] @ lw)  # a push onto the disc is -z local
+    Ps = Phi[:, sdofs]
+    S = (Ps * sk[None, :]) @ Ps.T
+    pts = model.scalar.doflocs
+    allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
+    return PadFEModes(f, np.hypot(x, y), th, area.ravel(), shapes, load, S, face.shape, pts, allsh)

@@ -1,7 +1,7 @@
 """Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
 --help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
 cea, qep, limit-cycle, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
-update, mistuning-search, speed-study, sweep, identify, fe-modes.
+update, mistuning-search, speed-study, sweep, identify, fe-modes, disc-brake.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
@@ -251,6 +251,9 @@ COMMANDS = (
             "cli.commands:cmd_identify"),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
+    Command("disc-brake", "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
+            "participation, mode shapes, pressure x mu and stiffness x mu maps", _file_out,
+            "cli.disc_brake:cmd_disc_brake"),
 )
 
 

@@ -74,7 +74,7 @@ def caliper_supports(values: dict) -> tuple[PadSupport, PadSupport]:
     the piston footprint (its diameter, on the piston axis) and two finger patches at
     +-finger_angle."""
     v = {**SUPPORT_PARAMS.defaults(), **values}
-    for k in SUPPORT_PARAMS.names():
+    for k in SUPPORT_PARAMS.names:
         SUPPORT_PARAMS.check(k, v[k])
     fa = np.deg2rad(v["finger_angle_deg"])
     inboard = PadSupport(((v["piston_radius"], 0.0, 0.5 * v["piston_diameter"]),), v["piston_stiffness"],

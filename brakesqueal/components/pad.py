@@ -166,20 +166,19 @@ class Pad:
                 n_modes: int = 20, max_frequency: float | None = None, damping_ratio: float = 0.0,
                 name: str = "pad") -> "Pad":
         """A pad from the project's hex20 model (:mod:`brakesqueal.fe.pad3d`) on face ``face``
-        (+1 outboard, -1 inboard: the local model mirrored in z), every mode with modal damping
-        ratio ``damping_ratio``; contact nodes on the friction-face element grid."""
+        (+1 outboard, -1 inboard: the local model mirrored in z): its free-free modes (rigid-body
+        modes included) with the support springs added in modal coordinates and re-diagonalised
+        (:meth:`rediagonalised`), every mode with modal damping ratio ``damping_ratio``; contact
+        nodes on the friction-face element grid."""
         check_range(f"{name}.damping_ratio", damping_ratio, 0.0, 1.0, hi_open=True)
         if face not in (1, -1):
             raise ParameterError(f"{name}.face", face, "must be +1 (outboard) or -1 (inboard)")
         fe = pad_modes(mesh, friction, backplate, support, n_modes, max_frequency)
         shapes = fe.face_shapes.copy()
         shapes[:, :, 2] *= face
-        labels = [f"{k + 1}" for k in range(fe.frequencies_hz.size)]
         pad = cls(2 * np.pi * fe.frequencies_hz, damping_ratio, face, fe.face_r, fe.face_theta, fe.face_area, shapes,
-                  fe.load_shape, fe.support_stiffness, labels=labels, grid=fe.grid, name=name,
-                  source=f"hex20 pad {mesh}")
-        pad.fe = fe
-        return pad
+                  fe.load_shape, fe.support_stiffness, grid=fe.grid, name=name, source=f"hex20 pad {mesh}")
+        return pad.rediagonalised(fe.support_stiffness + fe.inplane_stiffness)
 
     @classmethod
     def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None,
@@ -214,12 +213,14 @@ class Pad:
             areas = np.full(r.size, _polar_extent(r, th) / r.size)
         pad = cls(omega, zeta, face, r, th, areas, shapes, load, S, labels=data.mode_labels(), grid=grid, name=name,
                   source=f"modal data: {data.description}")
-        return pad.rediagonalised() if np.any(S) else pad
+        return pad.rediagonalised(S) if np.any(S) else pad
 
-    def rediagonalised(self) -> "Pad":
-        """The same body in the eigenbasis of K = diag(omega^2) + S (support springs added to free
-        modes); modal damping ratios kept per mode by order, the support part transformed."""
-        K = np.diag(self.omega**2) + self.support_stiffness
+    def rediagonalised(self, springs: np.ndarray) -> "Pad":
+        """The body with ``springs`` (modal, k x k; e.g. supports on free-free modes) added, in the
+        eigenbasis of K = diag(omega^2) + springs: M = I, K diagonal again; the modal damping ratios
+        kept by mode order, ``support_stiffness`` transformed (it stays the normal-support part
+        that the static clamp bypasses)."""
+        K = np.diag(self.omega**2) + springs
         lam, V = np.linalg.eigh(0.5 * (K + K.T))
         V = V * np.where(V[np.argmax(np.abs(V), axis=0), np.arange(V.shape[1])] < 0, -1.0, 1.0)  # sign rule
         shapes = np.einsum("hmc,mk->hkc", self.face_shapes, V)

@@ -15,9 +15,10 @@ springs (tangential ``abutment_stiffness``, radial ``radial_stiffness``, half at
 the backplate) for the abutments of the anchor bracket. Without springs the pad is free-free
 (six rigid-body modes at 0 Hz, found with the shift next to zero as for the pin).
 
-:func:`pad_modes` returns the modal data on the friction-face grid (the (N_r + 1) x
-(N_theta + 1) element corner nodes, trapezoidal area shares), the actuation shape and the
-modal stiffness of the normal support springs (:class:`~brakesqueal.components.pad.Pad`).
+:func:`pad_modes` returns the free-free modes (the springs are not in the FE eigenproblem) with
+their data on the friction-face grid (the (N_r + 1) x (N_theta + 1) element corner nodes,
+trapezoidal area shares), the actuation shape and the springs' modal stiffness matrices;
+:meth:`~brakesqueal.components.pad.Pad.from_fe` adds the springs and re-diagonalises.
 """
 from __future__ import annotations
 
@@ -120,8 +121,9 @@ class PadSupport:
 class PadFEModes:
     """Modal data of the FE pad in its local frame (z away from the disc): ``frequencies_hz`` (k,),
     ``face_r``, ``face_theta``, ``face_area`` (nodes,), ``face_shapes`` (nodes, k, 3) as (u_r, u_theta,
-    u_z local), ``load_shape`` (k,) per 1 N pushing onto the disc, ``support_stiffness`` (k, k),
-    ``grid`` (N_r + 1, N_theta + 1); ``points`` (3, P) and ``shapes`` (k, P, 3) Cartesian for plots."""
+    u_z local), ``load_shape`` (k,) per 1 N pushing onto the disc, ``support_stiffness`` (k, k) of the
+    normal support springs and ``inplane_stiffness`` (k, k) of the end springs (modal), ``grid``
+    (N_r + 1, N_theta + 1); ``points`` (3, P) and ``shapes`` (k, P, 3) Cartesian for plots."""
 
     frequencies_hz: np.ndarray
     face_r: np.ndarray
@@ -130,6 +132,7 @@ class PadFEModes:
     face_shapes: np.ndarray
     load_shape: np.ndarray
     support_stiffness: np.ndarray
+    inplane_stiffness: np.ndarray
     grid: tuple
     points: np.ndarray
     shapes: np.ndarray
@@ -208,8 +211,8 @@ def _plane_points(model: SolidModel, geo: PadMesh, z: float):
 
 
 def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport):
-    """(SolidModel with the support springs in K, back-face load weights (points, weights),
-    normal spring DOFs and their stiffnesses) of a pad (module docstring)."""
+    """(free-free SolidModel, back-face load (points, weights), normal support springs and in-plane
+    end springs as sparse matrices on the model's DOFs) of a pad (module docstring)."""
     model = _assemble(_mesh(geo), friction, backplate, geo.friction_thickness)
     tb = geo.friction_thickness + geo.backplate_thickness
     back, barea = _plane_points(model, geo, tb)
@@ -221,12 +224,9 @@ def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     if not inside.any():
         raise ParameterError("pad.footprints", support.footprints, "cover no node of the backplate's back face")
     lp, lw = back[inside], barea[inside] / barea[inside].sum()
-    spring_dofs = model.groups[2, lp]
-    spring_k = support.support_normal_stiffness * lw
-    K = model.K + sparse.coo_matrix((spring_k, (spring_dofs, spring_dofs)), shape=model.K.shape).tocsr()
-    K = K + _end_springs(model, geo, support)
-    out = SolidModel(model.scalar, K.tocsr(), model.M, model.fixed, model.component, model.doflocs)
-    return out, (lp, lw), (spring_dofs, spring_k)
+    dofs = model.groups[2, lp]
+    normal = sparse.coo_matrix((support.support_normal_stiffness * lw, (dofs, dofs)), shape=model.K.shape).tocsr()
+    return model, (lp, lw), normal, _end_springs(model, geo, support)
 
 
 def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
@@ -253,15 +253,17 @@ def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
 
 def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport,
               n_modes: int = 20, max_frequency: float | None = None) -> PadFEModes:
-    """Lowest ``n_modes`` modes of the FE pad (those <= ``max_frequency`` [Hz] if given) and its
-    data for the contact (module docstring).
+    """Lowest ``n_modes`` free-free modes of the FE pad (those <= ``max_frequency`` [Hz] if given;
+    the first six are the rigid-body modes) and its data for the contact (module docstring);
+    the springs as modal matrices Phi^T K_s Phi, so that the truncated basis keeps the rigid-body
+    modes exactly (the static clamp then balances the contact forces exactly).
 
     Parameters
     ----------
     geo, friction, backplate, support : PadMesh, Material, Material, PadSupport
         Outline and mesh, the two layers' materials, the springs and the actuation footprints.
     n_modes : int
-        Modes computed (free-free: the first six are the rigid-body modes).
+        Free-free modes computed.
     max_frequency : float, optional
         Keep only modes up to this frequency [Hz].
 
@@ -269,7 +271,7 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     -------
     PadFEModes
     """
-    model, (lp, lw), (sdofs, sk) = pad_model(geo, friction, backplate, support)
+    model, (lp, lw), normal, inplane = pad_model(geo, friction, backplate, support)
     modes = solve_solid(model, n_modes, sigma_hz=-10.0)
     f, Phi = modes.frequencies_hz, modes.shapes
     if max_frequency is not None:
@@ -288,8 +290,8 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     ut = -ux * np.sin(th) + uy * np.cos(th)
     shapes = np.stack([ur.T, ut.T, uz.T], axis=2)
     load = -(Phi[:, g[2, lp]] @ lw)  # a push onto the disc is -z local
-    Ps = Phi[:, sdofs]
-    S = (Ps * sk[None, :]) @ Ps.T
-    pts = model.scalar.doflocs
+    Sn = Phi @ (normal @ Phi.T)
+    Si = Phi @ (inplane @ Phi.T)
     allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
-    return PadFEModes(f, np.hypot(x, y), th, area.ravel(), shapes, load, S, face.shape, pts, allsh)
+    return PadFEModes(f, np.hypot(x, y), th, area.ravel(), shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
+                      face.shape, model.scalar.doflocs, allsh)

@@ -137,6 +137,15 @@ def speed_study_contact_loss(key):
     return row["contact_lost_time_s"]
 
 
+def disc_brake_generic(key):
+    """The least stable mode of the generic disc brake (tests/test_disc_brake.py)."""
+    from brakesqueal.analysis.disc_brake import brake_cea
+    from brakesqueal.scenario.disc_brake import load_disc_brake_scenario
+    top = brake_cea(load_disc_brake_scenario(ROOT / "scenarios" / "disc_brake_generic.toml").build())
+    top = top["unstable_modes"][0]
+    return {"frequency_hz": top["frequency_hz"], "growth_rate_per_s": top["real_part_per_s"]}[key.rsplit(".", 1)[1]]
+
+
 COMPUTE = {
     "fig5_5.cea.frequency_hz": fig55_cea,
     "fig5_5.cea.growth_rate_per_s": fig55_cea,
@@ -149,6 +158,8 @@ COMPUTE = {
     "study.fig4_10.lock_in_mu": study_lock_in,
     "cli.energy.fig4_14.work_sign_change_mu": energy_command,
     "mistuning.one_40g.frequency_range_hz": mistuning_range,
+    "disc_brake_generic.cea.frequency_hz": disc_brake_generic,
+    "disc_brake_generic.cea.growth_rate_per_s": disc_brake_generic,
 }
 SLOW = {
     "fig5_5_run.squeal_frequency_hz": default_run,

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from brakesqueal._linalg import first_order
 from brakesqueal.analysis.disc_brake import brake_cea, growth_map
 from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
@@ -67,10 +68,8 @@ def test_pin_as_pad_gives_pin_on_disc_eigenvalues(fig55_system, coupling):
     for name in ("Wn", "Vt", "kn", "cn", "kt", "ct", "radii", "phi_load"):
         np.testing.assert_allclose(getattr(b, name), getattr(s, name), rtol=1e-14, atol=0, err_msg=name)
     for mu, speed in ((0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (0.3, s.drive.speed(0.0))):
-        l1 = np.sort_complex(np.linalg.eigvals(np.block(
-            [[np.zeros((s.n, s.n)), np.eye(s.n)], [-s.linear_matrices(mu, speed)[2], -s.linear_matrices(mu, speed)[1]]])))
-        M, C, K = b.linear_matrices(mu, speed)
-        l2 = np.sort_complex(np.linalg.eigvals(np.block([[np.zeros((b.n, b.n)), np.eye(b.n)], [-K, -C]])))
+        l1 = np.sort_complex(np.linalg.eigvals(first_order(*s.linear_matrices(mu, speed))))
+        l2 = np.sort_complex(np.linalg.eigvals(first_order(*b.linear_matrices(mu, speed))))
         assert np.max(np.abs(l1 - l2)) <= 1e-12 * np.max(np.abs(l1))
 
 
@@ -227,3 +226,34 @@ def test_with_changes_resolves_the_static_state(generic):
     c = replace(b.contact, normal_stiffness_pressure_slope=0.0)
     b3 = b.with_changes(contact=c)
     np.testing.assert_allclose(b3.kn, c.normal_stiffness_per_area * b.areas, rtol=1e-15)
+
+
+@pytest.mark.validation
+def test_supplier_uff_pad_gives_the_fe_pad(tmp_path):
+    """The supplier path: the FE pad written as UFF 2411 + 55 (friction-face grid, actuation and
+    abutment nodes, in place on each disc face) and read back with Pad.from_modal_data (the same
+    springs given as stiffness totals) gives the FE pad's brake: the coupled eigenvalues agree to
+    the file's precision (pyuff writes 6 significant digits: ~5e-6 relative per shape entry).
+    Expected: Pad.from_fe on the same FE model (second path to the same modal body)."""
+    pytest.importorskip("pyuff")
+    from brakesqueal.fe.pad3d import pad_modal_data
+    from brakesqueal.modal.uff import read_uff, write_uff
+    mesh = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 2, 4, 1, 1)
+    disc = _generic_disc()
+    pads_fe, pads_uff = [], []
+    for face, fp in ((1, ((0.115, -0.3, 0.012), (0.115, 0.3, 0.012))), (-1, ((0.115, 0.0, 0.027),))):
+        sup = PadSupport(fp, 2e8, 2e7, 3e7)
+        fe = pad_modes(mesh, FRICTION, STEEL, sup, 20, 15000.0)
+        pads_fe.append(Pad.from_fe(mesh, FRICTION, STEEL, sup, face, 20, 15000.0, 0.03, name=f"pad{face}"))
+        data, where = pad_modal_data(fe, face, 0.03, 0.5 * disc.thickness)
+        path = tmp_path / f"pad{face}.uff"
+        write_uff(path, data)
+        pads_uff.append(Pad.from_modal_data(read_uff(path), face, where["face_points"], where["load_points"],
+                                            where["load_weights"], support_stiffness=2e8,
+                                            abutment_points=where["abutment_points"], abutment_stiffness=2e7,
+                                            radial_stiffness=3e7, grid=where["grid"], name=f"pad{face}"))
+    contact = AreaContact(2e11, friction=ConstantFriction(0.4))
+    l1, _ = DiscBrake(disc, pads_fe, contact, 2000.0).eigenvalues(0.4)
+    l2, _ = DiscBrake(disc, pads_uff, contact, 2000.0).eigenvalues(0.4)
+    l1, l2 = np.sort_complex(l1), np.sort_complex(l2)
+    assert np.max(np.abs(l1 - l2)) <= 2e-5 * np.max(np.abs(l1))

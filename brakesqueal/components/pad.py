@@ -181,39 +181,44 @@ class Pad:
         return pad.rediagonalised(fe.support_stiffness + fe.inplane_stiffness)
 
     @classmethod
-    def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None,
-                        support_points=(), support_stiffness: float = 0.0, areas=None, grid=None,
-                        name: str = "pad") -> "Pad":
-        """A pad from tool-neutral modal data (FE or a supplier's UFF 2411/55, 3 DOFs per point in
-        the disc frame's Cartesian x, y, z): the friction-face points ``face_points`` (k, 3) and
-        their area shares ``areas`` [m^2] (default: equal shares of the convex polar extent),
-        the backplate points ``load_points`` where the actuation acts (normal to the disc,
-        shared by ``load_weights``, default equal) and ``support_points`` where normal springs
-        of total stiffness ``support_stiffness`` [N/m] (equal shares) hold the backplate; with
-        springs the modes are re-diagonalised (M = I, K = diag(omega^2) + S)."""
+    def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None, *,
+                        support_stiffness: float = 0.0, abutment_points=(), abutment_stiffness: float = 0.0,
+                        radial_stiffness: float = 0.0, areas=None, grid=None, name: str = "pad") -> "Pad":
+        """A pad from tool-neutral modal data (a supplier's UFF 2411/55 or the project's FE; 3 DOFs per
+        point in the disc frame's Cartesian x, y, z, the pad in place on face ``face``; free-free
+        modes with their rigid-body modes, or modes of the held pad without springs below).
+
+        ``face_points`` (k, 3): the friction-face nodes, with area shares ``areas`` [m^2] (default:
+        trapezoidal shares of the polar grid ``grid`` = (N_r, N_theta) when the points are that grid
+        r-major, else equal shares of the polar extent). ``load_points``: the backplate nodes where
+        the piston or fingers push (normal to the disc), sharing the force by ``load_weights``
+        (default equal); the normal support springs of total ``support_stiffness`` [N/m] act there
+        with the same shares (they carry no static load). ``abutment_points``: backplate nodes of
+        the abutments, each with tangential and radial springs of ``abutment_stiffness`` /
+        ``radial_stiffness`` [N/m] in total, equal shares. With springs the modes are
+        re-diagonalised (:meth:`rediagonalised`)."""
         fp = np.atleast_2d(np.asarray(face_points, float))
-        idx = data.point_index(fp)
-        ux, uy, uz = (data.shapes[:, idx, c] for c in range(3))
-        th = np.arctan2(fp[:, 1], fp[:, 0])
-        r = np.hypot(fp[:, 0], fp[:, 1])
-        ur = ux * np.cos(th) + uy * np.sin(th)
-        ut = -ux * np.sin(th) + uy * np.cos(th)
-        shapes = np.stack([ur.T, ut.T, uz.T], axis=2)
+        th, r = np.arctan2(fp[:, 1], fp[:, 0]), np.hypot(fp[:, 0], fp[:, 1])
+        shapes = _cylindrical(data, data.point_index(fp), th)
         lp = data.point_index(np.atleast_2d(np.asarray(load_points, float)))
         w = np.full(lp.size, 1.0 / lp.size) if load_weights is None else np.asarray(load_weights, float)
-        load = -face * (data.shapes[:, lp, 2] @ w)  # a push onto the disc is -face z
-        omega = 2 * np.pi * data.frequencies_hz
-        zeta = data.damping_ratios
-        S = np.zeros((omega.size, omega.size))
-        if len(support_points):
-            sp = data.point_index(np.atleast_2d(np.asarray(support_points, float)))
-            Ps = data.shapes[:, sp, 2].T
-            S = support_stiffness / sp.size * (Ps.T @ Ps)
+        if w.shape != lp.shape or np.any(w < 0) or not np.isclose(w.sum(), 1.0, rtol=1e-12):
+            raise ParameterError(f"{name}.load_weights", w, "need one weight >= 0 per load point, summing to 1")
+        uz = data.shapes[:, lp, 2]
+        load = -face * (uz @ w)  # a push onto the disc is -face z
+        S = support_stiffness * (uz * w[None, :]) @ uz.T
+        springs = S.copy()
+        if len(abutment_points):
+            pts = np.atleast_2d(np.asarray(abutment_points, float))
+            cyl = _cylindrical(data, data.point_index(pts), np.arctan2(pts[:, 1], pts[:, 0]))
+            for k_tot, c in ((abutment_stiffness, 1), (radial_stiffness, 0)):
+                U = cyl[:, :, c]
+                springs += k_tot / len(pts) * (U.T @ U)
         if areas is None:
-            areas = np.full(r.size, _polar_extent(r, th) / r.size)
-        pad = cls(omega, zeta, face, r, th, areas, shapes, load, S, labels=data.mode_labels(), grid=grid, name=name,
-                  source=f"modal data: {data.description}")
-        return pad.rediagonalised(S) if np.any(S) else pad
+            areas = _grid_areas(r, th, grid) if grid is not None else np.full(r.size, _polar_extent(r, th) / r.size)
+        pad = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, face, r, th, areas, shapes, load, S,
+                  labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}")
+        return pad.rediagonalised(springs) if np.any(springs) else pad
 
     def rediagonalised(self, springs: np.ndarray) -> "Pad":
         """The body with ``springs`` (modal, k x k; e.g. supports on free-free modes) added, in the
@@ -227,6 +232,31 @@ class Pad:
         return Pad(np.sqrt(np.clip(lam, 0.0, None)), self.zeta, self.face, self.node_radius, self.node_angle,
                    self.node_area, shapes, V.T @ self.load_shape, V.T @ self.support_stiffness @ V,
                    labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)")
+
+
+def _cylindrical(data: ModalData, idx, th) -> np.ndarray:
+    """(points, modes, 3) shapes (u_r, u_theta, u_z) of the data's points ``idx`` at angles ``th``."""
+    ux, uy, uz = (data.shapes[:, idx, c] for c in range(3))
+    ur = ux * np.cos(th) + uy * np.sin(th)
+    ut = -ux * np.sin(th) + uy * np.cos(th)
+    return np.stack([ur.T, ut.T, uz.T], axis=2)
+
+
+def _grid_areas(r, th, grid) -> np.ndarray:
+    """Trapezoidal area shares [m^2] of points on an r-major polar grid (N_r, N_theta)."""
+    nr, nt = grid
+    if nr * nt != r.size:
+        raise ParameterError("pad.grid", grid, f"must hold the {r.size} face points (N_r x N_theta)")
+    re, te = r.reshape(nr, nt)[:, 0], th.reshape(nr, nt)[0, :]
+
+    def w(e):
+        d = np.diff(e)
+        out = np.zeros(e.size)
+        out[:-1] += 0.5 * d
+        out[1:] += 0.5 * d
+        return out if e.size > 1 else np.ones(1)
+
+    return np.outer(w(re) * re, w(te)).ravel()
 
 
 def _polar_extent(r, th) -> float:

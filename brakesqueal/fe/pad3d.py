@@ -26,16 +26,21 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sparse
+from scipy import linalg
 from skfem import Basis, ElementHexS2, MeshHex1, MeshHex2
 from skfem.models.elasticity import lame_parameters
 
 from ..errors import ParameterError
+from ..modal.data import ModalData
 from ..schema import Param, ParamTable
 from .geometry import Material
 from .solid import SolidModel, _coo, solve_solid
 
-__all__ = ["PadMesh", "PadSupport", "PadFEModes", "PAD_FE_PARAMS", "pad_model", "pad_modes"]
+__all__ = ["PadMesh", "PadSupport", "PadFEModes", "PAD_FE_PARAMS", "pad_model", "pad_modes", "pad_modal_data"]
 
+#: a mode below this fraction of the highest kept frequency is a rigid-body mode (no elastic pad
+#: mode is 1e5 times below its highest; FE round-off puts rigid-body modes at ~1e-7 of it)
+RIGID_BODY_RTOL = 1e-5
 _MESH = "scope guard: a pad model of <= 1e5 hex20 elements"
 PAD_FE_PARAMS = ParamTable("pad", (
     Param("inner_radius", 0.095, "m", doc="Inner radius of the friction face", sign="positive"),
@@ -136,6 +141,10 @@ class PadFEModes:
     grid: tuple
     points: np.ndarray
     shapes: np.ndarray
+    face_points: np.ndarray
+    load_points: np.ndarray
+    load_weights: np.ndarray
+    end_points: np.ndarray
 
 
 def _mesh(geo: PadMesh) -> MeshHex2:
@@ -229,17 +238,25 @@ def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     return model, (lp, lw), normal, _end_springs(model, geo, support)
 
 
-def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
-    """In-plane springs (tangential and radial) on the backplate's two end faces, half each,
-    shared equally by each face's nodes."""
+def _end_nodes(model: SolidModel, geo: PadMesh) -> np.ndarray:
+    """Backplate nodes on the two end faces theta = -+span/2 (the abutments), that order."""
     x, y, z = model.scalar.doflocs
     th = np.arctan2(y, x)
     in_bp = z >= geo.friction_thickness - 1e-12
+    return np.concatenate([np.flatnonzero(in_bp & (np.abs(th - side * 0.5 * geo.span) < 1e-9))
+                           for side in (-1.0, 1.0)])
+
+
+def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
+    """In-plane springs (tangential and radial) on the backplate's two end faces, half each,
+    shared equally by each face's nodes."""
+    x, y, _ = model.scalar.doflocs
+    th = np.arctan2(y, x)
     n = model.n_dofs
     A = sparse.csr_matrix((n, n))
     g = model.groups
-    for side in (-1.0, 1.0):
-        sel = np.flatnonzero(in_bp & (np.abs(th - side * 0.5 * geo.span) < 1e-9))
+    ends = _end_nodes(model, geo)
+    for sel in (ends[:ends.size // 2], ends[ends.size // 2:]):
         c, s = np.cos(th[sel]), np.sin(th[sel])
         for k_tot, e in ((support.abutment_stiffness, (-s, c)), (support.radial_stiffness, (c, s))):
             if k_tot == 0 or sel.size == 0:
@@ -249,6 +266,18 @@ def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
                 for b in range(2):
                     A = A + sparse.coo_matrix((k * e[a] * e[b], (g[a, sel], g[b, sel])), shape=(n, n)).tocsr()
     return A
+
+
+def _refined_modes(model: SolidModel, n_modes: int):
+    """ARPACK's modes (scipy eigsh, shift-invert next to 0) refined by one Rayleigh-Ritz step on their
+    span: eigh of (Phi K Phi^T, Phi M Phi^T). ARPACK's higher eigenvalues carry its convergence
+    tolerance (~1e-8 relative, varying with its random start vector); the Ritz values of the span
+    have the square of the vectors' error (run-to-run spread ~1e-13)."""
+    modes = solve_solid(model, n_modes, sigma_hz=-10.0)
+    Q = modes.shapes
+    Kr, Mr = Q @ (model.K @ Q.T), Q @ (model.M @ Q.T)
+    lam, V = linalg.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+    return np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi), V.T @ Q
 
 
 def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport,
@@ -272,14 +301,16 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     PadFEModes
     """
     model, (lp, lw), normal, inplane = pad_model(geo, friction, backplate, support)
-    modes = solve_solid(model, n_modes, sigma_hz=-10.0)
-    f, Phi = modes.frequencies_hz, modes.shapes
+    f, Phi = _refined_modes(model, n_modes)
     if max_frequency is not None:
         keep = f <= max_frequency
         if not keep.any():
             raise ParameterError("pad.max_frequency", max_frequency, f"keeps no mode (lowest {f[0]:.4g} Hz)")
         f, Phi = f[keep], Phi[keep]
     Phi = Phi * np.where(Phi[np.arange(len(f)), np.argmax(np.abs(Phi), axis=1)] < 0, -1.0, 1.0)[:, None]
+    # rigid-body modes: their round-off frequencies (~1e-3 Hz beside kHz modes) set to exactly 0, so
+    # that the model does not depend on the basis ARPACK returns for that six-fold null space
+    f = np.where(f < RIGID_BODY_RTOL * f.max(), 0.0, f)
     face, area = _plane_points(model, geo, 0.0)
     g = model.groups
     idx = face.ravel()
@@ -294,4 +325,39 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     Si = Phi @ (inplane @ Phi.T)
     allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
     return PadFEModes(f, np.hypot(x, y), th, area.ravel(), shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
-                      face.shape, model.scalar.doflocs, allsh)
+                      face.shape, model.scalar.doflocs, allsh, idx, lp, lw, _end_nodes(model, geo))
+
+
+def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: float = 0.0):
+    """The FE pad as tool-neutral modal data in the disc frame on face ``face`` (friction face at
+    z = face z0, local z mirrored for the inboard face): the face grid, actuation and end-face
+    nodes, and the points to give :meth:`~brakesqueal.components.pad.Pad.from_modal_data`.
+
+    Parameters
+    ----------
+    fe : PadFEModes
+    face : int
+        +1 outboard, -1 inboard.
+    damping_ratio : float
+        Modal damping ratio of every mode in the data.
+    z0 : float
+        Height of the disc face [m] (half the disc thickness).
+
+    Returns
+    -------
+    (ModalData, dict)
+        The data and {'face_points', 'load_points', 'load_weights', 'abutment_points', 'grid'}.
+    """
+    keep = np.concatenate([fe.face_points, fe.load_points, fe.end_points])
+    keep = np.unique(keep)
+    P = fe.points[:, keep].T.copy()
+    P[:, 2] = face * (z0 + P[:, 2])
+    sh = fe.shapes[:, keep, :].copy()
+    sh[:, :, 2] *= face
+    k = fe.frequencies_hz.size
+    data = ModalData(fe.frequencies_hz, np.full(k, damping_ratio), np.arange(1, keep.size + 1), P, sh,
+                     np.full(k, -1), np.full(k, -1), ("-",) * k, name="pad", description="hex20 pad (fe/pad3d.py)")
+    where = {nm: P[np.searchsorted(keep, fe_idx)] for nm, fe_idx in
+             (("face_points", fe.face_points), ("load_points", fe.load_points), ("abutment_points", fe.end_points))}
+    where.update(load_weights=fe.load_weights, grid=fe.grid)
+    return data, where

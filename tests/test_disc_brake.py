@@ -196,7 +196,7 @@ def test_disc_brake_command(tmp_path, capsys):
     """``brakesqueal disc-brake`` on a coarse copy of the generic file writes the summary, CSVs and
     PNGs; the summary's unstable modes are those of brake_cea."""
     text = GENERIC.read_text()
-    for old, new in (("radial_elements = 4", "radial_elements = 2"), ("angular_elements = 8", "angular_elements = 4"),
+    for old, new in (("radial_elements = 6", "radial_elements = 2"), ("angular_elements = 12", "angular_elements = 4"),
                      ("mu_range = [0.0, 0.8, 41]", "mu_range = [0.2, 0.6, 3]"),
                      ("pressure_range = [0.2e6, 4e6, 20]", "pressure_range = [0.5e6, 2e6, 2]"),
                      ("stiffness_scales = [0.25, 4.0, 17]", "stiffness_scales = [0.5, 2.0, 2]"),

@@ -182,6 +182,13 @@ def _args_sweep(p) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _args_disc_brake(p) -> None:
+    _file_out(p, "output folder")
+    p.add_argument("--convergence", action="store_true",
+                   help="instead: convergence of the unstable eigenvalues with the pad mesh (contact nodes) and "
+                   "the number of modes")
+
+
 def _args_fe_modes(p) -> None:
     p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
     p.add_argument("--out", required=True)
@@ -252,7 +259,7 @@ COMMANDS = (
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
     Command("disc-brake", "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
-            "participation, mode shapes, pressure x mu and stiffness x mu maps", _file_out,
+            "participation, mode shapes, pressure x mu and stiffness x mu maps", _args_disc_brake,
             "cli.disc_brake:cmd_disc_brake"),
 )
 

@@ -1,6 +1,9 @@
-"""``brakesqueal disc-brake FILE --out DIR``: the CEA study of a disc-brake scenario
-(:mod:`brakesqueal.studies.disc_brake_study`)."""
+"""``brakesqueal disc-brake FILE --out DIR [--convergence]``: the CEA study of a disc-brake scenario
+(:mod:`brakesqueal.studies.disc_brake_study`), or the convergence table
+(:mod:`brakesqueal.studies.disc_brake_convergence`)."""
 from __future__ import annotations
+
+from pathlib import Path
 
 __all__ = ["cmd_disc_brake"]
 
@@ -11,6 +14,13 @@ def cmd_disc_brake(args) -> int:
     from ..studies.disc_brake_study import run_disc_brake
 
     sc = load_disc_brake_scenario(args.file)
+    if args.convergence:
+        from ..studies.disc_brake_convergence import run_convergence
+
+        run_convergence(sc, args.out)
+        print((Path(args.out) / "convergence.md").read_text())
+        print(f"results in {args.out}")
+        return 0
     s = run_disc_brake(sc, args.out)
     cea = s["cea"]
     print(f"{sc.name}: {cea['brake']['contact_nodes']} contact nodes ({cea['brake']['active_nodes']} in contact), "

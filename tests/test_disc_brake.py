@@ -200,7 +200,8 @@ def test_disc_brake_command(tmp_path, capsys):
                      ("mu_range = [0.0, 0.8, 41]", "mu_range = [0.2, 0.6, 3]"),
                      ("pressure_range = [0.2e6, 4e6, 20]", "pressure_range = [0.5e6, 2e6, 2]"),
                      ("stiffness_scales = [0.25, 4.0, 17]", "stiffness_scales = [0.5, 2.0, 2]"),
-                     ("plot_modes = 4", "plot_modes = 1")):
+                     ("plot_modes = 4", "plot_modes = 1"),
+                     ("pad_modulus_scales = [0.5, 2.0, 5]", "pad_modulus_scales = [0.5, 2.0, 2]")):
         assert old in text
         text = text.replace(old, new)
     f = tmp_path / "coarse.toml"
@@ -208,7 +209,8 @@ def test_disc_brake_command(tmp_path, capsys):
     assert main(["disc-brake", str(f), "--out", str(tmp_path / "out")]) == 0
     out = tmp_path / "out"
     for name in ("summary.json", "modes.csv", "map_pressure_mu.csv", "map_stiffness_mu.csv", "lock_in.csv",
-                 "pressure.png", "map_pressure_mu.png", "map_stiffness_mu.png", "lock_in.png"):
+                 "pressure.png", "map_pressure_mu.png", "map_stiffness_mu.png", "map_pad_modulus_mu.png", "lock_in.png",
+                 "map_pad_modulus_mu.csv"):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
     b = load_disc_brake_scenario(f).build()

@@ -32,7 +32,8 @@ from ..assembly.disc_brake import DiscBrake
 from ..errors import NumericalError, ParameterError, check_nonnegative
 from .cea import cea
 
-__all__ = ["brake_cea", "brake_mode_vectors", "participation", "mode_shapes", "growth_map", "mu_sweep"]
+__all__ = ["brake_cea", "brake_mode_vectors", "participation", "mode_shapes", "growth_map", "growth_over_mu",
+           "mu_sweep"]
 
 
 def _mu(brake: DiscBrake, mu):
@@ -144,6 +145,13 @@ def _check_axis(name: str, values) -> np.ndarray:
     if v.ndim != 1 or v.size < 1 or not np.all(np.isfinite(v)) or np.any(v < 0):
         raise ParameterError(name, values, "must be a 1-D array of finite values >= 0")
     return v
+
+
+def growth_over_mu(brake: DiscBrake, mus, *, rotation: bool = True, neutral_tol: float = 1e-9):
+    """(largest Re lambda [1/s], number of unstable modes, frequency [Hz] of the least stable mode)
+    at each mu: one row of :func:`growth_map` (for maps over a parameter that needs the brake
+    rebuilt, e.g. the pads' material)."""
+    return _growth(brake, _check_axis("mu", mus), rotation, neutral_tol)
 
 
 def _growth(brake: DiscBrake, mus: np.ndarray, rotation: bool, neutral_tol: float):

@@ -259,7 +259,7 @@ COMMANDS = (
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
     Command("disc-brake", "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
-            "participation, mode shapes, pressure x mu and stiffness x mu maps", _args_disc_brake,
+            "participation, mode shapes, maps of mu x pressure, contact stiffness and lining modulus", _args_disc_brake,
             "cli.disc_brake:cmd_disc_brake"),
 )
 

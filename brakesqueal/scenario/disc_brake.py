@@ -49,6 +49,9 @@ ANALYSIS_PARAMS = ParamTable("analysis", (
           doc="[lo, hi, count] of the pressure axis [Pa] of the pressure x mu map"),
     Param("stiffness_scales", (0.25, 4.0, 17), kind="array", length=3,
           doc="[lo, hi, count] (log-spaced) of the factor on the contact stiffness per area (stiffness x mu map)"),
+    Param("pad_modulus_scales", (0.5, 2.0, 5), kind="array", length=3,
+          doc="[lo, hi, count] (log-spaced) of the factor on the friction material's Young's modulus "
+          "(pad stiffness x mu map; the pads' FE solved again at each)"),
     Param("plot_modes", 4, kind="int", lo=0, hi=20, doc="Unstable modes drawn (largest growth rate first)",
           source="scope guard"),
     Param("band_hz", (0.0, 12000.0), kind="array", length=2, doc="Frequency band of the lock-in plot [Hz]"),
@@ -121,8 +124,9 @@ class DiscBrakeScenario:
         return Disc.from_plate(plate, d.max_frequency, d.damping_ratio)
 
     def build_pads(self, radial_elements: int | None = None, angular_elements: int | None = None,
-                   max_frequency: float | None = None) -> tuple[Pad, Pad]:
-        """(outboard, inboard) FE pads; the mesh density and truncation may be overridden (studies)."""
+                   max_frequency: float | None = None, modulus_scale: float = 1.0) -> tuple[Pad, Pad]:
+        """(outboard, inboard) FE pads; the mesh density, truncation and a factor on the friction
+        material's Young's modulus may be given (studies)."""
         p = self.get("pad")
         geo = {k: getattr(p, k) for k in PAD_FE_PARAMS.names}
         if radial_elements is not None:
@@ -131,6 +135,7 @@ class DiscBrakeScenario:
             geo["angular_elements"] = angular_elements
         mesh = PadMesh(**geo)
         fm, bp = Material(**p.friction_material), Material(**p.backplate_material)
+        fm = Material(fm.youngs_modulus * modulus_scale, fm.density, fm.poisson_ratio)
         inboard, outboard = caliper_supports(dataclasses.asdict(self.get("support")))
         fmax = p.max_frequency if max_frequency is None else max_frequency
         out = Pad.from_fe(mesh, fm, bp, outboard, 1, p.n_modes, fmax, p.damping_ratio, name="outboard")
@@ -192,6 +197,7 @@ def parse_disc_brake_scenario(data: dict) -> DiscBrakeScenario:
     for key in ("mu_range", "pressure_range"):
         sc.axis(key)
     sc.axis("stiffness_scales", log=True)
+    sc.axis("pad_modulus_scales", log=True)
     d, p = secs["disc"], secs["pad"]
     if p.inner_radius < d.inner_radius or p.outer_radius > d.outer_radius:
         raise ParameterError("pad.outer_radius", p.outer_radius,

@@ -4,10 +4,13 @@ Writes into DIR (atomically: nothing half-written on an error):
 * ``summary.json``: the brake (modes, nodes, clamp, pressures), the CEA report (every mode with
   its dominant coordinates and body participation, the unstable ones by growth rate), the map
   axes and the timings;
-* ``modes.csv`` (all modes), ``map_pressure_mu.csv`` and ``map_stiffness_mu.csv`` (largest real
-  part, unstable count, frequency of the least stable mode per point), ``lock_in.csv``;
+* ``modes.csv`` (all modes), ``map_pressure_mu.csv``, ``map_stiffness_mu.csv`` (contact stiffness)
+  and ``map_pad_modulus_mu.csv`` (friction material's modulus, the pads' FE solved again per
+  factor): largest real part, unstable count, frequency of the least stable mode per point;
+  ``lock_in.csv``;
 * ``mode_shapes.png`` (the ``plot_modes`` least stable unstable modes on the disc and both pads),
-  ``pressure.png`` (static pressure), ``map_pressure_mu.png``, ``map_stiffness_mu.png``, ``lock_in.png``.
+  ``pressure.png`` (static pressure), ``map_pressure_mu.png``, ``map_stiffness_mu.png``,
+  ``map_pad_modulus_mu.png``, ``lock_in.png``.
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_folder, json_default
-from ..analysis.disc_brake import brake_cea, brake_mode_vectors, growth_map, mode_shapes, mu_sweep
+from ..analysis.disc_brake import brake_cea, brake_mode_vectors, growth_map, growth_over_mu, mode_shapes, mu_sweep
 from ..reports.disc_brake_plots import plot_growth_map, plot_lock_in, plot_mode_shapes, plot_pressure
 from ..scenario.disc_brake import DiscBrakeScenario
 
@@ -60,6 +63,15 @@ def _shapes(brake, report, mu, rotation, count):
     return shapes, titles
 
 
+def _modulus_map(sc: DiscBrakeScenario, mus: np.ndarray, scales: np.ndarray, rotation: bool) -> dict:
+    """Growth map over mu x the friction material's modulus factor (pads solved again per factor)."""
+    rows = [growth_over_mu(sc.build(pads=sc.build_pads(modulus_scale=float(f))), mus, rotation=rotation)
+            for f in scales]
+    re, cnt, fq = (np.array([r[k] for r in rows]) for k in range(3))
+    return {"mu": mus, "pad_modulus_scale": scales, "parameter": "pad_modulus_scale", "max_real_part_per_s": re,
+            "unstable_count": cnt.astype(int), "frequency_hz": fq}
+
+
 def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
     """CEA, maps and figures of a disc-brake scenario (module docstring).
 
@@ -89,6 +101,7 @@ def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
     t2 = time.perf_counter()
     pmap = growth_map(brake, mus, "clamp_force", pressures * sc.piston_area, rotation=an.rotation)
     smap = growth_map(brake, mus, "stiffness_scale", scales, rotation=an.rotation)
+    mmap = _modulus_map(sc, mus, sc.axis("pad_modulus_scales", log=True), an.rotation)
     sweep = mu_sweep(brake, mus, rotation=an.rotation, band_hz=tuple(an.band_hz))
     t_maps = time.perf_counter() - t2
     title = (f"{sc.name}: p = {sc.get('load').pressure / 1e6:g} MPa (F = {brake.static_load:.0f} N), "
@@ -99,6 +112,8 @@ def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
                                 "unstable_points": int((pmap["unstable_count"] > 0).sum())},
                "stiffness_map": {"scale": scales, "mu": mus,
                                  "unstable_points": int((smap["unstable_count"] > 0).sum())},
+               "pad_modulus_map": {"scale": mmap["pad_modulus_scale"], "mu": mus,
+                                   "unstable_points": int((mmap["unstable_count"] > 0).sum())},
                "timings_s": {"build": t_build, "cea": t_cea, "maps": t_maps}}
     with atomic_folder(out) as tmp:
         tmp = Path(tmp)
@@ -108,10 +123,13 @@ def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
         plot_pressure(brake, tmp / "pressure.png", title)
         plot_growth_map(pmap, tmp / "map_pressure_mu.png", "brake pressure [MPa]", 1.0 / sc.piston_area / 1e6, title)
         plot_growth_map(smap, tmp / "map_stiffness_mu.png", "contact stiffness factor [-]", 1.0, title, log=True)
+        plot_growth_map(mmap, tmp / "map_pad_modulus_mu.png", "friction material modulus factor [-]", 1.0, title,
+                        log=True)
         plot_lock_in(sweep, tmp / "lock_in.png", title)
         _write_modes(tmp / "modes.csv", report)
         _write_map(tmp / "map_pressure_mu.csv", pmap, "pressure", 1.0 / sc.piston_area, "Pa")
         _write_map(tmp / "map_stiffness_mu.csv", smap, "stiffness_scale", 1.0, "1")
+        _write_map(tmp / "map_pad_modulus_mu.csv", mmap, "pad_modulus_scale", 1.0, "1")
         with (tmp / "lock_in.csv").open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["mu", "frequency_hz", "real_part_per_s"])

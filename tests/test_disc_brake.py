@@ -259,3 +259,31 @@ def test_supplier_uff_pad_gives_the_fe_pad(tmp_path):
     l2, _ = DiscBrake(disc, pads_uff, contact, 2000.0).eigenvalues(0.4)
     l1, l2 = np.sort_complex(l1), np.sort_complex(l2)
     assert np.max(np.abs(l1 - l2)) <= 2e-5 * np.max(np.abs(l1))
+
+
+@pytest.mark.validation
+def test_polygon_outline_area_converges():
+    """A polygon outline cuts the sector's grid (elements whose centre is inside are kept): the
+    friction-face area of the kept elements (= the contact nodes' area shares) tends to the
+    polygon's area (shoelace formula) as the grid is refined, the error falling with the element
+    size; the pad is a modal body with its six rigid-body modes. Expected: the polygon's exact area."""
+    ang = np.deg2rad(29.0)
+    xy = [(0.104, -0.8 * ang), (0.134, -ang), (0.134, ang), (0.104, 0.8 * ang)]
+    poly = np.array([(r * np.cos(t), r * np.sin(t)) for r, t in xy])
+    exact = 0.5 * abs(np.dot(poly[:, 0], np.roll(poly[:, 1], -1)) - np.dot(poly[:, 1], np.roll(poly[:, 0], -1)))
+    errs = []
+    for nr, nt in ((8, 16), (16, 32), (32, 64)):
+        m = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, nr, nt, 1, 1, tuple(poly.ravel()))
+        errs.append(abs(m.face_area - exact) / exact)
+    assert errs[2] < errs[0] and errs[2] < 0.02
+    m = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 4, 8, 1, 1, tuple(poly.ravel()))
+    pad = Pad.from_fe(m, FRICTION, STEEL, PadSupport(((0.115, 0.0, 0.02),)), 1, 12, name="polygon")
+    assert pad.area == pytest.approx(m.face_area, rel=1e-14) and pad.grid is None
+    assert np.sum(pad.omega < 1e-3 * pad.omega.max()) == 6
+
+
+@pytest.mark.conformance
+def test_polygon_outline_refused_outside_the_sector():
+    """An outline vertex outside the grid's sector is refused by name."""
+    with pytest.raises(ParameterError, match="pad.outline"):
+        PadMesh(outline=(0.09, 0.0, 0.13, 0.01, 0.13, -0.01))

@@ -1,7 +1,9 @@
 """3D hex20 model of a brake pad: a friction-material layer on a steel backplate (eq. 4.1).
 
 Geometry: an annular sector (inner / outer radius of the friction face, angular span, centred at
-theta = 0), a friction layer of thickness t_f and a backplate of thickness t_b of the same
+theta = 0), or any polygon outline inside it (the sector's elements whose centre lies inside the
+polygon are kept: the outline is met to one element, the area converges like the element size),
+a friction layer of thickness t_f and a backplate of thickness t_b of the same
 outline, meshed as a structured (r, theta, z) grid of 20-node serendipity hexahedra
 (scikit-fem ``ElementHexS2`` on the quadratic ``MeshHex2`` mapping, every node placed on the
 exact polar geometry). Local z runs from the friction face (z = 0, on the disc) through the
@@ -26,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sparse
-from scipy import linalg
+from scipy import linalg, ndimage
 from skfem import Basis, ElementHexS2, MeshHex1, MeshHex2
 from skfem.models.elasticity import lame_parameters
 
@@ -72,12 +74,45 @@ class PadMesh:
     angular_elements: int = _P["angular_elements"]
     friction_layers: int = _P["friction_layers"]
     backplate_layers: int = _P["backplate_layers"]
+    outline: tuple = ()  # polygon [x0, y0, x1, y1, ...] [m] in the disc plane; () = the whole sector
 
     def __post_init__(self):
         PAD_FE_PARAMS.check_fields(self)
         if self.outer_radius <= self.inner_radius:
             raise ParameterError("pad.outer_radius", self.outer_radius,
                                  f"must exceed pad.inner_radius = {self.inner_radius:g} m")
+        if self.outline:
+            v = np.asarray(self.outline, float)
+            if v.ndim != 1 or v.size < 6 or v.size % 2 or not np.all(np.isfinite(v)):
+                raise ParameterError("pad.outline", self.outline, "must be [x0, y0, x1, y1, ...]: >= 3 finite vertices")
+            poly = v.reshape(-1, 2)
+            s = np.linspace(0.0, 1.0, 65)[:, None, None]
+            pts = (poly[None] * (1 - s) + np.roll(poly, -1, axis=0)[None] * s).reshape(-1, 2)  # along the edges
+            r, th = np.hypot(pts[:, 0], pts[:, 1]), np.arctan2(pts[:, 1], pts[:, 0])
+            tol = 1e-9 * self.outer_radius
+            if np.any(r < self.inner_radius - tol) or np.any(r > self.outer_radius + tol) or \
+                    np.any(np.abs(th) > 0.5 * self.span + 1e-12):
+                raise ParameterError("pad.outline", self.outline, "must lie (vertices and edges) in the sector "
+                                     "inner_radius .. outer_radius, -+angle_span_deg / 2 (the grid it cuts)")
+            if not self.cell_mask().any():
+                raise ParameterError("pad.outline", self.outline, "contains no element centre of the grid")
+
+    def cell_mask(self) -> np.ndarray:
+        """(N_r, N_theta) cells of the (r, theta) grid kept: all, or those whose centre lies inside
+        the polygon ``outline`` (even-odd rule), reduced to their largest face-connected set (cells
+        joined only along an edge would hinge): the outline is met to one element."""
+        r, th, _ = self.edges()
+        rc, tc = 0.5 * (r[1:] + r[:-1]), 0.5 * (th[1:] + th[:-1])
+        R, T = np.meshgrid(rc, tc, indexing="ij")
+        if not self.outline:
+            return np.ones(R.shape, bool)
+        keep = _inside(R * np.cos(T), R * np.sin(T), np.asarray(self.outline, float).reshape(-1, 2))
+        # the largest face-connected set: a cell touching the rest only along an edge is a hinge
+        lab, count = ndimage.label(keep)
+        if count > 1:
+            sizes = np.bincount(lab.ravel())[1:]
+            keep = lab == 1 + int(np.argmax(sizes))
+        return keep
 
     @property
     def span(self) -> float:
@@ -94,7 +129,21 @@ class PadMesh:
 
     @property
     def face_area(self) -> float:
-        return 0.5 * (self.outer_radius**2 - self.inner_radius**2) * self.span
+        """Friction-face area [m^2] of the kept cells (the sector's when there is no outline)."""
+        r, th, _ = self.edges()
+        cells = 0.5 * np.outer(np.diff(r**2), np.diff(th))
+        return float(cells[self.cell_mask()].sum())
+
+
+def _inside(x, y, poly: np.ndarray) -> np.ndarray:
+    """Points (x, y) inside polygon ``poly`` (k, 2), even-odd ray casting."""
+    out = np.zeros(np.shape(x), bool)
+    for (x0, y0), (x1, y1) in zip(poly, np.roll(poly, -1, axis=0)):
+        cross = (y0 > y) != (y1 > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xs = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+        out ^= cross & (x < xs)
+    return out
 
 
 @dataclass(frozen=True)
@@ -149,7 +198,14 @@ class PadFEModes:
 
 def _mesh(geo: PadMesh) -> MeshHex2:
     r, th, z = geo.edges()
-    m2 = MeshHex2.from_mesh(MeshHex1.init_tensor(r, th, z))
+    m1 = MeshHex1.init_tensor(r, th, z)
+    mask = geo.cell_mask()
+    if not mask.all():
+        P = m1.p[:, m1.t].mean(axis=1)  # element centres in (r, theta, z)
+        i = np.searchsorted(r, P[0]) - 1
+        j = np.searchsorted(th, P[1]) - 1
+        m1 = m1.remove_elements(np.flatnonzero(~mask[i, j]))
+    m2 = MeshHex2.from_mesh(m1)
     P = m2.doflocs
     X = np.stack([P[0] * np.cos(P[1]), P[0] * np.sin(P[1]), P[2]])
     return MeshHex2(X, m2.t)
@@ -200,23 +256,38 @@ def _grid_weights(edges: np.ndarray) -> np.ndarray:
     return w
 
 
+def _grid_nodes(geo: PadMesh):
+    """(i, j) grid indices of the corner nodes of the kept cells, r-major, and their area shares
+    [m^2] (each cell's r dr dtheta split by the trapezoidal rule onto its four corners)."""
+    r, th, _ = geo.edges()
+    mask = geo.cell_mask()
+    area = np.zeros((r.size, th.size))
+    dr, dt = np.diff(r), np.diff(th)
+    for di in (0, 1):
+        for dj in (0, 1):
+            w = 0.25 * np.outer(dr * r[di:r.size - 1 + di], dt) * mask
+            area[di:di + mask.shape[0], dj:dj + mask.shape[1]] += w
+    used = area > 0
+    ii, jj = np.nonzero(used)
+    return ii, jj, area[used]
+
+
 def _plane_points(model: SolidModel, geo: PadMesh, z: float):
-    """(point index (N_r+1, N_theta+1), area share (same)) of the grid corner points in plane z."""
+    """(point index, area share, (i, j)) of the grid corner nodes of the kept cells in plane z."""
     r_e, th_e, _ = geo.edges()
+    ii, jj, area = _grid_nodes(geo)
     x, y, zz = model.scalar.doflocs
-    R, TH = np.meshgrid(r_e, th_e, indexing="ij")
-    target = np.stack([R * np.cos(TH), R * np.sin(TH), np.full_like(R, z)], axis=-1).reshape(-1, 3)
+    R, TH = r_e[ii], th_e[jj]
+    target = np.stack([R * np.cos(TH), R * np.sin(TH), np.full_like(R, z)], axis=-1)
     pts = np.stack([x, y, zz], axis=1)
-    scale = geo.outer_radius
     idx = np.empty(target.shape[0], int)
     for k, p in enumerate(target):
         d = np.abs(pts - p).sum(axis=1)
         j = int(np.argmin(d))
-        if d[j] > 1e-9 * scale:
+        if d[j] > 1e-9 * geo.outer_radius:
             raise ParameterError("pad.mesh", geo, "a grid point of the pad face is not a mesh node")
         idx[k] = j
-    area = np.outer(_grid_weights(r_e) * r_e, _grid_weights(th_e))
-    return idx.reshape(R.shape), area
+    return idx, area, (ii, jj)
 
 
 def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport):
@@ -224,9 +295,9 @@ def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     end springs as sparse matrices on the model's DOFs) of a pad (module docstring)."""
     model = _assemble(_mesh(geo), friction, backplate, geo.friction_thickness)
     tb = geo.friction_thickness + geo.backplate_thickness
-    back, barea = _plane_points(model, geo, tb)
+    back, barea, (ii, jj) = _plane_points(model, geo, tb)
     r_e, th_e, _ = geo.edges()
-    R, TH = np.meshgrid(r_e, th_e, indexing="ij")
+    R, TH = r_e[ii], th_e[jj]
     inside = np.zeros(R.shape, bool)
     for rc, tc, rad in support.footprints:
         inside |= np.hypot(R * np.cos(TH) - rc * np.cos(tc), R * np.sin(TH) - rc * np.sin(tc)) <= rad
@@ -238,13 +309,24 @@ def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     return model, (lp, lw), normal, _end_springs(model, geo, support)
 
 
-def _end_nodes(model: SolidModel, geo: PadMesh) -> np.ndarray:
-    """Backplate nodes on the two end faces theta = -+span/2 (the abutments), that order."""
+def _end_nodes(model: SolidModel, geo: PadMesh) -> tuple[np.ndarray, np.ndarray]:
+    """Backplate nodes on the end faces of the kept cells (the abutments): per radial row, the
+    theta-min face of its first kept cell, and the theta-max face of its last."""
     x, y, z = model.scalar.doflocs
-    th = np.arctan2(y, x)
+    th, r = np.arctan2(y, x), np.hypot(x, y)
     in_bp = z >= geo.friction_thickness - 1e-12
-    return np.concatenate([np.flatnonzero(in_bp & (np.abs(th - side * 0.5 * geo.span) < 1e-9))
-                           for side in (-1.0, 1.0)])
+    r_e, th_e, _ = geo.edges()
+    mask = geo.cell_mask()
+    tol = 1e-9 * geo.outer_radius
+    sides = []
+    for side in (0, 1):
+        sel = np.zeros(r.size, bool)
+        for i in np.flatnonzero(mask.any(axis=1)):
+            cols = np.flatnonzero(mask[i])
+            tb = th_e[cols[0]] if side == 0 else th_e[cols[-1] + 1]
+            sel |= in_bp & (np.abs(th - tb) < 1e-9) & (r >= r_e[i] - tol) & (r <= r_e[i + 1] + tol)
+        sides.append(np.flatnonzero(sel))
+    return sides[0], sides[1]
 
 
 def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
@@ -255,8 +337,7 @@ def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
     n = model.n_dofs
     A = sparse.csr_matrix((n, n))
     g = model.groups
-    ends = _end_nodes(model, geo)
-    for sel in (ends[:ends.size // 2], ends[ends.size // 2:]):
+    for sel in _end_nodes(model, geo):
         c, s = np.cos(th[sel]), np.sin(th[sel])
         for k_tot, e in ((support.abutment_stiffness, (-s, c)), (support.radial_stiffness, (c, s))):
             if k_tot == 0 or sel.size == 0:
@@ -311,9 +392,11 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     # rigid-body modes: their round-off frequencies (~1e-3 Hz beside kHz modes) set to exactly 0, so
     # that the model does not depend on the basis ARPACK returns for that six-fold null space
     f = np.where(f < RIGID_BODY_RTOL * f.max(), 0.0, f)
-    face, area = _plane_points(model, geo, 0.0)
+    face, area, _ = _plane_points(model, geo, 0.0)
     g = model.groups
-    idx = face.ravel()
+    idx = face
+    r_e, th_e, _ = geo.edges()
+    grid = (r_e.size, th_e.size) if geo.cell_mask().all() else None
     x, y, _ = model.scalar.doflocs[:, idx]
     th = np.arctan2(y, x)
     ux, uy, uz = (Phi[:, g[c, idx]] for c in range(3))
@@ -324,8 +407,8 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     Sn = Phi @ (normal @ Phi.T)
     Si = Phi @ (inplane @ Phi.T)
     allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
-    return PadFEModes(f, np.hypot(x, y), th, area.ravel(), shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
-                      face.shape, model.scalar.doflocs, allsh, idx, lp, lw, _end_nodes(model, geo))
+    return PadFEModes(f, np.hypot(x, y), th, area, shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
+                      grid, model.scalar.doflocs, allsh, idx, lp, lw, np.concatenate(_end_nodes(model, geo)))
 
 
 def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: float = 0.0):

@@ -3,7 +3,9 @@
 Sections (unknown sections and keys refused, every value checked against its parameter table):
 
 * ``[disc]``: the Kirchhoff plate (DISC_PARAMS) and ``tangential_coupling``;
-* ``[pad]``: outline, thicknesses, mesh, modes, damping (PAD_PARAMS), with
+* ``[pad]``: the sector the pad's grid spans, thicknesses, mesh, modes, damping (PAD_PARAMS),
+  optionally ``outline = [x0, y0, x1, y1, ...]`` (a polygon in the disc plane [m] that cuts the
+  sector's grid: the elements whose centre lies inside are kept), with
   ``[pad.friction_material]`` and ``[pad.backplate_material]`` (MATERIAL_PARAMS);
 * ``[support]``: piston, fingers, abutments (SUPPORT_PARAMS);
 * ``[contact]``: per-area coefficients (AREA_CONTACT_PARAMS), ``friction_law`` and
@@ -81,7 +83,8 @@ def _section_class(name: str, table: ParamTable, extra: tuple = ()):
 
 _CLASSES = {sec: _section_class(sec, t, (("friction", object, field(default_factory=dict)),) if sec == "contact"
                                 else (("friction_material", object, field(default_factory=dict)),
-                                      ("backplate_material", object, field(default_factory=dict))) if sec == "pad"
+                                      ("backplate_material", object, field(default_factory=dict)),
+                                      ("outline", object, field(default=()))) if sec == "pad"
                                 else ())
             for sec, t in SECTIONS.items() if sec != "material"}
 
@@ -89,6 +92,14 @@ _CLASSES = {sec: _section_class(sec, t, (("friction", object, field(default_fact
 def _material(key: str, value) -> dict:
     spec = parse_section(key, _section_class("material", MATERIAL_PARAMS), value, params=MATERIAL_PARAMS)
     return dataclasses.asdict(spec)
+
+
+def _outline(key: str, value) -> tuple:
+    """[pad] outline = [x0, y0, x1, y1, ...] [m]: finite numbers (the polygon checked by PadMesh)."""
+    if not isinstance(value, list):
+        raise ParameterError(key, value, "must be an array [x0, y0, x1, y1, ...] of polygon vertices [m]")
+    number = Param("outline", 0.0)
+    return tuple(number.coerce(f"{key}[{k}]", v) for k, v in enumerate(value))
 
 
 def _friction(key: str, value) -> dict:
@@ -133,7 +144,7 @@ class DiscBrakeScenario:
             geo["radial_elements"] = radial_elements
         if angular_elements is not None:
             geo["angular_elements"] = angular_elements
-        mesh = PadMesh(**geo)
+        mesh = PadMesh(**geo, outline=tuple(p.outline))
         fm, bp = Material(**p.friction_material), Material(**p.backplate_material)
         fm = Material(fm.youngs_modulus * modulus_scale, fm.density, fm.poisson_ratio)
         inboard, outboard = caliper_supports(dataclasses.asdict(self.get("support")))
@@ -186,7 +197,7 @@ def parse_disc_brake_scenario(data: dict) -> DiscBrakeScenario:
         if key not in allowed:
             raise ParameterError(key, data[key], "unknown section or key; allowed: " + ", ".join(sorted(allowed)))
     nested = {"contact": {"friction": _friction},
-              "pad": {"friction_material": _material, "backplate_material": _material}}
+              "pad": {"friction_material": _material, "backplate_material": _material, "outline": _outline}}
     secs = {sec: parse_section(sec, cls, data.get(sec, {}), nested.get(sec), SECTIONS[sec])
             for sec, cls in _CLASSES.items()}
     for key in ("name", "description"):

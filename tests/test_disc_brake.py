@@ -287,3 +287,19 @@ def test_polygon_outline_refused_outside_the_sector():
     """An outline vertex outside the grid's sector is refused by name."""
     with pytest.raises(ParameterError, match="pad.outline"):
         PadMesh(outline=(0.09, 0.0, 0.13, 0.01, 0.13, -0.01))
+
+
+@pytest.mark.validation
+@pytest.mark.slow
+def test_unstable_frequencies_converge_with_the_pad_mesh():
+    """Mesh convergence (docs/disc_brake.md "Convergence"): the unstable modes of the file's 6 x 12
+    pad mesh are found on the 12 x 24 mesh (650 contact nodes) within 0.5 % in frequency, the
+    9.8 and 10.8 kHz families among them. Expected: a converging discretisation (the finer mesh as
+    the reference)."""
+    sc = load_disc_brake_scenario(GENERIC)
+    coarse = brake_cea(sc.build())["unstable_modes"]
+    fine = brake_cea(sc.build(pads=sc.build_pads(12, 24)))["unstable_modes"]
+    f_fine = np.array([m["frequency_hz"] for m in fine])
+    near = [np.min(np.abs(f_fine - m["frequency_hz"])) / m["frequency_hz"] for m in coarse]
+    assert sorted(near)[:4] == pytest.approx([0.0] * 4, abs=5e-3)
+    assert any(abs(f - 9820) < 50 for f in f_fine) and any(abs(f - 10790) < 50 for f in f_fine)

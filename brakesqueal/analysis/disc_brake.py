@@ -48,7 +48,19 @@ def _matrices(brake: DiscBrake, mu: float, rotation: bool, with_friction_slope: 
 
 
 def participation(brake: DiscBrake, x: np.ndarray) -> dict:
-    """{'disc': share, pad name: share, ...} of a displacement vector x (n,) (module docstring)."""
+    """Body participation of a mode (module docstring).
+
+    Parameters
+    ----------
+    brake : DiscBrake
+    x : ndarray
+        Displacement part (n,) of an eigenvector.
+
+    Returns
+    -------
+    dict
+        {'disc': share, pad name: share, ...}, summing to 1.
+    """
     w = np.abs(np.asarray(x)) ** 2
     tot = w.sum()
     return {name: float(w[sl].sum() / tot) if tot > 0 else 0.0 for name, sl in brake.body_slices().items()}
@@ -121,9 +133,22 @@ def brake_cea(brake: DiscBrake, mu: float | None = None, *, rotation: bool = Tru
 
 
 def mode_shapes(brake: DiscBrake, x: np.ndarray, n_r: int = 24, n_theta: int = 180) -> dict:
-    """Real, phase-fixed shapes of displacement vector ``x`` for plots (module docstring):
-    'disc' (r, theta, w) on an (n_r, n_theta + 1) polar grid, and per pad (r, theta, u_z) on its
-    node grid (N_r, N_theta) or (nodes, 1), all divided by their common largest magnitude."""
+    """Real, phase-fixed shapes of displacement vector ``x`` for plots (module docstring).
+
+    Parameters
+    ----------
+    brake : DiscBrake
+    x : ndarray
+        Displacement part (n,) of an eigenvector.
+    n_r, n_theta : int
+        The disc's polar grid.
+
+    Returns
+    -------
+    dict
+        'disc': (r, theta, w) on an (n_r, n_theta + 1) grid; per pad name (r, theta, u_z) on its node
+        grid (N_r, N_theta) or (nodes, 1); all divided by their common largest magnitude.
+    """
     x = np.asarray(x, complex)
     x = x * np.exp(-1j * np.angle(x[dominant_index(x)]))
     d = brake.disc
@@ -148,9 +173,25 @@ def _check_axis(name: str, values) -> np.ndarray:
 
 
 def growth_over_mu(brake: DiscBrake, mus, *, rotation: bool = True, neutral_tol: float = 1e-9):
-    """(largest Re lambda [1/s], number of unstable modes, frequency [Hz] of the least stable mode)
-    at each mu: one row of :func:`growth_map` (for maps over a parameter that needs the brake
-    rebuilt, e.g. the pads' material)."""
+    """One row of :func:`growth_map` (for maps over a parameter that needs the brake rebuilt,
+    e.g. the pads' material).
+
+    Parameters
+    ----------
+    brake : DiscBrake
+    mus : array_like
+        Friction coefficients (>= 0).
+    rotation : bool
+        Disc rotation terms at the drive speed.
+    neutral_tol : float
+        As in the CEA.
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray)
+        Largest Re lambda [1/s], number of unstable modes, frequency [Hz] of the least stable mode,
+        each per mu.
+    """
     return _growth(brake, _check_axis("mu", mus), rotation, neutral_tol)
 
 
@@ -209,8 +250,23 @@ def growth_map(brake: DiscBrake, mus, parameter: str, values, *, rotation: bool 
 
 
 def mu_sweep(brake: DiscBrake, mus, *, rotation: bool = True, band_hz=None) -> dict:
-    """All eigenvalues (Im >= 0) at each mu, for lock-in plots: ``mu`` (k,), ``frequency_hz`` and
-    ``real_part_per_s`` (k, modes) sorted by frequency at each mu; ``band_hz`` keeps that range."""
+    """All eigenvalues (Im > 0) at each mu, for lock-in plots.
+
+    Parameters
+    ----------
+    brake : DiscBrake
+    mus : array_like
+        Friction coefficients (>= 0).
+    rotation : bool
+        Disc rotation terms at the drive speed.
+    band_hz : (float, float), optional
+        Keep this frequency range (others NaN).
+
+    Returns
+    -------
+    dict
+        ``mu`` (k,), ``frequency_hz`` and ``real_part_per_s`` (k, modes), by frequency at each mu.
+    """
     mus = _check_axis("mu", mus)
     As = np.stack([first_order(*_matrices(brake, float(m), rotation, False)) for m in mus])
     lam = np.linalg.eigvals(As)

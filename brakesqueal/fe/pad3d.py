@@ -291,8 +291,18 @@ def _plane_points(model: SolidModel, geo: PadMesh, z: float):
 
 
 def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport):
-    """(free-free SolidModel, back-face load (points, weights), normal support springs and in-plane
-    end springs as sparse matrices on the model's DOFs) of a pad (module docstring)."""
+    """The pad's FE model and where its loads and springs act (module docstring).
+
+    Parameters
+    ----------
+    geo, friction, backplate, support : PadMesh, Material, Material, PadSupport
+
+    Returns
+    -------
+    tuple
+        (free-free SolidModel, (actuation nodes, weights), normal support springs, in-plane end
+        springs), the springs as sparse matrices on the model's DOFs.
+    """
     model = _assemble(_mesh(geo), friction, backplate, geo.friction_thickness)
     tb = geo.friction_thickness + geo.backplate_thickness
     back, barea, (ii, jj) = _plane_points(model, geo, tb)

@@ -51,7 +51,23 @@ def _field(ax, r, th, v, title, cmap="RdBu_r"):
 
 def plot_mode_shapes(shapes: list[dict], titles: list[str], path: Path, title: str = "") -> Path:
     """One row per mode: the disc's out-of-plane displacement (pads outlined: outboard solid,
-    inboard dashed) and each pad's friction-face normal displacement (toward +z, common scale)."""
+    inboard dashed) and each pad's friction-face normal displacement (toward +z, common scale).
+
+    Parameters
+    ----------
+    shapes : list of dict
+        :func:`~brakesqueal.analysis.disc_brake.mode_shapes` of each mode.
+    titles : list of str
+        One per mode.
+    path : Path
+        The PNG.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+    """
     rows = max(1, len(shapes))
     names = [k for k in shapes[0] if k != "disc"] if shapes else []
     fig, axes = plt.subplots(rows, 1 + len(names), figsize=(4.2 * (1 + len(names)), 3.8 * rows),
@@ -72,7 +88,20 @@ def plot_mode_shapes(shapes: list[dict], titles: list[str], path: Path, title: s
 
 
 def plot_pressure(brake, path: Path, title: str = "") -> Path:
-    """Static contact pressure [MPa] on each pad's friction face (nodes out of contact: 0)."""
+    """Static contact pressure [MPa] on each pad's friction face (nodes out of contact: 0, marked).
+
+    Parameters
+    ----------
+    brake : DiscBrake
+    path : Path
+        The PNG.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+    """
     fig, axes = plt.subplots(1, len(brake.pads), figsize=(4.6 * len(brake.pads), 3.8), squeeze=False)
     for k, p in enumerate(brake.pads):
         rows = brake.node_pad == k
@@ -93,8 +122,28 @@ def plot_pressure(brake, path: Path, title: str = "") -> Path:
 def plot_growth_map(gmap: dict, path: Path, xlabel: str, scale: float = 1.0, title: str = "",
                     log: bool = False) -> Path:
     """Largest real part [1/s] of the eigenvalues over mu (horizontal) and the map's parameter
-    (vertical, times ``scale``), with the stability boundary Re = 0 and the least stable mode's
-    frequency as contour labels."""
+    (vertical, times ``scale``) with the stability boundary Re = 0, and beside it the least stable
+    mode's frequency where it is unstable.
+
+    Parameters
+    ----------
+    gmap : dict
+        :func:`~brakesqueal.analysis.disc_brake.growth_map` (or the same layout).
+    path : Path
+        The PNG.
+    xlabel : str
+        Label of the parameter axis (vertical).
+    scale : float
+        Factor on the parameter values (units of the axis).
+    title : str
+        Figure title.
+    log : bool
+        Logarithmic parameter axis.
+
+    Returns
+    -------
+    Path
+    """
     mu, vals = gmap["mu"], gmap[gmap["parameter"]] * scale
     re = gmap["max_real_part_per_s"]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -120,7 +169,21 @@ def plot_growth_map(gmap: dict, path: Path, xlabel: str, scale: float = 1.0, tit
 
 def plot_lock_in(sweep: dict, path: Path, title: str = "") -> Path:
     """Frequencies (top) and real parts (bottom) of all eigenvalues over mu; unstable ones
-    (Re lambda > 1e-9 |lambda|) red."""
+    (Re lambda > 1e-9 |lambda|) red.
+
+    Parameters
+    ----------
+    sweep : dict
+        :func:`~brakesqueal.analysis.disc_brake.mu_sweep`.
+    path : Path
+        The PNG.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+    """
     mu, f, r = sweep["mu"], sweep["frequency_hz"], sweep["real_part_per_s"]
     M = np.broadcast_to(mu[:, None], f.shape)
     un = r > 1e-9 * 2 * np.pi * np.nan_to_num(f)  # the CEA's neutral tolerance

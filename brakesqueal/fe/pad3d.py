@@ -29,14 +29,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sparse
 from scipy import linalg, ndimage
-from skfem import Basis, ElementHexS2, MeshHex1, MeshHex2
-from skfem.models.elasticity import lame_parameters
+from skfem import MeshHex1, MeshHex2
 
 from ..errors import ParameterError
 from ..modal.data import ModalData
 from ..schema import Param, ParamTable
 from .geometry import Material
-from .solid import SolidModel, _coo, solve_solid
+from .layered import assemble_layers
+from .solid import SolidModel, solve_solid
 
 __all__ = ["PadMesh", "PadSupport", "PadFEModes", "PAD_FE_PARAMS", "pad_model", "pad_modes", "pad_modal_data"]
 
@@ -211,42 +211,6 @@ def _mesh(geo: PadMesh) -> MeshHex2:
     return MeshHex2(X, m2.t)
 
 
-def _assemble(mesh, friction: Material, backplate: Material, tf: float) -> SolidModel:
-    """K, M of eq. (4.1), each element with its layer's material (as :func:`.solid._assemble`,
-    whose element integrals this repeats with per-element Lame parameters and density)."""
-    scalar = Basis(mesh, ElementHexS2(), intorder=4)
-    zc = mesh.p[2][mesh.t].mean(axis=0)
-    fric = zc < tf
-    lf, mf = lame_parameters(friction.youngs_modulus, friction.poisson_ratio)
-    lb, mb = lame_parameters(backplate.youngs_modulus, backplate.poisson_ratio)
-    lam = np.where(fric, lf, lb)[:, None, None]
-    mu = np.where(fric, mf, mb)[:, None, None]
-    rho = np.where(fric, friction.density, backplate.density)[:, None, None]
-    nel, nloc = scalar.nelems, scalar.Nbfun
-    w = np.sqrt(np.asarray(scalar.dx))
-    G = np.empty((nel, w.shape[1], 3, nloc))
-    V = np.empty((nel, w.shape[1], nloc))
-    for i, b in enumerate(scalar.basis):
-        G[:, :, :, i] = np.moveaxis(np.asarray(b[0].grad), 0, -1) * w[..., None]
-        V[:, :, i] = np.asarray(b[0]) * w
-    G = G.reshape(nel, -1, 3 * nloc)
-    H = np.matmul(G.transpose(0, 2, 1), np.ascontiguousarray(G)).reshape(nel, 3, nloc, 3, nloc)
-    lap = mu * (H[:, 0, :, 0] + H[:, 1, :, 1] + H[:, 2, :, 2])
-    Ke = np.empty_like(H)
-    for c in range(3):
-        for d in range(3):
-            Ke[:, c, :, d, :] = lam * H[:, c, :, d, :] + mu * H[:, d, :, c, :] + (lap if c == d else 0.0)
-    edofs = (3 * scalar.element_dofs.T[:, None, :] + np.arange(3)[None, :, None]).astype(np.int32)
-    n = 3 * scalar.N
-    K = _coo(Ke.reshape(nel, 3 * nloc, 3 * nloc), edofs.reshape(nel, -1), n)
-    Me = rho * np.matmul(V.transpose(0, 2, 1), V)
-    M = sparse.csr_matrix((n, n))
-    for c in range(3):
-        M = M + _coo(Me, edofs[:, c], n)
-    comp = np.tile(np.arange(3), scalar.N)
-    return SolidModel(scalar, K, M, np.zeros(0, int), comp, np.repeat(scalar.doflocs, 3, axis=1))
-
-
 def _grid_weights(edges: np.ndarray) -> np.ndarray:
     """Trapezoidal weights of the grid points of ``edges``."""
     d = np.diff(edges)
@@ -303,7 +267,7 @@ def pad_model(geo: PadMesh, friction: Material, backplate: Material, support: Pa
         (free-free SolidModel, (actuation nodes, weights), normal support springs, in-plane end
         springs), the springs as sparse matrices on the model's DOFs.
     """
-    model = _assemble(_mesh(geo), friction, backplate, geo.friction_thickness)
+    model = assemble_layers(_mesh(geo), friction, backplate, geo.friction_thickness)
     tb = geo.friction_thickness + geo.backplate_thickness
     back, barea, (ii, jj) = _plane_points(model, geo, tb)
     r_e, th_e, _ = geo.edges()

@@ -303,3 +303,43 @@ def test_unstable_frequencies_converge_with_the_pad_mesh():
     near = [np.min(np.abs(f_fine - m["frequency_hz"])) / m["frequency_hz"] for m in coarse]
     assert sorted(near)[:4] == pytest.approx([0.0] * 4, abs=5e-3)
     assert any(abs(f - 9820) < 50 for f in f_fine) and any(abs(f - 10790) < 50 for f in f_fine)
+
+
+@pytest.mark.validation
+def test_scenario_with_supplier_pad_files(tmp_path):
+    """A scenario whose pads are a supplier's UFF files (here the file's own FE pads written in place,
+    pad_modal_data): the points found from the geometry are the FE model's (friction-face grid,
+    actuation nodes on the back face's grid, abutment nodes; same area shares), and the brake's
+    eigenvalues agree with the FE-built brake to the files' precision (6 digits: 2e-5 of |lambda|).
+    Expected: the FE route (second path to the same pads)."""
+    pytest.importorskip("pyuff")
+    from brakesqueal.components.pad import caliper_supports
+    from brakesqueal.fe.pad3d import pad_modal_data
+    from brakesqueal.modal.uff import write_uff
+    text = GENERIC.read_text()
+    for old, new in (("radial_elements = 6", "radial_elements = 2"), ("angular_elements = 12", "angular_elements = 4")):
+        text = text.replace(old, new)
+    (tmp_path / "fe.toml").write_text(text)
+    sc = load_disc_brake_scenario(tmp_path / "fe.toml")
+    p, h = sc.get("pad"), sc.get("disc").thickness
+    mesh = PadMesh(**{k: getattr(p, k) for k in ("inner_radius", "outer_radius", "angle_span_deg", "friction_thickness",
+                                                  "backplate_thickness", "radial_elements", "angular_elements",
+                                                  "friction_layers", "backplate_layers")})
+    inboard, outboard = caliper_supports(dict(vars(sc.get("support"))))
+    for face, sup, name in ((1, outboard, "out"), (-1, inboard, "in")):
+        fe = pad_modes(mesh, Material(**p.friction_material), Material(**p.backplate_material), sup, p.n_modes,
+                       p.max_frequency)
+        data, where = pad_modal_data(fe, face, p.damping_ratio, 0.5 * h)
+        write_uff(tmp_path / f"{name}.uff", data)
+    (tmp_path / "uff.toml").write_text(text.replace("[pad]\n", '[pad]\nmodal_file_outboard = "out.uff"\n'
+                                                    'modal_file_inboard = "in.uff"\n', 1))
+    b_fe = sc.build()
+    b_uff = load_disc_brake_scenario(tmp_path / "uff.toml").build()
+    assert b_uff.n_nodes == b_fe.n_nodes and b_uff.nd == b_fe.nd and b_uff.np_ == b_fe.np_
+    np.testing.assert_allclose(b_uff.areas, b_fe.areas, rtol=1e-9)
+    np.testing.assert_allclose(b_uff.radii, b_fe.radii, rtol=1e-9)
+    np.testing.assert_array_equal(b_uff.active, b_fe.active)
+    l1, l2 = (np.sort_complex(b.eigenvalues(0.4)[0]) for b in (b_fe, b_uff))
+    assert np.max(np.abs(l1 - l2)) <= 2e-5 * np.max(np.abs(l1))
+    u1, u2 = (brake_cea(b)["unstable_count"] for b in (b_fe, b_uff))
+    assert u1 == u2 > 0

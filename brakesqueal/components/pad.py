@@ -21,6 +21,7 @@ supplier's modal data (:meth:`Pad.from_modal_data`, UFF 2411/55) or from the rig
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import Delaunay
 
 from ..errors import ParameterError, check_range
 from ..fe.geometry import Material
@@ -220,6 +221,46 @@ class Pad:
                   labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}")
         return pad.rediagonalised(springs) if np.any(springs) else pad
 
+    @classmethod
+    def from_modal_data_in_place(cls, data: ModalData, face: int, disc_thickness: float, friction_thickness: float,
+                                 support: PadSupport, name: str = "pad", tol: float = 1e-6) -> "Pad":
+        """A supplier's pad (UFF 2411/55 in the disc frame, in place on face ``face``) with its points
+        found from the geometry: the friction-face nodes at z = face h/2 (within ``tol`` [m]), the
+        actuation nodes on the back face (the farthest z) inside ``support``'s footprints, the
+        abutment nodes in the backplate (beyond ``friction_thickness`` from the face) at the
+        smallest and largest angle. Area shares: trapezoidal on a full r x theta grid, else each
+        triangle of the nodes' Delaunay triangulation (in the disc plane) split equally onto its
+        corners (a concave outline is filled to its hull); the actuation shared by the back-face
+        nodes' areas (those on the friction face's (r, theta) grid, trapezoidal, when the back face
+        carries that grid: a backplate of the lining's outline; else all, by Delaunay). Springs as
+        :meth:`from_modal_data` with ``support``'s totals."""
+        P = data.point_coords
+        z0 = face * 0.5 * disc_thickness
+        on = np.flatnonzero(np.abs(P[:, 2] - z0) < tol)
+        if on.size < 3:
+            raise ParameterError(f"{name}.modal_file", data.description or data.name,
+                                 f"needs >= 3 nodes on the disc face z = {z0:g} m (the friction face)")
+        r, th = np.hypot(P[on, 0], P[on, 1]), np.arctan2(P[on, 1], P[on, 0])
+        on = on[np.lexsort((np.round(th, 9), np.round(r, 9)))]
+        areas, grid = _plane_areas(P[on])
+        zb = P[np.argmax(face * P[:, 2]), 2]
+        back = np.flatnonzero(np.abs(P[:, 2] - zb) < tol)
+        bx, by = P[back, 0], P[back, 1]
+        inside = np.zeros(back.size, bool)
+        for rc, tc, rad in support.footprints:
+            inside |= np.hypot(bx - rc * np.cos(tc), by - rc * np.sin(tc)) <= rad
+        if not inside.any():
+            raise ParameterError(f"{name}.modal_file", data.description or data.name,
+                                 "has no back-face node inside the actuation footprints")
+        w = _back_weights(P[back], P[on])[inside]
+        ang = np.arctan2(P[:, 1], P[:, 0])
+        in_bp = face * (P[:, 2] - z0) >= friction_thickness - tol
+        ends = in_bp & ((np.abs(ang - ang[in_bp].min()) < 1e-9) | (np.abs(ang - ang[in_bp].max()) < 1e-9))
+        return cls.from_modal_data(data, face, P[on], P[back[inside]], w / w.sum(),
+                                   support_stiffness=support.support_normal_stiffness,
+                                   abutment_points=P[ends], abutment_stiffness=support.abutment_stiffness,
+                                   radial_stiffness=support.radial_stiffness, areas=areas, grid=grid, name=name)
+
     def rediagonalised(self, springs: np.ndarray) -> "Pad":
         """The body with ``springs`` (modal, k x k; e.g. supports on free-free modes) added, in the
         eigenbasis of K = diag(omega^2) + springs: M = I, K diagonal again; the modal damping ratios
@@ -240,6 +281,38 @@ def _cylindrical(data: ModalData, idx, th) -> np.ndarray:
     ur = ux * np.cos(th) + uy * np.sin(th)
     ut = -ux * np.sin(th) + uy * np.cos(th)
     return np.stack([ur.T, ut.T, uz.T], axis=2)
+
+
+def _plane_areas(points) -> tuple[np.ndarray, tuple | None]:
+    """(area shares [m^2], grid or None) of points (k, 3) in a plane z = const: trapezoidal when
+    they are a full r-major r x theta grid, else Delaunay triangles split equally onto corners."""
+    r, th = np.hypot(points[:, 0], points[:, 1]), np.arctan2(points[:, 1], points[:, 0])
+    ur, ut = np.unique(np.round(r, 9)), np.unique(np.round(th, 9))
+    if ur.size * ut.size == r.size and ur.size > 1 and ut.size > 1:
+        grid = (ur.size, ut.size)
+        return _grid_areas(r, th, grid), grid
+    tri = Delaunay(points[:, :2])
+    a, b, c = (points[tri.simplices[:, k], :2] for k in range(3))
+    ta = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    out = np.zeros(r.size)
+    for k in range(3):
+        np.add.at(out, tri.simplices[:, k], ta / 3.0)
+    return out, None
+
+
+def _back_weights(back, face) -> np.ndarray:
+    """Area shares of the back-face nodes ``back`` (k, 3): the trapezoidal shares of the friction
+    face's (r, theta) grid where the back face carries it (other back-face nodes 0), else
+    :func:`_plane_areas` of all of them."""
+    _, grid = _plane_areas(face)
+    if grid is not None:
+        key = lambda p: np.round(np.stack([np.hypot(p[:, 0], p[:, 1]), np.arctan2(p[:, 1], p[:, 0])], 1), 9)  # noqa: E731
+        fk = {tuple(k): i for i, k in enumerate(key(face))}
+        idx = np.array([fk.get(tuple(k), -1) for k in key(back)])
+        if np.unique(idx[idx >= 0]).size == face.shape[0]:
+            areas, _ = _plane_areas(face)
+            return np.where(idx >= 0, areas[np.maximum(idx, 0)], 0.0)
+    return _plane_areas(back)[0]
 
 
 def _grid_areas(r, th, grid) -> np.ndarray:

@@ -191,6 +191,7 @@ class PadFEModes:
     points: np.ndarray
     shapes: np.ndarray
     face_points: np.ndarray
+    back_points: np.ndarray
     load_points: np.ndarray
     load_weights: np.ndarray
     end_points: np.ndarray
@@ -382,13 +383,15 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     Si = Phi @ (inplane @ Phi.T)
     allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
     return PadFEModes(f, np.hypot(x, y), th, area, shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
-                      grid, model.scalar.doflocs, allsh, idx, lp, lw, np.concatenate(_end_nodes(model, geo)))
+                      grid, model.scalar.doflocs, allsh, idx,
+                      _plane_points(model, geo, geo.friction_thickness + geo.backplate_thickness)[0], lp, lw,
+                      np.concatenate(_end_nodes(model, geo)))
 
 
 def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: float = 0.0):
     """The FE pad as tool-neutral modal data in the disc frame on face ``face`` (friction face at
-    z = face z0, local z mirrored for the inboard face): the face grid, actuation and end-face
-    nodes, and the points to give :meth:`~brakesqueal.components.pad.Pad.from_modal_data`.
+    z = face z0, local z mirrored for the inboard face): the face and back-face grids and the
+    end-face nodes, and the points to give :meth:`~brakesqueal.components.pad.Pad.from_modal_data`.
 
     Parameters
     ----------
@@ -405,7 +408,7 @@ def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: fl
     (ModalData, dict)
         The data and {'face_points', 'load_points', 'load_weights', 'abutment_points', 'grid'}.
     """
-    keep = np.concatenate([fe.face_points, fe.load_points, fe.end_points])
+    keep = np.concatenate([fe.face_points, fe.back_points, fe.end_points])
     keep = np.unique(keep)
     P = fe.points[:, keep].T.copy()
     P[:, 2] = face * (z0 + P[:, 2])

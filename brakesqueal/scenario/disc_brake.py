@@ -6,7 +6,11 @@ Sections (unknown sections and keys refused, every value checked against its par
 * ``[pad]``: the sector the pad's grid spans, thicknesses, mesh, modes, damping (PAD_PARAMS),
   optionally ``outline = [x0, y0, x1, y1, ...]`` (a polygon in the disc plane [m] that cuts the
   sector's grid: the elements whose centre lies inside are kept), with
-  ``[pad.friction_material]`` and ``[pad.backplate_material]`` (MATERIAL_PARAMS);
+  ``[pad.friction_material]`` and ``[pad.backplate_material]`` (MATERIAL_PARAMS); or a supplier's
+  pads: ``modal_file_outboard`` and ``modal_file_inboard`` (UFF 2411 + 55 in the disc frame, in
+  place; relative to the scenario file; points found from the geometry, see
+  ``Pad.from_modal_data_in_place``; the mesh keys then unused, ``friction_thickness`` and
+  ``max_frequency`` used);
 * ``[support]``: piston, fingers, abutments (SUPPORT_PARAMS);
 * ``[contact]``: per-area coefficients (AREA_CONTACT_PARAMS), ``friction_law`` and
   ``[contact.friction]``;
@@ -21,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -34,6 +39,7 @@ from ..errors import ParameterError
 from ..fe.geometry import Material
 from ..fe.pad3d import PAD_FE_PARAMS, PadMesh
 from ..modal.plate import PLATE_PARAMS, AnnularPlate
+from ..modal.uff import read_uff
 from ..schema import Param, ParamTable
 from .parse import parse_section, read_toml
 
@@ -84,7 +90,9 @@ def _section_class(name: str, table: ParamTable, extra: tuple = ()):
 _CLASSES = {sec: _section_class(sec, t, (("friction", object, field(default_factory=dict)),) if sec == "contact"
                                 else (("friction_material", object, field(default_factory=dict)),
                                       ("backplate_material", object, field(default_factory=dict)),
-                                      ("outline", object, field(default=()))) if sec == "pad"
+                                      ("outline", object, field(default=())),
+                                      ("modal_file_outboard", object, field(default="")),
+                                      ("modal_file_inboard", object, field(default=""))) if sec == "pad"
                                 else ())
             for sec, t in SECTIONS.items() if sec != "material"}
 
@@ -92,6 +100,12 @@ _CLASSES = {sec: _section_class(sec, t, (("friction", object, field(default_fact
 def _material(key: str, value) -> dict:
     spec = parse_section(key, _section_class("material", MATERIAL_PARAMS), value, params=MATERIAL_PARAMS)
     return dataclasses.asdict(spec)
+
+
+def _text(key: str, value) -> str:
+    if not isinstance(value, str):
+        raise ParameterError(key, value, "must be a string (a file path)")
+    return value
 
 
 def _outline(key: str, value) -> tuple:
@@ -116,6 +130,7 @@ class DiscBrakeScenario:
     name: str
     description: str
     sections: dict
+    base_dir: str = "."  # folder that relative modal-file paths start from
 
     def get(self, section: str):
         return self.sections[section]
@@ -139,6 +154,8 @@ class DiscBrakeScenario:
         """(outboard, inboard) FE pads; the mesh density, truncation and a factor on the friction
         material's Young's modulus may be given (studies)."""
         p = self.get("pad")
+        if p.modal_file_outboard:
+            return self._pads_from_files()
         geo = {k: getattr(p, k) for k in PAD_FE_PARAMS.names}
         if radial_elements is not None:
             geo["radial_elements"] = radial_elements
@@ -152,6 +169,22 @@ class DiscBrakeScenario:
         out = Pad.from_fe(mesh, fm, bp, outboard, 1, p.n_modes, fmax, p.damping_ratio, name="outboard")
         inn = Pad.from_fe(mesh, fm, bp, inboard, -1, p.n_modes, fmax, p.damping_ratio, name="inboard")
         return out, inn
+
+    def _pads_from_files(self) -> tuple[Pad, Pad]:
+        """(outboard, inboard) from the supplier's UFF files (modes up to [pad] max_frequency), the
+        points found from the geometry (Pad.from_modal_data_in_place), springs from [support]."""
+        p, h = self.get("pad"), self.get("disc").thickness
+        inboard, outboard = caliper_supports(dataclasses.asdict(self.get("support")))
+        pads = []
+        for key, face, sup, nm in (("modal_file_outboard", 1, outboard, "outboard"),
+                                   ("modal_file_inboard", -1, inboard, "inboard")):
+            path = Path(getattr(p, key))
+            data = read_uff(path if path.is_absolute() else Path(self.base_dir) / path)
+            keep = data.frequencies_hz <= p.max_frequency
+            if not keep.any():
+                raise ParameterError("pad.max_frequency", p.max_frequency, f"keeps no mode of {path}")
+            pads.append(Pad.from_modal_data_in_place(data.subset(keep), face, h, p.friction_thickness, sup, name=nm))
+        return pads[0], pads[1]
 
     def build_contact(self) -> AreaContact:
         c = self.get("contact")
@@ -180,13 +213,15 @@ class DiscBrakeScenario:
         return np.geomspace(lo, hi, int(cnt)) if log else np.linspace(lo, hi, int(cnt))
 
 
-def parse_disc_brake_scenario(data: dict) -> DiscBrakeScenario:
+def parse_disc_brake_scenario(data: dict, base_dir: str = ".") -> DiscBrakeScenario:
     """Validate a parsed TOML document (module docstring).
 
     Parameters
     ----------
     data : dict
         The document.
+    base_dir : str
+        Folder that relative modal-file paths start from.
 
     Returns
     -------
@@ -197,13 +232,17 @@ def parse_disc_brake_scenario(data: dict) -> DiscBrakeScenario:
         if key not in allowed:
             raise ParameterError(key, data[key], "unknown section or key; allowed: " + ", ".join(sorted(allowed)))
     nested = {"contact": {"friction": _friction},
-              "pad": {"friction_material": _material, "backplate_material": _material, "outline": _outline}}
+              "pad": {"friction_material": _material, "backplate_material": _material, "outline": _outline,
+                      "modal_file_outboard": _text, "modal_file_inboard": _text}}
     secs = {sec: parse_section(sec, cls, data.get(sec, {}), nested.get(sec), SECTIONS[sec])
             for sec, cls in _CLASSES.items()}
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ParameterError(key, data[key], "must be a string")
-    sc = DiscBrakeScenario(data.get("name", "disc_brake"), data.get("description", ""), secs)
+    sc = DiscBrakeScenario(data.get("name", "disc_brake"), data.get("description", ""), secs, base_dir)
+    if bool(secs["pad"].modal_file_outboard) != bool(secs["pad"].modal_file_inboard):
+        raise ParameterError("pad.modal_file_inboard", secs["pad"].modal_file_inboard,
+                             "give both modal_file_outboard and modal_file_inboard, or neither (FE pads)")
     sc.build_contact()  # friction-law parameters checked now
     for key in ("mu_range", "pressure_range"):
         sc.axis(key)
@@ -228,4 +267,4 @@ def load_disc_brake_scenario(path) -> DiscBrakeScenario:
     -------
     DiscBrakeScenario
     """
-    return parse_disc_brake_scenario(read_toml(path))
+    return parse_disc_brake_scenario(read_toml(path), str(Path(path).parent))

@@ -343,3 +343,36 @@ def test_scenario_with_supplier_pad_files(tmp_path):
     assert np.max(np.abs(l1 - l2)) <= 2e-5 * np.max(np.abs(l1))
     u1, u2 = (brake_cea(b)["unstable_count"] for b in (b_fe, b_uff))
     assert u1 == u2 > 0
+
+
+@pytest.mark.validation
+def test_stiff_caliper_is_the_ground_and_a_floating_one_balances():
+    """A caliper as a modal body (one rigid translation along the disc axis, 1 kg) linked to the
+    pads' actuation points by the springs that otherwise hold them to ground: with guide springs
+    1e6 times the links' the eigenvalues are those of the pads held to ground (undamped pads, whose
+    modal damping would otherwise attach to different modes) within 1e-6 (the links' share); a
+    floating caliper (no guide spring) still passes the whole clamp through the contact (sum P0 = F
+    on each pad: the piston and finger reactions cancel on it). Expected: the grounded brake
+    (analytic limit k_guide -> infinity) and the pads' equilibrium."""
+    from brakesqueal.components.caliper import Caliper, CaliperLink
+    mesh = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 2, 4, 1, 1)
+    fo, fi = ((0.115, -0.3, 0.012), (0.115, 0.3, 0.012)), ((0.115, 0.0, 0.027),)
+    k = 2e8
+
+    def pads(ks):
+        return [Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fo, ks, 2e7, 2e7), 1, 20, 15000.0, 0.0, name="out"),
+                Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fi, ks, 2e7, 2e7), -1, 20, 15000.0, 0.0, name="in")]
+
+    disc, contact = _generic_disc(), AreaContact(2e11, friction=ConstantFriction(0.4))
+    l0 = np.sort_complex(DiscBrake(disc, pads(k), contact, 2000.0).eigenvalues(0.4)[0])
+    free = pads(0.0)
+    for k_guide in (1e6 * k, 0.0):
+        links = [CaliperLink(0, np.full((free[0].link_weights.size, 1), -1.0), k),
+                 CaliperLink(1, np.full((free[1].link_weights.size, 1), 1.0), k)]
+        b = DiscBrake(disc, free, contact, 2000.0, caliper=Caliper([np.sqrt(k_guide)], [0.0]), links=links)
+        for j in range(2):
+            assert b.normal_force0[b.node_pad == j].sum() == pytest.approx(2000.0, rel=1e-10)
+        if k_guide > 0:
+            lam = b.eigenvalues(0.4)[0]
+            lam = np.sort_complex(lam[np.abs(lam) < 0.1 * np.sqrt(k_guide)])
+            assert lam.shape == l0.shape and np.max(np.abs(lam - l0)) <= 1e-6 * np.max(np.abs(l0))

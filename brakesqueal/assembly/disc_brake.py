@@ -4,8 +4,10 @@ Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` g
 kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
 special case of one one-row pad, :meth:`~brakesqueal.components.pad.Pad.from_pin`):
 
-Coordinates q = [q_d, q_pad1, q_pad2, ...] (disc modes, then each pad's modes; ``offsets[b]``
-is the first index of body b, body 0 the disc, ``nd`` the disc's count, ``n`` the total).
+Coordinates q = [q_d, q_pad1, q_pad2, ... (, q_caliper)] (disc modes, then each pad's modes, then
+an optional caliper's, :mod:`brakesqueal.components.caliper`, tied to the pads' actuation points
+by link springs ``links``; ``offsets[b]`` is the first index of body b, body 0 the disc, ``nd``
+the disc's count, ``n`` the total).
 Equation of motion (eq. 5.3 with more bodies):
     M(t) q'' + C(t) q' + K(t) q = -Wn^T P - Vt^T (mu P + T) + F(t) ``load_vector``,
 with the disc blocks of :class:`~brakesqueal.components.disc.Disc` (rotation, mistuning masses)
@@ -57,6 +59,7 @@ import numpy as np
 from scipy import linalg
 
 from .._linalg import first_order
+from ..components.caliper import Caliper
 from ..components.contact import contact_matrices
 from ..components.disc import Disc
 from ..components.drive import STATIC_LOAD, ConstantSpeed
@@ -74,8 +77,10 @@ class DiscBrake:
     """Assembled disc brake (module docstring for the interface)."""
 
     def __init__(self, disc: Disc, pads, contact: AreaContact | None = None, static_load: float = STATIC_LOAD,
-                 drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True):
+                 drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True,
+                 caliper: Caliper | None = None, links=()):
         self.disc, self.pads = disc, tuple(pads)
+        self.caliper, self.links = caliper, tuple(links)
         self.contact = contact if contact is not None else AreaContact()
         if not self.pads or not all(isinstance(p, Pad) for p in self.pads):
             raise ParameterError("disc_brake.pads", len(self.pads), "needs one or more Pad bodies")
@@ -84,7 +89,7 @@ class DiscBrake:
         self.disc_tangential_coupling = bool(disc_tangential_coupling)
         self.static_friction = bool(static_friction)
         self.nd = disc.n_modes
-        sizes = [self.nd] + [p.n_modes for p in self.pads]
+        sizes = [self.nd] + [p.n_modes for p in self.pads] + ([caliper.n_modes] if caliper is not None else [])
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
         self.n = int(self.offsets[-1])
         self.np_ = self.n - self.nd
@@ -97,6 +102,7 @@ class DiscBrake:
         self.phi_dt = disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
             else np.zeros_like(self.phi_dn)
         self.Wn, self.Vt = self._rows()
+        self._link_K, self._link_F = self._links()
         self.centre = self._centre_node()
         self._tuned = len(disc.masses) == 0
         self._solve_static()
@@ -107,7 +113,32 @@ class DiscBrake:
         solved again)."""
         return DiscBrake(self.disc if disc is None else disc, self.pads, self.contact if contact is None else contact,
                          self.static_load if static_load is None else static_load,
-                         self.drive if drive is None else drive, self.disc_tangential_coupling, self.static_friction)
+                         self.drive if drive is None else drive, self.disc_tangential_coupling, self.static_friction,
+                         self.caliper, self.links)
+
+    def _links(self):
+        """(K_link (n x n), clamp reaction on the caliper per 1 N (n,)) of the caliper links
+        (:mod:`brakesqueal.components.caliper`); zeros without a caliper."""
+        K, F = np.zeros((self.n, self.n)), np.zeros(self.n)
+        if self.caliper is None:
+            if self.links:
+                raise ParameterError("disc_brake.links", len(self.links), "need a caliper")
+            return K, F
+        cal = slice(int(self.offsets[-2]), int(self.offsets[-1]))
+        for link in self.links:
+            if not 0 <= link.pad < len(self.pads):
+                raise ParameterError("disc_brake.links.pad", link.pad, f"must index one of {len(self.pads)} pads")
+            p = self.pads[link.pad]
+            if link.shapes.shape != (p.link_weights.size, self.caliper.n_modes):
+                raise ParameterError("disc_brake.links.shapes", link.shapes.shape,
+                                     f"must be ({p.link_weights.size}, {self.caliper.n_modes}): the caliper at the "
+                                     f"pad's actuation points")
+            B = np.zeros((p.link_weights.size, self.n))
+            B[:, self.offsets[link.pad + 1]:self.offsets[link.pad + 2]] = p.link_shapes
+            B[:, cal] = -link.shapes
+            K += B.T @ ((link.stiffness * p.link_weights)[:, None] * B)
+            F[cal] -= link.shapes.T @ p.link_weights
+        return K, F
 
     # kinematics --------------------------------------------------------------------------
     def _rows(self):
@@ -137,15 +168,17 @@ class DiscBrake:
         return int(self.radii.size)
 
     def coordinate_labels(self) -> list[str]:
-        """'disc (n,m)k' and '<pad name> <mode>' for q."""
+        """'disc (n,m)k', '<pad name> <mode>' (and '<caliper name> <mode>') for q."""
         out = [f"disc {lab}" for lab in self.disc.labels]
         for p in self.pads:
             out += [f"{p.name} {lab}" for lab in p.labels]
+        if self.caliper is not None:
+            out += [f"{self.caliper.name} {lab}" for lab in self.caliper.labels]
         return out
 
     def body_slices(self) -> dict:
-        """{'disc': slice, pad name: slice, ...} of q."""
-        names = ["disc"] + [p.name for p in self.pads]
+        """{'disc': slice, pad name: slice, ... (, caliper name: slice)} of q."""
+        names = ["disc"] + [p.name for p in self.pads] + ([self.caliper.name] if self.caliper is not None else [])
         return {nm: slice(int(a), int(b)) for nm, a, b in zip(names, self.offsets[:-1], self.offsets[1:])}
 
     # structure ---------------------------------------------------------------------------
@@ -156,15 +189,21 @@ class DiscBrake:
         else:
             om, dom, ang = speed, 0.0, 0.0
         blocks = [self.disc.structural_matrices(om, dom, ang)] + [p.structural_matrices() for p in self.pads]
-        return tuple(linalg.block_diag(*(b[i] for b in blocks)) for i in range(3))
+        if self.caliper is not None:
+            blocks.append(self.caliper.structural_matrices())
+        M, C, K = (linalg.block_diag(*(b[i] for b in blocks)) for i in range(3))
+        return M, C, K + self._link_K
 
     def support_stiffness(self) -> np.ndarray:
-        """S (n x n): the pads' normal support springs (zero on the disc block)."""
-        return linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads))
+        """S (n x n): the pads' normal support springs and the caliper links (zero on the disc block)."""
+        extra = [np.zeros((self.caliper.n_modes,) * 2)] if self.caliper is not None else []
+        return linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads),
+                                 *extra) + self._link_K
 
     def actuation_vector(self) -> np.ndarray:
-        """Phi_F (n,): generalised force of 1 N clamp on every pad."""
-        return np.concatenate([np.zeros(self.nd)] + [p.load_shape for p in self.pads])
+        """Phi_F (n,): generalised force of 1 N clamp on every pad (and its reaction on the caliper)."""
+        extra = [np.zeros(self.caliper.n_modes)] if self.caliper is not None else []
+        return np.concatenate([np.zeros(self.nd)] + [p.load_shape for p in self.pads] + extra) + self._link_F
 
     # static state ------------------------------------------------------------------------
     def _solve_static(self) -> None:

@@ -96,7 +96,8 @@ class Pad:
     """
 
     def __init__(self, omega, zeta, face: int, node_radius, node_angle, node_area, face_shapes, load_shape,
-                 support_stiffness=None, labels=None, grid=None, name: str = "pad", source: str = ""):
+                 support_stiffness=None, labels=None, grid=None, name: str = "pad", source: str = "",
+                 link_shapes=None, link_weights=None):
         self.omega = np.asarray(omega, float)
         self.zeta = np.broadcast_to(np.asarray(zeta, float), self.omega.shape).copy()
         if face not in (1, -1):
@@ -120,6 +121,12 @@ class Pad:
         self.labels = list(labels) if labels is not None else [f"{k + 1}" for k in range(nm)]
         self.grid = grid
         self.name, self.source = name, source
+        # displacement toward the disc per unit q at the actuation points, and the force shares there
+        self.link_shapes = np.zeros((0, nm)) if link_shapes is None else np.asarray(link_shapes, float)
+        self.link_weights = np.zeros(0) if link_weights is None else np.asarray(link_weights, float)
+        if self.link_shapes.shape != (self.link_weights.size, nm):
+            raise ParameterError(f"{name}.link_shapes", self.link_shapes.shape,
+                                 f"must have shape ({self.link_weights.size}, {nm})")
 
     @property
     def n_modes(self) -> int:
@@ -160,7 +167,8 @@ class Pad:
         shapes = np.stack([np.zeros_like(wp), vp, -wp], axis=2)
         load = pin.point_shapes(pin.load_point)[0, :, 0]
         return cls(pin.omega, pin.zeta, 1, radii, 0.0, contact.length_shares(face), shapes, load,
-                   labels=pin.labels, grid=(contact.nodes, 1), name="pin", source=f"pin: {pin.source}")
+                   labels=pin.labels, grid=(contact.nodes, 1), name="pin", source=f"pin: {pin.source}",
+                   link_shapes=load[None, :], link_weights=np.ones(1))
 
     @classmethod
     def from_fe(cls, mesh: PadMesh, friction: Material, backplate: Material, support: PadSupport, face: int,
@@ -177,8 +185,10 @@ class Pad:
         fe = pad_modes(mesh, friction, backplate, support, n_modes, max_frequency)
         shapes = fe.face_shapes.copy()
         shapes[:, :, 2] *= face
+        toward = -fe.shapes[:, fe.load_points, 2].T  # local z points away from the disc
         pad = cls(2 * np.pi * fe.frequencies_hz, damping_ratio, face, fe.face_r, fe.face_theta, fe.face_area, shapes,
-                  fe.load_shape, fe.support_stiffness, grid=fe.grid, name=name, source=f"hex20 pad {mesh}")
+                  fe.load_shape, fe.support_stiffness, grid=fe.grid, name=name, source=f"hex20 pad {mesh}",
+                  link_shapes=toward, link_weights=fe.load_weights)
         return pad.rediagonalised(fe.support_stiffness + fe.inplane_stiffness)
 
     @classmethod
@@ -218,7 +228,8 @@ class Pad:
         if areas is None:
             areas = _grid_areas(r, th, grid) if grid is not None else np.full(r.size, _polar_extent(r, th) / r.size)
         pad = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, face, r, th, areas, shapes, load, S,
-                  labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}")
+                  labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}",
+                  link_shapes=-face * uz.T, link_weights=w)
         return pad.rediagonalised(springs) if np.any(springs) else pad
 
     @classmethod
@@ -272,7 +283,8 @@ class Pad:
         shapes = np.einsum("hmc,mk->hkc", self.face_shapes, V)
         return Pad(np.sqrt(np.clip(lam, 0.0, None)), self.zeta, self.face, self.node_radius, self.node_angle,
                    self.node_area, shapes, V.T @ self.load_shape, V.T @ self.support_stiffness @ V,
-                   labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)")
+                   labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)",
+                   link_shapes=self.link_shapes @ V, link_weights=self.link_weights)
 
 
 def _cylindrical(data: ModalData, idx, th) -> np.ndarray:

@@ -30,7 +30,7 @@ from ..errors import ParameterError
 from . import fmu_boot
 
 __all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "checkout_root", "default_fmu_dir",
-           "resolve_fmu_dir", "build_fmus", "fmu_paths", "is_stale"]
+           "resolve_fmu_dir", "build_fmus", "fmu_paths", "is_stale", "source_hash", "build_lock"]
 
 # model identifier -> slave script (python_slaves/): the rig's component FMUs, and the
 # vehicle-level brake with its braking-stop vehicle; all are built together
@@ -88,7 +88,8 @@ def _sources() -> list[tuple[str, bytes]]:
     return files + [(f"brakesqueal/{rel}", data) for rel, data in fmu_boot.tree_entries(str(_package()))]
 
 
-def _source_hash() -> str:
+def source_hash() -> str:
+    """sha256 of every input of a build (pythonfmu's version, the runtime record, the sources)."""
     import pythonfmu
 
     from .wrapper import runtime_record
@@ -111,27 +112,33 @@ def is_stale(out_dir: str | os.PathLike | None = None) -> bool:
     if not stamp.is_file() or not all(p.is_file() for p in fmu_paths(out).values()):
         return True
     try:
-        return json.loads(stamp.read_text()).get("sources_sha256") != _source_hash()
+        return json.loads(stamp.read_text()).get("sources_sha256") != source_hash()
     except (OSError, ValueError):
         return True
 
 
-def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) -> dict[str, Path]:
+def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False, fmi: int = 2) -> dict[str, Path]:
     """Build all FMUs into ``out_dir`` (default :func:`default_fmu_dir`; only when stale
     unless ``force``); returns their paths. Concurrent builds into one folder are serialised
-    by a lock file; the second finds the FMUs fresh."""
+    by a lock file; the second finds the FMUs fresh. ``fmi = 3``: the FMI 3.0 versions
+    (:func:`brakesqueal.cosim.build_fmi3.build_fmus_fmi3`, default folder ``<fmus>/fmi3``)."""
+    if fmi == 3:
+        from .build_fmi3 import build_fmus_fmi3
+        return build_fmus_fmi3(out_dir, force)
+    if fmi != 2:
+        raise ParameterError("fmi", fmi, "must be 2 or 3 (the FMI version)")
     out = resolve_fmu_dir(out_dir)
     if not force and not is_stale(out):
         return fmu_paths(out)
     out.mkdir(parents=True, exist_ok=True)
-    with _build_lock(out):  # another process (a second pytest worker, a parallel command) may be building
+    with build_lock(out):  # another process (a second pytest worker, a parallel command) may be building
         if not force and not is_stale(out):
             return fmu_paths(out)
         return _build(out)
 
 
 @contextlib.contextmanager
-def _build_lock(out: Path):
+def build_lock(out: Path):
     """An exclusive lock on ``out/.build.lock`` (POSIX flock; no lock where fcntl is missing)."""
     try:
         import fcntl
@@ -153,7 +160,7 @@ def _build(out: Path) -> dict[str, Path]:
     from .wrapper import install_wrapper
 
     src = slaves_dir()
-    digest = _source_hash()
+    digest = source_hash()
     ignore = shutil.ignore_patterns(*fmu_boot.SKIPPED_DIRS, "*.pyc", "*.pyo", "*.egg-info")
     path_before = list(sys.path)
     with tempfile.TemporaryDirectory(prefix="brakesqueal_fmus_") as tmp:

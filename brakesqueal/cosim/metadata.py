@@ -35,7 +35,8 @@ from .. import errors
 from ..components.contact import CONTACT_LOCATIONS
 from ..components.friction import FRICTION_LAWS
 
-__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "unit_of", "decorate", "EXPERIMENTS",
+__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "unit_of", "unit_attributes",
+           "unit_definitions", "decorate", "EXPERIMENTS",
            "experiment_of", "DOCUMENTATION", "DIRECTIONAL", "finish_fmu", "documentation_html"]
 
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -103,7 +104,16 @@ def _number(x) -> str:
     return repr(int(x)) if isinstance(x, int) else repr(float(x))
 
 
-def _unit_definitions(used: set[str]) -> ET.Element:
+def unit_attributes(name: str, description: str, units: dict) -> dict:
+    """``unit`` (and ``displayUnit`` where the thesis reads the quantity so) of Real variable
+    ``name``: its unit in ``units`` (variable -> a key of :data:`UNITS`), else the ``[unit]``
+    its description ends in."""
+    unit = UNITS[units[name]][0] if name in units else unit_of(description or "")
+    return {"unit": unit, "displayUnit": _PREFERRED[unit]} if unit in _PREFERRED else {"unit": unit}
+
+
+def unit_definitions(used: set[str]) -> ET.Element:
+    """The UnitDefinitions element of the units ``used`` (FMI 2.0 and 3.0 write it alike)."""
     node = ET.Element("UnitDefinitions")
     for name, base, factor in UNITS.values():
         if name not in used:
@@ -131,11 +141,9 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
     for sv in root.find("ModelVariables"):
         name, child = sv.get("name"), sv[0]
         if child.tag == "Real":
-            unit = UNITS[units[name]][0] if name in units else unit_of(sv.get("description") or "")
-            child.set("unit", unit)
-            used.add(unit)
-            if unit in _PREFERRED:
-                child.set("displayUnit", _PREFERRED[unit])
+            for key, value in unit_attributes(name, sv.get("description"), units).items():
+                child.set(key, value)
+            used.add(child.get("unit"))
         lo, hi = bounds.get(name, (None, None))
         if lo is not None:
             child.set("min", _number(lo))
@@ -146,7 +154,7 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
     if can_interpolate_inputs:
         cs.set("maxOutputDerivativeOrder", "0")
     cs.set("providesDirectionalDerivative", "true" if directional_derivative else "false")
-    root.insert(list(root).index(cs) + 1, _unit_definitions(used))
+    root.insert(list(root).index(cs) + 1, unit_definitions(used))
     return root
 
 

@@ -1,0 +1,167 @@
+"""Build the FMI 3.0 co-simulation FMUs with pythonfmu3 (``brakesqueal build-fmus --fmi 3``).
+
+Each FMI 3.0 FMU is the FMI 2.0 slave of the same model identifier (``python_slaves/*_fmu.py``)
+behind ``python_slaves/_fmi3.py`` (node and mode arrays as Float64 arrays); its resources hold
+the FMI 3.0 slave module (``*_fmi3.py``), ``_fmi3.py``, the FMI 2.0 slave and ``_fmi2.py``,
+pythonfmu3's and pythonfmu's Python parts and the ``brakesqueal`` package; the binaries are
+pythonfmu3's (x86_64-linux, x86_64-windows). They go to ``<FMU folder>/fmi3`` (the FMU folder:
+:func:`~brakesqueal.cosim.build.default_fmu_dir`), rebuilt when missing or stale (a stamp holds
+the hash of every input, as for the FMI 2.0 build); the same inputs give the same bytes (the
+instantiation token is derived from the content, file times fixed).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import stat
+import sys
+import tempfile
+import time
+import uuid
+import zipfile
+from pathlib import Path
+
+from ..errors import ParameterError
+from . import build, fmu_boot
+
+__all__ = ["FMI3_SLAVES", "FMI3_DIR", "fmi3_dir", "fmu_paths_fmi3", "is_stale_fmi3", "build_fmus_fmi3"]
+
+# model identifier -> FMI 3.0 slave script (python_slaves/); the FMI 2.0 slave it exposes is
+# build.ALL_SLAVES[identifier]
+FMI3_SLAVES = {"BrakeDisc": "disc_fmi3.py", "BrakePin": "pin_fmi3.py", "FrictionInterface": "contact_fmi3.py",
+               "RigDrive": "drive_fmi3.py", "LaserVibrometer": "ldv_fmi3.py", "PinOnDiscBrake": "brake_fmi3.py",
+               "BrakeVehicle": "vehicle_fmi3.py", "PredictiveFrictionInterface": "predictive_contact_fmi3.py"}
+FMI3_DIR = "fmi3"  # beside the FMI 2.0 FMUs
+_STAMP = ".build-stamp.json"
+_OPTIONS = {"canGetAndSetFMUState": True, "canSerializeFMUState": True, "needsExecutionTool": True,
+            "canHandleVariableCommunicationStepSize": True}
+
+
+def _pythonfmu3():
+    try:
+        import pythonfmu3
+    except ImportError:
+        raise ParameterError("fmi", 3, "needs pythonfmu3 (pip install 'brakesqueal[fmi3]')") from None
+    return pythonfmu3
+
+
+def fmi3_dir(out_dir: str | os.PathLike | None = None) -> Path:
+    """``out_dir`` as given, else ``<default FMU folder>/fmi3``."""
+    return Path(out_dir) if out_dir is not None else build.default_fmu_dir() / FMI3_DIR
+
+
+def fmu_paths_fmi3(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
+    """model identifier -> path of its FMI 3.0 FMU in ``out_dir`` (default :func:`fmi3_dir`)."""
+    out = fmi3_dir(out_dir)
+    return {k: out / f"{k}.fmu" for k in FMI3_SLAVES}
+
+
+def _source_hash() -> str:
+    h = hashlib.sha256(_pythonfmu3().__version__.encode())
+    h.update(build.source_hash().encode())  # pythonfmu, the runtime, the slaves, the package
+    return h.hexdigest()
+
+
+def is_stale_fmi3(out_dir: str | os.PathLike | None = None) -> bool:
+    """True if an FMI 3.0 FMU is missing or any input changed since its build."""
+    out = fmi3_dir(out_dir)
+    stamp = out / _STAMP
+    if not stamp.is_file() or not all(p.is_file() for p in fmu_paths_fmi3(out).values()):
+        return True
+    try:
+        return json.loads(stamp.read_text()).get("sources_sha256") != _source_hash()
+    except (OSError, ValueError):
+        return True
+
+
+def build_fmus_fmi3(out_dir: str | os.PathLike | None = None, force: bool = False) -> dict[str, Path]:
+    """Build the FMI 3.0 FMUs into ``out_dir`` (default :func:`fmi3_dir`; only when stale
+    unless ``force``; a failed build leaves the previous FMUs); returns their paths.
+
+    Parameters
+    ----------
+    out_dir : path or None
+        Folder of the FMUs.
+    force : bool
+        Rebuild even if up to date.
+
+    Returns
+    -------
+    dict
+        model identifier -> FMU path.
+    """
+    _pythonfmu3()
+    out = fmi3_dir(out_dir)
+    if not force and not is_stale_fmi3(out):
+        return fmu_paths_fmi3(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with build.build_lock(out):
+        if not force and not is_stale_fmi3(out):
+            return fmu_paths_fmi3(out)
+        return _build(out)
+
+
+def _build(out: Path) -> dict[str, Path]:
+    import pythonfmu
+    from pythonfmu3.builder import FmuBuilder
+
+    src, package = build.slaves_dir(), Path(build.__file__).resolve().parents[1]
+    digest = _source_hash()
+    ignore = shutil.ignore_patterns(*fmu_boot.SKIPPED_DIRS, "*.pyc", "*.pyo", "*.egg-info")
+    path_before = list(sys.path)
+    with tempfile.TemporaryDirectory(prefix="brakesqueal_fmi3_") as tmp:
+        tmp = Path(tmp)
+        staged = tmp / "pkg" / "brakesqueal"
+        shutil.copytree(package, staged, ignore=ignore)
+        fmi2_part = tmp / "pkg" / "pythonfmu"  # pythonfmu's Python part, as the FMI 2.0 FMUs bundle it
+        fmi2_part.mkdir()
+        for path in Path(pythonfmu.__file__).resolve().parent.glob("*.py"):
+            shutil.copy2(path, fmi2_part)
+        built = {}
+        try:
+            for ident, script in FMI3_SLAVES.items():
+                files = [src / "_fmi2.py", src / "_fmi3.py", src / build.ALL_SLAVES[ident], staged, fmi2_part]
+                built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp, project_files=files, **_OPTIONS)
+                _finish(Path(built[ident]), ident, digest)
+        finally:
+            sys.path[:] = path_before  # pythonfmu3's builder inserts the slave folder
+        for ident, path in built.items():
+            os.replace(path, out / f"{ident}.fmu")
+        (out / _STAMP).write_text(json.dumps({"sources_sha256": digest, "fmus": sorted(FMI3_SLAVES)}, indent=2))
+    return fmu_paths_fmi3(out)
+
+
+def _date_time() -> tuple:
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch.isdigit():
+        return tuple(time.gmtime(max(int(epoch), 315532800))[:6])
+    return (1980, 1, 1, 0, 0, 0)
+
+
+def _finish(path: Path, ident: str, digest: str) -> None:
+    """Instantiation token from the content, documentation/index.html, sorted entries with
+    fixed times (reproducible); the archive is rewritten in place."""
+    from xml.etree import ElementTree as ET
+
+    from .metadata_fmi3 import documentation_html
+    with zipfile.ZipFile(path) as zf:
+        files = {i.filename: zf.read(i) for i in zf.infolist() if not i.is_dir() and "__pycache__" not in i.filename}
+    root = ET.fromstring(files["modelDescription.xml"])
+    root.set("instantiationToken", "")
+    blank = ET.tostring(root, encoding="utf-8")
+    token = uuid.uuid5(uuid.NAMESPACE_URL, f"brakesqueal:fmi3:{ident}:{digest}:{hashlib.sha256(blank).hexdigest()}")
+    root.set("instantiationToken", "{" + str(token) + "}")
+    ET.indent(root)
+    files["modelDescription.xml"] = ET.tostring(root, encoding="utf-8", xml_declaration=True) + b"\n"
+    files["documentation/index.html"] = documentation_html(root, ident).encode("utf-8")
+    when = _date_time()
+    tmp = path.with_suffix(".tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
+        for name in sorted(files):
+            info = zipfile.ZipInfo(name, date_time=when)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (stat.S_IFREG | (0o755 if name.startswith("binaries/") else 0o644)) << 16
+            zout.writestr(info, files[name])
+    os.replace(tmp, path)

@@ -1,0 +1,236 @@
+"""FMI 3.0 co-simulation face of the brakesqueal slaves (pythonfmu3; no physics, no variables
+of its own).
+
+An :class:`Fmi3Slave` subclass names the FMI 2.0 slave class it exposes (``inner_class``, one
+of ``python_slaves/*_fmu.py``). Each instance builds that slave and registers, from the
+variables the slave registered, one FMI 3.0 variable per quantity: an FMI 2.0 node or mode
+array ``q[0] .. q[63]`` becomes the Float64 array ``q`` with ``<Dimension start="64"/>``, a
+scalar keeps its name, type (Real: Float64, Integer: Int32), causality, variability, start,
+unit, min / max and description. Every call goes to the FMI 2.0 slave, so both standards give
+the same numbers from the same code:
+
+* get / set: the slave's get_real / set_real on the element value references (its lazy
+  evaluations and parameter tracking included);
+* fmi3ExitInitializationMode: the slave's parameter check; a refused parameter is logged
+  (logStatusError, the variable, its value and the valid range; pythonfmu3 turns a Python
+  exception into fmi3Fatal and frees the Python object, so none is raised here) and every
+  later fmi3DoStep returns fmi3Error;
+* fmi3SetFloat64 on an input: NaN, +-inf or a value outside the input's range (the
+  component's ``INPUT_RANGES``) is refused as the FMI 2.0 wrapper refuses it (logged with the
+  variable, the value and the range; the input keeps its value) and the next fmi3DoStep
+  returns fmi3Error (pythonfmu3 cannot return fmi3Error from fmi3SetFloat64);
+* fmi3DoStep: the slave's do_step (a step the slave refuses is logged and returns fmi3Discard);
+* FMU state get / set / serialize: the slave's (bit-identical JSON).
+
+Not exposed: fmi3GetDirectionalDerivative (pythonfmu3 0.3.4 does not forward it), and so
+not the step-compliance parameters; input derivatives (FMI 3.0 co-simulation has none: inputs
+are held over the step).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import sys
+
+from pythonfmu3 import Fmi3Slave as _PythonFmu3Slave
+from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
+from pythonfmu3.fmi3slave import Fmi3StepResult
+from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
+
+__all__ = ["Fmi3Slave", "drop_stale_modules", "FMI2_ONLY"]
+
+# variables of the FMI 2.0 slaves that serve fmi2GetDirectionalDerivative only (not exposed)
+FMI2_ONLY = ("compliance_step", "compliance_hold")
+_TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": String}
+_ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
+
+
+def drop_stale_modules(*names: str) -> None:
+    """Forget the cached modules ``names`` (and the FMI 2.0 plumbing's, see
+    ``_fmi2.drop_stale_modules``) whose files are gone: a host that ran another brakesqueal
+    FMU and deleted its extraction folder; they are imported again from this FMU."""
+    for name in ("_fmi2",) + names:
+        path = getattr(sys.modules.get(name), "__file__", None)
+        if path and not os.path.exists(path):
+            del sys.modules[name]
+    import _fmi2
+    _fmi2.drop_stale_modules()
+
+
+def _array_text(descriptions: list[str]) -> str:
+    """The description of an array from its elements' (``... node 0 ...``, ``... node 1 ...``):
+    the element index written as k, when every element's text is that with its index."""
+    first = descriptions[0]
+    if len(descriptions) < 2:
+        return first
+    head = os.path.commonprefix(descriptions[:2])
+    tail = os.path.commonprefix([d[::-1] for d in descriptions[:2]])[::-1]
+    if all(d == f"{head}{h}{tail}" for h, d in enumerate(descriptions)):
+        return f"{head}k{tail}"
+    return first
+
+
+class Fmi3Slave(_PythonFmu3Slave):
+    """Base of the FMI 3.0 slaves: the FMI 2.0 slave ``inner_class`` behind FMI 3.0 arrays."""
+
+    inner_class: type = None  # the FMI 2.0 slave (python_slaves/*_fmu.py) this FMU exposes
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        slave = self.inner_class(**kwargs)
+        self.slave = slave
+        slave.log = self._relay_log
+        self.modelName = type(self).__name__
+        for attr in ("author", "license", "version", "description"):
+            setattr(self, attr, getattr(type(slave), attr, None))
+        self.groups: list[tuple[str, list]] = []  # FMI 3.0 name -> the FMI 2.0 variables (vr order)
+        self._refusal = ""  # why the last fmi3DoStep must fail ("" while all is well)
+        self._input_checks: dict[int, tuple[str, float, float, str]] = {}  # vr -> (name, min, max, unit)
+        for name, elements in self._group(slave):
+            self._register(name, elements)
+        # FMI 3.0: exactly one independent variable (FMI 2.0 has none: time is implicit)
+        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
+                                       variability=Fmi3Variability.continuous, description="Simulation time [s]",
+                                       getter=lambda: slave._time), nested=False)
+
+    @staticmethod
+    def _group(slave) -> list[tuple[str, list]]:
+        """(name, elements) in value-reference order: consecutive ``x[0] .. x[n-1]`` as one array."""
+        out: list[tuple[str, list]] = []
+        for var in slave.vars.values():
+            found = _ELEMENT.match(var.name)
+            base = found.group(1) if found else var.name
+            if base in FMI2_ONLY:
+                continue
+            if found and out and out[-1][0] == base and int(found.group(2)) == len(out[-1][1]):
+                out[-1][1].append(var)
+            else:
+                out.append((base, [var]))
+        return out
+
+    def _register(self, name: str, elements: list) -> None:
+        first, slave = elements[0], self.slave
+        kind = type(first).__name__
+        array = _ELEMENT.match(first.name) is not None
+        vrs = [v.value_reference for v in elements]
+        get = {"Real": slave.get_real, "Integer": slave.get_integer, "Boolean": slave.get_boolean,
+               "String": slave.get_string}[kind]
+        put = {"Real": slave.set_real, "Integer": slave.set_integer, "Boolean": slave.set_boolean,
+               "String": slave.set_string}[kind]
+        kw = {"causality": Fmi3Causality[first.causality.name],
+              "description": _array_text([v.description for v in elements]) if array else first.description,
+              "variability": Fmi3Variability[first.variability.name] if first.variability is not None else None,
+              "initial": Fmi3Initial[first.initial.name] if first.initial is not None else None}
+        if array:
+            kw["dimensions"] = [Dimension(start=str(len(elements)))]
+            kw["getter"] = lambda: get(vrs)
+            kw["setter"] = lambda values: put(vrs, list(values))
+        else:
+            kw["getter"] = lambda: get(vrs)[0]
+            kw["setter"] = lambda value: put(vrs, [value])
+        if kind == "String":
+            kw.pop("dimensions", None)
+        var = _TYPES[kind](name, **kw)
+        self.register_variable(var, nested=False)
+        self.groups.append((name, elements))
+        if kind == "Real" and kw["causality"] == Fmi3Causality.input:
+            lo, hi = slave._input_bounds.get(first.name, (-math.inf, math.inf))
+            unit = first.description.rstrip()[first.description.rstrip().rfind("[") + 1:-1]
+            self._input_checks[var.value_reference] = (name, lo, hi, unit)
+
+    # logging ------------------------------------------------------------------------
+    def _relay_log(self, msg, status=Fmi3Status.ok, category=None, debug=None):
+        """The FMI 2.0 slave's log, into this FMU's log queue (the statuses have the same codes)."""
+        self.log(str(msg), Fmi3Status(int(status)), category)
+
+    def _refuse(self, why: str) -> None:
+        self.log(why, Fmi3Status.error, "logStatusError")
+        self._refusal = self._refusal or why
+
+    # FMI 3.0 entry points ----------------------------------------------------------------
+    def set_float64(self, vrs, values):
+        offset, accepted_vrs, accepted = 0, [], []
+        for vr in vrs:
+            size = self.vars[vr].size(self.vars)
+            chunk = values[offset:offset + size]
+            offset += size
+            check = self._input_checks.get(vr)
+            if check is not None:
+                name, lo, hi, unit = check
+                bad = [(k, v) for k, v in enumerate(chunk) if not (math.isfinite(v) and lo <= v <= hi)]
+                if bad:
+                    k, v = bad[0]
+                    where = f"{name}[{k}]" if size > 1 else name
+                    self._refuse(f"{self.instance_name}: fmi3SetFloat64: {where} = {v!r} {unit} refused: must be "
+                                 f"finite and within [{lo!r}, {hi!r}] {unit} (the input keeps its value; the next "
+                                 "fmi3DoStep returns fmi3Error)")
+                    continue
+            accepted_vrs.append(vr)
+            accepted.extend(chunk)
+        super().set_float64(accepted_vrs, accepted)
+
+    def setup_experiment(self, start_time):
+        self.slave.setup_experiment(start_time)
+
+    def enter_initialization_mode(self):
+        self.slave.enter_initialization_mode()
+
+    def exit_initialization_mode(self):
+        try:
+            self.slave.exit_initialization_mode()
+        except ValueError as exc:  # logged by the slave: the variable, its value and the valid range
+            self._refusal = f"the parameters were refused at fmi3ExitInitializationMode: {exc}"
+
+    def do_step(self, current_time, step_size, no_set_fmu_state_prior=False):
+        if self._refusal:
+            self.log(f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused: {self._refusal}",
+                     Fmi3Status.error, "logStatusError")
+            return Fmi3StepResult(status=Fmi3Status.error)
+        return self.slave.do_step(current_time, step_size)
+
+    def terminate(self):
+        self.slave.terminate()
+
+    def _get_fmu_state(self):
+        return {"slave": self.slave._get_fmu_state(), "refusal": self._refusal}
+
+    def _set_fmu_state(self, state):
+        self.slave._set_fmu_state(state["slave"])
+        self._refusal = state.get("refusal", "")
+
+    @classmethod
+    def _fmu_state_to_bytes(cls, state) -> bytes:
+        import json
+        inner = cls.inner_class._fmu_state_to_bytes(state["slave"]).decode("utf-8")
+        return json.dumps({"slave": inner, "refusal": state["refusal"]}).encode("utf-8")
+
+    @classmethod
+    def _fmu_state_from_bytes(cls, data: bytes):
+        import json
+        outer = json.loads(data.decode("utf-8"))
+        return {"slave": cls.inner_class._fmu_state_from_bytes(outer["slave"].encode("utf-8")),
+                "refusal": outer["refusal"]}
+
+    # model description ---------------------------------------------------------------
+    def to_xml(self, model_options=None):
+        from pythonfmu3 import DefaultExperiment
+
+        from brakesqueal.cosim import metadata, metadata_fmi3
+        start, stop, step = metadata.experiment_of(self.modelName)
+        self.default_experiment = DefaultExperiment(start_time=start, stop_time=stop, step_size=step)
+        root = super().to_xml(model_options or {})
+        s = self.slave
+        codes = {name: (lo, hi) for name, (_kind, lo, hi) in s._choices.items()}
+        group_of = {v.name: name for name, elements in self.groups for v in elements}
+        dependencies = {}
+        for name, elements in self.groups:
+            if elements[0].name in s._dependencies:
+                deps = {group_of[d] for v in elements for d in s._dependencies.get(v.name, ())}
+                dependencies[name] = [g for g, _ in self.groups if g in deps]
+        starts = {name: self.vars[vr].getter() for vr, (name, elements) in zip(self.vars, self.groups)
+                  if type(elements[0]).__name__ == "Real" and len(self.vars[vr].dimensions) > 0}
+        groups = {name: [v.name for v in elements] for name, elements in self.groups}
+        return metadata_fmi3.decorate(root, {**groups, "time": ["time"]},
+                                      {**s.parameter_bounds(), **s._input_bounds, **codes}, s.parameter_units(),
+                                      dependencies, starts)

@@ -15,10 +15,14 @@ the same numbers from the same code:
   (logStatusError, the variable, its value and the valid range; pythonfmu3 turns a Python
   exception into fmi3Fatal and frees the Python object, so none is raised here) and every
   later fmi3DoStep returns fmi3Error;
+* the statuses: pythonfmu3 returns fmi3OK from fmi3ExitInitializationMode and fmi3SetFloat64
+  whatever Python logs; our shim (``fmi3_shim.c``, the Linux binary) returns fmi3Error when the
+  instance logged an error during the call;
+* fmi3Set*: a value reference of another type, or a variable not settable now (a fixed
+  parameter after initialization, an output), refuses the call as the FMI 2.0 wrapper does;
 * fmi3SetFloat64 on an input: NaN, +-inf or a value outside the input's range (the
-  component's ``INPUT_RANGES``) is refused as the FMI 2.0 wrapper refuses it (logged with the
-  variable, the value and the range; the input keeps its value) and the next fmi3DoStep
-  returns fmi3Error (pythonfmu3 cannot return fmi3Error from fmi3SetFloat64);
+  component's ``INPUT_RANGES``) refuses the call as the FMI 2.0 wrapper refuses fmi2SetReal
+  (logged with the variable, the value and the range; nothing is set);
 * fmi3DoStep: the slave's do_step (a step the slave refuses is logged and returns fmi3Discard);
 * FMU state get / set / serialize: the slave's (bit-identical JSON).
 
@@ -86,6 +90,7 @@ class Fmi3Slave(_PythonFmu3Slave):
             setattr(self, attr, getattr(type(slave), attr, None))
         self.groups: list[tuple[str, list]] = []  # FMI 3.0 name -> the FMI 2.0 variables (vr order)
         self._refusal = ""  # why the last fmi3DoStep must fail ("" while all is well)
+        self._started = False  # past fmi3ExitInitializationMode
         self._input_checks: dict[int, tuple[str, float, float, str]] = {}  # vr -> (name, min, max, unit)
         for name, elements in self._group(slave):
             self._register(name, elements)
@@ -144,31 +149,63 @@ class Fmi3Slave(_PythonFmu3Slave):
         """The FMI 2.0 slave's log, into this FMU's log queue (the statuses have the same codes)."""
         self.log(str(msg), Fmi3Status(int(status)), category)
 
-    def _refuse(self, why: str) -> None:
-        self.log(why, Fmi3Status.error, "logStatusError")
-        self._refusal = self._refusal or why
-
     # FMI 3.0 entry points ----------------------------------------------------------------
+    def _settable(self, vrs, kind, function: str) -> bool:
+        """As the FMI 2.0 wrapper's checks: every value reference a variable of type ``kind``,
+        settable now (fixed parameters before the end of initialization, inputs and tunable
+        parameters also during the run); otherwise the call is refused (logged; nothing is set)."""
+        for vr in vrs:
+            var = self.vars.get(vr)
+            if var is None or not isinstance(var, kind):
+                what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
+                    f"is not a variable of {self.modelName}"
+                self.log(f"{function}: value reference {vr} {what}, not a {kind.__name__}; nothing was set",
+                         Fmi3Status.error, "logStatusError")
+                return False
+            tunable = var.causality == Fmi3Causality.input or var.variability == Fmi3Variability.tunable
+            fixed = var.causality == Fmi3Causality.parameter
+            if not (tunable or (fixed and not self._started)):
+                why = "a fixed parameter: set it before fmi3ExitInitializationMode" if fixed else \
+                    "it is calculated by the FMU"
+                self.log(f"{function}: '{var.name}' cannot be set {'during the run' if self._started else 'now'} "
+                         f"({why}); nothing was set", Fmi3Status.error, "logStatusError")
+                return False
+        return True
+
     def set_float64(self, vrs, values):
-        offset, accepted_vrs, accepted = 0, [], []
+        """As the FMI 2.0 wrapper's fmi2SetReal: NaN, +-inf or a value outside an input's range
+        refuses the whole call (logged; nothing is set)."""
+        if not self._settable(vrs, Float64, "fmi3SetFloat64"):
+            return
+        offset = 0
         for vr in vrs:
             size = self.vars[vr].size(self.vars)
-            chunk = values[offset:offset + size]
-            offset += size
             check = self._input_checks.get(vr)
             if check is not None:
                 name, lo, hi, unit = check
-                bad = [(k, v) for k, v in enumerate(chunk) if not (math.isfinite(v) and lo <= v <= hi)]
-                if bad:
-                    k, v = bad[0]
-                    where = f"{name}[{k}]" if size > 1 else name
-                    self._refuse(f"{self.instance_name}: fmi3SetFloat64: {where} = {v!r} {unit} refused: must be "
-                                 f"finite and within [{lo!r}, {hi!r}] {unit} (the input keeps its value; the next "
-                                 "fmi3DoStep returns fmi3Error)")
-                    continue
-            accepted_vrs.append(vr)
-            accepted.extend(chunk)
-        super().set_float64(accepted_vrs, accepted)
+                for k, v in enumerate(values[offset:offset + size]):
+                    if not (math.isfinite(v) and lo <= v <= hi):
+                        finite_only = lo <= -sys.float_info.max and hi >= sys.float_info.max
+                        allowed = "must be finite" if finite_only else \
+                            f"must be in [{lo!r}, {hi!r}]{'' if unit == '-' else ' ' + unit}"
+                        where = f"{name}[{k}]" if size > 1 else name
+                        self.log(f"{self.instance_name}: {where} = {v!r} is invalid: {allowed} (fmi3SetFloat64; "
+                                 "nothing was set)", Fmi3Status.error, "logStatusError")
+                        return
+            offset += size
+        super().set_float64(vrs, values)
+
+    def set_int32(self, vrs, values):
+        if self._settable(vrs, Int32, "fmi3SetInt32"):
+            super().set_int32(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        if self._settable(vrs, Boolean, "fmi3SetBoolean"):
+            super().set_boolean(vrs, values)
+
+    def set_string(self, vrs, values):
+        if self._settable(vrs, String, "fmi3SetString"):
+            super().set_string(vrs, values)
 
     def setup_experiment(self, start_time):
         self.slave.setup_experiment(start_time)
@@ -177,6 +214,7 @@ class Fmi3Slave(_PythonFmu3Slave):
         self.slave.enter_initialization_mode()
 
     def exit_initialization_mode(self):
+        self._started = True
         try:
             self.slave.exit_initialization_mode()
         except ValueError as exc:  # logged by the slave: the variable, its value and the valid range

@@ -133,6 +133,8 @@ def _args_build_fmus(p) -> None:
     p.add_argument("--out", "--fmu-dir", default=None,
                    help="FMU folder (default: the checkout's fmus/, else the user cache)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version: 2 (default) or 3 (pythonfmu3; default folder <FMU folder>/fmi3)")
 
 
 def _args_cosim(p) -> None:
@@ -219,8 +221,8 @@ COMMANDS = (
             "cli.commands:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
             "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
-    Command("build-fmus", "build the FMI 2.0 co-simulation FMUs (the five rig FMUs, the predictive friction "
-            "interface, the brake and vehicle FMUs) from python_slaves/ "
+    Command("build-fmus", "build the FMI 2.0 (or, --fmi 3, the FMI 3.0) co-simulation FMUs (the five rig FMUs, "
+            "the predictive friction interface, the brake and vehicle FMUs) from python_slaves/ "
             "(only when missing or stale)", _args_build_fmus, "cli.commands:cmd_build_fmus"),
     Command("cosim", "run a scenario through the five FMUs under the fmpy master "
             "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, "cli.commands:cmd_cosim"),

@@ -41,9 +41,11 @@ def cmd_run(args) -> int:
 
 def cmd_build_fmus(args) -> int:
     from ..cosim.build import build_fmus, is_stale
+    from ..cosim.build_fmi3 import is_stale_fmi3
 
-    stale = args.force or is_stale(args.out)
-    paths = build_fmus(args.out, force=args.force)
+    fmi = getattr(args, "fmi", 2)
+    stale = args.force or (is_stale_fmi3(args.out) if fmi == 3 else is_stale(args.out))
+    paths = build_fmus(args.out, force=args.force, fmi=fmi)
     for name, path in paths.items():
         print(f"  {name:18s} {path}")
     print("built" if stale else "up to date")

@@ -3,8 +3,12 @@
 Each FMI 3.0 FMU is the FMI 2.0 slave of the same model identifier (``python_slaves/*_fmu.py``)
 behind ``python_slaves/_fmi3.py`` (node and mode arrays as Float64 arrays); its resources hold
 the FMI 3.0 slave module (``*_fmi3.py``), ``_fmi3.py``, the FMI 2.0 slave and ``_fmi2.py``,
-pythonfmu3's and pythonfmu's Python parts and the ``brakesqueal`` package; the binaries are
-pythonfmu3's (x86_64-linux, x86_64-windows). They go to ``<FMU folder>/fmi3`` (the FMU folder:
+pythonfmu3's and pythonfmu's Python parts and the ``brakesqueal`` package. Binaries:
+x86_64-linux is our shim (``python_slaves/fmi3_shim.c``: fmi3Error where the slave logged a
+refusal, compiled with the system C compiler) in front of pythonfmu3's binary, kept beside it as
+``libbrakesqueal_pythonfmu3.so``; x86_64-windows is pythonfmu3's own (a refusal is logged and
+fails the next fmi3DoStep there). pythonfmu3's ``sources/`` are left out (they do not build the
+shim). They go to ``<FMU folder>/fmi3`` (the FMU folder:
 :func:`~brakesqueal.cosim.build.default_fmu_dir`), rebuilt when missing or stale (a stamp holds
 the hash of every input, as for the FMI 2.0 build); the same inputs give the same bytes (the
 instantiation token is derived from the content, file times fixed).
@@ -23,10 +27,12 @@ import uuid
 import zipfile
 from pathlib import Path
 
+from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 from . import build, fmu_boot
 
-__all__ = ["FMI3_SLAVES", "FMI3_DIR", "fmi3_dir", "fmu_paths_fmi3", "is_stale_fmi3", "build_fmus_fmi3"]
+__all__ = ["FMI3_SLAVES", "FMI3_DIR", "SHIM_SOURCE_NAME", "INNER_NAME", "fmi3_dir", "fmu_paths_fmi3",
+           "is_stale_fmi3", "build_fmus_fmi3", "compile_shim"]
 
 # model identifier -> FMI 3.0 slave script (python_slaves/); the FMI 2.0 slave it exposes is
 # build.ALL_SLAVES[identifier]
@@ -35,6 +41,11 @@ FMI3_SLAVES = {"BrakeDisc": "disc_fmi3.py", "BrakePin": "pin_fmi3.py", "Friction
                "BrakeVehicle": "vehicle_fmi3.py", "PredictiveFrictionInterface": "predictive_contact_fmi3.py"}
 FMI3_DIR = "fmi3"  # beside the FMI 2.0 FMUs
 _STAMP = ".build-stamp.json"
+SHIM_SOURCE_NAME = "fmi3_shim.c"
+INNER_NAME = "libbrakesqueal_pythonfmu3.so"  # INNER_NAME in the C source
+PLATFORM = "x86_64-linux"
+_HEADERS = ("fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
+_FLAGS = ("-shared", "-fPIC", "-O2", "-std=c11")
 _OPTIONS = {"canGetAndSetFMUState": True, "canSerializeFMUState": True, "needsExecutionTool": True,
             "canHandleVariableCommunicationStepSize": True}
 
@@ -56,6 +67,26 @@ def fmu_paths_fmi3(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
     """model identifier -> path of its FMI 3.0 FMU in ``out_dir`` (default :func:`fmi3_dir`)."""
     out = fmi3_dir(out_dir)
     return {k: out / f"{k}.fmu" for k in FMI3_SLAVES}
+
+
+def compile_shim(build_dir: str | os.PathLike | None = None) -> Path:
+    """Compile the FMI 3.0 shim (once per source, flags and headers) and return the library:
+    ``<build_dir>/fmi3_shim/`` (default: the checkout's ``build/``, else the user cache), linked
+    against a stand-in with soname :data:`INNER_NAME` (so that name is its DT_NEEDED entry,
+    found in ``$ORIGIN``). The FMI 3.0 headers are fmpy's."""
+    import fmpy
+    include = Path(fmpy.__file__).resolve().parent / "c-code"
+    extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS)
+    root = build.checkout_root()
+    out = Path(build_dir) if build_dir is not None else (root / "build" if root is not None else cache_dir())
+    out = out / "fmi3_shim"
+    source = build.slaves_dir() / SHIM_SOURCE_NAME
+    what = "building the FMI 3.0 shim of the FMUs"
+    stub = compile_shared(source, out, "stub", [*_FLAGS, "-DBRAKESQUEAL_STUB", f"-Wl,-soname,{INNER_NAME}"], [],
+                          what, extra, include)
+    return compile_shared(source, out, "fmi3_shim", [*_FLAGS, "-fvisibility=hidden", "-Wall", "-Wextra"],
+                          ["-Wl,--no-as-needed", str(stub), "-Wl,-rpath,$ORIGIN", "-ldl", "-pthread"], what, extra,
+                          include)
 
 
 def _source_hash() -> str:
@@ -109,6 +140,7 @@ def _build(out: Path) -> dict[str, Path]:
 
     src, package = build.slaves_dir(), Path(build.__file__).resolve().parents[1]
     digest = _source_hash()
+    shim = compile_shim().read_bytes()
     ignore = shutil.ignore_patterns(*fmu_boot.SKIPPED_DIRS, "*.pyc", "*.pyo", "*.egg-info")
     path_before = list(sys.path)
     with tempfile.TemporaryDirectory(prefix="brakesqueal_fmi3_") as tmp:
@@ -124,7 +156,7 @@ def _build(out: Path) -> dict[str, Path]:
             for ident, script in FMI3_SLAVES.items():
                 files = [src / "_fmi2.py", src / "_fmi3.py", src / build.ALL_SLAVES[ident], staged, fmi2_part]
                 built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp, project_files=files, **_OPTIONS)
-                _finish(Path(built[ident]), ident, digest)
+                _finish(Path(built[ident]), ident, digest, shim)
         finally:
             sys.path[:] = path_before  # pythonfmu3's builder inserts the slave folder
         for ident, path in built.items():
@@ -140,14 +172,18 @@ def _date_time() -> tuple:
     return (1980, 1, 1, 0, 0, 0)
 
 
-def _finish(path: Path, ident: str, digest: str) -> None:
-    """Instantiation token from the content, documentation/index.html, sorted entries with
-    fixed times (reproducible); the archive is rewritten in place."""
+def _finish(path: Path, ident: str, digest: str, shim: bytes) -> None:
+    """The shim in front of pythonfmu3's binary, instantiation token from the content,
+    documentation/index.html, no sources/, sorted entries with fixed times (reproducible); the
+    archive is rewritten in place."""
     from xml.etree import ElementTree as ET
 
     from .metadata_fmi3 import documentation_html
     with zipfile.ZipFile(path) as zf:
-        files = {i.filename: zf.read(i) for i in zf.infolist() if not i.is_dir() and "__pycache__" not in i.filename}
+        files = {i.filename: zf.read(i) for i in zf.infolist()
+                 if not i.is_dir() and "__pycache__" not in i.filename and not i.filename.startswith("sources/")}
+    outer = f"binaries/{PLATFORM}/{ident}.so"
+    files[f"binaries/{PLATFORM}/{INNER_NAME}"], files[outer] = files[outer], shim
     root = ET.fromstring(files["modelDescription.xml"])
     root.set("instantiationToken", "")
     blank = ET.tostring(root, encoding="utf-8")

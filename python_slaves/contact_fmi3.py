@@ -1,4 +1,5 @@
-"""FMU ``FrictionInterface``, FMI 3.0: the line contact and friction law, the FMI 2.0 slave ``contact_fmu.FrictionInterface``
+"""FMU ``FrictionInterface``, FMI 3.0: the line contact and friction law,
+the FMI 2.0 slave ``contact_fmu.FrictionInterface``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
 from __future__ import annotations

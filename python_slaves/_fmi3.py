@@ -42,7 +42,7 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
 
-__all__ = ["Fmi3Slave", "drop_stale_modules", "FMI2_ONLY"]
+__all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY"]
 
 # variables of the FMI 2.0 slaves that serve fmi2GetDirectionalDerivative only (not exposed)
 FMI2_ONLY = ("compliance_step", "compliance_hold")
@@ -75,6 +75,40 @@ def _array_text(descriptions: list[str]) -> str:
     return first
 
 
+_VERIFIED: set[str] = set()  # resources folders whose bundled code matched the imported modules
+_TOP_LEVEL = ("pythonfmu", "pythonfmu3")  # bundled as their top-level *.py only
+
+
+def _digest(name: str, path: str) -> str:
+    """sha256 of module ``name``'s code at ``path`` (a package folder or a module file without
+    .py), as brakesqueal.cosim.fmu_boot.code_digest computes it for the FMI 2.0 FMUs."""
+    from brakesqueal.cosim.fmu_boot import code_digest, tree_entries
+    if os.path.isdir(path):
+        return code_digest((f"{name}/{rel}", data) for rel, data in tree_entries(path, name in _TOP_LEVEL))
+    with open(path + ".py", "rb") as fh:
+        return code_digest([(name + ".py", fh.read())])
+
+
+def check_code(resources: str, names: tuple) -> None:
+    """Refuse the instance (ImportError: instantiation fails, logged) when a module ``names``
+    runs from code other than this FMU's bundled copy in ``resources``: Python imports one
+    module per name, so FMUs of different builds, or an FMU and a different brakesqueal of the
+    host, cannot share a process (the FMI 2.0 FMUs refuse it the same way)."""
+    if not resources or resources in _VERIFIED:
+        return
+    for name in names:
+        module, bundled = sys.modules.get(name), os.path.join(resources, name)
+        path = getattr(module, "__file__", None)
+        if not path or not os.path.isfile(path) or not (os.path.isdir(bundled) or os.path.isfile(bundled + ".py")):
+            continue  # not imported, its files gone (an FMU freed earlier), or not bundled
+        here = os.path.dirname(path) if os.path.basename(path) == "__init__.py" else path[:-3]
+        if _digest(name, here) != _digest(name, bundled):
+            raise ImportError(f"this FMU's bundled {name} (in {resources}) differs from the {name} already imported "
+                              f"in this process from {path}: FMUs of different brakesqueal builds, or an FMU and a "
+                              "different brakesqueal of the host, cannot share one process")
+    _VERIFIED.add(resources)
+
+
 class Fmi3Slave(_PythonFmu3Slave):
     """Base of the FMI 3.0 slaves: the FMI 2.0 slave ``inner_class`` behind FMI 3.0 arrays."""
 
@@ -82,6 +116,8 @@ class Fmi3Slave(_PythonFmu3Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        check_code(str(kwargs.get("resources") or ""), ("brakesqueal", "pythonfmu", "pythonfmu3", "_fmi2", "_fmi3",
+                                                        self.inner_class.__module__, type(self).__module__))
         slave = self.inner_class(**kwargs)
         self.slave = slave
         slave.log = self._relay_log

@@ -352,3 +352,29 @@ def test_fmi3_state_round_trip_continues_bit_identically(fmi3_fmus):
         assert np.array_equal(first, s.get([f"q[{k}]" for k in range(32)]))
     finally:
         s.close()
+
+
+@pytest.mark.conformance
+def test_fmi3_fmu_of_other_code_is_refused_at_instantiation(fmi3_fmus):
+    """One module per name and process (python_slaves/_fmi3.check_code, as the FMI 2.0 FMUs'
+    entry module): an FMU whose bundled brakesqueal differs from the one imported here is
+    refused at fmi3InstantiateCoSimulation (NULL, the reason logged); its own copy passes."""
+    md = read_model_description(str(fmi3_fmus["RigDrive"]))
+    d = extract(str(fmi3_fmus["RigDrive"]))
+    log = []
+    try:
+        with open(f"{d}/resources/brakesqueal/_defaults.py", "a") as fh:
+            fh.write("\n# changed after the build\n")
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier="RigDrive", instanceName="drive")
+        with pytest.raises(Exception, match="instantiate"):
+            fmu.instantiate(logMessage=lambda env, status, category, message: log.append(message.decode()))
+        assert any("bundled brakesqueal" in m and "differs from the brakesqueal already imported" in m for m in log)
+    finally:
+        shutil.rmtree(d, ignore_errors=True)
+    s = _Slave(fmi3_fmus["RigDrive"], "drive", log)  # the unmodified FMU
+    try:
+        s.start({})
+        s.step(0.0, 1e-3)
+        assert s.get(["speed"])[0] == pytest.approx(4 * 2 * math.pi / 60)
+    finally:
+        s.close()

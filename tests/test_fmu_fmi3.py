@@ -304,7 +304,8 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
     """FMI 3.0 error statuses (fmi3Error = 3, FMI 3.0 Sec. 2.2.3) where the FMI 2.0 FMU returns
     fmi2Error: a parameter below its schema minimum at fmi3ExitInitializationMode with the FMI
     2.0 FMU's message, and the later fmi3DoStep refused; a NaN input at fmi3SetFloat64 with
-    nothing set; a fixed parameter set during the run."""
+    nothing set; a fixed parameter set during the run and a value of the wrong type refused; a
+    brake step that is not a multiple of sample_interval is fmi3Discard (= 2), logged."""
     from fmpy.fmi1 import FMICallException
     log: list = []
     s = _Slave(fmi3_fmus["BrakeDisc"], "disc", log)
@@ -328,9 +329,21 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
         with pytest.raises(FMICallException, match="status 3"):
             s.set("outer_radius", 0.2)
         assert "'outer_radius' cannot be set during the run" in log[-1][1]
+        with pytest.raises(FMICallException, match="status 3"):
+            s.fmu.setFloat64([0], [1.0])  # value reference 0: the String initialization_error
+        assert "value reference 0 is the String variable 'initialization_error', not a Float64" in log[-1][1]
         s.step(0.0, 5e-7)  # the instance goes on after a refused call
     finally:
         s.close()
+    log.clear()
+    brake = _Slave(fmi3_fmus["PinOnDiscBrake"], "brake", log)
+    try:
+        brake.start({})
+        with pytest.raises(FMICallException, match="status 2"):  # fmi3Discard: not a multiple of 10 us
+            brake.step(0.0, 1.5e-5)
+        assert log and log[-1][0] == 3 and "sample_interval" in log[-1][1]
+    finally:
+        brake.close()
 
 
 @pytest.mark.conformance

@@ -41,11 +41,11 @@ def cmd_run(args) -> int:
 
 def cmd_build_fmus(args) -> int:
     from ..cosim.build import build_fmus, is_stale
-    from ..cosim.build_fmi3 import is_stale_fmi3
+    from ..cosim.build_fmi3 import build_fmus_fmi3, is_stale_fmi3
 
-    fmi = getattr(args, "fmi", 2)
-    stale = args.force or (is_stale_fmi3(args.out) if fmi == 3 else is_stale(args.out))
-    paths = build_fmus(args.out, force=args.force, fmi=fmi)
+    build, stale_of = (build_fmus_fmi3, is_stale_fmi3) if getattr(args, "fmi", 2) == 3 else (build_fmus, is_stale)
+    stale = args.force or stale_of(args.out)
+    paths = build(args.out, force=args.force)
     for name, path in paths.items():
         print(f"  {name:18s} {path}")
     print("built" if stale else "up to date")

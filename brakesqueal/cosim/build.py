@@ -117,16 +117,11 @@ def is_stale(out_dir: str | os.PathLike | None = None) -> bool:
         return True
 
 
-def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False, fmi: int = 2) -> dict[str, Path]:
+def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) -> dict[str, Path]:
     """Build all FMUs into ``out_dir`` (default :func:`default_fmu_dir`; only when stale
     unless ``force``); returns their paths. Concurrent builds into one folder are serialised
-    by a lock file; the second finds the FMUs fresh. ``fmi = 3``: the FMI 3.0 versions
-    (:func:`brakesqueal.cosim.build_fmi3.build_fmus_fmi3`, default folder ``<fmus>/fmi3``)."""
-    if fmi == 3:
-        from .build_fmi3 import build_fmus_fmi3
-        return build_fmus_fmi3(out_dir, force)
-    if fmi != 2:
-        raise ParameterError("fmi", fmi, "must be 2 or 3 (the FMI version)")
+    by a lock file; the second finds the FMUs fresh. The FMI 3.0 versions:
+    :func:`brakesqueal.cosim.build_fmi3.build_fmus_fmi3`."""
     out = resolve_fmu_dir(out_dir)
     if not force and not is_stale(out):
         return fmu_paths(out)

@@ -2,7 +2,8 @@
 
 * the FMI 3.0 XSD (``fmi3ModelDescription.xsd`` of the FMI 3.0 standard as fmpy ships it, in
   ``fmpy/schema/fmi3``) accepts every model description, and rejects a broken copy;
-  ``fmpy.validation.validate_fmu`` (its FMI 3.0 rules) is clean;
+  ``fmpy.validation.validate_fmu`` (its FMI 3.0 rules) and fmu-manipulation-toolbox's FMI 3.0
+  XSD and semantic checks are clean;
 * every FMI 2.0 variable is in the FMI 3.0 FMU with the same causality, variability, unit,
   min / max and start (a node or mode array ``x[k]`` as the Float64 array ``x``);
 * ``fmpy.simulate_fmu`` runs each FMI 3.0 FMU with its defaults (fmpy's FMI 3.0 master);
@@ -15,6 +16,7 @@
   at fmi3SetFloat64 with nothing set, a fixed parameter cannot be set during the run;
 * the FMU state round trip (get, serialize, deserialize, set) continues bit-identically.
 """
+import logging
 import math
 import shutil
 import zipfile
@@ -156,6 +158,36 @@ def test_fmpy_validation_of_the_fmi3_fmus_is_clean(fmi3_fmus, ident):
     """fmpy.validation.validate_fmu: XSD plus fmpy's FMI 3.0 rules (one independent variable,
     ModelStructure, start values, causality / variability, units)."""
     assert validate_fmu(str(fmi3_fmus[ident])) == []
+
+
+class _Errors(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.ERROR)
+        self.messages = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("ident", sorted(FMI3_SLAVES))
+def test_toolbox_fmi3_check_is_clean(fmi3_fmus, ident):
+    """fmu-manipulation-toolbox's ``fmutool -check`` as a second checker: its FMI 3.0 XSD check
+    and its semantic rules of FMI 3.0.2 Sec. 2.4 (unique names and value references, allowed
+    causality / variability / initial combinations, Output and InitialUnknown lists)."""
+    from fmu_manipulation_toolbox.checker import OperationGenericCheck, OperationSemanticCheck
+    from fmu_manipulation_toolbox.operations import FMU
+
+    handler, log = _Errors(), logging.getLogger("fmu_manipulation_toolbox")
+    log.addHandler(handler)
+    try:
+        xsd, semantic = OperationGenericCheck(), OperationSemanticCheck()
+        with FMU(str(fmi3_fmus[ident])) as fmu:
+            fmu.apply_operation(xsd)
+            fmu.apply_operation(semantic)
+    finally:
+        log.removeHandler(handler)
+    assert (xsd.compliant_with_version, semantic.errors, handler.messages) == ("3.0", [], [])
 
 
 @pytest.mark.conformance

@@ -26,9 +26,10 @@ the same numbers from the same code:
 * fmi3DoStep: the slave's do_step (a step the slave refuses is logged and returns fmi3Discard);
 * FMU state get / set / serialize: the slave's (bit-identical JSON).
 
-Not exposed: fmi3GetDirectionalDerivative (pythonfmu3 0.3.4 does not forward it), and so
-not the step-compliance parameters; input derivatives (FMI 3.0 co-simulation has none: inputs
-are held over the step).
+* fmi3GetDirectionalDerivative (disc, pin, contact; through the shim): the FMI 2.0 slave's
+  fmi2GetDirectionalDerivative (step compliance of the bodies, the contact's tangent).
+
+Not exposed: input derivatives (FMI 3.0 co-simulation has none: inputs are held over the step).
 """
 from __future__ import annotations
 
@@ -42,10 +43,15 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
 
-__all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY"]
+__all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY", "DIRECTIONAL_VR_OFFSET"]
 
-# variables of the FMI 2.0 slaves that serve fmi2GetDirectionalDerivative only (not exposed)
-FMI2_ONLY = ("compliance_step", "compliance_hold")
+# variables of the FMI 2.0 slaves that FMI 3.0 does not carry (FMI 2.0 only; none so far)
+FMI2_ONLY: tuple = ()
+# fmi3GetDirectionalDerivative (pythonfmu3 0.3.4: not implemented) reaches the slave through our
+# shim (fmi3_shim.c, DIRECTIONAL_VR_OFFSET there) as fmi3SetFloat64 of the seed on the knowns'
+# value references + DIRECTIONAL_VR_OFFSET, then fmi3GetFloat64 on the unknowns' + the offset;
+# the FMI 2.0 slave computes it from the same route of its own (_fmi2.DIRECTIONAL_VR_OFFSET)
+DIRECTIONAL_VR_OFFSET = 0x20000000
 _TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": String}
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
 
@@ -211,6 +217,9 @@ class Fmi3Slave(_PythonFmu3Slave):
     def set_float64(self, vrs, values):
         """As the FMI 2.0 wrapper's fmi2SetReal: NaN, +-inf or a value outside an input's range
         refuses the whole call (logged; nothing is set)."""
+        if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:
+            self.slave.set_real(self._elements(vrs, "known"), list(values))  # the seed
+            return
         if not self._settable(vrs, Float64, "fmi3SetFloat64"):
             return
         offset = 0
@@ -230,6 +239,27 @@ class Fmi3Slave(_PythonFmu3Slave):
                         return
             offset += size
         super().set_float64(vrs, values)
+
+    def get_float64(self, vrs):
+        if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:  # the directional derivative (the slave logs a refusal)
+            return [float(v) for v in self.slave.get_real(self._elements(vrs, "unknown"))]
+        return super().get_float64(vrs)
+
+    def _elements(self, vrs, role: str) -> list[int]:
+        """The FMI 2.0 element value references (+ DIRECTIONAL_VR_OFFSET) of FMI 3.0 variables
+        ``vrs`` (+ the offset), in order; a variable that is not a Float64 of the slave maps to
+        an unknown reference, which the slave refuses with its name."""
+        out = []
+        for vr in vrs:
+            index = vr - DIRECTIONAL_VR_OFFSET
+            group = self.groups[index][1] if 0 <= index < len(self.groups) else None
+            if group is None or type(group[0]).__name__ != "Real":
+                self.log(f"{self.instance_name}: fmi3GetDirectionalDerivative: {role} value reference {index} is not "
+                         f"a Float64 variable with a derivative", Fmi3Status.error, "logStatusError")
+                out.append(DIRECTIONAL_VR_OFFSET + len(self.slave.vars) + 1)
+                continue
+            out += [DIRECTIONAL_VR_OFFSET + v.value_reference for v in group]
+        return out
 
     def set_int32(self, vrs, values):
         if self._settable(vrs, Int32, "fmi3SetInt32"):
@@ -305,6 +335,8 @@ class Fmi3Slave(_PythonFmu3Slave):
         starts = {name: self.vars[vr].getter() for vr, (name, elements) in zip(self.vars, self.groups)
                   if type(elements[0]).__name__ == "Real" and len(self.vars[vr].dimensions) > 0}
         groups = {name: [v.name for v in elements] for name, elements in self.groups}
+        if s.provides_directional_derivative:
+            root.find("CoSimulation").set("providesDirectionalDerivatives", "true")
         return metadata_fmi3.decorate(root, {**groups, "time": ["time"]},
                                       {**s.parameter_bounds(), **s._input_bounds, **codes}, s.parameter_units(),
                                       dependencies, starts)

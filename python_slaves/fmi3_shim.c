@@ -10,7 +10,10 @@
  * fmi3Set<Type> a NaN, infinite or out-of-range input, a variable not settable now or of another
  * type). This shim relays the log messages of each instance it created to the host's callback
  * and returns fmi3Error from these calls when the instance logged an error during the call: the
- * status the FMI 2.0 FMUs return (python_slaves/fmi2_wrapper.c).
+ * status the FMI 2.0 FMUs return (python_slaves/fmi2_wrapper.c). It also provides
+ * fmi3GetDirectionalDerivative, which pythonfmu3 0.3.4 does not: through fmi3SetFloat64 /
+ * fmi3GetFloat64 on value references shifted by DIRECTIONAL_VR_OFFSET, as the FMI 2.0 wrapper
+ * reaches the slave.
  *
  * Compiled with -DBRAKESQUEAL_STUB it is the empty link-time stand-in whose soname is the
  * DT_NEEDED name.
@@ -20,6 +23,7 @@ int brakesqueal_pythonfmu3_stub = 0;
 #else
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 
@@ -27,6 +31,7 @@ int brakesqueal_pythonfmu3_stub = 0;
 
 #define EXPORT __attribute__((visibility("default")))
 #define INNER_NAME "libbrakesqueal_pythonfmu3.so" /* INNER_NAME in brakesqueal/cosim/build_fmi3.py */
+#define DIRECTIONAL_VR_OFFSET 0x20000000u       /* DIRECTIONAL_VR_OFFSET in python_slaves/_fmi3.py */
 
 typedef struct Relay {
     fmi3Instance inner;
@@ -48,6 +53,7 @@ static struct {
     fmi3SetInt32TYPE *set_int32;
     fmi3SetBooleanTYPE *set_boolean;
     fmi3SetStringTYPE *set_string;
+    fmi3GetFloat64TYPE *get_float64;
 } inner;
 static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
 
@@ -63,6 +69,7 @@ static void resolve_inner(void)
     inner.set_int32 = (fmi3SetInt32TYPE *)dlsym(handle, "fmi3SetInt32");
     inner.set_boolean = (fmi3SetBooleanTYPE *)dlsym(handle, "fmi3SetBoolean");
     inner.set_string = (fmi3SetStringTYPE *)dlsym(handle, "fmi3SetString");
+    inner.get_float64 = (fmi3GetFloat64TYPE *)dlsym(handle, "fmi3GetFloat64");
     dlclose(handle); /* balances the reference RTLD_NOLOAD took; the library stays (a dependency) */
 }
 
@@ -175,4 +182,51 @@ CHECKED_SET(fmi3SetFloat64, set_float64, fmi3Float64)
 CHECKED_SET(fmi3SetInt32, set_int32, fmi3Int32)
 CHECKED_SET(fmi3SetBoolean, set_boolean, fmi3Boolean)
 CHECKED_SET(fmi3SetString, set_string, fmi3String)
+
+/* value references + DIRECTIONAL_VR_OFFSET (NULL if out of memory) */
+static fmi3ValueReference *shifted(const fmi3ValueReference vr[], size_t n)
+{
+    fmi3ValueReference *out = malloc((n ? n : 1) * sizeof *out);
+    size_t i;
+    for (i = 0; out != NULL && i < n; i++)
+        out[i] = vr[i] + DIRECTIONAL_VR_OFFSET;
+    return out;
+}
+
+/* pythonfmu3 0.3.4 returns fmi3Error here; the slave computes it (python_slaves/_fmi3.py): the
+   seed as fmi3SetFloat64 on the knowns + DIRECTIONAL_VR_OFFSET, the result as fmi3GetFloat64 on
+   the unknowns + DIRECTIONAL_VR_OFFSET; a refusal is logged (and a NaN returned): fmi3Error */
+EXPORT fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                               const fmi3ValueReference knowns[], size_t nKnowns,
+                                               const fmi3Float64 seed[], size_t nSeed, fmi3Float64 sensitivity[],
+                                               size_t nSensitivity)
+{
+    Relay *r = relay_of(c);
+    fmi3ValueReference *k, *u;
+    fmi3Status status;
+    size_t i;
+    pthread_once(&inner_once, resolve_inner);
+    if (inner.set_float64 == NULL || inner.get_float64 == NULL)
+        return fmi3Fatal;
+    if (r == NULL || (nKnowns && (knowns == NULL || seed == NULL)) || (nUnknowns && (unknowns == NULL ||
+                                                                                    sensitivity == NULL)))
+        return fmi3Error;
+    k = shifted(knowns, nKnowns);
+    u = shifted(unknowns, nUnknowns);
+    if (k == NULL || u == NULL) {
+        free(k);
+        free(u);
+        return fmi3Error;
+    }
+    r->errors = 0;
+    status = inner.set_float64(c, k, nKnowns, seed, nSeed);
+    if (status <= fmi3Warning && r->errors == 0)
+        status = inner.get_float64(c, u, nUnknowns, sensitivity, nSensitivity);
+    free(k);
+    free(u);
+    for (i = 0; status <= fmi3Warning && i < nSensitivity; i++)
+        if (isnan(sensitivity[i]))
+            status = fmi3Error;
+    return checked(r, status);
+}
 #endif

@@ -20,6 +20,7 @@ import logging
 import math
 import shutil
 import zipfile
+from xml.etree import ElementTree as ET
 
 import fmpy
 import numpy as np
@@ -36,7 +37,7 @@ from brakesqueal.cosim.system import pin_on_disc_system  # noqa: E402
 from brakesqueal.scenario import load_scenario  # noqa: E402
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
-FMI2_ONLY = ("compliance_step", "compliance_hold")  # python_slaves/_fmi3.FMI2_ONLY
+FMI2_ONLY = ()  # python_slaves/_fmi3.FMI2_ONLY: every FMI 2.0 variable is in FMI 3.0
 
 
 @pytest.fixture(scope="session")
@@ -423,3 +424,51 @@ def test_fmi3_fmu_of_other_code_is_refused_at_instantiation(fmi3_fmus):
         assert s.get(["speed"])[0] == pytest.approx(4 * 2 * math.pi / 60)
     finally:
         s.close()
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("ident, knowns, unknowns", [
+    ("BrakeDisc", ("f_n", "f_t"), ("w", "dw", "probe_velocity")),
+    ("BrakePin", ("f_x", "f_y"), ("u_x", "du_y", "q")),
+    ("FrictionInterface", ("disc.w", "pin.u_x", "pin.du_y"), ("f_n", "f_t", "f_x")),
+])
+def test_directional_derivatives_are_the_fmi2_ones(private_fmus, fmi3_fmus, ident, knowns, unknowns):
+    """fmi3GetDirectionalDerivative (providesDirectionalDerivatives; our shim routes it to the
+    FMI 2.0 slave) equals fmi2GetDirectionalDerivative of the FMI 2.0 FMU for the same seed over
+    the whole force / motion arrays, bit for bit (exact identity: the same slave code); a known
+    that is not an input with a derivative is fmi3Error, logged with its name."""
+    from fmpy.fmi1 import FMICallException
+    md2, md3 = read_model_description(str(private_fmus[ident])), read_model_description(str(fmi3_fmus[ident]))
+    cs3 = ET.fromstring(zipfile.ZipFile(fmi3_fmus[ident]).read("modelDescription.xml")).find("CoSimulation")
+    assert cs3.get("providesDirectionalDerivatives") == "true"  # fmpy 0.3 reads only the FMI 2.0 spelling
+    assert md2.coSimulation.providesDirectionalDerivative
+    v2, v3 = {v.name: v for v in md2.modelVariables}, {v.name: v for v in md3.modelVariables}
+    size = {name: int(v3[name].dimensions[0].start) for name in knowns + unknowns}
+    seed = np.sin(np.arange(sum(size[k] for k in knowns)) + 1.0)
+    results, logs = [], []
+    for path in (private_fmus[ident], fmi3_fmus[ident]):
+        log: list = []
+        s = _Slave(path, "x", log)
+        try:
+            s.start({})
+            if ident == "FrictionInterface":  # pin.u_x = 2e-5 m closes the contact: a non-zero tangent
+                s.set_reals([f"pin.u_x[{k}]" for k in range(13)], [2e-5] * 13)
+            else:
+                s.step(0.0, 5e-7)
+            if s.version == 2:
+                ku = [v2[f"{n}[{k}]"].valueReference for n in knowns for k in range(size[n])]
+                uu = [v2[f"{n}[{k}]"].valueReference for n in unknowns for k in range(size[n])]
+                results.append(np.array(s.fmu.getDirectionalDerivative(uu, ku, list(seed))))
+            else:
+                results.append(np.array(s.fmu.getDirectionalDerivative(
+                    [v3[n].valueReference for n in unknowns], [v3[n].valueReference for n in knowns], list(seed),
+                    sum(size[n] for n in unknowns))))
+                with pytest.raises(FMICallException, match="status 3"):
+                    s.fmu.getDirectionalDerivative([v3[unknowns[0]].valueReference], [v3["time"].valueReference],
+                                                   [1.0], size[unknowns[0]])
+                logs = [m for status, m in log if status == 3]
+        finally:
+            s.close()
+    assert np.abs(results[0]).max() > 0.0
+    assert np.array_equal(results[0], results[1])
+    assert logs and "known value reference" in logs[-1]

@@ -27,8 +27,9 @@ _CAPABILITIES = {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true",
 FMI3_NOTES = ("FMI 3.0 co-simulation version of the FMI 2.0 FMU of the same name: the same variables, numbers, "
               "units, bounds and parameter checks, node and mode arrays as Float64 arrays (Dimension). Inputs are "
               "held over each step (FMI 3.0 co-simulation has no input derivatives; the FMI 2.0 FMU's first-order "
-              "hold through fmi2SetRealInputDerivatives is its only other mode); no directional derivatives "
-              "(pythonfmu3 0.3.4 does not forward fmi3GetDirectionalDerivative). A refused parameter is logged "
+              "hold through fmi2SetRealInputDerivatives is its only other mode). fmi3GetDirectionalDerivative "
+              "(disc, pin, contact) is the FMI 2.0 FMU's fmi2GetDirectionalDerivative (in the parameter "
+              "descriptions, read fmi3 for fmi2). A refused parameter is logged "
               "(logStatusError: variable, value, valid range) at fmi3ExitInitializationMode and every later "
               "fmi3DoStep returns fmi3Error; a refused input (NaN, +-inf or out of its range) is logged at "
               "fmi3SetFloat64, keeps its value, and the next fmi3DoStep returns fmi3Error.")

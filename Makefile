@@ -24,6 +24,7 @@ demo: $(STAMP)
 # two pytest workers (pytest-xdist)
 test: $(STAMP)
 	$(BIN)/brakesqueal build-fmus
+	$(BIN)/brakesqueal build-fmus --fmi 3
 	$(BIN)/python -m pytest -q -m "not slow" -n 2
 
 # ruff check, and mypy on the public scripting API (files in pyproject.toml [tool.mypy]);

@@ -24,8 +24,7 @@ the same numbers from the same code:
   component's ``INPUT_RANGES``) refuses the call as the FMI 2.0 wrapper refuses fmi2SetReal
   (logged with the variable, the value and the range; nothing is set);
 * fmi3DoStep: the slave's do_step (a step the slave refuses is logged and returns fmi3Discard);
-* FMU state get / set / serialize: the slave's (bit-identical JSON).
-
+* FMU state get / set / serialize: the slave's (bit-identical JSON);
 * fmi3GetDirectionalDerivative (disc, pin, contact; through the shim): the FMI 2.0 slave's
   fmi2GetDirectionalDerivative (step compliance of the bodies, the contact's tangent).
 
@@ -38,6 +37,7 @@ import os
 import re
 import sys
 
+from _fmi2 import DIRECTIONAL_VR_OFFSET as _SLAVE_DIRECTIONAL_OFFSET
 from pythonfmu3 import Fmi3Slave as _PythonFmu3Slave
 from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
 from pythonfmu3.fmi3slave import Fmi3StepResult
@@ -246,9 +246,9 @@ class Fmi3Slave(_PythonFmu3Slave):
         return super().get_float64(vrs)
 
     def _elements(self, vrs, role: str) -> list[int]:
-        """The FMI 2.0 element value references (+ DIRECTIONAL_VR_OFFSET) of FMI 3.0 variables
-        ``vrs`` (+ the offset), in order; a variable that is not a Float64 of the slave maps to
-        an unknown reference, which the slave refuses with its name."""
+        """The FMI 2.0 element value references of FMI 3.0 variables ``vrs`` (both shifted by
+        their standard's offset), in order; a variable that is not a Float64 of the slave is
+        refused (logged) and maps to an unknown reference, which the slave refuses as well."""
         out = []
         for vr in vrs:
             index = vr - DIRECTIONAL_VR_OFFSET
@@ -256,9 +256,9 @@ class Fmi3Slave(_PythonFmu3Slave):
             if group is None or type(group[0]).__name__ != "Real":
                 self.log(f"{self.instance_name}: fmi3GetDirectionalDerivative: {role} value reference {index} is not "
                          f"a Float64 variable with a derivative", Fmi3Status.error, "logStatusError")
-                out.append(DIRECTIONAL_VR_OFFSET + len(self.slave.vars) + 1)
+                out.append(_SLAVE_DIRECTIONAL_OFFSET + len(self.slave.vars) + 1)
                 continue
-            out += [DIRECTIONAL_VR_OFFSET + v.value_reference for v in group]
+            out += [_SLAVE_DIRECTIONAL_OFFSET + v.value_reference for v in group]
         return out
 
     def set_int32(self, vrs, values):

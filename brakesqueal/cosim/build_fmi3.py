@@ -59,21 +59,54 @@ def _pythonfmu3():
 
 
 def fmi3_dir(out_dir: str | os.PathLike | None = None) -> Path:
-    """``out_dir`` as given, else ``<default FMU folder>/fmi3``."""
+    """The folder of the FMI 3.0 FMUs.
+
+    Parameters
+    ----------
+    out_dir : path or None
+        A folder, or None for ``<default FMU folder>/fmi3``.
+
+    Returns
+    -------
+    Path
+    """
     return Path(out_dir) if out_dir is not None else build.default_fmu_dir() / FMI3_DIR
 
 
 def fmu_paths_fmi3(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
-    """model identifier -> path of its FMI 3.0 FMU in ``out_dir`` (default :func:`fmi3_dir`)."""
+    """The FMI 3.0 FMUs' paths.
+
+    Parameters
+    ----------
+    out_dir : path or None
+        Their folder (default :func:`fmi3_dir`).
+
+    Returns
+    -------
+    dict
+        model identifier -> path of its FMU.
+    """
     out = fmi3_dir(out_dir)
     return {k: out / f"{k}.fmu" for k in FMI3_SLAVES}
 
 
 def compile_shim(build_dir: str | os.PathLike | None = None) -> Path:
-    """Compile the FMI 3.0 shim (once per source, flags and headers) and return the library:
-    ``<build_dir>/fmi3_shim/`` (default: the checkout's ``build/``, else the user cache), linked
-    against a stand-in with soname :data:`INNER_NAME` (so that name is its DT_NEEDED entry,
-    found in ``$ORIGIN``). The FMI 3.0 headers are fmpy's."""
+    """Compile the FMI 3.0 shim (once per source, flags and headers), linked against a stand-in
+    with soname :data:`INNER_NAME` (so that name is its DT_NEEDED entry, found in ``$ORIGIN``);
+    the FMI 3.0 headers are fmpy's.
+
+    Parameters
+    ----------
+    build_dir : path or None
+        Cache folder (``<build_dir>/fmi3_shim/``); default the checkout's ``build/``, else the
+        user cache.
+
+    Returns
+    -------
+    Path
+        The shared library. Raises ParameterError (``CC``) without a compiler, RuntimeError
+        with the compiler's output when compilation fails.
+    """
     import fmpy
     include = Path(fmpy.__file__).resolve().parent / "c-code"
     extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS)
@@ -96,7 +129,18 @@ def _source_hash() -> str:
 
 
 def is_stale_fmi3(out_dir: str | os.PathLike | None = None) -> bool:
-    """True if an FMI 3.0 FMU is missing or any input changed since its build."""
+    """Whether the FMI 3.0 FMUs need a build.
+
+    Parameters
+    ----------
+    out_dir : path or None
+        Their folder (default :func:`fmi3_dir`).
+
+    Returns
+    -------
+    bool
+        True if an FMU is missing or any input changed since the last build.
+    """
     out = fmi3_dir(out_dir)
     stamp = out / _STAMP
     if not stamp.is_file() or not all(p.is_file() for p in fmu_paths_fmi3(out).values()):

@@ -97,7 +97,20 @@ def decorate(root: ET.Element, groups: dict, bounds: dict, units: dict, dependen
 
 def documentation_html(root: ET.Element, ident: str) -> str:
     """``documentation/index.html`` of an FMI 3.0 FMU: what it models (the FMI 2.0 FMU's text),
-    what differs in FMI 3.0, its variables with dimensions, units and bounds."""
+    what differs in FMI 3.0, its variables with dimensions, units and bounds.
+
+    Parameters
+    ----------
+    root : Element
+        The FMU's finished ``fmiModelDescription``.
+    ident : str
+        Model identifier (key of ``metadata.DOCUMENTATION``).
+
+    Returns
+    -------
+    str
+        The HTML page.
+    """
     esc = html.escape
     rows = []
     for var in root.find("ModelVariables"):

@@ -472,3 +472,17 @@ def test_directional_derivatives_are_the_fmi2_ones(private_fmus, fmi3_fmus, iden
     assert np.abs(results[0]).max() > 0.0
     assert np.array_equal(results[0], results[1])
     assert logs and "known value reference" in logs[-1]
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_fmi3_builds_are_reproducible_and_tracked(tmp_path):
+    """Documented interface (docs/fmus.md, FMI 3.0 FMUs): building twice from the same sources
+    gives the same bytes; a fresh build is not stale, a missing FMU makes it stale."""
+    from brakesqueal.cosim.build_fmi3 import is_stale_fmi3
+    a, b = build_fmus_fmi3(tmp_path / "a", force=True), build_fmus_fmi3(tmp_path / "b", force=True)
+    for k in FMI3_SLAVES:
+        assert a[k].read_bytes() == b[k].read_bytes(), k
+    assert not is_stale_fmi3(tmp_path / "a")
+    a["RigDrive"].unlink()
+    assert is_stale_fmi3(tmp_path / "a")

@@ -440,7 +440,7 @@ def test_directional_derivatives_are_the_fmi2_ones(private_fmus, fmi3_fmus, iden
     from fmpy.fmi1 import FMICallException
     md2, md3 = read_model_description(str(private_fmus[ident])), read_model_description(str(fmi3_fmus[ident]))
     cs3 = ET.fromstring(zipfile.ZipFile(fmi3_fmus[ident]).read("modelDescription.xml")).find("CoSimulation")
-    assert cs3.get("providesDirectionalDerivatives") == "true"  # fmpy 0.3 reads only the FMI 2.0 spelling
+    assert cs3.get("providesDirectionalDerivatives") == "true"  # fmpy 0.3.32 reads only the FMI 2.0 spelling
     assert md2.coSimulation.providesDirectionalDerivative
     v2, v3 = {v.name: v for v in md2.modelVariables}, {v.name: v for v in md3.modelVariables}
     size = {name: int(v3[name].dimensions[0].start) for name in knowns + unknowns}

@@ -29,10 +29,12 @@ FMI3_NOTES = ("FMI 3.0 co-simulation version of the FMI 2.0 FMU of the same name
               "held over each step (FMI 3.0 co-simulation has no input derivatives; the FMI 2.0 FMU's first-order "
               "hold through fmi2SetRealInputDerivatives is its only other mode). fmi3GetDirectionalDerivative "
               "(disc, pin, contact) is the FMI 2.0 FMU's fmi2GetDirectionalDerivative (in the parameter "
-              "descriptions, read fmi3 for fmi2). A refused parameter is logged "
-              "(logStatusError: variable, value, valid range) at fmi3ExitInitializationMode and every later "
-              "fmi3DoStep returns fmi3Error; a refused input (NaN, +-inf or out of its range) is logged at "
-              "fmi3SetFloat64, keeps its value, and the next fmi3DoStep returns fmi3Error.")
+              "descriptions, read fmi3 for fmi2; for the compliance of steps with held inputs set compliance_hold "
+              "= 2, zero_order). A refused parameter is fmi3Error at fmi3ExitInitializationMode, logged "
+              "(logStatusError: variable, value, valid range), and every later fmi3DoStep is fmi3Error; a refused "
+              "input (NaN, +-inf or out of its range), a wrong type or a variable not settable now is fmi3Error at "
+              "fmi3Set*, logged, nothing set (x86_64-linux: our shim in front of pythonfmu3's binary; with "
+              "pythonfmu3's x86_64-windows binary these calls return fmi3OK and only the log tells).")
 
 
 def _bounds_of(name: str, elements: list[str], bounds: dict) -> tuple:

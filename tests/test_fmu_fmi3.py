@@ -135,6 +135,19 @@ class _Slave:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+@pytest.mark.conformance
+def test_every_fmi2_fmu_has_its_fmi3_version():
+    """Documented interface (docs/fmus.md): build-fmus --fmi 3 builds every FMU that build-fmus
+    builds, each from ``python_slaves/<x>_fmi3.py`` naming the FMI 2.0 slave ``<x>_fmu.py``."""
+    from brakesqueal.cosim.build import ALL_SLAVES
+    missing = sorted(set(ALL_SLAVES) - set(FMI3_SLAVES))
+    assert missing == [], f"add python_slaves/<x>_fmi3.py and its FMI3_SLAVES entry for {missing}"
+    for ident, script in FMI3_SLAVES.items():
+        assert script == ALL_SLAVES[ident].replace("_fmu.py", "_fmi3.py"), ident
+        text = (ROOT / "python_slaves" / script).read_text()
+        assert f"class {ident}(Fmi3Slave):" in text and f"inner_class = {ALL_SLAVES[ident][:-3]}.{ident}" in text
+
+
 # the standard's checkers ----------------------------------------------------------
 @pytest.mark.conformance
 def test_fmi3_xsd_accepts_every_model_description_and_rejects_a_broken_one(fmi3_fmus):

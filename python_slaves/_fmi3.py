@@ -11,6 +11,8 @@ the same numbers from the same code:
 
 * get / set: the slave's get_real / set_real on the element value references (its lazy
   evaluations and parameter tracking included);
+* fmi3EnterInitializationMode: the start time to the slave (as fmi2SetupExperiment), through
+  the shim (pythonfmu3 drops it);
 * fmi3ExitInitializationMode: the slave's parameter check; a refused parameter is logged
   (logStatusError, the variable, its value and the valid range; pythonfmu3 turns a Python
   exception into fmi3Fatal and frees the Python object, so none is raised here) and every
@@ -43,7 +45,7 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
 
-__all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY", "DIRECTIONAL_VR_OFFSET"]
+__all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY", "DIRECTIONAL_VR_OFFSET", "START_TIME_VR"]
 
 # variables of the FMI 2.0 slaves that FMI 3.0 does not carry (FMI 2.0 only; none so far)
 FMI2_ONLY: tuple = ()
@@ -52,6 +54,9 @@ FMI2_ONLY: tuple = ()
 # value references + DIRECTIONAL_VR_OFFSET, then fmi3GetFloat64 on the unknowns' + the offset;
 # the FMI 2.0 slave computes it from the same route of its own (_fmi2.DIRECTIONAL_VR_OFFSET)
 DIRECTIONAL_VR_OFFSET = 0x20000000
+# fmi3EnterInitializationMode's startTime (pythonfmu3 0.3.4 drops it) reaches the slave through
+# the shim as fmi3SetFloat64 on START_TIME_VR (START_TIME_VR in fmi3_shim.c), just before
+START_TIME_VR = 0x10000000
 _TYPES = {"Real": Float64, "Integer": Int32, "Boolean": Boolean, "String": String}
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
 
@@ -219,6 +224,9 @@ class Fmi3Slave(_PythonFmu3Slave):
         refuses the whole call (logged; nothing is set)."""
         if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:
             self.slave.set_real(self._elements(vrs, "known"), list(values))  # the seed
+            return
+        if list(vrs) == [START_TIME_VR]:
+            self.slave.setup_experiment(float(values[0]))
             return
         if not self._settable(vrs, Float64, "fmi3SetFloat64"):
             return

@@ -13,7 +13,8 @@
  * status the FMI 2.0 FMUs return (python_slaves/fmi2_wrapper.c). It also provides
  * fmi3GetDirectionalDerivative, which pythonfmu3 0.3.4 does not: through fmi3SetFloat64 /
  * fmi3GetFloat64 on value references shifted by DIRECTIONAL_VR_OFFSET, as the FMI 2.0 wrapper
- * reaches the slave.
+ * reaches the slave; and hands the start time of fmi3EnterInitializationMode, which
+ * pythonfmu3 drops, to the slave.
  *
  * Compiled with -DBRAKESQUEAL_STUB it is the empty link-time stand-in whose soname is the
  * DT_NEEDED name.
@@ -32,6 +33,7 @@ int brakesqueal_pythonfmu3_stub = 0;
 #define EXPORT __attribute__((visibility("default")))
 #define INNER_NAME "libbrakesqueal_pythonfmu3.so" /* INNER_NAME in brakesqueal/cosim/build_fmi3.py */
 #define DIRECTIONAL_VR_OFFSET 0x20000000u       /* DIRECTIONAL_VR_OFFSET in python_slaves/_fmi3.py */
+#define START_TIME_VR 0x10000000u               /* START_TIME_VR in python_slaves/_fmi3.py */
 
 typedef struct Relay {
     fmi3Instance inner;
@@ -48,6 +50,7 @@ static pthread_mutex_t relays_lock = PTHREAD_MUTEX_INITIALIZER;
 static struct {
     fmi3InstantiateCoSimulationTYPE *instantiate;
     fmi3FreeInstanceTYPE *free_instance;
+    fmi3EnterInitializationModeTYPE *enter_initialization;
     fmi3ExitInitializationModeTYPE *exit_initialization;
     fmi3SetFloat64TYPE *set_float64;
     fmi3SetInt32TYPE *set_int32;
@@ -64,6 +67,7 @@ static void resolve_inner(void)
         return;
     inner.instantiate = (fmi3InstantiateCoSimulationTYPE *)dlsym(handle, "fmi3InstantiateCoSimulation");
     inner.free_instance = (fmi3FreeInstanceTYPE *)dlsym(handle, "fmi3FreeInstance");
+    inner.enter_initialization = (fmi3EnterInitializationModeTYPE *)dlsym(handle, "fmi3EnterInitializationMode");
     inner.exit_initialization = (fmi3ExitInitializationModeTYPE *)dlsym(handle, "fmi3ExitInitializationMode");
     inner.set_float64 = (fmi3SetFloat64TYPE *)dlsym(handle, "fmi3SetFloat64");
     inner.set_int32 = (fmi3SetInt32TYPE *)dlsym(handle, "fmi3SetInt32");
@@ -152,6 +156,25 @@ EXPORT void fmi3FreeInstance(fmi3Instance c)
 static fmi3Status checked(Relay *r, fmi3Status status)
 {
     return (r != NULL && r->errors > 0 && status < fmi3Error) ? fmi3Error : status;
+}
+
+/* pythonfmu3 0.3.4 drops startTime; the slave gets it first, as fmi3SetFloat64 on START_TIME_VR
+   (FMI 2.0: fmi2SetupExperiment before fmi2EnterInitializationMode) */
+EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                              fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
+{
+    const fmi3ValueReference vr = START_TIME_VR;
+    Relay *r = relay_of(c);
+    fmi3Status status;
+    pthread_once(&inner_once, resolve_inner);
+    if (inner.enter_initialization == NULL || inner.set_float64 == NULL)
+        return fmi3Fatal;
+    if (r != NULL)
+        r->errors = 0;
+    status = inner.set_float64(c, &vr, 1, &startTime, 1);
+    if (status <= fmi3Warning)
+        status = inner.enter_initialization(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+    return checked(r, status);
 }
 
 EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c)

@@ -321,6 +321,32 @@ def test_brake_fmu_gives_the_fmi2_numbers(private_fmus, fmi3_fmus):
     assert np.array_equal(runs[0], runs[1]), np.abs(runs[0] - runs[1]).max()
 
 
+@pytest.mark.validation
+def test_start_time_reaches_the_slave(private_fmus, fmi3_fmus):
+    """RigDrive with a speed ramp started at t0 = 0.5 s (fmi3EnterInitializationMode's startTime,
+    which pythonfmu3 drops and our shim hands on; FMI 2.0: fmi2SetupExperiment): the speed at
+    initialization and after a step is the FMI 2.0 FMU's, which is the profile at t0 (4 + 36 t
+    rev/min: the profile's own piecewise-linear definition)."""
+    speeds = []
+    for paths in (private_fmus, fmi3_fmus):
+        s = _Slave(paths["RigDrive"], "drive", [])
+        try:
+            if s.version == 3:
+                s.fmu.enterInitializationMode(startTime=0.5)
+            else:
+                s.fmu.setupExperiment(startTime=0.5)
+                s.fmu.enterInitializationMode()
+            s.set("profile", "0 4; 1 40")
+            s.fmu.exitInitializationMode()
+            first = s.get(["speed"])[0]
+            s.step(0.5, 1e-3)
+            speeds.append((first, s.get(["speed"])[0]))
+        finally:
+            s.close()
+    assert speeds[0] == speeds[1]
+    assert speeds[1][0] == pytest.approx((4 + 36 * 0.5) * 2 * math.pi / 60, rel=1e-12)
+
+
 # errors and state ------------------------------------------------------------------
 def _fmi2_message(path, name, value):
     """The FMI 2.0 FMU's log messages for a refused parameter (the check's other interface)."""

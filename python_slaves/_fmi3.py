@@ -20,8 +20,9 @@ the same numbers from the same code:
 * the statuses: pythonfmu3 returns fmi3OK from fmi3ExitInitializationMode and fmi3SetFloat64
   whatever Python logs; our shim (``fmi3_shim.c``, the Linux binary) returns fmi3Error when the
   instance logged an error during the call;
-* fmi3Set*: a value reference of another type, or a variable not settable now (a fixed
-  parameter after initialization, an output), refuses the call as the FMI 2.0 wrapper does;
+* fmi3Set* / fmi3Get*: a value reference of another type or of no variable, or (set) a variable
+  not settable now (a fixed parameter after initialization, an output), refuses the call as the
+  FMI 2.0 wrapper does (logged; nothing set, NaN / 0 / false / "" read);
 * fmi3SetFloat64 on an input: NaN, +-inf or a value outside the input's range (the
   component's ``INPUT_RANGES``) refuses the call as the FMI 2.0 wrapper refuses fmi2SetReal
   (logged with the variable, the value and the range; nothing is set);
@@ -248,10 +249,37 @@ class Fmi3Slave(_PythonFmu3Slave):
             offset += size
         super().set_float64(vrs, values)
 
+    def _readable(self, vrs, kind, function: str, fill):
+        """None if every value reference is a variable of type ``kind``; else the refusal is
+        logged (as the FMI 2.0 wrapper's: nothing read) and the values returned are ``fill``
+        (one per element of the valid references, one per invalid one)."""
+        bad = [vr for vr in vrs if not isinstance(self.vars.get(vr), kind)]
+        if not bad:
+            return None
+        var = self.vars.get(bad[0])
+        what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
+            f"is not a variable of {self.modelName}"
+        self.log(f"{function}: value reference {bad[0]} {what}, not a {kind.__name__}; nothing was read",
+                 Fmi3Status.error, "logStatusError")
+        return [fill] * sum(self.vars[vr].size(self.vars) if vr not in bad and kind is not String else 1 for vr in vrs)
+
     def get_float64(self, vrs):
         if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:  # the directional derivative (the slave logs a refusal)
             return [float(v) for v in self.slave.get_real(self._elements(vrs, "unknown"))]
-        return super().get_float64(vrs)
+        refused = self._readable(vrs, Float64, "fmi3GetFloat64", math.nan)
+        return super().get_float64(vrs) if refused is None else refused
+
+    def get_int32(self, vrs):
+        refused = self._readable(vrs, Int32, "fmi3GetInt32", 0)
+        return super().get_int32(vrs) if refused is None else refused
+
+    def get_boolean(self, vrs):
+        refused = self._readable(vrs, Boolean, "fmi3GetBoolean", False)
+        return super().get_boolean(vrs) if refused is None else refused
+
+    def get_string(self, vrs):
+        refused = self._readable(vrs, String, "fmi3GetString", "")
+        return super().get_string(vrs) if refused is None else refused
 
     def _elements(self, vrs, role: str) -> list[int]:
         """The FMI 2.0 element value references of FMI 3.0 variables ``vrs`` (both shifted by

@@ -8,7 +8,7 @@
  * Python object). The brakesqueal slaves (python_slaves/_fmi3.py) therefore never raise: they
  * log a refusal with status fmi3Error (a refused parameter at fmi3ExitInitializationMode; at
  * fmi3Set<Type> a NaN, infinite or out-of-range input, a variable not settable now or of another
- * type). This shim relays the log messages of each instance it created to the host's callback
+ * type; at fmi3Get<Type> a value reference of another type or of no variable). This shim relays the log messages of each instance it created to the host's callback
  * and returns fmi3Error from these calls when the instance logged an error during the call: the
  * status the FMI 2.0 FMUs return (python_slaves/fmi2_wrapper.c). It also provides
  * fmi3GetDirectionalDerivative, which pythonfmu3 0.3.4 does not: through fmi3SetFloat64 /
@@ -57,6 +57,9 @@ static struct {
     fmi3SetBooleanTYPE *set_boolean;
     fmi3SetStringTYPE *set_string;
     fmi3GetFloat64TYPE *get_float64;
+    fmi3GetInt32TYPE *get_int32;
+    fmi3GetBooleanTYPE *get_boolean;
+    fmi3GetStringTYPE *get_string;
 } inner;
 static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
 
@@ -74,6 +77,9 @@ static void resolve_inner(void)
     inner.set_boolean = (fmi3SetBooleanTYPE *)dlsym(handle, "fmi3SetBoolean");
     inner.set_string = (fmi3SetStringTYPE *)dlsym(handle, "fmi3SetString");
     inner.get_float64 = (fmi3GetFloat64TYPE *)dlsym(handle, "fmi3GetFloat64");
+    inner.get_int32 = (fmi3GetInt32TYPE *)dlsym(handle, "fmi3GetInt32");
+    inner.get_boolean = (fmi3GetBooleanTYPE *)dlsym(handle, "fmi3GetBoolean");
+    inner.get_string = (fmi3GetStringTYPE *)dlsym(handle, "fmi3GetString");
     dlclose(handle); /* balances the reference RTLD_NOLOAD took; the library stays (a dependency) */
 }
 
@@ -188,10 +194,10 @@ EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c)
     return checked(r, inner.exit_initialization(c));
 }
 
-/* fmi3Set<Type>: pythonfmu3's, fmi3Error when the instance logged a refusal during it */
-#define CHECKED_SET(function, member, Type)                                                              \
+/* fmi3Set<Type> / fmi3Get<Type>: pythonfmu3's, fmi3Error when the instance logged a refusal during it */
+#define CHECKED_ACCESS(function, member, Type, qualifier)                                                \
     EXPORT fmi3Status function(fmi3Instance c, const fmi3ValueReference valueReferences[],            \
-                               size_t nValueReferences, const Type values[], size_t nValues)             \
+                               size_t nValueReferences, qualifier Type values[], size_t nValues)         \
     {                                                                                                    \
         Relay *r = relay_of(c);                                                                          \
         pthread_once(&inner_once, resolve_inner);                                                        \
@@ -201,10 +207,15 @@ EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c)
             r->errors = 0;                                                                               \
         return checked(r, inner.member(c, valueReferences, nValueReferences, values, nValues));          \
     }
-CHECKED_SET(fmi3SetFloat64, set_float64, fmi3Float64)
-CHECKED_SET(fmi3SetInt32, set_int32, fmi3Int32)
-CHECKED_SET(fmi3SetBoolean, set_boolean, fmi3Boolean)
-CHECKED_SET(fmi3SetString, set_string, fmi3String)
+#define NOTHING
+CHECKED_ACCESS(fmi3SetFloat64, set_float64, fmi3Float64, const)
+CHECKED_ACCESS(fmi3SetInt32, set_int32, fmi3Int32, const)
+CHECKED_ACCESS(fmi3SetBoolean, set_boolean, fmi3Boolean, const)
+CHECKED_ACCESS(fmi3SetString, set_string, fmi3String, const)
+CHECKED_ACCESS(fmi3GetFloat64, get_float64, fmi3Float64, NOTHING)
+CHECKED_ACCESS(fmi3GetInt32, get_int32, fmi3Int32, NOTHING)
+CHECKED_ACCESS(fmi3GetBoolean, get_boolean, fmi3Boolean, NOTHING)
+CHECKED_ACCESS(fmi3GetString, get_string, fmi3String, NOTHING)
 
 /* value references + DIRECTIONAL_VR_OFFSET (NULL if out of memory) */
 static fmi3ValueReference *shifted(const fmi3ValueReference vr[], size_t n)

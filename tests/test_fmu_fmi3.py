@@ -376,7 +376,8 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
     """FMI 3.0 error statuses (fmi3Error = 3, FMI 3.0 Sec. 2.2.3) where the FMI 2.0 FMU returns
     fmi2Error: a parameter below its schema minimum at fmi3ExitInitializationMode with the FMI
     2.0 FMU's message, and the later fmi3DoStep refused; a NaN input at fmi3SetFloat64 with
-    nothing set; a fixed parameter set during the run and a value of the wrong type refused; a
+    nothing set; a fixed parameter set during the run, a value of the wrong type and a read of
+    the wrong type or of no variable refused (fmi3Error, the instance goes on); a
     brake step that is not a multiple of sample_interval is fmi3Discard (= 2), logged."""
     from fmpy.fmi1 import FMICallException
     log: list = []
@@ -404,6 +405,12 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
         with pytest.raises(FMICallException, match="status 3"):
             s.fmu.setFloat64([0], [1.0])  # value reference 0: the String initialization_error
         assert "value reference 0 is the String variable 'initialization_error', not a Float64" in log[-1][1]
+        with pytest.raises(FMICallException, match="status 3"):
+            s.fmu.getFloat64([9999], 1)
+        assert "value reference 9999 is not a variable of BrakeDisc, not a Float64; nothing was read" in log[-1][1]
+        with pytest.raises(FMICallException, match="status 3"):
+            s.fmu.getInt32([s.vars["f_n"].valueReference], 13)
+        assert "is the Float64 variable 'f_n', not a Int32; nothing was read" in log[-1][1]
         s.step(0.0, 5e-7)  # the instance goes on after a refused call
     finally:
         s.close()

@@ -323,6 +323,12 @@ class Fmi3Slave(_PythonFmu3Slave):
             self._refusal = f"the parameters were refused at fmi3ExitInitializationMode: {exc}"
 
     def do_step(self, current_time, step_size, no_set_fmu_state_prior=False):
+        if not self._started or not step_size > 0.0:
+            why = "before fmi3ExitInitializationMode" if not self._started else \
+                f"with step {step_size!r} s (must be > 0)"
+            self.log(f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused {why}; nothing was done",
+                     Fmi3Status.error, "logStatusError")
+            return Fmi3StepResult(status=Fmi3Status.error)
         if self._refusal:
             self.log(f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused: {self._refusal}",
                      Fmi3Status.error, "logStatusError")

@@ -393,7 +393,12 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
         with pytest.raises(FMICallException, match="status 3"):
             s.step(0.0, 5e-7)
         s.fmu.reset()
+        with pytest.raises(FMICallException, match="status 3"):
+            s.step(0.0, 5e-7)  # before initialization
+        assert "refused before fmi3ExitInitializationMode" in log[-1][1]
         s.start({})
+        with pytest.raises(FMICallException, match="status 3"):
+            s.step(0.0, 0.0)
         log.clear()
         with pytest.raises(FMICallException, match="status 3"):
             s.set_reals(["f_n[0]", "f_n[1]"], [1.0, math.nan])

@@ -222,7 +222,28 @@ def _classify(shape: np.ndarray, M: np.ndarray) -> str:
 
 
 def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> BeamModes:
-    """All modes of the clamped beam with frequency <= ``max_frequency`` [Hz]."""
+    """All modes of the clamped beam with frequency <= ``max_frequency`` [Hz].
+
+    Parameters
+    ----------
+    sec : BeamSection
+        Geometry, material and element count of the pin.
+    clamp : ClampSprings
+        Clamp springs at x = 0 [N/m, N m/rad] (inf: rigid) and carriage mass [kg].
+    max_frequency : float
+        Highest natural frequency kept [Hz], in (0, 1e9].
+
+    Returns
+    -------
+    BeamModes
+        Frequencies [Hz], mass-normalised shapes (n_modes, n_nodes, 6), family of each mode and
+        node positions x [m]; sorted by frequency, tip deflection of the dominant direction > 0.
+
+    Raises
+    ------
+    ParameterError
+        ``max_frequency`` outside (0, 1e9].
+    """
     BEAM_MODES_PARAMS.check("max_frequency", max_frequency)
     K, M, free, x = _assemble(sec, clamp)
     Kf = K[np.ix_(free, free)]

@@ -223,6 +223,26 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
     (sign changes of the determinant) and each root refined with Brent's method.
     m counts the roots of each n in ascending order (m = number of nodal circles for
     this clamped-free plate). Returned sorted by frequency.
+
+    Parameters
+    ----------
+    plate : AnnularPlate
+        The clamped-free annular Kirchhoff plate (eq. 3.2 - 3.4).
+    max_frequency : float
+        Highest natural frequency kept [Hz].
+    dlam : float
+        Scan step in lambda = k a [-].
+
+    Returns
+    -------
+    tuple of PlateMode
+        The modes (n, m, lambda, omega [rad/s], coefficients), sorted by frequency.
+
+    Raises
+    ------
+    ParameterError
+        ``max_frequency`` out of range or below the lowest mode, too many modes, or a bore that
+        gives spurious roots.
     """
     PLATE_MODES_PARAMS.check("max_frequency", max_frequency)
     _check_mode_count(plate, max_frequency)
@@ -261,7 +281,20 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
 def estimated_mode_count(plate: AnnularPlate, max_frequency: float) -> float:
     """Modes (a cos and a sin per n >= 1) below ``max_frequency`` [Hz], estimated before the root
     search: N ~ (1 - (b/a)^2) lambda^2 / 4 + 2 lambda (Weyl's area term of the plate, eq. 3.4,
-    plus an edge term; 43 against 31 modes at 20 kHz for the default disc, an upper estimate)."""
+    plus an edge term; 43 against 31 modes at 20 kHz for the default disc, an upper estimate).
+
+    Parameters
+    ----------
+    plate : AnnularPlate
+        The plate.
+    max_frequency : float
+        Highest natural frequency [Hz].
+
+    Returns
+    -------
+    float
+        Estimated number of modes (inf if it overflows).
+    """
     with np.errstate(all="ignore"):
         lam = float(plate.lambda_from_omega(2.0 * np.pi * max_frequency))
         ratio = plate.inner_radius / plate.outer_radius

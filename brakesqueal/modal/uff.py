@@ -90,6 +90,18 @@ def write_uff(path: str | os.PathLike, data: ModalData) -> None:
     The file is written to a temporary file in the same folder and moved onto
     ``path`` with :func:`os.replace`; on failure the temporary file is removed and an
     existing file at ``path`` is left untouched.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file to write (its folder must exist).
+    data : ModalData
+        Nodes [m] and modes (frequencies [Hz], damping ratios, mass-normalised shapes).
+
+    Raises
+    ------
+    ParameterError
+        ``data`` is not a ModalData, the folder does not exist or ``path`` is a folder.
     """
     path = os.fspath(path)
     if not isinstance(data, ModalData):
@@ -214,6 +226,25 @@ def read_uff(path: str | os.PathLike, name: str | None = None) -> ModalData:
     the 2411 node order and mass-normalised (see the module notes on modal mass).
     The file is checked first (:mod:`.uff_check`, module notes); a damaged one raises
     :class:`~brakesqueal.errors.DataFileError` naming the file, the dataset and the fault.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file.
+    name : str or None
+        Component name (None: the written one, else the file name without extension).
+
+    Returns
+    -------
+    ModalData
+        Nodes, frequencies [Hz], damping ratios, mass-normalised shapes and mode labels.
+
+    Raises
+    ------
+    ParameterError
+        The file holds no real normal-mode dataset 55, or its modes are refused by ModalData.
+    DataFileError
+        A damaged, truncated or non-SI file.
     """
     path = os.fspath(path)
     found, sets = _read(path)

@@ -69,7 +69,24 @@ def _line(text) -> str:
 
 
 def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: str = "") -> None:
-    """Write FrfRecords to ``path`` (one dataset 58 each), atomically."""
+    """Write FrfRecords to ``path`` (one dataset 58 each), atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file to write.
+    records : iterable of FrfRecord
+        The FRFs (frequencies [Hz], complex values in SI units of their quantity).
+    binary : bool
+        Write binary 58b datasets (else ASCII 58).
+    note : str
+        Text of each dataset's id5 line.
+
+    Raises
+    ------
+    ParameterError
+        An unknown quantity, a NaN or inf value, or no record.
+    """
     sets = []
     for r in records:
         if r.quantity not in SPECIFIC_TYPES:
@@ -105,7 +122,26 @@ def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: 
 
 
 def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
-    """FRFs (datasets 58) of a UFF file, in file order; other datasets are ignored."""
+    """FRFs (datasets 58) of a UFF file, in file order; other datasets are ignored.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file.
+
+    Returns
+    -------
+    list of FrfRecord
+        The complex FRFs of the file (frequencies [Hz], SI values), in file order.
+
+    Raises
+    ------
+    ParameterError
+        No such file, no dataset 58, or an ordinate type other than displacement, velocity or
+        acceleration.
+    DataFileError
+        A damaged, truncated or non-SI file.
+    """
     if not os.path.isfile(path):
         raise ParameterError("frf_file", str(path), "must be an existing UFF file")
     found, sets = read_sets(path, pyuff)  # truncated or unparsable datasets refused (uff_check)
@@ -137,7 +173,19 @@ def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
 
 
 def write_frf_csv(path: str | os.PathLike, frequency_hz, columns: dict, unit: str) -> None:
-    """CSV with ``frequency_Hz`` and per label the real and imaginary part [unit]."""
+    """CSV with ``frequency_Hz`` and per label the real and imaginary part [unit].
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write (atomically).
+    frequency_hz : array_like, shape (n,)
+        Frequencies [Hz].
+    columns : dict of str to array_like
+        Complex values, shape (n,), per label.
+    unit : str
+        Unit of the values, written into the column headers.
+    """
     f = np.asarray(frequency_hz, float)
     header = ["frequency_Hz"]
     cols = [f]
@@ -157,7 +205,28 @@ _COL = re.compile(r"^(?P<label>.+) (?P<part>re|im|mag|phase) \[(?P<unit>[^\]]*)\
 
 def read_frf_csv(path: str | os.PathLike) -> tuple[np.ndarray, dict, dict]:
     """(frequencies [Hz], {label: complex values}, {label: unit}) of a CSV written by
-    :func:`write_frf_csv` or with ``<label> mag [unit]`` / ``<label> phase [deg]`` pairs."""
+    :func:`write_frf_csv` or with ``<label> mag [unit]`` / ``<label> phase [deg]`` pairs.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+
+    Returns
+    -------
+    frequency : ndarray, shape (n,)
+        Frequencies [Hz].
+    values : dict of str to ndarray
+        Complex values, shape (n,), per label.
+    units : dict of str to str
+        Unit of each label's values.
+
+    Raises
+    ------
+    ParameterError
+        No such file, a first column other than ``frequency_Hz``, a non-numeric value or a column
+        that is not a re / im or mag / phase pair.
+    """
     if not os.path.isfile(path):
         raise ParameterError("frf_file", str(path), "must be an existing CSV file")
     with open(path, newline="") as fh:

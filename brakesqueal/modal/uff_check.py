@@ -60,7 +60,25 @@ def _type(data: bytes, start: int) -> tuple[int | None, int]:
 
 
 def blocks(path, data: bytes) -> list[Block]:
-    """The datasets of the file's bytes ``data``; refuses a truncated or garbled layout."""
+    """The datasets of the file's bytes ``data``; refuses a truncated or garbled layout.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file's name, for the messages.
+    data : bytes
+        The file's content.
+
+    Returns
+    -------
+    list of Block
+        Each dataset's type, number, first line and byte range, in file order.
+
+    Raises
+    ------
+    DataFileError
+        No dataset, a dataset cut off or without number, or text between datasets.
+    """
     tags = _tags(data)
     if not tags:
         raise DataFileError(path, "file", "holds no UFF dataset (no '    -1' delimiter line); "
@@ -111,7 +129,27 @@ def check_layout(path, data: bytes, b: Block) -> None:
 
 
 def read_sets(path, pyuff) -> tuple[list[Block], list[dict]]:
-    """The datasets of the UFF file ``path`` (checked by :func:`blocks`), parsed one by one."""
+    """The datasets of the UFF file ``path`` (checked by :func:`blocks`), parsed one by one.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file.
+    pyuff : module
+        The pyuff module (imported by the caller).
+
+    Returns
+    -------
+    found : list of Block
+        The datasets' layout (:func:`blocks`).
+    sets : list of dict
+        pyuff's record of each dataset, in the same order.
+
+    Raises
+    ------
+    DataFileError
+        A damaged layout, a dataset pyuff cannot parse, or a shape record with a bad layout.
+    """
     with open(path, "rb") as fh:
         data = fh.read()
     found = blocks(path, data)
@@ -135,7 +173,24 @@ def read_sets(path, pyuff) -> tuple[list[Block], list[dict]]:
 
 
 def check_finite_values(path, block: Block, s: dict, keys) -> None:
-    """Refuse NaN, inf or non-numbers in the fields ``keys`` of dataset ``s``."""
+    """Refuse NaN, inf or non-numbers in the fields ``keys`` of dataset ``s``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file's name, for the messages.
+    block : Block
+        The dataset's layout, for the messages.
+    s : dict
+        pyuff's record of the dataset.
+    keys : iterable of str
+        The fields to check (missing ones are skipped).
+
+    Raises
+    ------
+    DataFileError
+        A field is not numeric or holds NaN or inf.
+    """
     for key in keys:
         if key not in s:
             continue
@@ -152,7 +207,22 @@ def check_finite_values(path, block: Block, s: dict, keys) -> None:
 
 def check_si_units(path, found: list[Block], sets: list[dict]) -> None:
     """Refuse a dataset 164 (units) other than SI: units code 1 (metre, newton, second) with
-    length and force conversion factors 1."""
+    length and force conversion factors 1.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file's name, for the messages.
+    found : list of Block
+        The datasets' layout.
+    sets : list of dict
+        pyuff's record of each dataset.
+
+    Raises
+    ------
+    DataFileError
+        A units code other than 1, or a length or force factor other than 1.
+    """
     for b, s in zip(found, sets):
         if b.type != 164:
             continue

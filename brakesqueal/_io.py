@@ -17,7 +17,25 @@ __all__ = ["atomic_path", "atomic_folder", "json_default"]
 def atomic_path(path: str | os.PathLike, param: str = "path"):
     """Yield a new, empty temporary file's path in the target's folder; on success fsync
     it and move it to ``path``; on any exception (KeyboardInterrupt included) remove it
-    and re-raise. A folder that cannot hold a new file raises ParameterError(``param``)."""
+    and re-raise. A folder that cannot hold a new file raises ParameterError(``param``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target file.
+    param : str
+        Parameter name given in the ParameterError of a folder that cannot hold a new file.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file to write (exists, empty).
+
+    Raises
+    ------
+    ParameterError
+        The target's folder cannot hold a new file.
+    """
     path = Path(path)
     tmp = path.parent / f".{path.name}.{uuid.uuid4().hex[:8]}.tmp"
     try:
@@ -40,7 +58,18 @@ def atomic_path(path: str | os.PathLike, param: str = "path"):
 @contextlib.contextmanager
 def atomic_folder(path: str | os.PathLike):
     """Yield a new temporary folder beside ``path``; on success replace ``path`` (an
-    existing folder is removed first) by it; on any exception remove it and re-raise."""
+    existing folder is removed first) by it; on any exception remove it and re-raise.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target folder (its parent is created if missing).
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary folder to fill.
+    """
     import shutil
     import tempfile
 
@@ -58,7 +87,23 @@ def atomic_folder(path: str | os.PathLike):
 
 
 def json_default(obj):
-    """``default=`` for json.dumps: numpy scalars and arrays."""
+    """``default=`` for json.dumps: numpy scalars and arrays.
+
+    Parameters
+    ----------
+    obj : Any
+        The object json.dumps cannot serialise itself.
+
+    Returns
+    -------
+    int, float, complex, bool or list
+        ``obj.item()`` of a numpy scalar, ``obj.tolist()`` of an array.
+
+    Raises
+    ------
+    TypeError
+        Anything else (as json.dumps expects of ``default``).
+    """
     import numpy as np
 
     if isinstance(obj, np.generic):

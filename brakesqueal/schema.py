@@ -286,31 +286,95 @@ class ParamTable:
 
 # the parameters a plate and a beam share, with the stated ranges of brakesqueal.errors
 def length(name: str, default: float, doc: str) -> Param:
-    """A body dimension [m]: > 0 and in ``errors.LENGTH_RANGE``."""
+    """A body dimension [m]: > 0 and in ``errors.LENGTH_RANGE``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's key.
+    default : float
+        Default value [m].
+    doc : str
+        One-line description.
+
+    Returns
+    -------
+    Param
+    """
     return Param(name, default, "m", *LENGTH_RANGE, doc=doc, sign="positive",
                  source="errors.LENGTH_RANGE (double range of E h^3, 1 / le^3)")
 
 
 def youngs_modulus(default: float, doc: str = "Young's modulus E") -> Param:
-    """Young's modulus [Pa] in ``errors.YOUNGS_MODULUS_RANGE``."""
+    """Young's modulus [Pa] in ``errors.YOUNGS_MODULUS_RANGE``.
+
+    Parameters
+    ----------
+    default : float
+        Default value [Pa].
+    doc : str
+        One-line description.
+
+    Returns
+    -------
+    Param
+    """
     return Param("youngs_modulus", default, "Pa", *YOUNGS_MODULUS_RANGE, doc=doc, sign="positive",
                  source="errors.YOUNGS_MODULUS_RANGE (rubber to diamond)")
 
 
 def density(default: float, doc: str = "Density rho") -> Param:
-    """Density [kg/m^3] in ``errors.DENSITY_RANGE``."""
+    """Density [kg/m^3] in ``errors.DENSITY_RANGE``.
+
+    Parameters
+    ----------
+    default : float
+        Default value [kg/m^3].
+    doc : str
+        One-line description.
+
+    Returns
+    -------
+    Param
+    """
     return Param("density", default, "kg/m^3", *DENSITY_RANGE, doc=doc, sign="positive",
                  source="errors.DENSITY_RANGE (aerogel to osmium)")
 
 
 def poisson_ratio(default: float, doc: str = "Poisson's ratio nu") -> Param:
-    """Poisson's ratio in (-1, 0.5): the range of an isotropic solid."""
+    """Poisson's ratio in (-1, 0.5): the range of an isotropic solid.
+
+    Parameters
+    ----------
+    default : float
+        Default value [-].
+    doc : str
+        One-line description.
+
+    Returns
+    -------
+    Param
+    """
     return Param("poisson_ratio", default, "-", -1.0, 0.5, True, True, doc=doc,
                  source="isotropic elasticity: positive definite strain energy")
 
 
 def max_frequency(default: float, hi: float, doc: str = "Modes up to this natural frequency are kept") -> Param:
-    """The highest natural frequency kept [Hz], in (0, hi]."""
+    """The highest natural frequency kept [Hz], in (0, hi].
+
+    Parameters
+    ----------
+    default : float
+        Default value [Hz].
+    hi : float
+        Upper bound [Hz] (the module's scope guard, e.g. 1e9).
+    doc : str
+        One-line description.
+
+    Returns
+    -------
+    Param
+    """
     return Param("max_frequency", default, "Hz", 0.0, hi, lo_open=True, doc=doc, sign="positive",
                  source="scope guard: (2 pi f)^2 inside double range")
 

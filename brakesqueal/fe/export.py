@@ -26,7 +26,22 @@ __all__ = ["disc_modal_data", "pin_modal_data", "fe_system"]
 
 
 def disc_modal_data(modes: SectionModes, n_theta: int | None = None, damping_ratio: float = 0.0) -> ModalData:
-    """ModalData of a disc's Fourier-path modes on its pin-side surface (module docstring)."""
+    """ModalData of a disc's Fourier-path modes on its pin-side surface (module docstring).
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes of the disc's cross-section.
+    n_theta : int or None
+        Node angles on the surface (None: 2 max order + 8).
+    damping_ratio : float
+        Modal damping ratio given to every mode [-].
+
+    Returns
+    -------
+    ModalData
+        Surface nodes [m] and one mode per cos / sin member (the axisymmetric n = 0 once).
+    """
     sec = modes.section
     top = sec.line("z", float(sec.nodes[:, 1].max()))
     r = sec.nodes[top, 0]
@@ -65,7 +80,22 @@ def disc_modal_data(modes: SectionModes, n_theta: int | None = None, damping_rat
 
 
 def pin_modal_data(modes: SolidModes, pin: PinModel, damping_ratio: float = 0.0) -> ModalData:
-    """ModalData of the 3D pin at its tip-face nodes, axis nodes and the load point (0, 0, 0)."""
+    """ModalData of the 3D pin at its tip-face nodes, axis nodes and the load point (0, 0, 0).
+
+    Parameters
+    ----------
+    modes : SolidModes
+        Modes of the 3D pin (:func:`~brakesqueal.fe.solid.pin_model`).
+    pin : PinModel
+        The pin's geometry (tip at x = ``pin.length`` [m]).
+    damping_ratio : float
+        Modal damping ratio given to every mode [-].
+
+    Returns
+    -------
+    ModalData
+        Nodes [m] and mass-normalised shapes of the selected nodes.
+    """
     m = modes.model
     groups = m.groups
     xyz = m.doflocs[:, groups[0]].T
@@ -80,7 +110,22 @@ def pin_modal_data(modes: SolidModes, pin: PinModel, damping_ratio: float = 0.0)
 
 
 def fe_system(scenario, disc_file: str = "", pin_file: str = "", tangential_coupling: bool | None = None):
-    """The scenario's PinOnDisc with the disc and / or pin read from UFF files (absolute paths)."""
+    """The scenario's PinOnDisc with the disc and / or pin read from UFF files (absolute paths).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose other settings are kept.
+    disc_file, pin_file : str
+        UFF file of the disc / pin ('' keeps the scenario's).
+    tangential_coupling : bool or None
+        Override of the disc's tangential coupling (None: the scenario's).
+
+    Returns
+    -------
+    PinOnDisc
+        The assembled model.
+    """
     d = scenario.disc
     if disc_file:
         d = dataclasses.replace(d, modal_file=str(disc_file))

@@ -20,14 +20,41 @@ __all__ = ["antinode_vectors", "automac", "families"]
 
 
 def antinode_vectors(modes: SectionModes) -> np.ndarray:
-    """psi of every mode (k, 3 N): section DOFs at the antinode of u_z."""
+    """psi of every mode (k, 3 N): section DOFs at the antinode of u_z.
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes (k modes, N section nodes).
+
+    Returns
+    -------
+    ndarray, shape (k, 3 N)
+        Section amplitudes (U_r, U_theta, U_z) of each mode with U_theta = 0 for n >= 1.
+    """
     psi = modes.shapes.copy()
     psi[modes.order > 0, :, 1] = 0.0  # u_theta = U_theta sin(n * 0) = 0 at the antinode
     return psi.reshape(modes.n_modes, -1)
 
 
 def automac(psi: np.ndarray) -> np.ndarray:
-    """Eq. (3.5) for all pairs of rows of ``psi``."""
+    """Eq. (3.5) for all pairs of rows of ``psi``.
+
+    Parameters
+    ----------
+    psi : array_like, shape (k, d)
+        One vector per mode.
+
+    Returns
+    -------
+    ndarray, shape (k, k)
+        AutoMAC values in [0, 1], eq. (3.5).
+
+    Raises
+    ------
+    ParameterError
+        A row of ``psi`` is zero.
+    """
     psi = np.asarray(psi, float)
     g = psi @ psi.T
     d = np.diag(g)
@@ -42,7 +69,23 @@ def families(modes: SectionModes, link: float = 0.6, join: float = 0.3) -> list[
     Pass 1 chains modes of consecutive orders through links >= ``link`` whose pieces also
     correlate on average (>= ``join``); pass 2 joins the remaining pieces whose last and
     first orders are consecutive, best mean AutoMAC first, if that mean is >= ``join``,
-    whatever their end-point link (Step 2 of Sec. 3.4.6.2)."""
+    whatever their end-point link (Step 2 of Sec. 3.4.6.2).
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes.
+    link : float
+        Smallest AutoMAC (eq. 3.5) of a chaining link between consecutive orders [-].
+    join : float
+        Smallest mean AutoMAC of two pieces to be joined [-].
+
+    Returns
+    -------
+    list of list of int
+        Mode indices of each family, by Fourier order; families sorted by their first mode's
+        frequency.
+    """
     mac = automac(antinode_vectors(modes))
     order = modes.order
     fam = {k: [k] for k in range(modes.n_modes)}

@@ -32,7 +32,18 @@ _XI = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], [-1
 
 
 def q8_shape(xi: np.ndarray, eta: np.ndarray):
-    """Q8 serendipity shape functions and derivatives at points (k,): N (k, 8), dN/dxi, dN/deta."""
+    """Q8 serendipity shape functions and derivatives at points (k,): N (k, 8), dN/dxi, dN/deta.
+
+    Parameters
+    ----------
+    xi, eta : array_like, shape (k,)
+        Natural coordinates in [-1, 1].
+
+    Returns
+    -------
+    N, dN_dxi, dN_deta : ndarray, shape (k, 8)
+        Shape functions and their derivatives (corners, then mid-sides).
+    """
     xi, eta = np.atleast_1d(xi)[:, None], np.atleast_1d(eta)[:, None]
     a, b = _XI[:, 0][None, :], _XI[:, 1][None, :]
     corner = (np.arange(8) < 4)[None, :]
@@ -70,7 +81,27 @@ def _geometry(section: Section):
 
 def harmonic_matrices(section: Section, material: Material, n: int):
     """Dense (K, M) of Fourier order ``n`` for the free section (3 DOFs per node: r, theta, z),
-    including the theta integral c_n (module docstring)."""
+    including the theta integral c_n (module docstring).
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m].
+    material : Material
+        Elasticity and density [kg/m^3].
+    n : int
+        Fourier order, >= 0.
+
+    Returns
+    -------
+    K, M : ndarray, shape (3 N, 3 N)
+        Stiffness [N/m] and mass [kg] matrices (theta integral c_n = 2 pi for n = 0, pi otherwise).
+
+    Raises
+    ------
+    ParameterError
+        ``n`` is not an integer >= 0.
+    """
     if isinstance(n, bool) or int(n) != n or n < 0:
         raise ParameterError("fourier.order", n, "must be an integer >= 0")
     N, dNx, r, wdet = _geometry(section)
@@ -122,7 +153,31 @@ class HarmonicModes:
 
 def solve_harmonic(section: Section, material: Material, n: int, max_frequency: float | None = None,
                    count: int | None = None) -> HarmonicModes:
-    """Eigenpairs of order ``n``: all below ``max_frequency`` [Hz] and/or the lowest ``count``."""
+    """Eigenpairs of order ``n``: all below ``max_frequency`` [Hz] and/or the lowest ``count``.
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m] with its fixed nodes.
+    material : Material
+        Elasticity and density.
+    n : int
+        Fourier order, >= 0.
+    max_frequency : float or None
+        Keep modes at or below this frequency [Hz].
+    count : int or None
+        Keep the lowest ``count`` modes.
+
+    Returns
+    -------
+    HarmonicModes
+        Frequencies [Hz] and section amplitudes (k, N, 3), largest component positive.
+
+    Raises
+    ------
+    NumericalError
+        The eigen-solution failed.
+    """
     K, M = harmonic_matrices(section, material, n)
     free = np.setdiff1d(np.arange(K.shape[0]), (3 * section.fixed[:, None] + np.arange(3)).ravel())
     Kf, Mf = K[np.ix_(free, free)], M[np.ix_(free, free)]
@@ -172,7 +227,33 @@ class SectionModes:
 def solve_fourier(section: Section, material: Material, n_modes: int | None = None,
                   max_frequency: float | None = None, max_order: int = 60) -> SectionModes:
     """The first ``n_modes`` distinct modes (pairs counted once, as Tables 3.1-3.4) and/or all
-    modes below ``max_frequency`` [Hz], collected over Fourier orders 0, 1, 2, ..."""
+    modes below ``max_frequency`` [Hz], collected over Fourier orders 0, 1, 2, ...
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m].
+    material : Material
+        Elasticity and density.
+    n_modes : int or None
+        Number of distinct modes (>= 1).
+    max_frequency : float or None
+        Highest frequency kept [Hz] (> 0).
+    max_order : int
+        Highest Fourier order searched.
+
+    Returns
+    -------
+    SectionModes
+        The modes by ascending frequency with their Fourier order and rank.
+
+    Raises
+    ------
+    ParameterError
+        Neither ``n_modes`` nor ``max_frequency`` given, or one out of range.
+    NumericalError
+        Orders up to ``max_order`` do not cover the requested modes.
+    """
     if n_modes is None and max_frequency is None:
         raise ParameterError("fourier.n_modes", None, "give n_modes and/or max_frequency")
     if n_modes is not None and (isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1):

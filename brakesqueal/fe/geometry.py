@@ -198,7 +198,17 @@ def _build(r_edges, z_edges, solid, part_of, fixed_rule, n_circ, mid_z, cyl_r, b
 
 
 def disc_section(disc: AnnularDisc) -> Section:
-    """Cross-section mesh of a plain annular disc; clamped bore = all nodes at r = inner_radius."""
+    """Cross-section mesh of a plain annular disc; clamped bore = all nodes at r = inner_radius.
+
+    Parameters
+    ----------
+    disc : AnnularDisc
+        Radii, thickness [m], element counts and boundary.
+
+    Returns
+    -------
+    Section
+    """
     r = np.linspace(disc.inner_radius, disc.outer_radius, disc.radial_elements + 1)
     z = np.linspace(0.0, disc.thickness, disc.thickness_elements + 1)
     return _build(r, z, lambda i, j: True, lambda i, j: "disc", lambda k: k[0] == 0,
@@ -206,7 +216,17 @@ def disc_section(disc: AnnularDisc) -> Section:
 
 
 def tophat_section(top: Tophat) -> Section:
-    """Cross-section mesh of the tophat: cylinder column + disc arm, clamped at the far end."""
+    """Cross-section mesh of the tophat: cylinder column + disc arm, clamped at the far end.
+
+    Parameters
+    ----------
+    top : Tophat
+        Radii, thickness, cylinder length [m], element sizes and boundary.
+
+    Returns
+    -------
+    Section
+    """
     t, ne = top.thickness, top.thickness_elements
     below = top.cylinder_length - t
     n_cyl = max(1, int(round(below / top.cylinder_element_length)))

@@ -40,7 +40,20 @@ _LOCAL = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], 
 
 def section_gradient(section: Section, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Nodal-averaged dU/dr, dU/dz (N, 3) of section amplitudes U (N, 3) (Q8 derivatives
-    evaluated at each element's own nodes)."""
+    evaluated at each element's own nodes).
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m] (N nodes).
+    U : ndarray, shape (N, 3)
+        Section amplitudes (U_r, U_theta, U_z).
+
+    Returns
+    -------
+    dU_dr, dU_dz : ndarray, shape (N, 3)
+        Nodal-averaged derivatives [1/m times the unit of ``U``].
+    """
     _, dxi, deta = q8_shape(_LOCAL[:, 0], _LOCAL[:, 1])  # (8 points, 8 functions)
     X = section.nodes[section.elements]  # (E, 8, 2)
     Ue = U[section.elements]  # (E, 8, 3)
@@ -70,7 +83,22 @@ def _count(values: np.ndarray, scale: float):
 
 def nodal_variables(section: Section, order: int, U: np.ndarray) -> dict:
     """The nodal variables of one mode (module docstring); keys of TOPHAT_VARIABLES
-    (the NR / NRR ones only if the section has a cylinder) plus 'order'."""
+    (the NR / NRR ones only if the section has a cylinder) plus 'order'.
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m].
+    order : int
+        The mode's Fourier order.
+    U : ndarray, shape (N, 3)
+        The mode's section amplitudes.
+
+    Returns
+    -------
+    dict
+        ND_*, NC_*, NCR_theta (and NR_*, NRR_theta) counts, '-' for a component without motion.
+    """
     scale = np.max(np.abs(U))
     zc = section.disc_midplane_z
     rc = section.cylinder_midsurface_r
@@ -99,7 +127,18 @@ def _length(section: Section) -> float:
 
 
 def identify(modes: SectionModes) -> list[dict]:
-    """Nodal variables of every mode, with 'mode' (1-based) and 'frequency_hz'."""
+    """Nodal variables of every mode, with 'mode' (1-based) and 'frequency_hz'.
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes.
+
+    Returns
+    -------
+    list of dict
+        One row per mode (:func:`nodal_variables` plus 'mode' and 'frequency_hz' [Hz]).
+    """
     rows = []
     for k in range(modes.n_modes):
         row = {"mode": k + 1, "frequency_hz": float(modes.frequencies_hz[k])}
@@ -109,11 +148,32 @@ def identify(modes: SectionModes) -> list[dict]:
 
 
 def fourier_order_of(row: dict) -> int:
-    """Fourier order from a table row (Sec. 3.3.5.1-2: the common ND, 0 if any ND is 0 or '-')."""
+    """Fourier order from a table row (Sec. 3.3.5.1-2: the common ND, 0 if any ND is 0 or '-').
+
+    Parameters
+    ----------
+    row : dict
+        A table row with ND_* entries.
+
+    Returns
+    -------
+    int
+    """
     nds = [row[k] for k in ("ND_r", "ND_theta", "ND_z") if k in row and row[k] != "-"]
     return 0 if not nds or min(nds) == 0 else int(max(nds))
 
 
 def primary_key(row: dict) -> tuple:
-    """The reduced primary set of Sec. 3.4.6.3 as a tuple (missing variables as '-')."""
+    """The reduced primary set of Sec. 3.4.6.3 as a tuple (missing variables as '-').
+
+    Parameters
+    ----------
+    row : dict
+        A table row.
+
+    Returns
+    -------
+    tuple
+        The values of PRIMARY_SET.
+    """
     return tuple(row.get(k, "-") for k in PRIMARY_SET)

@@ -121,7 +121,21 @@ def _assemble(mesh, material: Material, fixed_rule) -> SolidModel:
 
 
 def revolve(section: Section, material: Material) -> SolidModel:
-    """The 3D hex20 model of a body of revolution from its cross-section mesh."""
+    """The 3D hex20 model of a body of revolution from its cross-section mesh.
+
+    Parameters
+    ----------
+    section : Section
+        The r-z cross-section mesh [m] (its corner nodes, circumferential element count and
+        boundary are used).
+    material : Material
+        Elasticity and density.
+
+    Returns
+    -------
+    SolidModel
+        Assembled sparse K [N/m] and M [kg] with the section's boundary as fixed DOFs.
+    """
     nt = section.circumferential_elements
     corner = section.keys[:, 0] % 2 == 0
     corner &= section.keys[:, 1] % 2 == 0
@@ -167,7 +181,18 @@ def revolve(section: Section, material: Material) -> SolidModel:
 
 
 def pin_model(pin: PinModel = PinModel()) -> SolidModel:
-    """3D hex20 pin with the four line contacts of the chuck (module docstring)."""
+    """3D hex20 pin with the four line contacts of the chuck (module docstring).
+
+    Parameters
+    ----------
+    pin : PinModel
+        Geometry [m], element counts and material of the pin and chuck.
+
+    Returns
+    -------
+    SolidModel
+        Assembled sparse K [N/m] and M [kg], the chuck's line contacts fixed.
+    """
     total = pin.length + pin.chuck_length
     nx = pin.length_elements
     # element boundaries: the chuck front x = 0 is a node plane
@@ -239,7 +264,22 @@ def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0,
 
 
 def cylindrical(model: SolidModel, shapes: np.ndarray):
-    """Points (3, P) and (u_r, u_theta, u_z) of ``shapes`` (k, ndof) at them: (k, P, 3)."""
+    """Points (3, P) and (u_r, u_theta, u_z) of ``shapes`` (k, ndof) at them: (k, P, 3).
+
+    Parameters
+    ----------
+    model : SolidModel
+        The 3D model (P points).
+    shapes : ndarray, shape (k, ndof) or (ndof,)
+        Mode shapes.
+
+    Returns
+    -------
+    points : ndarray, shape (3, P)
+        Point coordinates (x, y, z) [m].
+    u : ndarray, shape (k, P, 3)
+        (u_r, u_theta, u_z) at the points.
+    """
     groups = model.groups
     x, y, z = model.doflocs[:, groups[0]]
     phi = np.arctan2(y, x)
@@ -250,7 +290,22 @@ def cylindrical(model: SolidModel, shapes: np.ndarray):
 
 def fourier_orders(modes: SolidModes) -> np.ndarray:
     """Dominant Fourier order of each 3D mode of a revolved model (DFT over theta of the
-    cylindrical components at the grid angles, power summed over all r-z stations)."""
+    cylindrical components at the grid angles, power summed over all r-z stations).
+
+    Parameters
+    ----------
+    modes : SolidModes
+        Modes of a revolved model (:func:`revolve`).
+
+    Returns
+    -------
+    ndarray of int, shape (k,)
+
+    Raises
+    ------
+    ParameterError
+        The model has fewer than 3 circumferential elements.
+    """
     m = modes.model
     nt = m.n_circ
     if nt < 3:

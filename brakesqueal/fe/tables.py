@@ -30,7 +30,23 @@ def _value(text: str):
 
 
 def thesis_table(name: str) -> list[dict]:
-    """Rows of thesis Table ``name`` ('3.1' ... '3.4'): mode, frequency_hz, nodal variables."""
+    """Rows of thesis Table ``name`` ('3.1' ... '3.4'): mode, frequency_hz, nodal variables.
+
+    Parameters
+    ----------
+    name : str
+        '3.1', '3.2', '3.3' or '3.4'.
+
+    Returns
+    -------
+    list of dict
+        One row per mode; frequency_hz [Hz].
+
+    Raises
+    ------
+    ParameterError
+        An unknown table name.
+    """
     if name not in THESIS_TABLES:
         raise ParameterError("fe.table", name, "must be one of " + ", ".join(THESIS_TABLES))
     text = resources.files("brakesqueal.data").joinpath(THESIS_TABLES[name]).read_text()
@@ -45,7 +61,21 @@ def _variables(rows: list[dict]) -> tuple:
 
 def compare(computed: list[dict], reference: list[dict]) -> list[dict]:
     """One record per reference row: matched computed mode, frequency error [%] and the
-    differing variables {name: (computed, thesis)}."""
+    differing variables {name: (computed, thesis)}.
+
+    Parameters
+    ----------
+    computed : list of dict
+        Rows of :func:`~brakesqueal.fe.identify.identify` with 'order'.
+    reference : list of dict
+        Rows of :func:`thesis_table`.
+
+    Returns
+    -------
+    list of dict
+        mode, thesis_hz, computed_mode (None if no mode of that order), computed_hz, order,
+        error_pct [%] and differs.
+    """
     names = _variables(reference)
     out = []
     for ref in reference:
@@ -64,7 +94,19 @@ def compare(computed: list[dict], reference: list[dict]) -> list[dict]:
 
 
 def format_table(rows: list[dict], title: str = "") -> str:
-    """Plain-text table in the thesis layout (mode, frequency, nodal variables)."""
+    """Plain-text table in the thesis layout (mode, frequency, nodal variables).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Table rows (mode, frequency_hz, nodal variables).
+    title : str
+        First line ('' for none).
+
+    Returns
+    -------
+    str
+    """
     names = _variables(rows)
     head = ["Mode", "Freq (Hz)"] + list(names)
     lines = [title] if title else []
@@ -76,7 +118,20 @@ def format_table(rows: list[dict], title: str = "") -> str:
 
 
 def write_table_csv(path: str | os.PathLike, rows: list[dict]) -> None:
-    """Computed table as CSV (same columns as the package-data tables), written atomically."""
+    """Computed table as CSV (same columns as the package-data tables), written atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    rows : list of dict
+        Table rows with mode, frequency_hz [Hz], order and nodal variables.
+
+    Raises
+    ------
+    ParameterError
+        The folder cannot hold a new file.
+    """
     names = _variables(rows)
     with atomic_path(path, "fe.table_path") as tmp:
         with open(tmp, "w", newline="") as fh:

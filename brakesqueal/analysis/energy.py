@@ -191,7 +191,23 @@ def with_changes(system, *, contact=None, pin_damping: float | None = None,
     (a :class:`ContactLine`), pin / disc modal damping ratios set to a constant, or the
     disc's tangential coupling switched. Saves the pin's clamp calibration (tens of
     seconds); equal to rebuilding the scenario with the same changes, because neither
-    the contact nor the damping ratios enter the modal models."""
+    the contact nor the damping ratios enter the modal models.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model whose disc and pin modes are shared.
+    contact : ContactLine or None
+        Another contact line (None: the system's).
+    pin_damping, disc_damping : float or None
+        Modal damping ratio of every pin / disc mode [-] (None: unchanged).
+    disc_tangential_coupling : bool or None
+        Switch the disc's tangential coupling (None: unchanged).
+
+    Returns
+    -------
+    PinOnDisc
+    """
     from ..assembly.pin_on_disc import PinOnDisc
     pin, disc = system.pin, system.disc
     if pin_damping is not None:
@@ -206,7 +222,19 @@ def with_changes(system, *, contact=None, pin_damping: float | None = None,
 
 
 def as_linear_model(obj, speed=0.0) -> LinearContactModel:
-    """``obj`` itself if a :class:`LinearContactModel`, else the model of the system ``obj``."""
+    """``obj`` itself if a :class:`LinearContactModel`, else the model of the system ``obj``.
+
+    Parameters
+    ----------
+    obj : LinearContactModel or PinOnDisc
+        The model.
+    speed : float
+        Disc speed of the linearisation [rad/s] (0: eq. 4.18); for a PinOnDisc only.
+
+    Returns
+    -------
+    LinearContactModel
+    """
     return obj if isinstance(obj, LinearContactModel) else LinearContactModel.from_system(obj, speed)
 
 
@@ -302,7 +330,34 @@ def _force_work(F, x, lam, T):
 
 def mode_energy(model, mu: float, eigenvalue: complex, phi: np.ndarray, speed: float = 0.0) -> ModeEnergy:
     """Energy flow of the mode (eigenvalue, q-eigenvector phi) of ``model`` (a
-    :class:`LinearContactModel` or a :class:`PinOnDisc`) at friction coefficient mu."""
+    :class:`LinearContactModel` or a :class:`PinOnDisc`) at friction coefficient mu.
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The linear model (eq. 4.18 at constant mu).
+    mu : float
+        Friction coefficient [-].
+    eigenvalue : complex
+        The mode's eigenvalue lambda [1/s], Im > 0.
+    phi : ndarray, shape (n,)
+        The mode's q-eigenvector.
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+
+    Returns
+    -------
+    ModeEnergy
+        phi scaled to mean energy 1 J, the work per cycle [J] and phase [deg] of every
+        non-conservative force.
+
+    Raises
+    ------
+    ParameterError
+        Im(eigenvalue) <= 0.
+    NumericalError
+        A non-positive mean energy.
+    """
     m = as_linear_model(model, speed)
     lam = complex(eigenvalue)
     if lam.imag <= 0:
@@ -338,7 +393,21 @@ def mode_energy(model, mu: float, eigenvalue: complex, phi: np.ndarray, speed: f
 
 
 def modes_energy(model, mu: float, speed: float = 0.0) -> list[ModeEnergy]:
-    """:func:`mode_energy` of every oscillating mode at mu (ascending frequency)."""
+    """:func:`mode_energy` of every oscillating mode at mu (ascending frequency).
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The linear model.
+    mu : float
+        Friction coefficient [-].
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+
+    Returns
+    -------
+    list of ModeEnergy
+    """
     m = as_linear_model(model, speed)
     lam, vec = m.modes(mu)
     return [mode_energy(m, mu, l, vec[:, j]) for j, l in enumerate(lam)]
@@ -347,7 +416,33 @@ def modes_energy(model, mu: float, speed: float = 0.0) -> list[ModeEnergy]:
 def select_mode(model, mu: float, frequency_hz: float | None = None, reference: np.ndarray | None = None,
                 speed: float = 0.0):
     """(eigenvalue, phi) of the mode at mu: the best MAC with ``reference`` if given, else
-    the nearest in frequency to ``frequency_hz``."""
+    the nearest in frequency to ``frequency_hz``.
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The linear model.
+    mu : float
+        Friction coefficient [-].
+    frequency_hz : float or None
+        Target frequency [Hz].
+    reference : ndarray or None, shape (n,)
+        Reference eigenvector (takes precedence over ``frequency_hz``).
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+
+    Returns
+    -------
+    eigenvalue : complex
+        lambda [1/s].
+    phi : ndarray, shape (n,)
+        The q-eigenvector.
+
+    Raises
+    ------
+    ParameterError
+        Neither ``frequency_hz`` nor ``reference`` given.
+    """
     m = as_linear_model(model, speed)
     lam, vec = m.modes(mu)
     if reference is not None:
@@ -361,7 +456,24 @@ def select_mode(model, mu: float, frequency_hz: float | None = None, reference: 
 
 def dominant_components(model, phi: np.ndarray, count: int = 4, speed: float = 0.0) -> list[tuple[str, float]]:
     """The ``count`` coordinates with the largest share |phi_j|^2 / |phi|^2 (kinetic-energy
-    share for the mass-normalised modal coordinates), with their labels."""
+    share for the mass-normalised modal coordinates), with their labels.
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The linear model (for the coordinate labels).
+    phi : ndarray, shape (n,)
+        The mode's q-eigenvector.
+    count : int
+        Number of coordinates returned.
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+
+    Returns
+    -------
+    list of (str, float)
+        Label and share [-] of each coordinate, largest first.
+    """
     m = as_linear_model(model, speed)
     w = np.abs(np.asarray(phi)) ** 2
     w = w / w.sum()

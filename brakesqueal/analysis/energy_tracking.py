@@ -66,6 +66,37 @@ def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndar
     (largest MAC with the previous point, step halved up to ``max_refine`` times where the
     MAC is below ``mac_min`` or within ``ambiguity`` of the runner-up). ``keep_refined``
     keeps the intermediate points in the result.
+
+    Parameters
+    ----------
+    model : LinearContactModel or PinOnDisc
+        The linear model.
+    mus : array_like, shape (k,)
+        Strictly increasing friction coefficients [-].
+    frequency_hz : float or None
+        Frequency of the mode at mus[0] [Hz].
+    reference : ndarray or None
+        Eigenvector of the mode at mus[0] (instead of ``frequency_hz``).
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+    mac_min : float
+        Smallest MAC accepted between consecutive points [-].
+    ambiguity : float
+        Smallest MAC margin over the runner-up [-].
+    max_refine : int
+        Most step halvings between two points.
+    keep_refined : bool
+        Keep the intermediate points.
+
+    Returns
+    -------
+    ModeTrack
+        Eigenvalues, net work [J per J of mean energy], work totals and phases over mu.
+
+    Raises
+    ------
+    ParameterError
+        ``mus`` is not a strictly increasing 1-D array, or no mode is chosen.
     """
     m = as_linear_model(model, speed)
     mus = np.asarray(mus, float)
@@ -169,7 +200,26 @@ def work_sign_change(model_or_track, mus=None, frequency_hz: float | None = None
     sign: brackets from the sweep, then a direct root solve (brentq) of the net work
     computed from the forces (:attr:`ModeEnergy.net_work`, mode re-selected in the bracket
     by MAC with the bracket's left end). Pass a :class:`ModeTrack`, or a model with ``mus``
-    and ``frequency_hz`` (and :func:`track_mode` options)."""
+    and ``frequency_hz`` (and :func:`track_mode` options).
+
+    Parameters
+    ----------
+    model_or_track : ModeTrack, LinearContactModel or PinOnDisc
+        A tracked mode, or the model to track it on.
+    mus : array_like or None
+        Friction coefficients of the track (model only).
+    frequency_hz : float or None
+        Frequency of the mode at mus[0] [Hz] (model only).
+    xtol : float
+        Absolute tolerance of the root in mu.
+    **track_options
+        Further :func:`track_mode` options.
+
+    Returns
+    -------
+    list of WorkCrossing
+        mu, direction (+1: becomes unstable), eigenvalue and eigenvector at each sign change.
+    """
     track = model_or_track if isinstance(model_or_track, ModeTrack) else \
         track_mode(model_or_track, mus, frequency_hz, **track_options)
     return _crossings(track, track.net_work, lambda e: e.net_work, xtol)
@@ -177,7 +227,17 @@ def work_sign_change(model_or_track, mus=None, frequency_hz: float | None = None
 
 def growth_sign_change(model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12,
                        **track_options) -> list[WorkCrossing]:
-    """As :func:`work_sign_change` for Re(lambda) of the tracked mode."""
+    """As :func:`work_sign_change` for Re(lambda) of the tracked mode.
+
+    Parameters
+    ----------
+    model_or_track, mus, frequency_hz, xtol, **track_options
+        As :func:`work_sign_change`.
+
+    Returns
+    -------
+    list of WorkCrossing
+    """
     track = model_or_track if isinstance(model_or_track, ModeTrack) else \
         track_mode(model_or_track, mus, frequency_hz, **track_options)
     return _crossings(track, track.growth_rate, lambda e: e.growth_rate, xtol)

@@ -73,7 +73,25 @@ class FrfPoint:
 
 def force_distribution(system: PinOnDisc, point: FrfPoint) -> np.ndarray:
     """Generalised force per unit point force (n,): [phi_d(r, theta), 0] for a disc point,
-    [0, phi_p(x, direction)] for a pin point (mass-normalised shapes, 1/sqrt(kg))."""
+    [0, phi_p(x, direction)] for a pin point (mass-normalised shapes, 1/sqrt(kg)).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    point : FrfPoint
+        A disc point (radius [m], angle [deg]) or a pin point (position [m], direction).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Generalised force per unit point force [1/sqrt(kg)].
+
+    Raises
+    ------
+    ParameterError
+        A pin position beyond the pin.
+    """
     out = np.zeros(system.n)
     if point.kind == "disc":
         out[:system.nd] = system.disc.normal_shapes(np.array([point.radius]),
@@ -92,7 +110,26 @@ def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = 
     """(M, C, K) of the FRF configuration. At rest: speed 0, mu 0 (eq. 4.18 without
     friction); rotating: drive speed at t = 0, ``mu`` (default mu(V = 1)) and, with
     ``friction_slope``, the damping P0 dmu/dV / V0 of the sliding equilibrium. Without
-    ``contact`` the structural matrices of disc and pin alone."""
+    ``contact`` the structural matrices of disc and pin alone.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    contact : bool
+        Include the contact's stiffness and damping (and friction when rotating).
+    rotating : bool
+        Disc at its drive speed at t = 0 with friction ``mu`` (else at rest, mu = 0).
+    friction_slope : bool
+        Include the damping of the friction law's slope (rotating only).
+    mu : float or None
+        Friction coefficient [-] (None: mu(V = 1)).
+
+    Returns
+    -------
+    M, C, K : ndarray, shape (n, n)
+        Mass, damping and stiffness in modal coordinates (eq. 4.18).
+    """
     speed = system.drive.speed(0.0) if rotating else 0.0
     if not contact:
         return system.structural_matrices(speed=speed)
@@ -109,7 +146,24 @@ def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = 
 
 
 def poles_residues(M, C, K, F, D):
-    """Poles lambda (2n,) and residues R (n_out, n_in, 2n) of H = D (K - w^2 M + i w C)^-1 F."""
+    """Poles lambda (2n,) and residues R (n_out, n_in, 2n) of H = D (K - w^2 M + i w C)^-1 F.
+
+    Parameters
+    ----------
+    M, C, K : array_like, shape (n, n)
+        Mass, damping and stiffness.
+    F : array_like, shape (n, n_in)
+        Generalised forces of the inputs.
+    D : array_like, shape (n_out, n)
+        Displacement outputs.
+
+    Returns
+    -------
+    lam : ndarray, shape (2 n,)
+        Poles [1/s].
+    R : ndarray, shape (n_out, n_in, 2 n)
+        Residues.
+    """
     A, B = first_order(M, C, K, F)
     lam, V = np.linalg.eig(A)
     n = np.shape(M)[0]
@@ -120,14 +174,46 @@ def poles_residues(M, C, K, F, D):
 
 
 def frf_from_poles(lam, R, omega) -> np.ndarray:
-    """Receptance H (n_out, n_in, n_freq) = sum_r R_r / (i omega - lambda_r)."""
+    """Receptance H (n_out, n_in, n_freq) = sum_r R_r / (i omega - lambda_r).
+
+    Parameters
+    ----------
+    lam : ndarray, shape (2 n,)
+        Poles [1/s].
+    R : ndarray, shape (n_out, n_in, 2 n)
+        Residues (:func:`poles_residues`).
+    omega : array_like, shape (n_freq,)
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (n_out, n_in, n_freq)
+        Receptance [m/N].
+    """
     keep = np.any(R != 0.0, axis=(0, 1))  # poles the points do not see (e.g. disc modes, pin force)
     den = 1.0 / (1j * np.asarray(omega)[None, :] - lam[keep, None])  # (2n, nf)
     return np.einsum("ior,rf->iof", R[:, :, keep], den)
 
 
 def direct_frf(M, C, K, F, D, omega) -> np.ndarray:
-    """Receptance by solving (K - w^2 M + i w C) X = F at every frequency (reference)."""
+    """Receptance by solving (K - w^2 M + i w C) X = F at every frequency (reference).
+
+    Parameters
+    ----------
+    M, C, K : array_like, shape (n, n)
+        Mass, damping and stiffness.
+    F : array_like, shape (n, n_in)
+        Generalised forces of the inputs.
+    D : array_like, shape (n_out, n)
+        Displacement outputs.
+    omega : array_like, shape (n_freq,)
+        Angular frequencies [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (n_out, n_in, n_freq)
+        Receptance [m/N].
+    """
     M, C, K, F, D = (np.asarray(a, float) for a in (M, C, K, F, D))
     out = np.empty((D.shape[0], F.shape[1], len(omega)), complex)
     for k, w in enumerate(omega):
@@ -136,7 +222,26 @@ def direct_frf(M, C, K, F, D, omega) -> np.ndarray:
 
 
 def convert(receptance: np.ndarray, omega, kind: str) -> np.ndarray:
-    """Receptance -> ``kind`` (receptance, mobility, accelerance): times (i omega)^p."""
+    """Receptance -> ``kind`` (receptance, mobility, accelerance): times (i omega)^p.
+
+    Parameters
+    ----------
+    receptance : ndarray, shape (..., n_freq)
+        Receptance [m/N].
+    omega : array_like, shape (n_freq,)
+        Angular frequencies [rad/s].
+    kind : str
+        'receptance' [m/N], 'mobility' [m/(N s)] or 'accelerance' [m/(N s^2)].
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``kind``.
+    """
     check_choice("frf.quantity", kind, tuple(QUANTITIES))
     return receptance * (1j * np.asarray(omega)) ** QUANTITIES[kind][0]
 
@@ -156,7 +261,29 @@ def frequency_grid(lam, f_min: float, f_max: float, step: float, points_per_peak
     """Uniform grid of ``step`` [Hz] plus, around every pole in the band, points at
     offsets of 0.01 ... 30 half-power half-bandwidths (zeta f_n) on both sides and at
     the damped frequency itself, so that each resonance is resolved to 1 % of its
-    bandwidth however light its damping (``points_per_peak`` = 0: the uniform grid)."""
+    bandwidth however light its damping (``points_per_peak`` = 0: the uniform grid).
+
+    Parameters
+    ----------
+    lam : array_like
+        Poles [1/s].
+    f_min, f_max : float
+        Band [Hz], 0 <= f_min < f_max.
+    step : float
+        Uniform spacing [Hz], > 0.
+    points_per_peak : int
+        Points added around each pole (0: none).
+
+    Returns
+    -------
+    ndarray
+        Sorted frequencies [Hz] in the band, > 0.
+
+    Raises
+    ------
+    ParameterError
+        ``step`` <= 0 or a band not 0 <= f_min < f_max.
+    """
     check_positive("frf.step", step, "Hz")
     if not 0.0 <= f_min < f_max:
         raise ParameterError("frf.f_max", f_max, f"must exceed f_min = {f_min:g} Hz >= 0")
@@ -221,7 +348,35 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
                 friction_slope: bool = False, mu: float | None = None, frequencies=None) -> FrfResult:
     """FRFs between ``excitations`` and ``responses`` (FrfPoint sequences) of the model
     configuration (see :func:`model_matrices`), on :func:`frequency_grid` or the given
-    ``frequencies`` [Hz]."""
+    ``frequencies`` [Hz].
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    excitations, responses : sequence of FrfPoint
+        Force and response points (at least one each).
+    f_min, f_max : float
+        Band [Hz].
+    step : float
+        Uniform grid spacing [Hz].
+    points_per_peak : int
+        Points added around each pole.
+    contact, rotating, friction_slope, mu
+        The configuration (:func:`model_matrices`).
+    frequencies : array_like or None
+        Frequencies [Hz] instead of :func:`frequency_grid`.
+
+    Returns
+    -------
+    FrfResult
+        Receptance [m/N] (n_out, n_in, n_freq), poles [1/s] and the configuration.
+
+    Raises
+    ------
+    ParameterError
+        No excitation or response, or a bad band or point.
+    """
     exc, rsp = tuple(excitations), tuple(responses)
     if not exc or not rsp:
         raise ParameterError("frf.points", (len(exc), len(rsp)), "needs at least one excitation and one response")
@@ -249,7 +404,22 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
 
 def peak_frequencies(frequency_hz, frf, *, prominence_db: float = 3.0) -> np.ndarray:
     """Resonance peaks of |frf|: local maxima standing ``prominence_db`` above both
-    neighbouring minima, refined by a parabola through the three dB points [Hz]."""
+    neighbouring minima, refined by a parabola through the three dB points [Hz].
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n,)
+        Frequencies [Hz].
+    frf : array_like, shape (n,)
+        Complex or real FRF.
+    prominence_db : float
+        Smallest prominence of a peak [dB].
+
+    Returns
+    -------
+    ndarray
+        Peak frequencies [Hz].
+    """
     from scipy.signal import find_peaks
     f = np.asarray(frequency_hz, float)
     db = 20 * np.log10(np.maximum(np.abs(frf), 1e-300))
@@ -267,7 +437,21 @@ def peak_frequencies(frequency_hz, frf, *, prominence_db: float = 3.0) -> np.nda
 
 def frequency_table(predicted_hz, measured_hz, tolerance: float = 0.05) -> list[dict]:
     """Measured vs predicted natural frequencies: each measured peak paired with the
-    nearest predicted one (relative distance <= ``tolerance``, else unpaired)."""
+    nearest predicted one (relative distance <= ``tolerance``, else unpaired).
+
+    Parameters
+    ----------
+    predicted_hz, measured_hz : array_like
+        Natural frequencies [Hz].
+    tolerance : float
+        Largest relative distance of a pair [-].
+
+    Returns
+    -------
+    list of dict
+        mode, measured_hz, predicted_hz and difference_pct [%] (None if unpaired), by measured
+        frequency.
+    """
     pred = np.asarray(predicted_hz, float)
     rows = []
     for k, fm in enumerate(np.sort(np.asarray(measured_hz, float))):

@@ -201,7 +201,44 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     most clearly dominated (largest smaller share); all are in ``solutions``. With no
     intersection the closest point (:mod:`.identify_closest`) is returned with ``intersects = False``, its
     residuals, whether it lies on the search-box boundary (the curves may meet outside)
-    or on a mode-identity switch (the level lies in a frequency jump), and a message."""
+    or on a mode-identity switch (the level lies in a frequency jump), and a message.
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model (a ContactEigenproblem is reused if it fits ``modes`` and the contact).
+    f20, f30 : float
+        Target frequencies of the two modes [Hz], > 0 (Table 7.1).
+    modes : tuple of str
+        The two disc coordinates identified by largest share, e.g. ('(2,0)c', '(3,0)c').
+    grid : FrequencyGrid or None
+        A precomputed :func:`iso_frequency_grid` (None: one over the ranges).
+    kn_range, kt_range : (float, float)
+        Search box of k_n, k_t [N/m^2].
+    points : int
+        Log-spaced grid values per axis.
+    prefer : (float, float) or None
+        Preferred (k_n, k_t) [N/m^2] among several intersections.
+    rtol : float
+        Largest |relative residual| of an intersection, > 0.
+    max_starts : int
+        Most local solutions started from sign-change cells.
+    inclination_deg : float or None
+        Contact-line inclination alpha [deg] (None: the model's).
+    location : str or None
+        'corner' or 'neutral_axis' (Fig. 4.22; None: the model's).
+
+    Returns
+    -------
+    StiffnessIdentification
+        k_n, k_t [N/m^2], whether the curves intersect, frequencies and residuals [Hz],
+        shares, all solutions and a message.
+
+    Raises
+    ------
+    ParameterError
+        Not two modes, or a target, ``rtol`` or ``prefer`` that is not > 0.
+    """
     if len(tuple(modes)) != 2:
         raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns k_n, k_t)")
     targets = np.array([check_positive("f20", f20, "Hz"), check_positive("f30", f30, "Hz")])
@@ -354,7 +391,29 @@ def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: Freque
     """:func:`identify_stiffness` then :func:`identify_damping` for every row of
     ``table`` (:class:`Table71Row` s, default :data:`TABLE_7_1`), on one grid built once.
     ``continuation``: when a load has several intersections, prefer the one nearest the
-    previous load's (loads in table order)."""
+    previous load's (loads in table order).
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model.
+    table : sequence of Table71Row
+        Loads [N], frequencies [Hz] and damping [% critical] (default: Table 7.1).
+    modes, grid, kn_range, kt_range, points, rtol, inclination_deg, location
+        As :func:`identify_stiffness`.
+    continuation : bool
+        Prefer the intersection nearest the previous load's.
+
+    Returns
+    -------
+    list of IdentificationRow
+        Per load: the measured row, the stiffness and the damping identification.
+
+    Raises
+    ------
+    ParameterError
+        An empty table or a row that is not a Table71Row.
+    """
     rows = list(table)
     if not rows or not all(isinstance(r, Table71Row) for r in rows):
         raise ParameterError("table", type(table).__name__, "must be a non-empty sequence of Table71Row")
@@ -372,7 +431,19 @@ def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: Freque
 
 
 def format_table(rows: list[IdentificationRow]) -> str:
-    """Text table of :func:`identify_table` results with the thesis' ranges."""
+    """Text table of :func:`identify_table` results with the thesis' ranges.
+
+    Parameters
+    ----------
+    rows : list of IdentificationRow
+        Results of :func:`identify_table`.
+
+    Returns
+    -------
+    str
+        One line per load (k [GN/m^2], c [kN s/m^2], status, residuals [Hz], shares) and the
+        thesis ranges of Sec. 7.3.
+    """
     lo = THESIS_RANGES
     head = (f"{'load':>6} {'k_n':>8} {'k_t':>8} {'c_n':>8} {'c_t':>8}  {'stiffness':<16}{'res20':>8}{'res30':>8}"
             f"  {'shares':<11} {'damping':<9}\n"

@@ -75,7 +75,36 @@ def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float,
     frequencies. zeta is nearly affine in (c_n, c_t) for light damping: a linear
     estimate from three evaluations starts a Powell hybrid root search (unconstrained);
     if that root is negative or not found, bounded least squares on [0, c_max] gives the
-    closest non-negative point, flagged."""
+    closest non-negative point, flagged.
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model.
+    kn, kt : float
+        Contact stiffness per length [N/m^2] (k_n > 0, k_t >= 0).
+    zeta20, zeta30 : float
+        Target viscous damping ratios of the two modes, in (0, 1).
+    modes : tuple of str
+        The two disc coordinates identified by largest share.
+    c_max : float
+        Upper bound of c_n, c_t in the bounded search [N s/m^2].
+    rtol : float
+        Largest |relative residual| of a match.
+    inclination_deg, location
+        Contact-line inclination [deg] and location (None: the model's).
+
+    Returns
+    -------
+    DampingIdentification
+        c_n, c_t [N s/m^2], status ('match', 'negative', 'no_match'), damping ratios,
+        residuals and a message.
+
+    Raises
+    ------
+    ParameterError
+        Not two modes, or a value out of range.
+    """
     if len(tuple(modes)) != 2:
         raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns c_n, c_t)")
     kn = check_positive("kn", kn, "N/m^2")
@@ -150,7 +179,32 @@ def required_disc_frequencies(system, kn: float, kt: float, f20: float, f30: flo
     for which the combined model at the given (``kn``, ``kt``) has the frequencies
     ``f20``, ``f30`` [Hz]. Returns the model's own disc frequencies and combined
     frequencies, the required disc frequencies, the combined frequencies they give and
-    whether the solve converged (``ok``, |residual| < 1e-6 Hz)."""
+    whether the solve converged (``ok``, |residual| < 1e-6 Hz).
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model.
+    kn, kt : float
+        Contact stiffness per length [N/m^2] (k_n > 0, k_t >= 0).
+    f20, f30 : float
+        Target frequencies of the combined model [Hz], > 0.
+    modes : tuple of str
+        The two disc coordinates.
+    inclination_deg, location
+        Contact-line inclination [deg] and location (None: the model's).
+
+    Returns
+    -------
+    dict
+        modes, kn, kt, targets_hz, model_disc_hz, model_combined_hz, required_disc_hz,
+        combined_with_required_hz [Hz] and ok.
+
+    Raises
+    ------
+    ParameterError
+        Not two modes, or a value out of range.
+    """
     if len(tuple(modes)) != 2:
         raise ParameterError("modes", modes, "must name exactly two coordinates")
     prob = _problem(system, modes, inclination_deg, location)

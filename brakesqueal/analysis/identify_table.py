@@ -38,7 +38,25 @@ class Table71Row:
 def load_table7_1(source=None) -> tuple[Table71Row, ...]:
     """Rows of a Table 7.1 CSV (default: the package's ``data/table7_1.csv``); lines
     starting with '#' are comments; columns static_load_N, f20_Hz,
-    damping20_pct_critical, f30_Hz, damping30_pct_critical."""
+    damping20_pct_critical, f30_Hz, damping30_pct_critical.
+
+    Parameters
+    ----------
+    source : str, os.PathLike or None
+        The CSV file (None: the package's).
+
+    Returns
+    -------
+    tuple of Table71Row
+        Static load [N], f20 [Hz], damping20 [% critical], f30 [Hz], damping30 [% critical].
+
+    Raises
+    ------
+    ParameterError
+        Other columns, or a value that is not a number > 0.
+    FileNotFoundError
+        The package data is not installed.
+    """
     if source is None:
         res = resources.files("brakesqueal.data").joinpath("table7_1.csv")
         if not res.is_file():

@@ -24,7 +24,31 @@ def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float 
     :class:`PinOnDisc` (a new one per inclination / location), assemble with
     :meth:`PinOnDisc.linear_matrices` and solve ``scipy.linalg.eig`` of the state matrix.
     ``points``: optional list of flat indices (iy * nx + ix) to compute (the rest stays
-    nan), to time a subsample. Returns a :class:`StabilityMap` without tracking."""
+    nan), to time a subsample. Returns a :class:`StabilityMap` without tracking.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    x, y : (str, array_like)
+        Parameter name (or alias) and strictly increasing values of each axis (y None: one row).
+    fixed : dict or None
+        Values of other contact parameters (and ``location``).
+    speed : float
+        Disc speed [rad/s] (0: eq. 4.18).
+    points : list of int or None
+        Flat indices iy * nx + ix to compute (None: all).
+
+    Returns
+    -------
+    StabilityMap
+        Eigenvalues [1/s] (ny, nx, 2 n), nan where not computed; no tracking.
+
+    Raises
+    ------
+    ParameterError
+        ``system`` is not a PinOnDisc, or a bad axis.
+    """
     from ..assembly.pin_on_disc import PinOnDisc
     if not isinstance(system, PinOnDisc):
         raise ParameterError("system", type(system).__name__, "reference_map needs a PinOnDisc")

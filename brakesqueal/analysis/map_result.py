@@ -25,7 +25,20 @@ DEFAULT_GROWTH_RTOL = 1e-9
 
 def unstable_set(eigenvalues: np.ndarray, growth_rtol: float = DEFAULT_GROWTH_RTOL) -> np.ndarray:
     """Unstable modes among ``eigenvalues`` of one point: the eigenvalues with
-    Re > growth_rtol |lambda| and Im >= 0 (one per conjugate pair), sorted by frequency."""
+    Re > growth_rtol |lambda| and Im >= 0 (one per conjugate pair), sorted by frequency.
+
+    Parameters
+    ----------
+    eigenvalues : ndarray
+        The eigenvalues of one point [1/s].
+    growth_rtol : float
+        Relative growth threshold [-].
+
+    Returns
+    -------
+    ndarray
+        The unstable eigenvalues with Im >= 0, by frequency.
+    """
     lam = np.asarray(eigenvalues).ravel()
     sel = (lam.real > growth_rtol * np.abs(lam)) & (lam.imag >= 0)
     out = lam[sel]
@@ -34,7 +47,19 @@ def unstable_set(eigenvalues: np.ndarray, growth_rtol: float = DEFAULT_GROWTH_RT
 
 def same_unstable_sets(a: np.ndarray, b: np.ndarray, rtol: float = 1e-6) -> bool:
     """Two unstable sets (from :func:`unstable_set`) hold the same modes: equal count and
-    pairwise |a - b| <= rtol |a| after sorting by frequency."""
+    pairwise |a - b| <= rtol |a| after sorting by frequency.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        Unstable sets of :func:`unstable_set`.
+    rtol : float
+        Relative tolerance [-] (absolute below |lambda| = 1).
+
+    Returns
+    -------
+    bool
+    """
     if a.shape != b.shape:
         return False
     return bool(np.all(np.abs(a - b) <= rtol * np.maximum(np.abs(a), 1.0)))

@@ -23,7 +23,28 @@ def track_window(rep_red, reps, red, band_hz, window_margin: int):
     inside it plus a window of the frequency-sorted kept modes that covers the band at
     every point, widened by ``window_margin`` modes on each side. Returns (src, lam): per
     point and track the index into ``reps`` = [kept reps (m), dropped reps] and its
-    eigenvalue, tracks sorted by frequency."""
+    eigenvalue, tracks sorted by frequency.
+
+    Parameters
+    ----------
+    rep_red : ndarray, shape (P, m)
+        One eigenvalue per conjugate pair of the kept DOFs at each of the P points [1/s].
+    reps : ndarray, shape (P, m + n_dropped)
+        Those followed by the dropped DOFs' constant roots.
+    red : _Reduced
+        The reduced eigenproblem of :func:`stability_map` (m, dropped, drop_roots).
+    band_hz : (float, float) or None
+        Frequency band [Hz].
+    window_margin : int
+        Extra kept modes on each side of the band.
+
+    Returns
+    -------
+    src : ndarray of int, shape (P, T)
+        Index into ``reps`` of each track at each point.
+    lam : ndarray, shape (P, T)
+        The tracks' eigenvalues [1/s], by frequency.
+    """
     m, n_drop = red.m, red.dropped.size
     fo = np.argsort(rep_red.imag, axis=-1, kind="stable")  # kept reps by frequency
     if band_hz is not None:
@@ -50,7 +71,30 @@ def track_window(rep_red, reps, red, band_hz, window_margin: int):
 
 def track_vectors(red, src, lam_w, rep_idx, vec_red, chunks, workers: int) -> np.ndarray:
     """Displacement vectors [point, n, track] of the tracked modes: unit vectors for the
-    dropped DOFs, the eigenvectors (``vec_red``) or one inverse-iteration step for the kept."""
+    dropped DOFs, the eigenvectors (``vec_red``) or one inverse-iteration step for the kept.
+
+    Parameters
+    ----------
+    red : _Reduced
+        The reduced eigenproblem (m, keep, dropped, lower_blocks).
+    src : ndarray of int, shape (P, T)
+        Track sources of :func:`track_window`.
+    lam_w : ndarray, shape (P, T)
+        The tracks' eigenvalues [1/s].
+    rep_idx : ndarray of int
+        Column of each kept representative in ``vec_red``.
+    vec_red : ndarray or None
+        Eigenvectors of the kept DOFs (None: inverse iteration).
+    chunks : list
+        The point chunks of the eigen-solution.
+    workers : int
+        Threads.
+
+    Returns
+    -------
+    ndarray, shape (P, n, T)
+        Complex displacement vectors.
+    """
     m, keep, dropped = red.m, red.keep, red.dropped
     P, T = src.shape
     vecs = np.zeros((P, keep.size + dropped.size, T), complex)

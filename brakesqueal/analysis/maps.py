@@ -132,6 +132,39 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
     ``speed`` [rad/s] adds the disc rotation terms (default 0, eq. 4.18). ``track``:
     follow modes over the map by MAC. ``workers``: threads (default min(2, cores)).
     Everything is validated (ParameterError) before any eigenvalue is computed.
+
+    Parameters
+    ----------
+    system_or_model : PinOnDisc or AffineContactModel
+        The model.
+    x, y : (str, array_like)
+        Parameter name (or alias) and strictly increasing values of each axis (y None: one row).
+    fixed : dict or None
+        Values of other parameters (and ``location``).
+    band_hz : (float, float) or None
+        Band of the tracked, reported modes [Hz].
+    speed : float or None
+        Disc speed [rad/s] (None: 0, eq. 4.18).
+    track : bool
+        Follow modes over the map by MAC.
+    workers : int or None
+        Threads (None: min(2, cores)).
+    growth_rtol : float
+        A mode is unstable iff Re(lambda) > growth_rtol |lambda|.
+    chunk : int
+        Points per batched eigen-solution.
+    window_margin : int
+        Extra kept modes tracked on each side of the band.
+
+    Returns
+    -------
+    StabilityMap
+        Eigenvalues [1/s] (ny, nx, 2 n), tracks, labels, MACs, info and timings.
+
+    Raises
+    ------
+    ParameterError
+        A bad axis, fixed value, band or option (before any eigenvalue is computed).
     """
     t0 = time.perf_counter()
     xname, xv, yname, yv = _check_axes(x, y)
@@ -395,7 +428,28 @@ def _top_half(lam: np.ndarray) -> np.ndarray:
 def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz=None,
           **options) -> _tr.ModeTracks:
     """Tracked 1-D sweep of one parameter of the linear pin-on-disc model (a one-row
-    :func:`stability_map`), with lock-in / lock-out events (:class:`~.tracking.ModeTracks`)."""
+    :func:`stability_map`), with lock-in / lock-out events (:class:`~.tracking.ModeTracks`).
+
+    Parameters
+    ----------
+    system_or_model : PinOnDisc or AffineContactModel
+        The model.
+    parameter : str
+        Swept parameter name or alias.
+    values : array_like
+        Strictly increasing values.
+    fixed : dict or None
+        Values of other parameters.
+    band_hz : (float, float) or None
+        Band of the tracked modes [Hz].
+    **options
+        :func:`stability_map` options and the event options ``gap_rtol``, ``overlap_min``.
+
+    Returns
+    -------
+    ModeTracks
+        Tracked modes over ``values`` with lock-in / lock-out events.
+    """
     event_keys = {"gap_rtol", "overlap_min"}
     ev = {k: options.pop(k) for k in list(options) if k in event_keys}
     res = stability_map(system_or_model, x=(parameter, values), y=None, fixed=fixed, band_hz=band_hz,

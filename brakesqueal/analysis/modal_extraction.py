@@ -58,7 +58,29 @@ def _to_receptance(frequency_hz, frf, kind):
 
 def lscf_poles(frequency_hz, frf, max_order: int = 40, *, weighting: bool = True) -> list[np.ndarray]:
     """LSCF poles [1/s] for orders 1 .. ``max_order`` (list index = order - 1), from FRFs
-    (n_out, n_freq) of one quantity on the analysis band (module docstring, step 1)."""
+    (n_out, n_freq) of one quantity on the analysis band (module docstring, step 1).
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n_freq,)
+        Frequencies of the band [Hz], more than 2 ``max_order`` + 1 of them.
+    frf : array_like, shape (n_out, n_freq) or (n_freq,)
+        Complex FRFs of one quantity.
+    max_order : int
+        Highest model order, > 0.
+    weighting : bool
+        Weight each FRF by 1 / |H| (relative error).
+
+    Returns
+    -------
+    list of ndarray
+        The poles [1/s] of each order 1 .. ``max_order``.
+
+    Raises
+    ------
+    ParameterError
+        Too few frequencies, a shape mismatch or ``max_order`` <= 0.
+    """
     f = np.asarray(frequency_hz, float)
     H = np.atleast_2d(np.asarray(frf, complex))
     if H.shape[-1] != f.size or f.size < 2 * max_order + 2:
@@ -108,7 +130,23 @@ def _physical(poles, f_lo, f_hi):
 
 def stabilisation(poles_by_order, f_lo: float, f_hi: float, tol_frequency: float = 0.005,
                   tol_damping: float = 0.05) -> StabilisationDiagram:
-    """Classify the poles of each order against the previous order (module step 2)."""
+    """Classify the poles of each order against the previous order (module step 2).
+
+    Parameters
+    ----------
+    poles_by_order : sequence of ndarray
+        Poles [1/s] of orders 1, 2, ... (:func:`lscf_poles`).
+    f_lo, f_hi : float
+        Band of the physical poles [Hz].
+    tol_frequency, tol_damping : float
+        Relative changes in frequency and damping ratio of a stable pole [-].
+
+    Returns
+    -------
+    StabilisationDiagram
+        Orders, frequencies [Hz], damping ratios and flags ('o' new, 'f' frequency-stable,
+        's' stable).
+    """
     orders, freqs, damps, flags = [], [], [], []
     prev_f, prev_z = np.zeros(0), np.zeros(0)
     for p, poles in enumerate(poles_by_order, start=1):
@@ -133,7 +171,26 @@ def select_poles(diagram: StabilisationDiagram, cluster_width: float = 0.002, mi
     """(frequencies [Hz], damping ratios, count of poles) of the modes picked from the
     diagram (module step 3), by frequency: clusters of stable poles. The start
     estimate of a cluster is the median over its poles from the upper half of its orders
-    (low orders are biased where several modes share the band)."""
+    (low orders are biased where several modes share the band).
+
+    Parameters
+    ----------
+    diagram : StabilisationDiagram
+        The diagram of :func:`stabilisation`.
+    cluster_width : float
+        Largest relative width of a cluster of stable poles [-].
+    min_fraction : float
+        Smallest share of the orders a cluster must appear in [-] (at least two orders).
+
+    Returns
+    -------
+    frequency_hz : ndarray
+        Mode frequencies [Hz], ascending.
+    damping_ratio : ndarray
+        Damping ratios [-].
+    count : ndarray of int
+        Stable poles per cluster.
+    """
     fs, zs, os_ = [], [], []
     for p, f, z, fl in zip(diagram.orders, diagram.frequencies, diagram.damping, diagram.flags):
         for fk, zk, c in zip(f, z, fl):
@@ -165,7 +222,28 @@ def select_poles(diagram: StabilisationDiagram, cluster_width: float = 0.002, mi
 def lsfd(frequency_hz, receptance, poles, *, residuals: bool = True, weights=None):
     """Residues A (n_out, n_modes) of the poles (Im > 0) and the fitted receptance
     (module step 4); ``residuals``: with the lower (1/(i w)^2) and upper (constant) terms;
-    ``weights`` (n_out, n_freq): weighted least squares (default 1)."""
+    ``weights`` (n_out, n_freq): weighted least squares (default 1).
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n_freq,)
+        Frequencies [Hz].
+    receptance : array_like, shape (n_out, n_freq)
+        Receptance FRFs [m/N].
+    poles : array_like, shape (n_modes,)
+        Poles with Im > 0 [1/s].
+    residuals : bool
+        Fit the lower and upper residual terms as well.
+    weights : array_like or None, shape (n_out, n_freq)
+        Least-squares weights (None: 1).
+
+    Returns
+    -------
+    A : ndarray, shape (n_out, n_modes)
+        Complex residues.
+    fit : ndarray, shape (n_out, n_freq)
+        The fitted receptance [m/N].
+    """
     w = 2 * np.pi * np.asarray(frequency_hz, float)
     H = np.atleast_2d(receptance)
     s = np.asarray(poles, complex)
@@ -204,7 +282,28 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
     ``prune`` (relative) are dropped as noise fits, and the rest refined again; so are
     candidates driven to a bound (zeta 0.4, the band edges). The result is always the
     optimum of the final set of modes (refined after the last drop), whatever set of
-    candidates the LSCF diagram proposed."""
+    candidates the LSCF diagram proposed.
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n_freq,)
+        Frequencies [Hz].
+    receptance : array_like, shape (n_out, n_freq)
+        Receptance FRFs [m/N].
+    fn : array_like
+        Start frequencies [Hz].
+    zeta : array_like
+        Start damping ratios [-].
+    prune : float
+        Smallest relative rise of the residual norm that keeps a mode [-].
+
+    Returns
+    -------
+    fn : ndarray
+        Refined frequencies [Hz], ascending.
+    zeta : ndarray
+        Refined damping ratios [-].
+    """
     from scipy.optimize import least_squares
     fb = np.asarray(frequency_hz, float)
     rec = np.atleast_2d(receptance)
@@ -265,7 +364,40 @@ def extract_modes(frequency_hz, frf, kind: str = "receptance", *, band=None, max
                   tol_frequency: float = 0.005, tol_damping: float = 0.2, refine: bool = True) -> ExtractedModes:
     """LSCF + stabilisation + automatic selection (+ nonlinear refinement, step 5) + LSFD
     on FRFs (n_out, n_freq) of ``kind`` (receptance, mobility, accelerance);
-    ``band`` = (f_lo, f_hi) [Hz]."""
+    ``band`` = (f_lo, f_hi) [Hz].
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n_freq,)
+        Frequencies [Hz].
+    frf : array_like, shape (n_out, n_freq)
+        Complex FRFs of ``kind``.
+    kind : str
+        'receptance', 'mobility' or 'accelerance'.
+    band : (float, float) or None
+        Analysis band (f_lo, f_hi) [Hz] (None: all frequencies).
+    max_order : int
+        Highest LSCF order.
+    driving_point : int or None
+        Row of the driving-point FRF used to scale the shapes (None: shapes are residues).
+    cluster_width, min_fraction
+        As :func:`select_poles`.
+    tol_frequency, tol_damping
+        As :func:`stabilisation`.
+    refine : bool
+        Refine the poles by nonlinear least squares (step 5).
+
+    Returns
+    -------
+    ExtractedModes
+        Frequencies [Hz], damping ratios, residues, shapes, the diagram, the fit and its
+        relative error.
+
+    Raises
+    ------
+    ParameterError
+        A band with f_lo >= f_hi, non-finite FRF values or too few frequencies.
+    """
     f = np.asarray(frequency_hz, float)
     H = np.atleast_2d(np.asarray(frf, complex))
     lo, hi = (f.min(), f.max()) if band is None else (float(band[0]), float(band[1]))

@@ -51,6 +51,27 @@ def amplitude_spectrum(t, v, zero_pad: int = 8):
 
     Amplitude-calibrated: a sinusoid a cos(2 pi f t) on a bin reads a (2 |X| / sum(w)).
     ``zero_pad`` multiplies the FFT length (interpolates the spectrum; no new resolution).
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Uniform sample times [s], n >= 8.
+    v : array_like, shape (n,)
+        The signal.
+    zero_pad : int
+        FFT length factor.
+
+    Returns
+    -------
+    f : ndarray
+        Frequencies [Hz].
+    amplitude : ndarray
+        Amplitudes [units of v].
+
+    Raises
+    ------
+    ParameterError
+        ``t`` and ``v`` not 1-D of the same length >= 8.
     """
     t, v = _tv(t, v)
     dt = float(np.mean(np.diff(t)))
@@ -106,6 +127,30 @@ def sidebands(t, v, f_centre: float, n_max: int, scan_hz: float, method: str = "
     each frequency (amplitude-calibrated; needs the sidebands several 1/T apart).
     ``scan_hz`` is signed for a circular scan (see module doc); f_centre - n_max |scan_hz|
     must stay > 0.
+
+    Parameters
+    ----------
+    t, v : array_like, shape (n,)
+        Sample times [s] and signal, n >= 8.
+    f_centre : float
+        Centre frequency [Hz], > 0.
+    n_max : int
+        Highest sideband order, >= 0.
+    scan_hz : float
+        Scan frequency [Hz], non-zero (signed for a circular scan).
+    method : str
+        'lsq' or 'hann'.
+
+    Returns
+    -------
+    Sidebands
+        Orders k, frequencies [Hz] and complex phasors [units of v].
+
+    Raises
+    ------
+    ParameterError
+        A bad signal, ``f_centre``, ``scan_hz`` or ``n_max`` (a sideband at or below 0 Hz or above
+        the Nyquist frequency).
     """
     t, v = _tv(t, v)
     f0 = check_positive("ods.f_centre", f_centre, "Hz")
@@ -153,7 +198,18 @@ class TravellingWaves:
 
 
 def travelling_waves(sb: Sidebands) -> TravellingWaves:
-    """Forward/backward travelling-wave amplitudes of each n from the sideband pair."""
+    """Forward/backward travelling-wave amplitudes of each n from the sideband pair.
+
+    Parameters
+    ----------
+    sb : Sidebands
+        The sidebands of a circular scan.
+
+    Returns
+    -------
+    TravellingWaves
+        Forward and backward amplitudes [units of v] of each n = 0..n_max.
+    """
     n_max = int(sb.k.max())
     n = np.arange(n_max + 1)
     fwd = np.array([abs(sb.at(-i)) for i in n])
@@ -166,7 +222,22 @@ def circular_ods(sb: Sidebands, theta, start_angle: float = 0.0):
     """Complex ODS around the scan circle, (V_R(theta), V_I(theta)), v = V_R cos wt + V_I sin wt.
 
     P_n = C_{-n} e^{i n theta_0}, Q_n = C_{+n} e^{-i n theta_0} (module doc), V = sum P_n e^{-in theta}
-    + Q_n e^{in theta}; V_R = Re V, V_I = -Im V."""
+    + Q_n e^{in theta}; V_R = Re V, V_I = -Im V.
+
+    Parameters
+    ----------
+    sb : Sidebands
+        The sidebands of a circular scan.
+    theta : array_like
+        Angles on the scan circle [rad].
+    start_angle : float
+        Scan angle theta_0 at t = 0 [rad].
+
+    Returns
+    -------
+    V_R, V_I : ndarray
+        Real and imaginary ODS at ``theta`` [units of v].
+    """
     th = np.atleast_1d(np.asarray(theta, float))
     V = np.full(th.shape, sb.at(0), complex)
     for n in range(1, int(sb.k.max()) + 1):
@@ -210,6 +281,31 @@ def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = No
     Without it, the largest spectral peak above ``fmin`` is paired with the strongest peak
     at +-2 n |scan_hz| (n = 1..n_max); n comes from the spacing and f_centre is the midpoint.
     A lone sideband (a pure travelling wave) is ambiguous: then ``f_centre`` is required.
+
+    Parameters
+    ----------
+    t, v : array_like, shape (n,)
+        Sample times [s] and signal, n >= 8.
+    scan_hz : float
+        Scan frequency [Hz], non-zero.
+    n_max : int
+        Highest nodal-diameter order searched.
+    f_centre : float or None
+        Centre frequency [Hz] (None: found from the spectrum).
+    fmin : float
+        Lowest frequency of the peak search [Hz].
+    method : str
+        'lsq' or 'hann'.
+
+    Returns
+    -------
+    NDContent
+        Dominant n, centre frequency [Hz], sideband spacing [Hz], sidebands and waves.
+
+    Raises
+    ------
+    ParameterError
+        A bad signal or ``scan_hz``, or a lone sideband without ``f_centre``.
     """
     t, v = _tv(t, v)
     fs = check_finite("ods.scan_hz", scan_hz)
@@ -244,7 +340,25 @@ def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = No
 
 # straight-line scan ---------------------------------------------------------------------
 def line_scan_forward_matrix(p: int, exact: bool = False):
-    """B with A = B V (sideband amplitudes from polynomial coefficients), (p+1) x (p+1)."""
+    """B with A = B V (sideband amplitudes from polynomial coefficients), (p+1) x (p+1).
+
+    Parameters
+    ----------
+    p : int
+        Polynomial order, >= 0.
+    exact : bool
+        Return Fractions (object array) instead of floats.
+
+    Returns
+    -------
+    ndarray, shape (p + 1, p + 1)
+        Upper triangular B.
+
+    Raises
+    ------
+    ParameterError
+        ``p`` < 0.
+    """
     p = int(p)
     if p < 0:
         raise ParameterError("ods.p", p, "polynomial order must be >= 0")
@@ -257,7 +371,25 @@ def line_scan_forward_matrix(p: int, exact: bool = False):
 
 def line_scan_transform(p: int, exact: bool = False):
     """[T] of eq. (7.6), V = T A, for polynomial order p (T = B^-1, back substitution in
-    exact rational arithmetic). ``exact=True`` returns an object array of Fractions."""
+    exact rational arithmetic). ``exact=True`` returns an object array of Fractions.
+
+    Parameters
+    ----------
+    p : int
+        Polynomial order, >= 0.
+    exact : bool
+        Return Fractions (object array) instead of floats.
+
+    Returns
+    -------
+    ndarray, shape (p + 1, p + 1)
+        T = B^-1 (eq. 7.6; p = 3: eq. 7.7).
+
+    Raises
+    ------
+    ParameterError
+        ``p`` < 0.
+    """
     B = line_scan_forward_matrix(p, exact=True)
     m = B.shape[0]
     T = [[Fraction(0)] * m for _ in range(m)]
@@ -307,6 +439,31 @@ def line_scan_ods(t, v, f_centre: float, scan_hz: float, p: int, phase: float = 
     The sideband phasors C_{+-k} at f_centre +- k scan_hz are referred to the scan phase,
     A_k = (C_{+k} e^{-i k phase} + C_{-k} e^{+i k phase}) / 2 (both sidebands of eq. 7.5),
     A_R = Re A, A_I = -Im A, and V = T A (eq. 7.6) for each part.
+
+    Parameters
+    ----------
+    t, v : array_like, shape (n,)
+        Sample times [s] and signal, n >= 8.
+    f_centre : float
+        Centre frequency [Hz], > 0.
+    scan_hz : float
+        Scan frequency [Hz], > 0.
+    p : int
+        Polynomial order of the ODS along the line.
+    phase : float
+        Scan phase at t = 0 [rad].
+    method : str
+        'lsq' or 'hann'.
+
+    Returns
+    -------
+    LineScanODS
+        Polynomial coefficients V_R, V_I, sideband amplitudes A_R, A_I and the +/- mismatch.
+
+    Raises
+    ------
+    ParameterError
+        A bad signal, frequency, phase or order.
     """
     scan = check_positive("ods.scan_hz", scan_hz, "Hz")
     ph = check_finite("ods.phase", phase)

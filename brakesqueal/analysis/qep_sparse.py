@@ -264,7 +264,20 @@ def projection_basis(sm: SpeedMatrices, n_modes: int, shift_hz: float = 1.0) -> 
 
 
 def project(sm: SpeedMatrices, Phi: np.ndarray) -> SpeedMatrices:
-    """The reduced model Phi^T X Phi of every matrix X of ``sm`` (dense)."""
+    """The reduced model Phi^T X Phi of every matrix X of ``sm`` (dense).
+
+    Parameters
+    ----------
+    sm : SpeedMatrices
+        The full matrices.
+    Phi : ndarray, shape (n, k)
+        The reduction basis (e.g. undamped modes).
+
+    Returns
+    -------
+    SpeedMatrices
+        Dense (k, k) matrices.
+    """
     red = {}
     for name in NAMES:
         mat = getattr(sm, name)
@@ -276,7 +289,20 @@ def project(sm: SpeedMatrices, Phi: np.ndarray) -> SpeedMatrices:
 def compare_modes(reference: QepModes, approx: QepModes) -> dict:
     """Error of ``approx`` against ``reference`` (same speed): each reference eigenvalue paired
     with its nearest approximation; max relative frequency error [%], max |Re| error [1/s],
-    max |lambda| error relative to |lambda| and the count of reference modes."""
+    max |lambda| error relative to |lambda| and the count of reference modes.
+
+    Parameters
+    ----------
+    reference, approx : QepModes
+        Modes at the same speed.
+
+    Returns
+    -------
+    dict
+        reference_modes, approx_modes, max_frequency_error_pct [%], max_real_part_error_per_s
+        [1/s], max_relative_eigenvalue_error and distinct_pairings (or only the counts if one is
+        empty).
+    """
     if reference.eigenvalues.size == 0:
         return {"reference_modes": 0}
     a = approx.eigenvalues

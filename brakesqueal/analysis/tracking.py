@@ -57,7 +57,24 @@ __all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "tra
 def representatives(eigenvalues: np.ndarray, vectors: np.ndarray | None = None, n: int | None = None):
     """The n modes of a 2n state eigensolution: eigenvalues with the largest Im (real pairs:
     the larger Re), sorted by frequency; with ``vectors`` (2n x 2n, states [q, q']) also the
-    displacement parts (n x n). Returns (lam, phi or None)."""
+    displacement parts (n x n). Returns (lam, phi or None).
+
+    Parameters
+    ----------
+    eigenvalues : array_like, shape (2 n,)
+        State eigenvalues [1/s].
+    vectors : array_like or None, shape (2 n, 2 n)
+        Right eigenvectors of the states [q, q'] as columns.
+    n : int or None
+        Number of modes (None: half the eigenvalues).
+
+    Returns
+    -------
+    lam : ndarray, shape (n,)
+        The representatives [1/s], by frequency.
+    phi : ndarray, shape (n, n) or None
+        Their displacement parts (None without ``vectors``).
+    """
     lam = np.asarray(eigenvalues).ravel()
     if n is None:
         n = lam.size // 2
@@ -101,7 +118,24 @@ def _cost(lam_p, vec_p, lam_c, vec_c, w):
 
 def assign(lam_prev, vec_prev, lam_cur, vec_cur, eigenvalue_weight: float = 1.0):
     """Column order of the current modes matching the previous ones: returns (perm, mac)
-    with lam_cur[perm[t]] the continuation of lam_prev[t]."""
+    with lam_cur[perm[t]] the continuation of lam_prev[t].
+
+    Parameters
+    ----------
+    lam_prev, lam_cur : ndarray, shape (T,)
+        Eigenvalues at the previous and current point [1/s].
+    vec_prev, vec_cur : ndarray, shape (n, T)
+        Their displacement vectors as columns.
+    eigenvalue_weight : float
+        Weight of the eigenvalue distance against 1 - MAC in the assignment cost.
+
+    Returns
+    -------
+    perm : ndarray of int, shape (T,)
+        lam_cur[perm[t]] continues lam_prev[t].
+    mac : ndarray, shape (T,)
+        MAC of each assigned pair.
+    """
     cost, m = _cost(lam_prev, vec_prev, lam_cur, vec_cur, eigenvalue_weight)
     r, c = linear_sum_assignment(cost)
     perm = np.empty(len(r), int)
@@ -112,7 +146,24 @@ def assign(lam_prev, vec_prev, lam_cur, vec_cur, eigenvalue_weight: float = 1.0)
 def track_sweep(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight: float = 1.0):
     """Track T modes over P points: ``eigenvalues`` (P, T), ``vectors`` (P, n, T).
     Returns (eigenvalues, vectors, mac) reordered so that column t is track t; ``mac``
-    (P - 1, T) is the MAC of each step."""
+    (P - 1, T) is the MAC of each step.
+
+    Parameters
+    ----------
+    eigenvalues : array_like, shape (P, T)
+        Eigenvalues at each point [1/s].
+    vectors : array_like, shape (P, n, T)
+        Displacement vectors at each point.
+    eigenvalue_weight : float
+        As :func:`assign`.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (P, T)
+    vectors : ndarray, shape (P, n, T)
+    mac : ndarray, shape (P - 1, T)
+        Reordered so that column t is track t; the MAC of each step.
+    """
     lam = np.array(eigenvalues, complex)
     vec = np.array(vectors, complex)
     P, T = lam.shape
@@ -156,7 +207,32 @@ def follow_mode(modes, values, eigenvalue, vector, *, mac_min: float = 0.9, ambi
     best (veering, lock-in) the step is halved up to ``max_refine`` times, and at the finest
     step the candidate nearest to the previous eigenvalue wins. Returns [(value,
     eigenvalue, vector, MAC with the previous point)]; the refined intermediate points only
-    with ``keep_refined`` (else each point carries the lowest MAC of its refined steps)."""
+    with ``keep_refined`` (else each point carries the lowest MAC of its refined steps).
+
+    Parameters
+    ----------
+    modes : callable
+        ``modes(value) -> (eigenvalues, vectors as columns)``.
+    values : sequence of float
+        Increasing parameter values.
+    eigenvalue : complex
+        The mode's eigenvalue at values[0] [1/s].
+    vector : ndarray
+        Its displacement vector at values[0].
+    mac_min : float
+        Smallest MAC accepted without refining [-].
+    ambiguity : float
+        Smallest MAC margin over the second best [-].
+    max_refine : int
+        Most step halvings.
+    keep_refined : bool
+        Keep the refined intermediate points.
+
+    Returns
+    -------
+    list of tuple
+        (value, eigenvalue, vector, MAC with the previous point) per point.
+    """
     path = [(values[0], eigenvalue, vector, 1.0)]
     for x in values[1:]:
         start = len(path)
@@ -180,6 +256,22 @@ def track_grid(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight: 
     of a whole anti-diagonal computed at once. Returns (eigenvalues, vectors,
     x_mac (ny, nx - 1, T), y_mac (ny - 1, nx, T)): the MAC of each chosen assignment to
     the left and lower neighbour.
+
+    Parameters
+    ----------
+    eigenvalues : array_like, shape (ny, nx, T)
+        Eigenvalues at each map point [1/s].
+    vectors : array_like, shape (ny, nx, n, T)
+        Displacement vectors at each map point.
+    eigenvalue_weight : float
+        As :func:`assign`.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (ny, nx, T)
+    vectors : ndarray, shape (ny, nx, n, T)
+    x_mac : ndarray, shape (ny, nx - 1, T)
+    y_mac : ndarray, shape (ny - 1, nx, T)
     """
     lam = np.array(eigenvalues, complex)
     vec = np.array(vectors, complex)
@@ -415,6 +507,38 @@ def track_states(values, eigenvalues, vectors, parameter: str | None = None, n: 
     ``eigenvalues``: (P, 2n) per point, ``vectors``: (P, 2n, 2n) right eigenvectors of
     states [q, q'] (columns), e.g. from ``scipy.linalg.eig``. The n representatives
     (Im >= 0) are tracked by MAC of their displacement parts.
+
+    Parameters
+    ----------
+    values : array_like, shape (P,)
+        Strictly increasing parameter values.
+    eigenvalues : array_like, shape (P, 2 n)
+        State eigenvalues at each point [1/s].
+    vectors : array_like, shape (P, 2 n, 2 n)
+        Right eigenvectors of the states [q, q'] as columns.
+    parameter : str or None
+        The swept parameter's name.
+    n : int or None
+        Number of modes (None: half the eigenvalues).
+    labels : sequence of str
+        Track labels.
+    growth_rtol : float
+        A mode is unstable iff Re(lambda) > growth_rtol |lambda|.
+    band_hz : (float, float) or None
+        Band of the reported modes [Hz].
+    eigenvalue_weight : float
+        As :func:`assign`.
+    **event_options
+        Lock-in / lock-out event options of :class:`ModeTracks`.
+
+    Returns
+    -------
+    ModeTracks
+
+    Raises
+    ------
+    ParameterError
+        ``eigenvalues`` not (P, 2 n), or ``values`` not strictly increasing.
     """
     values = np.asarray(values, float)
     lam = np.asarray(eigenvalues)

@@ -120,7 +120,26 @@ class UpdatingModel:
 
 def model_modes(model: UpdatingModel, values: dict):
     """(natural frequencies [Hz], damping ratios, displacement eigenvectors (n, modes),
-    shapes at the response points) of the underdamped modes, by frequency."""
+    shapes at the response points) of the underdamped modes, by frequency.
+
+    Parameters
+    ----------
+    model : UpdatingModel
+        The model to update.
+    values : dict
+        Parameter values by name.
+
+    Returns
+    -------
+    frequency_hz : ndarray
+        Natural frequencies |lambda| / (2 pi) [Hz].
+    damping_ratio : ndarray
+        -Re(lambda) / |lambda| [-].
+    vectors : ndarray, shape (n, modes)
+        Displacement eigenvectors.
+    shapes : ndarray
+        The shapes at the response points.
+    """
     M, C, K = model.matrices(values)
     lam, V = np.linalg.eig(first_order(M, C, K))
     keep = lam.imag > 1e-6 * np.abs(lam)
@@ -238,7 +257,33 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     """Fit ``parameters`` ({name: start value}) to ``targets`` (TargetMode list) by
     least squares (module docstring). ``evaluate(values) -> (f, zeta, shapes)`` replaces
     the single-configuration model (e.g. a contact law over several loads); ``bounds``:
-    {name: (low, high)} (default: positive)."""
+    {name: (low, high)} (default: positive).
+
+    Parameters
+    ----------
+    model : UpdatingModel
+        The model to update.
+    targets : sequence of TargetMode
+        Measured frequencies [Hz], damping ratios and shapes.
+    parameters : dict
+        Start value (> 0) of each fitted parameter.
+    sigma_frequency, sigma_damping : float
+        Relative standard deviations of the measured frequencies and damping ratios [-].
+    bounds : dict or None
+        {name: (low, high)} (None: positive).
+    evaluate : callable or None
+        ``evaluate(values) -> (f, zeta, shapes)`` replacing the model.
+
+    Returns
+    -------
+    UpdateResult
+        Fitted values, standard deviations, correlations, sensitivities, residuals and MACs.
+
+    Raises
+    ------
+    ParameterError
+        No parameter, an unknown one or a start value that is not > 0.
+    """
     names = tuple(parameters)
     if not names:
         raise ParameterError("updating.parameters", parameters, "must name at least one parameter")

@@ -33,7 +33,24 @@ _BOUNDS = {"disc.family_n2": (0.5, 3.0), "disc.family_n3": (0.5, 3.0), "kn0": (1
 
 
 def law_values(values: dict, load: float, reference_load: float) -> dict:
-    """Model parameters at static load ``load`` [N] from the law parameters ``values``."""
+    """Model parameters at static load ``load`` [N] from the law parameters ``values``.
+
+    Parameters
+    ----------
+    values : dict
+        Law parameters (kn0, kt0, cn0, ct0 at the reference load; exponents pn, pt, qn, qt;
+        'disc.*' values passed on).
+    load : float
+        Static load [N].
+    reference_load : float
+        Load of the law's reference values [N].
+
+    Returns
+    -------
+    dict
+        'contact.kn', 'contact.kt' [N/m^2], 'contact.cn', 'contact.ct' [N s/m^2] and the 'disc.*'
+        values.
+    """
     x = load / reference_load
     out = {k: v for k, v in values.items() if k.startswith("disc.")}
     for key, ref, exp in (("contact.kn", "kn0", "pn"), ("contact.kt", "kt0", "pt"),
@@ -77,7 +94,36 @@ def identify_contact_law(model: UpdatingModel, rows, *, reference_load: float = 
     (:data:`brakesqueal.analysis.identify.TABLE_7_1`). The model's own contact damping is
     replaced by the law. Pass 1 runs stage 1 with c_n = c_t = 0; later ``passes`` repeat
     both stages with the damping of the previous pass (damping moves the natural
-    frequencies of non-proportionally damped modes: one pass biases s_2 by ~1 %)."""
+    frequencies of non-proportionally damped modes: one pass biases s_2 by ~1 %).
+
+    Parameters
+    ----------
+    model : UpdatingModel
+        The model to update.
+    rows : sequence of Table71Row
+        Loads [N], frequencies [Hz] and damping [% critical].
+    reference_load : float
+        Load of the law's reference values [N], > 0.
+    stiffness_start, damping_start : dict or None
+        Start values of stage 1 and stage 2 (None: the module's).
+    sigma_frequency, sigma_damping : float
+        Relative standard deviations [-] (as :func:`update`).
+    passes : int
+        Number of stage-1 / stage-2 passes (at least 1).
+
+    Returns
+    -------
+    stage1, stage2 : UpdateResult
+        The stiffness and damping fits.
+    table : list of dict
+        Per load: the law's k [N/m^2], c [N s/m^2], measured and model frequencies [Hz] and
+        damping ratios.
+
+    Raises
+    ------
+    ParameterError
+        ``reference_load`` <= 0.
+    """
     if reference_load <= 0:
         raise ParameterError("updating.reference_load", reference_load, "must be > 0 N")
     per_load = _targets(rows)

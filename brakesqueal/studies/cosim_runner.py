@@ -22,6 +22,17 @@ __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 
 
 def as_simulation_result(r: CosimResult) -> SimulationResult:
+    """A co-simulation result as a :class:`SimulationResult` (no Jacobian counts).
+
+    Parameters
+    ----------
+    r : CosimResult
+        The co-simulation's samples and channels.
+
+    Returns
+    -------
+    SimulationResult
+    """
     return SimulationResult(r.t, r.q, r.qd, r.channels, 0, 0, r.wall_time_s, r.interrupted, r.contact_lost,
                             r.contact_lost_time)
 
@@ -30,7 +41,23 @@ def agreement(cosim: dict, reference: dict, t_ref: np.ndarray, v_ref: np.ndarray
               v: np.ndarray) -> dict:
     """Relative differences [%] of the headline numbers and of the disc velocity signal
     (max over the run, relative to the reference's maximum); None where either run has no
-    value (too short for a growth rate or a limit cycle)."""
+    value (too short for a growth rate or a limit cycle).
+
+    Parameters
+    ----------
+    cosim, reference : dict
+        squeal_frequency_hz [Hz], growth_rate_per_s [1/s] and limit_cycle_amplitude (or None) of
+        the co-simulation and of the monolithic reference.
+    t_ref, v_ref : ndarray
+        Time [s] and disc normal velocity [m/s] of the reference.
+    t, v : ndarray
+        Time [s] and disc normal velocity [m/s] of the co-simulation.
+
+    Returns
+    -------
+    dict
+        The relative differences [%] (None where a value is missing) and the reference's values.
+    """
     def pct(a, b):
         if a is None or b is None:  # a run too short for a growth rate or a limit cycle
             return None
@@ -47,7 +74,29 @@ def agreement(cosim: dict, reference: dict, t_ref: np.ndarray, v_ref: np.ndarray
 
 def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = CosimOptions(),
               compare: bool = True) -> dict:
-    """Co-simulate, compare (optionally) and write; returns the summary."""
+    """Co-simulate, compare (optionally) and write; returns the summary.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    out_dir : str or Path
+        The results folder.
+    options : CosimOptions
+        Method, communication step [s], hold, tolerance and progress of the co-simulation.
+    compare : bool
+        Also run the monolithic model and report the agreement.
+
+    Returns
+    -------
+    dict
+        The summary (also written to the folder).
+
+    Raises
+    ------
+    NumericalError
+        The co-simulation diverged (the samples up to the last good one are written).
+    """
     t_start = time.perf_counter()
     r = cosimulate(scenario, options)
     system = scenario.build_system()

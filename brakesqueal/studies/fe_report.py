@@ -65,7 +65,25 @@ def _ch4(folder: Path) -> dict:
 
 
 def run_fe_modes(model: str, out: str | Path) -> dict:
-    """Run one thesis FE model (module docstring); returns a summary dict."""
+    """Run one thesis FE model (module docstring); returns a summary dict.
+
+    Parameters
+    ----------
+    model : str
+        'table3.1' ... 'table3.4' or 'ch4'.
+    out : str or Path
+        The results folder (replaced atomically).
+
+    Returns
+    -------
+    dict
+        model, modes, families and, against the thesis table, the worst frequency error [%].
+
+    Raises
+    ------
+    ParameterError
+        An unknown model.
+    """
     if model not in MODELS:
         raise ParameterError("fe-modes.model", model, "must be one of " + ", ".join(MODELS))
     if model == "table3.1":

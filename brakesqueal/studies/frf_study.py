@@ -77,7 +77,22 @@ def _pair(key, v, lo=0.0):
 
 def parse_frf(sc: Scenario) -> FrfSpec:
     """The scenario's ``[frf]`` table, validated; excitation defaults to the disc at the
-    contact radius, theta = 0, responses to the same point (a point FRF)."""
+    contact radius, theta = 0, responses to the same point (a point FRF).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario with its ``[frf]`` table.
+
+    Returns
+    -------
+    FrfSpec
+
+    Raises
+    ------
+    ParameterError
+        An unknown key or a value out of range (frequencies in Hz, loads > 0 N).
+    """
     table = dict(sc.frf)
     nested = {"excitation": _points, "responses": _points}
     spec = parse_section("frf", FrfSpec, table, nested)
@@ -116,7 +131,26 @@ def parse_frf(sc: Scenario) -> FrfSpec:
 
 def system_at_load(sc: Scenario, load: float, exponents=(0.0, 0.0, 0.0, 0.0)):
     """The scenario's system at static load ``load`` [N] with the contact law
-    x(N) = x_file (N / N_file)^p for (k_n, k_t, c_n, c_t) and exponents p."""
+    x(N) = x_file (N / N_file)^p for (k_n, k_t, c_n, c_t) and exponents p.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its static load [N] is the law's reference, > 0).
+    load : float
+        Static load [N].
+    exponents : sequence of 4 float
+        Law exponents p of (k_n, k_t, c_n, c_t).
+
+    Returns
+    -------
+    PinOnDisc
+
+    Raises
+    ------
+    ParameterError
+        The scenario's static load is not > 0.
+    """
     c, ref = sc.contact, sc.load.static_load
     if ref <= 0:
         raise ParameterError("load.static_load", ref, "must be > 0 N as the reference of frf.loads")
@@ -131,7 +165,24 @@ def system_at_load(sc: Scenario, load: float, exponents=(0.0, 0.0, 0.0, 0.0)):
 
 
 def read_measured(sc: Scenario, path: str) -> list[FrfRecord]:
-    """Measured FRFs from UFF 58 (.uff, .unv) or CSV (.csv, quantity taken from the unit)."""
+    """Measured FRFs from UFF 58 (.uff, .unv) or CSV (.csv, quantity taken from the unit).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (relative paths are resolved against its file).
+    path : str
+        A .uff / .unv or .csv file.
+
+    Returns
+    -------
+    list of FrfRecord
+
+    Raises
+    ------
+    ParameterError
+        A CSV column in a unit other than m/N, m/(N s) or m/(N s^2), or a bad file.
+    """
     p = sc._path(path)
     if p.suffix.lower() == ".csv":
         f, cols, units = read_frf_csv(p)
@@ -181,7 +232,21 @@ def _extraction(spec, f, H, kind, bands, tmp, title):
 
 
 def run_frf(sc: Scenario, out: str | Path) -> dict:
-    """Compute, write and plot; returns the summary (also ``summary.json``)."""
+    """Compute, write and plot; returns the summary (also ``summary.json``).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario with its ``[frf]`` table.
+    out : str or Path
+        The results folder (replaced atomically).
+
+    Returns
+    -------
+    dict
+        The summary: configuration, model modes (frequencies [Hz], damping [% critical]) and,
+        as configured, measured vs predicted, extraction and loads.
+    """
     spec = parse_frf(sc)
     system = sc.build_system()
     kw = dict(step=spec.step, points_per_peak=spec.points_per_peak, contact=spec.pin == "contact",
@@ -253,7 +318,18 @@ def _load_family(sc, spec, kw, tmp, band, unit):
 
 
 def cmd_frf(args) -> int:
-    """CLI handler of ``brakesqueal frf FILE --out DIR``."""
+    """CLI handler of ``brakesqueal frf FILE --out DIR``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file`` and ``out``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     from ..scenario import load_scenario
     summary = run_frf(load_scenario(args.file), args.out)
     modes = summary["model_modes"]
@@ -295,7 +371,23 @@ def _start(key, value):
 
 
 def cmd_update(args) -> int:
-    """CLI handler of ``brakesqueal update FILE --out DIR`` (``[updating]``)."""
+    """CLI handler of ``brakesqueal update FILE --out DIR`` (``[updating]``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file`` and ``out``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+
+    Raises
+    ------
+    ParameterError
+        A bad ``[updating]`` table.
+    """
     from ..analysis.identify import TABLE_7_1, THESIS_RANGES
     from ..analysis.updating import UpdatingModel
     from ..analysis.updating_law import DAMPING_START, STIFFNESS_START, identify_contact_law

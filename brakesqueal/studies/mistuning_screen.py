@@ -50,6 +50,18 @@ _TWO_PI = 2.0 * np.pi
 
 
 def rpm_to_rad_per_s(rpm) -> np.ndarray:
+    """Speed in rev/min as rad/s.
+
+    Parameters
+    ----------
+    rpm : array_like
+        Speeds [rev/min].
+
+    Returns
+    -------
+    ndarray
+        Speeds [rad/s].
+    """
     return np.asarray(rpm, float) * _TWO_PI / 60.0
 
 
@@ -237,7 +249,29 @@ def _equally_spaced(positions: np.ndarray) -> bool:
 def enumerate_patterns(values, n_positions: int, mass_bound: float, equally_spaced: bool) -> list[tuple]:
     """Every assignment of a mass from ``values`` to each position with total <= ``mass_bound``
     (all-zero left out); for equally spaced positions one per rotation class (the worst case
-    over a revolution does not depend on which slot a pattern starts at)."""
+    over a revolution does not depend on which slot a pattern starts at).
+
+    Parameters
+    ----------
+    values : iterable of float
+        Allowed masses per position [kg].
+    n_positions : int
+        Number of positions.
+    mass_bound : float
+        Largest total mass [kg].
+    equally_spaced : bool
+        The positions are equally spaced on a circle (one pattern per rotation class).
+
+    Returns
+    -------
+    list of tuple
+        The patterns (masses per position [kg]).
+
+    Raises
+    ------
+    ParameterError
+        More than MAX_PRODUCT assignments.
+    """
     values = sorted(set(float(v) for v in values))
     if len(values) ** n_positions > MAX_PRODUCT:
         raise ParameterError("mistuning_search.masses", values, f"{len(values)}^{n_positions} assignments to "
@@ -255,7 +289,19 @@ def enumerate_patterns(values, n_positions: int, mass_bound: float, equally_spac
 
 
 def rotation_period(pattern, equally_spaced: bool) -> int:
-    """Smallest slot shift that maps the pattern onto itself (n if none or not equally spaced)."""
+    """Smallest slot shift that maps the pattern onto itself (n if none or not equally spaced).
+
+    Parameters
+    ----------
+    pattern : tuple of float
+        Masses per position [kg].
+    equally_spaced : bool
+        The positions are equally spaced.
+
+    Returns
+    -------
+    int
+    """
     n = len(pattern)
     if equally_spaced:
         for k in range(1, n):
@@ -293,7 +339,28 @@ def exhaustive_search(screen: FrozenAngleScreen, patterns, grid, stable_growth_r
     """Rank ``patterns`` by (worst growth clipped at ``stable_growth_rate``, total mass).
     Patterns are scanned heaviest first; a scan stops once its running maximum exceeds the
     ``keep``-th best clipped worst case (it cannot enter the top ``keep``), and a pattern
-    heavier than ``keep`` stable ones already found is skipped."""
+    heavier than ``keep`` stable ones already found is skipped.
+
+    Parameters
+    ----------
+    screen : FrozenAngleScreen
+        The linear screen.
+    patterns : iterable of tuple
+        Mass patterns [kg].
+    grid : array_like
+        Rotation angles of the scan [rad].
+    stable_growth_rate : float
+        Growth rate counted as stable [1/s].
+    keep : int
+        Size of the ranking that must be exact.
+    progress : callable or None
+        ``progress(done, total)``.
+
+    Returns
+    -------
+    list of Ranked
+        By (clipped worst growth rate, total mass).
+    """
     grid = np.atleast_1d(np.asarray(grid, float))
     es = _equally_spaced(screen.positions)
     order = sorted(patterns, key=lambda p: -sum(p))
@@ -320,7 +387,30 @@ def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_
     [0, max_mass] per position with total <= mass_bound: a stable seed is made lighter while its
     worst case stays <= ``stable_growth_rate``; an unstable one has its worst case minimised.
     The result is the best point COBYLA visited (COBYLA may end slightly infeasible), checked
-    with the refined worst case; the seed itself when no visited point improves on it."""
+    with the refined worst case; the seed itself when no visited point improves on it.
+
+    Parameters
+    ----------
+    screen : FrozenAngleScreen
+        The linear screen.
+    seed : Ranked
+        The start pattern.
+    grid : array_like
+        Rotation angles of the scan [rad].
+    stable_growth_rate : float
+        Growth rate counted as stable [1/s].
+    max_mass : float
+        Largest mass per position [kg].
+    mass_bound : float
+        Largest total mass [kg].
+    iterations : int
+        COBYLA's iteration limit.
+
+    Returns
+    -------
+    Ranked
+        The refined pattern, or ``seed``.
+    """
     grid = np.atleast_1d(np.asarray(grid, float))
     x0 = np.asarray(seed.masses, float)
     stable = seed.complete and seed.worst.growth_rate_per_s <= stable_growth_rate

@@ -115,7 +115,22 @@ def _is_number(v: Any) -> bool:
 
 
 def parse_mistuning_search(table: Any) -> MistuningSearchSpec:
-    """Validate a ``[mistuning_search]`` table (unknown keys refused by name)."""
+    """Validate a ``[mistuning_search]`` table (unknown keys refused by name).
+
+    Parameters
+    ----------
+    table : dict
+        The ``[mistuning_search]`` table.
+
+    Returns
+    -------
+    MistuningSearchSpec
+
+    Raises
+    ------
+    ParameterError
+        Not a table, an unknown key or a bad value.
+    """
     if not isinstance(table, dict):
         raise ParameterError("mistuning_search", table, "must be a table")
     known = {f.name: f.default for f in dataclasses.fields(MistuningSearchSpec)}
@@ -128,7 +143,23 @@ def parse_mistuning_search(table: Any) -> MistuningSearchSpec:
 
 
 def load_mistuning_search(path: str | Path) -> tuple[Scenario, MistuningSearchSpec]:
-    """(scenario, spec) of a scenario file with a ``[mistuning_search]`` section (required)."""
+    """(scenario, spec) of a scenario file with a ``[mistuning_search]`` section (required).
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario file.
+
+    Returns
+    -------
+    scenario : Scenario
+    spec : MistuningSearchSpec
+
+    Raises
+    ------
+    ParameterError
+        No ``[mistuning_search]`` section, or a bad scenario or section.
+    """
     path = Path(path)
     data = read_toml(path)
     if "mistuning_search" not in data:
@@ -157,7 +188,25 @@ def _rms_envelope(t: np.ndarray, v: np.ndarray, window: float = 5e-3) -> np.ndar
 
 def confirm_pattern(sc: Scenario, spec: MistuningSearchSpec, ranked: Ranked, base: PinOnDisc | None = None) -> dict:
     """One nonlinear run of a pattern (module docstring, step 3) and its summary; ``base``:
-    the scenario's system if already built."""
+    the scenario's system if already built.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    spec : MistuningSearchSpec
+        Positions [deg], radius [m], confirm speed [rev/min] and time [s].
+    ranked : Ranked
+        The pattern (masses per position [kg]).
+    base : PinOnDisc or None
+        The scenario's system (None: built).
+
+    Returns
+    -------
+    dict
+        Masses [kg], start angle [deg], screen and fitted growth rates [1/s], envelopes [m/s],
+        squeal flag, solver statistics and times [s] (``_trace``: time [s], envelope [m/s]).
+    """
     base = sc.build_system() if base is None else base
     om = float(rpm_to_rad_per_s(spec.confirm_speed_rpm))
     pos = np.deg2rad(np.asarray(spec.positions_deg, float))
@@ -219,7 +268,29 @@ def _reference_curves(base: PinOnDisc, spec: MistuningSearchSpec, angles: np.nda
 
 
 def search(sc: Scenario, spec: MistuningSearchSpec, progress=None, base: PinOnDisc | None = None) -> dict:
-    """Screen, rank and refine (steps 1-2): the ranked patterns (top first), the rest, counts."""
+    """Screen, rank and refine (steps 1-2): the ranked patterns (top first), the rest, counts.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    spec : MistuningSearchSpec
+        The search settings.
+    progress : callable or None
+        ``progress(done, total)`` of the screen.
+    base : PinOnDisc or None
+        The scenario's system (None: built).
+
+    Returns
+    -------
+    dict
+        ranked (list of Ranked, top first), rest, screen, base and counts.
+
+    Raises
+    ------
+    ParameterError
+        ``mass_bound`` admits no pattern.
+    """
     cpu0 = time.process_time()
     base = sc.build_system() if base is None else base
     pos = np.deg2rad(np.asarray(spec.positions_deg, float))
@@ -252,7 +323,24 @@ def search(sc: Scenario, spec: MistuningSearchSpec, progress=None, base: PinOnDi
 
 
 def run_mistuning_search(sc: Scenario, spec: MistuningSearchSpec, out_dir: str | Path, progress=None) -> dict:
-    """Search, confirm, write ``patterns.csv``, ``mistuning_search.json``, the plots (atomic)."""
+    """Search, confirm, write ``patterns.csv``, ``mistuning_search.json``, the plots (atomic).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    spec : MistuningSearchSpec
+        The search settings.
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    progress : callable or None
+        ``progress(done, total)`` of the screen.
+
+    Returns
+    -------
+    dict
+        The summary written to ``mistuning_search.json``.
+    """
     from ..reports.mistuning_search_plots import plot_confirm_runs, plot_growth_against_angle
 
     res = search(sc, spec, progress)
@@ -313,7 +401,18 @@ def _write_csv(path: Path, rows: list[dict], positions_deg) -> None:
 
 
 def cmd_mistuning_search(args) -> int:
-    """``brakesqueal mistuning-search FILE --out DIR [--quiet]``."""
+    """``brakesqueal mistuning-search FILE --out DIR [--quiet]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``out`` and ``quiet``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     sc, spec = load_mistuning_search(args.file)
 
     def progress(k, n):

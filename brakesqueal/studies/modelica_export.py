@@ -44,7 +44,17 @@ class ModelicaExport:
 
 
 def modelica_name(text: str) -> str:
-    """A Modelica identifier from a scenario name: fig5_5_tuned -> Fig5_5Tuned."""
+    """A Modelica identifier from a scenario name: fig5_5_tuned -> Fig5_5Tuned.
+
+    Parameters
+    ----------
+    text : str
+        The scenario name.
+
+    Returns
+    -------
+    str
+    """
     name = ""
     for part in (p for p in re.split(r"[^0-9A-Za-z]+", text) if p):
         sep = "_" if name and name[-1].isdigit() and part[0].isdigit() else ""
@@ -72,7 +82,20 @@ def _profiles(disc, radii):
 
 def record_fields(sc: Scenario, s: PinOnDisc | None = None) -> dict:
     """Values of the :class:`BrakeSqueal.Records.PinOnDiscData` fields for a scenario
-    (``s``: its system, if already built)."""
+    (``s``: its system, if already built).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    s : PinOnDisc or None
+        Its system (None: built).
+
+    Returns
+    -------
+    dict
+        Field name to value (SI units: rad/s, m, N/m^2, N s/m^2, N; speed in rev/min).
+    """
     s = sc.build_system() if s is None else s
     disc, pin, c = s.disc, s.pin, s.contact
     W, T = _profiles(disc, s.radii)
@@ -217,7 +240,29 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
     """Write the package ``<out_dir>/<name>/`` (package.mo, package.order, Data.mo,
     Nonlinear.mo, Linear.mo, Friction.mo, LinearFriction.mo, RigDrive.mo) for scenario ``sc``;
     ``within``: the enclosing package
-    ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples)."""
+    ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    out_dir : str or os.PathLike
+        Folder that receives the package folder.
+    name : str or None
+        Package name (None: :func:`modelica_name` of the scenario).
+    within : str
+        The enclosing package ('' = top level).
+
+    Returns
+    -------
+    ModelicaExport
+        The package's name, folder and files.
+
+    Raises
+    ------
+    ParameterError
+        ``name`` is not a Modelica identifier.
+    """
     pkg = name or modelica_name(sc.name)
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", pkg):
         raise ParameterError("modelica.name", pkg, "must be a Modelica identifier (letters, digits, _)")
@@ -250,7 +295,18 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
 
 
 def cmd_export_modelica(args) -> int:
-    """CLI handler: ``brakesqueal export-modelica FILE --out DIR [--name N] [--within P]``."""
+    """CLI handler: ``brakesqueal export-modelica FILE --out DIR [--name N] [--within P]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``out``, ``name`` and ``within``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     sc = load_scenario(args.file)
     ex = export_modelica(sc, args.out, args.name, args.within)
     print(f"Modelica package {ex.name} ({', '.join(p.name for p in ex.files)}): {ex.directory}")

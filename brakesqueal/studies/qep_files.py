@@ -173,7 +173,24 @@ def read_matrices(path) -> tuple[dict, dict]:
 
 def load_speed_matrices(path, *, mass_check: bool = True) -> SpeedMatrices:
     """:func:`read_matrices` then :func:`~brakesqueal.analysis.qep.check_matrices` (sparse
-    input stays sparse). Raises ParameterError naming the matrix for a bad one."""
+    input stays sparse). Raises ParameterError naming the matrix for a bad one.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The matrix file.
+    mass_check : bool
+        Check that M is symmetric positive definite.
+
+    Returns
+    -------
+    SpeedMatrices
+
+    Raises
+    ------
+    ParameterError
+        A bad file or matrix.
+    """
     mats, notes = read_matrices(path)
     sm = check_matrices(mats, source=str(path), mass_check=mass_check)
     return SpeedMatrices(**{k: getattr(sm, k) for k in NAMES}, source=sm.source, notes=notes)

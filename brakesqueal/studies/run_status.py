@@ -26,7 +26,15 @@ __all__ = ["modal_inputs", "component_inputs", "write_stopped", "stopped_message
 
 
 def write_timeseries(path: Path, result) -> None:
-    """CSV with a header 'name [unit]' per column (the :data:`CHANNELS`)."""
+    """CSV with a header 'name [unit]' per column (the :data:`CHANNELS`).
+
+    Parameters
+    ----------
+    path : Path
+        The CSV file.
+    result : SimulationResult
+        The run (its channels).
+    """
     names = list(CHANNELS)
     header = ",".join(f"{n} [{CHANNELS[n][0]}]" for n in names)
     data = np.column_stack([result.channels[n] for n in names])
@@ -34,7 +42,23 @@ def write_timeseries(path: Path, result) -> None:
 
 
 def component_inputs(spec, component, path: Path | None) -> dict:
-    """Source, mode count and frequency range of one modal component (disc or pin)."""
+    """Source, mode count and frequency range of one modal component (disc or pin).
+
+    Parameters
+    ----------
+    spec : DiscSpec or PinSpec
+        The scenario's section (its max_frequency [Hz]).
+    component : Disc or Pin
+        The built component (omega [rad/s], source).
+    path : Path or None
+        Its modal file (None: none).
+
+    Returns
+    -------
+    dict
+        source, modal_file, modes_used, frequency ranges [Hz] (and the file's SHA-256 and mode
+        count).
+    """
     f = np.asarray(component.omega, float) / (2 * np.pi)
     out = {"source": component.source, "modal_file": None, "modes_used": int(f.size),
            "frequency_range_hz": [float(f.min()), float(f.max())] if f.size else None,
@@ -49,7 +73,20 @@ def component_inputs(spec, component, path: Path | None) -> dict:
 
 
 def modal_inputs(scenario, system) -> dict:
-    """:func:`component_inputs` of the disc and the pin of ``system`` built from ``scenario``."""
+    """:func:`component_inputs` of the disc and the pin of ``system`` built from ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    system : PinOnDisc
+        Its system.
+
+    Returns
+    -------
+    dict
+        'disc' and 'pin' :func:`component_inputs`.
+    """
     out = {}
     for name, spec, comp in (("disc", scenario.disc, system.disc), ("pin", scenario.pin, system.pin)):
         path = scenario._path(spec.modal_file) if spec.modal_file else None
@@ -58,13 +95,50 @@ def modal_inputs(scenario, system) -> dict:
 
 
 def stopped_message(stop: RunStopped, out_dir) -> str:
-    """The one-line error of a stopped run whose results were written."""
+    """The one-line error of a stopped run whose results were written.
+
+    Parameters
+    ----------
+    stop : RunStopped
+        The stop.
+    out_dir : str or Path
+        The results folder.
+
+    Returns
+    -------
+    str
+    """
     return f"{stop}; results up to the last good sample written to {out_dir} (summary.json status {stop.status!r})"
 
 
 def write_stopped(scenario, system, result, out_dir, solver: dict, t_start: float, stop: RunStopped,
                   extra: dict | None = None) -> dict:
-    """Write the folder of a stopped run (module notes); returns its summary."""
+    """Write the folder of a stopped run (module notes); returns its summary.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    system : PinOnDisc
+        Its system.
+    result : SimulationResult
+        The samples up to the last good one.
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    solver : dict
+        Solver facts for the summary.
+    t_start : float
+        ``time.perf_counter()`` at the start of the run [s].
+    stop : RunStopped
+        Why the run stopped.
+    extra : dict or None
+        Merged into the summary.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+    """
 
     ch = result.channels
     summary = {"scenario": scenario.name, **stop.report(), "simulated_time_s": float(ch["time"][-1]),

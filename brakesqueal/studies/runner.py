@@ -44,7 +44,21 @@ _MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelo
 
 
 def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
-    """Least stable eigenvalue of the linear model (eq. 4.18) at friction coefficient mu."""
+    """Least stable eigenvalue of the linear model (eq. 4.18) at friction coefficient mu.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    mu : float
+        Friction coefficient [-].
+
+    Returns
+    -------
+    dict
+        friction_coefficient, growth_rate_per_s [1/s] and frequency_hz [Hz] of the least stable
+        mode, and the unstable modes (most unstable first).
+    """
     lam, _ = system.eigenvalues(mu)
     pos = lam[lam.imag > 0]
     k = int(np.argmax(pos.real))
@@ -60,7 +74,19 @@ def sliding_summary(ch: dict) -> dict:
     over the whole run and over the limit-cycle window (last :data:`LIMIT_CYCLE_SHARE` of
     the samples). ``pin_speed_ratio`` = V_pin / V_disc at the contact centre, taken where
     |V_disc| >= 1 % of its maximum (None if the disc never moves); a reversal is
-    V_rel V_disc < 0 (the pin overtakes the disc, eq. 5.4: the friction changes sign)."""
+    V_rel V_disc < 0 (the pin overtakes the disc, eq. 5.4: the friction changes sign).
+
+    Parameters
+    ----------
+    ch : dict
+        The run's channels (time [s], disc_surface_speed and pin_tangential_velocity [m/s],
+        relative_velocity [m/s], friction_force [N]).
+
+    Returns
+    -------
+    dict
+        Speed ratios [-], reversal flags and times [s], smallest friction forces [N].
+    """
     t, v0, vp = ch["time"], ch["disc_surface_speed"], ch["pin_tangential_velocity"]
     rel, ff = ch["relative_velocity"], ch["friction_force"]
     n0 = int((1.0 - LIMIT_CYCLE_SHARE) * t.size)
@@ -87,7 +113,29 @@ def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: flo
     """What a circular-scanning LDV (thesis Sec. 5.4.1, 7.4.1: 10 Hz scan, same direction as
     the disc) sees over the last scan revolution of the run: returns (times, signal, report)
     or None when the run is shorter than two revolutions. Default radius: 0.9 a.
-    ``measured``: the vibrometer's own signal on ``result.t`` (co-simulation LDV FMU)."""
+    ``measured``: the vibrometer's own signal on ``result.t`` (co-simulation LDV FMU).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    result : SimulationResult
+        The run.
+    f_squeal : float
+        Squeal frequency [Hz].
+    scan_hz : float
+        Scan frequency [Hz].
+    radius : float or None
+        Scan radius [m] (None: 0.9 a).
+    measured : ndarray or None
+        The vibrometer's signal on ``result.t`` [m/s] (None: sampled from the model).
+
+    Returns
+    -------
+    (ndarray, ndarray, dict) or None
+        Times [s], LDV signal [m/s] and the report (dominant nodal diameters, sideband
+        frequencies [Hz] and amplitudes [m/s]); None for a run shorter than two scan periods.
+    """
     from ..analysis.ods import nd_content
     from ..components.ldv import LDV, CircularScan
 
@@ -117,7 +165,31 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
     """Straight-line sinusoidal LDV scan along the radius at the pin (theta = 0), eqs. 7.1-7.7,
     over the last ``window_s`` of the run: the polynomial ODS (order ``order``) from the
     sidebands, against the ODS taken directly from the model (least-squares phasor of the
-    disc velocity at f_squeal on the same window). Returns (report, curves) or None."""
+    disc velocity at f_squeal on the same window). Returns (report, curves) or None.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    result : SimulationResult
+        The run.
+    f_squeal : float
+        Squeal frequency [Hz].
+    scan_hz : float
+        Scan frequency [Hz].
+    order : int
+        Polynomial order of the ODS.
+    window_s : float
+        Analysis window at the end of the run [s].
+    measured : ndarray or None
+        The vibrometer's signal on ``result.t`` [m/s] (None: sampled from the model).
+
+    Returns
+    -------
+    (dict, tuple) or None
+        The report (radius range [m], relative error, sideband mismatch) and the curves
+        (r [m], model and fitted real / imaginary ODS); None for a run shorter than two windows.
+    """
     from ..analysis.ods import line_scan_ods
     from ..components.ldv import LDV, LineScan
 
@@ -151,7 +223,32 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
     """Run ``scenario`` and write its results to ``out_dir``; returns the summary. With
     ``[simulation] checkpoint = true`` or ``resume`` the fast solver keeps a checkpoint in the
     folder ``<out_dir>.checkpoint`` beside ``out_dir`` (the results folder is written whole at
-    the end) and ``resume`` continues an interrupted run from it."""
+    the end) and ``resume`` continues an interrupted run from it.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    out_dir : str or Path
+        The results folder (written whole at the end).
+    progress : bool
+        Print the solver's progress.
+    resume : bool
+        Continue an interrupted run from its checkpoint.
+
+    Returns
+    -------
+    dict
+        The summary (also ``summary.json``).
+
+    Raises
+    ------
+    ParameterError
+        A stop time too short for the analysis (before any work).
+    NumericalError
+        The run stopped on numerical trouble (the samples up to the last good one are written)
+        or is too short to analyse.
+    """
     t_start = time.perf_counter()
     sim = scenario.simulation
     if int(round(sim.stop_time * sim.sample_rate)) + 1 < _MIN_SAMPLES:  # refused before any work
@@ -244,7 +341,39 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     """Analyse a run (monolithic or co-simulated) and write the folder described in the
     module docstring; ``ldv`` may hold measured signals 'ldv_circular' / 'ldv_line' on
     ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary;
-    ``extra_files`` maps file names to writers ``f(path)`` run inside the output folder."""
+    ``extra_files`` maps file names to writers ``f(path)`` run inside the output folder.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    system : PinOnDisc
+        Its system.
+    result : SimulationResult
+        The run.
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    solver : dict
+        Solver facts for the summary.
+    t_start : float
+        ``time.perf_counter()`` at the start of the run [s].
+    extra : dict or None
+        Merged into the summary.
+    ldv : dict or None
+        Measured 'ldv_circular' / 'ldv_line' signals [m/s].
+    extra_files : dict or None
+        File name to writer ``f(path)``.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+
+    Raises
+    ------
+    NumericalError
+        Too few samples to analyse (nothing written).
+    """
     out_dir = Path(out_dir)
     ldv = ldv or {}
     ch = result.channels

@@ -46,7 +46,25 @@ class SpeedStudySpec:
 
 
 def parse_speed_study(data: dict, base_dir: str = ".") -> tuple[Scenario, SpeedStudySpec]:
-    """(scenario without [speed_study], spec) from a parsed TOML document; strict keys."""
+    """(scenario without [speed_study], spec) from a parsed TOML document; strict keys.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+    base_dir : str
+        Folder that relative paths are resolved against.
+
+    Returns
+    -------
+    scenario : Scenario
+    spec : SpeedStudySpec
+
+    Raises
+    ------
+    ParameterError
+        No ``[speed_study]`` table, an unknown key or a bad value.
+    """
     data = dict(data)
     table = data.pop("speed_study", None)
     if not isinstance(table, dict):
@@ -62,6 +80,18 @@ def parse_speed_study(data: dict, base_dir: str = ".") -> tuple[Scenario, SpeedS
 
 
 def load_speed_study(path: str | Path) -> tuple[Scenario, SpeedStudySpec]:
+    """A speed-study file as (scenario, spec) (:func:`parse_speed_study`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario file.
+
+    Returns
+    -------
+    scenario : Scenario
+    spec : SpeedStudySpec
+    """
     path = Path(path)
     return parse_speed_study(read_toml(path), str(path.parent))
 
@@ -76,7 +106,25 @@ def _series(folder: Path) -> dict:
 
 
 def run_speed_study(sc: Scenario, spec: SpeedStudySpec, out_dir: str | Path, progress: bool = True) -> list[dict]:
-    """Run ``sc`` at each speed into ``out_dir``; returns the table rows."""
+    """Run ``sc`` at each speed into ``out_dir``; returns the table rows.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    spec : SpeedStudySpec
+        The speeds [rev/min].
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    progress : bool
+        Print the solver's progress.
+
+    Returns
+    -------
+    list of dict
+        Per speed: squeal frequency [Hz], limit-cycle amplitude [m/s], contact loss, smallest
+        normal force [N] and model validity.
+    """
     out_dir = Path(out_dir)
     rows, series = [], []
     with atomic_folder(out_dir) as tmp:
@@ -109,7 +157,18 @@ def run_speed_study(sc: Scenario, spec: SpeedStudySpec, out_dir: str | Path, pro
 
 
 def cmd_speed_study(args) -> int:
-    """``brakesqueal speed-study FILE --out DIR [--quiet]``."""
+    """``brakesqueal speed-study FILE --out DIR [--quiet]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``out`` and ``quiet``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     sc, spec = load_speed_study(args.file)
     rows = run_speed_study(sc, spec, args.out, progress=not args.quiet)
     print(f"speed study {sc.name}: results in {args.out}")

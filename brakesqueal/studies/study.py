@@ -128,7 +128,31 @@ def run_study(scenario, out_dir: str | Path, *, system=None, progress: Callable[
     [pin] and contact geometry (nodes, radius), to save the build when several studies
     share a structure; every contact parameter and the location are taken from the
     scenario and the study, never from the system. ``progress``: called with one line per
-    stage. ``plots=False`` skips the PNGs."""
+    stage. ``plots=False`` skips the PNGs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario with its ``[study]`` table.
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    system : PinOnDisc, AffineContactModel or None
+        A prebuilt model of the same structure (None: built).
+    progress : callable or None
+        Called with one line per stage.
+    plots : bool
+        Write the PNGs.
+
+    Returns
+    -------
+    dict
+        The summary (the content of ``summary.json``).
+
+    Raises
+    ------
+    ParameterError
+        A bad ``[study]`` table or output folder.
+    """
     t0 = time.perf_counter()
     say = progress or (lambda msg: None)
     spec = parse_study(scenario.study)

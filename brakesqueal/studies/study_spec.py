@@ -218,7 +218,22 @@ def parse_study(table: Any) -> StudySpec:
     the other kind), unknown parameter names, ranges that are not [start, stop, count]
     with start < stop, integer count in [2, max], values outside a parameter's allowed
     range, nan / inf anywhere, a band that is not 0 <= lo < hi, fixed values for a swept
-    parameter, slices outside the axis range, unknown or repeated locations."""
+    parameter, slices outside the axis range, unknown or repeated locations.
+
+    Parameters
+    ----------
+    table : dict
+        The ``[study]`` table.
+
+    Returns
+    -------
+    StudySpec
+
+    Raises
+    ------
+    ParameterError
+        Any of the faults listed above, naming the key.
+    """
     if not isinstance(table, dict) or not table:
         raise ParameterError("study", table if isinstance(table, dict) else repr(table),
                              "the scenario needs a [study] table with at least kind, x and x_range")

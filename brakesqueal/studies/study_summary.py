@@ -37,6 +37,17 @@ def _components(model: AffineContactModel, values: dict, lam: complex) -> list[d
 
 
 def components_text(components: list[dict]) -> str:
+    """The dominant components of a mode as text: 'name NN%, ...'.
+
+    Parameters
+    ----------
+    components : list of dict
+        'name' and 'share' [-] of each component.
+
+    Returns
+    -------
+    str
+    """
     return ", ".join(f"{c['name']} {100 * c['share']:.0f}%" for c in components)
 
 
@@ -78,7 +89,27 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 def line_summary(res, model, along: str, at: dict, location: str) -> tuple[dict, Any]:
     """Summary of a one-row StabilityMap (a sweep): events with components, unstable
-    ranges, maximum growth rate, squeal frequencies. Returns (dict, ModeTracks)."""
+    ranges, maximum growth rate, squeal frequencies. Returns (dict, ModeTracks).
+
+    Parameters
+    ----------
+    res : StabilityMap
+        A one-row map.
+    model : AffineContactModel
+        The model (for the components of each event's mode).
+    along : str
+        The swept parameter.
+    at : dict
+        The values of the fixed parameters.
+    location : str
+        The contact location.
+
+    Returns
+    -------
+    summary : dict
+        Events, unstable ranges, the largest growth rate [1/s] and squeal frequencies [Hz].
+    tracks : ModeTracks
+    """
     tr = res.row(0)
     xs = res.x_values
     unst_band = res.n_unstable_in_band[0] > 0
@@ -148,6 +179,20 @@ def _critical(res, axis: str) -> dict | None:
 
 
 def map_summary(res) -> dict:
+    """Counts, largest growth rate, unstable extent and critical values of a 2-D stability map.
+
+    Parameters
+    ----------
+    res : StabilityMap
+        The map.
+
+    Returns
+    -------
+    dict
+        counts, max_growth_rate [1/s] with its frequency [Hz], squeal_frequency_hz,
+        unstable_extent, critical, unstable_tracks and whole_spectrum_unstable_frequency_hz (None
+        entries without an unstable point).
+    """
     nb = res.n_unstable_in_band
     unst = nb > 0
     growth, fsq = res.max_growth_rate, res.squeal_frequency_hz
@@ -209,7 +254,17 @@ def _line_headline(sl: dict, indent: str = "    ") -> list[str]:
 
 
 def headline(summary: dict) -> list[str]:
-    """The headline numbers of a study summary, as lines of text."""
+    """The headline numbers of a study summary, as lines of text.
+
+    Parameters
+    ----------
+    summary : dict
+        A study summary (:func:`~brakesqueal.studies.study.run_study`).
+
+    Returns
+    -------
+    list of str
+    """
     band = summary["band_hz"]
     bt = f" in {band[0]:g}-{band[1]:g} Hz" if band else ""
     lines = []

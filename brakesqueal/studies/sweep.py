@@ -46,7 +46,20 @@ BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREAD
 
 
 def payload_of(spec: SweepSpec, fail_points=()) -> dict:
-    """What every task needs (plain data, sent once per worker); ``fail_points``: test hook."""
+    """What every task needs (plain data, sent once per worker); ``fail_points``: test hook.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    fail_points : iterable of int
+        Point ids that raise (tests only).
+
+    Returns
+    -------
+    dict
+        base_data, base_dir, analysis, band_hz [Hz], options, integer_keys and fail_points.
+    """
     integer = tuple(a.key for a in spec.axes if a.is_grid and all(isinstance(v, int) for v in a.values))
     return {"base_data": spec.base_data, "base_dir": spec.base_dir, "analysis": spec.analysis,
             "band_hz": list(spec.band_hz), "options": spec.option_dict, "integer_keys": integer,
@@ -56,7 +69,24 @@ def payload_of(spec: SweepSpec, fail_points=()) -> dict:
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None):
     """A distributed Client on ``scheduler``, or on a new LocalCluster of ``workers`` processes
-    (default: the number of cores), one thread each, BLAS pools of one thread."""
+    (default: the number of cores), one thread each, BLAS pools of one thread.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        Address of a running scheduler (None: a new LocalCluster).
+    workers : int or None
+        Worker processes of the LocalCluster (None: the number of cores).
+
+    Yields
+    ------
+    distributed.Client
+
+    Raises
+    ------
+    ParameterError
+        ``workers`` < 1.
+    """
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -117,7 +147,39 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
               on_part: Callable[[int], None] | None = None, fail_points=()) -> dict:
     """Run (or resume) the sweep into ``out_dir`` and write its results; returns the summary.
     ``on_part(parts written in this call)``: called after each stored task (tests raise
-    KeyboardInterrupt from it to interrupt a study)."""
+    KeyboardInterrupt from it to interrupt a study).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    out_dir : str or Path
+        The results folder (its ``points`` store is resumed).
+    scheduler : str or None
+        Address of a dask scheduler (None: a LocalCluster).
+    workers : int or None
+        LocalCluster processes.
+    serial : bool
+        Evaluate in this process, without dask.
+    progress : bool
+        Show a progress bar.
+    plots : bool
+        Write the PNGs.
+    on_part : callable or None
+        Called with the number of parts written in this call.
+    fail_points : iterable of int
+        Point ids that raise (tests only).
+
+    Returns
+    -------
+    dict
+        The summary (:func:`~brakesqueal.studies.sweep_results.analyse` and timings [s]).
+
+    Raises
+    ------
+    ParameterError
+        ``out_dir`` is a file.
+    """
     from tqdm import tqdm
 
     from .sweep_store import SweepStore
@@ -237,7 +299,18 @@ def _finite(obj):
 
 
 def cmd_sweep(args) -> int:
-    """``brakesqueal sweep FILE --out DIR [--scheduler ADDRESS] [--workers N] [--serial] [--quiet]``."""
+    """``brakesqueal sweep FILE --out DIR [--scheduler ADDRESS] [--workers N] [--serial] [--quiet]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``out``, ``scheduler``, ``workers``, ``serial`` and ``quiet``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     spec = load_sweep(args.file)
     try:
         s = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial,

@@ -160,7 +160,23 @@ def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], sq
 
 
 def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) -> dict:
-    """The nonlinear columns of one point from its limit cycle by harmonic balance (module notes)."""
+    """The nonlinear columns of one point from its limit cycle by harmonic balance (module notes).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The point's model.
+    band : (float, float)
+        Squeal band [Hz].
+    opts : dict
+        harmonics, max_harmonics and squeal_threshold [m/s RMS].
+
+    Returns
+    -------
+    dict
+        squeal_frequency_hz [Hz], limit_cycle_amplitude [m/s], vibration_level_db [dB],
+        contact loss, fraction_out_of_contact, model_valid and squeal.
+    """
     from ..analysis.harmonic_balance import to_time
     from ..analysis.hb_contact import CondensedContact
     from ..analysis.limit_cycle import LimitCycleOptions, disc_velocity, least_stable_mode, limit_cycle, static_state
@@ -201,7 +217,20 @@ def _one(payload: dict, point: dict) -> dict:
 @blas_threads(1)
 def evaluate_points(payload: dict, points: list[tuple[int, dict]]) -> list[dict]:
     """Result rows of ``points`` [(point id, {key: value})]; ``payload``: base_data, base_dir,
-    analysis, band_hz, options, integer_keys (and, for tests only, ``fail_points``: ids that raise)."""
+    analysis, band_hz, options, integer_keys (and, for tests only, ``fail_points``: ids that raise).
+
+    Parameters
+    ----------
+    payload : dict
+        The sweep's plain data (:func:`~brakesqueal.studies.sweep.payload_of`).
+    points : list of (int, dict)
+        Point id and {key: value} of each point.
+
+    Returns
+    -------
+    list of dict
+        One row per point (status 'ok' or 'error', cpu_s [s] and the analysis' columns).
+    """
     rows = []
     who = worker_id()
     for pid, point in points:
@@ -219,7 +248,18 @@ def evaluate_points(payload: dict, points: list[tuple[int, dict]]) -> list[dict]
 
 
 def warm_up(payload: dict) -> str:
-    """Build the base system once in this process (fills :data:`_CACHE`); returns the worker id."""
+    """Build the base system once in this process (fills :data:`_CACHE`); returns the worker id.
+
+    Parameters
+    ----------
+    payload : dict
+        The sweep's plain data.
+
+    Returns
+    -------
+    str
+        The worker id.
+    """
     with blas_threads(1):
         sc = parse_scenario(payload["base_data"], payload["base_dir"])
         build_point_system(sc, {})

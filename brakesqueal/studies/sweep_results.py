@@ -33,7 +33,20 @@ LEVEL = 0.95
 
 
 def wilson_interval(k: int, n: int, level: float = LEVEL) -> tuple[float, float]:
-    """Wilson's score interval of a binomial proportion k / n (module docstring)."""
+    """Wilson's score interval of a binomial proportion k / n (module docstring).
+
+    Parameters
+    ----------
+    k, n : int
+        Successes and trials.
+    level : float
+        Confidence level [-].
+
+    Returns
+    -------
+    (float, float)
+        The interval (0, 1) for n = 0.
+    """
     from scipy import stats
 
     if n == 0:
@@ -45,7 +58,20 @@ def wilson_interval(k: int, n: int, level: float = LEVEL) -> tuple[float, float]
 
 
 def clopper_pearson_interval(k: int, n: int, level: float = LEVEL) -> tuple[float, float]:
-    """The exact (Clopper-Pearson) interval of a binomial proportion k / n."""
+    """The exact (Clopper-Pearson) interval of a binomial proportion k / n.
+
+    Parameters
+    ----------
+    k, n : int
+        Successes and trials.
+    level : float
+        Confidence level [-].
+
+    Returns
+    -------
+    (float, float)
+        The interval (0, 1) for n = 0.
+    """
     from scipy import stats
 
     if n == 0:
@@ -57,7 +83,18 @@ def clopper_pearson_interval(k: int, n: int, level: float = LEVEL) -> tuple[floa
 
 
 def propensity(squeal: np.ndarray) -> dict:
-    """Fraction of points that squeal with its 95 % intervals."""
+    """Fraction of points that squeal with its 95 % intervals.
+
+    Parameters
+    ----------
+    squeal : ndarray of bool
+        One flag per point.
+
+    Returns
+    -------
+    dict
+        points, squealing, propensity (None without points), level and both intervals.
+    """
     n, k = int(squeal.size), int(np.sum(squeal))
     return {"points": n, "squealing": k, "propensity": k / n if n else None, "level": LEVEL,
             "wilson_interval": list(wilson_interval(k, n)),
@@ -65,6 +102,18 @@ def propensity(squeal: np.ndarray) -> dict:
 
 
 def describe(x: np.ndarray) -> dict | None:
+    """Count, mean, standard deviation, extremes and 5 / 50 / 95 % quantiles of the finite values.
+
+    Parameters
+    ----------
+    x : ndarray
+        Values (NaN and inf ignored).
+
+    Returns
+    -------
+    dict or None
+        None without a finite value.
+    """
     x = x[np.isfinite(x)]
     if x.size == 0:
         return None
@@ -74,7 +123,20 @@ def describe(x: np.ndarray) -> dict | None:
 
 
 def spearman(samples: dict[str, np.ndarray], y: np.ndarray) -> dict:
-    """Spearman rho and p-value of y against each sample column (finite pairs, >= 3, not constant)."""
+    """Spearman rho and p-value of y against each sample column (finite pairs, >= 3, not constant).
+
+    Parameters
+    ----------
+    samples : dict of str to ndarray
+        The sampled inputs.
+    y : ndarray
+        The output.
+
+    Returns
+    -------
+    dict
+        rho, p_value (None if undefined) and pairs per input.
+    """
     from scipy import stats
 
     out = {}
@@ -99,7 +161,27 @@ def _sobol_point(fA, fB, fAB):
 
 
 def sobol_indices(f: np.ndarray, n: int, keys: tuple[str, ...], bootstrap: int = 500, seed: int = 0) -> dict:
-    """First-order and total Sobol indices from the Saltelli blocks of ``f`` (module docstring)."""
+    """First-order and total Sobol indices from the Saltelli blocks of ``f`` (module docstring).
+
+    Parameters
+    ----------
+    f : ndarray, shape ((d + 2) n,)
+        Outputs of the Saltelli blocks A, B, AB_1 .. AB_d.
+    n : int
+        Base samples.
+    keys : tuple of str
+        The d inputs.
+    bootstrap : int
+        Bootstrap resamples of the intervals.
+    seed : int
+        Seed of the bootstrap.
+
+    Returns
+    -------
+    dict
+        base_rows_used and per input first-order and total indices with 95 % intervals (None
+        with fewer than 4 complete rows).
+    """
     d = len(keys)
     blocks = f.reshape(d + 2, n)
     keep = np.all(np.isfinite(blocks), axis=0)
@@ -123,7 +205,21 @@ def sobol_indices(f: np.ndarray, n: int, keys: tuple[str, ...], bootstrap: int =
 
 
 def column(table, name: str, ok: np.ndarray | None = None) -> np.ndarray:
-    """A numeric column as floats (None -> NaN; rows with status != 'ok' -> NaN)."""
+    """A numeric column as floats (None -> NaN; rows with status != 'ok' -> NaN).
+
+    Parameters
+    ----------
+    table : pyarrow.Table
+        The stored points.
+    name : str
+        Column name.
+    ok : ndarray of bool or None
+        Rows to keep (None: all).
+
+    Returns
+    -------
+    ndarray
+    """
     vals = np.array([np.nan if v is None else float(v) for v in table.column(name).to_pylist()])
     if ok is not None:
         vals[~ok] = np.nan
@@ -131,7 +227,21 @@ def column(table, name: str, ok: np.ndarray | None = None) -> np.ndarray:
 
 
 def grid_array(spec: SweepSpec, points: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """``values`` of the stored ``points`` on the grid (spec.grid_shape), NaN where missing."""
+    """``values`` of the stored ``points`` on the grid (spec.grid_shape), NaN where missing.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        A grid sweep.
+    points : ndarray of int
+        Stored point ids.
+    values : ndarray
+        Their values.
+
+    Returns
+    -------
+    ndarray, shape spec.grid_shape
+    """
     full = np.full(math.prod(spec.grid_shape), np.nan)
     full[points] = values
     return full.reshape(spec.grid_shape)
@@ -142,7 +252,20 @@ def _targets(spec: SweepSpec) -> tuple[str, ...]:
 
 
 def analyse(spec: SweepSpec, table) -> dict:
-    """The summary of a sweep's stored points (module docstring): JSON-able."""
+    """The summary of a sweep's stored points (module docstring): JSON-able.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    table : pyarrow.Table
+        Its stored points.
+
+    Returns
+    -------
+    dict
+        Counts, squeal propensity, distributions, Spearman rho (and Sobol indices).
+    """
     status = np.array(table.column("status").to_pylist(), dtype=object)
     ok = status == "ok"
     errors = [e for e, s in zip(table.column("error").to_pylist(), status) if s != "ok"]

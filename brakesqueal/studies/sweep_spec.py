@@ -183,7 +183,22 @@ class SweepSpec:
 # --------------------------------------------------------------------------------------
 def set_key(data: dict, key: str, value) -> None:
     """Set a dotted scenario key in the document ``data`` (in place); virtual keys
-    (:data:`VIRTUAL_KEYS`) other than the mistuning rotation are left to the evaluation."""
+    (:data:`VIRTUAL_KEYS`) other than the mistuning rotation are left to the evaluation.
+
+    Parameters
+    ----------
+    data : dict
+        The scenario document.
+    key : str
+        Dotted key, e.g. 'contact.normal_stiffness_per_length' or 'disc.mistuning[0].mass'.
+    value : Any
+        The value.
+
+    Raises
+    ------
+    ParameterError
+        An indexed entry the base lacks, or a key through a value that is not a table.
+    """
     if key == "disc.mistuning.rotation_deg":
         for mass in data.get("disc", {}).get("mistuning", []):
             mass["angle_deg"] = float(mass.get("angle_deg", 0.0)) + float(value)
@@ -210,7 +225,21 @@ def set_key(data: dict, key: str, value) -> None:
 
 
 def scenario_data_at(base_data: dict, point: dict, integer_keys=()) -> dict:
-    """The scenario document of one point: a deep copy of ``base_data`` with the point's keys set."""
+    """The scenario document of one point: a deep copy of ``base_data`` with the point's keys set.
+
+    Parameters
+    ----------
+    base_data : dict
+        The base scenario document.
+    point : dict
+        {key: value} of the point.
+    integer_keys : iterable of str
+        Keys whose integral floats are set as int.
+
+    Returns
+    -------
+    dict
+    """
     data = copy.deepcopy(base_data)
     for key, value in point.items():
         if key in integer_keys and isinstance(value, float) and value.is_integer():
@@ -361,7 +390,24 @@ def _check_keys(spec: SweepSpec) -> None:
 
 
 def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
-    """Validate a parsed sweep document (module docstring) into a :class:`SweepSpec`."""
+    """Validate a parsed sweep document (module docstring) into a :class:`SweepSpec`.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed sweep file.
+    base_dir : str
+        Folder of the sweep file.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    ParameterError
+        An unknown key, a missing base, a bad design, axis, option or override.
+    """
     for k, v in data.items():
         if k not in TOP_KEYS:
             raise ParameterError(k, v, "unknown key; allowed: " + ", ".join(TOP_KEYS))
@@ -419,6 +465,16 @@ def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and validate a sweep file."""
+    """Read and validate a sweep file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The sweep file.
+
+    Returns
+    -------
+    SweepSpec
+    """
     path = Path(path)
     return parse_sweep(read_toml(path), str(path.parent))

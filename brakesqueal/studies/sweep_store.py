@@ -37,7 +37,17 @@ _KINDS = {"f": pa.float64(), "i": pa.int64(), "b": pa.bool_(), "s": pa.string(),
 
 
 def schema_of(spec: SweepSpec) -> pa.Schema:
-    """The store's columns for ``spec`` (module docstring)."""
+    """The store's columns for ``spec`` (module docstring).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+
+    Returns
+    -------
+    pyarrow.Schema
+    """
     cols = CEA_COLUMNS if spec.analysis == "cea" else NONLINEAR_COLUMNS
     axes = [pa.field(a.key, pa.float64() if a.numeric else pa.string()) for a in spec.axes]
     fields = [pa.field("point", pa.int64()), *axes, pa.field("status", pa.string()), pa.field("error", pa.string()),

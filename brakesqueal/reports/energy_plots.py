@@ -35,7 +35,26 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
     (b) relative phase shift of each non-conservative force at contact ``node`` (default:
     the middle one; Fig. 4.20), (c) work per cycle of each force summed over the nodes and
     the net work, per joule of mean modal energy (Fig. 4.21 b). ``crossings``: mu values
-    (or :class:`WorkCrossing`) marked as vertical lines."""
+    (or :class:`WorkCrossing`) marked as vertical lines.
+
+    Parameters
+    ----------
+    track : ModeTrack
+        The mode followed over mu (:func:`~brakesqueal.analysis.energy_tracking.track_mode`).
+    path : str or os.PathLike
+        The PNG file.
+    node : int or None
+        Contact node of panel (b) (None: the middle one).
+    crossings : sequence of float or WorkCrossing
+        mu values marked as vertical lines.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     path = Path(path)
     nodes = next(iter(track.phases.values())).shape[1]
     node = nodes // 2 if node is None else int(node)
@@ -80,7 +99,26 @@ def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title
     """Modes followed over k_n (or any swept parameter) laid out like thesis Fig. 4.17-4.18:
     (a) Re(lambda), (b) frequency of each tracked mode, relative phase shift of the friction
     force on (c) the pin and (d) the disc at contact ``node`` (default: the middle one).
-    ``crossings``: swept values marked as vertical lines (e.g. lock-in / lock-out)."""
+    ``crossings``: swept values marked as vertical lines (e.g. lock-in / lock-out).
+
+    Parameters
+    ----------
+    tracks : sequence of ModeTrack
+        Modes followed over the same parameter (k_n [N/m^2] shown in GN/m^2).
+    path : str or os.PathLike
+        The PNG file.
+    node : int or None
+        Contact node of the phase panels (None: the middle one).
+    crossings : sequence of float or WorkCrossing
+        Swept values marked as vertical lines.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     path = Path(path)
     scale, unit = (1e-9, "GN/m$^2$") if tracks[0].parameter == "normal_stiffness_per_length" else (1.0, "")
     xs = [getattr(c, "mu", c) * scale for c in crossings]

@@ -25,7 +25,19 @@ def _save(fig, path):
 
 
 def plot_families(modes: SectionModes, fams: list[list[int]], path: str | os.PathLike, title: str = "") -> None:
-    """Natural frequency against Fourier order, one line per family."""
+    """Natural frequency against Fourier order, one line per family.
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes.
+    fams : list of list of int
+        Mode indices of each family (:func:`~brakesqueal.fe.families.families`).
+    path : str or os.PathLike
+        The PNG file.
+    title : str
+        Axes title ('' for the default).
+    """
     fig, ax = plt.subplots(figsize=(7, 5))
     for f in fams:
         ax.plot(modes.order[f], modes.frequencies_hz[f] / 1e3, "-o" if len(f) > 1 else "o", ms=4)
@@ -40,7 +52,17 @@ def plot_families(modes: SectionModes, fams: list[list[int]], path: str | os.Pat
 
 
 def plot_automac(modes: SectionModes, path: str | os.PathLike, title: str = "") -> None:
-    """AutoMAC (eq. 3.5) of the antinode cross-section DOFs, modes in frequency order."""
+    """AutoMAC (eq. 3.5) of the antinode cross-section DOFs, modes in frequency order.
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes.
+    path : str or os.PathLike
+        The PNG file.
+    title : str
+        Axes title ('' for the default).
+    """
     mac = automac(antinode_vectors(modes))
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
     im = ax.imshow(100 * mac, origin="lower", cmap="viridis", vmin=0, vmax=100,
@@ -53,7 +75,19 @@ def plot_automac(modes: SectionModes, path: str | os.PathLike, title: str = "") 
 
 
 def plot_sections(modes: SectionModes, path: str | os.PathLike, count: int = 20, title: str = "") -> None:
-    """Deformed cross-sections (u_r, u_z at the antinode) of the first ``count`` modes."""
+    """Deformed cross-sections (u_r, u_z at the antinode) of the first ``count`` modes.
+
+    Parameters
+    ----------
+    modes : SectionModes
+        Fourier-path modes.
+    path : str or os.PathLike
+        The PNG file.
+    count : int
+        Number of modes drawn.
+    title : str
+        Figure title ('' for the default).
+    """
     sec = modes.section
     k = min(count, modes.n_modes)
     cols = 5

@@ -18,7 +18,19 @@ def _plt():
 
 
 def db(values, reference: float = 1.0) -> np.ndarray:
-    """20 log10(|values| / reference) [dB]."""
+    """20 log10(|values| / reference) [dB].
+
+    Parameters
+    ----------
+    values : array_like
+        Real or complex values.
+    reference : float
+        Reference magnitude, in the unit of ``values``.
+
+    Returns
+    -------
+    ndarray
+    """
     return 20 * np.log10(np.maximum(np.abs(values), 1e-300) / reference)
 
 
@@ -38,7 +50,32 @@ def plot_frf(path, curves, *, unit: str, quantity: str, title: str = "", band=No
              log_frequency: bool = False) -> Path:
     """Magnitude [dB re 1 ``unit``] and phase [deg] of ``curves`` against frequency;
     ``markers``: (frequency [Hz], label) vertical lines (e.g. the model's natural
-    frequencies). Curves below 1e-6 of the largest are left out. PNG at ``path``."""
+    frequencies). Curves below 1e-6 of the largest are left out. PNG at ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The PNG file.
+    curves : sequence of Curve
+        Frequencies [Hz], complex values [``unit``], label and style.
+    unit : str
+        Unit of the values, e.g. 'm/N'.
+    quantity : str
+        'receptance', 'mobility' or 'accelerance' (axis label).
+    title : str
+        Figure title.
+    band : (float, float) or None
+        Frequency range shown [Hz].
+    markers : sequence of (float, str)
+        Vertical lines (frequency [Hz], label).
+    log_frequency : bool
+        Logarithmic frequency axis.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     plt = _plt()
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(9, 6.5), gridspec_kw={"height_ratios": [2, 1]})
     top = max((np.abs(c.values).max() for c in curves if c.values.size), default=0.0)
@@ -79,7 +116,28 @@ def plot_frf(path, curves, *, unit: str, quantity: str, title: str = "", band=No
 def plot_stabilisation(path, diagram, frequency_hz, frf, selected_hz=(), *, title: str = "") -> Path:
     """Stabilisation diagram: per model order the LSCF poles ('o' new, '+' frequency
     stable, filled: frequency and damping stable) over the summed FRF magnitude, with
-    the selected modes as vertical lines. PNG."""
+    the selected modes as vertical lines. PNG.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The PNG file.
+    diagram : StabilisationDiagram
+        Poles by model order.
+    frequency_hz : ndarray
+        Frequencies of the FRFs [Hz].
+    frf : ndarray, shape (n_out, n_freq)
+        The FRFs shown as their RMS magnitude.
+    selected_hz : sequence of float
+        Selected mode frequencies [Hz].
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 5.5))
     style = {"o": dict(marker="o", mfc="none", color="0.6", ms=3),
@@ -116,7 +174,24 @@ def plot_stabilisation(path, diagram, frequency_hz, frf, selected_hz=(), *, titl
 def plot_contact_law(path, table, thesis_ranges, *, title: str = "") -> Path:
     """Figs. 7.11-7.12 from a contact law across loads: k_n, k_t [GN/m^2], c_n, c_t
     [kNs/m^2] against the static load with the thesis' ranges (grey bands), and the
-    (2,0)c / (3,0)c frequencies and damping ratios, model against Table 7.1. PNG."""
+    (2,0)c / (3,0)c frequencies and damping ratios, model against Table 7.1. PNG.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The PNG file.
+    table : list of dict
+        Per-load rows of :func:`~brakesqueal.analysis.updating_law.identify_contact_law`.
+    thesis_ranges : dict
+        (low, high) of each contact parameter [N/m^2, N s/m^2] (Sec. 7.3).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     plt = _plt()
     load = np.array([r["static_load_N"] for r in table])
     fig, axs = plt.subplots(2, 3, figsize=(13, 7))

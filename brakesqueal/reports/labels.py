@@ -17,7 +17,21 @@ DISPLAY = {
 
 
 def display(name: str, value: float | None, digits: int = 4) -> str:
-    """'k_n = 2.4 GN/m^2' for a canonical parameter name and an SI value."""
+    """'k_n = 2.4 GN/m^2' for a canonical parameter name and an SI value.
+
+    Parameters
+    ----------
+    name : str
+        Canonical parameter name (a key of DISPLAY).
+    value : float or None
+        SI value (None: the short name only).
+    digits : int
+        Significant digits.
+
+    Returns
+    -------
+    str
+    """
     short, scale, unit = DISPLAY[name]
     if value is None:
         return short
@@ -26,5 +40,16 @@ def display(name: str, value: float | None, digits: int = 4) -> str:
 
 
 def axis_label(name: str) -> str:
+    """Axis label 'short [unit]' of a canonical parameter name, e.g. 'k_n [GN/m^2]'.
+
+    Parameters
+    ----------
+    name : str
+        Canonical parameter name (a key of DISPLAY).
+
+    Returns
+    -------
+    str
+    """
     short, _, unit = DISPLAY[name]
     return f"{short} [{unit}]"

@@ -22,7 +22,28 @@ def _plt():
 
 def plot_orbit(path: Path, t: np.ndarray, v: np.ndarray, ti, summary: dict, title: str) -> Path:
     """Disc out-of-plane velocity at the contact over one period (HB) and, with ``ti`` =
-    (t, v, hb_at_t), the time integration's last period with the HB curve phase-aligned to it."""
+    (t, v, hb_at_t), the time integration's last period with the HB curve phase-aligned to it.
+
+    Parameters
+    ----------
+    path : Path
+        The PNG file.
+    t : ndarray
+        Time in the period [s].
+    v : ndarray
+        HB disc velocity [m/s].
+    ti : (ndarray, ndarray, ndarray) or None
+        Time integration's last period: t [s], v [m/s] and the HB curve at t [m/s].
+    summary : dict
+        harmonics_used, squeal_frequency_hz [Hz] and, with ``ti``, time_integration errors [%].
+    title : str
+        Title prefix.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, axes = plt.subplots(1, 2 if ti is not None else 1, figsize=(11 if ti is not None else 6, 3.8),
                              squeeze=False)
@@ -65,7 +86,25 @@ def _segments(p, y, stable):
 
 def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
     """Amplitude and frequency against the parameter for each branch; stable solid, unstable
-    dashed; the Hopf point marked."""
+    dashed; the Hopf point marked.
+
+    Parameters
+    ----------
+    path : Path
+        The PNG file.
+    branches : sequence of Branch
+        Limit-cycle branches (points with parameter, amplitude [m/s], frequency [Hz], stability;
+        Hopf point).
+    unit : str
+        Unit of the parameter.
+    title : str
+        Title prefix.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for i, br in enumerate(branches):

@@ -21,7 +21,21 @@ def plot_growth_against_angle(path: str | Path, angles_deg: np.ndarray, patterns
                               stable_growth_rate: float, title: str) -> None:
     """max Re(lambda) [1/s] (worst over the speeds) against the rotation angle [deg]: (a) the
     whole range, (b) around the stability threshold. ``patterns`` / ``references``: name ->
-    {"growth": array, "total_mass_kg" (refs)}."""
+    {"growth": array, "total_mass_kg" (refs)}.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file.
+    angles_deg : ndarray
+        Rotation angles [deg].
+    patterns, references : dict
+        Name to {"growth": max Re(lambda) per angle [1/s]} (references also "total_mass_kg").
+    stable_growth_rate : float
+        Stability threshold [1/s].
+    title : str
+        Title of panel (a).
+    """
     fig, axes = plt.subplots(2, 1, figsize=(9, 7.5), sharex=True, gridspec_kw={"height_ratios": [1.2, 1]})
     fig.subplots_adjust(left=0.09, right=0.98, top=0.95, bottom=0.08, hspace=0.18)
     for ax in axes:
@@ -46,7 +60,19 @@ def plot_growth_against_angle(path: str | Path, angles_deg: np.ndarray, patterns
 
 
 def plot_confirm_runs(path: str | Path, traces: list, labels: list[str], title: str) -> None:
-    """Envelope of the disc out-of-plane velocity at the contact [m/s] against time, log scale."""
+    """Envelope of the disc out-of-plane velocity at the contact [m/s] against time, log scale.
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file.
+    traces : list of (ndarray, ndarray)
+        Time [s] and envelope [m/s] of each run.
+    labels : list of str
+        One label per run ('tuned...' drawn dashed black).
+    title : str
+        Title suffix.
+    """
     fig, ax = plt.subplots(figsize=(8, 4.5))
     fig.subplots_adjust(left=0.11, right=0.98, top=0.92, bottom=0.12)
     for (t, env), lab in zip(traces, labels):

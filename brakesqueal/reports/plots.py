@@ -25,7 +25,19 @@ def _save(fig, path: Path) -> Path:
 def run_title(name: str, system) -> str:
     """Plot title from the parameters the run actually used (not the file's description):
     drive speed (constant or the profile's range), static load, contact stiffness and angle,
-    mistuning masses."""
+    mistuning masses.
+
+    Parameters
+    ----------
+    name : str
+        The scenario name.
+    system : PinOnDisc
+        The system the run used.
+
+    Returns
+    -------
+    str
+    """
     drive = system.drive
     if hasattr(drive, "speeds_rpm"):
         lo, hi = min(drive.speeds_rpm), max(drive.speeds_rpm)
@@ -53,7 +65,24 @@ def plot_fig5_5(result, summary: dict, path: Path, title: str = "") -> Path:
     """Six panels after thesis Fig. 5.5: (a) pin in-plane velocity with the disc speed,
     (b) disc out-of-plane velocity, (c) build-up envelope with the linear-model
     exponential, (d) pin velocity-displacement limit cycle, (e) relative velocity,
-    (f) friction force."""
+    (f) friction force.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run (channels in SI units).
+    summary : dict
+        The run's summary (squeal_frequency_hz [Hz], growth fit, linear_model).
+    path : Path
+        The PNG file.
+    title : str
+        Figure title ('' for the default).
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     ch = result.channels
     t = ch["time"]
     f0 = summary["squeal_frequency_hz"]
@@ -103,7 +132,30 @@ def plot_fig5_5(result, summary: dict, path: Path, title: str = "") -> Path:
 def frequency_track(t, v, f0, window_s: float = 0.05, span_hz: float = 200.0):
     """Peak frequency of ``v`` near ``f0`` over time: spectrogram with Hann windows of
     ``window_s``, 75 % overlap, zero-padded x8, parabolic peak interpolation.
-    Returns (times, frequencies [Hz], spectrogram tuple (f, tt, Sxx))."""
+    Returns (times, frequencies [Hz], spectrogram tuple (f, tt, Sxx)).
+
+    Parameters
+    ----------
+    t : ndarray
+        Uniform sample times [s].
+    v : ndarray
+        The signal.
+    f0 : float
+        Centre of the searched band [Hz].
+    window_s : float
+        Hann window length [s].
+    span_hz : float
+        Half-width of the searched band [Hz].
+
+    Returns
+    -------
+    times : ndarray
+        Window centres [s].
+    frequencies : ndarray
+        Peak frequency of each window [Hz].
+    spectrogram : (ndarray, ndarray, ndarray)
+        Frequencies [Hz], times [s] and power (scipy.signal.spectrogram, 'spectrum' scaling).
+    """
     from scipy import signal
 
     fs = 1.0 / (t[1] - t[0])
@@ -122,7 +174,24 @@ def frequency_track(t, v, f0, window_s: float = 0.05, span_hz: float = 200.0):
 
 def plot_spectrogram(result, summary: dict, path: Path, title: str = "") -> Path:
     """Disc out-of-plane velocity and its spectrogram around the squeal frequency, after
-    thesis Fig. 5.6 / 5.10-5.11 (tuned: constant frequency; mistuned: it oscillates)."""
+    thesis Fig. 5.6 / 5.10-5.11 (tuned: constant frequency; mistuned: it oscillates).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    summary : dict
+        The run's summary (squeal_frequency_hz [Hz]).
+    path : Path
+        The PNG file.
+    title : str
+        Figure title ('' for the default).
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     ch = result.channels
     t, v = ch["time"], ch["disc_normal_velocity"]
     f0 = summary["squeal_frequency_hz"]
@@ -145,7 +214,26 @@ def plot_spectrogram(result, summary: dict, path: Path, title: str = "") -> Path
 
 def plot_ldv_spectrum(t, v, summary: dict, path: Path, title: str = "") -> Path:
     """Amplitude spectrum of the circular-scan LDV signal around the squeal frequency, with the
-    stationary-frame squeal frequency and the expected +-n f_scan sidebands (Fig. 5.8, 7.13)."""
+    stationary-frame squeal frequency and the expected +-n f_scan sidebands (Fig. 5.8, 7.13).
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times of the LDV signal [s].
+    v : ndarray
+        LDV velocity [m/s].
+    summary : dict
+        The run's summary (squeal_frequency_hz [Hz], ldv_circular_scan report).
+    path : Path
+        The PNG file.
+    title : str
+        Figure title ('' for the default).
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     from ..analysis.ods import amplitude_spectrum
 
     rep = summary["ldv_circular_scan"]
@@ -168,7 +256,25 @@ def plot_ldv_spectrum(t, v, summary: dict, path: Path, title: str = "") -> Path:
 
 def plot_line_scan_ods(curves, summary: dict, path: Path, title: str = "") -> Path:
     """Real and imaginary ODS along the radius from the straight-line scan (polynomial, eqs.
-    7.1-7.7) against the model's own ODS (Fig. 7.14)."""
+    7.1-7.7) against the model's own ODS (Fig. 7.14).
+
+    Parameters
+    ----------
+    curves : tuple of ndarray
+        (r [m], model real, model imaginary, fitted real, fitted imaginary ODS [m/s]) of
+        :func:`~brakesqueal.studies.runner.ldv_line_scan`.
+    summary : dict
+        The run's summary (ldv_line_scan report).
+    path : Path
+        The PNG file.
+    title : str
+        Figure title ('' for the default).
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     r, tr, ti, fr, fi = curves
     rep = summary["ldv_line_scan"]
     fig, ax = plt.subplots(figsize=(8, 4.5))

@@ -12,7 +12,23 @@ __all__ = ["plot_stability_map"]
 
 def plot_stability_map(rows: list[dict], path: Path, title: str) -> Path:
     """``rows``: one dict per mode and speed (speed_rad_per_s, track, frequency_hz,
-    real_part_per_s, unstable), as modes.csv holds them."""
+    real_part_per_s, unstable), as modes.csv holds them.
+
+    Parameters
+    ----------
+    rows : list of dict
+        speed_rad_per_s [rad/s], track, frequency_hz [Hz], real_part_per_s [1/s] and unstable of
+        each mode and speed.
+    path : Path
+        The PNG file.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -44,7 +44,18 @@ _MIN_SWING_HZ = 1.0  # a smoothed frequency track varying less is flat (tuned di
 
 def load_run(folder: str | Path) -> dict:
     """The columns of ``timeseries.csv`` named in ``_COLUMNS`` (header 'name [unit]'),
-    with ``summary`` and ``scenario`` (the JSON files of the run)."""
+    with ``summary`` and ``scenario`` (the JSON files of the run).
+
+    Parameters
+    ----------
+    folder : str or Path
+        A run's results folder.
+
+    Returns
+    -------
+    dict
+        Column name to ndarray (SI units), 'summary' and 'scenario' dicts.
+    """
     folder = Path(folder)
     path = folder / "timeseries.csv"
     with path.open() as fh:
@@ -67,7 +78,20 @@ def _speed_rad_s(scenario: dict) -> float:
 def mass_angles_deg(scenario: dict, t: np.ndarray) -> np.ndarray:
     """Angle of each mistuning mass from the pin, anticlockwise, in [0, 360) deg:
     phi_k(t) = phi_k(0) + Omega t (the disc turns anticlockwise; phi = 180 deg is opposite
-    the pin, Sec. 5.4.2). Shape (masses, len(t))."""
+    the pin, Sec. 5.4.2). Shape (masses, len(t)).
+
+    Parameters
+    ----------
+    scenario : dict
+        The run's scenario.json.
+    t : ndarray
+        Times [s].
+
+    Returns
+    -------
+    ndarray, shape (masses, len(t))
+        Angles [deg].
+    """
     om = _speed_rad_s(scenario)
     start = [float(m["angle_deg"]) for m in scenario["disc"].get("mistuning", [])]
     return np.array([np.mod(a + np.degrees(om * t), 360.0) for a in start]).reshape(len(start), np.size(t))
@@ -95,7 +119,24 @@ def _moving_average(x: np.ndarray, n: int) -> np.ndarray:
 def frequency_extrema(tt: np.ndarray, f: np.ndarray, min_swing_hz: float = _MIN_SWING_HZ):
     """Indices of the minima and maxima of the smoothed frequency track ``f`` (moving
     average over ``_SMOOTH_S``) with a prominence of at least a quarter of its swing and
-    of ``min_swing_hz``; empty when the track is flat (tuned disc)."""
+    of ``min_swing_hz``; empty when the track is flat (tuned disc).
+
+    Parameters
+    ----------
+    tt : ndarray
+        Uniform times of the track [s].
+    f : ndarray
+        Frequency track [Hz].
+    min_swing_hz : float
+        Smallest prominence of an extremum [Hz].
+
+    Returns
+    -------
+    fs : ndarray
+        The smoothed track [Hz].
+    lo, hi : ndarray of int
+        Indices of its minima and maxima.
+    """
     from scipy.signal import find_peaks
 
     fs = _moving_average(f, int(round(_SMOOTH_S / (tt[1] - tt[0]))))
@@ -125,7 +166,19 @@ def revolution_statistics(run: dict) -> dict:
     """Headline numbers over the whole settled part of the run (after the build-up): range
     of the frequency track (raw and smoothed), cycles per revolution, envelope range, and
     the angles of mass 1 from the pin at the frequency minima and maxima [deg]. Cycles per
-    revolution are None for a flat track (smoothed swing below ``_MIN_SWING_HZ``)."""
+    revolution are None for a flat track (smoothed swing below ``_MIN_SWING_HZ``).
+
+    Parameters
+    ----------
+    run : dict
+        A run of :func:`load_run`.
+
+    Returns
+    -------
+    dict
+        Frequencies [Hz], cycles per revolution, envelope [m/s], mass angles [deg] and
+        'track' (tt [s], f, fs [Hz], minima, maxima).
+    """
     t, v, s = run["time"], run["disc_normal_velocity"], run["summary"]
     om = _speed_rad_s(run["scenario"])
     sel = _settled(t, s)
@@ -164,7 +217,24 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
                             stats: dict | None = None) -> Path:
     """(a) squeal frequency and (b) amplitude envelope against the disc rotation angle,
     mass positions marked (Fig. 5.10, 5.11); (c) mass positions relative to the pin at the
-    frequency minima and maxima (Fig. 5.13). ``stats``: :func:`revolution_statistics` of ``run``."""
+    frequency minima and maxima (Fig. 5.13). ``stats``: :func:`revolution_statistics` of ``run``.
+
+    Parameters
+    ----------
+    run : dict
+        A run of :func:`load_run`.
+    path : Path
+        The PNG file.
+    thesis_band_hz : (float, float) or None
+        The thesis' frequency band drawn for a mistuned disc [Hz].
+    stats : dict or None
+        :func:`revolution_statistics` of ``run`` (None: computed).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -248,7 +318,24 @@ def _harmonic_lines(f0: float, nyquist: float, k_max: int = 8):
 def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, window_s: float = 0.1) -> Path:
     """(a) spectrogram of the disc out-of-plane velocity over the whole band and the whole
     run (Fig. 5.6); (b) the slice at ``slice_time`` (Fig. 5.7: t = 14 s) with the harmonics
-    k f0 labelled, and where the harmonics above Nyquist fold to in the sampled output."""
+    k f0 labelled, and where the harmonics above Nyquist fold to in the sampled output.
+
+    Parameters
+    ----------
+    run : dict
+        A run of :func:`load_run`.
+    path : Path
+        The PNG file.
+    slice_time : float
+        Time of the slice in (b) [s].
+    window_s : float
+        Hann window length [s].
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -334,7 +421,20 @@ def _disc_layout(ax, scenario: dict) -> None:
 def plot_suppressed(run: dict, path: Path) -> Path:
     """A revolution without squeal (thesis Fig. 5.16): (a) the disc out-of-plane velocity
     against time, (b) its RMS level and (c) its peak frequency in 0.1 s windows against the
-    rotation angle, (d) the mass layout on the disc. Plain axes (no offsets)."""
+    rotation angle, (d) the mass layout on the disc. Plain axes (no offsets).
+
+    Parameters
+    ----------
+    run : dict
+        A run of :func:`load_run`.
+    path : Path
+        The PNG file.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -378,7 +478,17 @@ def plot_suppressed(run: dict, path: Path) -> Path:
 def write_revolution_plots(folder: str | Path) -> list[Path]:
     """Write ``fig5_11_frequency_vs_angle.png``, ``fig5_7_harmonics.png`` (a run without
     squeal: ``fig5_16_suppressed.png`` instead) and ``revolution_summary.json``
-    (:func:`revolution_statistics`) into the run folder ``folder``; returns their paths."""
+    (:func:`revolution_statistics`) into the run folder ``folder``; returns their paths.
+
+    Parameters
+    ----------
+    folder : str or Path
+        A run's results folder.
+
+    Returns
+    -------
+    list of Path
+    """
     folder = Path(folder)
     run = load_run(folder)
     stats = revolution_statistics(run)
@@ -391,7 +501,18 @@ def write_revolution_plots(folder: str | Path) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m brakesqueal.reports.revolution_plots OUT_DIR ...``: plots of each run folder."""
+    """``python -m brakesqueal.reports.revolution_plots OUT_DIR ...``: plots of each run folder.
+
+    Parameters
+    ----------
+    argv : list of str or None
+        Run folders (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0, or 2 without a folder.
+    """
     folders = sys.argv[1:] if argv is None else argv
     if not folders:
         print(__doc__)

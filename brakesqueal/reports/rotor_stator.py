@@ -33,7 +33,31 @@ __all__ = ["run_rotor_stator"]
 def run_rotor_stator(scenario, out_dir, n: int = 6, k_max: float = 8e9, points: int = 161,
                      observer_hz: float = 10.0, impulse_angle_deg: float = 7.5) -> dict:
     """Write ``rotor_stator.json`` and the plots for ``n``-ND waves into ``out_dir``; the
-    impulse acts at the rim at ``impulse_angle_deg`` (thesis Sec. 2.3.4: 7.5 deg)."""
+    impulse acts at the rim at ``impulse_angle_deg`` (thesis Sec. 2.3.4: 7.5 deg).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (disc, subsystem and drive).
+    out_dir : str or Path
+        The results folder (replaced atomically).
+    n : int
+        Nodal diameters of the waves.
+    k_max : float
+        Largest subsystem stiffness of the sweep [N/m].
+    points : int
+        Stiffness values of the sweep.
+    observer_hz : float
+        Rotation frequency of the observer [Hz].
+    impulse_angle_deg : float
+        Angle of the impulse at the rim [deg].
+
+    Returns
+    -------
+    dict
+        The report written to ``rotor_stator.json`` (pure-wave stiffness [N/m] and frequency
+        [Hz] of each direction, the observer case).
+    """
     disc = scenario.build_disc()
     sub = scenario.build_subsystem()
     speed = scenario.build_drive().speed(0.0)

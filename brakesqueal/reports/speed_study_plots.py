@@ -12,7 +12,24 @@ __all__ = ["plot_speed_study", "plot_fig7_20"]
 
 
 def plot_speed_study(series, rows, path: Path, title: str) -> Path:
-    """``series``: [(rpm, {"time", "disc_normal_velocity", "normal_force"})]; ``rows``: the table."""
+    """``series``: [(rpm, {"time", "disc_normal_velocity", "normal_force"})]; ``rows``: the table.
+
+    Parameters
+    ----------
+    series : list of (float, dict)
+        Speed [rev/min] and the run's time [s], disc_normal_velocity [m/s] and normal_force [N].
+    rows : list of dict
+        The speed-study table (limit_cycle_amplitude [m/s], contact_lost, min_normal_force_n [N]).
+    path : Path
+        The PNG file.
+    title : str
+        Title prefix.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -61,7 +78,26 @@ def plot_fig7_20(series, rows, path: Path, title: str, window: float = 0.02) -> 
 
     The thesis measured on the other face at the same point; the Kirchhoff disc's out-of-plane
     velocity is the same on both faces. The measured column is not in the thesis' text, so it is
-    not drawn."""
+    not drawn.
+
+    Parameters
+    ----------
+    series : list of (float, dict)
+        Speed [rev/min] and the run's time [s] and disc_normal_velocity [m/s].
+    rows : list of dict
+        The speed-study table.
+    path : Path
+        The PNG file.
+    title : str
+        Title prefix.
+    window : float
+        Time shown at the end of each run [s].
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

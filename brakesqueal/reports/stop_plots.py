@@ -12,7 +12,23 @@ __all__ = ["plot_stop"]
 
 
 def plot_stop(cols: dict, out: Path, name: str) -> list[Path]:
-    """Write stop_time.png and stop_speed.png into ``out``; returns their paths."""
+    """Write stop_time.png and stop_speed.png into ``out``; returns their paths.
+
+    Parameters
+    ----------
+    cols : dict of str to ndarray
+        The stop's channels (time [s], disc_speed [rad/s], friction_torque [N m], levels [dB],
+        squeal_frequency [Hz], flags).
+    out : Path
+        The results folder.
+    name : str
+        Title prefix.
+
+    Returns
+    -------
+    list of Path
+        stop_time.png and stop_speed.png.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -59,7 +59,23 @@ def _slice_lines(ax, summary, sx, sy):
 
 
 def plot_map(res, summary: dict, folder: Path, title: str = "") -> list[str]:
-    """``map.png`` and ``map_surfaces.png`` in ``folder``; returns the file names."""
+    """``map.png`` and ``map_surfaces.png`` in ``folder``; returns the file names.
+
+    Parameters
+    ----------
+    res : StabilityMap
+        The map.
+    summary : dict
+        The study summary (band_hz [Hz], max_growth_rate, slices, parameters).
+    folder : Path
+        The output folder.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    list of str
+    """
     xn, yn = res.x_name, res.y_name
     sx, sy = DISPLAY[xn][1], DISPLAY[yn][1]
     X, Y = res.x_values * sx, res.y_values * sy
@@ -160,7 +176,26 @@ def _label_levels(positions, width: float = 0.075) -> list[int]:
 
 def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     """(a) natural frequencies against the parameter, (b) eigenvalues on the complex plane,
-    of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary)."""
+    of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary).
+
+    Parameters
+    ----------
+    tracks : ModeTracks
+        The sweep's tracked modes.
+    res : StabilityMap
+        The one-row map of the sweep.
+    sl : dict
+        The sweep's summary (events).
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    str
+        The file name.
+    """
     name = tracks.parameter
     sc = DISPLAY[name][1]
     xs = tracks.values * sc
@@ -234,7 +269,24 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
 
 def plot_locations(results: list, maps: list, path: Path, title: str = "") -> str:
     """Fig. 4.23: squeal frequency and largest positive real part against the swept
-    parameter, one series per contact location."""
+    parameter, one series per contact location.
+
+    Parameters
+    ----------
+    results : list of dict
+        The sweep summary of each contact location.
+    maps : list of StabilityMap
+        The one-row map of each location.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    str
+        The file name.
+    """
     fig, axs = plt.subplots(1, 2, figsize=(13, 5.0), constrained_layout=True)
     markers = ("o", "s", "^", "D")
     for k, (sl, res) in enumerate(zip(results, maps)):

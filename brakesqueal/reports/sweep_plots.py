@@ -26,7 +26,26 @@ def _label(name: str) -> str:
 
 def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, propensity: dict, path: Path,
                        title: str) -> Path:
-    """Histograms of each column (finite values), squealing points stacked in red."""
+    """Histograms of each column (finite values), squealing points stacked in red.
+
+    Parameters
+    ----------
+    columns : dict of str to ndarray
+        Result columns (SI units; NaN ignored).
+    squeal : ndarray of bool
+        Squeal flag of each point.
+    propensity : dict
+        :func:`~brakesqueal.studies.sweep_results.propensity` of the points.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     names = [k for k, v in columns.items() if np.isfinite(v).any()]
     fig, axes = plt.subplots(1, max(1, len(names)), figsize=(4.6 * max(1, len(names)), 3.6), squeeze=False)
@@ -55,7 +74,30 @@ def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, prope
 def plot_sensitivity(samples: dict[str, np.ndarray], y: np.ndarray, target: str, rho: dict, sobol: dict | None,
                      path: Path, title: str) -> Path:
     """Scatter of ``target`` against each axis (Spearman rho in the title) and a bar chart of
-    |rho| (and Sobol S_i, S_Ti when given)."""
+    |rho| (and Sobol S_i, S_Ti when given).
+
+    Parameters
+    ----------
+    samples : dict of str to ndarray
+        Sampled inputs.
+    y : ndarray
+        The output ``target``.
+    target : str
+        The output's column name.
+    rho : dict
+        Spearman rho per input.
+    sobol : dict or None
+        Sobol first-order and total indices per input.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     keys = list(samples)
     n = len(keys) + 1
@@ -87,7 +129,30 @@ def plot_sensitivity(samples: dict[str, np.ndarray], y: np.ndarray, target: str,
 def plot_modes_along(key: str, x: np.ndarray, freqs: list, growth: list, labels: list, worst_f: np.ndarray,
                      worst_g: np.ndarray, path: Path, title: str) -> Path:
     """Frequency and growth rate of every mode in the band against one axis, coloured by the
-    mode's largest coordinate; the least stable mode in black."""
+    mode's largest coordinate; the least stable mode in black.
+
+    Parameters
+    ----------
+    key : str
+        The axis key.
+    x : ndarray
+        Its values.
+    freqs, growth : list of sequence of float
+        Frequencies [Hz] and growth rates [1/s] of the band's modes at each x.
+    labels : list of sequence of str
+        Largest coordinate of each of those modes.
+    worst_f, worst_g : ndarray
+        Frequency [Hz] and growth rate [1/s] of the least stable mode at each x.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6.4), sharex=True)
     names = sorted({lab for row in labels for lab in row})
@@ -119,7 +184,32 @@ def plot_modes_along(key: str, x: np.ndarray, freqs: list, growth: list, labels:
 def plot_map(xkey: str, x: np.ndarray, ykey: str, y: np.ndarray, z: np.ndarray, zname: str, path: Path, title: str,
              marks: np.ndarray | None = None, mark_label: str = "") -> Path:
     """``z`` (shape (len(x), len(y))) over the two axes; the zero contour for a growth rate;
-    ``marks``: boolean grid of points drawn with an x (e.g. contact lost)."""
+    ``marks``: boolean grid of points drawn with an x (e.g. contact lost).
+
+    Parameters
+    ----------
+    xkey, ykey : str
+        The axis keys.
+    x, y : ndarray
+        Their values.
+    z : ndarray, shape (len(x), len(y))
+        The column on the grid (NaN: missing).
+    zname : str
+        The column's name.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+    marks : ndarray of bool or None
+        Points drawn with an x.
+    mark_label : str
+        Legend of the marks.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.8, 5.0))
     zz = np.ma.masked_invalid(z.T)

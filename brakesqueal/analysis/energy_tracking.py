@@ -131,13 +131,20 @@ def track_mode_kn(model, kns, mu: float, kn_ref: float, frequency_hz: float, spe
         k_n per length of ``model`` [N/m^2], > 0.
     frequency_hz : float
         The mode is the nearest in frequency at kns[0].
-    follow_options
+    speed : float
+        Disc speed [rad/s] (PinOnDisc only).
+    **follow_options
         ``mac_min``, ``ambiguity``, ``max_refine``, ``keep_refined`` of :func:`track_mode`.
 
     Returns
     -------
     ModeTrack
         With ``parameter`` "normal_stiffness_per_length" and ``values`` the k_n reached.
+
+    Raises
+    ------
+    ParameterError
+        ``kns`` not a strictly increasing 1-D array >= 0, or ``kn_ref`` not > 0.
     """
     m = as_linear_model(model, speed)
     kns = np.asarray(kns, float)

@@ -170,6 +170,12 @@ def check_matrices(mats: dict, *, source: str = "", mass_check: bool = True) -> 
     Returns
     -------
     SpeedMatrices
+
+    Raises
+    ------
+    ParameterError
+        An unknown or repeated name, no M, a matrix that is not square, real or of M's size, or
+        an M that is not symmetric positive definite (with ``mass_check``).
     """
     out: dict = {}
     for key, mat in mats.items():
@@ -420,6 +426,13 @@ def dense_modes(M, D, K, speed: float = 0.0, *, vectors: bool = True, neutral_to
     Returns
     -------
     QepModes
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``method``, or an M that is not positive definite for 'cholesky'.
+    NumericalError
+        Non-finite eigenvalues.
     """
     if method not in ("cholesky", "qz"):
         raise ParameterError("dense.method", method, "must be 'cholesky' or 'qz'")

@@ -166,6 +166,13 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     -------
     (QepModes, dict)
         The band's modes and solver facts (shifts, LU fill, backward error, deduplication).
+
+    Raises
+    ------
+    ParameterError
+        The problem is too small for a band solve.
+    NumericalError
+        The shifts do not cover the band.
     """
     M, D, K = (sparse.csr_matrix(a, dtype=float) for a in (M, D, K))
     s = settings
@@ -238,6 +245,11 @@ def projection_basis(sm: SpeedMatrices, n_modes: int, shift_hz: float = 1.0) -> 
     Returns
     -------
     (ndarray, ndarray)
+
+    Raises
+    ------
+    NumericalError
+        The eigen-solution (eigsh) failed.
     """
     n = sm.n
     check_count("projection.n_modes", n_modes, 1, max(1, n - 2))

@@ -90,6 +90,11 @@ def canonical_disc_modes(modes: SolidModes) -> DiscModes3D:
     -------
     DiscModes3D
         Canonical modes, each pair as (cosine, sine) at its mean frequency.
+
+    Raises
+    ------
+    NumericalError
+        A mode without its pair partner, or a pair where one mode is expected.
     """
     orders = fourier_orders(modes)
     f = modes.frequencies_hz
@@ -166,6 +171,11 @@ def compare_with_fourier(three: DiscModes3D, fourier: SectionModes):
     Returns
     -------
     tuple of ndarray
+
+    Raises
+    ------
+    NumericalError
+        A 3D mode without a Fourier twin.
     """
     table = {(int(n), int(m)): f for n, m, f in zip(fourier.order, fourier.rank, fourier.frequencies_hz)}
     missing = [(int(n), int(m)) for n, m in zip(three.order, three.rank) if (int(n), int(m)) not in table]

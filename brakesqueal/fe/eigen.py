@@ -117,6 +117,13 @@ def factorize(A, backend: str = "auto"):
     -------
     callable
         x = A^-1 b.
+
+    Raises
+    ------
+    ParameterError
+        A backend that is not installed.
+    NumericalError
+        The factorisation failed.
     """
     check_choice("eigen.backend", backend, BACKENDS)
     if backend == "auto":
@@ -206,6 +213,11 @@ def shift_invert_modes(K, M, n_modes: int, sigma_hz: float = 10.0, opts: EigenSo
     -------
     (lam, vec)
         Eigenvalues ascending (n_modes,) [rad^2/s^2] and vectors (n, n_modes), M-orthonormal.
+
+    Raises
+    ------
+    NumericalError
+        The eigen-solution failed.
     """
     check_positive("eigen.sigma_hz", sigma_hz, "Hz")
     s = (2 * np.pi * sigma_hz) ** 2

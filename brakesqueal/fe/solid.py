@@ -242,6 +242,11 @@ def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0,
     -------
     SolidModes
         Ascending, mass-normalised (eq. 4.2).
+
+    Raises
+    ------
+    ParameterError
+        ``n_modes`` not an integer in [1, free DOFs - 2].
     """
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise ParameterError("solid.n_modes", n_modes, "must be an integer >= 1")

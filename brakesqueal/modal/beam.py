@@ -402,6 +402,11 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
     -------
     ClampFit
         Springs, achieved frequencies and targets.
+
+    Raises
+    ------
+    ParameterError
+        Targets not f1 < f2 below the rigidly clamped pin's, or an f2 below the softest clamp's.
     """
     check_positive(f"pin.frequency_{plane}1", f1, "Hz")
     check_positive(f"pin.frequency_{plane}2", f2, "Hz")

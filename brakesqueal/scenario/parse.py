@@ -79,6 +79,11 @@ def parse_section(name: str, cls, table: Any, nested: dict | None = None, params
     -------
     object
         ``cls(**values)``.
+
+    Raises
+    ------
+    ParameterError
+        Not a table, an unknown key or a bad value.
     """
     if not isinstance(table, dict):
         raise ParameterError(name, table, "must be a table")
@@ -145,6 +150,11 @@ def parse_scenario(data: dict, base_dir: str = ".") -> Scenario:
     -------
     Scenario
         The validated scenario.
+
+    Raises
+    ------
+    ParameterError
+        An unknown section or key, a section that is not a table, or a bad value.
     """
     allowed = set(_SPECS) | {"name", "description", "study", "frf", "updating"}
     for key in data:
@@ -206,6 +216,11 @@ def read_toml(path: str | Path) -> dict:
     -------
     dict
         The document.
+
+    Raises
+    ------
+    ParameterError
+        No such file, or not valid TOML.
     """
     path = Path(path)
     if not path.is_file():

@@ -40,6 +40,11 @@ def check_static_support(sc) -> None:
     ----------
     sc : Scenario
         The scenario.
+
+    Raises
+    ------
+    ParameterError
+        k_n = 0 under a static load > 0.
     """
     if sc.contact.normal_stiffness_per_length == 0.0 and sc.load.static_load > 0.0:
         raise ParameterError("contact.normal_stiffness_per_length", sc.contact.normal_stiffness_per_length,

@@ -135,6 +135,13 @@ def read_matrices(path) -> tuple[dict, dict]:
     (dict, dict)
         Matrices (not yet checked) and notes: 'format', 'ignored' variables and, when the
         file gives it, 'speed_rad_per_s' (the speed of an exported model).
+
+    Raises
+    ------
+    ParameterError
+        No such path, or not a .mat / .npz file or a folder of .mtx files.
+    DataFileError
+        A file that cannot be read or a variable that is not a numeric matrix.
     """
     p = Path(path)
     if not p.exists():

@@ -119,6 +119,11 @@ def solve_speeds(sm: SpeedMatrices, st: QepSettings, progress=None) -> tuple[lis
     Returns
     -------
     (list of QepModes, dict)
+
+    Raises
+    ------
+    ParameterError
+        A speed <= 0 for a model with DR.
     """
     if sm.needs_positive_speed() and min(st.speeds) <= 0:
         raise ParameterError("--speed", min(st.speeds), "must be > 0 rad/s: the model has DR (enters as DR / W)")

@@ -33,6 +33,11 @@ def with_keys(scenario: Scenario, changes: dict) -> Scenario:
     Scenario
         The changed scenario (unknown keys, wrong types and out-of-range values refused with
         :class:`~brakesqueal.errors.ParameterError`).
+
+    Raises
+    ------
+    ParameterError
+        A key that does not start with a section, or a bad value.
     """
     full = scenario.as_dict()
     data = {"name": full["name"], "description": full["description"]}

@@ -231,7 +231,7 @@ def convert(receptance: np.ndarray, omega, kind: str) -> np.ndarray:
     omega : array_like, shape (n_freq,)
         Angular frequencies [rad/s].
     kind : str
-        'receptance' [m/N], 'mobility' [m/(N s)] or 'accelerance' [m/(N s^2)].
+        'receptance' [m/N], 'mobility' [m/(s N)] or 'accelerance' [m/(s^2 N)].
 
     Returns
     -------

@@ -227,7 +227,7 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
     Parameters
     ----------
     plate : AnnularPlate
-        The clamped-free annular Kirchhoff plate (eq. 3.2 - 3.4).
+        The clamped-free annular Kirchhoff plate (eqs. 3.1-3.4).
     max_frequency : float
         Highest natural frequency kept [Hz].
     dlam : float

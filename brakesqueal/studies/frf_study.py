@@ -181,7 +181,7 @@ def read_measured(sc: Scenario, path: str) -> list[FrfRecord]:
     Raises
     ------
     ParameterError
-        A CSV column in a unit other than m/N, m/(N s) or m/(N s^2), or a bad file.
+        A CSV column in a unit other than m/N, m/(s N) or m/(s^2 N), or a bad file.
     """
     p = sc._path(path)
     if p.suffix.lower() == ".csv":

@@ -248,7 +248,31 @@ def iso_frequency_grid(system, kn_values, kt_values, modes=DEFAULT_MODES, *, inc
     """Frequencies of the modes dominated by the named coordinates for mu = 0 and no
     contact damping over the grid ``kn_values`` x ``kt_values`` [N/m^2] (module docstring:
     model, frequency definition, mode selection by largest share). ``system``: a
-    PinOnDisc, AffineContactModel (speed 0) or ContactEigenproblem."""
+    PinOnDisc, AffineContactModel (speed 0) or ContactEigenproblem.
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model.
+    kn_values, kt_values : array_like
+        Strictly increasing contact stiffness per length k_n, k_t [N/m^2], >= 0.
+    modes : tuple of str
+        The disc coordinates whose modes are followed, e.g. ('(2,0)c', '(3,0)c').
+    inclination_deg : float or None
+        Contact-line inclination alpha [deg] (None: the model's).
+    location : str or None
+        'corner' or 'neutral_axis' (None: the model's).
+
+    Returns
+    -------
+    FrequencyGrid
+        Frequencies [Hz], shares, runner-up shares and mode indices, shape (modes, k_n, k_t).
+
+    Raises
+    ------
+    ParameterError
+        An axis with a negative value or not strictly increasing.
+    """
     prob = _problem(system, modes, inclination_deg, location)
     kn = _axis("kn_values", kn_values)
     kt = _axis("kt_values", kt_values)

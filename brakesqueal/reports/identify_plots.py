@@ -31,7 +31,24 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
     frequency jumps there; the iso-frequency contours are not drawn in the grid cells
     next to them, so a level inside a jump draws no false curve along it), the region
     where a named coordinate has less than half of its mode (grey) and the thesis'
-    ranges (green box). Log axes over the grid. PNG."""
+    ranges (green box). Log axes over the grid. PNG.
+
+    Parameters
+    ----------
+    result : StiffnessIdentification
+        The identification with its grid.
+    path : str or os.PathLike
+        The PNG file.
+    title : str
+        Figure title.
+    thesis_box : bool
+        Draw the thesis' ranges.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Rectangle
     plt = _plt()
@@ -93,7 +110,22 @@ def plot_identified(rows: list[IdentificationRow], path, *, title: str = "") -> 
     """Figs. 7.11-7.12: identified k_n, k_t, c_n, c_t against the static load. Filled
     markers: identified (curves intersect, damping matched); open red markers: flagged
     rows (closest point of a failed stiffness identification, or damping not matched);
-    green band: the thesis' range over all loads (Sec. 7.3 text). PNG."""
+    green band: the thesis' range over all loads (Sec. 7.3 text). PNG.
+
+    Parameters
+    ----------
+    rows : list of IdentificationRow
+        Results of :func:`~brakesqueal.analysis.identify.identify_table`.
+    path : str or os.PathLike
+        The PNG file.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        The PNG written.
+    """
     plt = _plt()
     loads = np.array([r.static_load for r in rows])
     vals = {"normal_stiffness_per_length": (np.array([r.stiffness.kn for r in rows]), 1e9, "$k_n$ [GN/m$^2$]",

@@ -236,8 +236,7 @@ def beam_modes(sec: BeamSection, clamp: ClampSprings, max_frequency: float) -> B
     Returns
     -------
     BeamModes
-        Frequencies [Hz], mass-normalised shapes (n_modes, n_nodes, 6), family of each mode and
-        node positions x [m]; sorted by frequency, tip deflection of the dominant direction > 0.
+        Frequencies [Hz], mass-normalised shapes (n_modes, n_nodes, 6), families, nodes x [m].
 
     Raises
     ------

@@ -399,10 +399,8 @@ def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_
         Rotation angles of the scan [rad].
     stable_growth_rate : float
         Growth rate counted as stable [1/s].
-    max_mass : float
-        Largest mass per position [kg].
-    mass_bound : float
-        Largest total mass [kg].
+    max_mass, mass_bound : float
+        Largest mass per position and largest total mass [kg].
     iterations : int
         COBYLA's iteration limit.
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from brakesqueal.reports import revolution_plots as rp
+from brakesqueal.reports import revolution_stats
 
 
 def _run(tmp_path, squeal: bool):
@@ -20,7 +21,7 @@ def _run(tmp_path, squeal: bool):
                 "contact": {"radius": 0.12}, "drive": {"speed_rpm": 4.0}}
     summary = {"scenario": "synthetic", "squeal_present": squeal, "squeal_frequency_hz": 2500.0 if squeal else None,
                "vibration_frequency_hz": 2500.0, "squeal_criterion": {"threshold_m_per_s": 1e-3}}
-    header = ",".join(f"{c} [-]" for c in rp._COLUMNS)
+    header = ",".join(f"{c} [-]" for c in revolution_stats._COLUMNS)
     np.savetxt(tmp_path / "timeseries.csv", np.column_stack([t, v]), delimiter=",", header=header, comments="")
     (tmp_path / "summary.json").write_text(json.dumps(summary))
     (tmp_path / "scenario.json").write_text(json.dumps(scenario))

@@ -1,7 +1,7 @@
 """One point of a sweep: the scenario at the point, its CEA or its nonlinear run, one result row.
 
 Runs inside a Dask worker (or in-process for a serial run). Per point the base document gets
-the point's keys (:func:`~brakesqueal.studies.sweep_spec.scenario_data_at`), the scenario
+the point's keys (:func:`~brakesqueal.studies.sweep_keys.scenario_data_at`), the scenario
 loader validates it, and the system is assembled from a disc and a pin taken from this
 process's cache (:data:`_CACHE`: built once per worker and distinct [disc] / [pin] tables;
 the first build of a plate disc costs seconds, a cached one nothing), so a point costs an
@@ -52,7 +52,7 @@ from ..assembly.pin_on_disc import PinOnDisc
 from ..components.disc import MistuningMass
 from ..errors import BrakeSquealError, check_positive
 from ..scenario import Scenario, parse_scenario
-from .sweep_spec import scenario_data_at
+from .sweep_keys import scenario_data_at
 
 __all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS",
            "worker_id"]

@@ -30,11 +30,12 @@ every mistuning mass by the angle (the frozen rotation angle of thesis Sec. 5.4.
 ``modal.disc_frequency_scale`` and ``modal.pin_frequency_scale`` multiply the natural
 frequencies of the disc's or the pin's modal model (shapes and damping ratios kept).
 Every axis key is checked on the base scenario at the axis's central value, by the scenario
-loader itself (so its message names the key and what is allowed).
+loader itself (so its message names the key and what is allowed). The keys are set on a scenario
+document by :mod:`brakesqueal.studies.sweep_keys` (:func:`set_key`, :func:`scenario_data_at`,
+re-exported here).
 """
 from __future__ import annotations
 
-import copy
 import hashlib
 import itertools
 import json
@@ -49,6 +50,7 @@ import numpy as np
 from ..assembly.brake import SQUEAL_THRESHOLD
 from ..errors import ParameterError
 from ..scenario import parse_scenario, read_toml
+from .sweep_keys import VIRTUAL_KEYS, _merge, scenario_data_at, set_key
 
 __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
            "ANALYSES", "DESIGNS", "DISTRIBUTIONS"]
@@ -56,14 +58,12 @@ __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenari
 ANALYSES = ("cea", "nonlinear", "limit_cycle")
 DESIGNS = ("grid", "random", "saltelli")
 DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
-VIRTUAL_KEYS = ("disc.mistuning.rotation_deg", "modal.disc_frequency_scale", "modal.pin_frequency_scale")
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
             "set", "cea", "nonlinear", "limit_cycle", "axis")
 ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
                  "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
 MAX_POINTS = 1_000_000
 _KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
-_INDEXED = re.compile(r"^([a-z_]+)\.([a-z_]+)\[(\d+)\]\.([a-z_][a-z0-9_]*)$")
 
 
 @dataclass(frozen=True)
@@ -176,86 +176,6 @@ class SweepSpec:
             u = np.vstack(blocks)
             cols = [a.from_unit(u[:, i]) for i, a in enumerate(self.axes)]
         return [{k: float(c[j]) for k, c in zip(self.keys, cols)} for j in range(len(cols[0]))]
-
-
-# --------------------------------------------------------------------------------------
-# dotted keys on a scenario document
-# --------------------------------------------------------------------------------------
-def set_key(data: dict, key: str, value) -> None:
-    """Set a dotted scenario key in the document ``data`` (in place); virtual keys
-    (:data:`VIRTUAL_KEYS`) other than the mistuning rotation are left to the evaluation.
-
-    Parameters
-    ----------
-    data : dict
-        The scenario document.
-    key : str
-        Dotted key, e.g. 'contact.normal_stiffness_per_length' or 'disc.mistuning[0].mass'.
-    value : Any
-        The value.
-
-    Raises
-    ------
-    ParameterError
-        An indexed entry the base lacks, or a key through a value that is not a table.
-    """
-    if key == "disc.mistuning.rotation_deg":
-        for mass in data.get("disc", {}).get("mistuning", []):
-            mass["angle_deg"] = float(mass.get("angle_deg", 0.0)) + float(value)
-        return
-    if key.startswith("modal."):
-        return
-    m = _INDEXED.match(key)
-    if m:
-        sec, arr, idx, field = m.group(1), m.group(2), int(m.group(3)), m.group(4)
-        items = data.get(sec, {}).get(arr, [])
-        if not isinstance(items, list) or idx >= len(items):
-            raise ParameterError(key, value, f"{sec}.{arr}[{idx}] is not in the base scenario "
-                                 f"(it has {len(items) if isinstance(items, list) else 0} entries)")
-        items[idx][field] = value
-        return
-    parts = key.split(".")
-    node = data
-    for p in parts[:-1]:
-        nxt = node.setdefault(p, {})
-        if not isinstance(nxt, dict):
-            raise ParameterError(key, value, f"{p} is not a table in the scenario")
-        node = nxt
-    node[parts[-1]] = value
-
-
-def scenario_data_at(base_data: dict, point: dict, integer_keys=()) -> dict:
-    """The scenario document of one point: a deep copy of ``base_data`` with the point's keys set.
-
-    Parameters
-    ----------
-    base_data : dict
-        The base scenario document.
-    point : dict
-        {key: value} of the point.
-    integer_keys : iterable of str
-        Keys whose integral floats are set as int.
-
-    Returns
-    -------
-    dict
-    """
-    data = copy.deepcopy(base_data)
-    for key, value in point.items():
-        if key in integer_keys and isinstance(value, float) and value.is_integer():
-            value = int(value)
-        set_key(data, key, value)
-    return data
-
-
-def _merge(base: dict, extra: dict) -> dict:
-    out = copy.deepcopy(base)
-    for k, v in extra.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
 
 
 # --------------------------------------------------------------------------------------

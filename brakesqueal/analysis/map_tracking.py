@@ -4,7 +4,7 @@ of the frequency-sorted modes around the band, eigenvectors from ``numpy.linalg.
 one step of inverse iteration on the quadratic pencil
 (lambda^2 I + lambda M^-1 C + M^-1 K) x = b at the computed lambda.
 
-``red`` is the map's reduced eigenproblem (``maps._Reduced``: kept and dropped DOFs,
+``red`` is the map's reduced eigenproblem (``map_eigen._Reduced``: kept and dropped DOFs,
 ``lower_blocks(alpha, points)`` = (-M^-1 K, -M^-1 C), the dropped DOFs' constant roots).
 """
 from __future__ import annotations

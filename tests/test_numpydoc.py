@@ -27,9 +27,10 @@ ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 MODULES = (
     "_io.py", "schema.py",
     *(f"analysis/{m}.py" for m in (
-        "__init__", "affine", "cea", "energy", "energy_tracking", "frf", "identify", "identify_closest",
-        "identify_damping", "identify_model", "identify_table", "map_reference", "map_result", "map_tracking",
-        "maps", "modal_extraction", "ods", "qep", "qep_sparse", "qep_tracking", "signals", "tracking", "updating",
+        "__init__", "affine", "cea", "energy", "energy_tracking", "frf", "frf_poles", "identify", "identify_closest",
+        "identify_damping", "identify_model", "identify_stiffness", "identify_table", "linear_contact", "map_eigen",
+        "map_reference", "map_result", "map_tracking", "maps", "modal_extraction", "mode_events", "ods",
+        "ods_sidebands", "qep", "qep_matrices", "qep_sparse", "qep_tracking", "signals", "tracking", "updating",
         "updating_law")),
     *(f"fe/{m}.py" for m in (
         "__init__", "ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "solid",
@@ -37,13 +38,14 @@ MODULES = (
     *(f"modal/{m}.py" for m in ("__init__", "beam", "data", "plate", "uff", "uff58", "uff_check")),
     *(f"reports/{m}.py" for m in (
         "__init__", "energy_plots", "fe_plots", "frf_plots", "identify_plots", "labels", "limit_cycle_plots",
-        "mistuning_search_plots", "plots", "qep_plots", "revolution_plots", "rotor_stator", "speed_study_plots",
-        "stop_plots", "study_plots", "sweep_plots")),
+        "mistuning_search_plots", "plots", "qep_plots", "revolution_plots", "revolution_stats", "rotor_stator",
+        "speed_study_plots", "stop_plots", "study_plots", "sweep_plots")),
     *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
     *(f"studies/{m}.py" for m in (
         "__init__", "cosim_runner", "fe_report", "frf_study", "mistuning_screen", "mistuning_search",
         "modelica_export", "qep_files", "qep_study", "run_status", "runner", "scripting", "speed_study", "study",
-        "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_results", "sweep_spec", "sweep_store")),
+        "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results", "sweep_spec",
+        "sweep_store")),
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

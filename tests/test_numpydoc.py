@@ -43,9 +43,9 @@ MODULES = (
     *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
     *(f"studies/{m}.py" for m in (
         "__init__", "cosim_runner", "fe_report", "frf_study", "mistuning_screen", "mistuning_search",
-        "modelica_export", "qep_files", "qep_study", "run_status", "runner", "scripting", "speed_study", "study",
-        "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results", "sweep_spec",
-        "sweep_store")),
+        "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
+        "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
+        "sweep_spec", "sweep_store")),
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

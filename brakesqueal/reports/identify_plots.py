@@ -23,6 +23,17 @@ def _plt():
     return plt
 
 
+def _next_to_switch(idx: np.ndarray) -> np.ndarray:
+    """Nodes of the grid next to a change of the mode index ``idx`` (a mode-identity switch)."""
+    jump = np.zeros(idx.shape, dtype=bool)
+    dk, dt = idx[1:, :] != idx[:-1, :], idx[:, 1:] != idx[:, :-1]
+    jump[1:, :] |= dk
+    jump[:-1, :] |= dk
+    jump[:, 1:] |= dt
+    jump[:, :-1] |= dt
+    return jump
+
+
 def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = "",
                        thesis_box: bool = True) -> Path:
     """Fig. 7.10: the (k_n, k_t) combinations giving the measured frequency of each mode
@@ -66,13 +77,7 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
         if lev.size > 1:
             ax.contour(X, Y, idx, levels=lev[:-1] + 0.5, colors=[col], linestyles=":", linewidths=0.8, alpha=0.6)
         # no contour through a jump: mask the nodes next to a mode-identity switch
-        jump = np.zeros(idx.shape, dtype=bool)
-        dk, dt = idx[1:, :] != idx[:-1, :], idx[:, 1:] != idx[:, :-1]
-        jump[1:, :] |= dk
-        jump[:-1, :] |= dk
-        jump[:, 1:] |= dt
-        jump[:, :-1] |= dt
-        F = np.ma.masked_array(g.frequency_hz[m], mask=jump)
+        F = np.ma.masked_array(g.frequency_hz[m], mask=_next_to_switch(idx))
         if F.count() and F.min() <= ft <= F.max():
             ax.contour(X, Y, F, levels=[ft], colors=[col], linewidths=1.8)
         handles.append(Line2D([], [], color=col, lw=1.8, label=f"{name} mode at {ft:.1f} Hz"))

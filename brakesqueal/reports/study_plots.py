@@ -174,6 +174,28 @@ def _label_levels(positions, width: float = 0.075) -> list[int]:
     return out
 
 
+def _draw_events(a, b, sl: dict, xs: np.ndarray, sc: float, limits: tuple) -> None:
+    """The events of the sweep summary ``sl`` on both panels of :func:`plot_sweep`: a line and
+    its value in (a), a star at Re = 0 in (b); (a) is raised for the value labels (``limits``:
+    its lower and upper frequency and their pad)."""
+    lo, hi, pad = limits
+    seen = set()
+    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
+                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
+    levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
+    if events:
+        a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
+    for e, lev in zip(events, levels):
+        colr, ls, lab = _EVENT_STYLE[e["kind"]]
+        a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
+        seen.add(lab)
+        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
+                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
+                   textcoords="offset points",
+                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+        b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
+
+
 def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     """(a) natural frequencies against the parameter, (b) eigenvalues on the complex plane,
     of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary).
@@ -228,21 +250,7 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     for ax in axs:
         ax.set_ylim(lo - pad, hi + pad)
         ax.grid(alpha=0.3)
-    seen = set()
-    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
-                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
-    levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
-    if events:
-        a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
-    for e, lev in zip(events, levels):
-        colr, ls, lab = _EVENT_STYLE[e["kind"]]
-        a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
-        seen.add(lab)
-        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
-                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
-                   textcoords="offset points",
-                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
-        b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
+    _draw_events(a, b, sl, xs, sc, (lo, hi, pad))
     a.set_xlim(xs[0], xs[-1])
     a.set_xlabel(axis_label(name))
     a.set_ylabel("natural frequency [Hz]")

@@ -66,6 +66,45 @@ class DampingIdentification:
                 "message": self.message}
 
 
+def _solve(fun, J, dz, scale, c_max, rtol):
+    """(c, status, unconstrained root or None) of the damping identification: the Powell
+    hybrid root from the linear estimate J c = ``dz``, else bounded least squares on
+    [0, c_max] (``fun``: relative residuals of c / ``scale``)."""
+    unconstrained = None
+    try:
+        c_lin = np.linalg.solve(J, dz)
+    except np.linalg.LinAlgError:
+        c_lin = None
+    if c_lin is not None and np.all(np.isfinite(c_lin)):
+        sol = optimize.root(fun, c_lin / scale, method="hybr", options={"xtol": 1e-14})
+        if np.max(np.abs(fun(sol.x))) <= rtol:
+            unconstrained = sol.x * scale
+    if unconstrained is not None and np.all(unconstrained >= 0) and np.all(unconstrained <= c_max):
+        return unconstrained, "match", unconstrained
+    x0 = np.clip(c_lin if c_lin is not None and np.all(np.isfinite(c_lin)) else np.zeros(2), 0.0, c_max) / scale
+    sol = optimize.least_squares(fun, x0, bounds=(np.zeros(2), np.full(2, c_max) / scale), method="trf",
+                                 xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    status = "negative" if unconstrained is not None and np.any(unconstrained < 0) else "no_match"
+    if np.max(np.abs(fun(sol.x))) <= rtol:
+        status = "match"
+    return sol.x * scale, status, unconstrained
+
+
+def _damping_message(status, names, c, unconstrained, ratios) -> str:
+    """The message of a damping identification; ``ratios``: the model's, the target and the
+    model's without contact damping (z, z_t, z0)."""
+    z, z_t, z0 = ratios
+    if status == "match":
+        return f"c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2 match both damping ratios"
+    parts = [f"{m}: model {100 * zm:.4f} % vs target {100 * zt:.4f} % (without contact damping "
+             f"{100 * zb:.4f} %)" for m, zm, zt, zb in zip(names, z, z_t, z0)]
+    if status == "negative":
+        return (f"NO NON-NEGATIVE MATCH: the exact match needs c_n = {unconstrained[0]:.4g}, "
+                f"c_t = {unconstrained[1]:.4g} N s/m^2; closest non-negative point c_n = {c[0]:.4g}, "
+                f"c_t = {c[1]:.4g}: " + "; ".join(parts))
+    return f"NO MATCH found; closest point c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2: " + "; ".join(parts)
+
+
 def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float, *, modes=DEFAULT_MODES,
                      c_max: float = 1e7, rtol: float = 1e-9, inclination_deg=None,
                      location=None) -> DampingIdentification:
@@ -126,40 +165,11 @@ def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float,
     def fun(y):
         return zeta(y * scale) / z_t - 1.0
 
-    unconstrained = None
-    try:
-        c_lin = np.linalg.solve(J, z_t - z0)
-    except np.linalg.LinAlgError:
-        c_lin = None
-    if c_lin is not None and np.all(np.isfinite(c_lin)):
-        sol = optimize.root(fun, c_lin / scale, method="hybr", options={"xtol": 1e-14})
-        if np.max(np.abs(fun(sol.x))) <= rtol:
-            unconstrained = sol.x * scale
-    if unconstrained is not None and np.all(unconstrained >= 0) and np.all(unconstrained <= c_max):
-        c = unconstrained
-        status = "match"
-    else:
-        x0 = np.clip(c_lin if c_lin is not None and np.all(np.isfinite(c_lin)) else np.zeros(2), 0.0, c_max) / scale
-        sol = optimize.least_squares(fun, x0, bounds=(np.zeros(2), np.full(2, c_max) / scale), method="trf",
-                                     xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
-        c = sol.x * scale
-        status = "negative" if unconstrained is not None and np.any(unconstrained < 0) else "no_match"
-        if np.max(np.abs(fun(sol.x))) <= rtol:
-            status = "match"
+    c, status, unconstrained = _solve(fun, J, z_t - z0, scale, c_max, rtol)
     f, z, share, mac = prob.damped(kn, kt, c[0], c[1])
     res = z - z_t
     names = tuple(prob.modes)
-    if status == "match":
-        msg = f"c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2 match both damping ratios"
-    else:
-        parts = [f"{m}: model {100 * zm:.4f} % vs target {100 * zt:.4f} % (without contact damping "
-                 f"{100 * zb:.4f} %)" for m, zm, zt, zb in zip(names, z, z_t, z0)]
-        if status == "negative":
-            msg = (f"NO NON-NEGATIVE MATCH: the exact match needs c_n = {unconstrained[0]:.4g}, "
-                   f"c_t = {unconstrained[1]:.4g} N s/m^2; closest non-negative point c_n = {c[0]:.4g}, "
-                   f"c_t = {c[1]:.4g}: " + "; ".join(parts))
-        else:
-            msg = f"NO MATCH found; closest point c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2: " + "; ".join(parts)
+    msg = _damping_message(status, names, c, unconstrained, (z, z_t, z0))
     low = [f"{m} (MAC {v:.2f})" for m, v in zip(names, mac) if v < 0.9]
     if low:
         msg += ("; the contact damping changes the shape of " + ", ".join(low) + " against the undamped mode "

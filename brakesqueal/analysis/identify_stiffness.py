@@ -188,21 +188,34 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
         return prob.frequencies(math.exp(u[0]), math.exp(u[1])) / targets - 1.0
 
     ends, roots = _local_solutions(fun, starts, lo, hi, rtol)
+    x, rule = _choose(prob, targets, ends, roots, pref, (lo, hi), ukt)
+    return _result(g, x, rule, targets, roots, pref, (lo, hi), n_cells)
+
+
+def _choose(prob, targets, ends, roots, pref, box, ukt):
+    """(x, rule): the returned point in (ln k_n, ln k_t) among the intersections ``roots``
+    (nearest ``pref``, else the one whose modes are the most clearly dominated), or, with
+    none, the closest point by the stated rule of :mod:`.identify_closest` (``'second_met'``)
+    or the best least-squares end (``'least_squares'``)."""
+    lo, hi = box
 
     def shares_at(u):
         return prob.undamped(math.exp(u[0]), math.exp(u[1]))[1]
 
-    rule = "intersection"
     if roots:
         if pref is not None:
-            x = min(roots, key=lambda y: float(np.sum((y - pref) ** 2)))
-        else:
-            x = max(roots, key=lambda y: float(np.min(shares_at(y))))
-    else:
-        x = closest_meeting_second(prob, targets, lo, hi, ukt)
-        rule = "second_met" if x is not None else "least_squares"
-        if x is None:
-            x = min(ends, key=lambda e: e[1])[0]
+            return min(roots, key=lambda y: float(np.sum((y - pref) ** 2))), "intersection"
+        return max(roots, key=lambda y: float(np.min(shares_at(y)))), "intersection"
+    x = closest_meeting_second(prob, targets, lo, hi, ukt)
+    if x is not None:
+        return x, "second_met"
+    return min(ends, key=lambda e: e[1])[0], "least_squares"
+
+
+def _result(g, x, rule, targets, roots, pref, box, n_cells) -> StiffnessIdentification:
+    """The :class:`StiffnessIdentification` at the point ``x`` (ln k_n, ln k_t) chosen by ``rule``."""
+    lo, hi = box
+    prob = g.problem
     kn, kt = float(math.exp(x[0])), float(math.exp(x[1]))
     f, share, _, _ = prob.undamped(kn, kt)
     res = f - targets

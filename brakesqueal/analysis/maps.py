@@ -143,10 +143,66 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
         A bad axis, fixed value, band or option (before any eigenvalue is computed).
     """
     t0 = time.perf_counter()
+    model, values, (xname, xv, yname, yv), band_hz, workers = _setup(
+        system_or_model, x, y, fixed, band_hz, speed, (growth_rtol, workers, chunk, window_margin))
+    stamps = [t0, time.perf_counter()]
+
+    ny, nx = yv.size, xv.size
+    grid = _grid(values, xname, xv, yname, yv)
+    red = _reduce(model, grid, values["location"])
+    stamps.append(time.perf_counter())
+
+    want_vectors = track and band_hz is None
+    chunks = _chunks(grid["inclination_deg"], chunk)
+    lam_red, vec_red = _eigenvalues(red, chunks, want_vectors, workers)
+    stamps.append(time.perf_counter())
+
+    rep_idx, rep_red, reps, eig_all = _spectrum(lam_red, red.drop_roots, (ny, nx, 2 * model.n))
+    stamps.append(time.perf_counter())
+
+    tracked = labels = tmac = cmac = tvecs = None
+    info_track = {}
+    if track:
+        tracked, tvecs, tmac, cmac, labels, info_track = _track(
+            model, red, (rep_idx, rep_red, reps, vec_red), chunks, (band_hz, window_margin, workers, want_vectors),
+            (ny, nx), stamps)
+    stamps.append(time.perf_counter())
+    info = {"n_dof": model.n, "n_solved": red.m, "state_size": 2 * red.m,
+            "dropped": [model.dof_labels[j] for j in red.dropped],
+            "workers": workers, "chunks": len(chunks), "speed": model.speed, **info_track}
+    out_values = {k: (None if k in (xname, yname) else v) for k, v in values.items()}
+    return StabilityMap(xname, xv, yname, yv, out_values, band_hz, eig_all, float(growth_rtol), tracked,
+                        labels if track else (), tmac, cmac, tvecs, info, _timings(stamps))
+
+
+def _track(model, red, spectrum, chunks, options, shape, stamps):
+    """Modes of :func:`stability_map` tracked over the grid (``shape``: ny, nx): (tracked
+    eigenvalues, vectors, MACs along x and y, labels, info); ``spectrum``: the representatives'
+    indices and values (kept DOFs, all DOFs) and the kept vectors; ``options``: band, window
+    margin, worker threads and whether the vectors were computed. Appends two time stamps."""
+    rep_idx, rep_red, reps, vec_red = spectrum
+    band_hz, window_margin, workers, want_vectors = options
+    ny, nx = shape
+    src, lam_w = track_window(rep_red, reps, red, band_hz, window_margin)
+    vecs = track_vectors(red, src, lam_w, rep_idx, vec_red, chunks, workers)
+    stamps.append(time.perf_counter())
+    vecs = vecs.reshape(ny, nx, model.n, src.shape[1])
+    tracked, tvecs, tmac, cmac = _tr.track_grid(lam_w.reshape(ny, nx, src.shape[1]), vecs)
+    # label each track by its dominant DOF at the first grid point
+    labels = tuple(model.dof_labels[dominant_index(tvecs[0, 0, :, t])] for t in range(src.shape[1]))
+    info_track = {"tracked_modes": src.shape[1],
+                  "vectors": "numpy.linalg.eig" if want_vectors else "inverse iteration"}
+    stamps.append(time.perf_counter())
+    return tracked, tvecs, tmac, cmac, labels, info_track
+
+
+def _setup(system_or_model, x, y, fixed, band_hz, speed, options):
+    """Everything :func:`stability_map` checks before it computes: (model, parameter values
+    with ``location``, (x name, x values, y name, y values), band, worker threads)."""
     xname, xv, yname, yv = _check_axes(x, y)
     fixed_c = _check_fixed(fixed, xname, yname)
     band_hz = _check_band(band_hz)
-    workers = _check_options(growth_rtol, workers, chunk, window_margin)
+    workers = _check_options(*options)
     model = _as_model(system_or_model, speed)
     if model.shape_function is None and "inclination_deg" in (xname, yname):
         raise ParameterError("inclination_deg", "swept", "needs a model built from a PinOnDisc (the contact "
@@ -156,47 +212,16 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
     values.update(fixed_c)
     if "inclination_deg" in fixed_c or "location" in fixed_c:
         model.shapes(values["inclination_deg"], values["location"])  # raises for fixed-shape models
-    t_setup = time.perf_counter()
+    return model, values, (xname, xv, yname, yv), band_hz, workers
 
-    ny, nx = yv.size, xv.size
-    grid = _grid(values, xname, xv, yname, yv)
-    red = _reduce(model, grid, values["location"])
-    t_prep = time.perf_counter()
 
-    want_vectors = track and band_hz is None
-    chunks = _chunks(grid["inclination_deg"], chunk)
-    lam_red, vec_red = _eigenvalues(red, chunks, want_vectors, workers)
-    t_eig = time.perf_counter()
-
-    rep_idx, rep_red, reps, eig_all = _spectrum(lam_red, red.drop_roots, (ny, nx, 2 * model.n))
-    t_sort = time.perf_counter()
-
-    tracked = labels = tmac = cmac = tvecs = None
-    info_track = {}
-    if track:
-        src, lam_w = track_window(rep_red, reps, red, band_hz, window_margin)
-        vecs = track_vectors(red, src, lam_w, rep_idx, vec_red, chunks, workers)
-        t_vec = time.perf_counter()
-        vecs = vecs.reshape(ny, nx, model.n, src.shape[1])
-        tracked, tvecs, tmac, cmac = _tr.track_grid(lam_w.reshape(ny, nx, src.shape[1]), vecs)
-        # label each track by its dominant DOF at the first grid point
-        labels = tuple(model.dof_labels[dominant_index(tvecs[0, 0, :, t])] for t in range(src.shape[1]))
-        info_track = {"tracked_modes": src.shape[1],
-                      "vectors": "numpy.linalg.eig" if want_vectors else "inverse iteration"}
-        t_track = time.perf_counter()
-    t_end = time.perf_counter()
-    timings = {"validate": t_setup - t0, "prepare": t_prep - t_setup, "eigenvalues": t_eig - t_prep,
-               "sort": t_sort - t_eig}
-    if track:
-        timings["vectors"] = t_vec - t_sort
-        timings["tracking"] = t_track - t_vec
-    timings["total"] = t_end - t0
-    info = {"n_dof": model.n, "n_solved": red.m, "state_size": 2 * red.m,
-            "dropped": [model.dof_labels[j] for j in red.dropped],
-            "workers": workers, "chunks": len(chunks), "speed": model.speed, **info_track}
-    out_values = {k: (None if k in (xname, yname) else v) for k, v in values.items()}
-    return StabilityMap(xname, xv, yname, yv, out_values, band_hz, eig_all, float(growth_rtol), tracked,
-                        labels if track else (), tmac, cmac, tvecs, info, timings)
+def _timings(stamps: list) -> dict:
+    """Wall times [s] of the stages of :func:`stability_map` from its time stamps (start,
+    validated, prepared, eigenvalues, sorted[, vectors, tracked], end)."""
+    names = ("validate", "prepare", "eigenvalues", "sort", "vectors", "tracking")[:len(stamps) - 2]
+    out = {name: b - a for name, a, b in zip(names, stamps, stamps[1:])}
+    out["total"] = stamps[-1] - stamps[0]
+    return out
 
 
 # ---------------- validation (nothing is computed before it passes) ----------------

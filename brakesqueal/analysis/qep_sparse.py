@@ -143,6 +143,19 @@ class _Kept:
         self.missed += len(pool) if wanted else 0
 
 
+def _solve_shift(sh, nev: int, tol: float, v0, sigma: complex, kappa: float):
+    """(lam, X, radius, half-width covered, nev) of one shift ``sigma``: the ``nev`` nearest
+    eigenpairs, doubled (up to 2 n - 2) while they do not reach across the band."""
+    n2 = v0.size
+    lam, X = sh.solve(nev, tol, v0)
+    r, h = _stretch(lam, sigma, kappa)
+    while h <= 0.0 and nev < n2 - 2:  # the nev nearest do not reach across the band: more
+        nev = min(2 * nev, n2 - 2)
+        lam, X = sh.solve(nev, tol, v0)
+        r, h = _stretch(lam, sigma, kappa)
+    return lam, X, r, h, nev
+
+
 def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: bool = True,
                neutral_tol: float = 1e-9, progress=None) -> tuple[QepModes, dict]:
     """The modes of (lambda^2 M + lambda D + K) x = 0 in the band of ``settings`` (module docstring).
@@ -194,12 +207,7 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
         if len(shifts) >= s.max_shifts:
             raise NumericalError(f"QEP band solve: {s.max_shifts} shifts did not cover the band (raise band.nev)")
         sh = _Shift(M, D, K, 1j * centre, ordering, perm)
-        lam, X = sh.solve(nev, s.tol, v0)
-        r, h = _stretch(lam, 1j * centre, kappa)
-        while h <= 0.0 and nev < 2 * n - 2:  # the nev nearest do not reach across the band: more
-            nev = min(2 * nev, 2 * n - 2)
-            lam, X = sh.solve(nev, s.tol, v0)
-            r, h = _stretch(lam, 1j * centre, kappa)
+        lam, X, r, h, nev = _solve_shift(sh, nev, s.tol, v0, 1j * centre, kappa)
         kept.add(lam, X, 1j * centre, r)
         shifts.append({"centre_hz": centre / (2 * np.pi), "radius_hz": r / (2 * np.pi), "covers_hz": h / (2 * np.pi)})
         fills.append(sh.fill)

@@ -252,6 +252,25 @@ def _solve(fun, jac, x0, lo, hi):
     return x, bool(pol.success and not wrong.any()), msg, held
 
 
+def _statistics(J: np.ndarray, r: np.ndarray, w: np.ndarray, held: np.ndarray):
+    """(standard deviations of ln p, correlations, chi^2, degrees of freedom, scale factor
+    sqrt(chi^2 / dof)) of the fit at the weighted Jacobian ``J`` and relative residuals ``r``
+    (weights ``w``); a parameter ``held`` on its bound is not estimated."""
+    free = ~held  # a parameter held on its bound is not estimated: no variance, no correlation
+    dof = r.size - int(free.sum())
+    cov = np.full((held.size, held.size), np.nan)
+    try:
+        cov[np.ix_(free, free)] = np.linalg.inv(J[:, free].T @ J[:, free])
+    except np.linalg.LinAlgError:
+        cov[np.ix_(free, free)] = np.inf
+    sd = np.sqrt(np.abs(np.diag(cov)))
+    chi2 = float(np.sum((w * r) ** 2))
+    factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
+    ok = bool(np.all(sd[free] > 0) and np.all(np.isfinite(sd[free])))
+    corr = cov / np.outer(sd, sd) if ok else np.full_like(cov, np.nan)
+    return sd, corr, chi2, dof, factor
+
+
 def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: float = 1e-3,
            sigma_damping: float = 0.05, bounds: dict | None = None, evaluate=None) -> UpdateResult:
     """Fit ``parameters`` ({name: start value}) to ``targets`` (TargetMode list) by
@@ -317,18 +336,7 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     x, success, message, held = _solve(lambda x: w * rel(x), jac, np.clip(x0, lo + 1e-9, hi - 1e-9), lo, hi)
     J = jac(x)
     r = rel(x)
-    free = ~held  # a parameter held on its bound is not estimated: no variance, no correlation
-    dof = r.size - int(free.sum())
-    cov = np.full((len(names), len(names)), np.nan)
-    try:
-        cov[np.ix_(free, free)] = np.linalg.inv(J[:, free].T @ J[:, free])
-    except np.linalg.LinAlgError:
-        cov[np.ix_(free, free)] = np.inf
-    sd = np.sqrt(np.abs(np.diag(cov)))
-    chi2 = float(np.sum((w * r) ** 2))
-    factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
-    ok = bool(np.all(sd[free] > 0) and np.all(np.isfinite(sd[free])))
-    corr = cov / np.outer(sd, sd) if ok else np.full_like(cov, np.nan)
+    sd, corr, chi2, dof, factor = _statistics(J, r, w, held)
     p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
     macs = []

@@ -4,7 +4,7 @@ The tracks come from :func:`brakesqueal.analysis.tracking.track_sweep` (or
 :func:`~brakesqueal.analysis.tracking.track_states`); :class:`ModeTracks` holds them and
 detects the events.
 
-Events on a tracked sweep (:class:`ModeTracks`). Two tracks a, b are *merged* at a point
+Two tracks a, b are *merged* at a point
 when their frequencies agree within ``gap_rtol`` (relative, default 1 %) and, when the
 displacement vectors are known, their amplitude overlap
     sum_j |phi_a,j| |phi_b,j| / (|phi_a| |phi_b|)

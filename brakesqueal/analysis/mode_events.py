@@ -4,9 +4,8 @@ The tracks come from :func:`brakesqueal.analysis.tracking.track_sweep` (or
 :func:`~brakesqueal.analysis.tracking.track_states`); :class:`ModeTracks` holds them and
 detects the events.
 
-Two tracks a, b are *merged* at a point
-when their frequencies agree within ``gap_rtol`` (relative, default 1 %) and, when the
-displacement vectors are known, their amplitude overlap
+Two tracks a, b are *merged* at a point when their frequencies agree within ``gap_rtol``
+(relative, default 1 %) and, when the displacement vectors are known, their amplitude overlap
     sum_j |phi_a,j| |phi_b,j| / (|phi_a| |phi_b|)
 is at least ``overlap_min`` (default 0.5): coalescing modes share one shape (at the
 exceptional point of an undamped lock-in phi_a = phi_b, after it phi_b = conj(phi_a),

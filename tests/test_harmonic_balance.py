@@ -21,7 +21,7 @@ from brakesqueal.errors import ParameterError
 def _oscillator(g, gx, gv):
     rec = Receptance.from_second_order(np.eye(1), np.eye(1), np.eye(1), np.eye(1), np.zeros(1))
 
-    def law(y, yd):
+    def law(y, yd, tangents=True):
         x, v = y[:, 0], yd[:, 0]
         return g(x, v)[:, None], gx(x, v)[:, None, None], gv(x, v)[:, None, None]
 

@@ -72,24 +72,26 @@ class Receptance:
     def at(self, s: np.ndarray) -> np.ndarray:
         """G(s) for s (k,): array (k, m, m); s = 0 gives the exact static gain."""
         s = np.atleast_1d(np.asarray(s, complex))
-        G = np.einsum("mp,kp,pn->kmn", self.right, 1.0 / (s[:, None] - self.poles[None, :]), self.left)
+        G = (self.right[None] * (1.0 / (s[:, None] - self.poles[None, :]))[:, None, :]) @ self.left
         G[s == 0] = self.static_gain
         return G
 
     def derivative(self, s: np.ndarray) -> np.ndarray:
         """dG/ds at s (k,): (k, m, m)."""
         s = np.atleast_1d(np.asarray(s, complex))
-        return -np.einsum("mp,kp,pn->kmn", self.right, 1.0 / (s[:, None] - self.poles[None, :]) ** 2, self.left)
+        return -(self.right[None] * (1.0 / (s[:, None] - self.poles[None, :]) ** 2)[:, None, :]) @ self.left
 
-    def harmonics(self, omega: float, H: int) -> tuple[np.ndarray, np.ndarray]:
+    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
         """(G_k, d G_k / d omega) at s = i k omega, k = 0..H, the harmonics above
-        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight`."""
+        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight` (without ``derivative``
+        the second is None)."""
         k = np.arange(H + 1)
         G = self.at(1j * k * omega)
-        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega)
+        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega) if derivative else None
         if self.higher_harmonic_weight != 1.0:
             G[self.weighted_above + 1:] *= self.higher_harmonic_weight
-            dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            if derivative:
+                dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
         return G, dG
 
     def weighted(self, weight: float, above: int = 1) -> "Receptance":
@@ -162,47 +164,53 @@ def samples_for(harmonics: int, per_harmonic: int = 8) -> int:
     return int(2 ** np.ceil(np.log2(max(per_harmonic * harmonics, 8))))
 
 
-def _forces(law: ForceLaw, Y, omega, N):
+def _forces(law: ForceLaw, Y, omega, N, tangents: bool = True):
     y, yd = to_time(Y, omega, N)
-    out = law(y, yd)
+    out = law(y, yd, tangents)
     g = out[0]
     if not np.all(np.isfinite(g)):
         raise NumericalError("harmonic balance: the nonlinear force is not finite at the current iterate")
     return y, yd, out
 
 
+def _fourier_tangents(gy: np.ndarray, H: int) -> np.ndarray:
+    """N-point Fourier coefficients A_l (l = -2H..2H, index l + 2H) of a real tangent (N, m, m):
+    rfft for l >= 0, the conjugates for l < 0 (N >= 4H: no index wraps beyond N / 2)."""
+    N = gy.shape[0]
+    A = np.fft.rfft(gy, axis=0)[:2 * H + 1] / N
+    return np.concatenate([A[:0:-1].conj(), A])
+
+
 def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw,
                           jacobian: bool = True):
     """Residual R (real, layout size) at Fourier vector x and frequency omega, and with
-    ``jacobian`` (dR/dx, dR/domega). ``law(y, yd)`` returns (g, dg/dy, dg/dy') with shapes
-    (N, m), (N, m, m), (N, m, m)."""
+    ``jacobian`` (dR/dx, dR/domega). ``law(y, yd, tangents)`` returns (g, dg/dy, dg/dy') with
+    shapes (N, m), (N, m, m), (N, m, m) (the tangents may be None without ``tangents``)."""
     m, H, N = lay.m, lay.harmonics, lay.samples
     Y = lay.to_complex(x)
-    _, yd, (g, gy, gv) = _forces(law, Y, omega, N)
+    _, yd, (g, gy, gv) = _forces(law, Y, omega, N, jacobian)
     gk = np.fft.rfft(g, axis=0)[:H + 1] / N
     k = np.arange(H + 1)
-    Gk, dGk = rec.harmonics(omega, H)
-    R = Y + np.einsum("kmn,kn->km", Gk, gk)
+    Gk, dGk = rec.harmonics(omega, H, jacobian)
+    R = Y + (Gk @ gk[:, :, None])[:, :, 0]
     R[0] -= rec.static
     if not jacobian:
         return lay.to_real(R)
-    A = np.fft.fft(gy, axis=0) / N  # (N, m, m)
-    Bv = np.fft.fft(gv, axis=0) / N
+    A, Bv = _fourier_tangents(gy, H), _fourier_tangents(gv, H)
     j = np.arange(1, H + 1)
-    km, kp = (k[:, None] - j[None, :]) % N, (k[:, None] + j[None, :]) % N
+    km, kp = k[:, None] - j[None, :] + 2 * H, k[:, None] + j[None, :] + 2 * H
     jw = 1j * j[None, :, None, None] * omega
     P = A[km] + jw * Bv[km]  # (H+1, H, m, m)
     Q = A[kp] - jw * Bv[kp]
-    dg0 = A[k]  # d g_k / d Y_0 (real)
-    dgu, dgv = P + Q, 1j * (P - Q)
-    J = np.zeros((H + 1, m, 2 * H + 1, m), complex)  # d R_k[a] / d (block b, coordinate)
-    J[:, :, 0, :] = np.einsum("kab,kbc->kac", Gk, dg0)
-    J[:, :, 1:H + 1, :] = np.einsum("kab,kjbc->kajc", Gk, dgu)
-    J[:, :, H + 1:, :] = np.einsum("kab,kjbc->kajc", Gk, dgv)
+    GP, GQ = Gk[:, None] @ P, Gk[:, None] @ Q  # G_k dg_k / dY_j: (H+1, H, m, m)
+    J = np.empty((H + 1, m, 2 * H + 1, m), complex)  # d R_k[a] / d (block b, coordinate)
+    J[:, :, 0, :] = Gk @ A[k + 2 * H]
+    J[:, :, 1:H + 1, :] = (GP + GQ).transpose(0, 2, 1, 3)
+    J[:, :, H + 1:, :] = (1j * (GP - GQ)).transpose(0, 2, 1, 3)
     Jr = np.concatenate([J[0].real.reshape(m, -1), J[1:].real.reshape(H * m, -1), J[1:].imag.reshape(H * m, -1)])
     Jr[np.diag_indices(lay.size)] += 1.0
     dgw = np.fft.rfft(np.einsum("nab,nb->na", gv, yd / omega), axis=0)[:H + 1] / N
-    dRw = np.einsum("kmn,kn->km", dGk, gk) + np.einsum("kmn,kn->km", Gk, dgw)
+    dRw = (dGk @ gk[:, :, None])[:, :, 0] + (Gk @ dgw[:, :, None])[:, :, 0]
     return lay.to_real(R), Jr, lay.to_real(dRw)
 
 

@@ -54,6 +54,7 @@ class CondensedContact:
         self.B = np.vstack([Rn, Rv])
         self.rn, self.m = Rn.shape[0], Rn.shape[0] + Rv.shape[0]
         self.receptance = Receptance.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+        self._weights = self._block_weights()
 
     def scaled(self, friction_scale: float) -> "CondensedContact":
         """The same model with mu(V) scaled by ``friction_scale`` (the receptance is shared)."""
@@ -67,26 +68,34 @@ class CondensedContact:
         rn = self.rn
         return y[:, :rn] @ self.Un.T, yd[:, :rn] @ self.Un.T, y[:, rn:] @ self.Uv.T, yd[:, rn:] @ self.Uv.T
 
-    def forces(self, y: np.ndarray, yd: np.ndarray):
-        """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes)."""
-        law, rn = self.system.force_law, self.rn
+    def _block_weights(self) -> np.ndarray:
+        """W (3 nodes, m m): the per-node tangent rows [nn, vn, vv] placed in dg/dy flattened,
+        W[h, a m + b] = U[h, a] U[h, b] of the block's bases (the tangents are X @ W)."""
+        Un, Uv, rn, m = self.Un, self.Uv, self.rn, self.m
+        nodes = Un.shape[0]
+        W = np.zeros((3, nodes, m, m))
+        W[0, :, :rn, :rn] = Un[:, :, None] * Un[:, None, :]
+        W[1, :, rn:, :rn] = Uv[:, :, None] * Un[:, None, :]
+        W[2, :, rn:, rn:] = Uv[:, :, None] * Uv[:, None, :]
+        return W.reshape(3 * nodes, m * m)
+
+    def forces(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True):
+        """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes);
+        without ``tangents`` (g, None, None)."""
+        law = self.system.force_law
         d, dd, s, sd = self.nodal(y, yd)
         P, T, mu, vrel, v0 = law.forces(self.speed, d, dd, s, sd)
         mu = self.friction_scale * mu
-        kn_e, cn_e = law.normal_tangent(d, dd)
+        g = np.hstack([(P - law.kn * d - law.cn * dd) @ self.Un, (mu * P + T) @ self.Uv])
+        if not tangents:
+            return g, None, None
+        kn_e, cn_e = (np.broadcast_to(v, d.shape) for v in law.normal_tangent(d, dd))
         on = law.in_contact(d, dd)
         fd = self.friction_scale * law.friction_damping(P, vrel, v0)
-        g = np.hstack([(P - law.kn * d - law.cn * dd) @ self.Un, (mu * P + T) @ self.Uv])
         N, m = y.shape[0], self.m
-        gy, gv = np.zeros((N, m, m)), np.zeros((N, m, m))
-        Un, Uv = self.Un, self.Uv
-        gy[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, kn_e - law.kn, Un)
-        gv[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, cn_e - law.cn, Un)
-        gy[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * kn_e, Un)
-        gv[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * cn_e, Un)
-        gy[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, on * law.kt, Uv)
-        gv[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, fd + on * law.ct, Uv)
-        return g, gy, gv
+        Xy = np.hstack([kn_e - law.kn, mu * kn_e, on * law.kt])
+        Xv = np.hstack([cn_e - law.cn, mu * cn_e, fd + on * law.ct])
+        return g, (Xy @ self._weights).reshape(N, m, m), (Xv @ self._weights).reshape(N, m, m)
 
     # the full model ------------------------------------------------------------------------
     def modal_response(self, Y: np.ndarray, omega: float, samples: int) -> np.ndarray:
@@ -94,7 +103,7 @@ class CondensedContact:
         Y (H + 1, m): (-k^2 omega^2 M + i k omega C + K) Q_k = delta_k0 f - B^T g_k."""
         y, yd = to_time(Y, omega, samples)
         H = Y.shape[0] - 1
-        gk = np.fft.rfft(self.forces(y, yd)[0], axis=0)[:H + 1] / samples
+        gk = np.fft.rfft(self.forces(y, yd, False)[0], axis=0)[:H + 1] / samples
         F = -gk @ self.B
         F[0] += self.system.f_load
         Q = np.empty((H + 1, self.M.shape[0]), complex)

@@ -3,7 +3,9 @@
 Unknowns u = [x_free / L, omega / omega_ref, p / p_ref] (x_free: the Fourier vector without
 the phase-fixed entry Im Y_1[c]; L the length scale of y). Predictor: the unit tangent t
 (null vector of the extended Jacobian [dR/du], oriented along the previous one); corrector:
-Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition). The step
+Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition), as chord
+iterations on the factorised extended Jacobian of the previous point (refreshed where they
+contract slowly). The step
 grows when the corrector needs few iterations and halves when it fails. dR/dp by central
 differences (one residual pair a Newton iteration). Folds in p are where the tangent's
 p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
@@ -15,11 +17,16 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from scipy import linalg
 
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch"]
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION"]
+
+#: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
+#: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
+CHORD_CONTRACTION = 0.3
 
 
 @dataclass(frozen=True)
@@ -111,27 +118,33 @@ def _tangent(J: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
-def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
-    """Newton on [R(u); t . (u - u_pred)] = 0; (u, iterations, residual, J) or None."""
+def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
+             J0: np.ndarray | None = None):
+    """Chord Newton on [R(u); t . (u - u_pred)] = 0: the extended Jacobian (``J0``, the previous
+    point's, else at u_pred) factorised once and refreshed at the iterate where the residual
+    falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None."""
     u = u_pred.copy()
-    for it in range(opt.max_iter + 1):
-        try:
-            R, J = prob.residual(u)
-        except (NumericalError, ParameterError):  # diverged, or the parameter left the model's range
-            return None
-        res = float(np.linalg.norm(R))
-        if not np.isfinite(res):
-            return None
-        if res < opt.tol and it > 0:
-            return u, it, res, J
-        A = np.vstack([J, t])
-        try:
-            du = np.linalg.solve(A, -np.r_[R, t @ (u - u_pred)])
-        except np.linalg.LinAlgError:
-            return None
-        u = u + du
-        if np.linalg.norm(du) < 1e-13 and res < 10 * opt.tol:
-            return u, it + 1, res, J
+    try:
+        R, J = (prob.residual(u, False), J0) if J0 is not None else prob.residual(u)
+        lu = linalg.lu_factor(np.vstack([J, t]))
+        prev = np.inf
+        for it in range(opt.max_iter + 1):
+            res = float(np.linalg.norm(R))
+            if not np.isfinite(res):
+                return None
+            if res < opt.tol and it > 0:
+                R, J = prob.residual(u)
+                return u, it, float(np.linalg.norm(R)), J
+            if it == opt.max_iter:
+                return None
+            if res > CHORD_CONTRACTION * prev:
+                R, J = prob.residual(u)
+                lu = linalg.lu_factor(np.vstack([J, t]))
+            du = linalg.lu_solve(lu, -np.r_[R, t @ (u - u_pred)])
+            u, prev = u + du, res
+            R = prob.residual(u, False)
+    except (NumericalError, ParameterError, linalg.LinAlgError, ValueError):
+        return None  # diverged, singular, or the parameter left the model's range
     return None
 
 
@@ -144,21 +157,21 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
     lo, hi = sorted(p_bounds)
     t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
     points: list[BranchPoint] = []
-    first = True
+    first, J = True, None
     while len(points) < options.max_points:
-        out = _correct(prob, u + ds * t, t, options)
+        out = _correct(prob, u + ds * t, t, options, J)
         if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
                 (first and np.linalg.norm(out[0] - u0) < 0.1 * ds):  # a jump to another branch
             ds *= 0.5
             if ds < options.min_step:
                 break
             continue
-        u_new, it, res, J = out
-        t_new = _tangent(J, t)
-        sign = float(np.sign(np.linalg.slogdet(np.vstack([J, t_new]))[0]))
+        u_new, it, res, J_new = out
+        t_new = _tangent(J_new, t)
+        sign = float(np.sign(np.linalg.slogdet(np.vstack([J_new, t_new]))[0]))
         x, w, p = prob.unpack(u_new)
         points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
-        u, t, first = u_new, t_new, False
+        u, t, first, J = u_new, t_new, False, J_new
         if not lo <= p <= hi or (stop is not None and stop(u)):
             break
         if it <= options.target_iter:

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..errors import NumericalError, ParameterError, check_count
 
-__all__ = ["Receptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for", "floquet",
-           "MIN_SAMPLES_PER_HARMONIC"]
+__all__ = ["Receptance", "DirectReceptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for",
+           "floquet", "MIN_SAMPLES_PER_HARMONIC"]
 
 #: time samples per period at least this many times the number of harmonics (AFT aliasing of the
 #: force's harmonics above H onto those kept; 4 is the smallest power of two above the 3H that a
@@ -38,8 +38,36 @@ MIN_SAMPLES_PER_HARMONIC = 4
 ForceLaw = Callable[[np.ndarray, np.ndarray], tuple]
 
 
+class _Harmonics:
+    """G_k of the harmonics and the homotopy weight, for receptances with ``at`` and ``derivative``.
+
+    ``higher_harmonic_weight`` is lambda of the harmonic homotopy: G(i k omega) of the harmonics
+    k > ``weighted_above`` scaled by it (1: the model; 0: those harmonics vanish, the lower ones
+    solve the truncated balance)."""
+
+    higher_harmonic_weight: float
+    weighted_above: int
+
+    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """(G_k, d G_k / d omega) at s = i k omega, k = 0..H, the harmonics above
+        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight` (without ``derivative``
+        the second is None)."""
+        k = np.arange(H + 1)
+        G = self.at(1j * k * omega)
+        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega) if derivative else None
+        if self.higher_harmonic_weight != 1.0:
+            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            if derivative:
+                dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+        return G, dG
+
+    def weighted(self, weight: float, above: int = 1) -> "Receptance":
+        """A copy with the harmonics above ``above`` weighted by ``weight``."""
+        return replace(self, higher_harmonic_weight=float(weight), weighted_above=int(above))
+
+
 @dataclass(frozen=True, eq=False)
-class Receptance:
+class Receptance(_Harmonics):
     """G(s) = R diag(1 / (s - poles)) L (m x m) of a linear system, and the static response.
 
     Built by :meth:`from_second_order` from M q'' + C q' + K q = B^T u + f with outputs y = B q."""
@@ -49,9 +77,7 @@ class Receptance:
     left: np.ndarray  # (p, m)
     static: np.ndarray  # y_st (m,)
     static_gain: np.ndarray  # G(0) (m, m), real
-    #: lambda of the harmonic homotopy: G(i k omega) of the harmonics k > ``weighted_above`` scaled
-    #: by it (1: the model; 0: those harmonics vanish, the lower ones solve the truncated balance)
-    higher_harmonic_weight: float = 1.0
+    higher_harmonic_weight: float = 1.0  # :class:`_Harmonics`
     weighted_above: int = 1
 
     @classmethod
@@ -81,22 +107,43 @@ class Receptance:
         s = np.atleast_1d(np.asarray(s, complex))
         return -(self.right[None] * (1.0 / (s[:, None] - self.poles[None, :]) ** 2)[:, None, :]) @ self.left
 
-    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-        """(G_k, d G_k / d omega) at s = i k omega, k = 0..H, the harmonics above
-        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight` (without ``derivative``
-        the second is None)."""
-        k = np.arange(H + 1)
-        G = self.at(1j * k * omega)
-        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega) if derivative else None
-        if self.higher_harmonic_weight != 1.0:
-            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
-            if derivative:
-                dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
-        return G, dG
 
-    def weighted(self, weight: float, above: int = 1) -> "Receptance":
-        """A copy with the harmonics above ``above`` weighted by ``weight``."""
-        return replace(self, higher_harmonic_weight=float(weight), weighted_above=int(above))
+@dataclass(frozen=True, eq=False)
+class DirectReceptance(_Harmonics):
+    """G(s) = B (s^2 M + s C + K)^-1 B^T by direct solves at each s (no eigen-decomposition):
+    the cheaper form for a model rebuilt at every parameter value of a continuation (a few
+    harmonics, n ~ 50), where :class:`Receptance`'s decomposition would dominate."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    B: np.ndarray
+    static: np.ndarray
+    static_gain: np.ndarray
+    higher_harmonic_weight: float = 1.0
+    weighted_above: int = 1
+
+    @classmethod
+    def from_second_order(cls, M, C, K, B, f) -> "DirectReceptance":
+        """y = B q for M q'' + C q' + K q = -B^T g + f (as :meth:`Receptance.from_second_order`)."""
+        M, C, K, B = (np.asarray(x, float) for x in (M, C, K, B))
+        return cls(M, C, K, B, B @ np.linalg.solve(K, f), B @ np.linalg.solve(K, B.T))
+
+    def _solve(self, s: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        Z = s[:, None, None] ** 2 * self.M + s[:, None, None] * self.C + self.K
+        return np.linalg.solve(Z, rhs)
+
+    def at(self, s: np.ndarray) -> np.ndarray:
+        """G(s) for s (k,): (k, m, m)."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        return self.B @ self._solve(s, np.broadcast_to(self.B.T, (s.size,) + self.B.T.shape))
+
+    def derivative(self, s: np.ndarray) -> np.ndarray:
+        """dG/ds = -B Z^-1 (2 s M + C) Z^-1 B^T at s (k,): (k, m, m)."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        X = self._solve(s, np.broadcast_to(self.B.T, (s.size,) + self.B.T.shape))
+        D = 2 * s[:, None, None] * self.M + self.C
+        return -(self.B @ self._solve(s, D @ X))
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from ..assembly.modal_form import factor_rows
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import contact_matrices
 from ..errors import ParameterError
-from .harmonic_balance import Receptance, to_time
+from .harmonic_balance import DirectReceptance, Receptance, to_time
 
 __all__ = ["CondensedContact"]
 
@@ -32,9 +32,14 @@ __all__ = ["CondensedContact"]
 class CondensedContact:
     """Receptance, force law and full-state reconstruction of a constant-speed pin-on-disc model.
 
-    ``friction_scale`` multiplies mu(V) (a homotopy parameter; 1 is the model)."""
+    ``friction_scale`` multiplies mu(V) (a homotopy parameter; 1 is the model); ``speed`` [rad/s]
+    replaces the drive's (a continuation in speed: the structural matrices at that speed, the
+    disc and pin not rebuilt); ``direct`` keeps the receptance as direct solves
+    (:class:`.DirectReceptance`) instead of the pole-residue form, for a model built per
+    parameter value."""
 
-    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0):
+    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0, speed: float | None = None,
+                 direct: bool = False):
         if not system.drive.is_constant:
             raise ParameterError("drive", type(system.drive).__name__,
                                  "must be a constant speed for a periodic solution (harmonic balance)")
@@ -44,7 +49,7 @@ class CondensedContact:
                                  "rotation rate; harmonic balance here needs a tuned disc")
         self.system, self.friction_scale = system, float(friction_scale)
         s = system
-        self.speed = float(s.drive.speed(0.0))
+        self.speed = float(s.drive.speed(0.0) if speed is None else speed)
         M, C, K = s.structural_matrices(speed=self.speed)
         z = np.zeros_like(s.kn)
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, z, z, 0.0)
@@ -53,8 +58,30 @@ class CondensedContact:
         self.Uv, Rv = factor_rows(s.Vt)
         self.B = np.vstack([Rn, Rv])
         self.rn, self.m = Rn.shape[0], Rn.shape[0] + Rv.shape[0]
-        self.receptance = Receptance.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+        form = DirectReceptance if direct else Receptance
+        self.receptance = form.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
         self._weights = self._block_weights()
+        self._speed_terms = None
+
+    def at_speed(self, speed: float) -> "CondensedContact":
+        """The same model at another constant disc speed [rad/s], receptance by direct solves:
+        the structural matrices are quadratic in the speed (the disc's rotation terms,
+        ``Disc.structural_matrices``: C linear, K quadratic), so they follow exactly from the
+        three speeds 0, +1, -1 rad/s (computed once); disc, pin and contact rows are shared."""
+        if self._speed_terms is None:
+            M0, C0, K0 = self.system.structural_matrices(speed=0.0)
+            _, Cp, Kp = self.system.structural_matrices(speed=1.0)
+            _, Cm, Km = self.system.structural_matrices(speed=-1.0)
+            dC, dK = self.C - self.system.structural_matrices(speed=self.speed)[1], \
+                self.K - self.system.structural_matrices(speed=self.speed)[2]
+            self._speed_terms = (C0 + dC, 0.5 * (Cp - Cm), 0.5 * (Cp + Cm) - C0,
+                                 K0 + dK, 0.5 * (Kp - Km), 0.5 * (Kp + Km) - K0)
+        c0, c1, c2, k0, k1, k2 = self._speed_terms
+        out = copy.copy(self)
+        out.speed = float(speed)
+        out.C, out.K = c0 + speed * c1 + speed ** 2 * c2, k0 + speed * k1 + speed ** 2 * k2
+        out.receptance = DirectReceptance.from_second_order(out.M, out.C, out.K, out.B, self.system.f_load)
+        return out
 
     def scaled(self, friction_scale: float) -> "CondensedContact":
         """The same model with mu(V) scaled by ``friction_scale`` (the receptance is shared)."""

@@ -126,7 +126,10 @@ def _builder(system: PinOnDisc, name: str):
             out.system = with_parameter(system, name, p)
             return out
         return build
-    return lambda p: CondensedContact(with_parameter(system, name, p))
+    if name == "speed_rpm":  # the structural matrices at the speed; disc and pin kept
+        base = CondensedContact(system)
+        return lambda p: base.at_speed(ConstantSpeed(float(p)).speed(0.0))
+    return lambda p: CondensedContact(with_parameter(system, name, p), direct=True)
 
 
 def _classify(mult: np.ndarray) -> str:

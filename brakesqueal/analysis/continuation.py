@@ -28,6 +28,11 @@ __all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch",
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
 CHORD_CONTRACTION = 0.3
 
+#: where the step has fallen below the smallest, these multiples of the first step are tried
+#: from the last point, with the damped corrector, before the branch ends (to step over a point
+#: where the extended Jacobian is nearly singular or the sampled residual nearly non-smooth)
+JUMP_STEPS = (0.25, 1.0)
+
 
 @dataclass(frozen=True)
 class ContinuationOptions:
@@ -39,7 +44,7 @@ class ContinuationOptions:
     max_points: int = 200
     tol: float = 1e-8  # corrector: residual norm / L
     max_iter: int = 10
-    target_iter: int = 4  # fewer iterations grow the step by 1.5
+    target_iter: int = 6  # fewer (chord) iterations grow the step by 1.5
 
     def __post_init__(self):
         for k in ("step", "min_step", "max_step", "tol"):
@@ -118,33 +123,65 @@ def _tangent(J: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
-def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
-             J0: np.ndarray | None = None):
+def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
+           J0: np.ndarray | None = None):
     """Chord Newton on [R(u); t . (u - u_pred)] = 0: the extended Jacobian (``J0``, the previous
     point's, else at u_pred) factorised once and refreshed at the iterate where the residual
     falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None."""
     u = u_pred.copy()
-    try:
-        R, J = (prob.residual(u, False), J0) if J0 is not None else prob.residual(u)
-        lu = linalg.lu_factor(np.vstack([J, t]))
-        prev = np.inf
-        for it in range(opt.max_iter + 1):
-            res = float(np.linalg.norm(R))
-            if not np.isfinite(res):
-                return None
-            if res < opt.tol and it > 0:
-                R, J = prob.residual(u)
-                return u, it, float(np.linalg.norm(R)), J
-            if it == opt.max_iter:
-                return None
-            if res > CHORD_CONTRACTION * prev:
-                R, J = prob.residual(u)
-                lu = linalg.lu_factor(np.vstack([J, t]))
-            du = linalg.lu_solve(lu, -np.r_[R, t @ (u - u_pred)])
-            u, prev = u + du, res
-            R = prob.residual(u, False)
-    except (NumericalError, ParameterError, linalg.LinAlgError, ValueError):
-        return None  # diverged, singular, or the parameter left the model's range
+    R, J = (prob.residual(u, False), J0) if J0 is not None else prob.residual(u)
+    lu = linalg.lu_factor(np.vstack([J, t]))
+    prev = np.inf
+    for it in range(opt.max_iter + 1):
+        res = float(np.linalg.norm(R))
+        if not np.isfinite(res) or it == opt.max_iter and res >= opt.tol:
+            return None
+        if res < opt.tol and it > 0:
+            R, J = prob.residual(u)
+            return u, it, float(np.linalg.norm(R)), J
+        if res > CHORD_CONTRACTION * prev:
+            R, J = prob.residual(u)
+            lu = linalg.lu_factor(np.vstack([J, t]))
+        du = linalg.lu_solve(lu, -np.r_[R, t @ (u - u_pred)])
+        u, prev = u + du, res
+        R = prob.residual(u, False)
+    return None
+
+
+def _damped(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
+    """Newton with backtracking on the same system, 3 ``max_iter`` iterations at most: the
+    fallback where the chord iterations cycle (a node's slip crossing the steep part of the
+    friction law makes the sampled residual nearly non-smooth)."""
+    u = u_pred.copy()
+    R, J = prob.residual(u)
+    F = np.r_[R, 0.0]
+    for it in range(1, 3 * opt.max_iter + 1):
+        du = np.linalg.solve(np.vstack([J, t]), -F)
+        step, res = 1.0, float(np.linalg.norm(F))
+        for _ in range(12):
+            ut = u + step * du
+            Rt, Jt = prob.residual(ut)
+            Ft = np.r_[Rt, t @ (ut - u_pred)]
+            if np.linalg.norm(Ft) < (1.0 - 0.25 * step) * res:
+                break
+            step *= 0.5
+        u, R, J, F = ut, Rt, Jt, Ft
+        if np.linalg.norm(F) < opt.tol:
+            return u, it, float(np.linalg.norm(R)), J
+    return None
+
+
+def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
+             J0: np.ndarray | None = None, damped: bool = False):
+    """The corrector: :func:`_chord`, else (with ``damped``) :func:`_damped`; None where it fails."""
+    tries = [lambda: _chord(prob, u_pred, t, opt, J0)] + ([lambda: _damped(prob, u_pred, t, opt)] if damped else [])
+    for attempt in tries:
+        try:
+            out = attempt()
+        except (NumericalError, ParameterError, linalg.LinAlgError, ValueError):
+            out = None  # diverged, singular, or the parameter left the model's range
+        if out is not None:
+            return out
     return None
 
 
@@ -157,13 +194,15 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
     lo, hi = sorted(p_bounds)
     t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
     points: list[BranchPoint] = []
-    first, J = True, None
+    first, J, jumps, jumping = True, None, [], False
     while len(points) < options.max_points:
-        out = _correct(prob, u + ds * t, t, options, J)
+        out = _correct(prob, u + ds * t, t, options, J, damped=jumping)
         if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
                 (first and np.linalg.norm(out[0] - u0) < 0.1 * ds):  # a jump to another branch
             ds *= 0.5
-            if ds < options.min_step:
+            if ds < options.min_step and jumps:  # past a singular or nearly non-smooth point
+                ds, jumping = jumps.pop(0), True
+            elif ds < options.min_step:
                 break
             continue
         u_new, it, res, J_new = out
@@ -172,6 +211,7 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
         x, w, p = prob.unpack(u_new)
         points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
         u, t, first, J = u_new, t_new, False, J_new
+        jumps, jumping = [f * options.step for f in JUMP_STEPS], False
         if not lo <= p <= hi or (stop is not None and stop(u)):
             break
         if it <= options.target_iter:

@@ -114,6 +114,7 @@ class Branch:
     notes: tuple[str, ...]
     harmonics: int
     wall_time_s: float
+    floquet_time_s: float = 0.0  # of wall_time_s, spent on the points' amplitudes and Floquet multipliers
 
 
 def _builder(system: PinOnDisc, name: str):
@@ -182,11 +183,13 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     # determinant's sign (the tangent is its last row) flip
     down = [replace(q, tangent_dp=-q.tangent_dp, det_sign=-q.det_sign) for q in sides[0][::-1]]
     pts = down + [here] + sides[1]
+    t_floquet = time.perf_counter()
     sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
+    t_floquet = time.perf_counter() - t_floquet
     hopf, f_hopf = _hopf_at_end(build, sides, lay, start.omega, shrunk, prob)
     return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
                   _stability_changes(sols), hopf, f_hopf, _notes(build, sols, p0), lay.harmonics,
-                  time.perf_counter() - t_start)
+                  time.perf_counter() - t_start, t_floquet)
 
 
 def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float], omega: float,
@@ -209,10 +212,13 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
     u0 = prob.pack(x0, hopf.omega, hopf.parameter)
     t0 = np.r_[d[prob.free] / np.linalg.norm(d[prob.free]), 0.0, 0.0]
     pts = continue_branch(prob, u0, t0, (lo, hi), options.continuation, stop=_ReturnGuard(prob))
+    t_floquet = time.perf_counter()
     sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
+    t_floquet = time.perf_counter() - t_floquet
     return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
                   _stability_changes(sols), hopf.parameter, hopf.omega / 2 / np.pi,
-                  _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start)
+                  _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start,
+                  t_floquet)
 
 
 class _ReturnGuard:

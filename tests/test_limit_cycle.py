@@ -77,20 +77,32 @@ def test_default_limit_cycle_against_fast_solver(fig55_scenario, fig55_system):
 
 @pytest.mark.validation
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="known limit (docs/limit_cycle.md): the continuation at H = 8 can stall "
-                   "where a node's sliding reversal appears (mu_d = 0.1488 on the current default model)")
 def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
     """Continued down in mu_d from the default limit cycle (H = 8) the branch shrinks onto the
-    static state at the Hopf point of the linearisation (analytic: amplitude -> 0 there; the
-    branch stops below 5 % of the start's amplitude, the Hopf point is located by brentq)."""
+    static state (it stops below 5 % of the start's amplitude). Near a Hopf point the amplitude
+    squared is linear in the parameter and vanishes at the Hopf point (normal form, analytic): the
+    line through the branch's small-amplitude points meets zero where mu(V = 1) is the CEA's
+    stability boundary in mu with the friction slope within 0.5 % (second implementation:
+    analysis.cea, brentq on the mode's real part), and so does the Hopf point located on the
+    linearisation at the branch's end."""
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions
     opts = LimitCycleOptions(max_harmonics=8)
     lc = limit_cycle(fig55_system, opts)
     br = continue_limit_cycle(fig55_system, lc.solution, "mu_d", (0.03, 0.16), opts, floquet_samples=64)
     assert br.hopf is not None
-    low = min(br.points, key=lambda p: p.amplitude)
-    assert low.amplitude < 0.1 * lc.amplitude
-    assert low.parameter == pytest.approx(br.hopf, rel=1e-2)
+    p = np.array([q.parameter for q in br.points])
+    a = np.array([q.amplitude for q in br.points])
+    small = a < 0.3 * lc.amplitude
+    assert a.min() < 0.1 * lc.amplitude and small.sum() >= 3
+    _, mu_d_zero = np.polyfit(a[small] ** 2, p[small], 1)
+    boundary = optimize.brentq(lambda mu: _cea_mode(fig55_system, mu, with_friction_slope=True)[0].real_part_per_s,
+                               0.01, 0.15, xtol=1e-12)
+
+    def mu_at(mu_d):
+        return float(with_parameter(fig55_system, "mu_d", mu_d).contact.friction.mu(np.array(1.0)))
+
+    assert mu_at(mu_d_zero) == pytest.approx(boundary, rel=5e-3)
+    assert mu_at(br.hopf) == pytest.approx(boundary, rel=5e-3)
 
 
 @pytest.mark.validation
@@ -151,3 +163,20 @@ def test_limit_cycle_command_refuses_bad_continuation(tmp_path, capsys, argv, na
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"brakesqueal: error: {name} = ") and "\n" not in err
     assert not out.exists()
+
+
+@pytest.mark.validation
+def test_speed_model_without_rebuild_is_the_rebuilt_model(fig55_system):
+    """The speed branch's model (structural matrices from their quadratic form in the speed,
+    receptance by direct solves) against the model rebuilt at that speed with the pole-residue
+    receptance (second implementation): G(i k omega) and dG/domega of the harmonics to 1e-10."""
+    from brakesqueal.components.drive import ConstantSpeed
+    base = CondensedContact(fig55_system)
+    for rpm in (0.5, 17.0, 40.0):
+        fast = base.at_speed(ConstantSpeed(rpm).speed(0.0))
+        ref = CondensedContact(with_parameter(fig55_system, "speed_rpm", rpm))
+        assert fast.speed == ref.speed
+        w = 2 * np.pi * 2647.0
+        for a, b in zip(fast.receptance.harmonics(w, 4), ref.receptance.harmonics(w, 4)):
+            assert np.max(np.abs(a - b)) <= 1e-10 * np.max(np.abs(b))
+        assert np.allclose(fast.receptance.static, ref.receptance.static, rtol=1e-10, atol=0.0)

@@ -117,10 +117,15 @@ class BranchPoint:
     residual: float
 
 
-def _tangent(J: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
-    """Unit null vector of J (n x n+1), oriented along t_prev."""
-    t = np.linalg.solve(np.vstack([J, t_prev]), np.r_[np.zeros(J.shape[0]), 1.0])
-    return t / np.linalg.norm(t)
+def _tangent(J: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarray, float]:
+    """(unit null vector t of J (n x n+1) oriented along t_prev, sign of det [J; t]) from one LU
+    of [J; t_prev]: det [J; v] is linear in v and zero on J's row space, so it is c (v . t) and
+    has the same sign for t_prev as for t (t . t_prev > 0)."""
+    lu, piv = linalg.lu_factor(np.vstack([J, t_prev]))
+    t = linalg.lu_solve((lu, piv), np.r_[np.zeros(J.shape[0]), 1.0])
+    swaps = int(np.sum(piv != np.arange(piv.size)))
+    sign = float(np.prod(np.sign(np.diag(lu)))) * (-1.0) ** swaps
+    return t / np.linalg.norm(t), sign
 
 
 def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
@@ -149,23 +154,24 @@ def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuation
 
 
 def _damped(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
-    """Newton with backtracking on the same system, 3 ``max_iter`` iterations at most: the
-    fallback where the chord iterations cycle (a node's slip crossing the steep part of the
-    friction law makes the sampled residual nearly non-smooth)."""
+    """Newton with backtracking (residuals only on the trial steps) on the same system, 2
+    ``max_iter`` iterations at most: the fallback where the chord iterations cycle (a node's slip
+    crossing the steep part of the friction law makes the sampled residual nearly non-smooth)."""
     u = u_pred.copy()
     R, J = prob.residual(u)
     F = np.r_[R, 0.0]
-    for it in range(1, 3 * opt.max_iter + 1):
+    for it in range(1, 2 * opt.max_iter + 1):
         du = np.linalg.solve(np.vstack([J, t]), -F)
         step, res = 1.0, float(np.linalg.norm(F))
         for _ in range(12):
             ut = u + step * du
-            Rt, Jt = prob.residual(ut)
-            Ft = np.r_[Rt, t @ (ut - u_pred)]
+            Ft = np.r_[prob.residual(ut, False), t @ (ut - u_pred)]
             if np.linalg.norm(Ft) < (1.0 - 0.25 * step) * res:
                 break
             step *= 0.5
-        u, R, J, F = ut, Rt, Jt, Ft
+        u = ut
+        R, J = prob.residual(u)
+        F = np.r_[R, t @ (u - u_pred)]
         if np.linalg.norm(F) < opt.tol:
             return u, it, float(np.linalg.norm(R)), J
     return None
@@ -206,8 +212,7 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
                 break
             continue
         u_new, it, res, J_new = out
-        t_new = _tangent(J_new, t)
-        sign = float(np.sign(np.linalg.slogdet(np.vstack([J_new, t_new]))[0]))
+        t_new, sign = _tangent(J_new, t)
         x, w, p = prob.unpack(u_new)
         points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
         u, t, first, J = u_new, t_new, False, J_new

@@ -140,10 +140,25 @@ class DirectReceptance(_Harmonics):
 
     def derivative(self, s: np.ndarray) -> np.ndarray:
         """dG/ds = -B Z^-1 (2 s M + C) Z^-1 B^T at s (k,): (k, m, m)."""
-        s = np.atleast_1d(np.asarray(s, complex))
-        X = self._solve(s, np.broadcast_to(self.B.T, (s.size,) + self.B.T.shape))
-        D = 2 * s[:, None, None] * self.M + self.C
-        return -(self.B @ self._solve(s, D @ X))
+        return self._with_derivative(np.atleast_1d(np.asarray(s, complex)))[1]
+
+    def _with_derivative(self, s: np.ndarray):
+        """(G, dG/ds) at s (k,) from one inverse of Z(s) per s."""
+        Zi = np.linalg.inv(s[:, None, None] ** 2 * self.M + s[:, None, None] * self.C + self.K)
+        left, right = self.B @ Zi, Zi @ self.B.T
+        return self.B @ right, -(left @ ((2 * s[:, None, None] * self.M + self.C) @ right))
+
+    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+        """:meth:`_Harmonics.harmonics` with G and dG/ds from one inverse per harmonic."""
+        if not derivative:
+            return super().harmonics(omega, H, False)
+        k = np.arange(H + 1)
+        G, dG = self._with_derivative(1j * k * omega)
+        dG = 1j * k[:, None, None] * dG
+        if self.higher_harmonic_weight != 1.0:
+            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+        return G, dG
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ g = [Un^T (P - P_bilateral), Uv^T (mu P + T)].
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 
 import numpy as np
 from scipy import linalg
@@ -48,6 +49,7 @@ class CondensedContact:
                                  "must be empty: mistuning masses make the equations time-periodic at the "
                                  "rotation rate; harmonic balance here needs a tuned disc")
         self.system, self.friction_scale = system, float(friction_scale)
+        self.force_law = system.force_law  # the nodes' force law (eqs. 4.7-4.8, 5.4)
         s = system
         self.speed = float(s.drive.speed(0.0) if speed is None else speed)
         M, C, K = s.structural_matrices(speed=self.speed)
@@ -83,6 +85,12 @@ class CondensedContact:
         out.receptance = DirectReceptance.from_second_order(out.M, out.C, out.K, out.B, self.system.f_load)
         return out
 
+    def with_friction(self, friction) -> "CondensedContact":
+        """The same model with another friction law at the nodes (linear part shared)."""
+        out = copy.copy(self)
+        out.force_law = replace(self.force_law, contact=replace(self.force_law.contact, friction=friction))
+        return out
+
     def scaled(self, friction_scale: float) -> "CondensedContact":
         """The same model with mu(V) scaled by ``friction_scale`` (the receptance is shared)."""
         out = copy.copy(self)
@@ -109,7 +117,7 @@ class CondensedContact:
     def forces(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True):
         """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes);
         without ``tangents`` (g, None, None)."""
-        law = self.system.force_law
+        law = self.force_law
         d, dd, s, sd = self.nodal(y, yd)
         P, T, mu, vrel, v0 = law.forces(self.speed, d, dd, s, sd)
         mu = self.friction_scale * mu

@@ -121,12 +121,8 @@ def _builder(system: PinOnDisc, name: str):
     """p -> CondensedContact; friction parameters keep the receptance and change the force law."""
     if name == "mu_d":
         base = CondensedContact(system)
-
-        def build(p):
-            out = base.scaled(1.0)
-            out.system = with_parameter(system, name, p)
-            return out
-        return build
+        friction = with_parameter(system, name, parameter_value(system, name)).contact.friction
+        return lambda p: base.with_friction(replace(friction, dynamic_coefficient=float(p)))
     if name == "speed_rpm":  # the structural matrices at the speed; disc and pin kept
         base = CondensedContact(system)
         return lambda p: base.at_speed(ConstantSpeed(float(p)).speed(0.0))

@@ -11,8 +11,8 @@ Default scenario (``scenarios/fig5_5_tuned.toml``). Measured:
   point without its amplitude and Floquet multipliers; ``hb_point_floquet_s`` with them);
 * ``continuation_s``: a continuation in the drive speed of ``--points`` points at the first
   harmonic level (H = 8, whose cycle is within the accuracy targets: ``point_*_error_pct``),
-  at most ``--points`` each way from the scenario's speed within 0.5..40 rev/min (a side ends
-  where its corrector fails or where it turns back onto itself; ``points`` counts both);
+  ``--points // 2`` each way from the scenario's speed within 0.5..40 rev/min (``points``
+  counts both and the start; ``speed_min_rpm``, ``speed_max_rpm`` the range they cover);
 * errors of the HB cycle against the time integration run 0.5 s (frequency, fundamental amplitude
   of the disc's out-of-plane velocity at the contact), and the harmonics used.
 
@@ -67,7 +67,8 @@ def main() -> None:
     pf_err, pa_err = 100 * (f8 / ref["frequency_hz"] - 1), 100 * (a8 / ref["fundamental_amplitude"] - 1)
     print(f"first level H = {lc.convergence[0][0]} (the branch's): frequency {pf_err:+.5f} %, "
           f"amplitude {pa_err:+.4f} %")
-    opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=args.points))
+    half = max(args.points // 2, 1)
+    opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=half))
     t0 = time.perf_counter()
     br = continue_limit_cycle(system, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=64)
     cont_s = time.perf_counter() - t0

@@ -22,8 +22,7 @@ from scipy import linalg
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS",
-           "RETRACE_TOL"]
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION"]
 
 #: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
@@ -33,10 +32,6 @@ CHORD_CONTRACTION = 0.3
 #: from the last point, with the damped corrector, before the branch ends (to step over a point
 #: where the extended Jacobian is nearly singular or the sampled residual nearly non-smooth)
 JUMP_STEPS = (0.25, 1.0)
-
-#: a point after a fold within this relative distance of the branch before it ends the branch
-#: (it retraces itself); a linear interpolation of that part, so only a close retrace is caught
-RETRACE_TOL = 1e-3
 
 
 @dataclass(frozen=True)
@@ -196,31 +191,16 @@ def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuati
     return None
 
 
-def _retraces(u: np.ndarray, before: list) -> bool:
-    """u lies on the part of the branch followed before the last fold: between two of its points
-    that bracket u's parameter, u differs from their linear interpolation in p by less than
-    :data:`RETRACE_TOL` of its norm (the branch turned back onto itself at a sharp turn)."""
-    for a, b in zip(before[:-1], before[1:]):
-        if (a[-1] - u[-1]) * (b[-1] - u[-1]) <= 0 and a[-1] != b[-1]:
-            w = (u[-1] - a[-1]) / (b[-1] - a[-1])
-            if np.linalg.norm(u - a - w * (b - a)) < RETRACE_TOL * np.linalg.norm(u):
-                return True
-    return False
-
-
 def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: tuple[float, float],
                     options: ContinuationOptions = ContinuationOptions(),
                     stop: Callable[[np.ndarray], bool] | None = None) -> list[BranchPoint]:
     """Follow the branch from u0 (a solution, or the bifurcation point it leaves) along the
-    unit direction t0 while p stays in ``p_bounds``; ``stop(u)`` ends it early, and so does a
-    turn back onto the part followed before the last fold (:func:`_retraces`: a sharp turn of
-    the sampled problem retraced, no new solutions). Returns the converged points (u0 itself is
-    not included)."""
+    unit direction t0 while p stays in ``p_bounds``; ``stop(u)`` ends it early. Returns the
+    converged points (u0 itself is not included)."""
     lo, hi = sorted(p_bounds)
     t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
     points: list[BranchPoint] = []
     first, J, jumps, jumping = True, None, [], False
-    arc, before = [u0.copy()], []
     while len(points) < options.max_points:
         out = _correct(prob, u + ds * t, t, options, J, damped=jumping)
         if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
@@ -235,12 +215,9 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
         t_new, sign = _tangent(J_new, t)
         x, w, p = prob.unpack(u_new)
         points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
-        if t_new[-1] * t[-1] < 0:  # a fold: the graph over p before it is kept to detect a retrace
-            before, arc = arc, []
-        arc.append(u_new)
         u, t, first, J = u_new, t_new, False, J_new
         jumps, jumping = [f * options.step for f in JUMP_STEPS], False
-        if not lo <= p <= hi or (stop is not None and stop(u)) or _retraces(u, before):
+        if not lo <= p <= hi or (stop is not None and stop(u)):
             break
         if it <= options.target_iter:
             ds = min(1.5 * ds, options.max_step)

@@ -5,9 +5,9 @@ the phase-fixed entry Im Y_1[c]; L the length scale of y). Predictor: the unit t
 (null vector of the extended Jacobian [dR/du], oriented along the previous one); corrector:
 Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition), as chord
 iterations on the factorised extended Jacobian of the previous point (refreshed where they
-contract slowly). The step
-grows when the corrector needs few iterations and halves when it fails. dR/dp by central
-differences (one residual pair a Newton iteration). Folds in p are where the tangent's
+contract slowly). The step grows when the corrector needs few iterations and halves when it
+fails; where it collapses, larger steps (:data:`JUMP_STEPS`) with a damped Newton are tried
+before the branch ends. dR/dp by central differences (one residual pair a Jacobian). Folds in p are where the tangent's
 p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
 branch point.
 """
@@ -22,7 +22,7 @@ from scipy import linalg
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION"]
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS"]
 
 #: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)

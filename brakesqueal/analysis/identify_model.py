@@ -12,6 +12,8 @@ from ..assembly.pin_on_disc import PinOnDisc
 from ..errors import ParameterError, check_positive, check_range
 from .affine import AffineContactModel
 
+__all__ = ["DEFAULT_MODES", "THESIS_RANGES", "ContactEigenproblem", "FrequencyGrid", "iso_frequency_grid"]
+
 DEFAULT_MODES = ("(2,0)c", "(3,0)c")
 
 #: thesis Sec. 7.3 (summary paragraph), static load 9.8 ... 98 N: (low, high) per parameter

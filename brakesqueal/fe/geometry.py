@@ -198,7 +198,8 @@ def _build(r_edges, z_edges, solid, part_of, fixed_rule, n_circ, mid_z, cyl_r, b
 
 
 def disc_section(disc: AnnularDisc) -> Section:
-    """Cross-section mesh of a plain annular disc; clamped bore = all nodes at r = inner_radius.
+    """Cross-section mesh of a plain annular disc; with ``disc.boundary`` "clamped" the bore
+    (all nodes at r = inner_radius) is fixed, with "free" no node is.
 
     Parameters
     ----------

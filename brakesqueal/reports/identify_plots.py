@@ -11,6 +11,8 @@ from ..analysis.identify_model import THESIS_RANGES
 if TYPE_CHECKING:  # pragma: no cover
     from ..analysis.identify import IdentificationRow, StiffnessIdentification
 
+__all__ = ["plot_iso_frequency", "plot_identified"]
+
 
 
 # --------------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_folder
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.friction import ConstantFriction, FrictionLaw
 from ..components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
@@ -268,7 +269,6 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
         raise ParameterError("modelica.name", pkg, "must be a Modelica identifier (letters, digits, _)")
     full = f"{within}.{pkg}" if within else pkg
     d = Path(out_dir) / pkg
-    d.mkdir(parents=True, exist_ok=True)
     s = sc.build_system()
     law = s.contact.friction
     source = "the Kirchhoff plate" if not sc.disc.modal_file else f"the modal file {Path(sc.disc.modal_file).name}"
@@ -286,12 +286,10 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
         # not "Drive": under rumoca 0.10.2 a class of the rig's replaceable name is not taken
         "RigDrive.mo": _drive_source(sc, full),
     }
-    files = []
-    for fname, text in texts.items():
-        p = d / fname
-        p.write_text(text)
-        files.append(p)
-    return ModelicaExport(pkg, d, tuple(files))
+    with atomic_folder(d) as tmp:  # the whole package or nothing (an earlier one replaced)
+        for fname, text in texts.items():
+            (tmp / fname).write_text(text)
+    return ModelicaExport(pkg, d, tuple(d / fname for fname in texts))
 
 
 def cmd_export_modelica(args) -> int:

@@ -58,6 +58,11 @@ VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 16
 SQUEAL_THRESHOLD = 1e-3  # [m/s] RMS
 SQUEAL_PARTS = 4  # the analysis window is split into this many equal parts
 SQUEAL_MAX_FALL_DB = 6.0  # largest fall from the first part's level to the last's [dB]
+# the brake's propagators are rebuilt when the disc speed has moved by this [rad/s] (in between the
+# rotation terms' residual is a held force, StepperOptions.speed_tolerance); measured on the stop of
+# scenarios/braking_stop.toml from 4.8 s (docs/braking_stop.md, "Cost"): the RMS level over 0.3 s
+# moves by 3e-6 from 0.02 to 0.2 rad/s (as from 0.002 to 0.02), the rebuilds fall from 314 to 31
+SPEED_TOLERANCE = 0.2
 
 
 def level_db(level: float) -> float:
@@ -202,8 +207,9 @@ class BrakeUnit:
         self.system, self.options = system, options
         o = options
         h0 = PinOnDiscStepper.step_for(o.sample_interval, o.max_step)
-        self.stepper = PinOnDiscStepper(system, StepperOptions(max_step=o.max_step, rtol=o.rtol), h0=h0, speed=speed,
-                                        friction_scale=friction_scale)
+        self.stepper = PinOnDiscStepper(system, StepperOptions(max_step=o.max_step, rtol=o.rtol,
+                                                               speed_tolerance=SPEED_TOLERANCE),
+                                        h0=h0, speed=speed, friction_scale=friction_scale)
         load = system.static_load if load is None else float(load)
         self.stepper.set_state(self.initial_state(speed, load), 0.0, speed=speed, load=load, angle=0.0)
         self.window = np.zeros(int(round(o.window / o.sample_interval)))

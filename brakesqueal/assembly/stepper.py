@@ -201,9 +201,10 @@ class PinOnDiscStepper:
         n = s.n
         return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
 
-    def _build(self, speed: float) -> None:
+    def _build(self, speed: float, modal_now: bool = True) -> None:
         """Propagators of every step level at ``speed``: expm at the smallest step, then doubling
-        (Phi(2h) = Phi^2, Gamma0(2h) = Phi Gamma0 + Gamma0, G1(2h) = Phi G1 + h Gamma0 + G1)."""
+        (Phi(2h) = Phi^2, Gamma0(2h) = Phi Gamma0 + Gamma0, G1(2h) = Phi G1 + h Gamma0 + G1);
+        their modal form now or (``modal_now`` False) before the first step that uses it."""
         s, o = self.system, self.options
         n, nd = s.n, s.nd
         A = self._linear_system(speed)
@@ -242,16 +243,29 @@ class PinOnDiscStepper:
         self.model.mcache = self._mcache.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         self.model.omega_ref = float(speed)
         self._omega_ref = float(speed)
+        self.model.modal = 0
+        self._modal_pending = (A, levels) if o.modal else None
+        if modal_now:
+            self._ensure_modal()
+        if getattr(self, "state", None) is not None:
+            self.state.xi_ok = 0  # the modal state of the old basis
+
+    def _ensure_modal(self) -> None:
+        """The modal form of the current propagators (``_build`` defers it on rebuilds: a step
+        uses it only at their speed with zero acceleration, which a stop never has)."""
+        if self._modal_pending is None:
+            return
+        (A, levels), s = self._modal_pending, self.system
+        self._modal_pending = None
         modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2,
-                             nd if s.disc.masses else 0) if o.modal else None
+                             s.nd if s.disc.masses else 0)
         self.model.modal = int(modal is not None)
         for k, a in (modal or {}).items():
             setattr(self.model, k, self._keep(k, a))
         if modal is not None:
             self.model.rn, self.model.rv = modal["Un"].shape[1], modal["Uv"].shape[1]
         if getattr(self, "state", None) is not None:
-            self.state.xi_ok = 0  # the modal state of the old basis
-
+            self.state.xi_ok = 0
 
     @staticmethod
     def step_for(interval: float, max_step: float) -> float:
@@ -330,7 +344,7 @@ class PinOnDiscStepper:
         self.state = State.from_buffer_copy(blob[:k])
         self.speed, self.load, self.angle, ref = np.frombuffer(blob[k:], float)
         if ref != self._omega_ref:
-            self._build(float(ref))
+            self._build(float(ref), modal_now=False)
 
     # stepping ---------------------------------------------------------------------
     def _ticks(self, dt: float) -> int:
@@ -342,7 +356,7 @@ class PinOnDiscStepper:
 
     def _maybe_rebuild(self, speed: float) -> None:
         if abs(speed - self._omega_ref) > self.options.speed_tolerance:
-            self._build(speed)
+            self._build(speed, modal_now=False)
 
     def _check(self, rc: int, completed: int = 0) -> None:
         if rc == 1:
@@ -358,6 +372,8 @@ class PinOnDiscStepper:
         load = self.load if load is None else float(load)
         ticks = self._ticks(dt)
         self._maybe_rebuild(0.5 * (self.speed + speed))
+        if self.speed == speed == self._omega_ref:
+            self._ensure_modal()
         rc = self._lib.bs_advance(ctypes.byref(self.model), ctypes.byref(self.state), ticks,
                                   self.speed, speed, self.load, load, self.angle)
         self._check(rc)
@@ -388,6 +404,8 @@ class PinOnDiscStepper:
             om = np.ascontiguousarray(speeds[i:j + 1], float)
             ld = np.ascontiguousarray(loads[i:j + 1], float)
             an = np.ascontiguousarray(angles[i:j + 1], float)
+            if self._modal_pending is not None and np.any((om[:-1] == om[1:]) & (om[1:] == self._omega_ref)):
+                self._ensure_modal()
             ptr = ctypes.POINTER(ctypes.c_double)
             done = self._lib.bs_run(ctypes.byref(self.model), ctypes.byref(self.state), j - i, ticks,
                                     om.ctypes.data_as(ptr), ld.ctypes.data_as(ptr), an.ctypes.data_as(ptr),

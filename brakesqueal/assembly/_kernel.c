@@ -173,14 +173,24 @@ void bs_friction(int law, const double *p, int k, const double *v, double *mu, d
     for (int i = 0; i < k; i++) friction(law, p, v[i], mu + i, dmu + i);
 }
 
-/* y (+)= A x for A stored column-major (At: cols x rows): axpy form, vectorises as is */
+/* y (+)= A x for A stored column-major (At: cols x rows): axpy form over the columns with
+ * nonzero x_j, four at a time (y loaded and stored once per four columns; each y_i still sums
+ * its terms one by one in column order, so the result is that of the plain column loop) */
 static void gemv_t(const double *At, const double *x, double *y, int rows, int cols, int add)
 {
     if (!add) memset(y, 0, (size_t)rows * sizeof(double));
-    for (int j = 0; j < cols; j++) {
-        double xj = x[j];
-        if (xj == 0.0) continue;
-        const double *a = At + (size_t)j * rows;
+    int nz[2 * MAXN + MAXM], k = 0;
+    for (int j = 0; j < cols; j++) if (x[j] != 0.0) nz[k++] = j;
+    int b = 0;
+    for (; b + 4 <= k; b += 4) {
+        const double *a0 = At + (size_t)nz[b] * rows, *a1 = At + (size_t)nz[b + 1] * rows;
+        const double *a2 = At + (size_t)nz[b + 2] * rows, *a3 = At + (size_t)nz[b + 3] * rows;
+        double x0 = x[nz[b]], x1 = x[nz[b + 1]], x2 = x[nz[b + 2]], x3 = x[nz[b + 3]];
+        for (int i = 0; i < rows; i++) y[i] = (((y[i] + a0[i] * x0) + a1[i] * x1) + a2[i] * x2) + a3[i] * x3;
+    }
+    for (; b < k; b++) {
+        const double *a = At + (size_t)nz[b] * rows;
+        double xj = x[nz[b]];
         for (int i = 0; i < rows; i++) y[i] += a[i] * xj;
     }
 }

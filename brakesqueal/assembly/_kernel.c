@@ -688,16 +688,40 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     return 1;
 }
 
+/* the nonzeros of the pair matrix G by row, in column order (at most 4 a row: a mode couples
+ * with its partner of the same nodal diameter; dense = 1 where a row has more) */
+typedef struct { int dense, cnt[MAXND], col[MAXND][4]; double val[MAXND][4]; } g_rows;
+
+static void g_sparse(const bs_model *m, g_rows *gr)
+{
+    int nd = m->nd;
+    gr->dense = 0;
+    for (int i = 0; i < nd; i++) {
+        gr->cnt[i] = 0;
+        for (int l = 0; l < nd; l++) {
+            double Gil = m->G[(size_t)i * nd + l];
+            if (Gil == 0.0) continue;
+            if (gr->cnt[i] == 4) { gr->dense = 1; return; }
+            gr->col[i][gr->cnt[i]] = l;
+            gr->val[i][gr->cnt[i]++] = Gil;
+        }
+    }
+}
+
 /* rotation residual at speed om, acceleration acc (propagators built at omega_ref):
- * f = -(C(om) - C(ref)) q' - (K(om, acc) - K(ref, 0)) q on the disc modes (eq. 2.5-2.8) */
-static void rotation_residual(const bs_model *m, const double *x, double om, double acc, double *f)
+ * f = -(C(om) - C(ref)) q' - (K(om, acc) - K(ref, 0)) q on the disc modes (eq. 2.5-2.8);
+ * the sum over the nonzeros of G in column order (gr), or over all of G (gr->dense) */
+static void rotation_residual(const bs_model *m, const g_rows *gr, const double *x, double om, double acc,
+                              double *f)
 {
     int nd = m->nd, n = m->n;
     double dw = om - m->omega_ref, d2 = om * om - m->omega_ref * m->omega_ref;
     for (int i = 0; i < nd; i++) {
         double sum = 0.0;
-        for (int l = 0; l < nd; l++) {
-            double Gil = m->G[(size_t)i * nd + l];
+        int cnt = gr->dense ? nd : gr->cnt[i];
+        for (int e = 0; e < cnt; e++) {
+            int l = gr->dense ? e : gr->col[i][e];
+            double Gil = gr->dense ? m->G[(size_t)i * nd + l] : gr->val[i][e];
             if (Gil == 0.0) continue;
             /* C: 2 om G;  K: acc G + om D G */
             sum += 2.0 * dw * Gil * x[n + l] + (acc * Gil + dw * m->dvec[i] * Gil) * x[l];
@@ -709,8 +733,8 @@ static void rotation_residual(const bs_model *m, const double *x, double om, dou
 /* Advance by `ticks` smallest steps (h_min each) to the end of an interval over which the
  * speed goes linearly om0 -> om1 and the load N0 -> N1; ang0: rotation angle at the start.
  * Returns 0 on success, 1 if Newton failed at the smallest step, 2 on a non-finite state. */
-int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
-               double N0, double N1, double ang0)
+static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t ticks, double om0, double om1,
+                   double N0, double N1, double ang0)
 {
     int n = m->n, N2 = 2 * n, mt = m->nb * m->nc + m->nmass;
     double span = ticks * m->h_min, acc = span > 0 ? (om1 - om0) / span : 0.0;
@@ -729,7 +753,7 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
         int modal = m->modal && m->omega_ref == omA && acc == 0.0;
         if (modal) sync_xi(m, s);
         else sync_x(m, s);
-        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, s->x, omA, acc, s->fs_rot);
+        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, gr, s->x, omA, acc, s->fs_rot);
         else memset(s->fs_rot, 0, m->nd * sizeof(double));
         (void)omB;
         double err = 0.0;
@@ -775,6 +799,14 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
     return 0;
 }
 
+int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
+               double N0, double N1, double ang0)
+{
+    g_rows gr;
+    g_sparse(m, &gr);
+    return advance(m, &gr, s, ticks, om0, om1, N0, N1, ang0);
+}
+
 /* Sampled run: n_samples intervals of `ticks` each; speed, load and angle at the n_samples + 1
  * sample times; writes the state after each interval into xout (n_samples x N2).
  * Returns the number of intervals done (< n_samples on failure; then *status is set). */
@@ -782,9 +814,11 @@ int64_t bs_run(const bs_model *m, bs_state *s, int64_t n_samples, int64_t ticks,
                const double *load, const double *ang, double *xout, int *status)
 {
     int N2 = 2 * m->n;
+    g_rows gr;
+    g_sparse(m, &gr);
     *status = 0;
     for (int64_t i = 0; i < n_samples; i++) {
-        int rc = bs_advance(m, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
+        int rc = advance(m, &gr, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
         if (rc) { *status = rc; return i; }
         memcpy(xout + (size_t)i * N2, s->x, N2 * sizeof(double));
     }

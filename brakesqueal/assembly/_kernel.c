@@ -35,7 +35,7 @@ typedef struct {
     /* sizes */
     int n, nd, nc, nb, nmass, levels, law, unilateral;
     /* per level, column-major ("_t": stored transposed): Phi (N2 x N2), Gsu/Geu (N2 x mc),
-       Gsf/Gef (N2 x n); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
+       Gsf/Gef (N2 x n; the masses' columns, _kernel_mass.c); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
        gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
     const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
     /* the same for the inputs held at their end value over the step (Gamma0 = Gs + Ge; the
@@ -92,6 +92,9 @@ typedef struct {
     double mass_dtheta;
     double *mcache;
     const double *Gefm, *Gsfm, *A2m, *Tq, *Tv;
+    /* per level (N2 x nd, column-major): Gamma0 = Gs + Ge on the disc modes, the response to the
+       rotation residual held over the step */
+    const double *Gzf;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -570,7 +573,6 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
     const double *Phi = m->Phi + (size_t)lev * N2 * N2;
     const double *Gsu = m->Gsu + (size_t)lev * N2 * mc, *Geu = m->Geu + (size_t)lev * N2 * mc;
-    const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
     (void)n;
     const double *Ye = m->Ye + (size_t)lev * ny * mc;
     const double *YeT = m->YeT + (size_t)lev * ny * mc;
@@ -607,8 +609,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     const double *gl = (modal ? m->glm : m->gl) + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (m->omega_ref != om1 || acc != 0.0) { /* physical steps only (bs_advance) */
-        gemv_t(Gsf, s->fs_rot, xf, N2, m->nd, 1);
-        gemv_t(Gef, s->fs_rot, xf, N2, m->nd, 1);
+        gemv_t(m->Gzf + (size_t)lev * N2 * m->nd, s->fs_rot, xf, N2, m->nd, 1);
     }
     if (k > 0) { /* mass columns at the end of the step, their start forces into xf */
         double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;

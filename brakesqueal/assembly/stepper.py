@@ -220,7 +220,7 @@ class PinOnDiscStepper:
             h *= 2.0
         levels.reverse()  # level 0 = largest step
         stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
-                                 "Lr", "Gsr", "Ger")}
+                                 "Lr", "Gsr", "Ger", "Gzf")}
         nc = s.contact.nodes
         for Phi, Gs, Ge in levels:
             Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
@@ -232,7 +232,8 @@ class PinOnDiscStepper:
                          ("YeT", (self.Cy @ Geu).T), ("YzT", (self.Cy @ Gzu).T),
                          ("Lr", (self.Cy @ Geu[:, :nc]) @ self.Ur if self.Ur.size else np.zeros(1)),
                          ("Gsr", ((Gs @ self.Bu[:, :nc]) @ self.Ur).T if self.Ur.size else np.zeros(1)),
-                         ("Ger", (Geu[:, :nc] @ self.Ur).T if self.Ur.size else np.zeros(1))):
+                         ("Ger", (Geu[:, :nc] @ self.Ur).T if self.Ur.size else np.zeros(1)),
+                         ("Gzf", (Gs + Ge)[:, :nd].T)):
                 stack[k].append(a)
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))

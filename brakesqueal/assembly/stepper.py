@@ -397,9 +397,8 @@ class PinOnDiscStepper:
         ticks = self._ticks(dt)
         i = 0
         while i < k:
-            j = i + 1
-            while j < k and abs(speeds[j] - self._omega_ref) <= self.options.speed_tolerance:
-                j += 1
+            far = np.abs(np.asarray(speeds[i + 1:k], float) - self._omega_ref) > self.options.speed_tolerance
+            j = i + 1 + (int(np.argmax(far)) if far.any() else k - i - 1)  # first speed beyond the tolerance
             self._maybe_rebuild(speeds[i])
             status = ctypes.c_int()
             om = np.ascontiguousarray(speeds[i:j + 1], float)

@@ -278,7 +278,8 @@ static void lu_solve(const double *J, const int *piv, double *b, int m)
 #include "_kernel_mass.c"
 
 /* One node's contact law: normal force P~ (zero out of contact), its derivatives, and the
- * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0.
+ * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0 (0 out
+ * of contact, where they multiply P~ = 0: the law is not evaluated there).
  * The damper share w = min(1, delta / onset) keeps the unilateral law continuous at landing. */
 typedef struct { double Plin, Pt, dPd, dPdd, mu, dmu, v0; int on; } node_law;
 
@@ -298,7 +299,8 @@ static node_law contact_node(const bs_model *m, int h, double d, double dd, doub
     q.dPdd = m->cn[h] * w;
     q.v0 = fabs(om) * m->radii[h];
     if (q.v0 < m->min_ref_speed) q.v0 = m->min_ref_speed;
-    friction(m->law, m->law_p, (om * m->radii[h] + ds) / q.v0, &q.mu, &q.dmu);
+    q.mu = q.dmu = 0.0; /* out of contact friction has no force and no tangent (P~ = 0) */
+    if (q.on) friction(m->law, m->law_p, (om * m->radii[h] + ds) / q.v0, &q.mu, &q.dmu);
     q.mu *= m->friction_scale; q.dmu *= m->friction_scale;
     return q;
 }

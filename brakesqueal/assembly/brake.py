@@ -287,7 +287,8 @@ class BrakeUnit:
         s, n = self.system, self.system.n
         speeds = np.broadcast_to(np.asarray(speeds, float), (X.shape[0],))
         q, qd = X[:, :n], X[:, n:]
-        Pt, _, mu, vrel, _ = s.force_law.forces(speeds[:, None], q @ s.Wn.T, qd @ s.Wn.T, q @ s.Vt.T, qd @ s.Vt.T)
+        # the slip s enters only the tangential force T, which the outputs do not use
+        Pt, _, mu, vrel, _ = s.force_law.forces(speeds[:, None], q @ s.Wn.T, qd @ s.Wn.T, 0.0, qd @ s.Vt.T)
         mu = self.friction_scale * mu
         torque = (mu * Pt) @ s.radii
         vn = qd @ self._vn_row

@@ -4,16 +4,16 @@ The stop of ``scenarios/braking_stop.toml``: the PinOnDiscBrake FMU (thesis Fig.
 in the BrakeVehicle FMU under the fmpy master of ``brakesqueal.studies.stop``, 1 ms
 communication step, from 60 rev/min of the disc to rest (about 5 s) and on to the file's
 stop time. Measured: the wall time of the brake FMU's doStep calls (the real-time factor is
-simulated seconds per wall second of those), the wall time and the process CPU time of the
-whole run (FMU set-up, both FMUs, the master), the internal steps. Goal: the 5 s
-stop in under 60 s of wall time; the CPU time says how much of the wall time other processes
-added.
+simulated seconds per wall second of those) and their process CPU time (``realtime_factor_cpu``:
+per CPU second, what the brake gives with a core to itself), the wall time and the process CPU
+time of the whole run (FMU set-up, both FMUs, the master), the internal steps. Goal: real-time
+factor >= 1; the CPU times say how much of the wall time other processes added.
 
     .venv/bin/python benchmarks/bench_brake_stop.py [--stop-time S] [--fmus DIR] [--with-10ms]
 
 Ends with ``RESULT stop_wall_s=... realtime_factor=... brake_wall_s=... process_cpu_s=...
-simulated_s=... internal_steps=...``. ``--with-10ms`` runs the same stop at a 10 ms
-communication step as well and adds ``stop_wall_10ms_s``, ``realtime_factor_10ms``,
+simulated_s=... internal_steps=... brake_cpu_s=... realtime_factor_cpu=...``. ``--with-10ms``
+runs the same stop at a 10 ms communication step as well and adds ``stop_wall_10ms_s``, ``realtime_factor_10ms``,
 ``process_cpu_10ms_s``, ``internal_steps_10ms``: not by default, since it costs as much as
 the 1 ms run (the brake's work is its internal steps, which the communication step hardly
 changes: 1.336e6 at 10 ms against 1.346e6 at 1 ms for the 6 s run).
@@ -49,12 +49,13 @@ def main() -> int:
     print(f"stop from {s['initial_disc_speed_rpm']:.1f} rev/min: at rest at t = {s['stop_time_s']} s; "
           f"squeal from {s['squeal_start_time_s']} s ({s['squeal_start_speed_rpm']} rev/min); "
           f"contact lost until {s['contact_loss_last_time_s']} s ({s['contact_loss_last_speed_rpm']} rev/min)")
-    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s, "
-          f"run wall {s['wall_s']:.1f} s, "
+    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s "
+          f"(CPU {s['brake_cpu_s']:.1f} s), run wall {s['wall_s']:.1f} s, "
           f"process CPU {s['process_cpu_s']:.1f} s, {s['internal_steps']} internal steps")
     print(f"RESULT stop_wall_s={s['wall_s']:.1f} realtime_factor={s['realtime_factor']:.4f} "
           f"brake_wall_s={s['brake_wall_s']:.1f} process_cpu_s={s['process_cpu_s']:.1f} "
-          f"simulated_s={s['simulated_s']:.3f} internal_steps={s['internal_steps']}{extra}")
+          f"simulated_s={s['simulated_s']:.3f} internal_steps={s['internal_steps']} "
+          f"brake_cpu_s={s['brake_cpu_s']:.2f} realtime_factor_cpu={s['realtime_factor_cpu']:.4f}{extra}")
     return 0
 
 

@@ -141,7 +141,8 @@ def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
 
 def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, progress: bool = False,
              stop_time: float | None = None) -> dict:
-    """Run the stop under fmpy; returns {'columns': {name: array}, 'brake_wall_s', 'wall_s', 'cpu_s'}."""
+    """Run the stop under fmpy; returns {'columns': {name: array}, 'brake_wall_s', 'brake_cpu_s', 'wall_s',
+    'cpu_s'} (the brake FMU's doStep calls: wall and process CPU time)."""
     from ..cosim.build import build_fmus
     from ..cosim.fmu import FmuInstance
 
@@ -165,7 +166,7 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
         flags = [brk.vr(k) for k in ("squeal", "contact_loss", "held")]
         steps_vr = [brk.vr("internal_steps")]
         data = np.zeros((n + 1, len(COLUMNS)))
-        brake_wall = 0.0
+        brake_wall = brake_cpu = 0.0
 
         def record(i, t):
             torque_in.set(torque_out.get())
@@ -180,9 +181,10 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
         for i in range(n):
             t = i * H
             b_in.set(v_out.get())
-            c = time.perf_counter()
+            c, cc = time.perf_counter(), time.process_time()
             brk.step(t, H)
             brake_wall += time.perf_counter() - c
+            brake_cpu += time.process_time() - cc
             veh.step(t, H)
             record(i + 1, (i + 1) * H)
             if progress and (i + 1) % max(1, n // 20) == 0:
@@ -192,7 +194,8 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
         veh.close()
         brk.close()
     return {"columns": {name: data[:, k] for k, (name, _) in enumerate(COLUMNS)}, "brake_wall_s": brake_wall,
-            "wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0, "communication_step_s": H}
+            "brake_cpu_s": brake_cpu, "wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0,
+            "communication_step_s": H}
 
 
 # outputs recorded by an SSP master: output connectors of the stop's SSP besides the connected ones
@@ -351,6 +354,9 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
         "held_from_time_s": first(c["held"] > 0.5)[0], "held_from_speed_rpm": first(c["held"] > 0.5)[1],
         "by_speed": bins, "internal_steps": int(c["internal_steps"][-1]),
         "brake_wall_s": result["brake_wall_s"], "realtime_factor": simulated / result["brake_wall_s"],
+        # the same per CPU second of those calls: what a core of its own would give
+        "brake_cpu_s": result.get("brake_cpu_s"),
+        "realtime_factor_cpu": simulated / result["brake_cpu_s"] if result.get("brake_cpu_s") else None,
         "wall_s": result["wall_s"], "process_cpu_s": result["cpu_s"],
         "vehicle": {"mass_kg": v.mass, "wheel_radius_m": v.wheel_radius, "initial_speed_m_per_s": v.initial_speed,
                     "gear_ratio": v.gear_ratio, "load_profile": [list(map(float, p)) for p in v.load_profile]},

@@ -13,10 +13,10 @@ factor >= 1; the CPU times say how much of the wall time other processes added.
 
 Ends with ``RESULT stop_wall_s=... realtime_factor=... brake_wall_s=... process_cpu_s=...
 simulated_s=... internal_steps=... brake_cpu_s=... realtime_factor_cpu=...``. ``--with-10ms``
-runs the same stop at a 10 ms communication step as well and adds ``stop_wall_10ms_s``, ``realtime_factor_10ms``,
-``process_cpu_10ms_s``, ``internal_steps_10ms``: not by default, since it costs as much as
-the 1 ms run (the brake's work is its internal steps, which the communication step hardly
-changes: 1.336e6 at 10 ms against 1.346e6 at 1 ms for the 6 s run).
+runs the same stop at a 10 ms communication step as well and adds ``stop_wall_10ms_s``,
+``realtime_factor_10ms``, ``process_cpu_10ms_s``, ``internal_steps_10ms``: not by default, since
+it costs as much as the 1 ms run (the brake's work is its internal steps, which the
+communication step hardly changes).
 """
 from __future__ import annotations
 

@@ -35,7 +35,7 @@ typedef struct {
     /* sizes */
     int n, nd, nc, nb, nmass, levels, law, unilateral;
     /* per level, column-major ("_t": stored transposed): Phi (N2 x N2), Gsu/Geu (N2 x mc),
-       Gsf/Gef (N2 x n); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
+       Gsf/Gef (N2 x n; the masses' columns, _kernel_mass.c); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
        gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
     const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
     /* the same for the inputs held at their end value over the step (Gamma0 = Gs + Ge; the
@@ -92,6 +92,9 @@ typedef struct {
     double mass_dtheta;
     double *mcache;
     const double *Gefm, *Gsfm, *A2m, *Tq, *Tv;
+    /* per level (N2 x nd, column-major): Gamma0 = Gs + Ge on the disc modes, the response to the
+       rotation residual held over the step */
+    const double *Gzf;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -173,14 +176,24 @@ void bs_friction(int law, const double *p, int k, const double *v, double *mu, d
     for (int i = 0; i < k; i++) friction(law, p, v[i], mu + i, dmu + i);
 }
 
-/* y (+)= A x for A stored column-major (At: cols x rows): axpy form, vectorises as is */
+/* y (+)= A x for A stored column-major (At: cols x rows): axpy form over the columns with
+ * nonzero x_j, four at a time (y loaded and stored once per four columns; each y_i still sums
+ * its terms one by one in column order, so the result is that of the plain column loop) */
 static void gemv_t(const double *At, const double *x, double *y, int rows, int cols, int add)
 {
     if (!add) memset(y, 0, (size_t)rows * sizeof(double));
-    for (int j = 0; j < cols; j++) {
-        double xj = x[j];
-        if (xj == 0.0) continue;
-        const double *a = At + (size_t)j * rows;
+    int nz[2 * MAXN + MAXM], k = 0;
+    for (int j = 0; j < cols; j++) if (x[j] != 0.0) nz[k++] = j;
+    int b = 0;
+    for (; b + 4 <= k; b += 4) {
+        const double *a0 = At + (size_t)nz[b] * rows, *a1 = At + (size_t)nz[b + 1] * rows;
+        const double *a2 = At + (size_t)nz[b + 2] * rows, *a3 = At + (size_t)nz[b + 3] * rows;
+        double x0 = x[nz[b]], x1 = x[nz[b + 1]], x2 = x[nz[b + 2]], x3 = x[nz[b + 3]];
+        for (int i = 0; i < rows; i++) y[i] = (((y[i] + a0[i] * x0) + a1[i] * x1) + a2[i] * x2) + a3[i] * x3;
+    }
+    for (; b < k; b++) {
+        const double *a = At + (size_t)nz[b] * rows;
+        double xj = x[nz[b]];
         for (int i = 0; i < rows; i++) y[i] += a[i] * xj;
     }
 }
@@ -265,7 +278,8 @@ static void lu_solve(const double *J, const int *piv, double *b, int m)
 #include "_kernel_mass.c"
 
 /* One node's contact law: normal force P~ (zero out of contact), its derivatives, and the
- * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0.
+ * friction coefficient mu(V) and dmu/dV at the relative velocity V = (Omega r + s') / V0 (0 out
+ * of contact, where they multiply P~ = 0: the law is not evaluated there).
  * The damper share w = min(1, delta / onset) keeps the unilateral law continuous at landing. */
 typedef struct { double Plin, Pt, dPd, dPdd, mu, dmu, v0; int on; } node_law;
 
@@ -285,7 +299,8 @@ static node_law contact_node(const bs_model *m, int h, double d, double dd, doub
     q.dPdd = m->cn[h] * w;
     q.v0 = fabs(om) * m->radii[h];
     if (q.v0 < m->min_ref_speed) q.v0 = m->min_ref_speed;
-    friction(m->law, m->law_p, (om * m->radii[h] + ds) / q.v0, &q.mu, &q.dmu);
+    q.mu = q.dmu = 0.0; /* out of contact friction has no force and no tangent (P~ = 0) */
+    if (q.on) friction(m->law, m->law_p, (om * m->radii[h] + ds) / q.v0, &q.mu, &q.dmu);
     q.mu *= m->friction_scale; q.dmu *= m->friction_scale;
     return q;
 }
@@ -560,7 +575,6 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
     const double *Phi = m->Phi + (size_t)lev * N2 * N2;
     const double *Gsu = m->Gsu + (size_t)lev * N2 * mc, *Geu = m->Geu + (size_t)lev * N2 * mc;
-    const double *Gsf = m->Gsf + (size_t)lev * N2 * n, *Gef = m->Gef + (size_t)lev * N2 * n;
     (void)n;
     const double *Ye = m->Ye + (size_t)lev * ny * mc;
     const double *YeT = m->YeT + (size_t)lev * ny * mc;
@@ -597,8 +611,7 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     const double *gl = (modal ? m->glm : m->gl) + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (m->omega_ref != om1 || acc != 0.0) { /* physical steps only (bs_advance) */
-        gemv_t(Gsf, s->fs_rot, xf, N2, m->nd, 1);
-        gemv_t(Gef, s->fs_rot, xf, N2, m->nd, 1);
+        gemv_t(m->Gzf + (size_t)lev * N2 * m->nd, s->fs_rot, xf, N2, m->nd, 1);
     }
     if (k > 0) { /* mass columns at the end of the step, their start forces into xf */
         double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;
@@ -678,16 +691,40 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     return 1;
 }
 
+/* the nonzeros of the pair matrix G by row, in column order (at most 4 a row: a mode couples
+ * with its partner of the same nodal diameter; dense = 1 where a row has more) */
+typedef struct { int dense, cnt[MAXND], col[MAXND][4]; double val[MAXND][4]; } g_rows;
+
+static void g_sparse(const bs_model *m, g_rows *gr)
+{
+    int nd = m->nd;
+    gr->dense = 0;
+    for (int i = 0; i < nd; i++) {
+        gr->cnt[i] = 0;
+        for (int l = 0; l < nd; l++) {
+            double Gil = m->G[(size_t)i * nd + l];
+            if (Gil == 0.0) continue;
+            if (gr->cnt[i] == 4) { gr->dense = 1; return; }
+            gr->col[i][gr->cnt[i]] = l;
+            gr->val[i][gr->cnt[i]++] = Gil;
+        }
+    }
+}
+
 /* rotation residual at speed om, acceleration acc (propagators built at omega_ref):
- * f = -(C(om) - C(ref)) q' - (K(om, acc) - K(ref, 0)) q on the disc modes (eq. 2.5-2.8) */
-static void rotation_residual(const bs_model *m, const double *x, double om, double acc, double *f)
+ * f = -(C(om) - C(ref)) q' - (K(om, acc) - K(ref, 0)) q on the disc modes (eq. 2.5-2.8);
+ * the sum over the nonzeros of G in column order (gr), or over all of G (gr->dense) */
+static void rotation_residual(const bs_model *m, const g_rows *gr, const double *x, double om, double acc,
+                              double *f)
 {
     int nd = m->nd, n = m->n;
     double dw = om - m->omega_ref, d2 = om * om - m->omega_ref * m->omega_ref;
     for (int i = 0; i < nd; i++) {
         double sum = 0.0;
-        for (int l = 0; l < nd; l++) {
-            double Gil = m->G[(size_t)i * nd + l];
+        int cnt = gr->dense ? nd : gr->cnt[i];
+        for (int e = 0; e < cnt; e++) {
+            int l = gr->dense ? e : gr->col[i][e];
+            double Gil = gr->dense ? m->G[(size_t)i * nd + l] : gr->val[i][e];
             if (Gil == 0.0) continue;
             /* C: 2 om G;  K: acc G + om D G */
             sum += 2.0 * dw * Gil * x[n + l] + (acc * Gil + dw * m->dvec[i] * Gil) * x[l];
@@ -699,8 +736,8 @@ static void rotation_residual(const bs_model *m, const double *x, double om, dou
 /* Advance by `ticks` smallest steps (h_min each) to the end of an interval over which the
  * speed goes linearly om0 -> om1 and the load N0 -> N1; ang0: rotation angle at the start.
  * Returns 0 on success, 1 if Newton failed at the smallest step, 2 on a non-finite state. */
-int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
-               double N0, double N1, double ang0)
+static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t ticks, double om0, double om1,
+                   double N0, double N1, double ang0)
 {
     int n = m->n, N2 = 2 * n, mt = m->nb * m->nc + m->nmass;
     double span = ticks * m->h_min, acc = span > 0 ? (om1 - om0) / span : 0.0;
@@ -719,7 +756,7 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
         int modal = m->modal && m->omega_ref == omA && acc == 0.0;
         if (modal) sync_xi(m, s);
         else sync_x(m, s);
-        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, s->x, omA, acc, s->fs_rot);
+        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, gr, s->x, omA, acc, s->fs_rot);
         else memset(s->fs_rot, 0, m->nd * sizeof(double));
         (void)omB;
         double err = 0.0;
@@ -765,6 +802,14 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
     return 0;
 }
 
+int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
+               double N0, double N1, double ang0)
+{
+    g_rows gr;
+    g_sparse(m, &gr);
+    return advance(m, &gr, s, ticks, om0, om1, N0, N1, ang0);
+}
+
 /* Sampled run: n_samples intervals of `ticks` each; speed, load and angle at the n_samples + 1
  * sample times; writes the state after each interval into xout (n_samples x N2).
  * Returns the number of intervals done (< n_samples on failure; then *status is set). */
@@ -772,9 +817,11 @@ int64_t bs_run(const bs_model *m, bs_state *s, int64_t n_samples, int64_t ticks,
                const double *load, const double *ang, double *xout, int *status)
 {
     int N2 = 2 * m->n;
+    g_rows gr;
+    g_sparse(m, &gr);
     *status = 0;
     for (int64_t i = 0; i < n_samples; i++) {
-        int rc = bs_advance(m, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
+        int rc = advance(m, &gr, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
         if (rc) { *status = rc; return i; }
         memcpy(xout + (size_t)i * N2, s->x, N2 * sizeof(double));
     }

@@ -23,11 +23,23 @@
 #define M_PI 3.14159265358979323846
 #endif
 
+/* sizes: the defaults below, or -D flags of a larger build (brakesqueal.assembly.kernel.KernelSizes;
+   bs_sizes reports them, load_kernel checks them against the Python mirror) */
+#ifndef MAXM
 #define MAXM 96   /* nodal unknowns (3 x nodes) + masses */
-#define MAXNC 32
+#endif
+#ifndef MAXNC
+#define MAXNC 32  /* contact nodes */
+#endif
+#ifndef MAXMASS
 #define MAXMASS 32
-#define MAXN 256
-#define MAXND 128
+#endif
+#ifndef MAXN
+#define MAXN 256  /* modes */
+#endif
+#ifndef MAXND
+#define MAXND 128 /* disc modes */
+#endif
 #define MAXR 8     /* rank of the low-rank contact solve */
 #define MAXLEV 12  /* step levels (StepperOptions.levels <= 12) */
 

@@ -143,8 +143,7 @@ def derive_channels(system: PinOnDisc, t, q, qd, friction_scale: float = 1.0) ->
     c = system.centre
     dn = q[:, :system.nd] @ system.phi_dn[c]
     vn = qd[:, :system.nd] @ system.phi_dn[c]
-    a = system.contact.alpha
-    vp_row = system.phi_px[c] * np.sin(a) + system.phi_py[c] * np.cos(a)
+    vp_row = -system.Vt[c, system.nd:]  # the stator's tangential displacement at the node (Vt = [phi_dt, -v_p])
     qp, qpd = q[:, system.nd:], qd[:, system.nd:]
     delta, ddelta = q @ system.Wn.T, qd @ system.Wn.T
     om = np.array([system.drive.speed(tt) for tt in t])

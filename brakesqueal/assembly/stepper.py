@@ -27,7 +27,7 @@ import numpy as np
 from ..components.blocks import foh_discretisation
 from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError, check_positive
-from .kernel import LAW_IDS, MAXM, MAXMASS, MAXN, MAXNC, MAXND, MAXR, Model, State, load_kernel
+from .kernel import LAW_IDS, MAXR, KernelSizes, Model, load_kernel, state_types
 from .modal_form import modal_arrays
 from .pin_on_disc import PinOnDisc
 
@@ -89,8 +89,18 @@ class ContactOutputs:
     in_contact: np.ndarray  # bool
 
 
+def _law_of(system):
+    """The contact law's settings (friction, unilateral, min_reference_speed, damping_onset): the
+    ContactLine of a pin-on-disc, the area contact of a disc brake (``system.force_law.contact``)."""
+    return system.force_law.contact
+
+
+def _nodes(system) -> int:
+    return int(np.size(system.radii))
+
+
 def _law(system: PinOnDisc) -> tuple[int, np.ndarray]:
-    law = system.contact.friction
+    law = _law_of(system).friction
     ident, names = LAW_IDS[law.name]
     return ident, np.array([float(getattr(law, k)) for k in names], float)
 
@@ -101,32 +111,38 @@ class PinOnDiscStepper:
     ``advance(dt, speed, load)`` moves from the current time by ``dt`` (a multiple of the
     smallest internal step) with Omega and N linear from their current values to the given
     ones. ``h0`` (default ``options.max_step``) is the largest internal step; pass a divisor
-    of the intervals you will advance by (see :meth:`step_for`).
+    of the intervals you will advance by (see :meth:`step_for`). ``system``: a
+    :class:`~.pin_on_disc.PinOnDisc` or any model with its interface (a
+    :class:`~.nodal_brake.NodalBrake`: several bodies, nodes anywhere); ``sizes``: the kernel
+    build (default: the smallest that holds the model, :meth:`.kernel.KernelSizes.fitting`).
     """
 
     def __init__(self, system: PinOnDisc, options: StepperOptions = StepperOptions(),
-                 h0: float | None = None, speed: float | None = None, friction_scale: float = 1.0):
+                 h0: float | None = None, speed: float | None = None, friction_scale: float = 1.0,
+                 sizes: KernelSizes | None = None):
         self.system, self.options = system, options
-        n, nd, nc = system.n, system.nd, system.contact.nodes
+        n, nd, nc = system.n, system.nd, _nodes(system)
         masses = system.disc.masses
-        self.unilateral = bool(system.contact.unilateral)  # nodes carry no tension (ContactLine)
+        self.unilateral = bool(_law_of(system).unilateral)  # nodes carry no tension
         self.nb = 1 + (2 if self.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
             else (2 if self.unilateral else 1)
-        mc = self.nb * nc
-        if 2 * n > 2 * MAXN or nc > MAXNC or len(masses) > MAXMASS or nd > MAXND or mc + len(masses) > MAXM:
-            raise ParameterError("disc.max_frequency", n,
-                                 f"the fast solver holds at most {MAXN} modes, {MAXNC} contact nodes, "
-                                 f"{MAXMASS} mistuning masses and {MAXM} nodal unknowns")
+        # the kernel build that holds this model (the default one for the pin-on-disc)
+        fit = KernelSizes.fitting(n, nd, nc, self.nb * nc, len(masses))
+        if sizes is not None and not (n <= sizes.maxn and nd <= sizes.maxnd and nc <= sizes.maxnc
+                                      and self.nb * nc + len(masses) <= sizes.maxm):
+            raise ParameterError("sizes", sizes, f"must hold the model (e.g. {fit})")
+        self.sizes = fit if sizes is None else sizes
+        self._State = state_types(self.sizes)[1]
         self.h0 = float(options.max_step if h0 is None else h0)
         self.h_min = self.h0 / 2 ** (options.levels - 1)
-        self._lib = load_kernel()
+        self._lib = load_kernel(sizes=self.sizes)
         self._arrays: dict = {}
         self._static(system, masses)
         self._omega_ref = None
         speed = system.drive.speed(0.0) if speed is None else float(speed)
         self._build(speed)
         self.model.friction_scale = float(friction_scale)
-        self.state = State()
+        self.state = self._State()
         self.speed, self.load, self.angle = speed, float(system.static_load), 0.0
 
     # set-up -----------------------------------------------------------------------
@@ -136,7 +152,7 @@ class PinOnDiscStepper:
         return a.ctypes.data_as(ctypes.POINTER(ctypes.c_int if dtype == np.intc else ctypes.c_double))
 
     def _static(self, system: PinOnDisc, masses) -> None:
-        o, n, nd, nc = self.options, system.n, system.nd, system.contact.nodes
+        o, n, nd, nc = self.options, system.n, system.nd, _nodes(system)
         Z = np.zeros_like(system.Wn)
         blocks = [-system.Vt.T, system.Wn.T, system.Vt.T][:self.nb]
         self.Bu = np.hstack(blocks)
@@ -156,8 +172,8 @@ class PinOnDiscStepper:
             setattr(m, name, self._keep(name, a))
         m.mode_n = self._keep("mode_n", disc.n, np.intc)
         m.mode_kind = self._keep("mode_kind", disc.kind, np.intc)
-        m.h_min, m.min_ref_speed = self.h_min, system.contact.min_reference_speed
-        m.damping_onset = system.contact.damping_onset
+        m.h_min, m.min_ref_speed = self.h_min, _law_of(system).min_reference_speed
+        m.damping_onset = _law_of(system).damping_onset
         m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
         m.chord_factor = o.chord_factor
         m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
@@ -185,14 +201,16 @@ class PinOnDiscStepper:
         r > MAXR."""
         U, sv, _ = np.linalg.svd(system.Vt, full_matrices=False)
         r = int(np.sum(sv > 1e-12 * sv[0])) if sv.size and sv[0] > 0 else 0
-        return U[:, :r] if 0 < r <= MAXR else np.zeros((system.contact.nodes, 0))
+        return U[:, :r] if 0 < r <= MAXR else np.zeros((_nodes(system), 0))
 
     def _linear_system(self, speed: float) -> np.ndarray:
         """A of the tuned structure with the linear contact springs and dampers at ``speed``."""
         s = self.system
-        M, C, K = s.structural_matrices(speed=speed) if not s.disc.masses else \
-            PinOnDisc(s.disc.with_masses(()), s.pin, s.contact, s.static_load, s.drive,
-                      s.disc_tangential_coupling).structural_matrices(speed=speed)
+        M, C, K = s.structural_matrices(speed=speed)
+        if s.disc.masses:  # the tuned disc's block (the masses enter as point forces)
+            nd = s.nd
+            M, C, K = M.copy(), C.copy(), K.copy()
+            M[:nd, :nd], C[:nd, :nd], K[:nd, :nd] = s.disc.with_masses(()).structural_matrices(speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
             raise ParameterError("disc.modal_file", "mass matrix",
                                  "the fast solver needs mass-normalised modes (M = I)")
@@ -220,7 +238,7 @@ class PinOnDiscStepper:
         levels.reverse()  # level 0 = largest step
         stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
                                  "Lr", "Gsr", "Ger")}
-        nc = s.contact.nodes
+        nc = _nodes(s)
         for Phi, Gs, Ge in levels:
             Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
             # column-major ("transposed") where the kernel multiplies in axpy form
@@ -269,10 +287,10 @@ class PinOnDiscStepper:
         self.speed = s.drive.speed(t) if speed is None else float(speed)
         self.load = s.static_load if load is None else float(load)
         self.angle = s.drive.angle(t) if angle is None else float(angle)
-        st = State()
+        st = self._State()
         st.t = float(t)
         st.x[:2 * s.n] = x
-        st.u[:self.nb * s.contact.nodes + len(s.disc.masses)] = self._consistent_inputs(x, t)
+        st.u[:self.nb * _nodes(s) + len(s.disc.masses)] = self._consistent_inputs(x, t)
         self.state = st
 
     def _consistent_inputs(self, x: np.ndarray, t: float) -> np.ndarray:
@@ -296,7 +314,7 @@ class PinOnDiscStepper:
 
     def _contact_inputs(self, y: np.ndarray) -> np.ndarray:
         """The kernel's nodal inputs [mu P~, P - P~, T - T~] from y = [delta, delta', s, s']."""
-        s, nc = self.system, self.system.contact.nodes
+        s, nc = self.system, _nodes(self.system)
         d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
         Pt, Tt, mu, _, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
         mu = self.model.friction_scale * mu
@@ -324,10 +342,10 @@ class PinOnDiscStepper:
 
     def restore(self, blob: bytes) -> None:
         """Inverse of :meth:`get_state`."""
-        k = ctypes.sizeof(State)
+        k = ctypes.sizeof(self._State)
         if len(blob) != k + 32:
             raise ParameterError("state", len(blob), f"must be {k + 32} bytes from get_state()")
-        self.state = State.from_buffer_copy(blob[:k])
+        self.state = self._State.from_buffer_copy(blob[:k])
         self.speed, self.load, self.angle, ref = np.frombuffer(blob[k:], float)
         if ref != self._omega_ref:
             self._build(float(ref))
@@ -402,7 +420,7 @@ class PinOnDiscStepper:
     # outputs ----------------------------------------------------------------------
     def contact_outputs(self, x: np.ndarray | None = None) -> ContactOutputs:
         """Nodal forces, sliding velocity and friction at the current state (or at x)."""
-        s, nc = self.system, self.system.contact.nodes
+        s, nc = self.system, _nodes(self.system)
         y = self.Cy @ (self.x if x is None else x)
         d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
         Pt, _, mu, vrel, _ = s.force_law.forces(self.speed, d, dd, sl, ds)

@@ -210,8 +210,13 @@ class BrakeUnit:
         self.filled = 0  # valid samples in the window
         s, c = system, system.centre
         self._vn_row = np.concatenate([s.phi_dn[c], np.zeros(s.n - s.nd)])
+        self._watched = self.watched_nodes()
         self.outputs = self._outputs(self.stepper.x[None, :], speed)
         self._guard = DivergenceGuard(system)
+
+    def watched_nodes(self) -> np.ndarray:
+        """The nodes whose loss of contact the contact-loss outputs report: all of the pin's."""
+        return np.ones(self.system.radii.size, bool)
 
     def initial_state(self, speed: float, load: float) -> np.ndarray:
         """[q, q'] at the start: the static equilibrium under ``load`` (linear in N), or the
@@ -287,7 +292,7 @@ class BrakeUnit:
         vn = qd @ self._vn_row
         self._push(vn)
         level = float(np.sqrt(np.mean(vn * vn)))
-        lost = np.any(Pt <= 0.0, axis=1)  # a node out of contact (unilateral) or in tension (bilateral)
+        lost = np.any((Pt <= 0.0) & self._watched, axis=1)  # a node out of contact (unilateral) or in tension
         c = s.centre
         w = self.window[self.window.size - self.filled:]
         squeal = squeal_present(w, self.options.squeal_threshold)

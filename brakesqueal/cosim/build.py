@@ -36,7 +36,7 @@ __all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "checkout
 # vehicle-level brake with its braking-stop vehicle; all are built together
 FMU_SLAVES = {"BrakeDisc": "disc_fmu.py", "BrakePin": "pin_fmu.py", "FrictionInterface": "contact_fmu.py",
               "RigDrive": "drive_fmu.py", "LaserVibrometer": "ldv_fmu.py"}
-VEHICLE_SLAVES = {"PinOnDiscBrake": "brake_fmu.py", "BrakeVehicle": "vehicle_fmu.py"}
+VEHICLE_SLAVES = {"PinOnDiscBrake": "brake_fmu.py", "BrakeVehicle": "vehicle_fmu.py", "DiscBrake": "disc_brake_fmu.py"}
 ALL_SLAVES = {**FMU_SLAVES, **VEHICLE_SLAVES, "PredictiveFrictionInterface": "predictive_contact_fmu.py"}
 _STAMP = ".build-stamp.json"
 _OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True,

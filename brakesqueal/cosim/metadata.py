@@ -52,6 +52,9 @@ UNITS = {
     "Hz": ("Hz", {"s": -1}, 1.0), "rad": ("rad", {"rad": 1}, 1.0), "rad/s": ("rad/s", {"rad": 1, "s": -1}, 1.0),
     "rad/s^2": ("rad/s^2", {"rad": 1, "s": -2}, 1.0), "deg": ("deg", {"rad": 1}, math.pi / 180.0),
     "rev/min": ("rev/min", {"rad": 1, "s": -1}, 2.0 * math.pi / 60.0),
+    "N/m": ("N/m", {"kg": 1, "s": -2}, 1.0), "N/m^3": ("N/m^3", {"kg": 1, "m": -2, "s": -2}, 1.0),
+    "N s/m^3": ("N s/m^3", {"kg": 1, "m": -2, "s": -1}, 1.0), "1/m": ("1/m", {"m": -1}, 1.0),
+    "Pa/s": ("Pa/s", {"kg": 1, "m": -1, "s": -3}, 1.0),
     "m kg^0.5": ("m kg^0.5", None, 1.0), "m/s kg^0.5": ("m/s kg^0.5", None, 1.0), "dB": ("dB", None, 1.0),
 }
 # FMI unit -> display units (name, factor): display value = factor * value (FMI 2.0 Sec. 2.2.2)
@@ -163,7 +166,7 @@ _RIG, _VEHICLE = (0.0, 0.3, 5e-7), (0.0, 6.0, 1e-3)
 # * PredictiveFrictionInterface: 10 us, the step at which libcosim's plain fixed-step master
 #   meets the goal with it (docs/ssp_and_masters.md: -0.004 / +0.39 / -0.67 % over 0.5 s).
 EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "RigDrive": _RIG,
-               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE,
+               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE, "DiscBrake": _VEHICLE,
                "PredictiveFrictionInterface": (0.0, 0.3, 1e-5)}
 
 
@@ -217,6 +220,17 @@ DOCUMENTATION = {
                       "Communication step: a multiple of sample_interval (10 us). FMI 2.0 does not tell an FMU "
                       "the master's step in advance: a step declared in communication_step is checked at "
                       "initialization (fmi2Error), and doStep discards a step that is not one (fmi2Discard, logged).",
+    "DiscBrake": "A disc brake as one unit with a slow interface for a vehicle model (1-10 ms steps): modal "
+                 "disc (Kirchhoff plate, rotation terms, eqs. 2.5-2.8), two hex20 FE pads (friction material on a "
+                 "steel backplate) on a floating caliper's stated support springs, unilateral area contact at "
+                 "every friction-face node (eqs. 4.7-4.8, 5.3-5.5 per node, stiffness per area times the node's "
+                 "area); the nonlinear model runs inside on the compiled fast stepping kernel at its own "
+                 "adaptive step. Wheel speed and brake pressure (clamp force = pressure x piston area + "
+                 "piston_force) in, linear over the step; friction torque (both pads), squeal flag, frequency "
+                 "and level (disc velocity at the first pad's centre node), contact loss (nodes in contact at "
+                 "the static clamp) out. Squeal flag and hold near rest as PinOnDiscBrake. Parameters: the "
+                 "disc-brake scenario keys (section.key; scenarios/disc_brake_generic.toml is the generic "
+                 "passenger-car brake). Communication step: a multiple of sample_interval (10 us).",
     "BrakeVehicle": "A longitudinal quarter-vehicle braked by the disc torque, m dv/dt = -g T / R, disc "
                     "speed g v / R, the brake's normal load from a piecewise-linear profile "
                     "(load_profile_points, load_profile_time[k], load_profile_load[k]; a braking stop "

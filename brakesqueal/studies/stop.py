@@ -32,8 +32,8 @@ from ..cosim.system import FmuSystem, Instance, friction_parameters
 from ..errors import ParameterError, check_positive
 from ..scenario import Scenario, check_value, parse_scenario, read_toml
 
-__all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_stop_libcosim",
-           "run_stop_fmpy_ssp", "write_stop_ssp", "COLUMNS", "summarise_stop"]
+__all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_pair", "run_stop_libcosim",
+           "run_stop_fmpy_ssp", "write_stop_ssp", "write_pair_ssp", "COLUMNS", "summarise_stop"]
 
 _DEFAULT = QuarterVehicle()
 
@@ -142,6 +142,17 @@ def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
 def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, progress: bool = False,
              stop_time: float | None = None) -> dict:
     """Run the stop under fmpy; returns {'columns': {name: array}, 'brake_wall_s', 'wall_s', 'cpu_s'}."""
+    H = v.communication_step
+    return run_pair("PinOnDiscBrake", brake_parameters(sc, H), v, CONNECTIONS, fmu_dir, progress, stop_time)
+
+
+def run_pair(brake_model: str, brake_params: dict, v: VehicleSpec, connections, fmu_dir: str | Path | None = None,
+             progress: bool = False, stop_time: float | None = None) -> dict:
+    """A brake FMU (``brake_model`` with ``brake_params``) and the BrakeVehicle of ``v`` under a
+    plain fixed-step fmpy master (Jacobi, the module docstring); ``connections`` as
+    :data:`CONNECTIONS` (vehicle outputs -> brake inputs, the brake's friction_torque -> the
+    vehicle). Returns {'columns': {name: array} (:data:`COLUMNS`), 'brake_wall_s', 'wall_s',
+    'cpu_s', 'communication_step_s'}."""
     from ..cosim.build import build_fmus
     from ..cosim.fmu import FmuInstance
 
@@ -149,15 +160,15 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
     H, T_end = v.communication_step, v.stop_time if stop_time is None else stop_time
     n = int(round(T_end / H))
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    veh, brk = FmuInstance(paths["BrakeVehicle"], "vehicle"), FmuInstance(paths["PinOnDiscBrake"], "brake")
+    veh, brk = FmuInstance(paths["BrakeVehicle"], "vehicle"), FmuInstance(paths[brake_model], "brake")
     try:
-        for inst, params in ((veh, vehicle_parameters(v)), (brk, brake_parameters(sc, H))):
+        for inst, params in ((veh, vehicle_parameters(v)), (brk, brake_params)):
             inst.set_parameters(params)
             inst.setup(0.0)
             inst.enter_initialization()
         veh.exit_initialization()
-        names_in = [a.split(".")[1] for a, b in CONNECTIONS if b.startswith("brake.")]
-        v_out, b_in = veh.port(names_in), brk.port(names_in)
+        links = [(a.split(".")[1], b.split(".")[1]) for a, b in connections if b.startswith("brake.")]
+        v_out, b_in = veh.port([a for a, _ in links]), brk.port([b for _, b in links])
         b_in.set(v_out.get())
         brk.exit_initialization()
         torque_out, torque_in = brk.port(["friction_torque"]), veh.port(["friction_torque"])
@@ -207,11 +218,18 @@ def write_stop_ssp(sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str 
     libcosim reads it as well), default experiment and step of ``v``, and the
     :data:`RECORDED` outputs as output connectors (no connection needs them; a master that
     records only connectors, fmpy.simulate_ssp, then returns them)."""
+    return write_pair_ssp(stop_system(sc, v), v, path, fmu_dir, stop_time)
+
+
+def write_pair_ssp(system: FmuSystem, v: VehicleSpec, path: str | Path, fmu_dir: str | Path | None = None,
+                   stop_time: float | None = None) -> Path:
+    """A brake FMU (instance ``brake``) and the ``vehicle`` as an SSP 1.0 package (as
+    :func:`write_stop_ssp`: the :data:`RECORDED` outputs as output connectors)."""
     from .._io import atomic_path
     from ..cosim.ssp import write_ssp
     from ..cosim.ssp_format import SSD_FILE, qname
 
-    path = write_ssp(stop_system(sc, v), path, fmu_dir, version="1.0", start_time=0.0,
+    path = write_ssp(system, path, fmu_dir, version="1.0", start_time=0.0,
                      stop_time=v.stop_time if stop_time is None else stop_time, step_size=v.communication_step)
     with zipfile.ZipFile(path) as zf:
         members = [(info, zf.read(info)) for info in zf.infolist()]

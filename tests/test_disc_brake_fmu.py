@@ -1,0 +1,106 @@
+"""The vehicle-level disc brake (assembly/disc_brake_unit.py), its FMU ``DiscBrake`` and the stop.
+
+Sources of the expected values: the pin-on-disc brake unit (assembly/brake.py, the same
+stepping, tested against the monolithic model in tests/test_brake_fmu.py) on the same model with
+the clamp force p A + F_p given as its load (second path); the FMI 2.0 error semantics of the
+project's wrapper (as tests/test_brake_fmu.py); a second master (libcosim through the stop's SSP
+package) against the fixed-step fmpy master for the stop.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
+from brakesqueal.assembly.disc_brake_unit import DiscBrakeUnit
+from brakesqueal.assembly.nodal_brake import NodalBrake
+from brakesqueal.cosim.fmu import FmuInstance
+from brakesqueal.errors import ParameterError
+
+ROOT = Path(__file__).resolve().parents[1]
+STOP = ROOT / "scenarios" / "disc_brake_stop.toml"
+
+
+@pytest.fixture(scope="module")
+def built(private_fmus):
+    return private_fmus
+
+
+def _instance(path, name, parameters=None):
+    inst = FmuInstance(path, name)
+    inst.set_parameters(parameters or {})
+    inst.setup(0.0)
+    inst.enter_initialization()
+    return inst
+
+
+@pytest.mark.validation
+def test_unit_clamp_is_pressure_times_area_plus_force(fig55_system):
+    """The disc-brake unit on the rig as a nodal brake (the pin one body) under brake pressure
+    p = 40 kPa on a piston of 1e-3 m^2 plus a piston force of 58 N (the rig's 98 N) steps
+    exactly as the pin-on-disc unit under the load 98 N (the same kernel calls: identical
+    outputs), also with the pressure ramping (rate x area); inputs outside their ranges are
+    refused by name."""
+    system = NodalBrake.from_pin_on_disc(fig55_system)
+    o = BrakeOptions(initial_state="sliding")
+    speed = fig55_system.drive.speed(0.0)
+    a = DiscBrakeUnit(system, 1e-3, o, speed=speed, pressure=4e4, force=58.0)
+    b = BrakeUnit(fig55_system, o, speed=speed, load=98.0)
+    for k in range(3):
+        p = 4e4 + 2e5 * 1e-3 * k
+        ra = a.step_inputs(1e-3, speed, 0.0, p, 2e5, 58.0, 0.0)
+        rb = b.step(1e-3, speed, 0.0, p * 1e-3 + 58.0, 200.0)
+        assert ra == rb
+    assert ra.friction_torque > 0.5 and not ra.contact_loss
+    with pytest.raises(ParameterError, match="brake_pressure"):
+        a.step_inputs(1e-3, speed, 0.0, -1.0)
+    with pytest.raises(ParameterError, match="piston_area"):
+        DiscBrakeUnit(system, 0.0, o)
+
+
+@pytest.mark.conformance
+@pytest.mark.parametrize("values, text", [
+    ({"pad.friction_thickness": -1.0}, "pad.friction_thickness = -1.0 is invalid"),
+    ({"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
+    ({"pad.friction_material.poisson_ratio": 0.7}, "pad.friction_material.poisson_ratio = 0.7 is invalid"),
+    ({"communication_step": 1.5e-5}, "communication_step = 1.5e-05 is invalid: must be a positive multiple of "
+                                     "sample_interval"),
+])
+def test_bad_parameters_give_fmi2error(built, values, text):
+    """FMI 2.0 error semantics: fmi2ExitInitializationMode returns fmi2Error (3, not fatal) and
+    the logged message names the variable (the scenario key) and its value; the check runs
+    before the model is built."""
+    inst = _instance(built["DiscBrake"], "x", values)
+    try:
+        with pytest.raises(FMICallException) as exc:
+            inst.fmu.exitInitializationMode()
+        assert exc.value.status == 3
+        assert any(text in m for s, m in inst.messages if s == 3), inst.messages
+    finally:
+        inst.close()
+
+
+@pytest.mark.validation
+@pytest.mark.slow
+def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
+    """The first 0.3 s of the disc-brake stop (scenarios/disc_brake_stop.toml: the generic
+    brake, 1 MPa applied over 50 ms at 10 km/h) under the fixed-step fmpy master and under
+    libcosim from the stop's SSP package, both at 1 ms: the same Jacobi exchange, so disc
+    speed, torque and vibration level agree to round-off amplified by the squeal's bouncing
+    contact (bound 1e-6 of each quantity's largest value; measured in docs/disc_brake_stop.md).
+    The brake squeals (flag set from ~0.06 s, ~8-9 kHz) and decelerates the vehicle."""
+    from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop, write_disc_brake_stop_ssp
+    from brakesqueal.studies.stop import run_stop_libcosim
+
+    sc, veh = load_disc_brake_stop(STOP)
+    a = run_disc_brake_stop(sc, veh, built["DiscBrake"].parent, stop_time=0.3)["columns"]
+    ssp = write_disc_brake_stop_ssp(sc, veh, tmp_path / "stop.ssp", built["DiscBrake"].parent, stop_time=0.3)
+    b = run_stop_libcosim(ssp, 0.3, veh.communication_step)
+    assert b["time"][-1] == pytest.approx(0.3)
+    for key in ("disc_speed", "friction_torque", "vibration_level", "squeal_frequency"):
+        diff = np.max(np.abs(b[key] - a[key][1:])) / np.max(np.abs(a[key]))
+        print(f"{key}: largest difference {diff:.2e} of its largest value")
+        assert diff <= 1e-6, key
+    assert a["disc_speed"][-1] < 0.9 * a["disc_speed"][0]
+    assert a["squeal"][-1] > 0.5 and 5e3 < a["squeal_frequency"][-1] < 12e3

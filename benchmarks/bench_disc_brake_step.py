@@ -13,7 +13,16 @@ cycle, "late"), its ratio to the 13-node run, the slope of the step cost against
 (least squares: the cost per node) and the limit cycle's RMS disc velocity at the contact centre
 over the last 0.05 s against the 13-node one (the contact's discretisation changes it a little).
 
+Then the generic disc brake (scenarios/disc_brake_generic.toml: two FE pads, area contact, its
+static clamp at 1 MPa) at pad meshes of 2 x 4 .. 6 x 12 elements (30 .. 182 friction-face nodes
+on both pads), ``--brake-window`` seconds from the static clamp with a 1 mm/s pad velocity,
+solver defaults: CPU time per simulated second and per step, against the 13-node rig's step. The
+pads' flexible modes give the friction inputs a rank above the low-rank solve's MAXR, and the
+squeal's contact separation keeps nodes switching: the full Newton on the nodal unknowns
+(factorisation ~ nodes^3) runs at every step there.
+
     .venv/bin/python benchmarks/bench_disc_brake_step.py [--window S] [--nodes 13,26,...] [--two-faces]
+        [--brake-window S] [--meshes 2x4,4x8,...]
 """
 from __future__ import annotations
 
@@ -31,6 +40,25 @@ from brakesqueal.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "fig5_5_tuned.toml"
+BRAKE = ROOT / "scenarios" / "disc_brake_generic.toml"
+
+
+def run_brake(mesh: str, window: float, dt: float = 1e-3) -> dict:
+    """The generic disc brake with pads of ``mesh`` = 'RxT' elements, from the sliding clamp."""
+    from brakesqueal.scenario.disc_brake import load_disc_brake_scenario
+
+    sc = load_disc_brake_scenario(BRAKE)
+    nr, nt = (int(x) for x in mesh.split("x"))
+    system = sc.build(pads=sc.build_pads(radial_elements=nr, angular_elements=nt))
+    st = PinOnDiscStepper(system)
+    st.set_state(system.sliding_initial_state(1e-3))
+    c0 = time.process_time()
+    for _ in range(int(round(window / dt))):
+        st.advance(dt)
+    cpu = time.process_time() - c0
+    return {"mesh": mesh, "nodes": int(system.radii.size), "cpu": cpu, "steps": st.stats["steps"],
+            "n": system.n, "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
+            "low_rank": int(st.model.nr)}
 
 
 def build(nodes: int, two_faces: bool):
@@ -70,6 +98,8 @@ def main(argv=None) -> int:
     ap.add_argument("--window", type=float, default=0.2, help="simulated seconds per run (default 0.2)")
     ap.add_argument("--nodes", default="13,26,52,104,208", help="node counts per pin (first: the baseline)")
     ap.add_argument("--two-faces", action="store_true", help="two pins on the two disc faces")
+    ap.add_argument("--brake-window", type=float, default=0.02, help="simulated seconds per disc-brake run")
+    ap.add_argument("--meshes", default="2x4,3x6,4x8,6x12", help="pad meshes of the generic brake ('' : none)")
     a = ap.parse_args(argv)
     counts = [int(x) for x in a.nodes.split(",")]
     rows = [run(build(n, a.two_faces), a.window) for n in counts]
@@ -95,6 +125,20 @@ def main(argv=None) -> int:
     fields += [f"{tag}ns_per_node_step={slope * 1e3:.1f}", f"{tag}ns_per_node_step_late={late * 1e3:.1f}",
                f"{tag}us_per_step_{last['nodes']}={last['us_step']:.2f}",
                f"{tag}rms_dev_{last['nodes']}_pct={last['dev']:.2f}"]
+    brakes = [run_brake(m, a.brake_window) for m in a.meshes.split(",") if m]
+    if brakes:
+        print(f"\ngeneric disc brake, {a.brake_window:g} s from the sliding clamp:")
+        print(f"{'mesh':>6} {'nodes':>6} {'modes':>6} {'build':>26} {'cpu/sim s':>10} {'us/step':>8} "
+              f"{'x rig step':>10} {'low rank':>8}")
+    for r in brakes:
+        r["us_step"] = 1e6 * r["cpu"] / r["steps"]
+        print(f"{r['mesh']:>6} {r['nodes']:>6} {r['n']:>6} {r['build']:>26} {r['cpu'] / a.brake_window:>10.2f} "
+              f"{r['us_step']:>8.1f} {r['us_step'] / base['us_step']:>10.1f} {r['low_rank']:>8}")
+        fields.append(f"brake_us_per_step_{r['nodes']}={r['us_step']:.1f}")
+    if len(brakes) > 1:
+        k = np.polyfit(np.log([r["nodes"] for r in brakes]), np.log([r["us_step"] for r in brakes]), 1)[0]
+        print(f"disc-brake step cost ~ nodes^{k:.2f} (log-log least squares)")
+        fields.append(f"brake_cost_exponent={k:.2f}")
     print("RESULT " + " ".join(fields))
     return 0
 

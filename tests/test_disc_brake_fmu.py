@@ -40,7 +40,8 @@ def test_unit_clamp_is_pressure_times_area_plus_force(fig55_system):
     """The disc-brake unit on the rig as a nodal brake (the pin one body) under brake pressure
     p = 40 kPa on a piston of 1e-3 m^2 plus a piston force of 58 N (the rig's 98 N) steps
     exactly as the pin-on-disc unit under the load 98 N (the same kernel calls: identical
-    outputs), also with the pressure ramping (rate x area); inputs outside their ranges are
+    outputs), also with the pressure ramping (rate x area); below hold_speed the brake is held
+    (the last torque while the disc turns, no vibration); inputs outside their ranges are
     refused by name."""
     system = NodalBrake.from_pin_on_disc(fig55_system)
     o = BrakeOptions(initial_state="sliding")
@@ -53,6 +54,8 @@ def test_unit_clamp_is_pressure_times_area_plus_force(fig55_system):
         rb = b.step(1e-3, speed, 0.0, p * 1e-3 + 58.0, 200.0)
         assert ra == rb
     assert ra.friction_torque > 0.5 and not ra.contact_loss
+    held = a.step_inputs(1e-3, 0.1, 0.0, 4e4, 0.0, 58.0, 0.0)  # below hold_speed (0.2 rad/s): pads stuck
+    assert held.held and held.vibration_level == 0.0 and held.friction_torque == ra.friction_torque
     with pytest.raises(ParameterError, match="brake_pressure"):
         a.step_inputs(1e-3, speed, 0.0, -1.0)
     with pytest.raises(ParameterError, match="piston_area"):

@@ -170,6 +170,12 @@ UNITS = {
                        "N/m^2", "max_step": "s", "squeal_threshold": "m/s", "hold_speed": "rad/s",
                        "disc_speed": "rad/s", "normal_load": "N", "friction_torque": "N m", "vibration_level": "m/s",
                        "vibration_level_db": "dB", "squeal_frequency": "Hz", "contact_loss_fraction": "1"},
+    # contact stiffness and damping of the area contact are per unit area (N/m / m^2, N s/m / m^2)
+    "DiscBrake": {"disc.youngs_modulus": "Pa", "pad.friction_material.density": "kg/m^3",
+                  "contact.normal_stiffness_per_area": "N/m^3", "contact.normal_damping_per_area": "N s/m^3",
+                  "support.piston_stiffness": "N/m", "support.piston_diameter": "m", "pad.angle_span_deg": "deg",
+                  "load.pressure": "Pa", "wheel_speed": "rad/s", "brake_pressure": "Pa", "brake_pressure_rate": "Pa/s",
+                  "piston_force": "N", "friction_torque": "N m", "vibration_level_db": "dB", "squeal_frequency": "Hz"},
 }
 
 
@@ -195,7 +201,9 @@ BOUNDED = {"BrakeDisc": ("thickness", "outer_radius", "inner_radius", "youngs_mo
            "RigDrive": ("speed_rpm", "static_load"), "LaserVibrometer": ("radius", "line_start_radius", "noise_std"),
            "PinOnDiscBrake": ("disc.thickness", "pin.length", "contact.normal_stiffness_per_length", "max_step",
                               "sample_interval", "hold_speed"),
-           "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio")}
+           "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio"),
+           "DiscBrake": ("disc.thickness", "pad.friction_thickness", "contact.normal_stiffness_per_area",
+                         "support.piston_diameter", "load.pressure", "max_step", "sample_interval")}
 
 
 @pytest.mark.conformance

@@ -12,7 +12,12 @@ its zero-crossing frequency, the hold near rest). What differs:
 * torque: the sum of mu P~ r over the nodes of both pads [N m];
 * contact loss: a node in contact at the static clamp (the model's static active set) out of
   contact at a sample; nodes at the pads' edges already lifted by the static clamp are not
-  counted.
+  counted;
+* rest: a step whose wheel speed stays below ``hold_speed`` at both ends holds the brake (the
+  pads stuck to the disc: the held outputs of the pin-on-disc unit, the static clamp's at rest),
+  whether or not the kernel could take it. A friction law that does not fall to zero with the
+  sliding velocity (the constant coefficient of the generic brake) would otherwise keep the
+  mode-coupling flutter going on a disc at rest, where the pads stick.
 
 The model's contact stiffness is the tangent at the static pressure the model was built at
 (``disc_brake.DiscBrake``); a clamp force away from it scales the static state linearly.
@@ -61,6 +66,17 @@ class DiscBrakeUnit(BrakeUnit):
         """The nodes in contact at the static clamp (all where the model states no active set)."""
         active = getattr(self.system, "active", None)
         return np.ones(self.system.radii.size, bool) if active is None else np.asarray(active, bool)
+
+    def step(self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None,
+             load_rate: float = 0.0) -> BrakeOutputs:
+        """:meth:`.brake.BrakeUnit.step`, held below ``hold_speed`` (module docstring)."""
+        end = speed + speed_rate * h
+        if max(abs(speed), abs(end)) < self.options.hold_speed:
+            self.options.check_step("communication step size", h)
+            load = self.stepper.load if load is None else float(load)
+            self.outputs = self._held(bool(speed != 0.0 or end != 0.0), load + load_rate * h)
+            return self.outputs
+        return super().step(h, speed, speed_rate, load, load_rate)
 
     def step_inputs(self, h: float, speed: float, speed_rate: float = 0.0, pressure: float = 0.0,
                     pressure_rate: float = 0.0, force: float = 0.0, force_rate: float = 0.0) -> BrakeOutputs:

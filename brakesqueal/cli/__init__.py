@@ -1,7 +1,7 @@
 """Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
 --help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
 cea, qep, limit-cycle, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
-update, mistuning-search, speed-study, sweep, identify, fe-modes, disc-brake.
+update, mistuning-search, speed-study, sweep, identify, fe-modes, disc-brake, disc-brake-stop.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
@@ -231,6 +231,9 @@ COMMANDS = (
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop,
             "cli.commands:cmd_stop"),
+    Command("disc-brake-stop", "braking stop of a disc brake: the DiscBrake FMU (the file's brake = disc-brake "
+            "scenario) in a quarter-vehicle FMU under fmpy, brake pressure from [vehicle] pressure_profile",
+            _args_stop, "studies.disc_brake_stop:cmd_disc_brake_stop"),
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
             "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf_study:cmd_frf"),
     Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "

@@ -26,7 +26,8 @@ from ..scenario.disc_brake import DiscBrakeScenario, load_disc_brake_scenario
 from .stop import VehicleSpec, run_pair, summarise_stop, vehicle_parameters, write_csv, write_pair_ssp
 
 __all__ = ["load_disc_brake_stop", "parse_disc_brake_stop", "disc_brake_parameters", "disc_brake_stop_system",
-           "run_disc_brake_stop", "write_disc_brake_stop_ssp", "run_disc_brake_stop_to", "DISC_BRAKE_CONNECTIONS"]
+           "run_disc_brake_stop", "write_disc_brake_stop_ssp", "run_disc_brake_stop_to", "DISC_BRAKE_CONNECTIONS",
+           "cmd_disc_brake_stop"]
 
 # vehicle -> brake and brake -> vehicle (the clamp force as the piston force; brake_pressure stays 0)
 DISC_BRAKE_CONNECTIONS = (("vehicle.disc_speed", "brake.wheel_speed"),
@@ -164,3 +165,15 @@ def run_disc_brake_stop_to(sc: DiscBrakeScenario, v: VehicleSpec, out: str | Pat
     plot_stop(result["columns"], out, sc.name)
     write_disc_brake_stop_ssp(sc, v, out / "stop.ssp", fmu_dir)
     return summary
+
+
+def cmd_disc_brake_stop(args) -> int:
+    """``brakesqueal disc-brake-stop FILE --out DIR [--fmus DIR] [--quiet]``."""
+    sc, vehicle = load_disc_brake_stop(args.file)
+    s = run_disc_brake_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
+    for k in ("stop_time_s", "squeal_start_time_s", "squeal_end_time_s", "squeal_frequency_min_hz",
+              "squeal_frequency_max_hz", "vibration_level_max_db", "held_from_time_s", "realtime_factor",
+              "brake_wall_s"):
+        print(f"  {k:36s} {s[k]}")
+    print(f"results in {args.out}")
+    return 0

@@ -89,21 +89,45 @@ def test_bad_parameters_give_fmi2error(built, values, text):
 def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     """The first 0.3 s of the disc-brake stop (scenarios/disc_brake_stop.toml: the generic
     brake, 1 MPa applied over 50 ms at 10 km/h) under the fixed-step fmpy master and under
-    libcosim from the stop's SSP package, both at 1 ms: the same Jacobi exchange, so disc
-    speed, torque and vibration level agree to round-off amplified by the squeal's bouncing
-    contact (bound 1e-6 of each quantity's largest value; measured in docs/disc_brake_stop.md).
-    The brake squeals (flag set from ~0.06 s, ~8-9 kHz) and decelerates the vehicle."""
-    from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop, write_disc_brake_stop_ssp
+    libcosim from the stop's SSP package, both at 1 ms: the same Jacobi exchange. The outputs
+    start equal to round-off (the end-of-step Newton converged at another iteration moves the
+    nodal forces by up to newton_tol = 1e-6 N); the squeal grows at up to 470 1/s (the CEA of the
+    brake file) and its bouncing contact (statically active nodes lifting) amplifies such
+    differences until the two vibrations are different samples of the same limit state. Checked:
+    over the first 5 ms (amplification < e^2.4) torque within 1e-6 of its largest value (measured
+    2.4e-8; 6e-7 over 20 ms); disc speed within 1e-3 of its largest value over the 0.3 s (the
+    vehicle integrates a torque difference of a few N m; measured 1.3e-4 to 2.3e-4 in three runs:
+    libcosim's worker thread does not round alike from run to run); over 0.1-0.3 s mean torque
+    within 0.5 % and mean level within 1 dB (a stop summary's resolution; measured 3e-4 to 5e-4,
+    0.004 to 0.15 dB), squeal in
+    both (a frequency is output only with the flag set), and the mean squeal frequency within
+    three standard errors of a difference of two such means (the zero-crossing frequency wanders
+    over 6-9 kHz: its spread over the window, over the 5 independent 40 ms windows of 0.2 s;
+    measured -3.2 % and +3.2 % against a bound of 7.8 %)."""
+    from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop
+    from brakesqueal.studies.disc_brake_stop import write_disc_brake_stop_ssp as write_ssp
     from brakesqueal.studies.stop import run_stop_libcosim
 
     sc, veh = load_disc_brake_stop(STOP)
     a = run_disc_brake_stop(sc, veh, built["DiscBrake"].parent, stop_time=0.3)["columns"]
-    ssp = write_disc_brake_stop_ssp(sc, veh, tmp_path / "stop.ssp", built["DiscBrake"].parent, stop_time=0.3)
-    b = run_stop_libcosim(ssp, 0.3, veh.communication_step)
+    a = {k: x[1:] for k, x in a.items()}
+    ssp = write_ssp(sc, veh, tmp_path / "stop.ssp", built["DiscBrake"].parent, stop_time=0.3)
+    b = run_stop_libcosim(ssp, 0.3, veh.communication_step, names=("disc_speed", "friction_torque",
+                                                                   "vibration_level", "vibration_level_db",
+                                                                   "squeal_frequency"))
     assert b["time"][-1] == pytest.approx(0.3)
-    for key in ("disc_speed", "friction_torque", "vibration_level", "squeal_frequency"):
-        diff = np.max(np.abs(b[key] - a[key][1:])) / np.max(np.abs(a[key]))
-        print(f"{key}: largest difference {diff:.2e} of its largest value")
-        assert diff <= 1e-6, key
+    early, late = b["time"] <= 0.005 + 1e-9, b["time"] > 0.1
+    torque = np.max(np.abs(b["friction_torque"][early] - a["friction_torque"][early])) / np.max(a["friction_torque"])
+    speed = np.max(np.abs(b["disc_speed"] - a["disc_speed"])) / np.max(a["disc_speed"])
+    mean_t = np.mean(b["friction_torque"][late]) / np.mean(a["friction_torque"][late]) - 1.0
+    level = np.mean(b["vibration_level_db"][late]) - np.mean(a["vibration_level_db"][late])
+    f_late = a["squeal_frequency"][late]
+    freq = np.mean(b["squeal_frequency"][late]) / np.mean(f_late) - 1.0
+    standard_error = np.std(f_late) / np.sqrt(0.2 / 0.04) / np.mean(f_late)
+    print(f"early torque {torque:.2e}, speed {speed:.2e}, late mean torque {mean_t:.2e}, level {level:.3f} dB, "
+          f"frequency {freq:.2e}, standard error of a mean {standard_error:.2e}")
+    assert torque <= 1e-6 and speed <= 1e-3
+    assert abs(mean_t) <= 5e-3 and abs(level) <= 1.0
+    assert abs(freq) <= 3.0 * np.sqrt(2.0) * standard_error
+    assert np.all(a["squeal"][late] > 0.5) and np.all(b["squeal_frequency"][late] > 0)  # squeal in both
     assert a["disc_speed"][-1] < 0.9 * a["disc_speed"][0]
-    assert a["squeal"][-1] > 0.5 and 5e3 < a["squeal_frequency"][-1] < 12e3

@@ -81,6 +81,24 @@ EXPECTED = {
                        "hold_speed": NONNEGATIVE, "disc_speed": SPEED, "normal_load": LOAD, "friction_scale": MU},
     "PredictiveFrictionInterface": {**CONTACT, **_prefixed("disc.", DISC), **_prefixed("pin.", PIN),
                                     "substep": POSITIVE, "speed": SPEED, "static_load": LOAD},
+    "DiscBrake": {**_prefixed("disc.", DISC), "pad.friction_thickness": POSITIVE, "pad.backplate_thickness": POSITIVE,
+                  "pad.inner_radius": POSITIVE, "pad.damping_ratio": ZETA, "pad.max_frequency": POSITIVE,
+                  "pad.friction_material.youngs_modulus": (*MODULUS[:2], MODULUS[2],
+                                                           "the pad material table states > 0 only"),
+                  "pad.friction_material.density": (*DENSITY, "the pad material table states > 0 only"),
+                  "pad.friction_material.poisson_ratio": POISSON, "pad.backplate_material.poisson_ratio": POISSON,
+                  "support.piston_stiffness": (0.0, 1e12, "a passive spring: >= 0 (stated scope up to 1e12 N/m)"),
+                  "support.piston_diameter": POSITIVE,
+                  "contact.normal_stiffness_per_area": (0.0, 2e17, "a passive spring: >= 0 (stated scope up to "
+                                                                   "2e17 N/m^3)"),
+                  "contact.normal_damping_per_area": (0.0, 3e10, "a passive damper: >= 0 (stated scope up to "
+                                                                 "3e10 N s/m^3)"),
+                  "contact.min_reference_speed": CONTACT["min_reference_speed"],
+                  "contact.friction.constant.coefficient": MU,
+                  "load.pressure": (0.0, 1e8, "a pressure on the piston: >= 0 (stated scope 1000 bar)"),
+                  "max_step": POSITIVE, "sample_interval": POSITIVE, "window": POSITIVE, "hold_speed": NONNEGATIVE,
+                  "wheel_speed": SPEED, "brake_pressure": (0.0, 1e8, "as load.pressure"), "piston_force": LOAD,
+                  "friction_scale": MU},
 }
 
 CASES = [pytest.param(ident, name, *row[:3],

@@ -20,6 +20,9 @@ import pytest
 from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
 from brakesqueal.cosim.wrapper import install_wrapper, read_record
 
+# FMUs whose Python needs more than numpy and scipy on the host (docs/fmus.md "Host")
+HOST_EXTRA = {"DiscBrake": {"skfem"}}  # the pads' hex20 FE is built at initialization
+
 HERE = Path(__file__).resolve().parent
 RPM = 4.0  # RigDrive's default speed_rpm (scenario default, thesis Sec. 5.4.1)
 
@@ -167,21 +170,23 @@ def test_two_builds_in_one_process(fmus, tmp_path):
 @pytest.mark.validation
 def test_fresh_venv_with_fmpy_numpy_scipy_runs_every_fmu(fmus, tmp_path):
     """Documented host requirements: a virtual environment with only fmpy, numpy and scipy
-    (no brakesqueal, no pythonfmu) simulates every FMU with its defaults: finite outputs; a
-    modal_file there is refused naming the optional package pyuff (fmi2Error, not fatal)."""
+    (no brakesqueal, no pythonfmu) simulates every FMU with its defaults (those of HOST_EXTRA
+    need more: not run here): finite outputs; a modal_file there is refused naming the optional
+    package pyuff (fmi2Error, not fatal)."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = str(venv / "bin" / "python")
     subprocess.run([py, "-m", "pip", "install", "-q", "fmpy", "numpy", "scipy"], check=True, timeout=900)
+    plain = [k for k in ALL_SLAVES if k not in HOST_EXTRA]
     code = f"""
         import math, fmpy
-        for path in {[str(fmus[k]) for k in ALL_SLAVES]!r}:
+        for path in {[str(fmus[k]) for k in plain]!r}:
             res = fmpy.simulate_fmu(path, stop_time=1e-3, output_interval=1e-3)
             assert all(math.isfinite(float(x)) for name in res.dtype.names for x in res[name]), path
             print("ok", path)
     """
     out = _python(code, timeout=900, python=py)
-    assert out.count("ok") == len(ALL_SLAVES)
+    assert out.count("ok") == len(plain)
     (tmp_path / "modes.uff").write_text("    -1\n")  # pyuff is not installed: refused by name
     code = f"""
         import fmpy
@@ -240,18 +245,24 @@ def test_installed_package_builds_its_fmus(tmp_path):
 @pytest.mark.validation
 def test_slaves_import_nothing_beyond_the_host_requirements():
     """Documented host requirements (docs/fmus.md): an FMU's Python needs only numpy and scipy
-    (pyuff for modal_file). Importing every slave module must not import scikit-fem,
-    matplotlib, pyuff, tqdm, dask or fmpy (the fast guard of the slow fresh-venv test: a scenario
-    module once imported the FE solver, and every FMU failed to instantiate without scikit-fem)."""
-    code = f"""
-        import sys
-        sys.path.insert(0, {str(HERE.parent / "python_slaves")!r})
-        import importlib
-        for name in {[p.stem for p in sorted((HERE.parent / "python_slaves").glob("*_fmu.py"))]!r}:
-            importlib.import_module(name)
-        extra = sorted({{m.split(".")[0] for m in sys.modules}} &
-                       {{"skfem", "matplotlib", "pyuff", "tqdm", "dask", "fmpy", "pyarrow"}})
-        print("extra", extra)
-    """
-    out = _python(code)
-    assert out.strip().splitlines()[-1] == "extra []", out
+    (pyuff for modal_file); DiscBrake also scikit-fem (its pads' FE, HOST_EXTRA). Importing
+    every other slave module must not import scikit-fem, matplotlib, pyuff, tqdm, dask or fmpy
+    (the fast guard of the slow fresh-venv test: a scenario module once imported the FE solver,
+    and every FMU failed to instantiate without scikit-fem), DiscBrake's nothing beyond its own."""
+    slaves = sorted(p.stem for p in (HERE.parent / "python_slaves").glob("*_fmu.py"))
+    scripts = {script[:-3]: ident for ident, script in ALL_SLAVES.items()}
+    groups = [([m for m in slaves if scripts.get(m) not in HOST_EXTRA], set())]
+    groups += [([script[:-3]], HOST_EXTRA[ident]) for ident, script in ALL_SLAVES.items() if ident in HOST_EXTRA]
+    for modules, allowed in groups:
+        code = f"""
+            import sys
+            sys.path.insert(0, {str(HERE.parent / "python_slaves")!r})
+            import importlib
+            for name in {modules!r}:
+                importlib.import_module(name)
+            extra = sorted({{m.split(".")[0] for m in sys.modules}} &
+                           {{"skfem", "matplotlib", "pyuff", "tqdm", "dask", "fmpy", "pyarrow"}} - {allowed!r})
+            print("extra", extra)
+        """
+        out = _python(code)
+        assert out.strip().splitlines()[-1] == "extra []", (modules, out)

@@ -91,19 +91,18 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     brake, 1 MPa applied over 50 ms at 10 km/h) under the fixed-step fmpy master and under
     libcosim from the stop's SSP package, both at 1 ms: the same Jacobi exchange. The outputs
     start equal to round-off (the end-of-step Newton converged at another iteration moves the
-    nodal forces by up to newton_tol = 1e-6 N); the squeal grows at up to 470 1/s (the CEA of the
-    brake file) and its bouncing contact (statically active nodes lifting) amplifies such
-    differences until the two vibrations are different samples of the same limit state. Checked:
-    over the first 5 ms (amplification < e^2.4) torque within 1e-6 of its largest value (measured
-    2.4e-8; 6e-7 over 20 ms); disc speed within 1e-3 of its largest value over the 0.3 s (the
-    vehicle integrates a torque difference of a few N m; measured 1.3e-4 to 2.3e-4 in three runs:
-    libcosim's worker thread does not round alike from run to run); over 0.1-0.3 s mean torque
-    within 0.5 % and mean level within 1 dB (a stop summary's resolution; measured 3e-4 to 5e-4,
-    0.004 to 0.15 dB), squeal in
-    both (a frequency is output only with the flag set), and the mean squeal frequency within
-    three standard errors of a difference of two such means (the zero-crossing frequency wanders
-    over 6-9 kHz: its spread over the window, over the 5 independent 40 ms windows of 0.2 s;
-    measured -3.2 % and +3.2 % against a bound of 7.8 %)."""
+    nodal forces by up to newton_tol = 1e-6 N); the squeal grows at up to 455 1/s (the CEA of the
+    brake file, docs/disc_brake.md) and its bouncing contact (statically active nodes lifting)
+    amplifies such differences until the two vibrations are different samples of the same limit
+    state. Checked (measured 2026-12-24 in brackets): over the first 5 ms (amplification < e^2.3)
+    torque within 1e-6 of its largest value [2.5e-8]; disc speed within 1e-3 of its largest
+    value over the 0.3 s, the vehicle integrating a torque difference of a few N m [8e-5; libcosim's
+    worker thread does not round alike from run to run: 1.3e-4 to 2.3e-4 in three runs of an
+    earlier brake file]; over 0.1-0.3 s mean torque within 0.5 % and mean level within 1 dB (a
+    stop summary's resolution) [4.8e-4, 0.21 dB], squeal in both (a frequency is output only with
+    the flag set), and the mean squeal frequency within three standard errors of a difference of
+    two such means (the zero-crossing frequency wanders over 16-19 kHz: its spread over the
+    window, over the 5 independent 40 ms windows of 0.2 s) [-3.4 % against a bound of 5.6 %]."""
     from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop
     from brakesqueal.studies.disc_brake_stop import write_disc_brake_stop_ssp as write_ssp
     from brakesqueal.studies.stop import run_stop_libcosim

@@ -38,7 +38,8 @@ __all__ = ["FMI3_SLAVES", "FMI3_DIR", "SHIM_SOURCE_NAME", "INNER_NAME", "fmi3_di
 # build.ALL_SLAVES[identifier]
 FMI3_SLAVES = {"BrakeDisc": "disc_fmi3.py", "BrakePin": "pin_fmi3.py", "FrictionInterface": "contact_fmi3.py",
                "RigDrive": "drive_fmi3.py", "LaserVibrometer": "ldv_fmi3.py", "PinOnDiscBrake": "brake_fmi3.py",
-               "BrakeVehicle": "vehicle_fmi3.py", "PredictiveFrictionInterface": "predictive_contact_fmi3.py"}
+               "BrakeVehicle": "vehicle_fmi3.py", "PredictiveFrictionInterface": "predictive_contact_fmi3.py",
+               "DiscBrake": "disc_brake_fmi3.py"}
 FMI3_DIR = "fmi3"  # beside the FMI 2.0 FMUs
 _STAMP = ".build-stamp.json"
 SHIM_SOURCE_NAME = "fmi3_shim.c"

@@ -136,7 +136,7 @@ def test_bad_input_is_refused_with_clear_errors(system, fmu_dir, tmp_path):
     target = tmp_path / "s.ssp"
     cases = [
         (dict(fmu_dir=tmp_path), "fmu_dir", "no RigDrive.fmu"),
-        (dict(version="3.0"), "version", "2.0, 1.0"),
+        (dict(version="3.0"), "version", "1.0, 2.0"),
         (dict(path=tmp_path / "s.zip"), "path", ".ssp"),
         (dict(stop_time=-1.0), "stop_time", ">= 0"),
         (dict(system=replace(system, connections=system.connections + (("disc.w[0]", "contact.nope"),))),

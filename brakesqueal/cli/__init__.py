@@ -148,13 +148,14 @@ def _args_cosim(p) -> None:
 
 def _args_export_ssp(p) -> None:
     _file_out(p, "package file, .ssp")
-    p.add_argument("--version", default="2.0", help="SSP version attribute: 2.0 (default, libcosim) or 1.0 "
-                   "(fmpy.ssp validates only 1.x); same content")
+    p.add_argument("--version", default="1.0", choices=["1.0", "2.0"],
+                   help="SSP version attribute, same content: 1.0 (default: Ecos, fmpy.ssp and libcosim all read "
+                   "it; Ecos and fmpy refuse 2.0) or 2.0 (libcosim only); docs/ssp_and_masters.md")
     p.add_argument("--interface", default="direct", choices=["direct", "predictive"],
                    help="contact FMU: direct (FrictionInterface) or predictive (PredictiveFrictionInterface: the "
                    "stiff loop inside, for a plain fixed-step master at 10 us; docs/ssp_and_masters.md)")
-    p.add_argument("--step", type=float, help="fixed communication step for libcosim [s] (default: 1e-6 direct, "
-                   "1e-5 predictive)")
+    p.add_argument("--step", type=float, help="fixed communication step written for libcosim [s] (default: 1e-6 "
+                   "direct, 1e-5 predictive; Ecos takes the step as an argument)")
     _fmu_folder(p)
 
 

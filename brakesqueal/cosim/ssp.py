@@ -9,26 +9,36 @@ A package (``.ssp``, a zip file) holds
   and, optionally, the default experiment;
 * ``resources/<model>.fmu``: the FMUs, once per model identifier;
 * ``resources/<instance>.ssv``: the parameter set (ParameterValues) of each instance,
-  with units (SI base-unit exponents, factor) where the FMU variable states one.
+  with units (SI base-unit exponents, factor) where the FMU variable states one; every
+  instance's set has the one name :data:`PARAMETER_SET` (``"parameters"``), the name a
+  master that selects parameter sets by name applies (Ecos: ``init(parameter_set=...)``).
 
 Versions. SSP 2.0 keeps the XML namespaces of SSP 1.0 (``http://ssp-standard.org/SSP1/...``)
 and only changes the ``version`` attribute (and adds elements that are not used here), so
-the files written for ``version="2.0"`` (the default) and ``version="1.0"`` differ only in
-that attribute. The two loaders that matter here differ on it:
+the files written for ``version="1.0"`` (the default, :data:`DEFAULT_VERSION`) and
+``version="2.0"`` differ only in that attribute. The loaders differ on it:
 
 * libcosim (``libcosimpy``) reads the elements by their prefixes ``ssd:``, ``ssc:``,
   ``ssv:`` (boost property tree: prefixes, not namespace URIs) and does not check the
   version: it loads both;
+* Ecos (``ecospy``; pugixml, prefixes as well) refuses any version but 1.0 ("Unsupported
+  SSP version: '2.0'!", ecos ``src/ecos/ssp/ssp.cpp``);
 * ``fmpy.ssp.ssd.read_ssd`` validates the .ssd, and always the referenced .ssv files,
   against its bundled SSP 1.0 schemas, whose version pattern is ``1.x``: it rejects a 2.0
-  package even with ``validate=False`` (the .ssv files are validated regardless). Write
-  ``version="1.0"`` for fmpy.
+  package even with ``validate=False`` (the .ssv files are validated regardless).
+
+So 1.0 is the default: the version all three read; 2.0 stays available for tools that
+want the attribute.
 
 ``fmpy.ssp.simulation.simulate_ssp`` runs such a package with restrictions of its own: it
 ignores the parameter bindings (parameters go only through its ``parameter_set`` argument,
 names ``instance.variable``; it sets Real and Integer values but no Strings, and turns any
 Boolean into True), and every connected input is 0.0 at the first step (so the disc's
-probe radius, fed by the vibrometers, is 0 m and refused: run it without vibrometers).
+probe radius, fed by the vibrometers, is 0 m: the disc reads it as "no beam yet").
+Ecos applies the bindings of the set it is told (one name, above) after
+``fmi2EnterInitializationMode``, exchanges the connections during initialization and then
+steps a Jacobi exchange like libcosim's; it takes the step as an argument (it does not read
+libcosim's DefaultExperiment annotation): :mod:`.ssp_ecos`.
 
 Parameter names in a parameter set are the FMU variable names (``disc.w[0]`` style names
 of the FrictionInterface included), as both loaders apply them to the component they are
@@ -49,9 +59,11 @@ from .._io import atomic_path
 from ..errors import ParameterError
 from .build import resolve_fmu_dir
 from .ssp_format import (
+    DEFAULT_VERSION,
     FMU_TYPE,
     NAMESPACES,
     OSP_NAMESPACE,
+    PARAMETER_SET,
     SSD_FILE,
     SSP_VERSIONS,
     SSV_TYPE,
@@ -65,7 +77,7 @@ from .ssp_format import (
 from .ssp_read import read_ssp
 from .system import FmuSystem, Instance
 
-__all__ = ["write_ssp", "read_ssp", "SSP_VERSIONS", "NAMESPACES", "ssp_units"]
+__all__ = ["write_ssp", "read_ssp", "SSP_VERSIONS", "DEFAULT_VERSION", "PARAMETER_SET", "NAMESPACES", "ssp_units"]
 
 
 # FMU interfaces ----------------------------------------------------------------------
@@ -125,11 +137,12 @@ def _connector(parent, name: str, kind: str, var, units: dict) -> None:
 
 # writing ---------------------------------------------------------------------------
 def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None,
-              version: str = "2.0", start_time: float | None = None, stop_time: float | None = None,
+              version: str = DEFAULT_VERSION, start_time: float | None = None, stop_time: float | None = None,
               step_size: float | None = None) -> Path:
     """Write ``system`` as an SSP package at ``path`` (``.ssp``; atomic) with the FMUs of
     ``fmu_dir`` (``<model>.fmu``, see :func:`brakesqueal.cosim.build.build_fmus`).
-    ``version`` '2.0' (default) or '1.0' (what fmpy.ssp validates; same content).
+    ``version`` '1.0' (default: what Ecos, fmpy.ssp and libcosim all read) or '2.0' (same
+    content; libcosim only).
     ``start_time``/``stop_time`` [s] give the DefaultExperiment, ``step_size`` [s] adds
     libcosim's fixed-step annotation to it. Raises ParameterError on a missing FMU, an
     unknown instance, variable or connector, a parameter of the wrong type, an input
@@ -232,7 +245,7 @@ def _parameter_sets(instances: dict, interfaces: dict, connectors: dict, version
     ssvs = {}
     for name, inst in instances.items():
         iface = interfaces[inst.model]
-        ps = ET.Element(qname("ssv", "ParameterSet"), {"version": version, "name": f"{name}_parameters"})
+        ps = ET.Element(qname("ssv", "ParameterSet"), {"version": version, "name": PARAMETER_SET})
         plist = ET.SubElement(ps, qname("ssv", "Parameters"))
         ssv_units: dict[str, tuple] = {}
         for var_name, value in inst.parameters.items():

@@ -6,7 +6,9 @@
   under the load with the disc at rest (``initial_state = "rest"``, Sec. 5.4.1) or the
   steady sliding equilibrium (``"sliding"``), computed from the FMUs' own linearizations
   exactly as our master starts (:mod:`.linearize`, :func:`.master.cosimulate`);
-* a DefaultExperiment (0 to the scenario's stop time) with libcosim's fixed-step annotation.
+* a DefaultExperiment (0 to the scenario's stop time) with libcosim's fixed-step annotation;
+* SSP version 1.0 by default (:data:`.ssp_format.DEFAULT_VERSION`: the version Ecos, fmpy.ssp
+  and libcosim all read).
 
 ``DEFAULT_STEP``: the libcosim fixed step written, per interface: 1 us with the
 FrictionInterface (a plain master's Jacobi exchange delays its forces by two steps; 10 us
@@ -24,7 +26,7 @@ from .build import build_fmus
 from .explicit import INTERFACES, predictive_system
 from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
-from .ssp import _interface, write_ssp
+from .ssp import DEFAULT_VERSION, _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
 
 __all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
@@ -93,9 +95,9 @@ def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True, inter
     return complete_parameters(system, fmu_paths)
 
 
-def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None, version: str = "2.0",
-               step_size: float | None = None, stop_time: float | None = None, with_ldv: bool = True,
-               interface: str = "direct") -> Path:
+def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None,
+               version: str = DEFAULT_VERSION, step_size: float | None = None, stop_time: float | None = None,
+               with_ldv: bool = True, interface: str = "direct") -> Path:
     """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale);
     ``step_size`` defaults to the interface's ``DEFAULT_STEP``."""
     paths = build_fmus(fmu_dir)

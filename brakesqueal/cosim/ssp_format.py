@@ -10,10 +10,17 @@ import math
 import re
 from xml.etree import ElementTree as ET
 
-__all__ = ["SSP_VERSIONS", "NAMESPACES", "OSP_NAMESPACE", "SSD_FILE", "FMU_TYPE", "SSV_TYPE", "TYPES", "qname",
+__all__ = ["SSP_VERSIONS", "DEFAULT_VERSION", "PARAMETER_SET", "NAMESPACES",
+           "OSP_NAMESPACE", "SSD_FILE", "FMU_TYPE", "SSV_TYPE", "TYPES", "qname",
            "base_unit", "variable_unit", "ssp_units", "units_element"]
 
-SSP_VERSIONS = ("2.0", "1.0")
+SSP_VERSIONS = ("1.0", "2.0")
+# the version written by default: 1.0, the one every master here reads (Ecos and fmpy.ssp refuse
+# any other version; libcosim reads both); the package uses nothing SSP 2.0 added
+DEFAULT_VERSION = "1.0"
+# the one ssv:ParameterSet name of every instance's parameter set: Ecos collects parameter sets
+# by this name and applies one name at initialization (ecospy EcosSimulation.init(parameter_set=...))
+PARAMETER_SET = "parameters"
 NAMESPACES = {  # the same URIs in SSP 1.0 and 2.0
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",

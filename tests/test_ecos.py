@@ -21,7 +21,7 @@ import pytest
 from lxml import etree
 
 from brakesqueal.cosim.ssp_ecos import PROXY_MAX_REALS, ecos_available, run_ecos
-from brakesqueal.cosim.ssp_format import NAMESPACES, PARAMETER_SET
+from brakesqueal.cosim.ssp_format import PARAMETER_SET
 from brakesqueal.errors import NumericalError, ParameterError
 
 pytestmark = pytest.mark.skipif(bool(ecos_available()), reason=ecos_available() or "ecospy available")

@@ -231,6 +231,22 @@ def test_brake_fmu_under_ecos_as_under_our_master(stop_1ms, fmu_dir):
         assert diff[key] <= rtol, key
 
 
+@pytest.mark.validation
+def test_run_ecos_refuses_bad_arguments_by_name(stop_1ms):
+    """Documented interface: a bad stop time, step, recorded name or bound is refused by name
+    before Ecos starts."""
+    _, _, ssp = stop_1ms
+    cases = [(dict(stop_time=0.0), "stop_time"), (dict(step=-1e-3), "step"),
+             (dict(record=("brake.nope",)), "record"), (dict(record=("brake",)), "record"),
+             (dict(max_abs={"vehicle.distance": 1.0}), "max_abs")]
+    for kwargs, name in cases:
+        args = dict(stop_time=1e-3, record=STOP_RECORD)
+        args.update(kwargs)
+        with pytest.raises(ParameterError) as exc:
+            run_ecos(ssp, **args)
+        assert exc.value.name == name, (kwargs, str(exc.value))
+
+
 # process isolation: FMUs of two builds in one system -------------------------------------------
 def _second_build(tmp: Path) -> Path:
     """PinOnDiscBrake built from a copy of the sources that differs by one added module (so

@@ -83,7 +83,7 @@ def _proxyfmu_on_path(tmp: str) -> None:
     os.environ["PATH"] = os.pathsep.join([str(shipped.parent), os.environ.get("PATH", "")])
 
 
-def _proxy_structure(path: str, tmp: str, record: tuple):
+def _proxy_structure(path: str, tmp: str):
     """An EcosSimulationStructure of the package with every FMU behind proxyfmu."""
     from ecospy import EcosSimulationStructure
 
@@ -94,7 +94,6 @@ def _proxy_structure(path: str, tmp: str, record: tuple):
     with zipfile.ZipFile(path) as zf:
         zf.extractall(tmp)
     sources = _sources(path)
-    _check_proxy_reads(system, record)
     ss = EcosSimulationStructure()
     types = {}
     for inst in system.instances:
@@ -126,18 +125,18 @@ def _check_proxy_reads(system, record: tuple) -> None:
                                  "(connected outputs and recorded; Ecos' proxy client truncates longer replies)")
 
 
-def _getters(sim, record: tuple, kinds: dict):
-    getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
+def _record_kinds(record: tuple, kinds: dict) -> list:
+    """(FMI type, Ecos identifier) of each recorded 'instance.variable' (checked)."""
     out = []
     for name in record:
         if not isinstance(name, str) or "." not in name:
             raise ParameterError("record", name, "must name an output 'instance.variable' of the package")
         inst, var = name.split(".", 1)
         kind = kinds.get(inst, {}).get(var)
-        if kind not in getters:
+        if kind not in ("Real", "Integer", "Boolean"):
             raise ParameterError("record", name, "must name a Real, Integer or Boolean variable 'instance.variable' "
                                                  "of the package")
-        out.append((getters[kind], f"{inst}::{var}"))
+        out.append((kind, f"{inst}::{var}"))
     return out
 
 
@@ -157,12 +156,28 @@ def _kinds(path: str) -> dict:
 def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.disc_normal_velocity",),
              step: float | None = None, proxy: bool = False, max_abs: dict | None = None,
              log_level: str = "warn") -> LibcosimRun:
-    """Run the package at ``path`` (SSP 1.0) to ``stop_time`` [s] under Ecos' fixed-step
-    master at ``step`` [s] (default :func:`package_step`) and record the outputs ``record``
-    after every step; ``proxy`` runs every FMU in its own proxyfmu process. ``max_abs``
-    ({"instance.variable": bound}) stops the run as diverged when a recorded value leaves
-    its bound or is not finite. Raises ParameterError on a bad argument, NumericalError when
-    Ecos refuses the package or its initialization."""
+    """Run an SSP 1.0 package under Ecos' fixed-step master and record outputs after every step.
+
+    Parameters
+    ----------
+    path : path of the package (``.ssp``)
+    stop_time : [s] end of the run (``round(stop_time / step)`` steps)
+    record : ``"instance.variable"`` names of Real, Integer or Boolean variables to record
+    step : [s] communication step; default :func:`package_step`
+    proxy : run every FMU in its own proxyfmu process (FMUs of different builds side by side)
+    max_abs : {"instance.variable": bound}: stop the run as diverged when a recorded value
+        leaves its bound or is not finite
+    log_level : Ecos' log level (trace, debug, info, warn, err, off)
+
+    Returns
+    -------
+    LibcosimRun
+        step-end times [s], the recorded values, the steps taken, wall and process time [s]
+        and the divergence message ('' if none).
+
+    Raises ParameterError on a bad argument (before Ecos starts), NumericalError when Ecos
+    refuses the package or an instance holds none of its bound parameters after ``init``.
+    """
     check_positive("stop_time", stop_time, "s")
     why = ecos_available()
     if why:
@@ -176,10 +191,16 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
     check_positive("step", step, "s")
     EcosLib.set_log_level(log_level)
     kinds = _kinds(path)
+    targets = _record_kinds(tuple(record), kinds)
+    for key in max_abs or {}:
+        if key not in record:
+            raise ParameterError("max_abs", key, f"must name a recorded variable ({', '.join(record)})")
+    if proxy:
+        _check_proxy_reads(read_ssp(path), tuple(record))
     w0, c0 = time.perf_counter(), time.process_time()
     path_before = os.environ.get("PATH", "")
     with tempfile.TemporaryDirectory(prefix="bsq_ecos_") as tmp:
-        ss = _proxy_structure(path, tmp, record) if proxy else None
+        ss = _proxy_structure(path, tmp) if proxy else None
         try:
             sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step,
                                                                                            ssp_path=path)
@@ -188,8 +209,9 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
         finally:
             os.environ["PATH"] = path_before  # the proxyfmu processes run already
         try:
-            result = _steps(sim, path, stop_time, step, record, _getters(sim, record, kinds), max_abs,
-                            _probes(path, kinds))
+            getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
+            result = _steps(sim, path, stop_time, step, tuple(record), [(getters[k], i) for k, i in targets],
+                            max_abs, _probes(path, kinds))
         finally:
             sim.free()
             if ss is not None:

@@ -184,7 +184,7 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
         raise ParameterError("master", "ecos", f"needs ecospy (pip install ecospy; libtbb12): {why}")
     from ecospy import EcosLib, EcosSimulation
 
-    path = str(path)
+    path = os.path.abspath(path)
     step = package_step(path) if step is None else step
     if step is None:
         raise ParameterError("step", None, "must be given: the package states no fixed step")
@@ -201,12 +201,16 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
     path_before = os.environ.get("PATH", "")
     with tempfile.TemporaryDirectory(prefix="bsq_ecos_") as tmp:
         ss = _proxy_structure(path, tmp) if proxy else None
+        cwd = os.getcwd()
         try:
+            if proxy:  # each proxyfmu process writes logs/<instance>.txt in its working directory
+                os.chdir(tmp)
             sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step,
                                                                                            ssp_path=path)
         except Exception as exc:  # ecospy raises a bare Exception with Ecos' last error
             raise NumericalError(f"Ecos refused {path}: {exc}") from None
         finally:
+            os.chdir(cwd)
             os.environ["PATH"] = path_before  # the proxyfmu processes run already
         try:
             getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}

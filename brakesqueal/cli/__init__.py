@@ -1,7 +1,7 @@
 """Command line ``brakesqueal COMMAND ...``: the subcommands of :data:`COMMANDS` (``brakesqueal
 --help`` lists them, README "Commands" describes each): run, modes, export-modes, linearize,
 cea, qep, limit-cycle, study, energy, rotor-stator, build-fmus, cosim, export-ssp, export-modelica, stop, frf,
-update, mistuning-search, speed-study, sweep, identify, fe-modes.
+update, mistuning-search, speed-study, sweep, identify, fe-modes, disc-brake.
 
 The linear model of ``linearize`` and ``cea`` is eq. (4.18) with the friction coefficient
 frozen at ``--mu`` (default mu(V = 1) of the scenario's friction law) plus the disc's rotation
@@ -12,7 +12,7 @@ Errors in the input are reported as one line naming the parameter, its value and
 what is allowed, with exit status 2 and no traceback.
 
 The subcommands are the table :data:`COMMANDS` (name, help, argument builder, handler);
-the handlers are in :mod:`.commands` and the study modules. A handler is named, not imported:
+the handlers are in :mod:`.commands`, :mod:`.analysis` and the study modules. A handler is named, not imported:
 its module is imported only when its subcommand runs, so that ``brakesqueal --help`` (and a
 bad command line) imports neither numpy nor scipy, matplotlib or fmpy
 (``tests/test_cli.py``, ``benchmarks/bench_cli_startup.py``).
@@ -133,6 +133,8 @@ def _args_build_fmus(p) -> None:
     p.add_argument("--out", "--fmu-dir", default=None,
                    help="FMU folder (default: the checkout's fmus/, else the user cache)")
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                   help="FMI version: 2 (default) or 3 (pythonfmu3; default folder <FMU folder>/fmi3)")
 
 
 def _args_cosim(p) -> None:
@@ -183,6 +185,13 @@ def _args_sweep(p) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _args_disc_brake(p) -> None:
+    _file_out(p, "output folder")
+    p.add_argument("--convergence", action="store_true",
+                   help="instead: convergence of the unstable eigenvalues with the pad mesh (contact nodes) and "
+                   "the number of modes")
+
+
 def _args_fe_modes(p) -> None:
     p.add_argument("model", choices=["table3.1", "table3.2", "table3.3", "table3.4", "ch4"])
     p.add_argument("--out", required=True)
@@ -206,22 +215,22 @@ class Command:
 
 COMMANDS = (
     Command("run", "run a scenario (monolithic reference model)", _args_run, "cli.commands:cmd_run"),
-    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.commands:cmd_modes"),
+    Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.analysis:cmd_modes"),
     Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out,
-            "cli.commands:cmd_export"),
+            "cli.analysis:cmd_export"),
     Command("linearize", "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
-            "KGEO, KW) as .mat or .npz", _args_linearize, "cli.commands:cmd_linearize"),
-    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.commands:cmd_cea"),
+            "KGEO, KW) as .mat or .npz", _args_linearize, "cli.analysis:cmd_linearize"),
+    Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.analysis:cmd_cea"),
     Command("qep", "complex eigenvalue analysis of a model given by its system matrices (M, D1, DR, DG, K1, KR, "
-            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, "cli.commands:cmd_qep"),
+            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, "cli.analysis:cmd_qep"),
     Command("study", "parameter study of the linear model from the file's [study] table "
             "(stability map or tracked sweep, thesis Ch. 4)", _args_study, "cli.commands:cmd_study"),
     Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
-            "cli.commands:cmd_energy"),
+            "cli.analysis:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
             "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
-    Command("build-fmus", "build the FMI 2.0 co-simulation FMUs (the five rig FMUs, the predictive friction "
-            "interface, the brake and vehicle FMUs) from python_slaves/ "
+    Command("build-fmus", "build the FMI 2.0 (or, --fmi 3, the FMI 3.0) co-simulation FMUs (the five rig FMUs, "
+            "the predictive friction interface, the brake and vehicle FMUs) from python_slaves/ "
             "(only when missing or stale)", _args_build_fmus, "cli.commands:cmd_build_fmus"),
     Command("cosim", "run a scenario through the five FMUs under the fmpy master "
             "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, "cli.commands:cmd_cosim"),
@@ -252,6 +261,9 @@ COMMANDS = (
             "cli.commands:cmd_identify"),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
             "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
+    Command("disc-brake", "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
+            "participation, mode shapes, maps of mu x pressure, contact stiffness and lining modulus", _args_disc_brake,
+            "cli.disc_brake:cmd_disc_brake"),
 )
 
 

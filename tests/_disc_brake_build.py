@@ -1,6 +1,7 @@
 """The package's DiscBrake built on the modal data of the second implementation
 (tests/_disc_brake_reference.py): the same disc modes, the pads' complete modal bases (so the two
 models are one coordinate change apart), the same contact, clamp and drive."""
+import _disc_brake_reference as R
 import numpy as np
 from numpy.polynomial import polynomial as npoly
 from scipy import linalg
@@ -13,8 +14,6 @@ from brakesqueal.components.friction import ConstantFriction
 from brakesqueal.components.pad import Pad
 from brakesqueal.components.pad_contact import AreaContact
 from brakesqueal.modal.data import ModalData
-
-import _disc_brake_reference as R
 
 H, RI, RO = 0.02, 0.07, 0.14
 COEF = dict(kn_hat=5e11, cn_hat=1e6, kt_hat=1e11, ct_hat=2e5, slope=1e5)
@@ -92,9 +91,9 @@ def pad_from_modal_data(p: R.RefPad, name):
                                radial_stiffness=sum(a[2] for a in p.abutments), grid=p.grid, name=name)
 
 
-def contact(mu=MU, coef=COEF):
+def contact(mu=MU, coef=COEF, law=None):
     return AreaContact(coef["kn_hat"], coef["kt_hat"], coef["cn_hat"], coef["ct_hat"], coef["slope"],
-                       ConstantFriction(mu))
+                       ConstantFriction(mu) if law is None else law)
 
 
 def ref_caliper(pads, k_guide=5e6):
@@ -112,8 +111,9 @@ def caliper_from_ref(c: R.RefCaliper, pads):
 
 
 def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.01, supplier=False, masses=(),
-         pad_zeta=0.02, **pad_kw):
-    """(reference, package brake, T: physical = T modal)."""
+         pad_zeta=0.02, law=None, **pad_kw):
+    """(reference, package brake, T: physical = T modal); ``law``: a friction law instead of
+    ConstantFriction(mu) (then ``mu`` must be its mu(V = 1), the static friction)."""
     rd = ref_disc(mirror, disc_zeta)
     rp = ref_pads(mirror, rotate, supports=not caliper, zeta=0.0 if supplier else pad_zeta, **pad_kw)
     cal = ref_caliper(rp) if caliper else None
@@ -128,7 +128,7 @@ def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.
         c, links, phic = caliper_from_ref(cal, rp)
         kw = dict(caliper=c, links=links)
         phis = phis + [phic] if phis is not None else None
-    brake = DiscBrake(package_disc(rd, masses), pads, contact(mu, coef), LOAD, ConstantSpeed(RPM_DRIVE), True, True,
-                      **kw)
+    brake = DiscBrake(package_disc(rd, masses), pads, contact(mu, coef, law), LOAD, ConstantSpeed(RPM_DRIVE),
+                      True, True, **kw)
     T = linalg.block_diag(np.eye(rd.size), *phis) if phis is not None else None
     return ref, brake, T

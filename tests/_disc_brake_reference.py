@@ -85,7 +85,8 @@ class RefDisc:
         G = np.zeros((N, N))
         for i in range(N):
             for j in range(N):
-                if self.kind[i] == 1 and self.kind[j] == -1 and self.n[i] == self.n[j] and self.omega[i] == self.omega[j]:
+                partners = self.n[i] == self.n[j] and self.omega[i] == self.omega[j]
+                if self.kind[i] == 1 and self.kind[j] == -1 and partners:
                     G[i, j], G[j, i] = self.n[i], -self.n[i]
         D = np.diag(2 * self.zeta * self.omega)
         return np.eye(N), 2 * speed * G + D, np.diag(self.omega**2) - speed**2 * np.diag(self.n**2.0) + speed * D @ G
@@ -265,8 +266,10 @@ class RefBrake:
         slip = self.disc.u_theta(r, th, p.face) @ qd - _etheta(th) @ u
         return delta, slip
 
-    def contact_force(self, x, xd, mu, kn, cn, kt, ct):
-        """Generalised contact force on x (bilateral, constant mu), by virtual work; x, xd (n,) or (n, m)."""
+    def contact_force(self, x, xd, mu, kn, cn, kt, ct, fd=None):
+        """Generalised contact force on x (bilateral, constant mu), by virtual work; x, xd (n,) or (n, m);
+        ``fd`` per node: the friction law's slope P0 dmu/dV / V0, friction mu P + fd s'."""
+        fd = np.zeros(len(self.nodes)) if fd is None else fd
         Q = np.zeros(np.shape(x))
         nd = self.disc.size
         for k, (p_i, h, r, th, _) in enumerate(self.nodes):
@@ -274,17 +277,17 @@ class RefBrake:
             d, s = self._node(x, k)
             dd, sd = self._node(xd, k)
             P = kn[k] * d + cn[k] * dd
-            T = kt[k] * s + ct[k] * sd
+            T = kt[k] * s + ct[k] * sd + fd[k] * sd
             i0 = self.off[p_i + 1] + 3 * h
             Q[i0:i0 + 3] += np.multiply.outer(p.face * _ez(), P) + np.multiply.outer(_etheta(th), mu * P + T)
             Q[:nd] += -p.face * np.multiply.outer(self.disc.w(r, th), P) \
                 - np.multiply.outer(self.disc.u_theta(r, th, p.face), mu * P + T)
         return Q
 
-    def contact_tangents(self, mu, kn, cn, kt, ct):
+    def contact_tangents(self, mu, kn, cn, kt, ct, fd=None):
         """(C_c, K_c) = -dQ/dx', -dQ/dx, column by column (unit states)."""
         E, Z = np.eye(self.n), np.zeros((self.n, self.n))
-        return -self.contact_force(Z, E, mu, kn, cn, kt, ct), -self.contact_force(E, Z, mu, kn, cn, kt, ct)
+        return -self.contact_force(Z, E, mu, kn, cn, kt, ct, fd), -self.contact_force(E, Z, mu, kn, cn, kt, ct, fd)
 
     # structure ---------------------------------------------------------------------------
     def structural(self, speed):
@@ -344,10 +347,12 @@ class RefBrake:
         return x0, np.array([self._node(x0, k)[0] for k in range(len(self.nodes))]), A
 
     # linear model --------------------------------------------------------------------------
-    def linear_matrices(self, mu, speed=0.0):
-        """(M, C + C_c, K + K_c) of eq. (4.18) with the pads and the disc's rotation terms."""
+    def linear_matrices(self, mu, speed=0.0, dmu=None, v_min=1e-4):
+        """(M, C + C_c, K + K_c) of eq. (4.18) with the pads and the disc's rotation terms; with
+        ``dmu`` = dmu/dV at V = 1 the friction slope P0 dmu/dV / V0, V0 = max(|Omega| r, v_min)."""
         M, C, K, _, _ = self.structural(speed)
-        Cc, Kc = self.contact_tangents(mu, self.kn, self.cn, self.kt, self.ct)
+        fd = None if dmu is None else self.P0 * dmu / np.maximum(abs(speed) * self.radii, v_min)
+        Cc, Kc = self.contact_tangents(mu, self.kn, self.cn, self.kt, self.ct, fd)
         return M, C + Cc, K + Kc
 
     def eigenvalues(self, mu, speed=0.0):
@@ -359,12 +364,15 @@ class RefBrake:
         A[n:, n:] = -np.linalg.solve(M, C)
         return np.sort_complex(np.linalg.eigvals(A))
 
-    def abutment_moment(self, x):
-        """Sum over pads of the abutment reactions' moment about the disc axis at state x [N m]."""
-        out = 0.0
+    def abutment_reactions(self, x):
+        """Per pad, (force (3,), moment about the disc axis) of its abutment springs at state x."""
+        out = []
         for p_i, p in enumerate(self.pads):
-            for i, j, e, k in p.abutment_springs():
+            force, moment = np.zeros(3), 0.0
+            for i, _, e, k in p.abutment_springs():
                 u = x[self.off[p_i + 1] + 3 * i:self.off[p_i + 1] + 3 * i + 3]
                 Fv = -k * (e @ u) * e
-                out += p.pos[i, 0] * Fv[1] - p.pos[i, 1] * Fv[0]
+                force += Fv
+                moment += p.pos[i, 0] * Fv[1] - p.pos[i, 1] * Fv[0]
+            out.append((force, moment))
         return out

@@ -11,6 +11,8 @@ package's brake gets the same disc modes and each pad's complete modal basis, so
 one coordinate change x = T q apart: matrices agree entry by entry as T^T (.) T, eigenvalues and
 static forces directly.
 """
+import _disc_brake_build as B
+import _disc_brake_reference as R
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
@@ -18,10 +20,8 @@ from scipy.optimize import linear_sum_assignment
 from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.components.disc import Disc, MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
+from brakesqueal.components.friction import ThesisFriction
 from brakesqueal.modal.plate import AnnularPlate
-
-import _disc_brake_build as B
-import _disc_brake_reference as R
 
 #: round-off bound of the comparisons: the reference and the package sum the same products in
 #: other orders and the pad bases come from eigh (|Phi^T M Phi - I| ~ 1e-15); the largest
@@ -100,6 +100,25 @@ def test_unstable_mode_agrees():
 
 
 @pytest.mark.validation
+def test_friction_slope_term():
+    """With the thesis' velocity-dependent friction law (eq. 5.5) the linearisation at the sliding
+    state adds P0 dmu/dV / V0 to the tangential damping of each node (V0 = Omega r_h, both faces);
+    the static friction is mu(V = 1). The package's linear model with_friction_slope equals the
+    reference's entry by entry (T^T (.) T) and in its eigenvalues. Expected: the second
+    implementation (eq. 5.5 linearised about V = 1)."""
+    law = ThesisFriction()
+    mu1, dmu1 = float(law.mu(np.array(1.0))), float(law.dmu(np.array(1.0)))
+    assert dmu1 != 0.0
+    ref, b, T = B.pair(mu=mu1, law=law)
+    speed = b.drive.speed(0.0)
+    for a, m in zip(ref.linear_matrices(mu1, speed, dmu1), b.linear_matrices(mu1, speed, True)):
+        assert _rel(m, T.T @ a @ T) <= ROUND_OFF
+    _, C0, _ = b.linear_matrices(mu1, speed, False)
+    _, C1, _ = b.linear_matrices(mu1, speed, True)
+    assert np.abs(C1 - C0).max() > 1e-6 * np.abs(C0).max()
+
+
+@pytest.mark.validation
 @pytest.mark.parametrize("caliper", [False, True])
 def test_supplier_pads_from_modal_data(caliper):
     """The supplier path: each pad's free lattice as Cartesian modal data in place
@@ -168,8 +187,9 @@ def test_clamp_balance_and_friction_torque(variant):
     sum to F (the supports, links and caliper carry no static load); without tangential contact
     springs the abutments hold the friction: their reaction moment about the disc axis, from the
     package's static state mapped to the physical pads (x0 = T q0), equals minus the friction torque
-    mu F (r_eff,out + r_eff,in), r_eff = sum P_h r_h / F per face. Expected: the pads' equilibrium
-    (force along the axis, moment about it)."""
+    mu F (r_eff,out + r_eff,in), r_eff = sum P_h r_h / F per face, and their in-plane force minus
+    the vector sum of mu P_h e_theta(theta_h). Expected: the pads' equilibrium (force along the axis,
+    in the plane, moment about the axis)."""
     kw = {"grounded": {}, "caliper": {"caliper": True}, "supplier": {"supplier": True}}[variant]
     coef = dict(B.COEF, kt_hat=0.0, ct_hat=0.0)
     ref, b, T = B.pair(coef=coef, **kw)
@@ -179,7 +199,13 @@ def test_clamp_balance_and_friction_torque(variant):
     assert 0.09 < min(r_eff) and max(r_eff) < 0.125
     torque = B.MU * B.LOAD * sum(r_eff)
     x0 = ref.x0 if T is None else T @ b.q0
-    assert -ref.abutment_moment(x0) == pytest.approx(torque, rel=1e-10)
+    reactions = ref.abutment_reactions(x0)
+    assert -sum(m for _, m in reactions) == pytest.approx(torque, rel=1e-10)
+    for k, (force, _) in enumerate(reactions):  # in-plane: the friction forces along each node's e_theta
+        rows = b.node_pad == k
+        th = b.angles[rows]
+        friction = B.MU * b.normal_force0[rows] @ np.stack([-np.sin(th), np.cos(th)], 1)
+        np.testing.assert_allclose(-force[:2], friction, rtol=1e-10, atol=1e-10 * np.abs(friction).max())
 
 
 @pytest.mark.validation

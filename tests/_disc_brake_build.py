@@ -117,7 +117,8 @@ def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.
     rd = ref_disc(mirror, disc_zeta)
     rp = ref_pads(mirror, rotate, supports=not caliper, zeta=0.0 if supplier else pad_zeta, **pad_kw)
     cal = ref_caliper(rp) if caliper else None
-    ref = R.RefBrake(rd, rp, **coef, load=LOAD, mu_static=mu, static_speed=RPM_DRIVE * RPM, caliper=cal)
+    ref = R.RefBrake(rd, rp, **coef, load=LOAD, mu_static=mu, static_speed=RPM_DRIVE * RPM, caliper=cal,
+                     masses=[(m.mass, m.radius, m.angle) for m in masses])
     if supplier:
         pads, phis = [pad_from_modal_data(p, nm) for p, nm in zip(rp, ("out", "in"))], None
     else:

@@ -79,8 +79,24 @@ class RefDisc:
         z = face * 0.5 * self.thickness
         return -(z / r) * self.W(r) * self._ang(th)[1]
 
-    def matrices(self, speed):
-        """(M, C, K) of eqs. (2.5)-(2.8) with modal damping in the disc frame."""
+    def _dd(self, r, th):
+        """d2w/dtheta2 (modes,) at (r, theta)."""
+        return -self.n**2.0 * self.w(r, th)
+
+    def matrices(self, speed, masses=()):
+        """(M, C, K) of eqs. (2.5)-(2.8) with modal damping in the disc frame, plus point masses
+        (m, r, theta at t = 0) riding on the disc: their inertia m d^2 w/dt^2 along the path
+        theta + Omega t, w_tt + 2 Omega w_theta,t + Omega^2 w_theta,theta (eqs. C.5-C.7)."""
+        M, C, K = self._tuned(speed)
+        for m, r, th in masses:
+            phi = self.w(r, th)
+            dphi = self.W(r) * self._ang(th)[1]
+            M = M + m * np.outer(phi, phi)
+            C = C + m * np.outer(phi, 2 * speed * dphi)
+            K = K + m * np.outer(phi, speed**2 * self._dd(r, th))
+        return M, C, K
+
+    def _tuned(self, speed):
         N = self.size
         G = np.zeros((N, N))
         for i in range(N):
@@ -238,8 +254,8 @@ class RefBrake:
     """Physical assembly x = [q_d, x_pad1, x_pad2, ..., (x_caliper)] (module docstring)."""
 
     def __init__(self, disc: RefDisc, pads, *, kn_hat, cn_hat=0.0, kt_hat=0.0, ct_hat=0.0, slope=0.0,
-                 load=2000.0, mu_static=0.0, static_speed=0.0, caliper: RefCaliper | None = None):
-        self.disc, self.pads, self.caliper = disc, list(pads), caliper
+                 load=2000.0, mu_static=0.0, static_speed=0.0, caliper: RefCaliper | None = None, masses=()):
+        self.disc, self.pads, self.caliper, self.masses = disc, list(pads), caliper, tuple(masses)
         self.coef = (kn_hat, cn_hat, kt_hat, ct_hat)
         sizes = [disc.size] + [p.dofs for p in self.pads] + ([len(caliper.nodes)] if caliper else [])
         self.off = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
@@ -292,7 +308,7 @@ class RefBrake:
     # structure ---------------------------------------------------------------------------
     def structural(self, speed):
         """(M, C, K (supports and links included), S (supports + links), f (clamp of 1 N))."""
-        Md, Cd, Kd = self.disc.matrices(speed)
+        Md, Cd, Kd = self.disc.matrices(speed, self.masses)
         Ms, Cs, Ks, Ss, fs = [Md], [Cd], [Kd], [np.zeros_like(Kd)], [np.zeros(self.disc.size)]
         for p in self.pads:
             M, K, S = p.matrices()

@@ -54,16 +54,19 @@ def _kin_rows(ref):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("variant", ["grounded", "caliper", "lift_off"])
+@pytest.mark.parametrize("variant", ["grounded", "caliper", "lift_off", "mistuned"])
 def test_matrices_entry_by_entry(variant):
     """Both faces, nodes at theta != 0, thickness rotation, area shares, static pressure, rotation
     terms and (``caliper``) a modal caliper on link springs; ``lift_off``: one-node piston on a soft
-    backplate, a node leaves the contact in the static solve. Node data, active set, static normal
-    forces, q0 (x0 = T q0), Wn, Vt (= reference rows x T), M, C + C_c, K + K_c (= T^T (.) T) at two
-    (mu, speed) and the eigenvalues agree to round-off. Expected: the second implementation
+    backplate, a node leaves the contact in the static solve; ``mistuned``: two point masses on the
+    disc (eqs. C.5-C.7 at t = 0, rotating and static state included). Node data, active set, static normal
+    forces, q0 (x0 = T q0), Wn, Vt (= reference rows x T), the disc shapes at the nodes, the stator
+    bodies of a nodal assembly (rows, stiffness, coefficients), M, C + C_c, K + K_c (= T^T (.) T) at
+    two (mu, speed) and the eigenvalues agree to round-off. Expected: the second implementation
     (physical node terms, eqs. 2.5-2.8, 4.7-4.13, 4.18)."""
     kw = {"grounded": {}, "caliper": {"caliper": True},
-          "lift_off": {"inboard_load": ([0], [1.0]), "k_bpz": 2e6, "k_bp": 2e7}}[variant]
+          "lift_off": {"inboard_load": ([0], [1.0]), "k_bpz": 2e6, "k_bp": 2e7},
+          "mistuned": {"masses": (MistuningMass(0.3, 0.12, 2.0), MistuningMass(0.1, 0.08, -0.6))}}[variant]
     ref, b, T = B.pair(**kw)
     assert ref.active.sum() == (11 if variant == "lift_off" else 12)
     np.testing.assert_array_equal(b.active, ref.active)
@@ -74,6 +77,20 @@ def test_matrices_entry_by_entry(variant):
     assert _rel(T @ b.q0, ref.x0) <= 1e3 * ROUND_OFF  # a linear solve (condition ~1e3)
     dn, ds = _kin_rows(ref)
     assert _rel(b.Wn, dn @ T) <= ROUND_OFF and _rel(b.Vt, ds @ T) <= ROUND_OFF
+    nodes = ref.nodes
+    assert _rel(b.phi_dn, [ref.disc.w(nd[2], nd[3]) for nd in nodes]) <= ROUND_OFF
+    assert _rel(b.phi_dt, [ref.disc.u_theta(nd[2], nd[3], 1) for nd in nodes]) <= ROUND_OFF
+    # the stator bodies of a nodal assembly (the nonlinear stepping): rows, stiffness, load, coefficients
+    for k, body in enumerate(b.stator_bodies()):
+        rows, cols = b.node_pad == k, slice(b.offsets[k + 1], b.offsets[k + 2])
+        _, Kp, Sp = ref.pads[k].matrices()  # the pad's own springs and supports (no caliper links)
+        assert _rel(body["normal"], (dn @ T)[rows, cols]) <= ROUND_OFF  # toward the disc: compresses
+        assert _rel(body["tangential"], -(ds @ T)[rows, cols]) <= ROUND_OFF
+        phi = T[ref.off[k + 1]:ref.off[k + 2], cols]
+        assert _rel(body["K"], phi.T @ (Kp + Sp) @ phi) <= ROUND_OFF
+        assert _rel(body["load"], b.load_vector[cols]) == 0.0
+        for name in ("kn", "cn", "kt", "ct"):
+            assert _rel(body[name] * body["active"], getattr(ref, name)[rows]) <= ROUND_OFF
     for mu, speed in CASES:
         for a, m in zip(ref.linear_matrices(mu, speed), b.linear_matrices(mu, speed)):
             assert _rel(m, T.T @ a @ T) <= ROUND_OFF

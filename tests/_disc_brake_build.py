@@ -9,7 +9,7 @@ from scipy import linalg
 from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.components.caliper import Caliper, CaliperLink
 from brakesqueal.components.disc import Disc
-from brakesqueal.components.drive import RPM, ConstantSpeed
+from brakesqueal.components.drive import RPM, ConstantSpeed, SpeedProfile
 from brakesqueal.components.friction import ConstantFriction
 from brakesqueal.components.pad import Pad
 from brakesqueal.components.pad_contact import AreaContact
@@ -111,13 +111,14 @@ def caliper_from_ref(c: R.RefCaliper, pads):
 
 
 def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.01, supplier=False, masses=(),
-         pad_zeta=0.02, law=None, **pad_kw):
+         pad_zeta=0.02, law=None, drive_rpm=RPM_DRIVE, **pad_kw):
     """(reference, package brake, T: physical = T modal); ``law``: a friction law instead of
-    ConstantFriction(mu) (then ``mu`` must be its mu(V = 1), the static friction)."""
+    ConstantFriction(mu) (then ``mu`` must be its mu(V = +-1), the static friction); ``drive_rpm`` < 0: the
+    disc turning backwards."""
     rd = ref_disc(mirror, disc_zeta)
     rp = ref_pads(mirror, rotate, supports=not caliper, zeta=0.0 if supplier else pad_zeta, **pad_kw)
     cal = ref_caliper(rp) if caliper else None
-    ref = R.RefBrake(rd, rp, **coef, load=LOAD, mu_static=mu, static_speed=RPM_DRIVE * RPM, caliper=cal,
+    ref = R.RefBrake(rd, rp, **coef, load=LOAD, mu_static=mu, static_speed=drive_rpm * RPM, caliper=cal,
                      masses=[(m.mass, m.radius, m.angle) for m in masses])
     if supplier:
         pads, phis = [pad_from_modal_data(p, nm) for p, nm in zip(rp, ("out", "in"))], None
@@ -129,7 +130,7 @@ def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.
         c, links, phic = caliper_from_ref(cal, rp)
         kw = dict(caliper=c, links=links)
         phis = phis + [phic] if phis is not None else None
-    brake = DiscBrake(package_disc(rd, masses), pads, contact(mu, coef, law), LOAD, ConstantSpeed(RPM_DRIVE),
-                      True, True, **kw)
+    drive = ConstantSpeed(drive_rpm) if drive_rpm > 0 else SpeedProfile((0.0, 1.0), (drive_rpm, drive_rpm))
+    brake = DiscBrake(package_disc(rd, masses), pads, contact(mu, coef, law), LOAD, drive, True, True, **kw)
     T = linalg.block_diag(np.eye(rd.size), *phis) if phis is not None else None
     return ref, brake, T

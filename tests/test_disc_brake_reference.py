@@ -226,6 +226,29 @@ def test_clamp_balance_and_friction_torque(variant):
 
 
 @pytest.mark.validation
+def test_disc_turning_backwards():
+    """A disc turning backwards (Omega < 0, the thesis friction law, odd in V): the friction of the
+    sliding equilibrium is mu(V = -1) = -mu(V = 1), so the static state is an equilibrium of the
+    brake's own right-hand side (eq. 5.3: V = (Omega r + s') / V0 = -1 at rest in the pads) and the
+    abutments' moment reverses: it equals +mu(1) F (r_eff,out + r_eff,in); the static forces equal
+    the reference's. Expected: eq. 5.4-5.5 with V = -1, the pads' moment balance, the second
+    implementation."""
+    law = ThesisFriction()
+    mu_back = float(law.mu(np.array(-1.0)))
+    assert mu_back == pytest.approx(-float(law.mu(np.array(1.0))), rel=1e-12)
+    coef = dict(B.COEF, kt_hat=0.0, ct_hat=0.0, slope=0.0)
+    ref, b, T = B.pair(mu=mu_back, law=law, coef=coef, drive_rpm=-B.RPM_DRIVE)
+    assert b.drive.speed(0.0) < 0 and b.static_mu == mu_back
+    assert _rel(b.normal_force0, ref.P0) <= ROUND_OFF
+    x0 = np.r_[b.q0, np.zeros(b.n)]
+    M, _, K = b.structural_matrices(0.0)
+    assert np.abs(b.rhs(0.0, x0)).max() <= ROUND_OFF * np.abs(np.linalg.solve(M, K @ b.q0)).max()
+    r_eff = sum(b.normal_force0[b.node_pad == k] @ b.radii[b.node_pad == k] / B.LOAD for k in range(2))
+    moment = sum(m for _, m in ref.abutment_reactions(T @ b.q0))
+    assert moment == pytest.approx(-mu_back * B.LOAD * r_eff, rel=1e-10)
+
+
+@pytest.mark.validation
 def test_rotated_pads_on_a_tuned_disc():
     """(d) Both pads turned by 0.7 rad on a tuned disc (every n >= 1 mode with its partner: the disc
     is axisymmetric): the same eigenvalues at rest and rotating, and the same static forces; on a

@@ -37,8 +37,8 @@ caliper): the static state ``q0`` solves
 K_s the structural stiffness, S the pads' normal support springs (they carry no static load:
 the clamp goes through the contact), K_c the contact tangent over the active set at
 mu_s = mu(V = 1) with K_s at the drive speed (``static_friction``: the sliding equilibrium, as
-PinOnDisc.sliding_initial_state), or at mu_s = 0 with the disc at rest (as
-PinOnDisc.static_equilibrium), found by iteration
+PinOnDisc.sliding_initial_state; mu(V = -1) for a disc turning backwards, Omega(0) < 0), or at
+mu_s = 0 with the disc at rest (as PinOnDisc.static_equilibrium), found by iteration
 (drop nodes in tension, re-admit compressed ones, until the set repeats). Node pressures
 ``pressure0`` = P0 / A. The dynamic load is F(t) ``load_vector`` with ``load_vector`` = Phi_F +
 S q0 / F (the support springs unstretched at q0); ``phi_load`` is its stator part (n - nd,
@@ -208,8 +208,9 @@ class DiscBrake:
     # static state ------------------------------------------------------------------------
     def _solve_static(self) -> None:
         law = self.contact.friction
-        self.static_mu = float(law.mu(np.array(1.0))) if self.static_friction else 0.0
         speed = self.drive.speed(0.0) if self.static_friction else 0.0
+        # V = V_rel / V0 = sign(Omega) at the sliding equilibrium (forward at rest)
+        self.static_mu = float(law.mu(np.array(-1.0 if speed < 0 else 1.0))) if self.static_friction else 0.0
         _, _, K = self.structural_matrices(speed=speed)
         K = K - self.support_stiffness()
         nodes = area_nodes(self.contact, self.radii, self.areas)

@@ -74,16 +74,20 @@ def pad_from_ref(p: R.RefPad, name):
                name=name, link_shapes=-p.face * Phi[3 * p.load_nodes + 2], link_weights=p.load_weights), Phi
 
 
-def pad_from_modal_data(p: R.RefPad, name):
-    """The supplier path: the free lattice's modes as UFF-like ModalData (Cartesian, in place), the
-    supports and abutments given to Pad.from_modal_data as its springs."""
+def free_modal_data(p: R.RefPad, name):
+    """The free lattice's modes (no supports, no abutments) as UFF-like ModalData (Cartesian, in place)."""
     M = np.diag(np.repeat(p.mass, 3))
-    K = p._stiff(p.springs)
-    lam, Phi = linalg.eigh(K, M)
+    lam, Phi = linalg.eigh(p._stiff(p.springs), M)
     k = len(p.mass)
-    data = ModalData(np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi), np.zeros(lam.size), np.arange(1, k + 1), p.pos,
+    return ModalData(np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi), np.zeros(lam.size), np.arange(1, k + 1), p.pos,
                      Phi.T.reshape(lam.size, k, 3), np.full(lam.size, -1), np.full(lam.size, -1),
                      tuple("-" * lam.size), name=name)
+
+
+def pad_from_modal_data(p: R.RefPad, name):
+    """The supplier path: the free lattice's modes, the supports and abutments given to
+    Pad.from_modal_data as its springs."""
+    data = free_modal_data(p, name)
     ab = [a[0] for a in p.abutments]
     return Pad.from_modal_data(data, p.face, p.pos[p.face_nodes], p.pos[p.load_nodes], p.load_weights,
                                support_stiffness=sum(s[3] for s in p.supports), abutment_points=p.pos[ab],

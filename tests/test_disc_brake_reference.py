@@ -21,6 +21,8 @@ from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.components.disc import Disc, MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
 from brakesqueal.components.friction import ThesisFriction
+from brakesqueal.components.pad import Pad
+from brakesqueal.fe.pad3d import PadSupport
 from brakesqueal.modal.plate import AnnularPlate
 
 #: round-off bound of the comparisons: the reference and the package sum the same products in
@@ -146,6 +148,28 @@ def test_supplier_pads_from_modal_data(caliper):
     ref, b, _ = B.pair(supplier=True, caliper=caliper)
     np.testing.assert_allclose(b.areas, ref.areas, rtol=1e-14)
     np.testing.assert_allclose(b.angles, [nd[3] for nd in ref.nodes], rtol=0, atol=1e-15)
+    assert _rel(b.normal_force0, ref.P0) <= ROUND_OFF
+    for mu, speed in CASES:
+        assert _eig_dev(_eig(b, mu, speed), ref.eigenvalues(mu, speed)) <= ROUND_OFF
+
+
+@pytest.mark.validation
+def test_supplier_pads_found_in_place():
+    """Pad.from_modal_data_in_place finds the friction-face nodes (z = +-h/2), the actuation nodes
+    inside the footprints (force and supports shared by their trapezoidal areas), the abutment
+    nodes (backplate, smallest and largest angle) from the geometry alone: the brake's static
+    forces and eigenvalues equal the reference's with those nodes and shares. Expected: the second
+    implementation."""
+    a = np.array([0.092, 0.122]) / 0.214  # inboard piston nodes 1, 4: shares ~ r (same w_r, w_theta)
+    ref, _, _ = B.pair(supplier=True, inboard_load=([1, 4], a))
+    out = ref.pads[0]
+    fingers = tuple((0.125, float(np.arctan2(y, x)), 0.005) for x, y in out.pos[out.load_nodes, :2])
+    sups = [PadSupport(fingers, 2e8, 2e7, 2e7), PadSupport(((0.107, 0.36, 0.02),), 2e8, 2e7, 2e7)]
+    pads = [Pad.from_modal_data_in_place(B.free_modal_data(p, nm), p.face, B.H, 0.015, sp, name=nm)
+            for p, sp, nm in zip(ref.pads, sups, ("out", "in"))]
+    np.testing.assert_allclose(pads[1].link_weights, a, rtol=1e-12)
+    b = DiscBrake(B.package_disc(ref.disc), pads, B.contact(), B.LOAD, ConstantSpeed(B.RPM_DRIVE), True, True)
+    np.testing.assert_allclose(b.areas, ref.areas, rtol=1e-12)
     assert _rel(b.normal_force0, ref.P0) <= ROUND_OFF
     for mu, speed in CASES:
         assert _eig_dev(_eig(b, mu, speed), ref.eigenvalues(mu, speed)) <= ROUND_OFF

@@ -45,16 +45,19 @@ def package_disc(rd: R.RefDisc, masses=()):
     return Disc(rd.n, m, rd.kind, rd.omega, rd.zeta, profile, rd.inner, rd.outer, rd.thickness, masses)
 
 
-def ref_pads(mirror=False, rotate=0.0, supports=True, zeta=0.02, inboard_load=([1, 4], [0.4, 0.6]), **kw):
+def ref_pads(mirror=False, rotate=0.0, supports=True, zeta=0.02, inboard_load=([1, 4], [0.4, 0.6]), reflect=False,
+             **kw):
     """Outboard pad (theta = 0.3 rad centre) and inboard pad (0.36 rad), different grids and actuation
     (backplate node masses 0.3 kg: a pad mode near the disc's (2,0) pair, which couples at mu ~ 0.3);
-    ``mirror``: the same pads on the opposite faces; ``rotate``: both turned by that angle."""
+    ``mirror``: the same pads on the opposite faces; ``rotate``: both turned by that angle;
+    ``reflect``: the pads reflected theta -> -theta (their actuation is symmetric in theta)."""
     f_out, f_in = (-1, 1) if mirror else (1, -1)
+    s = -1.0 if reflect else 1.0  # theta -> -theta (both grids symmetric about their centre)
     kw = {"m_back": 0.3, "supports": supports, "zeta": zeta, **kw}
-    out = R.lattice_pad(f_out, [0.09, 0.125], rotate + 0.3 + np.array([-0.35, 0.0, 0.35]), f_out * H / 2, 0.015,
-                        [3, 5], [0.5, 0.5], **kw)
-    inn = R.lattice_pad(f_in, [0.092, 0.122], rotate + 0.36 + np.array([-0.3, 0.0, 0.3]), f_in * H / 2, 0.015,
-                        *inboard_load, **kw)
+    out = R.lattice_pad(f_out, [0.09, 0.125], s * (rotate + 0.3) + np.array([-0.35, 0.0, 0.35]), f_out * H / 2,
+                        0.015, [3, 5], [0.5, 0.5], **kw)
+    inn = R.lattice_pad(f_in, [0.092, 0.122], s * (rotate + 0.36) + np.array([-0.3, 0.0, 0.3]), f_in * H / 2,
+                        0.015, *inboard_load, **kw)
     return [out, inn]
 
 

@@ -190,7 +190,7 @@ def lattice_pad(face, radii, angles, z_face, thickness, load, weights, *, k_hat=
     """A lumped pad on the polar grid radii x angles (r-major): face nodes at z_face, back nodes a
     ``thickness`` further from the disc; a column of springs k_hat A_h (axial) and shear k_hat A_h
     (in-plane) per grid point (A_h the trapezoidal share r w_r w_theta); backplate truss k_bp
-    between neighbours and diagonals, z-shear k_bpz between neighbours; abutments at the end
+    between neighbours and both diagonals (symmetric in theta), z-shear k_bpz between neighbours; abutments at the end
     columns; normal supports k_sup w at the actuation back nodes ``load`` (grid indices)."""
     nr, nt = len(radii), len(angles)
     R, TH = np.meshgrid(radii, angles, indexing="ij")
@@ -206,7 +206,7 @@ def lattice_pad(face, radii, angles, z_face, thickness, load, weights, *, k_hat=
     idx = np.arange(k).reshape(nr, nt)
     pairs = [(idx[i, j], idx[i, j + 1]) for i in range(nr) for j in range(nt - 1)]
     pairs += [(idx[i, j], idx[i + 1, j]) for i in range(nr - 1) for j in range(nt)]
-    diag = [(idx[i, j], idx[i + 1, j + 1]) for i in range(nr - 1) for j in range(nt - 1)]
+    diag = [(idx[i, j + a], idx[i + 1, j + 1 - a]) for i in range(nr - 1) for j in range(nt - 1) for a in (0, 1)]
     for a, b in pairs + diag:
         d = pos[k + a] - pos[k + b]
         springs.append((k + a, k + b, d / np.linalg.norm(d), k_bp))

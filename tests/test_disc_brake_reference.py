@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
 
+from brakesqueal._linalg import first_order as _first_order
 from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.components.disc import Disc, MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
@@ -270,6 +271,30 @@ def test_disc_turning_backwards():
     r_eff = sum(b.normal_force0[b.node_pad == k] @ b.radii[b.node_pad == k] / B.LOAD for k in range(2))
     moment = sum(m for _, m in ref.abutment_reactions(T @ b.q0))
     assert moment == pytest.approx(-mu_back * B.LOAD * r_eff, rel=1e-10)
+
+
+@pytest.mark.validation
+def test_reversed_drive_is_the_reflected_brake():
+    """Reflecting the whole brake theta -> -theta (pads at -theta, the disc's sine modes change sign)
+    turns the disc backwards and the friction with it: the reflected brake with Omega < 0 and
+    mu(V = -1) = -mu(1) (eq. 5.4-5.5, V = -1) has the original's static forces (node by node,
+    mirrored) and eigenvalues, with and without the friction slope, and its CEA (friction along
+    the sliding direction) gives the original's modes. Expected: reflection symmetry."""
+    from brakesqueal.analysis.disc_brake import brake_cea
+    law = ThesisFriction()
+    mu1 = float(law.mu(np.array(1.0)))
+    _, b0, _ = B.pair(mu=mu1, law=law, inboard_load=([1, 4], [0.5, 0.5]))
+    _, br, _ = B.pair(mu=-mu1, law=law, inboard_load=([1, 4], [0.5, 0.5]), reflect=True, drive_rpm=-B.RPM_DRIVE)
+    mirror = np.r_[np.arange(6).reshape(2, 3)[:, ::-1].ravel(), 6 + np.arange(6).reshape(2, 3)[:, ::-1].ravel()]
+    np.testing.assert_allclose(br.angles[mirror], -b0.angles, rtol=1e-15)
+    np.testing.assert_allclose(br.normal_force0[mirror], b0.normal_force0, rtol=1e-10)
+    om = b0.drive.speed(0.0)
+    for slope in (False, True):
+        lr = np.linalg.eigvals(_first_order(*br.linear_matrices(-mu1, -om, slope)))
+        assert _eig_dev(lr, np.linalg.eigvals(_first_order(*b0.linear_matrices(mu1, om, slope)))) <= ROUND_OFF
+    c0, cr = brake_cea(b0, 0.5), brake_cea(br, 0.5)
+    f0, fr = ([(m["frequency_hz"], m["real_part_per_s"]) for m in c["modes"]] for c in (c0, cr))
+    np.testing.assert_allclose(np.array(fr), np.array(f0), rtol=1e-9, atol=1e-9 * np.abs(np.array(f0)).max())
 
 
 @pytest.mark.validation

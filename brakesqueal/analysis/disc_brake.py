@@ -3,8 +3,9 @@ unstable modes, their participation of disc / pads, mode shapes on the disc and 
 of the growth rate over mu x clamp force and mu x contact stiffness.
 
 Linear model: eq. (4.18) generalised to several stator bodies (DiscBrake.linear_matrices) at
-constant mu (default mu(V = 1) of the friction law), optionally with the disc's rotation terms
-at the drive speed and the friction-slope term P0 dmu/dV / V0. Modes and their dominant
+constant mu (default mu(V = 1) of the friction law; a magnitude along the sliding direction, so
+with a disc turning backwards it enters as -mu where the law is odd, mu(V = -1) < 0), optionally
+with the disc's rotation terms at the drive speed and the friction-slope term P0 dmu/dV / V0. Modes and their dominant
 coordinates come from :func:`~brakesqueal.analysis.cea.cea` on (M, C, K) with the brake's
 coordinate labels (same conventions: one mode per conjugate pair, unstable iff Re lambda >
 neutral_tol |lambda|). Participation of a body: the share sum_{j in body} |x_j|^2 / sum |x_j|^2
@@ -44,7 +45,10 @@ def _mu(brake: DiscBrake, mu):
 
 def _matrices(brake: DiscBrake, mu: float, rotation: bool, with_friction_slope: bool):
     speed = brake.drive.speed(0.0) if rotation else 0.0
-    return brake.linear_matrices(mu, speed, with_friction_slope)
+    # mu is a magnitude along the sliding direction: a disc turning backwards reverses the friction
+    # where its law does (mu(V = -1) < 0, as in DiscBrake.rhs; ConstantFriction assumes one direction)
+    back = brake.drive.speed(0.0) < 0 and float(brake.contact.friction.mu(np.array(-1.0))) < 0
+    return brake.linear_matrices(-mu if back else mu, speed, with_friction_slope)
 
 
 def participation(brake: DiscBrake, x: np.ndarray) -> dict:

@@ -355,12 +355,13 @@ def test_area_shares_integrate_exactly():
 
 
 @pytest.mark.validation
-def test_static_state_is_an_equilibrium_of_the_rhs():
+@pytest.mark.parametrize("caliper", [False, True])
+def test_static_state_is_an_equilibrium_of_the_rhs(caliper):
     """Without a pressure slope, DiscBrake.rhs vanishes at the static state [q0, 0] (friction
-    mu(V = 1) at the drive speed, supports unstretched) and its Jacobian there is the linear model
+    mu(V = 1) at the drive speed, supports or caliper links unstretched) and its Jacobian there is the linear model
     at the drive speed (the law is linear while every node stays compressed). Expected: eq. (5.3)
     with constant mu, linearised (central differences of a linear function: round-off only)."""
-    ref, b, _ = B.pair(coef=dict(B.COEF, slope=0.0))
+    ref, b, _ = B.pair(coef=dict(B.COEF, slope=0.0), caliper=caliper)
     n = b.n
     x0 = np.r_[b.q0, np.zeros(n)]
     M, C, K = b.linear_matrices(B.MU, b.drive.speed(0.0))

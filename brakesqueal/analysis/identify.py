@@ -59,12 +59,8 @@ mode to 1 %; at the thesis' k_n, k_t the model's (2,0)c mode is at 1214-1237 Hz,
 """
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
 from scipy import optimize
@@ -81,70 +77,13 @@ from .identify_model import (  # noqa: F401
     _problem,
     iso_frequency_grid,
 )
+from .identify_table import TABLE_7_1, Table71Row, load_table7_1
 
 __all__ = ["Table71Row", "load_table7_1", "TABLE_7_1", "THESIS_RANGES", "DEFAULT_MODES",
            "ContactEigenproblem", "FrequencyGrid", "iso_frequency_grid", "StiffnessIdentification",
            "identify_stiffness", "DampingIdentification", "identify_damping", "IdentificationRow",
            "required_disc_frequencies", "identify_table", "format_table"]
 
-
-
-# --------------------------------------------------------------------------------------
-# Table 7.1
-# --------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Table71Row:
-    """One line of thesis Table 7.1. Damping in % of critical, as printed."""
-
-    static_load: float  # [N]
-    f20_hz: float  # (2,0) cosine mode natural frequency
-    damping20_pct: float  # its "structural damping (% critical damping)"
-    f30_hz: float
-    damping30_pct: float
-
-    @property
-    def zeta20(self) -> float:
-        """Viscous damping ratio of the (2,0)c mode (percent / 100)."""
-        return self.damping20_pct / 100.0
-
-    @property
-    def zeta30(self) -> float:
-        return self.damping30_pct / 100.0
-
-
-def load_table7_1(source=None) -> tuple[Table71Row, ...]:
-    """Rows of a Table 7.1 CSV (default: the package's ``data/table7_1.csv``); lines
-    starting with '#' are comments; columns static_load_N, f20_Hz,
-    damping20_pct_critical, f30_Hz, damping30_pct_critical."""
-    if source is None:
-        res = resources.files("brakesqueal.data").joinpath("table7_1.csv")
-        if not res.is_file():
-            raise FileNotFoundError("brakesqueal/data/table7_1.csv is not installed: the package data must be "
-                                    "listed in pyproject.toml ([tool.setuptools.package-data])")
-        text = res.read_text(encoding="utf-8")
-    else:
-        text = Path(source).read_text(encoding="utf-8")
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    cols = ("static_load_N", "f20_Hz", "damping20_pct_critical", "f30_Hz", "damping30_pct_critical")
-    reader = csv.DictReader(io.StringIO("\n".join(lines)))
-    if tuple(reader.fieldnames or ()) != cols:
-        raise ParameterError("table7_1.columns", reader.fieldnames, "must be " + ", ".join(cols))
-    rows = []
-    for i, rec in enumerate(reader):
-        try:
-            vals = [float(rec[c]) for c in cols]
-        except (TypeError, ValueError):
-            raise ParameterError(f"table7_1.row[{i}]", rec, "must hold five numbers") from None
-        for c, v in zip(cols, vals):
-            check_positive(f"table7_1.row[{i}].{c}", v)
-        rows.append(Table71Row(*vals))
-    return tuple(rows)
-
-
-#: thesis Table 7.1 (Sec. 7.3), from ``brakesqueal/data/table7_1.csv``
-TABLE_7_1: tuple[Table71Row, ...] = load_table7_1()
 
 
 # --------------------------------------------------------------------------------------
@@ -262,7 +201,44 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     most clearly dominated (largest smaller share); all are in ``solutions``. With no
     intersection the closest point (:mod:`.identify_closest`) is returned with ``intersects = False``, its
     residuals, whether it lies on the search-box boundary (the curves may meet outside)
-    or on a mode-identity switch (the level lies in a frequency jump), and a message."""
+    or on a mode-identity switch (the level lies in a frequency jump), and a message.
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model (a ContactEigenproblem is reused if it fits ``modes`` and the contact).
+    f20, f30 : float
+        Target frequencies of the two modes [Hz], > 0 (Table 7.1).
+    modes : tuple of str
+        The two disc coordinates identified by largest share, e.g. ('(2,0)c', '(3,0)c').
+    grid : FrequencyGrid or None
+        A precomputed :func:`iso_frequency_grid` (None: one over the ranges).
+    kn_range, kt_range : (float, float)
+        Search box of k_n, k_t [N/m^2].
+    points : int
+        Log-spaced grid values per axis.
+    prefer : (float, float) or None
+        Preferred (k_n, k_t) [N/m^2] among several intersections.
+    rtol : float
+        Largest |relative residual| of an intersection, > 0.
+    max_starts : int
+        Most local solutions started from sign-change cells.
+    inclination_deg : float or None
+        Contact-line inclination alpha [deg] (None: the model's).
+    location : str or None
+        'corner' or 'neutral_axis' (Fig. 4.22; None: the model's).
+
+    Returns
+    -------
+    StiffnessIdentification
+        k_n, k_t [N/m^2], whether the curves intersect, frequencies and residuals [Hz],
+        shares, all solutions and a message.
+
+    Raises
+    ------
+    ParameterError
+        Not two modes, or a target, ``rtol`` or ``prefer`` that is not > 0.
+    """
     if len(tuple(modes)) != 2:
         raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns k_n, k_t)")
     targets = np.array([check_positive("f20", f20, "Hz"), check_positive("f30", f30, "Hz")])
@@ -415,7 +391,29 @@ def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: Freque
     """:func:`identify_stiffness` then :func:`identify_damping` for every row of
     ``table`` (:class:`Table71Row` s, default :data:`TABLE_7_1`), on one grid built once.
     ``continuation``: when a load has several intersections, prefer the one nearest the
-    previous load's (loads in table order)."""
+    previous load's (loads in table order).
+
+    Parameters
+    ----------
+    system : PinOnDisc, AffineContactModel or ContactEigenproblem
+        The model.
+    table : sequence of Table71Row
+        Loads [N], frequencies [Hz] and damping [% critical] (default: Table 7.1).
+    modes, grid, kn_range, kt_range, points, rtol, inclination_deg, location
+        As :func:`identify_stiffness`.
+    continuation : bool
+        Prefer the intersection nearest the previous load's.
+
+    Returns
+    -------
+    list of IdentificationRow
+        Per load: the measured row, the stiffness and the damping identification.
+
+    Raises
+    ------
+    ParameterError
+        An empty table or a row that is not a Table71Row.
+    """
     rows = list(table)
     if not rows or not all(isinstance(r, Table71Row) for r in rows):
         raise ParameterError("table", type(table).__name__, "must be a non-empty sequence of Table71Row")
@@ -433,7 +431,19 @@ def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: Freque
 
 
 def format_table(rows: list[IdentificationRow]) -> str:
-    """Text table of :func:`identify_table` results with the thesis' ranges."""
+    """Text table of :func:`identify_table` results with the thesis' ranges.
+
+    Parameters
+    ----------
+    rows : list of IdentificationRow
+        Results of :func:`identify_table`.
+
+    Returns
+    -------
+    str
+        One line per load (k [GN/m^2], c [kN s/m^2], status, residuals [Hz], shares) and the
+        thesis ranges of Sec. 7.3.
+    """
     lo = THESIS_RANGES
     head = (f"{'load':>6} {'k_n':>8} {'k_t':>8} {'c_n':>8} {'c_t':>8}  {'stiffness':<16}{'res20':>8}{'res30':>8}"
             f"  {'shares':<11} {'damping':<9}\n"

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_folder
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.friction import ConstantFriction, FrictionLaw
 from ..components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
@@ -44,7 +45,17 @@ class ModelicaExport:
 
 
 def modelica_name(text: str) -> str:
-    """A Modelica identifier from a scenario name: fig5_5_tuned -> Fig5_5Tuned."""
+    """A Modelica identifier from a scenario name: fig5_5_tuned -> Fig5_5Tuned.
+
+    Parameters
+    ----------
+    text : str
+        The scenario name.
+
+    Returns
+    -------
+    str
+    """
     name = ""
     for part in (p for p in re.split(r"[^0-9A-Za-z]+", text) if p):
         sep = "_" if name and name[-1].isdigit() and part[0].isdigit() else ""
@@ -72,7 +83,20 @@ def _profiles(disc, radii):
 
 def record_fields(sc: Scenario, s: PinOnDisc | None = None) -> dict:
     """Values of the :class:`BrakeSqueal.Records.PinOnDiscData` fields for a scenario
-    (``s``: its system, if already built)."""
+    (``s``: its system, if already built).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    s : PinOnDisc or None
+        Its system (None: built).
+
+    Returns
+    -------
+    dict
+        Field name to value (SI units: rad/s, m, N/m^2, N s/m^2, N; speed in rev/min).
+    """
     s = sc.build_system() if s is None else s
     disc, pin, c = s.disc, s.pin, s.contact
     W, T = _profiles(disc, s.radii)
@@ -217,13 +241,34 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
     """Write the package ``<out_dir>/<name>/`` (package.mo, package.order, Data.mo,
     Nonlinear.mo, Linear.mo, Friction.mo, LinearFriction.mo, RigDrive.mo) for scenario ``sc``;
     ``within``: the enclosing package
-    ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples)."""
+    ('' = top level; e.g. 'BrakeSqueal.Examples' for the library's own examples).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    out_dir : str or os.PathLike
+        Folder that receives the package folder.
+    name : str or None
+        Package name (None: :func:`modelica_name` of the scenario).
+    within : str
+        The enclosing package ('' = top level).
+
+    Returns
+    -------
+    ModelicaExport
+        The package's name, folder and files.
+
+    Raises
+    ------
+    ParameterError
+        ``name`` is not a Modelica identifier.
+    """
     pkg = name or modelica_name(sc.name)
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", pkg):
         raise ParameterError("modelica.name", pkg, "must be a Modelica identifier (letters, digits, _)")
     full = f"{within}.{pkg}" if within else pkg
     d = Path(out_dir) / pkg
-    d.mkdir(parents=True, exist_ok=True)
     s = sc.build_system()
     law = s.contact.friction
     source = "the Kirchhoff plate" if not sc.disc.modal_file else f"the modal file {Path(sc.disc.modal_file).name}"
@@ -241,16 +286,25 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
         # not "Drive": under rumoca 0.10.2 a class of the rig's replaceable name is not taken
         "RigDrive.mo": _drive_source(sc, full),
     }
-    files = []
-    for fname, text in texts.items():
-        p = d / fname
-        p.write_text(text)
-        files.append(p)
-    return ModelicaExport(pkg, d, tuple(files))
+    with atomic_folder(d) as tmp:  # the whole package or nothing (an earlier one replaced)
+        for fname, text in texts.items():
+            (tmp / fname).write_text(text)
+    return ModelicaExport(pkg, d, tuple(d / fname for fname in texts))
 
 
 def cmd_export_modelica(args) -> int:
-    """CLI handler: ``brakesqueal export-modelica FILE --out DIR [--name N] [--within P]``."""
+    """CLI handler: ``brakesqueal export-modelica FILE --out DIR [--name N] [--within P]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``out``, ``name`` and ``within``.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+    """
     sc = load_scenario(args.file)
     ex = export_modelica(sc, args.out, args.name, args.within)
     print(f"Modelica package {ex.name} ({', '.join(p.name for p in ex.files)}): {ex.directory}")

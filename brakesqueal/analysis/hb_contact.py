@@ -16,6 +16,7 @@ g = [Un^T (P - P_bilateral), Uv^T (mu P + T)].
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 
 import numpy as np
 from scipy import linalg
@@ -24,7 +25,7 @@ from ..assembly.modal_form import factor_rows
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import contact_matrices
 from ..errors import ParameterError
-from .harmonic_balance import Receptance, to_time
+from .harmonic_balance import DirectReceptance, Receptance, to_time
 
 __all__ = ["CondensedContact"]
 
@@ -32,9 +33,14 @@ __all__ = ["CondensedContact"]
 class CondensedContact:
     """Receptance, force law and full-state reconstruction of a constant-speed pin-on-disc model.
 
-    ``friction_scale`` multiplies mu(V) (a homotopy parameter; 1 is the model)."""
+    ``friction_scale`` multiplies mu(V) (a homotopy parameter; 1 is the model); ``speed`` [rad/s]
+    replaces the drive's (a continuation in speed: the structural matrices at that speed, the
+    disc and pin not rebuilt); ``direct`` keeps the receptance as direct solves
+    (:class:`.DirectReceptance`) instead of the pole-residue form, for a model built per
+    parameter value."""
 
-    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0):
+    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0, speed: float | None = None,
+                 direct: bool = False):
         if not system.drive.is_constant:
             raise ParameterError("drive", type(system.drive).__name__,
                                  "must be a constant speed for a periodic solution (harmonic balance)")
@@ -43,8 +49,9 @@ class CondensedContact:
                                  "must be empty: mistuning masses make the equations time-periodic at the "
                                  "rotation rate; harmonic balance here needs a tuned disc")
         self.system, self.friction_scale = system, float(friction_scale)
+        self.force_law = system.force_law  # the nodes' force law (eqs. 4.7-4.8, 5.4)
         s = system
-        self.speed = float(s.drive.speed(0.0))
+        self.speed = float(s.drive.speed(0.0) if speed is None else speed)
         M, C, K = s.structural_matrices(speed=self.speed)
         z = np.zeros_like(s.kn)
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, z, z, 0.0)
@@ -53,7 +60,36 @@ class CondensedContact:
         self.Uv, Rv = factor_rows(s.Vt)
         self.B = np.vstack([Rn, Rv])
         self.rn, self.m = Rn.shape[0], Rn.shape[0] + Rv.shape[0]
-        self.receptance = Receptance.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+        form = DirectReceptance if direct else Receptance
+        self.receptance = form.from_second_order(self.M, self.C, self.K, self.B, s.f_load)
+        self._weights = self._block_weights()
+        self._speed_terms = None
+
+    def at_speed(self, speed: float) -> "CondensedContact":
+        """The same model at another constant disc speed [rad/s], receptance by direct solves:
+        the structural matrices are quadratic in the speed (the disc's rotation terms,
+        ``Disc.structural_matrices``: C linear, K quadratic), so they follow exactly from the
+        three speeds 0, +1, -1 rad/s (computed once); disc, pin and contact rows are shared."""
+        if self._speed_terms is None:
+            M0, C0, K0 = self.system.structural_matrices(speed=0.0)
+            _, Cp, Kp = self.system.structural_matrices(speed=1.0)
+            _, Cm, Km = self.system.structural_matrices(speed=-1.0)
+            dC, dK = self.C - self.system.structural_matrices(speed=self.speed)[1], \
+                self.K - self.system.structural_matrices(speed=self.speed)[2]
+            self._speed_terms = (C0 + dC, 0.5 * (Cp - Cm), 0.5 * (Cp + Cm) - C0,
+                                 K0 + dK, 0.5 * (Kp - Km), 0.5 * (Kp + Km) - K0)
+        c0, c1, c2, k0, k1, k2 = self._speed_terms
+        out = copy.copy(self)
+        out.speed = float(speed)
+        out.C, out.K = c0 + speed * c1 + speed ** 2 * c2, k0 + speed * k1 + speed ** 2 * k2
+        out.receptance = DirectReceptance.from_second_order(out.M, out.C, out.K, out.B, self.system.f_load)
+        return out
+
+    def with_friction(self, friction) -> "CondensedContact":
+        """The same model with another friction law at the nodes (linear part shared)."""
+        out = copy.copy(self)
+        out.force_law = replace(self.force_law, contact=replace(self.force_law.contact, friction=friction))
+        return out
 
     def scaled(self, friction_scale: float) -> "CondensedContact":
         """The same model with mu(V) scaled by ``friction_scale`` (the receptance is shared)."""
@@ -67,26 +103,34 @@ class CondensedContact:
         rn = self.rn
         return y[:, :rn] @ self.Un.T, yd[:, :rn] @ self.Un.T, y[:, rn:] @ self.Uv.T, yd[:, rn:] @ self.Uv.T
 
-    def forces(self, y: np.ndarray, yd: np.ndarray):
-        """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes)."""
-        law, rn = self.system.force_law, self.rn
+    def _block_weights(self) -> np.ndarray:
+        """W (3 nodes, m m): the per-node tangent rows [nn, vn, vv] placed in dg/dy flattened,
+        W[h, a m + b] = U[h, a] U[h, b] of the block's bases (the tangents are X @ W)."""
+        Un, Uv, rn, m = self.Un, self.Uv, self.rn, self.m
+        nodes = Un.shape[0]
+        W = np.zeros((3, nodes, m, m))
+        W[0, :, :rn, :rn] = Un[:, :, None] * Un[:, None, :]
+        W[1, :, rn:, :rn] = Uv[:, :, None] * Un[:, None, :]
+        W[2, :, rn:, rn:] = Uv[:, :, None] * Uv[:, None, :]
+        return W.reshape(3 * nodes, m * m)
+
+    def forces(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True):
+        """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes);
+        without ``tangents`` (g, None, None)."""
+        law = self.force_law
         d, dd, s, sd = self.nodal(y, yd)
         P, T, mu, vrel, v0 = law.forces(self.speed, d, dd, s, sd)
         mu = self.friction_scale * mu
-        kn_e, cn_e = law.normal_tangent(d, dd)
+        g = np.hstack([(P - law.kn * d - law.cn * dd) @ self.Un, (mu * P + T) @ self.Uv])
+        if not tangents:
+            return g, None, None
+        kn_e, cn_e = (np.broadcast_to(v, d.shape) for v in law.normal_tangent(d, dd))
         on = law.in_contact(d, dd)
         fd = self.friction_scale * law.friction_damping(P, vrel, v0)
-        g = np.hstack([(P - law.kn * d - law.cn * dd) @ self.Un, (mu * P + T) @ self.Uv])
         N, m = y.shape[0], self.m
-        gy, gv = np.zeros((N, m, m)), np.zeros((N, m, m))
-        Un, Uv = self.Un, self.Uv
-        gy[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, kn_e - law.kn, Un)
-        gv[:, :rn, :rn] = np.einsum("ha,nh,hb->nab", Un, cn_e - law.cn, Un)
-        gy[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * kn_e, Un)
-        gv[:, rn:, :rn] = np.einsum("ha,nh,hb->nab", Uv, mu * cn_e, Un)
-        gy[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, on * law.kt, Uv)
-        gv[:, rn:, rn:] = np.einsum("ha,nh,hb->nab", Uv, fd + on * law.ct, Uv)
-        return g, gy, gv
+        Xy = np.hstack([kn_e - law.kn, mu * kn_e, on * law.kt])
+        Xv = np.hstack([cn_e - law.cn, mu * cn_e, fd + on * law.ct])
+        return g, (Xy @ self._weights).reshape(N, m, m), (Xv @ self._weights).reshape(N, m, m)
 
     # the full model ------------------------------------------------------------------------
     def modal_response(self, Y: np.ndarray, omega: float, samples: int) -> np.ndarray:
@@ -94,7 +138,7 @@ class CondensedContact:
         Y (H + 1, m): (-k^2 omega^2 M + i k omega C + K) Q_k = delta_k0 f - B^T g_k."""
         y, yd = to_time(Y, omega, samples)
         H = Y.shape[0] - 1
-        gk = np.fft.rfft(self.forces(y, yd)[0], axis=0)[:H + 1] / samples
+        gk = np.fft.rfft(self.forces(y, yd, False)[0], axis=0)[:H + 1] / samples
         F = -gk @ self.B
         F[0] += self.system.f_load
         Q = np.empty((H + 1, self.M.shape[0]), complex)

@@ -4,7 +4,8 @@ Conventions
 -----------
 * Phasors: a component at f is written Re[C exp(i 2 pi f t)] = A_R cos(2 pi f t) + A_I sin(2 pi f t),
   so C = A_R - i A_I, with t the absolute time of the samples (the scans of
-  :mod:`brakesqueal.components.ldv` are referenced to t = 0).
+  :mod:`brakesqueal.components.ldv` are referenced to t = 0); spectra and sideband phasors are
+  computed by :mod:`brakesqueal.analysis.ods_sidebands` (re-exported here).
 * Circular scan (observer frame, eq. 2.16): theta_b(t) = theta_0 + Omega_b t, scan_hz =
   Omega_b / 2 pi signed (+ = anticlockwise = with the disc). A stationary-frame field at f0
       v(theta, t) = Re[ sum_n (P_n e^{-i n theta} + Q_n e^{+i n theta}) e^{i 2 pi f0 t} ]
@@ -32,99 +33,11 @@ from fractions import Fraction
 import numpy as np
 
 from ..errors import ParameterError, check_finite, check_positive
+from .ods_sidebands import Sidebands, _tv, amplitude_spectrum, sidebands
 
 __all__ = ["amplitude_spectrum", "Sidebands", "sidebands", "TravellingWaves", "travelling_waves",
            "NDContent", "nd_content", "circular_ods", "line_scan_forward_matrix",
            "line_scan_transform", "LineScanODS", "line_scan_ods"]
-
-
-def _tv(t, v):
-    t = np.asarray(t, float)
-    v = np.asarray(v, float)
-    if t.ndim != 1 or t.shape != v.shape or t.size < 8:
-        raise ParameterError("ods.signal", (t.shape, v.shape), "t and v must be 1-D of the same length >= 8")
-    return t, v
-
-
-def amplitude_spectrum(t, v, zero_pad: int = 8):
-    """One-sided Hann amplitude spectrum: (f [Hz], amplitude [units of v]).
-
-    Amplitude-calibrated: a sinusoid a cos(2 pi f t) on a bin reads a (2 |X| / sum(w)).
-    ``zero_pad`` multiplies the FFT length (interpolates the spectrum; no new resolution).
-    """
-    t, v = _tv(t, v)
-    dt = float(np.mean(np.diff(t)))
-    w = np.hanning(v.size)
-    nfft = int(zero_pad) * int(2 ** math.ceil(math.log2(v.size)))
-    X = np.fft.rfft((v - v.mean()) * w, nfft)
-    return np.fft.rfftfreq(nfft, dt), 2.0 * np.abs(X) / np.sum(w)
-
-
-def _phasors(t, v, freqs, method):
-    """Complex amplitudes C at the given frequencies (v ~ Re sum C e^{i 2 pi f t})."""
-    freqs = np.asarray(freqs, float)
-    if method == "lsq":
-        arg = 2.0 * math.pi * np.outer(t, freqs)
-        A = np.hstack([np.cos(arg), np.sin(arg), np.ones((t.size, 1))])
-        sol, *_ = np.linalg.lstsq(A, v, rcond=None)
-        m = freqs.size
-        return sol[:m] - 1j * sol[m:2 * m]
-    if method == "hann":
-        w = np.hanning(t.size)
-        vv = (v - v.mean()) * w
-        return np.array([2.0 * np.sum(vv * np.exp(-2j * math.pi * f * t)) for f in freqs]) / np.sum(w)
-    raise ParameterError("ods.method", method, "must be 'lsq' or 'hann'")
-
-
-@dataclass(frozen=True)
-class Sidebands:
-    """Sidebands k = -n_max..n_max at f_centre + k scan_hz: ``phasors`` C_k (module doc)."""
-
-    f_centre: float
-    scan_hz: float
-    k: np.ndarray
-    frequencies: np.ndarray
-    phasors: np.ndarray
-
-    @property
-    def amplitudes(self) -> np.ndarray:
-        return np.abs(self.phasors)
-
-    def at(self, k: int) -> complex:
-        """Phasor of sideband k."""
-        idx = np.nonzero(self.k == k)[0]
-        if idx.size == 0:
-            raise ParameterError("ods.sideband", k, f"must lie in [{self.k.min()}, {self.k.max()}]")
-        return complex(self.phasors[idx[0]])
-
-
-def sidebands(t, v, f_centre: float, n_max: int, scan_hz: float, method: str = "lsq") -> Sidebands:
-    """Complex amplitudes at f_centre + k scan_hz, k = -n_max..n_max.
-
-    ``method='lsq'``: joint least-squares fit of the 2 n_max + 1 sinusoids (and an offset),
-    exact for signals made of these frequencies; ``'hann'``: Hann-windowed DFT evaluated at
-    each frequency (amplitude-calibrated; needs the sidebands several 1/T apart).
-    ``scan_hz`` is signed for a circular scan (see module doc); f_centre - n_max |scan_hz|
-    must stay > 0.
-    """
-    t, v = _tv(t, v)
-    f0 = check_positive("ods.f_centre", f_centre, "Hz")
-    fs = check_finite("ods.scan_hz", scan_hz)
-    if fs == 0.0:
-        raise ParameterError("ods.scan_hz", scan_hz, "must be non-zero Hz")
-    n_max = int(n_max)
-    if n_max < 0:
-        raise ParameterError("ods.n_max", n_max, "must be >= 0")
-    if f0 - n_max * abs(fs) <= 0.0:
-        raise ParameterError("ods.n_max", n_max,
-                             f"f_centre - n_max |scan_hz| must be > 0 (f_centre = {f0:g} Hz, scan = {fs:g} Hz)")
-    nyq = 0.5 / float(np.mean(np.diff(t)))
-    if f0 + n_max * abs(fs) >= nyq:
-        raise ParameterError("ods.n_max", n_max, f"highest sideband {f0 + n_max * abs(fs):g} Hz is above "
-                                                 f"the Nyquist frequency {nyq:g} Hz")
-    k = np.arange(-n_max, n_max + 1)
-    f = f0 + k * fs
-    return Sidebands(f0, fs, k, f, _phasors(t, v, f, method))
 
 
 # circular scan -------------------------------------------------------------------------
@@ -153,7 +66,18 @@ class TravellingWaves:
 
 
 def travelling_waves(sb: Sidebands) -> TravellingWaves:
-    """Forward/backward travelling-wave amplitudes of each n from the sideband pair."""
+    """Forward/backward travelling-wave amplitudes of each n from the sideband pair.
+
+    Parameters
+    ----------
+    sb : Sidebands
+        The sidebands of a circular scan.
+
+    Returns
+    -------
+    TravellingWaves
+        Forward and backward amplitudes [units of v] of each n = 0..n_max.
+    """
     n_max = int(sb.k.max())
     n = np.arange(n_max + 1)
     fwd = np.array([abs(sb.at(-i)) for i in n])
@@ -166,7 +90,22 @@ def circular_ods(sb: Sidebands, theta, start_angle: float = 0.0):
     """Complex ODS around the scan circle, (V_R(theta), V_I(theta)), v = V_R cos wt + V_I sin wt.
 
     P_n = C_{-n} e^{i n theta_0}, Q_n = C_{+n} e^{-i n theta_0} (module doc), V = sum P_n e^{-in theta}
-    + Q_n e^{in theta}; V_R = Re V, V_I = -Im V."""
+    + Q_n e^{in theta}; V_R = Re V, V_I = -Im V.
+
+    Parameters
+    ----------
+    sb : Sidebands
+        The sidebands of a circular scan.
+    theta : array_like
+        Angles on the scan circle [rad].
+    start_angle : float
+        Scan angle theta_0 at t = 0 [rad].
+
+    Returns
+    -------
+    V_R, V_I : ndarray
+        Real and imaginary ODS at ``theta`` [units of v].
+    """
     th = np.atleast_1d(np.asarray(theta, float))
     V = np.full(th.shape, sb.at(0), complex)
     for n in range(1, int(sb.k.max()) + 1):
@@ -210,6 +149,31 @@ def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = No
     Without it, the largest spectral peak above ``fmin`` is paired with the strongest peak
     at +-2 n |scan_hz| (n = 1..n_max); n comes from the spacing and f_centre is the midpoint.
     A lone sideband (a pure travelling wave) is ambiguous: then ``f_centre`` is required.
+
+    Parameters
+    ----------
+    t, v : array_like, shape (n,)
+        Sample times [s] and signal, n >= 8.
+    scan_hz : float
+        Scan frequency [Hz], non-zero.
+    n_max : int
+        Highest nodal-diameter order searched.
+    f_centre : float or None
+        Centre frequency [Hz] (None: found from the spectrum).
+    fmin : float
+        Lowest frequency of the peak search [Hz].
+    method : str
+        'lsq' or 'hann'.
+
+    Returns
+    -------
+    NDContent
+        Dominant n, centre frequency [Hz], sideband spacing [Hz], sidebands and waves.
+
+    Raises
+    ------
+    ParameterError
+        A bad signal or ``scan_hz``, or a lone sideband without ``f_centre``.
     """
     t, v = _tv(t, v)
     fs = check_finite("ods.scan_hz", scan_hz)
@@ -244,7 +208,25 @@ def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = No
 
 # straight-line scan ---------------------------------------------------------------------
 def line_scan_forward_matrix(p: int, exact: bool = False):
-    """B with A = B V (sideband amplitudes from polynomial coefficients), (p+1) x (p+1)."""
+    """B with A = B V (sideband amplitudes from polynomial coefficients), (p+1) x (p+1).
+
+    Parameters
+    ----------
+    p : int
+        Polynomial order, >= 0.
+    exact : bool
+        Return Fractions (object array) instead of floats.
+
+    Returns
+    -------
+    ndarray, shape (p + 1, p + 1)
+        Upper triangular B.
+
+    Raises
+    ------
+    ParameterError
+        ``p`` < 0.
+    """
     p = int(p)
     if p < 0:
         raise ParameterError("ods.p", p, "polynomial order must be >= 0")
@@ -257,7 +239,25 @@ def line_scan_forward_matrix(p: int, exact: bool = False):
 
 def line_scan_transform(p: int, exact: bool = False):
     """[T] of eq. (7.6), V = T A, for polynomial order p (T = B^-1, back substitution in
-    exact rational arithmetic). ``exact=True`` returns an object array of Fractions."""
+    exact rational arithmetic). ``exact=True`` returns an object array of Fractions.
+
+    Parameters
+    ----------
+    p : int
+        Polynomial order, >= 0.
+    exact : bool
+        Return Fractions (object array) instead of floats.
+
+    Returns
+    -------
+    ndarray, shape (p + 1, p + 1)
+        T = B^-1 (eq. 7.6; p = 3: eq. 7.7).
+
+    Raises
+    ------
+    ParameterError
+        ``p`` < 0.
+    """
     B = line_scan_forward_matrix(p, exact=True)
     m = B.shape[0]
     T = [[Fraction(0)] * m for _ in range(m)]
@@ -307,6 +307,31 @@ def line_scan_ods(t, v, f_centre: float, scan_hz: float, p: int, phase: float = 
     The sideband phasors C_{+-k} at f_centre +- k scan_hz are referred to the scan phase,
     A_k = (C_{+k} e^{-i k phase} + C_{-k} e^{+i k phase}) / 2 (both sidebands of eq. 7.5),
     A_R = Re A, A_I = -Im A, and V = T A (eq. 7.6) for each part.
+
+    Parameters
+    ----------
+    t, v : array_like, shape (n,)
+        Sample times [s] and signal, n >= 8.
+    f_centre : float
+        Centre frequency [Hz], > 0.
+    scan_hz : float
+        Scan frequency [Hz], > 0.
+    p : int
+        Polynomial order of the ODS along the line.
+    phase : float
+        Scan phase at t = 0 [rad].
+    method : str
+        'lsq' or 'hann'.
+
+    Returns
+    -------
+    LineScanODS
+        Polynomial coefficients V_R, V_I, sideband amplitudes A_R, A_I and the +/- mismatch.
+
+    Raises
+    ------
+    ParameterError
+        A bad signal, frequency, phase or order.
     """
     scan = check_positive("ods.scan_hz", scan_hz, "Hz")
     ph = check_finite("ods.phase", phase)

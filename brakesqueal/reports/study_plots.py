@@ -59,7 +59,23 @@ def _slice_lines(ax, summary, sx, sy):
 
 
 def plot_map(res, summary: dict, folder: Path, title: str = "") -> list[str]:
-    """``map.png`` and ``map_surfaces.png`` in ``folder``; returns the file names."""
+    """``map.png`` and ``map_surfaces.png`` in ``folder``; returns the file names.
+
+    Parameters
+    ----------
+    res : StabilityMap
+        The map.
+    summary : dict
+        The study summary (band_hz [Hz], max_growth_rate, slices, parameters).
+    folder : Path
+        The output folder.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    list of str
+    """
     xn, yn = res.x_name, res.y_name
     sx, sy = DISPLAY[xn][1], DISPLAY[yn][1]
     X, Y = res.x_values * sx, res.y_values * sy
@@ -158,9 +174,50 @@ def _label_levels(positions, width: float = 0.075) -> list[int]:
     return out
 
 
+def _draw_events(a, b, sl: dict, xs: np.ndarray, sc: float, limits: tuple) -> None:
+    """The events of the sweep summary ``sl`` on both panels of :func:`plot_sweep`: a line and
+    its value in (a), a star at Re = 0 in (b); (a) is raised for the value labels (``limits``:
+    its lower and upper frequency and their pad)."""
+    lo, hi, pad = limits
+    seen = set()
+    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
+                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
+    levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
+    if events:
+        a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
+    for e, lev in zip(events, levels):
+        colr, ls, lab = _EVENT_STYLE[e["kind"]]
+        a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
+        seen.add(lab)
+        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
+                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
+                   textcoords="offset points",
+                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+        b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
+
+
 def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     """(a) natural frequencies against the parameter, (b) eigenvalues on the complex plane,
-    of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary)."""
+    of the tracked in-band modes of one sweep (``tracks``: ModeTracks, ``sl``: its summary).
+
+    Parameters
+    ----------
+    tracks : ModeTracks
+        The sweep's tracked modes.
+    res : StabilityMap
+        The one-row map of the sweep.
+    sl : dict
+        The sweep's summary (events).
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    str
+        The file name.
+    """
     name = tracks.parameter
     sc = DISPLAY[name][1]
     xs = tracks.values * sc
@@ -193,21 +250,7 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     for ax in axs:
         ax.set_ylim(lo - pad, hi + pad)
         ax.grid(alpha=0.3)
-    seen = set()
-    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
-                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
-    levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
-    if events:
-        a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
-    for e, lev in zip(events, levels):
-        colr, ls, lab = _EVENT_STYLE[e["kind"]]
-        a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
-        seen.add(lab)
-        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
-                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
-                   textcoords="offset points",
-                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
-        b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
+    _draw_events(a, b, sl, xs, sc, (lo, hi, pad))
     a.set_xlim(xs[0], xs[-1])
     a.set_xlabel(axis_label(name))
     a.set_ylabel("natural frequency [Hz]")
@@ -234,7 +277,24 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
 
 def plot_locations(results: list, maps: list, path: Path, title: str = "") -> str:
     """Fig. 4.23: squeal frequency and largest positive real part against the swept
-    parameter, one series per contact location."""
+    parameter, one series per contact location.
+
+    Parameters
+    ----------
+    results : list of dict
+        The sweep summary of each contact location.
+    maps : list of StabilityMap
+        The one-row map of each location.
+    path : Path
+        The PNG file.
+    title : str
+        Title line.
+
+    Returns
+    -------
+    str
+        The file name.
+    """
     fig, axs = plt.subplots(1, 2, figsize=(13, 5.0), constrained_layout=True)
     markers = ("o", "s", "^", "D")
     for k, (sl, res) in enumerate(zip(results, maps)):

@@ -21,7 +21,8 @@ from brakesqueal.cosim.build import ALL_SLAVES, build_fmus
 from brakesqueal.cosim.wrapper import install_wrapper, read_record
 
 # FMUs whose Python needs more than numpy and scipy on the host (docs/fmus.md "Host")
-HOST_EXTRA = {"DiscBrake": {"skfem"}}  # the pads' hex20 FE is built at initialization
+HOST_EXTRA = {"DiscBrake": {"skfem", "pyuff"}}  # the pads' hex20 FE is built at initialization; pyuff:
+# imported where installed (modal/uff.py guards the import), used only for supplier pad files
 
 HERE = Path(__file__).resolve().parent
 RPM = 4.0  # RigDrive's default speed_rpm (scenario default, thesis Sec. 5.4.1)

@@ -212,6 +212,36 @@ def _constant_speed(drive, stop: float) -> bool:
     return bool(np.all(np.array([drive.speed(x) for x in t]) == drive.speed(0.0)))
 
 
+def _first_sample(coupling: ImplicitCoupling, explicit: ExplicitLoop, clock, rec, extra0) -> np.ndarray:
+    """The bodies' outputs at t = 0 under zero interface forces, the interface forces they give
+    (returned) and the first sample."""
+    rec.aim(0.0)
+    z0 = []
+    for b, e in zip(coupling.bodies, extra0(0.0)):
+        b.set_inputs(np.zeros(coupling.nf), e)
+        z0.append(b.z.get())
+    ny = coupling.ny
+    f, _, ch = coupling.evaluate(np.concatenate([z0[0][:ny], z0[1][:ny]]), clock.at(0.0)[0], True)
+    explicit.y_pin = z0[1][:ny].copy()
+    rec.sample(0, 0.0, z0[0], z0[1], ch)
+    return f
+
+
+def _trouble(f1, z, ch, rec, row: int, sample: bool, t1: float, options: CosimOptions) -> str:
+    """'' if the step to ``t1`` is sound (and, on a sample step, the sample recorded at row + 1),
+    else why the run diverged: non-finite forces or motions, or a recorded sample out of bounds."""
+    where = f"({options.method}, H = {options.step:g} s)"
+    if not (np.all(np.isfinite(f1)) and all(np.all(np.isfinite(x)) for x in z)):
+        return (f"non-finite interface forces or motions after the step to t = {t1:.6g} s: the co-simulation "
+                f"diverged {where}")
+    if sample:
+        rec.sample(row + 1, t1, z[0], z[1], ch)
+        bad = rec.trouble(row + 1, options.max_force)
+        if bad:
+            return f"{bad} at t = {t1:.6g} s: the coupling diverged {where}"
+    return ""
+
+
 def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int,
          verify: bool) -> CosimResult:
     """The communication steps from t = 0 to n_steps H, sampled every ``stride`` steps."""
@@ -237,16 +267,8 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
             return np.concatenate([[sp, acc, ang], rec.probes]), np.array([load])
         return at
 
-    rec.aim(0.0)
-    z0 = []
-    for b, e in zip((disc, pin), extra(0.0)(0.0)):
-        b.set_inputs(np.zeros(coupling.nf), e)
-        z0.append(b.z.get())
-    ny = disc.y.n
-    f, _, ch = coupling.evaluate(np.concatenate([z0[0][:ny], z0[1][:ny]]), clock.at(0.0)[0], True)
-    explicit.y_pin = z0[1][:ny].copy()
+    f = _first_sample(coupling, explicit, clock, rec, extra(0.0))
     row = 0
-    rec.sample(0, 0.0, z0[0], z0[1], ch)
     bar = progress_bar(options.progress, f"cosim {options.method} H={options.step:g}", n_steps, h)
     done = k = 0
     t_contact = 0.0
@@ -267,17 +289,10 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
                 t_contact = (k + 1) * h
             f = f1
             residual[k], iters[k] = rep.residual, rep.iterations
-            if not (np.all(np.isfinite(f1)) and all(np.all(np.isfinite(x)) for x in z)):
-                diverged = (f"non-finite interface forces or motions after the step to t = {(k + 1) * h:.6g} s: "
-                            f"the co-simulation diverged ({options.method}, H = {h:g} s)")
+            diverged = _trouble(f1, z, ch, rec, row, sample, (k + 1) * h, options)
+            if diverged:
                 break
             if sample:
-                rec.sample(row + 1, (k + 1) * h, z[0], z[1], ch)
-                bad = rec.trouble(row + 1, options.max_force)
-                if bad:
-                    diverged = (f"{bad} at t = {(k + 1) * h:.6g} s: the coupling diverged "
-                                f"({options.method}, H = {h:g} s)")
-                    break
                 row += 1
                 if lost_time is None and rec.rec[row, 10] < 0:
                     lost_time = (k + 1) * h

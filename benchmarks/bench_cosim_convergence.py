@@ -75,6 +75,52 @@ def _pct(a, b):
     return None if a is None or b is None else float(100.0 * (a - b) / abs(b))
 
 
+def _grid(args, record: dict, path: Path) -> dict:
+    """The runs to do, {method: steps}: the default grid, or ``--runs`` less those already in the
+    record (merged from the existing record at ``path`` and the ``--seed-record``)."""
+    grid = dict(QUICK if args.quick else GRID)
+    if not args.no_libcosim:
+        grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
+    if not args.runs:
+        return grid
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    if old.get("stop_time_s") == args.stop_time:
+        record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
+    if args.seed_record:
+        seed = json.loads(args.seed_record.read_text())
+        have = {(r["method"], r["step_s"]) for r in record["runs"]}
+        if seed.get("stop_time_s") == args.stop_time:
+            record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
+                               not in have]
+    grid = {}
+    for item in args.runs.split(","):
+        method, h = item.split(":")
+        grid.setdefault(method, ())
+        grid[method] += (float(h),)
+    done = {(r["method"], r["step_s"]) for r in record["runs"]}
+    return {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
+
+
+def _one_run(sc, method: str, h: float, stop: float, packages: dict):
+    """(row, t, v) of one run: libcosim / ECCO from the SSP package (exported once per interface
+    kind into ``packages``) or our master."""
+    if method in ("libcosim", "ecco", "libcosim_predictive"):
+        kind = "predictive" if method == "libcosim_predictive" else "direct"
+        if kind not in packages:
+            packages[kind] = export_ssp(sc, OUT / f"cosim_convergence_{kind}.ssp", ROOT / "fmus",
+                                        with_ldv=False, interface=kind)
+        return _libcosim_run(packages[kind], method, h, stop)
+    w0 = time.perf_counter()
+    r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
+                                    fmu_dir=str(ROOT / "fmus")))
+    wall = time.perf_counter() - w0
+    row = {"method": method, "step_s": h, "wall_time_s": wall, "cpu_time_s": r.cpu_time_s,
+           "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
+           "calls_per_step": r.loop_calls / max(r.steps, 1),
+           "cpu_per_step_ms": 1e3 * r.cpu_time_s / max(r.steps, 1), "diverged": r.diverged or None}
+    return row, r.t, r.channels["disc_normal_velocity"]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, default=0.5)
@@ -117,26 +163,7 @@ def main(argv=None) -> int:
         return "n/a" if x is None else format(x, spec)
     print(f"monolithic: {fmt(rm['frequency_hz'], '.2f')} Hz, growth {fmt(rm['growth_per_s'], '.2f')} 1/s "
           f"(CEA {cea.real:.2f}), amplitude {fmt(rm['amplitude'], '.5f')} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
-    grid = dict(QUICK if args.quick else GRID)
-    if not args.no_libcosim:
-        grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
-    if args.runs:
-        old = json.loads(path.read_text()) if path.is_file() else {}
-        if old.get("stop_time_s") == args.stop_time:
-            record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
-        if args.seed_record:
-            seed = json.loads(args.seed_record.read_text())
-            have = {(r["method"], r["step_s"]) for r in record["runs"]}
-            if seed.get("stop_time_s") == args.stop_time:
-                record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
-                                   not in have]
-        grid = {}
-        for item in args.runs.split(","):
-            method, h = item.split(":")
-            grid.setdefault(method, ())
-            grid[method] += (float(h),)
-        done = {(r["method"], r["step_s"]) for r in record["runs"]}
-        grid = {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
+    grid = _grid(args, record, path)
     packages = {}
     for method, steps in grid.items():
         for h in steps:
@@ -147,22 +174,7 @@ def main(argv=None) -> int:
                 record["runs"].append(row)
                 print(f"{method:13s} H = {h * 1e6:5.1f} us: skipped ({row['skipped']})")
                 continue
-            if method in ("libcosim", "ecco", "libcosim_predictive"):
-                kind = "predictive" if method == "libcosim_predictive" else "direct"
-                if kind not in packages:
-                    packages[kind] = export_ssp(sc, OUT / f"cosim_convergence_{kind}.ssp", ROOT / "fmus",
-                                                with_ldv=False, interface=kind)
-                row, t, v = _libcosim_run(packages[kind], method, h, args.stop_time)
-            else:
-                w0 = time.perf_counter()
-                r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
-                                                fmu_dir=str(ROOT / "fmus")))
-                wall = time.perf_counter() - w0
-                row = {"method": method, "step_s": h, "wall_time_s": wall, "cpu_time_s": r.cpu_time_s,
-                       "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
-                       "calls_per_step": r.loop_calls / max(r.steps, 1),
-                       "cpu_per_step_ms": 1e3 * r.cpu_time_s / max(r.steps, 1), "diverged": r.diverged or None}
-                t, v = r.t, r.channels["disc_normal_velocity"]
+            row, t, v = _one_run(sc, method, h, args.stop_time, packages)
             if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
                 m = _metrics(t, v)
                 row.update(m)

@@ -24,7 +24,6 @@ FUNCTION_LINES = 80
 #: files (relative to the repository) still over a limit, each with its reason
 EXCEPTIONS = {
     "python_slaves/_fmi2.py": "610 lines; under change by the FMI call-sequence fuzzing work",
-    "benchmarks/bench_cosim_convergence.py": "main() 92 lines; under change by the implicit co-simulation work",
 }
 
 

@@ -579,6 +579,92 @@ static void sync_xi(const bs_model *m, bs_state *s)
 /* One step of size h from s->t; om0/om1 speeds at the step ends, acc dOmega/dt, ang1 rotation
  * angle at the end, N0/N1 the load at the ends. Returns 1 accepted,
  * 0 rejected (error or Newton), -1 Newton failed at the smallest step. xnew, unew out. */
+/* what try_step ends in */
+enum {
+    STEP_NO_SOLUTION = -1,     /* Newton failed at the smallest step */
+    STEP_ERROR_TOO_LARGE = 0,  /* solved, the error estimate asks for a smaller step */
+    STEP_ACCEPTED = 1,         /* xnew, unew hold the end of the step */
+    STEP_NEWTON_FAILED = 2     /* Newton failed above the smallest step: halve */
+};
+
+/* the end inputs z of a step by Newton: the low-rank start where every node is in full contact
+   at the start, then the full Newton from the predictor, from the last step's inputs, and at the
+   smallest step with the contact status of the step's start held; 1 if solved */
+static int solve_end_inputs(step_ctx *c, int lev, int euler, int modal, double *z, const double *zpred)
+{
+    const bs_model *m = c->m;
+    bs_state *s = c->s;
+    int nc = m->nc, mc = c->mc, mt = c->mt, ny = c->ny;
+    int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
+    int ok = 0;
+    if (m->nr > 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
+        int full = 1;
+        for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
+        if (full) ok = newton_lr(c, m->Lr + (size_t)lev * ny * m->nr, z);
+        else s->lin_ok = 0; /* the last reduced solution is from before the nodes left the disc */
+        if (!ok) memcpy(z, zpred, mt * sizeof(double));
+    } else s->lin_ok = 0;
+    if (!ok) ok = newton(c, z, tag);
+    if (!ok && s->has_prev) { /* second start: the inputs of the last step */
+        memcpy(z, s->u, mt * sizeof(double));
+        ok = newton(c, z, tag);
+    }
+    if (!ok && m->unilateral && lev == m->levels - 1) {
+        /* a node switching within the smallest step (a landing: the damper force jumps from 0 to
+           c_n delta'): hold the contact status of the start of the step over it */
+        int frozen[MAXNC];
+        double y0[4 * MAXNC];
+        if (modal) outputs_m(m, s->xi, y0);
+        else outputs(m, s->x, y0);
+        for (int h2 = 0; h2 < nc; h2++) {
+            double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
+            double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
+            frozen[h2] = y0[h2] > 0.0 && P0 > 0.0;
+        }
+        c->frozen = frozen;
+        memcpy(z, s->u, mt * sizeof(double));
+        ok = newton(c, z, -1);
+        c->frozen = NULL;
+    }
+    return ok;
+}
+
+/* error estimate on the nodal forces: distance of the corrector z from the predictor, relative
+   to atol + rtol |z|; for smooth inputs the extrapolation misses by h^2 u'' and the linear (FOH)
+   input by at most h^2 u'' / 8 over the step (0 without a previous step) */
+static double step_error(const bs_model *m, const bs_state *s, const double *z, const double *zpred, int mt)
+{
+    double err = 0.0;
+    if (s->has_prev) {
+        for (int c = 0; c < mt; c++) {
+            double e = fabs(z[c] - zpred[c]) / (m->atol + m->rtol * fabs(z[c]));
+            if (e > err) err = e;
+        }
+        err /= 8.0;
+    }
+    return err;
+}
+
+/* the end state: the free end state xf plus the end inputs z through Ge (friction inputs through
+   Ur^T z where the low-rank form is on) and the mass columns */
+static void end_state(const bs_model *m, const bs_state *s, int euler, const double *Ger, const double *Geu,
+                      const double *xf, const double *z, double *xnew)
+{
+    int N2 = 2 * m->n, nc = m->nc, mc = m->nb * nc, k = m->nmass;
+    memcpy(xnew, xf, N2 * sizeof(double));
+    if (!euler && m->nr > 0) {
+        double w1[MAXR];
+        for (int a = 0; a < m->nr; a++) {
+            double v = 0.0;
+            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * z[h2];
+            w1[a] = v;
+        }
+        gemv_t(Ger, w1, xnew, N2, m->nr, 1);
+        gemv_t(Geu + (size_t)nc * N2, z + nc, xnew, N2, mc - nc, 1);
+    } else gemv_t(Geu, z, xnew, N2, mc, 1);
+    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += s->E[j][i] * z[mc + j];
+}
+
 static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double acc, double ang1,
                     double N0, double N1, double *xnew, double *unew, double *err_out, int euler,
                     int modal)
@@ -640,67 +726,16 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     memcpy(zpred, z, mt * sizeof(double));
 
     step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, s->Ym, axf, pf, aGe, pBu, aE, pp, NULL};
-    int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
-    int ok = 0;
-    if (m->nr > 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
-        int full = 1;
-        for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
-        if (full) ok = newton_lr(&c, m->Lr + (size_t)lev * ny * m->nr, z);
-        else s->lin_ok = 0; /* the last reduced solution is from before the nodes left the disc */
-        if (!ok) memcpy(z, zpred, mt * sizeof(double));
-    } else s->lin_ok = 0;
-    if (!ok) ok = newton(&c, z, tag);
-    if (!ok && s->has_prev) { /* second start: the inputs of the last step */
-        memcpy(z, s->u, mt * sizeof(double));
-        ok = newton(&c, z, tag);
-    }
-    int frozen[MAXNC];
-    if (!ok && m->unilateral && lev == m->levels - 1) {
-        /* a node switching within the smallest step (a landing: the damper force jumps from 0 to
-           c_n delta'): hold the contact status of the start of the step over it */
-        double y0[4 * MAXNC];
-        if (modal) outputs_m(m, s->xi, y0);
-        else outputs(m, s->x, y0);
-        for (int h2 = 0; h2 < nc; h2++) {
-            double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
-            double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
-            frozen[h2] = y0[h2] > 0.0 && P0 > 0.0;
-        }
-        c.frozen = frozen;
-        memcpy(z, s->u, mt * sizeof(double));
-        ok = newton(&c, z, -1);
-    }
-    if (!ok) {
+    if (!solve_end_inputs(&c, lev, euler, modal, z, zpred)) {
         s->newton_fail++;
-        return lev == m->levels - 1 ? -1 : 2;
+        return lev == m->levels - 1 ? STEP_NO_SOLUTION : STEP_NEWTON_FAILED;
     }
-    /* error estimate on the nodal forces: distance of the corrector from the predictor */
-    double err = 0.0;
-    if (s->has_prev) {
-        for (int c = 0; c < mt; c++) {
-            double e = fabs(z[c] - zpred[c]) / (m->atol + m->rtol * fabs(z[c]));
-            if (e > err) err = e;
-        }
-        /* for smooth inputs the extrapolation misses by h^2 u'' and the linear (FOH) input by
-           at most h^2 u'' / 8 over the step */
-        err /= 8.0;
-    }
+    double err = step_error(m, s, z, zpred, mt);
     *err_out = err;
-    if (err > 1.0 && lev < m->accept_level) return 0;
-    memcpy(xnew, xf, N2 * sizeof(double));
-    if (!euler && m->nr > 0) {
-        double w1[MAXR];
-        for (int a = 0; a < m->nr; a++) {
-            double v = 0.0;
-            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * z[h2];
-            w1[a] = v;
-        }
-        gemv_t(Ger, w1, xnew, N2, m->nr, 1);
-        gemv_t(Geu + (size_t)nc * N2, z + nc, xnew, N2, mc - nc, 1);
-    } else gemv_t(Geu, z, xnew, N2, mc, 1);
-    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += s->E[j][i] * z[mc + j];
+    if (err > 1.0 && lev < m->accept_level) return STEP_ERROR_TOO_LARGE;
+    end_state(m, s, euler, Ger, Geu, xf, z, xnew);
     memcpy(unew, z, mt * sizeof(double));
-    return 1;
+    return STEP_ACCEPTED;
 }
 
 /* the nonzeros of the pair matrix G by row, in column order (at most 4 a row: a mode couples
@@ -773,19 +808,19 @@ static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t tic
         (void)omB;
         double err = 0.0;
         int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 0, modal);
-        if (res < 0) { /* the trapezoidal equations have no solution even at the smallest step:
+        if (res == STEP_NO_SOLUTION) { /* the trapezoidal equations have no solution even at the smallest step:
                           one step with the inputs held at their end value (sustained stick) */
             s->euler_steps++;
             sync_x(m, s);
             modal = 0;
             res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1, 0);
-            if (res <= 0) return 1;
+            if (res == STEP_NO_SOLUTION || res == STEP_ERROR_TOO_LARGE) return 1;
         }
-        if (res == 0 || res == 2) {
+        if (res == STEP_ERROR_TOO_LARGE || res == STEP_NEWTON_FAILED) {
             /* error: shrink by the levels the error asks for (h ~ err^(-1/3)), at least one,
                down to accept_level; Newton failure: one level, down to the smallest step */
-            int down = 1, floor = res == 2 ? m->levels - 1 : m->accept_level;
-            if (res == 0 && err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
+            int down = 1, floor = res == STEP_NEWTON_FAILED ? m->levels - 1 : m->accept_level;
+            if (res == STEP_ERROR_TOO_LARGE && err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
             s->rejected++;
             s->level = lev + down < floor ? lev + down : floor;
             s->calm = 0;

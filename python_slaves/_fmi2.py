@@ -43,6 +43,10 @@ DERIVATIVE_VR_OFFSET = 0x40000000
 # DIRECTIONAL_VR_OFFSET; a NaN in the result is an error the slave has logged (the wrapper returns
 # fmi2Error)
 DIRECTIONAL_VR_OFFSET = 0x20000000
+# internal steps one fmi2DoStep may take (this project's bound, so that every call returns within
+# seconds: 1 s of PinOnDiscBrake at its default sample_interval, 0.125 s of the predictive contact
+# at its default substep); a longer communication step is refused, naming communicationStepSize
+MAX_INTERNAL_STEPS = 100_000
 CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
 COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
                         doc="Step size H of the step compliance (0: the last fmi2DoStep's)")
@@ -451,13 +455,30 @@ class Fmi2Slave(_PythonFmuSlave):
                 name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
             raise ParameterError(name, exc.value, exc.allowed) from None
 
+    def internal_step(self) -> float:
+        """The fixed internal step [s] the unit loops over in one communication step (0: none,
+        the step is one exact update); bounds the step at MAX_INTERNAL_STEPS of it."""
+        return 0.0
+
     def guarded(self, work, current_time: float, step_size: float) -> bool:
-        """Run one step; numerical trouble is logged (logStatusError) and the step refused."""
+        """Run one step; a step of more than MAX_INTERNAL_STEPS internal steps is refused before
+        any work, numerical trouble (also an overflow or a size numpy refuses at extreme
+        inputs or step sizes) is logged (logStatusError) and the step refused."""
+        h = self.internal_step()
+        where = f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s)"
+        if h > 0.0 and step_size > MAX_INTERNAL_STEPS * h:
+            self.log(f"{self.instance_name}: communicationStepSize = {step_size!r} is invalid: must be <= "
+                     f"{MAX_INTERNAL_STEPS * h:.6g} s (at most {MAX_INTERNAL_STEPS} internal steps of {h:g} s in one "
+                     f"fmi2DoStep); nothing was done", status=Fmi2Status.error, category="logStatusError")
+            return False
         try:
             work()
         except BrakeSquealError as exc:
-            self.log(f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s) "
-                     f"failed: {exc}", status=Fmi2Status.error, category="logStatusError")
+            self.log(f"{where} failed: {exc}", status=Fmi2Status.error, category="logStatusError")
+            return False
+        except (ArithmeticError, ValueError, MemoryError) as exc:  # numpy / math at extreme values
+            self.log(f"{where} failed: {type(exc).__name__}: {exc}", status=Fmi2Status.error,
+                     category="logStatusError")
             return False
         self._time = current_time + step_size
         self._last_step = step_size

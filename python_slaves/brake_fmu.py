@@ -196,6 +196,9 @@ class PinOnDiscBrake(Fmi2Slave):
         if state.get("brake") is not None and self.brake is not None:
             self.brake.restore(state["brake"])
 
+    def internal_step(self) -> float:
+        return self.brake.options.sample_interval if self.brake is not None else 0.0
+
     def do_step(self, current_time, step_size):
         def work():
             self.brake.friction_scale = float(self.friction_scale)

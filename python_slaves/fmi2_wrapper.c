@@ -593,17 +593,43 @@ static fmi2Status refuse(Instance *w, const char *function, const char *why)
     return fmi2Error;
 }
 
-static fmi2Status wrong_state(Instance *w, const char *function)
+/* the variables of a call, for messages: "'a', 'b', 'c', ... (7 variables)"; a value reference
+   that is not a variable as its number */
+static void describe_refs(char *out, size_t n, const fmi2ValueReference vr[], size_t nvr)
 {
+    size_t i, used = 0;
+    out[0] = 0;
+    for (i = 0; vr && i < nvr && i < 3 && used < n; i++) {
+        const Variable *v = record.loaded && vr[i] < record.n_vars && record.vars[vr[i]].type ? &record.vars[vr[i]]
+                                                                                               : NULL;
+        if (v)
+            used += (size_t)snprintf(out + used, n - used, "%s'%s'", i ? ", " : "", v->name);
+        else
+            used += (size_t)snprintf(out + used, n - used, "%svalue reference %u", i ? ", " : "", (unsigned)vr[i]);
+    }
+    if (nvr > 3 && used < n)
+        snprintf(out + used, n - used, ", ... (%zu variables)", nvr);
+}
+
+/* a call in the wrong state; ``subject`` (may be NULL or empty): the variables it concerns */
+static fmi2Status wrong_state_of(Instance *w, const char *function, const char *subject)
+{
+    const char *of = subject && *subject ? " of " : "";
     if (w->state == FATAL) {
-        log_instance(w, fmi2Fatal, "%s: the instance is unusable after an earlier fmi2Fatal: only "
-                     "fmi2FreeInstance is allowed", function);
+        log_instance(w, fmi2Fatal, "%s%s%s: the instance is unusable after an earlier fmi2Fatal: only "
+                     "fmi2FreeInstance is allowed", function, of, of[0] ? subject : "");
         return fmi2Fatal;
     }
-    log_instance(w, fmi2Error, "%s is not allowed in state '%s'%s%s%s (FMI 2.0 Sec. 4.2.4); nothing was changed",
-                 function, machine_names[w->state], w->init_failure[0] ? " (fmi2ExitInitializationMode refused: " : "",
-                 w->init_failure, w->init_failure[0] ? ")" : "");
+    log_instance(w, fmi2Error, "%s%s%s is not allowed in state '%s'%s%s%s (FMI 2.0 Sec. 4.2.4); nothing was changed",
+                 function, of, of[0] ? subject : "", machine_names[w->state],
+                 w->init_failure[0] ? " (fmi2ExitInitializationMode refused: " : "", w->init_failure,
+                 w->init_failure[0] ? ")" : "");
     return fmi2Error;
+}
+
+static fmi2Status wrong_state(Instance *w, const char *function)
+{
+    return wrong_state_of(w, function, NULL);
 }
 
 /* an inner result, and what it does to the state machine */
@@ -623,6 +649,18 @@ static fmi2Status track(Instance *w, fmi2Status status)
     if (!inner.needed)                                                                      \
         return refuse(w, #function, "not provided by the pythonfmu binary");
 #define ENTER(function, allowed) ENTER_AS(function, function, allowed)
+/* the same for a call on variables vr[0 .. nvr-1]: a refusal in the wrong state names them */
+#define ENTER_VARS(function, needed, allowed, vr, nvr)                                     \
+    Instance *w = instance_of(c);                                                           \
+    if (!w)                                                                                 \
+        return fmi2Error;                                                                   \
+    if (!(IN_STATE(w->state) & (allowed))) {                                                \
+        char subject_[256];                                                                 \
+        describe_refs(subject_, sizeof subject_, vr, nvr);                                  \
+        return wrong_state_of(w, #function, subject_);                                      \
+    }                                                                                       \
+    if (!inner.needed)                                                                      \
+        return refuse(w, #function, "not provided by the pythonfmu binary");
 
 const char *fmi2GetTypesPlatform(void)
 {
@@ -912,7 +950,7 @@ static int check_access(Instance *w, const char *function, const fmi2ValueRefere
 #define ACCESS(function, Type, code, set, qualifier)                                       \
     fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, qualifier Type value[]) \
     {                                                                                       \
-        ENTER(function, (set) ? SET_STATES : READABLE)                                     \
+        ENTER_VARS(function, function, (set) ? SET_STATES : READABLE, vr, nvr)             \
         if (!check_access(w, #function, vr, nvr, value, code, set))                         \
             return fmi2Error;                                                               \
         return track(w, inner.function(w->inner, vr, nvr, value));                          \
@@ -980,7 +1018,7 @@ static int check_input_values(Instance *w, const char *function, const fmi2Value
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
-    ENTER(fmi2SetReal, SET_STATES)
+    ENTER_VARS(fmi2SetReal, fmi2SetReal, SET_STATES, vr, nvr)
     if (!check_access(w, "fmi2SetReal", vr, nvr, value, 'R', 1) || !check_input_values(w, "fmi2SetReal", vr, nvr, value))
         return fmi2Error;
     return track(w, inner.fmi2SetReal(w->inner, vr, nvr, value));
@@ -989,12 +1027,16 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
 {
     size_t i;
-    ENTER(fmi2SetString, SET_STATES)
+    ENTER_VARS(fmi2SetString, fmi2SetString, SET_STATES, vr, nvr)
     if (!check_access(w, "fmi2SetString", vr, nvr, value, 'S', 1))
         return fmi2Error;
     for (i = 0; i < nvr; i++)
-        if (!value[i])
-            return refuse(w, "fmi2SetString", "a value is NULL; nothing was set");
+        if (!value[i]) {
+            const Variable *v = record.loaded ? &record.vars[vr[i]] : NULL; /* vr checked by check_access */
+            log_instance(w, fmi2Error, "fmi2SetString: the value of '%s' (value reference %u) is NULL; nothing was set",
+                         v ? v->name : "?", (unsigned)vr[i]);
+            return fmi2Error;
+        }
     return track(w, inner.fmi2SetString(w->inner, vr, nvr, value));
 }
 
@@ -1279,8 +1321,9 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
     fmi2ValueReference local[128], *refs = local;
     fmi2Status status;
     size_t i, n = nUnknown > nKnown ? nUnknown : nKnown;
-    ENTER_AS(fmi2GetDirectionalDerivative, fmi2GetReal,
-             IN_STATE(INITIALIZATION) | IN_STATE(STEP_COMPLETE) | IN_STATE(STEP_FAILED) | IN_STATE(TERMINATED))
+    ENTER_VARS(fmi2GetDirectionalDerivative, fmi2GetReal,
+               IN_STATE(INITIALIZATION) | IN_STATE(STEP_COMPLETE) | IN_STATE(STEP_FAILED) | IN_STATE(TERMINATED),
+               vUnknown_ref, nUnknown)
     if (nUnknown == 0)
         return fmi2OK;
     if (!vUnknown_ref || !dvUnknown || (nKnown && (!vKnown_ref || !dvKnown)))
@@ -1329,7 +1372,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     fmi2ValueReference local[64], *shifted = local;
     fmi2Status status;
     size_t i;
-    ENTER_AS(fmi2SetRealInputDerivatives, fmi2SetReal, IN_STATE(INITIALIZATION) | IN_STATE(STEP_COMPLETE))
+    ENTER_VARS(fmi2SetRealInputDerivatives, fmi2SetReal, IN_STATE(INITIALIZATION) | IN_STATE(STEP_COMPLETE), vr, nvr)
 
     if (nvr == 0)
         return fmi2OK;

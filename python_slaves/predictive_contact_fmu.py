@@ -148,6 +148,9 @@ class PredictiveFrictionInterface(Fmi2Slave):
         self.unit.committed = self.unit.contact.evaluate(Cm @ x, self.speed)["forces"]
         self._publish(self.unit.committed, x)
 
+    def internal_step(self) -> float:
+        return self.unit.substep if self.unit is not None else 0.0
+
     def do_step(self, current_time, step_size):
         def work():
             xd, xp = self._states()

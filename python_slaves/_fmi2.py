@@ -15,6 +15,7 @@ slave class by the text ``class X(Fmi2Slave):``) with
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -44,8 +45,8 @@ DERIVATIVE_VR_OFFSET = 0x40000000
 # fmi2Error)
 DIRECTIONAL_VR_OFFSET = 0x20000000
 # internal steps one fmi2DoStep may take (this project's bound, so that every call returns within
-# seconds: 1 s of PinOnDiscBrake at its default sample_interval, 0.125 s of the predictive contact
-# at its default substep); a longer communication step is refused, naming communicationStepSize
+# seconds: 1 s of PinOnDiscBrake at its default sample_interval); a longer communication step is
+# refused, naming communicationStepSize. Slaves with costly internal steps set less.
 MAX_INTERNAL_STEPS = 100_000
 CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
 COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
@@ -62,6 +63,40 @@ def drop_stale_modules() -> None:
             path = getattr(sys.modules[name], "__file__", None)
             if path and not os.path.exists(path):
                 del sys.modules[name]
+
+# what a slave's computation raises on values it cannot use (extreme inputs, step sizes, states)
+_REFUSED = (BrakeSquealError, ArithmeticError, ValueError, MemoryError)
+
+
+def _refusing(method):
+    """fmi2GetReal / fmi2SetReal whose failure is logged (logStatusError) naming the variables of
+    the call and the reason, NaN for the values asked for: the FMI wrapper returns fmi2Error for
+    a call during which the slave logged an error (an exception would be pythonfmu's fmi2Fatal)."""
+    @functools.wraps(method)
+    def call(self, vrs, *values):
+        try:
+            return method(self, vrs, *values)
+        except _REFUSED as exc:
+            names = ", ".join(repr(self._name_of(vr)) for vr in list(vrs)[:3]) + (", ..." if len(vrs) > 3 else "")
+            self.log(f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {names} refused: "
+                     f"{type(exc).__name__}: {exc}", status=Fmi2Status.error, category="logStatusError")
+            return None if values else [float("nan")] * len(vrs)
+    return call
+
+
+def _checked_step(do_step):
+    """``do_step`` refused (logged, fmi2Discard) while the parameters are refused: a tunable
+    parameter set out of its range during the run leaves no unit to step."""
+    @functools.wraps(do_step)
+    def step(self, current_time, step_size):
+        error = self._check_parameters()
+        if error:
+            self.log(f"fmi2DoStep from t = {current_time:.9g} s refused: {error}", status=Fmi2Status.error,
+                     category="logStatusError")
+            return False
+        return do_step(self, current_time, step_size)
+    return step
+
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
               "output": Fmi2Causality.output, "local": Fmi2Causality.local}
@@ -80,6 +115,14 @@ class Fmi2Slave(_PythonFmuSlave):
     # input (array) name -> (min, max): the valid range of each Real input, owned by the component
     # the FMU wraps (its INPUT_RANGES); the FMI wrapper refuses a value outside it at fmi2SetReal
     input_ranges: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "do_step" in cls.__dict__:  # every slave's step checks the parameters first
+            cls.do_step = _checked_step(cls.__dict__["do_step"])
+        for name in ("get_real", "set_real"):  # a failure is a logged refusal, not an exception
+            if name in cls.__dict__:
+                setattr(cls, name, _refusing(cls.__dict__[name]))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -279,6 +322,7 @@ class Fmi2Slave(_PythonFmuSlave):
         if not self._parameters_touched and any(vr in self._parameter_vrs for vr in vrs):
             self._parameters_touched = True
 
+    @_refusing
     def set_real(self, vrs, values):
         if vrs and vrs[0] >= DERIVATIVE_VR_OFFSET:  # input derivatives from the FMI wrapper
             self._set_input_derivatives(vrs, values)
@@ -289,6 +333,7 @@ class Fmi2Slave(_PythonFmuSlave):
         self._touch(vrs)
         super().set_real(vrs, values)
 
+    @_refusing
     def get_real(self, vrs):
         if vrs and DIRECTIONAL_VR_OFFSET <= vrs[0] < DERIVATIVE_VR_OFFSET:
             seed, self._seed = self._seed, {}
@@ -437,9 +482,9 @@ class Fmi2Slave(_PythonFmuSlave):
                 self._start()
             except ValueError as exc:
                 error = f"{self.instance_name}: {exc}"
-        if error:
+        if error:  # fmi2Error from the FMI wrapper (logged error); the instance stays in initialization
             self.log(error, status=Fmi2Status.error, category="logStatusError")
-            raise ValueError(error)
+            return False
         self._in_init = False
         return True
 
@@ -455,21 +500,24 @@ class Fmi2Slave(_PythonFmuSlave):
                 name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
             raise ParameterError(name, exc.value, exc.allowed) from None
 
+    #: internal steps one fmi2DoStep may take (see MAX_INTERNAL_STEPS)
+    max_internal_steps = MAX_INTERNAL_STEPS
+
     def internal_step(self) -> float:
         """The fixed internal step [s] the unit loops over in one communication step (0: none,
-        the step is one exact update); bounds the step at MAX_INTERNAL_STEPS of it."""
+        the step is one exact update); bounds the step at ``max_internal_steps`` of it."""
         return 0.0
 
     def guarded(self, work, current_time: float, step_size: float) -> bool:
         """Run one step; a step of more than MAX_INTERNAL_STEPS internal steps is refused before
         any work, numerical trouble (also an overflow or a size numpy refuses at extreme
         inputs or step sizes) is logged (logStatusError) and the step refused."""
-        h = self.internal_step()
+        h, most = self.internal_step(), self.max_internal_steps
         where = f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s)"
-        if h > 0.0 and step_size > MAX_INTERNAL_STEPS * h:
+        if h > 0.0 and step_size > most * h:
             self.log(f"{self.instance_name}: communicationStepSize = {step_size!r} is invalid: must be <= "
-                     f"{MAX_INTERNAL_STEPS * h:.6g} s (at most {MAX_INTERNAL_STEPS} internal steps of {h:g} s in one "
-                     f"fmi2DoStep); nothing was done", status=Fmi2Status.error, category="logStatusError")
+                     f"{most * h:.6g} s (at most {most} internal steps of {h:g} s in one fmi2DoStep); nothing "
+                     f"was done", status=Fmi2Status.error, category="logStatusError")
             return False
         try:
             work()

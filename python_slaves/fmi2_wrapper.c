@@ -511,6 +511,7 @@ typedef struct {
     char *name;
     Machine state;
     int instantiating, logging;
+    int slave_error;                 /* the slave logged an error during the current inner call */
     size_t n_categories;
     char **categories;
     char init_failure[512];          /* why fmi2ExitInitializationMode refused, if it did */
@@ -577,6 +578,8 @@ static void relay(fmi2ComponentEnvironment env, fmi2String name, fmi2Status stat
     if (w->instantiating && message && !strncmp(message, "Fatal py exception encountered: ", 32) &&
         strchr(message, '\n'))
         message = strchr(message, '\n') + 1; /* the Python exception itself */
+    if (status >= fmi2Error && !w->instantiating)
+        w->slave_error = 1;
     if (host_wants(w, status, category))
         w->host.logger(w->host.componentEnvironment, w->name, status, category, "%s", message ? message : "");
 }
@@ -632,11 +635,16 @@ static fmi2Status wrong_state(Instance *w, const char *function)
     return wrong_state_of(w, function, NULL);
 }
 
-/* an inner result, and what it does to the state machine */
+/* an inner result, and what it does to the state machine; a call during which the slave
+   logged an error (a refusal it could not return: pythonfmu 0.7.0 gives a Python method no
+   status but fmi2Fatal by exception) is fmi2Error */
 static fmi2Status track(Instance *w, fmi2Status status)
 {
     if (status == fmi2Fatal)
         w->state = FATAL;
+    else if (w->slave_error && status <= fmi2Warning)
+        status = fmi2Error;
+    w->slave_error = 0;
     return status;
 }
 
@@ -644,6 +652,7 @@ static fmi2Status track(Instance *w, fmi2Status status)
     Instance *w = instance_of(c);                                                           \
     if (!w)                                                                                 \
         return fmi2Error;                                                                   \
+    w->slave_error = 0;                                                                     \
     if (!(IN_STATE(w->state) & (allowed)))                                                  \
         return wrong_state(w, #function);                                                   \
     if (!inner.needed)                                                                      \
@@ -654,6 +663,7 @@ static fmi2Status track(Instance *w, fmi2Status status)
     Instance *w = instance_of(c);                                                           \
     if (!w)                                                                                 \
         return fmi2Error;                                                                   \
+    w->slave_error = 0;                                                                     \
     if (!(IN_STATE(w->state) & (allowed))) {                                                \
         char subject_[256];                                                                 \
         describe_refs(subject_, sizeof subject_, vr, nvr);                                  \

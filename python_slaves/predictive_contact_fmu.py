@@ -148,6 +148,10 @@ class PredictiveFrictionInterface(Fmi2Slave):
         self.unit.committed = self.unit.contact.evaluate(Cm @ x, self.speed)["forces"]
         self._publish(self.unit.committed, x)
 
+    # a sub-step costs ~10-50 ms (Newton on the nodes, splits): 200 (250 us at the default substep, 25
+    # of its 10 us SSP steps) keep a call within seconds
+    max_internal_steps = 200
+
     def internal_step(self) -> float:
         return self.unit.substep if self.unit is not None else 0.0
 

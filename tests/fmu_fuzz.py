@@ -31,7 +31,7 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
-__all__ = ["FMUS", "run_fuzz", "replay", "summary_text"]
+__all__ = ["FMUS", "run_fuzz", "run_items", "replay", "shrink", "summary_text"]
 
 FMUS = ("BrakeDisc", "BrakePin", "FrictionInterface", "PredictiveFrictionInterface", "RigDrive", "LaserVibrometer",
         "PinOnDiscBrake", "BrakeVehicle")
@@ -158,9 +158,38 @@ def run_fuzz(paths: dict, seed: int, sequences: int, fmus=FMUS, **kw) -> dict:
     return run_items(items, paths, seed=seed, **kw)
 
 
-def replay(paths: dict, fmu: str, calls: list[list], timeout: float = 120.0) -> dict:
-    """One explicit call sequence (a regression case) in a worker; the summary."""
-    return run_items([{"fmu": fmu, "calls": calls}], paths, timeout=timeout)
+def replay(paths: dict, fmu: str, calls: list[list], timeout: float = 120.0, index: int = 0) -> dict:
+    """One explicit call sequence (a regression case) in a worker; the summary. ``index``
+    seeds the runner's choice among several FMU states (as sequence ``index`` of the fuzz)."""
+    return run_items([{"fmu": fmu, "calls": calls, "index": index}], paths, timeout=timeout)
+
+
+def _signature(s: dict) -> set:
+    """What went wrong in a summary, to compare replays: crash / hang / (kind, function)."""
+    return ({"crash"} if s["crashes"] else set()) | ({"hang"} if s["hangs"] else set()) | \
+        {(f["kind"], f.get("function")) for f in s["findings"]}
+
+
+def shrink(paths: dict, fmu: str, calls: list[list], timeout: float = 60.0, index: int = 0,
+           log=lambda text: None) -> list[list]:
+    """A shortest sub-sequence of ``calls`` (greedy: chunks, then single calls removed while
+    the replay still shows the first failure of the original) for a regression test."""
+    target = sorted(_signature(replay(paths, fmu, calls, timeout, index)), key=str)
+    if not target:
+        return calls
+    want = target[0]
+    size = max(1, (len(calls) - 2) // 2)
+    while size >= 1:
+        i = 1
+        while i < len(calls) - 1:
+            trial = calls[:i] + calls[i + size:]
+            if want in _signature(replay(paths, fmu, trial, timeout, index)):
+                calls = trial
+                log(f"  {len(calls)} calls")
+            else:
+                i += size
+        size //= 2
+    return calls
 
 
 def summary_text(s: dict, seed: int, wall: float) -> str:
@@ -198,6 +227,8 @@ def _main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds one sequence may take (hang)")
     ap.add_argument("--batch", type=int, default=50, help="sequences per worker process")
     ap.add_argument("--json", default=None, help="write the summary there")
+    ap.add_argument("--shrink", default=None, metavar="FMU:INDEX",
+                    help="print the shortest sub-sequence of that sequence of --seed that still fails")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -206,8 +237,16 @@ def _main(argv=None) -> int:
     from brakesqueal.cosim.build import build_fmus, fmu_paths
     paths = fmu_paths(Path(args.fmu_dir)) if args.fmu_dir else build_fmus()
     fmus = tuple(args.only.split(",")) if args.only else FMUS
+    paths = {k: Path(v) for k, v in paths.items()}
+    if args.shrink:
+        from _fuzz_calls import generate
+        from fmpy import read_model_description
+        fmu, index = args.shrink.split(":")
+        calls = generate(read_model_description(str(paths[fmu])), args.seed, int(index))
+        print(json.dumps(shrink(paths, fmu, calls, args.timeout, int(index), log=print)))
+        return 0
     t0 = time.perf_counter()
-    s = run_fuzz({k: Path(v) for k, v in paths.items()}, args.seed, args.sequences, fmus=fmus,
+    s = run_fuzz(paths, args.seed, args.sequences, fmus=fmus,
                  timeout=args.timeout, batch=args.batch, log=lambda text: print(text, flush=True))
     print(summary_text(s, args.seed, time.perf_counter() - t0))
     if args.json:

@@ -77,8 +77,7 @@ def _refusing(method):
         try:
             return method(self, vrs, *values)
         except _REFUSED as exc:
-            names = ", ".join(repr(self._name_of(vr)) for vr in list(vrs)[:3]) + (", ..." if len(vrs) > 3 else "")
-            self.log(f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {names} refused: "
+            self.log(f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {self._names(vrs)} refused: "
                      f"{type(exc).__name__}: {exc}", status=Fmi2Status.error, category="logStatusError")
             return None if values else [float("nan")] * len(vrs)
     return call
@@ -341,7 +340,8 @@ class Fmi2Slave(_PythonFmuSlave):
             try:
                 return [float(v) for v in self.directional_derivative(unknown, seed)]
             except ValueError as exc:  # ParameterError, or a variable without a derivative
-                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative: {exc}", status=Fmi2Status.error,
+                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative of {self._names(unknown)}: {exc}",
+                         status=Fmi2Status.error,
                          category="logStatusError")
                 return [float("nan")] * len(vrs)
         if self.modal and self._in_init and not self._check_parameters():
@@ -365,6 +365,12 @@ class Fmi2Slave(_PythonFmuSlave):
     def _name_of(self, vr: int) -> str:
         var = self.vars.get(vr)
         return var.name if var is not None else str(vr)
+
+    def _names(self, vrs) -> str:
+        """'a', 'b', 'c', ... of value references (shifted ones of the FMI wrapper: their variable)."""
+        base = [vr - DERIVATIVE_VR_OFFSET if vr >= DERIVATIVE_VR_OFFSET else vr - DIRECTIONAL_VR_OFFSET
+                if vr >= DIRECTIONAL_VR_OFFSET else vr for vr in list(vrs)]
+        return ", ".join(repr(self._name_of(vr)) for vr in base[:3]) + (", ..." if len(base) > 3 else "")
 
     def input_seed(self, seed: dict[int, float], names: list[str]) -> np.ndarray:
         """The seed as a vector over the inputs ``names`` (in that order); another known
@@ -495,7 +501,7 @@ class Fmi2Slave(_PythonFmuSlave):
         try:
             return fn() if arg is None else fn(arg)
         except ParameterError as exc:
-            name = (rename or {}).get(exc.name)
+            name = (rename or {}).get(exc.name) or self.file_variable(exc)
             if name is None:
                 name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
             raise ParameterError(name, exc.value, exc.allowed) from None
@@ -507,6 +513,17 @@ class Fmi2Slave(_PythonFmuSlave):
         """The fixed internal step [s] the unit loops over in one communication step (0: none,
         the step is one exact update); bounds the step at ``max_internal_steps`` of it."""
         return 0.0
+
+    def file_variable(self, exc: ParameterError) -> str | None:
+        """The String parameter (``modal_file``, ``disc.modal_file``, ...) whose file a reader
+        refused under its own argument name (``read_uff.path``), or None."""
+        if not exc.name.startswith("read_uff."):
+            return None
+        for v in self.vars.values():
+            value = getattr(self, v.name, None) if v.name.endswith("modal_file") else None
+            if isinstance(value, str) and value and str(exc.value).endswith(value):
+                return v.name
+        return None
 
     def guarded(self, work, current_time: float, step_size: float) -> bool:
         """Run one step; a step of more than MAX_INTERNAL_STEPS internal steps is refused before
@@ -571,6 +588,45 @@ class Fmi2Slave(_PythonFmuSlave):
                 "__internal__": self._internal_state()}
 
     def _set_fmu_state(self, state):
+        """Apply an FMU state; one that is not a state of this FMU (a damaged serialized state
+        under a valid header) is refused, logged (fmi2Error from the FMI wrapper), and the
+        instance is left as it was."""
+        problem = self._state_problem(state)
+        before = None if problem else self._get_fmu_state()
+        if not problem:
+            try:
+                self._apply_state(state)
+                return
+            except (*_REFUSED, KeyError, TypeError, AttributeError, IndexError) as exc:
+                problem = f"{type(exc).__name__}: {exc}"
+                self._apply_state(before)
+        self.log(f"{self.instance_name}: fmi2SetFMUstate: the FMU state is refused ({problem}); nothing was changed",
+                 status=Fmi2Status.error, category="logStatusError")
+
+    def _state_problem(self, state) -> str:
+        """Why ``state`` is no FMU state of this instance ("" if it is one)."""
+        if not isinstance(state, dict) or "__refused__" in state:
+            return state.get("__refused__", "") if isinstance(state, dict) else f"not a state: {type(state).__name__}"
+        if not all(isinstance(state.get(k), dict) for k in ("__scalars__", "__arrays__", "__internal__")):
+            return "its sections __scalars__, __arrays__, __internal__ are missing or not tables"
+        scalars = state["__scalars__"]
+        if set(scalars) != set(self._scalar_names):
+            return "its variables are not this FMU's"
+        for k, v in scalars.items():
+            now = getattr(self, k)
+            if type(v) is not type(now) and not (isinstance(now, float) and type(v) is int) and k not in self._choices:
+                return f"{k} is a {type(v).__name__}, not a {type(now).__name__}"
+        for table, ours in (("__arrays__", self._arrays), ("__rates__", self._rates)):
+            given = state.get(table, {})
+            extra = set(given) - set(ours) if isinstance(given, dict) else {None}
+            if extra or (table == "__arrays__" and set(given) != set(ours)):
+                return f"its {table.strip('_')} are not this FMU's"
+            for k, v in given.items():
+                if np.shape(v) != ours[k].shape:
+                    return f"{k} has shape {np.shape(v)}, not {ours[k].shape}"
+        return ""
+
+    def _apply_state(self, state) -> None:
         for k, v in state["__scalars__"].items():
             setattr(self, k, v)
         for k, v in state["__arrays__"].items():
@@ -587,9 +643,15 @@ class Fmi2Slave(_PythonFmuSlave):
 
     @staticmethod
     def _fmu_state_from_bytes(data: bytes):
-        state = json.loads(data.decode("utf-8"))
-        state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
-        state["__rates__"] = {k: np.array(v, float) for k, v in state.get("__rates__", {}).items()}
+        """The state; bytes that do not read as one (a damaged payload under a valid header)
+        give ``{"__refused__": why}``, which fmi2SetFMUstate refuses (pythonfmu 0.7.0 calls this
+        on the class: no instance to log to, and an exception would be its fmi2Fatal)."""
+        try:
+            state = json.loads(data.decode("utf-8"))
+            state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
+            state["__rates__"] = {k: np.array(v, float) for k, v in state.get("__rates__", {}).items()}
+        except (ValueError, TypeError, KeyError, AttributeError) as exc:
+            return {"__refused__": f"the serialized state does not read: {type(exc).__name__}: {exc}"}
         return state
 
     # model description ---------------------------------------------------------------

@@ -169,7 +169,8 @@ class PinOnDiscBrake(Fmi2Slave):
         try:
             return fn()
         except ParameterError as exc:
-            raise ParameterError(rename.get(exc.name, exc.name), exc.value, exc.allowed) from None
+            raise ParameterError(rename.get(exc.name) or self.file_variable(exc) or exc.name, exc.value,
+                                 exc.allowed) from None
 
     def _build(self):
         sc = self.named(lambda: parse_scenario(self._scenario()), {"disc.mistuning": "disc.mistuning_mass[0]"})

@@ -1233,8 +1233,11 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     if (!(payload = check_serialized(w, serializedState, size, &n)))
         return fmi2Error;
     status = track(w, inner.fmi2DeSerializeFMUstate(w->inner, payload, n, &fresh));
-    if (status > fmi2Warning)
+    if (status > fmi2Warning) {
+        if (fresh && status != fmi2Fatal && inner.fmi2FreeFMUstate)
+            inner.fmi2FreeFMUstate(w->inner, &fresh);
         return status;
+    }
     if (old) {
         inner.fmi2FreeFMUstate(w->inner, &old->inner);
         old->inner = fresh;
@@ -1315,8 +1318,10 @@ static int check_directional(Instance *w, const fmi2ValueReference vr[], size_t 
     for (i = 0; i < n; i++) {
         const Variable *v = record.loaded && vr[i] < record.n_vars ? &record.vars[vr[i]] : NULL;
         if (vr[i] >= DIRECTIONAL_VR_OFFSET || (record.loaded && (!v || v->type != 'R' || v->causality != causality))) {
-            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: value reference %u is not a Real %s of %s; "
-                         "nothing was computed", (unsigned)vr[i], causality == 'o' ? "output (unknown)" : "input (known)",
+            char what[160];
+            describe_refs(what, sizeof what, vr + i, 1);
+            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: %s is not a Real %s of %s; nothing was computed",
+                         what, causality == 'o' ? "output (unknown)" : "input (known)",
                          record.model ? record.model : "this FMU");
             return 0;
         }
@@ -1357,7 +1362,10 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
         return status;
     for (i = 0; i < nUnknown; i++)
         if (isnan(dvUnknown[i])) {
-            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: refused by %s (see the message before)",
+            char what[160];
+            describe_refs(what, sizeof what, vUnknown_ref + i, 1);
+            log_instance(w, fmi2Error, "fmi2GetDirectionalDerivative: the derivative of %s is NaN (a NaN or infinite "
+                         "seed, or refused by %s: see any message before)", what,
                          record.model ? record.model : "the slave");
             return fmi2Error;
         }
@@ -1390,14 +1398,16 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
         return refuse(w, "fmi2SetRealInputDerivatives", "vr, order or value is NULL");
     for (i = 0; i < nvr; i++) {
         const Variable *v = record.loaded && vr[i] < record.n_vars ? &record.vars[vr[i]] : NULL;
+        char what[160];
+        describe_refs(what, sizeof what, vr + i, 1);
         if (order[i] != 1 || vr[i] >= DERIVATIVE_VR_OFFSET) {
-            log_instance(w, fmi2Error, "fmi2SetRealInputDerivatives: order %d of value reference %u: only "
-                         "order 1 is supported (maxOutputDerivativeOrder = 0)", (int)order[i], (unsigned)vr[i]);
+            log_instance(w, fmi2Error, "fmi2SetRealInputDerivatives: order %d of %s: only order 1 is supported "
+                         "(maxOutputDerivativeOrder = 0); nothing was set", (int)order[i], what);
             return fmi2Error;
         }
         if (record.loaded && (!v || v->type != 'R' || v->causality != 'i')) {
-            log_instance(w, fmi2Error, "fmi2SetRealInputDerivatives: value reference %u is not a Real input of "
-                         "%s; nothing was set", (unsigned)vr[i], record.model);
+            log_instance(w, fmi2Error, "fmi2SetRealInputDerivatives: %s is not a Real input of %s; nothing was set",
+                         what, record.model);
             return fmi2Error;
         }
         if (!isfinite(value[i])) {

@@ -152,7 +152,8 @@ def generate(md, seed: int, index: int) -> list[list]:
     if rng.random() < 0.7:
         calls += [["setup", 0.0, None, None], ["enter"], ["exit"], ["advance", rng.randint(1, 4), 1e-5]]
     for _ in range(rng.randint(15, 60)):
-        name = _ORDER[next(i for i, c in enumerate(_CUM) if c > rng.random() * _CUM[-1])]
+        draw = rng.random() * _CUM[-1]
+        name = _ORDER[next(i for i, c in enumerate(_CUM) if c > draw)]
         calls.append(_call(rng, name, variables, top))
     calls.append(["free"])
     return calls

@@ -7,7 +7,8 @@ lifetime, ``brakesqueal.cosim.fmu_log``). A refusal (fmi2Discard, fmi2Error) is 
 no message logged with it names a variable of the call (or the number of a value reference
 that is not a variable) or, for calls without variables, the FMI function or its argument. An
 fmi2Fatal is allowed only after an earlier fmi2Fatal of the same instance (the wrapper then
-refuses every call but fmi2FreeInstance, docs/fmus.md); any other is a finding. Calls after
+refuses every call but fmi2FreeInstance, docs/fmus.md); any other is a finding. A refusal of a call without
+variables may also name the variable that is its reason (the refused parameter). Calls after
 fmi2FreeInstance are not made (undefined behaviour of the host: the component is gone).
 """
 from __future__ import annotations
@@ -49,8 +50,10 @@ _VARIABLE_CALLS = ("set_real", "set_int", "set_bool", "set_string", "get_real", 
                    "input_derivatives")
 
 
-def _names_in(text: str, names) -> bool:
-    return any(re.search(r"(?<![\w.\[])" + re.escape(n) + r"(?![\w\[])", text) for n in names)
+def _pattern(names) -> re.Pattern:
+    """Any of ``names`` as a whole name (not inside a longer one: q[0] is not in dq[0])."""
+    alternatives = "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+    return re.compile(r"(?<![\w.\[])(?:" + alternatives + r")(?![\w\[])")
 
 
 class Runner:
@@ -59,6 +62,8 @@ class Runner:
     def __init__(self, ident: str, folder: str, md):
         self.ident, self.folder, self.md = ident, folder, md
         self.names = {v.valueReference: v.name for v in md.modelVariables}
+        arrays = {re.sub(r"\[\d+\]$", "", n) for n in self.names.values()}  # an array named as a whole
+        self.any_variable = _pattern(set(self.names.values()) | arrays)
         self.messages: list[tuple[int, str, str]] = []
         self.slave = None
         self.callbacks = None
@@ -169,7 +174,7 @@ class Runner:
     def _judge(self, name: str, refs, work) -> int:
         """Make one call; count and judge it; returns its status."""
         start = len(self.messages)
-        function = FUNCTION[name]
+        function = FUNCTION[name] if name != "status" else _STATUS_FUNCTIONS[self.status_kind][0]
         try:
             work()
             status = 0
@@ -187,11 +192,12 @@ class Runner:
                 self._finding("fatal", function, text)
             self.fatal = True
         elif status in (2, 3):
-            names = [self.names.get(vr, str(vr)) for vr in refs] if refs else \
-                (function,) + _ARGUMENTS.get(function, ())
-            if name == "instantiate":
-                names = (text,) if text else ()
-            if not text or (names and not _names_in(text, names)):
+            if refs:  # the variables of the call, or the number of a value reference that is none
+                named = bool(_pattern([self.names.get(vr, str(vr)) for vr in refs]).search(text))
+            else:  # the function, its argument, or the variable (parameter) that is the reason
+                named = bool(_pattern((function,) + _ARGUMENTS.get(function, ())).search(text) or
+                             self.any_variable.search(text)) or (name == "instantiate" and text != "")
+            if not named:
                 self._finding("unnamed refusal", function, text or "(no message)")
         elif status not in (0, 1):
             self._finding("unknown status", function, str(status))
@@ -220,6 +226,7 @@ class Runner:
                 continue
             refs = list(call[1]) + list(call[2]) if name == "directional" else \
                 list(call[1]) if name in _VARIABLE_CALLS else []
+            self.status_kind = call[1] if name == "status" else "status"
             try:
                 self._judge(name, refs, lambda c=call: self._dispatch(c))
             except (ValueError, TypeError, AttributeError, OSError, OverflowError) as exc:

@@ -31,9 +31,10 @@ REGRESSIONS = {
     # np.arange of 1e35 samples: ValueError, pythonfmu's fmi2Fatal
     "huge brake step": ("PinOnDiscBrake", [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"],
                                            ["do_step", "now", 1e30, 1], ["free"]]),
-    # exp overflow in the exact modal step: OverflowError, fmi2Fatal
-    "huge disc step": ("BrakeDisc", [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"],
-                                     ["set_real", ["dq0[0]"], [1.0]], ["do_step", "now", 1e30, 1], ["free"]]),
+    # the largest double as the disc's acceleration at t = 1e10 s: OverflowError in the step, fmi2Fatal
+    "extreme acceleration": ("BrakeDisc", [["instantiate"], ["enter"], ["exit"],
+                                           ["set_real", ["acceleration"], [-1.7976931348623157e+308]],
+                                           ["do_step", 1e10, 1e-3, 1], ["free"]]),
     # a tunable parameter refused during the run left no unit: AttributeError in doStep, fmi2Fatal
     "refused tunable parameter": ("LaserVibrometer", [["instantiate"], ["setup", 0.0, None, None], ["enter"],
                                                       ["exit"], ["set_real", ["noise_std"], [-1.0]],

@@ -49,6 +49,9 @@ REGRESSIONS = {
                                                                   ["missing/dir/lin.npz"]],
                                                 ["setup", 0.0, None, None], ["enter"], ["exit"],
                                                 ["do_step", "now", 1e-5, 1], ["free"]]),
+    # a serialized state whose payload is no JSON under a recomputed header: JSONDecodeError, fmi2Fatal
+    "damaged state payload": ("LaserVibrometer", [["instantiate"], ["get_state", "last"], ["serialize", "last"],
+                                                  ["deserialize", "payload", 1142295953, "last"], ["free_new"]]),
 }
 
 

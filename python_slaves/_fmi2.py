@@ -15,6 +15,7 @@ slave class by the text ``class X(Fmi2Slave):``) with
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import os
@@ -31,9 +32,10 @@ from pythonfmu.variables import Boolean, Integer, String
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import BrakeSquealError, ParameterError
+from brakesqueal.modal.beam import BEAM_PARAMS
 from brakesqueal.schema import Param
 
-__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET"]
+__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET", "PIN_ELEMENTS"]
 
 # fmi2SetRealInputDerivatives (order 1) reaches the slave as fmi2SetReal on value reference
 # input_vr + DERIVATIVE_VR_OFFSET: pythonfmu 0.7.0 does not implement it, our FMI wrapper
@@ -49,6 +51,10 @@ DIRECTIONAL_VR_OFFSET = 0x20000000
 # refused, naming communicationStepSize. Slaves with costly internal steps set less.
 MAX_INTERNAL_STEPS = 100_000
 CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
+# the pin's Timoshenko elements in an FMU (the package allows 1000): its build (calibrated clamp,
+# all modes) grows ~n^2.5, measured under load here 4.5 s at 100, 26 s at 200, > 5 min at 1000
+# (the fuzz's hang); 120 is twice the default 60
+PIN_ELEMENTS = dataclasses.replace(BEAM_PARAMS["elements"], hi=120)
 COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
                         doc="Step size H of the step compliance (0: the last fmi2DoStep's)")
 
@@ -458,6 +464,7 @@ class Fmi2Slave(_PythonFmuSlave):
             self.unit = None
             try:
                 self._check_choices()
+                self._check_caps()
                 unit = self._build()
                 if self.modal:  # the model's modes fit the FMU's slots; q0 / dq0 beyond them are 0
                     self.parse(lambda: self.initial_modal_state(unit.n))
@@ -466,6 +473,14 @@ class Fmi2Slave(_PythonFmuSlave):
             except ValueError as exc:  # ParameterError: names variable, value and range
                 self._build_error = f"{self.instance_name}: {exc}"
         return self._build_error
+
+    def _check_caps(self) -> None:
+        """This FMU's tighter bounds (``caps``), under the variable's name."""
+        for name, param in self.caps.items():
+            try:
+                param.check(getattr(self, name))
+            except ParameterError as exc:
+                raise ParameterError(name, exc.value, exc.allowed) from None
 
     def _check_choices(self) -> None:
         """A choice parameter set to a code outside 1..n is refused with the valid codes."""
@@ -501,7 +516,7 @@ class Fmi2Slave(_PythonFmuSlave):
         try:
             return fn() if arg is None else fn(arg)
         except ParameterError as exc:
-            name = (rename or {}).get(exc.name) or self.file_variable(exc)
+            name = (rename or {}).get(exc.name) or self.file_variable(exc) or self.variable_of(exc.name)
             if name is None:
                 name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
             raise ParameterError(name, exc.value, exc.allowed) from None
@@ -513,6 +528,15 @@ class Fmi2Slave(_PythonFmuSlave):
         """The fixed internal step [s] the unit loops over in one communication step (0: none,
         the step is one exact update); bounds the step at ``max_internal_steps`` of it."""
         return 0.0
+
+    def variable_of(self, key: str) -> str | None:
+        """This FMU's variable for the package's parameter ``key`` if it has one of that name
+        (``pin.damping_z[0]``) or is a measured pin frequency (``pin.frequency_y2`` ->
+        ``frequencies_y[1]``, with or without the section), else None."""
+        names = {v.name for v in self.vars.values()}
+        m = re.fullmatch(r"(pin\.)?frequency_([yz])([12])", key)
+        pair = [f"pin.frequencies_{m[2]}[{int(m[3]) - 1}]", f"frequencies_{m[2]}[{int(m[3]) - 1}]"] if m else []
+        return next((c for c in [key, *pair] if c in names), None)
 
     def file_variable(self, exc: ParameterError) -> str | None:
         """The String parameter (``modal_file``, ``disc.modal_file``, ...) whose file a reader
@@ -685,12 +709,16 @@ class Fmi2Slave(_PythonFmuSlave):
     schema_tables: tuple = ()
     #: variable (array: without ``[k]``) -> Param, for variables named other than their key
     schema_of: dict = {}
+    #: variable -> Param with this FMU's tighter bounds (checked before the unit is built)
+    caps: dict = {}
 
     def param_of(self, name: str):
         """The :class:`~brakesqueal.schema.Param` of parameter variable ``name``, or None."""
         from brakesqueal.components.friction import FRICTION_PARAMS
         from brakesqueal.scenario import SECTIONS
         base = re.sub(r"\[\d+\]$", "", name)
+        if base in self.caps:
+            return self.caps[base]
         if base in self.schema_of:
             return self.schema_of[base]
         if base == "compliance_step":

@@ -88,6 +88,7 @@ _OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r
 class PinOnDiscBrake(Fmi2Slave):
     """Pin-on-disc brake; parameters as the [disc], [pin], [contact] sections of a scenario
     file (names ``section.key``) and the internal solver settings."""
+    caps = {"pin.elements": _fmi2.PIN_ELEMENTS}  # the pin's build time (_fmi2.PIN_ELEMENTS)
 
     description = "Pin-on-disc brake (modal disc, modal pin, 13-node friction contact) with squeal outputs"
     input_ranges = BrakeUnit.INPUT_RANGES  # min / max of the inputs: the component's
@@ -169,8 +170,8 @@ class PinOnDiscBrake(Fmi2Slave):
         try:
             return fn()
         except ParameterError as exc:
-            raise ParameterError(rename.get(exc.name) or self.file_variable(exc) or exc.name, exc.value,
-                                 exc.allowed) from None
+            name = rename.get(exc.name) or self.file_variable(exc) or self.variable_of(exc.name) or exc.name
+            raise ParameterError(name, exc.value, exc.allowed) from None
 
     def _build(self):
         sc = self.named(lambda: parse_scenario(self._scenario()), {"disc.mistuning": "disc.mistuning_mass[0]"})

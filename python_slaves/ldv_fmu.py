@@ -21,7 +21,7 @@ from brakesqueal.components.ldv import (
     rig_scan_radii,
 )
 from brakesqueal.cosim.metadata import CHOICES
-from brakesqueal.errors import check_choice
+from brakesqueal.errors import ParameterError, check_choice
 from brakesqueal.scenario import DiscSpec
 
 # start values: the circular and line scans of the pin-on-disc system on the default disc
@@ -32,7 +32,8 @@ _UNIT = defaults_of(LDVUnit)
 SCANS = CHOICES["ScanPattern"]  # PointMeasurement, CircularScan, LineScan
 # the components' parameter names -> this FMU's variables (errors and bounds name the variable)
 _NAMES = {"ldv.point.radius": "radius", "ldv.point.angle": "angle", "ldv.circular.radius": "radius",
-          "ldv.circular.scan_hz": "scan_frequency", "ldv.circular.start_angle": "angle",
+          "ldv.circular.scan_hz": "scan_frequency", "ldv.circular.speed": "scan_frequency",
+          "ldv.circular.start_angle": "angle",
           "ldv.line.start.radius": "line_start_radius", "ldv.line.end.radius": "line_end_radius",
           "ldv.line.scan_hz": "scan_frequency", "ldv.noise_std": "noise_std", "ldv.seed": "seed"}
 
@@ -75,6 +76,8 @@ class LaserVibrometer(Fmi2Slave):
         else:
             config = self.parse(lambda: LineScan.radial(self.line_start_radius, self.line_end_radius, self.line_angle,
                                                         self.scan_frequency), None, _NAMES)
+        if self.seed < 0:  # numpy's generator would refuse it without a name
+            raise ParameterError("seed", self.seed, "must be >= 0 (seed of numpy's random generator)")
         return self.parse(lambda: LDVUnit(config, self.noise_std, self.seed), None, _NAMES)
 
     def get_real(self, vrs):

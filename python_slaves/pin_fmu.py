@@ -24,6 +24,7 @@ PIN, CONTACT = defaults_of(PinSpec), defaults_of(ContactSpec)
 class BrakePin(Fmi2Slave):
     """Modal pin; parameters as the [pin] section of a scenario file plus the contact
     geometry that decides where the contact points sit (inclination, corner / neutral axis)."""
+    caps = {"elements": _fmi2.PIN_ELEMENTS}  # the pin's build time (_fmi2.PIN_ELEMENTS)
 
     description = "Modal pin (Timoshenko beam with calibrated chuck clamp, or UFF modal file)"
     input_ranges = PinUnit.INPUT_RANGES  # min / max of the inputs: the component's

@@ -47,6 +47,7 @@ _TOTALS = (("normal_force", "Total normal contact force at the end of the predic
 class PredictiveFrictionInterface(Fmi2Slave):
     """Contact + friction law with the bodies' linear copies; parameters as the [contact],
     [disc] and [pin] sections of a scenario file."""
+    caps = {"pin.elements": _fmi2.PIN_ELEMENTS}  # the pin's build time (_fmi2.PIN_ELEMENTS)
 
     description = "Pin-disc line contact for a plain fixed-step master (stiff loop integrated inside)"
     input_ranges = PredictiveContact.INPUT_RANGES  # min / max of the inputs: the component's

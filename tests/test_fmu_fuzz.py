@@ -52,6 +52,20 @@ REGRESSIONS = {
     # a serialized state whose payload is no JSON under a recomputed header: JSONDecodeError, fmi2Fatal
     "damaged state payload": ("LaserVibrometer", [["instantiate"], ["get_state", "last"], ["serialize", "last"],
                                                   ["deserialize", "payload", 1142295953, "last"], ["free_new"]]),
+    # refusals at the end of initialization under the package's names, not the FMU's variables
+    "circular scan at 0 Hz": ("LaserVibrometer", [["instantiate"], ["set_int", ["scan"], [2]],
+                                                  ["set_real", ["scan_frequency"], [0.0]], ["enter"], ["exit"],
+                                                  ["free"]]),
+    "negative noise seed": ("LaserVibrometer", [["instantiate"], ["set_int", ["seed"], [-1]], ["enter"], ["exit"],
+                                                ["free"]]),
+    "pin frequencies out of order": ("BrakePin", [["instantiate"], ["set_real", ["frequencies_y[0]"], [1e9]],
+                                                  ["enter"], ["exit"], ["free"]]),
+    "predictive pin damping": ("PredictiveFrictionInterface", [["instantiate"],
+                                                               ["set_real", ["pin.damping_z[0]"], [4e4]],
+                                                               ["enter"], ["exit"], ["free"]]),
+    # a 1000-element pin took > 5 min to build (a hang); the FMUs cap it at 120 (_fmi2.PIN_ELEMENTS)
+    "1000 pin elements": ("BrakePin", [["instantiate"], ["set_int", ["elements"], [1000]], ["enter"], ["exit"],
+                                       ["free"]]),
 }
 
 

@@ -198,6 +198,8 @@ def summary_text(s: dict, seed: int, wall: float) -> str:
     refusals: dict[str, int] = {}
     from _fuzz_calls import STATUS
     for key, n in s["counts"].items():
+        if key.startswith("("):  # "(warnings logged)": fmi2OK calls that logged a warning
+            continue
         _function, _, status = key.rpartition(" ")
         by_status[status] = by_status.get(status, 0) + n
         if status in ("discard", "error", "fatal"):
@@ -214,6 +216,7 @@ def summary_text(s: dict, seed: int, wall: float) -> str:
                  f"warning={by_status.get('warning', 0)} discard={by_status.get('discard', 0)} "
                  f"error={by_status.get('error', 0)} fatal={by_status.get('fatal', 0)} crashes={len(s['crashes'])} "
                  f"hangs={len(s['hangs'])} unexpected_fatal={fatal} unnamed_refusals={unnamed} "
+                 f"ok_with_warning={s['counts'].get('(warnings logged)', 0)} "
                  f"findings={len(s['findings'])} wall={wall:.0f}")
     return "\n".join(lines)
 

@@ -114,7 +114,7 @@ def test_fuzz_default_subset(paths):
 @pytest.mark.conformance
 @pytest.mark.slow
 def test_fuzz_2000_sequences(paths):
-    """The full fuzz of docs/fmus.md ("Fuzz of call sequences"): 2000 sequences of seed 1, 250 on
+    """The full fuzz of docs/fmus.md ("Fuzz of FMI call sequences"): 2000 sequences of seed 1, 250 on
     each FMU: no crash, hang, unexpected fmi2Fatal or unnamed refusal."""
     s = run_fuzz(paths, seed=1, sequences=2000, timeout=TIMEOUT)
     assert s["sequences"] == 2000 and len(FMUS) == 8

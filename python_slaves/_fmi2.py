@@ -503,6 +503,7 @@ class Fmi2Slave(_PythonFmuSlave):
                 self._start()
             except ValueError as exc:
                 error = f"{self.instance_name}: {exc}"
+        self.init_refusal = error  # read by the FMI 3.0 slave (_fmi3.py)
         if error:  # fmi2Error from the FMI wrapper (logged error); the instance stays in initialization
             self.log(error, status=Fmi2Status.error, category="logStatusError")
             return False

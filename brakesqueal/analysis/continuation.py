@@ -3,9 +3,11 @@
 Unknowns u = [x_free / L, omega / omega_ref, p / p_ref] (x_free: the Fourier vector without
 the phase-fixed entry Im Y_1[c]; L the length scale of y). Predictor: the unit tangent t
 (null vector of the extended Jacobian [dR/du], oriented along the previous one); corrector:
-Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition). The step
-grows when the corrector needs few iterations and halves when it fails. dR/dp by central
-differences (one residual pair a Newton iteration). Folds in p are where the tangent's
+Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition), as chord
+iterations on the factorised extended Jacobian of the previous point (refreshed where they
+contract slowly). The step grows when the corrector needs few iterations and halves when it
+fails; where it collapses, larger steps (:data:`JUMP_STEPS`) with a damped Newton are tried
+before the branch ends. dR/dp by central differences (one residual pair a Jacobian). Folds in p are where the tangent's
 p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
 branch point.
 """
@@ -15,11 +17,21 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from scipy import linalg
 
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch"]
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS"]
+
+#: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
+#: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
+CHORD_CONTRACTION = 0.3
+
+#: where the step has fallen below the smallest, these multiples of the first step are tried
+#: from the last point, with the damped corrector, before the branch ends (to step over a point
+#: where the extended Jacobian is nearly singular or the sampled residual nearly non-smooth)
+JUMP_STEPS = (0.25, 1.0)
 
 
 @dataclass(frozen=True)
@@ -32,7 +44,7 @@ class ContinuationOptions:
     max_points: int = 200
     tol: float = 1e-8  # corrector: residual norm / L
     max_iter: int = 10
-    target_iter: int = 4  # fewer iterations grow the step by 1.5
+    target_iter: int = 6  # fewer (chord) iterations grow the step by 1.5
 
     def __post_init__(self):
         for k in ("step", "min_step", "max_step", "tol"):
@@ -105,33 +117,77 @@ class BranchPoint:
     residual: float
 
 
-def _tangent(J: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
-    """Unit null vector of J (n x n+1), oriented along t_prev."""
-    t = np.linalg.solve(np.vstack([J, t_prev]), np.r_[np.zeros(J.shape[0]), 1.0])
-    return t / np.linalg.norm(t)
+def _tangent(J: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarray, float]:
+    """(unit null vector t of J (n x n+1) oriented along t_prev, sign of det [J; t]) from one LU
+    of [J; t_prev]: det [J; v] is linear in v and zero on J's row space, so it is c (v . t) and
+    has the same sign for t_prev as for t (t . t_prev > 0)."""
+    lu, piv = linalg.lu_factor(np.vstack([J, t_prev]))
+    t = linalg.lu_solve((lu, piv), np.r_[np.zeros(J.shape[0]), 1.0])
+    swaps = int(np.sum(piv != np.arange(piv.size)))
+    sign = float(np.prod(np.sign(np.diag(lu)))) * (-1.0) ** swaps
+    return t / np.linalg.norm(t), sign
 
 
-def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
-    """Newton on [R(u); t . (u - u_pred)] = 0; (u, iterations, residual, J) or None."""
+def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
+           J0: np.ndarray | None = None):
+    """Chord Newton on [R(u); t . (u - u_pred)] = 0: the extended Jacobian (``J0``, the previous
+    point's, else at u_pred) factorised once and refreshed at the iterate where the residual
+    falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None."""
     u = u_pred.copy()
+    R, J = (prob.residual(u, False), J0) if J0 is not None else prob.residual(u)
+    lu = linalg.lu_factor(np.vstack([J, t]))
+    prev = np.inf
     for it in range(opt.max_iter + 1):
-        try:
-            R, J = prob.residual(u)
-        except (NumericalError, ParameterError):  # diverged, or the parameter left the model's range
-            return None
         res = float(np.linalg.norm(R))
-        if not np.isfinite(res):
+        if not np.isfinite(res) or it == opt.max_iter and res >= opt.tol:
             return None
         if res < opt.tol and it > 0:
-            return u, it, res, J
-        A = np.vstack([J, t])
+            R, J = prob.residual(u)
+            return u, it, float(np.linalg.norm(R)), J
+        if res > CHORD_CONTRACTION * prev:
+            R, J = prob.residual(u)
+            lu = linalg.lu_factor(np.vstack([J, t]))
+        du = linalg.lu_solve(lu, -np.r_[R, t @ (u - u_pred)])
+        u, prev = u + du, res
+        R = prob.residual(u, False)
+    return None
+
+
+def _damped(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions):
+    """Newton with backtracking (residuals only on the trial steps) on the same system, 2
+    ``max_iter`` iterations at most: the fallback where the chord iterations cycle (a node's slip
+    crossing the steep part of the friction law makes the sampled residual nearly non-smooth)."""
+    u = u_pred.copy()
+    R, J = prob.residual(u)
+    F = np.r_[R, 0.0]
+    for it in range(1, 2 * opt.max_iter + 1):
+        du = np.linalg.solve(np.vstack([J, t]), -F)
+        step, res = 1.0, float(np.linalg.norm(F))
+        for _ in range(12):
+            ut = u + step * du
+            Ft = np.r_[prob.residual(ut, False), t @ (ut - u_pred)]
+            if np.linalg.norm(Ft) < (1.0 - 0.25 * step) * res:
+                break
+            step *= 0.5
+        u = ut
+        R, J = prob.residual(u)
+        F = np.r_[R, t @ (u - u_pred)]
+        if np.linalg.norm(F) < opt.tol:
+            return u, it, float(np.linalg.norm(R)), J
+    return None
+
+
+def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
+             J0: np.ndarray | None = None, damped: bool = False):
+    """The corrector: :func:`_chord`, else (with ``damped``) :func:`_damped`; None where it fails."""
+    tries = [lambda: _chord(prob, u_pred, t, opt, J0)] + ([lambda: _damped(prob, u_pred, t, opt)] if damped else [])
+    for attempt in tries:
         try:
-            du = np.linalg.solve(A, -np.r_[R, t @ (u - u_pred)])
-        except np.linalg.LinAlgError:
-            return None
-        u = u + du
-        if np.linalg.norm(du) < 1e-13 and res < 10 * opt.tol:
-            return u, it + 1, res, J
+            out = attempt()
+        except (NumericalError, ParameterError, linalg.LinAlgError, ValueError):
+            out = None  # diverged, singular, or the parameter left the model's range
+        if out is not None:
+            return out
     return None
 
 
@@ -144,21 +200,23 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
     lo, hi = sorted(p_bounds)
     t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
     points: list[BranchPoint] = []
-    first = True
+    first, J, jumps, jumping = True, None, [], False
     while len(points) < options.max_points:
-        out = _correct(prob, u + ds * t, t, options)
+        out = _correct(prob, u + ds * t, t, options, J, damped=jumping)
         if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
                 (first and np.linalg.norm(out[0] - u0) < 0.1 * ds):  # a jump to another branch
             ds *= 0.5
-            if ds < options.min_step:
+            if ds < options.min_step and jumps:  # past a singular or nearly non-smooth point
+                ds, jumping = jumps.pop(0), True
+            elif ds < options.min_step:
                 break
             continue
-        u_new, it, res, J = out
-        t_new = _tangent(J, t)
-        sign = float(np.sign(np.linalg.slogdet(np.vstack([J, t_new]))[0]))
+        u_new, it, res, J_new = out
+        t_new, sign = _tangent(J_new, t)
         x, w, p = prob.unpack(u_new)
         points.append(BranchPoint(x, w, p, float(t_new[-1]), sign, it, res))
-        u, t, first = u_new, t_new, False
+        u, t, first, J = u_new, t_new, False, J_new
+        jumps, jumping = [f * options.step for f in JUMP_STEPS], False
         if not lo <= p <= hi or (stop is not None and stop(u)):
             break
         if it <= options.target_iter:

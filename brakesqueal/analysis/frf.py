@@ -5,8 +5,9 @@ The model is the second-order system of eq. (4.18), M q'' + C q' + K q = F f(t),
 the force f at excitation points distributed by F (mode shapes at the point, n x n_in)
 and the responses y = D q (n_out x n). Receptance, mobility and accelerance:
     H(omega) = D (K - omega^2 M + i omega C)^-1 F,   Y = i omega H,   A = -omega^2 H.
-It is evaluated from the poles and residues of the first-order form x' = A x + B f
-(eigen-decomposition A = V diag(lambda) V^-1, exact for a diagonalisable A):
+It is evaluated (:mod:`brakesqueal.analysis.frf_poles`, re-exported here) from the poles and
+residues of the first-order form x' = A x + B f (eigen-decomposition A = V diag(lambda) V^-1,
+exact for a diagonalisable A):
     H(omega) = sum_r R_r / (i omega - lambda_r),  R_r = (D V)[:, r] (V^-1 B)[r, :];
 :func:`direct_frf` solves the second-order equations at each frequency (the reference;
 used instead where A is defective, e.g. a free pin's undamped rigid axial mode, which
@@ -26,10 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._linalg import first_order
 from ..assembly.pin_on_disc import PinOnDisc
 from ..components.contact import contact_matrices
-from ..errors import ParameterError, check_choice, check_positive
+from ..errors import ParameterError, check_choice
+from .frf_poles import direct_frf, frequency_grid, frf_from_poles, poles_residues
 
 __all__ = ["QUANTITIES", "FrfPoint", "FrfResult", "model_matrices", "force_distribution", "poles_residues",
            "frf_from_poles", "direct_frf", "frequency_grid", "compute_frf", "convert", "peak_frequencies",
@@ -73,7 +74,25 @@ class FrfPoint:
 
 def force_distribution(system: PinOnDisc, point: FrfPoint) -> np.ndarray:
     """Generalised force per unit point force (n,): [phi_d(r, theta), 0] for a disc point,
-    [0, phi_p(x, direction)] for a pin point (mass-normalised shapes, 1/sqrt(kg))."""
+    [0, phi_p(x, direction)] for a pin point (mass-normalised shapes, 1/sqrt(kg)).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    point : FrfPoint
+        A disc point (radius [m], angle [deg]) or a pin point (position [m], direction).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Generalised force per unit point force [1/sqrt(kg)].
+
+    Raises
+    ------
+    ParameterError
+        A pin position beyond the pin.
+    """
     out = np.zeros(system.n)
     if point.kind == "disc":
         out[:system.nd] = system.disc.normal_shapes(np.array([point.radius]),
@@ -92,7 +111,26 @@ def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = 
     """(M, C, K) of the FRF configuration. At rest: speed 0, mu 0 (eq. 4.18 without
     friction); rotating: drive speed at t = 0, ``mu`` (default mu(V = 1)) and, with
     ``friction_slope``, the damping P0 dmu/dV / V0 of the sliding equilibrium. Without
-    ``contact`` the structural matrices of disc and pin alone."""
+    ``contact`` the structural matrices of disc and pin alone.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    contact : bool
+        Include the contact's stiffness and damping (and friction when rotating).
+    rotating : bool
+        Disc at its drive speed at t = 0 with friction ``mu`` (else at rest, mu = 0).
+    friction_slope : bool
+        Include the damping of the friction law's slope (rotating only).
+    mu : float or None
+        Friction coefficient [-] (None: mu(V = 1)).
+
+    Returns
+    -------
+    M, C, K : ndarray, shape (n, n)
+        Mass, damping and stiffness in modal coordinates (eq. 4.18).
+    """
     speed = system.drive.speed(0.0) if rotating else 0.0
     if not contact:
         return system.structural_matrices(speed=speed)
@@ -108,78 +146,29 @@ def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = 
     return M, C + Cc, K + Kc
 
 
-def poles_residues(M, C, K, F, D):
-    """Poles lambda (2n,) and residues R (n_out, n_in, 2n) of H = D (K - w^2 M + i w C)^-1 F."""
-    A, B = first_order(M, C, K, F)
-    lam, V = np.linalg.eig(A)
-    n = np.shape(M)[0]
-    left = np.linalg.solve(V, B)  # V^-1 B
-    right = np.asarray(D, float) @ V[:n]  # displacement outputs
-    R = right[:, None, :] * left.T[None, :, :]
-    return lam, R
-
-
-def frf_from_poles(lam, R, omega) -> np.ndarray:
-    """Receptance H (n_out, n_in, n_freq) = sum_r R_r / (i omega - lambda_r)."""
-    keep = np.any(R != 0.0, axis=(0, 1))  # poles the points do not see (e.g. disc modes, pin force)
-    den = 1.0 / (1j * np.asarray(omega)[None, :] - lam[keep, None])  # (2n, nf)
-    return np.einsum("ior,rf->iof", R[:, :, keep], den)
-
-
-def direct_frf(M, C, K, F, D, omega) -> np.ndarray:
-    """Receptance by solving (K - w^2 M + i w C) X = F at every frequency (reference)."""
-    M, C, K, F, D = (np.asarray(a, float) for a in (M, C, K, F, D))
-    out = np.empty((D.shape[0], F.shape[1], len(omega)), complex)
-    for k, w in enumerate(omega):
-        out[:, :, k] = D @ np.linalg.solve(K - w * w * M + 1j * w * C, F)
-    return out
-
-
 def convert(receptance: np.ndarray, omega, kind: str) -> np.ndarray:
-    """Receptance -> ``kind`` (receptance, mobility, accelerance): times (i omega)^p."""
+    """Receptance -> ``kind`` (receptance, mobility, accelerance): times (i omega)^p.
+
+    Parameters
+    ----------
+    receptance : ndarray, shape (..., n_freq)
+        Receptance [m/N].
+    omega : array_like, shape (n_freq,)
+        Angular frequencies [rad/s].
+    kind : str
+        'receptance' [m/N], 'mobility' [m/(s N)] or 'accelerance' [m/(s^2 N)].
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    ParameterError
+        An unknown ``kind``.
+    """
     check_choice("frf.quantity", kind, tuple(QUANTITIES))
     return receptance * (1j * np.asarray(omega)) ** QUANTITIES[kind][0]
-
-
-# smallest half-power half-bandwidth resolved, relative to the frequency: a damping ratio of 1e-7
-# (far below any structure's, far above the round-off of an undamped pole's Re, ~1e-12 |lambda|)
-_DAMPING_FLOOR = 1e-7
-# poles with Im below this fraction of the largest |lambda| are rigid-body or real poles
-_POLE_RESOLUTION = 1e-9
-# grid points within this relative distance are one point: 100 x below the finest offset
-# (0.01 half-bandwidths at the damping floor, 1e-9 of the frequency), 100 x above the
-# round-off of the pole frequencies (~1e-13)
-_MERGE_RTOL = 1e-11
-
-
-def frequency_grid(lam, f_min: float, f_max: float, step: float, points_per_peak: int = 40) -> np.ndarray:
-    """Uniform grid of ``step`` [Hz] plus, around every pole in the band, points at
-    offsets of 0.01 ... 30 half-power half-bandwidths (zeta f_n) on both sides and at
-    the damped frequency itself, so that each resonance is resolved to 1 % of its
-    bandwidth however light its damping (``points_per_peak`` = 0: the uniform grid)."""
-    check_positive("frf.step", step, "Hz")
-    if not 0.0 <= f_min < f_max:
-        raise ParameterError("frf.f_max", f_max, f"must exceed f_min = {f_min:g} Hz >= 0")
-    grid = [np.arange(f_min, f_max + 0.5 * step, step)]
-    if points_per_peak > 0:
-        off = np.logspace(-2.0, math.log10(30.0), max(points_per_peak // 2, 2))
-        lam = np.asarray(lam)
-        scale = float(np.max(np.abs(lam))) if lam.size else 1.0
-        for p in lam:
-            fd = p.imag / (2 * np.pi)
-            # a pole whose Im is round-off (a rigid-body or real pole, Im ~ 1e-16 |lambda|) has no
-            # peak to resolve: leaving it out keeps the grid the same on every machine
-            if f_min <= fd <= f_max and p.imag > _POLE_RESOLUTION * scale:
-                hb = abs(p.real) / (2 * np.pi)
-                # damping below the floor (undamped, or Re at round-off): no point on the pole itself
-                centre = [0.0] if hb > _DAMPING_FLOOR * fd else []
-                hb = max(hb, _DAMPING_FLOOR * fd)
-                grid.append(fd + hb * np.concatenate([-off[::-1], centre, off]))
-    f = np.sort(np.concatenate(grid))
-    f = f[(f >= f_min) & (f <= f_max) & (f > 0.0)]
-    # points closer than _MERGE_RTOL count as one: a double pole (the cos / sin pair of a disc
-    # mode) gives identical offsets on one machine and offsets 1e-13 apart on another
-    return f[np.r_[True, np.diff(f) > _MERGE_RTOL * f[1:]]] if f.size else f
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,7 +210,35 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
                 friction_slope: bool = False, mu: float | None = None, frequencies=None) -> FrfResult:
     """FRFs between ``excitations`` and ``responses`` (FrfPoint sequences) of the model
     configuration (see :func:`model_matrices`), on :func:`frequency_grid` or the given
-    ``frequencies`` [Hz]."""
+    ``frequencies`` [Hz].
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    excitations, responses : sequence of FrfPoint
+        Force and response points (at least one each).
+    f_min, f_max : float
+        Band [Hz].
+    step : float
+        Uniform grid spacing [Hz].
+    points_per_peak : int
+        Points added around each pole.
+    contact, rotating, friction_slope, mu
+        The configuration (:func:`model_matrices`).
+    frequencies : array_like or None
+        Frequencies [Hz] instead of :func:`frequency_grid`.
+
+    Returns
+    -------
+    FrfResult
+        Receptance [m/N] (n_out, n_in, n_freq), poles [1/s] and the configuration.
+
+    Raises
+    ------
+    ParameterError
+        No excitation or response, or a bad band or point.
+    """
     exc, rsp = tuple(excitations), tuple(responses)
     if not exc or not rsp:
         raise ParameterError("frf.points", (len(exc), len(rsp)), "needs at least one excitation and one response")
@@ -249,7 +266,22 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
 
 def peak_frequencies(frequency_hz, frf, *, prominence_db: float = 3.0) -> np.ndarray:
     """Resonance peaks of |frf|: local maxima standing ``prominence_db`` above both
-    neighbouring minima, refined by a parabola through the three dB points [Hz]."""
+    neighbouring minima, refined by a parabola through the three dB points [Hz].
+
+    Parameters
+    ----------
+    frequency_hz : array_like, shape (n,)
+        Frequencies [Hz].
+    frf : array_like, shape (n,)
+        Complex or real FRF.
+    prominence_db : float
+        Smallest prominence of a peak [dB].
+
+    Returns
+    -------
+    ndarray
+        Peak frequencies [Hz].
+    """
     from scipy.signal import find_peaks
     f = np.asarray(frequency_hz, float)
     db = 20 * np.log10(np.maximum(np.abs(frf), 1e-300))
@@ -267,7 +299,21 @@ def peak_frequencies(frequency_hz, frf, *, prominence_db: float = 3.0) -> np.nda
 
 def frequency_table(predicted_hz, measured_hz, tolerance: float = 0.05) -> list[dict]:
     """Measured vs predicted natural frequencies: each measured peak paired with the
-    nearest predicted one (relative distance <= ``tolerance``, else unpaired)."""
+    nearest predicted one (relative distance <= ``tolerance``, else unpaired).
+
+    Parameters
+    ----------
+    predicted_hz, measured_hz : array_like
+        Natural frequencies [Hz].
+    tolerance : float
+        Largest relative distance of a pair [-].
+
+    Returns
+    -------
+    list of dict
+        mode, measured_hz, predicted_hz and difference_pct [%] (None if unpaired), by measured
+        frequency.
+    """
     pred = np.asarray(predicted_hz, float)
     rows = []
     for k, fm in enumerate(np.sort(np.asarray(measured_hz, float))):

@@ -120,7 +120,26 @@ class UpdatingModel:
 
 def model_modes(model: UpdatingModel, values: dict):
     """(natural frequencies [Hz], damping ratios, displacement eigenvectors (n, modes),
-    shapes at the response points) of the underdamped modes, by frequency."""
+    shapes at the response points) of the underdamped modes, by frequency.
+
+    Parameters
+    ----------
+    model : UpdatingModel
+        The model to update.
+    values : dict
+        Parameter values by name.
+
+    Returns
+    -------
+    frequency_hz : ndarray
+        Natural frequencies |lambda| / (2 pi) [Hz].
+    damping_ratio : ndarray
+        -Re(lambda) / |lambda| [-].
+    vectors : ndarray, shape (n, modes)
+        Displacement eigenvectors.
+    shapes : ndarray
+        The shapes at the response points.
+    """
     M, C, K = model.matrices(values)
     lam, V = np.linalg.eig(first_order(M, C, K))
     keep = lam.imag > 1e-6 * np.abs(lam)
@@ -233,12 +252,57 @@ def _solve(fun, jac, x0, lo, hi):
     return x, bool(pol.success and not wrong.any()), msg, held
 
 
+def _statistics(J: np.ndarray, r: np.ndarray, w: np.ndarray, held: np.ndarray):
+    """(standard deviations of ln p, correlations, chi^2, degrees of freedom, scale factor
+    sqrt(chi^2 / dof)) of the fit at the weighted Jacobian ``J`` and relative residuals ``r``
+    (weights ``w``); a parameter ``held`` on its bound is not estimated."""
+    free = ~held  # a parameter held on its bound is not estimated: no variance, no correlation
+    dof = r.size - int(free.sum())
+    cov = np.full((held.size, held.size), np.nan)
+    try:
+        cov[np.ix_(free, free)] = np.linalg.inv(J[:, free].T @ J[:, free])
+    except np.linalg.LinAlgError:
+        cov[np.ix_(free, free)] = np.inf
+    sd = np.sqrt(np.abs(np.diag(cov)))
+    chi2 = float(np.sum((w * r) ** 2))
+    factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
+    ok = bool(np.all(sd[free] > 0) and np.all(np.isfinite(sd[free])))
+    corr = cov / np.outer(sd, sd) if ok else np.full_like(cov, np.nan)
+    return sd, corr, chi2, dof, factor
+
+
 def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: float = 1e-3,
            sigma_damping: float = 0.05, bounds: dict | None = None, evaluate=None) -> UpdateResult:
     """Fit ``parameters`` ({name: start value}) to ``targets`` (TargetMode list) by
     least squares (module docstring). ``evaluate(values) -> (f, zeta, shapes)`` replaces
     the single-configuration model (e.g. a contact law over several loads); ``bounds``:
-    {name: (low, high)} (default: positive)."""
+    {name: (low, high)} (default: positive).
+
+    Parameters
+    ----------
+    model : UpdatingModel
+        The model to update.
+    targets : sequence of TargetMode
+        Measured frequencies [Hz], damping ratios and shapes.
+    parameters : dict
+        Start value (> 0) of each fitted parameter.
+    sigma_frequency, sigma_damping : float
+        Relative standard deviations of the measured frequencies and damping ratios [-].
+    bounds : dict or None
+        {name: (low, high)} (None: positive).
+    evaluate : callable or None
+        ``evaluate(values) -> (f, zeta, shapes)`` replacing the model.
+
+    Returns
+    -------
+    UpdateResult
+        Fitted values, standard deviations, correlations, sensitivities, residuals and MACs.
+
+    Raises
+    ------
+    ParameterError
+        No parameter, an unknown one or a start value that is not > 0.
+    """
     names = tuple(parameters)
     if not names:
         raise ParameterError("updating.parameters", parameters, "must name at least one parameter")
@@ -272,18 +336,7 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     x, success, message, held = _solve(lambda x: w * rel(x), jac, np.clip(x0, lo + 1e-9, hi - 1e-9), lo, hi)
     J = jac(x)
     r = rel(x)
-    free = ~held  # a parameter held on its bound is not estimated: no variance, no correlation
-    dof = r.size - int(free.sum())
-    cov = np.full((len(names), len(names)), np.nan)
-    try:
-        cov[np.ix_(free, free)] = np.linalg.inv(J[:, free].T @ J[:, free])
-    except np.linalg.LinAlgError:
-        cov[np.ix_(free, free)] = np.inf
-    sd = np.sqrt(np.abs(np.diag(cov)))
-    chi2 = float(np.sum((w * r) ** 2))
-    factor = np.sqrt(chi2 / dof) if dof > 0 else np.nan
-    ok = bool(np.all(sd[free] > 0) and np.all(np.isfinite(sd[free])))
-    corr = cov / np.outer(sd, sd) if ok else np.full_like(cov, np.nan)
+    sd, corr, chi2, dof, factor = _statistics(J, r, w, held)
     p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
     macs = []

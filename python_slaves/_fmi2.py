@@ -15,6 +15,8 @@ slave class by the text ``class X(Fmi2Slave):``) with
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 import json
 import os
 import re
@@ -30,9 +32,10 @@ from pythonfmu.variables import Boolean, Integer, String
 from brakesqueal._defaults import defaults_of
 from brakesqueal.components.friction import FRICTION_LAWS
 from brakesqueal.errors import BrakeSquealError, ParameterError
+from brakesqueal.modal.beam import BEAM_PARAMS
 from brakesqueal.schema import Param
 
-__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET"]
+__all__ = ["Fmi2Slave", "drop_stale_modules", "DERIVATIVE_VR_OFFSET", "DIRECTIONAL_VR_OFFSET", "PIN_ELEMENTS"]
 
 # fmi2SetRealInputDerivatives (order 1) reaches the slave as fmi2SetReal on value reference
 # input_vr + DERIVATIVE_VR_OFFSET: pythonfmu 0.7.0 does not implement it, our FMI wrapper
@@ -43,7 +46,15 @@ DERIVATIVE_VR_OFFSET = 0x40000000
 # DIRECTIONAL_VR_OFFSET; a NaN in the result is an error the slave has logged (the wrapper returns
 # fmi2Error)
 DIRECTIONAL_VR_OFFSET = 0x20000000
+# internal steps one fmi2DoStep may take (this project's bound, so that every call returns within
+# seconds: 1 s of PinOnDiscBrake at its default sample_interval); a longer communication step is
+# refused, naming communicationStepSize. Slaves with costly internal steps set less.
+MAX_INTERNAL_STEPS = 100_000
 CHOICES_INPUT_HOLD = ("first_order", "zero_order")  # brakesqueal.cosim.metadata.CHOICES["InputHold"]
+# the pin's Timoshenko elements in an FMU (the package allows 1000): its build (calibrated clamp,
+# all modes) grows ~n^2.5, measured under load here 4.5 s at 100, 26 s at 200, > 5 min at 1000
+# (the fuzz's hang); 120 is twice the default 60
+PIN_ELEMENTS = dataclasses.replace(BEAM_PARAMS["elements"], hi=120)
 COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
                         doc="Step size H of the step compliance (0: the last fmi2DoStep's)")
 
@@ -58,6 +69,39 @@ def drop_stale_modules() -> None:
             path = getattr(sys.modules[name], "__file__", None)
             if path and not os.path.exists(path):
                 del sys.modules[name]
+
+# what a slave's computation raises on values it cannot use (extreme inputs, step sizes, states)
+_REFUSED = (BrakeSquealError, ArithmeticError, ValueError, MemoryError)
+
+
+def _refusing(method):
+    """fmi2GetReal / fmi2SetReal whose failure is logged (logStatusError) naming the variables of
+    the call and the reason, NaN for the values asked for: the FMI wrapper returns fmi2Error for
+    a call during which the slave logged an error (an exception would be pythonfmu's fmi2Fatal)."""
+    @functools.wraps(method)
+    def call(self, vrs, *values):
+        try:
+            return method(self, vrs, *values)
+        except _REFUSED as exc:
+            self.log(f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {self._names(vrs)} refused: "
+                     f"{type(exc).__name__}: {exc}", status=Fmi2Status.error, category="logStatusError")
+            return None if values else [float("nan")] * len(vrs)
+    return call
+
+
+def _checked_step(do_step):
+    """``do_step`` refused (logged, fmi2Discard) while the parameters are refused: a tunable
+    parameter set out of its range during the run leaves no unit to step."""
+    @functools.wraps(do_step)
+    def step(self, current_time, step_size):
+        error = self._check_parameters()
+        if error:
+            self.log(f"fmi2DoStep from t = {current_time:.9g} s refused: {error}", status=Fmi2Status.error,
+                     category="logStatusError")
+            return False
+        return do_step(self, current_time, step_size)
+    return step
+
 
 _CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
               "output": Fmi2Causality.output, "local": Fmi2Causality.local}
@@ -76,6 +120,14 @@ class Fmi2Slave(_PythonFmuSlave):
     # input (array) name -> (min, max): the valid range of each Real input, owned by the component
     # the FMU wraps (its INPUT_RANGES); the FMI wrapper refuses a value outside it at fmi2SetReal
     input_ranges: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "do_step" in cls.__dict__:  # every slave's step checks the parameters first
+            cls.do_step = _checked_step(cls.__dict__["do_step"])
+        for name in ("get_real", "set_real"):  # a failure is a logged refusal, not an exception
+            if name in cls.__dict__:
+                setattr(cls, name, _refusing(cls.__dict__[name]))
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -275,6 +327,7 @@ class Fmi2Slave(_PythonFmuSlave):
         if not self._parameters_touched and any(vr in self._parameter_vrs for vr in vrs):
             self._parameters_touched = True
 
+    @_refusing
     def set_real(self, vrs, values):
         if vrs and vrs[0] >= DERIVATIVE_VR_OFFSET:  # input derivatives from the FMI wrapper
             self._set_input_derivatives(vrs, values)
@@ -285,6 +338,7 @@ class Fmi2Slave(_PythonFmuSlave):
         self._touch(vrs)
         super().set_real(vrs, values)
 
+    @_refusing
     def get_real(self, vrs):
         if vrs and DIRECTIONAL_VR_OFFSET <= vrs[0] < DERIVATIVE_VR_OFFSET:
             seed, self._seed = self._seed, {}
@@ -292,7 +346,8 @@ class Fmi2Slave(_PythonFmuSlave):
             try:
                 return [float(v) for v in self.directional_derivative(unknown, seed)]
             except ValueError as exc:  # ParameterError, or a variable without a derivative
-                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative: {exc}", status=Fmi2Status.error,
+                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative of {self._names(unknown)}: {exc}",
+                         status=Fmi2Status.error,
                          category="logStatusError")
                 return [float("nan")] * len(vrs)
         if self.modal and self._in_init and not self._check_parameters():
@@ -316,6 +371,12 @@ class Fmi2Slave(_PythonFmuSlave):
     def _name_of(self, vr: int) -> str:
         var = self.vars.get(vr)
         return var.name if var is not None else str(vr)
+
+    def _names(self, vrs) -> str:
+        """'a', 'b', 'c', ... of value references (shifted ones of the FMI wrapper: their variable)."""
+        base = [vr - DERIVATIVE_VR_OFFSET if vr >= DERIVATIVE_VR_OFFSET else vr - DIRECTIONAL_VR_OFFSET
+                if vr >= DIRECTIONAL_VR_OFFSET else vr for vr in list(vrs)]
+        return ", ".join(repr(self._name_of(vr)) for vr in base[:3]) + (", ..." if len(base) > 3 else "")
 
     def input_seed(self, seed: dict[int, float], names: list[str]) -> np.ndarray:
         """The seed as a vector over the inputs ``names`` (in that order); another known
@@ -403,6 +464,7 @@ class Fmi2Slave(_PythonFmuSlave):
             self.unit = None
             try:
                 self._check_choices()
+                self._check_caps()
                 unit = self._build()
                 if self.modal:  # the model's modes fit the FMU's slots; q0 / dq0 beyond them are 0
                     self.parse(lambda: self.initial_modal_state(unit.n))
@@ -411,6 +473,14 @@ class Fmi2Slave(_PythonFmuSlave):
             except ValueError as exc:  # ParameterError: names variable, value and range
                 self._build_error = f"{self.instance_name}: {exc}"
         return self._build_error
+
+    def _check_caps(self) -> None:
+        """This FMU's tighter bounds (``caps``), under the variable's name."""
+        for name, param in self.caps.items():
+            try:
+                param.check(getattr(self, name))
+            except ParameterError as exc:
+                raise ParameterError(name, exc.value, exc.allowed) from None
 
     def _check_choices(self) -> None:
         """A choice parameter set to a code outside 1..n is refused with the valid codes."""
@@ -433,9 +503,10 @@ class Fmi2Slave(_PythonFmuSlave):
                 self._start()
             except ValueError as exc:
                 error = f"{self.instance_name}: {exc}"
-        if error:
+        self.init_refusal = error  # read by the FMI 3.0 slave (_fmi3.py)
+        if error:  # fmi2Error from the FMI wrapper (logged error); the instance stays in initialization
             self.log(error, status=Fmi2Status.error, category="logStatusError")
-            raise ValueError(error)
+            return False
         self._in_init = False
         return True
 
@@ -446,18 +517,58 @@ class Fmi2Slave(_PythonFmuSlave):
         try:
             return fn() if arg is None else fn(arg)
         except ParameterError as exc:
-            name = (rename or {}).get(exc.name)
+            name = (rename or {}).get(exc.name) or self.file_variable(exc) or self.variable_of(exc.name)
             if name is None:
                 name = exc.name.split(".", 1)[1] if "." in exc.name else exc.name
             raise ParameterError(name, exc.value, exc.allowed) from None
 
+    #: internal steps one fmi2DoStep may take (see MAX_INTERNAL_STEPS)
+    max_internal_steps = MAX_INTERNAL_STEPS
+
+    def internal_step(self) -> float:
+        """The fixed internal step [s] the unit loops over in one communication step (0: none,
+        the step is one exact update); bounds the step at ``max_internal_steps`` of it."""
+        return 0.0
+
+    def variable_of(self, key: str) -> str | None:
+        """This FMU's variable for the package's parameter ``key`` if it has one of that name
+        (``pin.damping_z[0]``) or is a measured pin frequency (``pin.frequency_y2`` ->
+        ``frequencies_y[1]``, with or without the section), else None."""
+        names = {v.name for v in self.vars.values()}
+        m = re.fullmatch(r"(pin\.)?frequency_([yz])([12])", key)
+        pair = [f"pin.frequencies_{m[2]}[{int(m[3]) - 1}]", f"frequencies_{m[2]}[{int(m[3]) - 1}]"] if m else []
+        return next((c for c in [key, *pair] if c in names), None)
+
+    def file_variable(self, exc: ParameterError) -> str | None:
+        """The String parameter (``modal_file``, ``disc.modal_file``, ...) whose file a reader
+        refused under its own argument name (``read_uff.path``), or None."""
+        if not exc.name.startswith("read_uff."):
+            return None
+        for v in self.vars.values():
+            value = getattr(self, v.name, None) if v.name.endswith("modal_file") else None
+            if isinstance(value, str) and value and str(exc.value).endswith(value):
+                return v.name
+        return None
+
     def guarded(self, work, current_time: float, step_size: float) -> bool:
-        """Run one step; numerical trouble is logged (logStatusError) and the step refused."""
+        """Run one step; a step of more than MAX_INTERNAL_STEPS internal steps is refused before
+        any work, numerical trouble (also an overflow or a size numpy refuses at extreme
+        inputs or step sizes) is logged (logStatusError) and the step refused."""
+        h, most = self.internal_step(), self.max_internal_steps
+        where = f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s)"
+        if h > 0.0 and step_size > most * h:
+            self.log(f"{self.instance_name}: communicationStepSize = {step_size!r} is invalid: must be <= "
+                     f"{most * h:.6g} s (at most {most} internal steps of {h:g} s in one fmi2DoStep); nothing "
+                     f"was done", status=Fmi2Status.error, category="logStatusError")
+            return False
         try:
             work()
         except BrakeSquealError as exc:
-            self.log(f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s) "
-                     f"failed: {exc}", status=Fmi2Status.error, category="logStatusError")
+            self.log(f"{where} failed: {exc}", status=Fmi2Status.error, category="logStatusError")
+            return False
+        except (ArithmeticError, ValueError, MemoryError) as exc:  # numpy / math at extreme values
+            self.log(f"{where} failed: {type(exc).__name__}: {exc}", status=Fmi2Status.error,
+                     category="logStatusError")
             return False
         self._time = current_time + step_size
         self._last_step = step_size
@@ -502,6 +613,45 @@ class Fmi2Slave(_PythonFmuSlave):
                 "__internal__": self._internal_state()}
 
     def _set_fmu_state(self, state):
+        """Apply an FMU state; one that is not a state of this FMU (a damaged serialized state
+        under a valid header) is refused, logged (fmi2Error from the FMI wrapper), and the
+        instance is left as it was."""
+        problem = self._state_problem(state)
+        before = None if problem else self._get_fmu_state()
+        if not problem:
+            try:
+                self._apply_state(state)
+                return
+            except (*_REFUSED, KeyError, TypeError, AttributeError, IndexError) as exc:
+                problem = f"{type(exc).__name__}: {exc}"
+                self._apply_state(before)
+        self.log(f"{self.instance_name}: fmi2SetFMUstate: the FMU state is refused ({problem}); nothing was changed",
+                 status=Fmi2Status.error, category="logStatusError")
+
+    def _state_problem(self, state) -> str:
+        """Why ``state`` is no FMU state of this instance ("" if it is one)."""
+        if not isinstance(state, dict) or "__refused__" in state:
+            return state.get("__refused__", "") if isinstance(state, dict) else f"not a state: {type(state).__name__}"
+        if not all(isinstance(state.get(k), dict) for k in ("__scalars__", "__arrays__", "__internal__")):
+            return "its sections __scalars__, __arrays__, __internal__ are missing or not tables"
+        scalars = state["__scalars__"]
+        if set(scalars) != set(self._scalar_names):
+            return "its variables are not this FMU's"
+        for k, v in scalars.items():
+            now = getattr(self, k)
+            if type(v) is not type(now) and not (isinstance(now, float) and type(v) is int) and k not in self._choices:
+                return f"{k} is a {type(v).__name__}, not a {type(now).__name__}"
+        for table, ours in (("__arrays__", self._arrays), ("__rates__", self._rates)):
+            given = state.get(table, {})
+            extra = set(given) - set(ours) if isinstance(given, dict) else {None}
+            if extra or (table == "__arrays__" and set(given) != set(ours)):
+                return f"its {table.strip('_')} are not this FMU's"
+            for k, v in given.items():
+                if np.shape(v) != ours[k].shape:
+                    return f"{k} has shape {np.shape(v)}, not {ours[k].shape}"
+        return ""
+
+    def _apply_state(self, state) -> None:
         for k, v in state["__scalars__"].items():
             setattr(self, k, v)
         for k, v in state["__arrays__"].items():
@@ -518,9 +668,15 @@ class Fmi2Slave(_PythonFmuSlave):
 
     @staticmethod
     def _fmu_state_from_bytes(data: bytes):
-        state = json.loads(data.decode("utf-8"))
-        state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
-        state["__rates__"] = {k: np.array(v, float) for k, v in state.get("__rates__", {}).items()}
+        """The state; bytes that do not read as one (a damaged payload under a valid header)
+        give ``{"__refused__": why}``, which fmi2SetFMUstate refuses (pythonfmu 0.7.0 calls this
+        on the class: no instance to log to, and an exception would be its fmi2Fatal)."""
+        try:
+            state = json.loads(data.decode("utf-8"))
+            state["__arrays__"] = {k: np.array(v, float) for k, v in state["__arrays__"].items()}
+            state["__rates__"] = {k: np.array(v, float) for k, v in state.get("__rates__", {}).items()}
+        except (ValueError, TypeError, KeyError, AttributeError) as exc:
+            return {"__refused__": f"the serialized state does not read: {type(exc).__name__}: {exc}"}
         return state
 
     # model description ---------------------------------------------------------------
@@ -554,12 +710,16 @@ class Fmi2Slave(_PythonFmuSlave):
     schema_tables: tuple = ()
     #: variable (array: without ``[k]``) -> Param, for variables named other than their key
     schema_of: dict = {}
+    #: variable -> Param with this FMU's tighter bounds (checked before the unit is built)
+    caps: dict = {}
 
     def param_of(self, name: str):
         """The :class:`~brakesqueal.schema.Param` of parameter variable ``name``, or None."""
         from brakesqueal.components.friction import FRICTION_PARAMS
         from brakesqueal.scenario import SECTIONS
         base = re.sub(r"\[\d+\]$", "", name)
+        if base in self.caps:
+            return self.caps[base]
         if base in self.schema_of:
             return self.schema_of[base]
         if base == "compliance_step":

@@ -317,9 +317,10 @@ class Fmi3Slave(_PythonFmu3Slave):
 
     def exit_initialization_mode(self):
         self._started = True
-        try:
-            self.slave.exit_initialization_mode()
-        except ValueError as exc:  # logged by the slave: the variable, its value and the valid range
+        try:  # a refusal is logged by the slave (the variable, its value and the valid range), returns False
+            if self.slave.exit_initialization_mode() is False:
+                self._refusal = f"the parameters were refused at fmi3ExitInitializationMode: {self.slave.init_refusal}"
+        except ValueError as exc:
             self._refusal = f"the parameters were refused at fmi3ExitInitializationMode: {exc}"
 
     def do_step(self, current_time, step_size, no_set_fmu_state_prior=False):

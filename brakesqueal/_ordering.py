@@ -26,8 +26,19 @@ def have_metis() -> bool:
 
 
 def nested_dissection(*matrices) -> np.ndarray:
-    """METIS nested-dissection order of the union pattern of ``matrices`` (square, same size;
-    symmetrised, diagonal dropped): ``A[p][:, p]`` is the matrix to factor."""
+    """METIS nested-dissection order of the union pattern of ``matrices`` (symmetrised, diagonal
+    dropped).
+
+    Parameters
+    ----------
+    *matrices : sparse or ndarray
+        Square matrices of one size whose pattern the factor will have (e.g. M, D, K).
+
+    Returns
+    -------
+    ndarray
+        The permutation p (int64): ``A[p][:, p]`` is the matrix to factor.
+    """
     import pymetis
 
     G = abs(sparse.csr_matrix(matrices[0]))

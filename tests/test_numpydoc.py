@@ -25,9 +25,17 @@ ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
 #: modules (paths below brakesqueal/) whose public functions conform
 MODULES = (
-    "_io.py", "schema.py",
+    "_io.py", "schema.py", "_linalg.py", "_ordering.py", "errors.py",
+    *(f"assembly/{m}.py" for m in (
+        "__init__", "disc_brake", "disc_brake_unit", "fe_brake", "nodal_brake", "pin_on_disc", "stepper")),
+    *(f"components/{m}.py" for m in (
+        "__init__", "caliper", "disc", "drive", "pad_contact", "predictive_contact", "subsystem", "vehicle")),
+    *(f"cosim/{m}.py" for m in ("__init__", "build_fmi3", "coupling", "fmu", "implicit", "metadata_fmi3", "stepping")),
+    "cli/__init__.py", "cli/__main__.py", "fe/layered.py", "fe/pad3d.py", "reports/disc_brake_plots.py",
+    "scenario/disc_brake.py", "studies/disc_brake_convergence.py", "studies/disc_brake_study.py",
     *(f"analysis/{m}.py" for m in (
-        "__init__", "affine", "cea", "energy", "energy_tracking", "frf", "frf_poles", "identify", "identify_closest",
+        "__init__", "affine", "cea", "disc_brake", "hb_contact", "energy", "energy_tracking", "frf", "frf_poles",
+        "identify", "identify_closest",
         "identify_damping", "identify_model", "identify_stiffness", "identify_table", "linear_contact", "map_eigen",
         "map_reference", "map_result", "map_tracking", "maps", "modal_extraction", "mode_events", "ods",
         "ods_sidebands", "qep", "qep_matrices", "qep_sparse", "qep_tracking", "signals", "tracking", "updating",

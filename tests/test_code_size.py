@@ -23,8 +23,6 @@ FUNCTION_LINES = 80
 
 #: files (relative to the repository) still over a limit, each with its reason
 EXCEPTIONS = {
-    "python_slaves/_fmi2.py": ("770 lines: its split needs the FMU build (cosim/build.py) to bundle a second "
-                               "slave-support module; not done yet"),
 }
 
 

@@ -40,10 +40,13 @@ from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 from . import fmu_boot
 
-__all__ = ["WRAPPER_SOURCE_NAME", "INNER_SUFFIX", "RECORD_NAME", "ENTRY_PREFIX", "wrapper_source",
+__all__ = ["WRAPPER_SOURCE_NAME", "WRAPPER_PARTS", "INNER_SUFFIX", "RECORD_NAME", "ENTRY_PREFIX", "wrapper_source",
            "fmi2_include_dir", "compile_wrapper", "install_wrapper", "runtime_record", "read_record"]
 
 WRAPPER_SOURCE_NAME = "fmi2_wrapper.c"
+# the parts fmi2_wrapper.c #includes, by concern (their text enters the library's hash)
+WRAPPER_PARTS = ("fmi2_wrapper_python.c", "fmi2_wrapper_instances.c", "fmi2_wrapper_registry.c",
+                 "fmi2_wrapper_variables.c", "fmi2_wrapper_states.c", "fmi2_wrapper_stepping.c")
 INNER_SUFFIX = "_pythonfmu.so"  # must match INNER_SUFFIX in the C source
 RECORD_NAME = "resources/brakesqueal_fmu.txt"  # RECORD_PATH in the C source
 ENTRY_PREFIX = "_brakesqueal_fmu_"
@@ -91,8 +94,10 @@ def compile_wrapper(build_dir: str | os.PathLike | None = None) -> Path:
     include = fmi2_include_dir()
     extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS) \
         if include is not None else b""
+    src = wrapper_source()
+    extra += b"".join(name.encode() + (src.parent / name).read_bytes() for name in WRAPPER_PARTS)
     out_dir = Path(build_dir if build_dir is not None else _default_build_dir()) / "fmi2_wrapper"
-    return compile_shared(wrapper_source(), out_dir, "fmi2_wrapper", list(_FLAGS), list(_LIBS),
+    return compile_shared(src, out_dir, "fmi2_wrapper", list(_FLAGS), list(_LIBS),
                           "building the FMI 2.0 wrapper of the FMUs", extra, include)
 
 

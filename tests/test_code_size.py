@@ -1,10 +1,12 @@
-"""Conformance (the project's size rule, docs/architecture.md "Size"): no Python module of
-``brakesqueal/``, ``python_slaves/``, ``tools/`` or ``benchmarks/`` is over 450 lines, and no
-Python function or method in them is over 80 lines.
+"""Conformance (the project's size rule, docs/architecture.md "Size"): no Python module or C
+source of ``brakesqueal/``, ``python_slaves/``, ``tools/`` or ``benchmarks/`` is over 450 lines,
+and no Python function or method or C function in them is over 80 lines.
 
 How it is counted: a module's lines are the lines of its file (as ``wc -l``); a function's are
 those from its ``def`` to its last line (:mod:`ast` ``lineno`` .. ``end_lineno``: docstring and
-nested functions included, decorators not). Expected values: the limits of the rule itself.
+nested functions included, decorators not); a C function's from the line of its name (at the start of
+a line, with the opening parenthesis) to the closing brace at the start of a line. Expected
+values: the limits of the rule itself.
 
 :data:`EXCEPTIONS` names the files that are still over, each with its reason; a listed file is
 not checked, and a listed file that is no longer over fails the second test (remove it here).
@@ -12,6 +14,7 @@ not checked, and a listed file that is no longer over fails the second test (rem
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -27,11 +30,27 @@ EXCEPTIONS = {
 
 
 def _files() -> list[Path]:
-    return sorted(p for folder in FOLDERS for p in (ROOT / folder).rglob("*.py") if "__pycache__" not in p.parts)
+    return sorted(p for folder in FOLDERS for ext in ("*.py", "*.c") for p in (ROOT / folder).rglob(ext)
+                  if "__pycache__" not in p.parts)
 
 
 def _rel(path: Path) -> str:
     return path.relative_to(ROOT).as_posix()
+
+
+_C_FUNCTION = re.compile(r"^[A-Za-z_][\w \t\*]*\b(\w+)\s*\(")
+
+
+def _c_functions(text: str):
+    """(name, first line, length) of each function definition of a C source."""
+    name = start = None
+    for i, line in enumerate(text.splitlines(), 1):
+        m = _C_FUNCTION.match(line)
+        if m and not line.rstrip().endswith(";") and not line.startswith(("typedef", "#")):
+            name, start = m.group(1), i
+        elif line.startswith("}") and start is not None:
+            yield name, start, i - start + 1
+            name = start = None
 
 
 def _faults(text: str, rel: str) -> list[str]:
@@ -40,6 +59,9 @@ def _faults(text: str, rel: str) -> list[str]:
     lines = len(text.splitlines())
     if lines > MODULE_LINES:
         out.append(f"{rel}: {lines} lines > {MODULE_LINES}")
+    if rel.endswith(".c"):
+        return out + [f"{rel}:{start} {name}: {length} lines > {FUNCTION_LINES}"
+                      for name, start, length in _c_functions(text) if length > FUNCTION_LINES]
     for node in ast.walk(ast.parse(text, filename=rel)):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             length = node.end_lineno - node.lineno + 1
@@ -67,9 +89,13 @@ def test_every_exception_is_still_needed():
 @pytest.mark.conformance
 def test_the_counter_finds_long_modules_and_functions():
     """The counter itself, on written modules (faults by construction): a module of 451 lines and
-    a function of 81 lines (docstring included) are found; 450 and 80 lines are not."""
+    a function of 81 lines (docstring included; in C from its name to its closing brace) are found;
+    450 and 80 lines are not."""
     long_fn = "def f():\n" + '    """Doc."""\n' + "    x = 1\n" * 78 + "    return x\n"   # 81 lines
     ok_fn = "def g():\n" + "    x = 1\n" * 78 + "    return x\n"                           # 80 lines
+    long_c = "static int f(int a,\n                 int b)\n{\n" + "    a++;\n" * 77 + "}\n"   # 81 lines
+    ok_c = "int g(void)\n{\n" + "    x++;\n" * 77 + "}\n"                                      # 80 lines
     for name, text, expected in (("a.py", "x = 1\n" * 451, 1), ("b.py", "x = 1\n" * 450, 0),
-                                 ("c.py", long_fn, 1), ("d.py", ok_fn, 0)):
+                                 ("c.py", long_fn, 1), ("d.py", ok_fn, 0), ("e.c", long_c, 1), ("f.c", ok_c, 0),
+                                 ("g.c", "int x;\n" * 451, 1)):
         assert len(_faults(text, name)) == expected, name

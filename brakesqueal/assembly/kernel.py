@@ -29,7 +29,7 @@ __all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
 # sources that _kernel.c #includes (their text enters the library's hash)
-KERNEL_INCLUDES = (Path(__file__).with_name("_kernel_contact.c"), Path(__file__).with_name("_kernel_mass.c"))
+KERNEL_INCLUDES = tuple(Path(__file__).with_name(f"_kernel_{part}.c") for part in ("contact", "mass", "newton", "step"))
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]

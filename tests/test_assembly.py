@@ -8,6 +8,8 @@ from scipy import linalg
 from scipy.integrate import simpson
 
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
+from brakesqueal.assembly.pin_on_disc import PinOnDisc
+from brakesqueal.components.drive import SpeedProfile
 
 from _eq418 import contact_terms
 
@@ -40,6 +42,21 @@ def test_static_equilibrium_balances_the_load(fig55_system):
     cs = s.contact_state(0.0, q0, np.zeros_like(q0))
     assert cs.normal_force.sum() * np.cos(s.contact.alpha) == pytest.approx(s.static_load, rel=1e-9)
     assert np.all(cs.normal_force > 0)
+
+
+@pytest.mark.parametrize("rpm", [4.0, -4.0])
+def test_sliding_state_is_an_equilibrium_of_the_rhs(fig55_system, rpm):
+    """The sliding initial state without perturbation, [q0, 0], is an equilibrium of PinOnDisc.rhs
+    with the disc turning forwards and backwards (there V = (Omega r + s') / V0 = sign(Omega), the
+    friction mu(V = -1) = -mu(1) of the thesis law, odd in V). Expected: eqs. (5.3)-(5.4) at rest
+    in the pin (round-off of K q0)."""
+    s0 = fig55_system
+    s = PinOnDisc(s0.disc, s0.pin, s0.contact, s0.static_load, SpeedProfile((0.0, 1.0), (rpm, rpm)),
+                  s0.disc_tangential_coupling)
+    x0 = s.sliding_initial_state(0.0)
+    _, _, K = s.structural_matrices(speed=s.drive.speed(0.0))
+    assert np.all(s.Wn @ x0[:s.n] > 0)
+    assert np.abs(s.rhs(0.0, x0)).max() <= 1e-12 * np.abs(K @ x0[:s.n]).max()
 
 
 def test_jacobian_matches_finite_differences(fig55_system):

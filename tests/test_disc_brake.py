@@ -20,6 +20,7 @@ from brakesqueal._linalg import first_order
 from brakesqueal.analysis.disc_brake import brake_cea, growth_map
 from brakesqueal.assembly.disc_brake import DiscBrake
 from brakesqueal.assembly.pin_on_disc import PinOnDisc
+from brakesqueal.assembly.stepper import PinOnDiscStepper
 from brakesqueal.cli import main
 from brakesqueal.components.friction import ConstantFriction
 from brakesqueal.components.pad import Pad
@@ -217,6 +218,32 @@ def test_disc_brake_command(tmp_path, capsys):
     r = brake_cea(b)
     assert s["cea"]["unstable_count"] == r["unstable_count"]
     assert "unstable mode" in capsys.readouterr().out
+
+
+@pytest.mark.validation
+def test_generic_static_state_is_the_kernel_equilibrium(generic):
+    """The generic brake (pressure slope on): its nonlinear law, the tangent law about the static
+    state P = max(0, k_n (delta - delta_off)), has q0 as the equilibrium of DiscBrake.rhs (round-off
+    of K q0), its static nodal forces sum to the clamp on each pad, and the fast kernel started at
+    [q0, 0] without perturbation stays there (5 ms: forces constant to 1e-9 of the largest).
+    Expected: eq. (5.3) at rest in the pads; the pads' force balance (the clamp goes through the
+    contact)."""
+    _, b = generic
+    assert b.normal_offset is not None
+    x0 = np.r_[b.q0, np.zeros(b.n)]
+    M, _, K = b.structural_matrices(0.0)
+    assert np.abs(b.rhs(0.0, x0)).max() <= 1e-12 * np.abs(np.linalg.solve(M, K @ b.q0)).max()
+    zero = np.zeros(b.n_nodes)
+    P = b.force_law.forces(b.drive.speed(0.0), b.Wn @ b.q0, zero, b.Vt @ b.q0, zero)[0]
+    for k in range(len(b.pads)):
+        assert P[b.node_pad == k].sum() == pytest.approx(b.static_load, rel=1e-12)
+    st = PinOnDiscStepper(b)
+    st.set_state(x0)
+    P0 = st.contact_outputs().normal_force
+    assert np.abs(P0 - P).max() <= 1e-12 * P.max()
+    for _ in range(5):
+        st.advance(1e-3)
+        assert np.abs(st.contact_outputs().normal_force - P0).max() <= 1e-9 * P0.max()
 
 
 @pytest.mark.conformance

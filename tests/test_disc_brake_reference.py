@@ -355,17 +355,29 @@ def test_area_shares_integrate_exactly():
 
 
 @pytest.mark.validation
+@pytest.mark.parametrize("slope", [0.0, B.COEF["slope"]])
 @pytest.mark.parametrize("caliper", [False, True])
-def test_static_state_is_an_equilibrium_of_the_rhs(caliper):
-    """Without a pressure slope, DiscBrake.rhs vanishes at the static state [q0, 0] (friction
-    mu(V = 1) at the drive speed, supports or caliper links unstretched) and its Jacobian there is the linear model
-    at the drive speed (the law is linear while every node stays compressed). Expected: eq. (5.3)
-    with constant mu, linearised (central differences of a linear function: round-off only)."""
-    ref, b, _ = B.pair(coef=dict(B.COEF, slope=0.0), caliper=caliper)
+def test_static_state_is_an_equilibrium_of_the_rhs(caliper, slope):
+    """With and without a pressure slope, DiscBrake.rhs vanishes at the static state [q0, 0]
+    (friction mu(V = 1) at the drive speed, supports or caliper links unstretched; with the slope
+    the law is the tangent law about the static state, P = k_n (delta - delta_off)), the nodal
+    forces of that law on each pad sum to the clamp, and its Jacobian there is the linear model at
+    the drive speed (the tangent stiffness k_hat_n + slope p0; the law is linear while every node
+    stays compressed), whose matrices are the second implementation's. Expected: eq. (5.3) with
+    constant mu, linearised (central differences of a linear function: round-off only); the
+    pads' force balance; the second implementation."""
+    ref, b, T = B.pair(coef=dict(B.COEF, slope=slope), caliper=caliper)
     n = b.n
+    assert (b.normal_offset is None) == (slope == 0.0)
     x0 = np.r_[b.q0, np.zeros(n)]
     M, C, K = b.linear_matrices(B.MU, b.drive.speed(0.0))
     assert np.abs(b.rhs(0.0, x0)).max() <= ROUND_OFF * np.abs(np.linalg.solve(M, K @ b.q0)).max()
+    zero = np.zeros(b.n_nodes)
+    P = b.force_law.forces(b.drive.speed(0.0), b.Wn @ b.q0, zero, b.Vt @ b.q0, zero)[0]
+    for k in range(len(b.pads)):
+        assert P[b.node_pad == k].sum() == pytest.approx(B.LOAD, rel=ROUND_OFF)
+    for a, m in zip(ref.linear_matrices(B.MU, b.drive.speed(0.0)), (M, C, K)):
+        assert _rel(m, T.T @ a @ T) <= ROUND_OFF
     step = np.r_[np.full(n, 1e-4 * np.abs(b.q0).max()), np.full(n, np.abs(b.q0).max())]
     J = np.column_stack([(b.rhs(0.0, x0 + s * e) - b.rhs(0.0, x0 - s * e)) / (2 * s)
                          for s, e in zip(step, np.eye(2 * n))])

@@ -107,6 +107,10 @@ typedef struct {
     /* per level (N2 x nd, column-major): Gamma0 = Gs + Ge on the disc modes, the response to the
        rotation residual held over the step */
     const double *Gzf;
+    /* per node (nc) or NULL (none): the compression at which the normal spring is unloaded, the
+       law's P~ = k_n (delta - gap) + c_n w delta' (the tangent law about a static state where
+       P0 != k_n delta0: a pressure-dependent stiffness, disc_brake.DiscBrake) */
+    const double *gap;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero
@@ -299,12 +303,13 @@ static node_law contact_node(const bs_model *m, int h, double d, double dd, doub
 {
     node_law q;
     double w = 1.0, dw = 0.0;
+    q.Plin = m->kn[h] * d + m->cn[h] * dd;  /* the linear spring-damper of A */
+    if (m->gap) d -= m->gap[h];
     if (m->unilateral) {
         w = d <= 0.0 ? 0.0 : d >= m->damping_onset ? 1.0 : d / m->damping_onset;
         dw = (d > 0.0 && d < m->damping_onset) ? 1.0 / m->damping_onset : 0.0;
     }
     double P = m->kn[h] * d + m->cn[h] * w * dd;
-    q.Plin = m->kn[h] * d + m->cn[h] * dd;
     q.on = m->unilateral ? (frozen ? frozen[h] : (d > 0.0) && (P > 0.0)) : 1;
     q.Pt = q.on ? P : 0.0;
     q.dPd = m->kn[h] + m->cn[h] * dw * dd;
@@ -662,9 +667,10 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
         if (modal) outputs_m(m, s->xi, y0);
         else outputs(m, s->x, y0);
         for (int h2 = 0; h2 < nc; h2++) {
-            double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
-            double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
-            frozen[h2] = y0[h2] > 0.0 && P0 > 0.0;
+            double d0 = m->gap ? y0[h2] - m->gap[h2] : y0[h2];
+            double w0 = d0 >= m->damping_onset ? 1.0 : d0 / m->damping_onset;
+            double P0 = m->kn[h2] * d0 + m->cn[h2] * w0 * y0[nc + h2];
+            frozen[h2] = d0 > 0.0 && P0 > 0.0;
         }
         c.frozen = frozen;
         memcpy(z, s->u, mt * sizeof(double));

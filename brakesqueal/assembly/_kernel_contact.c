@@ -134,10 +134,11 @@ static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_la
     for (int h = 0; h < nc; h++) { o->ds[h] = V[h]; V[h] = X->vb[h] + V[h] * X->iv0[h]; }
     friction_n(m->law, m->law_p, nc, V, mu, dmu, o->d2mu);
     for (int h = 0; h < nc; h++) {
-        double kn = m->kn[h], cn = m->cn[h], dh = d[h], ddh = dd[h];
+        double kn = m->kn[h], cn = m->cn[h], ddh = dd[h], Plin = kn * d[h] + cn * ddh;
+        double dh = m->gap ? d[h] - m->gap[h] : d[h];
         double w = !uni ? 1.0 : dh <= 0.0 ? 0.0 : dh >= on_d ? 1.0 : dh * ion;
         double dw = (uni && dh > 0.0 && dh < on_d) ? ion : 0.0;
-        double P = kn * dh + cn * w * ddh, Plin = kn * dh + cn * ddh;
+        double P = kn * dh + cn * w * ddh;
         int on = !uni || (dh > 0.0 && P > 0.0);
         double Pt = on ? P : 0.0, dPd = on ? kn + cn * dw * ddh : 0.0, dPdd = on ? cn * w : 0.0;
         double mus = mu[h] * fs;
@@ -252,7 +253,8 @@ static int lr_linear_ok(const bs_model *m, const lr_ctx *X, const lr_law *o, con
         }
     for (int h = 0; h < nc; h++) {
         double dV = Ds[h] * X->iv0[h], dP = m->kn[h] * Dd[h] + m->cn[h] * Ddd[h];
-        double dn = o->d[h] + Dd[h], Pn = m->kn[h] * dn + m->cn[h] * (o->dd[h] + Ddd[h]);
+        double dn = o->d[h] + Dd[h] - (m->gap ? m->gap[h] : 0.0);
+        double Pn = m->kn[h] * dn + m->cn[h] * (o->dd[h] + Ddd[h]);
         double rho = fabs(0.5 * o->d2mu[h] * o->Pt[h] * dV * dV + o->dmu[h] * dV * dP);
         double R = fabs(o->V[h]) > X->ell ? fabs(o->V[h]) : X->ell;
         bad += !(rho <= lim && fabs(dV) <= 1e-3 * R && dn >= onset && (Pn > 0.0 || !m->unilateral));

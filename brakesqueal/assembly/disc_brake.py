@@ -30,6 +30,11 @@ per-area coefficients x area, eqs. 4.7-4.8, 5.4; ``kn, cn, kt, ct`` its arrays, 
 ``damping_onset``, ``min_reference_speed``); ``reference_speed(t)`` V0 per node. Every node
 carries the law; the linear model uses the static active set ``active`` (nodes in tension at
 the static state leave the contact; ``linear_coefficients()`` are kn, cn, kt, ct x active).
+With a pressure slope kn is the tangent (k_hat_n + slope p0) A at the static pressure while the
+static solve's law is P0 = k_hat_n A delta0: the nonlinear law is the tangent law about the
+static state, P = max(0, P0 + kn (delta - delta0)) = max(0, kn (delta - delta_off)) with the
+per-node ``normal_offset`` delta_off = delta0 (kn - k_hat_n A) / kn (None without a slope), so
+that q0 is its equilibrium and the linear model its linearisation.
 
 Static preload (piston force F = ``static_load`` [N], the same clamp on both pads of a floating
 caliper): the static state ``q0`` solves
@@ -54,6 +59,8 @@ and speed; :meth:`linear_contact_arrays` for analysis code (M, C, K, Wn, Vt, coe
 labels, radii: the fields of :class:`~brakesqueal.analysis.energy.LinearContactModel`).
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from scipy import linalg
@@ -238,12 +245,22 @@ class DiscBrake:
         self.active, self.q0 = active, scale * q0
         self.normal_force0 = scale * P0
         self.pressure0 = self.normal_force0 / self.areas
-        self.force_law = area_nodes(self.contact, self.radii, self.areas, self.pressure0)
-        law_ = self.force_law
+        law_ = area_nodes(self.contact, self.radii, self.areas, self.pressure0)
+        self.normal_offset = self._normal_offset(nodes.kn, law_.kn, self.Wn @ self.q0)
+        self.force_law = dataclasses.replace(law_, offset=self.normal_offset)
         self.kn, self.cn, self.kt, self.ct = law_.kn, law_.cn, law_.kt, law_.ct
         self.load_vector = self.actuation_vector() + self.support_stiffness() @ q0 / F
         self.phi_load = self.load_vector[self.nd:]
         self.f_load = self.static_load * self.load_vector
+
+    def _normal_offset(self, k0, kn, delta0):
+        """Per node the compression delta_off at which the tangent law about the static state,
+        P = P0 + k_n (delta - delta0) = k_n (delta - delta_off), is unloaded: P0 = k_hat_n A
+        delta0 (the static solve's law) and k_n = (k_hat_n + slope p0) A give delta_off = delta0
+        (k_n - k_hat_n A) / k_n (zero without a pressure slope and at nodes out of contact);
+        None when zero everywhere."""
+        off = np.where(self.active & (kn > 0), delta0 * (kn - k0) / np.where(kn > 0, kn, 1.0), 0.0)
+        return off if np.any(off) else None
 
     def _static_solve(self, K, nodes, active, f) -> np.ndarray:
         """q of (K + K_c(active, mu_s)) q = f; least squares where the pads' in-plane rigid motion
@@ -317,7 +334,8 @@ class DiscBrake:
         included), ``normal`` (k, m) displacement toward the disc per unit q (-face u_z),
         ``tangential`` (k, m) in +theta, ``load`` (m,) modal force per 1 N clamp (the support
         springs' share S q0 / F included), and the node arrays radius, angle, face, area, kn, cn,
-        kt, ct, active."""
+        kt, ct, active, offset (``normal_offset``, zeros without one)."""
+        offset = np.zeros(self.n_nodes) if self.normal_offset is None else self.normal_offset
         out = []
         for k, p in enumerate(self.pads):
             rows = self.node_pad == k
@@ -327,7 +345,7 @@ class DiscBrake:
                         "tangential": p.face_shapes[:, :, 1].copy(), "load": self.load_vector[sl].copy(),
                         "radius": self.radii[rows], "angle": self.angles[rows], "face": self.node_face[rows],
                         "area": self.areas[rows], "kn": self.kn[rows], "cn": self.cn[rows], "kt": self.kt[rows],
-                        "ct": self.ct[rows], "active": self.active[rows]})
+                        "ct": self.ct[rows], "active": self.active[rows], "offset": offset[rows]})
         return out
 
     def reference_speed(self, t: float) -> np.ndarray:

@@ -75,7 +75,7 @@ class Model(ctypes.Structure):
         [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")] + \
         [("lin_start", ctypes.c_int), ("rn", ctypes.c_int), ("rv", ctypes.c_int), ("Un", _D), ("Uv", _D)] + \
         [("mass_dtheta", ctypes.c_double), ("mcache", _D)] + \
-        [(name, _D) for name in ("Gefm", "Gsfm", "A2m", "Tq", "Tv", "Gzf")]
+        [(name, _D) for name in ("Gefm", "Gsfm", "A2m", "Tq", "Tv", "Gzf", "gap")]
 
 
 @dataclass(frozen=True)

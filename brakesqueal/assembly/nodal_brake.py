@@ -81,7 +81,8 @@ class StatorBody:
 class NodeSet:
     """Positions and coefficients of a body's contact nodes (arrays of length k): radius [m],
     angle theta [rad], disc face (+1 / -1), and per node k_n, c_n, k_t, c_t (the per-area or
-    per-length value times the node's share) [N/m, N s/m]."""
+    per-length value times the node's share) [N/m, N s/m]; ``offset`` (optional, [m]) the
+    compression at which the normal spring is unloaded (``DiscBrake.normal_offset``)."""
 
     radius: np.ndarray
     angle: np.ndarray
@@ -90,12 +91,14 @@ class NodeSet:
     cn: np.ndarray
     kt: np.ndarray
     ct: np.ndarray = field(default=None)
+    offset: np.ndarray = field(default=None)
 
     def __post_init__(self):
         k = int(np.size(self.radius))
-        if self.ct is None:
-            object.__setattr__(self, "ct", np.zeros(k))
-        for key in ("radius", "angle", "face", "kn", "cn", "kt", "ct"):
+        for key in ("ct", "offset"):
+            if getattr(self, key) is None:
+                object.__setattr__(self, key, np.zeros(k))
+        for key in ("radius", "angle", "face", "kn", "cn", "kt", "ct", "offset"):
             object.__setattr__(self, key, _array(f"nodes.{key}", np.broadcast_to(getattr(self, key), (k,)), (k,)))
         if not np.all(np.isin(self.face, (-1.0, 1.0))):
             raise ParameterError("nodes.face", self.face.tolist(), "must be +1 or -1 per node")
@@ -127,7 +130,9 @@ class NodalBrake(PinOnDisc):
         self.n = self.nd + self.np_
         cat = lambda key: np.concatenate([getattr(ns, key) for ns in node_sets])  # noqa: E731
         self.radii, self.angles, self.faces = cat("radius"), cat("angle"), cat("face")
-        self.force_law = ContactNodes(law, self.radii, cat("kn"), cat("cn"), cat("kt"), cat("ct"))
+        offset = cat("offset")
+        self.force_law = ContactNodes(law, self.radii, cat("kn"), cat("cn"), cat("kt"), cat("ct"),
+                                      offset if np.any(offset) else None)
         self.kn, self.cn, self.kt, self.ct = self.force_law.kn, self.force_law.cn, self.force_law.kt, \
             self.force_law.ct
         self.phi_dn = self.faces[:, None] * disc.normal_shapes(self.radii, self.angles)

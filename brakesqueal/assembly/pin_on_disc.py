@@ -118,10 +118,11 @@ class PinOnDisc:
 
     def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
         """State [q, q'] at the steady sliding equilibrium (friction mu(V = 1) acting, the
-        linear model's operating point) plus a pin-tip velocity ``perturbation`` [m/s]
-        in the sliding direction: the build-up then starts on the unstable manifold
-        without the start-up transient of :meth:`static_equilibrium`."""
-        mu = float(self.contact.friction.mu(np.array(1.0)))
+        linear model's operating point; mu(V = -1) for a disc turning backwards, Omega(0) < 0)
+        plus a pin-tip velocity ``perturbation`` [m/s] in the sliding direction: the build-up
+        then starts on the unstable manifold without the start-up transient of
+        :meth:`static_equilibrium`."""
+        mu = float(self.contact.friction.mu(np.array(-1.0 if self.drive.speed(0.0) < 0 else 1.0)))
         _, _, K = self.linear_matrices(mu, speed=self.drive.speed(0.0))
         q0 = np.linalg.solve(K, self.f_load)
         qd0 = np.zeros(self.n)

@@ -126,6 +126,11 @@ class PinOnDiscStepper:
         self.unilateral = bool(_law_of(system).unilateral)  # nodes carry no tension
         self.nb = 1 + (2 if self.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
             else (2 if self.unilateral else 1)
+        self.gap = getattr(system.force_law, "offset", None)  # the law's unloaded compression
+        if self.gap is not None and np.any(self.gap):
+            self.nb = max(self.nb, 2)  # P - P~ = k_n offset in contact: the normal input is needed
+        else:
+            self.gap = None
         # the kernel build that holds this model (the default one for the pin-on-disc)
         fit = KernelSizes.fitting(n, nd, nc, self.nb * nc, len(masses))
         if sizes is not None and not (n <= sizes.maxn and nd <= sizes.maxnd and nc <= sizes.maxnc
@@ -170,6 +175,8 @@ class PinOnDiscStepper:
                         ("mass", [mm.mass for mm in masses] or [0.0]),
                         ("mass_angle0", [mm.angle for mm in masses] or [0.0])):
             setattr(m, name, self._keep(name, a))
+        if self.gap is not None:
+            m.gap = self._keep("gap", self.gap)
         m.mode_n = self._keep("mode_n", disc.n, np.intc)
         m.mode_kind = self._keep("mode_kind", disc.kind, np.intc)
         m.h_min, m.min_ref_speed = self.h_min, _law_of(system).min_reference_speed

@@ -138,7 +138,9 @@ class ContactNodes:
     """The contact line on a pin face: per-node radius r_h and coefficients (per-length
     value times length share: kn, cn, kt, ct) with the line's friction law. The one place
     where the contact-force law is evaluated (the monolithic model, the friction-interface
-    co-simulation unit and its FMU)."""
+    co-simulation unit and its FMU). ``offset`` (per node [m], optional): the compression at
+    which the normal spring is unloaded, P = k_n (delta - offset) + ... (the tangent law about a
+    static state of a pressure-dependent stiffness, :mod:`.pad_contact`); None: zero."""
 
     contact: ContactLine
     radii: np.ndarray
@@ -146,6 +148,7 @@ class ContactNodes:
     cn: np.ndarray
     kt: np.ndarray
     ct: np.ndarray
+    offset: np.ndarray | None = None
 
     @classmethod
     def on_face(cls, contact: ContactLine, face_length: float, radii) -> "ContactNodes":
@@ -158,6 +161,10 @@ class ContactNodes:
         """V0_h = max(|Omega| r_h, min_reference_speed) [m/s]."""
         return np.maximum(abs(speed) * self.radii, self.contact.min_reference_speed)
 
+    def _gap(self, delta):
+        """delta - offset (delta itself without an offset)."""
+        return delta if self.offset is None else np.asarray(delta) - self.offset
+
     def _onset(self, delta):
         """Damper share w = min(1, delta / damping_onset) of the unilateral law (1: bilateral)."""
         if not self.contact.unilateral:
@@ -168,6 +175,7 @@ class ContactNodes:
         """Nodes carrying force: all (bilateral), or those compressed and pushing (unilateral)."""
         if not self.contact.unilateral:
             return np.ones(np.shape(delta), bool)
+        delta = self._gap(delta)
         return (np.asarray(delta) > 0) & (self.kn * delta + self.cn * self._onset(delta) * ddelta > 0)
 
     def normal_tangent(self, delta, ddelta):
@@ -175,6 +183,7 @@ class ContactNodes:
         if not self.contact.unilateral:
             return self.kn, self.cn
         on = self.in_contact(delta, ddelta)
+        delta = self._gap(delta)
         w = self._onset(delta)
         ramp = (np.asarray(delta) < self.contact.damping_onset) * self.cn * ddelta / self.contact.damping_onset
         return on * (self.kn + ramp), on * self.cn * w
@@ -184,7 +193,8 @@ class ContactNodes:
         P = k_n delta + c_n delta' (eq. 4.7), T = k_t s + c_t s' (eq. 4.8), both zero at nodes
         out of contact (unilateral contact: P = max(0, k_n delta + c_n w delta') for delta > 0 with
         w = min(1, delta / damping_onset), else 0), mu = mu(V), V = V_rel / V0, V_rel = Omega r + s'
-        (eq. 5.4)."""
+        (eq. 5.4); with an ``offset``, delta - offset in place of delta."""
+        delta = self._gap(delta)
         T = self.kt * slip + self.ct * dslip
         if self.contact.unilateral:
             P = self.kn * delta + self.cn * self._onset(delta) * ddelta

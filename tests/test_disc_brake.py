@@ -246,6 +246,23 @@ def test_generic_static_state_is_the_kernel_equilibrium(generic):
         assert np.abs(st.contact_outputs().normal_force - P0).max() <= 1e-9 * P0.max()
 
 
+@pytest.mark.validation
+@pytest.mark.parametrize("ratio", [0.3, 1.0, 1.5])
+def test_clamped_state_is_an_equilibrium_of_the_rhs(generic, ratio):
+    """DiscBrake.clamped_state (the state the brake unit holds at rest) under a clamp other than the
+    static one is an equilibrium of DiscBrake.rhs at that clamp (the tangent law's offsets make it
+    affine, not a scaling of q0); q0 at the static clamp. Expected: eq. (5.3) at rest in the pads
+    (round-off of K q)."""
+    _, b = generic
+    load = ratio * b.static_load
+    q = b.clamped_state(load)
+    if ratio == 1.0:
+        np.testing.assert_array_equal(q, b.q0)
+    M, _, K = b.structural_matrices(0.0)
+    r = b.rhs(0.0, np.r_[q, np.zeros(b.n)], load=load)
+    assert np.abs(r).max() <= 1e-12 * np.abs(np.linalg.solve(M, K @ q)).max()
+
+
 @pytest.mark.conformance
 def test_with_changes_resolves_the_static_state(generic):
     """A new clamp force gives a new static state; the coefficients follow the pressure law."""

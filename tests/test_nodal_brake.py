@@ -5,12 +5,13 @@ disc (rotation, mirror) and scipy's solve_ivp on the same ODE (second implementa
 bodies on both faces with more nodes than the default kernel build holds."""
 from dataclasses import replace
 
+import _disc_brake_build as B
 import numpy as np
 import pytest
 
 from brakesqueal.assembly.kernel import DEFAULT_SIZES, MAXNC_LIMIT, KernelSizes
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
-from brakesqueal.assembly.nodal_brake import NodalBrake, NodeSet
+from brakesqueal.assembly.nodal_brake import NodalBrake, NodeSet, StatorBody
 from brakesqueal.assembly.stepper import PinOnDiscStepper, StepperOptions
 from brakesqueal.components.contact import ContactLine
 from brakesqueal.errors import ParameterError
@@ -129,3 +130,32 @@ def test_kernel_limits_are_named():
         NodeSet([0.1], [0.0], [0.5], [1.0], [0.0], [0.0])
     with pytest.raises(ParameterError):
         NodalBrake(None, (), (), ContactLine(), 1.0)
+
+
+def test_nodal_brake_from_stator_bodies_keeps_the_static_state():
+    """A NodalBrake assembled from DiscBrake.stator_bodies (two pads on both faces, pressure slope
+    on: the tangent law about the static state through NodeSet.offset) is the disc brake's
+    nonlinear model: the same rows, [q0, 0] an equilibrium of its right-hand side (round-off of
+    K q0), and the kernel run from there without perturbation stays (forces constant to 1e-9).
+    Expected: eq. (5.3) at rest in the pads; DiscBrake.rhs (second path through the code)."""
+    _, b, _ = B.pair()
+    assert b.normal_offset is not None
+    bodies, node_sets = [], []
+    for d in b.stator_bodies():
+        bodies.append(StatorBody(d["name"], d["C"], d["K"], d["normal"], d["tangential"], d["load"]))
+        node_sets.append(NodeSet(d["radius"], d["angle"], d["face"], d["kn"], d["cn"], d["kt"], d["ct"],
+                                 d["offset"]))
+    nb = NodalBrake(b.disc, bodies, node_sets, b.contact, b.static_load, b.drive, True)
+    np.testing.assert_array_equal(nb.Wn, b.Wn)
+    np.testing.assert_array_equal(nb.Vt, b.Vt)
+    x0 = np.r_[b.q0, np.zeros(b.n)]
+    _, _, K = nb.structural_matrices(speed=b.drive.speed(0.0))
+    scale = np.abs(K @ b.q0).max()
+    assert np.abs(nb.rhs(0.0, x0) - b.rhs(0.0, x0)).max() <= 1e-12 * scale
+    assert np.abs(nb.rhs(0.0, x0)).max() <= 1e-12 * scale
+    st = PinOnDiscStepper(nb)
+    st.set_state(x0)
+    P0 = st.contact_outputs().normal_force
+    for _ in range(3):
+        st.advance(1e-3)
+        assert np.abs(st.contact_outputs().normal_force - P0).max() <= 1e-9 * P0.max()

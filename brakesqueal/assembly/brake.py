@@ -280,9 +280,11 @@ class BrakeUnit:
         """Held outputs: the last step's forces while the disc still turns; at rest those of the
         static equilibrium under ``load`` at speed 0 (the static value). Vibration 0."""
         s, o = self.system, self.outputs
-        if not moving:
-            x = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
-            o = self._outputs((x * (load / s.static_load if s.static_load != 0.0 else 1.0))[None, :], 0.0)
+        if not moving:  # a model whose law is not linear in the clamp states its clamped state
+            clamped = getattr(s, "clamped_state", None)
+            q = clamped(load) if clamped is not None else \
+                s.static_equilibrium() * (load / s.static_load if s.static_load != 0.0 else 1.0)
+            o = self._outputs(np.concatenate([q, np.zeros(s.n)])[None, :], 0.0)
         self.window[:] = 0.0
         self.filled = 0
         return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,

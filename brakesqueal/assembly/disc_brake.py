@@ -320,6 +320,27 @@ class DiscBrake:
         """q0 of the static clamp (module docstring; with friction mu(V = 1) if ``static_friction``)."""
         return self.q0.copy()
 
+    def clamped_state(self, load: float) -> np.ndarray:
+        """q of the nonlinear model's static equilibrium under a clamp ``load`` [N] (the static
+        friction and speed of q0): (K + K_c(active)) q = load ``load_vector`` + (Wn + mu_s Vt)^T
+        diag(k_n active) delta_off over the nodes the law compresses (delta > delta_off), iterated as
+        the static solve. q0 at the static load, (load / F) q0 without a pressure slope."""
+        F = self.static_load
+        if self.normal_offset is None or load == F:
+            return self.q0 * (load / F if F != 0.0 else 1.0)
+        _, _, K = self.structural_matrices(speed=self.drive.speed(0.0) if self.static_friction else 0.0)
+        law, off = self.force_law, self.normal_offset
+        active, seen = self.active.copy(), set()
+        for _ in range(MAX_ACTIVE_SET_PASSES):
+            f = load * self.load_vector + (self.Wn + self.static_mu * self.Vt).T @ (law.kn * active * off)
+            q = self._static_solve(K, law, active, f)
+            new = (self.Wn @ q > off) if self.contact.unilateral else active
+            if np.array_equal(new, active) or new.tobytes() in seen:
+                return q
+            seen.add(active.tobytes())
+            active = new
+        raise NumericalError("disc brake clamped state: the active set did not settle")
+
     def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
         """[q0, q0'] with a stator velocity ``perturbation`` [m/s] in the sliding direction at the
         centre node (as :meth:`PinOnDisc.sliding_initial_state`)."""

@@ -20,7 +20,10 @@ its zero-crossing frequency, the hold near rest). What differs:
   mode-coupling flutter going on a disc at rest, where the pads stick.
 
 The model's contact stiffness is the tangent at the static pressure the model was built at
-(``disc_brake.DiscBrake``); a clamp force away from it scales the static state linearly.
+(``disc_brake.DiscBrake``); without a pressure slope a clamp force away from it scales the
+static state linearly. With one the law is the tangent law about the static state,
+P = max(0, k_n (delta - delta_off)), whose equilibrium under another clamp
+(``DiscBrake.clamped_state``, held at rest) is not a scaling of q0.
 """
 from __future__ import annotations
 

@@ -6,6 +6,7 @@ the clamp force p A + F_p given as its load (second path); the FMI 2.0 error sem
 project's wrapper (as tests/test_brake_fmu.py); a second master (libcosim through the stop's SSP
 package) against the fixed-step fmpy master for the stop.
 """
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ from brakesqueal.assembly.disc_brake_unit import DiscBrakeUnit
 from brakesqueal.assembly.nodal_brake import NodalBrake
 from brakesqueal.cosim.fmu import FmuInstance
 from brakesqueal.errors import ParameterError
+from brakesqueal.studies.disc_brake_stop import disc_brake_parameters, load_disc_brake_stop
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = ROOT / "scenarios" / "disc_brake_stop.toml"
@@ -60,6 +62,19 @@ def test_unit_clamp_is_pressure_times_area_plus_force(fig55_system):
         a.step_inputs(1e-3, speed, 0.0, -1.0)
     with pytest.raises(ParameterError, match="piston_area"):
         DiscBrakeUnit(system, 0.0, o)
+
+
+@pytest.mark.conformance
+def test_stop_parameters_refuse_what_the_fmu_cannot_build():
+    """The DiscBrake FMU's parameters of the stop's brake file carry no pad outline or supplier
+    modal files (the FMU declares no such variables: python_slaves/disc_brake_fmu.py); a polygon
+    outline is refused by name before any FMU is loaded."""
+    sc, _ = load_disc_brake_stop(STOP)
+    keys = disc_brake_parameters(sc, 1e-3)
+    assert not any(k.startswith(("pad.outline", "pad.modal_file")) for k in keys)
+    sections = dict(sc.sections, pad=replace(sc.get("pad"), outline=(0.1, 0.0, 0.12, 0.0, 0.11, 0.02)))
+    with pytest.raises(ParameterError, match="pad.outline"):
+        disc_brake_parameters(replace(sc, sections=sections))
 
 
 @pytest.mark.conformance

@@ -126,6 +126,9 @@ def disc_brake_parameters(sc: DiscBrakeScenario, communication_step: float = 0.0
                 out.update({f"contact.friction.{law}.{k}": float(v) for k, v in value.items()})
             elif f.name == "friction_law":
                 out["contact.friction_law"] = choice_code("FrictionLaw", value)
+            elif f.name in ("outline", "modal_file_outboard", "modal_file_inboard"):
+                if value:  # the FMU builds sector pads of the project's FE only
+                    raise ParameterError(f"pad.{f.name}", value, "is not supported by the DiscBrake FMU")
             else:
                 out[f"{sec}.{f.name}"] = value
     return out

@@ -52,14 +52,14 @@ from brakesqueal.scenario import load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results"
 GRID = {"jacobi": (0.5e-6, 1e-6, 2e-6, 5e-6), "gauss_seidel": (1e-6, 2e-6, 5e-6),
-        "implicit": (5e-6, 10e-6, 20e-6, 50e-6)}
-QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (10e-6, 50e-6)}
+        "implicit": (5e-6, 10e-6, 20e-6, 25e-6, 50e-6)}
+QUICK = {"jacobi": (1e-6, 5e-6), "gauss_seidel": (2e-6,), "implicit": (25e-6, 50e-6)}
 # libcosim from the SSP: fixed steps [s]; ECCO: relative = absolute power tolerance, steps 0.1-10 us
 # libcosim_predictive: libcosim's fixed-step master with the PredictiveFrictionInterface package
 LIBCOSIM = {"libcosim": (1e-6, 2e-6, 5e-6, 10e-6), "ecco": (1e-4, 1e-6, 1e-8),
             "libcosim_predictive": (10e-6, 20e-6, 50e-6)}
 LIBCOSIM_QUICK = {"libcosim": (5e-6, 10e-6), "ecco": (1e-6,), "libcosim_predictive": (10e-6,)}
-PER_STEP = {"jacobi": 0.4e-3, "gauss_seidel": 0.5e-3, "implicit": 2.0e-3, "libcosim": 7e-3, "ecco": 7e-3,
+PER_STEP = {"jacobi": 0.2e-3, "gauss_seidel": 0.3e-3, "implicit": 1.5e-3, "libcosim": 7e-3, "ecco": 7e-3,
             "libcosim_predictive": 30e-3}  # [s] per communication step, measured
 METHODS = ("jacobi", "gauss_seidel", "implicit", "libcosim", "ecco", "libcosim_predictive")
 GOAL = {"frequency_pct": 0.2, "growth_pct": 5.0, "amplitude_pct": 3.0}  # accuracy goal of the co-simulation
@@ -75,6 +75,52 @@ def _pct(a, b):
     return None if a is None or b is None else float(100.0 * (a - b) / abs(b))
 
 
+def _grid(args, record: dict, path: Path) -> dict:
+    """The runs to do, {method: steps}: the default grid, or ``--runs`` less those already in the
+    record (merged from the existing record at ``path`` and the ``--seed-record``)."""
+    grid = dict(QUICK if args.quick else GRID)
+    if not args.no_libcosim:
+        grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
+    if not args.runs:
+        return grid
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    if old.get("stop_time_s") == args.stop_time:
+        record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
+    if args.seed_record:
+        seed = json.loads(args.seed_record.read_text())
+        have = {(r["method"], r["step_s"]) for r in record["runs"]}
+        if seed.get("stop_time_s") == args.stop_time:
+            record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
+                               not in have]
+    grid = {}
+    for item in args.runs.split(","):
+        method, h = item.split(":")
+        grid.setdefault(method, ())
+        grid[method] += (float(h),)
+    done = {(r["method"], r["step_s"]) for r in record["runs"]}
+    return {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
+
+
+def _one_run(sc, method: str, h: float, stop: float, packages: dict):
+    """(row, t, v) of one run: libcosim / ECCO from the SSP package (exported once per interface
+    kind into ``packages``) or our master."""
+    if method in ("libcosim", "ecco", "libcosim_predictive"):
+        kind = "predictive" if method == "libcosim_predictive" else "direct"
+        if kind not in packages:
+            packages[kind] = export_ssp(sc, OUT / f"cosim_convergence_{kind}.ssp", ROOT / "fmus",
+                                        with_ldv=False, interface=kind)
+        return _libcosim_run(packages[kind], method, h, stop)
+    w0 = time.perf_counter()
+    r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
+                                    fmu_dir=str(ROOT / "fmus")))
+    wall = time.perf_counter() - w0
+    row = {"method": method, "step_s": h, "wall_time_s": wall, "cpu_time_s": r.cpu_time_s,
+           "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
+           "calls_per_step": r.loop_calls / max(r.steps, 1),
+           "cpu_per_step_ms": 1e3 * r.cpu_time_s / max(r.steps, 1), "diverged": r.diverged or None}
+    return row, r.t, r.channels["disc_normal_velocity"]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stop-time", type=float, default=0.5)
@@ -87,6 +133,8 @@ def main(argv=None) -> int:
                          "the plot goes next to it")
     ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
                     "existing record (same stop time)")
+    ap.add_argument("--seed-record", type=Path, help="with --runs: the other runs taken from this stored record "
+                    "(e.g. docs/cosim_convergence.json, same stop time) where the existing record has none")
     args = ap.parse_args(argv)
     path = OUT / "cosim_convergence.json"
     if args.report:
@@ -115,20 +163,7 @@ def main(argv=None) -> int:
         return "n/a" if x is None else format(x, spec)
     print(f"monolithic: {fmt(rm['frequency_hz'], '.2f')} Hz, growth {fmt(rm['growth_per_s'], '.2f')} 1/s "
           f"(CEA {cea.real:.2f}), amplitude {fmt(rm['amplitude'], '.5f')} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
-    grid = dict(QUICK if args.quick else GRID)
-    if not args.no_libcosim:
-        grid.update(LIBCOSIM_QUICK if args.quick else LIBCOSIM)
-    if args.runs:
-        old = json.loads(path.read_text()) if path.is_file() else {}
-        if old.get("stop_time_s") == args.stop_time:
-            record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
-        grid = {}
-        for item in args.runs.split(","):
-            method, h = item.split(":")
-            grid.setdefault(method, ())
-            grid[method] += (float(h),)
-        done = {(r["method"], r["step_s"]) for r in record["runs"]}
-        grid = {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
+    grid = _grid(args, record, path)
     packages = {}
     for method, steps in grid.items():
         for h in steps:
@@ -139,21 +174,7 @@ def main(argv=None) -> int:
                 record["runs"].append(row)
                 print(f"{method:13s} H = {h * 1e6:5.1f} us: skipped ({row['skipped']})")
                 continue
-            if method in ("libcosim", "ecco", "libcosim_predictive"):
-                kind = "predictive" if method == "libcosim_predictive" else "direct"
-                if kind not in packages:
-                    packages[kind] = export_ssp(sc, OUT / f"cosim_convergence_{kind}.ssp", ROOT / "fmus",
-                                                with_ldv=False, interface=kind)
-                row, t, v = _libcosim_run(packages[kind], method, h, args.stop_time)
-            else:
-                w0 = time.perf_counter()
-                r = cosimulate(sc, CosimOptions(method=method, step=h, progress=False, with_ldv=False,
-                                                fmu_dir=str(ROOT / "fmus")))
-                wall = time.perf_counter() - w0
-                row = {"method": method, "step_s": h, "wall_time_s": wall,
-                       "fmu_calls": int(sum(r.fmu_calls.values())), "substeps": r.substeps,
-                       "diverged": r.diverged or None}
-                t, v = r.t, r.channels["disc_normal_velocity"]
+            row, t, v = _one_run(sc, method, h, args.stop_time, packages)
             if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
                 m = _metrics(t, v)
                 row.update(m)
@@ -191,7 +212,8 @@ def _summarise(record: dict, path: Path) -> int:
     best = {m: max([r["step_s"] for r in record["runs"] if r["method"] == m and r.get("accurate")], default=None)
             for m in methods}
     imp = [r for r in record["runs"] if r["method"] == "implicit" and r.get("accurate")]
-    fastest = min(imp, key=lambda r: r["wall_time_s"]) if imp else None
+    # the implicit run at the largest accurate step (the one of the step ratio)
+    fastest = max(imp, key=lambda r: r["step_s"]) if imp else None
     j_small = min([r["step_s"] for r in record["runs"] if r["method"] == "jacobi" and "skipped" not in r],
                   default=GRID["jacobi"][0])
     record["runs"] = [r for r in record["runs"] if "skipped" not in r or not any(
@@ -211,6 +233,9 @@ def _summarise(record: dict, path: Path) -> int:
         f"jacobi_best_step_us={(best['jacobi'] or 0) * 1e6:.1f}",
         f"step_ratio={ratio:.1f}",
         f"implicit_wall_s={fastest['wall_time_s'] if fastest else float('nan'):.1f}",
+        f"implicit_cpu_s={(fastest or {}).get('cpu_time_s') or float('nan'):.1f}",
+        f"implicit_calls_per_step={(fastest or {}).get('calls_per_step') or float('nan'):.1f}",
+        f"implicit_cpu_per_step_ms={(fastest or {}).get('cpu_per_step_ms') or float('nan'):.2f}",
         f"implicit_frequency_err_pct={fastest['frequency_pct'] if fastest else float('nan'):.3f}",
         f"implicit_growth_err_pct={fastest['growth_pct'] if fastest else float('nan'):.2f}",
         f"implicit_amplitude_err_pct={fastest['amplitude_pct'] if fastest else float('nan'):.2f}",
@@ -228,7 +253,8 @@ def _line(row: dict) -> str:
     return (f"{row['method']:13s} H = {row['step_s'] * 1e6:5.2f} us: f {pct('frequency_pct')} %  "
             f"growth {pct('growth_pct')} %  amplitude {pct('amplitude_pct')} %  calls {row['fmu_calls']}  "
             f"{row['wall_time_s']:.1f} s"
-            f"{'  ACCURATE' if row['accurate'] else ''}")
+            + (f"  ({row['calls_per_step']:.1f} calls a step)" if row.get("calls_per_step") else "")
+            + f"{'  ACCURATE' if row['accurate'] else ''}")
 
 
 def _plot(record: dict, path: Path) -> None:

@@ -47,6 +47,7 @@ _TOTALS = (("normal_force", "Total normal contact force at the end of the predic
 class PredictiveFrictionInterface(Fmi2Slave):
     """Contact + friction law with the bodies' linear copies; parameters as the [contact],
     [disc] and [pin] sections of a scenario file."""
+    caps = {"pin.elements": _fmi2.PIN_ELEMENTS}  # the pin's build time (_fmi2.PIN_ELEMENTS)
 
     description = "Pin-disc line contact for a plain fixed-step master (stiff loop integrated inside)"
     input_ranges = PredictiveContact.INPUT_RANGES  # min / max of the inputs: the component's
@@ -147,6 +148,13 @@ class PredictiveFrictionInterface(Fmi2Slave):
         A, B, Cm = self.unit._system(self.speed)
         self.unit.committed = self.unit.contact.evaluate(Cm @ x, self.speed)["forces"]
         self._publish(self.unit.committed, x)
+
+    # a sub-step costs ~10-50 ms (Newton on the nodes, splits): 200 (250 us at the default substep, 25
+    # of its 10 us SSP steps) keep a call within seconds
+    max_internal_steps = 200
+
+    def internal_step(self) -> float:
+        return self.unit.substep if self.unit is not None else 0.0
 
     def do_step(self, current_time, step_size):
         def work():

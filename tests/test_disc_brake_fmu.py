@@ -111,13 +111,14 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     amplifies such differences until the two vibrations are different samples of the same limit
     state. Checked (measured 2026-12-24 in brackets): over the first 5 ms (amplification < e^2.3)
     torque within 1e-6 of its largest value [3.2e-8]; disc speed within 1e-3 of its largest
-    value over the 0.3 s, the vehicle integrating a torque difference of a few N m [1.2e-4; libcosim's
-    worker thread does not round alike from run to run: 1.3e-4 to 2.3e-4 in three runs of an
-    earlier brake file]; over 0.1-0.3 s mean torque within 0.5 % and mean level within 1 dB (a
-    stop summary's resolution) [6.0e-5, 0.35 dB], squeal in both (a frequency is output only with
-    the flag set), and the mean squeal frequency within three standard errors of a difference of
-    two such means (the zero-crossing frequency wanders: its spread over the
-    window, over the 5 independent 40 ms windows of 0.2 s) [+4.0 % against a bound of 7.8 %]."""
+    value over the 0.3 s, the vehicle integrating a torque difference of a few N m [1.2e-4,
+    1.6e-4 in two runs; libcosim's worker thread does not round alike from run to run: 1.3e-4
+    to 2.3e-4 in three runs of an earlier brake file]; over 0.1-0.3 s mean torque within 0.5 %
+    and mean level within 1 dB (a stop summary's resolution) [6.0e-5 / 6.4e-4, 0.35 / 0.13 dB],
+    squeal in both (a frequency is output only with the flag set), and the mean squeal frequency
+    within three standard errors of a difference of two such means (the zero-crossing frequency
+    wanders: its spread over the window, over the 5 independent 40 ms windows of 0.2 s) [+4.0 /
+    +3.5 % against bounds of 7.8 / 9.2 %]."""
     from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop
     from brakesqueal.studies.disc_brake_stop import write_disc_brake_stop_ssp as write_ssp
     from brakesqueal.studies.stop import run_stop_libcosim

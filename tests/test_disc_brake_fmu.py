@@ -6,6 +6,7 @@ the clamp force p A + F_p given as its load (second path); the FMI 2.0 error sem
 project's wrapper (as tests/test_brake_fmu.py); a second master (libcosim through the stop's SSP
 package) against the fixed-step fmpy master for the stop.
 """
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ from brakesqueal.assembly.disc_brake_unit import DiscBrakeUnit
 from brakesqueal.assembly.nodal_brake import NodalBrake
 from brakesqueal.cosim.fmu import FmuInstance
 from brakesqueal.errors import ParameterError
+from brakesqueal.studies.disc_brake_stop import disc_brake_parameters, load_disc_brake_stop
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = ROOT / "scenarios" / "disc_brake_stop.toml"
@@ -63,6 +65,19 @@ def test_unit_clamp_is_pressure_times_area_plus_force(fig55_system):
 
 
 @pytest.mark.conformance
+def test_stop_parameters_refuse_what_the_fmu_cannot_build():
+    """The DiscBrake FMU's parameters of the stop's brake file carry no pad outline or supplier
+    modal files (the FMU declares no such variables: python_slaves/disc_brake_fmu.py); a polygon
+    outline is refused by name before any FMU is loaded."""
+    sc, _ = load_disc_brake_stop(STOP)
+    keys = disc_brake_parameters(sc, 1e-3)
+    assert not any(k.startswith(("pad.outline", "pad.modal_file")) for k in keys)
+    sections = dict(sc.sections, pad=replace(sc.get("pad"), outline=(0.1, 0.0, 0.12, 0.0, 0.11, 0.02)))
+    with pytest.raises(ParameterError, match="pad.outline"):
+        disc_brake_parameters(replace(sc, sections=sections))
+
+
+@pytest.mark.conformance
 @pytest.mark.parametrize("values, text", [
     ({"pad.friction_thickness": -1.0}, "pad.friction_thickness = -1.0 is invalid"),
     ({"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
@@ -95,14 +110,15 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     brake file, docs/disc_brake.md) and its bouncing contact (statically active nodes lifting)
     amplifies such differences until the two vibrations are different samples of the same limit
     state. Checked (measured 2026-12-24 in brackets): over the first 5 ms (amplification < e^2.3)
-    torque within 1e-6 of its largest value [2.5e-8]; disc speed within 1e-3 of its largest
-    value over the 0.3 s, the vehicle integrating a torque difference of a few N m [8e-5; libcosim's
-    worker thread does not round alike from run to run: 1.3e-4 to 2.3e-4 in three runs of an
-    earlier brake file]; over 0.1-0.3 s mean torque within 0.5 % and mean level within 1 dB (a
-    stop summary's resolution) [4.8e-4, 0.21 dB], squeal in both (a frequency is output only with
-    the flag set), and the mean squeal frequency within three standard errors of a difference of
-    two such means (the zero-crossing frequency wanders over 16-19 kHz: its spread over the
-    window, over the 5 independent 40 ms windows of 0.2 s) [-3.4 % against a bound of 5.6 %]."""
+    torque within 1e-6 of its largest value [3.2e-8]; disc speed within 1e-3 of its largest
+    value over the 0.3 s, the vehicle integrating a torque difference of a few N m [1.2e-4,
+    1.6e-4 in two runs; libcosim's worker thread does not round alike from run to run: 1.3e-4
+    to 2.3e-4 in three runs of an earlier brake file]; over 0.1-0.3 s mean torque within 0.5 %
+    and mean level within 1 dB (a stop summary's resolution) [6.0e-5 / 6.4e-4, 0.35 / 0.13 dB],
+    squeal in both (a frequency is output only with the flag set), and the mean squeal frequency
+    within three standard errors of a difference of two such means (the zero-crossing frequency
+    wanders: its spread over the window, over the 5 independent 40 ms windows of 0.2 s) [+4.0 /
+    +3.5 % against bounds of 7.8 / 9.2 %]."""
     from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop
     from brakesqueal.studies.disc_brake_stop import write_disc_brake_stop_ssp as write_ssp
     from brakesqueal.studies.stop import run_stop_libcosim

@@ -107,6 +107,10 @@ typedef struct {
     /* per level (N2 x nd, column-major): Gamma0 = Gs + Ge on the disc modes, the response to the
        rotation residual held over the step */
     const double *Gzf;
+    /* per node (nc) or NULL (none): the compression at which the normal spring is unloaded, the
+       law's P~ = k_n (delta - gap) + c_n w delta' (the tangent law about a static state where
+       P0 != k_n delta0: a pressure-dependent stiffness, disc_brake.DiscBrake) */
+    const double *gap;
 } bs_model;
 
 /* The factorised Newton matrix. Rows that are identities (an input that is identically zero

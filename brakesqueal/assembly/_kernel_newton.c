@@ -11,12 +11,13 @@ static node_law contact_node(const bs_model *m, int h, double d, double dd, doub
 {
     node_law q;
     double w = 1.0, dw = 0.0;
+    q.Plin = m->kn[h] * d + m->cn[h] * dd;  /* the linear spring-damper of A */
+    if (m->gap) d -= m->gap[h];
     if (m->unilateral) {
         w = d <= 0.0 ? 0.0 : d >= m->damping_onset ? 1.0 : d / m->damping_onset;
         dw = (d > 0.0 && d < m->damping_onset) ? 1.0 / m->damping_onset : 0.0;
     }
     double P = m->kn[h] * d + m->cn[h] * w * dd;
-    q.Plin = m->kn[h] * d + m->cn[h] * dd;
     q.on = m->unilateral ? (frozen ? frozen[h] : (d > 0.0) && (P > 0.0)) : 1;
     q.Pt = q.on ? P : 0.0;
     q.dPd = m->kn[h] + m->cn[h] * dw * dd;

@@ -88,9 +88,10 @@ static int solve_end_inputs(step_ctx *c, int lev, int euler, int modal, double *
         if (modal) outputs_m(m, s->xi, y0);
         else outputs(m, s->x, y0);
         for (int h2 = 0; h2 < nc; h2++) {
-            double w0 = y0[h2] >= m->damping_onset ? 1.0 : y0[h2] / m->damping_onset;
-            double P0 = m->kn[h2] * y0[h2] + m->cn[h2] * w0 * y0[nc + h2];
-            frozen[h2] = y0[h2] > 0.0 && P0 > 0.0;
+            double d0 = m->gap ? y0[h2] - m->gap[h2] : y0[h2];
+            double w0 = d0 >= m->damping_onset ? 1.0 : d0 / m->damping_onset;
+            double P0 = m->kn[h2] * d0 + m->cn[h2] * w0 * y0[nc + h2];
+            frozen[h2] = d0 > 0.0 && P0 > 0.0;
         }
         c->frozen = frozen;
         memcpy(z, s->u, mt * sizeof(double));

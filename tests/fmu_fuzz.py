@@ -34,7 +34,7 @@ if str(HERE) not in sys.path:
 __all__ = ["FMUS", "run_fuzz", "run_items", "replay", "shrink", "summary_text"]
 
 FMUS = ("BrakeDisc", "BrakePin", "FrictionInterface", "PredictiveFrictionInterface", "RigDrive", "LaserVibrometer",
-        "PinOnDiscBrake", "BrakeVehicle")
+        "PinOnDiscBrake", "BrakeVehicle", "DiscBrake")
 
 
 # worker (a process of its own) -------------------------------------------------------------
@@ -226,7 +226,7 @@ def _main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--sequences", type=int, default=2000)
     ap.add_argument("--fmu-dir", default=None, help="folder of the .fmu files (default: built as build-fmus does)")
-    ap.add_argument("--only", default=None, help="comma-separated model identifiers (default: all eight)")
+    ap.add_argument("--only", default=None, help="comma-separated model identifiers (default: all nine)")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds one sequence may take (hang)")
     ap.add_argument("--batch", type=int, default=50, help="sequences per worker process")
     ap.add_argument("--json", default=None, help="write the summary there")

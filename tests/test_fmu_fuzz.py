@@ -1,4 +1,4 @@
-"""The seeded fuzz of FMI 2.0 call sequences (``tests/fmu_fuzz.py``) on all eight FMUs, and the
+"""The seeded fuzz of FMI 2.0 call sequences (``tests/fmu_fuzz.py``) on all nine FMUs, and the
 shortest sequences of what it found, as regression cases.
 
 Expected by the FMI 2.0 standard (Sec. 2.1.3 status codes, Sec. 4.2.4 state machine) and our
@@ -104,20 +104,20 @@ def test_regression_sequences(paths):
 
 @pytest.mark.conformance
 def test_fuzz_default_subset(paths):
-    """16 seeded sequences (2 on each of the eight FMUs): no crash, hang, unexpected fmi2Fatal
+    """18 seeded sequences (2 on each of the nine FMUs): no crash, hang, unexpected fmi2Fatal
     or refusal without the variable's name (docs/fmus.md, "Errors")."""
-    s = run_fuzz(paths, seed=1, sequences=16, timeout=TIMEOUT)
-    assert s["sequences"] == 16 and s["calls"] > 400
+    s = run_fuzz(paths, seed=1, sequences=18, timeout=TIMEOUT)
+    assert s["sequences"] == 18 and s["calls"] > 400
     assert {f["fmu"] for f in _clean(s)} == set(), _clean(s)[:5]
 
 
 @pytest.mark.conformance
 @pytest.mark.slow
 def test_fuzz_2000_sequences(paths):
-    """The full fuzz of docs/fmus.md ("Fuzz of FMI call sequences"): 2000 sequences of seed 1, 250 on
+    """The full fuzz of docs/fmus.md ("Fuzz of FMI call sequences"): 2000 sequences of seed 1, 222-223 on
     each FMU: no crash, hang, unexpected fmi2Fatal or unnamed refusal."""
     s = run_fuzz(paths, seed=1, sequences=2000, timeout=TIMEOUT)
-    assert s["sequences"] == 2000 and len(FMUS) == 8
+    assert s["sequences"] == 2000 and len(FMUS) == 9
     assert not s["crashes"] and not s["hangs"], (s["crashes"] + s["hangs"])[:5]
     assert s["findings"] == [], s["findings"][:5]
     assert s["calls"] > 50_000

@@ -94,6 +94,7 @@ def main(argv=None) -> int:
     mats = fe_brake_matrices(SIZES[args.size])
     mats.pop("n_disc_dofs"), mats.pop("n_pin_dofs")
     sm = check_matrices(mats, source=f"fe_brake {args.size}", mass_check=False)
+    del mats  # check_matrices keeps its own (CSR, float) copies: the assembler's are not needed
     M, D, K = sm.at(SPEED)
     print(f"FE brake '{args.size}': {sm.n} DOFs, nnz(K) {sm.K1.nnz}, assembled in {time.perf_counter() - t0:.1f} s; "
           f"band {args.band[0]:g}-{args.band[1]:g} Hz at W = {SPEED} rad/s")

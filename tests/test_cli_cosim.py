@@ -30,13 +30,17 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys, fig55_syste
     (statics), and the linear model from the FMUs: the monolithic model's unstable mode
     (second implementation: cea of the scenario's PinOnDisc with rotation) to 1e-6. The
     window is 0.02 s, the shortest the analysis takes (runner._MIN_SAMPLES = 2000); none of
-    these checks depends on its length (0.025 s before: the same sources and tolerances)."""
+    these checks depends on its length (0.025 s before: the same sources and tolerances).
+    The summary says the contact separation is modelled: the scenario's contact is unilateral
+    and so is the friction-interface FMU's law (components/contact.py), as the monolithic run's
+    summary says it."""
     out = tmp_path / "cosim"
     rc = main(["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.02", "--no-compare", "--quiet",
                "--fmus", str(fmu_dir)])
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
     c = s["cosimulation"]
+    assert s["separation_modelled"] is fig55_system.contact.unilateral is True
     assert c["method"] == "implicit" and c["communication_step_s"] == 1e-5
     assert set(c["fmu_calls"]) == {"drive", "disc", "pin", "contact", "ldv_circular", "ldv_line"}
     assert c["coupling_residual_max"] <= 1e-6  # Newton tolerance 1e-8, sub-steps below 1e-6

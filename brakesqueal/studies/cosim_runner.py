@@ -21,20 +21,23 @@ from .runner import write_results
 __all__ = ["run_cosim", "agreement", "as_simulation_result"]
 
 
-def as_simulation_result(r: CosimResult) -> SimulationResult:
+def as_simulation_result(r: CosimResult, separation_modelled: bool = False) -> SimulationResult:
     """A co-simulation result as a :class:`SimulationResult` (no Jacobian counts).
 
     Parameters
     ----------
     r : CosimResult
         The co-simulation's samples and channels.
+    separation_modelled : bool
+        The friction-interface FMU's contact is unilateral (a node that lifts off carries
+        nothing), so a run that loses contact stays valid, as the monolithic runs say it.
 
     Returns
     -------
     SimulationResult
     """
     return SimulationResult(r.t, r.q, r.qd, r.channels, 0, 0, r.wall_time_s, r.interrupted, r.contact_lost,
-                            r.contact_lost_time)
+                            r.contact_lost_time, bool(separation_modelled))
 
 
 def agreement(cosim: dict, reference: dict, t_ref: np.ndarray, v_ref: np.ndarray, t: np.ndarray,
@@ -100,7 +103,7 @@ def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = C
     t_start = time.perf_counter()
     r = cosimulate(scenario, options)
     system = scenario.build_system()
-    res = as_simulation_result(r)
+    res = as_simulation_result(r, separation_modelled=bool(system.contact.unilateral))
     if r.diverged:  # numerical trouble: the samples up to the last good one, status 'diverged'
         stop = RunStopped("diverged", r.failure_time, r.state_norm, r.diverged, res, float(r.t[-1]))
         write_stopped(scenario, system, res, out_dir, {"method": f"co-simulation ({options.method})",

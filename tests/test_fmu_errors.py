@@ -337,10 +337,13 @@ def _refused(host: Host, call, *args, match: str) -> None:
     assert any(s == fmi2Error and c == "logStatusError" and match in m for s, c, m in new), new
 
 
-def _steps_fine(host: Host, t: float = 0.0) -> None:
+def _steps_fine(host: Host, t: float = 0.0) -> float:
+    """Two steps from ``t`` with finite outputs; the time reached."""
+    t0 = t
     for _ in range(2):
         t = host.step(t)
-    assert np.all(np.isfinite(host.outputs()))
+    assert t > t0 and np.all(np.isfinite(host.outputs()))
+    return t
 
 
 @pytest.mark.validation
@@ -386,7 +389,7 @@ def test_wrong_value_references_and_types_are_refused(unpacked):
         vr = host.vars["speed_rpm"].valueReference  # a fixed parameter
         _refused(host, s.setReal, [vr], [5.0], match="'speed_rpm' cannot be set during the run")
         host.set({"static_load": 50.0})  # tunable: allowed during the run
-        _steps_fine(host)
+        assert _steps_fine(host) > 0.0
     finally:
         host.free()
 
@@ -420,8 +423,7 @@ def test_states_of_other_instances_are_refused(unpacked):
         ldv.slave.setFMUstate(state)
         ldv.slave.freeFMUstate(state)
         _refused(ldv, ldv.slave.setFMUstate, state, match="or is freed")
-        _steps_fine(ldv)
-        _steps_fine(drive)
+        assert _steps_fine(ldv) > 0.0 and _steps_fine(drive) > 0.0
     finally:
         for h, st in states:
             h.slave.freeFMUstate(st)

@@ -45,6 +45,7 @@ def _compare(r, ref, t_index, rel_tol):
     print("max |Modelica - Python| / peak:", {k: f"{v:.2e}" for k, v in errs.items()})
     bad = {k: v for k, v in errs.items() if v > rel_tol}
     assert not bad, bad
+    return errs
 
 
 def test_nonlinear_build_up_matches_python(small):
@@ -231,7 +232,8 @@ def test_shipped_nonlinear_examples_match_python(model, stop, fig55_scenario):
     r, cpu = mo.simulate(path, f"BrakeSqueal.Examples.{model}", stop, 1e-5)
     print(f"{model}: rumoca {cpu:.1f} s CPU for {stop * 1e3:g} ms")
     x0 = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
-    _compare(r, mo.python_nonlinear(s, x0, np.asarray(r.time)), slice(None), 1e-5)
+    errs = _compare(r, mo.python_nonlinear(s, x0, np.asarray(r.time)), slice(None), 1e-5)
+    assert len(errs) == len(CHANNELS) and max(errs.values()) <= 1e-5
 
 
 @pytest.mark.slow

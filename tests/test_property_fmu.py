@@ -126,15 +126,18 @@ def _check(unpacked, case) -> str:
             host.free()
 
 
-def _property(unpacked, idents, examples: int) -> None:
+def _property(unpacked, idents, examples: int) -> list[str]:
     """Run the property over ``examples`` derandomized cases (the fixture stays out of
-    hypothesis' report of a failing case)."""
+    hypothesis' report of a failing case); the outcome of each case ('ran' / 'refused')."""
+    outcomes: list[str] = []
+
     @settings(max_examples=examples, **COMMON)
     @given(case=cases(idents))
     def run(case):
-        _check(unpacked, case)
+        outcomes.append(_check(unpacked, case))
 
     run()
+    return outcomes
 
 
 @pytest.mark.validation
@@ -142,11 +145,13 @@ def test_random_parameters_initialize_or_are_refused(unpacked):
     """Short budget (SHORT_EXAMPLES derandomized cases, FMUs without modal models): runs with
     finite outputs, or fmi2Error with one line naming variable, value and range; outside min /
     max always refused (expected: the model description's bounds, the documented interface)."""
-    _property(unpacked, CHEAP, SHORT_EXAMPLES)
+    outcomes = _property(unpacked, CHEAP, SHORT_EXAMPLES)
+    assert outcomes and set(outcomes) <= {"ran", "refused"}
 
 
 @pytest.mark.validation
 @pytest.mark.slow
 def test_random_parameters_initialize_or_are_refused_long(unpacked):
     """Long budget (LONG_EXAMPLES derandomized cases, all five rig FMUs): the same property."""
-    _property(unpacked, ALL, LONG_EXAMPLES)
+    outcomes = _property(unpacked, ALL, LONG_EXAMPLES)
+    assert outcomes and set(outcomes) <= {"ran", "refused"}

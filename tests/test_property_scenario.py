@@ -99,7 +99,7 @@ def _check_case(text: str) -> str:
 def test_generated_scenarios_run_or_are_refused(text):
     """Short budget (SHORT_EXAMPLES derandomized files): each runs the CEA with finite
     eigenvalues or is refused with 'KEY = VALUE is invalid: RANGE', within CASE_DEADLINE_S."""
-    _check_case(text)
+    assert _check_case(text) in ("ran", "refused")
 
 
 @pytest.mark.validation
@@ -109,4 +109,4 @@ def test_generated_scenarios_run_or_are_refused(text):
 def test_generated_scenarios_run_or_are_refused_long(text):
     """Long budget (LONG_EXAMPLES derandomized files) of the same property: CEA with finite
     eigenvalues or the one-line refusal, within CASE_DEADLINE_S per case."""
-    _check_case(text)
+    assert _check_case(text) in ("ran", "refused")

@@ -51,4 +51,5 @@ def test_public_api_is_lazy_and_listed():
             "bad = [n for n in brakesqueal.__all__ if n not in ('__version__', 'Scenario', 'ParameterError') "
             "and 'Parameters' not in (inspect.getdoc(getattr(brakesqueal, n)) or '')]; "
             "assert not bad, bad")
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr[-2000:]

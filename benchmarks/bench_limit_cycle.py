@@ -63,15 +63,16 @@ def main() -> None:
     f_err = 100 * (lc.frequency_hz / ref["frequency_hz"] - 1)
     a_err = 100 * (lc.amplitude / ref["fundamental_amplitude"] - 1)
     print(f"against the fast solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, amplitude {a_err:+.4f} %")
-    f8, a8 = lc.convergence[0][2], lc.convergence[0][3]
-    pf_err, pa_err = 100 * (f8 / ref["frequency_hz"] - 1), 100 * (a8 / ref["fundamental_amplitude"] - 1)
-    print(f"first level H = {lc.convergence[0][0]} (the branch's): frequency {pf_err:+.5f} %, "
-          f"amplitude {pa_err:+.4f} %")
     half = max(args.points // 2, 1)
     opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=half))
     t0 = time.perf_counter()
     br = continue_limit_cycle(system, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=64)
     cont_s = time.perf_counter() - t0
+    here = next(q for q in br.points if q.tangent_dp == 0.0)  # the branch's start: the scenario's speed
+    pf_err = 100 * (here.frequency_hz / ref["frequency_hz"] - 1)
+    pa_err = 100 * (here.amplitude / ref["fundamental_amplitude"] - 1)
+    print(f"the branch's start (H = {br.harmonics}, {br.samples} samples): frequency {pf_err:+.5f} %, "
+          f"amplitude {pa_err:+.4f} %")
     n = len(br.points)
     p = [q.parameter for q in br.points]
     print(f"continuation in speed: {n} points, {min(p):.3g}..{max(p):.3g} rev/min, {cont_s:.2f} s "

@@ -7,7 +7,7 @@ Newton on R(u) = 0 and t . (u - u_pred) = 0 (Keller's pseudo-arclength condition
 iterations on the factorised extended Jacobian of the previous point (refreshed where they
 contract slowly). The step grows when the corrector needs few iterations and halves when it
 fails; where it collapses, larger steps (:data:`JUMP_STEPS`) with a damped Newton are tried
-before the branch ends. dR/dp by central differences (one residual pair a Jacobian). Folds in p are where the tangent's
+before the branch ends. dR/dp by a forward difference (one residual a Jacobian). Folds in p are where the tangent's
 p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
 branch point.
 """
@@ -22,7 +22,8 @@ from scipy import linalg
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS"]
+__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS",
+           "PARAMETER_STEP"]
 
 #: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
@@ -32,6 +33,9 @@ CHORD_CONTRACTION = 0.3
 #: from the last point, with the damped corrector, before the branch ends (to step over a point
 #: where the extended Jacobian is nearly singular or the sampled residual nearly non-smooth)
 JUMP_STEPS = (0.25, 1.0)
+
+#: relative step of the forward difference dR/dp (about the square root of the round-off)
+PARAMETER_STEP = 1e-7
 
 
 @dataclass(frozen=True)
@@ -87,15 +91,17 @@ class HBProblem:
         return np.concatenate([x[self.free] / self.scale, [omega / self.omega_ref, p / self.p_ref]])
 
     def residual(self, u: np.ndarray, jacobian: bool = True):
-        """(R / L, dR/du / L) at u; dR/dp by central differences."""
+        """(R / L, dR/du / L) at u; dR/dp by a forward difference (step :data:`PARAMETER_STEP`
+        p_ref: one residual a Jacobian; its error, ~1e-7 relative, changes the corrector's rate,
+        not the solution)."""
         x, w, p = self.unpack(u)
         rec, law = self.model(p)
         if not jacobian:
             return residual_and_jacobian(x, w, self.layout, rec, law, False) / self.scale
         R, Jx, Rw = residual_and_jacobian(x, w, self.layout, rec, law)
-        h = 1e-6 * self.p_ref
-        rp = [residual_and_jacobian(x, w, self.layout, *self.model(p + d), False) for d in (h, -h)]
-        return _scaled(R, Jx[:, self.free], Rw, (rp[0] - rp[1]) / (2 * h), self)
+        h = PARAMETER_STEP * self.p_ref
+        Rh = residual_and_jacobian(x, w, self.layout, *self.model(p + h), False)
+        return _scaled(R, Jx[:, self.free], Rw, (Rh - R) / h, self)
 
 
 def _scaled(R, Jf, Rw, Rp, prob: HBProblem):

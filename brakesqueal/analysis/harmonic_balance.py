@@ -235,11 +235,17 @@ def _forces(law: ForceLaw, Y, omega, N, tangents: bool = True):
     return y, yd, out
 
 
-def _fourier_tangents(gy: np.ndarray, H: int) -> np.ndarray:
-    """N-point Fourier coefficients A_l (l = -2H..2H, index l + 2H) of a real tangent (N, m, m):
-    rfft for l >= 0, the conjugates for l < 0 (N >= 4H: no index wraps beyond N / 2)."""
-    N = gy.shape[0]
-    A = np.fft.rfft(gy, axis=0)[:2 * H + 1] / N
+def _fourier_tangents(gy, H: int, m: int) -> np.ndarray:
+    """N-point Fourier coefficients A_l (l = -2H..2H, index l + 2H; (4H + 1, m, m)) of a real
+    tangent: an array (N, m, m), or a factored one (X (N, r), W (r, m m)) with dg/dy = X W per
+    sample, whose coefficients are those of X times W (r FFTs instead of m^2). rfft for l >= 0,
+    the conjugates for l < 0 (N >= 4H: no index wraps beyond N / 2)."""
+    if isinstance(gy, tuple):
+        X, W = gy
+        A = (np.fft.rfft(X, axis=0)[:2 * H + 1] / X.shape[0]) @ W
+        A = A.reshape(2 * H + 1, m, m)
+    else:
+        A = np.fft.rfft(gy, axis=0)[:2 * H + 1] / gy.shape[0]
     return np.concatenate([A[:0:-1].conj(), A])
 
 
@@ -247,7 +253,8 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
                           jacobian: bool = True):
     """Residual R (real, layout size) at Fourier vector x and frequency omega, and with
     ``jacobian`` (dR/dx, dR/domega). ``law(y, yd, tangents)`` returns (g, dg/dy, dg/dy') with
-    shapes (N, m), (N, m, m), (N, m, m) (the tangents may be None without ``tangents``)."""
+    shapes (N, m), (N, m, m), (N, m, m), the tangents possibly factored as (X, W) (see
+    :func:`_fourier_tangents`; None without ``tangents``)."""
     m, H, N = lay.m, lay.harmonics, lay.samples
     Y = lay.to_complex(x)
     _, yd, (g, gy, gv) = _forces(law, Y, omega, N, jacobian)
@@ -258,7 +265,7 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     R[0] -= rec.static
     if not jacobian:
         return lay.to_real(R)
-    A, Bv = _fourier_tangents(gy, H), _fourier_tangents(gv, H)
+    A, Bv = _fourier_tangents(gy, H, m), _fourier_tangents(gv, H, m)
     j = np.arange(1, H + 1)
     km, kp = k[:, None] - j[None, :] + 2 * H, k[:, None] + j[None, :] + 2 * H
     jw = 1j * j[None, :, None, None] * omega
@@ -271,7 +278,11 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     J[:, :, H + 1:, :] = (1j * (GP - GQ)).transpose(0, 2, 1, 3)
     Jr = np.concatenate([J[0].real.reshape(m, -1), J[1:].real.reshape(H * m, -1), J[1:].imag.reshape(H * m, -1)])
     Jr[np.diag_indices(lay.size)] += 1.0
-    dgw = np.fft.rfft(np.einsum("nab,nb->na", gv, yd / omega), axis=0)[:H + 1] / N
+    # d g_k / d omega = FFT_k(dg/dy' y' / omega) = sum_j B_(k-j) i j Y_j (j = -H..H; exact for
+    # the sampled product, y' having no harmonic above H)
+    jj = np.arange(-H, H + 1)
+    Yf = np.concatenate([Y[:0:-1].conj(), Y]) * (1j * jj)[:, None]
+    dgw = (Bv[k[:, None] - jj[None, :] + 2 * H] @ Yf[None, :, :, None])[..., 0].sum(axis=1)
     dRw = (dGk @ gk[:, :, None])[:, :, 0] + (Gk @ dgw[:, :, None])[:, :, 0]
     return lay.to_real(R), Jr, lay.to_real(dRw)
 

@@ -114,9 +114,11 @@ class CondensedContact:
         W[2, :, rn:, rn:] = Uv[:, :, None] * Uv[:, None, :]
         return W.reshape(3 * nodes, m * m)
 
-    def forces(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True):
+    def forces(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True, factored: bool = False):
         """(g, dg/dy, dg/dy') at samples y, y' (N, m): the nonlinear contact force (module notes);
-        without ``tangents`` (g, None, None)."""
+        without ``tangents`` (g, None, None); with ``factored`` the tangents as (X (N, 3 nodes),
+        W) with dg/dy = X W per sample (the form :func:`.harmonic_balance.residual_and_jacobian`
+        transforms without expanding it)."""
         law = self.force_law
         d, dd, s, sd = self.nodal(y, yd)
         P, T, mu, vrel, v0 = law.forces(self.speed, d, dd, s, sd)
@@ -130,7 +132,13 @@ class CondensedContact:
         N, m = y.shape[0], self.m
         Xy = np.hstack([kn_e - law.kn, mu * kn_e, on * law.kt])
         Xv = np.hstack([cn_e - law.cn, mu * cn_e, fd + on * law.ct])
+        if factored:
+            return g, (Xy, self._weights), (Xv, self._weights)
         return g, (Xy @ self._weights).reshape(N, m, m), (Xv @ self._weights).reshape(N, m, m)
+
+    def law(self, y: np.ndarray, yd: np.ndarray, tangents: bool = True):
+        """The force law of the harmonic balance: :meth:`forces` with factored tangents."""
+        return self.forces(y, yd, tangents, factored=True)
 
     # the full model ------------------------------------------------------------------------
     def modal_response(self, Y: np.ndarray, omega: float, samples: int) -> np.ndarray:

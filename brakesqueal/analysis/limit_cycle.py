@@ -45,6 +45,10 @@ class LimitCycleOptions:
     max_harmonics: int = 64  # the convergence check stops here
     samples_per_harmonic: int = 64  # AFT samples a period per harmonic (a power of two at least)
     homotopy_samples: int = 256  # samples a period of the one-harmonic branch from the Hopf point
+    # AFT samples a period per harmonic of a continued branch (continue_limit_cycle): the folds
+    # of the default model's speed branch at H = 8 are followed at 256, skipped at 64 and 128
+    # (docs/limit_cycle.md, Limits)
+    branch_samples_per_harmonic: int = 256
     frequency_tol: float = 1e-4  # relative change of the frequency from H to 2H accepted
     amplitude_tol: float = 2e-3  # relative change of the amplitude from H to 2H accepted
     floquet_samples: int = 512  # samples a period of the monodromy product
@@ -56,6 +60,7 @@ class LimitCycleOptions:
         check_count("limit_cycle.max_harmonics", self.max_harmonics, self.harmonics, 4096)
         check_count("limit_cycle.samples_per_harmonic", self.samples_per_harmonic, 4, 1024)
         check_count("limit_cycle.homotopy_samples", self.homotopy_samples, 8, 65536)
+        check_count("limit_cycle.branch_samples_per_harmonic", self.branch_samples_per_harmonic, 4, 4096)
         check_positive("limit_cycle.frequency_tol", self.frequency_tol)
         check_positive("limit_cycle.amplitude_tol", self.amplitude_tol)
         check_count("limit_cycle.floquet_samples", self.floquet_samples, 16, 65536)
@@ -163,7 +168,7 @@ def problem_for(build, layout: HBLayout, scale: float, omega: float, p_ref: floa
 
     def model(p):
         cc = build(p)
-        return cc.receptance, cc.forces
+        return cc.receptance, cc.law
 
     return HBProblem(layout, model, scale, omega, p_ref)
 
@@ -201,7 +206,7 @@ def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     """Newton at fixed parameter with ``harmonics`` (solution ``sol`` cut or padded as start)."""
     lay = sol.layout.resized(harmonics, samples_for(harmonics, options.samples_per_harmonic))
     x0 = sol.layout.convert(sol.x, lay)
-    x, w, res, _ = newton(x0, sol.omega, lay, cc.receptance, cc.forces, length_scale(cc), tol=options.continuation.tol)
+    x, w, res, _ = newton(x0, sol.omega, lay, cc.receptance, cc.law, length_scale(cc), tol=options.continuation.tol)
     return PeriodicSolution(lay, x, w, sol.parameter, res)
 
 
@@ -229,7 +234,7 @@ def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
     a, b = pts[-2], pts[-1]
     w = (1.0 - a.p) / (b.p - a.p)
     x, om, res, _ = newton(a.x + w * (b.x - a.x), a.omega + w * (b.omega - a.omega), lay, cc1.receptance,
-                           cc1.forces, prob.scale, tol=options.continuation.tol)
+                           cc1.law, prob.scale, tol=options.continuation.tol)
     return hopf, PeriodicSolution(lay, x, om, 1.0, res), rows, unstable
 
 
@@ -255,8 +260,8 @@ def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     lambda = 1."""
     lay = sol.layout.resized(harmonics, samples_for(harmonics, options.samples_per_harmonic))
     scale, h = length_scale(cc), sol.layout.harmonics
-    prob = HBProblem(lay, lambda lam: (cc.receptance.weighted(lam, h), cc.forces), scale, sol.omega, 1.0)
-    x, om, _, _ = newton(sol.layout.convert(sol.x, lay), sol.omega, lay, cc.receptance.weighted(0.0, h), cc.forces,
+    prob = HBProblem(lay, lambda lam: (cc.receptance.weighted(lam, h), cc.law), scale, sol.omega, 1.0)
+    x, om, _, _ = newton(sol.layout.convert(sol.x, lay), sol.omega, lay, cc.receptance.weighted(0.0, h), cc.law,
                          scale, tol=options.continuation.tol)
     u0 = prob.pack(x, om, 0.0)
     e = np.zeros(u0.size)
@@ -271,7 +276,7 @@ def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     a, b = (pts[-2], pts[-1]) if len(pts) > 1 else (PeriodicSolution(lay, x, om, 0.0, 0.0), pts[-1])
     w = (1.0 - a.p) / (b.p - a.p) if b.p != a.p else 1.0
     xs, oms, res, _ = newton(a.x + w * (b.x - a.x), a.omega + w * (b.omega - a.omega), lay, cc.receptance,
-                             cc.forces, scale, tol=options.continuation.tol)
+                             cc.law, scale, tol=options.continuation.tol)
     return PeriodicSolution(lay, xs, oms, sol.parameter, res)
 
 

@@ -115,6 +115,7 @@ class Branch:
     harmonics: int
     wall_time_s: float
     floquet_time_s: float = 0.0  # of wall_time_s, spent on the points' amplitudes and Floquet multipliers
+    samples: int = 0  # AFT samples a period
 
 
 def _builder(system: PinOnDisc, name: str):
@@ -160,9 +161,10 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
         raise ParameterError(f"{name} bounds", [lo, hi], f"must contain the model's value {p0:g}")
     build = _builder(system, name)
     cc0 = build(p0)
-    lay = start.layout
+    H = start.layout.harmonics
+    lay = start.layout.resized(H, max(start.layout.samples, samples_for(H, options.branch_samples_per_harmonic)))
     prob = problem_for(build, lay, length_scale(cc0), start.omega, max(abs(p0), 1e-12))
-    x, w, res, _ = newton(start.x, start.omega, lay, cc0.receptance, cc0.forces, prob.scale,
+    x, w, res, _ = newton(start.layout.convert(start.x, lay), start.omega, lay, cc0.receptance, cc0.law, prob.scale,
                           tol=options.continuation.tol)
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
@@ -185,7 +187,7 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     hopf, f_hopf = _hopf_at_end(build, sides, lay, start.omega, shrunk, prob)
     return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
                   _stability_changes(sols), hopf, f_hopf, _notes(build, sols, p0), lay.harmonics,
-                  time.perf_counter() - t_start, t_floquet)
+                  time.perf_counter() - t_start, t_floquet, lay.samples)
 
 
 def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float], omega: float,
@@ -214,7 +216,7 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
     return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
                   _stability_changes(sols), hopf.parameter, hopf.omega / 2 / np.pi,
                   _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start,
-                  t_floquet)
+                  t_floquet, lay.samples)
 
 
 class _ReturnGuard:

@@ -54,6 +54,8 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
+    *(f"analysis/{m}.py" for m in ("continuation", "harmonic_balance", "hb_receptance", "limit_cycle")),
+    "analysis/limit_cycle_branch.py", "analysis/limit_cycle_parts.py", "studies/limit_cycle_study.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

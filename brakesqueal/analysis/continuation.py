@@ -200,9 +200,28 @@ def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuati
 def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: tuple[float, float],
                     options: ContinuationOptions = ContinuationOptions(),
                     stop: Callable[[np.ndarray], bool] | None = None) -> list[BranchPoint]:
-    """Follow the branch from u0 (a solution, or the bifurcation point it leaves) along the
-    unit direction t0 while p stays in ``p_bounds``; ``stop(u)`` ends it early. Returns the
-    converged points (u0 itself is not included)."""
+    """Follow the branch from u0 by pseudo-arclength steps (module notes).
+
+    Parameters
+    ----------
+    prob : HBProblem
+        The problem in its parameter p.
+    u0 : ndarray
+        Start: a solution, or the bifurcation point the branch leaves (scaled unknowns).
+    t0 : ndarray
+        Direction of the first step (normalised here).
+    p_bounds : tuple of float
+        The branch ends where p leaves this interval (the first point outside is kept).
+    options : ContinuationOptions
+        Step control.
+    stop : callable, optional
+        ``stop(u)`` -> True ends the branch after the point u.
+
+    Returns
+    -------
+    list of BranchPoint
+        The converged points in order (u0 itself not included).
+    """
     lo, hi = sorted(p_bounds)
     t, u, ds = t0 / np.linalg.norm(t0), u0.copy(), options.step
     points: list[BranchPoint] = []

@@ -20,12 +20,13 @@ Real unknown layout per coordinate block: [Y_0 (m), Re Y_1..H (H m), Im Y_1..H (
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..errors import NumericalError, ParameterError, check_count
+from .hb_receptance import DirectReceptance, Receptance
 
 __all__ = ["Receptance", "DirectReceptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for",
            "floquet", "MIN_SAMPLES_PER_HARMONIC"]
@@ -36,129 +37,6 @@ __all__ = ["Receptance", "DirectReceptance", "HBLayout", "residual_and_jacobian"
 MIN_SAMPLES_PER_HARMONIC = 4
 
 ForceLaw = Callable[[np.ndarray, np.ndarray], tuple]
-
-
-class _Harmonics:
-    """G_k of the harmonics and the homotopy weight, for receptances with ``at`` and ``derivative``.
-
-    ``higher_harmonic_weight`` is lambda of the harmonic homotopy: G(i k omega) of the harmonics
-    k > ``weighted_above`` scaled by it (1: the model; 0: those harmonics vanish, the lower ones
-    solve the truncated balance)."""
-
-    higher_harmonic_weight: float
-    weighted_above: int
-
-    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-        """(G_k, d G_k / d omega) at s = i k omega, k = 0..H, the harmonics above
-        :attr:`weighted_above` scaled by :attr:`higher_harmonic_weight` (without ``derivative``
-        the second is None)."""
-        k = np.arange(H + 1)
-        G = self.at(1j * k * omega)
-        dG = 1j * k[:, None, None] * self.derivative(1j * k * omega) if derivative else None
-        if self.higher_harmonic_weight != 1.0:
-            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
-            if derivative:
-                dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
-        return G, dG
-
-    def weighted(self, weight: float, above: int = 1) -> "Receptance":
-        """A copy with the harmonics above ``above`` weighted by ``weight``."""
-        return replace(self, higher_harmonic_weight=float(weight), weighted_above=int(above))
-
-
-@dataclass(frozen=True, eq=False)
-class Receptance(_Harmonics):
-    """G(s) = R diag(1 / (s - poles)) L (m x m) of a linear system, and the static response.
-
-    Built by :meth:`from_second_order` from M q'' + C q' + K q = B^T u + f with outputs y = B q."""
-
-    poles: np.ndarray  # (p,)
-    right: np.ndarray  # (m, p)
-    left: np.ndarray  # (p, m)
-    static: np.ndarray  # y_st (m,)
-    static_gain: np.ndarray  # G(0) (m, m), real
-    higher_harmonic_weight: float = 1.0  # :class:`_Harmonics`
-    weighted_above: int = 1
-
-    @classmethod
-    def from_second_order(cls, M, C, K, B, f) -> "Receptance":
-        """Pole-residue form of y = B q for M q'' + C q' + K q = -B^T g + f (modal decomposition
-        of the first-order state matrix; G(0) and y_st from K directly)."""
-        M, C, K, B = (np.asarray(x, float) for x in (M, C, K, B))
-        n = M.shape[0]
-        Mi = np.linalg.inv(M)
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
-        lam, V = np.linalg.eig(A)
-        Vi = np.linalg.inv(V)
-        b = np.vstack([np.zeros((n, B.shape[0])), Mi @ B.T])
-        c = np.hstack([B, np.zeros_like(B)])
-        G0 = B @ np.linalg.solve(K, B.T)
-        return cls(lam, c @ V, Vi @ b, B @ np.linalg.solve(K, f), G0)
-
-    def at(self, s: np.ndarray) -> np.ndarray:
-        """G(s) for s (k,): array (k, m, m); s = 0 gives the exact static gain."""
-        s = np.atleast_1d(np.asarray(s, complex))
-        G = (self.right[None] * (1.0 / (s[:, None] - self.poles[None, :]))[:, None, :]) @ self.left
-        G[s == 0] = self.static_gain
-        return G
-
-    def derivative(self, s: np.ndarray) -> np.ndarray:
-        """dG/ds at s (k,): (k, m, m)."""
-        s = np.atleast_1d(np.asarray(s, complex))
-        return -(self.right[None] * (1.0 / (s[:, None] - self.poles[None, :]) ** 2)[:, None, :]) @ self.left
-
-
-@dataclass(frozen=True, eq=False)
-class DirectReceptance(_Harmonics):
-    """G(s) = B (s^2 M + s C + K)^-1 B^T by direct solves at each s (no eigen-decomposition):
-    the cheaper form for a model rebuilt at every parameter value of a continuation (a few
-    harmonics, n ~ 50), where :class:`Receptance`'s decomposition would dominate."""
-
-    M: np.ndarray
-    C: np.ndarray
-    K: np.ndarray
-    B: np.ndarray
-    static: np.ndarray
-    static_gain: np.ndarray
-    higher_harmonic_weight: float = 1.0
-    weighted_above: int = 1
-
-    @classmethod
-    def from_second_order(cls, M, C, K, B, f) -> "DirectReceptance":
-        """y = B q for M q'' + C q' + K q = -B^T g + f (as :meth:`Receptance.from_second_order`)."""
-        M, C, K, B = (np.asarray(x, float) for x in (M, C, K, B))
-        return cls(M, C, K, B, B @ np.linalg.solve(K, f), B @ np.linalg.solve(K, B.T))
-
-    def _solve(self, s: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        Z = s[:, None, None] ** 2 * self.M + s[:, None, None] * self.C + self.K
-        return np.linalg.solve(Z, rhs)
-
-    def at(self, s: np.ndarray) -> np.ndarray:
-        """G(s) for s (k,): (k, m, m)."""
-        s = np.atleast_1d(np.asarray(s, complex))
-        return self.B @ self._solve(s, np.broadcast_to(self.B.T, (s.size,) + self.B.T.shape))
-
-    def derivative(self, s: np.ndarray) -> np.ndarray:
-        """dG/ds = -B Z^-1 (2 s M + C) Z^-1 B^T at s (k,): (k, m, m)."""
-        return self._with_derivative(np.atleast_1d(np.asarray(s, complex)))[1]
-
-    def _with_derivative(self, s: np.ndarray):
-        """(G, dG/ds) at s (k,) from one inverse of Z(s) per s."""
-        Zi = np.linalg.inv(s[:, None, None] ** 2 * self.M + s[:, None, None] * self.C + self.K)
-        left, right = self.B @ Zi, Zi @ self.B.T
-        return self.B @ right, -(left @ ((2 * s[:, None, None] * self.M + self.C) @ right))
-
-    def harmonics(self, omega: float, H: int, derivative: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
-        """:meth:`_Harmonics.harmonics` with G and dG/ds from one inverse per harmonic."""
-        if not derivative:
-            return super().harmonics(omega, H, False)
-        k = np.arange(H + 1)
-        G, dG = self._with_derivative(1j * k * omega)
-        dG = 1j * k[:, None, None] * dG
-        if self.higher_harmonic_weight != 1.0:
-            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
-            dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
-        return G, dG
 
 
 @dataclass(frozen=True)
@@ -213,7 +91,22 @@ class HBLayout:
 
 
 def to_time(Y: np.ndarray, omega: float, samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """(y, y') at the N = ``samples`` instants t_n = n T / N of one period from Y (H + 1, m)."""
+    """(y, y') at the N = ``samples`` instants t_n = n T / N of one period (inverse FFT).
+
+    Parameters
+    ----------
+    Y : ndarray
+        Fourier coefficients Y_0..Y_H (H + 1, m), y(t) = sum_k Y_k exp(i k omega t), k = -H..H.
+    omega : float
+        Angular frequency [rad/s].
+    samples : int
+        Samples N of the period.
+
+    Returns
+    -------
+    tuple of ndarray
+        (y, y'), each (N, m).
+    """
     H = Y.shape[0] - 1
     k = np.arange(H + 1)[:, None]
     y = np.fft.irfft(Y, samples, axis=0) * samples
@@ -222,7 +115,20 @@ def to_time(Y: np.ndarray, omega: float, samples: int) -> tuple[np.ndarray, np.n
 
 
 def samples_for(harmonics: int, per_harmonic: int = 8) -> int:
-    """Samples a period: the power of two >= ``per_harmonic`` x harmonics."""
+    """Samples a period: the power of two >= ``per_harmonic`` x harmonics (at least 8).
+
+    Parameters
+    ----------
+    harmonics : int
+        Harmonics H.
+    per_harmonic : int
+        Samples wanted per harmonic.
+
+    Returns
+    -------
+    int
+        Samples N of the period.
+    """
     return int(2 ** np.ceil(np.log2(max(per_harmonic * harmonics, 8))))
 
 
@@ -251,10 +157,31 @@ def _fourier_tangents(gy, H: int, m: int) -> np.ndarray:
 
 def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw,
                           jacobian: bool = True):
-    """Residual R (real, layout size) at Fourier vector x and frequency omega, and with
-    ``jacobian`` (dR/dx, dR/domega). ``law(y, yd, tangents)`` returns (g, dg/dy, dg/dy') with
-    shapes (N, m), (N, m, m), (N, m, m), the tangents possibly factored as (X, W) (see
-    :func:`_fourier_tangents`; None without ``tangents``)."""
+    """Residual R_k = Y_k + G(i k omega) g_k - delta_k0 y_st of the module notes, AFT, and its
+    exact derivatives for the sampled operator.
+
+    Parameters
+    ----------
+    x : ndarray
+        Real Fourier vector in the layout ``lay``.
+    omega : float
+        Angular frequency [rad/s].
+    lay : HBLayout
+        Coordinates, harmonics, samples.
+    rec : Receptance or DirectReceptance
+        The linear part G(s) and the static response y_st.
+    law : callable
+        ``law(y, yd, tangents)`` -> (g, dg/dy, dg/dy') with shapes (N, m), (N, m, m), (N, m, m);
+        the tangents may be factored as (X, W) (:func:`_fourier_tangents`) and are None
+        without ``tangents``.
+    jacobian : bool
+        Also return the derivatives.
+
+    Returns
+    -------
+    ndarray or tuple of ndarray
+        R (real, layout size); with ``jacobian`` (R, dR/dx (size, size), dR/domega (size,)).
+    """
     m, H, N = lay.m, lay.harmonics, lay.samples
     Y = lay.to_complex(x)
     _, yd, (g, gy, gv) = _forces(law, Y, omega, N, jacobian)
@@ -289,9 +216,37 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
 
 def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw, scale: float,
            tol: float = 1e-9, max_iter: int = 40):
-    """Solve R(x, omega) = 0 with Im Y_1[c] = 0 by damped Newton. ``scale`` is the length scale
-    of y (residual and unknowns measured in it). Returns (x, omega, residual norm / scale,
-    iterations); raises NumericalError without convergence."""
+    """Solve R(x, omega) = 0 with Im Y_1[c] = 0 by damped Newton (backtracking).
+
+    Parameters
+    ----------
+    x : ndarray
+        Start: real Fourier vector in ``lay`` (its entry Im Y_1[c] is set to 0).
+    omega : float
+        Start angular frequency [rad/s].
+    lay : HBLayout
+        Coordinates, harmonics, samples, phase coordinate c.
+    rec : Receptance or DirectReceptance
+        The linear part.
+    law : callable
+        The nonlinear force law (:func:`residual_and_jacobian`).
+    scale : float
+        Length scale of y: residual and unknowns are measured in it.
+    tol : float
+        Residual norm / ``scale`` accepted.
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    tuple
+        (x, omega, residual norm / scale, iterations).
+
+    Raises
+    ------
+    NumericalError
+        Without convergence in ``max_iter`` iterations, or where the force is not finite.
+    """
     x = x.copy()
     x[lay.phase_index] = 0.0
     free = np.ones(lay.size, bool)
@@ -322,11 +277,27 @@ def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: For
 
 def floquet(state_matrices: Callable[[np.ndarray, np.ndarray], np.ndarray], Y: np.ndarray, omega: float,
             samples: int) -> tuple[np.ndarray, float]:
-    """Floquet multipliers of a periodic orbit (by modulus, the trivial one removed) and the
-    trivial one's distance from 1. ``state_matrices(y, y')`` gives the linearised first-order
-    state matrices A_n (N, n, n) at samples of the orbit. Monodromy = prod_n (I - A_n h/2)^-1
-    (I + A_n h/2), h = T / N, A_n at the midpoint of interval n (trapezoidal rule: second
-    order and A-stable, so stiff phases need no smaller step)."""
+    """Floquet multipliers of a periodic orbit: monodromy = prod_n (I - A_n h/2)^-1 (I + A_n h/2),
+    h = T / N, A_n at the midpoint of interval n (trapezoidal rule: second order and A-stable,
+    so stiff phases need no smaller step).
+
+    Parameters
+    ----------
+    state_matrices : callable
+        ``state_matrices(y, y')`` -> the linearised first-order state matrices A_n (N, n, n) at
+        samples of the orbit.
+    Y : ndarray
+        Fourier coefficients of the orbit (H + 1, m).
+    omega : float
+        Angular frequency [rad/s].
+    samples : int
+        Intervals N of the product.
+
+    Returns
+    -------
+    tuple
+        (multipliers by decreasing modulus without the trivial one, |trivial multiplier - 1|).
+    """
     T = 2 * np.pi / omega
     H = Y.shape[0] - 1
     shift = np.exp(1j * np.arange(H + 1) * np.pi / samples)

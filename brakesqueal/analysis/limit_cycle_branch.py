@@ -52,7 +52,22 @@ PARAMETERS = {"mu_d": "-", "speed_rpm": "rev/min", "k_n": "N/m^2", "static_load"
 def with_parameter(system: PinOnDisc, name: str, value: float) -> PinOnDisc:
     """The model with one parameter changed: the friction law's ``dynamic_coefficient`` (mu_d),
     the drive speed, the normal contact stiffness per length, the static load or the pin's
-    inclination."""
+    inclination.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    name : str
+        A key of :data:`PARAMETERS`.
+    value : float
+        The new value (in the unit of :data:`PARAMETERS`).
+
+    Returns
+    -------
+    PinOnDisc
+        The model with the parameter changed.
+    """
     check_choice("parameter", name, tuple(PARAMETERS))
     c = system.contact
     disc, pin, load, drive = system.disc, system.pin, system.static_load, system.drive
@@ -73,7 +88,20 @@ def with_parameter(system: PinOnDisc, name: str, value: float) -> PinOnDisc:
 
 
 def parameter_value(system: PinOnDisc, name: str) -> float:
-    """The model's value of a continuation parameter."""
+    """The model's value of a continuation parameter.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    name : str
+        A key of :data:`PARAMETERS`.
+
+    Returns
+    -------
+    float
+        The value (in the unit of :data:`PARAMETERS`).
+    """
     check_choice("parameter", name, tuple(PARAMETERS))
     return float({"mu_d": lambda: system.contact.friction.dynamic_coefficient,
                   "speed_rpm": lambda: system.drive.speed(0.0) * 60 / (2 * np.pi),
@@ -153,7 +181,29 @@ def _point(build, pt: BranchPoint, layout, samples: int) -> BranchSolution:
 def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, bounds: tuple[float, float],
                          options: LimitCycleOptions = LimitCycleOptions(), floquet_samples: int = 256) -> Branch:
     """The branch through ``start`` (a solution at the model's parameters) in parameter ``name``
-    within ``bounds`` (module notes)."""
+    within ``bounds``, both ways (module notes), at ``options.branch_samples_per_harmonic``
+    samples a harmonic.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    start : PeriodicSolution
+        A periodic solution at the model's parameters (its harmonics are the branch's).
+    name : str
+        A key of :data:`PARAMETERS`.
+    bounds : tuple of float
+        The parameter's range (must contain the model's value).
+    options : LimitCycleOptions
+        Samples and the continuation's step control.
+    floquet_samples : int
+        Intervals of the monodromy product per point.
+
+    Returns
+    -------
+    Branch
+        The points in parameter order along the branch and its special points.
+    """
     t_start = time.perf_counter()
     p0 = parameter_value(system, name)
     lo, hi = sorted(float(b) for b in bounds)
@@ -169,13 +219,7 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
     shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < SHRUNK * amp0  # noqa: E731
-    _, J = prob.residual(u0)
-    sides = []
-    for sign in (-1.0, 1.0):
-        e = np.zeros(u0.size)
-        e[-1] = 1.0
-        t0 = np.linalg.solve(np.vstack([J, sign * e]), e)  # the tangent with dp = sign
-        sides.append(continue_branch(prob, u0, t0, (lo, hi), options.continuation, stop=shrunk))
+    sides = _both_sides(prob, u0, (lo, hi), options, shrunk)
     here = BranchPoint(x, w, p0, 0.0, 0.0, 0, res)
     # the lower side was followed against the upper side's orientation: its tangent and the
     # determinant's sign (the tangent is its last row) flip
@@ -196,7 +240,30 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
     """The branch that leaves the static state at the Hopf point of the mode at ~``omega`` in
     parameter ``name`` (bracketed by ``bounds``), continued with ``harmonics`` until the parameter
     leaves the bounds (the one-harmonic default follows the branch through the folds near the
-    Hopf point, where the motion is close to harmonic; docs/limit_cycle.md)."""
+    Hopf point, where the motion is close to harmonic; docs/limit_cycle.md).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    name : str
+        A key of :data:`PARAMETERS`.
+    bounds : tuple of float
+        Bracket of the Hopf point and the branch's range.
+    omega : float
+        Angular frequency of the mode [rad/s].
+    options : LimitCycleOptions
+        Samples and the continuation's step control.
+    harmonics : int
+        Harmonics of the branch.
+    floquet_samples : int
+        Intervals of the monodromy product per point.
+
+    Returns
+    -------
+    Branch
+        The points from the Hopf point on and the special points.
+    """
     t_start = time.perf_counter()
     lo, hi = sorted(float(b) for b in bounds)
     build = _builder(system, name)
@@ -217,6 +284,18 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
                   _stability_changes(sols), hopf.parameter, hopf.omega / 2 / np.pi,
                   _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start,
                   t_floquet, lay.samples)
+
+
+def _both_sides(prob, u0, bounds, options, stop) -> list:
+    """The branch from the solution u0 with the parameter falling and rising: [down, up]."""
+    _, J = prob.residual(u0)
+    sides = []
+    for sign in (-1.0, 1.0):
+        e = np.zeros(u0.size)
+        e[-1] = 1.0
+        t0 = np.linalg.solve(np.vstack([J, sign * e]), e)  # the tangent with dp = sign
+        sides.append(continue_branch(prob, u0, t0, bounds, options.continuation, stop=stop))
+    return sides
 
 
 class _ReturnGuard:

@@ -46,7 +46,23 @@ BRANCH_HARMONICS = 8
 def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: float = REFERENCE_STOP_TIME_S) -> dict:
     """The fast solver's limit cycle (run ``stop_time`` from the scenario's start): frequency and
     Fourier fit of the disc velocity over the last 20 % (the run summary's window), the run
-    summary's envelope amplitude, one period of samples and the wall time."""
+    summary's envelope amplitude, one period of samples and the wall time.
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model.
+    scenario : Scenario
+        Its scenario (simulation options, initial state).
+    stop_time : float
+        Simulated time [s] (at least the scenario's).
+
+    Returns
+    -------
+    dict
+        ``frequency_hz``, ``fundamental_amplitude``, ``envelope_amplitude``, ``harmonics``,
+        ``period_t``, ``period_v``, ``wall_time_s``, ``stop_time_s``.
+    """
     opts = replace(scenario.simulation_options(False), stop_time=max(stop_time, scenario.simulation.stop_time))
     x0 = system.sliding_initial_state() if scenario.simulation.initial_state == "sliding" else None
     t0 = time.perf_counter()
@@ -63,7 +79,18 @@ def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: flo
 
 
 def lc_summary(lc: LimitCycle) -> dict:
-    """The summary entries of a limit cycle."""
+    """The summary entries of a limit cycle.
+
+    Parameters
+    ----------
+    lc : LimitCycle
+        The limit cycle.
+
+    Returns
+    -------
+    dict
+        The entries of ``summary.json`` under the run summary's names (module notes).
+    """
     sol = lc.solution
     return {"squeal_frequency_hz": lc.frequency_hz, "limit_cycle_amplitude": lc.amplitude,
             "peak_velocity_m_per_s": lc.peak_velocity, "harmonics_used": sol.layout.harmonics,
@@ -91,7 +118,33 @@ def _phase_aligned(lc_v: np.ndarray, ti_t: np.ndarray, ti_v: np.ndarray, f: floa
 def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | None = None,
                     bounds: tuple[float, float] | None = None, compare: bool = True,
                     options: LimitCycleOptions = LimitCycleOptions()) -> dict:
-    """Compute, compare and write the limit cycle of ``scenario`` (module notes); returns the summary."""
+    """Compute, compare and write the limit cycle of ``scenario`` (module notes).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    out_dir : str or Path
+        Output folder (written complete or not at all).
+    parameter : str, optional
+        Continuation parameter (a key of ``PARAMETERS``); None: no branch.
+    bounds : tuple of float, optional
+        Its range LO HI (with ``parameter``).
+    compare : bool
+        Run the time integration and compare.
+    options : LimitCycleOptions
+        Harmonics, samples and tolerances.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown parameter or a bad range, before any work.
+    """
     from ..reports.limit_cycle_plots import plot_bifurcation, plot_orbit
     if parameter is not None:
         check_choice("parameter", parameter, tuple(PARAMETERS))
@@ -105,28 +158,8 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
                **lc_summary(lc)}
     ti = time_integration_cycle(system, scenario) if compare else None
     if ti is not None:
-        summary["time_integration"] = {
-            "frequency_hz": ti["frequency_hz"], "fundamental_amplitude": ti["fundamental_amplitude"],
-            "envelope_amplitude": ti["envelope_amplitude"], "stop_time_s": ti["stop_time_s"],
-            "wall_time_s": ti["wall_time_s"],
-            "frequency_error_pct": 100 * (lc.frequency_hz / ti["frequency_hz"] - 1),
-            "amplitude_error_pct": 100 * (lc.amplitude / ti["fundamental_amplitude"] - 1),
-            "amplitude_vs_envelope_pct": 100 * (lc.amplitude / ti["envelope_amplitude"] - 1)}
-    branch = None
-    if parameter is not None:
-        # the branch at the level of BRANCH_HARMONICS (or the nearest below): the first level's
-        # orbit is too coarse for the Floquet multipliers in the sticking phase (docs)
-        fit = [s for s in lc.levels if s.layout.harmonics <= BRANCH_HARMONICS] or [lc.solution]
-        start = fit[-1]
-        branch = continue_limit_cycle(system, start, parameter, tuple(bounds), options)
-        summary["branch"] = _branch_summary(branch)
-        from_hopf = None
-        if branch.hopf is None:  # the branch did not reach the static state: start one at the Hopf point
-            try:
-                from_hopf = continue_from_hopf(system, parameter, tuple(bounds), lc.hopf.omega, options)
-                summary["branch_from_hopf"] = _branch_summary(from_hopf)
-            except NumericalError as exc:  # no Hopf point of the mode within the bounds
-                summary["branch_from_hopf"] = {"error": str(exc)}
+        summary["time_integration"] = _comparison(lc, ti)
+    branch, from_hopf = _branches(system, lc, parameter, bounds, options, summary) if parameter else (None, None)
     summary["wall_time_s"] = time.perf_counter() - t0
     _, v = disc_velocity(cc, lc.solution, 1024)
     with atomic_folder(out_dir) as tmp:
@@ -144,6 +177,34 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
             plot_bifurcation(tmp / "bifurcation.png", [b for b in (branch, from_hopf) if b is not None],
                              PARAMETERS[branch.parameter], scenario.name)
     return summary
+
+
+def _comparison(lc: LimitCycle, ti: dict) -> dict:
+    """The summary's ``time_integration`` entry: the reference and the HB cycle's errors."""
+    return {"frequency_hz": ti["frequency_hz"], "fundamental_amplitude": ti["fundamental_amplitude"],
+            "envelope_amplitude": ti["envelope_amplitude"], "stop_time_s": ti["stop_time_s"],
+            "wall_time_s": ti["wall_time_s"],
+            "frequency_error_pct": 100 * (lc.frequency_hz / ti["frequency_hz"] - 1),
+            "amplitude_error_pct": 100 * (lc.amplitude / ti["fundamental_amplitude"] - 1),
+            "amplitude_vs_envelope_pct": 100 * (lc.amplitude / ti["envelope_amplitude"] - 1)}
+
+
+def _branches(system: PinOnDisc, lc: LimitCycle, parameter: str, bounds, options: LimitCycleOptions,
+              summary: dict):
+    """(branch through the cycle, branch from the Hopf point or None); their summaries entered."""
+    # the branch at the level of BRANCH_HARMONICS (or the nearest below): the first level's
+    # orbit is too coarse for the Floquet multipliers in the sticking phase (docs)
+    fit = [s for s in lc.levels if s.layout.harmonics <= BRANCH_HARMONICS] or [lc.solution]
+    branch = continue_limit_cycle(system, fit[-1], parameter, tuple(bounds), options)
+    summary["branch"] = _branch_summary(branch)
+    from_hopf = None
+    if branch.hopf is None:  # the branch did not reach the static state: start one at the Hopf point
+        try:
+            from_hopf = continue_from_hopf(system, parameter, tuple(bounds), lc.hopf.omega, options)
+            summary["branch_from_hopf"] = _branch_summary(from_hopf)
+        except NumericalError as exc:  # no Hopf point of the mode within the bounds
+            summary["branch_from_hopf"] = {"error": str(exc)}
+    return branch, from_hopf
 
 
 def _branch_summary(br: Branch) -> dict:

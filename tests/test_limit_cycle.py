@@ -180,3 +180,18 @@ def test_speed_model_without_rebuild_is_the_rebuilt_model(fig55_system):
         for a, b in zip(fast.receptance.harmonics(w, 4), ref.receptance.harmonics(w, 4)):
             assert np.max(np.abs(a - b)) <= 1e-10 * np.max(np.abs(b))
         assert np.allclose(fast.receptance.static, ref.receptance.static, rtol=1e-10, atol=0.0)
+
+
+@pytest.mark.validation
+def test_describing_start_is_the_branch_end(fig55_system):
+    """The one-harmonic cycle at the model's friction by Newton from the describing-function
+    estimate (slip velocity amplitude = sliding speed at the most slipping node) against the end
+    of the one-harmonic branch continued from the Hopf point in the friction scale to 1 (second
+    implementation: arc-length continuation, docs/limit_cycle.md step 3): the same cycle,
+    frequency and fundamental to 1e-6 (both Newton-converged to 1e-8 of the length scale)."""
+    from brakesqueal.analysis.limit_cycle import LimitCycleOptions, _homotopy
+    _, direct, rows, _ = _homotopy(fig55_system, LimitCycleOptions())
+    _, branch, rows_branch, _ = _homotopy(fig55_system, LimitCycleOptions(describing_start=False))
+    assert rows == () and len(rows_branch) > 10
+    assert direct.omega == pytest.approx(branch.omega, rel=1e-6)
+    assert np.max(np.abs(direct.Y[1])) == pytest.approx(np.max(np.abs(branch.Y[1])), rel=1e-6)

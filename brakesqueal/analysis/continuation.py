@@ -23,7 +23,7 @@ from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
 __all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS",
-           "PARAMETER_STEP"]
+           "PARAMETER_STEP", "CHORD_GIVE_UP"]
 
 #: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
@@ -36,6 +36,10 @@ JUMP_STEPS = (0.25, 1.0)
 
 #: relative step of the forward difference dR/dp (about the square root of the round-off)
 PARAMETER_STEP = 1e-7
+
+#: the chord corrector gives up at this many Newton steps (on a fresh Jacobian) that increase the
+#: residual (the speed branch of docs/limit_cycle.md: a quarter fewer Jacobians for the same points)
+CHORD_GIVE_UP = 2
 
 
 @dataclass(frozen=True)
@@ -138,19 +142,23 @@ def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuation
            J0: np.ndarray | None = None):
     """Chord Newton on [R(u); t . (u - u_pred)] = 0: the extended Jacobian (``J0``, the previous
     point's, else at u_pred) factorised once and refreshed at the iterate where the residual
-    falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None."""
+    falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None.
+    It gives up where a second step on a fresh Jacobian (a Newton step) increases the residual:
+    the predictor is outside Newton's basin, and a shorter step is cheaper than more iterations."""
     u = u_pred.copy()
     R, J = (prob.residual(u, False), J0) if J0 is not None else prob.residual(u)
     lu = linalg.lu_factor(np.vstack([J, t]))
-    prev = np.inf
+    prev, fresh, worse = np.inf, J0 is None, 0
     for it in range(opt.max_iter + 1):
         res = float(np.linalg.norm(R))
-        if not np.isfinite(res) or it == opt.max_iter and res >= opt.tol:
+        worse += fresh and res > prev
+        if not np.isfinite(res) or it == opt.max_iter and res >= opt.tol or worse >= CHORD_GIVE_UP:
             return None
         if res < opt.tol and it > 0:
             R, J = prob.residual(u)
             return u, it, float(np.linalg.norm(R)), J
-        if res > CHORD_CONTRACTION * prev:
+        fresh = res > CHORD_CONTRACTION * prev
+        if fresh:
             R, J = prob.residual(u)
             lu = linalg.lu_factor(np.vstack([J, t]))
         du = linalg.lu_solve(lu, -np.r_[R, t @ (u - u_pred)])

@@ -43,7 +43,8 @@ from .limit_cycle_parts import (
 
 __all__ = ["LimitCycleOptions", "HopfPoint", "PeriodicSolution", "LimitCycle", "static_state", "least_stable_mode",
            "find_hopf", "floquet_multipliers", "disc_velocity", "solve_at", "limit_cycle", "length_scale",
-           "problem_for", "start_direction", "harmonic_homotopy", "harmonic_step", "FLOQUET_TOL"]
+           "problem_for", "start_direction", "harmonic_homotopy", "harmonic_step", "FLOQUET_TOL",
+           "describing_start"]
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ class LimitCycle:
     hopf: HopfPoint
     convergence: tuple  # rows (harmonics, samples, frequency_hz, amplitude, residual, wall_s)
     unstable_modes: int
-    branch: tuple  # (kappa, frequency_hz, max |Y_1|) of the homotopy from the Hopf point
+    branch: tuple  # (kappa, frequency_hz, max |Y_1|) of the branch from the Hopf point (empty: describing start)
     wall_time_s: float
     levels: tuple = ()  # the PeriodicSolution of every level of the convergence check
 
@@ -91,9 +92,49 @@ def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     return PeriodicSolution(lay, x, w, sol.parameter, res)
 
 
+def describing_start(cc: CondensedContact, hopf: HopfPoint, layout: HBLayout, tol: float = 1e-8):
+    """The one-harmonic cycle at the model's friction by Newton from a describing-function
+    estimate: the mode's shape at the Hopf point with the amplitude at which the slip velocity of
+    the most slipping node reaches the sliding speed V0 = Omega r (V_min = 0: the cycle of a pin
+    that nearly sticks grows until the slip reaches the steep part of the friction law, where the
+    friction force's fundamental stops feeding it).
+
+    Parameters
+    ----------
+    cc : CondensedContact
+        The condensed model at the model's friction.
+    hopf : HopfPoint
+        The Hopf point in the friction scale (its mode shape and static state).
+    layout : HBLayout
+        One-harmonic layout (phase coordinate of the mode's largest component).
+    tol : float
+        Newton's tolerance (residual norm / length scale).
+
+    Returns
+    -------
+    PeriodicSolution or None
+        The cycle, or None where Newton fails or converges to the static state (a fundamental
+        below a tenth of the estimate's): then the branch in the friction scale is needed.
+    """
+    x0, d = start_direction(hopf, layout)
+    D = layout.to_complex(d)[1]
+    slip = np.abs(hopf.omega * (cc.Uv @ D[cc.rn:]))  # slip velocity amplitude per node for Y_1 = D
+    amp = 0.5 * float(np.min(cc.force_law.reference_speed(cc.speed) / np.maximum(slip, 1e-300)))
+    Y = layout.to_complex(x0)
+    Y[1] = amp * D
+    try:
+        x, w, res, _ = newton(layout.to_real(Y), hopf.omega, layout, cc.receptance, cc.law, length_scale(cc), tol=tol)
+    except NumericalError:
+        return None
+    if float(np.max(np.abs(layout.to_complex(x)[1]))) < 0.1 * amp:
+        return None
+    return PeriodicSolution(layout, x, w, 1.0, res)
+
+
 def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
-    """Steps 1-3 of the module notes: the Hopf point in kappa and the branch up to kappa = 1;
-    returns (hopf, solution at kappa = 1 with ``options.harmonics``, branch rows, unstable modes)."""
+    """Steps 1-3 of the module notes: the Hopf point in kappa and the one-harmonic cycle at
+    kappa = 1, by :func:`describing_start` or else by the branch from the Hopf point; returns
+    (hopf, solution at kappa = 1, branch rows (empty without the branch), unstable modes)."""
     cc1 = CondensedContact(system)
     build = cc1.scaled
     lam, _, unstable = least_stable_mode(cc1, static_state(cc1))
@@ -103,6 +144,9 @@ def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
     hopf = find_hopf(build, 0.0, 1.0, lam.imag)
     c = int(np.argmax(np.abs(hopf.shape)))
     lay = HBLayout(cc1.m, 1, options.homotopy_samples, c)
+    direct = describing_start(cc1, hopf, lay, options.continuation.tol) if options.describing_start else None
+    if direct is not None:
+        return hopf, direct, (), unstable
     prob = problem_for(build, lay, length_scale(cc1), hopf.omega, 0.05)
     x0, d = start_direction(hopf, lay)
     u0 = prob.pack(x0, hopf.omega, hopf.parameter)

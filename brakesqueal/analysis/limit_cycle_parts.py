@@ -36,6 +36,9 @@ class LimitCycleOptions:
     # of the default model's speed branch at H = 8 are followed at 256, skipped at 64 and 128
     # (docs/limit_cycle.md, Limits)
     branch_samples_per_harmonic: int = 256
+    # the one-harmonic cycle at the model's friction by Newton from a describing-function
+    # estimate (limit_cycle.describing_start) before the branch from the Hopf point
+    describing_start: bool = True
     frequency_tol: float = 1e-4  # relative change of the frequency from H to 2H accepted
     amplitude_tol: float = 2e-3  # relative change of the amplitude from H to 2H accepted
     floquet_samples: int = 512  # samples a period of the monodromy product

@@ -10,6 +10,8 @@ from brakesqueal.analysis.limit_cycle import find_hopf, least_stable_mode, limit
 from brakesqueal.analysis.limit_cycle_branch import _builder, continue_limit_cycle, with_parameter
 from brakesqueal.errors import ParameterError
 
+import _reference as ref
+
 
 def _cea_mode(system, mu=None, **kw):
     ref = max(cea(system), key=lambda m: m.real_part_per_s)
@@ -195,3 +197,20 @@ def test_describing_start_is_the_branch_end(fig55_system):
     assert rows == () and len(rows_branch) > 10
     assert direct.omega == pytest.approx(branch.omega, rel=1e-6)
     assert np.max(np.abs(direct.Y[1])) == pytest.approx(np.max(np.abs(branch.Y[1])), rel=1e-6)
+
+
+@pytest.mark.regression
+@pytest.mark.slow
+def test_limit_cycle_regression(fig55_system):
+    """The default limit cycle by HB (32 harmonics) and the fold of its 8-harmonic speed branch
+    near 4.02 rev/min (regression values limit_cycle.fig5_5.* and
+    limit_cycle.fig5_5_speed_branch.fold_rpm, tolerances from their spread across OpenBLAS
+    kernels, tests/reference/regenerate.py --kernels --slow)."""
+    from brakesqueal.analysis.continuation import ContinuationOptions
+    from brakesqueal.analysis.limit_cycle import LimitCycleOptions
+    lc = limit_cycle(fig55_system)
+    opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=20))
+    br = continue_limit_cycle(fig55_system, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=16)
+    assert lc.frequency_hz == ref.approx("limit_cycle.fig5_5.frequency_hz")
+    assert lc.amplitude == ref.approx("limit_cycle.fig5_5.amplitude")
+    assert max(br.folds) == ref.approx("limit_cycle.fig5_5_speed_branch.fold_rpm")

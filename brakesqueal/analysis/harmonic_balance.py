@@ -109,8 +109,8 @@ def to_time(Y: np.ndarray, omega: float, samples: int) -> tuple[np.ndarray, np.n
     """
     H = Y.shape[0] - 1
     k = np.arange(H + 1)[:, None]
-    y = np.fft.irfft(Y, samples, axis=0) * samples
-    yd = np.fft.irfft(1j * k * omega * Y, samples, axis=0) * samples
+    both = np.fft.irfft(np.concatenate([Y, 1j * k * omega * Y], axis=1), samples, axis=0) * samples
+    y, yd = both[:, :Y.shape[1]], both[:, Y.shape[1]:]
     return y, yd
 
 

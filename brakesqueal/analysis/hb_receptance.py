@@ -101,7 +101,8 @@ class DirectReceptance(_Harmonics):
     def from_second_order(cls, M, C, K, B, f) -> "DirectReceptance":
         """y = B q for M q'' + C q' + K q = -B^T g + f (as :meth:`Receptance.from_second_order`)."""
         M, C, K, B = (np.asarray(x, float) for x in (M, C, K, B))
-        return cls(M, C, K, B, B @ np.linalg.solve(K, f), B @ np.linalg.solve(K, B.T))
+        X = B @ np.linalg.solve(K, np.column_stack([f, B.T]))  # [y_st, G(0)] from one factorisation
+        return cls(M, C, K, B, X[:, 0], X[:, 1:])
 
     def _solve(self, s: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         Z = s[:, None, None] ** 2 * self.M + s[:, None, None] * self.C + self.K

@@ -137,6 +137,24 @@ def speed_study_contact_loss(key):
     return row["contact_lost_time_s"]
 
 
+_HB = {}
+
+
+def limit_cycle_hb(key):
+    """The default limit cycle by harmonic balance and its 8-harmonic speed branch, 20 points each
+    way (tests/test_limit_cycle.py::test_limit_cycle_regression); computed once for all keys."""
+    if not _HB:
+        from brakesqueal.analysis.continuation import ContinuationOptions
+        from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle
+        from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle
+        s = _system()
+        lc = limit_cycle(s)
+        opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=20))
+        br = continue_limit_cycle(s, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=16)
+        _HB.update(frequency_hz=lc.frequency_hz, amplitude=lc.amplitude, fold_rpm=max(br.folds))
+    return _HB[key.rsplit(".", 1)[1]]
+
+
 def disc_brake_generic(key):
     """The least stable mode of the generic disc brake (tests/test_disc_brake.py)."""
     from brakesqueal.analysis.disc_brake import brake_cea
@@ -162,6 +180,9 @@ COMPUTE = {
     "disc_brake_generic.cea.growth_rate_per_s": disc_brake_generic,
 }
 SLOW = {
+    "limit_cycle.fig5_5.frequency_hz": limit_cycle_hb,
+    "limit_cycle.fig5_5.amplitude": limit_cycle_hb,
+    "limit_cycle.fig5_5_speed_branch.fold_rpm": limit_cycle_hb,
     "fig5_5_run.squeal_frequency_hz": default_run,
     "fig5_5_run.limit_cycle_amplitude": default_run,
     "speed_study.fig5_9_24rpm.contact_lost_time_s": speed_study_contact_loss,

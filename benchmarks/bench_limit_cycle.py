@@ -4,7 +4,7 @@ Default scenario (``scenarios/fig5_5_tuned.toml``). Measured:
 
 * ``ti_s``: the fast solver from the scenario's start to ``--ti-stop`` s of simulated time (the
   build-up reaches the limit cycle's amplitude within 1 % by ~0.15 s; 0.2 s by default), wall time
-  of ``simulate``;
+  of ``simulate``, the least of ``TI_REPEATS`` runs;
 * ``hb_s``: one limit cycle by HB from scratch (CEA, Hopf point, one-harmonic branch, harmonic
   homotopy, convergence check, Floquet multipliers), ``limit_cycle``;
 * ``hb_point_s``: one limit cycle warm-started on a continuation (the speed branch's time per
@@ -33,6 +33,8 @@ from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import numpy as np  # noqa: E402
+
 from brakesqueal.analysis.continuation import ContinuationOptions  # noqa: E402
 from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle  # noqa: E402
 from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle  # noqa: E402
@@ -41,6 +43,7 @@ from brakesqueal.scenario import load_scenario  # noqa: E402
 from brakesqueal.studies.limit_cycle_study import time_integration_cycle  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
+TI_REPEATS = 3
 
 
 def main() -> None:
@@ -50,9 +53,11 @@ def main() -> None:
     args = ap.parse_args()
     sc = load_scenario(SCENARIO)
     system = sc.build_system()
-    t0 = time.perf_counter()
-    simulate(system, replace(sc.simulation_options(False), stop_time=args.ti_stop))
-    ti_s = time.perf_counter() - t0
+    ti_s = np.inf
+    for _ in range(TI_REPEATS):  # the least of a few runs: a short run's wall time follows the load
+        t0 = time.perf_counter()
+        simulate(system, replace(sc.simulation_options(False), stop_time=args.ti_stop))
+        ti_s = min(ti_s, time.perf_counter() - t0)
     print(f"time integration to {args.ti_stop:g} s: {ti_s:.3f} s wall")
     t0 = time.perf_counter()
     lc = limit_cycle(system)

@@ -58,7 +58,7 @@ def run_brake(mesh: str, window: float, dt: float = 1e-3) -> dict:
     cpu = time.process_time() - c0
     return {"mesh": mesh, "nodes": int(system.radii.size), "cpu": cpu, "steps": st.stats["steps"],
             "n": system.n, "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
-            "low_rank": int(st.model.nr)}
+            "low_rank": int(st.model.friction_rank)}
 
 
 def build(nodes: int, two_faces: bool):

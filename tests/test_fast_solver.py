@@ -277,4 +277,4 @@ def test_factored_contact_outputs_reproduce_wn_and_vt(fig55_system):
         assert np.max(np.abs(U @ R - W)) < 1e-14 * np.max(np.abs(W)) * W.shape[0]
         assert np.allclose(U.T @ U, np.eye(rank), atol=1e-14)
     st = PinOnDiscStepper(s, StepperOptions())
-    assert (st.model.rn, st.model.rv) == (9, 2)
+    assert (st.model.rank_normal, st.model.rank_tangential) == (9, 2)

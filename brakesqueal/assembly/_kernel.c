@@ -5,13 +5,17 @@
  * x' = A x + B (Bu u + f),  x = [q, q'],  B = [0; I]  (mass-normalised modes, M = I)
  * A holds disc + pin + the linear contact springs and dampers (k_n, c_n, k_t, c_t);
  * u are the nodal inputs [mu P~ (friction), P - P~ (normal force removed where a node
- * is out of contact), T - T~ (tangential force removed there)], f modal forces
- * (static load, mistuning masses, rotation residual). Over a step h, with inputs
- * linear in time:  x1 = Phi x0 + Gs g0 + Ge g1  (Gs = Gamma0 - Gamma1/h, Ge = Gamma1/h).
- * The end inputs solve  u1 = g(C x1)  (Newton, analytic tangent) together with the mass
+ * is out of contact), T - T~ (tangential force removed there)], Bu their modal forces
+ * (Bu_f its friction columns), f modal forces (static load N phi_load, mistuning masses,
+ * rotation residual). The contact outputs are y = Cy x = [Wn q, Wn q', Vt q, Vt q']
+ * (compressions delta, their rates, slips s, their rates). Over a step h, with inputs
+ * linear in time:  x1 = Phi x0 + Gs g0 + Ge g1  (g = Bu u + f; Phi = exp(A h),
+ * Gs = Gamma0 - Gamma1/h, Ge = Gamma1/h, Gamma0 = Gs + Ge: the inputs held at their end value).
+ * The end inputs solve  u1 = g(Cy x1)  (Newton, analytic tangent) together with the mass
  * equations  um_j = -m_j d2/dt2 w(r_j, theta_j(t))  (eqs. C.5-C.7 written as a point
  * force). Step size h0 / 2^k chosen by the difference between the corrector and a
- * linear extrapolation of the inputs (an estimate of the FOH error).
+ * linear extrapolation of the inputs (an estimate of the FOH error). The fields of the
+ * structures are named by these symbols (_kernel_structs.h): GeBu = Ge Bu, CyGeBu = Cy Ge Bu.
  *
  * Built by brakesqueal.assembly.kernel with the system C compiler; no Python calls.
  */
@@ -23,136 +27,7 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-/* sizes: the defaults below, or -D flags of a larger build (brakesqueal.assembly.kernel.KernelSizes;
-   bs_sizes reports them, load_kernel checks them against the Python mirror) */
-#ifndef MAXM
-#define MAXM 96   /* nodal unknowns (3 x nodes) + masses */
-#endif
-#ifndef MAXNC
-#define MAXNC 32  /* contact nodes */
-#endif
-#ifndef MAXMASS
-#define MAXMASS 32
-#endif
-#ifndef MAXN
-#define MAXN 256  /* modes */
-#endif
-#ifndef MAXND
-#define MAXND 128 /* disc modes */
-#endif
-#define MAXR 8     /* rank of the low-rank contact solve */
-#define MAXLEV 12  /* step levels (StepperOptions.levels <= 12) */
-
-typedef struct {
-    /* sizes */
-    int n, nd, nc, nb, nmass, levels, law, unilateral;
-    /* per level, column-major ("_t": stored transposed): Phi (N2 x N2), Gsu/Geu (N2 x mc),
-       Gsf/Gef (N2 x n; the masses' columns, _kernel_mass.c); row-major: Ye (ny x mc) = Cy Geu, Yef (ny x nd) = Cy Gef[:, :nd];
-       gl: (N2 x 2) start and end response to the load, Gs phi_load and Ge phi_load */
-    const double *Phi, *Gsu, *Geu, *Gsf, *Gef, *Ye, *Yef, *gl;
-    /* the same for the inputs held at their end value over the step (Gamma0 = Gs + Ge; the
-       L-stable fallback of the smallest step): Gzu (N2 x mc, column-major), Yz = Cy Gzu;
-       YeT, YzT: Ye and Yz column-major (the products with the end inputs skip the inputs that
-       are zero: the normal and tangential corrections of the nodes in contact) */
-    const double *Gzu, *Yz, *YeT, *YzT;
-    const double *WnT, *VtT;  /* n x nc (column-major Wn, Vt): y = [Wn q, Wn q', Vt q, Vt q'] */
-    const double *A2;     /* n x N2  : acceleration rows of A */
-    const double *Bu;     /* n x mc  : modal force per unit nodal input */
-    const double *kn, *cn, *kt, *ct, *radii;  /* nc */
-    const double *law_p;  /* friction law parameters */
-    const double *phi_load; /* n */
-    const double *mass, *mass_W, *mass_angle0; /* nmass, nmass x nd, nmass */
-    const int *mode_n, *mode_kind; /* nd */
-    const double *G;      /* nd x nd pair matrix (eq. 2.5) */
-    const double *dvec;   /* nd : 2 zeta omega */
-    double omega_ref;     /* speed the propagators were built at [rad/s] */
-    double h_min;         /* smallest step [s]; level k has h = h_min 2^(levels-1-k) */
-    double min_ref_speed, friction_scale, damping_onset;
-    double rtol, atol, newton_tol;
-    int max_newton;
-    double chord_factor; /* keep the Jacobian while the residual falls by this factor per iteration */
-    int accept_level;    /* the error estimate refines the step down to this level; only Newton
-                            failures refine below it (to levels - 1) */
-    /* low-rank contact solve (0 < nr <= MAXR; 0: off): the friction inputs reach the modes only
-       through Bu_f = -Vt^T = -Q S Ur^T of rank nr (2 for the pin tip: its tangential translation
-       and rocking), so while every node is in full contact the end-of-step equations reduce to
-       w = Ur^T g(yf + Lr w) in w = Ur^T z_f (with masses: and the mass rows, in [w, um]).
-       Ur (nc x nr), per level Lr = Ye_f Ur (ny x nr) */
-    int nr;
-    const double *Ur, *Lr;
-    const double *Gsr, *Ger; /* per level (N2 x nr, column-major): Gs Bu_f Ur, Ge Bu_f Ur, the
-                                friction inputs' response through their nr combinations */
-    /* modal form (modal = 1; at the speed of the propagators; mistuning masses: _kernel_mass.c):
-       the state xi = T^-1 x in the real eigenbasis of A, where Phi is block diagonal (2 x 2 per
-       pair of eigenvalues: Lam, 4 numbers a block, per level); Gsum, Geum, Gsrm, Germ, glm: the
-       input matrices above in that basis; Cm: the factored output rows below times T
-       (column-major; rows in the order of outputs_m); T, Ti (column-major) convert */
-    int modal;
-    const double *Lam, *Gsum, *Geum, *Gsrm, *Germ, *glm, *Cm, *T, *Ti;
-    int lin_start;  /* start the reduced Newton from the last solution's linearisation (bs_state.lin_*) */
-    /* factored outputs of the modal form: Wn = Un Rn, Vt = Uv Rv (orthonormal Un, nc x rn, and
-       Uv, nc x rv, row-major; the singular values dropped are below rounding), so Cm holds the
-       2 rn + rv (+ rv) rows [Rn q, Rn q', Rv q', (Rv q)] and the nodal outputs are expanded */
-    int rn, rv;
-    const double *Un, *Uv;
-    /* mistuning masses (_kernel_mass.c): the largest rotation from the reference angle of the
-       Taylor expansions of their columns [rad] (0: evaluated directly every step); the owner's
-       work array of the expansion coefficients (bs_mass_cache_len doubles, zero: none yet);
-       modal form with masses: Gefm, Gsfm per level (nd x N2: Ti Ge, Ti Gs columns of the disc
-       modes), A2m = (A2 T) rows of the disc modes, Tq, Tv: the rows of T of their q and q'
-       (nd x N2 each, row-major) */
-    double mass_dtheta;
-    double *mcache;
-    const double *Gefm, *Gsfm, *A2m, *Tq, *Tv;
-    /* per level (N2 x nd, column-major): Gamma0 = Gs + Ge on the disc modes, the response to the
-       rotation residual held over the step */
-    const double *Gzf;
-    /* per node (nc) or NULL (none): the compression at which the normal spring is unloaded, the
-       law's P~ = k_n (delta - gap) + c_n w delta' (the tangent law about a static state where
-       P0 != k_n delta0: a pressure-dependent stiffness, disc_brake.DiscBrake) */
-    const double *gap;
-} bs_model;
-
-/* The factorised Newton matrix. Rows that are identities (an input that is identically zero
- * over the iteration: the normal correction of a node in full contact, the tangential one of a
- * node in contact) are solved directly; only the others are factorised (13 of 26 unknowns
- * while every node is in contact). Kept in the state from step to step: the next step at the
- * same level starts its chord iterations with it (refreshed when they stall), so that smooth
- * stretches factorise rarely; `level` < 0 or `valid` = 0: not reusable. */
-typedef struct {
-    int mt, na, nt, level, valid;
-    int act[MAXM], triv[MAXM], piv[MAXM];
-    int unit[MAXM];          /* row i of J is the unit row e_i (set where J is assembled) */
-    double J[MAXM * MAXM];   /* full Jacobian (row-major, mt x mt) */
-    double Jr[MAXM * MAXM];  /* LU of the active block (na x na) */
-} newton_mat;
-
-typedef struct {
-    double t;
-    double x[2 * MAXN];
-    double u[MAXM];       /* nodal inputs at t (mc) then mass forces (nmass) */
-    double u_prev[MAXM];  /* inputs one step back, for the predictor */
-    double h_prev;
-    double fs_rot[MAXND]; /* rotation residual force at t (disc modes) */
-    int level, calm;
-    int64_t steps, rejected, newton_iters, newton_fail, euler_steps;
-    int has_prev;
-    /* work space of the mass columns (kept here so that instances share no memory) */
-    double E[MAXMASS][2 * MAXN], Ym[MAXMASS][4 * MAXNC], a[MAXMASS][2 * MAXN];  /* a: aA of _kernel_mass.c */
-    newton_mat jac;       /* the last factorised Newton matrix */
-    double xi[2 * MAXN];  /* the state in the modal basis (bs_model.modal) */
-    int xi_ok, x_stale;   /* xi holds the state / x is behind xi (x is current after every
-                             bs_advance; whoever changes x or the basis sets xi_ok = 0) */
-    /* the last reduced solve's law evaluation (newton_lr, _kernel_contact.c): its contact outputs
-       y* = [delta, delta', s'] (3 x nc), friction inputs g*, their tangent q* = [dg/ddelta,
-       dg/ddelta', dg/ds'] (3 x nc) and unknowns v* = [w, um]; lin_ok = 0: none (the next start
-       extrapolates) */
-    double lin_y[4 * MAXNC], lin_g[MAXNC], lin_dg[12 * MAXNC], lin_v[MAXR + MAXMASS];
-    int lin_ok;
-    double mref[MAXLEV * MAXMASS]; /* reference angles of the masses' expansions, per level and
-                                      mass (_kernel_mass.c) */
-    int mref_ok[MAXLEV * MAXMASS];
-} bs_state;
+#include "_kernel_structs.h"  /* sizes; bs_model, newton_mat, bs_state (mirrored by kernel.py) */
 
 /* friction laws: mu(V) and dmu/dV; ids as in brakesqueal.assembly.kernel.LAW_IDS */
 static void friction(int law, const double *p, double v, double *mu, double *dmu)
@@ -225,15 +100,15 @@ static void gemv_ld(const double *At, int ld, const double *x, double *y, int ro
     }
 }
 
-/* y = [Wn q, Wn q', Vt q, Vt q'] (Vt q only with tangential springs, nb > 2; else zero) */
+/* y = [Wn q, Wn q', Vt q, Vt q'] (Vt q only with tangential springs, inputs_per_node > 2; else zero) */
 static void outputs(const bs_model *m, const double *x, double *y)
 {
-    int n = m->n, nc = m->nc;
-    gemv_t(m->WnT, x, y, nc, n, 0);
-    gemv_t(m->WnT, x + n, y + nc, nc, n, 0);
-    if (m->nb > 2) gemv_t(m->VtT, x, y + 2 * nc, nc, n, 0);
+    int n = m->n_modes, nc = m->n_nodes;
+    gemv_t(m->Wn_cm, x, y, nc, n, 0);
+    gemv_t(m->Wn_cm, x + n, y + nc, nc, n, 0);
+    if (m->inputs_per_node > 2) gemv_t(m->Vt_cm, x, y + 2 * nc, nc, n, 0);
     else memset(y + 2 * nc, 0, nc * sizeof(double));
-    gemv_t(m->VtT, x + n, y + 3 * nc, nc, n, 0);
+    gemv_t(m->Vt_cm, x + n, y + 3 * nc, nc, n, 0);
 }
 
 /* a . b with four partial sums (a fixed order the compiler can vectorise without -ffast-math) */
@@ -306,12 +181,12 @@ typedef struct { int dense, cnt[MAXND], col[MAXND][4]; double val[MAXND][4]; } g
 
 static void g_sparse(const bs_model *m, g_rows *gr)
 {
-    int nd = m->nd;
+    int nd = m->n_disc_modes;
     gr->dense = 0;
     for (int i = 0; i < nd; i++) {
         gr->cnt[i] = 0;
         for (int l = 0; l < nd; l++) {
-            double Gil = m->G[(size_t)i * nd + l];
+            double Gil = m->G_pair[(size_t)i * nd + l];
             if (Gil == 0.0) continue;
             if (gr->cnt[i] == 4) { gr->dense = 1; return; }
             gr->col[i][gr->cnt[i]] = l;
@@ -326,37 +201,44 @@ static void g_sparse(const bs_model *m, g_rows *gr)
 static void rotation_residual(const bs_model *m, const g_rows *gr, const double *x, double om, double acc,
                               double *f)
 {
-    int nd = m->nd, n = m->n;
+    int nd = m->n_disc_modes, n = m->n_modes;
     double dw = om - m->omega_ref, d2 = om * om - m->omega_ref * m->omega_ref;
     for (int i = 0; i < nd; i++) {
         double sum = 0.0;
         int cnt = gr->dense ? nd : gr->cnt[i];
         for (int e = 0; e < cnt; e++) {
             int l = gr->dense ? e : gr->col[i][e];
-            double Gil = gr->dense ? m->G[(size_t)i * nd + l] : gr->val[i][e];
+            double Gil = gr->dense ? m->G_pair[(size_t)i * nd + l] : gr->val[i][e];
             if (Gil == 0.0) continue;
             /* C: 2 om G;  K: acc G + om D G */
-            sum += 2.0 * dw * Gil * x[n + l] + (acc * Gil + dw * m->dvec[i] * Gil) * x[l];
+            sum += 2.0 * dw * Gil * x[n + l] + (acc * Gil + dw * m->two_zeta_omega[i] * Gil) * x[l];
         }
-        f[i] = -(sum - d2 * (double)(m->mode_n[i] * m->mode_n[i]) * x[i]);
+        f[i] = -(sum - d2 * (double)(m->mode_diameters[i] * m->mode_diameters[i]) * x[i]);
     }
 }
 
+/* what advance (bs_advance, bs_run's status) ends in; kernel.AdvanceStatus has the same values */
+enum advance_status {
+    ADVANCE_DONE = 0,         /* the interval is done */
+    ADVANCE_NO_SOLUTION = 1,  /* the contact equations have no solution even at the smallest step */
+    ADVANCE_DIVERGED = 2      /* non-finite state (the state is that before the step) */
+};
+
 /* Advance by `ticks` smallest steps (h_min each) to the end of an interval over which the
  * speed goes linearly om0 -> om1 and the load N0 -> N1; ang0: rotation angle at the start.
- * Returns 0 on success, 1 if Newton failed at the smallest step, 2 on a non-finite state. */
+ * Returns an advance_status (the Python side: kernel.AdvanceStatus). */
 static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t ticks, double om0, double om1,
                    double N0, double N1, double ang0)
 {
-    int n = m->n, N2 = 2 * n, mt = m->nb * m->nc + m->nmass;
+    int n = m->n_modes, N2 = 2 * n, mt = m->inputs_per_node * m->n_nodes + m->n_masses;
     double span = ticks * m->h_min, acc = span > 0 ? (om1 - om0) / span : 0.0;
     double t0 = s->t, xnew[2 * MAXN], unew[MAXM];
     int64_t done = 0;
     while (done < ticks) {
         int lev = s->level;
         int64_t left = ticks - done;
-        while ((1LL << (m->levels - 1 - lev)) > left) lev++;
-        int64_t w = 1LL << (m->levels - 1 - lev);
+        while ((1LL << (m->n_levels - 1 - lev)) > left) lev++;
+        int64_t w = 1LL << (m->n_levels - 1 - lev);
         double tau0 = done * m->h_min, tau1 = (done + w) * m->h_min;
         double omA = om0 + acc * tau0, omB = om0 + acc * tau1;
         double ang1 = ang0 + om0 * tau1 + 0.5 * acc * tau1 * tau1;
@@ -365,30 +247,30 @@ static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t tic
         int modal = m->modal && m->omega_ref == omA && acc == 0.0;
         if (modal) sync_xi(m, s);
         else sync_x(m, s);
-        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, gr, s->x, omA, acc, s->fs_rot);
-        else memset(s->fs_rot, 0, m->nd * sizeof(double));
+        if (m->omega_ref != omA || acc != 0.0) rotation_residual(m, gr, s->x, omA, acc, s->rotation_force);
+        else memset(s->rotation_force, 0, m->n_disc_modes * sizeof(double));
         (void)omB;
         double err = 0.0;
         int res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 0, modal);
         if (res == STEP_NO_SOLUTION) { /* the trapezoidal equations have no solution even at the smallest step:
                           one step with the inputs held at their end value (sustained stick) */
-            s->euler_steps++;
+            s->held_input_steps++;
             sync_x(m, s);
             modal = 0;
             res = try_step(m, s, lev, omB, acc, ang1, NA, NB, xnew, unew, &err, 1, 0);
-            if (res == STEP_NO_SOLUTION || res == STEP_ERROR_TOO_LARGE) return 1;
+            if (res == STEP_NO_SOLUTION || res == STEP_ERROR_TOO_LARGE) return ADVANCE_NO_SOLUTION;
         }
         if (res == STEP_ERROR_TOO_LARGE || res == STEP_NEWTON_FAILED) {
             /* error: shrink by the levels the error asks for (h ~ err^(-1/3)), at least one,
                down to accept_level; Newton failure: one level, down to the smallest step */
-            int down = 1, floor = res == STEP_NEWTON_FAILED ? m->levels - 1 : m->accept_level;
+            int down = 1, floor = res == STEP_NEWTON_FAILED ? m->n_levels - 1 : m->accept_level;
             if (res == STEP_ERROR_TOO_LARGE && err > 1.0) { double f = cbrt(err) / 0.9; while (down < 4 && (double)(1 << down) < f) down++; }
             s->rejected++;
             s->level = lev + down < floor ? lev + down : floor;
             s->calm = 0;
             continue;
         }
-        for (int i = 0; i < N2; i++) if (!isfinite(xnew[i])) { sync_x(m, s); return 2; }
+        for (int i = 0; i < N2; i++) if (!isfinite(xnew[i])) { sync_x(m, s); return ADVANCE_DIVERGED; }
         memcpy(s->u_prev, s->u, mt * sizeof(double));
         memcpy(s->u, unew, mt * sizeof(double));
         if (modal) { memcpy(s->xi, xnew, N2 * sizeof(double)); s->x_stale = 1; }
@@ -408,7 +290,7 @@ static int advance(const bs_model *m, const g_rows *gr, bs_state *s, int64_t tic
         }
     }
     sync_x(m, s);
-    return 0;
+    return ADVANCE_DONE;
 }
 
 int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double om1,
@@ -421,17 +303,18 @@ int bs_advance(const bs_model *m, bs_state *s, int64_t ticks, double om0, double
 
 /* Sampled run: n_samples intervals of `ticks` each; speed, load and angle at the n_samples + 1
  * sample times; writes the state after each interval into xout (n_samples x N2).
- * Returns the number of intervals done (< n_samples on failure; then *status is set). */
+ * Returns the number of intervals done (< n_samples on failure; then *status is the
+ * advance_status that stopped it). */
 int64_t bs_run(const bs_model *m, bs_state *s, int64_t n_samples, int64_t ticks, const double *om,
                const double *load, const double *ang, double *xout, int *status)
 {
-    int N2 = 2 * m->n;
+    int N2 = 2 * m->n_modes;
     g_rows gr;
     g_sparse(m, &gr);
-    *status = 0;
+    *status = ADVANCE_DONE;
     for (int64_t i = 0; i < n_samples; i++) {
         int rc = advance(m, &gr, s, ticks, om[i], om[i + 1], load[i], load[i + 1], ang[i]);
-        if (rc) { *status = rc; return i; }
+        if (rc != ADVANCE_DONE) { *status = rc; return i; }
         memcpy(xout + (size_t)i * N2, s->x, N2 * sizeof(double));
     }
     return n_samples;
@@ -442,3 +325,5 @@ int bs_sizes(int *maxm, int *maxnc, int *maxmass, int *maxn, int *maxnd)
     *maxm = MAXM; *maxnc = MAXNC; *maxmass = MAXMASS; *maxn = MAXN; *maxnd = MAXND;
     return (int)sizeof(bs_state);
 }
+
+#include "_kernel_layout.c"  /* bs_layout: offsets and sizes of the mirrored structures */

@@ -2,9 +2,9 @@
  *
  * While every node is in full contact the end-of-step equations reduce to
  *   rv(v) = [w - Ur^T g_f(y(v)),  um_j + m_j (a_j x1 + psi_j^T (Bu u + fe + sum_i psi_i um_i))] = 0
- * in v = [w, um] (bs_model.nr), with the contact outputs affine in v:
+ * in v = [w, um] (bs_model.friction_rank), with the contact outputs affine in v:
  *   y(v) = yf + Lr w + sum_j Ym_j um_j.
- * Only three outputs of a node enter (delta, delta', s': without tangential springs, nb < 3, the
+ * Only three outputs of a node enter (delta, delta', s': without tangential springs, inputs_per_node < 3, the
  * slip s is not used) and only the friction input g_f = mu(V) P~ with its tangent entries
  * dg_f/ddelta, dg_f/ddelta', dg_f/ds' (q[0], q[1], q[3] of contact()), so the law is evaluated
  * here node-parallel on those alone: the per-step constants hoisted (1/V0 and Omega r / V0 per
@@ -96,9 +96,9 @@ typedef struct {
 static void lr_setup(const step_ctx *c, const double *L, lr_ctx *X)
 {
     const bs_model *m = c->m;
-    int nc = m->nc, nr = m->nr, k = c->k, rows[3] = {0, nc, 3 * nc};
+    int nc = m->n_nodes, nr = m->friction_rank, k = c->k, rows[3] = {0, nc, 3 * nc};
     X->nc = nc; X->nr = nr; X->k = k; X->nv = nr + k;
-    X->ell = law_scale(m->law, m->law_p);
+    X->ell = law_scale(m->law_id, m->law_params);
     for (int h = 0; h < nc; h++) {
         double v0 = fabs(c->om1) * m->radii[h];
         if (v0 < m->min_ref_speed) v0 = m->min_ref_speed;
@@ -132,9 +132,9 @@ static void lr_law_at(const bs_model *m, const lr_ctx *X, const double *v, lr_la
         }
     }
     for (int h = 0; h < nc; h++) { o->ds[h] = V[h]; V[h] = X->vb[h] + V[h] * X->iv0[h]; }
-    friction_n(m->law, m->law_p, nc, V, mu, dmu, o->d2mu);
+    friction_n(m->law_id, m->law_params, nc, V, mu, dmu, o->d2mu);
     for (int h = 0; h < nc; h++) {
-        double kn = m->kn[h], cn = m->cn[h], ddh = dd[h], Plin = kn * d[h] + cn * ddh;
+        double kn = m->k_normal[h], cn = m->c_normal[h], ddh = dd[h], Plin = kn * d[h] + cn * ddh;
         double dh = m->gap ? d[h] - m->gap[h] : d[h];
         double w = !uni ? 1.0 : dh <= 0.0 ? 0.0 : dh >= on_d ? 1.0 : dh * ion;
         double dw = (uni && dh > 0.0 && dh < on_d) ? ion : 0.0;
@@ -252,9 +252,9 @@ static int lr_linear_ok(const bs_model *m, const lr_ctx *X, const lr_law *o, con
             Ds[h] -= X->Lt[b][2][h] * dv[b]; Dg[h] -= D[b][h] * dv[b];
         }
     for (int h = 0; h < nc; h++) {
-        double dV = Ds[h] * X->iv0[h], dP = m->kn[h] * Dd[h] + m->cn[h] * Ddd[h];
+        double dV = Ds[h] * X->iv0[h], dP = m->k_normal[h] * Dd[h] + m->c_normal[h] * Ddd[h];
         double dn = o->d[h] + Dd[h] - (m->gap ? m->gap[h] : 0.0);
-        double Pn = m->kn[h] * dn + m->cn[h] * (o->dd[h] + Ddd[h]);
+        double Pn = m->k_normal[h] * dn + m->c_normal[h] * (o->dd[h] + Ddd[h]);
         double rho = fabs(0.5 * o->d2mu[h] * o->Pt[h] * dV * dV + o->dmu[h] * dV * dP);
         double R = fabs(o->V[h]) > X->ell ? fabs(o->V[h]) : X->ell;
         bad += !(rho <= lim && fabs(dV) <= 1e-3 * R && dn >= onset && (Pn > 0.0 || !m->unilateral));
@@ -273,14 +273,14 @@ static void lr_linear_start(const step_ctx *c, const lr_ctx *X, double *v)
 {
     const bs_state *s = c->s;
     int nc = X->nc, nv = X->nv, piv[MAXR + MAXMASS];
-    const double *ys = s->lin_y, *qs = s->lin_dg, *vs = s->lin_v;
+    const double *ys = s->lin_outputs, *qs = s->lin_tangent, *vs = s->lin_unknowns;
     double gl[MAXNC], rv[MAXR + MAXMASS], d[MAXR + MAXMASS], J[(MAXR + MAXMASS) * (MAXR + MAXMASS)];
     double D[MAXR + MAXMASS][MAXNC];
     for (int h = 0; h < nc; h++) {
         double y3[3] = {X->yf[0][h], X->yf[1][h], X->yf[2][h]};
         for (int b = 0; b < nv; b++)
             for (int r = 0; r < 3; r++) y3[r] += X->Lt[b][r][h] * vs[b];
-        gl[h] = s->lin_g[h] + qs[h] * (y3[0] - ys[h]) + qs[nc + h] * (y3[1] - ys[nc + h])
+        gl[h] = s->lin_inputs[h] + qs[h] * (y3[0] - ys[h]) + qs[nc + h] * (y3[1] - ys[nc + h])
                 + qs[2 * nc + h] * (y3[2] - ys[2 * nc + h]);
     }
     lr_rows(c, X, vs, gl, rv);
@@ -293,14 +293,14 @@ static void lr_linear_start(const step_ctx *c, const lr_ctx *X, double *v)
 /* keep the law evaluation o at v for the next step's start (lr_linear_start) */
 static void lr_keep(bs_state *s, const lr_law *o, const double *v, int nc, int nv)
 {
-    memcpy(s->lin_y, o->d, nc * sizeof(double));
-    memcpy(s->lin_y + nc, o->dd, nc * sizeof(double));
-    memcpy(s->lin_y + 2 * nc, o->ds, nc * sizeof(double));
-    memcpy(s->lin_g, o->g, nc * sizeof(double));
-    memcpy(s->lin_dg, o->q0, nc * sizeof(double));
-    memcpy(s->lin_dg + nc, o->q1, nc * sizeof(double));
-    memcpy(s->lin_dg + 2 * nc, o->q3, nc * sizeof(double));
-    memcpy(s->lin_v, v, nv * sizeof(double));
+    memcpy(s->lin_outputs, o->d, nc * sizeof(double));
+    memcpy(s->lin_outputs + nc, o->dd, nc * sizeof(double));
+    memcpy(s->lin_outputs + 2 * nc, o->ds, nc * sizeof(double));
+    memcpy(s->lin_inputs, o->g, nc * sizeof(double));
+    memcpy(s->lin_tangent, o->q0, nc * sizeof(double));
+    memcpy(s->lin_tangent + nc, o->q1, nc * sizeof(double));
+    memcpy(s->lin_tangent + 2 * nc, o->q3, nc * sizeof(double));
+    memcpy(s->lin_unknowns, v, nv * sizeof(double));
     s->lin_ok = 1;
 }
 
@@ -356,10 +356,10 @@ static int newton_lr(const step_ctx *c, const double *L, double *z)
         f = ft;
     }
     if (!ok) return 0;
-    if (m->nb > 1 && !lin) for (int h = 0; h < nc; h++) if (o->corr[h] != 0.0) return 0; /* full contact */
+    if (m->inputs_per_node > 1 && !lin) for (int h = 0; h < nc; h++) if (o->corr[h] != 0.0) return 0; /* full contact */
     lr_keep(c->s, o, lin ? vo : v, nc, nv);
     for (int h = 0; h < nc; h++) z[h] = lin ? gl[h] : o->g[h];
-    if (m->nb > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
+    if (m->inputs_per_node > 1) for (int h = 0; h < nc; h++) z[nc + h] = 0.0;
     for (int j = 0; j < k; j++) z[mc + j] = v[nr + j];
     return 1;
 }

@@ -2,11 +2,11 @@
  *
  * Mass j at the rotation angle th has the point shapes psi(th) (nd), psi_i = W_i cw_i(n_i th)
  * (cw = cos, sin or 1 by the mode's kind). A step needs linear images M psi of them:
- *   E = Gef psi (end of step), S = Gsf psi (start), Ym = Yef psi, aA = A2^T psi, pBu = Bu^T psi,
- *   gA = Geu^T aA, gQ1 = Geu_q^T psi', gQ2 = Geu_q^T psi'', gV1 = Geu_v^T psi'
- * (Geu_q, Geu_v: the rows of Geu of the disc modes' q and q'), from which, with om, acc at the end,
+ *   E = Ge psi (end of step), S = Gs psi (start), Ym = CyGe_disc psi, aA = A_accel^T psi, pBu = Bu^T psi,
+ *   gA = GeBu^T aA, gQ1 = GeBu_q^T psi', gQ2 = GeBu_q^T psi'', gV1 = GeBu_v^T psi'
+ * (GeBu_q, GeBu_v: the rows of GeBu of the disc modes' q and q'), from which, with om, acc at the end,
  *   a_j . x = aA . x + (om^2 psi'' + acc psi') . q + 2 om psi' . q'           (mass row, eq. C.5-C.7)
- *   a_j^T Geu = gA + om^2 gQ2 + acc gQ1 + 2 om gV1.
+ *   a_j^T GeBu = gA + om^2 gQ2 + acc gQ1 + 2 om gV1.
  * Each f = M psi^(p) is evaluated by its Taylor expansion about a reference angle th_r, kept per
  * step level and mass:
  *   f(th_r + d) = f_0 + d f_1 + d^2/2 f_2 + R,   f_r = M psi^(p+r)(th_r)  (exact derivatives:
@@ -14,14 +14,14 @@
  *   |R| <= |d|^3 / 6 max |M psi^(p+3)| <= (n_max |d|)^3 / 6 * n_max^p |M| |W|,
  * so |d| <= mass_dtheta = (6 tol)^(1/3) / n_max (set by the Python side from
  * StepperOptions.mass_taylor_tol) keeps the remainder below tol relative to the scale
- * n_max^p |M| |W| of f. The reference angle is state (bs_state.mref: the decision to move it
+ * n_max^p |M| |W| of f. The reference angle is state (bs_state.mass_ref_angle: the decision to move it
  * depends on the state only); the expansion coefficients are a function of it and of the model,
- * kept in the owner's work array bs_model.mcache and recomputed when their tags (reference
+ * kept in the owner's work array bs_model.mass_cache and recomputed when their tags (reference
  * angle, form) do not match, so a restored state reproduces the uninterrupted run bit for bit.
  *
- * Modal form (xi = T^-1 x; only at om = omega_ref, acc = 0): E, S -> Ti Gef psi, Ti Gsf psi;
- * aA -> T^T a with the rotation terms folded in: (A2 T)^T psi + om^2 Tq^T psi'' + 2 om Tv^T psi'
- * (Tq, Tv: the rows of T of q and q' of the disc modes); gA -> Geum^T (T^T a) = a^T Geu; gQ1,
+ * Modal form (xi = T^-1 x; only at om = omega_ref, acc = 0): E, S -> T_inv Ge psi, T_inv Gs psi;
+ * aA -> T^T a with the rotation terms folded in: (A_accel T)^T psi + om^2 T_disc_q^T psi'' + 2 om T_disc_v^T psi'
+ * (T_disc_q, T_disc_v: the rows of T of q and q' of the disc modes); gA -> GeBu_modal^T (T^T a) = a^T GeBu; gQ1,
  * gQ2, gV1 unused. Where a step moves the mass too far for the expansions to pay (and for the
  * held-input steps) the columns are evaluated directly at the step's angles, the rotation terms
  * at its speed folded in the same way.
@@ -32,7 +32,7 @@
 /* length of the quantities of one slot: E, S, aA (N2 each), Ym (ny), gA, pBu, gQ1, gQ2, gV1 (mc) */
 static int mass_len(const bs_model *m)
 {
-    return 3 * 2 * m->n + 4 * m->nc + 5 * m->nb * m->nc;
+    return 3 * 2 * m->n_modes + 4 * m->n_nodes + 5 * m->inputs_per_node * m->n_nodes;
 }
 
 /* doubles of one slot: tags [valid, form, reference angle, 0], then MORD x mass_len */
@@ -41,27 +41,27 @@ static int mass_stride(const bs_model *m)
     return 4 + MORD * mass_len(m);
 }
 
-/* doubles the owner allocates for bs_model.mcache: a slot per level and mass and one scratch */
+/* doubles the owner allocates for bs_model.mass_cache: a slot per level and mass and one scratch */
 int64_t bs_mass_cache_len(const bs_model *m)
 {
-    return ((int64_t)m->levels * m->nmass + 1) * mass_stride(m);
+    return ((int64_t)m->n_levels * m->n_masses + 1) * mass_stride(m);
 }
 
 /* psi^(r)(th) of mass j for r < nord at rotation angle ang (th = angle0_j + ang) */
 static void mass_derivs(const bs_model *m, int j, double ang, int nord, double (*d)[MAXND])
 {
-    const double *W = m->mass_W + (size_t)j * m->nd;
+    const double *W = m->mass_amplitudes + (size_t)j * m->n_disc_modes;
     double th = m->mass_angle0[j] + ang, c1 = cos(th), s1 = sin(th);
     int nmax = 0;
-    for (int i = 0; i < m->nd; i++) if (m->mode_n[i] > nmax) nmax = m->mode_n[i];
+    for (int i = 0; i < m->n_disc_modes; i++) if (m->mode_diameters[i] > nmax) nmax = m->mode_diameters[i];
     double cn[nmax + 1], sn[nmax + 1];
     cn[0] = 1.0; sn[0] = 0.0;
     for (int k = 1; k <= nmax; k++) {
         cn[k] = cn[k - 1] * c1 - sn[k - 1] * s1;
         sn[k] = sn[k - 1] * c1 + cn[k - 1] * s1;
     }
-    for (int i = 0; i < m->nd; i++) {
-        int nn = m->mode_n[i], kind = m->mode_kind[i];
+    for (int i = 0; i < m->n_disc_modes; i++) {
+        int nn = m->mode_diameters[i], kind = m->mode_kind[i];
         double c = cn[nn], s = sn[nn], f = W[i];
         for (int r = 0; r < nord; r++, f *= nn) {
             /* cos(x + r pi/2) = c, -s, -c, s;  sin(x + r pi/2) = s, c, -s, -c */
@@ -92,19 +92,19 @@ static void combine(const double *cols, size_t ld, const double *p, int nd, doub
 static void mass_refresh(const bs_model *m, double *q, int lev, int j, double angS, double ang,
                          int nord, int form, const double *Geu, int fold, double om, double acc)
 {
-    int n = m->n, N2 = 2 * n, nd = m->nd, ny = 4 * m->nc, mc = m->nb * m->nc, L = mass_len(m);
+    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes, mc = m->inputs_per_node * m->n_nodes, L = mass_len(m);
     double d[MORD + 2][MAXND], dS[MORD][MAXND];
     mass_derivs(m, j, ang, nord + 2, d);
     mass_derivs(m, j, angS, nord, dS);
-    const double *Ge = form ? m->Gefm + (size_t)lev * nd * N2 : m->Gef + (size_t)lev * N2 * n;
-    const double *Gs = form ? m->Gsfm + (size_t)lev * nd * N2 : m->Gsf + (size_t)lev * N2 * n;
-    const double *Yef = m->Yef + (size_t)lev * ny * nd;
+    const double *Ge = form ? m->Ge_disc_modal + (size_t)lev * nd * N2 : m->Ge + (size_t)lev * N2 * n;
+    const double *Gs = form ? m->Gs_disc_modal + (size_t)lev * nd * N2 : m->Gs + (size_t)lev * N2 * n;
+    const double *Yef = m->CyGe_disc + (size_t)lev * ny * nd;
     for (int r = 0; r < nord; r++) {
         double *E = q + 4 + (size_t)r * L, *S = E + N2, *aA = S + N2, *Ym = aA + N2;
         double *gA = Ym + ny, *pBu = gA + mc, *gQ1 = pBu + mc, *gQ2 = gQ1 + mc, *gV1 = gQ2 + mc;
         combine(Ge, N2, d[r], nd, E, N2);
         combine(Gs, N2, dS[r], nd, S, N2);
-        combine(form ? m->A2m : m->A2, N2, d[r], nd, aA, N2);
+        combine(form ? m->A_accel_modal : m->A_accel, N2, d[r], nd, aA, N2);
         if (fold) { /* + [om^2 psi'' + acc psi'; 2 om psi'] on the disc modes' q and q' (T^T of it) */
             double bq[MAXND], bv[MAXND], t[2 * MAXN];
             for (int l = 0; l < nd; l++) {
@@ -112,9 +112,9 @@ static void mass_refresh(const bs_model *m, double *q, int lev, int j, double an
                 bv[l] = 2.0 * om * d[r + 1][l];
             }
             if (form) {
-                combine(m->Tq, N2, bq, nd, t, N2);
+                combine(m->T_disc_q, N2, bq, nd, t, N2);
                 for (int i = 0; i < N2; i++) aA[i] += t[i];
-                combine(m->Tv, N2, bv, nd, t, N2);
+                combine(m->T_disc_v, N2, bv, nd, t, N2);
                 for (int i = 0; i < N2; i++) aA[i] += t[i];
             } else for (int l = 0; l < nd; l++) { aA[l] += bq[l]; aA[n + l] += bv[l]; }
         }
@@ -147,7 +147,7 @@ static const double *mass_slot(const bs_model *m, bs_state *s, int lev, int j, d
                                double *d0, double *d1, int *nord)
 {
     double dth = m->mass_dtheta;
-    double *scratch = m->mcache + (size_t)m->levels * m->nmass * mass_stride(m);
+    double *scratch = m->mass_cache + (size_t)m->n_levels * m->n_masses * mass_stride(m);
     /* cached while a step moves the mass by at most dth / 2 (so that a slot's range, 1.8 dth,
        lasts at least ~4 steps: a refresh costs MORD direct evaluations) */
     if (direct || !(dth > 0.0) || fabs(ang1 - ang0) > 0.5 * dth || lev >= MAXLEV) {
@@ -157,13 +157,13 @@ static const double *mass_slot(const bs_model *m, bs_state *s, int lev, int j, d
         return scratch;
     }
     int id = lev * MAXMASS + j;
-    double ref = s->mref[id];
-    if (!s->mref_ok[id] || fabs(ang0 - ref) > dth || fabs(ang1 - ref) > dth) {
+    double ref = s->mass_ref_angle[id];
+    if (!s->mass_ref_ok[id] || fabs(ang0 - ref) > dth || fabs(ang1 - ref) > dth) {
         ref = ang0 + copysign(0.9 * dth, ang1 - ang0); /* the range ahead of the mass */
-        s->mref[id] = ref;
-        s->mref_ok[id] = 1;
+        s->mass_ref_angle[id] = ref;
+        s->mass_ref_ok[id] = 1;
     }
-    double *q = m->mcache + (size_t)(lev * m->nmass + j) * mass_stride(m);
+    double *q = m->mass_cache + (size_t)(lev * m->n_masses + j) * mass_stride(m);
     if (!(q[0] == 1.0 && q[1] == (double)form && q[2] == ref))
         mass_refresh(m, q, lev, j, ref, ref, MORD, form, Geu, form, m->omega_ref, 0.0);
     *d0 = ang0 - ref; *d1 = ang1 - ref; *nord = MORD;
@@ -178,19 +178,19 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
                          double (*aGe)[MAXM], double (*pBu)[MAXM], double (*aE)[MAXMASS],
                          double (*pp)[MAXMASS], double *axf, double *pf)
 {
-    int n = m->n, N2 = 2 * n, nd = m->nd, ny = 4 * m->nc, mc = m->nb * m->nc, k = m->nmass, L = mass_len(m);
-    double (*aA)[2 * MAXN] = s->a, psi[k][3][MAXND], t[2 * MAXN];
+    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes, mc = m->inputs_per_node * m->n_nodes, k = m->n_masses, L = mass_len(m);
+    double (*aA)[2 * MAXN] = s->mass_accel_rows, psi[k][3][MAXND], t[2 * MAXN];
     int fold[k];
     for (int j = 0; j < k; j++) {
         double d0, d1;
         int nord;
         const double *q = mass_slot(m, s, lev, j, ang0, ang1, form, Geu, direct, om, acc, &d0, &d1, &nord) + 4;
         fold[j] = form || nord == 1;
-        taylor(q, L, nord, d1, s->E[j], N2);
+        taylor(q, L, nord, d1, s->mass_end_columns[j], N2);
         taylor(q + N2, L, nord, d0, t, N2);
         for (int i = 0; i < N2; i++) xf[i] += t[i] * s->u[mc + j];
         taylor(q + 2 * N2, L, nord, d1, aA[j], N2);
-        taylor(q + 3 * N2, L, nord, d1, s->Ym[j], ny);
+        taylor(q + 3 * N2, L, nord, d1, s->mass_output_columns[j], ny);
         double g[5 * MAXM];
         taylor(q + 3 * N2 + ny, L, nord, d1, g, 5 * mc);
         for (int c = 0; c < mc; c++) {
@@ -207,8 +207,8 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
     for (int j = 0; j < k; j++) {
         axf[j] = dot(aA[j], xf, N2) + (fold[j] ? 0.0 : dot(psi[j][2], xf, nd) + dot(psi[j][1], xf + n, nd));
         for (int i2 = 0; i2 < k; i2++) {
-            aE[j][i2] = dot(aA[j], s->E[i2], N2)
-                      + (fold[j] ? 0.0 : dot(psi[j][2], s->E[i2], nd) + dot(psi[j][1], s->E[i2] + n, nd));
+            aE[j][i2] = dot(aA[j], s->mass_end_columns[i2], N2)
+                      + (fold[j] ? 0.0 : dot(psi[j][2], s->mass_end_columns[i2], nd) + dot(psi[j][1], s->mass_end_columns[i2] + n, nd));
             pp[j][i2] = dot(psi[j][0], psi[i2][0], nd);
         }
         pf[j] = dot(psi[j][0], fe, nd);

@@ -2,8 +2,8 @@
  * its own: it uses the structures and helpers declared before its #include. */
 
 /* y = Cy x from the modal state: t = Cm xi holds the factored outputs [Rn q, Rn q', Rv q'] (and
- * Rv q after them with tangential springs, nb > 2; without, the displacements s are not used:
- * zero); the nodal outputs are delta = Un t_1, delta' = Un t_2, s' = Uv t_3 (bs_model.rn) */
+ * Rv q after them with tangential springs, inputs_per_node > 2; without, the displacements s are not used:
+ * zero); the nodal outputs are delta = Un t_1, delta' = Un t_2, s' = Uv t_3 (bs_model.rank_normal) */
 static void expand(const double *U, int r, const double *t, double *y, int nc)
 {
     for (int h = 0; h < nc; h++) {
@@ -15,14 +15,14 @@ static void expand(const double *U, int r, const double *t, double *y, int nc)
 
 static void outputs_m(const bs_model *m, const double *xi, double *y)
 {
-    int nc = m->nc, rn = m->rn, rv = m->rv, N2 = 2 * m->n;
-    int rows = 2 * rn + (m->nb > 2 ? 2 : 1) * rv;
+    int nc = m->n_nodes, rn = m->rank_normal, rv = m->rank_tangential, N2 = 2 * m->n_modes;
+    int rows = 2 * rn + (m->inputs_per_node > 2 ? 2 : 1) * rv;
     double t[4 * MAXNC];
-    gemv_t(m->Cm, xi, t, rows, N2, 0);
+    gemv_t(m->C_modal, xi, t, rows, N2, 0);
     expand(m->Un, rn, t, y, nc);
     expand(m->Un, rn, t + rn, y + nc, nc);
     expand(m->Uv, rv, t + 2 * rn, y + 3 * nc, nc);
-    if (m->nb > 2) expand(m->Uv, rv, t + 2 * rn + rv, y + 2 * nc, nc);
+    if (m->inputs_per_node > 2) expand(m->Uv, rv, t + 2 * rn + rv, y + 2 * nc, nc);
     else memset(y + 2 * nc, 0, nc * sizeof(double));
 }
 
@@ -39,19 +39,16 @@ static void block_phi(const double *Lam, const double *xi, double *xf, int N2)
 /* keep x and xi in step: the physical state current / the modal state current */
 static void sync_x(const bs_model *m, bs_state *s)
 {
-    if (s->x_stale) { gemv_t(m->T, s->xi, s->x, 2 * m->n, 2 * m->n, 0); s->x_stale = 0; }
+    if (s->x_stale) { gemv_t(m->T, s->xi, s->x, 2 * m->n_modes, 2 * m->n_modes, 0); s->x_stale = 0; }
 }
 
 static void sync_xi(const bs_model *m, bs_state *s)
 {
-    if (!s->xi_ok) { gemv_t(m->Ti, s->x, s->xi, 2 * m->n, 2 * m->n, 0); s->xi_ok = 1; }
+    if (!s->xi_ok) { gemv_t(m->T_inv, s->x, s->xi, 2 * m->n_modes, 2 * m->n_modes, 0); s->xi_ok = 1; }
 }
 
-/* One step of size h from s->t; om0/om1 speeds at the step ends, acc dOmega/dt, ang1 rotation
- * angle at the end, N0/N1 the load at the ends. Returns 1 accepted,
- * 0 rejected (error or Newton), -1 Newton failed at the smallest step. xnew, unew out. */
-/* what try_step ends in */
-enum {
+/* what try_step ends in (advance acts on each) */
+enum step_status {
     STEP_NO_SOLUTION = -1,     /* Newton failed at the smallest step */
     STEP_ERROR_TOO_LARGE = 0,  /* solved, the error estimate asks for a smaller step */
     STEP_ACCEPTED = 1,         /* xnew, unew hold the end of the step */
@@ -65,13 +62,13 @@ static int solve_end_inputs(step_ctx *c, int lev, int euler, int modal, double *
 {
     const bs_model *m = c->m;
     bs_state *s = c->s;
-    int nc = m->nc, mc = c->mc, mt = c->mt, ny = c->ny;
+    int nc = m->n_nodes, mc = c->mc, mt = c->mt, ny = c->ny;
     int tag = euler ? -1 : lev;  /* the held-input equations have their own matrix */
     int ok = 0;
-    if (m->nr > 0 && !euler && m->nb <= 2) { /* every node in full contact at the start */
+    if (m->friction_rank > 0 && !euler && m->inputs_per_node <= 2) { /* every node in full contact at the start */
         int full = 1;
         for (int h2 = nc; h2 < mc; h2++) if (s->u[h2] != 0.0) full = 0;
-        if (full) ok = newton_lr(c, m->Lr + (size_t)lev * ny * m->nr, z);
+        if (full) ok = newton_lr(c, m->Lr + (size_t)lev * ny * m->friction_rank, z);
         else s->lin_ok = 0; /* the last reduced solution is from before the nodes left the disc */
         if (!ok) memcpy(z, zpred, mt * sizeof(double));
     } else s->lin_ok = 0;
@@ -80,7 +77,7 @@ static int solve_end_inputs(step_ctx *c, int lev, int euler, int modal, double *
         memcpy(z, s->u, mt * sizeof(double));
         ok = newton(c, z, tag);
     }
-    if (!ok && m->unilateral && lev == m->levels - 1) {
+    if (!ok && m->unilateral && lev == m->n_levels - 1) {
         /* a node switching within the smallest step (a landing: the damper force jumps from 0 to
            c_n delta'): hold the contact status of the start of the step over it */
         int frozen[MAXNC];
@@ -90,7 +87,7 @@ static int solve_end_inputs(step_ctx *c, int lev, int euler, int modal, double *
         for (int h2 = 0; h2 < nc; h2++) {
             double d0 = m->gap ? y0[h2] - m->gap[h2] : y0[h2];
             double w0 = d0 >= m->damping_onset ? 1.0 : d0 / m->damping_onset;
-            double P0 = m->kn[h2] * d0 + m->cn[h2] * w0 * y0[nc + h2];
+            double P0 = m->k_normal[h2] * d0 + m->c_normal[h2] * w0 * y0[nc + h2];
             frozen[h2] = d0 > 0.0 && P0 > 0.0;
         }
         c->frozen = frozen;
@@ -122,40 +119,43 @@ static double step_error(const bs_model *m, const bs_state *s, const double *z, 
 static void end_state(const bs_model *m, const bs_state *s, int euler, const double *Ger, const double *Geu,
                       const double *xf, const double *z, double *xnew)
 {
-    int N2 = 2 * m->n, nc = m->nc, mc = m->nb * nc, k = m->nmass;
+    int N2 = 2 * m->n_modes, nc = m->n_nodes, mc = m->inputs_per_node * nc, k = m->n_masses;
     memcpy(xnew, xf, N2 * sizeof(double));
-    if (!euler && m->nr > 0) {
+    if (!euler && m->friction_rank > 0) {
         double w1[MAXR];
-        for (int a = 0; a < m->nr; a++) {
+        for (int a = 0; a < m->friction_rank; a++) {
             double v = 0.0;
-            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * z[h2];
+            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->friction_rank + a] * z[h2];
             w1[a] = v;
         }
-        gemv_t(Ger, w1, xnew, N2, m->nr, 1);
+        gemv_t(Ger, w1, xnew, N2, m->friction_rank, 1);
         gemv_t(Geu + (size_t)nc * N2, z + nc, xnew, N2, mc - nc, 1);
     } else gemv_t(Geu, z, xnew, N2, mc, 1);
-    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += s->E[j][i] * z[mc + j];
+    for (int j = 0; j < k; j++) for (int i = 0; i < N2; i++) xnew[i] += s->mass_end_columns[j][i] * z[mc + j];
 }
 
+/* One step of level lev from s->t; om1 the speed at the step's end, acc dOmega/dt, ang1 the
+ * rotation angle at the end, N0/N1 the load at the ends; euler: the inputs held at their end
+ * value; modal: in the modal basis. Returns a step_status; xnew, unew out (STEP_ACCEPTED). */
 static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double acc, double ang1,
                     double N0, double N1, double *xnew, double *unew, double *err_out, int euler,
                     int modal)
 {
-    int n = m->n, N2 = 2 * n, nc = m->nc, mc = m->nb * nc, k = m->nmass, mt = mc + k, ny = 4 * nc;
-    double h = m->h_min * (double)(1LL << (m->levels - 1 - lev));
+    int n = m->n_modes, N2 = 2 * n, nc = m->n_nodes, mc = m->inputs_per_node * nc, k = m->n_masses, mt = mc + k, ny = 4 * nc;
+    double h = m->h_min * (double)(1LL << (m->n_levels - 1 - lev));
     const double *Phi = m->Phi + (size_t)lev * N2 * N2;
-    const double *Gsu = m->Gsu + (size_t)lev * N2 * mc, *Geu = m->Geu + (size_t)lev * N2 * mc;
+    const double *Gsu = m->GsBu + (size_t)lev * N2 * mc, *Geu = m->GeBu + (size_t)lev * N2 * mc;
     (void)n;
-    const double *Ye = m->Ye + (size_t)lev * ny * mc;
-    const double *YeT = m->YeT + (size_t)lev * ny * mc;
+    const double *Ye = m->CyGeBu + (size_t)lev * ny * mc;
+    const double *YeT = m->CyGeBu_cm + (size_t)lev * ny * mc;
     if (euler) { /* nodal inputs held at their end value: first order, L-stable */
-        Geu = m->Gzu + (size_t)lev * N2 * mc;
-        Ye = m->Yz + (size_t)lev * ny * mc;
-        YeT = m->YzT + (size_t)lev * ny * mc;
+        Geu = m->G0Bu + (size_t)lev * N2 * mc;
+        Ye = m->CyG0Bu + (size_t)lev * ny * mc;
+        YeT = m->CyG0Bu_cm + (size_t)lev * ny * mc;
     }
     if (modal) { /* the same step in the modal basis (xi in and out) */
-        Gsu = m->Gsum + (size_t)lev * N2 * mc;
-        Geu = m->Geum + (size_t)lev * N2 * mc;
+        Gsu = m->GsBu_modal + (size_t)lev * N2 * mc;
+        Geu = m->GeBu_modal + (size_t)lev * N2 * mc;
     }
     double xf[2 * MAXN], fe[MAXND], yf[4 * MAXNC];
     double z[MAXM];
@@ -164,28 +164,28 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
 
     /* x_free: the end state with the unknown end inputs zero. Explicit modal forces: the load
        (N linear over the step), the rotation residual (held), the mass forces at the start */
-    if (modal) block_phi(m->Lam + (size_t)lev * N2 * 2, s->xi, xf, N2);
+    if (modal) block_phi(m->Phi_blocks + (size_t)lev * N2 * 2, s->xi, xf, N2);
     else gemv_t(Phi, s->x, xf, N2, N2, 0);
-    const double *Gsr = (modal ? m->Gsrm : m->Gsr) + (size_t)lev * N2 * m->nr;
-    const double *Ger = (modal ? m->Germ : m->Ger) + (size_t)lev * N2 * m->nr;
-    if (!euler && m->nr > 0) { /* friction inputs through Ur^T u (Bu_f = Bu_f Ur Ur^T) */
+    const double *Gsr = (modal ? m->GsBu_Ur_modal : m->GsBu_Ur) + (size_t)lev * N2 * m->friction_rank;
+    const double *Ger = (modal ? m->GeBu_Ur_modal : m->GeBu_Ur) + (size_t)lev * N2 * m->friction_rank;
+    if (!euler && m->friction_rank > 0) { /* friction inputs through Ur^T u (Bu_f = Bu_f Ur Ur^T) */
         double w0[MAXR];
-        for (int a = 0; a < m->nr; a++) {
+        for (int a = 0; a < m->friction_rank; a++) {
             double v = 0.0;
-            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->nr + a] * s->u[h2];
+            for (int h2 = 0; h2 < nc; h2++) v += m->Ur[h2 * m->friction_rank + a] * s->u[h2];
             w0[a] = v;
         }
-        gemv_t(Gsr, w0, xf, N2, m->nr, 1);
+        gemv_t(Gsr, w0, xf, N2, m->friction_rank, 1);
         gemv_t(Gsu + (size_t)nc * N2, s->u + nc, xf, N2, mc - nc, 1);
     } else if (!euler) gemv_t(Gsu, s->u, xf, N2, mc, 1);
-    const double *gl = (modal ? m->glm : m->gl) + (size_t)lev * N2 * 2;
+    const double *gl = (modal ? m->load_response_modal : m->load_response) + (size_t)lev * N2 * 2;
     for (int i = 0; i < N2; i++) xf[i] += N0 * gl[i] + N1 * gl[N2 + i];
     if (m->omega_ref != om1 || acc != 0.0) { /* physical steps only (bs_advance) */
-        gemv_t(m->Gzf + (size_t)lev * N2 * m->nd, s->fs_rot, xf, N2, m->nd, 1);
+        gemv_t(m->G0_disc + (size_t)lev * N2 * m->n_disc_modes, s->rotation_force, xf, N2, m->n_disc_modes, 1);
     }
     if (k > 0) { /* mass columns at the end of the step, their start forces into xf */
         double ang0 = ang1 - h * om1 + 0.5 * acc * h * h;
-        for (int i = 0; i < m->nd; i++) fe[i] = s->fs_rot[i] + N1 * m->phi_load[i];
+        for (int i = 0; i < m->n_disc_modes; i++) fe[i] = s->rotation_force[i] + N1 * m->phi_load[i];
         mass_columns(m, s, lev, modal, Geu, euler, ang0, ang1, om1, acc, fe, xf, aGe, pBu, aE, pp, axf, pf);
     }
     if (modal) outputs_m(m, xf, yf);
@@ -197,10 +197,10 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
     double zpred[MAXM];
     memcpy(zpred, z, mt * sizeof(double));
 
-    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, s->Ym, axf, pf, aGe, pBu, aE, pp, NULL};
+    step_ctx c = {m, s, mc, k, mt, ny, om1, Ye, YeT, yf, s->mass_output_columns, axf, pf, aGe, pBu, aE, pp, NULL};
     if (!solve_end_inputs(&c, lev, euler, modal, z, zpred)) {
         s->newton_fail++;
-        return lev == m->levels - 1 ? STEP_NO_SOLUTION : STEP_NEWTON_FAILED;
+        return lev == m->n_levels - 1 ? STEP_NO_SOLUTION : STEP_NEWTON_FAILED;
     }
     double err = step_error(m, s, z, zpred, mt);
     *err_out = err;

@@ -3,8 +3,10 @@
 The C source is compiled once per hash with the system C compiler (the same compiler the
 FMUs' FMI wrapper needs) into :func:`brakesqueal._ccompile.cache_dir`; ``BRAKESQUEAL_KERNEL``
 names a prebuilt library instead (an FMU carries its own). The structures mirror
-``bs_model`` and ``bs_state`` of the C source field by field; :func:`load_kernel` checks
-the state's size against the library's.
+``bs_model``, ``newton_mat`` and ``bs_state`` of ``_kernel_structs.h`` field by field, under the
+same names (each field's meaning is the comment next to it there); :func:`load_kernel` compares
+every field's offset and size with the library's own ``offsetof`` / ``sizeof``
+(``bs_layout``, :func:`layout_faults`).
 
 The array sizes of ``bs_state`` (contact nodes, nodal unknowns, masses, modes) are compile-time
 constants: :data:`DEFAULT_SIZES` (the pin-on-disc's 13 nodes fit) or, for a larger model, the
@@ -15,6 +17,7 @@ up to :data:`MAXNC_LIMIT`), built with ``-D`` flags into a library of their own;
 from __future__ import annotations
 
 import ctypes
+import enum
 import os
 from dataclasses import astuple, dataclass
 from functools import lru_cache
@@ -23,18 +26,19 @@ from pathlib import Path
 from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 
-__all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "load_kernel", "kernel_library_path", "KernelSizes",
-           "DEFAULT_SIZES", "MAXNC_LIMIT", "state_types",
-           "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR", "MAXLEV"]
+__all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "NewtonMat", "AdvanceStatus", "load_kernel",
+           "kernel_library_path", "KernelSizes", "DEFAULT_SIZES", "MAXNC_LIMIT", "state_types", "kernel_layout",
+           "layout_faults", "MIRRORED", "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR", "MAXLEV"]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
-# sources that _kernel.c #includes (their text enters the library's hash)
-KERNEL_INCLUDES = tuple(Path(__file__).with_name(f"_kernel_{part}.c") for part in ("contact", "mass", "newton", "step"))
+# sources that _kernel.c #includes, one compilation unit (their text enters the library's hash)
+KERNEL_INCLUDES = (Path(__file__).with_name("_kernel_structs.h"),) + tuple(
+    Path(__file__).with_name(f"_kernel_{part}.c") for part in ("contact", "mass", "newton", "step", "layout"))
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]
 _LIBS = ["-lm"]
-# sizes compiled into the kernel by default (the #defines of _kernel.c)
+# sizes compiled into the kernel by default (the #defines of _kernel_structs.h)
 MAXM, MAXNC, MAXMASS, MAXN, MAXND = 96, 32, 32, 256, 128
 # largest contact-node count of a larger build: the step's work arrays on the C stack grow with it
 # (~0.7 MB at 256 nodes, inside the 8 MB default thread stack of Linux with room to spare)
@@ -54,36 +58,53 @@ LAW_IDS = {
 
 _D = ctypes.POINTER(ctypes.c_double)
 _I = ctypes.POINTER(ctypes.c_int)
+_INT, _DBL = ctypes.c_int, ctypes.c_double
+
+
+def _typed(ctype, names: str) -> list[tuple[str, type]]:
+    """(name, ctype) for each of the blank-separated ``names``."""
+    return [(name, ctype) for name in names.split()]
+
+
+class AdvanceStatus(enum.IntEnum):
+    """What ``bs_advance`` returns and ``bs_run`` sets its status to (``enum advance_status`` of
+    ``_kernel.c``, the same values)."""
+
+    DONE = 0  # the interval is done
+    NO_SOLUTION = 1  # the contact equations have no solution even at the smallest step
+    DIVERGED = 2  # non-finite state (the state is that before the step)
 
 
 class Model(ctypes.Structure):
     """``bs_model``: sizes, propagators per step level, contact data (pointers into numpy
-    arrays that the owner keeps alive)."""
+    arrays that the owner keeps alive); the fields of ``_kernel_structs.h`` in its order."""
 
-    _fields_ = [(name, ctypes.c_int) for name in
-                ("n", "nd", "nc", "nb", "nmass", "levels", "law", "unilateral")] + \
-        [(name, _D) for name in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
-                                 "WnT", "VtT",
-                                 "A2", "Bu",
-                                 "kn", "cn", "kt", "ct", "radii", "law_p", "phi_load",
-                                 "mass", "mass_W", "mass_angle0")] + \
-        [("mode_n", _I), ("mode_kind", _I), ("G", _D), ("dvec", _D)] + \
-        [(name, ctypes.c_double) for name in ("omega_ref", "h_min", "min_ref_speed", "friction_scale", "damping_onset",
-                                              "rtol", "atol", "newton_tol")] + \
-        [("max_newton", ctypes.c_int), ("chord_factor", ctypes.c_double), ("accept_level", ctypes.c_int),
-         ("nr", ctypes.c_int), ("Ur", _D), ("Lr", _D), ("Gsr", _D), ("Ger", _D), ("modal", ctypes.c_int)] + \
-        [(name, _D) for name in ("Lam", "Gsum", "Geum", "Gsrm", "Germ", "glm", "Cm", "T", "Ti")] + \
-        [("lin_start", ctypes.c_int), ("rn", ctypes.c_int), ("rv", ctypes.c_int), ("Un", _D), ("Uv", _D)] + \
-        [("mass_dtheta", ctypes.c_double), ("mcache", _D)] + \
-        [(name, _D) for name in ("Gefm", "Gsfm", "A2m", "Tq", "Tv", "Gzf", "gap")]
+    _fields_ = [
+        *_typed(_INT, "n_modes n_disc_modes n_nodes inputs_per_node n_masses n_levels law_id unilateral"),
+        *_typed(_D, "Phi GsBu GeBu Gs Ge CyGeBu CyGe_disc load_response G0Bu CyG0Bu CyGeBu_cm CyG0Bu_cm"),
+        *_typed(_D, "Wn_cm Vt_cm A_accel Bu k_normal c_normal k_tangential c_tangential radii law_params"),
+        *_typed(_D, "phi_load mass mass_amplitudes mass_angle0"),
+        *_typed(_I, "mode_diameters mode_kind"),
+        *_typed(_D, "G_pair two_zeta_omega"),
+        *_typed(_DBL, "omega_ref h_min min_ref_speed friction_scale damping_onset rtol atol newton_tol"),
+        *_typed(_INT, "max_newton"), *_typed(_DBL, "chord_factor"), *_typed(_INT, "accept_level friction_rank"),
+        *_typed(_D, "Ur Lr GsBu_Ur GeBu_Ur"),
+        *_typed(_INT, "modal"),
+        *_typed(_D, "Phi_blocks GsBu_modal GeBu_modal GsBu_Ur_modal GeBu_Ur_modal load_response_modal C_modal"),
+        *_typed(_D, "T T_inv"),
+        *_typed(_INT, "lin_start rank_normal rank_tangential"),
+        *_typed(_D, "Un Uv"),
+        *_typed(_DBL, "mass_dtheta"),
+        *_typed(_D, "mass_cache Ge_disc_modal Gs_disc_modal A_accel_modal T_disc_q T_disc_v G0_disc gap"),
+    ]
 
 
 @dataclass(frozen=True)
 class KernelSizes:
     """The compile-time sizes of a kernel build (``MAXM``, ``MAXNC``, ``MAXMASS``, ``MAXN``,
-    ``MAXND`` of ``_kernel.c``)."""
+    ``MAXND`` of ``_kernel_structs.h``)."""
 
-    maxm: int = MAXM  # nodal unknowns (nb x nodes) + masses
+    maxm: int = MAXM  # nodal unknowns (inputs_per_node x nodes) + masses
     maxnc: int = MAXNC  # contact nodes
     maxmass: int = MAXMASS  # mistuning masses
     maxn: int = MAXN  # modes
@@ -92,8 +113,23 @@ class KernelSizes:
     @classmethod
     def fitting(cls, n: int, nd: int, nc: int, unknowns: int, nmass: int) -> "KernelSizes":
         """The default sizes if the model fits them, else the smallest larger build: nodes and modes
-        rounded up to powers of two, 3 unknowns a node plus the masses. ParameterError naming the
-        limit when the model exceeds MAXNC_LIMIT nodes, MAXN_LIMIT modes or MAXMASS masses."""
+        rounded up to powers of two, 3 unknowns a node plus the masses.
+
+        Parameters
+        ----------
+        n, nd, nc : int
+            Modes, disc modes and contact nodes of the model.
+        unknowns : int
+            Nodal unknowns (inputs a node times nodes).
+        nmass : int
+            Mistuning masses.
+
+        Returns
+        -------
+        KernelSizes
+            :data:`DEFAULT_SIZES` or a larger build; ParameterError naming the limit when the model
+            exceeds MAXNC_LIMIT nodes, MAXN_LIMIT modes or MAXMASS masses.
+        """
         if nmass > MAXMASS:
             raise ParameterError("disc.mistuning", nmass, f"the fast solver holds at most MAXMASS = {MAXMASS} "
                                                           "mistuning masses")
@@ -110,7 +146,13 @@ class KernelSizes:
         return cls(maxm=max(3 * maxnc, unknowns) + MAXMASS, maxnc=maxnc, maxmass=MAXMASS, maxn=maxn, maxnd=maxnd)
 
     def flags(self) -> list[str]:
-        """The -D flags of this build (none for the default sizes)."""
+        """The -D flags of this build.
+
+        Returns
+        -------
+        list of str
+            ``-DMAXM=...`` etc.; none for the default sizes.
+        """
         if self == DEFAULT_SIZES:
             return []
         return [f"-D{k.upper()}={v}" for k, v in zip(("maxm", "maxnc", "maxmass", "maxn", "maxnd"), astuple(self))]
@@ -125,30 +167,40 @@ def _state_fields(MAXM, MAXNC, MAXMASS, MAXN, MAXND):  # noqa: N803 (the C names
     class NewtonMat(ctypes.Structure):
         """``newton_mat``: the last factorised Newton matrix, reused by the next step's chord iterations."""
 
-        _fields_ = [(name, ctypes.c_int) for name in ("mt", "na", "nt", "level", "valid")] + \
-            [(name, ctypes.c_int * MAXM) for name in ("act", "triv", "piv", "unit")] + \
-            [(name, ctypes.c_double * (MAXM * MAXM)) for name in ("J", "Jr")]
+        _fields_ = [
+            *_typed(_INT, "n_unknowns n_active n_trivial level valid"),
+            *_typed(_INT * MAXM, "active trivial pivots unit_row"),
+            *_typed(_DBL * (MAXM * MAXM), "jacobian lu_active"),
+        ]
 
+    n2, ny = 2 * MAXN, 4 * MAXNC
     return NewtonMat, [
-        ("t", ctypes.c_double), ("x", ctypes.c_double * (2 * MAXN)),
-        ("u", ctypes.c_double * MAXM), ("u_prev", ctypes.c_double * MAXM),
-        ("h_prev", ctypes.c_double), ("fs_rot", ctypes.c_double * MAXND),
-        ("level", ctypes.c_int), ("calm", ctypes.c_int),
-        ("steps", ctypes.c_int64), ("rejected", ctypes.c_int64),
-        ("newton_iters", ctypes.c_int64), ("newton_fail", ctypes.c_int64), ("euler_steps", ctypes.c_int64),
-        ("has_prev", ctypes.c_int),
-        ("E", ctypes.c_double * (2 * MAXN) * MAXMASS), ("Ym", ctypes.c_double * (4 * MAXNC) * MAXMASS),
-        ("a", ctypes.c_double * (2 * MAXN) * MAXMASS), ("jac", NewtonMat),
-        ("xi", ctypes.c_double * (2 * MAXN)), ("xi_ok", ctypes.c_int), ("x_stale", ctypes.c_int),
-        ("lin_y", ctypes.c_double * (4 * MAXNC)), ("lin_g", ctypes.c_double * MAXNC),
-        ("lin_dg", ctypes.c_double * (12 * MAXNC)), ("lin_v", ctypes.c_double * (MAXR + MAXMASS)),
-        ("lin_ok", ctypes.c_int),
-        ("mref", ctypes.c_double * (MAXLEV * MAXMASS)), ("mref_ok", ctypes.c_int * (MAXLEV * MAXMASS))]
+        ("t", _DBL), ("x", _DBL * n2), ("u", _DBL * MAXM), ("u_prev", _DBL * MAXM), ("h_prev", _DBL),
+        ("rotation_force", _DBL * MAXND), ("level", _INT), ("calm", _INT),
+        *_typed(ctypes.c_int64, "steps rejected newton_iters newton_fail held_input_steps"),
+        ("has_prev", _INT),
+        ("mass_end_columns", _DBL * n2 * MAXMASS), ("mass_output_columns", _DBL * ny * MAXMASS),
+        ("mass_accel_rows", _DBL * n2 * MAXMASS), ("newton_matrix", NewtonMat),
+        ("xi", _DBL * n2), ("xi_ok", _INT), ("x_stale", _INT),
+        ("lin_outputs", _DBL * ny), ("lin_inputs", _DBL * MAXNC), ("lin_tangent", _DBL * (12 * MAXNC)),
+        ("lin_unknowns", _DBL * (MAXR + MAXMASS)), ("lin_ok", _INT),
+        ("mass_ref_angle", _DBL * (MAXLEV * MAXMASS)), ("mass_ref_ok", _INT * (MAXLEV * MAXMASS))]
 
 
 @lru_cache(maxsize=None)
 def state_types(sizes: KernelSizes = DEFAULT_SIZES) -> tuple[type, type]:
-    """(NewtonMat, State): the ctypes mirrors of ``newton_mat`` and ``bs_state`` of a build."""
+    """The ctypes mirrors of ``newton_mat`` and ``bs_state`` of a build.
+
+    Parameters
+    ----------
+    sizes : KernelSizes
+        The build.
+
+    Returns
+    -------
+    tuple of type
+        (NewtonMat, State).
+    """
     newton_mat, fields = _state_fields(*astuple(sizes))
 
     class State(ctypes.Structure):
@@ -160,11 +212,23 @@ def state_types(sizes: KernelSizes = DEFAULT_SIZES) -> tuple[type, type]:
 
 
 NewtonMat, State = state_types(DEFAULT_SIZES)
+#: the C structures the Python side mirrors (``_kernel_structs.h``)
+MIRRORED = ("bs_model", "newton_mat", "bs_state")
 
 
 def kernel_library_path(sizes: KernelSizes = DEFAULT_SIZES) -> Path:
-    """The compiled kernel: ``$BRAKESQUEAL_KERNEL`` if set (a build of the default sizes), else
-    built into the cache (with the -D flags of ``sizes``)."""
+    """The compiled kernel library, built into the cache on first use.
+
+    Parameters
+    ----------
+    sizes : KernelSizes
+        The build (its -D flags).
+
+    Returns
+    -------
+    Path
+        ``$BRAKESQUEAL_KERNEL`` if set (a build of the default sizes), else the cached library.
+    """
     env = os.environ.get("BRAKESQUEAL_KERNEL", "").strip()
     if env and sizes == DEFAULT_SIZES:
         return Path(env)
@@ -174,10 +238,81 @@ def kernel_library_path(sizes: KernelSizes = DEFAULT_SIZES) -> Path:
                           "the fast pin-on-disc solver (solver = 'fast')", extra=extra)
 
 
+def kernel_layout(lib: ctypes.CDLL, structure: str) -> tuple[int, list[tuple[str, int, int]]]:
+    """The layout of a C structure as the library was compiled (``bs_layout``).
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        A kernel library (:func:`load_kernel`).
+    structure : str
+        One of :data:`MIRRORED`.
+
+    Returns
+    -------
+    tuple
+        (sizeof, [(field, offsetof, sizeof), ...] in declaration order).
+    """
+    fn = lib.bs_layout
+    fn.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.POINTER(ctypes.c_char_p),
+                   ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64)]
+    fn.restype = ctypes.c_int
+    name, offset, size = ctypes.c_char_p(), ctypes.c_int64(), ctypes.c_int64()
+    count = fn(structure.encode(), -1, ctypes.byref(name), ctypes.byref(offset), ctypes.byref(size))
+    if count < 0:
+        raise ParameterError("structure", structure, f"one of {MIRRORED}")
+    total, fields = size.value, []
+    for i in range(count):
+        fn(structure.encode(), i, ctypes.byref(name), ctypes.byref(offset), ctypes.byref(size))
+        fields.append((name.value.decode(), offset.value, size.value))
+    return total, fields
+
+
+def layout_faults(lib: ctypes.CDLL, sizes: KernelSizes = DEFAULT_SIZES) -> list[str]:
+    """Where the ctypes mirrors of a build differ from the library's layout, field by field.
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        The kernel library of ``sizes``.
+    sizes : KernelSizes
+        The build whose mirrors (:class:`Model`, :func:`state_types`) are compared.
+
+    Returns
+    -------
+    list of str
+        One line per difference (a field's name, order, offset or size; a structure's size); empty
+        when every field matches.
+    """
+    faults = []
+    for structure, mirror in zip(MIRRORED, (Model, *state_types(sizes))):
+        total, c_fields = kernel_layout(lib, structure)
+        ours = [(name, getattr(mirror, name).offset, getattr(mirror, name).size) for name, _ in mirror._fields_]
+        faults += [f"{structure}: C {c} != Python {p} (name, offset, size)" for c, p in zip(c_fields, ours) if c != p]
+        if len(c_fields) != len(ours):
+            faults.append(f"{structure}: {len(c_fields)} fields in C, {len(ours)} in Python")
+        if total != ctypes.sizeof(mirror):
+            faults.append(f"{structure}: sizeof {total} in C, {ctypes.sizeof(mirror)} in Python")
+    return faults
+
+
 @lru_cache(maxsize=None)
 def load_kernel(path: str | None = None, sizes: KernelSizes = DEFAULT_SIZES) -> ctypes.CDLL:
-    """Load the kernel library of ``sizes`` (built on first use) and declare its functions;
-    RuntimeError if the library's compiled sizes or state size differ from the mirror's."""
+    """Load the kernel library of ``sizes`` (built on first use) and declare its functions.
+
+    Parameters
+    ----------
+    path : str, optional
+        A library to load instead of :func:`kernel_library_path`.
+    sizes : KernelSizes
+        Its build.
+
+    Returns
+    -------
+    ctypes.CDLL
+        The library; RuntimeError if its compiled sizes or the layout of any field of its structures
+        differ from the mirror's (:func:`layout_faults`).
+    """
     lib = ctypes.CDLL(str(path or kernel_library_path(sizes)))
     i64 = ctypes.c_int64
     lib.bs_advance.argtypes = [ctypes.POINTER(Model), ctypes.c_void_p, i64] + [ctypes.c_double] * 5
@@ -192,9 +327,13 @@ def load_kernel(path: str | None = None, sizes: KernelSizes = DEFAULT_SIZES) -> 
     lib.bs_sizes.argtypes = [_I] * 5
     lib.bs_sizes.restype = ctypes.c_int
     got = [ctypes.c_int() for _ in range(5)]
-    size = lib.bs_sizes(*[ctypes.byref(s) for s in got])
-    state = state_types(sizes)[1]
-    if tuple(s.value for s in got) != astuple(sizes) or size != ctypes.sizeof(state):
-        raise RuntimeError(f"stepping kernel {path}: compiled sizes {[s.value for s in got]} / {size} "
-                           f"do not match the Python side {list(astuple(sizes))} / {ctypes.sizeof(state)}")
+    lib.bs_sizes(*[ctypes.byref(s) for s in got])
+    if tuple(s.value for s in got) != astuple(sizes):
+        raise RuntimeError(f"stepping kernel {path}: compiled sizes {[s.value for s in got]} "
+                           f"do not match the Python side {list(astuple(sizes))}")
+    if not hasattr(lib, "bs_layout"):
+        raise RuntimeError(f"stepping kernel {path}: no bs_layout (a library of an older source)")
+    faults = layout_faults(lib, sizes)
+    if faults:
+        raise RuntimeError(f"stepping kernel {path}: the ctypes mirror differs from the library:\n" + "\n".join(faults))
     return lib

@@ -24,11 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..components.blocks import foh_discretisation
-from ..components.contact import contact_matrices
 from ..errors import NumericalError, ParameterError
-from .kernel import LAW_IDS, MAXR, KernelSizes, Model, load_kernel, state_types
-from .modal_form import modal_arrays
+from .kernel import AdvanceStatus, KernelSizes, state_types
+from .kernel_model import KernelModel, node_count
 from .pin_on_disc import PinOnDisc
 from .stepper_options import StepperOptions
 
@@ -56,22 +54,6 @@ class ContactOutputs:
     in_contact: np.ndarray  # bool
 
 
-def _law_of(system):
-    """The contact law's settings (friction, unilateral, min_reference_speed, damping_onset): the
-    ContactLine of a pin-on-disc, the area contact of a disc brake (``system.force_law.contact``)."""
-    return system.force_law.contact
-
-
-def _nodes(system) -> int:
-    return int(np.size(system.radii))
-
-
-def _law(system: PinOnDisc) -> tuple[int, np.ndarray]:
-    law = _law_of(system).friction
-    ident, names = LAW_IDS[law.name]
-    return ident, np.array([float(getattr(law, k)) for k in names], float)
-
-
 class PinOnDiscStepper:
     """The pin-on-disc state x = [q, q'] advanced by the compiled kernel.
 
@@ -88,29 +70,14 @@ class PinOnDiscStepper:
                  h0: float | None = None, speed: float | None = None, friction_scale: float = 1.0,
                  sizes: KernelSizes | None = None):
         self.system, self.options = system, options
-        n, nd, nc = system.n, system.nd, _nodes(system)
-        masses = system.disc.masses
-        self.unilateral = bool(_law_of(system).unilateral)  # nodes carry no tension
-        self.nb = 1 + (2 if self.unilateral else 0) if np.any(system.kt) or np.any(system.ct) \
-            else (2 if self.unilateral else 1)
-        self.gap = getattr(system.force_law, "offset", None)  # the law's unloaded compression
-        if self.gap is not None and np.any(self.gap):
-            self.nb = max(self.nb, 2)  # P - P~ = k_n offset in contact: the normal input is needed
-        else:
-            self.gap = None
-        # the kernel build that holds this model (the default one for the pin-on-disc)
-        fit = KernelSizes.fitting(n, nd, nc, self.nb * nc, len(masses))
-        if sizes is not None and not (n <= sizes.maxn and nd <= sizes.maxnd and nc <= sizes.maxnc
-                                      and self.nb * nc + len(masses) <= sizes.maxm):
-            raise ParameterError("sizes", sizes, f"must hold the model (e.g. {fit})")
-        self.sizes = fit if sizes is None else sizes
+        self.kernel = KernelModel(system, options, options.max_step if h0 is None else h0, sizes)
+        k = self.kernel
+        self.sizes, self.h0, self.h_min, self._lib = k.sizes, k.h0, k.h_min, k.lib
+        self.unilateral, self.inputs_per_node, self.gap = k.unilateral, k.inputs_per_node, k.gap
+        self.Bu, self.Cy, self.phi_load, self.Ur = k.Bu, k.Cy, k.phi_load, k.Ur
+        self.model, self._arrays = k.model, k.arrays  # the kernel's bs_model and the arrays behind it
         self._State = state_types(self.sizes)[1]
-        self.h0 = float(options.max_step if h0 is None else h0)
-        self.h_min = self.h0 / 2 ** (options.levels - 1)
-        self._lib = load_kernel(sizes=self.sizes)
-        self._arrays: dict = {}
-        self._static(system, masses)
-        self._omega_ref = None
+        self.state = None
         speed = system.drive.speed(0.0) if speed is None else float(speed)
         self._build(speed)
         self.model.friction_scale = float(friction_scale)
@@ -118,146 +85,24 @@ class PinOnDiscStepper:
         self.speed, self.load, self.angle = speed, float(system.static_load), 0.0
 
     # set-up -----------------------------------------------------------------------
-    def _keep(self, name, a, dtype=float):
-        a = np.ascontiguousarray(a, dtype=dtype)
-        self._arrays[name] = a
-        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_int if dtype == np.intc else ctypes.c_double))
+    @property
+    def _omega_ref(self) -> float | None:
+        return self.kernel.omega_ref
 
-    def _static(self, system: PinOnDisc, masses) -> None:
-        o, n, nd, nc = self.options, system.n, system.nd, _nodes(system)
-        Z = np.zeros_like(system.Wn)
-        blocks = [-system.Vt.T, system.Wn.T, system.Vt.T][:self.nb]
-        self.Bu = np.hstack(blocks)
-        self.Cy = np.block([[system.Wn, Z], [Z, system.Wn], [system.Vt, Z], [Z, system.Vt]])
-        ident, params = _law(system)
-        disc = system.disc
-        self.phi_load = np.concatenate([np.zeros(nd), system.phi_load])
-        W = np.array(disc._mass_W).reshape(len(masses), nd) if masses else np.zeros((1, nd))
-        m = Model(n=n, nd=nd, nc=nc, nb=self.nb, nmass=len(masses), levels=o.levels, law=ident,
-                  unilateral=int(self.unilateral))
-        for name, a in (("WnT", system.Wn.T), ("VtT", system.Vt.T), ("Bu", self.Bu), ("kn", system.kn),
-                        ("cn", system.cn), ("kt", system.kt), ("ct", system.ct), ("radii", system.radii),
-                        ("law_p", params), ("phi_load", self.phi_load), ("mass_W", W), ("G", disc._G),
-                        ("dvec", 2.0 * disc.zeta * disc.omega),
-                        ("mass", [mm.mass for mm in masses] or [0.0]),
-                        ("mass_angle0", [mm.angle for mm in masses] or [0.0])):
-            setattr(m, name, self._keep(name, a))
-        if self.gap is not None:
-            m.gap = self._keep("gap", self.gap)
-        m.mode_n = self._keep("mode_n", disc.n, np.intc)
-        m.mode_kind = self._keep("mode_kind", disc.kind, np.intc)
-        m.h_min, m.min_ref_speed = self.h_min, _law_of(system).min_reference_speed
-        m.damping_onset = _law_of(system).damping_onset
-        m.rtol, m.atol, m.newton_tol, m.max_newton = o.rtol, o.atol, o.newton_tol, o.max_newton
-        m.chord_factor = o.chord_factor
-        m.accept_level = int(min(o.levels - 1, max(0, np.ceil(np.log2(self.h0 / o.min_step) - 1e-9))))
-        m.mass_dtheta = self._mass_dtheta(o.mass_taylor_tol, disc.n)
-        self.Ur = self._friction_range(system) if o.low_rank and self.nb <= 2 else np.zeros((nc, 0))
-        m.lin_start = int(o.linear_start)
-        m.nr = self.Ur.shape[1]
-        m.Ur = self._keep("Ur", self.Ur)
-        self.model = m
-
-    @staticmethod
-    def _mass_dtheta(tol: float, mode_n) -> float:
-        """Largest rotation [rad] from the reference angle of the masses' second-order expansions:
-        the remainder (n_max |d|)^3 / 6 of a harmonic cos(n theta), n <= n_max, at tol
-        (_kernel_mass.c); without nodal diameters the shapes are constant (any range: 1 rad)."""
-        n_max = int(np.max(mode_n, initial=0))
-        if tol == 0.0:
-            return 0.0
-        return float(np.cbrt(6.0 * tol) / n_max) if n_max > 0 else 1.0
-
-    @staticmethod
-    def _friction_range(system: PinOnDisc) -> np.ndarray:
-        """Orthonormal Ur (N_c x r) with Vt = Ur Ur^T Vt: the friction forces z reach the modes
-        only through Ur^T z (r = 2 for a rigid pin tip: translation and rocking); empty when
-        r > MAXR."""
-        U, sv, _ = np.linalg.svd(system.Vt, full_matrices=False)
-        r = int(np.sum(sv > 1e-12 * sv[0])) if sv.size and sv[0] > 0 else 0
-        return U[:, :r] if 0 < r <= MAXR else np.zeros((_nodes(system), 0))
-
-    def _linear_system(self, speed: float) -> np.ndarray:
-        """A of the tuned structure with the linear contact springs and dampers at ``speed``."""
-        s = self.system
-        M, C, K = s.structural_matrices(speed=speed)
-        if s.disc.masses:  # the tuned disc's block (the masses enter as point forces)
-            nd = s.nd
-            M, C, K = M.copy(), C.copy(), K.copy()
-            M[:nd, :nd], C[:nd, :nd], K[:nd, :nd] = s.disc.with_masses(()).structural_matrices(speed)
-        if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
-            raise ParameterError("disc.modal_file", "mass matrix",
-                                 "the fast solver needs mass-normalised modes (M = I)")
-        Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
-        K, C = K + Kc, C + Cc
-        n = s.n
-        return np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+    @property
+    def _modal_pending(self):
+        return self.kernel.modal_pending
 
     def _build(self, speed: float, modal_now: bool = True) -> None:
-        """Propagators of every step level at ``speed``: expm at the smallest step, then doubling
-        (Phi(2h) = Phi^2, Gamma0(2h) = Phi Gamma0 + Gamma0, G1(2h) = Phi G1 + h Gamma0 + G1);
-        their modal form now or (``modal_now`` False) before the first step that uses it."""
-        s, o = self.system, self.options
-        n, nd = s.n, s.nd
-        A = self._linear_system(speed)
-        B = np.vstack([np.zeros((n, n)), np.eye(n)])
-        h = self.h_min
-        Phi, G0, G1 = foh_discretisation(A, B, h)
-        levels = []
-        for _ in range(o.levels):
-            Ge = G1 / h
-            Gs = G0 - Ge
-            levels.append((Phi, Gs, Ge))
-            Phi, G0, G1 = Phi @ Phi, Phi @ G0 + G0, Phi @ G1 + h * G0 + G1
-            h *= 2.0
-        levels.reverse()  # level 0 = largest step
-        stack = {k: [] for k in ("Phi", "Gsu", "Geu", "Gsf", "Gef", "Ye", "Yef", "gl", "Gzu", "Yz", "YeT", "YzT",
-                                 "Lr", "Gsr", "Ger", "Gzf")}
-        nc = _nodes(s)
-        for Phi, Gs, Ge in levels:
-            Geu, Gzu = Ge @ self.Bu, (Gs + Ge) @ self.Bu
-            # column-major ("transposed") where the kernel multiplies in axpy form
-            for k, a in (("Phi", Phi.T), ("Gsu", (Gs @ self.Bu).T), ("Geu", Geu.T), ("Gsf", Gs.T),
-                         ("Gef", Ge.T), ("Ye", self.Cy @ Geu), ("Yef", self.Cy @ Ge[:, :nd]),
-                         ("gl", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
-                         ("Gzu", Gzu.T), ("Yz", self.Cy @ Gzu),
-                         ("YeT", (self.Cy @ Geu).T), ("YzT", (self.Cy @ Gzu).T),
-                         ("Lr", (self.Cy @ Geu[:, :nc]) @ self.Ur if self.Ur.size else np.zeros(1)),
-                         ("Gsr", ((Gs @ self.Bu[:, :nc]) @ self.Ur).T if self.Ur.size else np.zeros(1)),
-                         ("Ger", (Geu[:, :nc] @ self.Ur).T if self.Ur.size else np.zeros(1)),
-                         ("Gzf", (Gs + Ge)[:, :nd].T)):
-                stack[k].append(a)
-        for k, a in stack.items():
-            setattr(self.model, k, self._keep(k, np.stack(a)))
-        self.model.A2 = self._keep("A2", A[n:, :])
-        # the masses' expansion coefficients (_kernel_mass.c) of these propagators, none yet: a work
-        # array, not part of the model's arrays (checkpoint fingerprint)
-        self._mcache = np.zeros(max(1, self._lib.bs_mass_cache_len(ctypes.byref(self.model))))
-        self.model.mcache = self._mcache.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
-        self.model.omega_ref = float(speed)
-        self._omega_ref = float(speed)
-        self.model.modal = 0
-        self._modal_pending = (A, levels) if o.modal else None
-        if modal_now:
-            self._ensure_modal()
-        if getattr(self, "state", None) is not None:
-            self.state.xi_ok = 0  # the modal state of the old basis
+        """The propagators at ``speed`` (:meth:`.kernel_model.KernelModel.build`); the modal
+        state of the old basis dropped."""
+        self.kernel.build(speed, modal_now)
+        if self.state is not None:
+            self.state.xi_ok = 0
 
     def _ensure_modal(self) -> None:
-        """The modal form of the current propagators (``_build`` defers it on rebuilds: a step
-        uses it only at their speed with zero acceleration, which a stop never has)."""
-        if self._modal_pending is None:
-            return
-        (A, levels), s = self._modal_pending, self.system
-        self._modal_pending = None
-        modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.nb > 2,
-                             s.nd if s.disc.masses else 0)
-        self.model.modal = int(modal is not None)
-        for k, a in (modal or {}).items():
-            setattr(self.model, k, self._keep(k, a))
-        if modal is not None:
-            self.model.rn, self.model.rv = modal["Un"].shape[1], modal["Uv"].shape[1]
-        if getattr(self, "state", None) is not None:
+        """The modal form of the current propagators (:meth:`.kernel_model.KernelModel.ensure_modal`)."""
+        if self.kernel.ensure_modal() and self.state is not None:
             self.state.xi_ok = 0
 
     @staticmethod
@@ -279,7 +124,7 @@ class PinOnDiscStepper:
         st = self._State()
         st.t = float(t)
         st.x[:2 * s.n] = x
-        st.u[:self.nb * _nodes(s) + len(s.disc.masses)] = self._consistent_inputs(x, t)
+        st.u[:self.inputs_per_node * node_count(s) + len(s.disc.masses)] = self._consistent_inputs(x, t)
         self.state = st
 
     def _consistent_inputs(self, x: np.ndarray, t: float) -> np.ndarray:
@@ -293,9 +138,9 @@ class PinOnDiscStepper:
         nd, n = s.nd, s.n
         om, acc = self.speed, s.drive.acceleration(t)
         L, P, S = s.disc.mistuning_matrices(om, acc, self.angle)
-        base = self._arrays["A2"] @ x + self.Bu @ u + self.load * self.phi_load
+        base = self._arrays["A_accel"] @ x + self.Bu @ u + self.load * self.phi_load
         qdd = np.linalg.solve(np.eye(nd) + L, base[:nd] - P @ x[n:n + nd] - S @ x[:nd])
-        W = self._arrays["mass_W"]
+        W = self._arrays["mass_amplitudes"]
         cw, dcw, d2cw, _ = s.disc._angular(np.array([mm.angle for mm in masses]) + self.angle)
         w_dd = (W * cw.T) @ qdd + 2 * om * (W * dcw.T) @ x[n:n + nd] \
             + (W * (om**2 * d2cw + acc * dcw).T) @ x[:nd]
@@ -303,12 +148,12 @@ class PinOnDiscStepper:
 
     def _contact_inputs(self, y: np.ndarray) -> np.ndarray:
         """The kernel's nodal inputs [mu P~, P - P~, T - T~] from y = [delta, delta', s, s']."""
-        s, nc = self.system, _nodes(self.system)
+        s, nc = self.system, node_count(self.system)
         d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
         Pt, Tt, mu, _, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
         mu = self.model.friction_scale * mu
         out = [mu * Pt, s.kn * d + s.cn * dd - Pt, s.kt * sl + s.ct * ds - Tt]  # A holds k_n, c_n, k_t, c_t
-        return np.concatenate(out[:self.nb])
+        return np.concatenate(out[:self.inputs_per_node])
 
     @property
     def t(self) -> float:
@@ -323,7 +168,7 @@ class PinOnDiscStepper:
         st = self.state
         return {"steps": int(st.steps), "rejected_steps": int(st.rejected),
                 "newton_iterations": int(st.newton_iters), "newton_failures": int(st.newton_fail),
-                "held_input_steps": int(st.euler_steps)}
+                "held_input_steps": int(st.held_input_steps)}
 
     def get_state(self) -> bytes:
         """The whole internal state (time, x, inputs, step control) as bytes (FMU state)."""
@@ -352,10 +197,10 @@ class PinOnDiscStepper:
             self._build(speed, modal_now=False)
 
     def _check(self, rc: int, completed: int = 0) -> None:
-        if rc == 1:
+        if rc == AdvanceStatus.NO_SOLUTION:
             raise KernelStop("failed", completed, f"fast solver: the contact equations have no solution at "
                              f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s")
-        if rc == 2:
+        if rc == AdvanceStatus.DIVERGED:
             raise KernelStop("diverged", completed, f"fast solver: non-finite state at t = {self.t:.6g} s "
                              "(the integration diverged)")
 
@@ -412,7 +257,7 @@ class PinOnDiscStepper:
     # outputs ----------------------------------------------------------------------
     def contact_outputs(self, x: np.ndarray | None = None) -> ContactOutputs:
         """Nodal forces, sliding velocity and friction at the current state (or at x)."""
-        s, nc = self.system, _nodes(self.system)
+        s, nc = self.system, node_count(self.system)
         y = self.Cy @ (self.x if x is None else x)
         d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
         Pt, _, mu, vrel, _ = s.force_law.forces(self.speed, d, dd, sl, ds)

@@ -25,7 +25,23 @@ _RUNTIME = {"progress", "checkpoint_dir", "resume", "chunks"}  # options that do
 
 
 def fingerprint(arrays: dict, x0: np.ndarray, options) -> str:
-    """sha256 over the kernel's model arrays, the start state and the result-relevant options."""
+    """sha256 over the kernel's model arrays, the start state and the result-relevant options.
+
+    Parameters
+    ----------
+    arrays : dict
+        The kernel model's arrays by field name (``PinOnDiscStepper._arrays``).
+    x0 : numpy.ndarray
+        The start state [q, q'].
+    options : dataclass
+        The run's options; those in ``_RUNTIME`` (progress, checkpoint folder, resume, chunks) do
+        not enter.
+
+    Returns
+    -------
+    str
+        The hex digest.
+    """
     h = hashlib.sha256()
     for name in sorted(arrays):
         h.update(name.encode())
@@ -45,8 +61,20 @@ class Checkpoint:
         self.states_path = self.dir / "checkpoint_states.npy"
 
     def states(self, resume: bool) -> tuple[np.ndarray, dict | None]:
-        """The states array (memory-mapped) and, when resuming, the saved progress
-        ``{"done", "solver_state", "contact_lost_time", "speed_ref"}`` (None: a fresh start)."""
+        """The states array (memory-mapped) and, when resuming, the saved progress.
+
+        Parameters
+        ----------
+        resume : bool
+            Continue from the checkpoint in the folder if there is one (ParameterError if it is of
+            another run); False: start afresh.
+
+        Returns
+        -------
+        tuple
+            (states, progress): the memory-mapped states array of ``shape`` and the saved
+            ``{"done", "solver_state", "contact_lost_time"}``, or None for a fresh start.
+        """
         self.dir.mkdir(parents=True, exist_ok=True)
         if resume and self.meta_path.exists():
             with np.load(self.meta_path, allow_pickle=False) as f:
@@ -63,7 +91,19 @@ class Checkpoint:
         return X, None
 
     def save(self, X: np.ndarray, done: int, solver_state: bytes, contact_lost_time: float | None) -> None:
-        """Record that samples 0..done of X are final and the solver state after sample ``done``."""
+        """Record that samples 0..done of X are final and the solver state after sample ``done``.
+
+        Parameters
+        ----------
+        X : numpy.ndarray
+            The memory-mapped states (flushed first).
+        done : int
+            Samples final.
+        solver_state : bytes
+            The stepper's state after them (``PinOnDiscStepper.get_state``).
+        contact_lost_time : float or None
+            When contact was first lost [s] (None: not yet).
+        """
         X.flush()
         tmp = self.meta_path.with_name("checkpoint.tmp.npz")
         np.savez(tmp, key=np.array(self.key), shape=np.array(self.shape), done=np.array(done),

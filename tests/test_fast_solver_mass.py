@@ -46,7 +46,7 @@ def test_mass_taylor_columns_equal_the_direct_columns(mistuned_60rpm, modal, ram
     the propagators' speed), the physical one at constant speed, and over a ramp 60 -> 90 rev/min
     in the 5 ms (628 rad/s^2; physical steps, the rotation terms at each step's speed and
     acceleration; 3.7e-12 at 1e-9, 3.1e-8 at 1e-5). Checked that the test sees a wrong sign of
-    the acceleration term of a_j . x (its term in a_j^T Geu, O(h^2), is below what it sees)."""
+    the acceleration term of a_j . x (its term in a_j^T GeBu, O(h^2), is below what it sees)."""
     s = mistuned_60rpm
     kw = dict(ramp=ramp, newton_tol=1e-11, modal=modal, speed_tolerance=1.0)
     v_direct, st_direct = _run(s, mass_taylor_tol=0.0, **kw)
@@ -84,8 +84,8 @@ def test_mistuned_state_round_trip_is_bit_identical(mistuned_60rpm):
 
 
 def test_mistuned_modal_step_equals_the_physical_step(mistuned_60rpm):
-    """StepperOptions.modal with masses: the masses' columns in the modal basis (Ti Gef psi,
-    Ti Gsf psi, T^T a with the rotation terms at the propagators' speed). From the sliding state
+    """StepperOptions.modal with masses: the masses' columns in the modal basis (T_inv Ge psi,
+    T_inv Gs psi, T^T a with the rotation terms at the propagators' speed). From the sliding state
     over 5 ms at constant speed (modal steps), then stepper by stepper a speed ramp (physical
     steps: the rotation residual needs x; the columns' slots change form) and constant speed
     again: within 1e-9 of the peak of the physical run's (measured 9.2e-11 over the first

@@ -92,7 +92,8 @@ static void combine(const double *cols, size_t ld, const double *p, int nd, doub
 static void mass_refresh(const bs_model *m, double *q, int lev, int j, double angS, double ang,
                          int nord, int form, const double *Geu, int fold, double om, double acc)
 {
-    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes, mc = m->inputs_per_node * m->n_nodes, L = mass_len(m);
+    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes;
+    int mc = m->inputs_per_node * m->n_nodes, L = mass_len(m);
     double d[MORD + 2][MAXND], dS[MORD][MAXND];
     mass_derivs(m, j, ang, nord + 2, d);
     mass_derivs(m, j, angS, nord, dS);
@@ -178,7 +179,8 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
                          double (*aGe)[MAXM], double (*pBu)[MAXM], double (*aE)[MAXMASS],
                          double (*pp)[MAXMASS], double *axf, double *pf)
 {
-    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes, mc = m->inputs_per_node * m->n_nodes, k = m->n_masses, L = mass_len(m);
+    int n = m->n_modes, N2 = 2 * n, nd = m->n_disc_modes, ny = 4 * m->n_nodes;
+    int mc = m->inputs_per_node * m->n_nodes, k = m->n_masses, L = mass_len(m);
     double (*aA)[2 * MAXN] = s->mass_accel_rows, psi[k][3][MAXND], t[2 * MAXN];
     int fold[k];
     for (int j = 0; j < k; j++) {
@@ -208,7 +210,8 @@ static void mass_columns(const bs_model *m, bs_state *s, int lev, int form, cons
         axf[j] = dot(aA[j], xf, N2) + (fold[j] ? 0.0 : dot(psi[j][2], xf, nd) + dot(psi[j][1], xf + n, nd));
         for (int i2 = 0; i2 < k; i2++) {
             aE[j][i2] = dot(aA[j], s->mass_end_columns[i2], N2)
-                      + (fold[j] ? 0.0 : dot(psi[j][2], s->mass_end_columns[i2], nd) + dot(psi[j][1], s->mass_end_columns[i2] + n, nd));
+                      + (fold[j] ? 0.0 : dot(psi[j][2], s->mass_end_columns[i2], nd)
+                                       + dot(psi[j][1], s->mass_end_columns[i2] + n, nd));
             pp[j][i2] = dot(psi[j][0], psi[i2][0], nd);
         }
         pf[j] = dot(psi[j][0], fe, nd);

@@ -141,7 +141,8 @@ static int try_step(const bs_model *m, bs_state *s, int lev, double om1, double 
                     double N0, double N1, double *xnew, double *unew, double *err_out, int euler,
                     int modal)
 {
-    int n = m->n_modes, N2 = 2 * n, nc = m->n_nodes, mc = m->inputs_per_node * nc, k = m->n_masses, mt = mc + k, ny = 4 * nc;
+    int n = m->n_modes, N2 = 2 * n, nc = m->n_nodes, mc = m->inputs_per_node * nc, k = m->n_masses;
+    int mt = mc + k, ny = 4 * nc;
     double h = m->h_min * (double)(1LL << (m->n_levels - 1 - lev));
     const double *Phi = m->Phi + (size_t)lev * N2 * N2;
     const double *Gsu = m->GsBu + (size_t)lev * N2 * mc, *Geu = m->GeBu + (size_t)lev * N2 * mc;

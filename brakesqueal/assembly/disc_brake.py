@@ -44,7 +44,8 @@ the clamp goes through the contact), K_c the contact tangent over the active set
 mu_s = mu(V = 1) with K_s at the drive speed (``static_friction``: the sliding equilibrium, as
 PinOnDisc.sliding_initial_state; mu(V = -1) for a disc turning backwards, Omega(0) < 0), or at
 mu_s = 0 with the disc at rest (as PinOnDisc.static_equilibrium), found by iteration
-(drop nodes in tension, re-admit compressed ones, until the set repeats). Node pressures
+(drop nodes in tension, re-admit compressed ones, until the set repeats;
+:mod:`brakesqueal.assembly.disc_brake_static`). Node pressures
 ``pressure0`` = P0 / A. The dynamic load is F(t) ``load_vector`` with ``load_vector`` = Phi_F +
 S q0 / F (the support springs unstretched at q0); ``phi_load`` is its stator part (n - nd,
 the pin-on-disc's field), ``f_load`` = F ``load_vector``.
@@ -72,12 +73,10 @@ from ..components.disc import Disc
 from ..components.drive import STATIC_LOAD, ConstantSpeed
 from ..components.pad import Pad
 from ..components.pad_contact import AreaContact, area_nodes
-from ..errors import NumericalError, ParameterError, check_nonnegative
+from ..errors import ParameterError, check_nonnegative
+from .disc_brake_static import clamped_active_set, normal_offset, static_active_set
 
 __all__ = ["DiscBrake"]
-
-#: active-set iterations of the static solve: each pass changes the set, a set cannot repeat
-MAX_ACTIVE_SET_PASSES = 50
 
 
 class DiscBrake:
@@ -223,62 +222,19 @@ class DiscBrake:
         nodes = area_nodes(self.contact, self.radii, self.areas)
         F = self.static_load if self.static_load > 0 else 1.0
         f = F * self.actuation_vector()
-        active = np.ones(self.n_nodes, bool)
-        seen = set()
-        for _ in range(MAX_ACTIVE_SET_PASSES):
-            q0 = self._static_solve(K, nodes, active, f)
-            delta = self.Wn @ q0
-            new = delta > 0 if self.contact.unilateral else np.ones_like(active)
-            key = new.tobytes()
-            if np.array_equal(new, active) or key in seen:
-                active = new
-                break
-            seen.add(key)
-            active = new
-        else:
-            raise NumericalError("disc brake static solve: the active set did not settle")
-        if not np.any(active):
-            raise NumericalError("disc brake static solve: no node is in contact (check the actuation shapes)")
-        q0 = self._static_solve(K, nodes, active, f)
+        active, q0 = static_active_set(K, self.Wn, self.Vt, nodes, f, self.static_mu, self.contact.unilateral)
         P0 = active * nodes.kn * (self.Wn @ q0)
         scale = self.static_load / F
         self.active, self.q0 = active, scale * q0
         self.normal_force0 = scale * P0
         self.pressure0 = self.normal_force0 / self.areas
         law_ = area_nodes(self.contact, self.radii, self.areas, self.pressure0)
-        self.normal_offset = self._normal_offset(nodes.kn, law_.kn, self.Wn @ self.q0)
+        self.normal_offset = normal_offset(self.active, nodes.kn, law_.kn, self.Wn @ self.q0)
         self.force_law = dataclasses.replace(law_, offset=self.normal_offset)
         self.kn, self.cn, self.kt, self.ct = law_.kn, law_.cn, law_.kt, law_.ct
         self.load_vector = self.actuation_vector() + self.support_stiffness() @ q0 / F
         self.phi_load = self.load_vector[self.nd:]
         self.f_load = self.static_load * self.load_vector
-
-    def _normal_offset(self, k0, kn, delta0):
-        """Per node the compression delta_off at which the tangent law about the static state,
-        P = P0 + k_n (delta - delta0) = k_n (delta - delta_off), is unloaded: P0 = k_hat_n A
-        delta0 (the static solve's law) and k_n = (k_hat_n + slope p0) A give delta_off = delta0
-        (k_n - k_hat_n A) / k_n (zero without a pressure slope and at nodes out of contact);
-        None when zero everywhere."""
-        off = np.where(self.active & (kn > 0), delta0 * (kn - k0) / np.where(kn > 0, kn, 1.0), 0.0)
-        return off if np.any(off) else None
-
-    def _static_solve(self, K, nodes, active, f) -> np.ndarray:
-        """q of (K + K_c(active, mu_s)) q = f; least squares where the pads' in-plane rigid motion
-        is free (no abutment, no tangential contact stiffness: then f has no part along it)."""
-        _, Kc = contact_matrices(self.Wn, self.Vt, nodes.kn * active, nodes.cn * 0, nodes.kt * active,
-                                 nodes.ct * 0, self.static_mu)
-        A = K + Kc
-        try:
-            q = np.linalg.solve(A, f)
-            if np.all(np.isfinite(q)) and np.linalg.norm(A @ q - f) <= 1e-8 * np.linalg.norm(f):
-                return q
-        except np.linalg.LinAlgError:
-            pass
-        q, *_ = np.linalg.lstsq(A, f, rcond=1e-12)
-        if np.linalg.norm(A @ q - f) > 1e-6 * np.linalg.norm(f):
-            raise NumericalError("disc brake static solve: the clamp has no equilibrium (a pad is free "
-                                 "in a direction the clamp or friction pushes: add support springs)")
-        return q
 
     # linear model ------------------------------------------------------------------------
     def linear_coefficients(self):
@@ -329,17 +285,8 @@ class DiscBrake:
         if self.normal_offset is None or load == F:
             return self.q0 * (load / F if F != 0.0 else 1.0)
         _, _, K = self.structural_matrices(speed=self.drive.speed(0.0) if self.static_friction else 0.0)
-        law, off = self.force_law, self.normal_offset
-        active, seen = self.active.copy(), set()
-        for _ in range(MAX_ACTIVE_SET_PASSES):
-            f = load * self.load_vector + (self.Wn + self.static_mu * self.Vt).T @ (law.kn * active * off)
-            q = self._static_solve(K, law, active, f)
-            new = (self.Wn @ q > off) if self.contact.unilateral else active
-            if np.array_equal(new, active) or new.tobytes() in seen:
-                return q
-            seen.add(active.tobytes())
-            active = new
-        raise NumericalError("disc brake clamped state: the active set did not settle")
+        return clamped_active_set(K, self.Wn, self.Vt, self.force_law, self.active, self.normal_offset,
+                                  self.load_vector, load, self.static_mu, self.contact.unilateral)
 
     def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
         """[q0, q0'] with a stator velocity ``perturbation`` [m/s] in the sliding direction at the

@@ -17,73 +17,25 @@ static clamp goes through the contact), see :class:`~brakesqueal.assembly.disc_b
 Built from the project's 3D FE (:meth:`Pad.from_fe`, :mod:`brakesqueal.fe.pad3d`), from a
 supplier's modal data (:meth:`Pad.from_modal_data`, UFF 2411/55) or from the rig's pin
 (:meth:`Pad.from_pin`: one row of nodes at theta = 0, the reduction to the pin-on-disc model).
+The parameter tables and the caliper's supports are in :mod:`brakesqueal.components.pad_params`
+(re-exported here), the area shares of modal-data points in :mod:`brakesqueal.components.pad_areas`.
 """
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import Delaunay
 
 from ..errors import ParameterError, check_range
 from ..fe.geometry import Material
-from ..fe.pad3d import PAD_FE_PARAMS, PadMesh, PadSupport, pad_modes
+from ..fe.pad3d import PadMesh, PadSupport, pad_modes
 from ..modal.data import ModalData
-from ..schema import Param, ParamTable
 from .contact import ContactLine
+from .pad_areas import back_face_weights, cylindrical_shapes, grid_areas, plane_areas, polar_extent
+from .pad_params import MATERIAL_PARAMS, PAD_PARAMS, SUPPORT_PARAMS, caliper_supports
 from .pin import Pin
 
 __all__ = ["Pad", "FACES", "PAD_PARAMS", "MATERIAL_PARAMS", "SUPPORT_PARAMS", "caliper_supports"]
 
 FACES = {"outboard": 1, "inboard": -1}
-_SEAT = "scope guard: 1e12 N/m is a rigid seat"
-# the FE pad's outline and mesh (fe/pad3d.py) and its modal truncation and damping
-PAD_PARAMS = PAD_FE_PARAMS + ParamTable("pad", (
-    Param("n_modes", 30, kind="int", lo=1, hi=500, doc="Pad modes computed by the FE eigen-solution",
-          source="scope guard"),
-    Param("max_frequency", 12000.0, "Hz", doc="Pad modes up to this frequency are kept", sign="positive"),
-    Param("damping_ratio", 0.03, "-", 0.0, 1.0, hi_open=True, doc="Modal damping ratio of every pad mode",
-          source="an underdamped mode: zeta < 1"),
-))
-# an isotropic layer material (fe.geometry.Material)
-MATERIAL_PARAMS = ParamTable("material", (
-    Param("youngs_modulus", 210e9, "Pa", doc="Young's modulus E", sign="positive"),
-    Param("density", 7850.0, "kg/m^3", doc="Density rho", sign="positive"),
-    Param("poisson_ratio", 0.3, "-", -1.0, 0.5, lo_open=True, hi_open=True, doc="Poisson's ratio nu",
-          source="isotropic elasticity: -1 < nu < 1/2"),
-))
-# the floating caliper's hold on the two backplates (caliper_supports)
-SUPPORT_PARAMS = ParamTable("support", (
-    Param("piston_diameter", 0.054, "m", doc="Piston diameter (clamp force = pressure x piston area)",
-          sign="positive"),
-    Param("piston_radius", 0.115, "m", doc="Disc radius of the piston axis", sign="positive"),
-    Param("finger_radius", 0.115, "m", doc="Disc radius of the two caliper fingers", sign="positive"),
-    Param("finger_angle_deg", 18.0, "deg", 0.0, 90.0, doc="Angle of each finger from the pad centre (+-)",
-          source="within the pad"),
-    Param("finger_footprint_radius", 0.012, "m", doc="Radius of each finger's contact patch", sign="positive"),
-    Param("piston_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the piston seat on the inboard "
-          "backplate", sign="nonnegative", source=_SEAT),
-    Param("finger_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the fingers on the outboard "
-          "backplate (both)", sign="nonnegative", source=_SEAT),
-    Param("abutment_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Tangential stiffness of the abutments on each "
-          "backplate (both ends)", sign="nonnegative", source=_SEAT),
-    Param("radial_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Radial stiffness of the pad guides on each backplate",
-          sign="nonnegative", source=_SEAT),
-))
-
-
-def caliper_supports(values: dict) -> tuple[PadSupport, PadSupport]:
-    """(inboard, outboard) :class:`PadSupport` of a floating caliper from SUPPORT_PARAMS values:
-    the piston footprint (its diameter, on the piston axis) and two finger patches at
-    +-finger_angle."""
-    v = {**SUPPORT_PARAMS.defaults(), **values}
-    for k in SUPPORT_PARAMS.names:
-        SUPPORT_PARAMS.check(k, v[k])
-    fa = np.deg2rad(v["finger_angle_deg"])
-    inboard = PadSupport(((v["piston_radius"], 0.0, 0.5 * v["piston_diameter"]),), v["piston_stiffness"],
-                         v["abutment_stiffness"], v["radial_stiffness"])
-    outboard = PadSupport(((v["finger_radius"], -fa, v["finger_footprint_radius"]),
-                           (v["finger_radius"], fa, v["finger_footprint_radius"])), v["finger_stiffness"],
-                          v["abutment_stiffness"], v["radial_stiffness"])
-    return inboard, outboard
 
 
 class Pad:
@@ -210,7 +162,7 @@ class Pad:
         re-diagonalised (:meth:`rediagonalised`)."""
         fp = np.atleast_2d(np.asarray(face_points, float))
         th, r = np.arctan2(fp[:, 1], fp[:, 0]), np.hypot(fp[:, 0], fp[:, 1])
-        shapes = _cylindrical(data, data.point_index(fp), th)
+        shapes = cylindrical_shapes(data, data.point_index(fp), th)
         lp = data.point_index(np.atleast_2d(np.asarray(load_points, float)))
         w = np.full(lp.size, 1.0 / lp.size) if load_weights is None else np.asarray(load_weights, float)
         if w.shape != lp.shape or np.any(w < 0) or not np.isclose(w.sum(), 1.0, rtol=1e-12):
@@ -221,12 +173,12 @@ class Pad:
         springs = S.copy()
         if len(abutment_points):
             pts = np.atleast_2d(np.asarray(abutment_points, float))
-            cyl = _cylindrical(data, data.point_index(pts), np.arctan2(pts[:, 1], pts[:, 0]))
+            cyl = cylindrical_shapes(data, data.point_index(pts), np.arctan2(pts[:, 1], pts[:, 0]))
             for k_tot, c in ((abutment_stiffness, 1), (radial_stiffness, 0)):
                 U = cyl[:, :, c]
                 springs += k_tot / len(pts) * (U.T @ U)
         if areas is None:
-            areas = _grid_areas(r, th, grid) if grid is not None else np.full(r.size, _polar_extent(r, th) / r.size)
+            areas = grid_areas(r, th, grid) if grid is not None else np.full(r.size, polar_extent(r, th) / r.size)
         pad = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, face, r, th, areas, shapes, load, S,
                   labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}",
                   link_shapes=-face * uz.T, link_weights=w)
@@ -253,7 +205,7 @@ class Pad:
                                  f"needs >= 3 nodes on the disc face z = {z0:g} m (the friction face)")
         r, th = np.hypot(P[on, 0], P[on, 1]), np.arctan2(P[on, 1], P[on, 0])
         on = on[np.lexsort((np.round(th, 9), np.round(r, 9)))]
-        areas, grid = _plane_areas(P[on])
+        areas, grid = plane_areas(P[on])
         zb = P[np.argmax(face * P[:, 2]), 2]
         back = np.flatnonzero(np.abs(P[:, 2] - zb) < tol)
         bx, by = P[back, 0], P[back, 1]
@@ -263,7 +215,7 @@ class Pad:
         if not inside.any():
             raise ParameterError(f"{name}.modal_file", data.description or data.name,
                                  "has no back-face node inside the actuation footprints")
-        w = _back_weights(P[back], P[on])[inside]
+        w = back_face_weights(P[back], P[on])[inside]
         ang = np.arctan2(P[:, 1], P[:, 0])
         in_bp = face * (P[:, 2] - z0) >= friction_thickness - tol
         ends = in_bp & ((np.abs(ang - ang[in_bp].min()) < 1e-9) | (np.abs(ang - ang[in_bp].max()) < 1e-9))
@@ -285,65 +237,3 @@ class Pad:
                    self.node_area, shapes, V.T @ self.load_shape, V.T @ self.support_stiffness @ V,
                    labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)",
                    link_shapes=self.link_shapes @ V, link_weights=self.link_weights)
-
-
-def _cylindrical(data: ModalData, idx, th) -> np.ndarray:
-    """(points, modes, 3) shapes (u_r, u_theta, u_z) of the data's points ``idx`` at angles ``th``."""
-    ux, uy, uz = (data.shapes[:, idx, c] for c in range(3))
-    ur = ux * np.cos(th) + uy * np.sin(th)
-    ut = -ux * np.sin(th) + uy * np.cos(th)
-    return np.stack([ur.T, ut.T, uz.T], axis=2)
-
-
-def _plane_areas(points) -> tuple[np.ndarray, tuple | None]:
-    """(area shares [m^2], grid or None) of points (k, 3) in a plane z = const: trapezoidal when
-    they are a full r-major r x theta grid, else Delaunay triangles split equally onto corners."""
-    r, th = np.hypot(points[:, 0], points[:, 1]), np.arctan2(points[:, 1], points[:, 0])
-    ur, ut = np.unique(np.round(r, 9)), np.unique(np.round(th, 9))
-    if ur.size * ut.size == r.size and ur.size > 1 and ut.size > 1:
-        grid = (ur.size, ut.size)
-        return _grid_areas(r, th, grid), grid
-    tri = Delaunay(points[:, :2])
-    a, b, c = (points[tri.simplices[:, k], :2] for k in range(3))
-    ta = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-    out = np.zeros(r.size)
-    for k in range(3):
-        np.add.at(out, tri.simplices[:, k], ta / 3.0)
-    return out, None
-
-
-def _back_weights(back, face) -> np.ndarray:
-    """Area shares of the back-face nodes ``back`` (k, 3): the trapezoidal shares of the friction
-    face's (r, theta) grid where the back face carries it (other back-face nodes 0), else
-    :func:`_plane_areas` of all of them."""
-    _, grid = _plane_areas(face)
-    if grid is not None:
-        key = lambda p: np.round(np.stack([np.hypot(p[:, 0], p[:, 1]), np.arctan2(p[:, 1], p[:, 0])], 1), 9)  # noqa: E731
-        fk = {tuple(k): i for i, k in enumerate(key(face))}
-        idx = np.array([fk.get(tuple(k), -1) for k in key(back)])
-        if np.unique(idx[idx >= 0]).size == face.shape[0]:
-            areas, _ = _plane_areas(face)
-            return np.where(idx >= 0, areas[np.maximum(idx, 0)], 0.0)
-    return _plane_areas(back)[0]
-
-
-def _grid_areas(r, th, grid) -> np.ndarray:
-    """Trapezoidal area shares [m^2] of points on an r-major polar grid (N_r, N_theta)."""
-    nr, nt = grid
-    if nr * nt != r.size:
-        raise ParameterError("pad.grid", grid, f"must hold the {r.size} face points (N_r x N_theta)")
-    re, te = r.reshape(nr, nt)[:, 0], th.reshape(nr, nt)[0, :]
-
-    def w(e):
-        d = np.diff(e)
-        out = np.zeros(e.size)
-        out[:-1] += 0.5 * d
-        out[1:] += 0.5 * d
-        return out if e.size > 1 else np.ones(1)
-
-    return np.outer(w(re) * re, w(te)).ravel()
-
-
-def _polar_extent(r, th) -> float:
-    """Area [m^2] of the annular sector spanned by points (r, theta)."""
-    return 0.5 * (r.max() ** 2 - r.min() ** 2) * (th.max() - th.min())

@@ -11,10 +11,11 @@ families  - AutoMAC (eq. 3.5) and mode families (Sec. 3.4.6.2)
 tables    - Tables 3.1-3.4 layout and comparison with the thesis
 export    - modal data of the FE models for the pin-on-disc system
 pad3d     - a brake pad (friction layer on a steel backplate), hex20, its supports and contact grid
+pad_mesh  - the pad's outline, layers and hex20 mesh
 layered   - two-layer hex20 assembly (per-element materials)
 
 Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.fe_report`.
 """
 
 __all__ = ["ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "layered", "pad3d",
-           "solid", "tables"]
+           "pad_mesh", "solid", "tables"]

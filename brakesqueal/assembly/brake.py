@@ -14,6 +14,8 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
   window while the flag is set, else 0 [Hz];
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
 
+The level, the criterion and the frequency are in :mod:`brakesqueal.assembly.squeal` (re-exported here).
+
 Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
 solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
@@ -39,6 +41,17 @@ from ..errors import FINITE, NumericalError, ParameterError
 from ..schema import Param, ParamTable
 from .fast import DivergenceGuard
 from .pin_on_disc import PinOnDisc
+from .squeal import (
+    SQUEAL_MAX_FALL_DB,
+    SQUEAL_PARTS,
+    SQUEAL_THRESHOLD,
+    VELOCITY_REFERENCE,
+    crossing_frequency,
+    level_db,
+    squeal_criterion,
+    squeal_levels_db,
+    squeal_present,
+)
 from .stepper import PinOnDiscStepper, StepperOptions
 
 __all__ = ["BRAKE_PARAMS", "BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
@@ -48,54 +61,11 @@ __all__ = ["BRAKE_PARAMS", "BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossin
 # friction-level scale factor on mu [-]: 0 (no friction) up to the factor that takes a coefficient
 # of 1 to the largest one stated (friction.MU_MAX); a negative factor would turn friction around
 FRICTION_SCALE_RANGE = (0.0, MU_MAX)
-VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
-# The "squeal present" criterion (see squeal_present). Threshold 1e-3 m/s RMS = 120 dB re 1e-9 m/s:
-# above coincidence (~630 Hz for the 20 mm steel disc) a disc face radiates with efficiency ~1, so
-# 1e-3 m/s RMS at the contact (a quarter of its mean square over both faces, 0.14 m^2) radiates
-# ~72 dB re 1 pW, ~68 dB(A) at 0.5 m: the order of the 70 dB(A) from which SAE J2521 counts a
-# squeal event. The thesis' smallest limit cycle (1 rev/min) is 13 dB above it, the suppressed
-# twelve-mass residual (Fig. 5.16) ~90 dB below it.
-SQUEAL_THRESHOLD = 1e-3  # [m/s] RMS
-SQUEAL_PARTS = 4  # the analysis window is split into this many equal parts
-SQUEAL_MAX_FALL_DB = 6.0  # largest fall from the first part's level to the last's [dB]
 # the brake's propagators are rebuilt when the disc speed has moved by this [rad/s] (in between the
 # rotation terms' residual is a held force, StepperOptions.speed_tolerance); measured on the stop of
 # scenarios/braking_stop.toml from 4.8 s (docs/braking_stop.md, "Cost"): the RMS level over 0.3 s
 # moves by 3e-6 from 0.02 to 0.2 rad/s (as from 0.002 to 0.02), the rebuilds fall from 314 to 31
 SPEED_TOLERANCE = 0.2
-
-
-def level_db(level: float) -> float:
-    """20 log10(level / 1e-9 m/s) [dB], floored at -60 dB (a zero level)."""
-    return float(20 * np.log10(max(level, 1e-3 * VELOCITY_REFERENCE) / VELOCITY_REFERENCE))
-
-
-def squeal_levels_db(v: np.ndarray, parts: int = SQUEAL_PARTS) -> list[float]:
-    """RMS level [dB re 1e-9 m/s] of each of ``parts`` equal parts of the samples ``v``."""
-    return [level_db(float(np.sqrt(np.mean(p * p)))) for p in np.array_split(np.asarray(v, float), parts)]
-
-
-def squeal_criterion(threshold: float = SQUEAL_THRESHOLD) -> dict:
-    """The criterion of :func:`squeal_present` as reported in summaries."""
-    return {"threshold_m_per_s": threshold, "threshold_db": level_db(threshold), "parts": SQUEAL_PARTS,
-            "max_fall_db": SQUEAL_MAX_FALL_DB,
-            "rule": f"RMS disc out-of-plane velocity at the contact in each of {SQUEAL_PARTS} equal parts of the "
-                    f"analysis window >= threshold, last part at most {SQUEAL_MAX_FALL_DB:g} dB below the first"}
-
-
-def squeal_present(v: np.ndarray, threshold: float = SQUEAL_THRESHOLD) -> bool:
-    """The one "squeal present" criterion (brake FMU flag, run and stop summaries): over an
-    analysis window of samples ``v`` of the disc out-of-plane velocity at the contact [m/s],
-    (a) sustained: the RMS level of each of its SQUEAL_PARTS equal parts is at least
-    ``threshold`` (default 1e-3 m/s = 120 dB re 1e-9 m/s), and (b) growing or a limit
-    cycle: the last part's level is at most SQUEAL_MAX_FALL_DB below the first's (a dying
-    transient or a decaying ringing fails, even while still loud). False for fewer than two
-    samples per part."""
-    v = np.asarray(v, float)
-    if v.size < 2 * SQUEAL_PARTS:
-        return False
-    db = squeal_levels_db(v)
-    return bool(min(db) >= level_db(threshold) and db[-1] >= db[0] - SQUEAL_MAX_FALL_DB)
 
 
 # the brake unit's own settings (values: the defaults of BrakeOptions)
@@ -163,32 +133,6 @@ class BrakeOutputs:
     disc_normal_velocity: float  # at the contact centre, end of step [m/s]
     internal_steps: int  # accepted internal steps since the start
     held: bool = False  # internal integration ended near rest (see the module docstring)
-
-
-def crossing_frequency(x: np.ndarray, dt: float) -> float:
-    """Mean frequency of a sampled oscillation [Hz] from its upward zero crossings
-    (mean removed); a crossing counts only after the signal has been below -a and before
-    it reaches +a (a = 0.5 RMS), so harmonics and noise do not add crossings; crossing
-    times by linear interpolation. 0 if fewer than three crossings."""
-    x = np.asarray(x, float) - np.mean(x)
-    a = 0.5 * np.sqrt(np.mean(x * x))
-    if not a > 0:
-        return 0.0
-    up = np.flatnonzero((x[:-1] < a) & (x[1:] >= a)) + 1  # reaching +a
-    down = np.flatnonzero((x[:-1] > -a) & (x[1:] <= -a)) + 1  # reaching -a
-    events = np.concatenate([up, down])
-    kinds = np.concatenate([np.ones(up.size, bool), np.zeros(down.size, bool)])
-    order = np.argsort(events, kind="stable")
-    events, kinds = events[order], kinds[order]
-    armed = kinds[1:] & ~kinds[:-1]  # an up event right after a down event
-    ups = events[1:][armed]
-    zc = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))  # x[k] < 0 <= x[k+1]
-    j = np.searchsorted(zc, ups, side="right") - 1  # last zero crossing before each counted up event
-    k = zc[j[j >= 0]]
-    if k.size < 3:
-        return 0.0
-    tc = (k + x[k] / (x[k] - x[k + 1])) * dt
-    return float((k.size - 1) / (tc[-1] - tc[0]))
 
 
 class BrakeUnit:

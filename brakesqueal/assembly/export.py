@@ -63,7 +63,27 @@ _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 
 def check_model_path(path, param: str = "path", must_exist: bool = False) -> Path:
     """``path`` as a Path if its suffix is .mat / .npz and its folder exists (or, with
-    ``must_exist``, the file exists); else :class:`ParameterError` naming ``param``."""
+    ``must_exist``, the file exists).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        File path of a linear model.
+    param : str
+        Name of the path in error messages (e.g. the CLI's '--out').
+    must_exist : bool
+        Require an existing file (reading) instead of an existing folder (writing).
+
+    Returns
+    -------
+    pathlib.Path
+        The checked path.
+
+    Raises
+    ------
+    ParameterError
+        Another suffix, a missing folder or (with ``must_exist``) a missing file, naming ``param``.
+    """
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES:
         raise ParameterError(param, str(p), "must end in .mat (MATLAB) or .npz (NumPy)")
@@ -171,9 +191,36 @@ def _write_npz(fh, content: dict) -> None:
 def export_linear_model(path, ss: StateSpace, extra: dict | None = None, *, param: str = "path",
                         speed_matrices: dict | None = None) -> Path:
     """Write ``ss`` (and the JSON-able dict ``extra``) to ``path`` (.mat or .npz, by suffix),
-    atomically. ``param`` names the path in error messages (the CLI passes '--out').
-    ``speed_matrices`` (:func:`~.speed_matrices.speed_matrices`' dict) adds the QEP form.
-    Returns the path written."""
+    atomically (module docstring for the variables); nothing is written when a matrix holds
+    NaN or inf.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file, ending in .mat (MATLAB, scipy.io.savemat) or .npz (NumPy).
+    ss : StateSpace
+        The linear model x' = A x + B u, y = C x + D u.
+    extra : dict, optional
+        JSON-able metadata stored in ``parameters`` under 'extra'; its ``coordinate_labels`` and
+        scalar fields with MATLAB names are also stored as variables of their own.
+    param : str
+        Name of the path in error messages (the CLI passes '--out').
+    speed_matrices : dict, optional
+        :func:`~.speed_matrices.speed_matrices`' dict: adds the QEP form (D1, DR, DG, K1, KR,
+        KGEO, KW at unit speed, and M, Cd, K at its ``speed_rad_per_s``).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ParameterError
+        ``ss`` is not a StateSpace, or the path is refused (:func:`check_model_path`).
+    NumericalError
+        A matrix holds NaN or inf.
+    """
     if not isinstance(ss, StateSpace):
         raise ParameterError("ss", type(ss).__name__, "must be a StateSpace")
     extra = dict(extra or {})
@@ -262,9 +309,30 @@ def _check_content(p: Path, d: dict, n: int, m: int, q: int) -> None:
 
 
 def load_linear_model(path, *, param: str = "path") -> StateSpace:
-    """Read a file written by :func:`export_linear_model` (.mat or .npz) as a StateSpace.
-    Its ``parameters`` are the stored model parameters plus the stored ``extra`` under
-    the key 'extra'."""
+    """Read a file written by :func:`export_linear_model` (.mat or .npz) as a StateSpace,
+    its content checked before use (module docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An existing .mat or .npz file.
+    param : str
+        Name of the path in error messages.
+
+    Returns
+    -------
+    StateSpace
+        The model; its ``parameters`` are the stored model parameters plus the stored ``extra``
+        under the key 'extra'.
+
+    Raises
+    ------
+    ParameterError
+        Not a readable file of this format (suffix, corrupt or truncated, a missing variable,
+        another ``format``, invalid JSON).
+    DataFileError
+        Non-finite entries, or matrix shapes or unit lists that do not fit the name lists.
+    """
     p = check_model_path(path, param, must_exist=True)
     d = _read(p, param)
     n, m, q = len(d["state_names"]), len(d["input_names"]), len(d["output_names"])

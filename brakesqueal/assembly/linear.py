@@ -127,6 +127,22 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
     sliding equilibrium) is kept. The disc model carries its rotation terms (E, J of
     eqs. 2.6-2.8) at the drive speed; at speed zero and without the slope the model is
     exactly eq. (4.18).
+
+    Parameters
+    ----------
+    s : PinOnDisc
+        The assembled pin-on-disc model.
+    mu0 : float, optional
+        Friction coefficient [-] frozen in the contact model (default mu(V = 1)).
+    with_friction_slope : bool
+        Keep the friction law's slope term P0 dmu/dV / V0 in the tangential damping.
+
+    Returns
+    -------
+    models : list of StateSpace
+        The disc, pin and contact models (module docstring).
+    connections : list of (str, str)
+        The loop (output name -> input name), :func:`contact_loop_connections`.
     """
     law = s.contact.friction
     mu = float(law.mu(np.array(1.0))) if mu0 is None else float(mu0)
@@ -140,7 +156,19 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
 def contact_loop_connections(nc: int) -> list[tuple[str, str]]:
     """The disc-pin-contact loop (output -> input) over nc nodes: nodal motions of disc and
     pin into the contact, its forces back. The same list closes the linear model and wires
-    the FMUs (:mod:`brakesqueal.cosim.system`)."""
+    the FMUs (:mod:`brakesqueal.cosim.system`).
+
+    Parameters
+    ----------
+    nc : int
+        Number of contact nodes.
+
+    Returns
+    -------
+    list of (str, str)
+        (output name, input name) pairs: 8 nc motions into the contact, then its 4 nc forces to
+        the disc (f_n, f_t) and the pin (f_x, f_y).
+    """
     conns = []
     for kind in ("w", "dw", "v", "dv"):
         conns += [(f"disc.{kind}[{h}]", f"contact.disc.{kind}[{h}]") for h in range(nc)]
@@ -155,7 +183,29 @@ def contact_loop_connections(nc: int) -> list[tuple[str, str]]:
 
 def connect(models: list[StateSpace], connections: list[tuple[str, str]], name: str = "system") -> StateSpace:
     """Close the loops u = L y of ``connections`` (output -> input); the remaining inputs
-    stay inputs, all outputs stay outputs. Algebraic loops through D are solved exactly."""
+    stay inputs, all outputs stay outputs. Algebraic loops through D are solved exactly:
+    y = S (C x + D E w), S = (I - D L)^-1, w the free inputs.
+
+    Parameters
+    ----------
+    models : list of StateSpace
+        The models, block-diagonally stacked in this order (states, inputs, outputs).
+    connections : list of (str, str)
+        (output name, input name) pairs; every input at most once.
+    name : str
+        Name of the connected model.
+
+    Returns
+    -------
+    StateSpace
+        The closed model: A + B L C_c, its free inputs and all outputs; ``parameters`` holds each
+        model's parameters under its name.
+
+    Raises
+    ------
+    ParameterError
+        A connection names an unknown output or input, or an input twice.
+    """
     A = _block([m.A for m in models])
     B = _block([m.B for m in models])
     C = _block([m.C for m in models])
@@ -205,15 +255,44 @@ def _block(mats):
 
 
 def linear_model(s: PinOnDisc, mu0: float | None = None, with_friction_slope: bool = False) -> StateSpace:
-    """The connected linear pin-on-disc model (state space); see :func:`pin_on_disc_graph`."""
+    """The connected linear pin-on-disc model (state space, eq. 4.18 at speed zero without the
+    friction slope); see :func:`pin_on_disc_graph`.
+
+    Parameters
+    ----------
+    s : PinOnDisc
+        The assembled pin-on-disc model.
+    mu0 : float, optional
+        Friction coefficient [-] (default mu(V = 1) of the contact's law).
+    with_friction_slope : bool
+        Keep the friction law's slope term.
+
+    Returns
+    -------
+    StateSpace
+        States [q_d, q_d', q_p, q_p'], the free input ``pin.static_load`` [N], all block outputs.
+    """
     models, conns = pin_on_disc_graph(s, mu0, with_friction_slope)
     return connect(models, conns, name="pin_on_disc")
 
 
 def second_order_form(ss: StateSpace, n_disc: int, n_pin: int):
-    """(M, C, K) of the coupled system from a state space whose states are
+    """(M, C, K) of the coupled system (eq. 4.18) from a state space whose states are
     [q_d, q_d', q_p, q_p'] (as :func:`linear_model` orders them); M = I (unit modal masses,
-    tuned disc): q'' = -K q - C q'."""
+    tuned disc): q'' = -K q - C q'.
+
+    Parameters
+    ----------
+    ss : StateSpace
+        The connected model.
+    n_disc, n_pin : int
+        Numbers of disc and pin modes.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        M, C, K, each (n_disc + n_pin) square, disc modes first.
+    """
     nd, npn = n_disc, n_pin
     idx_q = np.r_[0:nd, 2 * nd:2 * nd + npn]
     idx_v = np.r_[nd:2 * nd, 2 * nd + npn:2 * (nd + npn)]
@@ -222,14 +301,39 @@ def second_order_form(ss: StateSpace, n_disc: int, n_pin: int):
 
 def second_order_blocks(A: np.ndarray, q_index: np.ndarray, v_index: np.ndarray):
     """(M, C, K) = (I, -A[v, v], -A[v, q]) of x' = A x whose states ``q_index`` are
-    displacements with velocities ``v_index`` (unit masses): q'' = -K q - C q'."""
+    displacements with velocities ``v_index`` (unit masses): q'' = -K q - C q'.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The state matrix.
+    q_index, v_index : array_like of int, shape (m,)
+        Indices of the displacement states and of their velocities, pair by pair.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        M = I, C, K, each (m, m).
+    """
     A = np.asarray(A)
     return (np.eye(len(q_index)), -A[np.ix_(v_index, v_index)], -A[np.ix_(v_index, q_index)])
 
 
 def state_space_structure(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """(displacement indices, velocity indices) if x' = A x is a second-order model, i.e.
-    every displacement state i has the row A[i] = e_j of its velocity state j; else None."""
+    every displacement state i has the row A[i] = e_j of its velocity state j.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        The state matrix.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray) or None
+        The displacement and velocity state indices (n / 2 each, pair by pair), or None when the
+        rows do not have that structure.
+    """
     A = np.asarray(A)
     n = A.shape[0]
     q, v = [], []

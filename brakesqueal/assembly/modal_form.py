@@ -22,8 +22,21 @@ ROUNDING_RANK_TOLERANCE = 1e-14
 
 
 def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """T (columns vr, vi of each complex pair, then the real eigenvectors, unit norm) and T^-1,
-    or None when A has no such basis (an odd number of real eigenvalues)."""
+    """The real eigenbasis of A: T with the columns vr, vi of each complex pair (eigenvector of
+    the eigenvalue with Im > 0, scaled to unit norm), then the real eigenvectors (real parts,
+    unit norm), so that T^-1 A T is block diagonal with [[a, b], [-b, a]] per pair.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (N2, N2)
+        State matrix of the linear step (x' = A x + ...).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray) or None
+        T and T^-1, each (N2, N2); None when A has no such basis (an odd number of real
+        eigenvalues).
+    """
     lam, V = np.linalg.eig(A)
     scale = np.maximum(np.abs(lam), 1e-300)
     pos = np.nonzero(lam.imag > 1e-9 * scale)[0]
@@ -42,11 +55,39 @@ def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load: np.ndarray,
                  Cy: np.ndarray, tangential: bool, nd_masses: int = 0) -> dict | None:
     """The kernel's modal arrays (stacked over the step levels, column-major where it multiplies
-    in axpy form), or None when T^-1 Phi T is not block diagonal to BLOCK_TOLERANCE.
-    ``tangential``: the contact has tangential springs (the kernel needs the displacements s).
-    ``nd_masses``: with mistuning masses, the number of disc modes; then also the arrays of their
-    columns in the modal basis (``_kernel_mass.c``): Ti Ge, Ti Gs of the disc modes per level,
-    the disc modes' rows of A2 T (acceleration rows of A) and of T (their q and q')."""
+    in axpy form): per level the 2 x 2 blocks of T^-1 Phi T and the input matrices of
+    x1 = Phi x0 + Gs g0 + Ge g1 transformed with T^-1; the contact outputs Cm = (R Cy) T with
+    the row factors of :func:`factor_rows`.
+
+    Parameters
+    ----------
+    A : numpy.ndarray, shape (N2, N2)
+        State matrix at the propagators' speed (N2 = 2 n, states [q, q']).
+    levels : sequence of (Phi, Gs, Ge)
+        Per step level (largest step first) the propagator exp(A h) (N2, N2) and the first-order
+        hold input matrices Gs, Ge (N2, n) of the step's start and end force.
+    Bu : numpy.ndarray, shape (n, nb nc)
+        Modal forces per unit nodal contact force (the blocks -Vt^T, Wn^T (, Vt^T)).
+    Ur : numpy.ndarray, shape (nc, r)
+        Orthonormal range of the friction forces (r = 0: no low-rank form).
+    phi_load : numpy.ndarray, shape (n,)
+        Modal force per 1 N of static load.
+    Cy : numpy.ndarray, shape (4 nc, N2)
+        Output rows [Wn q; Wn q'; Vt q; Vt q'].
+    tangential : bool
+        The contact has tangential springs (the kernel needs the displacements s).
+    nd_masses : int
+        With mistuning masses, the number of disc modes (0: none); then also the arrays of their
+        columns in the modal basis (``_kernel_mass.c``): Ti Ge, Ti Gs of the disc modes per
+        level, the disc modes' rows of A2 T (acceleration rows of A) and of T (their q and q').
+
+    Returns
+    -------
+    dict or None
+        Arrays by the kernel's field names (Lam, Gsum, Geum, Gsrm, Germ, glm (, Gefm, Gsfm, A2m,
+        Tq, Tv), Cm, T, Ti, Un, Uv); None when A has no real eigenbasis or T^-1 Phi T is not
+        block diagonal to BLOCK_TOLERANCE.
+    """
     basis = real_eigenbasis(A)
     if basis is None:
         return None
@@ -85,7 +126,22 @@ def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load
 def factor_rows(W: np.ndarray, rtol: float = ROUNDING_RANK_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
     """W = U R with orthonormal U (rows x r): the singular directions of W above rtol times its
     largest singular value, so that the product R x costs r rows instead of W's (Wn of the
-    thesis pin: 9 of 13, Vt: 2 of 13)."""
+    thesis pin: 9 of 13, Vt: 2 of 13).
+
+    Parameters
+    ----------
+    W : numpy.ndarray, shape (k, m)
+        The rows to factor (e.g. Wn or Vt restricted to q).
+    rtol : float
+        Relative singular-value threshold (default ROUNDING_RANK_TOLERANCE, rounding level).
+
+    Returns
+    -------
+    U : numpy.ndarray, shape (k, r)
+        Orthonormal columns, C-contiguous; r >= 1.
+    R : numpy.ndarray, shape (r, m)
+        U^T W.
+    """
     U, sv, _ = np.linalg.svd(W, full_matrices=False)
     r = max(1, int(np.sum(sv > rtol * sv[0]))) if sv.size and sv[0] > 0 else 1
     U = np.ascontiguousarray(U[:, :r])

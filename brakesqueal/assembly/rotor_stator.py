@@ -12,18 +12,8 @@ spring k / dashpot c attached to the disc point, with its own coordinate y:
     [I 0; 0 m] [q; y]'' + [E + c psi, -c Phi; -c Phi^T, c] [q; y]'
         + [F + J + k psi, -k Phi; -k Phi^T, k] [q; y] = 0.
 
-Travelling-wave convention (stationary frame, theta anticlockwise = direction of disc
-rotation): a mode x(t) = Re(q e^{i omega t}), omega > 0, has n-ND displacement
-    sum_m W_m(r) (q_c cos n theta + q_s sin n theta) = Re[e^{i omega t}(F e^{-i n theta} + B e^{+i n theta})]
-with F = (q_c + i q_s)/2 the forward wave, cos(n theta - omega t), travelling towards
-+theta, and B = (q_c - i q_s)/2 the backward wave. Pure forward: q_s = -i q_c; pure
-backward: q_s = +i q_c. Checked against the free rotating disc, whose upper apparent
-frequency omega + n Omega is the forward wave (Sec. 2.3.1.2, eq. 2.18).
-
-Observer at (r0, theta_b0 + Omega_b t) (eq. 2.16) sees the forward wave of a mode at
-omega - n Omega_b and the backward one at omega + n Omega_b: sidebands 2 n Omega_b apart
-for a single combined mode (Sec. 2.3.4, Fig. 2.12). (For the free disc the two waves
-are two modes, omega +- n Omega, and the observer sees them 2 n (Omega - Omega_b) apart.)
+The travelling-wave content of the modes and the observer's sidebands (Secs. 2.3.1.2, 2.3.4):
+:mod:`brakesqueal.assembly.rotor_stator_waves` (its names re-exported here).
 """
 from __future__ import annotations
 
@@ -35,7 +25,8 @@ from scipy import linalg, optimize
 from .._linalg import dominant_index, first_order
 from ..components.disc import Disc
 from ..components.subsystem import StationarySubsystem
-from ..errors import ParameterError, check_choice, check_finite, check_nonnegative, check_positive
+from ..errors import check_choice, check_finite, check_nonnegative, check_positive
+from .rotor_stator_waves import classify_wave, observer_sidebands, wave_content
 
 __all__ = ["rotor_stator_matrices", "eigen", "RotorStatorModes", "wave_content", "classify_wave",
            "stiffness_sweep", "SweepResult", "pure_wave_stiffness", "impulse_response",
@@ -52,8 +43,32 @@ def _phi(disc: Disc, sub: StationarySubsystem) -> np.ndarray:
 def rotor_stator_matrices(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
                           model: str = "contact"):
     """(M, C, K) of the combined system in the stationary frame at disc speed ``speed``
-    [rad/s]. ``model="contact"``: eqs. (2.11)-(2.14), disc coordinates only.
-    ``model="sprung"``: one more coordinate (the subsystem mass), module docstring."""
+    [rad/s]. ``model="contact"``: eqs. (2.11)-(2.14), disc coordinates only:
+    M = I + m psi, C = E + c psi, K = F + J + k psi, psi = Phi Phi^T (eq. 2.10).
+    ``model="sprung"``: one more coordinate (the subsystem mass), module docstring.
+
+    Parameters
+    ----------
+    disc : Disc
+        The modal disc (its structural matrices at ``speed``: eqs. 2.6-2.8).
+    subsystem : StationarySubsystem or None
+        Mass m [kg], dashpot c [N s/m] and spring k [N/m] at a disc point; None: the free disc.
+    speed : float
+        Disc speed Omega [rad/s].
+    model : {"contact", "sprung"}
+        The reading of the subsystem (MODELS).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        M, C, K, each (N, N) with N the disc's modes (+1 for the sprung model's mass).
+
+    Raises
+    ------
+    ParameterError
+        A non-finite speed, an unknown model, a subsystem point off the disc, or no mass in the
+        sprung model.
+    """
     check_finite("speed", speed)
     check_choice("subsystem.model", model, MODELS)
     M, C, K = disc.structural_matrices(speed)
@@ -108,7 +123,26 @@ def _state_eig(M, C, K):
 
 def eigen(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
           model: str = "contact") -> RotorStatorModes:
-    """Complex modes of the combined system (state-space eigenproblem of eq. 2.11)."""
+    """Complex modes of the combined system (state-space eigenproblem of eq. 2.11), those with
+    positive frequency, ascending; each vector scaled to unit norm of its disc part with its
+    largest disc entry real > 0.
+
+    Parameters
+    ----------
+    disc : Disc
+        The modal disc.
+    subsystem : StationarySubsystem or None
+        The stationary subsystem (None: the free disc, eq. 2.17).
+    speed : float
+        Disc speed Omega [rad/s].
+    model : {"contact", "sprung"}
+        The reading of the subsystem.
+
+    Returns
+    -------
+    RotorStatorModes
+        Frequencies [Hz], real parts [1/s] and vectors of the modes.
+    """
     M, C, K = rotor_stator_matrices(disc, subsystem, speed, model)
     N = M.shape[0]
     lam, V, _ = _state_eig(M, C, K)
@@ -123,56 +157,6 @@ def eigen(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
         i = dominant_index(v[:nd])
         V[:, j] = v * np.exp(-1j * np.angle(v[i]))
     return RotorStatorModes(lam.imag / (2 * np.pi), lam.real, V, float(speed), model, nd)
-
-
-# travelling waves -------------------------------------------------------------------
-def wave_content(disc: Disc, vector, n: int, radius: float | None = None):
-    """(forward, backward, total) squared amplitudes of the n-ND content of a mode vector
-    (module docstring: F = (q_c + i q_s)/2, B = (q_c - i q_s)/2).
-
-    radius=None sums |F_m|^2, |B_m|^2 over the (n, m) pairs in modal coordinates; a radius
-    sums W_m(radius) F_m first (the displacement seen at that radius). ``total`` is the
-    squared norm of the disc part of ``vector`` (same weighting), for purity checks."""
-    n = int(n)
-    if n < 1:
-        raise ParameterError("n", n, "must be >= 1 (travelling waves need nodal diameters)")
-    q = np.asarray(vector)[: disc.n_modes]
-    index = {(a, b, c): i for i, (a, b, c) in enumerate(zip(disc.n, disc.m, disc.kind))}
-    ms = sorted({int(b) for a, b in zip(disc.n, disc.m) if a == n})
-    if not ms:
-        raise ParameterError("n", n, "the disc has no mode with this number of nodal diameters")
-    if radius is None:
-        F = np.array([(q[index[(n, b, 1)]] + 1j * q[index[(n, b, -1)]]) / 2 for b in ms])
-        B = np.array([(q[index[(n, b, 1)]] - 1j * q[index[(n, b, -1)]]) / 2 for b in ms])
-        return float(np.sum(np.abs(F) ** 2)), float(np.sum(np.abs(B) ** 2)), float(np.sum(np.abs(q) ** 2))
-    W = disc._profile(np.array([float(radius)]))[0][:, 0]
-    Fs = sum(W[index[(n, b, 1)]] * (q[index[(n, b, 1)]] + 1j * q[index[(n, b, -1)]]) / 2 for b in ms)
-    Bs = sum(W[index[(n, b, 1)]] * (q[index[(n, b, 1)]] - 1j * q[index[(n, b, -1)]]) / 2 for b in ms)
-    return float(abs(Fs) ** 2), float(abs(Bs) ** 2), float(np.sum(np.abs(W * q) ** 2))
-
-
-def classify_wave(disc: Disc, vector, n: int, tol: float = 1e-2, radius: float | None = None):
-    """("forward" | "backward" | "mixed" | "none", index) for the n-ND content of a mode.
-
-    index = (|F|^2 - |B|^2) / (|F|^2 + |B|^2) in [-1, 1]; forward if index >= 1 - tol,
-    backward if <= -1 + tol; "none" if the mode has no n-ND content (< 1e-12 of total)."""
-    f, b, tot = wave_content(disc, vector, n, radius)
-    if f + b <= 1e-12 * max(tot, 1e-300):
-        return "none", 0.0
-    idx = (f - b) / (f + b)
-    if idx >= 1 - tol:
-        return "forward", idx
-    if idx <= -1 + tol:
-        return "backward", idx
-    return "mixed", idx
-
-
-def observer_sidebands(frequency_hz: float, n: int, observer_speed: float):
-    """(forward, backward) frequencies [Hz] at which an observer turning at
-    ``observer_speed`` [rad/s] sees the n-ND waves of a mode at ``frequency_hz`` in the
-    stationary frame: f - n Omega_b / 2pi and f + n Omega_b / 2pi."""
-    d = n * observer_speed / (2 * np.pi)
-    return frequency_hz - d, frequency_hz + d
 
 
 # sweeps -----------------------------------------------------------------------------
@@ -190,7 +174,29 @@ class SweepResult:
 
 def stiffness_sweep(disc: Disc, subsystem: StationarySubsystem, speed: float, stiffnesses,
                     n: int | None = None, model: str = "contact") -> SweepResult:
-    """Combined-system frequencies against the subsystem stiffness (Figs. 2.5, 2.7, 2.8)."""
+    """Combined-system frequencies against the subsystem stiffness (Figs. 2.5, 2.7, 2.8).
+
+    Parameters
+    ----------
+    disc : Disc
+        The modal disc.
+    subsystem : StationarySubsystem
+        The subsystem; its stiffness is replaced by each of ``stiffnesses``.
+    speed : float
+        Disc speed Omega [rad/s].
+    stiffnesses : array_like
+        Subsystem stiffnesses k [N/m], >= 0.
+    n : int, optional
+        Number of nodal diameters whose travelling-wave index is recorded (None: not computed).
+    model : {"contact", "sprung"}
+        The reading of the subsystem.
+
+    Returns
+    -------
+    SweepResult
+        Frequencies [Hz], real parts [1/s] and wave indices, (len(stiffnesses), modes), cut to
+        the smallest number of modes found.
+    """
     ks = np.asarray(stiffnesses, float)
     for k in ks:
         check_nonnegative("subsystem.stiffness", k, "N/m")
@@ -229,7 +235,33 @@ def pure_wave_stiffness(disc: Disc, subsystem: StationarySubsystem, speed: float
 
     Scans ``bracket`` on ``n_grid`` points, then refines the best point with a bounded
     scalar minimisation of the defect (1 - share of that wave in the mode, 0 = pure).
-    Returns (stiffness, defect, frequency_hz of that mode)."""
+
+    Parameters
+    ----------
+    disc : Disc
+        The modal disc.
+    subsystem : StationarySubsystem
+        The subsystem whose stiffness is varied.
+    speed : float
+        Disc speed Omega [rad/s].
+    n : int
+        Number of nodal diameters of the wave.
+    direction : {"forward", "backward"}
+        The travelling direction of the wave.
+    m : int
+        Number of nodal circles of the wave.
+    bracket : (float, float)
+        Stiffness range scanned [N/m].
+    n_grid : int
+        Points of the scan.
+    model : {"contact", "sprung"}
+        The reading of the subsystem.
+
+    Returns
+    -------
+    (float, float, float)
+        The stiffness [N/m], the defect [-] there and the frequency [Hz] of that mode.
+    """
     check_choice("direction", direction, ("forward", "backward"))
     ks = np.linspace(bracket[0], bracket[1], n_grid)
     d = [_pure_defect(disc, subsystem, speed, k, n, m, direction, model)[0] for k in ks]
@@ -251,7 +283,38 @@ def impulse_response(disc: Disc, subsystem: StationarySubsystem | None, speed: f
     """Response w(t) [m per N s] to a unit impulse at ``force_point`` = (r, theta_S)
     (r None -> rim), sampled by an observer at ``observer_radius`` (None -> rim) and
     angle observer_angle + observer_speed t (eq. 2.16). Exact modal superposition of the
-    state-space solution x(t) = V e^{Lambda t} V^{-1} x(0+). Returns (t, w)."""
+    state-space solution x(t) = V e^{Lambda t} V^{-1} x(0+), x(0+) = [0, M^-1 f].
+
+    Parameters
+    ----------
+    disc : Disc
+        The modal disc.
+    subsystem : StationarySubsystem or None
+        The stationary subsystem (None: the free disc).
+    speed : float
+        Disc speed Omega [rad/s].
+    force_point : (float or None, float)
+        Radius [m] (None: the outer radius) and stationary angle [rad] of the impulse.
+    observer_radius : float, optional
+        Radius [m] of the observer (None: the outer radius).
+    observer_speed : float
+        Observer speed Omega_b [rad/s] (0: a stationary observer, Omega: the disc frame).
+    observer_angle : float
+        Observer angle at t = 0 [rad].
+    duration : float
+        Length of the response [s], > 0.
+    sample_rate : float
+        Samples per second [Hz], > 0.
+    model : {"contact", "sprung"}
+        The reading of the subsystem.
+
+    Returns
+    -------
+    t : numpy.ndarray, shape (k,)
+        Sample times [s], from 0.
+    w : numpy.ndarray, shape (k,)
+        Out-of-plane displacement at the observer per unit impulse [m / (N s)].
+    """
     check_positive("duration", duration, "s")
     check_positive("sample_rate", sample_rate, "Hz")
     check_finite("observer_speed", observer_speed)
@@ -280,8 +343,26 @@ def impulse_response(disc: Disc, subsystem: StationarySubsystem | None, speed: f
 
 
 def spectrum(t, y, window: str = "hann"):
-    """One-sided amplitude spectrum (frequencies [Hz], |Y|) of a uniformly sampled signal,
-    with a Hann window (``window="hann"``) or none (``"none"``)."""
+    """One-sided amplitude spectrum of a uniformly sampled signal, with a Hann window
+    (``window="hann"``) or none (``"none"``): |Y| = 2 |rfft(y w)| / sum(w).
+
+    Parameters
+    ----------
+    t : array_like, shape (k,)
+        Sample times [s], uniform (the step is t[1] - t[0]).
+    y : array_like, shape (k,)
+        The signal (any unit).
+    window : {"hann", "none"}
+        The window w.
+
+    Returns
+    -------
+    frequencies : numpy.ndarray, shape (k // 2 + 1,)
+        [Hz], from 0.
+    amplitude : numpy.ndarray, shape (k // 2 + 1,)
+        The amplitude |Y| (the signal's unit; a sinusoid of amplitude a gives ~a at its
+        frequency).
+    """
     check_choice("window", window, ("hann", "none"))
     y = np.asarray(y, float)
     dt = float(t[1] - t[0])

@@ -99,7 +99,25 @@ def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: 
 
 def reassembly_error(s: PinOnDisc, mats: dict, mu0: float | None = None, with_friction_slope: bool = False) -> float:
     """max |M^-1 X(W0) - X_lin| / max |X_lin| over X = D, K at the model's speed W0, against the
-    second-order form of :func:`~.linear.linear_model` (its M = I, forces divided by the masses)."""
+    second-order form of :func:`~.linear.linear_model` (its M = I, forces divided by the masses):
+    D(W) = D1 + W DG + DR / W, K(W) = K1 + KR + W^2 KGEO + W KW.
+
+    Parameters
+    ----------
+    s : PinOnDisc
+        The model the matrices were built from.
+    mats : dict
+        :func:`speed_matrices`' dict (M, D1, DG (, DR), K1, KR, KGEO, KW, speed_rad_per_s).
+    mu0 : float, optional
+        Friction coefficient [-] of the reference linear model (default mu(V = 1)).
+    with_friction_slope : bool
+        Keep the friction law's slope term in the reference.
+
+    Returns
+    -------
+    float
+        The larger of the two relative errors [-] (rounding level when the forms agree).
+    """
     w = float(mats["speed_rad_per_s"])
     D = mats["D1"] + w * mats["DG"] + (mats["DR"] / w if "DR" in mats else 0.0)
     K = mats["K1"] + mats["KR"] + w * w * mats["KGEO"] + w * mats["KW"]

@@ -54,7 +54,10 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
-    "assembly/disc_brake_static.py", "components/pad_areas.py", "components/pad_params.py", "fe/pad_mesh.py",
+    *(f"assembly/{m}.py" for m in ("brake", "disc_brake_static", "export", "linear", "modal_form", "rotor_stator",
+                                   "rotor_stator_waves", "speed_matrices", "squeal")),
+    *(f"components/{m}.py" for m in ("contact", "friction", "ldv", "pad", "pad_areas", "pad_params", "pin")),
+    "fe/pad_mesh.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

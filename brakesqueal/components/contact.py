@@ -217,9 +217,27 @@ def contact_matrices(Wn, Vt, kn, cn, kt, ct, mu, friction_damping=None):
     the kinematics delta = Wn x, s = Vt x (x: modal coordinates, or the nodal motions of
     both bodies), Q ~ -C_c x' - K_c x:
         K_c = (Wn + mu Vt)^T diag(k_n) Wn + Vt^T diag(k_t) Vt,
-        C_c = (Wn + mu Vt)^T diag(c_n) Wn + Vt^T diag(c_t + P dmu/dV / V0) Vt,
-    ``mu`` a scalar or one value per node, ``friction_damping`` = P dmu/dV / V0 (default 0).
-    At constant mu this is the contact part of eq. (4.18) (G, H of eqs. 4.20-4.21)."""
+        C_c = (Wn + mu Vt)^T diag(c_n) Wn + Vt^T diag(c_t + P dmu/dV / V0) Vt.
+    At constant mu this is the contact part of eq. (4.18) (G, H of eqs. 4.20-4.21).
+
+    Parameters
+    ----------
+    Wn, Vt : numpy.ndarray, shape (nodes, m)
+        Compression and slip per unit x [m per unit coordinate].
+    kn, cn, kt, ct : numpy.ndarray, shape (nodes,)
+        Normal and tangential nodal stiffnesses [N/m] and dampings [N s/m] (eqs. 4.7-4.8).
+    mu : float or numpy.ndarray, shape (nodes,)
+        Friction coefficient [-], one value or one per node.
+    friction_damping : numpy.ndarray, shape (nodes,), optional
+        P dmu/dV / V0 [N s/m], the friction law's slope term (default 0).
+
+    Returns
+    -------
+    C_c : numpy.ndarray, shape (m, m)
+        Contact damping matrix.
+    K_c : numpy.ndarray, shape (m, m)
+        Contact stiffness matrix (non-symmetric for mu != 0).
+    """
     A = Wn + np.reshape(mu, (-1, 1)) * Vt
     cs = ct if friction_damping is None else ct + friction_damping
     K = A.T @ (kn[:, None] * Wn) + Vt.T @ (kt[:, None] * Vt)
@@ -230,7 +248,20 @@ def contact_matrices(Wn, Vt, kn, cn, kt, ct, mu, friction_damping=None):
 def interface_kinematics(alpha: float, nodes: int):
     """(Wb, Vb): compression and slip per unit nodal displacement u = [w_d, v_d, u_x, u_y]
     (4 N_c; disc normal and tangential, pin frame x and y): delta = w_d + u_x cos(alpha)
-    - u_y sin(alpha), s = v_d - (u_x sin(alpha) + u_y cos(alpha)) (eq. 4.10)."""
+    - u_y sin(alpha), s = v_d - (u_x sin(alpha) + u_y cos(alpha)) (eq. 4.10).
+
+    Parameters
+    ----------
+    alpha : float
+        Angle of the pin frame to the disc normal [rad].
+    nodes : int
+        Number of contact nodes N_c.
+
+    Returns
+    -------
+    Wb, Vb : numpy.ndarray, shape (N_c, 4 N_c)
+        The compression and the slip rows [-] (metres per metre of nodal displacement).
+    """
     I, Z = np.eye(nodes), np.zeros((nodes, nodes))
     ca, sa = np.cos(alpha), np.sin(alpha)
     return np.hstack([I, Z, ca * I, -sa * I]), np.hstack([Z, I, -sa * I, -ca * I])

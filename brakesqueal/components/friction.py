@@ -304,7 +304,26 @@ FRICTION_LAWS = {
 
 
 def make_friction_law(name: str, **params) -> FrictionLaw:
-    """Build a law by name; unknown names or parameters raise :class:`ParameterError`."""
+    """Build a law by name (FRICTION_LAWS: "constant", "smoothed_coulomb", "stribeck",
+    "pilipchuk_ibrahim", "thesis" eq. 5.5) with keyword parameters, checked by :func:`check_law`.
+
+    Parameters
+    ----------
+    name : str
+        The law's name, a key of FRICTION_LAWS.
+    **params
+        The law's parameters (its dataclass fields, e.g. ``mu_d`` [-]).
+
+    Returns
+    -------
+    FrictionLaw
+        The law.
+
+    Raises
+    ------
+    ParameterError
+        An unknown name or parameter, or a law whose mu leaves [-MU_MAX, MU_MAX].
+    """
     if name not in FRICTION_LAWS:
         raise ParameterError("contact.friction_law", name,
                              "must be one of " + ", ".join(repr(k) for k in FRICTION_LAWS))
@@ -319,7 +338,24 @@ def make_friction_law(name: str, **params) -> FrictionLaw:
 
 def check_law(law: FrictionLaw) -> FrictionLaw:
     """Refuse a law whose mu(V) leaves [-MU_MAX, MU_MAX] (or is not finite) for |V| <= 10,
-    the normalised speeds of a run (V ~ 1 sliding, V -> 0 sticking); returns ``law``."""
+    the normalised speeds of a run (V ~ 1 sliding, V -> 0 sticking), checked on 1000
+    log-spaced |V| from 1e-8 to 10 of both signs.
+
+    Parameters
+    ----------
+    law : FrictionLaw
+        The law to check.
+
+    Returns
+    -------
+    FrictionLaw
+        ``law`` itself.
+
+    Raises
+    ------
+    ParameterError
+        |mu(V)| above MU_MAX or not finite on that grid.
+    """
     grid = np.logspace(-8, 1, 1000)
     with np.errstate(all="ignore"):
         mu = np.concatenate([law.mu(grid), law.mu(-grid)])

@@ -50,8 +50,19 @@ LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
 
 
 def rig_scan_radii(inner_radius: float, outer_radius: float) -> tuple[float, float, float]:
-    """Beam radii of the pin-on-disc system's two vibrometers [m]: the circular scan at
-    0.9 a (Sec. 5.4.1) and the radial line scan from b + 0.1 (a - b) to 0.99 a."""
+    """Beam radii of the pin-on-disc system's two vibrometers: the circular scan at 0.9 a
+    (Sec. 5.4.1) and the radial line scan from b + 0.1 (a - b) to 0.99 a.
+
+    Parameters
+    ----------
+    inner_radius, outer_radius : float
+        Disc radii b and a [m].
+
+    Returns
+    -------
+    (float, float, float)
+        The circular scan's radius, the line scan's start and end radius [m].
+    """
     a, b = outer_radius, inner_radius
     return 0.9 * a, b + 0.1 * (a - b), 0.99 * a
 

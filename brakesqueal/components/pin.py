@@ -215,7 +215,22 @@ class _DataEvaluator:
 
 def clamp_report(fits: tuple[ClampFit, ...]) -> list[dict]:
     """Calibrated clamp springs and residual misfits, for reports (JSON-safe: a rigid spring
-    is ``None`` with ``translation_rigid`` true)."""
+    is ``None`` with ``translation_rigid`` true).
+
+    Parameters
+    ----------
+    fits : tuple of ClampFit
+        The fits of :func:`~brakesqueal.modal.beam.calibrate_clamp` for the bending planes y
+        and z, in that order.
+
+    Returns
+    -------
+    list of dict
+        Per plane: ``plane`` ('y' / 'z'), ``translation_N_per_m`` (None when rigid),
+        ``translation_rigid``, ``rotation_Nm_per_rad``, ``frequencies_hz`` and ``targets_hz``
+        (the first two bending frequencies reached and aimed at), ``misfit`` (achieved / target
+        - 1) and ``first_target_met``.
+    """
     return [{"plane": p, "translation_N_per_m": None if np.isinf(f.translation) else f.translation,
              "translation_rigid": bool(np.isinf(f.translation)), "rotation_Nm_per_rad": f.rotation,
              "frequencies_hz": f.frequencies_hz, "targets_hz": f.targets_hz, "misfit": f.misfit,

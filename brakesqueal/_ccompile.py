@@ -21,7 +21,20 @@ __all__ = ["find_compiler", "compile_shared", "cache_dir"]
 
 
 def find_compiler(purpose: str) -> list[str]:
-    """The C compiler command: ``$CC`` if set, else ``cc`` or ``gcc`` on PATH."""
+    """The C compiler command: ``$CC`` if set, else ``cc`` or ``gcc`` on PATH.
+
+    Parameters
+    ----------
+    purpose : str
+        What the compiler is needed for (e.g. "building the FMI wrapper"), named in the
+        error raised when there is none.
+
+    Returns
+    -------
+    list of str
+        The compiler's absolute path followed by the extra words of ``$CC`` (if any).
+        Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) when no compiler is found.
+    """
     env = os.environ.get("CC", "").strip()
     candidates = [shlex.split(env)] if env else [["cc"], ["gcc"]]
     for cmd in candidates:
@@ -47,8 +60,35 @@ def compile_shared(src: Path, out_dir: Path, stem: str, flags: list[str], libs: 
                    purpose: str, extra: bytes = b"", include: Path | None = None) -> Path:
     """Compile ``src`` into ``out_dir/<stem>-<hash>.so`` (once) and return its path.
 
-    Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) without a compiler and
-    ``RuntimeError`` with the compiler's output if compilation fails."""
+    The hash (SHA-256, first 16 hex digits) covers the source text, the flags and libraries
+    and ``extra``: a library with that name is reused without compiling.
+
+    Parameters
+    ----------
+    src : Path
+        The C source file.
+    out_dir : Path
+        The folder of the library (created when missing).
+    stem : str
+        The library's file name before ``-<hash>.so``.
+    flags : list of str
+        Compiler flags (e.g. ``["-shared", "-fPIC", "-O2"]``), before the source.
+    libs : list of str
+        Linker arguments (e.g. ``["-lm"]``), after the source.
+    purpose : str
+        What the library is for, named in the error raised without a compiler.
+    extra : bytes
+        Further inputs of the build hashed with the source (e.g. the headers' text).
+    include : Path or None
+        An include folder (``-I``), or None.
+
+    Returns
+    -------
+    Path
+        The shared library. Raises :class:`~brakesqueal.errors.ParameterError` (``CC``)
+        without a compiler and ``RuntimeError`` with the compiler's output if compilation
+        fails (nothing is left under the target name then).
+    """
     h = hashlib.sha256(Path(src).read_bytes())
     h.update(" ".join(flags + libs).encode())
     h.update(extra)

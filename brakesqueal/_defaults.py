@@ -15,7 +15,19 @@ __all__ = ["defaults_of"]
 
 def defaults_of(obj) -> dict[str, Any]:
     """Defaults of a dataclass's fields (``default_factory`` called) or of a callable's
-    parameters; names without a default are left out."""
+    parameters; names without a default are left out.
+
+    Parameters
+    ----------
+    obj : dataclass type or instance, or callable
+        The class or function that declares the defaults (e.g. ``ContactLine``).
+
+    Returns
+    -------
+    dict
+        Field or parameter name -> its default value (in the unit the declaring component
+        states for it).
+    """
     if dataclasses.is_dataclass(obj):
         out = {}
         for f in dataclasses.fields(obj):

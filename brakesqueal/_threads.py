@@ -33,7 +33,21 @@ ENV_VAR = "BRAKESQUEAL_BLAS_THREADS"
 
 def blas_thread_limit(n: int = 1) -> int | None:
     """The limit :func:`blas_threads` applies: ``BRAKESQUEAL_BLAS_THREADS`` if set, else ``n``;
-    None means no limit (``default``)."""
+    None means no limit (``default``).
+
+    Parameters
+    ----------
+    n : int
+        The number of BLAS threads asked for (>= 1), used when the environment variable is
+        not set.
+
+    Returns
+    -------
+    int or None
+        The thread limit (>= 1), or None to leave the pools as BLAS set them. Raises
+        :class:`~brakesqueal.errors.ParameterError` for a value that is not an integer >= 1
+        or ``default``.
+    """
     text = os.environ.get(ENV_VAR, "").strip()
     if not text:
         value = n
@@ -52,7 +66,14 @@ def blas_thread_limit(n: int = 1) -> int | None:
 @contextlib.contextmanager
 def blas_threads(n: int = 1):
     """Run the block (or, as ``@blas_threads()``, the decorated function) with at most ``n``
-    BLAS threads (environment override: module docstring)."""
+    BLAS threads (environment override: module docstring).
+
+    Parameters
+    ----------
+    n : int
+        The largest number of BLAS threads (>= 1) while the block runs; the pools are
+        restored after it.
+    """
     limit = blas_thread_limit(n)
     if limit is None or threadpool_limits is None:
         yield

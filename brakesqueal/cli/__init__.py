@@ -226,7 +226,7 @@ COMMANDS = (
     Command("study", "parameter study of the linear model from the file's [study] table "
             "(stability map or tracked sweep, thesis Ch. 4)", _args_study, "cli.commands:cmd_study"),
     Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
-            "cli.analysis:cmd_energy"),
+            "cli.energy:cmd_energy"),
     Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
             "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
     Command("build-fmus", "build the FMI 2.0 (or, --fmi 3, the FMI 3.0) co-simulation FMUs (the five rig FMUs, "

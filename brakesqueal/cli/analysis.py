@@ -1,14 +1,14 @@
 """The handlers of the analysis subcommands of ``brakesqueal`` (table and parser:
 :mod:`brakesqueal.cli`): modal tables, matrix export, linearisation, CEA, the quadratic
-eigenvalue problem over speed and the energy diagnosis. Each takes the parsed arguments,
-prints its report and returns the exit status."""
+eigenvalue problem over speed (the energy diagnosis: :mod:`.energy`). Each takes the parsed
+arguments, prints its report and returns the exit status."""
 from __future__ import annotations
 
 import json
 import sys
 from pathlib import Path
 
-__all__ = ["cmd_modes", "cmd_export", "cmd_linearize", "cmd_cea", "cmd_qep", "cmd_energy"]
+__all__ = ["cmd_modes", "cmd_export", "cmd_linearize", "cmd_cea", "cmd_qep"]
 
 
 def _modes(sc) -> dict:
@@ -24,6 +24,20 @@ def _modes(sc) -> dict:
 
 
 def cmd_modes(args) -> int:
+    """``brakesqueal modes FILE [--json]``: the modal tables of the scenario's disc and pin
+    (frequency [Hz] and damping ratio of each mode; the pin's clamp fit where it has one).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``json`` (print the tables as
+        JSON).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..scenario import load_scenario
 
     tables = _modes(load_scenario(args.file))
@@ -39,6 +53,20 @@ def cmd_modes(args) -> int:
 
 
 def cmd_export(args) -> int:
+    """``brakesqueal export-modes FILE --out DIR``: the disc's and the pin's modal models as UFF
+    files (datasets 2411 + 55; the pin's at its contact points), ``disc.uff`` and ``pin.uff``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``out`` (output folder,
+        created when missing).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..modal.uff import write_uff
     from ..scenario import load_scenario
 
@@ -69,6 +97,22 @@ def _model_note(report: dict) -> str:
 
 
 def cmd_linearize(args) -> int:
+    """``brakesqueal linearize FILE --out PATH``: the linear model (state space and M, Cd, K) with
+    the speed matrices D1, DR, DG, K1, KR, KGEO, KW at unit speed, as ``.mat`` or ``.npz``; the
+    split is checked to reassemble the linear model at the scenario's speed to 1e-12.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``out`` (``.mat`` or ``.npz``,
+        checked before the build), ``mu`` (friction coefficient or None for mu(V = 1)),
+        ``friction_slope`` (include the P0 dmu/dV term).
+
+    Returns
+    -------
+    int
+        Exit status: 0; NumericalError when the speed matrices do not reassemble the model.
+    """
     from ..analysis.cea import cea_report, coordinate_labels
     from ..assembly.export import check_model_path, export_linear_model
     from ..assembly.linear import linear_model
@@ -109,6 +153,22 @@ def cmd_linearize(args) -> int:
 
 
 def cmd_cea(args) -> int:
+    """``brakesqueal cea FILE [--json]``: complex eigenvalue analysis of the scenario's linear model
+    (thesis eq. 4.18; a rotor / stator scenario by eqs. 2.11-2.14): frequency [Hz], real part
+    [1/s], damping ratio, stability and dominant components of each mode.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``json`` (print the report as
+        JSON), ``mu`` (friction coefficient or None), ``friction_slope`` (include the P0 dmu/dV
+        term), ``no_rotation`` (drop the disc rotation terms).
+
+    Returns
+    -------
+    int
+        Exit status: 0; ParameterError for ``--friction-slope`` with ``--no-rotation``.
+    """
     from ..analysis.cea import cea_report
     from ..scenario import load_scenario
 
@@ -173,6 +233,25 @@ def _qep_speeds(args, notes: dict) -> tuple:
 
 
 def cmd_qep(args) -> int:
+    """``brakesqueal qep FILE --out DIR``: the quadratic eigenvalue problem
+    (lambda^2 M + lambda D(W) + K(W)) x = 0 of a model given by its speed matrices, over the
+    disc speeds W [rad/s] (:func:`~brakesqueal.studies.qep_study.run_qep`): dense, sparse band
+    or modal projection; prints the modes, tracks and the most unstable mode.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (.mat, .npz or a folder of .mtx), ``out``,
+        ``speed`` (W [rad/s] or None), ``speed_range`` ((W0, W1, N) or None), ``band`` ((F0, F1)
+        [Hz] or None), ``method`` (auto, dense, band, projection), ``modes`` (projection: number
+        of undamped modes), ``zeta_max`` (band: largest |damping ratio|), ``nev`` (band:
+        eigenvalues per shift), ``no_mass_check``, ``json``.
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..studies.qep_files import load_speed_matrices
     from ..studies.qep_study import QepSettings, run_qep
 
@@ -198,115 +277,4 @@ def cmd_qep(args) -> int:
               f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, "
               f"real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
     print(f"results in {args.out}")
-    return 0
-
-
-def _range(flag: str, text: str, lo_min: float = 0.0):
-    """np.linspace of a START:STOP:COUNT option."""
-    import numpy as np
-
-    from ..errors import ParameterError
-
-    parts = text.split(":")
-    try:
-        lo, hi, count = float(parts[0]), float(parts[1]), int(parts[2])
-    except (ValueError, IndexError):
-        raise ParameterError(flag, text, "must be START:STOP:COUNT, e.g. 0:0.5:101") from None
-    if not (lo_min <= lo < hi) or count < 3 or not np.isfinite(hi) or len(parts) != 3:
-        raise ParameterError(flag, text, f"needs {lo_min:g} <= START < STOP and COUNT >= 3")
-    return np.linspace(lo, hi, count)
-
-
-def _unstable_edges(track, rel: float = 1e-6) -> list:
-    """(value, +1 / -1) midway between the grid points where the track turns unstable / stable."""
-    import numpy as np
-
-    unstable = track.eigenvalue.real > rel * np.abs(track.eigenvalue)
-    k = np.flatnonzero(unstable[1:] != unstable[:-1])
-    return [(float(0.5 * (track.x[i] + track.x[i + 1])), 1 if unstable[i + 1] else -1) for i in k]
-
-
-def _energy_kn(args, sc, model, out: Path) -> int:
-    """``brakesqueal energy --kn``: modes over k_n at a fixed mu (Fig. 4.17-4.18)."""
-
-    from ..analysis.energy_tracking import track_mode_kn
-    from ..errors import ParameterError, check_positive, check_range
-    from ..reports.energy_plots import plot_phase_tracks
-
-    kns = _range("--kn", args.kn)
-    try:
-        mu = float(args.mu)
-    except ValueError:
-        raise ParameterError("--mu", args.mu, "must be one value with --kn") from None
-    check_range("--mu", mu, 0.0, 10.0)
-    try:
-        freqs = [check_positive("--frequency", float(f), "Hz") for f in args.frequency.split(",")]
-    except ValueError:
-        raise ParameterError("--frequency", args.frequency, "must be a comma list of frequencies [Hz]") from None
-    kn_ref = check_positive("contact.normal_stiffness_per_length", sc.contact.normal_stiffness_per_length, "N/m^2")
-    tracks = [track_mode_kn(model, kns, mu, kn_ref, f) for f in freqs]
-    # an undamped model's stable modes have Re(lambda) = 0 up to round-off: unstable where it
-    # exceeds 1e-6 |lambda|; events between grid points (half a step of resolution)
-    events = {f: _unstable_edges(tr) for f, tr in zip(freqs, tracks)}
-    out.mkdir(parents=True, exist_ok=True)
-    plot_phase_tracks(tracks, out / "fig4_17_18_kn.png", crossings=[x for e in events.values() for x, _ in e],
-                      title=f"{sc.name}: modes over k_n at mu = {mu:g} (after thesis Fig. 4.17-4.18)")
-    h = model.nodes // 2
-    report = {"scenario": sc.name, "mu": mu, "node": h, "tracks": [
-        {"frequency_hz_at_start": f, "normal_stiffness_per_length": tr.x.tolist(),
-         "real_part_per_s": tr.eigenvalue.real.tolist(), "frequency_hz": tr.frequency_hz.tolist(),
-         "phase_friction_pin_deg": tr.phases["friction_pin"][:, h].tolist(),
-         "phase_friction_disc_deg": tr.phases["friction_disc"][:, h].tolist(),
-         "work_friction_pin": tr.totals["friction_pin"].tolist(),
-         "work_friction_disc": tr.totals["friction_disc"].tolist(),
-         "instability_edges": [{"normal_stiffness_per_length": x, "direction": d} for x, d in events[f]]}
-        for f, tr in zip(freqs, tracks)]}
-    (out / "energy_kn.json").write_text(json.dumps(report, indent=2))
-    step = (kns[1] - kns[0]) / 2e9
-    for f in freqs:
-        for x, d in events[f]:
-            print(f"mode from {f:g} Hz: {'unstable' if d > 0 else 'stable'} above k_n = {x / 1e9:.4f} "
-                  f"+- {step:.4f} GN/m^2")
-    print(f"results in {out}")
-    return 0
-
-
-def cmd_energy(args) -> int:
-    import numpy as np
-
-    from ..analysis.energy import LinearContactModel
-    from ..analysis.energy_tracking import track_mode, work_sign_change
-    from ..errors import ParameterError, check_positive
-    from ..reports.energy_plots import plot_energy_track
-    from ..scenario import load_scenario
-
-    sc = load_scenario(args.file)
-    out = Path(args.out)
-    if args.kn:
-        return _energy_kn(args, sc, LinearContactModel.from_system(sc.build_system()), out)
-    mus = _range("--mu", args.mu)
-    try:
-        freq = check_positive("--frequency", float(args.frequency), "Hz")
-    except ValueError:
-        raise ParameterError("--frequency", args.frequency, "must be a frequency [Hz]") from None
-    model = LinearContactModel.from_system(sc.build_system())
-    track = track_mode(model, mus, frequency_hz=freq)
-    crossings = work_sign_change(track)
-    out.mkdir(parents=True, exist_ok=True)
-    plot_energy_track(track, out / "energy.png", crossings=crossings,
-                      title=f"{sc.name}: mode near {freq:g} Hz (after thesis Fig. 4.20-4.21)")
-    report = {"scenario": sc.name, "frequency_hz_at_start": freq, "mu": track.mu.tolist(),
-              "real_part_per_s": track.eigenvalue.real.tolist(),
-              "frequency_hz": (np.abs(track.eigenvalue.imag) / (2 * np.pi)).tolist(),
-              "net_work_per_cycle_J_per_J": track.net_work.tolist(),
-              "work_sign_changes": [{"mu": c.mu, "direction": c.direction,
-                                     "frequency_hz": abs(c.eigenvalue.imag) / (2 * np.pi)} for c in crossings]}
-    (out / "energy.json").write_text(json.dumps(report, indent=2))
-    for c in crossings:
-        kind = "feeds energy (unstable)" if c.direction > 0 else "dissipates (stable)"
-        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); "
-              f"above it the mode {kind}")
-    if not crossings:
-        print("the net work does not change sign over this range")
-    print(f"results in {out}")
     return 0

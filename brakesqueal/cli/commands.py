@@ -11,6 +11,21 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_limi
 
 
 def cmd_run(args) -> int:
+    """``brakesqueal run FILE --out DIR``: the monolithic reference run of a scenario
+    (:func:`~brakesqueal.studies.runner.run_scenario`); prints the squeal frequency [Hz], growth
+    rate [1/s], limit-cycle amplitude [m/s], contact loss, wall time [s] and the CEA's mode.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``out`` (output folder),
+        ``quiet`` (no progress bar), ``resume`` (continue from the checkpoint in ``out``).
+
+    Returns
+    -------
+    int
+        Exit status: 0, or 130 when interrupted (partial results written).
+    """
     from ..scenario import load_scenario
     from ..studies.runner import run_scenario
 
@@ -39,6 +54,21 @@ def cmd_run(args) -> int:
 
 
 def cmd_build_fmus(args) -> int:
+    """``brakesqueal build-fmus [--out DIR] [--force] [--fmi 2|3]``: build the FMUs when missing
+    or stale (:func:`~brakesqueal.cosim.build.build_fmus`,
+    :func:`~brakesqueal.cosim.build_fmi3.build_fmus_fmi3`); prints each FMU's path.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``out`` (FMU folder or None for the default),
+        ``force`` (rebuild even when up to date), ``fmi`` (2 or 3; absent: 2).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..cosim.build import build_fmus, is_stale
     from ..cosim.build_fmi3 import build_fmus_fmi3, is_stale_fmi3
 
@@ -52,6 +82,22 @@ def cmd_build_fmus(args) -> int:
 
 
 def cmd_export_ssp(args) -> int:
+    """``brakesqueal export-ssp FILE --out PACKAGE.ssp``: the scenario's delivered SSP package
+    (:func:`~brakesqueal.cosim.ssp_export.export_ssp`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``out`` (the ``.ssp`` to
+        write), ``fmus`` (FMU folder or None), ``version`` ("1.0" or "2.0"), ``interface``
+        ("direct" or "predictive"), ``step`` (libcosim's fixed step [s] or None for the
+        interface's default).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..cosim.ssp_export import export_ssp
     from ..scenario import load_scenario
 
@@ -65,6 +111,23 @@ def cmd_export_ssp(args) -> int:
 
 
 def cmd_cosim(args) -> int:
+    """``brakesqueal cosim FILE --out DIR``: the scenario through the five rig FMUs under the fmpy
+    master (:func:`~brakesqueal.studies.cosim_runner.run_cosim`), compared with the monolithic
+    reference; prints the outputs of ``run``, the FMU calls, the coupling residual and the
+    differences from the reference [% of the reference].
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file``, ``out``, ``method`` (jacobi, gauss_seidel
+        or implicit), ``step`` (communication step [s]), ``hold`` (foh or zoh), ``stop_time``
+        ([s] or None), ``quiet``, ``fmus`` (FMU folder or None), ``no_compare`` (skip the reference).
+
+    Returns
+    -------
+    int
+        Exit status: 0, or 130 when interrupted (partial results written).
+    """
     from ..cosim.master import CosimOptions
     from ..scenario import load_scenario
     from ..studies.cosim_runner import run_cosim
@@ -102,6 +165,20 @@ def _pct(value, spec: str) -> str:
 
 
 def cmd_study(args) -> int:
+    """``brakesqueal study FILE --out DIR``: the parameter study of the file's ``[study]`` table
+    (:func:`~brakesqueal.studies.study.run_study`; the table is checked before the system is
+    built); prints its headline.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file``, ``out``, ``quiet`` (no progress lines).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..scenario import load_scenario
     from ..studies.study import headline, parse_study, run_study
 
@@ -116,6 +193,20 @@ def cmd_study(args) -> int:
 
 
 def cmd_identify(args) -> int:
+    """``brakesqueal identify FILE --out DIR``: contact stiffness and damping identified from the
+    frequencies of thesis Table 7.1 (Sec. 7.3), with the iso-frequency plots (Fig. 7.10) and
+    the identified parameters against load (Figs. 7.11-7.12); the folder is written atomically.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML), ``out`` (output folder).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from .._io import atomic_folder, json_default
     from ..analysis.identify import TABLE_7_1, THESIS_RANGES, format_table, identify_table
     from ..reports.identify_plots import plot_identified, plot_iso_frequency
@@ -141,6 +232,21 @@ def cmd_identify(args) -> int:
 
 
 def cmd_rotor_stator(args) -> int:
+    """``brakesqueal rotor-stator FILE --out DIR [--n N]``: the Ch. 2 rotor / stator report
+    (:func:`~brakesqueal.reports.rotor_stator.run_rotor_stator`); prints the subsystem stiffness
+    [GN/m] and frequency [Hz] of each pure travelling wave of ``n`` nodal diameters.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (a scenario with ``[disc]``, ``[subsystem]``,
+        ``[drive]`` and no ``[pin]`` / ``[contact]``), ``out``, ``n`` (nodal diameters).
+
+    Returns
+    -------
+    int
+        Exit status: 0; ParameterError for a scenario that is not a rotor / stator one.
+    """
     from ..errors import ParameterError
     from ..reports.rotor_stator import run_rotor_stator
     from ..scenario import load_scenario
@@ -157,6 +263,19 @@ def cmd_rotor_stator(args) -> int:
 
 
 def cmd_fe_modes(args) -> int:
+    """``brakesqueal fe-modes MODEL --out DIR``: the 3D FE modal model of a thesis disc, tophat or
+    the Ch. 4 disc and pin (Tables 3.1-3.4; :func:`~brakesqueal.studies.fe_report.run_fe_modes`).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``model`` (table3.1 ... table3.4 or ch4), ``out``.
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..studies.fe_report import run_fe_modes
 
     summary = run_fe_modes(args.model, args.out)
@@ -166,6 +285,22 @@ def cmd_fe_modes(args) -> int:
 
 
 def cmd_stop(args) -> int:
+    """``brakesqueal stop FILE --out DIR``: the braking stop, the PinOnDiscBrake FMU in the
+    quarter-vehicle FMU under fmpy (:func:`~brakesqueal.studies.stop.run_stop_to`); prints the
+    stop time [s], squeal onset time [s] and speed [rev/min], the squeal frequency range [Hz],
+    the real-time factor and the times spent [s].
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (scenario TOML with ``[vehicle]``), ``out``,
+        ``fmus`` (FMU folder or None), ``quiet``.
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..studies.stop import load_stop, run_stop_to
 
     sc, vehicle = load_stop(args.file)
@@ -179,7 +314,23 @@ def cmd_stop(args) -> int:
 
 
 def cmd_limit_cycle(args) -> int:
-    """``brakesqueal limit-cycle FILE --out DIR [--continue NAME --range LO HI]``."""
+    """``brakesqueal limit-cycle FILE --out DIR [--continue NAME --range LO HI]``: the limit cycle
+    by harmonic balance (:func:`~brakesqueal.studies.limit_cycle_study.run_limit_cycle`), and
+    with ``--continue`` its branch in one parameter; prints the frequency [Hz], amplitude,
+    harmonics used, residual, stability and the differences from the time integration [%].
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file``, ``out``, ``parameter`` (the continuation parameter or
+        None), ``range`` ((lo, hi) in the parameter's unit, or None), ``harmonics`` (first
+        level of the harmonics' convergence check), ``no_compare`` (skip the time integration).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from dataclasses import replace
 
     from ..analysis.limit_cycle import LimitCycleOptions

@@ -9,7 +9,20 @@ __all__ = ["cmd_disc_brake"]
 
 
 def cmd_disc_brake(args) -> int:
-    """Run the study and print the unstable modes."""
+    """Run the study and print the unstable modes: frequency [Hz], real part [1/s] and the
+    participation of disc and pads [%] of each.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments: ``file`` (disc-brake scenario TOML), ``out`` (output folder),
+        ``convergence`` (write and print the convergence table instead).
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from ..scenario.disc_brake import load_disc_brake_scenario
     from ..studies.disc_brake_study import run_disc_brake
 

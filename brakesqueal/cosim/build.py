@@ -77,7 +77,18 @@ def default_fmu_dir() -> Path:
 
 
 def resolve_fmu_dir(out_dir: str | os.PathLike | None) -> Path:
-    """``out_dir`` as given, or :func:`default_fmu_dir` for None."""
+    """``out_dir`` as given, or :func:`default_fmu_dir` for None.
+
+    Parameters
+    ----------
+    out_dir : str, path-like or None
+        The FMU folder asked for (``--fmu-dir``), or None.
+
+    Returns
+    -------
+    Path
+        The FMU folder.
+    """
     return Path(out_dir) if out_dir is not None else default_fmu_dir()
 
 
@@ -100,13 +111,37 @@ def source_hash() -> str:
 
 
 def fmu_paths(out_dir: str | os.PathLike | None = None) -> dict[str, Path]:
-    """model identifier -> path of its FMU in ``out_dir`` (default :func:`default_fmu_dir`)."""
+    """model identifier -> path of its FMU in ``out_dir`` (default :func:`default_fmu_dir`).
+
+    Parameters
+    ----------
+    out_dir : str, path-like or None
+        The FMU folder, or None for :func:`default_fmu_dir`.
+
+    Returns
+    -------
+    dict
+        Model identifier (a key of :data:`ALL_SLAVES`) -> ``<out_dir>/<identifier>.fmu``
+        (whether or not it exists).
+    """
     out = resolve_fmu_dir(out_dir)
     return {k: out / f"{k}.fmu" for k in ALL_SLAVES}
 
 
 def is_stale(out_dir: str | os.PathLike | None = None) -> bool:
-    """True if an FMU is missing or any input changed since the last build."""
+    """True if an FMU is missing or any input changed since the last build.
+
+    Parameters
+    ----------
+    out_dir : str, path-like or None
+        The FMU folder, or None for :func:`default_fmu_dir`.
+
+    Returns
+    -------
+    bool
+        True when an FMU or the stamp file is missing or unreadable, or the stamp's hash
+        differs from :func:`source_hash`.
+    """
     out = resolve_fmu_dir(out_dir)
     stamp = out / _STAMP
     if not stamp.is_file() or not all(p.is_file() for p in fmu_paths(out).values()):
@@ -121,7 +156,20 @@ def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) ->
     """Build all FMUs into ``out_dir`` (default :func:`default_fmu_dir`; only when stale
     unless ``force``); returns their paths. Concurrent builds into one folder are serialised
     by a lock file; the second finds the FMUs fresh. The FMI 3.0 versions:
-    :func:`brakesqueal.cosim.build_fmi3.build_fmus_fmi3`."""
+    :func:`brakesqueal.cosim.build_fmi3.build_fmus_fmi3`.
+
+    Parameters
+    ----------
+    out_dir : str, path-like or None
+        The FMU folder (created when missing), or None for :func:`default_fmu_dir`.
+    force : bool
+        Rebuild even when the FMUs are fresh.
+
+    Returns
+    -------
+    dict
+        Model identifier -> path of its FMU (:func:`fmu_paths`).
+    """
     out = resolve_fmu_dir(out_dir)
     if not force and not is_stale(out):
         return fmu_paths(out)
@@ -134,7 +182,13 @@ def build_fmus(out_dir: str | os.PathLike | None = None, force: bool = False) ->
 
 @contextlib.contextmanager
 def build_lock(out: Path):
-    """An exclusive lock on ``out/.build.lock`` (POSIX flock; no lock where fcntl is missing)."""
+    """An exclusive lock on ``out/.build.lock`` (POSIX flock; no lock where fcntl is missing).
+
+    Parameters
+    ----------
+    out : Path
+        The (existing) folder to lock; the lock is held while the ``with`` block runs.
+    """
     try:
         import fcntl
     except ImportError:  # pragma: no cover - not POSIX

@@ -30,7 +30,21 @@ SKIPPED_DIRS = ("__pycache__", "python_slaves")  # never bundled (nor *.egg-info
 
 
 def code_digest(entries) -> str:
-    """sha256 over (relative posix path, bytes) pairs, sorted by path, length-prefixed."""
+    """sha256 over (relative posix path, bytes) pairs, sorted by path, length-prefixed.
+
+    Each pair enters the hash as ``<len(path)>:<path><len(data)>:<data>``, so no two
+    different sets of files give the same byte stream.
+
+    Parameters
+    ----------
+    entries : iterable of (str, bytes)
+        (path relative to the bundle root, posix separators; the file's bytes) pairs.
+
+    Returns
+    -------
+    str
+        The hex digest (64 characters).
+    """
     h = hashlib.sha256()
     for rel, data in sorted(entries):
         h.update(b"%d:%s%d:" % (len(rel.encode()), rel.encode(), len(data)))
@@ -46,7 +60,23 @@ def _skipped(name: str, is_dir: bool) -> bool:
 
 def tree_entries(root: str, top_python_only: bool = False):
     """(path relative to ``root``, bytes) of the files of a package folder as bundled: every
-    file (``top_python_only``: the top-level ``*.py`` only, as pythonfmu bundles itself)."""
+    file (``top_python_only``: the top-level ``*.py`` only, as pythonfmu bundles itself).
+
+    ``__pycache__``, ``python_slaves``, ``*.egg-info`` folders and ``*.pyc`` / ``*.pyo`` files
+    are skipped (:data:`SKIPPED_DIRS`).
+
+    Parameters
+    ----------
+    root : str
+        The package folder.
+    top_python_only : bool
+        Only the ``*.py`` files directly in ``root`` (no subfolders).
+
+    Yields
+    ------
+    (str, bytes)
+        The file's path relative to ``root`` (posix separators) and its bytes.
+    """
     for folder, dirs, files in os.walk(root):
         dirs[:] = [] if top_python_only else [d for d in dirs if not _skipped(d, True)]
         for name in files:
@@ -59,7 +89,19 @@ def tree_entries(root: str, top_python_only: bool = False):
 
 def module_digest(module) -> str | None:
     """sha256 of the code of an imported module as :func:`code_digest` of its files, or None
-    when its files are gone or unknown."""
+    when its files are gone or unknown.
+
+    Parameters
+    ----------
+    module : module
+        An imported module: a single file (``<name>.py``) or a package (its folder as
+        :func:`tree_entries` reads it; pythonfmu's top-level ``*.py`` only).
+
+    Returns
+    -------
+    str or None
+        The hex digest, or None when the module has no ``__file__`` or it no longer exists.
+    """
     path = getattr(module, "__file__", None)
     if not path or not os.path.isfile(path):
         return None

@@ -58,7 +58,20 @@ def host_callbacks(on_message: MessageHandler) -> fmi2CallbackFunctions:
     """Callbacks for ``FMU2Slave.instantiate(callbacks=...)`` whose log messages (formatted)
     reach ``on_message`` only. Keep the returned structure as long as the instance; its
     handler is forgotten when the structure is collected or :func:`release_callbacks` is
-    called. A bound method is held weakly (its object may own the structure)."""
+    called. A bound method is held weakly (its object may own the structure).
+
+    Parameters
+    ----------
+    on_message : MessageHandler
+        ``on_message(status, category, message)``: the fmi2Status code (int) and the decoded
+        category and formatted message (str) of each log call of the instance.
+
+    Returns
+    -------
+    fmi2CallbackFunctions
+        fmpy's callback structure: the process-wide logger, fmpy's memory functions and a
+        ``componentEnvironment`` key of its own (FMI 2.0 Sec. 2.1.5).
+    """
     from fmpy.logging import addLoggerProxy
     if isinstance(on_message, types.MethodType):
         ref = weakref.WeakMethod(on_message)
@@ -83,5 +96,11 @@ def _forget(key: int) -> None:
 
 
 def release_callbacks(cb: fmi2CallbackFunctions) -> None:
-    """Forget the handler of ``cb`` (later messages with its key go to fmpy's printer)."""
+    """Forget the handler of ``cb`` (later messages with its key go to fmpy's printer).
+
+    Parameters
+    ----------
+    cb : fmi2CallbackFunctions
+        A structure made by :func:`host_callbacks`.
+    """
     _forget(cb.componentEnvironment or 0)

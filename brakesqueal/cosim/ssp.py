@@ -146,7 +146,28 @@ def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.Path
     ``start_time``/``stop_time`` [s] give the DefaultExperiment, ``step_size`` [s] adds
     libcosim's fixed-step annotation to it. Raises ParameterError on a missing FMU, an
     unknown instance, variable or connector, a parameter of the wrong type, an input
-    connected twice or a connection that is not output -> input of one type."""
+    connected twice or a connection that is not output -> input of one type.
+
+    Parameters
+    ----------
+    system : FmuSystem
+        The instances (model, name, parameters) and their connections.
+    path : str or path-like
+        The package to write (must end in ``.ssp``); written to a temporary file and renamed.
+    fmu_dir : str, path-like or None
+        The folder of the FMUs, or None for :func:`brakesqueal.cosim.build.default_fmu_dir`.
+    version : str
+        SSP version, ``"1.0"`` or ``"2.0"``.
+    start_time, stop_time : float or None
+        The DefaultExperiment's start and stop [s] (>= 0, stop > start), or None.
+    step_size : float or None
+        libcosim's fixed communication step [s] (> 0), or None.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     _check_arguments(system, path, version, start_time, stop_time, step_size)
     fmu_dir = resolve_fmu_dir(fmu_dir)

@@ -58,7 +58,18 @@ def ecos_available() -> str:
 
 def package_step(path: str | os.PathLike) -> float | None:
     """The fixed step [s] of a package's DefaultExperiment annotation (libcosim's
-    ``osp:FixedStepAlgorithm baseStepSize``), or None when it states none."""
+    ``osp:FixedStepAlgorithm baseStepSize``), or None when it states none.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The SSP package (``.ssp``).
+
+    Returns
+    -------
+    float or None
+        The communication step [s], or None.
+    """
     with zipfile.ZipFile(path) as zf:
         root = ET.fromstring(zf.read(SSD_FILE))
     alg = root.find(f"ssd:DefaultExperiment//{{{OSP_NAMESPACE}}}FixedStepAlgorithm", NAMESPACES)
@@ -160,14 +171,22 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
 
     Parameters
     ----------
-    path : path of the package (``.ssp``)
-    stop_time : [s] end of the run (``round(stop_time / step)`` steps)
-    record : ``"instance.variable"`` names of Real, Integer or Boolean variables to record
-    step : [s] communication step; default :func:`package_step`
-    proxy : run every FMU in its own proxyfmu process (FMUs of different builds side by side)
-    max_abs : {"instance.variable": bound}: stop the run as diverged when a recorded value
-        leaves its bound or is not finite
-    log_level : Ecos' log level (trace, debug, info, warn, err, off)
+    path : str or path-like
+        The package (``.ssp``, SSP 1.0).
+    stop_time : float
+        End of the run [s] (> 0; ``round(stop_time / step)`` steps).
+    record : tuple of str
+        ``"instance.variable"`` names of Real, Integer or Boolean variables to record.
+    step : float or None
+        Communication step [s] (> 0); None: :func:`package_step`.
+    proxy : bool
+        Run every FMU in its own proxyfmu process (FMUs of different builds side by side;
+        at most :data:`PROXY_MAX_REALS` variables read per instance and step).
+    max_abs : dict or None
+        ``{"instance.variable": bound}`` (in the variable's unit): stop the run as diverged
+        when a recorded value leaves its bound or is not finite.
+    log_level : str
+        Ecos' log level (trace, debug, info, warn, err, off).
 
     Returns
     -------
@@ -178,11 +197,32 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
     Raises ParameterError on a bad argument (before Ecos starts), NumericalError when Ecos
     refuses the package or an instance holds none of its bound parameters after ``init``.
     """
+    path, step, kinds, targets = _prepare(path, stop_time, record, step, proxy, max_abs, log_level)
+    w0, c0 = time.perf_counter(), time.process_time()
+    with tempfile.TemporaryDirectory(prefix="bsq_ecos_") as tmp:
+        sim, ss = _simulation(path, step, proxy, tmp)
+        try:
+            getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
+            result = _steps(sim, path, stop_time, step, tuple(record), [(getters[k], i) for k, i in targets],
+                            max_abs, _probes(path, kinds))
+        finally:
+            sim.free()
+            if ss is not None:
+                ss.free()
+    t, rows, steps, diverged = result
+    arr = np.array(rows, float).reshape(len(rows), len(record))
+    return LibcosimRun(np.array(t), {k: arr[:, j] for j, k in enumerate(record)}, steps,
+                       time.perf_counter() - w0, time.process_time() - c0, diverged)
+
+
+def _prepare(path, stop_time: float, record: tuple, step, proxy: bool, max_abs, log_level: str):
+    """The checked arguments of :func:`run_ecos`, before Ecos starts: (absolute path, step [s],
+    instance -> {variable: FMI type}, (FMI type, Ecos identifier) of each recorded name)."""
     check_positive("stop_time", stop_time, "s")
     why = ecos_available()
     if why:
         raise ParameterError("master", "ecos", f"needs ecospy (pip install ecospy; libtbb12): {why}")
-    from ecospy import EcosLib, EcosSimulation
+    from ecospy import EcosLib
 
     path = os.path.abspath(path)
     step = package_step(path) if step is None else step
@@ -197,33 +237,29 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
             raise ParameterError("max_abs", key, f"must name a recorded variable ({', '.join(record)})")
     if proxy:
         _check_proxy_reads(read_ssp(path), tuple(record))
-    w0, c0 = time.perf_counter(), time.process_time()
+    return path, step, kinds, targets
+
+
+def _simulation(path: str, step: float, proxy: bool, tmp: str):
+    """(EcosSimulation of the package, its EcosSimulationStructure or None): Ecos' own SSP loader,
+    or (``proxy``) the structure with every FMU behind proxyfmu, its processes started in ``tmp``;
+    PATH is restored after."""
+    from ecospy import EcosSimulation
+
     path_before = os.environ.get("PATH", "")
-    with tempfile.TemporaryDirectory(prefix="bsq_ecos_") as tmp:
-        ss = _proxy_structure(path, tmp) if proxy else None
-        cwd = os.getcwd()
-        try:
-            if proxy:  # each proxyfmu process writes logs/<instance>.txt in its working directory
-                os.chdir(tmp)
-            sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step,
-                                                                                           ssp_path=path)
-        except Exception as exc:  # ecospy raises a bare Exception with Ecos' last error
-            raise NumericalError(f"Ecos refused {path}: {exc}") from None
-        finally:
-            os.chdir(cwd)
-            os.environ["PATH"] = path_before  # the proxyfmu processes run already
-        try:
-            getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
-            result = _steps(sim, path, stop_time, step, tuple(record), [(getters[k], i) for k, i in targets],
-                            max_abs, _probes(path, kinds))
-        finally:
-            sim.free()
-            if ss is not None:
-                ss.free()
-    t, rows, steps, diverged = result
-    arr = np.array(rows, float).reshape(len(rows), len(record))
-    return LibcosimRun(np.array(t), {k: arr[:, j] for j, k in enumerate(record)}, steps,
-                       time.perf_counter() - w0, time.process_time() - c0, diverged)
+    ss = _proxy_structure(path, tmp) if proxy else None
+    cwd = os.getcwd()
+    try:
+        if proxy:  # each proxyfmu process writes logs/<instance>.txt in its working directory
+            os.chdir(tmp)
+        sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step,
+                                                                                       ssp_path=path)
+    except Exception as exc:  # ecospy raises a bare Exception with Ecos' last error
+        raise NumericalError(f"Ecos refused {path}: {exc}") from None
+    finally:
+        os.chdir(cwd)
+        os.environ["PATH"] = path_before  # the proxyfmu processes run already
+    return sim, ss
 
 
 def _probes(path: str, kinds: dict) -> dict:

@@ -48,13 +48,38 @@ def _typed_start(var):
 
 
 def start_values(fmu: Path) -> dict:
-    """Parameter name -> start value (typed) of an FMU's parameters."""
+    """Parameter name -> start value (typed) of an FMU's parameters.
+
+    Parameters
+    ----------
+    fmu : Path
+        An FMU file.
+
+    Returns
+    -------
+    dict
+        Name -> start value of every variable of causality ``parameter``, as float, int,
+        bool or str by its FMI type (0, False or '' where the FMU states no start).
+    """
     return {name: _typed_start(v) for name, v in _interface(Path(fmu)).items() if v.causality == "parameter"}
 
 
 def complete_parameters(system: FmuSystem, fmu_paths: dict) -> FmuSystem:
     """``system`` with every FMU parameter of every instance set: its own values first, the
-    FMU's start values for the parameters it leaves out (FMU variable order)."""
+    FMU's start values for the parameters it leaves out (FMU variable order).
+
+    Parameters
+    ----------
+    system : FmuSystem
+        The instances and connections.
+    fmu_paths : dict
+        Model identifier -> FMU path (:func:`~brakesqueal.cosim.build.fmu_paths`).
+
+    Returns
+    -------
+    FmuSystem
+        A copy with complete parameter dictionaries.
+    """
     starts = {model: start_values(path) for model, path in fmu_paths.items()}
     instances = tuple(replace(i, parameters={**starts[i.model], **i.parameters}) for i in system.instances)
     return replace(system, instances=instances)
@@ -63,7 +88,25 @@ def complete_parameters(system: FmuSystem, fmu_paths: dict) -> FmuSystem:
 def with_initial_state(system: FmuSystem, sc: Scenario, fmu_paths: dict) -> FmuSystem:
     """``system`` with the disc's and the pin's ``q0[k]``, ``dq0[k]`` set to the scenario's
     initial state (static equilibrium at rest, or the sliding equilibrium plus the 1e-6 m/s
-    pin-tip perturbation), as :func:`brakesqueal.cosim.master.cosimulate` starts."""
+    pin-tip perturbation), as :func:`brakesqueal.cosim.master.cosimulate` starts.
+
+    The equilibrium solves the FMUs' linearization (:mod:`.linearize`) for the dead-weight
+    load at the disc speed of t = 0 (zero at rest, Sec. 5.4.1).
+
+    Parameters
+    ----------
+    system : FmuSystem
+        The scenario's FMU system (instances named ``disc`` and ``pin``).
+    sc : Scenario
+        The scenario (its ``simulation.initial_state``, load and drive).
+    fmu_paths : dict
+        Model identifier -> FMU path.
+
+    Returns
+    -------
+    FmuSystem
+        A copy whose disc and pin bind ``q0[k]`` [m kg^0.5] and ``dq0[k]`` [m/s kg^0.5].
+    """
     built = sc.build_system()
     nd, npin = built.nd, built.np_
     if sc.simulation.initial_state == "rest":
@@ -85,7 +128,24 @@ def with_initial_state(system: FmuSystem, sc: Scenario, fmu_paths: dict) -> FmuS
 def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True, interface: str = "direct") -> FmuSystem:
     """The scenario's FMU system with its initial state and every parameter bound;
     ``interface`` 'direct' (FrictionInterface) or 'predictive' (PredictiveFrictionInterface,
-    :mod:`.explicit`: what a plain fixed-step master carries at 10 us)."""
+    :mod:`.explicit`: what a plain fixed-step master carries at 10 us).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    fmu_paths : dict
+        Model identifier -> FMU path.
+    with_ldv : bool
+        Include the LaserVibrometer instance.
+    interface : str
+        ``"direct"`` or ``"predictive"``.
+
+    Returns
+    -------
+    FmuSystem
+        The system as the package states it.
+    """
     check_choice("interface", interface, INTERFACES)
     system = with_initial_state(pin_on_disc_system(sc, with_ldv=with_ldv), sc, fmu_paths)
     if interface == "predictive":
@@ -99,7 +159,32 @@ def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike
                version: str = DEFAULT_VERSION, step_size: float | None = None, stop_time: float | None = None,
                with_ldv: bool = True, interface: str = "direct") -> Path:
     """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale);
-    ``step_size`` defaults to the interface's ``DEFAULT_STEP``."""
+    ``step_size`` defaults to the interface's ``DEFAULT_STEP``.
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario.
+    path : str or path-like
+        The package to write (``.ssp``).
+    fmu_dir : str, path-like or None
+        The FMU folder, or None for the default (:func:`~brakesqueal.cosim.build.default_fmu_dir`).
+    version : str
+        SSP version, ``"1.0"`` or ``"2.0"``.
+    step_size : float or None
+        libcosim's fixed step [s]; None: :data:`DEFAULT_STEP` of the interface.
+    stop_time : float or None
+        The DefaultExperiment's stop [s]; None: the scenario's ``simulation.stop_time``.
+    with_ldv : bool
+        Include the LaserVibrometer instance.
+    interface : str
+        ``"direct"`` (FrictionInterface) or ``"predictive"`` (PredictiveFrictionInterface).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     paths = build_fmus(fmu_dir)
     system = delivered_system(sc, paths, with_ldv, interface)
     step_size = DEFAULT_STEP[interface] if step_size is None else step_size

@@ -38,7 +38,20 @@ TYPES = ("Real", "Integer", "Boolean", "String")
 
 
 def qname(prefix: str, tag: str) -> str:
-    """``{namespace URI}tag`` of an SSP element (``prefix``: ssd, ssc, ssv, ssm)."""
+    """``{namespace URI}tag`` of an SSP element (``prefix``: ssd, ssc, ssv, ssm).
+
+    Parameters
+    ----------
+    prefix : str
+        A key of :data:`NAMESPACES`.
+    tag : str
+        The element's local name (e.g. ``"Connector"``).
+
+    Returns
+    -------
+    str
+        The qualified name ElementTree uses.
+    """
     return f"{{{NAMESPACES[prefix]}}}{tag}"
 
 
@@ -56,7 +69,21 @@ _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
 def base_unit(unit: str):
     """(exponents, factor) of a unit string such as 'N s/m^2' or 'rev/min'; None when it
-    is dimensionless ('-') or not expressible with integer SI exponents ('m kg^0.5')."""
+    is dimensionless ('-') or not expressible with integer SI exponents ('m kg^0.5').
+
+    A unit is ``numerator[/denominator]``, each a space-separated product of symbols with
+    optional integer powers (``m^2``); value in SI = factor * value.
+
+    Parameters
+    ----------
+    unit : str
+        The unit text.
+
+    Returns
+    -------
+    tuple or None
+        (SI base unit -> integer exponent, non-zero ones only; factor to SI), or None.
+    """
     unit = unit.strip()
     if not unit or unit in ("-", "1"):
         return None
@@ -82,7 +109,18 @@ def base_unit(unit: str):
 
 def variable_unit(var) -> str:
     """The unit of an FMU variable: its unit attribute, else the trailing '[unit]' of its
-    description (the brakesqueal FMUs state units there)."""
+    description (the brakesqueal FMUs state units there).
+
+    Parameters
+    ----------
+    var : fmpy ScalarVariable
+        The variable (its ``unit``, ``declaredType`` and ``description``).
+
+    Returns
+    -------
+    str
+        The unit text, or '' when neither states one.
+    """
     unit = getattr(var, "unit", None) or (var.declaredType.unit if getattr(var, "declaredType", None) else None)
     if unit:
         return unit
@@ -91,11 +129,34 @@ def variable_unit(var) -> str:
 
 
 def ssp_units(unit: str):
-    """The SSP unit of ``unit`` as (exponents dict, factor), or None if there is none."""
+    """The SSP unit of ``unit`` as (exponents dict, factor), or None if there is none.
+
+    Parameters
+    ----------
+    unit : str
+        The unit text (:func:`base_unit`).
+
+    Returns
+    -------
+    tuple or None
+        As :func:`base_unit`.
+    """
     return base_unit(unit)
 
 
 def units_element(parent, prefix: str, units: dict) -> None:
+    """Append a ``<prefix:Units>`` element with one ``ssc:Unit`` (and its ``ssc:BaseUnit``) per
+    unit to ``parent``; nothing when ``units`` is empty.
+
+    Parameters
+    ----------
+    parent : xml.etree.ElementTree.Element
+        The element to add to (the SSD's root or a parameter set).
+    prefix : str
+        Namespace prefix of the Units element (``"ssd"`` or ``"ssv"``).
+    units : dict
+        Unit name -> (SI exponents, factor) as :func:`base_unit` gives them.
+    """
     if not units:
         return
     node = ET.SubElement(parent, qname(prefix, "Units"))

@@ -94,65 +94,97 @@ def _check_parameters(path, component: str, source: str, params: dict, variables
 def read_ssp(path: str | os.PathLike) -> FmuSystem:
     """The FmuSystem of an SSP package (as written by :func:`write_ssp`, or any SSP 1.0/2.0
     package of one flat system of FMU components): instances with the model identifier of
-    their FMU and their bound parameter values, connections in file order."""
+    their FMU and their bound parameter values, connections in file order.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The SSP package (a zip file holding ``SystemStructure.ssd`` and the FMUs).
+
+    Returns
+    -------
+    FmuSystem
+        The system's name, its instances (name, model identifier, parameter values from the
+        parameter sets and inline values, prefixes applied) and its connections
+        (``"instance.connector"`` pairs, start -> end). Raises ParameterError for a file that
+        is not such a package, DataFileError for bindings of unknown variables or NaN / inf.
+    """
     path = Path(path)
     try:
         zf = zipfile.ZipFile(path)
     except (OSError, zipfile.BadZipFile) as exc:
         raise ParameterError("path", str(path), f"must be an SSP package (zip file): {exc}") from None
     with zf:
-        try:
-            root = ET.fromstring(zf.read(SSD_FILE))
-        except KeyError:
-            raise ParameterError("path", str(path), f"is not an SSP package: no {SSD_FILE}") from None
-        except ET.ParseError as exc:
-            raise ParameterError("path", str(path), f"{SSD_FILE} is not well-formed XML: {exc}") from None
-        if root.tag != qname("ssd", "SystemStructureDescription"):
-            raise ParameterError(SSD_FILE, root.tag,
-                                 f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
-        version = root.get("version", "")
-        if not re.fullmatch(r"[12][.][0-9]+(-.*)?", version):
-            raise ParameterError(f"{SSD_FILE} version", version, "must be an SSP 1.x or 2.x version")
-        sysel = root.find("ssd:System", NAMESPACES)
-        if sysel is None:
-            raise ParameterError(SSD_FILE, str(path), "has no ssd:System")
-        if sysel.find("ssd:Elements/ssd:System", NAMESPACES) is not None:
-            raise ParameterError(SSD_FILE, str(path), "has nested systems; only one flat system of FMUs is supported")
-        instances, kinds = [], {}
-        for comp in sysel.iterfind("ssd:Elements/ssd:Component", NAMESPACES):
-            name = comp.get("name", "")
-            source = comp.get("source")
-            if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
-                raise ParameterError(f"component {name}", comp.get("type"),
-                                     f"must be an FMU ({FMU_TYPE}) with a source")
-            model, variables = _model_identifier(zf, source, name, path)
-            params = {}
-            for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
-                prefix = b.get("prefix", "")
-                src = b.get("source")
-                if src is not None:
-                    try:
-                        ps = ET.fromstring(zf.read(src))
-                    except KeyError:
-                        raise ParameterError(f"component {name} parameter binding", src,
-                                             "names no file inside the package") from None
-                    params.update(_parameter_set(ps, src, prefix))
-                for ps in b.iterfind("ssd:ParameterValues/ssv:ParameterSet", NAMESPACES):
-                    params.update(_parameter_set(ps, f"{name} (inline)", prefix))
-            _check_parameters(path, name, source, params, variables)
-            kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector",
-                                                                             NAMESPACES)}
-            instances.append(Instance(name, model, params))
-        conns = []
-        for c in sysel.iterfind("ssd:Connections/ssd:Connection", NAMESPACES):
-            ends = []
-            for role in ("start", "end"):
-                el, con = c.get(f"{role}Element"), c.get(f"{role}Connector")
-                if el not in kinds:
-                    raise ParameterError(f"connection {role}Element", el, "names no component of the system")
-                if kinds[el].get(con) is None:
-                    raise ParameterError(f"connection {role}Connector", f"{el}.{con}",
-                                         f"is no connector of component {el}")
-                ends.append(f"{el}.{con}")
-            conns.append(tuple(ends))
+        root, sysel = _system_element(zf, path)
+        instances, kinds = _components(zf, sysel, path)
+        conns = _connections(sysel, kinds)
     return FmuSystem(root.get("name") or sysel.get("name", ""), tuple(instances), tuple(conns))
+
+
+def _system_element(zf: zipfile.ZipFile, path: Path):
+    """(SSD root, its one flat ssd:System), the SSD's root tag, version and nesting checked."""
+    try:
+        root = ET.fromstring(zf.read(SSD_FILE))
+    except KeyError:
+        raise ParameterError("path", str(path), f"is not an SSP package: no {SSD_FILE}") from None
+    except ET.ParseError as exc:
+        raise ParameterError("path", str(path), f"{SSD_FILE} is not well-formed XML: {exc}") from None
+    if root.tag != qname("ssd", "SystemStructureDescription"):
+        raise ParameterError(SSD_FILE, root.tag,
+                             f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
+    version = root.get("version", "")
+    if not re.fullmatch(r"[12][.][0-9]+(-.*)?", version):
+        raise ParameterError(f"{SSD_FILE} version", version, "must be an SSP 1.x or 2.x version")
+    sysel = root.find("ssd:System", NAMESPACES)
+    if sysel is None:
+        raise ParameterError(SSD_FILE, str(path), "has no ssd:System")
+    if sysel.find("ssd:Elements/ssd:System", NAMESPACES) is not None:
+        raise ParameterError(SSD_FILE, str(path), "has nested systems; only one flat system of FMUs is supported")
+    return root, sysel
+
+
+def _components(zf: zipfile.ZipFile, sysel, path: Path):
+    """([Instance] of the system's FMU components, component -> {connector: kind})."""
+    instances, kinds = [], {}
+    for comp in sysel.iterfind("ssd:Elements/ssd:Component", NAMESPACES):
+        name = comp.get("name", "")
+        source = comp.get("source")
+        if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
+            raise ParameterError(f"component {name}", comp.get("type"),
+                                 f"must be an FMU ({FMU_TYPE}) with a source")
+        model, variables = _model_identifier(zf, source, name, path)
+        params = {}
+        for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
+            prefix = b.get("prefix", "")
+            src = b.get("source")
+            if src is not None:
+                try:
+                    ps = ET.fromstring(zf.read(src))
+                except KeyError:
+                    raise ParameterError(f"component {name} parameter binding", src,
+                                         "names no file inside the package") from None
+                params.update(_parameter_set(ps, src, prefix))
+            for ps in b.iterfind("ssd:ParameterValues/ssv:ParameterSet", NAMESPACES):
+                params.update(_parameter_set(ps, f"{name} (inline)", prefix))
+        _check_parameters(path, name, source, params, variables)
+        kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector",
+                                                                         NAMESPACES)}
+        instances.append(Instance(name, model, params))
+    return instances, kinds
+
+
+def _connections(sysel, kinds: dict) -> list:
+    """The system's connections as ("element.connector", "element.connector"), in file order."""
+    conns = []
+    for c in sysel.iterfind("ssd:Connections/ssd:Connection", NAMESPACES):
+        ends = []
+        for role in ("start", "end"):
+            el, con = c.get(f"{role}Element"), c.get(f"{role}Connector")
+            if el not in kinds:
+                raise ParameterError(f"connection {role}Element", el, "names no component of the system")
+            if kinds[el].get(con) is None:
+                raise ParameterError(f"connection {role}Connector", f"{el}.{con}",
+                                     f"is no connector of component {el}")
+            ends.append(f"{el}.{con}")
+        conns.append(tuple(ends))
+    return conns

@@ -145,29 +145,9 @@ def _bond(alg, idx: dict, refs: dict) -> None:
                 raise NumericalError(f"libcosim refused the power bond {body}.{f_in}[{h}] / {v_out}[{h}]")
 
 
-def run_libcosim(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.disc_normal_velocity",),
-                 algorithm: str = "fixed", step: float | None = None, ecco: EccoSettings = EccoSettings(),
-                 max_abs: dict | None = None, log_level: str = "ERROR") -> LibcosimRun:
-    """Run the package at ``path`` to ``stop_time`` [s] under libcosim and record the
-    outputs ``record`` after every macro step. ``max_abs`` ({"instance.variable": bound})
-    stops the run as diverged when a recorded value leaves its bound or is not finite."""
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    check_choice("algorithm", algorithm, ("fixed", "ecco"))
-    check_positive("stop_time", stop_time, "s")
-    log_output_level(getattr(CosimLogLevel, log_level))
-    w0, c0 = time.perf_counter(), time.process_time()
-    ex, keep = (_fixed(str(path), step), ()) if algorithm == "fixed" else _ecco(str(path), ecco)
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(obs)
-    idx = _indices(ex)
-    targets = []
-    for name in record:
-        inst, var = name.split(".", 1)
-        if inst not in idx or var not in (refs := _refs(ex, idx[inst])):
-            raise ParameterError("record", name, "must name an output 'instance.variable' of the package")
-        targets.append((idx[inst], refs[var]))
+def _macro_steps(ex, obs, targets: list, record: tuple, max_abs: dict | None, stop_time: float):
+    """Step ``ex`` one macro step at a time to ``stop_time`` [s] (to 1 ns), reading the recorded
+    outputs after each: (step-end times [s], rows of values, divergence message, steps)."""
     t, rows, diverged, steps = [], [], "", 0
     bounds = [(record.index(k), b) for k, b in (max_abs or {}).items()]
     stop_ns = int(round(stop_time * 1e9))
@@ -186,6 +166,62 @@ def run_libcosim(path: str | os.PathLike, stop_time: float, record: tuple = ("di
             break
         if now >= stop_ns - 1:
             break
+    return t, rows, diverged, steps
+
+
+def run_libcosim(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.disc_normal_velocity",),
+                 algorithm: str = "fixed", step: float | None = None, ecco: EccoSettings = EccoSettings(),
+                 max_abs: dict | None = None, log_level: str = "ERROR") -> LibcosimRun:
+    """Run the package at ``path`` to ``stop_time`` [s] under libcosim and record the
+    outputs ``record`` after every macro step. ``max_abs`` ({"instance.variable": bound})
+    stops the run as diverged when a recorded value leaves its bound or is not finite.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The SSP package (``.ssp``).
+    stop_time : float
+        End of the run [s] (> 0); the run stops at the first macro step ending at or after it
+        (to 1 ns, libcosim's time unit).
+    record : tuple of str
+        ``"instance.variable"`` names of Real outputs to record.
+    algorithm : str
+        ``"fixed"`` (libcosim's fixed-step master, the package as delivered) or ``"ecco"``
+        (ECCO step control with power bonds, :data:`POWER_BONDS`).
+    step : float or None
+        The fixed step [s] (``"fixed"`` only); None: the package's annotation.
+    ecco : EccoSettings
+        ECCO's step limits [s], tolerances and PI gains (``"ecco"`` only).
+    max_abs : dict or None
+        ``{"instance.variable": bound}`` (in the variable's unit) of recorded outputs.
+    log_level : str
+        libcosim's log level, a name of ``CosimLogLevel`` (e.g. ``"ERROR"``).
+
+    Returns
+    -------
+    LibcosimRun
+        Step-end times [s], the recorded values, the macro steps taken, wall and process
+        time [s] and the divergence message ('' if none; "libcosim step failed" when a step
+        fails).
+    """
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    check_choice("algorithm", algorithm, ("fixed", "ecco"))
+    check_positive("stop_time", stop_time, "s")
+    log_output_level(getattr(CosimLogLevel, log_level))
+    w0, c0 = time.perf_counter(), time.process_time()
+    ex, keep = (_fixed(str(path), step), ()) if algorithm == "fixed" else _ecco(str(path), ecco)
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    idx = _indices(ex)
+    targets = []
+    for name in record:
+        inst, var = name.split(".", 1)
+        if inst not in idx or var not in (refs := _refs(ex, idx[inst])):
+            raise ParameterError("record", name, "must name an output 'instance.variable' of the package")
+        targets.append((idx[inst], refs[var]))
+    t, rows, diverged, steps = _macro_steps(ex, obs, targets, record, max_abs, stop_time)
     arr = np.array(rows, float).reshape(len(rows), len(record))
     del keep
     return LibcosimRun(np.array(t), {k: arr[:, j] for j, k in enumerate(record)}, steps,

@@ -90,6 +90,17 @@ def compile_wrapper(build_dir: str | os.PathLike | None = None) -> Path:
     defaults to the checkout's ``build/``, else the user cache); an existing one is reused
     without a compiler. Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) if no
     compiler is found and ``RuntimeError`` with the compiler's output if compilation fails.
+
+    Parameters
+    ----------
+    build_dir : str, path-like or None
+        The cache folder (the library goes to its ``fmi2_wrapper/``), or None for the
+        checkout's ``build/``, else the user cache.
+
+    Returns
+    -------
+    Path
+        The shared library.
     """
     include = fmi2_include_dir()
     extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS) \
@@ -143,7 +154,20 @@ def _variable_lines(md: bytes) -> list[str]:
 
 
 def read_record(fmu_path: str | os.PathLike) -> dict:
-    """The record of a built FMU: single items as strings, ``site_packages``, ``var`` and ``range`` as lists."""
+    """The record of a built FMU: single items as strings, ``site_packages``, ``var`` and ``range`` as lists.
+
+    Parameters
+    ----------
+    fmu_path : str or path-like
+        An FMU made by :func:`install_wrapper` (holding :data:`RECORD_NAME`).
+
+    Returns
+    -------
+    dict
+        Key -> the rest of its line (``model_identifier``, ``guid``, ``build_sha256``,
+        ``slave_module``, ``libpython``, ``python_home``), and ``site_packages``, ``var``,
+        ``range`` -> the list of their lines' values; comment lines skipped.
+    """
     with zipfile.ZipFile(fmu_path) as z:
         text = z.read(RECORD_NAME).decode()
     out: dict = {"site_packages": [], "var": [], "range": []}
@@ -237,7 +261,23 @@ def install_wrapper(fmu_path: str | os.PathLike, model_identifier: str,
     ``<id>_pythonfmu.so``; if the FMU already has the wrapper, only the wrapper is replaced),
     add the record and the entry module, and rewrite the archive reproducibly (atomically: a
     new zip beside it, then ``os.replace``); returns its path. ``wrapper`` defaults to
-    :func:`compile_wrapper`. Running it twice gives the same bytes."""
+    :func:`compile_wrapper`. Running it twice gives the same bytes.
+
+    Parameters
+    ----------
+    fmu_path : str or path-like
+        An FMU built by pythonfmu (or one already wrapped); rewritten in place.
+    model_identifier : str
+        Its model identifier (names ``binaries/linux64/<id>.so``).
+    wrapper : str, path-like or None
+        The compiled wrapper library, or None to compile it (:func:`compile_wrapper`).
+
+    Returns
+    -------
+    Path
+        The FMU's path. Raises ParameterError when the FMU has no binary of that identifier
+        or its slave module defines no ``Fmi2Slave`` class.
+    """
     fmu = Path(fmu_path)
     lib = Path(wrapper) if wrapper is not None else compile_wrapper()
     outer = f"binaries/{PLATFORM}/{model_identifier}.so"

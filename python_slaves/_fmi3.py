@@ -20,9 +20,10 @@ the same numbers from the same code:
 * the statuses: pythonfmu3 returns fmi3OK from fmi3ExitInitializationMode and fmi3SetFloat64
   whatever Python logs; our shim (``fmi3_shim.c``, the Linux binary) returns fmi3Error when the
   instance logged an error during the call;
-* fmi3Set* / fmi3Get*: a value reference of another type or of no variable, or (set) a variable
-  not settable now (a fixed parameter after initialization, an output), refuses the call as the
-  FMI 2.0 wrapper does (logged; nothing set, NaN / 0 / false / "" read);
+* fmi3Set* / fmi3Get* (the checks: ``brakesqueal.cosim.slave_fmi3``): a value reference of
+  another type or of no variable, or (set) a variable not settable now (a fixed parameter after
+  initialization, an output), refuses the call as the FMI 2.0 wrapper does (logged; nothing
+  set, NaN / 0 / false / "" read);
 * fmi3SetFloat64 on an input: NaN, +-inf or a value outside the input's range (the
   component's ``INPUT_RANGES``) refuses the call as the FMI 2.0 wrapper refuses fmi2SetReal
   (logged with the variable, the value and the range; nothing is set);
@@ -45,6 +46,8 @@ from pythonfmu3 import Fmi3Slave as _PythonFmu3Slave
 from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
 from pythonfmu3.fmi3slave import Fmi3StepResult
 from pythonfmu3.variables import Boolean, Dimension, Float64, Int32, String
+
+from brakesqueal.cosim.slave_fmi3 import AccessChecksMixin
 
 __all__ = ["Fmi3Slave", "drop_stale_modules", "check_code", "FMI2_ONLY", "DIRECTIONAL_VR_OFFSET", "START_TIME_VR"]
 
@@ -121,7 +124,7 @@ def check_code(resources: str, names: tuple) -> None:
     _VERIFIED.add(resources)
 
 
-class Fmi3Slave(_PythonFmu3Slave):
+class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
     """Base of the FMI 3.0 slaves: the FMI 2.0 slave ``inner_class`` behind FMI 3.0 arrays."""
 
     inner_class: type = None  # the FMI 2.0 slave (python_slaves/*_fmu.py) this FMU exposes
@@ -198,28 +201,6 @@ class Fmi3Slave(_PythonFmu3Slave):
         self.log(str(msg), Fmi3Status(int(status)), category)
 
     # FMI 3.0 entry points ----------------------------------------------------------------
-    def _settable(self, vrs, kind, function: str) -> bool:
-        """As the FMI 2.0 wrapper's checks: every value reference a variable of type ``kind``,
-        settable now (fixed parameters before the end of initialization, inputs and tunable
-        parameters also during the run); otherwise the call is refused (logged; nothing is set)."""
-        for vr in vrs:
-            var = self.vars.get(vr)
-            if var is None or not isinstance(var, kind):
-                what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
-                    f"is not a variable of {self.modelName}"
-                self.log(f"{function}: value reference {vr} {what}, not a {kind.__name__}; nothing was set",
-                         Fmi3Status.error, "logStatusError")
-                return False
-            tunable = var.causality == Fmi3Causality.input or var.variability == Fmi3Variability.tunable
-            fixed = var.causality == Fmi3Causality.parameter
-            if not (tunable or (fixed and not self._started)):
-                why = "a fixed parameter: set it before fmi3ExitInitializationMode" if fixed else \
-                    "it is calculated by the FMU"
-                self.log(f"{function}: '{var.name}' cannot be set {'during the run' if self._started else 'now'} "
-                         f"({why}); nothing was set", Fmi3Status.error, "logStatusError")
-                return False
-        return True
-
     def set_float64(self, vrs, values):
         """As the FMI 2.0 wrapper's fmi2SetReal: NaN, +-inf or a value outside an input's range
         refuses the whole call (logged; nothing is set)."""
@@ -229,39 +210,8 @@ class Fmi3Slave(_PythonFmu3Slave):
         if list(vrs) == [START_TIME_VR]:
             self.slave.setup_experiment(float(values[0]))
             return
-        if not self._settable(vrs, Float64, "fmi3SetFloat64"):
-            return
-        offset = 0
-        for vr in vrs:
-            size = self.vars[vr].size(self.vars)
-            check = self._input_checks.get(vr)
-            if check is not None:
-                name, lo, hi, unit = check
-                for k, v in enumerate(values[offset:offset + size]):
-                    if not (math.isfinite(v) and lo <= v <= hi):
-                        finite_only = lo <= -sys.float_info.max and hi >= sys.float_info.max
-                        allowed = "must be finite" if finite_only else \
-                            f"must be in [{lo!r}, {hi!r}]{'' if unit == '-' else ' ' + unit}"
-                        where = f"{name}[{k}]" if size > 1 else name
-                        self.log(f"{self.instance_name}: {where} = {v!r} is invalid: {allowed} (fmi3SetFloat64; "
-                                 "nothing was set)", Fmi3Status.error, "logStatusError")
-                        return
-            offset += size
-        super().set_float64(vrs, values)
-
-    def _readable(self, vrs, kind, function: str, fill):
-        """None if every value reference is a variable of type ``kind``; else the refusal is
-        logged (as the FMI 2.0 wrapper's: nothing read) and the values returned are ``fill``
-        (one per element of the valid references, one per invalid one)."""
-        bad = [vr for vr in vrs if not isinstance(self.vars.get(vr), kind)]
-        if not bad:
-            return None
-        var = self.vars.get(bad[0])
-        what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
-            f"is not a variable of {self.modelName}"
-        self.log(f"{function}: value reference {bad[0]} {what}, not a {kind.__name__}; nothing was read",
-                 Fmi3Status.error, "logStatusError")
-        return [fill] * sum(self.vars[vr].size(self.vars) if vr not in bad and kind is not String else 1 for vr in vrs)
+        if self._settable(vrs, Float64, "fmi3SetFloat64") and self._inputs_valid(vrs, values):
+            super().set_float64(vrs, values)
 
     def get_float64(self, vrs):
         if vrs and vrs[0] >= DIRECTIONAL_VR_OFFSET:  # the directional derivative (the slave logs a refusal)

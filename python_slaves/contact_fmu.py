@@ -36,7 +36,12 @@ class FrictionInterface(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        nc = self.nodes
+        self._register_parameters()
+        self._register_inputs_outputs()
+        self._dirty = True
+
+    def _register_parameters(self) -> None:
+        """The [contact] parameters, the pin face length, the friction law and its parameters."""
         p = "parameter"
         self.scalar("radius", p, C["radius"], "Radius of the middle of the contact line (default: calibrated) [m]",
                     tunable=True)
@@ -60,6 +65,11 @@ class FrictionInterface(Fmi2Slave):
         self.scalar("linearization_file", p, "",
                     "If set, the linearization D = d forces / d motions at the inputs held at the end of "
                     "initialization is written there (.mat or .npz) [-]")
+
+    def _register_inputs_outputs(self) -> None:
+        """The nodal motions and the speed in; the nodal forces, the tangent and the totals out
+        (every output depends on every input: direct feedthrough)."""
+        nc = self.nodes
         motions = []
         for name, text, unit in _MOTIONS:
             self.array(name, nc, "input", f"{text} at contact node {{h}} [{unit}]")
@@ -83,7 +93,6 @@ class FrictionInterface(Fmi2Slave):
                                   "(negative: tension, or a node out of contact)", "N"),
                                  ("nodes_in_contact", "Number of contact nodes carrying force", "-")):
             self.scalar(name, "output", 0.0, f"{text} [{unit}]", depends_on=deps)
-        self._dirty = True
 
     def _build(self):
         contact = {k: getattr(self, k) for k in _SPEC}

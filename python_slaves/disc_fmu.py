@@ -36,7 +36,15 @@ class BrakeDisc(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        nc = self.nodes
+        self._register_parameters()
+        self.modal_state(MODE_SLOTS, "disc")
+        self._register_inputs()
+        self._register_outputs()
+        self.compliance_parameters()
+        self._probes_dirty = True
+
+    def _register_parameters(self) -> None:
+        """The [disc] parameters, the mistuning mass slots and the two contact keys the disc takes."""
         p = "parameter"
         self.scalar("outer_radius", p, DISC["outer_radius"], "Disc outer radius a [m]")
         self.scalar("inner_radius", p, DISC["inner_radius"], "Disc inner (clamped) radius b [m]")
@@ -59,7 +67,11 @@ class BrakeDisc(Fmi2Slave):
         self.scalar("contact_radius", p, CONTACT["radius"],
                     "Radius of the middle of the contact line (default: calibrated) [m]")
         self.scalar("contact_face_length", p, PIN["depth"], "Length of the contact line (pin face depth) [m]")
-        self.modal_state(MODE_SLOTS, "disc")
+
+    def _register_inputs(self) -> None:
+        """The nodal forces (first-order hold), the disc's speed, acceleration and angle, and the
+        probe points."""
+        nc = self.nodes
         self.array("f_n", nc, "input", "Force on the disc along w at contact node {h} [N]")
         self.array("f_t", nc, "input", "Force on the disc along the surface theta-direction at node {h} [N]")
         self.interpolated("f_n")  # first-order hold: fmi2SetRealInputDerivatives
@@ -71,6 +83,10 @@ class BrakeDisc(Fmi2Slave):
                    "circular scan's radius on the default disc, 0.9 a) [m]",
                    start=rig_scan_radii(DISC["inner_radius"], DISC["outer_radius"])[0])
         self.array("probe_angle", PROBES, "input", "Stationary-frame angle of probe point {h} [rad]")
+
+    def _register_outputs(self) -> None:
+        """The disc's motion at the contact nodes and the probe points, and the mode count."""
+        nc = self.nodes
         forces = tuple(self.inputs_of("f_n", "f_t"))
         self.array("w", nc, "output", "Disc out-of-plane displacement at contact node {h} [m]", forces)
         self.array("dw", nc, "output", "Disc out-of-plane velocity at contact node {h} [m/s]")
@@ -84,8 +100,6 @@ class BrakeDisc(Fmi2Slave):
                     "Disc out-of-plane displacement at the contact centre, towards the pin [m]", forces)
         self.scalar("disc_normal_velocity", "output", 0.0, "Disc out-of-plane velocity at the contact centre [m/s]")
         self.scalar("n_modes", "output", 0, "Number of disc modes in the model [-]")
-        self.compliance_parameters()
-        self._probes_dirty = True
 
     def _build(self):
         a = self._arrays

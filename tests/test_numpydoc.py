@@ -54,8 +54,9 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
-    *(f"cosim/{m}.py" for m in ("build", "fmu_boot", "fmu_documentation", "fmu_log", "metadata", "ssp", "ssp_ecos",
-                                "ssp_export", "ssp_format", "ssp_read", "ssp_run", "wrapper")),
+    *(f"cosim/{m}.py" for m in ("build", "fmu_boot", "fmu_documentation", "fmu_log", "metadata", "slave_fmi3",
+                                "slave_variables", "ssp", "ssp_ecos", "ssp_export", "ssp_format", "ssp_read",
+                                "ssp_run", "wrapper")),
     *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
     "_ccompile.py", "_defaults.py", "_threads.py",
 )

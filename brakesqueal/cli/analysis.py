@@ -154,8 +154,9 @@ def cmd_linearize(args) -> int:
 
 def cmd_cea(args) -> int:
     """``brakesqueal cea FILE [--json]``: complex eigenvalue analysis of the scenario's linear model
-    (thesis eq. 4.18; a rotor / stator scenario by eqs. 2.11-2.14): frequency [Hz], real part
-    [1/s], damping ratio, stability and dominant components of each mode.
+    (eq. 4.18 with the disc rotation terms, eq. 4.18 exactly with ``--no-rotation``; a rotor /
+    stator scenario by eqs. 2.11-2.14): frequency [Hz], real part [1/s], damping ratio,
+    stability and dominant components of each mode.
 
     Parameters
     ----------

@@ -13,7 +13,8 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_limi
 def cmd_run(args) -> int:
     """``brakesqueal run FILE --out DIR``: the monolithic reference run of a scenario
     (:func:`~brakesqueal.studies.runner.run_scenario`); prints the squeal frequency [Hz], growth
-    rate [1/s], limit-cycle amplitude [m/s], contact loss, wall time [s] and the CEA's mode.
+    rate [1/s], limit-cycle amplitude [m/s] (disc velocity at the contact centre), contact loss,
+    wall time [s] and the CEA's least stable mode.
 
     Parameters
     ----------

@@ -58,6 +58,12 @@ MODULES = (
                                    "rotor_stator_waves", "speed_matrices", "squeal")),
     *(f"components/{m}.py" for m in ("contact", "friction", "ldv", "pad", "pad_areas", "pad_params", "pin")),
     "fe/pad_mesh.py",
+    *(f"cosim/{m}.py" for m in ("build", "fmu_boot", "fmu_documentation", "fmu_log", "metadata", "slave_checks",
+                                "slave_derivatives", "slave_description", "slave_fmi3", "slave_state",
+                                "slave_variables", "ssp", "ssp_ecos", "ssp_export", "ssp_format", "ssp_read",
+                                "ssp_run", "wrapper")),
+    *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
+    "_ccompile.py", "_defaults.py", "_threads.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

@@ -14,7 +14,8 @@ is carried by rebuilding the propagators when it has moved by ``speed_tolerance`
 residual rotation force in between.
 
 :class:`PinOnDiscStepper` is the stepping API: state, advance by an interval under a
-speed and load linear over it, outputs. ``brakesqueal run`` (``solver = "fast"``) and the
+speed and load linear over it, outputs; the kernel's model behind it (propagators, contact data)
+is :class:`.kernel_model.KernelModel`. ``brakesqueal run`` (``solver = "fast"``) and the
 vehicle-level brake FMU call it.
 """
 from __future__ import annotations

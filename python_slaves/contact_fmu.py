@@ -2,7 +2,7 @@
 friction law (thesis eqs. 4.7-4.17, 5.3-5.5). No state: forces follow the inputs at once
 (direct feedthrough). Also outputs its tangent (friction coefficient and friction damping
 per node) for interface-Jacobian coupling. Thin: numbers from
-``brakesqueal.components.blocks.FrictionInterfaceUnit``."""
+``brakesqueal.components.fmu_units.FrictionInterfaceUnit``."""
 from __future__ import annotations
 
 import _fmi2
@@ -12,7 +12,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import FrictionInterfaceUnit
+from brakesqueal.components.fmu_units import FrictionInterfaceUnit
 from brakesqueal.scenario import SECTIONS, ContactSpec, PinSpec, parse_scenario
 
 _SPEC = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",

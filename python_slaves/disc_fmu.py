@@ -1,6 +1,6 @@
 """FMU ``BrakeDisc``: the rotating, optionally mistuned modal disc (thesis eqs. 2.5-2.8,
 5.3, Appendix C) with forces at the N_c contact nodes and two vibrometer probe points.
-Thin: variables only; all numbers come from ``brakesqueal.components.blocks.DiscUnit``."""
+Thin: variables only; all numbers come from ``brakesqueal.components.fmu_units.DiscUnit``."""
 from __future__ import annotations
 
 import math
@@ -12,8 +12,8 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import DiscUnit
 from brakesqueal.components.disc import MistuningMass
+from brakesqueal.components.fmu_units import DiscUnit
 from brakesqueal.components.ldv import rig_scan_radii
 from brakesqueal.scenario import SECTIONS, ContactSpec, DiscSpec, MistuningSpec, PinSpec, parse_scenario
 

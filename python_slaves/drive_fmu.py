@@ -1,6 +1,6 @@
 """FMU ``RigDrive``: the prescribed disc speed of the rig (constant or piecewise linear:
 ramps, braking stops, reversal; Sec. 6.2.4) and the dead weight N on the pin (Sec. 6.2.3).
-Thin: numbers from ``brakesqueal.components.blocks.DriveUnit``."""
+Thin: numbers from ``brakesqueal.components.fmu_units.DriveUnit``."""
 from __future__ import annotations
 
 import _fmi2
@@ -9,7 +9,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import DriveUnit
+from brakesqueal.components.fmu_units import DriveUnit
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import SECTIONS, DriveSpec, LoadSpec, parse_scenario
 

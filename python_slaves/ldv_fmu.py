@@ -2,7 +2,7 @@
 vibrometer (thesis Sec. 2.3.4, 5.4.1, 7.4.1, eqs. 2.16, 7.3). Outputs where its beam
 points (to the disc's probe inputs) and the measured velocity (the disc's surface
 velocity there plus optional noise). Thin: numbers from
-``brakesqueal.components.blocks.LDVUnit`` and ``brakesqueal.components.ldv``."""
+``brakesqueal.components.fmu_units.LDVUnit`` and ``brakesqueal.components.ldv``."""
 from __future__ import annotations
 
 import _fmi2
@@ -11,7 +11,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import LDVUnit
+from brakesqueal.components.fmu_units import LDVUnit
 from brakesqueal.components.ldv import (
     CIRCULAR_SCAN_HZ,
     LDV_PARAMS,

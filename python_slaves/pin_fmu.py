@@ -1,6 +1,6 @@
 """FMU ``BrakePin``: the modal pin in its chuck (thesis eqs. 4.5, 5.2; Sec. 4.2.2, 7.2) with
 forces at the N_c contact points of its tip and the static load N at the chuck.
-Thin: variables only; all numbers come from ``brakesqueal.components.blocks.PinUnit``."""
+Thin: variables only; all numbers come from ``brakesqueal.components.fmu_units.PinUnit``."""
 from __future__ import annotations
 
 import _fmi2
@@ -10,7 +10,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import PinUnit
+from brakesqueal.components.fmu_units import PinUnit
 from brakesqueal.scenario import SECTIONS, ContactSpec, LoadSpec, PinSpec, parse_scenario
 
 _SPEC = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",

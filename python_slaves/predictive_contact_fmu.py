@@ -14,7 +14,7 @@ _fmi2.drop_stale_modules()
 from _fmi2 import Fmi2Slave  # noqa: E402 (after dropping stale cached modules)
 
 from brakesqueal._defaults import defaults_of
-from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
+from brakesqueal.components.fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit
 from brakesqueal.components.predictive_contact import SUBSTEP, PredictiveContact
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import SECTIONS, ContactSpec, DiscSpec, LoadSpec, PinSpec, parse_scenario

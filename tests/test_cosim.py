@@ -18,7 +18,13 @@ from scipy.integrate import solve_ivp
 
 from brakesqueal.assembly.linear import linear_model
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
-from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, LinearModalUnit, PinUnit, foh_discretisation
+from brakesqueal.components.fmu_units import (
+    DiscUnit,
+    FrictionInterfaceUnit,
+    LinearModalUnit,
+    PinUnit,
+    foh_discretisation,
+)
 from brakesqueal.cosim.build import slaves_dir
 from brakesqueal.cosim.linearize import linear_model_from_fmus, static_state
 from brakesqueal.cosim.master import CosimOptions, cosimulate

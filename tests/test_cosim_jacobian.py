@@ -17,7 +17,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from brakesqueal.components.blocks import FrictionInterfaceUnit
+from brakesqueal.components.fmu_units import FrictionInterfaceUnit
 from brakesqueal.cosim.coupling import finite_difference_compliance
 from brakesqueal.cosim.implicit import ImplicitCoupling
 from brakesqueal.cosim.linearize import linear_model_from_fmus

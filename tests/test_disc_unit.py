@@ -1,4 +1,4 @@
-"""The disc unit's step for a mistuned disc and a changing speed (components/blocks.py,
+"""The disc unit's step for a mistuned disc and a changing speed (components/fmu_units.py,
 DiscUnit.step: the tuned disc's exact step with the mistuning and speed change as an implicit,
 linear-over-the-step modal force) against an independent integration of the same equations,
 M(t) q'' + C(t) q' + K(t) q = F u(t) (eqs. 2.5-2.8, C.5-C.7), by scipy's DOP853 at rtol 1e-12."""
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from brakesqueal.components.blocks import DiscUnit
 from brakesqueal.components.disc import MistuningMass
+from brakesqueal.components.fmu_units import DiscUnit
 
 pytestmark = pytest.mark.validation
 

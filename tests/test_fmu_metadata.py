@@ -8,7 +8,7 @@
   (brakesqueal.components.friction), start values the laws' defaults;
 * DefaultExperiment and documentation/index.html in every FMU;
 * first-order hold through fmi2SetRealInputDerivatives (canInterpolateInputs): one FMU step
-  equals the component's exact FOH step (components.blocks.DiscUnit.step) to round-off;
+  equals the component's exact FOH step (components.fmu_units.DiscUnit.step) to round-off;
   order 2 is refused with fmi2Error.
 
 Expected values: the component validation (brakesqueal.components.*, brakesqueal.scenario), the
@@ -184,7 +184,7 @@ print(json.dumps({"results": results, "order2": order2, "interpolate": md.coSimu
 def test_input_derivatives_give_the_exact_first_order_hold(fmus):
     """BrakeDisc, one 10 us step with f_n[6] = 5 N and df_n[6]/dt = 2e5 N/s set through
     fmi2SetRealInputDerivatives: w, dw equal DiscUnit.step with the same FOH inputs
-    (components.blocks, the exact modal step the FMU delegates to) to 1e-12 relative,
+    (components.fmu_units, the exact modal step the FMU delegates to) to 1e-12 relative,
     and differ from the held force (derivative 0) by far more; order 2 is refused."""
     h, f0, rate = 1e-5, 5.0, 2e5
     run = subprocess.run([sys.executable, "-c", _FMU_STEPS, str(fmus["BrakeDisc"]), repr(f0), repr(rate), repr(h)],

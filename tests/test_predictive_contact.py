@@ -15,7 +15,7 @@ from scipy.linalg import expm
 
 from brakesqueal.assembly.linear import connect, pin_on_disc_graph
 from brakesqueal.assembly.monolithic import simulate
-from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
+from brakesqueal.components.fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit
 from brakesqueal.components.predictive_contact import PredictiveContact
 
 

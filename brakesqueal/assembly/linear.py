@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
+from ..components.fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit
 from ..errors import ParameterError
 from .pin_on_disc import PinOnDisc
 

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..components.blocks import foh_discretisation
 from ..components.contact import contact_matrices
+from ..components.fmu_units import foh_discretisation
 from ..errors import NumericalError, ParameterError
 from .kernel import LAW_IDS, MAXR, KernelSizes, Model, load_kernel, state_types
 from .modal_form import modal_arrays

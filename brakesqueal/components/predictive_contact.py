@@ -33,8 +33,8 @@ import numpy as np
 
 from ..errors import FINITE, NumericalError, ParameterError
 from ..schema import Param
-from .blocks import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
 from .drive import LOAD_RANGE, SPEED_RANGE
+from .fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit, foh_discretisation
 
 __all__ = ["SUBSTEP", "PredictiveContact"]
 

@@ -48,7 +48,7 @@ from .metadata import choice_code
 __all__ = ["Body", "StepReport", "ImplicitCoupling"]
 
 # the disc's frozen model is rebuilt when the speed moves by more than this [rad/s]
-# (brakesqueal.components.blocks.DiscUnit._SPEED_TOL): its compliance is taken again then
+# (brakesqueal.components.fmu_units.DiscUnit._SPEED_TOL): its compliance is taken again then
 SPEED_TOLERANCE = 0.005
 
 

@@ -18,7 +18,7 @@ initial state, every parameter) and run by libcosim from the package: its plain 
 master (``libcosim``, step H) and its ECCO algorithm (``ecco``: energy-conservation-based
 step control with power bonds on every contact node's force / velocity pairs; rows by
 ECCO tolerance, H = the mean step it took); and ``libcosim_predictive``: the fixed-step master
-with the PredictiveFrictionInterface package (``cosim.explicit``: the stiff loop inside the
+with the PredictiveFrictionInterface package (``cosim.predictive_system``: the stiff loop inside the
 interface), the formulation a plain master carries at 10 us.
 
 A window shorter than ~0.25 s (e.g. ``--stop-time 0.1``, the stored record with the

@@ -1,5 +1,5 @@
 """The predictive friction interface (components/predictive_contact.py, FMU
-PredictiveFrictionInterface, cosim/explicit.py): the formulation of the contact with which a
+PredictiveFrictionInterface, cosim/predictive_system.py): the formulation of the contact with which a
 plain fixed-step master (libcosim, a Jacobi exchange in which the interface's forces reach
 the bodies one step after its own) carries the squeal case at H = 10 us.
 

@@ -23,9 +23,9 @@ from pathlib import Path
 from ..errors import check_choice
 from ..scenario import Scenario
 from .build import build_fmus
-from .explicit import INTERFACES, predictive_system
 from .linearize import linear_model_from_fmus, static_state
 from .master import _sliding_state
+from .predictive_system import INTERFACES, predictive_system
 from .ssp import DEFAULT_VERSION, _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
 

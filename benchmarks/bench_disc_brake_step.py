@@ -1,4 +1,4 @@
-"""Cost of the nonlinear step (eq. 5.3, unilateral contact, fast kernel) against the number of
+"""Cost of the nonlinear step (eq. 5.3, unilateral contact, exponential kernel) against the number of
 contact nodes, in one process.
 
 Models: the thesis pin (Fig. 5.5 case, tuned disc, 4 rev/min) with its contact line divided into

@@ -2,7 +2,7 @@
 
 Default scenario (``scenarios/fig5_5_tuned.toml``). Measured:
 
-* ``ti_s``: the fast solver from the scenario's start to ``--ti-stop`` s of simulated time (the
+* ``ti_s``: the exponential solver from the scenario's start to ``--ti-stop`` s of simulated time (the
   build-up reaches the limit cycle's amplitude within 1 % by ~0.15 s; 0.2 s by default), wall time
   of ``simulate``;
 * ``hb_s``: one limit cycle by HB from scratch (CEA, Hopf point, one-harmonic branch, harmonic
@@ -62,7 +62,8 @@ def main() -> None:
     ref = time_integration_cycle(system, sc)
     f_err = 100 * (lc.frequency_hz / ref["frequency_hz"] - 1)
     a_err = 100 * (lc.amplitude / ref["fundamental_amplitude"] - 1)
-    print(f"against the fast solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, amplitude {a_err:+.4f} %")
+    print(f"against the exponential solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, "
+          f"amplitude {a_err:+.4f} %")
     f8, a8 = lc.convergence[0][2], lc.convergence[0][3]
     pf_err, pa_err = 100 * (f8 / ref["frequency_hz"] - 1), 100 * (a8 / ref["fundamental_amplitude"] - 1)
     print(f"first level H = {lc.convergence[0][0]} (the branch's): frequency {pf_err:+.5f} %, "

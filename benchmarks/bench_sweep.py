@@ -4,7 +4,7 @@ cea        a Monte Carlo of ``--cea-samples`` points (default 2000) around the d
            the axes of scenarios/sweep_mc_friction_stiffness.toml (friction coefficient normal,
            k_n and c_n uniform over the Sec. 7.3 ranges), random design, CEA per point
 nonlinear  a 4 x 4 grid of speed (1-24 rev/min) x static load (40-130 N), nonlinear model with the
-           fast solver, ``--stop-time`` (default 0.1 s) from the static equilibrium per point
+           exponential solver, ``--stop-time`` (default 0.1 s) from the static equilibrium per point
 
 Each cluster is started and warmed up first (every worker builds the base system once; the
 warm-up is reported, not counted); the rates are points over the wall time of the evaluation.

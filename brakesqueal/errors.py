@@ -33,7 +33,7 @@ __all__ = [
 
 # Guard against work that would not finish: a modal body may hold at most this many
 # modes below its max_frequency (the plate's root search costs ~4 s per 30 modes here, so the
-# cap is a few minutes; the fast solver holds at most 256 modes in all).
+# cap is a few minutes; the exponential solver holds at most 256 modes in all).
 MAX_MODES = 1000
 # Stated ranges shared by the disc and the pin (declared once here; the parameter schema,
 # brakesqueal.schema, puts them in the plate and beam tables, whence the FMUs' min / max):

@@ -2,7 +2,7 @@
 contact; eq. 5.3 with the pads' modes) as one unit with a slow interface for a vehicle model
 (1-10 ms steps): wheel speed and brake pressure (or piston force) in; friction torque, squeal
 flag, frequency and level, contact loss out. The stiff disc-pad-contact loop runs inside on the
-fast kernel at its own adaptive step. Thin: variables only; all numbers come from
+exponential kernel at its own adaptive step. Thin: variables only; all numbers come from
 ``brakesqueal.assembly.disc_brake_unit.DiscBrakeUnit`` and the disc-brake scenario schema."""
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 
 Sources of the expected values: the FMI 2.0 standard's checkers (fmpy validate,
 fmu-manipulation-toolbox) and its error semantics; the monolithic model run by
-``assembly.monolithic.simulate(solver="fast")`` (the same equations stepped in one piece,
+``assembly.monolithic.simulate(solver="exponential")`` (the same equations stepped in one piece,
 sampled at 100 kHz, analysed by ``analysis.signals.squeal_metrics``: FFT frequency,
 not the FMU's zero crossings); the definition of the friction torque (sum of mu P~ r over
 the nodes; at steady sliding mu = mu(V = 1) of the friction law, eq. 5.5); a second master
@@ -197,14 +197,14 @@ def test_crossing_frequency_of_a_tone_with_harmonic_and_offset():
 def test_brake_fmu_agrees_with_monolithic_run(built, fig55_system):
     """Constant 4 rev/min from rest, 0.3 s (Fig. 5.5 scenario; the FMU's defaults are the
     same parameters), FMU at a 1 ms communication step with its own solver settings
-    (10 us, rtol 0.1) against simulate(solver='fast') at its defaults (5 us, rtol 1e-3):
+    (10 us, rtol 0.1) against simulate(solver='exponential') at its defaults (5 us, rtol 1e-3):
     squeal frequency within 0.2 % of the monolithic FFT frequency of the last 20 %; the
     vibration level (RMS of the disc velocity at the contact) over the last 20 % within 3 %
     of the monolithic signal's RMS over the same time."""
     from brakesqueal.analysis.signals import squeal_metrics
     from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 
-    ref = simulate(fig55_system, SimulationOptions(stop_time=0.3, solver="fast", progress=False))
+    ref = simulate(fig55_system, SimulationOptions(stop_time=0.3, solver="exponential", progress=False))
     v = ref.channels["disc_normal_velocity"]
     m = squeal_metrics(ref.t, v)
     inst = _instance(built["PinOnDiscBrake"], "brake")

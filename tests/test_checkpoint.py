@@ -1,4 +1,4 @@
-"""Checkpoint and resume of fast-solver runs (assembly/checkpoint.py): an interrupted run that
+"""Checkpoint and resume of exponential-solver runs (assembly/checkpoint.py): an interrupted run that
 is resumed gives the same states, bit for bit, as the run without interruption (the kernel is
 deterministic and its whole state is saved), and a checkpoint of another model is refused."""
 from dataclasses import replace

@@ -35,6 +35,9 @@ BAD = [
     ("[contact.friction]\ngamma = 1.0\n", "contact.friction.gamma", "not a parameter of friction law 'thesis'"),
     ("[pin]\nframes = 3\n", "pin.frames", "unknown key"),
     ("[simulation]\nmethod = \"Euler\"\n", "simulation.method = 'Euler'", "must be one of"),
+    ("[simulation]\nsolver = \"fast\"\n", "simulation.solver = 'fast'",
+     "must be one of 'exponential', 'scipy' (the compiled kernel formerly called 'fast' is now "
+     "solver = \"exponential\")"),
 ]
 
 

@@ -325,7 +325,7 @@ def delivered(fig55_scenario, fmu_dir, tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def monolithic_rest(fig55_system, fig55_scenario):
-    """The monolithic model (fast solver) from the static equilibrium at rest, 1 MHz samples, 1 ms."""
+    """The monolithic model (exponential solver) from the static equilibrium at rest, 1 MHz samples, 1 ms."""
     from brakesqueal.assembly.monolithic import simulate
 
     opts = replace(fig55_scenario.simulation_options(False), stop_time=1e-3, sample_rate=1e6)

@@ -224,7 +224,7 @@ def test_disc_brake_command(tmp_path, capsys):
 def test_generic_static_state_is_the_kernel_equilibrium(generic):
     """The generic brake (pressure slope on): its nonlinear law, the tangent law about the static
     state P = max(0, k_n (delta - delta_off)), has q0 as the equilibrium of DiscBrake.rhs (round-off
-    of K q0), its static nodal forces sum to the clamp on each pad, and the fast kernel started at
+    of K q0), its static nodal forces sum to the clamp on each pad, and the exponential kernel started at
     [q0, 0] without perturbation stays there (5 ms: forces constant to 1e-9 of the largest).
     Expected: eq. (5.3) at rest in the pads; the pads' force balance (the clamp goes through the
     contact)."""

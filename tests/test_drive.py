@@ -40,14 +40,14 @@ def test_bad_profiles():
 
 def _run(scenario, profile, stop):
     """The scipy reference: near rest the floored reference speed makes the friction law a
-    damper of ~1e7 N s/m per node, where the fast solver stops with a NumericalError (README,
+    damper of ~1e7 N s/m per node, where the exponential solver stops with a NumericalError (README,
     Known limits)."""
     sc = replace(scenario, drive=replace(scenario.drive, profile=profile),
                  simulation=replace(scenario.simulation, stop_time=stop, chunks=10, solver="scipy"))
     return simulate(sc.build_system(), sc.simulation_options(False))
 
 
-@pytest.mark.slow  # scipy to rest (the fast solver cannot pass rest): ~55 s, the default run's slowest
+@pytest.mark.slow  # scipy to rest (the exponential solver cannot pass rest): ~55 s, the default run's slowest
 def test_braking_stop_to_rest(fig55_scenario):
     """4 rev/min down to rest in 10 ms, then at rest: the run stays finite, the sliding stops
     (relative velocity -> 0) and the friction stays within the law's bounds |mu| <= mu_s ~ 0.2

@@ -1,5 +1,5 @@
 """The pin-on-disc limit cycle by harmonic balance: its linearisation against the CEA, the Hopf
-point in mu_d against the CEA's stability boundary, and the limit cycle against the fast solver."""
+point in mu_d against the CEA's stability boundary, and the limit cycle against the exponential solver."""
 import numpy as np
 import pytest
 from scipy import optimize
@@ -62,9 +62,9 @@ def test_mistuned_disc_refused():
 
 @pytest.mark.validation
 @pytest.mark.slow
-def test_default_limit_cycle_against_fast_solver(fig55_scenario, fig55_system):
+def test_default_limit_cycle_against_exponential_solver(fig55_scenario, fig55_system):
     """The default scenario's limit cycle by HB (started from the CEA's unstable mode, harmonics
-    by the convergence check) against the fast solver run 0.5 s (second implementation: the
+    by the convergence check) against the exponential solver run 0.5 s (second implementation: the
     compiled time integration; its last 0.1 s fitted by a Fourier series): frequency within
     0.05 %, fundamental amplitude of the disc's out-of-plane velocity within 1 %, stable."""
     from brakesqueal.studies.limit_cycle_study import time_integration_cycle

@@ -1,5 +1,5 @@
 """The nonlinear model of a disc with several stator bodies and contact nodes anywhere
-(assembly/nodal_brake.py, eq. 5.3 with unilateral contact) on the fast kernel: the reduction
+(assembly/nodal_brake.py, eq. 5.3 with unilateral contact) on the exponential kernel: the reduction
 to the pin-on-disc rig (same model, second path through the code), the symmetries of a tuned
 disc (rotation, mirror) and scipy's solve_ivp on the same ODE (second implementation) for two
 bodies on both faces with more nodes than the default kernel build holds."""
@@ -19,7 +19,7 @@ from brakesqueal.errors import ParameterError
 pytestmark = pytest.mark.validation
 
 _REF = dict(solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13,
-            progress=False)  # as tests/test_fast_solver.py (its error budget there: 5.4e-7 of the peak)
+            progress=False)  # as tests/test_exponential_solver.py (its error budget there: 5.4e-7 of the peak)
 
 
 def _run(system, stop=0.3, dt=1e-3, **kw):
@@ -87,7 +87,7 @@ def test_two_bodies_on_both_faces_match_scipy(fig55_scenario):
     surface motion included (its sign flips with the face), 5 ms from the static equilibrium
     (the start transient): disc velocity at the first pin within 0.1 % of its peak of scipy's
     LSODA on the same ODE (NodalBrake.rhs / jacobian, second implementation), as for the rig in
-    tests/test_fast_solver.py. Steps of 5 us at rtol 1e-3."""
+    tests/test_exponential_solver.py. Steps of 5 us at rtol 1e-3."""
     sc = replace(fig55_scenario, disc=replace(fig55_scenario.disc, tangential_coupling=True))
     s13 = sc.build_system()
     s21 = replace(sc, contact=replace(sc.contact, nodes=21)).build_system()
@@ -98,12 +98,12 @@ def test_two_bodies_on_both_faces_match_scipy(fig55_scenario):
     two = NodalBrake(a.disc, a.bodies + b.bodies, a.node_sets + (moved,), a.contact, a.static_load, a.drive,
                      disc_tangential_coupling=True)
     assert two.radii.size == 34 and np.any(two.phi_dt)
-    fast = simulate(two, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
-                                           fast=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)))
+    expo = simulate(two, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
+                                           exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)))
     assert PinOnDiscStepper(two).sizes != DEFAULT_SIZES
     ref = simulate(two, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF))
     row = two.phi_dn[two.centre]
-    v, vr = fast.qd[:, :two.nd] @ row, ref.qd[:, :two.nd] @ row
+    v, vr = expo.qd[:, :two.nd] @ row, ref.qd[:, :two.nd] @ row
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
 
 

@@ -3,7 +3,7 @@ PredictiveFrictionInterface, cosim/predictive_system.py): the formulation of the
 plain fixed-step master (libcosim, a Jacobi exchange in which the interface's forces reach
 the bodies one step after its own) carries the squeal case at H = 10 us.
 
-Expected values: the monolithic model of the same scenario (fast solver; the linear model
+Expected values: the monolithic model of the same scenario (exponential solver; the linear model
 for the discrete-map analysis) and the measured errors of the plain interface under the
 same exchange.
 """

@@ -1,11 +1,11 @@
-"""The progress bars over simulated time (fast solver, scipy reference, co-simulation master)
+"""The progress bars over simulated time (exponential solver, scipy reference, co-simulation master)
 end exactly at 100 %: no tqdm "clamping frac" warning and no negative remaining time."""
 import re
 import warnings
 
 import pytest
 
-from brakesqueal.assembly.fast import progress_bar
+from brakesqueal.assembly.exponential_run import progress_bar
 from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 from brakesqueal.cosim.master import CosimOptions, cosimulate
 
@@ -49,10 +49,10 @@ def test_whole_steps_end_at_the_total(capsys):
     assert "0.3000/0.3000 s" in _last_frame(err)
 
 
-@pytest.mark.parametrize("solver", ["fast", "scipy"])
+@pytest.mark.parametrize("solver", ["exponential", "scipy"])
 def test_monolithic_bar_ends_at_100_percent(fig55_system, capsys, solver):
-    """Documented interface (README: the bar of `brakesqueal run`): a short run of the fast
-    solver and of the scipy reference, with the bar, ends at 100 % without a warning."""
+    """Documented interface (README: the bar of `brakesqueal run`): a short run of the
+    exponential solver and of the scipy reference, with the bar, ends at 100 % without a warning."""
     opts = SimulationOptions(stop_time=2e-3, sample_rate=50e3, chunks=7, progress=True, solver=solver)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

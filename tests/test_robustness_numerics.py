@@ -1,6 +1,6 @@
 """Numerical trouble in runs is detected at the step and reported.
 
-Expected behaviour is the documented interface (brakesqueal.assembly.fast / monolithic module
+Expected behaviour is the documented interface (brakesqueal.assembly.exponential_run / monolithic module
 notes, docs/robustness.md): a run made to diverge raises RunStopped with the status, the
 time, the last good state's norm and the samples up to the last good one (all finite, below
 the divergence limit); `brakesqueal run` writes those samples and a summary saying so, and
@@ -15,8 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from brakesqueal.assembly import fast as fast_mod
-from brakesqueal.assembly.fast import DIVERGENCE_ENERGY_J, DivergenceGuard
+from brakesqueal.assembly import exponential_run
+from brakesqueal.assembly.exponential_run import DIVERGENCE_ENERGY_J, DivergenceGuard
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.errors import NumericalError, RunStopped
 from brakesqueal.scenario import spec as scenario_mod
@@ -50,7 +50,7 @@ def _check_partial(exc: RunStopped, system) -> None:
     assert exc.state_norm == pytest.approx(np.linalg.norm(X[-1]))
 
 
-def test_fast_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig55_system, monkeypatch):
     """Growth at 2000 1/s from the static equilibrium passes 1 kJ within a few ms: the run stops at the
     first sample above the limit; everything before is returned, nothing after."""
     _negative_damping(monkeypatch, fig55_system)
@@ -63,15 +63,15 @@ def test_fast_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig
 
 
 @pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")  # channels of the 1e79 states (limit disabled)
-def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fig55_system, monkeypatch):
     """Without the energy limit the state runs away (norm ~1e72) until the kernel's step fails (its
     contact equations lose their solution, or the state overflows); the kernel keeps its last good
     step, the failing chunk is replayed sample by sample: the samples returned equal those of an
     uninterrupted run to the last good sample."""
     _negative_damping(monkeypatch, fig55_system, c=8e5)
-    monkeypatch.setattr(fast_mod, "DIVERGENCE_ENERGY_J", np.inf)
+    monkeypatch.setattr(exponential_run, "DIVERGENCE_ENERGY_J", np.inf)
     opts = _options(fig55_scenario, stop_time=0.004, chunks=4)
-    with pytest.raises(RunStopped, match="fast solver: ") as exc:
+    with pytest.raises(RunStopped, match="exponential solver: ") as exc:
         simulate(fig55_system, opts)
     e = exc.value
     # the failing internal step starts at e.time, at or after the last good sample
@@ -82,7 +82,7 @@ def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fi
     np.testing.assert_array_equal(short.q, r.q)
 
 
-def test_fast_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenario, fig55_system, monkeypatch):
     """A NaN input is refused at its sample (status 'failed'), the samples before it returned."""
     class NanAfter2ms:
         def __init__(self, inner):

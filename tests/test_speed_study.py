@@ -29,7 +29,7 @@ def test_speed_study_section_is_strict():
 
 @pytest.fixture(scope="module")
 def study(fig55_scenario, tmp_path_factory):
-    """0.08 s from rest at 4 and 24 rev/min at 50 kHz (fast solver, unilateral contact), with
+    """0.08 s from rest at 4 and 24 rev/min at 50 kHz (exponential solver, unilateral contact), with
     the study's reports: (rows, output folder). Two whole runs (~2 min)."""
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.08, sample_rate=50e3))
     out = tmp_path_factory.mktemp("speed") / "s"

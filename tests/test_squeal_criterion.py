@@ -61,7 +61,7 @@ def _short_run(scenario, system, x0, tmp_path, monkeypatch):
         monkeypatch.setattr(runner, name, lambda *args, **kwargs: None)
     result = simulate(system, replace(scenario.simulation_options(False), stop_time=0.04), x0)
     out = tmp_path / "run"
-    runner.write_results(scenario, system, result, out, {"solver": "fast"}, time.perf_counter())
+    runner.write_results(scenario, system, result, out, {"solver": "exponential"}, time.perf_counter())
     return json.loads((out / "summary.json").read_text())
 
 

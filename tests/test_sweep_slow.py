@@ -26,7 +26,7 @@ SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 @pytest.mark.slow
 @pytest.mark.validation
 def test_nonlinear_sweep_cluster_equals_serial(tmp_path, fig55_system):
-    """Two nonlinear points (0.06 s each, fast solver) on two worker processes: the same rows as
+    """Two nonlinear points (0.06 s each, exponential solver) on two worker processes: the same rows as
     the serial run; the default point squeals at its unstable mode's frequency (module docstring)."""
     from brakesqueal.analysis.cea import cea
     top = max(cea(fig55_system), key=lambda m: m.real_part_per_s)

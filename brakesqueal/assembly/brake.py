@@ -14,8 +14,8 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
   window while the flag is set, else 0 [Hz];
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
 
-Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
-solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
+Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the
+exponential solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
 stuck to the pin), the torque stays at the last step's while the disc turns, and at rest
 (disc speed 0 over the step) the outputs are those of the static equilibrium under the load
@@ -37,7 +37,7 @@ from ..components.drive import LOAD_RANGE, SPEED_RANGE
 from ..components.friction import MU_MAX
 from ..errors import FINITE, NumericalError, ParameterError
 from ..schema import Param, ParamTable
-from .fast import DivergenceGuard
+from .exponential_run import DivergenceGuard
 from .pin_on_disc import PinOnDisc
 from .stepper import PinOnDiscStepper, StepperOptions
 

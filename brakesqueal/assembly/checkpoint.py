@@ -1,4 +1,4 @@
-"""Checkpoints of long fast-solver runs: interrupt, then resume where the run stopped.
+"""Checkpoints of long exponential-solver runs: interrupt, then resume where the run stopped.
 
 The sampled states go into ``DIR/checkpoint_states.npy`` (a memory-mapped .npy file filled
 chunk by chunk, so a 15 s run at 20 kHz does not rewrite its 200 MB per chunk) and the solver's

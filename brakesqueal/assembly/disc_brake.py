@@ -1,7 +1,7 @@
 """A disc brake: the modal disc + pads (modal bodies on the two disc faces) + area contact.
 
-Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` gives the fast
-kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
+Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` gives the
+exponential kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
 special case of one one-row pad, :meth:`~brakesqueal.components.pad.Pad.from_pin`):
 
 Coordinates q = [q_d, q_pad1, q_pad2, ... (, q_caliper)] (disc modes, then each pad's modes, then

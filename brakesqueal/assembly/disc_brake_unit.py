@@ -1,7 +1,7 @@
 """A disc brake (disc + pads + area contact) as one unit with a slow interface: the ``DiscBrake`` FMU.
 
 The nonlinear model (eq. 5.3 with the pads' modes and unilateral area contact at every
-friction-face node) is advanced by the fast kernel between communication points exactly as
+friction-face node) is advanced by the exponential kernel between communication points exactly as
 the pin-on-disc brake unit does it (:class:`.brake.BrakeUnit`: internal samples, torque as the
 mean over the step, the squeal criterion :func:`.brake.squeal_present` on the sliding window,
 its zero-crossing frequency, the hold near rest). What differs:

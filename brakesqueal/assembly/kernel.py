@@ -95,13 +95,13 @@ class KernelSizes:
         rounded up to powers of two, 3 unknowns a node plus the masses. ParameterError naming the
         limit when the model exceeds MAXNC_LIMIT nodes, MAXN_LIMIT modes or MAXMASS masses."""
         if nmass > MAXMASS:
-            raise ParameterError("disc.mistuning", nmass, f"the fast solver holds at most MAXMASS = {MAXMASS} "
+            raise ParameterError("disc.mistuning", nmass, f"the exponential solver holds at most MAXMASS = {MAXMASS} "
                                                           "mistuning masses")
         if nc > MAXNC_LIMIT:
-            raise ParameterError("contact.nodes", nc, f"the fast solver holds at most MAXNC_LIMIT = {MAXNC_LIMIT} "
-                                                      "contact nodes")
+            raise ParameterError("contact.nodes", nc, "the exponential solver holds at most "
+                                 f"MAXNC_LIMIT = {MAXNC_LIMIT} contact nodes")
         if n > MAXN_LIMIT:
-            raise ParameterError("modes", n, f"the fast solver holds at most MAXN_LIMIT = {MAXN_LIMIT} modes")
+            raise ParameterError("modes", n, f"the exponential solver holds at most MAXN_LIMIT = {MAXN_LIMIT} modes")
         if n <= MAXN and nd <= MAXND and nc <= MAXNC and unknowns + nmass <= MAXM:
             return DEFAULT_SIZES
         maxnc = max(MAXNC, 1 << (max(nc, 1) - 1).bit_length())
@@ -171,7 +171,7 @@ def kernel_library_path(sizes: KernelSizes = DEFAULT_SIZES) -> Path:
     flags = (os.environ.get("BRAKESQUEAL_KERNEL_FLAGS", "").split() or _FLAGS) + sizes.flags()
     extra = b"".join(p.read_bytes() for p in KERNEL_INCLUDES)
     return compile_shared(KERNEL_SOURCE, cache_dir() / "kernel", "bs_kernel", flags, _LIBS,
-                          "the fast pin-on-disc solver (solver = 'fast')", extra=extra)
+                          "the exponential pin-on-disc solver (solver = 'exponential')", extra=extra)
 
 
 @lru_cache(maxsize=None)

@@ -1,4 +1,4 @@
-"""Modal (block-diagonal) form of the fast solver's exact linear step.
+"""Modal (block-diagonal) form of the exponential solver's exact linear step.
 
 In the real eigenbasis of A (x = T xi; a complex pair lambda = a +- ib with eigenvector
 vr +- i vi gives the columns vr, vi and the block [[a, b], [-b, a]]) the propagator

@@ -2,11 +2,11 @@
 
 Starts from the static equilibrium under the load N with the disc at rest (zero
 velocities, thesis Sec. 5.4.1); from t = 0 the disc turns at the drive speed.
-``options.solver = "fast"`` runs the compiled stepping kernel (:mod:`.fast`); ``"scipy"``
+``options.solver = "exponential"`` runs the compiled stepping kernel (:mod:`.exponential_run`); ``"scipy"``
 the reference: the ODE integrated with scipy's implicit solvers and the analytic Jacobian
 (the friction law makes it stiff near zero relative velocity), in chunks so that a
 progress bar can be shown and Ctrl-C returns what was done. Numerical trouble (a non-finite
-or runaway sample, :class:`.fast.DivergenceGuard`; the integrator failing) stops the run:
+or runaway sample, :class:`.exponential_run.DivergenceGuard`; the integrator failing) stops the run:
 :class:`~brakesqueal.errors.RunStopped` carries the samples up to the last good one.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from .._threads import blas_threads
 from ..errors import RunStopped
-from .fast import DivergenceGuard, contact_loss_time, progress_bar, simulate_fast
+from .exponential_run import DivergenceGuard, contact_loss_time, progress_bar, simulate_exponential
 from .pin_on_disc import PinOnDisc
 from .results import CHANNELS, SimulationOptions, SimulationResult, derive_channels
 
@@ -31,8 +31,8 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     n = system.n
     if x0 is None:
         x0 = np.concatenate([system.static_equilibrium(), np.zeros(n)])
-    if options.solver == "fast":
-        return simulate_fast(system, options, x0)
+    if options.solver == "exponential":
+        return simulate_exponential(system, options, x0)
     atol = np.concatenate([np.full(n, options.atol_displacement), np.full(n, options.atol_velocity)])
     edges = np.linspace(0.0, options.stop_time, options.chunks + 1)
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1

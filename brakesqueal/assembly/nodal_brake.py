@@ -19,8 +19,8 @@ independent of each other (block-diagonal structure); a caliper or anchor that c
 pads is a further modal body whose coupling is in its own C, K through shared coordinates,
 or springs stated in the pads' K.
 
-:class:`NodalBrake` offers the interface of :class:`.pin_on_disc.PinOnDisc` (the fast
-stepper, the monolithic solver and the brake unit take either).
+:class:`NodalBrake` offers the interface of :class:`.pin_on_disc.PinOnDisc` (the
+exponential stepper, the monolithic solver and the brake unit take either).
 """
 from __future__ import annotations
 

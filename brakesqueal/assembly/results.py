@@ -1,9 +1,11 @@
 """Options, result and output channels of a nonlinear run (both solvers).
 
-``solver = "fast"`` (default): the compiled stepping kernel of :mod:`.stepper` (exact FOH
-stepping of the linear modal part, implicit nodal contact and friction forces, unilateral
-contact). ``solver = "scipy"``: the reference, scipy's ``solve_ivp`` on the ODE of
-:meth:`PinOnDisc.rhs` with the analytic Jacobian.
+``solver = "exponential"`` (default): the compiled stepping kernel of :mod:`.stepper`, an
+exponential integrator: the linear modal part stepped exactly by its matrix exponential with
+first-order-hold inputs, the nodal contact and friction forces implicit at the end of each step
+(Newton), unilateral contact. ``solver = "scipy"``: the reference, scipy's ``solve_ivp`` on the
+ODE of :meth:`PinOnDisc.rhs` with the analytic Jacobian (``method`` picks scipy's integrator).
+The former name of the kernel, ``"fast"``, is refused with the new one in the message.
 """
 from __future__ import annotations
 
@@ -12,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._defaults import defaults_of
-from ..errors import check_positive
+from ..errors import ParameterError, check_positive
 from ..schema import Param, ParamTable
 from .pin_on_disc import PinOnDisc
 from .stepper import StepperOptions
@@ -42,11 +44,11 @@ CHANNELS = {
 
 @dataclass(frozen=True)
 class SimulationOptions:
-    """Integrator settings. ``solver``: 'fast' or 'scipy' (reference; ``method``, ``rtol``,
+    """Integrator settings. ``solver``: 'exponential' or 'scipy' (reference; ``method``, ``rtol``,
     ``atol_*``, ``max_step`` apply to it; thesis Sec. 5.3 used ode45, rtol 1e-5, atol 1e-8).
-    ``checkpoint_dir``: the fast solver saves a checkpoint there after every chunk, ``resume``
+    ``checkpoint_dir``: the exponential solver saves a checkpoint there after every chunk, ``resume``
     continues from it (:mod:`.checkpoint`).
-    ``fast``: settings of the fast solver. Whether a node out of contact carries force is the
+    ``exponential``: settings of the exponential solver. Whether a node out of contact carries force is the
     contact's own property (``ContactLine.unilateral``). ``on_contact_loss``: 'warn' (record
     and go on) or 'stop'."""
 
@@ -60,8 +62,8 @@ class SimulationOptions:
     max_step: float = np.inf
     on_contact_loss: str = "warn"
     progress: bool = True
-    solver: str = "fast"
-    fast: StepperOptions = field(default_factory=StepperOptions)
+    solver: str = "exponential"
+    exponential: StepperOptions = field(default_factory=StepperOptions)
     checkpoint_dir: str | None = None
     resume: bool = False
 
@@ -75,9 +77,34 @@ class SimulationOptions:
         SIMULATION_PARAMS.check("on_contact_loss", self.on_contact_loss)
 
 
+@dataclass(frozen=True)
+class _SolverParam(Param):
+    """The ``solver`` choice; the kernel's former name "fast" is refused naming its new one."""
+
+    def check(self, value, key=None):
+        """``value`` validated (:meth:`Param.check`); "fast" refused with the new name.
+
+        Parameters
+        ----------
+        value : any
+            The value to check.
+        key : str, optional
+            The name in the error (default: :attr:`name`).
+
+        Returns
+        -------
+        str
+            The value.
+        """
+        if value == "fast":
+            raise ParameterError(key or self.name, value, "must be one of 'exponential', 'scipy' (the compiled "
+                                 "kernel formerly called 'fast' is now solver = \"exponential\")")
+        return super().check(value, key)
+
+
 _O, _F = defaults_of(SimulationOptions), defaults_of(StepperOptions)
 _GUARD = "scope guard where physics gives only a sign"
-# the [simulation] keys of a scenario (defaults: SimulationOptions, and StepperOptions for the fast
+# the [simulation] keys of a scenario (defaults: SimulationOptions, and StepperOptions for the exponential
 # solver's max_step, min_step, force_rtol = rtol, force_atol = atol)
 SIMULATION_PARAMS = ParamTable("simulation", (
     Param("stop_time", _O["stop_time"], "s", 0.0, 1e5, lo_open=True, sign="positive", doc="Simulated time",
@@ -101,22 +128,23 @@ SIMULATION_PARAMS = ParamTable("simulation", (
     Param("initial_state", "rest", kind="choice", choices=("rest", "sliding"),
           doc="`\"rest\"`: static equilibrium under N with the disc at rest, zero velocities (Sec. 5.4.1); "
           "`\"sliding\"`: steady sliding equilibrium with a 1 um/s pin perturbation (no start-up transient)"),
-    Param("solver", _O["solver"], kind="choice", choices=("fast", "scipy"),
-          doc="`\"fast\"`: the compiled stepping kernel (docs/fast_solver.md); `\"scipy\"`: the reference, "
-          "scipy's solve_ivp with `method`, `rtol`, `atol_*`"),
+    _SolverParam("solver", _O["solver"], kind="choice", choices=("exponential", "scipy"),
+                 doc="`\"exponential\"`: the compiled stepping kernel, an exponential integrator "
+                 "(docs/exponential_solver.md); `\"scipy\"`: the reference, scipy's solve_ivp with `method`, "
+                 "`rtol`, `atol_*`"),
     Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True,
-          doc="Fast solver: largest internal step h0 (the largest divisor of the sample interval not above it)",
-          source=_GUARD),
+          doc="Exponential solver: largest internal step h0 (the largest divisor of the sample interval not "
+          "above it)", source=_GUARD),
     Param("min_step", _F["min_step"], "s", 0.0, 1.0, lo_open=True,
-          doc="Fast solver: the force-error control refines the step down to this (one node's sliding reversal then "
-          "takes 1-2 steps); only where Newton fails does it go further, to h0 / 64", source=_GUARD),
-    Param("force_rtol", _F["rtol"], "-", 0.0, 1.0, lo_open=True, doc="Fast solver: tolerance on the nodal forces "
-          "per step", source=_GUARD),
-    Param("force_atol", _F["atol"], "N", 0.0, 1e6, lo_open=True, doc="Fast solver: absolute force tolerance",
+          doc="Exponential solver: the force-error control refines the step down to this (one node's sliding "
+          "reversal then takes 1-2 steps); only where Newton fails does it go further, to h0 / 64", source=_GUARD),
+    Param("force_rtol", _F["rtol"], "-", 0.0, 1.0, lo_open=True,
+          doc="Exponential solver: tolerance on the nodal forces per step", source=_GUARD),
+    Param("force_atol", _F["atol"], "N", 0.0, 1e6, lo_open=True, doc="Exponential solver: absolute force tolerance",
           source=_GUARD),
-    Param("checkpoint", False, kind="bool", doc="Fast solver: keep a checkpoint in `<out>.checkpoint` beside the "
-          "output folder after every chunk; an interrupted run continues with `brakesqueal run FILE --out DIR "
-          "--resume`"),
+    Param("checkpoint", False, kind="bool", doc="Exponential solver: keep a checkpoint in `<out>.checkpoint` "
+          "beside the output folder after every chunk; an interrupted run continues with `brakesqueal run FILE "
+          "--out DIR --resume`"),
 ))
 
 

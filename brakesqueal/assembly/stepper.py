@@ -1,4 +1,4 @@
-"""Fast stepping of the nonlinear pin-on-disc model (eq. 5.3): the stiff loop in one kernel.
+"""Exponential stepping of the nonlinear pin-on-disc model (eq. 5.3): the stiff loop in one kernel.
 
 Method (module docstring of ``_kernel.c``): the linear modal part, with the contact's
 springs and dampers, is stepped exactly with first-order-hold propagators
@@ -14,7 +14,7 @@ is carried by rebuilding the propagators when it has moved by ``speed_tolerance`
 residual rotation force in between.
 
 :class:`PinOnDiscStepper` is the stepping API: state, advance by an interval under a
-speed and load linear over it, outputs. ``brakesqueal run`` (``solver = "fast"``) and the
+speed and load linear over it, outputs. ``brakesqueal run`` (``solver = "exponential"``) and the
 vehicle-level brake FMU call it.
 """
 from __future__ import annotations
@@ -187,7 +187,7 @@ class PinOnDiscStepper:
             M[:nd, :nd], C[:nd, :nd], K[:nd, :nd] = s.disc.with_masses(()).structural_matrices(speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
             raise ParameterError("disc.modal_file", "mass matrix",
-                                 "the fast solver needs mass-normalised modes (M = I)")
+                                 "the exponential solver needs mass-normalised modes (M = I)")
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
         K, C = K + Kc, C + Cc
         n = s.n
@@ -353,10 +353,10 @@ class PinOnDiscStepper:
 
     def _check(self, rc: int, completed: int = 0) -> None:
         if rc == 1:
-            raise KernelStop("failed", completed, f"fast solver: the contact equations have no solution at "
+            raise KernelStop("failed", completed, f"exponential solver: the contact equations have no solution at "
                              f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s")
         if rc == 2:
-            raise KernelStop("diverged", completed, f"fast solver: non-finite state at t = {self.t:.6g} s "
+            raise KernelStop("diverged", completed, f"exponential solver: non-finite state at t = {self.t:.6g} s "
                              "(the integration diverged)")
 
     def advance(self, dt: float, speed: float | None = None, load: float | None = None) -> None:
@@ -404,7 +404,7 @@ class PinOnDiscStepper:
                                     out[i:j].ctypes.data_as(ptr), ctypes.byref(status))
             self._check(status.value, i + done)
             if done != j - i:  # pragma: no cover - status is set then
-                raise KernelStop("failed", i + done, "fast solver stopped early")
+                raise KernelStop("failed", i + done, "exponential solver stopped early")
             i = j
         self.speed, self.load, self.angle = float(speeds[-1]), float(loads[-1]), float(angles[-1])
         return out

@@ -1,4 +1,4 @@
-"""Settings of the fast solver (:class:`~brakesqueal.assembly.stepper.PinOnDiscStepper`): the
+"""Settings of the exponential solver (:class:`~brakesqueal.assembly.stepper.PinOnDiscStepper`): the
 step levels, the error control on the nodal forces, the Newton iteration and the kernel's options."""
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ __all__ = ["StepperOptions"]
 
 @dataclass(frozen=True)
 class StepperOptions:
-    """Settings of the fast solver. Defaults chosen by the convergence study of
-    ``benchmarks/bench_monolithic.py`` (docs/fast_solver.md: limit cycle within 0.1 % of a tight
+    """Settings of the exponential solver. Defaults chosen by the convergence study of
+    ``benchmarks/bench_monolithic.py`` (docs/exponential_solver.md: limit cycle within 0.1 % of a tight
     reference)."""
 
     max_step: float = 10e-6  # largest internal step h0 [s]

@@ -59,7 +59,7 @@ def _args_run(p) -> None:
     _file_out(p, "output folder")
     _quiet(p, "no progress bar")
     p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted fast-solver run from the checkpoint in --out")
+                   help="continue an interrupted exponential-solver run from the checkpoint in --out")
 
 
 def _args_limit_cycle(p) -> None:

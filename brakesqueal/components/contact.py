@@ -34,7 +34,7 @@ __all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
 # stated ranges, scope guards where physics gives only a sign: a line contact is not
 # stiffer per length than ~1000 x the modulus of diamond; the damping bound keeps c_hat omega
-# below that stiffness up to ~1 MHz; the fast solver holds 32 nodes, the linear model more
+# below that stiffness up to ~1 MHz; the exponential solver holds 32 nodes, the linear model more
 MAX_NODES = 1000
 MAX_STIFFNESS_PER_LENGTH = 1e15  # [N/m^2]
 MAX_DAMPING_PER_LENGTH = 1e9  # [N s/m^2]
@@ -45,7 +45,7 @@ _DAMP = "MAX_DAMPING_PER_LENGTH: c omega below the stiffness up to ~1 MHz (scope
 # the contact's parameters (defaults: the thesis Fig. 5.5 case, Sec. 4.3, 5.4, 5.4.1)
 CONTACT_PARAMS = ParamTable("contact", (
     Param("nodes", 13, kind="int", lo=1, hi=MAX_NODES, doc="Contact nodes N_c across the pin face (Sec. 4.3)",
-          source="MAX_NODES (the linear model; the fast solver holds 32)"),
+          source="MAX_NODES (the linear model; the exponential solver holds 32)"),
     Param("radius", 0.120, "m",
           doc="Radius of the middle of the contact line (calibrated, docs/model.md \"Calibration\"; "
           "the thesis states no value)", sign="positive"),

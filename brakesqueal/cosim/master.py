@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..assembly.fast import progress_bar
+from ..assembly.exponential_run import progress_bar
 from ..components.fmu_units import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
 from ..scenario import Scenario

@@ -216,7 +216,7 @@ DOCUMENTATION = {
                        "white noise) from the disc's probe velocity (eqs. 7.1-7.7).",
     "PinOnDiscBrake": "The whole pin-on-disc brake (eq. 5.3 with unilateral contact, Ch. 4-5) as one unit "
                       "with a slow interface for a vehicle model (1-10 ms steps): the stiff disc-pin-contact "
-                      "loop runs inside on the compiled fast stepping kernel at its own adaptive step; disc "
+                      "loop runs inside on the compiled exponential stepping kernel at its own adaptive step; disc "
                       "speed and normal load in (linear over the step), friction torque, squeal flag, "
                       "frequency and level, contact loss out. Squeal flag: the RMS disc velocity at the contact "
                       "in each quarter of the last window (40 ms) >= squeal_threshold (1e-3 m/s = 120 dB re "
@@ -232,7 +232,7 @@ DOCUMENTATION = {
                  "disc (Kirchhoff plate, rotation terms, eqs. 2.5-2.8), two hex20 FE pads (friction material on a "
                  "steel backplate) on a floating caliper's stated support springs, unilateral area contact at "
                  "every friction-face node (eqs. 4.7-4.8, 5.3-5.5 per node, stiffness per area times the node's "
-                 "area); the nonlinear model runs inside on the compiled fast stepping kernel at its own "
+                 "area); the nonlinear model runs inside on the compiled exponential stepping kernel at its own "
                  "adaptive step. Wheel speed and brake pressure (clamp force = pressure x piston area + "
                  "piston_force) in, linear over the step; friction torque (both pads), squeal flag, frequency "
                  "and level (disc velocity at the first pad's centre node), contact loss (nodes in contact at "

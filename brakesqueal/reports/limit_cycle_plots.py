@@ -52,7 +52,7 @@ def plot_orbit(path: Path, t: np.ndarray, v: np.ndarray, ti, summary: dict, titl
     if ti is not None:
         tt, vt, hb = ti
         ax.cla()
-        ax.plot(1e3 * tt, vt, "k.", ms=3, label="time integration (fast solver), last period")
+        ax.plot(1e3 * tt, vt, "k.", ms=3, label="time integration (exponential solver), last period")
         ax.plot(1e3 * tt, hb, "C0-", lw=1.4, label=f"harmonic balance, H = {summary['harmonics_used']}")
         err = axes[0, 1]
         err.plot(1e3 * tt, 1e3 * (hb - vt), "C3-", lw=1.0)

@@ -80,7 +80,7 @@ def plot_confirm_runs(path: str | Path, traces: list, labels: list[str], title: 
                                                                      if lab.startswith("tuned") else {}))
     ax.set_xlabel("time [s]")
     ax.set_ylabel("envelope of disc velocity at contact [m/s]")
-    ax.set_title(f"nonlinear model (eq. 5.3, fast solver), {title}", fontsize=10)
+    ax.set_title(f"nonlinear model (eq. 5.3, exponential solver), {title}", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=120)

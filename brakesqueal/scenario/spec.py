@@ -237,9 +237,9 @@ class Scenario:
 
     def simulation_options(self, progress: bool = True) -> SimulationOptions:
         s = self.simulation
-        fast = StepperOptions(max_step=s.max_step, min_step=s.min_step, rtol=s.force_rtol, atol=s.force_atol)
+        stepping = StepperOptions(max_step=s.max_step, min_step=s.min_step, rtol=s.force_rtol, atol=s.force_atol)
         return SimulationOptions(s.stop_time, s.sample_rate, s.method, s.rtol, s.atol_displacement,
-                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, fast)
+                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, stepping)
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "description": self.description}

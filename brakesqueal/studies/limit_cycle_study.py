@@ -44,7 +44,7 @@ BRANCH_HARMONICS = 8
 
 
 def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: float = REFERENCE_STOP_TIME_S) -> dict:
-    """The fast solver's limit cycle (run ``stop_time`` from the scenario's start): frequency and
+    """The exponential solver's limit cycle (run ``stop_time`` from the scenario's start): frequency and
     Fourier fit of the disc velocity over the last 20 % (the run summary's window), the run
     summary's envelope amplitude, one period of samples and the wall time."""
     opts = replace(scenario.simulation_options(False), stop_time=max(stop_time, scenario.simulation.stop_time))

@@ -13,7 +13,7 @@ over the whole revolution and speed range. ``brakesqueal mistuning-search FILE -
    bound, are refined with continuous masses in [0, max_mass] by COBYLA (scipy.optimize, a
    local method): a stable one made lighter, an unstable one less unstable.
 3. Confirmation: the best ``confirm`` patterns through the nonlinear model (eq. 5.3,
-   :func:`~brakesqueal.assembly.monolithic.simulate`, fast solver) from the steady sliding
+   :func:`~brakesqueal.assembly.monolithic.simulate`, exponential solver) from the steady sliding
    equilibrium at ``confirm_speed_rpm`` for ``confirm_time`` s, the masses placed so that the
    run is centred on the pattern's worst angle at that speed: the build-up or its absence.
 
@@ -215,7 +215,7 @@ def confirm_pattern(sc: Scenario, spec: MistuningSearchSpec, ranked: Ranked, bas
     start = wc.angle - om * spec.confirm_time / 2
     system = _mistuned(base, spec.positions_deg, ranked.masses, start, spec.confirm_speed_rpm, spec.radius)
     opts = dataclasses.replace(sc.simulation_options(progress=False), stop_time=spec.confirm_time,
-                               sample_rate=20e3, solver="fast")
+                               sample_rate=20e3, solver="exponential")
     cpu0 = time.process_time()
     r = simulate(system, opts, system.sliding_initial_state())
     cpu = time.process_time() - cpu0
@@ -238,7 +238,7 @@ def confirm_pattern(sc: Scenario, spec: MistuningSearchSpec, ranked: Ranked, bas
             "growth_fit_window": "t >= 0.1 stop_time, envelope < 1e-3 m/s (linear regime), first rise",
             "final_envelope_m_per_s": float(np.median(tail)), "max_envelope_m_per_s": float(env.max()),
             "squeal": bool(np.median(tail) > 1e-3), "contact_lost": r.contact_lost,
-            "solver": {"solver": "fast", **r.solver_stats}, "process_cpu_s": cpu, "wall_time_s": r.wall_time_s,
+            "solver": {"solver": "exponential", **r.solver_stats}, "process_cpu_s": cpu, "wall_time_s": r.wall_time_s,
             "_trace": (t, env)}
 
 
@@ -361,7 +361,7 @@ def run_mistuning_search(sc: Scenario, spec: MistuningSearchSpec, out_dir: str |
                           "the rotation angle), max Re(lambda) over angle grid and speeds",
                           "search": "exhaustive over the discrete masses (rotation classes), early-stopped "
                           "scans; COBYLA refinement with continuous masses",
-                          "confirm": "monolithic nonlinear model (fast solver) from the sliding equilibrium"},
+                          "confirm": "monolithic nonlinear model (exponential solver) from the sliding equilibrium"},
                "counts": res["counts"], "ranked": rows[:len(top)],
                "references": {k: {kk: vv for kk, vv in v.items() if kk != "growth"} for k, v in refs.items()},
                "confirm_runs": [{k: v for k, v in c.items() if k != "_trace"} for c in confirms]}

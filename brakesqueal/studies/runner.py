@@ -162,7 +162,7 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
 
 def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True, resume: bool = False) -> dict:
     """Run ``scenario`` and write its results to ``out_dir``; returns the summary. With
-    ``[simulation] checkpoint = true`` or ``resume`` the fast solver keeps a checkpoint in the
+    ``[simulation] checkpoint = true`` or ``resume`` the exponential solver keeps a checkpoint in the
     folder ``<out_dir>.checkpoint`` beside ``out_dir`` (the results folder is written whole at
     the end) and ``resume`` continues an interrupted run from it.
 
@@ -209,8 +209,9 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
         result, stop = simulate(system, options, x0), None
     except RunStopped as exc:  # numerical trouble: the samples up to the last good one
         result, stop = exc.partial, exc
-    if options.solver == "fast":
-        solver = {"solver": "fast", "max_step_s": options.fast.max_step, "force_rtol": options.fast.rtol,
+    if options.solver == "exponential":
+        settings = options.exponential
+        solver = {"solver": "exponential", "max_step_s": settings.max_step, "force_rtol": settings.rtol,
                   **result.solver_stats}
     else:
         solver = {"solver": "scipy", "method": options.method, "rtol": options.rtol, "nfev": result.nfev,

@@ -2,7 +2,7 @@
 
 A speed-study file is a scenario file plus a ``[speed_study]`` section (``speeds_rpm``, a list
 of constant speeds in rev/min). Each speed is a full run of the scenario with
-``drive.speed_rpm`` replaced (the fast solver by default; unilateral contact, so at 24 rev/min
+``drive.speed_rpm`` replaced (the exponential solver by default; unilateral contact, so at 24 rev/min
 the pin separates and lands), written to ``DIR/<speed>rpm/`` like ``brakesqueal run``; then
 ``DIR/speed_study.json`` and ``.csv`` (per speed: squeal frequency, limit-cycle amplitude,
 contact loss, fraction of the run out of contact, smallest total normal force) and

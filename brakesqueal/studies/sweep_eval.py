@@ -15,7 +15,7 @@ the count of unstable modes in the band (unstable iff Re(lambda) > 1e-9 |lambda|
 Re(lambda) > ``min_growth_rate``, default 0: the rotating disc's decoupled modes sit at
 Re ~ 1e-3 1/s) and every mode in the band (frequency, growth rate, largest component).
 
-``nonlinear``: eq. (5.3) with the scenario's solver (the fast one by default) from its initial
+``nonlinear``: eq. (5.3) with the scenario's solver (the exponential one by default) from its initial
 state over its stop time; stored: squeal frequency, limit-cycle amplitude (none without
 squeal), envelope growth rate (:func:`brakesqueal.analysis.signals.squeal_metrics`), the
 vibration level of the limit-cycle window [dB re 1e-9 m/s], contact loss and its time, the

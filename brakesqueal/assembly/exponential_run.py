@@ -1,4 +1,11 @@
-"""A sampled nonlinear run with the fast solver (:class:`.stepper.PinOnDiscStepper`).
+"""A sampled nonlinear run with the exponential solver (:class:`.stepper.PinOnDiscStepper`).
+
+The name says the method: an exponential integrator. The linear modal part of eq. (5.3), with
+the contact's springs and dampers, is stepped exactly by its matrix exponential with inputs
+linear over the step (first-order-hold propagators, x1 = Phi x0 + Gs g0 + Ge g1); the nodal
+contact and friction forces are solved at the end of each step by Newton (``_kernel.c``).
+``[simulation] solver = "exponential"`` selects it (the former name "fast" is refused,
+:mod:`.results`); docs/exponential_solver.md.
 
 The run is cut into ``options.chunks`` pieces for the progress bar; Ctrl-C returns what was
 done (``interrupted``). Numerical trouble stops the run at the step it happens and raises
@@ -10,7 +17,7 @@ The kernel writes every sample before the interval in which it fails (:class:`.s
 so every good sample is kept. With ``options.checkpoint_dir`` the run
 saves a checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume`` continues from
 it. The internal step h0 is the largest divisor of the sample interval not above
-``options.fast.max_step``.
+``options.exponential.max_step``.
 """
 from __future__ import annotations
 
@@ -24,7 +31,7 @@ from .pin_on_disc import PinOnDisc
 from .results import SimulationOptions, SimulationResult, derive_channels
 from .stepper import KernelStop, PinOnDiscStepper
 
-__all__ = ["simulate_fast", "contact_loss_time", "progress_bar", "DivergenceGuard", "DIVERGENCE_ENERGY_J"]
+__all__ = ["simulate_exponential", "contact_loss_time", "progress_bar", "DivergenceGuard", "DIVERGENCE_ENERGY_J"]
 
 #: vibration energy [J] above which a run counts as diverged (a 1 kg body at 45 m/s)
 DIVERGENCE_ENERGY_J = 1e3
@@ -39,7 +46,7 @@ def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float 
     return float(t[np.argmax(bad)]) if np.any(bad) else None
 
 
-def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
+def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
                   friction_scale: float = 1.0) -> SimulationResult:
     """Integrate from x0 over ``options.stop_time`` with the compiled kernel. Numerical
     trouble raises :class:`~brakesqueal.errors.RunStopped` with the result up to the last
@@ -48,8 +55,8 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     dt = 1.0 / options.sample_rate
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
     t_all = np.arange(n_samples) * dt
-    fast = options.fast
-    stepper = PinOnDiscStepper(system, fast, h0=PinOnDiscStepper.step_for(dt, fast.max_step),
+    settings = options.exponential
+    stepper = PinOnDiscStepper(system, settings, h0=PinOnDiscStepper.step_for(dt, settings.max_step),
                                speed=system.drive.speed(0.0), friction_scale=friction_scale)
     stepper.set_state(x0, 0.0)
     speeds = np.array([system.drive.speed(t) for t in t_all])
@@ -60,7 +67,7 @@ def simulate_fast(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
     guard = DivergenceGuard(system)
     bad_input = _first_bad_input(speeds, angles, loads)
     stop = None
-    bar = progress_bar(options.progress, "fast", n_samples - 1, dt)
+    bar = progress_bar(options.progress, "exponential", n_samples - 1, dt)
     if bar is not None and done:
         bar.update(done)
     interrupted = False

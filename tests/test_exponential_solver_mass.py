@@ -1,4 +1,4 @@
-"""The fast solver's mistuning-mass columns (assembly/_kernel_mass.c): their Taylor expansions in
+"""The exponential solver's mistuning-mass columns (assembly/_kernel_mass.c): their Taylor expansions in
 the rotation angle against the direct evaluation of the exact formula every step, the state
 round trip with the expansions' reference angles in the state, and the modal form with masses."""
 from dataclasses import replace

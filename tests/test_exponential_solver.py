@@ -1,4 +1,4 @@
-"""The fast solver (compiled kernel, assembly/stepper.py) against independent references:
+"""The exponential solver (compiled kernel, assembly/stepper.py) against independent references:
 the Python friction laws (second implementation), scipy's solve_ivp on the same ODE (eq. 5.3)
 on short windows (tuned from rest, mistuned at speed, a speed ramp), the exact solution of the
 linear model (constant friction: the system is linear and its matrix exponential is exact),
@@ -29,9 +29,9 @@ def _disc_velocity(system, qd):
     return qd[:, :system.nd] @ system.phi_dn[system.centre]
 
 
-def _fast(system, stop, fs=100e3, **kw):
-    opts = SimulationOptions(stop_time=stop, sample_rate=fs, solver="fast", progress=False, chunks=4,
-                             fast=StepperOptions(**kw))
+def _exponential(system, stop, fs=100e3, **kw):
+    opts = SimulationOptions(stop_time=stop, sample_rate=fs, solver="exponential", progress=False, chunks=4,
+                             exponential=StepperOptions(**kw))
     return simulate(system, opts)
 
 
@@ -61,10 +61,10 @@ def test_tuned_start_from_rest_matches_scipy(fig55_system):
     measured 2e-5 (h0 = 10 us, default tolerances)."""
     s = fig55_system
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF))
-    fast = _fast(s, 0.005)
-    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    expo = _exponential(s, 0.005)
+    v, vr = _disc_velocity(s, expo.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
-    assert fast.solver_stats["steps"] > 0
+    assert expo.solver_stats["steps"] > 0
 
 
 def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
@@ -84,9 +84,9 @@ def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
     vr = _disc_velocity(s, ref.qd)
     errs = []
     for h in (5e-6, 2.5e-6):
-        fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
-                                             fast=StepperOptions(max_step=h, rtol=1e-3, atol=1e-3)), x0)
-        errs.append(np.max(np.abs(_disc_velocity(s, fast.qd) - vr)) / np.max(np.abs(vr)))
+        expo = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
+                                             exponential=StepperOptions(max_step=h, rtol=1e-3, atol=1e-3)), x0)
+        errs.append(np.max(np.abs(_disc_velocity(s, expo.qd) - vr)) / np.max(np.abs(vr)))
     assert 3.5 < errs[0] / errs[1] < 4.5, errs
     assert errs[1] < 3e-4, errs
 
@@ -101,9 +101,9 @@ def test_speed_ramp_matches_scipy(fig55_scenario):
     assert isinstance(s.drive, SpeedProfile)
     x0 = s.sliding_initial_state(1e-2)
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
-    fast = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="fast", progress=False,
-                                         fast=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)), x0)
-    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    expo = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
+                                         exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)), x0)
+    v, vr = _disc_velocity(s, expo.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
 
 
@@ -149,7 +149,7 @@ def test_energy_balance(fig55_system):
     from scipy.integrate import simpson
     s = fig55_system
     x0 = s.sliding_initial_state(1e-2)
-    res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="fast", progress=False,
+    res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="exponential", progress=False,
                                         ), x0)
     E, p = s.energy(res.q, res.qd), s.power(res.t, res.q, res.qd)
     work = simpson(p[:, 0] - p[:, 1], x=res.t)
@@ -165,7 +165,7 @@ def test_build_up_at_the_linearised_rate(fig55_system):
     lam, _ = s.eigenvalues(mu0, speed=s.drive.speed(0.0))
     rate = lam.real.max()
     x0 = s.sliding_initial_state(1e-4)
-    res = simulate(s, SimulationOptions(stop_time=0.08, sample_rate=50e3, solver="fast", progress=False,
+    res = simulate(s, SimulationOptions(stop_time=0.08, sample_rate=50e3, solver="exponential", progress=False,
                                         ), x0)
     v = _disc_velocity(s, res.qd)
     win = int(1.0 / 2645.0 * 50e3) * 2
@@ -191,14 +191,14 @@ def test_separation_and_landing_match_scipy(fig55_system):
     row = s.phi_dn[s.centre]
     x0[s.n:s.n + s.nd] = -1.0 * row / (row @ row)
     ref = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, chunks=4, **_REF), x0)
-    fast = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, solver="fast", progress=False), x0)
-    on_ref, on = ref.channels["nodes_in_contact"], fast.channels["nodes_in_contact"]
+    expo = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, solver="exponential", progress=False), x0)
+    on_ref, on = ref.channels["nodes_in_contact"], expo.channels["nodes_in_contact"]
     off = int(np.argmax(on_ref == 0))
     assert on_ref.min() == 0 and np.any(on_ref[off:] > 0)  # the pin left the disc and landed again
     assert np.sum(on != on_ref) <= 6
-    v, vr = _disc_velocity(s, fast.qd), _disc_velocity(s, ref.qd)
+    v, vr = _disc_velocity(s, expo.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 5e-3 * np.max(np.abs(vr))
-    assert fast.separation_modelled and fast.contact_lost
+    assert expo.separation_modelled and expo.contact_lost
 
 
 def test_low_rank_contact_solve_equals_the_full_solve(fig55_system):
@@ -213,7 +213,7 @@ def test_low_rank_contact_solve_equals_the_full_solve(fig55_system):
     test_mistuned_disc_at_speed_matches_scipy)."""
     s = fig55_system
     assert np.linalg.matrix_rank(s.Vt) == 2
-    low, full = _fast(s, 0.005), _fast(s, 0.005, low_rank=False)
+    low, full = _exponential(s, 0.005), _exponential(s, 0.005, low_rank=False)
     v, vf = _disc_velocity(s, low.qd), _disc_velocity(s, full.qd)
     assert np.max(np.abs(v - vf)) < 1e-5 * np.max(np.abs(vf))
     assert low.solver_stats["steps"] == full.solver_stats["steps"]
@@ -228,7 +228,7 @@ def test_modal_step_equals_the_physical_step(fig55_system):
     physical run's (measured 1.3e-11 from rest, 1.2e-10 over the mixed run: rounding times
     cond(T) = 1.3e5)."""
     s = fig55_system
-    modal, plain = _fast(s, 0.005), _fast(s, 0.005, modal=False)
+    modal, plain = _exponential(s, 0.005), _exponential(s, 0.005, modal=False)
     v, vp = _disc_velocity(s, modal.qd), _disc_velocity(s, plain.qd)
     assert np.max(np.abs(v - vp)) < 1e-9 * np.max(np.abs(vp))
     om, x0 = s.drive.speed(0.0), s.sliding_initial_state(1e-2)
@@ -256,7 +256,7 @@ def test_linear_start_gives_the_same_solution_with_fewer_iterations(fig55_system
     least 10 % fewer Newton iterations (measured 1312 against 1678 here; over 50 ms of the limit
     cycle 4.32 -> 2.87 a step)."""
     s = fig55_system
-    lin, ext = _fast(s, 0.005), _fast(s, 0.005, linear_start=False)
+    lin, ext = _exponential(s, 0.005), _exponential(s, 0.005, linear_start=False)
     v, ve = _disc_velocity(s, lin.qd), _disc_velocity(s, ext.qd)
     assert np.max(np.abs(v - ve)) < 1e-5 * np.max(np.abs(ve))
     assert lin.solver_stats["newton_iterations"] < 0.9 * ext.solver_stats["newton_iterations"]

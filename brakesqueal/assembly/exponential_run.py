@@ -38,8 +38,23 @@ DIVERGENCE_ENERGY_J = 1e3
 
 
 def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float | None:
-    """First sample time at which a node's spring-damper force is negative (tension, or
-    the node has left the disc), or None."""
+    """First sample time at which a node's spring-damper force k_n delta + c_n delta' is negative
+    (tension, or the node has left the disc).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model (its nodal normal rows ``Wn``, ``kn``, ``cn``).
+    t : numpy.ndarray
+        Sample times [s], shape (samples,).
+    X : numpy.ndarray
+        States [q, q'] at those times, shape (samples, 2 n).
+
+    Returns
+    -------
+    float or None
+        The first such time [s], or None if every node pushes at every sample.
+    """
     n = system.n
     P = system.kn * (X[:, :n] @ system.Wn.T) + system.cn * (X[:, n:] @ system.Wn.T)
     bad = np.any(P < 0, axis=1)
@@ -47,11 +62,31 @@ def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float 
 
 
 def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
-                  friction_scale: float = 1.0) -> SimulationResult:
-    """Integrate from x0 over ``options.stop_time`` with the compiled kernel. Numerical
-    trouble raises :class:`~brakesqueal.errors.RunStopped` with the result up to the last
-    good sample (module notes)."""
-    n = system.n
+                         friction_scale: float = 1.0) -> SimulationResult:
+    """Integrate eq. (5.3) from x0 over ``options.stop_time`` with the compiled kernel (module notes).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model (mass-normalised modes).
+    options : SimulationOptions
+        Stop time, sample rate, chunks, progress bar, checkpoint and ``options.exponential``
+        (the kernel's settings, :class:`~brakesqueal.assembly.stepper_options.StepperOptions`).
+    x0 : numpy.ndarray
+        Initial state [q, q'], shape (2 n,).
+    friction_scale : float, optional
+        Factor on the friction coefficient (1: the model's law).
+
+    Returns
+    -------
+    SimulationResult
+        The samples, derived channels and the kernel's statistics (``solver_stats``).
+
+    Raises
+    ------
+    RunStopped
+        On numerical trouble, with the result up to the last good sample.
+    """
     dt = 1.0 / options.sample_rate
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
     t_all = np.arange(n_samples) * dt
@@ -59,13 +94,11 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
     stepper = PinOnDiscStepper(system, settings, h0=PinOnDiscStepper.step_for(dt, settings.max_step),
                                speed=system.drive.speed(0.0), friction_scale=friction_scale)
     stepper.set_state(x0, 0.0)
-    speeds = np.array([system.drive.speed(t) for t in t_all])
-    angles = np.array([system.drive.angle(t) for t in t_all])
-    loads = np.full(n_samples, system.static_load)
+    inputs = (np.array([system.drive.speed(t) for t in t_all]), np.full(n_samples, system.static_load),
+              np.array([system.drive.angle(t) for t in t_all]))  # speeds, loads, angles
     edges = np.unique(np.linspace(0, n_samples - 1, options.chunks + 1).round().astype(int))
     X, done, lost, ckpt = _start(stepper, options, x0, n_samples)
-    guard = DivergenceGuard(system)
-    bad_input = _first_bad_input(speeds, angles, loads)
+    chunk = _Chunks(stepper, DivergenceGuard(system), X, t_all, inputs, dt)
     stop = None
     bar = progress_bar(options.progress, "exponential", n_samples - 1, dt)
     if bar is not None and done:
@@ -77,24 +110,9 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
             if i1 <= done:
                 continue
             i0 = done
-            if bad_input is not None and bad_input <= i1:
-                i1 = max(bad_input - 1, i0)
-                stop = ("failed", t_all[bad_input], "the drive speed, angle or load is not finite at "
-                        f"t = {t_all[bad_input]:.6g} s (an input of the run)")
-            try:
-                if i1 > i0:
-                    stepper.run(dt, speeds[i0:i1 + 1], loads[i0:i1 + 1], angles[i0:i1 + 1], out=X[i0 + 1:i1 + 1])
-            except KernelStop as exc:  # the samples before the failing interval are written
-                i1 = i0 + exc.completed
-                runaway = exc.status == "diverged" or guard.first_runaway(stepper.x[None, :]) is not None
-                stop = ("diverged" if runaway else "failed", stepper.t, str(exc))
-            k = guard.first_runaway(X[i0 + 1:i1 + 1])
-            if k is not None:
-                i1 = i0 + k
-                stop = ("diverged", t_all[i1 + 1], guard.reason(X[i1 + 1]))
-            done = i1
+            done, stop = chunk.advance(i0, i1)
             if lost is None:
-                lost = contact_loss_time(system, t_all[i0:i1 + 1], X[i0:i1 + 1])
+                lost = contact_loss_time(system, t_all[i0:done + 1], X[i0:done + 1])
             if stop is not None:
                 break
             if ckpt is not None:
@@ -102,21 +120,63 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
             if lost is not None and options.on_contact_loss == "stop":
                 break
             if bar is not None:
-                bar.update(i1 - i0)
+                bar.update(done - i0)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    t, X = t_all[:done + 1], np.array(X[:done + 1])
+    t, X = t_all[:done + 1], np.array(X[:done + 1])  # a copy: X may map the checkpoint's file
     if ckpt is not None and not interrupted and stop is None:
         ckpt.remove()
+    return _finish(system, stepper, t, X, (wall, interrupted, lost), stop, friction_scale)
+
+
+class _Chunks:
+    """Advances the stepper over chunks of the sample grid into the states array, with the
+    input and divergence checks."""
+
+    def __init__(self, stepper: PinOnDiscStepper, guard: "DivergenceGuard", X: np.ndarray, t_all: np.ndarray,
+                 inputs: tuple, dt: float):
+        self.stepper, self.guard, self.X, self.t_all, self.inputs, self.dt = stepper, guard, X, t_all, inputs, dt
+        self.bad_input = _first_bad_input(*inputs)
+
+    def advance(self, i0: int, i1: int) -> tuple:
+        """Samples i0 + 1 .. i1 written; the last good sample and the stop (None, or (status,
+        time, reason))."""
+        stepper, X, t_all, stop = self.stepper, self.X, self.t_all, None
+        if self.bad_input is not None and self.bad_input <= i1:
+            i1 = max(self.bad_input - 1, i0)
+            t_bad = t_all[self.bad_input]
+            stop = ("failed", t_bad, f"the drive speed, angle or load is not finite at t = {t_bad:.6g} s "
+                    "(an input of the run)")
+        speeds, loads, angles = (u[i0:i1 + 1] for u in self.inputs)
+        try:
+            if i1 > i0:
+                stepper.run(self.dt, speeds, loads, angles, out=X[i0 + 1:i1 + 1])
+        except KernelStop as exc:  # the samples before the failing interval are written
+            i1 = i0 + exc.completed
+            runaway = exc.status == "diverged" or self.guard.first_runaway(stepper.x[None, :]) is not None
+            stop = ("diverged" if runaway else "failed", stepper.t, str(exc))
+        k = self.guard.first_runaway(X[i0 + 1:i1 + 1])
+        if k is not None:
+            i1 = i0 + k
+            stop = ("diverged", t_all[i1 + 1], self.guard.reason(X[i1 + 1]))
+        return i1, stop
+
+
+def _finish(system: PinOnDisc, stepper: PinOnDiscStepper, t: np.ndarray, X: np.ndarray, run: tuple,
+            stop: tuple | None, friction_scale: float) -> SimulationResult:
+    """The result of the samples ``t``, ``X`` (``run``: wall time, interrupted, contact-loss
+    time); :class:`~brakesqueal.errors.RunStopped` carrying it if the run stopped."""
+    wall, interrupted, lost = run
+    n = system.n
     q, qd = X[:, :n], X[:, n:]
     channels = derive_channels(system, t, q, qd, friction_scale)
+    stats = {**stepper.stats, "max_step_s": stepper.h0, "min_step_s": stepper.h_min}
     result = SimulationResult(t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost,
-                              stepper.unilateral, {**stepper.stats, "max_step_s": stepper.h0,
-                                                   "min_step_s": stepper.h_min})
+                              stepper.unilateral, stats)
     if stop is not None:
         status, t_fail, reason = stop
         raise RunStopped(status, t_fail, float(np.linalg.norm(X[-1])), reason, result, float(t[-1]))

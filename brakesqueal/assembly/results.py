@@ -167,7 +167,25 @@ class SimulationResult:
 
 
 def derive_channels(system: PinOnDisc, t, q, qd, friction_scale: float = 1.0) -> dict:
-    """The :data:`CHANNELS` of a run from its sampled states (forces by the contact's law)."""
+    """The :data:`CHANNELS` of a run from its sampled states (forces by the contact's law,
+    eqs. 5.3-5.5).
+
+    Parameters
+    ----------
+    system : PinOnDisc
+        The model that was run.
+    t : numpy.ndarray
+        Sample times [s], shape (samples,).
+    q, qd : numpy.ndarray
+        Modal displacements and velocities, shape (samples, n).
+    friction_scale : float, optional
+        Factor on the friction coefficient the run used.
+
+    Returns
+    -------
+    dict
+        Channel name -> array over the samples (units in :data:`CHANNELS`).
+    """
     c = system.centre
     dn = q[:, :system.nd] @ system.phi_dn[c]
     vn = qd[:, :system.nd] @ system.phi_dn[c]

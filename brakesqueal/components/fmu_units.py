@@ -48,7 +48,23 @@ PROBE_RADIUS_RANGE = (0.0, LENGTH_RANGE[1])
 
 
 def foh_discretisation(A: np.ndarray, B: np.ndarray, h: float):
-    """(Phi, G0, G1) of x' = A x + B (u0 + s du) over a step h (exact, augmented expm)."""
+    """(Phi, G0, G1) of x' = A x + B (u0 + s du) over a step h: the exact first-order-hold step
+    x(h) = Phi x0 + G0 u0 + G1 du from one augmented matrix exponential (module notes).
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        State matrix, shape (n, n).
+    B : numpy.ndarray
+        Input matrix, shape (n, m).
+    h : float
+        Step [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        Phi (n, n), G0 (n, m) and G1 (n, m).
+    """
     n, m = B.shape
     Z = np.zeros((n + 2 * m, n + 2 * m))
     Z[:n, :n] = A

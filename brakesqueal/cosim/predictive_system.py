@@ -50,7 +50,30 @@ def _interface_parameters(sc: Scenario, substep: float) -> dict:
 
 
 def predictive_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True, substep: float = 1.25e-6) -> FmuSystem:
-    """The scenario's system with the predictive friction interface (tuned disc only)."""
+    """The scenario's system with the predictive friction interface (tuned disc only).
+
+    Parameters
+    ----------
+    sc : Scenario
+        The scenario (its disc, pin, contact and drive keys).
+    nodes : int, optional
+        Contact nodes N_c the FMUs are built for (must equal ``contact.nodes``).
+    with_ldv : bool, optional
+        Include the laser vibrometers.
+    substep : float, optional
+        The interface's internal sub-step of the contact loop [s] (at most; H / n).
+
+    Returns
+    -------
+    FmuSystem
+        The graph of :func:`.system.pin_on_disc_system` with the interface in place of the
+        friction interface and the modal-state connections of the module notes.
+
+    Raises
+    ------
+    ParameterError
+        A mistuned disc (the interface's disc copy is time-invariant) or another node count.
+    """
     if sc.disc.mistuning:
         raise ParameterError("disc.mistuning", len(sc.disc.mistuning),
                              "must be empty for the predictive interface (its disc copy is time-invariant)")

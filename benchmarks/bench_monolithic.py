@@ -5,14 +5,14 @@ transient, build-up, limit cycle), all runs from the same start:
 
   reference  exponential solver, tight: h0 = 2.5 us, force tolerance 1e-4 (cross-checked against
              scipy LSODA rtol 1e-9 over 0.3 s: docs/exponential_solver.md)
-  exponential the exponential solver at its defaults (what `brakesqueal run` does)
+  expon.     the exponential solver at its defaults (what `brakesqueal run` does)
   RK45       scipy solve_ivp RK45 at the thesis' setting (ode45, rtol 1e-5, atol 1e-8)
   LSODA      the previous default of `brakesqueal run`: LSODA + analytic Jacobian, rtol 1e-7
 The scipy runs step the solver objects under a CPU-time budget; a run that does not reach the
-end is compared with the exponential solver's time to the same simulated time. Speed-ups are ratios of
-process CPU time (time.process_time: the wall time of runs made one after the other depends on
-what else runs on the machine; both are printed); errors
-of the exponential run against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
+end is compared with the exponential solver's time to the same simulated time. Speed-ups are
+ratios of process CPU time (time.process_time: the wall time of runs made one after the other
+depends on what else runs on the machine; both are printed); errors of the exponential run
+against the reference: squeal frequency, limit-cycle amplitude (squeal_metrics).
 Then one full revolution at 4 rev/min (15 s) of the tuned disc and of the disc with one 40 g
 mass (Fig. 5.10), exponential solver, 20 kHz samples. ``matvec_us``: one 88 x 88 matrix-vector product
 through numpy (best of five repeats), a yardstick of the machine's speed, so that runs on

@@ -64,6 +64,8 @@ MODULES = (
                                 "ssp_run", "wrapper")),
     *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
     "_ccompile.py", "_defaults.py", "_threads.py",
+    "assembly/exponential_run.py", "assembly/monolithic.py", "assembly/results.py", "components/fmu_units.py",
+    "cosim/predictive_system.py",
     "assembly/kernel.py", "assembly/checkpoint.py", "assembly/kernel_model.py",
 )
 

@@ -1,9 +1,9 @@
 """The predictive friction interface (components/predictive_contact.py, FMU
-PredictiveFrictionInterface, cosim/explicit.py): the formulation of the contact with which a
+PredictiveFrictionInterface, cosim/predictive_system.py): the formulation of the contact with which a
 plain fixed-step master (libcosim, a Jacobi exchange in which the interface's forces reach
 the bodies one step after its own) carries the squeal case at H = 10 us.
 
-Expected values: the monolithic model of the same scenario (fast solver; the linear model
+Expected values: the monolithic model of the same scenario (exponential solver; the linear model
 for the discrete-map analysis) and the measured errors of the plain interface under the
 same exchange.
 """
@@ -15,7 +15,7 @@ from scipy.linalg import expm
 
 from brakesqueal.assembly.linear import connect, pin_on_disc_graph
 from brakesqueal.assembly.monolithic import simulate
-from brakesqueal.components.blocks import DiscUnit, FrictionInterfaceUnit, PinUnit
+from brakesqueal.components.fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit
 from brakesqueal.components.predictive_contact import PredictiveContact
 
 

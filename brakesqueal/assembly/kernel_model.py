@@ -3,7 +3,7 @@ the propagators of every step level at a speed and their modal form.
 
 With x' = A x + B (Bu u + f) (module comment of ``_kernel.c``), the propagators of a step h are
 those of the first-order hold, x1 = Phi x0 + Gs g0 + Ge g1, from one augmented matrix exponential
-at the smallest step (:func:`~brakesqueal.components.blocks.foh_discretisation`) and repeated
+at the smallest step (:func:`~brakesqueal.components.fmu_units.foh_discretisation`) and repeated
 doubling to the larger ones; the kernel's fields are named by these symbols (``GeBu`` = Ge Bu,
 ``CyGeBu`` = Cy Ge Bu: the contact outputs y = Cy x per unit end input). The arrays are kept
 here under the names of the fields they back (the checkpoint fingerprint is taken over them).
@@ -14,8 +14,8 @@ import ctypes
 
 import numpy as np
 
-from ..components.blocks import foh_discretisation
 from ..components.contact import contact_matrices
+from ..components.fmu_units import foh_discretisation
 from ..errors import ParameterError
 from .kernel import LAW_IDS, MAXR, KernelSizes, Model, load_kernel
 from .modal_form import modal_arrays
@@ -168,7 +168,7 @@ class KernelModel:
             M[:nd, :nd], C[:nd, :nd], K[:nd, :nd] = s.disc.with_masses(()).structural_matrices(speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
             raise ParameterError("disc.modal_file", "mass matrix",
-                                 "the fast solver needs mass-normalised modes (M = I)")
+                                 "the exponential solver needs mass-normalised modes (M = I)")
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
         K, C = K + Kc, C + Cc
         n = s.n

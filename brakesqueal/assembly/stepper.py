@@ -1,4 +1,4 @@
-"""Fast stepping of the nonlinear pin-on-disc model (eq. 5.3): the stiff loop in one kernel.
+"""Exponential stepping of the nonlinear pin-on-disc model (eq. 5.3): the stiff loop in one kernel.
 
 Method (module docstring of ``_kernel.c``): the linear modal part, with the contact's
 springs and dampers, is stepped exactly with first-order-hold propagators
@@ -15,7 +15,7 @@ residual rotation force in between.
 
 :class:`PinOnDiscStepper` is the stepping API: state, advance by an interval under a
 speed and load linear over it, outputs; the kernel's model behind it (propagators, contact data)
-is :class:`.kernel_model.KernelModel`. ``brakesqueal run`` (``solver = "fast"``) and the
+is :class:`.kernel_model.KernelModel`. ``brakesqueal run`` (``solver = "exponential"``) and the
 vehicle-level brake FMU call it.
 """
 from __future__ import annotations
@@ -199,10 +199,10 @@ class PinOnDiscStepper:
 
     def _check(self, rc: int, completed: int = 0) -> None:
         if rc == AdvanceStatus.NO_SOLUTION:
-            raise KernelStop("failed", completed, f"fast solver: the contact equations have no solution at "
+            raise KernelStop("failed", completed, f"exponential solver: the contact equations have no solution at "
                              f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s")
         if rc == AdvanceStatus.DIVERGED:
-            raise KernelStop("diverged", completed, f"fast solver: non-finite state at t = {self.t:.6g} s "
+            raise KernelStop("diverged", completed, f"exponential solver: non-finite state at t = {self.t:.6g} s "
                              "(the integration diverged)")
 
     def advance(self, dt: float, speed: float | None = None, load: float | None = None) -> None:
@@ -250,7 +250,7 @@ class PinOnDiscStepper:
                                     out[i:j].ctypes.data_as(ptr), ctypes.byref(status))
             self._check(status.value, i + done)
             if done != j - i:  # pragma: no cover - status is set then
-                raise KernelStop("failed", i + done, "fast solver stopped early")
+                raise KernelStop("failed", i + done, "exponential solver stopped early")
             i = j
         self.speed, self.load, self.angle = float(speeds[-1]), float(loads[-1]), float(angles[-1])
         return out

@@ -8,6 +8,7 @@ import pytest
 from brakesqueal.analysis.cea import cea_report
 from brakesqueal.components.disc import Disc
 from brakesqueal.errors import ParameterError
+from brakesqueal.fe.eigen import EigenSolver
 from brakesqueal.fe.export import disc_modal_data, fe_system, pin_modal_data
 from brakesqueal.fe.fourier import solve_fourier
 from brakesqueal.fe.geometry import CH4_DISC, DISC_CH4, STEEL_CH3, AnnularDisc, disc_section
@@ -133,3 +134,18 @@ def test_ch4_disc_and_pin_through_uff_into_the_linear_model(pin, tmp_path):
     rep = cea_report(system, 0.15)
     squeal = [u for u in rep["unstable_modes"] if 2500 < u["frequency_hz"] < 2750]
     assert squeal and squeal[0]["real_part_per_s"] > 1.0
+
+
+@pytest.mark.regression
+@pytest.mark.parametrize("method", ["plain", "arpack"])
+def test_eigen_solutions_repeat_to_the_bit(method):
+    """Expected: the modes of a coarse pin's second solve bit-identical to the first (the package's rule:
+    no result depends on a random start). scipy's eigsh draws a new random start vector on every
+    call when none is given, which moved the higher eigenvalues by ~1e-9 relative and the vectors
+    by more from run to run (and with them the disc brake's pad modes and contact rows); every
+    Lanczos run now starts from :func:`brakesqueal.fe.eigen.start_vector`."""
+    coarse = pin_model(PinModel(chuck_length=0.03, length_elements=12, width_elements=2, depth_elements=2))
+    solver = None if method == "plain" else EigenSolver(method="arpack")
+    a, b = (solve_solid(coarse, 12, solver=solver) for _ in range(2))
+    assert np.array_equal(a.frequencies_hz, b.frequencies_hz)
+    assert np.array_equal(a.shapes, b.shapes)

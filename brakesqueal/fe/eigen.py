@@ -38,7 +38,8 @@ import scipy.sparse.linalg as spla
 from .._ordering import PermutedLU, have_metis, nested_dissection
 from ..errors import NumericalError, ParameterError, check_choice, check_count, check_positive
 
-__all__ = ["BACKENDS", "METHODS", "EigenSolver", "available_backends", "factorize", "shift_invert_modes"]
+__all__ = ["BACKENDS", "METHODS", "EigenSolver", "available_backends", "factorize", "shift_invert_modes",
+           "start_vector"]
 
 BACKENDS = ("auto", "superlu", "cholmod", "pardiso")
 METHODS = ("arpack", "block")
@@ -170,6 +171,26 @@ def _residual(Q, W, M, Y, theta) -> float:
     return float(np.max(np.sqrt(np.maximum(np.einsum("ij,ij->j", R, M @ R), 0.0)) / theta))
 
 
+def start_vector(n: int) -> np.ndarray:
+    """The fixed start vector of every Lanczos run of the package: n pseudo-random normal numbers
+    of seed 0 (numpy's PCG64, the same on every machine). scipy's ``eigsh`` draws a new random
+    start in every process when none is given, so its eigenvectors and its higher eigenvalues
+    (converged to ARPACK's tolerance, not to round-off) would change from run to run; a vector of
+    ones could be orthogonal to the antisymmetric modes of a symmetric body.
+
+    Parameters
+    ----------
+    n : int
+        Length (the number of degrees of freedom).
+
+    Returns
+    -------
+    ndarray
+        (n,) start vector.
+    """
+    return np.random.default_rng(0).standard_normal(n)
+
+
 def _block(K, M, n_modes, solve, s, opts: EigenSolver):
     n, b = K.shape[0], opts.block
     cap = opts.max_dim * n_modes + b
@@ -225,7 +246,7 @@ def shift_invert_modes(K, M, n_modes: int, sigma_hz: float = 10.0, opts: EigenSo
     if opts.method == "arpack":
         op = spla.LinearOperator(K.shape, matvec=lambda b: solve(np.asarray(b).ravel()), dtype=float)
         try:
-            lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=-s, which="LM", OPinv=op)
+            lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=-s, which="LM", OPinv=op, v0=start_vector(K.shape[0]))
         except (RuntimeError, spla.ArpackError) as exc:
             raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
     else:

@@ -184,8 +184,9 @@ def _end_springs(model: SolidModel, geo: PadMesh, support: PadSupport):
 def _refined_modes(model: SolidModel, n_modes: int):
     """ARPACK's modes (scipy eigsh, shift-invert next to 0) refined by one Rayleigh-Ritz step on their
     span: eigh of (Phi K Phi^T, Phi M Phi^T). ARPACK's higher eigenvalues carry its convergence
-    tolerance (~1e-8 relative, varying with its random start vector); the Ritz values of the span
-    have the square of the vectors' error (run-to-run spread ~1e-13)."""
+    tolerance (~1e-8 relative; the start vector is fixed, :func:`.eigen.start_vector`, so a run
+    repeats to the bit, but another BLAS kernel moves them by that tolerance); the Ritz values of the
+    span have the square of the vectors' error (spread ~1e-13)."""
     modes = solve_solid(model, n_modes, sigma_hz=-10.0)
     Q = modes.shapes
     Kr, Mr = Q @ (model.K @ Q.T), Q @ (model.M @ Q.T)

@@ -26,7 +26,7 @@ from skfem.models.elasticity import lame_parameters
 
 from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError
-from .eigen import EigenSolver, shift_invert_modes
+from .eigen import EigenSolver, shift_invert_modes, start_vector
 from .geometry import Material, PinModel, Section
 
 __all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solve_solid",
@@ -216,7 +216,7 @@ def pin_model(pin: PinModel = PinModel()) -> SolidModel:
 def _plain(K, M, n_modes: int, sigma_hz: float):
     sigma = -np.sign(sigma_hz) * (2 * np.pi * sigma_hz) ** 2
     try:
-        return spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM")
+        return spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM", v0=start_vector(K.shape[0]))
     except (RuntimeError, spla.ArpackError) as exc:
         raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
 

@@ -144,14 +144,7 @@ def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float,
     ParameterError
         Not two modes, or a value out of range.
     """
-    if len(tuple(modes)) != 2:
-        raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns c_n, c_t)")
-    kn = check_positive("kn", kn, "N/m^2")
-    kt = check_range("kt", kt, 0.0, math.inf, unit="N/m^2")
-    z_t = np.array([check_range("zeta20", zeta20, 0.0, 1.0, lo_open=True, hi_open=True),
-                    check_range("zeta30", zeta30, 0.0, 1.0, lo_open=True, hi_open=True)])
-    c_max = check_positive("c_max", c_max, "N s/m^2")
-    rtol = check_positive("rtol", rtol)
+    z_t, kn, kt, c_max, rtol = _checked_targets(modes, kn, kt, zeta20, zeta30, c_max, rtol)
     prob = _problem(system, modes, inclination_deg, location)
     scale = np.array([1e4, 1e3])  # typical c_n, c_t [N s/m^2] (thesis Sec. 7.3)
 
@@ -166,20 +159,46 @@ def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float,
         return zeta(y * scale) / z_t - 1.0
 
     c, status, unconstrained = _solve(fun, J, z_t - z0, scale, c_max, rtol)
+    return _damping_result(prob, kn, kt, c, status, unconstrained, z_t, z0, J)
+
+
+def _damping_result(prob, kn, kt, c, status, unconstrained, z_t, z0, J) -> DampingIdentification:
+    """The :class:`DampingIdentification` of the solution ``c`` (status and unconstrained root of
+    :func:`_solve`), evaluated on the damped model ``prob`` at (``kn``, ``kt``)."""
     f, z, share, mac = prob.damped(kn, kt, c[0], c[1])
-    res = z - z_t
     names = tuple(prob.modes)
-    msg = _damping_message(status, names, c, unconstrained, (z, z_t, z0))
-    low = [f"{m} (MAC {v:.2f})" for m, v in zip(names, mac) if v < 0.9]
-    if low:
-        msg += ("; the contact damping changes the shape of " + ", ".join(low) + " against the undamped mode "
-                "(non-proportional damping of a closely coupled pair): zeta is far from affine in (c_n, c_t)")
+    msg = _damping_message(status, names, c, unconstrained, (z, z_t, z0)) + _shape_change_note(names, mac)
     return DampingIdentification(float(c[0]), float(c[1]), status, names, float(kn), float(kt),
-                                 tuple(map(float, z_t)), tuple(map(float, z)), tuple(map(float, res)),
-                                 tuple(map(float, f)), tuple(map(float, share)), tuple(map(float, mac)),
-                                 tuple(map(float, z0)),
-                                 tuple(tuple(map(float, r)) for r in J),
-                                 None if unconstrained is None else tuple(map(float, unconstrained)), msg)
+                                 _floats(z_t), _floats(z), _floats(z - z_t), _floats(f), _floats(share),
+                                 _floats(mac), _floats(z0), tuple(_floats(r) for r in J),
+                                 None if unconstrained is None else _floats(unconstrained), msg)
+
+
+def _checked_targets(modes, kn, kt, zeta20, zeta30, c_max, rtol):
+    """(target damping ratios, kn, kt, c_max, rtol) of :func:`identify_damping`, each checked
+    (:class:`ParameterError` naming the first one out of range)."""
+    if len(tuple(modes)) != 2:
+        raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns c_n, c_t)")
+    kn = check_positive("kn", kn, "N/m^2")
+    kt = check_range("kt", kt, 0.0, math.inf, unit="N/m^2")
+    z_t = np.array([check_range("zeta20", zeta20, 0.0, 1.0, lo_open=True, hi_open=True),
+                    check_range("zeta30", zeta30, 0.0, 1.0, lo_open=True, hi_open=True)])
+    return z_t, kn, kt, check_positive("c_max", c_max, "N s/m^2"), check_positive("rtol", rtol)
+
+
+def _shape_change_note(names, mac) -> str:
+    """The message's note on the modes whose damped shape has a MAC < 0.9 with the undamped
+    mode (empty if none)."""
+    low = [f"{m} (MAC {v:.2f})" for m, v in zip(names, mac) if v < 0.9]
+    if not low:
+        return ""
+    return ("; the contact damping changes the shape of " + ", ".join(low) + " against the undamped mode "
+            "(non-proportional damping of a closely coupled pair): zeta is far from affine in (c_n, c_t)")
+
+
+def _floats(values) -> tuple:
+    """``values`` as a tuple of Python floats."""
+    return tuple(map(float, values))
 
 
 def required_disc_frequencies(system, kn: float, kt: float, f20: float, f30: float, *, modes=DEFAULT_MODES,

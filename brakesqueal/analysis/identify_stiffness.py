@@ -174,14 +174,23 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
     targets = np.array([check_positive("f20", f20, "Hz"), check_positive("f30", f30, "Hz")])
     rtol = check_positive("rtol", rtol)
     g = _grid_for(system, modes, grid, kn_range, kt_range, points, inclination_deg, location)
+    pref = None
+    if prefer is not None:
+        pref = np.log([check_positive("prefer[0]", prefer[0]), check_positive("prefer[1]", prefer[1])])
+    x, rule, roots, box, n_cells = _search(g, targets, pref, rtol, max_starts)
+    return _result(g, x, rule, targets, roots, pref, box, n_cells)
+
+
+def _search(g, targets, pref, rtol, max_starts):
+    """(x, rule, roots, box, sign-change cells) of :func:`identify_stiffness` on the grid ``g``,
+    in u = (ln k_n, ln k_t): local solutions from ``pref`` (if given), the sign-change cells and
+    the best grid node, then the point chosen by :func:`_choose`."""
     prob = g.problem
     ukn, ukt = np.log(g.kn), np.log(g.kt)
     lo, hi = np.array([ukn[0], ukt[0]]), np.array([ukn[-1], ukt[-1]])
     R = g.frequency_hz / targets[:, None, None] - 1.0
     starts, n_cells = _starts(R, ukn, ukt, max_starts)
-    pref = None
-    if prefer is not None:
-        pref = np.log([check_positive("prefer[0]", prefer[0]), check_positive("prefer[1]", prefer[1])])
+    if pref is not None:
         starts.insert(0, np.clip(pref, lo, hi))
 
     def fun(u):
@@ -189,7 +198,7 @@ def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, g
 
     ends, roots = _local_solutions(fun, starts, lo, hi, rtol)
     x, rule = _choose(prob, targets, ends, roots, pref, (lo, hi), ukt)
-    return _result(g, x, rule, targets, roots, pref, (lo, hi), n_cells)
+    return x, rule, roots, (lo, hi), n_cells
 
 
 def _choose(prob, targets, ends, roots, pref, box, ukt):

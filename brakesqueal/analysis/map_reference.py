@@ -55,14 +55,7 @@ def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float 
     xname, xv = _check_axis(x, "x")
     yname, yv = (None, np.array([np.nan])) if y is None else _check_axis(y, "y")
     c = system.contact
-    values = {"friction_coefficient": float(c.friction.mu(np.array(1.0))),
-              "normal_stiffness_per_length": c.normal_stiffness_per_length,
-              "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
-              "normal_damping_per_length": c.normal_damping_per_length,
-              "tangential_damping_per_length": c.tangential_damping_per_length,
-              "inclination_deg": c.inclination_deg, "location": c.location}
-    for k, v in (fixed or {}).items():
-        values["location" if k == "location" else _canonical(k, "fixed")] = v
+    values = _contact_values(c, fixed)
     share = c.length_shares(system.pin.depth)
     n = system.n
     ny, nx = yv.size, xv.size
@@ -77,18 +70,48 @@ def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float 
             v[yname] = yv[iy]
         key = (v["inclination_deg"], v["location"])
         if key not in systems:
-            systems[key] = system if key == (c.inclination_deg, c.location) else PinOnDisc(
-                system.disc, system.pin, replace(c, inclination_deg=key[0], location=key[1]),
-                system.static_load, system.drive, system.disc_tangential_coupling)
-        sp = copy.copy(systems[key])
-        sp.kn = v["normal_stiffness_per_length"] * share
-        sp.cn = v["normal_damping_per_length"] * share
-        sp.kt = v["tangential_stiffness_per_length"] * share
-        sp.ct = v["tangential_damping_per_length"] * share
-        M, C, K = sp.linear_matrices(v["friction_coefficient"], speed)
-        Z, I = np.zeros((n, n)), np.eye(n)
-        A = np.block([[Z, I], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-        lam = linalg.eig(A)[0]
-        eig[iy, ix] = lam[np.lexsort((lam.real, lam.imag))]
+            systems[key] = _system_with_line(system, *key)
+        eig[iy, ix] = _point_eigenvalues(systems[key], v, share, speed)
     return StabilityMap(xname, xv, yname, yv, {k: (None if k in (xname, yname) else w) for k, w in values.items()},
                         None, eig, info={"n_dof": n, "n_solved": n, "method": "naive loop, scipy.linalg.eig"})
+
+
+def _contact_values(c, fixed) -> dict:
+    """The contact parameters of the contact ``c`` by canonical name (and ``location``),
+    overridden by ``fixed``."""
+    values = {"friction_coefficient": float(c.friction.mu(np.array(1.0))),
+              "normal_stiffness_per_length": c.normal_stiffness_per_length,
+              "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
+              "normal_damping_per_length": c.normal_damping_per_length,
+              "tangential_damping_per_length": c.tangential_damping_per_length,
+              "inclination_deg": c.inclination_deg, "location": c.location}
+    for k, v in (fixed or {}).items():
+        values["location" if k == "location" else _canonical(k, "fixed")] = v
+    return values
+
+
+def _system_with_line(system, inclination_deg, location):
+    """``system`` itself if its contact line has this inclination and location, else a new
+    :class:`PinOnDisc` with them."""
+    from ..assembly.pin_on_disc import PinOnDisc
+    c = system.contact
+    if (inclination_deg, location) == (c.inclination_deg, c.location):
+        return system
+    return PinOnDisc(system.disc, system.pin, replace(c, inclination_deg=inclination_deg, location=location),
+                     system.static_load, system.drive, system.disc_tangential_coupling)
+
+
+def _point_eigenvalues(system, v, share, speed):
+    """Eigenvalues [1/s] of the state matrix of a copy of ``system`` with the contact values
+    ``v`` (per length, times the length ``share``), sorted by imaginary then real part."""
+    sp = copy.copy(system)
+    sp.kn = v["normal_stiffness_per_length"] * share
+    sp.cn = v["normal_damping_per_length"] * share
+    sp.kt = v["tangential_stiffness_per_length"] * share
+    sp.ct = v["tangential_damping_per_length"] * share
+    M, C, K = sp.linear_matrices(v["friction_coefficient"], speed)
+    n = M.shape[0]
+    Z, I = np.zeros((n, n)), np.eye(n)
+    A = np.block([[Z, I], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam = linalg.eig(A)[0]
+    return lam[np.lexsort((lam.real, lam.imag))]

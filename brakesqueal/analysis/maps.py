@@ -99,28 +99,22 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
                   speed: float | None = None, track: bool = True, workers: int | None = None,
                   growth_rtol: float = DEFAULT_GROWTH_RTOL, chunk: int = 128,
                   window_margin: int = 2) -> StabilityMap:
-    """Eigenvalues of eq. (4.18) on the grid y x x (module docstring).
-
-    ``x``, ``y``: (parameter name or alias, strictly increasing values); ``y=None`` gives
-    a one-row map (a 1-D sweep along x). ``fixed``: values of other parameters (and
-    ``location``). ``band_hz``: (fmin, fmax) selects the modes that are tracked and
-    reported "in band" (all eigenvalues are always computed: the model is not truncated).
-    ``speed`` [rad/s] adds the disc rotation terms (default 0, eq. 4.18). ``track``:
-    follow modes over the map by MAC. ``workers``: threads (default min(2, cores)).
-    Everything is validated (ParameterError) before any eigenvalue is computed.
+    """Eigenvalues of eq. (4.18) on the grid y x x (module docstring); all eigenvalues are
+    always computed (the model is not truncated), after everything is validated.
 
     Parameters
     ----------
     system_or_model : PinOnDisc or AffineContactModel
         The model.
     x, y : (str, array_like)
-        Parameter name (or alias) and strictly increasing values of each axis (y None: one row).
+        Parameter name (or alias) and strictly increasing values of each axis (y None: a
+        one-row map, a 1-D sweep along x).
     fixed : dict or None
         Values of other parameters (and ``location``).
     band_hz : (float, float) or None
-        Band of the tracked, reported modes [Hz].
+        (fmin, fmax) [Hz]: the band of the modes that are tracked and reported "in band".
     speed : float or None
-        Disc speed [rad/s] (None: 0, eq. 4.18).
+        Disc speed [rad/s]: adds the disc rotation terms (None: 0, eq. 4.18).
     track : bool
         Follow modes over the map by MAC.
     workers : int or None
@@ -143,36 +137,46 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
         A bad axis, fixed value, band or option (before any eigenvalue is computed).
     """
     t0 = time.perf_counter()
-    model, values, (xname, xv, yname, yv), band_hz, workers = _setup(
+    model, values, axes, band_hz, workers = _setup(
         system_or_model, x, y, fixed, band_hz, speed, (growth_rtol, workers, chunk, window_margin))
     stamps = [t0, time.perf_counter()]
+    want_vectors = track and band_hz is None
+    red, chunks, spectrum, eig_all = _solve_grid(model, values, axes, chunk, want_vectors, workers, stamps)
+    options = (band_hz, window_margin, workers, want_vectors)
+    tracking = _track(model, red, spectrum, chunks, options, (axes[3].size, axes[1].size), stamps) if track else None
+    stamps.append(time.perf_counter())
+    return _map_result(model, red, values, axes, band_hz, eig_all, growth_rtol, tracking,
+                       {"workers": workers, "chunks": len(chunks)}, stamps)
 
-    ny, nx = yv.size, xv.size
+
+def _map_result(model, red, values, axes, band_hz, eig_all, growth_rtol, tracking, run, stamps) -> StabilityMap:
+    """The :class:`StabilityMap` of :func:`stability_map`: ``tracking`` is the output of
+    :func:`_track` (None: not tracked), ``run`` the worker threads and chunks of the info."""
+    tracked, tvecs, tmac, cmac, labels, info_track = (None,) * 4 + ((), {}) if tracking is None else tracking
+    info = {"n_dof": model.n, "n_solved": red.m, "state_size": 2 * red.m,
+            "dropped": [model.dof_labels[j] for j in red.dropped],
+            **run, "speed": model.speed, **info_track}
+    xname, xv, yname, yv = axes
+    out_values = {k: (None if k in (xname, yname) else v) for k, v in values.items()}
+    return StabilityMap(xname, xv, yname, yv, out_values, band_hz, eig_all, float(growth_rtol), tracked,
+                        labels, tmac, cmac, tvecs, info, _timings(stamps))
+
+
+def _solve_grid(model, values, axes, chunk, want_vectors, workers, stamps):
+    """Eigenvalues (and with ``want_vectors`` the vectors) of :func:`stability_map` at every
+    point of the grid over ``axes`` (x name, x values, y name, y values): (reduced problem,
+    chunks, spectrum (representatives' indices, values on the kept DOFs and on all DOFs,
+    kept vectors), all eigenvalues (ny, nx, 2 n)). Appends three time stamps."""
+    xname, xv, yname, yv = axes
     grid = _grid(values, xname, xv, yname, yv)
     red = _reduce(model, grid, values["location"])
     stamps.append(time.perf_counter())
-
-    want_vectors = track and band_hz is None
     chunks = _chunks(grid["inclination_deg"], chunk)
     lam_red, vec_red = _eigenvalues(red, chunks, want_vectors, workers)
     stamps.append(time.perf_counter())
-
-    rep_idx, rep_red, reps, eig_all = _spectrum(lam_red, red.drop_roots, (ny, nx, 2 * model.n))
+    rep_idx, rep_red, reps, eig_all = _spectrum(lam_red, red.drop_roots, (yv.size, xv.size, 2 * model.n))
     stamps.append(time.perf_counter())
-
-    tracked = labels = tmac = cmac = tvecs = None
-    info_track = {}
-    if track:
-        tracked, tvecs, tmac, cmac, labels, info_track = _track(
-            model, red, (rep_idx, rep_red, reps, vec_red), chunks, (band_hz, window_margin, workers, want_vectors),
-            (ny, nx), stamps)
-    stamps.append(time.perf_counter())
-    info = {"n_dof": model.n, "n_solved": red.m, "state_size": 2 * red.m,
-            "dropped": [model.dof_labels[j] for j in red.dropped],
-            "workers": workers, "chunks": len(chunks), "speed": model.speed, **info_track}
-    out_values = {k: (None if k in (xname, yname) else v) for k, v in values.items()}
-    return StabilityMap(xname, xv, yname, yv, out_values, band_hz, eig_all, float(growth_rtol), tracked,
-                        labels if track else (), tmac, cmac, tvecs, info, _timings(stamps))
+    return red, chunks, (rep_idx, rep_red, reps, vec_red), eig_all
 
 
 def _track(model, red, spectrum, chunks, options, shape, stamps):

@@ -194,14 +194,35 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     if nev < 1:
         raise ParameterError("band.nev", s.nev, "the problem is too small for a band solve; use the dense solver")
     w0, w1 = 2 * np.pi * s.f0_hz, 2 * np.pi * s.f1_hz
+    ordering = s.ordering
+    if ordering == "auto":
+        ordering = "METIS_ND" if have_metis() else "MMD_AT_PLUS_A"
+    kept, shifts, fills, nev = _cover_band(M, D, K, s, nev, ordering, progress)
+    lam = np.array(kept.lam, complex)
+    X = np.array(kept.vec).T if kept.lam else np.zeros((n, 0), complex)
+    inb = (lam.imag >= w0) & (lam.imag <= w1) & (np.abs(lam.real) <= s.zeta_max * np.abs(lam))
+    lam, X = lam[inb], X[:, inb]
+    eta = backward_errors(M, D, K, lam, X) if lam.size else np.zeros(0)
+    info = {"method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
+            "ordering": ordering,
+            "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift_last": nev,
+            "lu_fill_max": max(fills), "max_backward_error": float(eta.max()) if eta.size else 0.0,
+            "dedup_max_relative_mismatch": kept.max_mismatch, "dedup_unmatched_in_overlap": kept.missed,
+            "band_hz": [s.f0_hz, s.f1_hz], "zeta_max": s.zeta_max}
+    return modes_from_pairs(speed, lam, X if vectors else None, neutral_tol), info
+
+
+def _cover_band(M, D, K, s, nev, ordering, progress):
+    """(kept eigenpairs, shift records, LU fills, last nev): the shifts of :func:`band_modes`
+    placed from F0 upwards until their covered stretches join past F1 (module docstring),
+    with the fill-reducing ``ordering`` of the LU."""
+    n = M.shape[0]
+    w0, w1 = 2 * np.pi * s.f0_hz, 2 * np.pi * s.f1_hz
     kappa = s.zeta_max / np.sqrt(1.0 - s.zeta_max**2)  # |Re| <= kappa Im in the band
     rng = np.random.default_rng(s.seed)
     v0 = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
     kept = _Kept(s.match_tol)
     lo, centre, shifts, fills = w0, w0, [], []
-    ordering = s.ordering
-    if ordering == "auto":
-        ordering = "METIS_ND" if have_metis() else "MMD_AT_PLUS_A"
     perm = nested_dissection(M, D, K) if ordering == "METIS_ND" else None
     while lo < w1:
         if len(shifts) >= s.max_shifts:
@@ -222,18 +243,7 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
             centre = lo + 0.8 * h
         else:  # a gap below this shift: place the next one nearer
             centre = lo + 0.5 * h
-    lam = np.array(kept.lam, complex)
-    X = np.array(kept.vec).T if kept.lam else np.zeros((n, 0), complex)
-    inb = (lam.imag >= w0) & (lam.imag <= w1) & (np.abs(lam.real) <= s.zeta_max * np.abs(lam))
-    lam, X = lam[inb], X[:, inb]
-    eta = backward_errors(M, D, K, lam, X) if lam.size else np.zeros(0)
-    info = {"method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
-            "ordering": ordering,
-            "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift_last": nev,
-            "lu_fill_max": max(fills), "max_backward_error": float(eta.max()) if eta.size else 0.0,
-            "dedup_max_relative_mismatch": kept.max_mismatch, "dedup_unmatched_in_overlap": kept.missed,
-            "band_hz": [s.f0_hz, s.f1_hz], "zeta_max": s.zeta_max}
-    return modes_from_pairs(speed, lam, X if vectors else None, neutral_tol), info
+    return kept, shifts, fills, nev
 
 
 # ---------------------------------------------------------------------------------------

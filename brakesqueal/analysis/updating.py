@@ -303,20 +303,12 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
     ParameterError
         No parameter, an unknown one or a start value that is not > 0.
     """
-    names = tuple(parameters)
-    if not names:
-        raise ParameterError("updating.parameters", parameters, "must name at least one parameter")
-    for n in names:
-        if evaluate is None:  # a custom evaluate defines its own parameters
-            model.check(n)
-        check_positive(f"updating.parameters.{n}", parameters[n])
+    names = _checked_names(model, parameters, evaluate)
     targets = tuple(targets)
     ev = evaluate or (lambda values: _evaluate(model, targets, values))
     fm = np.array([t.frequency_hz for t in targets])
     zsel = np.array([t.damping_ratio is not None for t in targets])
     zm = np.array([t.damping_ratio if t.damping_ratio is not None else np.nan for t in targets])
-    rnames = tuple([f"f {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets)]
-                   + [f"zeta {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets) if zsel[k]])
 
     def rel(x):
         f, z, _ = ev(dict(zip(names, np.exp(x))))
@@ -324,9 +316,7 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
 
     w = np.concatenate([np.full(fm.size, 1 / sigma_frequency), np.full(int(zsel.sum()), 1 / sigma_damping)])
     x0 = np.log([parameters[n] for n in names])
-    lo = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[0]) if (bounds or {}).get(n, (0,))[0] > 0
-                   else -np.inf for n in names])
-    hi = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[1]) for n in names])
+    lo, hi = _log_bounds(names, bounds)
 
     def jac(x):
         h = 1e-4
@@ -334,16 +324,55 @@ def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: 
         return np.column_stack(cols)
 
     x, success, message, held = _solve(lambda x: w * rel(x), jac, np.clip(x0, lo + 1e-9, hi - 1e-9), lo, hi)
-    J = jac(x)
-    r = rel(x)
+    return _update_result(names, parameters, targets, zsel, ev, (x, jac(x), rel(x), w, held), success, message)
+
+
+def _update_result(names, parameters, targets, zsel, ev, fit, success, message) -> UpdateResult:
+    """The :class:`UpdateResult` of :func:`update` at the solution; ``fit``: (ln p, weighted
+    Jacobian, relative residuals, weights, held on a bound) there; ``ev`` the model evaluation."""
+    x, J, r, w, held = fit
     sd, corr, chi2, dof, factor = _statistics(J, r, w, held)
     p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
+    return UpdateResult(dict(zip(names, p.tolist())), dict(parameters), dict(zip(names, (p * sd).tolist())),
+                        dict(zip(names, (p * sd * factor).tolist())), corr, J / w[:, None],
+                        _residual_names(targets, zsel), r, f, z, _target_macs(targets, sh), chi2, success, message,
+                        {"degrees_of_freedom": dof, "chi2": chi2,
+                         "held_at_bound": [n for n, h in zip(names, held) if h]})
+
+
+def _checked_names(model, parameters, evaluate) -> tuple:
+    """The names of the fitted ``parameters`` of :func:`update`, each known to ``model`` (unless a
+    custom ``evaluate`` defines its own) with a start value > 0."""
+    names = tuple(parameters)
+    if not names:
+        raise ParameterError("updating.parameters", parameters, "must name at least one parameter")
+    for n in names:
+        if evaluate is None:  # a custom evaluate defines its own parameters
+            model.check(n)
+        check_positive(f"updating.parameters.{n}", parameters[n])
+    return names
+
+
+def _log_bounds(names, bounds):
+    """(low, high) of ln p of each parameter from ``bounds`` {name: (low, high)} (default (0, inf):
+    a low bound <= 0 is -inf in ln p)."""
+    lo = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[0]) if (bounds or {}).get(n, (0,))[0] > 0
+                   else -np.inf for n in names])
+    hi = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[1]) for n in names])
+    return lo, hi
+
+
+def _residual_names(targets, zsel) -> tuple:
+    """Names of the residuals: the frequency of every target, then the damping ratio of those
+    with one (``zsel``)."""
+    return tuple([f"f {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets)]
+                 + [f"zeta {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets) if zsel[k]])
+
+
+def _target_macs(targets, sh) -> np.ndarray:
+    """MAC of each target's measured shape with the model's shape ``sh[:, k]`` (nan without one)."""
     macs = []
     for k, t in enumerate(targets):
         macs.append(mac(np.asarray(t.shape, complex), sh[:, k]) if len(t.shape) and sh.shape[0] else np.nan)
-    return UpdateResult(dict(zip(names, p.tolist())), dict(parameters), dict(zip(names, (p * sd).tolist())),
-                        dict(zip(names, (p * sd * factor).tolist())), corr, J / w[:, None], rnames, r, f, z,
-                        np.array(macs), chi2, success, message,
-                        {"degrees_of_freedom": dof, "chi2": chi2,
-                         "held_at_bound": [n for n, h in zip(names, held) if h]})
+    return np.array(macs)

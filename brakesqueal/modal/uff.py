@@ -266,7 +266,19 @@ def read_uff(path: str | os.PathLike, name: str | None = None) -> ModalData:
         freq.append(float(s["freq"]))
         zeta.append(float(s.get("modal_damp_vis", 0.0)))
     _check_modes(path, modes, freq, shapes)
-    first = modes[0][1]
+    name, description, id4 = _names(path, modes[0][1], name)
+    extra = _units(path, modes[0][0], id4)
+    try:
+        return ModalData(np.array(freq), np.array(zeta), ids, xyz, np.array(shapes),
+                         np.array(n), np.array(m), tuple(kind), name, description, **extra)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc.name}", exc.value, exc.allowed) from exc
+
+
+def _names(path: str, first: dict, name: str | None) -> tuple[str, str, str]:
+    """(component name, description, id4 line) of :func:`read_uff` from the first mode's
+    dataset 55: the name written by :func:`write_uff` unless ``name`` is given, else the file
+    name without extension."""
     id1, id2, id4 = (first.get(f"id{i}", "NONE") for i in (1, 2, 4))
     ours = id1.startswith(_TAG.strip())
     if name is None:
@@ -276,9 +288,4 @@ def read_uff(path: str | os.PathLike, name: str | None = None) -> ModalData:
     else:
         description = f"read from UFF file {os.path.basename(path)}" + (
             f": {id1}" if id1 != "NONE" else "")
-    extra = _units(path, modes[0][0], id4)
-    try:
-        return ModalData(np.array(freq), np.array(zeta), ids, xyz, np.array(shapes),
-                         np.array(n), np.array(m), tuple(kind), name, description, **extra)
-    except ParameterError as exc:
-        raise ParameterError(f"{path}: {exc.name}", exc.value, exc.allowed) from exc
+    return name, description, id4

@@ -87,31 +87,7 @@ def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: 
     ParameterError
         An unknown quantity, a NaN or inf value, or no record.
     """
-    sets = []
-    for r in records:
-        if r.quantity not in SPECIFIC_TYPES:
-            raise ParameterError("uff58.quantity", r.quantity, "must be one of " + ", ".join(SPECIFIC_TYPES))
-        f = np.asarray(r.frequency_hz, float)
-        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(np.asarray(r.values, complex)))):
-            raise ParameterError(f"uff58.{r.response} / {r.reference}", "NaN or inf",
-                                 "frequencies and values must be finite (pyuff writes NaN as 0 in binary 58b)")
-        df = np.diff(f)
-        even = f.size > 1 and np.allclose(df, df[0], rtol=1e-9, atol=0.0)
-        kw = dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0])) if even else \
-            dict(abscissa_spacing=0, abscissa_min=0.0, abscissa_inc=0.0)
-        sets.append(pyuff.prepare_58(
-            binary=1 if binary else 0, id1="brakesqueal FRF", id2=_line(r.response), id3=_line(r.reference),
-            id4=_line(f"{r.quantity} [{r.unit}]"), id5=_line(note), func_type=4, ver_num=0, load_case_id=0,
-            rsp_ent_name="resp", rsp_node=int(r.response_node), rsp_dir=int(r.response_dir), ref_ent_name="ref",
-            ref_node=int(r.reference_node), ref_dir=int(r.reference_dir), ord_data_type=6, num_pts=f.size,
-            z_axis_value=0.0, abscissa_spec_data_type=18, abscissa_len_unit_exp=0, abscissa_force_unit_exp=0,
-            abscissa_temp_unit_exp=0, abscissa_axis_units_lab="Hz",
-            ordinate_spec_data_type=SPECIFIC_TYPES[r.quantity][0], ordinate_len_unit_exp=1,
-            ordinate_force_unit_exp=0, ordinate_temp_unit_exp=0, ordinate_axis_units_lab=r.unit,
-            orddenom_spec_data_type=13, orddenom_len_unit_exp=0, orddenom_force_unit_exp=1,
-            orddenom_temp_unit_exp=0, orddenom_axis_units_lab="N", z_axis_spec_data_type=0,
-            z_axis_len_unit_exp=0, z_axis_force_unit_exp=0, z_axis_temp_unit_exp=0, z_axis_axis_units_lab="NONE",
-            data=np.asarray(r.values, complex), x=f, **kw))
+    sets = [_dataset58(r, binary, note) for r in records]
     if not sets:
         raise ParameterError("uff58.records", 0, "needs at least one FRF")
     with atomic_path(path) as tmp:
@@ -119,6 +95,39 @@ def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: 
         uff = pyuff.UFF(str(tmp))
         for s in sets:
             uff.write_sets(s, mode="add")
+
+
+#: the fields of every dataset 58 written that do not depend on the FRF (module notes): an FRF
+#: (function type 4), complex double ordinate (6), frequency abscissa (18), SI units, ordinate
+#: numerator length (exponent 1) over force (denominator 13)
+_FIXED_58 = dict(
+    id1="brakesqueal FRF", func_type=4, ver_num=0, load_case_id=0, rsp_ent_name="resp", ref_ent_name="ref",
+    ord_data_type=6, z_axis_value=0.0, abscissa_spec_data_type=18, abscissa_len_unit_exp=0,
+    abscissa_force_unit_exp=0, abscissa_temp_unit_exp=0, abscissa_axis_units_lab="Hz", ordinate_len_unit_exp=1,
+    ordinate_force_unit_exp=0, ordinate_temp_unit_exp=0, orddenom_spec_data_type=13, orddenom_len_unit_exp=0,
+    orddenom_force_unit_exp=1, orddenom_temp_unit_exp=0, orddenom_axis_units_lab="N", z_axis_spec_data_type=0,
+    z_axis_len_unit_exp=0, z_axis_force_unit_exp=0, z_axis_temp_unit_exp=0, z_axis_axis_units_lab="NONE")
+
+
+def _dataset58(r: FrfRecord, binary: bool, note: str) -> dict:
+    """The pyuff dataset 58 of the record ``r`` (its quantity and values checked first); even
+    abscissa spacing when the frequencies are uniform to 1e-9."""
+    if r.quantity not in SPECIFIC_TYPES:
+        raise ParameterError("uff58.quantity", r.quantity, "must be one of " + ", ".join(SPECIFIC_TYPES))
+    f = np.asarray(r.frequency_hz, float)
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(np.asarray(r.values, complex)))):
+        raise ParameterError(f"uff58.{r.response} / {r.reference}", "NaN or inf",
+                             "frequencies and values must be finite (pyuff writes NaN as 0 in binary 58b)")
+    df = np.diff(f)
+    even = f.size > 1 and np.allclose(df, df[0], rtol=1e-9, atol=0.0)
+    kw = dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0])) if even else \
+        dict(abscissa_spacing=0, abscissa_min=0.0, abscissa_inc=0.0)
+    return pyuff.prepare_58(
+        binary=1 if binary else 0, id2=_line(r.response), id3=_line(r.reference),
+        id4=_line(f"{r.quantity} [{r.unit}]"), id5=_line(note), rsp_node=int(r.response_node),
+        rsp_dir=int(r.response_dir), ref_node=int(r.reference_node), ref_dir=int(r.reference_dir), num_pts=f.size,
+        ordinate_spec_data_type=SPECIFIC_TYPES[r.quantity][0], ordinate_axis_units_lab=r.unit,
+        data=np.asarray(r.values, complex), x=f, **_FIXED_58, **kw)
 
 
 def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:

@@ -231,7 +231,8 @@ def _slices_and_plots(system, res, x, y, out: Path) -> list:
         ("Case B undamped, k_n sweep at mu = 0.5", kn_b5)]
 
 
-def main(argv=None):
+def _arguments(argv):
+    """The command-line options of :func:`main`."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_stability_map"))
     ap.add_argument("--n", type=int, default=61, help="grid points per axis (default 61)")
@@ -239,7 +240,11 @@ def main(argv=None):
                     "points and extrapolate (0: all points)")
     ap.add_argument("--repeat", type=int, default=3, help="runs of the project path (median)")
     ap.add_argument("--workers", type=int, default=None)
-    args = ap.parse_args(argv)
+    return ap.parse_args(argv)
+
+
+def main(argv=None):
+    args = _arguments(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -268,27 +273,13 @@ def main(argv=None):
     naive_wall, naive_cpu = nv_wall * extrap, nv_cpu * extrap
 
     mismatch, lam_err = _compare(res, ref, pts, kn.size)
-    identical = not mismatch
     slices = _slices_and_plots(system, res, x, y, out)
-
     naive_note = "all points" if pts.size == P else f"{pts.size} random points, extrapolated x{extrap:.2f}"
     print(f"stability map {mu.size} x {kn.size} = {P} points (k_n 0-10 GN/m^2, mu 0-0.5), default model")
     print(f"  system build (scenario -> PinOnDisc, not timed below): {t_build:.1f} s")
-    print(f"  DOF {res.info['n_dof']}, eigenproblem after dropping decoupled modes: {res.info['n_solved']} DOF "
-          f"(state {res.info['state_size']}); dropped: {', '.join(res.info['dropped'])}")
-    print(f"  workers {res.info['workers']}, tracked modes {res.info['tracked_modes']} "
-          f"(vectors by {res.info['vectors']})")
-    print()
-    print(f"  {'path':<44}{'wall [s]':>10}{'cpu [s]':>10}{'ms/point':>10}")
-    rows = [("project: stability_map, tracked (band)", map_wall, map_cpu),
-            ("project: stability_map, track=False", eig_wall, eig_cpu),
-            (f"naive loop ({naive_note})", naive_wall, naive_cpu)]
-    for name, w, c in rows:
-        print(f"  {name:<44}{w:>10.3f}{c:>10.3f}{1e3 * w / P:>10.3f}")
-    print(f"  project runs [s]: {', '.join(f'{w:.3f}' for w in map_walls)}; "
-          f"phases of the last: " + ", ".join(f"{k} {v:.3f}" for k, v in res.timings.items()))
-    print(f"  speedup (wall): tracked {naive_wall / map_wall:.1f}x, eigenvalues only {naive_wall / eig_wall:.1f}x;"
-          f" (cpu): {naive_cpu / map_cpu:.1f}x, {naive_cpu / eig_cpu:.1f}x")
+    _print_timings(res, P, [("project: stability_map, tracked (band)", map_wall, map_cpu),
+                            ("project: stability_map, track=False", eig_wall, eig_cpu),
+                            (f"naive loop ({naive_note})", naive_wall, naive_cpu)], map_walls)
     print(f"  unstable sets compared on {pts.size} points: {len(mismatch)} mismatches; "
           f"max relative eigenvalue difference {lam_err:.2e}")
     for iy, ix, a, b in mismatch[:5]:
@@ -302,7 +293,25 @@ def main(argv=None):
     print(f"  plots: {out}")
     print(f"RESULT map_wall_s={map_wall:.3f} naive_wall_s={naive_wall:.3f} speedup={naive_wall / map_wall:.2f} "
           f"eigenvalues_only_wall_s={eig_wall:.3f} speedup_eigenvalues_only={naive_wall / eig_wall:.2f} "
-          f"points={P} identical_unstable_sets={identical}")
+          f"points={P} identical_unstable_sets={not mismatch}")
+
+
+def _print_timings(res, P: int, rows: list, map_walls: list) -> None:
+    """Print the map's model facts and the table of wall and CPU times of ``rows`` (path, wall,
+    cpu: the tracked project path, the untracked one, the naive loop) over ``P`` points."""
+    (_, map_wall, map_cpu), (_, eig_wall, eig_cpu), (_, naive_wall, naive_cpu) = rows
+    print(f"  DOF {res.info['n_dof']}, eigenproblem after dropping decoupled modes: {res.info['n_solved']} DOF "
+          f"(state {res.info['state_size']}); dropped: {', '.join(res.info['dropped'])}")
+    print(f"  workers {res.info['workers']}, tracked modes {res.info['tracked_modes']} "
+          f"(vectors by {res.info['vectors']})")
+    print()
+    print(f"  {'path':<44}{'wall [s]':>10}{'cpu [s]':>10}{'ms/point':>10}")
+    for name, w, c in rows:
+        print(f"  {name:<44}{w:>10.3f}{c:>10.3f}{1e3 * w / P:>10.3f}")
+    print(f"  project runs [s]: {', '.join(f'{w:.3f}' for w in map_walls)}; "
+          f"phases of the last: " + ", ".join(f"{k} {v:.3f}" for k, v in res.timings.items()))
+    print(f"  speedup (wall): tracked {naive_wall / map_wall:.1f}x, eigenvalues only {naive_wall / eig_wall:.1f}x;"
+          f" (cpu): {naive_cpu / map_cpu:.1f}x, {naive_cpu / eig_cpu:.1f}x")
 
 
 if __name__ == "__main__":

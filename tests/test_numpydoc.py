@@ -54,7 +54,7 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
-    "analysis/modal_lsfd.py", "modal/beam_section.py",
+    "analysis/modal_lsfd.py", "modal/beam_section.py", "schema_param.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

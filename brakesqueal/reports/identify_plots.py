@@ -62,8 +62,7 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
     Path
         The PNG written.
     """
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch, Rectangle
+    from matplotlib.patches import Patch
     plt = _plt()
     g = result.grid
     X, Y = np.meshgrid(g.kn / 1e9, g.kt / 1e9, indexing="ij")
@@ -71,36 +70,12 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
     amb = (np.min(g.share, axis=0) < 0.5).astype(float)
     if amb.any():
         ax.contourf(X, Y, amb, levels=[0.5, 1.5], colors=["0.85"])
-    colors = ("tab:red", "tab:blue")
-    handles = []
-    for m, (name, ft, col) in enumerate(zip(result.modes, result.targets_hz, colors)):
-        idx = g.mode_index[m]
-        lev = np.unique(idx)
-        if lev.size > 1:
-            ax.contour(X, Y, idx, levels=lev[:-1] + 0.5, colors=[col], linestyles=":", linewidths=0.8, alpha=0.6)
-        # no contour through a jump: mask the nodes next to a mode-identity switch
-        F = np.ma.masked_array(g.frequency_hz[m], mask=_next_to_switch(idx))
-        if F.count() and F.min() <= ft <= F.max():
-            ax.contour(X, Y, F, levels=[ft], colors=[col], linewidths=1.8)
-        handles.append(Line2D([], [], color=col, lw=1.8, label=f"{name} mode at {ft:.1f} Hz"))
-        handles.append(Line2D([], [], color=col, lw=0.8, ls=":", label=f"{name}: mode-identity switch"))
+    handles = _draw_iso_curves(ax, result, X, Y)
     if thesis_box:
-        kn_lo, kn_hi = THESIS_RANGES["normal_stiffness_per_length"]
-        kt_lo, kt_hi = THESIS_RANGES["tangential_stiffness_per_length"]
-        ax.add_patch(Rectangle((kn_lo / 1e9, kt_lo / 1e9), (kn_hi - kn_lo) / 1e9, (kt_hi - kt_lo) / 1e9,
-                               fill=False, ec="green", lw=1.5))
-        handles.append(Patch(fill=False, ec="green", label="thesis ranges (Sec. 7.3, all loads)"))
+        handles.append(_draw_thesis_box(ax))
     if amb.any():
         handles.append(Patch(color="0.85", label="a named coordinate has < 50 % of its mode"))
-    if result.intersects:
-        ax.plot(result.kn / 1e9, result.kt / 1e9, "ko", ms=8)
-        handles.append(Line2D([], [], color="k", marker="o", ls="", label=f"intersection ({result.kn / 1e9:.3f}, "
-                              f"{result.kt / 1e9:.3f}) GN/m$^2$"))
-    else:
-        ax.plot(result.kn / 1e9, result.kt / 1e9, "kx", ms=10, mew=2)
-        res = ", ".join(f"{r:+.1f}" for r in result.residuals_hz)
-        handles.append(Line2D([], [], color="k", marker="x", mew=2, ls="",
-                              label=f"NO intersection: closest point, residuals {res} Hz"))
+    handles.append(_draw_point(ax, result))
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set(xlabel="normal contact stiffness $k_n$ [GN/m$^2$]", ylabel="tangential contact stiffness $k_t$ [GN/m$^2$]",
@@ -111,6 +86,52 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _draw_iso_curves(ax, result: StiffnessIdentification, X, Y) -> list:
+    """Draw each mode's iso-frequency contour at its target (not through the grid cells next to a
+    mode-identity switch) and its switch lines (dotted) on the grid (X, Y) [GN/m^2] of
+    :func:`plot_iso_frequency`; returns their legend handles."""
+    from matplotlib.lines import Line2D
+    g = result.grid
+    handles = []
+    for m, (name, ft, col) in enumerate(zip(result.modes, result.targets_hz, ("tab:red", "tab:blue"))):
+        idx = g.mode_index[m]
+        lev = np.unique(idx)
+        if lev.size > 1:
+            ax.contour(X, Y, idx, levels=lev[:-1] + 0.5, colors=[col], linestyles=":", linewidths=0.8, alpha=0.6)
+        # no contour through a jump: mask the nodes next to a mode-identity switch
+        F = np.ma.masked_array(g.frequency_hz[m], mask=_next_to_switch(idx))
+        if F.count() and F.min() <= ft <= F.max():
+            ax.contour(X, Y, F, levels=[ft], colors=[col], linewidths=1.8)
+        handles.append(Line2D([], [], color=col, lw=1.8, label=f"{name} mode at {ft:.1f} Hz"))
+        handles.append(Line2D([], [], color=col, lw=0.8, ls=":", label=f"{name}: mode-identity switch"))
+    return handles
+
+
+def _draw_thesis_box(ax):
+    """Draw the thesis' ranges of k_n, k_t (Sec. 7.3, all loads) as a green box [GN/m^2];
+    returns its legend handle."""
+    from matplotlib.patches import Patch, Rectangle
+    kn_lo, kn_hi = THESIS_RANGES["normal_stiffness_per_length"]
+    kt_lo, kt_hi = THESIS_RANGES["tangential_stiffness_per_length"]
+    ax.add_patch(Rectangle((kn_lo / 1e9, kt_lo / 1e9), (kn_hi - kn_lo) / 1e9, (kt_hi - kt_lo) / 1e9,
+                           fill=False, ec="green", lw=1.5))
+    return Patch(fill=False, ec="green", label="thesis ranges (Sec. 7.3, all loads)")
+
+
+def _draw_point(ax, result: StiffnessIdentification):
+    """Mark the identified point (o: intersection, x: closest point, with its residuals);
+    returns its legend handle."""
+    from matplotlib.lines import Line2D
+    if result.intersects:
+        ax.plot(result.kn / 1e9, result.kt / 1e9, "ko", ms=8)
+        return Line2D([], [], color="k", marker="o", ls="", label=f"intersection ({result.kn / 1e9:.3f}, "
+                      f"{result.kt / 1e9:.3f}) GN/m$^2$")
+    ax.plot(result.kn / 1e9, result.kt / 1e9, "kx", ms=10, mew=2)
+    res = ", ".join(f"{r:+.1f}" for r in result.residuals_hz)
+    return Line2D([], [], color="k", marker="x", mew=2, ls="",
+                  label=f"NO intersection: closest point, residuals {res} Hz")
 
 
 def plot_identified(rows: list[IdentificationRow], path, *, title: str = "") -> Path:

@@ -97,30 +97,8 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
     fig = plt.figure(figsize=(13, 8.5))
     grid = fig.add_gridspec(2, 2, width_ratios=(3.2, 1.0))
     ax_f, ax_a = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0])
-    ax_f.plot(theta, f, color="0.6", lw=0.6, label="peak frequency (50 ms Hann windows)")
-    ax_f.plot(theta, fs, "k-", lw=1.2, label=f"moving average {_SMOOTH_S:g} s")
-    ax_f.plot(theta[lo], fs[lo], "o", color="C0", label="minima")
-    ax_f.plot(theta[hi], fs[hi], "o", color="C3", label="maxima")
-    if thesis_band_hz and masses:
-        for y in thesis_band_hz:
-            ax_f.axhline(y, color="C2", ls="--", lw=1.0)
-        ax_f.text(theta[0], thesis_band_hz[1], " thesis 2634-2648 Hz", color="C2", va="bottom", fontsize=8)
-    cyc = stats["frequency_cycles_per_revolution"]
-    ax_f.set(ylabel="squeal frequency [Hz]", title=(
-        f"(a) squeal frequency after {stats['settled_from_s']:.2f} s: {stats['squeal_frequency_min_hz']:.1f}-"
-        f"{stats['squeal_frequency_max_hz']:.1f} Hz, " + (f"{cyc:.2f} cycles per revolution" if cyc else "constant")
-        + f" ({stats['revolutions']:.2f} revolutions tracked)"))
-    mid, half = 0.5 * (fs.max() + fs.min()), max(0.6 * (f.max() - f.min()), 10.0)
-    band = thesis_band_hz if thesis_band_hz and masses else (mid, mid)
-    ax_f.set_ylim(min(mid - half, band[0] - 2.0), max(mid + half, band[1] + 2.0))
-    ax_f.legend(loc="lower right", fontsize=8, ncol=2)
-    env = envelope(t, v, f0)
-    edge = _edge(t)
-    step = max(1, t.size // 20000)
-    ax_a.plot(theta_t[:-edge:step], env[:-edge:step], "C0-", lw=0.8)
-    ax_a.set(xlabel="disc rotation angle Omega t [deg]", ylabel="envelope of disc velocity [m/s]",
-             title="(b) amplitude envelope (band-pass f0 +- 10 %, Hilbert)")
-    ax_a.set_ylim(0, 1.15 * env[sel].max())
+    _frequency_panel(ax_f, theta, (f, fs, lo, hi), stats, thesis_band_hz if masses else None)
+    _envelope_panel(ax_a, theta_t, envelope(t, v, f0), _edge(t), sel)
     for ax in (ax_f, ax_a):
         ax.set_xlim(0, max(theta_t[-1], 1.0))
         _mark_mass_positions(ax, run["scenario"], theta_t[-1])
@@ -135,6 +113,41 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _frequency_panel(ax, theta: np.ndarray, track: tuple, stats: dict, thesis_band_hz: tuple | None) -> None:
+    """Panel (a) of :func:`plot_frequency_vs_angle`: the tracked peak frequency, its moving
+    average and their minima and maxima (``track``: f, smoothed f, indices of the minima and
+    maxima) against the rotation angle ``theta`` [deg]; the thesis band if given."""
+    f, fs, lo, hi = track
+    ax.plot(theta, f, color="0.6", lw=0.6, label="peak frequency (50 ms Hann windows)")
+    ax.plot(theta, fs, "k-", lw=1.2, label=f"moving average {_SMOOTH_S:g} s")
+    ax.plot(theta[lo], fs[lo], "o", color="C0", label="minima")
+    ax.plot(theta[hi], fs[hi], "o", color="C3", label="maxima")
+    if thesis_band_hz:
+        for y in thesis_band_hz:
+            ax.axhline(y, color="C2", ls="--", lw=1.0)
+        ax.text(theta[0], thesis_band_hz[1], " thesis 2634-2648 Hz", color="C2", va="bottom", fontsize=8)
+    cyc = stats["frequency_cycles_per_revolution"]
+    ax.set(ylabel="squeal frequency [Hz]", title=(
+        f"(a) squeal frequency after {stats['settled_from_s']:.2f} s: {stats['squeal_frequency_min_hz']:.1f}-"
+        f"{stats['squeal_frequency_max_hz']:.1f} Hz, " + (f"{cyc:.2f} cycles per revolution" if cyc else "constant")
+        + f" ({stats['revolutions']:.2f} revolutions tracked)"))
+    mid, half = 0.5 * (fs.max() + fs.min()), max(0.6 * (f.max() - f.min()), 10.0)
+    band = thesis_band_hz if thesis_band_hz else (mid, mid)
+    ax.set_ylim(min(mid - half, band[0] - 2.0), max(mid + half, band[1] + 2.0))
+    ax.legend(loc="lower right", fontsize=8, ncol=2)
+
+
+def _envelope_panel(ax, theta_t: np.ndarray, env: np.ndarray, edge: int, sel) -> None:
+    """Panel (b) of :func:`plot_frequency_vs_angle`: the amplitude envelope ``env`` against the
+    rotation angle ``theta_t`` [deg] (without the ``edge`` samples at the end), scaled to its
+    settled part ``sel``."""
+    step = max(1, theta_t.size // 20000)
+    ax.plot(theta_t[:-edge:step], env[:-edge:step], "C0-", lw=0.8)
+    ax.set(xlabel="disc rotation angle Omega t [deg]", ylabel="envelope of disc velocity [m/s]",
+           title="(b) amplitude envelope (band-pass f0 +- 10 %, Hilbert)")
+    ax.set_ylim(0, 1.15 * env[sel].max())
 
 
 def _polar_positions(ax, scenario: dict, tt: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:

@@ -224,16 +224,7 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     fs, rs = tracks.frequencies_hz, tracks.growth_rates
     unst = tracks.unstable
     shown = [t for t in range(fs.shape[1]) if tracks.in_band(t)] or list(range(fs.shape[1]))
-    names = _track_names(tracks.labels, shown)
-    col = _colours(shown)
-    if len(shown) > 10:  # many modes (no band): colour the unstable ones only
-        hot = [t for t in shown if unst[:, t].any()]
-        col = {t: "0.6" for t in shown}
-        col.update(_colours(hot))
-        names = {t: (names[t] if t in hot else None) for t in shown}
-        a_grey = next((t for t in shown if t not in hot), None)
-        if a_grey is not None:
-            names[a_grey] = "stable modes"
+    col, names = _sweep_styles(tracks, shown)
     fig, axs = plt.subplots(1, 2, figsize=(13, 5.4), constrained_layout=True)
     a, b = axs
     for t in shown:
@@ -257,14 +248,7 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     a.set_title("(a) natural frequencies (thick: unstable)", fontsize=10)
     a.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, framealpha=0.9,
              title="tracks, named at the sweep's start", title_fontsize=8)
-    b.axvline(0.0, color="k", lw=0.8)
-    rmax = np.nanmax(np.abs(rs[:, shown]))
-    if rmax > 0:
-        b.set_xlim(-1.1 * rmax, 1.1 * rmax)
-    b.set_xlabel("Re(lambda) [1/s]")
-    b.set_ylabel("Im(lambda) / 2 pi [Hz]")
-    b.set_title(f"(b) eigenvalues on the complex plane (thick: unstable)\no: {display(name, tracks.values[0])}, "
-                f"square: {display(name, tracks.values[-1])}, *: events", fontsize=10)
+    _complex_plane_labels(b, tracks, rs[:, shown])
     at = ", ".join(display(k, v) for k, v in sl["at"].items())
     fixed = ", ".join(display(k, v) for k, v in res.values.items() if v is not None and k in DISPLAY
                       and k not in sl["at"])
@@ -273,6 +257,36 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path.name
+
+
+def _sweep_styles(tracks, shown) -> tuple[dict, dict]:
+    """(colour, legend name) of each shown track of :func:`plot_sweep`; with more than ten
+    (no band) only the unstable ones are coloured and named, the others grey as "stable modes"."""
+    names = _track_names(tracks.labels, shown)
+    col = _colours(shown)
+    if len(shown) > 10:  # many modes (no band): colour the unstable ones only
+        hot = [t for t in shown if tracks.unstable[:, t].any()]
+        col = {t: "0.6" for t in shown}
+        col.update(_colours(hot))
+        names = {t: (names[t] if t in hot else None) for t in shown}
+        a_grey = next((t for t in shown if t not in hot), None)
+        if a_grey is not None:
+            names[a_grey] = "stable modes"
+    return col, names
+
+
+def _complex_plane_labels(b, tracks, rs) -> None:
+    """Axes of panel (b) of :func:`plot_sweep`: Re = 0, limits symmetric about it from the growth
+    rates ``rs`` [1/s] of the shown tracks, labels and title."""
+    name = tracks.parameter
+    b.axvline(0.0, color="k", lw=0.8)
+    rmax = np.nanmax(np.abs(rs))
+    if rmax > 0:
+        b.set_xlim(-1.1 * rmax, 1.1 * rmax)
+    b.set_xlabel("Re(lambda) [1/s]")
+    b.set_ylabel("Im(lambda) / 2 pi [Hz]")
+    b.set_title(f"(b) eigenvalues on the complex plane (thick: unstable)\no: {display(name, tracks.values[0])}, "
+                f"square: {display(name, tracks.values[-1])}, *: events", fontsize=10)
 
 
 def plot_locations(results: list, maps: list, path: Path, title: str = "") -> str:

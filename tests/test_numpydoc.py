@@ -54,6 +54,16 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
+    *(f"assembly/{m}.py" for m in ("brake", "disc_brake_static", "export", "linear", "modal_form", "rotor_stator",
+                                   "rotor_stator_waves", "speed_matrices", "squeal")),
+    *(f"components/{m}.py" for m in ("contact", "friction", "ldv", "pad", "pad_areas", "pad_params", "pin")),
+    "fe/pad_mesh.py",
+    *(f"cosim/{m}.py" for m in ("build", "fmu_boot", "fmu_documentation", "fmu_log", "metadata", "slave_checks",
+                                "slave_derivatives", "slave_description", "slave_fmi3", "slave_state",
+                                "slave_variables", "ssp", "ssp_ecos", "ssp_export", "ssp_format", "ssp_read",
+                                "ssp_run", "wrapper")),
+    *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
+    "_ccompile.py", "_defaults.py", "_threads.py",
     "analysis/modal_lsfd.py", "modal/beam_section.py", "schema_param.py",
 )
 

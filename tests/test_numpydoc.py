@@ -67,6 +67,7 @@ MODULES = (
     "assembly/exponential_run.py", "assembly/monolithic.py", "assembly/results.py", "components/fmu_units.py",
     "cosim/predictive_system.py",
     "assembly/kernel.py", "assembly/checkpoint.py", "assembly/kernel_model.py",
+    "analysis/modal_lsfd.py", "modal/beam_section.py", "schema_param.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

@@ -1,7 +1,7 @@
 """Benchmark of the vehicle-level brake FMU in a braking stop.
 
 The stop of ``scenarios/braking_stop.toml``: the PinOnDiscBrake FMU (thesis Fig. 5.5 brake)
-in the BrakeVehicle FMU under the fmpy master of ``brakesqueal.studies.stop``, 1 ms
+in the BrakeVehicle FMU under the fmpy master of ``brakesqueal.studies.stop.run``, 1 ms
 communication step, from 60 rev/min of the disc to rest (about 5 s) and on to the file's
 stop time. Measured: the wall time of the brake FMU's doStep calls (the real-time factor is
 simulated seconds per wall second of those) and their process CPU time (``realtime_factor_cpu``:
@@ -24,7 +24,7 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
-from brakesqueal.studies.stop import load_stop, run_stop, summarise_stop
+from brakesqueal.studies.stop.run import load_stop, run_stop, summarise_stop
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "braking_stop.toml"
 

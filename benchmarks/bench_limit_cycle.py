@@ -38,7 +38,7 @@ from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle  # n
 from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle  # noqa: E402
 from brakesqueal.assembly.monolithic import simulate  # noqa: E402
 from brakesqueal.scenario import load_scenario  # noqa: E402
-from brakesqueal.studies.limit_cycle_study import time_integration_cycle  # noqa: E402
+from brakesqueal.studies.run.limit_cycle_study import time_integration_cycle  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
 

@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from brakesqueal.studies.sweep import BLAS_ENV, run_sweep
-from brakesqueal.studies.sweep_spec import parse_sweep
-from brakesqueal.studies.sweep_store import SweepStore
+from brakesqueal.studies.sweep.run import BLAS_ENV, run_sweep
+from brakesqueal.studies.sweep.spec import parse_sweep
+from brakesqueal.studies.sweep.store import SweepStore
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 MC_AXES = [{"key": "contact.friction.dynamic_coefficient", "distribution": "normal", "mean": 0.15, "std": 0.015},
@@ -64,8 +64,8 @@ def _run(spec, address: str, folder: Path) -> dict:
 def bench(workers: int, specs, tmp: Path) -> dict:
     from distributed import Client, LocalCluster
 
-    from brakesqueal.studies.sweep import payload_of
-    from brakesqueal.studies.sweep_eval import warm_up
+    from brakesqueal.studies.sweep.points import warm_up
+    from brakesqueal.studies.sweep.run import payload_of
 
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",

@@ -122,7 +122,7 @@ def test_stop_ssp_for_fmpy(built, tmp_path):
     step and the load profile as Reals and an Integer (fmpy sets no Strings)."""
     from fmpy.ssp.ssd import read_ssd
 
-    from brakesqueal.studies.stop import RECORDED, load_stop, write_stop_ssp
+    from brakesqueal.studies.stop.run import RECORDED, load_stop, write_stop_ssp
 
     sc, veh = load_stop(STOP)
     path = write_stop_ssp(sc, veh, tmp_path / "stop.ssp", built["PinOnDiscBrake"].parent)
@@ -247,7 +247,7 @@ def test_stop_under_fmpy_and_libcosim(built, tmp_path, step):
     1e-5 (measured 8e-8, 4.3e-6: at 10 ms a level of 4e-5 m/s differs by 5.6e-10 m/s)."""
     from dataclasses import replace
 
-    from brakesqueal.studies.stop import load_stop, run_stop, run_stop_libcosim, write_stop_ssp
+    from brakesqueal.studies.stop.run import load_stop, run_stop, run_stop_libcosim, write_stop_ssp
 
     sc, veh = load_stop(STOP)
     veh = replace(veh, communication_step=step)
@@ -267,7 +267,7 @@ def _jacobi_with_fmpy_start(paths, sc, veh, stop_time):
     the brake's input start values from the vehicle at t = 0 (fmpy sets them from the
     parameter set), every connected input 0 during the first step. Returns the disc speed,
     torque and level at each step end."""
-    from brakesqueal.studies.stop import CONNECTIONS, brake_parameters, vehicle_parameters
+    from brakesqueal.studies.stop.run import CONNECTIONS, brake_parameters, vehicle_parameters
 
     H, v = veh.communication_step, veh.vehicle()
     start = {"disc_speed": v.disc_speed(v.initial_speed), "normal_load": v.load(0.0),
@@ -306,7 +306,7 @@ def test_fmpy_simulate_ssp_is_our_jacobi_master_with_fmpy_start(built, tmp_path)
     start gives the same disc speed, torque and level bit for bit over 0.3 s (0.0 measured)."""
     from dataclasses import replace
 
-    from brakesqueal.studies.stop import load_stop, run_stop_fmpy_ssp, write_stop_ssp
+    from brakesqueal.studies.stop.run import load_stop, run_stop_fmpy_ssp, write_stop_ssp
 
     sc, veh = load_stop(STOP)
     veh = replace(veh, communication_step=1e-2, stop_time=0.3)
@@ -343,7 +343,7 @@ def test_stop_under_fmpy_simulate_ssp_at_10ms_as_at_1ms(built, tmp_path):
       hold_speed (0.2 rad/s = 1.9 rev/min) in both."""
     from dataclasses import replace
 
-    from brakesqueal.studies.stop import load_stop, run_stop, run_stop_fmpy_ssp, summarise_stop, write_stop_ssp
+    from brakesqueal.studies.stop.run import load_stop, run_stop, run_stop_fmpy_ssp, summarise_stop, write_stop_ssp
 
     sc, veh = load_stop(STOP)
     fine = run_stop(sc, veh, built["PinOnDiscBrake"].parent)

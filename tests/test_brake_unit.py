@@ -18,7 +18,7 @@ import pytest
 from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
 from brakesqueal.components.vehicle import VehicleState
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.stop import load_stop
+from brakesqueal.studies.stop.run import load_stop
 
 STOP = Path(__file__).resolve().parents[1] / "scenarios" / "braking_stop.toml"
 

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from brakesqueal.studies.runner import run_scenario
+from brakesqueal.studies.run.runner import run_scenario
 
 import _reference as ref
 

@@ -18,7 +18,7 @@ from brakesqueal.assembly.disc_brake_unit import DiscBrakeUnit
 from brakesqueal.assembly.nodal_brake import NodalBrake
 from brakesqueal.cosim.fmu import FmuInstance
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.disc_brake_stop import disc_brake_parameters, load_disc_brake_stop
+from brakesqueal.studies.stop.disc_brake import disc_brake_parameters, load_disc_brake_stop
 
 ROOT = Path(__file__).resolve().parents[1]
 STOP = ROOT / "scenarios" / "disc_brake_stop.toml"
@@ -119,9 +119,9 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     within three standard errors of a difference of two such means (the zero-crossing frequency
     wanders: its spread over the window, over the 5 independent 40 ms windows of 0.2 s) [+4.0 /
     +3.5 % against bounds of 7.8 / 9.2 %]."""
-    from brakesqueal.studies.disc_brake_stop import load_disc_brake_stop, run_disc_brake_stop
-    from brakesqueal.studies.disc_brake_stop import write_disc_brake_stop_ssp as write_ssp
-    from brakesqueal.studies.stop import run_stop_libcosim
+    from brakesqueal.studies.stop.disc_brake import load_disc_brake_stop, run_disc_brake_stop
+    from brakesqueal.studies.stop.disc_brake import write_disc_brake_stop_ssp as write_ssp
+    from brakesqueal.studies.stop.run import run_stop_libcosim
 
     sc, veh = load_disc_brake_stop(STOP)
     a = run_disc_brake_stop(sc, veh, built["DiscBrake"].parent, stop_time=0.3)["columns"]

@@ -171,7 +171,7 @@ def test_ecos_equals_libcosim_on_predictive_package(predictive, fig55_scenario):
 def stop_1ms(fmu_dir, tmp_path_factory):
     """The braking stop (PinOnDiscBrake + BrakeVehicle) at the 1 ms communication step: its
     scenario, vehicle and SSP package (stop.ssp as `brakesqueal stop` writes it), 0.1 s."""
-    from brakesqueal.studies.stop import load_stop, write_stop_ssp
+    from brakesqueal.studies.stop.run import load_stop, write_stop_ssp
 
     sc, veh = load_stop(STOP)
     veh = replace(veh, communication_step=1e-3)
@@ -200,7 +200,7 @@ def test_brake_fmu_under_ecos_at_1ms(stop_1ms):
     under libcosim from the same stop.ssp at 1 ms: the same Jacobi exchange, the same
     tolerances as libcosim against our master (STOP_TOLERANCE; Ecos measured against libcosim
     0 / 0 / 0 and against our master 7e-14, 8e-11, 9e-8 over 0.1 s, the slow test)."""
-    from brakesqueal.studies.stop import run_stop_libcosim
+    from brakesqueal.studies.stop.run import run_stop_libcosim
 
     _, veh, ssp = stop_1ms
     T = 0.05
@@ -220,7 +220,7 @@ def test_brake_fmu_under_ecos_at_1ms(stop_1ms):
 def test_brake_fmu_under_ecos_as_under_our_master(stop_1ms, fmu_dir):
     """0.1 s of the stop at 1 ms under Ecos against our fmpy master (run_stop): within the
     tolerances libcosim meets against it (STOP_TOLERANCE, test_brake_fmu.py)."""
-    from brakesqueal.studies.stop import run_stop
+    from brakesqueal.studies.stop.run import run_stop
 
     sc, veh, ssp = stop_1ms
     r = run_ecos(ssp, 0.1, STOP_RECORD)
@@ -280,7 +280,7 @@ def test_proxyfmu_runs_fmus_of_two_builds(stop_1ms, fmu_dir, tmp_path):
     import shutil
 
     from brakesqueal.cosim.fmu import FmuInstance
-    from brakesqueal.studies.stop import write_stop_ssp
+    from brakesqueal.studies.stop.run import write_stop_ssp
 
     sc, veh, single = stop_1ms
     brake_b = _second_build(tmp_path)

@@ -91,7 +91,7 @@ def test_fe_fig4_11_has_the_thesis_mode_counts_lock_in_and_lock_out(fe_cache):
     mu = 0.15 the (3,0)c mode locks in with the pin's second y bending and locks out again
     below 10 GN/m^2 (reduced cost: 41 points instead of 201)."""
     from brakesqueal.analysis.affine import AffineContactModel
-    from brakesqueal.studies.study import parse_study, run_study
+    from brakesqueal.studies.study.run import parse_study, run_study
 
     sc = load_scenario(ROOT / "scenarios" / "fig4_11_kn_sweep_fe.toml")
     system = sc.build_system()

@@ -188,7 +188,7 @@ def test_bad_material_and_request():
 def test_fe_modes_refuses_unknown_model(tmp_path):
     """Documented interface: an unknown model is refused by name and no output folder is
     created."""
-    from brakesqueal.studies.fe_report import run_fe_modes
+    from brakesqueal.studies.model.fe_report import run_fe_modes
     with pytest.raises(ParameterError) as exc:
         run_fe_modes("table3.9", tmp_path / "out")
     assert exc.value.name == "fe-modes.model" and not (tmp_path / "out").exists()

@@ -23,7 +23,7 @@ from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.modal.uff58 import FrfRecord, read_frf_csv, read_uff58, write_frf_csv, write_uff58
 from brakesqueal.scenario import parse_scenario
-from brakesqueal.studies.frf_study import parse_frf
+from brakesqueal.studies.frf.run import parse_frf
 
 DISC = FrfPoint("disc", 0.12, 20.0)
 PIN_Y = FrfPoint("pin", direction="y")

@@ -16,7 +16,9 @@ Layers, lowest first; a module may import its own layer and the layers below it 
                                      do not import each other
   5 reports     reports/             figures and report folders drawn from results
   6 studies     studies/             scenario files and the runners that compute and write
-                                     (they draw their figures with reports/)
+                                     (they draw their figures with reports/); one subpackage
+                                     per topic (run, stop, study, sweep, ...), and the topics
+                                     do not import each other
   7 cli         cli/                 the command line
 
 The FMU slaves (``python_slaves/``, outside the package) may import every layer up to cosim
@@ -169,6 +171,23 @@ def test_no_upward_arrow():
     """Every import points to the module's own layer or one below it (module docstring),
     except the arrows listed in KNOWN_UPWARD."""
     assert _upward(import_graph()) == set(KNOWN_UPWARD)
+
+
+def _study_topic(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[2] if len(parts) > 3 and parts[1] == "studies" else None
+
+
+@pytest.mark.conformance
+def test_study_topics_do_not_import_each_other():
+    """The subpackages of ``studies/`` (one per topic: run, stop, study, sweep, ...) import
+    their own modules and the layers below, never another topic: a topic's code is in its
+    folder (``brakesqueal/studies/__init__.py``); only ``studies/scripting.py`` calls several."""
+    graph = import_graph()
+    bad = sorted((src, dst) for src, deps in graph.items() for dst in deps
+                 if _study_topic(src) and _study_topic(dst) and _study_topic(src) != _study_topic(dst))
+    assert bad == []
+    assert len({_study_topic(m) for m in graph} - {None}) >= 5
 
 
 @pytest.mark.conformance

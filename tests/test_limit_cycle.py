@@ -67,7 +67,7 @@ def test_default_limit_cycle_against_fast_solver(fig55_scenario, fig55_system):
     by the convergence check) against the fast solver run 0.5 s (second implementation: the
     compiled time integration; its last 0.1 s fitted by a Fourier series): frequency within
     0.05 %, fundamental amplitude of the disc's out-of-plane velocity within 1 %, stable."""
-    from brakesqueal.studies.limit_cycle_study import time_integration_cycle
+    from brakesqueal.studies.run.limit_cycle_study import time_integration_cycle
     lc = limit_cycle(fig55_system)
     ti = time_integration_cycle(fig55_system, fig55_scenario)
     assert lc.frequency_hz == pytest.approx(ti["frequency_hz"], rel=5e-4)
@@ -112,7 +112,7 @@ def test_sweep_spec_accepts_limit_cycle_and_refuses_bad_options():
     analysis is refused naming the key."""
     from pathlib import Path
 
-    from brakesqueal.studies.sweep_spec import parse_sweep
+    from brakesqueal.studies.sweep.spec import parse_sweep
     scen = Path(__file__).resolve().parents[1] / "scenarios"
     doc = {"base": "fig5_5_tuned.toml", "analysis": "limit_cycle", "band_hz": [2000.0, 3500.0],
            "axis": [{"key": "drive.speed_rpm", "values": [2.0, 4.0]}]}

@@ -15,14 +15,14 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario
-from brakesqueal.studies.mistuning_screen import (
+from brakesqueal.studies.mistuning.screen import (
     FrozenAngleScreen,
     enumerate_patterns,
     exhaustive_search,
     refine_pattern,
     rpm_to_rad_per_s,
 )
-from brakesqueal.studies.mistuning_search import THESIS_FIG5_16, parse_mistuning_search
+from brakesqueal.studies.mistuning.search import THESIS_FIG5_16, parse_mistuning_search
 
 RPM = 4.0
 OMEGA = float(rpm_to_rad_per_s(RPM))

@@ -13,7 +13,7 @@ from brakesqueal.components.contact import ContactLine
 from brakesqueal.components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import load_scenario
-from brakesqueal.studies.modelica_export import IMPULSE
+from brakesqueal.studies.model.modelica_export import IMPULSE
 
 import _modelica as mo
 

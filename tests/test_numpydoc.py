@@ -32,7 +32,7 @@ MODULES = (
         "__init__", "caliper", "disc", "drive", "pad_contact", "predictive_contact", "subsystem", "vehicle")),
     *(f"cosim/{m}.py" for m in ("__init__", "build_fmi3", "coupling", "fmu", "implicit", "metadata_fmi3", "stepping")),
     "cli/__init__.py", "cli/__main__.py", "fe/layered.py", "fe/pad3d.py", "reports/disc_brake_plots.py",
-    "scenario/disc_brake.py", "studies/disc_brake_convergence.py", "studies/disc_brake_study.py",
+    "scenario/disc_brake.py", "studies/disc_brake/convergence.py", "studies/disc_brake/run.py",
     *(f"analysis/{m}.py" for m in (
         "__init__", "affine", "cea", "disc_brake", "hb_contact", "energy", "energy_tracking", "frf", "frf_poles",
         "identify", "identify_closest",
@@ -50,10 +50,10 @@ MODULES = (
         "speed_study_plots", "stop_plots", "study_plots", "sweep_plots")),
     *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
     *(f"studies/{m}.py" for m in (
-        "__init__", "cosim_runner", "fe_report", "frf_study", "mistuning_screen", "mistuning_search",
-        "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
-        "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
-        "sweep_spec", "sweep_store")),
+        "__init__", "scripting", "frf/run", "mistuning/screen", "mistuning/search", "model/fe_report",
+        "model/modelica_export", "qep/files", "qep/run", "run/cosim_runner", "run/runner", "run/speed_study",
+        "run/status", "run/summary", "study/run", "study/spec", "study/summary", "sweep/keys", "sweep/points",
+        "sweep/results", "sweep/run", "sweep/spec", "sweep/store")),
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

@@ -15,8 +15,8 @@ from brakesqueal.analysis.qep_tracking import track_modes
 from brakesqueal.assembly.speed_matrices import reassembly_error, speed_matrices
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.qep_files import load_speed_matrices, read_matrices
-from brakesqueal.studies.qep_study import QepSettings, solve_speeds
+from brakesqueal.studies.qep.files import load_speed_matrices, read_matrices
+from brakesqueal.studies.qep.run import QepSettings, solve_speeds
 
 ROOT = Path(__file__).resolve().parents[1]
 

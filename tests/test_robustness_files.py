@@ -348,12 +348,12 @@ def test_damaged_frf_file_refused(tmp_path, binary):
 
 
 def test_modal_inputs_report_what_entered_the_model(tmp_path):
-    """The summary's modal_inputs (brakesqueal.studies.run_status): the file, its SHA-256, the modes it
+    """The summary's modal_inputs (brakesqueal.studies.run.status): the file, its SHA-256, the modes it
     holds and those used below max_frequency, with their frequency ranges."""
     import hashlib
     from types import SimpleNamespace
 
-    from brakesqueal.studies.run_status import component_inputs
+    from brakesqueal.studies.run.status import component_inputs
     path = tmp_path / "disc.uff"
     data = _disc_like()
     write_uff(path, data)

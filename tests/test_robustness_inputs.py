@@ -382,7 +382,7 @@ def test_run_too_short_to_analyse_is_refused_before_any_work(tmp_path):
     (runner._MIN_SAMPLES = 2000) is refused before the system is built (CPU < 1 s), naming
     simulation.stop_time and the shortest valid value (1999 / 1e5 Hz = 0.01999 s); nothing is
     written. Before, the run was made and then refused as "contact lost"."""
-    from brakesqueal.studies.runner import run_scenario
+    from brakesqueal.studies.run.runner import run_scenario
     text = with_key(with_key(DEFAULT.read_text(), "simulation", "stop_time", "0.01"),
                     "simulation", "sample_rate", "100000.0")
     sc = parsed(text)

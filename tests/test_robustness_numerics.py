@@ -20,7 +20,7 @@ from brakesqueal.assembly.fast import DIVERGENCE_ENERGY_J, DivergenceGuard
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.errors import NumericalError, RunStopped
 from brakesqueal.scenario import spec as scenario_mod
-from brakesqueal.studies.runner import run_scenario
+from brakesqueal.studies.run.runner import run_scenario
 
 pytestmark = pytest.mark.validation
 
@@ -153,7 +153,7 @@ def test_cosim_with_nan_interface_forces_stops_and_writes_the_good_part(tmp_path
     failure time and the state norm; `cosim` writes them with status 'diverged'."""
     from brakesqueal.cosim import master
     from brakesqueal.cosim.master import CosimOptions, cosimulate
-    from brakesqueal.studies.cosim_runner import run_cosim
+    from brakesqueal.studies.run.cosim_runner import run_cosim
 
     orig, calls = master._couple, {"n": 0}
 

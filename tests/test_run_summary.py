@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from brakesqueal.components.drive import ConstantSpeed
-from brakesqueal.studies.run_summary import _cycles_per_revolution
+from brakesqueal.studies.run.summary import _cycles_per_revolution
 
 pytestmark = pytest.mark.validation
 

@@ -1,4 +1,4 @@
-"""The speed study (studies/speed_study.py, thesis Fig. 5.9, Sec. 5.4.1) against the thesis'
+"""The speed study (studies/run/speed_study.py, thesis Fig. 5.9, Sec. 5.4.1) against the thesis'
 statements: at 24 rev/min the normal force reaches zero and the pin loses contact (thesis
 Fig. 5.9), at 4 rev/min it does not; the file section is strict like the rest of a scenario
 file. When contact is lost (0.060 s from rest here) the thesis does not state: that time is a
@@ -9,7 +9,7 @@ from dataclasses import replace
 import pytest
 
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.speed_study import SpeedStudySpec, parse_speed_study, run_speed_study
+from brakesqueal.studies.run.speed_study import SpeedStudySpec, parse_speed_study, run_speed_study
 
 import _reference as ref
 

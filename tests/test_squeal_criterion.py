@@ -55,7 +55,7 @@ def test_levels_and_threshold():
 def _short_run(scenario, system, x0, tmp_path, monkeypatch):
     """40 ms, analysed and written by the runner (summary.json); its plots left out (they
     cost seconds and are not what is tested)."""
-    from brakesqueal.studies import runner
+    from brakesqueal.studies.run import runner
 
     for name in ("plot_fig5_5", "plot_spectrogram", "plot_ldv_spectrum", "plot_line_scan_ods"):
         monkeypatch.setattr(runner, name, lambda *args, **kwargs: None)
@@ -112,7 +112,7 @@ def test_twelve_mass_disc_does_not_squeal(tmp_path):
     from pathlib import Path
 
     from brakesqueal.scenario import load_scenario
-    from brakesqueal.studies.runner import run_scenario
+    from brakesqueal.studies.run.runner import run_scenario
 
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fig5_16_revolution_twelve_25_26g.toml")
     sc = replace(sc, simulation=replace(sc.simulation, stop_time=0.2, checkpoint=False))

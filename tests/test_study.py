@@ -1,4 +1,4 @@
-"""Parameter studies from a scenario's [study] table (brakesqueal.studies.study, thesis Ch. 4).
+"""Parameter studies from a scenario's [study] table (brakesqueal.studies.study.run, thesis Ch. 4).
 
 Validation by name, the seven fig4_* scenario files, small maps and sweeps end to end
 (atomic output folder), and two thesis results: the onset of instability WITHOUT lock-in
@@ -21,8 +21,8 @@ import pytest
 from brakesqueal.cli import main
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario, load_scenario
-from brakesqueal.studies import study as study_mod
-from brakesqueal.studies.study import parse_study, run_study
+from brakesqueal.studies.study import run as study_mod
+from brakesqueal.studies.study.run import parse_study, run_study
 
 import _reference as ref
 from test_energy import THESIS_MU, THESIS_TOL

@@ -1,4 +1,4 @@
-"""Sweeps on Dask (brakesqueal.studies.sweep): a real two-process LocalCluster against the
+"""Sweeps on Dask (brakesqueal.studies.sweep.run): a real two-process LocalCluster against the
 serial run, interruption and resume, a failing point, spec refusals, and the statistics against
 closed forms.
 
@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.sweep import BLAS_ENV, run_sweep
-from brakesqueal.studies.sweep_results import clopper_pearson_interval, sobol_indices, wilson_interval
-from brakesqueal.studies.sweep_spec import Axis, SweepSpec, parse_sweep
-from brakesqueal.studies.sweep_store import SweepStore
+from brakesqueal.studies.sweep.results import clopper_pearson_interval, sobol_indices, wilson_interval
+from brakesqueal.studies.sweep.run import BLAS_ENV, run_sweep
+from brakesqueal.studies.sweep.spec import Axis, SweepSpec, parse_sweep
+from brakesqueal.studies.sweep.store import SweepStore
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 SMALL = {"disc": {"max_frequency": 3000.0}, "pin": {"max_frequency": 3000.0}}

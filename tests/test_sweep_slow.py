@@ -1,4 +1,4 @@
-"""Sweeps, the slow tier (brakesqueal.studies.sweep): the nonlinear analysis on a
+"""Sweeps, the slow tier (brakesqueal.studies.sweep.run): the nonlinear analysis on a
 two-process LocalCluster against the serial run, and `brakesqueal sweep` end to end on a small
 Saltelli design (summary, figures, resume without work).
 
@@ -16,9 +16,9 @@ import pytest
 
 from brakesqueal.assembly.brake import level_db
 from brakesqueal.cli import main
-from brakesqueal.studies.sweep import run_sweep
-from brakesqueal.studies.sweep_spec import parse_sweep
-from brakesqueal.studies.sweep_store import SweepStore
+from brakesqueal.studies.sweep.run import run_sweep
+from brakesqueal.studies.sweep.spec import parse_sweep
+from brakesqueal.studies.sweep.store import SweepStore
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 

@@ -237,29 +237,30 @@ COMMANDS = (
     Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
             "cli.commands:cmd_export_ssp"),
     Command("export-modelica", "write a Modelica parameter record and example models (package DIR/<name>/) "
-            "extending modelica/BrakeSqueal", _args_export_modelica, "studies.modelica_export:cmd_export_modelica"),
+            "extending modelica/BrakeSqueal", _args_export_modelica,
+            "studies.model.modelica_export:cmd_export_modelica"),
     Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
             "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop,
             "cli.commands:cmd_stop"),
     Command("disc-brake-stop", "braking stop of a disc brake: the DiscBrake FMU (the file's brake = disc-brake "
             "scenario) in a quarter-vehicle FMU under fmpy, brake pressure from [vehicle] pressure_profile",
-            _args_stop, "studies.disc_brake_stop:cmd_disc_brake_stop"),
+            _args_stop, "studies.stop.disc_brake:cmd_disc_brake_stop"),
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
-            "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf_study:cmd_frf"),
+            "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf.run:cmd_frf"),
     Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
-            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf_study:cmd_update"),
+            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf.run:cmd_update"),
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
-            "nonlinear model", _args_run, "studies.mistuning_search:cmd_mistuning_search"),
+            "nonlinear model", _args_run, "studies.mistuning.search:cmd_mistuning_search"),
     Command("limit-cycle", "the limit cycle by harmonic balance from the CEA's unstable mode (harmonics by a "
             "convergence check, Floquet stability, the time integration overlaid); --continue: its branch in one "
             "parameter (Hopf point, folds, stability)", _args_limit_cycle, "cli.commands:cmd_limit_cycle"),
     Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
             "level, contact loss and normal force against the speed", _args_speed_study,
-            "studies.speed_study:cmd_speed_study"),
+            "studies.run.speed_study:cmd_speed_study"),
     Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
             "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
-            _args_sweep, "studies.sweep:cmd_sweep"),
+            _args_sweep, "studies.sweep.run:cmd_sweep"),
     Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out,
             "cli.commands:cmd_identify"),
     Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "

@@ -127,7 +127,7 @@ def cmd_cea(args) -> int:
                             labels=[f"disc {lab}" for lab in disc.labels])
         report["model"] = f"rotor/stator (thesis eqs. 2.11-2.14), disc speed {speed:.4g} rad/s"
     else:
-        from ..studies.run_status import modal_inputs
+        from ..studies.run.status import modal_inputs
 
         system = sc.build_system()
         report = cea_report(system, mu, with_friction_slope=args.friction_slope, rotation=not args.no_rotation)
@@ -173,8 +173,8 @@ def _qep_speeds(args, notes: dict) -> tuple:
 
 
 def cmd_qep(args) -> int:
-    from ..studies.qep_files import load_speed_matrices
-    from ..studies.qep_study import QepSettings, run_qep
+    from ..studies.qep.files import load_speed_matrices
+    from ..studies.qep.run import QepSettings, run_qep
 
     band = None if args.band is None else (float(args.band[0]), float(args.band[1]))
     sm = load_speed_matrices(args.file, mass_check=not args.no_mass_check)

@@ -12,7 +12,7 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_limi
 
 def cmd_run(args) -> int:
     from ..scenario import load_scenario
-    from ..studies.runner import run_scenario
+    from ..studies.run.runner import run_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
@@ -67,7 +67,7 @@ def cmd_export_ssp(args) -> int:
 def cmd_cosim(args) -> int:
     from ..cosim.master import CosimOptions
     from ..scenario import load_scenario
-    from ..studies.cosim_runner import run_cosim
+    from ..studies.run.cosim_runner import run_cosim
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -103,7 +103,7 @@ def _pct(value, spec: str) -> str:
 
 def cmd_study(args) -> int:
     from ..scenario import load_scenario
-    from ..studies.study import headline, parse_study, run_study
+    from ..studies.study.run import headline, parse_study, run_study
 
     sc = load_scenario(args.file)
     parse_study(sc.study)  # refuse a bad [study] table before the system is built
@@ -157,7 +157,7 @@ def cmd_rotor_stator(args) -> int:
 
 
 def cmd_fe_modes(args) -> int:
-    from ..studies.fe_report import run_fe_modes
+    from ..studies.model.fe_report import run_fe_modes
 
     summary = run_fe_modes(args.model, args.out)
     print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})
@@ -166,7 +166,7 @@ def cmd_fe_modes(args) -> int:
 
 
 def cmd_stop(args) -> int:
-    from ..studies.stop import load_stop, run_stop_to
+    from ..studies.stop.run import load_stop, run_stop_to
 
     sc, vehicle = load_stop(args.file)
     s = run_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
@@ -184,7 +184,7 @@ def cmd_limit_cycle(args) -> int:
 
     from ..analysis.limit_cycle import LimitCycleOptions
     from ..scenario import load_scenario
-    from ..studies.limit_cycle_study import run_limit_cycle
+    from ..studies.run.limit_cycle_study import run_limit_cycle
 
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()

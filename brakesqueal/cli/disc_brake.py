@@ -1,6 +1,6 @@
 """``brakesqueal disc-brake FILE --out DIR [--convergence]``: the CEA study of a disc-brake scenario
-(:mod:`brakesqueal.studies.disc_brake_study`), or the convergence table
-(:mod:`brakesqueal.studies.disc_brake_convergence`)."""
+(:mod:`brakesqueal.studies.disc_brake.run`), or the convergence table
+(:mod:`brakesqueal.studies.disc_brake.convergence`)."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,11 +11,11 @@ __all__ = ["cmd_disc_brake"]
 def cmd_disc_brake(args) -> int:
     """Run the study and print the unstable modes."""
     from ..scenario.disc_brake import load_disc_brake_scenario
-    from ..studies.disc_brake_study import run_disc_brake
+    from ..studies.disc_brake.run import run_disc_brake
 
     sc = load_disc_brake_scenario(args.file)
     if args.convergence:
-        from ..studies.disc_brake_convergence import run_convergence
+        from ..studies.disc_brake.convergence import run_convergence
 
         run_convergence(sc, args.out)
         print((Path(args.out) / "convergence.md").read_text())

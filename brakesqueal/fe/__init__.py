@@ -13,7 +13,7 @@ export    - modal data of the FE models for the pin-on-disc system
 pad3d     - a brake pad (friction layer on a steel backplate), hex20, its supports and contact grid
 layered   - two-layer hex20 assembly (per-element materials)
 
-Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.fe_report`.
+Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.model.fe_report`.
 """
 
 __all__ = ["ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "layered", "pad3d",

@@ -262,7 +262,7 @@ def plot_line_scan_ods(curves, summary: dict, path: Path, title: str = "") -> Pa
     ----------
     curves : tuple of ndarray
         (r [m], model real, model imaginary, fitted real, fitted imaginary ODS [m/s]) of
-        :func:`~brakesqueal.studies.runner.ldv_line_scan`.
+        :func:`~brakesqueal.studies.run.runner.ldv_line_scan`.
     summary : dict
         The run's summary (ldv_line_scan report).
     path : Path

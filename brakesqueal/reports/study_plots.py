@@ -1,4 +1,4 @@
-"""Plots of a parameter study (:mod:`brakesqueal.studies.study`), laid out like the thesis figures.
+"""Plots of a parameter study (:mod:`brakesqueal.studies.study.run`), laid out like the thesis figures.
 
 * maps (Figs. 4.7, 4.9, 4.13): ``map.png`` (a) the predicted squeal frequency (most
   unstable in-band mode) over the plane and (b) the largest positive real part, white

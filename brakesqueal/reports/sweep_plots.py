@@ -1,4 +1,4 @@
-"""Figures of a sweep (:mod:`brakesqueal.studies.sweep`): distributions, sensitivity, 1-axis
+"""Figures of a sweep (:mod:`brakesqueal.studies.sweep.run`): distributions, sensitivity, 1-axis
 mode curves and 2-axis maps. Every function takes plain arrays and writes one PNG."""
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, prope
     squeal : ndarray of bool
         Squeal flag of each point.
     propensity : dict
-        :func:`~brakesqueal.studies.sweep_results.propensity` of the points.
+        :func:`~brakesqueal.studies.sweep.results.propensity` of the points.
     path : Path
         The PNG file.
     title : str

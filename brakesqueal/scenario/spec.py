@@ -126,9 +126,9 @@ class Scenario:
     simulation: SimulationSpec = SimulationSpec()
     present: tuple = ()
     base_dir: str = "."
-    study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study
-    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf_study
-    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf_study
+    study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study.run
+    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf.run
+    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf.run
 
     # builders -------------------------------------------------------------------------
     def _path(self, rel: str) -> Path:

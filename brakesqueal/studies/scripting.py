@@ -95,7 +95,7 @@ def run(scenario: Scenario, out_dir: str | Path, progress: bool = False) -> dict
     dict
         The run summary (``summary.json``): squeal frequency, growth rate, limit cycle, ...
     """
-    from .runner import run_scenario
+    from .run.runner import run_scenario
     return run_scenario(scenario, out_dir, progress=progress)
 
 
@@ -147,8 +147,8 @@ def sweep(path: str | Path, out_dir: str | Path, *, serial: bool = True, progres
     dict
         The sweep summary: points ok / failed, squeal propensity, distributions, Spearman rho.
     """
-    from .sweep import run_sweep
-    from .sweep_spec import load_sweep
+    from .sweep.run import run_sweep
+    from .sweep.spec import load_sweep
     return run_sweep(load_sweep(path), out_dir, serial=serial, progress=progress)
 
 

@@ -78,7 +78,7 @@ def study_onset(key):
     import tempfile
 
     from brakesqueal.scenario import load_scenario
-    from brakesqueal.studies.study import run_study
+    from brakesqueal.studies.study.run import run_study
     with tempfile.TemporaryDirectory() as tmp:
         s = run_study(load_scenario(ROOT / "scenarios" / "fig4_14_damping.toml"), Path(tmp) / "o",
                       system=_system("fig4_10_mu_sweep"), plots=False)
@@ -89,7 +89,7 @@ def study_lock_in(key):
     import tempfile
 
     from brakesqueal.scenario import load_scenario
-    from brakesqueal.studies.study import run_study
+    from brakesqueal.studies.study.run import run_study
     with tempfile.TemporaryDirectory() as tmp:
         s = run_study(load_scenario(ROOT / "scenarios" / "fig4_10_mu_sweep.toml"), Path(tmp) / "o",
                       system=_system("fig4_10_mu_sweep"), plots=False)
@@ -117,7 +117,7 @@ def default_run(key):
     import tempfile
 
     from brakesqueal.scenario import load_scenario
-    from brakesqueal.studies.runner import run_scenario
+    from brakesqueal.studies.run.runner import run_scenario
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_scenario(load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml"), Path(tmp) / "o",
                                progress=False)
@@ -129,7 +129,7 @@ def speed_study_contact_loss(key):
     import tempfile
 
     from brakesqueal.scenario import load_scenario
-    from brakesqueal.studies.speed_study import SpeedStudySpec, run_speed_study
+    from brakesqueal.studies.run.speed_study import SpeedStudySpec, run_speed_study
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     sc = replace(sc, simulation=replace(sc.simulation, stop_time=0.08, sample_rate=50e3))
     with tempfile.TemporaryDirectory() as tmp:

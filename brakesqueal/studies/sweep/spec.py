@@ -1,0 +1,400 @@
+"""Sweep files (TOML): a base scenario, axes over any scenario key, a design and a per-point analysis.
+
+A sweep file is strict like a scenario file (every bad key is a one-line
+:class:`~brakesqueal.errors.ParameterError` naming it, its value and what is allowed)::
+
+    name = "sweep_..."                  # optional
+    description = "..."                 # optional
+    base = "fig5_5_tuned.toml"          # the base scenario, relative to this file
+    analysis = "cea"                    # or "nonlinear", or "limit_cycle" (harmonic balance)
+    design = "grid"                     # "grid" (Cartesian product), "random" or "saltelli"
+    samples = 200                       # random: points; saltelli: base samples N (N (d + 2) points)
+    seed = 1                            # random / saltelli
+    band_hz = [2000.0, 3500.0]          # squeal band (default: all frequencies > 0)
+    chunk_size = 8                      # points per Dask task (default: 8 cea, 1 nonlinear)
+    [set.simulation]                    # optional: scenario keys overriding the base (deep merge)
+    stop_time = 0.1
+    [cea]                               # optional: rotation = true (disc rotation terms at the drive speed),
+                                        # min_growth_rate = 0.0 (1/s: a mode squeals above it)
+    [nonlinear]                         # optional: squeal_threshold = 1e-3 (m/s RMS: squeal_present's level)
+    [limit_cycle]                       # optional: squeal_threshold as [nonlinear]; harmonics = 8 and
+                                        # max_harmonics = 16 (the convergence check's levels)
+    [[axis]]
+    key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of sweep_eval)
+    range = [0.0, 360.0, 73]            # grid: range = [start, stop, count] or values = [...]
+    # random / saltelli: distribution = "normal" (mean, std), "uniform" (low, high),
+    # "lognormal" (median, sigma: the standard deviation of ln x)
+
+Keys beyond the scenario's own (:data:`VIRTUAL_KEYS`): ``disc.mistuning.rotation_deg`` turns
+every mistuning mass by the angle (the frozen rotation angle of thesis Sec. 5.4.2);
+``modal.disc_frequency_scale`` and ``modal.pin_frequency_scale`` multiply the natural
+frequencies of the disc's or the pin's modal model (shapes and damping ratios kept).
+Every axis key is checked on the base scenario at the axis's central value, by the scenario
+loader itself (so its message names the key and what is allowed). The keys are set on a scenario
+document by :mod:`brakesqueal.studies.sweep.keys` (:func:`set_key`, :func:`scenario_data_at`,
+re-exported here).
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...assembly.brake import SQUEAL_THRESHOLD
+from ...errors import ParameterError
+from ...scenario import parse_scenario, read_toml
+from .keys import VIRTUAL_KEYS, _merge, scenario_data_at, set_key
+
+__all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
+           "ANALYSES", "DESIGNS", "DISTRIBUTIONS"]
+
+ANALYSES = ("cea", "nonlinear", "limit_cycle")
+DESIGNS = ("grid", "random", "saltelli")
+DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
+TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
+            "set", "cea", "nonlinear", "limit_cycle", "axis")
+ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
+                 "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
+MAX_POINTS = 1_000_000
+_KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept key: grid ``values``, or a ``distribution`` with its two ``params``."""
+
+    key: str
+    values: tuple = ()
+    distribution: str = ""
+    params: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def is_grid(self) -> bool:
+        return not self.distribution
+
+    @property
+    def numeric(self) -> bool:
+        return not self.is_grid or all(isinstance(v, (int, float)) for v in self.values)
+
+    def central(self):
+        """The value at which the key is checked on the base scenario."""
+        if self.is_grid:
+            return self.values[0]
+        a, b = self.params
+        return {"normal": a, "uniform": 0.5 * (a + b), "lognormal": a}[self.distribution]
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Inverse CDF: samples of the distribution from uniforms u in (0, 1)."""
+        from scipy import stats
+
+        a, b = self.params
+        if self.distribution == "normal":
+            return a + b * stats.norm.ppf(u)
+        if self.distribution == "uniform":
+            return a + (b - a) * u
+        return a * np.exp(b * stats.norm.ppf(u))
+
+    def as_dict(self) -> dict:
+        if self.is_grid:
+            return {"key": self.key, "values": list(self.values)}
+        names = DISTRIBUTIONS[self.distribution]
+        return {"key": self.key, "distribution": self.distribution, names[0]: self.params[0],
+                names[1]: self.params[1]}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep file. ``base_data``: the base scenario document with ``set`` merged
+    (a plain dict, sent to the workers); ``base_dir``: its folder (relative paths inside)."""
+
+    name: str
+    description: str
+    base: str
+    base_data: dict
+    base_dir: str
+    analysis: str
+    design: str
+    axes: tuple[Axis, ...]
+    samples: int = 0
+    seed: int = 0
+    band_hz: tuple[float, float] = (0.0, math.inf)
+    chunk_size: int = 8
+    options: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(a.key for a in self.axes)
+
+    @property
+    def option_dict(self) -> dict:
+        return dict(self.options)
+
+    @property
+    def grid_shape(self) -> tuple[int, ...]:
+        return tuple(len(a.values) for a in self.axes) if self.design == "grid" else ()
+
+    @property
+    def n_points(self) -> int:
+        if self.design == "grid":
+            return math.prod(self.grid_shape)
+        return self.samples * (len(self.axes) + 2 if self.design == "saltelli" else 1)
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "description": self.description, "base": self.base, "analysis": self.analysis,
+                "design": self.design, "samples": self.samples, "seed": self.seed,
+                "band_hz": [self.band_hz[0], None if math.isinf(self.band_hz[1]) else self.band_hz[1]],
+                "chunk_size": self.chunk_size, "options": self.option_dict,
+                "axes": [a.as_dict() for a in self.axes], "base_scenario": self.base_data}
+
+    def fingerprint(self) -> str:
+        """Hash of what decides the points and their results (not the chunk size)."""
+        d = self.as_dict()
+        d.pop("chunk_size")
+        d.pop("description")
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def points(self) -> list[dict]:
+        """Every point of the design, in order: {axis key: value} (point id = list index)."""
+        if self.design == "grid":
+            return [dict(zip(self.keys, combo)) for combo in itertools.product(*(a.values for a in self.axes))]
+        rng = np.random.default_rng(self.seed)
+        d = len(self.axes)
+        if self.design == "random":
+            u = rng.random((self.samples, d))
+            cols = [a.from_unit(u[:, i]) for i, a in enumerate(self.axes)]
+        else:  # Saltelli: blocks A, B, AB_1 ... AB_d of N rows each (AB_i: A with column i of B)
+            u = rng.random((self.samples, 2 * d))
+            A, B = u[:, :d], u[:, d:]
+            blocks = [A, B] + [np.where(np.arange(d) == i, B, A) for i in range(d)]
+            u = np.vstack(blocks)
+            cols = [a.from_unit(u[:, i]) for i, a in enumerate(self.axes)]
+        return [{k: float(c[j]) for k, c in zip(self.keys, cols)} for j in range(len(cols[0]))]
+
+
+# --------------------------------------------------------------------------------------
+# parsing
+# --------------------------------------------------------------------------------------
+def _number(key: str, value, what: str = "must be a finite number") -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(key, value, what)
+    return float(value)
+
+
+def _int(key: str, value, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise ParameterError(key, value, f"must be an integer in [{lo}, {hi}]")
+    return value
+
+
+def _grid_values(key: str, table: dict) -> tuple:
+    if "values" in table:
+        vals = table["values"]
+        if not isinstance(vals, list) or not vals:
+            raise ParameterError(f"{key}.values", vals, "must be a non-empty array of numbers or strings")
+        if all(isinstance(v, str) for v in vals):
+            return tuple(vals)
+        return tuple(v if isinstance(v, int) else _number(f"{key}.values", v, "must hold finite numbers "
+                                                           "(or only strings)") for v in vals)
+    rng = table["range"]
+    if not isinstance(rng, list) or len(rng) != 3:
+        raise ParameterError(f"{key}.range", rng, "must be an array [start, stop, count]")
+    a = _number(f"{key}.range", rng[0], "start must be a finite number")
+    b = _number(f"{key}.range", rng[1], "stop must be a finite number")
+    n = rng[2]
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+        raise ParameterError(f"{key}.range", rng, "count (third entry) must be an integer >= 2")
+    if not b > a:
+        raise ParameterError(f"{key}.range", rng, "must have start < stop")
+    return tuple(float(v) for v in np.linspace(a, b, n))
+
+
+def _axis(i: int, table: Any, design: str) -> Axis:
+    name = f"axis[{i}]"
+    if not isinstance(table, dict):
+        raise ParameterError(name, table, "must be a table [[axis]] with key and a range, values or distribution")
+    grid_keys = {"key", "range", "values"}
+    rand_keys = {"key", "distribution", *itertools.chain(*DISTRIBUTIONS.values())}
+    allowed = grid_keys if design == "grid" else rand_keys
+    for k, v in table.items():
+        if k not in allowed:
+            raise ParameterError(f"{name}.{k}", v, f"unknown key for design = {design!r}; allowed: "
+                                 + ", ".join(sorted(allowed)))
+    key = table.get("key")
+    if not isinstance(key, str) or not _KEY.match(key):
+        raise ParameterError(f"{name}.key", key, "must be a dotted scenario key, e.g. 'load.static_load', "
+                             "'contact.friction.dynamic_coefficient', 'disc.mistuning[0].angle_deg'")
+    if key.startswith("modal.") and key not in VIRTUAL_KEYS:
+        raise ParameterError(f"{name}.key", key, "modal keys: " + ", ".join(VIRTUAL_KEYS[1:]))
+    if design == "grid":
+        if ("range" in table) == ("values" in table):
+            raise ParameterError(name, key, "a grid axis needs exactly one of range = [start, stop, count] "
+                                 "or values = [...]")
+        return Axis(key, _grid_values(name, table))
+    dist = table.get("distribution")
+    if dist not in DISTRIBUTIONS:
+        raise ParameterError(f"{name}.distribution", dist, "must be one of " + ", ".join(map(repr, DISTRIBUTIONS)))
+    p = DISTRIBUTIONS[dist]
+    for k in table:
+        if k not in ("key", "distribution") + p:
+            raise ParameterError(f"{name}.{k}", table[k], f"not a parameter of {dist!r}; it takes " + ", ".join(p))
+    vals = []
+    for k in p:
+        if k not in table:
+            raise ParameterError(f"{name}.{k}", None, f"is required for distribution = {dist!r} (" + ", ".join(p) + ")")
+        vals.append(_number(f"{name}.{k}", table[k]))
+    a, b = vals
+    if dist == "uniform" and not b > a:
+        raise ParameterError(f"{name}.high", b, f"must be > low ({a:g})")
+    if dist in ("normal", "lognormal") and not b > 0:
+        raise ParameterError(f"{name}.{p[1]}", b, "must be > 0")
+    if dist == "lognormal" and not a > 0:
+        raise ParameterError(f"{name}.median", a, "must be > 0")
+    return Axis(key, (), dist, (a, b))
+
+
+def _options(data: dict, analysis: str) -> dict:
+    for other in ANALYSES:
+        if other != analysis and other in data:
+            raise ParameterError(other, data[other], f"applies only to analysis = {other!r}")
+    table = data.get(analysis, {})
+    if not isinstance(table, dict):
+        raise ParameterError(analysis, table, "must be a table")
+    out = {"rotation": True, "min_growth_rate": 0.0} if analysis == "cea" else {"squeal_threshold": SQUEAL_THRESHOLD}
+    if analysis == "limit_cycle":
+        out.update(harmonics=8, max_harmonics=16)
+    for k, v in table.items():
+        if k not in ANALYSIS_KEYS[analysis]:
+            raise ParameterError(f"{analysis}.{k}", v, "unknown key; allowed: " + ", ".join(ANALYSIS_KEYS[analysis]))
+        if k == "rotation":
+            if not isinstance(v, bool):
+                raise ParameterError("cea.rotation", v, "must be true or false")
+            out[k] = v
+        elif k == "min_growth_rate":
+            if _number("cea.min_growth_rate", v) < 0:
+                raise ParameterError("cea.min_growth_rate", v, "must be >= 0 1/s")
+            out[k] = float(v)
+        elif k in ("harmonics", "max_harmonics"):
+            out[k] = _int(f"limit_cycle.{k}", v, 1, 512)
+        elif _number(f"{analysis}.{k}", v) <= 0:
+            raise ParameterError(f"{analysis}.{k}", v, "must be > 0 m/s")
+        else:
+            out[k] = float(v)
+    return out
+
+
+def _band(raw) -> tuple[float, float]:
+    if not isinstance(raw, list) or len(raw) != 2:
+        raise ParameterError("band_hz", raw, "must be an array [lo, hi] in Hz, 0 <= lo < hi")
+    lo, hi = (_number("band_hz", v, "must hold two finite numbers [lo, hi] in Hz") for v in raw)
+    if lo < 0 or not hi > lo:
+        raise ParameterError("band_hz", raw, "must satisfy 0 <= lo < hi")
+    return lo, hi
+
+
+def _check_keys(spec: SweepSpec) -> None:
+    """Every axis key at its central value must give a valid scenario (checked by the scenario loader)."""
+    point = {a.key: a.central() for a in spec.axes}
+    for i, a in enumerate(spec.axes):
+        try:
+            parse_scenario(scenario_data_at(spec.base_data, {a.key: point[a.key]}), spec.base_dir)
+        except ParameterError as exc:
+            raise ParameterError(f"axis[{i}].key", a.key,
+                                 f"not a valid key of the base scenario here ({exc})") from None
+
+
+def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
+    """Validate a parsed sweep document (module docstring) into a :class:`SweepSpec`.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed sweep file.
+    base_dir : str
+        Folder of the sweep file.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    ParameterError
+        An unknown key, a missing base, a bad design, axis, option or override.
+    """
+    for k, v in data.items():
+        if k not in TOP_KEYS:
+            raise ParameterError(k, v, "unknown key; allowed: " + ", ".join(TOP_KEYS))
+    for k in ("name", "description"):
+        if k in data and not isinstance(data[k], str):
+            raise ParameterError(k, data[k], "must be a string")
+    base = data.get("base")
+    if not isinstance(base, str) or not base:
+        raise ParameterError("base", base, "is required: the base scenario file, relative to the sweep file")
+    base_path = Path(base) if Path(base).is_absolute() else Path(base_dir) / base
+    if not base_path.is_file():
+        raise ParameterError("base", base, "must name an existing scenario file (relative to the sweep file)")
+    analysis, design = data.get("analysis", "cea"), data.get("design", "grid")
+    if analysis not in ANALYSES:
+        raise ParameterError("analysis", analysis, "must be one of " + ", ".join(map(repr, ANALYSES)))
+    if design not in DESIGNS:
+        raise ParameterError("design", design, "must be one of " + ", ".join(map(repr, DESIGNS)))
+    if design == "grid" and ("samples" in data or "seed" in data):
+        key = "samples" if "samples" in data else "seed"
+        raise ParameterError(key, data[key], "applies only to design = 'random' or 'saltelli'")
+    samples = seed = 0
+    if design != "grid":
+        if "samples" not in data:
+            raise ParameterError("samples", None, f"is required for design = {design!r}")
+        samples = _int("samples", data["samples"], 2, MAX_POINTS)
+        seed = _int("seed", data.get("seed", 0), 0, 2**63 - 1)
+    raw_axes = data.get("axis")
+    if not isinstance(raw_axes, list) or not raw_axes:
+        raise ParameterError("axis", raw_axes, "needs at least one [[axis]] table")
+    axes = tuple(_axis(i, t, design) for i, t in enumerate(raw_axes))
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise ParameterError("axis", keys, "keys must be distinct")
+    n = math.prod(len(a.values) for a in axes) if design == "grid" else \
+        samples * (len(axes) + 2 if design == "saltelli" else 1)
+    if n > MAX_POINTS:
+        raise ParameterError("axis" if design == "grid" else "samples", n,
+                             f"the design has {n} points; at most {MAX_POINTS}")
+    set_table = data.get("set", {})
+    if not isinstance(set_table, dict):
+        raise ParameterError("set", set_table, "must be a table of scenario sections to override")
+    base_data = _merge(read_toml(base_path), set_table)
+    base_dir_s = str(base_path.parent)
+    try:
+        parse_scenario(base_data, base_dir_s)
+    except ParameterError as exc:
+        raise ParameterError("set", set_table, f"the base scenario with these overrides is invalid ({exc})") from None
+    options = _options(data, analysis)
+    band = _band(data["band_hz"]) if "band_hz" in data else (0.0, math.inf)
+    chunk = _int("chunk_size", data.get("chunk_size", 8 if analysis == "cea" else 1), 1, 10_000)
+    spec = SweepSpec(data.get("name", base_path.stem + "_sweep"), data.get("description", ""), base, base_data,
+                     base_dir_s, analysis, design, axes, samples, seed, band, chunk, tuple(sorted(options.items())))
+    _check_keys(spec)
+    return spec
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The sweep file.
+
+    Returns
+    -------
+    SweepSpec
+    """
+    path = Path(path)
+    return parse_sweep(read_toml(path), str(path.parent))

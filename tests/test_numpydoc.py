@@ -54,6 +54,7 @@ MODULES = (
         "model/modelica_export", "qep/files", "qep/run", "run/cosim_runner", "run/runner", "run/speed_study",
         "run/status", "run/summary", "study/run", "study/spec", "study/summary", "sweep/keys", "sweep/points",
         "sweep/results", "sweep/run", "sweep/spec", "sweep/store")),
+    *(f"studies/stop/{m}.py" for m in ("__init__", "disc_brake", "pair", "run", "spec", "ssp", "summary")),
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

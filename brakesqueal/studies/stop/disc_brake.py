@@ -2,15 +2,15 @@
 
 A disc-brake stop file names its brake, a disc-brake scenario file (``brake = "..."``, relative
 to the stop file; its values are not repeated), and has a ``[vehicle]`` section as a pin-on-disc
-stop (:class:`.run.VehicleSpec`: mass, wheel_radius, initial_speed, gear_ratio,
+stop (:class:`.spec.VehicleSpec`: mass, wheel_radius, initial_speed, gear_ratio,
 communication_step, stop_time) with the brake pressure instead of the load:
 ``pressure_profile = [[t s, p Pa], ...]``, applied as the vehicle's piecewise-linear load
 profile of clamp force p x piston area (the brake file's piston). The exchange is that of
-:mod:`.run` (fixed-step Jacobi; the vehicle's disc speed and acceleration, clamp force and its
+:mod:`.pair` (fixed-step Jacobi; the vehicle's disc speed and acceleration, clamp force and its
 rate to the brake's wheel_speed, wheel_acceleration, piston_force, piston_force_rate; the
 brake's mean friction torque to the vehicle). Writes ``stop.csv``, ``summary.json``, the plots
 of :func:`~brakesqueal.reports.stop_plots.plot_stop` and ``stop.ssp`` (SSP 1.0; libcosim reads
-it, :func:`.run.run_stop_libcosim` runs it).
+it, :func:`.ssp.run_stop_libcosim` runs it).
 """
 from __future__ import annotations
 
@@ -23,7 +23,10 @@ from ...cosim.system import FmuSystem, Instance
 from ...errors import ParameterError
 from ...scenario import check_value, read_toml
 from ...scenario.disc_brake import DiscBrakeScenario, load_disc_brake_scenario
-from .run import VehicleSpec, run_pair, summarise_stop, vehicle_parameters, write_csv, write_pair_ssp
+from .pair import run_pair
+from .spec import VehicleSpec, vehicle_parameters
+from .ssp import write_pair_ssp
+from .summary import summarise_stop, write_csv
 
 __all__ = ["load_disc_brake_stop", "parse_disc_brake_stop", "disc_brake_parameters", "disc_brake_stop_system",
            "run_disc_brake_stop", "write_disc_brake_stop_ssp", "run_disc_brake_stop_to", "DISC_BRAKE_CONNECTIONS",
@@ -135,7 +138,20 @@ def disc_brake_parameters(sc: DiscBrakeScenario, communication_step: float = 0.0
 
 
 def disc_brake_stop_system(sc: DiscBrakeScenario, v: VehicleSpec) -> FmuSystem:
-    """The two FMUs and their connections (for the SSP writer)."""
+    """The two FMUs (``vehicle``, ``brake``) and :data:`DISC_BRAKE_CONNECTIONS`, for the SSP writer.
+
+    Parameters
+    ----------
+    sc : DiscBrakeScenario
+        The brake.
+    v : VehicleSpec
+        The vehicle.
+
+    Returns
+    -------
+    FmuSystem
+        The system named ``<scenario name>_stop``.
+    """
     brake = Instance("brake", "DiscBrake", disc_brake_parameters(sc, v.communication_step))
     return FmuSystem(f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake),
                      DISC_BRAKE_CONNECTIONS)
@@ -143,20 +159,77 @@ def disc_brake_stop_system(sc: DiscBrakeScenario, v: VehicleSpec) -> FmuSystem:
 
 def run_disc_brake_stop(sc: DiscBrakeScenario, v: VehicleSpec, fmu_dir: str | Path | None = None,
                         progress: bool = False, stop_time: float | None = None) -> dict:
-    """The stop under the fixed-step fmpy master of :func:`.run.run_pair`."""
+    """The stop under the fixed-step fmpy master of :func:`.pair.run_pair`.
+
+    Parameters
+    ----------
+    sc : DiscBrakeScenario
+        The brake.
+    v : VehicleSpec
+        The vehicle, the communication step and the end of the run.
+    fmu_dir : str or Path or None
+        FMU folder (built there if stale; None: the default folder).
+    progress : bool
+        Print a progress line every 5 % of the run.
+    stop_time : float or None
+        End of the run [s] (None: ``v.stop_time``).
+
+    Returns
+    -------
+    dict
+        The run (:func:`.pair.run_pair`: columns and timings).
+    """
     return run_pair("DiscBrake", disc_brake_parameters(sc, v.communication_step), v, DISC_BRAKE_CONNECTIONS,
                     fmu_dir, progress, stop_time)
 
 
 def write_disc_brake_stop_ssp(sc: DiscBrakeScenario, v: VehicleSpec, path: str | Path,
                               fmu_dir: str | Path | None = None, stop_time: float | None = None) -> Path:
-    """``stop.ssp`` of the disc-brake stop (:func:`.run.write_pair_ssp`)."""
+    """``stop.ssp`` of the disc-brake stop (:func:`.ssp.write_pair_ssp`).
+
+    Parameters
+    ----------
+    sc : DiscBrakeScenario
+        The brake.
+    v : VehicleSpec
+        The vehicle.
+    path : str or Path
+        The package to write (atomically).
+    fmu_dir : str or Path or None
+        FMU folder (built there if stale; None: the default folder).
+    stop_time : float or None
+        The default experiment's stop time [s] (None: ``v.stop_time``).
+
+    Returns
+    -------
+    Path
+        The package written.
+    """
     return write_pair_ssp(disc_brake_stop_system(sc, v), v, path, fmu_dir, stop_time)
 
 
 def run_disc_brake_stop_to(sc: DiscBrakeScenario, v: VehicleSpec, out: str | Path,
                            fmu_dir: str | Path | None = None, progress: bool = True) -> dict:
-    """Run, then write stop.csv, summary.json, the plots and stop.ssp into ``out``; returns the summary."""
+    """Run, then write stop.csv, summary.json, the plots and stop.ssp into ``out``.
+
+    Parameters
+    ----------
+    sc : DiscBrakeScenario
+        The brake.
+    v : VehicleSpec
+        The vehicle.
+    out : str or Path
+        Output folder (created).
+    fmu_dir : str or Path or None
+        FMU folder (built there if stale; None: the default folder).
+    progress : bool
+        Print progress lines.
+
+    Returns
+    -------
+    dict
+        The summary written (:func:`.summary.summarise_stop`, the scenario's name, ``brake``).
+    """
     from ...reports.stop_plots import plot_stop
 
     out = Path(out)
@@ -171,7 +244,18 @@ def run_disc_brake_stop_to(sc: DiscBrakeScenario, v: VehicleSpec, out: str | Pat
 
 
 def cmd_disc_brake_stop(args) -> int:
-    """``brakesqueal disc-brake-stop FILE --out DIR [--fmus DIR] [--quiet]``."""
+    """``brakesqueal disc-brake-stop FILE --out DIR [--fmus DIR] [--quiet]``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (file, out, fmus, quiet).
+
+    Returns
+    -------
+    int
+        Exit status 0 (bad input raises).
+    """
     sc, vehicle = load_disc_brake_stop(args.file)
     s = run_disc_brake_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
     for k in ("stop_time_s", "squeal_start_time_s", "squeal_end_time_s", "squeal_frequency_min_hz",

@@ -15,13 +15,8 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.drive import ConstantSpeed
 from brakesqueal.errors import ParameterError
 from brakesqueal.scenario import Scenario
-from brakesqueal.studies.mistuning.screen import (
-    FrozenAngleScreen,
-    enumerate_patterns,
-    exhaustive_search,
-    refine_pattern,
-    rpm_to_rad_per_s,
-)
+from brakesqueal.studies.mistuning.patterns import enumerate_patterns, exhaustive_search, refine_pattern
+from brakesqueal.studies.mistuning.screen import FrozenAngleScreen, rpm_to_rad_per_s
 from brakesqueal.studies.mistuning.search import THESIS_FIG5_16, parse_mistuning_search
 
 RPM = 4.0

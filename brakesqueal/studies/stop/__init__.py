@@ -1,5 +1,6 @@
 """Braking stops in a quarter vehicle (``brakesqueal stop``, ``disc-brake-stop``): the
-pin-on-disc brake FMU and the vehicle FMU under a fixed-step master (``run``), and the same for
-the disc brake (``disc_brake``)."""
+``[vehicle]`` section (``spec``), the fixed-step master of a brake FMU and the vehicle FMU
+(``pair``), the SSP package and the SSP masters (``ssp``), stop.csv and the summary
+(``summary``), the pin-on-disc stop (``run``) and the disc brake's (``disc_brake``)."""
 
-__all__ = ["disc_brake", "run"]
+__all__ = ["disc_brake", "pair", "run", "spec", "ssp", "summary"]

@@ -50,10 +50,12 @@ MODULES = (
         "speed_study_plots", "stop_plots", "study_plots", "sweep_plots")),
     *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
     *(f"studies/{m}.py" for m in (
-        "__init__", "scripting", "frf/run", "mistuning/screen", "mistuning/search", "model/fe_report",
-        "model/modelica_export", "qep/files", "qep/run", "run/cosim_runner", "run/runner", "run/speed_study",
-        "run/status", "run/summary", "study/run", "study/spec", "study/summary", "sweep/keys", "sweep/points",
-        "sweep/results", "sweep/run", "sweep/spec", "sweep/store")),
+        "__init__", "scripting", "disc_brake/__init__", "frf/__init__", "frf/run", "frf/spec", "frf/update",
+        "mistuning/__init__", "mistuning/patterns", "mistuning/screen", "mistuning/search", "mistuning/spec",
+        "model/__init__", "model/fe_report", "model/modelica_export", "qep/__init__", "qep/files", "qep/run",
+        "run/__init__", "run/cosim_runner", "run/runner", "run/speed_study", "run/status", "run/summary",
+        "study/__init__", "study/run", "study/spec", "study/summary", "sweep/__init__", "sweep/axes", "sweep/keys",
+        "sweep/points", "sweep/results", "sweep/run", "sweep/spec", "sweep/store")),
     *(f"studies/stop/{m}.py" for m in ("__init__", "disc_brake", "pair", "run", "spec", "ssp", "summary")),
 )
 

@@ -248,7 +248,7 @@ COMMANDS = (
     Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
             "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf.run:cmd_frf"),
     Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
-            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf.run:cmd_update"),
+            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf.update:cmd_update"),
     Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
             "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
             "nonlinear model", _args_run, "studies.mistuning.search:cmd_mistuning_search"),

@@ -127,8 +127,8 @@ class Scenario:
     present: tuple = ()
     base_dir: str = "."
     study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study.run
-    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf.run
-    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf.run
+    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf.spec
+    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf.update
 
     # builders -------------------------------------------------------------------------
     def _path(self, rel: str) -> Path:

@@ -1,4 +1,5 @@
 """FRFs of the linear model and model updating (``brakesqueal frf``, ``update``, thesis Ch. 7):
-the runner of both commands (``run``)."""
+the ``[frf]`` table and the measured FRFs it names (``spec``), the FRF runner (``run``) and the
+contact law identified from Table 7.1 (``update``, the ``[updating]`` table)."""
 
-__all__ = ["run"]
+__all__ = ["run", "spec", "update"]

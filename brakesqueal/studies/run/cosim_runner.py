@@ -109,8 +109,21 @@ def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = C
         write_stopped(scenario, system, res, out_dir, {"method": f"co-simulation ({options.method})",
                       "communication_step_s": options.step, "fmu_calls": r.fmu_calls}, t_start, stop)
         raise NumericalError(stopped_message(stop, out_dir)) from stop
+    extra = {"cosimulation": _cosim_info(r, options)}
+    if compare:
+        extra["agreement_with_monolithic"] = _compare(scenario, system, r, options.progress)
+    solver = {"method": f"co-simulation ({options.method})", "communication_step_s": options.step,
+              "interrupted": r.interrupted}
+    return write_results(scenario, system, res, out_dir, solver, t_start, extra, r.ldv,
+                         {"coupling.csv": _coupling_csv(r, options.step)})
+
+
+def _cosim_info(r: CosimResult, options: CosimOptions) -> dict:
+    """The summary's ``cosimulation`` entry: method and step, FMU calls and steps, body steps per
+    communication step, the coupling residual's maximum and 99th percentile, the loop's wall
+    time and the linear model identified from the FMUs."""
     finite = r.residual[np.isfinite(r.residual)]
-    info = {"method": options.method, "communication_step_s": options.step, "hold": options.hold,
+    return {"method": options.method, "communication_step_s": options.step, "hold": options.hold,
             "newton_tolerance": options.tolerance, "fmu_calls": r.fmu_calls, "fmu_steps": r.fmu_steps,
             "body_steps_per_communication_step": float(np.mean(r.iterations)) if r.iterations.size else None,
             "coupling_residual_max": float(finite.max()) if finite.size else None,
@@ -119,25 +132,31 @@ def run_cosim(scenario: Scenario, out_dir: str | Path, options: CosimOptions = C
             "loop_wall_time_s": r.wall_time_s,
             "linear_model_from_fmus": {"frequency_hz": r.linear_model_frequency_hz,
                                        "growth_rate_per_s": r.linear_model_growth_rate}}
-    extra = {"cosimulation": info}
-    if compare:
-        ref = simulate(system, scenario.simulation_options(options.progress),
-                       system.sliding_initial_state() if scenario.simulation.initial_state == "sliding" else None)
-        m = squeal_metrics(ref.channels["time"], ref.channels["disc_normal_velocity"])
-        mine = squeal_metrics(r.channels["time"], r.channels["disc_normal_velocity"])
-        reference = {"squeal_frequency_hz": m.squeal_frequency_hz, "growth_rate_per_s": m.growth_rate_per_s,
-                     "limit_cycle_amplitude": m.limit_cycle_amplitude}
-        cos = {"squeal_frequency_hz": mine.squeal_frequency_hz, "growth_rate_per_s": mine.growth_rate_per_s,
-               "limit_cycle_amplitude": mine.limit_cycle_amplitude}
-        extra["agreement_with_monolithic"] = agreement(cos, reference, ref.t, ref.channels["disc_normal_velocity"],
-                                                       r.t, r.channels["disc_normal_velocity"])
-        extra["agreement_with_monolithic"]["reference_wall_time_s"] = ref.wall_time_s
-    solver = {"method": f"co-simulation ({options.method})", "communication_step_s": options.step,
-              "interrupted": r.interrupted}
+
+
+def _compare(scenario: Scenario, system, r: CosimResult, progress: bool) -> dict:
+    """The same scenario integrated by the monolithic model, and the co-simulation's
+    :func:`agreement` with it (with the reference's wall time)."""
+    ref = simulate(system, scenario.simulation_options(progress),
+                   system.sliding_initial_state() if scenario.simulation.initial_state == "sliding" else None)
+    m = squeal_metrics(ref.channels["time"], ref.channels["disc_normal_velocity"])
+    mine = squeal_metrics(r.channels["time"], r.channels["disc_normal_velocity"])
+    reference = {"squeal_frequency_hz": m.squeal_frequency_hz, "growth_rate_per_s": m.growth_rate_per_s,
+                 "limit_cycle_amplitude": m.limit_cycle_amplitude}
+    cos = {"squeal_frequency_hz": mine.squeal_frequency_hz, "growth_rate_per_s": mine.growth_rate_per_s,
+           "limit_cycle_amplitude": mine.limit_cycle_amplitude}
+    out = agreement(cos, reference, ref.t, ref.channels["disc_normal_velocity"], r.t,
+                    r.channels["disc_normal_velocity"])
+    out["reference_wall_time_s"] = ref.wall_time_s
+    return out
+
+
+def _coupling_csv(r: CosimResult, step: float):
+    """The writer of ``coupling.csv``: per communication step its end time, the coupling
+    residual and the body steps taken."""
     def coupling_csv(path):
         k = np.arange(r.residual.size)
-        np.savetxt(path, np.column_stack([(k + 1) * options.step, r.residual, r.iterations]), delimiter=",",
+        np.savetxt(path, np.column_stack([(k + 1) * step, r.residual, r.iterations]), delimiter=",",
                    header="time [s],coupling_residual [-],body_steps [-]", comments="", fmt=["%.9e", "%.3e", "%d"])
 
-    return write_results(scenario, system, res, out_dir, solver, t_start, extra, r.ldv,
-                         {"coupling.csv": coupling_csv})
+    return coupling_csv

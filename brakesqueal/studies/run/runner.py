@@ -288,12 +288,32 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     ch = result.channels
     _check_length(result)
     metrics = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
-    linear = linear_model_summary(system, float(system.contact.friction.mu(np.array(1.0))))  # at V = 1
     circ = ldv_circular_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_circular"))
     line = ldv_line_scan(system, result, metrics.squeal_frequency_hz, measured=ldv.get("ldv_line"))
+    summary = _summary(scenario, system, result, metrics, solver, (circ, line))
+    summary.update(extra or {})
+    with atomic_folder(out_dir) as tmp:
+        write_timeseries(tmp / "timeseries.csv", result)
+        (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
+        _write_plots(tmp, result, summary, metrics, (circ, line), run_title(scenario.name, system))
+        for name, writer in (extra_files or {}).items():
+            writer(tmp / name)
+        summary["wall_time_s"] = time.perf_counter() - t_start
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
+    return summary
+
+
+def _summary(scenario: Scenario, system: PinOnDisc, result: SimulationResult, metrics, solver: dict,
+             scans: tuple) -> dict:
+    """The run's summary (the module docstring's ``summary.json`` without the wall time): squeal,
+    frequencies, growth, limit cycle, contact and sliding, the linear model at mu(V = 1), the
+    modal inputs, the vibrometer scans (``scans``: circular, line), solver and system."""
+    ch = result.channels
+    circ, line = scans
+    linear = linear_model_summary(system, float(system.contact.friction.mu(np.array(1.0))))  # at V = 1
     squeal = _squeal(ch, metrics)
     present = squeal["squeal_present"]
-    summary = {
+    return {
         "scenario": scenario.name,
         "status": "interrupted" if result.interrupted else "completed",
         **squeal,
@@ -314,13 +334,3 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
         "system": system.describe(),
         "pin_clamp": clamp_report(system.pin.clamp_fits),
     }
-    summary.update(extra or {})
-    with atomic_folder(out_dir) as tmp:
-        write_timeseries(tmp / "timeseries.csv", result)
-        (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))
-        _write_plots(tmp, result, summary, metrics, (circ, line), run_title(scenario.name, system))
-        for name, writer in (extra_files or {}).items():
-            writer(tmp / name)
-        summary["wall_time_s"] = time.perf_counter() - t_start
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default))
-    return summary

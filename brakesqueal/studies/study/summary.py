@@ -113,8 +113,6 @@ def line_summary(res, model, along: str, at: dict, location: str) -> tuple[dict,
     tr = res.row(0)
     xs = res.x_values
     unst_band = res.n_unstable_in_band[0] > 0
-    growth = res.max_growth_rate[0]
-    fsq = res.squeal_frequency_hz[0]
     base = {k: v for k, v in res.values.items()}
 
     def values_at(p):
@@ -122,13 +120,7 @@ def line_summary(res, model, along: str, at: dict, location: str) -> tuple[dict,
         v[along] = float(xs[p])
         return v
 
-    ranges = []
-    for i0, i1 in _runs(unst_band):
-        lo, hi = float(xs[i0]), float(xs[i1])
-        ons = [e.value for e in tr.onsets if e.interval == (i0 - 1, i0)]
-        res_ = [e.value for e in tr.of_kind("restabilisation") if e.interval == (i1, i1 + 1)]
-        ranges.append({"from": min(ons) if ons else lo, "to": max(res_) if res_ else hi,
-                       "open_start": i0 == 0, "open_end": i1 == xs.size - 1})
+    ranges = _unstable_ranges(tr, xs, unst_band)
     ev = [e for e in tr.events if e.kind in ("lock_in", "lock_out")
           or (e.kind == "onset" and not e.coalesced) or (e.kind == "restabilisation" and not e.coalesced)]
     events = [_event_dict(e, tr, model, values_at) for e in ev]
@@ -141,16 +133,34 @@ def line_summary(res, model, along: str, at: dict, location: str) -> tuple[dict,
            "unstable_ranges": ranges,
            "unstable_points": int(unst_band.sum()),
            "unstable_points_whole_spectrum": int((res.n_unstable[0] > 0).sum())}
-    if unst_band.any():
-        k = int(np.argmax(np.where(unst_band, growth, -np.inf)))
-        out["max_growth_rate"] = {"value_per_s": float(growth[k]), "frequency_hz": _f(fsq[k]), along: float(xs[k])}
-        out["squeal_frequency_hz"] = {"min": float(np.nanmin(fsq)), "max": float(np.nanmax(fsq))}
-    else:
-        out["max_growth_rate"] = None
-        out["squeal_frequency_hz"] = None
+    out.update(_line_growth(res, along, unst_band))
     out["tracks"] = [{"track": t, "label": tr.labels[t], "in_band": tr.in_band(t),
                       "unstable_somewhere": bool(tr.unstable[:, t].any())} for t in range(len(tr.labels))]
     return out, tr
+
+
+def _unstable_ranges(tr, xs: np.ndarray, unst_band: np.ndarray) -> list[dict]:
+    """The line's unstable ranges: from the onset (or the first unstable point) to the
+    restabilisation (or the last), and whether a range is open at either end of the line."""
+    ranges = []
+    for i0, i1 in _runs(unst_band):
+        lo, hi = float(xs[i0]), float(xs[i1])
+        ons = [e.value for e in tr.onsets if e.interval == (i0 - 1, i0)]
+        res_ = [e.value for e in tr.of_kind("restabilisation") if e.interval == (i1, i1 + 1)]
+        ranges.append({"from": min(ons) if ons else lo, "to": max(res_) if res_ else hi,
+                       "open_start": i0 == 0, "open_end": i1 == xs.size - 1})
+    return ranges
+
+
+def _line_growth(res, along: str, unst_band: np.ndarray) -> dict:
+    """The line's largest growth rate in the band (with its frequency and where) and the
+    squeal frequencies' range; None for both if no point is unstable in the band."""
+    xs, growth, fsq = res.x_values, res.max_growth_rate[0], res.squeal_frequency_hz[0]
+    if not unst_band.any():
+        return {"max_growth_rate": None, "squeal_frequency_hz": None}
+    k = int(np.argmax(np.where(unst_band, growth, -np.inf)))
+    return {"max_growth_rate": {"value_per_s": float(growth[k]), "frequency_hz": _f(fsq[k]), along: float(xs[k])},
+            "squeal_frequency_hz": {"min": float(np.nanmin(fsq)), "max": float(np.nanmax(fsq))}}
 
 
 def _critical(res, axis: str) -> dict | None:

@@ -142,6 +142,23 @@ def _run_dask(client, payload, chunks, write, bar) -> dict:
     return {"workers": len(workers), "warm_up_s": t_warm}
 
 
+def _evaluate(payload: dict, chunks: list, write: Callable, bar, serial: bool, scheduler: str | None,
+              workers: int | None) -> dict:
+    """Every chunk evaluated, in this process (``serial``) or on Dask, each stored by
+    ``write(rows)`` as it finishes; returns the timings of the Dask run (``workers`` ...)."""
+    if not chunks:
+        return {}
+    if serial:
+        warm_up(payload)
+        for ch in chunks:
+            rows = evaluate_points(payload, ch)
+            write(rows)
+            bar.update(len(rows))
+        return {"workers": 1}
+    with dask_client(scheduler, workers) as client:
+        return _run_dask(client, payload, chunks, write, bar)
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = None, workers: int | None = None,
               serial: bool = False, progress: bool = True, plots: bool = True,
               on_part: Callable[[int], None] | None = None, fail_points=()) -> dict:
@@ -206,18 +223,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     timings: dict = {"resumed_from_points": len(done)}
     t1 = time.perf_counter()
     try:
-        if not chunks:
-            pass
-        elif serial:
-            warm_up(payload)
-            for ch in chunks:
-                rows = evaluate_points(payload, ch)
-                write(rows)
-                bar.update(len(rows))
-            timings["workers"] = 1
-        else:
-            with dask_client(scheduler, workers) as client:
-                timings.update(_run_dask(client, payload, chunks, write, bar))
+        timings.update(_evaluate(payload, chunks, write, bar, serial, scheduler, workers))
     finally:
         bar.close()
     timings["evaluate_s"] = time.perf_counter() - t1

@@ -32,7 +32,7 @@ frequencies of the disc's or the pin's modal model (shapes and damping ratios ke
 Every axis key is checked on the base scenario at the axis's central value, by the scenario
 loader itself (so its message names the key and what is allowed). The keys are set on a scenario
 document by :mod:`brakesqueal.studies.sweep.keys` (:func:`set_key`, :func:`scenario_data_at`,
-re-exported here).
+re-exported here); the ``[[axis]]`` tables by :mod:`.axes` (:class:`Axis`, re-exported here).
 """
 from __future__ import annotations
 
@@ -40,7 +40,6 @@ import hashlib
 import itertools
 import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -50,6 +49,7 @@ import numpy as np
 from ...assembly.brake import SQUEAL_THRESHOLD
 from ...errors import ParameterError
 from ...scenario import parse_scenario, read_toml
+from .axes import DISTRIBUTIONS, Axis, _axis, _int, _number
 from .keys import VIRTUAL_KEYS, _merge, scenario_data_at, set_key
 
 __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
@@ -57,56 +57,11 @@ __all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenari
 
 ANALYSES = ("cea", "nonlinear", "limit_cycle")
 DESIGNS = ("grid", "random", "saltelli")
-DISTRIBUTIONS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
 TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
             "set", "cea", "nonlinear", "limit_cycle", "axis")
 ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
                  "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
 MAX_POINTS = 1_000_000
-_KEY = re.compile(r"^[a-z_]+(\[\d+\])?(\.[a-z_][a-z0-9_]*)+$")
-
-
-@dataclass(frozen=True)
-class Axis:
-    """One swept key: grid ``values``, or a ``distribution`` with its two ``params``."""
-
-    key: str
-    values: tuple = ()
-    distribution: str = ""
-    params: tuple[float, float] = (0.0, 0.0)
-
-    @property
-    def is_grid(self) -> bool:
-        return not self.distribution
-
-    @property
-    def numeric(self) -> bool:
-        return not self.is_grid or all(isinstance(v, (int, float)) for v in self.values)
-
-    def central(self):
-        """The value at which the key is checked on the base scenario."""
-        if self.is_grid:
-            return self.values[0]
-        a, b = self.params
-        return {"normal": a, "uniform": 0.5 * (a + b), "lognormal": a}[self.distribution]
-
-    def from_unit(self, u: np.ndarray) -> np.ndarray:
-        """Inverse CDF: samples of the distribution from uniforms u in (0, 1)."""
-        from scipy import stats
-
-        a, b = self.params
-        if self.distribution == "normal":
-            return a + b * stats.norm.ppf(u)
-        if self.distribution == "uniform":
-            return a + (b - a) * u
-        return a * np.exp(b * stats.norm.ppf(u))
-
-    def as_dict(self) -> dict:
-        if self.is_grid:
-            return {"key": self.key, "values": list(self.values)}
-        names = DISTRIBUTIONS[self.distribution]
-        return {"key": self.key, "distribution": self.distribution, names[0]: self.params[0],
-                names[1]: self.params[1]}
 
 
 @dataclass(frozen=True)
@@ -181,84 +136,6 @@ class SweepSpec:
 # --------------------------------------------------------------------------------------
 # parsing
 # --------------------------------------------------------------------------------------
-def _number(key: str, value, what: str = "must be a finite number") -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(key, value, what)
-    return float(value)
-
-
-def _int(key: str, value, lo: int, hi: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        raise ParameterError(key, value, f"must be an integer in [{lo}, {hi}]")
-    return value
-
-
-def _grid_values(key: str, table: dict) -> tuple:
-    if "values" in table:
-        vals = table["values"]
-        if not isinstance(vals, list) or not vals:
-            raise ParameterError(f"{key}.values", vals, "must be a non-empty array of numbers or strings")
-        if all(isinstance(v, str) for v in vals):
-            return tuple(vals)
-        return tuple(v if isinstance(v, int) else _number(f"{key}.values", v, "must hold finite numbers "
-                                                           "(or only strings)") for v in vals)
-    rng = table["range"]
-    if not isinstance(rng, list) or len(rng) != 3:
-        raise ParameterError(f"{key}.range", rng, "must be an array [start, stop, count]")
-    a = _number(f"{key}.range", rng[0], "start must be a finite number")
-    b = _number(f"{key}.range", rng[1], "stop must be a finite number")
-    n = rng[2]
-    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
-        raise ParameterError(f"{key}.range", rng, "count (third entry) must be an integer >= 2")
-    if not b > a:
-        raise ParameterError(f"{key}.range", rng, "must have start < stop")
-    return tuple(float(v) for v in np.linspace(a, b, n))
-
-
-def _axis(i: int, table: Any, design: str) -> Axis:
-    name = f"axis[{i}]"
-    if not isinstance(table, dict):
-        raise ParameterError(name, table, "must be a table [[axis]] with key and a range, values or distribution")
-    grid_keys = {"key", "range", "values"}
-    rand_keys = {"key", "distribution", *itertools.chain(*DISTRIBUTIONS.values())}
-    allowed = grid_keys if design == "grid" else rand_keys
-    for k, v in table.items():
-        if k not in allowed:
-            raise ParameterError(f"{name}.{k}", v, f"unknown key for design = {design!r}; allowed: "
-                                 + ", ".join(sorted(allowed)))
-    key = table.get("key")
-    if not isinstance(key, str) or not _KEY.match(key):
-        raise ParameterError(f"{name}.key", key, "must be a dotted scenario key, e.g. 'load.static_load', "
-                             "'contact.friction.dynamic_coefficient', 'disc.mistuning[0].angle_deg'")
-    if key.startswith("modal.") and key not in VIRTUAL_KEYS:
-        raise ParameterError(f"{name}.key", key, "modal keys: " + ", ".join(VIRTUAL_KEYS[1:]))
-    if design == "grid":
-        if ("range" in table) == ("values" in table):
-            raise ParameterError(name, key, "a grid axis needs exactly one of range = [start, stop, count] "
-                                 "or values = [...]")
-        return Axis(key, _grid_values(name, table))
-    dist = table.get("distribution")
-    if dist not in DISTRIBUTIONS:
-        raise ParameterError(f"{name}.distribution", dist, "must be one of " + ", ".join(map(repr, DISTRIBUTIONS)))
-    p = DISTRIBUTIONS[dist]
-    for k in table:
-        if k not in ("key", "distribution") + p:
-            raise ParameterError(f"{name}.{k}", table[k], f"not a parameter of {dist!r}; it takes " + ", ".join(p))
-    vals = []
-    for k in p:
-        if k not in table:
-            raise ParameterError(f"{name}.{k}", None, f"is required for distribution = {dist!r} (" + ", ".join(p) + ")")
-        vals.append(_number(f"{name}.{k}", table[k]))
-    a, b = vals
-    if dist == "uniform" and not b > a:
-        raise ParameterError(f"{name}.high", b, f"must be > low ({a:g})")
-    if dist in ("normal", "lognormal") and not b > 0:
-        raise ParameterError(f"{name}.{p[1]}", b, "must be > 0")
-    if dist == "lognormal" and not a > 0:
-        raise ParameterError(f"{name}.median", a, "must be > 0")
-    return Axis(key, (), dist, (a, b))
-
-
 def _options(data: dict, analysis: str) -> dict:
     for other in ANALYSES:
         if other != analysis and other in data:
@@ -309,6 +186,42 @@ def _check_keys(spec: SweepSpec) -> None:
                                  f"not a valid key of the base scenario here ({exc})") from None
 
 
+def _design(data: dict) -> tuple[str, str, int, int]:
+    """(analysis, design, samples, seed) of a sweep document; samples and seed 0 for a grid."""
+    analysis, design = data.get("analysis", "cea"), data.get("design", "grid")
+    if analysis not in ANALYSES:
+        raise ParameterError("analysis", analysis, "must be one of " + ", ".join(map(repr, ANALYSES)))
+    if design not in DESIGNS:
+        raise ParameterError("design", design, "must be one of " + ", ".join(map(repr, DESIGNS)))
+    if design == "grid" and ("samples" in data or "seed" in data):
+        key = "samples" if "samples" in data else "seed"
+        raise ParameterError(key, data[key], "applies only to design = 'random' or 'saltelli'")
+    samples = seed = 0
+    if design != "grid":
+        if "samples" not in data:
+            raise ParameterError("samples", None, f"is required for design = {design!r}")
+        samples = _int("samples", data["samples"], 2, MAX_POINTS)
+        seed = _int("seed", data.get("seed", 0), 0, 2**63 - 1)
+    return analysis, design, samples, seed
+
+
+def _axes(data: dict, design: str, samples: int) -> tuple[Axis, ...]:
+    """The document's ``[[axis]]`` tables: distinct keys, at most :data:`MAX_POINTS` points."""
+    raw_axes = data.get("axis")
+    if not isinstance(raw_axes, list) or not raw_axes:
+        raise ParameterError("axis", raw_axes, "needs at least one [[axis]] table")
+    axes = tuple(_axis(i, t, design) for i, t in enumerate(raw_axes))
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise ParameterError("axis", keys, "keys must be distinct")
+    n = math.prod(len(a.values) for a in axes) if design == "grid" else \
+        samples * (len(axes) + 2 if design == "saltelli" else 1)
+    if n > MAX_POINTS:
+        raise ParameterError("axis" if design == "grid" else "samples", n,
+                             f"the design has {n} points; at most {MAX_POINTS}")
+    return axes
+
+
 def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
     """Validate a parsed sweep document (module docstring) into a :class:`SweepSpec`.
 
@@ -340,32 +253,8 @@ def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
     base_path = Path(base) if Path(base).is_absolute() else Path(base_dir) / base
     if not base_path.is_file():
         raise ParameterError("base", base, "must name an existing scenario file (relative to the sweep file)")
-    analysis, design = data.get("analysis", "cea"), data.get("design", "grid")
-    if analysis not in ANALYSES:
-        raise ParameterError("analysis", analysis, "must be one of " + ", ".join(map(repr, ANALYSES)))
-    if design not in DESIGNS:
-        raise ParameterError("design", design, "must be one of " + ", ".join(map(repr, DESIGNS)))
-    if design == "grid" and ("samples" in data or "seed" in data):
-        key = "samples" if "samples" in data else "seed"
-        raise ParameterError(key, data[key], "applies only to design = 'random' or 'saltelli'")
-    samples = seed = 0
-    if design != "grid":
-        if "samples" not in data:
-            raise ParameterError("samples", None, f"is required for design = {design!r}")
-        samples = _int("samples", data["samples"], 2, MAX_POINTS)
-        seed = _int("seed", data.get("seed", 0), 0, 2**63 - 1)
-    raw_axes = data.get("axis")
-    if not isinstance(raw_axes, list) or not raw_axes:
-        raise ParameterError("axis", raw_axes, "needs at least one [[axis]] table")
-    axes = tuple(_axis(i, t, design) for i, t in enumerate(raw_axes))
-    keys = [a.key for a in axes]
-    if len(set(keys)) != len(keys):
-        raise ParameterError("axis", keys, "keys must be distinct")
-    n = math.prod(len(a.values) for a in axes) if design == "grid" else \
-        samples * (len(axes) + 2 if design == "saltelli" else 1)
-    if n > MAX_POINTS:
-        raise ParameterError("axis" if design == "grid" else "samples", n,
-                             f"the design has {n} points; at most {MAX_POINTS}")
+    analysis, design, samples, seed = _design(data)
+    axes = _axes(data, design, samples)
     set_table = data.get("set", {})
     if not isinstance(set_table, dict):
         raise ParameterError("set", set_table, "must be a table of scenario sections to override")

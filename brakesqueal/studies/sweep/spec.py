@@ -20,7 +20,7 @@ A sweep file is strict like a scenario file (every bad key is a one-line
     [limit_cycle]                       # optional: squeal_threshold as [nonlinear]; harmonics = 8 and
                                         # max_harmonics = 16 (the convergence check's levels)
     [[axis]]
-    key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of sweep_eval)
+    key = "disc.mistuning[0].angle_deg" # any scenario key, dotted (module docstring of points)
     range = [0.0, 360.0, 73]            # grid: range = [start, stop, count] or values = [...]
     # random / saltelli: distribution = "normal" (mean, std), "uniform" (low, high),
     # "lognormal" (median, sigma: the standard deviation of ln x)

@@ -188,7 +188,7 @@ def cmd_cea(args) -> int:
                             labels=[f"disc {lab}" for lab in disc.labels])
         report["model"] = f"rotor/stator (thesis eqs. 2.11-2.14), disc speed {speed:.4g} rad/s"
     else:
-        from ..studies.run_status import modal_inputs
+        from ..studies.run.status import modal_inputs
 
         system = sc.build_system()
         report = cea_report(system, mu, with_friction_slope=args.friction_slope, rotation=not args.no_rotation)
@@ -236,7 +236,7 @@ def _qep_speeds(args, notes: dict) -> tuple:
 def cmd_qep(args) -> int:
     """``brakesqueal qep FILE --out DIR``: the quadratic eigenvalue problem
     (lambda^2 M + lambda D(W) + K(W)) x = 0 of a model given by its speed matrices, over the
-    disc speeds W [rad/s] (:func:`~brakesqueal.studies.qep_study.run_qep`): dense, sparse band
+    disc speeds W [rad/s] (:func:`~brakesqueal.studies.qep.run.run_qep`): dense, sparse band
     or modal projection; prints the modes, tracks and the most unstable mode.
 
     Parameters
@@ -253,8 +253,8 @@ def cmd_qep(args) -> int:
     int
         Exit status: 0.
     """
-    from ..studies.qep_files import load_speed_matrices
-    from ..studies.qep_study import QepSettings, run_qep
+    from ..studies.qep.files import load_speed_matrices
+    from ..studies.qep.run import QepSettings, run_qep
 
     band = None if args.band is None else (float(args.band[0]), float(args.band[1]))
     sm = load_speed_matrices(args.file, mass_check=not args.no_mass_check)

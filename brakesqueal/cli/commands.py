@@ -12,7 +12,7 @@ __all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_limi
 
 def cmd_run(args) -> int:
     """``brakesqueal run FILE --out DIR``: the monolithic reference run of a scenario
-    (:func:`~brakesqueal.studies.runner.run_scenario`); prints the squeal frequency [Hz], growth
+    (:func:`~brakesqueal.studies.run.runner.run_scenario`); prints the squeal frequency [Hz], growth
     rate [1/s], limit-cycle amplitude [m/s] (disc velocity at the contact centre), contact loss,
     wall time [s] and the CEA's least stable mode.
 
@@ -28,7 +28,7 @@ def cmd_run(args) -> int:
         Exit status: 0, or 130 when interrupted (partial results written).
     """
     from ..scenario import load_scenario
-    from ..studies.runner import run_scenario
+    from ..studies.run.runner import run_scenario
 
     sc = load_scenario(args.file)
     summary = run_scenario(sc, args.out, progress=not args.quiet, resume=args.resume)
@@ -113,7 +113,7 @@ def cmd_export_ssp(args) -> int:
 
 def cmd_cosim(args) -> int:
     """``brakesqueal cosim FILE --out DIR``: the scenario through the five rig FMUs under the fmpy
-    master (:func:`~brakesqueal.studies.cosim_runner.run_cosim`), compared with the monolithic
+    master (:func:`~brakesqueal.studies.run.cosim_runner.run_cosim`), compared with the monolithic
     reference; prints the outputs of ``run``, the FMU calls, the coupling residual and the
     differences from the reference [% of the reference].
 
@@ -131,7 +131,7 @@ def cmd_cosim(args) -> int:
     """
     from ..cosim.master import CosimOptions
     from ..scenario import load_scenario
-    from ..studies.cosim_runner import run_cosim
+    from ..studies.run.cosim_runner import run_cosim
 
     sc = load_scenario(args.file)
     opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
@@ -167,7 +167,7 @@ def _pct(value, spec: str) -> str:
 
 def cmd_study(args) -> int:
     """``brakesqueal study FILE --out DIR``: the parameter study of the file's ``[study]`` table
-    (:func:`~brakesqueal.studies.study.run_study`; the table is checked before the system is
+    (:func:`~brakesqueal.studies.study.run.run_study`; the table is checked before the system is
     built); prints its headline.
 
     Parameters
@@ -181,7 +181,7 @@ def cmd_study(args) -> int:
         Exit status: 0.
     """
     from ..scenario import load_scenario
-    from ..studies.study import headline, parse_study, run_study
+    from ..studies.study.run import headline, parse_study, run_study
 
     sc = load_scenario(args.file)
     parse_study(sc.study)  # refuse a bad [study] table before the system is built
@@ -265,7 +265,7 @@ def cmd_rotor_stator(args) -> int:
 
 def cmd_fe_modes(args) -> int:
     """``brakesqueal fe-modes MODEL --out DIR``: the 3D FE modal model of a thesis disc, tophat or
-    the Ch. 4 disc and pin (Tables 3.1-3.4; :func:`~brakesqueal.studies.fe_report.run_fe_modes`).
+    the Ch. 4 disc and pin (Tables 3.1-3.4; :func:`~brakesqueal.studies.model.fe_report.run_fe_modes`).
 
     Parameters
     ----------
@@ -277,7 +277,7 @@ def cmd_fe_modes(args) -> int:
     int
         Exit status: 0.
     """
-    from ..studies.fe_report import run_fe_modes
+    from ..studies.model.fe_report import run_fe_modes
 
     summary = run_fe_modes(args.model, args.out)
     print({k: v for k, v in summary.items() if k not in ("families", "pin_on_disc")})
@@ -287,7 +287,7 @@ def cmd_fe_modes(args) -> int:
 
 def cmd_stop(args) -> int:
     """``brakesqueal stop FILE --out DIR``: the braking stop, the PinOnDiscBrake FMU in the
-    quarter-vehicle FMU under fmpy (:func:`~brakesqueal.studies.stop.run_stop_to`); prints the
+    quarter-vehicle FMU under fmpy (:func:`~brakesqueal.studies.stop.run.run_stop_to`); prints the
     stop time [s], squeal onset time [s] and speed [rev/min], the squeal frequency range [Hz],
     the real-time factor and the times spent [s].
 
@@ -302,7 +302,7 @@ def cmd_stop(args) -> int:
     int
         Exit status: 0.
     """
-    from ..studies.stop import load_stop, run_stop_to
+    from ..studies.stop.run import load_stop, run_stop_to
 
     sc, vehicle = load_stop(args.file)
     s = run_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
@@ -316,7 +316,7 @@ def cmd_stop(args) -> int:
 
 def cmd_limit_cycle(args) -> int:
     """``brakesqueal limit-cycle FILE --out DIR [--continue NAME --range LO HI]``: the limit cycle
-    by harmonic balance (:func:`~brakesqueal.studies.limit_cycle_study.run_limit_cycle`), and
+    by harmonic balance (:func:`~brakesqueal.studies.run.limit_cycle_study.run_limit_cycle`), and
     with ``--continue`` its branch in one parameter; prints the frequency [Hz], amplitude,
     harmonics used, residual, stability and the differences from the time integration [%].
 
@@ -336,7 +336,7 @@ def cmd_limit_cycle(args) -> int:
 
     from ..analysis.limit_cycle import LimitCycleOptions
     from ..scenario import load_scenario
-    from ..studies.limit_cycle_study import run_limit_cycle
+    from ..studies.run.limit_cycle_study import run_limit_cycle
 
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()

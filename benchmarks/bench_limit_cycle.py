@@ -2,7 +2,7 @@
 
 Default scenario (``scenarios/fig5_5_tuned.toml``). Measured:
 
-* ``ti_s``: the fast solver from the scenario's start to ``--ti-stop`` s of simulated time (the
+* ``ti_s``: the exponential solver from the scenario's start to ``--ti-stop`` s of simulated time (the
   build-up reaches the limit cycle's amplitude within 1 % by ~0.15 s; 0.2 s by default), wall time
   of ``simulate``, the least of ``TI_REPEATS`` runs;
 * ``hb_s``: one limit cycle by HB from scratch (CEA, Hopf point, one-harmonic branch, harmonic
@@ -40,7 +40,7 @@ from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle  # n
 from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle  # noqa: E402
 from brakesqueal.assembly.monolithic import simulate  # noqa: E402
 from brakesqueal.scenario import load_scenario  # noqa: E402
-from brakesqueal.studies.limit_cycle_study import time_integration_cycle  # noqa: E402
+from brakesqueal.studies.run.limit_cycle_study import time_integration_cycle  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
 TI_REPEATS = 3
@@ -67,7 +67,8 @@ def main() -> None:
     ref = time_integration_cycle(system, sc)
     f_err = 100 * (lc.frequency_hz / ref["frequency_hz"] - 1)
     a_err = 100 * (lc.amplitude / ref["fundamental_amplitude"] - 1)
-    print(f"against the fast solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, amplitude {a_err:+.4f} %")
+    print(f"against the exponential solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, "
+          f"amplitude {a_err:+.4f} %")
     half = max(args.points // 2, 1)
     opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=half))
     t0 = time.perf_counter()

@@ -1,4 +1,4 @@
-"""The speed study (studies/speed_study.py, thesis Fig. 5.9, Sec. 5.4.1) against the thesis'
+"""The speed study (studies/run/speed_study.py, thesis Fig. 5.9, Sec. 5.4.1) against the thesis'
 statements: at 24 rev/min the normal force reaches zero and the pin loses contact (thesis
 Fig. 5.9), at 4 rev/min it does not; the file section is strict like the rest of a scenario
 file. When contact is lost (0.060 s from rest here) the thesis does not state: that time is a
@@ -9,7 +9,7 @@ from dataclasses import replace
 import pytest
 
 from brakesqueal.errors import ParameterError
-from brakesqueal.studies.speed_study import SpeedStudySpec, parse_speed_study, run_speed_study
+from brakesqueal.studies.run.speed_study import SpeedStudySpec, parse_speed_study, run_speed_study
 
 import _reference as ref
 
@@ -29,7 +29,7 @@ def test_speed_study_section_is_strict():
 
 @pytest.fixture(scope="module")
 def study(fig55_scenario, tmp_path_factory):
-    """0.08 s from rest at 4 and 24 rev/min at 50 kHz (fast solver, unilateral contact), with
+    """0.08 s from rest at 4 and 24 rev/min at 50 kHz (exponential solver, unilateral contact), with
     the study's reports: (rows, output folder). Two whole runs (~2 min)."""
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.08, sample_rate=50e3))
     out = tmp_path_factory.mktemp("speed") / "s"

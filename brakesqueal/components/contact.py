@@ -34,7 +34,7 @@ __all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
 # stated ranges, scope guards where physics gives only a sign: a line contact is not
 # stiffer per length than ~1000 x the modulus of diamond; the damping bound keeps c_hat omega
-# below that stiffness up to ~1 MHz; the fast solver holds 32 nodes, the linear model more
+# below that stiffness up to ~1 MHz; the exponential solver holds 32 nodes, the linear model more
 MAX_NODES = 1000
 MAX_STIFFNESS_PER_LENGTH = 1e15  # [N/m^2]
 MAX_DAMPING_PER_LENGTH = 1e9  # [N s/m^2]
@@ -45,7 +45,7 @@ _DAMP = "MAX_DAMPING_PER_LENGTH: c omega below the stiffness up to ~1 MHz (scope
 # the contact's parameters (defaults: the thesis Fig. 5.5 case, Sec. 4.3, 5.4, 5.4.1)
 CONTACT_PARAMS = ParamTable("contact", (
     Param("nodes", 13, kind="int", lo=1, hi=MAX_NODES, doc="Contact nodes N_c across the pin face (Sec. 4.3)",
-          source="MAX_NODES (the linear model; the fast solver holds 32)"),
+          source="MAX_NODES (the linear model; the exponential solver holds 32)"),
     Param("radius", 0.120, "m",
           doc="Radius of the middle of the contact line (calibrated, docs/model.md \"Calibration\"; "
           "the thesis states no value)", sign="positive"),
@@ -217,9 +217,27 @@ def contact_matrices(Wn, Vt, kn, cn, kt, ct, mu, friction_damping=None):
     the kinematics delta = Wn x, s = Vt x (x: modal coordinates, or the nodal motions of
     both bodies), Q ~ -C_c x' - K_c x:
         K_c = (Wn + mu Vt)^T diag(k_n) Wn + Vt^T diag(k_t) Vt,
-        C_c = (Wn + mu Vt)^T diag(c_n) Wn + Vt^T diag(c_t + P dmu/dV / V0) Vt,
-    ``mu`` a scalar or one value per node, ``friction_damping`` = P dmu/dV / V0 (default 0).
-    At constant mu this is the contact part of eq. (4.18) (G, H of eqs. 4.20-4.21)."""
+        C_c = (Wn + mu Vt)^T diag(c_n) Wn + Vt^T diag(c_t + P dmu/dV / V0) Vt.
+    At constant mu this is the contact part of eq. (4.18) (G, H of eqs. 4.20-4.21).
+
+    Parameters
+    ----------
+    Wn, Vt : numpy.ndarray, shape (nodes, m)
+        Compression and slip per unit x [m per unit coordinate].
+    kn, cn, kt, ct : numpy.ndarray, shape (nodes,)
+        Normal and tangential nodal stiffnesses [N/m] and dampings [N s/m] (eqs. 4.7-4.8).
+    mu : float or numpy.ndarray, shape (nodes,)
+        Friction coefficient [-], one value or one per node.
+    friction_damping : numpy.ndarray, shape (nodes,), optional
+        P dmu/dV / V0 [N s/m], the friction law's slope term (default 0).
+
+    Returns
+    -------
+    C_c : numpy.ndarray, shape (m, m)
+        Contact damping matrix.
+    K_c : numpy.ndarray, shape (m, m)
+        Contact stiffness matrix (non-symmetric for mu != 0).
+    """
     A = Wn + np.reshape(mu, (-1, 1)) * Vt
     cs = ct if friction_damping is None else ct + friction_damping
     K = A.T @ (kn[:, None] * Wn) + Vt.T @ (kt[:, None] * Vt)
@@ -230,7 +248,20 @@ def contact_matrices(Wn, Vt, kn, cn, kt, ct, mu, friction_damping=None):
 def interface_kinematics(alpha: float, nodes: int):
     """(Wb, Vb): compression and slip per unit nodal displacement u = [w_d, v_d, u_x, u_y]
     (4 N_c; disc normal and tangential, pin frame x and y): delta = w_d + u_x cos(alpha)
-    - u_y sin(alpha), s = v_d - (u_x sin(alpha) + u_y cos(alpha)) (eq. 4.10)."""
+    - u_y sin(alpha), s = v_d - (u_x sin(alpha) + u_y cos(alpha)) (eq. 4.10).
+
+    Parameters
+    ----------
+    alpha : float
+        Angle of the pin frame to the disc normal [rad].
+    nodes : int
+        Number of contact nodes N_c.
+
+    Returns
+    -------
+    Wb, Vb : numpy.ndarray, shape (N_c, 4 N_c)
+        The compression and the slip rows [-] (metres per metre of nodal displacement).
+    """
     I, Z = np.eye(nodes), np.zeros((nodes, nodes))
     ca, sa = np.cos(alpha), np.sin(alpha)
     return np.hstack([I, Z, ca * I, -sa * I]), np.hstack([Z, I, -sa * I, -ca * I])

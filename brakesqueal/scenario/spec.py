@@ -126,9 +126,9 @@ class Scenario:
     simulation: SimulationSpec = SimulationSpec()
     present: tuple = ()
     base_dir: str = "."
-    study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study
-    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf_study
-    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf_study
+    study: dict = field(default_factory=dict)  # [study] table, validated by brakesqueal.studies.study.run
+    frf: dict = field(default_factory=dict)  # [frf] table, validated by brakesqueal.studies.frf.spec
+    updating: dict = field(default_factory=dict)  # [updating] table, validated by brakesqueal.studies.frf.update
 
     # builders -------------------------------------------------------------------------
     def _path(self, rel: str) -> Path:
@@ -237,9 +237,9 @@ class Scenario:
 
     def simulation_options(self, progress: bool = True) -> SimulationOptions:
         s = self.simulation
-        fast = StepperOptions(max_step=s.max_step, min_step=s.min_step, rtol=s.force_rtol, atol=s.force_atol)
+        stepping = StepperOptions(max_step=s.max_step, min_step=s.min_step, rtol=s.force_rtol, atol=s.force_atol)
         return SimulationOptions(s.stop_time, s.sample_rate, s.method, s.rtol, s.atol_displacement,
-                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, fast)
+                                 s.atol_velocity, s.chunks, np.inf, s.on_contact_loss, progress, s.solver, stepping)
 
     def as_dict(self) -> dict:
         out = {"name": self.name, "description": self.description}

@@ -4,17 +4,26 @@ refusals as the FMI 2.0 wrapper's (``python_slaves/fmi2_wrapper_variables.c``): 
 reference of another type or of no variable, a variable not settable now (a fixed parameter
 after initialization, an output), and an input value that is NaN, +-inf or outside the input's
 range refuse the whole call (logged with category logStatusError; nothing set, NaN / 0 / false /
-"" read). Needs pythonfmu3 (the ``fmi3`` extra), as the FMI 3.0 slaves do.
+"" read). It imports no pythonfmu3 itself: the classes and enums are the slave's own (:func:`_pythonfmu3`).
 """
 from __future__ import annotations
 
 import math
 import sys
 
-from pythonfmu3.enums import Fmi3Causality, Fmi3Status, Fmi3Variability
-from pythonfmu3.variables import String
-
 __all__ = ["AccessChecksMixin"]
+
+
+def _pythonfmu3(slave):
+    """The module of the pythonfmu3 ``Fmi3Slave`` that ``slave``'s class derives from (its enums
+    and variable classes). Not imported here: this module may be the host's own brakesqueal
+    (identical code is shared), while the slave's pythonfmu3 comes from an FMU's resources and is
+    imported again from another FMU's when the folder it came from is gone; enums bound at this
+    module's first import would then be another pythonfmu3's, and compare unequal."""
+    for c in type(slave).__mro__:
+        if c.__name__ == "Fmi3Slave" and c.__module__.startswith("pythonfmu3."):
+            return sys.modules[c.__module__]
+    raise TypeError(f"{type(slave).__name__} does not derive from pythonfmu3's Fmi3Slave")
 
 
 class AccessChecksMixin:
@@ -26,21 +35,22 @@ class AccessChecksMixin:
         """As the FMI 2.0 wrapper's checks: every value reference a variable of type ``kind``,
         settable now (fixed parameters before the end of initialization, inputs and tunable
         parameters also during the run); otherwise the call is refused (logged; nothing is set)."""
+        pf = _pythonfmu3(self)
         for vr in vrs:
             var = self.vars.get(vr)
             if var is None or not isinstance(var, kind):
                 what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
                     f"is not a variable of {self.modelName}"
                 self.log(f"{function}: value reference {vr} {what}, not a {kind.__name__}; nothing was set",
-                         Fmi3Status.error, "logStatusError")
+                         pf.Fmi3Status.error, "logStatusError")
                 return False
-            tunable = var.causality == Fmi3Causality.input or var.variability == Fmi3Variability.tunable
-            fixed = var.causality == Fmi3Causality.parameter
+            tunable = var.causality == pf.Fmi3Causality.input or var.variability == pf.Fmi3Variability.tunable
+            fixed = var.causality == pf.Fmi3Causality.parameter
             if not (tunable or (fixed and not self._started)):
                 why = "a fixed parameter: set it before fmi3ExitInitializationMode" if fixed else \
                     "it is calculated by the FMU"
                 self.log(f"{function}: '{var.name}' cannot be set {'during the run' if self._started else 'now'} "
-                         f"({why}); nothing was set", Fmi3Status.error, "logStatusError")
+                         f"({why}); nothing was set", pf.Fmi3Status.error, "logStatusError")
                 return False
         return True
 
@@ -48,6 +58,7 @@ class AccessChecksMixin:
         """As the FMI 2.0 wrapper's fmi2SetReal: False (logged: the variable, its value and the
         range; nothing is to be set) when a value for an input is NaN, +-inf or outside the
         input's range (the component's ``INPUT_RANGES``, in ``_input_checks``)."""
+        pf = _pythonfmu3(self)
         offset = 0
         for vr in vrs:
             size = self.vars[vr].size(self.vars)
@@ -61,7 +72,7 @@ class AccessChecksMixin:
                             f"must be in [{lo!r}, {hi!r}]{'' if unit == '-' else ' ' + unit}"
                         where = f"{name}[{k}]" if size > 1 else name
                         self.log(f"{self.instance_name}: {where} = {v!r} is invalid: {allowed} (fmi3SetFloat64; "
-                                 "nothing was set)", Fmi3Status.error, "logStatusError")
+                                 "nothing was set)", pf.Fmi3Status.error, "logStatusError")
                         return False
             offset += size
         return True
@@ -70,6 +81,7 @@ class AccessChecksMixin:
         """None if every value reference is a variable of type ``kind``; else the refusal is
         logged (as the FMI 2.0 wrapper's: nothing read) and the values returned are ``fill``
         (one per element of the valid references, one per invalid one)."""
+        pf = _pythonfmu3(self)
         bad = [vr for vr in vrs if not isinstance(self.vars.get(vr), kind)]
         if not bad:
             return None
@@ -77,5 +89,6 @@ class AccessChecksMixin:
         what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
             f"is not a variable of {self.modelName}"
         self.log(f"{function}: value reference {bad[0]} {what}, not a {kind.__name__}; nothing was read",
-                 Fmi3Status.error, "logStatusError")
-        return [fill] * sum(self.vars[vr].size(self.vars) if vr not in bad and kind is not String else 1 for vr in vrs)
+                 pf.Fmi3Status.error, "logStatusError")
+        whole = kind is pf.String  # a string reference reads one value
+        return [fill] * sum(self.vars[vr].size(self.vars) if vr not in bad and not whole else 1 for vr in vrs)

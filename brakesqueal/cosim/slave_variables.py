@@ -11,10 +11,10 @@ registration.
 """
 from __future__ import annotations
 
+import sys
+from types import ModuleType
+
 import numpy as np
-from pythonfmu import Fmi2Causality, Fmi2Variability, Real
-from pythonfmu.enums import Fmi2Initial
-from pythonfmu.variables import Boolean, Integer, String
 
 from .._defaults import defaults_of
 from ..components.friction import FRICTION_LAWS
@@ -22,9 +22,20 @@ from ..errors import ParameterError
 
 __all__ = ["VariablesMixin"]
 
-_CAUSALITY = {"parameter": Fmi2Causality.parameter, "input": Fmi2Causality.input,
-              "output": Fmi2Causality.output, "local": Fmi2Causality.local}
-_TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
+_TYPES = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
+
+
+def _pythonfmu(slave) -> ModuleType:
+    """The module of the pythonfmu ``Fmi2Slave`` that ``slave``'s class derives from: its variable
+    classes and enums are the ones its fmi2GetReal / fmi2SetReal check against. Not imported here:
+    this module may be the host's own brakesqueal (identical code is shared), while the slave's
+    pythonfmu comes from an FMU's resources and is imported again from another FMU's when the folder
+    it came from is gone; classes bound at this module's first import would then be another
+    pythonfmu's (its ``isinstance`` checks fail: "Variable ... is not of type Real")."""
+    for c in type(slave).__mro__:
+        if c.__name__ == "Fmi2Slave" and c.__module__.startswith("pythonfmu."):
+            return sys.modules[c.__module__]
+    raise TypeError(f"{type(slave).__name__} does not derive from pythonfmu's Fmi2Slave")
 
 
 class VariablesMixin:
@@ -35,8 +46,10 @@ class VariablesMixin:
         """Register attribute ``name`` (created with ``default``) as an FMU variable."""
         setattr(self, name, default)
         self._scalar_names.append(name)
-        cls = _TYPES[type(default)]
-        kw = {"causality": _CAUSALITY[causality], "description": description,
+        pf = _pythonfmu(self)
+        Real, Fmi2Variability, Fmi2Initial = pf.Real, pf.Fmi2Variability, pf.Fmi2Initial
+        cls = getattr(pf, _TYPES[type(default)])
+        kw = {"causality": pf.Fmi2Causality[causality], "description": description,
               "getter": lambda n=name: getattr(self, n), "setter": lambda v, n=name: setattr(self, n, v)}
         if causality == "parameter":
             kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
@@ -53,10 +66,12 @@ class VariablesMixin:
               depends_on: tuple[str, ...] = (), start: float = 0.0) -> np.ndarray:
         """Register ``name[0] .. name[size-1]`` bound to a numpy array; ``description``
         may contain ``{h}`` for the index. Parameter arrays are fixed at initialization."""
+        pf = _pythonfmu(self)
+        Fmi2Variability, Fmi2Initial = pf.Fmi2Variability, pf.Fmi2Initial
         values = np.full(size, float(start))
         self._arrays[name] = values
         for h in range(size):
-            kw = {"causality": _CAUSALITY[causality], "description": description.format(h=h),
+            kw = {"causality": pf.Fmi2Causality[causality], "description": description.format(h=h),
                   "getter": (lambda a=values, k=h: float(a[k]))}
             if causality == "output":
                 kw["variability"] = Fmi2Variability.continuous
@@ -69,7 +84,7 @@ class VariablesMixin:
                     self._input_bounds[f"{name}[{h}]"] = self._input_range(name)
                 kw["setter"] = (lambda v, a=values, k=h: a.__setitem__(k, v))
                 kw["start"] = float(start)
-            self.register_variable(Real(f"{name}[{h}]", **kw), nested=False)
+            self.register_variable(pf.Real(f"{name}[{h}]", **kw), nested=False)
         return values
 
     def _input_range(self, name: str) -> tuple[float, float]:
@@ -99,9 +114,10 @@ class VariablesMixin:
             setattr(self, n, labels[code - 1] if 1 <= code <= len(labels) else int(code))
 
         text = f"{description}: {choice_text(kind)} [-]"
-        self.register_variable(Integer(name, causality=Fmi2Causality.parameter, description=text,
-                                       variability=Fmi2Variability.tunable if tunable else Fmi2Variability.fixed,
-                                       getter=get, setter=put), nested=False)
+        pf = _pythonfmu(self)
+        variability = pf.Fmi2Variability.tunable if tunable else pf.Fmi2Variability.fixed
+        self.register_variable(pf.Integer(name, causality=pf.Fmi2Causality.parameter, description=text,
+                                          variability=variability, getter=get, setter=put), nested=False)
 
     def interpolated(self, name: str) -> np.ndarray:
         """First-order hold of input array ``name``: its rates over the step, set by the master

@@ -12,6 +12,7 @@ IN.npz: M, D, K as CSR parts (``X_data``, ``X_indices``, ``X_indptr``, ``X_shape
 ``seconds`` (wall time per shift), ``peak_bytes`` (peak resident memory, VmHWM). Under ``mpiexec -n P`` PETSc
 distributes the matrices.
 """
+
 import sys
 import time
 
@@ -22,9 +23,15 @@ from slepc4py import SLEPc
 
 def _mat(raw, name):
     shape = tuple(int(v) for v in raw[f"{name}_shape"])
-    A = PETSc.Mat().createAIJ(size=shape, csr=(raw[f"{name}_indptr"].astype(PETSc.IntType),
-                                               raw[f"{name}_indices"].astype(PETSc.IntType),
-                                               raw[f"{name}_data"].astype(PETSc.ScalarType)), comm=PETSc.COMM_WORLD)
+    A = PETSc.Mat().createAIJ(
+        size=shape,
+        csr=(
+            raw[f"{name}_indptr"].astype(PETSc.IntType),
+            raw[f"{name}_indices"].astype(PETSc.IntType),
+            raw[f"{name}_data"].astype(PETSc.ScalarType),
+        ),
+        comm=PETSc.COMM_WORLD,
+    )
     A.assemble()
     return A
 
@@ -68,7 +75,7 @@ def main(src, dst):
         centres.append(c / (2 * np.pi))
         r = float(np.max(np.abs(lam - 1j * c))) * (1 - 1e-9)
         disc = r * r * (1 + kappa**2) - kappa**2 * c * c
-        h = max((-kappa**2 * c + np.sqrt(disc)) / (1 + kappa**2), 0.0) if disc > 0 else 0.0
+        h = max((-(kappa**2) * c + np.sqrt(disc)) / (1 + kappa**2), 0.0) if disc > 0 else 0.0
         old = np.array(kept, complex)
         pool = set(np.flatnonzero(np.abs(old - 1j * c) < r).tolist()) if old.size else set()
         for z in lam[np.abs(lam - 1j * c) < r]:

@@ -18,6 +18,7 @@ runs the same stop at a 10 ms communication step as well and adds ``stop_wall_10
 it costs as much as the 1 ms run (the brake's work is its internal steps, which the
 communication step hardly changes).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,20 +43,30 @@ def main() -> int:
     if args.with_10ms:
         coarse = replace(vehicle, communication_step=1e-2)
         s10 = summarise_stop(run_stop(sc, coarse, args.fmus, progress=True, stop_time=args.stop_time), coarse)
-        print(f"10 ms step: at rest at t = {s10['stop_time_s']} s; squeal from {s10['squeal_start_time_s']} s; "
-              f"brake FMU wall {s10['brake_wall_s']:.1f} s, process CPU {s10['process_cpu_s']:.1f} s")
-        extra = (f" stop_wall_10ms_s={s10['wall_s']:.1f} realtime_factor_10ms={s10['realtime_factor']:.4f}"
-                 f" process_cpu_10ms_s={s10['process_cpu_s']:.1f} internal_steps_10ms={s10['internal_steps']}")
-    print(f"stop from {s['initial_disc_speed_rpm']:.1f} rev/min: at rest at t = {s['stop_time_s']} s; "
-          f"squeal from {s['squeal_start_time_s']} s ({s['squeal_start_speed_rpm']} rev/min); "
-          f"contact lost until {s['contact_loss_last_time_s']} s ({s['contact_loss_last_speed_rpm']} rev/min)")
-    print(f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s "
-          f"(CPU {s['brake_cpu_s']:.1f} s), run wall {s['wall_s']:.1f} s, "
-          f"process CPU {s['process_cpu_s']:.1f} s, {s['internal_steps']} internal steps")
-    print(f"RESULT stop_wall_s={s['wall_s']:.1f} realtime_factor={s['realtime_factor']:.4f} "
-          f"brake_wall_s={s['brake_wall_s']:.1f} process_cpu_s={s['process_cpu_s']:.1f} "
-          f"simulated_s={s['simulated_s']:.3f} internal_steps={s['internal_steps']} "
-          f"brake_cpu_s={s['brake_cpu_s']:.2f} realtime_factor_cpu={s['realtime_factor_cpu']:.4f}{extra}")
+        print(
+            f"10 ms step: at rest at t = {s10['stop_time_s']} s; squeal from {s10['squeal_start_time_s']} s; "
+            f"brake FMU wall {s10['brake_wall_s']:.1f} s, process CPU {s10['process_cpu_s']:.1f} s"
+        )
+        extra = (
+            f" stop_wall_10ms_s={s10['wall_s']:.1f} realtime_factor_10ms={s10['realtime_factor']:.4f}"
+            f" process_cpu_10ms_s={s10['process_cpu_s']:.1f} internal_steps_10ms={s10['internal_steps']}"
+        )
+    print(
+        f"stop from {s['initial_disc_speed_rpm']:.1f} rev/min: at rest at t = {s['stop_time_s']} s; "
+        f"squeal from {s['squeal_start_time_s']} s ({s['squeal_start_speed_rpm']} rev/min); "
+        f"contact lost until {s['contact_loss_last_time_s']} s ({s['contact_loss_last_speed_rpm']} rev/min)"
+    )
+    print(
+        f"simulated {s['simulated_s']:.3f} s: brake FMU wall {s['brake_wall_s']:.1f} s "
+        f"(CPU {s['brake_cpu_s']:.1f} s), run wall {s['wall_s']:.1f} s, "
+        f"process CPU {s['process_cpu_s']:.1f} s, {s['internal_steps']} internal steps"
+    )
+    print(
+        f"RESULT stop_wall_s={s['wall_s']:.1f} realtime_factor={s['realtime_factor']:.4f} "
+        f"brake_wall_s={s['brake_wall_s']:.1f} process_cpu_s={s['process_cpu_s']:.1f} "
+        f"simulated_s={s['simulated_s']:.3f} internal_steps={s['internal_steps']} "
+        f"brake_cpu_s={s['brake_cpu_s']:.2f} realtime_factor_cpu={s['realtime_factor_cpu']:.4f}{extra}"
+    )
     return 0
 
 

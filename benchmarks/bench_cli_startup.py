@@ -8,6 +8,7 @@ interpreter start plus argparse; ``import numpy`` alone is shown for scale.
 Ends with one line: RESULT help_s=... import_numpy_s=... python_s=... help_over_python=...
 import_numpy_over_python=...
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,8 +23,13 @@ def _min_wall(cmd: list[str], runs: int) -> float:
     best = float("inf")
     for _ in range(runs):
         t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                       env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+        subprocess.run(
+            cmd,
+            check=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env={**os.environ, "OPENBLAS_NUM_THREADS": "1"},
+        )
         best = min(best, time.perf_counter() - t0)
     return best
 
@@ -39,8 +45,10 @@ def main() -> None:
     print(f"python -c pass                  {base:.3f} s")
     print(f"python -m brakesqueal.cli --help {helps:.3f} s  ({helps / base:.1f} x the interpreter start)")
     print(f"python -c 'import numpy'        {numpy:.3f} s  ({numpy / base:.1f} x)")
-    print(f"RESULT help_s={helps:.3f} import_numpy_s={numpy:.3f} python_s={base:.3f} "
-          f"help_over_python={helps / base:.2f} import_numpy_over_python={numpy / base:.2f}")
+    print(
+        f"RESULT help_s={helps:.3f} import_numpy_s={numpy:.3f} python_s={base:.3f} "
+        f"help_over_python={helps / base:.2f} import_numpy_over_python={numpy / base:.2f}"
+    )
 
 
 if __name__ == "__main__":

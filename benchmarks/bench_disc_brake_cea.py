@@ -16,6 +16,7 @@ Wall times are medians of ``--repeat`` runs; the machine may be shared (``uptime
 Last line: ``RESULT build_s=... pads_s=... assembly_s=... cea_s=... eig_s=... eigvals_s=...
 cea_over_eig=... build_over_eig=... map_point_s=... states=... nodes=...``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -64,16 +65,22 @@ def main(argv=None) -> int:
     build = t_disc + t_pads + t_asm
     per_point = t_map / (mus.size * forces.size)
     print(f"load: {os.getloadavg()[0]:.2f} (1-min average, the machine may be shared)")
-    print(f"model: {brake.nd} disc + {brake.np_} pad modes, {2 * brake.n} states, {brake.n_nodes} contact nodes "
-          f"({int(brake.active.sum())} active); {report['unstable_count']} unstable at mu = {mu:g}")
+    print(
+        f"model: {brake.nd} disc + {brake.np_} pad modes, {2 * brake.n} states, {brake.n_nodes} contact nodes "
+        f"({int(brake.active.sum())} active); {report['unstable_count']} unstable at mu = {mu:g}"
+    )
     print(f"build  disc {t_disc:.3f} s, pads {t_pads:.3f} s, assembly + static {t_asm:.3f} s = {build:.3f} s")
-    print(f"eigen  brake_cea {t_cea:.4f} s, scipy eig {t_eig:.4f} s (ratio {t_cea / t_eig:.2f}), "
-          f"eigvals {t_vals:.4f} s; build / eig = {build / t_eig:.1f}")
+    print(
+        f"eigen  brake_cea {t_cea:.4f} s, scipy eig {t_eig:.4f} s (ratio {t_cea / t_eig:.2f}), "
+        f"eigvals {t_vals:.4f} s; build / eig = {build / t_eig:.1f}"
+    )
     print(f"map    {per_point * 1e3:.2f} ms per point ({mus.size} x {forces.size})")
-    print(f"RESULT build_s={build:.4g} pads_s={t_pads:.4g} assembly_s={t_asm:.4g} cea_s={t_cea:.4g} "
-          f"eig_s={t_eig:.4g} eigvals_s={t_vals:.4g} cea_over_eig={t_cea / t_eig:.3g} "
-          f"build_over_eig={build / t_eig:.3g} map_point_s={per_point:.4g} states={2 * brake.n} "
-          f"nodes={brake.n_nodes}")
+    print(
+        f"RESULT build_s={build:.4g} pads_s={t_pads:.4g} assembly_s={t_asm:.4g} cea_s={t_cea:.4g} "
+        f"eig_s={t_eig:.4g} eigvals_s={t_vals:.4g} cea_over_eig={t_cea / t_eig:.3g} "
+        f"build_over_eig={build / t_eig:.3g} map_point_s={per_point:.4g} states={2 * brake.n} "
+        f"nodes={brake.n_nodes}"
+    )
     return 0
 
 

@@ -24,6 +24,7 @@ squeal's contact separation keeps nodes switching: the full Newton on the nodal 
     .venv/bin/python benchmarks/bench_disc_brake_step.py [--window S] [--nodes 13,26,...] [--two-faces]
         [--brake-window S] [--meshes 2x4,4x8,...]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -56,9 +57,15 @@ def run_brake(mesh: str, window: float, dt: float = 1e-3) -> dict:
     for _ in range(int(round(window / dt))):
         st.advance(dt)
     cpu = time.process_time() - c0
-    return {"mesh": mesh, "nodes": int(system.radii.size), "cpu": cpu, "steps": st.stats["steps"],
-            "n": system.n, "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
-            "low_rank": int(st.model.friction_rank)}
+    return {
+        "mesh": mesh,
+        "nodes": int(system.radii.size),
+        "cpu": cpu,
+        "steps": st.stats["steps"],
+        "n": system.n,
+        "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
+        "low_rank": int(st.model.friction_rank),
+    }
 
 
 def build(nodes: int, two_faces: bool):
@@ -84,13 +91,19 @@ def run(system, window: float, dt: float = 1e-3) -> dict:
         if i == k // 2:
             c_half, steps_half = time.process_time(), st.stats["steps"]
         st.advance(dt)
-        v[i] = st.x[system.n:system.n + system.nd] @ row
+        v[i] = st.x[system.n : system.n + system.nd] @ row
     cpu, wall = time.process_time() - c0, time.perf_counter() - t0
-    tail = v[-int(round(0.05 / dt)):]
-    return {"nodes": int(system.radii.size), "cpu": cpu, "wall": wall, "steps": st.stats["steps"],
-            "newton": st.stats["newton_iterations"], "rms": float(np.sqrt(np.mean(tail * tail))),
-            "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
-            "us_step_late": 1e6 * (time.process_time() - c_half) / (st.stats["steps"] - steps_half)}
+    tail = v[-int(round(0.05 / dt)) :]
+    return {
+        "nodes": int(system.radii.size),
+        "cpu": cpu,
+        "wall": wall,
+        "steps": st.stats["steps"],
+        "newton": st.stats["newton_iterations"],
+        "rms": float(np.sqrt(np.mean(tail * tail))),
+        "build": f"{st.sizes.maxnc} nodes / {st.sizes.maxm} unknowns",
+        "us_step_late": 1e6 * (time.process_time() - c_half) / (st.stats["steps"] - steps_half),
+    }
 
 
 def main(argv=None) -> int:
@@ -104,36 +117,49 @@ def main(argv=None) -> int:
     counts = [int(x) for x in a.nodes.split(",")]
     rows = [run(build(n, a.two_faces), a.window) for n in counts]
     base = rows[0]
-    print(f"{'nodes':>6} {'build':>26} {'cpu/sim s':>10} {'us/step':>8} {'late':>6} {'ratio':>6} {'steps':>7} "
-          f"{'newton/step':>11} {'rms dev %':>9}")
+    print(
+        f"{'nodes':>6} {'build':>26} {'cpu/sim s':>10} {'us/step':>8} {'late':>6} {'ratio':>6} {'steps':>7} "
+        f"{'newton/step':>11} {'rms dev %':>9}"
+    )
     for r in rows:
         r["us_step"] = 1e6 * r["cpu"] / r["steps"]
         r["ratio"] = r["cpu"] / base["cpu"]
         r["dev"] = 100.0 * (r["rms"] / base["rms"] - 1.0)
-        print(f"{r['nodes']:>6} {r['build']:>26} {r['cpu'] / a.window:>10.3f} {r['us_step']:>8.2f} "
-              f"{r['us_step_late']:>6.2f} "
-              f"{r['ratio']:>6.2f} {r['steps']:>7} {r['newton'] / r['steps']:>11.2f} {r['dev']:>9.2f}")
+        print(
+            f"{r['nodes']:>6} {r['build']:>26} {r['cpu'] / a.window:>10.3f} {r['us_step']:>8.2f} "
+            f"{r['us_step_late']:>6.2f} "
+            f"{r['ratio']:>6.2f} {r['steps']:>7} {r['newton'] / r['steps']:>11.2f} {r['dev']:>9.2f}"
+        )
     nodes = np.array([r["nodes"] for r in rows], float)
     slope, icept = np.polyfit(nodes, [r["us_step"] for r in rows], 1)
     late, late0 = np.polyfit(nodes, [r["us_step_late"] for r in rows], 1)
-    print(f"step cost ~ {icept:.2f} us + {slope * 1e3:.1f} ns x nodes over the window, {late0:.2f} us + "
-          f"{late * 1e3:.1f} ns x nodes over its second half (least squares over {len(rows)} runs)")
+    print(
+        f"step cost ~ {icept:.2f} us + {slope * 1e3:.1f} ns x nodes over the window, {late0:.2f} us + "
+        f"{late * 1e3:.1f} ns x nodes over its second half (least squares over {len(rows)} runs)"
+    )
     tag = "two_faces_" if a.two_faces else ""
     fields = [f"{tag}base_nodes={base['nodes']}", f"{tag}base_cpu_s={base['cpu']:.3f}"]
     fields += [f"{tag}ratio_{r['nodes']}={r['ratio']:.2f}" for r in rows[1:]]
     last = rows[-1]
-    fields += [f"{tag}ns_per_node_step={slope * 1e3:.1f}", f"{tag}ns_per_node_step_late={late * 1e3:.1f}",
-               f"{tag}us_per_step_{last['nodes']}={last['us_step']:.2f}",
-               f"{tag}rms_dev_{last['nodes']}_pct={last['dev']:.2f}"]
+    fields += [
+        f"{tag}ns_per_node_step={slope * 1e3:.1f}",
+        f"{tag}ns_per_node_step_late={late * 1e3:.1f}",
+        f"{tag}us_per_step_{last['nodes']}={last['us_step']:.2f}",
+        f"{tag}rms_dev_{last['nodes']}_pct={last['dev']:.2f}",
+    ]
     brakes = [run_brake(m, a.brake_window) for m in a.meshes.split(",") if m]
     if brakes:
         print(f"\ngeneric disc brake, {a.brake_window:g} s from the sliding clamp:")
-        print(f"{'mesh':>6} {'nodes':>6} {'modes':>6} {'build':>26} {'cpu/sim s':>10} {'us/step':>8} "
-              f"{'x rig step':>10} {'low rank':>8}")
+        print(
+            f"{'mesh':>6} {'nodes':>6} {'modes':>6} {'build':>26} {'cpu/sim s':>10} {'us/step':>8} "
+            f"{'x rig step':>10} {'low rank':>8}"
+        )
     for r in brakes:
         r["us_step"] = 1e6 * r["cpu"] / r["steps"]
-        print(f"{r['mesh']:>6} {r['nodes']:>6} {r['n']:>6} {r['build']:>26} {r['cpu'] / a.brake_window:>10.2f} "
-              f"{r['us_step']:>8.1f} {r['us_step'] / base['us_step']:>10.1f} {r['low_rank']:>8}")
+        print(
+            f"{r['mesh']:>6} {r['nodes']:>6} {r['n']:>6} {r['build']:>26} {r['cpu'] / a.brake_window:>10.2f} "
+            f"{r['us_step']:>8.1f} {r['us_step'] / base['us_step']:>10.1f} {r['low_rank']:>8}"
+        )
         fields.append(f"brake_us_per_step_{r['nodes']}={r['us_step']:.1f}")
     if len(brakes) > 1:
         k = np.polyfit(np.log([r["nodes"] for r in brakes]), np.log([r["us_step"] for r in brakes]), 1)[0]

@@ -13,6 +13,7 @@ with its default SuperLU) on a 10 x N x 4 Table 3.1 ring.
 Peak memory = the process' maximum resident set size after the phase (full3d runs first).
 Ends with one line: RESULT name=value ...
 """
+
 from __future__ import annotations
 
 import argparse
@@ -60,8 +61,10 @@ def _backends(with_superlu: bool) -> None:
             continue
         out = subprocess.run([sys.executable, "-c", _BACKEND_PROBE, b], capture_output=True, text=True, check=True)
         r = json.loads(out.stdout.strip().splitlines()[-1])
-        print(f"backend {b:8s}: factor {r['factor_s']:.1f} s, 16-vector block solve {r['block16_s']:.2f} s, "
-              f"residual {r['residual']:.1e}, peak RSS {r['peak_rss_mb']:.0f} MB")
+        print(
+            f"backend {b:8s}: factor {r['factor_s']:.1f} s, 16-vector block solve {r['block16_s']:.2f} s, "
+            f"residual {r['residual']:.1e}, peak RSS {r['peak_rss_mb']:.0f} MB"
+        )
 
 
 def _plain(circ: int) -> str:
@@ -73,8 +76,10 @@ def _plain(circ: int) -> str:
     plain = solve_solid(model, n_eig)
     t = time.perf_counter() - t0
     gap = np.max(np.abs(plain.frequencies_hz / np.repeat(same.frequencies_hz, same.multiplicity())[:n_eig] - 1)) * 100
-    print(f"plain: Table 3.1 ring 10x{circ}x4 ({model.n_dofs} DOFs), scipy eigsh + SuperLU, {n_eig} eigenpairs "
-          f"in {t:.1f} s; gap to the Fourier path {gap:.2f} %")
+    print(
+        f"plain: Table 3.1 ring 10x{circ}x4 ({model.n_dofs} DOFs), scipy eigsh + SuperLU, {n_eig} eigenpairs "
+        f"in {t:.1f} s; gap to the Fourier path {gap:.2f} %"
+    )
     return f" plain_circ={circ} plain_s={t:.1f} plain_gap_pct={gap:.2f}"
 
 
@@ -97,12 +102,16 @@ def main() -> None:
     worst = int(np.argmax(np.abs(diff)))
     c4 = np.abs(diff) / ((order + 1) * 2 * np.pi / 120) ** 4
     backend = available_backends()[-1] if FAST_SOLVER.backend == "auto" else FAST_SOLVER.backend
-    print(f"full3d : Ch. 4 disc 16x120x4 hex20, {n_dofs} DOFs, {three.order.size} eigenpairs "
-          f"(< {three.modes.frequencies_hz.max():.1f} Hz) in {t_3d:.1f} s, peak RSS {rss_3d:.0f} MB "
-          f"({backend}, block {FAST_SOLVER.block})")
+    print(
+        f"full3d : Ch. 4 disc 16x120x4 hex20, {n_dofs} DOFs, {three.order.size} eigenpairs "
+        f"(< {three.modes.frequencies_hz.max():.1f} Hz) in {t_3d:.1f} s, peak RSS {rss_3d:.0f} MB "
+        f"({backend}, block {FAST_SOLVER.block})"
+    )
     print(f"fourier: the same section, {int(np.sum(four.multiplicity()))} eigenpairs below 20 kHz in {t_four:.2f} s")
-    print(f"largest difference {diff[worst] * 100:.4f} % at order {order[worst]} rank {rank[worst]} "
-          f"({ref[worst]:.2f} Hz); |diff| / ((n + 1) dtheta)^4 in [{c4.min():.4f}, {c4.max():.4f}]")
+    print(
+        f"largest difference {diff[worst] * 100:.4f} % at order {order[worst]} rank {rank[worst]} "
+        f"({ref[worst]:.2f} Hz); |diff| / ((n + 1) dtheta)^4 in [{c4.min():.4f}, {c4.max():.4f}]"
+    )
     t0 = time.perf_counter()
     ref31 = np.array([r["frequency_hz"] for r in thesis_table("3.1")])
     fast = solve_fourier(disc_section(TABLE_3_1_DISC), STEEL_CH3, n_modes=40)
@@ -112,10 +121,12 @@ def main() -> None:
     if args.backends:
         _backends(args.with_superlu)
     extra = _plain(args.plain_circ) if args.plain_circ else ""
-    print(f"RESULT full3d_dofs={n_dofs} full3d_modes={three.order.size} full3d_s={t_3d:.1f} "
-          f"full3d_peak_rss_mb={rss_3d:.0f} full3d_backend={backend} fourier_s={t_four:.2f} "
-          f"full3d_over_fourier={t_3d / t_four:.0f} max_diff_to_fourier_pct={np.abs(diff).max() * 100:.4f} "
-          f"table31_s={t_31:.2f} table31_worst_error_pct={err31:.3f}{extra}")
+    print(
+        f"RESULT full3d_dofs={n_dofs} full3d_modes={three.order.size} full3d_s={t_3d:.1f} "
+        f"full3d_peak_rss_mb={rss_3d:.0f} full3d_backend={backend} fourier_s={t_four:.2f} "
+        f"full3d_over_fourier={t_3d / t_four:.0f} max_diff_to_fourier_pct={np.abs(diff).max() * 100:.4f} "
+        f"table31_s={t_31:.2f} table31_worst_error_pct={err31:.3f}{extra}"
+    )
 
 
 if __name__ == "__main__":

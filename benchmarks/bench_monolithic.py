@@ -20,6 +20,7 @@ machines (or at loads) of different speed can be compared.
 
     .venv/bin/python benchmarks/bench_monolithic.py [--window S] [--budget S] [--no-revolutions]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -75,7 +76,7 @@ def matvec_us(n2: int = 88) -> float:
 
 
 def metrics(system, res):
-    v = res.qd[:, :system.nd] @ system.phi_dn[system.centre]
+    v = res.qd[:, : system.nd] @ system.phi_dn[system.centre]
     return squeal_metrics(res.t, v)
 
 
@@ -90,8 +91,9 @@ def main(argv=None) -> int:
     x0 = np.concatenate([system.static_equilibrium(), np.zeros(system.n)])
     T = args.window
 
-    ref, ref_wall, _ = run_exponential(system, T, StepperOptions(max_step=2.5e-6, min_step=2.5e-6 / 64, rtol=1e-4,
-                                                          atol=1e-4))
+    ref, ref_wall, _ = run_exponential(
+        system, T, StepperOptions(max_step=2.5e-6, min_step=2.5e-6 / 64, rtol=1e-4, atol=1e-4)
+    )
     expo, expo_wall, expo_cpu = run_exponential(system, T, StepperOptions())
     m_ref, m_expo = metrics(system, ref), metrics(system, expo)
     err_f = 100 * (m_expo.squeal_frequency_hz / m_ref.squeal_frequency_hz - 1)
@@ -100,24 +102,30 @@ def main(argv=None) -> int:
     n = system.n
     atol = np.concatenate([np.full(n, 1e-13), np.full(n, 1e-10)])
     rk_t, rk_wall, rk_calls, rk_cpu = run_scipy(system, RK45, T, args.budget, x0, rtol=1e-5, atol=1e-8)
-    ls_t, ls_wall, ls_calls, ls_cpu = run_scipy(system, LSODA, T, args.budget, x0, rtol=1e-7, atol=atol,
-                                                jac=system.jacobian)
+    ls_t, ls_wall, ls_calls, ls_cpu = run_scipy(
+        system, LSODA, T, args.budget, x0, rtol=1e-7, atol=atol, jac=system.jacobian
+    )
+
     # like for like: the exponential solver's wall time to the simulated time each scipy run reached
     def expo_to(t_end):
         t_end = np.floor(t_end * 1e5) / 1e5
         return run_exponential(system, t_end, StepperOptions())[2] / t_end if t_end > 0 else np.nan
+
     sp_rk = (rk_cpu / rk_t) / (rate if rk_t >= T else expo_to(rk_t))
     sp_ls = (ls_cpu / ls_t) / (rate if ls_t >= T else expo_to(ls_t))
     print(f"\nwindow 0-{T:g} s from rest, {2 * n} states")
     print(f"{'run':<10}{'reached [s]':>12}{'wall [s]':>10}{'CPU [s]':>10}{'CPU/sim':>10}{'rhs calls':>12}")
     print(f"{'reference':<10}{T:>12.4f}{ref_wall:>10.1f}{'':>10}{'':>10}{'':>12}")
-    print(f"{'expon.':<10}{T:>12.4f}{expo_wall:>10.1f}{expo_cpu:>10.1f}{rate:>10.1f}{'':>12}   "
-          f"({expo.solver_stats['steps']} steps)")
+    print(
+        f"{'expon.':<10}{T:>12.4f}{expo_wall:>10.1f}{expo_cpu:>10.1f}{rate:>10.1f}{'':>12}   "
+        f"({expo.solver_stats['steps']} steps)"
+    )
     print(f"{'RK45':<10}{rk_t:>12.4f}{rk_wall:>10.1f}{rk_cpu:>10.1f}{rk_cpu / max(rk_t, 1e-12):>10.1f}{rk_calls:>12,}")
-    print(f"{'LSODA':<10}{ls_t:>12.4f}{ls_wall:>10.1f}{ls_cpu:>10.1f}{ls_cpu / max(ls_t, 1e-12):>10.1f}"
-          f"{ls_calls:>12,}")
-    print(f"exponential vs reference: frequency {err_f:+.4f} %, limit-cycle amplitude {err_a:+.3f} % "
-          f"({m_expo.squeal_frequency_hz:.3f} Hz, {m_expo.limit_cycle_amplitude:.6f} m/s)")
+    print(f"{'LSODA':<10}{ls_t:>12.4f}{ls_wall:>10.1f}{ls_cpu:>10.1f}{ls_cpu / max(ls_t, 1e-12):>10.1f}{ls_calls:>12,}")
+    print(
+        f"exponential vs reference: frequency {err_f:+.4f} %, limit-cycle amplitude {err_a:+.3f} % "
+        f"({m_expo.squeal_frequency_hz:.3f} Hz, {m_expo.limit_cycle_amplitude:.6f} m/s)"
+    )
     rev_wall = mis_wall = rev_cpu = mis_cpu = float("nan")
     if not args.no_revolutions:
         rev_stop = 60.0 / sc.drive.speed_rpm
@@ -129,11 +137,13 @@ def main(argv=None) -> int:
         print(f"one revolution, 40 g mass ({rev_stop:g} s): {mis_wall:.1f} s wall, {mis_cpu:.1f} s CPU")
     mv = matvec_us(2 * n)
     print(f"one {2 * n}-state matrix-vector product (numpy): {mv:.2f} us")
-    print(f"RESULT exponential_wall_s={expo_wall:.2f} exponential_cpu_s={expo_cpu:.2f} speedup_vs_rk45={sp_rk:.1f} "
-          f"speedup_vs_lsoda={sp_ls:.1f} project_error_pct={err_a:.3g} frequency_error_pct={err_f:.3g} "
-          f"rk45_reached_s={rk_t:.4f} lsoda_reached_s={ls_t:.4f} revolution_wall_s={rev_wall:.1f} "
-          f"mistuned_revolution_wall_s={mis_wall:.1f} revolution_cpu_s={rev_cpu:.1f} "
-          f"mistuned_revolution_cpu_s={mis_cpu:.1f} matvec_us={mv:.2f}")
+    print(
+        f"RESULT exponential_wall_s={expo_wall:.2f} exponential_cpu_s={expo_cpu:.2f} speedup_vs_rk45={sp_rk:.1f} "
+        f"speedup_vs_lsoda={sp_ls:.1f} project_error_pct={err_a:.3g} frequency_error_pct={err_f:.3g} "
+        f"rk45_reached_s={rk_t:.4f} lsoda_reached_s={ls_t:.4f} revolution_wall_s={rev_wall:.1f} "
+        f"mistuned_revolution_wall_s={mis_wall:.1f} revolution_cpu_s={rev_cpu:.1f} "
+        f"mistuned_revolution_cpu_s={mis_cpu:.1f} matvec_us={mv:.2f}"
+    )
     return 0
 
 

@@ -14,6 +14,7 @@ speedup=... agreement_pct=... (wall and CPU times in s (CPU time is the fairer m
 shared machine), memory in GB, speedup = scipy_s / slepc_s (wall), agreement = largest relative
 difference of the band's eigenvalues in %; -1 for a solver not run).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,19 +33,32 @@ from brakesqueal.analysis.qep import QepModes, check_matrices
 from brakesqueal.analysis.qep_sparse import ORDERINGS, BandSettings, band_modes, compare_modes
 from brakesqueal.assembly.fe_brake import FeBrake, fe_brake_matrices
 
-SIZES = {"small": FeBrake(radial_elements=5, circumferential_elements=24, thickness_elements=2, pin_length_elements=10,
-                          pin_section_elements=2),
-         "medium": FeBrake(radial_elements=10, circumferential_elements=60, thickness_elements=2,
-                           pin_length_elements=20, pin_section_elements=4),
-         "large": FeBrake(circumferential_elements=80)}
+SIZES = {
+    "small": FeBrake(
+        radial_elements=5,
+        circumferential_elements=24,
+        thickness_elements=2,
+        pin_length_elements=10,
+        pin_section_elements=2,
+    ),
+    "medium": FeBrake(
+        radial_elements=10,
+        circumferential_elements=60,
+        thickness_elements=2,
+        pin_length_elements=20,
+        pin_section_elements=4,
+    ),
+    "large": FeBrake(circumferential_elements=80),
+}
 SPEED = 10.0  # rad/s
 _HERE = Path(__file__).resolve().parent
 
 
 def _slepc_env() -> dict | None:
     """PYTHONPATH of Debian's complex petsc4py / slepc4py builds, if installed."""
-    paths = sorted(glob.glob("/usr/lib/slepcdir/slepc*/*-complex/lib/python3/dist-packages")) + \
-        sorted(glob.glob("/usr/lib/petscdir/petsc*/*-complex/lib/python3/dist-packages"))
+    paths = sorted(glob.glob("/usr/lib/slepcdir/slepc*/*-complex/lib/python3/dist-packages")) + sorted(
+        glob.glob("/usr/lib/petscdir/petsc*/*-complex/lib/python3/dist-packages")
+    )
     if len(paths) < 2:
         return None
     return {"PYTHONPATH": os.pathsep.join(paths), "OMP_NUM_THREADS": "1", "PATH": os.environ.get("PATH", "")}
@@ -68,13 +82,20 @@ def _run_slepc(python: str, M, D, K, band, nev):
         parts = {}
         for k, A in (("M", M), ("D", D), ("K", K)):
             A = A.tocsr()
-            parts.update({f"{k}_data": A.data, f"{k}_indices": A.indices, f"{k}_indptr": A.indptr,
-                          f"{k}_shape": np.array(A.shape)})
+            parts.update(
+                {
+                    f"{k}_data": A.data,
+                    f"{k}_indices": A.indices,
+                    f"{k}_indptr": A.indptr,
+                    f"{k}_shape": np.array(A.shape),
+                }
+            )
         src, dst = Path(tmp) / "in.npz", Path(tmp) / "out.npz"
         np.savez(src, band=np.array(band), zeta_max=np.array(0.1), nev=np.array(nev), **parts)
         t0 = time.perf_counter()
-        subprocess.run([python, str(_HERE / "_slepc_band.py"), str(src), str(dst)], env=env or dict(os.environ),
-                       check=True)
+        subprocess.run(
+            [python, str(_HERE / "_slepc_band.py"), str(src), str(dst)], env=env or dict(os.environ), check=True
+        )
         wall = time.perf_counter() - t0
         out = dict(np.load(dst))
     return wall, out
@@ -96,24 +117,41 @@ def main(argv=None) -> int:
     sm = check_matrices(mats, source=f"fe_brake {args.size}", mass_check=False)
     del mats  # check_matrices keeps its own (CSR, float) copies: the assembler's are not needed
     M, D, K = sm.at(SPEED)
-    print(f"FE brake '{args.size}': {sm.n} DOFs, nnz(K) {sm.K1.nnz}, assembled in {time.perf_counter() - t0:.1f} s; "
-          f"band {args.band[0]:g}-{args.band[1]:g} Hz at W = {SPEED} rad/s")
+    print(
+        f"FE brake '{args.size}': {sm.n} DOFs, nnz(K) {sm.K1.nnz}, assembled in {time.perf_counter() - t0:.1f} s; "
+        f"band {args.band[0]:g}-{args.band[1]:g} Hz at W = {SPEED} rad/s"
+    )
     base_gb = _peak_gb(resource.RUSAGE_SELF)
-    res = {"scipy_s": -1.0, "scipy_cpu_s": -1.0, "scipy_gb": -1.0, "slepc_s": -1.0, "slepc_cpu_s": -1.0,
-           "slepc_gb": -1.0}
+    res = {
+        "scipy_s": -1.0,
+        "scipy_cpu_s": -1.0,
+        "scipy_gb": -1.0,
+        "slepc_s": -1.0,
+        "slepc_cpu_s": -1.0,
+        "slepc_gb": -1.0,
+    }
     ref = None
     if not args.no_scipy:
         t0, c0 = time.perf_counter(), _cpu_s(resource.RUSAGE_SELF)
         settings = BandSettings(*args.band, nev=args.nev, ordering=args.ordering)
-        ref, info = band_modes(M, D, K, settings, SPEED, vectors=False,
-                               progress=lambda m: print(f"  scipy {m} ({time.perf_counter() - t0:.1f} s)", flush=True))
+        ref, info = band_modes(
+            M,
+            D,
+            K,
+            settings,
+            SPEED,
+            vectors=False,
+            progress=lambda m: print(f"  scipy {m} ({time.perf_counter() - t0:.1f} s)", flush=True),
+        )
         res["scipy_s"], res["scipy_gb"] = time.perf_counter() - t0, _peak_gb(resource.RUSAGE_SELF)
         res["scipy_cpu_s"] = _cpu_s(resource.RUSAGE_SELF) - c0
-        print(f"scipy ARPACK + SuperLU ({info['ordering']} order): {ref.eigenvalues.size} modes, "
-              f"{info['n_shifts']} shifts, "
-              f"{res['scipy_s']:.1f} s wall, {res['scipy_cpu_s']:.1f} s CPU, peak {res['scipy_gb']:.2f} GB "
-              f"(model alone {base_gb:.2f} GB), "
-              f"LU fill {info['lu_fill_max'] / 1e6:.1f} M, backward error {info['max_backward_error']:.1e}")
+        print(
+            f"scipy ARPACK + SuperLU ({info['ordering']} order): {ref.eigenvalues.size} modes, "
+            f"{info['n_shifts']} shifts, "
+            f"{res['scipy_s']:.1f} s wall, {res['scipy_cpu_s']:.1f} s CPU, peak {res['scipy_gb']:.2f} GB "
+            f"(model alone {base_gb:.2f} GB), "
+            f"LU fill {info['lu_fill_max'] / 1e6:.1f} M, backward error {info['max_backward_error']:.1e}"
+        )
     agreement = -1.0
     if not args.no_slepc:
         got = _run_slepc(args.slepc_python, M, D, K, args.band, args.nev)
@@ -121,9 +159,11 @@ def main(argv=None) -> int:
             res["slepc_s"], out = got
             res["slepc_gb"], res["slepc_cpu_s"] = float(out["peak_bytes"]) / 1e9, _cpu_s(resource.RUSAGE_CHILDREN)
             lam = out["lam"]
-            print(f"SLEPc PEP TOAR + MUMPS: {lam.size} modes, {out['seconds'].size} shifts, {res['slepc_s']:.1f} s "
-                  f"wall, {res['slepc_cpu_s']:.1f} s CPU "
-                  f"(per shift {', '.join(f'{s:.1f}' for s in out['seconds'])}), peak {res['slepc_gb']:.2f} GB")
+            print(
+                f"SLEPc PEP TOAR + MUMPS: {lam.size} modes, {out['seconds'].size} shifts, {res['slepc_s']:.1f} s "
+                f"wall, {res['slepc_cpu_s']:.1f} s CPU "
+                f"(per shift {', '.join(f'{s:.1f}' for s in out['seconds'])}), peak {res['slepc_gb']:.2f} GB"
+            )
             if ref is not None:
                 cmp = compare_modes(ref, QepModes(SPEED, lam, None))
                 agreement = 100 * cmp.get("max_relative_eigenvalue_error", np.nan)
@@ -132,10 +172,12 @@ def main(argv=None) -> int:
     if speedup > 0:
         print(f"ratio scipy / SLEPc wall time: {speedup:.2f}")
     modes = ref.eigenvalues.size if ref is not None else -1
-    print(f"RESULT dofs={sm.n} modes={modes} scipy_s={res['scipy_s']:.2f} scipy_cpu_s={res['scipy_cpu_s']:.2f} "
-          f"scipy_gb={res['scipy_gb']:.2f} slepc_s={res['slepc_s']:.2f} slepc_cpu_s={res['slepc_cpu_s']:.2f} "
-          f"slepc_gb={res['slepc_gb']:.2f} speedup={speedup:.2f} "
-          f"agreement_pct={agreement:.2g}")
+    print(
+        f"RESULT dofs={sm.n} modes={modes} scipy_s={res['scipy_s']:.2f} scipy_cpu_s={res['scipy_cpu_s']:.2f} "
+        f"scipy_gb={res['scipy_gb']:.2f} slepc_s={res['slepc_s']:.2f} slepc_cpu_s={res['slepc_cpu_s']:.2f} "
+        f"slepc_gb={res['slepc_gb']:.2f} speedup={speedup:.2f} "
+        f"agreement_pct={agreement:.2g}"
+    )
     return 0
 
 

@@ -31,6 +31,7 @@ identical_unstable_sets=True|False``. ``speedup_eigenvalues_only`` (track=False 
 naive loop) is the ratio the test suite no longer times (a wall-clock race in a shared test
 run proves nothing): ``--n 15 --workers 1`` gives the 15 x 15, one-worker case.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -74,6 +75,7 @@ def timed(fn, repeat=1):
 
 def _colours(labels):
     import matplotlib.pyplot as plt
+
     names = sorted(set(labels))
     cmap = plt.cm.tab10(np.linspace(0, 1, 10))
     return {lab: cmap[k % 10] for k, lab in enumerate(names)}
@@ -83,6 +85,7 @@ def plot_map(res, path: Path, title: str):
     """Fig. 4.9 style: (a) frequencies and (b) positive real parts of the tracked in-band
     modes as surfaces over (k_n, mu), and a 2-D view (instability region, squeal frequency)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -116,8 +119,11 @@ def plot_map(res, path: Path, title: str):
     ax.set_xlabel("k_n [GN/m^2]")
     ax.set_ylabel("mu [-]")
     ax.set_zlabel("Re(lambda) [1/s]")
-    ax.set_title("(b) real parts of the eigenvalues (positive only)\n(a colour change along a seam: branch cut"
-                 " of the mode identity around an exceptional point)", fontsize=9)
+    ax.set_title(
+        "(b) real parts of the eigenvalues (positive only)\n(a colour change along a seam: branch cut"
+        " of the mode identity around an exceptional point)",
+        fontsize=9,
+    )
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path.with_name(path.name + "_3d.png"), dpi=110)
@@ -148,6 +154,7 @@ def plot_slice(sl, path: Path, scale: float, xlabel: str, title: str):
     """Figs. 4.10 / 4.11 style: tracked frequencies along the sweep and the eigenvalue
     paths on the complex plane, with the lock-in / lock-out / onset events."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -170,8 +177,9 @@ def plot_slice(sl, path: Path, scale: float, xlabel: str, title: str):
         if e.kind in ("lock_in", "lock_out") or (e.kind == "onset" and not e.coalesced):
             name = {"lock_in": "lock-in", "lock_out": "lock-out"}.get(e.kind, "onset without lock-in")
             axs[0].axvline(e.value * scale, color="r" if e.kind != "lock_out" else "b", ls=":", lw=1)
-            axs[0].annotate(f"{name} {e.value * scale:.4g}", (e.value * scale, lo), fontsize=8, rotation=90,
-                            va="bottom", ha="right")
+            axs[0].annotate(
+                f"{name} {e.value * scale:.4g}", (e.value * scale, lo), fontsize=8, rotation=90, va="bottom", ha="right"
+            )
     axs[0].set_xlabel(xlabel)
     axs[0].set_ylabel("frequency [Hz] (dots: unstable)")
     axs[0].legend(fontsize=7)
@@ -214,8 +222,10 @@ def _slices_and_plots(system, res, x, y, out: Path) -> list:
     kn_b = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.15}, band_hz=BAND)
     kn_b5 = sweep(und, "k_n", np.linspace(0, 10e9, 201), fixed={**case_b, "mu": 0.5}, band_hz=BAND)
     v = res.values
-    dflt = (f"default model: alpha {v['inclination_deg']:g} deg, c_n {v['normal_damping_per_length'] / 1e3:g} "
-            f"kNs/m^2, k_t {v['tangential_stiffness_per_length']:g}, pin modal damping")
+    dflt = (
+        f"default model: alpha {v['inclination_deg']:g} deg, c_n {v['normal_damping_per_length'] / 1e3:g} "
+        f"kNs/m^2, k_t {v['tangential_stiffness_per_length']:g}, pin modal damping"
+    )
     thes = "thesis Case B parameters: alpha 4 deg, k_t 40 MN/m^2, all damping zero"
     plot_map(res, out / "fig4_9_default", dflt)
     plot_map(res_b, out / "fig4_9_caseB_undamped", thes)
@@ -224,11 +234,13 @@ def _slices_and_plots(system, res, x, y, out: Path) -> list:
     plot_slice(mu_b, out / "fig4_10_caseB_undamped.png", 1.0, "mu [-]", "k_n = 2.4 GN/m^2, " + thes)
     plot_slice(kn_b, out / "fig4_11_caseB_undamped.png", 1e-9, "k_n [GN/m^2]", "mu = 0.15, " + thes)
     plot_slice(kn_b5, out / "fig4_11_caseB_undamped_mu0.5.png", 1e-9, "k_n [GN/m^2]", "mu = 0.5, " + thes)
-    return [("default model, mu sweep at k_n = 2.4 GN/m^2 (Fig. 4.10)", mu_slice),
+    return [
+        ("default model, mu sweep at k_n = 2.4 GN/m^2 (Fig. 4.10)", mu_slice),
         ("default model, k_n sweep at mu = 0.15 (Fig. 4.11)", kn_slice),
         ("Case B undamped, mu sweep at k_n = 2.4 GN/m^2", mu_b),
         ("Case B undamped, k_n sweep at mu = 0.15", kn_b),
-        ("Case B undamped, k_n sweep at mu = 0.5", kn_b5)]
+        ("Case B undamped, k_n sweep at mu = 0.5", kn_b5),
+    ]
 
 
 def _arguments(argv):
@@ -236,8 +248,12 @@ def _arguments(argv):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default=str(ROOT / "out" / "bench_stability_map"))
     ap.add_argument("--n", type=int, default=61, help="grid points per axis (default 61)")
-    ap.add_argument("--naive-points", type=int, default=0, help="time the naive loop on this many random "
-                    "points and extrapolate (0: all points)")
+    ap.add_argument(
+        "--naive-points",
+        type=int,
+        default=0,
+        help="time the naive loop on this many random points and extrapolate (0: all points)",
+    )
     ap.add_argument("--repeat", type=int, default=3, help="runs of the project path (median)")
     ap.add_argument("--workers", type=int, default=None)
     return ap.parse_args(argv)
@@ -260,10 +276,12 @@ def main(argv=None):
     stability_map(system, x=("k_n", kn[:3]), y=("mu", mu[:3]), band_hz=BAND)
     reference_map(system, x=("k_n", kn[:3]), y=("mu", mu[:1]))
 
-    res, map_wall, map_cpu, map_walls = timed(lambda: stability_map(system, x=x, y=y, band_hz=BAND,
-                                                                     workers=args.workers), args.repeat)
-    _, eig_wall, eig_cpu, _ = timed(lambda: stability_map(system, x=x, y=y, band_hz=BAND, track=False,
-                                                          workers=args.workers), args.repeat)
+    res, map_wall, map_cpu, map_walls = timed(
+        lambda: stability_map(system, x=x, y=y, band_hz=BAND, workers=args.workers), args.repeat
+    )
+    _, eig_wall, eig_cpu, _ = timed(
+        lambda: stability_map(system, x=x, y=y, band_hz=BAND, track=False, workers=args.workers), args.repeat
+    )
     if args.naive_points and args.naive_points < P:
         pts = np.sort(np.random.default_rng(0).choice(P, args.naive_points, replace=False))
     else:
@@ -277,11 +295,20 @@ def main(argv=None):
     naive_note = "all points" if pts.size == P else f"{pts.size} random points, extrapolated x{extrap:.2f}"
     print(f"stability map {mu.size} x {kn.size} = {P} points (k_n 0-10 GN/m^2, mu 0-0.5), default model")
     print(f"  system build (scenario -> PinOnDisc, not timed below): {t_build:.1f} s")
-    _print_timings(res, P, [("project: stability_map, tracked (band)", map_wall, map_cpu),
-                            ("project: stability_map, track=False", eig_wall, eig_cpu),
-                            (f"naive loop ({naive_note})", naive_wall, naive_cpu)], map_walls)
-    print(f"  unstable sets compared on {pts.size} points: {len(mismatch)} mismatches; "
-          f"max relative eigenvalue difference {lam_err:.2e}")
+    _print_timings(
+        res,
+        P,
+        [
+            ("project: stability_map, tracked (band)", map_wall, map_cpu),
+            ("project: stability_map, track=False", eig_wall, eig_cpu),
+            (f"naive loop ({naive_note})", naive_wall, naive_cpu),
+        ],
+        map_walls,
+    )
+    print(
+        f"  unstable sets compared on {pts.size} points: {len(mismatch)} mismatches; "
+        f"max relative eigenvalue difference {lam_err:.2e}"
+    )
     for iy, ix, a, b in mismatch[:5]:
         print(f"    mismatch at mu={mu[iy]:.4g}, k_n={kn[ix]:.4g}: project {a}, naive {b}")
     print(f"  unstable points (in band): {int((res.n_unstable_in_band > 0).sum())} of {P}")
@@ -291,27 +318,36 @@ def main(argv=None):
         for line in sl.summary().splitlines():
             print("    " + line)
     print(f"  plots: {out}")
-    print(f"RESULT map_wall_s={map_wall:.3f} naive_wall_s={naive_wall:.3f} speedup={naive_wall / map_wall:.2f} "
-          f"eigenvalues_only_wall_s={eig_wall:.3f} speedup_eigenvalues_only={naive_wall / eig_wall:.2f} "
-          f"points={P} identical_unstable_sets={not mismatch}")
+    print(
+        f"RESULT map_wall_s={map_wall:.3f} naive_wall_s={naive_wall:.3f} speedup={naive_wall / map_wall:.2f} "
+        f"eigenvalues_only_wall_s={eig_wall:.3f} speedup_eigenvalues_only={naive_wall / eig_wall:.2f} "
+        f"points={P} identical_unstable_sets={not mismatch}"
+    )
 
 
 def _print_timings(res, P: int, rows: list, map_walls: list) -> None:
     """Print the map's model facts and the table of wall and CPU times of ``rows`` (path, wall,
     cpu: the tracked project path, the untracked one, the naive loop) over ``P`` points."""
     (_, map_wall, map_cpu), (_, eig_wall, eig_cpu), (_, naive_wall, naive_cpu) = rows
-    print(f"  DOF {res.info['n_dof']}, eigenproblem after dropping decoupled modes: {res.info['n_solved']} DOF "
-          f"(state {res.info['state_size']}); dropped: {', '.join(res.info['dropped'])}")
-    print(f"  workers {res.info['workers']}, tracked modes {res.info['tracked_modes']} "
-          f"(vectors by {res.info['vectors']})")
+    print(
+        f"  DOF {res.info['n_dof']}, eigenproblem after dropping decoupled modes: {res.info['n_solved']} DOF "
+        f"(state {res.info['state_size']}); dropped: {', '.join(res.info['dropped'])}"
+    )
+    print(
+        f"  workers {res.info['workers']}, tracked modes {res.info['tracked_modes']} (vectors by {res.info['vectors']})"
+    )
     print()
     print(f"  {'path':<44}{'wall [s]':>10}{'cpu [s]':>10}{'ms/point':>10}")
     for name, w, c in rows:
         print(f"  {name:<44}{w:>10.3f}{c:>10.3f}{1e3 * w / P:>10.3f}")
-    print(f"  project runs [s]: {', '.join(f'{w:.3f}' for w in map_walls)}; "
-          f"phases of the last: " + ", ".join(f"{k} {v:.3f}" for k, v in res.timings.items()))
-    print(f"  speedup (wall): tracked {naive_wall / map_wall:.1f}x, eigenvalues only {naive_wall / eig_wall:.1f}x;"
-          f" (cpu): {naive_cpu / map_cpu:.1f}x, {naive_cpu / eig_cpu:.1f}x")
+    print(
+        f"  project runs [s]: {', '.join(f'{w:.3f}' for w in map_walls)}; "
+        f"phases of the last: " + ", ".join(f"{k} {v:.3f}" for k, v in res.timings.items())
+    )
+    print(
+        f"  speedup (wall): tracked {naive_wall / map_wall:.1f}x, eigenvalues only {naive_wall / eig_wall:.1f}x;"
+        f" (cpu): {naive_cpu / map_cpu:.1f}x, {naive_cpu / eig_cpu:.1f}x"
+    )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ measures the cores the run got, so the load average before and after is printed 
 the CPU time per point measured inside the workers). ``worker_memory_mb``: the largest resident
 set of a worker after its runs. Ends with one line: RESULT name=value ...
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,25 +29,49 @@ from brakesqueal.studies.sweep.spec import parse_sweep
 from brakesqueal.studies.sweep.store import SweepStore
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"
-MC_AXES = [{"key": "contact.friction.dynamic_coefficient", "distribution": "normal", "mean": 0.15, "std": 0.015},
-           {"key": "contact.normal_stiffness_per_length", "distribution": "uniform", "low": 2.3e9, "high": 2.9e9},
-           {"key": "contact.normal_damping_per_length", "distribution": "uniform", "low": 15e3, "high": 19e3}]
+MC_AXES = [
+    {"key": "contact.friction.dynamic_coefficient", "distribution": "normal", "mean": 0.15, "std": 0.015},
+    {"key": "contact.normal_stiffness_per_length", "distribution": "uniform", "low": 2.3e9, "high": 2.9e9},
+    {"key": "contact.normal_damping_per_length", "distribution": "uniform", "low": 15e3, "high": 19e3},
+]
 
 
 def _specs(samples: int, stop_time: float):
-    cea = parse_sweep({"name": "bench_cea", "base": "fig5_5_tuned.toml", "analysis": "cea", "design": "random",
-                       "samples": samples, "seed": 11, "band_hz": [2000.0, 3500.0], "chunk_size": 16,
-                       "axis": MC_AXES}, str(SCEN))
-    nonlinear = parse_sweep({"name": "bench_nonlinear", "base": "fig5_5_tuned.toml", "analysis": "nonlinear",
-                             "band_hz": [2000.0, 3500.0], "chunk_size": 1,
-                             "set": {"simulation": {"stop_time": stop_time, "sample_rate": 50000.0, "chunks": 4}},
-                             "axis": [{"key": "drive.speed_rpm", "values": [1.0, 4.0, 12.0, 24.0]},
-                                      {"key": "load.static_load", "values": [40.0, 70.0, 98.0, 130.0]}]}, str(SCEN))
+    cea = parse_sweep(
+        {
+            "name": "bench_cea",
+            "base": "fig5_5_tuned.toml",
+            "analysis": "cea",
+            "design": "random",
+            "samples": samples,
+            "seed": 11,
+            "band_hz": [2000.0, 3500.0],
+            "chunk_size": 16,
+            "axis": MC_AXES,
+        },
+        str(SCEN),
+    )
+    nonlinear = parse_sweep(
+        {
+            "name": "bench_nonlinear",
+            "base": "fig5_5_tuned.toml",
+            "analysis": "nonlinear",
+            "band_hz": [2000.0, 3500.0],
+            "chunk_size": 1,
+            "set": {"simulation": {"stop_time": stop_time, "sample_rate": 50000.0, "chunks": 4}},
+            "axis": [
+                {"key": "drive.speed_rpm", "values": [1.0, 4.0, 12.0, 24.0]},
+                {"key": "load.static_load", "values": [40.0, 70.0, 98.0, 130.0]},
+            ],
+        },
+        str(SCEN),
+    )
     return cea, nonlinear
 
 
 def _rss_mb() -> float:
     import psutil
+
     return psutil.Process().memory_info().rss / 2**20
 
 
@@ -57,8 +82,13 @@ def _run(spec, address: str, folder: Path) -> dict:
     n = s["points_stored"]
     if s["points_failed"]:
         print(f"  {spec.name}: {s['points_failed']} points failed, e.g. {s['errors_first'][:2]}", flush=True)
-    return {"points": n, "failed": s["points_failed"], "wall_s": s["timings_s"]["evaluate_s"],
-            "rate": n / s["timings_s"]["evaluate_s"], "cpu_per_point_s": float(cpu.mean())}
+    return {
+        "points": n,
+        "failed": s["points_failed"],
+        "wall_s": s["timings_s"]["evaluate_s"],
+        "rate": n / s["timings_s"]["evaluate_s"],
+        "cpu_per_point_s": float(cpu.mean()),
+    }
 
 
 def bench(workers: int, specs, tmp: Path) -> dict:
@@ -68,8 +98,9 @@ def bench(workers: int, specs, tmp: Path) -> dict:
     from brakesqueal.studies.sweep.run import payload_of
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           env=BLAS_ENV)
+    cluster = LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", env=BLAS_ENV
+    )
     client = Client(cluster)
     try:
         client.run(warm_up, payload_of(specs[0]))
@@ -96,23 +127,28 @@ def main() -> None:
         for w in (1, 2):
             res[w] = bench(w, specs, Path(tmp))
             r = res[w]
-            print(f"{w} worker(s): warm-up {r['warm_up_s']:.1f} s; cea {r['cea']['points']} points in "
-                  f"{r['cea']['wall_s']:.1f} s = {r['cea']['rate']:.2f} /s "
-                  f"({1e3 * r['cea']['cpu_per_point_s']:.1f} ms CPU "
-                  f"per point); nonlinear {r['nonlinear']['points']} points in {r['nonlinear']['wall_s']:.1f} s = "
-                  f"{r['nonlinear']['rate']:.3f} /s ({r['nonlinear']['cpu_per_point_s']:.2f} s CPU per point, "
-                  f"{r['cea']['failed'] + r['nonlinear']['failed']} failed); "
-                  f"worker memory {r['worker_memory_mb']:.0f} MB", flush=True)
+            print(
+                f"{w} worker(s): warm-up {r['warm_up_s']:.1f} s; cea {r['cea']['points']} points in "
+                f"{r['cea']['wall_s']:.1f} s = {r['cea']['rate']:.2f} /s "
+                f"({1e3 * r['cea']['cpu_per_point_s']:.1f} ms CPU "
+                f"per point); nonlinear {r['nonlinear']['points']} points in {r['nonlinear']['wall_s']:.1f} s = "
+                f"{r['nonlinear']['rate']:.3f} /s ({r['nonlinear']['cpu_per_point_s']:.2f} s CPU per point, "
+                f"{r['cea']['failed'] + r['nonlinear']['failed']} failed); "
+                f"worker memory {r['worker_memory_mb']:.0f} MB",
+                flush=True,
+            )
     load1 = os.getloadavg()
     scaling = res[2]["cea"]["rate"] / res[1]["cea"]["rate"]
     nl_scaling = res[2]["nonlinear"]["rate"] / res[1]["nonlinear"]["rate"]
     print(f"load average (1 min) {load0[0]:.1f} before, {load1[0]:.1f} after, on {os.cpu_count()} cores")
-    print(f"RESULT cea_points_per_s={res[2]['cea']['rate']:.2f} scaling_2_workers={scaling:.2f} "
-          f"worker_memory_mb={max(r['worker_memory_mb'] for r in res.values()):.0f} "
-          f"cea_points_per_s_1_worker={res[1]['cea']['rate']:.2f} "
-          f"nonlinear_points_per_s={res[2]['nonlinear']['rate']:.3f} "
-          f"nonlinear_scaling_2_workers={nl_scaling:.2f} cea_samples={args.cea_samples} "
-          f"load_before={load0[0]:.1f} load_after={load1[0]:.1f}")
+    print(
+        f"RESULT cea_points_per_s={res[2]['cea']['rate']:.2f} scaling_2_workers={scaling:.2f} "
+        f"worker_memory_mb={max(r['worker_memory_mb'] for r in res.values()):.0f} "
+        f"cea_points_per_s_1_worker={res[1]['cea']['rate']:.2f} "
+        f"nonlinear_points_per_s={res[2]['nonlinear']['rate']:.3f} "
+        f"nonlinear_scaling_2_workers={nl_scaling:.2f} cea_samples={args.cea_samples} "
+        f"load_before={load0[0]:.1f} load_after={load1[0]:.1f}"
+    )
 
 
 if __name__ == "__main__":

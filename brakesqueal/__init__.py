@@ -32,6 +32,7 @@ build_fmus(fmu_dir=None)
 ParameterError
     What every refused input raises: names the key, its value and the valid range.
 """
+
 from typing import Any
 
 __version__ = "0.1.0"
@@ -58,6 +59,7 @@ def __getattr__(name: str) -> Any:
     if name not in _API:
         raise AttributeError(f"module 'brakesqueal' has no attribute {name!r}")
     import importlib
+
     value = getattr(importlib.import_module(_API[name]), name)
     globals()[name] = value
     return value

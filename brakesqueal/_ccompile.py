@@ -5,6 +5,7 @@ source, flags and extra inputs; an existing library is reused without a compiler
 is written under a temporary name and renamed, so that a failed or interrupted build leaves
 nothing half-written.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -41,9 +42,12 @@ def find_compiler(purpose: str) -> list[str]:
         exe = shutil.which(cmd[0])
         if exe:
             return [exe, *cmd[1:]]
-    raise ParameterError("CC", env or None,
-                         f"{purpose} needs a C compiler: install gcc "
-                         "(Debian/Ubuntu: apt-get install gcc) or set CC to a compiler command")
+    raise ParameterError(
+        "CC",
+        env or None,
+        f"{purpose} needs a C compiler: install gcc "
+        "(Debian/Ubuntu: apt-get install gcc) or set CC to a compiler command",
+    )
 
 
 def cache_dir() -> Path:
@@ -56,8 +60,16 @@ def cache_dir() -> Path:
     return Path(base) / "brakesqueal"
 
 
-def compile_shared(src: Path, out_dir: Path, stem: str, flags: list[str], libs: list[str],
-                   purpose: str, extra: bytes = b"", include: Path | None = None) -> Path:
+def compile_shared(
+    src: Path,
+    out_dir: Path,
+    stem: str,
+    flags: list[str],
+    libs: list[str],
+    purpose: str,
+    extra: bytes = b"",
+    include: Path | None = None,
+) -> Path:
     """Compile ``src`` into ``out_dir/<stem>-<hash>.so`` (once) and return its path.
 
     The hash (SHA-256, first 16 hex digits) covers the source text, the flags and libraries
@@ -104,8 +116,9 @@ def compile_shared(src: Path, out_dir: Path, stem: str, flags: list[str], libs: 
     try:
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
-            raise RuntimeError(f"compiling {Path(src).name} failed ({shlex.join(cmd)}):\n"
-                               f"{res.stderr.strip() or res.stdout.strip()}")
+            raise RuntimeError(
+                f"compiling {Path(src).name} failed ({shlex.join(cmd)}):\n{res.stderr.strip() or res.stdout.strip()}"
+            )
         os.chmod(tmp, 0o755)
         os.replace(tmp, target)
     finally:

@@ -4,6 +4,7 @@ Each default is declared once, by the component that owns the quantity (e.g.
 ``ContactLine.radius``, ``AnnularPlate.youngs_modulus``); the scenario specs and the FMU
 start values read it from there with :func:`defaults_of`.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -36,5 +37,6 @@ def defaults_of(obj) -> dict[str, Any]:
             elif f.default_factory is not dataclasses.MISSING:
                 out[f.name] = f.default_factory()
         return out
-    return {k: p.default for k, p in inspect.signature(obj).parameters.items()
-            if p.default is not inspect.Parameter.empty}
+    return {
+        k: p.default for k, p in inspect.signature(obj).parameters.items() if p.default is not inspect.Parameter.empty
+    }

@@ -1,6 +1,7 @@
 """Output helpers: atomic files and folders (written beside the target, then renamed, so a
 failure or an interruption leaves the target as it was and nothing temporary behind), and
 JSON for numpy values."""
+
 from __future__ import annotations
 
 import contextlib
@@ -42,8 +43,9 @@ def atomic_path(path: str | os.PathLike, param: str = "path"):
         with open(tmp, "xb"):  # reserve the name; permissions follow the umask
             pass
     except OSError as exc:
-        raise ParameterError(param, str(path),
-                             f"cannot create a file in folder {str(path.parent)!r}: {exc.strerror}") from exc
+        raise ParameterError(
+            param, str(path), f"cannot create a file in folder {str(path.parent)!r}: {exc.strerror}"
+        ) from exc
     try:
         yield tmp
         with open(tmp, "rb") as fh:

@@ -1,6 +1,7 @@
 """Small linear-algebra helpers shared by every layer (components, assembly, analysis): the
 first-order form of a second-order model, the modal assurance criterion and round-off-proof
 choices of a dominant coordinate and of an order by share."""
+
 from __future__ import annotations
 
 import numpy as np

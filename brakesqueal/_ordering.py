@@ -7,6 +7,7 @@ COLAMD); METIS (Karypis and Kumar, SIAM J. Sci. Comput. 20, 1998) computes it, w
 seed, so the order is the same on every run and machine. SuperLU then factors the permuted
 matrix in its NATURAL column order (:class:`PermutedLU`).
 """
+
 from __future__ import annotations
 
 import numpy as np

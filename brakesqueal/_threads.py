@@ -14,6 +14,7 @@ the pools as BLAS set them (e.g. on an idle many-core machine with large problem
 Without ``threadpoolctl`` (a dependency of the package, but an FMU's host Python needs only
 numpy and scipy) the limit is skipped.
 """
+
 from __future__ import annotations
 
 import contextlib

@@ -3,6 +3,7 @@
 Every error about input names the parameter, its value and what is allowed, so
 that a user (or an FMU host) can act on the message without reading code.
 """
+
 from __future__ import annotations
 
 import math
@@ -81,18 +82,31 @@ class RunStopped(NumericalError):
     last good state's norm ``state_norm``; ``partial`` holds the results up to the last
     good output sample (never the bad step), ``reason`` the solver's words."""
 
-    def __init__(self, status: str, time: float, state_norm: float, reason: str, partial: Any = None,
-                 last_good_time: float | None = None):
+    def __init__(
+        self,
+        status: str,
+        time: float,
+        state_norm: float,
+        reason: str,
+        partial: Any = None,
+        last_good_time: float | None = None,
+    ):
         self.status, self.time, self.state_norm, self.reason = status, float(time), float(state_norm), reason
         self.partial, self.last_good_time = partial, last_good_time
         good = "" if last_good_time is None else f"; output kept up to t = {last_good_time:.6g} s"
-        super().__init__(f"run {status} at t = {time:.6g} s (norm of the last good state "
-                         f"{state_norm:.3g}): {reason}{good}")
+        super().__init__(
+            f"run {status} at t = {time:.6g} s (norm of the last good state {state_norm:.3g}): {reason}{good}"
+        )
 
     def report(self) -> dict:
         """The summary entries of the stop."""
-        return {"status": self.status, "failure_time_s": self.time, "state_norm": self.state_norm,
-                "failure_reason": self.reason, "last_good_time_s": self.last_good_time}
+        return {
+            "status": self.status,
+            "failure_time_s": self.time,
+            "state_norm": self.state_norm,
+            "failure_reason": self.reason,
+            "last_good_time_s": self.last_good_time,
+        }
 
 
 def _as_float(name: str, value: Any) -> float:
@@ -146,8 +160,9 @@ def check_positive(name: str, value: Any, unit: str = "") -> float:
     if x <= 0.0:
         raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''}")
     if x < sys.float_info.min:
-        raise ParameterError(name, value, f"must be > 0{(' ' + unit) if unit else ''} and a normal double "
-                                          f"(>= {sys.float_info.min:.17g})")
+        raise ParameterError(
+            name, value, f"must be > 0{(' ' + unit) if unit else ''} and a normal double (>= {sys.float_info.min:.17g})"
+        )
     return x
 
 
@@ -173,8 +188,9 @@ def check_nonnegative(name: str, value: Any, unit: str = "") -> float:
     return x
 
 
-def check_range(name: str, value: Any, lo: float, hi: float, *, lo_open: bool = False,
-                hi_open: bool = False, unit: str = "") -> float:
+def check_range(
+    name: str, value: Any, lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False, unit: str = ""
+) -> float:
     """Return ``value`` as a float in the interval [lo, hi] or raise :class:`ParameterError`.
 
     Parameters
@@ -195,7 +211,7 @@ def check_range(name: str, value: Any, lo: float, hi: float, *, lo_open: bool = 
     float
     """
     x = _as_float(name, value)
-    bad = (x < lo or x > hi or (lo_open and x == lo) or (hi_open and x == hi))
+    bad = x < lo or x > hi or (lo_open and x == lo) or (hi_open and x == hi)
     if bad:
         left = "(" if lo_open else "["
         right = ")" if hi_open else "]"
@@ -289,5 +305,9 @@ def check_memory(name: str, value: Any, nbytes: float, allowed: str) -> None:
     """
     limit = memory_limit()
     if not nbytes <= limit:
-        raise ParameterError(name, value, f"{allowed} (would need {_size(nbytes)} of memory, "
-                                          f"more than the {_size(limit)} allowed; BRAKESQUEAL_MEMORY_LIMIT)")
+        raise ParameterError(
+            name,
+            value,
+            f"{allowed} (would need {_size(nbytes)} of memory, "
+            f"more than the {_size(limit)} allowed; BRAKESQUEAL_MEMORY_LIMIT)",
+        )

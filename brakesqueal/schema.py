@@ -13,6 +13,7 @@ component that uses them (``AnnularPlate``'s in ``modal/plate.py``, ``ContactLin
 * the FMUs' ``unit`` / ``min`` / ``max`` / ``start`` (:meth:`Param.fmi_bounds`);
 * the parameter tables of ``scenarios/README.md`` (:func:`markdown_table`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -21,8 +22,17 @@ from typing import Any, Iterator
 from .errors import DENSITY_RANGE, LENGTH_RANGE, YOUNGS_MODULUS_RANGE
 from .schema_param import KINDS, Param
 
-__all__ = ["Param", "ParamTable", "KINDS", "markdown_table", "length", "youngs_modulus", "density", "poisson_ratio",
-           "max_frequency"]
+__all__ = [
+    "Param",
+    "ParamTable",
+    "KINDS",
+    "markdown_table",
+    "length",
+    "youngs_modulus",
+    "density",
+    "poisson_ratio",
+    "max_frequency",
+]
 
 
 @dataclass(frozen=True)
@@ -94,8 +104,9 @@ class ParamTable:
 
     def with_defaults(self, **defaults: Any) -> "ParamTable":
         """The same table with other defaults."""
-        return ParamTable(self.section, tuple(replace(p, default=defaults[p.name]) if p.name in defaults else p
-                                              for p in self.params))
+        return ParamTable(
+            self.section, tuple(replace(p, default=defaults[p.name]) if p.name in defaults else p for p in self.params)
+        )
 
     def __add__(self, other: "ParamTable") -> "ParamTable":
         return ParamTable(self.section, self.params + other.params)
@@ -118,8 +129,15 @@ def length(name: str, default: float, doc: str) -> Param:
     -------
     Param
     """
-    return Param(name, default, "m", *LENGTH_RANGE, doc=doc, sign="positive",
-                 source="errors.LENGTH_RANGE (double range of E h^3, 1 / le^3)")
+    return Param(
+        name,
+        default,
+        "m",
+        *LENGTH_RANGE,
+        doc=doc,
+        sign="positive",
+        source="errors.LENGTH_RANGE (double range of E h^3, 1 / le^3)",
+    )
 
 
 def youngs_modulus(default: float, doc: str = "Young's modulus E") -> Param:
@@ -136,8 +154,15 @@ def youngs_modulus(default: float, doc: str = "Young's modulus E") -> Param:
     -------
     Param
     """
-    return Param("youngs_modulus", default, "Pa", *YOUNGS_MODULUS_RANGE, doc=doc, sign="positive",
-                 source="errors.YOUNGS_MODULUS_RANGE (rubber to diamond)")
+    return Param(
+        "youngs_modulus",
+        default,
+        "Pa",
+        *YOUNGS_MODULUS_RANGE,
+        doc=doc,
+        sign="positive",
+        source="errors.YOUNGS_MODULUS_RANGE (rubber to diamond)",
+    )
 
 
 def density(default: float, doc: str = "Density rho") -> Param:
@@ -154,8 +179,15 @@ def density(default: float, doc: str = "Density rho") -> Param:
     -------
     Param
     """
-    return Param("density", default, "kg/m^3", *DENSITY_RANGE, doc=doc, sign="positive",
-                 source="errors.DENSITY_RANGE (aerogel to osmium)")
+    return Param(
+        "density",
+        default,
+        "kg/m^3",
+        *DENSITY_RANGE,
+        doc=doc,
+        sign="positive",
+        source="errors.DENSITY_RANGE (aerogel to osmium)",
+    )
 
 
 def poisson_ratio(default: float, doc: str = "Poisson's ratio nu") -> Param:
@@ -172,8 +204,17 @@ def poisson_ratio(default: float, doc: str = "Poisson's ratio nu") -> Param:
     -------
     Param
     """
-    return Param("poisson_ratio", default, "-", -1.0, 0.5, True, True, doc=doc,
-                 source="isotropic elasticity: positive definite strain energy")
+    return Param(
+        "poisson_ratio",
+        default,
+        "-",
+        -1.0,
+        0.5,
+        True,
+        True,
+        doc=doc,
+        source="isotropic elasticity: positive definite strain energy",
+    )
 
 
 def max_frequency(default: float, hi: float, doc: str = "Modes up to this natural frequency are kept") -> Param:
@@ -192,8 +233,17 @@ def max_frequency(default: float, hi: float, doc: str = "Modes up to this natura
     -------
     Param
     """
-    return Param("max_frequency", default, "Hz", 0.0, hi, lo_open=True, doc=doc, sign="positive",
-                 source="scope guard: (2 pi f)^2 inside double range")
+    return Param(
+        "max_frequency",
+        default,
+        "Hz",
+        0.0,
+        hi,
+        lo_open=True,
+        doc=doc,
+        sign="positive",
+        source="scope guard: (2 pi f)^2 inside double range",
+    )
 
 
 def _default_text(p: Param) -> str:
@@ -205,7 +255,7 @@ def _default_text(p: Param) -> str:
     if p.kind == "bool":
         return "true" if d else "false"
     if p.kind in ("str", "choice"):
-        return f"`\"{d}\"`" if d else "`\"\"`"
+        return f'`"{d}"`' if d else '`""`'
     if p.kind == "array":
         return "[" + ", ".join(f"{v:g}" for v in d) + "]" if all(isinstance(v, (int, float)) for v in d) else "[]"
     return f"{d:g}"

@@ -2,6 +2,7 @@
 :class:`Param` with its kind, unit, default, bounds, doc and source, and what is derived from
 it alone: validation, the scenario files' type coercion, the FMU variable's bounds and the
 allowed values in words."""
+
 from __future__ import annotations
 
 import math
@@ -98,8 +99,9 @@ class Param:
         else:
             x = None
         if self.bounded or x is None:
-            x = check_range(key, value, self.lo, self.hi, lo_open=self.lo_open, hi_open=self.hi_open,
-                            unit=self._unit_text)
+            x = check_range(
+                key, value, self.lo, self.hi, lo_open=self.lo_open, hi_open=self.hi_open, unit=self._unit_text
+            )
         return x
 
     def coerce(self, key: str, value: Any) -> Any:
@@ -152,8 +154,11 @@ class Param:
         if lo is not None:
             lo = (math.floor(lo) + 1 if lo_open else math.ceil(lo)) if integer else (_above(lo) if lo_open else lo)
         if hi is not None:
-            hi = (math.ceil(hi) - 1 if self.hi_open else math.floor(hi)) if integer else \
-                (math.nextafter(hi, -math.inf) if self.hi_open else hi)
+            hi = (
+                (math.ceil(hi) - 1 if self.hi_open else math.floor(hi))
+                if integer
+                else (math.nextafter(hi, -math.inf) if self.hi_open else hi)
+            )
         return lo, hi
 
     def range_text(self) -> str:

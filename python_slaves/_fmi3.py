@@ -34,6 +34,7 @@ the same numbers from the same code:
 
 Not exposed: input derivatives (FMI 3.0 co-simulation has none: inputs are held over the step).
 """
+
 from __future__ import annotations
 
 import math
@@ -74,6 +75,7 @@ def drop_stale_modules(*names: str) -> None:
         if path and not os.path.exists(path):
             del sys.modules[name]
     import _fmi2
+
     _fmi2.drop_stale_modules()
 
 
@@ -98,6 +100,7 @@ def _digest(name: str, path: str) -> str:
     """sha256 of module ``name``'s code at ``path`` (a package folder or a module file without
     .py), as brakesqueal.cosim.fmu_boot.code_digest computes it for the FMI 2.0 FMUs."""
     from brakesqueal.cosim.fmu_boot import code_digest, tree_entries
+
     if os.path.isdir(path):
         return code_digest((f"{name}/{rel}", data) for rel, data in tree_entries(path, name in _TOP_LEVEL))
     with open(path + ".py", "rb") as fh:
@@ -118,9 +121,11 @@ def check_code(resources: str, names: tuple) -> None:
             continue  # not imported, its files gone (an FMU freed earlier), or not bundled
         here = os.path.dirname(path) if os.path.basename(path) == "__init__.py" else path[:-3]
         if _digest(name, here) != _digest(name, bundled):
-            raise ImportError(f"this FMU's bundled {name} (in {resources}) differs from the {name} already imported "
-                              f"in this process from {path}: FMUs of different brakesqueal builds, or an FMU and a "
-                              "different brakesqueal of the host, cannot share one process")
+            raise ImportError(
+                f"this FMU's bundled {name} (in {resources}) differs from the {name} already imported "
+                f"in this process from {path}: FMUs of different brakesqueal builds, or an FMU and a "
+                "different brakesqueal of the host, cannot share one process"
+            )
     _VERIFIED.add(resources)
 
 
@@ -131,8 +136,18 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        check_code(str(kwargs.get("resources") or ""), ("brakesqueal", "pythonfmu", "pythonfmu3", "_fmi2", "_fmi3",
-                                                        self.inner_class.__module__, type(self).__module__))
+        check_code(
+            str(kwargs.get("resources") or ""),
+            (
+                "brakesqueal",
+                "pythonfmu",
+                "pythonfmu3",
+                "_fmi2",
+                "_fmi3",
+                self.inner_class.__module__,
+                type(self).__module__,
+            ),
+        )
         slave = self.inner_class(**kwargs)
         self.slave = slave
         slave.log = self._relay_log
@@ -146,9 +161,16 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
         for name, elements in self._group(slave):
             self._register(name, elements)
         # FMI 3.0: exactly one independent variable (FMI 2.0 has none: time is implicit)
-        self.register_variable(Float64("time", causality=Fmi3Causality.independent,
-                                       variability=Fmi3Variability.continuous, description="Simulation time [s]",
-                                       getter=lambda: slave._time), nested=False)
+        self.register_variable(
+            Float64(
+                "time",
+                causality=Fmi3Causality.independent,
+                variability=Fmi3Variability.continuous,
+                description="Simulation time [s]",
+                getter=lambda: slave._time,
+            ),
+            nested=False,
+        )
 
     @staticmethod
     def _group(slave) -> list[tuple[str, list]]:
@@ -170,14 +192,24 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
         kind = type(first).__name__
         array = _ELEMENT.match(first.name) is not None
         vrs = [v.value_reference for v in elements]
-        get = {"Real": slave.get_real, "Integer": slave.get_integer, "Boolean": slave.get_boolean,
-               "String": slave.get_string}[kind]
-        put = {"Real": slave.set_real, "Integer": slave.set_integer, "Boolean": slave.set_boolean,
-               "String": slave.set_string}[kind]
-        kw = {"causality": Fmi3Causality[first.causality.name],
-              "description": _array_text([v.description for v in elements]) if array else first.description,
-              "variability": Fmi3Variability[first.variability.name] if first.variability is not None else None,
-              "initial": Fmi3Initial[first.initial.name] if first.initial is not None else None}
+        get = {
+            "Real": slave.get_real,
+            "Integer": slave.get_integer,
+            "Boolean": slave.get_boolean,
+            "String": slave.get_string,
+        }[kind]
+        put = {
+            "Real": slave.set_real,
+            "Integer": slave.set_integer,
+            "Boolean": slave.set_boolean,
+            "String": slave.set_string,
+        }[kind]
+        kw = {
+            "causality": Fmi3Causality[first.causality.name],
+            "description": _array_text([v.description for v in elements]) if array else first.description,
+            "variability": Fmi3Variability[first.variability.name] if first.variability is not None else None,
+            "initial": Fmi3Initial[first.initial.name] if first.initial is not None else None,
+        }
         if array:
             kw["dimensions"] = [Dimension(start=str(len(elements)))]
             kw["getter"] = lambda: get(vrs)
@@ -192,7 +224,7 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
         self.groups.append((name, elements))
         if kind == "Real" and kw["causality"] == Fmi3Causality.input:
             lo, hi = slave._input_bounds.get(first.name, (-math.inf, math.inf))
-            unit = first.description.rstrip()[first.description.rstrip().rfind("[") + 1:-1]
+            unit = first.description.rstrip()[first.description.rstrip().rfind("[") + 1 : -1]
             self._input_checks[var.value_reference] = (name, lo, hi, unit)
 
     # logging ------------------------------------------------------------------------
@@ -240,8 +272,12 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
             index = vr - DIRECTIONAL_VR_OFFSET
             group = self.groups[index][1] if 0 <= index < len(self.groups) else None
             if group is None or type(group[0]).__name__ != "Real":
-                self.log(f"{self.instance_name}: fmi3GetDirectionalDerivative: {role} value reference {index} is not "
-                         f"a Float64 variable with a derivative", Fmi3Status.error, "logStatusError")
+                self.log(
+                    f"{self.instance_name}: fmi3GetDirectionalDerivative: {role} value reference {index} is not "
+                    f"a Float64 variable with a derivative",
+                    Fmi3Status.error,
+                    "logStatusError",
+                )
                 out.append(_SLAVE_DIRECTIONAL_OFFSET + len(self.slave.vars) + 1)
                 continue
             out += [_SLAVE_DIRECTIONAL_OFFSET + v.value_reference for v in group]
@@ -275,14 +311,21 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
 
     def do_step(self, current_time, step_size, no_set_fmu_state_prior=False):
         if not self._started or not step_size > 0.0:
-            why = "before fmi3ExitInitializationMode" if not self._started else \
-                f"with step {step_size!r} s (must be > 0)"
-            self.log(f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused {why}; nothing was done",
-                     Fmi3Status.error, "logStatusError")
+            why = (
+                "before fmi3ExitInitializationMode" if not self._started else f"with step {step_size!r} s (must be > 0)"
+            )
+            self.log(
+                f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused {why}; nothing was done",
+                Fmi3Status.error,
+                "logStatusError",
+            )
             return Fmi3StepResult(status=Fmi3Status.error)
         if self._refusal:
-            self.log(f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused: {self._refusal}",
-                     Fmi3Status.error, "logStatusError")
+            self.log(
+                f"{self.instance_name}: fmi3DoStep at t = {current_time:.9g} s refused: {self._refusal}",
+                Fmi3Status.error,
+                "logStatusError",
+            )
             return Fmi3StepResult(status=Fmi3Status.error)
         return self.slave.do_step(current_time, step_size)
 
@@ -299,21 +342,26 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
     @classmethod
     def _fmu_state_to_bytes(cls, state) -> bytes:
         import json
+
         inner = cls.inner_class._fmu_state_to_bytes(state["slave"]).decode("utf-8")
         return json.dumps({"slave": inner, "refusal": state["refusal"]}).encode("utf-8")
 
     @classmethod
     def _fmu_state_from_bytes(cls, data: bytes):
         import json
+
         outer = json.loads(data.decode("utf-8"))
-        return {"slave": cls.inner_class._fmu_state_from_bytes(outer["slave"].encode("utf-8")),
-                "refusal": outer["refusal"]}
+        return {
+            "slave": cls.inner_class._fmu_state_from_bytes(outer["slave"].encode("utf-8")),
+            "refusal": outer["refusal"],
+        }
 
     # model description ---------------------------------------------------------------
     def to_xml(self, model_options=None):
         from pythonfmu3 import DefaultExperiment
 
         from brakesqueal.cosim import metadata, metadata_fmi3
+
         start, stop, step = metadata.experiment_of(self.modelName)
         self.default_experiment = DefaultExperiment(start_time=start, stop_time=stop, step_size=step)
         root = super().to_xml(model_options or {})
@@ -325,11 +373,19 @@ class Fmi3Slave(AccessChecksMixin, _PythonFmu3Slave):
             if elements[0].name in s._dependencies:
                 deps = {group_of[d] for v in elements for d in s._dependencies.get(v.name, ())}
                 dependencies[name] = [g for g, _ in self.groups if g in deps]
-        starts = {name: self.vars[vr].getter() for vr, (name, elements) in zip(self.vars, self.groups)
-                  if type(elements[0]).__name__ == "Real" and len(self.vars[vr].dimensions) > 0}
+        starts = {
+            name: self.vars[vr].getter()
+            for vr, (name, elements) in zip(self.vars, self.groups)
+            if type(elements[0]).__name__ == "Real" and len(self.vars[vr].dimensions) > 0
+        }
         groups = {name: [v.name for v in elements] for name, elements in self.groups}
         if s.provides_directional_derivative:
             root.find("CoSimulation").set("providesDirectionalDerivatives", "true")
-        return metadata_fmi3.decorate(root, {**groups, "time": ["time"]},
-                                      {**s.parameter_bounds(), **s._input_bounds, **codes}, s.parameter_units(),
-                                      dependencies, starts)
+        return metadata_fmi3.decorate(
+            root,
+            {**groups, "time": ["time"]},
+            {**s.parameter_bounds(), **s._input_bounds, **codes},
+            s.parameter_units(),
+            dependencies,
+            starts,
+        )

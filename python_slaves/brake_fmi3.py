@@ -1,6 +1,7 @@
 """FMU ``PinOnDiscBrake``, FMI 3.0: the vehicle-level pin-on-disc brake, the FMI 2.0 slave ``brake_fmu.PinOnDiscBrake``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

@@ -1,6 +1,7 @@
 """FMU ``DiscBrake``, FMI 3.0: the vehicle-level disc brake (two pads, area contact), the FMI 2.0
 slave ``disc_brake_fmu.DiscBrake`` with its node and mode arrays as Float64 arrays (``_fmi3.py``);
 variables, numbers and checks are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

@@ -4,6 +4,7 @@ contact; eq. 5.3 with the pads' modes) as one unit with a slow interface for a v
 flag, frequency and level, contact loss out. The stiff disc-pad-contact loop runs inside on the
 exponential kernel at its own adaptive step. Thin: variables only; all numbers come from
 ``brakesqueal.assembly.disc_brake_unit.DiscBrakeUnit`` and the disc-brake scenario schema."""
+
 from __future__ import annotations
 
 import _fmi2
@@ -26,45 +27,71 @@ _TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
 # ``pad.friction_material.key`` / ``pad.backplate_material.key``); [drive] is the wheel-speed input
 _SECTIONS = ("disc", "pad", "support", "contact", "load")
 _MATERIALS = ("friction_material", "backplate_material")
-_INTERNAL = (("max_step", "Largest internal step of the disc-brake solver [s]"),
-             ("rtol", "Relative tolerance of the internal step control [-]"),
-             ("sample_interval", "Internal sample interval of level, torque and frequency; the communication "
-                                 "step must be a multiple of it [s]"),
-             ("window", "Sliding window of the squeal criterion and the squeal frequency (zero crossings) [s]"),
-             ("squeal_threshold", "Level threshold of the squeal criterion (1e-3 m/s = 120 dB re 1e-9 m/s) [m/s]"),
-             ("hold_speed", "Below this wheel speed a step the solver cannot take (near rest) holds the brake: "
-                            "disc stuck, torque held while it turns, the static value at rest [rad/s]"),
-             ("communication_step", "The master's communication step if declared (0: not declared), checked at "
-                                    "initialization: a positive multiple of sample_interval [s]"))
-_INPUTS = (("wheel_speed", 0.0, "Wheel (disc) speed Omega, anticlockwise [rad/s]"),
-           ("wheel_acceleration", 0.0, "dOmega/dt over the step (speed linear over it) [rad/s^2]"),
-           ("brake_pressure", 0.0, "Brake pressure p on the piston; clamp force = p x piston area + piston_force "
-                                   "[Pa]"),
-           ("brake_pressure_rate", 0.0, "dp/dt over the step (pressure linear over it) [Pa/s]"),
-           ("piston_force", 0.0, "Piston force added to the pressure's (clamp force = p x piston area + "
-                                 "piston_force) [N]"),
-           ("piston_force_rate", 0.0, "d(piston_force)/dt over the step [N/s]"),
-           ("friction_scale", 1.0, "Friction-level scale factor on mu [-]"))
-_OUTPUTS = (("friction_torque", 0.0, "Friction torque on the disc, sum of mu P r over the nodes of both pads, "
-                                     "opposing a positive rotation; mean over the last step [N m]"),
-            ("normal_force", 0.0, "Total normal contact force (sum over the nodes of both pads) [N]"),
-            ("friction_force", 0.0, "Total friction force on the pads (sum over nodes) [N]"),
-            ("friction_coefficient", 0.0, "Friction coefficient at the first pad's centre node [-]"),
-            ("relative_velocity", 0.0, "Sliding velocity at the first pad's centre node [m/s]"),
-            ("vibration_level", 0.0, "RMS disc out-of-plane velocity at the first pad's centre node over the last "
-                                     "step [m/s]"),
-            ("vibration_level_db", 0.0, "Vibration level in dB re 1e-9 m/s [dB]"),
-            ("squeal", False, "Squeal present over the last window: the level of each of its 4 quarters at "
-                              "least squeal_threshold and the last at most 6 dB below the first [-]"),
-            ("squeal_frequency", 0.0, "Squeal frequency: mean period of the disc velocity's zero crossings over "
-                                      "the last window (0: no squeal or no clear oscillation) [Hz]"),
-            ("contact_loss", False, "A node in contact at the static clamp out of contact at a sample of the last "
-                                    "step [-]"),
-            ("contact_loss_fraction", 0.0, "Fraction of the last step's samples with such a node [-]"),
-            ("disc_normal_velocity", 0.0, "Disc out-of-plane velocity at the first pad's centre node [m/s]"),
-            ("internal_steps", 0, "Internal solver steps since the start [-]"),
-            ("held", False, "Internal integration ended near rest (below hold_speed): disc stuck, torque held "
-                            "while it turns, static equilibrium's at rest, vibration 0 [-]"))
+_INTERNAL = (
+    ("max_step", "Largest internal step of the disc-brake solver [s]"),
+    ("rtol", "Relative tolerance of the internal step control [-]"),
+    (
+        "sample_interval",
+        "Internal sample interval of level, torque and frequency; the communication step must be a multiple of it [s]",
+    ),
+    ("window", "Sliding window of the squeal criterion and the squeal frequency (zero crossings) [s]"),
+    ("squeal_threshold", "Level threshold of the squeal criterion (1e-3 m/s = 120 dB re 1e-9 m/s) [m/s]"),
+    (
+        "hold_speed",
+        "Below this wheel speed a step the solver cannot take (near rest) holds the brake: "
+        "disc stuck, torque held while it turns, the static value at rest [rad/s]",
+    ),
+    (
+        "communication_step",
+        "The master's communication step if declared (0: not declared), checked at "
+        "initialization: a positive multiple of sample_interval [s]",
+    ),
+)
+_INPUTS = (
+    ("wheel_speed", 0.0, "Wheel (disc) speed Omega, anticlockwise [rad/s]"),
+    ("wheel_acceleration", 0.0, "dOmega/dt over the step (speed linear over it) [rad/s^2]"),
+    ("brake_pressure", 0.0, "Brake pressure p on the piston; clamp force = p x piston area + piston_force [Pa]"),
+    ("brake_pressure_rate", 0.0, "dp/dt over the step (pressure linear over it) [Pa/s]"),
+    ("piston_force", 0.0, "Piston force added to the pressure's (clamp force = p x piston area + piston_force) [N]"),
+    ("piston_force_rate", 0.0, "d(piston_force)/dt over the step [N/s]"),
+    ("friction_scale", 1.0, "Friction-level scale factor on mu [-]"),
+)
+_OUTPUTS = (
+    (
+        "friction_torque",
+        0.0,
+        "Friction torque on the disc, sum of mu P r over the nodes of both pads, "
+        "opposing a positive rotation; mean over the last step [N m]",
+    ),
+    ("normal_force", 0.0, "Total normal contact force (sum over the nodes of both pads) [N]"),
+    ("friction_force", 0.0, "Total friction force on the pads (sum over nodes) [N]"),
+    ("friction_coefficient", 0.0, "Friction coefficient at the first pad's centre node [-]"),
+    ("relative_velocity", 0.0, "Sliding velocity at the first pad's centre node [m/s]"),
+    ("vibration_level", 0.0, "RMS disc out-of-plane velocity at the first pad's centre node over the last step [m/s]"),
+    ("vibration_level_db", 0.0, "Vibration level in dB re 1e-9 m/s [dB]"),
+    (
+        "squeal",
+        False,
+        "Squeal present over the last window: the level of each of its 4 quarters at "
+        "least squeal_threshold and the last at most 6 dB below the first [-]",
+    ),
+    (
+        "squeal_frequency",
+        0.0,
+        "Squeal frequency: mean period of the disc velocity's zero crossings over "
+        "the last window (0: no squeal or no clear oscillation) [Hz]",
+    ),
+    ("contact_loss", False, "A node in contact at the static clamp out of contact at a sample of the last step [-]"),
+    ("contact_loss_fraction", 0.0, "Fraction of the last step's samples with such a node [-]"),
+    ("disc_normal_velocity", 0.0, "Disc out-of-plane velocity at the first pad's centre node [m/s]"),
+    ("internal_steps", 0, "Internal solver steps since the start [-]"),
+    (
+        "held",
+        False,
+        "Internal integration ended near rest (below hold_speed): disc stuck, torque held "
+        "while it turns, static equilibrium's at rest, vibration 0 [-]",
+    ),
+)
 
 
 def _schema() -> dict:
@@ -95,14 +122,21 @@ class DiscBrake(Fmi2Slave):
         for name, param in self.schema_of.items():
             unit = param.unit or "-"
             self.param(name, param.default, f"{param.doc or name} [{unit}]")
-        self.choice("contact.friction_law", SECTIONS["contact"]["friction_law"].default, "FrictionLaw",
-                    "Friction law mu(V): constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), "
-                    "thesis (5.5)")
+        self.choice(
+            "contact.friction_law",
+            SECTIONS["contact"]["friction_law"].default,
+            "FrictionLaw",
+            "Friction law mu(V): constant, smoothed Coulomb, Stribeck (1.5), Pilipchuk-Ibrahim (1.6), thesis (5.5)",
+        )
         self.friction_parameters("contact.")
         for key, text in _INTERNAL:
             self.param(key, OPTIONS[key], text)
-        self.choice("initial_state", OPTIONS["initial_state"], "InitialState",
-                    "Start: rest (static clamp) or sliding (static clamp with a small pad velocity)")
+        self.choice(
+            "initial_state",
+            OPTIONS["initial_state"],
+            "InitialState",
+            "Start: rest (static clamp) or sliding (static clamp with a small pad velocity)",
+        )
         for name, default, text in _INPUTS:
             self.scalar(name, "input", default, text)
         for name, default, text in _OUTPUTS:
@@ -114,9 +148,17 @@ class DiscBrake(Fmi2Slave):
         default = type(default)(default) if not isinstance(default, bool) else bool(default)
         setattr(self, name, default)
         self._scalar_names.append(name)
-        self.register_variable(_TYPES[type(default)](
-            name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed, description=description,
-            getter=lambda n=name: getattr(self, n), setter=lambda v, n=name: setattr(self, n, v)), nested=False)
+        self.register_variable(
+            _TYPES[type(default)](
+                name,
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                description=description,
+                getter=lambda n=name: getattr(self, n),
+                setter=lambda v, n=name: setattr(self, n, v),
+            ),
+            nested=False,
+        )
 
     def _scenario(self) -> dict:
         data = {sec: {} for sec in _SECTIONS}
@@ -143,8 +185,9 @@ class DiscBrake(Fmi2Slave):
 
     def _build(self):
         sc = self.named(lambda: parse_disc_brake_scenario(self._scenario()))
-        options = self.named(lambda: BrakeOptions(**{k: getattr(self, k) for k, _ in _INTERNAL},
-                                                  initial_state=self.initial_state))
+        options = self.named(
+            lambda: BrakeOptions(**{k: getattr(self, k) for k, _ in _INTERNAL}, initial_state=self.initial_state)
+        )
         return sc, options
 
     def _start(self) -> None:
@@ -153,9 +196,15 @@ class DiscBrake(Fmi2Slave):
             system = self.named(sc.build)
         except NumericalError as exc:  # the static clamp has no solution: refused like a parameter
             raise ValueError(f"disc-brake model: {exc}") from None
-        self.brake = DiscBrakeUnit(system, sc.piston_area, options, speed=float(self.wheel_speed),
-                                   pressure=float(self.brake_pressure), force=float(self.piston_force),
-                                   friction_scale=float(self.friction_scale))
+        self.brake = DiscBrakeUnit(
+            system,
+            sc.piston_area,
+            options,
+            speed=float(self.wheel_speed),
+            pressure=float(self.brake_pressure),
+            force=float(self.piston_force),
+            friction_scale=float(self.friction_scale),
+        )
         self._publish()
 
     def _publish(self) -> None:
@@ -173,8 +222,15 @@ class DiscBrake(Fmi2Slave):
     def do_step(self, current_time, step_size):
         def work():
             self.brake.friction_scale = float(self.friction_scale)
-            self.brake.step_inputs(step_size, float(self.wheel_speed), float(self.wheel_acceleration),
-                                   float(self.brake_pressure), float(self.brake_pressure_rate),
-                                   float(self.piston_force), float(self.piston_force_rate))
+            self.brake.step_inputs(
+                step_size,
+                float(self.wheel_speed),
+                float(self.wheel_acceleration),
+                float(self.brake_pressure),
+                float(self.brake_pressure_rate),
+                float(self.piston_force),
+                float(self.piston_force_rate),
+            )
             self._publish()
+
         return self.guarded(work, current_time, step_size)

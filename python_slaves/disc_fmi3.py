@@ -1,6 +1,7 @@
 """FMU ``BrakeDisc``, FMI 3.0: the rotating modal disc, the FMI 2.0 slave ``disc_fmu.BrakeDisc``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

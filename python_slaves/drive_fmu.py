@@ -1,6 +1,7 @@
 """FMU ``RigDrive``: the prescribed disc speed of the rig (constant or piecewise linear:
 ramps, braking stops, reversal; Sec. 6.2.4) and the dead weight N on the pin (Sec. 6.2.3).
 Thin: numbers from ``brakesqueal.components.fmu_units.DriveUnit``."""
+
 from __future__ import annotations
 
 import _fmi2
@@ -26,8 +27,12 @@ class RigDrive(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.scalar("speed_rpm", "parameter", SPEED_RPM, "Constant disc speed (when no profile is given) [rev/min]")
-        self.scalar("profile", "parameter", "",
-                    "Piecewise-linear speed 't0 rpm0; t1 rpm1; ...' (times from 0, s; speeds rev/min) [-]")
+        self.scalar(
+            "profile",
+            "parameter",
+            "",
+            "Piecewise-linear speed 't0 rpm0; t1 rpm1; ...' (times from 0, s; speeds rev/min) [-]",
+        )
         self.scalar("static_load", "parameter", STATIC_LOAD, "Static load N (dead weight) on the pin [N]", tunable=True)
         self.scalar("speed", "output", 0.0, "Disc speed Omega, anticlockwise [rad/s]")
         self.scalar("acceleration", "output", 0.0, "Disc angular acceleration dOmega/dt [rad/s^2]")

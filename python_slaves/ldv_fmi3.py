@@ -1,6 +1,7 @@
 """FMU ``LaserVibrometer``, FMI 3.0: the scanning laser vibrometer, the FMI 2.0 slave ``ldv_fmu.LaserVibrometer``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

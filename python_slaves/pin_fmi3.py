@@ -1,6 +1,7 @@
 """FMU ``BrakePin``, FMI 3.0: the modal pin, the FMI 2.0 slave ``pin_fmu.BrakePin``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

@@ -2,6 +2,7 @@
 the FMI 2.0 slave ``predictive_contact_fmu.PredictiveFrictionInterface``
 with its node and mode arrays as Float64 arrays (``_fmi3.py``); variables, numbers and checks
 are the FMI 2.0 slave's."""
+
 from __future__ import annotations
 
 import _fmi3

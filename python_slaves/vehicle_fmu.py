@@ -1,6 +1,7 @@
 """FMU ``BrakeVehicle``: a longitudinal quarter-vehicle braked by the disc torque (a braking
 stop for the ``PinOnDiscBrake`` FMU): m dv/dt = -g T / R, disc speed g v / R, brake load
 from a piecewise-linear profile. Thin: numbers from ``brakesqueal.components.vehicle``."""
+
 from __future__ import annotations
 
 import _fmi2
@@ -15,8 +16,10 @@ from brakesqueal.schema import Param, ParamTable
 V = defaults_of(QuarterVehicle)
 
 # how many points of the load profile are used (the FMU holds LOAD_POINTS slots)
-PROFILE_POINTS = Param("load_profile_points", 1, kind="int", lo=1, hi=LOAD_POINTS,
-                       doc="Points of the load profile used")
+PROFILE_POINTS = Param(
+    "load_profile_points", 1, kind="int", lo=1, hi=LOAD_POINTS, doc="Points of the load profile used"
+)
+
 
 class BrakeVehicle(Fmi2Slave):
     """Quarter-vehicle; parameters as the [vehicle] section of a stop scenario."""
@@ -34,20 +37,32 @@ class BrakeVehicle(Fmi2Slave):
         self.scalar("gear_ratio", p, V["gear_ratio"], "Disc speed / wheel speed g [-]")
         # the load profile as Reals and an Integer (a String parameter is not settable in every
         # master: fmpy.simulate_ssp sets Reals and Integers only)
-        self.scalar("load_profile_points", p, len(V["load_profile"]),
-                    f"Points of the piecewise-linear brake load profile used (1..{LOAD_POINTS}) [-]")
-        self.array("load_profile_time", LOAD_POINTS, p,
-                   "Time of load-profile point {h}, from 0, increasing; points from load_profile_points on unused [s]")
+        self.scalar(
+            "load_profile_points",
+            p,
+            len(V["load_profile"]),
+            f"Points of the piecewise-linear brake load profile used (1..{LOAD_POINTS}) [-]",
+        )
+        self.array(
+            "load_profile_time",
+            LOAD_POINTS,
+            p,
+            "Time of load-profile point {h}, from 0, increasing; points from load_profile_points on unused [s]",
+        )
         self.array("load_profile_load", LOAD_POINTS, p, "Brake normal load at load-profile point {h} [N]")
         for k, (t, n) in enumerate(V["load_profile"]):
             self._arrays["load_profile_time"][k], self._arrays["load_profile_load"][k] = t, n
         self.scalar("friction_torque", "input", 0.0, "Brake friction torque on the disc, opposing rotation [N m]")
-        for name, text in (("vehicle_speed", "Vehicle speed v [m/s]"), ("distance", "Distance travelled [m]"),
-                           ("vehicle_acceleration", "Vehicle acceleration dv/dt [m/s^2]"),
-                           ("wheel_speed", "Wheel speed v / R [rad/s]"), ("disc_speed", "Disc speed g v / R [rad/s]"),
-                           ("disc_acceleration", "Disc angular acceleration g dv/dt / R [rad/s^2]"),
-                           ("normal_load", "Brake normal load N(t) [N]"),
-                           ("normal_load_rate", "dN/dt of the load profile [N/s]")):
+        for name, text in (
+            ("vehicle_speed", "Vehicle speed v [m/s]"),
+            ("distance", "Distance travelled [m]"),
+            ("vehicle_acceleration", "Vehicle acceleration dv/dt [m/s^2]"),
+            ("wheel_speed", "Wheel speed v / R [rad/s]"),
+            ("disc_speed", "Disc speed g v / R [rad/s]"),
+            ("disc_acceleration", "Disc angular acceleration g dv/dt / R [rad/s^2]"),
+            ("normal_load", "Brake normal load N(t) [N]"),
+            ("normal_load_rate", "dN/dt of the load profile [N/s]"),
+        ):
             deps = ("friction_torque",) if name in ("vehicle_acceleration", "disc_acceleration") else ()
             self.scalar(name, "output", 0.0, text, depends_on=deps)
         self.state = None
@@ -57,8 +72,10 @@ class BrakeVehicle(Fmi2Slave):
         a = self._arrays
         pts = tuple(zip(a["load_profile_time"][:n].tolist(), a["load_profile_load"][:n].tolist()))
         name = f"load_profile_time/load_profile_load[0..{n - 1}]"
-        return self.parse(lambda: QuarterVehicle(self.mass, self.wheel_radius, self.initial_speed, self.gear_ratio,
-                                                 pts), rename={"vehicle.load_profile": name})
+        return self.parse(
+            lambda: QuarterVehicle(self.mass, self.wheel_radius, self.initial_speed, self.gear_ratio, pts),
+            rename={"vehicle.load_profile": name},
+        )
 
     def _start(self) -> None:
         self.state = VehicleState.start(self.unit)
@@ -89,5 +106,6 @@ class BrakeVehicle(Fmi2Slave):
             self.state.t, self.state.v, self.state.x = state["vehicle"]
 
     def do_step(self, current_time, step_size):
-        return self.guarded(lambda: (self.state.step(step_size, self.friction_torque), self._publish()),
-                            current_time, step_size)
+        return self.guarded(
+            lambda: (self.state.step(step_size, self.friction_torque), self._publish()), current_time, step_size
+        )

@@ -1,6 +1,7 @@
 """The package's DiscBrake built on the modal data of the second implementation
 (tests/_disc_brake_reference.py): the same disc modes, the pads' complete modal bases (so the two
 models are one coordinate change apart), the same contact, clamp and drive."""
+
 import _disc_brake_reference as R
 import numpy as np
 from numpy.polynomial import polynomial as npoly
@@ -45,8 +46,9 @@ def package_disc(rd: R.RefDisc, masses=()):
     return Disc(rd.n, m, rd.kind, rd.omega, rd.zeta, profile, rd.inner, rd.outer, rd.thickness, masses)
 
 
-def ref_pads(mirror=False, rotate=0.0, supports=True, zeta=0.02, inboard_load=([1, 4], [0.4, 0.6]), reflect=False,
-             **kw):
+def ref_pads(
+    mirror=False, rotate=0.0, supports=True, zeta=0.02, inboard_load=([1, 4], [0.4, 0.6]), reflect=False, **kw
+):
     """Outboard pad (theta = 0.3 rad centre) and inboard pad (0.36 rad), different grids and actuation
     (backplate node masses 0.3 kg: a pad mode near the disc's (2,0) pair, which couples at mu ~ 0.3);
     ``mirror``: the same pads on the opposite faces; ``rotate``: both turned by that angle;
@@ -54,10 +56,19 @@ def ref_pads(mirror=False, rotate=0.0, supports=True, zeta=0.02, inboard_load=([
     f_out, f_in = (-1, 1) if mirror else (1, -1)
     s = -1.0 if reflect else 1.0  # theta -> -theta (both grids symmetric about their centre)
     kw = {"m_back": 0.3, "supports": supports, "zeta": zeta, **kw}
-    out = R.lattice_pad(f_out, [0.09, 0.125], s * (rotate + 0.3) + np.array([-0.35, 0.0, 0.35]), f_out * H / 2,
-                        0.015, [3, 5], [0.5, 0.5], **kw)
-    inn = R.lattice_pad(f_in, [0.092, 0.122], s * (rotate + 0.36) + np.array([-0.3, 0.0, 0.3]), f_in * H / 2,
-                        0.015, *inboard_load, **kw)
+    out = R.lattice_pad(
+        f_out,
+        [0.09, 0.125],
+        s * (rotate + 0.3) + np.array([-0.35, 0.0, 0.35]),
+        f_out * H / 2,
+        0.015,
+        [3, 5],
+        [0.5, 0.5],
+        **kw,
+    )
+    inn = R.lattice_pad(
+        f_in, [0.092, 0.122], s * (rotate + 0.36) + np.array([-0.3, 0.0, 0.3]), f_in * H / 2, 0.015, *inboard_load, **kw
+    )
     return [out, inn]
 
 
@@ -69,12 +80,25 @@ def pad_from_ref(p: R.RefPad, name):
     sh = []
     for h in p.face_nodes:
         th = np.arctan2(p.pos[h, 1], p.pos[h, 0])
-        U = Phi[3 * h:3 * h + 3]
+        U = Phi[3 * h : 3 * h + 3]
         sh.append(np.stack([R._er(th) @ U, R._etheta(th) @ U, U[2]], axis=1))
     r = np.hypot(p.pos[p.face_nodes, 0], p.pos[p.face_nodes, 1])
     th = np.arctan2(p.pos[p.face_nodes, 1], p.pos[p.face_nodes, 0])
-    return Pad(om, p.zeta, p.face, r, th, p.areas, np.array(sh), Phi.T @ p.load(), Phi.T @ S @ Phi, grid=p.grid,
-               name=name, link_shapes=-p.face * Phi[3 * p.load_nodes + 2], link_weights=p.load_weights), Phi
+    return Pad(
+        om,
+        p.zeta,
+        p.face,
+        r,
+        th,
+        p.areas,
+        np.array(sh),
+        Phi.T @ p.load(),
+        Phi.T @ S @ Phi,
+        grid=p.grid,
+        name=name,
+        link_shapes=-p.face * Phi[3 * p.load_nodes + 2],
+        link_weights=p.load_weights,
+    ), Phi
 
 
 def free_modal_data(p: R.RefPad, name):
@@ -82,9 +106,17 @@ def free_modal_data(p: R.RefPad, name):
     M = np.diag(np.repeat(p.mass, 3))
     lam, Phi = linalg.eigh(p._stiff(p.springs), M)
     k = len(p.mass)
-    return ModalData(np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi), np.zeros(lam.size), np.arange(1, k + 1), p.pos,
-                     Phi.T.reshape(lam.size, k, 3), np.full(lam.size, -1), np.full(lam.size, -1),
-                     tuple("-" * lam.size), name=name)
+    return ModalData(
+        np.sqrt(np.clip(lam, 0, None)) / (2 * np.pi),
+        np.zeros(lam.size),
+        np.arange(1, k + 1),
+        p.pos,
+        Phi.T.reshape(lam.size, k, 3),
+        np.full(lam.size, -1),
+        np.full(lam.size, -1),
+        tuple("-" * lam.size),
+        name=name,
+    )
 
 
 def pad_from_modal_data(p: R.RefPad, name):
@@ -92,15 +124,30 @@ def pad_from_modal_data(p: R.RefPad, name):
     Pad.from_modal_data as its springs."""
     data = free_modal_data(p, name)
     ab = [a[0] for a in p.abutments]
-    return Pad.from_modal_data(data, p.face, p.pos[p.face_nodes], p.pos[p.load_nodes], p.load_weights,
-                               support_stiffness=sum(s[3] for s in p.supports), abutment_points=p.pos[ab],
-                               abutment_stiffness=sum(a[1] for a in p.abutments),
-                               radial_stiffness=sum(a[2] for a in p.abutments), grid=p.grid, name=name)
+    return Pad.from_modal_data(
+        data,
+        p.face,
+        p.pos[p.face_nodes],
+        p.pos[p.load_nodes],
+        p.load_weights,
+        support_stiffness=sum(s[3] for s in p.supports),
+        abutment_points=p.pos[ab],
+        abutment_stiffness=sum(a[1] for a in p.abutments),
+        radial_stiffness=sum(a[2] for a in p.abutments),
+        grid=p.grid,
+        name=name,
+    )
 
 
 def contact(mu=MU, coef=COEF, law=None):
-    return AreaContact(coef["kn_hat"], coef["kt_hat"], coef["cn_hat"], coef["ct_hat"], coef["slope"],
-                       ConstantFriction(mu) if law is None else law)
+    return AreaContact(
+        coef["kn_hat"],
+        coef["kt_hat"],
+        coef["cn_hat"],
+        coef["ct_hat"],
+        coef["slope"],
+        ConstantFriction(mu) if law is None else law,
+    )
 
 
 def ref_caliper(pads, k_guide=5e6):
@@ -117,16 +164,36 @@ def caliper_from_ref(c: R.RefCaliper, pads):
     return Caliper(om, c.zeta), links, Phi
 
 
-def pair(mirror=False, rotate=0.0, caliper=False, mu=MU, coef=COEF, disc_zeta=0.01, supplier=False, masses=(),
-         pad_zeta=0.02, law=None, drive_rpm=RPM_DRIVE, **pad_kw):
+def pair(
+    mirror=False,
+    rotate=0.0,
+    caliper=False,
+    mu=MU,
+    coef=COEF,
+    disc_zeta=0.01,
+    supplier=False,
+    masses=(),
+    pad_zeta=0.02,
+    law=None,
+    drive_rpm=RPM_DRIVE,
+    **pad_kw,
+):
     """(reference, package brake, T: physical = T modal); ``law``: a friction law instead of
     ConstantFriction(mu) (then ``mu`` must be its mu(V = +-1), the static friction); ``drive_rpm`` < 0: the
     disc turning backwards."""
     rd = ref_disc(mirror, disc_zeta)
     rp = ref_pads(mirror, rotate, supports=not caliper, zeta=0.0 if supplier else pad_zeta, **pad_kw)
     cal = ref_caliper(rp) if caliper else None
-    ref = R.RefBrake(rd, rp, **coef, load=LOAD, mu_static=mu, static_speed=drive_rpm * RPM, caliper=cal,
-                     masses=[(m.mass, m.radius, m.angle) for m in masses])
+    ref = R.RefBrake(
+        rd,
+        rp,
+        **coef,
+        load=LOAD,
+        mu_static=mu,
+        static_speed=drive_rpm * RPM,
+        caliper=cal,
+        masses=[(m.mass, m.radius, m.angle) for m in masses],
+    )
     if supplier:
         pads, phis = [pad_from_modal_data(p, nm) for p, nm in zip(rp, ("out", "in"))], None
     else:

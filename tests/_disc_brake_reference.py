@@ -22,6 +22,7 @@ Written from the thesis' equations, not from :mod:`brakesqueal.assembly.disc_bra
   caliper takes the reaction; the supports and links carry no static load; friction mu_s at the
   drive speed; nodes in tension leave the contact until the set repeats.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -81,7 +82,7 @@ class RefDisc:
 
     def _dd(self, r, th):
         """d2w/dtheta2 (modes,) at (r, theta)."""
-        return -self.n**2.0 * self.w(r, th)
+        return -(self.n**2.0) * self.w(r, th)
 
     def matrices(self, speed, masses=()):
         """(M, C, K) of eqs. (2.5)-(2.8) with modal damping in the disc frame, plus point masses
@@ -134,9 +135,9 @@ class RefPad:
         K = np.zeros((self.dofs, self.dofs))
         for i, j, e, k in springs:
             B = np.zeros(self.dofs)
-            B[3 * i:3 * i + 3] = e
+            B[3 * i : 3 * i + 3] = e
             if j >= 0:
-                B[3 * j:3 * j + 3] -= e
+                B[3 * j : 3 * j + 3] -= e
             K += k * np.outer(B, B)
         return K
 
@@ -185,8 +186,27 @@ def trapezoid_weights(e):
     return w
 
 
-def lattice_pad(face, radii, angles, z_face, thickness, load, weights, *, k_hat=5e11, shear=0.3, k_bp=2e9,
-                k_bpz=2e8, k_sup=2e8, k_ab=2e7, k_rad=2e7, m_face=0.01, m_back=0.03, zeta=0.02, supports=True):
+def lattice_pad(
+    face,
+    radii,
+    angles,
+    z_face,
+    thickness,
+    load,
+    weights,
+    *,
+    k_hat=5e11,
+    shear=0.3,
+    k_bp=2e9,
+    k_bpz=2e8,
+    k_sup=2e8,
+    k_ab=2e7,
+    k_rad=2e7,
+    m_face=0.01,
+    m_back=0.03,
+    zeta=0.02,
+    supports=True,
+):
     """A lumped pad on the polar grid radii x angles (r-major): face nodes at z_face, back nodes a
     ``thickness`` further from the disc; a column of springs k_hat A_h (axial) and shear k_hat A_h
     (in-plane) per grid point (A_h the trapezoidal share r w_r w_theta); backplate truss k_bp
@@ -201,8 +221,11 @@ def lattice_pad(face, radii, angles, z_face, thickness, load, weights, *, k_hat=
     pos = np.vstack([np.c_[xy, np.full(k, z_face)], np.c_[xy, np.full(k, z_face + face * thickness)]])
     springs = []
     for h in range(k):
-        springs += [(h, k + h, _ez(), k_hat * areas[h]), (h, k + h, np.array([1.0, 0, 0]), shear * k_hat * areas[h]),
-                    (h, k + h, np.array([0, 1.0, 0]), shear * k_hat * areas[h])]
+        springs += [
+            (h, k + h, _ez(), k_hat * areas[h]),
+            (h, k + h, np.array([1.0, 0, 0]), shear * k_hat * areas[h]),
+            (h, k + h, np.array([0, 1.0, 0]), shear * k_hat * areas[h]),
+        ]
     idx = np.arange(k).reshape(nr, nt)
     pairs = [(idx[i, j], idx[i, j + 1]) for i in range(nr) for j in range(nt - 1)]
     pairs += [(idx[i, j], idx[i + 1, j]) for i in range(nr - 1) for j in range(nt)]
@@ -216,8 +239,20 @@ def lattice_pad(face, radii, angles, z_face, thickness, load, weights, *, k_hat=
     abut = [(e, k_ab / len(ends), k_rad / len(ends)) for e in ends]
     load_nodes = k + np.asarray(load)
     sup = [(n, -1, _ez(), k_sup * w) for n, w in zip(load_nodes, weights)] if supports else []
-    return RefPad(face, pos, np.r_[np.full(k, m_face), np.full(k, m_back)], springs, sup, np.arange(k), areas,
-                  load_nodes, np.asarray(weights, float), zeta, (nr, nt), abut)
+    return RefPad(
+        face,
+        pos,
+        np.r_[np.full(k, m_face), np.full(k, m_back)],
+        springs,
+        sup,
+        np.arange(k),
+        areas,
+        load_nodes,
+        np.asarray(weights, float),
+        zeta,
+        (nr, nt),
+        abut,
+    )
 
 
 @dataclass
@@ -253,8 +288,22 @@ class RefCaliper:
 class RefBrake:
     """Physical assembly x = [q_d, x_pad1, x_pad2, ..., (x_caliper)] (module docstring)."""
 
-    def __init__(self, disc: RefDisc, pads, *, kn_hat, cn_hat=0.0, kt_hat=0.0, ct_hat=0.0, slope=0.0,
-                 load=2000.0, mu_static=0.0, static_speed=0.0, caliper: RefCaliper | None = None, masses=()):
+    def __init__(
+        self,
+        disc: RefDisc,
+        pads,
+        *,
+        kn_hat,
+        cn_hat=0.0,
+        kt_hat=0.0,
+        ct_hat=0.0,
+        slope=0.0,
+        load=2000.0,
+        mu_static=0.0,
+        static_speed=0.0,
+        caliper: RefCaliper | None = None,
+        masses=(),
+    ):
         self.disc, self.pads, self.caliper, self.masses = disc, list(pads), caliper, tuple(masses)
         self.coef = (kn_hat, cn_hat, kt_hat, ct_hat)
         sizes = [disc.size] + [p.dofs for p in self.pads] + ([len(caliper.nodes)] if caliper else [])
@@ -276,8 +325,8 @@ class RefBrake:
         """(delta, slip) at contact node k for physical x (n,) or columns x (n, m)."""
         p_i, h, r, th, _ = self.nodes[k]
         p = self.pads[p_i]
-        qd = x[:self.disc.size]
-        u = x[self.off[p_i + 1] + 3 * h:self.off[p_i + 1] + 3 * h + 3]
+        qd = x[: self.disc.size]
+        u = x[self.off[p_i + 1] + 3 * h : self.off[p_i + 1] + 3 * h + 3]
         delta = p.face * (self.disc.w(r, th) @ qd - u[2])
         slip = self.disc.u_theta(r, th, p.face) @ qd - _etheta(th) @ u
         return delta, slip
@@ -295,9 +344,10 @@ class RefBrake:
             P = kn[k] * d + cn[k] * dd
             T = kt[k] * s + ct[k] * sd + fd[k] * sd
             i0 = self.off[p_i + 1] + 3 * h
-            Q[i0:i0 + 3] += np.multiply.outer(p.face * _ez(), P) + np.multiply.outer(_etheta(th), mu * P + T)
-            Q[:nd] += -p.face * np.multiply.outer(self.disc.w(r, th), P) \
-                - np.multiply.outer(self.disc.u_theta(r, th, p.face), mu * P + T)
+            Q[i0 : i0 + 3] += np.multiply.outer(p.face * _ez(), P) + np.multiply.outer(_etheta(th), mu * P + T)
+            Q[:nd] += -p.face * np.multiply.outer(self.disc.w(r, th), P) - np.multiply.outer(
+                self.disc.u_theta(r, th, p.face), mu * P + T
+            )
         return Q
 
     def contact_tangents(self, mu, kn, cn, kt, ct, fd=None):
@@ -386,7 +436,7 @@ class RefBrake:
         for p_i, p in enumerate(self.pads):
             force, moment = np.zeros(3), 0.0
             for i, _, e, k in p.abutment_springs():
-                u = x[self.off[p_i + 1] + 3 * i:self.off[p_i + 1] + 3 * i + 3]
+                u = x[self.off[p_i + 1] + 3 * i : self.off[p_i + 1] + 3 * i + 3]
                 Fv = -k * (e @ u) * e
                 force += Fv
                 moment += p.pos[i, 0] * Fv[1] - p.pos[i, 1] * Fv[0]

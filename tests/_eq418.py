@@ -5,6 +5,7 @@ Only the modal shapes at the contact nodes (``phi_dn``, ``phi_dt``, ``phi_px``, 
 the structural matrices and the nodal contact coefficients are taken from the system; the
 contact terms are summed here node by node, as printed in the thesis.
 """
+
 import numpy as np
 
 __all__ = ["contact_terms", "eq_4_18", "first_order", "nodal_coefficients"]

@@ -13,6 +13,7 @@ during it (``brakesqueal.cosim.fmu_log``) and judges every refusal (fmi2Discard,
 it must come with a logged message that names the variable (a value reference that is not a
 variable: its number) or, for calls without variables, the function or its argument.
 """
+
 from __future__ import annotations
 
 import json
@@ -24,20 +25,101 @@ __all__ = ["generate", "forge", "STATUS"]
 
 STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 DBL_MAX = sys.float_info.max
-_REALS = (math.nan, math.inf, -math.inf, 0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, DBL_MAX, -DBL_MAX,
-          1e300, -1e300, 1e-300, 1.0, -1.0, 1e9, -1e9)
-_INTS = (0, 1, -1, 2, 3, 5, 6, 100, 2 ** 31 - 1, -2 ** 31)
-_STRINGS = ("", "x", "0 4; fast", "0 0; 0.001 60", "0 4; 0.01 8", "nan", "inf", "-1", "1e400", "lin.npz", "lin.mat",
-            "lin.txt", "modal.uff", "missing/dir/lin.npz", "%s%s%n%x", "\u00e9\u4e2d\U0001f600", "a" * 3000, None)
-_STEPS = (0.0, -0.0, -1e-5, -1.0, 5e-324, 1e-12, 1e-7, 1e-6, 1e-5, 1e-5, 1e-4, 1e-3, 1e-3, 0.01, 0.1, 1.0, 10.0,
-          1e3, 1e6, 1e30, DBL_MAX, math.inf, math.nan)
-_WEIGHTS = {"set_real": 14, "set_int": 4, "set_bool": 2, "set_string": 3, "get_real": 7, "get_int": 2,
-            "get_bool": 1, "get_string": 2, "do_step": 14, "advance": 4, "get_state": 4, "set_state": 4,
-            "free_state": 2, "serialize": 3, "deserialize": 5, "setup": 3, "enter": 4, "exit": 4, "terminate": 3,
-            "reset": 3, "free_new": 2, "directional": 3, "input_derivatives": 3, "status": 2, "cancel": 1,
-            "debug_logging": 1}
+_REALS = (
+    math.nan,
+    math.inf,
+    -math.inf,
+    0.0,
+    -0.0,
+    5e-324,
+    -5e-324,
+    2.2250738585072014e-308,
+    DBL_MAX,
+    -DBL_MAX,
+    1e300,
+    -1e300,
+    1e-300,
+    1.0,
+    -1.0,
+    1e9,
+    -1e9,
+)
+_INTS = (0, 1, -1, 2, 3, 5, 6, 100, 2**31 - 1, -(2**31))
+_STRINGS = (
+    "",
+    "x",
+    "0 4; fast",
+    "0 0; 0.001 60",
+    "0 4; 0.01 8",
+    "nan",
+    "inf",
+    "-1",
+    "1e400",
+    "lin.npz",
+    "lin.mat",
+    "lin.txt",
+    "modal.uff",
+    "missing/dir/lin.npz",
+    "%s%s%n%x",
+    "\u00e9\u4e2d\U0001f600",
+    "a" * 3000,
+    None,
+)
+_STEPS = (
+    0.0,
+    -0.0,
+    -1e-5,
+    -1.0,
+    5e-324,
+    1e-12,
+    1e-7,
+    1e-6,
+    1e-5,
+    1e-5,
+    1e-4,
+    1e-3,
+    1e-3,
+    0.01,
+    0.1,
+    1.0,
+    10.0,
+    1e3,
+    1e6,
+    1e30,
+    DBL_MAX,
+    math.inf,
+    math.nan,
+)
+_WEIGHTS = {
+    "set_real": 14,
+    "set_int": 4,
+    "set_bool": 2,
+    "set_string": 3,
+    "get_real": 7,
+    "get_int": 2,
+    "get_bool": 1,
+    "get_string": 2,
+    "do_step": 14,
+    "advance": 4,
+    "get_state": 4,
+    "set_state": 4,
+    "free_state": 2,
+    "serialize": 3,
+    "deserialize": 5,
+    "setup": 3,
+    "enter": 4,
+    "exit": 4,
+    "terminate": 3,
+    "reset": 3,
+    "free_new": 2,
+    "directional": 3,
+    "input_derivatives": 3,
+    "status": 2,
+    "cancel": 1,
+    "debug_logging": 1,
+}
 _ORDER = list(_WEIGHTS)
-_CUM = [sum(_WEIGHTS[k] for k in _ORDER[:i + 1]) for i in range(len(_ORDER))]
+_CUM = [sum(_WEIGHTS[k] for k in _ORDER[: i + 1]) for i in range(len(_ORDER))]
 
 
 def _variables(md) -> list[dict]:
@@ -45,8 +127,18 @@ def _variables(md) -> list[dict]:
     for v in md.modelVariables:
         lo = float(v.min) if v.min not in (None, "") else None
         hi = float(v.max) if v.max not in (None, "") else None
-        out.append({"name": v.name, "vr": v.valueReference, "type": v.type, "causality": v.causality,
-                    "variability": v.variability, "min": lo, "max": hi, "start": v.start})
+        out.append(
+            {
+                "name": v.name,
+                "vr": v.valueReference,
+                "type": v.type,
+                "causality": v.causality,
+                "variability": v.variability,
+                "min": lo,
+                "max": hi,
+                "start": v.start,
+            }
+        )
     return out
 
 
@@ -82,8 +174,18 @@ def _refs(rng: random.Random, variables: list[dict], typ: str, top: int) -> list
     pool = [v["vr"] for v in variables if v["type"] == typ]
     refs = rng.sample(pool, min(len(pool), rng.randint(1, 6))) if pool else []
     if rng.random() < 0.15:
-        refs.append(rng.choice((top + 1, top + 1000, 2 ** 31, 2 ** 32 - 1, 0x20000000 + rng.choice(pool or [0]),
-                                0x40000000 + rng.choice(pool or [0]))))
+        refs.append(
+            rng.choice(
+                (
+                    top + 1,
+                    top + 1000,
+                    2**31,
+                    2**32 - 1,
+                    0x20000000 + rng.choice(pool or [0]),
+                    0x40000000 + rng.choice(pool or [0]),
+                )
+            )
+        )
     if rng.random() < 0.1:
         refs.append(rng.choice(variables)["vr"])
     return refs
@@ -99,7 +201,7 @@ def _call(rng: random.Random, name: str, variables: list[dict], top: int) -> lis
             return ["get_int", _refs(rng, variables, "Integer", top)]
         values = [x for x in (v["min"], v["max"]) if x is not None]
         value = rng.choice(_INTS + tuple(int(x) + d for x in values for d in (-1, 0, 1)))
-        return [name, [v["vr"]], [max(-2 ** 31, min(2 ** 31 - 1, value))]]
+        return [name, [v["vr"]], [max(-(2**31), min(2**31 - 1, value))]]
     if name in ("set_bool", "set_string"):
         v = _pick(rng, variables, ("Boolean",) if name == "set_bool" else ("String",))
         vr = v["vr"] if v is not None else top + 1
@@ -108,27 +210,55 @@ def _call(rng: random.Random, name: str, variables: list[dict], top: int) -> lis
         typ = {"get_real": "Real", "get_int": "Integer", "get_bool": "Boolean", "get_string": "String"}[name]
         return [name, _refs(rng, variables, typ, top)]
     if name == "do_step":
-        return [name, rng.choice(("now", "now", "now", 0.0, -1.0, 1e10, math.nan)), rng.choice(_STEPS),
-                rng.choice((0, 1))]
+        return [
+            name,
+            rng.choice(("now", "now", "now", 0.0, -1.0, 1e10, math.nan)),
+            rng.choice(_STEPS),
+            rng.choice((0, 1)),
+        ]
     if name == "advance":
         return [name, rng.randint(1, 5), rng.choice((1e-6, 1e-5, 1e-4, 1e-3))]
     if name in ("get_state", "set_state", "free_state", "serialize"):
         return [name, rng.choice(("new", "last", "any", "freed", "forged", "null", "old"))]
     if name == "deserialize":
-        return [name, rng.choice(("valid", "valid", "truncated", "flipped", "extended", "model", "build", "payload",
-                                  "payload", "payload", "empty", "garbage")), rng.randint(0, 2 ** 31),
-                rng.choice(("new", "new", "last"))]
+        return [
+            name,
+            rng.choice(
+                (
+                    "valid",
+                    "valid",
+                    "truncated",
+                    "flipped",
+                    "extended",
+                    "model",
+                    "build",
+                    "payload",
+                    "payload",
+                    "payload",
+                    "empty",
+                    "garbage",
+                )
+            ),
+            rng.randint(0, 2**31),
+            rng.choice(("new", "new", "last")),
+        ]
     if name == "setup":
-        return [name, rng.choice((0.0, 0.0, -1.0, 1e9, math.nan, math.inf)), rng.choice((None, 1e-6, 0.0, -1.0)),
-                rng.choice((None, 1.0, 0.0, -1.0, math.inf, math.nan))]
+        return [
+            name,
+            rng.choice((0.0, 0.0, -1.0, 1e9, math.nan, math.inf)),
+            rng.choice((None, 1e-6, 0.0, -1.0)),
+            rng.choice((None, 1.0, 0.0, -1.0, math.inf, math.nan)),
+        ]
     if name == "directional":
         outs = [v["vr"] for v in variables if v["type"] == "Real" and v["causality"] == "output"]
         ins = [v["vr"] for v in variables if v["type"] == "Real" and v["causality"] == "input"]
         other = [v["vr"] for v in variables]
-        unknown = rng.sample(outs, min(len(outs), rng.randint(1, 4))) if outs and rng.random() < 0.85 else \
-            [rng.choice(other)]
-        known = rng.sample(ins, min(len(ins), rng.randint(0, 3))) if ins and rng.random() < 0.85 else \
-            [rng.choice(other)]
+        unknown = (
+            rng.sample(outs, min(len(outs), rng.randint(1, 4))) if outs and rng.random() < 0.85 else [rng.choice(other)]
+        )
+        known = (
+            rng.sample(ins, min(len(ins), rng.randint(0, 3))) if ins and rng.random() < 0.85 else [rng.choice(other)]
+        )
         return [name, unknown, known, [rng.choice((1.0, 1.0, -2.5, 0.0, math.nan, math.inf, DBL_MAX)) for _ in known]]
     if name == "input_derivatives":
         ins = [v for v in variables if v["type"] == "Real" and v["causality"] == "input"]
@@ -165,10 +295,10 @@ def forge(blob: bytes, how: str, rng: random.Random) -> bytes:
     recomputed, so that it passes the header checks."""
     lines = blob.split(b"\n", 5)
     if how == "truncated":
-        return blob[:rng.randint(0, max(0, len(blob) - 1))]
+        return blob[: rng.randint(0, max(0, len(blob) - 1))]
     if how == "flipped":
         i = rng.randrange(len(blob))
-        return blob[:i] + bytes([blob[i] ^ (1 << rng.randrange(8))]) + blob[i + 1:]
+        return blob[:i] + bytes([blob[i] ^ (1 << rng.randrange(8))]) + blob[i + 1 :]
     if how == "extended":
         return blob + b"\x00" * rng.randint(1, 64)
     if how == "empty":
@@ -194,9 +324,9 @@ def forge(blob: bytes, how: str, rng: random.Random) -> bytes:
 def _damage_payload(payload: bytes, rng: random.Random) -> bytes:
     kind = rng.randrange(8)
     if kind == 0:
-        return payload[:rng.randrange(max(1, len(payload)))]
+        return payload[: rng.randrange(max(1, len(payload)))]
     if kind == 1:
-        return rng.choice((b"", b"null", b"[]", b"{}", b"\"x\"", b"1e999", b"{\"__scalars__\": 1}", b"\xff\xfe"))
+        return rng.choice((b"", b"null", b"[]", b"{}", b'"x"', b"1e999", b'{"__scalars__": 1}', b"\xff\xfe"))
     try:
         state = json.loads(payload.decode("utf-8"))
     except ValueError:
@@ -214,6 +344,7 @@ def _damage_payload(payload: bytes, rng: random.Random) -> bytes:
         else:
             for i, value in enumerate(node):
                 walk(value, path + [i])
+
     walk(state, [])
     if not leaves:
         return b"{}"
@@ -227,7 +358,7 @@ def _damage_payload(payload: bytes, rng: random.Random) -> bytes:
     elif kind == 3:
         parent[path[-1]] = rng.choice(("text", None, {}, [], True))
     elif kind == 4 and isinstance(old, list):
-        parent[path[-1]] = old[:len(old) // 2] + ([old[0]] * 5 if old else [1.0])
+        parent[path[-1]] = old[: len(old) // 2] + ([old[0]] * 5 if old else [1.0])
     elif kind == 5:
         parent[path[-1]] = [math.nan] * len(old) if isinstance(old, list) else math.nan
     elif kind == 6:

@@ -11,6 +11,7 @@ refuses every call but fmi2FreeInstance, docs/fmus.md); any other is a finding. 
 variables may also name the variable that is its reason (the refused parameter). Calls after
 fmi2FreeInstance are not made (undefined behaviour of the host: the component is gone).
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -26,28 +27,62 @@ from brakesqueal.cosim.fmu_log import host_callbacks
 __all__ = ["Runner"]
 
 # call -> FMI function, for the counts and for the name a refusal without variables must carry
-FUNCTION = {"instantiate": "fmi2Instantiate", "free": "fmi2FreeInstance", "set_real": "fmi2SetReal",
-            "set_int": "fmi2SetInteger", "set_bool": "fmi2SetBoolean", "set_string": "fmi2SetString",
-            "get_real": "fmi2GetReal", "get_int": "fmi2GetInteger", "get_bool": "fmi2GetBoolean",
-            "get_string": "fmi2GetString", "do_step": "fmi2DoStep", "advance": "fmi2DoStep",
-            "get_state": "fmi2GetFMUstate", "set_state": "fmi2SetFMUstate", "free_state": "fmi2FreeFMUstate",
-            "serialize": "fmi2SerializeFMUstate", "deserialize": "fmi2DeSerializeFMUstate",
-            "setup": "fmi2SetupExperiment", "enter": "fmi2EnterInitializationMode",
-            "exit": "fmi2ExitInitializationMode", "terminate": "fmi2Terminate", "reset": "fmi2Reset",
-            "directional": "fmi2GetDirectionalDerivative", "input_derivatives": "fmi2SetRealInputDerivatives",
-            "status": "fmi2GetStatus", "cancel": "fmi2CancelStep", "debug_logging": "fmi2SetDebugLogging"}
-_ARGUMENTS = {"fmi2DoStep": ("communicationStepSize", "currentCommunicationPoint", "step from t"),
-              "fmi2SetupExperiment": ("startTime", "stopTime", "tolerance"),
-              "fmi2SerializeFMUstate": ("fmi2SerializedFMUstateSize",), "fmi2GetStatus": ("fmi2Get",),
-              "fmi2DeSerializeFMUstate": ("fmi2SetFMUstate",)}
-_STATUS_FUNCTIONS = {"status": ("fmi2GetStatus", ctypes.c_int), "real": ("fmi2GetRealStatus", ctypes.c_double),
-                     "integer": ("fmi2GetIntegerStatus", ctypes.c_int),
-                     "boolean": ("fmi2GetBooleanStatus", ctypes.c_int),
-                     "string": ("fmi2GetStringStatus", ctypes.c_char_p)}
+FUNCTION = {
+    "instantiate": "fmi2Instantiate",
+    "free": "fmi2FreeInstance",
+    "set_real": "fmi2SetReal",
+    "set_int": "fmi2SetInteger",
+    "set_bool": "fmi2SetBoolean",
+    "set_string": "fmi2SetString",
+    "get_real": "fmi2GetReal",
+    "get_int": "fmi2GetInteger",
+    "get_bool": "fmi2GetBoolean",
+    "get_string": "fmi2GetString",
+    "do_step": "fmi2DoStep",
+    "advance": "fmi2DoStep",
+    "get_state": "fmi2GetFMUstate",
+    "set_state": "fmi2SetFMUstate",
+    "free_state": "fmi2FreeFMUstate",
+    "serialize": "fmi2SerializeFMUstate",
+    "deserialize": "fmi2DeSerializeFMUstate",
+    "setup": "fmi2SetupExperiment",
+    "enter": "fmi2EnterInitializationMode",
+    "exit": "fmi2ExitInitializationMode",
+    "terminate": "fmi2Terminate",
+    "reset": "fmi2Reset",
+    "directional": "fmi2GetDirectionalDerivative",
+    "input_derivatives": "fmi2SetRealInputDerivatives",
+    "status": "fmi2GetStatus",
+    "cancel": "fmi2CancelStep",
+    "debug_logging": "fmi2SetDebugLogging",
+}
+_ARGUMENTS = {
+    "fmi2DoStep": ("communicationStepSize", "currentCommunicationPoint", "step from t"),
+    "fmi2SetupExperiment": ("startTime", "stopTime", "tolerance"),
+    "fmi2SerializeFMUstate": ("fmi2SerializedFMUstateSize",),
+    "fmi2GetStatus": ("fmi2Get",),
+    "fmi2DeSerializeFMUstate": ("fmi2SetFMUstate",),
+}
+_STATUS_FUNCTIONS = {
+    "status": ("fmi2GetStatus", ctypes.c_int),
+    "real": ("fmi2GetRealStatus", ctypes.c_double),
+    "integer": ("fmi2GetIntegerStatus", ctypes.c_int),
+    "boolean": ("fmi2GetBooleanStatus", ctypes.c_int),
+    "string": ("fmi2GetStringStatus", ctypes.c_char_p),
+}
 
 
-_VARIABLE_CALLS = ("set_real", "set_int", "set_bool", "set_string", "get_real", "get_int", "get_bool", "get_string",
-                   "input_derivatives")
+_VARIABLE_CALLS = (
+    "set_real",
+    "set_int",
+    "set_bool",
+    "set_string",
+    "get_real",
+    "get_int",
+    "get_bool",
+    "get_string",
+    "input_derivatives",
+)
 
 
 def _pattern(names) -> re.Pattern:
@@ -79,8 +114,9 @@ class Runner:
     # the calls ---------------------------------------------------------------------
     def _instantiate(self) -> None:
         self.callbacks = host_callbacks(self._on_message)
-        slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.folder, modelIdentifier=self.ident,
-                          instanceName=self.ident)
+        slave = FMU2Slave(
+            guid=self.md.guid, unzipDirectory=self.folder, modelIdentifier=self.ident, instanceName=self.ident
+        )
         try:
             slave.instantiate(callbacks=self.callbacks)
         except Exception:  # noqa: BLE001 - fmpy raises a bare Exception for a NULL instance
@@ -103,7 +139,7 @@ class Runner:
         if mode in ("freed", "old") and self.freed:
             return fmi2FMUstate(self.rng.choice(self.freed).value)
         if mode == "forged":
-            return fmi2FMUstate(self.rng.choice((0xDEADBEEF, 8, 2 ** 47 - 8)))
+            return fmi2FMUstate(self.rng.choice((0xDEADBEEF, 8, 2**47 - 8)))
         return fmi2FMUstate()
 
     def _state_call(self, name: str, mode: str) -> None:
@@ -153,18 +189,28 @@ class Runner:
     def _dispatch(self, call: list) -> None:
         name, args, s = call[0], call[1:], self.slave
         table = {
-            "set_real": lambda: s.setReal(*args), "set_int": lambda: s.setInteger(*args),
-            "set_bool": lambda: s.setBoolean(*args), "set_string": lambda: s.setString(*args),
-            "get_real": lambda: s.getReal(*args), "get_int": lambda: s.getInteger(*args),
-            "get_bool": lambda: s.getBoolean(*args), "get_string": lambda: s.getString(*args),
-            "do_step": lambda: self._step(*args), "advance": lambda: self._advance(*args),
+            "set_real": lambda: s.setReal(*args),
+            "set_int": lambda: s.setInteger(*args),
+            "set_bool": lambda: s.setBoolean(*args),
+            "set_string": lambda: s.setString(*args),
+            "get_real": lambda: s.getReal(*args),
+            "get_int": lambda: s.getInteger(*args),
+            "get_bool": lambda: s.getBoolean(*args),
+            "get_string": lambda: s.getString(*args),
+            "do_step": lambda: self._step(*args),
+            "advance": lambda: self._advance(*args),
             "setup": lambda: s.setupExperiment(tolerance=args[1], startTime=args[0], stopTime=args[2]),
-            "enter": s.enterInitializationMode, "exit": s.exitInitializationMode, "terminate": s.terminate,
-            "reset": s.reset, "cancel": s.cancelStep,
+            "enter": s.enterInitializationMode,
+            "exit": s.exitInitializationMode,
+            "terminate": s.terminate,
+            "reset": s.reset,
+            "cancel": s.cancelStep,
             "directional": lambda: s.getDirectionalDerivative(*args),
             "input_derivatives": lambda: s.setRealInputDerivatives(*args),
-            "status": lambda: self._status(*args), "debug_logging": lambda: s.setDebugLogging(*args),
-            "deserialize": lambda: self._deserialize(*args)}
+            "status": lambda: self._status(*args),
+            "debug_logging": lambda: s.setDebugLogging(*args),
+            "deserialize": lambda: self._deserialize(*args),
+        }
         if name in ("get_state", "set_state", "free_state", "serialize"):
             self._state_call(name, *args)
         else:
@@ -195,8 +241,9 @@ class Runner:
             if refs:  # the variables of the call, or the number of a value reference that is none
                 named = bool(_pattern([self.names.get(vr, str(vr)) for vr in refs]).search(text))
             else:  # the function, its argument, or the variable (parameter) that is the reason
-                named = bool(_pattern((function,) + _ARGUMENTS.get(function, ())).search(text) or
-                             self.any_variable.search(text)) or (name == "instantiate" and text != "")
+                named = bool(
+                    _pattern((function,) + _ARGUMENTS.get(function, ())).search(text) or self.any_variable.search(text)
+                ) or (name == "instantiate" and text != "")
             if not named:
                 self._finding("unnamed refusal", function, text or "(no message)")
         elif status not in (0, 1):
@@ -204,8 +251,7 @@ class Runner:
         return status
 
     def _finding(self, kind: str, function: str, text: str) -> None:
-        self.result["findings"].append({"kind": kind, "call": self.index, "function": function,
-                                        "message": text[:400]})
+        self.result["findings"].append({"kind": kind, "call": self.index, "function": function, "message": text[:400]})
 
     def run(self, calls: list[list], seed: int = 0) -> dict:
         """Make ``calls``; returns {"calls", "counts" (function and status -> number),
@@ -224,8 +270,13 @@ class Runner:
             if name == "free":
                 self._judge("free", [], self._free)
                 continue
-            refs = list(call[1]) + list(call[2]) if name == "directional" else \
-                list(call[1]) if name in _VARIABLE_CALLS else []
+            refs = (
+                list(call[1]) + list(call[2])
+                if name == "directional"
+                else list(call[1])
+                if name in _VARIABLE_CALLS
+                else []
+            )
             self.status_kind = call[1] if name == "status" else "status"
             try:
                 self._judge(name, refs, lambda c=call: self._dispatch(c))

@@ -1,5 +1,6 @@
 """Helpers of tests/test_modelica.py: run the BrakeSqueal Modelica library under rumoca and
 solve the same models with the Python components."""
+
 from __future__ import annotations
 
 import time
@@ -11,8 +12,16 @@ from scipy.integrate import solve_ivp
 from brakesqueal._linalg import first_order
 from brakesqueal.assembly.results import derive_channels
 
-__all__ = ["LIBRARY", "RTOL", "simulate", "compile_model", "python_nonlinear", "python_linear_impulse",
-           "matrix_pencil", "SMALL_SCENARIO"]
+__all__ = [
+    "LIBRARY",
+    "RTOL",
+    "simulate",
+    "compile_model",
+    "python_nonlinear",
+    "python_linear_impulse",
+    "matrix_pencil",
+    "SMALL_SCENARIO",
+]
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica"
 # rumoca's default tolerances are loose. With the pin and disc modes up to 20 kHz
@@ -40,6 +49,7 @@ stop_time = 0.001
 
 def _session(roots):
     import rumoca
+
     return rumoca.Session(roots=[str(LIBRARY)] + [str(r) for r in roots])
 
 
@@ -52,6 +62,7 @@ def simulate(path, model: str, stop_time: float, dt: float, roots=()):
     """(result, cpu seconds) of a rumoca run with rtol = RTOL (the experiment annotation is
     ignored by rumoca, so the stop time is passed)."""
     import rumoca
+
     t0 = time.process_time()
     m = compile_model(path, model, roots)
     r = m.simulate(t=(0.0, stop_time), dt=dt, config=rumoca.SimConfig(rtol=RTOL, atol=1e-14))
@@ -61,11 +72,12 @@ def simulate(path, model: str, stop_time: float, dt: float, roots=()):
 def python_nonlinear(system, x0, t):
     """Channels of eq. (5.3) (PinOnDisc.rhs, the Python monolithic model) at times t,
     Radau with the analytic Jacobian at rtol 1e-10."""
-    sol = solve_ivp(system.rhs, (0.0, float(t[-1])), x0, method="Radau", jac=system.jacobian, t_eval=t,
-                    rtol=1e-10, atol=1e-15)
+    sol = solve_ivp(
+        system.rhs, (0.0, float(t[-1])), x0, method="Radau", jac=system.jacobian, t_eval=t, rtol=1e-10, atol=1e-15
+    )
     n = system.n
     ch = derive_channels(system, sol.t, sol.y[:n].T, sol.y[n:].T)
-    ch["disc_modal_velocity"] = sol.y[n:n + system.nd].T
+    ch["disc_modal_velocity"] = sol.y[n : n + system.nd].T
     return ch
 
 
@@ -77,7 +89,7 @@ def python_linear_impulse(system, mu, dq0, t):
     lam, V = np.linalg.eig(A)
     c = np.linalg.solve(V, x0)
     x = np.real((V[None, :, :] * (np.exp(np.outer(t, lam)) * c)[:, None, :]).sum(axis=2))
-    return x[:, :system.n], x[:, system.n:]
+    return x[:, : system.n], x[:, system.n :]
 
 
 def matrix_pencil(y, dt: float, order: int) -> np.ndarray:
@@ -85,7 +97,7 @@ def matrix_pencil(y, dt: float, order: int) -> np.ndarray:
     (matrix-pencil method, Hua and Sarkar 1990)."""
     y = np.asarray(y, float)
     L = y.size // 2
-    H = np.array([y[i:i + L + 1] for i in range(y.size - L)])
+    H = np.array([y[i : i + L + 1] for i in range(y.size - L)])
     _, _, vh = np.linalg.svd(H, full_matrices=False)
     V = vh[:order].T
     z = np.linalg.eigvals(np.linalg.pinv(V[:-1]) @ V[1:])

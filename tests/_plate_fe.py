@@ -54,6 +54,7 @@ monotonically from above. With Hermite cubics (polynomial degree p = 3, a
 the eigenvalue (omega^2) error is its square, O(h^4); so the relative frequency
 error is also O(h^4) and halving the element size cuts it ~16x.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -86,7 +87,7 @@ class FEResult:
             L = r2 - r1
             xi = (ri - r1) / L
             N, dN, _ = _hermite(np.array([xi]), L)
-            qe = q[2 * e:2 * e + 4]
+            qe = q[2 * e : 2 * e + 4]
             out[j] = (N if derivative == 0 else dN)[0] @ qe
         return out
 
@@ -96,18 +97,16 @@ def _hermite(xi: np.ndarray, L: float):
 
     Returns N, dN/dr, d2N/dr2 with shape (len(xi), 4).
     """
-    N = np.stack([1 - 3 * xi**2 + 2 * xi**3,
-                  L * (xi - 2 * xi**2 + xi**3),
-                  3 * xi**2 - 2 * xi**3,
-                  L * (-xi**2 + xi**3)], axis=1)
-    dN = np.stack([-6 * xi + 6 * xi**2,
-                   L * (1 - 4 * xi + 3 * xi**2),
-                   6 * xi - 6 * xi**2,
-                   L * (-2 * xi + 3 * xi**2)], axis=1) / L
-    d2N = np.stack([-6 + 12 * xi,
-                    L * (-4 + 6 * xi),
-                    6 - 12 * xi,
-                    L * (-2 + 6 * xi)], axis=1) / L**2
+    N = np.stack(
+        [1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, L * (-(xi**2) + xi**3)], axis=1
+    )
+    dN = (
+        np.stack(
+            [-6 * xi + 6 * xi**2, L * (1 - 4 * xi + 3 * xi**2), 6 * xi - 6 * xi**2, L * (-2 * xi + 3 * xi**2)], axis=1
+        )
+        / L
+    )
+    d2N = np.stack([-6 + 12 * xi, L * (-4 + 6 * xi), 6 - 12 * xi, L * (-2 + 6 * xi)], axis=1) / L**2
     return N, dN, d2N
 
 
@@ -136,12 +135,16 @@ def assemble(n: int, nodes: np.ndarray, D: float, rho_h: float, nu: float, n_gau
         L = r2 - r1
         r = r1 + xi * L
         N, dN, d2N = _hermite(xi, L)
-        B1 = d2N                                   # W''
-        B2 = dN / r[:, None] - n2 * N / r[:, None]**2  # W'/r - n^2 W / r^2
-        B3 = dN / r[:, None] - N / r[:, None]**2       # W'/r - W / r^2
+        B1 = d2N  # W''
+        B2 = dN / r[:, None] - n2 * N / r[:, None] ** 2  # W'/r - n^2 W / r^2
+        B3 = dN / r[:, None] - N / r[:, None] ** 2  # W'/r - W / r^2
         wr = (wq * L * r)[:, None]
-        Ke = (B1.T @ (wr * B1) + nu * (B1.T @ (wr * B2) + B2.T @ (wr * B1))
-              + B2.T @ (wr * B2) + 2.0 * (1.0 - nu) * n2 * B3.T @ (wr * B3))
+        Ke = (
+            B1.T @ (wr * B1)
+            + nu * (B1.T @ (wr * B2) + B2.T @ (wr * B1))
+            + B2.T @ (wr * B2)
+            + 2.0 * (1.0 - nu) * n2 * B3.T @ (wr * B3)
+        )
         Me = N.T @ (wr * N)
         s = slice(2 * e, 2 * e + 4)
         K[s, s] += cn * D * Ke
@@ -149,8 +152,19 @@ def assemble(n: int, nodes: np.ndarray, D: float, rho_h: float, nu: float, n_gau
     return K, M
 
 
-def fe_plate_modes(n: int, *, a: float, b: float, h: float, E: float, rho: float, nu: float,
-                   n_el: int = 70, ratio: float = 8.0, n_modes: int | None = None) -> FEResult:
+def fe_plate_modes(
+    n: int,
+    *,
+    a: float,
+    b: float,
+    h: float,
+    E: float,
+    rho: float,
+    nu: float,
+    n_el: int = 70,
+    ratio: float = 8.0,
+    n_modes: int | None = None,
+) -> FEResult:
     """Natural frequencies [Hz] and mass-normalised radial shapes for Fourier order n.
 
     Clamped at r = b (W = W' = 0), free at r = a. Shapes are normalised so that

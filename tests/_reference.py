@@ -1,6 +1,7 @@
 """Regression values of tests/reference/regression.json (numbers this code produced before,
 with the command, commit and versions that produced them and the tolerance of the
 comparison; recomputed by tests/reference/regenerate.py)."""
+
 import json
 from pathlib import Path
 

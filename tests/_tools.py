@@ -1,4 +1,5 @@
 """The generator scripts of tools/ loaded as modules (they are scripts, not package modules)."""
+
 import importlib.util
 from pathlib import Path
 

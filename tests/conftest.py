@@ -2,6 +2,7 @@
 set of FMUs, each made once per session) and the tier rule:
 every test carries exactly one of the markers in TIERS (registered in pyproject.toml;
 what each means: README, section Tests). Collection fails otherwise."""
+
 import shutil
 from pathlib import Path
 
@@ -22,8 +23,9 @@ def pytest_collection_modifyitems(config, items):
         if len(tiers) != 1:
             bad.append(f"  {item.nodeid}: {', '.join(tiers) or 'no tier marker'}")
     if bad:
-        raise pytest.UsageError("every test needs exactly one tier marker (" + ", ".join(TIERS) + "):\n"
-                                + "\n".join(bad))
+        raise pytest.UsageError(
+            "every test needs exactly one tier marker (" + ", ".join(TIERS) + "):\n" + "\n".join(bad)
+        )
 
 
 @pytest.fixture(scope="session")
@@ -42,6 +44,7 @@ def fig55_identification(fig55_system):
     test_identify checks its numbers, test_cli's identify command is served this same result
     for the same system and table."""
     from brakesqueal.analysis.identify import TABLE_7_1, identify_table
+
     return identify_table(fig55_system, TABLE_7_1)
 
 

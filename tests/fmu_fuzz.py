@@ -14,6 +14,7 @@ another of the same instance, a refusal (fmi2Discard / fmi2Error) without a logg
 naming the variable (``_fuzz_runner``), an exception of the harness. Prints the counts and one
 line ``RESULT ...``; exit status 1 on any finding.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,8 +34,17 @@ if str(HERE) not in sys.path:
 
 __all__ = ["FMUS", "run_fuzz", "run_items", "replay", "shrink", "summary_text"]
 
-FMUS = ("BrakeDisc", "BrakePin", "FrictionInterface", "PredictiveFrictionInterface", "RigDrive", "LaserVibrometer",
-        "PinOnDiscBrake", "BrakeVehicle", "DiscBrake")
+FMUS = (
+    "BrakeDisc",
+    "BrakePin",
+    "FrictionInterface",
+    "PredictiveFrictionInterface",
+    "RigDrive",
+    "LaserVibrometer",
+    "PinOnDiscBrake",
+    "BrakeVehicle",
+    "DiscBrake",
+)
 
 
 # worker (a process of its own) -------------------------------------------------------------
@@ -83,10 +93,16 @@ def _run_items(items: list[dict], job: dict, timeout: float, log) -> list[dict]:
     outcomes: list[dict] = []
     env = {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, "OPENBLAS_NUM_THREADS": "1"}
     while len(outcomes) < len(items):
-        rest = items[len(outcomes):]
+        rest = items[len(outcomes) :]
         with tempfile.TemporaryFile() as err:
-            proc = subprocess.Popen([sys.executable, str(Path(__file__).resolve()), "--worker"], stdin=subprocess.PIPE,
-                                    stdout=subprocess.PIPE, stderr=err, env=env, start_new_session=True)
+            proc = subprocess.Popen(
+                [sys.executable, str(Path(__file__).resolve()), "--worker"],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=err,
+                env=env,
+                start_new_session=True,
+            )
             proc.stdin.write(json.dumps({**job, "items": rest}).encode())
             proc.stdin.close()
             running, hung = None, False
@@ -114,6 +130,7 @@ def _run_items(items: list[dict], job: dict, timeout: float, log) -> list[dict]:
 
 def _extract(paths: dict, root: Path) -> dict:
     from fmpy import extract
+
     return {ident: str(extract(str(path), unzipdir=str(root / ident))) for ident, path in paths.items()}
 
 
@@ -136,18 +153,22 @@ def _judge(items: list[dict], outcomes: list[dict]) -> dict:
     return summary
 
 
-def run_items(items: list[dict], paths: dict, seed: int = 0, timeout: float = 120.0, batch: int = 50,
-              log=lambda text: None) -> dict:
+def run_items(
+    items: list[dict], paths: dict, seed: int = 0, timeout: float = 120.0, batch: int = 50, log=lambda text: None
+) -> dict:
     """Run ``items`` ({"fmu", "index"} or {"fmu", "calls"}) on the FMUs ``paths`` (model
     identifier -> .fmu) in workers of ``batch`` items; returns the summary (``_judge``)."""
     with tempfile.TemporaryDirectory(prefix="fmu_fuzz_") as tmp:
         root = Path(tmp)
         (root / "work").mkdir()
-        job = {"seed": seed, "work": str(root / "work"),
-               "folders": _extract({k: paths[k] for k in {i["fmu"] for i in items}}, root)}
+        job = {
+            "seed": seed,
+            "work": str(root / "work"),
+            "folders": _extract({k: paths[k] for k in {i["fmu"] for i in items}}, root),
+        }
         outcomes = []
         for start in range(0, len(items), batch):
-            outcomes += _run_items(items[start:start + batch], job, timeout, log)
+            outcomes += _run_items(items[start : start + batch], job, timeout, log)
             log(f"  {start + min(batch, len(items) - start)} / {len(items)} sequences")
         return _judge(items, outcomes)
 
@@ -166,12 +187,16 @@ def replay(paths: dict, fmu: str, calls: list[list], timeout: float = 120.0, ind
 
 def _signature(s: dict) -> set:
     """What went wrong in a summary, to compare replays: crash / hang / (kind, function)."""
-    return ({"crash"} if s["crashes"] else set()) | ({"hang"} if s["hangs"] else set()) | \
-        {(f["kind"], f.get("function")) for f in s["findings"]}
+    return (
+        ({"crash"} if s["crashes"] else set())
+        | ({"hang"} if s["hangs"] else set())
+        | {(f["kind"], f.get("function")) for f in s["findings"]}
+    )
 
 
-def shrink(paths: dict, fmu: str, calls: list[list], timeout: float = 60.0, index: int = 0,
-           log=lambda text: None) -> list[list]:
+def shrink(
+    paths: dict, fmu: str, calls: list[list], timeout: float = 60.0, index: int = 0, log=lambda text: None
+) -> list[list]:
     """A shortest sub-sequence of ``calls`` (greedy: chunks, then single calls removed while
     the replay still shows the first failure of the original) for a regression test."""
     target = sorted(_signature(replay(paths, fmu, calls, timeout, index)), key=str)
@@ -182,7 +207,7 @@ def shrink(paths: dict, fmu: str, calls: list[list], timeout: float = 60.0, inde
     while size >= 1:
         i = 1
         while i < len(calls) - 1:
-            trial = calls[:i] + calls[i + size:]
+            trial = calls[:i] + calls[i + size :]
             if want in _signature(replay(paths, fmu, trial, timeout, index)):
                 calls = trial
                 log(f"  {len(calls)} calls")
@@ -197,6 +222,7 @@ def summary_text(s: dict, seed: int, wall: float) -> str:
     by_status: dict[str, int] = {}
     refusals: dict[str, int] = {}
     from _fuzz_calls import STATUS
+
     for key, n in s["counts"].items():
         if key.startswith("("):  # "(warnings logged)": fmi2OK calls that logged a warning
             continue
@@ -204,20 +230,24 @@ def summary_text(s: dict, seed: int, wall: float) -> str:
         by_status[status] = by_status.get(status, 0) + n
         if status in ("discard", "error", "fatal"):
             refusals[key] = n
-    lines = [f"seed {seed}: {s['sequences']} sequences, {s['calls']} calls, {wall:.0f} s",
-             "status: " + ", ".join(f"{k} {by_status.get(k, 0)}" for k in STATUS[:5]),
-             "refusals by function:"]
+    lines = [
+        f"seed {seed}: {s['sequences']} sequences, {s['calls']} calls, {wall:.0f} s",
+        "status: " + ", ".join(f"{k} {by_status.get(k, 0)}" for k in STATUS[:5]),
+        "refusals by function:",
+    ]
     lines += [f"  {k}: {n}" for k, n in sorted(refusals.items(), key=lambda kv: -kv[1])]
     unnamed = sum(f["kind"] == "unnamed refusal" for f in s["findings"])
     fatal = sum(f["kind"] == "fatal" for f in s["findings"])
     for f in s["crashes"] + s["hangs"] + s["findings"][:40]:
         lines.append(f"FINDING {json.dumps(f)[:600]}")
-    lines.append(f"RESULT sequences={s['sequences']} calls={s['calls']} ok={by_status.get('ok', 0)} "
-                 f"warning={by_status.get('warning', 0)} discard={by_status.get('discard', 0)} "
-                 f"error={by_status.get('error', 0)} fatal={by_status.get('fatal', 0)} crashes={len(s['crashes'])} "
-                 f"hangs={len(s['hangs'])} unexpected_fatal={fatal} unnamed_refusals={unnamed} "
-                 f"ok_with_warning={s['counts'].get('(warnings logged)', 0)} "
-                 f"findings={len(s['findings'])} wall={wall:.0f}")
+    lines.append(
+        f"RESULT sequences={s['sequences']} calls={s['calls']} ok={by_status.get('ok', 0)} "
+        f"warning={by_status.get('warning', 0)} discard={by_status.get('discard', 0)} "
+        f"error={by_status.get('error', 0)} fatal={by_status.get('fatal', 0)} crashes={len(s['crashes'])} "
+        f"hangs={len(s['hangs'])} unexpected_fatal={fatal} unnamed_refusals={unnamed} "
+        f"ok_with_warning={s['counts'].get('(warnings logged)', 0)} "
+        f"findings={len(s['findings'])} wall={wall:.0f}"
+    )
     return "\n".join(lines)
 
 
@@ -230,27 +260,40 @@ def _main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds one sequence may take (hang)")
     ap.add_argument("--batch", type=int, default=50, help="sequences per worker process")
     ap.add_argument("--json", default=None, help="write the summary there")
-    ap.add_argument("--shrink", default=None, metavar="FMU:INDEX",
-                    help="print the shortest sub-sequence of that sequence of --seed that still fails")
+    ap.add_argument(
+        "--shrink",
+        default=None,
+        metavar="FMU:INDEX",
+        help="print the shortest sub-sequence of that sequence of --seed that still fails",
+    )
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         _worker()
         return 0
     from brakesqueal.cosim.build import build_fmus, fmu_paths
+
     paths = fmu_paths(Path(args.fmu_dir)) if args.fmu_dir else build_fmus()
     fmus = tuple(args.only.split(",")) if args.only else FMUS
     paths = {k: Path(v) for k, v in paths.items()}
     if args.shrink:
         from _fuzz_calls import generate
         from fmpy import read_model_description
+
         fmu, index = args.shrink.split(":")
         calls = generate(read_model_description(str(paths[fmu])), args.seed, int(index))
         print(json.dumps(shrink(paths, fmu, calls, args.timeout, int(index), log=print)))
         return 0
     t0 = time.perf_counter()
-    s = run_fuzz(paths, args.seed, args.sequences, fmus=fmus,
-                 timeout=args.timeout, batch=args.batch, log=lambda text: print(text, flush=True))
+    s = run_fuzz(
+        paths,
+        args.seed,
+        args.sequences,
+        fmus=fmus,
+        timeout=args.timeout,
+        batch=args.batch,
+        log=lambda text: print(text, flush=True),
+    )
     print(summary_text(s, args.seed, time.perf_counter() - t0))
     if args.json:
         Path(args.json).write_text(json.dumps(s, indent=1))

@@ -1,5 +1,6 @@
 """Assembled pin-on-disc model: eq. (4.18)-(4.21), statics, Jacobian, energy balance,
 build-up against the eigenvalues, loss-of-contact detection."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -20,10 +21,12 @@ def test_linear_matrices_are_eq_4_18(fig55_scenario):
     """(M, C, K) of the assembly equal I, diag + the sums of k G + k_t H (eq. 4.18) built
     literally from eqs. (4.20)-(4.21) node by node (tests/_eq418.py); checked with tangential stiffness, damping and
     disc tangential coupling switched on so that every term is exercised."""
-    sc = replace(fig55_scenario, contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7,
-                                                   tangential_damping_per_length=1e3),
-                 disc=replace(fig55_scenario.disc, tangential_coupling=True, max_frequency=6000.0),
-                 pin=replace(fig55_scenario.pin, max_frequency=6000.0))
+    sc = replace(
+        fig55_scenario,
+        contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7, tangential_damping_per_length=1e3),
+        disc=replace(fig55_scenario.disc, tangential_coupling=True, max_frequency=6000.0),
+        pin=replace(fig55_scenario.pin, max_frequency=6000.0),
+    )
     s = sc.build_system()
     mu = 0.15
     M, C, K = s.linear_matrices(mu)
@@ -51,12 +54,13 @@ def test_sliding_state_is_an_equilibrium_of_the_rhs(fig55_system, rpm):
     friction mu(V = -1) = -mu(1) of the thesis law, odd in V). Expected: eqs. (5.3)-(5.4) at rest
     in the pin (round-off of K q0)."""
     s0 = fig55_system
-    s = PinOnDisc(s0.disc, s0.pin, s0.contact, s0.static_load, SpeedProfile((0.0, 1.0), (rpm, rpm)),
-                  s0.disc_tangential_coupling)
+    s = PinOnDisc(
+        s0.disc, s0.pin, s0.contact, s0.static_load, SpeedProfile((0.0, 1.0), (rpm, rpm)), s0.disc_tangential_coupling
+    )
     x0 = s.sliding_initial_state(0.0)
     _, _, K = s.structural_matrices(speed=s.drive.speed(0.0))
-    assert np.all(s.Wn @ x0[:s.n] > 0)
-    assert np.abs(s.rhs(0.0, x0)).max() <= 1e-12 * np.abs(K @ x0[:s.n]).max()
+    assert np.all(s.Wn @ x0[: s.n] > 0)
+    assert np.abs(s.rhs(0.0, x0)).max() <= 1e-12 * np.abs(K @ x0[: s.n]).max()
 
 
 def test_jacobian_matches_finite_differences(fig55_system):
@@ -81,8 +85,16 @@ def test_energy_balance_of_the_nonlinear_model(fig55_system):
     constant speed: E does no work, F + J is symmetric). Window: the first 4 ms from rest, the
     strongest transient of the run; Simpson's rule on 2 MHz samples."""
     s = fig55_system
-    opts = SimulationOptions(stop_time=0.004, sample_rate=2e6, rtol=1e-9, atol_displacement=1e-16,
-                             atol_velocity=1e-13, chunks=4, progress=False, solver="scipy")
+    opts = SimulationOptions(
+        stop_time=0.004,
+        sample_rate=2e6,
+        rtol=1e-9,
+        atol_displacement=1e-16,
+        atol_velocity=1e-13,
+        chunks=4,
+        progress=False,
+        solver="scipy",
+    )
     r = simulate(s, opts)
     energy, pw = s.energy(r.q, r.qd), s.power(r.t, r.q, r.qd)
     work = simpson(pw[:, 0] - pw[:, 1], x=r.t)
@@ -125,8 +137,9 @@ def test_loss_of_contact_is_detected(fig55_system):
     assert r.contact_lost
     first = np.argmax(r.channels["min_node_normal_force"] < 0)
     assert r.contact_lost_time == pytest.approx(r.t[first])
-    stopped = simulate(s, SimulationOptions(stop_time=5e-4, sample_rate=1e6, chunks=5, progress=False,
-                                            on_contact_loss="stop"), x0)
+    stopped = simulate(
+        s, SimulationOptions(stop_time=5e-4, sample_rate=1e6, chunks=5, progress=False, on_contact_loss="stop"), x0
+    )
     assert stopped.t[-1] < 5e-4 - 1e-12
 
 

@@ -8,6 +8,7 @@ not the FMU's zero crossings); the definition of the friction torque (sum of mu 
 the nodes; at steady sliding mu = mu(V = 1) of the friction law, eq. 5.5); a second master
 (libcosim through the SSP package) for the stop.
 """
+
 import math
 import sys
 from pathlib import Path
@@ -51,8 +52,17 @@ def sliding(built):
     inst.close()
 
 
-OUT = ["friction_torque", "normal_force", "friction_force", "friction_coefficient", "relative_velocity",
-       "vibration_level", "squeal_frequency", "contact_loss_fraction", "disc_normal_velocity"]
+OUT = [
+    "friction_torque",
+    "normal_force",
+    "friction_force",
+    "friction_coefficient",
+    "relative_velocity",
+    "vibration_level",
+    "squeal_frequency",
+    "contact_loss_fraction",
+    "disc_normal_velocity",
+]
 
 
 # conformance -------------------------------------------------------------------------
@@ -66,18 +76,29 @@ def test_standard_checkers_are_clean(built, ident):
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("ident, values, text", [
-    ("PinOnDiscBrake", {"disc.thickness": -1.0}, "disc.thickness = -1.0 is invalid"),
-    ("PinOnDiscBrake", {"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
-    ("PinOnDiscBrake", {"disc.mistuning_mass[3]": -0.1}, "disc.mistuning_mass[3] = -0.1 is invalid"),
-    ("PinOnDiscBrake", {"sample_interval": 0.0}, "sample_interval = 0.0 is invalid"),
-    ("PinOnDiscBrake", {"communication_step": 1.5e-5}, "communication_step = 1.5e-05 is invalid: must be a positive "
-                                                       "multiple of sample_interval = 1e-05 s (e.g. 0.001, 0.01 s)"),
-    ("BrakeVehicle", {"mass": -1.0}, "x: mass = -1.0 is invalid"),
-    ("BrakeVehicle", {"load_profile_points": 9}, "x: load_profile_points = 9 is invalid: must lie in [1, 8]"),
-    ("BrakeVehicle", {"load_profile_points": 2, "load_profile_time[1]": 0.0},
-     "x: load_profile_time/load_profile_load[0..1] = [(0.0, 98.0), (0.0, 0.0)] is invalid: times must start at 0"),
-])
+@pytest.mark.parametrize(
+    "ident, values, text",
+    [
+        ("PinOnDiscBrake", {"disc.thickness": -1.0}, "disc.thickness = -1.0 is invalid"),
+        ("PinOnDiscBrake", {"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
+        ("PinOnDiscBrake", {"disc.mistuning_mass[3]": -0.1}, "disc.mistuning_mass[3] = -0.1 is invalid"),
+        ("PinOnDiscBrake", {"sample_interval": 0.0}, "sample_interval = 0.0 is invalid"),
+        (
+            "PinOnDiscBrake",
+            {"communication_step": 1.5e-5},
+            "communication_step = 1.5e-05 is invalid: must be a positive "
+            "multiple of sample_interval = 1e-05 s (e.g. 0.001, 0.01 s)",
+        ),
+        ("BrakeVehicle", {"mass": -1.0}, "x: mass = -1.0 is invalid"),
+        ("BrakeVehicle", {"load_profile_points": 9}, "x: load_profile_points = 9 is invalid: must lie in [1, 8]"),
+        (
+            "BrakeVehicle",
+            {"load_profile_points": 2, "load_profile_time[1]": 0.0},
+            "x: load_profile_time/load_profile_load[0..1] = [(0.0, 98.0), (0.0, 0.0)] is invalid: "
+            "times must start at 0",
+        ),
+    ],
+)
 def test_bad_parameters_give_fmi2error(built, ident, values, text):
     """FMI 2.0 error semantics through our wrapper: fmi2ExitInitializationMode returns
     fmi2Error (3, not fmi2Fatal) and the logged message names the variable and its value."""
@@ -105,8 +126,12 @@ def test_wrong_step_is_refused_at_do_step(built):
         with pytest.raises(FMICallException) as exc:
             inst.fmu.doStep(0.0, 1.5e-5)
         assert exc.value.status == 2
-        assert any("communication step size = 1.5e-05 is invalid: must be a positive multiple of sample_interval "
-                   "= 1e-05 s" in m for s, m in inst.messages if s == 3), inst.messages
+        assert any(
+            "communication step size = 1.5e-05 is invalid: must be a positive multiple of sample_interval "
+            "= 1e-05 s" in m
+            for s, m in inst.messages
+            if s == 3
+        ), inst.messages
         inst.set_state(before)
         inst.step(0.0, 1e-3)
         assert inst.get_integer("internal_steps") > 0
@@ -131,8 +156,12 @@ def test_stop_ssp_for_fmpy(built, tmp_path):
     for name, outputs in RECORDED.items():
         kinds = {c.name: c.kind for c in comps[name].connectors}
         assert all(kinds[k] == "output" for k in outputs), name
-    bound = {c.name: {p.name: (p.type, p.value) for b in c.parameterBindings for pv in b.parameterValues
-                      for p in pv.parameters} for c in comps.values()}
+    bound = {
+        c.name: {
+            p.name: (p.type, p.value) for b in c.parameterBindings for pv in b.parameterValues for p in pv.parameters
+        }
+        for c in comps.values()
+    }
     assert bound["brake"]["communication_step"] == ("Real", "0.001")
     assert bound["vehicle"]["load_profile_points"] == ("Integer", "3")
     assert bound["vehicle"]["load_profile_time[1]"] == ("Real", "0.02")
@@ -220,10 +249,12 @@ def test_brake_fmu_agrees_with_monolithic_run(built, fig55_system):
     tail = slice(240, 300)
     level = math.sqrt(np.mean(rows[tail, 0] ** 2))
     ref_level = math.sqrt(np.mean(v[(ref.t > 0.24) & (ref.t <= 0.3)] ** 2))
-    print(f"frequency {rows[-1, 1]:.3f} Hz vs {m.squeal_frequency_hz:.3f} Hz "
-          f"({100 * (rows[-1, 1] / m.squeal_frequency_hz - 1):+.4f} %); level {level:.6g} vs {ref_level:.6g} m/s "
-          f"({100 * (level / ref_level - 1):+.3f} %); sqrt(2) level / envelope amplitude "
-          f"{math.sqrt(2) * level / m.limit_cycle_amplitude:.4f}")
+    print(
+        f"frequency {rows[-1, 1]:.3f} Hz vs {m.squeal_frequency_hz:.3f} Hz "
+        f"({100 * (rows[-1, 1] / m.squeal_frequency_hz - 1):+.4f} %); level {level:.6g} vs {ref_level:.6g} m/s "
+        f"({100 * (level / ref_level - 1):+.3f} %); sqrt(2) level / envelope amplitude "
+        f"{math.sqrt(2) * level / m.limit_cycle_amplitude:.4f}"
+    )
     assert rows[-1, 1] == pytest.approx(m.squeal_frequency_hz, rel=2e-3)
     assert level == pytest.approx(ref_level, rel=0.03)
 
@@ -270,10 +301,15 @@ def _jacobi_with_fmpy_start(paths, sc, veh, stop_time):
     from brakesqueal.studies.stop.run import CONNECTIONS, brake_parameters, vehicle_parameters
 
     H, v = veh.communication_step, veh.vehicle()
-    start = {"disc_speed": v.disc_speed(v.initial_speed), "normal_load": v.load(0.0),
-             "normal_load_rate": v.load_rate(0.0)}
-    vehicle, brake = _instance(paths["BrakeVehicle"], "vehicle", vehicle_parameters(veh)), \
-        _instance(paths["PinOnDiscBrake"], "brake", {**brake_parameters(sc, H), **start})
+    start = {
+        "disc_speed": v.disc_speed(v.initial_speed),
+        "normal_load": v.load(0.0),
+        "normal_load_rate": v.load_rate(0.0),
+    }
+    vehicle, brake = (
+        _instance(paths["BrakeVehicle"], "vehicle", vehicle_parameters(veh)),
+        _instance(paths["PinOnDiscBrake"], "brake", {**brake_parameters(sc, H), **start}),
+    )
     try:
         vehicle.exit_initialization()
         brake.exit_initialization()
@@ -357,7 +393,7 @@ def test_stop_under_fmpy_simulate_ssp_at_10ms_as_at_1ms(built, tmp_path):
     assert np.abs(b["disc_speed"] - speed).max() <= 2 * 1e-2 * np.abs(np.gradient(speed, t)).max()
     rest_a, rest_b = t[np.argmax(speed <= 0)], t[np.argmax(b["disc_speed"] <= 0)]
     assert abs(rest_b - rest_a) <= 0.02 + 1e-9
-    level = np.sqrt(np.mean(a["vibration_level"][:10 * n].reshape(n, 10) ** 2, axis=1))
+    level = np.sqrt(np.mean(a["vibration_level"][: 10 * n].reshape(n, 10) ** 2, axis=1))
     held = (t > 4.75) & (t < 5.1)
     order = np.argsort(speed[held])
     at_speed = np.interp(b["disc_speed"][held], speed[held][order], level[held][order])
@@ -368,8 +404,9 @@ def test_stop_under_fmpy_simulate_ssp_at_10ms_as_at_1ms(built, tmp_path):
     sa = summarise_stop(fine, veh)
     cols = {k: np.concatenate([[x[0]], x]) for k, x in b.items()}  # summarise_stop skips row 0
     cols["time"][0] = 0.0
-    sb = summarise_stop({"columns": cols, "brake_wall_s": 1.0, "wall_s": 1.0, "cpu_s": 1.0,
-                         "communication_step_s": 1e-2}, coarse)
+    sb = summarise_stop(
+        {"columns": cols, "brake_wall_s": 1.0, "wall_s": 1.0, "cpu_s": 1.0, "communication_step_s": 1e-2}, coarse
+    )
     for x, y in zip(sa["by_speed"], sb["by_speed"]):
         if 5.0 <= x["disc_speed_rpm"][0] < 55.0:
             assert y["vibration_level_db_mean"] == pytest.approx(x["vibration_level_db_mean"], abs=0.5)

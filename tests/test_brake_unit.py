@@ -8,6 +8,7 @@ thesis law (5.5) has mu(0) = 0; the axial balance of a pin inclined by alpha car
 load N as P cos(alpha) = N); the step rule (a multiple of ``sample_interval``) and the error
 convention of brakesqueal.errors (name, value, valid values).
 """
+
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -47,16 +48,27 @@ def test_stop_to_rest_holds_the_brake(stop_brake):
         speed = veh.disc_speed(state.v)
         o = brake.step(1e-3, speed, veh.disc_speed(state.acceleration(brake.outputs.friction_torque)), 98.0, 0.0)
         state.step(1e-3, o.friction_torque)
-        rows.append((speed, o.friction_torque, o.normal_force, o.vibration_level, o.vibration_level_db,
-                     o.squeal_frequency, o.relative_velocity, o.squeal, o.held))
+        rows.append(
+            (
+                speed,
+                o.friction_torque,
+                o.normal_force,
+                o.vibration_level,
+                o.vibration_level_db,
+                o.squeal_frequency,
+                o.relative_velocity,
+                o.squeal,
+                o.held,
+            )
+        )
     r = np.array(rows, float)
     assert np.isfinite(r).all()
     held = np.flatnonzero(r[:, 8] > 0)
     assert held.size and 0.0 < r[held[0], 0] < 0.2  # held near rest, below hold_speed
-    assert np.all(r[held[0]:, 8] > 0)  # and stays held
+    assert np.all(r[held[0] :, 8] > 0)  # and stays held
     rest = np.flatnonzero(r[:, 0] == 0.0)
     assert rest.size and rest[0] < 55  # the vehicle comes to rest within the run
-    at_rest = r[rest[0] + 1:]
+    at_rest = r[rest[0] + 1 :]
     assert at_rest.size
     assert np.all(at_rest[:, 1] == 0.0)  # static torque
     assert at_rest[:, 2] == pytest.approx(np.full(len(at_rest), 98.0 / math.cos(math.radians(8.0))), rel=1e-4)
@@ -73,12 +85,18 @@ def test_declared_communication_step_is_checked(stop_brake):
     wrong step is refused at the step, naming the step size."""
     assert BrakeOptions(communication_step=0.01).communication_step == 0.01
     assert BrakeOptions(communication_step=0.0).communication_step == 0.0
-    with pytest.raises(ParameterError, match=r"communication_step = 1.5e-05 is invalid: must be a positive "
-                                             r"multiple of sample_interval = 1e-05 s \(e.g. 0.001, 0.01 s\)"):
+    with pytest.raises(
+        ParameterError,
+        match=r"communication_step = 1.5e-05 is invalid: must be a positive "
+        r"multiple of sample_interval = 1e-05 s \(e.g. 0.001, 0.01 s\)",
+    ):
         BrakeOptions(communication_step=1.5e-5)
     with pytest.raises(ParameterError, match=r"communication_step = -0.001 is invalid"):
         BrakeOptions(communication_step=-1e-3)
     brake = BrakeUnit(stop_brake[2], BrakeOptions(), speed=0.42, load=98.0)
-    with pytest.raises(ParameterError, match=r"communication step size = 1.5e-05 is invalid: must be a positive "
-                                             r"multiple of sample_interval = 1e-05 s"):
+    with pytest.raises(
+        ParameterError,
+        match=r"communication step size = 1.5e-05 is invalid: must be a positive "
+        r"multiple of sample_interval = 1e-05 s",
+    ):
         brake.step(1.5e-5, 0.42)

@@ -8,6 +8,7 @@
     tests/reference/regression.json);
 (c) the command line.
 """
+
 import json
 from pathlib import Path
 
@@ -102,10 +103,12 @@ def test_two_dof_below_lock_in_is_neutral_with_two_frequencies():
     for md, z in zip(modes, exact):
         assert md.eigenvalue == pytest.approx(z, rel=1e-12)
         assert md.stable and abs(md.real_part_per_s) < 1e-9 * abs(z) and abs(md.damping_ratio) < 1e-9
-    s1 = _share_x1(-(2 * np.pi * modes[0].frequency_hz) ** 2, 0.1)
+    s1 = _share_x1(-((2 * np.pi * modes[0].frequency_hz) ** 2), 0.1)
     assert s1 == pytest.approx(1 / (1 + 0.24041**2), rel=1e-4)
-    assert [(c.name, c.share) for c in modes[0].components] == [("x1", pytest.approx(s1, rel=1e-9)),
-                                                                ("x2", pytest.approx(1 - s1, rel=1e-9))]
+    assert [(c.name, c.share) for c in modes[0].components] == [
+        ("x1", pytest.approx(s1, rel=1e-9)),
+        ("x2", pytest.approx(1 - s1, rel=1e-9)),
+    ]
     assert [c.name for c in modes[1].components] == ["x2", "x1"]
     assert modes[1].components[0].share == pytest.approx(s1, rel=1e-9)  # symmetric pair
     assert modes[0].components[1].share > 0.05  # 5.5 % is above the 5 % cut ...
@@ -168,7 +171,7 @@ def test_real_eigenvalues_appear_once_and_stability_rule():
         assert md.frequency_hz == 0.0 and md.stable and md.components[0].name == "rigid"
         assert md.damping_ratio == pytest.approx(1.0 if md.real_part_per_s < -1 else 0.0, abs=1e-9)
     assert modes[2].frequency_hz == pytest.approx(50.0, rel=1e-12) and modes[2].stable
-    div = cea((np.eye(2), np.zeros((2, 2)), np.diag([-w**2, w**2])))
+    div = cea((np.eye(2), np.zeros((2, 2)), np.diag([-(w**2), w**2])))
     real = sorted((m for m in div if m.frequency_hz == 0.0), key=lambda m: m.real_part_per_s)
     assert [m.real_part_per_s for m in real] == [pytest.approx(-w, rel=1e-12), pytest.approx(w, rel=1e-12)]
     assert [m.stable for m in real] == [True, False] and real[1].damping_ratio == pytest.approx(-1.0)
@@ -331,12 +334,15 @@ def test_cli_cea_table_and_json(fast_build, capsys):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("argv,key", [
-    (["--mu", "nan"], "--mu = 'nan'"),
-    (["--mu", "abc"], "--mu = 'abc'"),
-    (["--mu", "-0.2"], "--mu = '-0.2'"),
-    (["--friction-slope", "--no-rotation"], "--friction-slope"),
-])
+@pytest.mark.parametrize(
+    "argv,key",
+    [
+        (["--mu", "nan"], "--mu = 'nan'"),
+        (["--mu", "abc"], "--mu = 'abc'"),
+        (["--mu", "-0.2"], "--mu = '-0.2'"),
+        (["--friction-slope", "--no-rotation"], "--friction-slope"),
+    ],
+)
 def test_cli_cea_bad_input(capsys, argv, key):
     """Documented interface: a bad --mu or option clash gives exit 2 and one line naming the
     option."""

@@ -1,6 +1,7 @@
 """Checkpoint and resume of exponential-solver runs (assembly/checkpoint.py): an interrupted run that
 is resumed gives the same states, bit for bit, as the run without interruption (the kernel is
 deterministic and its whole state is saved), and a checkpoint of another model is refused."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -24,6 +25,7 @@ def _interrupt_at_call(monkeypatch, k):
         if len(calls) == k:
             raise KeyboardInterrupt
         return original(self, *a, **kw)
+
     monkeypatch.setattr(stepper_module.PinOnDiscStepper, "run", run)
 
 

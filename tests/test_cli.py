@@ -1,5 +1,6 @@
 """Scenario validation and the command line: bad input is refused with a message naming
 the key, the value and what is allowed, exit status 2 and no traceback."""
+
 import json
 import subprocess
 import sys
@@ -27,17 +28,20 @@ def _write(tmp_path, text, name="s.toml"):
 BAD = [
     ("[disc]\nthickness = -0.02\n", "disc.thickness = -0.02", "must be > 0"),
     ("[disc]\ninner_radius = 0.2\n", "disc.inner_radius = 0.2", "smaller than disc.outer_radius"),
-    ("[contact]\nfriction_law = \"magic\"\n", "contact.friction_law = 'magic'", "must be one of"),
+    ('[contact]\nfriction_law = "magic"\n', "contact.friction_law = 'magic'", "must be one of"),
     ("[contact]\nradius = 0.148\n", "contact.radius = 0.148", "outside the disc"),
     ("[contact]\nnormal_stiffness_per_length = nan\n", "contact.normal_stiffness_per_length = nan", "finite"),
     ("[disc]\nthicknes = 0.02\n", "disc.thicknes", "unknown key; allowed"),
     ("[brake]\nx = 1\n", "brake", "unknown section"),
     ("[contact.friction]\ngamma = 1.0\n", "contact.friction.gamma", "not a parameter of friction law 'thesis'"),
     ("[pin]\nframes = 3\n", "pin.frames", "unknown key"),
-    ("[simulation]\nmethod = \"Euler\"\n", "simulation.method = 'Euler'", "must be one of"),
-    ("[simulation]\nsolver = \"fast\"\n", "simulation.solver = 'fast'",
-     "must be one of 'exponential', 'scipy' (the compiled kernel formerly called 'fast' is now "
-     "solver = \"exponential\")"),
+    ('[simulation]\nmethod = "Euler"\n', "simulation.method = 'Euler'", "must be one of"),
+    (
+        '[simulation]\nsolver = "fast"\n',
+        "simulation.solver = 'fast'",
+        "must be one of 'exponential', 'scipy' (the compiled kernel formerly called 'fast' is now "
+        'solver = "exponential")',
+    ),
 ]
 
 
@@ -58,13 +62,19 @@ def test_bad_scenarios_are_refused_by_name(tmp_path, capsys, text, key, allowed)
 def test_cli_subprocess_exit_code_and_no_traceback(tmp_path):
     """The installed entry point, as a user runs it, on a NaN and on a bad path."""
     path = _write(tmp_path, "[disc]\nthickness = nan\n")
-    out = subprocess.run([sys.executable, "-m", "brakesqueal.cli", "run", str(path), "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "brakesqueal.cli", "run", str(path), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2
     assert "disc.thickness = nan" in out.stderr and "Traceback" not in out.stderr
     assert not (tmp_path / "o").exists()
-    out = subprocess.run([sys.executable, "-m", "brakesqueal.cli", "modes", str(tmp_path / "missing.toml")],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "brakesqueal.cli", "modes", str(tmp_path / "missing.toml")],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 2 and "must be an existing TOML file" in out.stderr
 
 
@@ -126,10 +136,13 @@ def test_uff_export_and_reuse(tmp_path):
     in both parts; measured: 4.8e-7 relative in Im, 4.5e-5 relative (0.0031 1/s) in Re."""
     assert main(["export-modes", str(ROOT / "scenarios" / "fig5_5_tuned.toml"), "--out", str(tmp_path)]) == 0
     base = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
-    text = DEFAULT.replace("max_frequency = 20000.0\n\n[pin]",
-                           f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'disc.uff'}\"\n\n[pin]")
-    text = text.replace("max_frequency = 20000.0\n\n[contact]",
-                        f"max_frequency = 20000.0\nmodal_file = \"{tmp_path / 'pin.uff'}\"\n\n[contact]")
+    text = DEFAULT.replace(
+        "max_frequency = 20000.0\n\n[pin]", f'max_frequency = 20000.0\nmodal_file = "{tmp_path / "disc.uff"}"\n\n[pin]'
+    )
+    text = text.replace(
+        "max_frequency = 20000.0\n\n[contact]",
+        f'max_frequency = 20000.0\nmodal_file = "{tmp_path / "pin.uff"}"\n\n[contact]',
+    )
     sc = load_scenario(_write(tmp_path, text))
     assert sc.disc.modal_file and sc.pin.modal_file
     a, b = base.build_system(), sc.build_system()
@@ -149,8 +162,9 @@ def test_run_command_short_lsoda(tmp_path, capsys):
     2001 samples (0.02 s at 100 kHz, + 1) and at t = 0, the static equilibrium at rest, the
     normal force N / cos(alpha) = 98 N / cos(8 deg) (axial balance of the pin, no friction
     yet), to 1e-6."""
-    text = DEFAULT.replace('[simulation]\nstop_time = 0.3',
-                           '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.02')
+    text = DEFAULT.replace(
+        "[simulation]\nstop_time = 0.3", '[simulation]\nsolver = "scipy"\nmethod = "LSODA"\nstop_time = 0.02'
+    )
     path = _write(tmp_path, text)
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -175,9 +189,13 @@ def test_identify_command(tmp_path, capsys, monkeypatch, fig55_system, fig55_ide
     real, calls = idf.identify_table, []
 
     def identify_table(system, table=idf.TABLE_7_1, **kw):
-        same = (table is idf.TABLE_7_1 and not kw and system.static_load == fig55_system.static_load
-                and system.drive == fig55_system.drive
-                and np.array_equal(linear_model(system).A, linear_model(fig55_system).A))
+        same = (
+            table is idf.TABLE_7_1
+            and not kw
+            and system.static_load == fig55_system.static_load
+            and system.drive == fig55_system.drive
+            and np.array_equal(linear_model(system).A, linear_model(fig55_system).A)
+        )
         calls.append(same)
         return fig55_identification if same else real(system, table, **kw)
 
@@ -214,7 +232,8 @@ def test_run_from_the_sliding_equilibrium(tmp_path):
     force is then N / (cos(alpha) - mu sin(alpha)) from the start (axial balance of the pin
     with friction mu(V=1) = 0.1501 leaning at 8 deg), not N / cos(alpha)."""
     text = DEFAULT.replace('initial_state = "rest"', 'initial_state = "sliding"').replace(
-        "stop_time = 0.3", "stop_time = 0.03")
+        "stop_time = 0.3", "stop_time = 0.03"
+    )
     assert main(["run", str(_write(tmp_path, text)), "--out", str(tmp_path / "o"), "--quiet"]) == 0
     data = np.loadtxt(tmp_path / "o" / "timeseries.csv", delimiter=",", skiprows=1, max_rows=5)
     a = np.deg2rad(8.0)
@@ -263,8 +282,9 @@ def test_help_imports_no_numerical_library():
     ``-X importtime``, names every module it imported; no timing is asserted)."""
     from brakesqueal.cli import COMMANDS
 
-    out = subprocess.run([sys.executable, "-X", "importtime", "-m", "brakesqueal.cli", "--help"],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "brakesqueal.cli", "--help"], capture_output=True, text=True
+    )
     assert out.returncode == 0
     assert all(cmd.name in out.stdout for cmd in COMMANDS)
     imported = {line.rsplit("|", 1)[1].strip() for line in out.stderr.splitlines() if line.startswith("import time:")}
@@ -296,13 +316,19 @@ def test_energy_command_over_kn(tmp_path, capsys):
     a second computation: eigenvalues on the study grid); --mu must be one value with --kn."""
     f = str(ROOT / "scenarios" / "fig4_11_kn_sweep.toml")
     out = tmp_path / "kn"
-    assert main(["energy", f, "--kn", "0:5e9:26", "--mu", "0.15", "--frequency", "2610.172,2691.7",
-                 "--out", str(out)]) == 0
+    assert (
+        main(["energy", f, "--kn", "0:5e9:26", "--mu", "0.15", "--frequency", "2610.172,2691.7", "--out", str(out)])
+        == 0
+    )
     report = json.loads((out / "energy_kn.json").read_text())
     edges = [e for t in report["tracks"] for e in t["instability_edges"] if e["direction"] > 0]
     assert len(edges) == 1 and 2.4e9 < edges[0]["normal_stiffness_per_length"] < 2.6e9
     assert (out / "fig4_17_18_kn.png").stat().st_size > 0
     capsys.readouterr()
-    assert main(["energy", f, "--kn", "0:5e9:26", "--mu", "0:1:3", "--frequency", "2691.7",
-                 "--out", str(tmp_path / "bad")]) == 2
+    assert (
+        main(
+            ["energy", f, "--kn", "0:5e9:26", "--mu", "0:1:3", "--frequency", "2691.7", "--out", str(tmp_path / "bad")]
+        )
+        == 2
+    )
     assert "--mu" in capsys.readouterr().err

@@ -1,6 +1,7 @@
 """The co-simulation commands end to end: ``brakesqueal cosim`` writes the same result
 folder as ``brakesqueal run``; ``brakesqueal export-ssp`` writes a package that reads back
 as the scenario's FMU system."""
+
 from __future__ import annotations
 
 import json
@@ -35,8 +36,9 @@ def test_cosim_command_writes_run_outputs(tmp_path, fmu_dir, capsys, fig55_syste
     and so is the friction-interface FMU's law (components/contact.py), as the monolithic run's
     summary says it."""
     out = tmp_path / "cosim"
-    rc = main(["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.02", "--no-compare", "--quiet",
-               "--fmus", str(fmu_dir)])
+    rc = main(
+        ["cosim", SCENARIO, "--out", str(out), "--stop-time", "0.02", "--no-compare", "--quiet", "--fmus", str(fmu_dir)]
+    )
     assert rc == 0
     s = json.loads((out / "summary.json").read_text())
     c = s["cosimulation"]

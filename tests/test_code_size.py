@@ -11,6 +11,7 @@ values: the limits of the rule itself.
 :data:`EXCEPTIONS` names the files that are still over, each with its reason; a listed file is
 not checked, and a listed file that is no longer over fails the second test (remove it here).
 """
+
 from __future__ import annotations
 
 import ast
@@ -25,13 +26,17 @@ MODULE_LINES = 450
 FUNCTION_LINES = 80
 
 #: files (relative to the repository) still over a limit, each with its reason
-EXCEPTIONS = {
-}
+EXCEPTIONS = {}
 
 
 def _files() -> list[Path]:
-    return sorted(p for folder in FOLDERS for ext in ("*.py", "*.c") for p in (ROOT / folder).rglob(ext)
-                  if "__pycache__" not in p.parts)
+    return sorted(
+        p
+        for folder in FOLDERS
+        for ext in ("*.py", "*.c")
+        for p in (ROOT / folder).rglob(ext)
+        if "__pycache__" not in p.parts
+    )
 
 
 def _rel(path: Path) -> str:
@@ -60,8 +65,11 @@ def _faults(text: str, rel: str) -> list[str]:
     if lines > MODULE_LINES:
         out.append(f"{rel}: {lines} lines > {MODULE_LINES}")
     if rel.endswith(".c"):
-        return out + [f"{rel}:{start} {name}: {length} lines > {FUNCTION_LINES}"
-                      for name, start, length in _c_functions(text) if length > FUNCTION_LINES]
+        return out + [
+            f"{rel}:{start} {name}: {length} lines > {FUNCTION_LINES}"
+            for name, start, length in _c_functions(text)
+            if length > FUNCTION_LINES
+        ]
     for node in ast.walk(ast.parse(text, filename=rel)):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             length = node.end_lineno - node.lineno + 1
@@ -81,8 +89,11 @@ def test_no_module_over_450_lines_and_no_function_over_80():
 def test_every_exception_is_still_needed():
     """Expected: each file of :data:`EXCEPTIONS` exists and is still over a limit (else the
     entry is stale and is removed)."""
-    stale = [rel for rel in EXCEPTIONS
-             if not (ROOT / rel).is_file() or not _faults((ROOT / rel).read_text(encoding="utf-8"), rel)]
+    stale = [
+        rel
+        for rel in EXCEPTIONS
+        if not (ROOT / rel).is_file() or not _faults((ROOT / rel).read_text(encoding="utf-8"), rel)
+    ]
     assert not stale, f"no longer over a limit (remove from EXCEPTIONS): {stale}"
 
 
@@ -91,11 +102,17 @@ def test_the_counter_finds_long_modules_and_functions():
     """The counter itself, on written modules (faults by construction): a module of 451 lines and
     a function of 81 lines (docstring included; in C from its name to its closing brace) are found;
     450 and 80 lines are not."""
-    long_fn = "def f():\n" + '    """Doc."""\n' + "    x = 1\n" * 78 + "    return x\n"   # 81 lines
-    ok_fn = "def g():\n" + "    x = 1\n" * 78 + "    return x\n"                           # 80 lines
-    long_c = "static int f(int a,\n                 int b)\n{\n" + "    a++;\n" * 77 + "}\n"   # 81 lines
-    ok_c = "int g(void)\n{\n" + "    x++;\n" * 77 + "}\n"                                      # 80 lines
-    for name, text, expected in (("a.py", "x = 1\n" * 451, 1), ("b.py", "x = 1\n" * 450, 0),
-                                 ("c.py", long_fn, 1), ("d.py", ok_fn, 0), ("e.c", long_c, 1), ("f.c", ok_c, 0),
-                                 ("g.c", "int x;\n" * 451, 1)):
+    long_fn = "def f():\n" + '    """Doc."""\n' + "    x = 1\n" * 78 + "    return x\n"  # 81 lines
+    ok_fn = "def g():\n" + "    x = 1\n" * 78 + "    return x\n"  # 80 lines
+    long_c = "static int f(int a,\n                 int b)\n{\n" + "    a++;\n" * 77 + "}\n"  # 81 lines
+    ok_c = "int g(void)\n{\n" + "    x++;\n" * 77 + "}\n"  # 80 lines
+    for name, text, expected in (
+        ("a.py", "x = 1\n" * 451, 1),
+        ("b.py", "x = 1\n" * 450, 0),
+        ("c.py", long_fn, 1),
+        ("d.py", ok_fn, 0),
+        ("e.c", long_c, 1),
+        ("f.c", ok_c, 0),
+        ("g.c", "int x;\n" * 451, 1),
+    ):
         assert len(_faults(text, name)) == expected, name

@@ -1,6 +1,7 @@
 """The default scenario (thesis Fig. 5.5) end to end, against the regression values of the
 stored run (tests/reference/regression.json, fig5_5_run.* and fig5_5.cea.*), its calibration
 target (2648 Hz) and the thesis' observations. Runs ~2 minutes."""
+
 import json
 
 import numpy as np

@@ -10,6 +10,7 @@ from their start values give the same modes, nodal radii, shapes and linearised 
 values of the default scenario (docs/model.md "Calibration"), and ``scenarios/fig5_5_tuned.toml`` is
 the empty scenario written out.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -146,8 +147,16 @@ def test_schema_table_lists_the_defaults():
     import tomllib
 
     from brakesqueal.scenario import spec as S
-    specs = {"disc": S.DiscSpec, "pin": S.PinSpec, "contact": S.ContactSpec, "subsystem": S.SubsystemSpec,
-             "load": S.LoadSpec, "drive": S.DriveSpec, "simulation": S.SimulationSpec}
+
+    specs = {
+        "disc": S.DiscSpec,
+        "pin": S.PinSpec,
+        "contact": S.ContactSpec,
+        "subsystem": S.SubsystemSpec,
+        "load": S.LoadSpec,
+        "drive": S.DriveSpec,
+        "simulation": S.SimulationSpec,
+    }
     section, checked = None, 0
     for line in (ROOT / "scenarios" / "README.md").read_text().splitlines():
         head = re.match(r"## `\[(\w+)\]`", line)
@@ -171,12 +180,16 @@ def test_schema_table_lists_the_defaults():
 
 # --------------------------------------------------------------- (b) FMU defaults = empty file
 
+
 def _linearised_from_slaves(tmp_path: Path, speed: float):
     """Disc, pin and contact slaves at their start values, initialised in-process as a master
     does (linearization written at the end of initialization), connected as the FMU system."""
     models, slaves = [], {}
-    for module, cls, name in (("disc_fmu", "BrakeDisc", "disc"), ("pin_fmu", "BrakePin", "pin"),
-                              ("contact_fmu", "FrictionInterface", "contact")):
+    for module, cls, name in (
+        ("disc_fmu", "BrakeDisc", "disc"),
+        ("pin_fmu", "BrakePin", "pin"),
+        ("contact_fmu", "FrictionInterface", "contact"),
+    ):
         s = _slave(module, cls, name)
         s.setup_experiment(0.0)
         s.enter_initialization_mode()
@@ -187,12 +200,27 @@ def _linearised_from_slaves(tmp_path: Path, speed: float):
         s.exit_initialization_mode()
         ss = load_linear_model(s.linearization_file)
         p = f"{name}."
-        models.append(StateSpace(ss.A, ss.B, ss.C, ss.D, tuple(p + x for x in ss.states),
-                                 tuple(p + x for x in ss.inputs), tuple(p + x for x in ss.outputs),
-                                 ss.state_units, ss.input_units, ss.output_units, name=name))
+        models.append(
+            StateSpace(
+                ss.A,
+                ss.B,
+                ss.C,
+                ss.D,
+                tuple(p + x for x in ss.states),
+                tuple(p + x for x in ss.inputs),
+                tuple(p + x for x in ss.outputs),
+                ss.state_units,
+                ss.input_units,
+                ss.output_units,
+                name=name,
+            )
+        )
         slaves[name] = s
-    conns = [(a, b) for a, b in pin_on_disc_system(parse_scenario({}), with_ldv=False).connections
-             if a.split(".")[0] in slaves and b.split(".")[0] in slaves]
+    conns = [
+        (a, b)
+        for a, b in pin_on_disc_system(parse_scenario({}), with_ldv=False).connections
+        if a.split(".")[0] in slaves and b.split(".")[0] in slaves
+    ]
     return connect(models, conns, name="from_slaves"), slaves
 
 
@@ -217,6 +245,7 @@ def test_fmus_with_default_parameters_are_the_empty_scenario(tmp_path):
 
 
 # ------------------------------------------------------------------------ (c) calibration
+
 
 @pytest.mark.calibration
 def test_defaults_are_the_calibrated_default_scenario():

@@ -8,6 +8,7 @@ through fmpy, against finite differences of the FMUs' own results:
 * FrictionInterface: the analytic tangent d forces / d motions against central differences of
   its outputs (direct feedthrough).
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -41,8 +42,12 @@ class Slave:
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.dir = extract(str(path), unzipdir=str(tmp))
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="dd")
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="dd",
+        )
         self.fmu.instantiate(loggingOn=False)
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
@@ -59,8 +64,13 @@ class Slave:
 
     def rates(self, names, values):
         n = len(names)
-        self.fmu.fmi2SetRealInputDerivatives(self.fmu.component, (fmi2ValueReference * n)(*self.refs(*names)), n,
-                                             (ctypes.c_int * n)(*([1] * n)), (fmi2Real * n)(*values))
+        self.fmu.fmi2SetRealInputDerivatives(
+            self.fmu.component,
+            (fmi2ValueReference * n)(*self.refs(*names)),
+            n,
+            (ctypes.c_int * n)(*([1] * n)),
+            (fmi2Real * n)(*values),
+        )
 
     def derivative(self, unknown, known, seed):
         return np.array(self.fmu.getDirectionalDerivative(self.refs(*unknown), self.refs(*known), list(seed)))
@@ -114,8 +124,9 @@ def test_body_step_compliance_equals_finite_differences_of_steps(fmus, tmp_path)
     non-zero state (the step is linear in its inputs: agreement to round-off, rtol 1e-7)."""
     rng = np.random.default_rng(7)
     for ident, forces, outputs in (
-            ("BrakeDisc", _nodes("f_n", "f_t"), _nodes("w", "dw") + ["q[0]", "dq[3]", "disc_normal_velocity"]),
-            ("BrakePin", _nodes("f_x", "f_y") + ["static_load"], _nodes("u_x", "du_y") + ["pin_tangential_velocity"])):
+        ("BrakeDisc", _nodes("f_n", "f_t"), _nodes("w", "dw") + ["q[0]", "dq[3]", "disc_normal_velocity"]),
+        ("BrakePin", _nodes("f_x", "f_y") + ["static_load"], _nodes("u_x", "du_y") + ["pin_tangential_velocity"]),
+    ):
         s = Slave(fmus[ident], tmp_path / ident, [])
         try:
             assert s.md.coSimulation.providesDirectionalDerivative
@@ -178,10 +189,12 @@ def test_directional_derivative_misuse_is_fmi2error(fmus, tmp_path):
     provide directional derivatives says so in its model description and refuses the call."""
     s = Slave(fmus["FrictionInterface"], tmp_path / "contact", [])
     try:
-        for unknown, known in ((["disc.w[0]"], ["disc.w[1]"]),  # an input as unknown
-                               (["f_n[0]"], ["f_n[1]"]),  # an output as known
-                               (["f_n[0]"], ["speed"]),  # an input without an analytic tangent
-                               (["mu[0]"], ["disc.w[0]"])):  # a diagnostic output
+        for unknown, known in (
+            (["disc.w[0]"], ["disc.w[1]"]),  # an input as unknown
+            (["f_n[0]"], ["f_n[1]"]),  # an output as known
+            (["f_n[0]"], ["speed"]),  # an input without an analytic tangent
+            (["mu[0]"], ["disc.w[0]"]),
+        ):  # a diagnostic output
             with pytest.raises(FMICallException):
                 s.derivative(unknown, known, [1.0])
         assert s.derivative(["f_n[0]"], [], []).tolist() == [0.0]

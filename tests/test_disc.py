@@ -1,4 +1,5 @@
 """Disc component: rotation (eqs. 2.5-2.8, 2.18), mistuning (Appendix C), modal-data path."""
+
 import numpy as np
 import pytest
 from scipy import linalg
@@ -83,8 +84,9 @@ def test_tangential_shape_is_plate_rotation(disc):
     th = np.array([0.2, 1.1])
     h = 1e-6
     dw = (disc.normal_shapes(r, th + h) - disc.normal_shapes(r, th - h)) / (2 * h)
-    np.testing.assert_allclose(disc.tangential_shapes(r, th), -(PLATE.thickness / 2) * dw / r[:, None],
-                               rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(
+        disc.tangential_shapes(r, th), -(PLATE.thickness / 2) * dw / r[:, None], rtol=1e-6, atol=1e-9
+    )
 
 
 def test_modal_data_round_trip(disc):
@@ -96,8 +98,11 @@ def test_modal_data_round_trip(disc):
     th = np.array([0.0, 0.7, 2.0])
     scale = np.abs(disc.normal_shapes(r, th)).max()
     np.testing.assert_allclose(d2.normal_shapes(r, th), disc.normal_shapes(r, th), atol=2e-4 * scale)
-    np.testing.assert_allclose(d2.tangential_shapes(r, th), disc.tangential_shapes(r, th),
-                               atol=2e-4 * np.abs(disc.tangential_shapes(r, th)).max())
+    np.testing.assert_allclose(
+        d2.tangential_shapes(r, th),
+        disc.tangential_shapes(r, th),
+        atol=2e-4 * np.abs(disc.tangential_shapes(r, th)).max(),
+    )
     np.testing.assert_allclose(d2.omega, disc.omega, rtol=1e-12)
 
 

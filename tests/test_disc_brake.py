@@ -9,6 +9,7 @@ components.pad_contact, fe.pad3d, analysis.disc_brake, scenario.disc_brake, ``br
 (c) the generic brake's least stable mode (regression value, tests/reference/regression.json);
 (d) scenario validation and the command line.
 """
+
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -42,11 +43,20 @@ STEEL = Material(210e9, 7850.0, 0.3)
 def _pin_pad_brake(system: PinOnDisc, static_friction=True) -> DiscBrake:
     c = system.contact
     pad = Pad.from_pin(system.pin, c, system.disc.inner_radius, system.disc.outer_radius)
-    area = AreaContact(c.normal_stiffness_per_length, c.tangential_stiffness_per_length, c.normal_damping_per_length,
-                       c.tangential_damping_per_length, 0.0, c.friction, c.min_reference_speed, c.unilateral,
-                       c.damping_onset)
-    return DiscBrake(system.disc, [pad], area, system.static_load, system.drive, system.disc_tangential_coupling,
-                     static_friction)
+    area = AreaContact(
+        c.normal_stiffness_per_length,
+        c.tangential_stiffness_per_length,
+        c.normal_damping_per_length,
+        c.tangential_damping_per_length,
+        0.0,
+        c.friction,
+        c.min_reference_speed,
+        c.unilateral,
+        c.damping_onset,
+    )
+    return DiscBrake(
+        system.disc, [pad], area, system.static_load, system.drive, system.disc_tangential_coupling, static_friction
+    )
 
 
 @pytest.fixture(scope="module")
@@ -62,8 +72,18 @@ def test_pin_as_pad_gives_pin_on_disc_eigenvalues(fig55_system, coupling):
     """A pad that is the pin (same modal data, one row of 13 nodes at theta = 0, outboard face) gives
     the PinOnDisc rows, nodal coefficients, load shape and eq. (4.18) eigenvalues (at rest and with
     the rotation terms) to round-off. Expected: PinOnDisc (the rig model, a second implementation)."""
-    s = fig55_system if not coupling else PinOnDisc(fig55_system.disc, fig55_system.pin, fig55_system.contact,
-                                                    fig55_system.static_load, fig55_system.drive, True)
+    s = (
+        fig55_system
+        if not coupling
+        else PinOnDisc(
+            fig55_system.disc,
+            fig55_system.pin,
+            fig55_system.contact,
+            fig55_system.static_load,
+            fig55_system.drive,
+            True,
+        )
+    )
     b = _pin_pad_brake(s)
     assert b.active.all()
     for name in ("Wn", "Vt", "kn", "cn", "kt", "ct", "radii", "phi_load"):
@@ -95,8 +115,11 @@ def coarse_pads():
     mesh = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 2, 4, 1, 1)
     sup_in = PadSupport(((0.115, 0.0, 0.027),), 2e8, 2e7, 2e7)
     sup_out = PadSupport(((0.115, -0.3, 0.012), (0.115, 0.3, 0.012)), 2e8, 2e7, 2e7)
-    return (Pad.from_fe(mesh, FRICTION, STEEL, sup_out, 1, 20, 15000.0, 0.03, name="outboard"),
-            Pad.from_fe(mesh, FRICTION, STEEL, sup_in, -1, 20, 15000.0, 0.03, name="inboard"), mesh)
+    return (
+        Pad.from_fe(mesh, FRICTION, STEEL, sup_out, 1, 20, 15000.0, 0.03, name="outboard"),
+        Pad.from_fe(mesh, FRICTION, STEEL, sup_in, -1, 20, 15000.0, 0.03, name="inboard"),
+        mesh,
+    )
 
 
 @pytest.mark.validation
@@ -143,8 +166,13 @@ def _generic_disc():
 def test_free_free_pad_has_six_rigid_body_modes():
     """A free body has six zero-frequency (rigid-body) modes; the first elastic mode of the pad is
     ~kHz. Expected: rigid-body kinematics (six degrees of freedom of a free solid)."""
-    fe = pad_modes(PadMesh(radial_elements=2, angular_elements=4, friction_layers=1, backplate_layers=1), FRICTION,
-                   STEEL, PadSupport(), n_modes=10)
+    fe = pad_modes(
+        PadMesh(radial_elements=2, angular_elements=4, friction_layers=1, backplate_layers=1),
+        FRICTION,
+        STEEL,
+        PadSupport(),
+        n_modes=10,
+    )
     assert np.all(fe.frequencies_hz[:6] < 1e-3 * fe.frequencies_hz[6])
     assert fe.frequencies_hz[6] > 500.0
     np.testing.assert_array_equal(fe.support_stiffness, 0.0)
@@ -174,15 +202,18 @@ def test_growth_map_without_friction_is_stable(generic):
 
 # (d) scenario and command line -----------------------------------------------------------
 @pytest.mark.conformance
-@pytest.mark.parametrize("edit, key", [
-    (lambda d: d.update(extra=1), "extra"),
-    (lambda d: d["pad"].update(colour="red"), "pad.colour"),
-    (lambda d: d["pad"].update(outer_radius=0.2), "pad.outer_radius"),
-    (lambda d: d["load"].update(pressure=-1.0), "load.pressure"),
-    (lambda d: d["pad"]["friction_material"].update(poisson_ratio=0.5), "pad.friction_material.poisson_ratio"),
-    (lambda d: d["analysis"].update(mu_range=[0.5, 0.1, 3]), "analysis.mu_range"),
-    (lambda d: d["contact"].update(normal_stiffness_per_area=-1.0), "contact.normal_stiffness_per_area"),
-])
+@pytest.mark.parametrize(
+    "edit, key",
+    [
+        (lambda d: d.update(extra=1), "extra"),
+        (lambda d: d["pad"].update(colour="red"), "pad.colour"),
+        (lambda d: d["pad"].update(outer_radius=0.2), "pad.outer_radius"),
+        (lambda d: d["load"].update(pressure=-1.0), "load.pressure"),
+        (lambda d: d["pad"]["friction_material"].update(poisson_ratio=0.5), "pad.friction_material.poisson_ratio"),
+        (lambda d: d["analysis"].update(mu_range=[0.5, 0.1, 3]), "analysis.mu_range"),
+        (lambda d: d["contact"].update(normal_stiffness_per_area=-1.0), "contact.normal_stiffness_per_area"),
+    ],
+)
 def test_scenario_refuses_bad_input(edit, key):
     """Unknown keys and out-of-range values are refused with the parameter's name."""
     d = read_toml(GENERIC)
@@ -197,21 +228,34 @@ def test_disc_brake_command(tmp_path, capsys):
     """``brakesqueal disc-brake`` on a coarse copy of the generic file writes the summary, CSVs and
     PNGs; the summary's unstable modes are those of brake_cea."""
     text = GENERIC.read_text()
-    for old, new in (("radial_elements = 6", "radial_elements = 2"), ("angular_elements = 12", "angular_elements = 4"),
-                     ("mu_range = [0.0, 0.8, 41]", "mu_range = [0.2, 0.6, 3]"),
-                     ("pressure_range = [0.2e6, 4e6, 20]", "pressure_range = [0.5e6, 2e6, 2]"),
-                     ("stiffness_scales = [0.25, 4.0, 17]", "stiffness_scales = [0.5, 2.0, 2]"),
-                     ("plot_modes = 4", "plot_modes = 1"),
-                     ("pad_modulus_scales = [0.5, 2.0, 5]", "pad_modulus_scales = [0.5, 2.0, 2]")):
+    for old, new in (
+        ("radial_elements = 6", "radial_elements = 2"),
+        ("angular_elements = 12", "angular_elements = 4"),
+        ("mu_range = [0.0, 0.8, 41]", "mu_range = [0.2, 0.6, 3]"),
+        ("pressure_range = [0.2e6, 4e6, 20]", "pressure_range = [0.5e6, 2e6, 2]"),
+        ("stiffness_scales = [0.25, 4.0, 17]", "stiffness_scales = [0.5, 2.0, 2]"),
+        ("plot_modes = 4", "plot_modes = 1"),
+        ("pad_modulus_scales = [0.5, 2.0, 5]", "pad_modulus_scales = [0.5, 2.0, 2]"),
+    ):
         assert old in text
         text = text.replace(old, new)
     f = tmp_path / "coarse.toml"
     f.write_text(text)
     assert main(["disc-brake", str(f), "--out", str(tmp_path / "out")]) == 0
     out = tmp_path / "out"
-    for name in ("summary.json", "modes.csv", "map_pressure_mu.csv", "map_stiffness_mu.csv", "lock_in.csv",
-                 "pressure.png", "map_pressure_mu.png", "map_stiffness_mu.png", "map_pad_modulus_mu.png", "lock_in.png",
-                 "map_pad_modulus_mu.csv"):
+    for name in (
+        "summary.json",
+        "modes.csv",
+        "map_pressure_mu.csv",
+        "map_stiffness_mu.csv",
+        "lock_in.csv",
+        "pressure.png",
+        "map_pressure_mu.png",
+        "map_stiffness_mu.png",
+        "map_pad_modulus_mu.png",
+        "lock_in.png",
+        "map_pad_modulus_mu.csv",
+    ):
         assert (out / name).is_file(), name
     s = json.loads((out / "summary.json").read_text())
     b = load_disc_brake_scenario(f).build()
@@ -284,6 +328,7 @@ def test_supplier_uff_pad_gives_the_fe_pad(tmp_path):
     pytest.importorskip("pyuff")
     from brakesqueal.fe.pad3d import pad_modal_data
     from brakesqueal.modal.uff import read_uff, write_uff
+
     mesh = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 2, 4, 1, 1)
     disc = _generic_disc()
     pads_fe, pads_uff = [], []
@@ -294,10 +339,21 @@ def test_supplier_uff_pad_gives_the_fe_pad(tmp_path):
         data, where = pad_modal_data(fe, face, 0.03, 0.5 * disc.thickness)
         path = tmp_path / f"pad{face}.uff"
         write_uff(path, data)
-        pads_uff.append(Pad.from_modal_data(read_uff(path), face, where["face_points"], where["load_points"],
-                                            where["load_weights"], support_stiffness=2e8,
-                                            abutment_points=where["abutment_points"], abutment_stiffness=2e7,
-                                            radial_stiffness=3e7, grid=where["grid"], name=f"pad{face}"))
+        pads_uff.append(
+            Pad.from_modal_data(
+                read_uff(path),
+                face,
+                where["face_points"],
+                where["load_points"],
+                where["load_weights"],
+                support_stiffness=2e8,
+                abutment_points=where["abutment_points"],
+                abutment_stiffness=2e7,
+                radial_stiffness=3e7,
+                grid=where["grid"],
+                name=f"pad{face}",
+            )
+        )
     contact = AreaContact(2e11, friction=ConstantFriction(0.4))
     l1, _ = DiscBrake(disc, pads_fe, contact, 2000.0).eigenvalues(0.4)
     l2, _ = DiscBrake(disc, pads_uff, contact, 2000.0).eigenvalues(0.4)
@@ -360,23 +416,39 @@ def test_scenario_with_supplier_pad_files(tmp_path):
     from brakesqueal.components.pad import caliper_supports
     from brakesqueal.fe.pad3d import pad_modal_data
     from brakesqueal.modal.uff import write_uff
+
     text = GENERIC.read_text()
     for old, new in (("radial_elements = 6", "radial_elements = 2"), ("angular_elements = 12", "angular_elements = 4")):
         text = text.replace(old, new)
     (tmp_path / "fe.toml").write_text(text)
     sc = load_disc_brake_scenario(tmp_path / "fe.toml")
     p, h = sc.get("pad"), sc.get("disc").thickness
-    mesh = PadMesh(**{k: getattr(p, k) for k in ("inner_radius", "outer_radius", "angle_span_deg", "friction_thickness",
-                                                  "backplate_thickness", "radial_elements", "angular_elements",
-                                                  "friction_layers", "backplate_layers")})
+    mesh = PadMesh(
+        **{
+            k: getattr(p, k)
+            for k in (
+                "inner_radius",
+                "outer_radius",
+                "angle_span_deg",
+                "friction_thickness",
+                "backplate_thickness",
+                "radial_elements",
+                "angular_elements",
+                "friction_layers",
+                "backplate_layers",
+            )
+        }
+    )
     inboard, outboard = caliper_supports(dict(vars(sc.get("support"))))
     for face, sup, name in ((1, outboard, "out"), (-1, inboard, "in")):
-        fe = pad_modes(mesh, Material(**p.friction_material), Material(**p.backplate_material), sup, p.n_modes,
-                       p.max_frequency)
+        fe = pad_modes(
+            mesh, Material(**p.friction_material), Material(**p.backplate_material), sup, p.n_modes, p.max_frequency
+        )
         data, where = pad_modal_data(fe, face, p.damping_ratio, 0.5 * h)
         write_uff(tmp_path / f"{name}.uff", data)
-    (tmp_path / "uff.toml").write_text(text.replace("[pad]\n", '[pad]\nmodal_file_outboard = "out.uff"\n'
-                                                    'modal_file_inboard = "in.uff"\n', 1))
+    (tmp_path / "uff.toml").write_text(
+        text.replace("[pad]\n", '[pad]\nmodal_file_outboard = "out.uff"\nmodal_file_inboard = "in.uff"\n', 1)
+    )
     b_fe = sc.build()
     b_uff = load_disc_brake_scenario(tmp_path / "uff.toml").build()
     assert b_uff.n_nodes == b_fe.n_nodes and b_uff.nd == b_fe.nd and b_uff.np_ == b_fe.np_
@@ -399,20 +471,25 @@ def test_stiff_caliper_is_the_ground_and_a_floating_one_balances():
     on each pad: the piston and finger reactions cancel on it). Expected: the grounded brake
     (analytic limit k_guide -> infinity) and the pads' equilibrium."""
     from brakesqueal.components.caliper import Caliper, CaliperLink
+
     mesh = PadMesh(0.095, 0.135, 62.0, 0.011, 0.0055, 2, 4, 1, 1)
     fo, fi = ((0.115, -0.3, 0.012), (0.115, 0.3, 0.012)), ((0.115, 0.0, 0.027),)
     k = 2e8
 
     def pads(ks):
-        return [Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fo, ks, 2e7, 2e7), 1, 20, 15000.0, 0.0, name="out"),
-                Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fi, ks, 2e7, 2e7), -1, 20, 15000.0, 0.0, name="in")]
+        return [
+            Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fo, ks, 2e7, 2e7), 1, 20, 15000.0, 0.0, name="out"),
+            Pad.from_fe(mesh, FRICTION, STEEL, PadSupport(fi, ks, 2e7, 2e7), -1, 20, 15000.0, 0.0, name="in"),
+        ]
 
     disc, contact = _generic_disc(), AreaContact(2e11, friction=ConstantFriction(0.4))
     l0 = np.sort_complex(DiscBrake(disc, pads(k), contact, 2000.0).eigenvalues(0.4)[0])
     free = pads(0.0)
     for k_guide in (1e6 * k, 0.0):
-        links = [CaliperLink(0, np.full((free[0].link_weights.size, 1), -1.0), k),
-                 CaliperLink(1, np.full((free[1].link_weights.size, 1), 1.0), k)]
+        links = [
+            CaliperLink(0, np.full((free[0].link_weights.size, 1), -1.0), k),
+            CaliperLink(1, np.full((free[1].link_weights.size, 1), 1.0), k),
+        ]
         b = DiscBrake(disc, free, contact, 2000.0, caliper=Caliper([np.sqrt(k_guide)], [0.0]), links=links)
         for j in range(2):
             assert b.normal_force0[b.node_pad == j].sum() == pytest.approx(2000.0, rel=1e-10)

@@ -9,6 +9,7 @@ matrices, no time stepping). Later the amplitude reaches the static compression,
 friction-face nodes lift at any instant and the spectrum becomes lines at multiples of a
 subharmonic (docs/disc_brake_nonlinear.md), which the CEA does not predict.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -49,7 +50,7 @@ def test_build_up_frequency_is_the_cea_mode():
     v = np.empty(1500)
     for k in range(v.size):
         stepper.advance(SAMPLE)
-        v[k] = row @ stepper.x[system.n:system.n + system.nd]
+        v[k] = row @ stepper.x[system.n : system.n + system.nd]
     assert np.all(np.isfinite(v))
     window = v[500:]  # 5-15 ms: past the start transient, amplitude still far below the static compression
     f_cea = lead.imag / (2 * np.pi)

@@ -6,6 +6,7 @@ the clamp force p A + F_p given as its load (second path); the FMI 2.0 error sem
 project's wrapper (as tests/test_brake_fmu.py); a second master (libcosim through the stop's SSP
 package) against the fixed-step fmpy master for the stop.
 """
+
 from dataclasses import replace
 from pathlib import Path
 
@@ -78,13 +79,18 @@ def test_stop_parameters_refuse_what_the_fmu_cannot_build():
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("values, text", [
-    ({"pad.friction_thickness": -1.0}, "pad.friction_thickness = -1.0 is invalid"),
-    ({"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
-    ({"pad.friction_material.poisson_ratio": 0.7}, "pad.friction_material.poisson_ratio = 0.7 is invalid"),
-    ({"communication_step": 1.5e-5}, "communication_step = 1.5e-05 is invalid: must be a positive multiple of "
-                                     "sample_interval"),
-])
+@pytest.mark.parametrize(
+    "values, text",
+    [
+        ({"pad.friction_thickness": -1.0}, "pad.friction_thickness = -1.0 is invalid"),
+        ({"contact.friction_law": 9}, "contact.friction_law = 9 is invalid: must be one of 1 = "),
+        ({"pad.friction_material.poisson_ratio": 0.7}, "pad.friction_material.poisson_ratio = 0.7 is invalid"),
+        (
+            {"communication_step": 1.5e-5},
+            "communication_step = 1.5e-05 is invalid: must be a positive multiple of sample_interval",
+        ),
+    ],
+)
 def test_bad_parameters_give_fmi2error(built, values, text):
     """FMI 2.0 error semantics: fmi2ExitInitializationMode returns fmi2Error (3, not fatal) and
     the logged message names the variable (the scenario key) and its value; the check runs
@@ -127,9 +133,12 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     a = run_disc_brake_stop(sc, veh, built["DiscBrake"].parent, stop_time=0.3)["columns"]
     a = {k: x[1:] for k, x in a.items()}
     ssp = write_ssp(sc, veh, tmp_path / "stop.ssp", built["DiscBrake"].parent, stop_time=0.3)
-    b = run_stop_libcosim(ssp, 0.3, veh.communication_step, names=("disc_speed", "friction_torque",
-                                                                   "vibration_level", "vibration_level_db",
-                                                                   "squeal_frequency"))
+    b = run_stop_libcosim(
+        ssp,
+        0.3,
+        veh.communication_step,
+        names=("disc_speed", "friction_torque", "vibration_level", "vibration_level_db", "squeal_frequency"),
+    )
     assert b["time"][-1] == pytest.approx(0.3)
     early, late = b["time"] <= 0.005 + 1e-9, b["time"] > 0.1
     torque = np.max(np.abs(b["friction_torque"][early] - a["friction_torque"][early])) / np.max(a["friction_torque"])
@@ -139,8 +148,10 @@ def test_stop_under_libcosim_at_1ms_as_under_fmpy(built, tmp_path):
     f_late = a["squeal_frequency"][late]
     freq = np.mean(b["squeal_frequency"][late]) / np.mean(f_late) - 1.0
     standard_error = np.std(f_late) / np.sqrt(0.2 / 0.04) / np.mean(f_late)
-    print(f"early torque {torque:.2e}, speed {speed:.2e}, late mean torque {mean_t:.2e}, level {level:.3f} dB, "
-          f"frequency {freq:.2e}, standard error of a mean {standard_error:.2e}")
+    print(
+        f"early torque {torque:.2e}, speed {speed:.2e}, late mean torque {mean_t:.2e}, level {level:.3f} dB, "
+        f"frequency {freq:.2e}, standard error of a mean {standard_error:.2e}"
+    )
     assert torque <= 1e-6 and speed <= 1e-3
     assert abs(mean_t) <= 5e-3 and abs(level) <= 1.0
     assert abs(freq) <= 3.0 * np.sqrt(2.0) * standard_error

@@ -11,6 +11,7 @@ package's brake gets the same disc modes and each pad's complete modal basis, so
 one coordinate change x = T q apart: matrices agree entry by entry as T^T (.) T, eigenvalues and
 static forces directly.
 """
+
 import _disc_brake_build as B
 import _disc_brake_reference as R
 import numpy as np
@@ -52,8 +53,10 @@ def _eig_dev(a, b):
 def _kin_rows(ref):
     """(delta rows, slip rows) per unit physical x of the reference, (nodes x n)."""
     E = np.eye(ref.n)
-    return (np.array([ref._node(E, k)[0] for k in range(len(ref.nodes))]),
-            np.array([ref._node(E, k)[1] for k in range(len(ref.nodes))]))
+    return (
+        np.array([ref._node(E, k)[0] for k in range(len(ref.nodes))]),
+        np.array([ref._node(E, k)[1] for k in range(len(ref.nodes))]),
+    )
 
 
 @pytest.mark.validation
@@ -67,9 +70,12 @@ def test_matrices_entry_by_entry(variant):
     bodies of a nodal assembly (rows, stiffness, coefficients), M, C + C_c, K + K_c (= T^T (.) T) at
     two (mu, speed) and the eigenvalues agree to round-off. Expected: the second implementation
     (physical node terms, eqs. 2.5-2.8, 4.7-4.13, 4.18)."""
-    kw = {"grounded": {}, "caliper": {"caliper": True},
-          "lift_off": {"inboard_load": ([0], [1.0]), "k_bpz": 2e6, "k_bp": 2e7},
-          "mistuned": {"masses": (MistuningMass(0.3, 0.12, 2.0), MistuningMass(0.1, 0.08, -0.6))}}[variant]
+    kw = {
+        "grounded": {},
+        "caliper": {"caliper": True},
+        "lift_off": {"inboard_load": ([0], [1.0]), "k_bpz": 2e6, "k_bp": 2e7},
+        "mistuned": {"masses": (MistuningMass(0.3, 0.12, 2.0), MistuningMass(0.1, 0.08, -0.6))},
+    }[variant]
     ref, b, T = B.pair(**kw)
     assert ref.active.sum() == (11 if variant == "lift_off" else 12)
     np.testing.assert_array_equal(b.active, ref.active)
@@ -89,7 +95,7 @@ def test_matrices_entry_by_entry(variant):
         _, Kp, Sp = ref.pads[k].matrices()  # the pad's own springs and supports (no caliper links)
         assert _rel(body["normal"], (dn @ T)[rows, cols]) <= ROUND_OFF  # toward the disc: compresses
         assert _rel(body["tangential"], -(ds @ T)[rows, cols]) <= ROUND_OFF
-        phi = T[ref.off[k + 1]:ref.off[k + 2], cols]
+        phi = T[ref.off[k + 1] : ref.off[k + 2], cols]
         assert _rel(body["K"], phi.T @ (Kp + Sp) @ phi) <= ROUND_OFF
         assert _rel(body["load"], b.load_vector[cols]) == 0.0
         for name in ("kn", "cn", "kt", "ct"):
@@ -166,8 +172,10 @@ def test_supplier_pads_found_in_place():
     out = ref.pads[0]
     fingers = tuple((0.125, float(np.arctan2(y, x)), 0.005) for x, y in out.pos[out.load_nodes, :2])
     sups = [PadSupport(fingers, 2e8, 2e7, 2e7), PadSupport(((0.107, 0.36, 0.02),), 2e8, 2e7, 2e7)]
-    pads = [Pad.from_modal_data_in_place(B.free_modal_data(p, nm), p.face, B.H, 0.015, sp, name=nm)
-            for p, sp, nm in zip(ref.pads, sups, ("out", "in"))]
+    pads = [
+        Pad.from_modal_data_in_place(B.free_modal_data(p, nm), p.face, B.H, 0.015, sp, name=nm)
+        for p, sp, nm in zip(ref.pads, sups, ("out", "in"))
+    ]
     np.testing.assert_allclose(pads[1].link_weights, a, rtol=1e-12)
     b = DiscBrake(B.package_disc(ref.disc), pads, B.contact(), B.LOAD, ConstantSpeed(B.RPM_DRIVE), True, True)
     np.testing.assert_allclose(b.areas, ref.areas, rtol=1e-12)
@@ -180,10 +188,29 @@ def _symmetric_brake(mu):
     """Mirror-image pads (same grid, actuation, springs) on the two faces, no damping anywhere."""
     coef = dict(B.COEF, cn_hat=0.0, ct_hat=0.0)
     rd = B.ref_disc(zeta=0.0)
-    pads = [R.lattice_pad(f, [0.09, 0.125], 0.3 + np.array([-0.35, 0.0, 0.35]), f * B.H / 2, 0.015, [1, 4],
-                          [0.5, 0.5], zeta=0.0, m_back=0.3) for f in (1, -1)]
-    return DiscBrake(B.package_disc(rd), [B.pad_from_ref(p, nm)[0] for p, nm in zip(pads, ("out", "in"))],
-                     B.contact(mu, coef), B.LOAD, ConstantSpeed(B.RPM_DRIVE), True, True)
+    pads = [
+        R.lattice_pad(
+            f,
+            [0.09, 0.125],
+            0.3 + np.array([-0.35, 0.0, 0.35]),
+            f * B.H / 2,
+            0.015,
+            [1, 4],
+            [0.5, 0.5],
+            zeta=0.0,
+            m_back=0.3,
+        )
+        for f in (1, -1)
+    ]
+    return DiscBrake(
+        B.package_disc(rd),
+        [B.pad_from_ref(p, nm)[0] for p, nm in zip(pads, ("out", "in"))],
+        B.contact(mu, coef),
+        B.LOAD,
+        ConstantSpeed(B.RPM_DRIVE),
+        True,
+        True,
+    )
 
 
 @pytest.mark.validation
@@ -281,6 +308,7 @@ def test_reversed_drive_is_the_reflected_brake():
     mirrored) and eigenvalues, with and without the friction slope, and its CEA (friction along
     the sliding direction) gives the original's modes. Expected: reflection symmetry."""
     from brakesqueal.analysis.disc_brake import brake_cea
+
     law = ThesisFriction()
     mu1 = float(law.mu(np.array(1.0)))
     _, b0, _ = B.pair(mu=mu1, law=law, inboard_load=([1, 4], [0.5, 0.5]))
@@ -346,8 +374,12 @@ def test_area_shares_integrate_exactly():
     pad = B.pad_from_modal_data(p, "grid")
     r, th, A = pad.node_radius, pad.node_angle, pad.node_area
     ri, ro, t0, t1 = radii[0], radii[-1], angles[0], angles[-1]
-    exact = {"1": 0.5 * (ro**2 - ri**2) * (t1 - t0), "theta": 0.25 * (ro**2 - ri**2) * (t1**2 - t0**2),
-             "1/r": (ro - ri) * (t1 - t0), "theta/r": 0.5 * (ro - ri) * (t1**2 - t0**2)}
+    exact = {
+        "1": 0.5 * (ro**2 - ri**2) * (t1 - t0),
+        "theta": 0.25 * (ro**2 - ri**2) * (t1**2 - t0**2),
+        "1/r": (ro - ri) * (t1 - t0),
+        "theta/r": 0.5 * (ro - ri) * (t1**2 - t0**2),
+    }
     vals = {"1": A.sum(), "theta": A @ th, "1/r": A @ (1 / r), "theta/r": A @ (th / r)}
     for k in exact:
         assert vals[k] == pytest.approx(exact[k], rel=1e-13), k
@@ -379,7 +411,8 @@ def test_static_state_is_an_equilibrium_of_the_rhs(caliper, slope):
     for a, m in zip(ref.linear_matrices(B.MU, b.drive.speed(0.0)), (M, C, K)):
         assert _rel(m, T.T @ a @ T) <= ROUND_OFF
     step = np.r_[np.full(n, 1e-4 * np.abs(b.q0).max()), np.full(n, np.abs(b.q0).max())]
-    J = np.column_stack([(b.rhs(0.0, x0 + s * e) - b.rhs(0.0, x0 - s * e)) / (2 * s)
-                         for s, e in zip(step, np.eye(2 * n))])
+    J = np.column_stack(
+        [(b.rhs(0.0, x0 + s * e) - b.rhs(0.0, x0 - s * e)) / (2 * s) for s, e in zip(step, np.eye(2 * n))]
+    )
     assert _rel(J[n:, :n], -np.linalg.solve(M, K)) <= 1e-10
     assert _rel(J[n:, n:], -np.linalg.solve(M, C)) <= 1e-10

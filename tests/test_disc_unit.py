@@ -2,6 +2,7 @@
 DiscUnit.step: the tuned disc's exact step with the mistuning and speed change as an implicit,
 linear-over-the-step modal force) against an independent integration of the same equations,
 M(t) q'' + C(t) q' + K(t) q = F u(t) (eqs. 2.5-2.8, C.5-C.7), by scipy's DOP853 at rtol 1e-12."""
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -10,7 +11,6 @@ from brakesqueal.components.disc import MistuningMass
 from brakesqueal.components.fmu_units import DiscUnit
 
 pytestmark = pytest.mark.validation
-
 
 
 def _unit(fig55_system, masses):
@@ -42,24 +42,31 @@ def _reference(unit, U, h, speed, acc):
     n, F, disc = unit.n, unit._F, unit.disc
     x = np.zeros(2 * n)
     for k in range(len(U) - 1):
+
         def rhs(t, x, k=k):
             u = U[k] + (t - k * h) / h * (U[k + 1] - U[k])
             M, C, K = disc.structural_matrices(*_drive(t, speed, acc))
             return np.concatenate([x[n:], np.linalg.solve(M, F @ u - C @ x[n:] - K @ x[:n])])
+
         x = solve_ivp(rhs, (k * h, (k + 1) * h), x, method="DOP853", rtol=1e-13, atol=1e-18).y[:, -1]
     return x
 
 
 _ONE = (MistuningMass(mass=0.040, radius=0.150, angle=np.pi),)
-_TWELVE = tuple(MistuningMass(mass=0.025 + 0.001 * (i % 2), radius=0.150, angle=np.radians(30.0 * i))
-                for i in range(12))
+_TWELVE = tuple(
+    MistuningMass(mass=0.025 + 0.001 * (i % 2), radius=0.150, angle=np.radians(30.0 * i)) for i in range(12)
+)
 
 
-@pytest.mark.parametrize("masses, rpm, acc, bound", [
-    (_ONE, 4.0, 0.0, 1e-6),
-    (_ONE, 300.0, 50.0, 1e-4),
-    pytest.param(_TWELVE, 300.0, 50.0, 1e-4, marks=pytest.mark.slow),
-], ids=["40g_4rpm", "40g_300rpm_accelerating", "twelve_25_26g_300rpm_accelerating"])
+@pytest.mark.parametrize(
+    "masses, rpm, acc, bound",
+    [
+        (_ONE, 4.0, 0.0, 1e-6),
+        (_ONE, 300.0, 50.0, 1e-4),
+        pytest.param(_TWELVE, 300.0, 50.0, 1e-4, marks=pytest.mark.slow),
+    ],
+    ids=["40g_4rpm", "40g_300rpm_accelerating", "twelve_25_26g_300rpm_accelerating"],
+)
 def test_mistuned_disc_step_matches_dop853(fig55_system, masses, rpm, acc, bound):
     """1 ms at 10 us steps under random FOH nodal forces exciting every mode (to 20 kHz):
     the state against DOP853, relative to its largest entry. The method is second order in

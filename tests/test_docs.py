@@ -12,6 +12,7 @@ Markdown link resolves; every dotted ``brakesqueal.x.y`` names a module of the p
 name defined in one. The README starts with the two commands ``make demo`` / ``make test``
 and its command table lists every subcommand. Text only, no subcommand is run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,8 +25,12 @@ import pytest
 from brakesqueal.cli import parser
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = [ROOT / "README.md", ROOT / "CHANGELOG.md", *sorted((ROOT / "docs").glob("*.md")),
-        *(ROOT / d / "README.md" for d in ("scenarios", "benchmarks", "python_slaves", "modelica"))]
+DOCS = [
+    ROOT / "README.md",
+    ROOT / "CHANGELOG.md",
+    *sorted((ROOT / "docs").glob("*.md")),
+    *(ROOT / d / "README.md" for d in ("scenarios", "benchmarks", "python_slaves", "modelica")),
+]
 #: top folders whose paths a doc may name; fmus/ and out/ are outputs, not in the repository
 _TOP = ("brakesqueal", "python_slaves", "tests", "benchmarks", "scenarios", "docs", "modelica")
 _LAYERS = ("modal", "fe", "components", "assembly", "scenario", "analysis", "cosim", "reports", "studies", "cli")
@@ -71,8 +76,9 @@ def _code(text: str) -> list[str]:
 
 
 def _flags_in_files(folder: str) -> set[str]:
-    return {f for p in (ROOT / folder).glob("*.py") for f in re.findall(r"['\"](--[a-z][a-z0-9-]*)['\"]",
-                                                                           p.read_text())}
+    return {
+        f for p in (ROOT / folder).glob("*.py") for f in re.findall(r"['\"](--[a-z][a-z0-9-]*)['\"]", p.read_text())
+    }
 
 
 def _problems(doc: Path, text: str, commands: dict[str, set[str]], loose_flags: set[str]) -> list[str]:
@@ -85,14 +91,14 @@ def _problems(doc: Path, text: str, commands: dict[str, set[str]], loose_flags: 
                 out.append(f"unknown command `brakesqueal {name}`")
                 continue
             end = hits[k + 1].start() if k + 1 < len(hits) else len(unit)
-            seg = re.split(r"\n(?=\S)|#", unit[m.end():end])[0]  # up to a comment or the next command line
+            seg = re.split(r"\n(?=\S)|#", unit[m.end() : end])[0]  # up to a comment or the next command line
             out += [f"`brakesqueal {name}` has no option {f}" for f in _FLAG.findall(seg) if f not in commands[name]]
         for m in _SCRIPT.finditer(unit):
             script = ROOT / m.group(1)
             if not script.is_file():
                 out.append(f"no script {m.group(1)}")
                 continue
-            seg = unit[m.end():].split("\n")[0]
+            seg = unit[m.end() :].split("\n")[0]
             out += [f"{m.group(1)} has no option {f}" for f in _FLAG.findall(seg) if f not in script.read_text()]
         if not hits and not _SCRIPT.search(unit) and "pytest" not in unit:
             out += [f"option {f} of no command or script" for f in _FLAG.findall(unit) if f not in loose_flags]
@@ -124,8 +130,10 @@ def _module_problems(unit: str) -> list[str]:
     for dotted in _MODULE.findall(unit):
         parts = dotted.replace("brakesqueal.python_slaves", "python_slaves", 1).split(".")
         k = len(parts)
-        while k > 1 and not ((ROOT.joinpath(*parts[:k]).with_suffix(".py")).is_file()
-                             or (ROOT.joinpath(*parts[:k]) / "__init__.py").is_file()):
+        while k > 1 and not (
+            (ROOT.joinpath(*parts[:k]).with_suffix(".py")).is_file()
+            or (ROOT.joinpath(*parts[:k]) / "__init__.py").is_file()
+        ):
             k -= 1
         rest = parts[k:]
         if not rest:
@@ -143,8 +151,12 @@ def test_every_command_flag_path_and_module_a_doc_names_exists(doc):
     """Expected: each command, option, script, make target, path, link and module the page
     names is in the repository at this commit (the parser, the scripts, the file tree)."""
     commands = _subcommands()
-    loose = (set().union(*commands.values()) | _flags_in_files("benchmarks") | _flags_in_files("tests")
-             | _flags_in_files("tests/reference"))
+    loose = (
+        set().union(*commands.values())
+        | _flags_in_files("benchmarks")
+        | _flags_in_files("tests")
+        | _flags_in_files("tests/reference")
+    )
     problems = _problems(doc, doc.read_text(), commands, loose)
     assert not problems, f"{doc.name}: " + "; ".join(sorted(set(problems)))
 

@@ -1,4 +1,5 @@
 """Drive profiles (Sec. 6.2.4: ramps, stops, reversal) and their use by the nonlinear model."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -42,8 +43,11 @@ def _run(scenario, profile, stop):
     """The scipy reference: near rest the floored reference speed makes the friction law a
     damper of ~1e7 N s/m per node, where the exponential solver stops with a NumericalError (README,
     Known limits)."""
-    sc = replace(scenario, drive=replace(scenario.drive, profile=profile),
-                 simulation=replace(scenario.simulation, stop_time=stop, chunks=10, solver="scipy"))
+    sc = replace(
+        scenario,
+        drive=replace(scenario.drive, profile=profile),
+        simulation=replace(scenario.simulation, stop_time=stop, chunks=10, solver="scipy"),
+    )
     return simulate(sc.build_system(), sc.simulation_options(False))
 
 

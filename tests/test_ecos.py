@@ -9,6 +9,7 @@ predictive package; the stop); our fmpy master at 1 ms (the stop, as
 tests/test_brake_fmu.py::test_stop_under_fmpy_and_libcosim); the same FMUs in one process
 (process isolation).
 """
+
 import math
 import subprocess
 import sys
@@ -132,8 +133,10 @@ def test_ecos_runs_predictive_package_at_its_step(predictive, fig55_scenario):
     peak = np.abs(ref.channels["disc_normal_velocity"]).max()
     dev = np.abs(r.values["disc.disc_normal_velocity"] - np.interp(r.t, ref.t, ref.channels["disc_normal_velocity"]))
     f_dev = np.abs(r.values["contact.normal_force"] - np.interp(r.t + H, ref.t, ref.channels["normal_force"]))
-    print(f"Ecos + predictive interface, 10 us, 2 ms: disc velocity {dev.max() / peak:.5f} of peak, normal force "
-          f"{f_dev.max() / 98.0:.5f} of N, {r.wall_time_s / r.steps * 1e3:.2f} ms wall a step")
+    print(
+        f"Ecos + predictive interface, 10 us, 2 ms: disc velocity {dev.max() / peak:.5f} of peak, normal force "
+        f"{f_dev.max() / 98.0:.5f} of N, {r.wall_time_s / r.steps * 1e3:.2f} ms wall a step"
+    )
     assert dev.max() <= 5e-3 * peak
     assert f_dev.max() <= 5e-3 * 98.0
 
@@ -159,9 +162,11 @@ def test_ecos_equals_libcosim_on_predictive_package(predictive, fig55_scenario):
     df = np.abs(r.values[RECORD[1]] - lc.values[RECORD[1]]).max()
     dev = np.abs(r.values[RECORD[0]] - np.interp(r.t, ref.t, ref.channels["disc_normal_velocity"])).max()
     f_dev = np.abs(r.values[RECORD[1]] - np.interp(r.t + H, ref.t, ref.channels["normal_force"])).max()
-    print(f"Ecos vs libcosim over 10 ms: {dv:.3g} m/s, {df:.3g} N; vs monolithic {dev / peak:.5f} of peak, "
-          f"{f_dev / 98.0:.5f} of N; Ecos {r.wall_time_s:.1f} s wall, {r.cpu_time_s:.1f} s CPU, libcosim "
-          f"{lc.wall_time_s:.1f} s wall")
+    print(
+        f"Ecos vs libcosim over 10 ms: {dv:.3g} m/s, {df:.3g} N; vs monolithic {dev / peak:.5f} of peak, "
+        f"{f_dev / 98.0:.5f} of N; Ecos {r.wall_time_s:.1f} s wall, {r.cpu_time_s:.1f} s CPU, libcosim "
+        f"{lc.wall_time_s:.1f} s wall"
+    )
     assert dv <= 1e-12 * peak and df <= 1e-12 * 98.0
     assert dev <= 0.01 * peak and f_dev <= 0.01 * 98.0
 
@@ -236,9 +241,13 @@ def test_run_ecos_refuses_bad_arguments_by_name(stop_1ms):
     """Documented interface: a bad stop time, step, recorded name or bound is refused by name
     before Ecos starts."""
     _, _, ssp = stop_1ms
-    cases = [(dict(stop_time=0.0), "stop_time"), (dict(step=-1e-3), "step"),
-             (dict(record=("brake.nope",)), "record"), (dict(record=("brake",)), "record"),
-             (dict(max_abs={"vehicle.distance": 1.0}), "max_abs")]
+    cases = [
+        (dict(stop_time=0.0), "stop_time"),
+        (dict(step=-1e-3), "step"),
+        (dict(record=("brake.nope",)), "record"),
+        (dict(record=("brake",)), "record"),
+        (dict(max_abs={"vehicle.distance": 1.0}), "max_abs"),
+    ]
     for kwargs, name in cases:
         args = dict(stop_time=1e-3, record=STOP_RECORD)
         args.update(kwargs)
@@ -259,10 +268,12 @@ def _second_build(tmp: Path) -> Path:
     shutil.copytree(ROOT / "python_slaves", src / "python_slaves", ignore=skip)
     shutil.copy(ROOT / "pyproject.toml", src)
     (src / "brakesqueal" / "_second_build.py").write_text('"""Marks a second build of the FMUs."""\n')
-    code = ("import sys; sys.path.insert(0, sys.argv[1]); import brakesqueal; "
-            "assert brakesqueal.__file__.startswith(sys.argv[1]), brakesqueal.__file__; "
-            "from brakesqueal.cosim import build; build.ALL_SLAVES = {'PinOnDiscBrake': 'brake_fmu.py'}; "
-            "build.build_fmus(sys.argv[2], force=True)")
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[1]); import brakesqueal; "
+        "assert brakesqueal.__file__.startswith(sys.argv[1]), brakesqueal.__file__; "
+        "from brakesqueal.cosim import build; build.ALL_SLAVES = {'PinOnDiscBrake': 'brake_fmu.py'}; "
+        "build.build_fmus(sys.argv[2], force=True)"
+    )
     subprocess.run([sys.executable, "-c", code, str(src), str(tmp / "b")], check=True, cwd=tmp)
     return tmp / "b" / "PinOnDiscBrake.fmu"
 

@@ -2,6 +2,7 @@
 energy balance identity, direct quadrature of the work, the model against eq. (4.18) built
 node by node (tests/_eq418.py), the default scenario's unstable mode, and the initially-damped
 case of Sec. 4.3.4 (mu where the net work changes sign: thesis 0.1106, this model 0.11034)."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -37,8 +38,19 @@ def _two_dof(mu_skew=1e5):
     Vt = np.column_stack([dt, -(px * np.sin(a) + py * np.cos(a))])
     C = np.diag([2 * 0.002 * w1, 2 * 0.003 * w2]) + np.array([[0.0, 50.0], [-50.0, 0.0]])
     K = np.diag([w1**2, w2**2]) + mu_skew * np.array([[0.0, 1.0], [-1.0, 0.0]])
-    return LinearContactModel(np.eye(2), C, K, Wn, Vt, np.full(2, 1e7), np.array([20.0, 15.0]), np.full(2, 1e6),
-                              np.full(2, 5.0), nd=1, labels=("disc", "pin"))
+    return LinearContactModel(
+        np.eye(2),
+        C,
+        K,
+        Wn,
+        Vt,
+        np.full(2, 1e7),
+        np.array([20.0, 15.0]),
+        np.full(2, 1e6),
+        np.full(2, 5.0),
+        nd=1,
+        labels=("disc", "pin"),
+    )
 
 
 def _check_balance(energies):
@@ -97,8 +109,12 @@ def test_work_equals_quadrature_of_the_time_signals():
             dphase = np.angle(f.force) - np.angle(f.displacement)
             np.testing.assert_allclose(np.exp(1j * np.deg2rad(f.phase_deg)), np.exp(1j * dphase), atol=1e-12)
             assert np.all((f.phase_deg > -180) & (f.phase_deg <= 180))
-            np.testing.assert_allclose(f.harmonic_work, np.pi * np.abs(f.force) * np.abs(f.displacement)
-                                       * np.sin(np.deg2rad(f.phase_deg)), rtol=1e-10, atol=1e-14)
+            np.testing.assert_allclose(
+                f.harmonic_work,
+                np.pi * np.abs(f.force) * np.abs(f.displacement) * np.sin(np.deg2rad(f.phase_deg)),
+                rtol=1e-10,
+                atol=1e-14,
+            )
 
 
 @pytest.mark.validation
@@ -113,6 +129,7 @@ def test_model_is_eq_4_18_node_by_node(fig55_system):
     lam, _ = m.modes(0.15)
     want = linalg.eigvals(first_order(*eq_4_18(s, 0.15)))
     want = want[want.imag > 0]
+
     def by_freq(z):  # real parts near 0 are round-off: order by frequency
         return z[np.argsort(z.imag)]
 
@@ -137,6 +154,7 @@ def test_work_matches_the_system_power(fig55_scenario):
     works (power() takes mu from the friction law at V = 1 + s'/v0, hence the 1e-6). The
     motion is about q = 0, so the bilateral contact of the linear model is used."""
     from dataclasses import replace
+
     s = replace(fig55_scenario, contact=replace(fig55_scenario.contact, unilateral=False)).build_system()
     mu = float(s.contact.friction.mu(np.array(1.0)))
     e = mode_energy(s, mu, *select_mode(s, mu, frequency_hz=2645.0))
@@ -152,8 +170,10 @@ def test_work_matches_the_system_power(fig55_scenario):
         pd.append(b * w)
     tot = e.totals
     assert np.mean(pf) * T == pytest.approx(tot["friction_pin"] + tot["friction_disc"], rel=1e-6)
-    assert -np.mean(pd) * T == pytest.approx(tot["normal_damper"] + tot["tangential_damper"]
-                                             + tot["structural_damping"] + tot["structural_circulatory"], rel=1e-6)
+    assert -np.mean(pd) * T == pytest.approx(
+        tot["normal_damper"] + tot["tangential_damper"] + tot["structural_damping"] + tot["structural_circulatory"],
+        rel=1e-6,
+    )
 
 
 @pytest.mark.validation
@@ -194,15 +214,22 @@ def damped_case_track(system):
     dataclasses.replace, identical matrices, checked when this test was written; saves the
     pin clamp calibration). Returns the model and the track, over mu in [0, 0.5] (26
     points), of the mode dominated by the pin's second y bending (the thesis' mode 14)."""
-    contact = replace(system.contact, normal_damping_per_length=10e3, tangential_damping_per_length=0.0,
-                      normal_stiffness_per_length=2.4e9, tangential_stiffness_per_length=0.04e9,
-                      inclination_deg=4.0)
-    damped = with_changes(system, contact=contact, pin_damping=0.0, disc_damping=0.0,
-                          disc_tangential_coupling=True)
+    contact = replace(
+        system.contact,
+        normal_damping_per_length=10e3,
+        tangential_damping_per_length=0.0,
+        normal_stiffness_per_length=2.4e9,
+        tangential_stiffness_per_length=0.04e9,
+        inclination_deg=4.0,
+    )
+    damped = with_changes(system, contact=contact, pin_damping=0.0, disc_damping=0.0, disc_tangential_coupling=True)
     m = LinearContactModel.from_system(damped)
     lam0, vec0 = m.modes(0.0)
-    j = int(np.argmax([dict(dominant_components(m, vec0[:, i], count=m.n)).get("pin bending_y 2", 0.0)
-                       for i in range(lam0.size)]))
+    j = int(
+        np.argmax(
+            [dict(dominant_components(m, vec0[:, i], count=m.n)).get("pin bending_y 2", 0.0) for i in range(lam0.size)]
+        )
+    )
     return m, track_mode(m, np.linspace(0.0, 0.5, 26), reference=vec0[:, j])
 
 

@@ -3,6 +3,7 @@ the Python friction laws (second implementation), scipy's solve_ivp on the same 
 on short windows (tuned from rest, mistuned at speed, a speed ramp), the exact solution of the
 linear model (constant friction: the system is linear and its matrix exponential is exact),
 the energy balance of the nonlinear model and the linearised growth rate (CEA, eq. 4.18)."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -21,17 +22,17 @@ pytestmark = pytest.mark.validation
 # tight scipy reference (LSODA + analytic Jacobian, rtol 1e-8): on each window below it differs from
 # rtol 1e-10 by at most 5.4e-7 of the disc-velocity peak (tuned from rest 7e-9, separation 5.4e-7,
 # mistuned 1.0e-7, speed ramp 3.3e-7; measured 2026-12-16), 500x below the tightest tolerance here
-_REF = dict(solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13,
-            progress=False)
+_REF = dict(solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13, progress=False)
 
 
 def _disc_velocity(system, qd):
-    return qd[:, :system.nd] @ system.phi_dn[system.centre]
+    return qd[:, : system.nd] @ system.phi_dn[system.centre]
 
 
 def _exponential(system, stop, fs=100e3, **kw):
-    opts = SimulationOptions(stop_time=stop, sample_rate=fs, solver="exponential", progress=False, chunks=4,
-                             exponential=StepperOptions(**kw))
+    opts = SimulationOptions(
+        stop_time=stop, sample_rate=fs, solver="exponential", progress=False, chunks=4, exponential=StepperOptions(**kw)
+    )
     return simulate(system, opts)
 
 
@@ -40,6 +41,7 @@ def test_kernel_friction_laws_equal_the_python_laws():
     implementation) to round-off, over both sliding directions and the steep region near V = 0."""
     lib = load_kernel()
     import ctypes
+
     ptr = ctypes.POINTER(ctypes.c_double)
     v = np.concatenate([-np.logspace(-7, 1, 200)[::-1], [0.0], np.logspace(-7, 1, 200)])
     laws = [cls() for cls in FRICTION_LAWS.values()] + [StribeckFriction(viscous_coefficient=0.01, exponent=1.5)]
@@ -47,11 +49,11 @@ def test_kernel_friction_laws_equal_the_python_laws():
         ident, names = LAW_IDS[law.name]
         p = np.array([getattr(law, k) for k in names], float)
         mu, dmu = np.empty_like(v), np.empty_like(v)
-        lib.bs_friction(ident, p.ctypes.data_as(ptr), v.size, v.ctypes.data_as(ptr), mu.ctypes.data_as(ptr),
-                        dmu.ctypes.data_as(ptr))
+        lib.bs_friction(
+            ident, p.ctypes.data_as(ptr), v.size, v.ctypes.data_as(ptr), mu.ctypes.data_as(ptr), dmu.ctypes.data_as(ptr)
+        )
         np.testing.assert_allclose(mu, law.mu(v), rtol=1e-12, atol=1e-15, err_msg=law.name)
-        np.testing.assert_allclose(dmu, law.dmu(v), rtol=1e-10, atol=1e-12 * np.abs(law.dmu(v)).max(),
-                                   err_msg=law.name)
+        np.testing.assert_allclose(dmu, law.dmu(v), rtol=1e-10, atol=1e-12 * np.abs(law.dmu(v)).max(), err_msg=law.name)
 
 
 def test_tuned_start_from_rest_matches_scipy(fig55_system):
@@ -74,18 +76,29 @@ def test_mistuned_disc_at_speed_matches_scipy(fig55_scenario):
     (I + L(t)) q'' = ... . Measured disc-velocity error / peak: 3.1e-3 at the default steps
     (10 us), 7.7e-4 at 5 us, 1.9e-4 at 2.5 us: second order (FOH of the mass forces), so the
     test checks the order and the error at 2.5 us."""
-    sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, speed_rpm=300.0),
-                 disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),),
-                              max_frequency=8000.0),
-                 pin=replace(fig55_scenario.pin, max_frequency=8000.0))
+    sc = replace(
+        fig55_scenario,
+        drive=replace(fig55_scenario.drive, speed_rpm=300.0),
+        disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),), max_frequency=8000.0),
+        pin=replace(fig55_scenario.pin, max_frequency=8000.0),
+    )
     s = sc.build_system()
     x0 = s.sliding_initial_state(1e-2)
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
     vr = _disc_velocity(s, ref.qd)
     errs = []
     for h in (5e-6, 2.5e-6):
-        expo = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
-                                             exponential=StepperOptions(max_step=h, rtol=1e-3, atol=1e-3)), x0)
+        expo = simulate(
+            s,
+            SimulationOptions(
+                stop_time=0.005,
+                sample_rate=100e3,
+                solver="exponential",
+                progress=False,
+                exponential=StepperOptions(max_step=h, rtol=1e-3, atol=1e-3),
+            ),
+            x0,
+        )
         errs.append(np.max(np.abs(_disc_velocity(s, expo.qd) - vr)) / np.max(np.abs(vr)))
     assert 3.5 < errs[0] / errs[1] < 4.5, errs
     assert errs[1] < 3e-4, errs
@@ -101,8 +114,17 @@ def test_speed_ramp_matches_scipy(fig55_scenario):
     assert isinstance(s.drive, SpeedProfile)
     x0 = s.sliding_initial_state(1e-2)
     ref = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF), x0)
-    expo = simulate(s, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
-                                         exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)), x0)
+    expo = simulate(
+        s,
+        SimulationOptions(
+            stop_time=0.005,
+            sample_rate=100e3,
+            solver="exponential",
+            progress=False,
+            exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3),
+        ),
+        x0,
+    )
     v, vr = _disc_velocity(s, expo.qd), _disc_velocity(s, ref.qd)
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
 
@@ -113,10 +135,10 @@ def _linear_exact(s, mu, x0, t):
     M, C, K = s.linear_matrices(mu, speed=s.drive.speed(0.0))
     n = s.n
     A = np.zeros((2 * n + 1, 2 * n + 1))
-    A[:n, n:2 * n] = np.eye(n)
-    A[n:2 * n, :n] = -K
-    A[n:2 * n, n:2 * n] = -C
-    A[n:2 * n, -1] = s.f_load
+    A[:n, n : 2 * n] = np.eye(n)
+    A[n : 2 * n, :n] = -K
+    A[n : 2 * n, n : 2 * n] = -C
+    A[n : 2 * n, -1] = s.f_load
     return linalg.expm(A * t) @ np.append(x0, 1.0)
 
 
@@ -125,8 +147,9 @@ def test_second_order_on_the_linear_model(fig55_scenario):
     fixed steps (one level, no error control) against the exact matrix exponential after
     2 ms from a perturbed sliding state. The FOH treatment of the friction force is the
     trapezoidal rule on it: error ~ h^2, i.e. / 4 per halving of the step."""
-    sc = replace(fig55_scenario, contact=replace(fig55_scenario.contact, friction_law="constant",
-                                                   friction={"coefficient": 0.15}))
+    sc = replace(
+        fig55_scenario, contact=replace(fig55_scenario.contact, friction_law="constant", friction={"coefficient": 0.15})
+    )
     s = sc.build_system()
     x0 = s.sliding_initial_state(1e-2)
     T = 0.002
@@ -136,7 +159,7 @@ def test_second_order_on_the_linear_model(fig55_scenario):
         st = PinOnDiscStepper(s, StepperOptions(max_step=h, levels=1, rtol=1e9))
         st.set_state(x0)
         st.advance(T)
-        errs.append(np.max(np.abs(st.x - exact)) / np.max(np.abs(exact[s.n:])))
+        errs.append(np.max(np.abs(st.x - exact)) / np.max(np.abs(exact[s.n :])))
     ratios = np.array(errs[:-1]) / np.array(errs[1:])
     assert np.all((ratios > 3.8) & (ratios < 4.2)), (errs, ratios)
     assert errs[-1] < 1e-4
@@ -147,10 +170,19 @@ def test_energy_balance(fig55_system):
     of mechanical energy equals the work of friction minus the dissipation, integrated over
     the samples (Simpson); PinOnDisc.energy / power are written independently of the kernel."""
     from scipy.integrate import simpson
+
     s = fig55_system
     x0 = s.sliding_initial_state(1e-2)
-    res = simulate(s, SimulationOptions(stop_time=0.02, sample_rate=400e3, solver="exponential", progress=False,
-                                        ), x0)
+    res = simulate(
+        s,
+        SimulationOptions(
+            stop_time=0.02,
+            sample_rate=400e3,
+            solver="exponential",
+            progress=False,
+        ),
+        x0,
+    )
     E, p = s.energy(res.q, res.qd), s.power(res.t, res.q, res.qd)
     work = simpson(p[:, 0] - p[:, 1], x=res.t)
     assert E[-1] - E[0] == pytest.approx(work, rel=2e-3, abs=1e-3 * simpson(np.abs(p[:, 0]), x=res.t))
@@ -165,13 +197,21 @@ def test_build_up_at_the_linearised_rate(fig55_system):
     lam, _ = s.eigenvalues(mu0, speed=s.drive.speed(0.0))
     rate = lam.real.max()
     x0 = s.sliding_initial_state(1e-4)
-    res = simulate(s, SimulationOptions(stop_time=0.08, sample_rate=50e3, solver="exponential", progress=False,
-                                        ), x0)
+    res = simulate(
+        s,
+        SimulationOptions(
+            stop_time=0.08,
+            sample_rate=50e3,
+            solver="exponential",
+            progress=False,
+        ),
+        x0,
+    )
     v = _disc_velocity(s, res.qd)
     win = int(1.0 / 2645.0 * 50e3) * 2
     t_pk, a_pk = [], []
     for k in range(0, v.size - win, win):
-        i = k + int(np.argmax(np.abs(v[k:k + win])))
+        i = k + int(np.argmax(np.abs(v[k : k + win])))
         t_pk.append(res.t[i]), a_pk.append(abs(v[i]))
     t_pk, a_pk = np.array(t_pk), np.array(a_pk)
     sel = (t_pk > 0.02) & (t_pk < 0.08)
@@ -189,7 +229,7 @@ def test_separation_and_landing_match_scipy(fig55_system):
     assert s.contact.unilateral
     x0 = np.concatenate([s.static_equilibrium(), np.zeros(s.n)])
     row = s.phi_dn[s.centre]
-    x0[s.n:s.n + s.nd] = -1.0 * row / (row @ row)
+    x0[s.n : s.n + s.nd] = -1.0 * row / (row @ row)
     ref = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, chunks=4, **_REF), x0)
     expo = simulate(s, SimulationOptions(stop_time=0.002, sample_rate=200e3, solver="exponential", progress=False), x0)
     on_ref, on = ref.channels["nodes_in_contact"], expo.channels["nodes_in_contact"]

@@ -1,6 +1,7 @@
 """The exponential solver's mistuning-mass columns (assembly/_kernel_mass.c): their Taylor expansions in
 the rotation angle against the direct evaluation of the exact formula every step, the state
 round trip with the expansions' reference angles in the state, and the modal form with masses."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -17,8 +18,11 @@ def mistuned_60rpm(fig55_scenario):
     """The Fig. 5.5 system with the 40 g rim mass of Fig. 5.10 at 60 rev/min: 0.031 rad of
     rotation in 5 ms, ~70 reference angles per step level at the default tolerance, while a
     10 us step (6.3e-5 rad) stays within the expansions' range (dtheta / 2 = 1.1e-4 rad)."""
-    sc = replace(fig55_scenario, drive=replace(fig55_scenario.drive, speed_rpm=60.0),
-                 disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),)))
+    sc = replace(
+        fig55_scenario,
+        drive=replace(fig55_scenario.drive, speed_rpm=60.0),
+        disc=replace(fig55_scenario.disc, mistuning=(MistuningSpec(0.040, 0.150, 180.0),)),
+    )
     return sc.build_system()
 
 
@@ -31,7 +35,7 @@ def _run(system, stop=0.005, dt=1e-5, ramp=0.0, **kw):
     speeds, loads = st.speed * (1.0 + ramp * np.arange(k + 1) / k), np.full(k + 1, st.load)
     angles = st.angle + np.concatenate([[0.0], np.cumsum(0.5 * (speeds[1:] + speeds[:-1]) * dt)])
     X = st.run(dt, speeds, loads, angles)
-    return X[:, system.n:system.n + system.nd] @ system.phi_dn[system.centre], st
+    return X[:, system.n : system.n + system.nd] @ system.phi_dn[system.centre], st
 
 
 @pytest.mark.parametrize("modal, ramp", [(True, 0.0), (False, 0.0), (False, 0.5)])

@@ -6,6 +6,7 @@ Expected numbers: the eigenvalues of the model before export (scipy.linalg.eigva
 the model's own names and units, second_order_form of the same model; for the command line the default scenario's
 regression values (tests/reference/regression.json: mu(V=1), the unstable 2645.4 Hz mode).
 """
+
 import json
 import subprocess
 import sys
@@ -39,9 +40,15 @@ def _max_rel_mismatch(a, b):
 def model(fig55_system):
     s = fig55_system
     ss = linear_model(s)
-    extra = {"coordinate_labels": coordinate_labels(s), "friction_coefficient": ss.parameters["contact"]["mu0"],
-             "n_disc_modes": s.nd, "n_pin_modes": s.np_, "friction_slope_included": False,
-             "scenario_name": "fig5_5_tuned", "nested": {"a": [1, 2.5], "b": "x"}}
+    extra = {
+        "coordinate_labels": coordinate_labels(s),
+        "friction_coefficient": ss.parameters["contact"]["mu0"],
+        "n_disc_modes": s.nd,
+        "n_pin_modes": s.np_,
+        "friction_slope_included": False,
+        "scenario_name": "fig5_5_tuned",
+        "nested": {"a": [1, 2.5], "b": "x"},
+    }
     return s, ss, extra
 
 
@@ -74,10 +81,11 @@ def test_round_trip(tmp_path, model, suffix):
     for key, want in (("M", M), ("Cd", C), ("K", K)):
         np.testing.assert_array_equal(raw[key], want)
     n = s.n
-    A2 = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(raw["M"], raw["K"]),
-                                                   -np.linalg.solve(raw["M"], raw["Cd"])]])
+    A2 = np.block(
+        [[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(raw["M"], raw["K"]), -np.linalg.solve(raw["M"], raw["Cd"])]]
+    )
     assert _max_rel_mismatch(linalg.eigvals(A2), lam0) < 1e-9
-    np.testing.assert_array_equal(np.ravel(raw["q_index"]), np.r_[0:s.nd, 2 * s.nd:2 * s.nd + s.np_])
+    np.testing.assert_array_equal(np.ravel(raw["q_index"]), np.r_[0 : s.nd, 2 * s.nd : 2 * s.nd + s.np_])
     assert float(np.ravel(raw["friction_coefficient"])[0]) == extra["friction_coefficient"]
     top = max(cea(back), key=lambda m: m.real_part_per_s)
     assert top.eigenvalue == max(cea(ss), key=lambda m: m.real_part_per_s).eigenvalue  # doubles stored exactly
@@ -92,12 +100,23 @@ def test_mat_file_is_matlab_shaped(tmp_path, model):
     s, ss, extra = model
     path = export_linear_model(tmp_path / "m.mat", ss, extra)
     info = {name: (shape, cls) for name, shape, cls in scipy.io.whosmat(path)}
-    for key, names in (("state_names", ss.states), ("state_units", ss.state_units), ("input_names", ss.inputs),
-                       ("output_names", ss.outputs), ("output_units", ss.output_units),
-                       ("coordinate_labels", extra["coordinate_labels"])):
+    for key, names in (
+        ("state_names", ss.states),
+        ("state_units", ss.state_units),
+        ("input_names", ss.inputs),
+        ("output_names", ss.outputs),
+        ("output_units", ss.output_units),
+        ("coordinate_labels", extra["coordinate_labels"]),
+    ):
         assert info[key] == ((len(names), 1), "cell"), key
-    for key, shape in (("A", (88, 88)), ("B", (88, 1)), ("C", (156, 88)), ("M", (44, 44)), ("Cd", (44, 44)),
-                       ("K", (44, 44))):
+    for key, shape in (
+        ("A", (88, 88)),
+        ("B", (88, 1)),
+        ("C", (156, 88)),
+        ("M", (44, 44)),
+        ("Cd", (44, 44)),
+        ("K", (44, 44)),
+    ):
         assert info[key] == (shape, "double"), key
     for key in ("name", "format", "parameters", "scenario_name"):
         assert info[key][1] == "char", key
@@ -117,8 +136,20 @@ def test_mat_file_is_matlab_shaped(tmp_path, model):
 def test_small_model_with_no_inputs_and_empty_units(tmp_path, suffix):
     """Empty input lists (0-column B) and empty unit strings survive both formats."""
     A = np.array([[0.0, 1.0], [-4.0, -0.1]])
-    ss = StateSpace(A, np.zeros((2, 0)), np.array([[1.0, 0.0]]), np.zeros((1, 0)), ("x", "v"), (), ("y",),
-                    ("", "m/s"), (), ("",), name="osc", parameters={"k": 4.0})
+    ss = StateSpace(
+        A,
+        np.zeros((2, 0)),
+        np.array([[1.0, 0.0]]),
+        np.zeros((1, 0)),
+        ("x", "v"),
+        (),
+        ("y",),
+        ("", "m/s"),
+        (),
+        ("",),
+        name="osc",
+        parameters={"k": 4.0},
+    )
     back = load_linear_model(export_linear_model(tmp_path / f"o{suffix}", ss))
     assert back.B.shape == (2, 0) and back.D.shape == (1, 0) and back.inputs == () and back.input_units == ()
     assert back.state_units == ("", "m/s") and back.output_units == ("",) and back.parameters["k"] == 4.0
@@ -157,16 +188,23 @@ def test_bad_paths_are_refused_by_name(tmp_path, model):
 
 def _failing():
     """A writer that puts some bytes into the file and then fails (a full disc, a crash)."""
+
     def fake(fh, *a, **k):
         fh.write(b"half a file")
         raise OSError(28, "No space left on device")
+
     return fake
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("suffix,target,exc", [(".mat", (scipy.io, "savemat"), OSError),
-                                               (".npz", (np, "savez_compressed"), OSError),
-                                               (".npz", (np, "savez_compressed"), KeyboardInterrupt)])
+@pytest.mark.parametrize(
+    "suffix,target,exc",
+    [
+        (".mat", (scipy.io, "savemat"), OSError),
+        (".npz", (np, "savez_compressed"), OSError),
+        (".npz", (np, "savez_compressed"), KeyboardInterrupt),
+    ],
+)
 def test_failed_write_leaves_nothing(tmp_path, monkeypatch, model, suffix, target, exc):
     """A write that fails half-way (simulated: the library writer writes bytes and raises)
     leaves no file and no temporary file; an existing file of that name is left as it was."""
@@ -175,9 +213,11 @@ def test_failed_write_leaves_nothing(tmp_path, monkeypatch, model, suffix, targe
     if exc is OSError:
         monkeypatch.setattr(mod, attr, _failing())
     else:
+
         def interrupt(fh, *a, **k):
             fh.write(b"x")
             raise KeyboardInterrupt
+
         monkeypatch.setattr(mod, attr, interrupt)
     with pytest.raises(exc):
         export_linear_model(tmp_path / f"m{suffix}", ss, extra)
@@ -196,8 +236,19 @@ def test_non_finite_or_unserialisable_model_is_refused(tmp_path, model):
     _, ss, _ = model
     A = ss.A.copy()
     A[3, 4] = np.nan
-    bad = StateSpace(A, ss.B, ss.C, ss.D, ss.states, ss.inputs, ss.outputs, ss.state_units, ss.input_units,
-                     ss.output_units, name="bad")
+    bad = StateSpace(
+        A,
+        ss.B,
+        ss.C,
+        ss.D,
+        ss.states,
+        ss.inputs,
+        ss.outputs,
+        ss.state_units,
+        ss.input_units,
+        ss.output_units,
+        name="bad",
+    )
     with pytest.raises(NumericalError, match="NaN"):
         export_linear_model(tmp_path / "bad.mat", bad)
     with pytest.raises(ParameterError, match="extra"):
@@ -242,11 +293,14 @@ def test_cli_linearize(tmp_path, fast_build, capsys, model):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("out,extra_args,key", [
-    ("model.txt", [], "--out = '{p}' is invalid: must end in .mat"),
-    ("missing/model.mat", [], "--out = '{p}' is invalid: its folder"),
-    ("model.mat", ["--mu", "inf"], "--mu = 'inf'"),
-])
+@pytest.mark.parametrize(
+    "out,extra_args,key",
+    [
+        ("model.txt", [], "--out = '{p}' is invalid: must end in .mat"),
+        ("missing/model.mat", [], "--out = '{p}' is invalid: its folder"),
+        ("model.mat", ["--mu", "inf"], "--mu = 'inf'"),
+    ],
+)
 def test_cli_linearize_bad_input(tmp_path, capsys, out, extra_args, key):
     """Documented interface: exit 2, one line naming --out or --mu, nothing written."""
     p = tmp_path / out
@@ -259,7 +313,10 @@ def test_cli_linearize_bad_input(tmp_path, capsys, out, extra_args, key):
 @pytest.mark.validation
 def test_cli_linearize_subprocess_exit_code(tmp_path):
     """The entry point as a user runs it: exit status 2, one line naming --out, no traceback."""
-    r = subprocess.run([sys.executable, "-m", "brakesqueal.cli", "linearize", str(DEFAULT), "--out",
-                        str(tmp_path / "m.csv")], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "brakesqueal.cli", "linearize", str(DEFAULT), "--out", str(tmp_path / "m.csv")],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "--out" in r.stderr and "m.csv" in r.stderr and "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == []

@@ -9,6 +9,7 @@ docs/thesis_comparison.md with the command that gives them). The canonical form 
 double modes is checked against a second input: the same modes rotated at random within
 each double pair must give the same canonical modes.
 """
+
 from __future__ import annotations
 
 import tempfile
@@ -38,22 +39,35 @@ def fe_cache(tmp_path_factory):
 def test_fe_scenarios_parse_and_name_their_model():
     """Every Ch. 4 figure has an FE twin next to its calibrated-Kirchhoff file (Figs. 4.7,
     4.9-4.14, 4.23), with the thesis' Sec. 4.3 moduli and the disc's tangential motion (eq. 4.10)."""
-    stems = {p.name[:-len("_fe.toml")] for p in FE_FILES}
-    assert {"fig4_7_alpha_kn", "fig4_9_kn_mu", "fig4_10_mu_sweep", "fig4_11_kn_sweep", "fig4_12_kn_kt_mu0",
-            "fig4_13_kn_kt", "fig4_14_damping", "fig4_23_corner_neutral"} <= stems
+    stems = {p.name[: -len("_fe.toml")] for p in FE_FILES}
+    assert {
+        "fig4_7_alpha_kn",
+        "fig4_9_kn_mu",
+        "fig4_10_mu_sweep",
+        "fig4_11_kn_sweep",
+        "fig4_12_kn_kt_mu0",
+        "fig4_13_kn_kt",
+        "fig4_14_damping",
+        "fig4_23_corner_neutral",
+    } <= stems
     for p in FE_FILES:
         sc = load_scenario(p)
         assert (sc.disc.model, sc.pin.model) == ("fe", "fe"), p.name
         assert sc.disc.youngs_modulus == 212e9 and sc.pin.youngs_modulus == 241e9
         assert sc.disc.tangential_coupling
-        assert (ROOT / "scenarios" / (p.name[:-len("_fe.toml")] + ".toml")).is_file()
+        assert (ROOT / "scenarios" / (p.name[: -len("_fe.toml")] + ".toml")).is_file()
 
 
 @pytest.mark.conformance
-@pytest.mark.parametrize("table, key", [({"disc": {"model": "plate"}}, "disc.model"),
-                                        ({"pin": {"model": "solid"}}, "pin.model"),
-                                        ({"disc": {"model": "fe", "modal_file": "d.uff"}}, "disc.modal_file"),
-                                        ({"pin": {"model": "fe", "chuck_length": -0.01}}, "pin.chuck_length")])
+@pytest.mark.parametrize(
+    "table, key",
+    [
+        ({"disc": {"model": "plate"}}, "disc.model"),
+        ({"pin": {"model": "solid"}}, "pin.model"),
+        ({"disc": {"model": "fe", "modal_file": "d.uff"}}, "disc.modal_file"),
+        ({"pin": {"model": "fe", "chuck_length": -0.01}}, "pin.chuck_length"),
+    ],
+)
 def test_bad_model_keys_are_refused_by_name(table, key):
     """ParameterError names the key before anything is computed (scenarios/README.md rules)."""
     with pytest.raises(ParameterError) as err:
@@ -74,7 +88,7 @@ def test_canonical_pin_modes_do_not_depend_on_the_rotation_within_double_modes()
     for k in (0, 2, 4, 6):  # pairs: rigid (axial, torsion), bending 1, 2, 3
         theta = rng.uniform(0, 2 * np.pi)
         c, s = np.cos(theta), np.sin(theta)
-        V[k:k + 2] = np.array([[c, s], [-s, c]]) @ V[k:k + 2]
+        V[k : k + 2] = np.array([[c, s], [-s, c]]) @ V[k : k + 2]
     rot, fam2 = canonical_pin_modes(SolidModes(modes.model, modes.frequencies_hz, V), pm)
     scale = np.abs(ref.shapes).max()
     assert np.abs(rot.shapes - ref.shapes).max() <= 1e-9 * scale

@@ -9,6 +9,7 @@ constant of that order is measured on the coarse mesh and predicts the fine one;
 solvers are the same problem's, so they agree to the solvers' tolerances; the canonical form must not depend on the
 rotation an eigen-solver returns within a pair (checked with random rotations).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -58,7 +59,7 @@ def test_canonical_form_independent_of_the_rotation_in_a_pair(coarse):
         if k + 1 < f.size and abs(f[k + 1] / f[k] - 1) < 1e-6:
             a = rng.uniform(0, 2 * np.pi)
             R = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
-            V[k:k + 2] = R @ V[k:k + 2]
+            V[k : k + 2] = R @ V[k : k + 2]
             k += 2
         else:
             V[k] *= -1
@@ -75,8 +76,9 @@ def test_backends_and_block_method_give_the_same_modes(coarse, backend):
     block Krylov method on each installed factorisation: frequencies to 1e-9, canonical
     shapes to 1e-6 of their largest entry."""
     model, _, three = coarse
-    other = canonical_disc_modes(solve_solid(model, N_COARSE, 10.0, EigenSolver(backend=backend, method="block",
-                                                                                 block=8)))
+    other = canonical_disc_modes(
+        solve_solid(model, N_COARSE, 10.0, EigenSolver(backend=backend, method="block", block=8))
+    )
     assert np.allclose(other.modes.frequencies_hz, three.modes.frequencies_hz, rtol=1e-9, atol=0)
     assert np.max(np.abs(other.modes.shapes - three.modes.shapes)) < 1e-6 * np.abs(three.modes.shapes).max()
 
@@ -91,8 +93,10 @@ def test_eigen_solver_rejects_bad_options():
 
 @pytest.mark.validation
 @pytest.mark.slow
-@pytest.mark.skipif(available_backends() == ("superlu",),
-                    reason="needs pypardiso or scikit-sparse (SuperLU: ~100 s and ~6.7 GB for this mesh)")
+@pytest.mark.skipif(
+    available_backends() == ("superlu",),
+    reason="needs pypardiso or scikit-sparse (SuperLU: ~100 s and ~6.7 GB for this mesh)",
+)
 def test_ch4_disc_full_3d_equals_fourier():
     """Sec. 4.2.1 / 4.3: the thesis' disc mesh (16 x 120 x 4 hex20, bore clamped, E 212 GPa)
     in full 3D gives the 56 eigenpairs below 20 kHz of the Fourier reduction (6 of order 0,

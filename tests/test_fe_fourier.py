@@ -1,5 +1,6 @@
 """Fourier (axisymmetric-harmonic) FE path: thesis Tables 3.1-3.4, an analytic torsion check,
 AutoMAC families of Sec. 3.4.6.2 and bad input."""
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -123,8 +124,9 @@ def test_torsion_modes_match_bessel_solution():
     for ne in (10, 20, 40):  # the 1/r part of u_theta near the small bore needs radial refinement
         sec = disc_section(AnnularDisc(radial_elements=ne, thickness_elements=1))
         hm = solve_harmonic(sec, mat, 0, max_frequency=20000.0)
-        torsion = [f for f, U in zip(hm.frequencies_hz, hm.shapes)
-                   if np.abs(U[:, [0, 2]]).max() < 1e-9 * np.abs(U).max()]
+        torsion = [
+            f for f, U in zip(hm.frequencies_hz, hm.shapes) if np.abs(U[:, [0, 2]]).max() < 1e-9 * np.abs(U).max()
+        ]
         errors.append(abs(torsion[0] / exact[0] - 1))
     assert np.allclose(torsion[:2], exact, rtol=5e-5), (torsion[:2], exact)
     assert errors[0] > 4 * errors[1] > 16 * errors[2]  # converges at least as h^2 (here ~h^3)
@@ -135,6 +137,7 @@ def test_torsion_modes_match_bessel_solution():
 def test_mass_normalisation_of_section_shapes():
     # definition: c_n * U^T M_section U = 1 with c_n = pi (n >= 1) -> 3D modal mass 1 kg
     from brakesqueal.fe.fourier import harmonic_matrices
+
     sec = disc_section(AnnularDisc(radial_elements=3, thickness_elements=2))
     hm = solve_harmonic(sec, STEEL_CH3, 2, count=3)
     _, M = harmonic_matrices(sec, STEEL_CH3, 2)
@@ -143,14 +146,17 @@ def test_mass_normalisation_of_section_shapes():
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(thickness=0.0), "disc.thickness"),
-    (dict(inner_radius=0.2), "disc.inner_radius"),
-    (dict(inner_radius=0.15), "disc.inner_radius"),
-    (dict(circumferential_elements=2), "disc.circumferential_elements"),
-    (dict(radial_elements=0), "disc.radial_elements"),
-    (dict(boundary="hinged"), "disc.boundary"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(thickness=0.0), "disc.thickness"),
+        (dict(inner_radius=0.2), "disc.inner_radius"),
+        (dict(inner_radius=0.15), "disc.inner_radius"),
+        (dict(circumferential_elements=2), "disc.circumferential_elements"),
+        (dict(radial_elements=0), "disc.radial_elements"),
+        (dict(boundary="hinged"), "disc.boundary"),
+    ],
+)
 def test_bad_disc_input(kwargs, name):
     """Documented interface: each bad disc field is refused with its name."""
     with pytest.raises(ParameterError) as exc:
@@ -159,13 +165,16 @@ def test_bad_disc_input(kwargs, name):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("kwargs, name", [
-    (dict(thickness=0.0), "tophat.thickness"),
-    (dict(inner_radius=0.2), "tophat.inner_radius"),
-    (dict(circumferential_elements=1), "tophat.circumferential_elements"),
-    (dict(boundary="clamped_bore"), "tophat.boundary"),
-    (dict(cylinder_length=0.005), "tophat.cylinder_length"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(thickness=0.0), "tophat.thickness"),
+        (dict(inner_radius=0.2), "tophat.inner_radius"),
+        (dict(circumferential_elements=1), "tophat.circumferential_elements"),
+        (dict(boundary="clamped_bore"), "tophat.boundary"),
+        (dict(cylinder_length=0.005), "tophat.cylinder_length"),
+    ],
+)
 def test_bad_tophat_input(kwargs, name):
     """Documented interface: each bad tophat field is refused with its name."""
     with pytest.raises(ParameterError) as exc:
@@ -189,6 +198,7 @@ def test_fe_modes_refuses_unknown_model(tmp_path):
     """Documented interface: an unknown model is refused by name and no output folder is
     created."""
     from brakesqueal.studies.model.fe_report import run_fe_modes
+
     with pytest.raises(ParameterError) as exc:
         run_fe_modes("table3.9", tmp_path / "out")
     assert exc.value.name == "fe-modes.model" and not (tmp_path / "out").exists()

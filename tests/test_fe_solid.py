@@ -1,5 +1,6 @@
 """Full 3D hex20 path (scikit-fem) against the Fourier path; the 3D pin (Sec. 4.2.2); UFF
 export of the Ch. 4 disc and pin into the components and the linear pin-on-disc model."""
+
 from pathlib import Path
 
 import numpy as np
@@ -127,8 +128,9 @@ def test_ch4_disc_and_pin_through_uff_into_the_linear_model(pin, tmp_path):
     r = sec.nodes[top, 0]
     j = int(np.argmin(np.abs(r - 0.12)))
     col = [i for i, lab in enumerate(disc.labels) if lab == "(3,0)c"][0]
-    assert np.isclose(disc.normal_shapes(np.array([r[j]]), np.array([0.0]))[0, col],
-                      modes.shapes[k][top[j], 2], rtol=1e-4)
+    assert np.isclose(
+        disc.normal_shapes(np.array([r[j]]), np.array([0.0]))[0, col], modes.shapes[k][top[j], 2], rtol=1e-4
+    )
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     system = fe_system(sc, str(tmp_path / "disc.uff"), str(tmp_path / "pin.uff"))
     rep = cea_report(system, 0.15)

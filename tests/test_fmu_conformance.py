@@ -18,6 +18,7 @@ quantities, the FMUs' documented
 defaults (python_slaves/*.py) and the monolithic reference model
 (brakesqueal.assembly.monolithic, an independent code path for the same equations).
 """
+
 import logging
 import math
 import sys
@@ -143,39 +144,133 @@ def test_every_real_has_a_declared_unit(built, ident):
 # line are per unit length (N/m / m, N s/m / m); friction-law parameters act on the normalised
 # velocity V = V_rel / V0 (components.friction) and are dimensionless
 _BODY = {"youngs_modulus": "Pa", "density": "kg/m^3", "poisson_ratio": "1", "max_frequency": "Hz"}
-_CONTACT = {"radius": "m", "normal_stiffness_per_length": "N/m^2", "normal_damping_per_length": "N s/m^2",
-            "inclination_deg": "deg", "min_reference_speed": "m/s", "friction.thesis.a1": "1",
-            "friction.stribeck.stribeck_velocity": "1", "normal_force": "N", "friction_force": "N",
-            "friction_coefficient": "1", "relative_velocity": "m/s", "f_n[0]": "N", "f_t[0]": "N"}
+_CONTACT = {
+    "radius": "m",
+    "normal_stiffness_per_length": "N/m^2",
+    "normal_damping_per_length": "N s/m^2",
+    "inclination_deg": "deg",
+    "min_reference_speed": "m/s",
+    "friction.thesis.a1": "1",
+    "friction.stribeck.stribeck_velocity": "1",
+    "normal_force": "N",
+    "friction_force": "N",
+    "friction_coefficient": "1",
+    "relative_velocity": "m/s",
+    "f_n[0]": "N",
+    "f_t[0]": "N",
+}
 UNITS = {
-    "BrakeDisc": {**_BODY, "outer_radius": "m", "thickness": "m", "damping_ratio": "1", "mistuning_mass[0]": "kg",
-                  "mistuning_angle_deg[0]": "deg", "contact_radius": "m", "q0[0]": "m kg^0.5",
-                  "dq0[0]": "m/s kg^0.5", "f_n[0]": "N", "speed": "rad/s", "acceleration": "rad/s^2", "angle": "rad",
-                  "w[0]": "m", "dw[0]": "m/s", "probe_velocity[0]": "m/s", "compliance_step": "s"},
-    "BrakePin": {**_BODY, "length": "m", "frequencies_y[0]": "Hz", "damping_y[0]": "1", "carriage_mass": "kg",
-                 "inclination_deg": "deg", "q[0]": "m kg^0.5", "f_x[0]": "N", "static_load": "N", "u_x[0]": "m",
-                 "du_y[0]": "m/s"},
-    "FrictionInterface": {**_CONTACT, "disc.w[0]": "m", "pin.du_x[0]": "m/s", "speed": "rad/s", "mu[0]": "1",
-                          "friction_damping[0]": "N s/m", "disc_surface_speed": "m/s", "nodes_in_contact": "1"},
-    "PredictiveFrictionInterface": {**_CONTACT, "disc.q[0]": "m kg^0.5", "pin.dq[0]": "m/s kg^0.5",
-                                    "substep": "s", "static_load": "N", "disc.youngs_modulus": "Pa"},
-    "RigDrive": {"speed_rpm": "rev/min", "static_load": "N", "speed": "rad/s", "acceleration": "rad/s^2",
-                 "angle": "rad", "load": "N"},
-    "LaserVibrometer": {"radius": "m", "angle": "rad", "scan_frequency": "Hz", "noise_std": "m/s",
-                        "surface_velocity": "m/s", "beam_radius": "m", "measured_velocity": "m/s"},
-    "BrakeVehicle": {"mass": "kg", "wheel_radius": "m", "initial_speed": "m/s", "friction_torque": "N m",
-                     "vehicle_speed": "m/s", "distance": "m", "vehicle_acceleration": "m/s^2", "wheel_speed": "rad/s",
-                     "normal_load_rate": "N/s"},
-    "PinOnDiscBrake": {"disc.youngs_modulus": "Pa", "pin.density": "kg/m^3", "contact.normal_stiffness_per_length":
-                       "N/m^2", "max_step": "s", "squeal_threshold": "m/s", "hold_speed": "rad/s",
-                       "disc_speed": "rad/s", "normal_load": "N", "friction_torque": "N m", "vibration_level": "m/s",
-                       "vibration_level_db": "dB", "squeal_frequency": "Hz", "contact_loss_fraction": "1"},
+    "BrakeDisc": {
+        **_BODY,
+        "outer_radius": "m",
+        "thickness": "m",
+        "damping_ratio": "1",
+        "mistuning_mass[0]": "kg",
+        "mistuning_angle_deg[0]": "deg",
+        "contact_radius": "m",
+        "q0[0]": "m kg^0.5",
+        "dq0[0]": "m/s kg^0.5",
+        "f_n[0]": "N",
+        "speed": "rad/s",
+        "acceleration": "rad/s^2",
+        "angle": "rad",
+        "w[0]": "m",
+        "dw[0]": "m/s",
+        "probe_velocity[0]": "m/s",
+        "compliance_step": "s",
+    },
+    "BrakePin": {
+        **_BODY,
+        "length": "m",
+        "frequencies_y[0]": "Hz",
+        "damping_y[0]": "1",
+        "carriage_mass": "kg",
+        "inclination_deg": "deg",
+        "q[0]": "m kg^0.5",
+        "f_x[0]": "N",
+        "static_load": "N",
+        "u_x[0]": "m",
+        "du_y[0]": "m/s",
+    },
+    "FrictionInterface": {
+        **_CONTACT,
+        "disc.w[0]": "m",
+        "pin.du_x[0]": "m/s",
+        "speed": "rad/s",
+        "mu[0]": "1",
+        "friction_damping[0]": "N s/m",
+        "disc_surface_speed": "m/s",
+        "nodes_in_contact": "1",
+    },
+    "PredictiveFrictionInterface": {
+        **_CONTACT,
+        "disc.q[0]": "m kg^0.5",
+        "pin.dq[0]": "m/s kg^0.5",
+        "substep": "s",
+        "static_load": "N",
+        "disc.youngs_modulus": "Pa",
+    },
+    "RigDrive": {
+        "speed_rpm": "rev/min",
+        "static_load": "N",
+        "speed": "rad/s",
+        "acceleration": "rad/s^2",
+        "angle": "rad",
+        "load": "N",
+    },
+    "LaserVibrometer": {
+        "radius": "m",
+        "angle": "rad",
+        "scan_frequency": "Hz",
+        "noise_std": "m/s",
+        "surface_velocity": "m/s",
+        "beam_radius": "m",
+        "measured_velocity": "m/s",
+    },
+    "BrakeVehicle": {
+        "mass": "kg",
+        "wheel_radius": "m",
+        "initial_speed": "m/s",
+        "friction_torque": "N m",
+        "vehicle_speed": "m/s",
+        "distance": "m",
+        "vehicle_acceleration": "m/s^2",
+        "wheel_speed": "rad/s",
+        "normal_load_rate": "N/s",
+    },
+    "PinOnDiscBrake": {
+        "disc.youngs_modulus": "Pa",
+        "pin.density": "kg/m^3",
+        "contact.normal_stiffness_per_length": "N/m^2",
+        "max_step": "s",
+        "squeal_threshold": "m/s",
+        "hold_speed": "rad/s",
+        "disc_speed": "rad/s",
+        "normal_load": "N",
+        "friction_torque": "N m",
+        "vibration_level": "m/s",
+        "vibration_level_db": "dB",
+        "squeal_frequency": "Hz",
+        "contact_loss_fraction": "1",
+    },
     # contact stiffness and damping of the area contact are per unit area (N/m / m^2, N s/m / m^2)
-    "DiscBrake": {"disc.youngs_modulus": "Pa", "pad.friction_material.density": "kg/m^3",
-                  "contact.normal_stiffness_per_area": "N/m^3", "contact.normal_damping_per_area": "N s/m^3",
-                  "support.piston_stiffness": "N/m", "support.piston_diameter": "m", "pad.angle_span_deg": "deg",
-                  "load.pressure": "Pa", "wheel_speed": "rad/s", "brake_pressure": "Pa", "brake_pressure_rate": "Pa/s",
-                  "piston_force": "N", "friction_torque": "N m", "vibration_level_db": "dB", "squeal_frequency": "Hz"},
+    "DiscBrake": {
+        "disc.youngs_modulus": "Pa",
+        "pad.friction_material.density": "kg/m^3",
+        "contact.normal_stiffness_per_area": "N/m^3",
+        "contact.normal_damping_per_area": "N s/m^3",
+        "support.piston_stiffness": "N/m",
+        "support.piston_diameter": "m",
+        "pad.angle_span_deg": "deg",
+        "load.pressure": "Pa",
+        "wheel_speed": "rad/s",
+        "brake_pressure": "Pa",
+        "brake_pressure_rate": "Pa/s",
+        "piston_force": "N",
+        "friction_torque": "N m",
+        "vibration_level_db": "dB",
+        "squeal_frequency": "Hz",
+    },
 }
 
 
@@ -193,17 +288,47 @@ def test_units_are_those_of_the_physical_quantities(built, ident):
 
 # parameters whose physics bounds them (components' validation: > 0, >= 0, ranges); the
 # LDV's scan_frequency is signed for a circular scan (> 0 only for a line scan): no bound
-BOUNDED = {"BrakeDisc": ("thickness", "outer_radius", "inner_radius", "youngs_modulus", "density",
-                         "poisson_ratio", "damping_ratio", "contact_radius"),
-           "BrakePin": ("length", "width", "depth", "youngs_modulus", "density", "carriage_mass", "inclination_deg"),
-           "FrictionInterface": ("radius", "normal_stiffness_per_length", "normal_damping_per_length",
-                                 "inclination_deg", "min_reference_speed", "friction.thesis.eta"),
-           "RigDrive": ("speed_rpm", "static_load"), "LaserVibrometer": ("radius", "line_start_radius", "noise_std"),
-           "PinOnDiscBrake": ("disc.thickness", "pin.length", "contact.normal_stiffness_per_length", "max_step",
-                              "sample_interval", "hold_speed"),
-           "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio"),
-           "DiscBrake": ("disc.thickness", "pad.friction_thickness", "contact.normal_stiffness_per_area",
-                         "support.piston_diameter", "load.pressure", "max_step", "sample_interval")}
+BOUNDED = {
+    "BrakeDisc": (
+        "thickness",
+        "outer_radius",
+        "inner_radius",
+        "youngs_modulus",
+        "density",
+        "poisson_ratio",
+        "damping_ratio",
+        "contact_radius",
+    ),
+    "BrakePin": ("length", "width", "depth", "youngs_modulus", "density", "carriage_mass", "inclination_deg"),
+    "FrictionInterface": (
+        "radius",
+        "normal_stiffness_per_length",
+        "normal_damping_per_length",
+        "inclination_deg",
+        "min_reference_speed",
+        "friction.thesis.eta",
+    ),
+    "RigDrive": ("speed_rpm", "static_load"),
+    "LaserVibrometer": ("radius", "line_start_radius", "noise_std"),
+    "PinOnDiscBrake": (
+        "disc.thickness",
+        "pin.length",
+        "contact.normal_stiffness_per_length",
+        "max_step",
+        "sample_interval",
+        "hold_speed",
+    ),
+    "BrakeVehicle": ("mass", "wheel_radius", "initial_speed", "gear_ratio"),
+    "DiscBrake": (
+        "disc.thickness",
+        "pad.friction_thickness",
+        "contact.normal_stiffness_per_area",
+        "support.piston_diameter",
+        "load.pressure",
+        "max_step",
+        "sample_interval",
+    ),
+}
 
 
 @pytest.mark.conformance
@@ -224,8 +349,10 @@ def test_bounded_parameters_carry_min_max(built, ident):
     if ident == "BrakeDisc":
         # thickness within the stated body-dimension range (errors.LENGTH_RANGE, checked by the plate)
         assert (float(by_name["thickness"].min), float(by_name["thickness"].max)) == LENGTH_RANGE
-        assert (float(by_name["poisson_ratio"].min), float(by_name["poisson_ratio"].max)) == \
-            (math.nextafter(-1.0, 0.0), math.nextafter(0.5, 0.0))
+        assert (float(by_name["poisson_ratio"].min), float(by_name["poisson_ratio"].max)) == (
+            math.nextafter(-1.0, 0.0),
+            math.nextafter(0.5, 0.0),
+        )
     if ident == "FrictionInterface":
         law = by_name["friction_law"]
         assert law.type == "Integer" and (int(law.min), int(law.max)) == (1, 5)
@@ -246,16 +373,22 @@ def test_a_value_below_min_is_refused_before_running(built, ident):
     v = next(x for x in md.modelVariables if x.name == BOUNDED[ident][0])
     messages = []
     with pytest.raises(Exception, match="fmi2ExitInitializationMode"):
-        fmpy.simulate_fmu(str(built[ident]), stop_time=1e-5, output_interval=1e-5,
-                          start_values={v.name: _below_min(v)}, logger=lambda *a: messages.append(a))
+        fmpy.simulate_fmu(
+            str(built[ident]),
+            stop_time=1e-5,
+            output_interval=1e-5,
+            start_values={v.name: _below_min(v)},
+            logger=lambda *a: messages.append(a),
+        )
     assert any(v.name.encode() in m[-1] and m[2] == 3 for m in messages)
 
 
 # standalone simulation --------------------------------------------------------------
 def _simulate(path, stop_time=5e-5, step=1e-5, **kw):
     messages = []
-    res = fmpy.simulate_fmu(str(path), stop_time=stop_time, output_interval=step,
-                            logger=lambda *a: messages.append(a), **kw)
+    res = fmpy.simulate_fmu(
+        str(path), stop_time=stop_time, output_interval=step, logger=lambda *a: messages.append(a), **kw
+    )
     errors = [m for m in messages if m[2] >= 3]  # fmi2Error and worse
     assert errors == []
     assert len(res) == round(stop_time / step) + 1
@@ -368,8 +501,9 @@ def monolithic_from_rest(fig55_scenario):
     from brakesqueal.assembly.monolithic import SimulationOptions, simulate
 
     ps = fig55_scenario.build_system()
-    res = simulate(ps, SimulationOptions(stop_time=2e-3, sample_rate=1e6, chunks=4, progress=False),
-                   x0=np.zeros(2 * ps.n))
+    res = simulate(
+        ps, SimulationOptions(stop_time=2e-3, sample_rate=1e6, chunks=4, progress=False), x0=np.zeros(2 * ps.n)
+    )
     q0 = ps.static_equilibrium()
     static = ps.contact_state(0.0, q0, np.zeros_like(q0)).normal_force.sum()
     return res.channels["normal_force"], static
@@ -401,7 +535,7 @@ def test_libcosim_runs_the_five_fmus_connected(fig55_scenario, built, monolithic
     assert np.all(nf[50:] > 0) and nf[-1] > 0.5 * static
     assert forces[50:, 1].min() > 0  # every node in contact
     # and it follows the monolithic model from the same start (sample k: t = (k+1) us)
-    ref = mono[1:steps + 1]
+    ref = mono[1 : steps + 1]
     peak = np.abs(ref).max()
     assert peak > 1.5 * static  # the dynamic overshoot of the suddenly applied load
     assert np.abs(nf - ref).max() < 0.01 * peak

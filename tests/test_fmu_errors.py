@@ -5,6 +5,7 @@ variable ``initialization_error`` (value reference 0) in ``fmi2ExitInitializatio
 everything else is forwarded to the pythonfmu binary, which these tests also exercise:
 simulation with defaults, FMU state get/set and serialization.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -54,7 +55,8 @@ FMI2_FUNCTIONS = (
     "fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate fmi2SerializedFMUstateSize "
     "fmi2SerializeFMUstate fmi2DeSerializeFMUstate fmi2GetDirectionalDerivative fmi2SetRealInputDerivatives "
     "fmi2GetRealOutputDerivatives fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus "
-    "fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus").split()
+    "fmi2GetIntegerStatus fmi2GetBooleanStatus fmi2GetStringStatus"
+).split()
 STEP = 1e-5
 
 
@@ -86,8 +88,7 @@ class Host:
         self.vars = {v.name: v for v in self.md.modelVariables}
         self.messages: list = []
         self.callbacks = _callbacks(self.messages)  # kept alive as long as the instance
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=folder, modelIdentifier=ident,
-                               instanceName=ident)
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=folder, modelIdentifier=ident, instanceName=ident)
         self.slave.instantiate(callbacks=self.callbacks)
         self.slave.setupExperiment(startTime=0.0)
         self.slave.enterInitializationMode()
@@ -95,8 +96,12 @@ class Host:
     def set(self, values: dict) -> None:
         for name, value in values.items():
             v = self.vars[name]
-            setter = {"Real": self.slave.setReal, "Integer": self.slave.setInteger,
-                      "Boolean": self.slave.setBoolean, "String": self.slave.setString}[v.type]
+            setter = {
+                "Real": self.slave.setReal,
+                "Integer": self.slave.setInteger,
+                "Boolean": self.slave.setBoolean,
+                "String": self.slave.setString,
+            }[v.type]
             setter([v.valueReference], [value])
 
     def outputs(self) -> np.ndarray:
@@ -161,15 +166,21 @@ def test_invalid_parameter_is_an_error_and_instance_recovers(unpacked, ident):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("ident, values, message", [
-    ("RigDrive", {"speed_rpm": -5.0}, "RigDrive: speed_rpm = -5.0 is invalid: must be > 0 rev/min"),
-    ("RigDrive", {"speed_rpm": float("nan")}, "RigDrive: speed_rpm = nan is invalid: must be a finite number"),
-    ("RigDrive", {"profile": "1 4; 0 5"}, "RigDrive: profile = (1.0, 0.0) is invalid: times must start at 0 and "
-     "increase strictly"),
-    ("LaserVibrometer", {"noise_std": -1.0}, "LaserVibrometer: noise_std = -1.0 is invalid"),
-    ("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid"),
-    ("BrakePin", {"max_frequency": 1e6}, "max_frequency = 1000000.0 is invalid: gives"),  # more modes than slots
-])
+@pytest.mark.parametrize(
+    "ident, values, message",
+    [
+        ("RigDrive", {"speed_rpm": -5.0}, "RigDrive: speed_rpm = -5.0 is invalid: must be > 0 rev/min"),
+        ("RigDrive", {"speed_rpm": float("nan")}, "RigDrive: speed_rpm = nan is invalid: must be a finite number"),
+        (
+            "RigDrive",
+            {"profile": "1 4; 0 5"},
+            "RigDrive: profile = (1.0, 0.0) is invalid: times must start at 0 and increase strictly",
+        ),
+        ("LaserVibrometer", {"noise_std": -1.0}, "LaserVibrometer: noise_std = -1.0 is invalid"),
+        ("BrakeDisc", {"mistuning_mass[0]": -0.1}, "mistuning_mass[0] = -0.1 is invalid"),
+        ("BrakePin", {"max_frequency": 1e6}, "max_frequency = 1000000.0 is invalid: gives"),  # more modes than slots
+    ],
+)
 def test_more_invalid_values(unpacked, ident, values, message):
     """More invalid values, each reported once as fmi2Error with the message of the slave's
     rule."""
@@ -210,8 +221,9 @@ def test_defaults_simulate(fmus, ident):
     """Each FMU simulates with its documented default parameters under fmpy.simulate_fmu:
     finite outputs, no error messages."""
     messages = []
-    res = fmpy.simulate_fmu(str(fmus[ident]), stop_time=2e-4, output_interval=1e-4,
-                            logger=lambda *a: messages.append(a))
+    res = fmpy.simulate_fmu(
+        str(fmus[ident]), stop_time=2e-4, output_interval=1e-4, logger=lambda *a: messages.append(a)
+    )
     assert len(res) == 3 and math.isclose(res["time"][-1], 2e-4)
     for col in res.dtype.names:
         if res.dtype[col].kind == "f":
@@ -306,8 +318,23 @@ def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     if headers and include is None:
         pytest.skip("fmpy ships no FMI 2.0 headers")
     lib = tmp_path / "Lonely.so"
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c11", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-           *([f"-I{include}"] if headers else []), str(wrapper_source()), "-o", str(lib), "-ldl", "-pthread"]
+    cmd = [
+        cc,
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-std=c11",
+        "-Wall",
+        "-Wextra",
+        "-Wpedantic",
+        "-Werror",
+        *([f"-I{include}"] if headers else []),
+        str(wrapper_source()),
+        "-o",
+        str(lib),
+        "-ldl",
+        "-pthread",
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     dll = ctypes.CDLL(str(lib))
@@ -319,8 +346,15 @@ def test_wrapper_compiles_warning_free_and_exports_fmi2(tmp_path, headers):
     messages = []
     cb = _callbacks(messages)
     dll.fmi2Instantiate.restype = ctypes.c_void_p
-    dll.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
-                                    ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+    dll.fmi2Instantiate.argtypes = [
+        ctypes.c_char_p,
+        ctypes.c_int,
+        ctypes.c_char_p,
+        ctypes.c_char_p,
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_int,
+    ]
     assert dll.fmi2Instantiate(b"x", 1, b"{}", b"file:///", ctypes.addressof(cb), 0, 0) is None
     assert len(messages) == 1 and messages[0][0] == fmi2Error
     assert f"Lonely{INNER_SUFFIX}" in messages[0][2] and "cannot load" in messages[0][2]
@@ -380,9 +414,10 @@ def test_wrong_value_references_and_types_are_refused(unpacked):
     host = Host(unpacked, "RigDrive")
     try:
         s = host.slave
-        _refused(host, s.getReal, [0], match="value reference 0 is the String variable 'initialization_error', "
-                 "not a Real")
-        _refused(host, s.getInteger, [10 ** 6], match="value reference 1000000 is not a variable of RigDrive")
+        _refused(
+            host, s.getReal, [0], match="value reference 0 is the String variable 'initialization_error', not a Real"
+        )
+        _refused(host, s.getInteger, [10**6], match="value reference 1000000 is not a variable of RigDrive")
         out = next(v for v in host.md.modelVariables if v.causality == "output" and v.type == "Real")
         _refused(host, s.setReal, [out.valueReference], [1.0], match=f"'{out.name}' cannot be set")
         s.exitInitializationMode()
@@ -410,11 +445,13 @@ def test_states_of_other_instances_are_refused(unpacked):
         blob = drive.slave.serializeFMUstate(foreign)
         own = ldv.slave.serializeFMUstate(ldv.slave.getFMUstate())
         build = own.split(b"\n")[2]
-        cases = {"another model": blob,
-                 "another build": own.replace(build, b"0" * len(build), 1),
-                 "wrong size": own[:-5],
-                 "damaged (checksum)": own[:-2] + bytes([own[-2] ^ 1]) + own[-1:],
-                 "not a serialized brakesqueal FMU state": b'{"__scalars__": {}}'}
+        cases = {
+            "another model": blob,
+            "another build": own.replace(build, b"0" * len(build), 1),
+            "wrong size": own[:-5],
+            "damaged (checksum)": own[:-2] + bytes([own[-2] ^ 1]) + own[-1:],
+            "not a serialized brakesqueal FMU state": b'{"__scalars__": {}}',
+        }
         for why, data in cases.items():
             _refused(ldv, ldv.slave.deSerializeFMUstate, data, match=why)
         _refused(ldv, ldv.slave.setFMUstate, foreign, match="was not made by LaserVibrometer")

@@ -16,6 +16,7 @@
   at fmi3SetFloat64 with nothing set, a fixed parameter cannot be set during the run;
 * the FMU state round trip (get, serialize, deserialize, set) continues bit-identically.
 """
+
 import logging
 import math
 import shutil
@@ -61,12 +62,15 @@ class _Slave:
         self.version = 3 if md.fmiVersion.startswith("3") else 2
         self.dir = extract(str(path))
         cls = FMU3Slave if self.version == 3 else FMU2Slave
-        self.fmu = cls(guid=md.guid, unzipDirectory=self.dir, modelIdentifier=md.coSimulation.modelIdentifier,
-                       instanceName=name)
+        self.fmu = cls(
+            guid=md.guid, unzipDirectory=self.dir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name
+        )
         self.vars = {v.name: v for v in md.modelVariables}
         if self.version == 3:
-            self.fmu.instantiate(loggingOn=False, logMessage=lambda env, status, category, message:
-                                 log.append((int(status), message.decode())))
+            self.fmu.instantiate(
+                loggingOn=False,
+                logMessage=lambda env, status, category, message: log.append((int(status), message.decode())),
+            )
         else:
             self.fmu.instantiate()
 
@@ -108,8 +112,10 @@ class _Slave:
             return
         where = [self._where(n) for n in names]
         arrays = list(dict.fromkeys(v.name for v, _ in where))
-        current = {a: list(self.fmu.getFloat64([self.vars[a].valueReference], nValues=self._size(self.vars[a])))
-                   for a in arrays}
+        current = {
+            a: list(self.fmu.getFloat64([self.vars[a].valueReference], nValues=self._size(self.vars[a])))
+            for a in arrays
+        }
         for (v, k), x in zip(where, values):
             current[v.name][k or 0] = float(x)
         self.fmu.setFloat64([self.vars[a].valueReference for a in arrays], [x for a in arrays for x in current[a]])
@@ -140,6 +146,7 @@ def test_every_fmi2_fmu_has_its_fmi3_version():
     """Documented interface (docs/fmus.md): build-fmus --fmi 3 builds every FMU that build-fmus
     builds, each from ``python_slaves/<x>_fmi3.py`` naming the FMI 2.0 slave ``<x>_fmu.py``."""
     from brakesqueal.cosim.build import ALL_SLAVES
+
     missing = sorted(set(ALL_SLAVES) - set(FMI3_SLAVES))
     assert missing == [], f"add python_slaves/<x>_fmi3.py and its FMI3_SLAVES entry for {missing}"
     for ident, script in FMI3_SLAVES.items():
@@ -156,6 +163,7 @@ def test_fmi3_xsd_accepts_every_model_description_and_rejects_a_broken_one(fmi3_
     from pathlib import Path
 
     from lxml import etree
+
     schema = etree.XMLSchema(file=str(Path(fmpy.__file__).parent / "schema" / "fmi3" / "fmi3ModelDescription.xsd"))
     for ident, path in fmi3_fmus.items():
         root = etree.fromstring(zipfile.ZipFile(path).read("modelDescription.xml"))
@@ -300,8 +308,17 @@ def test_brake_fmu_gives_the_fmi2_numbers(private_fmus, fmi3_fmus):
     """PinOnDiscBrake: 8 steps of 1 ms (its DefaultExperiment step) over a disc speed ramp from
     4 rev/min and a load step; every Real output of the FMI 3.0 FMU equals the FMI 2.0 one
     (exact identity, as above)."""
-    outputs = ["friction_torque", "normal_force", "friction_force", "friction_coefficient", "relative_velocity",
-               "vibration_level", "squeal_frequency", "contact_loss_fraction", "disc_normal_velocity"]
+    outputs = [
+        "friction_torque",
+        "normal_force",
+        "friction_force",
+        "friction_coefficient",
+        "relative_velocity",
+        "vibration_level",
+        "squeal_frequency",
+        "contact_loss_fraction",
+        "disc_normal_velocity",
+    ]
     runs = []
     for paths in (private_fmus, fmi3_fmus):
         log: list = []
@@ -351,11 +368,13 @@ def test_start_time_reaches_the_slave(private_fmus, fmi3_fmus):
 def _fmi2_message(path, name, value):
     """The FMI 2.0 FMU's log messages for a refused parameter (the check's other interface)."""
     from brakesqueal.cosim.fmu_log import host_callbacks, release_callbacks
+
     messages = []
     md = read_model_description(str(path))
     d = extract(str(path))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="disc")
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="disc"
+    )
     callbacks = host_callbacks(lambda status, category, message: messages.append(message))
     try:
         fmu.instantiate(callbacks=callbacks)
@@ -380,6 +399,7 @@ def test_refusals_are_fmi3_errors_with_the_fmi2_messages(private_fmus, fmi3_fmus
     the wrong type or of no variable refused (fmi3Error, the instance goes on); a
     brake step that is not a multiple of sample_interval is fmi3Discard (= 2), logged."""
     from fmpy.fmi1 import FMICallException
+
     log: list = []
     s = _Slave(fmi3_fmus["BrakeDisc"], "disc", log)
     try:
@@ -478,17 +498,21 @@ def test_fmi3_fmu_of_other_code_is_refused_at_instantiation(fmi3_fmus):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("ident, knowns, unknowns", [
-    ("BrakeDisc", ("f_n", "f_t"), ("w", "dw", "probe_velocity")),
-    ("BrakePin", ("f_x", "f_y"), ("u_x", "du_y", "q")),
-    ("FrictionInterface", ("disc.w", "pin.u_x", "pin.du_y"), ("f_n", "f_t", "f_x")),
-])
+@pytest.mark.parametrize(
+    "ident, knowns, unknowns",
+    [
+        ("BrakeDisc", ("f_n", "f_t"), ("w", "dw", "probe_velocity")),
+        ("BrakePin", ("f_x", "f_y"), ("u_x", "du_y", "q")),
+        ("FrictionInterface", ("disc.w", "pin.u_x", "pin.du_y"), ("f_n", "f_t", "f_x")),
+    ],
+)
 def test_directional_derivatives_are_the_fmi2_ones(private_fmus, fmi3_fmus, ident, knowns, unknowns):
     """fmi3GetDirectionalDerivative (providesDirectionalDerivatives; our shim routes it to the
     FMI 2.0 slave) equals fmi2GetDirectionalDerivative of the FMI 2.0 FMU for the same seed over
     the whole force / motion arrays, bit for bit (exact identity: the same slave code); a known
     that is not an input with a derivative is fmi3Error, logged with its name."""
     from fmpy.fmi1 import FMICallException
+
     md2, md3 = read_model_description(str(private_fmus[ident])), read_model_description(str(fmi3_fmus[ident]))
     cs3 = ET.fromstring(zipfile.ZipFile(fmi3_fmus[ident]).read("modelDescription.xml")).find("CoSimulation")
     assert cs3.get("providesDirectionalDerivatives") == "true"  # fmpy 0.3.32 reads only the FMI 2.0 spelling
@@ -511,12 +535,20 @@ def test_directional_derivatives_are_the_fmi2_ones(private_fmus, fmi3_fmus, iden
                 uu = [v2[f"{n}[{k}]"].valueReference for n in unknowns for k in range(size[n])]
                 results.append(np.array(s.fmu.getDirectionalDerivative(uu, ku, list(seed))))
             else:
-                results.append(np.array(s.fmu.getDirectionalDerivative(
-                    [v3[n].valueReference for n in unknowns], [v3[n].valueReference for n in knowns], list(seed),
-                    sum(size[n] for n in unknowns))))
+                results.append(
+                    np.array(
+                        s.fmu.getDirectionalDerivative(
+                            [v3[n].valueReference for n in unknowns],
+                            [v3[n].valueReference for n in knowns],
+                            list(seed),
+                            sum(size[n] for n in unknowns),
+                        )
+                    )
+                )
                 with pytest.raises(FMICallException, match="status 3"):
-                    s.fmu.getDirectionalDerivative([v3[unknowns[0]].valueReference], [v3["time"].valueReference],
-                                                   [1.0], size[unknowns[0]])
+                    s.fmu.getDirectionalDerivative(
+                        [v3[unknowns[0]].valueReference], [v3["time"].valueReference], [1.0], size[unknowns[0]]
+                    )
                 logs = [m for status, m in log if status == 3]
         finally:
             s.close()
@@ -531,6 +563,7 @@ def test_fmi3_builds_are_reproducible_and_tracked(tmp_path):
     """Documented interface (docs/fmus.md, FMI 3.0 FMUs): building twice from the same sources
     gives the same bytes; a fresh build is not stale, a missing FMU makes it stale."""
     from brakesqueal.cosim.build_fmi3 import is_stale_fmi3
+
     a, b = build_fmus_fmi3(tmp_path / "a", force=True), build_fmus_fmi3(tmp_path / "b", force=True)
     for k in FMI3_SLAVES:
         assert a[k].read_bytes() == b[k].read_bytes(), k

@@ -8,6 +8,7 @@ logged message naming the variable of the call (or, without variables, the funct
 argument). Every sequence runs in a worker process (a segfault is counted, not fatal to
 pytest); a sequence silent for the timeout is a hang.
 """
+
 from __future__ import annotations
 
 import pytest
@@ -26,46 +27,107 @@ REGRESSIONS = {
     # a NULL string: the refusal did not name the variable (wrapper, fmi2SetString)
     "NULL string": ("RigDrive", [["instantiate"], ["set_string", ["profile"], [None]], ["free"]]),
     # 1e11 sub-steps: a hang (refused now: at most max_internal_steps internal steps a call)
-    "huge predictive step": ("PredictiveFrictionInterface", [["instantiate"], ["setup", 0.0, None, None], ["enter"],
-                                                             ["exit"], ["do_step", "now", 1e6, 1], ["free"]]),
+    "huge predictive step": (
+        "PredictiveFrictionInterface",
+        [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"], ["do_step", "now", 1e6, 1], ["free"]],
+    ),
     # np.arange of 1e35 samples: ValueError, pythonfmu's fmi2Fatal
-    "huge brake step": ("PinOnDiscBrake", [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"],
-                                           ["do_step", "now", 1e30, 1], ["free"]]),
+    "huge brake step": (
+        "PinOnDiscBrake",
+        [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"], ["do_step", "now", 1e30, 1], ["free"]],
+    ),
     # the largest double as the disc's acceleration at t = 1e10 s: OverflowError in the step, fmi2Fatal
-    "extreme acceleration": ("BrakeDisc", [["instantiate"], ["enter"], ["exit"],
-                                           ["set_real", ["acceleration"], [-1.7976931348623157e+308]],
-                                           ["do_step", 1e10, 1e-3, 1], ["free"]]),
+    "extreme acceleration": (
+        "BrakeDisc",
+        [
+            ["instantiate"],
+            ["enter"],
+            ["exit"],
+            ["set_real", ["acceleration"], [-1.7976931348623157e308]],
+            ["do_step", 1e10, 1e-3, 1],
+            ["free"],
+        ],
+    ),
     # a tunable parameter refused during the run left no unit: AttributeError in doStep, fmi2Fatal
-    "refused tunable parameter": ("LaserVibrometer", [["instantiate"], ["setup", 0.0, None, None], ["enter"],
-                                                      ["exit"], ["set_real", ["noise_std"], [-1.0]],
-                                                      ["get_real", ["measured_velocity"]], ["do_step", "now", 1e-5, 1],
-                                                      ["free"]]),
+    "refused tunable parameter": (
+        "LaserVibrometer",
+        [
+            ["instantiate"],
+            ["setup", 0.0, None, None],
+            ["enter"],
+            ["exit"],
+            ["set_real", ["noise_std"], [-1.0]],
+            ["get_real", ["measured_velocity"]],
+            ["do_step", "now", 1e-5, 1],
+            ["free"],
+        ],
+    ),
     # an input the component refuses when the outputs are computed: ParameterError in fmi2GetReal, fmi2Fatal
-    "probe off the disc": ("BrakeDisc", [["instantiate"], ["setup", 0.0, None, None], ["enter"], ["exit"],
-                                         ["set_real", ["probe_radius[0]"], [5e-324]],
-                                         ["get_real", ["probe_velocity[0]"]], ["free"]]),
+    "probe off the disc": (
+        "BrakeDisc",
+        [
+            ["instantiate"],
+            ["setup", 0.0, None, None],
+            ["enter"],
+            ["exit"],
+            ["set_real", ["probe_radius[0]"], [5e-324]],
+            ["get_real", ["probe_velocity[0]"]],
+            ["free"],
+        ],
+    ),
     # linearization_file in a folder that does not exist: ParameterError at the end of initialization
-    "linearization file nowhere": ("BrakePin", [["instantiate"], ["set_string", ["linearization_file"],
-                                                                  ["missing/dir/lin.npz"]],
-                                                ["setup", 0.0, None, None], ["enter"], ["exit"],
-                                                ["do_step", "now", 1e-5, 1], ["free"]]),
+    "linearization file nowhere": (
+        "BrakePin",
+        [
+            ["instantiate"],
+            ["set_string", ["linearization_file"], ["missing/dir/lin.npz"]],
+            ["setup", 0.0, None, None],
+            ["enter"],
+            ["exit"],
+            ["do_step", "now", 1e-5, 1],
+            ["free"],
+        ],
+    ),
     # a serialized state whose payload is no JSON under a recomputed header: JSONDecodeError, fmi2Fatal
-    "damaged state payload": ("LaserVibrometer", [["instantiate"], ["get_state", "last"], ["serialize", "last"],
-                                                  ["deserialize", "payload", 1142295953, "last"], ["free_new"]]),
+    "damaged state payload": (
+        "LaserVibrometer",
+        [
+            ["instantiate"],
+            ["get_state", "last"],
+            ["serialize", "last"],
+            ["deserialize", "payload", 1142295953, "last"],
+            ["free_new"],
+        ],
+    ),
     # refusals at the end of initialization under the package's names, not the FMU's variables
-    "circular scan at 0 Hz": ("LaserVibrometer", [["instantiate"], ["set_int", ["scan"], [2]],
-                                                  ["set_real", ["scan_frequency"], [0.0]], ["enter"], ["exit"],
-                                                  ["free"]]),
-    "negative noise seed": ("LaserVibrometer", [["instantiate"], ["set_int", ["seed"], [-1]], ["enter"], ["exit"],
-                                                ["free"]]),
-    "pin frequencies out of order": ("BrakePin", [["instantiate"], ["set_real", ["frequencies_y[0]"], [1e9]],
-                                                  ["enter"], ["exit"], ["free"]]),
-    "predictive pin damping": ("PredictiveFrictionInterface", [["instantiate"],
-                                                               ["set_real", ["pin.damping_z[0]"], [4e4]],
-                                                               ["enter"], ["exit"], ["free"]]),
+    "circular scan at 0 Hz": (
+        "LaserVibrometer",
+        [
+            ["instantiate"],
+            ["set_int", ["scan"], [2]],
+            ["set_real", ["scan_frequency"], [0.0]],
+            ["enter"],
+            ["exit"],
+            ["free"],
+        ],
+    ),
+    "negative noise seed": (
+        "LaserVibrometer",
+        [["instantiate"], ["set_int", ["seed"], [-1]], ["enter"], ["exit"], ["free"]],
+    ),
+    "pin frequencies out of order": (
+        "BrakePin",
+        [["instantiate"], ["set_real", ["frequencies_y[0]"], [1e9]], ["enter"], ["exit"], ["free"]],
+    ),
+    "predictive pin damping": (
+        "PredictiveFrictionInterface",
+        [["instantiate"], ["set_real", ["pin.damping_z[0]"], [4e4]], ["enter"], ["exit"], ["free"]],
+    ),
     # a 1000-element pin took > 5 min to build (a hang); the FMUs cap it at 120 (_fmi2.PIN_ELEMENTS)
-    "1000 pin elements": ("BrakePin", [["instantiate"], ["set_int", ["elements"], [1000]], ["enter"], ["exit"],
-                                       ["free"]]),
+    "1000 pin elements": (
+        "BrakePin",
+        [["instantiate"], ["set_int", ["elements"], [1000]], ["enter"], ["exit"], ["free"]],
+    ),
 }
 
 

@@ -9,6 +9,7 @@ refuses a NaN, +-inf or out-of-range value at fmi2SetReal with fmi2Error and a l
 naming the input, its value and the range, and sets none of the values of that call: a valid
 step after the refused calls gives bit for bit what the same step gives without them.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,17 +27,27 @@ from test_fmu_errors import Host  # noqa: E402  (the same host: fmpy, our logger
 
 pytestmark = pytest.mark.validation
 
-IDENTS = ("BrakeDisc", "BrakePin", "FrictionInterface", "LaserVibrometer", "PinOnDiscBrake", "BrakeVehicle",
-          "PredictiveFrictionInterface")
+IDENTS = (
+    "BrakeDisc",
+    "BrakePin",
+    "FrictionInterface",
+    "LaserVibrometer",
+    "PinOnDiscBrake",
+    "BrakeVehicle",
+    "PredictiveFrictionInterface",
+)
 
 
 @pytest.fixture(scope="module")
 def unpacked(private_fmus, tmp_path_factory):
     """model identifier -> (model description, extraction folder) of the FMUs with inputs."""
     from fmpy import extract, read_model_description
+
     root = tmp_path_factory.mktemp("fmu_inputs")
-    return {k: (read_model_description(str(private_fmus[k])), extract(str(private_fmus[k]), unzipdir=str(root / k)))
-            for k in IDENTS}
+    return {
+        k: (read_model_description(str(private_fmus[k])), extract(str(private_fmus[k]), unzipdir=str(root / k)))
+        for k in IDENTS
+    }
 
 
 def _inputs(md) -> list:
@@ -107,8 +118,9 @@ def test_bad_inputs_are_refused_by_name_and_change_nothing(unpacked, ident):
                     host.slave.setReal(vrs, values)
                 assert exc.value.status == fmi2Error
                 refused += 1
-                assert host.errors()[-1] == (f"{ident}: {v.name} = {bad!r} is invalid: {_allowed(v)} "
-                                             "(fmi2SetReal; nothing was set)")
+                assert host.errors()[-1] == (
+                    f"{ident}: {v.name} = {bad!r} is invalid: {_allowed(v)} (fmi2SetReal; nothing was set)"
+                )
         assert len(host.errors()) == refused
         after = _step_outputs(host, t)
         host.slave.setFMUstate(state)
@@ -132,13 +144,16 @@ def test_reported_examples_on_the_brake(unpacked):
     try:
         host.slave.exitInitializationMode()
         speed = 1e4 * 2.0 * math.pi / 60.0
-        for name, value, allowed in (("disc_speed", math.nan, f"must be in [{-speed!r}, {speed!r}] rad/s"),
-                                     ("normal_load", math.inf, "must be in [0.0, 1000000.0] N"),
-                                     ("disc_speed", 1e4, f"must be in [{-speed!r}, {speed!r}] rad/s")):
+        for name, value, allowed in (
+            ("disc_speed", math.nan, f"must be in [{-speed!r}, {speed!r}] rad/s"),
+            ("normal_load", math.inf, "must be in [0.0, 1000000.0] N"),
+            ("disc_speed", 1e4, f"must be in [{-speed!r}, {speed!r}] rad/s"),
+        ):
             with pytest.raises(FMICallException):
                 host.slave.setReal([host.vars[name].valueReference], [value])
-            assert host.errors()[-1] == (f"PinOnDiscBrake: {name} = {value!r} is invalid: {allowed} "
-                                         "(fmi2SetReal; nothing was set)")
+            assert host.errors()[-1] == (
+                f"PinOnDiscBrake: {name} = {value!r} is invalid: {allowed} (fmi2SetReal; nothing was set)"
+            )
         host.set({"disc_speed": 1000.0, "normal_load": 1e6})  # the ends of the ranges are valid
         host.step(0.0)
         host.slave.terminate()
@@ -155,8 +170,10 @@ def test_non_finite_input_derivative_is_refused(unpacked):
         vr = host.vars["f_n[0]"].valueReference
         with pytest.raises(FMICallException):
             host.slave.setRealInputDerivatives([vr], [1], [math.nan])
-        assert host.errors()[-1] == ("BrakeDisc: the derivative of f_n[0] = nan is invalid: must be finite "
-                                     "(fmi2SetRealInputDerivatives; nothing was set)")
+        assert host.errors()[-1] == (
+            "BrakeDisc: the derivative of f_n[0] = nan is invalid: must be finite "
+            "(fmi2SetRealInputDerivatives; nothing was set)"
+        )
         host.slave.setRealInputDerivatives([vr], [1], [1.0])
         host.step(0.0)
         host.slave.terminate()
@@ -174,8 +191,11 @@ def test_master_port_turns_a_refusal_into_numerical_error(private_fmus):
         inst.setup()
         inst.enter_initialization()
         inst.exit_initialization()
-        with pytest.raises(NumericalError, match=r"vehicle: fmi2SetReal refused: vehicle: friction_torque = nan "
-                                                 r"is invalid: must be finite"):
+        with pytest.raises(
+            NumericalError,
+            match=r"vehicle: fmi2SetReal refused: vehicle: friction_torque = nan "
+            r"is invalid: must be finite",
+        ):
             inst.port(["friction_torque"]).set([math.nan])
     finally:
         inst.close()

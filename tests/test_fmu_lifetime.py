@@ -13,6 +13,7 @@ runs (docs/fmus.md, "Two crashes of host processes"):
 
 Each case runs in a process of its own (a crash must fail the test, not end pytest).
 """
+
 from __future__ import annotations
 
 import json
@@ -36,8 +37,13 @@ def fmus():
 
 def _run(argv: list[str], code: str, timeout: float, **env_extra: str) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return subprocess.run(argv + ["-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout,
-                          env={**env, "OPENBLAS_NUM_THREADS": "1", **env_extra})
+    return subprocess.run(
+        argv + ["-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**env, "OPENBLAS_NUM_THREADS": "1", **env_extra},
+    )
 
 
 _ROUTING = """
@@ -98,8 +104,12 @@ def _fmu_errors(log: str) -> list[str]:
     """valgrind error records (separated by its empty "==pid== " lines) of invalid accesses
     whose stacks pass through the FMU's binaries."""
     records = re.split(r"==\d+== \n", log)
-    return [r for r in records if ("Invalid" in r or "free'd" in r)
-            and ("_pythonfmu.so" in r or "RigDrive.so" in r or "finalizePythonInterpreter" in r)]
+    return [
+        r
+        for r in records
+        if ("Invalid" in r or "free'd" in r)
+        and ("_pythonfmu.so" in r or "RigDrive.so" in r or "finalizePythonInterpreter" in r)
+    ]
 
 
 _CYCLE = """
@@ -126,9 +136,12 @@ def test_no_invalid_memory_access_of_the_fmu_binaries_at_exit(fmus):
     finalizePythonInterpreter ... 8 bytes inside a block of size 128 free'd" every run. Errors
     elsewhere (the loader's strncmp reading past short strings, CPython's GC) are not counted."""
     valgrind = shutil.which("valgrind") or pytest.skip("valgrind is not installed")
-    res = _run([valgrind, "--error-limit=no", "--num-callers=40", "--trace-children=no", sys.executable],
-               _CYCLE.format(path=str(fmus["RigDrive"])), timeout=1800,
-               PYTHONMALLOC="malloc")  # CPython's own allocator would hide the heap from valgrind
+    res = _run(
+        [valgrind, "--error-limit=no", "--num-callers=40", "--trace-children=no", sys.executable],
+        _CYCLE.format(path=str(fmus["RigDrive"])),
+        timeout=1800,
+        PYTHONMALLOC="malloc",
+    )  # CPython's own allocator would hide the heap from valgrind
     assert res.returncode == 0 and "done" in res.stdout, res.stderr[-3000:]
     bad = _fmu_errors(res.stderr)
     assert not bad, bad[0][-3000:]

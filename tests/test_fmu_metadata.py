@@ -15,6 +15,7 @@ Expected values: the component validation (brakesqueal.components.*, brakesqueal
 friction laws' dataclass defaults, the FMI 2.0 standard (Sec. 4.2.1 input derivatives) and
 the component code the FMUs delegate to.
 """
+
 import json
 import math
 import subprocess
@@ -51,15 +52,21 @@ def _slave(module: str, cls: str):
     return getattr(mod, cls)(instance_name="probe")
 
 
-SLAVES = {"BrakeDisc": ("disc_fmu", "BrakeDisc"), "BrakePin": ("pin_fmu", "BrakePin"),
-          "FrictionInterface": ("contact_fmu", "FrictionInterface"), "RigDrive": ("drive_fmu", "RigDrive"),
-          "LaserVibrometer": ("ldv_fmu", "LaserVibrometer"), "BrakeVehicle": ("vehicle_fmu", "BrakeVehicle")}
+SLAVES = {
+    "BrakeDisc": ("disc_fmu", "BrakeDisc"),
+    "BrakePin": ("pin_fmu", "BrakePin"),
+    "FrictionInterface": ("contact_fmu", "FrictionInterface"),
+    "RigDrive": ("drive_fmu", "RigDrive"),
+    "LaserVibrometer": ("ldv_fmu", "LaserVibrometer"),
+    "BrakeVehicle": ("vehicle_fmu", "BrakeVehicle"),
+}
 
 
 @pytest.mark.conformance
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the plate / beam at extreme trial values
-@pytest.mark.parametrize("ident", [pytest.param(k, marks=pytest.mark.slow) if k in ("BrakeDisc", "BrakePin") else k
-                                   for k in sorted(SLAVES)])  # disc / pin: every trial rebuilds the modes, 15-30 s
+@pytest.mark.parametrize(
+    "ident", [pytest.param(k, marks=pytest.mark.slow) if k in ("BrakeDisc", "BrakePin") else k for k in sorted(SLAVES)]
+)  # disc / pin: every trial rebuilds the modes, 15-30 s
 def test_bounds_are_where_the_validation_refuses(fmus, ident):
     """For every Real parameter with min / max: its own slave (a fresh instance, all else at
     the start values) refuses the next double outside the bound, naming the variable, and
@@ -72,8 +79,11 @@ def test_bounds_are_where_the_validation_refuses(fmus, ident):
     md = fmpy.read_model_description(str(fmus[ident]))
     slave = _slave(*SLAVES[ident])
     vars_ = {v.name: v for v in slave.vars.values()}
-    bounded = [v for v in md.modelVariables if v.type == "Real" and v.causality == "parameter"
-               and (v.min is not None or v.max is not None)]  # the inputs' ranges: tests/test_fmu_inputs.py
+    bounded = [
+        v
+        for v in md.modelVariables
+        if v.type == "Real" and v.causality == "parameter" and (v.min is not None or v.max is not None)
+    ]  # the inputs' ranges: tests/test_fmu_inputs.py
     assert bounded
     for v in bounded:
         var = vars_[v.name]
@@ -187,8 +197,13 @@ def test_input_derivatives_give_the_exact_first_order_hold(fmus):
     (components.fmu_units, the exact modal step the FMU delegates to) to 1e-12 relative,
     and differ from the held force (derivative 0) by far more; order 2 is refused."""
     h, f0, rate = 1e-5, 5.0, 2e5
-    run = subprocess.run([sys.executable, "-c", _FMU_STEPS, str(fmus["BrakeDisc"]), repr(f0), repr(rate), repr(h)],
-                         capture_output=True, text=True, check=True, cwd=tempfile.gettempdir())
+    run = subprocess.run(
+        [sys.executable, "-c", _FMU_STEPS, str(fmus["BrakeDisc"]), repr(f0), repr(rate), repr(h)],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=tempfile.gettempdir(),
+    )
     out = json.loads(run.stdout.strip().splitlines()[-1])
     assert out["interpolate"] and out["order2"] == 3  # fmi2Error
     assert not any(n.startswith(("df_n", "df_t")) for n in out["names"])

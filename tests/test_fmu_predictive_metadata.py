@@ -3,6 +3,7 @@ structured friction parameters instead of a free 'key = value' String, Integer c
 units and bounds from the parameter schema the components validate with, DefaultExperiment,
 documentation. Expected values: the component defaults (components/friction.py, scenario/spec.py),
 brakesqueal.cosim.metadata (CHOICES, EXPERIMENTS) and brakesqueal.schema."""
+
 from __future__ import annotations
 
 import sys
@@ -38,7 +39,10 @@ def test_structured_parameters_units_bounds_and_documentation(fmu):
     md = fmpy.read_model_description(str(fmu))
     by_name = {v.name: v for v in md.modelVariables}
     assert {v.name for v in md.modelVariables if v.type == "String"} == {
-        "initialization_error", "disc.modal_file", "pin.modal_file"}
+        "initialization_error",
+        "disc.modal_file",
+        "pin.modal_file",
+    }
     for law, cls in FRICTION_LAWS.items():
         for key, value in defaults_of(cls).items():
             v = by_name[f"friction.{law}.{key}"]

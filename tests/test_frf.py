@@ -1,6 +1,7 @@
 """FRFs of the linear model (thesis Ch. 7): the pole-residue sum against a direct solve of
 the second-order equations, against a simulated stepped-sine run in the time domain, the
 adaptive grid against a closed-form peak, UFF 58 / CSV round trips, the [frf] command."""
+
 import json
 from pathlib import Path
 
@@ -36,8 +37,9 @@ def _FD(system, exc, rsp):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("config", [dict(), dict(rotating=True), dict(rotating=True, friction_slope=True),
-                                    dict(contact=False)])
+@pytest.mark.parametrize(
+    "config", [dict(), dict(rotating=True), dict(rotating=True, friction_slope=True), dict(contact=False)]
+)
 def test_frf_equals_direct_second_order_solve(fig55_system, config):
     """Expected: H = D (K - w^2 M + i w C)^-1 F solved frequency by frequency (exact identity
     with the pole-residue sum of a diagonalisable first-order form, to round-off; the free pin
@@ -105,18 +107,33 @@ def test_uff58_round_trip(tmp_path, binary):
     f1 = np.arange(10.0, 500.0, 0.5)
     f2 = np.sort(np.r_[f1, 123.456, 321.0001])
     rng = np.random.default_rng(3)
-    recs = [FrfRecord(f1, rng.standard_normal(f1.size) + 1j * rng.standard_normal(f1.size), "mobility",
-                      "disc r=0.12 m", "disc r=0.12 m", 1, 3, 1, 3),
-            FrfRecord(f2, (rng.standard_normal(f2.size) + 1j) * 1e-7, "receptance", "pin tip y", "disc", 2, 2, 1, 3),
-            FrfRecord(f1, np.exp(1j * f1), "accelerance", "a", "b", 3, 1, 4, 2)]
+    recs = [
+        FrfRecord(
+            f1,
+            rng.standard_normal(f1.size) + 1j * rng.standard_normal(f1.size),
+            "mobility",
+            "disc r=0.12 m",
+            "disc r=0.12 m",
+            1,
+            3,
+            1,
+            3,
+        ),
+        FrfRecord(f2, (rng.standard_normal(f2.size) + 1j) * 1e-7, "receptance", "pin tip y", "disc", 2, 2, 1, 3),
+        FrfRecord(f1, np.exp(1j * f1), "accelerance", "a", "b", 3, 1, 4, 2),
+    ]
     path = tmp_path / "frf.uff"
     write_uff58(path, recs, binary=binary)
     back = read_uff58(path)
     assert len(back) == 3
     for a, b in zip(recs, back):
         assert (b.quantity, b.response, b.reference) == (a.quantity, a.response, a.reference)
-        assert (b.response_node, b.response_dir, b.reference_node, b.reference_dir) == \
-            (a.response_node, a.response_dir, a.reference_node, a.reference_dir)
+        assert (b.response_node, b.response_dir, b.reference_node, b.reference_dir) == (
+            a.response_node,
+            a.response_dir,
+            a.reference_node,
+            a.reference_dir,
+        )
         np.testing.assert_allclose(b.frequency_hz, a.frequency_hz, rtol=0 if binary else 1e-6)
         np.testing.assert_allclose(b.values, a.values, rtol=0 if binary else 1e-10, atol=0)
     cpath = tmp_path / "frf.csv"
@@ -130,11 +147,15 @@ def test_uff58_round_trip(tmp_path, binary):
 def test_frf_section_is_strict():
     """Expected: the documented interface (scenarios/README.md, [frf]): unknown keys and
     bad values are refused by name."""
-    for text, key in (("[frf]\nbogus = 1\n", "frf.bogus"), ("[frf]\nquantity = 'velocity'\n", "frf.quantity"),
-                      ("[frf]\nf_min = 100.0\nf_max = 50.0\n", "frf.f_max"),
-                      ("[frf]\nexcitation = { kind = 'pad' }\n", "frf.point.kind"),
-                      ("[frf]\nextract = 'measured'\n", "frf.extract")):
+    for text, key in (
+        ("[frf]\nbogus = 1\n", "frf.bogus"),
+        ("[frf]\nquantity = 'velocity'\n", "frf.quantity"),
+        ("[frf]\nf_min = 100.0\nf_max = 50.0\n", "frf.f_max"),
+        ("[frf]\nexcitation = { kind = 'pad' }\n", "frf.point.kind"),
+        ("[frf]\nextract = 'measured'\n", "frf.extract"),
+    ):
         import tomllib
+
         with pytest.raises(ParameterError, match=key.replace(".", r"\.")):
             parse_frf(parse_scenario(tomllib.loads(text)))
 
@@ -147,8 +168,9 @@ def test_frf_command_writes_files_and_matches_its_own_measurement(fig55_system, 
     one peak: peak picking cannot split them, the LSCF extraction can), and its CSV
     equals the UFF data."""
     sc = tmp_path / "f.toml"
-    sc.write_text("[frf]\nf_min = 1100.0\nf_max = 1350.0\n"
-                  "excitation = { kind = 'disc', radius = 0.12, angle_deg = 20.0 }\n")
+    sc.write_text(
+        "[frf]\nf_min = 1100.0\nf_max = 1350.0\nexcitation = { kind = 'disc', radius = 0.12, angle_deg = 20.0 }\n"
+    )
     assert main(["frf", str(sc), "--out", str(tmp_path / "a")]) == 0
     out = tmp_path / "a"
     for name in ("frf.uff", "frf.csv", "frf_1.png", "summary.json"):
@@ -169,6 +191,7 @@ def test_frf_command_writes_files_and_matches_its_own_measurement(fig55_system, 
 def test_scenario_files_parse():
     """Expected: the shipped scenarios/frf_*.toml files are valid [frf] tables."""
     import tomllib
+
     root = Path(__file__).resolve().parents[1] / "scenarios"
     files = sorted(root.glob("frf_*.toml"))
     assert files

@@ -1,4 +1,5 @@
 """Friction laws (thesis eqs. 1.5, 1.6, 5.5): limits, symmetry, peak, derivatives."""
+
 import numpy as np
 import pytest
 

@@ -15,6 +15,7 @@ Where the expected numbers come from:
     the real ones;
 (e) one regression value (the default disc's own (2,0)c frequency, 1155.9 Hz).
 """
+
 import math
 from pathlib import Path
 
@@ -60,10 +61,11 @@ def _independent(system, kn, kt, cn=0.0, ct=0.0, damped=False):
     modes = cea((M, C if damped else np.zeros_like(C), K), labels=labels, min_share=0.0)
     out = []
     for name in idf.DEFAULT_MODES:
-        best = max((md for md in modes if md.frequency_hz > 0),
-                   key=lambda md: next(c.share for c in md.components if c.name == name))
-        out.append((best.frequency_hz, best.damping_ratio,
-                    next(c.share for c in best.components if c.name == name)))
+        best = max(
+            (md for md in modes if md.frequency_hz > 0),
+            key=lambda md: next(c.share for c in md.components if c.name == name),
+        )
+        out.append((best.frequency_hz, best.damping_ratio, next(c.share for c in best.components if c.name == name)))
     return np.array(out)
 
 
@@ -95,7 +97,7 @@ def test_table_7_1_equals_the_thesis_text():
     lines = THESIS.read_text(encoding="utf-8").splitlines()
     start = next(i for i, ln in enumerate(lines) if ln.startswith("(N)\t(Hz)"))
     rows = []
-    for ln in lines[start + 1:]:
+    for ln in lines[start + 1 :]:
         if not ln.strip():
             break
         rows.append(tuple(float(x) for x in ln.split("\t")))
@@ -106,6 +108,7 @@ def test_table_7_1_equals_the_thesis_text():
 def test_table_is_package_data_and_loader_checks_columns(tmp_path):
     """The table ships as package data; a file without the columns is refused by name."""
     from importlib import resources
+
     assert resources.files("brakesqueal.data").joinpath("table7_1.csv").is_file()
     bad = tmp_path / "bad.csv"
     bad.write_text("load,f20\n9.8,1343.5\n")

@@ -4,6 +4,7 @@ fmpy, numpy and scipy, reproducible builds.
 
 Each scenario runs in its own process (the FMUs' Python modules stay imported in a process).
 """
+
 from __future__ import annotations
 
 import math
@@ -42,8 +43,13 @@ def _unzip(fmu: Path, folder: Path) -> Path:
 
 def _python(code: str, timeout: float = 600, python: str = sys.executable) -> str:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    res = subprocess.run([python, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout,
-                         env={**env, "OPENBLAS_NUM_THREADS": "1"})
+    res = subprocess.run(
+        [python, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**env, "OPENBLAS_NUM_THREADS": "1"},
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     return res.stdout
 
@@ -60,8 +66,13 @@ def test_c_host_runs_an_fmu(fmus, tmp_path):
     folder = _unzip(fmus["RigDrive"], tmp_path / "RigDrive")
     rec = read_record(fmus["RigDrive"])
     speed = next(v.split()[0] for v in rec["var"] if v.split()[-1] == "speed")
-    res = subprocess.run([str(host), str(folder), "RigDrive", rec["guid"], "3", "1e-5", speed],
-                         capture_output=True, text=True, timeout=300, env={"PATH": "/usr/bin:/bin"})
+    res = subprocess.run(
+        [str(host), str(folder), "RigDrive", rec["guid"], "3", "1e-5", speed],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={"PATH": "/usr/bin:/bin"},
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     rows = [list(map(float, line.split())) for line in res.stdout.splitlines()]
     assert len(rows) == 3 and math.isclose(rows[-1][0], 3e-5)
@@ -219,10 +230,16 @@ def test_installed_package_builds_its_fmus(tmp_path):
     (``pip install .``, not editable, into a fresh venv) the package builds its seven FMUs,
     into the user cache folder, nothing into the working directory; a built FMU simulates."""
     from brakesqueal.cosim.build import checkout_root
+
     root = checkout_root() or pytest.skip("not a checkout")
     src = tmp_path / "src"
-    shutil.copytree(root, src, ignore=shutil.ignore_patterns(".venv", ".git", "out", "fmus", "build", "docs",
-                                                             "*.egg-info", "__pycache__", ".pytest_cache"))
+    shutil.copytree(
+        root,
+        src,
+        ignore=shutil.ignore_patterns(
+            ".venv", ".git", "out", "fmus", "build", "docs", "*.egg-info", "__pycache__", ".pytest_cache"
+        ),
+    )
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = str(venv / "bin" / "python")
@@ -232,14 +249,19 @@ def test_installed_package_builds_its_fmus(tmp_path):
     env = {**os.environ, "BRAKESQUEAL_CACHE_DIR": str(cache), "OPENBLAS_NUM_THREADS": "1"}
     for key in ("BRAKESQUEAL_FMU_DIR", "PYTHONPATH"):  # the installed package alone
         env.pop(key, None)
-    res = subprocess.run([str(venv / "bin" / "brakesqueal"), "build-fmus"], cwd=work, env=env,
-                         capture_output=True, text=True, timeout=1800)
+    res = subprocess.run(
+        [str(venv / "bin" / "brakesqueal"), "build-fmus"],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+    )
     assert res.returncode == 0, res.stderr[-3000:]
     built = sorted(cache.glob("fmus/brakesqueal-*/*.fmu"))
     assert sorted(p.stem for p in built) == sorted(ALL_SLAVES)
     assert list(work.iterdir()) == []
-    out = _python(f"import fmpy; print(fmpy.simulate_fmu({str(built[0])!r}, stop_time=1e-4)['time'][-1])",
-                  python=py)
+    out = _python(f"import fmpy; print(fmpy.simulate_fmu({str(built[0])!r}, stop_time=1e-4)['time'][-1])", python=py)
     assert math.isclose(float(out), 1e-4)
 
 

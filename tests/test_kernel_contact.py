@@ -2,6 +2,7 @@
 its branch-free arctangent against numpy's, mu(V), dmu/dV against the scalar law of the kernel
 (bs_friction, glibc's atan) and the closed form of eq. (5.5), and d2mu/dV2 (the Taylor remainder
 that lets the Newton stop without a last law evaluation) against differences of dmu/dV."""
+
 import ctypes
 
 import numpy as np
@@ -50,9 +51,17 @@ def test_arctangent_within_two_ulp_of_numpy():
     numpy's own rounding (0.5 ulp) the two may differ by 2 eps relative. Checked over 1e-300..1e300,
     both signs, and at the reduction boundaries 0.66 and tan(3 pi / 8)."""
     lib = _lib()
-    a = np.concatenate([np.logspace(-300, 300, 60001), np.linspace(0.0, 10.0, 100001),
-                        np.nextafter(0.66, [0.0, 1.0]), [0.66],
-                        np.nextafter(np.tan(3 * np.pi / 8), [0.0, 10.0]), [np.tan(3 * np.pi / 8)], [np.inf]])
+    a = np.concatenate(
+        [
+            np.logspace(-300, 300, 60001),
+            np.linspace(0.0, 10.0, 100001),
+            np.nextafter(0.66, [0.0, 1.0]),
+            [0.66],
+            np.nextafter(np.tan(3 * np.pi / 8), [0.0, 10.0]),
+            [np.tan(3 * np.pi / 8)],
+            [np.inf],
+        ]
+    )
     x = np.concatenate([-a, a])
     y = np.empty_like(x)
     lib.bs_atan(x.size, _p(x), _p(y))

@@ -4,6 +4,7 @@ field by field: every field's offset and size as ctypes lays it out against ``of
 and larger size classes (``KernelSizes``); the layout tables against the declarations of
 assembly/_kernel_structs.h; the named status codes against the C enums. Expected values: the C
 compiler's layout (a second implementation of the same declarations)."""
+
 import ctypes
 import re
 from pathlib import Path
@@ -28,16 +29,23 @@ pytestmark = pytest.mark.conformance
 SOURCE = Path(kernel.__file__).parent
 # the default build; the 64-node class of tests/test_nodal_brake.py; the class KernelSizes.fitting
 # gives 104 nodes and 2 masses (128 nodes)
-BUILDS = [DEFAULT_SIZES, KernelSizes(maxm=200, maxnc=64, maxmass=32, maxn=256, maxnd=128),
-          KernelSizes.fitting(60, 30, 104, 208, 2)]
+BUILDS = [
+    DEFAULT_SIZES,
+    KernelSizes(maxm=200, maxnc=64, maxmass=32, maxn=256, maxnd=128),
+    KernelSizes.fitting(60, 30, 104, 208, 2),
+]
 
 
 def _declared(structure: str) -> list[str]:
     """The field names of a structure in the order _kernel_structs.h declares them."""
     text = re.sub(r"/\*.*?\*/", "", (SOURCE / "_kernel_structs.h").read_text(), flags=re.S)
     body = re.search(r"typedef struct \{([^{}]*)\} %s;" % structure, text).group(1)
-    return [re.search(r"(\w+)\s*(\[[^\]]*\]\s*)*$", part.strip()).group(1)
-            for decl in body.split(";") if decl.strip() for part in decl.split(",")]
+    return [
+        re.search(r"(\w+)\s*(\[[^\]]*\]\s*)*$", part.strip()).group(1)
+        for decl in body.split(";")
+        if decl.strip()
+        for part in decl.split(",")
+    ]
 
 
 @pytest.mark.parametrize("sizes", BUILDS, ids=lambda s: f"maxnc{s.maxnc}")
@@ -90,6 +98,7 @@ def test_status_codes_are_the_c_enums():
     enum = re.search(r"enum advance_status \{([^}]*)\}", text).group(1)
     c_codes = {name: int(value) for name, value in re.findall(r"ADVANCE_(\w+) = (-?\d+)", enum)}
     assert c_codes == {s.name: s.value for s in AdvanceStatus}
-    body = text[text.index("static int advance("):text.index("int bs_advance(")]
+    body = text[text.index("static int advance(") : text.index("int bs_advance(")]
     assert re.findall(r"return ([^;]+);", body) and all(
-        r.startswith("ADVANCE_") for r in re.findall(r"return ([^;]+);", body))
+        r.startswith("ADVANCE_") for r in re.findall(r"return ([^;]+);", body)
+    )

@@ -28,6 +28,7 @@ How it is checked: every ``import`` and ``from ... import`` of every module (par
 :mod:`ast`, including imports inside functions, which still make an arrow) is resolved to a
 module of the package; imports under ``if TYPE_CHECKING:`` are type hints, not arrows.
 """
+
 from __future__ import annotations
 
 import ast
@@ -37,8 +38,19 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
-RANK = {"base": 0, "modal": 1, "fe": 1, "components": 2, "assembly": 3, "scenario": 3.5, "analysis": 4, "cosim": 4,
-        "reports": 5, "studies": 6, "cli": 7}
+RANK = {
+    "base": 0,
+    "modal": 1,
+    "fe": 1,
+    "components": 2,
+    "assembly": 3,
+    "scenario": 3.5,
+    "analysis": 4,
+    "cosim": 4,
+    "reports": 5,
+    "studies": 6,
+    "cli": 7,
+}
 #: arrows down the ranks that the design still forbids
 FORBIDDEN = {("analysis", "scenario")}
 SLAVES = ROOT.parent / "python_slaves"
@@ -50,8 +62,10 @@ KNOWN_UPWARD: dict = {}
 #: known cycles (sorted module lists), each with its reason; the test fails when one
 #: disappears or a new one appears
 KNOWN_CYCLES = {
-    ("brakesqueal.cosim.build", "brakesqueal.cosim.wrapper"):
-        "wrapper asks build for slaves_dir() inside a function, build installs the wrapper",
+    (
+        "brakesqueal.cosim.build",
+        "brakesqueal.cosim.wrapper",
+    ): "wrapper asks build for slaves_dir() inside a function, build installs the wrapper",
 }
 
 
@@ -85,7 +99,7 @@ def _targets(module: str, is_package: bool, node) -> list[str]:
     else:
         if node.level:
             base = module.split(".") if is_package else module.split(".")[:-1]
-            base = base[:len(base) - node.level + 1]
+            base = base[: len(base) - node.level + 1]
             pkg = ".".join(base + ([node.module] if node.module else []))
         else:
             pkg = node.module
@@ -153,8 +167,11 @@ def _upward(graph: dict[str, set[str]]) -> set[tuple[str, str]]:
             if dst == "brakesqueal":
                 continue
             ls, ld = _layer(src), _layer(dst)
-            if RANK[ld] > RANK[ls] or (RANK[ld] == RANK[ls] and ls != ld and {ls, ld} != {"modal", "fe"}) \
-                    or (ls, ld) in FORBIDDEN:
+            if (
+                RANK[ld] > RANK[ls]
+                or (RANK[ld] == RANK[ls] and ls != ld and {ls, ld} != {"modal", "fe"})
+                or (ls, ld) in FORBIDDEN
+            ):
                 bad.add((src, dst))
     return bad
 
@@ -184,8 +201,12 @@ def test_study_topics_do_not_import_each_other():
     their own modules and the layers below, never another topic: a topic's code is in its
     folder (``brakesqueal/studies/__init__.py``); only ``studies/scripting.py`` calls several."""
     graph = import_graph()
-    bad = sorted((src, dst) for src, deps in graph.items() for dst in deps
-                 if _study_topic(src) and _study_topic(dst) and _study_topic(src) != _study_topic(dst))
+    bad = sorted(
+        (src, dst)
+        for src, deps in graph.items()
+        for dst in deps
+        if _study_topic(src) and _study_topic(dst) and _study_topic(src) != _study_topic(dst)
+    )
     assert bad == []
     assert len({_study_topic(m) for m in graph} - {None}) >= 5
 
@@ -220,5 +241,6 @@ def test_public_subpackages_have_docstring_and_all():
         assert init.is_file(), d.name
         tree = ast.parse(init.read_text())
         assert ast.get_docstring(tree), d.name
-        assert any(isinstance(n, (ast.Assign, ast.AnnAssign)) and "__all__" in ast.unparse(n).split("=")[0]
-                   for n in tree.body), d.name
+        assert any(
+            isinstance(n, (ast.Assign, ast.AnnAssign)) and "__all__" in ast.unparse(n).split("=")[0] for n in tree.body
+        ), d.name

@@ -3,6 +3,7 @@
 Every expected number below comes from a synthetic field whose truth is known in closed
 form; the derivations are in the docstrings of brakesqueal/analysis/ods.py.
 """
+
 import math
 from fractions import Fraction
 
@@ -43,6 +44,7 @@ def travelling_field(n, f0, F, B, n2=None, F2=0.0, B2=0.0):
         if n2 is not None:
             v = v + F2 * np.cos(n2 * th - w * t) + B2 * np.cos(n2 * th + w * t)
         return v
+
     return field
 
 
@@ -57,10 +59,7 @@ def test_default_sample_rate_is_ni4452():
 def test_transform_p3_is_thesis_eq_7_7():
     # thesis eq. (7.7), copied from Sec. 7.4.1:
     # [T] = [[1, 0, -2, 0], [0, 2, 0, -6], [0, 0, 4, 0], [0, 0, 0, 8]]
-    eq_7_7 = [[1, 0, -2, 0],
-              [0, 2, 0, -6],
-              [0, 0, 4, 0],
-              [0, 0, 0, 8]]
+    eq_7_7 = [[1, 0, -2, 0], [0, 2, 0, -6], [0, 0, 4, 0], [0, 0, 0, 8]]
     T = line_scan_transform(3, exact=True)
     assert [[Fraction(x) for x in row] for row in T.tolist()] == [[Fraction(x) for x in row] for row in eq_7_7]
     assert np.array_equal(line_scan_transform(3), np.array(eq_7_7, float))
@@ -176,10 +175,15 @@ def test_modal_disc_travelling_wave_through_ldv(disc):
     assert nd.dominant_n == 3
     assert nd.waves.forward[3] == pytest.approx(abs(a * W), rel=5e-3)
     assert nd.waves.backward[3] < 5e-3 * abs(a * W)
+
     # same with a callable qdot(t) (exact): rel 1e-6
     def qf(tt):
-        return np.column_stack([a * np.cos(w * tt) if j == i_c else a * np.sin(w * tt) if j == i_s
-                                else np.zeros_like(tt) for j in range(disc.n_modes)])
+        return np.column_stack(
+            [
+                a * np.cos(w * tt) if j == i_c else a * np.sin(w * tt) if j == i_s else np.zeros_like(tt)
+                for j in range(disc.n_modes)
+            ]
+        )
 
     v2 = ldv.sample(t, qf, disc)
     sb = sidebands(t, v2, f0, 5, 10.0)
@@ -289,6 +293,7 @@ def test_nyquist_warning(disc):
     with pytest.warns(UserWarning, match="below twice"):
         ldv.sample(np.arange(10) / f_top, lambda tt: np.zeros((tt.size, disc.n_modes)), disc)
     import warnings
+
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         LDV(PointMeasurement(0.1), max_frequency=3000.0)  # 204.8 kS/s is plenty

@@ -1,4 +1,5 @@
 """Component linearisations connected through the graph equal the assembled models."""
+
 from dataclasses import replace
 
 import numpy as np
@@ -13,11 +14,12 @@ pytestmark = pytest.mark.validation
 @pytest.fixture(scope="module")
 def full_system(fig55_scenario):
     """Every coupling term switched on: tangential springs and dampers, disc in-plane motion."""
-    sc = replace(fig55_scenario,
-                 contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7,
-                                 tangential_damping_per_length=1e3),
-                 disc=replace(fig55_scenario.disc, tangential_coupling=True, max_frequency=8000.0),
-                 pin=replace(fig55_scenario.pin, max_frequency=8000.0))
+    sc = replace(
+        fig55_scenario,
+        contact=replace(fig55_scenario.contact, tangential_stiffness_per_length=4e7, tangential_damping_per_length=1e3),
+        disc=replace(fig55_scenario.disc, tangential_coupling=True, max_frequency=8000.0),
+        pin=replace(fig55_scenario.pin, max_frequency=8000.0),
+    )
     return sc.build_system()
 
 
@@ -41,7 +43,7 @@ def test_graph_with_friction_slope_equals_the_jacobian(full_system):
     ss = linear_model(s, None, with_friction_slope=True)
     J = s.jacobian(0.0, s.sliding_initial_state(0.0))
     nd, npn = s.nd, s.np_
-    perm = np.r_[0:nd, 2 * nd:2 * nd + npn, nd:2 * nd, 2 * nd + npn:2 * (nd + npn)]
+    perm = np.r_[0:nd, 2 * nd : 2 * nd + npn, nd : 2 * nd, 2 * nd + npn : 2 * (nd + npn)]
     np.testing.assert_allclose(ss.A[np.ix_(perm, perm)], J, atol=1e-12 * np.abs(J).max())
 
 
@@ -61,10 +63,12 @@ def test_series_connection_of_two_first_order_systems():
     """Analytic check of connect(): x1' = -x1 + u1, y1 = x1; x2' = -2 x2 + u2, y2 = x2;
     u2 = y1, u1 = -k y2 gives A = [[-1, -k], [1, -2]]."""
     k = 3.0
-    s1 = StateSpace(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)),
-                    ("x1",), ("u1",), ("y1",))
-    s2 = StateSpace(np.array([[-2.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)),
-                    ("x2",), ("u2",), ("y2",))
+    s1 = StateSpace(
+        np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)), ("x1",), ("u1",), ("y1",)
+    )
+    s2 = StateSpace(
+        np.array([[-2.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)), ("x2",), ("u2",), ("y2",)
+    )
     gain = StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[-k]]), (), ("g_in",), ("g_out",))
     ss = connect([s1, s2, gain], [("y1", "u2"), ("y2", "g_in"), ("g_out", "u1")])
     np.testing.assert_allclose(ss.A, [[-1.0, -k], [1.0, -2.0]])

@@ -7,6 +7,7 @@ model 2645.38 Hz, +70.41 1/s) and, for the damped instability without lock-in, f
 thesis (Sec. 4.4.2.2, Fig. 4.21: mode 14 unstable for mu > 0.1106). The speed of the map
 against the naive loop is measured by benchmarks/bench_stability_map.py, not here.
 """
+
 from dataclasses import replace
 
 import numpy as np
@@ -29,8 +30,14 @@ from _reference import value as regression_value
 from test_energy import THESIS_MU, THESIS_TOL
 
 BAND = (2500.0, 3500.0)
-PARAMS0 = {"friction_coefficient": 0.0, "normal_stiffness_per_length": 1.0, "tangential_stiffness_per_length": 0.0,
-           "normal_damping_per_length": 0.0, "tangential_damping_per_length": 0.0, "inclination_deg": 0.0}
+PARAMS0 = {
+    "friction_coefficient": 0.0,
+    "normal_stiffness_per_length": 1.0,
+    "tangential_stiffness_per_length": 0.0,
+    "normal_damping_per_length": 0.0,
+    "tangential_damping_per_length": 0.0,
+    "inclination_deg": 0.0,
+}
 
 
 def two_dof_contact_model(a1, a2, b=1.0, c=(0.0, 0.0), **params):
@@ -41,8 +48,9 @@ def two_dof_contact_model(a1, a2, b=1.0, c=(0.0, 0.0), **params):
     With b = 1 this is K = [[k1, mu k], [-mu k, k2]], k1 = a1 + k_n, k2 = a2 + k_n, k = k_n."""
     p = dict(PARAMS0)
     p.update(params)
-    return AffineContactModel(np.eye(2), np.diag(c), np.diag([a1, a2]), [[0.0, 1.0], [b, 0.0]],
-                              [[1.0, 0.0], [0.0, -1.0]], [1.0, 1.0], p)
+    return AffineContactModel(
+        np.eye(2), np.diag(c), np.diag([a1, a2]), [[0.0, 1.0], [b, 0.0]], [[1.0, 0.0], [0.0, -1.0]], [1.0, 1.0], p
+    )
 
 
 @pytest.mark.validation
@@ -139,8 +147,12 @@ def test_damped_two_dof_unstable_without_lock_in():
 
 
 def _compare_with_naive(res, ref):
-    bad = [(i, j) for i in range(res.shape[0]) for j in range(res.shape[1])
-           if not same_unstable_sets(res.unstable_modes(i, j), unstable_set(ref.eigenvalues[i, j]))]
+    bad = [
+        (i, j)
+        for i in range(res.shape[0])
+        for j in range(res.shape[1])
+        if not same_unstable_sets(res.unstable_modes(i, j), unstable_set(ref.eigenvalues[i, j]))
+    ]
     assert not bad, f"unstable sets differ at {bad[:5]}"
     rel = np.abs(res.eigenvalues - ref.eigenvalues) / np.maximum(np.abs(ref.eigenvalues), 1.0)
     assert rel.max() < 1e-9
@@ -195,8 +207,7 @@ def test_default_point_holds_the_squeal_mode(fig55_system):
     mu = 0.1501 is 3.2e-5 below mu(V = 1) = 0.1501322, which moves the mode by +0.0013 Hz and
     -0.020 1/s, hence the bounds 0.01 Hz and 0.1 1/s) in which the pin's second y bending is locked in
     with the (3,0) cosine disc mode."""
-    res = stability_map(fig55_system, x=("k_n", [2.5e9, 2.9e9, 3.3e9]), y=("mu", [0.1, 0.1501, 0.2]),
-                        band_hz=BAND)
+    res = stability_map(fig55_system, x=("k_n", [2.5e9, 2.9e9, 3.3e9]), y=("mu", [0.1, 0.1501, 0.2]), band_hz=BAND)
     iy, ix = res.index(x=2.9e9, y=0.1501)
     un = res.unstable_modes(iy, ix, band=True)
     assert un.size == 1
@@ -205,8 +216,11 @@ def test_default_point_holds_the_squeal_mode(fig55_system):
     assert un[0].real == pytest.approx(g0, abs=0.1)
     assert res.squeal_frequency_hz[iy, ix] == pytest.approx(un[0].imag / (2 * np.pi), rel=1e-12)
     t = int(np.argmin(np.abs(res.tracked[iy, ix] - un[0])))
-    pair = {res.track_labels[t]} | {res.track_labels[u] for u in range(len(res.track_labels))
-                                     if u != t and abs(res.tracked[iy, ix, u].imag - un[0].imag) < 2 * np.pi * 30}
+    pair = {res.track_labels[t]} | {
+        res.track_labels[u]
+        for u in range(len(res.track_labels))
+        if u != t and abs(res.tracked[iy, ix, u].imag - un[0].imag) < 2 * np.pi * 30
+    }
     assert pair >= {"disc (3,0)c", "pin bending_y 2"}
 
 
@@ -245,30 +259,35 @@ def test_initially_damped_pin_mode_unstable_without_lock_in(fig55_system):
 @pytest.fixture
 def no_eigensolver(monkeypatch):
     """Make every eigensolver raise: a ParameterError must come before any computation."""
+
     def boom(*a, **k):
         raise AssertionError("an eigensolver was called before validation finished")
+
     monkeypatch.setattr(np.linalg, "eigvals", boom)
     monkeypatch.setattr(np.linalg, "eig", boom)
     monkeypatch.setattr(linalg, "eig", boom)
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("kwargs, name, fragment", [
-    (dict(x=("stiffness", [0.0, 1.0])), "x[0]", "unknown parameter"),
-    (dict(x=("k_n", [2.0, 1.0])), "normal_stiffness_per_length", "strictly increasing"),
-    (dict(x=("k_n", [])), "normal_stiffness_per_length", "empty"),
-    (dict(x=("k_n", [0.0, np.nan])), "normal_stiffness_per_length", "finite"),
-    (dict(x=("k_n", [0.0, np.inf])), "normal_stiffness_per_length", "finite"),
-    (dict(y=("mu", [-0.1, 0.2])), "friction_coefficient", ">= 0"),
-    (dict(y=("alpha", [0.0, 95.0])), "inclination_deg", "[-89, 89]"),
-    (dict(y=("k_n", [0.0, 1.0])), "y", "must differ"),
-    (dict(fixed={"k_n": 1.0}), "fixed.k_n", "swept"),
-    (dict(fixed={"damping": 1.0}), "fixed", "unknown parameter"),
-    (dict(fixed={"c_n": -1.0}), "normal_damping_per_length", ">= 0"),
-    (dict(fixed={"location": "edge"}), "location", "corner"),
-    (dict(band_hz=(3500.0, 2500.0)), "band_hz", "fmin < fmax"),
-    (dict(x=("k_n", None)), "x", "needs values"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name, fragment",
+    [
+        (dict(x=("stiffness", [0.0, 1.0])), "x[0]", "unknown parameter"),
+        (dict(x=("k_n", [2.0, 1.0])), "normal_stiffness_per_length", "strictly increasing"),
+        (dict(x=("k_n", [])), "normal_stiffness_per_length", "empty"),
+        (dict(x=("k_n", [0.0, np.nan])), "normal_stiffness_per_length", "finite"),
+        (dict(x=("k_n", [0.0, np.inf])), "normal_stiffness_per_length", "finite"),
+        (dict(y=("mu", [-0.1, 0.2])), "friction_coefficient", ">= 0"),
+        (dict(y=("alpha", [0.0, 95.0])), "inclination_deg", "[-89, 89]"),
+        (dict(y=("k_n", [0.0, 1.0])), "y", "must differ"),
+        (dict(fixed={"k_n": 1.0}), "fixed.k_n", "swept"),
+        (dict(fixed={"damping": 1.0}), "fixed", "unknown parameter"),
+        (dict(fixed={"c_n": -1.0}), "normal_damping_per_length", ">= 0"),
+        (dict(fixed={"location": "edge"}), "location", "corner"),
+        (dict(band_hz=(3500.0, 2500.0)), "band_hz", "fmin < fmax"),
+        (dict(x=("k_n", None)), "x", "needs values"),
+    ],
+)
 def test_bad_inputs_are_refused_before_computation(fig55_system, no_eigensolver, kwargs, name, fragment):
     """Documented interface: each bad argument is refused with its parameter name before any
     eigensolver runs (the table above)."""
@@ -284,8 +303,9 @@ def test_bad_models_are_refused(no_eigensolver):
     """Documented interface: a singular mass matrix, and inclination or location changes on
     a model without pin shapes, are refused by name."""
     with pytest.raises(ParameterError, match="mass_matrix.*non-singular"):
-        AffineContactModel(np.diag([1.0, 0.0]), np.zeros((2, 2)), np.eye(2), [[0, 1], [1, 0]],
-                           [[1, 0], [0, -1]], [1, 1], PARAMS0)
+        AffineContactModel(
+            np.diag([1.0, 0.0]), np.zeros((2, 2)), np.eye(2), [[0, 1], [1, 0]], [[1, 0], [0, -1]], [1, 1], PARAMS0
+        )
     model = two_dof_contact_model(1.0, 2.0)
     with pytest.raises(ParameterError, match="inclination_deg"):
         stability_map(model, x=("alpha", [0.0, 4.0]), y=("mu", [0.0, 0.1]))

@@ -1,6 +1,7 @@
 """Mass-mistuned disc (thesis Sec. 5.4.2): frozen-angle eigenvalues of the linear model with
 the masses at a series of angles relative to the pin (the masses turn with the disc at
 4 rev/min, slowly against the 2.6 kHz squeal, so each angle is a quasi-static state)."""
+
 import numpy as np
 import pytest
 
@@ -20,8 +21,7 @@ def squeal(system, masses, angles):
     out = []
     for ang in angles:
         k = len(masses)
-        mm = [MistuningMass(m, system.disc.outer_radius, np.pi + ang + 2 * np.pi * i / k)
-              for i, m in enumerate(masses)]
+        mm = [MistuningMass(m, system.disc.outer_radius, np.pi + ang + 2 * np.pi * i / k) for i, m in enumerate(masses)]
         s = PinOnDisc(system.disc.with_masses(mm), system.pin, system.contact, system.static_load, system.drive)
         lam, _ = s.eigenvalues(mu)
         lam = lam[(lam.imag > 2 * np.pi * 2000) & (lam.imag < 2 * np.pi * 3000)]
@@ -32,9 +32,11 @@ def squeal(system, masses, angles):
 
 @pytest.fixture(scope="module")
 def results(fig55_system):
-    return {"one 40 g": squeal(fig55_system, [0.040], ANGLES),
-            "six 25 g": squeal(fig55_system, [0.025] * 6, ANGLES),
-            "twelve 25/26 g": squeal(fig55_system, [0.025, 0.026] * 6, ANGLES)}
+    return {
+        "one 40 g": squeal(fig55_system, [0.040], ANGLES),
+        "six 25 g": squeal(fig55_system, [0.025] * 6, ANGLES),
+        "twelve 25/26 g": squeal(fig55_system, [0.025, 0.026] * 6, ANGLES),
+    }
 
 
 @pytest.mark.validation

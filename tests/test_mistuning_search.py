@@ -1,6 +1,7 @@
 """Mistuning design search: the frozen-angle screen against independent
 CEA paths, the thesis' Fig. 5.16 observation, the exhaustive search against brute force,
 the refinement, the [mistuning_search] schema and the command end to end."""
+
 import json
 import math
 
@@ -25,8 +26,7 @@ OMEGA = float(rpm_to_rad_per_s(RPM))
 
 def _turned(system, positions, masses, angle, radius):
     mm = tuple(MistuningMass(m, radius, (p + angle) % (2 * np.pi)) for p, m in zip(positions, masses) if m > 0)
-    return PinOnDisc(system.disc.with_masses(mm), system.pin, system.contact, system.static_load,
-                     ConstantSpeed(RPM))
+    return PinOnDisc(system.disc.with_masses(mm), system.pin, system.contact, system.static_load, ConstantSpeed(RPM))
 
 
 @pytest.mark.validation
@@ -97,8 +97,12 @@ def test_exhaustive_search_recovers_the_brute_force_optimum(fig55_system):
     mu = float(fig55_system.contact.friction.mu(np.array(1.0)))
     brute = {}
     for p in patterns:
-        worst = max(np.linalg.eigvals(first_order(*_turned(fig55_system, pos, p, a, 0.15).linear_matrices(
-            mu, OMEGA))).real.max() for a in grid)
+        worst = max(
+            np.linalg.eigvals(
+                first_order(*_turned(fig55_system, pos, p, a, 0.15).linear_matrices(mu, OMEGA))
+            ).real.max()
+            for a in grid
+        )
         brute[p] = worst
     best = min(brute, key=lambda p: (max(brute[p], 0.1), sum(p), brute[p]))
     screen = FrozenAngleScreen(fig55_system, pos, 0.15, [OMEGA], with_friction_slope=False)
@@ -132,12 +136,17 @@ def test_refinement_never_worsens_the_seed(fig55_system):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("table, key", [({"massess": [0.0]}, "mistuning_search.massess"),
-                                        ({"masses": [0.0]}, "mistuning_search.masses"),
-                                        ({"positions_deg": [0.0, 400.0]}, "mistuning_search.positions_deg"),
-                                        ({"speed_range_rpm": [5.0, 1.0]}, "mistuning_search.speed_range_rpm"),
-                                        ({"mass_bound": -1.0}, "mistuning_search.mass_bound"),
-                                        ({"keep": math.nan}, "mistuning_search.keep")])
+@pytest.mark.parametrize(
+    "table, key",
+    [
+        ({"massess": [0.0]}, "mistuning_search.massess"),
+        ({"masses": [0.0]}, "mistuning_search.masses"),
+        ({"positions_deg": [0.0, 400.0]}, "mistuning_search.positions_deg"),
+        ({"speed_range_rpm": [5.0, 1.0]}, "mistuning_search.speed_range_rpm"),
+        ({"mass_bound": -1.0}, "mistuning_search.mass_bound"),
+        ({"keep": math.nan}, "mistuning_search.keep"),
+    ],
+)
 def test_bad_search_keys_are_refused_by_name(table, key):
     """Documented interface (scenarios/README.md): unknown keys and bad values are refused
     with a ParameterError naming mistuning_search.<key>."""
@@ -155,8 +164,9 @@ def test_command_writes_ranked_patterns_plot_and_confirm_run(tmp_path, monkeypat
     scenario, so its system is the session's (built once: the pin clamp calibration costs seconds)."""
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig55_system)
     toml = tmp_path / "s.toml"
-    toml.write_text((__import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios" /
-                     "fig5_5_tuned.toml").read_text() + """
+    toml.write_text(
+        (__import__("pathlib").Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml").read_text()
+        + """
 [mistuning_search]
 positions_deg = [0.0, 45.0]
 masses = [0.0, 0.02]
@@ -169,7 +179,8 @@ plot_patterns = 2
 plot_step_deg = 45.0
 confirm = 1
 confirm_time = 0.005
-""")
+"""
+    )
     assert main(["mistuning-search", str(toml), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     out = tmp_path / "out"
     rows = (out / "patterns.csv").read_text().splitlines()

@@ -1,6 +1,7 @@
 """Modal parameter extraction (LSCF poles, stabilisation, LSFD shapes) against closed-form
 modal FRFs and against the pin-on-disc model's own eigenvalues (thesis Ch. 7: ICATS-style
 extraction of natural frequency and damping from stepped-sine FRFs, Table 7.1)."""
+
 import numpy as np
 import pytest
 
@@ -68,7 +69,7 @@ def test_model_modes_from_noisy_model_frfs(fig55_system, band):
     s = fig55_system
     M, C, K = model_matrices(s)
     C = C.copy()
-    C[:s.nd, :s.nd] += np.diag(2 * 0.002 * s.disc.omega)
+    C[: s.nd, : s.nd] += np.diag(2 * 0.002 * s.disc.omega)
     pts = [FrfPoint("disc", 0.12, 20.0), FrfPoint("disc", 0.14, 55.0), FrfPoint("pin", direction="y")]
     F = force_distribution(s, pts[0])[:, None]
     D = np.vstack([force_distribution(s, p) for p in pts])

@@ -3,6 +3,7 @@ same data: free modal frequencies, the linear model's impulse response, the nonl
 and the library's own parameter asserts. Expected numbers come from the Python implementation
 (a second implementation of eqs. 2.5-2.8, 4.7-4.18, 5.3-5.5) and from the analytic splitting
 omega +- n Omega of a rotating disc (eqs. 2.5-2.8)."""
+
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +21,16 @@ import _modelica as mo
 rumoca = pytest.importorskip("rumoca")
 pytestmark = pytest.mark.validation
 ROOT = Path(__file__).resolve().parents[1]
-CHANNELS = ("disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
-            "pin_tangential_velocity", "relative_velocity", "friction_coefficient", "normal_force", "friction_force")
+CHANNELS = (
+    "disc_normal_displacement",
+    "disc_normal_velocity",
+    "pin_tangential_displacement",
+    "pin_tangential_velocity",
+    "relative_velocity",
+    "friction_coefficient",
+    "normal_force",
+    "friction_force",
+)
 
 
 @pytest.fixture(scope="module")
@@ -74,10 +83,13 @@ def test_speed_profile_matches_python(tmp_path):
     """Sources.SpeedProfile (a ramp down and a reversal) against drive.SpeedProfile: speed,
     acceleration and the exact angle, to 1e-9 (the same closed forms)."""
     from brakesqueal.components.drive import SpeedProfile
+
     times, rpm = (0.0, 0.01, 0.02, 0.03), (60.0, 30.0, -30.0, -30.0)
     p = tmp_path / "Profile.mo"
-    p.write_text("model Profile\n  BrakeSqueal.Sources.SpeedProfile drive(times = {0.0, 0.01, 0.02, 0.03}, "
-                 "speeds_rpm = {60.0, 30.0, -30.0, -30.0});\nend Profile;\n")
+    p.write_text(
+        "model Profile\n  BrakeSqueal.Sources.SpeedProfile drive(times = {0.0, 0.01, 0.02, 0.03}, "
+        "speeds_rpm = {60.0, 30.0, -30.0, -30.0});\nend Profile;\n"
+    )
     r, _ = mo.simulate(p, "Profile", 0.04, 1e-4, roots=[tmp_path])
     py = SpeedProfile(times, rpm)
     t = np.asarray(r.time)
@@ -105,9 +117,11 @@ def test_linear_impulse_response_matches_python(small):
     dq0 = np.concatenate([np.zeros(s.nd), IMPULSE * row])
     q, qd = mo.python_linear_impulse(s, mu, dq0, t)
     print(f"rumoca: {cpu:.1f} s CPU for 10 ms")
-    for name, py in (("disc_normal_velocity", qd[:, :s.nd] @ s.phi_dn[c]),
-                     ("pin_tangential_velocity", qd[:, s.nd:] @ row),
-                     ("pin_tangential_displacement", q[:, s.nd:] @ row)):
+    for name, py in (
+        ("disc_normal_velocity", qd[:, : s.nd] @ s.phi_dn[c]),
+        ("pin_tangential_velocity", qd[:, s.nd :] @ row),
+        ("pin_tangential_displacement", q[:, s.nd :] @ row),
+    ):
         err = np.max(np.abs(np.asarray(r[name]) - py)) / np.max(np.abs(py))
         print(f"{name}: max deviation / peak {err:.2e}")
         assert err < 1e-5, name
@@ -118,11 +132,13 @@ def _free_model(out, nodes):
     """Wrappers of Examples.FreeDisc / FreePin on the exported data (array sizes as numbers)."""
     (out.parent / "wrappers").mkdir(exist_ok=True)
     p = out.parent / "wrappers" / "FreeSmall.mo"
-    p.write_text("package FreeSmall\n"
-                 f"  model Disc extends BrakeSqueal.Examples.FreeDisc(data = SmallTuned.Data(), nodes = {nodes});"
-                 " end Disc;\n"
-                 f"  model Pin extends BrakeSqueal.Examples.FreePin(data = SmallTuned.Data(), nodes = {nodes});"
-                 " end Pin;\nend FreeSmall;\n")
+    p.write_text(
+        "package FreeSmall\n"
+        f"  model Disc extends BrakeSqueal.Examples.FreeDisc(data = SmallTuned.Data(), nodes = {nodes});"
+        " end Disc;\n"
+        f"  model Pin extends BrakeSqueal.Examples.FreePin(data = SmallTuned.Data(), nodes = {nodes});"
+        " end Pin;\nend FreeSmall;\n"
+    )
     return p
 
 
@@ -144,10 +160,12 @@ def test_free_modal_frequencies(small):
         M, C, K = disc.with_masses(()).structural_matrices(speed)
         idx = np.flatnonzero(pair)
         from brakesqueal._linalg import first_order
+
         lam = np.linalg.eigvals(first_order(M[np.ix_(idx, idx)], C[np.ix_(idx, idx)], K[np.ix_(idx, idx)]))
         expect = np.sort(np.abs(lam.imag))[::2] if idx.size == 2 else np.abs(lam.imag[:1])
-        analytic = np.sort(disc.omega[j] + np.array([-1, 1]) * disc.n[j] * speed) if idx.size == 2 \
-            else disc.omega[j:j + 1]
+        analytic = (
+            np.sort(disc.omega[j] + np.array([-1, 1]) * disc.n[j] * speed) if idx.size == 2 else disc.omega[j : j + 1]
+        )
         got = mo.matrix_pencil(np.asarray(rd[f"disc.q[{j + 1}]"]), dt, 2 * idx.size)
         got = np.unique(np.round(np.sort(np.abs(got.imag)), 3))
         print(f"disc {disc.labels[j]}: Modelica {got} rad/s, Python {expect}, omega +- n Omega {analytic}")
@@ -180,8 +198,7 @@ def test_negative_stiffness_fails_with_the_python_message(small):
     _, _, out = small
     with pytest.raises(ParameterError) as py:
         ContactLine(normal_stiffness_per_length=-1.5)
-    msg = _bad_example(out, "BadStiffness", "nodes = 3,",
-                       "nodes = 3, contact(normal_stiffness_per_length = -1.5),")
+    msg = _bad_example(out, "BadStiffness", "nodes = 3,", "nodes = 3, contact(normal_stiffness_per_length = -1.5),")
     print(msg)
     assert str(py.value) in msg
 
@@ -204,9 +221,11 @@ def test_node_count_not_matching_the_data_fails_with_the_library_assert(small):
     assert f"disc.point_shapes = (3, {s.nd}) is invalid: must have shape (2, {s.nd})" in msg
 
 
-EXAMPLES = sorted(str(p.relative_to(mo.LIBRARY / "BrakeSqueal" / "Examples").with_suffix("")).replace("/", ".")
-                  for p in (mo.LIBRARY / "BrakeSqueal" / "Examples").rglob("*.mo")
-                  if p.stem in ("Linear", "Nonlinear") or p.parent.name == "Examples" and p.stem != "package")
+EXAMPLES = sorted(
+    str(p.relative_to(mo.LIBRARY / "BrakeSqueal" / "Examples").with_suffix("")).replace("/", ".")
+    for p in (mo.LIBRARY / "BrakeSqueal" / "Examples").rglob("*.mo")
+    if p.stem in ("Linear", "Nonlinear") or p.parent.name == "Examples" and p.stem != "package"
+)
 
 
 @pytest.mark.slow
@@ -245,10 +264,15 @@ def test_shipped_linear_example_matches_python(fig55_system):
     r, cpu = mo.simulate(path, "BrakeSqueal.Examples.Fig5_5Tuned.Linear", 1e-2, 1e-5)
     c = s.centre
     row = s.phi_px[c] * np.sin(s.contact.alpha) + s.phi_py[c] * np.cos(s.contact.alpha)
-    q, qd = mo.python_linear_impulse(s, float(s.contact.friction.mu(np.array(1.0))),
-                                     np.concatenate([np.zeros(s.nd), IMPULSE * row]), np.asarray(r.time))
-    err = np.max(np.abs(np.asarray(r["disc_normal_velocity"]) - qd[:, :s.nd] @ s.phi_dn[c])) / \
-        np.max(np.abs(qd[:, :s.nd] @ s.phi_dn[c]))
+    q, qd = mo.python_linear_impulse(
+        s,
+        float(s.contact.friction.mu(np.array(1.0))),
+        np.concatenate([np.zeros(s.nd), IMPULSE * row]),
+        np.asarray(r.time),
+    )
+    err = np.max(np.abs(np.asarray(r["disc_normal_velocity"]) - qd[:, : s.nd] @ s.phi_dn[c])) / np.max(
+        np.abs(qd[:, : s.nd] @ s.phi_dn[c])
+    )
     print(f"rumoca {cpu:.1f} s CPU; disc_normal_velocity max deviation / peak {err:.2e}")
     assert err < 1e-5
 
@@ -259,14 +283,18 @@ def test_export_from_uff_modal_data(tmp_path):
     beam models) exports and simulates like the Kirchhoff one: 1 ms of the build-up against
     the Python model built from the same files (1e-5 of the peaks)."""
     from brakesqueal.modal.uff import write_uff
+
     f0 = tmp_path / "k.toml"
     f0.write_text(mo.SMALL_SCENARIO.format(disc_extra=""))
     s0 = load_scenario(f0).build_system()
     write_uff(tmp_path / "disc.uff", s0.disc.to_modal_data())
     pts = s0.pin.contact_points(s0.zeta, s0.contact.location, s0.contact.inclination_deg)
     write_uff(tmp_path / "pin.uff", s0.pin.to_modal_data(np.vstack([pts, s0.pin.load_point])))
-    text = mo.SMALL_SCENARIO.format(disc_extra='modal_file = "disc.uff"').replace(
-        "[pin]\n", '[pin]\nmodal_file = "pin.uff"\n').replace('name = "small_tuned"', 'name = "small_uff"')
+    text = (
+        mo.SMALL_SCENARIO.format(disc_extra='modal_file = "disc.uff"')
+        .replace("[pin]\n", '[pin]\nmodal_file = "pin.uff"\n')
+        .replace('name = "small_tuned"', 'name = "small_uff"')
+    )
     f = tmp_path / "u.toml"
     f.write_text(text)
     assert main(["export-modelica", str(f), "--out", str(tmp_path / "out")]) == 0

@@ -5,6 +5,7 @@ with the same words.
 
 Expected values: the schema (a second rendering equals the committed .mo text) and the Python
 ParameterError texts (each assert's message is the one Param.check gives)."""
+
 from __future__ import annotations
 
 import re

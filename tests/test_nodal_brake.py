@@ -3,6 +3,7 @@
 to the pin-on-disc rig (same model, second path through the code), the symmetries of a tuned
 disc (rotation, mirror) and scipy's solve_ivp on the same ODE (second implementation) for two
 bodies on both faces with more nodes than the default kernel build holds."""
+
 from dataclasses import replace
 
 import _disc_brake_build as B
@@ -18,8 +19,9 @@ from brakesqueal.errors import ParameterError
 
 pytestmark = pytest.mark.validation
 
-_REF = dict(solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13,
-            progress=False)  # as tests/test_exponential_solver.py (its error budget there: 5.4e-7 of the peak)
+_REF = dict(
+    solver="scipy", method="LSODA", rtol=1e-8, atol_displacement=1e-16, atol_velocity=1e-13, progress=False
+)  # as tests/test_exponential_solver.py (its error budget there: 5.4e-7 of the peak)
 
 
 def _run(system, stop=0.3, dt=1e-3, **kw):
@@ -37,8 +39,15 @@ def _moved(brake: NodalBrake, theta: float, face: float) -> NodalBrake:
     ns = brake.node_sets[0]
     k = ns.radius.size
     nodes = NodeSet(ns.radius, np.full(k, theta), np.full(k, face), ns.kn, ns.cn, ns.kt, ns.ct)
-    return NodalBrake(brake.disc, brake.bodies, (nodes,), brake.contact, brake.static_load, brake.drive,
-                      brake.disc_tangential_coupling)
+    return NodalBrake(
+        brake.disc,
+        brake.bodies,
+        (nodes,),
+        brake.contact,
+        brake.static_load,
+        brake.drive,
+        brake.disc_tangential_coupling,
+    )
 
 
 def test_pin_as_a_nodal_brake_gives_the_rig_to_round_off(fig55_system):
@@ -95,15 +104,30 @@ def test_two_bodies_on_both_faces_match_scipy(fig55_scenario):
     nb_b = b.node_sets[0]
     k = nb_b.radius.size
     moved = NodeSet(nb_b.radius, np.full(k, 1.2), -np.ones(k), nb_b.kn, nb_b.cn, nb_b.kt, nb_b.ct)
-    two = NodalBrake(a.disc, a.bodies + b.bodies, a.node_sets + (moved,), a.contact, a.static_load, a.drive,
-                     disc_tangential_coupling=True)
+    two = NodalBrake(
+        a.disc,
+        a.bodies + b.bodies,
+        a.node_sets + (moved,),
+        a.contact,
+        a.static_load,
+        a.drive,
+        disc_tangential_coupling=True,
+    )
     assert two.radii.size == 34 and np.any(two.phi_dt)
-    expo = simulate(two, SimulationOptions(stop_time=0.005, sample_rate=100e3, solver="exponential", progress=False,
-                                           exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3)))
+    expo = simulate(
+        two,
+        SimulationOptions(
+            stop_time=0.005,
+            sample_rate=100e3,
+            solver="exponential",
+            progress=False,
+            exponential=StepperOptions(max_step=5e-6, rtol=1e-3, atol=1e-3),
+        ),
+    )
     assert PinOnDiscStepper(two).sizes != DEFAULT_SIZES
     ref = simulate(two, SimulationOptions(stop_time=0.005, sample_rate=100e3, chunks=5, **_REF))
     row = two.phi_dn[two.centre]
-    v, vr = expo.qd[:, :two.nd] @ row, ref.qd[:, :two.nd] @ row
+    v, vr = expo.qd[:, : two.nd] @ row, ref.qd[:, : two.nd] @ row
     assert np.max(np.abs(v - vr)) < 1e-3 * np.max(np.abs(vr))
 
 
@@ -143,8 +167,7 @@ def test_nodal_brake_from_stator_bodies_keeps_the_static_state():
     bodies, node_sets = [], []
     for d in b.stator_bodies():
         bodies.append(StatorBody(d["name"], d["C"], d["K"], d["normal"], d["tangential"], d["load"]))
-        node_sets.append(NodeSet(d["radius"], d["angle"], d["face"], d["kn"], d["cn"], d["kt"], d["ct"],
-                                 d["offset"]))
+        node_sets.append(NodeSet(d["radius"], d["angle"], d["face"], d["kn"], d["cn"], d["kt"], d["ct"], d["offset"]))
     nb = NodalBrake(b.disc, bodies, node_sets, b.contact, b.static_load, b.drive, True)
     np.testing.assert_array_equal(nb.Wn, b.Wn)
     np.testing.assert_array_equal(nb.Vt, b.Vt)

@@ -1,4 +1,5 @@
 """Pin: Timoshenko beam FE against beam theory, clamp calibration on Sec. 7.2, shapes."""
+
 import numpy as np
 import pytest
 
@@ -88,11 +89,13 @@ def test_unreachable_first_target_takes_the_nearest_end_of_the_f2_curve():
     from scipy import optimize
 
     from brakesqueal.modal.beam import _plane_frequencies
+
     sec = BeamSection()
     fy = calibrate_clamp(sec, "y", 390.0, 2645.0)
     EI = sec.youngs_modulus * sec.second_moments[0]
     f1_on_curve = []
     for kt in np.geomspace(1e-3, 1e6, 12) * EI / sec.length**3:
+
         def g(lr, kt=kt):
             return _plane_frequencies(sec, "y", kt, np.exp(lr))[1] - 2645.0
 

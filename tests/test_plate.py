@@ -23,6 +23,7 @@ Shapes: displacement error O(h^4), slope O(h^3); observed <= 8e-6 (values,
 relative to max|R|) and <= 9e-5 (slopes, relative to max|R'|), tolerances 5e-5
 and 5e-4.
 """
+
 from __future__ import annotations
 
 import functools
@@ -46,14 +47,21 @@ TOL_SLOPE = 5e-4
 
 DISCS = {
     "thesis_steel": AnnularPlate(youngs_modulus=212e9),  # thesis Sec. 4.3 (the default is the calibrated 200e9)
-    "ch2_aluminium": AnnularPlate(outer_radius=0.179, inner_radius=0.008, thickness=0.0227,
-                                  youngs_modulus=70e9, density=2720.0, poisson_ratio=0.33),
+    "ch2_aluminium": AnnularPlate(
+        outer_radius=0.179,
+        inner_radius=0.008,
+        thickness=0.0227,
+        youngs_modulus=70e9,
+        density=2720.0,
+        poisson_ratio=0.33,
+    ),
 }
 
 
 def _geo(p: AnnularPlate) -> dict:
-    return dict(a=p.outer_radius, b=p.inner_radius, h=p.thickness, E=p.youngs_modulus,
-                rho=p.density, nu=p.poisson_ratio)
+    return dict(
+        a=p.outer_radius, b=p.inner_radius, h=p.thickness, E=p.youngs_modulus, rho=p.density, nu=p.poisson_ratio
+    )
 
 
 @functools.lru_cache(maxsize=None)
@@ -71,6 +79,7 @@ def _cn(n: int) -> float:
 
 
 # --------------------------------------------------------------------------- FE itself
+
 
 def test_fe_stiffness_matches_cartesian_energy():
     """q^T K q of the FE model equals 2U from the *Cartesian* plate energy.
@@ -111,8 +120,7 @@ def test_fe_stiffness_matches_cartesian_energy():
         w0 = w(X, Y)
         wxx = (w(X + hd, Y) - 2 * w0 + w(X - hd, Y)) / hd**2
         wyy = (w(X, Y + hd) - 2 * w0 + w(X, Y - hd)) / hd**2
-        wxy = (w(X + hd, Y + hd) - w(X + hd, Y - hd) - w(X - hd, Y + hd)
-               + w(X - hd, Y - hd)) / (4 * hd**2)
+        wxy = (w(X + hd, Y + hd) - w(X + hd, Y - hd) - w(X - hd, Y + hd) + w(X - hd, Y - hd)) / (4 * hd**2)
         dens = (wxx + wyy) ** 2 - 2 * (1 - nu) * (wxx * wyy - wxy**2)
         return D * np.sum(wr * r * dens.mean(axis=1) * 2 * np.pi)
 
@@ -136,6 +144,7 @@ def test_fe_converges_from_above_at_fourth_order():
 
 
 # ------------------------------------------------------------------ exact vs FE
+
 
 @pytest.mark.parametrize("name", sorted(DISCS))
 def test_frequencies_match_fe(name):
@@ -193,6 +202,7 @@ def test_shapes_match_fe(name):
 
 # ------------------------------------------------------- normalisation, nodal circles
 
+
 @pytest.mark.parametrize("name", sorted(DISCS))
 def test_mass_normalisation_and_orthogonality(name):
     """rho h c_n int_b^a R_i R_j r dr = delta_ij by adaptive quadrature (scipy quad)."""
@@ -201,8 +211,7 @@ def test_mass_normalisation_and_orthogonality(name):
     modes = _exact(name)
 
     def inner(m1, m2):
-        val, _ = integrate.quad(lambda r: m1.radial(r) * m2.radial(r) * r, b, a,
-                                limit=200, epsabs=1e-13, epsrel=1e-10)
+        val, _ = integrate.quad(lambda r: m1.radial(r) * m2.radial(r) * r, b, a, limit=200, epsabs=1e-13, epsrel=1e-10)
         return p.mass_per_area * _cn(m1.n) * val
 
     for md in modes:
@@ -253,8 +262,9 @@ BLEVINS_CF_BA05_NU03 = {0: 13.0, 1: 13.3, 2: 14.7, 3: 18.5}
 def test_literature_blevins_clamped_free_annulus_b_over_a_0p5():
     """Blevins' lambda^2 for the clamped-free annulus b/a = 0.5, nu = 0.3 (table above), to
     one unit in the last tabulated digit."""
-    p = AnnularPlate(outer_radius=1.0, inner_radius=0.5, thickness=0.01, youngs_modulus=1e9,
-                     density=1000.0, poisson_ratio=0.3)
+    p = AnnularPlate(
+        outer_radius=1.0, inner_radius=0.5, thickness=0.01, youngs_modulus=1e9, density=1000.0, poisson_ratio=0.3
+    )
     f_max = float(p.omega_from_lambda(np.sqrt(20.0))) / (2 * np.pi)
     lam2 = {md.n: md.lam**2 for md in plate_modes(p, f_max) if md.m == 0}
     for n, ref in BLEVINS_CF_BA05_NU03.items():
@@ -262,6 +272,7 @@ def test_literature_blevins_clamped_free_annulus_b_over_a_0p5():
 
 
 # --------------------------------------------------------- problems found in plate.py
+
 
 def test_low_cutoff_keeps_n1_fundamental():
     """Regression: the n=1 fundamental (685.8 Hz) lies below the n=0 one (879.7 Hz),

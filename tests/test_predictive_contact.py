@@ -7,6 +7,7 @@ Expected values: the monolithic model of the same scenario (exponential solver; 
 for the discrete-map analysis) and the measured errors of the plain interface under the
 same exchange.
 """
+
 from dataclasses import replace
 
 import numpy as np
@@ -33,7 +34,7 @@ def _plain_master(s, load: float, H: float, steps: int, predictive: bool):
     pc = PredictiveContact(disc, pin, con)
     n, nd, nc = s.n, s.nd, s.contact.nodes
     x0 = np.concatenate([s.static_equilibrium()[:n], np.zeros(n)])
-    disc.x, pin.x = np.concatenate([x0[:nd], x0[n:n + nd]]), np.concatenate([x0[nd:n], x0[n + nd:]])
+    disc.x, pin.x = np.concatenate([x0[:nd], x0[n : n + nd]]), np.concatenate([x0[nd:n], x0[n + nd :]])
     speed = s.drive.speed(0.0)
     pc.committed = con.evaluate(np.concatenate([disc.outputs(), pin.outputs()]), speed)["forces"]
     v, fn = np.empty(steps), np.empty(steps)
@@ -43,8 +44,8 @@ def _plain_master(s, load: float, H: float, steps: int, predictive: bool):
             pc.advance(disc.x, pin.x, H, speed, load)
         else:  # the plain FrictionInterface: forces from the motions at the start of its step
             pc.committed = con.evaluate(np.concatenate([disc.outputs(), pin.outputs()]), speed)["forces"]
-        disc.step(k * H, H, held[:2 * nc], np.zeros(2 * nc), speed, 0.0, speed * k * H)
-        pin.step(H, np.append(held[2 * nc:], load), np.zeros(2 * nc + 1))
+        disc.step(k * H, H, held[: 2 * nc], np.zeros(2 * nc), speed, 0.0, speed * k * H)
+        pin.step(H, np.append(held[2 * nc :], load), np.zeros(2 * nc + 1))
         v[k], fn[k] = disc.outputs()[nc + nc // 2], -held[:nc].sum()
     return np.arange(1, steps + 1) * H, v, fn
 
@@ -86,12 +87,15 @@ def test_discrete_map_of_the_predictive_scheme(fig55_system):
     disc, pin, con = models
     lam = np.linalg.eigvals(connect(models, conns).A)
     top = lam[np.argmax(lam.real)]
-    A = np.block([[disc.A, np.zeros((disc.A.shape[0], pin.A.shape[0]))],
-                  [np.zeros((pin.A.shape[0], disc.A.shape[0])), pin.A]])
-    B = np.block([[disc.B, np.zeros((disc.B.shape[0], pin.B.shape[1]))],
-                  [np.zeros((pin.B.shape[0], disc.B.shape[1])), pin.B]])
-    C = np.block([[disc.C, np.zeros((disc.C.shape[0], pin.A.shape[0]))],
-                  [np.zeros((pin.C.shape[0], disc.A.shape[0])), pin.C]])
+    A = np.block(
+        [[disc.A, np.zeros((disc.A.shape[0], pin.A.shape[0]))], [np.zeros((pin.A.shape[0], disc.A.shape[0])), pin.A]]
+    )
+    B = np.block(
+        [[disc.B, np.zeros((disc.B.shape[0], pin.B.shape[1]))], [np.zeros((pin.B.shape[0], disc.B.shape[1])), pin.B]]
+    )
+    C = np.block(
+        [[disc.C, np.zeros((disc.C.shape[0], pin.A.shape[0]))], [np.zeros((pin.C.shape[0], disc.A.shape[0])), pin.C]]
+    )
     ins, outs = list(disc.inputs) + list(pin.inputs), list(disc.outputs) + list(pin.outputs)
     L_in, L_out = np.zeros((len(ins), len(con.outputs))), np.zeros((len(con.inputs), len(outs)))
     for a, b in conns:
@@ -135,15 +139,18 @@ def test_libcosim_runs_predictive_package_at_10us(fig55_system, fig55_scenario, 
     from brakesqueal.cosim.ssp_run import run_libcosim
 
     path = export_ssp(fig55_scenario, tmp_path / "pred.ssp", fmu_dir, interface="predictive")
-    r = run_libcosim(path, 1e-2, ("disc.disc_normal_velocity", "contact.normal_force"),
-                     max_abs={"disc.disc_normal_velocity": 1.0})
+    r = run_libcosim(
+        path, 1e-2, ("disc.disc_normal_velocity", "contact.normal_force"), max_abs={"disc.disc_normal_velocity": 1.0}
+    )
     assert not r.diverged and r.steps == 1000  # the package's 10 us step
     opts = replace(fig55_scenario.simulation_options(False), stop_time=1e-2, sample_rate=1e6)
     ref = simulate(fig55_system, opts)
     peak = np.abs(ref.channels["disc_normal_velocity"]).max()
     dev = np.abs(r.values["disc.disc_normal_velocity"] - np.interp(r.t, ref.t, ref.channels["disc_normal_velocity"]))
-    print(f"libcosim + predictive interface, 10 us: disc velocity {dev.max() / peak:.4f} of peak, "
-          f"{r.cpu_time_s:.1f} s CPU")
+    print(
+        f"libcosim + predictive interface, 10 us: disc velocity {dev.max() / peak:.4f} of peak, "
+        f"{r.cpu_time_s:.1f} s CPU"
+    )
     assert dev.max() <= 0.01 * peak
     # the interface's normal force is at the end of the step it predicts (t + H)
     f_dev = np.abs(r.values["contact.normal_force"] - np.interp(r.t + 1e-5, ref.t, ref.channels["normal_force"]))

@@ -1,5 +1,6 @@
 """The progress bars over simulated time (exponential solver, scipy reference, co-simulation master)
 end exactly at 100 %: no tqdm "clamping frac" warning and no negative remaining time."""
+
 import re
 import warnings
 
@@ -64,8 +65,9 @@ def test_monolithic_bar_ends_at_100_percent(fig55_system, capsys, solver):
 def test_cosim_bar_ends_at_100_percent(fig55_scenario, private_fmus, capsys):
     """Documented interface (README: the bar of `brakesqueal cosim`): 210 communication steps
     (the bar is updated every 200 steps, then by the rest) end at 100 % without a warning."""
-    opts = CosimOptions(step=1e-5, stop_time=2.1e-3, progress=True, with_ldv=False,
-                        fmu_dir=str(private_fmus["BrakeDisc"].parent))
+    opts = CosimOptions(
+        step=1e-5, stop_time=2.1e-3, progress=True, with_ldv=False, fmu_dir=str(private_fmus["BrakeDisc"].parent)
+    )
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = cosimulate(fig55_scenario, opts)

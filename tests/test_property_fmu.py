@@ -9,6 +9,7 @@ Profiles (derandomized, no example database): the default run draws SHORT_EXAMPL
 the FMUs without modal models (FrictionInterface, RigDrive, LaserVibrometer: ~0.1 s each), the
 slow tier LONG_EXAMPLES over these and BrakeDisc / BrakePin (a new disc costs seconds).
 """
+
 from __future__ import annotations
 
 import math
@@ -39,9 +40,13 @@ LONG_EXAMPLES = 150
 CASE_DEADLINE_S = 60.0
 CHEAP = ("FrictionInterface", "RigDrive", "LaserVibrometer")
 ALL = CHEAP + ("BrakeDisc", "BrakePin")
-COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink),
-              deadline=timedelta(seconds=CASE_DEADLINE_S),
-              suppress_health_check=[HealthCheck.too_slow])
+COMMON = dict(
+    derandomize=True,
+    database=None,
+    phases=(Phase.explicit, Phase.generate, Phase.shrink),
+    deadline=timedelta(seconds=CASE_DEADLINE_S),
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 @pytest.fixture(scope="module")
@@ -54,8 +59,11 @@ def unpacked(tmp_path_factory):
 
 
 def _real_parameters(md) -> list:
-    return [v for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"
-            and not v.name.startswith(("q0[", "dq0[", "mistuning_"))]
+    return [
+        v
+        for v in md.modelVariables
+        if v.causality == "parameter" and v.type == "Real" and not v.name.startswith(("q0[", "dq0[", "mistuning_"))
+    ]
 
 
 @st.composite
@@ -63,8 +71,13 @@ def cases(draw, idents):
     """(FMU, variable, value): a Real parameter set inside its bounds, just outside, to an
     extreme or a non-finite value (the description is read when drawing)."""
     ident = draw(st.sampled_from(idents))
-    return ident, draw(st.integers(0, 10**6)), draw(st.sampled_from(["inside", "outside", "extreme", "scaled"])), \
-        draw(st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf])), draw(st.floats(-6.0, 6.0))
+    return (
+        ident,
+        draw(st.integers(0, 10**6)),
+        draw(st.sampled_from(["inside", "outside", "extreme", "scaled"])),
+        draw(st.sampled_from([0.0, -1.0, 1e-300, 1e300, math.nan, math.inf, -math.inf])),
+        draw(st.floats(-6.0, 6.0)),
+    )
 
 
 def _value(var, kind: str, extreme: float, exponent: float) -> float | None:
@@ -114,8 +127,10 @@ def _check(unpacked, case) -> str:
                 assert len(errors) == 1, errors
                 assert re.match(rf"^{ident}: \S+ = .+ is invalid: .+$", errors[0]), errors[0]
                 if outside:  # an array element may be named by its array (frequencies_y for frequencies_y[0])
-                    assert errors[0].startswith((f"{ident}: {var.name} = ", f"{ident}: {var.name.split('[')[0]} = ")), \
-                        (value, errors[0])
+                    assert errors[0].startswith((f"{ident}: {var.name} = ", f"{ident}: {var.name.split('[')[0]} = ")), (
+                        value,
+                        errors[0],
+                    )
                 return "refused"
             assert not outside, f"{var.name} = {value!r} outside [{lo}, {hi}] was accepted"
             host.step(0.0)

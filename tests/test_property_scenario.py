@@ -7,6 +7,7 @@ Profiles (derandomized, no example database, so CI sees the same cases every run
 run draws SHORT_EXAMPLES files, the slow tier LONG_EXAMPLES. The base file is the default
 scenario with both bodies cut at 5 kHz (9 disc modes), so that a case that runs costs ~1 s.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,11 +28,16 @@ LONG_EXAMPLES = 300
 CASE_DEADLINE_S = 60.0  # wall clock per case (the SIGALRM guard; hypothesis' deadline is the same)
 MESSAGE = re.compile(r"^\S+ = .+ is invalid: .+$")
 BASE = with_key(with_key(DEFAULT.read_text(), "disc", "max_frequency", "5000.0"), "pin", "max_frequency", "5000.0")
-KEYS = [(sec, key, default) for sec, keys in schema().items() for key, default in keys.items()
-        if key != "modal_file"]  # supplier files: tests/test_robustness_files.py
-COMMON = dict(derandomize=True, database=None, phases=(Phase.explicit, Phase.generate, Phase.shrink),
-              deadline=timedelta(seconds=CASE_DEADLINE_S),
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+KEYS = [
+    (sec, key, default) for sec, keys in schema().items() for key, default in keys.items() if key != "modal_file"
+]  # supplier files: tests/test_robustness_files.py
+COMMON = dict(
+    derandomize=True,
+    database=None,
+    phases=(Phase.explicit, Phase.generate, Phase.shrink),
+    deadline=timedelta(seconds=CASE_DEADLINE_S),
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
 SHORT = settings(max_examples=SHORT_EXAMPLES, **COMMON)
 LONG = settings(max_examples=LONG_EXAMPLES, **COMMON)
 
@@ -45,12 +51,11 @@ def _value(default):
     if isinstance(default, bool):
         return st.one_of(st.booleans(), _wrong)
     if isinstance(default, int):
-        return st.one_of(st.integers(-5, 2 * max(default, 1)), st.integers(-10**12, 10**12), _extreme, _wrong)
+        return st.one_of(st.integers(-5, 2 * max(default, 1)), st.integers(-(10**12), 10**12), _extreme, _wrong)
     if isinstance(default, float):
         scale = default if default != 0.0 else 1.0
         near = st.floats(-3.0, 3.0).map(lambda e: scale * 10.0**e)
-        return st.one_of(near, near.map(lambda v: -v), _extreme, st.floats(allow_nan=True, allow_infinity=True),
-                         _wrong)
+        return st.one_of(near, near.map(lambda v: -v), _extreme, st.floats(allow_nan=True, allow_infinity=True), _wrong)
     if isinstance(default, str):
         return st.one_of(st.just(default), st.text(max_size=12), _extreme)
     if isinstance(default, tuple):
@@ -78,6 +83,7 @@ def scenario_files(draw):
 def _check_case(text: str) -> str:
     """'ran' or 'refused'; anything else fails the test."""
     from brakesqueal.analysis.cea import cea_report
+
     with Deadline(CASE_DEADLINE_S):
         try:
             sc = parsed(text)

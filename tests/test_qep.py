@@ -1,6 +1,7 @@
 """The speed-dependent QEP of a model's system matrices (brakesqueal.analysis.qep, the `qep`
 command): round trip against `cea`, analytic cases, dense solvers against each other, the
 matrix files, refused input, tracking."""
+
 import json
 from pathlib import Path
 
@@ -27,8 +28,14 @@ def _random_qep(n=6, seed=3):
     M = A @ A.T + n * np.eye(n)
     B = rng.standard_normal((n, n))
     K1 = B @ B.T + n * np.eye(n)
-    return {"M": M, "D1": 0.05 * np.eye(n), "KR": 0.3 * rng.standard_normal((n, n)), "K1": K1,
-            "DG": 0.1 * (lambda S: S - S.T)(rng.standard_normal((n, n))), "KGEO": -0.01 * np.eye(n)}
+    return {
+        "M": M,
+        "D1": 0.05 * np.eye(n),
+        "KR": 0.3 * rng.standard_normal((n, n)),
+        "K1": K1,
+        "DG": 0.1 * (lambda S: S - S.T)(rng.standard_normal((n, n))),
+        "KGEO": -0.01 * np.eye(n),
+    }
 
 
 @pytest.mark.validation
@@ -86,7 +93,7 @@ def test_rotating_mode_pair_splits_by_n_omega():
     J = -W^2 n^2: stationary-frame frequencies omega -+ n W exactly (thesis Sec. 2.3)."""
     n, omega = 3, 2 * np.pi * 1000.0
     G = np.array([[0.0, n], [-n, 0.0]])
-    sm = check_matrices({"M": np.eye(2), "K": omega**2 * np.eye(2), "DG": 2 * G, "KGEO": -n**2 * np.eye(2)})
+    sm = check_matrices({"M": np.eye(2), "K": omega**2 * np.eye(2), "DG": 2 * G, "KGEO": -(n**2) * np.eye(2)})
     for w in (0.5, 20.0, 150.0):
         res = dense_modes(*sm.at(w), w)
         assert np.allclose(np.sort(res.eigenvalues.imag), [omega - n * w, omega + n * w], rtol=1e-12)
@@ -152,16 +159,19 @@ def test_matrix_files_read_back(tmp_path):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("bad, name", [
-    ({"M": np.eye(3), "K1": np.ones((3, 2))}, "matrix K1"),
-    ({"M": np.eye(3), "D1": np.eye(4)}, "matrix D1"),
-    ({"M": np.eye(3), "KR": np.diag([1.0, np.nan, 0.0])}, "matrix KR"),
-    ({"M": np.diag([1.0, -1.0, 1.0])}, "matrix M"),
-    ({"M": np.array([[1.0, 0.5, 0], [0, 1, 0], [0, 0, 1]])}, "matrix M"),
-    ({"K1": np.eye(3)}, "matrix M"),
-    ({"M": np.eye(3), "K": np.eye(3), "K1": np.eye(3)}, "matrix K1"),
-    ({"M": sparse.diags([1.0, -2.0, 1.0]).tocsr()}, "matrix M"),
-])
+@pytest.mark.parametrize(
+    "bad, name",
+    [
+        ({"M": np.eye(3), "K1": np.ones((3, 2))}, "matrix K1"),
+        ({"M": np.eye(3), "D1": np.eye(4)}, "matrix D1"),
+        ({"M": np.eye(3), "KR": np.diag([1.0, np.nan, 0.0])}, "matrix KR"),
+        ({"M": np.diag([1.0, -1.0, 1.0])}, "matrix M"),
+        ({"M": np.array([[1.0, 0.5, 0], [0, 1, 0], [0, 0, 1]])}, "matrix M"),
+        ({"K1": np.eye(3)}, "matrix M"),
+        ({"M": np.eye(3), "K": np.eye(3), "K1": np.eye(3)}, "matrix K1"),
+        ({"M": sparse.diags([1.0, -2.0, 1.0]).tocsr()}, "matrix M"),
+    ],
+)
 def test_bad_matrices_refused_by_name(bad, name):
     """Non-square, mismatched, NaN, indefinite or non-symmetric M, missing M, a name given twice:
     ParameterError naming the matrix (documented interface)."""
@@ -186,8 +196,7 @@ def test_tracking_is_phase_free_and_follows_the_split_pair():
     rotating pair's two branches omega -+ n W stay on their tracks through the speed range."""
     n, omega = 2, 2 * np.pi * 500.0
     G = np.array([[0.0, n], [-n, 0.0]])
-    sm = SpeedMatrices(M=np.eye(2), K1=omega**2 * np.eye(2), DG=2 * G, KGEO=-n**2 * np.eye(2),
-                       D1=1.0 * np.eye(2))
+    sm = SpeedMatrices(M=np.eye(2), K1=omega**2 * np.eye(2), DG=2 * G, KGEO=-(n**2) * np.eye(2), D1=1.0 * np.eye(2))
     res, _ = solve_speeds(sm, QepSettings(tuple(np.linspace(1.0, 100.0, 12))))
     tracks = track_modes(res)
     assert len(tracks) == 2
@@ -195,8 +204,9 @@ def test_tracking_is_phase_free_and_follows_the_split_pair():
         f = [res[s].frequency_hz[j] for s, j, _ in tr.points]
         assert np.all(np.diff(f) > 0) or np.all(np.diff(f) < 0)
     rng = np.random.default_rng(0)
-    rotated = [type(r)(r.speed, r.eigenvalues, r.vectors * np.exp(2j * np.pi * rng.random(r.vectors.shape[1])))
-               for r in res]
+    rotated = [
+        type(r)(r.speed, r.eigenvalues, r.vectors * np.exp(2j * np.pi * rng.random(r.vectors.shape[1]))) for r in res
+    ]
     again = track_modes(rotated)
     assert [[p[:2] for p in t.points] for t in again] == [[p[:2] for p in t.points] for t in tracks]
     assert np.allclose([p[2] for t in again for p in t.points[1:]], 1.0, atol=1e-12)

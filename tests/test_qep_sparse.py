@@ -1,6 +1,7 @@
 """Sparse QEP solvers (brakesqueal.analysis.qep_sparse) on the FE brake in physical coordinates
 (brakesqueal.assembly.fe_brake): band solve against the dense solution, against itself with
 another shift layout, against the modal projection; the command on a MatrixMarket folder."""
+
 import json
 
 import numpy as np
@@ -13,10 +14,12 @@ from brakesqueal.assembly.fe_brake import FeBrake, fe_brake_matrices
 from brakesqueal.cli import main
 
 W = 10.0  # disc speed [rad/s] (DR / W enters)
-TINY = FeBrake(radial_elements=2, circumferential_elements=6, thickness_elements=1, pin_length_elements=4,
-               pin_section_elements=2)  # 663 DOFs
-MEDIUM = FeBrake(radial_elements=5, circumferential_elements=24, thickness_elements=2, pin_length_elements=10,
-                 pin_section_elements=2)
+TINY = FeBrake(
+    radial_elements=2, circumferential_elements=6, thickness_elements=1, pin_length_elements=4, pin_section_elements=2
+)  # 663 DOFs
+MEDIUM = FeBrake(
+    radial_elements=5, circumferential_elements=24, thickness_elements=2, pin_length_elements=10, pin_section_elements=2
+)
 
 
 def _model(cfg):
@@ -104,15 +107,51 @@ def test_qep_command_on_a_matrix_market_folder(tmp_path, tiny, capsys):
     for name in tiny.present():
         scipy.io.mmwrite(tmp_path / "m" / f"{name}.mtx", getattr(tiny, name))
     ref, _ = band_modes(*tiny.at(5.0), BandSettings(1000, 5000), 5.0)
-    assert main(["qep", str(tmp_path / "m"), "--out", str(tmp_path / "o"), "--speed-range", "5", "50", "3",
-                 "--band", "1000", "5000", "--json"]) == 0
+    assert (
+        main(
+            [
+                "qep",
+                str(tmp_path / "m"),
+                "--out",
+                str(tmp_path / "o"),
+                "--speed-range",
+                "5",
+                "50",
+                "3",
+                "--band",
+                "1000",
+                "5000",
+                "--json",
+            ]
+        )
+        == 0
+    )
     rep = json.loads(capsys.readouterr().out)
     assert rep["solver"]["method"] == "band"
     first = [r for r in rep["modes"] if r["speed_rad_per_s"] == 5.0]
     assert np.allclose([r["frequency_hz"] for r in first], ref.frequency_hz, rtol=1e-9)
     assert rep["n_tracks"] == len(first)
-    assert main(["qep", str(tmp_path / "m"), "--out", str(tmp_path / "p"), "--speed", "5", "--band", "1000", "5000",
-                 "--method", "projection", "--modes", "80", "--json"]) == 0
+    assert (
+        main(
+            [
+                "qep",
+                str(tmp_path / "m"),
+                "--out",
+                str(tmp_path / "p"),
+                "--speed",
+                "5",
+                "--band",
+                "1000",
+                "5000",
+                "--method",
+                "projection",
+                "--modes",
+                "80",
+                "--json",
+            ]
+        )
+        == 0
+    )
     proj = json.loads(capsys.readouterr().out)["solver"]["projection"]
     assert proj["error_against_full_band_solve"]["reference_modes"] == ref.eigenvalues.size
     assert proj["error_against_full_band_solve"]["max_frequency_error_pct"] < 1.0
@@ -124,8 +163,15 @@ def test_large_band_solve_against_modal_projection():
     """A ~2.5e4-DOF FE brake (the benchmark's 'medium'): all modes in 1-5 kHz by the band solve
     and by the projection on 200 undamped modes (second method) agree to 0.05 % in frequency and
     0.5 1/s in real part; the projection's backward error in the full model is small."""
-    sm = _model(FeBrake(radial_elements=10, circumferential_elements=60, thickness_elements=2, pin_length_elements=20,
-                        pin_section_elements=4))
+    sm = _model(
+        FeBrake(
+            radial_elements=10,
+            circumferential_elements=60,
+            thickness_elements=2,
+            pin_length_elements=20,
+            pin_section_elements=4,
+        )
+    )
     assert sm.n > 20000
     full, info = band_modes(*sm.at(W), BandSettings(1000, 5000), W)
     assert info["max_backward_error"] < 1e-10

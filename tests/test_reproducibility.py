@@ -8,6 +8,7 @@ regression tolerances must not be tighter than the spread measured across kernel
 Which kernels: Haswell (AVX2) and Prescott (SSE3) run on every x86-64 CPU of the last decade;
 the test skips where numpy's BLAS is not OpenBLAS or the machine is not x86-64.
 """
+
 import json
 import os
 import platform
@@ -43,15 +44,23 @@ def _openblas_x86() -> bool:
     except ImportError:
         return False
     import numpy  # noqa: F401  (loads the BLAS threadpoolctl inspects)
+
     return platform.machine() in ("x86_64", "AMD64") and any(
-        i.get("internal_api") == "openblas" for i in threadpool_info())
+        i.get("internal_api") == "openblas" for i in threadpool_info()
+    )
 
 
 def _run(kernel: str) -> dict:
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     env = {**os.environ, "OPENBLAS_CORETYPE": kernel, "OPENBLAS_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-c", _SCRIPT], cwd=root, env=env,
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [sys.executable, "-W", "error::RuntimeWarning", "-c", _SCRIPT],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -97,6 +106,7 @@ def test_near_ties_are_decided_by_index_not_by_round_off():
     import numpy as np
 
     from brakesqueal._linalg import dominant_index, order_by_share
+
     wave = np.array([0.1, 0.7071067811865476, 0.7071067811865475 * (1 + 4e-16) * 1j])
     assert dominant_index(wave) == 1 and dominant_index(wave[::-1]) == 0  # the lower index of the tie
     assert dominant_index([0.5, 1.0, 1.0 + 1e-6]) == 2

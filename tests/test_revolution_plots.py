@@ -2,6 +2,7 @@
 level and peak frequency of the Fig. 5.16 layout (expected values: the RMS of a sine is its
 amplitude / sqrt(2), its peak at its frequency), the layout chosen for a run without squeal,
 and the Fig. 5.7 harmonics folding rule (k f0 above Nyquist folds to |k f0 - fs round(k f0 / fs)|)."""
+
 from __future__ import annotations
 
 import json
@@ -17,10 +18,18 @@ def _run(tmp_path, squeal: bool):
     t = np.arange(0, 3.0, 1 / 20000.0)
     v = 1e-7 * np.sin(2 * np.pi * 2500.0 * t)
     masses = [{"mass": 0.025 + 0.001 * (k % 2), "radius": 0.15, "angle_deg": 30.0 * k} for k in range(12)]
-    scenario = {"disc": {"outer_radius": 0.15, "inner_radius": 0.0114, "mistuning": masses},
-                "contact": {"radius": 0.12}, "drive": {"speed_rpm": 4.0}}
-    summary = {"scenario": "synthetic", "squeal_present": squeal, "squeal_frequency_hz": 2500.0 if squeal else None,
-               "vibration_frequency_hz": 2500.0, "squeal_criterion": {"threshold_m_per_s": 1e-3}}
+    scenario = {
+        "disc": {"outer_radius": 0.15, "inner_radius": 0.0114, "mistuning": masses},
+        "contact": {"radius": 0.12},
+        "drive": {"speed_rpm": 4.0},
+    }
+    summary = {
+        "scenario": "synthetic",
+        "squeal_present": squeal,
+        "squeal_frequency_hz": 2500.0 if squeal else None,
+        "vibration_frequency_hz": 2500.0,
+        "squeal_criterion": {"threshold_m_per_s": 1e-3},
+    }
     header = ",".join(f"{c} [-]" for c in revolution_stats._COLUMNS)
     np.savetxt(tmp_path / "timeseries.csv", np.column_stack([t, v]), delimiter=",", header=header, comments="")
     (tmp_path / "summary.json").write_text(json.dumps(summary))

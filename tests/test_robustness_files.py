@@ -5,6 +5,7 @@ docs/robustness.md): a damaged file raises a one-line DataFileError naming the f
 the fault; an intact one reads as before. The generated cases (hypothesis) hold the property
 "read equal to the intact file, or refused cleanly".
 """
+
 from __future__ import annotations
 
 import re
@@ -30,9 +31,18 @@ def _disc_like(n_modes: int = 31, n_points: int = 384) -> ModalData:
     rng = np.random.default_rng(14)
     phi = np.linspace(0, 2 * np.pi, n_points, endpoint=False)
     xyz = np.column_stack([0.15 * np.cos(phi), 0.15 * np.sin(phi), 0.01 + 0 * phi])
-    return ModalData(np.linspace(600.0, 19000.0, n_modes), np.full(n_modes, 1e-3), np.arange(1, n_points + 1),
-                     xyz, rng.standard_normal((n_modes, n_points, 3)), np.full(n_modes, -1),
-                     np.full(n_modes, -1), ("-",) * n_modes, "disc", "synthetic disc")
+    return ModalData(
+        np.linspace(600.0, 19000.0, n_modes),
+        np.full(n_modes, 1e-3),
+        np.arange(1, n_points + 1),
+        xyz,
+        rng.standard_normal((n_modes, n_points, 3)),
+        np.full(n_modes, -1),
+        np.full(n_modes, -1),
+        ("-",) * n_modes,
+        "disc",
+        "synthetic disc",
+    )
 
 
 def _small() -> ModalData:
@@ -40,10 +50,13 @@ def _small() -> ModalData:
 
 
 def _same(a: ModalData, b: ModalData) -> bool:
-    return (a.n_modes == b.n_modes and np.array_equal(a.point_ids, b.point_ids)
-            and np.array_equal(a.point_coords, b.point_coords)
-            and np.allclose(a.shapes, b.shapes, rtol=5e-6, atol=0)
-            and np.allclose(a.frequencies_hz, b.frequencies_hz, rtol=5e-6, atol=0))
+    return (
+        a.n_modes == b.n_modes
+        and np.array_equal(a.point_ids, b.point_ids)
+        and np.array_equal(a.point_coords, b.point_coords)
+        and np.allclose(a.shapes, b.shapes, rtol=5e-6, atol=0)
+        and np.allclose(a.frequencies_hz, b.frequencies_hz, rtol=5e-6, atol=0)
+    )
 
 
 def _refused(path, exc: BaseException) -> None:
@@ -58,7 +71,7 @@ def test_reported_case_disc_cut_to_half_is_refused(tmp_path):
     path = tmp_path / "disc.uff"
     write_uff(path, _disc_like())
     raw = path.read_bytes()
-    path.write_bytes(raw[:len(raw) // 2])
+    path.write_bytes(raw[: len(raw) // 2])
     with pytest.raises(DataFileError, match=r"dataset 55 \(no\. \d+ in the file, line \d+\): is cut off") as exc:
         read_uff(path)
     _refused(path, exc.value)
@@ -71,43 +84,94 @@ def test_cut_at_a_dataset_boundary_is_refused(tmp_path):
     write_uff(path, _small())
     raw = path.read_bytes()
     ends = [m.end() for m in re.finditer(rb"    -1\n", raw)]
-    path.write_bytes(raw[:ends[5]])  # 2411 + two of the four modes
+    path.write_bytes(raw[: ends[5]])  # 2411 + two of the four modes
     with pytest.raises(DataFileError, match="announces 4 modes and holds 2"):
         read_uff(path)
 
 
-def _foreign(path, *, modal_m=(1.0, 1.0), freqs=(100.0, 200.0), mode_n=(1, 2), nodes55=(1, 2),
-             values=None, units_code=None, xyz=None):
+def _foreign(
+    path,
+    *,
+    modal_m=(1.0, 1.0),
+    freqs=(100.0, 200.0),
+    mode_n=(1, 2),
+    nodes55=(1, 2),
+    values=None,
+    units_code=None,
+    xyz=None,
+):
     """A two-mode file as another tool writes it (pyuff directly, untagged ID lines)."""
     one = np.ones(2, int)
     xyz = np.array([[0.0, 0, 0], [0.1, 0, 0]]) if xyz is None else np.asarray(xyz)
-    sets = [] if units_code is None else [pyuff.prepare_164(units_code=units_code, units_description="u",
-                                                            temp_mode=1, length=1.0, force=1.0, temp=1.0,
-                                                            temp_offset=273.15)]
-    sets.append(pyuff.prepare_2411(node_nums=np.array([1, 2]), def_cs=one, disp_cs=one, color=one,
-                                   x=xyz[:, 0].copy(), y=xyz[:, 1].copy(), z=xyz[:, 2].copy()))
+    sets = (
+        []
+        if units_code is None
+        else [
+            pyuff.prepare_164(
+                units_code=units_code,
+                units_description="u",
+                temp_mode=1,
+                length=1.0,
+                force=1.0,
+                temp=1.0,
+                temp_offset=273.15,
+            )
+        ]
+    )
+    sets.append(
+        pyuff.prepare_2411(
+            node_nums=np.array([1, 2]),
+            def_cs=one,
+            disp_cs=one,
+            color=one,
+            x=xyz[:, 0].copy(),
+            y=xyz[:, 1].copy(),
+            z=xyz[:, 2].copy(),
+        )
+    )
     for k in range(2):
         v = np.ones((len(nodes55), 3)) if values is None else values[k]
-        sets.append(pyuff.prepare_55(model_type=1, analysis_type=2, data_ch=2, spec_data_type=8, data_type=2,
-                                     n_data_per_node=3, r1=v[:, 0].copy(), r2=v[:, 1].copy(), r3=v[:, 2].copy(),
-                                     node_nums=np.array(nodes55), load_case=k + 1, mode_n=mode_n[k],
-                                     freq=freqs[k], modal_m=modal_m[k], modal_damp_vis=0.01))
+        sets.append(
+            pyuff.prepare_55(
+                model_type=1,
+                analysis_type=2,
+                data_ch=2,
+                spec_data_type=8,
+                data_type=2,
+                n_data_per_node=3,
+                r1=v[:, 0].copy(),
+                r2=v[:, 1].copy(),
+                r3=v[:, 2].copy(),
+                node_nums=np.array(nodes55),
+                load_case=k + 1,
+                mode_n=mode_n[k],
+                freq=freqs[k],
+                modal_m=modal_m[k],
+                modal_damp_vis=0.01,
+            )
+        )
     pyuff.UFF(str(path)).write_sets(sets, mode="overwrite")
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(modal_m=(1.0, 0.0)), r"dataset 55 \(no\. 3 .*modal mass 0: must be > 0"),
-    (dict(modal_m=(-2.0, 1.0)), r"dataset 55 \(no\. 2 .*modal mass -2: must be > 0"),
-    (dict(freqs=(200.0, 100.0), mode_n=(1, 2)), r"no\. 3 .*ascending order of frequency \(unsorted\)"),
-    (dict(mode_n=(1, 1)), r"no\. 3 .*mode number 1 appears twice"),
-    (dict(freqs=(100.0, 100.0), mode_n=(0, 0)), r"no\. 3 .*repeats the mode before it"),
-    (dict(nodes55=(1, 3)), r"no\. 2 .*node\(s\) \[3\] that no dataset 2411 defines"),
-    (dict(nodes55=(1,)), r"no\. 2 .*1 node values for 2 nodes of dataset 2411"),
-    (dict(units_code=2), r"dataset 164 \(no\. 1 .*units code 2 \(u\) is not SI"),
-    (dict(values=[np.array([[1.0, np.nan, 0], [1, 1, 1]]), np.ones((2, 3))]), r"no\. 2 .*field r2 holds 1 NaN"),
-    (dict(values=[np.ones((2, 3)), np.array([[1.0, 0, 0], [1, np.inf, 1]])]), r"no\. 3 .*field r2 holds 1 NaN or inf"),
-    (dict(xyz=[[0.0, 0, 0], [np.nan, 0, 0]]), r"dataset 2411 \(no\. 1 .*field x holds 1 NaN"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(modal_m=(1.0, 0.0)), r"dataset 55 \(no\. 3 .*modal mass 0: must be > 0"),
+        (dict(modal_m=(-2.0, 1.0)), r"dataset 55 \(no\. 2 .*modal mass -2: must be > 0"),
+        (dict(freqs=(200.0, 100.0), mode_n=(1, 2)), r"no\. 3 .*ascending order of frequency \(unsorted\)"),
+        (dict(mode_n=(1, 1)), r"no\. 3 .*mode number 1 appears twice"),
+        (dict(freqs=(100.0, 100.0), mode_n=(0, 0)), r"no\. 3 .*repeats the mode before it"),
+        (dict(nodes55=(1, 3)), r"no\. 2 .*node\(s\) \[3\] that no dataset 2411 defines"),
+        (dict(nodes55=(1,)), r"no\. 2 .*1 node values for 2 nodes of dataset 2411"),
+        (dict(units_code=2), r"dataset 164 \(no\. 1 .*units code 2 \(u\) is not SI"),
+        (dict(values=[np.array([[1.0, np.nan, 0], [1, 1, 1]]), np.ones((2, 3))]), r"no\. 2 .*field r2 holds 1 NaN"),
+        (
+            dict(values=[np.ones((2, 3)), np.array([[1.0, 0, 0], [1, np.inf, 1]])]),
+            r"no\. 3 .*field r2 holds 1 NaN or inf",
+        ),
+        (dict(xyz=[[0.0, 0, 0], [np.nan, 0, 0]]), r"dataset 2411 \(no\. 1 .*field x holds 1 NaN"),
+    ],
+)
 def test_damaged_supplier_file_refused(tmp_path, kwargs, match):
     """Each fault of a damaged supplier file, refused naming file, dataset and fault (one line)."""
     path = tmp_path / "supplier.unv"
@@ -161,7 +225,7 @@ def _property_truncation(tmp_path, offset_fraction: float) -> None:
     path = tmp_path / "cut.uff"
     write_uff(path, _small())
     raw = path.read_bytes()
-    _check_case(path, raw[:int(offset_fraction * len(raw))], _small())
+    _check_case(path, raw[: int(offset_fraction * len(raw))], _small())
 
 
 def _property_injection(tmp_path, token_fraction: float, bad: str) -> None:
@@ -170,7 +234,7 @@ def _property_injection(tmp_path, token_fraction: float, bad: str) -> None:
     raw = path.read_bytes()
     numbers = [m for m in re.finditer(rb"-?\d\.\d+[eE][-+]\d+", raw)]
     m = numbers[min(int(token_fraction * len(numbers)), len(numbers) - 1)]
-    _check_case(path, raw[:m.start()] + bad.encode().rjust(m.end() - m.start()) + raw[m.end():], _small())
+    _check_case(path, raw[: m.start()] + bad.encode().rjust(m.end() - m.start()) + raw[m.end() :], _small())
 
 
 def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: float) -> None:
@@ -182,7 +246,7 @@ def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: fl
     first = h + (1 if lines[h].strip() == b"2411" else 9)  # node records start here
     end = next(j for j in range(first, len(lines)) if lines[j].rstrip() == b"    -1")
     j = first + 2 * min(int(node_fraction * (end - first) / 2), (end - first) // 2 - 1)
-    _check_case(path, b"".join(lines[:j] + lines[j + 2:]), _small())
+    _check_case(path, b"".join(lines[:j] + lines[j + 2 :]), _small())
 
 
 @settings(max_examples=25, **_SETTINGS)
@@ -223,8 +287,20 @@ def _model_file(tmp_path, suffix: str, edit) -> Path:
 
     from brakesqueal.assembly.export import export_linear_model
     from brakesqueal.assembly.linear import StateSpace
-    ss = StateSpace(np.array([[0.0, 1.0], [-4.0, -0.1]]), np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]),
-                    np.zeros((1, 1)), ("x", "v"), ("f",), ("y",), ("m", "m/s"), ("N",), ("m",), name="osc")
+
+    ss = StateSpace(
+        np.array([[0.0, 1.0], [-4.0, -0.1]]),
+        np.array([[0.0], [1.0]]),
+        np.array([[1.0, 0.0]]),
+        np.zeros((1, 1)),
+        ("x", "v"),
+        ("f",),
+        ("y",),
+        ("m", "m/s"),
+        ("N",),
+        ("m",),
+        name="osc",
+    )
     path = export_linear_model(tmp_path / f"osc{suffix}", ss)
     if suffix == ".npz":
         with np.load(path, allow_pickle=False) as raw:
@@ -239,16 +315,22 @@ def _model_file(tmp_path, suffix: str, edit) -> Path:
 
 
 @pytest.mark.parametrize("suffix", [".mat", ".npz"])
-@pytest.mark.parametrize("edit, match", [
-    (lambda d: d["A"].__setitem__((1, 0), np.nan),
-     r"variable A: holds 1 NaN or inf entries \(first at row 2, column 1\)"),
-    (lambda d: d.__setitem__("B", np.ones((3, 1))), r"variable B: is 3 x 1, but the name lists give 2 x 1"),
-    (lambda d: d.__setitem__("D", np.array([[np.inf]])), r"variable D: holds 1 NaN or inf"),
-])
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (
+            lambda d: d["A"].__setitem__((1, 0), np.nan),
+            r"variable A: holds 1 NaN or inf entries \(first at row 2, column 1\)",
+        ),
+        (lambda d: d.__setitem__("B", np.ones((3, 1))), r"variable B: is 3 x 1, but the name lists give 2 x 1"),
+        (lambda d: d.__setitem__("D", np.array([[np.inf]])), r"variable D: holds 1 NaN or inf"),
+    ],
+)
 def test_damaged_linear_model_refused(tmp_path, suffix, edit, match):
     """A model file with NaN entries or matrices that do not fit its names is refused naming the
     file and the variable (brakesqueal.assembly.export module notes)."""
     from brakesqueal.assembly.export import load_linear_model
+
     path = _model_file(tmp_path, suffix, edit)
     with pytest.raises(DataFileError, match=match) as exc:
         load_linear_model(path)
@@ -282,6 +364,7 @@ _MD = """<?xml version="1.0"?><fmiModelDescription fmiVersion="2.0" modelName="R
 def _package(path, name="speed_rpm", value="4.0", with_fmu=True):
     import io
     import zipfile
+
     with zipfile.ZipFile(path, "w") as zf:
         zf.writestr("SystemStructure.ssd", _SSD.format(name=name, value=value))
         if with_fmu:
@@ -292,16 +375,23 @@ def _package(path, name="speed_rpm", value="4.0", with_fmu=True):
     return path
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(with_fmu=False), r"component rig: its FMU 'resources/Rig.fmu' names no file inside the package"),
-    (dict(name="speed_rmp"), r"component rig parameter bindings: name 1 variable\(s\) that FMU "
-                             r"'resources/Rig.fmu' does not define: speed_rmp"),
-    (dict(value="NaN"), r"component rig parameter bindings: set speed_rpm to NaN or inf"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(with_fmu=False), r"component rig: its FMU 'resources/Rig.fmu' names no file inside the package"),
+        (
+            dict(name="speed_rmp"),
+            r"component rig parameter bindings: name 1 variable\(s\) that FMU "
+            r"'resources/Rig.fmu' does not define: speed_rmp",
+        ),
+        (dict(value="NaN"), r"component rig parameter bindings: set speed_rpm to NaN or inf"),
+    ],
+)
 def test_damaged_ssp_package_refused(tmp_path, kwargs, match):
     """A package with a missing FMU, a parameter set naming an unknown variable or a NaN value is
     refused naming package, component and fault (brakesqueal.cosim.ssp_read module notes)."""
     from brakesqueal.cosim.ssp_read import read_ssp
+
     path = _package(tmp_path / "rig.ssp", **kwargs)
     with pytest.raises(DataFileError, match=match) as exc:
         read_ssp(path)
@@ -311,6 +401,7 @@ def test_damaged_ssp_package_refused(tmp_path, kwargs, match):
 def test_intact_ssp_package_reads(tmp_path):
     """Control for the table above: the same package without a fault."""
     from brakesqueal.cosim.ssp_read import read_ssp
+
     system = read_ssp(_package(tmp_path / "rig.ssp"))
     assert system.instances[0].model == "Rig" and system.instances[0].parameters == {"speed_rpm": 4.0}
 
@@ -321,13 +412,14 @@ def test_damaged_frf_file_refused(tmp_path, binary):
     """A UFF 58 file cut short, or holding NaN values, is refused naming file and dataset
     (brakesqueal.modal.uff58 module notes); the intact file reads its two FRFs."""
     from brakesqueal.modal.uff58 import FrfRecord, read_uff58, write_uff58
+
     f = np.linspace(100.0, 200.0, 101)
     recs = [FrfRecord(f, (1 + 1j) / (1 + f), "mobility", f"r{k}", "f") for k in range(2)]
     path = tmp_path / "frf.uff"
     write_uff58(path, recs, binary=binary)
     assert len(read_uff58(path)) == 2
     raw = path.read_bytes()
-    path.write_bytes(raw[:int(0.8 * len(raw))])
+    path.write_bytes(raw[: int(0.8 * len(raw))])
     with pytest.raises(DataFileError, match=r"dataset 58 \(no\. 2 .*is cut off") as exc:
         read_uff58(path)
     _refused(path, exc.value)
@@ -339,7 +431,7 @@ def test_damaged_frf_file_refused(tmp_path, binary):
         raw = raw.replace(old, struct.pack("<d", np.nan))
     else:  # a number near the end of the second dataset's values
         m = list(re.finditer(rb"-?\d\.\d+e[-+]\d\d", raw))[-5]
-        raw = raw[:m.start()] + b"NaN".rjust(m.end() - m.start()) + raw[m.end():]
+        raw = raw[: m.start()] + b"NaN".rjust(m.end() - m.start()) + raw[m.end() :]
     path.write_bytes(raw)
     with pytest.raises(DataFileError, match=r"dataset 58 \(no\. \d .*field data holds \d+ NaN"):
         read_uff58(path)
@@ -354,6 +446,7 @@ def test_modal_inputs_report_what_entered_the_model(tmp_path):
     from types import SimpleNamespace
 
     from brakesqueal.studies.run.status import component_inputs
+
     path = tmp_path / "disc.uff"
     data = _disc_like()
     write_uff(path, data)

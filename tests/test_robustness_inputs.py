@@ -9,6 +9,7 @@ with a CPU and memory limit and a wall-clock timeout. Every case must either run
 valid JSON) or be refused cleanly (exit 2, one line ``brakesqueal: error: KEY = VALUE is
 invalid: RANGE``). ``python tests/test_robustness_inputs.py [--all]`` prints the counts.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -50,8 +51,8 @@ def schema() -> dict:
             keys[f.name] = default
         out[sec] = keys
     from brakesqueal.components.friction import ThesisFriction
-    out["contact.friction"] = {f.name: getattr(ThesisFriction(), f.name)
-                               for f in dataclasses.fields(ThesisFriction)}
+
+    out["contact.friction"] = {f.name: getattr(ThesisFriction(), f.name) for f in dataclasses.fields(ThesisFriction)}
     return out
 
 
@@ -95,21 +96,42 @@ def _values(default):
     if isinstance(default, bool):
         return [("wrong_type", 1), ("wrong_type_str", "yes")]
     if isinstance(default, int):
-        return [("negative", -default or -1), ("zero", 0), ("huge", 10**9), ("wrong_type", 1.5),
-                ("wrong_type_str", "abc")]
+        return [
+            ("negative", -default or -1),
+            ("zero", 0),
+            ("huge", 10**9),
+            ("wrong_type", 1.5),
+            ("wrong_type_str", "abc"),
+        ]
     if isinstance(default, float):
         d = default if default != 0.0 else 1.0
-        return [("negative", -d), ("zero", 0.0), ("three", 3.0), ("small", d * 1e-6), ("tiny", 1e-300),
-                ("large", d * 1e6), ("huge", 1e300), ("nan", math.nan), ("inf", math.inf), ("-inf", -math.inf),
-                ("wrong_type", "abc"), ("bool", True)]
+        return [
+            ("negative", -d),
+            ("zero", 0.0),
+            ("three", 3.0),
+            ("small", d * 1e-6),
+            ("tiny", 1e-300),
+            ("large", d * 1e6),
+            ("huge", 1e300),
+            ("nan", math.nan),
+            ("inf", math.inf),
+            ("-inf", -math.inf),
+            ("wrong_type", "abc"),
+            ("bool", True),
+        ]
     if isinstance(default, str):
         return [("unknown_choice", "no_such_value"), ("wrong_type", 3.0), ("empty", "")]
     if isinstance(default, tuple):
         first = default[0] if default else 1.0
-        return [("wrong_type", 3.0), ("empty", []), ("one", [first]),
-                ("negative_entry", [-x for x in default] or [-1.0]),
-                ("nan_entry", [math.nan] * max(len(default), 1)), ("huge_entry", [1e300] * max(len(default), 1)),
-                ("strings", ["a", "b"])]
+        return [
+            ("wrong_type", 3.0),
+            ("empty", []),
+            ("one", [first]),
+            ("negative_entry", [-x for x in default] or [-1.0]),
+            ("nan_entry", [math.nan] * max(len(default), 1)),
+            ("huge_entry", [1e300] * max(len(default), 1)),
+            ("strings", ["a", "b"]),
+        ]
     return []
 
 
@@ -142,6 +164,7 @@ def _child(path: str, out: str, err: str, cpu_s: float, mem_bytes: int) -> None:
     resource.setrlimit(resource.RLIMIT_CPU, (int(cpu_s), int(cpu_s) + 5))
     resource.setrlimit(resource.RLIMIT_AS, (mem_bytes, mem_bytes))
     from brakesqueal.cli import main
+
     with open(out, "w") as fo, open(err, "w") as fe, redirect_stdout(fo), redirect_stderr(fe):
         try:
             rc = main(["cea", path, "--json"])
@@ -197,6 +220,7 @@ def warm() -> None:
     import brakesqueal.analysis.cea  # noqa: F401
     import brakesqueal.cli.analysis  # noqa: F401
     import brakesqueal.cli.commands  # noqa: F401
+
     parse_scenario(read_toml(DEFAULT), str(DEFAULT.parent)).build_system()
 
 
@@ -286,6 +310,7 @@ def test_mode_cap_refuses_before_the_root_search():
     the root search's 31 modes at 20 kHz for the default disc (estimate 43, an upper one)."""
     from brakesqueal.errors import MAX_MODES
     from brakesqueal.modal.plate import AnnularPlate, estimated_mode_count
+
     plate = AnnularPlate()
     assert 31 <= estimated_mode_count(plate, 20000.0) <= 1.5 * 31
     sc = parsed(with_key(DEFAULT.read_text(), "disc", "max_frequency", "1e7"))
@@ -309,9 +334,13 @@ def test_memory_is_estimated_before_the_allocation(monkeypatch):
     elements are refused by the stated range [4, 1000] (MAX_ELEMENTS) without any allocation;
     a run of 1e12 output samples is refused naming simulation.sample_rate."""
     from brakesqueal.modal.beam import BeamSection
+
     monkeypatch.setenv("BRAKESQUEAL_MEMORY_LIMIT", "1e6")
-    with pytest.raises(ParameterError, match=r"^pin\.elements = 60 is invalid: must be an integer in \[4, 1000\] "
-                                             r"\(would need 6\.43 MB of memory, more than the 1 MB allowed"):
+    with pytest.raises(
+        ParameterError,
+        match=r"^pin\.elements = 60 is invalid: must be an integer in \[4, 1000\] "
+        r"\(would need 6\.43 MB of memory, more than the 1 MB allowed",
+    ):
         BeamSection(elements=60)
     monkeypatch.delenv("BRAKESQUEAL_MEMORY_LIMIT")
     with pytest.raises(ParameterError, match=r"^pin\.elements = 1000000000 is invalid: must lie in \[4, 1000\]$"):
@@ -367,12 +396,16 @@ def test_positive_check_agrees_with_the_fmu_min():
     min: the subnormal 5e-324 and 1e-310 are refused naming the key, the min itself is accepted."""
     from brakesqueal.errors import check_positive
     from brakesqueal.schema import Param
+
     lowest = Param("h", 1.0, sign="positive").fmi_bounds()[0]  # the min the FMUs declare for "> 0"
     assert lowest == sys.float_info.min
     assert check_positive("disc.thickness", lowest, "m") == lowest
     for tiny in (5e-324, 1e-310):
-        with pytest.raises(ParameterError, match=r"^disc.thickness = .* is invalid: must be > 0 m and a "
-                                                 r"normal double \(>= 2.2250738585072014e-308\)$"):
+        with pytest.raises(
+            ParameterError,
+            match=r"^disc.thickness = .* is invalid: must be > 0 m and a "
+            r"normal double \(>= 2.2250738585072014e-308\)$",
+        ):
             check_positive("disc.thickness", tiny, "m")
 
 
@@ -383,13 +416,17 @@ def test_run_too_short_to_analyse_is_refused_before_any_work(tmp_path):
     simulation.stop_time and the shortest valid value (1999 / 1e5 Hz = 0.01999 s); nothing is
     written. Before, the run was made and then refused as "contact lost"."""
     from brakesqueal.studies.run.runner import run_scenario
-    text = with_key(with_key(DEFAULT.read_text(), "simulation", "stop_time", "0.01"),
-                    "simulation", "sample_rate", "100000.0")
+
+    text = with_key(
+        with_key(DEFAULT.read_text(), "simulation", "stop_time", "0.01"), "simulation", "sample_rate", "100000.0"
+    )
     sc = parsed(text)
     t0 = time.process_time()
     with pytest.raises(ParameterError) as info:
         run_scenario(sc, tmp_path / "out", progress=False)
     assert time.process_time() - t0 < 1.0
-    assert str(info.value) == ("simulation.stop_time = 0.01 is invalid: gives 1001 samples at sample_rate = "
-                               "100000 Hz; the run's analysis needs 2000: must be >= 0.01999 s")
+    assert str(info.value) == (
+        "simulation.stop_time = 0.01 is invalid: gives 1001 samples at sample_rate = "
+        "100000 Hz; the run's analysis needs 2000: must be >= 0.01999 s"
+    )
     assert not (tmp_path / "out").exists()

@@ -7,6 +7,7 @@ the divergence limit); `brakesqueal run` writes those samples and a summary sayi
 nothing else. The models are made to diverge on purpose: a negative modal damping of
 -2000 1/s (growth e^(2000 t)), a NaN in the drive speed, a NaN in the right-hand side.
 """
+
 from __future__ import annotations
 
 import json
@@ -32,6 +33,7 @@ def _negative_damping(monkeypatch, system, c: float = 4000.0):
     def patched(*args, **kwargs):
         M, C, K = orig(*args, **kwargs)
         return M, C - c * np.eye(system.n), K
+
     monkeypatch.setattr(system, "structural_matrices", patched)
 
 
@@ -84,6 +86,7 @@ def test_exponential_kernel_non_finite_state_keeps_every_good_sample(fig55_scena
 
 def test_exponential_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenario, fig55_system, monkeypatch):
     """A NaN input is refused at its sample (status 'failed'), the samples before it returned."""
+
     class NanAfter2ms:
         def __init__(self, inner):
             self.inner = inner
@@ -93,6 +96,7 @@ def test_exponential_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_
 
         def speed(self, t):
             return np.nan if t >= 0.002 else self.inner.speed(t)
+
     monkeypatch.setattr(fig55_system, "drive", NanAfter2ms(fig55_system.drive))
     with pytest.raises(RunStopped, match="not finite at t = 0.002") as exc:
         simulate(fig55_system, _options(fig55_scenario, stop_time=0.004))
@@ -120,8 +124,9 @@ def test_run_command_writes_the_good_part_and_says_diverged(tmp_path, fig55_scen
     monkeypatch.setattr(scenario_mod.Scenario, "build_system", lambda self: fig55_system)
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.02))
     out = tmp_path / "run"
-    with pytest.raises(NumericalError,
-                       match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"):
+    with pytest.raises(
+        NumericalError, match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"
+    ):
         run_scenario(sc, out, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert sorted(p.name for p in out.iterdir()) == ["scenario.json", "summary.json", "timeseries.csv"]
@@ -139,6 +144,7 @@ def test_brake_unit_refuses_a_runaway_step(fig55_system, monkeypatch):
     samples run away raises NumericalError naming the vibration energy, the time of the first bad
     sample and the last good state's norm, instead of returning its outputs."""
     from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
+
     _negative_damping(monkeypatch, fig55_system, c=4e4)
     unit = BrakeUnit(fig55_system, BrakeOptions(), speed=fig55_system.drive.speed(0.0))
     with pytest.raises(NumericalError, match=r"brake: vibration energy .* at t = .* s \(norm of the last good state"):
@@ -161,6 +167,7 @@ def test_cosim_with_nan_interface_forces_stops_and_writes_the_good_part(tmp_path
         f1, y1, rep = orig(loop, method, t, h, f, y, *args)
         calls["n"] += 1
         return (f1 * np.nan if calls["n"] > 25 else f1), y1, rep
+
     monkeypatch.setattr(master, "_couple", poisoned)
     opts = CosimOptions(method="jacobi", step=1e-5, stop_time=5e-4, progress=False, with_ldv=False)
     r = cosimulate(fig55_scenario, opts)

@@ -4,6 +4,7 @@ Thesis case (Sec. 2.3): aluminium disc E = 70 GPa, rho = 2720 kg/m^3, nu = 0.33,
 h = 22.7 mm, a = 179 mm, b = 8 mm; subsystem at r0 = a, theta_S = 0, m = 1 kg, c = 0.
 Disc basis: Kirchhoff plate modes below 15 kHz (31 modes).
 """
+
 import numpy as np
 import pytest
 from scipy.signal import find_peaks
@@ -22,8 +23,9 @@ RPM1800 = 1800 / 60 * 2 * np.pi  # [rad/s]
 
 @pytest.fixture(scope="module")
 def disc():
-    plate = AnnularPlate(outer_radius=A, inner_radius=0.008, thickness=0.0227,
-                         youngs_modulus=70e9, density=2720.0, poisson_ratio=0.33)
+    plate = AnnularPlate(
+        outer_radius=A, inner_radius=0.008, thickness=0.0227, youngs_modulus=70e9, density=2720.0, poisson_ratio=0.33
+    )
     return Disc.from_plate(plate, 15000.0)
 
 
@@ -161,8 +163,9 @@ def test_sprung_alternative_gives_no_pure_wave_there(disc, sub):
     disc point at sqrt(k/m) instead of freeing it: no pure 6ND wave in 1..8 GN/m
     (the best defect is ~0.42 forward, ~0.55 backward), so it does not match the thesis."""
     for direction in ("forward", "backward"):
-        _, defect, _ = rs.pure_wave_stiffness(disc, sub, RPM1800, 6, direction, bracket=(1e9, 8e9),
-                                              n_grid=15, model="sprung")
+        _, defect, _ = rs.pure_wave_stiffness(
+            disc, sub, RPM1800, 6, direction, bracket=(1e9, 8e9), n_grid=15, model="sprung"
+        )
         assert defect > 0.3
 
 
@@ -177,14 +180,16 @@ def test_free_disc_observer_sidebands_2n_Omega_minus_Omegab(disc):
     waves appear 2 n (Omega - Omega_b) apart (240 Hz for 30 / 10 Hz), one peak at omega
     for a co-rotating observer."""
     Om, f6 = 60 * np.pi, _omega(disc, "(6,0)c") / (2 * np.pi)
-    t, w = rs.impulse_response(disc, None, Om, force_point=(A, 0.13), observer_speed=20 * np.pi,
-                               duration=0.5, sample_rate=40000.0)
+    t, w = rs.impulse_response(
+        disc, None, Om, force_point=(A, 0.13), observer_speed=20 * np.pi, duration=0.5, sample_rate=40000.0
+    )
     fr, Y = rs.spectrum(t, w)
     lo, _ = _peak_near(fr, Y, f6 - 120, 10)
     hi, _ = _peak_near(fr, Y, f6 + 120, 10)
     assert hi - lo == pytest.approx(240.0, abs=4.0)
-    t, w = rs.impulse_response(disc, None, Om, force_point=(A, 0.13), observer_speed=Om,
-                               duration=0.5, sample_rate=40000.0)
+    t, w = rs.impulse_response(
+        disc, None, Om, force_point=(A, 0.13), observer_speed=Om, duration=0.5, sample_rate=40000.0
+    )
     fr, Y = rs.spectrum(t, w)
     fc, yc = _peak_near(fr, Y, f6, 10)
     assert fc == pytest.approx(f6, abs=2.0)
@@ -205,8 +210,16 @@ def test_case_d_mode_near_8218_and_observer_sidebands(disc, sub):
     fwd, bwd = rs.observer_sidebands(f, 6, Ob)
     assert bwd - fwd == pytest.approx(120.0)
     assert fwd == pytest.approx(8158.0, abs=20.0) and bwd == pytest.approx(8278.0, abs=20.0)
-    t, w = rs.impulse_response(disc, sub, Om, force_point=(A, np.deg2rad(7.5)), observer_radius=A,
-                               observer_speed=Ob, duration=0.5, sample_rate=40000.0)
+    t, w = rs.impulse_response(
+        disc,
+        sub,
+        Om,
+        force_point=(A, np.deg2rad(7.5)),
+        observer_radius=A,
+        observer_speed=Ob,
+        duration=0.5,
+        sample_rate=40000.0,
+    )
     fr, Y = rs.spectrum(t, w)
     pf, yf = _peak_near(fr, Y, fwd, 3.0)
     pb, yb = _peak_near(fr, Y, bwd, 3.0)

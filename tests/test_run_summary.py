@@ -1,5 +1,6 @@
 """Run-summary quantities (squeal criterion, cycles per revolution, pin-tip checks) against signals built in closed
 form."""
+
 from types import SimpleNamespace
 
 import numpy as np

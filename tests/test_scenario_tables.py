@@ -5,6 +5,7 @@ defaults, units and ranges are the ones the code validates with.
 Expected values: the schema itself (a second rendering of the same tables must equal the
 committed text) and the scenario dataclasses (every documented key is a field, every field is
 documented)."""
+
 from __future__ import annotations
 
 import dataclasses

@@ -4,6 +4,7 @@ check and the FMU min / max, consistently.
 Expected values: the check_* helpers of brakesqueal.errors (the messages the components gave
 before the schema: a second implementation of the same rule) and IEEE 754 doubles (the next
 double inside an open bound, the smallest normal double above 0)."""
+
 from __future__ import annotations
 
 import math
@@ -27,15 +28,19 @@ def test_messages_are_those_of_the_check_helpers():
     does, word for word; an int outside its range, a bad choice and a non-bool are named."""
     p = Param("thickness", 0.02, "m", 1e-6, 10.0, sign="positive")
     assert _message(p.check, 0.0, "disc.thickness") == _message(check_positive, "disc.thickness", 0.0, "m")
-    assert _message(p.check, 20.0, "disc.thickness") == _message(check_range, "disc.thickness", 20.0, 1e-6, 10.0,
-                                                                 unit="m")
+    assert _message(p.check, 20.0, "disc.thickness") == _message(
+        check_range, "disc.thickness", 20.0, 1e-6, 10.0, unit="m"
+    )
     count = Param("elements", 60, kind="int", lo=4, hi=1000)
     assert "must be an integer in [4, 1000]" in _message(count.check, 4.5)
     assert "must lie in [4, 1000]" in _message(count.check, 3)
     assert "must be one of 'a', 'b'" in _message(Param("c", "a", kind="choice", choices=("a", "b")).check, "z")
     assert "must be true or false" in _message(Param("u", True, kind="bool").check, 1)
-    assert "damping_y[1]" in _message(Param("damping_y", (0.0, 0.0), lo=0.0, hi=1.0, hi_open=True, kind="array",
-                                            length=2).check, (0.1, 1.0), "damping_y")
+    assert "damping_y[1]" in _message(
+        Param("damping_y", (0.0, 0.0), lo=0.0, hi=1.0, hi_open=True, kind="array", length=2).check,
+        (0.1, 1.0),
+        "damping_y",
+    )
 
 
 @pytest.mark.validation
@@ -57,8 +62,10 @@ def test_fmi_bounds_move_open_ends_inside():
     (-1, 0.5) -> the next doubles inside; an int (0, 10) -> 1..9; a choice of 3 -> 1..3; a
     nonnegative real without upper bound -> (0, None); a string -> none."""
     assert Param("f", 1.0, "Hz", 0.0, 1e9, lo_open=True, sign="positive").fmi_bounds() == (sys.float_info.min, 1e9)
-    assert Param("nu", 0.3, lo=-1.0, hi=0.5, lo_open=True, hi_open=True).fmi_bounds() == \
-        (math.nextafter(-1.0, 0.0), math.nextafter(0.5, 0.0))
+    assert Param("nu", 0.3, lo=-1.0, hi=0.5, lo_open=True, hi_open=True).fmi_bounds() == (
+        math.nextafter(-1.0, 0.0),
+        math.nextafter(0.5, 0.0),
+    )
     assert Param("n", 1, kind="int", lo=0, hi=10, lo_open=True, hi_open=True).fmi_bounds() == (1, 9)
     assert Param("c", "a", kind="choice", choices=("a", "b", "c")).fmi_bounds() == (1, 3)
     assert Param("m", 0.0, sign="nonnegative").fmi_bounds() == (0.0, None)

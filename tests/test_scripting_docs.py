@@ -4,6 +4,7 @@ package root imports no numerical library until a function is used.
 
 Expected values: the documented behaviour itself (the blocks' own prints and the refusal they
 show) and the CLI commands they stand for (same functions underneath)."""
+
 from __future__ import annotations
 
 import os
@@ -45,11 +46,13 @@ def test_scripting_page_runs(tmp_path, capsys):
 def test_public_api_is_lazy_and_listed():
     """``import brakesqueal`` imports no numpy; every name of __all__ resolves (each imports its
     module then) and has a numpydoc docstring with Parameters, except the types."""
-    code = ("import sys, brakesqueal; assert 'numpy' not in sys.modules, 'eager'; "
-            "import inspect; "
-            "[getattr(brakesqueal, n) for n in brakesqueal.__all__]; "
-            "bad = [n for n in brakesqueal.__all__ if n not in ('__version__', 'Scenario', 'ParameterError') "
-            "and 'Parameters' not in (inspect.getdoc(getattr(brakesqueal, n)) or '')]; "
-            "assert not bad, bad")
+    code = (
+        "import sys, brakesqueal; assert 'numpy' not in sys.modules, 'eager'; "
+        "import inspect; "
+        "[getattr(brakesqueal, n) for n in brakesqueal.__all__]; "
+        "bad = [n for n in brakesqueal.__all__ if n not in ('__version__', 'Scenario', 'ParameterError') "
+        "and 'Parameters' not in (inspect.getdoc(getattr(brakesqueal, n)) or '')]; "
+        "assert not bad, bad"
+    )
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-2000:]

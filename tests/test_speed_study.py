@@ -3,6 +3,7 @@ statements: at 24 rev/min the normal force reaches zero and the pin loses contac
 Fig. 5.9), at 4 rev/min it does not; the file section is strict like the rest of a scenario
 file. When contact is lost (0.060 s from rest here) the thesis does not state: that time is a
 regression value of this model (tests/reference/regression.json)."""
+
 import json
 from dataclasses import replace
 

@@ -11,6 +11,7 @@ the last 8 ms, growing), from the steady sliding equilibrium it does not (no dis
 round-off level); the twelve-mass revolution (Fig. 5.16), in which the thesis finds squeal
 suppressed (stored run: residual 1e-8..1e-7 m/s, reported before as squeal at 6671 Hz).
 """
+
 import json
 import time
 from dataclasses import replace
@@ -26,17 +27,20 @@ TONE = np.sin(2 * np.pi * 2647.0 * T)
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("signal, present", [
-    (0.01 * TONE, True),  # limit cycle at 137 dB RMS
-    (2.0 * SQUEAL_THRESHOLD * TONE, True),  # sqrt(2) x the threshold RMS: 123 dB
-    (1.2 * SQUEAL_THRESHOLD * TONE, False),  # RMS 0.85e-3 m/s: 118.6 dB < 120 dB
-    (1e-7 * TONE, False),  # the twelve-mass residual level
-    (0.01 * np.exp(-40.0 * T) * TONE, False),  # free decay: -10.4 dB from the first quarter to the last
-    (0.01 * np.exp(-20.0 * T) * TONE, True),  # slow fall, -5.2 dB: still a (shrinking) squeal
-    (0.01 * np.exp(100.0 * (T - T[-1])) * TONE, False),  # growing, but the first quarter still below
-    (0.01 * np.exp(10.0 * (T - T[-1])) * TONE, True),  # growing, every quarter above
-    (np.where(T > 0.03, 0.01, 0.0) * TONE, False),  # a burst in the last quarter only
-])
+@pytest.mark.parametrize(
+    "signal, present",
+    [
+        (0.01 * TONE, True),  # limit cycle at 137 dB RMS
+        (2.0 * SQUEAL_THRESHOLD * TONE, True),  # sqrt(2) x the threshold RMS: 123 dB
+        (1.2 * SQUEAL_THRESHOLD * TONE, False),  # RMS 0.85e-3 m/s: 118.6 dB < 120 dB
+        (1e-7 * TONE, False),  # the twelve-mass residual level
+        (0.01 * np.exp(-40.0 * T) * TONE, False),  # free decay: -10.4 dB from the first quarter to the last
+        (0.01 * np.exp(-20.0 * T) * TONE, True),  # slow fall, -5.2 dB: still a (shrinking) squeal
+        (0.01 * np.exp(100.0 * (T - T[-1])) * TONE, False),  # growing, but the first quarter still below
+        (0.01 * np.exp(10.0 * (T - T[-1])) * TONE, True),  # growing, every quarter above
+        (np.where(T > 0.03, 0.01, 0.0) * TONE, False),  # a burst in the last quarter only
+    ],
+)
 def test_criterion_on_signals_of_known_level(signal, present):
     """Levels by definition: RMS of a tone of amplitude A is A / sqrt(2); an exponential
     exp(-s t) falls by 20 log10(e) s dt = 8.686 s dt dB between quarters dt = 30 ms apart."""
@@ -75,8 +79,14 @@ def test_summary_without_squeal(fig55_scenario, fig55_system, tmp_path, monkeypa
     assert s["squeal_present"] is False
     assert max(s["squeal_criterion"]["part_levels_db"]) < 120.0
     assert s["squeal_criterion"]["threshold_db"] == 120.0
-    for key in ("squeal_frequency_hz", "squeal_frequency_range_hz", "squeal_frequency_min_hz",
-                "squeal_frequency_max_hz", "limit_cycle_amplitude", "frequency_cycles_per_revolution"):
+    for key in (
+        "squeal_frequency_hz",
+        "squeal_frequency_range_hz",
+        "squeal_frequency_min_hz",
+        "squeal_frequency_max_hz",
+        "limit_cycle_amplitude",
+        "frequency_cycles_per_revolution",
+    ):
         assert s[key] is None, key
     assert s["limit_cycle_reached"] is False
     assert "vibration_frequency_hz" in s and "vibration_envelope_median_m_per_s" in s

@@ -10,6 +10,7 @@ value study.fig4_10.lock_in_mu).
 All fig4_* files share one structure ([disc], [pin], contact geometry), so one system is
 built per session and passed to run_study (every contact parameter comes from the file).
 """
+
 import json
 import math
 from dataclasses import replace
@@ -29,8 +30,15 @@ from test_energy import THESIS_MU, THESIS_TOL
 
 ROOT = Path(__file__).resolve().parents[1]
 SCEN = ROOT / "scenarios"
-FILES = ["fig4_7_alpha_kn", "fig4_9_kn_mu", "fig4_10_mu_sweep", "fig4_11_kn_sweep", "fig4_13_kn_kt",
-         "fig4_14_damping", "fig4_23_corner_neutral"]
+FILES = [
+    "fig4_7_alpha_kn",
+    "fig4_9_kn_mu",
+    "fig4_10_mu_sweep",
+    "fig4_11_kn_sweep",
+    "fig4_13_kn_kt",
+    "fig4_14_damping",
+    "fig4_23_corner_neutral",
+]
 SWEEP = {"kind": "sweep", "x": "mu", "x_range": [0.0, 0.5, 11]}
 MAP = {"kind": "map", "x": "k_n", "x_range": [0.0, 1e10, 5], "y": "mu", "y_range": [0.0, 0.5, 5]}
 
@@ -97,8 +105,9 @@ def test_bad_study_tables_are_refused_by_name(table, name, allowed):
 def test_aliases_and_spec():
     """Parameter aliases resolve to the long names, ranges expand to linspace, the spec is
     JSON and frozen."""
-    spec = parse_study({**MAP, "band_hz": [2500, 3500], "fixed": {"alpha": 4, "k_t": 4e7}, "x_slices": [2.4e9],
-                        "y_slices": [0.15]})
+    spec = parse_study(
+        {**MAP, "band_hz": [2500, 3500], "fixed": {"alpha": 4, "k_t": 4e7}, "x_slices": [2.4e9], "y_slices": [0.15]}
+    )
     assert spec.x.name == "normal_stiffness_per_length" and spec.y.name == "friction_coefficient"
     assert spec.fixed_dict == {"inclination_deg": 4.0, "tangential_stiffness_per_length": 4e7}
     np.testing.assert_allclose(spec.y.values, [0, 0.125, 0.25, 0.375, 0.5])
@@ -112,8 +121,9 @@ def test_aliases_and_spec():
 def test_cli_bad_study_one_line_exit_2_nothing_written(tmp_path, capsys):
     """Documented interface: exit 2, one line naming the key, no output folder; a file
     without [study] is refused too."""
-    text = (SCEN / "fig4_10_mu_sweep.toml").read_text().replace("x_range = [0.0, 0.5, 201]",
-                                                                  "x_range = [0.5, 0.0, 201]")
+    text = (
+        (SCEN / "fig4_10_mu_sweep.toml").read_text().replace("x_range = [0.0, 0.5, 201]", "x_range = [0.5, 0.0, 201]")
+    )
     path = tmp_path / "bad.toml"
     path.write_text(text)
     code = main(["study", str(path), "--out", str(tmp_path / "out")])
@@ -146,27 +156,61 @@ def test_scenario_files_parse_with_the_thesis_values(name):
     assert vals["tangential_damping_per_length"] == 0.0
     swept = {spec.x.name} | ({spec.y.name} if spec.y else set())
     expect = {
-        "fig4_7_alpha_kn": ("map", {"normal_stiffness_per_length": (0, 3e9), "inclination_deg": (-30, 30)},
-                            {"friction_coefficient": 0.15, "tangential_stiffness_per_length": 40e6,
-                             "normal_damping_per_length": 0.0}),
-        "fig4_9_kn_mu": ("map", {"normal_stiffness_per_length": (0, 10e9), "friction_coefficient": (0, 0.5)},
-                         {"inclination_deg": 4.0, "tangential_stiffness_per_length": 40e6,
-                          "normal_damping_per_length": 0.0}),
-        "fig4_10_mu_sweep": ("sweep", {"friction_coefficient": (0, 0.5)},
-                             {"normal_stiffness_per_length": 2.4e9, "inclination_deg": 4.0,
-                              "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0}),
-        "fig4_11_kn_sweep": ("sweep", {"normal_stiffness_per_length": (0, 10e9)},
-                             {"friction_coefficient": 0.15, "inclination_deg": 4.0,
-                              "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0}),
-        "fig4_13_kn_kt": ("map", {"normal_stiffness_per_length": (0, 10e9),
-                                  "tangential_stiffness_per_length": (0, 0.8e9)},
-                          {"friction_coefficient": 0.15, "inclination_deg": 8.0, "normal_damping_per_length": 0.0}),
-        "fig4_14_damping": ("sweep", {"friction_coefficient": (0, 0.5)},
-                            {"normal_stiffness_per_length": 2.4e9, "inclination_deg": 4.0,
-                             "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 10e3}),
-        "fig4_23_corner_neutral": ("sweep", {"inclination_deg": (-20, 20)},
-                                   {"friction_coefficient": 0.15, "normal_stiffness_per_length": 2.4e9,
-                                    "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0}),
+        "fig4_7_alpha_kn": (
+            "map",
+            {"normal_stiffness_per_length": (0, 3e9), "inclination_deg": (-30, 30)},
+            {"friction_coefficient": 0.15, "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0},
+        ),
+        "fig4_9_kn_mu": (
+            "map",
+            {"normal_stiffness_per_length": (0, 10e9), "friction_coefficient": (0, 0.5)},
+            {"inclination_deg": 4.0, "tangential_stiffness_per_length": 40e6, "normal_damping_per_length": 0.0},
+        ),
+        "fig4_10_mu_sweep": (
+            "sweep",
+            {"friction_coefficient": (0, 0.5)},
+            {
+                "normal_stiffness_per_length": 2.4e9,
+                "inclination_deg": 4.0,
+                "tangential_stiffness_per_length": 40e6,
+                "normal_damping_per_length": 0.0,
+            },
+        ),
+        "fig4_11_kn_sweep": (
+            "sweep",
+            {"normal_stiffness_per_length": (0, 10e9)},
+            {
+                "friction_coefficient": 0.15,
+                "inclination_deg": 4.0,
+                "tangential_stiffness_per_length": 40e6,
+                "normal_damping_per_length": 0.0,
+            },
+        ),
+        "fig4_13_kn_kt": (
+            "map",
+            {"normal_stiffness_per_length": (0, 10e9), "tangential_stiffness_per_length": (0, 0.8e9)},
+            {"friction_coefficient": 0.15, "inclination_deg": 8.0, "normal_damping_per_length": 0.0},
+        ),
+        "fig4_14_damping": (
+            "sweep",
+            {"friction_coefficient": (0, 0.5)},
+            {
+                "normal_stiffness_per_length": 2.4e9,
+                "inclination_deg": 4.0,
+                "tangential_stiffness_per_length": 40e6,
+                "normal_damping_per_length": 10e3,
+            },
+        ),
+        "fig4_23_corner_neutral": (
+            "sweep",
+            {"inclination_deg": (-20, 20)},
+            {
+                "friction_coefficient": 0.15,
+                "normal_stiffness_per_length": 2.4e9,
+                "tangential_stiffness_per_length": 40e6,
+                "normal_damping_per_length": 0.0,
+            },
+        ),
     }[name]
     kind, axes, fixed = expect
     assert spec.kind == kind and swept == set(axes)
@@ -188,19 +232,44 @@ def test_small_map_end_to_end(tmp_path, fig4_system):
     """A 9 x 7 map end to end: the documented output files and summary keys, counts, the
     lock-in slice of the (3,0)c disc and pin bending_y 2 modes (thesis Fig. 4.10), array
     shapes in study.npz, no temporary folder."""
-    sc = replace(_sc("fig4_9_kn_mu"), study={**MAP, "x_range": [0.0, 1e10, 9], "y_range": [0.0, 0.5, 7],
-                                             "band_hz": [2500.0, 3500.0], "x_slices": [2.4e9], "y_slices": [0.15],
-                                             "slice_count": 41})
+    sc = replace(
+        _sc("fig4_9_kn_mu"),
+        study={
+            **MAP,
+            "x_range": [0.0, 1e10, 9],
+            "y_range": [0.0, 0.5, 7],
+            "band_hz": [2500.0, 3500.0],
+            "x_slices": [2.4e9],
+            "y_slices": [0.15],
+            "slice_count": 41,
+        },
+    )
     out = tmp_path / "map"
     summary = run_study(sc, out, system=fig4_system)
     names = {p.name for p in out.iterdir()}
-    assert {"study.npz", "summary.json", "map.png", "map_surfaces.png", "slice_mu_at_k_n_2.4.png",
-            "slice_k_n_at_mu_0.15.png"} == names
+    assert {
+        "study.npz",
+        "summary.json",
+        "map.png",
+        "map_surfaces.png",
+        "slice_mu_at_k_n_2.4.png",
+        "slice_k_n_at_mu_0.15.png",
+    } == names
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp folder left
     js = json.loads((out / "summary.json").read_text())
     assert js["kind"] == "map" and js["plots"] == summary["plots"]
-    for key in ("counts", "max_growth_rate", "squeal_frequency_hz", "unstable_extent", "critical", "slices",
-                "parameters", "grid", "band_hz", "unstable_tracks"):
+    for key in (
+        "counts",
+        "max_growth_rate",
+        "squeal_frequency_hz",
+        "unstable_extent",
+        "critical",
+        "slices",
+        "parameters",
+        "grid",
+        "band_hz",
+        "unstable_tracks",
+    ):
         assert key in js, key
     assert js["counts"]["points"] == 63 and 0 < js["counts"]["unstable_points"] < 63
     g = js["max_growth_rate"]
@@ -211,8 +280,10 @@ def test_small_map_end_to_end(tmp_path, fig4_system):
     sl = js["slices"][0]
     for key in ("lock_ins", "lock_outs", "onsets_without_lock_in", "unstable_ranges", "max_growth_rate"):
         assert key in sl
-    assert sl["lock_ins"] and {c["name"] for m in sl["lock_ins"][0]["modes"] for c in m["components"]} >= \
-        {"disc (3,0)c", "pin bending_y 2"}
+    assert sl["lock_ins"] and {c["name"] for m in sl["lock_ins"][0]["modes"] for c in m["components"]} >= {
+        "disc (3,0)c",
+        "pin bending_y 2",
+    }
     with np.load(out / "study.npz") as d:
         assert d["eigenvalues"].shape[:2] == (7, 9) and d["tracked"].shape[:2] == (7, 9)
         assert d["unstable_mask"].shape == d["eigenvalues"].shape
@@ -226,8 +297,11 @@ def test_small_map_end_to_end(tmp_path, fig4_system):
 def test_small_sweep_through_the_cli(tmp_path, capsys, monkeypatch, fig4_system):
     """`brakesqueal study` end to end (the system build is replaced by the session's
     system: same structure; every contact parameter still comes from the file)."""
-    text = (SCEN / "fig4_23_corner_neutral.toml").read_text().replace("x_range = [-20.0, 20.0, 161]",
-                                                                       "x_range = [-20.0, 20.0, 41]")
+    text = (
+        (SCEN / "fig4_23_corner_neutral.toml")
+        .read_text()
+        .replace("x_range = [-20.0, 20.0, 161]", "x_range = [-20.0, 20.0, 41]")
+    )
     path = tmp_path / "s.toml"
     path.write_text(text)
     monkeypatch.setattr(Scenario, "build_system", lambda self: fig4_system)
@@ -236,8 +310,13 @@ def test_small_sweep_through_the_cli(tmp_path, capsys, monkeypatch, fig4_system)
     cap = capsys.readouterr()
     assert "results in" in cap.out and "contact at neutral_axis" in cap.out and "lock-in at alpha" in cap.out
     assert "sweep alpha: 41 points" in cap.err  # progress lines
-    assert {p.name for p in out.iterdir()} == {"study.npz", "summary.json", "sweep_corner.png",
-                                               "sweep_neutral_axis.png", "locations.png"}
+    assert {p.name for p in out.iterdir()} == {
+        "study.npz",
+        "summary.json",
+        "sweep_corner.png",
+        "sweep_neutral_axis.png",
+        "locations.png",
+    }
     js = json.loads((out / "summary.json").read_text())
     assert js["locations"] == ["corner", "neutral_axis"] and len(js["results"]) == 2
     with np.load(out / "study.npz") as d:
@@ -313,8 +392,7 @@ def test_fig4_14_onset_regression(fig4_14):
 
 @pytest.fixture(scope="module")
 def fig4_10_study(tmp_path_factory, fig4_system):
-    return run_study(_sc("fig4_10_mu_sweep"), tmp_path_factory.mktemp("fig4_10") / "o", system=fig4_system,
-                     plots=False)
+    return run_study(_sc("fig4_10_mu_sweep"), tmp_path_factory.mktemp("fig4_10") / "o", system=fig4_system, plots=False)
 
 
 @pytest.mark.validation
@@ -327,8 +405,7 @@ def test_fig4_10_lock_in(fig4_10_study):
     r = s["results"][0]
     assert len(r["lock_ins"]) == 1
     e = r["lock_ins"][0]
-    names = {m["components"][0]["name"] for m in e["modes"]} | \
-        {c["name"] for m in e["modes"] for c in m["components"]}
+    names = {m["components"][0]["name"] for m in e["modes"]} | {c["name"] for m in e["modes"] for c in m["components"]}
     assert {"disc (3,0)c", "pin bending_y 2"} <= names
     assert r["unstable_ranges"][0]["from"] == pytest.approx(e["value"]) and not r["onsets_without_lock_in"]
     assert math.isclose(s["parameters"]["normal_stiffness_per_length"], 2.4e9)

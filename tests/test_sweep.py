@@ -13,6 +13,7 @@ One LocalCluster of two processes is shared by the module (started once, about 3
 worker builds the small base system once); the base is the default scenario with the disc's and
 the pin's modal models cut at 3 kHz to keep that build short (the 2.65 kHz squeal mode stays).
 """
+
 import math
 from pathlib import Path
 
@@ -30,9 +31,17 @@ SMALL = {"disc": {"max_frequency": 3000.0}, "pin": {"max_frequency": 3000.0}}
 
 
 def _doc(**extra):
-    doc = {"base": "fig5_5_tuned.toml", "analysis": "cea", "band_hz": [2000.0, 3500.0], "chunk_size": 3,
-           "set": SMALL, "axis": [{"key": "contact.friction.dynamic_coefficient", "values": [0.05, 0.1, 0.15, 0.2]},
-                                  {"key": "load.static_load", "values": [98.0, -5.0]}]}
+    doc = {
+        "base": "fig5_5_tuned.toml",
+        "analysis": "cea",
+        "band_hz": [2000.0, 3500.0],
+        "chunk_size": 3,
+        "set": SMALL,
+        "axis": [
+            {"key": "contact.friction.dynamic_coefficient", "values": [0.05, 0.1, 0.15, 0.2]},
+            {"key": "load.static_load", "values": [98.0, -5.0]},
+        ],
+    }
     doc.update(extra)
     return doc
 
@@ -101,28 +110,48 @@ def test_interrupt_and_resume_give_the_same_store(cluster, serial_store, tmp_pat
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("change, name", [
-    ({"bogus": 1}, "bogus"),
-    ({"analysis": "frf"}, "analysis"),
-    ({"base": "no_such_file.toml"}, "base"),
-    ({"samples": 10}, "samples"),
-    ({"cea": {"friction_slope": True}}, "cea.friction_slope"),
-    ({"cea": {"min_growth_rate": -1.0}}, "cea.min_growth_rate"),
-    ({"nonlinear": {"squeal_threshold": 1e-3}}, "nonlinear"),
-    ({"analysis": "nonlinear", "nonlinear": {"squeal_amplitude": 1e-3}}, "nonlinear.squeal_amplitude"),
-    ({"analysis": "nonlinear", "nonlinear": {"squeal_threshold": 0.0}}, "nonlinear.squeal_threshold"),
-    ({"axis": [{"key": "contact.no_such_key", "values": [1.0]}]}, "axis[0].key"),
-    ({"axis": [{"key": "disc.mistuning[0].angle_deg", "values": [1.0]}]}, "axis[0].key"),
-    ({"axis": [{"key": "load.static_load", "values": [1.0], "range": [0.0, 1.0, 2]}]}, "axis[0]"),
-    ({"axis": [{"key": "load.static_load", "range": [1.0, 0.0, 5]}]}, "axis[0].range"),
-    ({"axis": [{"key": "load.static_load", "values": [1.0]}, {"key": "load.static_load", "values": [2.0]}]}, "axis"),
-    ({"design": "random", "samples": 10, "axis": [{"key": "load.static_load", "distribution": "normal",
-                                                    "mean": 98.0, "std": 0.0}]}, "axis[0].std"),
-    ({"design": "random", "samples": 10, "axis": [{"key": "load.static_load", "distribution": "gamma"}]},
-     "axis[0].distribution"),
-    ({"design": "random", "samples": 10, "axis": [{"key": "load.static_load", "distribution": "uniform",
-                                                    "low": 1.0, "high": 2.0, "mean": 1.0}]}, "axis[0].mean"),
-])
+@pytest.mark.parametrize(
+    "change, name",
+    [
+        ({"bogus": 1}, "bogus"),
+        ({"analysis": "frf"}, "analysis"),
+        ({"base": "no_such_file.toml"}, "base"),
+        ({"samples": 10}, "samples"),
+        ({"cea": {"friction_slope": True}}, "cea.friction_slope"),
+        ({"cea": {"min_growth_rate": -1.0}}, "cea.min_growth_rate"),
+        ({"nonlinear": {"squeal_threshold": 1e-3}}, "nonlinear"),
+        ({"analysis": "nonlinear", "nonlinear": {"squeal_amplitude": 1e-3}}, "nonlinear.squeal_amplitude"),
+        ({"analysis": "nonlinear", "nonlinear": {"squeal_threshold": 0.0}}, "nonlinear.squeal_threshold"),
+        ({"axis": [{"key": "contact.no_such_key", "values": [1.0]}]}, "axis[0].key"),
+        ({"axis": [{"key": "disc.mistuning[0].angle_deg", "values": [1.0]}]}, "axis[0].key"),
+        ({"axis": [{"key": "load.static_load", "values": [1.0], "range": [0.0, 1.0, 2]}]}, "axis[0]"),
+        ({"axis": [{"key": "load.static_load", "range": [1.0, 0.0, 5]}]}, "axis[0].range"),
+        (
+            {"axis": [{"key": "load.static_load", "values": [1.0]}, {"key": "load.static_load", "values": [2.0]}]},
+            "axis",
+        ),
+        (
+            {
+                "design": "random",
+                "samples": 10,
+                "axis": [{"key": "load.static_load", "distribution": "normal", "mean": 98.0, "std": 0.0}],
+            },
+            "axis[0].std",
+        ),
+        (
+            {"design": "random", "samples": 10, "axis": [{"key": "load.static_load", "distribution": "gamma"}]},
+            "axis[0].distribution",
+        ),
+        (
+            {
+                "design": "random",
+                "samples": 10,
+                "axis": [{"key": "load.static_load", "distribution": "uniform", "low": 1.0, "high": 2.0, "mean": 1.0}],
+            },
+            "axis[0].mean",
+        ),
+    ],
+)
 def test_spec_refusals(change, name):
     """Bad sweep files are refused with one line naming the key (the scenario loader's rule,
     scenarios/README.md)."""
@@ -135,7 +164,7 @@ def test_spec_refusals(change, name):
 def test_binomial_intervals_closed_forms():
     """Wilson at k = 0: [0, z^2 / (n + z^2)]; Clopper-Pearson at k = 0: [0, 1 - (a/2)^(1/n)],
     at k = n: [(a/2)^(1/n), 1]; both contain p and Wilson is the narrower at p = 0.5."""
-    z2 = 1.959963984540054 ** 2
+    z2 = 1.959963984540054**2
     assert wilson_interval(0, 20) == pytest.approx((0.0, z2 / (20 + z2)), abs=1e-12)
     assert clopper_pearson_interval(0, 20) == pytest.approx((0.0, 1 - 0.025 ** (1 / 20)), rel=1e-9)
     assert clopper_pearson_interval(20, 20) == pytest.approx((0.025 ** (1 / 20), 1.0), rel=1e-9)

@@ -9,6 +9,7 @@ with the disc rotating, a second computation) to 0.2 % after 0.06 s (the grown v
 the linear range of the friction law and the contact, which shifts its frequency: the 0.3 s
 default run's limit cycle is 6e-4 above it).
 """
+
 import json
 from pathlib import Path
 
@@ -29,11 +30,19 @@ def test_nonlinear_sweep_cluster_equals_serial(tmp_path, fig55_system):
     """Two nonlinear points (0.06 s each, exponential solver) on two worker processes: the same rows as
     the serial run; the default point squeals at its unstable mode's frequency (module docstring)."""
     from brakesqueal.analysis.cea import cea
+
     top = max(cea(fig55_system), key=lambda m: m.real_part_per_s)
-    spec = parse_sweep({"base": "fig5_5_tuned.toml", "analysis": "nonlinear", "band_hz": [2000.0, 3500.0],
-                        "set": {"simulation": {"stop_time": 0.06, "sample_rate": 50000.0, "chunks": 2}},
-                        "nonlinear": {"squeal_threshold": 1e-4},
-                        "axis": [{"key": "load.static_load", "values": [98.0, 60.0]}]}, str(SCEN))
+    spec = parse_sweep(
+        {
+            "base": "fig5_5_tuned.toml",
+            "analysis": "nonlinear",
+            "band_hz": [2000.0, 3500.0],
+            "set": {"simulation": {"stop_time": 0.06, "sample_rate": 50000.0, "chunks": 2}},
+            "nonlinear": {"squeal_threshold": 1e-4},
+            "axis": [{"key": "load.static_load", "values": [98.0, 60.0]}],
+        },
+        str(SCEN),
+    )
     run_sweep(spec, tmp_path / "serial", serial=True, progress=False, plots=False)
     run_sweep(spec, tmp_path / "dask", workers=2, progress=False, plots=False)
     a = SweepStore(tmp_path / "serial" / "points", spec).read().drop_columns(["worker", "cpu_s"]).to_pylist()
@@ -53,19 +62,23 @@ def test_cli_sweep_saltelli_end_to_end(tmp_path, capsys):
     Spearman and Sobol entries for both keys, the distribution and sensitivity figures; a second
     call finds every point stored and only rewrites the results."""
     f = tmp_path / "mc.toml"
-    f.write_text(f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\n'
-                 'analysis = "cea"\ndesign = "saltelli"\nsamples = 8\nseed = 5\nband_hz = [2000.0, 3500.0]\n'
-                 '[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n'
-                 '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\ndistribution = "uniform"\n'
-                 'low = 0.05\nhigh = 0.25\n'
-                 '[[axis]]\nkey = "modal.pin_frequency_scale"\ndistribution = "lognormal"\n'
-                 'median = 1.0\nsigma = 0.02\n')
+    f.write_text(
+        f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\n'
+        'analysis = "cea"\ndesign = "saltelli"\nsamples = 8\nseed = 5\nband_hz = [2000.0, 3500.0]\n'
+        "[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n"
+        '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\ndistribution = "uniform"\n'
+        "low = 0.05\nhigh = 0.25\n"
+        '[[axis]]\nkey = "modal.pin_frequency_scale"\ndistribution = "lognormal"\n'
+        "median = 1.0\nsigma = 0.02\n"
+    )
     out = tmp_path / "out"
     assert main(["sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["points_stored"] == 32 and s["squeal_propensity"]["points"] == 16
-    assert set(s["spearman"]["growth_rate_per_s"]) == {"contact.friction.dynamic_coefficient",
-                                                       "modal.pin_frequency_scale"}
+    assert set(s["spearman"]["growth_rate_per_s"]) == {
+        "contact.friction.dynamic_coefficient",
+        "modal.pin_frequency_scale",
+    }
     assert s["sobol"]["growth_rate_per_s"]["indices"] is not None
     assert {"distributions.png", "sensitivity_growth_rate_per_s.png"} <= set(s["plots"])
     assert all((out / p).is_file() for p in s["plots"])
@@ -89,13 +102,20 @@ def test_ctrl_c_leaves_whole_parts_and_resume_completes(tmp_path):
     import time
 
     f = tmp_path / "s.toml"
-    f.write_text(f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\nanalysis = "cea"\nchunk_size = 1\n'
-                 'band_hz = [2000.0, 3500.0]\n[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n'
-                 '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\nrange = [0.05, 0.25, 120]\n')
+    f.write_text(
+        f'base = "{(SCEN / "fig5_5_tuned.toml").as_posix()}"\nanalysis = "cea"\nchunk_size = 1\n'
+        "band_hz = [2000.0, 3500.0]\n[set.disc]\nmax_frequency = 3000.0\n[set.pin]\nmax_frequency = 3000.0\n"
+        '[[axis]]\nkey = "contact.friction.dynamic_coefficient"\nrange = [0.05, 0.25, 120]\n'
+    )
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "brakesqueal.cli", "sweep", str(f), "--out", str(out), "--workers", "2", "--quiet"]
-    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = subprocess.Popen(
+        cmd,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 600
     while len(list((out / "points").glob("part-*"))) < 3 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)

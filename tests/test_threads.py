@@ -2,6 +2,7 @@
 block or the decorated call and restored after; BRAKESQUEAL_BLAS_THREADS overrides; the
 entry points of many small dense problems run under it. Validation against the module's
 documented contract (the pool sizes are read back with threadpoolctl)."""
+
 from __future__ import annotations
 
 import pytest
@@ -52,9 +53,11 @@ class _Inside(Exception):
 
 def _probe(seen: list):
     """A callable that records the BLAS pool sizes in force when it is called, then stops the call."""
+
     def probe(*args, **kwargs):
         seen.append(_blas_threads())
         raise _Inside
+
     return probe
 
 
@@ -77,13 +80,16 @@ def _entry_points(monkeypatch, seen):
     from brakesqueal.analysis.tracking import follow_mode
     from brakesqueal.assembly.monolithic import simulate
     from brakesqueal.fe.solid import solve_solid
+
     monkeypatch.setattr(maps, "_check_axes", _probe(seen))
     monkeypatch.setattr(fourier, "solve_harmonic", _probe(seen))
-    return (("stability_map", lambda: maps.stability_map(None, ("mu", [0.0, 1.0]))),
-            ("follow_mode", lambda: follow_mode(_probe(seen), [0.0, 1.0], 1j, None)),
-            ("solve_fourier", lambda: fourier.solve_fourier(None, None, n_modes=1)),
-            ("solve_solid", lambda: solve_solid(_ProbeObject(seen), 1)),
-            ("simulate", lambda: simulate(_ProbeObject(seen))))
+    return (
+        ("stability_map", lambda: maps.stability_map(None, ("mu", [0.0, 1.0]))),
+        ("follow_mode", lambda: follow_mode(_probe(seen), [0.0, 1.0], 1j, None)),
+        ("solve_fourier", lambda: fourier.solve_fourier(None, None, n_modes=1)),
+        ("solve_solid", lambda: solve_solid(_ProbeObject(seen), 1)),
+        ("simulate", lambda: simulate(_ProbeObject(seen))),
+    )
 
 
 @pytest.mark.validation

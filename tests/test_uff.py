@@ -7,6 +7,7 @@ pyuff as %13.5e (the UFF 6E13.5 format): 6 significant digits, i.e. a relative
 rounding error below 0.5e-5. The requested 1e-10 is impossible for those fields, so
 they are compared with rtol = 5e-6 (the bound of round-to-nearest at 6 digits).
 """
+
 from __future__ import annotations
 
 import builtins
@@ -38,10 +39,15 @@ def _synthetic() -> ModalData:
     return ModalData(
         frequencies_hz=np.array([812.345678, 812.901234, 1540.1, 2301.77, 2302.5, 3999.9, 5123.4]),
         damping_ratios=np.array([1.234567e-3, 1.1e-3, 0.0, 2.5e-3, 2.5e-3, 0.0123456, 0.05]),
-        point_ids=ids, point_coords=xyz, shapes=scale * rng.standard_normal((7, 12, 3)),
-        mode_n=np.array([2, 2, 0, 3, 3, -1, -1]), mode_m=np.array([0, 0, 1, 0, 0, -1, -1]),
-        mode_kind=("c", "s", "0", "c", "s", "-", "-"), name="disc",
-        description="FE model of the test disc,\nmesh v2 (ring of contact nodes); " + "x" * 80)
+        point_ids=ids,
+        point_coords=xyz,
+        shapes=scale * rng.standard_normal((7, 12, 3)),
+        mode_n=np.array([2, 2, 0, 3, 3, -1, -1]),
+        mode_m=np.array([0, 0, 1, 0, 0, -1, -1]),
+        mode_kind=("c", "s", "0", "c", "s", "-", "-"),
+        name="disc",
+        description="FE model of the test disc,\nmesh v2 (ring of contact nodes); " + "x" * 80,
+    )
 
 
 def test_round_trip(tmp_path):
@@ -75,8 +81,14 @@ def test_written_fields_follow_uff_conventions(tmp_path):
     sets = pyuff.UFF(str(path)).read_sets()
     assert [s["type"] for s in sets] == [2411] + [55] * data.n_modes
     for k, s in enumerate(sets[1:], start=1):
-        assert (s["model_type"], s["analysis_type"], s["data_ch"], s["spec_data_type"],
-                s["data_type"], s["n_data_per_node"]) == (1, 2, 2, 8, 2, 3)
+        assert (
+            s["model_type"],
+            s["analysis_type"],
+            s["data_ch"],
+            s["spec_data_type"],
+            s["data_type"],
+            s["n_data_per_node"],
+        ) == (1, 2, 2, 8, 2, 3)
         assert s["load_case"] == s["mode_n"] == k
         assert s["modal_m"] == 1.0
         assert s["id1"] == "brakesqueal modal data: disc"
@@ -91,17 +103,35 @@ def _foreign(path, nodes55, modal_m, six_dof=False):
     xyz = {10: (0.0, 0.0, 0.0), 20: (0.1, 0.0, 0.0), 30: (0.2, 0.0, 0.0)}
     r = {10: (0.5, -1.25, 2.0), 20: (4.0, 0.0, -0.75), 30: (1.5, 3.0, -6.0)}
     one = np.ones(3, int)
-    n2411 = pyuff.prepare_2411(node_nums=nodes, def_cs=one, disp_cs=one, color=one,
-                               x=np.array([xyz[i][0] for i in nodes]),
-                               y=np.array([xyz[i][1] for i in nodes]),
-                               z=np.array([xyz[i][2] for i in nodes]))
+    n2411 = pyuff.prepare_2411(
+        node_nums=nodes,
+        def_cs=one,
+        disp_cs=one,
+        color=one,
+        x=np.array([xyz[i][0] for i in nodes]),
+        y=np.array([xyz[i][1] for i in nodes]),
+        z=np.array([xyz[i][2] for i in nodes]),
+    )
     vals = np.array([r.get(i, (0.0, 0.0, 0.0)) for i in nodes55])
     extra = {f"r{j}": np.full(len(nodes55), 9.0) for j in (4, 5, 6)} if six_dof else {}
-    d55 = pyuff.prepare_55(model_type=1, analysis_type=2, data_ch=3 if six_dof else 2,
-                           spec_data_type=8, data_type=2, n_data_per_node=6 if six_dof else 3,
-                           r1=vals[:, 0], r2=vals[:, 1], r3=vals[:, 2],
-                           node_nums=np.array(nodes55), load_case=1, mode_n=1, freq=1000.0,
-                           modal_m=modal_m, modal_damp_vis=0.02, **extra)
+    d55 = pyuff.prepare_55(
+        model_type=1,
+        analysis_type=2,
+        data_ch=3 if six_dof else 2,
+        spec_data_type=8,
+        data_type=2,
+        n_data_per_node=6 if six_dof else 3,
+        r1=vals[:, 0],
+        r2=vals[:, 1],
+        r3=vals[:, 2],
+        node_nums=np.array(nodes55),
+        load_case=1,
+        mode_n=1,
+        freq=1000.0,
+        modal_m=modal_m,
+        modal_damp_vis=0.02,
+        **extra,
+    )
     pyuff.UFF(str(path)).write_sets([n2411, d55], mode="overwrite")
     return np.array([r[i] for i in nodes])  # expected unscaled shape in 2411 order
 
@@ -150,9 +180,18 @@ def test_file_with_only_2411(tmp_path):
     """A file without dataset 55 is refused with its path."""
     path = tmp_path / "nodes_only.uff"
     one = np.ones(2, int)
-    pyuff.UFF(str(path)).write_sets(pyuff.prepare_2411(
-        node_nums=np.array([1, 2]), def_cs=one, disp_cs=one, color=one,
-        x=np.array([0.0, 0.1]), y=np.zeros(2), z=np.zeros(2)), mode="overwrite")
+    pyuff.UFF(str(path)).write_sets(
+        pyuff.prepare_2411(
+            node_nums=np.array([1, 2]),
+            def_cs=one,
+            disp_cs=one,
+            color=one,
+            x=np.array([0.0, 0.1]),
+            y=np.zeros(2),
+            z=np.zeros(2),
+        ),
+        mode="overwrite",
+    )
     with pytest.raises(ParameterError, match="dataset 55") as exc:
         read_uff(path)
     assert str(path) in str(exc.value)
@@ -181,10 +220,10 @@ def test_write_to_unwritable_folder(tmp_path, monkeypatch):
         real_open = builtins.open
 
         def deny(file, *args, **kwargs):  # then emulate the EACCES the OS would give
-            if isinstance(file, (str, os.PathLike)) and \
-                    os.path.dirname(os.path.abspath(file)) == str(folder):
+            if isinstance(file, (str, os.PathLike)) and os.path.dirname(os.path.abspath(file)) == str(folder):
                 raise PermissionError(errno.EACCES, "Permission denied", str(file))
             return real_open(file, *args, **kwargs)
+
         monkeypatch.setattr(builtins, "open", deny)
     except PermissionError:
         pass
@@ -201,9 +240,11 @@ def test_write_to_unwritable_folder(tmp_path, monkeypatch):
 def test_failed_write_leaves_nothing(tmp_path, monkeypatch):
     """pyuff's 55 writer fails after writing part of a set: no partial file at the
     target, no temporary file, and an existing file is left untouched."""
+
     def broken(fh, dset):
         fh.write("    -1\n    55\npartial")
         raise RuntimeError("disk full (simulated)")
+
     monkeypatch.setattr(pyuff.pyuff, "_write55", broken)
     path = tmp_path / "disc.uff"
     with pytest.raises(RuntimeError, match="simulated"):

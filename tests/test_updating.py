@@ -1,5 +1,6 @@
 """Model updating (thesis Sec. 7.2-7.3): least squares with finite-difference sensitivities
 recovers known parameters from synthetic 'measurements' made with other values."""
+
 import numpy as np
 import pytest
 
@@ -9,16 +10,21 @@ from brakesqueal.analysis.updating import TargetMode, UpdatingModel, _pair, mode
 from brakesqueal.analysis.updating_law import identify_contact_law, law_values
 from brakesqueal.errors import ParameterError
 
-POINTS = [FrfPoint("disc", 0.12, 20.0), FrfPoint("disc", 0.14, 55.0), FrfPoint("disc", 0.10, 100.0),
-          FrfPoint("pin", direction="y")]
+POINTS = [
+    FrfPoint("disc", 0.12, 20.0),
+    FrfPoint("disc", 0.14, 55.0),
+    FrfPoint("disc", 0.10, 100.0),
+    FrfPoint("pin", direction="y"),
+]
 COORDS = ["(2,0)s", "(2,0)c", "(3,0)s", "(3,0)c", "pin bending_y 2", "pin bending_z 2"]
 
 
 def _synthetic(model, truth, coords=COORDS):
     fn, z, V, sh = model_modes(model, truth)
     idx = _pair(model, [TargetMode(1.0, None, c) for c in coords], fn, V)
-    return [TargetMode(float(fn[i]), float(z[i]) if z[i] > 1e-6 else None, c, tuple(sh[:, i]))
-            for i, c in zip(idx, coords)]
+    return [
+        TargetMode(float(fn[i]), float(z[i]) if z[i] > 1e-6 else None, c, tuple(sh[:, i])) for i, c in zip(idx, coords)
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -31,10 +37,20 @@ def test_updating_recovers_known_parameters(model):
     """Expected: the parameter values the synthetic modes were made with (E 208 GPa, k_n
     2.5, k_t 0.45 GN/m^2, c_n 16, c_t 1.5 kNs/m^2), from a start 4-50 % away, to 1e-6
     (exact data); MAC 1 against the synthetic shapes; residuals ~ 0."""
-    truth = {"disc.youngs_modulus": 208e9, "contact.kn": 2.5e9, "contact.kt": 0.45e9, "contact.cn": 16e3,
-             "contact.ct": 1.5e3}
-    start = {"disc.youngs_modulus": 200e9, "contact.kn": 2.9e9, "contact.kt": 0.3e9, "contact.cn": 19e3,
-             "contact.ct": 1e3}
+    truth = {
+        "disc.youngs_modulus": 208e9,
+        "contact.kn": 2.5e9,
+        "contact.kt": 0.45e9,
+        "contact.cn": 16e3,
+        "contact.ct": 1.5e3,
+    }
+    start = {
+        "disc.youngs_modulus": 200e9,
+        "contact.kn": 2.9e9,
+        "contact.kt": 0.3e9,
+        "contact.cn": 19e3,
+        "contact.ct": 1e3,
+    }
     r = update(model, _synthetic(model, truth), start)
     assert r.success
     for k, v in truth.items():
@@ -74,8 +90,18 @@ def test_contact_law_fits_a_synthetic_table(model):
     starts the fit ends in a neighbouring minimum (seen: s_2 = 1.316, k_n0 = 2.89 GN/m^2,
     k_t0 = 0.473 GN/m^2, p_t = 0.11 for 0.15), the disc's (2,0) stiffness and k_n, k_t trading off near the
     pin's veering mode (correlation up to 0.99999): the finding of docs/test_side.md 'Table 7.1 alone'."""
-    law = {"disc.family_n2": 1.30, "disc.family_n3": 1.04, "kn0": 2.9e9, "pn": 0.1, "kt0": 0.5e9, "pt": 0.15,
-           "cn0": 19e3, "qn": 0.1, "ct0": 2e3, "qt": 0.5}
+    law = {
+        "disc.family_n2": 1.30,
+        "disc.family_n3": 1.04,
+        "kn0": 2.9e9,
+        "pn": 0.1,
+        "kt0": 0.5e9,
+        "pt": 0.15,
+        "cn0": 19e3,
+        "qn": 0.1,
+        "ct0": 2e3,
+        "qt": 0.5,
+    }
     rows = []
     for load in (9.8, 29.4, 49.0, 78.4, 98.0):
         fn, z, V, _ = model_modes(model, law_values(law, load, 98.0))
@@ -103,8 +129,12 @@ def test_updating_section_is_strict(tmp_path, capsys):
     """Expected: the documented interface (scenarios/README.md, [updating]): unknown keys,
     kinds and start parameters are refused by name with exit status 2."""
     from brakesqueal.cli import main
-    for text, key in (("[updating]\nbogus = 1\n", "updating.bogus"), ("[updating]\nkind = 'modes'\n", "updating.kind"),
-                      ("[updating]\nstiffness_start = { kx = 1.0 }\n", "updating.stiffness_start.kx")):
+
+    for text, key in (
+        ("[updating]\nbogus = 1\n", "updating.bogus"),
+        ("[updating]\nkind = 'modes'\n", "updating.kind"),
+        ("[updating]\nstiffness_start = { kx = 1.0 }\n", "updating.stiffness_start.kx"),
+    ):
         p = tmp_path / "u.toml"
         p.write_text(text)
         assert main(["update", str(p), "--out", str(tmp_path / "o")]) == 2

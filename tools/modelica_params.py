@@ -11,6 +11,7 @@ generated ones.
 
 Usage: ``python tools/modelica_params.py [--check]``.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,15 +24,24 @@ from brakesqueal.components.friction import FRICTION_PARAMS
 from brakesqueal.schema import Param, ParamTable
 
 LIBRARY = Path(__file__).resolve().parents[1] / "modelica" / "BrakeSqueal" / "Components"
-FILES = {"constant": "FrictionLaws/Constant.mo", "smoothed_coulomb": "FrictionLaws/SmoothCoulomb.mo",
-         "stribeck": "FrictionLaws/Stribeck.mo", "pilipchuk_ibrahim": "FrictionLaws/PilipchukIbrahim.mo",
-         "thesis": "FrictionLaws/Thesis.mo", "contact": "LineContact.mo"}
+FILES = {
+    "constant": "FrictionLaws/Constant.mo",
+    "smoothed_coulomb": "FrictionLaws/SmoothCoulomb.mo",
+    "stribeck": "FrictionLaws/Stribeck.mo",
+    "pilipchuk_ibrahim": "FrictionLaws/PilipchukIbrahim.mo",
+    "thesis": "FrictionLaws/Thesis.mo",
+    "contact": "LineContact.mo",
+}
 # the contact's keys the Modelica line contact has (the location is in the exported pin data)
 TABLES = {**FRICTION_PARAMS, "contact": CONTACT_PARAMS.select(*(n for n in CONTACT_PARAMS.names if n != "location"))}
-_TYPES = {"-": "BrakeSqueal.Units.SI.PerUnit", "m": "BrakeSqueal.Units.SI.Length",
-          "m/s": "BrakeSqueal.Units.SI.Velocity", "N/m^2": "BrakeSqueal.Units.StiffnessPerLength",
-          "N s/m^2": "BrakeSqueal.Units.DampingPerLength",
-          "deg": "BrakeSqueal.Units.NonSI.Angle_deg"}
+_TYPES = {
+    "-": "BrakeSqueal.Units.SI.PerUnit",
+    "m": "BrakeSqueal.Units.SI.Length",
+    "m/s": "BrakeSqueal.Units.SI.Velocity",
+    "N/m^2": "BrakeSqueal.Units.StiffnessPerLength",
+    "N s/m^2": "BrakeSqueal.Units.DampingPerLength",
+    "deg": "BrakeSqueal.Units.NonSI.Angle_deg",
+}
 _BLOCK = re.compile(r"(  // schema(-asserts)?:(\w+)\n)(.*?)(  // /schema)", re.S)
 
 
@@ -78,6 +88,7 @@ def _asserts(p: Param, key: str) -> str:
 
 def generated(text: str) -> str:
     """``text`` with every marked block written from its table."""
+
     def block(m):
         table: ParamTable = TABLES[m.group(3)]
         if m.group(2):
@@ -85,6 +96,7 @@ def generated(text: str) -> str:
         else:
             body = "".join(_declaration(p) for p in table)
         return m.group(1) + body + m.group(5)
+
     return _BLOCK.sub(block, text)
 
 

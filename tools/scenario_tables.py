@@ -7,6 +7,7 @@ the committed tables are the generated ones.
 
 Usage: ``python tools/scenario_tables.py [--check]`` (``--check``: exit 1 if the file differs).
 """
+
 from __future__ import annotations
 
 import re

@@ -7,6 +7,22 @@ eigenvalue analysis (``cea``), the affine contact model and stability maps (``af
 ``modal_extraction`` with its LSFD and pole refinement in ``modal_lsfd``, ``updating``,
 ``updating_law``). Works on models (assembly), never on a scenario or the FMUs."""
 
-__all__ = ["affine", "cea", "energy", "frf", "identify", "identify_damping", "identify_model", "map_reference",
-           "map_result", "map_tracking", "maps", "modal_extraction", "ods", "signals", "tracking", "updating",
-           "updating_law"]
+__all__ = [
+    "affine",
+    "cea",
+    "energy",
+    "frf",
+    "identify",
+    "identify_damping",
+    "identify_model",
+    "map_reference",
+    "map_result",
+    "map_tracking",
+    "maps",
+    "modal_extraction",
+    "ods",
+    "signals",
+    "tracking",
+    "updating",
+    "updating_law",
+]

@@ -8,6 +8,7 @@ the one assembly of the contact (:func:`~brakesqueal.components.contact.contact_
 the basis (Gw, Gv, H) by assembling it with unit parameters. Also the names, units and
 ranges of the parameters a study may vary, and their validation.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,9 +32,14 @@ PARAMETERS: dict[str, tuple[str, float, float]] = {
     "tangential_damping_per_length": ("N s/m^2", 0.0, math.inf),
     "inclination_deg": ("deg", -89.0, 89.0),
 }
-ALIASES = {"mu": "friction_coefficient", "k_n": "normal_stiffness_per_length",
-           "k_t": "tangential_stiffness_per_length", "c_n": "normal_damping_per_length",
-           "c_t": "tangential_damping_per_length", "alpha": "inclination_deg"}
+ALIASES = {
+    "mu": "friction_coefficient",
+    "k_n": "normal_stiffness_per_length",
+    "k_t": "tangential_stiffness_per_length",
+    "c_n": "normal_damping_per_length",
+    "c_t": "tangential_damping_per_length",
+    "alpha": "inclination_deg",
+}
 _LOCATIONS = ("corner", "neutral_axis")
 
 
@@ -81,8 +87,11 @@ def _check_axis(axis: Any, what: str) -> tuple[str, np.ndarray]:
         raise ParameterError(name, float(bad), "values must be finite (not nan or inf)")
     if vals.size > 1 and not np.all(np.diff(vals) > 0):
         k = int(np.flatnonzero(np.diff(vals) <= 0)[0])
-        raise ParameterError(name, [float(vals[k]), float(vals[k + 1])],
-                             "values must be strictly increasing (inverted or repeated range)")
+        raise ParameterError(
+            name,
+            [float(vals[k]), float(vals[k + 1])],
+            "values must be strictly increasing (inverted or repeated range)",
+        )
     for v in (vals[0], vals[-1]):
         _check_value(name, float(v))
     return name, vals
@@ -125,8 +134,11 @@ class AffineContactModel:
         self.tangential_shapes = np.atleast_2d(np.asarray(self.tangential_shapes, float))
         self.node_length_shares = np.atleast_1d(np.asarray(self.node_length_shares, float))
         n = self.mass.shape[0] if self.mass.ndim == 2 else -1
-        for key, arr, shape in (("mass", self.mass, (n, n)), ("damping", self.damping, (n, n)),
-                                ("stiffness", self.stiffness, (n, n))):
+        for key, arr, shape in (
+            ("mass", self.mass, (n, n)),
+            ("damping", self.damping, (n, n)),
+            ("stiffness", self.stiffness, (n, n)),
+        ):
             if arr.ndim != 2 or arr.shape != shape or n < 1:
                 raise ParameterError(f"model.{key}", arr.shape, "must be a square (n x n) matrix, same n for M, C, K")
             if not np.all(np.isfinite(arr)):
@@ -148,8 +160,9 @@ class AffineContactModel:
         # singular mass matrix: refuse before any computation
         cond = np.linalg.cond(self.mass)
         if not np.isfinite(cond) or cond > 1e12:
-            raise ParameterError("mass_matrix", f"condition number {cond:.3g}",
-                                 "must be non-singular (condition number <= 1e12)")
+            raise ParameterError(
+                "mass_matrix", f"condition number {cond:.3g}", "must be non-singular (condition number <= 1e12)"
+            )
         if not self.dof_labels:
             self.dof_labels = tuple(f"dof {k + 1}" for k in range(n))
 
@@ -183,24 +196,31 @@ class AffineContactModel:
             return system.contact_shapes(alpha_deg, cache[key])
 
         mu0 = float(c.friction.mu(np.array(1.0)))
-        params = {"friction_coefficient": mu0,
-                  "normal_stiffness_per_length": c.normal_stiffness_per_length,
-                  "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
-                  "normal_damping_per_length": c.normal_damping_per_length,
-                  "tangential_damping_per_length": c.tangential_damping_per_length,
-                  "inclination_deg": c.inclination_deg}
+        params = {
+            "friction_coefficient": mu0,
+            "normal_stiffness_per_length": c.normal_stiffness_per_length,
+            "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
+            "normal_damping_per_length": c.normal_damping_per_length,
+            "tangential_damping_per_length": c.tangential_damping_per_length,
+            "inclination_deg": c.inclination_deg,
+        }
         labels = tuple(f"disc {lab}" for lab in system.disc.labels) + tuple(f"pin {lab}" for lab in pin.labels)
-        return cls(M, C0, K0, system.Wn, system.Vt, shares, params, c.location, shape_function,
-                   labels, system, sp)
+        return cls(M, C0, K0, system.Wn, system.Vt, shares, params, c.location, shape_function, labels, system, sp)
 
     def shapes(self, alpha_deg: float, location: str):
         """(Wn, Vt) at inclination ``alpha_deg`` and contact ``location``."""
         if self.shape_function is None:
-            for name, value, own in (("inclination_deg", alpha_deg, self.parameters["inclination_deg"]),
-                                     ("location", location, self.location)):
+            for name, value, own in (
+                ("inclination_deg", alpha_deg, self.parameters["inclination_deg"]),
+                ("location", location, self.location),
+            ):
                 if value != own:
-                    raise ParameterError(name, value, f"this model has fixed contact shapes (at {own!r}); build "
-                                         "it from a PinOnDisc to vary the inclination or the contact location")
+                    raise ParameterError(
+                        name,
+                        value,
+                        f"this model has fixed contact shapes (at {own!r}); build "
+                        "it from a PinOnDisc to vary the inclination or the contact location",
+                    )
             return self.normal_shapes, self.tangential_shapes
         return self.shape_function(alpha_deg, location)
 
@@ -209,10 +229,15 @@ class AffineContactModel:
         if Wn is None:
             Wn, Vt = self.shapes(values["inclination_deg"], values.get("location", self.location))
         s = self.node_length_shares
-        Cc, Kc = contact_matrices(Wn, Vt, values["normal_stiffness_per_length"] * s,
-                                  values["normal_damping_per_length"] * s,
-                                  values["tangential_stiffness_per_length"] * s,
-                                  values["tangential_damping_per_length"] * s, values["friction_coefficient"])
+        Cc, Kc = contact_matrices(
+            Wn,
+            Vt,
+            values["normal_stiffness_per_length"] * s,
+            values["normal_damping_per_length"] * s,
+            values["tangential_stiffness_per_length"] * s,
+            values["tangential_damping_per_length"] * s,
+            values["friction_coefficient"],
+        )
         return self.mass, self.damping + Cc, self.stiffness + Kc
 
     def basis(self, Wn, Vt):
@@ -233,5 +258,8 @@ def _as_model(obj, speed) -> AffineContactModel:
         return obj
     if isinstance(obj, PinOnDisc):
         return AffineContactModel.from_system(obj, 0.0 if speed is None else speed)
-    raise ParameterError("system_or_model", type(obj).__name__,
-                         "must be a PinOnDisc or an AffineContactModel (a scenario's: Scenario.build_system())")
+    raise ParameterError(
+        "system_or_model",
+        type(obj).__name__,
+        "must be a PinOnDisc or an AffineContactModel (a scenario's: Scenario.build_system())",
+    )

@@ -32,6 +32,7 @@ Conventions
   circles, cos / sin / axisymmetric), pin coordinates by the pin's mode labels
   ("bending_y 2").
 """
+
 from __future__ import annotations
 
 import re
@@ -145,31 +146,39 @@ def _prepare(model, mu, with_friction_slope, rotation, labels):
     if isinstance(model, PinOnDisc):
         law = model.contact.friction
         mu_v = float(law.mu(np.array(1.0))) if mu is None else check_nonnegative("mu", mu)
-        info = {"friction_coefficient": mu_v, "friction_coefficient_source":
-                "mu(V=1) of the friction law" if mu is None else "given",
-                "friction_slope_included": bool(with_friction_slope)}
+        info = {
+            "friction_coefficient": mu_v,
+            "friction_coefficient_source": "mu(V=1) of the friction law" if mu is None else "given",
+            "friction_slope_included": bool(with_friction_slope),
+        }
         if rotation:
             ss = linear_model(model, mu_v, with_friction_slope)
             A = ss.A
-            q_idx = np.r_[0:model.nd, 2 * model.nd:2 * model.nd + model.np_]
+            q_idx = np.r_[0 : model.nd, 2 * model.nd : 2 * model.nd + model.np_]
             info["model"] = "eq. (4.18) at mu plus the disc rotation terms at the drive speed (linear_model)"
             info["speed_rad_per_s"] = float(model.drive.speed(0.0))
         else:
             if with_friction_slope:
-                raise ParameterError("with_friction_slope", True,
-                                     "needs the rotating model (rotation=True): the slope term refers "
-                                     "to the sliding speed")
+                raise ParameterError(
+                    "with_friction_slope",
+                    True,
+                    "needs the rotating model (rotation=True): the slope term refers to the sliding speed",
+                )
             A = _first_order(*model.linear_matrices(mu_v, 0.0))
             n = model.n
             q_idx = np.arange(n)
             info["model"] = "eq. (4.18) at mu, non-rotating disc (PinOnDisc.linear_matrices)"
             info["speed_rad_per_s"] = 0.0
         return A, q_idx, labels or coordinate_labels(model), info
-    for key, value, default in (("mu", mu, None), ("with_friction_slope", with_friction_slope, False),
-                                ("rotation", rotation, True)):
+    for key, value, default in (
+        ("mu", mu, None),
+        ("with_friction_slope", with_friction_slope, False),
+        ("rotation", rotation, True),
+    ):
         if value != default:
-            raise ParameterError(key, value, "applies only to a PinOnDisc system; a state space or "
-                                 "(M, C, K) is analysed as it is")
+            raise ParameterError(
+                key, value, "applies only to a PinOnDisc system; a state space or (M, C, K) is analysed as it is"
+            )
     if isinstance(model, StateSpace):
         A = np.asarray(model.A, float)
         st = state_space_structure(A)
@@ -204,17 +213,35 @@ def _analyse(A, q_idx, labels, neutral_tol, min_share) -> list[Mode]:
         share = w / w.sum() if w.sum() > 0 else w
         order = order_by_share(share)
         keep = [j for j in order if share[j] >= min_share] or [order[0]]
-        comps = tuple(Component(parsed[j].name, float(share[j]), parsed[j].body, parsed[j].n, parsed[j].m,
-                                parsed[j].kind) for j in keep)
+        comps = tuple(
+            Component(parsed[j].name, float(share[j]), parsed[j].body, parsed[j].n, parsed[j].m, parsed[j].kind)
+            for j in keep
+        )
         mag = abs(z)
-        modes.append(Mode(z, abs(z.imag) / (2 * np.pi), z.real, -z.real / mag if mag > 0 else 0.0,
-                          not (z.real > neutral_tol * mag), comps))
+        modes.append(
+            Mode(
+                z,
+                abs(z.imag) / (2 * np.pi),
+                z.real,
+                -z.real / mag if mag > 0 else 0.0,
+                not (z.real > neutral_tol * mag),
+                comps,
+            )
+        )
     modes.sort(key=lambda md: (md.frequency_hz, md.real_part_per_s))
     return modes
 
 
-def cea(model, mu: float | None = None, *, with_friction_slope: bool = False, rotation: bool = True,
-        labels: list[str] | None = None, neutral_tol: float = 1e-9, min_share: float = 0.05) -> list[Mode]:
+def cea(
+    model,
+    mu: float | None = None,
+    *,
+    with_friction_slope: bool = False,
+    rotation: bool = True,
+    labels: list[str] | None = None,
+    neutral_tol: float = 1e-9,
+    min_share: float = 0.05,
+) -> list[Mode]:
     """Modes of ``model`` sorted by frequency (module docstring for inputs and conventions):
     the eigenvalues of the first-order form of eq. (4.18).
 
@@ -246,8 +273,16 @@ def cea(model, mu: float | None = None, *, with_friction_slope: bool = False, ro
     return _analyse(A, q_idx, labs, neutral_tol, min_share)
 
 
-def cea_report(model, mu: float | None = None, *, with_friction_slope: bool = False, rotation: bool = True,
-               labels: list[str] | None = None, neutral_tol: float = 1e-9, min_share: float = 0.05) -> dict:
+def cea_report(
+    model,
+    mu: float | None = None,
+    *,
+    with_friction_slope: bool = False,
+    rotation: bool = True,
+    labels: list[str] | None = None,
+    neutral_tol: float = 1e-9,
+    min_share: float = 0.05,
+) -> dict:
     """:func:`cea` as a JSON-able dict: the model, mu, counts, the least stable mode and all modes.
 
     Parameters
@@ -266,12 +301,19 @@ def cea_report(model, mu: float | None = None, *, with_friction_slope: bool = Fa
     A, q_idx, labs, info = _prepare(model, mu, with_friction_slope, rotation, labels)
     modes = _analyse(A, q_idx, labs, neutral_tol, min_share)
     out = dict(info)
-    out.update({"n_states": int(A.shape[0]), "n_modes": len(modes),
-                "neutral_tolerance": neutral_tol, "min_share": min_share,
-                "stability_rule": "unstable iff Re(lambda) > neutral_tolerance |lambda|",
-                "unstable_count": sum(not md.stable for md in modes)})
-    out["unstable_modes"] = [md.as_dict() for md in sorted((m for m in modes if not m.stable),
-                                                             key=lambda m: -m.real_part_per_s)]
+    out.update(
+        {
+            "n_states": int(A.shape[0]),
+            "n_modes": len(modes),
+            "neutral_tolerance": neutral_tol,
+            "min_share": min_share,
+            "stability_rule": "unstable iff Re(lambda) > neutral_tolerance |lambda|",
+            "unstable_count": sum(not md.stable for md in modes),
+        }
+    )
+    out["unstable_modes"] = [
+        md.as_dict() for md in sorted((m for m in modes if not m.stable), key=lambda m: -m.real_part_per_s)
+    ]
     out["least_stable"] = max(modes, key=lambda m: m.real_part_per_s).as_dict() if modes else None
     out["modes"] = [md.as_dict() for md in modes]
     return out

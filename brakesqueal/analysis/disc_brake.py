@@ -21,6 +21,7 @@ Maps: for each clamp force the static state (active set, pressure, pressure-depe
 stiffness) is solved again (DiscBrake.with_changes); the eigenvalues at every mu then come
 from numpy's batched ``eigvals``.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -33,8 +34,15 @@ from ..assembly.disc_brake import DiscBrake
 from ..errors import NumericalError, ParameterError, check_nonnegative
 from .cea import cea
 
-__all__ = ["brake_cea", "brake_mode_vectors", "participation", "mode_shapes", "growth_map", "growth_over_mu",
-           "mu_sweep"]
+__all__ = [
+    "brake_cea",
+    "brake_mode_vectors",
+    "participation",
+    "mode_shapes",
+    "growth_map",
+    "growth_over_mu",
+    "mu_sweep",
+]
 
 
 def _mu(brake: DiscBrake, mu):
@@ -70,8 +78,9 @@ def participation(brake: DiscBrake, x: np.ndarray) -> dict:
     return {name: float(w[sl].sum() / tot) if tot > 0 else 0.0 for name, sl in brake.body_slices().items()}
 
 
-def brake_mode_vectors(brake: DiscBrake, mu: float | None = None, *, rotation: bool = True,
-                       with_friction_slope: bool = False):
+def brake_mode_vectors(
+    brake: DiscBrake, mu: float | None = None, *, rotation: bool = True, with_friction_slope: bool = False
+):
     """(eigenvalues with Im >= 0 by frequency, displacement eigenvectors (n, k)) of the linear model.
 
     Parameters
@@ -92,11 +101,18 @@ def brake_mode_vectors(brake: DiscBrake, mu: float | None = None, *, rotation: b
     lam, vec = linalg.eig(A)
     keep = np.flatnonzero(lam.imag >= 0.0)
     order = keep[np.lexsort((lam[keep].real, np.abs(lam[keep].imag)))]
-    return lam[order], vec[:brake.n, order]
+    return lam[order], vec[: brake.n, order]
 
 
-def brake_cea(brake: DiscBrake, mu: float | None = None, *, rotation: bool = True, with_friction_slope: bool = False,
-              neutral_tol: float = 1e-9, min_share: float = 0.05) -> dict:
+def brake_cea(
+    brake: DiscBrake,
+    mu: float | None = None,
+    *,
+    rotation: bool = True,
+    with_friction_slope: bool = False,
+    neutral_tol: float = 1e-9,
+    min_share: float = 0.05,
+) -> dict:
     """CEA report of a disc brake: counts, every mode (frequency, growth rate, damping ratio,
     stability, dominant coordinates, body participation) and the unstable ones by growth rate.
 
@@ -128,12 +144,20 @@ def brake_cea(brake: DiscBrake, mu: float | None = None, *, rotation: bool = Tru
         d["participation"] = participation(brake, X[:, k])
         rows.append(d)
     unstable = sorted((r for r in rows if not r["stable"]), key=lambda r: -r["real_part_per_s"])
-    return {"model": "eq. (4.18) with the pads (DiscBrake.linear_matrices)"
-            + (", disc rotation terms at the drive speed" if rotation else ", non-rotating"),
-            "friction_coefficient": mu_v, "friction_slope_included": bool(with_friction_slope),
-            "speed_rad_per_s": float(brake.drive.speed(0.0)) if rotation else 0.0,
-            "n_states": 2 * brake.n, "neutral_tolerance": neutral_tol, "min_share": min_share,
-            "brake": brake.describe(), "unstable_count": len(unstable), "unstable_modes": unstable, "modes": rows}
+    return {
+        "model": "eq. (4.18) with the pads (DiscBrake.linear_matrices)"
+        + (", disc rotation terms at the drive speed" if rotation else ", non-rotating"),
+        "friction_coefficient": mu_v,
+        "friction_slope_included": bool(with_friction_slope),
+        "speed_rad_per_s": float(brake.drive.speed(0.0)) if rotation else 0.0,
+        "n_states": 2 * brake.n,
+        "neutral_tolerance": neutral_tol,
+        "min_share": min_share,
+        "brake": brake.describe(),
+        "unstable_count": len(unstable),
+        "unstable_modes": unstable,
+        "modes": rows,
+    }
 
 
 def mode_shapes(brake: DiscBrake, x: np.ndarray, n_r: int = 24, n_theta: int = 180) -> dict:
@@ -159,7 +183,7 @@ def mode_shapes(brake: DiscBrake, x: np.ndarray, n_r: int = 24, n_theta: int = 1
     r = np.linspace(d.inner_radius, d.outer_radius, n_r)
     th = np.linspace(0.0, 2 * np.pi, n_theta + 1)
     R, TH = np.meshgrid(r, th, indexing="ij")
-    w = (d.normal_shapes(R.ravel(), TH.ravel()) @ x[:brake.nd]).real.reshape(R.shape)
+    w = (d.normal_shapes(R.ravel(), TH.ravel()) @ x[: brake.nd]).real.reshape(R.shape)
     out = {"disc": (R, TH, w)}
     for p, sl in zip(brake.pads, list(brake.body_slices().values())[1:]):
         uz = (p.face_shapes[:, :, 2] @ x[sl]).real * p.face
@@ -210,8 +234,9 @@ def _growth(brake: DiscBrake, mus: np.ndarray, rotation: bool, neutral_tol: floa
     return lk.real, unstable, np.abs(lk.imag) / (2 * np.pi)
 
 
-def growth_map(brake: DiscBrake, mus, parameter: str, values, *, rotation: bool = True,
-               neutral_tol: float = 1e-9) -> dict:
+def growth_map(
+    brake: DiscBrake, mus, parameter: str, values, *, rotation: bool = True, neutral_tol: float = 1e-9
+) -> dict:
     """Growth rate of the least stable mode over mu x ``parameter``.
 
     Parameters
@@ -245,12 +270,22 @@ def growth_map(brake: DiscBrake, mus, parameter: str, values, *, rotation: bool 
         if parameter == "clamp_force":
             b = brake.with_changes(static_load=float(v))
         else:
-            b = brake.with_changes(contact=replace(c, normal_stiffness_per_area=c.normal_stiffness_per_area * v,
-                                                   normal_stiffness_pressure_slope=c.normal_stiffness_pressure_slope
-                                                   * v))
+            b = brake.with_changes(
+                contact=replace(
+                    c,
+                    normal_stiffness_per_area=c.normal_stiffness_per_area * v,
+                    normal_stiffness_pressure_slope=c.normal_stiffness_pressure_slope * v,
+                )
+            )
         re[i], cnt[i], fq[i] = _growth(b, mus, rotation, neutral_tol)
-    return {"mu": mus, parameter: vals, "parameter": parameter, "max_real_part_per_s": re,
-            "unstable_count": cnt.astype(int), "frequency_hz": fq}
+    return {
+        "mu": mus,
+        parameter: vals,
+        "parameter": parameter,
+        "max_real_part_per_s": re,
+        "unstable_count": cnt.astype(int),
+        "frequency_hz": fq,
+    }
 
 
 def mu_sweep(brake: DiscBrake, mus, *, rotation: bool = True, band_hz=None) -> dict:

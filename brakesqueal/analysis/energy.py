@@ -86,6 +86,7 @@ independent, so the constants agree: 2 sigma E_bar = (1/2) Re(conj(lambda phi)^T
 exactly: the net work has the sign of Re(lambda), and it changes sign at the same mu as
 Re(lambda) (thesis Fig. 4.21: mu = 0.1106 for its mode 14).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -96,8 +97,18 @@ from .._linalg import dominant_index, mac
 from ..errors import NumericalError, ParameterError
 from .linear_contact import LinearContactModel, as_linear_model, with_changes
 
-__all__ = ["FORCES", "LinearContactModel", "ForceWork", "ModeEnergy", "mode_energy", "modes_energy", "select_mode",
-           "dominant_components", "with_changes", "as_linear_model"]
+__all__ = [
+    "FORCES",
+    "LinearContactModel",
+    "ForceWork",
+    "ModeEnergy",
+    "mode_energy",
+    "modes_energy",
+    "select_mode",
+    "dominant_components",
+    "with_changes",
+    "as_linear_model",
+]
 
 FORCES = ("friction_pin", "friction_disc", "normal_damper", "tangential_damper")
 
@@ -277,8 +288,9 @@ def modes_energy(model, mu: float, speed: float = 0.0) -> list[ModeEnergy]:
     return [mode_energy(m, mu, l, vec[:, j]) for j, l in enumerate(lam)]
 
 
-def select_mode(model, mu: float, frequency_hz: float | None = None, reference: np.ndarray | None = None,
-                speed: float = 0.0):
+def select_mode(
+    model, mu: float, frequency_hz: float | None = None, reference: np.ndarray | None = None, speed: float = 0.0
+):
     """(eigenvalue, phi) of the mode at mu: the best MAC with ``reference`` if given, else
     the nearest in frequency to ``frequency_hz``.
 

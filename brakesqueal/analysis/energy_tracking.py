@@ -5,6 +5,7 @@ point, :func:`track_mode_kn` over the normal contact stiffness at a fixed mu (Fi
 :func:`work_sign_change` and :func:`growth_sign_change` locate where W_net and Re(lambda) change sign (lock-in /
 lock-out), which the identity W_net = 2 Re(lambda) T E_bar makes the same points.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -56,9 +57,17 @@ class ModeTrack:
         return self.eigenvalue.imag / (2 * np.pi)
 
 
-def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndarray | None = None,
-               speed: float = 0.0, mac_min: float = 0.9, ambiguity: float = 0.05, max_refine: int = 8,
-               keep_refined: bool = False) -> ModeTrack:
+def track_mode(
+    model,
+    mus,
+    frequency_hz: float | None = None,
+    reference: np.ndarray | None = None,
+    speed: float = 0.0,
+    mac_min: float = 0.9,
+    ambiguity: float = 0.05,
+    max_refine: int = 8,
+    keep_refined: bool = False,
+) -> ModeTrack:
     """Follow one mode over the increasing friction coefficients ``mus``.
 
     The mode is chosen at mus[0] by frequency closeness to ``frequency_hz`` (or best MAC
@@ -103,18 +112,27 @@ def track_mode(model, mus, frequency_hz: float | None = None, reference: np.ndar
     if mus.ndim != 1 or mus.size < 1 or np.any(np.diff(mus) <= 0):
         raise ParameterError("mus", mus[:4].tolist(), "must be a strictly increasing 1-D array")
     lam0, phi0 = select_mode(m, mus[0], frequency_hz, reference)
-    path = follow_mode(m.modes, mus, lam0, phi0, mac_min=mac_min, ambiguity=ambiguity, max_refine=max_refine,
-                       keep_refined=keep_refined)
+    path = follow_mode(
+        m.modes, mus, lam0, phi0, mac_min=mac_min, ambiguity=ambiguity, max_refine=max_refine, keep_refined=keep_refined
+    )
     energies = [mode_energy(m, mu, lam, phi) for mu, lam, phi, _ in path]
     totals = {k: np.array([e.totals[k] for e in energies]) for k in energies[0].totals}
     phases = {k: np.array([e.forces[k].phase_deg for e in energies]) for k in FORCES}
-    return ModeTrack(np.array([p[0] for p in path]), np.array([p[1] for p in path]),
-                     np.array([e.net_work for e in energies]), totals, phases,
-                     np.array([p[3] for p in path]), energies, m)
+    return ModeTrack(
+        np.array([p[0] for p in path]),
+        np.array([p[1] for p in path]),
+        np.array([e.net_work for e in energies]),
+        totals,
+        phases,
+        np.array([p[3] for p in path]),
+        energies,
+        m,
+    )
 
 
-def track_mode_kn(model, kns, mu: float, kn_ref: float, frequency_hz: float, speed: float = 0.0,
-                  **follow_options) -> ModeTrack:
+def track_mode_kn(
+    model, kns, mu: float, kn_ref: float, frequency_hz: float, speed: float = 0.0, **follow_options
+) -> ModeTrack:
     """Follow one mode over the normal contact stiffness at a fixed friction coefficient
     (thesis Fig. 4.17-4.18, the k_n sweep of Fig. 4.11): the nodal k_n of ``model`` scaled by
     kn / kn_ref at each of the increasing ``kns``.
@@ -161,9 +179,19 @@ def track_mode_kn(model, kns, mu: float, kn_ref: float, frequency_hz: float, spe
     energies = [mode_energy(at(kn)[0], mu, lam, phi) for kn, lam, phi, _ in path]
     totals = {k: np.array([e.totals[k] for e in energies]) for k in energies[0].totals}
     phases = {k: np.array([e.forces[k].phase_deg for e in energies]) for k in FORCES}
-    return ModeTrack(np.full(len(path), float(mu)), np.array([p[1] for p in path]),
-                     np.array([e.net_work for e in energies]), totals, phases, np.array([p[3] for p in path]),
-                     energies, m, "normal_stiffness_per_length", np.array([p[0] for p in path]), at)
+    return ModeTrack(
+        np.full(len(path), float(mu)),
+        np.array([p[1] for p in path]),
+        np.array([e.net_work for e in energies]),
+        totals,
+        phases,
+        np.array([p[3] for p in path]),
+        energies,
+        m,
+        "normal_stiffness_per_length",
+        np.array([p[0] for p in path]),
+        at,
+    )
 
 
 @dataclass(frozen=True)
@@ -195,14 +223,17 @@ def _crossings(track: ModeTrack, values: np.ndarray, quantity, xtol: float) -> l
         m, mu = track.model_at(root)
         lam, phi = select_mode(m, mu, reference=ref)
         if mac(ref, phi) < 0.5:
-            raise NumericalError(f"crossing near {track.parameter} = {root:.6g}: the mode changed too much within the "
-                                 f"bracket [{a:.6g}, {b:.6g}] (MAC {mac(ref, phi):.2f}); use a finer mu grid")
+            raise NumericalError(
+                f"crossing near {track.parameter} = {root:.6g}: the mode changed too much within the "
+                f"bracket [{a:.6g}, {b:.6g}] (MAC {mac(ref, phi):.2f}); use a finer mu grid"
+            )
         out.append(WorkCrossing(float(root), int(np.sign(values[k + 1])), complex(lam), phi))
     return out
 
 
-def work_sign_change(model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12,
-                     **track_options) -> list[WorkCrossing]:
+def work_sign_change(
+    model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12, **track_options
+) -> list[WorkCrossing]:
     """The friction coefficients where the net work per cycle of a tracked mode changes
     sign: brackets from the sweep, then a direct root solve (brentq) of the net work
     computed from the forces (:attr:`ModeEnergy.net_work`, mode re-selected in the bracket
@@ -227,13 +258,17 @@ def work_sign_change(model_or_track, mus=None, frequency_hz: float | None = None
     list of WorkCrossing
         mu, direction (+1: becomes unstable), eigenvalue and eigenvector at each sign change.
     """
-    track = model_or_track if isinstance(model_or_track, ModeTrack) else \
-        track_mode(model_or_track, mus, frequency_hz, **track_options)
+    track = (
+        model_or_track
+        if isinstance(model_or_track, ModeTrack)
+        else track_mode(model_or_track, mus, frequency_hz, **track_options)
+    )
     return _crossings(track, track.net_work, lambda e: e.net_work, xtol)
 
 
-def growth_sign_change(model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12,
-                       **track_options) -> list[WorkCrossing]:
+def growth_sign_change(
+    model_or_track, mus=None, frequency_hz: float | None = None, xtol: float = 1e-12, **track_options
+) -> list[WorkCrossing]:
     """As :func:`work_sign_change` for Re(lambda) of the tracked mode.
 
     Parameters
@@ -245,6 +280,9 @@ def growth_sign_change(model_or_track, mus=None, frequency_hz: float | None = No
     -------
     list of WorkCrossing
     """
-    track = model_or_track if isinstance(model_or_track, ModeTrack) else \
-        track_mode(model_or_track, mus, frequency_hz, **track_options)
+    track = (
+        model_or_track
+        if isinstance(model_or_track, ModeTrack)
+        else track_mode(model_or_track, mus, frequency_hz, **track_options)
+    )
     return _crossings(track, track.growth_rate, lambda e: e.growth_rate, xtol)

@@ -20,6 +20,7 @@ scenario's values, i.e. at its static load) or free (no contact: disc and pin ap
 A rotating model with friction may be unstable (Re(lambda) > 0): its FRF is then not a
 measurable steady state, and :class:`FrfResult` says so (``unstable``).
 """
+
 from __future__ import annotations
 
 import math
@@ -32,9 +33,21 @@ from ..components.contact import contact_matrices
 from ..errors import ParameterError, check_choice
 from .frf_poles import direct_frf, frequency_grid, frf_from_poles, poles_residues
 
-__all__ = ["QUANTITIES", "FrfPoint", "FrfResult", "model_matrices", "force_distribution", "poles_residues",
-           "frf_from_poles", "direct_frf", "frequency_grid", "compute_frf", "convert", "peak_frequencies",
-           "frequency_table"]
+__all__ = [
+    "QUANTITIES",
+    "FrfPoint",
+    "FrfResult",
+    "model_matrices",
+    "force_distribution",
+    "poles_residues",
+    "frf_from_poles",
+    "direct_frf",
+    "frequency_grid",
+    "compute_frf",
+    "convert",
+    "peak_frequencies",
+    "frequency_table",
+]
 
 #: FRF kind -> (power of i omega applied to the receptance, unit)
 QUANTITIES = {"receptance": (0, "m/N"), "mobility": (1, "m/(s N)"), "accelerance": (2, "m/(s^2 N)")}
@@ -95,19 +108,29 @@ def force_distribution(system: PinOnDisc, point: FrfPoint) -> np.ndarray:
     """
     out = np.zeros(system.n)
     if point.kind == "disc":
-        out[:system.nd] = system.disc.normal_shapes(np.array([point.radius]),
-                                                    np.array([math.radians(point.angle_deg)]))[0]
+        out[: system.nd] = system.disc.normal_shapes(
+            np.array([point.radius]), np.array([math.radians(point.angle_deg)])
+        )[0]
     else:
         x = system.pin.length if point.position < 0 else point.position
         if not 0.0 <= x <= system.pin.length + 1e-12:
-            raise ParameterError("frf.point.position", point.position,
-                                 f"must lie on the pin, in [0, {system.pin.length:g}] m (or < 0: the tip)")
-        out[system.nd:] = system.pin.point_shapes([[x, 0.0, 0.0]])[0, :, _PIN_DIRECTIONS[point.direction]]
+            raise ParameterError(
+                "frf.point.position",
+                point.position,
+                f"must lie on the pin, in [0, {system.pin.length:g}] m (or < 0: the tip)",
+            )
+        out[system.nd :] = system.pin.point_shapes([[x, 0.0, 0.0]])[0, :, _PIN_DIRECTIONS[point.direction]]
     return out
 
 
-def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = False,
-                   friction_slope: bool = False, mu: float | None = None):
+def model_matrices(
+    system: PinOnDisc,
+    *,
+    contact: bool = True,
+    rotating: bool = False,
+    friction_slope: bool = False,
+    mu: float | None = None,
+):
     """(M, C, K) of the FRF configuration. At rest: speed 0, mu 0 (eq. 4.18 without
     friction); rotating: drive speed at t = 0, ``mu`` (default mu(V = 1)) and, with
     ``friction_slope``, the damping P0 dmu/dV / V0 of the sliding equilibrium. Without
@@ -139,7 +162,7 @@ def model_matrices(system: PinOnDisc, *, contact: bool = True, rotating: bool = 
     M, C, K = system.structural_matrices(speed=speed)
     fd = None
     if rotating and friction_slope:
-        q0 = system.sliding_initial_state(0.0)[:system.n]
+        q0 = system.sliding_initial_state(0.0)[: system.n]
         p0 = system.contact_state(0.0, q0, np.zeros(system.n)).normal_force
         fd = p0 * float(law.dmu(np.array(1.0))) / system.reference_speed(0.0)
     Cc, Kc = contact_matrices(system.Wn, system.Vt, system.kn, system.cn, system.kt, system.ct, mu0, fd)
@@ -205,9 +228,21 @@ class FrfResult:
         return wn[sel][order] / (2 * np.pi), fd[sel][order], (-p.real / wn)[sel][order]
 
 
-def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: float, *, step: float = 1.0,
-                points_per_peak: int = 40, contact: bool = True, rotating: bool = False,
-                friction_slope: bool = False, mu: float | None = None, frequencies=None) -> FrfResult:
+def compute_frf(
+    system: PinOnDisc,
+    excitations,
+    responses,
+    f_min: float,
+    f_max: float,
+    *,
+    step: float = 1.0,
+    points_per_peak: int = 40,
+    contact: bool = True,
+    rotating: bool = False,
+    friction_slope: bool = False,
+    mu: float | None = None,
+    frequencies=None,
+) -> FrfResult:
     """FRFs between ``excitations`` and ``responses`` (FrfPoint sequences) of the model
     configuration (see :func:`model_matrices`), on :func:`frequency_grid` or the given
     ``frequencies`` [Hz].
@@ -246,8 +281,11 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
     F = np.column_stack([force_distribution(system, p) for p in exc])
     D = np.vstack([force_distribution(system, p) for p in rsp])
     lam, R = poles_residues(M, C, K, F, D)
-    f = frequency_grid(lam, f_min, f_max, step, points_per_peak) if frequencies is None \
+    f = (
+        frequency_grid(lam, f_min, f_max, step, points_per_peak)
+        if frequencies is None
         else np.asarray(frequencies, float)
+    )
     H = frf_from_poles(lam, R, 2 * np.pi * f)
     probe = np.unique(np.linspace(0, f.size - 1, 7).astype(int))
     ref = direct_frf(M, C, K, F, D, 2 * np.pi * f[probe])
@@ -256,11 +294,17 @@ def compute_frf(system: PinOnDisc, excitations, responses, f_min: float, f_max: 
         # defective A (e.g. a free pin's rigid axial mode without damping: a Jordan block at 0)
         H = direct_frf(M, C, K, F, D, 2 * np.pi * f)
         method = "direct solve (defective state matrix)"
-    cfg = {"contact": bool(contact), "rotating": bool(rotating), "friction_slope": bool(friction_slope),
-           "speed_rad_per_s": float(system.drive.speed(0.0)) if rotating else 0.0,
-           "friction_coefficient": 0.0 if not (rotating and contact) else
-           (float(system.contact.friction.mu(np.array(1.0))) if mu is None else float(mu)),
-           "static_load_N": float(system.static_load), "method": method}
+    cfg = {
+        "contact": bool(contact),
+        "rotating": bool(rotating),
+        "friction_slope": bool(friction_slope),
+        "speed_rad_per_s": float(system.drive.speed(0.0)) if rotating else 0.0,
+        "friction_coefficient": 0.0
+        if not (rotating and contact)
+        else (float(system.contact.friction.mu(np.array(1.0))) if mu is None else float(mu)),
+        "static_load_N": float(system.static_load),
+        "method": method,
+    }
     return FrfResult(f, H, exc, rsp, lam, cfg)
 
 
@@ -283,13 +327,14 @@ def peak_frequencies(frequency_hz, frf, *, prominence_db: float = 3.0) -> np.nda
         Peak frequencies [Hz].
     """
     from scipy.signal import find_peaks
+
     f = np.asarray(frequency_hz, float)
     db = 20 * np.log10(np.maximum(np.abs(frf), 1e-300))
     idx, _ = find_peaks(db, prominence=prominence_db)
     out = []
     for i in idx:
         if 0 < i < len(f) - 1:
-            x, y = f[i - 1:i + 2], db[i - 1:i + 2]
+            x, y = f[i - 1 : i + 2], db[i - 1 : i + 2]
             c = np.polyfit(x - x[1], y, 2)
             out.append(x[1] - c[1] / (2 * c[0]) if c[0] < 0 else x[1])
         else:

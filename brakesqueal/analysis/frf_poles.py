@@ -8,6 +8,7 @@ from the poles and residues of the first-order form x' = A x + B f (A = V diag(l
 or by a direct solve at each frequency (the reference), and the frequency grid that resolves
 every lightly damped peak in a band (points placed around each pole).
 """
+
 from __future__ import annotations
 
 import math

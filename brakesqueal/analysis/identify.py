@@ -57,6 +57,7 @@ mode to 1 %; at the thesis' k_n, k_t the model's (2,0)c mode is at 1214-1237 Hz,
 1343-1439 Hz, so the identification on that model cannot reproduce the thesis' values
 (:func:`required_disc_frequencies` quantifies the disc frequencies that would be needed).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -75,10 +76,24 @@ from .identify_model import (  # noqa: F401
 from .identify_stiffness import StiffnessIdentification, _grid_for, identify_stiffness
 from .identify_table import TABLE_7_1, Table71Row, load_table7_1
 
-__all__ = ["Table71Row", "load_table7_1", "TABLE_7_1", "THESIS_RANGES", "DEFAULT_MODES",
-           "ContactEigenproblem", "FrequencyGrid", "iso_frequency_grid", "StiffnessIdentification",
-           "identify_stiffness", "DampingIdentification", "identify_damping", "IdentificationRow",
-           "required_disc_frequencies", "identify_table", "format_table"]
+__all__ = [
+    "Table71Row",
+    "load_table7_1",
+    "TABLE_7_1",
+    "THESIS_RANGES",
+    "DEFAULT_MODES",
+    "ContactEigenproblem",
+    "FrequencyGrid",
+    "iso_frequency_grid",
+    "StiffnessIdentification",
+    "identify_stiffness",
+    "DampingIdentification",
+    "identify_damping",
+    "IdentificationRow",
+    "required_disc_frequencies",
+    "identify_table",
+    "format_table",
+]
 
 
 # --------------------------------------------------------------------------------------
@@ -104,16 +119,35 @@ class IdentificationRow:
         return not self.stiffness.intersects
 
     def as_dict(self) -> dict:
-        return {"static_load_N": self.static_load, "ok": self.ok,
-                "measured": {"f20_hz": self.measured.f20_hz, "zeta20": self.measured.zeta20,
-                             "f30_hz": self.measured.f30_hz, "zeta30": self.measured.zeta30},
-                "stiffness": self.stiffness.as_dict(), "damping": self.damping.as_dict(),
-                "damping_at_closest_point": self.damping_at_closest_point}
+        return {
+            "static_load_N": self.static_load,
+            "ok": self.ok,
+            "measured": {
+                "f20_hz": self.measured.f20_hz,
+                "zeta20": self.measured.zeta20,
+                "f30_hz": self.measured.f30_hz,
+                "zeta30": self.measured.zeta30,
+            },
+            "stiffness": self.stiffness.as_dict(),
+            "damping": self.damping.as_dict(),
+            "damping_at_closest_point": self.damping_at_closest_point,
+        }
 
 
-def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: FrequencyGrid | None = None,
-                   kn_range=(1e8, 1e11), kt_range=(1e6, 1e10), points: int = 49, continuation: bool = True,
-                   rtol: float = 1e-9, inclination_deg=None, location=None) -> list[IdentificationRow]:
+def identify_table(
+    system,
+    table=TABLE_7_1,
+    *,
+    modes=DEFAULT_MODES,
+    grid: FrequencyGrid | None = None,
+    kn_range=(1e8, 1e11),
+    kt_range=(1e6, 1e10),
+    points: int = 49,
+    continuation: bool = True,
+    rtol: float = 1e-9,
+    inclination_deg=None,
+    location=None,
+) -> list[IdentificationRow]:
     """:func:`identify_stiffness` then :func:`identify_damping` for every row of
     ``table`` (:class:`Table71Row` s, default :data:`TABLE_7_1`), on one grid built once.
     ``continuation``: when a load has several intersections, prefer the one nearest the
@@ -147,8 +181,9 @@ def identify_table(system, table=TABLE_7_1, *, modes=DEFAULT_MODES, grid: Freque
     g = _grid_for(prob, prob.modes, grid, kn_range, kt_range, points, None, None)
     out, prev = [], None
     for r in rows:
-        st = identify_stiffness(prob, r.f20_hz, r.f30_hz, modes=prob.modes, grid=g, rtol=rtol,
-                                prefer=prev if continuation else None)
+        st = identify_stiffness(
+            prob, r.f20_hz, r.f30_hz, modes=prob.modes, grid=g, rtol=rtol, prefer=prev if continuation else None
+        )
         if st.intersects:
             prev = (st.kn, st.kt)
         dm = identify_damping(prob, st.kn, st.kt, r.zeta20, r.zeta30, modes=prob.modes, rtol=rtol)
@@ -171,22 +206,30 @@ def format_table(rows: list[IdentificationRow]) -> str:
         thesis ranges of Sec. 7.3.
     """
     lo = THESIS_RANGES
-    head = (f"{'load':>6} {'k_n':>8} {'k_t':>8} {'c_n':>8} {'c_t':>8}  {'stiffness':<16}{'res20':>8}{'res30':>8}"
-            f"  {'shares':<11} {'damping':<9}\n"
-            f"{'[N]':>6} {'[GN/m2]':>8} {'[GN/m2]':>8} {'[kNs/m2]':>8} {'[kNs/m2]':>8}  {'':<16}{'[Hz]':>8}"
-            f"{'[Hz]':>8}")
+    head = (
+        f"{'load':>6} {'k_n':>8} {'k_t':>8} {'c_n':>8} {'c_t':>8}  {'stiffness':<16}{'res20':>8}{'res30':>8}"
+        f"  {'shares':<11} {'damping':<9}\n"
+        f"{'[N]':>6} {'[GN/m2]':>8} {'[GN/m2]':>8} {'[kNs/m2]':>8} {'[kNs/m2]':>8}  {'':<16}{'[Hz]':>8}"
+        f"{'[Hz]':>8}"
+    )
     lines = [head]
     for r in rows:
         s, d = r.stiffness, r.damping
-        lines.append(f"{r.static_load:6.1f} {s.kn / 1e9:8.4f} {s.kt / 1e9:8.4f} {d.cn / 1e3:8.3f} {d.ct / 1e3:8.3f}  "
-                     f"{s.status + ('*' if s.at_mode_switch else '') + ('^' if s.at_search_bound else ''):<16}"
-                     f"{s.residuals_hz[0]:8.2f}{s.residuals_hz[1]:8.2f}  "
-                     f"{s.shares[0]:.2f}/{s.shares[1]:.2f}   {d.status:<9}")
+        lines.append(
+            f"{r.static_load:6.1f} {s.kn / 1e9:8.4f} {s.kt / 1e9:8.4f} {d.cn / 1e3:8.3f} {d.ct / 1e3:8.3f}  "
+            f"{s.status + ('*' if s.at_mode_switch else '') + ('^' if s.at_search_bound else ''):<16}"
+            f"{s.residuals_hz[0]:8.2f}{s.residuals_hz[1]:8.2f}  "
+            f"{s.shares[0]:.2f}/{s.shares[1]:.2f}   {d.status:<9}"
+        )
     kn_, kt_ = lo["normal_stiffness_per_length"], lo["tangential_stiffness_per_length"]
     cn_, ct_ = lo["normal_damping_per_length"], lo["tangential_damping_per_length"]
-    lines.append(f"thesis (Sec. 7.3): k_n {kn_[0] / 1e9:g}-{kn_[1] / 1e9:g} GN/m^2, k_t {kt_[0] / 1e9:g}-"
-                 f"{kt_[1] / 1e9:g} GN/m^2, c_n {cn_[0] / 1e3:g}-{cn_[1] / 1e3:g} kNs/m^2, c_t "
-                 f"{ct_[0] / 1e3:g}-{ct_[1] / 1e3:g} kNs/m^2")
-    lines.append("* closest point on a mode-identity switch; ^ closest point on the search-box boundary; "
-                 "damping of a no_intersection row is at the closest (non-matching) stiffness")
+    lines.append(
+        f"thesis (Sec. 7.3): k_n {kn_[0] / 1e9:g}-{kn_[1] / 1e9:g} GN/m^2, k_t {kt_[0] / 1e9:g}-"
+        f"{kt_[1] / 1e9:g} GN/m^2, c_n {cn_[0] / 1e3:g}-{cn_[1] / 1e3:g} kNs/m^2, c_t "
+        f"{ct_[0] / 1e3:g}-{ct_[1] / 1e3:g} kNs/m^2"
+    )
+    lines.append(
+        "* closest point on a mode-identity switch; ^ closest point on the search-box boundary; "
+        "damping of a no_intersection row is at the closest (non-matching) stiffness"
+    )
     return "\n".join(lines)

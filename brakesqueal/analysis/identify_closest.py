@@ -22,6 +22,7 @@ optimiser's end point is set by round-off. The rule used instead:
 
 Ties (|misfit| equal to 1e-12 relative) go to the lowest k_t.
 """
+
 from __future__ import annotations
 
 import math
@@ -39,6 +40,7 @@ def _second_met(ra, rb, jac, lo, hi, axis, xtol):
     """Generic rule of the module docstring in coordinates (x0, x1): ``rb(x0, x1)`` relative
     residual of the second mode (met), ``ra`` signed misfit of the first, ``jac(x0, x1)``
     the 2 x 2 Jacobian of (first, second) (any row scaling), brackets on ``axis`` (x1)."""
+
     def brent(fun, a, b):
         return optimize.brentq(fun, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps, maxiter=200)
 
@@ -74,7 +76,7 @@ def _second_met(ra, rb, jac, lo, hi, axis, xtol):
                 t0 = brent(lambda t: ra(x0_of(t), t), ta, tb)
             except (ValueError, TypeError):
                 t0 = None
-            for t in (() if t0 is None else (max(t0 - 2 * xtol, ta), min(t0 + 2 * xtol, tb))):
+            for t in () if t0 is None else (max(t0 - 2 * xtol, ta), min(t0 + 2 * xtol, tb)):
                 u = x0_of(t)
                 if u is not None:
                     cands.append(np.array([u, t]))
@@ -110,6 +112,7 @@ def closest_meeting_second(prob, targets, lo, hi, ukt):
     -------
     numpy.ndarray or None
     """
+
     def rb(un, ut):
         return prob.frequencies(math.exp(un), math.exp(ut))[1] / targets[1] - 1.0
 

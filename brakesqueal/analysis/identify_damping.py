@@ -1,6 +1,7 @@
 """Contact damping from the measured damping ratios (thesis Sec. 7.3, step 4 of
 :mod:`brakesqueal.analysis.identify`), and the disc frequencies a model would need to match
 the measured frequencies (a model-updating what-if)."""
+
 from __future__ import annotations
 
 import math
@@ -54,16 +55,24 @@ class DampingIdentification:
         return self.tangential_damping_per_length
 
     def as_dict(self) -> dict:
-        return {"status": self.status, "normal_damping_per_length": self.cn,
-                "tangential_damping_per_length": self.ct, "modes": list(self.modes),
-                "normal_stiffness_per_length": self.normal_stiffness_per_length,
-                "tangential_stiffness_per_length": self.tangential_stiffness_per_length,
-                "targets_zeta": list(self.targets_zeta), "zeta": list(self.zeta),
-                "residuals_zeta": list(self.residuals_zeta), "frequencies_hz": list(self.frequencies_hz),
-                "shares": list(self.shares), "mac": list(self.mac), "baseline_zeta": list(self.baseline_zeta),
-                "sensitivity": [list(r) for r in self.sensitivity],
-                "unconstrained": None if self.unconstrained is None else list(self.unconstrained),
-                "message": self.message}
+        return {
+            "status": self.status,
+            "normal_damping_per_length": self.cn,
+            "tangential_damping_per_length": self.ct,
+            "modes": list(self.modes),
+            "normal_stiffness_per_length": self.normal_stiffness_per_length,
+            "tangential_stiffness_per_length": self.tangential_stiffness_per_length,
+            "targets_zeta": list(self.targets_zeta),
+            "zeta": list(self.zeta),
+            "residuals_zeta": list(self.residuals_zeta),
+            "frequencies_hz": list(self.frequencies_hz),
+            "shares": list(self.shares),
+            "mac": list(self.mac),
+            "baseline_zeta": list(self.baseline_zeta),
+            "sensitivity": [list(r) for r in self.sensitivity],
+            "unconstrained": None if self.unconstrained is None else list(self.unconstrained),
+            "message": self.message,
+        }
 
 
 def _solve(fun, J, dz, scale, c_max, rtol):
@@ -82,8 +91,16 @@ def _solve(fun, J, dz, scale, c_max, rtol):
     if unconstrained is not None and np.all(unconstrained >= 0) and np.all(unconstrained <= c_max):
         return unconstrained, "match", unconstrained
     x0 = np.clip(c_lin if c_lin is not None and np.all(np.isfinite(c_lin)) else np.zeros(2), 0.0, c_max) / scale
-    sol = optimize.least_squares(fun, x0, bounds=(np.zeros(2), np.full(2, c_max) / scale), method="trf",
-                                 xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    sol = optimize.least_squares(
+        fun,
+        x0,
+        bounds=(np.zeros(2), np.full(2, c_max) / scale),
+        method="trf",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        max_nfev=200,
+    )
     status = "negative" if unconstrained is not None and np.any(unconstrained < 0) else "no_match"
     if np.max(np.abs(fun(sol.x))) <= rtol:
         status = "match"
@@ -96,18 +113,32 @@ def _damping_message(status, names, c, unconstrained, ratios) -> str:
     z, z_t, z0 = ratios
     if status == "match":
         return f"c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2 match both damping ratios"
-    parts = [f"{m}: model {100 * zm:.4f} % vs target {100 * zt:.4f} % (without contact damping "
-             f"{100 * zb:.4f} %)" for m, zm, zt, zb in zip(names, z, z_t, z0)]
+    parts = [
+        f"{m}: model {100 * zm:.4f} % vs target {100 * zt:.4f} % (without contact damping {100 * zb:.4f} %)"
+        for m, zm, zt, zb in zip(names, z, z_t, z0)
+    ]
     if status == "negative":
-        return (f"NO NON-NEGATIVE MATCH: the exact match needs c_n = {unconstrained[0]:.4g}, "
-                f"c_t = {unconstrained[1]:.4g} N s/m^2; closest non-negative point c_n = {c[0]:.4g}, "
-                f"c_t = {c[1]:.4g}: " + "; ".join(parts))
+        return (
+            f"NO NON-NEGATIVE MATCH: the exact match needs c_n = {unconstrained[0]:.4g}, "
+            f"c_t = {unconstrained[1]:.4g} N s/m^2; closest non-negative point c_n = {c[0]:.4g}, "
+            f"c_t = {c[1]:.4g}: " + "; ".join(parts)
+        )
     return f"NO MATCH found; closest point c_n = {c[0]:.4g}, c_t = {c[1]:.4g} N s/m^2: " + "; ".join(parts)
 
 
-def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float, *, modes=DEFAULT_MODES,
-                     c_max: float = 1e7, rtol: float = 1e-9, inclination_deg=None,
-                     location=None) -> DampingIdentification:
+def identify_damping(
+    system,
+    kn: float,
+    kt: float,
+    zeta20: float,
+    zeta30: float,
+    *,
+    modes=DEFAULT_MODES,
+    c_max: float = 1e7,
+    rtol: float = 1e-9,
+    inclination_deg=None,
+    location=None,
+) -> DampingIdentification:
     """(c_n, c_t) [N s/m^2] at which the damping ratios of the two named modes of the
     damped model at (``kn``, ``kt``) equal ``zeta20``, ``zeta30`` (viscous damping ratios,
     e.g. Table 7.1's % critical / 100). Mode selection by largest share, as for the
@@ -152,8 +183,9 @@ def identify_damping(system, kn: float, kt: float, zeta20: float, zeta30: float,
         return prob.damped(kn, kt, c[0], c[1])[1]
 
     z0 = zeta(np.zeros(2))
-    J = np.column_stack([(zeta(np.array([scale[0], 0.0])) - z0) / scale[0],
-                         (zeta(np.array([0.0, scale[1]])) - z0) / scale[1]])
+    J = np.column_stack(
+        [(zeta(np.array([scale[0], 0.0])) - z0) / scale[0], (zeta(np.array([0.0, scale[1]])) - z0) / scale[1]]
+    )
 
     def fun(y):
         return zeta(y * scale) / z_t - 1.0
@@ -168,10 +200,24 @@ def _damping_result(prob, kn, kt, c, status, unconstrained, z_t, z0, J) -> Dampi
     f, z, share, mac = prob.damped(kn, kt, c[0], c[1])
     names = tuple(prob.modes)
     msg = _damping_message(status, names, c, unconstrained, (z, z_t, z0)) + _shape_change_note(names, mac)
-    return DampingIdentification(float(c[0]), float(c[1]), status, names, float(kn), float(kt),
-                                 _floats(z_t), _floats(z), _floats(z - z_t), _floats(f), _floats(share),
-                                 _floats(mac), _floats(z0), tuple(_floats(r) for r in J),
-                                 None if unconstrained is None else _floats(unconstrained), msg)
+    return DampingIdentification(
+        float(c[0]),
+        float(c[1]),
+        status,
+        names,
+        float(kn),
+        float(kt),
+        _floats(z_t),
+        _floats(z),
+        _floats(z - z_t),
+        _floats(f),
+        _floats(share),
+        _floats(mac),
+        _floats(z0),
+        tuple(_floats(r) for r in J),
+        None if unconstrained is None else _floats(unconstrained),
+        msg,
+    )
 
 
 def _checked_targets(modes, kn, kt, zeta20, zeta30, c_max, rtol):
@@ -181,8 +227,12 @@ def _checked_targets(modes, kn, kt, zeta20, zeta30, c_max, rtol):
         raise ParameterError("modes", modes, "must name exactly two coordinates (two unknowns c_n, c_t)")
     kn = check_positive("kn", kn, "N/m^2")
     kt = check_range("kt", kt, 0.0, math.inf, unit="N/m^2")
-    z_t = np.array([check_range("zeta20", zeta20, 0.0, 1.0, lo_open=True, hi_open=True),
-                    check_range("zeta30", zeta30, 0.0, 1.0, lo_open=True, hi_open=True)])
+    z_t = np.array(
+        [
+            check_range("zeta20", zeta20, 0.0, 1.0, lo_open=True, hi_open=True),
+            check_range("zeta30", zeta30, 0.0, 1.0, lo_open=True, hi_open=True),
+        ]
+    )
     return z_t, kn, kt, check_positive("c_max", c_max, "N s/m^2"), check_positive("rtol", rtol)
 
 
@@ -192,8 +242,10 @@ def _shape_change_note(names, mac) -> str:
     low = [f"{m} (MAC {v:.2f})" for m, v in zip(names, mac) if v < 0.9]
     if not low:
         return ""
-    return ("; the contact damping changes the shape of " + ", ".join(low) + " against the undamped mode "
-            "(non-proportional damping of a closely coupled pair): zeta is far from affine in (c_n, c_t)")
+    return (
+        "; the contact damping changes the shape of " + ", ".join(low) + " against the undamped mode "
+        "(non-proportional damping of a closely coupled pair): zeta is far from affine in (c_n, c_t)"
+    )
 
 
 def _floats(values) -> tuple:
@@ -201,8 +253,9 @@ def _floats(values) -> tuple:
     return tuple(map(float, values))
 
 
-def required_disc_frequencies(system, kn: float, kt: float, f20: float, f30: float, *, modes=DEFAULT_MODES,
-                              inclination_deg=None, location=None) -> dict:
+def required_disc_frequencies(
+    system, kn: float, kt: float, f20: float, f30: float, *, modes=DEFAULT_MODES, inclination_deg=None, location=None
+) -> dict:
     """What-if for model updating: the disc-alone natural frequencies of the two named
     coordinates (shapes unchanged, :meth:`ContactEigenproblem.with_modal_frequencies`)
     for which the combined model at the given (``kn``, ``kt``) has the frequencies
@@ -246,11 +299,22 @@ def required_disc_frequencies(system, kn: float, kt: float, f20: float, f30: flo
     def combined(fd):
         return prob.with_modal_frequencies(dict(zip(prob.modes, fd))).frequencies(kn, kt)
 
-    sol = optimize.root(lambda y: combined(np.exp(y)) / targets - 1.0, np.log(own * targets /
-                        prob.frequencies(kn, kt)), method="hybr", options={"xtol": 1e-13})
+    sol = optimize.root(
+        lambda y: combined(np.exp(y)) / targets - 1.0,
+        np.log(own * targets / prob.frequencies(kn, kt)),
+        method="hybr",
+        options={"xtol": 1e-13},
+    )
     fd = np.exp(sol.x)
     got = combined(fd)
-    return {"modes": list(prob.modes), "kn": kn, "kt": kt, "targets_hz": targets.tolist(),
-            "model_disc_hz": own.tolist(), "model_combined_hz": prob.frequencies(kn, kt).tolist(),
-            "required_disc_hz": fd.tolist(), "combined_with_required_hz": got.tolist(),
-            "ok": bool(np.max(np.abs(got - targets)) < 1e-6)}
+    return {
+        "modes": list(prob.modes),
+        "kn": kn,
+        "kt": kt,
+        "targets_hz": targets.tolist(),
+        "model_disc_hz": own.tolist(),
+        "model_combined_hz": prob.frequencies(kn, kt).tolist(),
+        "required_disc_hz": fd.tolist(),
+        "combined_with_required_hz": got.tolist(),
+        "ok": bool(np.max(np.abs(got - targets)) < 1e-6),
+    }

@@ -1,5 +1,6 @@
 """The (k_n, k_t) eigenproblem of the pin-on-disc system at rest used by the contact
 identification (thesis Sec. 7.3): modes picked by their dominant disc coordinate."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -25,7 +26,6 @@ THESIS_RANGES = {
 }
 
 
-
 # --------------------------------------------------------------------------------------
 # the model at rest, in the contact parameters
 # --------------------------------------------------------------------------------------
@@ -36,9 +36,11 @@ def _affine(system) -> AffineContactModel:
         if system.speed != 0.0:
             raise ParameterError("system.speed", system.speed, "must be 0: the modal tests are at rest")
         return system
-    raise ParameterError("system", type(system).__name__,
-                         "must be a PinOnDisc, an AffineContactModel or a ContactEigenproblem "
-                         "(a scenario's: Scenario.build_system())")
+    raise ParameterError(
+        "system",
+        type(system).__name__,
+        "must be a PinOnDisc, an AffineContactModel or a ContactEigenproblem (a scenario's: Scenario.build_system())",
+    )
 
 
 def _offdiag(A):
@@ -62,8 +64,11 @@ class ContactEigenproblem:
         self.modes = tuple(str(m) for m in modes)
         if not self.modes:
             raise ParameterError("modes", modes, "must name at least one coordinate, e.g. '(2,0)c'")
-        alpha = model.parameters["inclination_deg"] if inclination_deg is None else \
-            check_range("inclination_deg", inclination_deg, -89.0, 89.0)
+        alpha = (
+            model.parameters["inclination_deg"]
+            if inclination_deg is None
+            else check_range("inclination_deg", inclination_deg, -89.0, 89.0)
+        )
         loc = model.location if location is None else location
         self.inclination_deg, self.location = float(alpha), loc
         Wn, Vt = model.shapes(alpha, loc)
@@ -74,8 +79,7 @@ class ContactEigenproblem:
         for m in self.modes:
             hits = [i for i, lab in enumerate(labels) if lab == m or lab == f"disc {m}"]
             if len(hits) != 1:
-                raise ParameterError("modes", m, "must name one model coordinate; available: "
-                                     + ", ".join(labels))
+                raise ParameterError("modes", m, "must name one model coordinate; available: " + ", ".join(labels))
             named.append(hits[0])
         keep = np.any(Wn != 0.0, axis=0) | np.any(Vt != 0.0, axis=0)
         keep[named] = True
@@ -95,8 +99,11 @@ class ContactEigenproblem:
         self.n = idx.size
         for key, A in (("mass", self.M), ("stiffness", self.K0)):
             if np.abs(A - A.T).max() > 1e-12 * max(np.abs(A).max(), 1e-300):
-                raise ParameterError(f"system.{key}", "not symmetric", "the model at rest must have symmetric "
-                                     "M and K0 (no rotation terms)")
+                raise ParameterError(
+                    f"system.{key}",
+                    "not symmetric",
+                    "the model at rest must have symmetric M and K0 (no rotation terms)",
+                )
         if np.array_equal(self.M, np.eye(self.n)):
             self._Linv = None
         else:
@@ -109,26 +116,34 @@ class ContactEigenproblem:
         (2 pi f)^2 times their modal mass, shapes unchanged (a model-updating what-if).
         Only for coordinates with no structural coupling (diagonal rows of M and K0)."""
         import copy
+
         new = copy.copy(self)
         new.K0 = self.K0.copy()
         for name, f in frequencies.items():
             hits = [i for i, lab in enumerate(self.labels) if lab == name or lab == f"disc {name}"]
             if len(hits) != 1:
-                raise ParameterError("frequencies", name, "must name one coordinate of the model: "
-                                     + ", ".join(self.labels))
+                raise ParameterError(
+                    "frequencies", name, "must name one coordinate of the model: " + ", ".join(self.labels)
+                )
             j = hits[0]
             f = check_positive(f"frequencies[{name!r}]", f, "Hz")
             for key, A in (("mass", self.M), ("stiffness", self.K0)):
                 if np.any(np.delete(A[j], j) != 0.0):
-                    raise ParameterError(f"frequencies[{name!r}]", f, f"coordinate {name} is coupled in the "
-                                         f"structural {key} matrix; its own frequency is not one number")
+                    raise ParameterError(
+                        f"frequencies[{name!r}]",
+                        f,
+                        f"coordinate {name} is coupled in the "
+                        f"structural {key} matrix; its own frequency is not one number",
+                    )
             new.K0[j, j] = (2 * np.pi * f) ** 2 * self.M[j, j]
         return new
 
     def compatible(self, modes, inclination_deg, location) -> bool:
-        return (tuple(modes) == self.modes
-                and (inclination_deg is None or float(inclination_deg) == self.inclination_deg)
-                and (location is None or location == self.location))
+        return (
+            tuple(modes) == self.modes
+            and (inclination_deg is None or float(inclination_deg) == self.inclination_deg)
+            and (location is None or location == self.location)
+        )
 
     # undamped ---------------------------------------------------------------------------
     def _undamped_full(self, kn, kt):
@@ -200,9 +215,12 @@ def _problem(system, modes, inclination_deg, location) -> ContactEigenproblem:
     if isinstance(system, ContactEigenproblem):
         if system.compatible(modes, inclination_deg, location):
             return system
-        return ContactEigenproblem(system.model, modes, inclination_deg=inclination_deg if inclination_deg
-                                   is not None else system.inclination_deg,
-                                   location=location or system.location)
+        return ContactEigenproblem(
+            system.model,
+            modes,
+            inclination_deg=inclination_deg if inclination_deg is not None else system.inclination_deg,
+            location=location or system.location,
+        )
     return ContactEigenproblem(system, modes, inclination_deg=inclination_deg, location=location)
 
 
@@ -245,8 +263,9 @@ def _axis(name, values, positive=False):
     return v
 
 
-def iso_frequency_grid(system, kn_values, kt_values, modes=DEFAULT_MODES, *, inclination_deg=None,
-                       location=None) -> FrequencyGrid:
+def iso_frequency_grid(
+    system, kn_values, kt_values, modes=DEFAULT_MODES, *, inclination_deg=None, location=None
+) -> FrequencyGrid:
     """Frequencies of the modes dominated by the named coordinates for mu = 0 and no
     contact damping over the grid ``kn_values`` x ``kt_values`` [N/m^2] (module docstring:
     model, frequency definition, mode selection by largest share). ``system``: a

@@ -4,6 +4,7 @@ iso-frequency curves f_(2,0)c(k_n, k_t) = f20 and f_(3,0)c(k_n, k_t) = f30 (Fig.
 found by root finding in (ln k_n, ln k_t) from grid-based starts; when the curves do not
 intersect, the closest point by the rule of :mod:`brakesqueal.analysis.identify_closest`.
 """
+
 from __future__ import annotations
 
 import math
@@ -60,13 +61,22 @@ class StiffnessIdentification:
         return float(max(abs(r) for r in self.residuals_hz))
 
     def as_dict(self) -> dict:
-        return {"status": self.status, "normal_stiffness_per_length": self.kn,
-                "tangential_stiffness_per_length": self.kt, "modes": list(self.modes),
-                "targets_hz": list(self.targets_hz), "frequencies_hz": list(self.frequencies_hz),
-                "residuals_hz": list(self.residuals_hz), "shares": list(self.shares),
-                "at_search_bound": self.at_search_bound, "at_mode_switch": self.at_mode_switch,
-                "solutions": [list(s) for s in self.solutions], "search_range": self.search_range,
-                "closest_rule": self.closest_rule, "message": self.message}
+        return {
+            "status": self.status,
+            "normal_stiffness_per_length": self.kn,
+            "tangential_stiffness_per_length": self.kt,
+            "modes": list(self.modes),
+            "targets_hz": list(self.targets_hz),
+            "frequencies_hz": list(self.frequencies_hz),
+            "residuals_hz": list(self.residuals_hz),
+            "shares": list(self.shares),
+            "at_search_bound": self.at_search_bound,
+            "at_mode_switch": self.at_mode_switch,
+            "solutions": [list(s) for s in self.solutions],
+            "search_range": self.search_range,
+            "closest_rule": self.closest_rule,
+            "message": self.message,
+        }
 
 
 def _log_grid(rng, points, name):
@@ -91,9 +101,14 @@ def _grid_for(system, modes, grid, kn_range, kt_range, points, inclination_deg, 
         return grid
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 3:
         raise ParameterError("points", points, "must be an integer >= 3 (grid values per axis)")
-    return iso_frequency_grid(system, _log_grid(kn_range, points, "kn_range"),
-                              _log_grid(kt_range, points, "kt_range"), modes,
-                              inclination_deg=inclination_deg, location=location)
+    return iso_frequency_grid(
+        system,
+        _log_grid(kn_range, points, "kn_range"),
+        _log_grid(kt_range, points, "kt_range"),
+        modes,
+        inclination_deg=inclination_deg,
+        location=location,
+    )
 
 
 def _starts(R, ukn, ukt, max_starts):
@@ -106,17 +121,30 @@ def _starts(R, ukn, ukt, max_starts):
     score = np.abs(c0).mean(0) + np.abs(c1).mean(0)
     ia, ib = np.nonzero(cand)
     order = np.argsort(score[ia, ib])[:max_starts]
-    starts = [np.array([0.5 * (ukn[a] + ukn[a + 1]), 0.5 * (ukt[b] + ukt[b + 1])])
-              for a, b in zip(ia[order], ib[order])]
+    starts = [
+        np.array([0.5 * (ukn[a] + ukn[a + 1]), 0.5 * (ukt[b] + ukt[b + 1])]) for a, b in zip(ia[order], ib[order])
+    ]
     best = np.unravel_index(np.argmin(np.maximum(np.abs(r0), np.abs(r1))), r0.shape)
     starts.append(np.array([ukn[best[0]], ukt[best[1]]]))
     return starts, int(cand.sum())
 
 
-def identify_stiffness(system, f20: float, f30: float, *, modes=DEFAULT_MODES, grid: FrequencyGrid | None = None,
-                       kn_range=(1e8, 1e11), kt_range=(1e6, 1e10), points: int = 49, prefer=None,
-                       rtol: float = 1e-9, max_starts: int = 12, inclination_deg=None,
-                       location=None) -> StiffnessIdentification:
+def identify_stiffness(
+    system,
+    f20: float,
+    f30: float,
+    *,
+    modes=DEFAULT_MODES,
+    grid: FrequencyGrid | None = None,
+    kn_range=(1e8, 1e11),
+    kt_range=(1e6, 1e10),
+    points: int = 49,
+    prefer=None,
+    rtol: float = 1e-9,
+    max_starts: int = 12,
+    inclination_deg=None,
+    location=None,
+) -> StiffnessIdentification:
     """(k_n, k_t) [N/m^2] at which the model's frequencies of the two named modes equal
     ``f20`` and ``f30`` [Hz] (the intersection of the iso-frequency curves, Fig. 7.10).
 
@@ -233,18 +261,37 @@ def _result(g, x, rule, targets, roots, pref, box, n_cells) -> StiffnessIdentifi
     switch = bool(np.any(jumps > 1e-4 * targets))
     intersects = bool(roots)
     names = tuple(g.modes)
-    rng = {"kn": [float(g.kn[0]), float(g.kn[-1])], "kt": [float(g.kt[0]), float(g.kt[-1])],
-           "grid_points": [int(g.kn.size), int(g.kt.size)], "sign_change_cells": n_cells}
+    rng = {
+        "kn": [float(g.kn[0]), float(g.kn[-1])],
+        "kt": [float(g.kt[0]), float(g.kt[-1])],
+        "grid_points": [int(g.kn.size), int(g.kt.size)],
+        "sign_change_cells": n_cells,
+    }
     msg = _stiffness_message(g, names, kn, kt, f, targets, res, share, roots, pref, on_bound, switch, jumps, n_cells)
     if rule == "second_met":
-        msg += (f"; closest point by the stated rule: {names[1]} met exactly, k_t where |{names[0]} misfit| is "
-                f"smallest along that iso-curve")
+        msg += (
+            f"; closest point by the stated rule: {names[1]} met exactly, k_t where |{names[0]} misfit| is "
+            f"smallest along that iso-curve"
+        )
     elif rule == "least_squares":
         msg += f"; the {names[1]} iso-curve does not cross the search box: least-squares closest point"
-    return StiffnessIdentification(kn, kt, intersects, names, tuple(map(float, targets)), tuple(map(float, f)),
-                                   tuple(map(float, res)), tuple(map(float, share)), on_bound, switch,
-                                   tuple((float(math.exp(y[0])), float(math.exp(y[1]))) for y in roots),
-                                   rng, msg, g, rule)
+    return StiffnessIdentification(
+        kn,
+        kt,
+        intersects,
+        names,
+        tuple(map(float, targets)),
+        tuple(map(float, f)),
+        tuple(map(float, res)),
+        tuple(map(float, share)),
+        on_bound,
+        switch,
+        tuple((float(math.exp(y[0])), float(math.exp(y[1]))) for y in roots),
+        rng,
+        msg,
+        g,
+        rule,
+    )
 
 
 def _local_solutions(fun, starts, lo, hi, rtol):
@@ -255,8 +302,9 @@ def _local_solutions(fun, starts, lo, hi, rtol):
     for x0 in starts:
         x0 = np.clip(x0, lo, hi)
         try:
-            sol = optimize.least_squares(fun, x0, bounds=(lo, hi), method="trf", xtol=1e-15, ftol=1e-15,
-                                         gtol=1e-15, max_nfev=200, diff_step=1e-7)
+            sol = optimize.least_squares(
+                fun, x0, bounds=(lo, hi), method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200, diff_step=1e-7
+            )
             ends.append((sol.x, np.max(np.abs(sol.fun))))
         except ValueError:  # e.g. x0 exactly on a bound in some scipy versions
             continue
@@ -283,25 +331,35 @@ def _frequency_jumps(prob, x):
 def _stiffness_message(g, names, kn, kt, f, targets, res, share, roots, pref, on_bound, switch, jumps, n_cells):
     """The human-readable outcome of :func:`identify_stiffness`."""
     if roots:
-        msg = (f"iso-frequency curves intersect at k_n = {kn:.4g}, k_t = {kt:.4g} N/m^2 "
-               f"(|residual| <= {np.max(np.abs(res)):.2g} Hz)")
+        msg = (
+            f"iso-frequency curves intersect at k_n = {kn:.4g}, k_t = {kt:.4g} N/m^2 "
+            f"(|residual| <= {np.max(np.abs(res)):.2g} Hz)"
+        )
         if len(roots) > 1:
-            msg += f"; {len(roots)} distinct intersections found, " + \
-                ("nearest the preferred point returned" if pref is not None else
-                 "the one with the most clearly dominated modes returned")
+            msg += f"; {len(roots)} distinct intersections found, " + (
+                "nearest the preferred point returned"
+                if pref is not None
+                else "the one with the most clearly dominated modes returned"
+            )
         if np.min(share) < 0.5:
             msg += f"; note: share of {names[int(np.argmin(share))]} in its mode only {np.min(share):.2f}"
         if switch:
             msg += f"; note: next to a mode-identity switch (frequency jump {np.max(jumps):.1f} Hz)"
     else:
-        parts = [f"{m}: model {fm:.2f} Hz vs target {ft:.2f} Hz ({r:+.2f} Hz)"
-                 for m, fm, ft, r in zip(names, f, targets, res)]
-        msg = (f"NO INTERSECTION of the iso-frequency curves in k_n [{g.kn[0]:.3g}, {g.kn[-1]:.3g}], "
-               f"k_t [{g.kt[0]:.3g}, {g.kt[-1]:.3g}] N/m^2 ({n_cells} grid cells with both residuals "
-               f"changing sign); closest point k_n = {kn:.4g}, k_t = {kt:.4g} N/m^2: " + "; ".join(parts))
+        parts = [
+            f"{m}: model {fm:.2f} Hz vs target {ft:.2f} Hz ({r:+.2f} Hz)"
+            for m, fm, ft, r in zip(names, f, targets, res)
+        ]
+        msg = (
+            f"NO INTERSECTION of the iso-frequency curves in k_n [{g.kn[0]:.3g}, {g.kn[-1]:.3g}], "
+            f"k_t [{g.kt[0]:.3g}, {g.kt[-1]:.3g}] N/m^2 ({n_cells} grid cells with both residuals "
+            f"changing sign); closest point k_n = {kn:.4g}, k_t = {kt:.4g} N/m^2: " + "; ".join(parts)
+        )
         if on_bound:
             msg += "; the closest point is on the search-box boundary (the curves may meet outside it)"
         if switch:
-            msg += (f"; it lies on a mode-identity switch (frequency jump {np.max(jumps):.1f} Hz): the "
-                    "target is inside the veering gap")
+            msg += (
+                f"; it lies on a mode-identity switch (frequency jump {np.max(jumps):.1f} Hz): the "
+                "target is inside the veering gap"
+            )
     return msg

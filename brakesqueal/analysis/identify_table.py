@@ -1,6 +1,7 @@
 """Thesis Table 7.1 (Sec. 7.3): the measured natural frequencies and damping of the (2,0)c and
 (3,0)c dominated modes of the pin-on-disc system at rest, per static load, as the package data
 file ``brakesqueal/data/table7_1.csv`` holds them (values as printed in the thesis)."""
+
 from __future__ import annotations
 
 import csv
@@ -12,7 +13,6 @@ from pathlib import Path
 from ..errors import ParameterError, check_positive
 
 __all__ = ["Table71Row", "load_table7_1", "TABLE_7_1"]
-
 
 
 @dataclass(frozen=True)
@@ -60,8 +60,10 @@ def load_table7_1(source=None) -> tuple[Table71Row, ...]:
     if source is None:
         res = resources.files("brakesqueal.data").joinpath("table7_1.csv")
         if not res.is_file():
-            raise FileNotFoundError("brakesqueal/data/table7_1.csv is not installed: the package data must be "
-                                    "listed in pyproject.toml ([tool.setuptools.package-data])")
+            raise FileNotFoundError(
+                "brakesqueal/data/table7_1.csv is not installed: the package data must be "
+                "listed in pyproject.toml ([tool.setuptools.package-data])"
+            )
         text = res.read_text(encoding="utf-8")
     else:
         text = Path(source).read_text(encoding="utf-8")

@@ -9,6 +9,7 @@ its complex modes, and a :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` wi
 contact or damping that shares the modal models. The energy flow of the modes is in
 :mod:`brakesqueal.analysis.energy`.
 """
+
 from __future__ import annotations
 
 import copy
@@ -69,8 +70,20 @@ class LinearContactModel:
         [rad/s], 0: eq. 4.18)."""
         M, C, K = system.structural_matrices(speed=speed)
         labels = tuple(f"disc {lab}" for lab in system.disc.labels) + tuple(f"pin {lab}" for lab in system.pin.labels)
-        return cls(M, C, K, system.Wn, system.Vt, system.kn, system.cn, system.kt, system.ct, system.nd,
-                   labels, np.asarray(system.radii))
+        return cls(
+            M,
+            C,
+            K,
+            system.Wn,
+            system.Vt,
+            system.kn,
+            system.cn,
+            system.kt,
+            system.ct,
+            system.nd,
+            labels,
+            np.asarray(system.radii),
+        )
 
     @property
     def n(self) -> int:
@@ -83,7 +96,7 @@ class LinearContactModel:
     @property
     def disc_tangential(self) -> bool:
         """Whether the disc moves in the sliding direction at the contact."""
-        return bool(np.any(self.Vt[:, :self.nd] != 0.0))
+        return bool(np.any(self.Vt[:, : self.nd] != 0.0))
 
     def matrices(self, mu: float):
         """(M, C, K) of the coupled model at friction coefficient mu (eq. 4.18)."""
@@ -106,8 +119,14 @@ class LinearContactModel:
         return lam[order], vec[:, order]
 
 
-def with_changes(system, *, contact=None, pin_damping: float | None = None,
-                 disc_damping: float | None = None, disc_tangential_coupling: bool | None = None):
+def with_changes(
+    system,
+    *,
+    contact=None,
+    pin_damping: float | None = None,
+    disc_damping: float | None = None,
+    disc_tangential_coupling: bool | None = None,
+):
     """A :class:`PinOnDisc` sharing ``system``'s disc and pin modes, with another contact
     (a :class:`ContactLine`), pin / disc modal damping ratios set to a constant, or the
     disc's tangential coupling switched. Saves the pin's clamp calibration (tens of
@@ -130,6 +149,7 @@ def with_changes(system, *, contact=None, pin_damping: float | None = None,
     PinOnDisc
     """
     from ..assembly.pin_on_disc import PinOnDisc
+
     pin, disc = system.pin, system.disc
     if pin_damping is not None:
         pin = copy.copy(pin)
@@ -137,9 +157,14 @@ def with_changes(system, *, contact=None, pin_damping: float | None = None,
     if disc_damping is not None:
         disc = copy.copy(disc)
         disc.zeta = np.full_like(system.disc.zeta, float(disc_damping))
-    return PinOnDisc(disc, pin, contact if contact is not None else system.contact, system.static_load,
-                     system.drive, system.disc_tangential_coupling if disc_tangential_coupling is None
-                     else disc_tangential_coupling)
+    return PinOnDisc(
+        disc,
+        pin,
+        contact if contact is not None else system.contact,
+        system.static_load,
+        system.drive,
+        system.disc_tangential_coupling if disc_tangential_coupling is None else disc_tangential_coupling,
+    )
 
 
 def as_linear_model(obj, speed=0.0) -> LinearContactModel:

@@ -8,6 +8,7 @@ thread pool, and the representatives (Im >= 0 half) of the spectrum.
 Internal to the stability map (:mod:`brakesqueal.analysis.maps`, :mod:`.map_tracking`):
 no public names.
 """
+
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
@@ -97,15 +98,19 @@ def _reduce(model: AffineContactModel, grid: dict, location: str) -> _Reduced:
         bk = -np.stack([Mi @ K0, Mi @ Gw, Mi @ Gv, Mi @ H]).reshape(4, m * m)
         bc = -np.stack([Mi @ C0, Mi @ Gw, Mi @ Gv, Mi @ H]).reshape(4, m * m)
         bases[a] = (bk, bc)
-    mu, kn, kt = grid["friction_coefficient"], grid["normal_stiffness_per_length"], \
-        grid["tangential_stiffness_per_length"]
+    mu, kn, kt = (
+        grid["friction_coefficient"],
+        grid["normal_stiffness_per_length"],
+        grid["tangential_stiffness_per_length"],
+    )
     cn, ct = grid["normal_damping_per_length"], grid["tangential_damping_per_length"]
     one = np.ones(mu.size)
     coef_k = np.stack([one, kn, kn * mu, kt], axis=1)
     coef_c = np.stack([one, cn, cn * mu, ct], axis=1)
     # eigenvalues of the dropped DOFs are constant
-    drop_roots = np.array([_scalar_roots(model.mass[j, j], model.damping[j, j], model.stiffness[j, j])
-                           for j in dropped], complex).reshape(-1, 2)
+    drop_roots = np.array(
+        [_scalar_roots(model.mass[j, j], model.damping[j, j], model.stiffness[j, j]) for j in dropped], complex
+    ).reshape(-1, 2)
     return _Reduced(keep, dropped, bases, coef_k, coef_c, drop_roots)
 
 

@@ -3,6 +3,7 @@
 first-order state matrix. The independent check of the fast path
 :func:`brakesqueal.analysis.maps.stability_map`, point by point (tests, benchmark).
 """
+
 from __future__ import annotations
 
 import copy
@@ -18,8 +19,7 @@ from .map_result import StabilityMap
 __all__ = ["reference_map"]
 
 
-def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float = 0.0,
-                  points=None) -> StabilityMap:
+def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float = 0.0, points=None) -> StabilityMap:
     """The naive loop: for every grid point set the contact parameters on a copy of the
     :class:`PinOnDisc` (a new one per inclination / location), assemble with
     :meth:`PinOnDisc.linear_matrices` and solve ``scipy.linalg.eig`` of the state matrix.
@@ -50,6 +50,7 @@ def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float 
         ``system`` is not a PinOnDisc, or a bad axis.
     """
     from ..assembly.pin_on_disc import PinOnDisc
+
     if not isinstance(system, PinOnDisc):
         raise ParameterError("system", type(system).__name__, "reference_map needs a PinOnDisc")
     xname, xv = _check_axis(x, "x")
@@ -72,19 +73,30 @@ def reference_map(system, x, y=None, fixed: dict | None = None, *, speed: float 
         if key not in systems:
             systems[key] = _system_with_line(system, *key)
         eig[iy, ix] = _point_eigenvalues(systems[key], v, share, speed)
-    return StabilityMap(xname, xv, yname, yv, {k: (None if k in (xname, yname) else w) for k, w in values.items()},
-                        None, eig, info={"n_dof": n, "n_solved": n, "method": "naive loop, scipy.linalg.eig"})
+    return StabilityMap(
+        xname,
+        xv,
+        yname,
+        yv,
+        {k: (None if k in (xname, yname) else w) for k, w in values.items()},
+        None,
+        eig,
+        info={"n_dof": n, "n_solved": n, "method": "naive loop, scipy.linalg.eig"},
+    )
 
 
 def _contact_values(c, fixed) -> dict:
     """The contact parameters of the contact ``c`` by canonical name (and ``location``),
     overridden by ``fixed``."""
-    values = {"friction_coefficient": float(c.friction.mu(np.array(1.0))),
-              "normal_stiffness_per_length": c.normal_stiffness_per_length,
-              "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
-              "normal_damping_per_length": c.normal_damping_per_length,
-              "tangential_damping_per_length": c.tangential_damping_per_length,
-              "inclination_deg": c.inclination_deg, "location": c.location}
+    values = {
+        "friction_coefficient": float(c.friction.mu(np.array(1.0))),
+        "normal_stiffness_per_length": c.normal_stiffness_per_length,
+        "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
+        "normal_damping_per_length": c.normal_damping_per_length,
+        "tangential_damping_per_length": c.tangential_damping_per_length,
+        "inclination_deg": c.inclination_deg,
+        "location": c.location,
+    }
     for k, v in (fixed or {}).items():
         values["location" if k == "location" else _canonical(k, "fixed")] = v
     return values
@@ -94,11 +106,18 @@ def _system_with_line(system, inclination_deg, location):
     """``system`` itself if its contact line has this inclination and location, else a new
     :class:`PinOnDisc` with them."""
     from ..assembly.pin_on_disc import PinOnDisc
+
     c = system.contact
     if (inclination_deg, location) == (c.inclination_deg, c.location):
         return system
-    return PinOnDisc(system.disc, system.pin, replace(c, inclination_deg=inclination_deg, location=location),
-                     system.static_load, system.drive, system.disc_tangential_coupling)
+    return PinOnDisc(
+        system.disc,
+        system.pin,
+        replace(c, inclination_deg=inclination_deg, location=location),
+        system.static_load,
+        system.drive,
+        system.disc_tangential_coupling,
+    )
 
 
 def _point_eigenvalues(system, v, share, speed):

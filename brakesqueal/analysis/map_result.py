@@ -6,6 +6,7 @@ unstable set of one point (Re(lambda) > growth_rtol |lambda|, Im >= 0).
 Computed by :func:`brakesqueal.analysis.maps.stability_map` (fast path) and
 :func:`brakesqueal.analysis.map_reference.reference_map` (naive loop).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -155,16 +156,32 @@ class StabilityMap:
     def row(self, iy: int, **event_options) -> "_tr.ModeTracks":
         """Tracked modes along x at y_values[iy] (with lock-in / lock-out events)."""
         self._need_tracks()
-        return _tr.ModeTracks(self.x_name, self.x_values, self.tracked[iy], self.track_labels,
-                              None if self.track_mac is None else self.track_mac[iy],
-                              self.growth_rtol, self.band_hz, vectors=self.track_vectors[iy], **event_options)
+        return _tr.ModeTracks(
+            self.x_name,
+            self.x_values,
+            self.tracked[iy],
+            self.track_labels,
+            None if self.track_mac is None else self.track_mac[iy],
+            self.growth_rtol,
+            self.band_hz,
+            vectors=self.track_vectors[iy],
+            **event_options,
+        )
 
     def column(self, ix: int, **event_options) -> "_tr.ModeTracks":
         """Tracked modes along y at x_values[ix] (tracks follow the row-wise labelling)."""
         self._need_tracks()
-        return _tr.ModeTracks(self.y_name, self.y_values, self.tracked[:, ix], self.track_labels,
-                              None if self.column_mac is None else self.column_mac[:, ix], self.growth_rtol,
-                              self.band_hz, vectors=self.track_vectors[:, ix], **event_options)
+        return _tr.ModeTracks(
+            self.y_name,
+            self.y_values,
+            self.tracked[:, ix],
+            self.track_labels,
+            None if self.column_mac is None else self.column_mac[:, ix],
+            self.growth_rtol,
+            self.band_hz,
+            vectors=self.track_vectors[:, ix],
+            **event_options,
+        )
 
     def _need_tracks(self):
         if self.tracked is None:
@@ -172,9 +189,11 @@ class StabilityMap:
 
     def summary(self) -> str:
         nu = self.n_unstable_in_band if self.band_hz else self.n_unstable
-        lines = [f"stability map {self.y_name} x {self.x_name}: {self.shape[0]} x {self.shape[1]} points, "
-                 f"{int((nu > 0).sum())} unstable" + (f" in {self.band_hz} Hz" if self.band_hz else ""),
-                 f"  dof: {self.info.get('n_dof')} (eigenproblem {self.info.get('n_solved')}, dropped "
-                 f"{len(self.info.get('dropped', ()))} decoupled)",
-                 "  timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in self.timings.items())]
+        lines = [
+            f"stability map {self.y_name} x {self.x_name}: {self.shape[0]} x {self.shape[1]} points, "
+            f"{int((nu > 0).sum())} unstable" + (f" in {self.band_hz} Hz" if self.band_hz else ""),
+            f"  dof: {self.info.get('n_dof')} (eigenproblem {self.info.get('n_solved')}, dropped "
+            f"{len(self.info.get('dropped', ()))} decoupled)",
+            "  timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in self.timings.items()),
+        ]
         return "\n".join(lines)

@@ -7,6 +7,7 @@ one step of inverse iteration on the quadratic pencil
 ``red`` is the map's reduced eigenproblem (``map_eigen._Reduced``: kept and dropped DOFs,
 ``lower_blocks(alpha, points)`` = (-M^-1 K, -M^-1 C), the dropped DOFs' constant roots).
 """
+
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
@@ -62,7 +63,7 @@ def track_window(rep_red, reps, red, band_hz, window_margin: int):
         lo, hi = 0, m - 1
         dsel = np.arange(n_drop)
     P = rep_red.shape[0]
-    src = np.concatenate([fo[:, lo:hi + 1], np.broadcast_to(m + dsel, (P, dsel.size))], axis=1)
+    src = np.concatenate([fo[:, lo : hi + 1], np.broadcast_to(m + dsel, (P, dsel.size))], axis=1)
     lam = np.take_along_axis(reps, src, -1)
     scale = np.max(np.abs(reps), axis=-1, keepdims=True)  # equal frequencies: kept before dropped, by index
     src = np.take_along_axis(src, argsort_with_ties(lam.imag, src, scale), -1)

@@ -52,6 +52,7 @@ check the fast path point by point (tests, benchmark); the result class is in
 :mod:`.map_result`, the reduced eigenproblem of points 1-3 in :mod:`.map_eigen` and the
 vectors of point 4 in :mod:`.map_tracking`.
 """
+
 from __future__ import annotations
 
 import math
@@ -80,10 +81,18 @@ from .map_reference import reference_map
 from .map_result import DEFAULT_GROWTH_RTOL, StabilityMap, same_unstable_sets, unstable_set
 from .map_tracking import track_vectors, track_window
 
-__all__ = ["PARAMETERS", "ALIASES", "AffineContactModel", "StabilityMap", "stability_map", "sweep",
-           "reference_map", "unstable_set", "same_unstable_sets", "DEFAULT_GROWTH_RTOL"]
-
-
+__all__ = [
+    "PARAMETERS",
+    "ALIASES",
+    "AffineContactModel",
+    "StabilityMap",
+    "stability_map",
+    "sweep",
+    "reference_map",
+    "unstable_set",
+    "same_unstable_sets",
+    "DEFAULT_GROWTH_RTOL",
+]
 
 
 def _workers(workers):
@@ -95,10 +104,20 @@ def _workers(workers):
 
 
 @blas_threads()  # many small eigenproblems: one BLAS thread each (brakesqueal._threads)
-def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz=None, *,
-                  speed: float | None = None, track: bool = True, workers: int | None = None,
-                  growth_rtol: float = DEFAULT_GROWTH_RTOL, chunk: int = 128,
-                  window_margin: int = 2) -> StabilityMap:
+def stability_map(
+    system_or_model,
+    x,
+    y=None,
+    fixed: dict | None = None,
+    band_hz=None,
+    *,
+    speed: float | None = None,
+    track: bool = True,
+    workers: int | None = None,
+    growth_rtol: float = DEFAULT_GROWTH_RTOL,
+    chunk: int = 128,
+    window_margin: int = 2,
+) -> StabilityMap:
     """Eigenvalues of eq. (4.18) on the grid y x x (module docstring); all eigenvalues are
     always computed (the model is not truncated), after everything is validated.
 
@@ -138,28 +157,60 @@ def stability_map(system_or_model, x, y=None, fixed: dict | None = None, band_hz
     """
     t0 = time.perf_counter()
     model, values, axes, band_hz, workers = _setup(
-        system_or_model, x, y, fixed, band_hz, speed, (growth_rtol, workers, chunk, window_margin))
+        system_or_model, x, y, fixed, band_hz, speed, (growth_rtol, workers, chunk, window_margin)
+    )
     stamps = [t0, time.perf_counter()]
     want_vectors = track and band_hz is None
     red, chunks, spectrum, eig_all = _solve_grid(model, values, axes, chunk, want_vectors, workers, stamps)
     options = (band_hz, window_margin, workers, want_vectors)
     tracking = _track(model, red, spectrum, chunks, options, (axes[3].size, axes[1].size), stamps) if track else None
     stamps.append(time.perf_counter())
-    return _map_result(model, red, values, axes, band_hz, eig_all, growth_rtol, tracking,
-                       {"workers": workers, "chunks": len(chunks)}, stamps)
+    return _map_result(
+        model,
+        red,
+        values,
+        axes,
+        band_hz,
+        eig_all,
+        growth_rtol,
+        tracking,
+        {"workers": workers, "chunks": len(chunks)},
+        stamps,
+    )
 
 
 def _map_result(model, red, values, axes, band_hz, eig_all, growth_rtol, tracking, run, stamps) -> StabilityMap:
     """The :class:`StabilityMap` of :func:`stability_map`: ``tracking`` is the output of
     :func:`_track` (None: not tracked), ``run`` the worker threads and chunks of the info."""
     tracked, tvecs, tmac, cmac, labels, info_track = (None,) * 4 + ((), {}) if tracking is None else tracking
-    info = {"n_dof": model.n, "n_solved": red.m, "state_size": 2 * red.m,
-            "dropped": [model.dof_labels[j] for j in red.dropped],
-            **run, "speed": model.speed, **info_track}
+    info = {
+        "n_dof": model.n,
+        "n_solved": red.m,
+        "state_size": 2 * red.m,
+        "dropped": [model.dof_labels[j] for j in red.dropped],
+        **run,
+        "speed": model.speed,
+        **info_track,
+    }
     xname, xv, yname, yv = axes
     out_values = {k: (None if k in (xname, yname) else v) for k, v in values.items()}
-    return StabilityMap(xname, xv, yname, yv, out_values, band_hz, eig_all, float(growth_rtol), tracked,
-                        labels, tmac, cmac, tvecs, info, _timings(stamps))
+    return StabilityMap(
+        xname,
+        xv,
+        yname,
+        yv,
+        out_values,
+        band_hz,
+        eig_all,
+        float(growth_rtol),
+        tracked,
+        labels,
+        tmac,
+        cmac,
+        tvecs,
+        info,
+        _timings(stamps),
+    )
 
 
 def _solve_grid(model, values, axes, chunk, want_vectors, workers, stamps):
@@ -194,8 +245,7 @@ def _track(model, red, spectrum, chunks, options, shape, stamps):
     tracked, tvecs, tmac, cmac = _tr.track_grid(lam_w.reshape(ny, nx, src.shape[1]), vecs)
     # label each track by its dominant DOF at the first grid point
     labels = tuple(model.dof_labels[dominant_index(tvecs[0, 0, :, t])] for t in range(src.shape[1]))
-    info_track = {"tracked_modes": src.shape[1],
-                  "vectors": "numpy.linalg.eig" if want_vectors else "inverse iteration"}
+    info_track = {"tracked_modes": src.shape[1], "vectors": "numpy.linalg.eig" if want_vectors else "inverse iteration"}
     stamps.append(time.perf_counter())
     return tracked, tvecs, tmac, cmac, labels, info_track
 
@@ -209,8 +259,12 @@ def _setup(system_or_model, x, y, fixed, band_hz, speed, options):
     workers = _check_options(*options)
     model = _as_model(system_or_model, speed)
     if model.shape_function is None and "inclination_deg" in (xname, yname):
-        raise ParameterError("inclination_deg", "swept", "needs a model built from a PinOnDisc (the contact "
-                             "shapes depend on alpha); this AffineContactModel has fixed shapes")
+        raise ParameterError(
+            "inclination_deg",
+            "swept",
+            "needs a model built from a PinOnDisc (the contact "
+            "shapes depend on alpha); this AffineContactModel has fixed shapes",
+        )
     values = dict(model.parameters)
     values["location"] = model.location
     values.update(fixed_c)
@@ -222,7 +276,7 @@ def _setup(system_or_model, x, y, fixed, band_hz, speed, options):
 def _timings(stamps: list) -> dict:
     """Wall times [s] of the stages of :func:`stability_map` from its time stamps (start,
     validated, prepared, eigenvalues, sorted[, vectors, tracked], end)."""
-    names = ("validate", "prepare", "eigenvalues", "sort", "vectors", "tracking")[:len(stamps) - 2]
+    names = ("validate", "prepare", "eigenvalues", "sort", "vectors", "tracking")[: len(stamps) - 2]
     out = {name: b - a for name, a, b in zip(names, stamps, stamps[1:])}
     out["total"] = stamps[-1] - stamps[0]
     return out
@@ -280,8 +334,7 @@ def _check_band(band_hz):
 
 def _check_options(growth_rtol, workers, chunk, window_margin) -> int:
     """Check the solver options; returns the number of worker threads."""
-    if isinstance(growth_rtol, bool) or not isinstance(growth_rtol, (int, float)) or \
-            not (0 <= growth_rtol < 1e-2):
+    if isinstance(growth_rtol, bool) or not isinstance(growth_rtol, (int, float)) or not (0 <= growth_rtol < 1e-2):
         raise ParameterError("growth_rtol", growth_rtol, "must be a number in [0, 0.01)")
     workers = _workers(workers)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
@@ -291,8 +344,7 @@ def _check_options(growth_rtol, workers, chunk, window_margin) -> int:
     return workers
 
 
-def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz=None,
-          **options) -> _tr.ModeTracks:
+def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz=None, **options) -> _tr.ModeTracks:
     """Tracked 1-D sweep of one parameter of the linear pin-on-disc model (a one-row
     :func:`stability_map`), with lock-in / lock-out events (:class:`~.tracking.ModeTracks`).
 
@@ -318,6 +370,7 @@ def sweep(system_or_model, parameter, values, fixed: dict | None = None, band_hz
     """
     event_keys = {"gap_rtol", "overlap_min"}
     ev = {k: options.pop(k) for k in list(options) if k in event_keys}
-    res = stability_map(system_or_model, x=(parameter, values), y=None, fixed=fixed, band_hz=band_hz,
-                        track=True, **options)
+    res = stability_map(
+        system_or_model, x=(parameter, values), y=None, fixed=fixed, band_hz=band_hz, track=True, **options
+    )
     return res.row(0, **ev)

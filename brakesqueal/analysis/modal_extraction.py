@@ -30,6 +30,7 @@ equivalent structural (hysteretic) loss factor eta = 2 zeta, equal at resonance;
 thesis' Table 7.1 and Sec. 7.2 state "structural damping ... % critical damping", read
 in this project as zeta (as :mod:`brakesqueal.analysis.identify` does).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -42,8 +43,16 @@ from .modal_lsfd import lsfd, refine_poles
 
 _ARC = 0.9  # the band is mapped onto this fraction of the unit circle (FRF zoom)
 
-__all__ = ["ExtractedModes", "StabilisationDiagram", "lscf_poles", "stabilisation", "select_poles", "lsfd",
-           "refine_poles", "extract_modes"]
+__all__ = [
+    "ExtractedModes",
+    "StabilisationDiagram",
+    "lscf_poles",
+    "stabilisation",
+    "select_poles",
+    "lsfd",
+    "refine_poles",
+    "extract_modes",
+]
 
 
 def _to_receptance(frequency_hz, frf, kind):
@@ -80,8 +89,11 @@ def lscf_poles(frequency_hz, frf, max_order: int = 40, *, weighting: bool = True
     f = np.asarray(frequency_hz, float)
     H = np.atleast_2d(np.asarray(frf, complex))
     if H.shape[-1] != f.size or f.size < 2 * max_order + 2:
-        raise ParameterError("extraction.frequencies", f.size,
-                             f"need one FRF value per frequency and > 2 x max_order = {2 * max_order} points")
+        raise ParameterError(
+            "extraction.frequencies",
+            f.size,
+            f"need one FRF value per frequency and > 2 x max_order = {2 * max_order} points",
+        )
     check_positive("extraction.max_order", max_order)
     w = 2 * np.pi * f
     w0 = w.min()
@@ -97,8 +109,7 @@ def lscf_poles(frequency_hz, frf, max_order: int = 40, *, weighting: bool = True
     out = []
     for p in range(1, max_order + 1):
         sl = slice(0, p + 1)
-        Mr = sum(t[sl, sl] - s[sl, sl].conj().T @ np.linalg.solve(r[sl, sl], s[sl, sl])
-                 for r, s, t in zip(R, S, Tm))
+        Mr = sum(t[sl, sl] - s[sl, sl].conj().T @ np.linalg.solve(r[sl, sl], s[sl, sl]) for r, s, t in zip(R, S, Tm))
         a = np.linalg.lstsq(Mr[:p, :p], -Mr[:p, p], rcond=None)[0]
         z = np.roots(np.concatenate([a, [1.0]])[::-1])
         z = z.astype(complex)
@@ -124,8 +135,9 @@ def _physical(poles, f_lo, f_hi):
     return fn[keep], (-p.real / np.abs(p))[keep]
 
 
-def stabilisation(poles_by_order, f_lo: float, f_hi: float, tol_frequency: float = 0.005,
-                  tol_damping: float = 0.05) -> StabilisationDiagram:
+def stabilisation(
+    poles_by_order, f_lo: float, f_hi: float, tol_frequency: float = 0.005, tol_damping: float = 0.05
+) -> StabilisationDiagram:
     """Classify the poles of each order against the previous order (module step 2).
 
     Parameters
@@ -236,14 +248,32 @@ class ExtractedModes:
         return 2.0 * self.damping_ratio
 
     def table(self) -> list[dict]:
-        return [{"mode": k + 1, "frequency_hz": float(f), "damping_pct_critical": float(100 * z),
-                 "loss_factor": float(2 * z), "stable_poles": int(n)}
-                for k, (f, z, n) in enumerate(zip(self.frequency_hz, self.damping_ratio, self.stable_count))]
+        return [
+            {
+                "mode": k + 1,
+                "frequency_hz": float(f),
+                "damping_pct_critical": float(100 * z),
+                "loss_factor": float(2 * z),
+                "stable_poles": int(n),
+            }
+            for k, (f, z, n) in enumerate(zip(self.frequency_hz, self.damping_ratio, self.stable_count))
+        ]
 
 
-def extract_modes(frequency_hz, frf, kind: str = "receptance", *, band=None, max_order: int = 40,
-                  driving_point: int | None = None, cluster_width: float = 0.002, min_fraction: float = 0.3,
-                  tol_frequency: float = 0.005, tol_damping: float = 0.2, refine: bool = True) -> ExtractedModes:
+def extract_modes(
+    frequency_hz,
+    frf,
+    kind: str = "receptance",
+    *,
+    band=None,
+    max_order: int = 40,
+    driving_point: int | None = None,
+    cluster_width: float = 0.002,
+    min_fraction: float = 0.3,
+    tol_frequency: float = 0.005,
+    tol_damping: float = 0.2,
+    refine: bool = True,
+) -> ExtractedModes:
     """LSCF + stabilisation + automatic selection (+ nonlinear refinement, step 5) + LSFD
     on FRFs (n_out, n_freq) of ``kind`` (receptance, mobility, accelerance);
     ``band`` = (f_lo, f_hi) [Hz].
@@ -292,10 +322,18 @@ def extract_modes(frequency_hz, frf, kind: str = "receptance", *, band=None, max
     s = -z * 2 * np.pi * fn + 1j * 2 * np.pi * fn * np.sqrt(1 - z**2)
     A, fit, shapes = _residues_and_shapes(fb, rec, s, rows, driving_point)
     err = float(np.sqrt(np.mean(np.abs(fit - rec) ** 2) / np.mean(np.abs(rec) ** 2)))
-    settings = {"kind": kind, "band_hz": [lo, hi], "max_order": max_order,
-                "cluster_width": cluster_width, "min_fraction": min_fraction,
-                "tol_frequency": tol_frequency, "tol_damping": tol_damping, "refine": refine,
-                "lscf_frequency_hz": fn0.tolist(), "lscf_damping_ratio": z0.tolist()}
+    settings = {
+        "kind": kind,
+        "band_hz": [lo, hi],
+        "max_order": max_order,
+        "cluster_width": cluster_width,
+        "min_fraction": min_fraction,
+        "tol_frequency": tol_frequency,
+        "tol_damping": tol_damping,
+        "refine": refine,
+        "lscf_frequency_hz": fn0.tolist(),
+        "lscf_damping_ratio": z0.tolist(),
+    }
     return ExtractedModes(fn, z, A, shapes, diag, count, fit, err, settings)
 
 

@@ -1,6 +1,7 @@
 """Steps 4 and 5 of :mod:`brakesqueal.analysis.modal_extraction`: the LSFD residues of fixed
 poles, and the nonlinear refinement of the poles on the relative residual of that fit
 (method and equations: that module's docstring)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -58,7 +59,7 @@ def lsfd(frequency_hz, receptance, poles, *, residuals: bool = True, weights=Non
         wt = np.ones(h.size) if weights is None else np.asarray(weights[o], float)
         wt2 = np.concatenate([wt, wt])
         x = np.linalg.lstsq(Ar * wt2[:, None], wt2 * np.concatenate([h.real, h.imag]), rcond=None)[0]
-        A[o] = x[:m] + 1j * x[m:2 * m]
+        A[o] = x[:m] + 1j * x[m : 2 * m]
         fit[o] = Phi @ x
     return A, fit
 
@@ -100,6 +101,7 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
         Refined damping ratios [-].
     """
     from scipy.optimize import least_squares
+
     fb = np.asarray(frequency_hz, float)
     rec = np.atleast_2d(receptance)
     wt = 1.0 / np.maximum(np.abs(rec), 1e-300)
@@ -109,9 +111,16 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
         lo = np.r_[np.log(fb.min()) * np.ones(m), np.full(m, np.log(1e-6))]
         hi = np.r_[np.log(fb.max()) * np.ones(m), np.full(m, np.log(0.5))]
         x0 = np.clip(np.log(np.concatenate([fn, z])), lo + 1e-12, hi - 1e-12)
-        sol = least_squares(lambda x, m=m: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])), x0, bounds=(lo, hi),
-                            x_scale=np.r_[np.full(m, 1e-3), np.ones(m)], method="trf",
-                            ftol=_LSQ_TOL, xtol=_LSQ_TOL, gtol=_LSQ_TOL)
+        sol = least_squares(
+            lambda x, m=m: _cost(fb, rec, wt, np.exp(x[:m]), np.exp(x[m:])),
+            x0,
+            bounds=(lo, hi),
+            x_scale=np.r_[np.full(m, 1e-3), np.ones(m)],
+            method="trf",
+            ftol=_LSQ_TOL,
+            xtol=_LSQ_TOL,
+            gtol=_LSQ_TOL,
+        )
         fn, z = np.exp(sol.x[:m]), np.exp(sol.x[m:])
         inner = (z < 0.4) & (fn > fb.min() * (1 + 1e-4)) & (fn < fb.max() * (1 - 1e-4))
         if not inner.all():  # driven to a bound: a residual of out-of-band modes, not a mode
@@ -119,8 +128,13 @@ def refine_poles(frequency_hz, receptance, fn, zeta, *, prune: float = 0.05):
             continue
         m = fn.size
         full = np.linalg.norm(_cost(fb, rec, wt, fn, z))
-        keep = np.array([np.linalg.norm(_cost(fb, rec, wt, np.delete(fn, k), np.delete(z, k))) > (1 + prune) * full
-                         for k in range(m)], bool)
+        keep = np.array(
+            [
+                np.linalg.norm(_cost(fb, rec, wt, np.delete(fn, k), np.delete(z, k))) > (1 + prune) * full
+                for k in range(m)
+            ],
+            bool,
+        )
         if keep.all():
             break
         fn, z = fn[keep], z[keep]

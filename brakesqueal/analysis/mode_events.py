@@ -28,6 +28,7 @@ it, but d_ab is smooth (for the 2-DOF model M = I, K = [[k1, mu k], [-mu k, k2]]
 d = k1 + k2 - 2 sqrt(k1 k2 + mu^2 k^2)), so linear interpolation of d is second-order
 accurate. Otherwise (damped onset, Re smooth) the zero of Re is interpolated linearly.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -65,8 +66,10 @@ class ModeEvent:
             extra = " (with lock-in)" if self.coalesced else " (WITHOUT lock-in)"
         if self.kind == "restabilisation":
             extra = " (lock-out)" if self.coalesced else " (without lock-out)"
-        return (f"{self.kind} at {self.parameter} = {self.value:.6g}, {self.frequency_hz:.1f} Hz, "
-                f"{' + '.join(self.labels)}{extra}")
+        return (
+            f"{self.kind} at {self.parameter} = {self.value:.6g}, {self.frequency_hz:.1f} Hz, "
+            f"{' + '.join(self.labels)}{extra}"
+        )
 
 
 def _interp_zero(x0, x1, f0, f1):
@@ -96,8 +99,11 @@ class ModeTracks:
         self.values = np.asarray(self.values, float)
         self.eigenvalues = np.asarray(self.eigenvalues, complex)
         if self.eigenvalues.ndim != 2 or self.eigenvalues.shape[0] != self.values.size:
-            raise ParameterError("eigenvalues", self.eigenvalues.shape, f"must be (points, tracks) with "
-                                 f"points = len(values) = {self.values.size}")
+            raise ParameterError(
+                "eigenvalues",
+                self.eigenvalues.shape,
+                f"must be (points, tracks) with points = len(values) = {self.values.size}",
+            )
         if not self.labels:
             self.labels = tuple(f"track {t}" for t in range(self.eigenvalues.shape[1]))
         self.events = self._detect()
@@ -211,20 +217,35 @@ class ModeTracks:
             u = unst[:, t]
             # onset (stable -> unstable) and restabilisation between p and p + 1; a coalesced
             # partner makes them a lock-in / lock-out (partner looked up on the unstable side)
-            for mask, single, pair, side in ((~u[:-1] & u[1:], "onset", "lock_in", 1),
-                                             (u[:-1] & ~u[1:], "restabilisation", "lock_out", 0)):
+            for mask, single, pair, side in (
+                (~u[:-1] & u[1:], "onset", "lock_in", 1),
+                (u[:-1] & ~u[1:], "restabilisation", "lock_out", 0),
+            ):
                 for p in np.flatnonzero(mask):
                     part = partner_at(t, p + side)
                     v, s = crossing(t, p, p + 1, part)
                     fr = float((1 - s) * f[p, t] + s * f[p + 1, t])
                     iv = (int(p), int(p + 1))
-                    events.append(ModeEvent(single, self.parameter, v, iv, (t,), (self.labels[t],), fr,
-                                            coalesced=part is not None))
+                    events.append(
+                        ModeEvent(
+                            single, self.parameter, v, iv, (t,), (self.labels[t],), fr, coalesced=part is not None
+                        )
+                    )
                     if part is not None:
                         o = part[1]
                         fr2 = float((1 - s) * 0.5 * (f[p, t] + f[p, o]) + s * 0.5 * (f[p + 1, t] + f[p + 1, o]))
-                        events.append(ModeEvent(pair, self.parameter, v, iv, (t, o),
-                                                (self.labels[t], self.labels[o]), fr2, coalesced=True))
+                        events.append(
+                            ModeEvent(
+                                pair,
+                                self.parameter,
+                                v,
+                                iv,
+                                (t, o),
+                                (self.labels[t], self.labels[o]),
+                                fr2,
+                                coalesced=True,
+                            )
+                        )
         order = {"lock_in": 0, "onset": 1, "lock_out": 2, "restabilisation": 3}
         events.sort(key=lambda e: (e.value, order[e.kind]))
         return events

@@ -24,6 +24,7 @@ Conventions
   B[k, j] = 2^-j C(j, (j - k)/2) for j >= k, j - k even (0 otherwise); eq. (7.6) writes
   V = T A, so T = B^-1, upper triangular; p = 3 gives eq. (7.7) exactly.
 """
+
 from __future__ import annotations
 
 import math
@@ -35,9 +36,20 @@ import numpy as np
 from ..errors import ParameterError, check_finite, check_positive
 from .ods_sidebands import Sidebands, _tv, amplitude_spectrum, sidebands
 
-__all__ = ["amplitude_spectrum", "Sidebands", "sidebands", "TravellingWaves", "travelling_waves",
-           "NDContent", "nd_content", "circular_ods", "line_scan_forward_matrix",
-           "line_scan_transform", "LineScanODS", "line_scan_ods"]
+__all__ = [
+    "amplitude_spectrum",
+    "Sidebands",
+    "sidebands",
+    "TravellingWaves",
+    "travelling_waves",
+    "NDContent",
+    "nd_content",
+    "circular_ods",
+    "line_scan_forward_matrix",
+    "line_scan_transform",
+    "LineScanODS",
+    "line_scan_ods",
+]
 
 
 # circular scan -------------------------------------------------------------------------
@@ -134,15 +146,16 @@ def _peak_near(f, a, f_guess, half_width):
     i = int(sel[np.argmax(a[sel])])
     df = f[1] - f[0]
     if 0 < i < a.size - 1 and min(a[i - 1], a[i], a[i + 1]) > 0:
-        y0, y1, y2 = np.log(a[i - 1:i + 2])
+        y0, y1, y2 = np.log(a[i - 1 : i + 2])
         den = y0 - 2 * y1 + y2
         d = 0.5 * (y0 - y2) / den if den != 0 else 0.0
         return float(f[i] + d * df), float(a[i])
     return float(f[i]), float(a[i])
 
 
-def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = None,
-               fmin: float = 50.0, method: str = "lsq") -> NDContent:
+def nd_content(
+    t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = None, fmin: float = 50.0, method: str = "lsq"
+) -> NDContent:
     """Dominant nodal-diameter order of a circular-scan signal.
 
     With ``f_centre`` given, n = argmax over n of |C_-n|^2 + |C_n|^2 (n = 0: |C_0|^2).
@@ -195,8 +208,9 @@ def nd_content(t, v, scan_hz: float, n_max: int = 8, f_centre: float | None = No
                 if best is None or ap > best[2]:
                     best = (n, fp, ap)
         if best is None or best[2] < 0.05 * a1:
-            raise ParameterError("ods.f_centre", None,
-                                 "only one sideband found (a travelling wave?): give f_centre explicitly")
+            raise ParameterError(
+                "ods.f_centre", None, "only one sideband found (a travelling wave?): give f_centre explicitly"
+            )
         f_centre = 0.5 * (f1 + best[1])
     sb = sidebands(t, v, f_centre, n_max, fs, method)
     tw = travelling_waves(sb)
@@ -233,7 +247,7 @@ def line_scan_forward_matrix(p: int, exact: bool = False):
     B = [[Fraction(0)] * (p + 1) for _ in range(p + 1)]
     for j in range(p + 1):
         for k in range(j % 2, j + 1, 2):
-            B[k][j] = Fraction(math.comb(j, (j - k) // 2), 2 ** j)
+            B[k][j] = Fraction(math.comb(j, (j - k) // 2), 2**j)
     return np.array(B, dtype=object) if exact else np.array(B, dtype=float)
 
 
@@ -289,8 +303,7 @@ class LineScanODS:
     def evaluate(self, x):
         """(V_R(x), V_I(x)) at normalised positions x in [-1, 1]."""
         x = np.asarray(x, float)
-        return (np.polynomial.polynomial.polyval(x, self.V_R),
-                np.polynomial.polynomial.polyval(x, self.V_I))
+        return (np.polynomial.polynomial.polyval(x, self.V_R), np.polynomial.polynomial.polyval(x, self.V_I))
 
     def deflection(self, x, t):
         """Velocity pattern V_R(x) cos wt + V_I(x) sin wt at time(s) t (Fig. 7.15, 7.17)."""
@@ -300,8 +313,9 @@ class LineScanODS:
         return vr * np.cos(w * tt) + vi * np.sin(w * tt)
 
 
-def line_scan_ods(t, v, f_centre: float, scan_hz: float, p: int, phase: float = 0.0,
-                  method: str = "lsq") -> LineScanODS:
+def line_scan_ods(
+    t, v, f_centre: float, scan_hz: float, p: int, phase: float = 0.0, method: str = "lsq"
+) -> LineScanODS:
     """Real and imaginary ODS of a straight-line scan x(t) = cos(2 pi scan_hz t + phase).
 
     The sideband phasors C_{+-k} at f_centre +- k scan_hz are referred to the scan phase,

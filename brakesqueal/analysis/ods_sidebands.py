@@ -7,6 +7,7 @@ so C = A_R - i A_I, with t the absolute time of the samples (the scans of
 field at f0 into the sidebands f0 + k scan_hz, k = -n_max..n_max, whose phasors C_k are
 fitted by least squares (``'lsq'``) or read from a Hann-windowed transform (``'hann'``).
 """
+
 from __future__ import annotations
 
 import math
@@ -70,7 +71,7 @@ def _phasors(t, v, freqs, method):
         A = np.hstack([np.cos(arg), np.sin(arg), np.ones((t.size, 1))])
         sol, *_ = np.linalg.lstsq(A, v, rcond=None)
         m = freqs.size
-        return sol[:m] - 1j * sol[m:2 * m]
+        return sol[:m] - 1j * sol[m : 2 * m]
     if method == "hann":
         w = np.hanning(t.size)
         vv = (v - v.mean()) * w
@@ -142,12 +143,16 @@ def sidebands(t, v, f_centre: float, n_max: int, scan_hz: float, method: str = "
     if n_max < 0:
         raise ParameterError("ods.n_max", n_max, "must be >= 0")
     if f0 - n_max * abs(fs) <= 0.0:
-        raise ParameterError("ods.n_max", n_max,
-                             f"f_centre - n_max |scan_hz| must be > 0 (f_centre = {f0:g} Hz, scan = {fs:g} Hz)")
+        raise ParameterError(
+            "ods.n_max", n_max, f"f_centre - n_max |scan_hz| must be > 0 (f_centre = {f0:g} Hz, scan = {fs:g} Hz)"
+        )
     nyq = 0.5 / float(np.mean(np.diff(t)))
     if f0 + n_max * abs(fs) >= nyq:
-        raise ParameterError("ods.n_max", n_max, f"highest sideband {f0 + n_max * abs(fs):g} Hz is above "
-                                                 f"the Nyquist frequency {nyq:g} Hz")
+        raise ParameterError(
+            "ods.n_max",
+            n_max,
+            f"highest sideband {f0 + n_max * abs(fs):g} Hz is above the Nyquist frequency {nyq:g} Hz",
+        )
     k = np.arange(-n_max, n_max + 1)
     f = f0 + k * fs
     return Sidebands(f0, fs, k, f, _phasors(t, v, f, method))

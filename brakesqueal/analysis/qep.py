@@ -30,6 +30,7 @@ equal, :func:`brakesqueal._linalg.argsort_with_ties`); ``frequency_hz`` = |Im| /
 2-norm with their largest-modulus entry real and positive (the lowest index among ties), so
 nothing downstream depends on a solver's phase.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -43,8 +44,18 @@ from .._linalg import TIE_RTOL, argsort_with_ties
 from ..errors import NumericalError, ParameterError, check_nonnegative
 from .qep_matrices import ALIASES, NAMES, SpeedMatrices, check_matrices
 
-__all__ = ["NAMES", "ALIASES", "SpeedMatrices", "QepModes", "check_matrices", "dense_modes", "modes_from_pairs",
-           "normalise_vectors", "qep_norms", "backward_errors"]
+__all__ = [
+    "NAMES",
+    "ALIASES",
+    "SpeedMatrices",
+    "QepModes",
+    "check_matrices",
+    "dense_modes",
+    "modes_from_pairs",
+    "normalise_vectors",
+    "qep_norms",
+    "backward_errors",
+]
 
 
 def qep_norms(M, D, K) -> tuple[float, float, float]:
@@ -60,6 +71,7 @@ def qep_norms(M, D, K) -> tuple[float, float, float]:
     (float, float, float)
         ||M||_F, ||D||_F, ||K||_F.
     """
+
     def fro(a):
         return float(spla.norm(a)) if sparse.issparse(a) else float(np.linalg.norm(a))
 
@@ -122,9 +134,16 @@ class QepModes:
 
     def rows(self) -> list[dict]:
         """One dict per mode (speed, frequency, growth rate, damping ratio, unstable)."""
-        return [{"speed_rad_per_s": self.speed, "frequency_hz": float(f), "real_part_per_s": float(r),
-                 "damping_ratio": float(z), "unstable": bool(u)}
-                for f, r, z, u in zip(self.frequency_hz, self.real_part, self.damping_ratio, self.unstable)]
+        return [
+            {
+                "speed_rad_per_s": self.speed,
+                "frequency_hz": float(f),
+                "real_part_per_s": float(r),
+                "damping_ratio": float(z),
+                "unstable": bool(u),
+            }
+            for f, r, z, u in zip(self.frequency_hz, self.real_part, self.damping_ratio, self.unstable)
+        ]
 
 
 def normalise_vectors(X: np.ndarray) -> np.ndarray:
@@ -154,8 +173,9 @@ def normalise_vectors(X: np.ndarray) -> np.ndarray:
     return X
 
 
-def modes_from_pairs(speed: float, lam: np.ndarray, X: np.ndarray | None, neutral_tol: float = 1e-9,
-                     keep_upper: bool = True) -> QepModes:
+def modes_from_pairs(
+    speed: float, lam: np.ndarray, X: np.ndarray | None, neutral_tol: float = 1e-9, keep_upper: bool = True
+) -> QepModes:
     """Sort (and with ``keep_upper`` keep the Im >= 0 members of) eigenpairs as a :class:`QepModes`:
     by frequency, near-equal frequencies (TIE_RTOL) by real part.
 
@@ -229,8 +249,9 @@ def _cholesky(Ms, Ds, Ks, vectors: bool):
     return mu, linalg.solve_triangular(L.T, Y, lower=False)
 
 
-def dense_modes(M, D, K, speed: float = 0.0, *, vectors: bool = True, neutral_tol: float = 1e-9,
-                method: str = "cholesky") -> QepModes:
+def dense_modes(
+    M, D, K, speed: float = 0.0, *, vectors: bool = True, neutral_tol: float = 1e-9, method: str = "cholesky"
+) -> QepModes:
     """All finite eigenvalues of (lambda^2 M + lambda D + K) x = 0 from the scaled companion
     linearisation (module docstring).
 
@@ -271,8 +292,11 @@ def dense_modes(M, D, K, speed: float = 0.0, *, vectors: bool = True, neutral_to
         try:
             mu, X = _cholesky(*scaled, vectors)
         except linalg.LinAlgError:
-            raise ParameterError("matrix M", "not positive definite", "the 'cholesky' dense solver needs an "
-                                 "SPD mass matrix; use method 'qz'") from None
+            raise ParameterError(
+                "matrix M",
+                "not positive definite",
+                "the 'cholesky' dense solver needs an SPD mass matrix; use method 'qz'",
+            ) from None
     else:
         mu, X = _qz(*scaled, vectors)
     if not np.all(np.isfinite(mu)):

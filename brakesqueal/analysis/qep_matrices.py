@@ -7,6 +7,7 @@ their names, the container that combines them at a disc speed W, and the checks 
 matrices read from files or a model must pass (square, one size, finite, M symmetric positive
 definite). Dense ndarrays or scipy sparse matrices; every matrix but M is optional.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -120,8 +121,7 @@ def _positive_definite(mat) -> bool:
     if np.all(diag > offdiag):
         return True
     try:
-        lu = spla.splu(mat.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                       options={"SymmetricMode": True})
+        lu = spla.splu(mat.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
     except RuntimeError:  # exactly singular
         return False
     if not np.array_equal(lu.perm_r, lu.perm_c):
@@ -188,9 +188,16 @@ def check_matrices(mats: dict, *, source: str = "", mass_check: bool = True) -> 
     if mass_check:
         gap = _symmetric_gap(out["M"])
         if gap > _SYMMETRY_TOL:
-            raise ParameterError("matrix M", f"asymmetry {gap:.3g}", f"must be symmetric (to {_SYMMETRY_TOL:g} "
-                                 "relative); skip the mass check if intended")
+            raise ParameterError(
+                "matrix M",
+                f"asymmetry {gap:.3g}",
+                f"must be symmetric (to {_SYMMETRY_TOL:g} relative); skip the mass check if intended",
+            )
         if not _positive_definite(out["M"]):
-            raise ParameterError("matrix M", "not positive definite", "must be symmetric positive definite; "
-                                 "skip the mass check if intended (singular M gives infinite eigenvalues)")
+            raise ParameterError(
+                "matrix M",
+                "not positive definite",
+                "must be symmetric positive definite; "
+                "skip the mass check if intended (singular M gives infinite eigenvalues)",
+            )
     return SpeedMatrices(source=source, **out)

@@ -24,6 +24,7 @@ that rigid-body modes are included), mass-normalised; the reduced matrices Phi^T
 matrix X; their dense QEP at each speed, the Ritz vectors lifted back, x = Phi y. Its error is
 measured by :func:`compare_modes` against the full band solve.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -99,10 +100,12 @@ class _Shift:
         try:
             theta, Z = spla.eigs(op, k=nev, which="LM", v0=v0, ncv=ncv, tol=tol, maxiter=2000)
         except spla.ArpackNoConvergence as exc:
-            raise NumericalError(f"QEP band solve: ARPACK did not converge at shift {self.sigma:.6g} "
-                                 f"({len(exc.eigenvalues)} of {nev} eigenvalues)") from None
+            raise NumericalError(
+                f"QEP band solve: ARPACK did not converge at shift {self.sigma:.6g} "
+                f"({len(exc.eigenvalues)} of {nev} eigenvalues)"
+            ) from None
         lam = self.sigma + 1.0 / theta
-        return lam, Z[:self.n]
+        return lam, Z[: self.n]
 
 
 def _stretch(lam, sigma: complex, kappa: float):
@@ -156,8 +159,17 @@ def _solve_shift(sh, nev: int, tol: float, v0, sigma: complex, kappa: float):
     return lam, X, r, h, nev
 
 
-def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: bool = True,
-               neutral_tol: float = 1e-9, progress=None) -> tuple[QepModes, dict]:
+def band_modes(
+    M,
+    D,
+    K,
+    settings: BandSettings,
+    speed: float = 0.0,
+    *,
+    vectors: bool = True,
+    neutral_tol: float = 1e-9,
+    progress=None,
+) -> tuple[QepModes, dict]:
     """The modes of (lambda^2 M + lambda D + K) x = 0 in the band of ``settings`` (module docstring).
 
     Parameters
@@ -203,12 +215,20 @@ def band_modes(M, D, K, settings: BandSettings, speed: float = 0.0, *, vectors: 
     inb = (lam.imag >= w0) & (lam.imag <= w1) & (np.abs(lam.real) <= s.zeta_max * np.abs(lam))
     lam, X = lam[inb], X[:, inb]
     eta = backward_errors(M, D, K, lam, X) if lam.size else np.zeros(0)
-    info = {"method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
-            "ordering": ordering,
-            "n_dofs": n, "shifts": shifts, "n_shifts": len(shifts), "nev_per_shift_last": nev,
-            "lu_fill_max": max(fills), "max_backward_error": float(eta.max()) if eta.size else 0.0,
-            "dedup_max_relative_mismatch": kept.max_mismatch, "dedup_unmatched_in_overlap": kept.missed,
-            "band_hz": [s.f0_hz, s.f1_hz], "zeta_max": s.zeta_max}
+    info = {
+        "method": "shift-invert Arnoldi (scipy ARPACK) on the companion linearisation, SuperLU",
+        "ordering": ordering,
+        "n_dofs": n,
+        "shifts": shifts,
+        "n_shifts": len(shifts),
+        "nev_per_shift_last": nev,
+        "lu_fill_max": max(fills),
+        "max_backward_error": float(eta.max()) if eta.size else 0.0,
+        "dedup_max_relative_mismatch": kept.max_mismatch,
+        "dedup_unmatched_in_overlap": kept.missed,
+        "band_hz": [s.f0_hz, s.f1_hz],
+        "zeta_max": s.zeta_max,
+    }
     return modes_from_pairs(speed, lam, X if vectors else None, neutral_tol), info
 
 
@@ -236,8 +256,10 @@ def _cover_band(M, D, K, s, nev, ordering, progress):
             progress(f"shift {len(shifts)} at {centre / (2 * np.pi):.1f} Hz covers +-{h / (2 * np.pi):.1f} Hz")
         del sh
         if h <= 0.0:
-            raise NumericalError(f"QEP band solve: all {nev} eigenvalues near {centre / (2 * np.pi):.1f} Hz do "
-                                 f"not reach past the band's damping limit zeta_max = {s.zeta_max}")
+            raise NumericalError(
+                f"QEP band solve: all {nev} eigenvalues near {centre / (2 * np.pi):.1f} Hz do "
+                f"not reach past the band's damping limit zeta_max = {s.zeta_max}"
+            )
         if centre - h <= lo:  # joins the covered stretch
             lo = centre + h
             centre = lo + 0.8 * h
@@ -273,11 +295,12 @@ def projection_basis(sm: SpeedMatrices, n_modes: int, shift_hz: float = 1.0) -> 
     check_count("projection.n_modes", n_modes, 1, max(1, n - 2))
     K1 = sm.K1 if sm.K1 is not None else sparse.csr_matrix((n, n))
     K1 = 0.5 * (K1 + K1.T)
-    sigma = -(2 * np.pi * check_positive("projection.shift_hz", shift_hz, "Hz")) ** 2
+    sigma = -((2 * np.pi * check_positive("projection.shift_hz", shift_hz, "Hz")) ** 2)
     if sparse.issparse(sm.M):
         try:
-            lam, Phi = spla.eigsh(sparse.csc_matrix(K1), k=n_modes, M=sparse.csc_matrix(sm.M), sigma=sigma,
-                                  which="LM", v0=np.ones(n))
+            lam, Phi = spla.eigsh(
+                sparse.csc_matrix(K1), k=n_modes, M=sparse.csc_matrix(sm.M), sigma=sigma, which="LM", v0=np.ones(n)
+            )
         except (RuntimeError, spla.ArpackError) as exc:
             raise NumericalError(f"projection basis: eigsh failed ({exc})") from None
     else:
@@ -343,8 +366,11 @@ def compare_modes(reference: QepModes, approx: QepModes) -> dict:
     ref = reference.eigenvalues
     got = a[j]
     df = np.abs(np.abs(got.imag) - np.abs(ref.imag)) / np.abs(ref.imag)
-    return {"reference_modes": int(ref.size), "approx_modes": int(a.size),
-            "max_frequency_error_pct": float(100 * df.max()),
-            "max_real_part_error_per_s": float(np.abs(got.real - ref.real).max()),
-            "max_relative_eigenvalue_error": float((np.abs(got - ref) / np.abs(ref)).max()),
-            "distinct_pairings": int(np.unique(j).size)}
+    return {
+        "reference_modes": int(ref.size),
+        "approx_modes": int(a.size),
+        "max_frequency_error_pct": float(100 * df.max()),
+        "max_real_part_error_per_s": float(np.abs(got.real - ref.real).max()),
+        "max_relative_eigenvalue_error": float((np.abs(got - ref) / np.abs(ref)).max()),
+        "distinct_pairings": int(np.unique(j).size),
+    }

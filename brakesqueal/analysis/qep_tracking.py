@@ -8,6 +8,7 @@ continuation: the mode at the new speed starts a track of its own (modes also en
 a frequency band). Tracks are numbered in order of their first appearance (speed, then the
 mode order at that speed: frequency, then real part).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

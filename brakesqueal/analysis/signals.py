@@ -1,5 +1,6 @@
 """Signal analysis of simulated (or measured) responses: squeal frequency, envelope,
 build-up growth rate and limit-cycle amplitude."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -7,8 +8,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-__all__ = ["dominant_frequency", "envelope", "fit_periodic", "fit_growth_rate", "SquealMetrics", "squeal_metrics",
-           "LIMIT_CYCLE_SHARE"]
+__all__ = [
+    "dominant_frequency",
+    "envelope",
+    "fit_periodic",
+    "fit_growth_rate",
+    "SquealMetrics",
+    "squeal_metrics",
+    "LIMIT_CYCLE_SHARE",
+]
 
 LIMIT_CYCLE_SHARE = 0.2  # the "limit cycle" window of run summaries and sweeps: the last 20 % of the samples
 
@@ -39,7 +47,7 @@ def dominant_frequency(t: np.ndarray, x: np.ndarray, fmin: float = 50.0) -> floa
     spec[f < fmin] = 0.0
     k = int(np.argmax(spec))
     if 0 < k < spec.size - 1 and spec[k - 1] > 0 and spec[k + 1] > 0:
-        a, b, c = np.log(spec[k - 1:k + 2])
+        a, b, c = np.log(spec[k - 1 : k + 2])
         k = k + 0.5 * (a - c) / (a - 2 * b + c)
     return float(k * (f[1] - f[0]))
 
@@ -99,7 +107,7 @@ def fit_growth_rate(t: np.ndarray, env: np.ndarray, lo: float, hi: float):
     i_lo = int(below[-1])
     if i_hi - i_lo < 10:
         return None
-    tt, ee = t[i_lo:i_hi + 1], np.log(env[i_lo:i_hi + 1])
+    tt, ee = t[i_lo : i_hi + 1], np.log(env[i_lo : i_hi + 1])
     p = np.polyfit(tt, ee, 1)
     return float(p[0]), float(tt[0]), float(tt[-1]), float(np.exp(np.polyval(p, tt[0])))
 
@@ -116,8 +124,9 @@ class SquealMetrics:
     limit_cycle_reached: bool
 
 
-def squeal_metrics(t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2,
-                   lo: float = 0.05, hi: float = 0.3) -> SquealMetrics:
+def squeal_metrics(
+    t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2, lo: float = 0.05, hi: float = 0.3
+) -> SquealMetrics:
     """Metrics of the disc out-of-plane velocity ``v`` [m/s].
 
     * squeal frequency: dominant frequency over the last ``tail_fraction`` of the run;
@@ -146,7 +155,7 @@ def squeal_metrics(t: np.ndarray, v: np.ndarray, tail_fraction: float = 0.2,
     n0 = int((1 - tail_fraction) * t.size)
     f0 = dominant_frequency(t[n0:], v[n0:])
     env = envelope(t, v, f0)
-    tail = env[n0 + (t.size - n0) // 10: t.size - (t.size - n0) // 10]
+    tail = env[n0 + (t.size - n0) // 10 : t.size - (t.size - n0) // 10]
     amp = float(np.median(tail))
     reached = bool((tail.max() - tail.min()) < 0.1 * amp) if amp > 0 else False
     fit = fit_growth_rate(t, env, lo * amp, hi * amp)
@@ -189,8 +198,9 @@ def fit_periodic(t: np.ndarray, x: np.ndarray, f0: float, harmonics: int = 10):
         c = np.linalg.lstsq(E, x, rcond=None)[0]
         return float(np.linalg.norm(E @ c - x))
 
-    res = optimize.minimize_scalar(misfit, bounds=(f0 * (1 - 1e-3), f0 * (1 + 1e-3)), method="bounded",
-                                   options={"xatol": 1e-9 * f0})
+    res = optimize.minimize_scalar(
+        misfit, bounds=(f0 * (1 - 1e-3), f0 * (1 + 1e-3)), method="bounded", options={"xatol": 1e-9 * f0}
+    )
     f = float(res.x)
     c = np.linalg.lstsq(basis(f), x, rcond=None)[0]
     return f, c[harmonics:]

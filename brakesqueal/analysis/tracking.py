@@ -17,6 +17,7 @@ Events on a tracked sweep (lock-in, lock-out, onset, restabilisation) are detect
 :class:`~brakesqueal.analysis.mode_events.ModeTracks` (module :mod:`brakesqueal.analysis.mode_events`,
 re-exported here).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -28,8 +29,17 @@ from .._threads import blas_threads
 from ..errors import ParameterError
 from .mode_events import ModeEvent, ModeTracks
 
-__all__ = ["mac", "representatives", "assign", "track_sweep", "track_grid", "track_states", "follow_mode",
-           "ModeEvent", "ModeTracks"]
+__all__ = [
+    "mac",
+    "representatives",
+    "assign",
+    "track_sweep",
+    "track_grid",
+    "track_states",
+    "follow_mode",
+    "ModeEvent",
+    "ModeTracks",
+]
 
 
 def representatives(eigenvalues: np.ndarray, vectors: np.ndarray | None = None, n: int | None = None):
@@ -176,8 +186,17 @@ def _follow_step(modes, x_from, lam_from, phi_from, x_to, depth, mac_min, ambigu
 
 
 @blas_threads()  # the modes callback solves many small eigenproblems (brakesqueal._threads)
-def follow_mode(modes, values, eigenvalue, vector, *, mac_min: float = 0.9, ambiguity: float = 0.05,
-                max_refine: int = 8, keep_refined: bool = False) -> list:
+def follow_mode(
+    modes,
+    values,
+    eigenvalue,
+    vector,
+    *,
+    mac_min: float = 0.9,
+    ambiguity: float = 0.05,
+    max_refine: int = 8,
+    keep_refined: bool = False,
+) -> list:
     """Follow one mode (``eigenvalue``, displacement ``vector`` at values[0]) over the
     increasing parameter ``values``; ``modes(value)`` gives (eigenvalues, vectors as
     columns). At every next point the mode is the vector with the largest MAC with the
@@ -263,12 +282,22 @@ def track_grid(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight: 
         cost = np.zeros((i.size, T, T))
         left, down = j > 0, i > 0
         if left.any():
-            c, m_left = _cost(lam[i[left], j[left] - 1], vec[i[left], j[left] - 1], lam[i[left], j[left]],
-                              vec[i[left], j[left]], eigenvalue_weight)
+            c, m_left = _cost(
+                lam[i[left], j[left] - 1],
+                vec[i[left], j[left] - 1],
+                lam[i[left], j[left]],
+                vec[i[left], j[left]],
+                eigenvalue_weight,
+            )
             cost[left] += c
         if down.any():
-            c, m_down = _cost(lam[i[down] - 1, j[down]], vec[i[down] - 1, j[down]], lam[i[down], j[down]],
-                              vec[i[down], j[down]], eigenvalue_weight)
+            c, m_down = _cost(
+                lam[i[down] - 1, j[down]],
+                vec[i[down] - 1, j[down]],
+                lam[i[down], j[down]],
+                vec[i[down], j[down]],
+                eigenvalue_weight,
+            )
             cost[down] += c
         perm = np.empty((i.size, T), int)
         for k in range(i.size):
@@ -283,9 +312,18 @@ def track_grid(eigenvalues: np.ndarray, vectors: np.ndarray, eigenvalue_weight: 
     return lam, vec, xmac, ymac
 
 
-def track_states(values, eigenvalues, vectors, parameter: str | None = None, n: int | None = None,
-                 labels=(), growth_rtol: float = 1e-9, band_hz=None, eigenvalue_weight: float = 1.0,
-                 **event_options) -> ModeTracks:
+def track_states(
+    values,
+    eigenvalues,
+    vectors,
+    parameter: str | None = None,
+    n: int | None = None,
+    labels=(),
+    growth_rtol: float = 1e-9,
+    band_hz=None,
+    eigenvalue_weight: float = 1.0,
+    **event_options,
+) -> ModeTracks:
     """Track the modes of state-space eigensolutions along a 1-D sweep.
 
     ``eigenvalues``: (P, 2n) per point, ``vectors``: (P, 2n, 2n) right eigenvectors of

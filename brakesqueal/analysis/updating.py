@@ -33,6 +33,7 @@ box). ``UpdateResult.extra["held_at_bound"]`` names the held parameters; they ar
 estimated: standard deviation and correlations NaN, the covariance of the others from
 their own columns of J.
 """
+
 from __future__ import annotations
 
 import re
@@ -48,8 +49,12 @@ from .frf import force_distribution
 
 __all__ = ["TargetMode", "UpdatingModel", "UpdateResult", "model_modes", "update"]
 
-_CONTACT = {"contact.kn": "normal_stiffness_per_length", "contact.kt": "tangential_stiffness_per_length",
-            "contact.cn": "normal_damping_per_length", "contact.ct": "tangential_damping_per_length"}
+_CONTACT = {
+    "contact.kn": "normal_stiffness_per_length",
+    "contact.kt": "tangential_stiffness_per_length",
+    "contact.cn": "normal_damping_per_length",
+    "contact.ct": "tangential_damping_per_length",
+}
 _FAMILY = re.compile(r"^disc\.family_n(\d+)$")
 
 
@@ -85,8 +90,7 @@ class UpdatingModel:
         self.disc_index = np.arange(nd)
         self.pin_family = np.array(system.pin.family)
         self.nd = nd
-        self.D = np.vstack([force_distribution(system, p) for p in responses]) if responses else \
-            np.zeros((0, system.n))
+        self.D = np.vstack([force_distribution(system, p) for p in responses]) if responses else np.zeros((0, system.n))
 
     def check(self, name: str) -> None:
         if name in _CONTACT or name == "disc.youngs_modulus" or name in ("pin.bending_y_scale", "pin.bending_z_scale"):
@@ -94,22 +98,26 @@ class UpdatingModel:
         m = _FAMILY.match(name)
         if m and int(m.group(1)) in set(self.disc_n.tolist()):
             return
-        raise ParameterError("updating.parameters", name, "must be disc.youngs_modulus, disc.family_n<N> (N a "
-                             "nodal-diameter count of the disc), pin.bending_y_scale, pin.bending_z_scale, "
-                             "contact.kn, contact.kt, contact.cn or contact.ct")
+        raise ParameterError(
+            "updating.parameters",
+            name,
+            "must be disc.youngs_modulus, disc.family_n<N> (N a "
+            "nodal-diameter count of the disc), pin.bending_y_scale, pin.bending_z_scale, "
+            "contact.kn, contact.kt, contact.cn or contact.ct",
+        )
 
     def matrices(self, values: dict):
         """(M, C, K) at parameter ``values`` (missing keys: the nominal model)."""
         scale = np.ones(self.M.shape[0])
-        scale[:self.nd] *= values.get("disc.youngs_modulus", self.e_ref) / self.e_ref
+        scale[: self.nd] *= values.get("disc.youngs_modulus", self.e_ref) / self.e_ref
         for key, v in values.items():
             m = _FAMILY.match(key)
             if m:
-                scale[:self.nd][self.disc_n == int(m.group(1))] *= v
+                scale[: self.nd][self.disc_n == int(m.group(1))] *= v
         for fam in ("bending_y", "bending_z"):
             key = f"pin.{fam}_scale"
             if key in values:
-                scale[self.nd:][self.pin_family == fam] *= values[key]
+                scale[self.nd :][self.pin_family == fam] *= values[key]
         s = np.sqrt(scale)
         K = s[:, None] * self.K0 * s[None, :]
         p = {k: values.get(k, self.nominal[k]) for k in _CONTACT}
@@ -143,7 +151,7 @@ def model_modes(model: UpdatingModel, values: dict):
     M, C, K = model.matrices(values)
     lam, V = np.linalg.eig(first_order(M, C, K))
     keep = lam.imag > 1e-6 * np.abs(lam)
-    lam, V = lam[keep], V[:M.shape[0], keep]
+    lam, V = lam[keep], V[: M.shape[0], keep]
     order = np.argsort(np.abs(lam))
     lam, V = lam[order], V[:, order]
     return np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), V, model.D @ V
@@ -157,8 +165,11 @@ def _pair(model, targets, fn, V):
         if t.coordinate:
             hits = [i for i, lab in enumerate(model.labels) if lab in (t.coordinate, f"disc {t.coordinate}")]
             if len(hits) != 1:
-                raise ParameterError("updating.targets.coordinate", t.coordinate,
-                                     "must name one model coordinate, e.g. '(2,0)c' or 'pin bending_y 2'")
+                raise ParameterError(
+                    "updating.targets.coordinate",
+                    t.coordinate,
+                    "must name one model coordinate, e.g. '(2,0)c' or 'pin bending_y 2'",
+                )
             near = np.abs(fn / t.frequency_hz - 1) < 0.3
             cand = np.flatnonzero(near) if near.any() else np.arange(fn.size)
             out.append(int(cand[np.argmax(share[hits[0], cand])]))
@@ -190,12 +201,23 @@ class UpdateResult:
     extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
-        return {"parameters": self.parameters, "initial": self.initial, "std": self.std,
-                "std_scaled": self.std_scaled, "correlation": self.correlation.tolist(),
-                "sensitivity": self.sensitivity.tolist(), "residual_names": list(self.residual_names),
-                "residuals_relative": self.residuals.tolist(), "model_frequency_hz": self.model_frequency_hz.tolist(),
-                "model_damping": self.model_damping.tolist(), "mac": self.mac.tolist(), "cost": self.cost,
-                "success": self.success, "message": self.message, **self.extra}
+        return {
+            "parameters": self.parameters,
+            "initial": self.initial,
+            "std": self.std,
+            "std_scaled": self.std_scaled,
+            "correlation": self.correlation.tolist(),
+            "sensitivity": self.sensitivity.tolist(),
+            "residual_names": list(self.residual_names),
+            "residuals_relative": self.residuals.tolist(),
+            "model_frequency_hz": self.model_frequency_hz.tolist(),
+            "model_damping": self.model_damping.tolist(),
+            "mac": self.mac.tolist(),
+            "cost": self.cost,
+            "success": self.success,
+            "message": self.message,
+            **self.extra,
+        }
 
 
 def _evaluate(model, targets, values):
@@ -214,8 +236,10 @@ def _solve(fun, jac, x0, lo, hi):
     of the bounded problem) and the others are converged by Levenberg-Marquardt (MINPACK)
     without bounds; if that leaves the box, by TRF with the bounds."""
     from scipy.optimize import least_squares
-    sol = least_squares(fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", xtol=1e-12,
-                        ftol=1e-12, gtol=1e-12, max_nfev=200)
+
+    sol = least_squares(
+        fun, x0, jac=jac, bounds=(lo, hi), method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200
+    )
     x = sol.x.copy()
     g = jac(x).T @ fun(x)
     at_lo, at_hi = (x - lo < _AT_BOUND) & (g > 0), (hi - x < _AT_BOUND) & (g < 0)
@@ -241,8 +265,14 @@ def _solve(fun, jac, x0, lo, hi):
     if fun_free(x[free]).size >= int(free.sum()):  # MINPACK's LM needs m >= n
         pol = least_squares(fun_free, x[free], jac=jac_free, method="lm", **opts)
     if pol is None or np.any(pol.x < lo[free]) or np.any(pol.x > hi[free]):
-        pol = least_squares(fun_free, np.clip(x[free], lo[free] + 1e-12, hi[free] - 1e-12), jac=jac_free,
-                            bounds=(lo[free], hi[free]), method="trf", **opts)
+        pol = least_squares(
+            fun_free,
+            np.clip(x[free], lo[free] + 1e-12, hi[free] - 1e-12),
+            jac=jac_free,
+            bounds=(lo[free], hi[free]),
+            method="trf",
+            **opts,
+        )
     x = full(pol.x)
     g = jac(x).T @ fun(x)
     wrong = (at_lo & (g < 0)) | (at_hi & (g > 0))
@@ -271,8 +301,16 @@ def _statistics(J: np.ndarray, r: np.ndarray, w: np.ndarray, held: np.ndarray):
     return sd, corr, chi2, dof, factor
 
 
-def update(model: UpdatingModel, targets, parameters: dict, *, sigma_frequency: float = 1e-3,
-           sigma_damping: float = 0.05, bounds: dict | None = None, evaluate=None) -> UpdateResult:
+def update(
+    model: UpdatingModel,
+    targets,
+    parameters: dict,
+    *,
+    sigma_frequency: float = 1e-3,
+    sigma_damping: float = 0.05,
+    bounds: dict | None = None,
+    evaluate=None,
+) -> UpdateResult:
     """Fit ``parameters`` ({name: start value}) to ``targets`` (TargetMode list) by
     least squares (module docstring). ``evaluate(values) -> (f, zeta, shapes)`` replaces
     the single-configuration model (e.g. a contact law over several loads); ``bounds``:
@@ -334,11 +372,23 @@ def _update_result(names, parameters, targets, zsel, ev, fit, success, message) 
     sd, corr, chi2, dof, factor = _statistics(J, r, w, held)
     p = np.exp(x)
     f, z, sh = ev(dict(zip(names, p)))
-    return UpdateResult(dict(zip(names, p.tolist())), dict(parameters), dict(zip(names, (p * sd).tolist())),
-                        dict(zip(names, (p * sd * factor).tolist())), corr, J / w[:, None],
-                        _residual_names(targets, zsel), r, f, z, _target_macs(targets, sh), chi2, success, message,
-                        {"degrees_of_freedom": dof, "chi2": chi2,
-                         "held_at_bound": [n for n, h in zip(names, held) if h]})
+    return UpdateResult(
+        dict(zip(names, p.tolist())),
+        dict(parameters),
+        dict(zip(names, (p * sd).tolist())),
+        dict(zip(names, (p * sd * factor).tolist())),
+        corr,
+        J / w[:, None],
+        _residual_names(targets, zsel),
+        r,
+        f,
+        z,
+        _target_macs(targets, sh),
+        chi2,
+        success,
+        message,
+        {"degrees_of_freedom": dof, "chi2": chi2, "held_at_bound": [n for n, h in zip(names, held) if h]},
+    )
 
 
 def _checked_names(model, parameters, evaluate) -> tuple:
@@ -357,8 +407,12 @@ def _checked_names(model, parameters, evaluate) -> tuple:
 def _log_bounds(names, bounds):
     """(low, high) of ln p of each parameter from ``bounds`` {name: (low, high)} (default (0, inf):
     a low bound <= 0 is -inf in ln p)."""
-    lo = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[0]) if (bounds or {}).get(n, (0,))[0] > 0
-                   else -np.inf for n in names])
+    lo = np.array(
+        [
+            np.log((bounds or {}).get(n, (0.0, np.inf))[0]) if (bounds or {}).get(n, (0,))[0] > 0 else -np.inf
+            for n in names
+        ]
+    )
     hi = np.array([np.log((bounds or {}).get(n, (0.0, np.inf))[1]) for n in names])
     return lo, hi
 
@@ -366,8 +420,10 @@ def _log_bounds(names, bounds):
 def _residual_names(targets, zsel) -> tuple:
     """Names of the residuals: the frequency of every target, then the damping ratio of those
     with one (``zsel``)."""
-    return tuple([f"f {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets)]
-                 + [f"zeta {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets) if zsel[k]])
+    return tuple(
+        [f"f {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets)]
+        + [f"zeta {t.name or t.coordinate or k + 1}" for k, t in enumerate(targets) if zsel[k]]
+    )
 
 
 def _target_macs(targets, sh) -> np.ndarray:

@@ -14,6 +14,7 @@ with the stiffness fixed, (c_n0, q_n, c_t0, q_t) to the 20 damping ratios; both 
 (``passes``) with the damping of the previous pass (Table 7.1's
 "% critical" read as zeta, as :mod:`.identify`). Both by :func:`.updating.update`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -27,9 +28,18 @@ STIFFNESS_START = {"disc.family_n2": 1.3, "disc.family_n3": 1.05, "kn0": 2.9e9, 
 DAMPING_START = {"cn0": 19e3, "qn": 0.1, "ct0": 2e3, "qt": 0.3}
 #: exponents in (0, 1]: stiffness grows with the load, at most in proportion (exponential
 #: asperity heights, Greenwood-Williamson); the damping likewise
-_BOUNDS = {"disc.family_n2": (0.5, 3.0), "disc.family_n3": (0.5, 3.0), "kn0": (1e7, 1e12), "pn": (1e-4, 1.0),
-           "kt0": (1e6, 1e12), "pt": (1e-4, 1.0), "cn0": (1.0, 1e7), "qn": (1e-4, 1.0), "ct0": (1.0, 1e7),
-           "qt": (1e-4, 1.0)}
+_BOUNDS = {
+    "disc.family_n2": (0.5, 3.0),
+    "disc.family_n3": (0.5, 3.0),
+    "kn0": (1e7, 1e12),
+    "pn": (1e-4, 1.0),
+    "kt0": (1e6, 1e12),
+    "pt": (1e-4, 1.0),
+    "cn0": (1.0, 1e7),
+    "qn": (1e-4, 1.0),
+    "ct0": (1.0, 1e7),
+    "qt": (1e-4, 1.0),
+}
 
 
 def law_values(values: dict, load: float, reference_load: float) -> dict:
@@ -53,8 +63,12 @@ def law_values(values: dict, load: float, reference_load: float) -> dict:
     """
     x = load / reference_load
     out = {k: v for k, v in values.items() if k.startswith("disc.")}
-    for key, ref, exp in (("contact.kn", "kn0", "pn"), ("contact.kt", "kt0", "pt"),
-                          ("contact.cn", "cn0", "qn"), ("contact.ct", "ct0", "qt")):
+    for key, ref, exp in (
+        ("contact.kn", "kn0", "pn"),
+        ("contact.kt", "kt0", "pt"),
+        ("contact.cn", "cn0", "qn"),
+        ("contact.ct", "ct0", "qt"),
+    ):
         if ref in values:
             out[key] = values[ref] * x ** values.get(exp, 0.0)
     return out
@@ -63,8 +77,15 @@ def law_values(values: dict, load: float, reference_load: float) -> dict:
 def _targets(rows):
     per_load = []
     for r in rows:
-        per_load.append((r.static_load, (TargetMode(r.f20_hz, r.zeta20, "(2,0)c", name=f"(2,0)c {r.static_load:g} N"),
-                                         TargetMode(r.f30_hz, r.zeta30, "(3,0)c", name=f"(3,0)c {r.static_load:g} N"))))
+        per_load.append(
+            (
+                r.static_load,
+                (
+                    TargetMode(r.f20_hz, r.zeta20, "(2,0)c", name=f"(2,0)c {r.static_load:g} N"),
+                    TargetMode(r.f30_hz, r.zeta30, "(3,0)c", name=f"(3,0)c {r.static_load:g} N"),
+                ),
+            )
+        )
     return per_load
 
 
@@ -83,13 +104,28 @@ def _stage(model, per_load, start, fixed, reference_load, fit_damping, sigma_f, 
             sh.append(c)
         return np.concatenate(f), np.concatenate(z), np.hstack(sh)
 
-    return update(model, targets, start, sigma_frequency=sigma_f, sigma_damping=sigma_z,
-                  bounds={k: _BOUNDS[k] for k in start}, evaluate=evaluate)
+    return update(
+        model,
+        targets,
+        start,
+        sigma_frequency=sigma_f,
+        sigma_damping=sigma_z,
+        bounds={k: _BOUNDS[k] for k in start},
+        evaluate=evaluate,
+    )
 
 
-def identify_contact_law(model: UpdatingModel, rows, *, reference_load: float = 98.0, stiffness_start=None,
-                         damping_start=None, sigma_frequency: float = 1e-3, sigma_damping: float = 0.05,
-                         passes: int = 2):
+def identify_contact_law(
+    model: UpdatingModel,
+    rows,
+    *,
+    reference_load: float = 98.0,
+    stiffness_start=None,
+    damping_start=None,
+    sigma_frequency: float = 1e-3,
+    sigma_damping: float = 0.05,
+    passes: int = 2,
+):
     """(stage-1 result, stage-2 result, per-load table) for Table 7.1 ``rows``
     (:data:`brakesqueal.analysis.identify.TABLE_7_1`). The model's own contact damping is
     replaced by the law. Pass 1 runs stage 1 with c_n = c_t = 0; later ``passes`` repeat
@@ -139,10 +175,21 @@ def identify_contact_law(model: UpdatingModel, rows, *, reference_load: float = 
     for load, ts in per_load:
         v = law_values(allv, load, reference_load)
         f, z, _ = _evaluate(model, ts, v)
-        table.append({"static_load_N": load, "kn_N_per_m2": v["contact.kn"], "kt_N_per_m2": v["contact.kt"],
-                      "cn_Ns_per_m2": v["contact.cn"], "ct_Ns_per_m2": v["contact.ct"],
-                      "f20_measured_hz": ts[0].frequency_hz, "f20_model_hz": float(f[0]),
-                      "f30_measured_hz": ts[1].frequency_hz, "f30_model_hz": float(f[1]),
-                      "zeta20_measured": ts[0].damping_ratio, "zeta20_model": float(z[0]),
-                      "zeta30_measured": ts[1].damping_ratio, "zeta30_model": float(z[1])})
+        table.append(
+            {
+                "static_load_N": load,
+                "kn_N_per_m2": v["contact.kn"],
+                "kt_N_per_m2": v["contact.kt"],
+                "cn_Ns_per_m2": v["contact.cn"],
+                "ct_Ns_per_m2": v["contact.ct"],
+                "f20_measured_hz": ts[0].frequency_hz,
+                "f20_model_hz": float(f[0]),
+                "f30_measured_hz": ts[1].frequency_hz,
+                "f30_model_hz": float(f[1]),
+                "zeta20_measured": ts[0].damping_ratio,
+                "zeta20_model": float(z[0]),
+                "zeta30_measured": ts[1].damping_ratio,
+                "zeta30_model": float(z[1]),
+            }
+        )
     return st1, st2, table

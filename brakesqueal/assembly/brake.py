@@ -29,6 +29,7 @@ way to learn a master's step before the first doStep (fmi2SetupExperiment passes
 the DefaultExperiment is only a suggestion), so the step is checked at every step and, if
 declared in ``communication_step`` (0: not declared), already at initialization.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -54,9 +55,22 @@ from .squeal import (
 )
 from .stepper import PinOnDiscStepper, StepperOptions
 
-__all__ = ["BRAKE_PARAMS", "BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
-           "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "squeal_levels_db", "squeal_present",
-           "squeal_criterion", "level_db", "FRICTION_SCALE_RANGE"]
+__all__ = [
+    "BRAKE_PARAMS",
+    "BrakeOptions",
+    "BrakeOutputs",
+    "BrakeUnit",
+    "crossing_frequency",
+    "VELOCITY_REFERENCE",
+    "SQUEAL_THRESHOLD",
+    "SQUEAL_PARTS",
+    "SQUEAL_MAX_FALL_DB",
+    "squeal_levels_db",
+    "squeal_present",
+    "squeal_criterion",
+    "level_db",
+    "FRICTION_SCALE_RANGE",
+]
 
 # friction-level scale factor on mu [-]: 0 (no friction) up to the factor that takes a coefficient
 # of 1 to the largest one stated (friction.MU_MAX); a negative factor would turn friction around
@@ -69,16 +83,26 @@ SPEED_TOLERANCE = 0.2
 
 
 # the brake unit's own settings (values: the defaults of BrakeOptions)
-BRAKE_PARAMS = ParamTable("", (
-    Param("max_step", 1e-5, "s", sign="positive", doc="Largest internal step"),
-    Param("rtol", 0.1, "-", sign="positive", doc="Relative tolerance of the internal step control"),
-    Param("sample_interval", 1e-5, "s", sign="positive", doc="Internal samples for level, torque, frequency"),
-    Param("window", 0.04, "s", sign="positive", doc="Sliding window of the squeal criterion and frequency"),
-    Param("squeal_threshold", SQUEAL_THRESHOLD, "m/s", sign="positive", doc="Level threshold of squeal_present"),
-    Param("hold_speed", 0.2, "rad/s", sign="nonnegative", doc="Below this disc speed a failed step holds the brake"),
-    Param("communication_step", 0.0, "s", sign="nonnegative",
-          doc="Declared step of the master, checked at start; 0: not declared"),
-))
+BRAKE_PARAMS = ParamTable(
+    "",
+    (
+        Param("max_step", 1e-5, "s", sign="positive", doc="Largest internal step"),
+        Param("rtol", 0.1, "-", sign="positive", doc="Relative tolerance of the internal step control"),
+        Param("sample_interval", 1e-5, "s", sign="positive", doc="Internal samples for level, torque, frequency"),
+        Param("window", 0.04, "s", sign="positive", doc="Sliding window of the squeal criterion and frequency"),
+        Param("squeal_threshold", SQUEAL_THRESHOLD, "m/s", sign="positive", doc="Level threshold of squeal_present"),
+        Param(
+            "hold_speed", 0.2, "rad/s", sign="nonnegative", doc="Below this disc speed a failed step holds the brake"
+        ),
+        Param(
+            "communication_step",
+            0.0,
+            "s",
+            sign="nonnegative",
+            doc="Declared step of the master, checked at start; 0: not declared",
+        ),
+    ),
+)
 _BO = BRAKE_PARAMS.defaults()
 
 
@@ -110,8 +134,11 @@ class BrakeOptions:
         ds = self.sample_interval
         k = int(round(h / ds))
         if k < 1 or abs(k * ds - h) > 1e-9 * h:
-            raise ParameterError(name, h, f"must be a positive multiple of sample_interval = {ds:g} s "
-                                          f"(e.g. {100 * ds:g}, {1000 * ds:g} s)")
+            raise ParameterError(
+                name,
+                h,
+                f"must be a positive multiple of sample_interval = {ds:g} s (e.g. {100 * ds:g}, {1000 * ds:g} s)",
+            )
         return k
 
 
@@ -143,17 +170,32 @@ class BrakeUnit:
 
     # valid range of each input (the PinOnDiscBrake FMU's min / max): speed and load as the drive
     # states them, any finite rate
-    INPUT_RANGES = {"disc_speed": SPEED_RANGE, "disc_acceleration": FINITE, "normal_load": LOAD_RANGE,
-                    "normal_load_rate": FINITE, "friction_scale": FRICTION_SCALE_RANGE}
+    INPUT_RANGES = {
+        "disc_speed": SPEED_RANGE,
+        "disc_acceleration": FINITE,
+        "normal_load": LOAD_RANGE,
+        "normal_load_rate": FINITE,
+        "friction_scale": FRICTION_SCALE_RANGE,
+    }
 
-    def __init__(self, system: PinOnDisc, options: BrakeOptions = BrakeOptions(), speed: float = 0.0,
-                 load: float | None = None, friction_scale: float = 1.0):
+    def __init__(
+        self,
+        system: PinOnDisc,
+        options: BrakeOptions = BrakeOptions(),
+        speed: float = 0.0,
+        load: float | None = None,
+        friction_scale: float = 1.0,
+    ):
         self.system, self.options = system, options
         o = options
         h0 = PinOnDiscStepper.step_for(o.sample_interval, o.max_step)
-        self.stepper = PinOnDiscStepper(system, StepperOptions(max_step=o.max_step, rtol=o.rtol,
-                                                               speed_tolerance=SPEED_TOLERANCE),
-                                        h0=h0, speed=speed, friction_scale=friction_scale)
+        self.stepper = PinOnDiscStepper(
+            system,
+            StepperOptions(max_step=o.max_step, rtol=o.rtol, speed_tolerance=SPEED_TOLERANCE),
+            h0=h0,
+            speed=speed,
+            friction_scale=friction_scale,
+        )
         load = system.static_load if load is None else float(load)
         self.stepper.set_state(self.initial_state(speed, load), 0.0, speed=speed, load=load, angle=0.0)
         self.window = np.zeros(int(round(o.window / o.sample_interval)))
@@ -188,8 +230,9 @@ class BrakeUnit:
     def friction_scale(self, value: float) -> None:
         self.stepper.model.friction_scale = float(value)
 
-    def step(self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None,
-             load_rate: float = 0.0) -> BrakeOutputs:
+    def step(
+        self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None, load_rate: float = 0.0
+    ) -> BrakeOutputs:
         """Advance by h [s]; returns (and keeps in ``outputs``) the interface values."""
         ds = self.options.sample_interval
         k = self.options.check_step("communication step size", h)
@@ -204,7 +247,7 @@ class BrakeUnit:
                 self.outputs = self._held(bool(speeds[0] != 0.0 or speeds[-1] != 0.0), loads[-1])
                 return self.outputs
             st.set_state(self.initial_state(speed, load), st.t, speed=speed, load=load, angle=st.angle)
-        angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
+        angles = st.angle + speed * tau + 0.5 * speed_rate * tau**2
         try:
             X = st.run(ds, speeds, loads, angles)
         except NumericalError:
@@ -215,8 +258,10 @@ class BrakeUnit:
         bad = self._guard.first_runaway(X)  # a finite but runaway state is no output either
         if bad is not None:
             norm = f"{np.linalg.norm(X[bad - 1]):.3g}" if bad else "that of the step's start"
-            raise NumericalError(f"brake: {self._guard.reason(X[bad])} at t = {st.t - (k - bad - 1) * ds:.6g} s "
-                                 f"(norm of the last good state {norm})")
+            raise NumericalError(
+                f"brake: {self._guard.reason(X[bad])} at t = {st.t - (k - bad - 1) * ds:.6g} s "
+                f"(norm of the last good state {norm})"
+            )
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
 
@@ -226,13 +271,30 @@ class BrakeUnit:
         s, o = self.system, self.outputs
         if not moving:  # a model whose law is not linear in the clamp states its clamped state
             clamped = getattr(s, "clamped_state", None)
-            q = clamped(load) if clamped is not None else \
-                s.static_equilibrium() * (load / s.static_load if s.static_load != 0.0 else 1.0)
+            q = (
+                clamped(load)
+                if clamped is not None
+                else s.static_equilibrium() * (load / s.static_load if s.static_load != 0.0 else 1.0)
+            )
             o = self._outputs(np.concatenate([q, np.zeros(s.n)])[None, :], 0.0)
         self.window[:] = 0.0
         self.filled = 0
-        return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,
-                            level_db(0.0), False, 0.0, False, 0.0, 0.0, self.stepper.stats["steps"], True)
+        return BrakeOutputs(
+            o.friction_torque,
+            o.normal_force,
+            o.friction_force,
+            o.friction_coefficient,
+            0.0,
+            0.0,
+            level_db(0.0),
+            False,
+            0.0,
+            False,
+            0.0,
+            0.0,
+            self.stepper.stats["steps"],
+            True,
+        )
 
     def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:
         s, n = self.system, self.system.n
@@ -247,31 +309,43 @@ class BrakeUnit:
         level = float(np.sqrt(np.mean(vn * vn)))
         lost = np.any((Pt <= 0.0) & self._watched, axis=1)  # a node out of contact (unilateral) or in tension
         c = s.centre
-        w = self.window[self.window.size - self.filled:]
+        w = self.window[self.window.size - self.filled :]
         squeal = squeal_present(w, self.options.squeal_threshold)
         return BrakeOutputs(
-            friction_torque=float(np.mean(torque)), normal_force=float(Pt[-1].sum()),
-            friction_force=float((mu[-1] * Pt[-1]).sum()), friction_coefficient=float(mu[-1, c]),
-            relative_velocity=float(vrel[-1, c]), vibration_level=level,
-            vibration_level_db=level_db(level), squeal=squeal,
+            friction_torque=float(np.mean(torque)),
+            normal_force=float(Pt[-1].sum()),
+            friction_force=float((mu[-1] * Pt[-1]).sum()),
+            friction_coefficient=float(mu[-1, c]),
+            relative_velocity=float(vrel[-1, c]),
+            vibration_level=level,
+            vibration_level_db=level_db(level),
+            squeal=squeal,
             squeal_frequency=crossing_frequency(w, self.options.sample_interval) if squeal else 0.0,
-            contact_loss=bool(np.any(lost)), contact_loss_fraction=float(np.mean(lost)),
-            disc_normal_velocity=float(vn[-1]), internal_steps=self.stepper.stats["steps"])
+            contact_loss=bool(np.any(lost)),
+            contact_loss_fraction=float(np.mean(lost)),
+            disc_normal_velocity=float(vn[-1]),
+            internal_steps=self.stepper.stats["steps"],
+        )
 
     def _push(self, v: np.ndarray) -> None:
         m = self.window.size
         if v.size >= m:
             self.window[:] = v[-m:]
         else:
-            self.window[:-v.size] = self.window[v.size:]
-            self.window[-v.size:] = v
+            self.window[: -v.size] = self.window[v.size :]
+            self.window[-v.size :] = v
         self.filled = min(m, self.filled + v.size)
 
     # state ------------------------------------------------------------------------------
     def get_state(self) -> dict:
         """Stepper bytes (hex), the window and the outputs: everything a rollback needs."""
-        return {"stepper": self.stepper.get_state().hex(), "window": self.window.copy(), "filled": self.filled,
-                "outputs": dict(self.outputs.__dict__), "friction_scale": self.friction_scale}
+        return {
+            "stepper": self.stepper.get_state().hex(),
+            "window": self.window.copy(),
+            "filled": self.filled,
+            "outputs": dict(self.outputs.__dict__),
+            "friction_scale": self.friction_scale,
+        }
 
     def restore(self, state: dict) -> None:
         self.stepper.restore(bytes.fromhex(state["stepper"]))

@@ -8,6 +8,7 @@ half a checkpoint). A checkpoint carries a fingerprint of the model (the kernel'
 start state and the options; resuming with anything else is refused. Both files are removed when
 the run completes.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -80,13 +81,19 @@ class Checkpoint:
             with np.load(self.meta_path, allow_pickle=False) as f:
                 saved = {k: f[k] for k in f.files}
             if str(saved["key"]) != self.key or tuple(saved["shape"]) != self.shape:
-                raise ParameterError("resume", str(self.dir),
-                                     "the checkpoint there is from another scenario, start state or solver "
-                                     "settings; run without --resume (or into a new folder) to start afresh")
+                raise ParameterError(
+                    "resume",
+                    str(self.dir),
+                    "the checkpoint there is from another scenario, start state or solver "
+                    "settings; run without --resume (or into a new folder) to start afresh",
+                )
             X = np.lib.format.open_memmap(self.states_path, mode="r+")
             lost = float(saved["contact_lost_time"])
-            return X, {"done": int(saved["done"]), "solver_state": saved["solver_state"].tobytes(),
-                       "contact_lost_time": None if np.isnan(lost) else lost}
+            return X, {
+                "done": int(saved["done"]),
+                "solver_state": saved["solver_state"].tobytes(),
+                "contact_lost_time": None if np.isnan(lost) else lost,
+            }
         X = np.lib.format.open_memmap(self.states_path, mode="w+", dtype=float, shape=self.shape)
         return X, None
 
@@ -106,9 +113,14 @@ class Checkpoint:
         """
         X.flush()
         tmp = self.meta_path.with_name("checkpoint.tmp.npz")
-        np.savez(tmp, key=np.array(self.key), shape=np.array(self.shape), done=np.array(done),
-                 solver_state=np.frombuffer(solver_state, dtype=np.uint8),
-                 contact_lost_time=np.array(np.nan if contact_lost_time is None else contact_lost_time))
+        np.savez(
+            tmp,
+            key=np.array(self.key),
+            shape=np.array(self.shape),
+            done=np.array(done),
+            solver_state=np.frombuffer(solver_state, dtype=np.uint8),
+            contact_lost_time=np.array(np.nan if contact_lost_time is None else contact_lost_time),
+        )
         os.replace(tmp, self.meta_path)
 
     def remove(self) -> None:

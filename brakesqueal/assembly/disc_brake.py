@@ -59,6 +59,7 @@ Linear model (eq. 4.18 generalised): :meth:`linear_matrices` (M, C + C_c, K + K_
 and speed; :meth:`linear_contact_arrays` for analysis code (M, C, K, Wn, Vt, coefficients, nd,
 labels, radii: the fields of :class:`~brakesqueal.analysis.energy.LinearContactModel`).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -82,9 +83,18 @@ __all__ = ["DiscBrake"]
 class DiscBrake:
     """Assembled disc brake (module docstring for the interface)."""
 
-    def __init__(self, disc: Disc, pads, contact: AreaContact | None = None, static_load: float = STATIC_LOAD,
-                 drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True,
-                 caliper: Caliper | None = None, links=()):
+    def __init__(
+        self,
+        disc: Disc,
+        pads,
+        contact: AreaContact | None = None,
+        static_load: float = STATIC_LOAD,
+        drive=None,
+        disc_tangential_coupling: bool = True,
+        static_friction: bool = True,
+        caliper: Caliper | None = None,
+        links=(),
+    ):
         self.disc, self.pads = disc, tuple(pads)
         self.caliper, self.links = caliper, tuple(links)
         self.contact = contact if contact is not None else AreaContact()
@@ -105,22 +115,38 @@ class DiscBrake:
         self.angles = np.concatenate([p.node_angle for p in self.pads])
         self.areas = np.concatenate([p.node_area for p in self.pads])
         self.phi_dn = disc.normal_shapes(self.radii, self.angles)
-        self.phi_dt = disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
+        self.phi_dt = (
+            disc.tangential_shapes(self.radii, self.angles)
+            if self.disc_tangential_coupling
             else np.zeros_like(self.phi_dn)
+        )
         self.Wn, self.Vt = self._rows()
         self._link_K, self._link_F = self._links()
         self.centre = self._centre_node()
         self._tuned = len(disc.masses) == 0
         self._solve_static()
 
-    def with_changes(self, *, static_load: float | None = None, contact: AreaContact | None = None,
-                     drive=None, disc: Disc | None = None) -> "DiscBrake":
+    def with_changes(
+        self,
+        *,
+        static_load: float | None = None,
+        contact: AreaContact | None = None,
+        drive=None,
+        disc: Disc | None = None,
+    ) -> "DiscBrake":
         """The same brake with another clamp force [N], contact, drive or disc (the static state
         solved again)."""
-        return DiscBrake(self.disc if disc is None else disc, self.pads, self.contact if contact is None else contact,
-                         self.static_load if static_load is None else static_load,
-                         self.drive if drive is None else drive, self.disc_tangential_coupling, self.static_friction,
-                         self.caliper, self.links)
+        return DiscBrake(
+            self.disc if disc is None else disc,
+            self.pads,
+            self.contact if contact is None else contact,
+            self.static_load if static_load is None else static_load,
+            self.drive if drive is None else drive,
+            self.disc_tangential_coupling,
+            self.static_friction,
+            self.caliper,
+            self.links,
+        )
 
     def _links(self):
         """(K_link (n x n), clamp reaction on the caliper per 1 N (n,)) of the caliper links
@@ -136,11 +162,14 @@ class DiscBrake:
                 raise ParameterError("disc_brake.links.pad", link.pad, f"must index one of {len(self.pads)} pads")
             p = self.pads[link.pad]
             if link.shapes.shape != (p.link_weights.size, self.caliper.n_modes):
-                raise ParameterError("disc_brake.links.shapes", link.shapes.shape,
-                                     f"must be ({p.link_weights.size}, {self.caliper.n_modes}): the caliper at the "
-                                     f"pad's actuation points")
+                raise ParameterError(
+                    "disc_brake.links.shapes",
+                    link.shapes.shape,
+                    f"must be ({p.link_weights.size}, {self.caliper.n_modes}): the caliper at the "
+                    f"pad's actuation points",
+                )
             B = np.zeros((p.link_weights.size, self.n))
-            B[:, self.offsets[link.pad + 1]:self.offsets[link.pad + 2]] = p.link_shapes
+            B[:, self.offsets[link.pad + 1] : self.offsets[link.pad + 2]] = p.link_shapes
             B[:, cal] = -link.shapes
             K += B.T @ ((link.stiffness * p.link_weights)[:, None] * B)
             F[cal] -= link.shapes.T @ p.link_weights
@@ -153,7 +182,7 @@ class DiscBrake:
         phi_dn, phi_dt = self.phi_dn, self.phi_dt
         Wn = np.zeros((self.radii.size, self.n))
         Vt = np.zeros_like(Wn)
-        Wn[:, :self.nd], Vt[:, :self.nd] = f * phi_dn, f * phi_dt
+        Wn[:, : self.nd], Vt[:, : self.nd] = f * phi_dn, f * phi_dt
         for k, p in enumerate(self.pads):
             rows = self.node_pad == k
             cols = slice(self.offsets[k + 1], self.offsets[k + 2])
@@ -203,8 +232,10 @@ class DiscBrake:
     def support_stiffness(self) -> np.ndarray:
         """S (n x n): the pads' normal support springs and the caliper links (zero on the disc block)."""
         extra = [np.zeros((self.caliper.n_modes,) * 2)] if self.caliper is not None else []
-        return linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads),
-                                 *extra) + self._link_K
+        return (
+            linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads), *extra)
+            + self._link_K
+        )
 
     def actuation_vector(self) -> np.ndarray:
         """Phi_F (n,): generalised force of 1 N clamp on every pad (and its reaction on the caliper)."""
@@ -233,7 +264,7 @@ class DiscBrake:
         self.force_law = dataclasses.replace(law_, offset=self.normal_offset)
         self.kn, self.cn, self.kt, self.ct = law_.kn, law_.cn, law_.kt, law_.ct
         self.load_vector = self.actuation_vector() + self.support_stiffness() @ q0 / F
-        self.phi_load = self.load_vector[self.nd:]
+        self.phi_load = self.load_vector[self.nd :]
         self.f_load = self.static_load * self.load_vector
 
     # linear model ------------------------------------------------------------------------
@@ -245,8 +276,9 @@ class DiscBrake:
     def friction_slope_damping(self, speed: float | None = None) -> np.ndarray:
         """P0 dmu/dV / V0 per node at V = 1 (the friction law's slope term of the linearisation)."""
         om = self.drive.speed(0.0) if speed is None else speed
-        return self.force_law.friction_damping(self.normal_force0, self.force_law.reference_speed(om),
-                                               self.force_law.reference_speed(om))
+        return self.force_law.friction_damping(
+            self.normal_force0, self.force_law.reference_speed(om), self.force_law.reference_speed(om)
+        )
 
     def linear_matrices(self, mu: float, speed: float = 0.0, with_friction_slope: bool = False):
         """(M, C, K) of the coupled linear model at constant mu: eq. (4.18) with more bodies
@@ -268,8 +300,20 @@ class DiscBrake:
         """Fields of :class:`~brakesqueal.analysis.energy.LinearContactModel` (active set)."""
         M, C, K = self.structural_matrices(speed=speed)
         kn, cn, kt, ct = self.linear_coefficients()
-        return dict(M=M, C=C, K=K, Wn=self.Wn, Vt=self.Vt, kn=kn, cn=cn, kt=kt, ct=ct, nd=self.nd,
-                    labels=tuple(self.coordinate_labels()), radii=np.asarray(self.radii))
+        return dict(
+            M=M,
+            C=C,
+            K=K,
+            Wn=self.Wn,
+            Vt=self.Vt,
+            kn=kn,
+            cn=cn,
+            kt=kt,
+            ct=ct,
+            nd=self.nd,
+            labels=tuple(self.coordinate_labels()),
+            radii=np.asarray(self.radii),
+        )
 
     # nonlinear model (reference right-hand side) -----------------------------------------
     def static_equilibrium(self) -> np.ndarray:
@@ -285,16 +329,26 @@ class DiscBrake:
         if self.normal_offset is None or load == F:
             return self.q0 * (load / F if F != 0.0 else 1.0)
         _, _, K = self.structural_matrices(speed=self.drive.speed(0.0) if self.static_friction else 0.0)
-        return clamped_active_set(K, self.Wn, self.Vt, self.force_law, self.active, self.normal_offset,
-                                  self.load_vector, load, self.static_mu, self.contact.unilateral)
+        return clamped_active_set(
+            K,
+            self.Wn,
+            self.Vt,
+            self.force_law,
+            self.active,
+            self.normal_offset,
+            self.load_vector,
+            load,
+            self.static_mu,
+            self.contact.unilateral,
+        )
 
     def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
         """[q0, q0'] with a stator velocity ``perturbation`` [m/s] in the sliding direction at the
         centre node (as :meth:`PinOnDisc.sliding_initial_state`)."""
         qd0 = np.zeros(self.n)
-        row = -self.Vt[self.centre, self.nd:]
+        row = -self.Vt[self.centre, self.nd :]
         if row @ row > 0:
-            qd0[self.nd:] = perturbation * row / (row @ row)
+            qd0[self.nd :] = perturbation * row / (row @ row)
         return np.concatenate([self.q0, qd0])
 
     def stator_bodies(self) -> list[dict]:
@@ -309,11 +363,26 @@ class DiscBrake:
             rows = self.node_pad == k
             sl = slice(self.offsets[k + 1], self.offsets[k + 2])
             _, C, K = p.structural_matrices()
-            out.append({"name": p.name, "C": C, "K": K, "normal": -p.face * p.face_shapes[:, :, 2],
-                        "tangential": p.face_shapes[:, :, 1].copy(), "load": self.load_vector[sl].copy(),
-                        "radius": self.radii[rows], "angle": self.angles[rows], "face": self.node_face[rows],
-                        "area": self.areas[rows], "kn": self.kn[rows], "cn": self.cn[rows], "kt": self.kt[rows],
-                        "ct": self.ct[rows], "active": self.active[rows], "offset": offset[rows]})
+            out.append(
+                {
+                    "name": p.name,
+                    "C": C,
+                    "K": K,
+                    "normal": -p.face * p.face_shapes[:, :, 2],
+                    "tangential": p.face_shapes[:, :, 1].copy(),
+                    "load": self.load_vector[sl].copy(),
+                    "radius": self.radii[rows],
+                    "angle": self.angles[rows],
+                    "face": self.node_face[rows],
+                    "area": self.areas[rows],
+                    "kn": self.kn[rows],
+                    "cn": self.cn[rows],
+                    "kt": self.kt[rows],
+                    "ct": self.ct[rows],
+                    "active": self.active[rows],
+                    "offset": offset[rows],
+                }
+            )
         return out
 
     def reference_speed(self, t: float) -> np.ndarray:
@@ -325,17 +394,24 @@ class DiscBrake:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self.structural_matrices(t)
-        P, T, mu, _, _ = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
-                                               self.Vt @ qd)
+        P, T, mu, _, _ = self.force_law.forces(
+            self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q, self.Vt @ qd
+        )
         F = self.static_load if load is None else load
         force = F * self.load_vector - C @ qd - K @ q - self.Wn.T @ P - self.Vt.T @ (mu * P + T)
         return np.concatenate([qd, np.linalg.solve(M, force)])
 
     def describe(self) -> dict:
         """Derived quantities for reports."""
-        return {"disc_modes": self.nd, "pad_modes": [p.n_modes for p in self.pads], "contact_nodes": self.n_nodes,
-                "active_nodes": int(self.active.sum()), "pad_areas_m2": [p.area for p in self.pads],
-                "clamp_force_N": self.static_load, "static_friction_coefficient": self.static_mu,
-                "mean_pressure_Pa": float(self.normal_force0.sum() / self.areas[self.active].sum()),
-                "peak_pressure_Pa": float(self.pressure0.max()),
-                "disc_tangential_coupling": self.disc_tangential_coupling}
+        return {
+            "disc_modes": self.nd,
+            "pad_modes": [p.n_modes for p in self.pads],
+            "contact_nodes": self.n_nodes,
+            "active_nodes": int(self.active.sum()),
+            "pad_areas_m2": [p.area for p in self.pads],
+            "clamp_force_N": self.static_load,
+            "static_friction_coefficient": self.static_mu,
+            "mean_pressure_Pa": float(self.normal_force0.sum() / self.areas[self.active].sum()),
+            "peak_pressure_Pa": float(self.pressure0.max()),
+            "disc_tangential_coupling": self.disc_tangential_coupling,
+        }

@@ -9,6 +9,7 @@ the nonlinear law is the tangent law about the static state, unloaded at the per
 compression delta_off (:func:`normal_offset`); :func:`clamped_active_set` solves the static
 state of that law under another clamp force.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -62,8 +63,10 @@ def static_solve(K, Wn, Vt, nodes, active, f, mu) -> np.ndarray:
         pass
     q, *_ = np.linalg.lstsq(A, f, rcond=1e-12)
     if np.linalg.norm(A @ q - f) > 1e-6 * np.linalg.norm(f):
-        raise NumericalError("disc brake static solve: the clamp has no equilibrium (a pad is free "
-                             "in a direction the clamp or friction pushes: add support springs)")
+        raise NumericalError(
+            "disc brake static solve: the clamp has no equilibrium (a pad is free "
+            "in a direction the clamp or friction pushes: add support springs)"
+        )
     return q
 
 
@@ -145,8 +148,9 @@ def normal_offset(active, k0, kn, delta0):
     return off if np.any(off) else None
 
 
-def clamped_active_set(K, Wn, Vt, law, active, offset, load_vector, load: float, mu: float,
-                       unilateral: bool) -> np.ndarray:
+def clamped_active_set(
+    K, Wn, Vt, law, active, offset, load_vector, load: float, mu: float, unilateral: bool
+) -> np.ndarray:
     """Static state of the nonlinear (offset) law under a clamp ``load``:
     (K + K_c(active)) q = load ``load_vector`` + (Wn + mu Vt)^T diag(k_n active) delta_off over the
     nodes the law compresses (Wn q > delta_off), iterated from ``active`` until the set repeats.

@@ -25,6 +25,7 @@ static state linearly. With one the law is the tangent law about the static stat
 P = max(0, k_n (delta - delta_off)), whose equilibrium under another clamp
 (``DiscBrake.clamped_state``, held at rest) is not a scaling of q0.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -45,17 +46,36 @@ class DiscBrakeUnit(BrakeUnit):
     pin-on-disc interface (``DiscBrake``, :class:`.nodal_brake.NodalBrake`), ``piston_area``
     [m^2] the piston's area (the clamp force per unit pressure)."""
 
-    INPUT_RANGES = {"wheel_speed": SPEED_RANGE, "wheel_acceleration": FINITE, "brake_pressure": PRESSURE_RANGE,
-                    "brake_pressure_rate": FINITE, "piston_force": LOAD_RANGE, "piston_force_rate": FINITE,
-                    "friction_scale": FRICTION_SCALE_RANGE}
+    INPUT_RANGES = {
+        "wheel_speed": SPEED_RANGE,
+        "wheel_acceleration": FINITE,
+        "brake_pressure": PRESSURE_RANGE,
+        "brake_pressure_rate": FINITE,
+        "piston_force": LOAD_RANGE,
+        "piston_force_rate": FINITE,
+        "friction_scale": FRICTION_SCALE_RANGE,
+    }
 
-    def __init__(self, system, piston_area: float, options: BrakeOptions | None = None, speed: float = 0.0,
-                 pressure: float = 0.0, force: float = 0.0, friction_scale: float = 1.0):
+    def __init__(
+        self,
+        system,
+        piston_area: float,
+        options: BrakeOptions | None = None,
+        speed: float = 0.0,
+        pressure: float = 0.0,
+        force: float = 0.0,
+        friction_scale: float = 1.0,
+    ):
         if not (np.isfinite(piston_area) and piston_area > 0.0):
             raise ParameterError("support.piston_area", piston_area, "must be > 0 [m^2]")
         self.piston_area = float(piston_area)
-        super().__init__(system, BrakeOptions() if options is None else options, speed=speed,
-                         load=self.clamp(pressure, force), friction_scale=friction_scale)
+        super().__init__(
+            system,
+            BrakeOptions() if options is None else options,
+            speed=speed,
+            load=self.clamp(pressure, force),
+            friction_scale=friction_scale,
+        )
 
     def clamp(self, pressure: float, force: float) -> float:
         """Clamp force N = p A + F_p [N]; ParameterError outside the input ranges."""
@@ -70,8 +90,9 @@ class DiscBrakeUnit(BrakeUnit):
         active = getattr(self.system, "active", None)
         return np.ones(self.system.radii.size, bool) if active is None else np.asarray(active, bool)
 
-    def step(self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None,
-             load_rate: float = 0.0) -> BrakeOutputs:
+    def step(
+        self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None, load_rate: float = 0.0
+    ) -> BrakeOutputs:
         """:meth:`.brake.BrakeUnit.step`, held below ``hold_speed`` (module docstring)."""
         end = speed + speed_rate * h
         if max(abs(speed), abs(end)) < self.options.hold_speed:
@@ -81,8 +102,16 @@ class DiscBrakeUnit(BrakeUnit):
             return self.outputs
         return super().step(h, speed, speed_rate, load, load_rate)
 
-    def step_inputs(self, h: float, speed: float, speed_rate: float = 0.0, pressure: float = 0.0,
-                    pressure_rate: float = 0.0, force: float = 0.0, force_rate: float = 0.0) -> BrakeOutputs:
+    def step_inputs(
+        self,
+        h: float,
+        speed: float,
+        speed_rate: float = 0.0,
+        pressure: float = 0.0,
+        pressure_rate: float = 0.0,
+        force: float = 0.0,
+        force_rate: float = 0.0,
+    ) -> BrakeOutputs:
         """Advance by h [s] with the wheel speed, the brake pressure and the piston force linear
         over the step from the given values with the given rates; returns the outputs.
 

@@ -19,6 +19,7 @@ saves a checkpoint after every chunk (:mod:`.checkpoint`) and ``options.resume``
 it. The internal step h0 is the largest divisor of the sample interval not above
 ``options.exponential.max_step``.
 """
+
 from __future__ import annotations
 
 import time
@@ -61,8 +62,9 @@ def contact_loss_time(system: PinOnDisc, t: np.ndarray, X: np.ndarray) -> float 
     return float(t[np.argmax(bad)]) if np.any(bad) else None
 
 
-def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.ndarray,
-                         friction_scale: float = 1.0) -> SimulationResult:
+def simulate_exponential(
+    system: PinOnDisc, options: SimulationOptions, x0: np.ndarray, friction_scale: float = 1.0
+) -> SimulationResult:
     """Integrate eq. (5.3) from x0 over ``options.stop_time`` with the compiled kernel (module notes).
 
     Parameters
@@ -91,11 +93,19 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
     n_samples = int(round(options.stop_time * options.sample_rate)) + 1
     t_all = np.arange(n_samples) * dt
     settings = options.exponential
-    stepper = PinOnDiscStepper(system, settings, h0=PinOnDiscStepper.step_for(dt, settings.max_step),
-                               speed=system.drive.speed(0.0), friction_scale=friction_scale)
+    stepper = PinOnDiscStepper(
+        system,
+        settings,
+        h0=PinOnDiscStepper.step_for(dt, settings.max_step),
+        speed=system.drive.speed(0.0),
+        friction_scale=friction_scale,
+    )
     stepper.set_state(x0, 0.0)
-    inputs = (np.array([system.drive.speed(t) for t in t_all]), np.full(n_samples, system.static_load),
-              np.array([system.drive.angle(t) for t in t_all]))  # speeds, loads, angles
+    inputs = (
+        np.array([system.drive.speed(t) for t in t_all]),
+        np.full(n_samples, system.static_load),
+        np.array([system.drive.angle(t) for t in t_all]),
+    )  # speeds, loads, angles
     edges = np.unique(np.linspace(0, n_samples - 1, options.chunks + 1).round().astype(int))
     X, done, lost, ckpt = _start(stepper, options, x0, n_samples)
     chunk = _Chunks(stepper, DivergenceGuard(system), X, t_all, inputs, dt)
@@ -112,7 +122,7 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
             i0 = done
             done, stop = chunk.advance(i0, i1)
             if lost is None:
-                lost = contact_loss_time(system, t_all[i0:done + 1], X[i0:done + 1])
+                lost = contact_loss_time(system, t_all[i0 : done + 1], X[i0 : done + 1])
             if stop is not None:
                 break
             if ckpt is not None:
@@ -127,7 +137,7 @@ def simulate_exponential(system: PinOnDisc, options: SimulationOptions, x0: np.n
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    t, X = t_all[:done + 1], np.array(X[:done + 1])  # a copy: X may map the checkpoint's file
+    t, X = t_all[: done + 1], np.array(X[: done + 1])  # a copy: X may map the checkpoint's file
     if ckpt is not None and not interrupted and stop is None:
         ckpt.remove()
     return _finish(system, stepper, t, X, (wall, interrupted, lost), stop, friction_scale)
@@ -137,8 +147,15 @@ class _Chunks:
     """Advances the stepper over chunks of the sample grid into the states array, with the
     input and divergence checks."""
 
-    def __init__(self, stepper: PinOnDiscStepper, guard: "DivergenceGuard", X: np.ndarray, t_all: np.ndarray,
-                 inputs: tuple, dt: float):
+    def __init__(
+        self,
+        stepper: PinOnDiscStepper,
+        guard: "DivergenceGuard",
+        X: np.ndarray,
+        t_all: np.ndarray,
+        inputs: tuple,
+        dt: float,
+    ):
         self.stepper, self.guard, self.X, self.t_all, self.inputs, self.dt = stepper, guard, X, t_all, inputs, dt
         self.bad_input = _first_bad_input(*inputs)
 
@@ -149,25 +166,35 @@ class _Chunks:
         if self.bad_input is not None and self.bad_input <= i1:
             i1 = max(self.bad_input - 1, i0)
             t_bad = t_all[self.bad_input]
-            stop = ("failed", t_bad, f"the drive speed, angle or load is not finite at t = {t_bad:.6g} s "
-                    "(an input of the run)")
-        speeds, loads, angles = (u[i0:i1 + 1] for u in self.inputs)
+            stop = (
+                "failed",
+                t_bad,
+                f"the drive speed, angle or load is not finite at t = {t_bad:.6g} s (an input of the run)",
+            )
+        speeds, loads, angles = (u[i0 : i1 + 1] for u in self.inputs)
         try:
             if i1 > i0:
-                stepper.run(self.dt, speeds, loads, angles, out=X[i0 + 1:i1 + 1])
+                stepper.run(self.dt, speeds, loads, angles, out=X[i0 + 1 : i1 + 1])
         except KernelStop as exc:  # the samples before the failing interval are written
             i1 = i0 + exc.completed
             runaway = exc.status == "diverged" or self.guard.first_runaway(stepper.x[None, :]) is not None
             stop = ("diverged" if runaway else "failed", stepper.t, str(exc))
-        k = self.guard.first_runaway(X[i0 + 1:i1 + 1])
+        k = self.guard.first_runaway(X[i0 + 1 : i1 + 1])
         if k is not None:
             i1 = i0 + k
             stop = ("diverged", t_all[i1 + 1], self.guard.reason(X[i1 + 1]))
         return i1, stop
 
 
-def _finish(system: PinOnDisc, stepper: PinOnDiscStepper, t: np.ndarray, X: np.ndarray, run: tuple,
-            stop: tuple | None, friction_scale: float) -> SimulationResult:
+def _finish(
+    system: PinOnDisc,
+    stepper: PinOnDiscStepper,
+    t: np.ndarray,
+    X: np.ndarray,
+    run: tuple,
+    stop: tuple | None,
+    friction_scale: float,
+) -> SimulationResult:
     """The result of the samples ``t``, ``X`` (``run``: wall time, interrupted, contact-loss
     time); :class:`~brakesqueal.errors.RunStopped` carrying it if the run stopped."""
     wall, interrupted, lost = run
@@ -175,8 +202,9 @@ def _finish(system: PinOnDisc, stepper: PinOnDiscStepper, t: np.ndarray, X: np.n
     q, qd = X[:, :n], X[:, n:]
     channels = derive_channels(system, t, q, qd, friction_scale)
     stats = {**stepper.stats, "max_step_s": stepper.h0, "min_step_s": stepper.h_min}
-    result = SimulationResult(t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost,
-                              stepper.unilateral, stats)
+    result = SimulationResult(
+        t, q, qd, channels, 0, 0, wall, interrupted, lost is not None, lost, stepper.unilateral, stats
+    )
     if stop is not None:
         status, t_fail, reason = stop
         raise RunStopped(status, t_fail, float(np.linalg.norm(X[-1])), reason, result, float(t[-1]))
@@ -200,7 +228,7 @@ class DivergenceGuard:
         self.n = system.n
 
     def energy(self, X: np.ndarray) -> np.ndarray:
-        q, qd = X[:, :self.n], X[:, self.n:]
+        q, qd = X[:, : self.n], X[:, self.n :]
         # (q K) . q row by row: one BLAS product (a three-operand einsum loops naively: 25x slower)
         return 0.5 * (np.einsum("ij,ij->i", qd, qd) + np.einsum("ij,ij->i", q @ self.K, q))
 
@@ -217,8 +245,7 @@ class DivergenceGuard:
             return "non-finite state (the integration diverged)"
         with np.errstate(all="ignore"):
             e = float(self.energy(x[None, :])[0])
-        return (f"vibration energy {e:.3g} J above the divergence limit {DIVERGENCE_ENERGY_J:g} J "
-                "(the state runs away)")
+        return f"vibration energy {e:.3g} J above the divergence limit {DIVERGENCE_ENERGY_J:g} J (the state runs away)"
 
 
 def _start(stepper: PinOnDiscStepper, options: SimulationOptions, x0: np.ndarray, n_samples: int):
@@ -261,5 +288,11 @@ def progress_bar(enabled: bool, desc: str, steps: int, step: float):
     if not enabled:
         return None
     from tqdm import tqdm
-    return tqdm(total=int(steps), unit="s(sim)", unit_scale=float(step), desc=desc, bar_format=
-                "{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]")
+
+    return tqdm(
+        total=int(steps),
+        unit="s(sim)",
+        unit_scale=float(step),
+        desc=desc,
+        bar_format="{l_bar}{bar}| {n:.4f}/{total:.4f} s [{elapsed}<{remaining}]",
+    )

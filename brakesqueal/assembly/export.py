@@ -35,6 +35,7 @@ Writes are atomic: the file is written to a temporary file in the target folder 
 into place with :func:`os.replace`; on any error the temporary file is removed and an
 existing target is left untouched.
 """
+
 from __future__ import annotations
 
 import json
@@ -56,8 +57,11 @@ SUFFIXES = (".mat", ".npz")
 _LIST_FIELDS = ("state_names", "state_units", "input_names", "input_units", "output_names", "output_units")
 _ATTR = {"state_names": "states", "input_names": "inputs", "output_names": "outputs"}
 SPEED_MATRICES = ("D1", "DR", "DG", "K1", "KR", "KGEO", "KW")
-_RESERVED = set(_LIST_FIELDS) | {"A", "B", "C", "D", "M", "Cd", "K", "q_index", "v_index", "coordinate_labels",
-                                 "name", "parameters", "format"} | set(SPEED_MATRICES)
+_RESERVED = (
+    set(_LIST_FIELDS)
+    | {"A", "B", "C", "D", "M", "Cd", "K", "q_index", "v_index", "coordinate_labels", "name", "parameters", "format"}
+    | set(SPEED_MATRICES)
+)
 _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
 
 
@@ -141,8 +145,7 @@ def _content(ss: StateSpace, extra: dict, speed_matrices: dict | None = None) ->
         out["coordinate_labels"] = [str(x) for x in labels]
     out["name"] = str(ss.name)
     try:
-        out["parameters"] = json.dumps({"model": ss.parameters, "extra": extra}, default=_json_default,
-                                       allow_nan=False)
+        out["parameters"] = json.dumps({"model": ss.parameters, "extra": extra}, default=_json_default, allow_nan=False)
     except (TypeError, ValueError) as exc:
         raise ParameterError("extra", sorted(extra), f"must be JSON-serialisable ({exc})") from None
     out["format"] = FORMAT
@@ -188,8 +191,9 @@ def _write_npz(fh, content: dict) -> None:
     np.savez_compressed(fh, **data)
 
 
-def export_linear_model(path, ss: StateSpace, extra: dict | None = None, *, param: str = "path",
-                        speed_matrices: dict | None = None) -> Path:
+def export_linear_model(
+    path, ss: StateSpace, extra: dict | None = None, *, param: str = "path", speed_matrices: dict | None = None
+) -> Path:
     """Write ``ss`` (and the JSON-able dict ``extra``) to ``path`` (.mat or .npz, by suffix),
     atomically (module docstring for the variables); nothing is written when a matrix holds
     NaN or inf.
@@ -292,20 +296,31 @@ def _check_content(p: Path, d: dict, n: int, m: int, q: int) -> None:
     for key, (rows, cols) in (("A", (n, n)), ("B", (n, m)), ("C", (q, n)), ("D", (q, m))):
         mat = d[key]
         if mat.size and mat.shape != (rows, cols):
-            raise DataFileError(p, f"variable {key}", f"is {mat.shape[0]} x {mat.shape[1]}, but the name lists "
-                                f"give {rows} x {cols} (states {n}, inputs {m}, outputs {q})", mat.shape)
+            raise DataFileError(
+                p,
+                f"variable {key}",
+                f"is {mat.shape[0]} x {mat.shape[1]}, but the name lists "
+                f"give {rows} x {cols} (states {n}, inputs {m}, outputs {q})",
+                mat.shape,
+            )
         if mat.size == 0 and rows * cols:
             raise DataFileError(p, f"variable {key}", f"is empty, but the name lists give {rows} x {cols}")
         bad = ~np.isfinite(mat)
         if np.any(bad):
             i, j = np.argwhere(bad)[0]
-            raise DataFileError(p, f"variable {key}", f"holds {int(bad.sum())} NaN or inf entries (first at "
-                                f"row {i + 1}, column {j + 1})", float(mat[i, j]))
-    for names, units in (("state_names", "state_units"), ("input_names", "input_units"),
-                         ("output_names", "output_units")):
+            raise DataFileError(
+                p,
+                f"variable {key}",
+                f"holds {int(bad.sum())} NaN or inf entries (first at row {i + 1}, column {j + 1})",
+                float(mat[i, j]),
+            )
+    for names, units in (
+        ("state_names", "state_units"),
+        ("input_names", "input_units"),
+        ("output_names", "output_units"),
+    ):
         if len(d[units]) != len(d[names]):
-            raise DataFileError(p, f"variable {units}", f"has {len(d[units])} entries for {len(d[names])} "
-                                f"{names}")
+            raise DataFileError(p, f"variable {units}", f"has {len(d[units])} entries for {len(d[names])} {names}")
 
 
 def load_linear_model(path, *, param: str = "path") -> StateSpace:
@@ -343,7 +358,17 @@ def load_linear_model(path, *, param: str = "path") -> StateSpace:
         raise ParameterError(param, str(p), f"holds invalid JSON in 'parameters' ({exc})") from None
     model_params = dict(params.get("model") or {})
     model_params["extra"] = params.get("extra") or {}
-    return StateSpace(_shaped(d["A"], n, n), _shaped(d["B"], n, m), _shaped(d["C"], q, n), _shaped(d["D"], q, m),
-                      tuple(d["state_names"]), tuple(d["input_names"]), tuple(d["output_names"]),
-                      tuple(d["state_units"]), tuple(d["input_units"]), tuple(d["output_units"]),
-                      name=d["name"], parameters=model_params)
+    return StateSpace(
+        _shaped(d["A"], n, n),
+        _shaped(d["B"], n, m),
+        _shaped(d["C"], q, n),
+        _shaped(d["D"], q, m),
+        tuple(d["state_names"]),
+        tuple(d["input_names"]),
+        tuple(d["output_names"]),
+        tuple(d["state_units"]),
+        tuple(d["input_units"]),
+        tuple(d["output_units"]),
+        name=d["name"],
+        parameters=model_params,
+    )

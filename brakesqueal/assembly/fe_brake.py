@@ -21,6 +21,7 @@ KR = mu Vt^T diag(k_n) Wn; DR = Vt^T diag(P0 dmu/dV / r) Vt with P0 = N / nodes 
 slope, V0 = W r). No rotation terms: the disc's gyroscopic and centrifugal terms in physical
 coordinates need an Eulerian (ALE) description that the FE module does not have.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -63,8 +64,9 @@ class FeBrake:
         for name in ("contact_radius", "normal_stiffness_per_length", "f_ref_hz", "static_load"):
             check_positive(f"fe_brake.{name}", getattr(self, name))
         if not CH4_DISC.inner_radius + 0.0065 < self.contact_radius < CH4_DISC.outer_radius - 0.0065:
-            raise ParameterError("fe_brake.contact_radius", self.contact_radius,
-                                 "must put the pin's face inside the disc's annulus")
+            raise ParameterError(
+                "fe_brake.contact_radius", self.contact_radius, "must put the pin's face inside the disc's annulus"
+            )
 
 
 def _free(model):
@@ -112,11 +114,17 @@ def fe_brake_matrices(cfg: FeBrake = FeBrake()) -> dict:
     dict
         Name -> sparse matrix; 'n_disc_dofs', 'n_pin_dofs' (ints).
     """
-    disc = dataclasses.replace(CH4_DISC, radial_elements=cfg.radial_elements,
-                               circumferential_elements=cfg.circumferential_elements,
-                               thickness_elements=cfg.thickness_elements)
-    pin = PinModel(length_elements=cfg.pin_length_elements, width_elements=cfg.pin_section_elements,
-                   depth_elements=cfg.pin_section_elements)
+    disc = dataclasses.replace(
+        CH4_DISC,
+        radial_elements=cfg.radial_elements,
+        circumferential_elements=cfg.circumferential_elements,
+        thickness_elements=cfg.thickness_elements,
+    )
+    pin = PinModel(
+        length_elements=cfg.pin_length_elements,
+        width_elements=cfg.pin_section_elements,
+        depth_elements=cfg.pin_section_elements,
+    )
     dm, pm = revolve(disc_section(disc), DISC_CH4), pin_model(pin)
     fd, fp = _free(dm), _free(pm)
     nd, npn = fd.size, fp.size
@@ -140,10 +148,13 @@ def fe_brake_matrices(cfg: FeBrake = FeBrake()) -> dict:
     beta = 2.0 * cfg.zeta_ref / (2 * np.pi * cfg.f_ref_hz)
     p0 = cfg.static_load / nc
     dr = p0 * cfg.friction_slope / radii
-    out = {"M": sparse.block_diag([Md, Mp]).tocsr(),
-           "D1": (beta * Ks + (Wn + mu * Vt).T @ sparse.diags(cn) @ Wn).tocsr(),
-           "K1": (Ks + Wn.T @ sparse.diags(kn) @ Wn).tocsr(),
-           "KR": (mu * (Vt.T @ sparse.diags(kn) @ Wn)).tocsr(),
-           "DR": (Vt.T @ sparse.diags(dr) @ Vt).tocsr(),
-           "n_disc_dofs": int(nd), "n_pin_dofs": int(npn)}
+    out = {
+        "M": sparse.block_diag([Md, Mp]).tocsr(),
+        "D1": (beta * Ks + (Wn + mu * Vt).T @ sparse.diags(cn) @ Wn).tocsr(),
+        "K1": (Ks + Wn.T @ sparse.diags(kn) @ Wn).tocsr(),
+        "KR": (mu * (Vt.T @ sparse.diags(kn) @ Wn)).tocsr(),
+        "DR": (Vt.T @ sparse.diags(dr) @ Vt).tocsr(),
+        "n_disc_dofs": int(nd),
+        "n_pin_dofs": int(npn),
+    }
     return out

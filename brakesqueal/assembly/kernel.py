@@ -14,6 +14,7 @@ constants: :data:`DEFAULT_SIZES` (the pin-on-disc's 13 nodes fit) or, for a larg
 up to :data:`MAXNC_LIMIT`), built with ``-D`` flags into a library of their own;
 :func:`state_types` gives the matching ctypes mirror.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -26,14 +27,36 @@ from pathlib import Path
 from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 
-__all__ = ["KERNEL_SOURCE", "LAW_IDS", "Model", "State", "NewtonMat", "AdvanceStatus", "load_kernel",
-           "kernel_library_path", "KernelSizes", "DEFAULT_SIZES", "MAXNC_LIMIT", "state_types", "kernel_layout",
-           "layout_faults", "MIRRORED", "MAXM", "MAXNC", "MAXMASS", "MAXN", "MAXND", "MAXR", "MAXLEV"]
+__all__ = [
+    "KERNEL_SOURCE",
+    "LAW_IDS",
+    "Model",
+    "State",
+    "NewtonMat",
+    "AdvanceStatus",
+    "load_kernel",
+    "kernel_library_path",
+    "KernelSizes",
+    "DEFAULT_SIZES",
+    "MAXNC_LIMIT",
+    "state_types",
+    "kernel_layout",
+    "layout_faults",
+    "MIRRORED",
+    "MAXM",
+    "MAXNC",
+    "MAXMASS",
+    "MAXN",
+    "MAXND",
+    "MAXR",
+    "MAXLEV",
+]
 
 KERNEL_SOURCE = Path(__file__).with_name("_kernel.c")
 # sources that _kernel.c #includes, one compilation unit (their text enters the library's hash)
 KERNEL_INCLUDES = (Path(__file__).with_name("_kernel_structs.h"),) + tuple(
-    Path(__file__).with_name(f"_kernel_{part}.c") for part in ("contact", "mass", "newton", "step", "layout"))
+    Path(__file__).with_name(f"_kernel_{part}.c") for part in ("contact", "mass", "newton", "step", "layout")
+)
 # -march=native: the library is built on the machine that runs it (BRAKESQUEAL_KERNEL_FLAGS
 # replaces the flags, e.g. for a portable build to ship in an FMU)
 _FLAGS = ["-shared", "-fPIC", "-O3", "-march=native", "-std=c11", "-D_DEFAULT_SOURCE", "-Wall", "-Wextra"]
@@ -50,8 +73,17 @@ MAXLEV = 12  # step levels (StepperOptions.levels <= 12)
 LAW_IDS = {
     "constant": (0, ("coefficient",)),
     "smoothed_coulomb": (1, ("dynamic_coefficient", "smoothing")),
-    "stribeck": (2, ("static_coefficient", "dynamic_coefficient", "stribeck_velocity", "exponent",
-                     "viscous_coefficient", "smoothing")),
+    "stribeck": (
+        2,
+        (
+            "static_coefficient",
+            "dynamic_coefficient",
+            "stribeck_velocity",
+            "exponent",
+            "viscous_coefficient",
+            "smoothing",
+        ),
+    ),
     "pilipchuk_ibrahim": (3, ("static_coefficient", "dynamic_coefficient", "alpha", "beta")),
     "thesis": (4, ("a1", "alpha", "beta", "eta", "dynamic_coefficient")),
 }
@@ -87,7 +119,9 @@ class Model(ctypes.Structure):
         *_typed(_I, "mode_diameters mode_kind"),
         *_typed(_D, "G_pair two_zeta_omega"),
         *_typed(_DBL, "omega_ref h_min min_ref_speed friction_scale damping_onset rtol atol newton_tol"),
-        *_typed(_INT, "max_newton"), *_typed(_DBL, "chord_factor"), *_typed(_INT, "accept_level friction_rank"),
+        *_typed(_INT, "max_newton"),
+        *_typed(_DBL, "chord_factor"),
+        *_typed(_INT, "accept_level friction_rank"),
         *_typed(_D, "Ur Lr GsBu_Ur GeBu_Ur"),
         *_typed(_INT, "modal"),
         *_typed(_D, "Phi_blocks GsBu_modal GeBu_modal GsBu_Ur_modal GeBu_Ur_modal load_response_modal C_modal"),
@@ -131,11 +165,13 @@ class KernelSizes:
             exceeds MAXNC_LIMIT nodes, MAXN_LIMIT modes or MAXMASS masses.
         """
         if nmass > MAXMASS:
-            raise ParameterError("disc.mistuning", nmass, f"the exponential solver holds at most MAXMASS = {MAXMASS} "
-                                                          "mistuning masses")
+            raise ParameterError(
+                "disc.mistuning", nmass, f"the exponential solver holds at most MAXMASS = {MAXMASS} mistuning masses"
+            )
         if nc > MAXNC_LIMIT:
-            raise ParameterError("contact.nodes", nc, "the exponential solver holds at most "
-                                 f"MAXNC_LIMIT = {MAXNC_LIMIT} contact nodes")
+            raise ParameterError(
+                "contact.nodes", nc, f"the exponential solver holds at most MAXNC_LIMIT = {MAXNC_LIMIT} contact nodes"
+            )
         if n > MAXN_LIMIT:
             raise ParameterError("modes", n, f"the exponential solver holds at most MAXN_LIMIT = {MAXN_LIMIT} modes")
         if n <= MAXN and nd <= MAXND and nc <= MAXNC and unknowns + nmass <= MAXM:
@@ -175,16 +211,31 @@ def _state_fields(MAXM, MAXNC, MAXMASS, MAXN, MAXND):  # noqa: N803 (the C names
 
     n2, ny = 2 * MAXN, 4 * MAXNC
     return NewtonMat, [
-        ("t", _DBL), ("x", _DBL * n2), ("u", _DBL * MAXM), ("u_prev", _DBL * MAXM), ("h_prev", _DBL),
-        ("rotation_force", _DBL * MAXND), ("level", _INT), ("calm", _INT),
+        ("t", _DBL),
+        ("x", _DBL * n2),
+        ("u", _DBL * MAXM),
+        ("u_prev", _DBL * MAXM),
+        ("h_prev", _DBL),
+        ("rotation_force", _DBL * MAXND),
+        ("level", _INT),
+        ("calm", _INT),
         *_typed(ctypes.c_int64, "steps rejected newton_iters newton_fail held_input_steps"),
         ("has_prev", _INT),
-        ("mass_end_columns", _DBL * n2 * MAXMASS), ("mass_output_columns", _DBL * ny * MAXMASS),
-        ("mass_accel_rows", _DBL * n2 * MAXMASS), ("newton_matrix", NewtonMat),
-        ("xi", _DBL * n2), ("xi_ok", _INT), ("x_stale", _INT),
-        ("lin_outputs", _DBL * ny), ("lin_inputs", _DBL * MAXNC), ("lin_tangent", _DBL * (12 * MAXNC)),
-        ("lin_unknowns", _DBL * (MAXR + MAXMASS)), ("lin_ok", _INT),
-        ("mass_ref_angle", _DBL * (MAXLEV * MAXMASS)), ("mass_ref_ok", _INT * (MAXLEV * MAXMASS))]
+        ("mass_end_columns", _DBL * n2 * MAXMASS),
+        ("mass_output_columns", _DBL * ny * MAXMASS),
+        ("mass_accel_rows", _DBL * n2 * MAXMASS),
+        ("newton_matrix", NewtonMat),
+        ("xi", _DBL * n2),
+        ("xi_ok", _INT),
+        ("x_stale", _INT),
+        ("lin_outputs", _DBL * ny),
+        ("lin_inputs", _DBL * MAXNC),
+        ("lin_tangent", _DBL * (12 * MAXNC)),
+        ("lin_unknowns", _DBL * (MAXR + MAXMASS)),
+        ("lin_ok", _INT),
+        ("mass_ref_angle", _DBL * (MAXLEV * MAXMASS)),
+        ("mass_ref_ok", _INT * (MAXLEV * MAXMASS)),
+    ]
 
 
 @lru_cache(maxsize=None)
@@ -234,8 +285,15 @@ def kernel_library_path(sizes: KernelSizes = DEFAULT_SIZES) -> Path:
         return Path(env)
     flags = (os.environ.get("BRAKESQUEAL_KERNEL_FLAGS", "").split() or _FLAGS) + sizes.flags()
     extra = b"".join(p.read_bytes() for p in KERNEL_INCLUDES)
-    return compile_shared(KERNEL_SOURCE, cache_dir() / "kernel", "bs_kernel", flags, _LIBS,
-                          "the exponential pin-on-disc solver (solver = 'exponential')", extra=extra)
+    return compile_shared(
+        KERNEL_SOURCE,
+        cache_dir() / "kernel",
+        "bs_kernel",
+        flags,
+        _LIBS,
+        "the exponential pin-on-disc solver (solver = 'exponential')",
+        extra=extra,
+    )
 
 
 def kernel_layout(lib: ctypes.CDLL, structure: str) -> tuple[int, list[tuple[str, int, int]]]:
@@ -254,8 +312,13 @@ def kernel_layout(lib: ctypes.CDLL, structure: str) -> tuple[int, list[tuple[str
         (sizeof, [(field, offsetof, sizeof), ...] in declaration order).
     """
     fn = lib.bs_layout
-    fn.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.POINTER(ctypes.c_char_p),
-                   ctypes.POINTER(ctypes.c_int64), ctypes.POINTER(ctypes.c_int64)]
+    fn.argtypes = [
+        ctypes.c_char_p,
+        ctypes.c_int,
+        ctypes.POINTER(ctypes.c_char_p),
+        ctypes.POINTER(ctypes.c_int64),
+        ctypes.POINTER(ctypes.c_int64),
+    ]
     fn.restype = ctypes.c_int
     name, offset, size = ctypes.c_char_p(), ctypes.c_int64(), ctypes.c_int64()
     count = fn(structure.encode(), -1, ctypes.byref(name), ctypes.byref(offset), ctypes.byref(size))
@@ -317,8 +380,17 @@ def load_kernel(path: str | None = None, sizes: KernelSizes = DEFAULT_SIZES) -> 
     i64 = ctypes.c_int64
     lib.bs_advance.argtypes = [ctypes.POINTER(Model), ctypes.c_void_p, i64] + [ctypes.c_double] * 5
     lib.bs_advance.restype = ctypes.c_int
-    lib.bs_run.argtypes = [ctypes.POINTER(Model), ctypes.c_void_p, i64, i64, _D, _D, _D, _D,
-                           ctypes.POINTER(ctypes.c_int)]
+    lib.bs_run.argtypes = [
+        ctypes.POINTER(Model),
+        ctypes.c_void_p,
+        i64,
+        i64,
+        _D,
+        _D,
+        _D,
+        _D,
+        ctypes.POINTER(ctypes.c_int),
+    ]
     lib.bs_run.restype = i64
     lib.bs_friction.argtypes = [ctypes.c_int, _D, ctypes.c_int, _D, _D, _D]
     lib.bs_friction.restype = None
@@ -329,8 +401,10 @@ def load_kernel(path: str | None = None, sizes: KernelSizes = DEFAULT_SIZES) -> 
     got = [ctypes.c_int() for _ in range(5)]
     lib.bs_sizes(*[ctypes.byref(s) for s in got])
     if tuple(s.value for s in got) != astuple(sizes):
-        raise RuntimeError(f"stepping kernel {path}: compiled sizes {[s.value for s in got]} "
-                           f"do not match the Python side {list(astuple(sizes))}")
+        raise RuntimeError(
+            f"stepping kernel {path}: compiled sizes {[s.value for s in got]} "
+            f"do not match the Python side {list(astuple(sizes))}"
+        )
     if not hasattr(lib, "bs_layout"):
         raise RuntimeError(f"stepping kernel {path}: no bs_layout (a library of an older source)")
     faults = layout_faults(lib, sizes)

@@ -8,6 +8,7 @@ doubling to the larger ones; the kernel's fields are named by these symbols (``G
 ``CyGeBu`` = Cy Ge Bu: the contact outputs y = Cy x per unit end input). The arrays are kept
 here under the names of the fields they back (the checkpoint fingerprint is taken over them).
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -24,10 +25,24 @@ from .stepper_options import StepperOptions
 __all__ = ["KernelModel", "contact_law", "node_count"]
 
 # the keys of modal_form.modal_arrays and the bs_model fields they fill
-_MODAL_FIELDS = {"Lam": "Phi_blocks", "Gsum": "GsBu_modal", "Geum": "GeBu_modal", "Gsrm": "GsBu_Ur_modal",
-                 "Germ": "GeBu_Ur_modal", "glm": "load_response_modal", "Gefm": "Ge_disc_modal",
-                 "Gsfm": "Gs_disc_modal", "A2m": "A_accel_modal", "Tq": "T_disc_q", "Tv": "T_disc_v",
-                 "Cm": "C_modal", "T": "T", "Ti": "T_inv", "Un": "Un", "Uv": "Uv"}
+_MODAL_FIELDS = {
+    "Lam": "Phi_blocks",
+    "Gsum": "GsBu_modal",
+    "Geum": "GeBu_modal",
+    "Gsrm": "GsBu_Ur_modal",
+    "Germ": "GeBu_Ur_modal",
+    "glm": "load_response_modal",
+    "Gefm": "Ge_disc_modal",
+    "Gsfm": "Gs_disc_modal",
+    "A2m": "A_accel_modal",
+    "Tq": "T_disc_q",
+    "Tv": "T_disc_v",
+    "Cm": "C_modal",
+    "T": "T",
+    "Ti": "T_inv",
+    "Un": "Un",
+    "Uv": "Uv",
+}
 
 
 def contact_law(system):
@@ -85,8 +100,9 @@ class KernelModel:
         self.inputs_per_node = _inputs_per_node(system, self.unilateral, self.gap)
         unknowns = self.inputs_per_node * nc
         fit = KernelSizes.fitting(n, nd, nc, unknowns, len(masses))
-        if sizes is not None and not (n <= sizes.maxn and nd <= sizes.maxnd and nc <= sizes.maxnc
-                                      and unknowns + len(masses) <= sizes.maxm):
+        if sizes is not None and not (
+            n <= sizes.maxn and nd <= sizes.maxnd and nc <= sizes.maxnc and unknowns + len(masses) <= sizes.maxm
+        ):
             raise ParameterError("sizes", sizes, f"must hold the model (e.g. {fit})")
         self.sizes = fit if sizes is None else sizes
         self.h0 = float(h0)
@@ -114,15 +130,33 @@ class KernelModel:
         disc = system.disc
         self.phi_load = np.concatenate([np.zeros(nd), system.phi_load])
         W = np.array(disc._mass_W).reshape(len(masses), nd) if masses else np.zeros((1, nd))
-        m = Model(n_modes=n, n_disc_modes=nd, n_nodes=nc, inputs_per_node=k, n_masses=len(masses),
-                  n_levels=o.levels, law_id=ident, unilateral=int(self.unilateral))
-        for name, a in (("Wn_cm", system.Wn.T), ("Vt_cm", system.Vt.T), ("Bu", self.Bu), ("k_normal", system.kn),
-                        ("c_normal", system.cn), ("k_tangential", system.kt), ("c_tangential", system.ct),
-                        ("radii", system.radii), ("law_params", [float(getattr(law.friction, p)) for p in names]),
-                        ("phi_load", self.phi_load), ("mass_amplitudes", W), ("G_pair", disc._G),
-                        ("two_zeta_omega", 2.0 * disc.zeta * disc.omega),
-                        ("mass", [mm.mass for mm in masses] or [0.0]),
-                        ("mass_angle0", [mm.angle for mm in masses] or [0.0])):
+        m = Model(
+            n_modes=n,
+            n_disc_modes=nd,
+            n_nodes=nc,
+            inputs_per_node=k,
+            n_masses=len(masses),
+            n_levels=o.levels,
+            law_id=ident,
+            unilateral=int(self.unilateral),
+        )
+        for name, a in (
+            ("Wn_cm", system.Wn.T),
+            ("Vt_cm", system.Vt.T),
+            ("Bu", self.Bu),
+            ("k_normal", system.kn),
+            ("c_normal", system.cn),
+            ("k_tangential", system.kt),
+            ("c_tangential", system.ct),
+            ("radii", system.radii),
+            ("law_params", [float(getattr(law.friction, p)) for p in names]),
+            ("phi_load", self.phi_load),
+            ("mass_amplitudes", W),
+            ("G_pair", disc._G),
+            ("two_zeta_omega", 2.0 * disc.zeta * disc.omega),
+            ("mass", [mm.mass for mm in masses] or [0.0]),
+            ("mass_angle0", [mm.angle for mm in masses] or [0.0]),
+        ):
             setattr(m, name, self._keep(name, a))
         if self.gap is not None:
             m.gap = self._keep("gap", self.gap)
@@ -167,8 +201,9 @@ class KernelModel:
             M, C, K = M.copy(), C.copy(), K.copy()
             M[:nd, :nd], C[:nd, :nd], K[:nd, :nd] = s.disc.with_masses(()).structural_matrices(speed)
         if not np.allclose(M, np.eye(s.n), rtol=0, atol=1e-12):
-            raise ParameterError("disc.modal_file", "mass matrix",
-                                 "the exponential solver needs mass-normalised modes (M = I)")
+            raise ParameterError(
+                "disc.modal_file", "mass matrix", "the exponential solver needs mass-normalised modes (M = I)"
+            )
         Cc, Kc = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)  # the springs and dampers
         K, C = K + Kc, C + Cc
         n = s.n
@@ -203,15 +238,24 @@ class KernelModel:
         for Phi, Gs, Ge in levels:
             GeBu, G0Bu = Ge @ Bu, (Gs + Ge) @ Bu
             # column-major ("transposed") where the kernel multiplies in axpy form
-            for k, a in (("Phi", Phi.T), ("GsBu", (Gs @ Bu).T), ("GeBu", GeBu.T), ("Gs", Gs.T),
-                         ("Ge", Ge.T), ("CyGeBu", Cy @ GeBu), ("CyGe_disc", Cy @ Ge[:, :nd]),
-                         ("load_response", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
-                         ("G0Bu", G0Bu.T), ("CyG0Bu", Cy @ G0Bu),
-                         ("CyGeBu_cm", (Cy @ GeBu).T), ("CyG0Bu_cm", (Cy @ G0Bu).T),
-                         ("Lr", (Cy @ GeBu[:, :nc]) @ Ur if Ur.size else np.zeros(1)),
-                         ("GsBu_Ur", ((Gs @ Bu[:, :nc]) @ Ur).T if Ur.size else np.zeros(1)),
-                         ("GeBu_Ur", (GeBu[:, :nc] @ Ur).T if Ur.size else np.zeros(1)),
-                         ("G0_disc", (Gs + Ge)[:, :nd].T)):
+            for k, a in (
+                ("Phi", Phi.T),
+                ("GsBu", (Gs @ Bu).T),
+                ("GeBu", GeBu.T),
+                ("Gs", Gs.T),
+                ("Ge", Ge.T),
+                ("CyGeBu", Cy @ GeBu),
+                ("CyGe_disc", Cy @ Ge[:, :nd]),
+                ("load_response", np.stack([Gs @ self.phi_load, Ge @ self.phi_load])),
+                ("G0Bu", G0Bu.T),
+                ("CyG0Bu", Cy @ G0Bu),
+                ("CyGeBu_cm", (Cy @ GeBu).T),
+                ("CyG0Bu_cm", (Cy @ G0Bu).T),
+                ("Lr", (Cy @ GeBu[:, :nc]) @ Ur if Ur.size else np.zeros(1)),
+                ("GsBu_Ur", ((Gs @ Bu[:, :nc]) @ Ur).T if Ur.size else np.zeros(1)),
+                ("GeBu_Ur", (GeBu[:, :nc] @ Ur).T if Ur.size else np.zeros(1)),
+                ("G0_disc", (Gs + Ge)[:, :nd].T),
+            ):
                 stack.setdefault(k, []).append(a)
         for k, a in stack.items():
             setattr(self.model, k, self._keep(k, np.stack(a)))
@@ -239,8 +283,9 @@ class KernelModel:
             return False
         (A, levels), s = self.modal_pending, self.system
         self.modal_pending = None
-        modal = modal_arrays(A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.inputs_per_node > 2,
-                             s.nd if s.disc.masses else 0)
+        modal = modal_arrays(
+            A, levels, self.Bu, self.Ur, self.phi_load, self.Cy, self.inputs_per_node > 2, s.nd if s.disc.masses else 0
+        )
         self.model.modal = int(modal is not None)
         for k, a in (modal or {}).items():
             setattr(self.model, _MODAL_FIELDS[k], self._keep(_MODAL_FIELDS[k], a))

@@ -16,6 +16,7 @@ input name), the same graph the co-simulation master uses. :func:`pin_on_disc_gr
 builds the three models and the connections for a :class:`PinOnDisc`, and
 :func:`second_order_form` returns (M, C, K) of the coupled system (eq. 4.18).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -26,8 +27,16 @@ from ..components.fmu_units import DiscUnit, FrictionInterfaceUnit, PinUnit
 from ..errors import ParameterError
 from .pin_on_disc import PinOnDisc
 
-__all__ = ["StateSpace", "connect", "pin_on_disc_graph", "contact_loop_connections", "linear_model",
-           "second_order_form", "state_space_structure", "second_order_blocks"]
+__all__ = [
+    "StateSpace",
+    "connect",
+    "pin_on_disc_graph",
+    "contact_loop_connections",
+    "linear_model",
+    "second_order_form",
+    "state_space_structure",
+    "second_order_blocks",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,8 +58,12 @@ class StateSpace:
 
     def __post_init__(self):
         n, m, p = len(self.states), len(self.inputs), len(self.outputs)
-        for key, mat, shape in (("A", self.A, (n, n)), ("B", self.B, (n, m)), ("C", self.C, (p, n)),
-                                ("D", self.D, (p, m))):
+        for key, mat, shape in (
+            ("A", self.A, (n, n)),
+            ("B", self.B, (n, m)),
+            ("C", self.C, (p, n)),
+            ("D", self.D, (p, m)),
+        ):
             if np.shape(mat) != shape:
                 raise ParameterError(f"{self.name}.{key}", np.shape(mat), f"must have shape {shape}")
         for key, names in (("states", self.states), ("inputs", self.inputs), ("outputs", self.outputs)):
@@ -77,29 +90,51 @@ def _disc_model(s: PinOnDisc) -> StateSpace:
     A, B = unit.state_space(s.drive.speed(0.0), s.drive.acceleration(0.0), 0.0)
     Cm = unit.output_matrix()
     states = [f"disc.q{lab}" for lab in s.disc.labels] + [f"disc.dq{lab}" for lab in s.disc.labels]
-    outs = (_node_names("disc.w", nc) + _node_names("disc.dw", nc) + _node_names("disc.v", nc)
-            + _node_names("disc.dv", nc))
-    return StateSpace(A, B, Cm, np.zeros((4 * nc, 2 * nc)), tuple(states),
-                      tuple(_node_names("disc.f_n", nc) + _node_names("disc.f_t", nc)), tuple(outs),
-                      ("m kg^0.5",) * nd + ("m/s kg^0.5",) * nd, ("N",) * (2 * nc),
-                      _motion_units(nc, 2),
-                      name="disc", parameters={"speed_rad_per_s": s.drive.speed(0.0)})
+    outs = (
+        _node_names("disc.w", nc) + _node_names("disc.dw", nc) + _node_names("disc.v", nc) + _node_names("disc.dv", nc)
+    )
+    return StateSpace(
+        A,
+        B,
+        Cm,
+        np.zeros((4 * nc, 2 * nc)),
+        tuple(states),
+        tuple(_node_names("disc.f_n", nc) + _node_names("disc.f_t", nc)),
+        tuple(outs),
+        ("m kg^0.5",) * nd + ("m/s kg^0.5",) * nd,
+        ("N",) * (2 * nc),
+        _motion_units(nc, 2),
+        name="disc",
+        parameters={"speed_rad_per_s": s.drive.speed(0.0)},
+    )
 
 
 def _pin_model(s: PinOnDisc) -> StateSpace:
     """The pin's co-simulation block (the pin FMU's model)."""
     n, nc = s.np_, s.contact.nodes
-    unit = PinUnit(s.pin, s.pin.contact_points(s.zeta, s.contact.location, s.contact.inclination_deg),
-                   s.contact.alpha)
+    unit = PinUnit(s.pin, s.pin.contact_points(s.zeta, s.contact.location, s.contact.inclination_deg), s.contact.alpha)
     A, B = unit.state_space()
     Cm = unit.output_matrix()
     states = [f"pin.q{k + 1}" for k in range(n)] + [f"pin.dq{k + 1}" for k in range(n)]
-    outs = (_node_names("pin.u_x", nc) + _node_names("pin.du_x", nc) + _node_names("pin.u_y", nc)
-            + _node_names("pin.du_y", nc))
-    return StateSpace(A, B, Cm, np.zeros((4 * nc, 2 * nc + 1)), tuple(states),
-                      tuple(_node_names("pin.f_x", nc) + _node_names("pin.f_y", nc) + ["pin.static_load"]),
-                      tuple(outs), ("m kg^0.5",) * n + ("m/s kg^0.5",) * n, ("N",) * (2 * nc + 1),
-                      _motion_units(nc, 2), name="pin")
+    outs = (
+        _node_names("pin.u_x", nc)
+        + _node_names("pin.du_x", nc)
+        + _node_names("pin.u_y", nc)
+        + _node_names("pin.du_y", nc)
+    )
+    return StateSpace(
+        A,
+        B,
+        Cm,
+        np.zeros((4 * nc, 2 * nc + 1)),
+        tuple(states),
+        tuple(_node_names("pin.f_x", nc) + _node_names("pin.f_y", nc) + ["pin.static_load"]),
+        tuple(outs),
+        ("m kg^0.5",) * n + ("m/s kg^0.5",) * n,
+        ("N",) * (2 * nc + 1),
+        _motion_units(nc, 2),
+        name="pin",
+    )
 
 
 def _contact_model(s: PinOnDisc, mu0: float, dmu_dv: float, static_force: np.ndarray) -> StateSpace:
@@ -108,15 +143,35 @@ def _contact_model(s: PinOnDisc, mu0: float, dmu_dv: float, static_force: np.nda
     nc = s.contact.nodes
     unit = FrictionInterfaceUnit(s.contact, s.pin.depth)
     D = unit.jacobian(np.full(nc, mu0), static_force * dmu_dv / s.reference_speed(0.0))
-    inputs = (_node_names("disc.w", nc) + _node_names("disc.dw", nc) + _node_names("disc.v", nc)
-              + _node_names("disc.dv", nc) + _node_names("pin.u_x", nc) + _node_names("pin.du_x", nc)
-              + _node_names("pin.u_y", nc) + _node_names("pin.du_y", nc))
+    inputs = (
+        _node_names("disc.w", nc)
+        + _node_names("disc.dw", nc)
+        + _node_names("disc.v", nc)
+        + _node_names("disc.dv", nc)
+        + _node_names("pin.u_x", nc)
+        + _node_names("pin.du_x", nc)
+        + _node_names("pin.u_y", nc)
+        + _node_names("pin.du_y", nc)
+    )
     inputs = tuple(f"contact.{nm}" for nm in inputs)
-    outs = tuple(f"contact.{nm}" for nm in _node_names("f_n", nc) + _node_names("f_t", nc)
-                 + _node_names("f_x", nc) + _node_names("f_y", nc))
-    return StateSpace(np.zeros((0, 0)), np.zeros((0, 8 * nc)), np.zeros((4 * nc, 0)), D, (), inputs, outs,
-                      (), _motion_units(nc, 4), ("N",) * (4 * nc),
-                      name="contact", parameters={"mu0": mu0, "dmu_dV": dmu_dv})
+    outs = tuple(
+        f"contact.{nm}"
+        for nm in _node_names("f_n", nc) + _node_names("f_t", nc) + _node_names("f_x", nc) + _node_names("f_y", nc)
+    )
+    return StateSpace(
+        np.zeros((0, 0)),
+        np.zeros((0, 8 * nc)),
+        np.zeros((4 * nc, 0)),
+        D,
+        (),
+        inputs,
+        outs,
+        (),
+        _motion_units(nc, 4),
+        ("N",) * (4 * nc),
+        name="contact",
+        parameters={"mu0": mu0, "dmu_dV": dmu_dv},
+    )
 
 
 def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slope: bool = False):
@@ -147,7 +202,7 @@ def pin_on_disc_graph(s: PinOnDisc, mu0: float | None = None, with_friction_slop
     law = s.contact.friction
     mu = float(law.mu(np.array(1.0))) if mu0 is None else float(mu0)
     slope = float(law.dmu(np.array(1.0))) if with_friction_slope else 0.0
-    q0 = s.sliding_initial_state(0.0)[:s.n]  # steady sliding equilibrium: the operating point
+    q0 = s.sliding_initial_state(0.0)[: s.n]  # steady sliding equilibrium: the operating point
     p0 = s.contact_state(0.0, q0, np.zeros(s.n)).normal_force
     models = [_disc_model(s), _pin_model(s), _contact_model(s, mu, slope, p0)]
     return models, contact_loop_connections(s.contact.nodes)
@@ -237,9 +292,20 @@ def connect(models: list[StateSpace], connections: list[tuple[str, str]], name: 
     su = sum((list(m.state_units) for m in models), [])
     uu = sum((list(m.input_units) for m in models), [])
     yu = sum((list(m.output_units) for m in models), [])
-    return StateSpace(Ac, Bc, Cc, Dc, tuple(states), tuple(inputs[k] for k in free), tuple(outputs),
-                      tuple(su), tuple(uu[k] for k in free) if uu else (), tuple(yu), name=name,
-                      parameters={m.name: m.parameters for m in models})
+    return StateSpace(
+        Ac,
+        Bc,
+        Cc,
+        Dc,
+        tuple(states),
+        tuple(inputs[k] for k in free),
+        tuple(outputs),
+        tuple(su),
+        tuple(uu[k] for k in free) if uu else (),
+        tuple(yu),
+        name=name,
+        parameters={m.name: m.parameters for m in models},
+    )
 
 
 def _block(mats):
@@ -248,7 +314,7 @@ def _block(mats):
     out = np.zeros((rows, cols))
     r = c = 0
     for m in mats:
-        out[r:r + m.shape[0], c:c + m.shape[1]] = m
+        out[r : r + m.shape[0], c : c + m.shape[1]] = m
         r += m.shape[0]
         c += m.shape[1]
     return out
@@ -294,8 +360,8 @@ def second_order_form(ss: StateSpace, n_disc: int, n_pin: int):
         M, C, K, each (n_disc + n_pin) square, disc modes first.
     """
     nd, npn = n_disc, n_pin
-    idx_q = np.r_[0:nd, 2 * nd:2 * nd + npn]
-    idx_v = np.r_[nd:2 * nd, 2 * nd + npn:2 * (nd + npn)]
+    idx_q = np.r_[0:nd, 2 * nd : 2 * nd + npn]
+    idx_v = np.r_[nd : 2 * nd, 2 * nd + npn : 2 * (nd + npn)]
     return second_order_blocks(ss.A, idx_q, idx_v)
 
 

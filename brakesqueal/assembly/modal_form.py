@@ -8,6 +8,7 @@ matrices of eq. x1 = Phi x0 + Gs g0 + Ge g1 are transformed with T^-1. Used by
 :class:`.stepper.PinOnDiscStepper` at the speed of the propagators, also with mistuning masses
 (their columns in the modal basis: ``_kernel_mass.c``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -52,8 +53,16 @@ def real_eigenbasis(A: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return T, np.linalg.inv(T)
 
 
-def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load: np.ndarray,
-                 Cy: np.ndarray, tangential: bool, nd_masses: int = 0) -> dict | None:
+def modal_arrays(
+    A: np.ndarray,
+    levels,
+    Bu: np.ndarray,
+    Ur: np.ndarray,
+    phi_load: np.ndarray,
+    Cy: np.ndarray,
+    tangential: bool,
+    nd_masses: int = 0,
+) -> dict | None:
     """The kernel's modal arrays (stacked over the step levels, column-major where it multiplies
     in axpy form): per level the 2 x 2 blocks of T^-1 Phi T and the input matrices of
     x1 = Phi x0 + Gs g0 + Ge g1 transformed with T^-1; the contact outputs Cm = (R Cy) T with
@@ -99,7 +108,7 @@ def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load
         Pm = Ti @ Phi @ T
         if np.max(np.abs(Pm[~mask])) > BLOCK_TOLERANCE * np.max(np.abs(Pm)):
             return None
-        out["Lam"].append(np.concatenate([Pm[p:p + 2, p:p + 2].ravel() for p in range(0, N2, 2)]))
+        out["Lam"].append(np.concatenate([Pm[p : p + 2, p : p + 2].ravel() for p in range(0, N2, 2)]))
         Gsm, Gem = Ti @ Gs, Ti @ Ge
         out["Gsum"].append((Gsm @ Bu).T)
         out["Geum"].append((Gem @ Bu).T)
@@ -112,9 +121,9 @@ def modal_arrays(A: np.ndarray, levels, Bu: np.ndarray, Ur: np.ndarray, phi_load
     arrays = {k: np.stack(v) for k, v in out.items() if v}
     n = N2 // 2
     if nd_masses:
-        arrays.update(A2m=(A[n:, :] @ T)[:nd_masses], Tq=T[:nd_masses], Tv=T[n:n + nd_masses])
+        arrays.update(A2m=(A[n:, :] @ T)[:nd_masses], Tq=T[:nd_masses], Tv=T[n : n + nd_masses])
     Un, Rn = factor_rows(Cy[:nc, :n])  # delta = Wn q
-    Uv, Rv = factor_rows(Cy[3 * nc:, n:])  # s' = Vt q'
+    Uv, Rv = factor_rows(Cy[3 * nc :, n:])  # s' = Vt q'
     Z = np.zeros_like(Rn)
     blocks = [np.hstack([Rn, Z]), np.hstack([Z, Rn]), np.hstack([np.zeros_like(Rv), Rv])]
     if tangential:

@@ -9,6 +9,7 @@ progress bar can be shown and Ctrl-C returns what was done. Numerical trouble (a
 runaway sample, :class:`.exponential_run.DivergenceGuard`; the integrator failing) stops the
 run: :class:`~brakesqueal.errors.RunStopped` carries the samples up to the last good one.
 """
+
 from __future__ import annotations
 
 import time
@@ -26,8 +27,9 @@ __all__ = ["SimulationOptions", "SimulationResult", "simulate", "CHANNELS"]
 
 
 @blas_threads()  # small solves at every right-hand side (brakesqueal._threads)
-def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions(),
-             x0: np.ndarray | None = None) -> SimulationResult:
+def simulate(
+    system: PinOnDisc, options: SimulationOptions = SimulationOptions(), x0: np.ndarray | None = None
+) -> SimulationResult:
     """Integrate eq. (5.3) from the static equilibrium (or ``x0``) to ``options.stop_time``.
 
     Parameters
@@ -93,16 +95,34 @@ def simulate(system: PinOnDisc, options: SimulationOptions = SimulationOptions()
     return _finish(system, options, np.concatenate(ts), np.vstack(xs), chunk, run, stop)
 
 
-def _finish(system: PinOnDisc, options: SimulationOptions, t: np.ndarray, X: np.ndarray, chunk: "_ScipyChunks",
-            run: tuple, stop: tuple | None) -> SimulationResult:
+def _finish(
+    system: PinOnDisc,
+    options: SimulationOptions,
+    t: np.ndarray,
+    X: np.ndarray,
+    chunk: "_ScipyChunks",
+    run: tuple,
+    stop: tuple | None,
+) -> SimulationResult:
     """The result of the samples ``t``, ``X`` (``run``: wall time, interrupted, contact-loss
     time); :class:`~brakesqueal.errors.RunStopped` carrying it if the run stopped."""
     wall, interrupted, lost_time = run
     n = system.n
     q, qd = X[:, :n], X[:, n:]
-    result = SimulationResult(t, q, qd, derive_channels(system, t, q, qd), chunk.nfev, chunk.njev, wall,
-                              interrupted, lost_time is not None, lost_time, bool(system.contact.unilateral),
-                              {"method": options.method, "rtol": options.rtol})
+    result = SimulationResult(
+        t,
+        q,
+        qd,
+        derive_channels(system, t, q, qd),
+        chunk.nfev,
+        chunk.njev,
+        wall,
+        interrupted,
+        lost_time is not None,
+        lost_time,
+        bool(system.contact.unilateral),
+        {"method": options.method, "rtol": options.rtol},
+    )
     if stop is not None:
         raise RunStopped(stop[0], stop[1], float(np.linalg.norm(X[-1])), stop[2], result, float(t[-1]))
     return result
@@ -126,12 +146,20 @@ class _ScipyChunks:
         """From state x at t0 to t1, output at ``samples`` (and t1): the times, states up to the
         last good one, and the stop (None, or (status, time, reason))."""
         o, rhs, stop = self.options, self.rhs, None
-        t_eval = samples if samples.size and np.isclose(samples[-1], t1, rtol=0, atol=1e-15) \
-            else np.append(samples, t1)
+        t_eval = samples if samples.size and np.isclose(samples[-1], t1, rtol=0, atol=1e-15) else np.append(samples, t1)
         t_eval[-1] = t1
         with np.errstate(all="ignore"):
-            sol = solve_ivp(rhs, (t0, t1), x, method=o.method, t_eval=t_eval, rtol=o.rtol, atol=self.atol,
-                            max_step=o.max_step, **self.kw)
+            sol = solve_ivp(
+                rhs,
+                (t0, t1),
+                x,
+                method=o.method,
+                t_eval=t_eval,
+                rtol=o.rtol,
+                atol=self.atol,
+                max_step=o.max_step,
+                **self.kw,
+            )
         self.nfev += int(sol.nfev)
         self.njev += int(sol.njev)
         Y = sol.y.T
@@ -141,8 +169,11 @@ class _ScipyChunks:
             Y = Y[:k]
         elif sol.status < 0 or sol.t.size != t_eval.size:
             t_bad = rhs.first_bad if rhs.first_bad is not None else rhs.last_good
-            stop = ("diverged" if rhs.first_bad is not None else "failed", t_bad,
-                    f"integrator failed at t = {t_bad:.6g} s: {sol.message}")
+            stop = (
+                "diverged" if rhs.first_bad is not None else "failed",
+                t_bad,
+                f"integrator failed at t = {t_bad:.6g} s: {sol.message}",
+            )
         self.last = sol.y[:, -1]
         return sol.t, Y, stop
 

@@ -22,6 +22,7 @@ or springs stated in the pads' K.
 :class:`NodalBrake` offers the interface of :class:`.pin_on_disc.PinOnDisc` (the
 exponential stepper, the monolithic solver and the brake unit take either).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -64,8 +65,7 @@ class StatorBody:
         k = np.shape(self.normal)[0] if np.ndim(self.normal) == 2 else -1
         if m < 1 or k < 1:
             raise ParameterError(f"{self.name}.modes", np.shape(self.K), "K (m x m) and normal (k x m) needed")
-        for key, shape in (("C", (m, m)), ("K", (m, m)), ("normal", (k, m)), ("tangential", (k, m)),
-                           ("load", (m,))):
+        for key, shape in (("C", (m, m)), ("K", (m, m)), ("normal", (k, m)), ("tangential", (k, m)), ("load", (m,))):
             object.__setattr__(self, key, _array(f"{self.name}.{key}", getattr(self, key), shape))
 
     @property
@@ -113,8 +113,17 @@ class NodalBrake(PinOnDisc):
     :class:`~brakesqueal.components.contact.ContactLine` serves). ``centre``: index of the node
     whose disc velocity is the vibration output (default: the middle node of the first body)."""
 
-    def __init__(self, disc: Disc, bodies, node_sets, law, static_load: float, drive=None,
-                 disc_tangential_coupling: bool = False, centre: int | None = None):
+    def __init__(
+        self,
+        disc: Disc,
+        bodies,
+        node_sets,
+        law,
+        static_load: float,
+        drive=None,
+        disc_tangential_coupling: bool = False,
+        centre: int | None = None,
+    ):
         bodies, node_sets = tuple(bodies), tuple(node_sets)
         if not bodies or len(bodies) != len(node_sets):
             raise ParameterError("bodies", len(bodies), f"one NodeSet per body needed ({len(node_sets)} given)")
@@ -131,13 +140,16 @@ class NodalBrake(PinOnDisc):
         cat = lambda key: np.concatenate([getattr(ns, key) for ns in node_sets])  # noqa: E731
         self.radii, self.angles, self.faces = cat("radius"), cat("angle"), cat("face")
         offset = cat("offset")
-        self.force_law = ContactNodes(law, self.radii, cat("kn"), cat("cn"), cat("kt"), cat("ct"),
-                                      offset if np.any(offset) else None)
-        self.kn, self.cn, self.kt, self.ct = self.force_law.kn, self.force_law.cn, self.force_law.kt, \
-            self.force_law.ct
+        self.force_law = ContactNodes(
+            law, self.radii, cat("kn"), cat("cn"), cat("kt"), cat("ct"), offset if np.any(offset) else None
+        )
+        self.kn, self.cn, self.kt, self.ct = self.force_law.kn, self.force_law.cn, self.force_law.kt, self.force_law.ct
         self.phi_dn = self.faces[:, None] * disc.normal_shapes(self.radii, self.angles)
-        self.phi_dt = self.faces[:, None] * disc.tangential_shapes(self.radii, self.angles) \
-            if disc_tangential_coupling else np.zeros_like(self.phi_dn)
+        self.phi_dt = (
+            self.faces[:, None] * disc.tangential_shapes(self.radii, self.angles)
+            if disc_tangential_coupling
+            else np.zeros_like(self.phi_dn)
+        )
         self.Wn, self.Vt = self._kinematics()
         self.phi_load = np.concatenate([b.load for b in bodies])
         self.f_load = np.concatenate([np.zeros(self.nd), self.static_load * self.phi_load])
@@ -151,12 +163,12 @@ class NodalBrake(PinOnDisc):
         """(Wn, Vt): nodes x [disc modes, body modes] (module docstring)."""
         nc = self.radii.size
         Wn, Vt = np.zeros((nc, self.n)), np.zeros((nc, self.n))
-        Wn[:, :self.nd], Vt[:, :self.nd] = self.phi_dn, self.phi_dt
+        Wn[:, : self.nd], Vt[:, : self.nd] = self.phi_dn, self.phi_dt
         row, col = 0, self.nd
         for b in self.bodies:
             k, m = b.n_nodes, b.n_modes
-            Wn[row:row + k, col:col + m] = b.normal
-            Vt[row:row + k, col:col + m] = -b.tangential
+            Wn[row : row + k, col : col + m] = b.normal
+            Vt[row : row + k, col : col + m] = -b.tangential
             row, col = row + k, col + m
         return Wn, Vt
 
@@ -167,17 +179,34 @@ class NodalBrake(PinOnDisc):
         a = np.deg2rad(system.contact.inclination_deg)
         px, py = system.phi_px, system.phi_py
         _, Cp, Kp = system.pin.structural_matrices()
-        pin = StatorBody("pin", Cp, Kp, px * np.cos(a) - py * np.sin(a), px * np.sin(a) + py * np.cos(a),
-                         system.phi_load)
+        pin = StatorBody(
+            "pin", Cp, Kp, px * np.cos(a) - py * np.sin(a), px * np.sin(a) + py * np.cos(a), system.phi_load
+        )
         k = system.radii.size
         nodes = NodeSet(system.radii, np.zeros(k), np.ones(k), system.kn, system.cn, system.kt, system.ct)
-        return cls(system.disc, (pin,), (nodes,), system.contact, system.static_load, system.drive,
-                   system.disc_tangential_coupling, centre=system.centre)
+        return cls(
+            system.disc,
+            (pin,),
+            (nodes,),
+            system.contact,
+            system.static_load,
+            system.drive,
+            system.disc_tangential_coupling,
+            centre=system.centre,
+        )
 
     def with_drive(self, drive) -> "NodalBrake":
         """The same brake under another drive."""
-        return NodalBrake(self.disc, self.bodies, self.node_sets, self.contact, self.static_load, drive,
-                          self.disc_tangential_coupling, self.centre)
+        return NodalBrake(
+            self.disc,
+            self.bodies,
+            self.node_sets,
+            self.contact,
+            self.static_load,
+            drive,
+            self.disc_tangential_coupling,
+            self.centre,
+        )
 
     # structural part ------------------------------------------------------------------
     def _bodies_matrices(self):
@@ -207,7 +236,11 @@ class NodalBrake(PinOnDisc):
 
     def describe(self) -> dict:
         """Derived quantities for reports."""
-        return {"disc_modes": self.nd, "body_modes": {b.name: b.n_modes for b in self.bodies},
-                "contact_nodes": int(self.radii.size), "faces": sorted({int(f) for f in self.faces}),
-                "total_normal_stiffness_N_per_m": float(self.kn.sum()),
-                "disc_tangential_coupling": self.disc_tangential_coupling}
+        return {
+            "disc_modes": self.nd,
+            "body_modes": {b.name: b.n_modes for b in self.bodies},
+            "contact_nodes": int(self.radii.size),
+            "faces": sorted({int(f) for f in self.faces}),
+            "total_normal_stiffness_N_per_m": float(self.kn.sum()),
+            "disc_tangential_coupling": self.disc_tangential_coupling,
+        }

@@ -7,6 +7,7 @@ with the disc blocks of :class:`~brakesqueal.components.disc.Disc`, the pin bloc
 :mod:`brakesqueal.components.contact`. For constant mu and a non-rotating disc the
 linear part is eq. (4.18); :meth:`PinOnDisc.linear_matrices` returns it.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -40,8 +41,15 @@ class PinOnDisc:
     """Assembled system. ``disc_tangential_coupling`` includes the disc's in-plane surface
     motion at the contact (plate rotation); eq. (5.3) of the thesis leaves it out."""
 
-    def __init__(self, disc: Disc, pin: Pin, contact: ContactLine, static_load: float = STATIC_LOAD,
-                 drive=None, disc_tangential_coupling: bool = False):
+    def __init__(
+        self,
+        disc: Disc,
+        pin: Pin,
+        contact: ContactLine,
+        static_load: float = STATIC_LOAD,
+        drive=None,
+        disc_tangential_coupling: bool = False,
+    ):
         self.disc, self.pin, self.contact = disc, pin, contact
         self.static_load = check_nonnegative("load.static_load", static_load, "N")
         self.drive = drive if drive is not None else ConstantSpeed()
@@ -56,8 +64,7 @@ class PinOnDisc:
         self.kn, self.cn, self.kt, self.ct = law.kn, law.cn, law.kt, law.ct
         th = np.zeros_like(self.radii)
         self.phi_dn = disc.normal_shapes(self.radii, th)
-        self.phi_dt = disc.tangential_shapes(self.radii, th) if disc_tangential_coupling \
-            else np.zeros_like(self.phi_dn)
+        self.phi_dt = disc.tangential_shapes(self.radii, th) if disc_tangential_coupling else np.zeros_like(self.phi_dn)
         self.phi_px, self.phi_py = self.pin_contact_shapes(contact.inclination_deg, contact.location)
         self.phi_load = pin.point_shapes(pin.load_point)[0, :, 0]
         # compression and slip v_d - v_p per unit q
@@ -126,8 +133,8 @@ class PinOnDisc:
         _, _, K = self.linear_matrices(mu, speed=self.drive.speed(0.0))
         q0 = np.linalg.solve(K, self.f_load)
         qd0 = np.zeros(self.n)
-        row = -self.Vt[self.centre, self.nd:]  # pin tangential velocity per unit q_p'
-        qd0[self.nd:] = perturbation * row / (row @ row)
+        row = -self.Vt[self.centre, self.nd :]  # pin tangential velocity per unit q_p'
+        qd0[self.nd :] = perturbation * row / (row @ row)
         return np.concatenate([q0, qd0])
 
     def reference_speed(self, t: float) -> np.ndarray:
@@ -138,8 +145,7 @@ class PinOnDisc:
     def contact_state(self, t: float, q: np.ndarray, qd: np.ndarray) -> ContactState:
         """Per-node contact quantities at (t, q, q')."""
         delta = self.Wn @ q
-        P, T, mu, vrel, _ = self.force_law.forces(self.drive.speed(t), delta, self.Wn @ qd, self.Vt @ q,
-                                                  self.Vt @ qd)
+        P, T, mu, vrel, _ = self.force_law.forces(self.drive.speed(t), delta, self.Wn @ qd, self.Vt @ q, self.Vt @ qd)
         return ContactState(delta, P, vrel, mu, mu * P, T)
 
     def _linear_parts(self, t):
@@ -171,8 +177,9 @@ class PinOnDisc:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self._linear_parts(t)
-        P, T, mu, _, _ = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
-                                               self.Vt @ qd)
+        P, T, mu, _, _ = self.force_law.forces(
+            self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q, self.Vt @ qd
+        )
         force = self.f_load - C @ qd - K @ q - self.Wn.T @ P - self.Vt.T @ (mu * P + T)
         acc = force if M is None else np.linalg.solve(M, force)
         return np.concatenate([qd, acc])
@@ -186,8 +193,9 @@ class PinOnDisc:
         P, _, mu, vrel, v0 = self.force_law.forces(self.drive.speed(t), delta, ddelta, self.Vt @ q, self.Vt @ qd)
         on = self.force_law.in_contact(delta, ddelta)  # nodes out of contact carry no force
         kn, cn = self.force_law.normal_tangent(delta, ddelta)
-        Cc, Kc = contact_matrices(self.Wn, self.Vt, kn, cn, self.kt * on, self.ct * on, mu,
-                                  self.force_law.friction_damping(P, vrel, v0))
+        Cc, Kc = contact_matrices(
+            self.Wn, self.Vt, kn, cn, self.kt * on, self.ct * on, mu, self.force_law.friction_damping(P, vrel, v0)
+        )
         dq = -K - Kc
         dv = -C - Cc
         if M is not None:
@@ -209,8 +217,13 @@ class PinOnDisc:
         Ks = 0.5 * (K + K.T)
         q, qd = np.asarray(q, float), np.asarray(qd, float)
         delta, slip = q @ self.Wn.T, q @ self.Vt.T
-        e = (0.5 * np.sum(qd * qd, axis=-1) + 0.5 * np.sum((q @ Ks) * q, axis=-1)
-             + 0.5 * np.sum(self.kn * delta**2, axis=-1) + 0.5 * np.sum(self.kt * slip**2, axis=-1) - q @ self.f_load)
+        e = (
+            0.5 * np.sum(qd * qd, axis=-1)
+            + 0.5 * np.sum((q @ Ks) * q, axis=-1)
+            + 0.5 * np.sum(self.kn * delta**2, axis=-1)
+            + 0.5 * np.sum(self.kt * slip**2, axis=-1)
+            - q @ self.f_load
+        )
         return float(e) if np.ndim(e) == 0 else e
 
     def power(self, t, q: np.ndarray, qd: np.ndarray):
@@ -227,8 +240,11 @@ class PinOnDisc:
         p_fric = -np.sum(mu * P * dslip, axis=-1)
         _, C, K = self.structural_matrices(t)
         Csym = 0.5 * (C + C.T)
-        p_diss = (np.sum((qd @ Csym) * qd, axis=-1) + np.sum(self.cn * ddelta**2, axis=-1)
-                  + np.sum(self.ct * dslip**2, axis=-1))
+        p_diss = (
+            np.sum((qd @ Csym) * qd, axis=-1)
+            + np.sum(self.cn * ddelta**2, axis=-1)
+            + np.sum(self.ct * dslip**2, axis=-1)
+        )
         # the skew-symmetric parts of C (E) do no work; K's skew part (rotating damping) does
         p_diss = p_diss + np.sum((qd @ (0.5 * (K - K.T))) * q, axis=-1)
         if q.ndim == 1:
@@ -242,8 +258,10 @@ class PinOnDisc:
 
     def describe(self) -> dict:
         """Derived quantities for reports."""
-        return {"disc_modes": self.nd, "pin_modes": self.np_, "contact_radii_m": self.radii.tolist(),
-                "total_normal_stiffness_N_per_m": float(self.kn.sum()),
-                "disc_tangential_coupling": self.disc_tangential_coupling}
-
-
+        return {
+            "disc_modes": self.nd,
+            "pin_modes": self.np_,
+            "contact_radii_m": self.radii.tolist(),
+            "total_normal_stiffness_N_per_m": float(self.kn.sum()),
+            "disc_tangential_coupling": self.disc_tangential_coupling,
+        }

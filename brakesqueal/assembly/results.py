@@ -7,6 +7,7 @@ first-order-hold inputs, the nodal contact and friction forces implicit at the e
 ODE of :meth:`PinOnDisc.rhs` with the analytic Jacobian (``method`` picks scipy's integrator).
 The former name of the kernel, ``"fast"``, is refused with the new one in the message.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -19,8 +20,7 @@ from ..schema import Param, ParamTable
 from .pin_on_disc import PinOnDisc
 from .stepper import StepperOptions
 
-__all__ = ["SimulationOptions", "SimulationResult", "CHANNELS", "derive_channels", "SIMULATION_PARAMS",
-           "MAX_CHUNKS"]
+__all__ = ["SimulationOptions", "SimulationResult", "CHANNELS", "derive_channels", "SIMULATION_PARAMS", "MAX_CHUNKS"]
 
 MAX_CHUNKS = 10**6
 
@@ -36,8 +36,10 @@ CHANNELS = {
     "friction_coefficient": ("-", "Friction coefficient at the contact centre"),
     "normal_force": ("N", "Total normal contact force (sum over nodes)"),
     "friction_force": ("N", "Total friction force on the pin (sum over nodes)"),
-    "min_node_normal_force": ("N", "Smallest nodal normal force of the spring-damper law (negative: "
-                                   "tension, or a node out of contact)"),
+    "min_node_normal_force": (
+        "N",
+        "Smallest nodal normal force of the spring-damper law (negative: tension, or a node out of contact)",
+    ),
     "nodes_in_contact": ("-", "Number of contact nodes carrying force"),
 }
 
@@ -97,8 +99,12 @@ class _SolverParam(Param):
             The value.
         """
         if value == "fast":
-            raise ParameterError(key or self.name, value, "must be one of 'exponential', 'scipy' (the compiled "
-                                 "kernel formerly called 'fast' is now solver = \"exponential\")")
+            raise ParameterError(
+                key or self.name,
+                value,
+                "must be one of 'exponential', 'scipy' (the compiled "
+                "kernel formerly called 'fast' is now solver = \"exponential\")",
+            )
         return super().check(value, key)
 
 
@@ -106,46 +112,153 @@ _O, _F = defaults_of(SimulationOptions), defaults_of(StepperOptions)
 _GUARD = "scope guard where physics gives only a sign"
 # the [simulation] keys of a scenario (defaults: SimulationOptions, and StepperOptions for the exponential
 # solver's max_step, min_step, force_rtol = rtol, force_atol = atol)
-SIMULATION_PARAMS = ParamTable("simulation", (
-    Param("stop_time", _O["stop_time"], "s", 0.0, 1e5, lo_open=True, sign="positive", doc="Simulated time",
-          source="a day and more of simulated time"),
-    Param("sample_rate", _O["sample_rate"], "Hz", 0.0, 1e9, lo_open=True, sign="positive",
-          doc="Output samples per second", source=_GUARD),
-    Param("method", _O["method"], kind="choice", choices=("BDF", "Radau", "LSODA", "RK45", "DOP853"),
-          doc="scipy solver: `LSODA`, `BDF`, `Radau` (analytic Jacobian) or `RK45`, `DOP853`; LSODA is 2-3x faster "
-          "than BDF here with the same results to 1e-5"),
-    Param("rtol", _O["rtol"], "-", 1e-14, 1.0, doc="Relative tolerance (solver = scipy; thesis Sec. 5.3 used 1e-5 "
-          "with ode45)",
-          source="below 1e-14 no integrator resolves a double"),
-    Param("atol_displacement", _O["atol_displacement"], "-", 0.0, 1.0, lo_open=True,
-          doc="Absolute tolerance on the modal displacements [m kg^0.5] (solver = scipy)", source=_GUARD),
-    Param("atol_velocity", _O["atol_velocity"], "-", 0.0, 1e3, lo_open=True,
-          doc="Absolute tolerance on the modal velocities [m/s kg^0.5] (solver = scipy)", source=_GUARD),
-    Param("chunks", _O["chunks"], kind="int", lo=1, hi=MAX_CHUNKS, doc="Integration chunks (progress, checkpoints)",
-          source=_GUARD),
-    Param("on_contact_loss", _O["on_contact_loss"], kind="choice", choices=("warn", "stop"),
-          doc="On a loss of contact: record it and go on, or stop"),
-    Param("initial_state", "rest", kind="choice", choices=("rest", "sliding"),
-          doc="`\"rest\"`: static equilibrium under N with the disc at rest, zero velocities (Sec. 5.4.1); "
-          "`\"sliding\"`: steady sliding equilibrium with a 1 um/s pin perturbation (no start-up transient)"),
-    _SolverParam("solver", _O["solver"], kind="choice", choices=("exponential", "scipy"),
-                 doc="`\"exponential\"`: the compiled stepping kernel, an exponential integrator "
-                 "(docs/exponential_solver.md); `\"scipy\"`: the reference, scipy's solve_ivp with `method`, "
-                 "`rtol`, `atol_*`"),
-    Param("max_step", _F["max_step"], "s", 0.0, 1.0, lo_open=True,
-          doc="Exponential solver: largest internal step h0 (the largest divisor of the sample interval not "
-          "above it)", source=_GUARD),
-    Param("min_step", _F["min_step"], "s", 0.0, 1.0, lo_open=True,
-          doc="Exponential solver: the force-error control refines the step down to this (one node's sliding "
-          "reversal then takes 1-2 steps); only where Newton fails does it go further, to h0 / 64", source=_GUARD),
-    Param("force_rtol", _F["rtol"], "-", 0.0, 1.0, lo_open=True,
-          doc="Exponential solver: tolerance on the nodal forces per step", source=_GUARD),
-    Param("force_atol", _F["atol"], "N", 0.0, 1e6, lo_open=True, doc="Exponential solver: absolute force tolerance",
-          source=_GUARD),
-    Param("checkpoint", False, kind="bool", doc="Exponential solver: keep a checkpoint in `<out>.checkpoint` "
-          "beside the output folder after every chunk; an interrupted run continues with `brakesqueal run FILE "
-          "--out DIR --resume`"),
-))
+SIMULATION_PARAMS = ParamTable(
+    "simulation",
+    (
+        Param(
+            "stop_time",
+            _O["stop_time"],
+            "s",
+            0.0,
+            1e5,
+            lo_open=True,
+            sign="positive",
+            doc="Simulated time",
+            source="a day and more of simulated time",
+        ),
+        Param(
+            "sample_rate",
+            _O["sample_rate"],
+            "Hz",
+            0.0,
+            1e9,
+            lo_open=True,
+            sign="positive",
+            doc="Output samples per second",
+            source=_GUARD,
+        ),
+        Param(
+            "method",
+            _O["method"],
+            kind="choice",
+            choices=("BDF", "Radau", "LSODA", "RK45", "DOP853"),
+            doc="scipy solver: `LSODA`, `BDF`, `Radau` (analytic Jacobian) or `RK45`, `DOP853`; LSODA is 2-3x faster "
+            "than BDF here with the same results to 1e-5",
+        ),
+        Param(
+            "rtol",
+            _O["rtol"],
+            "-",
+            1e-14,
+            1.0,
+            doc="Relative tolerance (solver = scipy; thesis Sec. 5.3 used 1e-5 with ode45)",
+            source="below 1e-14 no integrator resolves a double",
+        ),
+        Param(
+            "atol_displacement",
+            _O["atol_displacement"],
+            "-",
+            0.0,
+            1.0,
+            lo_open=True,
+            doc="Absolute tolerance on the modal displacements [m kg^0.5] (solver = scipy)",
+            source=_GUARD,
+        ),
+        Param(
+            "atol_velocity",
+            _O["atol_velocity"],
+            "-",
+            0.0,
+            1e3,
+            lo_open=True,
+            doc="Absolute tolerance on the modal velocities [m/s kg^0.5] (solver = scipy)",
+            source=_GUARD,
+        ),
+        Param(
+            "chunks",
+            _O["chunks"],
+            kind="int",
+            lo=1,
+            hi=MAX_CHUNKS,
+            doc="Integration chunks (progress, checkpoints)",
+            source=_GUARD,
+        ),
+        Param(
+            "on_contact_loss",
+            _O["on_contact_loss"],
+            kind="choice",
+            choices=("warn", "stop"),
+            doc="On a loss of contact: record it and go on, or stop",
+        ),
+        Param(
+            "initial_state",
+            "rest",
+            kind="choice",
+            choices=("rest", "sliding"),
+            doc='`"rest"`: static equilibrium under N with the disc at rest, zero velocities (Sec. 5.4.1); '
+            '`"sliding"`: steady sliding equilibrium with a 1 um/s pin perturbation (no start-up transient)',
+        ),
+        _SolverParam(
+            "solver",
+            _O["solver"],
+            kind="choice",
+            choices=("exponential", "scipy"),
+            doc='`"exponential"`: the compiled stepping kernel, an exponential integrator '
+            '(docs/exponential_solver.md); `"scipy"`: the reference, scipy\'s solve_ivp with `method`, '
+            "`rtol`, `atol_*`",
+        ),
+        Param(
+            "max_step",
+            _F["max_step"],
+            "s",
+            0.0,
+            1.0,
+            lo_open=True,
+            doc="Exponential solver: largest internal step h0 (the largest divisor of the sample interval not "
+            "above it)",
+            source=_GUARD,
+        ),
+        Param(
+            "min_step",
+            _F["min_step"],
+            "s",
+            0.0,
+            1.0,
+            lo_open=True,
+            doc="Exponential solver: the force-error control refines the step down to this (one node's sliding "
+            "reversal then takes 1-2 steps); only where Newton fails does it go further, to h0 / 64",
+            source=_GUARD,
+        ),
+        Param(
+            "force_rtol",
+            _F["rtol"],
+            "-",
+            0.0,
+            1.0,
+            lo_open=True,
+            doc="Exponential solver: tolerance on the nodal forces per step",
+            source=_GUARD,
+        ),
+        Param(
+            "force_atol",
+            _F["atol"],
+            "N",
+            0.0,
+            1e6,
+            lo_open=True,
+            doc="Exponential solver: absolute force tolerance",
+            source=_GUARD,
+        ),
+        Param(
+            "checkpoint",
+            False,
+            kind="bool",
+            doc="Exponential solver: keep a checkpoint in `<out>.checkpoint` "
+            "beside the output folder after every chunk; an interrupted run continues with `brakesqueal run FILE "
+            "--out DIR --resume`",
+        ),
+    ),
+)
 
 
 @dataclass
@@ -187,10 +300,10 @@ def derive_channels(system: PinOnDisc, t, q, qd, friction_scale: float = 1.0) ->
         Channel name -> array over the samples (units in :data:`CHANNELS`).
     """
     c = system.centre
-    dn = q[:, :system.nd] @ system.phi_dn[c]
-    vn = qd[:, :system.nd] @ system.phi_dn[c]
-    vp_row = -system.Vt[c, system.nd:]  # the stator's tangential displacement at the node (Vt = [phi_dt, -v_p])
-    qp, qpd = q[:, system.nd:], qd[:, system.nd:]
+    dn = q[:, : system.nd] @ system.phi_dn[c]
+    vn = qd[:, : system.nd] @ system.phi_dn[c]
+    vp_row = -system.Vt[c, system.nd :]  # the stator's tangential displacement at the node (Vt = [phi_dt, -v_p])
+    qp, qpd = q[:, system.nd :], qd[:, system.nd :]
     delta, ddelta = q @ system.Wn.T, qd @ system.Wn.T
     om = np.array([system.drive.speed(tt) for tt in t])
     Pt, _, mu, vrel, _ = system.force_law.forces(om[:, None], delta, ddelta, q @ system.Vt.T, qd @ system.Vt.T)

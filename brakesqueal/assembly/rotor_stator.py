@@ -15,6 +15,7 @@ spring k / dashpot c attached to the disc point, with its own coordinate y:
 The travelling-wave content of the modes and the observer's sidebands (Secs. 2.3.1.2, 2.3.4):
 :mod:`brakesqueal.assembly.rotor_stator_waves` (its names re-exported here).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,9 +29,20 @@ from ..components.subsystem import StationarySubsystem
 from ..errors import check_choice, check_finite, check_nonnegative, check_positive
 from .rotor_stator_waves import classify_wave, observer_sidebands, wave_content
 
-__all__ = ["rotor_stator_matrices", "eigen", "RotorStatorModes", "wave_content", "classify_wave",
-           "stiffness_sweep", "SweepResult", "pure_wave_stiffness", "impulse_response",
-           "spectrum", "observer_sidebands", "MODELS"]
+__all__ = [
+    "rotor_stator_matrices",
+    "eigen",
+    "RotorStatorModes",
+    "wave_content",
+    "classify_wave",
+    "stiffness_sweep",
+    "SweepResult",
+    "pure_wave_stiffness",
+    "impulse_response",
+    "spectrum",
+    "observer_sidebands",
+    "MODELS",
+]
 
 MODELS = ("contact", "sprung")
 
@@ -40,8 +52,9 @@ def _phi(disc: Disc, sub: StationarySubsystem) -> np.ndarray:
     return disc.normal_shapes(np.array([sub.radius]), np.array([sub.angle]))[0]
 
 
-def rotor_stator_matrices(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
-                          model: str = "contact"):
+def rotor_stator_matrices(
+    disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0, model: str = "contact"
+):
     """(M, C, K) of the combined system in the stationary frame at disc speed ``speed``
     [rad/s]. ``model="contact"``: eqs. (2.11)-(2.14), disc coordinates only:
     M = I + m psi, C = E + c psi, K = F + J + k psi, psi = Phi Phi^T (eq. 2.10).
@@ -121,8 +134,9 @@ def _state_eig(M, C, K):
     return lam, V, A
 
 
-def eigen(disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0,
-          model: str = "contact") -> RotorStatorModes:
+def eigen(
+    disc: Disc, subsystem: StationarySubsystem | None, speed: float = 0.0, model: str = "contact"
+) -> RotorStatorModes:
     """Complex modes of the combined system (state-space eigenproblem of eq. 2.11), those with
     positive frequency, ascending; each vector scaled to unit norm of its disc part with its
     largest disc entry real > 0.
@@ -172,8 +186,9 @@ class SweepResult:
     n: int | None
 
 
-def stiffness_sweep(disc: Disc, subsystem: StationarySubsystem, speed: float, stiffnesses,
-                    n: int | None = None, model: str = "contact") -> SweepResult:
+def stiffness_sweep(
+    disc: Disc, subsystem: StationarySubsystem, speed: float, stiffnesses, n: int | None = None, model: str = "contact"
+) -> SweepResult:
     """Combined-system frequencies against the subsystem stiffness (Figs. 2.5, 2.7, 2.8).
 
     Parameters
@@ -227,9 +242,17 @@ def _pure_defect(disc, subsystem, speed, k, n, m, direction, model):
     return 1.0 - float(amp[j]), md.frequencies_hz[j]
 
 
-def pure_wave_stiffness(disc: Disc, subsystem: StationarySubsystem, speed: float, n: int,
-                        direction: str = "forward", m: int = 0, bracket=(0.0, 8e9),
-                        n_grid: int = 81, model: str = "contact"):
+def pure_wave_stiffness(
+    disc: Disc,
+    subsystem: StationarySubsystem,
+    speed: float,
+    n: int,
+    direction: str = "forward",
+    m: int = 0,
+    bracket=(0.0, 8e9),
+    n_grid: int = 81,
+    model: str = "contact",
+):
     """Stiffness [N/m] at which a combined mode is the pure (n, m) ``direction`` travelling
     wave of the free rotating disc (Sec. 2.3.3, Figs. 2.8-2.9).
 
@@ -269,17 +292,28 @@ def pure_wave_stiffness(disc: Disc, subsystem: StationarySubsystem, speed: float
     lo, hi = ks[max(i - 1, 0)], ks[min(i + 1, n_grid - 1)]
     res = optimize.minimize_scalar(
         lambda k: _pure_defect(disc, subsystem, speed, k, n, m, direction, model)[0],
-        bounds=(lo, hi), method="bounded", options={"xatol": 1e-7 * max(hi, 1.0)})
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-7 * max(hi, 1.0)},
+    )
     defect, f = _pure_defect(disc, subsystem, speed, res.x, n, m, direction, model)
     return float(res.x), defect, float(f)
 
 
 # impulse response -------------------------------------------------------------------
-def impulse_response(disc: Disc, subsystem: StationarySubsystem | None, speed: float, *,
-                     force_point=(None, 0.0), observer_radius: float | None = None,
-                     observer_speed: float = 0.0, observer_angle: float = 0.0,
-                     duration: float = 0.5, sample_rate: float = 40000.0,
-                     model: str = "contact"):
+def impulse_response(
+    disc: Disc,
+    subsystem: StationarySubsystem | None,
+    speed: float,
+    *,
+    force_point=(None, 0.0),
+    observer_radius: float | None = None,
+    observer_speed: float = 0.0,
+    observer_angle: float = 0.0,
+    duration: float = 0.5,
+    sample_rate: float = 40000.0,
+    model: str = "contact",
+):
     """Response w(t) [m per N s] to a unit impulse at ``force_point`` = (r, theta_S)
     (r None -> rim), sampled by an observer at ``observer_radius`` (None -> rim) and
     angle observer_angle + observer_speed t (eq. 2.16). Exact modal superposition of the
@@ -335,10 +369,10 @@ def impulse_response(disc: Disc, subsystem: StationarySubsystem | None, speed: f
     W = disc._profile(np.array([ro]))[0][:, 0]
     chunk = 4096
     for s in range(0, t.size, chunk):
-        tt = t[s:s + chunk]
+        tt = t[s : s + chunk]
         q = (Vq @ np.exp(np.outer(lam, tt))).real  # (nd, len(tt))
         cw = disc._angular(observer_angle + observer_speed * tt)[0]  # (nd, len(tt))
-        w[s:s + chunk] = np.einsum("j,jt,jt->t", W, cw, q)
+        w[s : s + chunk] = np.einsum("j,jt,jt->t", W, cw, q)
     return t, w
 
 

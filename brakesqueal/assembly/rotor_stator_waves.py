@@ -13,6 +13,7 @@ omega - n Omega_b and the backward one at omega + n Omega_b: sidebands 2 n Omega
 for a single combined mode (Sec. 2.3.4, Fig. 2.12). (For the free disc the two waves
 are two modes, omega +- n Omega, and the observer sees them 2 n (Omega - Omega_b) apart.)
 """
+
 from __future__ import annotations
 
 import numpy as np

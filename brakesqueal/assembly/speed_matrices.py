@@ -28,6 +28,7 @@ disc's J term moves P0 by 2.3e-7 relative at 10.5 rad/s and 2.3e-5 at 105 rad/s 
 default scenario's 0.42 rad/s).
 :func:`reassembly_error` checks the split against :func:`~.linear.linear_model` at the model's speed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -49,8 +50,14 @@ def _disc_parts(s: PinOnDisc) -> dict:
     acc, ang = s.drive.acceleration(0.0), 0.0
     L, P1, S1 = d.mistuning_matrices(1.0, 0.0, ang)
     _, _, Sa = d.mistuning_matrices(0.0, acc, ang)
-    return {"M": np.eye(nd) + L, "D1": Dm, "DG": 2.0 * G + P1, "K1": np.diag(d.omega**2) + acc * G + Sa,
-            "KGEO": -np.diag(d.n.astype(float) ** 2) + S1, "KW": Dm @ G}
+    return {
+        "M": np.eye(nd) + L,
+        "D1": Dm,
+        "DG": 2.0 * G + P1,
+        "K1": np.diag(d.omega**2) + acc * G + Sa,
+        "KGEO": -np.diag(d.n.astype(float) ** 2) + S1,
+        "KW": Dm @ G,
+    }
 
 
 def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: bool = False) -> dict:
@@ -78,13 +85,18 @@ def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: 
     zp = np.zeros((npn, npn))
     Cc, Kc0 = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, mu)
     _, Kc_mu = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)
-    out = {"M": linalg.block_diag(disc["M"], Mp), "D1": linalg.block_diag(disc["D1"], Cp) + Cc,
-           "DG": linalg.block_diag(disc["DG"], zp), "K1": linalg.block_diag(disc["K1"], Kp) + Kc_mu,
-           "KR": Kc0 - Kc_mu, "KGEO": linalg.block_diag(disc["KGEO"], zp),
-           "KW": linalg.block_diag(disc["KW"], zp)}
+    out = {
+        "M": linalg.block_diag(disc["M"], Mp),
+        "D1": linalg.block_diag(disc["D1"], Cp) + Cc,
+        "DG": linalg.block_diag(disc["DG"], zp),
+        "K1": linalg.block_diag(disc["K1"], Kp) + Kc_mu,
+        "KR": Kc0 - Kc_mu,
+        "KGEO": linalg.block_diag(disc["KGEO"], zp),
+        "KW": linalg.block_diag(disc["KW"], zp),
+    }
     speed = float(s.drive.speed(0.0))
     if with_friction_slope:
-        q0 = s.sliding_initial_state(0.0)[:s.n]
+        q0 = s.sliding_initial_state(0.0)[: s.n]
         p0 = s.contact_state(0.0, q0, np.zeros(s.n)).normal_force
         slope = float(law.dmu(np.array(1.0)))
         v0 = s.reference_speed(0.0)

@@ -8,12 +8,22 @@ the last part is at most SQUEAL_MAX_FALL_DB below the first (:func:`squeal_prese
 squeal frequency is the mean period between upward zero crossings with hysteresis
 (:func:`crossing_frequency`). :mod:`brakesqueal.assembly.brake` re-exports these names.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["VELOCITY_REFERENCE", "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "level_db",
-           "squeal_levels_db", "squeal_criterion", "squeal_present", "crossing_frequency"]
+__all__ = [
+    "VELOCITY_REFERENCE",
+    "SQUEAL_THRESHOLD",
+    "SQUEAL_PARTS",
+    "SQUEAL_MAX_FALL_DB",
+    "level_db",
+    "squeal_levels_db",
+    "squeal_criterion",
+    "squeal_present",
+    "crossing_frequency",
+]
 
 VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
 # The "squeal present" criterion (see squeal_present). Threshold 1e-3 m/s RMS = 120 dB re 1e-9 m/s:
@@ -76,10 +86,14 @@ def squeal_criterion(threshold: float = SQUEAL_THRESHOLD) -> dict:
         ``threshold_m_per_s``, ``threshold_db``, ``parts`` (SQUEAL_PARTS), ``max_fall_db``
         (SQUEAL_MAX_FALL_DB) and ``rule``, the criterion in words.
     """
-    return {"threshold_m_per_s": threshold, "threshold_db": level_db(threshold), "parts": SQUEAL_PARTS,
-            "max_fall_db": SQUEAL_MAX_FALL_DB,
-            "rule": f"RMS disc out-of-plane velocity at the contact in each of {SQUEAL_PARTS} equal parts of the "
-                    f"analysis window >= threshold, last part at most {SQUEAL_MAX_FALL_DB:g} dB below the first"}
+    return {
+        "threshold_m_per_s": threshold,
+        "threshold_db": level_db(threshold),
+        "parts": SQUEAL_PARTS,
+        "max_fall_db": SQUEAL_MAX_FALL_DB,
+        "rule": f"RMS disc out-of-plane velocity at the contact in each of {SQUEAL_PARTS} equal parts of the "
+        f"analysis window >= threshold, last part at most {SQUEAL_MAX_FALL_DB:g} dB below the first",
+    }
 
 
 def squeal_present(v: np.ndarray, threshold: float = SQUEAL_THRESHOLD) -> bool:

@@ -18,6 +18,7 @@ speed and load linear over it, outputs; the kernel's model behind it (propagator
 is :class:`.kernel_model.KernelModel`. ``brakesqueal run`` (``solver = "exponential"``) and the
 vehicle-level brake FMU call it.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -67,9 +68,15 @@ class PinOnDiscStepper:
     build (default: the smallest that holds the model, :meth:`.kernel.KernelSizes.fitting`).
     """
 
-    def __init__(self, system: PinOnDisc, options: StepperOptions = StepperOptions(),
-                 h0: float | None = None, speed: float | None = None, friction_scale: float = 1.0,
-                 sizes: KernelSizes | None = None):
+    def __init__(
+        self,
+        system: PinOnDisc,
+        options: StepperOptions = StepperOptions(),
+        h0: float | None = None,
+        speed: float | None = None,
+        friction_scale: float = 1.0,
+        sizes: KernelSizes | None = None,
+    ):
         self.system, self.options = system, options
         self.kernel = KernelModel(system, options, options.max_step if h0 is None else h0, sizes)
         k = self.kernel
@@ -112,8 +119,14 @@ class PinOnDiscStepper:
         return interval / np.ceil(interval / max_step - 1e-9)
 
     # state ------------------------------------------------------------------------
-    def set_state(self, x: np.ndarray, t: float = 0.0, speed: float | None = None,
-                  load: float | None = None, angle: float | None = None) -> None:
+    def set_state(
+        self,
+        x: np.ndarray,
+        t: float = 0.0,
+        speed: float | None = None,
+        load: float | None = None,
+        angle: float | None = None,
+    ) -> None:
         """Start from x = [q, q'] at time t; the nodal and mass forces are made consistent."""
         s = self.system
         x = np.asarray(x, float)
@@ -124,8 +137,8 @@ class PinOnDiscStepper:
         self.angle = s.drive.angle(t) if angle is None else float(angle)
         st = self._State()
         st.t = float(t)
-        st.x[:2 * s.n] = x
-        st.u[:self.inputs_per_node * node_count(s) + len(s.disc.masses)] = self._consistent_inputs(x, t)
+        st.x[: 2 * s.n] = x
+        st.u[: self.inputs_per_node * node_count(s) + len(s.disc.masses)] = self._consistent_inputs(x, t)
         self.state = st
 
     def _consistent_inputs(self, x: np.ndarray, t: float) -> np.ndarray:
@@ -140,21 +153,20 @@ class PinOnDiscStepper:
         om, acc = self.speed, s.drive.acceleration(t)
         L, P, S = s.disc.mistuning_matrices(om, acc, self.angle)
         base = self._arrays["A_accel"] @ x + self.Bu @ u + self.load * self.phi_load
-        qdd = np.linalg.solve(np.eye(nd) + L, base[:nd] - P @ x[n:n + nd] - S @ x[:nd])
+        qdd = np.linalg.solve(np.eye(nd) + L, base[:nd] - P @ x[n : n + nd] - S @ x[:nd])
         W = self._arrays["mass_amplitudes"]
         cw, dcw, d2cw, _ = s.disc._angular(np.array([mm.angle for mm in masses]) + self.angle)
-        w_dd = (W * cw.T) @ qdd + 2 * om * (W * dcw.T) @ x[n:n + nd] \
-            + (W * (om**2 * d2cw + acc * dcw).T) @ x[:nd]
+        w_dd = (W * cw.T) @ qdd + 2 * om * (W * dcw.T) @ x[n : n + nd] + (W * (om**2 * d2cw + acc * dcw).T) @ x[:nd]
         return np.concatenate([u, -np.array([mm.mass for mm in masses]) * w_dd])
 
     def _contact_inputs(self, y: np.ndarray) -> np.ndarray:
         """The kernel's nodal inputs [mu P~, P - P~, T - T~] from y = [delta, delta', s, s']."""
         s, nc = self.system, node_count(self.system)
-        d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        d, dd, sl, ds = y[:nc], y[nc : 2 * nc], y[2 * nc : 3 * nc], y[3 * nc :]
         Pt, Tt, mu, _, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
         mu = self.model.friction_scale * mu
         out = [mu * Pt, s.kn * d + s.cn * dd - Pt, s.kt * sl + s.ct * ds - Tt]  # A holds k_n, c_n, k_t, c_t
-        return np.concatenate(out[:self.inputs_per_node])
+        return np.concatenate(out[: self.inputs_per_node])
 
     @property
     def t(self) -> float:
@@ -162,14 +174,18 @@ class PinOnDiscStepper:
 
     @property
     def x(self) -> np.ndarray:
-        return np.array(self.state.x[:2 * self.system.n])
+        return np.array(self.state.x[: 2 * self.system.n])
 
     @property
     def stats(self) -> dict:
         st = self.state
-        return {"steps": int(st.steps), "rejected_steps": int(st.rejected),
-                "newton_iterations": int(st.newton_iters), "newton_failures": int(st.newton_fail),
-                "held_input_steps": int(st.held_input_steps)}
+        return {
+            "steps": int(st.steps),
+            "rejected_steps": int(st.rejected),
+            "newton_iterations": int(st.newton_iters),
+            "newton_failures": int(st.newton_fail),
+            "held_input_steps": int(st.held_input_steps),
+        }
 
     def get_state(self) -> bytes:
         """The whole internal state (time, x, inputs, step control) as bytes (FMU state)."""
@@ -189,8 +205,11 @@ class PinOnDiscStepper:
     def _ticks(self, dt: float) -> int:
         k = int(round(dt / self.h_min))
         if k < 1 or abs(k * self.h_min - dt) > 1e-9 * max(dt, self.h_min):
-            raise ParameterError("step", dt, f"must be a positive multiple of the smallest internal step "
-                                 f"{self.h_min:.6g} s (h0 = {self.h0:.6g} s)")
+            raise ParameterError(
+                "step",
+                dt,
+                f"must be a positive multiple of the smallest internal step {self.h_min:.6g} s (h0 = {self.h0:.6g} s)",
+            )
         return k
 
     def _maybe_rebuild(self, speed: float) -> None:
@@ -199,11 +218,18 @@ class PinOnDiscStepper:
 
     def _check(self, rc: int, completed: int = 0) -> None:
         if rc == AdvanceStatus.NO_SOLUTION:
-            raise KernelStop("failed", completed, f"exponential solver: the contact equations have no solution at "
-                             f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s")
+            raise KernelStop(
+                "failed",
+                completed,
+                f"exponential solver: the contact equations have no solution at "
+                f"t = {self.t:.6g} s even at the smallest step {self.h_min:.3g} s",
+            )
         if rc == AdvanceStatus.DIVERGED:
-            raise KernelStop("diverged", completed, f"exponential solver: non-finite state at t = {self.t:.6g} s "
-                             "(the integration diverged)")
+            raise KernelStop(
+                "diverged",
+                completed,
+                f"exponential solver: non-finite state at t = {self.t:.6g} s (the integration diverged)",
+            )
 
     def advance(self, dt: float, speed: float | None = None, load: float | None = None) -> None:
         """Advance by dt with Omega [rad/s] and N [N] linear from the current to the given values."""
@@ -213,14 +239,16 @@ class PinOnDiscStepper:
         self._maybe_rebuild(0.5 * (self.speed + speed))
         if self.speed == speed == self._omega_ref:
             self._ensure_modal()
-        rc = self._lib.bs_advance(ctypes.byref(self.model), ctypes.byref(self.state), ticks,
-                                  self.speed, speed, self.load, load, self.angle)
+        rc = self._lib.bs_advance(
+            ctypes.byref(self.model), ctypes.byref(self.state), ticks, self.speed, speed, self.load, load, self.angle
+        )
         self._check(rc)
         self.angle += 0.5 * (self.speed + speed) * dt
         self.speed, self.load = speed, load
 
-    def run(self, dt: float, speeds: np.ndarray, loads: np.ndarray, angles: np.ndarray,
-            out: np.ndarray | None = None) -> np.ndarray:
+    def run(
+        self, dt: float, speeds: np.ndarray, loads: np.ndarray, angles: np.ndarray, out: np.ndarray | None = None
+    ) -> np.ndarray:
         """Advance over len(speeds) - 1 intervals of dt (speed, load and angle given at their
         ends); returns the states at the ends, (intervals, 2n), written into ``out`` if given.
         The propagators are rebuilt between intervals when the speed has moved by
@@ -235,19 +263,27 @@ class PinOnDiscStepper:
         ticks = self._ticks(dt)
         i = 0
         while i < k:
-            far = np.abs(np.asarray(speeds[i + 1:k], float) - self._omega_ref) > self.options.speed_tolerance
+            far = np.abs(np.asarray(speeds[i + 1 : k], float) - self._omega_ref) > self.options.speed_tolerance
             j = i + 1 + (int(np.argmax(far)) if far.any() else k - i - 1)  # first speed beyond the tolerance
             self._maybe_rebuild(speeds[i])
             status = ctypes.c_int()
-            om = np.ascontiguousarray(speeds[i:j + 1], float)
-            ld = np.ascontiguousarray(loads[i:j + 1], float)
-            an = np.ascontiguousarray(angles[i:j + 1], float)
+            om = np.ascontiguousarray(speeds[i : j + 1], float)
+            ld = np.ascontiguousarray(loads[i : j + 1], float)
+            an = np.ascontiguousarray(angles[i : j + 1], float)
             if self._modal_pending is not None and np.any((om[:-1] == om[1:]) & (om[1:] == self._omega_ref)):
                 self._ensure_modal()
             ptr = ctypes.POINTER(ctypes.c_double)
-            done = self._lib.bs_run(ctypes.byref(self.model), ctypes.byref(self.state), j - i, ticks,
-                                    om.ctypes.data_as(ptr), ld.ctypes.data_as(ptr), an.ctypes.data_as(ptr),
-                                    out[i:j].ctypes.data_as(ptr), ctypes.byref(status))
+            done = self._lib.bs_run(
+                ctypes.byref(self.model),
+                ctypes.byref(self.state),
+                j - i,
+                ticks,
+                om.ctypes.data_as(ptr),
+                ld.ctypes.data_as(ptr),
+                an.ctypes.data_as(ptr),
+                out[i:j].ctypes.data_as(ptr),
+                ctypes.byref(status),
+            )
             self._check(status.value, i + done)
             if done != j - i:  # pragma: no cover - status is set then
                 raise KernelStop("failed", i + done, "exponential solver stopped early")
@@ -260,7 +296,7 @@ class PinOnDiscStepper:
         """Nodal forces, sliding velocity and friction at the current state (or at x)."""
         s, nc = self.system, node_count(self.system)
         y = self.Cy @ (self.x if x is None else x)
-        d, dd, sl, ds = y[:nc], y[nc:2 * nc], y[2 * nc:3 * nc], y[3 * nc:]
+        d, dd, sl, ds = y[:nc], y[nc : 2 * nc], y[2 * nc : 3 * nc], y[3 * nc :]
         Pt, _, mu, vrel, _ = s.force_law.forces(self.speed, d, dd, sl, ds)
         mu = self.model.friction_scale * mu
         return ContactOutputs(Pt, mu * Pt, vrel, mu, s.force_law.in_contact(d, dd))

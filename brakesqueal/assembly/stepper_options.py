@@ -1,5 +1,6 @@
 """Settings of the exponential solver (:class:`~brakesqueal.assembly.stepper.PinOnDiscStepper`): the
 step levels, the error control on the nodal forces, the Newton iteration and the kernel's options."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -17,6 +17,7 @@ its module is imported only when its subcommand runs, so that ``brakesqueal --he
 bad command line) imports neither numpy nor scipy, matplotlib or fmpy
 (``tests/test_cli.py``, ``benchmarks/bench_cli_startup.py``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -51,23 +52,36 @@ def _linear_options(p) -> None:
 
 
 def _fmu_folder(p) -> None:
-    p.add_argument("--fmu-dir", "--fmus", dest="fmus", default=None,
-                   help="FMU folder (default: the checkout's fmus/, else the user cache; built there if stale)")
+    p.add_argument(
+        "--fmu-dir",
+        "--fmus",
+        dest="fmus",
+        default=None,
+        help="FMU folder (default: the checkout's fmus/, else the user cache; built there if stale)",
+    )
 
 
 def _args_run(p) -> None:
     _file_out(p, "output folder")
     _quiet(p, "no progress bar")
-    p.add_argument("--resume", action="store_true",
-                   help="continue an interrupted exponential-solver run from the checkpoint in --out")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted exponential-solver run from the checkpoint in --out",
+    )
 
 
 def _args_limit_cycle(p) -> None:
     _file_out(p, "output folder")
-    p.add_argument("--continue", dest="parameter", default=None,
-                   help="continue the branch in this parameter: mu_d, speed_rpm, k_n, static_load, inclination_deg")
-    p.add_argument("--range", nargs=2, type=float, default=None, metavar=("LO", "HI"),
-                   help="parameter bounds of the continuation")
+    p.add_argument(
+        "--continue",
+        dest="parameter",
+        default=None,
+        help="continue the branch in this parameter: mu_d, speed_rpm, k_n, static_load, inclination_deg",
+    )
+    p.add_argument(
+        "--range", nargs=2, type=float, default=None, metavar=("LO", "HI"), help="parameter bounds of the continuation"
+    )
     p.add_argument("--harmonics", type=int, default=8, help="first level of the harmonics' convergence check")
     p.add_argument("--no-compare", action="store_true", help="skip the time integration used as the reference")
 
@@ -95,8 +109,11 @@ def _args_cea(p) -> None:
 
 
 def _args_qep(p) -> None:
-    p.add_argument("file", help=".mat (v5 or v7.3), .npz or a folder of .mtx files holding M and any of D1, DR, DG, "
-                   "K1, KR, KGEO, KW (D, K for D1, K1)")
+    p.add_argument(
+        "file",
+        help=".mat (v5 or v7.3), .npz or a folder of .mtx files holding M and any of D1, DR, DG, "
+        "K1, KR, KGEO, KW (D, K for D1, K1)",
+    )
     p.add_argument("--out", required=True, help="output folder (qep.json, modes.csv, stability_map.png)")
     p.add_argument("--speed", type=float, help="disc speed W [rad/s] (default: the exported model's own speed)")
     p.add_argument("--speed-range", type=float, nargs=3, metavar=("W0", "W1", "N"), help="N speeds from W0 to W1")
@@ -116,11 +133,17 @@ def _args_study(p) -> None:
 
 def _args_energy(p) -> None:
     p.add_argument("file")
-    p.add_argument("--frequency", required=True,
-                   help="frequency of the mode at the first point [Hz]; with --kn a comma list (one track each)")
+    p.add_argument(
+        "--frequency",
+        required=True,
+        help="frequency of the mode at the first point [Hz]; with --kn a comma list (one track each)",
+    )
     p.add_argument("--mu", default="0:0.5:101", help="START:STOP:COUNT (default 0:0.5:101); with --kn one value")
-    p.add_argument("--kn", default="", help="sweep k_n per length instead, START:STOP:COUNT [N/m^2] at the fixed --mu "
-                   "(Fig. 4.17-4.18)")
+    p.add_argument(
+        "--kn",
+        default="",
+        help="sweep k_n per length instead, START:STOP:COUNT [N/m^2] at the fixed --mu (Fig. 4.17-4.18)",
+    )
     p.add_argument("--out", required=True)
 
 
@@ -130,11 +153,17 @@ def _args_rotor_stator(p) -> None:
 
 
 def _args_build_fmus(p) -> None:
-    p.add_argument("--out", "--fmu-dir", default=None,
-                   help="FMU folder (default: the checkout's fmus/, else the user cache)")
+    p.add_argument(
+        "--out", "--fmu-dir", default=None, help="FMU folder (default: the checkout's fmus/, else the user cache)"
+    )
     p.add_argument("--force", action="store_true", help="rebuild even if up to date")
-    p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
-                   help="FMI version: 2 (default) or 3 (pythonfmu3; default folder <FMU folder>/fmi3)")
+    p.add_argument(
+        "--fmi",
+        type=int,
+        choices=(2, 3),
+        default=2,
+        help="FMI version: 2 (default) or 3 (pythonfmu3; default folder <FMU folder>/fmi3)",
+    )
 
 
 def _args_cosim(p) -> None:
@@ -150,14 +179,26 @@ def _args_cosim(p) -> None:
 
 def _args_export_ssp(p) -> None:
     _file_out(p, "package file, .ssp")
-    p.add_argument("--version", default="1.0", choices=["1.0", "2.0"],
-                   help="SSP version attribute, same content: 1.0 (default: Ecos, fmpy.ssp and libcosim all read "
-                   "it; Ecos and fmpy refuse 2.0) or 2.0 (libcosim only); docs/ssp_and_masters.md")
-    p.add_argument("--interface", default="direct", choices=["direct", "predictive"],
-                   help="contact FMU: direct (FrictionInterface) or predictive (PredictiveFrictionInterface: the "
-                   "stiff loop inside, for a plain fixed-step master at 10 us; docs/ssp_and_masters.md)")
-    p.add_argument("--step", type=float, help="fixed communication step written for libcosim [s] (default: 1e-6 "
-                   "direct, 1e-5 predictive; Ecos takes the step as an argument)")
+    p.add_argument(
+        "--version",
+        default="1.0",
+        choices=["1.0", "2.0"],
+        help="SSP version attribute, same content: 1.0 (default: Ecos, fmpy.ssp and libcosim all read "
+        "it; Ecos and fmpy refuse 2.0) or 2.0 (libcosim only); docs/ssp_and_masters.md",
+    )
+    p.add_argument(
+        "--interface",
+        default="direct",
+        choices=["direct", "predictive"],
+        help="contact FMU: direct (FrictionInterface) or predictive (PredictiveFrictionInterface: the "
+        "stiff loop inside, for a plain fixed-step master at 10 us; docs/ssp_and_masters.md)",
+    )
+    p.add_argument(
+        "--step",
+        type=float,
+        help="fixed communication step written for libcosim [s] (default: 1e-6 "
+        "direct, 1e-5 predictive; Ecos takes the step as an argument)",
+    )
     _fmu_folder(p)
 
 
@@ -176,10 +217,16 @@ def _args_export_modelica(p) -> None:
 
 def _args_sweep(p) -> None:
     p.add_argument("file")
-    p.add_argument("--out", required=True, help="output folder: the Parquet store points/ (resumable), "
-                   "summary.json and the figures")
-    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a new "
-                   "LocalCluster of processes)")
+    p.add_argument(
+        "--out",
+        required=True,
+        help="output folder: the Parquet store points/ (resumable), summary.json and the figures",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        help="address of a running Dask scheduler (default: a new LocalCluster of processes)",
+    )
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the number of cores)")
     p.add_argument("--serial", action="store_true", help="run the points in this process, without Dask")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -187,9 +234,12 @@ def _args_sweep(p) -> None:
 
 def _args_disc_brake(p) -> None:
     _file_out(p, "output folder")
-    p.add_argument("--convergence", action="store_true",
-                   help="instead: convergence of the unstable eigenvalues with the pad mesh (contact nodes) and "
-                   "the number of modes")
+    p.add_argument(
+        "--convergence",
+        action="store_true",
+        help="instead: convergence of the unstable eigenvalues with the pad mesh (contact nodes) and "
+        "the number of modes",
+    )
 
 
 def _args_fe_modes(p) -> None:
@@ -216,58 +266,147 @@ class Command:
 COMMANDS = (
     Command("run", "run a scenario (monolithic reference model)", _args_run, "cli.commands:cmd_run"),
     Command("modes", "modal tables of the scenario's disc and pin", _args_modes, "cli.analysis:cmd_modes"),
-    Command("export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out,
-            "cli.analysis:cmd_export"),
-    Command("linearize", "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
-            "KGEO, KW) as .mat or .npz", _args_linearize, "cli.analysis:cmd_linearize"),
+    Command(
+        "export-modes", "write the disc and pin modal models as UFF (2411 + 55)", _file_out, "cli.analysis:cmd_export"
+    ),
+    Command(
+        "linearize",
+        "write the linear model (state space + M, Cd, K + the speed matrices D1, DR, DG, K1, KR, "
+        "KGEO, KW) as .mat or .npz",
+        _args_linearize,
+        "cli.analysis:cmd_linearize",
+    ),
     Command("cea", "complex eigenvalue analysis of the linear model", _args_cea, "cli.analysis:cmd_cea"),
-    Command("qep", "complex eigenvalue analysis of a model given by its system matrices (M, D1, DR, DG, K1, KR, "
-            "KGEO) over speed: dense, sparse band or modal projection", _args_qep, "cli.analysis:cmd_qep"),
-    Command("study", "parameter study of the linear model from the file's [study] table "
-            "(stability map or tracked sweep, thesis Ch. 4)", _args_study, "cli.commands:cmd_study"),
-    Command("energy", "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)", _args_energy,
-            "cli.energy:cmd_energy"),
-    Command("rotor-stator", "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, "
-            "pure travelling waves, observer spectra", _args_rotor_stator, "cli.commands:cmd_rotor_stator"),
-    Command("build-fmus", "build the FMI 2.0 (or, --fmi 3, the FMI 3.0) co-simulation FMUs (the five rig FMUs, "
-            "the predictive friction interface, the brake and vehicle FMUs) from python_slaves/ "
-            "(only when missing or stale)", _args_build_fmus, "cli.commands:cmd_build_fmus"),
-    Command("cosim", "run a scenario through the five FMUs under the fmpy master "
-            "(outputs as `run`, plus agreement with the monolithic reference)", _args_cosim, "cli.commands:cmd_cosim"),
-    Command("export-ssp", "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)", _args_export_ssp,
-            "cli.commands:cmd_export_ssp"),
-    Command("export-modelica", "write a Modelica parameter record and example models (package DIR/<name>/) "
-            "extending modelica/BrakeSqueal", _args_export_modelica,
-            "studies.model.modelica_export:cmd_export_modelica"),
-    Command("stop", "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
-            "section under fmpy (time series, squeal against speed, real-time factor, SSP)", _args_stop,
-            "cli.commands:cmd_stop"),
-    Command("disc-brake-stop", "braking stop of a disc brake: the DiscBrake FMU (the file's brake = disc-brake "
-            "scenario) in a quarter-vehicle FMU under fmpy, brake pressure from [vehicle] pressure_profile",
-            _args_stop, "studies.stop.disc_brake:cmd_disc_brake_stop"),
-    Command("frf", "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
-            "parameter extraction (thesis Ch. 7)", _file_out, "studies.frf.run:cmd_frf"),
-    Command("update", "model updating from the file's [updating] table: disc stiffness and a power-law "
-            "contact across loads from Table 7.1 alone (beyond Sec. 7.3)", _file_out, "studies.frf.update:cmd_update"),
-    Command("mistuning-search", "mistuning design search from the file's [mistuning_search] section: mass "
-            "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
-            "nonlinear model", _args_run, "studies.mistuning.search:cmd_mistuning_search"),
-    Command("limit-cycle", "the limit cycle by harmonic balance from the CEA's unstable mode (harmonics by a "
-            "convergence check, Floquet stability, the time integration overlaid); --continue: its branch in one "
-            "parameter (Hopf point, folds, stability)", _args_limit_cycle, "cli.commands:cmd_limit_cycle"),
-    Command("speed-study", "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
-            "level, contact loss and normal force against the speed", _args_speed_study,
-            "studies.run.speed_study:cmd_speed_study"),
-    Command("sweep", "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
-            "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
-            _args_sweep, "studies.sweep.run:cmd_sweep"),
-    Command("identify", "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)", _file_out,
-            "cli.commands:cmd_identify"),
-    Command("fe-modes", "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin "
-            "(Tables 3.1-3.4, UFF export, FE pin-on-disc)", _args_fe_modes, "cli.commands:cmd_fe_modes"),
-    Command("disc-brake", "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
-            "participation, mode shapes, maps of mu x pressure, contact stiffness and lining modulus", _args_disc_brake,
-            "cli.disc_brake:cmd_disc_brake"),
+    Command(
+        "qep",
+        "complex eigenvalue analysis of a model given by its system matrices (M, D1, DR, DG, K1, KR, "
+        "KGEO) over speed: dense, sparse band or modal projection",
+        _args_qep,
+        "cli.analysis:cmd_qep",
+    ),
+    Command(
+        "study",
+        "parameter study of the linear model from the file's [study] table "
+        "(stability map or tracked sweep, thesis Ch. 4)",
+        _args_study,
+        "cli.commands:cmd_study",
+    ),
+    Command(
+        "energy",
+        "work per cycle and phases of one mode over mu (thesis Sec. 4.4.2)",
+        _args_energy,
+        "cli.energy:cmd_energy",
+    ),
+    Command(
+        "rotor-stator",
+        "Ch. 2 rotor/stator report: frequencies vs subsystem stiffness, pure travelling waves, observer spectra",
+        _args_rotor_stator,
+        "cli.commands:cmd_rotor_stator",
+    ),
+    Command(
+        "build-fmus",
+        "build the FMI 2.0 (or, --fmi 3, the FMI 3.0) co-simulation FMUs (the five rig FMUs, "
+        "the predictive friction interface, the brake and vehicle FMUs) from python_slaves/ "
+        "(only when missing or stale)",
+        _args_build_fmus,
+        "cli.commands:cmd_build_fmus",
+    ),
+    Command(
+        "cosim",
+        "run a scenario through the five FMUs under the fmpy master "
+        "(outputs as `run`, plus agreement with the monolithic reference)",
+        _args_cosim,
+        "cli.commands:cmd_cosim",
+    ),
+    Command(
+        "export-ssp",
+        "write the scenario's FMU system as an SSP package (.ssd, .ssv, FMUs)",
+        _args_export_ssp,
+        "cli.commands:cmd_export_ssp",
+    ),
+    Command(
+        "export-modelica",
+        "write a Modelica parameter record and example models (package DIR/<name>/) extending modelica/BrakeSqueal",
+        _args_export_modelica,
+        "studies.model.modelica_export:cmd_export_modelica",
+    ),
+    Command(
+        "stop",
+        "braking stop: the PinOnDiscBrake FMU in a quarter-vehicle FMU from the file's [vehicle] "
+        "section under fmpy (time series, squeal against speed, real-time factor, SSP)",
+        _args_stop,
+        "cli.commands:cmd_stop",
+    ),
+    Command(
+        "disc-brake-stop",
+        "braking stop of a disc brake: the DiscBrake FMU (the file's brake = disc-brake "
+        "scenario) in a quarter-vehicle FMU under fmpy, brake pressure from [vehicle] pressure_profile",
+        _args_stop,
+        "studies.stop.disc_brake:cmd_disc_brake_stop",
+    ),
+    Command(
+        "frf",
+        "FRFs of the linear model from the file's [frf] table, measured FRFs overlaid, modal "
+        "parameter extraction (thesis Ch. 7)",
+        _file_out,
+        "studies.frf.run:cmd_frf",
+    ),
+    Command(
+        "update",
+        "model updating from the file's [updating] table: disc stiffness and a power-law "
+        "contact across loads from Table 7.1 alone (beyond Sec. 7.3)",
+        _file_out,
+        "studies.frf.update:cmd_update",
+    ),
+    Command(
+        "mistuning-search",
+        "mistuning design search from the file's [mistuning_search] section: mass "
+        "patterns ranked by frozen-angle CEA over the revolution and speeds, the best confirmed by the "
+        "nonlinear model",
+        _args_run,
+        "studies.mistuning.search:cmd_mistuning_search",
+    ),
+    Command(
+        "limit-cycle",
+        "the limit cycle by harmonic balance from the CEA's unstable mode (harmonics by a "
+        "convergence check, Floquet stability, the time integration overlaid); --continue: its branch in one "
+        "parameter (Hopf point, folds, stability)",
+        _args_limit_cycle,
+        "cli.commands:cmd_limit_cycle",
+    ),
+    Command(
+        "speed-study",
+        "the scenario at each speed of its [speed_study] section (thesis Fig. 5.9): squeal "
+        "level, contact loss and normal force against the speed",
+        _args_speed_study,
+        "studies.run.speed_study:cmd_speed_study",
+    ),
+    Command(
+        "sweep",
+        "parameter study of any scenario keys on Dask from a sweep file (grid, Monte Carlo or "
+        "Saltelli; CEA or nonlinear per point): resumable Parquet store, squeal propensity, sensitivity, maps",
+        _args_sweep,
+        "studies.sweep.run:cmd_sweep",
+    ),
+    Command(
+        "identify",
+        "contact stiffness and damping from Table 7.1 (thesis Sec. 7.3)",
+        _file_out,
+        "cli.commands:cmd_identify",
+    ),
+    Command(
+        "fe-modes",
+        "3D FE modal model of a thesis disc / tophat / Ch. 4 disc and pin (Tables 3.1-3.4, UFF export, FE pin-on-disc)",
+        _args_fe_modes,
+        "cli.commands:cmd_fe_modes",
+    ),
+    Command(
+        "disc-brake",
+        "CEA of a disc-brake scenario (modal disc, two FE pads, area contact): unstable modes, "
+        "participation, mode shapes, maps of mu x pressure, contact stiffness and lining modulus",
+        _args_disc_brake,
+        "cli.disc_brake:cmd_disc_brake",
+    ),
 )
 
 

@@ -1,4 +1,5 @@
 """``python -m brakesqueal.cli``: the command line (:func:`brakesqueal.cli.main`)."""
+
 import sys
 
 from . import main

@@ -2,6 +2,7 @@
 :mod:`brakesqueal.cli`): modal tables, matrix export, linearisation, CEA, the quadratic
 eigenvalue problem over speed (the energy diagnosis: :mod:`.energy`). Each takes the parsed
 arguments, prints its report and returns the exit status."""
+
 from __future__ import annotations
 
 import json
@@ -91,9 +92,11 @@ def _model_note(report: dict) -> str:
     if "friction_coefficient_source" not in report:  # rotor/stator: no friction
         return "no friction"
     src = report["friction_coefficient_source"]
-    return (f"mu = {report['friction_coefficient']:.7g} ({src}), friction slope "
-            f"{'included' if report['friction_slope_included'] else 'not included'}, disc speed "
-            f"{report['speed_rad_per_s']:.4g} rad/s")
+    return (
+        f"mu = {report['friction_coefficient']:.7g} ({src}), friction slope "
+        f"{'included' if report['friction_slope_included'] else 'not included'}, disc speed "
+        f"{report['speed_rad_per_s']:.4g} rad/s"
+    )
 
 
 def cmd_linearize(args) -> int:
@@ -128,14 +131,21 @@ def cmd_linearize(args) -> int:
     ss = linear_model(system, report["friction_coefficient"], with_friction_slope=args.friction_slope)
     least = report["least_stable"]
     extra = {
-        "scenario_name": sc.name, "scenario_file": str(Path(args.file).resolve()), "scenario": sc.as_dict(),
-        "model": report["model"], "friction_coefficient": report["friction_coefficient"],
+        "scenario_name": sc.name,
+        "scenario_file": str(Path(args.file).resolve()),
+        "scenario": sc.as_dict(),
+        "model": report["model"],
+        "friction_coefficient": report["friction_coefficient"],
         "friction_coefficient_source": report["friction_coefficient_source"],
         "friction_slope_included": report["friction_slope_included"],
-        "speed_rad_per_s": report["speed_rad_per_s"], "n_disc_modes": system.nd, "n_pin_modes": system.np_,
-        "contact_nodes": system.contact.nodes, "coordinate_labels": coordinate_labels(system),
+        "speed_rad_per_s": report["speed_rad_per_s"],
+        "n_disc_modes": system.nd,
+        "n_pin_modes": system.np_,
+        "contact_nodes": system.contact.nodes,
+        "coordinate_labels": coordinate_labels(system),
         "unstable_count": report["unstable_count"],
-        "least_stable_frequency_hz": least["frequency_hz"], "least_stable_real_part_per_s": least["real_part_per_s"],
+        "least_stable_frequency_hz": least["frequency_hz"],
+        "least_stable_real_part_per_s": least["real_part_per_s"],
     }
     mats = speed_matrices(system, report["friction_coefficient"], with_friction_slope=args.friction_slope)
     err = reassembly_error(system, mats, report["friction_coefficient"], with_friction_slope=args.friction_slope)
@@ -144,11 +154,15 @@ def cmd_linearize(args) -> int:
     extra["speed_matrices_reassembly_error"] = err
     path = export_linear_model(args.out, ss, extra, param="--out", speed_matrices=mats)
     print(f"wrote {path}: {len(ss.states)} states, {len(ss.inputs)} input(s), {len(ss.outputs)} outputs")
-    print(f"  speed matrices {', '.join(k for k in mats if k != 'speed_rad_per_s')} at unit speed "
-          f"(reassembled at {mats['speed_rad_per_s']:.4g} rad/s to {err:.1e})")
+    print(
+        f"  speed matrices {', '.join(k for k in mats if k != 'speed_rad_per_s')} at unit speed "
+        f"(reassembled at {mats['speed_rad_per_s']:.4g} rad/s to {err:.1e})"
+    )
     print(f"  {_model_note(report)}")
-    print(f"  least stable mode {least['frequency_hz']:.1f} Hz, Re(lambda) = {least['real_part_per_s']:+.4g} 1/s; "
-          f"{report['unstable_count']} unstable")
+    print(
+        f"  least stable mode {least['frequency_hz']:.1f} Hz, Re(lambda) = {least['real_part_per_s']:+.4g} 1/s; "
+        f"{report['unstable_count']} unstable"
+    )
     return 0
 
 
@@ -176,16 +190,21 @@ def cmd_cea(args) -> int:
     mu = _mu_arg(args)
     if args.no_rotation and args.friction_slope:
         from ..errors import ParameterError
-        raise ParameterError("--friction-slope", True, "cannot be combined with --no-rotation (the slope term "
-                             "refers to the sliding speed)")
+
+        raise ParameterError(
+            "--friction-slope",
+            True,
+            "cannot be combined with --no-rotation (the slope term refers to the sliding speed)",
+        )
     sc = load_scenario(args.file)
     if sc.is_rotor_stator:  # Ch. 2: disc + stationary subsystem, eqs. (2.11)-(2.14)
         from ..assembly.rotor_stator import rotor_stator_matrices
 
         disc = sc.build_disc()
         speed = 0.0 if args.no_rotation else sc.build_drive().speed(0.0)
-        report = cea_report(rotor_stator_matrices(disc, sc.build_subsystem(), speed),
-                            labels=[f"disc {lab}" for lab in disc.labels])
+        report = cea_report(
+            rotor_stator_matrices(disc, sc.build_subsystem(), speed), labels=[f"disc {lab}" for lab in disc.labels]
+        )
         report["model"] = f"rotor/stator (thesis eqs. 2.11-2.14), disc speed {speed:.4g} rad/s"
     else:
         from ..studies.run.status import modal_inputs
@@ -201,14 +220,19 @@ def cmd_cea(args) -> int:
     for name, src in report.get("modal_inputs", {}).items():
         lo, hi = src["frequency_range_hz"]
         print(f"  {name}: {src['modes_used']} modes, {lo:.1f}-{hi:.1f} Hz, from {src['modal_file'] or src['source']}")
-    print(f"  {_model_note(report)}; {report['n_states']} states, {report['n_modes']} modes, "
-          f"{report['unstable_count']} unstable (Re > {report['neutral_tolerance']:g} |lambda|)")
+    print(
+        f"  {_model_note(report)}; {report['n_states']} states, {report['n_modes']} modes, "
+        f"{report['unstable_count']} unstable (Re > {report['neutral_tolerance']:g} |lambda|)"
+    )
     print(f"  {'freq [Hz]':>10s} {'Re [1/s]':>12s} {'zeta':>9s}  {'stable':6s}  dominant components (share)")
     for md in report["modes"]:
-        comps = ", ".join(f"{c['body'] + ' ' if c.get('body') else ''}{c['name']} {100 * c['share']:.0f}%"
-                          for c in md["components"])
-        print(f"  {md['frequency_hz']:10.1f} {md['real_part_per_s']:+12.4g} {md['damping_ratio']:9.5f}  "
-              f"{'yes' if md['stable'] else 'NO':6s}  {comps}")
+        comps = ", ".join(
+            f"{c['body'] + ' ' if c.get('body') else ''}{c['name']} {100 * c['share']:.0f}%" for c in md["components"]
+        )
+        print(
+            f"  {md['frequency_hz']:10.1f} {md['real_part_per_s']:+12.4g} {md['damping_ratio']:9.5f}  "
+            f"{'yes' if md['stable'] else 'NO':6s}  {comps}"
+        )
     return 0
 
 
@@ -264,18 +288,24 @@ def cmd_qep(args) -> int:
     if args.json:
         print(json.dumps(report, indent=1, allow_nan=False))
         return 0
-    print(f"{args.file}: {report['n_dofs']} DOFs, matrices {', '.join(report['matrices'])}; method "
-          f"{report['solver']['method']}, {len(st.speeds)} speed(s), {report['solver']['wall_time_s']:.2f} s")
+    print(
+        f"{args.file}: {report['n_dofs']} DOFs, matrices {', '.join(report['matrices'])}; method "
+        f"{report['solver']['method']}, {len(st.speeds)} speed(s), {report['solver']['wall_time_s']:.2f} s"
+    )
     print(f"  {len(report['modes'])} modes in {report['n_tracks']} tracks, {report['unstable_count']} unstable")
     if report["most_unstable"]:
         m = report["most_unstable"]
-        print(f"  most unstable: {m['frequency_hz']:.2f} Hz, Re = {m['real_part_per_s']:+.4g} 1/s at "
-              f"W = {m['speed_rad_per_s']:.4g} rad/s")
+        print(
+            f"  most unstable: {m['frequency_hz']:.2f} Hz, Re = {m['real_part_per_s']:+.4g} 1/s at "
+            f"W = {m['speed_rad_per_s']:.4g} rad/s"
+        )
     proj = report["solver"].get("projection")
     if proj:
         e = proj["error_against_full_band_solve"]
-        print(f"  projection on {proj['n_modes']} modes (to {proj['highest_mode_hz']:.0f} Hz): frequency error "
-              f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, "
-              f"real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s")
+        print(
+            f"  projection on {proj['n_modes']} modes (to {proj['highest_mode_hz']:.0f} Hz): frequency error "
+            f"{e.get('max_frequency_error_pct', float('nan')):.2g} %, "
+            f"real part {e.get('max_real_part_error_per_s', float('nan')):.3g} 1/s"
+        )
     print(f"results in {args.out}")
     return 0

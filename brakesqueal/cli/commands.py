@@ -1,13 +1,24 @@
 """The handlers of the ``brakesqueal`` subcommands that run, co-simulate, build and study (table
 and parser: :mod:`brakesqueal.cli`; the analysis handlers are in :mod:`.analysis`): each takes the
 parsed arguments, prints its report and returns the exit status."""
+
 from __future__ import annotations
 
 import json
 import sys
 
-__all__ = ["cmd_run", "cmd_build_fmus", "cmd_export_ssp", "cmd_cosim", "cmd_limit_cycle", "cmd_study", "cmd_identify",
-           "cmd_rotor_stator", "cmd_fe_modes", "cmd_stop"]
+__all__ = [
+    "cmd_run",
+    "cmd_build_fmus",
+    "cmd_export_ssp",
+    "cmd_cosim",
+    "cmd_limit_cycle",
+    "cmd_study",
+    "cmd_identify",
+    "cmd_rotor_stator",
+    "cmd_fe_modes",
+    "cmd_stop",
+]
 
 
 def cmd_run(args) -> int:
@@ -39,17 +50,24 @@ def cmd_run(args) -> int:
         print(f"  {k:24s} {summary[k]}")
     print(f"  linear model (CEA)       {lin['frequency_hz']:.1f} Hz, Re(lambda) = {lin['growth_rate_per_s']:.2f} 1/s")
     if summary["contact_lost"] and summary.get("separation_modelled"):
-        print(f"  contact lost at t = {summary['contact_lost_time_s']:.6g} s (unilateral contact: the pin "
-              f"separates and lands again); out of contact {100 * summary['fraction_out_of_contact']:.1f} % "
-              f"of the run")
+        print(
+            f"  contact lost at t = {summary['contact_lost_time_s']:.6g} s (unilateral contact: the pin "
+            f"separates and lands again); out of contact {100 * summary['fraction_out_of_contact']:.1f} % "
+            f"of the run"
+        )
     elif summary["contact_lost"]:
-        print(f"brakesqueal: warning: contact lost at t = {summary['contact_lost_time_s']:.6g} s; the bilateral "
-              "model (contact.unilateral = false) carries tension from there and is invalid (thesis Sec. "
-              "5.4.1); no limit-cycle amplitude is reported", file=sys.stderr)
+        print(
+            f"brakesqueal: warning: contact lost at t = {summary['contact_lost_time_s']:.6g} s; the bilateral "
+            "model (contact.unilateral = false) carries tension from there and is invalid (thesis Sec. "
+            "5.4.1); no limit-cycle amplitude is reported",
+            file=sys.stderr,
+        )
     if summary["interrupted"]:
         hint = " (checkpoint kept: continue with --resume)" if sc.simulation.checkpoint or args.resume else ""
-        print(f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written{hint}",
-              file=sys.stderr)
+        print(
+            f"brakesqueal: interrupted at t = {summary['simulated_time_s']:.6g} s; partial results written{hint}",
+            file=sys.stderr,
+        )
         return 130
     return 0
 
@@ -104,10 +122,13 @@ def cmd_export_ssp(args) -> int:
 
     sc = load_scenario(args.file)
     from ..cosim.ssp_export import DEFAULT_STEP
+
     step = DEFAULT_STEP[args.interface] if args.step is None else args.step
     path = export_ssp(sc, args.out, args.fmus, version=args.version, step_size=step, interface=args.interface)
-    print(f"SSP {args.version} package of {sc.name} (6 FMU instances, {args.interface} contact, initial state "
-          f"'{sc.simulation.initial_state}', every parameter, step {step:g} s): {path}")
+    print(
+        f"SSP {args.version} package of {sc.name} (6 FMU instances, {args.interface} contact, initial state "
+        f"'{sc.simulation.initial_state}', every parameter, step {step:g} s): {path}"
+    )
     return 0
 
 
@@ -134,28 +155,40 @@ def cmd_cosim(args) -> int:
     from ..studies.run.cosim_runner import run_cosim
 
     sc = load_scenario(args.file)
-    opts = CosimOptions(method=args.method, step=args.step, hold=args.hold, stop_time=args.stop_time,
-                        progress=not args.quiet, fmu_dir=args.fmus)
+    opts = CosimOptions(
+        method=args.method,
+        step=args.step,
+        hold=args.hold,
+        stop_time=args.stop_time,
+        progress=not args.quiet,
+        fmu_dir=args.fmus,
+    )
     s = run_cosim(sc, args.out, opts, compare=not args.no_compare)
     c = s["cosimulation"]
-    print(f"scenario {sc.name} co-simulated through 5 FMUs ({c['method']}, H = {c['communication_step_s']:g} s): "
-          f"results in {args.out}")
+    print(
+        f"scenario {sc.name} co-simulated through 5 FMUs ({c['method']}, H = {c['communication_step_s']:g} s): "
+        f"results in {args.out}"
+    )
     for k in ("squeal_frequency_hz", "growth_rate_per_s", "limit_cycle_amplitude", "contact_lost", "wall_time_s"):
         print(f"  {k:24s} {s[k]}")
     lm = c["linear_model_from_fmus"]
     print(f"  linear model from FMUs   {lm['frequency_hz']:.1f} Hz, Re(lambda) = {lm['growth_rate_per_s']:.2f} 1/s")
-    print(f"  FMU calls                {sum(c['fmu_calls'].values())}, "
-          f"coupling residual max {c['coupling_residual_max']}")
+    print(
+        f"  FMU calls                {sum(c['fmu_calls'].values())}, coupling residual max {c['coupling_residual_max']}"
+    )
     a = s.get("agreement_with_monolithic")
     if a:
         print("  agreement with the monolithic reference (co-simulation - reference, % of reference):")
-        print(f"    squeal frequency {_pct(a['squeal_frequency_pct'], '+.3f')} %, growth rate "
-              f"{_pct(a['growth_rate_pct'], '+.2f')} %, limit-cycle amplitude "
-              f"{_pct(a['limit_cycle_amplitude_pct'], '+.2f')} %, disc velocity signal max difference "
-              f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak")
+        print(
+            f"    squeal frequency {_pct(a['squeal_frequency_pct'], '+.3f')} %, growth rate "
+            f"{_pct(a['growth_rate_pct'], '+.2f')} %, limit-cycle amplitude "
+            f"{_pct(a['limit_cycle_amplitude_pct'], '+.2f')} %, disc velocity signal max difference "
+            f"{a['disc_velocity_max_difference_pct']:.2f} % of its peak"
+        )
     if s["interrupted"]:
-        print(f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written",
-              file=sys.stderr)
+        print(
+            f"brakesqueal: interrupted at t = {s['simulated_time_s']:.6g} s; partial results written", file=sys.stderr
+        )
         return 130
     return 0
 
@@ -217,14 +250,21 @@ def cmd_identify(args) -> int:
     system = sc.build_system()
     rows = identify_table(system, TABLE_7_1)
     with atomic_folder(args.out) as tmp:
-        report = {"scenario": sc.name, "source": "thesis Table 7.1 (Sec. 7.3)", "thesis_ranges": THESIS_RANGES,
-                  "rows": [r.as_dict() for r in rows]}
+        report = {
+            "scenario": sc.name,
+            "source": "thesis Table 7.1 (Sec. 7.3)",
+            "thesis_ranges": THESIS_RANGES,
+            "rows": [r.as_dict() for r in rows],
+        }
         (tmp / "identification.json").write_text(json.dumps(report, indent=2, default=json_default))
         (tmp / "identification.txt").write_text(format_table(rows) + "\n")
         for r in rows:
             if r.static_load in (9.8, 49.0, 98.0):  # Fig. 7.10 is drawn for 49 N
-                plot_iso_frequency(r.stiffness, tmp / f"fig7_10_{r.static_load:g}N.png",
-                                   title=f"{sc.name}: iso-frequency curves at {r.static_load:g} N")
+                plot_iso_frequency(
+                    r.stiffness,
+                    tmp / f"fig7_10_{r.static_load:g}N.png",
+                    title=f"{sc.name}: iso-frequency curves at {r.static_load:g} N",
+                )
         plot_identified(rows, tmp / "fig7_11_12.png", title=f"{sc.name}: identified contact parameters")
     print(format_table(rows))
     ok = sum(r.stiffness.intersects for r in rows)
@@ -257,8 +297,10 @@ def cmd_rotor_stator(args) -> int:
         raise ParameterError("scenario", args.file, "must hold [disc], [subsystem] and [drive] and no [pin]/[contact]")
     rep = run_rotor_stator(sc, args.out, n=args.n)
     for d, p in rep["pure_wave_stiffness"].items():
-        print(f"pure {d} {rep['n']}ND wave at k = {p['stiffness_N_per_m'] / 1e9:.4f} GN/m "
-              f"({p['frequency_hz']:.1f} Hz, defect {p['defect']:.1e})")
+        print(
+            f"pure {d} {rep['n']}ND wave at k = {p['stiffness_N_per_m'] / 1e9:.4f} GN/m "
+            f"({p['frequency_hz']:.1f} Hz, defect {p['defect']:.1e})"
+        )
     print(f"results in {args.out}")
     return 0
 
@@ -306,9 +348,18 @@ def cmd_stop(args) -> int:
 
     sc, vehicle = load_stop(args.file)
     s = run_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
-    for k in ("stop_time_s", "squeal_start_time_s", "squeal_start_speed_rpm", "squeal_in_contact_from_speed_rpm",
-              "contact_loss_last_speed_rpm", "squeal_frequency_min_hz", "squeal_frequency_max_hz", "realtime_factor",
-              "brake_wall_s", "process_cpu_s"):
+    for k in (
+        "stop_time_s",
+        "squeal_start_time_s",
+        "squeal_start_speed_rpm",
+        "squeal_in_contact_from_speed_rpm",
+        "contact_loss_last_speed_rpm",
+        "squeal_frequency_min_hz",
+        "squeal_frequency_max_hz",
+        "realtime_factor",
+        "brake_wall_s",
+        "process_cpu_s",
+    ):
         print(f"  {k:36s} {s[k]}")
     print(f"results in {args.out}")
     return 0
@@ -341,15 +392,23 @@ def cmd_limit_cycle(args) -> int:
     sc = load_scenario(args.file)
     opts = LimitCycleOptions()
     opts = replace(opts, harmonics=args.harmonics, max_harmonics=max(opts.max_harmonics, args.harmonics))
-    s = run_limit_cycle(sc, args.out, args.parameter, tuple(args.range) if args.range else None,
-                        compare=not args.no_compare, options=opts)
+    s = run_limit_cycle(
+        sc,
+        args.out,
+        args.parameter,
+        tuple(args.range) if args.range else None,
+        compare=not args.no_compare,
+        options=opts,
+    )
     print(f"limit cycle {sc.name} (harmonic balance): results in {args.out}")
     for k in ("squeal_frequency_hz", "limit_cycle_amplitude", "harmonics_used", "residual", "stable", "hb_wall_time_s"):
         print(f"  {k:24s} {s[k]}")
     ti = s.get("time_integration")
     if ti:
-        print(f"  against the time integration: frequency {ti['frequency_error_pct']:+.4f} %, amplitude "
-              f"{ti['amplitude_error_pct']:+.3f} % (fundamental of the disc velocity)")
+        print(
+            f"  against the time integration: frequency {ti['frequency_error_pct']:+.4f} %, amplitude "
+            f"{ti['amplitude_error_pct']:+.3f} % (fundamental of the disc velocity)"
+        )
     br = s.get("branch")
     if br:
         print(f"  branch in {br['parameter']}: {br['points']} points, Hopf point {br['hopf']}, folds {br['folds']}")

@@ -1,6 +1,7 @@
 """``brakesqueal disc-brake FILE --out DIR [--convergence]``: the CEA study of a disc-brake scenario
 (:mod:`brakesqueal.studies.disc_brake.run`), or the convergence table
 (:mod:`brakesqueal.studies.disc_brake.convergence`)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -36,9 +37,11 @@ def cmd_disc_brake(args) -> int:
         return 0
     s = run_disc_brake(sc, args.out)
     cea = s["cea"]
-    print(f"{sc.name}: {cea['brake']['contact_nodes']} contact nodes ({cea['brake']['active_nodes']} in contact), "
-          f"clamp {s['clamp_force_N']:.0f} N, mu = {cea['friction_coefficient']:g}: "
-          f"{cea['unstable_count']} unstable mode(s)")
+    print(
+        f"{sc.name}: {cea['brake']['contact_nodes']} contact nodes ({cea['brake']['active_nodes']} in contact), "
+        f"clamp {s['clamp_force_N']:.0f} N, mu = {cea['friction_coefficient']:g}: "
+        f"{cea['unstable_count']} unstable mode(s)"
+    )
     for m in cea["unstable_modes"]:
         part = ", ".join(f"{b} {100 * v:.0f}%" for b, v in m["participation"].items())
         print(f"  {m['frequency_hz']:9.1f} Hz  Re = {m['real_part_per_s']:8.2f} 1/s  ({part})")

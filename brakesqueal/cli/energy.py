@@ -2,6 +2,7 @@
 cycle and the phases of the friction forces on one mode over mu (thesis Sec. 4.4.2), or the
 modes over the normal contact stiffness at a fixed mu (``--kn``, Figs. 4.17-4.18). It takes the
 parsed arguments, prints its report and returns the exit status."""
+
 from __future__ import annotations
 
 import json
@@ -58,24 +59,40 @@ def _energy_kn(args, sc, model, out: Path) -> int:
     # exceeds 1e-6 |lambda|; events between grid points (half a step of resolution)
     events = {f: _unstable_edges(tr) for f, tr in zip(freqs, tracks)}
     out.mkdir(parents=True, exist_ok=True)
-    plot_phase_tracks(tracks, out / "fig4_17_18_kn.png", crossings=[x for e in events.values() for x, _ in e],
-                      title=f"{sc.name}: modes over k_n at mu = {mu:g} (after thesis Fig. 4.17-4.18)")
+    plot_phase_tracks(
+        tracks,
+        out / "fig4_17_18_kn.png",
+        crossings=[x for e in events.values() for x, _ in e],
+        title=f"{sc.name}: modes over k_n at mu = {mu:g} (after thesis Fig. 4.17-4.18)",
+    )
     h = model.nodes // 2
-    report = {"scenario": sc.name, "mu": mu, "node": h, "tracks": [
-        {"frequency_hz_at_start": f, "normal_stiffness_per_length": tr.x.tolist(),
-         "real_part_per_s": tr.eigenvalue.real.tolist(), "frequency_hz": tr.frequency_hz.tolist(),
-         "phase_friction_pin_deg": tr.phases["friction_pin"][:, h].tolist(),
-         "phase_friction_disc_deg": tr.phases["friction_disc"][:, h].tolist(),
-         "work_friction_pin": tr.totals["friction_pin"].tolist(),
-         "work_friction_disc": tr.totals["friction_disc"].tolist(),
-         "instability_edges": [{"normal_stiffness_per_length": x, "direction": d} for x, d in events[f]]}
-        for f, tr in zip(freqs, tracks)]}
+    report = {
+        "scenario": sc.name,
+        "mu": mu,
+        "node": h,
+        "tracks": [
+            {
+                "frequency_hz_at_start": f,
+                "normal_stiffness_per_length": tr.x.tolist(),
+                "real_part_per_s": tr.eigenvalue.real.tolist(),
+                "frequency_hz": tr.frequency_hz.tolist(),
+                "phase_friction_pin_deg": tr.phases["friction_pin"][:, h].tolist(),
+                "phase_friction_disc_deg": tr.phases["friction_disc"][:, h].tolist(),
+                "work_friction_pin": tr.totals["friction_pin"].tolist(),
+                "work_friction_disc": tr.totals["friction_disc"].tolist(),
+                "instability_edges": [{"normal_stiffness_per_length": x, "direction": d} for x, d in events[f]],
+            }
+            for f, tr in zip(freqs, tracks)
+        ],
+    }
     (out / "energy_kn.json").write_text(json.dumps(report, indent=2))
     step = (kns[1] - kns[0]) / 2e9
     for f in freqs:
         for x, d in events[f]:
-            print(f"mode from {f:g} Hz: {'unstable' if d > 0 else 'stable'} above k_n = {x / 1e9:.4f} "
-                  f"+- {step:.4f} GN/m^2")
+            print(
+                f"mode from {f:g} Hz: {'unstable' if d > 0 else 'stable'} above k_n = {x / 1e9:.4f} "
+                f"+- {step:.4f} GN/m^2"
+            )
     print(f"results in {out}")
     return 0
 
@@ -119,19 +136,31 @@ def cmd_energy(args) -> int:
     track = track_mode(model, mus, frequency_hz=freq)
     crossings = work_sign_change(track)
     out.mkdir(parents=True, exist_ok=True)
-    plot_energy_track(track, out / "energy.png", crossings=crossings,
-                      title=f"{sc.name}: mode near {freq:g} Hz (after thesis Fig. 4.20-4.21)")
-    report = {"scenario": sc.name, "frequency_hz_at_start": freq, "mu": track.mu.tolist(),
-              "real_part_per_s": track.eigenvalue.real.tolist(),
-              "frequency_hz": (np.abs(track.eigenvalue.imag) / (2 * np.pi)).tolist(),
-              "net_work_per_cycle_J_per_J": track.net_work.tolist(),
-              "work_sign_changes": [{"mu": c.mu, "direction": c.direction,
-                                     "frequency_hz": abs(c.eigenvalue.imag) / (2 * np.pi)} for c in crossings]}
+    plot_energy_track(
+        track,
+        out / "energy.png",
+        crossings=crossings,
+        title=f"{sc.name}: mode near {freq:g} Hz (after thesis Fig. 4.20-4.21)",
+    )
+    report = {
+        "scenario": sc.name,
+        "frequency_hz_at_start": freq,
+        "mu": track.mu.tolist(),
+        "real_part_per_s": track.eigenvalue.real.tolist(),
+        "frequency_hz": (np.abs(track.eigenvalue.imag) / (2 * np.pi)).tolist(),
+        "net_work_per_cycle_J_per_J": track.net_work.tolist(),
+        "work_sign_changes": [
+            {"mu": c.mu, "direction": c.direction, "frequency_hz": abs(c.eigenvalue.imag) / (2 * np.pi)}
+            for c in crossings
+        ],
+    }
     (out / "energy.json").write_text(json.dumps(report, indent=2))
     for c in crossings:
         kind = "feeds energy (unstable)" if c.direction > 0 else "dissipates (stable)"
-        print(f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); "
-              f"above it the mode {kind}")
+        print(
+            f"net work changes sign at mu = {c.mu:.6f} ({abs(c.eigenvalue.imag) / (2 * np.pi):.1f} Hz); "
+            f"above it the mode {kind}"
+        )
     if not crossings:
         print("the net work does not change sign over this range")
     print(f"results in {out}")

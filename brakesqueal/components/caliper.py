@@ -15,6 +15,7 @@ pushes the caliper away (a floating caliper: the two reactions cancel on a rigid
 link springs carry no static load (the clamp goes through the contact, as the pads' support
 springs to ground): :class:`~brakesqueal.assembly.disc_brake.DiscBrake`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -50,8 +51,13 @@ class Caliper:
     def from_modal_data(cls, data: ModalData, name: str = "caliper") -> "Caliper":
         """The caliper of tool-neutral modal data (UFF 2411/55, disc frame; guide-pin springs in the
         modes); its link shapes with :meth:`link_shapes`."""
-        return cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, data.mode_labels(), name,
-                   f"modal data: {data.description}")
+        return cls(
+            2 * np.pi * data.frequencies_hz,
+            data.damping_ratios,
+            data.mode_labels(),
+            name,
+            f"modal data: {data.description}",
+        )
 
     @staticmethod
     def link_shapes(data: ModalData, points, face: int) -> np.ndarray:

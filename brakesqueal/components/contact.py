@@ -18,6 +18,7 @@ Per-node values are per-unit-length values times the node's length share; the no
 are equally spaced across the pin face, the shares follow the trapezoidal rule
 (ends get half), so that the totals are k_hat * face length exactly.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -28,8 +29,14 @@ from ..errors import ParameterError
 from ..schema import Param, ParamTable
 from .friction import FrictionLaw, ThesisFriction
 
-__all__ = ["ContactLine", "CONTACT_LOCATIONS", "ContactNodes", "contact_matrices", "interface_kinematics",
-           "CONTACT_PARAMS"]
+__all__ = [
+    "ContactLine",
+    "CONTACT_LOCATIONS",
+    "ContactNodes",
+    "contact_matrices",
+    "interface_kinematics",
+    "CONTACT_PARAMS",
+]
 
 CONTACT_LOCATIONS = ("corner", "neutral_axis")
 # stated ranges, scope guards where physics gives only a sign: a line contact is not
@@ -43,36 +50,113 @@ DAMPING_ONSET_RANGE = (1e-15, 1e-3)  # [m]: from below a femtometre to a millime
 _STIFF = "MAX_STIFFNESS_PER_LENGTH: ~1000 x the modulus of diamond (scope guard)"
 _DAMP = "MAX_DAMPING_PER_LENGTH: c omega below the stiffness up to ~1 MHz (scope guard)"
 # the contact's parameters (defaults: the thesis Fig. 5.5 case, Sec. 4.3, 5.4, 5.4.1)
-CONTACT_PARAMS = ParamTable("contact", (
-    Param("nodes", 13, kind="int", lo=1, hi=MAX_NODES, doc="Contact nodes N_c across the pin face (Sec. 4.3)",
-          source="MAX_NODES (the linear model; the exponential solver holds 32)"),
-    Param("radius", 0.120, "m",
-          doc="Radius of the middle of the contact line (calibrated, docs/model.md \"Calibration\"; "
-          "the thesis states no value)", sign="positive"),
-    Param("normal_stiffness_per_length", 2.9e9, "N/m^2", 0.0, MAX_STIFFNESS_PER_LENGTH, sign="nonnegative",
-          doc="Normal contact stiffness k_n per length (Sec. 5.4.1)", source=_STIFF),
-    Param("tangential_stiffness_per_length", 0.0, "N/m^2", 0.0, MAX_STIFFNESS_PER_LENGTH, sign="nonnegative",
-          doc="Tangential contact stiffness k_t per length (eq. 5.3 has none)", source=_STIFF),
-    Param("normal_damping_per_length", 19e3, "N s/m^2", 0.0, MAX_DAMPING_PER_LENGTH, sign="nonnegative",
-          doc="Normal contact damping c_n per length (Sec. 5.4.1)", source=_DAMP),
-    Param("tangential_damping_per_length", 0.0, "N s/m^2", 0.0, MAX_DAMPING_PER_LENGTH, sign="nonnegative",
-          doc="Tangential contact damping c_t per length", source=_DAMP),
-    Param("inclination_deg", 8.0, "deg", -89.0, 89.0, doc="Pin inclination alpha, > 0 leaning, < 0 digging (Sec. 5.4)",
-          source="the pin stays on the disc side (|alpha| < 90 deg)"),
-    Param("location", "corner", kind="choice", choices=CONTACT_LOCATIONS,
-          doc="Contact line on the pin tip: corner or neutral axis (Fig. 4.22)"),
-    Param("min_reference_speed", 1e-4, "m/s", *REFERENCE_SPEED_RANGE, sign="positive",
-          doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2: undefined at rest)",
-          source="REFERENCE_SPEED_RANGE (scope guard)"),
-    Param("unilateral", True, kind="bool", doc="A node carries no tension: where k_n delta + c_n delta' would pull, "
-          "or the node has left the disc (delta <= 0), its forces are zero, so the pin separates and lands again; "
-          "`false`: the bilateral springs of eq. (5.3) (no limit-cycle amplitude is then reported after a loss of "
-          "contact)"),
-    Param("damping_onset", 1e-8, "m", *DAMPING_ONSET_RANGE, sign="positive",
-          doc="Unilateral contact: the damper engages over the first `damping_onset` of compression, c_n min(1, "
-          "delta / damping_onset), so that a landing node starts from zero force (continuous law; 0.4 % of the "
-          "default static compression)", source="DAMPING_ONSET_RANGE: a femtometre to a millimetre"),
-))
+CONTACT_PARAMS = ParamTable(
+    "contact",
+    (
+        Param(
+            "nodes",
+            13,
+            kind="int",
+            lo=1,
+            hi=MAX_NODES,
+            doc="Contact nodes N_c across the pin face (Sec. 4.3)",
+            source="MAX_NODES (the linear model; the exponential solver holds 32)",
+        ),
+        Param(
+            "radius",
+            0.120,
+            "m",
+            doc='Radius of the middle of the contact line (calibrated, docs/model.md "Calibration"; '
+            "the thesis states no value)",
+            sign="positive",
+        ),
+        Param(
+            "normal_stiffness_per_length",
+            2.9e9,
+            "N/m^2",
+            0.0,
+            MAX_STIFFNESS_PER_LENGTH,
+            sign="nonnegative",
+            doc="Normal contact stiffness k_n per length (Sec. 5.4.1)",
+            source=_STIFF,
+        ),
+        Param(
+            "tangential_stiffness_per_length",
+            0.0,
+            "N/m^2",
+            0.0,
+            MAX_STIFFNESS_PER_LENGTH,
+            sign="nonnegative",
+            doc="Tangential contact stiffness k_t per length (eq. 5.3 has none)",
+            source=_STIFF,
+        ),
+        Param(
+            "normal_damping_per_length",
+            19e3,
+            "N s/m^2",
+            0.0,
+            MAX_DAMPING_PER_LENGTH,
+            sign="nonnegative",
+            doc="Normal contact damping c_n per length (Sec. 5.4.1)",
+            source=_DAMP,
+        ),
+        Param(
+            "tangential_damping_per_length",
+            0.0,
+            "N s/m^2",
+            0.0,
+            MAX_DAMPING_PER_LENGTH,
+            sign="nonnegative",
+            doc="Tangential contact damping c_t per length",
+            source=_DAMP,
+        ),
+        Param(
+            "inclination_deg",
+            8.0,
+            "deg",
+            -89.0,
+            89.0,
+            doc="Pin inclination alpha, > 0 leaning, < 0 digging (Sec. 5.4)",
+            source="the pin stays on the disc side (|alpha| < 90 deg)",
+        ),
+        Param(
+            "location",
+            "corner",
+            kind="choice",
+            choices=CONTACT_LOCATIONS,
+            doc="Contact line on the pin tip: corner or neutral axis (Fig. 4.22)",
+        ),
+        Param(
+            "min_reference_speed",
+            1e-4,
+            "m/s",
+            *REFERENCE_SPEED_RANGE,
+            sign="positive",
+            doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2: undefined at rest)",
+            source="REFERENCE_SPEED_RANGE (scope guard)",
+        ),
+        Param(
+            "unilateral",
+            True,
+            kind="bool",
+            doc="A node carries no tension: where k_n delta + c_n delta' would pull, "
+            "or the node has left the disc (delta <= 0), its forces are zero, so the pin separates and lands again; "
+            "`false`: the bilateral springs of eq. (5.3) (no limit-cycle amplitude is then reported after a loss of "
+            "contact)",
+        ),
+        Param(
+            "damping_onset",
+            1e-8,
+            "m",
+            *DAMPING_ONSET_RANGE,
+            sign="positive",
+            doc="Unilateral contact: the damper engages over the first `damping_onset` of compression, c_n min(1, "
+            "delta / damping_onset), so that a landing node starts from zero force (continuous law; 0.4 % of the "
+            "default static compression)",
+            source="DAMPING_ONSET_RANGE: a femtometre to a millimetre",
+        ),
+    ),
+)
 _C = CONTACT_PARAMS.defaults()
 
 
@@ -95,10 +179,22 @@ class ContactLine:
     damping_onset: float = _C["damping_onset"]  # [m]
 
     def __post_init__(self):
-        CONTACT_PARAMS.check_fields(self, ("nodes", "normal_stiffness_per_length", "tangential_stiffness_per_length",
-                                           "normal_damping_per_length", "tangential_damping_per_length",
-                                           "inclination_deg", "radius", "location", "min_reference_speed",
-                                           "damping_onset", "unilateral"))
+        CONTACT_PARAMS.check_fields(
+            self,
+            (
+                "nodes",
+                "normal_stiffness_per_length",
+                "tangential_stiffness_per_length",
+                "normal_damping_per_length",
+                "tangential_damping_per_length",
+                "inclination_deg",
+                "radius",
+                "location",
+                "min_reference_speed",
+                "damping_onset",
+                "unilateral",
+            ),
+        )
         if not isinstance(self.friction, FrictionLaw):
             raise ParameterError("contact.friction", self.friction, "must be a FrictionLaw")
 
@@ -126,9 +222,12 @@ class ContactLine:
         r = self.radius + self.node_offsets(face_length)
         bad = (r < inner_radius) | (r > outer_radius)
         if np.any(bad):
-            raise ParameterError("contact.radius", self.radius,
-                                 f"puts contact node(s) at r = {r[bad].round(5).tolist()} m outside the disc "
-                                 f"[{inner_radius:g}, {outer_radius:g}] m (face length {face_length:g} m)")
+            raise ParameterError(
+                "contact.radius",
+                self.radius,
+                f"puts contact node(s) at r = {r[bad].round(5).tolist()} m outside the disc "
+                f"[{inner_radius:g}, {outer_radius:g}] m (face length {face_length:g} m)",
+            )
         return r
 
 
@@ -153,9 +252,14 @@ class ContactNodes:
     @classmethod
     def on_face(cls, contact: ContactLine, face_length: float, radii) -> "ContactNodes":
         share = contact.length_shares(face_length)
-        return cls(contact, np.asarray(radii, float), contact.normal_stiffness_per_length * share,
-                   contact.normal_damping_per_length * share, contact.tangential_stiffness_per_length * share,
-                   contact.tangential_damping_per_length * share)
+        return cls(
+            contact,
+            np.asarray(radii, float),
+            contact.normal_stiffness_per_length * share,
+            contact.normal_damping_per_length * share,
+            contact.tangential_stiffness_per_length * share,
+            contact.tangential_damping_per_length * share,
+        )
 
     def reference_speed(self, speed: float) -> np.ndarray:
         """V0_h = max(|Omega| r_h, min_reference_speed) [m/s]."""

@@ -20,6 +20,7 @@ with G the skew matrix G[c, s] = n, G[s, c] = -n of each (n, m) pair (E = 2 Omeg
 N2 = diag(n^2), D = diag(2 zeta omega), phi_k the shapes at the k-th mass and dphi_k,
 d2phi_k their theta-derivatives. The mass sits at (r_k, theta_k + angle(t)).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -36,17 +37,42 @@ __all__ = ["Disc", "MistuningMass", "DISC_PARAMS", "MISTUNING_PARAMS"]
 
 # the disc's parameters: the plate's, its modes' and the modal damping (disc damping neglected,
 # thesis Sec. 5.4; modes of 0-20 kHz, Sec. 4.3)
-DISC_PARAMS = PLATE_PARAMS + PLATE_MODES_PARAMS + ParamTable("disc", (
-    Param("damping_ratio", 0.0, "-", 0.0, 1.0, hi_open=True, doc="Modal damping ratio of every disc mode",
-          source="an underdamped mode: zeta < 1"),
-))
+DISC_PARAMS = (
+    PLATE_PARAMS
+    + PLATE_MODES_PARAMS
+    + ParamTable(
+        "disc",
+        (
+            Param(
+                "damping_ratio",
+                0.0,
+                "-",
+                0.0,
+                1.0,
+                hi_open=True,
+                doc="Modal damping ratio of every disc mode",
+                source="an underdamped mode: zeta < 1",
+            ),
+        ),
+    )
+)
 # a mistuning point mass (thesis Sec. 5.4.2; angle pi: opposite the pin)
-MISTUNING_PARAMS = ParamTable("disc.mistuning", (
-    Param("mass", None, "kg", doc="Point mass", sign="positive"),
-    Param("radius", None, "m", doc="Radius of the mass (on the disc)", sign="positive"),
-    Param("angle", float(np.pi), "rad", -4 * np.pi, 4 * np.pi, doc="Angle from the pin at t = 0, anticlockwise",
-          source="two turns either way (scope guard)"),
-))
+MISTUNING_PARAMS = ParamTable(
+    "disc.mistuning",
+    (
+        Param("mass", None, "kg", doc="Point mass", sign="positive"),
+        Param("radius", None, "m", doc="Radius of the mass (on the disc)", sign="positive"),
+        Param(
+            "angle",
+            float(np.pi),
+            "rad",
+            -4 * np.pi,
+            4 * np.pi,
+            doc="Angle from the pin at t = 0, anticlockwise",
+            source="two turns either way (scope guard)",
+        ),
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -68,8 +94,7 @@ class Disc:
     -1 sin, 0 axisymmetric), ``omega`` [rad/s], ``zeta`` [-], ``labels``.
     """
 
-    def __init__(self, n, m, kind, omega, zeta, profile, inner_radius, outer_radius,
-                 thickness, masses=(), source=""):
+    def __init__(self, n, m, kind, omega, zeta, profile, inner_radius, outer_radius, thickness, masses=(), source=""):
         self.n = np.asarray(n, int)
         self.m = np.asarray(m, int)
         self.kind = np.asarray(kind, int)
@@ -83,19 +108,28 @@ class Disc:
         self.source = source
         for k, mm in enumerate(self.masses):
             if not (self.inner_radius <= mm.radius <= self.outer_radius):
-                raise ParameterError(f"disc.mistuning[{k}].radius", mm.radius,
-                                     f"must lie on the disc, in [{self.inner_radius:g}, {self.outer_radius:g}] m")
+                raise ParameterError(
+                    f"disc.mistuning[{k}].radius",
+                    mm.radius,
+                    f"must lie on the disc, in [{self.inner_radius:g}, {self.outer_radius:g}] m",
+                )
         self._G = self._pair_matrix()
         # radial profiles at the masses: constant, evaluated once (the matrices are rebuilt
         # at every right-hand-side call of a mistuned run)
         self._mass_W = [self._profile(np.array([mm.radius]))[0][:, 0] for mm in self.masses]
-        self.labels = [f"({a},{b}){'c' if c == 1 else 's' if c == -1 else ''}"
-                       for a, b, c in zip(self.n, self.m, self.kind)]
+        self.labels = [
+            f"({a},{b}){'c' if c == 1 else 's' if c == -1 else ''}" for a, b, c in zip(self.n, self.m, self.kind)
+        ]
 
     # construction -------------------------------------------------------------------
     @classmethod
-    def from_plate(cls, plate: AnnularPlate, max_frequency: float = DISC_PARAMS.default("max_frequency"),
-                   damping_ratio: float = DISC_PARAMS.default("damping_ratio"), masses=()) -> "Disc":
+    def from_plate(
+        cls,
+        plate: AnnularPlate,
+        max_frequency: float = DISC_PARAMS.default("max_frequency"),
+        damping_ratio: float = DISC_PARAMS.default("damping_ratio"),
+        masses=(),
+    ) -> "Disc":
         """Kirchhoff plate modes below ``max_frequency`` [Hz]: a cos and a sin mode per n >= 1.
 
         Defaults: modes of 0-20 kHz (thesis Sec. 4.3); disc damping neglected (Sec. 5.4).
@@ -104,7 +138,7 @@ class Disc:
         pm = plate_modes(plate, max_frequency)
         n, m, kind, om, modes = [], [], [], [], []
         for md in pm:
-            for k in ((0,) if md.n == 0 else (1, -1)):
+            for k in (0,) if md.n == 0 else (1, -1):
                 n.append(md.n), m.append(md.m), kind.append(k), om.append(md.omega), modes.append(md)
         h2 = 0.5 * plate.thickness
 
@@ -114,9 +148,19 @@ class Disc:
             T = h2 * np.asarray(n)[:, None] * W / r[None, :]
             return W, T
 
-        return cls(n, m, kind, om, np.full(len(n), damping_ratio), profile, plate.inner_radius,
-                   plate.outer_radius, plate.thickness, masses,
-                   source=f"Kirchhoff annular plate {plate}")
+        return cls(
+            n,
+            m,
+            kind,
+            om,
+            np.full(len(n), damping_ratio),
+            profile,
+            plate.inner_radius,
+            plate.outer_radius,
+            plate.thickness,
+            masses,
+            source=f"Kirchhoff annular plate {plate}",
+        )
 
     @classmethod
     def from_modal_data(cls, data: ModalData, thickness: float, masses=()) -> "Disc":
@@ -129,8 +173,11 @@ class Disc:
         """
         check_positive("disc.thickness", thickness, "m")
         if any(k not in ("c", "s", "0") for k in data.mode_kind):
-            raise ParameterError("disc.modal_file", data.description or data.name,
-                                 "every disc mode needs its nodal diameters n and kind 'c', 's' or '0'")
+            raise ParameterError(
+                "disc.modal_file",
+                data.description or data.name,
+                "every disc mode needs its nodal diameters n and kind 'c', 's' or '0'",
+            )
         x, y = data.point_coords[:, 0], data.point_coords[:, 1]
         r = np.hypot(x, y)
         th = np.arctan2(y, x)
@@ -154,8 +201,11 @@ class Disc:
                 Wr[j, i] = np.sum(uz[j, sel] * cw[sel]) / den_w if den_w > 1e-12 else np.nan
                 Tr[j, i] = np.sum(ut[j, sel] * ct[sel]) / den_t if den_t > 1e-12 else np.nan
         if not np.all(np.isfinite(Wr)):
-            raise ParameterError("disc.modal_file", data.description or data.name,
-                                 "some radius has no point where a mode's angular function is non-zero")
+            raise ParameterError(
+                "disc.modal_file",
+                data.description or data.name,
+                "some radius has no point where a mode's angular function is non-zero",
+            )
         Tr = np.nan_to_num(Tr)
         sw = CubicSpline(radii, Wr, axis=1)
         st = CubicSpline(radii, Tr, axis=1)
@@ -164,13 +214,35 @@ class Disc:
             rr = np.atleast_1d(np.asarray(rr, float))
             return sw(rr), st(rr)
 
-        return cls(n, data.mode_m, kind, 2 * np.pi * data.frequencies_hz, data.damping_ratios, profile,
-                   radii[0], radii[-1], thickness, masses, source=f"modal data: {data.description}")
+        return cls(
+            n,
+            data.mode_m,
+            kind,
+            2 * np.pi * data.frequencies_hz,
+            data.damping_ratios,
+            profile,
+            radii[0],
+            radii[-1],
+            thickness,
+            masses,
+            source=f"modal data: {data.description}",
+        )
 
     def with_masses(self, masses) -> "Disc":
         """The same disc with other mistuning masses."""
-        return Disc(self.n, self.m, self.kind, self.omega, self.zeta, self._profile,
-                    self.inner_radius, self.outer_radius, self.thickness, masses, self.source)
+        return Disc(
+            self.n,
+            self.m,
+            self.kind,
+            self.omega,
+            self.zeta,
+            self._profile,
+            self.inner_radius,
+            self.outer_radius,
+            self.thickness,
+            masses,
+            self.source,
+        )
 
     # structure ------------------------------------------------------------------------
     @property
@@ -185,8 +257,9 @@ class Disc:
                 continue
             j = index.get((a, b, -1))
             if j is None:
-                raise ParameterError("disc.modes", f"({a},{b})c",
-                                     "a cosine mode needs its sine partner (same n, m) for rotation")
+                raise ParameterError(
+                    "disc.modes", f"({a},{b})c", "a cosine mode needs its sine partner (same n, m) for rotation"
+                )
             G[i, j] = a
             G[j, i] = -a
         return G
@@ -202,7 +275,7 @@ class Disc:
         nn = self.n[:, None].astype(float)
         cw = np.where(cos_m, c, np.where(sin_m, s, 1.0))
         dcw = np.where(cos_m, -nn * s, np.where(sin_m, nn * c, 0.0))
-        d2cw = -nn**2 * cw
+        d2cw = -(nn**2) * cw
         ct = np.where(cos_m, s, np.where(sin_m, -c, 1.0))
         return cw, dcw, d2cw, ct
 
@@ -210,8 +283,9 @@ class Disc:
         r = np.atleast_1d(np.asarray(r, float))
         bad = (r < self.inner_radius - 1e-12) | (r > self.outer_radius + 1e-12)
         if np.any(bad):
-            raise ParameterError(name, float(r[bad][0]),
-                                 f"must lie on the disc, in [{self.inner_radius:g}, {self.outer_radius:g}] m")
+            raise ParameterError(
+                name, float(r[bad][0]), f"must lie on the disc, in [{self.inner_radius:g}, {self.outer_radius:g}] m"
+            )
         return r
 
     def normal_shapes(self, r, theta) -> np.ndarray:
@@ -233,16 +307,14 @@ class Disc:
         return self.normal_shapes(r, theta) @ np.asarray(q)
 
     # matrices -------------------------------------------------------------------------
-    def structural_matrices(self, speed: float = 0.0, acceleration: float = 0.0,
-                            angle: float = 0.0):
+    def structural_matrices(self, speed: float = 0.0, acceleration: float = 0.0, angle: float = 0.0):
         """(M, C, K) of the disc alone at speed Omega [rad/s], dOmega/dt [rad/s^2] and
         rotation angle [rad] (position of the mistuning masses); module docstring."""
         N = self.n_modes
         D = np.diag(2.0 * self.zeta * self.omega)
         M = np.eye(N)
         C = 2.0 * speed * self._G + D
-        K = np.diag(self.omega**2 - speed**2 * self.n.astype(float) ** 2) + acceleration * self._G \
-            + speed * D @ self._G
+        K = np.diag(self.omega**2 - speed**2 * self.n.astype(float) ** 2) + acceleration * self._G + speed * D @ self._G
         if self.masses:
             dM, dC, dK = self.mistuning_matrices(speed, acceleration, angle)
             M, C, K = M + dM, C + dC, K + dK
@@ -268,9 +340,16 @@ class Disc:
     def modal_table(self) -> list[dict]:
         """Rows (n, m, kind, frequency_hz, damping_ratio) for reports."""
         names = {1: "cos", -1: "sin", 0: "axisymmetric"}
-        return [{"n": int(a), "m": int(b), "kind": names[int(c)], "frequency_hz": float(w / (2 * np.pi)),
-                 "damping_ratio": float(z)} for a, b, c, w, z in zip(self.n, self.m, self.kind,
-                                                                     self.omega, self.zeta)]
+        return [
+            {
+                "n": int(a),
+                "m": int(b),
+                "kind": names[int(c)],
+                "frequency_hz": float(w / (2 * np.pi)),
+                "damping_ratio": float(z),
+            }
+            for a, b, c, w, z in zip(self.n, self.m, self.kind, self.omega, self.zeta)
+        ]
 
     def to_modal_data(self, radii=None, n_angles: int = 24) -> ModalData:
         """Shapes on a polar grid of the pin-side surface, for export (UFF)."""
@@ -285,6 +364,15 @@ class Disc:
         shapes = np.stack([-ut * np.sin(t), ut * np.cos(t), wz], axis=2)
         coords = np.stack([r * np.cos(t), r * np.sin(t), np.full_like(r, 0.5 * self.thickness)], axis=1)
         kind = tuple({1: "c", -1: "s", 0: "0"}[int(k)] for k in self.kind)
-        return ModalData(self.omega / (2 * np.pi), self.zeta, np.arange(1, r.size + 1), coords, shapes,
-                         self.n, self.m, kind, name="disc", description=self.source[:80])
-
+        return ModalData(
+            self.omega / (2 * np.pi),
+            self.zeta,
+            np.arange(1, r.size + 1),
+            coords,
+            shapes,
+            self.n,
+            self.m,
+            kind,
+            name="disc",
+            description=self.source[:80],
+        )

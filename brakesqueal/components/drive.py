@@ -6,6 +6,7 @@ speed through given (time, speed) points, which covers ramps, a braking stop dow
 and a reversal of direction (Sec. 6.2.4: the same inclination then digs instead of leans).
 Motor and belt dynamics are a later extension.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,8 +16,18 @@ import numpy as np
 from ..errors import ParameterError, check_range
 from ..schema import Param, ParamTable
 
-__all__ = ["ConstantSpeed", "SpeedProfile", "RPM", "STATIC_LOAD", "MAX_SPEED_RPM", "MAX_PROFILE_TIME",
-           "SPEED_RANGE", "LOAD_RANGE", "DRIVE_PARAMS", "LOAD_PARAMS"]
+__all__ = [
+    "ConstantSpeed",
+    "SpeedProfile",
+    "RPM",
+    "STATIC_LOAD",
+    "MAX_SPEED_RPM",
+    "MAX_PROFILE_TIME",
+    "SPEED_RANGE",
+    "LOAD_RANGE",
+    "DRIVE_PARAMS",
+    "LOAD_PARAMS",
+]
 
 RPM = 2.0 * np.pi / 60.0  # rad/s per rev/min
 # static load N on the pin [N]: the rig's dead weight (Sec. 6.2.3), 98 N in thesis Fig. 5.5
@@ -34,18 +45,44 @@ LOAD_RANGE = (0.0, 1e6)
 # longest profile time [s]: a day
 MAX_PROFILE_TIME = 86400.0
 # the drive's parameters (thesis Fig. 5.5: 4 rev/min)
-DRIVE_PARAMS = ParamTable("drive", (
-    Param("speed_rpm", 4.0, "rev/min", 0.0, MAX_SPEED_RPM, sign="positive", doc="Constant disc speed Omega",
-          source="MAX_SPEED_RPM: below the burst speed of a cast iron disc"),
-    Param("profile", (), kind="array", doc="Instead of `speed_rpm`: `[[t0, rpm0], [t1, rpm1], ...]` [s, rev/min], "
-          f"piecewise linear, t0 = 0 (times increasing, <= {MAX_PROFILE_TIME:g} s; speeds within "
-          f"+-{MAX_SPEED_RPM:g} rev/min), constant after the last point; ramps, a braking stop to rest, a reversal "
-          "(negative speeds: the same inclination then digs, Sec. 6.2.4)"),
-))
-LOAD_PARAMS = ParamTable("load", (
-    Param("static_load", STATIC_LOAD, "N", *LOAD_RANGE, sign="nonnegative", doc="Static load N on the pin",
-          source="LOAD_RANGE: up to a hundred-tonne dead weight; a pulling load is not modelled"),
-))
+DRIVE_PARAMS = ParamTable(
+    "drive",
+    (
+        Param(
+            "speed_rpm",
+            4.0,
+            "rev/min",
+            0.0,
+            MAX_SPEED_RPM,
+            sign="positive",
+            doc="Constant disc speed Omega",
+            source="MAX_SPEED_RPM: below the burst speed of a cast iron disc",
+        ),
+        Param(
+            "profile",
+            (),
+            kind="array",
+            doc="Instead of `speed_rpm`: `[[t0, rpm0], [t1, rpm1], ...]` [s, rev/min], "
+            f"piecewise linear, t0 = 0 (times increasing, <= {MAX_PROFILE_TIME:g} s; speeds within "
+            f"+-{MAX_SPEED_RPM:g} rev/min), constant after the last point; ramps, a braking stop to rest, a reversal "
+            "(negative speeds: the same inclination then digs, Sec. 6.2.4)",
+        ),
+    ),
+)
+LOAD_PARAMS = ParamTable(
+    "load",
+    (
+        Param(
+            "static_load",
+            STATIC_LOAD,
+            "N",
+            *LOAD_RANGE,
+            sign="nonnegative",
+            doc="Static load N on the pin",
+            source="LOAD_RANGE: up to a hundred-tonne dead weight; a pulling load is not modelled",
+        ),
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -87,11 +124,16 @@ class SpeedProfile:
 
     def __post_init__(self):
         t = np.array([check_range("drive.profile.time", v, 0.0, MAX_PROFILE_TIME, unit="s") for v in self.times])
-        w = np.array([check_range("drive.profile.speed_rpm", v, -MAX_SPEED_RPM, MAX_SPEED_RPM, unit="rev/min")
-                      for v in self.speeds_rpm])
+        w = np.array(
+            [
+                check_range("drive.profile.speed_rpm", v, -MAX_SPEED_RPM, MAX_SPEED_RPM, unit="rev/min")
+                for v in self.speeds_rpm
+            ]
+        )
         if t.size < 2 or t.size != w.size:
-            raise ParameterError("drive.profile", list(zip(self.times, self.speeds_rpm)),
-                                 "needs at least two [time, speed_rpm] points")
+            raise ParameterError(
+                "drive.profile", list(zip(self.times, self.speeds_rpm)), "needs at least two [time, speed_rpm] points"
+            )
         if t[0] != 0.0 or np.any(np.diff(t) <= 0):
             raise ParameterError("drive.profile", self.times, "times must start at 0 and increase strictly")
         object.__setattr__(self, "_t", t)

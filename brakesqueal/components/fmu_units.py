@@ -25,6 +25,7 @@ input rate, zero for ZOH).
 * :class:`LDVUnit`: beam position of a point / circular / straight-line scan; the
   measured velocity is the disc's surface velocity at the beam plus optional noise.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -39,8 +40,16 @@ from .drive import LOAD_RANGE, SPEED_RANGE
 from .ldv import CircularScan, LineScan, PointMeasurement
 from .pin import Pin
 
-__all__ = ["LinearModalUnit", "DiscUnit", "PinUnit", "FrictionInterfaceUnit", "DriveUnit", "LDVUnit",
-           "foh_discretisation", "PROBE_RADIUS_RANGE"]
+__all__ = [
+    "LinearModalUnit",
+    "DiscUnit",
+    "PinUnit",
+    "FrictionInterfaceUnit",
+    "DriveUnit",
+    "LDVUnit",
+    "foh_discretisation",
+    "PROBE_RADIUS_RANGE",
+]
 
 # radius of a probe point [m]: a disc's outer radius is at most LENGTH_RANGE[1] (the disc checks
 # that the point lies on itself, [b, a], when the probe is read)
@@ -68,10 +77,10 @@ def foh_discretisation(A: np.ndarray, B: np.ndarray, h: float):
     n, m = B.shape
     Z = np.zeros((n + 2 * m, n + 2 * m))
     Z[:n, :n] = A
-    Z[:n, n:n + m] = B
-    Z[n:n + m, n + m:] = np.eye(m)
+    Z[:n, n : n + m] = B
+    Z[n : n + m, n + m :] = np.eye(m)
     E = linalg.expm(Z * h)
-    return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    return E[:n, :n], E[:n, n : n + m], E[:n, n + m :]
 
 
 class LinearModalUnit:
@@ -102,8 +111,9 @@ class LinearModalUnit:
         try:
             return -np.linalg.solve(self.A, self.B @ u)
         except np.linalg.LinAlgError:
-            raise NumericalError(f"{self.name}: singular stiffness, no static equilibrium "
-                                 "(free rigid-body mode?)") from None
+            raise NumericalError(
+                f"{self.name}: singular stiffness, no static equilibrium (free rigid-body mode?)"
+            ) from None
 
 
 class DiscUnit:
@@ -116,8 +126,15 @@ class DiscUnit:
 
     # valid range of each input (the FMU's min / max; NaN and +-inf are outside FINITE): the
     # disc is linear in its forces, speed as the drive states it
-    INPUT_RANGES = {"f_n": FINITE, "f_t": FINITE, "speed": SPEED_RANGE, "acceleration": FINITE, "angle": FINITE,
-                    "probe_radius": PROBE_RADIUS_RANGE, "probe_angle": FINITE}
+    INPUT_RANGES = {
+        "f_n": FINITE,
+        "f_t": FINITE,
+        "speed": SPEED_RANGE,
+        "acceleration": FINITE,
+        "angle": FINITE,
+        "probe_radius": PROBE_RADIUS_RANGE,
+        "probe_angle": FINITE,
+    }
 
     def __init__(self, disc: Disc, radii: np.ndarray, tangential_coupling: bool = False):
         self.disc = disc
@@ -164,12 +181,14 @@ class DiscUnit:
             unit.advance(h, u0, du, key=(speed,))
             self.x = unit.x
             return
-        Phi, Gs, Ge, frozen = self._frozen_step(speed + 0.5 * acceleration * h,
-                                                angle + 0.5 * speed * h + 0.125 * acceleration * h * h, h)
+        Phi, Gs, Ge, frozen = self._frozen_step(
+            speed + 0.5 * acceleration * h, angle + 0.5 * speed * h + 0.125 * acceleration * h * h, h
+        )
         u1 = u0 + h * du
         mi0, R0 = self._rest(frozen, speed, acceleration, angle)
-        mi1, R1 = self._rest(frozen, speed + acceleration * h, acceleration,
-                             angle + speed * h + 0.5 * acceleration * h * h)
+        mi1, R1 = self._rest(
+            frozen, speed + acceleration * h, acceleration, angle + speed * h + 0.5 * acceleration * h * h
+        )
         v0 = mi0 @ u0 + R0 @ self.x  # modal force of the frozen disc at the start
         rhs = Phi @ self.x + Gs @ v0 + Ge @ (mi1 @ u1)
         x = np.linalg.solve(np.eye(2 * self.n) - Ge @ R1, rhs)
@@ -187,15 +206,26 @@ class DiscUnit:
         x1 = Phi x0 + Gs v0 + Ge v1 for v linear over the step; rebuilt (at this step's
         midpoint, given by the caller) when that moved away by more than the tolerances."""
         f = getattr(self, "_frozen", None)
-        if f is None or f["h"] != h or abs(f["speed"] - speed) > self._SPEED_TOL or \
-                (self.disc.masses and abs(f["angle"] - angle) > self._ANGLE_TOL):
+        if (
+            f is None
+            or f["h"] != h
+            or abs(f["speed"] - speed) > self._SPEED_TOL
+            or (self.disc.masses and abs(f["angle"] - angle) > self._ANGLE_TOL)
+        ):
             M, C, K = self.disc.structural_matrices(speed, 0.0, angle)
             Mi = np.linalg.inv(M)
             A = first_order(M, C, K)
             B = np.vstack([np.zeros((self.n, self.n)), Mi])
             Phi, G0, G1 = foh_discretisation(A, B, h)
-            f = self._frozen = {"h": h, "speed": speed, "angle": angle, "M": M, "C": C, "K": K,
-                                "steps": (Phi, G0 - G1 / h, G1 / h)}
+            f = self._frozen = {
+                "h": h,
+                "speed": speed,
+                "angle": angle,
+                "M": M,
+                "C": C,
+                "K": K,
+                "steps": (Phi, G0 - G1 / h, G1 / h),
+            }
         return (*f["steps"], f)
 
     def _rest(self, frozen: dict, speed, acceleration, angle):
@@ -206,7 +236,7 @@ class DiscUnit:
         return T @ self._F, np.hstack([frozen["K"] - T @ K, frozen["C"] - T @ C])
 
     def outputs(self) -> np.ndarray:
-        q, qd = self.x[:self.n], self.x[self.n:]
+        q, qd = self.x[: self.n], self.x[self.n :]
         return np.concatenate([self.phi_n @ q, self.phi_n @ qd, self.phi_t @ q, self.phi_t @ qd])
 
     def probe_shapes(self, radius, angle) -> np.ndarray:
@@ -218,7 +248,7 @@ class DiscUnit:
     def probe(self, radius: np.ndarray, angle: np.ndarray):
         """(displacement, velocity) out of plane at stationary points (r, theta)."""
         phi = self.probe_shapes(radius, angle)
-        return phi @ self.x[:self.n], phi @ self.x[self.n:]
+        return phi @ self.x[: self.n], phi @ self.x[self.n :]
 
 
 class PinUnit:
@@ -263,12 +293,12 @@ class PinUnit:
         self.unit.advance(h, np.asarray(u0, float), np.asarray(du, float))
 
     def outputs(self) -> np.ndarray:
-        q, qd = self.x[:self.n], self.x[self.n:]
+        q, qd = self.x[: self.n], self.x[self.n :]
         return np.concatenate([self.phi_x @ q, self.phi_x @ qd, self.phi_y @ q, self.phi_y @ qd])
 
     def tip_motion(self) -> tuple[float, float]:
         """Pin tip (displacement, velocity) in the sliding direction at the contact centre."""
-        return float(self.vp_row @ self.x[:self.n]), float(self.vp_row @ self.x[self.n:])
+        return float(self.vp_row @ self.x[: self.n]), float(self.vp_row @ self.x[self.n :])
 
 
 class FrictionInterfaceUnit:
@@ -283,16 +313,23 @@ class FrictionInterfaceUnit:
 
     # valid range of each input: any finite nodal motion (the springs and the friction law are
     # defined for all), the speed as the drive states it
-    INPUT_RANGES = {**{f"disc.{k}": FINITE for k in ("w", "dw", "v", "dv")},
-                    **{f"pin.{k}": FINITE for k in ("u_x", "du_x", "u_y", "du_y")}, "speed": SPEED_RANGE}
+    INPUT_RANGES = {
+        **{f"disc.{k}": FINITE for k in ("w", "dw", "v", "dv")},
+        **{f"pin.{k}": FINITE for k in ("u_x", "du_x", "u_y", "du_y")},
+        "speed": SPEED_RANGE,
+    }
 
     def __init__(self, contact: ContactLine, face_length: float):
         self.contact = contact
         self.nc = contact.nodes
         self.radii = contact.radius + contact.node_offsets(face_length)
         self.force_law = ContactNodes.on_face(contact, face_length, self.radii)
-        self.kn, self.cn, self.kt, self.ct = (self.force_law.kn, self.force_law.cn, self.force_law.kt,
-                                              self.force_law.ct)
+        self.kn, self.cn, self.kt, self.ct = (
+            self.force_law.kn,
+            self.force_law.cn,
+            self.force_law.kt,
+            self.force_law.ct,
+        )
         # compression and slip per unit nodal displacement [w, v, u_x, u_y]
         self.Wb, self.Vb = interface_kinematics(contact.alpha, self.nc)
 
@@ -308,9 +345,13 @@ class FrictionInterfaceUnit:
         c = nc // 2
         return {
             "forces": -(self.Wb.T @ P) - self.Vb.T @ tang,  # on [w, v, u_x, u_y]: f_n, f_t, f_x, f_y
-            "mu": mu, "friction_damping": self.force_law.friction_damping(P, vrel, v0), "normal_force_nodes": P,
-            "normal_force": float(P.sum()), "friction_force": float(F.sum()),
-            "friction_coefficient": float(mu[c]), "relative_velocity": float(vrel[c]),
+            "mu": mu,
+            "friction_damping": self.force_law.friction_damping(P, vrel, v0),
+            "normal_force_nodes": P,
+            "normal_force": float(P.sum()),
+            "friction_force": float(F.sum()),
+            "friction_coefficient": float(mu[c]),
+            "relative_velocity": float(vrel[c]),
             "disc_surface_speed": float(speed * self.radii[c]),
             # of the spring-damper law (negative: tension, or a node out of contact), as CHANNELS
             "min_node_normal_force": float(np.min(self.kn * delta + self.cn * ddelta)),

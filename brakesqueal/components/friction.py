@@ -7,6 +7,7 @@ direction, except :class:`ConstantFriction`, which is Amontons' law of the linea
 model, valid only while V > 0) and provides its derivative d mu / dV for the
 Jacobian of the implicit integrators.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -66,22 +67,31 @@ _MUD = "Dynamic friction coefficient mu_d"
 _MUS = "Static friction coefficient mu_s"
 FRICTION_PARAMS = {
     "constant": _law(_coef("coefficient", 0.15, "Friction coefficient mu0")),
-    "smoothed_coulomb": _law(_coef("dynamic_coefficient", 0.15, _MUD),
-                             _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)")),
-    "stribeck": _law(_coef("static_coefficient", 0.2, _MUS), _coef("dynamic_coefficient", 0.15, _MUD),
-                     _shape_param("stribeck_velocity", 0.05, "Stribeck velocity v_s (normalised)"),
-                     Param("exponent", 2.0, "-", 0.0, 100.0, lo_open=True, doc="Stribeck exponent delta",
-                           source="scope guard"),
-                     _coef("viscous_coefficient", 0.0, "Viscous coefficient mu_v"),
-                     _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)")),
-    "pilipchuk_ibrahim": _law(_coef("static_coefficient", 0.2, _MUS), _coef("dynamic_coefficient", 0.15, _MUD),
-                              _shape_param("alpha", 100.0, "Decay rate alpha of the static excess"),
-                              _shape_param("beta", 1000.0, "Steepness beta of tanh(beta V)")),
-    "thesis": _law(_shape_param("a1", 0.023, "Coefficient a1 of eq. (5.5)", zero=True),
-                   _shape_param("alpha", 100.0, "Coefficient alpha of eq. (5.5)", zero=True),
-                   _shape_param("beta", 1e-4, "Coefficient beta of eq. (5.5)"),
-                   _shape_param("eta", 1000.0, "Coefficient eta of the arctan term"),
-                   _coef("dynamic_coefficient", 0.15, _MUD)),
+    "smoothed_coulomb": _law(
+        _coef("dynamic_coefficient", 0.15, _MUD),
+        _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)"),
+    ),
+    "stribeck": _law(
+        _coef("static_coefficient", 0.2, _MUS),
+        _coef("dynamic_coefficient", 0.15, _MUD),
+        _shape_param("stribeck_velocity", 0.05, "Stribeck velocity v_s (normalised)"),
+        Param("exponent", 2.0, "-", 0.0, 100.0, lo_open=True, doc="Stribeck exponent delta", source="scope guard"),
+        _coef("viscous_coefficient", 0.0, "Viscous coefficient mu_v"),
+        _shape_param("smoothing", 1e-3, "V over which sgn(V) is smoothed (tanh)"),
+    ),
+    "pilipchuk_ibrahim": _law(
+        _coef("static_coefficient", 0.2, _MUS),
+        _coef("dynamic_coefficient", 0.15, _MUD),
+        _shape_param("alpha", 100.0, "Decay rate alpha of the static excess"),
+        _shape_param("beta", 1000.0, "Steepness beta of tanh(beta V)"),
+    ),
+    "thesis": _law(
+        _shape_param("a1", 0.023, "Coefficient a1 of eq. (5.5)", zero=True),
+        _shape_param("alpha", 100.0, "Coefficient alpha of eq. (5.5)", zero=True),
+        _shape_param("beta", 1e-4, "Coefficient beta of eq. (5.5)"),
+        _shape_param("eta", 1000.0, "Coefficient eta of the arctan term"),
+        _coef("dynamic_coefficient", 0.15, _MUD),
+    ),
 }
 # ThesisFriction.from_static: the peak of mu(V)
 _PEAK = _shape_param("peak_velocity", None, "V at the peak of mu (with static_coefficient)")
@@ -116,8 +126,9 @@ class FrictionLaw:
         grid = np.logspace(-8, 3, 4000)
         i = int(np.argmax(self.mu(grid)))
         lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        res = optimize.minimize_scalar(lambda x: -float(self.mu(np.array(x))), bounds=(lo, hi),
-                                       method="bounded", options={"xatol": 1e-14 * hi})
+        res = optimize.minimize_scalar(
+            lambda x: -float(self.mu(np.array(x))), bounds=(lo, hi), method="bounded", options={"xatol": 1e-14 * hi}
+        )
         return float(res.x), float(self.mu(np.array(res.x)))
 
 
@@ -178,7 +189,7 @@ class StribeckFriction(FrictionLaw):
     def _parts(self, v):
         v = np.asarray(v, float)
         a = np.abs(v) / self.stribeck_velocity
-        e = np.exp(-a**self.exponent)
+        e = np.exp(-(a**self.exponent))
         g = self.dynamic_coefficient + (self.static_coefficient - self.dynamic_coefficient) * e
         s = np.tanh(v / self.smoothing)
         return v, a, e, g, s
@@ -190,8 +201,16 @@ class StribeckFriction(FrictionLaw):
     def dmu(self, v):
         v, a, e, g, s = self._parts(v)
         with np.errstate(divide="ignore", invalid="ignore"):
-            dg = np.where(a > 0, -(self.static_coefficient - self.dynamic_coefficient) * e * self.exponent
-                          * a ** (self.exponent - 1.0) * np.sign(v) / self.stribeck_velocity, 0.0)
+            dg = np.where(
+                a > 0,
+                -(self.static_coefficient - self.dynamic_coefficient)
+                * e
+                * self.exponent
+                * a ** (self.exponent - 1.0)
+                * np.sign(v)
+                / self.stribeck_velocity,
+                0.0,
+            )
         ds = (1.0 - s**2) / self.smoothing
         return dg * s + g * ds + self.viscous_coefficient
 
@@ -211,8 +230,9 @@ class PilipchukIbrahimFriction(FrictionLaw):
 
     def mu(self, v):
         v = np.asarray(v, float)
-        return (self.dynamic_coefficient + (self.static_coefficient - self.dynamic_coefficient)
-                * _sech(self.alpha * v)) * np.tanh(self.beta * v)
+        return (
+            self.dynamic_coefficient + (self.static_coefficient - self.dynamic_coefficient) * _sech(self.alpha * v)
+        ) * np.tanh(self.beta * v)
 
     def dmu(self, v):
         v = np.asarray(v, float)
@@ -243,8 +263,9 @@ class ThesisFriction(FrictionLaw):
 
     def mu(self, v):
         v = np.asarray(v, float)
-        return self.a1 * v / (v**4 + self.alpha * v**2 + self.beta) + \
-            2.0 * self.dynamic_coefficient / np.pi * np.arctan(self.eta * v)
+        return self.a1 * v / (
+            v**4 + self.alpha * v**2 + self.beta
+        ) + 2.0 * self.dynamic_coefficient / np.pi * np.arctan(self.eta * v)
 
     def dmu(self, v):
         v = np.asarray(v, float)
@@ -253,8 +274,14 @@ class ThesisFriction(FrictionLaw):
         return d1 + 2.0 * self.dynamic_coefficient / np.pi * self.eta / (1.0 + (self.eta * v) ** 2)
 
     @classmethod
-    def from_static(cls, static_coefficient: float, dynamic_coefficient: float,
-                    peak_velocity: float, alpha: float | None = None, eta: float | None = None) -> "ThesisFriction":
+    def from_static(
+        cls,
+        static_coefficient: float,
+        dynamic_coefficient: float,
+        peak_velocity: float,
+        alpha: float | None = None,
+        eta: float | None = None,
+    ) -> "ThesisFriction":
         """Coefficients (a1, beta) such that max mu = mu_s at V = ``peak_velocity``.
 
         ``alpha`` is kept (default: the law's default) and ``eta`` defaults to 1 / peak_velocity (as in Fig. 5.3:
@@ -269,9 +296,11 @@ class ThesisFriction(FrictionLaw):
         eta = 1.0 / vp if eta is None else _shape("contact.friction.eta", eta)
         base = 2.0 * mud / np.pi * np.arctan(eta * vp)
         if mus <= base:
-            raise ParameterError("contact.friction.static_coefficient", static_coefficient,
-                                 f"must exceed the arctan term at the peak, {base:.4g} "
-                                 f"(mu_d = {mud:g}, eta V_peak = {eta * vp:g})")
+            raise ParameterError(
+                "contact.friction.static_coefficient",
+                static_coefficient,
+                f"must exceed the arctan term at the peak, {base:.4g} (mu_d = {mud:g}, eta V_peak = {eta * vp:g})",
+            )
 
         def resid(p):
             law = cls(a1=np.exp(p[0]), alpha=alpha, beta=np.exp(p[1]), eta=eta, dynamic_coefficient=mud)
@@ -282,10 +311,14 @@ class ThesisFriction(FrictionLaw):
         a10 = (mus - base) * 2.0 * np.sqrt(max(alpha, 1e-6) * beta0)
         sol = optimize.root(resid, np.log([a10, beta0]), method="hybr", options={"xtol": 1e-13})
         if np.max(np.abs(resid(sol.x))) > 1e-9:
-            raise ParameterError("contact.friction.peak_velocity", peak_velocity,
-                                 f"no (a1, beta) reach mu_s = {mus:g} at this V (solver: {sol.message})")
-        return cls(a1=float(np.exp(sol.x[0])), alpha=alpha, beta=float(np.exp(sol.x[1])), eta=eta,
-                   dynamic_coefficient=mud)
+            raise ParameterError(
+                "contact.friction.peak_velocity",
+                peak_velocity,
+                f"no (a1, beta) reach mu_s = {mus:g} at this V (solver: {sol.message})",
+            )
+        return cls(
+            a1=float(np.exp(sol.x[0])), alpha=alpha, beta=float(np.exp(sol.x[1])), eta=eta, dynamic_coefficient=mud
+        )
 
 
 def _sech(x):
@@ -325,14 +358,18 @@ def make_friction_law(name: str, **params) -> FrictionLaw:
         An unknown name or parameter, or a law whose mu leaves [-MU_MAX, MU_MAX].
     """
     if name not in FRICTION_LAWS:
-        raise ParameterError("contact.friction_law", name,
-                             "must be one of " + ", ".join(repr(k) for k in FRICTION_LAWS))
+        raise ParameterError(
+            "contact.friction_law", name, "must be one of " + ", ".join(repr(k) for k in FRICTION_LAWS)
+        )
     cls = FRICTION_LAWS[name]
     fields = set(cls.__dataclass_fields__)
     unknown = sorted(set(params) - fields)
     if unknown:
-        raise ParameterError(f"contact.friction.{unknown[0]}", params[unknown[0]],
-                             f"is not a parameter of friction law {name!r}; allowed: {', '.join(sorted(fields))}")
+        raise ParameterError(
+            f"contact.friction.{unknown[0]}",
+            params[unknown[0]],
+            f"is not a parameter of friction law {name!r}; allowed: {', '.join(sorted(fields))}",
+        )
     return check_law(cls(**params))
 
 
@@ -361,7 +398,10 @@ def check_law(law: FrictionLaw) -> FrictionLaw:
         mu = np.concatenate([law.mu(grid), law.mu(-grid)])
     worst = float(np.max(np.abs(mu))) if np.all(np.isfinite(mu)) else np.inf
     if not worst <= MU_MAX:
-        raise ParameterError("contact.friction_law", law.name,
-                             f"with these parameters |mu(V)| reaches {worst:.3g} for |V| <= 10; "
-                             f"a friction coefficient must lie in [0, {MU_MAX:g}]")
+        raise ParameterError(
+            "contact.friction_law",
+            law.name,
+            f"with these parameters |mu(V)| reaches {worst:.3g} for |V| <= 10; "
+            f"a friction coefficient must lie in [0, {MU_MAX:g}]",
+        )
     return law

@@ -19,6 +19,7 @@ of the stationary-frame field at the beam point, v(t) = phi(r_b(t), theta_b(t)) 
 the beam is not included. Time is absolute: the scans are referenced to t = 0, which is
 also the phase reference used by :mod:`brakesqueal.analysis.ods`.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,21 +32,33 @@ import numpy as np
 from ..errors import ParameterError, check_finite, check_nonnegative, check_positive
 from ..schema import Param, ParamTable
 
-__all__ = ["LDV_PARAMS", "PointMeasurement", "CircularScan", "LineScan", "LDV", "NI4452_SAMPLE_RATE",
-           "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ", "rig_scan_radii"]
+__all__ = [
+    "LDV_PARAMS",
+    "PointMeasurement",
+    "CircularScan",
+    "LineScan",
+    "LDV",
+    "NI4452_SAMPLE_RATE",
+    "CIRCULAR_SCAN_HZ",
+    "LINE_SCAN_HZ",
+    "rig_scan_radii",
+]
 
 NI4452_SAMPLE_RATE = 204800.0  # [S/s], thesis Sec. 6.3 (NI 4452, max. 204.8 kS/s)
 CIRCULAR_SCAN_HZ = 10.0  # thesis Sec. 5.4.1, 7.4.1
 # the vibrometer's settings as its FMU exposes them (the scans below check them under their own names)
-LDV_PARAMS = ParamTable("ldv", (
-    Param("radius", None, "m", sign="positive", doc="Point / circular scan radius"),
-    Param("angle", 0.0, "rad", doc="Point angle or circular start angle, stationary frame"),
-    Param("scan_frequency", CIRCULAR_SCAN_HZ, "Hz", doc="Scan frequency, signed for circular (+ with the disc)"),
-    Param("line_start_radius", None, "m", sign="nonnegative", doc="Straight-line scan: start radius"),
-    Param("line_end_radius", None, "m", sign="nonnegative", doc="Straight-line scan: end radius"),
-    Param("line_angle", 0.0, "rad", doc="Straight-line scan: angle of the scanned radius"),
-    Param("noise_std", 0.0, "m/s", sign="nonnegative", doc="Standard deviation of white measurement noise"),
-))
+LDV_PARAMS = ParamTable(
+    "ldv",
+    (
+        Param("radius", None, "m", sign="positive", doc="Point / circular scan radius"),
+        Param("angle", 0.0, "rad", doc="Point angle or circular start angle, stationary frame"),
+        Param("scan_frequency", CIRCULAR_SCAN_HZ, "Hz", doc="Scan frequency, signed for circular (+ with the disc)"),
+        Param("line_start_radius", None, "m", sign="nonnegative", doc="Straight-line scan: start radius"),
+        Param("line_end_radius", None, "m", sign="nonnegative", doc="Straight-line scan: end radius"),
+        Param("line_angle", 0.0, "rad", doc="Straight-line scan: angle of the scanned radius"),
+        Param("noise_std", 0.0, "m/s", sign="nonnegative", doc="Standard deviation of white measurement noise"),
+    ),
+)
 LINE_SCAN_HZ = 20.0  # Sec. 7.4.1 (straight-line scan)
 
 
@@ -109,8 +122,9 @@ class CircularScan:
         check_positive("ldv.circular.radius", self.radius, "m")
         sp = check_finite("ldv.circular.speed", self.speed)
         if sp == 0.0:
-            raise ParameterError("ldv.circular.speed", self.speed,
-                                 "must be non-zero rad/s (use PointMeasurement for a fixed beam)")
+            raise ParameterError(
+                "ldv.circular.speed", self.speed, "must be non-zero rad/s (use PointMeasurement for a fixed beam)"
+            )
         check_finite("ldv.circular.start_angle", self.start_angle)
 
     @classmethod
@@ -154,8 +168,7 @@ class LineScan:
             raise ParameterError("ldv.line.end", self.end, "must differ from ldv.line.start")
 
     @classmethod
-    def radial(cls, r_start: float, r_end: float, angle: float, scan_hz: float,
-               phase: float = 0.0) -> "LineScan":
+    def radial(cls, r_start: float, r_end: float, angle: float, scan_hz: float, phase: float = 0.0) -> "LineScan":
         """Scan along the radius at ``angle`` between r_start and r_end."""
         return cls((r_start, angle), (r_end, angle), scan_hz, phase)
 
@@ -193,9 +206,11 @@ class LineScan:
         s = float(np.clip(-a @ d / (d @ d), 0.0, 1.0))
         rmin = float(np.linalg.norm(a + s * d))
         if rmin < disc.inner_radius - 1e-12:
-            raise ParameterError("ldv.line", (self.start, self.end),
-                                 f"the line passes r = {rmin:g} m, off the disc "
-                                 f"[{disc.inner_radius:g}, {disc.outer_radius:g}] m")
+            raise ParameterError(
+                "ldv.line",
+                (self.start, self.end),
+                f"the line passes r = {rmin:g} m, off the disc [{disc.inner_radius:g}, {disc.outer_radius:g}] m",
+            )
 
 
 ScanConfig = Union[PointMeasurement, CircularScan, LineScan]
@@ -211,18 +226,24 @@ class LDV:
     ``noise_std`` [m/s] adds white Gaussian noise, reproducible with ``seed``.
     """
 
-    def __init__(self, config: ScanConfig, sample_rate: float = NI4452_SAMPLE_RATE,
-                 noise_std: float = 0.0, seed: int | None = None,
-                 max_frequency: float | None = None, disc=None):
+    def __init__(
+        self,
+        config: ScanConfig,
+        sample_rate: float = NI4452_SAMPLE_RATE,
+        noise_std: float = 0.0,
+        seed: int | None = None,
+        max_frequency: float | None = None,
+        disc=None,
+    ):
         if not isinstance(config, (PointMeasurement, CircularScan, LineScan)):
-            raise ParameterError("ldv.config", type(config).__name__,
-                                 "must be PointMeasurement, CircularScan or LineScan")
+            raise ParameterError(
+                "ldv.config", type(config).__name__, "must be PointMeasurement, CircularScan or LineScan"
+            )
         self.config = config
         self.sample_rate = check_positive("ldv.sample_rate", sample_rate, "S/s")
         self.noise_std = check_nonnegative("ldv.noise_std", noise_std, "m/s")
         self.seed = seed
-        self.max_frequency = None if max_frequency is None else \
-            check_positive("ldv.max_frequency", max_frequency, "Hz")
+        self.max_frequency = None if max_frequency is None else check_positive("ldv.max_frequency", max_frequency, "Hz")
         if self.max_frequency is not None:
             self._check_nyquist(self.max_frequency)
         if disc is not None:
@@ -231,9 +252,13 @@ class LDV:
     # ------------------------------------------------------------------------------
     def _check_nyquist(self, f_max: float) -> None:
         if self.sample_rate < 2.0 * f_max:
-            warnings.warn(f"ldv.sample_rate = {self.sample_rate:g} S/s is below twice the highest "
-                          f"frequency of interest {f_max:g} Hz (needs >= {2 * f_max:g} S/s): "
-                          "the signal will alias", UserWarning, stacklevel=3)
+            warnings.warn(
+                f"ldv.sample_rate = {self.sample_rate:g} S/s is below twice the highest "
+                f"frequency of interest {f_max:g} Hz (needs >= {2 * f_max:g} S/s): "
+                "the signal will alias",
+                UserWarning,
+                stacklevel=3,
+            )
 
     def times(self, duration: float, t0: float = 0.0) -> np.ndarray:
         """Sample times t0 + k / sample_rate covering ``duration`` [s]."""
@@ -259,14 +284,16 @@ class LDV:
             if Q.shape == (n_modes, t.size) and Q.shape != (t.size, n_modes):
                 Q = Q.T
             if Q.shape != (t.size, n_modes):
-                raise ParameterError("ldv.qdot", Q.shape,
-                                     f"qdot(t) must return shape ({t.size}, {n_modes}) or ({n_modes}, {t.size})")
+                raise ParameterError(
+                    "ldv.qdot", Q.shape, f"qdot(t) must return shape ({t.size}, {n_modes}) or ({n_modes}, {t.size})"
+                )
             return Q
         try:
             tq, Q = qdot
         except (TypeError, ValueError):
-            raise ParameterError("ldv.qdot", type(qdot).__name__,
-                                 "must be a callable qdot(t) or a pair (t_grid, qdot_grid)") from None
+            raise ParameterError(
+                "ldv.qdot", type(qdot).__name__, "must be a callable qdot(t) or a pair (t_grid, qdot_grid)"
+            ) from None
         tq = np.asarray(tq, float)
         Q = np.asarray(Q, float)
         if Q.shape == (n_modes, tq.size) and Q.shape != (tq.size, n_modes):
@@ -274,8 +301,11 @@ class LDV:
         if Q.shape != (tq.size, n_modes):
             raise ParameterError("ldv.qdot", Q.shape, f"qdot grid must have shape ({tq.size}, {n_modes})")
         if t.min() < tq[0] - 1e-12 or t.max() > tq[-1] + 1e-12:
-            raise ParameterError("ldv.t", (float(t.min()), float(t.max())),
-                                 f"sample times must lie within the qdot grid [{tq[0]:g}, {tq[-1]:g}] s")
+            raise ParameterError(
+                "ldv.t",
+                (float(t.min()), float(t.max())),
+                f"sample times must lie within the qdot grid [{tq[0]:g}, {tq[-1]:g}] s",
+            )
         if tq.size == t.size and np.array_equal(tq, t):
             return Q
         # linear interpolation: keep the grid fine (>= ~20 points a period) for accuracy

@@ -20,6 +20,7 @@ supplier's modal data (:meth:`Pad.from_modal_data`, UFF 2411/55) or from the rig
 The parameter tables and the caliper's supports are in :mod:`brakesqueal.components.pad_params`
 (re-exported here), the area shares of modal-data points in :mod:`brakesqueal.components.pad_areas`.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -47,9 +48,24 @@ class Pad:
     (N_r, N_theta) of the face nodes or None, ``name``, ``source``.
     """
 
-    def __init__(self, omega, zeta, face: int, node_radius, node_angle, node_area, face_shapes, load_shape,
-                 support_stiffness=None, labels=None, grid=None, name: str = "pad", source: str = "",
-                 link_shapes=None, link_weights=None):
+    def __init__(
+        self,
+        omega,
+        zeta,
+        face: int,
+        node_radius,
+        node_angle,
+        node_area,
+        face_shapes,
+        load_shape,
+        support_stiffness=None,
+        labels=None,
+        grid=None,
+        name: str = "pad",
+        source: str = "",
+        link_shapes=None,
+        link_weights=None,
+    ):
         self.omega = np.asarray(omega, float)
         self.zeta = np.broadcast_to(np.asarray(zeta, float), self.omega.shape).copy()
         if face not in (1, -1):
@@ -61,11 +77,15 @@ class Pad:
         self.face_shapes = np.asarray(face_shapes, float)
         self.load_shape = np.asarray(load_shape, float)
         nm, nn = self.omega.size, self.node_radius.size
-        self.support_stiffness = np.zeros((nm, nm)) if support_stiffness is None \
-            else np.asarray(support_stiffness, float)
-        for key, arr, shape in (("node_area", self.node_area, (nn,)), ("face_shapes", self.face_shapes, (nn, nm, 3)),
-                                ("load_shape", self.load_shape, (nm,)),
-                                ("support_stiffness", self.support_stiffness, (nm, nm))):
+        self.support_stiffness = (
+            np.zeros((nm, nm)) if support_stiffness is None else np.asarray(support_stiffness, float)
+        )
+        for key, arr, shape in (
+            ("node_area", self.node_area, (nn,)),
+            ("face_shapes", self.face_shapes, (nn, nm, 3)),
+            ("load_shape", self.load_shape, (nm,)),
+            ("support_stiffness", self.support_stiffness, (nm, nm)),
+        ):
             if arr.shape != shape:
                 raise ParameterError(f"{name}.{key}", arr.shape, f"must have shape {shape}")
         if np.any(self.node_area <= 0) or np.any(self.omega < 0):
@@ -77,8 +97,9 @@ class Pad:
         self.link_shapes = np.zeros((0, nm)) if link_shapes is None else np.asarray(link_shapes, float)
         self.link_weights = np.zeros(0) if link_weights is None else np.asarray(link_weights, float)
         if self.link_shapes.shape != (self.link_weights.size, nm):
-            raise ParameterError(f"{name}.link_shapes", self.link_shapes.shape,
-                                 f"must have shape ({self.link_weights.size}, {nm})")
+            raise ParameterError(
+                f"{name}.link_shapes", self.link_shapes.shape, f"must have shape ({self.link_weights.size}, {nm})"
+            )
 
     @property
     def n_modes(self) -> int:
@@ -98,8 +119,10 @@ class Pad:
         return np.eye(self.n_modes), np.diag(2 * self.zeta * self.omega), np.diag(self.omega**2)
 
     def modal_table(self) -> list[dict]:
-        return [{"mode": lab, "frequency_hz": float(w / (2 * np.pi)), "damping_ratio": float(z)}
-                for lab, w, z in zip(self.labels, self.omega, self.zeta)]
+        return [
+            {"mode": lab, "frequency_hz": float(w / (2 * np.pi)), "damping_ratio": float(z)}
+            for lab, w, z in zip(self.labels, self.omega, self.zeta)
+        ]
 
     # construction ---------------------------------------------------------------------
     @classmethod
@@ -118,14 +141,36 @@ class Pad:
         vp = sh[:, :, 0] * np.sin(a) + sh[:, :, 1] * np.cos(a)
         shapes = np.stack([np.zeros_like(wp), vp, -wp], axis=2)
         load = pin.point_shapes(pin.load_point)[0, :, 0]
-        return cls(pin.omega, pin.zeta, 1, radii, 0.0, contact.length_shares(face), shapes, load,
-                   labels=pin.labels, grid=(contact.nodes, 1), name="pin", source=f"pin: {pin.source}",
-                   link_shapes=load[None, :], link_weights=np.ones(1))
+        return cls(
+            pin.omega,
+            pin.zeta,
+            1,
+            radii,
+            0.0,
+            contact.length_shares(face),
+            shapes,
+            load,
+            labels=pin.labels,
+            grid=(contact.nodes, 1),
+            name="pin",
+            source=f"pin: {pin.source}",
+            link_shapes=load[None, :],
+            link_weights=np.ones(1),
+        )
 
     @classmethod
-    def from_fe(cls, mesh: PadMesh, friction: Material, backplate: Material, support: PadSupport, face: int,
-                n_modes: int = 20, max_frequency: float | None = None, damping_ratio: float = 0.0,
-                name: str = "pad") -> "Pad":
+    def from_fe(
+        cls,
+        mesh: PadMesh,
+        friction: Material,
+        backplate: Material,
+        support: PadSupport,
+        face: int,
+        n_modes: int = 20,
+        max_frequency: float | None = None,
+        damping_ratio: float = 0.0,
+        name: str = "pad",
+    ) -> "Pad":
         """A pad from the project's hex20 model (:mod:`brakesqueal.fe.pad3d`) on face ``face``
         (+1 outboard, -1 inboard: the local model mirrored in z): its free-free modes (rigid-body
         modes included) with the support springs added in modal coordinates and re-diagonalised
@@ -138,15 +183,41 @@ class Pad:
         shapes = fe.face_shapes.copy()
         shapes[:, :, 2] *= face
         toward = -fe.shapes[:, fe.load_points, 2].T  # local z points away from the disc
-        pad = cls(2 * np.pi * fe.frequencies_hz, damping_ratio, face, fe.face_r, fe.face_theta, fe.face_area, shapes,
-                  fe.load_shape, fe.support_stiffness, grid=fe.grid, name=name, source=f"hex20 pad {mesh}",
-                  link_shapes=toward, link_weights=fe.load_weights)
+        pad = cls(
+            2 * np.pi * fe.frequencies_hz,
+            damping_ratio,
+            face,
+            fe.face_r,
+            fe.face_theta,
+            fe.face_area,
+            shapes,
+            fe.load_shape,
+            fe.support_stiffness,
+            grid=fe.grid,
+            name=name,
+            source=f"hex20 pad {mesh}",
+            link_shapes=toward,
+            link_weights=fe.load_weights,
+        )
         return pad.rediagonalised(fe.support_stiffness + fe.inplane_stiffness)
 
     @classmethod
-    def from_modal_data(cls, data: ModalData, face: int, face_points, load_points, load_weights=None, *,
-                        support_stiffness: float = 0.0, abutment_points=(), abutment_stiffness: float = 0.0,
-                        radial_stiffness: float = 0.0, areas=None, grid=None, name: str = "pad") -> "Pad":
+    def from_modal_data(
+        cls,
+        data: ModalData,
+        face: int,
+        face_points,
+        load_points,
+        load_weights=None,
+        *,
+        support_stiffness: float = 0.0,
+        abutment_points=(),
+        abutment_stiffness: float = 0.0,
+        radial_stiffness: float = 0.0,
+        areas=None,
+        grid=None,
+        name: str = "pad",
+    ) -> "Pad":
         """A pad from tool-neutral modal data (a supplier's UFF 2411/55 or the project's FE; 3 DOFs per
         point in the disc frame's Cartesian x, y, z, the pad in place on face ``face``; free-free
         modes with their rigid-body modes, or modes of the held pad without springs below).
@@ -179,14 +250,36 @@ class Pad:
                 springs += k_tot / len(pts) * (U.T @ U)
         if areas is None:
             areas = grid_areas(r, th, grid) if grid is not None else np.full(r.size, polar_extent(r, th) / r.size)
-        pad = cls(2 * np.pi * data.frequencies_hz, data.damping_ratios, face, r, th, areas, shapes, load, S,
-                  labels=data.mode_labels(), grid=grid, name=name, source=f"modal data: {data.description}",
-                  link_shapes=-face * uz.T, link_weights=w)
+        pad = cls(
+            2 * np.pi * data.frequencies_hz,
+            data.damping_ratios,
+            face,
+            r,
+            th,
+            areas,
+            shapes,
+            load,
+            S,
+            labels=data.mode_labels(),
+            grid=grid,
+            name=name,
+            source=f"modal data: {data.description}",
+            link_shapes=-face * uz.T,
+            link_weights=w,
+        )
         return pad.rediagonalised(springs) if np.any(springs) else pad
 
     @classmethod
-    def from_modal_data_in_place(cls, data: ModalData, face: int, disc_thickness: float, friction_thickness: float,
-                                 support: PadSupport, name: str = "pad", tol: float = 1e-6) -> "Pad":
+    def from_modal_data_in_place(
+        cls,
+        data: ModalData,
+        face: int,
+        disc_thickness: float,
+        friction_thickness: float,
+        support: PadSupport,
+        name: str = "pad",
+        tol: float = 1e-6,
+    ) -> "Pad":
         """A supplier's pad (UFF 2411/55 in the disc frame, in place on face ``face``) with its points
         found from the geometry: the friction-face nodes at z = face h/2 (within ``tol`` [m]), the
         actuation nodes on the back face (the farthest z) inside ``support``'s footprints, the
@@ -201,8 +294,11 @@ class Pad:
         z0 = face * 0.5 * disc_thickness
         on = np.flatnonzero(np.abs(P[:, 2] - z0) < tol)
         if on.size < 3:
-            raise ParameterError(f"{name}.modal_file", data.description or data.name,
-                                 f"needs >= 3 nodes on the disc face z = {z0:g} m (the friction face)")
+            raise ParameterError(
+                f"{name}.modal_file",
+                data.description or data.name,
+                f"needs >= 3 nodes on the disc face z = {z0:g} m (the friction face)",
+            )
         r, th = np.hypot(P[on, 0], P[on, 1]), np.arctan2(P[on, 1], P[on, 0])
         on = on[np.lexsort((np.round(th, 9), np.round(r, 9)))]
         areas, grid = plane_areas(P[on])
@@ -213,16 +309,29 @@ class Pad:
         for rc, tc, rad in support.footprints:
             inside |= np.hypot(bx - rc * np.cos(tc), by - rc * np.sin(tc)) <= rad
         if not inside.any():
-            raise ParameterError(f"{name}.modal_file", data.description or data.name,
-                                 "has no back-face node inside the actuation footprints")
+            raise ParameterError(
+                f"{name}.modal_file",
+                data.description or data.name,
+                "has no back-face node inside the actuation footprints",
+            )
         w = back_face_weights(P[back], P[on])[inside]
         ang = np.arctan2(P[:, 1], P[:, 0])
         in_bp = face * (P[:, 2] - z0) >= friction_thickness - tol
         ends = in_bp & ((np.abs(ang - ang[in_bp].min()) < 1e-9) | (np.abs(ang - ang[in_bp].max()) < 1e-9))
-        return cls.from_modal_data(data, face, P[on], P[back[inside]], w / w.sum(),
-                                   support_stiffness=support.support_normal_stiffness,
-                                   abutment_points=P[ends], abutment_stiffness=support.abutment_stiffness,
-                                   radial_stiffness=support.radial_stiffness, areas=areas, grid=grid, name=name)
+        return cls.from_modal_data(
+            data,
+            face,
+            P[on],
+            P[back[inside]],
+            w / w.sum(),
+            support_stiffness=support.support_normal_stiffness,
+            abutment_points=P[ends],
+            abutment_stiffness=support.abutment_stiffness,
+            radial_stiffness=support.radial_stiffness,
+            areas=areas,
+            grid=grid,
+            name=name,
+        )
 
     def rediagonalised(self, springs: np.ndarray) -> "Pad":
         """The body with ``springs`` (modal, k x k; e.g. supports on free-free modes) added, in the
@@ -233,7 +342,20 @@ class Pad:
         lam, V = np.linalg.eigh(0.5 * (K + K.T))
         V = V * np.where(V[np.argmax(np.abs(V), axis=0), np.arange(V.shape[1])] < 0, -1.0, 1.0)  # sign rule
         shapes = np.einsum("hmc,mk->hkc", self.face_shapes, V)
-        return Pad(np.sqrt(np.clip(lam, 0.0, None)), self.zeta, self.face, self.node_radius, self.node_angle,
-                   self.node_area, shapes, V.T @ self.load_shape, V.T @ self.support_stiffness @ V,
-                   labels=None, grid=self.grid, name=self.name, source=self.source + " (with support springs)",
-                   link_shapes=self.link_shapes @ V, link_weights=self.link_weights)
+        return Pad(
+            np.sqrt(np.clip(lam, 0.0, None)),
+            self.zeta,
+            self.face,
+            self.node_radius,
+            self.node_angle,
+            self.node_area,
+            shapes,
+            V.T @ self.load_shape,
+            V.T @ self.support_stiffness @ V,
+            labels=None,
+            grid=self.grid,
+            name=self.name,
+            source=self.source + " (with support springs)",
+            link_shapes=self.link_shapes @ V,
+            link_weights=self.link_weights,
+        )

@@ -8,6 +8,7 @@ r dr dtheta split onto its corners), else each triangle of the nodes' Delaunay t
 the disc plane split equally onto its three corners; the shapes of data given in the disc
 frame's Cartesian (x, y, z) rotated to (u_r, u_theta, u_z) at each point's angle.
 """
+
 from __future__ import annotations
 
 import numpy as np

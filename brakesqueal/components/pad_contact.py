@@ -13,6 +13,7 @@ Pressure-dependent stiffness (friction materials stiffen under load): with
 static pressure p0 is k_hat_n(p0) = k_hat_n (1 + beta p0 / k_hat_n ...) written k_hat_n + beta p0;
 beta = 0 (default) is the linear friction material of the pin-on-disc model.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -33,28 +34,86 @@ MAX_DAMPING_PER_AREA = 3e10  # [N s/m^3]
 MAX_PRESSURE_SLOPE = 1e6  # [1/m]: dk/dp of 1/um (scope guard)
 _STIFF = "MAX_STIFFNESS_PER_AREA: a 1 um steel layer, E / t (scope guard)"
 _DAMP = "MAX_DAMPING_PER_AREA: c omega below the stiffness up to ~1 MHz (scope guard)"
-AREA_CONTACT_PARAMS = ParamTable("contact", (
-    Param("normal_stiffness_per_area", 5e12, "N/m^3", 0.0, MAX_STIFFNESS_PER_AREA, sign="nonnegative",
-          doc="Normal contact stiffness per area k_hat_n of the friction material layer (E_33 / thickness)",
-          source=_STIFF),
-    Param("tangential_stiffness_per_area", 0.0, "N/m^3", 0.0, MAX_STIFFNESS_PER_AREA, sign="nonnegative",
-          doc="Tangential contact stiffness per area k_hat_t", source=_STIFF),
-    Param("normal_damping_per_area", 0.0, "N s/m^3", 0.0, MAX_DAMPING_PER_AREA, sign="nonnegative",
-          doc="Normal contact damping per area c_hat_n", source=_DAMP),
-    Param("tangential_damping_per_area", 0.0, "N s/m^3", 0.0, MAX_DAMPING_PER_AREA, sign="nonnegative",
-          doc="Tangential contact damping per area c_hat_t", source=_DAMP),
-    Param("normal_stiffness_pressure_slope", 0.0, "1/m", 0.0, MAX_PRESSURE_SLOPE, sign="nonnegative",
-          doc="dk_hat_n/dp: the tangent stiffness per area at static pressure p0 is k_hat_n + slope p0",
-          source="MAX_PRESSURE_SLOPE (scope guard)"),
-    Param("min_reference_speed", 1e-4, "m/s", *REFERENCE_SPEED_RANGE, sign="positive",
-          doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2)",
-          source="REFERENCE_SPEED_RANGE (scope guard)"),
-    Param("unilateral", True, kind="bool", doc="A node carries no tension (static solve: nodes in tension "
-          "leave the active set; stepping: the law of ContactNodes)"),
-    Param("damping_onset", 1e-8, "m", *DAMPING_ONSET_RANGE, sign="positive",
-          doc="Unilateral contact: damper engages over the first `damping_onset` of compression",
-          source="DAMPING_ONSET_RANGE: a femtometre to a millimetre"),
-))
+AREA_CONTACT_PARAMS = ParamTable(
+    "contact",
+    (
+        Param(
+            "normal_stiffness_per_area",
+            5e12,
+            "N/m^3",
+            0.0,
+            MAX_STIFFNESS_PER_AREA,
+            sign="nonnegative",
+            doc="Normal contact stiffness per area k_hat_n of the friction material layer (E_33 / thickness)",
+            source=_STIFF,
+        ),
+        Param(
+            "tangential_stiffness_per_area",
+            0.0,
+            "N/m^3",
+            0.0,
+            MAX_STIFFNESS_PER_AREA,
+            sign="nonnegative",
+            doc="Tangential contact stiffness per area k_hat_t",
+            source=_STIFF,
+        ),
+        Param(
+            "normal_damping_per_area",
+            0.0,
+            "N s/m^3",
+            0.0,
+            MAX_DAMPING_PER_AREA,
+            sign="nonnegative",
+            doc="Normal contact damping per area c_hat_n",
+            source=_DAMP,
+        ),
+        Param(
+            "tangential_damping_per_area",
+            0.0,
+            "N s/m^3",
+            0.0,
+            MAX_DAMPING_PER_AREA,
+            sign="nonnegative",
+            doc="Tangential contact damping per area c_hat_t",
+            source=_DAMP,
+        ),
+        Param(
+            "normal_stiffness_pressure_slope",
+            0.0,
+            "1/m",
+            0.0,
+            MAX_PRESSURE_SLOPE,
+            sign="nonnegative",
+            doc="dk_hat_n/dp: the tangent stiffness per area at static pressure p0 is k_hat_n + slope p0",
+            source="MAX_PRESSURE_SLOPE (scope guard)",
+        ),
+        Param(
+            "min_reference_speed",
+            1e-4,
+            "m/s",
+            *REFERENCE_SPEED_RANGE,
+            sign="positive",
+            doc="Floor of the reference speed V0 = max(|Omega| r, .) (Sec. 5.2.2)",
+            source="REFERENCE_SPEED_RANGE (scope guard)",
+        ),
+        Param(
+            "unilateral",
+            True,
+            kind="bool",
+            doc="A node carries no tension (static solve: nodes in tension "
+            "leave the active set; stepping: the law of ContactNodes)",
+        ),
+        Param(
+            "damping_onset",
+            1e-8,
+            "m",
+            *DAMPING_ONSET_RANGE,
+            sign="positive",
+            doc="Unilateral contact: damper engages over the first `damping_onset` of compression",
+            source="DAMPING_ONSET_RANGE: a femtometre to a millimetre",
+        ),
+    ),
+)
 _A = AREA_CONTACT_PARAMS.defaults()
 
 
@@ -99,5 +158,11 @@ def area_nodes(contact: AreaContact, radii, areas, pressure=None) -> ContactNode
     a = np.asarray(areas, float)
     p = np.zeros_like(a) if pressure is None else np.asarray(pressure, float)
     kn = (contact.normal_stiffness_per_area + contact.normal_stiffness_pressure_slope * p) * a
-    return ContactNodes(contact, np.asarray(radii, float), kn, contact.normal_damping_per_area * a,
-                        contact.tangential_stiffness_per_area * a, contact.tangential_damping_per_area * a)
+    return ContactNodes(
+        contact,
+        np.asarray(radii, float),
+        kn,
+        contact.normal_damping_per_area * a,
+        contact.tangential_stiffness_per_area * a,
+        contact.tangential_damping_per_area * a,
+    )

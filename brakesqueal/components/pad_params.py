@@ -7,6 +7,7 @@ the abutments and the radial guides, from which :func:`caliper_supports` builds 
 :class:`~brakesqueal.fe.pad3d.PadSupport` of each pad (the springs of
 :class:`~brakesqueal.components.pad.Pad`'s ``support_stiffness``).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -18,38 +19,111 @@ __all__ = ["PAD_PARAMS", "MATERIAL_PARAMS", "SUPPORT_PARAMS", "caliper_supports"
 
 _SEAT = "scope guard: 1e12 N/m is a rigid seat"
 # the FE pad's outline and mesh (fe/pad3d.py) and its modal truncation and damping
-PAD_PARAMS = PAD_FE_PARAMS + ParamTable("pad", (
-    Param("n_modes", 30, kind="int", lo=1, hi=500, doc="Pad modes computed by the FE eigen-solution",
-          source="scope guard"),
-    Param("max_frequency", 12000.0, "Hz", doc="Pad modes up to this frequency are kept", sign="positive"),
-    Param("damping_ratio", 0.03, "-", 0.0, 1.0, hi_open=True, doc="Modal damping ratio of every pad mode",
-          source="an underdamped mode: zeta < 1"),
-))
+PAD_PARAMS = PAD_FE_PARAMS + ParamTable(
+    "pad",
+    (
+        Param(
+            "n_modes",
+            30,
+            kind="int",
+            lo=1,
+            hi=500,
+            doc="Pad modes computed by the FE eigen-solution",
+            source="scope guard",
+        ),
+        Param("max_frequency", 12000.0, "Hz", doc="Pad modes up to this frequency are kept", sign="positive"),
+        Param(
+            "damping_ratio",
+            0.03,
+            "-",
+            0.0,
+            1.0,
+            hi_open=True,
+            doc="Modal damping ratio of every pad mode",
+            source="an underdamped mode: zeta < 1",
+        ),
+    ),
+)
 # an isotropic layer material (fe.geometry.Material)
-MATERIAL_PARAMS = ParamTable("material", (
-    Param("youngs_modulus", 210e9, "Pa", doc="Young's modulus E", sign="positive"),
-    Param("density", 7850.0, "kg/m^3", doc="Density rho", sign="positive"),
-    Param("poisson_ratio", 0.3, "-", -1.0, 0.5, lo_open=True, hi_open=True, doc="Poisson's ratio nu",
-          source="isotropic elasticity: -1 < nu < 1/2"),
-))
+MATERIAL_PARAMS = ParamTable(
+    "material",
+    (
+        Param("youngs_modulus", 210e9, "Pa", doc="Young's modulus E", sign="positive"),
+        Param("density", 7850.0, "kg/m^3", doc="Density rho", sign="positive"),
+        Param(
+            "poisson_ratio",
+            0.3,
+            "-",
+            -1.0,
+            0.5,
+            lo_open=True,
+            hi_open=True,
+            doc="Poisson's ratio nu",
+            source="isotropic elasticity: -1 < nu < 1/2",
+        ),
+    ),
+)
 # the floating caliper's hold on the two backplates (caliper_supports)
-SUPPORT_PARAMS = ParamTable("support", (
-    Param("piston_diameter", 0.054, "m", doc="Piston diameter (clamp force = pressure x piston area)",
-          sign="positive"),
-    Param("piston_radius", 0.115, "m", doc="Disc radius of the piston axis", sign="positive"),
-    Param("finger_radius", 0.115, "m", doc="Disc radius of the two caliper fingers", sign="positive"),
-    Param("finger_angle_deg", 18.0, "deg", 0.0, 90.0, doc="Angle of each finger from the pad centre (+-)",
-          source="within the pad"),
-    Param("finger_footprint_radius", 0.012, "m", doc="Radius of each finger's contact patch", sign="positive"),
-    Param("piston_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the piston seat on the inboard "
-          "backplate", sign="nonnegative", source=_SEAT),
-    Param("finger_stiffness", 2e8, "N/m", 0.0, 1e12, doc="Normal stiffness of the fingers on the outboard "
-          "backplate (both)", sign="nonnegative", source=_SEAT),
-    Param("abutment_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Tangential stiffness of the abutments on each "
-          "backplate (both ends)", sign="nonnegative", source=_SEAT),
-    Param("radial_stiffness", 2e7, "N/m", 0.0, 1e12, doc="Radial stiffness of the pad guides on each backplate",
-          sign="nonnegative", source=_SEAT),
-))
+SUPPORT_PARAMS = ParamTable(
+    "support",
+    (
+        Param(
+            "piston_diameter", 0.054, "m", doc="Piston diameter (clamp force = pressure x piston area)", sign="positive"
+        ),
+        Param("piston_radius", 0.115, "m", doc="Disc radius of the piston axis", sign="positive"),
+        Param("finger_radius", 0.115, "m", doc="Disc radius of the two caliper fingers", sign="positive"),
+        Param(
+            "finger_angle_deg",
+            18.0,
+            "deg",
+            0.0,
+            90.0,
+            doc="Angle of each finger from the pad centre (+-)",
+            source="within the pad",
+        ),
+        Param("finger_footprint_radius", 0.012, "m", doc="Radius of each finger's contact patch", sign="positive"),
+        Param(
+            "piston_stiffness",
+            2e8,
+            "N/m",
+            0.0,
+            1e12,
+            doc="Normal stiffness of the piston seat on the inboard backplate",
+            sign="nonnegative",
+            source=_SEAT,
+        ),
+        Param(
+            "finger_stiffness",
+            2e8,
+            "N/m",
+            0.0,
+            1e12,
+            doc="Normal stiffness of the fingers on the outboard backplate (both)",
+            sign="nonnegative",
+            source=_SEAT,
+        ),
+        Param(
+            "abutment_stiffness",
+            2e7,
+            "N/m",
+            0.0,
+            1e12,
+            doc="Tangential stiffness of the abutments on each backplate (both ends)",
+            sign="nonnegative",
+            source=_SEAT,
+        ),
+        Param(
+            "radial_stiffness",
+            2e7,
+            "N/m",
+            0.0,
+            1e12,
+            doc="Radial stiffness of the pad guides on each backplate",
+            sign="nonnegative",
+            source=_SEAT,
+        ),
+    ),
+)
 
 
 def caliper_supports(values: dict) -> tuple[PadSupport, PadSupport]:
@@ -80,9 +154,19 @@ def caliper_supports(values: dict) -> tuple[PadSupport, PadSupport]:
     for k in SUPPORT_PARAMS.names:
         SUPPORT_PARAMS.check(k, v[k])
     fa = np.deg2rad(v["finger_angle_deg"])
-    inboard = PadSupport(((v["piston_radius"], 0.0, 0.5 * v["piston_diameter"]),), v["piston_stiffness"],
-                         v["abutment_stiffness"], v["radial_stiffness"])
-    outboard = PadSupport(((v["finger_radius"], -fa, v["finger_footprint_radius"]),
-                           (v["finger_radius"], fa, v["finger_footprint_radius"])), v["finger_stiffness"],
-                          v["abutment_stiffness"], v["radial_stiffness"])
+    inboard = PadSupport(
+        ((v["piston_radius"], 0.0, 0.5 * v["piston_diameter"]),),
+        v["piston_stiffness"],
+        v["abutment_stiffness"],
+        v["radial_stiffness"],
+    )
+    outboard = PadSupport(
+        (
+            (v["finger_radius"], -fa, v["finger_footprint_radius"]),
+            (v["finger_radius"], fa, v["finger_footprint_radius"]),
+        ),
+        v["finger_stiffness"],
+        v["abutment_stiffness"],
+        v["radial_stiffness"],
+    )
     return inboard, outboard

@@ -27,6 +27,7 @@ Linear analysis of the scheme under the 2H-delay master (sliding point, mu(1)): 
 rate of the unstable mode -0.10 / -0.42 / -1.9 % at H = 5 / 10 / 20 us, frequency within
 0.002 %, no other mode unstable.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -48,18 +49,37 @@ class PredictiveContact:
 
     # valid range of each input: any finite modal state of the bodies' copies; speed and static
     # load as the drive states them
-    INPUT_RANGES = {"disc.q": FINITE, "disc.dq": FINITE, "pin.q": FINITE, "pin.dq": FINITE, "speed": SPEED_RANGE,
-                    "static_load": LOAD_RANGE}
+    INPUT_RANGES = {
+        "disc.q": FINITE,
+        "disc.dq": FINITE,
+        "pin.q": FINITE,
+        "pin.dq": FINITE,
+        "speed": SPEED_RANGE,
+        "static_load": LOAD_RANGE,
+    }
 
-    def __init__(self, disc: DiscUnit, pin: PinUnit, contact: FrictionInterfaceUnit, substep: float = SUBSTEP.default,
-                 tolerance: float = 1e-9, max_iterations: int = 8, max_split: int = 2):
+    def __init__(
+        self,
+        disc: DiscUnit,
+        pin: PinUnit,
+        contact: FrictionInterfaceUnit,
+        substep: float = SUBSTEP.default,
+        tolerance: float = 1e-9,
+        max_iterations: int = 8,
+        max_split: int = 2,
+    ):
         if disc.disc.masses:
-            raise ParameterError("disc.mistuning", len(disc.disc.masses),
-                                 "must be empty for the predictive contact (LTI disc copy)")
+            raise ParameterError(
+                "disc.mistuning", len(disc.disc.masses), "must be empty for the predictive contact (LTI disc copy)"
+            )
         SUBSTEP.check(substep)
         self.disc, self.pin, self.contact = disc, pin, contact
-        self.substep, self.tolerance, self.max_iterations, self.max_split = (substep, tolerance, max_iterations,
-                                                                            max_split)
+        self.substep, self.tolerance, self.max_iterations, self.max_split = (
+            substep,
+            tolerance,
+            max_iterations,
+            max_split,
+        )
         self.nc = contact.nc
         self.Cd, self.Cp = disc.output_matrix(), pin.output_matrix()
         self.nd, self.np_ = 2 * disc.n, 2 * pin.n
@@ -79,10 +99,10 @@ class PredictiveContact:
             A = np.zeros((nd + n_p, nd + n_p))
             A[:nd, :nd], A[nd:, nd:] = Ad, Ap
             B = np.zeros((nd + n_p, 4 * nc + 1))
-            B[:nd, :2 * nc] = Bd
-            B[nd:, 2 * nc:] = Bp
+            B[:nd, : 2 * nc] = Bd
+            B[nd:, 2 * nc :] = Bp
             C = np.zeros((8 * nc, nd + n_p))
-            C[:4 * nc, :nd], C[4 * nc:, nd:] = self.Cd, self.Cp
+            C[: 4 * nc, :nd], C[4 * nc :, nd:] = self.Cd, self.Cp
             self._cache[key] = (A, B, C)
         return self._cache[key]
 

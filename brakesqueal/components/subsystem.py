@@ -8,6 +8,7 @@ no degree of freedom; projected on the disc modes it gives m psi, c psi, k psi w
 psi = Phi Phi^T (eqs. 2.9-2.14). Its "natural frequency" is sqrt(k / m); at that
 frequency its dynamic stiffness k - m omega^2 (+ i omega c) vanishes for c = 0.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -21,15 +22,33 @@ __all__ = ["StationarySubsystem", "SUBSYSTEM_PARAMS"]
 
 # the stationary subsystem's parameters (the thesis' Ch. 2 case: m = 1 kg, c = 0, r0 = a, theta_S = 0;
 # the upper bounds are scope guards); the angle is given in degrees in a scenario file
-SUBSYSTEM_PARAMS = ParamTable("subsystem", (
-    Param("mass", 1.0, "kg", 0.0, 1e6, sign="nonnegative", doc="Mass m", source="scope guard"),
-    Param("stiffness", 0.0, "N/m", 0.0, 1e15, sign="nonnegative", doc="Stiffness k (thesis: 0 to 8e9 N/m)",
-          source="scope guard"),
-    Param("damping", 0.0, "N s/m", 0.0, 1e9, sign="nonnegative", doc="Damping c", source="scope guard"),
-    Param("radius", 0.179, "m", sign="positive", doc="Radius r0 of the point on the disc"),
-    Param("angle_deg", 0.0, "deg", -720.0, 720.0, doc="Angle theta_S, stationary frame, anticlockwise",
-          source="two turns either way (scope guard)"),
-))
+SUBSYSTEM_PARAMS = ParamTable(
+    "subsystem",
+    (
+        Param("mass", 1.0, "kg", 0.0, 1e6, sign="nonnegative", doc="Mass m", source="scope guard"),
+        Param(
+            "stiffness",
+            0.0,
+            "N/m",
+            0.0,
+            1e15,
+            sign="nonnegative",
+            doc="Stiffness k (thesis: 0 to 8e9 N/m)",
+            source="scope guard",
+        ),
+        Param("damping", 0.0, "N s/m", 0.0, 1e9, sign="nonnegative", doc="Damping c", source="scope guard"),
+        Param("radius", 0.179, "m", sign="positive", doc="Radius r0 of the point on the disc"),
+        Param(
+            "angle_deg",
+            0.0,
+            "deg",
+            -720.0,
+            720.0,
+            doc="Angle theta_S, stationary frame, anticlockwise",
+            source="two turns either way (scope guard)",
+        ),
+    ),
+)
 _S = SUBSYSTEM_PARAMS.defaults()
 
 
@@ -63,6 +82,5 @@ class StationarySubsystem:
         """Raise :class:`ParameterError` unless the point lies on ``disc`` (b <= r0 <= a)."""
         lo, hi = disc.inner_radius, disc.outer_radius
         if not (lo - 1e-12 <= self.radius <= hi + 1e-12):
-            raise ParameterError("subsystem.radius", self.radius,
-                                 f"must lie on the disc, in [{lo:g}, {hi:g}] m")
+            raise ParameterError("subsystem.radius", self.radius, f"must lie on the disc, in [{lo:g}, {hi:g}] m")
         return self

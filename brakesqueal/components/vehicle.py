@@ -11,6 +11,7 @@ held after the last one. Not from the thesis (its rig is driven at a prescribed 
 Sec. 6.2.4); it gives the thesis' observation, squeal towards the end of a stop (Ch. 1,
 Sec. 2.1), a vehicle to happen in.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -26,13 +27,21 @@ LOAD_POINTS = 8  # most points of a load profile (the BrakeVehicle FMU's paramet
 
 
 # the quarter vehicle's parameters (not a thesis model: a braking stop for the brake FMU)
-VEHICLE_PARAMS = ParamTable("vehicle", (
-    Param("mass", 16.0, "kg", sign="positive", doc="Vehicle mass on the braked wheel"),
-    Param("wheel_radius", 0.3, "m", sign="positive", doc="Wheel rolling radius R"),
-    Param("initial_speed", 1.885, "m/s", sign="nonnegative", doc="Vehicle speed at t = 0 (60 rev/min of the disc "
-          "at R = 0.3 m, g = 1)"),
-    Param("gear_ratio", 1.0, "-", sign="positive", doc="Disc speed / wheel speed g"),
-))
+VEHICLE_PARAMS = ParamTable(
+    "vehicle",
+    (
+        Param("mass", 16.0, "kg", sign="positive", doc="Vehicle mass on the braked wheel"),
+        Param("wheel_radius", 0.3, "m", sign="positive", doc="Wheel rolling radius R"),
+        Param(
+            "initial_speed",
+            1.885,
+            "m/s",
+            sign="nonnegative",
+            doc="Vehicle speed at t = 0 (60 rev/min of the disc at R = 0.3 m, g = 1)",
+        ),
+        Param("gear_ratio", 1.0, "-", sign="positive", doc="Disc speed / wheel speed g"),
+    ),
+)
 _V = VEHICLE_PARAMS.defaults()
 
 
@@ -68,8 +77,7 @@ class QuarterVehicle:
             raise ParameterError("vehicle.load_profile", list(pts), "loads must be >= 0 N")
 
     def _profile(self):
-        return (np.array([float(p[0]) for p in self.load_profile]),
-                np.array([float(p[1]) for p in self.load_profile]))
+        return (np.array([float(p[0]) for p in self.load_profile]), np.array([float(p[1]) for p in self.load_profile]))
 
     def load(self, t: float) -> float:
         """N(t) [N] (held after the last point)."""

@@ -17,5 +17,18 @@ layered   - two-layer hex20 assembly (per-element materials)
 Figures: :mod:`brakesqueal.reports.fe_plots`; the report run: :mod:`brakesqueal.studies.model.fe_report`.
 """
 
-__all__ = ["ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "layered", "pad3d",
-           "pad_mesh", "solid", "tables"]
+__all__ = [
+    "ch4",
+    "disc3d",
+    "eigen",
+    "export",
+    "families",
+    "fourier",
+    "geometry",
+    "identify",
+    "layered",
+    "pad3d",
+    "pad_mesh",
+    "solid",
+    "tables",
+]

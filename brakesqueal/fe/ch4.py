@@ -22,6 +22,7 @@ Cache: the modal data go to ``<cache>/fe_ch4_<body>_<sha256 of the inputs>.npz``
 doubles), ``<cache>`` = ``$BRAKESQUEAL_CACHE_DIR`` or ``$XDG_CACHE_HOME/brakesqueal`` or
 ``~/.cache/brakesqueal``; a cache that cannot be written is skipped.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -66,10 +67,20 @@ def _save(path: Path, data: ModalData, family: tuple) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
         os.close(fd)
-        np.savez(tmp, frequencies_hz=data.frequencies_hz, damping_ratios=data.damping_ratios,
-                 point_ids=data.point_ids, point_coords=data.point_coords, shapes=data.shapes,
-                 mode_n=data.mode_n, mode_m=data.mode_m, mode_kind=np.array(data.mode_kind),
-                 name=np.array(data.name), description=np.array(data.description), family=np.array(family))
+        np.savez(
+            tmp,
+            frequencies_hz=data.frequencies_hz,
+            damping_ratios=data.damping_ratios,
+            point_ids=data.point_ids,
+            point_coords=data.point_coords,
+            shapes=data.shapes,
+            mode_n=data.mode_n,
+            mode_m=data.mode_m,
+            mode_kind=np.array(data.mode_kind),
+            name=np.array(data.name),
+            description=np.array(data.description),
+            family=np.array(family),
+        )
         os.replace(tmp, path)
     except OSError:
         return
@@ -80,9 +91,18 @@ def _load(path: Path):
         return None
     try:
         with np.load(path) as z:
-            data = ModalData(z["frequencies_hz"], z["damping_ratios"], z["point_ids"], z["point_coords"],
-                             z["shapes"], z["mode_n"], z["mode_m"], tuple(str(k) for k in z["mode_kind"]),
-                             str(z["name"]), str(z["description"]))
+            data = ModalData(
+                z["frequencies_hz"],
+                z["damping_ratios"],
+                z["point_ids"],
+                z["point_coords"],
+                z["shapes"],
+                z["mode_n"],
+                z["mode_m"],
+                tuple(str(k) for k in z["mode_kind"]),
+                str(z["name"]),
+                str(z["description"]),
+            )
             return data, tuple(str(f) for f in z["family"])
     except (OSError, ValueError, KeyError):
         return None
@@ -98,8 +118,15 @@ def _cached(body: str, inputs: dict, compute):
     return data, family
 
 
-def fe_disc_data(outer_radius: float, inner_radius: float, thickness: float, youngs_modulus: float,
-                 density: float, poisson_ratio: float, max_frequency: float = 20000.0) -> ModalData:
+def fe_disc_data(
+    outer_radius: float,
+    inner_radius: float,
+    thickness: float,
+    youngs_modulus: float,
+    density: float,
+    poisson_ratio: float,
+    max_frequency: float = 20000.0,
+) -> ModalData:
     """Modal data of the Ch. 4 FE disc (module docstring; Sec. 4.2.1 mesh 16 x 120 x 4).
 
     Parameters
@@ -116,11 +143,15 @@ def fe_disc_data(outer_radius: float, inner_radius: float, thickness: float, you
     ModalData
         Cosine / sine members tagged n, m (rank within the order), kind; shapes on the pin-side face.
     """
-    geo = AnnularDisc(outer_radius, inner_radius, thickness, radial_elements=16, thickness_elements=4,
-                      circumferential_elements=120)
+    geo = AnnularDisc(
+        outer_radius, inner_radius, thickness, radial_elements=16, thickness_elements=4, circumferential_elements=120
+    )
     mat = Material(youngs_modulus, density, poisson_ratio)
-    inputs = {"geometry": [outer_radius, inner_radius, thickness, 16, 4, 120],
-              "material": [youngs_modulus, density, poisson_ratio], "max_frequency": max_frequency}
+    inputs = {
+        "geometry": [outer_radius, inner_radius, thickness, 16, 4, 120],
+        "material": [youngs_modulus, density, poisson_ratio],
+        "max_frequency": max_frequency,
+    }
 
     def compute():
         modes = solve_fourier(disc_section(geo), mat, max_frequency=max_frequency)
@@ -178,7 +209,7 @@ def canonical_pin_modes(modes: SolidModes, pin: PinModel) -> tuple[SolidModes, t
             c = a / np.linalg.norm(a)
             out_v.append(c @ B)
             # the rest of the cluster: the orthogonal complement of c
-            comp = np.linalg.svd(np.eye(c.size) - np.outer(c, c))[0][:, :c.size - 1]
+            comp = np.linalg.svd(np.eye(c.size) - np.outer(c, c))[0][:, : c.size - 1]
             B, Q = comp.T @ B, comp.T @ Q
         out_v.extend(B)
         out_f.extend([float(np.mean(f[k:j]))] * (j - k))
@@ -192,9 +223,16 @@ def canonical_pin_modes(modes: SolidModes, pin: PinModel) -> tuple[SolidModes, t
     return canon, tuple(PIN_FAMILIES[t] for t in top)
 
 
-def fe_pin_data(length: float, width: float, depth: float, youngs_modulus: float, density: float,
-                poisson_ratio: float, max_frequency: float = 20000.0,
-                chuck_length: float = PinModel.chuck_length) -> tuple[ModalData, tuple]:
+def fe_pin_data(
+    length: float,
+    width: float,
+    depth: float,
+    youngs_modulus: float,
+    density: float,
+    poisson_ratio: float,
+    max_frequency: float = 20000.0,
+    chuck_length: float = PinModel.chuck_length,
+) -> tuple[ModalData, tuple]:
     """Modal data and families of the Ch. 4 FE pin (module docstring; Sec. 4.2.2, 38 x 6 x 6).
 
     Parameters
@@ -214,8 +252,11 @@ def fe_pin_data(length: float, width: float, depth: float, youngs_modulus: float
         Shapes at the tip face, the axis and the load point; one family per mode.
     """
     pm = PinModel(length, width, depth, chuck_length, material=Material(youngs_modulus, density, poisson_ratio))
-    inputs = {"geometry": [length, width, depth, chuck_length, 38, 6, 6],
-              "material": [youngs_modulus, density, poisson_ratio], "max_frequency": max_frequency}
+    inputs = {
+        "geometry": [length, width, depth, chuck_length, 38, 6, 6],
+        "material": [youngs_modulus, density, poisson_ratio],
+        "max_frequency": max_frequency,
+    }
 
     def compute():
         n = 16
@@ -225,8 +266,7 @@ def fe_pin_data(length: float, width: float, depth: float, youngs_modulus: float
                 break
             n *= 2
         keep = modes.frequencies_hz < max_frequency
-        modes, family = canonical_pin_modes(SolidModes(modes.model, modes.frequencies_hz[keep],
-                                                       modes.shapes[keep]), pm)
+        modes, family = canonical_pin_modes(SolidModes(modes.model, modes.frequencies_hz[keep], modes.shapes[keep]), pm)
         return pin_modal_data(modes, pm), family
 
     return _cached("pin", inputs, compute)

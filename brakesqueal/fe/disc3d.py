@@ -20,6 +20,7 @@ its mean frequency. Signs as :func:`.fourier.solve_harmonic`: the cosine member'
 |D| real part positive, the sine member's largest |D| imaginary part negative (the same
 U); order-0 modes: their largest |D| positive (C_r or C_z, or C_theta of a torsional mode).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -103,14 +104,17 @@ def canonical_disc_modes(modes: SolidModes) -> DiscModes3D:
     for k in range(f.size):
         if used[k]:
             continue
-        mates = [j for j in range(k, f.size) if not used[j] and orders[j] == orders[k]
-                 and abs(f[j] - f[k]) <= _PAIR_RTOL * f[k]]
+        mates = [
+            j
+            for j in range(k, f.size)
+            if not used[j] and orders[j] == orders[k] and abs(f[j] - f[k]) <= _PAIR_RTOL * f[k]
+        ]
         n = int(orders[k])
         used[mates] = True
         if n == 0 or 2 * n == modes.model.n_circ:
             if len(mates) != 1:
                 raise NumericalError(f"3D disc: {len(mates)} order-{n} modes at {f[k]:.6f} Hz (one expected)")
-            D = _dft(modes.model, modes.shapes[k:k + 1], n)[0]
+            D = _dft(modes.model, modes.shapes[k : k + 1], n)[0]
             i = int(np.argmax(np.abs(D)))
             out_v.append(modes.shapes[k] * np.sign((D[i].real + D[i].imag) or 1.0))
             out_f.append(f[k])
@@ -118,8 +122,10 @@ def canonical_disc_modes(modes: SolidModes) -> DiscModes3D:
             out_m.append("0")
             continue
         if len(mates) != 2:
-            raise NumericalError(f"3D disc: {len(mates)} order-{n} modes at {f[k]:.6f} Hz (a pair expected; "
-                                 "more modes may resolve a pair cut at the last one)")
+            raise NumericalError(
+                f"3D disc: {len(mates)} order-{n} modes at {f[k]:.6f} Hz (a pair expected; "
+                "more modes may resolve a pair cut at the last one)"
+            )
         out_v.extend(_pair(modes.model, modes.shapes[mates], n))
         out_f.extend([float(np.mean(f[mates]))] * 2)
         out_n.extend([n, n])
@@ -134,8 +140,9 @@ def canonical_disc_modes(modes: SolidModes) -> DiscModes3D:
     return DiscModes3D(SolidModes(modes.model, np.array(out_f), np.array(out_v)), order, rank, tuple(out_m))
 
 
-def solve_disc_3d(disc: AnnularDisc = CH4_DISC, material: Material = DISC_CH4, n_modes: int = 56,
-                  solver: EigenSolver = FAST_SOLVER) -> DiscModes3D:
+def solve_disc_3d(
+    disc: AnnularDisc = CH4_DISC, material: Material = DISC_CH4, n_modes: int = 56, solver: EigenSolver = FAST_SOLVER
+) -> DiscModes3D:
     """The disc in full 3D hex20 (module docstring), its lowest ``n_modes`` eigenpairs, canonical.
 
     Parameters

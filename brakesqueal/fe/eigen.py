@@ -26,6 +26,7 @@ Factorisation backends (measured on the Ch. 4 disc, ``benchmarks/bench_fe_modal.
 * ``"pardiso"``: MKL PARDISO, real SPD (``pypardiso``; a wheel with MKL, x86-64 only);
 * ``"auto"``: the first of pardiso, cholmod, superlu that imports.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -38,8 +39,15 @@ import scipy.sparse.linalg as spla
 from .._ordering import PermutedLU, have_metis, nested_dissection
 from ..errors import NumericalError, ParameterError, check_choice, check_count, check_positive
 
-__all__ = ["BACKENDS", "METHODS", "EigenSolver", "available_backends", "factorize", "shift_invert_modes",
-           "start_vector"]
+__all__ = [
+    "BACKENDS",
+    "METHODS",
+    "EigenSolver",
+    "available_backends",
+    "factorize",
+    "shift_invert_modes",
+    "start_vector",
+]
 
 BACKENDS = ("auto", "superlu", "cholmod", "pardiso")
 METHODS = ("arpack", "block")
@@ -208,12 +216,16 @@ def _block(K, M, n_modes, solve, s, opts: EigenSolver):
             theta, Y = scipy.linalg.eigh(H[:m, :m], subset_by_index=[m - n_modes, m - 1])
             theta, Y = theta[::-1], Y[:, ::-1]
             # the highest modes converge last: their residuals first, all of them only then
-            if _residual(Q[:, :m], W[:, :m], M, Y[:, -8:], theta[-8:]) < opts.tol \
-                    and _residual(Q[:, :m], W[:, :m], M, Y, theta) < opts.tol:
+            if (
+                _residual(Q[:, :m], W[:, :m], M, Y[:, -8:], theta[-8:]) < opts.tol
+                and _residual(Q[:, :m], W[:, :m], M, Y, theta) < opts.tol
+            ):
                 return 1.0 / theta - s, Q[:, :m] @ Y
         V = _m_orth(W[:, start:m], Q[:, :m], M, MQ[:, :m])
-    raise NumericalError(f"block Krylov: {n_modes} modes not converged to tol {opts.tol:g} with a basis of {m} "
-                         f"(eigen.max_dim = {opts.max_dim})")
+    raise NumericalError(
+        f"block Krylov: {n_modes} modes not converged to tol {opts.tol:g} with a basis of {m} "
+        f"(eigen.max_dim = {opts.max_dim})"
+    )
 
 
 def shift_invert_modes(K, M, n_modes: int, sigma_hz: float = 10.0, opts: EigenSolver = EigenSolver()):

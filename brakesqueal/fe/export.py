@@ -12,6 +12,7 @@ this is not the nodal-circle count: in-plane modes get ranks too), kind 'c' / 's
 Pin: the 3D hex20 pin's modes below 20 kHz (13, rigid-body axial and torsion modes
 included, as free axially) at the tip-face nodes, the axis nodes and the load point.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -74,9 +75,18 @@ def disc_modal_data(modes: SectionModes, n_theta: int | None = None, damping_rat
             m_.append(int(modes.rank[k]))
             kind.append(kd)
     nm = len(f)
-    return ModalData(np.array(f), np.full(nm, damping_ratio), np.arange(1, xyz.shape[0] + 1), xyz,
-                     np.array(shapes), np.array(n_), np.array(m_), tuple(kind), name="disc",
-                     description=f"brakesqueal.fe Fourier-path hex20-section disc, {nm} modes")
+    return ModalData(
+        np.array(f),
+        np.full(nm, damping_ratio),
+        np.arange(1, xyz.shape[0] + 1),
+        xyz,
+        np.array(shapes),
+        np.array(n_),
+        np.array(m_),
+        tuple(kind),
+        name="disc",
+        description=f"brakesqueal.fe Fourier-path hex20-section disc, {nm} modes",
+    )
 
 
 def pin_modal_data(modes: SolidModes, pin: PinModel, damping_ratio: float = 0.0) -> ModalData:
@@ -104,9 +114,18 @@ def pin_modal_data(modes: SolidModes, pin: PinModel, damping_ratio: float = 0.0)
     sel = np.flatnonzero(tip | axis)
     shapes = np.stack([modes.shapes[:, groups[c, sel]] for c in range(3)], axis=2)
     nm = modes.frequencies_hz.size
-    return ModalData(modes.frequencies_hz, np.full(nm, damping_ratio), np.arange(1, sel.size + 1),
-                     xyz[sel], shapes, -np.ones(nm, int), -np.ones(nm, int), ("-",) * nm, name="pin",
-                     description=f"brakesqueal.fe 3D hex20 pin, {nm} modes, chuck lines {pin.chuck_length:g} m")
+    return ModalData(
+        modes.frequencies_hz,
+        np.full(nm, damping_ratio),
+        np.arange(1, sel.size + 1),
+        xyz[sel],
+        shapes,
+        -np.ones(nm, int),
+        -np.ones(nm, int),
+        ("-",) * nm,
+        name="pin",
+        description=f"brakesqueal.fe 3D hex20 pin, {nm} modes, chuck lines {pin.chuck_length:g} m",
+    )
 
 
 def fe_system(scenario, disc_file: str = "", pin_file: str = "", tangential_coupling: bool | None = None):

@@ -9,6 +9,7 @@ family pieces are joined only if (a) the link's AutoMAC >= ``link`` and (b) the 
 over *all* member pairs of the two pieces >= ``join`` - the caveat of Sec. 3.4.6.2: pieces
 are joined by their whole correlation, not by their end points alone.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -97,8 +98,12 @@ def families(modes: SectionModes, link: float = 0.6, join: float = 0.3) -> list[
             owner[k] = a
         del fam[b]
 
-    pairs = [(mac[i, j], i, j) for i in range(modes.n_modes) for j in range(modes.n_modes)
-             if order[j] == order[i] + 1 and mac[i, j] >= link]
+    pairs = [
+        (mac[i, j], i, j)
+        for i in range(modes.n_modes)
+        for j in range(modes.n_modes)
+        if order[j] == order[i] + 1 and mac[i, j] >= link
+    ]
     for _, i, j in sorted(pairs, reverse=True):
         a, b = owner[i], owner[j]
         if a != b and fam[a][-1] == i and fam[b][0] == j and np.mean(mac[np.ix_(fam[a], fam[b])]) >= join:

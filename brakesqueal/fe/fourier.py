@@ -14,6 +14,7 @@ is meshed with 8-node serendipity quads (the r-z face of a hex20 ring), integrat
 3 x 3 Gauss points; theta is exact (no circumferential discretisation error), so the full
 hex20 model converges to these frequencies as the elements around are refined.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -25,8 +26,7 @@ from .._threads import blas_threads
 from ..errors import NumericalError, ParameterError
 from .geometry import Material, Section
 
-__all__ = ["HarmonicModes", "SectionModes", "harmonic_matrices", "solve_harmonic", "solve_fourier",
-           "q8_shape"]
+__all__ = ["HarmonicModes", "SectionModes", "harmonic_matrices", "solve_harmonic", "solve_fourier", "q8_shape"]
 
 _XI = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], [-1, 0]], float)
 
@@ -47,12 +47,21 @@ def q8_shape(xi: np.ndarray, eta: np.ndarray):
     xi, eta = np.atleast_1d(xi)[:, None], np.atleast_1d(eta)[:, None]
     a, b = _XI[:, 0][None, :], _XI[:, 1][None, :]
     corner = (np.arange(8) < 4)[None, :]
-    N = np.where(corner, 0.25 * (1 + a * xi) * (1 + b * eta) * (a * xi + b * eta - 1),
-                 np.where(a == 0, 0.5 * (1 - xi**2) * (1 + b * eta), 0.5 * (1 + a * xi) * (1 - eta**2)))
-    dxi = np.where(corner, 0.25 * a * (1 + b * eta) * (2 * a * xi + b * eta),
-                   np.where(a == 0, -xi * (1 + b * eta), 0.5 * a * (1 - eta**2)))
-    deta = np.where(corner, 0.25 * b * (1 + a * xi) * (a * xi + 2 * b * eta),
-                    np.where(a == 0, 0.5 * b * (1 - xi**2), -eta * (1 + a * xi)))
+    N = np.where(
+        corner,
+        0.25 * (1 + a * xi) * (1 + b * eta) * (a * xi + b * eta - 1),
+        np.where(a == 0, 0.5 * (1 - xi**2) * (1 + b * eta), 0.5 * (1 + a * xi) * (1 - eta**2)),
+    )
+    dxi = np.where(
+        corner,
+        0.25 * a * (1 + b * eta) * (2 * a * xi + b * eta),
+        np.where(a == 0, -xi * (1 + b * eta), 0.5 * a * (1 - eta**2)),
+    )
+    deta = np.where(
+        corner,
+        0.25 * b * (1 + a * xi) * (a * xi + 2 * b * eta),
+        np.where(a == 0, 0.5 * b * (1 - xi**2), -eta * (1 + a * xi)),
+    )
     return N, dxi, deta
 
 
@@ -151,8 +160,9 @@ class HarmonicModes:
     shapes: np.ndarray
 
 
-def solve_harmonic(section: Section, material: Material, n: int, max_frequency: float | None = None,
-                   count: int | None = None) -> HarmonicModes:
+def solve_harmonic(
+    section: Section, material: Material, n: int, max_frequency: float | None = None, count: int | None = None
+) -> HarmonicModes:
     """Eigenpairs of order ``n``: all below ``max_frequency`` [Hz] and/or the lowest ``count``.
 
     Parameters
@@ -224,8 +234,13 @@ class SectionModes:
 
 
 @blas_threads()  # one small dense eigh per Fourier order (brakesqueal._threads)
-def solve_fourier(section: Section, material: Material, n_modes: int | None = None,
-                  max_frequency: float | None = None, max_order: int = 60) -> SectionModes:
+def solve_fourier(
+    section: Section,
+    material: Material,
+    n_modes: int | None = None,
+    max_frequency: float | None = None,
+    max_order: int = 60,
+) -> SectionModes:
     """The first ``n_modes`` distinct modes (pairs counted once, as Tables 3.1-3.4) and/or all
     modes below ``max_frequency`` [Hz], collected over Fourier orders 0, 1, 2, ...
 

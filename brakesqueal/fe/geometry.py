@@ -15,6 +15,7 @@ Thesis models (defaults are the thesis mesh densities):
   thickness (4 through, 0.006 m elements along), clamped at the cylinder's far end.
 * Ch. 4 disc, Sec. 4.2.1: 16 x 120 x 4, E 212 GPa, rho 8330 kg/m^3.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -23,9 +24,21 @@ import numpy as np
 
 from ..errors import ParameterError, check_positive, check_range
 
-__all__ = ["Material", "PinModel", "AnnularDisc", "Tophat", "Section", "BOUNDARY_CONDITIONS",
-           "disc_section", "tophat_section", "STEEL_CH3", "DISC_CH4", "THESIS_TOPHATS", "TABLE_3_1_DISC",
-           "CH4_DISC"]
+__all__ = [
+    "Material",
+    "PinModel",
+    "AnnularDisc",
+    "Tophat",
+    "Section",
+    "BOUNDARY_CONDITIONS",
+    "disc_section",
+    "tophat_section",
+    "STEEL_CH3",
+    "DISC_CH4",
+    "THESIS_TOPHATS",
+    "TABLE_3_1_DISC",
+    "CH4_DISC",
+]
 
 BOUNDARY_CONDITIONS = ("clamped_bore", "clamped_cylinder_end", "free")
 
@@ -69,8 +82,9 @@ def _check_ring(prefix: str, body) -> None:
     """Thickness, radii and element counts of an annular body (at least 3 elements around)."""
     check_positive(f"{prefix}.thickness", body.thickness, "m")
     if not body.outer_radius > body.inner_radius:
-        raise ParameterError(f"{prefix}.inner_radius", body.inner_radius,
-                             f"must be < outer_radius = {body.outer_radius!r} m")
+        raise ParameterError(
+            f"{prefix}.inner_radius", body.inner_radius, f"must be < outer_radius = {body.outer_radius!r} m"
+        )
     _check_count(f"{prefix}.radial_elements", body.radial_elements, 1)
     _check_count(f"{prefix}.thickness_elements", body.thickness_elements, 1)
     _check_count(f"{prefix}.circumferential_elements", body.circumferential_elements, 3)
@@ -122,15 +136,20 @@ class Tophat:
         check_positive("tophat.cylinder_element_length", self.cylinder_element_length, "m")
         _check_ring("tophat", self)
         if not self.outer_radius > self.inner_radius + self.thickness:
-            raise ParameterError("tophat.thickness", self.thickness,
-                                 "the disc must reach beyond the cylinder wall: need "
-                                 f"inner_radius + thickness < outer_radius = {self.outer_radius!r} m")
+            raise ParameterError(
+                "tophat.thickness",
+                self.thickness,
+                "the disc must reach beyond the cylinder wall: need "
+                f"inner_radius + thickness < outer_radius = {self.outer_radius!r} m",
+            )
         if not self.cylinder_length > self.thickness:
-            raise ParameterError("tophat.cylinder_length", self.cylinder_length,
-                                 f"must exceed the thickness {self.thickness!r} m (it includes the disc)")
+            raise ParameterError(
+                "tophat.cylinder_length",
+                self.cylinder_length,
+                f"must exceed the thickness {self.thickness!r} m (it includes the disc)",
+            )
         if self.boundary not in ("clamped_cylinder_end", "free"):
-            raise ParameterError("tophat.boundary", self.boundary,
-                                 "must be 'clamped_cylinder_end' or 'free'")
+            raise ParameterError("tophat.boundary", self.boundary, "must be 'clamped_cylinder_end' or 'free'")
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,8 +182,11 @@ class Section:
     def line(self, coordinate: str, value: float, lo: float = -np.inf, hi: float = np.inf) -> np.ndarray:
         """Node indices on r = value (coordinate 'r') or z = value ('z'), sorted along the line."""
         col, other = (0, 1) if coordinate == "r" else (1, 0)
-        sel = np.flatnonzero((np.abs(self.nodes[:, col] - value) < 1e-12)
-                             & (self.nodes[:, other] >= lo - 1e-12) & (self.nodes[:, other] <= hi + 1e-12))
+        sel = np.flatnonzero(
+            (np.abs(self.nodes[:, col] - value) < 1e-12)
+            & (self.nodes[:, other] >= lo - 1e-12)
+            & (self.nodes[:, other] <= hi + 1e-12)
+        )
         if sel.size == 0:
             raise ParameterError(f"section.line.{coordinate}", value, "no mesh nodes on this line")
         return sel[np.argsort(self.nodes[sel, other])]
@@ -193,8 +215,9 @@ def _build(r_edges, z_edges, solid, part_of, fixed_rule, n_circ, mid_z, cyl_r, b
     keys = np.array(sorted(index, key=index.get), int)
     nodes = np.column_stack([r_grid[keys[:, 0]], z_grid[keys[:, 1]]])
     fixed = np.flatnonzero([fixed_rule(k) for k in keys]) if boundary != "free" else np.zeros(0, int)
-    return Section(nodes, np.array(elements, int), keys, r_grid, z_grid, fixed, tuple(parts), n_circ,
-                   mid_z, cyl_r, boundary)
+    return Section(
+        nodes, np.array(elements, int), keys, r_grid, z_grid, fixed, tuple(parts), n_circ, mid_z, cyl_r, boundary
+    )
 
 
 def disc_section(disc: AnnularDisc) -> Section:
@@ -212,8 +235,17 @@ def disc_section(disc: AnnularDisc) -> Section:
     """
     r = np.linspace(disc.inner_radius, disc.outer_radius, disc.radial_elements + 1)
     z = np.linspace(0.0, disc.thickness, disc.thickness_elements + 1)
-    return _build(r, z, lambda i, j: True, lambda i, j: "disc", lambda k: k[0] == 0,
-                  disc.circumferential_elements, 0.5 * disc.thickness, None, disc.boundary)
+    return _build(
+        r,
+        z,
+        lambda i, j: True,
+        lambda i, j: "disc",
+        lambda k: k[0] == 0,
+        disc.circumferential_elements,
+        0.5 * disc.thickness,
+        None,
+        disc.boundary,
+    )
 
 
 def tophat_section(top: Tophat) -> Section:
@@ -231,12 +263,24 @@ def tophat_section(top: Tophat) -> Section:
     t, ne = top.thickness, top.thickness_elements
     below = top.cylinder_length - t
     n_cyl = max(1, int(round(below / top.cylinder_element_length)))
-    r = np.concatenate([np.linspace(top.inner_radius, top.inner_radius + t, ne + 1),
-                        np.linspace(top.inner_radius + t, top.outer_radius, top.radial_elements + 1)[1:]])
+    r = np.concatenate(
+        [
+            np.linspace(top.inner_radius, top.inner_radius + t, ne + 1),
+            np.linspace(top.inner_radius + t, top.outer_radius, top.radial_elements + 1)[1:],
+        ]
+    )
     z = np.concatenate([np.linspace(-below, 0.0, n_cyl + 1), np.linspace(0.0, t, ne + 1)[1:]])
-    return _build(r, z, lambda i, j: i < ne or j >= n_cyl,
-                  lambda i, j: "cylinder" if i < ne else "disc", lambda k: k[1] == 0,
-                  top.circumferential_elements, 0.5 * t, top.inner_radius + 0.5 * t, top.boundary)
+    return _build(
+        r,
+        z,
+        lambda i, j: i < ne or j >= n_cyl,
+        lambda i, j: "cylinder" if i < ne else "disc",
+        lambda k: k[1] == 0,
+        top.circumferential_elements,
+        0.5 * t,
+        top.inner_radius + 0.5 * t,
+        top.boundary,
+    )
 
 
 TABLE_3_1_DISC = AnnularDisc()  # Sec. 3.3.4 (radii, see module docstring)
@@ -245,8 +289,11 @@ CH4_DISC = AnnularDisc(radial_elements=16)  # Sec. 4.2.1 / 4.3 (with DISC_CH4)
 # (cylinder below the disc 0.028 k m + disc 0.006 m) of 0.034 / 0.062 / 0.090 m reproduce all
 # listed frequencies to 0.14 %; the nominal 0.03 / 0.06 give errors up to 6.6 % / 3.1 %.
 # Each optimum is sharp (+-0.5 mm moves the worst mode by > 0.5 %); docs/fe_models.md.
-THESIS_TOPHATS = {"3.2": Tophat(cylinder_length=0.034), "3.3": Tophat(cylinder_length=0.062),
-                  "3.4": Tophat(cylinder_length=0.090)}
+THESIS_TOPHATS = {
+    "3.2": Tophat(cylinder_length=0.034),
+    "3.3": Tophat(cylinder_length=0.062),
+    "3.4": Tophat(cylinder_length=0.090),
+}
 
 
 @dataclass(frozen=True)
@@ -273,5 +320,9 @@ class PinModel:
         for name in ("length_elements", "width_elements", "depth_elements"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 2 or (name != "length_elements" and v % 2):
-                raise ParameterError(f"pin.{name}", v, "must be an integer >= 2 (even across the section, "
-                                     "so that the contact lines and the axis are node lines)")
+                raise ParameterError(
+                    f"pin.{name}",
+                    v,
+                    "must be an integer >= 2 (even across the section, "
+                    "so that the contact lines and the axis are node lines)",
+                )

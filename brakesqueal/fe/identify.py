@@ -18,6 +18,7 @@ values below ``ZERO_BAND`` x the line's maximum are skipped when counting sign c
 (so the clamped end and round-off never count as a node).
 The primary set of Sec. 3.4.6.3 is (Fourier order, NC_theta, NC_z, NR_r, NCR_theta, NRR_theta).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -25,14 +26,35 @@ import numpy as np
 from .fourier import SectionModes, q8_shape
 from .geometry import Section
 
-__all__ = ["NO_MOTION", "ZERO_BAND", "DISC_VARIABLES", "TOPHAT_VARIABLES", "PRIMARY_SET",
-           "section_gradient", "nodal_variables", "identify", "fourier_order_of", "primary_key"]
+__all__ = [
+    "NO_MOTION",
+    "ZERO_BAND",
+    "DISC_VARIABLES",
+    "TOPHAT_VARIABLES",
+    "PRIMARY_SET",
+    "section_gradient",
+    "nodal_variables",
+    "identify",
+    "fourier_order_of",
+    "primary_key",
+]
 
 NO_MOTION = 1e-6
 ZERO_BAND = 1e-3
 DISC_VARIABLES = ("ND_r", "NC_r", "ND_theta", "NC_theta", "ND_z", "NC_z")  # Table 3.1 order
-TOPHAT_VARIABLES = ("ND_r", "ND_theta", "ND_z", "NC_r", "NC_theta", "NC_z", "NR_r", "NR_theta",
-                    "NR_z", "NCR_theta", "NRR_theta")  # Tables 3.2-3.4 order
+TOPHAT_VARIABLES = (
+    "ND_r",
+    "ND_theta",
+    "ND_z",
+    "NC_r",
+    "NC_theta",
+    "NC_z",
+    "NR_r",
+    "NR_theta",
+    "NR_z",
+    "NCR_theta",
+    "NRR_theta",
+)  # Tables 3.2-3.4 order
 PRIMARY_SET = ("order", "NC_theta", "NC_z", "NR_r", "NCR_theta", "NRR_theta")
 
 _LOCAL = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [0, -1], [1, 0], [0, 1], [-1, 0]], float)

@@ -1,5 +1,6 @@
 """Two-layer hex20 bodies (the pad's friction material bonded to its steel backplate): the element
 integrals of :func:`.solid._assemble` (eq. 4.1) with per-element Lame parameters and density."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -23,6 +23,7 @@ their data on the friction-face grid (the (N_r + 1) x (N_theta + 1) element corn
 trapezoidal area shares), the actuation shape and the springs' modal stiffness matrices;
 :meth:`~brakesqueal.components.pad.Pad.from_fe` adds the springs and re-diagonalises.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -43,6 +44,8 @@ __all__ = ["PadMesh", "PadSupport", "PadFEModes", "PAD_FE_PARAMS", "pad_model", 
 #: a mode below this fraction of the highest kept frequency is a rigid-body mode (no elastic pad
 #: mode is 1e5 times below its highest; FE round-off puts rigid-body modes at ~1e-7 of it)
 RIGID_BODY_RTOL = 1e-5
+
+
 @dataclass(frozen=True)
 class PadSupport:
     """Springs holding the backplate and where the actuation acts (module docstring).
@@ -64,8 +67,9 @@ class PadSupport:
             raise ParameterError("pad.footprints", self.footprints, "needs at least one actuation footprint")
         for k, fp in enumerate(self.footprints):
             if len(fp) != 3 or not fp[2] > 0:
-                raise ParameterError(f"pad.footprints[{k}]", fp,
-                                     "must be (radius m, angle rad, footprint radius m > 0)")
+                raise ParameterError(
+                    f"pad.footprints[{k}]", fp, "must be (radius m, angle rad, footprint radius m > 0)"
+                )
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,8 +198,14 @@ def _refined_modes(model: SolidModel, n_modes: int):
     return np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi), V.T @ Q
 
 
-def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: PadSupport,
-              n_modes: int = 20, max_frequency: float | None = None) -> PadFEModes:
+def pad_modes(
+    geo: PadMesh,
+    friction: Material,
+    backplate: Material,
+    support: PadSupport,
+    n_modes: int = 20,
+    max_frequency: float | None = None,
+) -> PadFEModes:
     """Lowest ``n_modes`` free-free modes of the FE pad (those <= ``max_frequency`` [Hz] if given;
     the first six are the rigid-body modes) and its data for the contact (module docstring);
     the springs as modal matrices Phi^T K_s Phi, so that the truncated basis keeps the rigid-body
@@ -240,10 +250,24 @@ def pad_modes(geo: PadMesh, friction: Material, backplate: Material, support: Pa
     Sn = Phi @ (normal @ Phi.T)
     Si = Phi @ (inplane @ Phi.T)
     allsh = np.stack([Phi[:, g[c]] for c in range(3)], axis=2)
-    return PadFEModes(f, np.hypot(x, y), th, area, shapes, load, 0.5 * (Sn + Sn.T), 0.5 * (Si + Si.T),
-                      grid, model.scalar.doflocs, allsh, idx,
-                      _plane_points(model, geo, geo.friction_thickness + geo.backplate_thickness)[0], lp, lw,
-                      np.concatenate(_end_nodes(model, geo)))
+    return PadFEModes(
+        f,
+        np.hypot(x, y),
+        th,
+        area,
+        shapes,
+        load,
+        0.5 * (Sn + Sn.T),
+        0.5 * (Si + Si.T),
+        grid,
+        model.scalar.doflocs,
+        allsh,
+        idx,
+        _plane_points(model, geo, geo.friction_thickness + geo.backplate_thickness)[0],
+        lp,
+        lw,
+        np.concatenate(_end_nodes(model, geo)),
+    )
 
 
 def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: float = 0.0):
@@ -273,9 +297,25 @@ def pad_modal_data(fe: PadFEModes, face: int, damping_ratio: float = 0.0, z0: fl
     sh = fe.shapes[:, keep, :].copy()
     sh[:, :, 2] *= face
     k = fe.frequencies_hz.size
-    data = ModalData(fe.frequencies_hz, np.full(k, damping_ratio), np.arange(1, keep.size + 1), P, sh,
-                     np.full(k, -1), np.full(k, -1), ("-",) * k, name="pad", description="hex20 pad (fe/pad3d.py)")
-    where = {nm: P[np.searchsorted(keep, fe_idx)] for nm, fe_idx in
-             (("face_points", fe.face_points), ("load_points", fe.load_points), ("abutment_points", fe.end_points))}
+    data = ModalData(
+        fe.frequencies_hz,
+        np.full(k, damping_ratio),
+        np.arange(1, keep.size + 1),
+        P,
+        sh,
+        np.full(k, -1),
+        np.full(k, -1),
+        ("-",) * k,
+        name="pad",
+        description="hex20 pad (fe/pad3d.py)",
+    )
+    where = {
+        nm: P[np.searchsorted(keep, fe_idx)]
+        for nm, fe_idx in (
+            ("face_points", fe.face_points),
+            ("load_points", fe.load_points),
+            ("abutment_points", fe.end_points),
+        )
+    }
     where.update(load_weights=fe.load_weights, grid=fe.grid)
     return data, where

@@ -8,6 +8,7 @@ a structured (r, theta, z) grid (:func:`hex20_mesh`). Local z runs from the fric
 (z = 0, on the disc) through the friction material into the backplate (z = t_f + t_b: its back
 face). The friction-face grid nodes and their trapezoidal area shares: :func:`face_grid_nodes`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -22,20 +23,47 @@ from ..schema import Param, ParamTable
 __all__ = ["PadMesh", "PAD_FE_PARAMS", "hex20_mesh", "face_grid_nodes"]
 
 _MESH = "scope guard: a pad model of <= 1e5 hex20 elements"
-PAD_FE_PARAMS = ParamTable("pad", (
-    Param("inner_radius", 0.095, "m", doc="Inner radius of the friction face", sign="positive"),
-    Param("outer_radius", 0.135, "m", doc="Outer radius of the friction face", sign="positive"),
-    Param("angle_span_deg", 60.0, "deg", 1.0, 180.0, hi_open=True, doc="Angular span of the pad outline",
-          source="a pad covers less than half the disc"),
-    Param("friction_thickness", 0.011, "m", doc="Friction-material thickness t_f", sign="positive"),
-    Param("backplate_thickness", 0.0055, "m", doc="Steel backplate thickness t_b", sign="positive"),
-    Param("radial_elements", 4, kind="int", lo=1, hi=200, doc="Elements across the radius (contact grid N_r - 1)",
-          source=_MESH),
-    Param("angular_elements", 8, kind="int", lo=1, hi=400, doc="Elements along the arc (contact grid N_theta - 1)",
-          source=_MESH),
-    Param("friction_layers", 2, kind="int", lo=1, hi=20, doc="Elements through the friction material", source=_MESH),
-    Param("backplate_layers", 1, kind="int", lo=1, hi=20, doc="Elements through the backplate", source=_MESH),
-))
+PAD_FE_PARAMS = ParamTable(
+    "pad",
+    (
+        Param("inner_radius", 0.095, "m", doc="Inner radius of the friction face", sign="positive"),
+        Param("outer_radius", 0.135, "m", doc="Outer radius of the friction face", sign="positive"),
+        Param(
+            "angle_span_deg",
+            60.0,
+            "deg",
+            1.0,
+            180.0,
+            hi_open=True,
+            doc="Angular span of the pad outline",
+            source="a pad covers less than half the disc",
+        ),
+        Param("friction_thickness", 0.011, "m", doc="Friction-material thickness t_f", sign="positive"),
+        Param("backplate_thickness", 0.0055, "m", doc="Steel backplate thickness t_b", sign="positive"),
+        Param(
+            "radial_elements",
+            4,
+            kind="int",
+            lo=1,
+            hi=200,
+            doc="Elements across the radius (contact grid N_r - 1)",
+            source=_MESH,
+        ),
+        Param(
+            "angular_elements",
+            8,
+            kind="int",
+            lo=1,
+            hi=400,
+            doc="Elements along the arc (contact grid N_theta - 1)",
+            source=_MESH,
+        ),
+        Param(
+            "friction_layers", 2, kind="int", lo=1, hi=20, doc="Elements through the friction material", source=_MESH
+        ),
+        Param("backplate_layers", 1, kind="int", lo=1, hi=20, doc="Elements through the backplate", source=_MESH),
+    ),
+)
 _P = PAD_FE_PARAMS.defaults()
 
 
@@ -57,8 +85,9 @@ class PadMesh:
     def __post_init__(self):
         PAD_FE_PARAMS.check_fields(self)
         if self.outer_radius <= self.inner_radius:
-            raise ParameterError("pad.outer_radius", self.outer_radius,
-                                 f"must exceed pad.inner_radius = {self.inner_radius:g} m")
+            raise ParameterError(
+                "pad.outer_radius", self.outer_radius, f"must exceed pad.inner_radius = {self.inner_radius:g} m"
+            )
         if self.outline:
             v = np.asarray(self.outline, float)
             if v.ndim != 1 or v.size < 6 or v.size % 2 or not np.all(np.isfinite(v)):
@@ -68,10 +97,17 @@ class PadMesh:
             pts = (poly[None] * (1 - s) + np.roll(poly, -1, axis=0)[None] * s).reshape(-1, 2)  # along the edges
             r, th = np.hypot(pts[:, 0], pts[:, 1]), np.arctan2(pts[:, 1], pts[:, 0])
             tol = 1e-9 * self.outer_radius
-            if np.any(r < self.inner_radius - tol) or np.any(r > self.outer_radius + tol) or \
-                    np.any(np.abs(th) > 0.5 * self.span + 1e-12):
-                raise ParameterError("pad.outline", self.outline, "must lie (vertices and edges) in the sector "
-                                     "inner_radius .. outer_radius, -+angle_span_deg / 2 (the grid it cuts)")
+            if (
+                np.any(r < self.inner_radius - tol)
+                or np.any(r > self.outer_radius + tol)
+                or np.any(np.abs(th) > 0.5 * self.span + 1e-12)
+            ):
+                raise ParameterError(
+                    "pad.outline",
+                    self.outline,
+                    "must lie (vertices and edges) in the sector "
+                    "inner_radius .. outer_radius, -+angle_span_deg / 2 (the grid it cuts)",
+                )
             if not self.cell_mask().any():
                 raise ParameterError("pad.outline", self.outline, "contains no element centre of the grid")
 
@@ -101,8 +137,9 @@ class PadMesh:
         r = np.linspace(self.inner_radius, self.outer_radius, self.radial_elements + 1)
         th = np.linspace(-0.5 * self.span, 0.5 * self.span, self.angular_elements + 1)
         tf, tb = self.friction_thickness, self.backplate_thickness
-        z = np.concatenate([np.linspace(0.0, tf, self.friction_layers + 1),
-                            np.linspace(tf, tf + tb, self.backplate_layers + 1)[1:]])
+        z = np.concatenate(
+            [np.linspace(0.0, tf, self.friction_layers + 1), np.linspace(tf, tf + tb, self.backplate_layers + 1)[1:]]
+        )
         return r, th, z
 
     @property
@@ -178,8 +215,8 @@ def face_grid_nodes(geo: PadMesh):
     dr, dt = np.diff(r), np.diff(th)
     for di in (0, 1):
         for dj in (0, 1):
-            w = 0.25 * np.outer(dr * r[di:r.size - 1 + di], dt) * mask
-            area[di:di + mask.shape[0], dj:dj + mask.shape[1]] += w
+            w = 0.25 * np.outer(dr * r[di : r.size - 1 + di], dt) * mask
+            area[di : di + mask.shape[0], dj : dj + mask.shape[1]] += w
     used = area > 0
     ii, jj = np.nonzero(used)
     return ii, jj, area[used]

@@ -14,6 +14,7 @@ for large models by the backends and the block method of :mod:`.eigen`.
   centre-lines inside the chuck) and free axially. The jaw length is not given in the
   thesis; see :class:`PinModel`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -29,8 +30,16 @@ from ..errors import NumericalError, ParameterError
 from .eigen import EigenSolver, shift_invert_modes, start_vector
 from .geometry import Material, PinModel, Section
 
-__all__ = ["SolidModel", "SolidModes", "PinModel", "revolve", "pin_model", "solve_solid",
-           "fourier_orders", "cylindrical"]
+__all__ = [
+    "SolidModel",
+    "SolidModes",
+    "PinModel",
+    "revolve",
+    "pin_model",
+    "solve_solid",
+    "fourier_orders",
+    "cylindrical",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,8 +152,9 @@ def revolve(section: Section, material: Material) -> SolidModel:
     cid[corner] = np.arange(np.count_nonzero(corner))
     rz = section.nodes[corner]
     th = 2 * np.pi * np.arange(nt) / nt
-    p = np.stack([np.outer(np.cos(th), rz[:, 0]).ravel(), np.outer(np.sin(th), rz[:, 0]).ravel(),
-                  np.tile(rz[:, 1], nt)])
+    p = np.stack(
+        [np.outer(np.cos(th), rz[:, 0]).ravel(), np.outer(np.sin(th), rz[:, 0]).ravel(), np.tile(rz[:, 1], nt)]
+    )
     nc = rz.shape[0]
     q = section.elements[:, :4]  # corners: (i,j), (i+1,j), (i+1,j+1), (i,j+1)
     c00, c10, c11, c01 = (cid[q[:, k]] for k in range(4))
@@ -164,6 +174,7 @@ def revolve(section: Section, material: Material) -> SolidModel:
     X[1] *= scale
     mesh = MeshHex2(X, m2.t)
     if section.boundary == "free":
+
         def rule(locs, comp):
             return np.zeros(locs.shape[1], bool)
     elif section.boundary == "clamped_bore":
@@ -176,6 +187,7 @@ def revolve(section: Section, material: Material) -> SolidModel:
 
         def rule(locs, comp):
             return np.abs(locs[2] - zb) < 1e-9
+
     model = _assemble(mesh, material, rule)
     return SolidModel(model.scalar, model.K, model.M, model.fixed, model.component, model.doflocs, nt)
 
@@ -197,8 +209,7 @@ def pin_model(pin: PinModel = PinModel()) -> SolidModel:
     nx = pin.length_elements
     # element boundaries: the chuck front x = 0 is a node plane
     nin = max(1, int(round(nx * pin.chuck_length / total)))
-    x = np.concatenate([np.linspace(-pin.chuck_length, 0.0, nin + 1),
-                        np.linspace(0.0, pin.length, nx - nin + 1)[1:]])
+    x = np.concatenate([np.linspace(-pin.chuck_length, 0.0, nin + 1), np.linspace(0.0, pin.length, nx - nin + 1)[1:]])
     y = np.linspace(-pin.width / 2, pin.width / 2, pin.width_elements + 1)
     z = np.linspace(-pin.depth / 2, pin.depth / 2, pin.depth_elements + 1)
     mesh = MeshHex1.init_tensor(x, y, z)
@@ -222,8 +233,9 @@ def _plain(K, M, n_modes: int, sigma_hz: float):
 
 
 @blas_threads()  # SuperLU's small dense supernode blocks, ARPACK's vector work (brakesqueal._threads)
-def solve_solid(model: SolidModel, n_modes: int, sigma_hz: float = -10.0,
-                solver: EigenSolver | None = None) -> SolidModes:
+def solve_solid(
+    model: SolidModel, n_modes: int, sigma_hz: float = -10.0, solver: EigenSolver | None = None
+) -> SolidModes:
     """Lowest ``n_modes`` eigenpairs of eq. (4.1).
 
     Parameters

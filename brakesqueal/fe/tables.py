@@ -6,6 +6,7 @@ the computed mode of the same Fourier order nearest in frequency (so a swap of t
 modes is not counted as two errors) and lists the frequency error and every nodal
 variable that differs.
 """
+
 from __future__ import annotations
 
 import csv
@@ -51,8 +52,10 @@ def thesis_table(name: str) -> list[dict]:
         raise ParameterError("fe.table", name, "must be one of " + ", ".join(THESIS_TABLES))
     text = resources.files("brakesqueal.data").joinpath(THESIS_TABLES[name]).read_text()
     lines = [ln for ln in text.splitlines() if ln and not ln.startswith("#")]
-    return [{k: (float(v) if k == "frequency_hz" else _value(v)) for k, v in row.items()}
-            for row in csv.DictReader(io.StringIO("\n".join(lines)))]
+    return [
+        {k: (float(v) if k == "frequency_hz" else _value(v)) for k, v in row.items()}
+        for row in csv.DictReader(io.StringIO("\n".join(lines)))
+    ]
 
 
 def _variables(rows: list[dict]) -> tuple:
@@ -82,14 +85,31 @@ def compare(computed: list[dict], reference: list[dict]) -> list[dict]:
         n = fourier_order_of(ref)
         cand = [c for c in computed if c["order"] == n]
         if not cand:
-            out.append({"mode": ref["mode"], "thesis_hz": ref["frequency_hz"], "computed_mode": None,
-                        "computed_hz": np.nan, "error_pct": np.nan, "order": n, "differs": {}})
+            out.append(
+                {
+                    "mode": ref["mode"],
+                    "thesis_hz": ref["frequency_hz"],
+                    "computed_mode": None,
+                    "computed_hz": np.nan,
+                    "error_pct": np.nan,
+                    "order": n,
+                    "differs": {},
+                }
+            )
             continue
         best = min(cand, key=lambda c: abs(c["frequency_hz"] - ref["frequency_hz"]))
         diff = {k: (best[k], ref[k]) for k in names if best.get(k, "-") != ref[k]}
-        out.append({"mode": ref["mode"], "thesis_hz": ref["frequency_hz"], "computed_mode": best["mode"],
-                    "computed_hz": best["frequency_hz"], "order": n,
-                    "error_pct": 100.0 * (best["frequency_hz"] / ref["frequency_hz"] - 1.0), "differs": diff})
+        out.append(
+            {
+                "mode": ref["mode"],
+                "thesis_hz": ref["frequency_hz"],
+                "computed_mode": best["mode"],
+                "computed_hz": best["frequency_hz"],
+                "order": n,
+                "error_pct": 100.0 * (best["frequency_hz"] / ref["frequency_hz"] - 1.0),
+                "differs": diff,
+            }
+        )
     return out
 
 

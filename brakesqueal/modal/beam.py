@@ -19,6 +19,7 @@ Axially the pin sits in a chuck on a rail platform that slides freely and carrie
 the dead-weight load (Sec. 6.2.3): a lumped ``carriage_mass`` on the axial DOF of
 node 0 with no spring (a rigid-body axial mode at 0 Hz), or a finite axial spring.
 """
+
 from __future__ import annotations
 
 import functools
@@ -47,8 +48,22 @@ from .beam_section import (
     ClampSprings,
 )
 
-__all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes", "beam_modes",
-           "calibrate_clamp", "ClampFit", "DOF_NAMES", "N_NODE_DOF", "BEAM_PARAMS", "BEAM_MODES_PARAMS"]
+__all__ = [
+    "MAX_ELEMENTS",
+    "MAX_SLENDERNESS",
+    "MAX_FREQUENCY",
+    "BeamSection",
+    "ClampSprings",
+    "BeamModes",
+    "beam_modes",
+    "calibrate_clamp",
+    "ClampFit",
+    "DOF_NAMES",
+    "N_NODE_DOF",
+    "BEAM_PARAMS",
+    "BEAM_MODES_PARAMS",
+]
+
 
 def _element_matrices(sec: BeamSection, le: float):
     """12 x 12 element stiffness and mass in node-DOF order (see DOF_NAMES)."""
@@ -92,8 +107,14 @@ def _assemble(sec: BeamSection, clamp: ClampSprings):
         s = slice(e * N_NODE_DOF, (e + 2) * N_NODE_DOF)
         K[s, s] += ke
         M[s, s] += me
-    springs = {_V: clamp.translation_y, _PV: clamp.rotation_y, _W: clamp.translation_z,
-               _PW: clamp.rotation_z, _PHI: clamp.torsion, _U: clamp.axial}
+    springs = {
+        _V: clamp.translation_y,
+        _PV: clamp.rotation_y,
+        _W: clamp.translation_z,
+        _PW: clamp.rotation_z,
+        _PHI: clamp.torsion,
+        _U: clamp.axial,
+    }
     fixed = []
     for d, kval in springs.items():
         if np.isinf(kval):
@@ -170,8 +191,7 @@ def _plane_matrices(sec: BeamSection, plane: str):
     """Stiffness and mass of one bending plane ('y' or 'z'), clamp DOFs first, no springs."""
     K, M, _, _ = _assemble(sec, ClampSprings(axial=np.inf))
     dv, dp = (_V, _PV) if plane == "y" else (_W, _PW)
-    dofs = np.sort(np.concatenate([np.arange(dv, K.shape[0], N_NODE_DOF),
-                                   np.arange(dp, K.shape[0], N_NODE_DOF)]))
+    dofs = np.sort(np.concatenate([np.arange(dv, K.shape[0], N_NODE_DOF), np.arange(dp, K.shape[0], N_NODE_DOF)]))
     return K[np.ix_(dofs, dofs)], M[np.ix_(dofs, dofs)]
 
 
@@ -261,6 +281,7 @@ def _second_mode_rotation(sec, plane, f2, kt, log_r):
     bracket ``log_r``; at an end (the root on the bracket's edge to within the root
     tolerance) the edge is returned.
     """
+
     def g(lr):
         return _plane_frequencies(sec, plane, kt, np.exp(lr))[1] - f2
 
@@ -309,9 +330,11 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
     check_positive(f"pin.frequency_{plane}2", f2, "Hz")
     rigid = _plane_frequencies(sec, plane, np.inf, np.inf)
     if not (f1 < f2 and f1 < rigid[0] and f2 < rigid[1]):
-        raise ParameterError(f"pin.frequency_{plane}2", (f1, f2),
-                             f"needs f1 < f2 and each below the rigidly clamped pin's "
-                             f"({rigid[0]:.1f}, {rigid[1]:.1f}) Hz")
+        raise ParameterError(
+            f"pin.frequency_{plane}2",
+            (f1, f2),
+            f"needs f1 < f2 and each below the rigidly clamped pin's ({rigid[0]:.1f}, {rigid[1]:.1f}) Hz",
+        )
     EI = sec.youngs_modulus * sec.second_moments[0 if plane == "y" else 1]
     log_t = tuple(np.log(EI / sec.length**3 * np.array(_SPRING_BRACKET)))
     log_r = tuple(np.log(EI / sec.length * np.array(_SPRING_BRACKET)))
@@ -323,8 +346,11 @@ def calibrate_clamp(sec: BeamSection, plane: str, f1: float, f2: float) -> Clamp
     # the curve k_r(k_t) exists for k_t between the end where k_r reaches the bracket's top
     # (stiffest rotation) and the end where it reaches its bottom, or up to a rigid translation
     if f2_gap(log_t[0], r_lo) > 0.0:
-        raise ParameterError(f"pin.frequency_{plane}2", f2, "is below what the pin reaches with the softest clamp "
-                             f"in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L")
+        raise ParameterError(
+            f"pin.frequency_{plane}2",
+            f2,
+            f"is below what the pin reaches with the softest clamp in the bracket {_SPRING_BRACKET} x EI/L^3, EI/L",
+        )
     lt_lo = log_t[0] if f2_gap(log_t[0], r_hi) >= 0.0 else _log_root(lambda lt: f2_gap(lt, r_hi), *log_t)
     rigid_end = _plane_frequencies(sec, plane, np.inf, r_lo)[1] <= f2
     lt_hi = log_t[1] if f2_gap(log_t[1], r_lo) <= 0.0 else _log_root(lambda lt: f2_gap(lt, r_lo), *log_t)

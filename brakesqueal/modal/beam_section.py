@@ -1,6 +1,7 @@
 """The pin's beam (:mod:`brakesqueal.modal.beam`): its DOF layout, parameter table and limits,
 the cross-section and clamp springs (frozen dataclasses, checked on construction) and the
 modes' container."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -11,8 +12,18 @@ from .. import schema
 from ..errors import ParameterError, check_memory, check_nonnegative
 from ..schema import Param, ParamTable
 
-__all__ = ["MAX_ELEMENTS", "MAX_SLENDERNESS", "MAX_FREQUENCY", "BeamSection", "ClampSprings", "BeamModes",
-           "DOF_NAMES", "N_NODE_DOF", "BEAM_PARAMS", "BEAM_MODES_PARAMS"]
+__all__ = [
+    "MAX_ELEMENTS",
+    "MAX_SLENDERNESS",
+    "MAX_FREQUENCY",
+    "BeamSection",
+    "ClampSprings",
+    "BeamModes",
+    "DOF_NAMES",
+    "N_NODE_DOF",
+    "BEAM_PARAMS",
+    "BEAM_MODES_PARAMS",
+]
 
 DOF_NAMES = ("u", "v", "psi_v", "w", "psi_w", "phi")
 N_NODE_DOF = 6
@@ -31,16 +42,26 @@ MAX_SLENDERNESS = 1000.0
 # highest max_frequency of a modal body [Hz]: (2 pi f)^2 stays inside double range (scope guard)
 MAX_FREQUENCY = 1e9
 # the beam's parameters (defaults: the thesis Sec. 4.3 pin)
-BEAM_PARAMS = ParamTable("pin", (
-    schema.length("length", 0.155, "Pin length from the chuck to the tip face"),
-    schema.length("width", 0.013, "Pin cross-section width, sliding direction y"),
-    schema.length("depth", 0.013, "Pin cross-section depth, radial direction z (contact line length)"),
-    schema.youngs_modulus(241e9),
-    schema.density(7843.0),
-    schema.poisson_ratio(0.3),
-    Param("elements", 60, kind="int", lo=4, hi=MAX_ELEMENTS, doc="Timoshenko beam elements",
-          source="MAX_ELEMENTS: the dense eigenproblem of 6006 DOFs takes a minute and ~1.7 GB"),
-))
+BEAM_PARAMS = ParamTable(
+    "pin",
+    (
+        schema.length("length", 0.155, "Pin length from the chuck to the tip face"),
+        schema.length("width", 0.013, "Pin cross-section width, sliding direction y"),
+        schema.length("depth", 0.013, "Pin cross-section depth, radial direction z (contact line length)"),
+        schema.youngs_modulus(241e9),
+        schema.density(7843.0),
+        schema.poisson_ratio(0.3),
+        Param(
+            "elements",
+            60,
+            kind="int",
+            lo=4,
+            hi=MAX_ELEMENTS,
+            doc="Timoshenko beam elements",
+            source="MAX_ELEMENTS: the dense eigenproblem of 6006 DOFs takes a minute and ~1.7 GB",
+        ),
+    ),
+)
 BEAM_MODES_PARAMS = ParamTable("pin", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
 _B = BEAM_PARAMS.defaults()
 
@@ -61,16 +82,20 @@ class BeamSection:
         BEAM_PARAMS.check_fields(self, ("length", "width", "depth"))
         for key in ("width", "depth"):
             if getattr(self, key) > self.length:
-                raise ParameterError(f"pin.{key}", getattr(self, key), f"must be <= pin.length = {self.length:g} m "
-                                     f"(a beam)")
+                raise ParameterError(
+                    f"pin.{key}", getattr(self, key), f"must be <= pin.length = {self.length:g} m (a beam)"
+                )
         side = min(self.width, self.depth)
         if self.length > MAX_SLENDERNESS * side:
-            raise ParameterError("pin.length", self.length, f"must be <= {MAX_SLENDERNESS:g} x the smaller side "
-                                 f"{side:g} m = {MAX_SLENDERNESS * side:g} m (slenderness guard)")
+            raise ParameterError(
+                "pin.length",
+                self.length,
+                f"must be <= {MAX_SLENDERNESS:g} x the smaller side "
+                f"{side:g} m = {MAX_SLENDERNESS * side:g} m (slenderness guard)",
+            )
         BEAM_PARAMS.check_fields(self, ("youngs_modulus", "density", "poisson_ratio", "elements"))
         ndof = N_NODE_DOF * (self.elements + 1)  # K, M, their free parts and the eigensolver's copies
-        check_memory("pin.elements", self.elements, 6 * 8.0 * ndof**2,
-                     f"must be an integer in [4, {MAX_ELEMENTS}]")
+        check_memory("pin.elements", self.elements, 6 * 8.0 * ndof**2, f"must be an integer in [4, {MAX_ELEMENTS}]")
 
     @property
     def area(self) -> float:

@@ -14,6 +14,7 @@ Conventions
   ``kind`` ('c' cosine, 's' sine, '0' axisymmetric); other components use n = m = -1
   and kind = '-'.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -54,8 +55,7 @@ class ModalData:
     mode_kind: tuple[str, ...]
     name: str = "component"
     description: str = ""
-    units: dict = field(default_factory=lambda: {"length": "m", "shape": "1/sqrt(kg)",
-                                                 "frequency": "Hz"})
+    units: dict = field(default_factory=lambda: {"length": "m", "shape": "1/sqrt(kg)", "frequency": "Hz"})
 
     def __post_init__(self) -> None:
         f = np.asarray(self.frequencies_hz, float)
@@ -63,8 +63,9 @@ class ModalData:
         if f.ndim != 1 or nm == 0:
             raise ParameterError("modal_data.frequencies_hz", f.shape, "must be a non-empty 1-D array")
         if not np.all(np.isfinite(f)) or np.any(f < 0):
-            raise ParameterError("modal_data.frequencies_hz", f[~np.isfinite(f) | (f < 0)][:3],
-                                 "must be finite and >= 0 Hz")
+            raise ParameterError(
+                "modal_data.frequencies_hz", f[~np.isfinite(f) | (f < 0)][:3], "must be finite and >= 0 Hz"
+            )
         z = np.asarray(self.damping_ratios, float)
         if z.shape != (nm,) or not np.all(np.isfinite(z)) or np.any(z < 0) or np.any(z >= 1):
             raise ParameterError("modal_data.damping_ratios", z, f"must be {nm} values in [0, 1)")
@@ -85,9 +86,16 @@ class ModalData:
         kinds = tuple(self.mode_kind)
         if len(kinds) != nm or any(k not in _KINDS for k in kinds):
             raise ParameterError("modal_data.mode_kind", kinds[:5], f"{nm} values from {_KINDS}")
-        for name, val in (("frequencies_hz", f), ("damping_ratios", z), ("point_ids", ids),
-                          ("point_coords", xyz), ("shapes", s), ("mode_n", n), ("mode_m", m),
-                          ("mode_kind", kinds)):
+        for name, val in (
+            ("frequencies_hz", f),
+            ("damping_ratios", z),
+            ("point_ids", ids),
+            ("point_coords", xyz),
+            ("shapes", s),
+            ("mode_n", n),
+            ("mode_m", m),
+            ("mode_kind", kinds),
+        ):
             object.__setattr__(self, name, val)
 
     @property
@@ -112,10 +120,18 @@ class ModalData:
     def subset(self, mask: np.ndarray) -> "ModalData":
         """Modes where ``mask`` is True (e.g. frequency band selection)."""
         mask = np.asarray(mask, bool)
-        return ModalData(self.frequencies_hz[mask], self.damping_ratios[mask], self.point_ids,
-                         self.point_coords, self.shapes[mask], self.mode_n[mask], self.mode_m[mask],
-                         tuple(k for k, keep in zip(self.mode_kind, mask) if keep), self.name,
-                         self.description)
+        return ModalData(
+            self.frequencies_hz[mask],
+            self.damping_ratios[mask],
+            self.point_ids,
+            self.point_coords,
+            self.shapes[mask],
+            self.mode_n[mask],
+            self.mode_m[mask],
+            tuple(k for k, keep in zip(self.mode_kind, mask) if keep),
+            self.name,
+            self.description,
+        )
 
     def point_index(self, coords: np.ndarray, tol: float = 1e-6) -> np.ndarray:
         """Indices of the stored points at ``coords`` (k, 3) within ``tol`` [m]."""
@@ -125,6 +141,9 @@ class ModalData:
         far = d[np.arange(len(idx)), idx] > tol
         if np.any(far):
             bad = coords[far][0]
-            raise ParameterError(f"{self.name}.modal_file", tuple(np.round(bad, 6)),
-                                 f"the file has no node within {tol:g} m of this required point")
+            raise ParameterError(
+                f"{self.name}.modal_file",
+                tuple(np.round(bad, 6)),
+                f"the file has no node within {tol:g} m of this required point",
+            )
         return idx

@@ -15,6 +15,7 @@ stays well conditioned up to high frequencies.
 Mode shapes are mass-normalised: rho h int_b^a int_0^2pi phi^2 r dtheta dr = 1, i.e.
 rho h c_n int_b^a R^2 r dr = 1 with c_0 = 2 pi and c_n = pi for n >= 1.
 """
+
 from __future__ import annotations
 
 import functools
@@ -27,8 +28,15 @@ from .. import schema
 from ..errors import MAX_MODES, ParameterError
 from ..schema import ParamTable
 
-__all__ = ["AnnularPlate", "PlateMode", "plate_modes", "MIN_BORE_RATIO", "estimated_mode_count", "PLATE_PARAMS",
-           "PLATE_MODES_PARAMS"]
+__all__ = [
+    "AnnularPlate",
+    "PlateMode",
+    "plate_modes",
+    "MIN_BORE_RATIO",
+    "estimated_mode_count",
+    "PLATE_PARAMS",
+    "PLATE_MODES_PARAMS",
+]
 
 # smallest bore b / a: below it the Y_n, K_n columns of the frequency equation lose every digit
 # and the root search finds spurious roots without end (b = 1.14e-8 m: hung); checked at 1e-3
@@ -38,15 +46,21 @@ MAX_FREQUENCY = 1e9  # highest max_frequency [Hz]: (2 pi f)^2 inside double rang
 
 # the plate's parameters (defaults: thesis Sec. 4.3; E: docs/model.md "Calibration", the calibrated effective
 # modulus that puts the (3,0) pair at 2610 Hz and the squeal at 2645 Hz; the thesis' 3D FE model has 212 GPa)
-PLATE_PARAMS = ParamTable("disc", (
-    schema.length("outer_radius", 0.150, "Disc outer radius a (Sec. 4.3)"),
-    schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b (Sec. 4.3)"),
-    schema.length("thickness", 0.020, "Disc thickness h (Sec. 4.3)"),
-    schema.youngs_modulus(200e9, "Young's modulus E (default: calibrated effective modulus of the plate, docs/model.md "
-                          "\"Calibration\"; thesis Sec. 4.3: 212e9 in its 3D FE model)"),
-    schema.density(8330.0, "Density rho (Sec. 4.3, updated disc)"),
-    schema.poisson_ratio(0.3),
-))
+PLATE_PARAMS = ParamTable(
+    "disc",
+    (
+        schema.length("outer_radius", 0.150, "Disc outer radius a (Sec. 4.3)"),
+        schema.length("inner_radius", 0.0114, "Disc inner (clamped) radius b (Sec. 4.3)"),
+        schema.length("thickness", 0.020, "Disc thickness h (Sec. 4.3)"),
+        schema.youngs_modulus(
+            200e9,
+            "Young's modulus E (default: calibrated effective modulus of the plate, docs/model.md "
+            '"Calibration"; thesis Sec. 4.3: 212e9 in its 3D FE model)',
+        ),
+        schema.density(8330.0, "Density rho (Sec. 4.3, updated disc)"),
+        schema.poisson_ratio(0.3),
+    ),
+)
 PLATE_MODES_PARAMS = ParamTable("disc", (schema.max_frequency(20000.0, MAX_FREQUENCY),))
 _P = PLATE_PARAMS.defaults()
 
@@ -65,16 +79,22 @@ class AnnularPlate:
     def __post_init__(self) -> None:
         a, b, h = (PLATE_PARAMS.check(k, getattr(self, k)) for k in ("outer_radius", "inner_radius", "thickness"))
         if b >= a:
-            raise ParameterError("disc.inner_radius", self.inner_radius,
-                                 f"must be smaller than disc.outer_radius = {a:g} m")
+            raise ParameterError(
+                "disc.inner_radius", self.inner_radius, f"must be smaller than disc.outer_radius = {a:g} m"
+            )
         if b < MIN_BORE_RATIO * a:
-            raise ParameterError("disc.inner_radius", self.inner_radius,
-                                 f"must be >= {MIN_BORE_RATIO:g} disc.outer_radius = {MIN_BORE_RATIO * a:g} m (the "
-                                 f"frequency equation is ill-conditioned for a smaller bore)")
+            raise ParameterError(
+                "disc.inner_radius",
+                self.inner_radius,
+                f"must be >= {MIN_BORE_RATIO:g} disc.outer_radius = {MIN_BORE_RATIO * a:g} m (the "
+                f"frequency equation is ill-conditioned for a smaller bore)",
+            )
         if h > a - b:
-            raise ParameterError("disc.thickness", self.thickness,
-                                 f"must be <= the annulus width disc.outer_radius - disc.inner_radius = {a - b:g} m "
-                                 f"(a plate)")
+            raise ParameterError(
+                "disc.thickness",
+                self.thickness,
+                f"must be <= the annulus width disc.outer_radius - disc.inner_radius = {a - b:g} m (a plate)",
+            )
         PLATE_PARAMS.check_fields(self, ("youngs_modulus", "density", "poisson_ratio"))
 
     @property
@@ -89,8 +109,7 @@ class AnnularPlate:
 
     def omega_from_lambda(self, lam: float | np.ndarray) -> float | np.ndarray:
         """omega = (lambda / a)^2 sqrt(D / (rho h)) [rad/s], from eq. (3.4)."""
-        return (np.asarray(lam) / self.outer_radius) ** 2 * np.sqrt(
-            self.flexural_rigidity / self.mass_per_area)
+        return (np.asarray(lam) / self.outer_radius) ** 2 * np.sqrt(self.flexural_rigidity / self.mass_per_area)
 
     def lambda_from_omega(self, omega: float) -> float:
         """Inverse of :meth:`omega_from_lambda`."""
@@ -137,16 +156,25 @@ def _basis(n: int, k: float, a: float, b: float, r: np.ndarray, derivative: int)
     ei = np.exp(-k * (a - r))
     ek = np.exp(-k * (r - b))
     if derivative == 0:
-        return np.array([special.jv(n, x), special.yv(n, x),
-                         special.ive(n, x) * ei, special.kve(n, x) * ek])
+        return np.array([special.jv(n, x), special.yv(n, x), special.ive(n, x) * ei, special.kve(n, x) * ek])
     if derivative == 1:
-        return k * np.array([special.jvp(n, x, 1), special.yvp(n, x, 1),
-                             special.ivp(n, x, 1) * np.exp(-x) * ei,
-                             special.kvp(n, x, 1) * np.exp(x) * ek])
+        return k * np.array(
+            [
+                special.jvp(n, x, 1),
+                special.yvp(n, x, 1),
+                special.ivp(n, x, 1) * np.exp(-x) * ei,
+                special.kvp(n, x, 1) * np.exp(x) * ek,
+            ]
+        )
     if derivative == 2:
-        return k**2 * np.array([special.jvp(n, x, 2), special.yvp(n, x, 2),
-                                special.ivp(n, x, 2) * np.exp(-x) * ei,
-                                special.kvp(n, x, 2) * np.exp(x) * ek])
+        return k**2 * np.array(
+            [
+                special.jvp(n, x, 2),
+                special.yvp(n, x, 2),
+                special.ivp(n, x, 2) * np.exp(-x) * ei,
+                special.kvp(n, x, 2) * np.exp(x) * ek,
+            ]
+        )
     raise ValueError("derivative must be 0, 1 or 2")
 
 
@@ -196,7 +224,7 @@ def _coefficients(plate: AnnularPlate, n: int, lam: float) -> np.ndarray:
     _, s, vt = np.linalg.svd(mat / scale)
     c = vt[-1] / scale
     if s[-1] > 1e-6 * s[0]:
-        raise RuntimeError(f"plate mode n={n}, lambda={lam}: no null vector (s_min/s_max={s[-1]/s[0]:.2e})")
+        raise RuntimeError(f"plate mode n={n}, lambda={lam}: no null vector (s_min/s_max={s[-1] / s[0]:.2e})")
     return c
 
 
@@ -251,9 +279,11 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
     n = 0
     while True:
         if n > 2 * lam_max + 10:  # lambda_(n,0) > n: a root this high is spurious
-            raise ParameterError("disc.inner_radius", plate.inner_radius,
-                                 f"the frequency equation has spurious roots at n = {n} for this bore; "
-                                 f"a wider bore is needed")
+            raise ParameterError(
+                "disc.inner_radius",
+                plate.inner_radius,
+                f"the frequency equation has spurious roots at n = {n} for this bore; a wider bore is needed",
+            )
         grid = np.arange(0.05, lam_max + dlam, dlam)
         vals = _dets(plate, n, grid)
         roots = []
@@ -265,15 +295,26 @@ def plate_modes(plate: AnnularPlate, max_frequency: float, *, dlam: float = 0.02
             break  # the fundamental of each n >= 1 rises with n (n = 1 lies below n = 0)
         for m, lam in enumerate(roots):
             c = _normalise(plate, n, lam, _coefficients(plate, n, lam))
-            modes.append(PlateMode(n=n, m=m, lam=float(lam), omega=float(plate.omega_from_lambda(lam)),
-                                   coeffs=tuple(float(v) for v in c), a=plate.outer_radius,
-                                   b=plate.inner_radius))
+            modes.append(
+                PlateMode(
+                    n=n,
+                    m=m,
+                    lam=float(lam),
+                    omega=float(plate.omega_from_lambda(lam)),
+                    coeffs=tuple(float(v) for v in c),
+                    a=plate.outer_radius,
+                    b=plate.inner_radius,
+                )
+            )
         n += 1
     if not modes:
         low = _lowest_frequency(plate)
-        raise ParameterError("disc.max_frequency", max_frequency,
-                             f"no plate mode lies at or below it; must lie in [{low:.6g}, "
-                             f"{_frequency_for_count(plate, MAX_MODES):.6g}] Hz (lowest mode {low:.6g} Hz)")
+        raise ParameterError(
+            "disc.max_frequency",
+            max_frequency,
+            f"no plate mode lies at or below it; must lie in [{low:.6g}, "
+            f"{_frequency_for_count(plate, MAX_MODES):.6g}] Hz (lowest mode {low:.6g} Hz)",
+        )
     modes.sort(key=lambda md: (md.omega, md.n))
     return tuple(modes)
 
@@ -314,10 +355,13 @@ def _check_mode_count(plate: AnnularPlate, max_frequency: float) -> None:
     count = estimated_mode_count(plate, max_frequency)
     if count > MAX_MODES:
         need = f"{count:.3g}" if np.isfinite(count) else "more than 1e308"
-        raise ParameterError("disc.max_frequency", max_frequency,
-                             f"this plate would need about {need} modes below it, more than the cap of "
-                             f"{MAX_MODES}; must be <= {_frequency_for_count(plate, MAX_MODES):.6g} Hz "
-                             f"(or a stiffer, thicker or smaller disc)")
+        raise ParameterError(
+            "disc.max_frequency",
+            max_frequency,
+            f"this plate would need about {need} modes below it, more than the cap of "
+            f"{MAX_MODES}; must be <= {_frequency_for_count(plate, MAX_MODES):.6g} Hz "
+            f"(or a stiffer, thicker or smaller disc)",
+        )
 
 
 def _lowest_frequency(plate: AnnularPlate, dlam: float = 0.02) -> float:

@@ -29,6 +29,7 @@ Conventions (used when writing, assumed when reading files of other tools)
   frequency, fewer modes than the "of N" tags announce, units other than SI (dataset 164
   units code or factors, or the units on ID line 4).
 """
+
 from __future__ import annotations
 
 import os
@@ -63,24 +64,53 @@ def _line(text: str) -> str:
 def _sets(data: ModalData) -> list[dict]:
     ids = data.point_ids.astype(int)
     if ids.min() < 1 or ids.max() > 2**31 - 1:
-        raise ParameterError("write_uff.data.point_ids", ids[(ids < 1) | (ids > 2**31 - 1)][:5],
-                             "UFF node labels must be integers in [1, 2147483647]")
+        raise ParameterError(
+            "write_uff.data.point_ids",
+            ids[(ids < 1) | (ids > 2**31 - 1)][:5],
+            "UFF node labels must be integers in [1, 2147483647]",
+        )
     one = np.ones(len(ids), int)
     xyz = data.point_coords
-    sets = [pyuff.prepare_2411(node_nums=ids, def_cs=one, disp_cs=one, color=11 * one,
-                               x=xyz[:, 0].copy(), y=xyz[:, 1].copy(), z=xyz[:, 2].copy())]
+    sets = [
+        pyuff.prepare_2411(
+            node_nums=ids,
+            def_cs=one,
+            disp_cs=one,
+            color=11 * one,
+            x=xyz[:, 0].copy(),
+            y=xyz[:, 1].copy(),
+            z=xyz[:, 2].copy(),
+        )
+    ]
     units = "units " + " ".join(f"{k}={v}" for k, v in data.units.items())
     labels = data.mode_labels()
     for k in range(data.n_modes):
         s = data.shapes[k]
-        sets.append(pyuff.prepare_55(
-            id1=_line(_TAG + data.name), id2=_line(data.description),
-            id3=f"n={data.mode_n[k]} m={data.mode_m[k]} kind={data.mode_kind[k]}",
-            id4=_line(units), id5=_line(f"{labels[k]} mode {k + 1} of {data.n_modes}"), model_type=1, analysis_type=2,
-            data_ch=2, spec_data_type=8, data_type=2, n_data_per_node=3,
-            r1=s[:, 0].copy(), r2=s[:, 1].copy(), r3=s[:, 2].copy(), node_nums=ids,
-            load_case=k + 1, mode_n=k + 1, freq=float(data.frequencies_hz[k]),
-            modal_m=1.0, modal_damp_vis=float(data.damping_ratios[k]), modal_damp_his=0.0))
+        sets.append(
+            pyuff.prepare_55(
+                id1=_line(_TAG + data.name),
+                id2=_line(data.description),
+                id3=f"n={data.mode_n[k]} m={data.mode_m[k]} kind={data.mode_kind[k]}",
+                id4=_line(units),
+                id5=_line(f"{labels[k]} mode {k + 1} of {data.n_modes}"),
+                model_type=1,
+                analysis_type=2,
+                data_ch=2,
+                spec_data_type=8,
+                data_type=2,
+                n_data_per_node=3,
+                r1=s[:, 0].copy(),
+                r2=s[:, 1].copy(),
+                r3=s[:, 2].copy(),
+                node_nums=ids,
+                load_case=k + 1,
+                mode_n=k + 1,
+                freq=float(data.frequencies_hz[k]),
+                modal_m=1.0,
+                modal_damp_vis=float(data.damping_ratios[k]),
+                modal_damp_his=0.0,
+            )
+        )
     return sets
 
 
@@ -139,42 +169,61 @@ def _nodes(path: str, found: list, sets: list[dict]) -> tuple[np.ndarray, np.nda
     xyz = np.column_stack([np.concatenate([s[c] for _, s in nodes]) for c in "xyz"])
     cs = {(int(a), int(b)) for _, s in nodes for a, b in zip(s["def_cs"], s["disp_cs"])}
     if len(cs) > 1:
-        raise ParameterError(f"{path}: 2411 coordinate systems", sorted(cs)[:4],
-                             "all nodes must use one coordinate system (2420 is not read)")
+        raise ParameterError(
+            f"{path}: 2411 coordinate systems",
+            sorted(cs)[:4],
+            "all nodes must use one coordinate system (2420 is not read)",
+        )
     labels, counts = np.unique(ids, return_counts=True)
     if np.any(counts > 1):
-        raise ParameterError(f"{path}: 2411 node labels", labels[counts > 1][:5],
-                             "labels must be unique")
+        raise ParameterError(f"{path}: 2411 node labels", labels[counts > 1][:5], "labels must be unique")
     return ids, xyz
 
 
 def _shape(path: str, b, s: dict, index: dict, n_nodes: int) -> np.ndarray:
     """The mass-normalised shape of one dataset 55 in 2411 node order, checked."""
     if s.get("data_type") != 2:
-        raise DataFileError(path, b.label, f"data type {s.get('data_type')}: only real data (2) "
-                            "is supported for normal modes", s.get("data_type"))
+        raise DataFileError(
+            path,
+            b.label,
+            f"data type {s.get('data_type')}: only real data (2) is supported for normal modes",
+            s.get("data_type"),
+        )
     check_finite_values(path, b, s, ("node_nums", "r1", "r2", "r3", "freq", "modal_m", "modal_damp_vis"))
     nums = np.asarray(s["node_nums"], int)
     missing = [int(i) for i in nums if int(i) not in index]
     if missing:
-        raise DataFileError(path, b.label, f"shape values at node(s) {missing[:5]} that no dataset "
-                            "2411 defines (every node must be defined in dataset 2411)", missing[:5])
+        raise DataFileError(
+            path,
+            b.label,
+            f"shape values at node(s) {missing[:5]} that no dataset "
+            "2411 defines (every node must be defined in dataset 2411)",
+            missing[:5],
+        )
     pos = np.array([index[int(i)] for i in nums], int)
     if len(pos) != n_nodes or len(np.unique(pos)) != n_nodes:
         absent = sorted(set(index) - {int(i) for i in nums})[:5]
-        raise DataFileError(path, b.label, f"{len(pos)} node values for {n_nodes} nodes of dataset "
-                            f"2411 (absent: {absent or 'none'}, repeated: {len(pos) - len(np.unique(pos))}); "
-                            "needs one value per 2411 node, each node once", absent or "repeated labels")
+        raise DataFileError(
+            path,
+            b.label,
+            f"{len(pos)} node values for {n_nodes} nodes of dataset "
+            f"2411 (absent: {absent or 'none'}, repeated: {len(pos) - len(np.unique(pos))}); "
+            "needs one value per 2411 node, each node once",
+            absent or "repeated labels",
+        )
     shape = np.empty((n_nodes, 3))
     shape[pos] = np.column_stack([s["r1"], s["r2"], s["r3"]])
     mass = float(s.get("modal_m", 0.0))
     if mass <= 0:
-        raise DataFileError(path, b.label, f"modal mass {mass:g}: must be > 0 (1.0 for "
-                            "mass-normalised shapes)", mass)
+        raise DataFileError(path, b.label, f"modal mass {mass:g}: must be > 0 (1.0 for mass-normalised shapes)", mass)
     freq, zeta = float(s["freq"]), float(s.get("modal_damp_vis", 0.0))
     if freq < 0 or not 0 <= zeta < 1:
-        raise DataFileError(path, b.label, f"frequency {freq:g} Hz, damping ratio {zeta:g}: need "
-                            "frequency >= 0 and damping ratio in [0, 1)", (freq, zeta))
+        raise DataFileError(
+            path,
+            b.label,
+            f"frequency {freq:g} Hz, damping ratio {zeta:g}: need frequency >= 0 and damping ratio in [0, 1)",
+            (freq, zeta),
+        )
     return shape / np.sqrt(mass)
 
 
@@ -185,25 +234,39 @@ def _check_modes(path: str, modes: list, freq: list[float], shapes: list[np.ndar
         total = {int(t[2]) for t in tags}
         numbers = [int(t[1]) for t in tags]
         if len(total) != 1 or len(modes) not in total:
-            raise DataFileError(path, "datasets 55", f"the file announces {max(total)} modes and holds "
-                                f"{len(modes)}: truncated or edited", len(modes))
+            raise DataFileError(
+                path,
+                "datasets 55",
+                f"the file announces {max(total)} modes and holds {len(modes)}: truncated or edited",
+                len(modes),
+            )
         if numbers != list(range(1, len(modes) + 1)):
             k = next(j for j, v in enumerate(numbers) if v != j + 1)
-            raise DataFileError(path, modes[k][0].label, f"is tagged mode {numbers[k]} of {max(total)} "
-                                f"at position {k + 1}: modes missing, repeated or reordered", numbers[k])
+            raise DataFileError(
+                path,
+                modes[k][0].label,
+                f"is tagged mode {numbers[k]} of {max(total)} "
+                f"at position {k + 1}: modes missing, repeated or reordered",
+                numbers[k],
+            )
     numbers = [int(s.get("mode_n", 0)) for _, s in modes]
     for k in range(1, len(modes)):
         b, s = modes[k]
         if numbers[k] > 0 and numbers[k] in numbers[:k]:
-            raise DataFileError(path, b.label, f"mode number {numbers[k]} appears twice "
-                                "(duplicated mode)", numbers[k])
+            raise DataFileError(path, b.label, f"mode number {numbers[k]} appears twice (duplicated mode)", numbers[k])
         if freq[k] == freq[k - 1] and np.array_equal(shapes[k], shapes[k - 1]):
-            raise DataFileError(path, b.label, "repeats the mode before it (same frequency and "
-                                "shape: duplicated mode)", freq[k])
+            raise DataFileError(
+                path, b.label, "repeats the mode before it (same frequency and shape: duplicated mode)", freq[k]
+            )
         if freq[k] < freq[k - 1] or 0 < numbers[k] < numbers[k - 1]:
-            raise DataFileError(path, b.label, f"mode {numbers[k]} at {freq[k]:g} Hz follows mode "
-                                f"{numbers[k - 1]} at {freq[k - 1]:g} Hz: modes must be in ascending "
-                                "order of frequency (unsorted)", freq[k])
+            raise DataFileError(
+                path,
+                b.label,
+                f"mode {numbers[k]} at {freq[k]:g} Hz follows mode "
+                f"{numbers[k - 1]} at {freq[k - 1]:g} Hz: modes must be in ascending "
+                "order of frequency (unsorted)",
+                freq[k],
+            )
 
 
 def _units(path: str, b, id4: str) -> dict:
@@ -250,12 +313,22 @@ def read_uff(path: str | os.PathLike, name: str | None = None) -> ModalData:
     found, sets = _read(path)
     ids, xyz = _nodes(path, found, sets)
     index = {int(i): j for j, i in enumerate(ids)}
-    modes = [(b, s) for b, s in zip(found, sets) if b.type == 55 and s.get("analysis_type") == 2
-             and s.get("data_ch") in (2, 3) and s.get("spec_data_type") in _SHAPE_TYPES]
+    modes = [
+        (b, s)
+        for b, s in zip(found, sets)
+        if b.type == 55
+        and s.get("analysis_type") == 2
+        and s.get("data_ch") in (2, 3)
+        and s.get("spec_data_type") in _SHAPE_TYPES
+    ]
     if not modes:
-        raise ParameterError("read_uff.path", path, "the file has no dataset 55 with real "
-                             "normal-mode shapes (analysis type 2, data characteristic 2 "
-                             "or 3, specific data type 0, 1 or 8)")
+        raise ParameterError(
+            "read_uff.path",
+            path,
+            "the file has no dataset 55 with real "
+            "normal-mode shapes (analysis type 2, data characteristic 2 "
+            "or 3, specific data type 0, 1 or 8)",
+        )
     freq, zeta, n, m, kind, shapes = [], [], [], [], [], []
     for b, s in modes:
         shapes.append(_shape(path, b, s, index, len(ids)))
@@ -269,8 +342,19 @@ def read_uff(path: str | os.PathLike, name: str | None = None) -> ModalData:
     name, description, id4 = _names(path, modes[0][1], name)
     extra = _units(path, modes[0][0], id4)
     try:
-        return ModalData(np.array(freq), np.array(zeta), ids, xyz, np.array(shapes),
-                         np.array(n), np.array(m), tuple(kind), name, description, **extra)
+        return ModalData(
+            np.array(freq),
+            np.array(zeta),
+            ids,
+            xyz,
+            np.array(shapes),
+            np.array(n),
+            np.array(m),
+            tuple(kind),
+            name,
+            description,
+            **extra,
+        )
     except ParameterError as exc:
         raise ParameterError(f"{path}: {exc.name}", exc.value, exc.allowed) from exc
 
@@ -282,10 +366,9 @@ def _names(path: str, first: dict, name: str | None) -> tuple[str, str, str]:
     id1, id2, id4 = (first.get(f"id{i}", "NONE") for i in (1, 2, 4))
     ours = id1.startswith(_TAG.strip())
     if name is None:
-        name = id1[len(_TAG):].strip() if ours else os.path.splitext(os.path.basename(path))[0]
+        name = id1[len(_TAG) :].strip() if ours else os.path.splitext(os.path.basename(path))[0]
     if ours:
         description = "" if id2 == "NONE" else id2
     else:
-        description = f"read from UFF file {os.path.basename(path)}" + (
-            f": {id1}" if id1 != "NONE" else "")
+        description = f"read from UFF file {os.path.basename(path)}" + (f": {id1}" if id1 != "NONE" else "")
     return name, description, id4

@@ -23,6 +23,7 @@ CSV: a header line ``frequency_Hz`` then per FRF ``<label> re [unit]``, ``<label
 [unit]`` columns; :func:`read_frf_csv` also reads magnitude/phase columns
 (``<label> mag [unit]``, ``<label> phase [deg]``).
 """
+
 from __future__ import annotations
 
 import csv
@@ -101,12 +102,33 @@ def write_uff58(path: str | os.PathLike, records, *, binary: bool = True, note: 
 #: (function type 4), complex double ordinate (6), frequency abscissa (18), SI units, ordinate
 #: numerator length (exponent 1) over force (denominator 13)
 _FIXED_58 = dict(
-    id1="brakesqueal FRF", func_type=4, ver_num=0, load_case_id=0, rsp_ent_name="resp", ref_ent_name="ref",
-    ord_data_type=6, z_axis_value=0.0, abscissa_spec_data_type=18, abscissa_len_unit_exp=0,
-    abscissa_force_unit_exp=0, abscissa_temp_unit_exp=0, abscissa_axis_units_lab="Hz", ordinate_len_unit_exp=1,
-    ordinate_force_unit_exp=0, ordinate_temp_unit_exp=0, orddenom_spec_data_type=13, orddenom_len_unit_exp=0,
-    orddenom_force_unit_exp=1, orddenom_temp_unit_exp=0, orddenom_axis_units_lab="N", z_axis_spec_data_type=0,
-    z_axis_len_unit_exp=0, z_axis_force_unit_exp=0, z_axis_temp_unit_exp=0, z_axis_axis_units_lab="NONE")
+    id1="brakesqueal FRF",
+    func_type=4,
+    ver_num=0,
+    load_case_id=0,
+    rsp_ent_name="resp",
+    ref_ent_name="ref",
+    ord_data_type=6,
+    z_axis_value=0.0,
+    abscissa_spec_data_type=18,
+    abscissa_len_unit_exp=0,
+    abscissa_force_unit_exp=0,
+    abscissa_temp_unit_exp=0,
+    abscissa_axis_units_lab="Hz",
+    ordinate_len_unit_exp=1,
+    ordinate_force_unit_exp=0,
+    ordinate_temp_unit_exp=0,
+    orddenom_spec_data_type=13,
+    orddenom_len_unit_exp=0,
+    orddenom_force_unit_exp=1,
+    orddenom_temp_unit_exp=0,
+    orddenom_axis_units_lab="N",
+    z_axis_spec_data_type=0,
+    z_axis_len_unit_exp=0,
+    z_axis_force_unit_exp=0,
+    z_axis_temp_unit_exp=0,
+    z_axis_axis_units_lab="NONE",
+)
 
 
 def _dataset58(r: FrfRecord, binary: bool, note: str) -> dict:
@@ -116,18 +138,36 @@ def _dataset58(r: FrfRecord, binary: bool, note: str) -> dict:
         raise ParameterError("uff58.quantity", r.quantity, "must be one of " + ", ".join(SPECIFIC_TYPES))
     f = np.asarray(r.frequency_hz, float)
     if not (np.all(np.isfinite(f)) and np.all(np.isfinite(np.asarray(r.values, complex)))):
-        raise ParameterError(f"uff58.{r.response} / {r.reference}", "NaN or inf",
-                             "frequencies and values must be finite (pyuff writes NaN as 0 in binary 58b)")
+        raise ParameterError(
+            f"uff58.{r.response} / {r.reference}",
+            "NaN or inf",
+            "frequencies and values must be finite (pyuff writes NaN as 0 in binary 58b)",
+        )
     df = np.diff(f)
     even = f.size > 1 and np.allclose(df, df[0], rtol=1e-9, atol=0.0)
-    kw = dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0])) if even else \
-        dict(abscissa_spacing=0, abscissa_min=0.0, abscissa_inc=0.0)
+    kw = (
+        dict(abscissa_spacing=1, abscissa_min=float(f[0]), abscissa_inc=float(df[0]))
+        if even
+        else dict(abscissa_spacing=0, abscissa_min=0.0, abscissa_inc=0.0)
+    )
     return pyuff.prepare_58(
-        binary=1 if binary else 0, id2=_line(r.response), id3=_line(r.reference),
-        id4=_line(f"{r.quantity} [{r.unit}]"), id5=_line(note), rsp_node=int(r.response_node),
-        rsp_dir=int(r.response_dir), ref_node=int(r.reference_node), ref_dir=int(r.reference_dir), num_pts=f.size,
-        ordinate_spec_data_type=SPECIFIC_TYPES[r.quantity][0], ordinate_axis_units_lab=r.unit,
-        data=np.asarray(r.values, complex), x=f, **_FIXED_58, **kw)
+        binary=1 if binary else 0,
+        id2=_line(r.response),
+        id3=_line(r.reference),
+        id4=_line(f"{r.quantity} [{r.unit}]"),
+        id5=_line(note),
+        rsp_node=int(r.response_node),
+        rsp_dir=int(r.response_dir),
+        ref_node=int(r.reference_node),
+        ref_dir=int(r.reference_dir),
+        num_pts=f.size,
+        ordinate_spec_data_type=SPECIFIC_TYPES[r.quantity][0],
+        ordinate_axis_units_lab=r.unit,
+        data=np.asarray(r.values, complex),
+        x=f,
+        **_FIXED_58,
+        **kw,
+    )
 
 
 def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
@@ -167,17 +207,32 @@ def read_uff58(path: str | os.PathLike) -> list[FrfRecord]:
             continue
         check_finite_values(path, found[k], s, ("x", "data"))
         if np.asarray(s["x"]).shape != data.shape or data.size < 1:
-            raise DataFileError(path, found[k].label, f"{np.asarray(s['x']).size} abscissa values for "
-                                f"{data.size} ordinate values (damaged or truncated)", data.size)
+            raise DataFileError(
+                path,
+                found[k].label,
+                f"{np.asarray(s['x']).size} abscissa values for {data.size} ordinate values (damaged or truncated)",
+                data.size,
+            )
         spec = int(s.get("ordinate_spec_data_type", 8))
         if spec not in inv:
-            raise ParameterError("frf_file.ordinate_spec_data_type", spec,
-                                 "must be 8 (displacement), 11 (velocity) or 12 (acceleration)")
+            raise ParameterError(
+                "frf_file.ordinate_spec_data_type", spec, "must be 8 (displacement), 11 (velocity) or 12 (acceleration)"
+            )
         rn, rd, fn, fd = (int(s.get(key, 0)) for key in ("rsp_node", "rsp_dir", "ref_node", "ref_dir"))
         own = str(s.get("id1", "")).strip() == "brakesqueal FRF"
-        out.append(FrfRecord(np.asarray(s["x"], float), data.astype(complex), inv[spec],
-                             str(s["id2"]).strip() if own else f"node{rn}:{rd}",
-                             str(s["id3"]).strip() if own else f"node{fn}:{fd}", rn, rd, fn, fd))
+        out.append(
+            FrfRecord(
+                np.asarray(s["x"], float),
+                data.astype(complex),
+                inv[spec],
+                str(s["id2"]).strip() if own else f"node{rn}:{rd}",
+                str(s["id3"]).strip() if own else f"node{fn}:{fd}",
+                rn,
+                rd,
+                fn,
+                fd,
+            )
+        )
     return out
 
 

@@ -8,6 +8,7 @@ no closing line) and text between datasets; :func:`read_sets` then reads the dat
 one, so that a dataset pyuff cannot parse is named. Errors are
 :class:`~brakesqueal.errors.DataFileError` (file, dataset, what is wrong).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -44,15 +45,14 @@ def _tags(data: bytes) -> list[int]:
         if ind == -1:
             return out
         end = ind + 6
-        if end == n or (end < n and data[end] in (10, 13)) or \
-                (ind + 80 < n and data[end:ind + 80] == _BLANKS):
+        if end == n or (end < n and data[end] in (10, 13)) or (ind + 80 < n and data[end : ind + 80] == _BLANKS):
             out.append(ind)
 
 
 def _type(data: bytes, start: int) -> tuple[int | None, int]:
     """Dataset type and line number of the block opened by the tag at ``start``."""
     line = data.count(b"\n", 0, start) + 2
-    rest = data[start:start + 200].splitlines()
+    rest = data[start : start + 200].splitlines()
     try:
         return int(rest[1][:6]), line
     except (IndexError, ValueError):
@@ -81,26 +81,36 @@ def blocks(path, data: bytes) -> list[Block]:
     """
     tags = _tags(data)
     if not tags:
-        raise DataFileError(path, "file", "holds no UFF dataset (no '    -1' delimiter line); "
-                            "empty, not a UFF file, or cut off before its first dataset")
+        raise DataFileError(
+            path,
+            "file",
+            "holds no UFF dataset (no '    -1' delimiter line); "
+            "empty, not a UFF file, or cut off before its first dataset",
+        )
     out = []
     for k in range(0, len(tags), 2):
         kind, line = _type(data, tags[k])
         number = k // 2 + 1
         if k + 1 == len(tags):
             what = f"dataset {kind}" if kind is not None else "the last dataset"
-            raise DataFileError(path, f"{what} (no. {number} in the file, line {line})",
-                                f"is cut off: no closing '    -1' line before the end of the file "
-                                f"(byte {len(data)}); the file is truncated")
+            raise DataFileError(
+                path,
+                f"{what} (no. {number} in the file, line {line})",
+                f"is cut off: no closing '    -1' line before the end of the file "
+                f"(byte {len(data)}); the file is truncated",
+            )
         if kind is None:
-            raise DataFileError(path, f"dataset no. {number} (line {line})",
-                                "has no dataset number after its '    -1' line")
+            raise DataFileError(
+                path, f"dataset no. {number} (line {line})", "has no dataset number after its '    -1' line"
+            )
         gap_end = tags[k + 2] if k + 2 < len(tags) else len(data)
-        gap = data[tags[k + 1] + 6:gap_end]
+        gap = data[tags[k + 1] + 6 : gap_end]
         if gap.strip():
-            raise DataFileError(path, f"after dataset {kind} (no. {number}, line {line})",
-                                "text outside any dataset: a '    -1' delimiter line is missing "
-                                "(the file was edited or spliced)")
+            raise DataFileError(
+                path,
+                f"after dataset {kind} (no. {number}, line {line})",
+                "text outside any dataset: a '    -1' delimiter line is missing (the file was edited or spliced)",
+            )
         out.append(Block(kind, number, line, tags[k], tags[k + 1]))
     return out
 
@@ -116,7 +126,7 @@ def check_layout(path, data: bytes, b: Block) -> None:
     dataset: a deleted or inserted line shifts the pairs, which pyuff would read wrongly."""
     if b.type not in (2411, 55):
         return
-    lines = data[b.start:b.end].splitlines()[2:]
+    lines = data[b.start : b.end].splitlines()[2:]
     head, node_ints = (0, 4) if b.type == 2411 else (8, 1)
     body = [ln for ln in lines[head:] if ln.strip()]
     if b.type == 55 and len(lines) < head:
@@ -124,8 +134,12 @@ def check_layout(path, data: bytes, b: Block) -> None:
     for j in range(0, len(body), 2):
         line = b.line + 1 + head + j
         if not _int_line(body[j], node_ints) or j + 1 == len(body) or _int_line(body[j + 1], node_ints):
-            raise DataFileError(path, b.label, f"record at line {line} is not a node record followed "
-                                "by its values: a line is missing or added (damaged file)")
+            raise DataFileError(
+                path,
+                b.label,
+                f"record at line {line} is not a node record followed "
+                "by its values: a line is missing or added (damaged file)",
+            )
 
 
 def read_sets(path, pyuff) -> tuple[list[Block], list[dict]]:
@@ -155,15 +169,17 @@ def read_sets(path, pyuff) -> tuple[list[Block], list[dict]]:
     found = blocks(path, data)
     uff = pyuff.UFF(str(path))
     if uff.get_n_sets() != len(found):
-        raise DataFileError(path, "file", f"holds {len(found)} delimited datasets but pyuff finds "
-                            f"{uff.get_n_sets()}: damaged delimiter lines")
+        raise DataFileError(
+            path,
+            "file",
+            f"holds {len(found)} delimited datasets but pyuff finds {uff.get_n_sets()}: damaged delimiter lines",
+        )
     sets = []
     for k, b in enumerate(found):
         try:
             s = uff.read_sets(k)
         except Exception as exc:  # noqa: BLE001 - pyuff raises bare Exception on malformed data
-            raise DataFileError(path, b.label, f"cannot be parsed ({exc}): damaged or truncated "
-                                "records") from None
+            raise DataFileError(path, b.label, f"cannot be parsed ({exc}): damaged or truncated records") from None
         if not isinstance(s, dict):
             raise DataFileError(path, b.label, "cannot be parsed (no record)")
         if b.type == 2411 or (b.type == 55 and s.get("analysis_type") == 2 and s.get("data_type") == 2):
@@ -201,8 +217,12 @@ def check_finite_values(path, block: Block, s: dict, keys) -> None:
         bad = ~np.isfinite(v)
         if np.any(bad):
             where = np.flatnonzero(bad.ravel())
-            raise DataFileError(path, block.label, f"field {key} holds {where.size} NaN or inf "
-                                f"value(s) (first at entry {int(where[0])})", v.ravel()[where[:3]].tolist())
+            raise DataFileError(
+                path,
+                block.label,
+                f"field {key} holds {where.size} NaN or inf value(s) (first at entry {int(where[0])})",
+                v.ravel()[where[:3]].tolist(),
+            )
 
 
 def check_si_units(path, found: list[Block], sets: list[dict]) -> None:
@@ -229,9 +249,12 @@ def check_si_units(path, found: list[Block], sets: list[dict]) -> None:
         code = s.get("units_code", 1)
         if int(code) != 1:
             name = str(s.get("units_description", "")).strip()
-            raise DataFileError(path, b.label, f"units code {code} ({name}) is not SI; only code 1 "
-                                "(metre, newton, second) is supported", code)
+            raise DataFileError(
+                path,
+                b.label,
+                f"units code {code} ({name}) is not SI; only code 1 (metre, newton, second) is supported",
+                code,
+            )
         for key in ("length", "force"):
             if key in s and not np.isclose(float(s[key]), 1.0, rtol=1e-9, atol=0.0):
-                raise DataFileError(path, b.label, f"SI units code with {key} factor {s[key]} "
-                                    "(must be 1)", s[key])
+                raise DataFileError(path, b.label, f"SI units code with {key} factor {s[key]} (must be 1)", s[key])

@@ -1,6 +1,7 @@
 """Figures of the disc-brake CEA: unstable mode shapes on the disc and both pads, the static
 pressure on the pads, the growth-rate maps (pressure x mu, contact stiffness x mu) and the
 lock-in diagram (frequencies and real parts over mu)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -38,8 +39,15 @@ def _pad_outline(ax, r, th, **kw):
 def _field(ax, r, th, v, title, cmap="RdBu_r"):
     x, y = _xy(r, th)
     if r.ndim == 2 and min(r.shape) >= 2:
-        m = ax.pcolormesh(x, y, v, shading="gouraud", cmap=cmap, vmin=-1 if cmap == "RdBu_r" else None,
-                          vmax=1 if cmap == "RdBu_r" else None)
+        m = ax.pcolormesh(
+            x,
+            y,
+            v,
+            shading="gouraud",
+            cmap=cmap,
+            vmin=-1 if cmap == "RdBu_r" else None,
+            vmax=1 if cmap == "RdBu_r" else None,
+        )
     else:
         m = ax.scatter(x.ravel(), y.ravel(), c=v.ravel(), cmap=cmap, s=12)
     ax.set_aspect("equal")
@@ -70,8 +78,9 @@ def plot_mode_shapes(shapes: list[dict], titles: list[str], path: Path, title: s
     """
     rows = max(1, len(shapes))
     names = [k for k in shapes[0] if k != "disc"] if shapes else []
-    fig, axes = plt.subplots(rows, 1 + len(names), figsize=(4.2 * (1 + len(names)), 3.8 * rows),
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        rows, 1 + len(names), figsize=(4.2 * (1 + len(names)), 3.8 * rows), squeeze=False, layout="constrained"
+    )
     for i, (sh, ttl) in enumerate(zip(shapes, titles)):
         R, TH, W = sh["disc"]
         m = _field(axes[i, 0], R, TH, W, f"disc w: {ttl}")
@@ -119,8 +128,9 @@ def plot_pressure(brake, path: Path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_growth_map(gmap: dict, path: Path, xlabel: str, scale: float = 1.0, title: str = "",
-                    log: bool = False) -> Path:
+def plot_growth_map(
+    gmap: dict, path: Path, xlabel: str, scale: float = 1.0, title: str = "", log: bool = False
+) -> Path:
     """Largest real part [1/s] of the eigenvalues over mu (horizontal) and the map's parameter
     (vertical, times ``scale``) with the stability boundary Re = 0, and beside it the least stable
     mode's frequency where it is unstable.

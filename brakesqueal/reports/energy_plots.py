@@ -1,4 +1,5 @@
 """Plot of a tracked mode's energy flow, laid out like thesis Fig. 4.20-4.21."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,9 +15,14 @@ from ..analysis.energy_tracking import ModeTrack  # noqa: E402
 
 __all__ = ["plot_energy_track", "plot_phase_tracks"]
 
-_NAMES = {"friction_pin": "friction on the pin", "friction_disc": "friction on the disc",
-          "normal_damper": "normal contact damper", "tangential_damper": "tangential contact damper",
-          "structural_damping": "structural damping", "structural_circulatory": "structural circulatory"}
+_NAMES = {
+    "friction_pin": "friction on the pin",
+    "friction_disc": "friction on the disc",
+    "normal_damper": "normal contact damper",
+    "tangential_damper": "tangential contact damper",
+    "structural_damping": "structural damping",
+    "structural_circulatory": "structural circulatory",
+}
 
 
 def _finish(fig, path: Path, title: str | None) -> Path:
@@ -73,8 +79,12 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
         if np.any(np.isfinite(ph)) and np.any(track.totals[name] != 0.0):
             a.plot(track.mu, ph, f"C{k}.-", ms=3, label=_NAMES[name])
     a.axhline(0.0, color="0.6", lw=0.8)
-    a.set(ylabel="relative phase shift [deg]", ylim=(-180, 180), yticks=np.arange(-180, 181, 45),
-          title=f"(b) force minus displacement phase at contact node {node} (> 0: leading, feeds energy)")
+    a.set(
+        ylabel="relative phase shift [deg]",
+        ylim=(-180, 180),
+        yticks=np.arange(-180, 181, 45),
+        title=f"(b) force minus displacement phase at contact node {node} (> 0: leading, feeds energy)",
+    )
     a.legend(fontsize=8)
     a = ax[2]
     for k, (name, w) in enumerate(track.totals.items()):
@@ -82,8 +92,11 @@ def plot_energy_track(track: ModeTrack, path, node: int | None = None, crossings
             a.plot(track.mu, w, f"C{k}-", lw=1.0, label=_NAMES.get(name, name))
     a.plot(track.mu, track.net_work, "k-", lw=2.0, label="net work")
     a.axhline(0.0, color="0.6", lw=0.8)
-    a.set(xlabel="friction coefficient $\\mu$", ylabel="work per cycle [J per J of mean energy]",
-          title="(c) work per cycle of the non-conservative forces")
+    a.set(
+        xlabel="friction coefficient $\\mu$",
+        ylabel="work per cycle [J per J of mean energy]",
+        title="(c) work per cycle of the non-conservative forces",
+    )
     a.legend(fontsize=8)
     for a in ax:
         for mu in mus:
@@ -142,13 +155,24 @@ def plot_phase_tracks(tracks, path, node: int | None = None, crossings=(), title
     ax[1].set(ylabel="frequency [Hz]", title="(b) frequency (after Fig. 4.17)")
     ax[1].ticklabel_format(axis="y", useOffset=False)
     for a, body in ((ax[2], "pin"), (ax[3], "disc")):
-        a.set(ylabel="relative phase shift [deg]", ylim=(-180, 180), yticks=np.arange(-180, 181, 45),
-              title=f"({'c' if body == 'pin' else 'd'}) friction force on the {body} (after Fig. 4.18; "
-                    "> 0: leading, feeds energy)")
-    if not any(np.any(np.isfinite(tr.phases["friction_disc"])) and np.any(tr.totals["friction_disc"] != 0.0)
-               for tr in tracks):
-        ax[3].text(0.5, 0.5, "no disc tangential motion at the contact (v_d = 0)", transform=ax[3].transAxes,
-                   ha="center", va="center")
+        a.set(
+            ylabel="relative phase shift [deg]",
+            ylim=(-180, 180),
+            yticks=np.arange(-180, 181, 45),
+            title=f"({'c' if body == 'pin' else 'd'}) friction force on the {body} (after Fig. 4.18; "
+            "> 0: leading, feeds energy)",
+        )
+    if not any(
+        np.any(np.isfinite(tr.phases["friction_disc"])) and np.any(tr.totals["friction_disc"] != 0.0) for tr in tracks
+    ):
+        ax[3].text(
+            0.5,
+            0.5,
+            "no disc tangential motion at the contact (v_d = 0)",
+            transform=ax[3].transAxes,
+            ha="center",
+            va="center",
+        )
     ax[3].set_xlabel(f"normal contact stiffness k_n [{unit}]" if unit else tracks[0].parameter)
     for a in ax:
         if a is not ax[1]:

@@ -1,6 +1,7 @@
 """Figures like the thesis: frequency vs Fourier order with family lines (Fig. 3.7, 3.15-3.17 a),
 AutoMAC of the cross-section (Fig. 3.15-3.17 b, eq. 3.5), cross-section mode shapes (App. B).
 All PNGs are written atomically."""
+
 from __future__ import annotations
 
 import os
@@ -42,8 +43,13 @@ def plot_families(modes: SectionModes, fams: list[list[int]], path: str | os.Pat
     for f in fams:
         ax.plot(modes.order[f], modes.frequencies_hz[f] / 1e3, "-o" if len(f) > 1 else "o", ms=4)
     for k in range(modes.n_modes):
-        ax.annotate(str(k + 1), (modes.order[k], modes.frequencies_hz[k] / 1e3), fontsize=6,
-                    xytext=(3, 2), textcoords="offset points")
+        ax.annotate(
+            str(k + 1),
+            (modes.order[k], modes.frequencies_hz[k] / 1e3),
+            fontsize=6,
+            xytext=(3, 2),
+            textcoords="offset points",
+        )
     ax.set_xlabel("Fourier order")
     ax.set_ylabel("natural frequency [kHz]")
     ax.set_title(title or "frequency vs Fourier order (families by AutoMAC)")
@@ -65,8 +71,14 @@ def plot_automac(modes: SectionModes, path: str | os.PathLike, title: str = "") 
     """
     mac = automac(antinode_vectors(modes))
     fig, ax = plt.subplots(figsize=(6.5, 5.5))
-    im = ax.imshow(100 * mac, origin="lower", cmap="viridis", vmin=0, vmax=100,
-                   extent=(0.5, modes.n_modes + 0.5, 0.5, modes.n_modes + 0.5))
+    im = ax.imshow(
+        100 * mac,
+        origin="lower",
+        cmap="viridis",
+        vmin=0,
+        vmax=100,
+        extent=(0.5, modes.n_modes + 0.5, 0.5, modes.n_modes + 0.5),
+    )
     fig.colorbar(im, ax=ax, label="AutoMAC [%]")
     ax.set_xlabel("mode number")
     ax.set_ylabel("mode number")

@@ -1,6 +1,7 @@
 """FRF plots after thesis Figs. 7.2, 7.4, 7.6 and 7.7 (magnitude in dB and phase against
 frequency, predictions and measurements on the same axes) and the stabilisation
 diagram of the modal parameter extraction."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -12,8 +13,10 @@ __all__ = ["Curve", "plot_frf", "plot_stabilisation", "plot_contact_law", "db"]
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -46,8 +49,9 @@ class Curve:
         self.style = dict(style or {})
 
 
-def plot_frf(path, curves, *, unit: str, quantity: str, title: str = "", band=None, markers=(),
-             log_frequency: bool = False) -> Path:
+def plot_frf(
+    path, curves, *, unit: str, quantity: str, title: str = "", band=None, markers=(), log_frequency: bool = False
+) -> Path:
     """Magnitude [dB re 1 ``unit``] and phase [deg] of ``curves`` against frequency;
     ``markers``: (frequency [Hz], label) vertical lines (e.g. the model's natural
     frequencies). Curves below 1e-6 of the largest are left out. PNG at ``path``.
@@ -92,8 +96,16 @@ def plot_frf(path, curves, *, unit: str, quantity: str, title: str = "", band=No
         for ax in (ax1, ax2):
             ax.axvline(f, color="0.75", lw=0.6, ls=":", zorder=0)
         if lab:
-            ax1.annotate(lab, (f, 1.0), xycoords=("data", "axes fraction"), rotation=90, fontsize=6,
-                         va="top", ha="right", color="0.4")
+            ax1.annotate(
+                lab,
+                (f, 1.0),
+                xycoords=("data", "axes fraction"),
+                rotation=90,
+                fontsize=6,
+                va="top",
+                ha="right",
+                color="0.4",
+            )
     ax1.set_ylabel(f"|{quantity}| [dB re 1 {unit}]")
     ax2.set_ylabel("phase [deg]")
     ax2.set_yticks([-180, -90, 0, 90, 180])
@@ -140,9 +152,11 @@ def plot_stabilisation(path, diagram, frequency_hz, frf, selected_hz=(), *, titl
     """
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 5.5))
-    style = {"o": dict(marker="o", mfc="none", color="0.6", ms=3),
-             "f": dict(marker="+", color="tab:blue", ms=4),
-             "s": dict(marker="o", color="tab:red", ms=3.5)}
+    style = {
+        "o": dict(marker="o", mfc="none", color="0.6", ms=3),
+        "f": dict(marker="+", color="tab:blue", ms=4),
+        "s": dict(marker="o", color="tab:red", ms=3.5),
+    }
     for order, f, flags in zip(diagram.orders, diagram.frequencies, diagram.flags):
         for key, st in style.items():
             sel = np.array([fl == key for fl in flags], bool)
@@ -157,10 +171,13 @@ def plot_stabilisation(path, diagram, frequency_hz, frf, selected_hz=(), *, titl
     ax2.plot(frequency_hz, db(np.sqrt(np.sum(np.abs(H) ** 2, axis=0))), color="0.3", lw=0.8)
     ax2.set_ylabel("|FRF| (RMS over responses) [dB]")
     from matplotlib.lines import Line2D
-    handles = [Line2D([], [], ls="none", **style["o"], label="new"),
-               Line2D([], [], ls="none", **style["f"], label="frequency stable"),
-               Line2D([], [], ls="none", **style["s"], label="frequency and damping stable"),
-               Line2D([], [], color="k", ls="--", lw=0.6, label="selected")]
+
+    handles = [
+        Line2D([], [], ls="none", **style["o"], label="new"),
+        Line2D([], [], ls="none", **style["f"], label="frequency stable"),
+        Line2D([], [], ls="none", **style["s"], label="frequency and damping stable"),
+        Line2D([], [], color="k", ls="--", lw=0.6, label="selected"),
+    ]
     ax.legend(handles=handles, fontsize=7, loc="upper left")
     ax.set_xlim(frequency_hz[0], frequency_hz[-1])
     ax.set_title(title, fontsize=9)
@@ -195,10 +212,12 @@ def plot_contact_law(path, table, thesis_ranges, *, title: str = "") -> Path:
     plt = _plt()
     load = np.array([r["static_load_N"] for r in table])
     fig, axs = plt.subplots(2, 3, figsize=(13, 7))
-    panels = (("kn_N_per_m2", "normal_stiffness_per_length", 1e9, "k_n [GN/m^2]"),
-              ("kt_N_per_m2", "tangential_stiffness_per_length", 1e9, "k_t [GN/m^2]"),
-              ("cn_Ns_per_m2", "normal_damping_per_length", 1e3, "c_n [kNs/m^2]"),
-              ("ct_Ns_per_m2", "tangential_damping_per_length", 1e3, "c_t [kNs/m^2]"))
+    panels = (
+        ("kn_N_per_m2", "normal_stiffness_per_length", 1e9, "k_n [GN/m^2]"),
+        ("kt_N_per_m2", "tangential_stiffness_per_length", 1e9, "k_t [GN/m^2]"),
+        ("cn_Ns_per_m2", "normal_damping_per_length", 1e3, "c_n [kNs/m^2]"),
+        ("ct_Ns_per_m2", "tangential_damping_per_length", 1e3, "c_t [kNs/m^2]"),
+    )
     for ax, (key, tkey, scale, lab) in zip((axs[0, 0], axs[0, 1], axs[1, 0], axs[1, 1]), panels):
         ax.plot(load, np.array([r[key] for r in table]) / scale, "o-", label="power law (this fit)")
         lo, hi = thesis_ranges[tkey]
@@ -208,8 +227,14 @@ def plot_contact_law(path, table, thesis_ranges, *, title: str = "") -> Path:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     for mode, col in (("20", "tab:red"), ("30", "tab:blue")):
-        axs[0, 2].plot(load, [r[f"f{mode}_measured_hz"] for r in table], "s", color=col, mfc="none",
-                       label=f"({mode[0]},0)c Table 7.1")
+        axs[0, 2].plot(
+            load,
+            [r[f"f{mode}_measured_hz"] for r in table],
+            "s",
+            color=col,
+            mfc="none",
+            label=f"({mode[0]},0)c Table 7.1",
+        )
         axs[0, 2].plot(load, [r[f"f{mode}_model_hz"] for r in table], "-", color=col, label=f"({mode[0]},0)c model")
         axs[1, 2].plot(load, [100 * r[f"zeta{mode}_measured"] for r in table], "s", color=col, mfc="none")
         axs[1, 2].plot(load, [100 * r[f"zeta{mode}_model"] for r in table], "-", color=col)

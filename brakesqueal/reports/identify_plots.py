@@ -1,4 +1,5 @@
 """Plots of the contact identification after thesis Figs. 7.10-7.12."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,14 +15,15 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["plot_iso_frequency", "plot_identified"]
 
 
-
 # --------------------------------------------------------------------------------------
 # plots
 # --------------------------------------------------------------------------------------
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -36,8 +38,7 @@ def _next_to_switch(idx: np.ndarray) -> np.ndarray:
     return jump
 
 
-def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = "",
-                       thesis_box: bool = True) -> Path:
+def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = "", thesis_box: bool = True) -> Path:
     """Fig. 7.10: the (k_n, k_t) combinations giving the measured frequency of each mode
     (red: first mode, blue: second) from the result's grid, their intersection (or the
     closest point, marked as such), the mode-identity switch lines (dotted: the selected
@@ -63,6 +64,7 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
         The PNG written.
     """
     from matplotlib.patches import Patch
+
     plt = _plt()
     g = result.grid
     X, Y = np.meshgrid(g.kn / 1e9, g.kt / 1e9, indexing="ij")
@@ -78,8 +80,11 @@ def plot_iso_frequency(result: StiffnessIdentification, path, *, title: str = ""
     handles.append(_draw_point(ax, result))
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set(xlabel="normal contact stiffness $k_n$ [GN/m$^2$]", ylabel="tangential contact stiffness $k_t$ [GN/m$^2$]",
-           title=title or "Iso-frequency curves (thesis Fig. 7.10)")
+    ax.set(
+        xlabel="normal contact stiffness $k_n$ [GN/m$^2$]",
+        ylabel="tangential contact stiffness $k_t$ [GN/m$^2$]",
+        title=title or "Iso-frequency curves (thesis Fig. 7.10)",
+    )
     ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.9)
     fig.tight_layout()
     path = Path(path)
@@ -93,6 +98,7 @@ def _draw_iso_curves(ax, result: StiffnessIdentification, X, Y) -> list:
     mode-identity switch) and its switch lines (dotted) on the grid (X, Y) [GN/m^2] of
     :func:`plot_iso_frequency`; returns their legend handles."""
     from matplotlib.lines import Line2D
+
     g = result.grid
     handles = []
     for m, (name, ft, col) in enumerate(zip(result.modes, result.targets_hz, ("tab:red", "tab:blue"))):
@@ -113,10 +119,14 @@ def _draw_thesis_box(ax):
     """Draw the thesis' ranges of k_n, k_t (Sec. 7.3, all loads) as a green box [GN/m^2];
     returns its legend handle."""
     from matplotlib.patches import Patch, Rectangle
+
     kn_lo, kn_hi = THESIS_RANGES["normal_stiffness_per_length"]
     kt_lo, kt_hi = THESIS_RANGES["tangential_stiffness_per_length"]
-    ax.add_patch(Rectangle((kn_lo / 1e9, kt_lo / 1e9), (kn_hi - kn_lo) / 1e9, (kt_hi - kt_lo) / 1e9,
-                           fill=False, ec="green", lw=1.5))
+    ax.add_patch(
+        Rectangle(
+            (kn_lo / 1e9, kt_lo / 1e9), (kn_hi - kn_lo) / 1e9, (kt_hi - kt_lo) / 1e9, fill=False, ec="green", lw=1.5
+        )
+    )
     return Patch(fill=False, ec="green", label="thesis ranges (Sec. 7.3, all loads)")
 
 
@@ -124,14 +134,22 @@ def _draw_point(ax, result: StiffnessIdentification):
     """Mark the identified point (o: intersection, x: closest point, with its residuals);
     returns its legend handle."""
     from matplotlib.lines import Line2D
+
     if result.intersects:
         ax.plot(result.kn / 1e9, result.kt / 1e9, "ko", ms=8)
-        return Line2D([], [], color="k", marker="o", ls="", label=f"intersection ({result.kn / 1e9:.3f}, "
-                      f"{result.kt / 1e9:.3f}) GN/m$^2$")
+        return Line2D(
+            [],
+            [],
+            color="k",
+            marker="o",
+            ls="",
+            label=f"intersection ({result.kn / 1e9:.3f}, {result.kt / 1e9:.3f}) GN/m$^2$",
+        )
     ax.plot(result.kn / 1e9, result.kt / 1e9, "kx", ms=10, mew=2)
     res = ", ".join(f"{r:+.1f}" for r in result.residuals_hz)
-    return Line2D([], [], color="k", marker="x", mew=2, ls="",
-                  label=f"NO intersection: closest point, residuals {res} Hz")
+    return Line2D(
+        [], [], color="k", marker="x", mew=2, ls="", label=f"NO intersection: closest point, residuals {res} Hz"
+    )
 
 
 def plot_identified(rows: list[IdentificationRow], path, *, title: str = "") -> Path:
@@ -156,14 +174,32 @@ def plot_identified(rows: list[IdentificationRow], path, *, title: str = "") -> 
     """
     plt = _plt()
     loads = np.array([r.static_load for r in rows])
-    vals = {"normal_stiffness_per_length": (np.array([r.stiffness.kn for r in rows]), 1e9, "$k_n$ [GN/m$^2$]",
-                                            np.array([r.stiffness.intersects for r in rows])),
-            "tangential_stiffness_per_length": (np.array([r.stiffness.kt for r in rows]), 1e9, "$k_t$ [GN/m$^2$]",
-                                                np.array([r.stiffness.intersects for r in rows])),
-            "normal_damping_per_length": (np.array([r.damping.cn for r in rows]), 1e3, "$c_n$ [kNs/m$^2$]",
-                                          np.array([r.ok for r in rows])),
-            "tangential_damping_per_length": (np.array([r.damping.ct for r in rows]), 1e3, "$c_t$ [kNs/m$^2$]",
-                                              np.array([r.ok for r in rows]))}
+    vals = {
+        "normal_stiffness_per_length": (
+            np.array([r.stiffness.kn for r in rows]),
+            1e9,
+            "$k_n$ [GN/m$^2$]",
+            np.array([r.stiffness.intersects for r in rows]),
+        ),
+        "tangential_stiffness_per_length": (
+            np.array([r.stiffness.kt for r in rows]),
+            1e9,
+            "$k_t$ [GN/m$^2$]",
+            np.array([r.stiffness.intersects for r in rows]),
+        ),
+        "normal_damping_per_length": (
+            np.array([r.damping.cn for r in rows]),
+            1e3,
+            "$c_n$ [kNs/m$^2$]",
+            np.array([r.ok for r in rows]),
+        ),
+        "tangential_damping_per_length": (
+            np.array([r.damping.ct for r in rows]),
+            1e3,
+            "$c_t$ [kNs/m$^2$]",
+            np.array([r.ok for r in rows]),
+        ),
+    }
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     tags = ("(a) Fig. 7.11a", "(b) Fig. 7.11b", "(c) Fig. 7.12a", "(d) Fig. 7.12b")
     for ax, tag, (key, (v, unit, label, good)) in zip(axes.ravel(), tags, vals.items()):
@@ -172,8 +208,15 @@ def plot_identified(rows: list[IdentificationRow], path, *, title: str = "") -> 
         if good.any():
             ax.plot(loads[good], v[good] / unit, "ko", ms=6, label="identified")
         if (~good).any():
-            ax.plot(loads[~good], v[~good] / unit, "o", mfc="none", mec="tab:red", ms=7,
-                    label="flagged: closest point / no match")
+            ax.plot(
+                loads[~good],
+                v[~good] / unit,
+                "o",
+                mfc="none",
+                mec="tab:red",
+                ms=7,
+                label="flagged: closest point / no match",
+            )
         ax.set(xlabel="static load [N]", ylabel=label, title=tag)
         ax.legend(fontsize=8)
     fig.suptitle(title or "Identified contact parameters against static load (thesis Figs. 7.11-7.12)")

@@ -1,6 +1,7 @@
 """Display names of the contact parameters in plots and headlines: canonical name ->
 (short symbol, display scale, display unit), e.g. normal_stiffness_per_length -> k_n in
 GN/m^2 (thesis Ch. 4 figures)."""
+
 from __future__ import annotations
 
 __all__ = ["DISPLAY", "display", "axis_label"]

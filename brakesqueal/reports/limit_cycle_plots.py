@@ -1,5 +1,6 @@
 """Figures of ``brakesqueal limit-cycle``: one period of the orbit against the time integration,
 and the bifurcation diagram of a continuation (stable solid, unstable dashed)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,8 +16,10 @@ CREDIBLE_FLOQUET_HARMONICS = 32
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -45,8 +48,7 @@ def plot_orbit(path: Path, t: np.ndarray, v: np.ndarray, ti, summary: dict, titl
         ``path``.
     """
     plt = _plt()
-    fig, axes = plt.subplots(1, 2 if ti is not None else 1, figsize=(11 if ti is not None else 6, 3.8),
-                             squeeze=False)
+    fig, axes = plt.subplots(1, 2 if ti is not None else 1, figsize=(11 if ti is not None else 6, 3.8), squeeze=False)
     ax = axes[0, 0]
     ax.plot(1e3 * t, v, "C0-", lw=1.4, label=f"harmonic balance, H = {summary['harmonics_used']}")
     if ti is not None:
@@ -59,8 +61,11 @@ def plot_orbit(path: Path, t: np.ndarray, v: np.ndarray, ti, summary: dict, titl
         err.set_xlabel("time in the period [ms]")
         err.set_ylabel("HB - time integration [mm/s]")
         ti_sum = summary["time_integration"]
-        err.set_title(f"difference: frequency {ti_sum['frequency_error_pct']:+.4f} %, amplitude "
-                      f"{ti_sum['amplitude_error_pct']:+.3f} %", fontsize=9)
+        err.set_title(
+            f"difference: frequency {ti_sum['frequency_error_pct']:+.4f} %, amplitude "
+            f"{ti_sum['amplitude_error_pct']:+.3f} %",
+            fontsize=9,
+        )
         err.grid(alpha=0.3)
     ax.set_xlabel("time in the period [ms]")
     ax.set_ylabel("disc out-of-plane velocity [m/s]")
@@ -111,8 +116,10 @@ def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
         pts = br.points  # in branch order (folds turn back)
         p = np.array([q.parameter for q in pts])
         st = np.array([q.stable for q in pts])
-        for ax, y in ((axes[0], np.array([q.amplitude for q in pts])),
-                      (axes[1], np.array([q.frequency_hz for q in pts]))):
+        for ax, y in (
+            (axes[0], np.array([q.amplitude for q in pts])),
+            (axes[1], np.array([q.frequency_hz for q in pts])),
+        ):
             for pp, yy, s in _segments(p, y, st):
                 ax.plot(pp, yy, f"C{i}-" if s else f"C{i}--", lw=1.4)
             ax.plot([], [], f"C{i}-", label=f"H = {br.harmonics}: stable (solid) / unstable (dashed)")
@@ -125,9 +132,15 @@ def plot_bifurcation(path: Path, branches, unit: str, title: str) -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     coarse = min(br.harmonics for br in branches) < CREDIBLE_FLOQUET_HARMONICS
-    fig.suptitle(f"{title}: limit-cycle branches in {branches[0].parameter} (harmonic balance)"
-                 + ("\nstability from coarse orbits: indicative only in the sticking phase (docs/limit_cycle.md)"
-                    if coarse else ""), fontsize=10)
+    fig.suptitle(
+        f"{title}: limit-cycle branches in {branches[0].parameter} (harmonic balance)"
+        + (
+            "\nstability from coarse orbits: indicative only in the sticking phase (docs/limit_cycle.md)"
+            if coarse
+            else ""
+        ),
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -1,6 +1,7 @@
 """Figures of the mistuning design search (``brakesqueal mistuning-search``): the frozen-angle
 growth rate of the least stable mode against the rotation angle for the best patterns, the
 tuned disc and the thesis' Fig. 5.16 pattern; the confirming nonlinear runs' envelopes."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,12 +14,15 @@ import numpy as np  # noqa: E402
 
 __all__ = ["plot_growth_against_angle", "plot_confirm_runs"]
 
-_REF_STYLE = {"tuned disc": dict(color="k", ls="--", lw=1.5),
-              "thesis Fig. 5.16: 12 x 25/26 g": dict(color="tab:red", ls=":", lw=2.0)}
+_REF_STYLE = {
+    "tuned disc": dict(color="k", ls="--", lw=1.5),
+    "thesis Fig. 5.16: 12 x 25/26 g": dict(color="tab:red", ls=":", lw=2.0),
+}
 
 
-def plot_growth_against_angle(path: str | Path, angles_deg: np.ndarray, patterns: dict, references: dict,
-                              stable_growth_rate: float, title: str) -> None:
+def plot_growth_against_angle(
+    path: str | Path, angles_deg: np.ndarray, patterns: dict, references: dict, stable_growth_rate: float, title: str
+) -> None:
     """max Re(lambda) [1/s] (worst over the speeds) against the rotation angle [deg]: (a) the
     whole range, (b) around the stability threshold. ``patterns`` / ``references``: name ->
     {"growth": array, "total_mass_kg" (refs)}.
@@ -76,8 +80,13 @@ def plot_confirm_runs(path: str | Path, traces: list, labels: list[str], title: 
     fig, ax = plt.subplots(figsize=(8, 4.5))
     fig.subplots_adjust(left=0.11, right=0.98, top=0.92, bottom=0.12)
     for (t, env), lab in zip(traces, labels):
-        ax.semilogy(t, np.maximum(env, 1e-12), lw=1.2, label=lab, **({"color": "k", "ls": "--"}
-                                                                     if lab.startswith("tuned") else {}))
+        ax.semilogy(
+            t,
+            np.maximum(env, 1e-12),
+            lw=1.2,
+            label=lab,
+            **({"color": "k", "ls": "--"} if lab.startswith("tuned") else {}),
+        )
     ax.set_xlabel("time [s]")
     ax.set_ylabel("envelope of disc velocity at contact [m/s]")
     ax.set_title(f"nonlinear model (eq. 5.3, exponential solver), {title}", fontsize=10)

@@ -1,4 +1,5 @@
 """Plots of a run, laid out like the thesis figures they reproduce."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -11,8 +12,7 @@ import numpy as np  # noqa: E402
 
 from ..analysis.signals import envelope  # noqa: E402
 
-__all__ = ["plot_fig5_5", "plot_spectrogram", "frequency_track", "plot_ldv_spectrum", "plot_line_scan_ods",
-           "run_title"]
+__all__ = ["plot_fig5_5", "plot_spectrogram", "frequency_track", "plot_ldv_spectrum", "plot_line_scan_ods", "run_title"]
 
 
 def _save(fig, path: Path) -> Path:
@@ -45,13 +45,18 @@ def run_title(name: str, system) -> str:
     else:
         speed = f"{drive.speed_rpm:g} rev/min"
     c = system.contact
-    parts = [speed, f"N = {system.static_load:g} N", f"k_n = {c.normal_stiffness_per_length / 1e9:.3g} GN/m^2",
-             f"alpha = {c.inclination_deg:g} deg"]
+    parts = [
+        speed,
+        f"N = {system.static_load:g} N",
+        f"k_n = {c.normal_stiffness_per_length / 1e9:.3g} GN/m^2",
+        f"alpha = {c.inclination_deg:g} deg",
+    ]
     masses = system.disc.masses
     if masses:
         grams = sorted({round(m.mass * 1e3, 3) for m in masses})
-        parts.append(f"{len(masses)} mistuning mass{'es' if len(masses) > 1 else ''} "
-                     f"({' / '.join(f'{g:g}' for g in grams)} g)")
+        parts.append(
+            f"{len(masses)} mistuning mass{'es' if len(masses) > 1 else ''} ({' / '.join(f'{g:g}' for g in grams)} g)"
+        )
     else:
         parts.append("tuned disc")
     return f"{name}: " + ", ".join(parts)
@@ -106,8 +111,13 @@ def plot_fig5_5(result, summary: dict, path: Path, title: str = "") -> Path:
     if summary.get("growth_rate_per_s") is not None and cea:
         t1, t2 = summary["growth_window_s"]
         ts = np.linspace(t[0], t2 + 0.3 * (t2 - t1), 200)
-        a.semilogy(ts, summary["growth_fit_start_amplitude"] * np.exp(cea["growth_rate_per_s"] * (ts - t1)),
-                   "r--", lw=1.2, label=f"linear model, Re(lambda) = {cea['growth_rate_per_s']:.1f} 1/s")
+        a.semilogy(
+            ts,
+            summary["growth_fit_start_amplitude"] * np.exp(cea["growth_rate_per_s"] * (ts - t1)),
+            "r--",
+            lw=1.2,
+            label=f"linear model, Re(lambda) = {cea['growth_rate_per_s']:.1f} 1/s",
+        )
         a.axvspan(t1, t2, color="C1", alpha=0.15, label=f"fit {summary['growth_rate_per_s']:.1f} 1/s")
     a.set_ylim(max(env.max() * 1e-4, 1e-9), env.max() * 3)
     a.set(xlabel="time [s]", ylabel="disc out-of-plane velocity [m/s]", title="(c) build-up of squeal")
@@ -115,8 +125,11 @@ def plot_fig5_5(result, summary: dict, path: Path, title: str = "") -> Path:
     sel = _last_periods(t, f0, 20)
     a = ax[1, 1]
     a.plot(ch["pin_tangential_displacement"][sel] * 1e6, ch["pin_tangential_velocity"][sel], lw=0.6)
-    a.set(xlabel="pin in-plane displacement [um]", ylabel="pin in-plane velocity [m/s]",
-          title="(d) pin limit cycle (last 20 periods)")
+    a.set(
+        xlabel="pin in-plane displacement [um]",
+        ylabel="pin in-plane velocity [m/s]",
+        title="(d) pin limit cycle (last 20 periods)",
+    )
     sel = _last_periods(t, f0, 6)
     a = ax[2, 0]
     a.plot(t[sel], ch["relative_velocity"][sel], lw=0.8)
@@ -160,8 +173,9 @@ def frequency_track(t, v, f0, window_s: float = 0.05, span_hz: float = 200.0):
 
     fs = 1.0 / (t[1] - t[0])
     nper = max(64, int(window_s * fs))
-    f, tt, sxx = signal.spectrogram(v, fs=fs, window="hann", nperseg=nper, noverlap=3 * nper // 4,
-                                    nfft=8 * nper, scaling="spectrum")
+    f, tt, sxx = signal.spectrogram(
+        v, fs=fs, window="hann", nperseg=nper, noverlap=3 * nper // 4, nfft=8 * nper, scaling="spectrum"
+    )
     band = (f > f0 - span_hz) & (f < f0 + span_hz)
     fb, sb = f[band], sxx[band]
     k = np.argmax(sb, axis=0)
@@ -205,8 +219,7 @@ def plot_spectrogram(result, summary: dict, path: Path, title: str = "") -> Path
     mesh = ax[1].pcolormesh(ts, f[band], db - db.max(), shading="auto", vmin=-60, vmax=0, cmap="viridis")
     fig.colorbar(mesh, cax=ax[1].inset_axes([1.01, 0.0, 0.015, 1.0]), label="power [dB re max]")
     ax[1].plot(tt, fpk, "r-", lw=0.8, label="peak frequency")
-    ax[1].set(xlabel="time [s]", ylabel="frequency [Hz]",
-              title=f"(b) spectrogram ({window * 1e3:.0f} ms Hann windows)")
+    ax[1].set(xlabel="time [s]", ylabel="frequency [Hz]", title=f"(b) spectrogram ({window * 1e3:.0f} ms Hann windows)")
     ax[1].legend(loc="upper right", fontsize=8)
     fig.suptitle(title or "Squeal spectrogram (after thesis Fig. 5.6, 5.11)")
     return _save(fig, path)
@@ -246,9 +259,12 @@ def plot_ldv_spectrum(t, v, summary: dict, path: Path, title: str = "") -> Path:
     for fk in rep["sideband_frequencies_hz"]:
         ax.axvline(fk, color="r", ls="--", lw=0.8)
     n, sp = rep["dominant_nodal_diameters"], rep["sideband_spacing_hz"]
-    ax.set(xlabel="frequency [Hz]", ylabel="LDV velocity amplitude [m/s]",
-           title=f"(circular scan, r = {rep['radius_m']:.3f} m, {rep['scan_hz']:g} Hz): {n} ND, sidebands "
-                 f"{sp:.0f} Hz apart, height ratio {rep['height_ratio']:.3f}")
+    ax.set(
+        xlabel="frequency [Hz]",
+        ylabel="LDV velocity amplitude [m/s]",
+        title=f"(circular scan, r = {rep['radius_m']:.3f} m, {rep['scan_hz']:g} Hz): {n} ND, sidebands "
+        f"{sp:.0f} Hz apart, height ratio {rep['height_ratio']:.3f}",
+    )
     ax.legend(fontsize=8)
     fig.suptitle(title or "Circular-scanning LDV spectrum (after thesis Fig. 5.8)", fontsize=10)
     return _save(fig, path)
@@ -283,8 +299,11 @@ def plot_line_scan_ods(curves, summary: dict, path: Path, title: str = "") -> Pa
     ax.plot(r * 1e3, fr, "C0--", lw=1, label=f"real part, line-scan LDV (order {rep['polynomial_order']})")
     ax.plot(r * 1e3, fi, "C1--", lw=1, label="imaginary part, line-scan LDV")
     ax.axhline(0, color="0.6", lw=0.5)
-    ax.set(xlabel="radius [mm] (radial line through the pin)", ylabel="velocity amplitude [m/s]",
-           title=f"{rep['scan_hz']:g} Hz line scan; max difference {100 * rep['max_error_relative']:.2f} % of max")
+    ax.set(
+        xlabel="radius [mm] (radial line through the pin)",
+        ylabel="velocity amplitude [m/s]",
+        title=f"{rep['scan_hz']:g} Hz line scan; max difference {100 * rep['max_error_relative']:.2f} % of max",
+    )
     ax.legend(fontsize=8)
     fig.suptitle(title or "Radial ODS from a straight-line LDV scan (after thesis Fig. 7.14)", fontsize=10)
     return _save(fig, path)

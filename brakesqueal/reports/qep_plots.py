@@ -1,6 +1,7 @@
 """The stability map of a QEP speed sweep: real part and frequency of every tracked mode
 against the disc speed (the CEA stability diagram of brake-squeal practice), unstable points
 marked."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -30,6 +31,7 @@ def plot_stability_map(rows: list[dict], path: Path, title: str) -> Path:
         The PNG written.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -21,6 +21,7 @@
 Usage: ``python -m brakesqueal.reports.revolution_plots OUT_DIR [OUT_DIR ...]`` or
 :func:`write_revolution_plots`.
 """
+
 from __future__ import annotations
 
 import json
@@ -42,8 +43,17 @@ from .revolution_stats import (
     revolution_statistics,
 )
 
-__all__ = ["load_run", "mass_angles_deg", "frequency_extrema", "revolution_statistics", "plot_frequency_vs_angle",
-           "plot_harmonics", "plot_suppressed", "write_revolution_plots", "main"]
+__all__ = [
+    "load_run",
+    "mass_angles_deg",
+    "frequency_extrema",
+    "revolution_statistics",
+    "plot_frequency_vs_angle",
+    "plot_harmonics",
+    "plot_suppressed",
+    "write_revolution_plots",
+    "main",
+]
 
 _SLICE_TIME_S = 14.0  # thesis Fig. 5.7: slice through Fig. 5.6 at t = 14 s
 
@@ -60,8 +70,9 @@ def _mark_mass_positions(ax, scenario: dict, theta_max: float) -> None:
                 ax.axvline(x, color=style[0], ls=style[1], lw=style[2], alpha=0.6)
 
 
-def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None = (2634.0, 2648.0),
-                            stats: dict | None = None) -> Path:
+def plot_frequency_vs_angle(
+    run: dict, path: Path, thesis_band_hz: tuple | None = (2634.0, 2648.0), stats: dict | None = None
+) -> Path:
     """(a) squeal frequency and (b) amplitude envelope against the disc rotation angle,
     mass positions marked (Fig. 5.10, 5.11); (c) mass positions relative to the pin at the
     frequency minima and maxima (Fig. 5.13). ``stats``: :func:`revolution_statistics` of ``run``.
@@ -83,6 +94,7 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
         ``path``.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -104,8 +116,9 @@ def plot_frequency_vs_angle(run: dict, path: Path, thesis_band_hz: tuple | None 
         _mark_mass_positions(ax, run["scenario"], theta_t[-1])
         ax.set_xticks(np.arange(0, theta_t[-1] + 1, 30.0), minor=True)
     if masses:
-        top = ax_f.secondary_xaxis("top", functions=(lambda x: x + float(masses[0]["angle_deg"]),
-                                                      lambda x: x - float(masses[0]["angle_deg"])))
+        top = ax_f.secondary_xaxis(
+            "top", functions=(lambda x: x + float(masses[0]["angle_deg"]), lambda x: x - float(masses[0]["angle_deg"]))
+        )
         top.set_xlabel("angle of mass 1 from the pin [deg] (solid: at the pin; dotted blue/red: 60 k / 30 + 60 k deg)")
     _polar_positions(fig.add_subplot(grid[:, 1], projection="polar"), run["scenario"], tt, lo, hi)
     fig.suptitle(f"{s['scenario']}: squeal frequency and amplitude over the revolution (after thesis Fig. 5.10-5.13)")
@@ -129,10 +142,15 @@ def _frequency_panel(ax, theta: np.ndarray, track: tuple, stats: dict, thesis_ba
             ax.axhline(y, color="C2", ls="--", lw=1.0)
         ax.text(theta[0], thesis_band_hz[1], " thesis 2634-2648 Hz", color="C2", va="bottom", fontsize=8)
     cyc = stats["frequency_cycles_per_revolution"]
-    ax.set(ylabel="squeal frequency [Hz]", title=(
-        f"(a) squeal frequency after {stats['settled_from_s']:.2f} s: {stats['squeal_frequency_min_hz']:.1f}-"
-        f"{stats['squeal_frequency_max_hz']:.1f} Hz, " + (f"{cyc:.2f} cycles per revolution" if cyc else "constant")
-        + f" ({stats['revolutions']:.2f} revolutions tracked)"))
+    ax.set(
+        ylabel="squeal frequency [Hz]",
+        title=(
+            f"(a) squeal frequency after {stats['settled_from_s']:.2f} s: {stats['squeal_frequency_min_hz']:.1f}-"
+            f"{stats['squeal_frequency_max_hz']:.1f} Hz, "
+            + (f"{cyc:.2f} cycles per revolution" if cyc else "constant")
+            + f" ({stats['revolutions']:.2f} revolutions tracked)"
+        ),
+    )
     mid, half = 0.5 * (fs.max() + fs.min()), max(0.6 * (f.max() - f.min()), 10.0)
     band = thesis_band_hz if thesis_band_hz else (mid, mid)
     ax.set_ylim(min(mid - half, band[0] - 2.0), max(mid + half, band[1] + 2.0))
@@ -145,8 +163,11 @@ def _envelope_panel(ax, theta_t: np.ndarray, env: np.ndarray, edge: int, sel) ->
     settled part ``sel``."""
     step = max(1, theta_t.size // 20000)
     ax.plot(theta_t[:-edge:step], env[:-edge:step], "C0-", lw=0.8)
-    ax.set(xlabel="disc rotation angle Omega t [deg]", ylabel="envelope of disc velocity [m/s]",
-           title="(b) amplitude envelope (band-pass f0 +- 10 %, Hilbert)")
+    ax.set(
+        xlabel="disc rotation angle Omega t [deg]",
+        ylabel="envelope of disc velocity [m/s]",
+        title="(b) amplitude envelope (band-pass f0 +- 10 %, Hilbert)",
+    )
     ax.set_ylim(0, 1.15 * env[sel].max())
 
 
@@ -197,6 +218,7 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
         ``path``.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from scipy import signal
@@ -205,16 +227,18 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
     fs_out = 1.0 / (t[1] - t[0])
     nyq = 0.5 * fs_out
     nper = int(window_s * fs_out)
-    f, ts, sxx = signal.spectrogram(v, fs=fs_out, window="hann", nperseg=nper, noverlap=nper // 2,
-                                    scaling="spectrum")
+    f, ts, sxx = signal.spectrogram(v, fs=fs_out, window="hann", nperseg=nper, noverlap=nper // 2, scaling="spectrum")
     ts = ts + t[0]
     db = 10 * np.log10(sxx + 1e-30)
     db -= db.max()
     fig, ax = plt.subplots(2, 1, figsize=(12, 9))
     mesh = ax[0].pcolormesh(ts, f, db, shading="auto", vmin=-100, vmax=0, cmap="viridis")
     fig.colorbar(mesh, ax=ax[0], label="power [dB re max]")
-    ax[0].set(xlabel="time [s]", ylabel="frequency [Hz]",
-              title=f"(a) spectrogram, {window_s * 1e3:.0f} ms Hann windows (after Fig. 5.6)")
+    ax[0].set(
+        xlabel="time [s]",
+        ylabel="frequency [Hz]",
+        title=f"(a) spectrogram, {window_s * 1e3:.0f} ms Hann windows (after Fig. 5.6)",
+    )
     k = int(np.argmin(np.abs(ts - min(slice_time, ts[-1]))))
     ax[0].axvline(ts[k], color="w", ls="--", lw=0.8)
     f0 = _centre_frequency(s)
@@ -226,10 +250,18 @@ def plot_harmonics(run: dict, path: Path, slice_time: float = _SLICE_TIME_S, win
     for n, fk in folded:
         ax[1].axvline(fk, color="0.5", ls=":", lw=0.8)
         ax[1].text(fk, -8, f"{n} f0\n(folded)", color="0.4", ha="center", va="top", fontsize=7)
-    ax[1].set(xlim=(0, nyq), ylim=(-110, 8), xlabel="frequency [Hz]", ylabel="power [dB re max of (a)]",
-              title=f"(b) slice at t = {ts[k]:.2f} s (after Fig. 5.7); output sampled at {fs_out:g} Hz, "
-                    + (f"harmonics above {nyq:g} Hz fold (grey)" if folded else
-                       f"f0 to {len(below)} f0 below Nyquist ({nyq:g} Hz), none folded"))
+    ax[1].set(
+        xlim=(0, nyq),
+        ylim=(-110, 8),
+        xlabel="frequency [Hz]",
+        ylabel="power [dB re max of (a)]",
+        title=f"(b) slice at t = {ts[k]:.2f} s (after Fig. 5.7); output sampled at {fs_out:g} Hz, "
+        + (
+            f"harmonics above {nyq:g} Hz fold (grey)"
+            if folded
+            else f"f0 to {len(below)} f0 below Nyquist ({nyq:g} Hz), none folded"
+        ),
+    )
     fig.suptitle(f"{s['scenario']}: harmonics of the squeal (after thesis Fig. 5.6-5.7)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -244,10 +276,10 @@ def _window_levels(t: np.ndarray, v: np.ndarray, window_s: float = _LEVEL_WINDOW
     """Centre times, RMS [m/s] and peak frequency [Hz] (Hann, whole band) of consecutive windows."""
     n = max(16, int(round(window_s / (t[1] - t[0]))))
     k = t.size // n
-    seg = v[:k * n].reshape(k, n)
+    seg = v[: k * n].reshape(k, n)
     spec = np.abs(np.fft.rfft((seg - seg.mean(axis=1, keepdims=True)) * np.hanning(n), axis=1))
     freq = np.fft.rfftfreq(n, t[1] - t[0])
-    return t[:k * n].reshape(k, n).mean(axis=1), np.sqrt(np.mean(seg ** 2, axis=1)), freq[np.argmax(spec, axis=1)]
+    return t[: k * n].reshape(k, n).mean(axis=1), np.sqrt(np.mean(seg**2, axis=1)), freq[np.argmax(spec, axis=1)]
 
 
 def _disc_layout(ax, scenario: dict) -> None:
@@ -268,12 +300,21 @@ def _disc_layout(ax, scenario: dict) -> None:
         ax.plot([], [], "o", color=colours[m], mec="k", label=f"{m * 1e3:g} g")
     rc = float(scenario["contact"]["radius"])
     ax.plot([rc], [0.0], "ks", ms=9, label=f"pin (r = {rc * 1e3:g} mm)")
-    ax.annotate("", xy=(0.55 * a * np.cos(0.9), 0.55 * a * np.sin(0.9)),
-                xytext=(0.55 * a * np.cos(0.3), 0.55 * a * np.sin(0.3)),
-                arrowprops={"arrowstyle": "->", "connectionstyle": "arc3,rad=0.3"})
+    ax.annotate(
+        "",
+        xy=(0.55 * a * np.cos(0.9), 0.55 * a * np.sin(0.9)),
+        xytext=(0.55 * a * np.cos(0.3), 0.55 * a * np.sin(0.3)),
+        arrowprops={"arrowstyle": "->", "connectionstyle": "arc3,rad=0.3"},
+    )
     ax.text(0.62 * a * np.cos(0.6), 0.62 * a * np.sin(0.6), "rotation", fontsize=8)
-    ax.set(aspect="equal", xlim=(-1.15 * a, 1.15 * a), ylim=(-1.15 * a, 1.15 * a), xticks=[], yticks=[],
-           title=f"(d) mass layout at t = 0 ({len(masses)} masses, {sum(float(m['mass']) for m in masses) * 1e3:g} g)")
+    ax.set(
+        aspect="equal",
+        xlim=(-1.15 * a, 1.15 * a),
+        ylim=(-1.15 * a, 1.15 * a),
+        xticks=[],
+        yticks=[],
+        title=f"(d) mass layout at t = 0 ({len(masses)} masses, {sum(float(m['mass']) for m in masses) * 1e3:g} g)",
+    )
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, -0.22), ncol=3, fontsize=8)
 
 
@@ -295,6 +336,7 @@ def plot_suppressed(run: dict, path: Path) -> Path:
         ``path``.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -307,18 +349,30 @@ def plot_suppressed(run: dict, path: Path) -> Path:
     ax_v, ax_l, ax_f = (fig.add_subplot(grid[i, 0]) for i in range(3))
     step = max(1, t.size // 200000)
     ax_v.plot(t[::step], v[::step], lw=0.3)
-    ax_v.set(xlim=(t[0], t[-1]), xlabel="time [s]", ylabel="disc velocity [m/s]",
-             title="(a) disc out-of-plane velocity at the contact (after Fig. 5.16)")
+    ax_v.set(
+        xlim=(t[0], t[-1]),
+        xlabel="time [s]",
+        ylabel="disc velocity [m/s]",
+        title="(a) disc out-of-plane velocity at the contact (after Fig. 5.16)",
+    )
     ax_l.semilogy(theta, rms, "C0.-", ms=2, lw=0.8, label=f"RMS in {_LEVEL_WINDOW_S:g} s windows")
     crit = s.get("squeal_criterion") or {}
     if crit.get("threshold_m_per_s"):
-        ax_l.axhline(crit["threshold_m_per_s"], color="C3", ls="--", lw=1.0,
-                     label=f"squeal criterion {crit['threshold_m_per_s']:g} m/s")
+        ax_l.axhline(
+            crit["threshold_m_per_s"],
+            color="C3",
+            ls="--",
+            lw=1.0,
+            label=f"squeal criterion {crit['threshold_m_per_s']:g} m/s",
+        )
     ax_l.set(ylabel="RMS velocity [m/s]", title="(b) level against the rotation angle")
     ax_l.legend(fontsize=8, loc="upper right")
     ax_f.plot(theta, fpk, "C2.", ms=3)
-    ax_f.set(xlabel="disc rotation angle Omega t [deg]", ylabel="peak frequency [Hz]",
-             title=f"(c) peak frequency of each window (whole band to {0.5 / (t[1] - t[0]):g} Hz)")
+    ax_f.set(
+        xlabel="disc rotation angle Omega t [deg]",
+        ylabel="peak frequency [Hz]",
+        title=f"(c) peak frequency of each window (whole band to {0.5 / (t[1] - t[0]):g} Hz)",
+    )
     for ax in (ax_v, ax_l, ax_f):
         ax.ticklabel_format(axis="x", useOffset=False, style="plain")
     for ax in (ax_v, ax_f):
@@ -333,6 +387,7 @@ def plot_suppressed(run: dict, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
 
 def write_revolution_plots(folder: str | Path) -> list[Path]:
     """Write ``fig5_11_frequency_vs_angle.png``, ``fig5_7_harmonics.png`` (a run without
@@ -355,8 +410,11 @@ def write_revolution_plots(folder: str | Path) -> list[Path]:
     (folder / "revolution_summary.json").write_text(json.dumps(numbers, indent=2))
     if run["summary"].get("squeal_present") is False:  # nothing to track: the Fig. 5.16 layout
         return [plot_suppressed(run, folder / "fig5_16_suppressed.png"), folder / "revolution_summary.json"]
-    return [plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png", stats=stats),
-            plot_harmonics(run, folder / "fig5_7_harmonics.png"), folder / "revolution_summary.json"]
+    return [
+        plot_frequency_vs_angle(run, folder / "fig5_11_frequency_vs_angle.png", stats=stats),
+        plot_harmonics(run, folder / "fig5_7_harmonics.png"),
+        folder / "revolution_summary.json",
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:

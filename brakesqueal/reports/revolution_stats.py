@@ -10,6 +10,7 @@ cosine mode when the mass is 60 k deg from it (frequency minimum) and the sine m
 30 + 60 k deg (maximum): six cycles per revolution (thesis Sec. 5.4.2). The figures drawn
 from these numbers are in :mod:`brakesqueal.reports.revolution_plots`.
 """
+
 from __future__ import annotations
 
 import json
@@ -176,13 +177,20 @@ def revolution_statistics(run: dict) -> dict:
     edge = _edge(t)
     env = env[edge:-edge]
     phi = mass_angles_deg(run["scenario"], tt)
-    return {"settled_from_s": float(t[sel][0]), "revolutions": float(om * (tt[-1] - tt[0]) / (2 * np.pi)),
-            "squeal_frequency_min_hz": float(f.min()), "squeal_frequency_max_hz": float(f.max()),
-            "smoothed_frequency_min_hz": float(fs.min()), "smoothed_frequency_max_hz": float(fs.max()),
-            "frequency_cycles_per_revolution": (_cycles_per_revolution(tt, f, om)
-                                                if fs.max() - fs.min() >= _MIN_SWING_HZ else None),
-            "envelope_min": float(env.min()), "envelope_max": float(env.max()),
-            "envelope_median": float(np.median(env)),
-            "frequency_minima_mass_angle_deg": phi[0, lo].tolist() if phi.size else [],
-            "frequency_maxima_mass_angle_deg": phi[0, hi].tolist() if phi.size else [],
-            "track": (tt, f, fs, lo, hi)}
+    return {
+        "settled_from_s": float(t[sel][0]),
+        "revolutions": float(om * (tt[-1] - tt[0]) / (2 * np.pi)),
+        "squeal_frequency_min_hz": float(f.min()),
+        "squeal_frequency_max_hz": float(f.max()),
+        "smoothed_frequency_min_hz": float(fs.min()),
+        "smoothed_frequency_max_hz": float(fs.max()),
+        "frequency_cycles_per_revolution": (
+            _cycles_per_revolution(tt, f, om) if fs.max() - fs.min() >= _MIN_SWING_HZ else None
+        ),
+        "envelope_min": float(env.min()),
+        "envelope_max": float(env.max()),
+        "envelope_median": float(np.median(env)),
+        "frequency_minima_mass_angle_deg": phi[0, lo].tolist() if phi.size else [],
+        "frequency_maxima_mass_angle_deg": phi[0, hi].tolist() if phi.size else [],
+        "track": (tt, f, fs, lo, hi),
+    }

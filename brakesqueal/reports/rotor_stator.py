@@ -5,6 +5,7 @@ response at the rim seen by a stationary and by a rotating observer at the scena
 stiffness (Figs. 2.11-2.12; the thesis' case: k = 0, impulse at r = a, theta_S = 7.5 deg,
 observer at 10 Hz, Sec. 2.3.4), with the close-up of the mode with the most n-ND content:
 its n-ND sidebands at f -+ n Omega_b (forward / backward wave)."""
+
 from __future__ import annotations
 
 import json
@@ -30,8 +31,15 @@ from ..assembly.rotor_stator import (  # noqa: E402
 __all__ = ["run_rotor_stator"]
 
 
-def run_rotor_stator(scenario, out_dir, n: int = 6, k_max: float = 8e9, points: int = 161,
-                     observer_hz: float = 10.0, impulse_angle_deg: float = 7.5) -> dict:
+def run_rotor_stator(
+    scenario,
+    out_dir,
+    n: int = 6,
+    k_max: float = 8e9,
+    points: int = 161,
+    observer_hz: float = 10.0,
+    impulse_angle_deg: float = 7.5,
+) -> dict:
     """Write ``rotor_stator.json`` and the plots for ``n``-ND waves into ``out_dir``; the
     impulse acts at the rim at ``impulse_angle_deg`` (thesis Sec. 2.3.4: 7.5 deg).
 
@@ -68,15 +76,28 @@ def run_rotor_stator(scenario, out_dir, n: int = 6, k_max: float = 8e9, points: 
         k, defect, f = pure_wave_stiffness(disc, sub, speed, n, direction, bracket=(0.0, k_max))
         pure[direction] = {"stiffness_N_per_m": k, "defect": defect, "frequency_hz": f}
     observer = _observer_case(disc, sub, speed, n, observer_hz, impulse_angle_deg)
-    report = {"scenario": scenario.name, "n": n, "speed_rad_per_s": speed,
-              "subsystem": {"mass": sub.mass, "stiffness": sub.stiffness, "damping": sub.damping},
-              "pure_wave_stiffness": pure, "observer_hz": observer_hz,
-              "observer": {k: v for k, v in observer.items() if k != "signals"}}
-    case = (f"m = {sub.mass:g} kg, k = {sub.stiffness / 1e9:.3g} GN/m, c = {sub.damping:g} Ns/m, "
-            f"disc at {speed * 60 / (2 * np.pi):g} rev/min")
+    report = {
+        "scenario": scenario.name,
+        "n": n,
+        "speed_rad_per_s": speed,
+        "subsystem": {"mass": sub.mass, "stiffness": sub.stiffness, "damping": sub.damping},
+        "pure_wave_stiffness": pure,
+        "observer_hz": observer_hz,
+        "observer": {k: v for k, v in observer.items() if k != "signals"},
+    }
+    case = (
+        f"m = {sub.mass:g} kg, k = {sub.stiffness / 1e9:.3g} GN/m, c = {sub.damping:g} Ns/m, "
+        f"disc at {speed * 60 / (2 * np.pi):g} rev/min"
+    )
     with atomic_folder(out_dir) as tmp:
-        _plot_sweeps(sweeps, pure, n, speed, tmp / "fig2_7_frequencies.png",
-                     f"{scenario.name}: m = {sub.mass:g} kg, c = {sub.damping:g} Ns/m")
+        _plot_sweeps(
+            sweeps,
+            pure,
+            n,
+            speed,
+            tmp / "fig2_7_frequencies.png",
+            f"{scenario.name}: m = {sub.mass:g} kg, c = {sub.damping:g} Ns/m",
+        )
         _plot_observer(observer, tmp / "fig2_11_observer.png", f"{scenario.name}: {case}")
         (tmp / "rotor_stator.json").write_text(json.dumps(report, indent=2, default=json_default))
     return report
@@ -90,8 +111,10 @@ def _observer_case(disc, sub, speed, n, observer_hz, impulse_angle_deg) -> dict:
     t, w_s = impulse_response(disc, sub, speed, force_point=force, observer_speed=0.0, duration=0.5)
     _, w_b = impulse_response(disc, sub, speed, force_point=force, observer_speed=ob, duration=0.5)
     md = eigen(disc, sub, speed)
-    share = [sum(wave_content(disc, md.vectors[:, j], n)[:2]) / wave_content(disc, md.vectors[:, j], n)[2]
-             for j in range(md.vectors.shape[1])]
+    share = [
+        sum(wave_content(disc, md.vectors[:, j], n)[:2]) / wave_content(disc, md.vectors[:, j], n)[2]
+        for j in range(md.vectors.shape[1])
+    ]
     j = int(np.argmax(share))
     f_mode = float(md.frequencies_hz[j])
     fwd, bwd = observer_sidebands(f_mode, n, ob)
@@ -101,12 +124,18 @@ def _observer_case(disc, sub, speed, n, observer_hz, impulse_angle_deg) -> dict:
         sel = np.nonzero(np.abs(fr - fk) <= 3.0)[0]
         peaks.append(float(fr[sel[np.argmax(y[sel])]]))
     F, B, _ = wave_content(disc, md.vectors[:, j], n, radius=disc.outer_radius)
-    return {"impulse_angle_deg": impulse_angle_deg, "observer_hz": observer_hz, "mode_number": j + 1,
-            "mode_frequency_hz": f_mode, "mode_nd_share": float(share[j]),
-            "sidebands_hz": {"forward": fwd, "backward": bwd},
-            "sideband_peaks_hz": {"forward": peaks[0], "backward": peaks[1]},
-            "forward_over_backward_amplitude": float(np.sqrt(F / B)) if B > 0 else None,
-            "n": n, "signals": (t, w_s, w_b)}
+    return {
+        "impulse_angle_deg": impulse_angle_deg,
+        "observer_hz": observer_hz,
+        "mode_number": j + 1,
+        "mode_frequency_hz": f_mode,
+        "mode_nd_share": float(share[j]),
+        "sidebands_hz": {"forward": fwd, "backward": bwd},
+        "sideband_peaks_hz": {"forward": peaks[0], "backward": peaks[1]},
+        "forward_over_backward_amplitude": float(np.sqrt(F / B)) if B > 0 else None,
+        "n": n,
+        "signals": (t, w_s, w_b),
+    }
 
 
 def _plot_sweeps(sweeps, pure, n, speed, path: Path, name: str) -> None:
@@ -125,8 +154,16 @@ def _plot_sweeps(sweeps, pure, n, speed, path: Path, name: str) -> None:
         a.set(xlabel="subsystem stiffness k [GN/m]", title=f"{n}ND region, {title}", ylim=(lo, hi))
     for d, mk in (("forward", "x"), ("backward", "o")):  # thesis Fig. 2.8: cross forward, circle backward
         p = pure[d]
-        ax[1].plot(p["stiffness_N_per_m"] / 1e9, p["frequency_hz"], mk, color="k", ms=10, mew=1.5, mfc="none",
-                   label=f"pure {d} wave, k = {p['stiffness_N_per_m'] / 1e9:.3f} GN/m")
+        ax[1].plot(
+            p["stiffness_N_per_m"] / 1e9,
+            p["frequency_hz"],
+            mk,
+            color="k",
+            ms=10,
+            mew=1.5,
+            mfc="none",
+            label=f"pure {d} wave, k = {p['stiffness_N_per_m'] / 1e9:.3f} GN/m",
+        )
     ax[0].set_ylabel("natural frequency [Hz]")
     ax[1].legend(fontsize=8, loc="lower right")
     fig.colorbar(sc, ax=ax, label=f"{n}ND wave index (+1 forward, -1 backward)")
@@ -152,8 +189,10 @@ def _plot_observer(obs: dict, path: Path, title: str) -> None:
     for key, ls in (("forward", "--"), ("backward", "-.")):
         ax[1].axvline(sb[key], color="k", ls=ls, lw=0.8, label=f"{n}ND {key} wave: {sb[key]:.1f} Hz")
     ax[0].set_title(f"(a) impulse at r = a, theta_S = {obs['impulse_angle_deg']:g} deg (after thesis Fig. 2.11)")
-    ax[1].set_title(f"(b) close-up of mode {obs['mode_number']}, the largest {n}ND share "
-                    f"({100 * obs['mode_nd_share']:.0f} %): sidebands {2 * n * ob:g} Hz apart (after Fig. 2.12)")
+    ax[1].set_title(
+        f"(b) close-up of mode {obs['mode_number']}, the largest {n}ND share "
+        f"({100 * obs['mode_nd_share']:.0f} %): sidebands {2 * n * ob:g} Hz apart (after Fig. 2.12)"
+    )
     for a in ax:
         a.legend(fontsize=8, loc="upper right")
     fig.suptitle(title)

@@ -2,6 +2,7 @@
 at each speed, the limit-cycle amplitude against the speed) and the prediction column of
 Fig. 7.20 (the disc's out-of-plane velocity at the contact point, a window of the limit cycle
 at each speed on one scale)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -31,6 +32,7 @@ def plot_speed_study(series, rows, path: Path, title: str) -> Path:
         The PNG written.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -99,6 +101,7 @@ def plot_fig7_20(series, rows, path: Path, title: str, window: float = 0.02) -> 
         The PNG written.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -118,8 +121,10 @@ def plot_fig7_20(series, rows, path: Path, title: str, window: float = 0.02) -> 
             note += ", contact lost"
         ax.set_title(f"\u03a9 = {rpm:g} rev/min: {note}", fontsize=9)
     axes[-1, 0].set_xlabel(f"time in the last {window * 1e3:g} ms of the run [ms]")
-    fig.suptitle(f"{title}: disc out-of-plane velocity at the contact point\n"
-                 "(prediction column of thesis Fig. 7.20)", fontsize=10)
+    fig.suptitle(
+        f"{title}: disc out-of-plane velocity at the contact point\n(prediction column of thesis Fig. 7.20)",
+        fontsize=10,
+    )
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)

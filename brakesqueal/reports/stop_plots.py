@@ -1,5 +1,6 @@
 """Figures of a braking stop (``brakesqueal stop``): speed, torque, squeal level and
 frequency against time and against disc speed."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -30,6 +31,7 @@ def plot_stop(cols: dict, out: Path, name: str) -> list[Path]:
         stop_time.png and stop_speed.png.
     """
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -56,8 +58,7 @@ def plot_stop(cols: dict, out: Path, name: str) -> list[Path]:
     fig.savefig(paths[0], dpi=110)
     plt.close(fig)
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for mask, colour, label in ((lost, "tab:red", "contact lost during the step"),
-                                (~lost, "tab:blue", "in contact")):
+    for mask, colour, label in ((lost, "tab:red", "contact lost during the step"), (~lost, "tab:blue", "in contact")):
         ax[0].plot(rpm[mask], level[mask], ".", ms=1.5, color=colour, label=label)
         ax[1].plot(rpm[mask], freq[mask], ".", ms=1.5, color=colour)
     ax[0].set_ylabel("level [dB re 1e-9 m/s]")

@@ -11,6 +11,7 @@
 * several contact locations (Fig. 4.23): ``locations.png``, (a) squeal frequency and
   (b) largest positive real part against the parameter, one series per location.
 """
+
 from __future__ import annotations
 
 import textwrap
@@ -26,9 +27,12 @@ from .labels import DISPLAY, axis_label, display  # noqa: E402
 
 __all__ = ["plot_map", "plot_sweep", "plot_locations"]
 
-_EVENT_STYLE = {"lock_in": ("tab:red", ":", "lock-in"), "lock_out": ("tab:blue", ":", "lock-out"),
-                "onset": ("tab:purple", "--", "onset without lock-in"),
-                "restabilisation": ("tab:green", "--", "restabilisation without lock-out")}
+_EVENT_STYLE = {
+    "lock_in": ("tab:red", ":", "lock-in"),
+    "lock_out": ("tab:blue", ":", "lock-out"),
+    "onset": ("tab:purple", "--", "onset without lock-in"),
+    "restabilisation": ("tab:green", "--", "restabilisation without lock-out"),
+}
 
 
 def _colours(shown) -> dict:
@@ -51,7 +55,7 @@ def _track_names(labels, shown) -> dict:
 
 def _slice_lines(ax, summary, sx, sy):
     for sl in summary.get("slices", []):
-        (name, value), = sl["at"].items()
+        ((name, value),) = sl["at"].items()
         if name == summary["grid"]["x"]["name"]:
             ax.axvline(value * sx, color="tab:red", ls="--", lw=1.2)
         else:
@@ -83,10 +87,20 @@ def plot_map(res, summary: dict, folder: Path, title: str = "") -> list[str]:
     band = summary["band_hz"]
     bt = f" ({band[0]:g}-{band[1]:g} Hz)" if band else ""
     fig, axs = plt.subplots(1, 2, figsize=(13, 5.2), constrained_layout=True)
-    panels = (("(a) predicted squeal frequencies" + bt, res.squeal_frequency_hz, "viridis",
-               "frequency of the most unstable mode [Hz]"),
-              ("(b) real parts of the eigenvalues (positive values only)", np.where(unst, res.max_growth_rate, np.nan),
-               "magma_r", "largest Re(lambda) > 0 [1/s]"))
+    panels = (
+        (
+            "(a) predicted squeal frequencies" + bt,
+            res.squeal_frequency_hz,
+            "viridis",
+            "frequency of the most unstable mode [Hz]",
+        ),
+        (
+            "(b) real parts of the eigenvalues (positive values only)",
+            np.where(unst, res.max_growth_rate, np.nan),
+            "magma_r",
+            "largest Re(lambda) > 0 [1/s]",
+        ),
+    )
     for ax, (name, Z, cmap, clabel) in zip(axs, panels):
         ax.set_facecolor("white")
         if np.isfinite(Z).any():
@@ -99,8 +113,16 @@ def plot_map(res, summary: dict, folder: Path, title: str = "") -> list[str]:
         _slice_lines(ax, summary, sx, sy)
         g = summary.get("max_growth_rate")
         if g:
-            ax.plot(g[xn] * sx, g[yn] * sy, "c*", ms=12, mec="k", clip_on=False, zorder=5,
-                    label=f"max Re = {g['value_per_s']:.3g} 1/s at {g['frequency_hz']:.0f} Hz")
+            ax.plot(
+                g[xn] * sx,
+                g[yn] * sy,
+                "c*",
+                ms=12,
+                mec="k",
+                clip_on=False,
+                zorder=5,
+                label=f"max Re = {g['value_per_s']:.3g} 1/s at {g['frequency_hz']:.0f} Hz",
+            )
             ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
         ax.set_xlim(X[0], X[-1])
         ax.set_ylim(Y[0], Y[-1])
@@ -138,8 +160,10 @@ def _plot_surfaces(res, summary, path: Path, title: str) -> str:
     ax.set_xlabel(axis_label(xn))
     ax.set_ylabel(axis_label(yn))
     ax.set_zlabel("frequency [Hz]")
-    ax.set_title("(a) natural frequencies of the tracked modes\n(labelled by their dominant DOF at the first "
-                 "grid point)", fontsize=10)
+    ax.set_title(
+        "(a) natural frequencies of the tracked modes\n(labelled by their dominant DOF at the first grid point)",
+        fontsize=10,
+    )
     ax.legend(fontsize=8, loc="upper left")
     ax = fig.add_subplot(1, 2, 2, projection="3d")
     for t in keep:
@@ -180,8 +204,10 @@ def _draw_events(a, b, sl: dict, xs: np.ndarray, sc: float, limits: tuple) -> No
     its lower and upper frequency and their pad)."""
     lo, hi, pad = limits
     seen = set()
-    events = sorted(sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"]
-                    + sl["restabilisations_without_lock_out"], key=lambda e: e["value"])
+    events = sorted(
+        sl["lock_ins"] + sl["lock_outs"] + sl["onsets_without_lock_in"] + sl["restabilisations_without_lock_out"],
+        key=lambda e: e["value"],
+    )
     levels = _label_levels([(e["value"] * sc - xs[0]) / max(xs[-1] - xs[0], 1e-300) for e in events])
     if events:
         a.set_ylim(lo - pad, hi + pad * (1.0 + 0.9 * max(levels)))
@@ -189,10 +215,18 @@ def _draw_events(a, b, sl: dict, xs: np.ndarray, sc: float, limits: tuple) -> No
         colr, ls, lab = _EVENT_STYLE[e["kind"]]
         a.axvline(e["value"] * sc, color=colr, ls=ls, lw=1.3, label=None if lab in seen else lab)
         seen.add(lab)
-        a.annotate(f"{e['value'] * sc:.4g}", (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
-                   xycoords=a.get_xaxis_transform(), color=colr, fontsize=8, ha="left", va="center", xytext=(2, 0),
-                   textcoords="offset points",
-                   bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+        a.annotate(
+            f"{e['value'] * sc:.4g}",
+            (e["value"] * sc, 1.0 - 0.045 * (lev + 0.6)),
+            xycoords=a.get_xaxis_transform(),
+            color=colr,
+            fontsize=8,
+            ha="left",
+            va="center",
+            xytext=(2, 0),
+            textcoords="offset points",
+            bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
+        )
         b.plot([0.0], [e["frequency_hz"]], "*", ms=11, color=colr, mec="k", zorder=5)
 
 
@@ -246,14 +280,23 @@ def plot_sweep(tracks, res, sl: dict, path: Path, title: str = "") -> str:
     a.set_xlabel(axis_label(name))
     a.set_ylabel("natural frequency [Hz]")
     a.set_title("(a) natural frequencies (thick: unstable)", fontsize=10)
-    a.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=4, framealpha=0.9,
-             title="tracks, named at the sweep's start", title_fontsize=8)
+    a.legend(
+        fontsize=8,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.12),
+        ncol=4,
+        framealpha=0.9,
+        title="tracks, named at the sweep's start",
+        title_fontsize=8,
+    )
     _complex_plane_labels(b, tracks, rs[:, shown])
     at = ", ".join(display(k, v) for k, v in sl["at"].items())
-    fixed = ", ".join(display(k, v) for k, v in res.values.items() if v is not None and k in DISPLAY
-                      and k not in sl["at"])
-    fig.suptitle(f"{_wrap(title)}\n{'slice at ' + at + '; ' if at else ''}{fixed}, contact at {sl['location']}",
-                 fontsize=10)
+    fixed = ", ".join(
+        display(k, v) for k, v in res.values.items() if v is not None and k in DISPLAY and k not in sl["at"]
+    )
+    fig.suptitle(
+        f"{_wrap(title)}\n{'slice at ' + at + '; ' if at else ''}{fixed}, contact at {sl['location']}", fontsize=10
+    )
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path.name
@@ -285,8 +328,11 @@ def _complex_plane_labels(b, tracks, rs) -> None:
         b.set_xlim(-1.1 * rmax, 1.1 * rmax)
     b.set_xlabel("Re(lambda) [1/s]")
     b.set_ylabel("Im(lambda) / 2 pi [Hz]")
-    b.set_title(f"(b) eigenvalues on the complex plane (thick: unstable)\no: {display(name, tracks.values[0])}, "
-                f"square: {display(name, tracks.values[-1])}, *: events", fontsize=10)
+    b.set_title(
+        f"(b) eigenvalues on the complex plane (thick: unstable)\no: {display(name, tracks.values[0])}, "
+        f"square: {display(name, tracks.values[-1])}, *: events",
+        fontsize=10,
+    )
 
 
 def plot_locations(results: list, maps: list, path: Path, title: str = "") -> str:
@@ -322,8 +368,11 @@ def plot_locations(results: list, maps: list, path: Path, title: str = "") -> st
         axs[1].plot(xs, g, markers[k % 4] + "-", ms=3, lw=0.8, label=lab, color=f"C{k}")
     for ax in axs:
         ax.axvline(0.0, color="k", lw=0.6)
-        ax.set_xlabel(axis_label(maps[0].x_name) + "  (> 0 leaning, < 0 digging)" if maps[0].x_name ==
-                      "inclination_deg" else axis_label(maps[0].x_name))
+        ax.set_xlabel(
+            axis_label(maps[0].x_name) + "  (> 0 leaning, < 0 digging)"
+            if maps[0].x_name == "inclination_deg"
+            else axis_label(maps[0].x_name)
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         ax.set_xlim(maps[0].x_values[0] * DISPLAY[maps[0].x_name][1], maps[0].x_values[-1] * DISPLAY[maps[0].x_name][1])

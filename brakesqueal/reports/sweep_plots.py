@@ -1,5 +1,6 @@
 """Figures of a sweep (:mod:`brakesqueal.studies.sweep.run`): distributions, sensitivity, 1-axis
 mode curves and 2-axis maps. Every function takes plain arrays and writes one PNG."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,15 +9,21 @@ import numpy as np
 
 __all__ = ["plot_distributions", "plot_sensitivity", "plot_modes_along", "plot_map"]
 
-_UNITS = {"growth_rate_per_s": "growth rate Re(lambda) [1/s]", "frequency_hz": "frequency [Hz]",
-          "limit_cycle_amplitude": "limit-cycle amplitude [m/s]", "squeal_frequency_hz": "squeal frequency [Hz]",
-          "vibration_level_db": "vibration level, last 20 % [dB re 1e-9 m/s]"}
+_UNITS = {
+    "growth_rate_per_s": "growth rate Re(lambda) [1/s]",
+    "frequency_hz": "frequency [Hz]",
+    "limit_cycle_amplitude": "limit-cycle amplitude [m/s]",
+    "squeal_frequency_hz": "squeal frequency [Hz]",
+    "vibration_level_db": "vibration level, last 20 % [dB re 1e-9 m/s]",
+}
 
 
 def _plt():
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -24,8 +31,9 @@ def _label(name: str) -> str:
     return _UNITS.get(name, name)
 
 
-def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, propensity: dict, path: Path,
-                       title: str) -> Path:
+def plot_distributions(
+    columns: dict[str, np.ndarray], squeal: np.ndarray, propensity: dict, path: Path, title: str
+) -> Path:
     """Histograms of each column (finite values), squealing points stacked in red.
 
     Parameters
@@ -53,8 +61,13 @@ def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, prope
         v = columns[name]
         fin = np.isfinite(v)
         bins = np.histogram_bin_edges(v[fin], bins=min(40, max(5, int(np.sqrt(fin.sum())))))
-        ax.hist([v[fin & ~squeal], v[fin & squeal]], bins=bins, stacked=True, color=["C0", "C3"],
-                label=["no squeal", "squeal"])
+        ax.hist(
+            [v[fin & ~squeal], v[fin & squeal]],
+            bins=bins,
+            stacked=True,
+            color=["C0", "C3"],
+            label=["no squeal", "squeal"],
+        )
         if name == "growth_rate_per_s":
             ax.axvline(0.0, color="k", lw=0.8)
         ax.set_xlabel(_label(name))
@@ -63,16 +76,20 @@ def plot_distributions(columns: dict[str, np.ndarray], squeal: np.ndarray, prope
     p = propensity
     if p["propensity"] is not None:
         lo, hi = p["wilson_interval"]
-        fig.suptitle(f"{title}\nsqueal propensity {p['squealing']}/{p['points']} = {p['propensity']:.3f} "
-                     f"(95 % Wilson interval {lo:.3f}-{hi:.3f})", fontsize=9)
+        fig.suptitle(
+            f"{title}\nsqueal propensity {p['squealing']}/{p['points']} = {p['propensity']:.3f} "
+            f"(95 % Wilson interval {lo:.3f}-{hi:.3f})",
+            fontsize=9,
+        )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def plot_sensitivity(samples: dict[str, np.ndarray], y: np.ndarray, target: str, rho: dict, sobol: dict | None,
-                     path: Path, title: str) -> Path:
+def plot_sensitivity(
+    samples: dict[str, np.ndarray], y: np.ndarray, target: str, rho: dict, sobol: dict | None, path: Path, title: str
+) -> Path:
     """Scatter of ``target`` against each axis (Spearman rho in the title) and a bar chart of
     |rho| (and Sobol S_i, S_Ti when given).
 
@@ -126,8 +143,17 @@ def plot_sensitivity(samples: dict[str, np.ndarray], y: np.ndarray, target: str,
     return path
 
 
-def plot_modes_along(key: str, x: np.ndarray, freqs: list, growth: list, labels: list, worst_f: np.ndarray,
-                     worst_g: np.ndarray, path: Path, title: str) -> Path:
+def plot_modes_along(
+    key: str,
+    x: np.ndarray,
+    freqs: list,
+    growth: list,
+    labels: list,
+    worst_f: np.ndarray,
+    worst_g: np.ndarray,
+    path: Path,
+    title: str,
+) -> Path:
     """Frequency and growth rate of every mode in the band against one axis, coloured by the
     mode's largest coordinate; the least stable mode in black.
 
@@ -181,8 +207,18 @@ def plot_modes_along(key: str, x: np.ndarray, freqs: list, growth: list, labels:
     return path
 
 
-def plot_map(xkey: str, x: np.ndarray, ykey: str, y: np.ndarray, z: np.ndarray, zname: str, path: Path, title: str,
-             marks: np.ndarray | None = None, mark_label: str = "") -> Path:
+def plot_map(
+    xkey: str,
+    x: np.ndarray,
+    ykey: str,
+    y: np.ndarray,
+    z: np.ndarray,
+    zname: str,
+    path: Path,
+    title: str,
+    marks: np.ndarray | None = None,
+    mark_label: str = "",
+) -> Path:
     """``z`` (shape (len(x), len(y))) over the two axes; the zero contour for a growth rate;
     ``marks``: boolean grid of points drawn with an x (e.g. contact lost).
 

@@ -20,6 +20,7 @@ Sections (unknown sections and keys refused, every value checked against its par
 
 Keys may carry a ``source`` text only as TOML comments; the scenario states its sources there.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -43,38 +44,94 @@ from ..modal.uff import read_uff
 from ..schema import Param, ParamTable
 from .parse import parse_section, read_toml
 
-__all__ = ["DiscBrakeScenario", "load_disc_brake_scenario", "parse_disc_brake_scenario", "SECTIONS",
-           "ANALYSIS_PARAMS"]
+__all__ = ["DiscBrakeScenario", "load_disc_brake_scenario", "parse_disc_brake_scenario", "SECTIONS", "ANALYSIS_PARAMS"]
 
 MAX_MAP_POINTS = 400  # points along one map axis (scope guard: a 400 x 400 map is ~1e5 eigen-solutions)
-ANALYSIS_PARAMS = ParamTable("analysis", (
-    Param("mu", 0.0, "-", 0.0, 10.0, doc="Friction coefficient of the CEA (0: mu(V = 1) of the friction law)",
-          source="MU_MAX (components/friction.py)"),
-    Param("rotation", True, kind="bool", doc="Include the disc's rotation terms at the drive speed"),
-    Param("with_friction_slope", False, kind="bool", doc="Include the friction law's P0 dmu/dV term"),
-    Param("mu_range", (0.0, 0.8, 41), kind="array", length=3, doc="[lo, hi, count] of the mu axis of the maps"),
-    Param("pressure_range", (0.2e6, 4e6, 20), kind="array", length=3,
-          doc="[lo, hi, count] of the pressure axis [Pa] of the pressure x mu map"),
-    Param("stiffness_scales", (0.25, 4.0, 17), kind="array", length=3,
-          doc="[lo, hi, count] (log-spaced) of the factor on the contact stiffness per area (stiffness x mu map)"),
-    Param("pad_modulus_scales", (0.5, 2.0, 5), kind="array", length=3,
-          doc="[lo, hi, count] (log-spaced) of the factor on the friction material's Young's modulus "
-          "(pad stiffness x mu map; the pads' FE solved again at each)"),
-    Param("plot_modes", 4, kind="int", lo=0, hi=20, doc="Unstable modes drawn (largest growth rate first)",
-          source="scope guard"),
-    Param("band_hz", (0.0, 12000.0), kind="array", length=2, doc="Frequency band of the lock-in plot [Hz]"),
-))
+ANALYSIS_PARAMS = ParamTable(
+    "analysis",
+    (
+        Param(
+            "mu",
+            0.0,
+            "-",
+            0.0,
+            10.0,
+            doc="Friction coefficient of the CEA (0: mu(V = 1) of the friction law)",
+            source="MU_MAX (components/friction.py)",
+        ),
+        Param("rotation", True, kind="bool", doc="Include the disc's rotation terms at the drive speed"),
+        Param("with_friction_slope", False, kind="bool", doc="Include the friction law's P0 dmu/dV term"),
+        Param("mu_range", (0.0, 0.8, 41), kind="array", length=3, doc="[lo, hi, count] of the mu axis of the maps"),
+        Param(
+            "pressure_range",
+            (0.2e6, 4e6, 20),
+            kind="array",
+            length=3,
+            doc="[lo, hi, count] of the pressure axis [Pa] of the pressure x mu map",
+        ),
+        Param(
+            "stiffness_scales",
+            (0.25, 4.0, 17),
+            kind="array",
+            length=3,
+            doc="[lo, hi, count] (log-spaced) of the factor on the contact stiffness per area (stiffness x mu map)",
+        ),
+        Param(
+            "pad_modulus_scales",
+            (0.5, 2.0, 5),
+            kind="array",
+            length=3,
+            doc="[lo, hi, count] (log-spaced) of the factor on the friction material's Young's modulus "
+            "(pad stiffness x mu map; the pads' FE solved again at each)",
+        ),
+        Param(
+            "plot_modes",
+            4,
+            kind="int",
+            lo=0,
+            hi=20,
+            doc="Unstable modes drawn (largest growth rate first)",
+            source="scope guard",
+        ),
+        Param("band_hz", (0.0, 12000.0), kind="array", length=2, doc="Frequency band of the lock-in plot [Hz]"),
+    ),
+)
 SECTIONS = {
-    "disc": DISC_PARAMS + ParamTable("disc", (
-        Param("tangential_coupling", True, kind="bool",
-              doc="In-plane surface motion of the disc faces (Kirchhoff thickness rotation) at the contact"),)),
+    "disc": DISC_PARAMS
+    + ParamTable(
+        "disc",
+        (
+            Param(
+                "tangential_coupling",
+                True,
+                kind="bool",
+                doc="In-plane surface motion of the disc faces (Kirchhoff thickness rotation) at the contact",
+            ),
+        ),
+    ),
     "pad": PAD_PARAMS,
     "material": MATERIAL_PARAMS,
     "support": SUPPORT_PARAMS,
-    "contact": AREA_CONTACT_PARAMS + ParamTable("contact", (
-        Param("friction_law", "constant", kind="choice", choices=tuple(FRICTION_LAWS), doc="Friction law mu(V)"),)),
-    "load": ParamTable("load", (Param("pressure", 1e6, "Pa", 0.0, 1e8, doc="Hydraulic brake pressure",
-                                      sign="nonnegative", source="scope guard: 1000 bar"),)),
+    "contact": AREA_CONTACT_PARAMS
+    + ParamTable(
+        "contact",
+        (Param("friction_law", "constant", kind="choice", choices=tuple(FRICTION_LAWS), doc="Friction law mu(V)"),),
+    ),
+    "load": ParamTable(
+        "load",
+        (
+            Param(
+                "pressure",
+                1e6,
+                "Pa",
+                0.0,
+                1e8,
+                doc="Hydraulic brake pressure",
+                sign="nonnegative",
+                source="scope guard: 1000 bar",
+            ),
+        ),
+    ),
     "drive": DRIVE_PARAMS.select("speed_rpm"),
     "analysis": ANALYSIS_PARAMS,
 }
@@ -87,14 +144,25 @@ def _section_class(name: str, table: ParamTable, extra: tuple = ()):
     return cls
 
 
-_CLASSES = {sec: _section_class(sec, t, (("friction", object, field(default_factory=dict)),) if sec == "contact"
-                                else (("friction_material", object, field(default_factory=dict)),
-                                      ("backplate_material", object, field(default_factory=dict)),
-                                      ("outline", object, field(default=())),
-                                      ("modal_file_outboard", object, field(default="")),
-                                      ("modal_file_inboard", object, field(default=""))) if sec == "pad"
-                                else ())
-            for sec, t in SECTIONS.items() if sec != "material"}
+_CLASSES = {
+    sec: _section_class(
+        sec,
+        t,
+        (("friction", object, field(default_factory=dict)),)
+        if sec == "contact"
+        else (
+            ("friction_material", object, field(default_factory=dict)),
+            ("backplate_material", object, field(default_factory=dict)),
+            ("outline", object, field(default=())),
+            ("modal_file_outboard", object, field(default="")),
+            ("modal_file_inboard", object, field(default="")),
+        )
+        if sec == "pad"
+        else (),
+    )
+    for sec, t in SECTIONS.items()
+    if sec != "material"
+}
 
 
 def _material(key: str, value) -> dict:
@@ -149,8 +217,13 @@ class DiscBrakeScenario:
         plate = AnnularPlate(*(getattr(d, k) for k in PLATE_PARAMS.names))
         return Disc.from_plate(plate, d.max_frequency, d.damping_ratio)
 
-    def build_pads(self, radial_elements: int | None = None, angular_elements: int | None = None,
-                   max_frequency: float | None = None, modulus_scale: float = 1.0) -> tuple[Pad, Pad]:
+    def build_pads(
+        self,
+        radial_elements: int | None = None,
+        angular_elements: int | None = None,
+        max_frequency: float | None = None,
+        modulus_scale: float = 1.0,
+    ) -> tuple[Pad, Pad]:
         """(outboard, inboard) FE pads; the mesh density, truncation and a factor on the friction
         material's Young's modulus may be given (studies)."""
         p = self.get("pad")
@@ -176,8 +249,10 @@ class DiscBrakeScenario:
         p, h = self.get("pad"), self.get("disc").thickness
         inboard, outboard = caliper_supports(dataclasses.asdict(self.get("support")))
         pads = []
-        for key, face, sup, nm in (("modal_file_outboard", 1, outboard, "outboard"),
-                                   ("modal_file_inboard", -1, inboard, "inboard")):
+        for key, face, sup, nm in (
+            ("modal_file_outboard", 1, outboard, "outboard"),
+            ("modal_file_inboard", -1, inboard, "inboard"),
+        ):
             path = Path(getattr(p, key))
             data = read_uff(path if path.is_absolute() else Path(self.base_dir) / path)
             keep = data.frequencies_hz <= p.max_frequency
@@ -196,8 +271,14 @@ class DiscBrakeScenario:
         """The :class:`DiscBrake` of the file (``pads``, ``disc``: prebuilt ones, e.g. of a study)."""
         pads = self.build_pads() if pads is None else pads
         disc = self.build_disc() if disc is None else disc
-        return DiscBrake(disc, pads, self.build_contact(), self.clamp_force(),
-                         ConstantSpeed(self.get("drive").speed_rpm), self.get("disc").tangential_coupling)
+        return DiscBrake(
+            disc,
+            pads,
+            self.build_contact(),
+            self.clamp_force(),
+            ConstantSpeed(self.get("drive").speed_rpm),
+            self.get("disc").tangential_coupling,
+        )
 
     @property
     def speed(self) -> float:
@@ -207,9 +288,12 @@ class DiscBrakeScenario:
         """An [analysis] axis [lo, hi, count] as values."""
         lo, hi, cnt = getattr(self.get("analysis"), key)
         if not (float(cnt).is_integer() and 1 <= cnt <= MAX_MAP_POINTS) or not 0 <= lo <= hi or (log and lo <= 0):
-            raise ParameterError(f"analysis.{key}", (lo, hi, cnt),
-                                 f"must be [lo, hi, count] with 0 {'<' if log else '<='} lo <= hi and an integer "
-                                 f"count in [1, {MAX_MAP_POINTS}]")
+            raise ParameterError(
+                f"analysis.{key}",
+                (lo, hi, cnt),
+                f"must be [lo, hi, count] with 0 {'<' if log else '<='} lo <= hi and an integer "
+                f"count in [1, {MAX_MAP_POINTS}]",
+            )
         return np.geomspace(lo, hi, int(cnt)) if log else np.linspace(lo, hi, int(cnt))
 
 
@@ -231,18 +315,29 @@ def parse_disc_brake_scenario(data: dict, base_dir: str = ".") -> DiscBrakeScena
     for key in data:
         if key not in allowed:
             raise ParameterError(key, data[key], "unknown section or key; allowed: " + ", ".join(sorted(allowed)))
-    nested = {"contact": {"friction": _friction},
-              "pad": {"friction_material": _material, "backplate_material": _material, "outline": _outline,
-                      "modal_file_outboard": _text, "modal_file_inboard": _text}}
-    secs = {sec: parse_section(sec, cls, data.get(sec, {}), nested.get(sec), SECTIONS[sec])
-            for sec, cls in _CLASSES.items()}
+    nested = {
+        "contact": {"friction": _friction},
+        "pad": {
+            "friction_material": _material,
+            "backplate_material": _material,
+            "outline": _outline,
+            "modal_file_outboard": _text,
+            "modal_file_inboard": _text,
+        },
+    }
+    secs = {
+        sec: parse_section(sec, cls, data.get(sec, {}), nested.get(sec), SECTIONS[sec]) for sec, cls in _CLASSES.items()
+    }
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ParameterError(key, data[key], "must be a string")
     sc = DiscBrakeScenario(data.get("name", "disc_brake"), data.get("description", ""), secs, base_dir)
     if bool(secs["pad"].modal_file_outboard) != bool(secs["pad"].modal_file_inboard):
-        raise ParameterError("pad.modal_file_inboard", secs["pad"].modal_file_inboard,
-                             "give both modal_file_outboard and modal_file_inboard, or neither (FE pads)")
+        raise ParameterError(
+            "pad.modal_file_inboard",
+            secs["pad"].modal_file_inboard,
+            "give both modal_file_outboard and modal_file_inboard, or neither (FE pads)",
+        )
     sc.build_contact()  # friction-law parameters checked now
     for key in ("mu_range", "pressure_range"):
         sc.axis(key)
@@ -250,9 +345,12 @@ def parse_disc_brake_scenario(data: dict, base_dir: str = ".") -> DiscBrakeScena
     sc.axis("pad_modulus_scales", log=True)
     d, p = secs["disc"], secs["pad"]
     if p.inner_radius < d.inner_radius or p.outer_radius > d.outer_radius:
-        raise ParameterError("pad.outer_radius", p.outer_radius,
-                             f"the pad [{p.inner_radius:g}, {p.outer_radius:g}] m must lie on the disc "
-                             f"[{d.inner_radius:g}, {d.outer_radius:g}] m")
+        raise ParameterError(
+            "pad.outer_radius",
+            p.outer_radius,
+            f"the pad [{p.inner_radius:g}, {p.outer_radius:g}] m must lie on the disc "
+            f"[{d.inner_radius:g}, {d.outer_radius:g}] m",
+        )
     return sc
 
 

@@ -7,6 +7,7 @@ value and what is allowed: types and ranges come from each key's
 :class:`~brakesqueal.schema.Param` (:data:`~brakesqueal.scenario.spec.SECTIONS`), the
 cross-checks that need several keys are done here. Schema: ``scenarios/README.md``.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -25,12 +26,22 @@ from .spec import _SPECS, SECTIONS, MistuningSpec, Scenario
 
 __all__ = ["read_toml", "load_scenario", "parse_scenario", "check_value", "parse_section"]
 
-_TOP = ParamTable("", (Param("name", "scenario", kind="str", doc="Name of the scenario"),
-                       Param("description", "", kind="str", doc="What it computes")))
+_TOP = ParamTable(
+    "",
+    (
+        Param("name", "scenario", kind="str", doc="Name of the scenario"),
+        Param("description", "", kind="str", doc="What it computes"),
+    ),
+)
 # a [[disc.mistuning]] item: finite numbers here, the ranges checked by MistuningMass (MISTUNING_PARAMS) at build
-_MISTUNING = ParamTable("disc.mistuning", (Param("mass", None, MISTUNING_PARAMS["mass"].unit),
-                                           Param("radius", None, MISTUNING_PARAMS["radius"].unit),
-                                           Param("angle_deg", MistuningSpec.angle_deg, "deg")))
+_MISTUNING = ParamTable(
+    "disc.mistuning",
+    (
+        Param("mass", None, MISTUNING_PARAMS["mass"].unit),
+        Param("radius", None, MISTUNING_PARAMS["radius"].unit),
+        Param("angle_deg", MistuningSpec.angle_deg, "deg"),
+    ),
+)
 _KINDS = {bool: "bool", int: "int", float: "real", str: "str", tuple: "array", list: "array"}
 
 
@@ -182,8 +193,11 @@ def _validate(sc: Scenario) -> None:
     """Cross-checks that need more than one key, done before anything is built."""
     for body, spec in (("disc", sc.disc), ("pin", sc.pin)):
         if spec.model == "fe" and spec.modal_file:
-            raise ParameterError(f"{body}.modal_file", spec.modal_file,
-                                 f"must be empty with {body}.model = 'fe' (the FE model is computed, not read)")
+            raise ParameterError(
+                f"{body}.modal_file",
+                spec.modal_file,
+                f"must be empty with {body}.model = 'fe' (the FE model is computed, not read)",
+            )
     if sc.pin.model == "fe":
         PinModel(sc.pin.length, sc.pin.width, sc.pin.depth, sc.pin.chuck_length)
     for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
@@ -198,10 +212,17 @@ def _validate(sc: Scenario) -> None:
         sc.build_subsystem()
         return
     if not sc.disc.modal_file:  # the contact line must lie on the plate (file discs: checked at build)
-        AnnularPlate(sc.disc.outer_radius, sc.disc.inner_radius, sc.disc.thickness, sc.disc.youngs_modulus,
-                     sc.disc.density, sc.disc.poisson_ratio)
+        AnnularPlate(
+            sc.disc.outer_radius,
+            sc.disc.inner_radius,
+            sc.disc.thickness,
+            sc.disc.youngs_modulus,
+            sc.disc.density,
+            sc.disc.poisson_ratio,
+        )
         ContactLine(sc.contact.nodes, radius=sc.contact.radius).node_radii(
-            sc.pin.depth, sc.disc.inner_radius, sc.disc.outer_radius)
+            sc.pin.depth, sc.disc.inner_radius, sc.disc.outer_radius
+        )
 
 
 def read_toml(path: str | Path) -> dict:

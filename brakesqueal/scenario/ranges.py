@@ -5,6 +5,7 @@ by :func:`~brakesqueal.scenario.parse.parse_section`). Here: the memory estimate
 output before it is allocated, and the static support of a whole pin-on-disc system. Every
 refusal is the one-line :class:`~brakesqueal.errors.ParameterError` naming key, value and range.
 """
+
 from __future__ import annotations
 
 from ..errors import ParameterError, check_memory
@@ -27,8 +28,12 @@ def check_scenario_ranges(sc) -> None:
     """
     s = sc.simulation
     samples = s.stop_time * s.sample_rate + 1.0
-    check_memory("simulation.sample_rate", s.sample_rate, samples * BYTES_PER_SAMPLE,
-                 f"simulation.stop_time x simulation.sample_rate = {samples:.3g} output samples is too many")
+    check_memory(
+        "simulation.sample_rate",
+        s.sample_rate,
+        samples * BYTES_PER_SAMPLE,
+        f"simulation.stop_time x simulation.sample_rate = {samples:.3g} output samples is too many",
+    )
 
 
 def check_static_support(sc) -> None:
@@ -47,7 +52,10 @@ def check_static_support(sc) -> None:
         k_n = 0 under a static load > 0.
     """
     if sc.contact.normal_stiffness_per_length == 0.0 and sc.load.static_load > 0.0:
-        raise ParameterError("contact.normal_stiffness_per_length", sc.contact.normal_stiffness_per_length,
-                             f"must be > 0 N/m^2 under load.static_load = {sc.load.static_load:g} N (the pin "
-                             f"slides freely on its carriage: without contact stiffness there is no static "
-                             f"equilibrium)")
+        raise ParameterError(
+            "contact.normal_stiffness_per_length",
+            sc.contact.normal_stiffness_per_length,
+            f"must be > 0 N/m^2 under load.static_load = {sc.load.static_load:g} N (the pin "
+            f"slides freely on its carriage: without contact stiffness there is no static "
+            f"equilibrium)",
+        )

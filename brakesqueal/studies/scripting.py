@@ -2,6 +2,7 @@
 package root imports them lazily). Each is a thin call of the code the CLI uses; examples:
 ``docs/scripting.md``.
 """
+
 from __future__ import annotations
 
 import copy
@@ -52,8 +53,11 @@ def with_keys(scenario: Scenario, changes: dict) -> Scenario:
             continue
         parts = key.split(".")
         if parts[0] not in full or parts[0] in ("name", "description"):
-            raise ParameterError(key, value, "must start with a section: " + ", ".join(k for k in full if k not in
-                                                                                       ("name", "description")))
+            raise ParameterError(
+                key,
+                value,
+                "must start with a section: " + ", ".join(k for k in full if k not in ("name", "description")),
+            )
         table = data.setdefault(parts[0], {})
         for part in parts[1:-1]:
             table = table.setdefault(part, {})
@@ -96,6 +100,7 @@ def run(scenario: Scenario, out_dir: str | Path, progress: bool = False) -> dict
         The run summary (``summary.json``): squeal frequency, growth rate, limit cycle, ...
     """
     from .run.runner import run_scenario
+
     return run_scenario(scenario, out_dir, progress=progress)
 
 
@@ -119,12 +124,16 @@ def cea(scenario: Scenario, mu: float | None = None, *, rotation: bool = True) -
         ``unstable_count``, ...
     """
     from ..analysis.cea import cea_report
+
     if scenario.is_rotor_stator:
         from ..assembly.rotor_stator import rotor_stator_matrices
+
         disc = scenario.build_disc()
         speed = scenario.build_drive().speed(0.0) if rotation else 0.0
-        return cea_report(rotor_stator_matrices(disc, scenario.build_subsystem(), speed),
-                          labels=[f"disc {lab}" for lab in disc.labels])
+        return cea_report(
+            rotor_stator_matrices(disc, scenario.build_subsystem(), speed),
+            labels=[f"disc {lab}" for lab in disc.labels],
+        )
     return cea_report(scenario.build_system(), mu, rotation=rotation)
 
 
@@ -149,6 +158,7 @@ def sweep(path: str | Path, out_dir: str | Path, *, serial: bool = True, progres
     """
     from .sweep.run import run_sweep
     from .sweep.spec import load_sweep
+
     return run_sweep(load_sweep(path), out_dir, serial=serial, progress=progress)
 
 
@@ -169,6 +179,7 @@ def export_modal_data(scenario: Scenario, out_dir: str | Path) -> tuple[Path, Pa
         ``disc.uff`` and ``pin.uff``.
     """
     from ..modal.uff import write_uff
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     system = scenario.build_system()
@@ -195,4 +206,5 @@ def build_fmus(fmu_dir: str | Path | None = None, force: bool = False) -> dict:
         Model identifier -> path of the ``.fmu``.
     """
     from ..cosim.build import build_fmus as _build
+
     return _build(fmu_dir, force=force)

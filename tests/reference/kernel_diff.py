@@ -9,6 +9,7 @@ number whose relative difference exceeds ``--threshold`` (relative to the larger
 two, or to the largest magnitude in its array for entries near zero). A well-posed computation
 differs by round-off times its conditioning; anything above the threshold is a place to look.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -73,8 +74,13 @@ def _numbers(folder: Path, stdout: str) -> dict:
 
 def _run(kernel: str, name: str, argv: list[str], base: Path) -> dict:
     out = base / kernel / name
-    env = {**os.environ, "OPENBLAS_CORETYPE": kernel, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg",
-           "BRAKESQUEAL_CACHE_DIR": str(base / kernel / "cache")}  # FE modes computed afresh per kernel
+    env = {
+        **os.environ,
+        "OPENBLAS_CORETYPE": kernel,
+        "OPENBLAS_NUM_THREADS": "1",
+        "MPLBACKEND": "Agg",
+        "BRAKESQUEAL_CACHE_DIR": str(base / kernel / "cache"),
+    }  # FE modes computed afresh per kernel
     cmd = [sys.executable, "-m", "brakesqueal.cli", *[a.format(out=out) for a in argv]]
     res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     if res.returncode != 0:
@@ -113,8 +119,11 @@ def main(argv=None) -> int:
             continue
         a, b = (_run(k, name, cmd, base) for k in args.kernels)
         worst, flagged, missing = _compare(a, b, args.threshold)
-        print(f"{name:16s} numbers {len(a):6d}  largest relative difference {worst:.1e}"
-              f"{'  structure differs: ' + str(len(missing)) + ' keys' if missing else ''}", flush=True)
+        print(
+            f"{name:16s} numbers {len(a):6d}  largest relative difference {worst:.1e}"
+            f"{'  structure differs: ' + str(len(missing)) + ' keys' if missing else ''}",
+            flush=True,
+        )
         for key, va, vb, rel in flagged[:20]:
             print(f"    {key}: {va!r} vs {vb!r} ({rel:.1e})")
         bad += bool(flagged or missing)

@@ -14,6 +14,7 @@ onset, which varies like the square root of the distance from it).
 Writes ``convergence.json``, ``convergence.csv`` and ``convergence.md`` (the table as in
 docs/disc_brake.md).
 """
+
 from __future__ import annotations
 
 import csv
@@ -47,18 +48,22 @@ def _configuration(sc: DiscBrakeScenario, mesh=None, fmax=None) -> dict:
     pads = s.build_pads(*(mesh if mesh is not None else (None, None)))
     brake = s.build(pads=pads)
     an = s.get("analysis")
-    r = brake_cea(brake, an.mu if an.mu > 0 else None, rotation=an.rotation,
-                  with_friction_slope=an.with_friction_slope)
+    r = brake_cea(brake, an.mu if an.mu > 0 else None, rotation=an.rotation, with_friction_slope=an.with_friction_slope)
     mus = np.linspace(0.0, ONSET_MU_MAX, ONSET_POINTS)
     g = growth_map(brake, mus, "clamp_force", [brake.static_load], rotation=an.rotation)
     unstable = np.flatnonzero(g["unstable_count"][0] > 0)
-    return {"mesh": list(mesh) if mesh is not None else [s.get("pad").radial_elements, s.get("pad").angular_elements],
-            "max_frequency_hz": s.get("disc").max_frequency, "contact_nodes": brake.n_nodes,
-            "active_nodes": int(brake.active.sum()), "disc_modes": brake.nd, "pad_modes": brake.np_,
-            "unstable": [(m["frequency_hz"], m["real_part_per_s"]) for m in r["unstable_modes"]],
-            "onset_mu": float(mus[unstable[0]]) if unstable.size else None,
-            "onset_frequency_hz": float(g["frequency_hz"][0, unstable[0]]) if unstable.size else None,
-            "seconds": time.perf_counter() - t0}
+    return {
+        "mesh": list(mesh) if mesh is not None else [s.get("pad").radial_elements, s.get("pad").angular_elements],
+        "max_frequency_hz": s.get("disc").max_frequency,
+        "contact_nodes": brake.n_nodes,
+        "active_nodes": int(brake.active.sum()),
+        "disc_modes": brake.nd,
+        "pad_modes": brake.np_,
+        "unstable": [(m["frequency_hz"], m["real_part_per_s"]) for m in r["unstable_modes"]],
+        "onset_mu": float(mus[unstable[0]]) if unstable.size else None,
+        "onset_frequency_hz": float(g["frequency_hz"][0, unstable[0]]) if unstable.size else None,
+        "seconds": time.perf_counter() - t0,
+    }
 
 
 def _follow(rows: list[dict], match_rtol: float) -> list[dict]:
@@ -83,20 +88,27 @@ def _markdown(sweeps: dict) -> str:
     lines = []
     for name, rows in sweeps.items():
         ref = rows[-1]["unstable"]
-        head = "| pad mesh | nodes (active) | f_max [Hz] | modes (disc + pads) | onset mu (f [Hz]) | " + " | ".join(
-            f"mode {k + 1}: f [Hz], Re [1/s]" for k in range(len(ref))) + " |"
+        head = (
+            "| pad mesh | nodes (active) | f_max [Hz] | modes (disc + pads) | onset mu (f [Hz]) | "
+            + " | ".join(f"mode {k + 1}: f [Hz], Re [1/s]" for k in range(len(ref)))
+            + " |"
+        )
         lines += [f"**{name}**", "", head, "|" + "---|" * (5 + len(ref))]
         for r in rows:
             cells = [f"{v[0]:.1f}, {v[1]:.2f}" if v is not None else "-" for v in r["followed"]]
-            lines.append(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['contact_nodes']} ({r['active_nodes']}) | "
-                         f"{r['max_frequency_hz']:.0f} | {r['disc_modes']} + {r['pad_modes']} | {_onset(r)} | "
-                         + " | ".join(cells) + " |")
+            lines.append(
+                f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['contact_nodes']} ({r['active_nodes']}) | "
+                f"{r['max_frequency_hz']:.0f} | {r['disc_modes']} + {r['pad_modes']} | {_onset(r)} | "
+                + " | ".join(cells)
+                + " |"
+            )
         lines.append("")
     return "\n".join(lines)
 
 
-def run_convergence(sc: DiscBrakeScenario, out: str | Path, meshes=MESHES, max_frequencies=MAX_FREQUENCIES,
-                    match_rtol: float = 0.03) -> dict:
+def run_convergence(
+    sc: DiscBrakeScenario, out: str | Path, meshes=MESHES, max_frequencies=MAX_FREQUENCIES, match_rtol: float = 0.03
+) -> dict:
     """The two sweeps (module docstring) and their files.
 
     Parameters
@@ -117,20 +129,47 @@ def run_convergence(sc: DiscBrakeScenario, out: str | Path, meshes=MESHES, max_f
     dict
         {'contact-node density': rows, 'number of modes': rows}.
     """
-    sweeps = {"contact-node density": _follow([_configuration(sc, mesh=m) for m in meshes], match_rtol),
-              "number of modes": _follow([_configuration(sc, fmax=f) for f in max_frequencies], match_rtol)}
+    sweeps = {
+        "contact-node density": _follow([_configuration(sc, mesh=m) for m in meshes], match_rtol),
+        "number of modes": _follow([_configuration(sc, fmax=f) for f in max_frequencies], match_rtol),
+    }
     with atomic_folder(out) as tmp:
         tmp = Path(tmp)
         (tmp / "convergence.json").write_text(json.dumps(sweeps, indent=1, default=json_default))
         (tmp / "convergence.md").write_text(_markdown(sweeps))
         with (tmp / "convergence.csv").open("w", newline="") as fh:
             w = csv.writer(fh)
-            w.writerow(["sweep", "radial_elements", "angular_elements", "contact_nodes", "active_nodes",
-                        "max_frequency_hz", "disc_modes", "pad_modes", "mode", "frequency_hz", "real_part_per_s"])
+            w.writerow(
+                [
+                    "sweep",
+                    "radial_elements",
+                    "angular_elements",
+                    "contact_nodes",
+                    "active_nodes",
+                    "max_frequency_hz",
+                    "disc_modes",
+                    "pad_modes",
+                    "mode",
+                    "frequency_hz",
+                    "real_part_per_s",
+                ]
+            )
             for name, rows in sweeps.items():
                 for r in rows:
                     for k, v in enumerate(r["followed"]):
                         f, g = v if v is not None else (np.nan, np.nan)
-                        w.writerow([name, *r["mesh"], r["contact_nodes"], r["active_nodes"], r["max_frequency_hz"],
-                                    r["disc_modes"], r["pad_modes"], k + 1, f"{f:.6g}", f"{g:.6g}"])
+                        w.writerow(
+                            [
+                                name,
+                                *r["mesh"],
+                                r["contact_nodes"],
+                                r["active_nodes"],
+                                r["max_frequency_hz"],
+                                r["disc_modes"],
+                                r["pad_modes"],
+                                k + 1,
+                                f"{f:.6g}",
+                                f"{g:.6g}",
+                            ]
+                        )
     return sweeps

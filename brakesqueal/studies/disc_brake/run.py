@@ -12,6 +12,7 @@ Writes into DIR (atomically: nothing half-written on an error):
   ``pressure.png`` (static pressure), ``map_pressure_mu.png``, ``map_stiffness_mu.png``,
   ``map_pad_modulus_mu.png``, ``lock_in.png``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -35,20 +36,36 @@ def _write_map(path: Path, gmap: dict, key: str, scale: float, unit: str) -> Non
         w.writerow([f"{key}_{unit}", "mu", "max_real_part_per_s", "unstable_count", "frequency_hz"])
         for i, v in enumerate(gmap[gmap["parameter"]]):
             for j, m in enumerate(gmap["mu"]):
-                w.writerow([f"{v * scale:.6g}", f"{m:.6g}", f"{gmap['max_real_part_per_s'][i, j]:.6g}",
-                            int(gmap["unstable_count"][i, j]), f"{gmap['frequency_hz'][i, j]:.6g}"])
+                w.writerow(
+                    [
+                        f"{v * scale:.6g}",
+                        f"{m:.6g}",
+                        f"{gmap['max_real_part_per_s'][i, j]:.6g}",
+                        int(gmap["unstable_count"][i, j]),
+                        f"{gmap['frequency_hz'][i, j]:.6g}",
+                    ]
+                )
 
 
 def _write_modes(path: Path, report: dict) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         bodies = list(report["modes"][0]["participation"]) if report["modes"] else []
-        w.writerow(["frequency_hz", "real_part_per_s", "damping_ratio", "stable", "dominant"]
-                   + [f"participation_{b}" for b in bodies])
+        w.writerow(
+            ["frequency_hz", "real_part_per_s", "damping_ratio", "stable", "dominant"]
+            + [f"participation_{b}" for b in bodies]
+        )
         for m in report["modes"]:
-            w.writerow([f"{m['frequency_hz']:.6g}", f"{m['real_part_per_s']:.6g}", f"{m['damping_ratio']:.6g}",
-                        m["stable"], " ".join(c["name"] for c in m["components"][:3])]
-                       + [f"{m['participation'][b]:.4f}" for b in bodies])
+            w.writerow(
+                [
+                    f"{m['frequency_hz']:.6g}",
+                    f"{m['real_part_per_s']:.6g}",
+                    f"{m['damping_ratio']:.6g}",
+                    m["stable"],
+                    " ".join(c["name"] for c in m["components"][:3]),
+                ]
+                + [f"{m['participation'][b]:.4f}" for b in bodies]
+            )
 
 
 def _shapes(brake, report, mu, rotation, count):
@@ -65,11 +82,18 @@ def _shapes(brake, report, mu, rotation, count):
 
 def _modulus_map(sc: DiscBrakeScenario, mus: np.ndarray, scales: np.ndarray, rotation: bool) -> dict:
     """Growth map over mu x the friction material's modulus factor (pads solved again per factor)."""
-    rows = [growth_over_mu(sc.build(pads=sc.build_pads(modulus_scale=float(f))), mus, rotation=rotation)
-            for f in scales]
+    rows = [
+        growth_over_mu(sc.build(pads=sc.build_pads(modulus_scale=float(f))), mus, rotation=rotation) for f in scales
+    ]
     re, cnt, fq = (np.array([r[k] for r in rows]) for k in range(3))
-    return {"mu": mus, "pad_modulus_scale": scales, "parameter": "pad_modulus_scale", "max_real_part_per_s": re,
-            "unstable_count": cnt.astype(int), "frequency_hz": fq}
+    return {
+        "mu": mus,
+        "pad_modulus_scale": scales,
+        "parameter": "pad_modulus_scale",
+        "max_real_part_per_s": re,
+        "unstable_count": cnt.astype(int),
+        "frequency_hz": fq,
+    }
 
 
 def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
@@ -104,17 +128,29 @@ def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
     mmap = _modulus_map(sc, mus, sc.axis("pad_modulus_scales", log=True), an.rotation)
     sweep = mu_sweep(brake, mus, rotation=an.rotation, band_hz=tuple(an.band_hz))
     t_maps = time.perf_counter() - t2
-    title = (f"{sc.name}: p = {sc.get('load').pressure / 1e6:g} MPa (F = {brake.static_load:.0f} N), "
-             f"{sc.get('drive').speed_rpm:g} rev/min, {brake.n_nodes} contact nodes, {brake.n} modes")
-    summary = {"scenario": sc.name, "description": sc.description, "cea": report,
-               "clamp_force_N": brake.static_load, "piston_area_m2": sc.piston_area,
-               "pressure_map": {"pressure_Pa": pressures, "mu": mus,
-                                "unstable_points": int((pmap["unstable_count"] > 0).sum())},
-               "stiffness_map": {"scale": scales, "mu": mus,
-                                 "unstable_points": int((smap["unstable_count"] > 0).sum())},
-               "pad_modulus_map": {"scale": mmap["pad_modulus_scale"], "mu": mus,
-                                   "unstable_points": int((mmap["unstable_count"] > 0).sum())},
-               "timings_s": {"build": t_build, "cea": t_cea, "maps": t_maps}}
+    title = (
+        f"{sc.name}: p = {sc.get('load').pressure / 1e6:g} MPa (F = {brake.static_load:.0f} N), "
+        f"{sc.get('drive').speed_rpm:g} rev/min, {brake.n_nodes} contact nodes, {brake.n} modes"
+    )
+    summary = {
+        "scenario": sc.name,
+        "description": sc.description,
+        "cea": report,
+        "clamp_force_N": brake.static_load,
+        "piston_area_m2": sc.piston_area,
+        "pressure_map": {
+            "pressure_Pa": pressures,
+            "mu": mus,
+            "unstable_points": int((pmap["unstable_count"] > 0).sum()),
+        },
+        "stiffness_map": {"scale": scales, "mu": mus, "unstable_points": int((smap["unstable_count"] > 0).sum())},
+        "pad_modulus_map": {
+            "scale": mmap["pad_modulus_scale"],
+            "mu": mus,
+            "unstable_points": int((mmap["unstable_count"] > 0).sum()),
+        },
+        "timings_s": {"build": t_build, "cea": t_cea, "maps": t_maps},
+    }
     with atomic_folder(out) as tmp:
         tmp = Path(tmp)
         shapes, titles = _shapes(brake, report, mu, an.rotation, an.plot_modes)
@@ -123,8 +159,9 @@ def run_disc_brake(sc: DiscBrakeScenario, out: str | Path) -> dict:
         plot_pressure(brake, tmp / "pressure.png", title)
         plot_growth_map(pmap, tmp / "map_pressure_mu.png", "brake pressure [MPa]", 1.0 / sc.piston_area / 1e6, title)
         plot_growth_map(smap, tmp / "map_stiffness_mu.png", "contact stiffness factor [-]", 1.0, title, log=True)
-        plot_growth_map(mmap, tmp / "map_pad_modulus_mu.png", "friction material modulus factor [-]", 1.0, title,
-                        log=True)
+        plot_growth_map(
+            mmap, tmp / "map_pad_modulus_mu.png", "friction material modulus factor [-]", 1.0, title, log=True
+        )
         plot_lock_in(sweep, tmp / "lock_in.png", title)
         _write_modes(tmp / "modes.csv", report)
         _write_map(tmp / "map_pressure_mu.csv", pmap, "pressure", 1.0 / sc.piston_area, "Pa")

@@ -3,6 +3,7 @@ table, measured FRFs overlaid, natural-frequency comparison, modal parameter ext
 (thesis Ch. 7, Figs. 7.2, 7.4, 7.6, 7.7). Schema: ``scenarios/README.md``, "[frf]", read by
 :mod:`.spec` (whose names are importable from here as well); ``brakesqueal update``:
 :mod:`.update`."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -50,12 +51,15 @@ def system_at_load(sc: Scenario, load: float, exponents=(0.0, 0.0, 0.0, 0.0)):
         raise ParameterError("load.static_load", ref, "must be > 0 N as the reference of frf.loads")
     s = load / ref
     contact = dataclasses.replace(
-        c, normal_stiffness_per_length=c.normal_stiffness_per_length * s ** exponents[0],
+        c,
+        normal_stiffness_per_length=c.normal_stiffness_per_length * s ** exponents[0],
         tangential_stiffness_per_length=c.tangential_stiffness_per_length * s ** exponents[1],
         normal_damping_per_length=c.normal_damping_per_length * s ** exponents[2],
-        tangential_damping_per_length=c.tangential_damping_per_length * s ** exponents[3])
-    return dataclasses.replace(sc, contact=contact, load=dataclasses.replace(sc.load, static_load=float(load))
-                               ).build_system()
+        tangential_damping_per_length=c.tangential_damping_per_length * s ** exponents[3],
+    )
+    return dataclasses.replace(
+        sc, contact=contact, load=dataclasses.replace(sc.load, static_load=float(load))
+    ).build_system()
 
 
 def _records(result, quantity):
@@ -66,8 +70,19 @@ def _records(result, quantity):
     out = []
     for j, e in enumerate(result.excitations):
         for i, r in enumerate(result.responses):
-            out.append(FrfRecord(result.frequency_hz, H[i, j], quantity, r.label, e.label, nodes[r.label],
-                                 dirs[r.direction], nodes[e.label], dirs[e.direction]))
+            out.append(
+                FrfRecord(
+                    result.frequency_hz,
+                    H[i, j],
+                    quantity,
+                    r.label,
+                    e.label,
+                    nodes[r.label],
+                    dirs[r.direction],
+                    nodes[e.label],
+                    dirs[e.direction],
+                )
+            )
     return out
 
 
@@ -80,15 +95,25 @@ def _extraction(spec, f, H, kind, bands, tmp, title):
     for k, band in enumerate(bands):
         ex = extract_modes(f, H, kind, band=band, max_order=spec.max_order)
         sel = (f >= band[0]) & (f <= band[1])
-        plot_stabilisation(tmp / f"stabilisation_{k + 1}.png", ex.diagram, f[sel], H[:, sel], ex.frequency_hz,
-                           title=f"{title}, {band[0]:g}-{band[1]:g} Hz")
+        plot_stabilisation(
+            tmp / f"stabilisation_{k + 1}.png",
+            ex.diagram,
+            f[sel],
+            H[:, sel],
+            ex.frequency_hz,
+            title=f"{title}, {band[0]:g}-{band[1]:g} Hz",
+        )
         modes += ex.table()
         errors.append(ex.reconstruction_error)
     for k, m in enumerate(modes):
         m["mode"] = k + 1
-    return {"modes": modes, "reconstruction_error": errors, "bands_hz": [list(b) for b in bands],
-            "method": "LSCF (z-domain, complex coefficients, 1/|H| weighting) + stabilisation + LSFD",
-            "max_order": spec.max_order}
+    return {
+        "modes": modes,
+        "reconstruction_error": errors,
+        "bands_hz": [list(b) for b in bands],
+        "method": "LSCF (z-domain, complex coefficients, 1/|H| weighting) + stabilisation + LSFD",
+        "max_order": spec.max_order,
+    }
 
 
 def run_frf(sc: Scenario, out: str | Path) -> dict:
@@ -109,18 +134,33 @@ def run_frf(sc: Scenario, out: str | Path) -> dict:
     """
     spec = parse_frf(sc)
     system = sc.build_system()
-    kw = dict(step=spec.step, points_per_peak=spec.points_per_peak, contact=spec.pin == "contact",
-              rotating=spec.disc == "rotating", friction_slope=spec.friction_slope)
+    kw = dict(
+        step=spec.step,
+        points_per_peak=spec.points_per_peak,
+        contact=spec.pin == "contact",
+        rotating=spec.disc == "rotating",
+        friction_slope=spec.friction_slope,
+    )
     res = compute_frf(system, spec.excitation, spec.responses, spec.f_min, spec.f_max, **kw)
     unit = QUANTITIES[spec.quantity][1]
     fn, fd, zeta = res.modes_in_band()
-    summary = {"scenario": sc.name, "configuration": res.configuration, "quantity": spec.quantity, "unit": unit,
-               "points": len(res.frequency_hz), "unstable": res.unstable,
-               "model_modes": [{"frequency_hz": float(a), "damped_frequency_hz": float(b),
-                                "damping_pct_critical": float(100 * c)} for a, b, c in zip(fn, fd, zeta)]}
+    summary = {
+        "scenario": sc.name,
+        "configuration": res.configuration,
+        "quantity": spec.quantity,
+        "unit": unit,
+        "points": len(res.frequency_hz),
+        "unstable": res.unstable,
+        "model_modes": [
+            {"frequency_hz": float(a), "damped_frequency_hz": float(b), "damping_pct_critical": float(100 * c)}
+            for a, b, c in zip(fn, fd, zeta)
+        ],
+    }
     measured = read_measured(sc, spec.measured_file) if spec.measured_file else []
-    cfg = (f"disc {spec.disc}, pin {'in contact' if spec.pin == 'contact' else 'free'}, "
-           f"N = {system.static_load:g} N, k_n = {sc.contact.normal_stiffness_per_length / 1e9:g} GN/m^2")
+    cfg = (
+        f"disc {spec.disc}, pin {'in contact' if spec.pin == 'contact' else 'free'}, "
+        f"N = {system.static_load:g} N, k_n = {sc.contact.normal_stiffness_per_length / 1e9:g} GN/m^2"
+    )
     band = spec.band or (spec.f_min, spec.f_max)
     with atomic_folder(out) as tmp:
         _write_model_frfs(tmp, sc, spec, res, measured, cfg, band, fn)
@@ -135,23 +175,33 @@ def run_frf(sc: Scenario, out: str | Path) -> dict:
     return summary
 
 
-def _write_model_frfs(tmp: Path, sc: Scenario, spec: FrfSpec, res, measured: list, cfg: str, band: tuple,
-                      fn: np.ndarray) -> None:
+def _write_model_frfs(
+    tmp: Path, sc: Scenario, spec: FrfSpec, res, measured: list, cfg: str, band: tuple, fn: np.ndarray
+) -> None:
     """frf.uff and frf.csv (the model's FRFs), and one figure per excitation: the model's FRFs,
     the measured ones of the same quantity overlaid, the model's natural frequencies marked."""
     unit = QUANTITIES[spec.quantity][1]
     H = res.quantity(spec.quantity)
     recs = _records(res, spec.quantity)
     write_uff58(tmp / "frf.uff", recs, note=f"{sc.name}: {cfg}")
-    write_frf_csv(tmp / "frf.csv", res.frequency_hz, {f"{r.response} / {r.reference}": r.values for r in recs},
-                  unit)
+    write_frf_csv(tmp / "frf.csv", res.frequency_hz, {f"{r.response} / {r.reference}": r.values for r in recs}, unit)
     markers = [(float(f), "") for f in fn if band[0] <= f <= band[1]]
     for j, e in enumerate(res.excitations):
         curves = [Curve(res.frequency_hz, H[i, j], f"model: {r.label}") for i, r in enumerate(res.responses)]
-        curves += [Curve(m.frequency_hz, m.values, f"measured: {m.response}", {"color": "tab:red", "lw": 0.8})
-                   for m in measured if m.quantity == spec.quantity]
-        plot_frf(tmp / f"frf_{j + 1}.png", curves, unit=unit, quantity=spec.quantity, band=band, markers=markers,
-                 title=f"{sc.name}: {spec.quantity}, force at {e.label}\n{cfg}")
+        curves += [
+            Curve(m.frequency_hz, m.values, f"measured: {m.response}", {"color": "tab:red", "lw": 0.8})
+            for m in measured
+            if m.quantity == spec.quantity
+        ]
+        plot_frf(
+            tmp / f"frf_{j + 1}.png",
+            curves,
+            unit=unit,
+            quantity=spec.quantity,
+            band=band,
+            markers=markers,
+            title=f"{sc.name}: {spec.quantity}, force at {e.label}\n{cfg}",
+        )
 
 
 def _measured_vs_predicted(measured: list, fn: np.ndarray, band: tuple) -> list[dict]:
@@ -160,13 +210,11 @@ def _measured_vs_predicted(measured: list, fn: np.ndarray, band: tuple) -> list[
     for m in measured:
         peaks = peak_frequencies(m.frequency_hz, m.values)
         peaks = peaks[(peaks >= band[0]) & (peaks <= band[1])]
-        table.append({"response": m.response, "reference": m.reference,
-                      "rows": frequency_table(fn, peaks)})
+        table.append({"response": m.response, "reference": m.reference, "rows": frequency_table(fn, peaks)})
     return table
 
 
-def _extraction_summary(spec: FrfSpec, res, measured: list, band: tuple, fn: np.ndarray, tmp: Path,
-                        name: str) -> dict:
+def _extraction_summary(spec: FrfSpec, res, measured: list, band: tuple, fn: np.ndarray, tmp: Path, name: str) -> dict:
     """Modal parameters extracted from the model's or the measured FRFs (``frf.extract``), with
     the stabilisation diagrams; for the model's, the comparison with its natural frequencies."""
     bands = spec.extraction_bands or (band,)
@@ -190,12 +238,24 @@ def _load_family(sc, spec, kw, tmp, band, unit):
     for k, load in enumerate(spec.loads):
         s = system_at_load(sc, float(load), spec.load_exponents)
         r = compute_frf(s, spec.excitation[:1], spec.responses[:1], band[0], band[1], **kw)
-        curves.append(Curve(r.frequency_hz, r.quantity(spec.quantity)[0, 0], f"{load:g} N",
-                            {"color": cmap(k / max(len(spec.loads) - 1, 1))}))
+        curves.append(
+            Curve(
+                r.frequency_hz,
+                r.quantity(spec.quantity)[0, 0],
+                f"{load:g} N",
+                {"color": cmap(k / max(len(spec.loads) - 1, 1))},
+            )
+        )
     p = spec.load_exponents
-    plot_frf(tmp / "frf_loads.png", curves, unit=unit, quantity=spec.quantity, band=band,
-             title=f"{sc.name}: {spec.quantity} at static loads; k_n, k_t, c_n, c_t ~ N^({p[0]:g}, {p[1]:g}, "
-                   f"{p[2]:g}, {p[3]:g})")
+    plot_frf(
+        tmp / "frf_loads.png",
+        curves,
+        unit=unit,
+        quantity=spec.quantity,
+        band=band,
+        title=f"{sc.name}: {spec.quantity} at static loads; k_n, k_t, c_n, c_t ~ N^({p[0]:g}, {p[1]:g}, "
+        f"{p[2]:g}, {p[3]:g})",
+    )
 
 
 def cmd_frf(args) -> int:
@@ -212,16 +272,21 @@ def cmd_frf(args) -> int:
         Exit status 0.
     """
     from ...scenario import load_scenario
+
     summary = run_frf(load_scenario(args.file), args.out)
     modes = summary["model_modes"]
-    print(f"{summary['points']} frequencies, {len(modes)} model modes in the band"
-          + (" (UNSTABLE model: the FRF is not a measurable steady state)" if summary["unstable"] else ""))
+    print(
+        f"{summary['points']} frequencies, {len(modes)} model modes in the band"
+        + (" (UNSTABLE model: the FRF is not a measurable steady state)" if summary["unstable"] else "")
+    )
     for t in summary.get("measured_vs_predicted", []):
         for r in t["rows"]:
             pred = "-" if r["predicted_hz"] is None else f"{r['predicted_hz']:.1f} Hz ({r['difference_pct']:+.2f} %)"
             print(f"measured {t['response']}: {r['measured_hz']:.1f} Hz  predicted {pred}")
     for m in summary.get("extraction", {}).get("modes", []):
-        print(f"extracted mode {m['mode']}: {m['frequency_hz']:.2f} Hz, zeta {m['damping_pct_critical']:.3f} %, "
-              f"eta {m['loss_factor']:.4f}")
+        print(
+            f"extracted mode {m['mode']}: {m['frequency_hz']:.2f} Hz, zeta {m['damping_pct_critical']:.3f} %, "
+            f"eta {m['loss_factor']:.4f}"
+        )
     print(f"results in {args.out}")
     return 0

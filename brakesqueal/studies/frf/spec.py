@@ -3,6 +3,7 @@ frequency grid, the model's configuration, the excitation and response points, t
 FRFs (:func:`read_measured`: UFF 58 or CSV), the modal extraction and the static loads of
 Figs. 7.6 / 7.7. Every bad key is a ParameterError naming ``frf.key``.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -104,15 +105,20 @@ def parse_frf(sc: Scenario) -> FrfSpec:
     if spec.extract == "measured" and not spec.measured_file:
         raise ParameterError("frf.extract", spec.extract, "'measured' needs frf.measured_file")
     if len(spec.load_exponents) != 4:
-        raise ParameterError("frf.load_exponents", list(spec.load_exponents),
-                             "must be [p_kn, p_kt, p_cn, p_ct] (k(N) = k (N / N_load)^p)")
+        raise ParameterError(
+            "frf.load_exponents",
+            list(spec.load_exponents),
+            "must be [p_kn, p_kt, p_cn, p_ct] (k(N) = k (N / N_load)^p)",
+        )
     for k, x in enumerate(spec.loads):
         if isinstance(x, bool) or not isinstance(x, (int, float)) or x <= 0:
             raise ParameterError(f"frf.loads[{k}]", x, "must be a static load > 0 [N]")
     kw = {}
     if spec.extraction_bands:
-        kw["extraction_bands"] = tuple(_pair(f"frf.extraction_bands[{k}]", b if isinstance(b, list) else [b])
-                                       for k, b in enumerate(spec.extraction_bands))
+        kw["extraction_bands"] = tuple(
+            _pair(f"frf.extraction_bands[{k}]", b if isinstance(b, list) else [b])
+            for k, b in enumerate(spec.extraction_bands)
+        )
     if spec.band:
         kw["band"] = _pair("frf.band", spec.band)
     c = sc.contact
@@ -149,8 +155,11 @@ def read_measured(sc: Scenario, path: str) -> list[FrfRecord]:
         out = []
         for label, v in cols.items():
             if units[label] not in inv:
-                raise ParameterError("frf.measured_file", f"{label} [{units[label]}]",
-                                     "unit must be " + ", ".join(u for _, u in QUANTITIES.values()))
+                raise ParameterError(
+                    "frf.measured_file",
+                    f"{label} [{units[label]}]",
+                    "unit must be " + ", ".join(u for _, u in QUANTITIES.values()),
+                )
             rsp, _, ref = label.partition(" / ")
             out.append(FrfRecord(f, v, inv[units[label]], rsp, ref or "?"))
         return out

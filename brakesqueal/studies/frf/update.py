@@ -3,6 +3,7 @@ contact in the static load identified from thesis Table 7.1 alone (Sec. 7.3;
 :mod:`brakesqueal.analysis.updating_law`), from the scenario's ``[updating]`` table
 (``scenarios/README.md``, "[updating]"). Writes updating.json and fig7_11_12_law.png.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -58,13 +59,17 @@ def parse_updating(sc: Scenario) -> UpdatingSpec:
         An unknown key, a bad value, or a start value of a parameter the law does not have.
     """
     from ...analysis.updating_law import DAMPING_START, STIFFNESS_START
-    spec = parse_section("updating", UpdatingSpec, dict(sc.updating),
-                         {"stiffness_start": _start, "damping_start": _start})
+
+    spec = parse_section(
+        "updating", UpdatingSpec, dict(sc.updating), {"stiffness_start": _start, "damping_start": _start}
+    )
     check_choice("updating.kind", spec.kind, ("table7_1",))
     check_positive("updating.reference_load", spec.reference_load, "N")
     check_positive("updating.passes", spec.passes)
-    for key, given, allowed in (("stiffness_start", spec.stiffness_start, STIFFNESS_START),
-                                ("damping_start", spec.damping_start, DAMPING_START)):
+    for key, given, allowed in (
+        ("stiffness_start", spec.stiffness_start, STIFFNESS_START),
+        ("damping_start", spec.damping_start, DAMPING_START),
+    ):
         bad = sorted(set(given) - set(allowed))
         if bad:
             raise ParameterError(f"updating.{key}.{bad[0]}", given[bad[0]], "allowed: " + ", ".join(allowed))
@@ -74,13 +79,18 @@ def parse_updating(sc: Scenario) -> UpdatingSpec:
 def _print_updating(st1, st2, table: list[dict]) -> None:
     """The headline lines of ``brakesqueal update``: both fits, then the law per load."""
     for name, res in (("stiffness", st1), ("damping", st2)):
-        print(f"{name}: " + ", ".join(f"{k} = {v:.4g} +- {res.std[k]:.2g}" for k, v in res.parameters.items())
-              + f"; chi2 {res.cost:.3g} (dof {res.extra['degrees_of_freedom']})")
+        print(
+            f"{name}: "
+            + ", ".join(f"{k} = {v:.4g} +- {res.std[k]:.2g}" for k, v in res.parameters.items())
+            + f"; chi2 {res.cost:.3g} (dof {res.extra['degrees_of_freedom']})"
+        )
     for r in table:
-        print(f"{r['static_load_N']:5.1f} N: k_n {r['kn_N_per_m2'] / 1e9:.3f} k_t {r['kt_N_per_m2'] / 1e9:.3f} GN/m^2, "
-              f"c_n {r['cn_Ns_per_m2'] / 1e3:.2f} c_t {r['ct_Ns_per_m2'] / 1e3:.2f} kNs/m^2; "
-              f"f20 {r['f20_model_hz']:.1f}"
-              f"/{r['f20_measured_hz']:.1f} f30 {r['f30_model_hz']:.1f}/{r['f30_measured_hz']:.1f} Hz")
+        print(
+            f"{r['static_load_N']:5.1f} N: k_n {r['kn_N_per_m2'] / 1e9:.3f} k_t {r['kt_N_per_m2'] / 1e9:.3f} GN/m^2, "
+            f"c_n {r['cn_Ns_per_m2'] / 1e3:.2f} c_t {r['ct_Ns_per_m2'] / 1e3:.2f} kNs/m^2; "
+            f"f20 {r['f20_model_hz']:.1f}"
+            f"/{r['f20_measured_hz']:.1f} f30 {r['f30_model_hz']:.1f}/{r['f30_measured_hz']:.1f} Hz"
+        )
 
 
 def cmd_update(args) -> int:
@@ -106,21 +116,38 @@ def cmd_update(args) -> int:
     from ...analysis.updating_law import DAMPING_START, STIFFNESS_START, identify_contact_law
     from ...reports.frf_plots import plot_contact_law
     from ...scenario import load_scenario
+
     sc = load_scenario(args.file)
     spec = parse_updating(sc)
     model = UpdatingModel(sc.build_system(), e_ref=spec.youngs_modulus_reference)
     st1, st2, table = identify_contact_law(
-        model, TABLE_7_1, reference_load=spec.reference_load,
+        model,
+        TABLE_7_1,
+        reference_load=spec.reference_load,
         stiffness_start={**STIFFNESS_START, **spec.stiffness_start},
         damping_start={**DAMPING_START, **spec.damping_start},
-        sigma_frequency=spec.sigma_frequency, sigma_damping=spec.sigma_damping, passes=spec.passes)
+        sigma_frequency=spec.sigma_frequency,
+        sigma_damping=spec.sigma_damping,
+        passes=spec.passes,
+    )
     with atomic_folder(args.out) as tmp:
-        report = {"scenario": sc.name, "source": "thesis Table 7.1 (Sec. 7.3)", "thesis_ranges": THESIS_RANGES,
-                  "reference_load_N": spec.reference_load, "passes": spec.passes, "stiffness": st1.as_dict(),
-                  "damping": st2.as_dict(), "per_load": table}
+        report = {
+            "scenario": sc.name,
+            "source": "thesis Table 7.1 (Sec. 7.3)",
+            "thesis_ranges": THESIS_RANGES,
+            "reference_load_N": spec.reference_load,
+            "passes": spec.passes,
+            "stiffness": st1.as_dict(),
+            "damping": st2.as_dict(),
+            "per_load": table,
+        }
         (tmp / "updating.json").write_text(json.dumps(report, indent=2, default=json_default))
-        plot_contact_law(tmp / "fig7_11_12_law.png", table, THESIS_RANGES,
-                         title=f"{sc.name}: disc (2,0)/(3,0) stiffness and power-law contact from Table 7.1 alone")
+        plot_contact_law(
+            tmp / "fig7_11_12_law.png",
+            table,
+            THESIS_RANGES,
+            title=f"{sc.name}: disc (2,0)/(3,0) stiffness and power-law contact from Table 7.1 alone",
+        )
     _print_updating(st1, st2, table)
     print(f"results in {args.out}")
     return 0

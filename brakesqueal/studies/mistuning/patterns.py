@@ -4,6 +4,7 @@ ranking by the linear screen's worst growth rate g (:mod:`.screen`) with the sca
 enter the top ``keep`` stopped early, and the continuous refinement of the best ones by COBYLA
 (scipy.optimize, a local method).
 """
+
 from __future__ import annotations
 
 import itertools
@@ -58,9 +59,13 @@ def enumerate_patterns(values, n_positions: int, mass_bound: float, equally_spac
     """
     values = sorted(set(float(v) for v in values))
     if len(values) ** n_positions > MAX_PRODUCT:
-        raise ParameterError("mistuning_search.masses", values, f"{len(values)}^{n_positions} assignments to "
-                             f"{n_positions} positions: at most {MAX_PRODUCT} are enumerated; use fewer "
-                             "positions or mass values")
+        raise ParameterError(
+            "mistuning_search.masses",
+            values,
+            f"{len(values)}^{n_positions} assignments to "
+            f"{n_positions} positions: at most {MAX_PRODUCT} are enumerated; use fewer "
+            "positions or mass values",
+        )
     out, seen = [], set()
     for p in itertools.product(values, repeat=n_positions):
         if sum(p) > mass_bound * (1 + 1e-12) or not any(v > 0 for v in p):
@@ -118,8 +123,9 @@ def _grid_for(screen: FrozenAngleScreen, pattern, grid: np.ndarray, equally_spac
     return sub if sub.size else grid
 
 
-def exhaustive_search(screen: FrozenAngleScreen, patterns, grid, stable_growth_rate: float,
-                      keep: int, progress=None) -> list[Ranked]:
+def exhaustive_search(
+    screen: FrozenAngleScreen, patterns, grid, stable_growth_rate: float, keep: int, progress=None
+) -> list[Ranked]:
     """Rank ``patterns`` by (worst growth clipped at ``stable_growth_rate``, total mass).
     Patterns are scanned heaviest first; a scan stops once its running maximum exceeds the
     ``keep``-th best clipped worst case (it cannot enter the top ``keep``), and a pattern
@@ -165,8 +171,15 @@ def exhaustive_search(screen: FrozenAngleScreen, patterns, grid, stable_growth_r
     return sorted(done, key=lambda r: r.key(stable_growth_rate))
 
 
-def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_rate: float, max_mass: float,
-                   mass_bound: float, iterations: int) -> Ranked:
+def refine_pattern(
+    screen: FrozenAngleScreen,
+    seed: Ranked,
+    grid,
+    stable_growth_rate: float,
+    max_mass: float,
+    mass_bound: float,
+    iterations: int,
+) -> Ranked:
     """Continuous refinement of ``seed`` by COBYLA (scipy.optimize) over masses in
     [0, max_mass] per position with total <= mass_bound: a stable seed is made lighter while its
     worst case stays <= ``stable_growth_rate``; an unstable one has its worst case minimised.
@@ -195,24 +208,47 @@ def refine_pattern(screen: FrozenAngleScreen, seed: Ranked, grid, stable_growth_
     """
     grid = np.atleast_1d(np.asarray(grid, float))
     stable = seed.complete and seed.worst.growth_rate_per_s <= stable_growth_rate
-    pts, res = _cobyla_points(screen, np.asarray(seed.masses, float), grid, stable, stable_growth_rate, max_mass,
-                              mass_bound, iterations)
+    pts, res = _cobyla_points(
+        screen, np.asarray(seed.masses, float), grid, stable, stable_growth_rate, max_mass, mass_bound, iterations
+    )
     for x, _ in pts[:5]:
         dropped = np.where(x < 0.01 * max_mass, 0.0, x)  # leftovers below 1 % of max_mass: no mass there
-        for cand in ((dropped, x) if np.any(dropped != x) else (x,)):
+        for cand in (dropped, x) if np.any(dropped != x) else (x,):
             wc = screen.worst_case(cand, grid, refine=True)
-            better = wc.growth_rate_per_s <= stable_growth_rate if stable \
+            better = (
+                wc.growth_rate_per_s <= stable_growth_rate
+                if stable
                 else wc.growth_rate_per_s < seed.worst.growth_rate_per_s
+            )
             if better and (not stable or np.sum(cand) < seed.total_mass):
-                return Ranked(tuple(float(v) for v in cand), float(np.sum(cand)), wc, True, "continuous",
-                              {"seed": list(seed.masses), "seed_source": seed.source,
-                               "cobyla_evaluations": int(res.nfev), "objective": "total mass with worst growth "
-                               "<= stable_growth_rate" if stable else "worst growth rate"})
+                return Ranked(
+                    tuple(float(v) for v in cand),
+                    float(np.sum(cand)),
+                    wc,
+                    True,
+                    "continuous",
+                    {
+                        "seed": list(seed.masses),
+                        "seed_source": seed.source,
+                        "cobyla_evaluations": int(res.nfev),
+                        "objective": "total mass with worst growth <= stable_growth_rate"
+                        if stable
+                        else "worst growth rate",
+                    },
+                )
     return seed
 
 
-def _cobyla_points(screen: FrozenAngleScreen, x0: np.ndarray, grid: np.ndarray, stable: bool,
-                   stable_growth_rate: float, max_mass: float, mass_bound: float, iterations: int):
+def _cobyla_points(
+    screen: FrozenAngleScreen,
+    x0: np.ndarray,
+    grid: np.ndarray,
+    stable: bool,
+    stable_growth_rate: float,
+    max_mass: float,
+    mass_bound: float,
+    iterations: int,
+):
     """COBYLA from ``x0`` (:func:`refine_pattern`: the total mass with the worst growth rate
     <= ``stable_growth_rate`` as a constraint for a stable seed, else the worst growth rate);
     returns the points it visited within the mass bound, best first (stable: the feasible
@@ -227,15 +263,23 @@ def _cobyla_points(screen: FrozenAngleScreen, x0: np.ndarray, grid: np.ndarray, 
             seen[key] = screen.worst_case(xc, grid).growth_rate_per_s
         return seen[key]
 
-    cons = [{"type": "ineq", "fun": lambda x: x}, {"type": "ineq", "fun": lambda x: max_mass - x},
-            {"type": "ineq", "fun": lambda x: mass_bound - np.sum(x)}]
+    cons = [
+        {"type": "ineq", "fun": lambda x: x},
+        {"type": "ineq", "fun": lambda x: max_mass - x},
+        {"type": "ineq", "fun": lambda x: mass_bound - np.sum(x)},
+    ]
     if stable:
         cons.append({"type": "ineq", "fun": lambda x: stable_growth_rate - worst(x)})
         fun = np.sum
     else:
         fun = worst
-    res = optimize.minimize(fun, x0, method="COBYLA", constraints=cons,
-                            options={"rhobeg": 0.2 * max_mass, "maxiter": int(iterations), "tol": 1e-4 * max_mass})
+    res = optimize.minimize(
+        fun,
+        x0,
+        method="COBYLA",
+        constraints=cons,
+        options={"rhobeg": 0.2 * max_mass, "maxiter": int(iterations), "tol": 1e-4 * max_mass},
+    )
     worst(res.x)
     pts = [(np.array(k), g) for k, g in seen.items() if sum(k) <= mass_bound * (1 + 1e-12)]
     if stable:

@@ -30,6 +30,7 @@ growth rate, which a Floquet exponent (a revolution average) hides, at ten times
 
 The patterns screened, their ranking and their continuous refinement: :mod:`.patterns`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -83,8 +84,7 @@ class FrozenAngleScreen:
     radius [m], ``speeds``: disc speeds [rad/s]. The system's own masses are ignored (the
     tuned disc is the base). Unit-mass matrices are cached per angle."""
 
-    def __init__(self, system: PinOnDisc, positions, radius: float, speeds,
-                 with_friction_slope: bool = True):
+    def __init__(self, system: PinOnDisc, positions, radius: float, speeds, with_friction_slope: bool = True):
         self.positions = np.atleast_1d(np.asarray(positions, float))
         self.speeds = np.atleast_1d(np.asarray(speeds, float))
         if self.positions.size == 0:
@@ -97,12 +97,19 @@ class FrozenAngleScreen:
         self.nd, self.n = system.nd, system.n
         self._base = []
         for om in self.speeds:
-            s = PinOnDisc(disc, system.pin, system.contact, system.static_load,
-                          ConstantSpeed(om * 60.0 / _TWO_PI), system.disc_tangential_coupling)
+            s = PinOnDisc(
+                disc,
+                system.pin,
+                system.contact,
+                system.static_load,
+                ConstantSpeed(om * 60.0 / _TWO_PI),
+                system.disc_tangential_coupling,
+            )
             _, C0, K0 = second_order_form(linear_model(s, None, with_friction_slope), s.nd, s.np_)
             self._base.append((C0, K0))
-        self._unit = [disc.with_masses((MistuningMass(1.0, self.radius, float(p) % _TWO_PI),))
-                      for p in self.positions]  # one unit mass per position, turned by the angle below
+        self._unit = [
+            disc.with_masses((MistuningMass(1.0, self.radius, float(p) % _TWO_PI),)) for p in self.positions
+        ]  # one unit mass per position, turned by the angle below
         self._cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.evaluations = 0
 
@@ -124,8 +131,11 @@ class FrozenAngleScreen:
     def _check(self, masses) -> np.ndarray:
         m = np.asarray(masses, float)
         if m.shape != self.positions.shape:
-            raise ParameterError("mistuning_search.pattern", list(np.atleast_1d(m)),
-                                 f"needs one mass per candidate position ({self.positions.size})")
+            raise ParameterError(
+                "mistuning_search.pattern",
+                list(np.atleast_1d(m)),
+                f"needs one mass per candidate position ({self.positions.size})",
+            )
         if np.any(m < 0) or not np.all(np.isfinite(m)):
             raise ParameterError("mistuning_search.pattern", m.tolist(), "masses must be finite and >= 0 kg")
         return m
@@ -173,22 +183,27 @@ class FrozenAngleScreen:
         if not refine or angles.size < 2:
             return best
         step = float(np.min(np.diff(np.sort(angles))))
-        res = optimize.minimize_scalar(lambda a: -self.least_stable(masses, a, j)[0],
-                                       bounds=(angles[i] - step, angles[i] + step), method="bounded",
-                                       options={"xatol": np.deg2rad(0.05)})
+        res = optimize.minimize_scalar(
+            lambda a: -self.least_stable(masses, a, j)[0],
+            bounds=(angles[i] - step, angles[i] + step),
+            method="bounded",
+            options={"xatol": np.deg2rad(0.05)},
+        )
         if -res.fun > best.growth_rate_per_s:
             gr, fr = self.least_stable(masses, float(res.x), j)
             best = WorstCase(gr, fr, float(res.x) % _TWO_PI, float(self.speeds[j]))
         return best
 
-    def floquet_exponents(self, masses, speed_index: int = 0, steps: int = 360, periods: int = 3,
-                          count: int = 3) -> np.ndarray:
+    def floquet_exponents(
+        self, masses, speed_index: int = 0, steps: int = 360, periods: int = 3, count: int = 3
+    ) -> np.ndarray:
         """The ``count`` largest Floquet exponents' real parts [1/s] of the periodic system over
         one revolution (period 2 pi / Omega): the monodromy as a product of ``steps`` frozen
         propagators expm(A(theta_k) dt) (theta_k at the step midpoints), re-orthonormalised by
         QR every step (the exponents are e^(g T), far beyond floating point); the rates of the
         last of ``periods`` passes. For comparison with the frozen-angle screen only."""
         from scipy.linalg import expm, qr
+
         m = self._check(masses)
         om = float(self.speeds[speed_index])
         period = _TWO_PI / om
@@ -227,6 +242,8 @@ class FrozenAngleScreen:
 def _spread_order(n: int) -> list[int]:
     """0..n-1 ordered coarse to fine: 0, then by the largest power of two dividing k, descending
     (n = 8: 0, 4, 2, 6, 1, 3, 5, 7)."""
+
     def level(k: int) -> int:
         return 64 if k == 0 else (k & -k).bit_length()
+
     return sorted(range(n), key=lambda k: (-level(k), k))

@@ -3,6 +3,7 @@
 on the total added mass, the speeds and angles of the linear screen, the refinement and the
 confirmation runs (thesis Sec. 5.4.2). The search itself: :mod:`.search`.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -54,10 +55,20 @@ class MistuningSearchSpec:
             raise ParameterError("mistuning_search.masses", list(ms), "must be masses >= 0 kg, at least one > 0")
         sr = self.speed_range_rpm
         if len(sr) != 2 or not all(_is_number(v) for v in sr) or not 0.0 < sr[0] <= sr[1]:
-            raise ParameterError("mistuning_search.speed_range_rpm", list(sr), "must be [low, high] rev/min, "
-                                 "0 < low <= high")
-        for key in ("radius", "mass_bound", "angle_step_deg", "refine_iterations", "plot_step_deg",
-                    "confirm_time", "confirm_speed_rpm", "speed_points", "keep"):
+            raise ParameterError(
+                "mistuning_search.speed_range_rpm", list(sr), "must be [low, high] rev/min, 0 < low <= high"
+            )
+        for key in (
+            "radius",
+            "mass_bound",
+            "angle_step_deg",
+            "refine_iterations",
+            "plot_step_deg",
+            "confirm_time",
+            "confirm_speed_rpm",
+            "speed_points",
+            "keep",
+        ):
             check_positive(f"mistuning_search.{key}", getattr(self, key))
         for key in ("stable_growth_rate", "refine", "max_mass", "plot_patterns", "confirm"):
             check_nonnegative(f"mistuning_search.{key}", getattr(self, key))
@@ -103,8 +114,9 @@ def parse_mistuning_search(table: Any) -> MistuningSearchSpec:
     known = {f.name: f.default for f in dataclasses.fields(MistuningSearchSpec)}
     for key in table:
         if key not in known:
-            raise ParameterError(f"mistuning_search.{key}", table[key], "unknown key; allowed: "
-                                 + ", ".join(sorted(known)))
+            raise ParameterError(
+                f"mistuning_search.{key}", table[key], "unknown key; allowed: " + ", ".join(sorted(known))
+            )
     values = {k: check_value(f"mistuning_search.{k}", v, known[k]) for k, v in table.items()}
     return MistuningSearchSpec(**values)
 

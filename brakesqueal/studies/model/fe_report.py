@@ -6,6 +6,7 @@ against the Kirchhoff / beam model of the default scenario). Writes, atomically 
 table.txt / table.csv (thesis layout), comparison.json (against the thesis table), families.png,
 automac.png, sections.png; for 'ch4' also disc.uff, pin.uff and pin_on_disc.json.
 """
+
 from __future__ import annotations
 
 import json
@@ -45,21 +46,35 @@ def _ch4(folder: Path) -> dict:
     pm = PinModel()
     pmodes = solve_solid(pin_model(pm), 16)
     keep = pmodes.frequencies_hz < 20000.0
-    pmodes, families = canonical_pin_modes(SolidModes(pmodes.model, pmodes.frequencies_hz[keep],
-                                                      pmodes.shapes[keep]), pm)
+    pmodes, families = canonical_pin_modes(
+        SolidModes(pmodes.model, pmodes.frequencies_hz[keep], pmodes.shapes[keep]), pm
+    )
     write_uff(folder / "pin.uff", pin_modal_data(pmodes, pm))
     sc = load_scenario(_ROOT / "scenarios" / "fig5_5_tuned.toml")
-    out = {"pin_frequencies_hz": pmodes.frequencies_hz, "pin_families": families,
-           "disc_modes": int(np.sum(modes.multiplicity())), "mu": 0.15, "cases": {}}
-    cases = {"kirchhoff_disc+beam_pin": {}, "fe_disc+beam_pin": {"disc_file": folder / "disc.uff"},
-             "fe_disc+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff"},
-             "fe_disc_with_tangential+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff",
-                                                "tangential_coupling": True}}
+    out = {
+        "pin_frequencies_hz": pmodes.frequencies_hz,
+        "pin_families": families,
+        "disc_modes": int(np.sum(modes.multiplicity())),
+        "mu": 0.15,
+        "cases": {},
+    }
+    cases = {
+        "kirchhoff_disc+beam_pin": {},
+        "fe_disc+beam_pin": {"disc_file": folder / "disc.uff"},
+        "fe_disc+fe_pin": {"disc_file": folder / "disc.uff", "pin_file": folder / "pin.uff"},
+        "fe_disc_with_tangential+fe_pin": {
+            "disc_file": folder / "disc.uff",
+            "pin_file": folder / "pin.uff",
+            "tangential_coupling": True,
+        },
+    }
     for name, kw in cases.items():
         kw = {k: (str(v) if isinstance(v, Path) else v) for k, v in kw.items()}
         rep = cea_report(fe_system(sc, **kw), 0.15)
-        out["cases"][name] = {"unstable": [(u["frequency_hz"], u["real_part_per_s"]) for u in rep["unstable_modes"]],
-                              "least_stable": rep["least_stable"]}
+        out["cases"][name] = {
+            "unstable": [(u["frequency_hz"], u["real_part_per_s"]) for u in rep["unstable_modes"]],
+            "least_stable": rep["least_stable"],
+        }
     _write_json(folder / "pin_on_disc.json", out)
     return out
 
@@ -102,8 +117,12 @@ def run_fe_modes(model: str, out: str | Path) -> dict:
         if model != "ch4":
             cmp = compare(rows, thesis_table(model[5:]))
             err = [abs(c["error_pct"]) for c in cmp]
-            summary.update({"worst_frequency_error_pct": float(np.nanmax(err)),
-                            "rows_with_differing_variables": sum(1 for c in cmp if c["differs"])})
+            summary.update(
+                {
+                    "worst_frequency_error_pct": float(np.nanmax(err)),
+                    "rows_with_differing_variables": sum(1 for c in cmp if c["differs"]),
+                }
+            )
             _write_json(folder / "comparison.json", cmp)
         summary["families"] = [[k + 1 for k in f] for f in fams]
         plot_families(modes, fams, folder / "families.png", f"{model}: frequency vs Fourier order")

@@ -11,6 +11,7 @@ sliding direction). The mode shapes enter as values at the contact nodes; everyt
 (rotation terms, mistuning masses, contact and friction laws, initialisation) is the
 library's own implementation, which is what the tests check against the Python components.
 """
+
 from __future__ import annotations
 
 import re
@@ -26,12 +27,24 @@ from ...components.ldv import CIRCULAR_SCAN_HZ, rig_scan_radii
 from ...errors import ParameterError
 from ...scenario import Scenario, load_scenario
 
-__all__ = ["ModelicaExport", "export_modelica", "modelica_name", "record_fields", "cmd_export_modelica",
-           "FRICTION_MODELS", "IMPULSE"]
+__all__ = [
+    "ModelicaExport",
+    "export_modelica",
+    "modelica_name",
+    "record_fields",
+    "cmd_export_modelica",
+    "FRICTION_MODELS",
+    "IMPULSE",
+]
 
 # Python friction law name -> Modelica model in BrakeSqueal.Components.FrictionLaws
-FRICTION_MODELS = {"constant": "Constant", "smoothed_coulomb": "SmoothCoulomb", "stribeck": "Stribeck",
-                   "pilipchuk_ibrahim": "PilipchukIbrahim", "thesis": "Thesis"}
+FRICTION_MODELS = {
+    "constant": "Constant",
+    "smoothed_coulomb": "SmoothCoulomb",
+    "stribeck": "Stribeck",
+    "pilipchuk_ibrahim": "PilipchukIbrahim",
+    "thesis": "Thesis",
+}
 IMPULSE = 1e-3  # [N s] force impulse on the pin tip that starts the Linear example
 
 
@@ -108,21 +121,38 @@ def record_fields(sc: Scenario, s: PinOnDisc | None = None) -> dict:
     r_ldv = rig_scan_radii(disc.inner_radius, disc.outer_radius)[0]
     return {
         "scenario": sc.name,
-        "disc_omega": disc.omega, "disc_zeta": disc.zeta, "disc_nodal_diameters": disc.n,
-        "disc_nodal_circles": disc.m, "disc_kind": disc.kind, "disc_normal_profile": W,
-        "disc_tangential_profile": T, "inner_radius": disc.inner_radius, "outer_radius": disc.outer_radius,
+        "disc_omega": disc.omega,
+        "disc_zeta": disc.zeta,
+        "disc_nodal_diameters": disc.n,
+        "disc_nodal_circles": disc.m,
+        "disc_kind": disc.kind,
+        "disc_normal_profile": W,
+        "disc_tangential_profile": T,
+        "inner_radius": disc.inner_radius,
+        "outer_radius": disc.outer_radius,
         "mistuning_mass": np.array([m.mass for m in masses] or [0.0]),
         "mistuning_angle": np.array([m.angle for m in masses] or [0.0]),
         "disc_mistuning_profile": Wm,
-        "pin_omega": pin.omega, "pin_zeta": pin.zeta, "pin_shape_x": s.phi_px, "pin_shape_y": s.phi_py,
-        "pin_load_shape": s.phi_load, "pin_depth": pin.depth,
-        "nodes": c.nodes, "radius": c.radius, "normal_stiffness_per_length": c.normal_stiffness_per_length,
+        "pin_omega": pin.omega,
+        "pin_zeta": pin.zeta,
+        "pin_shape_x": s.phi_px,
+        "pin_shape_y": s.phi_py,
+        "pin_load_shape": s.phi_load,
+        "pin_depth": pin.depth,
+        "nodes": c.nodes,
+        "radius": c.radius,
+        "normal_stiffness_per_length": c.normal_stiffness_per_length,
         "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
         "normal_damping_per_length": c.normal_damping_per_length,
-        "tangential_damping_per_length": c.tangential_damping_per_length, "inclination_deg": c.inclination_deg,
-        "min_reference_speed": c.min_reference_speed, "unilateral": c.unilateral, "damping_onset": c.damping_onset,
-        "static_load": s.static_load, "speed_rpm": float(sc.drive.speed_rpm),
-        "ldv_radius": r_ldv, "ldv_profile": _profiles(disc, [r_ldv])[0][0],
+        "tangential_damping_per_length": c.tangential_damping_per_length,
+        "inclination_deg": c.inclination_deg,
+        "min_reference_speed": c.min_reference_speed,
+        "unilateral": c.unilateral,
+        "damping_onset": c.damping_onset,
+        "static_load": s.static_load,
+        "speed_rpm": float(sc.drive.speed_rpm),
+        "ldv_radius": r_ldv,
+        "ldv_profile": _profiles(disc, [r_ldv])[0][0],
         "ldv_scan_speed": 2.0 * np.pi * CIRCULAR_SCAN_HZ,
     }
 
@@ -144,7 +174,7 @@ def _vector(v, integer: bool = False, indent: str = "      ") -> str:
     if v.size == 0:
         return "fill(0, 0)" if integer else "fill(0.0, 0)"
     items = [_num(int(x)) if integer else _num(float(x)) for x in v]
-    lines = [", ".join(items[i:i + 6]) for i in range(0, len(items), 6)]
+    lines = [", ".join(items[i : i + 6]) for i in range(0, len(items), 6)]
     return "{" + (",\n" + indent).join(lines) + "}"
 
 
@@ -171,8 +201,10 @@ def _friction_source(law: FrictionLaw, name: str, within: str, what: str) -> str
     rumoca 0.10.2 drops modifiers on a redeclared class and nested redeclarations)."""
     model = FRICTION_MODELS[law.name]
     mods = ", ".join(f"{f.name} = {_num(getattr(law, f.name))}" for f in fields(law))
-    return (f"{_within(within)}model {name} \"{what}\"\n"
-            f"  extends BrakeSqueal.Components.FrictionLaws.{model}({mods});\nend {name};\n")
+    return (
+        f'{_within(within)}model {name} "{what}"\n'
+        f"  extends BrakeSqueal.Components.FrictionLaws.{model}({mods});\nend {name};\n"
+    )
 
 
 def _drive_source(sc: Scenario, within: str) -> str:
@@ -182,8 +214,10 @@ def _drive_source(sc: Scenario, within: str) -> str:
         base = f"SpeedProfile(times = {_vector(t)}, speeds_rpm = {_vector(w)})"
     else:
         base = f"ConstantSpeed(speed_rpm = {_num(float(sc.drive.speed_rpm))})"
-    return (f"{_within(within)}model RigDrive \"Rig drive of scenario {sc.name}\"\n"
-            f"  extends BrakeSqueal.Sources.{base};\nend RigDrive;\n")
+    return (
+        f'{_within(within)}model RigDrive "Rig drive of scenario {sc.name}"\n'
+        f"  extends BrakeSqueal.Sources.{base};\nend RigDrive;\n"
+    )
 
 
 def _within(within: str) -> str:
@@ -192,10 +226,12 @@ def _within(within: str) -> str:
 
 def _record_source(within: str, values: dict, source: str) -> str:
     body = ",\n    ".join(f"{k} = {_literal(k, v)}" for k, v in values.items())
-    return (f"{_within(within)}record Data \"Scenario {values['scenario']}: data of {source}\"\n"
-            f"  extends BrakeSqueal.Records.PinOnDiscData(\n    {body});\n"
-            f"  annotation (Documentation(info = \"<html><p>Written by brakesqueal export-modelica from the "
-            f"scenario file; regenerate instead of editing.</p></html>\"));\nend Data;\n")
+    return (
+        f'{_within(within)}record Data "Scenario {values["scenario"]}: data of {source}"\n'
+        f"  extends BrakeSqueal.Records.PinOnDiscData(\n    {body});\n"
+        f'  annotation (Documentation(info = "<html><p>Written by brakesqueal export-modelica from the '
+        f'scenario file; regenerate instead of editing.</p></html>"));\nend Data;\n'
+    )
 
 
 def _start_values(sc: Scenario, s: PinOnDisc) -> str:
@@ -207,34 +243,40 @@ def _start_values(sc: Scenario, s: PinOnDisc) -> str:
     else:
         x = s.sliding_initial_state()
     nd, n = s.nd, s.n
-    return ("initial_state = BrakeSqueal.Types.InitialState.given,\n"
-            f"    disc_q_start = {_vector(x[:nd])},\n    disc_dq_start = {_vector(x[n:n + nd])},\n"
-            f"    pin_q_start = {_vector(x[nd:n])},\n    pin_dq_start = {_vector(x[n + nd:])}")
+    return (
+        "initial_state = BrakeSqueal.Types.InitialState.given,\n"
+        f"    disc_q_start = {_vector(x[:nd])},\n    disc_dq_start = {_vector(x[n : n + nd])},\n"
+        f"    pin_q_start = {_vector(x[nd:n])},\n    pin_dq_start = {_vector(x[n + nd :])}"
+    )
 
 
 def _nonlinear_source(sc: Scenario, s: PinOnDisc, pkg: str, within: str) -> str:
     sim = sc.simulation
-    return (f"{_within(within)}model Nonlinear \"Nonlinear pin-on-disc model (eq. 5.3) of scenario {sc.name}\"\n"
-            f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
-            f"    nodes = {sc.contact.nodes},\n    {_start_values(sc, s)},\n"
-            f"    redeclare model FrictionLaw = {pkg}.Friction,\n    redeclare model Drive = {pkg}.RigDrive);\n"
-            f"  annotation (experiment(StartTime = 0, StopTime = {_num(sim.stop_time)}, "
-            f"Interval = {_num(1.0 / sim.sample_rate)}, Tolerance = 1e-08));\nend Nonlinear;\n")
+    return (
+        f'{_within(within)}model Nonlinear "Nonlinear pin-on-disc model (eq. 5.3) of scenario {sc.name}"\n'
+        f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
+        f"    nodes = {sc.contact.nodes},\n    {_start_values(sc, s)},\n"
+        f"    redeclare model FrictionLaw = {pkg}.Friction,\n    redeclare model Drive = {pkg}.RigDrive);\n"
+        f"  annotation (experiment(StartTime = 0, StopTime = {_num(sim.stop_time)}, "
+        f"Interval = {_num(1.0 / sim.sample_rate)}, Tolerance = 1e-08));\nend Nonlinear;\n"
+    )
 
 
 def _linear_source(sc: Scenario, pkg: str, within: str) -> str:
     mu1 = float(sc.build_friction().mu(np.array(1.0)))
-    return (f"{_within(within)}model Linear \"Linear model of scenario {sc.name}: eq. (4.18) with mu = mu(V = 1) = "
-            f"{mu1:.6g} and the disc's rotation terms, impulse response\"\n"
-            f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
-            f"    nodes = {sc.contact.nodes},\n    initial_state = BrakeSqueal.Types.InitialState.given,\n"
-            f"    pin_dq_start = impulse*pin_tangential_row,\n    load(static_load = 0),\n"
-            f"    contact(unilateral = false),\n    redeclare model FrictionLaw = {pkg}.LinearFriction,\n"
-            f"    redeclare model Drive = {pkg}.RigDrive);\n"
-            f"  parameter BrakeSqueal.Units.SI.Impulse impulse = {_num(IMPULSE)} "
-            f"\"Force impulse on the pin tip in the sliding direction (contact centre) at t = 0\";\n"
-            f"  annotation (experiment(StartTime = 0, StopTime = 0.01, Interval = 1e-05, Tolerance = 1e-08));\n"
-            f"end Linear;\n")
+    return (
+        f'{_within(within)}model Linear "Linear model of scenario {sc.name}: eq. (4.18) with mu = mu(V = 1) = '
+        f"{mu1:.6g} and the disc's rotation terms, impulse response\"\n"
+        f"  extends BrakeSqueal.Examples.BaseClasses.PinOnDiscRig(\n    data = {pkg}.Data(),\n"
+        f"    nodes = {sc.contact.nodes},\n    initial_state = BrakeSqueal.Types.InitialState.given,\n"
+        f"    pin_dq_start = impulse*pin_tangential_row,\n    load(static_load = 0),\n"
+        f"    contact(unilateral = false),\n    redeclare model FrictionLaw = {pkg}.LinearFriction,\n"
+        f"    redeclare model Drive = {pkg}.RigDrive);\n"
+        f"  parameter BrakeSqueal.Units.SI.Impulse impulse = {_num(IMPULSE)} "
+        f'"Force impulse on the pin tip in the sliding direction (contact centre) at t = 0";\n'
+        f"  annotation (experiment(StartTime = 0, StopTime = 0.01, Interval = 1e-05, Tolerance = 1e-08));\n"
+        f"end Linear;\n"
+    )
 
 
 def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str = "") -> ModelicaExport:
@@ -273,16 +315,22 @@ def export_modelica(sc: Scenario, out_dir, name: str | None = None, within: str 
     law = s.contact.friction
     source = "the Kirchhoff plate" if not sc.disc.modal_file else f"the modal file {Path(sc.disc.modal_file).name}"
     texts = {
-        "package.mo": (f"{_within(within)}package {pkg} \"Scenario {sc.name}, exported by brakesqueal "
-                       f"export-modelica\"\n  annotation (Documentation(info = \"<html><p>"
-                       f"{sc.description.replace(chr(34), chr(39))}</p></html>\"));\nend {pkg};\n"),
+        "package.mo": (
+            f'{_within(within)}package {pkg} "Scenario {sc.name}, exported by brakesqueal '
+            f'export-modelica"\n  annotation (Documentation(info = "<html><p>'
+            f'{sc.description.replace(chr(34), chr(39))}</p></html>"));\nend {pkg};\n'
+        ),
         "package.order": "Data\nNonlinear\nLinear\nFriction\nLinearFriction\nRigDrive\n",
         "Data.mo": _record_source(full, record_fields(sc, s), source),
         "Nonlinear.mo": _nonlinear_source(sc, s, full, full),
         "Linear.mo": _linear_source(sc, full, full),
         "Friction.mo": _friction_source(law, "Friction", full, f"Friction law of scenario {sc.name}"),
-        "LinearFriction.mo": _friction_source(ConstantFriction(float(law.mu(np.array(1.0)))), "LinearFriction",
-                                              full, "Constant friction mu(V = 1) of the linear model"),
+        "LinearFriction.mo": _friction_source(
+            ConstantFriction(float(law.mu(np.array(1.0)))),
+            "LinearFriction",
+            full,
+            "Constant friction mu(V = 1) of the linear model",
+        ),
         # not "Drive": under rumoca 0.10.2 a class of the rig's replaceable name is not taken
         "RigDrive.mo": _drive_source(sc, full),
     }

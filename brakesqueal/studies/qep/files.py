@@ -14,6 +14,7 @@ speed matrices are read, or for a file written before they existed its M, Cd, K 
 (one speed). Faults of the file are :class:`~brakesqueal.errors.DataFileError`; faults of the
 matrices (shape, NaN, mass) are checked by :func:`~brakesqueal.analysis.qep.check_matrices`.
 """
+
 from __future__ import annotations
 
 import zipfile
@@ -60,8 +61,9 @@ def _read_mat73(path: Path) -> dict:
     try:
         import h5py
     except ImportError:
-        raise ParameterError("FILE", str(path), "is a MATLAB v7.3 (HDF5) file: reading it needs h5py "
-                             "(pip install 'brakesqueal[qep]')") from None
+        raise ParameterError(
+            "FILE", str(path), "is a MATLAB v7.3 (HDF5) file: reading it needs h5py (pip install 'brakesqueal[qep]')"
+        ) from None
 
     out = {}
     with h5py.File(path, "r") as fh:
@@ -101,12 +103,16 @@ def _read_npz(path: Path) -> dict:
         files = set(raw.files)
         for key in sorted(files):
             base, _, part = key.rpartition("_")
-            if (part in ("data", "indices", "indptr", "shape") and base
-                    and {f"{base}_{p}" for p in ("data", "indices", "indptr", "shape")} <= files):
+            if (
+                part in ("data", "indices", "indptr", "shape")
+                and base
+                and {f"{base}_{p}" for p in ("data", "indices", "indptr", "shape")} <= files
+            ):
                 if part == "data":
                     shape = tuple(int(v) for v in raw[f"{base}_shape"])
-                    out[base] = sparse.csr_matrix((raw[f"{base}_data"], raw[f"{base}_indices"],
-                                                   raw[f"{base}_indptr"]), shape=shape)
+                    out[base] = sparse.csr_matrix(
+                        (raw[f"{base}_data"], raw[f"{base}_indices"], raw[f"{base}_indptr"]), shape=shape
+                    )
                 continue
             out[key] = str(raw[key]) if key == "format" else raw[key]
     return out
@@ -155,8 +161,14 @@ def read_matrices(path) -> tuple[dict, dict]:
             raw = _read_npz(p)
         else:
             raise ParameterError("FILE", str(p), "must be a .mat or .npz file or a folder of .mtx files")
-    except (ValueError, OSError, EOFError, zipfile.BadZipFile, NotImplementedError,
-            scipy.io.matlab.MatReadError) as exc:
+    except (
+        ValueError,
+        OSError,
+        EOFError,
+        zipfile.BadZipFile,
+        NotImplementedError,
+        scipy.io.matlab.MatReadError,
+    ) as exc:
         raise DataFileError(p, "file", f"cannot be read ({exc})") from None
     fmt = raw.pop("format", "")
     own = fmt == OWN_FORMAT

@@ -12,6 +12,7 @@ modes.csv (one row per mode and speed: track, frequency, growth rate, damping ra
 MAC to the track's previous point) and stability_map.png (real part and frequency against
 speed, unstable points marked).
 """
+
 from __future__ import annotations
 
 import csv
@@ -67,8 +68,9 @@ class QepSettings:
         else:
             method = "dense" if n <= self.dense_max_dofs else "band"
         if method == "band" and self.band is None:
-            raise ParameterError("--band", None, f"a model of {n} DOFs is solved in a band (F0 F1 [Hz]); give one "
-                                 f"(or --method dense)")
+            raise ParameterError(
+                "--band", None, f"a model of {n} DOFs is solved in a band (F0 F1 [Hz]); give one (or --method dense)"
+            )
         return method
 
 
@@ -86,8 +88,12 @@ def _projection(sm: SpeedMatrices, st: QepSettings, progress) -> tuple[list[QepM
     t0 = time.perf_counter()
     freqs, Phi = projection_basis(sm, st.n_modes)
     red = project(sm, Phi)
-    info = {"n_modes": st.n_modes, "highest_mode_hz": float(freqs[-1]), "basis_s": time.perf_counter() - t0,
-            "basis": "lowest undamped modes of (K1 sym, M)"}
+    info = {
+        "n_modes": st.n_modes,
+        "highest_mode_hz": float(freqs[-1]),
+        "basis_s": time.perf_counter() - t0,
+        "basis": "lowest undamped modes of (K1 sym, M)",
+    }
     out, eta_max = [], 0.0
     for w in st.speeds:
         m = _in_band(dense_modes(*red.at(w), w, neutral_tol=st.neutral_tol), st)
@@ -97,10 +103,19 @@ def _projection(sm: SpeedMatrices, st: QepSettings, progress) -> tuple[list[QepM
         out.append(QepModes(w, m.eigenvalues, X, m.neutral_tol))
     info["max_backward_error_full_model"] = eta_max
     w = st.speeds[0]
-    ref, band_info = band_modes(*sm.at(w), BandSettings(st.band[0], st.band[1], st.zeta_max, st.nev), w,
-                                vectors=False, neutral_tol=st.neutral_tol, progress=progress)
-    info["error_against_full_band_solve"] = {"speed_rad_per_s": w, **compare_modes(ref, out[0]),
-                                             "band_solve_shifts": band_info["n_shifts"]}
+    ref, band_info = band_modes(
+        *sm.at(w),
+        BandSettings(st.band[0], st.band[1], st.zeta_max, st.nev),
+        w,
+        vectors=False,
+        neutral_tol=st.neutral_tol,
+        progress=progress,
+    )
+    info["error_against_full_band_solve"] = {
+        "speed_rad_per_s": w,
+        **compare_modes(ref, out[0]),
+        "band_solve_shifts": band_info["n_shifts"],
+    }
     return out, info
 
 
@@ -159,9 +174,14 @@ def _rows(results: list[QepModes], tracks) -> list[dict]:
     for s, res in enumerate(results):
         for j, row in enumerate(res.rows()):
             t, m = where[(s, j)]
-            rows.append({"speed_rad_per_s": row["speed_rad_per_s"], "track": t, **{k: row[k] for k in
-                         ("frequency_hz", "real_part_per_s", "damping_ratio", "unstable")},
-                         "mac_to_previous": None if np.isnan(m) else m})
+            rows.append(
+                {
+                    "speed_rad_per_s": row["speed_rad_per_s"],
+                    "track": t,
+                    **{k: row[k] for k in ("frequency_hz", "real_part_per_s", "damping_ratio", "unstable")},
+                    "mac_to_previous": None if np.isnan(m) else m,
+                }
+            )
     return rows
 
 
@@ -187,15 +207,21 @@ def run_qep(sm: SpeedMatrices, st: QepSettings, out, progress=None) -> dict:
     tracks = track_modes(results, st.mac_min)
     rows = _rows(results, tracks)
     unstable = [r for r in rows if r["unstable"]]
-    report = {"source": sm.source, "n_dofs": sm.n, "matrices": list(sm.present()), "file": sm.notes,
-              "settings": asdict(st), "solver": info,
-              "sort_rule": "per speed by frequency, then real part; one mode per conjugate pair (Im >= 0)",
-              "stability_rule": "unstable iff Re(lambda) > neutral_tol |lambda|",
-              "tracking": f"MAC of the eigenvectors between consecutive speeds, Hungarian assignment, MAC >= "
-                          f"{st.mac_min}",
-              "n_tracks": len(tracks), "unstable_count": len(unstable),
-              "most_unstable": max(unstable, key=lambda r: r["real_part_per_s"]) if unstable else None,
-              "modes": rows}
+    report = {
+        "source": sm.source,
+        "n_dofs": sm.n,
+        "matrices": list(sm.present()),
+        "file": sm.notes,
+        "settings": asdict(st),
+        "solver": info,
+        "sort_rule": "per speed by frequency, then real part; one mode per conjugate pair (Im >= 0)",
+        "stability_rule": "unstable iff Re(lambda) > neutral_tol |lambda|",
+        "tracking": f"MAC of the eigenvectors between consecutive speeds, Hungarian assignment, MAC >= {st.mac_min}",
+        "n_tracks": len(tracks),
+        "unstable_count": len(unstable),
+        "most_unstable": max(unstable, key=lambda r: r["real_part_per_s"]) if unstable else None,
+        "modes": rows,
+    }
     with atomic_folder(out) as tmp:
         tmp = Path(tmp)
         (tmp / "qep.json").write_text(json.dumps(report, indent=1, default=json_default, allow_nan=False))
@@ -203,6 +229,7 @@ def run_qep(sm: SpeedMatrices, st: QepSettings, out, progress=None) -> dict:
             wr = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["speed_rad_per_s"])
             wr.writeheader()
             wr.writerows(rows)
-        plot_stability_map(rows, tmp / "stability_map.png", title=f"{Path(sm.source).name}: {sm.n} DOFs, "
-                           f"{info['method']}")
+        plot_stability_map(
+            rows, tmp / "stability_map.png", title=f"{Path(sm.source).name}: {sm.n} DOFs, {info['method']}"
+        )
     return report

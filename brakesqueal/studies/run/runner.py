@@ -10,6 +10,7 @@ place when complete, so an interrupted or failed run leaves nothing half-written
   ldv_circular_scan.png  spectrum a 10 Hz circular-scanning LDV sees, after Fig. 5.8 / 7.13
   ldv_line_scan_ods.png  radial ODS from a straight-line scan (eqs. 7.1-7.7), after Fig. 7.14
 """
+
 from __future__ import annotations
 
 import json
@@ -43,14 +44,28 @@ from .summary import (
     sliding_summary,
 )
 
-__all__ = ["run_scenario", "write_results", "linear_model_summary", "write_timeseries", "ldv_circular_scan",
-           "ldv_line_scan", "sliding_summary", "LIMIT_CYCLE_SHARE"]
+__all__ = [
+    "run_scenario",
+    "write_results",
+    "linear_model_summary",
+    "write_timeseries",
+    "ldv_circular_scan",
+    "ldv_line_scan",
+    "sliding_summary",
+    "LIMIT_CYCLE_SHARE",
+]
 
 _MIN_SAMPLES = 2000  # below this a run is too short for the spectral and envelope analysis
 
 
-def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 10.0,
-                      radius: float | None = None, measured: np.ndarray | None = None):
+def ldv_circular_scan(
+    system: PinOnDisc,
+    result: SimulationResult,
+    f_squeal: float,
+    scan_hz: float = 10.0,
+    radius: float | None = None,
+    measured: np.ndarray | None = None,
+):
     """What a circular-scanning LDV (thesis Sec. 5.4.1, 7.4.1: 10 Hz scan, same direction as
     the disc) sees over the last scan revolution of the run: returns (times, signal, report)
     or None when the run is shorter than two revolutions. Default radius: 0.9 a.
@@ -88,21 +103,33 @@ def ldv_circular_scan(system: PinOnDisc, result: SimulationResult, f_squeal: flo
     fs = 1.0 / (t[1] - t[0])
     ldv = LDV(CircularScan.from_frequency(radius, scan_hz), sample_rate=fs, disc=system.disc)
     tail = t >= t[-1] - period
-    v = ldv.sample(t[tail], (t, result.qd[:, :system.nd]), system.disc) if measured is None else measured[tail]
+    v = ldv.sample(t[tail], (t, result.qd[:, : system.nd]), system.disc) if measured is None else measured[tail]
     nd = nd_content(t[tail], v, scan_hz, n_max=8, f_centre=f_squeal)
     n = nd.dominant_n
     sb = nd.sidebands
     lower, upper = sb.at(-n), sb.at(n)
-    report = {"radius_m": radius, "scan_hz": scan_hz, "window_s": [float(t[tail][0]), float(t[-1])],
-              "dominant_nodal_diameters": int(n), "sideband_spacing_hz": float(nd.spacing_hz),
-              "sideband_frequencies_hz": [float(f_squeal - n * scan_hz), float(f_squeal + n * scan_hz)],
-              "sideband_amplitudes_m_per_s": [float(abs(lower)), float(abs(upper))],
-              "height_ratio": float(abs(lower) / abs(upper)) if abs(upper) > 0 else None}
+    report = {
+        "radius_m": radius,
+        "scan_hz": scan_hz,
+        "window_s": [float(t[tail][0]), float(t[-1])],
+        "dominant_nodal_diameters": int(n),
+        "sideband_spacing_hz": float(nd.spacing_hz),
+        "sideband_frequencies_hz": [float(f_squeal - n * scan_hz), float(f_squeal + n * scan_hz)],
+        "sideband_amplitudes_m_per_s": [float(abs(lower)), float(abs(upper))],
+        "height_ratio": float(abs(lower) / abs(upper)) if abs(upper) > 0 else None,
+    }
     return t[tail], v, report
 
 
-def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, scan_hz: float = 20.0,
-                  order: int = 6, window_s: float = 0.1, measured: np.ndarray | None = None):
+def ldv_line_scan(
+    system: PinOnDisc,
+    result: SimulationResult,
+    f_squeal: float,
+    scan_hz: float = 20.0,
+    order: int = 6,
+    window_s: float = 0.1,
+    measured: np.ndarray | None = None,
+):
     """Straight-line sinusoidal LDV scan along the radius at the pin (theta = 0), eqs. 7.1-7.7,
     over the last ``window_s`` of the run: the polynomial ODS (order ``order``) from the
     sidebands, against the ODS taken directly from the model (least-squares phasor of the
@@ -137,12 +164,14 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
     t = result.t
     if t[-1] - t[0] < 2 * window_s:
         return None
-    r0, r1 = system.disc.inner_radius + 0.1 * (system.disc.outer_radius - system.disc.inner_radius), \
-        system.disc.outer_radius * 0.99
+    r0, r1 = (
+        system.disc.inner_radius + 0.1 * (system.disc.outer_radius - system.disc.inner_radius),
+        system.disc.outer_radius * 0.99,
+    )
     scan = LineScan.radial(r0, r1, 0.0, scan_hz)
     ldv = LDV(scan, sample_rate=1.0 / (t[1] - t[0]), disc=system.disc)
     sel = t >= t[-1] - window_s
-    qd = result.qd[:, :system.nd]
+    qd = result.qd[:, : system.nd]
     v = ldv.sample(t[sel], (t, qd), system.disc) if measured is None else measured[sel]
     ods = line_scan_ods(t[sel], v, f_squeal, scan_hz, order)
     w = 2 * np.pi * f_squeal
@@ -155,8 +184,13 @@ def ldv_line_scan(system: PinOnDisc, result: SimulationResult, f_squeal: float, 
     fit_r, fit_i = ods.evaluate(x)
     scale = float(np.max(np.hypot(true_r, true_i)))
     err = float(np.max(np.hypot(fit_r - true_r, fit_i - true_i)) / scale)
-    report = {"radius_range_m": [float(r0), float(r1)], "scan_hz": scan_hz, "polynomial_order": order,
-              "max_error_relative": err, "sideband_mismatch": float(ods.mismatch)}
+    report = {
+        "radius_range_m": [float(r0), float(r1)],
+        "scan_hz": scan_hz,
+        "polynomial_order": order,
+        "max_error_relative": err,
+        "sideband_mismatch": float(ods.mismatch),
+    }
     return report, (r, true_r, true_i, fit_r, fit_i)
 
 
@@ -193,10 +227,13 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
     t_start = time.perf_counter()
     sim = scenario.simulation
     if int(round(sim.stop_time * sim.sample_rate)) + 1 < _MIN_SAMPLES:  # refused before any work
-        raise ParameterError("simulation.stop_time", sim.stop_time,
-                             f"gives {int(round(sim.stop_time * sim.sample_rate)) + 1} samples at sample_rate = "
-                             f"{sim.sample_rate:g} Hz; the run's analysis needs {_MIN_SAMPLES}: must be >= "
-                             f"{(_MIN_SAMPLES - 1) / sim.sample_rate:.6g} s")
+        raise ParameterError(
+            "simulation.stop_time",
+            sim.stop_time,
+            f"gives {int(round(sim.stop_time * sim.sample_rate)) + 1} samples at sample_rate = "
+            f"{sim.sample_rate:g} Hz; the run's analysis needs {_MIN_SAMPLES}: must be >= "
+            f"{(_MIN_SAMPLES - 1) / sim.sample_rate:.6g} s",
+        )
     system = scenario.build_system()
     options = scenario.simulation_options(progress)
     if scenario.simulation.checkpoint or resume:
@@ -211,11 +248,20 @@ def run_scenario(scenario: Scenario, out_dir: str | Path, progress: bool = True,
         result, stop = exc.partial, exc
     if options.solver == "exponential":
         settings = options.exponential
-        solver = {"solver": "exponential", "max_step_s": settings.max_step, "force_rtol": settings.rtol,
-                  **result.solver_stats}
+        solver = {
+            "solver": "exponential",
+            "max_step_s": settings.max_step,
+            "force_rtol": settings.rtol,
+            **result.solver_stats,
+        }
     else:
-        solver = {"solver": "scipy", "method": options.method, "rtol": options.rtol, "nfev": result.nfev,
-                  "njev": result.njev}
+        solver = {
+            "solver": "scipy",
+            "method": options.method,
+            "rtol": options.rtol,
+            "nfev": result.nfev,
+            "njev": result.njev,
+        }
     solver.update(integration_wall_time_s=result.wall_time_s, interrupted=result.interrupted)
     if stop is not None:
         write_stopped(scenario, system, result, out_dir, solver, t_start, stop)
@@ -227,10 +273,17 @@ def _check_length(result: SimulationResult) -> None:
     """Refuse a run too short to analyse (before anything is written)."""
     ch = result.channels
     if ch["time"].size < _MIN_SAMPLES:
-        why = ("interrupted" if result.interrupted else
-               "contact lost" if result.contact_lost and not result.separation_modelled else "its stop time")
-        raise NumericalError(f"the run stopped at t = {ch['time'][-1]:.4g} s with {ch['time'].size} samples "
-                             f"({why}); too short to analyse (needs {_MIN_SAMPLES}), nothing written")
+        why = (
+            "interrupted"
+            if result.interrupted
+            else "contact lost"
+            if result.contact_lost and not result.separation_modelled
+            else "its stop time"
+        )
+        raise NumericalError(
+            f"the run stopped at t = {ch['time'][-1]:.4g} s with {ch['time'].size} samples "
+            f"({why}); too short to analyse (needs {_MIN_SAMPLES}), nothing written"
+        )
 
 
 def _write_plots(tmp: Path, result: SimulationResult, summary: dict, metrics, scans: tuple, title: str) -> None:
@@ -245,9 +298,17 @@ def _write_plots(tmp: Path, result: SimulationResult, summary: dict, metrics, sc
         plot_line_scan_ods(line[1], summary, tmp / "ldv_line_scan_ods.png", title=title)
 
 
-def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResult, out_dir: str | Path,
-                  solver: dict, t_start: float, extra: dict | None = None, ldv: dict | None = None,
-                  extra_files: dict | None = None) -> dict:
+def write_results(
+    scenario: Scenario,
+    system: PinOnDisc,
+    result: SimulationResult,
+    out_dir: str | Path,
+    solver: dict,
+    t_start: float,
+    extra: dict | None = None,
+    ldv: dict | None = None,
+    extra_files: dict | None = None,
+) -> dict:
     """Analyse a run (monolithic or co-simulated) and write the folder described in the
     module docstring; ``ldv`` may hold measured signals 'ldv_circular' / 'ldv_line' on
     ``result.t`` (the vibrometer FMUs); ``extra`` is merged into the summary;
@@ -304,8 +365,9 @@ def write_results(scenario: Scenario, system: PinOnDisc, result: SimulationResul
     return summary
 
 
-def _summary(scenario: Scenario, system: PinOnDisc, result: SimulationResult, metrics, solver: dict,
-             scans: tuple) -> dict:
+def _summary(
+    scenario: Scenario, system: PinOnDisc, result: SimulationResult, metrics, solver: dict, scans: tuple
+) -> dict:
     """The run's summary (the module docstring's ``summary.json`` without the wall time): squeal,
     frequencies, growth, limit cycle, contact and sliding, the linear model at mu(V = 1), the
     modal inputs, the vibrometer scans (``scans``: circular, line), solver and system."""

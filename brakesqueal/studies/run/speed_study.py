@@ -12,6 +12,7 @@ disc velocity at each speed on one scale, the prediction column of Fig. 7.20). T
 the amplitude rises with the speed and at 24 rev/min the normal force reaches zero, the pin
 loses contact and the (bilateral) model becomes invalid.
 """
+
 from __future__ import annotations
 
 import csv
@@ -29,8 +30,16 @@ from .runner import run_scenario
 
 __all__ = ["SpeedStudySpec", "parse_speed_study", "load_speed_study", "run_speed_study", "cmd_speed_study"]
 
-_ROWS = ("speed_rpm", "squeal_frequency_hz", "limit_cycle_amplitude", "contact_lost", "contact_lost_time_s",
-         "fraction_out_of_contact", "min_normal_force_n", "model_valid")
+_ROWS = (
+    "speed_rpm",
+    "squeal_frequency_hz",
+    "limit_cycle_amplitude",
+    "contact_lost",
+    "contact_lost_time_s",
+    "fraction_out_of_contact",
+    "min_normal_force_n",
+    "model_valid",
+)
 
 
 @dataclass(frozen=True)
@@ -41,8 +50,9 @@ class SpeedStudySpec:
 
     def __post_init__(self):
         if not self.speeds_rpm or any(not (isinstance(v, float) and v > 0) for v in self.speeds_rpm):
-            raise ParameterError("speed_study.speeds_rpm", list(self.speeds_rpm),
-                                 "must be a non-empty list of speeds > 0 rev/min")
+            raise ParameterError(
+                "speed_study.speeds_rpm", list(self.speeds_rpm), "must be a non-empty list of speeds > 0 rev/min"
+            )
 
 
 def parse_speed_study(data: dict, base_dir: str = ".") -> tuple[Scenario, SpeedStudySpec]:
@@ -134,21 +144,39 @@ def run_speed_study(sc: Scenario, spec: SpeedStudySpec, out_dir: str | Path, pro
             summary = run_scenario(run, tmp / name, progress=progress)
             s = _series(tmp / name)
             series.append((rpm, s))
-            rows.append({"speed_rpm": rpm, "squeal_frequency_hz": summary["squeal_frequency_hz"],
-                         "limit_cycle_amplitude": summary["limit_cycle_amplitude"],
-                         "contact_lost": summary["contact_lost"],
-                         "contact_lost_time_s": summary.get("contact_lost_time_s"),
-                         "fraction_out_of_contact": summary.get("fraction_out_of_contact"),
-                         "min_normal_force_n": float(np.min(s["normal_force"])),
-                         "model_valid": summary.get("model_valid")})
-        doc = {"scenario": sc.name, "speeds_rpm": list(spec.speeds_rpm), "rows": rows,
-               "scenario_parameters": sc.as_dict()}
+            rows.append(
+                {
+                    "speed_rpm": rpm,
+                    "squeal_frequency_hz": summary["squeal_frequency_hz"],
+                    "limit_cycle_amplitude": summary["limit_cycle_amplitude"],
+                    "contact_lost": summary["contact_lost"],
+                    "contact_lost_time_s": summary.get("contact_lost_time_s"),
+                    "fraction_out_of_contact": summary.get("fraction_out_of_contact"),
+                    "min_normal_force_n": float(np.min(s["normal_force"])),
+                    "model_valid": summary.get("model_valid"),
+                }
+            )
+        doc = {
+            "scenario": sc.name,
+            "speeds_rpm": list(spec.speeds_rpm),
+            "rows": rows,
+            "scenario_parameters": sc.as_dict(),
+        }
         (tmp / "speed_study.json").write_text(json.dumps(doc, indent=2, default=json_default))
         with open(tmp / "speed_study.csv", "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["speed_rpm [rev/min]", "squeal_frequency_hz [Hz]", "limit_cycle_amplitude [m/s]",
-                        "contact_lost [-]", "contact_lost_time_s [s]", "fraction_out_of_contact [-]",
-                        "min_normal_force_n [N]", "model_valid [-]"])
+            w.writerow(
+                [
+                    "speed_rpm [rev/min]",
+                    "squeal_frequency_hz [Hz]",
+                    "limit_cycle_amplitude [m/s]",
+                    "contact_lost [-]",
+                    "contact_lost_time_s [s]",
+                    "fraction_out_of_contact [-]",
+                    "min_normal_force_n [N]",
+                    "model_valid [-]",
+                ]
+            )
             for r in rows:
                 w.writerow(["" if r[k] is None else r[k] for k in _ROWS])
         plot_speed_study(series, rows, tmp / "fig5_9_speed_study.png", sc.name)
@@ -176,6 +204,8 @@ def cmd_speed_study(args) -> int:
         amp = r["limit_cycle_amplitude"]
         loss = f"contact lost at {r['contact_lost_time_s']:.4g} s" if r["contact_lost"] else "contact kept"
         f = r["squeal_frequency_hz"]  # None without squeal (squeal_present)
-        print(f"  {r['speed_rpm']:6g} rev/min: {'no squeal' if f is None else f'{f:.1f} Hz'}, amplitude "
-              f"{'n/a' if amp is None else f'{amp:.4g} m/s'}, {loss}, min normal force {r['min_normal_force_n']:.1f} N")
+        print(
+            f"  {r['speed_rpm']:6g} rev/min: {'no squeal' if f is None else f'{f:.1f} Hz'}, amplitude "
+            f"{'n/a' if amp is None else f'{amp:.4g} m/s'}, {loss}, min normal force {r['min_normal_force_n']:.1f} N"
+        )
     return 0

@@ -9,6 +9,7 @@ the last good one in the usual formats (timeseries.csv, scenario.json), a summar
 ``failure_reason``, ``last_good_time_s`` (no plots and no squeal analysis: the signal
 ends in the trouble).
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -60,15 +61,23 @@ def component_inputs(spec, component, path: Path | None) -> dict:
         count).
     """
     f = np.asarray(component.omega, float) / (2 * np.pi)
-    out = {"source": component.source, "modal_file": None, "modes_used": int(f.size),
-           "frequency_range_hz": [float(f.min()), float(f.max())] if f.size else None,
-           "max_frequency_hz": float(spec.max_frequency)}
+    out = {
+        "source": component.source,
+        "modal_file": None,
+        "modes_used": int(f.size),
+        "frequency_range_hz": [float(f.min()), float(f.max())] if f.size else None,
+        "max_frequency_hz": float(spec.max_frequency),
+    }
     if path is not None:
         from ...modal.uff import read_uff
+
         data = read_uff(path)
-        out.update(modal_file=str(path), modal_file_sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
-                   modes_in_file=data.n_modes,
-                   file_frequency_range_hz=[float(data.frequencies_hz.min()), float(data.frequencies_hz.max())])
+        out.update(
+            modal_file=str(path),
+            modal_file_sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+            modes_in_file=data.n_modes,
+            file_frequency_range_hz=[float(data.frequencies_hz.min()), float(data.frequencies_hz.max())],
+        )
     return out
 
 
@@ -111,8 +120,9 @@ def stopped_message(stop: RunStopped, out_dir) -> str:
     return f"{stop}; results up to the last good sample written to {out_dir} (summary.json status {stop.status!r})"
 
 
-def write_stopped(scenario, system, result, out_dir, solver: dict, t_start: float, stop: RunStopped,
-                  extra: dict | None = None) -> dict:
+def write_stopped(
+    scenario, system, result, out_dir, solver: dict, t_start: float, stop: RunStopped, extra: dict | None = None
+) -> dict:
     """Write the folder of a stopped run (module notes); returns its summary.
 
     Parameters
@@ -141,11 +151,19 @@ def write_stopped(scenario, system, result, out_dir, solver: dict, t_start: floa
     """
 
     ch = result.channels
-    summary = {"scenario": scenario.name, **stop.report(), "simulated_time_s": float(ch["time"][-1]),
-               "samples": int(ch["time"].size), "interrupted": result.interrupted,
-               "contact_lost": result.contact_lost, "contact_lost_time_s": result.contact_lost_time,
-               "modal_inputs": modal_inputs(scenario, system), "solver": solver, "system": system.describe(),
-               **(extra or {})}
+    summary = {
+        "scenario": scenario.name,
+        **stop.report(),
+        "simulated_time_s": float(ch["time"][-1]),
+        "samples": int(ch["time"].size),
+        "interrupted": result.interrupted,
+        "contact_lost": result.contact_lost,
+        "contact_lost_time_s": result.contact_lost_time,
+        "modal_inputs": modal_inputs(scenario, system),
+        "solver": solver,
+        "system": system.describe(),
+        **(extra or {}),
+    }
     with atomic_folder(Path(out_dir)) as tmp:
         write_timeseries(tmp / "timeseries.csv", result)
         (tmp / "scenario.json").write_text(json.dumps(scenario.as_dict(), indent=2))

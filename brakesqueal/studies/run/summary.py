@@ -4,6 +4,7 @@ the least stable mode of the linear model (eq. 4.18), squeal (the one criterion,
 frequency's range and its cycles per disc revolution (Sec. 5.4.2), the limit cycle, contact
 and sliding (pin speed against the disc's, sliding reversals, eq. 5.4).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -37,10 +38,15 @@ def linear_model_summary(system: PinOnDisc, mu: float) -> dict:
     pos = lam[lam.imag > 0]
     k = int(np.argmax(pos.real))
     unstable = pos[pos.real > 1e-9 * np.abs(pos)]  # neutral modes are unstable only by round-off
-    return {"friction_coefficient": float(mu), "growth_rate_per_s": float(pos[k].real),
-            "frequency_hz": float(pos[k].imag / (2 * np.pi)),
-            "unstable_modes": [{"frequency_hz": float(v.imag / (2 * np.pi)), "growth_rate_per_s": float(v.real)}
-                               for v in sorted(unstable, key=lambda z: -z.real)]}
+    return {
+        "friction_coefficient": float(mu),
+        "growth_rate_per_s": float(pos[k].real),
+        "frequency_hz": float(pos[k].imag / (2 * np.pi)),
+        "unstable_modes": [
+            {"frequency_hz": float(v.imag / (2 * np.pi)), "growth_rate_per_s": float(v.real)}
+            for v in sorted(unstable, key=lambda z: -z.real)
+        ],
+    }
 
 
 def sliding_summary(ch: dict) -> dict:
@@ -71,13 +77,15 @@ def sliding_summary(ch: dict) -> dict:
     finite = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
     return {
         "limit_cycle_window_s": [float(t[n0]), float(t[-1])],
-        "pin_speed_ratio_max": finite(ratio[i]), "pin_speed_ratio_max_time_s": float(t[i]) if moving.any() else None,
+        "pin_speed_ratio_max": finite(ratio[i]),
+        "pin_speed_ratio_max_time_s": float(t[i]) if moving.any() else None,
         "pin_speed_ratio_max_limit_cycle": finite(np.max(ratio[n0:])),
         "velocity_reversal": bool(reversed_.size),
         "velocity_reversal_first_time_s": float(t[reversed_[0]]) if reversed_.size else None,
         "velocity_reversal_total_time_s": float(reversed_.size * (t[1] - t[0])),
         "velocity_reversal_limit_cycle": bool(np.any(reversed_ >= n0)),
-        "friction_force_min_N": float(ff[j]), "friction_force_min_time_s": float(t[j]),
+        "friction_force_min_N": float(ff[j]),
+        "friction_force_min_time_s": float(t[j]),
         "friction_force_min_limit_cycle_N": float(np.min(ff[n0:])),
     }
 
@@ -111,9 +119,11 @@ def _limit_cycle(metrics, result: SimulationResult, present: bool) -> dict:
     afterwards (eq. 5.3 assumes contact)."""
     invalid = result.contact_lost and not result.separation_modelled
     none = invalid or not present
-    return {"limit_cycle_amplitude": None if none else metrics.limit_cycle_amplitude,
-            "limit_cycle_reached": False if none else metrics.limit_cycle_reached,
-            "model_valid": not invalid}
+    return {
+        "limit_cycle_amplitude": None if none else metrics.limit_cycle_amplitude,
+        "limit_cycle_reached": False if none else metrics.limit_cycle_reached,
+        "model_valid": not invalid,
+    }
 
 
 def _squeal(ch: dict, metrics) -> dict:
@@ -122,43 +132,57 @@ def _squeal(ch: dict, metrics) -> dict:
     frequency and envelope there, labelled as such (reported with or without squeal)."""
     n0 = int((1.0 - LIMIT_CYCLE_SHARE) * ch["time"].size)
     v = ch["disc_normal_velocity"][n0:]
-    return {"squeal_present": squeal_present(v),
-            "squeal_criterion": {**squeal_criterion(), "window_s": [float(ch["time"][n0]), float(ch["time"][-1])],
-                                 "part_levels_db": squeal_levels_db(v)},
-            "vibration_frequency_hz": metrics.squeal_frequency_hz,
-            "vibration_envelope_median_m_per_s": metrics.limit_cycle_amplitude}
+    return {
+        "squeal_present": squeal_present(v),
+        "squeal_criterion": {
+            **squeal_criterion(),
+            "window_s": [float(ch["time"][n0]), float(ch["time"][-1])],
+            "part_levels_db": squeal_levels_db(v),
+        },
+        "vibration_frequency_hz": metrics.squeal_frequency_hz,
+        "vibration_envelope_median_m_per_s": metrics.limit_cycle_amplitude,
+    }
 
 
 def _contact_fractions(ch: dict, nodes: int) -> dict:
     """Fractions of the run with some nodes, and with all nodes, out of contact."""
     on = ch["nodes_in_contact"]
-    return {"fraction_partly_out_of_contact": float(np.mean(on < nodes)),
-            "fraction_out_of_contact": float(np.mean(on == 0))}
+    return {
+        "fraction_partly_out_of_contact": float(np.mean(on < nodes)),
+        "fraction_out_of_contact": float(np.mean(on == 0)),
+    }
 
 
 def _run_state(result: SimulationResult, nodes: int) -> dict:
     """Contact lost (and when), whether separation is modelled, the fractions out of contact
     (``nodes``: contact nodes), whether the run was interrupted and the time simulated [s]."""
     ch = result.channels
-    return {"contact_lost": result.contact_lost,
-            "contact_lost_time_s": result.contact_lost_time,
-            "separation_modelled": result.separation_modelled,
-            **_contact_fractions(ch, nodes),
-            "interrupted": result.interrupted,
-            "simulated_time_s": float(ch["time"][-1])}
+    return {
+        "contact_lost": result.contact_lost,
+        "contact_lost_time_s": result.contact_lost_time,
+        "separation_modelled": result.separation_modelled,
+        **_contact_fractions(ch, nodes),
+        "interrupted": result.interrupted,
+        "simulated_time_s": float(ch["time"][-1]),
+    }
 
 
 def _frequency_summary(ch: dict, metrics, system: PinOnDisc, present: bool) -> dict:
     """The squeal frequency, the range of its track after the build-up (second half of the
     run) and its cycles per revolution; None where there is no squeal."""
     tail = ch["time"] >= ch["time"][-1] * 0.5  # after the build-up
-    _, fpk, _ = frequency_track(ch["time"][tail], ch["disc_normal_velocity"][tail], metrics.squeal_frequency_hz,
-                                min(0.05, 0.125 * ch["time"][-1] * 0.5))
+    _, fpk, _ = frequency_track(
+        ch["time"][tail],
+        ch["disc_normal_velocity"][tail],
+        metrics.squeal_frequency_hz,
+        min(0.05, 0.125 * ch["time"][-1] * 0.5),
+    )
     return {
         "squeal_frequency_hz": metrics.squeal_frequency_hz if present else None,
         "squeal_frequency_range_hz": [float(fpk.min()), float(fpk.max())] if present else None,
         "squeal_frequency_min_hz": float(fpk.min()) if present else None,
         "squeal_frequency_max_hz": float(fpk.max()) if present else None,
         "frequency_cycles_per_revolution": _cycles_per_revolution(ch, metrics.squeal_frequency_hz, system)
-        if present else None,
+        if present
+        else None,
     }

@@ -12,6 +12,7 @@ brake's mean friction torque to the vehicle). Writes ``stop.csv``, ``summary.jso
 of :func:`~brakesqueal.reports.stop_plots.plot_stop` and ``stop.ssp`` (SSP 1.0; libcosim reads
 it, :func:`.ssp.run_stop_libcosim` runs it).
 """
+
 from __future__ import annotations
 
 import json
@@ -28,16 +29,26 @@ from .spec import VehicleSpec, vehicle_parameters
 from .ssp import write_pair_ssp
 from .summary import summarise_stop, write_csv
 
-__all__ = ["load_disc_brake_stop", "parse_disc_brake_stop", "disc_brake_parameters", "disc_brake_stop_system",
-           "run_disc_brake_stop", "write_disc_brake_stop_ssp", "run_disc_brake_stop_to", "DISC_BRAKE_CONNECTIONS",
-           "cmd_disc_brake_stop"]
+__all__ = [
+    "load_disc_brake_stop",
+    "parse_disc_brake_stop",
+    "disc_brake_parameters",
+    "disc_brake_stop_system",
+    "run_disc_brake_stop",
+    "write_disc_brake_stop_ssp",
+    "run_disc_brake_stop_to",
+    "DISC_BRAKE_CONNECTIONS",
+    "cmd_disc_brake_stop",
+]
 
 # vehicle -> brake and brake -> vehicle (the clamp force as the piston force; brake_pressure stays 0)
-DISC_BRAKE_CONNECTIONS = (("vehicle.disc_speed", "brake.wheel_speed"),
-                          ("vehicle.disc_acceleration", "brake.wheel_acceleration"),
-                          ("vehicle.normal_load", "brake.piston_force"),
-                          ("vehicle.normal_load_rate", "brake.piston_force_rate"),
-                          ("brake.friction_torque", "vehicle.friction_torque"))
+DISC_BRAKE_CONNECTIONS = (
+    ("vehicle.disc_speed", "brake.wheel_speed"),
+    ("vehicle.disc_acceleration", "brake.wheel_acceleration"),
+    ("vehicle.normal_load", "brake.piston_force"),
+    ("vehicle.normal_load_rate", "brake.piston_force_rate"),
+    ("brake.friction_torque", "vehicle.friction_torque"),
+)
 _SECTIONS = ("disc", "pad", "support", "contact", "load")
 
 
@@ -72,8 +83,9 @@ def parse_disc_brake_stop(data: dict, base_dir: str = ".") -> tuple[DiscBrakeSce
         if key == "pressure_profile":
             continue
         if key not in known:
-            raise ParameterError(f"vehicle.{key}", value, "unknown key; allowed: "
-                                 + ", ".join(sorted([*known, "pressure_profile"])))
+            raise ParameterError(
+                f"vehicle.{key}", value, "unknown key; allowed: " + ", ".join(sorted([*known, "pressure_profile"]))
+            )
         values[key] = check_value(f"vehicle.{key}", value, known[key])
     profile = table.get("pressure_profile", [[0.0, sc.get("load").pressure]])
     if not isinstance(profile, list) or not all(isinstance(p, list) and len(p) == 2 for p in profile):
@@ -83,8 +95,7 @@ def parse_disc_brake_stop(data: dict, base_dir: str = ".") -> tuple[DiscBrakeSce
             raise ParameterError("vehicle.pressure_profile", p, "pressures must be in [0, 1e8] Pa")
     values["load_profile"] = tuple((float(t), float(p) * sc.piston_area) for t, p in profile)
     name = data.get("name", "disc_brake_stop")
-    return replace(sc, name=str(name), description=str(data.get("description", sc.description))), \
-        VehicleSpec(**values)
+    return replace(sc, name=str(name), description=str(data.get("description", sc.description))), VehicleSpec(**values)
 
 
 def load_disc_brake_stop(path: str | Path) -> tuple[DiscBrakeScenario, VehicleSpec]:
@@ -153,12 +164,18 @@ def disc_brake_stop_system(sc: DiscBrakeScenario, v: VehicleSpec) -> FmuSystem:
         The system named ``<scenario name>_stop``.
     """
     brake = Instance("brake", "DiscBrake", disc_brake_parameters(sc, v.communication_step))
-    return FmuSystem(f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake),
-                     DISC_BRAKE_CONNECTIONS)
+    return FmuSystem(
+        f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake), DISC_BRAKE_CONNECTIONS
+    )
 
 
-def run_disc_brake_stop(sc: DiscBrakeScenario, v: VehicleSpec, fmu_dir: str | Path | None = None,
-                        progress: bool = False, stop_time: float | None = None) -> dict:
+def run_disc_brake_stop(
+    sc: DiscBrakeScenario,
+    v: VehicleSpec,
+    fmu_dir: str | Path | None = None,
+    progress: bool = False,
+    stop_time: float | None = None,
+) -> dict:
     """The stop under the fixed-step fmpy master of :func:`.pair.run_pair`.
 
     Parameters
@@ -179,12 +196,24 @@ def run_disc_brake_stop(sc: DiscBrakeScenario, v: VehicleSpec, fmu_dir: str | Pa
     dict
         The run (:func:`.pair.run_pair`: columns and timings).
     """
-    return run_pair("DiscBrake", disc_brake_parameters(sc, v.communication_step), v, DISC_BRAKE_CONNECTIONS,
-                    fmu_dir, progress, stop_time)
+    return run_pair(
+        "DiscBrake",
+        disc_brake_parameters(sc, v.communication_step),
+        v,
+        DISC_BRAKE_CONNECTIONS,
+        fmu_dir,
+        progress,
+        stop_time,
+    )
 
 
-def write_disc_brake_stop_ssp(sc: DiscBrakeScenario, v: VehicleSpec, path: str | Path,
-                              fmu_dir: str | Path | None = None, stop_time: float | None = None) -> Path:
+def write_disc_brake_stop_ssp(
+    sc: DiscBrakeScenario,
+    v: VehicleSpec,
+    path: str | Path,
+    fmu_dir: str | Path | None = None,
+    stop_time: float | None = None,
+) -> Path:
     """``stop.ssp`` of the disc-brake stop (:func:`.ssp.write_pair_ssp`).
 
     Parameters
@@ -208,8 +237,9 @@ def write_disc_brake_stop_ssp(sc: DiscBrakeScenario, v: VehicleSpec, path: str |
     return write_pair_ssp(disc_brake_stop_system(sc, v), v, path, fmu_dir, stop_time)
 
 
-def run_disc_brake_stop_to(sc: DiscBrakeScenario, v: VehicleSpec, out: str | Path,
-                           fmu_dir: str | Path | None = None, progress: bool = True) -> dict:
+def run_disc_brake_stop_to(
+    sc: DiscBrakeScenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path | None = None, progress: bool = True
+) -> dict:
     """Run, then write stop.csv, summary.json, the plots and stop.ssp into ``out``.
 
     Parameters
@@ -258,9 +288,17 @@ def cmd_disc_brake_stop(args) -> int:
     """
     sc, vehicle = load_disc_brake_stop(args.file)
     s = run_disc_brake_stop_to(sc, vehicle, args.out, args.fmus, progress=not args.quiet)
-    for k in ("stop_time_s", "squeal_start_time_s", "squeal_end_time_s", "squeal_frequency_min_hz",
-              "squeal_frequency_max_hz", "vibration_level_max_db", "held_from_time_s", "realtime_factor",
-              "brake_wall_s"):
+    for k in (
+        "stop_time_s",
+        "squeal_start_time_s",
+        "squeal_end_time_s",
+        "squeal_frequency_min_hz",
+        "squeal_frequency_max_hz",
+        "vibration_level_max_db",
+        "held_from_time_s",
+        "realtime_factor",
+        "brake_wall_s",
+    ):
         print(f"  {k:36s} {s[k]}")
     print(f"results in {args.out}")
     return 0

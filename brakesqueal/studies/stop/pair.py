@@ -4,6 +4,7 @@ rate go to the brake, the brake's mean friction torque over the previous step to
 (Jacobi, both stepped from t to t + H); the outputs of :data:`COLUMNS` are recorded at every
 communication point.
 """
+
 from __future__ import annotations
 
 import time
@@ -17,17 +18,45 @@ from .spec import VehicleSpec, vehicle_parameters
 __all__ = ["BRAKE_OUT", "VEHICLE_OUT", "COLUMNS", "run_pair"]
 
 # brake outputs recorded each step (name, unit), then the vehicle's
-BRAKE_OUT = (("friction_torque", "N m"), ("normal_force", "N"), ("friction_coefficient", "-"),
-             ("relative_velocity", "m/s"), ("vibration_level", "m/s"), ("vibration_level_db", "dB"),
-             ("squeal_frequency", "Hz"), ("contact_loss_fraction", "-"), ("disc_normal_velocity", "m/s"))
-VEHICLE_OUT = (("vehicle_speed", "m/s"), ("disc_speed", "rad/s"), ("disc_acceleration", "rad/s^2"),
-               ("normal_load", "N"), ("normal_load_rate", "N/s"), ("distance", "m"))
-COLUMNS = (("time", "s"), *VEHICLE_OUT, *BRAKE_OUT, ("squeal", "-"), ("contact_loss", "-"), ("held", "-"),
-           ("internal_steps", "-"))
+BRAKE_OUT = (
+    ("friction_torque", "N m"),
+    ("normal_force", "N"),
+    ("friction_coefficient", "-"),
+    ("relative_velocity", "m/s"),
+    ("vibration_level", "m/s"),
+    ("vibration_level_db", "dB"),
+    ("squeal_frequency", "Hz"),
+    ("contact_loss_fraction", "-"),
+    ("disc_normal_velocity", "m/s"),
+)
+VEHICLE_OUT = (
+    ("vehicle_speed", "m/s"),
+    ("disc_speed", "rad/s"),
+    ("disc_acceleration", "rad/s^2"),
+    ("normal_load", "N"),
+    ("normal_load_rate", "N/s"),
+    ("distance", "m"),
+)
+COLUMNS = (
+    ("time", "s"),
+    *VEHICLE_OUT,
+    *BRAKE_OUT,
+    ("squeal", "-"),
+    ("contact_loss", "-"),
+    ("held", "-"),
+    ("internal_steps", "-"),
+)
 
 
-def run_pair(brake_model: str, brake_params: dict, v: VehicleSpec, connections, fmu_dir: str | Path | None = None,
-             progress: bool = False, stop_time: float | None = None) -> dict:
+def run_pair(
+    brake_model: str,
+    brake_params: dict,
+    v: VehicleSpec,
+    connections,
+    fmu_dir: str | Path | None = None,
+    progress: bool = False,
+    stop_time: float | None = None,
+) -> dict:
     """A brake FMU and the BrakeVehicle FMU under a plain fixed-step fmpy master (Jacobi: the
     module docstring).
 
@@ -80,14 +109,22 @@ def run_pair(brake_model: str, brake_params: dict, v: VehicleSpec, connections, 
             veh.step(t, H)
             record(i + 1, (i + 1) * H)
             if progress and (i + 1) % max(1, n // 20) == 0:
-                print(f"  t = {(i + 1) * H:.3f} s  disc {data[i + 1, 2] / RPM:6.2f} rev/min  "
-                      f"{data[i + 1, 1 + len(VEHICLE_OUT) + 5]:6.1f} dB  brake wall {brake_wall:.1f} s", flush=True)
+                print(
+                    f"  t = {(i + 1) * H:.3f} s  disc {data[i + 1, 2] / RPM:6.2f} rev/min  "
+                    f"{data[i + 1, 1 + len(VEHICLE_OUT) + 5]:6.1f} dB  brake wall {brake_wall:.1f} s",
+                    flush=True,
+                )
     finally:
         veh.close()
         brk.close()
-    return {"columns": {name: data[:, k] for k, (name, _) in enumerate(COLUMNS)}, "brake_wall_s": brake_wall,
-            "brake_cpu_s": brake_cpu, "wall_s": time.perf_counter() - wall0, "cpu_s": time.process_time() - cpu0,
-            "communication_step_s": H}
+    return {
+        "columns": {name: data[:, k] for k, (name, _) in enumerate(COLUMNS)},
+        "brake_wall_s": brake_wall,
+        "brake_cpu_s": brake_cpu,
+        "wall_s": time.perf_counter() - wall0,
+        "cpu_s": time.process_time() - cpu0,
+        "communication_step_s": H,
+    }
 
 
 def _initialise(veh, brk, v: VehicleSpec, brake_params: dict, connections):
@@ -116,10 +153,10 @@ def _recorder(veh, brk, data: np.ndarray):
     def record(i, t):
         torque_in.set(torque_out.get())
         data[i, 0] = t
-        data[i, 1:1 + len(VEHICLE_OUT)] = rec_v.get()
+        data[i, 1 : 1 + len(VEHICLE_OUT)] = rec_v.get()
         j = 1 + len(VEHICLE_OUT)
-        data[i, j:j + len(BRAKE_OUT)] = rec_b.get()
-        data[i, j + len(BRAKE_OUT):j + len(BRAKE_OUT) + 3] = brk.fmu.getBoolean(flags)
+        data[i, j : j + len(BRAKE_OUT)] = rec_b.get()
+        data[i, j + len(BRAKE_OUT) : j + len(BRAKE_OUT) + 3] = brk.fmu.getBoolean(flags)
         data[i, -1] = brk.fmu.getInteger(steps_vr)[0]
 
     return record

@@ -16,6 +16,7 @@ The parts: the ``[vehicle]`` section (:mod:`.spec`), the fixed-step master of a 
 the vehicle (:mod:`.pair`), the SSP package and the SSP masters (:mod:`.ssp`), stop.csv and
 the summary (:mod:`.summary`); their public names are importable from here as well.
 """
+
 from __future__ import annotations
 
 import json
@@ -29,9 +30,28 @@ from .spec import VehicleSpec, load_stop, parse_stop, vehicle_parameters
 from .ssp import RECORDED, run_stop_fmpy_ssp, run_stop_libcosim, write_pair_ssp
 from .summary import summarise_stop, write_csv
 
-__all__ = ["VehicleSpec", "load_stop", "parse_stop", "stop_system", "run_stop", "run_pair", "run_stop_libcosim",
-           "run_stop_fmpy_ssp", "write_stop_ssp", "write_pair_ssp", "COLUMNS", "summarise_stop", "brake_parameters",
-           "vehicle_parameters", "CONNECTIONS", "RECORDED", "BRAKE_OUT", "VEHICLE_OUT", "write_csv", "run_stop_to"]
+__all__ = [
+    "VehicleSpec",
+    "load_stop",
+    "parse_stop",
+    "stop_system",
+    "run_stop",
+    "run_pair",
+    "run_stop_libcosim",
+    "run_stop_fmpy_ssp",
+    "write_stop_ssp",
+    "write_pair_ssp",
+    "COLUMNS",
+    "summarise_stop",
+    "brake_parameters",
+    "vehicle_parameters",
+    "CONNECTIONS",
+    "RECORDED",
+    "BRAKE_OUT",
+    "VEHICLE_OUT",
+    "write_csv",
+    "run_stop_to",
+]
 
 
 def brake_parameters(sc: Scenario, communication_step: float = 0.0) -> dict:
@@ -53,10 +73,22 @@ def brake_parameters(sc: Scenario, communication_step: float = 0.0) -> dict:
     """
     c = sc.contact
     out = {"communication_step": float(communication_step), **_disc_pin_parameters(sc)}
-    out.update({f"contact.{k}": getattr(c, k) for k in ("radius", "normal_stiffness_per_length",
-                                                       "tangential_stiffness_per_length", "normal_damping_per_length",
-                                                       "tangential_damping_per_length", "inclination_deg", "location",
-                                                       "friction_law", "min_reference_speed")})
+    out.update(
+        {
+            f"contact.{k}": getattr(c, k)
+            for k in (
+                "radius",
+                "normal_stiffness_per_length",
+                "tangential_stiffness_per_length",
+                "normal_damping_per_length",
+                "tangential_damping_per_length",
+                "inclination_deg",
+                "location",
+                "friction_law",
+                "min_reference_speed",
+            )
+        }
+    )
     out["contact.location"] = choice_code("ContactLocation", c.location)  # documented Integer codes
     out["contact.friction_law"] = choice_code("FrictionLaw", c.friction_law)
     out.update(friction_parameters(sc, "contact."))
@@ -67,16 +99,46 @@ def _disc_pin_parameters(sc: Scenario) -> dict:
     """The disc's and the pin's PinOnDiscBrake parameters (``disc.*``, ``pin.*``; modal files as
     absolute paths, mistuning masses and the pin's clamp calibration as indexed entries)."""
     d, p = sc.disc, sc.pin
-    out = {f"disc.{k}": getattr(d, k) for k in ("outer_radius", "inner_radius", "thickness", "youngs_modulus",
-                                                "density", "poisson_ratio", "max_frequency", "damping_ratio",
-                                                "tangential_coupling")}
+    out = {
+        f"disc.{k}": getattr(d, k)
+        for k in (
+            "outer_radius",
+            "inner_radius",
+            "thickness",
+            "youngs_modulus",
+            "density",
+            "poisson_ratio",
+            "max_frequency",
+            "damping_ratio",
+            "tangential_coupling",
+        )
+    }
     out["disc.modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
     for k, m in enumerate(d.mistuning):
-        out.update({f"disc.mistuning_mass[{k}]": m.mass, f"disc.mistuning_radius[{k}]": m.radius,
-                    f"disc.mistuning_angle_deg[{k}]": m.angle_deg})
-    out.update({f"pin.{k}": getattr(p, k) for k in ("length", "width", "depth", "youngs_modulus", "density",
-                                                   "poisson_ratio", "elements", "max_frequency",
-                                                   "other_damping_ratio", "carriage_mass")})
+        out.update(
+            {
+                f"disc.mistuning_mass[{k}]": m.mass,
+                f"disc.mistuning_radius[{k}]": m.radius,
+                f"disc.mistuning_angle_deg[{k}]": m.angle_deg,
+            }
+        )
+    out.update(
+        {
+            f"pin.{k}": getattr(p, k)
+            for k in (
+                "length",
+                "width",
+                "depth",
+                "youngs_modulus",
+                "density",
+                "poisson_ratio",
+                "elements",
+                "max_frequency",
+                "other_damping_ratio",
+                "carriage_mass",
+            )
+        }
+    )
     out["pin.modal_file"] = str(sc._path(p.modal_file).resolve()) if p.modal_file else ""
     for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
         out.update({f"pin.{key}[{k}]": float(v) for k, v in enumerate(getattr(p, key))})
@@ -84,9 +146,13 @@ def _disc_pin_parameters(sc: Scenario) -> dict:
 
 
 # vehicle -> brake and brake -> vehicle
-CONNECTIONS = (("vehicle.disc_speed", "brake.disc_speed"), ("vehicle.disc_acceleration", "brake.disc_acceleration"),
-               ("vehicle.normal_load", "brake.normal_load"), ("vehicle.normal_load_rate", "brake.normal_load_rate"),
-               ("brake.friction_torque", "vehicle.friction_torque"))
+CONNECTIONS = (
+    ("vehicle.disc_speed", "brake.disc_speed"),
+    ("vehicle.disc_acceleration", "brake.disc_acceleration"),
+    ("vehicle.normal_load", "brake.normal_load"),
+    ("vehicle.normal_load_rate", "brake.normal_load_rate"),
+    ("brake.friction_torque", "vehicle.friction_torque"),
+)
 
 
 def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
@@ -105,12 +171,18 @@ def stop_system(sc: Scenario, v: VehicleSpec) -> FmuSystem:
         The system named ``<scenario name>_stop``.
     """
     brake = Instance("brake", "PinOnDiscBrake", brake_parameters(sc, v.communication_step))
-    return FmuSystem(f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake),
-                     CONNECTIONS)
+    return FmuSystem(
+        f"{sc.name}_stop", (Instance("vehicle", "BrakeVehicle", vehicle_parameters(v)), brake), CONNECTIONS
+    )
 
 
-def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, progress: bool = False,
-             stop_time: float | None = None) -> dict:
+def run_stop(
+    sc: Scenario,
+    v: VehicleSpec,
+    fmu_dir: str | Path | None = None,
+    progress: bool = False,
+    stop_time: float | None = None,
+) -> dict:
     """The pin-on-disc stop under the fixed-step fmpy master
     (:func:`~brakesqueal.studies.stop.pair.run_pair`).
 
@@ -138,8 +210,9 @@ def run_stop(sc: Scenario, v: VehicleSpec, fmu_dir: str | Path | None = None, pr
     return run_pair("PinOnDiscBrake", brake_parameters(sc, H), v, CONNECTIONS, fmu_dir, progress, stop_time)
 
 
-def write_stop_ssp(sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str | Path | None = None,
-                   stop_time: float | None = None) -> Path:
+def write_stop_ssp(
+    sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str | Path | None = None, stop_time: float | None = None
+) -> Path:
     """``stop.ssp``: the two FMUs and their connections, default experiment and step of ``v``,
     the :data:`RECORDED` outputs as output connectors
     (:func:`~brakesqueal.studies.stop.ssp.write_pair_ssp`).
@@ -165,8 +238,9 @@ def write_stop_ssp(sc: Scenario, v: VehicleSpec, path: str | Path, fmu_dir: str 
     return write_pair_ssp(stop_system(sc, v), v, path, fmu_dir, stop_time)
 
 
-def run_stop_to(sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path | None = None,
-                progress: bool = True) -> dict:
+def run_stop_to(
+    sc: Scenario, v: VehicleSpec, out: str | Path, fmu_dir: str | Path | None = None, progress: bool = True
+) -> dict:
     """Run the stop, then write stop.csv, summary.json, the plots and stop.ssp into ``out``.
 
     Parameters

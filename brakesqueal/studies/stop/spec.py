@@ -6,6 +6,7 @@ wheel_radius, initial_speed, gear_ratio, load_profile [[t, N], ...], communicati
 stop_time), validated as strictly as the other sections: an unknown key or a bad value is a
 :class:`~brakesqueal.errors.ParameterError` naming ``vehicle.<key>``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
@@ -38,8 +39,13 @@ class VehicleSpec:
         self.vehicle()
 
     def vehicle(self) -> QuarterVehicle:
-        return QuarterVehicle(self.mass, self.wheel_radius, self.initial_speed, self.gear_ratio,
-                              tuple(tuple(p) if isinstance(p, list) else p for p in self.load_profile))
+        return QuarterVehicle(
+            self.mass,
+            self.wheel_radius,
+            self.initial_speed,
+            self.gear_ratio,
+            tuple(tuple(p) if isinstance(p, list) else p for p in self.load_profile),
+        )
 
 
 def parse_stop(data: dict, base_dir: str = ".") -> tuple[Scenario, VehicleSpec]:
@@ -107,7 +113,12 @@ def vehicle_parameters(v: VehicleSpec) -> dict:
         FMU variable name -> value (mass, wheel radius, initial speed, gear ratio and the load
         profile's points as ``load_profile_time[k]`` / ``load_profile_load[k]``).
     """
-    return {"mass": v.mass, "wheel_radius": v.wheel_radius, "initial_speed": v.initial_speed,
-            "gear_ratio": v.gear_ratio, "load_profile_points": len(v.load_profile),
-            **{f"load_profile_time[{k}]": float(t) for k, (t, _) in enumerate(v.load_profile)},
-            **{f"load_profile_load[{k}]": float(n) for k, (_, n) in enumerate(v.load_profile)}}
+    return {
+        "mass": v.mass,
+        "wheel_radius": v.wheel_radius,
+        "initial_speed": v.initial_speed,
+        "gear_ratio": v.gear_ratio,
+        "load_profile_points": len(v.load_profile),
+        **{f"load_profile_time[{k}]": float(t) for k, (t, _) in enumerate(v.load_profile)},
+        **{f"load_profile_load[{k}]": float(n) for k, (_, n) in enumerate(v.load_profile)},
+    }

@@ -4,6 +4,7 @@ connectors, so that a master which records connectors, fmpy.simulate_ssp, return
 by ``fmpy.ssp.simulation.simulate_ssp`` and by libcosim (the second and third implementation
 of the fixed-step master of :mod:`.pair`).
 """
+
 from __future__ import annotations
 
 import zipfile
@@ -20,13 +21,19 @@ from .spec import VehicleSpec
 __all__ = ["RECORDED", "write_pair_ssp", "run_stop_fmpy_ssp", "run_stop_libcosim"]
 
 # outputs recorded by an SSP master: output connectors of the stop's SSP besides the connected ones
-RECORDED = {"brake": (*(k for k, _ in BRAKE_OUT if k != "friction_torque"), "squeal", "contact_loss", "held",
-                      "internal_steps"),
-            "vehicle": ("vehicle_speed", "distance")}
+RECORDED = {
+    "brake": (*(k for k, _ in BRAKE_OUT if k != "friction_torque"), "squeal", "contact_loss", "held", "internal_steps"),
+    "vehicle": ("vehicle_speed", "distance"),
+}
 
 
-def write_pair_ssp(system: FmuSystem, v: VehicleSpec, path: str | Path, fmu_dir: str | Path | None = None,
-                   stop_time: float | None = None) -> Path:
+def write_pair_ssp(
+    system: FmuSystem,
+    v: VehicleSpec,
+    path: str | Path,
+    fmu_dir: str | Path | None = None,
+    stop_time: float | None = None,
+) -> Path:
     """A brake FMU (instance ``brake``) and the ``vehicle`` as an SSP 1.0 package (fmpy.ssp
     validates 1.x only, libcosim reads it as well), with the :data:`RECORDED` outputs as output
     connectors (no connection needs them; a master that records only connectors,
@@ -54,24 +61,41 @@ def write_pair_ssp(system: FmuSystem, v: VehicleSpec, path: str | Path, fmu_dir:
     from ...cosim.ssp import write_ssp
     from ...cosim.ssp_format import SSD_FILE, qname
 
-    path = write_ssp(system, path, fmu_dir, version="1.0", start_time=0.0,
-                     stop_time=v.stop_time if stop_time is None else stop_time, step_size=v.communication_step)
+    path = write_ssp(
+        system,
+        path,
+        fmu_dir,
+        version="1.0",
+        start_time=0.0,
+        stop_time=v.stop_time if stop_time is None else stop_time,
+        step_size=v.communication_step,
+    )
     with zipfile.ZipFile(path) as zf:
         members = [(info, zf.read(info)) for info in zf.infolist()]
     root = ET.fromstring(dict((i.filename, d) for i, d in members)[SSD_FILE])
     for comp in root.iter(qname("ssd", "Component")):
         connectors = comp.find(qname("ssd", "Connectors"))
         for name in RECORDED[comp.get("name")]:
-            kind = "Boolean" if name in ("squeal", "contact_loss", "held") else \
-                "Integer" if name == "internal_steps" else "Real"
-            ET.SubElement(ET.SubElement(connectors, qname("ssd", "Connector"), {"name": name, "kind": "output"}),
-                          qname("ssc", kind))
+            kind = (
+                "Boolean"
+                if name in ("squeal", "contact_loss", "held")
+                else "Integer"
+                if name == "internal_steps"
+                else "Real"
+            )
+            ET.SubElement(
+                ET.SubElement(connectors, qname("ssd", "Connector"), {"name": name, "kind": "output"}),
+                qname("ssc", kind),
+            )
     ET.indent(root)
     with atomic_path(path, param="path") as tmp:
         with zipfile.ZipFile(tmp, "w") as zf:
             for info, data in members:
-                zf.writestr(info, ET.tostring(root, encoding="UTF-8", xml_declaration=True)
-                            if info.filename == SSD_FILE else data, compress_type=info.compress_type)
+                zf.writestr(
+                    info,
+                    ET.tostring(root, encoding="UTF-8", xml_declaration=True) if info.filename == SSD_FILE else data,
+                    compress_type=info.compress_type,
+                )
     return path
 
 
@@ -117,27 +141,38 @@ def run_stop_fmpy_ssp(ssp: str | Path, v: VehicleSpec, stop_time: float, step: f
         for p in (p for b in comp.parameterBindings for pv in b.parameterValues for p in pv.parameters):
             if p.type == "String":
                 if p.value:
-                    raise ParameterError(f"{comp.name}.{p.name}", p.value, "must be empty under fmpy.simulate_ssp "
-                                                                         "(it sets no String); use libcosim")
+                    raise ParameterError(
+                        f"{comp.name}.{p.name}",
+                        p.value,
+                        "must be empty under fmpy.simulate_ssp (it sets no String); use libcosim",
+                    )
                 continue
             pset.parameters.append(Parameter(name=f"{comp.name}.{p.name}", type=p.type, value=convert[p.type](p.value)))
     veh = v.vehicle()
-    for name, value in (("disc_speed", veh.disc_speed(veh.initial_speed)), ("normal_load", veh.load(0.0)),
-                        ("normal_load_rate", veh.load_rate(0.0))):
+    for name, value in (
+        ("disc_speed", veh.disc_speed(veh.initial_speed)),
+        ("normal_load", veh.load(0.0)),
+        ("normal_load_rate", veh.load_rate(0.0)),
+    ):
         pset.parameters.append(Parameter(name=f"brake.{name}", type="Real", value=float(value)))
     n = int(round(stop_time / step))
     res = simulate_ssp(str(ssp), stop_time=(n - 0.5) * step, step_size=step, parameter_set=pset)  # n steps
     out = {"time": res["time"] + step}
     for name in res.dtype.names[1:]:
         inst, key = name.split(".", 1)
-        if (inst == "vehicle" and key in dict(VEHICLE_OUT)) or (inst == "brake" and (key in RECORDED["brake"]
-                                                                                   or key == "friction_torque")):
+        if (inst == "vehicle" and key in dict(VEHICLE_OUT)) or (
+            inst == "brake" and (key in RECORDED["brake"] or key == "friction_torque")
+        ):
             out[key] = res[name].astype(float)
     return out
 
 
-def run_stop_libcosim(ssp: str | Path, stop_time: float, step: float, names=("disc_speed", "friction_torque",
-                                                                              "vibration_level", "squeal_frequency")):
+def run_stop_libcosim(
+    ssp: str | Path,
+    stop_time: float,
+    step: float,
+    names=("disc_speed", "friction_torque", "vibration_level", "squeal_frequency"),
+):
     """The stop's SSP package under libcosim (fixed step).
 
     Parameters

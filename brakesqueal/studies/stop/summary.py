@@ -2,6 +2,7 @@
 headline numbers of ``summary.json`` (where squeal starts, its frequency and level against
 speed, contact loss, real-time factor of the brake FMU).
 """
+
 from __future__ import annotations
 
 import csv
@@ -72,28 +73,44 @@ def summarise_stop(result: dict, v: VehicleSpec, bin_rpm: float = 5.0) -> dict:
     bins = _by_speed(c, t, rpm, squeal, bin_rpm)
     simulated = float(t[-1])
     return {
-        "communication_step_s": result["communication_step_s"], "simulated_s": simulated,
-        "initial_disc_speed_rpm": float(rpm[0]), "stop_time_s": float(t[rest[0]]) if rest.size else None,
+        "communication_step_s": result["communication_step_s"],
+        "simulated_s": simulated,
+        "initial_disc_speed_rpm": float(rpm[0]),
+        "stop_time_s": float(t[rest[0]]) if rest.size else None,
         "stopping_distance_m": float(c["distance"][rest[0]]) if rest.size else float(c["distance"][-1]),
-        "squeal_start_time_s": first(squeal)[0], "squeal_start_speed_rpm": first(squeal)[1],
-        "squeal_in_contact_from_time_s": first(clean)[0], "squeal_in_contact_from_speed_rpm": first(clean)[1],
-        "squeal_end_time_s": last(squeal)[0], "squeal_end_speed_rpm": last(squeal)[1],
-        "contact_loss_first_time_s": first(lost)[0], "contact_loss_last_time_s": last(lost)[0],
-        "contact_loss_last_speed_rpm": last(lost)[1], "contact_loss_time_fraction": float(np.mean(lost)),
+        "squeal_start_time_s": first(squeal)[0],
+        "squeal_start_speed_rpm": first(squeal)[1],
+        "squeal_in_contact_from_time_s": first(clean)[0],
+        "squeal_in_contact_from_speed_rpm": first(clean)[1],
+        "squeal_end_time_s": last(squeal)[0],
+        "squeal_end_speed_rpm": last(squeal)[1],
+        "contact_loss_first_time_s": first(lost)[0],
+        "contact_loss_last_time_s": last(lost)[0],
+        "contact_loss_last_speed_rpm": last(lost)[1],
+        "contact_loss_time_fraction": float(np.mean(lost)),
         "squeal_present": bool(squeal.any()),
         "squeal_criterion": squeal_criterion(),
         "squeal_frequency_min_hz": float(f_sq.min()) if f_sq.size else None,
         "squeal_frequency_max_hz": float(f_sq.max()) if f_sq.size else None,
         "vibration_level_max_db": float(c["vibration_level_db"].max()),
-        "held_from_time_s": first(c["held"] > 0.5)[0], "held_from_speed_rpm": first(c["held"] > 0.5)[1],
-        "by_speed": bins, "internal_steps": int(c["internal_steps"][-1]),
-        "brake_wall_s": result["brake_wall_s"], "realtime_factor": simulated / result["brake_wall_s"],
+        "held_from_time_s": first(c["held"] > 0.5)[0],
+        "held_from_speed_rpm": first(c["held"] > 0.5)[1],
+        "by_speed": bins,
+        "internal_steps": int(c["internal_steps"][-1]),
+        "brake_wall_s": result["brake_wall_s"],
+        "realtime_factor": simulated / result["brake_wall_s"],
         # the same per CPU second of those calls: what a core of its own would give
         "brake_cpu_s": result.get("brake_cpu_s"),
         "realtime_factor_cpu": simulated / result["brake_cpu_s"] if result.get("brake_cpu_s") else None,
-        "wall_s": result["wall_s"], "process_cpu_s": result["cpu_s"],
-        "vehicle": {"mass_kg": v.mass, "wheel_radius_m": v.wheel_radius, "initial_speed_m_per_s": v.initial_speed,
-                    "gear_ratio": v.gear_ratio, "load_profile": [list(map(float, p)) for p in v.load_profile]},
+        "wall_s": result["wall_s"],
+        "process_cpu_s": result["cpu_s"],
+        "vehicle": {
+            "mass_kg": v.mass,
+            "wheel_radius_m": v.wheel_radius,
+            "initial_speed_m_per_s": v.initial_speed,
+            "gear_ratio": v.gear_ratio,
+            "load_profile": [list(map(float, p)) for p in v.load_profile],
+        },
     }
 
 
@@ -112,11 +129,16 @@ def _by_speed(c: dict, t: np.ndarray, rpm: np.ndarray, squeal: np.ndarray, bin_r
         sel = (rpm > lo) & (rpm <= hi) & (t > 0)
         if sel.any():
             f = c["squeal_frequency"][sel & squeal]
-            bins.append({"disc_speed_rpm": [float(lo), float(hi)], "time_s": [float(t[sel].min()), float(t[sel].max())],
-                         "squeal_fraction": float(np.mean(squeal[sel])),
-                         "vibration_level_db_mean": float(np.mean(c["vibration_level_db"][sel])),
-                         "vibration_level_mean_m_per_s": float(np.mean(c["vibration_level"][sel])),
-                         "squeal_frequency_mean_hz": float(np.mean(f)) if f.size else None,
-                         "contact_loss_fraction": float(np.mean(c["contact_loss_fraction"][sel])),
-                         "friction_torque_mean_Nm": float(np.mean(c["friction_torque"][sel]))})
+            bins.append(
+                {
+                    "disc_speed_rpm": [float(lo), float(hi)],
+                    "time_s": [float(t[sel].min()), float(t[sel].max())],
+                    "squeal_fraction": float(np.mean(squeal[sel])),
+                    "vibration_level_db_mean": float(np.mean(c["vibration_level_db"][sel])),
+                    "vibration_level_mean_m_per_s": float(np.mean(c["vibration_level"][sel])),
+                    "squeal_frequency_mean_hz": float(np.mean(f)) if f.size else None,
+                    "contact_loss_fraction": float(np.mean(c["contact_loss_fraction"][sel])),
+                    "friction_torque_mean_Nm": float(np.mean(c["friction_torque"][sel])),
+                }
+            )
     return bins

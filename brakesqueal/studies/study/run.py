@@ -32,6 +32,7 @@ The summaries and headline lines are built in :mod:`brakesqueal.studies.study.su
 
 Schema of the table: ``scenarios/README.md``, section "[study]".
 """
+
 from __future__ import annotations
 
 import json
@@ -60,12 +61,14 @@ def base_values(scenario, spec: StudySpec) -> dict:
     """All six parameters from the scenario's [contact] (mu: mu(V = 1) of its friction
     law), overridden by ``study.fixed``; plus the contact location."""
     c = scenario.contact
-    vals = {"friction_coefficient": float(scenario.build_friction().mu(np.array(1.0))),
-            "normal_stiffness_per_length": c.normal_stiffness_per_length,
-            "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
-            "normal_damping_per_length": c.normal_damping_per_length,
-            "tangential_damping_per_length": c.tangential_damping_per_length,
-            "inclination_deg": c.inclination_deg}
+    vals = {
+        "friction_coefficient": float(scenario.build_friction().mu(np.array(1.0))),
+        "normal_stiffness_per_length": c.normal_stiffness_per_length,
+        "tangential_stiffness_per_length": c.tangential_stiffness_per_length,
+        "normal_damping_per_length": c.normal_damping_per_length,
+        "tangential_damping_per_length": c.tangential_damping_per_length,
+        "inclination_deg": c.inclination_deg,
+    }
     vals.update(spec.fixed_dict)
     vals["location"] = c.location
     return vals
@@ -105,8 +108,12 @@ def _check_out_dir(out_dir: Path) -> None:
             raise ParameterError("out_dir", str(out_dir), "must be a folder (it exists as a file)")
         foreign = [p.name for p in out_dir.iterdir() if p.suffix not in _OUTPUT_SUFFIXES or p.is_dir()]
         if foreign:
-            raise ParameterError("out_dir", str(out_dir), "exists and holds files that are not study results "
-                                 f"({', '.join(sorted(foreign)[:3])}); choose a new or empty folder")
+            raise ParameterError(
+                "out_dir",
+                str(out_dir),
+                "exists and holds files that are not study results "
+                f"({', '.join(sorted(foreign)[:3])}); choose a new or empty folder",
+            )
 
 
 def _slice_file(along: str, at_name: str, at_value: float) -> str:
@@ -118,8 +125,9 @@ def _slice_file(along: str, at_name: str, at_value: float) -> str:
 # --------------------------------------------------------------------------------------
 # the runner
 # --------------------------------------------------------------------------------------
-def run_study(scenario, out_dir: str | Path, *, system=None, progress: Callable[[str], None] | None = None,
-              plots: bool = True) -> dict:
+def run_study(
+    scenario, out_dir: str | Path, *, system=None, progress: Callable[[str], None] | None = None, plots: bool = True
+) -> dict:
     """Run the scenario's ``[study]`` and write its results to ``out_dir`` (atomically);
     returns the summary (the content of summary.json).
 
@@ -161,10 +169,15 @@ def run_study(scenario, out_dir: str | Path, *, system=None, progress: Callable[
     values = base_values(scenario, spec)
     model = _model(scenario, system, say)
     run = _Run(model, spec, values, say, plots, timings={"build": time.perf_counter() - t0})
-    summary: dict[str, Any] = {"scenario": scenario.name, "description": scenario.description, "kind": spec.kind,
-                               "model": "eq. (4.18): linear pin-on-disc model, constant friction coefficient, "
-                                        "non-rotating disc (thesis Ch. 4)",
-                               "study": spec.as_dict(), "band_hz": None if spec.band_hz is None else list(spec.band_hz)}
+    summary: dict[str, Any] = {
+        "scenario": scenario.name,
+        "description": scenario.description,
+        "kind": spec.kind,
+        "model": "eq. (4.18): linear pin-on-disc model, constant friction coefficient, "
+        "non-rotating disc (thesis Ch. 4)",
+        "study": spec.as_dict(),
+        "band_hz": None if spec.band_hz is None else list(spec.band_hz),
+    }
     if spec.kind == "map":
         _run_map(run, summary)
     else:
@@ -206,8 +219,11 @@ def _model(scenario, system, say) -> AffineContactModel:
         return system
     c = scenario.contact
     if system.contact.nodes != c.nodes or not math.isclose(system.contact.radius, c.radius):
-        raise ParameterError("system", f"{system.contact.nodes} nodes at r = {system.contact.radius:g} m",
-                             f"must have the scenario's contact geometry ({c.nodes} nodes at r = {c.radius:g} m)")
+        raise ParameterError(
+            "system",
+            f"{system.contact.nodes} nodes at r = {system.contact.radius:g} m",
+            f"must have the scenario's contact geometry ({c.nodes} nodes at r = {c.radius:g} m)",
+        )
     return AffineContactModel.from_system(system)
 
 
@@ -215,22 +231,39 @@ def _run_map(run: _Run, summary: dict) -> None:
     """The map over (x, y) and its slices (each a tracked sweep at exactly that value)."""
     spec, model, values, say = run.spec, run.model, run.values, run.say
     xv, yv = spec.x.values, spec.y.values
-    say(f"map {display(spec.y.name, None)} x {display(spec.x.name, None)}: {yv.size} x {xv.size} = "
-        f"{xv.size * yv.size} points ...")
+    say(
+        f"map {display(spec.y.name, None)} x {display(spec.x.name, None)}: {yv.size} x {xv.size} = "
+        f"{xv.size * yv.size} points ..."
+    )
     ta = time.perf_counter()
-    res = stability_map(model, x=(spec.x.name, xv), y=(spec.y.name, yv), fixed=run.fixed_for(spec.x.name, spec.y.name),
-                        band_hz=spec.band_hz, track=True)
+    res = stability_map(
+        model,
+        x=(spec.x.name, xv),
+        y=(spec.y.name, yv),
+        fixed=run.fixed_for(spec.x.name, spec.y.name),
+        band_hz=spec.band_hz,
+        track=True,
+    )
     run.timings["map"] = time.perf_counter() - ta
     summary["parameters"] = {k: (None if k in (spec.x.name, spec.y.name) else v) for k, v in values.items()}
     summary["grid"] = {"x": spec.x.as_dict(), "y": spec.y.as_dict()}
     summary.update(map_summary(res))
-    run.arrays.update(x_values=xv, y_values=yv, eigenvalues=res.eigenvalues, unstable_mask=res.unstable_mask,
-                      in_band_mask=res.in_band_mask, n_unstable_in_band=res.n_unstable_in_band,
-                      max_growth_rate=res.max_growth_rate, squeal_frequency_hz=res.squeal_frequency_hz,
-                      tracked=res.tracked, track_labels=np.array(res.track_labels))
+    run.arrays.update(
+        x_values=xv,
+        y_values=yv,
+        eigenvalues=res.eigenvalues,
+        unstable_mask=res.unstable_mask,
+        in_band_mask=res.in_band_mask,
+        n_unstable_in_band=res.n_unstable_in_band,
+        max_growth_rate=res.max_growth_rate,
+        squeal_frequency_hz=res.squeal_frequency_hz,
+        tracked=res.tracked,
+        track_labels=np.array(res.track_labels),
+    )
     run.figures.append(("map", res))
-    slices = [(spec.y.name, spec.x.name, v, spec.y) for v in spec.x_slices] + \
-             [(spec.x.name, spec.y.name, v, spec.x) for v in spec.y_slices]
+    slices = [(spec.y.name, spec.x.name, v, spec.y) for v in spec.x_slices] + [
+        (spec.x.name, spec.y.name, v, spec.x) for v in spec.y_slices
+    ]
     summary["slices"] = []
     ta = time.perf_counter()
     for k, (along, at_name, at_value, axis) in enumerate(slices):
@@ -243,8 +276,14 @@ def _run_map(run: _Run, summary: dict) -> None:
         sl["plot"] = _slice_file(along, at_name, at_value) if run.plots else None
         summary["slices"].append(sl)
         pre = f"slice{k}."
-        run.arrays.update({pre + "values": sv, pre + "eigenvalues": r1.eigenvalues[0], pre + "tracked": r1.tracked[0],
-                           pre + "track_labels": np.array(r1.track_labels)})
+        run.arrays.update(
+            {
+                pre + "values": sv,
+                pre + "eigenvalues": r1.eigenvalues[0],
+                pre + "tracked": r1.tracked[0],
+                pre + "track_labels": np.array(r1.track_labels),
+            }
+        )
         run.figures.append(("slice", sl, tr, r1))
     run.timings["slices"] = time.perf_counter() - ta
 
@@ -263,16 +302,29 @@ def _run_sweeps(run: _Run, summary: dict) -> None:
     ta = time.perf_counter()
     for loc in locs:
         say(f"sweep {display(spec.x.name, None)}: {xv.size} points, contact at {loc} ...")
-        r1 = stability_map(model, x=(spec.x.name, xv), y=None, fixed=run.fixed_for(spec.x.name, location=loc),
-                           band_hz=spec.band_hz, track=True)
+        r1 = stability_map(
+            model,
+            x=(spec.x.name, xv),
+            y=None,
+            fixed=run.fixed_for(spec.x.name, location=loc),
+            band_hz=spec.band_hz,
+            track=True,
+        )
         sl, tr = line_summary(r1, model, spec.x.name, {}, loc)
         sl["plot"] = f"sweep_{loc}.png" if run.plots else None
         summary["results"].append(sl)
         pre = f"{loc}."
-        run.arrays.update({pre + "eigenvalues": r1.eigenvalues[0], pre + "unstable_mask": r1.unstable_mask[0],
-                           pre + "in_band_mask": r1.in_band_mask[0], pre + "max_growth_rate": r1.max_growth_rate[0],
-                           pre + "squeal_frequency_hz": r1.squeal_frequency_hz[0], pre + "tracked": r1.tracked[0],
-                           pre + "track_labels": np.array(r1.track_labels)})
+        run.arrays.update(
+            {
+                pre + "eigenvalues": r1.eigenvalues[0],
+                pre + "unstable_mask": r1.unstable_mask[0],
+                pre + "in_band_mask": r1.in_band_mask[0],
+                pre + "max_growth_rate": r1.max_growth_rate[0],
+                pre + "squeal_frequency_hz": r1.squeal_frequency_hz[0],
+                pre + "tracked": r1.tracked[0],
+                pre + "track_labels": np.array(r1.track_labels),
+            }
+        )
         run.figures.append(("sweep", sl, tr, r1))
     run.timings["sweeps"] = time.perf_counter() - ta
     if len(locs) > 1 and run.plots:
@@ -286,10 +338,17 @@ def _add_parameters(run: _Run, summary: dict, scenario) -> None:
     spec, values = run.spec, run.values
     used = dict(summary["parameters"])
     used["location"] = values["location"] if spec.kind == "map" else None
-    params_json = json.dumps({"study": spec.as_dict(), "values": used,
-                              "locations": summary.get("locations", [values["location"]]),
-                              "band_hz": summary["band_hz"], "model": summary["model"],
-                              "scenario": scenario.as_dict()}, default=json_default)
+    params_json = json.dumps(
+        {
+            "study": spec.as_dict(),
+            "values": used,
+            "locations": summary.get("locations", [values["location"]]),
+            "band_hz": summary["band_hz"],
+            "model": summary["model"],
+            "scenario": scenario.as_dict(),
+        },
+        default=json_default,
+    )
     run.arrays["parameters"] = np.array(params_json)
     run.arrays["x_name"] = np.array(spec.x.name)
     if spec.y is not None:
@@ -303,6 +362,7 @@ def _write(tmp: Path, run: _Run, summary: dict, title: str, t0: float) -> None:
     if run.plots:
         run.say("plots ...")
         from ...reports import study_plots as sp
+
         for fig in run.figures:
             if fig[0] == "map":
                 summary["plots"] += sp.plot_map(fig[1], summary, tmp, title)

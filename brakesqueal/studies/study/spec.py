@@ -3,6 +3,7 @@
 Every bad key is a ParameterError naming ``study.key``, its value and what is allowed;
 the schema is documented in ``scenarios/README.md``, section "[study]".
 """
+
 from __future__ import annotations
 
 import math
@@ -47,8 +48,13 @@ class AxisSpec:
         return np.linspace(self.start, self.stop, self.count)
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "start": self.start, "stop": self.stop, "count": self.count,
-                "unit": PARAMETERS[self.name][0]}
+        return {
+            "name": self.name,
+            "start": self.start,
+            "stop": self.stop,
+            "count": self.count,
+            "unit": PARAMETERS[self.name][0],
+        }
 
 
 @dataclass(frozen=True)
@@ -121,8 +127,9 @@ def _in_bounds(key: str, name: str, v: float, value: Any) -> float:
 
 def _axis(table: dict, key: str, kind: str) -> AxisSpec:
     if key not in table:
-        raise ParameterError(f"study.{key}", None, f"is required for kind = {kind!r}: a parameter name, "
-                             + _allowed_names())
+        raise ParameterError(
+            f"study.{key}", None, f"is required for kind = {kind!r}: a parameter name, " + _allowed_names()
+        )
     name = _param_name(f"study.{key}", table[key])
     rkey = f"study.{key}_range"
     if rkey[6:] not in table:
@@ -157,8 +164,9 @@ def _slices(table: dict, key: str, axis: AxisSpec) -> tuple[float, ...]:
     for v in raw:
         x = _number(full, v, f"must hold finite numbers ({axis.name} values)")
         if x < axis.start or x > axis.stop:
-            raise ParameterError(full, raw, f"values must lie in the range of {axis.name}, "
-                                 f"[{axis.start:g}, {axis.stop:g}]")
+            raise ParameterError(
+                full, raw, f"values must lie in the range of {axis.name}, [{axis.start:g}, {axis.stop:g}]"
+            )
         out.append(x)
     if len(set(out)) != len(out):
         raise ParameterError(full, raw, "values must be distinct")
@@ -179,18 +187,21 @@ def _band(raw) -> tuple[float, float]:
 def _fixed(raw, x: AxisSpec, y: AxisSpec | None) -> dict[str, float]:
     """``study.fixed``: {parameter (name or alias): value}, none of them swept."""
     if not isinstance(raw, dict):
-        raise ParameterError("study.fixed", raw, "must be a table {parameter = value}; parameters: "
-                             + _allowed_names())
+        raise ParameterError("study.fixed", raw, "must be a table {parameter = value}; parameters: " + _allowed_names())
     fixed: dict[str, float] = {}
     for k, v in raw.items():
         full = f"study.fixed.{k}"
         if k == "location":
-            raise ParameterError(full, v, "the contact location is not a fixed value: set "
-                                 "[contact].location, or study.locations for a sweep")
+            raise ParameterError(
+                full,
+                v,
+                "the contact location is not a fixed value: set [contact].location, or study.locations for a sweep",
+            )
         name = _param_name(full, k)
         if name in (x.name, None if y is None else y.name):
-            raise ParameterError(full, v, f"{name} is swept (study.{'x' if name == x.name else 'y'}); "
-                                 "it cannot also be fixed")
+            raise ParameterError(
+                full, v, f"{name} is swept (study.{'x' if name == x.name else 'y'}); it cannot also be fixed"
+            )
         if name in fixed:
             raise ParameterError(full, v, f"{name} is given twice (name and alias)")
         fixed[name] = _in_bounds(full, name, _number(full, v), v)
@@ -200,12 +211,14 @@ def _fixed(raw, x: AxisSpec, y: AxisSpec | None) -> dict[str, float]:
 def _locations(raw) -> tuple[str, ...]:
     """``study.locations``: distinct contact locations."""
     if not isinstance(raw, list) or not raw:
-        raise ParameterError("study.locations", raw, "must be a non-empty array of "
-                             + " / ".join(map(repr, CONTACT_LOCATIONS)))
+        raise ParameterError(
+            "study.locations", raw, "must be a non-empty array of " + " / ".join(map(repr, CONTACT_LOCATIONS))
+        )
     for v in raw:
         if v not in CONTACT_LOCATIONS:
-            raise ParameterError("study.locations", raw, "entries must be one of "
-                                 + ", ".join(map(repr, CONTACT_LOCATIONS)))
+            raise ParameterError(
+                "study.locations", raw, "entries must be one of " + ", ".join(map(repr, CONTACT_LOCATIONS))
+            )
     if len(set(raw)) != len(raw):
         raise ParameterError("study.locations", raw, "entries must be distinct")
     return tuple(raw)
@@ -235,8 +248,11 @@ def parse_study(table: Any) -> StudySpec:
         Any of the faults listed above, naming the key.
     """
     if not isinstance(table, dict) or not table:
-        raise ParameterError("study", table if isinstance(table, dict) else repr(table),
-                             "the scenario needs a [study] table with at least kind, x and x_range")
+        raise ParameterError(
+            "study",
+            table if isinstance(table, dict) else repr(table),
+            "the scenario needs a [study] table with at least kind, x and x_range",
+        )
     kind = table.get("kind")
     if kind not in KINDS:
         raise ParameterError("study.kind", kind, "must be one of " + ", ".join(map(repr, KINDS)))
@@ -244,10 +260,14 @@ def parse_study(table: Any) -> StudySpec:
         if key not in STUDY_KEYS[kind]:
             if key in _ALL_KEYS:
                 other = "map" if kind == "sweep" else "sweep"
-                raise ParameterError(f"study.{key}", value, f"applies only to kind = {other!r}; allowed for "
-                                     f"kind = {kind!r}: " + ", ".join(STUDY_KEYS[kind]))
-            raise ParameterError(f"study.{key}", value, "unknown key; allowed for kind = "
-                                 f"{kind!r}: " + ", ".join(STUDY_KEYS[kind]))
+                raise ParameterError(
+                    f"study.{key}",
+                    value,
+                    f"applies only to kind = {other!r}; allowed for kind = {kind!r}: " + ", ".join(STUDY_KEYS[kind]),
+                )
+            raise ParameterError(
+                f"study.{key}", value, f"unknown key; allowed for kind = {kind!r}: " + ", ".join(STUDY_KEYS[kind])
+            )
     x = _axis(table, "x", kind)
     y = None
     if kind == "map":
@@ -255,8 +275,9 @@ def parse_study(table: Any) -> StudySpec:
         if y.name == x.name:
             raise ParameterError("study.y", table["y"], f"must differ from study.x ({x.name})")
         if x.count * y.count > 250_000:
-            raise ParameterError("study.y_range", table["y_range"], f"the map would have {x.count * y.count} "
-                                 "points; at most 250000")
+            raise ParameterError(
+                "study.y_range", table["y_range"], f"the map would have {x.count * y.count} points; at most 250000"
+            )
     band = _band(table["band_hz"]) if "band_hz" in table else None
     fixed = _fixed(table["fixed"], x, y) if "fixed" in table else {}
     locations = _locations(table["locations"]) if "locations" in table else ()

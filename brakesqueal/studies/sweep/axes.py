@@ -3,6 +3,7 @@ grid values (``range = [start, stop, count]`` or ``values = [...]``) or, for the
 Saltelli designs, a distribution with its two parameters (normal: mean, std; uniform: low,
 high; lognormal: median, sigma, the standard deviation of ln x), sampled by its inverse CDF.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -61,9 +62,7 @@ class Axis:
         if self.is_grid:
             return {"key": self.key, "values": list(self.values)}
         names = DISTRIBUTIONS[self.distribution]
-        return {"key": self.key, "distribution": self.distribution, names[0]: self.params[0],
-                names[1]: self.params[1]}
-
+        return {"key": self.key, "distribution": self.distribution, names[0]: self.params[0], names[1]: self.params[1]}
 
 
 def _number(key: str, value, what: str = "must be a finite number") -> float:
@@ -85,8 +84,10 @@ def _grid_values(key: str, table: dict) -> tuple:
             raise ParameterError(f"{key}.values", vals, "must be a non-empty array of numbers or strings")
         if all(isinstance(v, str) for v in vals):
             return tuple(vals)
-        return tuple(v if isinstance(v, int) else _number(f"{key}.values", v, "must hold finite numbers "
-                                                           "(or only strings)") for v in vals)
+        return tuple(
+            v if isinstance(v, int) else _number(f"{key}.values", v, "must hold finite numbers (or only strings)")
+            for v in vals
+        )
     rng = table["range"]
     if not isinstance(rng, list) or len(rng) != 3:
         raise ParameterError(f"{key}.range", rng, "must be an array [start, stop, count]")
@@ -109,18 +110,24 @@ def _axis(i: int, table: Any, design: str) -> Axis:
     allowed = grid_keys if design == "grid" else rand_keys
     for k, v in table.items():
         if k not in allowed:
-            raise ParameterError(f"{name}.{k}", v, f"unknown key for design = {design!r}; allowed: "
-                                 + ", ".join(sorted(allowed)))
+            raise ParameterError(
+                f"{name}.{k}", v, f"unknown key for design = {design!r}; allowed: " + ", ".join(sorted(allowed))
+            )
     key = table.get("key")
     if not isinstance(key, str) or not _KEY.match(key):
-        raise ParameterError(f"{name}.key", key, "must be a dotted scenario key, e.g. 'load.static_load', "
-                             "'contact.friction.dynamic_coefficient', 'disc.mistuning[0].angle_deg'")
+        raise ParameterError(
+            f"{name}.key",
+            key,
+            "must be a dotted scenario key, e.g. 'load.static_load', "
+            "'contact.friction.dynamic_coefficient', 'disc.mistuning[0].angle_deg'",
+        )
     if key.startswith("modal.") and key not in VIRTUAL_KEYS:
         raise ParameterError(f"{name}.key", key, "modal keys: " + ", ".join(VIRTUAL_KEYS[1:]))
     if design == "grid":
         if ("range" in table) == ("values" in table):
-            raise ParameterError(name, key, "a grid axis needs exactly one of range = [start, stop, count] "
-                                 "or values = [...]")
+            raise ParameterError(
+                name, key, "a grid axis needs exactly one of range = [start, stop, count] or values = [...]"
+            )
         return Axis(key, _grid_values(name, table))
     dist = table.get("distribution")
     if dist not in DISTRIBUTIONS:

@@ -4,6 +4,7 @@ or a virtual key of :data:`VIRTUAL_KEYS`), the document of one sweep point, and 
 merge of a sweep file's ``[set]`` table into its base scenario. The sweep file itself is read
 by :mod:`brakesqueal.studies.sweep.spec`.
 """
+
 from __future__ import annotations
 
 import copy
@@ -46,8 +47,12 @@ def set_key(data: dict, key: str, value) -> None:
         sec, arr, idx, field = m.group(1), m.group(2), int(m.group(3)), m.group(4)
         items = data.get(sec, {}).get(arr, [])
         if not isinstance(items, list) or idx >= len(items):
-            raise ParameterError(key, value, f"{sec}.{arr}[{idx}] is not in the base scenario "
-                                 f"(it has {len(items) if isinstance(items, list) else 0} entries)")
+            raise ParameterError(
+                key,
+                value,
+                f"{sec}.{arr}[{idx}] is not in the base scenario "
+                f"(it has {len(items) if isinstance(items, list) else 0} entries)",
+            )
         items[idx][field] = value
         return
     parts = key.split(".")

@@ -32,6 +32,7 @@ point whose static state is stable has no cycle (no squeal, no amplitude).
 
 A point that raises is returned as a row with ``status = 'error'`` and the one-line error.
 """
+
 from __future__ import annotations
 
 import copy
@@ -54,22 +55,50 @@ from ...errors import BrakeSquealError, check_positive
 from ...scenario import Scenario, parse_scenario
 from .keys import scenario_data_at
 
-__all__ = ["evaluate_points", "warm_up", "limit_cycle_row", "CEA_COLUMNS", "NONLINEAR_COLUMNS", "POINT_ERRORS",
-           "worker_id"]
+__all__ = [
+    "evaluate_points",
+    "warm_up",
+    "limit_cycle_row",
+    "CEA_COLUMNS",
+    "NONLINEAR_COLUMNS",
+    "POINT_ERRORS",
+    "worker_id",
+]
 
 #: what a failing point may raise and still be recorded (anything else is a bug of the sweep)
-POINT_ERRORS = (BrakeSquealError, ArithmeticError, ValueError, LookupError, TypeError, RuntimeError,
-                np.linalg.LinAlgError, MemoryError)
+POINT_ERRORS = (
+    BrakeSquealError,
+    ArithmeticError,
+    ValueError,
+    LookupError,
+    TypeError,
+    RuntimeError,
+    np.linalg.LinAlgError,
+    MemoryError,
+)
 
 #: result columns (name, kind) of the two analyses; kinds: f float, i int, b bool, s string, lf / ls lists
-CEA_COLUMNS = (("growth_rate_per_s", "f"), ("frequency_hz", "f"), ("squeal", "b"), ("unstable_modes_in_band", "i"),
-               ("max_growth_rate_per_s", "f"), ("mode_components", "s"), ("band_frequency_hz", "lf"),
-               ("band_growth_rate_per_s", "lf"), ("band_mode_label", "ls"))
-NONLINEAR_COLUMNS = CEA_COLUMNS + (("squeal_frequency_hz", "f"), ("limit_cycle_amplitude", "f"),
-                                   ("vibration_level_db", "f"),
-                                   ("envelope_growth_rate_per_s", "f"), ("contact_lost", "b"),
-                                   ("contact_lost_time_s", "f"), ("fraction_out_of_contact", "f"),
-                                   ("model_valid", "b"))
+CEA_COLUMNS = (
+    ("growth_rate_per_s", "f"),
+    ("frequency_hz", "f"),
+    ("squeal", "b"),
+    ("unstable_modes_in_band", "i"),
+    ("max_growth_rate_per_s", "f"),
+    ("mode_components", "s"),
+    ("band_frequency_hz", "lf"),
+    ("band_growth_rate_per_s", "lf"),
+    ("band_mode_label", "ls"),
+)
+NONLINEAR_COLUMNS = CEA_COLUMNS + (
+    ("squeal_frequency_hz", "f"),
+    ("limit_cycle_amplitude", "f"),
+    ("vibration_level_db", "f"),
+    ("envelope_growth_rate_per_s", "f"),
+    ("contact_lost", "b"),
+    ("contact_lost_time_s", "f"),
+    ("fraction_out_of_contact", "f"),
+    ("model_valid", "b"),
+)
 
 _CACHE: dict = {}
 _CACHE_MAX = 32
@@ -103,8 +132,9 @@ def build_point_system(sc: Scenario, point: dict) -> PinOnDisc:
     tuned = replace(sc.disc, mistuning=())
     disc = _cached("disc", tuned, sc.base_dir, lambda: replace(sc, disc=tuned).build_disc())
     if sc.disc.mistuning:
-        disc = disc.with_masses(tuple(MistuningMass(m.mass, m.radius, math.radians(m.angle_deg))
-                                      for m in sc.disc.mistuning))
+        disc = disc.with_masses(
+            tuple(MistuningMass(m.mass, m.radius, math.radians(m.angle_deg)) for m in sc.disc.mistuning)
+        )
     pin = _cached("pin", sc.pin, sc.base_dir, sc.build_pin)
     disc = _scaled(disc, float(point.get("modal.disc_frequency_scale", 1.0)))
     pin = _scaled(pin, float(point.get("modal.pin_frequency_scale", 1.0)))
@@ -124,16 +154,19 @@ def cea_row(system: PinOnDisc, band: tuple[float, float], rotation: bool, min_gr
     modes = cea(system.linear_matrices(mu, speed), labels=coordinate_labels(system))
     inband = [m for m in modes if band[0] <= m.frequency_hz <= band[1] and m.frequency_hz > 0]
     worst = max(inband, key=lambda m: m.real_part_per_s) if inband else None
-    return {"growth_rate_per_s": None if worst is None else worst.real_part_per_s,
-            "frequency_hz": None if worst is None else worst.frequency_hz,
-            "squeal": any(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
-            "unstable_modes_in_band": sum(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
-            "max_growth_rate_per_s": max(m.real_part_per_s for m in modes),
-            "mode_components": None if worst is None else
-            ", ".join(f"{c.body} {c.name} {100 * c.share:.0f}%" for c in worst.components),
-            "band_frequency_hz": [m.frequency_hz for m in inband],
-            "band_growth_rate_per_s": [m.real_part_per_s for m in inband],
-            "band_mode_label": [f"{m.components[0].body} {m.components[0].name}" for m in inband]}
+    return {
+        "growth_rate_per_s": None if worst is None else worst.real_part_per_s,
+        "frequency_hz": None if worst is None else worst.frequency_hz,
+        "squeal": any(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
+        "unstable_modes_in_band": sum(not m.stable and m.real_part_per_s > min_growth_rate for m in inband),
+        "max_growth_rate_per_s": max(m.real_part_per_s for m in modes),
+        "mode_components": None
+        if worst is None
+        else ", ".join(f"{c.body} {c.name} {100 * c.share:.0f}%" for c in worst.components),
+        "band_frequency_hz": [m.frequency_hz for m in inband],
+        "band_growth_rate_per_s": [m.real_part_per_s for m in inband],
+        "band_mode_label": [f"{m.components[0].body} {m.components[0].name}" for m in inband],
+    }
 
 
 def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], squeal_threshold: float) -> dict:
@@ -146,17 +179,21 @@ def nonlinear_row(sc: Scenario, system: PinOnDisc, band: tuple[float, float], sq
     result = simulate(system, sc.simulation_options(progress=False), x0)
     ch = result.channels
     m = squeal_metrics(ch["time"], ch["disc_normal_velocity"])
-    window = ch["disc_normal_velocity"][int((1.0 - LIMIT_CYCLE_SHARE) * ch["time"].size):]
+    window = ch["disc_normal_velocity"][int((1.0 - LIMIT_CYCLE_SHARE) * ch["time"].size) :]
     invalid = result.contact_lost and not result.separation_modelled
     present = not invalid and squeal_present(window, squeal_threshold)
     squeals = present and band[0] <= m.squeal_frequency_hz <= band[1]
-    return {"squeal_frequency_hz": m.squeal_frequency_hz,
-            "limit_cycle_amplitude": m.limit_cycle_amplitude if present else None,
-            "vibration_level_db": level_db(float(np.sqrt(np.mean(window * window)))) if window.size else None,
-            "envelope_growth_rate_per_s": m.growth_rate_per_s, "contact_lost": bool(result.contact_lost),
-            "contact_lost_time_s": result.contact_lost_time,
-            "fraction_out_of_contact": float(np.mean(ch["nodes_in_contact"] == 0)), "model_valid": not invalid,
-            "squeal": bool(squeals)}
+    return {
+        "squeal_frequency_hz": m.squeal_frequency_hz,
+        "limit_cycle_amplitude": m.limit_cycle_amplitude if present else None,
+        "vibration_level_db": level_db(float(np.sqrt(np.mean(window * window)))) if window.size else None,
+        "envelope_growth_rate_per_s": m.growth_rate_per_s,
+        "contact_lost": bool(result.contact_lost),
+        "contact_lost_time_s": result.contact_lost_time,
+        "fraction_out_of_contact": float(np.mean(ch["nodes_in_contact"] == 0)),
+        "model_valid": not invalid,
+        "squeal": bool(squeals),
+    }
 
 
 def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) -> dict:
@@ -180,24 +217,40 @@ def limit_cycle_row(system: PinOnDisc, band: tuple[float, float], opts: dict) ->
     from ...analysis.harmonic_balance import to_time
     from ...analysis.hb_contact import CondensedContact
     from ...analysis.limit_cycle import LimitCycleOptions, disc_velocity, least_stable_mode, limit_cycle, static_state
+
     cc = CondensedContact(system)
-    none = {"squeal_frequency_hz": None, "limit_cycle_amplitude": None, "vibration_level_db": None,
-            "envelope_growth_rate_per_s": None, "contact_lost": False, "contact_lost_time_s": None,
-            "fraction_out_of_contact": 0.0, "model_valid": True, "squeal": False}
+    none = {
+        "squeal_frequency_hz": None,
+        "limit_cycle_amplitude": None,
+        "vibration_level_db": None,
+        "envelope_growth_rate_per_s": None,
+        "contact_lost": False,
+        "contact_lost_time_s": None,
+        "fraction_out_of_contact": 0.0,
+        "model_valid": True,
+        "squeal": False,
+    }
     if least_stable_mode(cc, static_state(cc))[2] == 0:
         return none
-    lc = limit_cycle(system, LimitCycleOptions(harmonics=opts["harmonics"],
-                                               max_harmonics=max(opts["harmonics"], opts["max_harmonics"])))
+    lc = limit_cycle(
+        system,
+        LimitCycleOptions(harmonics=opts["harmonics"], max_harmonics=max(opts["harmonics"], opts["max_harmonics"])),
+    )
     _, v = disc_velocity(cc, lc.solution)
     rms = float(np.sqrt(np.mean(v * v)))
     y, yd = to_time(lc.solution.Y, lc.solution.omega, lc.solution.layout.samples)
     d, dd, _, _ = cc.nodal(y, yd)
     lost = np.any(system.kn * d + system.cn * dd < 0, axis=1)
     present = rms >= opts["squeal_threshold"]
-    return {**none, "squeal_frequency_hz": lc.frequency_hz, "limit_cycle_amplitude": lc.amplitude if present else None,
-            "vibration_level_db": level_db(rms), "contact_lost": bool(np.any(lost)),
-            "fraction_out_of_contact": float(np.mean(lost)),
-            "squeal": bool(present and band[0] <= lc.frequency_hz <= band[1])}
+    return {
+        **none,
+        "squeal_frequency_hz": lc.frequency_hz,
+        "limit_cycle_amplitude": lc.amplitude if present else None,
+        "vibration_level_db": level_db(rms),
+        "contact_lost": bool(np.any(lost)),
+        "fraction_out_of_contact": float(np.mean(lost)),
+        "squeal": bool(present and band[0] <= lc.frequency_hz <= band[1]),
+    }
 
 
 def _one(payload: dict, point: dict) -> dict:

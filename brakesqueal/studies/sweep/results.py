@@ -18,6 +18,7 @@
   base rows (rows with a failed or missing value in any block are dropped).
 * **Maps**: on a grid, the columns reshaped to the grid (NaN where a point failed).
 """
+
 from __future__ import annotations
 
 import math
@@ -26,8 +27,18 @@ import numpy as np
 
 from .spec import SweepSpec
 
-__all__ = ["wilson_interval", "clopper_pearson_interval", "propensity", "describe", "spearman", "sobol_indices",
-           "grid_array", "column", "analyse", "LEVEL"]
+__all__ = [
+    "wilson_interval",
+    "clopper_pearson_interval",
+    "propensity",
+    "describe",
+    "spearman",
+    "sobol_indices",
+    "grid_array",
+    "column",
+    "analyse",
+    "LEVEL",
+]
 
 LEVEL = 0.95
 
@@ -96,9 +107,14 @@ def propensity(squeal: np.ndarray) -> dict:
         points, squealing, propensity (None without points), level and both intervals.
     """
     n, k = int(squeal.size), int(np.sum(squeal))
-    return {"points": n, "squealing": k, "propensity": k / n if n else None, "level": LEVEL,
-            "wilson_interval": list(wilson_interval(k, n)),
-            "clopper_pearson_interval": list(clopper_pearson_interval(k, n))}
+    return {
+        "points": n,
+        "squealing": k,
+        "propensity": k / n if n else None,
+        "level": LEVEL,
+        "wilson_interval": list(wilson_interval(k, n)),
+        "clopper_pearson_interval": list(clopper_pearson_interval(k, n)),
+    }
 
 
 def describe(x: np.ndarray) -> dict | None:
@@ -118,8 +134,16 @@ def describe(x: np.ndarray) -> dict | None:
     if x.size == 0:
         return None
     q = np.quantile(x, [0.05, 0.5, 0.95])
-    return {"count": int(x.size), "mean": float(x.mean()), "std": float(x.std(ddof=1)) if x.size > 1 else 0.0,
-            "min": float(x.min()), "q05": float(q[0]), "median": float(q[1]), "q95": float(q[2]), "max": float(x.max())}
+    return {
+        "count": int(x.size),
+        "mean": float(x.mean()),
+        "std": float(x.std(ddof=1)) if x.size > 1 else 0.0,
+        "min": float(x.min()),
+        "q05": float(q[0]),
+        "median": float(q[1]),
+        "q95": float(q[2]),
+        "max": float(x.max()),
+    }
 
 
 def spearman(samples: dict[str, np.ndarray], y: np.ndarray) -> dict:
@@ -199,9 +223,19 @@ def sobol_indices(f: np.ndarray, n: int, keys: tuple[str, ...], bootstrap: int =
         bst.append(b)
     lo1, hi1 = np.nanquantile(bs1, [0.025, 0.975], axis=0)
     lot, hit = np.nanquantile(bst, [0.025, 0.975], axis=0)
-    return {"base_rows_used": m, "bootstrap": bootstrap, "indices": {
-        k: {"first_order": float(s1[i]), "first_order_interval": [float(lo1[i]), float(hi1[i])],
-            "total": float(st[i]), "total_interval": [float(lot[i]), float(hit[i])]} for i, k in enumerate(keys)}}
+    return {
+        "base_rows_used": m,
+        "bootstrap": bootstrap,
+        "indices": {
+            k: {
+                "first_order": float(s1[i]),
+                "first_order_interval": [float(lo1[i]), float(hi1[i])],
+                "total": float(st[i]),
+                "total_interval": [float(lot[i]), float(hit[i])],
+            }
+            for i, k in enumerate(keys)
+        },
+    }
 
 
 def column(table, name: str, ok: np.ndarray | None = None) -> np.ndarray:
@@ -274,10 +308,15 @@ def analyse(spec: SweepSpec, table) -> dict:
     if spec.design == "saltelli":  # the blocks A and B are independent draws; the AB_i rows repeat their columns
         use &= np.array(table.column("point").to_pylist()) < 2 * spec.samples
     squeal = squeal_all[use]
-    out: dict = {"points_total": spec.n_points, "points_stored": int(table.num_rows), "points_ok": int(ok.sum()),
-                 "points_failed": int((~ok).sum()), "errors_first": sorted(set(errors))[:5],
-                 "band_hz": [spec.band_hz[0], None if math.isinf(spec.band_hz[1]) else spec.band_hz[1]],
-                 "squeal_propensity": propensity(squeal)}
+    out: dict = {
+        "points_total": spec.n_points,
+        "points_stored": int(table.num_rows),
+        "points_ok": int(ok.sum()),
+        "points_failed": int((~ok).sum()),
+        "errors_first": sorted(set(errors))[:5],
+        "band_hz": [spec.band_hz[0], None if math.isinf(spec.band_hz[1]) else spec.band_hz[1]],
+        "squeal_propensity": propensity(squeal),
+    }
     dist = {k: describe(column(table, k, ok)) for k in ("growth_rate_per_s", "frequency_hz")}
     if spec.analysis != "cea":
         for k in ("squeal_frequency_hz", "limit_cycle_amplitude", "vibration_level_db"):

@@ -21,6 +21,7 @@ Spearman rank correlations, Sobol indices for a Saltelli design, timings),
 ``modes_along_axis.png`` (a 1-axis grid: every mode in the band against the axis) and
 ``map_<column>.png`` (a 2-axis grid). Example files: ``scenarios/sweep_*.toml``.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -41,8 +42,12 @@ from .spec import SweepSpec, load_sweep
 
 __all__ = ["run_sweep", "payload_of", "dask_client", "cmd_sweep", "BLAS_ENV"]
 
-BLAS_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-            "BRAKESQUEAL_BLAS_THREADS": "1"}
+BLAS_ENV = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "BRAKESQUEAL_BLAS_THREADS": "1",
+}
 
 
 def payload_of(spec: SweepSpec, fail_points=()) -> dict:
@@ -61,9 +66,15 @@ def payload_of(spec: SweepSpec, fail_points=()) -> dict:
         base_data, base_dir, analysis, band_hz [Hz], options, integer_keys and fail_points.
     """
     integer = tuple(a.key for a in spec.axes if a.is_grid and all(isinstance(v, int) for v in a.values))
-    return {"base_data": spec.base_data, "base_dir": spec.base_dir, "analysis": spec.analysis,
-            "band_hz": list(spec.band_hz), "options": spec.option_dict, "integer_keys": integer,
-            "fail_points": tuple(fail_points)}
+    return {
+        "base_data": spec.base_data,
+        "base_dir": spec.base_dir,
+        "analysis": spec.analysis,
+        "band_hz": list(spec.band_hz),
+        "options": spec.option_dict,
+        "integer_keys": integer,
+        "fail_points": tuple(fail_points),
+    }
 
 
 @contextlib.contextmanager
@@ -99,8 +110,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise ParameterError("--workers", n, "must be >= 1")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           env=BLAS_ENV)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", env=BLAS_ENV)
     client = Client(cluster)
     try:
         yield client
@@ -111,8 +121,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None):
 
 def _error_rows(chunk, exc: BaseException) -> list[dict]:
     msg = f"{type(exc).__name__}: {exc}".splitlines()[0]
-    return [{"point": pid, **point, "status": "error", "error": f"task lost: {msg}", "worker": None, "cpu_s": None}
-            for pid, point in chunk]
+    return [
+        {"point": pid, **point, "status": "error", "error": f"task lost: {msg}", "worker": None, "cpu_s": None}
+        for pid, point in chunk
+    ]
 
 
 def _run_dask(client, payload, chunks, write, bar) -> dict:
@@ -142,8 +154,9 @@ def _run_dask(client, payload, chunks, write, bar) -> dict:
     return {"workers": len(workers), "warm_up_s": t_warm}
 
 
-def _evaluate(payload: dict, chunks: list, write: Callable, bar, serial: bool, scheduler: str | None,
-              workers: int | None) -> dict:
+def _evaluate(
+    payload: dict, chunks: list, write: Callable, bar, serial: bool, scheduler: str | None, workers: int | None
+) -> dict:
     """Every chunk evaluated, in this process (``serial``) or on Dask, each stored by
     ``write(rows)`` as it finishes; returns the timings of the Dask run (``workers`` ...)."""
     if not chunks:
@@ -159,9 +172,18 @@ def _evaluate(payload: dict, chunks: list, write: Callable, bar, serial: bool, s
         return _run_dask(client, payload, chunks, write, bar)
 
 
-def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = None, workers: int | None = None,
-              serial: bool = False, progress: bool = True, plots: bool = True,
-              on_part: Callable[[int], None] | None = None, fail_points=()) -> dict:
+def run_sweep(
+    spec: SweepSpec,
+    out_dir: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    serial: bool = False,
+    progress: bool = True,
+    plots: bool = True,
+    on_part: Callable[[int], None] | None = None,
+    fail_points=(),
+) -> dict:
     """Run (or resume) the sweep into ``out_dir`` and write its results; returns the summary.
     ``on_part(parts written in this call)``: called after each stored task (tests raise
     KeyboardInterrupt from it to interrupt a study).
@@ -209,7 +231,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, scheduler: str | None = N
     points = spec.points()
     done = store.done()
     todo = [(i, p) for i, p in enumerate(points) if i not in done]
-    chunks = [todo[k:k + spec.chunk_size] for k in range(0, len(todo), spec.chunk_size)]
+    chunks = [todo[k : k + spec.chunk_size] for k in range(0, len(todo), spec.chunk_size)]
     payload = payload_of(spec, fail_points)
     written = [0]
 
@@ -240,51 +262,92 @@ def _figures(spec: SweepSpec, table, ok, summary: dict, out: Path) -> list[str]:
     cols = {k: column(table, k, ok) for k in ("growth_rate_per_s", "frequency_hz")}
     if spec.analysis != "cea":
         cols["limit_cycle_amplitude"] = column(table, "limit_cycle_amplitude", ok)
-    names.append(sp.plot_distributions(cols, squeal, summary["squeal_propensity"], out / "distributions.png",
-                                       title).name)
+    names.append(
+        sp.plot_distributions(cols, squeal, summary["squeal_propensity"], out / "distributions.png", title).name
+    )
     numeric = [a for a in spec.axes if a.numeric]
     if spec.design != "grid" and numeric:
         for target, rho in summary["spearman"].items():
             sob = (summary.get("sobol", {}).get(target) or {}).get("indices")
             samples = {a.key: column(table, a.key, ok) for a in numeric}
-            names.append(sp.plot_sensitivity(samples, column(table, target, ok), target, rho, sob,
-                                             out / f"sensitivity_{target}.png", title).name)
+            names.append(
+                sp.plot_sensitivity(
+                    samples, column(table, target, ok), target, rho, sob, out / f"sensitivity_{target}.png", title
+                ).name
+            )
     pts = np.array(table.column("point").to_pylist(), dtype=int)
     if spec.design == "grid" and len(spec.axes) == 1 and numeric:
         order = np.argsort(pts)
         x = column(table, spec.axes[0].key)[order]
-        lists = [table.column(c).to_pylist()
-                 for c in ("band_frequency_hz", "band_growth_rate_per_s", "band_mode_label")]
+        lists = [
+            table.column(c).to_pylist() for c in ("band_frequency_hz", "band_growth_rate_per_s", "band_mode_label")
+        ]
         lists = [[(v or []) if s else [] for v, s in zip(lst, ok)] for lst in lists]
         lists = [[lst[i] for i in order] for lst in lists]
-        names.append(sp.plot_modes_along(spec.axes[0].key, x, *lists, cols["frequency_hz"][order],
-                                         cols["growth_rate_per_s"][order], out / "modes_along_axis.png", title).name)
+        names.append(
+            sp.plot_modes_along(
+                spec.axes[0].key,
+                x,
+                *lists,
+                cols["frequency_hz"][order],
+                cols["growth_rate_per_s"][order],
+                out / "modes_along_axis.png",
+                title,
+            ).name
+        )
     if spec.design == "grid" and len(spec.axes) == 2 and len(numeric) == 2:
         xa, ya = spec.axes
-        targets = ["growth_rate_per_s"] + (["vibration_level_db", "limit_cycle_amplitude", "squeal_frequency_hz"]
-                                           if spec.analysis != "cea" else ["frequency_hz"])
+        targets = ["growth_rate_per_s"] + (
+            ["vibration_level_db", "limit_cycle_amplitude", "squeal_frequency_hz"]
+            if spec.analysis != "cea"
+            else ["frequency_hz"]
+        )
         marks = None
         if spec.analysis != "cea":
             lost = np.array([bool(v) for v in table.column("contact_lost").to_pylist()], float)
             marks = grid_array(spec, pts, lost) > 0.5
         for t in targets:
             z = grid_array(spec, pts, column(table, t, ok))
-            names.append(sp.plot_map(xa.key, np.array(xa.values, float), ya.key, np.array(ya.values, float), z, t,
-                                     out / f"map_{t}.png", title, marks, "contact lost").name)
+            names.append(
+                sp.plot_map(
+                    xa.key,
+                    np.array(xa.values, float),
+                    ya.key,
+                    np.array(ya.values, float),
+                    z,
+                    t,
+                    out / f"map_{t}.png",
+                    title,
+                    marks,
+                    "contact lost",
+                ).name
+            )
     return names
 
 
-def write_results(spec: SweepSpec, store, out: Path, plots: bool, timings: dict, t0: float,
-                  serial: bool, scheduler: str | None) -> dict:
+def write_results(
+    spec: SweepSpec, store, out: Path, plots: bool, timings: dict, t0: float, serial: bool, scheduler: str | None
+) -> dict:
     """summary.json and the figures from the whole store."""
     table = store.read()
     ok = np.array(table.column("status").to_pylist(), dtype=object) == "ok"
-    summary = {"sweep": spec.name, "description": spec.description, "analysis": spec.analysis, "design": spec.design,
-               "axes": [a.as_dict() for a in spec.axes], "store": "points/", **store.info, **analyse(spec, table)}
+    summary = {
+        "sweep": spec.name,
+        "description": spec.description,
+        "analysis": spec.analysis,
+        "design": spec.design,
+        "axes": [a.as_dict() for a in spec.axes],
+        "store": "points/",
+        **store.info,
+        **analyse(spec, table),
+    }
     summary.pop("spec")
     cpu = column(table, "cpu_s")
-    timings.update(point_cpu_s_mean=float(np.nanmean(cpu)) if np.isfinite(cpu).any() else None,
-                   executor="serial" if serial else (scheduler or "LocalCluster"), driver=worker_id())
+    timings.update(
+        point_cpu_s_mean=float(np.nanmean(cpu)) if np.isfinite(cpu).any() else None,
+        executor="serial" if serial else (scheduler or "LocalCluster"),
+        driver=worker_id(),
+    )
     summary["plots"] = _figures(spec, table, ok, summary, out) if plots and table.num_rows else []
     summary["timings_s"] = timings
     summary["wall_time_s"] = time.perf_counter() - t0
@@ -319,20 +382,26 @@ def cmd_sweep(args) -> int:
     """
     spec = load_sweep(args.file)
     try:
-        s = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial,
-                      progress=not args.quiet)
+        s = run_sweep(
+            spec, args.out, scheduler=args.scheduler, workers=args.workers, serial=args.serial, progress=not args.quiet
+        )
     except KeyboardInterrupt:
         from .store import SweepStore
+
         n = len(SweepStore(Path(args.out) / "points", spec).done())
-        print(f"brakesqueal: interrupted; {n} of {spec.n_points} points are in {args.out}/points "
-              "(run the same command again to resume)")
+        print(
+            f"brakesqueal: interrupted; {n} of {spec.n_points} points are in {args.out}/points "
+            "(run the same command again to resume)"
+        )
         raise
     p = s["squeal_propensity"]
     print(f"sweep {spec.name}: {s['points_ok']} points ok, {s['points_failed']} failed; results in {args.out}")
     if p["propensity"] is not None:
         lo, hi = p["wilson_interval"]
-        print(f"  squeal propensity {p['squealing']}/{p['points']} = {p['propensity']:.3f} "
-              f"(95 % Wilson {lo:.3f}-{hi:.3f})")
+        print(
+            f"  squeal propensity {p['squealing']}/{p['points']} = {p['propensity']:.3f} "
+            f"(95 % Wilson {lo:.3f}-{hi:.3f})"
+        )
     g = s["distributions"].get("growth_rate_per_s")
     if g:
         print(f"  growth rate [1/s]: median {g['median']:.2f}, 5-95 % {g['q05']:.2f} .. {g['q95']:.2f}")

@@ -34,6 +34,7 @@ loader itself (so its message names the key and what is allowed). The keys are s
 document by :mod:`brakesqueal.studies.sweep.keys` (:func:`set_key`, :func:`scenario_data_at`,
 re-exported here); the ``[[axis]]`` tables by :mod:`.axes` (:class:`Axis`, re-exported here).
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -52,15 +53,42 @@ from ...scenario import parse_scenario, read_toml
 from .axes import DISTRIBUTIONS, Axis, _axis, _int, _number
 from .keys import VIRTUAL_KEYS, _merge, scenario_data_at, set_key
 
-__all__ = ["SweepSpec", "Axis", "parse_sweep", "load_sweep", "set_key", "scenario_data_at", "VIRTUAL_KEYS",
-           "ANALYSES", "DESIGNS", "DISTRIBUTIONS"]
+__all__ = [
+    "SweepSpec",
+    "Axis",
+    "parse_sweep",
+    "load_sweep",
+    "set_key",
+    "scenario_data_at",
+    "VIRTUAL_KEYS",
+    "ANALYSES",
+    "DESIGNS",
+    "DISTRIBUTIONS",
+]
 
 ANALYSES = ("cea", "nonlinear", "limit_cycle")
 DESIGNS = ("grid", "random", "saltelli")
-TOP_KEYS = ("name", "description", "base", "analysis", "design", "samples", "seed", "band_hz", "chunk_size",
-            "set", "cea", "nonlinear", "limit_cycle", "axis")
-ANALYSIS_KEYS = {"cea": ("rotation", "min_growth_rate"), "nonlinear": ("squeal_threshold",),
-                 "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics")}
+TOP_KEYS = (
+    "name",
+    "description",
+    "base",
+    "analysis",
+    "design",
+    "samples",
+    "seed",
+    "band_hz",
+    "chunk_size",
+    "set",
+    "cea",
+    "nonlinear",
+    "limit_cycle",
+    "axis",
+)
+ANALYSIS_KEYS = {
+    "cea": ("rotation", "min_growth_rate"),
+    "nonlinear": ("squeal_threshold",),
+    "limit_cycle": ("squeal_threshold", "harmonics", "max_harmonics"),
+}
 MAX_POINTS = 1_000_000
 
 
@@ -102,11 +130,20 @@ class SweepSpec:
         return self.samples * (len(self.axes) + 2 if self.design == "saltelli" else 1)
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "description": self.description, "base": self.base, "analysis": self.analysis,
-                "design": self.design, "samples": self.samples, "seed": self.seed,
-                "band_hz": [self.band_hz[0], None if math.isinf(self.band_hz[1]) else self.band_hz[1]],
-                "chunk_size": self.chunk_size, "options": self.option_dict,
-                "axes": [a.as_dict() for a in self.axes], "base_scenario": self.base_data}
+        return {
+            "name": self.name,
+            "description": self.description,
+            "base": self.base,
+            "analysis": self.analysis,
+            "design": self.design,
+            "samples": self.samples,
+            "seed": self.seed,
+            "band_hz": [self.band_hz[0], None if math.isinf(self.band_hz[1]) else self.band_hz[1]],
+            "chunk_size": self.chunk_size,
+            "options": self.option_dict,
+            "axes": [a.as_dict() for a in self.axes],
+            "base_scenario": self.base_data,
+        }
 
     def fingerprint(self) -> str:
         """Hash of what decides the points and their results (not the chunk size)."""
@@ -182,8 +219,9 @@ def _check_keys(spec: SweepSpec) -> None:
         try:
             parse_scenario(scenario_data_at(spec.base_data, {a.key: point[a.key]}), spec.base_dir)
         except ParameterError as exc:
-            raise ParameterError(f"axis[{i}].key", a.key,
-                                 f"not a valid key of the base scenario here ({exc})") from None
+            raise ParameterError(
+                f"axis[{i}].key", a.key, f"not a valid key of the base scenario here ({exc})"
+            ) from None
 
 
 def _design(data: dict) -> tuple[str, str, int, int]:
@@ -214,11 +252,15 @@ def _axes(data: dict, design: str, samples: int) -> tuple[Axis, ...]:
     keys = [a.key for a in axes]
     if len(set(keys)) != len(keys):
         raise ParameterError("axis", keys, "keys must be distinct")
-    n = math.prod(len(a.values) for a in axes) if design == "grid" else \
-        samples * (len(axes) + 2 if design == "saltelli" else 1)
+    n = (
+        math.prod(len(a.values) for a in axes)
+        if design == "grid"
+        else samples * (len(axes) + 2 if design == "saltelli" else 1)
+    )
     if n > MAX_POINTS:
-        raise ParameterError("axis" if design == "grid" else "samples", n,
-                             f"the design has {n} points; at most {MAX_POINTS}")
+        raise ParameterError(
+            "axis" if design == "grid" else "samples", n, f"the design has {n} points; at most {MAX_POINTS}"
+        )
     return axes
 
 
@@ -267,8 +309,21 @@ def parse_sweep(data: dict, base_dir: str = ".") -> SweepSpec:
     options = _options(data, analysis)
     band = _band(data["band_hz"]) if "band_hz" in data else (0.0, math.inf)
     chunk = _int("chunk_size", data.get("chunk_size", 8 if analysis == "cea" else 1), 1, 10_000)
-    spec = SweepSpec(data.get("name", base_path.stem + "_sweep"), data.get("description", ""), base, base_data,
-                     base_dir_s, analysis, design, axes, samples, seed, band, chunk, tuple(sorted(options.items())))
+    spec = SweepSpec(
+        data.get("name", base_path.stem + "_sweep"),
+        data.get("description", ""),
+        base,
+        base_data,
+        base_dir_s,
+        analysis,
+        design,
+        axes,
+        samples,
+        seed,
+        band,
+        chunk,
+        tuple(sorted(options.items())),
+    )
     _check_keys(spec)
     return spec
 

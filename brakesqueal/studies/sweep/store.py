@@ -14,6 +14,7 @@ and a resumed study skips them; a store made by another spec (fingerprint) is re
 axis key, ``status`` ('ok' / 'error'), ``error``, ``worker``, ``cpu_s`` and the analysis columns of
 :mod:`brakesqueal.studies.sweep.points`.
 """
+
 from __future__ import annotations
 
 import json
@@ -32,8 +33,14 @@ from .spec import SweepSpec
 __all__ = ["SweepStore", "METADATA_KEY", "schema_of"]
 
 METADATA_KEY = b"brakesqueal.sweep"
-_KINDS = {"f": pa.float64(), "i": pa.int64(), "b": pa.bool_(), "s": pa.string(), "lf": pa.list_(pa.float64()),
-          "ls": pa.list_(pa.string())}
+_KINDS = {
+    "f": pa.float64(),
+    "i": pa.int64(),
+    "b": pa.bool_(),
+    "s": pa.string(),
+    "lf": pa.list_(pa.float64()),
+    "ls": pa.list_(pa.string()),
+}
 
 
 def schema_of(spec: SweepSpec) -> pa.Schema:
@@ -50,8 +57,14 @@ def schema_of(spec: SweepSpec) -> pa.Schema:
     """
     cols = CEA_COLUMNS if spec.analysis == "cea" else NONLINEAR_COLUMNS
     axes = [pa.field(a.key, pa.float64() if a.numeric else pa.string()) for a in spec.axes]
-    fields = [pa.field("point", pa.int64()), *axes, pa.field("status", pa.string()), pa.field("error", pa.string()),
-              pa.field("worker", pa.string()), pa.field("cpu_s", pa.float64())]
+    fields = [
+        pa.field("point", pa.int64()),
+        *axes,
+        pa.field("status", pa.string()),
+        pa.field("error", pa.string()),
+        pa.field("worker", pa.string()),
+        pa.field("cpu_s", pa.float64()),
+    ]
     fields += [pa.field(name, _KINDS[kind]) for name, kind in cols]
     return pa.schema(fields)
 
@@ -74,8 +87,12 @@ class SweepStore:
         if study.is_file():
             old = json.loads(study.read_text())
             if old.get("fingerprint") != store.info["fingerprint"]:
-                raise ParameterError("--out", str(store.path.parent), "holds a sweep of another spec (base, design, "
-                                     "axes, analysis or options differ); choose a new folder or remove it")
+                raise ParameterError(
+                    "--out",
+                    str(store.path.parent),
+                    "holds a sweep of another spec (base, design, "
+                    "axes, analysis or options differ); choose a new folder or remove it",
+                )
         elif store.path.exists() and any(store.path.iterdir()):
             raise ParameterError("--out", str(store.path.parent), "has a points/ folder that is not a sweep store")
         else:

@@ -163,10 +163,10 @@ def test_cosim_with_nan_interface_forces_stops_and_writes_the_good_part(tmp_path
 
     orig, calls = master._couple, {"n": 0}
 
-    def poisoned(loop, method, t, h, f, y, *args):
-        f1, y1, rep = orig(loop, method, t, h, f, y, *args)
+    def poisoned(*args):
+        f1, z, channels, rep = orig(*args)
         calls["n"] += 1
-        return (f1 * np.nan if calls["n"] > 25 else f1), y1, rep
+        return (f1 * np.nan if calls["n"] > 25 else f1), z, channels, rep
 
     monkeypatch.setattr(master, "_couple", poisoned)
     opts = CosimOptions(method="jacobi", step=1e-5, stop_time=5e-4, progress=False, with_ldv=False)

@@ -23,6 +23,7 @@ ratio_point=... continuation_s=... points=... speed_min_rpm=... speed_max_rpm=..
 frequency_error_pct=... amplitude_error_pct=... point_frequency_error_pct=...
 point_amplitude_error_pct=... harmonics=...`` (ratio = ti_s / hb time: above 1 the HB is faster).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -62,13 +63,17 @@ def main() -> None:
     t0 = time.perf_counter()
     lc = limit_cycle(system)
     hb_s = time.perf_counter() - t0
-    print(f"HB from scratch: {hb_s:.2f} s, H = {lc.solution.layout.harmonics}, {lc.frequency_hz:.4f} Hz, "
-          f"amplitude {lc.amplitude:.6g} m/s; levels {[(r[0], round(r[5], 2)) for r in lc.convergence]}")
+    print(
+        f"HB from scratch: {hb_s:.2f} s, H = {lc.solution.layout.harmonics}, {lc.frequency_hz:.4f} Hz, "
+        f"amplitude {lc.amplitude:.6g} m/s; levels {[(r[0], round(r[5], 2)) for r in lc.convergence]}"
+    )
     ref = time_integration_cycle(system, sc)
     f_err = 100 * (lc.frequency_hz / ref["frequency_hz"] - 1)
     a_err = 100 * (lc.amplitude / ref["fundamental_amplitude"] - 1)
-    print(f"against the exponential solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, "
-          f"amplitude {a_err:+.4f} %")
+    print(
+        f"against the exponential solver run {ref['stop_time_s']:g} s: frequency {f_err:+.5f} %, "
+        f"amplitude {a_err:+.4f} %"
+    )
     half = max(args.points // 2, 1)
     opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=half))
     t0 = time.perf_counter()
@@ -77,21 +82,29 @@ def main() -> None:
     here = next(q for q in br.points if q.tangent_dp == 0.0)  # the branch's start: the scenario's speed
     pf_err = 100 * (here.frequency_hz / ref["frequency_hz"] - 1)
     pa_err = 100 * (here.amplitude / ref["fundamental_amplitude"] - 1)
-    print(f"the branch's start (H = {br.harmonics}, {br.samples} samples): frequency {pf_err:+.5f} %, "
-          f"amplitude {pa_err:+.4f} %")
+    print(
+        f"the branch's start (H = {br.harmonics}, {br.samples} samples): frequency {pf_err:+.5f} %, "
+        f"amplitude {pa_err:+.4f} %"
+    )
     n = len(br.points)
     p = [q.parameter for q in br.points]
-    print(f"continuation in speed: {n} points, {min(p):.3g}..{max(p):.3g} rev/min, {cont_s:.2f} s "
-          f"({br.floquet_time_s:.2f} s of it amplitudes and Floquet multipliers), H = {br.harmonics}; "
-          f"stable points {sum(q.stable for q in br.points)}")
+    print(
+        f"continuation in speed: {n} points, {min(p):.3g}..{max(p):.3g} rev/min, {cont_s:.2f} s "
+        f"({br.floquet_time_s:.2f} s of it amplitudes and Floquet multipliers), H = {br.harmonics}; "
+        f"stable points {sum(q.stable for q in br.points)}"
+    )
     point_s, point_fl_s = (cont_s - br.floquet_time_s) / n, cont_s / n
-    print(f"ratios (time integration / HB): from scratch {ti_s / hb_s:.4f}, per continuation point "
-          f"{ti_s / point_s:.3f} ({ti_s / point_fl_s:.3f} with the Floquet multipliers)")
-    print(f"RESULT hb_s={hb_s:.3f} hb_point_s={point_s:.4f} hb_point_floquet_s={point_fl_s:.4f} ti_s={ti_s:.3f} "
-          f"ratio_scratch={ti_s / hb_s:.4f} ratio_point={ti_s / point_s:.3f} continuation_s={cont_s:.2f} points={n} "
-          f"speed_min_rpm={min(p):.3f} speed_max_rpm={max(p):.3f} frequency_error_pct={f_err:.5f} "
-          f"amplitude_error_pct={a_err:.4f} point_frequency_error_pct={pf_err:.5f} "
-          f"point_amplitude_error_pct={pa_err:.4f} harmonics={lc.solution.layout.harmonics}")
+    print(
+        f"ratios (time integration / HB): from scratch {ti_s / hb_s:.4f}, per continuation point "
+        f"{ti_s / point_s:.3f} ({ti_s / point_fl_s:.3f} with the Floquet multipliers)"
+    )
+    print(
+        f"RESULT hb_s={hb_s:.3f} hb_point_s={point_s:.4f} hb_point_floquet_s={point_fl_s:.4f} ti_s={ti_s:.3f} "
+        f"ratio_scratch={ti_s / hb_s:.4f} ratio_point={ti_s / point_s:.3f} continuation_s={cont_s:.2f} points={n} "
+        f"speed_min_rpm={min(p):.3f} speed_max_rpm={max(p):.3f} frequency_error_pct={f_err:.5f} "
+        f"amplitude_error_pct={a_err:.4f} point_frequency_error_pct={pf_err:.5f} "
+        f"point_amplitude_error_pct={pa_err:.4f} harmonics={lc.solution.layout.harmonics}"
+    )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ slave class by the text ``class X(Fmi2Slave):``) with
 * parameter errors logged (category logStatusError) with the variable name, its value
   and the valid range before initialization is refused.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -62,28 +63,39 @@ def _refusing(method):
     """fmi2GetReal / fmi2SetReal whose failure is logged (logStatusError) naming the variables of
     the call and the reason, NaN for the values asked for: the FMI wrapper returns fmi2Error for
     a call during which the slave logged an error (an exception would be pythonfmu's fmi2Fatal)."""
+
     @functools.wraps(method)
     def call(self, vrs, *values):
         try:
             return method(self, vrs, *values)
         except _REFUSED as exc:
-            self.log(f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {self._names(vrs)} refused: "
-                     f"{type(exc).__name__}: {exc}", status=Fmi2Status.error, category="logStatusError")
+            self.log(
+                f"{self.instance_name}: fmi2{'Set' if values else 'Get'}Real of {self._names(vrs)} refused: "
+                f"{type(exc).__name__}: {exc}",
+                status=Fmi2Status.error,
+                category="logStatusError",
+            )
             return None if values else [float("nan")] * len(vrs)
+
     return call
 
 
 def _checked_step(do_step):
     """``do_step`` refused (logged, fmi2Discard) while the parameters are refused: a tunable
     parameter set out of its range during the run leaves no unit to step."""
+
     @functools.wraps(do_step)
     def step(self, current_time, step_size):
         error = self._check_parameters()
         if error:
-            self.log(f"fmi2DoStep from t = {current_time:.9g} s refused: {error}", status=Fmi2Status.error,
-                     category="logStatusError")
+            self.log(
+                f"fmi2DoStep from t = {current_time:.9g} s refused: {error}",
+                status=Fmi2Status.error,
+                category="logStatusError",
+            )
             return False
         return do_step(self, current_time, step_size)
+
     return step
 
 
@@ -130,21 +142,31 @@ class Fmi2Slave(VariablesMixin, ChecksMixin, DerivativesMixin, StateMixin, Descr
         self._last_step = 0.0  # size of the last fmi2DoStep [s]
         # value reference 0 in every brakesqueal FMU: "" or the reason the parameters are
         # refused (read by the FMI wrapper before fmi2ExitInitializationMode)
-        self.register_variable(String("initialization_error", causality=Fmi2Causality.local,
-                                      variability=Fmi2Variability.discrete, initial=Fmi2Initial.calculated,
-                                      description="Why the parameters are refused (empty when valid) [-]",
-                                      getter=self._check_parameters))
+        self.register_variable(
+            String(
+                "initialization_error",
+                causality=Fmi2Causality.local,
+                variability=Fmi2Variability.discrete,
+                initial=Fmi2Initial.calculated,
+                description="Why the parameters are refused (empty when valid) [-]",
+                getter=self._check_parameters,
+            )
+        )
 
     # FMI entry points ---------------------------------------------------------------
     def _parameter_values(self) -> tuple:
-        vals = [v.getter() for v in self.vars.values()
-                if v.causality == Fmi2Causality.parameter and v.name not in self._untracked]
+        vals = [
+            v.getter()
+            for v in self.vars.values()
+            if v.causality == Fmi2Causality.parameter and v.name not in self._untracked
+        ]
         return tuple(vals)
 
     def _touch(self, vrs) -> None:
         if self._parameter_vrs is None:
-            self._parameter_vrs = {v.value_reference for v in self.vars.values()
-                                   if v.causality == Fmi2Causality.parameter}
+            self._parameter_vrs = {
+                v.value_reference for v in self.vars.values() if v.causality == Fmi2Causality.parameter
+            }
         if not self._parameters_touched and any(vr in self._parameter_vrs for vr in vrs):
             self._parameters_touched = True
 
@@ -167,9 +189,11 @@ class Fmi2Slave(VariablesMixin, ChecksMixin, DerivativesMixin, StateMixin, Descr
             try:
                 return [float(v) for v in self.directional_derivative(unknown, seed)]
             except ValueError as exc:  # ParameterError, or a variable without a derivative
-                self.log(f"{self.instance_name}: fmi2GetDirectionalDerivative of {self._names(unknown)}: {exc}",
-                         status=Fmi2Status.error,
-                         category="logStatusError")
+                self.log(
+                    f"{self.instance_name}: fmi2GetDirectionalDerivative of {self._names(unknown)}: {exc}",
+                    status=Fmi2Status.error,
+                    category="logStatusError",
+                )
                 return [float("nan")] * len(vrs)
         if self.modal and self._in_init and not self._check_parameters():
             self.unit.x = self.parse(lambda: self.initial_modal_state(self.unit.n))
@@ -222,8 +246,11 @@ class Fmi2Slave(VariablesMixin, ChecksMixin, DerivativesMixin, StateMixin, Descr
 
     def _internal_state(self) -> dict:
         if self.modal:
-            return {"x": self.unit.x.copy() if self.unit is not None else None, "time": self._time,
-                    "last_step": self._last_step}
+            return {
+                "x": self.unit.x.copy() if self.unit is not None else None,
+                "time": self._time,
+                "last_step": self._last_step,
+            }
         return {"time": self._time}
 
     def _restore_internal_state(self, state: dict) -> None:

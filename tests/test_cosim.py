@@ -7,6 +7,7 @@ round trip, FD of the interface tangent) or from the order of the coupling schem
 (trapezoidal interface: at most second order, measured 1.75; explicit Jacobi with a hold:
 first order).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -54,21 +55,21 @@ def test_units_reproduce_the_monolithic_right_hand_side(units):
     x = np.random.default_rng(1).normal(size=2 * s.n) * 1e-7
     t, nd, n, nc = 0.01, s.nd, s.n, s.contact.nodes
     ref = s.rhs(t, x)
-    d.x = np.concatenate([x[:nd], x[n:n + nd]])
-    p.x = np.concatenate([x[nd:n], x[n + nd:]])
+    d.x = np.concatenate([x[:nd], x[n : n + nd]])
+    p.x = np.concatenate([x[nd:n], x[n + nd :]])
     f = c.evaluate(np.concatenate([d.outputs(), p.outputs()]), s.drive.speed(t))["forces"]
     Ad, Bd = d.state_space(s.drive.speed(t))
     Ap, Bp = p.state_space()
-    xd = Ad @ d.x + Bd @ f[:2 * nc]
-    xp = Ap @ p.x + Bp @ np.concatenate([f[2 * nc:], [s.static_load]])
-    mine = np.concatenate([xd[:nd], xp[:s.np_], xd[nd:], xp[s.np_:]])
+    xd = Ad @ d.x + Bd @ f[: 2 * nc]
+    xp = Ap @ p.x + Bp @ np.concatenate([f[2 * nc :], [s.static_load]])
+    mine = np.concatenate([xd[:nd], xp[: s.np_], xd[nd:], xp[s.np_ :]])
     assert np.max(np.abs(mine - ref)) <= 1e-12 * np.max(np.abs(ref))
 
 
 def test_first_order_hold_step_is_exact():
     """Augmented-expm step = solve_ivp of x' = A x + B (u0 + s du) to 1e-10."""
     rng = np.random.default_rng(2)
-    A = np.array([[0.0, 1.0], [-(2 * np.pi * 300) ** 2, -20.0]])
+    A = np.array([[0.0, 1.0], [-((2 * np.pi * 300) ** 2), -20.0]])
     B = np.array([[0.0], [1.0]])
     unit = LinearModalUnit(A, B, "test")
     unit.x = rng.normal(size=2) * 1e-3
@@ -146,14 +147,18 @@ def test_linear_model_from_fmus_equals_monolithic(fig55_scenario, fig55_system, 
     rest = linear_model_from_fmus(pin_on_disc_system(fig55_scenario), fmu_paths, 0.0)
     x = static_state(rest, s.static_load)
     q0 = s.static_equilibrium()
-    assert np.allclose(x[:s.nd], q0[:s.nd], rtol=0, atol=1e-12 * np.max(np.abs(q0)))
-    assert np.allclose(x[2 * s.nd:2 * s.nd + s.np_], q0[s.nd:], rtol=0, atol=1e-12 * np.max(np.abs(q0)))
+    assert np.allclose(x[: s.nd], q0[: s.nd], rtol=0, atol=1e-12 * np.max(np.abs(q0)))
+    assert np.allclose(x[2 * s.nd : 2 * s.nd + s.np_], q0[s.nd :], rtol=0, atol=1e-12 * np.max(np.abs(q0)))
 
 
 @pytest.fixture(scope="module")
 def reference_5ms(fig55_system):
-    return simulate(fig55_system, SimulationOptions(stop_time=0.005, progress=False, rtol=1e-9, solver="scipy",
-                                                    atol_displacement=1e-15, atol_velocity=1e-12))
+    return simulate(
+        fig55_system,
+        SimulationOptions(
+            stop_time=0.005, progress=False, rtol=1e-9, solver="scipy", atol_displacement=1e-15, atol_velocity=1e-12
+        ),
+    )
 
 
 def _error(run, ref, key="disc_normal_velocity"):
@@ -176,8 +181,12 @@ def test_implicit_coupling_error_falls_faster_than_first_order(fig55_scenario, f
     of the squealing pin mode moved the 5 us point onto the plateau.)"""
     errs = []
     for h in (5e-6, 2.5e-6):
-        r = cosimulate(fig55_scenario, CosimOptions(step=h, stop_time=0.005, progress=False,
-                                                    fmu_dir=str(fmu_paths["BrakeDisc"].parent), with_ldv=False))
+        r = cosimulate(
+            fig55_scenario,
+            CosimOptions(
+                step=h, stop_time=0.005, progress=False, fmu_dir=str(fmu_paths["BrakeDisc"].parent), with_ldv=False
+            ),
+        )
         assert not r.diverged and np.nanmax(r.residual) <= 1e-6
         errs.append(_error(r, reference_5ms))
     assert errs[0] < 3e-3 and errs[1] < 6e-4
@@ -190,8 +199,17 @@ def test_jacobi_is_first_order_and_less_accurate(fig55_scenario, fmu_paths, refe
     1 us, ratio 2.13; first order gives 2)."""
     errs = []
     for h in (2e-6, 1e-6):
-        r = cosimulate(fig55_scenario, CosimOptions(method="jacobi", step=h, stop_time=0.005, progress=False,
-                                                    fmu_dir=str(fmu_paths["BrakeDisc"].parent), with_ldv=False))
+        r = cosimulate(
+            fig55_scenario,
+            CosimOptions(
+                method="jacobi",
+                step=h,
+                stop_time=0.005,
+                progress=False,
+                fmu_dir=str(fmu_paths["BrakeDisc"].parent),
+                with_ldv=False,
+            ),
+        )
         errs.append(_error(r, reference_5ms))
     assert 1.6 < errs[0] / errs[1] < 2.6
     assert errs[1] > 5e-3
@@ -209,8 +227,10 @@ def test_step_must_divide_the_sample_interval(fig55_scenario, fmu_paths):
     """Documented interface: a step that does not divide the sample interval is refused by
     name."""
     with pytest.raises(ParameterError, match="cosim.step"):
-        cosimulate(fig55_scenario, CosimOptions(step=3e-6, stop_time=1e-4, progress=False,
-                                                fmu_dir=str(fmu_paths["BrakeDisc"].parent)))
+        cosimulate(
+            fig55_scenario,
+            CosimOptions(step=3e-6, stop_time=1e-4, progress=False, fmu_dir=str(fmu_paths["BrakeDisc"].parent)),
+        )
 
 
 def test_fmus_take_supplier_modal_files(tmp_path, fig55_scenario, fig55_system, fmu_paths):
@@ -223,8 +243,11 @@ def test_fmus_take_supplier_modal_files(tmp_path, fig55_scenario, fig55_system, 
 
     assert main(["export-modes", "scenarios/fig5_5_tuned.toml", "--out", str(tmp_path)]) == 0
     sc = fig55_scenario
-    sc_file = dataclasses.replace(sc, disc=dataclasses.replace(sc.disc, modal_file=str(tmp_path / "disc.uff")),
-                                  pin=dataclasses.replace(sc.pin, modal_file=str(tmp_path / "pin.uff")))
+    sc_file = dataclasses.replace(
+        sc,
+        disc=dataclasses.replace(sc.disc, modal_file=str(tmp_path / "disc.uff")),
+        pin=dataclasses.replace(sc.pin, modal_file=str(tmp_path / "pin.uff")),
+    )
     ss = linear_model_from_fmus(pin_on_disc_system(sc_file), fmu_paths, fig55_system.drive.speed(0.0))
     lam = np.linalg.eigvals(ss.A)
     ref = np.linalg.eigvals(linear_model(fig55_system).A)

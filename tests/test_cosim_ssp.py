@@ -5,6 +5,7 @@ Expected values: the FmuSystem itself (round trip), the SSP 1.0 XSDs bundled wit
 (structure; SSP 2.0 keeps their namespaces and elements, only the version differs), the
 scenario file scenarios/fig5_5_tuned.toml (parameter values) and SI definitions (units).
 """
+
 import math
 import zipfile
 from dataclasses import replace
@@ -35,8 +36,7 @@ def system(fig55_scenario):
 
 
 def with_parameters(system: FmuSystem, name: str, **values) -> FmuSystem:
-    inst = tuple(replace(i, parameters={**i.parameters, **values}) if i.name == name else i
-                 for i in system.instances)
+    inst = tuple(replace(i, parameters={**i.parameters, **values}) if i.name == name else i for i in system.instances)
     return replace(system, instances=inst)
 
 
@@ -49,8 +49,14 @@ def test_round_trip(system, fmu_dir, tmp_path, version):
     path = write_ssp(system, tmp_path / "sys.ssp", fmu_dir, version=version, start_time=0.0, stop_time=0.3)
     back = read_ssp(path)
     assert back == system  # instances (names, models, parameter values), connections, name
-    assert [i.model for i in back.instances] == ["RigDrive", "BrakeDisc", "BrakePin", "FrictionInterface",
-                                                 "LaserVibrometer", "LaserVibrometer"]
+    assert [i.model for i in back.instances] == [
+        "RigDrive",
+        "BrakeDisc",
+        "BrakePin",
+        "FrictionInterface",
+        "LaserVibrometer",
+        "LaserVibrometer",
+    ]
     # the tricky names survive: FrictionInterface inputs 'disc.w[0]' and array parameters
     assert ("disc.w[0]", "contact.disc.w[0]") in back.connections
     assert back.instance("pin").parameters["frequencies_y[1]"] == 2645.0  # scenario file
@@ -59,8 +65,11 @@ def test_round_trip(system, fmu_dir, tmp_path, version):
     assert elements == 60 and type(elements) is int
     with zipfile.ZipFile(path) as zf:
         names = set(zf.namelist())
-        assert names == {"SystemStructure.ssd", *(f"resources/{m}.fmu" for m in FMU_SLAVES),
-                         *(f"resources/{i.name}.ssv" for i in system.instances)}
+        assert names == {
+            "SystemStructure.ssd",
+            *(f"resources/{m}.fmu" for m in FMU_SLAVES),
+            *(f"resources/{i.name}.ssv" for i in system.instances),
+        }
         for model in FMU_SLAVES:  # FMUs bundled unchanged
             assert zf.read(f"resources/{model}.fmu") == (fmu_dir / f"{model}.fmu").read_bytes()
     assert not list(tmp_path.glob(".*.tmp"))  # atomic write leaves nothing behind
@@ -83,8 +92,9 @@ def _xml(path, member):
 def test_files_conform_to_ssp_schemas(system, fmu_dir, tmp_path, version):
     """Every .ssd/.ssv validates against the SSP 1.0 XSDs (fmpy's copies); for 2.0 after
     setting the version attribute to 1.0, the one difference between the two here."""
-    path = write_ssp(system, tmp_path / "sys.ssp", fmu_dir, version=version, start_time=0.0, stop_time=0.3,
-                     step_size=1e-6)
+    path = write_ssp(
+        system, tmp_path / "sys.ssp", fmu_dir, version=version, start_time=0.0, stop_time=0.3, step_size=1e-6
+    )
     ssd = etree.XMLSchema(file=str(SCHEMA_DIR / "SystemStructureDescription.xsd"))
     ssv = etree.XMLSchema(file=str(SCHEMA_DIR / "SystemStructureParameterValues.xsd"))
     members = ["SystemStructure.ssd", *(f"resources/{i.name}.ssv" for i in system.instances)]
@@ -139,21 +149,39 @@ def test_bad_input_is_refused_with_clear_errors(system, fmu_dir, tmp_path):
         (dict(version="3.0"), "version", "1.0, 2.0"),
         (dict(path=tmp_path / "s.zip"), "path", ".ssp"),
         (dict(stop_time=-1.0), "stop_time", ">= 0"),
-        (dict(system=replace(system, connections=system.connections + (("disc.w[0]", "contact.nope"),))),
-         "connection end", "input of FrictionInterface"),
-        (dict(system=replace(system, connections=system.connections + (("disc.f_n[0]", "contact.speed"),))),
-         "connection start", "output of BrakeDisc"),
-        (dict(system=replace(system, connections=system.connections + (("brake.w[0]", "contact.speed"),))),
-         "connection start", "names no instance"),
-        (dict(system=replace(system, connections=system.connections + (("drive.angle", "contact.speed"),))),
-         "connection end", "already fed by drive.speed"),
+        (
+            dict(system=replace(system, connections=system.connections + (("disc.w[0]", "contact.nope"),))),
+            "connection end",
+            "input of FrictionInterface",
+        ),
+        (
+            dict(system=replace(system, connections=system.connections + (("disc.f_n[0]", "contact.speed"),))),
+            "connection start",
+            "output of BrakeDisc",
+        ),
+        (
+            dict(system=replace(system, connections=system.connections + (("brake.w[0]", "contact.speed"),))),
+            "connection start",
+            "names no instance",
+        ),
+        (
+            dict(system=replace(system, connections=system.connections + (("drive.angle", "contact.speed"),))),
+            "connection end",
+            "already fed by drive.speed",
+        ),
         (dict(system=with_parameters(system, "disc", colour=1.0)), "disc.colour", "not a parameter of BrakeDisc"),
-        (dict(system=with_parameters(system, "disc", tangential_coupling=1.0)), "disc.tangential_coupling",
-         "True or False"),
+        (
+            dict(system=with_parameters(system, "disc", tangential_coupling=1.0)),
+            "disc.tangential_coupling",
+            "True or False",
+        ),
         (dict(system=with_parameters(system, "pin", elements=60.0)), "pin.elements", "integer"),
         (dict(system=with_parameters(system, "disc", thickness=float("nan"))), "disc.thickness", "finite real"),
-        (dict(system=replace(system, instances=system.instances + (Instance("disc", "BrakeDisc"),))),
-         "instance name", "unique"),
+        (
+            dict(system=replace(system, instances=system.instances + (Instance("disc", "BrakeDisc"),))),
+            "instance name",
+            "unique",
+        ),
     ]
     for kwargs, name, text in cases:
         args = dict(system=system, path=target, fmu_dir=fmu_dir)
@@ -183,8 +211,9 @@ def test_read_refuses_broken_packages(system, fmu_dir, tmp_path):
                     dst.writestr(item, data)
         return out
 
-    bad = rewrite("conn.ssp", "SystemStructure.ssd",
-                  lambda d: d.replace(b'endConnector="speed"', b'endConnector="sped"', 1))
+    bad = rewrite(
+        "conn.ssp", "SystemStructure.ssd", lambda d: d.replace(b'endConnector="speed"', b'endConnector="sped"', 1)
+    )
     with pytest.raises(ParameterError, match="is no connector of component"):
         read_ssp(bad)
     missing = rewrite("nofmu.ssp", "resources/BrakePin.fmu", lambda d: None)
@@ -211,8 +240,12 @@ def test_fmpy_reads_ssp_1_0(system, fmu_dir, tmp_path):
     assert comps["disc"].source == "resources/BrakeDisc.fmu"
     assert len(ssd.system.connections) == len(system.connections)
     first = ssd.system.connections[0]
-    assert (first.startElement, first.startConnector, first.endElement, first.endConnector) == \
-        ("drive", "speed", "disc", "speed")
+    assert (first.startElement, first.startConnector, first.endElement, first.endConnector) == (
+        "drive",
+        "speed",
+        "disc",
+        "speed",
+    )
     for inst in system.instances:
         (binding,) = comps[inst.name].parameterBindings
         (pset,) = binding.parameterValues
@@ -286,8 +319,9 @@ def test_libcosim_loads_and_runs_ssp(system, fmu_dir, tmp_path, version):
 
     log_output_level(CosimLogLevel.ERROR)
     # non-default values, so that applied and ignored parameters differ
-    s = with_parameters(with_parameters(system, "drive", speed_rpm=8.0, static_load=50.0), "ldv_line",
-                        scan_frequency=25.0)
+    s = with_parameters(
+        with_parameters(system, "drive", speed_rpm=8.0, static_load=50.0), "ldv_line", scan_frequency=25.0
+    )
     path = write_ssp(s, tmp_path / "sys.ssp", fmu_dir, version=version, start_time=0.0, step_size=1e-6)
     ex = CosimExecution.from_ssp_file(str(path))
     assert ex.num_slaves() == 6
@@ -310,7 +344,6 @@ def test_libcosim_loads_and_runs_ssp(system, fmu_dir, tmp_path, version):
     assert all(math.isfinite(v) for v in values)
 
 
-
 # the package as delivered (brakesqueal export-ssp) -----------------------------------------
 @pytest.fixture(scope="session")
 def delivered(fig55_scenario, fmu_dir, tmp_path_factory):
@@ -318,8 +351,13 @@ def delivered(fig55_scenario, fmu_dir, tmp_path_factory):
     both loaders read), with the FmuSystem it holds."""
     from brakesqueal.cosim.ssp_export import DEFAULT_STEP, export_ssp
 
-    path = export_ssp(fig55_scenario, tmp_path_factory.mktemp("ssp") / "fig5_5.ssp", fmu_dir, version="1.0",
-                      step_size=DEFAULT_STEP["direct"])
+    path = export_ssp(
+        fig55_scenario,
+        tmp_path_factory.mktemp("ssp") / "fig5_5.ssp",
+        fmu_dir,
+        version="1.0",
+        step_size=DEFAULT_STEP["direct"],
+    )
     return path, read_ssp(path)
 
 
@@ -351,8 +389,8 @@ def test_delivered_package_holds_state_parameters_and_step(delivered, fig55_scen
     x0 = static_state(linear_model_from_fmus(pin_on_disc_system(fig55_scenario), paths, 0.0), 98.0)
     disc, pin = system.instance("disc").parameters, system.instance("pin").parameters
     assert np.array([disc[f"q0[{k}]"] for k in range(nd)]) == pytest.approx(x0[:nd], rel=1e-12, abs=0)
-    assert np.array([pin[f"q0[{k}]"] for k in range(npin)]) == pytest.approx(x0[2 * nd:2 * nd + npin], rel=1e-12)
-    assert np.array([disc[f"dq0[{k}]"] for k in range(nd)]) == pytest.approx(x0[nd:2 * nd], rel=1e-12, abs=1e-15)
+    assert np.array([pin[f"q0[{k}]"] for k in range(npin)]) == pytest.approx(x0[2 * nd : 2 * nd + npin], rel=1e-12)
+    assert np.array([disc[f"dq0[{k}]"] for k in range(nd)]) == pytest.approx(x0[nd : 2 * nd], rel=1e-12, abs=1e-15)
     assert disc[f"q0[{nd}]"] == 0.0 and pin[f"dq0[{npin}]"] == 0.0  # unused slots: the FMU start values
     assert system.instance("contact").parameters["normal_stiffness_per_length"] == 2.9e9  # scenario file
     root = etree.fromstring(_xml(path, "SystemStructure.ssd"))
@@ -373,15 +411,18 @@ def test_libcosim_runs_delivered_package(delivered, monolithic_rest):
     from brakesqueal.cosim.ssp_run import run_libcosim
 
     path, _ = delivered
-    r = run_libcosim(path, 5e-4, ("disc.disc_normal_velocity", "contact.normal_force"),
-                     max_abs={"contact.normal_force": 1e4})
+    r = run_libcosim(
+        path, 5e-4, ("disc.disc_normal_velocity", "contact.normal_force"), max_abs={"contact.normal_force": 1e4}
+    )
     assert not r.diverged and r.steps == 500 and r.t[-1] == pytest.approx(5e-4, rel=1e-12)
     ref = monolithic_rest
     v_ref = np.interp(r.t, ref.t, ref.channels["disc_normal_velocity"])
     f_ref = np.interp(r.t, ref.t, ref.channels["normal_force"])
     peak = np.abs(ref.channels["disc_normal_velocity"]).max()
-    print(f"libcosim: disc velocity {np.abs(r.values['disc.disc_normal_velocity'] - v_ref).max() / peak:.4f} of peak, "
-          f"normal force {np.abs(r.values['contact.normal_force'] - f_ref).max() / 98:.4f} of N")
+    print(
+        f"libcosim: disc velocity {np.abs(r.values['disc.disc_normal_velocity'] - v_ref).max() / peak:.4f} of peak, "
+        f"normal force {np.abs(r.values['contact.normal_force'] - f_ref).max() / 98:.4f} of N"
+    )
     assert np.abs(r.values["disc.disc_normal_velocity"] - v_ref).max() <= 0.02 * peak
     assert np.abs(r.values["contact.normal_force"] - f_ref).max() <= 0.01 * 98.0
     assert r.values["contact.normal_force"][0] == pytest.approx(98.0, rel=0.02)  # starts in equilibrium

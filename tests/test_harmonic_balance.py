@@ -1,5 +1,6 @@
 """The harmonic-balance core (AFT residual, exact Jacobian, Newton, continuation, Floquet) on
 self-excited oscillators whose limit cycles are known in closed form or published."""
+
 import numpy as np
 import pytest
 
@@ -38,9 +39,11 @@ def _oscillator(g, gx, gv):
 
 def _circle(eps):
     """x'' + x = eps (1 - x^2 - x'^2) x': the unit circle x = cos t is the limit cycle for every eps."""
-    return _oscillator(lambda x, v: -(1 + eps) * v + eps * (x**2 + v**2) * v,
-                       lambda x, v: 2 * eps * x * v,
-                       lambda x, v: -(1 + eps) + eps * (x**2 + 3 * v**2))
+    return _oscillator(
+        lambda x, v: -(1 + eps) * v + eps * (x**2 + v**2) * v,
+        lambda x, v: 2 * eps * x * v,
+        lambda x, v: -(1 + eps) + eps * (x**2 + 3 * v**2),
+    )
 
 
 def _start(lay, amplitude):
@@ -59,11 +62,19 @@ def test_jacobian_matches_central_differences():
     w = 1.1
     _, J, Jw = residual_and_jacobian(x, w, lay, rec, law)
     h = 1e-7
-    Jfd = np.column_stack([(residual_and_jacobian(x + h * e, w, lay, rec, law, False)
-                            - residual_and_jacobian(x - h * e, w, lay, rec, law, False)) / (2 * h)
-                           for e in np.eye(lay.size)])
-    Jwfd = (residual_and_jacobian(x, w + h, lay, rec, law, False) - residual_and_jacobian(x, w - h, lay, rec, law,
-                                                                                          False)) / (2 * h)
+    Jfd = np.column_stack(
+        [
+            (
+                residual_and_jacobian(x + h * e, w, lay, rec, law, False)
+                - residual_and_jacobian(x - h * e, w, lay, rec, law, False)
+            )
+            / (2 * h)
+            for e in np.eye(lay.size)
+        ]
+    )
+    Jwfd = (
+        residual_and_jacobian(x, w + h, lay, rec, law, False) - residual_and_jacobian(x, w - h, lay, rec, law, False)
+    ) / (2 * h)
     assert np.max(np.abs(J - Jfd)) < 1e-7
     assert np.max(np.abs(Jw - Jwfd)) < 1e-7
 
@@ -105,9 +116,13 @@ def test_continuation_from_hopf_point():
     """x'' - (p - x^2 - x'^2) x' + x = 0: a supercritical Hopf point at p = 0 and the limit cycle
     x = sqrt(p) cos t for p > 0 (closed form). The branch continued from the Hopf point along the
     critical mode meets amplitude^2 = p at every point, frequency 1."""
+
     def build(p):
-        return _oscillator(lambda x, v: -(p + 1) * v + (x**2 + v**2) * v, lambda x, v: 2 * x * v,
-                           lambda x, v: -(p + 1) + x**2 + 3 * v**2)[:2]
+        return _oscillator(
+            lambda x, v: -(p + 1) * v + (x**2 + v**2) * v,
+            lambda x, v: 2 * x * v,
+            lambda x, v: -(p + 1) + x**2 + 3 * v**2,
+        )[:2]
 
     lay = HBLayout(1, 3, 32)
     prob = HBProblem(lay, build, 1.0, 1.0, 1.0)

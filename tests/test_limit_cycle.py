@@ -1,5 +1,6 @@
 """The pin-on-disc limit cycle by harmonic balance: its linearisation against the CEA, the Hopf
 point in mu_d against the CEA's stability boundary, and the limit cycle against the exponential solver."""
+
 import numpy as np
 import pytest
 from scipy import optimize
@@ -57,6 +58,7 @@ def test_mistuned_disc_refused():
     from pathlib import Path
 
     from brakesqueal.scenario import load_scenario
+
     sc = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "fig5_10_mistuned_40g.toml")
     with pytest.raises(ParameterError, match="disc.masses"):
         CondensedContact(sc.build_system())
@@ -70,6 +72,7 @@ def test_default_limit_cycle_against_exponential_solver(fig55_scenario, fig55_sy
     compiled time integration; its last 0.1 s fitted by a Fourier series): frequency within
     0.05 %, fundamental amplitude of the disc's out-of-plane velocity within 1 %, stable."""
     from brakesqueal.studies.run.limit_cycle_study import time_integration_cycle
+
     lc = limit_cycle(fig55_system)
     ti = time_integration_cycle(fig55_system, fig55_scenario)
     assert lc.frequency_hz == pytest.approx(ti["frequency_hz"], rel=5e-4)
@@ -88,6 +91,7 @@ def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
     analysis.cea, brentq on the mode's real part), and so does the Hopf point located on the
     linearisation at the branch's end."""
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions
+
     opts = LimitCycleOptions(max_harmonics=8)
     lc = limit_cycle(fig55_system, opts)
     br = continue_limit_cycle(fig55_system, lc.solution, "mu_d", (0.03, 0.16), opts, floquet_samples=64)
@@ -97,8 +101,9 @@ def test_mu_d_branch_ends_at_the_hopf_point(fig55_system):
     small = a < 0.3 * lc.amplitude
     assert a.min() < 0.1 * lc.amplitude and small.sum() >= 3
     _, mu_d_zero = np.polyfit(a[small] ** 2, p[small], 1)
-    boundary = optimize.brentq(lambda mu: _cea_mode(fig55_system, mu, with_friction_slope=True)[0].real_part_per_s,
-                               0.01, 0.15, xtol=1e-12)
+    boundary = optimize.brentq(
+        lambda mu: _cea_mode(fig55_system, mu, with_friction_slope=True)[0].real_part_per_s, 0.01, 0.15, xtol=1e-12
+    )
 
     def mu_at(mu_d):
         return float(with_parameter(fig55_system, "mu_d", mu_d).contact.friction.mu(np.array(1.0)))
@@ -115,13 +120,20 @@ def test_sweep_spec_accepts_limit_cycle_and_refuses_bad_options():
     from pathlib import Path
 
     from brakesqueal.studies.sweep.spec import parse_sweep
+
     scen = Path(__file__).resolve().parents[1] / "scenarios"
-    doc = {"base": "fig5_5_tuned.toml", "analysis": "limit_cycle", "band_hz": [2000.0, 3500.0],
-           "axis": [{"key": "drive.speed_rpm", "values": [2.0, 4.0]}]}
+    doc = {
+        "base": "fig5_5_tuned.toml",
+        "analysis": "limit_cycle",
+        "band_hz": [2000.0, 3500.0],
+        "axis": [{"key": "drive.speed_rpm", "values": [2.0, 4.0]}],
+    }
     spec = parse_sweep(doc, str(scen))
     assert spec.option_dict["harmonics"] == 8 and spec.option_dict["max_harmonics"] == 16
-    for change, name in (({"limit_cycle": {"harmonics": 0}}, "limit_cycle.harmonics"),
-                         ({"nonlinear": {"squeal_threshold": 1e-3}}, "nonlinear")):
+    for change, name in (
+        ({"limit_cycle": {"harmonics": 0}}, "limit_cycle.harmonics"),
+        ({"nonlinear": {"squeal_threshold": 1e-3}}, "nonlinear"),
+    ):
         with pytest.raises(ParameterError) as err:
             parse_sweep({**doc, **change}, str(scen))
         assert err.value.name == name
@@ -136,13 +148,13 @@ def test_branch_leaves_the_static_state_at_the_hopf_point(fig55_system):
     from brakesqueal.analysis.continuation import ContinuationOptions
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions
     from brakesqueal.analysis.limit_cycle_branch import continue_from_hopf
+
     _, ref = _cea_mode(fig55_system)
     opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.02, max_step=0.05, max_points=6))
-    br = continue_from_hopf(fig55_system, "mu_d", (0.03, 0.2), 2 * np.pi * ref.frequency_hz, opts,
-                            floquet_samples=32)
+    br = continue_from_hopf(fig55_system, "mu_d", (0.03, 0.2), 2 * np.pi * ref.frequency_hz, opts, floquet_samples=32)
     p = np.array([q.parameter for q in br.points])
     a2 = np.array([q.amplitude for q in br.points]) ** 2
-    small = a2 < 0.1 * (0.025 ** 2)
+    small = a2 < 0.1 * (0.025**2)
     assert small.sum() >= 3
     slope, intercept = np.polyfit(a2[small], p[small], 1)
     assert intercept == pytest.approx(br.hopf, rel=1e-3)
@@ -150,15 +162,21 @@ def test_branch_leaves_the_static_state_at_the_hopf_point(fig55_system):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("argv, name", [(["--continue", "bogus", "--range", "0.1", "0.2"], "parameter"),
-                                        (["--continue", "mu_d"], "range"),
-                                        (["--continue", "mu_d", "--range", "0.2", "0.1"], "range")])
+@pytest.mark.parametrize(
+    "argv, name",
+    [
+        (["--continue", "bogus", "--range", "0.1", "0.2"], "parameter"),
+        (["--continue", "mu_d"], "range"),
+        (["--continue", "mu_d", "--range", "0.2", "0.1"], "range"),
+    ],
+)
 def test_limit_cycle_command_refuses_bad_continuation(tmp_path, capsys, argv, name):
     """Bad continuation arguments are refused before any work, one line naming the parameter,
     exit status 2, nothing written (the command-line rule of README, section Commands)."""
     from pathlib import Path
 
     from brakesqueal.cli import main
+
     scen = Path(__file__).resolve().parents[1] / "scenarios" / "fig5_5_tuned.toml"
     out = tmp_path / "lc"
     assert main(["limit-cycle", str(scen), "--out", str(out), *argv]) == 2
@@ -173,6 +191,7 @@ def test_speed_model_without_rebuild_is_the_rebuilt_model(fig55_system):
     receptance by direct solves) against the model rebuilt at that speed with the pole-residue
     receptance (second implementation): G(i k omega) and dG/domega of the harmonics to 1e-10."""
     from brakesqueal.components.drive import ConstantSpeed
+
     base = CondensedContact(fig55_system)
     for rpm in (0.5, 17.0, 40.0):
         fast = base.at_speed(ConstantSpeed(rpm).speed(0.0))
@@ -192,6 +211,7 @@ def test_describing_start_is_the_branch_end(fig55_system):
     implementation: arc-length continuation, docs/limit_cycle.md step 3): the same cycle,
     frequency and fundamental to 1e-6 (both Newton-converged to 1e-8 of the length scale)."""
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions, _homotopy
+
     _, direct, rows, _ = _homotopy(fig55_system, LimitCycleOptions())
     _, branch, rows_branch, _ = _homotopy(fig55_system, LimitCycleOptions(describing_start=False))
     assert rows == () and len(rows_branch) > 10
@@ -208,6 +228,7 @@ def test_limit_cycle_regression(fig55_system):
     kernels, tests/reference/regenerate.py --kernels --slow)."""
     from brakesqueal.analysis.continuation import ContinuationOptions
     from brakesqueal.analysis.limit_cycle import LimitCycleOptions
+
     lc = limit_cycle(fig55_system)
     opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=20))
     br = continue_limit_cycle(fig55_system, lc.levels[0], "speed_rpm", (0.5, 40.0), opts, floquet_samples=16)

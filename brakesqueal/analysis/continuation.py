@@ -11,6 +11,7 @@ before the branch ends. dR/dp by a forward difference (one residual a Jacobian).
 p-component changes sign; the sign of det [dR/du; t^T] changing without a fold marks a
 branch point.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -22,8 +23,16 @@ from scipy import linalg
 from ..errors import NumericalError, ParameterError, check_count, check_positive
 from .harmonic_balance import HBLayout, residual_and_jacobian
 
-__all__ = ["ContinuationOptions", "HBProblem", "BranchPoint", "continue_branch", "CHORD_CONTRACTION", "JUMP_STEPS",
-           "PARAMETER_STEP", "CHORD_GIVE_UP"]
+__all__ = [
+    "ContinuationOptions",
+    "HBProblem",
+    "BranchPoint",
+    "continue_branch",
+    "CHORD_CONTRACTION",
+    "JUMP_STEPS",
+    "PARAMETER_STEP",
+    "CHORD_GIVE_UP",
+]
 
 #: the corrector's factorised Jacobian is refreshed where an iteration reduces the residual by
 #: less than this factor (a chord iteration contracts by ~0.01-0.1 from a good predictor)
@@ -138,8 +147,7 @@ def _tangent(J: np.ndarray, t_prev: np.ndarray) -> tuple[np.ndarray, float]:
     return t / np.linalg.norm(t), sign
 
 
-def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
-           J0: np.ndarray | None = None):
+def _chord(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions, J0: np.ndarray | None = None):
     """Chord Newton on [R(u); t . (u - u_pred)] = 0: the extended Jacobian (``J0``, the previous
     point's, else at u_pred) factorised once and refreshed at the iterate where the residual
     falls by less than :data:`CHORD_CONTRACTION`; (u, iterations, residual, dR/du at u) or None.
@@ -191,8 +199,14 @@ def _damped(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuatio
     return None
 
 
-def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: ContinuationOptions,
-             J0: np.ndarray | None = None, damped: bool = False):
+def _correct(
+    prob: HBProblem,
+    u_pred: np.ndarray,
+    t: np.ndarray,
+    opt: ContinuationOptions,
+    J0: np.ndarray | None = None,
+    damped: bool = False,
+):
     """The corrector: :func:`_chord`, else (with ``damped``) :func:`_damped`; None where it fails."""
     tries = [lambda: _chord(prob, u_pred, t, opt, J0)] + ([lambda: _damped(prob, u_pred, t, opt)] if damped else [])
     for attempt in tries:
@@ -205,9 +219,14 @@ def _correct(prob: HBProblem, u_pred: np.ndarray, t: np.ndarray, opt: Continuati
     return None
 
 
-def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: tuple[float, float],
-                    options: ContinuationOptions = ContinuationOptions(),
-                    stop: Callable[[np.ndarray], bool] | None = None) -> list[BranchPoint]:
+def continue_branch(
+    prob: HBProblem,
+    u0: np.ndarray,
+    t0: np.ndarray,
+    p_bounds: tuple[float, float],
+    options: ContinuationOptions = ContinuationOptions(),
+    stop: Callable[[np.ndarray], bool] | None = None,
+) -> list[BranchPoint]:
     """Follow the branch from u0 by pseudo-arclength steps (module notes).
 
     Parameters
@@ -236,8 +255,11 @@ def continue_branch(prob: HBProblem, u0: np.ndarray, t0: np.ndarray, p_bounds: t
     first, J, jumps, jumping = True, None, [], False
     while len(points) < options.max_points:
         out = _correct(prob, u + ds * t, t, options, J, damped=jumping)
-        if out is None or np.linalg.norm(out[0] - u - ds * t) > ds or \
-                (first and np.linalg.norm(out[0] - u0) < 0.1 * ds):  # a jump to another branch
+        if (
+            out is None
+            or np.linalg.norm(out[0] - u - ds * t) > ds
+            or (first and np.linalg.norm(out[0] - u0) < 0.1 * ds)
+        ):  # a jump to another branch
             ds *= 0.5
             if ds < options.min_step and jumps:  # past a singular or nearly non-smooth point
                 ds, jumping = jumps.pop(0), True

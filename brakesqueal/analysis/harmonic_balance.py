@@ -18,6 +18,7 @@ dg/dy', dg_k / dY_j = A_(k-j) + i j omega B_(k-j) (indices mod N).
 
 Real unknown layout per coordinate block: [Y_0 (m), Re Y_1..H (H m), Im Y_1..H (H m)].
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,8 +29,17 @@ import numpy as np
 from ..errors import NumericalError, ParameterError, check_count
 from .hb_receptance import DirectReceptance, Receptance
 
-__all__ = ["Receptance", "DirectReceptance", "HBLayout", "residual_and_jacobian", "newton", "to_time", "samples_for",
-           "floquet", "MIN_SAMPLES_PER_HARMONIC"]
+__all__ = [
+    "Receptance",
+    "DirectReceptance",
+    "HBLayout",
+    "residual_and_jacobian",
+    "newton",
+    "to_time",
+    "samples_for",
+    "floquet",
+    "MIN_SAMPLES_PER_HARMONIC",
+]
 
 #: time samples per period at least this many times the number of harmonics (AFT aliasing of the
 #: force's harmonics above H onto those kept; 4 is the smallest power of two above the 3H that a
@@ -51,9 +61,11 @@ class HBLayout:
     def __post_init__(self):
         check_count("harmonics", self.harmonics, 1, 4096)
         if self.samples < MIN_SAMPLES_PER_HARMONIC * self.harmonics:
-            raise ParameterError("samples", self.samples,
-                                 f"must be >= {MIN_SAMPLES_PER_HARMONIC} x harmonics = "
-                                 f"{MIN_SAMPLES_PER_HARMONIC * self.harmonics}")
+            raise ParameterError(
+                "samples",
+                self.samples,
+                f"must be >= {MIN_SAMPLES_PER_HARMONIC} x harmonics = {MIN_SAMPLES_PER_HARMONIC * self.harmonics}",
+            )
         check_count("phase_coordinate", self.phase_coordinate, 0, self.m - 1)
 
     @property
@@ -71,7 +83,7 @@ class HBLayout:
         m, H = self.m, self.harmonics
         Y = np.zeros((H + 1, m), complex)
         Y[0] = x[:m]
-        Y[1:] = x[m:m + H * m].reshape(H, m) + 1j * x[m + H * m:].reshape(H, m)
+        Y[1:] = x[m : m + H * m].reshape(H, m) + 1j * x[m + H * m :].reshape(H, m)
         return Y
 
     def to_real(self, Y: np.ndarray) -> np.ndarray:
@@ -86,7 +98,7 @@ class HBLayout:
         Y = self.to_complex(x)
         Z = np.zeros((other.harmonics + 1, self.m), complex)
         h = min(self.harmonics, other.harmonics)
-        Z[:h + 1] = Y[:h + 1]
+        Z[: h + 1] = Y[: h + 1]
         return other.to_real(Z)
 
 
@@ -110,7 +122,7 @@ def to_time(Y: np.ndarray, omega: float, samples: int) -> tuple[np.ndarray, np.n
     H = Y.shape[0] - 1
     k = np.arange(H + 1)[:, None]
     both = np.fft.irfft(np.concatenate([Y, 1j * k * omega * Y], axis=1), samples, axis=0) * samples
-    y, yd = both[:, :Y.shape[1]], both[:, Y.shape[1]:]
+    y, yd = both[:, : Y.shape[1]], both[:, Y.shape[1] :]
     return y, yd
 
 
@@ -148,15 +160,16 @@ def _fourier_tangents(gy, H: int, m: int) -> np.ndarray:
     the conjugates for l < 0 (N >= 4H: no index wraps beyond N / 2)."""
     if isinstance(gy, tuple):
         X, W = gy
-        A = (np.fft.rfft(X, axis=0)[:2 * H + 1] / X.shape[0]) @ W
+        A = (np.fft.rfft(X, axis=0)[: 2 * H + 1] / X.shape[0]) @ W
         A = A.reshape(2 * H + 1, m, m)
     else:
-        A = np.fft.rfft(gy, axis=0)[:2 * H + 1] / gy.shape[0]
+        A = np.fft.rfft(gy, axis=0)[: 2 * H + 1] / gy.shape[0]
     return np.concatenate([A[:0:-1].conj(), A])
 
 
-def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw,
-                          jacobian: bool = True):
+def residual_and_jacobian(
+    x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw, jacobian: bool = True
+):
     """Residual R_k = Y_k + G(i k omega) g_k - delta_k0 y_st of the module notes, AFT, and its
     exact derivatives for the sampled operator.
 
@@ -185,7 +198,7 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     m, H, N = lay.m, lay.harmonics, lay.samples
     Y = lay.to_complex(x)
     _, yd, (g, gy, gv) = _forces(law, Y, omega, N, jacobian)
-    gk = np.fft.rfft(g, axis=0)[:H + 1] / N
+    gk = np.fft.rfft(g, axis=0)[: H + 1] / N
     k = np.arange(H + 1)
     Gk, dGk = rec.harmonics(omega, H, jacobian)
     R = Y + (Gk @ gk[:, :, None])[:, :, 0]
@@ -201,8 +214,8 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     GP, GQ = Gk[:, None] @ P, Gk[:, None] @ Q  # G_k dg_k / dY_j: (H+1, H, m, m)
     J = np.empty((H + 1, m, 2 * H + 1, m), complex)  # d R_k[a] / d (block b, coordinate)
     J[:, :, 0, :] = Gk @ A[k + 2 * H]
-    J[:, :, 1:H + 1, :] = (GP + GQ).transpose(0, 2, 1, 3)
-    J[:, :, H + 1:, :] = (1j * (GP - GQ)).transpose(0, 2, 1, 3)
+    J[:, :, 1 : H + 1, :] = (GP + GQ).transpose(0, 2, 1, 3)
+    J[:, :, H + 1 :, :] = (1j * (GP - GQ)).transpose(0, 2, 1, 3)
     Jr = np.concatenate([J[0].real.reshape(m, -1), J[1:].real.reshape(H * m, -1), J[1:].imag.reshape(H * m, -1)])
     Jr[np.diag_indices(lay.size)] += 1.0
     # d g_k / d omega = FFT_k(dg/dy' y' / omega) = sum_j B_(k-j) i j Y_j (j = -H..H; exact for
@@ -214,8 +227,16 @@ def residual_and_jacobian(x: np.ndarray, omega: float, lay: HBLayout, rec: Recep
     return lay.to_real(R), Jr, lay.to_real(dRw)
 
 
-def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: ForceLaw, scale: float,
-           tol: float = 1e-9, max_iter: int = 40):
+def newton(
+    x: np.ndarray,
+    omega: float,
+    lay: HBLayout,
+    rec: Receptance,
+    law: ForceLaw,
+    scale: float,
+    tol: float = 1e-9,
+    max_iter: int = 40,
+):
     """Solve R(x, omega) = 0 with Im Y_1[c] = 0 by damped Newton (backtracking).
 
     Parameters
@@ -271,12 +292,15 @@ def newton(x: np.ndarray, omega: float, lay: HBLayout, rec: Receptance, law: For
         x, omega, R, J, Rw, res = xt, wt, Rt, Jt, Rwt, rt
     if res < tol:
         return x, omega, res, max_iter
-    raise NumericalError(f"harmonic balance: Newton did not converge in {max_iter} iterations "
-                         f"(residual {res:.3g} of the length scale, tolerance {tol:g})")
+    raise NumericalError(
+        f"harmonic balance: Newton did not converge in {max_iter} iterations "
+        f"(residual {res:.3g} of the length scale, tolerance {tol:g})"
+    )
 
 
-def floquet(state_matrices: Callable[[np.ndarray, np.ndarray], np.ndarray], Y: np.ndarray, omega: float,
-            samples: int) -> tuple[np.ndarray, float]:
+def floquet(
+    state_matrices: Callable[[np.ndarray, np.ndarray], np.ndarray], Y: np.ndarray, omega: float, samples: int
+) -> tuple[np.ndarray, float]:
     """Floquet multipliers of a periodic orbit: monodromy = prod_n (I - A_n h/2)^-1 (I + A_n h/2),
     h = T / N, A_n at the midpoint of interval n (trapezoidal rule: second order and A-stable,
     so stiff phases need no smaller step).

@@ -13,6 +13,7 @@ modal_form.factor_rows`), y = [Rn q, Rv q] (rank of Wn plus rank of Vt, 11 for t
 so that delta = Un y_n, s = Uv y_v and the contact force on q is -B^T g with B = [Rn; Rv],
 g = [Un^T (P - P_bilateral), Uv^T (mu P + T)].
 """
+
 from __future__ import annotations
 
 import copy
@@ -39,15 +40,22 @@ class CondensedContact:
     (:class:`.DirectReceptance`) instead of the pole-residue form, for a model built per
     parameter value."""
 
-    def __init__(self, system: PinOnDisc, friction_scale: float = 1.0, speed: float | None = None,
-                 direct: bool = False):
+    def __init__(
+        self, system: PinOnDisc, friction_scale: float = 1.0, speed: float | None = None, direct: bool = False
+    ):
         if not system.drive.is_constant:
-            raise ParameterError("drive", type(system.drive).__name__,
-                                 "must be a constant speed for a periodic solution (harmonic balance)")
+            raise ParameterError(
+                "drive",
+                type(system.drive).__name__,
+                "must be a constant speed for a periodic solution (harmonic balance)",
+            )
         if system.disc.masses:
-            raise ParameterError("disc.masses", len(system.disc.masses),
-                                 "must be empty: mistuning masses make the equations time-periodic at the "
-                                 "rotation rate; harmonic balance here needs a tuned disc")
+            raise ParameterError(
+                "disc.masses",
+                len(system.disc.masses),
+                "must be empty: mistuning masses make the equations time-periodic at the "
+                "rotation rate; harmonic balance here needs a tuned disc",
+            )
         self.system, self.friction_scale = system, float(friction_scale)
         self.force_law = system.force_law  # the nodes' force law (eqs. 4.7-4.8, 5.4)
         s = system
@@ -74,14 +82,22 @@ class CondensedContact:
             M0, C0, K0 = self.system.structural_matrices(speed=0.0)
             _, Cp, Kp = self.system.structural_matrices(speed=1.0)
             _, Cm, Km = self.system.structural_matrices(speed=-1.0)
-            dC, dK = self.C - self.system.structural_matrices(speed=self.speed)[1], \
-                self.K - self.system.structural_matrices(speed=self.speed)[2]
-            self._speed_terms = (C0 + dC, 0.5 * (Cp - Cm), 0.5 * (Cp + Cm) - C0,
-                                 K0 + dK, 0.5 * (Kp - Km), 0.5 * (Kp + Km) - K0)
+            dC, dK = (
+                self.C - self.system.structural_matrices(speed=self.speed)[1],
+                self.K - self.system.structural_matrices(speed=self.speed)[2],
+            )
+            self._speed_terms = (
+                C0 + dC,
+                0.5 * (Cp - Cm),
+                0.5 * (Cp + Cm) - C0,
+                K0 + dK,
+                0.5 * (Kp - Km),
+                0.5 * (Kp + Km) - K0,
+            )
         c0, c1, c2, k0, k1, k2 = self._speed_terms
         out = copy.copy(self)
         out.speed = float(speed)
-        out.C, out.K = c0 + speed * c1 + speed ** 2 * c2, k0 + speed * k1 + speed ** 2 * k2
+        out.C, out.K = c0 + speed * c1 + speed**2 * c2, k0 + speed * k1 + speed**2 * k2
         out.receptance = DirectReceptance.from_second_order(out.M, out.C, out.K, out.B, self.system.f_load)
         return out
 
@@ -146,7 +162,7 @@ class CondensedContact:
         Y (H + 1, m): (-k^2 omega^2 M + i k omega C + K) Q_k = delta_k0 f - B^T g_k."""
         y, yd = to_time(Y, omega, samples)
         H = Y.shape[0] - 1
-        gk = np.fft.rfft(self.forces(y, yd, False)[0], axis=0)[:H + 1] / samples
+        gk = np.fft.rfft(self.forces(y, yd, False)[0], axis=0)[: H + 1] / samples
         F = -gk @ self.B
         F[0] += self.system.f_load
         Q = np.empty((H + 1, self.M.shape[0]), complex)

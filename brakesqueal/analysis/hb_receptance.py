@@ -3,6 +3,7 @@ G(s) = B (s^2 M + s C + K)^-1 B^T from the nonlinear forces to the condensed coo
 static response, in pole-residue form (one eigen-decomposition, :class:`Receptance`) or by direct
 solves (:class:`DirectReceptance`), and the homotopy weight of the harmonics above a level.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -30,9 +31,9 @@ class _Harmonics:
         G = self.at(1j * k * omega)
         dG = 1j * k[:, None, None] * self.derivative(1j * k * omega) if derivative else None
         if self.higher_harmonic_weight != 1.0:
-            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            G[self.weighted_above + 1 :] *= self.higher_harmonic_weight
             if derivative:
-                dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+                dG[self.weighted_above + 1 :] *= self.higher_harmonic_weight
         return G, dG
 
     def weighted(self, weight: float, above: int = 1) -> "Receptance":
@@ -131,6 +132,6 @@ class DirectReceptance(_Harmonics):
         G, dG = self._with_derivative(1j * k * omega)
         dG = 1j * k[:, None, None] * dG
         if self.higher_harmonic_weight != 1.0:
-            G[self.weighted_above + 1:] *= self.higher_harmonic_weight
-            dG[self.weighted_above + 1:] *= self.higher_harmonic_weight
+            G[self.weighted_above + 1 :] *= self.higher_harmonic_weight
+            dG[self.weighted_above + 1 :] *= self.higher_harmonic_weight
         return G, dG

@@ -14,6 +14,7 @@ Steps (docs/limit_cycle.md):
 5. stability by Floquet multipliers: the monodromy matrix of the full first-order model
    linearised along the orbit, a product of matrix exponentials over the period's samples.
 """
+
 from __future__ import annotations
 
 import time
@@ -41,10 +42,26 @@ from .limit_cycle_parts import (
     static_state,
 )
 
-__all__ = ["LimitCycleOptions", "HopfPoint", "PeriodicSolution", "LimitCycle", "static_state", "least_stable_mode",
-           "find_hopf", "floquet_multipliers", "disc_velocity", "solve_at", "limit_cycle", "length_scale",
-           "problem_for", "start_direction", "harmonic_homotopy", "harmonic_step", "FLOQUET_TOL",
-           "describing_start"]
+__all__ = [
+    "LimitCycleOptions",
+    "HopfPoint",
+    "PeriodicSolution",
+    "LimitCycle",
+    "static_state",
+    "least_stable_mode",
+    "find_hopf",
+    "floquet_multipliers",
+    "disc_velocity",
+    "solve_at",
+    "limit_cycle",
+    "length_scale",
+    "problem_for",
+    "start_direction",
+    "harmonic_homotopy",
+    "harmonic_step",
+    "FLOQUET_TOL",
+    "describing_start",
+]
 
 
 @dataclass(frozen=True)
@@ -66,8 +83,9 @@ class LimitCycle:
     levels: tuple = ()  # the PeriodicSolution of every level of the convergence check
 
 
-def solve_at(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
-             options: LimitCycleOptions) -> PeriodicSolution:
+def solve_at(
+    cc: CondensedContact, sol: PeriodicSolution, harmonics: int, options: LimitCycleOptions
+) -> PeriodicSolution:
     """Newton at fixed parameter with ``harmonics`` (solution ``sol`` cut or padded as start).
 
     Parameters
@@ -118,7 +136,7 @@ def describing_start(cc: CondensedContact, hopf: HopfPoint, layout: HBLayout, to
     """
     x0, d = start_direction(hopf, layout)
     D = layout.to_complex(d)[1]
-    slip = np.abs(hopf.omega * (cc.Uv @ D[cc.rn:]))  # slip velocity amplitude per node for Y_1 = D
+    slip = np.abs(hopf.omega * (cc.Uv @ D[cc.rn :]))  # slip velocity amplitude per node for Y_1 = D
     amp = 0.5 * float(np.min(cc.force_law.reference_speed(cc.speed) / np.maximum(slip, 1e-300)))
     Y = layout.to_complex(x0)
     Y[1] = amp * D
@@ -139,8 +157,7 @@ def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
     build = cc1.scaled
     lam, _, unstable = least_stable_mode(cc1, static_state(cc1))
     if unstable == 0:
-        raise NumericalError("the static sliding state is stable (CEA: no unstable mode): no limit cycle "
-                             "grows from it")
+        raise NumericalError("the static sliding state is stable (CEA: no unstable mode): no limit cycle grows from it")
     hopf = find_hopf(build, 0.0, 1.0, lam.imag)
     c = int(np.argmax(np.abs(hopf.shape)))
     lay = HBLayout(cc1.m, 1, options.homotopy_samples, c)
@@ -154,17 +171,27 @@ def _homotopy(system: PinOnDisc, options: LimitCycleOptions):
     pts = continue_branch(prob, u0, t0, (0.0, 1.0), options.continuation)
     rows = tuple((p.p, p.omega / 2 / np.pi, float(np.max(np.abs(lay.to_complex(p.x)[1])))) for p in pts)
     if len(pts) < 2 or pts[-1].p < 1.0:
-        raise NumericalError(f"the branch from the Hopf point (kappa = {hopf.parameter:.6g}) ended at kappa = "
-                             f"{pts[-1].p if pts else hopf.parameter:.6g} before reaching the model's friction")
+        raise NumericalError(
+            f"the branch from the Hopf point (kappa = {hopf.parameter:.6g}) ended at kappa = "
+            f"{pts[-1].p if pts else hopf.parameter:.6g} before reaching the model's friction"
+        )
     a, b = pts[-2], pts[-1]
     w = (1.0 - a.p) / (b.p - a.p)
-    x, om, res, _ = newton(a.x + w * (b.x - a.x), a.omega + w * (b.omega - a.omega), lay, cc1.receptance,
-                           cc1.law, prob.scale, tol=options.continuation.tol)
+    x, om, res, _ = newton(
+        a.x + w * (b.x - a.x),
+        a.omega + w * (b.omega - a.omega),
+        lay,
+        cc1.receptance,
+        cc1.law,
+        prob.scale,
+        tol=options.continuation.tol,
+    )
     return hopf, PeriodicSolution(lay, x, om, 1.0, res), rows, unstable
 
 
-def harmonic_homotopy(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
-                      options: LimitCycleOptions) -> PeriodicSolution:
+def harmonic_homotopy(
+    cc: CondensedContact, sol: PeriodicSolution, harmonics: int, options: LimitCycleOptions
+) -> PeriodicSolution:
     """:func:`harmonic_step` from the solution's harmonics to ``harmonics``; where that path
     turns back (a fold in the weight), by way of the level halfway (recursively).
 
@@ -194,8 +221,9 @@ def harmonic_homotopy(cc: CondensedContact, sol: PeriodicSolution, harmonics: in
         return harmonic_homotopy(cc, harmonic_homotopy(cc, sol, mid, options), harmonics, options)
 
 
-def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
-                  options: LimitCycleOptions) -> PeriodicSolution:
+def harmonic_step(
+    cc: CondensedContact, sol: PeriodicSolution, harmonics: int, options: LimitCycleOptions
+) -> PeriodicSolution:
     """From a solution with h harmonics to ``harmonics``: arc-length continuation in the weight
     lambda of the harmonics k > h (:attr:`.Receptance.higher_harmonic_weight`) from 0 (those
     harmonics zero, the others solve the h-harmonic balance) to 1 (the model), then Newton at
@@ -225,8 +253,15 @@ def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     lay = sol.layout.resized(harmonics, samples_for(harmonics, options.samples_per_harmonic))
     scale, h = length_scale(cc), sol.layout.harmonics
     prob = HBProblem(lay, lambda lam: (cc.receptance.weighted(lam, h), cc.law), scale, sol.omega, 1.0)
-    x, om, _, _ = newton(sol.layout.convert(sol.x, lay), sol.omega, lay, cc.receptance.weighted(0.0, h), cc.law,
-                         scale, tol=options.continuation.tol)
+    x, om, _, _ = newton(
+        sol.layout.convert(sol.x, lay),
+        sol.omega,
+        lay,
+        cc.receptance.weighted(0.0, h),
+        cc.law,
+        scale,
+        tol=options.continuation.tol,
+    )
     u0 = prob.pack(x, om, 0.0)
     e = np.zeros(u0.size)
     e[-1] = 1.0
@@ -235,12 +270,21 @@ def harmonic_step(cc: CondensedContact, sol: PeriodicSolution, harmonics: int,
     # lambda may dip below 0 on the way (a fold near the start): only reaching 1 ends the path
     pts = continue_branch(prob, u0, t0 / np.linalg.norm(t0), (-1.0, 1.0), options.continuation)
     if not pts or pts[-1].p < 1.0:
-        raise NumericalError(f"the harmonic homotopy to {harmonics} harmonics ended at weight "
-                             f"{pts[-1].p if pts else 0.0:.4g} before reaching 1")
+        raise NumericalError(
+            f"the harmonic homotopy to {harmonics} harmonics ended at weight "
+            f"{pts[-1].p if pts else 0.0:.4g} before reaching 1"
+        )
     a, b = (pts[-2], pts[-1]) if len(pts) > 1 else (PeriodicSolution(lay, x, om, 0.0, 0.0), pts[-1])
     w = (1.0 - a.p) / (b.p - a.p) if b.p != a.p else 1.0
-    xs, oms, res, _ = newton(a.x + w * (b.x - a.x), a.omega + w * (b.omega - a.omega), lay, cc.receptance,
-                             cc.law, scale, tol=options.continuation.tol)
+    xs, oms, res, _ = newton(
+        a.x + w * (b.x - a.x),
+        a.omega + w * (b.omega - a.omega),
+        lay,
+        cc.receptance,
+        cc.law,
+        scale,
+        tol=options.continuation.tol,
+    )
     return PeriodicSolution(lay, xs, oms, sol.parameter, res)
 
 
@@ -276,13 +320,29 @@ def limit_cycle(system: PinOnDisc, options: LimitCycleOptions = LimitCycleOption
         V, v = disc_velocity(cc, sol)
         f, amp = sol.omega / 2 / np.pi, 2 * float(abs(V[1]))
         table.append((H, sol.layout.samples, f, amp, sol.residual, time.perf_counter() - t0))
-        if prev is not None and abs(f - prev[0]) <= options.frequency_tol * f and \
-                abs(amp - prev[1]) <= options.amplitude_tol * amp:
+        if (
+            prev is not None
+            and abs(f - prev[0]) <= options.frequency_tol * f
+            and abs(amp - prev[1]) <= options.amplitude_tol * amp
+        ):
             break
         if 2 * H > options.max_harmonics:
             break
         prev, H = (f, amp), 2 * H
     mult, err = floquet_multipliers(cc, sol, options.floquet_samples)
     stable = bool(np.all(np.abs(mult) <= 1.0 + FLOQUET_TOL))
-    return LimitCycle(sol, f, amp, float(np.max(np.abs(v))), mult, err, stable, hopf, tuple(table), unstable,
-                      rows, time.perf_counter() - start, tuple(levels))
+    return LimitCycle(
+        sol,
+        f,
+        amp,
+        float(np.max(np.abs(v))),
+        mult,
+        err,
+        stable,
+        hopf,
+        tuple(table),
+        unstable,
+        rows,
+        time.perf_counter() - start,
+        tuple(levels),
+    )

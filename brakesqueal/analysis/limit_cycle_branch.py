@@ -11,6 +11,7 @@ changes without a fold), and where the motion is not periodic: a complex pair of
 leaving the unit circle (Neimark-Sacker: a torus, quasi-periodic motion), a multiplier below -1
 (period doubling) or a second unstable mode of the static state.
 """
+
 from __future__ import annotations
 
 import time
@@ -38,8 +39,15 @@ from .limit_cycle import (
     static_state,
 )
 
-__all__ = ["PARAMETERS", "with_parameter", "parameter_value", "BranchSolution", "Branch", "continue_limit_cycle",
-           "continue_from_hopf"]
+__all__ = [
+    "PARAMETERS",
+    "with_parameter",
+    "parameter_value",
+    "BranchSolution",
+    "Branch",
+    "continue_limit_cycle",
+    "continue_from_hopf",
+]
 
 #: a branch has reached the static state (the Hopf point) when its fundamental falls below this
 #: fraction of the start's; the Hopf point is then located on the linearisation
@@ -73,8 +81,9 @@ def with_parameter(system: PinOnDisc, name: str, value: float) -> PinOnDisc:
     disc, pin, load, drive = system.disc, system.pin, system.static_load, system.drive
     if name == "mu_d":
         if not hasattr(c.friction, "dynamic_coefficient"):
-            raise ParameterError("parameter", name, f"needs a friction law with a dynamic coefficient, "
-                                 f"not {c.friction.name!r}")
+            raise ParameterError(
+                "parameter", name, f"needs a friction law with a dynamic coefficient, not {c.friction.name!r}"
+            )
         c = replace(c, friction=replace(c.friction, dynamic_coefficient=float(value)))
     elif name == "speed_rpm":
         drive = ConstantSpeed(float(value))
@@ -103,11 +112,15 @@ def parameter_value(system: PinOnDisc, name: str) -> float:
         The value (in the unit of :data:`PARAMETERS`).
     """
     check_choice("parameter", name, tuple(PARAMETERS))
-    return float({"mu_d": lambda: system.contact.friction.dynamic_coefficient,
-                  "speed_rpm": lambda: system.drive.speed(0.0) * 60 / (2 * np.pi),
-                  "k_n": lambda: system.contact.normal_stiffness_per_length,
-                  "static_load": lambda: system.static_load,
-                  "inclination_deg": lambda: system.contact.inclination_deg}[name]())
+    return float(
+        {
+            "mu_d": lambda: system.contact.friction.dynamic_coefficient,
+            "speed_rpm": lambda: system.drive.speed(0.0) * 60 / (2 * np.pi),
+            "k_n": lambda: system.contact.normal_stiffness_per_length,
+            "static_load": lambda: system.static_load,
+            "inclination_deg": lambda: system.contact.inclination_deg,
+        }[name]()
+    )
 
 
 @dataclass(frozen=True)
@@ -174,12 +187,27 @@ def _point(build, pt: BranchPoint, layout, samples: int) -> BranchSolution:
     V, _ = disc_velocity(cc, sol)
     mult, _ = floquet_multipliers(cc, sol, samples)
     top = float(np.abs(mult[0])) if mult.size else 0.0
-    return BranchSolution(pt.p, pt.omega / 2 / np.pi, 2 * float(abs(V[1])), top <= 1.0 + FLOQUET_TOL, top,
-                          _classify(mult), pt.tangent_dp, pt.det_sign, pt.residual)
+    return BranchSolution(
+        pt.p,
+        pt.omega / 2 / np.pi,
+        2 * float(abs(V[1])),
+        top <= 1.0 + FLOQUET_TOL,
+        top,
+        _classify(mult),
+        pt.tangent_dp,
+        pt.det_sign,
+        pt.residual,
+    )
 
 
-def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, bounds: tuple[float, float],
-                         options: LimitCycleOptions = LimitCycleOptions(), floquet_samples: int = 256) -> Branch:
+def continue_limit_cycle(
+    system: PinOnDisc,
+    start: PeriodicSolution,
+    name: str,
+    bounds: tuple[float, float],
+    options: LimitCycleOptions = LimitCycleOptions(),
+    floquet_samples: int = 256,
+) -> Branch:
     """The branch through ``start`` (a solution at the model's parameters) in parameter ``name``
     within ``bounds``, both ways (module notes), at ``options.branch_samples_per_harmonic``
     samples a harmonic.
@@ -214,8 +242,15 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     H = start.layout.harmonics
     lay = start.layout.resized(H, max(start.layout.samples, samples_for(H, options.branch_samples_per_harmonic)))
     prob = problem_for(build, lay, length_scale(cc0), start.omega, max(abs(p0), 1e-12))
-    x, w, res, _ = newton(start.layout.convert(start.x, lay), start.omega, lay, cc0.receptance, cc0.law, prob.scale,
-                          tol=options.continuation.tol)
+    x, w, res, _ = newton(
+        start.layout.convert(start.x, lay),
+        start.omega,
+        lay,
+        cc0.receptance,
+        cc0.law,
+        prob.scale,
+        tol=options.continuation.tol,
+    )
     u0 = prob.pack(x, w, p0)
     amp0 = float(np.max(np.abs(lay.to_complex(x)[1])))
     shrunk = lambda u: float(np.max(np.abs(lay.to_complex(prob.unpack(u)[0])[1]))) < SHRUNK * amp0  # noqa: E731
@@ -229,14 +264,31 @@ def continue_limit_cycle(system: PinOnDisc, start: PeriodicSolution, name: str, 
     sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
     t_floquet = time.perf_counter() - t_floquet
     hopf, f_hopf = _hopf_at_end(build, sides, lay, start.omega, shrunk, prob)
-    return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
-                  _stability_changes(sols), hopf, f_hopf, _notes(build, sols, p0), lay.harmonics,
-                  time.perf_counter() - t_start, t_floquet, lay.samples)
+    return Branch(
+        name,
+        tuple(sols),
+        _sign_changes(sols, "tangent_dp"),
+        _branch_points(sols),
+        _stability_changes(sols),
+        hopf,
+        f_hopf,
+        _notes(build, sols, p0),
+        lay.harmonics,
+        time.perf_counter() - t_start,
+        t_floquet,
+        lay.samples,
+    )
 
 
-def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float], omega: float,
-                       options: LimitCycleOptions = LimitCycleOptions(), harmonics: int = 1,
-                       floquet_samples: int = 256) -> Branch:
+def continue_from_hopf(
+    system: PinOnDisc,
+    name: str,
+    bounds: tuple[float, float],
+    omega: float,
+    options: LimitCycleOptions = LimitCycleOptions(),
+    harmonics: int = 1,
+    floquet_samples: int = 256,
+) -> Branch:
     """The branch that leaves the static state at the Hopf point of the mode at ~``omega`` in
     parameter ``name`` (bracketed by ``bounds``), continued with ``harmonics`` until the parameter
     leaves the bounds (the one-harmonic default follows the branch through the folds near the
@@ -270,8 +322,9 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
     hopf = find_hopf(build, lo, hi, omega)
     cc = build(hopf.parameter)
     c = int(np.argmax(np.abs(hopf.shape)))
-    lay = HBLayout(cc.m, harmonics, max(samples_for(harmonics, options.samples_per_harmonic),
-                                       options.homotopy_samples), c)
+    lay = HBLayout(
+        cc.m, harmonics, max(samples_for(harmonics, options.samples_per_harmonic), options.homotopy_samples), c
+    )
     prob = problem_for(build, lay, length_scale(cc), hopf.omega, max(abs(hopf.parameter), 1e-12))
     x0, d = start_direction(hopf, lay)
     u0 = prob.pack(x0, hopf.omega, hopf.parameter)
@@ -280,10 +333,20 @@ def continue_from_hopf(system: PinOnDisc, name: str, bounds: tuple[float, float]
     t_floquet = time.perf_counter()
     sols = [_point(build, pt, lay, floquet_samples) for pt in pts]
     t_floquet = time.perf_counter() - t_floquet
-    return Branch(name, tuple(sols), _sign_changes(sols, "tangent_dp"), _branch_points(sols),
-                  _stability_changes(sols), hopf.parameter, hopf.omega / 2 / np.pi,
-                  _notes(build, sols, parameter_value(system, name)), harmonics, time.perf_counter() - t_start,
-                  t_floquet, lay.samples)
+    return Branch(
+        name,
+        tuple(sols),
+        _sign_changes(sols, "tangent_dp"),
+        _branch_points(sols),
+        _stability_changes(sols),
+        hopf.parameter,
+        hopf.omega / 2 / np.pi,
+        _notes(build, sols, parameter_value(system, name)),
+        harmonics,
+        time.perf_counter() - t_start,
+        t_floquet,
+        lay.samples,
+    )
 
 
 def _both_sides(prob, u0, bounds, options, stop) -> list:
@@ -366,6 +429,8 @@ def _notes(build, sols, p0) -> tuple[str, ...]:
     for s in sols:
         if s.flag and s.flag not in seen:
             seen.add(s.flag)
-            notes.append(f"first {s.flag} at {s.parameter:.6g} (|multiplier| {s.max_multiplier:.4f}): the motion "
-                         "near there is not periodic")
+            notes.append(
+                f"first {s.flag} at {s.parameter:.6g} (|multiplier| {s.max_multiplier:.4f}): the motion "
+                "near there is not periodic"
+            )
     return tuple(notes)

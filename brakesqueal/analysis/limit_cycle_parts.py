@@ -4,6 +4,7 @@ options, the Hopf point and periodic solutions, the static sliding state and its
 problem of a parameter family, the start of a branch at a Hopf point, the disc velocity at the
 contact and the Floquet multipliers of an orbit.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -16,8 +17,20 @@ from .continuation import ContinuationOptions, HBProblem
 from .harmonic_balance import HBLayout, floquet
 from .hb_contact import CondensedContact
 
-__all__ = ["FLOQUET_TOL", "LimitCycleOptions", "HopfPoint", "PeriodicSolution", "static_state", "least_stable_mode",
-           "find_hopf", "length_scale", "problem_for", "start_direction", "disc_velocity", "floquet_multipliers"]
+__all__ = [
+    "FLOQUET_TOL",
+    "LimitCycleOptions",
+    "HopfPoint",
+    "PeriodicSolution",
+    "static_state",
+    "least_stable_mode",
+    "find_hopf",
+    "length_scale",
+    "problem_for",
+    "start_direction",
+    "disc_velocity",
+    "floquet_multipliers",
+]
 
 #: a Floquet multiplier counts as outside the unit circle above 1 + this (the trivial multiplier
 #: of the autonomous orbit is met to ~1e-6 at 512 samples on the default scenario)
@@ -42,8 +55,9 @@ class LimitCycleOptions:
     frequency_tol: float = 1e-4  # relative change of the frequency from H to 2H accepted
     amplitude_tol: float = 2e-3  # relative change of the amplitude from H to 2H accepted
     floquet_samples: int = 512  # samples a period of the monodromy product
-    continuation: ContinuationOptions = field(default_factory=lambda: ContinuationOptions(
-        step=0.05, max_step=2.0, max_points=400))
+    continuation: ContinuationOptions = field(
+        default_factory=lambda: ContinuationOptions(step=0.05, max_step=2.0, max_points=400)
+    )
 
     def __post_init__(self):
         check_count("limit_cycle.harmonics", self.harmonics, 1, 4096)
@@ -137,7 +151,7 @@ def least_stable_mode(cc: CondensedContact, y0: np.ndarray, near: float | None =
     unstable = int(np.sum(pos & (lam.real > 1e-9 * scale)))
     idx = np.nonzero(pos)[0]
     i = idx[np.argmin(np.abs(lam[idx] - 1j * near))] if near is not None else idx[np.argmax(lam[idx].real)]
-    shape = cc.B @ V[:cc.M.shape[0], i]
+    shape = cc.B @ V[: cc.M.shape[0], i]
     return lam[i], shape, unstable
 
 
@@ -170,8 +184,10 @@ def find_hopf(build, lo: float, hi: float, omega: float) -> HopfPoint:
 
     glo, ghi = growth(lo), growth(hi)
     if glo * ghi > 0:
-        raise NumericalError(f"no Hopf point of the {omega / 2 / np.pi:.1f} Hz mode between {lo:g} and {hi:g} "
-                             f"(real parts {glo:.4g}, {ghi:.4g} 1/s)")
+        raise NumericalError(
+            f"no Hopf point of the {omega / 2 / np.pi:.1f} Hz mode between {lo:g} and {hi:g} "
+            f"(real parts {glo:.4g}, {ghi:.4g} 1/s)"
+        )
     p = optimize.brentq(growth, lo, hi, xtol=1e-12 * max(abs(lo), abs(hi), 1.0), rtol=1e-13)
     cc = build(p)
     y0 = static_state(cc)
@@ -192,7 +208,7 @@ def length_scale(cc: CondensedContact) -> float:
     float
         Length scale L [m].
     """
-    return float(np.max(np.abs(cc.Un @ cc.receptance.static[:cc.rn])))
+    return float(np.max(np.abs(cc.Un @ cc.receptance.static[: cc.rn])))
 
 
 def problem_for(build, layout: HBLayout, scale: float, omega: float, p_ref: float) -> HBProblem:
@@ -271,7 +287,7 @@ def disc_velocity(cc: CondensedContact, sol: PeriodicSolution, samples: int | No
     Q = cc.modal_response(sol.Y, sol.omega, sol.layout.samples)
     s = cc.system
     k = np.arange(Q.shape[0])
-    V = 1j * k * sol.omega * (Q[:, :s.nd] @ s.phi_dn[s.centre])
+    V = 1j * k * sol.omega * (Q[:, : s.nd] @ s.phi_dn[s.centre])
     return V, np.fft.irfft(V, N) * N
 
 

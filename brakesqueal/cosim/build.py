@@ -12,6 +12,7 @@ both. Never the working directory unless asked. A stamp file records a hash of e
 FMUs are rebuilt when missing or stale, into a temporary folder first (a failed build leaves
 the previous FMUs as they were). The same inputs give the same bytes.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -29,18 +30,39 @@ from .._ccompile import cache_dir
 from ..errors import ParameterError
 from . import fmu_boot
 
-__all__ = ["FMU_SLAVES", "VEHICLE_SLAVES", "ALL_SLAVES", "slaves_dir", "checkout_root", "default_fmu_dir",
-           "resolve_fmu_dir", "build_fmus", "fmu_paths", "is_stale", "source_hash", "build_lock"]
+__all__ = [
+    "FMU_SLAVES",
+    "VEHICLE_SLAVES",
+    "ALL_SLAVES",
+    "slaves_dir",
+    "checkout_root",
+    "default_fmu_dir",
+    "resolve_fmu_dir",
+    "build_fmus",
+    "fmu_paths",
+    "is_stale",
+    "source_hash",
+    "build_lock",
+]
 
 # model identifier -> slave script (python_slaves/): the rig's component FMUs, and the
 # vehicle-level brake with its braking-stop vehicle; all are built together
-FMU_SLAVES = {"BrakeDisc": "disc_fmu.py", "BrakePin": "pin_fmu.py", "FrictionInterface": "contact_fmu.py",
-              "RigDrive": "drive_fmu.py", "LaserVibrometer": "ldv_fmu.py"}
+FMU_SLAVES = {
+    "BrakeDisc": "disc_fmu.py",
+    "BrakePin": "pin_fmu.py",
+    "FrictionInterface": "contact_fmu.py",
+    "RigDrive": "drive_fmu.py",
+    "LaserVibrometer": "ldv_fmu.py",
+}
 VEHICLE_SLAVES = {"PinOnDiscBrake": "brake_fmu.py", "BrakeVehicle": "vehicle_fmu.py", "DiscBrake": "disc_brake_fmu.py"}
 ALL_SLAVES = {**FMU_SLAVES, **VEHICLE_SLAVES, "PredictiveFrictionInterface": "predictive_contact_fmu.py"}
 _STAMP = ".build-stamp.json"
-_OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True,
-            "canHandleVariableCommunicationStepSize": True, "needsExecutionTool": True}
+_OPTIONS = {
+    "canGetAndSetFMUstate": True,
+    "canSerializeFMUstate": True,
+    "canHandleVariableCommunicationStepSize": True,
+    "needsExecutionTool": True,
+}
 
 
 def _package() -> Path:
@@ -60,8 +82,9 @@ def slaves_dir() -> Path:
     for d in (_package() / "python_slaves", _package().parent / "python_slaves"):
         if (d / "_fmi2.py").is_file():
             return d
-    raise ParameterError("python_slaves", str(_package() / "python_slaves"),
-                         "must hold the FMU slaves (_fmi2.py): reinstall brakesqueal")
+    raise ParameterError(
+        "python_slaves", str(_package() / "python_slaves"), "must hold the FMU slaves (_fmi2.py): reinstall brakesqueal"
+    )
 
 
 def default_fmu_dir() -> Path:
@@ -104,6 +127,7 @@ def source_hash() -> str:
     import pythonfmu
 
     from .wrapper import runtime_record
+
     h = hashlib.sha256(pythonfmu.__version__.encode())
     h.update("\n".join(runtime_record()).encode())
     h.update(fmu_boot.code_digest(_sources()).encode())
@@ -219,8 +243,9 @@ def _build(out: Path) -> dict[str, Path]:
         built = {}
         try:
             for ident, script in ALL_SLAVES.items():
-                built[ident] = FmuBuilder.build_FMU(src / script, dest=tmp / f"{ident}.fmu",
-                                                    project_files=[src / "_fmi2.py", staged], **_OPTIONS)
+                built[ident] = FmuBuilder.build_FMU(
+                    src / script, dest=tmp / f"{ident}.fmu", project_files=[src / "_fmi2.py", staged], **_OPTIONS
+                )
                 install_wrapper(built[ident], ident)  # wrapper, record, entry module, reproducible zip
                 finish_fmu(built[ident], ident)  # documentation/index.html (metadata: cosim/metadata.py)
         finally:

@@ -13,6 +13,7 @@ shim). They go to ``<FMU folder>/fmi3`` (the FMU folder:
 the hash of every input, as for the FMI 2.0 build); the same inputs give the same bytes (the
 instantiation token is derived from the content, file times fixed).
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -31,15 +32,31 @@ from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 from . import build, fmu_boot
 
-__all__ = ["FMI3_SLAVES", "FMI3_DIR", "SHIM_SOURCE_NAME", "INNER_NAME", "fmi3_dir", "fmu_paths_fmi3",
-           "is_stale_fmi3", "build_fmus_fmi3", "compile_shim"]
+__all__ = [
+    "FMI3_SLAVES",
+    "FMI3_DIR",
+    "SHIM_SOURCE_NAME",
+    "INNER_NAME",
+    "fmi3_dir",
+    "fmu_paths_fmi3",
+    "is_stale_fmi3",
+    "build_fmus_fmi3",
+    "compile_shim",
+]
 
 # model identifier -> FMI 3.0 slave script (python_slaves/); the FMI 2.0 slave it exposes is
 # build.ALL_SLAVES[identifier]
-FMI3_SLAVES = {"BrakeDisc": "disc_fmi3.py", "BrakePin": "pin_fmi3.py", "FrictionInterface": "contact_fmi3.py",
-               "RigDrive": "drive_fmi3.py", "LaserVibrometer": "ldv_fmi3.py", "PinOnDiscBrake": "brake_fmi3.py",
-               "BrakeVehicle": "vehicle_fmi3.py", "PredictiveFrictionInterface": "predictive_contact_fmi3.py",
-               "DiscBrake": "disc_brake_fmi3.py"}
+FMI3_SLAVES = {
+    "BrakeDisc": "disc_fmi3.py",
+    "BrakePin": "pin_fmi3.py",
+    "FrictionInterface": "contact_fmi3.py",
+    "RigDrive": "drive_fmi3.py",
+    "LaserVibrometer": "ldv_fmi3.py",
+    "PinOnDiscBrake": "brake_fmi3.py",
+    "BrakeVehicle": "vehicle_fmi3.py",
+    "PredictiveFrictionInterface": "predictive_contact_fmi3.py",
+    "DiscBrake": "disc_brake_fmi3.py",
+}
 FMI3_DIR = "fmi3"  # beside the FMI 2.0 FMUs
 _STAMP = ".build-stamp.json"
 SHIM_SOURCE_NAME = "fmi3_shim.c"
@@ -47,8 +64,12 @@ INNER_NAME = "libbrakesqueal_pythonfmu3.so"  # INNER_NAME in the C source
 PLATFORM = "x86_64-linux"
 _HEADERS = ("fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
 _FLAGS = ("-shared", "-fPIC", "-O2", "-std=c11")
-_OPTIONS = {"canGetAndSetFMUState": True, "canSerializeFMUState": True, "needsExecutionTool": True,
-            "canHandleVariableCommunicationStepSize": True}
+_OPTIONS = {
+    "canGetAndSetFMUState": True,
+    "canSerializeFMUState": True,
+    "needsExecutionTool": True,
+    "canHandleVariableCommunicationStepSize": True,
+}
 
 
 def _pythonfmu3():
@@ -109,6 +130,7 @@ def compile_shim(build_dir: str | os.PathLike | None = None) -> Path:
         with the compiler's output when compilation fails.
     """
     import fmpy
+
     include = Path(fmpy.__file__).resolve().parent / "c-code"
     extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS)
     root = build.checkout_root()
@@ -116,11 +138,19 @@ def compile_shim(build_dir: str | os.PathLike | None = None) -> Path:
     out = out / "fmi3_shim"
     source = build.slaves_dir() / SHIM_SOURCE_NAME
     what = "building the FMI 3.0 shim of the FMUs"
-    stub = compile_shared(source, out, "stub", [*_FLAGS, "-DBRAKESQUEAL_STUB", f"-Wl,-soname,{INNER_NAME}"], [],
-                          what, extra, include)
-    return compile_shared(source, out, "fmi3_shim", [*_FLAGS, "-fvisibility=hidden", "-Wall", "-Wextra"],
-                          ["-Wl,--no-as-needed", str(stub), "-Wl,-rpath,$ORIGIN", "-ldl", "-pthread"], what, extra,
-                          include)
+    stub = compile_shared(
+        source, out, "stub", [*_FLAGS, "-DBRAKESQUEAL_STUB", f"-Wl,-soname,{INNER_NAME}"], [], what, extra, include
+    )
+    return compile_shared(
+        source,
+        out,
+        "fmi3_shim",
+        [*_FLAGS, "-fvisibility=hidden", "-Wall", "-Wextra"],
+        ["-Wl,--no-as-needed", str(stub), "-Wl,-rpath,$ORIGIN", "-ldl", "-pthread"],
+        what,
+        extra,
+        include,
+    )
 
 
 def _source_hash() -> str:
@@ -224,9 +254,13 @@ def _finish(path: Path, ident: str, digest: str, shim: bytes) -> None:
     from xml.etree import ElementTree as ET
 
     from .metadata_fmi3 import documentation_html
+
     with zipfile.ZipFile(path) as zf:
-        files = {i.filename: zf.read(i) for i in zf.infolist()
-                 if not i.is_dir() and "__pycache__" not in i.filename and not i.filename.startswith("sources/")}
+        files = {
+            i.filename: zf.read(i)
+            for i in zf.infolist()
+            if not i.is_dir() and "__pycache__" not in i.filename and not i.filename.startswith("sources/")
+        }
     outer = f"binaries/{PLATFORM}/{ident}.so"
     files[f"binaries/{PLATFORM}/{INNER_NAME}"], files[outer] = files[outer], shim
     root = ET.fromstring(files["modelDescription.xml"])

@@ -16,6 +16,7 @@ f = g(y, Omega) = [f_d, f_p] drive them back. Over a communication step H:
 :func:`finite_difference_compliance` is the step compliance by finite differences with
 rollback (a second implementation of the FMUs' directional derivatives, for the tests).
 """
+
 from __future__ import annotations
 
 import numpy as np

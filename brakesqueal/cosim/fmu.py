@@ -4,6 +4,7 @@ A :class:`Port` is a fixed list of Real variables with preallocated ctypes buffe
 co-simulation loop reads and writes the same vectors every step); every FMI call goes
 through fmpy's status-checking wrappers and is counted per instance.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -85,11 +86,11 @@ class DerivativePort(Port):
         self._view[:] = values
         self.inst.calls += 1
         try:
-            self.inst.fmu.fmi2SetRealInputDerivatives(self.inst.fmu.component, self._vr, self.n, self._order,
-                                                      self._buf)
+            self.inst.fmu.fmi2SetRealInputDerivatives(self.inst.fmu.component, self._vr, self.n, self._order, self._buf)
         except FMICallException:
-            raise NumericalError(f"{self.inst.name}: fmi2SetRealInputDerivatives refused: "
-                                 f"{self.inst.last_message()}") from None
+            raise NumericalError(
+                f"{self.inst.name}: fmi2SetRealInputDerivatives refused: {self.inst.last_message()}"
+            ) from None
 
 
 class FmuInstance:
@@ -110,8 +111,12 @@ class FmuInstance:
 
         self._logger = logger
         self._callbacks = host_callbacks(self._on_log)  # see fmu_log: one logger per process
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
         self.fmu.instantiate(loggingOn=False, callbacks=self._callbacks)
 
     def _on_log(self, status: int, category: str, message: str) -> None:
@@ -135,8 +140,11 @@ class FmuInstance:
     def derivative_port(self, names: list[str]) -> DerivativePort:
         """Input derivatives of ``names``; the FMU must declare canInterpolateInputs."""
         if not self.md.coSimulation.canInterpolateInputs:
-            raise ParameterError(f"{self.name}.canInterpolateInputs", False,
-                                 f"{self.path.name} must interpolate inputs (first-order hold)")
+            raise ParameterError(
+                f"{self.name}.canInterpolateInputs",
+                False,
+                f"{self.path.name} must interpolate inputs (first-order hold)",
+            )
         return DerivativePort(self, names)
 
     def set_parameters(self, values: dict) -> None:

@@ -18,6 +18,7 @@ Python does not import two modules of one name side by side, so FMUs of differen
 process are refused, not isolated. Only the standard library is used here (the bundled copy
 runs before any brakesqueal import); :func:`code_digest` is also what ``build_fmus`` records.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -139,7 +140,8 @@ if _CONFIG and "_ENTRY" not in globals():  # the FMU's copy, first execution (th
                     f"differs from the {name} already imported in this process from "
                     f"{getattr(module, '__file__', '?')} (sha256 {have[:12]}): FMUs of different brakesqueal "
                     "builds, or an FMU and a different brakesqueal of the host, cannot share one process "
-                    "(run them in separate processes, or build all FMUs from the same sources)")
+                    "(run them in separate processes, or build all FMUs from the same sources)"
+                )
             setattr(module, _ATTRIBUTE, have)
 
     _VERIFIED = set()
@@ -156,15 +158,18 @@ if _CONFIG and "_ENTRY" not in globals():  # the FMU's copy, first execution (th
                 with open(root + ".py", "rb") as fh:
                     have = code_digest([(name + ".py", fh.read())])
             if have != expected:
-                raise ImportError(f"{_CONFIG['model']}: the bundled {name} in {resources} is not the code this "
-                                  f"FMU was built with (sha256 {have[:12]}, recorded {expected[:12]}): the FMU "
-                                  "was modified after its build; rebuild it")
+                raise ImportError(
+                    f"{_CONFIG['model']}: the bundled {name} in {resources} is not the code this "
+                    f"FMU was built with (sha256 {have[:12]}, recorded {expected[:12]}): the FMU "
+                    "was modified after its build; rebuild it"
+                )
         _VERIFIED.add(resources)
 
     def _load(resources: str):
         if sys.version_info < (3, 11):  # tomllib; pyproject.toml requires-python
-            raise ImportError(f"{_CONFIG['model']}: needs a host Python >= 3.11, "
-                              f"this host runs {sys.version.split()[0]}")
+            raise ImportError(
+                f"{_CONFIG['model']}: needs a host Python >= 3.11, this host runs {sys.version.split()[0]}"
+            )
         _verify(resources)
         _check(resources)
         if resources not in sys.path:  # e.g. after fmi2Reset: pythonfmu inserts it at instantiation only
@@ -176,9 +181,11 @@ if _CONFIG and "_ENTRY" not in globals():  # the FMU's copy, first execution (th
                 have = module_digest(module_now)
                 if have != expected:
                     _forget(name)
-                    raise ImportError(f"{_CONFIG['model']}: {name} was imported from "
-                                      f"{getattr(module_now, '__file__', '?')}, whose code differs from "
-                                      f"this FMU's (sha256 {expected[:12]}): a host package shadows it")
+                    raise ImportError(
+                        f"{_CONFIG['model']}: {name} was imported from "
+                        f"{getattr(module_now, '__file__', '?')}, whose code differs from "
+                        f"this FMU's (sha256 {expected[:12]}): a host package shadows it"
+                    )
                 setattr(module_now, _ATTRIBUTE, have)
         return getattr(module, _CONFIG["class"])
 
@@ -209,6 +216,7 @@ if _CONFIG and "_ENTRY" not in globals():  # the FMU's copy, first execution (th
     _ENTRY = _Entry
 elif _CONFIG and globals() is not locals():  # pythonfmu's class finder executes this file again
     import ctypes as _ctypes
+
     # it takes the module's globals dict as a borrowed reference and releases it (pythonfmu
     # 0.7.0, findClass): without this one reference per instantiation the dict is freed
     _ctypes.pythonapi.Py_IncRef(_ctypes.py_object(globals()))

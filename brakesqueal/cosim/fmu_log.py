@@ -14,6 +14,7 @@ logger unchanged), by which :func:`_dispatch` finds the instance's message handl
 of instances not made here (key unknown, e.g. fmpy's default callbacks) go to fmpy's
 ``printLogMessage``, what fmpy does without us.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -73,6 +74,7 @@ def host_callbacks(on_message: MessageHandler) -> fmi2CallbackFunctions:
         ``componentEnvironment`` key of its own (FMI 2.0 Sec. 2.1.5).
     """
     from fmpy.logging import addLoggerProxy
+
     if isinstance(on_message, types.MethodType):
         ref = weakref.WeakMethod(on_message)
     else:

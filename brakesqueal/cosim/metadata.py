@@ -20,6 +20,7 @@ adds the ``documentation/`` folder. One source for every number:
   supported, variable ... will be ignored"), so a libcosim master could not set them, and
   fmpy.simulate_ssp sets Integers but no Strings.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,33 +31,65 @@ from ..components.contact import CONTACT_LOCATIONS
 from ..components.friction import FRICTION_LAWS
 from .fmu_documentation import DIRECTIONAL, DOCUMENTATION, documentation_html, finish_fmu
 
-__all__ = ["UNITS", "DISPLAY_UNITS", "CHOICES", "choice_code", "choice_text", "unit_of", "unit_attributes",
-           "unit_definitions", "decorate", "EXPERIMENTS",
-           "experiment_of", "DOCUMENTATION", "DIRECTIONAL", "finish_fmu", "documentation_html"]
+__all__ = [
+    "UNITS",
+    "DISPLAY_UNITS",
+    "CHOICES",
+    "choice_code",
+    "choice_text",
+    "unit_of",
+    "unit_attributes",
+    "unit_definitions",
+    "decorate",
+    "EXPERIMENTS",
+    "experiment_of",
+    "DOCUMENTATION",
+    "DIRECTIONAL",
+    "finish_fmu",
+    "documentation_html",
+]
 
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 # unit as written in the descriptions -> (FMI unit name: the same text, except "-" -> "1"; SI
 # base-unit exponents; factor to SI base). FMI 2.0 base-unit exponents are integers: the modal
 # coordinates (m kg^0.5) and dB get no BaseUnit.
 UNITS = {
-    "-": ("1", {}, 1.0), "m": ("m", {"m": 1}, 1.0), "m/s": ("m/s", {"m": 1, "s": -1}, 1.0),
-    "m/s^2": ("m/s^2", {"m": 1, "s": -2}, 1.0), "s": ("s", {"s": 1}, 1.0), "kg": ("kg", {"kg": 1}, 1.0),
-    "kg/m^3": ("kg/m^3", {"kg": 1, "m": -3}, 1.0), "N": ("N", {"kg": 1, "m": 1, "s": -2}, 1.0),
-    "N/s": ("N/s", {"kg": 1, "m": 1, "s": -3}, 1.0), "N m": ("N m", {"kg": 1, "m": 2, "s": -2}, 1.0),
-    "N s/m": ("N s/m", {"kg": 1, "s": -1}, 1.0), "N/m^2": ("N/m^2", {"kg": 1, "m": -1, "s": -2}, 1.0),
-    "N s/m^2": ("N s/m^2", {"kg": 1, "m": -1, "s": -1}, 1.0), "Pa": ("Pa", {"kg": 1, "m": -1, "s": -2}, 1.0),
-    "Hz": ("Hz", {"s": -1}, 1.0), "rad": ("rad", {"rad": 1}, 1.0), "rad/s": ("rad/s", {"rad": 1, "s": -1}, 1.0),
-    "rad/s^2": ("rad/s^2", {"rad": 1, "s": -2}, 1.0), "deg": ("deg", {"rad": 1}, math.pi / 180.0),
+    "-": ("1", {}, 1.0),
+    "m": ("m", {"m": 1}, 1.0),
+    "m/s": ("m/s", {"m": 1, "s": -1}, 1.0),
+    "m/s^2": ("m/s^2", {"m": 1, "s": -2}, 1.0),
+    "s": ("s", {"s": 1}, 1.0),
+    "kg": ("kg", {"kg": 1}, 1.0),
+    "kg/m^3": ("kg/m^3", {"kg": 1, "m": -3}, 1.0),
+    "N": ("N", {"kg": 1, "m": 1, "s": -2}, 1.0),
+    "N/s": ("N/s", {"kg": 1, "m": 1, "s": -3}, 1.0),
+    "N m": ("N m", {"kg": 1, "m": 2, "s": -2}, 1.0),
+    "N s/m": ("N s/m", {"kg": 1, "s": -1}, 1.0),
+    "N/m^2": ("N/m^2", {"kg": 1, "m": -1, "s": -2}, 1.0),
+    "N s/m^2": ("N s/m^2", {"kg": 1, "m": -1, "s": -1}, 1.0),
+    "Pa": ("Pa", {"kg": 1, "m": -1, "s": -2}, 1.0),
+    "Hz": ("Hz", {"s": -1}, 1.0),
+    "rad": ("rad", {"rad": 1}, 1.0),
+    "rad/s": ("rad/s", {"rad": 1, "s": -1}, 1.0),
+    "rad/s^2": ("rad/s^2", {"rad": 1, "s": -2}, 1.0),
+    "deg": ("deg", {"rad": 1}, math.pi / 180.0),
     "rev/min": ("rev/min", {"rad": 1, "s": -1}, 2.0 * math.pi / 60.0),
-    "N/m": ("N/m", {"kg": 1, "s": -2}, 1.0), "N/m^3": ("N/m^3", {"kg": 1, "m": -2, "s": -2}, 1.0),
-    "N s/m^3": ("N s/m^3", {"kg": 1, "m": -2, "s": -1}, 1.0), "1/m": ("1/m", {"m": -1}, 1.0),
+    "N/m": ("N/m", {"kg": 1, "s": -2}, 1.0),
+    "N/m^3": ("N/m^3", {"kg": 1, "m": -2, "s": -2}, 1.0),
+    "N s/m^3": ("N s/m^3", {"kg": 1, "m": -2, "s": -1}, 1.0),
+    "1/m": ("1/m", {"m": -1}, 1.0),
     "Pa/s": ("Pa/s", {"kg": 1, "m": -1, "s": -3}, 1.0),
-    "m kg^0.5": ("m kg^0.5", None, 1.0), "m/s kg^0.5": ("m/s kg^0.5", None, 1.0), "dB": ("dB", None, 1.0),
+    "m kg^0.5": ("m kg^0.5", None, 1.0),
+    "m/s kg^0.5": ("m/s kg^0.5", None, 1.0),
+    "dB": ("dB", None, 1.0),
 }
 # FMI unit -> display units (name, factor): display value = factor * value (FMI 2.0 Sec. 2.2.2)
 DISPLAY_UNITS = {
-    "rad/s": (("rev/min", 60.0 / (2.0 * math.pi)),), "rad": (("deg", 180.0 / math.pi),),
-    "Pa": (("GPa", 1e-9),), "N/m^2": (("GN/m^2", 1e-9),), "N s/m^2": (("kN s/m^2", 1e-3),),
+    "rad/s": (("rev/min", 60.0 / (2.0 * math.pi)),),
+    "rad": (("deg", 180.0 / math.pi),),
+    "Pa": (("GPa", 1e-9),),
+    "N/m^2": (("GN/m^2", 1e-9),),
+    "N s/m^2": (("kN s/m^2", 1e-3),),
     "m": (("mm", 1e3),),
 }
 # the display unit a variable gets when its unit has one (the thesis' reading of the quantity)
@@ -130,7 +163,7 @@ def unit_of(description: str) -> str:
     text = description.rstrip()
     if not text.endswith("]") or "[" not in text:
         raise ValueError(f"description {description!r} does not end in [unit]")
-    raw = text[text.rindex("[") + 1:-1]
+    raw = text[text.rindex("[") + 1 : -1]
     if raw not in UNITS:
         raise ValueError(f"unit {raw!r} of {description!r} is not in brakesqueal.cosim.metadata.UNITS")
     return UNITS[raw][0]
@@ -195,8 +228,13 @@ def unit_definitions(used: set[str]) -> ET.Element:
     return node
 
 
-def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = False,
-             directional_derivative: bool = False, units: dict | None = None) -> ET.Element:
+def decorate(
+    root: ET.Element,
+    bounds: dict,
+    can_interpolate_inputs: bool = False,
+    directional_derivative: bool = False,
+    units: dict | None = None,
+) -> ET.Element:
     """Add UnitDefinitions (every unit a Real uses), ``unit`` (and ``displayUnit`` where the
     thesis reads the quantity so) on every Real, ``min`` / ``max`` from ``bounds`` (variable
     -> (min, max), None: unbounded), canInterpolateInputs and providesDirectionalDerivative;
@@ -255,9 +293,17 @@ def decorate(root: ET.Element, bounds: dict, can_interpolate_inputs: bool = Fals
 _RIG, _VEHICLE = (0.0, 0.3, 5e-7), (0.0, 6.0, 1e-3)
 # * PredictiveFrictionInterface: 10 us, the step at which libcosim's plain fixed-step master
 #   meets the goal with it (docs/ssp_and_masters.md: -0.004 / +0.39 / -0.67 % over 0.5 s).
-EXPERIMENTS = {"BrakeDisc": _RIG, "BrakePin": _RIG, "FrictionInterface": _RIG, "RigDrive": _RIG,
-               "LaserVibrometer": _RIG, "PinOnDiscBrake": _VEHICLE, "BrakeVehicle": _VEHICLE, "DiscBrake": _VEHICLE,
-               "PredictiveFrictionInterface": (0.0, 0.3, 1e-5)}
+EXPERIMENTS = {
+    "BrakeDisc": _RIG,
+    "BrakePin": _RIG,
+    "FrictionInterface": _RIG,
+    "RigDrive": _RIG,
+    "LaserVibrometer": _RIG,
+    "PinOnDiscBrake": _VEHICLE,
+    "BrakeVehicle": _VEHICLE,
+    "DiscBrake": _VEHICLE,
+    "PredictiveFrictionInterface": (0.0, 0.3, 1e-5),
+}
 
 
 def experiment_of(ident: str) -> tuple:
@@ -275,4 +321,3 @@ def experiment_of(ident: str) -> tuple:
         (start, stop, step) [s].
     """
     return EXPERIMENTS.get(ident, _RIG)
-

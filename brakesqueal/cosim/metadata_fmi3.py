@@ -10,6 +10,7 @@ difference is refused). Also written: the dependencies of each output (FMI 3.0 v
 references), array start values at full precision (pythonfmu3 cuts a start list longer than
 1000 characters to its first character) and no generation time (reproducible builds).
 """
+
 from __future__ import annotations
 
 import html
@@ -21,20 +22,27 @@ from . import metadata
 __all__ = ["FMI3_TYPES", "decorate", "documentation_html", "FMI3_NOTES"]
 
 FMI3_TYPES = ("Float64", "Int32", "Boolean", "String")
-_CAPABILITIES = {"canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "needsExecutionTool": "true",
-                 "canHandleVariableCommunicationStepSize": "true", "canBeInstantiatedOnlyOncePerProcess": "false"}
+_CAPABILITIES = {
+    "canGetAndSetFMUState": "true",
+    "canSerializeFMUState": "true",
+    "needsExecutionTool": "true",
+    "canHandleVariableCommunicationStepSize": "true",
+    "canBeInstantiatedOnlyOncePerProcess": "false",
+}
 # what differs from the FMI 2.0 FMU of the same model (documentation/index.html)
-FMI3_NOTES = ("FMI 3.0 co-simulation version of the FMI 2.0 FMU of the same name: the same variables, numbers, "
-              "units, bounds and parameter checks, node and mode arrays as Float64 arrays (Dimension). Inputs are "
-              "held over each step (FMI 3.0 co-simulation has no input derivatives; the FMI 2.0 FMU's first-order "
-              "hold through fmi2SetRealInputDerivatives is its only other mode). fmi3GetDirectionalDerivative "
-              "(disc, pin, contact) is the FMI 2.0 FMU's fmi2GetDirectionalDerivative (in the parameter "
-              "descriptions, read fmi3 for fmi2; for the compliance of steps with held inputs set compliance_hold "
-              "= 2, zero_order). A refused parameter is fmi3Error at fmi3ExitInitializationMode, logged "
-              "(logStatusError: variable, value, valid range), and every later fmi3DoStep is fmi3Error; a refused "
-              "input (NaN, +-inf or out of its range), a wrong type or a variable not settable now is fmi3Error at "
-              "fmi3Set*, logged, nothing set (x86_64-linux: our shim in front of pythonfmu3's binary; with "
-              "pythonfmu3's x86_64-windows binary these calls return fmi3OK and only the log tells).")
+FMI3_NOTES = (
+    "FMI 3.0 co-simulation version of the FMI 2.0 FMU of the same name: the same variables, numbers, "
+    "units, bounds and parameter checks, node and mode arrays as Float64 arrays (Dimension). Inputs are "
+    "held over each step (FMI 3.0 co-simulation has no input derivatives; the FMI 2.0 FMU's first-order "
+    "hold through fmi2SetRealInputDerivatives is its only other mode). fmi3GetDirectionalDerivative "
+    "(disc, pin, contact) is the FMI 2.0 FMU's fmi2GetDirectionalDerivative (in the parameter "
+    "descriptions, read fmi3 for fmi2; for the compliance of steps with held inputs set compliance_hold "
+    "= 2, zero_order). A refused parameter is fmi3Error at fmi3ExitInitializationMode, logged "
+    "(logStatusError: variable, value, valid range), and every later fmi3DoStep is fmi3Error; a refused "
+    "input (NaN, +-inf or out of its range), a wrong type or a variable not settable now is fmi3Error at "
+    "fmi3Set*, logged, nothing set (x86_64-linux: our shim in front of pythonfmu3's binary; with "
+    "pythonfmu3's x86_64-windows binary these calls return fmi3OK and only the log tells)."
+)
 
 
 def _bounds_of(name: str, elements: list[str], bounds: dict) -> tuple:
@@ -44,8 +52,7 @@ def _bounds_of(name: str, elements: list[str], bounds: dict) -> tuple:
     return found.pop()
 
 
-def decorate(root: ET.Element, groups: dict, bounds: dict, units: dict, dependencies: dict,
-             starts: dict) -> ET.Element:
+def decorate(root: ET.Element, groups: dict, bounds: dict, units: dict, dependencies: dict, starts: dict) -> ET.Element:
     """Add UnitDefinitions, ``unit`` / ``displayUnit`` on every Float64, ``min`` / ``max``,
     output dependencies, full-precision array starts and the co-simulation capabilities to
     pythonfmu3's model description; returns ``root``.
@@ -120,21 +127,54 @@ def documentation_html(root: ET.Element, ident: str) -> str:
         start = var.get("start")
         if start is None and var.find("Start") is not None:
             start = var.find("Start").get("value")
-        rows.append("<tr>" + "".join(f"<td>{esc(str(x))}</td>" for x in (
-            var.get("valueReference"), var.get("name"), var.get("causality", "local"), var.get("variability", ""),
-            var.tag, dims, var.get("unit", ""), var.get("min", ""), var.get("max", ""), start or "",
-            var.get("description", ""))) + "</tr>")
+        rows.append(
+            "<tr>"
+            + "".join(
+                f"<td>{esc(str(x))}</td>"
+                for x in (
+                    var.get("valueReference"),
+                    var.get("name"),
+                    var.get("causality", "local"),
+                    var.get("variability", ""),
+                    var.tag,
+                    dims,
+                    var.get("unit", ""),
+                    var.get("min", ""),
+                    var.get("max", ""),
+                    start or "",
+                    var.get("description", ""),
+                )
+            )
+            + "</tr>"
+        )
     de = root.find("DefaultExperiment")
     exp = ", ".join(f"{k} = {v}" for k, v in (de.attrib.items() if de is not None else ()))
-    head = "".join(f"<th>{h}</th>" for h in ("vr", "name", "causality", "variability", "type", "dimension", "unit",
-                                               "min", "max", "start", "description"))
-    host = (f"Runs in the Python runtime of the host process (pythonfmu3, needsExecutionTool = true): Python >= 3.11 "
-            f"(built with {sys.version.split()[0]}) with numpy and scipy. The bundled brakesqueal package, the FMI "
-            "2.0 slave and pythonfmu's Python part are in resources/.")
-    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{esc(ident)}</title></head><body>\n"
-            f"<h1>{esc(ident)} (FMI 3.0)</h1>\n<p>{esc(root.get('description', ''))}</p>\n"
-            f"<h2>What it models</h2>\n<p>{esc(metadata.DOCUMENTATION.get(ident, root.get('description', '')))}</p>\n"
-            f"<h2>FMI 3.0</h2>\n<p>{esc(FMI3_NOTES)}</p>\n<p>Default experiment: {esc(exp)} s.</p>\n"
-            f"<h2>Host requirements</h2>\n<p>{esc(host)}</p>\n"
-            f"<h2>Variables</h2>\n<table border=\"1\">\n<tr>{head}</tr>\n" + "\n".join(rows) +
-            "\n</table>\n</body></html>\n")
+    head = "".join(
+        f"<th>{h}</th>"
+        for h in (
+            "vr",
+            "name",
+            "causality",
+            "variability",
+            "type",
+            "dimension",
+            "unit",
+            "min",
+            "max",
+            "start",
+            "description",
+        )
+    )
+    host = (
+        f"Runs in the Python runtime of the host process (pythonfmu3, needsExecutionTool = true): Python >= 3.11 "
+        f"(built with {sys.version.split()[0]}) with numpy and scipy. The bundled brakesqueal package, the FMI "
+        "2.0 slave and pythonfmu's Python part are in resources/."
+    )
+    return (
+        f'<!DOCTYPE html>\n<html><head><meta charset="utf-8"><title>{esc(ident)}</title></head><body>\n'
+        f"<h1>{esc(ident)} (FMI 3.0)</h1>\n<p>{esc(root.get('description', ''))}</p>\n"
+        f"<h2>What it models</h2>\n<p>{esc(metadata.DOCUMENTATION.get(ident, root.get('description', '')))}</p>\n"
+        f"<h2>FMI 3.0</h2>\n<p>{esc(FMI3_NOTES)}</p>\n<p>Default experiment: {esc(exp)} s.</p>\n"
+        f"<h2>Host requirements</h2>\n<p>{esc(host)}</p>\n"
+        f'<h2>Variables</h2>\n<table border="1">\n<tr>{head}</tr>\n' + "\n".join(rows) + "\n</table>\n</body></html>\n"
+    )

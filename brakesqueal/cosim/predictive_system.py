@@ -9,6 +9,7 @@ and ``static_load``; its mean nodal forces go back to the bodies' force inputs. 
 motions are not exchanged. The interface carries the disc's and the pin's parameters
 (``disc.*``, ``pin.*``: the scenario keys) so that its copies are the bodies' models.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -23,12 +24,38 @@ __all__ = ["PREDICTIVE_MODEL", "DISC_SLOTS", "PIN_SLOTS", "predictive_system", "
 PREDICTIVE_MODEL = "PredictiveFrictionInterface"
 DISC_SLOTS, PIN_SLOTS = 64, 32  # modal-coordinate slots of BrakeDisc / BrakePin
 INTERFACES = ("direct", "predictive")
-_CONTACT = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length", "normal_damping_per_length",
-            "tangential_damping_per_length", "inclination_deg", "min_reference_speed")
-_DISC = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio", "max_frequency",
-         "damping_ratio", "tangential_coupling")
-_PIN = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
-        "other_damping_ratio", "carriage_mass")
+_CONTACT = (
+    "radius",
+    "normal_stiffness_per_length",
+    "tangential_stiffness_per_length",
+    "normal_damping_per_length",
+    "tangential_damping_per_length",
+    "inclination_deg",
+    "min_reference_speed",
+)
+_DISC = (
+    "outer_radius",
+    "inner_radius",
+    "thickness",
+    "youngs_modulus",
+    "density",
+    "poisson_ratio",
+    "max_frequency",
+    "damping_ratio",
+    "tangential_coupling",
+)
+_PIN = (
+    "length",
+    "width",
+    "depth",
+    "youngs_modulus",
+    "density",
+    "poisson_ratio",
+    "elements",
+    "max_frequency",
+    "other_damping_ratio",
+    "carriage_mass",
+)
 _PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 
 
@@ -75,11 +102,16 @@ def predictive_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True, subs
         A mistuned disc (the interface's disc copy is time-invariant) or another node count.
     """
     if sc.disc.mistuning:
-        raise ParameterError("disc.mistuning", len(sc.disc.mistuning),
-                             "must be empty for the predictive interface (its disc copy is time-invariant)")
+        raise ParameterError(
+            "disc.mistuning",
+            len(sc.disc.mistuning),
+            "must be empty for the predictive interface (its disc copy is time-invariant)",
+        )
     base = pin_on_disc_system(sc, nodes, with_ldv)
-    instances = tuple(Instance("contact", PREDICTIVE_MODEL, _interface_parameters(sc, substep))
-                      if i.name == "contact" else i for i in base.instances)
+    instances = tuple(
+        Instance("contact", PREDICTIVE_MODEL, _interface_parameters(sc, substep)) if i.name == "contact" else i
+        for i in base.instances
+    )
     conns = [(a, b) for a, b in base.connections if not (a.startswith("contact.") or b.startswith("contact."))]
     conns += [("drive.speed", "contact.speed"), ("drive.load", "contact.static_load")]
     for body, slots in (("disc", DISC_SLOTS), ("pin", PIN_SLOTS)):

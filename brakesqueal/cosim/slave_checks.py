@@ -2,6 +2,7 @@
 base of ``python_slaves/_fmi2.py``'s ``Fmi2Slave``): the unit built when the parameters change, its
 ParameterError under this FMU's variable name, the FMU's tighter bounds and choice codes, and the
 guard of each step (its size, numerical trouble logged and the step refused)."""
+
 from __future__ import annotations
 
 import re
@@ -31,8 +32,9 @@ class ChecksMixin:
         try:
             self.compliance_step_size()
             if self.compliance_hold not in CHOICES_INPUT_HOLD:
-                raise ParameterError("compliance_hold", self.compliance_hold,
-                                     "must be 1 (first_order) or 2 (zero_order)")
+                raise ParameterError(
+                    "compliance_hold", self.compliance_hold, "must be 1 (first_order) or 2 (zero_order)"
+                )
         except ParameterError as exc:
             return f"{self.instance_name}: {exc}"
         return ""
@@ -68,6 +70,7 @@ class ChecksMixin:
     def _check_choices(self) -> None:
         """A choice parameter set to a code outside 1..n is refused with the valid codes."""
         from brakesqueal.cosim.metadata import choice_text
+
         for name, (kind, _lo, _hi) in self._choices.items():
             value = getattr(self, name)
             if not isinstance(value, str):
@@ -120,9 +123,13 @@ class ChecksMixin:
         h, most = self.internal_step(), self.max_internal_steps
         where = f"{self.instance_name}: step from t = {current_time:.9g} s (h = {step_size:.3g} s)"
         if h > 0.0 and step_size > most * h:
-            self.log(f"{self.instance_name}: communicationStepSize = {step_size!r} is invalid: must be <= "
-                     f"{most * h:.6g} s (at most {most} internal steps of {h:g} s in one fmi2DoStep); nothing "
-                     f"was done", status=Fmi2Status.error, category="logStatusError")
+            self.log(
+                f"{self.instance_name}: communicationStepSize = {step_size!r} is invalid: must be <= "
+                f"{most * h:.6g} s (at most {most} internal steps of {h:g} s in one fmi2DoStep); nothing "
+                f"was done",
+                status=Fmi2Status.error,
+                category="logStatusError",
+            )
             return False
         try:
             work()
@@ -130,8 +137,7 @@ class ChecksMixin:
             self.log(f"{where} failed: {exc}", status=Fmi2Status.error, category="logStatusError")
             return False
         except (ArithmeticError, ValueError, MemoryError) as exc:  # numpy / math at extreme values
-            self.log(f"{where} failed: {type(exc).__name__}: {exc}", status=Fmi2Status.error,
-                     category="logStatusError")
+            self.log(f"{where} failed: {type(exc).__name__}: {exc}", status=Fmi2Status.error, category="logStatusError")
             return False
         self._time = current_time + step_size
         self._last_step = step_size

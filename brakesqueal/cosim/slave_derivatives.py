@@ -5,6 +5,7 @@ pythonfmu 0.7.0 implements neither fmi2GetDirectionalDerivative nor
 fmi2SetRealInputDerivatives: the project's FMI wrapper (``python_slaves/fmi2_wrapper.c``) forwards
 them as fmi2SetReal / fmi2GetReal on value references shifted by the offsets below.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -23,8 +24,9 @@ DERIVATIVE_VR_OFFSET = 0x40000000
 # DIRECTIONAL_VR_OFFSET; a NaN in the result is an error the slave has logged (the wrapper returns
 # fmi2Error)
 DIRECTIONAL_VR_OFFSET = 0x20000000
-COMPLIANCE_STEP = Param("compliance_step", 0.0, "s", sign="nonnegative",
-                        doc="Step size H of the step compliance (0: the last fmi2DoStep's)")
+COMPLIANCE_STEP = Param(
+    "compliance_step", 0.0, "s", sign="nonnegative", doc="Step size H of the step compliance (0: the last fmi2DoStep's)"
+)
 
 
 class DerivativesMixin:
@@ -49,8 +51,14 @@ class DerivativesMixin:
 
     def _names(self, vrs) -> str:
         """'a', 'b', 'c', ... of value references (shifted ones of the FMI wrapper: their variable)."""
-        base = [vr - DERIVATIVE_VR_OFFSET if vr >= DERIVATIVE_VR_OFFSET else vr - DIRECTIONAL_VR_OFFSET
-                if vr >= DIRECTIONAL_VR_OFFSET else vr for vr in list(vrs)]
+        base = [
+            vr - DERIVATIVE_VR_OFFSET
+            if vr >= DERIVATIVE_VR_OFFSET
+            else vr - DIRECTIONAL_VR_OFFSET
+            if vr >= DIRECTIONAL_VR_OFFSET
+            else vr
+            for vr in list(vrs)
+        ]
         return ", ".join(repr(self._name_of(vr)) for vr in base[:3]) + (", ..." if len(base) > 3 else "")
 
     def input_seed(self, seed: dict[int, float], names: list[str]) -> np.ndarray:
@@ -60,8 +68,10 @@ class DerivativesMixin:
         out = np.zeros(len(names))
         for vr, value in seed.items():
             if vr not in index:
-                raise ValueError(f"known variable {self._name_of(vr)} is not one of the inputs with a derivative "
-                                 f"({names[0]} ... {names[-1]})")
+                raise ValueError(
+                    f"known variable {self._name_of(vr)} is not one of the inputs with a derivative "
+                    f"({names[0]} ... {names[-1]})"
+                )
             out[index[vr]] = value
         return out
 
@@ -69,6 +79,7 @@ class DerivativesMixin:
         """H of the step compliance: compliance_step, else the last step's size, else the
         DefaultExperiment stepSize."""
         from brakesqueal.cosim.metadata import experiment_of
+
         h = COMPLIANCE_STEP.check(self.compliance_step)
         return h or self._last_step or experiment_of(self.modelName)[2]
 
@@ -95,9 +106,12 @@ class DerivativesMixin:
             target = self._rate_of.get(vr - DERIVATIVE_VR_OFFSET)
             if target is None:
                 var = self.vars.get(vr - DERIVATIVE_VR_OFFSET)
-                self.log(f"{self.instance_name}: fmi2SetRealInputDerivatives: "
-                         f"{var.name if var is not None else vr - DERIVATIVE_VR_OFFSET} is held over the step "
-                         f"(only {', '.join(self._rates)} are interpolated); derivative ignored",
-                         status=Fmi2Status.warning, category="logStatusWarning")
+                self.log(
+                    f"{self.instance_name}: fmi2SetRealInputDerivatives: "
+                    f"{var.name if var is not None else vr - DERIVATIVE_VR_OFFSET} is held over the step "
+                    f"(only {', '.join(self._rates)} are interpolated); derivative ignored",
+                    status=Fmi2Status.warning,
+                    category="logStatusWarning",
+                )
                 continue
             target[0][target[1]] = value

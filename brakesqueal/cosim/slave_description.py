@@ -3,6 +3,7 @@
 standard-conforming ModelStructure (outputs and their dependencies as InitialUnknowns, which
 pythonfmu 0.7.0 does not write), the DefaultExperiment, and each parameter's unit and bounds from
 the parameter schema (``brakesqueal/schema.py``)."""
+
 from __future__ import annotations
 
 import re
@@ -23,6 +24,7 @@ class DescriptionMixin:
         from pythonfmu import DefaultExperiment
 
         from brakesqueal.cosim import metadata
+
         start, stop, step = metadata.experiment_of(self.modelName)
         self.default_experiment = DefaultExperiment(start_time=start, stop_time=stop, step_size=step)
         root = super().to_xml(model_options or {})
@@ -39,8 +41,13 @@ class DescriptionMixin:
             for v in outputs:
                 SubElement(init, "Unknown", self._unknown(index, v.name))
         codes = {name: (lo, hi) for name, (_kind, lo, hi) in self._choices.items()}
-        return metadata.decorate(root, {**self.parameter_bounds(), **self._input_bounds, **codes}, bool(self._rates),
-                                 self.provides_directional_derivative, self.parameter_units())
+        return metadata.decorate(
+            root,
+            {**self.parameter_bounds(), **self._input_bounds, **codes},
+            bool(self._rates),
+            self.provides_directional_derivative,
+            self.parameter_units(),
+        )
 
     # bounds from the parameter schema -------------------------------------------------
     #: tables whose parameter names are this FMU's plain variable names (first match wins); a
@@ -58,6 +65,7 @@ class DescriptionMixin:
         """The :class:`~brakesqueal.schema.Param` of parameter variable ``name``, or None."""
         from brakesqueal.components.friction import FRICTION_PARAMS
         from brakesqueal.scenario import SECTIONS
+
         base = re.sub(r"\[\d+\]$", "", name)
         if base in self.caps:
             return self.caps[base]
@@ -92,8 +100,11 @@ class DescriptionMixin:
         (:meth:`~brakesqueal.schema.Param.fmi_bounds`); choices are coded separately."""
         out = {}
         for v in self.vars.values():
-            if v.causality != Fmi2Causality.parameter or v.name in self._choices or \
-                    type(v).__name__ not in ("Real", "Integer"):
+            if (
+                v.causality != Fmi2Causality.parameter
+                or v.name in self._choices
+                or type(v).__name__ not in ("Real", "Integer")
+            ):
                 continue
             param = self.param_of(v.name)
             if param is None:

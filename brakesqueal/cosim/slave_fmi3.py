@@ -6,6 +6,7 @@ after initialization, an output), and an input value that is NaN, +-inf or outsi
 range refuse the whole call (logged with category logStatusError; nothing set, NaN / 0 / false /
 "" read). It imports no pythonfmu3 itself: the classes and enums are the slave's own (:func:`_pythonfmu3`).
 """
+
 from __future__ import annotations
 
 import math
@@ -39,18 +40,31 @@ class AccessChecksMixin:
         for vr in vrs:
             var = self.vars.get(vr)
             if var is None or not isinstance(var, kind):
-                what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
-                    f"is not a variable of {self.modelName}"
-                self.log(f"{function}: value reference {vr} {what}, not a {kind.__name__}; nothing was set",
-                         pf.Fmi3Status.error, "logStatusError")
+                what = (
+                    f"is the {type(var).__name__} variable '{var.name}'"
+                    if var is not None
+                    else f"is not a variable of {self.modelName}"
+                )
+                self.log(
+                    f"{function}: value reference {vr} {what}, not a {kind.__name__}; nothing was set",
+                    pf.Fmi3Status.error,
+                    "logStatusError",
+                )
                 return False
             tunable = var.causality == pf.Fmi3Causality.input or var.variability == pf.Fmi3Variability.tunable
             fixed = var.causality == pf.Fmi3Causality.parameter
             if not (tunable or (fixed and not self._started)):
-                why = "a fixed parameter: set it before fmi3ExitInitializationMode" if fixed else \
-                    "it is calculated by the FMU"
-                self.log(f"{function}: '{var.name}' cannot be set {'during the run' if self._started else 'now'} "
-                         f"({why}); nothing was set", pf.Fmi3Status.error, "logStatusError")
+                why = (
+                    "a fixed parameter: set it before fmi3ExitInitializationMode"
+                    if fixed
+                    else "it is calculated by the FMU"
+                )
+                self.log(
+                    f"{function}: '{var.name}' cannot be set {'during the run' if self._started else 'now'} "
+                    f"({why}); nothing was set",
+                    pf.Fmi3Status.error,
+                    "logStatusError",
+                )
                 return False
         return True
 
@@ -65,14 +79,21 @@ class AccessChecksMixin:
             check = self._input_checks.get(vr)
             if check is not None:
                 name, lo, hi, unit = check
-                for k, v in enumerate(values[offset:offset + size]):
+                for k, v in enumerate(values[offset : offset + size]):
                     if not (math.isfinite(v) and lo <= v <= hi):
                         finite_only = lo <= -sys.float_info.max and hi >= sys.float_info.max
-                        allowed = "must be finite" if finite_only else \
-                            f"must be in [{lo!r}, {hi!r}]{'' if unit == '-' else ' ' + unit}"
+                        allowed = (
+                            "must be finite"
+                            if finite_only
+                            else f"must be in [{lo!r}, {hi!r}]{'' if unit == '-' else ' ' + unit}"
+                        )
                         where = f"{name}[{k}]" if size > 1 else name
-                        self.log(f"{self.instance_name}: {where} = {v!r} is invalid: {allowed} (fmi3SetFloat64; "
-                                 "nothing was set)", pf.Fmi3Status.error, "logStatusError")
+                        self.log(
+                            f"{self.instance_name}: {where} = {v!r} is invalid: {allowed} (fmi3SetFloat64; "
+                            "nothing was set)",
+                            pf.Fmi3Status.error,
+                            "logStatusError",
+                        )
                         return False
             offset += size
         return True
@@ -86,9 +107,15 @@ class AccessChecksMixin:
         if not bad:
             return None
         var = self.vars.get(bad[0])
-        what = f"is the {type(var).__name__} variable '{var.name}'" if var is not None else \
-            f"is not a variable of {self.modelName}"
-        self.log(f"{function}: value reference {bad[0]} {what}, not a {kind.__name__}; nothing was read",
-                 pf.Fmi3Status.error, "logStatusError")
+        what = (
+            f"is the {type(var).__name__} variable '{var.name}'"
+            if var is not None
+            else f"is not a variable of {self.modelName}"
+        )
+        self.log(
+            f"{function}: value reference {bad[0]} {what}, not a {kind.__name__}; nothing was read",
+            pf.Fmi3Status.error,
+            "logStatusError",
+        )
         whole = kind is pf.String  # a string reference reads one value
         return [fill] * sum(self.vars[vr].size(self.vars) if vr not in bad and not whole else 1 for vr in vrs)

@@ -2,6 +2,7 @@
 ``python_slaves/_fmi2.py``'s ``Fmi2Slave``): scalars, variable arrays, input rates and the internal
 state (modal coordinates, time) inside fmi2GetFMUstate / fmi2SetFMUstate, serialized as JSON
 (bit-identical round trip), a state of another FMU or a damaged one refused and logged."""
+
 from __future__ import annotations
 
 import json
@@ -22,10 +23,12 @@ class StateMixin:
 
     def _get_fmu_state(self):
         """Scalars, variable arrays and the internal state (copies; cheap to take every step)."""
-        return {"__scalars__": {k: getattr(self, k) for k in self._scalar_names},
-                "__arrays__": {k: v.copy() for k, v in self._arrays.items()},
-                "__rates__": {k: v.copy() for k, v in self._rates.items()},
-                "__internal__": self._internal_state()}
+        return {
+            "__scalars__": {k: getattr(self, k) for k in self._scalar_names},
+            "__arrays__": {k: v.copy() for k, v in self._arrays.items()},
+            "__rates__": {k: v.copy() for k, v in self._rates.items()},
+            "__internal__": self._internal_state(),
+        }
 
     def _set_fmu_state(self, state):
         """Apply an FMU state; one that is not a state of this FMU (a damaged serialized state
@@ -40,8 +43,11 @@ class StateMixin:
             except (*REFUSED, KeyError, TypeError, AttributeError, IndexError) as exc:
                 problem = f"{type(exc).__name__}: {exc}"
                 self._apply_state(before)
-        self.log(f"{self.instance_name}: fmi2SetFMUstate: the FMU state is refused ({problem}); nothing was changed",
-                 status=Fmi2Status.error, category="logStatusError")
+        self.log(
+            f"{self.instance_name}: fmi2SetFMUstate: the FMU state is refused ({problem}); nothing was changed",
+            status=Fmi2Status.error,
+            category="logStatusError",
+        )
 
     def _state_problem(self, state) -> str:
         """Why ``state`` is no FMU state of this instance ("" if it is one)."""

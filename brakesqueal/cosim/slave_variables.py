@@ -9,6 +9,7 @@ parameters as Integer codes, first-order-hold rates of interpolated inputs, the 
 parameters and the modal bodies' state variables. Value references follow the order of
 registration.
 """
+
 from __future__ import annotations
 
 import sys
@@ -41,16 +42,27 @@ def _pythonfmu(slave) -> ModuleType:
 class VariablesMixin:
     """The variable helpers of the slaves (their ``__init__`` registers every variable with them)."""
 
-    def scalar(self, name: str, causality: str, default, description: str, tunable: bool = False,
-               depends_on: tuple[str, ...] = ()):
+    def scalar(
+        self,
+        name: str,
+        causality: str,
+        default,
+        description: str,
+        tunable: bool = False,
+        depends_on: tuple[str, ...] = (),
+    ):
         """Register attribute ``name`` (created with ``default``) as an FMU variable."""
         setattr(self, name, default)
         self._scalar_names.append(name)
         pf = _pythonfmu(self)
         Real, Fmi2Variability, Fmi2Initial = pf.Real, pf.Fmi2Variability, pf.Fmi2Initial
         cls = getattr(pf, _TYPES[type(default)])
-        kw = {"causality": pf.Fmi2Causality[causality], "description": description,
-              "getter": lambda n=name: getattr(self, n), "setter": lambda v, n=name: setattr(self, n, v)}
+        kw = {
+            "causality": pf.Fmi2Causality[causality],
+            "description": description,
+            "getter": lambda n=name: getattr(self, n),
+            "setter": lambda v, n=name: setattr(self, n, v),
+        }
         if causality == "parameter":
             kw["variability"] = Fmi2Variability.tunable if tunable else Fmi2Variability.fixed
         elif causality == "input" and cls is Real:
@@ -62,8 +74,15 @@ class VariablesMixin:
             self._dependencies[name] = depends_on
         self.register_variable(cls(name, **kw), nested=False)
 
-    def array(self, name: str, size: int, causality: str, description: str,
-              depends_on: tuple[str, ...] = (), start: float = 0.0) -> np.ndarray:
+    def array(
+        self,
+        name: str,
+        size: int,
+        causality: str,
+        description: str,
+        depends_on: tuple[str, ...] = (),
+        start: float = 0.0,
+    ) -> np.ndarray:
         """Register ``name[0] .. name[size-1]`` bound to a numpy array; ``description``
         may contain ``{h}`` for the index. Parameter arrays are fixed at initialization."""
         pf = _pythonfmu(self)
@@ -71,18 +90,20 @@ class VariablesMixin:
         values = np.full(size, float(start))
         self._arrays[name] = values
         for h in range(size):
-            kw = {"causality": pf.Fmi2Causality[causality], "description": description.format(h=h),
-                  "getter": (lambda a=values, k=h: float(a[k]))}
+            kw = {
+                "causality": pf.Fmi2Causality[causality],
+                "description": description.format(h=h),
+                "getter": (lambda a=values, k=h: float(a[k])),
+            }
             if causality == "output":
                 kw["variability"] = Fmi2Variability.continuous
                 kw["initial"] = Fmi2Initial.calculated
                 self._dependencies[f"{name}[{h}]"] = depends_on
             else:
-                kw["variability"] = Fmi2Variability.fixed if causality == "parameter" else \
-                    Fmi2Variability.continuous
+                kw["variability"] = Fmi2Variability.fixed if causality == "parameter" else Fmi2Variability.continuous
                 if causality == "input":
                     self._input_bounds[f"{name}[{h}]"] = self._input_range(name)
-                kw["setter"] = (lambda v, a=values, k=h: a.__setitem__(k, v))
+                kw["setter"] = lambda v, a=values, k=h: a.__setitem__(k, v)
                 kw["start"] = float(start)
             self.register_variable(pf.Real(f"{name}[{h}]", **kw), nested=False)
         return values
@@ -90,8 +111,9 @@ class VariablesMixin:
     def _input_range(self, name: str) -> tuple[float, float]:
         """(min, max) of Real input (array) ``name`` from the component's ``input_ranges``."""
         if name not in self.input_ranges:
-            raise KeyError(f"{type(self).__name__}: input {name!r} has no range in input_ranges (the "
-                           f"component's INPUT_RANGES)")
+            raise KeyError(
+                f"{type(self).__name__}: input {name!r} has no range in input_ranges (the component's INPUT_RANGES)"
+            )
         lo, hi = self.input_ranges[name]
         return float(lo), float(hi)
 
@@ -101,6 +123,7 @@ class VariablesMixin:
         attribute holds the label; an unknown code is kept as the number, which the
         component's validation refuses with the valid labels."""
         from brakesqueal.cosim.metadata import CHOICES, choice_text
+
         labels = CHOICES[kind]
         setattr(self, name, default)
         self._scalar_names.append(name)
@@ -116,8 +139,17 @@ class VariablesMixin:
         text = f"{description}: {choice_text(kind)} [-]"
         pf = _pythonfmu(self)
         variability = pf.Fmi2Variability.tunable if tunable else pf.Fmi2Variability.fixed
-        self.register_variable(pf.Integer(name, causality=pf.Fmi2Causality.parameter, description=text,
-                                          variability=variability, getter=get, setter=put), nested=False)
+        self.register_variable(
+            pf.Integer(
+                name,
+                causality=pf.Fmi2Causality.parameter,
+                description=text,
+                variability=variability,
+                getter=get,
+                setter=put,
+            ),
+            nested=False,
+        )
 
     def interpolated(self, name: str) -> np.ndarray:
         """First-order hold of input array ``name``: its rates over the step, set by the master
@@ -135,9 +167,14 @@ class VariablesMixin:
         (names and start values: the law's dataclass fields and defaults), tunable or fixed."""
         for law, cls in FRICTION_LAWS.items():
             for key, value in defaults_of(cls).items():
-                self.scalar(f"{prefix}friction.{law}.{key}", "parameter", float(value),
-                            f"Parameter {key} of friction law {law} (used when friction_law = {law}; "
-                            f"mu is a function of the normalised velocity V) [-]", tunable=tunable)
+                self.scalar(
+                    f"{prefix}friction.{law}.{key}",
+                    "parameter",
+                    float(value),
+                    f"Parameter {key} of friction law {law} (used when friction_law = {law}; "
+                    f"mu is a function of the normalised velocity V) [-]",
+                    tunable=tunable,
+                )
 
     def selected_friction(self, law, prefix: str = "") -> tuple[dict, dict]:
         """(parameters of friction law ``law``, rename of their scenario keys to FMU variables);
@@ -145,18 +182,30 @@ class VariablesMixin:
         if law not in FRICTION_LAWS:
             return {}, {}
         names = {key: f"{prefix}friction.{law}.{key}" for key in defaults_of(FRICTION_LAWS[law])}
-        return ({key: getattr(self, name) for key, name in names.items()},
-                {f"contact.friction.{key}": name for key, name in names.items()})
+        return (
+            {key: getattr(self, name) for key, name in names.items()},
+            {f"contact.friction.{key}": name for key, name in names.items()},
+        )
 
     def compliance_parameters(self) -> None:
         """Tunable ``compliance_step`` and ``compliance_hold``: the step whose compliance
         fmi2GetDirectionalDerivative gives (changing them does not rebuild the body)."""
-        self.scalar("compliance_step", "parameter", 0.0,
-                    "Step size H of the step compliance given by fmi2GetDirectionalDerivative (0: the size of "
-                    "the last fmi2DoStep; before the first, the DefaultExperiment stepSize) [s]", tunable=True)
-        self.choice("compliance_hold", "first_order", "InputHold",
-                    "Force inputs over the step of fmi2GetDirectionalDerivative: linear from their values at "
-                    "the start (fixed) to those at the end (first_order), or held (zero_order)", tunable=True)
+        self.scalar(
+            "compliance_step",
+            "parameter",
+            0.0,
+            "Step size H of the step compliance given by fmi2GetDirectionalDerivative (0: the size of "
+            "the last fmi2DoStep; before the first, the DefaultExperiment stepSize) [s]",
+            tunable=True,
+        )
+        self.choice(
+            "compliance_hold",
+            "first_order",
+            "InputHold",
+            "Force inputs over the step of fmi2GetDirectionalDerivative: linear from their values at "
+            "the start (fixed) to those at the end (first_order), or held (zero_order)",
+            tunable=True,
+        )
         self._untracked |= {"compliance_step", "compliance_hold"}
 
     def modal_state(self, slots: int, body: str) -> None:
@@ -167,9 +216,13 @@ class VariablesMixin:
         self.array("dq0", slots, "parameter", f"Initial modal velocity {{h}} of the {body} [m/s kg^0.5]")
         self.array("q", slots, "output", f"Modal displacement {{h}} of the {body} [m kg^0.5]")
         self.array("dq", slots, "output", f"Modal velocity {{h}} of the {body} [m/s kg^0.5]")
-        self.scalar("linearization_file", "parameter", "",
-                    "If set, the linear state space (A, B, C, D, names, units) at the inputs held at the "
-                    "end of initialization is written there (.mat or .npz) [-]")
+        self.scalar(
+            "linearization_file",
+            "parameter",
+            "",
+            "If set, the linear state space (A, B, C, D, names, units) at the inputs held at the "
+            "end of initialization is written there (.mat or .npz) [-]",
+        )
         self.modal = True
 
     def initial_modal_state(self, n: int) -> np.ndarray:
@@ -177,13 +230,17 @@ class VariablesMixin:
         a = self._arrays
         slots = a["q0"].size
         if n > slots:
-            raise ParameterError("max_frequency", getattr(self, "max_frequency", n),
-                                 f"gives {n} modes; this FMU holds at most {slots} (rebuild with more slots)")
+            raise ParameterError(
+                "max_frequency",
+                getattr(self, "max_frequency", n),
+                f"gives {n} modes; this FMU holds at most {slots} (rebuild with more slots)",
+            )
         for key in ("q0", "dq0"):
             extra = np.flatnonzero(a[key][n:])
             if extra.size:
-                raise ParameterError(f"{key}[{n + extra[0]}]", float(a[key][n + extra[0]]),
-                                     f"must be 0: the model has {n} modes")
+                raise ParameterError(
+                    f"{key}[{n + extra[0]}]", float(a[key][n + extra[0]]), f"must be 0: the model has {n} modes"
+                )
         return np.concatenate([a["q0"][:n], a["dq0"][:n]])
 
     def publish_modal_state(self, x: np.ndarray) -> None:
@@ -194,6 +251,7 @@ class VariablesMixin:
     def export_linearization(self, ss) -> None:
         if self.linearization_file:
             from brakesqueal.assembly.export import export_linear_model
+
             self.parse(lambda: export_linear_model(self.linearization_file, ss, param="linearization_file"))
 
     def inputs_of(self, *names: str) -> list[str]:

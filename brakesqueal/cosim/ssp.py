@@ -47,6 +47,7 @@ bound to.
 Modules: this one writes (:func:`write_ssp`), :mod:`.ssp_read` reads (:func:`read_ssp`),
 :mod:`.ssp_format` holds the namespaces, file names and units both use.
 """
+
 from __future__ import annotations
 
 import math
@@ -94,8 +95,9 @@ def _split(endpoint, role: str, instances: dict) -> tuple[str, str]:
         raise ParameterError(f"connection {role}", endpoint, "must read 'instance.variable'")
     inst, var = endpoint.split(".", 1)
     if inst not in instances:
-        raise ParameterError(f"connection {role}", endpoint,
-                             f"names no instance of the system (instances: {', '.join(instances)})")
+        raise ParameterError(
+            f"connection {role}", endpoint, f"names no instance of the system (instances: {', '.join(instances)})"
+        )
     return inst, var
 
 
@@ -107,7 +109,7 @@ def _typed(name: str, var, value):
             raise ParameterError(name, value, "must be a finite real number (FMU variable of type Real)")
         return repr(float(value))
     if t == "Integer":
-        if isinstance(value, bool) or not isinstance(value, int) or not -2 ** 31 <= value < 2 ** 31:
+        if isinstance(value, bool) or not isinstance(value, int) or not -(2**31) <= value < 2**31:
             raise ParameterError(name, value, "must be an integer in [-2^31, 2^31) (FMU variable of type Integer)")
         return str(int(value))
     if t == "Boolean":
@@ -136,9 +138,15 @@ def _connector(parent, name: str, kind: str, var, units: dict) -> None:
 
 
 # writing ---------------------------------------------------------------------------
-def write_ssp(system: FmuSystem, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None,
-              version: str = DEFAULT_VERSION, start_time: float | None = None, stop_time: float | None = None,
-              step_size: float | None = None) -> Path:
+def write_ssp(
+    system: FmuSystem,
+    path: str | os.PathLike,
+    fmu_dir: str | os.PathLike | None = None,
+    version: str = DEFAULT_VERSION,
+    start_time: float | None = None,
+    stop_time: float | None = None,
+    step_size: float | None = None,
+) -> Path:
     """Write ``system`` as an SSP package at ``path`` (``.ssp``; atomic) with the FMUs of
     ``fmu_dir`` (``<model>.fmu``, see :func:`brakesqueal.cosim.build.build_fmus`).
     ``version`` '1.0' (default: what Ecos, fmpy.ssp and libcosim all read) or '2.0' (same
@@ -193,8 +201,9 @@ def _check_arguments(system, path: Path, version, start_time, stop_time, step_si
     if path.suffix != ".ssp":
         raise ParameterError("path", str(path), "must end in .ssp (libcosim unpacks only .ssp files)")
     for key, value in (("start_time", start_time), ("stop_time", stop_time), ("step_size", step_size)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
-                                  or not math.isfinite(value) or value < 0):
+        if value is not None and (
+            isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0
+        ):
             raise ParameterError(key, value, "must be a finite number >= 0 [s] or None")
     if step_size is not None and step_size <= 0:
         raise ParameterError("step_size", step_size, "must be > 0 [s]")
@@ -209,8 +218,9 @@ def _instances(system: FmuSystem) -> dict[str, Instance]:
     instances: dict[str, Instance] = {}
     for inst in system.instances:
         if not isinstance(inst, Instance) or not inst.name or "." in inst.name:
-            raise ParameterError("instance name", getattr(inst, "name", inst),
-                                 "must be a non-empty name without '.' (an Instance)")
+            raise ParameterError(
+                "instance name", getattr(inst, "name", inst), "must be a non-empty name without '.' (an Instance)"
+            )
         if inst.name in instances:
             raise ParameterError("instance name", inst.name, "must be unique in the system")
         instances[inst.name] = inst
@@ -224,9 +234,12 @@ def _fmus(instances: dict, fmu_dir: Path) -> tuple[dict, dict]:
         if inst.model not in fmus:
             fmu = fmu_dir / f"{inst.model}.fmu"
             if not fmu.is_file():
-                raise ParameterError("fmu_dir", str(fmu_dir),
-                                     f"has no {inst.model}.fmu (model of instance {inst.name!r}); "
-                                     "build it with brakesqueal.cosim.build.build_fmus")
+                raise ParameterError(
+                    "fmu_dir",
+                    str(fmu_dir),
+                    f"has no {inst.model}.fmu (model of instance {inst.name!r}); "
+                    "build it with brakesqueal.cosim.build.build_fmus",
+                )
             fmus[inst.model] = fmu
             interfaces[inst.model] = _interface(fmu)
     return fmus, interfaces
@@ -249,8 +262,9 @@ def _connections(system: FmuSystem, instances: dict, interfaces: dict):
         if evar is None or evar.causality != "input":
             raise ParameterError("connection end", pair[1], f"must be an input of {instances[ei].model}")
         if svar.type != evar.type:
-            raise ParameterError("connection", f"{pair[0]} -> {pair[1]}",
-                                 f"joins a {svar.type} output to a {evar.type} input")
+            raise ParameterError(
+                "connection", f"{pair[0]} -> {pair[1]}", f"joins a {svar.type} output to a {evar.type} input"
+            )
         if pair[1] in fed:
             raise ParameterError("connection end", pair[1], f"is already fed by {fed[pair[1]]}")
         fed[pair[1]] = pair[0]
@@ -275,8 +289,9 @@ def _parameter_sets(instances: dict, interfaces: dict, connectors: dict, version
             if var is None or var.causality not in ("parameter", "input"):
                 known = [v for v, d in iface.items() if d.causality == "parameter"]
                 more = ", ..." if len(known) > 12 else ""
-                raise ParameterError(full, value, f"is not a parameter of {inst.model} "
-                                                  f"(parameters: {', '.join(known[:12])}{more})")
+                raise ParameterError(
+                    full, value, f"is not a parameter of {inst.model} (parameters: {', '.join(known[:12])}{more})"
+                )
             text = _typed(full, var, value)
             p = ET.SubElement(plist, qname("ssv", "Parameter"), {"name": var_name})
             attrib = {"value": text}
@@ -294,32 +309,41 @@ def _parameter_sets(instances: dict, interfaces: dict, connectors: dict, version
     return ssvs
 
 
-def _system_structure(system: FmuSystem, instances: dict, interfaces: dict, connectors: dict, conns: list,
-                      ssvs: dict, version: str):
+def _system_structure(
+    system: FmuSystem, instances: dict, interfaces: dict, connectors: dict, conns: list, ssvs: dict, version: str
+):
     """The ssd:SystemStructureDescription: components with connectors and parameter
     bindings, connections, units."""
     units: dict[str, tuple] = {}
-    root = ET.Element(qname("ssd", "SystemStructureDescription"),
-                      {"version": version, "name": system.name, "generationTool": "brakesqueal"})
+    root = ET.Element(
+        qname("ssd", "SystemStructureDescription"),
+        {"version": version, "name": system.name, "generationTool": "brakesqueal"},
+    )
     sysel = ET.SubElement(root, qname("ssd", "System"), {"name": system.name})
     elements = ET.SubElement(sysel, qname("ssd", "Elements"))
     for name, inst in instances.items():
-        comp = ET.SubElement(elements, qname("ssd", "Component"),
-                             {"name": name, "type": FMU_TYPE, "source": f"resources/{inst.model}.fmu",
-                              "implementation": "CoSimulation"})
+        comp = ET.SubElement(
+            elements,
+            qname("ssd", "Component"),
+            {"name": name, "type": FMU_TYPE, "source": f"resources/{inst.model}.fmu", "implementation": "CoSimulation"},
+        )
         if connectors[name]:
             cnode = ET.SubElement(comp, qname("ssd", "Connectors"))
             for var_name, kind in connectors[name].items():
                 _connector(cnode, var_name, kind, interfaces[inst.model][var_name], units)
         if name in ssvs:
             bindings = ET.SubElement(comp, qname("ssd", "ParameterBindings"))
-            ET.SubElement(bindings, qname("ssd", "ParameterBinding"),
-                          {"type": SSV_TYPE, "source": f"resources/{name}.ssv"})
+            ET.SubElement(
+                bindings, qname("ssd", "ParameterBinding"), {"type": SSV_TYPE, "source": f"resources/{name}.ssv"}
+            )
     if conns:
         cnode = ET.SubElement(sysel, qname("ssd", "Connections"))
         for si, sv, ei, ev in conns:
-            ET.SubElement(cnode, qname("ssd", "Connection"),
-                          {"startElement": si, "startConnector": sv, "endElement": ei, "endConnector": ev})
+            ET.SubElement(
+                cnode,
+                qname("ssd", "Connection"),
+                {"startElement": si, "startConnector": sv, "endElement": ei, "endConnector": ev},
+            )
     units_element(root, "ssd", units)
     return root
 
@@ -334,8 +358,11 @@ def _default_experiment(root, start_time, stop_time, step_size) -> None:
     if stop_time is not None:
         exp.set("stopTime", repr(float(stop_time)))
     if step_size is not None:
-        ann = ET.SubElement(ET.SubElement(exp, qname("ssd", "Annotations")), qname("ssc", "Annotation"),
-                            {"type": "com.opensimulationplatform"})
+        ann = ET.SubElement(
+            ET.SubElement(exp, qname("ssd", "Annotations")),
+            qname("ssc", "Annotation"),
+            {"type": "com.opensimulationplatform"},
+        )
         alg = ET.SubElement(ann, f"{{{OSP_NAMESPACE}}}Algorithm")
         ET.SubElement(alg, f"{{{OSP_NAMESPACE}}}FixedStepAlgorithm", {"baseStepSize": repr(float(step_size))})
 

@@ -19,6 +19,7 @@ during initialization, so the bodies start with the interface's forces of the in
 state. Recorded: the named outputs (``"instance.variable"``) after every step, as
 :class:`~brakesqueal.cosim.ssp_run.LibcosimRun` (the same record as :func:`.run_libcosim`).
 """
+
 from __future__ import annotations
 
 import math
@@ -114,8 +115,12 @@ def _proxy_structure(path: str, tmp: str):
     params = {f"{i.name}::{k}": _TYPES[types[i.name][k]](v) for i in system.instances for k, v in i.parameters.items()}
     if params and not ss.add_parameter_set(PARAMETER_SET, params):
         raise NumericalError(f"Ecos refused the parameter set of {path}")
-    connect = {"Real": ss.make_real_connection, "Integer": ss.make_int_connection,
-               "Boolean": ss.make_bool_connection, "String": ss.make_string_connection}
+    connect = {
+        "Real": ss.make_real_connection,
+        "Integer": ss.make_int_connection,
+        "Boolean": ss.make_bool_connection,
+        "String": ss.make_string_connection,
+    }
     for a, b in system.connections:
         (si, sv), (ei, ev) = a.split(".", 1), b.split(".", 1)
         connect[types[si][sv]](f"{si}::{sv}", f"{ei}::{ev}")
@@ -131,9 +136,12 @@ def _check_proxy_reads(system, record: tuple) -> None:
         read.setdefault(inst, set()).add(var)
     for inst, names in read.items():
         if len(names) > PROXY_MAX_REALS:
-            raise ParameterError(f"{inst} (proxy)", len(names),
-                                 f"must be <= {PROXY_MAX_REALS} variables read per step behind proxyfmu "
-                                 "(connected outputs and recorded; Ecos' proxy client truncates longer replies)")
+            raise ParameterError(
+                f"{inst} (proxy)",
+                len(names),
+                f"must be <= {PROXY_MAX_REALS} variables read per step behind proxyfmu "
+                "(connected outputs and recorded; Ecos' proxy client truncates longer replies)",
+            )
 
 
 def _record_kinds(record: tuple, kinds: dict) -> list:
@@ -145,8 +153,9 @@ def _record_kinds(record: tuple, kinds: dict) -> list:
         inst, var = name.split(".", 1)
         kind = kinds.get(inst, {}).get(var)
         if kind not in ("Real", "Integer", "Boolean"):
-            raise ParameterError("record", name, "must name a Real, Integer or Boolean variable 'instance.variable' "
-                                                 "of the package")
+            raise ParameterError(
+                "record", name, "must name a Real, Integer or Boolean variable 'instance.variable' of the package"
+            )
         out.append((kind, f"{inst}::{var}"))
     return out
 
@@ -164,9 +173,15 @@ def _kinds(path: str) -> dict:
     return kinds
 
 
-def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.disc_normal_velocity",),
-             step: float | None = None, proxy: bool = False, max_abs: dict | None = None,
-             log_level: str = "warn") -> LibcosimRun:
+def run_ecos(
+    path: str | os.PathLike,
+    stop_time: float,
+    record: tuple = ("disc.disc_normal_velocity",),
+    step: float | None = None,
+    proxy: bool = False,
+    max_abs: dict | None = None,
+    log_level: str = "warn",
+) -> LibcosimRun:
     """Run an SSP 1.0 package under Ecos' fixed-step master and record outputs after every step.
 
     Parameters
@@ -203,16 +218,30 @@ def run_ecos(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.d
         sim, ss = _simulation(path, step, proxy, tmp)
         try:
             getters = {"Real": sim.get_real, "Integer": sim.get_integer, "Boolean": sim.get_bool}
-            result = _steps(sim, path, stop_time, step, tuple(record), [(getters[k], i) for k, i in targets],
-                            max_abs, _probes(path, kinds))
+            result = _steps(
+                sim,
+                path,
+                stop_time,
+                step,
+                tuple(record),
+                [(getters[k], i) for k, i in targets],
+                max_abs,
+                _probes(path, kinds),
+            )
         finally:
             sim.free()
             if ss is not None:
                 ss.free()
     t, rows, steps, diverged = result
     arr = np.array(rows, float).reshape(len(rows), len(record))
-    return LibcosimRun(np.array(t), {k: arr[:, j] for j, k in enumerate(record)}, steps,
-                       time.perf_counter() - w0, time.process_time() - c0, diverged)
+    return LibcosimRun(
+        np.array(t),
+        {k: arr[:, j] for j, k in enumerate(record)},
+        steps,
+        time.perf_counter() - w0,
+        time.process_time() - c0,
+        diverged,
+    )
 
 
 def _prepare(path, stop_time: float, record: tuple, step, proxy: bool, max_abs, log_level: str):
@@ -252,8 +281,7 @@ def _simulation(path: str, step: float, proxy: bool, tmp: str):
     try:
         if proxy:  # each proxyfmu process writes logs/<instance>.txt in its working directory
             os.chdir(tmp)
-        sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step,
-                                                                                       ssp_path=path)
+        sim = EcosSimulation(step_size=step, structure=ss) if proxy else EcosSimulation(step_size=step, ssp_path=path)
     except Exception as exc:  # ecospy raises a bare Exception with Ecos' last error
         raise NumericalError(f"Ecos refused {path}: {exc}") from None
     finally:
@@ -280,13 +308,16 @@ def _check_applied(sim, path: str, probes: dict) -> None:
     for inst, (name, value) in probes.items():
         got = sim.get_real(f"{inst}::{name}")
         if got != value:
-            raise NumericalError(f"Ecos: instance {inst!r} of {path} reads {name} = {got!r}, bound to {value!r}: "
-                                 "its FMU did not instantiate in this process (FMUs of another brakesqueal build "
-                                 "need proxy=True) or the parameter set was not applied")
+            raise NumericalError(
+                f"Ecos: instance {inst!r} of {path} reads {name} = {got!r}, bound to {value!r}: "
+                "its FMU did not instantiate in this process (FMUs of another brakesqueal build "
+                "need proxy=True) or the parameter set was not applied"
+            )
 
 
-def _steps(sim, path: str, stop_time: float, step: float, record: tuple, getters: list, max_abs: dict | None,
-           probes: dict):
+def _steps(
+    sim, path: str, stop_time: float, step: float, record: tuple, getters: list, max_abs: dict | None, probes: dict
+):
     from ecospy import EcosLib
 
     if not sim.init(parameter_set=PARAMETER_SET):

@@ -14,6 +14,7 @@
 FrictionInterface (a plain master's Jacobi exchange delays its forces by two steps; 10 us
 is far off), 10 us with the PredictiveFrictionInterface (docs/ssp_and_masters.md).
 """
+
 from __future__ import annotations
 
 import os
@@ -29,8 +30,14 @@ from .predictive_system import INTERFACES, predictive_system
 from .ssp import DEFAULT_VERSION, _interface, write_ssp
 from .system import FmuSystem, pin_on_disc_system
 
-__all__ = ["DEFAULT_STEP", "start_values", "complete_parameters", "with_initial_state", "delivered_system",
-           "export_ssp"]
+__all__ = [
+    "DEFAULT_STEP",
+    "start_values",
+    "complete_parameters",
+    "with_initial_state",
+    "delivered_system",
+    "export_ssp",
+]
 
 # [s] libcosim fixed step of the delivered package per interface (docs/ssp_and_masters.md: measured)
 DEFAULT_STEP = {"direct": 1e-6, "predictive": 1e-5}
@@ -113,13 +120,15 @@ def with_initial_state(system: FmuSystem, sc: Scenario, fmu_paths: dict) -> FmuS
         x0 = static_state(linear_model_from_fmus(system, fmu_paths, 0.0), sc.load.static_load)
     else:
         x0 = _sliding_state(linear_model_from_fmus(system, fmu_paths, built.drive.speed(0.0)), sc, nd, npin)
-    parts = {"disc": (x0[:nd], x0[nd:2 * nd]), "pin": (x0[2 * nd:2 * nd + npin], x0[2 * nd + npin:])}
+    parts = {"disc": (x0[:nd], x0[nd : 2 * nd]), "pin": (x0[2 * nd : 2 * nd + npin], x0[2 * nd + npin :])}
     instances = []
     for inst in system.instances:
         if inst.name in parts:
             q, qd = parts[inst.name]
-            extra = {**{f"q0[{k}]": float(v) for k, v in enumerate(q)},
-                     **{f"dq0[{k}]": float(v) for k, v in enumerate(qd)}}
+            extra = {
+                **{f"q0[{k}]": float(v) for k, v in enumerate(q)},
+                **{f"dq0[{k}]": float(v) for k, v in enumerate(qd)},
+            }
             inst = replace(inst, parameters={**inst.parameters, **extra})
         instances.append(inst)
     return replace(system, instances=tuple(instances))
@@ -155,9 +164,16 @@ def delivered_system(sc: Scenario, fmu_paths: dict, with_ldv: bool = True, inter
     return complete_parameters(system, fmu_paths)
 
 
-def export_ssp(sc: Scenario, path: str | os.PathLike, fmu_dir: str | os.PathLike | None = None,
-               version: str = DEFAULT_VERSION, step_size: float | None = None, stop_time: float | None = None,
-               with_ldv: bool = True, interface: str = "direct") -> Path:
+def export_ssp(
+    sc: Scenario,
+    path: str | os.PathLike,
+    fmu_dir: str | os.PathLike | None = None,
+    version: str = DEFAULT_VERSION,
+    step_size: float | None = None,
+    stop_time: float | None = None,
+    with_ldv: bool = True,
+    interface: str = "direct",
+) -> Path:
     """Write the delivered package of ``sc`` (FMUs built into ``fmu_dir`` when stale);
     ``step_size`` defaults to the interface's ``DEFAULT_STEP``.
 

@@ -4,15 +4,29 @@ SI base-unit exponents and factor of a unit string (``ssp_units('N s/m^2')``), t
 an FMU variable (its unit attribute or the trailing ``[unit]`` of its description) and the
 ssc:Units element.
 """
+
 from __future__ import annotations
 
 import math
 import re
 from xml.etree import ElementTree as ET
 
-__all__ = ["SSP_VERSIONS", "DEFAULT_VERSION", "PARAMETER_SET", "NAMESPACES",
-           "OSP_NAMESPACE", "SSD_FILE", "FMU_TYPE", "SSV_TYPE", "TYPES", "qname",
-           "base_unit", "variable_unit", "ssp_units", "units_element"]
+__all__ = [
+    "SSP_VERSIONS",
+    "DEFAULT_VERSION",
+    "PARAMETER_SET",
+    "NAMESPACES",
+    "OSP_NAMESPACE",
+    "SSD_FILE",
+    "FMU_TYPE",
+    "SSV_TYPE",
+    "TYPES",
+    "qname",
+    "base_unit",
+    "variable_unit",
+    "ssp_units",
+    "units_element",
+]
 
 SSP_VERSIONS = ("1.0", "2.0")
 # the version written by default: 1.0, the one every master here reads (Ecos and fmpy.ssp refuse
@@ -58,11 +72,20 @@ def qname(prefix: str, tag: str) -> str:
 # units -------------------------------------------------------------------------------
 # symbol -> (SI base-unit exponents, factor to SI)
 _SYMBOLS = {
-    "kg": ({"kg": 1}, 1.0), "m": ({"m": 1}, 1.0), "s": ({"s": 1}, 1.0), "A": ({"A": 1}, 1.0),
-    "K": ({"K": 1}, 1.0), "rad": ({"rad": 1}, 1.0), "N": ({"kg": 1, "m": 1, "s": -2}, 1.0),
-    "Pa": ({"kg": 1, "m": -1, "s": -2}, 1.0), "Hz": ({"s": -1}, 1.0), "J": ({"kg": 1, "m": 2, "s": -2}, 1.0),
-    "W": ({"kg": 1, "m": 2, "s": -3}, 1.0), "deg": ({"rad": 1}, math.pi / 180.0),
-    "rev": ({"rad": 1}, 2.0 * math.pi), "min": ({"s": 1}, 60.0),
+    "kg": ({"kg": 1}, 1.0),
+    "m": ({"m": 1}, 1.0),
+    "s": ({"s": 1}, 1.0),
+    "A": ({"A": 1}, 1.0),
+    "K": ({"K": 1}, 1.0),
+    "rad": ({"rad": 1}, 1.0),
+    "N": ({"kg": 1, "m": 1, "s": -2}, 1.0),
+    "Pa": ({"kg": 1, "m": -1, "s": -2}, 1.0),
+    "Hz": ({"s": -1}, 1.0),
+    "J": ({"kg": 1, "m": 2, "s": -2}, 1.0),
+    "W": ({"kg": 1, "m": 2, "s": -3}, 1.0),
+    "deg": ({"rad": 1}, math.pi / 180.0),
+    "rev": ({"rad": 1}, 2.0 * math.pi),
+    "min": ({"s": 1}, 60.0),
 }
 _BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -103,7 +126,7 @@ def base_unit(unit: str):
             base, f = _SYMBOLS[m.group(1)]
             for k, e in base.items():
                 exps[k] = exps.get(k, 0) + e * power
-            factor *= f ** power
+            factor *= f**power
     return {k: v for k, v in exps.items() if v}, factor
 
 

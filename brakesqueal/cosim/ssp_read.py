@@ -5,6 +5,7 @@ use: a component whose FMU is missing from the package, parameter values naming 
 its FMU does not define, NaN / inf Reals are refused (:class:`~brakesqueal.errors.DataFileError`:
 package, component, fault).
 """
+
 from __future__ import annotations
 
 import io
@@ -50,7 +51,7 @@ def _parameter_set(ps, where: str, prefix: str = "") -> dict:
     for p in ps.iterfind("ssv:Parameters/ssv:Parameter", NAMESPACES):
         name = p.get("name", "")
         if prefix and name.startswith(prefix):
-            name = name[len(prefix):]
+            name = name[len(prefix) :]
         typed = [c for c in p if c.tag.split("}")[-1] in (*TYPES, "Enumeration", "Binary")]
         if not name or len(typed) != 1:
             raise ParameterError(f"parameter in {where}", name or None, "needs a name and one typed value element")
@@ -63,14 +64,19 @@ def _model_identifier(zf: zipfile.ZipFile, source: str, component: str, path=Non
     try:
         data = zf.read(source)
     except KeyError:
-        raise DataFileError(path, f"component {component}", f"its FMU {source!r} names no file inside "
-                            "the package (a missing FMU)", source) from None
+        raise DataFileError(
+            path,
+            f"component {component}",
+            f"its FMU {source!r} names no file inside the package (a missing FMU)",
+            source,
+        ) from None
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as fmu:
             md = ET.fromstring(fmu.read("modelDescription.xml"))
     except (zipfile.BadZipFile, KeyError, ET.ParseError):
-        raise ParameterError(f"component {component}", source, "is not an FMU (no readable modelDescription.xml)") \
-            from None
+        raise ParameterError(
+            f"component {component}", source, "is not an FMU (no readable modelDescription.xml)"
+        ) from None
     cs = md.find("CoSimulation")
     if cs is None or not cs.get("modelIdentifier"):
         raise ParameterError(f"component {component}", source, "is not a co-simulation FMU")
@@ -82,13 +88,19 @@ def _check_parameters(path, component: str, source: str, params: dict, variables
     NaN / inf (:class:`DataFileError`)."""
     unknown = sorted(k for k in params if k not in variables)
     if unknown:
-        raise DataFileError(path, f"component {component} parameter bindings",
-                            f"name {len(unknown)} variable(s) that FMU {source!r} does not define: "
-                            + ", ".join(unknown[:5]) + (" ..." if len(unknown) > 5 else ""), unknown[:5])
+        raise DataFileError(
+            path,
+            f"component {component} parameter bindings",
+            f"name {len(unknown)} variable(s) that FMU {source!r} does not define: "
+            + ", ".join(unknown[:5])
+            + (" ..." if len(unknown) > 5 else ""),
+            unknown[:5],
+        )
     bad = sorted(k for k, v in params.items() if isinstance(v, float) and not math.isfinite(v))
     if bad:
-        raise DataFileError(path, f"component {component} parameter bindings",
-                            f"set {', '.join(bad[:5])} to NaN or inf", bad[:5])
+        raise DataFileError(
+            path, f"component {component} parameter bindings", f"set {', '.join(bad[:5])} to NaN or inf", bad[:5]
+        )
 
 
 def read_ssp(path: str | os.PathLike) -> FmuSystem:
@@ -130,8 +142,7 @@ def _system_element(zf: zipfile.ZipFile, path: Path):
     except ET.ParseError as exc:
         raise ParameterError("path", str(path), f"{SSD_FILE} is not well-formed XML: {exc}") from None
     if root.tag != qname("ssd", "SystemStructureDescription"):
-        raise ParameterError(SSD_FILE, root.tag,
-                             f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
+        raise ParameterError(SSD_FILE, root.tag, f"root must be ssd:SystemStructureDescription in {NAMESPACES['ssd']}")
     version = root.get("version", "")
     if not re.fullmatch(r"[12][.][0-9]+(-.*)?", version):
         raise ParameterError(f"{SSD_FILE} version", version, "must be an SSP 1.x or 2.x version")
@@ -150,8 +161,7 @@ def _components(zf: zipfile.ZipFile, sysel, path: Path):
         name = comp.get("name", "")
         source = comp.get("source")
         if comp.get("type", FMU_TYPE) != FMU_TYPE or not source:
-            raise ParameterError(f"component {name}", comp.get("type"),
-                                 f"must be an FMU ({FMU_TYPE}) with a source")
+            raise ParameterError(f"component {name}", comp.get("type"), f"must be an FMU ({FMU_TYPE}) with a source")
         model, variables = _model_identifier(zf, source, name, path)
         params = {}
         for b in comp.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NAMESPACES):
@@ -161,14 +171,14 @@ def _components(zf: zipfile.ZipFile, sysel, path: Path):
                 try:
                     ps = ET.fromstring(zf.read(src))
                 except KeyError:
-                    raise ParameterError(f"component {name} parameter binding", src,
-                                         "names no file inside the package") from None
+                    raise ParameterError(
+                        f"component {name} parameter binding", src, "names no file inside the package"
+                    ) from None
                 params.update(_parameter_set(ps, src, prefix))
             for ps in b.iterfind("ssd:ParameterValues/ssv:ParameterSet", NAMESPACES):
                 params.update(_parameter_set(ps, f"{name} (inline)", prefix))
         _check_parameters(path, name, source, params, variables)
-        kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector",
-                                                                         NAMESPACES)}
+        kinds[name] = {c.get("name"): c.get("kind") for c in comp.iterfind("ssd:Connectors/ssd:Connector", NAMESPACES)}
         instances.append(Instance(name, model, params))
     return instances, kinds
 
@@ -183,8 +193,7 @@ def _connections(sysel, kinds: dict) -> list:
             if el not in kinds:
                 raise ParameterError(f"connection {role}Element", el, "names no component of the system")
             if kinds[el].get(con) is None:
-                raise ParameterError(f"connection {role}Connector", f"{el}.{con}",
-                                     f"is no connector of component {el}")
+                raise ParameterError(f"connection {role}Connector", f"{el}.{con}", f"is no connector of component {el}")
             ends.append(f"{el}.{con}")
         conns.append(tuple(ends))
     return conns

@@ -14,6 +14,7 @@
 
 Recorded: the named Real outputs after every macro step (``"instance.variable"``).
 """
+
 from __future__ import annotations
 
 import math
@@ -30,8 +31,12 @@ from .ssp_read import read_ssp
 __all__ = ["EccoSettings", "LibcosimRun", "run_libcosim", "POWER_BONDS"]
 
 # (body, force input, velocity output) -> contact (force output, velocity input), per node
-POWER_BONDS = (("disc", "f_n", "dw", "f_n", "disc.dw"), ("disc", "f_t", "dv", "f_t", "disc.dv"),
-               ("pin", "f_x", "du_x", "f_x", "pin.du_x"), ("pin", "f_y", "du_y", "f_y", "pin.du_y"))
+POWER_BONDS = (
+    ("disc", "f_n", "dw", "f_n", "disc.dw"),
+    ("disc", "f_t", "dv", "f_t", "disc.dv"),
+    ("pin", "f_x", "du_x", "f_x", "pin.du_x"),
+    ("pin", "f_y", "du_y", "f_y", "pin.du_y"),
+)
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,7 @@ def _refs(ex, index: int) -> dict:
 
 def _fixed(path: str, step: float | None):
     from libcosimpy.CosimExecution import CosimExecution
+
     return CosimExecution.from_ssp_file(path, None if step is None else int(round(step * 1e9)))
 
 
@@ -95,10 +101,20 @@ def _ecco(path: str, ecco: EccoSettings):
     from libcosimpy.CosimSlave import CosimLocalSlave
 
     system = read_ssp(path)
-    alg = CosimAlgorithm.create_ecco_algorithm(EccoParams(
-        safety_factor=ecco.safety_factor, step_size=ecco.step, min_step_size=ecco.min_step,
-        max_step_size=ecco.max_step, min_change_rate=ecco.min_change_rate, max_change_rate=ecco.max_change_rate,
-        abs_tolerance=ecco.abs_tolerance, rel_tolerance=ecco.rel_tolerance, p_gain=ecco.p_gain, i_gain=ecco.i_gain))
+    alg = CosimAlgorithm.create_ecco_algorithm(
+        EccoParams(
+            safety_factor=ecco.safety_factor,
+            step_size=ecco.step,
+            min_step_size=ecco.min_step,
+            max_step_size=ecco.max_step,
+            min_change_rate=ecco.min_change_rate,
+            max_change_rate=ecco.max_change_rate,
+            abs_tolerance=ecco.abs_tolerance,
+            rel_tolerance=ecco.rel_tolerance,
+            p_gain=ecco.p_gain,
+            i_gain=ecco.i_gain,
+        )
+    )
     ex = CosimExecution.from_algorithm(alg)
     tmp = tempfile.mkdtemp(prefix="bsq_ecco_")
     with zipfile.ZipFile(path) as zf:
@@ -111,8 +127,12 @@ def _ecco(path: str, ecco: EccoSettings):
         ex.add_local_slave(slave)
     idx = _indices(ex)
     refs = {name: _refs(ex, i) for name, i in idx.items()}
-    setters = {bool: ex.boolean_initial_value, int: ex.integer_initial_value, float: ex.real_initial_value,
-               str: ex.string_initial_value}
+    setters = {
+        bool: ex.boolean_initial_value,
+        int: ex.integer_initial_value,
+        float: ex.real_initial_value,
+        str: ex.string_initial_value,
+    }
     for inst in system.instances:
         for name, value in inst.parameters.items():
             setters[type(value)](idx[inst.name], refs[inst.name][name], value)
@@ -129,6 +149,7 @@ def _sources(path: str) -> dict:
     from xml.etree import ElementTree as ET
 
     from .ssp_format import NAMESPACES, SSD_FILE
+
     with zipfile.ZipFile(path) as zf:
         root = ET.fromstring(zf.read(SSD_FILE))
     return {c.get("name"): c.get("source") for c in root.iterfind("ssd:System/ssd:Elements/ssd:Component", NAMESPACES)}
@@ -140,8 +161,17 @@ def _bond(alg, idx: dict, refs: dict) -> None:
     for body, f_in, v_out, f_out, v_in in POWER_BONDS:
         for h in nodes:
             r = refs[body]
-            if alg.add_power_bond(idx[body], r[f"{v_out}[{h}]"], r[f"{f_in}[{h}]"], idx["contact"],
-                                  contact[f"{f_out}[{h}]"], contact[f"{v_in}[{h}]"]) != 0:
+            if (
+                alg.add_power_bond(
+                    idx[body],
+                    r[f"{v_out}[{h}]"],
+                    r[f"{f_in}[{h}]"],
+                    idx["contact"],
+                    contact[f"{f_out}[{h}]"],
+                    contact[f"{v_in}[{h}]"],
+                )
+                != 0
+            ):
                 raise NumericalError(f"libcosim refused the power bond {body}.{f_in}[{h}] / {v_out}[{h}]")
 
 
@@ -169,9 +199,16 @@ def _macro_steps(ex, obs, targets: list, record: tuple, max_abs: dict | None, st
     return t, rows, diverged, steps
 
 
-def run_libcosim(path: str | os.PathLike, stop_time: float, record: tuple = ("disc.disc_normal_velocity",),
-                 algorithm: str = "fixed", step: float | None = None, ecco: EccoSettings = EccoSettings(),
-                 max_abs: dict | None = None, log_level: str = "ERROR") -> LibcosimRun:
+def run_libcosim(
+    path: str | os.PathLike,
+    stop_time: float,
+    record: tuple = ("disc.disc_normal_velocity",),
+    algorithm: str = "fixed",
+    step: float | None = None,
+    ecco: EccoSettings = EccoSettings(),
+    max_abs: dict | None = None,
+    log_level: str = "ERROR",
+) -> LibcosimRun:
     """Run the package at ``path`` to ``stop_time`` [s] under libcosim and record the
     outputs ``record`` after every macro step. ``max_abs`` ({"instance.variable": bound})
     stops the run as diverged when a recorded value leaves its bound or is not finite.
@@ -224,5 +261,11 @@ def run_libcosim(path: str | os.PathLike, stop_time: float, record: tuple = ("di
     t, rows, diverged, steps = _macro_steps(ex, obs, targets, record, max_abs, stop_time)
     arr = np.array(rows, float).reshape(len(rows), len(record))
     del keep
-    return LibcosimRun(np.array(t), {k: arr[:, j] for j, k in enumerate(record)}, steps,
-                       time.perf_counter() - w0, time.process_time() - c0, diverged)
+    return LibcosimRun(
+        np.array(t),
+        {k: arr[:, j] for j, k in enumerate(record)},
+        steps,
+        time.perf_counter() - w0,
+        time.process_time() - c0,
+        diverged,
+    )

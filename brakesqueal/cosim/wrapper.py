@@ -20,6 +20,7 @@ time dropped (``SOURCE_DATE_EPOCH`` sets the file times, else 1980-01-01), the e
 :func:`compile_wrapper` compiles the wrapper with the system C compiler (``$CC``, else ``cc``
 or ``gcc``), cached by a hash of source, flags and headers in ``<build_dir>/fmi2_wrapper/``.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -40,13 +41,30 @@ from .._ccompile import cache_dir, compile_shared
 from ..errors import ParameterError
 from . import fmu_boot
 
-__all__ = ["WRAPPER_SOURCE_NAME", "WRAPPER_PARTS", "INNER_SUFFIX", "RECORD_NAME", "ENTRY_PREFIX", "wrapper_source",
-           "fmi2_include_dir", "compile_wrapper", "install_wrapper", "runtime_record", "read_record"]
+__all__ = [
+    "WRAPPER_SOURCE_NAME",
+    "WRAPPER_PARTS",
+    "INNER_SUFFIX",
+    "RECORD_NAME",
+    "ENTRY_PREFIX",
+    "wrapper_source",
+    "fmi2_include_dir",
+    "compile_wrapper",
+    "install_wrapper",
+    "runtime_record",
+    "read_record",
+]
 
 WRAPPER_SOURCE_NAME = "fmi2_wrapper.c"
 # the parts fmi2_wrapper.c #includes, by concern (their text enters the library's hash)
-WRAPPER_PARTS = ("fmi2_wrapper_python.c", "fmi2_wrapper_instances.c", "fmi2_wrapper_registry.c",
-                 "fmi2_wrapper_variables.c", "fmi2_wrapper_states.c", "fmi2_wrapper_stepping.c")
+WRAPPER_PARTS = (
+    "fmi2_wrapper_python.c",
+    "fmi2_wrapper_instances.c",
+    "fmi2_wrapper_registry.c",
+    "fmi2_wrapper_variables.c",
+    "fmi2_wrapper_states.c",
+    "fmi2_wrapper_stepping.c",
+)
 INNER_SUFFIX = "_pythonfmu.so"  # must match INNER_SUFFIX in the C source
 RECORD_NAME = "resources/brakesqueal_fmu.txt"  # RECORD_PATH in the C source
 ENTRY_PREFIX = "_brakesqueal_fmu_"
@@ -55,19 +73,27 @@ _FLAGS = ("-shared", "-fPIC", "-O2", "-std=c11", "-fvisibility=hidden", "-Wall",
 _LIBS = ("-ldl", "-pthread")
 _HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 _TYPES = {"Real": "R", "Integer": "I", "Enumeration": "I", "Boolean": "B", "String": "S"}
-_CAUSALITY = {"parameter": "p", "calculatedParameter": "c", "input": "i", "output": "o", "local": "l",
-              "independent": "n"}
+_CAUSALITY = {
+    "parameter": "p",
+    "calculatedParameter": "c",
+    "input": "i",
+    "output": "o",
+    "local": "l",
+    "independent": "n",
+}
 _VARIABILITY = {"constant": "c", "fixed": "f", "tunable": "t", "discrete": "d", "continuous": "C"}
 
 
 def wrapper_source() -> Path:
     """``fmi2_wrapper.c`` of the slave folder (checkout or installed package)."""
     from .build import slaves_dir
+
     return slaves_dir() / WRAPPER_SOURCE_NAME
 
 
 def _default_build_dir() -> Path:
     from .build import checkout_root
+
     root = checkout_root()
     return root / "build" if root is not None else cache_dir()
 
@@ -103,13 +129,20 @@ def compile_wrapper(build_dir: str | os.PathLike | None = None) -> Path:
         The shared library.
     """
     include = fmi2_include_dir()
-    extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS) \
-        if include is not None else b""
+    extra = b"".join(name.encode() + (include / name).read_bytes() for name in _HEADERS) if include is not None else b""
     src = wrapper_source()
     extra += b"".join(name.encode() + (src.parent / name).read_bytes() for name in WRAPPER_PARTS)
     out_dir = Path(build_dir if build_dir is not None else _default_build_dir()) / "fmi2_wrapper"
-    return compile_shared(src, out_dir, "fmi2_wrapper", list(_FLAGS), list(_LIBS),
-                          "building the FMI 2.0 wrapper of the FMUs", extra, include)
+    return compile_shared(
+        src,
+        out_dir,
+        "fmi2_wrapper",
+        list(_FLAGS),
+        list(_LIBS),
+        "building the FMI 2.0 wrapper of the FMUs",
+        extra,
+        include,
+    )
 
 
 def runtime_record() -> list[str]:
@@ -144,12 +177,16 @@ def _variable_lines(md: bytes) -> list[str]:
     for sv in ET.fromstring(md).iter("ScalarVariable"):
         child = next(c for c in sv if c.tag in _TYPES)
         causality, variability = sv.get("causality", "local"), sv.get("variability", "continuous")
-        lines.append(f"var {sv.get('valueReference')} {_TYPES[child.tag]} {_CAUSALITY[causality]} "
-                     f"{_VARIABILITY[variability]} {_settable(causality, variability, sv.get('initial'))} "
-                     f"{sv.get('name')}")
+        lines.append(
+            f"var {sv.get('valueReference')} {_TYPES[child.tag]} {_CAUSALITY[causality]} "
+            f"{_VARIABILITY[variability]} {_settable(causality, variability, sv.get('initial'))} "
+            f"{sv.get('name')}"
+        )
         if child.tag == "Real" and causality == "input":
-            lines.append(f"range {sv.get('valueReference')} {child.get('min', '-inf')} {child.get('max', 'inf')} "
-                         f"{child.get('unit', '1')}")
+            lines.append(
+                f"range {sv.get('valueReference')} {child.get('min', '-inf')} {child.get('max', 'inf')} "
+                f"{child.get('unit', '1')}"
+            )
     return lines
 
 
@@ -182,18 +219,22 @@ def read_record(fmu_path: str | os.PathLike) -> dict:
 
 def _code(files: dict[str, bytes], module: str) -> dict[str, str]:
     """sha256 of each bundled code module, as fmu_boot.module_digest computes it."""
+
     def tree(name, top_only):
         prefix = f"resources/{name}/"
         for path, data in files.items():
-            rel = path[len(prefix):]
+            rel = path[len(prefix) :]
             if not path.startswith(prefix) or (top_only and ("/" in rel or not rel.endswith(".py"))):
                 continue
             parts = rel.split("/")
             if any(fmu_boot._skipped(p, True) for p in parts[:-1]) or fmu_boot._skipped(parts[-1], False):
                 continue
             yield f"{name}/{rel}", data
-    code = {"pythonfmu": fmu_boot.code_digest(tree("pythonfmu", True)),
-            "brakesqueal": fmu_boot.code_digest(tree("brakesqueal", False))}
+
+    code = {
+        "pythonfmu": fmu_boot.code_digest(tree("pythonfmu", True)),
+        "brakesqueal": fmu_boot.code_digest(tree("brakesqueal", False)),
+    }
     for name in ("_fmi2", module):
         code[name] = fmu_boot.code_digest([(f"{name}.py", files[f"resources/{name}.py"])])
     return code
@@ -223,17 +264,23 @@ def _prepare(files: dict[str, bytes], ident: str) -> None:
     code = _code(files, module)
     build = hashlib.sha256(json.dumps([ident, code], sort_keys=True).encode()).hexdigest()
     entry = f"{ENTRY_PREFIX}{ident}_{build[:12]}"
-    files[f"resources/{entry}.py"] = _entry_source({"model": ident, "module": module,
-                                                   "class": found.group(1).decode(), "code": code})
+    files[f"resources/{entry}.py"] = _entry_source(
+        {"model": ident, "module": module, "class": found.group(1).decode(), "code": code}
+    )
     files["resources/slavemodule.txt"] = entry.encode()
     md = re.sub(rb'\s+generationDateAndTime="[^"]*"', b"", files["modelDescription.xml"], count=1)
     blank = re.sub(rb'\bguid="[^"]*"', b'guid=""', md, count=1)
-    guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"brakesqueal:{ident}:{build}:"
-                                              f"{hashlib.sha256(blank).hexdigest()}"))
+    guid = str(uuid.uuid5(uuid.NAMESPACE_URL, f"brakesqueal:{ident}:{build}:{hashlib.sha256(blank).hexdigest()}"))
     files["modelDescription.xml"] = blank.replace(b'guid=""', f'guid="{guid}"'.encode(), 1)
-    record = ["# brakesqueal FMU record: read by the FMI wrapper (python_slaves/fmi2_wrapper.c)",
-              f"model_identifier {ident}", f"guid {guid}", f"build_sha256 {build}", f"slave_module {module}",
-              *runtime_record(), *_variable_lines(files["modelDescription.xml"])]
+    record = [
+        "# brakesqueal FMU record: read by the FMI wrapper (python_slaves/fmi2_wrapper.c)",
+        f"model_identifier {ident}",
+        f"guid {guid}",
+        f"build_sha256 {build}",
+        f"slave_module {module}",
+        *runtime_record(),
+        *_variable_lines(files["modelDescription.xml"]),
+    ]
     files[RECORD_NAME] = ("\n".join(record) + "\n").encode()
 
 
@@ -255,8 +302,9 @@ def _write_zip(path: Path, files: dict[str, bytes]) -> None:
             zout.writestr(info, files[name])
 
 
-def install_wrapper(fmu_path: str | os.PathLike, model_identifier: str,
-                    wrapper: str | os.PathLike | None = None) -> Path:
+def install_wrapper(
+    fmu_path: str | os.PathLike, model_identifier: str, wrapper: str | os.PathLike | None = None
+) -> Path:
     """Make the wrapper the FMU's ``binaries/linux64/<id>.so`` (the pythonfmu binary kept as
     ``<id>_pythonfmu.so``; if the FMU already has the wrapper, only the wrapper is replaced),
     add the record and the entry module, and rewrite the archive reproducibly (atomically: a

@@ -12,6 +12,7 @@ spread as ``kernel_spread``; with ``--write`` also the tolerance derived from it
 A regression value is what the code produced before, not a truth: change one only with a
 commit message that says why the number moved.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,6 +32,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def _system(name="fig5_5_tuned"):
     from brakesqueal.scenario import load_scenario
+
     return load_scenario(ROOT / "scenarios" / f"{name}.toml").build_system()
 
 
@@ -40,6 +42,7 @@ def _mu1(s):
 
 def _cea_unstable(rotation):
     from brakesqueal.analysis.cea import cea
+
     s = _system()
     return [m for m in cea(s, rotation=rotation) if not m.stable]
 
@@ -60,6 +63,7 @@ def fig55_mu(key):
 
 def identify_disc_20c(key):
     from brakesqueal.analysis import identify as idf
+
     s = _system()
     problem = idf.ContactEigenproblem(s)
     moved = problem.with_modal_frequencies({"(2,0)c": 1300.0, "(3,0)c": 2650.0})
@@ -71,6 +75,7 @@ def energy_sign_change(key):
     from brakesqueal.analysis.energy_tracking import work_sign_change
 
     from test_energy import damped_case_track
+
     return work_sign_change(damped_case_track(_system())[1])[0].mu
 
 
@@ -79,9 +84,14 @@ def study_onset(key):
 
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.study.run import run_study
+
     with tempfile.TemporaryDirectory() as tmp:
-        s = run_study(load_scenario(ROOT / "scenarios" / "fig4_14_damping.toml"), Path(tmp) / "o",
-                      system=_system("fig4_10_mu_sweep"), plots=False)
+        s = run_study(
+            load_scenario(ROOT / "scenarios" / "fig4_14_damping.toml"),
+            Path(tmp) / "o",
+            system=_system("fig4_10_mu_sweep"),
+            plots=False,
+        )
     return s["results"][0]["onsets_without_lock_in"][0]["value"]
 
 
@@ -90,9 +100,14 @@ def study_lock_in(key):
 
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.study.run import run_study
+
     with tempfile.TemporaryDirectory() as tmp:
-        s = run_study(load_scenario(ROOT / "scenarios" / "fig4_10_mu_sweep.toml"), Path(tmp) / "o",
-                      system=_system("fig4_10_mu_sweep"), plots=False)
+        s = run_study(
+            load_scenario(ROOT / "scenarios" / "fig4_10_mu_sweep.toml"),
+            Path(tmp) / "o",
+            system=_system("fig4_10_mu_sweep"),
+            plots=False,
+        )
     return s["results"][0]["lock_ins"][0]["value"]
 
 
@@ -100,15 +115,27 @@ def energy_command(key):
     import tempfile
 
     from brakesqueal.cli import main
+
     with tempfile.TemporaryDirectory() as tmp:
-        main(["energy", str(ROOT / "scenarios" / "fig4_14_damping.toml"), "--frequency", "2734", "--mu",
-              "0:0.3:31", "--out", str(Path(tmp) / "e")])
+        main(
+            [
+                "energy",
+                str(ROOT / "scenarios" / "fig4_14_damping.toml"),
+                "--frequency",
+                "2734",
+                "--mu",
+                "0:0.3:31",
+                "--out",
+                str(Path(tmp) / "e"),
+            ]
+        )
         rep = json.loads((Path(tmp) / "e" / "energy.json").read_text())
     return [c["mu"] for c in rep["work_sign_changes"] if c["direction"] > 0][0]
 
 
 def mistuning_range(key):
     from test_mistuning import ANGLES, squeal
+
     f = squeal(_system(), [0.040], ANGLES)[:, 0]
     return float(f.max() - f.min())
 
@@ -118,9 +145,9 @@ def default_run(key):
 
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.run.runner import run_scenario
+
     with tempfile.TemporaryDirectory() as tmp:
-        summary = run_scenario(load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml"), Path(tmp) / "o",
-                               progress=False)
+        summary = run_scenario(load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml"), Path(tmp) / "o", progress=False)
     return summary[key.rsplit(".", 1)[1]]
 
 
@@ -130,6 +157,7 @@ def speed_study_contact_loss(key):
 
     from brakesqueal.scenario import load_scenario
     from brakesqueal.studies.run.speed_study import SpeedStudySpec, run_speed_study
+
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     sc = replace(sc, simulation=replace(sc.simulation, stop_time=0.08, sample_rate=50e3))
     with tempfile.TemporaryDirectory() as tmp:
@@ -147,6 +175,7 @@ def limit_cycle_hb(key):
         from brakesqueal.analysis.continuation import ContinuationOptions
         from brakesqueal.analysis.limit_cycle import LimitCycleOptions, limit_cycle
         from brakesqueal.analysis.limit_cycle_branch import continue_limit_cycle
+
         s = _system()
         lc = limit_cycle(s)
         opts = LimitCycleOptions(continuation=ContinuationOptions(step=0.05, max_step=2.0, max_points=20))
@@ -159,6 +188,7 @@ def disc_brake_generic(key):
     """The least stable mode of the generic disc brake (tests/test_disc_brake.py)."""
     from brakesqueal.analysis.disc_brake import brake_cea
     from brakesqueal.scenario.disc_brake import load_disc_brake_scenario
+
     top = brake_cea(load_disc_brake_scenario(ROOT / "scenarios" / "disc_brake_generic.toml").build())
     top = top["unstable_modes"][0]
     return {"frequency_hz": top["frequency_hz"], "growth_rate_per_s": top["real_part_per_s"]}[key.rsplit(".", 1)[1]]
@@ -194,10 +224,15 @@ def _provenance() -> dict:
     import scipy
 
     from brakesqueal import __version__
-    commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
-    return {"commit": commit, "versions": f"brakesqueal {__version__}, numpy {numpy.__version__}, "
-            f"scipy {scipy.__version__}", "date": date.today().isoformat()}
+
+    commit = subprocess.run(
+        ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+    return {
+        "commit": commit,
+        "versions": f"brakesqueal {__version__}, numpy {numpy.__version__}, scipy {scipy.__version__}",
+        "date": date.today().isoformat(),
+    }
 
 
 # OpenBLAS kernels this kind of machine runs (x86-64 with AVX-512): each computes the same
@@ -212,6 +247,7 @@ def _compute(keys, funcs) -> dict:
 def _under_kernels(keys, slow: bool, kernels) -> dict:
     """Each value computed in a fresh process per ``OPENBLAS_CORETYPE`` -> {kernel: {key: value}}."""
     import os
+
     out = {}
     for kernel in kernels:
         env = {**os.environ, "OPENBLAS_CORETYPE": kernel}
@@ -245,14 +281,15 @@ def _spread_report(data, per_kernel, write: bool) -> None:
         entry = data["values"][key]
         rtol = tolerance_from_spread(spread)
         print(f"{key:50s} spread {spread:.1e} -> rtol {rtol:.0e} (stored {entry.get('rtol', 0.0):.0e})")
-        entry["kernel_spread"] = {"relative": spread, "kernels": list(per_kernel),
-                                  "date": date.today().isoformat()}
+        entry["kernel_spread"] = {"relative": spread, "kernels": list(per_kernel), "date": date.today().isoformat()}
         if write:
             entry.pop("atol", None)
             entry["rtol"] = rtol
-            entry["tolerance"] = (f"{SPREAD_FACTOR:g} x the relative spread {spread:.1e} measured across OpenBLAS "
-                                  f"kernels {', '.join(per_kernel)} (regenerate.py --kernels), at least "
-                                  f"{RTOL_FLOOR:g}; conditioning: {entry['conditioning']}")
+            entry["tolerance"] = (
+                f"{SPREAD_FACTOR:g} x the relative spread {spread:.1e} measured across OpenBLAS "
+                f"kernels {', '.join(per_kernel)} (regenerate.py --kernels), at least "
+                f"{RTOL_FLOOR:g}; conditioning: {entry['conditioning']}"
+            )
 
 
 def main(argv=None) -> int:
@@ -260,8 +297,11 @@ def main(argv=None) -> int:
     ap.add_argument("keys", nargs="*")
     ap.add_argument("--write", action="store_true")
     ap.add_argument("--slow", action="store_true")
-    ap.add_argument("--kernels", action="store_true",
-                    help=f"compute each value under every OPENBLAS_CORETYPE of {KERNELS} and report the spread")
+    ap.add_argument(
+        "--kernels",
+        action="store_true",
+        help=f"compute each value under every OPENBLAS_CORETYPE of {KERNELS} and report the spread",
+    )
     ap.add_argument("--values-json", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     data = json.loads(PATH.read_text())

@@ -12,6 +12,7 @@ Outputs (written to a temporary folder and moved into place when complete):
                      leaving it at the Hopf point (one harmonic)
   bifurcation.png    both branches, stable solid, unstable dashed
 """
+
 from __future__ import annotations
 
 import csv
@@ -72,10 +73,16 @@ def time_integration_cycle(system: PinOnDisc, scenario: Scenario, stop_time: flo
     n0 = int(0.8 * t.size)
     f, V = fit_periodic(t[n0:], v[n0:], dominant_frequency(t[n0:], v[n0:]))
     period = t >= t[-1] - 1.0 / f  # the last period's samples
-    return {"frequency_hz": f, "fundamental_amplitude": 2 * float(abs(V[1])),
-            "envelope_amplitude": squeal_metrics(t, v).limit_cycle_amplitude, "harmonics": V,
-            "period_t": t[period] - t[period][0], "period_v": v[period], "wall_time_s": wall,
-            "stop_time_s": float(opts.stop_time)}
+    return {
+        "frequency_hz": f,
+        "fundamental_amplitude": 2 * float(abs(V[1])),
+        "envelope_amplitude": squeal_metrics(t, v).limit_cycle_amplitude,
+        "harmonics": V,
+        "period_t": t[period] - t[period][0],
+        "period_v": v[period],
+        "wall_time_s": wall,
+        "stop_time_s": float(opts.stop_time),
+    }
 
 
 def lc_summary(lc: LimitCycle) -> dict:
@@ -92,15 +99,25 @@ def lc_summary(lc: LimitCycle) -> dict:
         The entries of ``summary.json`` under the run summary's names (module notes).
     """
     sol = lc.solution
-    return {"squeal_frequency_hz": lc.frequency_hz, "limit_cycle_amplitude": lc.amplitude,
-            "peak_velocity_m_per_s": lc.peak_velocity, "harmonics_used": sol.layout.harmonics,
-            "samples_per_period": sol.layout.samples, "residual": sol.residual,
-            "convergence": [dict(zip(("harmonics", "samples", "frequency_hz", "amplitude", "residual", "wall_s"), r))
-                            for r in lc.convergence],
-            "stable": lc.stable, "largest_floquet_multiplier": float(np.abs(lc.multipliers[0])),
-            "trivial_multiplier_error": lc.trivial_multiplier_error,
-            "hopf_friction_scale": lc.hopf.parameter, "hopf_frequency_hz": lc.hopf.omega / 2 / np.pi,
-            "unstable_modes_of_static_state": lc.unstable_modes, "hb_wall_time_s": lc.wall_time_s}
+    return {
+        "squeal_frequency_hz": lc.frequency_hz,
+        "limit_cycle_amplitude": lc.amplitude,
+        "peak_velocity_m_per_s": lc.peak_velocity,
+        "harmonics_used": sol.layout.harmonics,
+        "samples_per_period": sol.layout.samples,
+        "residual": sol.residual,
+        "convergence": [
+            dict(zip(("harmonics", "samples", "frequency_hz", "amplitude", "residual", "wall_s"), r))
+            for r in lc.convergence
+        ],
+        "stable": lc.stable,
+        "largest_floquet_multiplier": float(np.abs(lc.multipliers[0])),
+        "trivial_multiplier_error": lc.trivial_multiplier_error,
+        "hopf_friction_scale": lc.hopf.parameter,
+        "hopf_frequency_hz": lc.hopf.omega / 2 / np.pi,
+        "unstable_modes_of_static_state": lc.unstable_modes,
+        "hb_wall_time_s": lc.wall_time_s,
+    }
 
 
 def _phase_aligned(lc_v: np.ndarray, ti_t: np.ndarray, ti_v: np.ndarray, f: float):
@@ -115,9 +132,14 @@ def _phase_aligned(lc_v: np.ndarray, ti_t: np.ndarray, ti_v: np.ndarray, f: floa
     return np.real(np.exp(2j * np.pi * f * np.outer(ti_t, k)) @ (Vs * np.where(k == 0, 1.0, 2.0)))
 
 
-def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | None = None,
-                    bounds: tuple[float, float] | None = None, compare: bool = True,
-                    options: LimitCycleOptions = LimitCycleOptions()) -> dict:
+def run_limit_cycle(
+    scenario: Scenario,
+    out_dir: str | Path,
+    parameter: str | None = None,
+    bounds: tuple[float, float] | None = None,
+    compare: bool = True,
+    options: LimitCycleOptions = LimitCycleOptions(),
+) -> dict:
     """Compute, compare and write the limit cycle of ``scenario`` (module notes).
 
     Parameters
@@ -146,6 +168,7 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
         For an unknown parameter or a bad range, before any work.
     """
     from ...reports.limit_cycle_plots import plot_bifurcation, plot_orbit
+
     if parameter is not None:
         check_choice("parameter", parameter, tuple(PARAMETERS))
         if bounds is None or len(bounds) != 2 or not bounds[0] < bounds[1]:
@@ -154,8 +177,11 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
     system = scenario.build_system()
     lc = limit_cycle(system, options)
     cc = CondensedContact(system)
-    summary = {"scenario": scenario.name, "method": "harmonic balance (AFT), condensed to the contact coordinates",
-               **lc_summary(lc)}
+    summary = {
+        "scenario": scenario.name,
+        "method": "harmonic balance (AFT), condensed to the contact coordinates",
+        **lc_summary(lc),
+    }
     ti = time_integration_cycle(system, scenario) if compare else None
     if ti is not None:
         summary["time_integration"] = _comparison(lc, ti)
@@ -167,30 +193,40 @@ def run_limit_cycle(scenario: Scenario, out_dir: str | Path, parameter: str | No
         hb_t = np.arange(v.size) / v.size / lc.frequency_hz
         ti_curve = None
         if ti is not None:
-            ti_curve = (ti["period_t"], ti["period_v"], _phase_aligned(v, ti["period_t"], ti["period_v"],
-                                                                       lc.frequency_hz))
+            ti_curve = (
+                ti["period_t"],
+                ti["period_v"],
+                _phase_aligned(v, ti["period_t"], ti["period_v"], lc.frequency_hz),
+            )
         plot_orbit(tmp / "orbit.png", hb_t, v, ti_curve, summary, scenario.name)
         if branch is not None:
             _write_branch(tmp, branch, "branch")
             if from_hopf is not None:
                 _write_branch(tmp, from_hopf, "branch_from_hopf")
-            plot_bifurcation(tmp / "bifurcation.png", [b for b in (branch, from_hopf) if b is not None],
-                             PARAMETERS[branch.parameter], scenario.name)
+            plot_bifurcation(
+                tmp / "bifurcation.png",
+                [b for b in (branch, from_hopf) if b is not None],
+                PARAMETERS[branch.parameter],
+                scenario.name,
+            )
     return summary
 
 
 def _comparison(lc: LimitCycle, ti: dict) -> dict:
     """The summary's ``time_integration`` entry: the reference and the HB cycle's errors."""
-    return {"frequency_hz": ti["frequency_hz"], "fundamental_amplitude": ti["fundamental_amplitude"],
-            "envelope_amplitude": ti["envelope_amplitude"], "stop_time_s": ti["stop_time_s"],
-            "wall_time_s": ti["wall_time_s"],
-            "frequency_error_pct": 100 * (lc.frequency_hz / ti["frequency_hz"] - 1),
-            "amplitude_error_pct": 100 * (lc.amplitude / ti["fundamental_amplitude"] - 1),
-            "amplitude_vs_envelope_pct": 100 * (lc.amplitude / ti["envelope_amplitude"] - 1)}
+    return {
+        "frequency_hz": ti["frequency_hz"],
+        "fundamental_amplitude": ti["fundamental_amplitude"],
+        "envelope_amplitude": ti["envelope_amplitude"],
+        "stop_time_s": ti["stop_time_s"],
+        "wall_time_s": ti["wall_time_s"],
+        "frequency_error_pct": 100 * (lc.frequency_hz / ti["frequency_hz"] - 1),
+        "amplitude_error_pct": 100 * (lc.amplitude / ti["fundamental_amplitude"] - 1),
+        "amplitude_vs_envelope_pct": 100 * (lc.amplitude / ti["envelope_amplitude"] - 1),
+    }
 
 
-def _branches(system: PinOnDisc, lc: LimitCycle, parameter: str, bounds, options: LimitCycleOptions,
-              summary: dict):
+def _branches(system: PinOnDisc, lc: LimitCycle, parameter: str, bounds, options: LimitCycleOptions, summary: dict):
     """(branch through the cycle, branch from the Hopf point or None); their summaries entered."""
     # the branch at the level of BRANCH_HARMONICS (or the nearest below): the first level's
     # orbit is too coarse for the Floquet multipliers in the sticking phase (docs)
@@ -208,19 +244,37 @@ def _branches(system: PinOnDisc, lc: LimitCycle, parameter: str, bounds, options
 
 
 def _branch_summary(br: Branch) -> dict:
-    return {"parameter": br.parameter, "points": len(br.points), "harmonics": br.harmonics, "folds": list(br.folds),
-            "branch_points": list(br.branch_points), "stability_changes": list(br.stability_changes),
-            "hopf": br.hopf, "hopf_frequency_hz": br.hopf_frequency_hz, "notes": list(br.notes),
-            "wall_time_s": br.wall_time_s}
+    return {
+        "parameter": br.parameter,
+        "points": len(br.points),
+        "harmonics": br.harmonics,
+        "folds": list(br.folds),
+        "branch_points": list(br.branch_points),
+        "stability_changes": list(br.stability_changes),
+        "hopf": br.hopf,
+        "hopf_frequency_hz": br.hopf_frequency_hz,
+        "notes": list(br.notes),
+        "wall_time_s": br.wall_time_s,
+    }
 
 
 def _write_branch(folder: Path, br: Branch, stem: str) -> None:
     rows = [p.as_dict() for p in br.points]
-    (folder / f"{stem}.json").write_text(json.dumps({**_branch_summary(br), "branch": rows}, indent=2,
-                                                    default=json_default))
+    (folder / f"{stem}.json").write_text(
+        json.dumps({**_branch_summary(br), "branch": rows}, indent=2, default=json_default)
+    )
     with open(folder / f"{stem}.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([f"{br.parameter} [{PARAMETERS[br.parameter]}]", "frequency_hz [Hz]", "amplitude [m/s]",
-                    "stable", "max_multiplier [-]", "flag", "residual [-]"])
+        w.writerow(
+            [
+                f"{br.parameter} [{PARAMETERS[br.parameter]}]",
+                "frequency_hz [Hz]",
+                "amplitude [m/s]",
+                "stable",
+                "max_multiplier [-]",
+                "flag",
+                "residual [-]",
+            ]
+        )
         for p in br.points:
             w.writerow([p.parameter, p.frequency_hz, p.amplitude, p.stable, p.max_multiplier, p.flag, p.residual])

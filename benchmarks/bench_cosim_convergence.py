@@ -147,22 +147,9 @@ def main(argv=None) -> int:
     sc = load_scenario(ROOT / "scenarios" / "fig5_5_tuned.toml")
     sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, initial_state="sliding",
                                                                 stop_time=args.stop_time))
-    system = sc.build_system()
     OUT.mkdir(parents=True, exist_ok=True)
     record = {"scenario": "fig5_5_tuned, initial_state = sliding", "stop_time_s": args.stop_time, "runs": []}
-    t0 = time.perf_counter()
-    ref = simulate(system, sc.simulation_options(progress=False), system.sliding_initial_state())
-    ref_wall = time.perf_counter() - t0
-    rm = _metrics(ref.t, ref.channels["disc_normal_velocity"])
-    lam, _ = system.eigenvalues(float(system.contact.friction.mu(np.array(1.0))), speed=system.drive.speed(0.0))
-    cea = lam[np.argmax(lam.real)]
-    record["reference"] = {**rm, "wall_time_s": ref_wall, "rhs_calls": ref.nfev,
-                           "cea_growth_per_s": float(cea.real), "cea_frequency_hz": float(abs(cea.imag) / 2 / np.pi),
-                           "growth_vs_cea_pct": _pct(rm["growth_per_s"], float(cea.real))}
-    def fmt(x, spec):  # a short run has no growth rate or limit cycle
-        return "n/a" if x is None else format(x, spec)
-    print(f"monolithic: {fmt(rm['frequency_hz'], '.2f')} Hz, growth {fmt(rm['growth_per_s'], '.2f')} 1/s "
-          f"(CEA {cea.real:.2f}), amplitude {fmt(rm['amplitude'], '.5f')} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
+    record["reference"] = _reference(sc)
     grid = _grid(args, record, path)
     packages = {}
     for method, steps in grid.items():
@@ -175,19 +162,43 @@ def main(argv=None) -> int:
                 print(f"{method:13s} H = {h * 1e6:5.1f} us: skipped ({row['skipped']})")
                 continue
             row, t, v = _one_run(sc, method, h, args.stop_time, packages)
-            if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
-                m = _metrics(t, v)
-                row.update(m)
-                row["frequency_pct"] = _pct(m["frequency_hz"], rm["frequency_hz"])
-                row["growth_pct"] = _pct(m["growth_per_s"], float(cea.real))
-                row["amplitude_pct"] = _pct(m["amplitude"], rm["amplitude"])
-                row["accurate"] = all(row[k] is not None and abs(row[k]) <= v for k, v in GOAL.items())
-            else:
-                row["accurate"] = False
+            _judge(row, t, v, record["reference"])
             record["runs"].append(row)
             path.write_text(json.dumps(record, indent=2))
             print(_line(row), flush=True)
     return _summarise(record, path)
+
+
+def _reference(sc) -> dict:
+    """The monolithic run of ``sc`` and the CEA eigenvalue: their metrics, wall time, RHS calls."""
+    system = sc.build_system()
+    t0 = time.perf_counter()
+    ref = simulate(system, sc.simulation_options(progress=False), system.sliding_initial_state())
+    ref_wall = time.perf_counter() - t0
+    rm = _metrics(ref.t, ref.channels["disc_normal_velocity"])
+    lam, _ = system.eigenvalues(float(system.contact.friction.mu(np.array(1.0))), speed=system.drive.speed(0.0))
+    cea = lam[np.argmax(lam.real)]
+
+    def fmt(x, spec):  # a short run has no growth rate or limit cycle
+        return "n/a" if x is None else format(x, spec)
+    print(f"monolithic: {fmt(rm['frequency_hz'], '.2f')} Hz, growth {fmt(rm['growth_per_s'], '.2f')} 1/s "
+          f"(CEA {cea.real:.2f}), amplitude {fmt(rm['amplitude'], '.5f')} m/s, {ref_wall:.1f} s, {ref.nfev} RHS calls")
+    return {**rm, "wall_time_s": ref_wall, "rhs_calls": ref.nfev, "cea_growth_per_s": float(cea.real),
+            "cea_frequency_hz": float(abs(cea.imag) / 2 / np.pi),
+            "growth_vs_cea_pct": _pct(rm["growth_per_s"], float(cea.real))}
+
+
+def _judge(row: dict, t, v, ref: dict) -> None:
+    """Add the run's metrics, their errors in % and ``accurate`` (all three within GOAL) to ``row``."""
+    if not row["diverged"] and t.size > 1000:  # 0.1 s at 50 us: 2001 samples
+        m = _metrics(t, v)
+        row.update(m)
+        row["frequency_pct"] = _pct(m["frequency_hz"], ref["frequency_hz"])
+        row["growth_pct"] = _pct(m["growth_per_s"], ref["cea_growth_per_s"])
+        row["amplitude_pct"] = _pct(m["amplitude"], ref["amplitude"])
+        row["accurate"] = all(row[k] is not None and abs(row[k]) <= v for k, v in GOAL.items())
+    else:
+        row["accurate"] = False
 
 
 def _libcosim_run(package: Path, method: str, h: float, stop: float):

@@ -54,6 +54,7 @@ MODULES = (
         "modelica_export", "qep_files", "qep_study", "run_status", "run_summary", "runner", "scripting",
         "speed_study", "study", "study_spec", "study_summary", "sweep", "sweep_eval", "sweep_keys", "sweep_results",
         "sweep_spec", "sweep_store")),
+    "cosim/linearize.py", "cosim/master.py", "cosim/system.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

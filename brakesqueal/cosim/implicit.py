@@ -103,10 +103,12 @@ class ImplicitCoupling:
         # give 85, 42, 36 FMU calls a step)
         self.newton_iterations = 8
         self.fallback = False  # first-order hold: the zero-order hold for a step it cannot solve
-        self.stick_start = True  # Newton from the sticking forces where the predictor's start fails
-        self.stick_starts = 0
+        # Newton's starts in this order, the first within ``accept`` taken (:meth:`_start`)
+        self.starts = ("linear", "predictor", "sticking", "reverse")
+        self.reverse_slip = 0.1  # relative velocity of the "reverse" start, in units of -Omega r
+        self.start_counts = dict.fromkeys(self.starts, 0)  # Newton runs per start
+        self._lin = None  # (y, g, J) at the last accepted step's end
         self._last_mu = None
-        self._stuck = False  # the last step's solution was the sticking one
         self.refreshes = 0  # compliances taken (one fmi2GetDirectionalDerivative per force input each)
         self._S: dict = {}
         self._speed_S: dict = {}
@@ -147,24 +149,24 @@ class ImplicitCoupling:
         return g, J, out[nf + 2 * nc:]
 
     def _residual(self, c_y, M_y, speed, sample):
-        """R(f1) = f1 - g(c_y + M_y f1) with its Jacobian I - J M_y, g and the channels."""
+        """R(f1) = f1 - g(c_y + M_y f1) with its Jacobian I - J M_y, g, the channels and J."""
         identity = np.eye(M_y.shape[1])
 
         def fun(f1):
             g, J, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
-            return f1 - g, identity - J @ M_y, g, ch
+            return f1 - g, identity - J @ M_y, g, ch, J
         return fun
 
     def _newton(self, fun, f1, at, scale, sample):
         """Newton with backtracking on |R|_2 from f1 (``at``: fun(f1) if evaluated already; at
-        most ``newton_iterations``); returns (f1, g(f1), channels, relative residual)."""
-        R, M, g, ch = fun(f1) if at is None else at
-        norm = float(np.linalg.norm(R))
+        most ``newton_iterations``); returns (f1, g(f1), channels, relative residual, J(f1))."""
+        at = fun(f1) if at is None else at
+        norm = float(np.linalg.norm(at[0]))
         last_at_f1 = True
         for _ in range(self.newton_iterations):
-            if float(np.max(np.abs(R))) / scale <= self.tolerance:
+            if float(np.max(np.abs(at[0]))) / scale <= self.tolerance:
                 break
-            d = np.linalg.solve(M, R)
+            d = np.linalg.solve(at[1], at[0])
             lam = 1.0
             while True:
                 trial = fun(f1 - lam * d)
@@ -175,11 +177,12 @@ class ImplicitCoupling:
             if n_t >= norm:
                 last_at_f1 = False
                 break
-            f1, (R, M, g, ch), norm = f1 - lam * d, trial, n_t
+            f1, at, norm = f1 - lam * d, trial, n_t
             last_at_f1 = True
         if sample and not last_at_f1:  # the channels of the accepted forces
-            R, _, g, ch = fun(f1)
-        return f1, g, ch, float(np.max(np.abs(R))) / scale
+            at = fun(f1)
+        R, _, g, ch, J = at
+        return f1, g, ch, float(np.max(np.abs(R))) / scale, J
 
     def _affine(self, S: dict, kind: str, z_p: list, a: np.ndarray, b: np.ndarray, f0: np.ndarray, n: int):
         """[(c, M)] per body with z(f1) = c + M f1[body] for the corrector ``kind`` (foh: from
@@ -197,47 +200,66 @@ class ImplicitCoupling:
         return out
 
     def _interface(self, S, kind, z_p, a, b, f0, speed_end, scale, sample):
-        """Solve the interface for corrector ``kind``: (f1, g, channels, residual). Newton from
-        the predictor's forces b and from the sticking forces (:meth:`_sticking`), the latter
-        first when the last step's solution was the sticking one; the first start within
-        ``accept`` is taken, else the better one."""
+        """Solve the interface for corrector ``kind``: (f1, g, channels, residual, J). Newton
+        from the starts :attr:`starts` in turn (:meth:`_start`); the first within ``accept``
+        is taken, else the best."""
         disc, pin = self.bodies
         (cd, Md), (cp, Mp) = self._affine(S, kind, z_p, a, b, f0, self.ny)
         M_y = np.zeros((2 * self.ny, self.nf))
         M_y[:self.ny, disc.forces], M_y[self.ny:, pin.forces] = Md, Mp
         c_y = np.concatenate([cd, cp])
         fun = self._residual(c_y, M_y, speed_end, sample)
-        at_b = fun(b)
-        mu_b = self._last_mu
-        starts = ("predictor", "sticking") if self.stick_start else ("predictor",)
-        if self._stuck and self.stick_start:
-            starts = starts[::-1]
+        at_b = [None]
+
+        def predictor():  # fun(b) and the friction coefficients there, evaluated once
+            if at_b[0] is None:
+                at_b[0] = (fun(b), self._last_mu)
+            return at_b[0]
         best = None
-        for start in starts:
-            if start == "predictor":
-                out = self._newton(fun, b, at_b, scale, sample)
-            else:
-                self.stick_starts += 1
-                out = self._newton(fun, self._sticking(at_b[2], mu_b, c_y, M_y, speed_end), None, scale, sample)
+        for start in self.starts:
+            f, at = self._start(start, b, c_y, M_y, speed_end, predictor)
+            if f is None:
+                continue
+            self.start_counts[start] += 1
+            out = self._newton(fun, f, at, scale, sample)
             if best is None or out[3] < best[3]:
                 best = out
             if out[3] <= self.accept:
-                self._stuck = start == "sticking"
                 break
         return best
 
-    def _sticking(self, g, mu, c_y, M_y, speed):
+    def _start(self, start, b, c_y, M_y, speed, predictor):
+        """(forces, fun(forces) or None) of one Newton start; (None, None) if it has none:
+
+        * ``linear``: the interface linearized at the last step's end (y0, g0 = g(y0), its
+          tangent J0; no FMU call): f = g0 + J0 (c_y + M_y f - y0);
+        * ``predictor``: the predictor's forces b (evaluated);
+        * ``sticking`` / ``reverse``: the normal forces of g(b) and the friction forces that
+          make every node's relative velocity zero / -``reverse_slip`` Omega r
+          (:meth:`_sticking`): near stick the law's slope changes sign within dV ~ 1e-3 and
+          Newton from a sliding start cycles across it."""
+        if start == "linear":
+            if self._lin is None:
+                return None, None
+            y0, g0, J0 = self._lin
+            return np.linalg.solve(np.eye(self.nf) - J0 @ M_y, g0 + J0 @ (c_y - y0)), None
+        at, mu = predictor()
+        if start == "predictor":
+            return b, at
+        slip = 0.0 if start == "sticking" else -self.reverse_slip
+        return self._sticking(at[2], mu, c_y, M_y, speed, slip), None
+
+    def _sticking(self, g, mu, c_y, M_y, speed, slip=0.0):
         """Forces with the normal forces of g and the friction forces F that make every node's
-        relative velocity Omega r + s' zero (least squares: the pin face moves nearly as one),
-        y = c_y + M_y f: the start of Newton on the sticking branch of the friction law, where
-        the predictor's start (sliding) has no solution near it."""
+        relative velocity Omega r + s' equal to ``slip`` Omega r (least squares: the pin face
+        moves nearly as one), y = c_y + M_y f."""
         u = self.unit
         nc = self.nf // 4
         vel = np.concatenate([np.arange(k * 2 * nc + nc, (k + 1) * 2 * nc) for k in range(4)])
         P = -g[:nc]  # f_n = -P (FrictionInterfaceUnit.evaluate)
         base = g + u.Vb.T @ (mu * P)  # forces without friction (f = -Wb^T P - Vb^T (F + T); T = k_t s = 0 here)
         A = u.Vb @ M_y[vel] @ u.Vb.T
-        rhs = speed * u.radii + u.Vb @ (c_y[vel] + M_y[vel] @ base)
+        rhs = (1.0 - slip) * speed * u.radii + u.Vb @ (c_y[vel] + M_y[vel] @ base)
         F = np.linalg.lstsq(A, rhs, rcond=1e-10)[0]
         return base - u.Vb.T @ F
 
@@ -264,7 +286,7 @@ class ImplicitCoupling:
         iterations = 1
         for _ in range(self.max_iterations):
             for kind in kinds:
-                f1, g, ch, res = self._interface(S, kind, z_p, a, b, f0, speed_end, scale, sample)
+                f1, g, ch, res, J = self._interface(S, kind, z_p, a, b, f0, speed_end, scale, sample)
                 if res <= self.accept:
                     break
             if res > self.accept and depth < self.max_depth:
@@ -292,6 +314,7 @@ class ImplicitCoupling:
                 break
             # not exactly linear over the step (mistuned disc): iterate from the step just taken
             z_p, a, b = read, (f0 if kind == "foh" else f1).copy(), f1.copy()
+        self._lin = (np.concatenate([z[:self.ny] for z in z1]), g, J)
         return g, z1, ch, StepReport(iterations, res)
 
     def _split(self, t, h, f0, extra, speed_end, sample, depth):

@@ -40,7 +40,23 @@ def _prefixed(ss: StateSpace, prefix: str) -> StateSpace:
 
 def linear_model_from_fmus(system: FmuSystem, fmu_paths: dict, speed: float) -> StateSpace:
     """Connected linear model of disc + pin + contact at disc speed ``speed`` [rad/s]
-    (states [disc q, disc q', pin q, pin q'], free input ``pin.static_load``)."""
+    (states [disc q, disc q', pin q, pin q'], free input ``pin.static_load``): the FMUs'
+    own linearizations closed by the system's connection graph (eq. 4.18 at the operating point).
+
+    Parameters
+    ----------
+    system : FmuSystem
+        The instances and connections (:func:`.system.pin_on_disc_system`).
+    fmu_paths : dict
+        FMU file per model identifier (:func:`.build.build_fmus`).
+    speed : float
+        Disc speed at the operating point [rad/s] (0: the rest start).
+
+    Returns
+    -------
+    StateSpace
+        The connected model, names prefixed by their instance.
+    """
     models = []
     with tempfile.TemporaryDirectory(prefix="bsq_lin_") as tmp:
         for name in _LINEAR:
@@ -63,7 +79,20 @@ def linear_model_from_fmus(system: FmuSystem, fmu_paths: dict, speed: float) -> 
 
 
 def static_state(ss: StateSpace, static_load: float) -> np.ndarray:
-    """State x with A x + B u = 0 for the load input ``pin.static_load`` (velocities 0)."""
+    """State x with A x + B u = 0 for the load input ``pin.static_load`` (velocities 0).
+
+    Parameters
+    ----------
+    ss : StateSpace
+        A connected model with the input ``pin.static_load`` (:func:`linear_model_from_fmus`).
+    static_load : float
+        The static load N [N].
+
+    Returns
+    -------
+    ndarray
+        The static equilibrium state [q, q'] (velocities 0).
+    """
     u = np.zeros(len(ss.inputs))
     u[ss.inputs.index("pin.static_load")] = static_load
     try:

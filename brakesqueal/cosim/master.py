@@ -19,6 +19,7 @@ import numpy as np
 
 from ..assembly.fast import progress_bar
 from ..components.blocks import FrictionInterfaceUnit
+from ..components.drive import SpeedProfile
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
 from ..scenario import Scenario
 from .build import build_fmus
@@ -159,7 +160,20 @@ class _Master:
 
 
 def cosimulate(scenario: Scenario, options: CosimOptions = CosimOptions()) -> CosimResult:
-    """Co-simulate ``scenario`` through the FMUs (built into ``options.fmu_dir`` if stale)."""
+    """Co-simulate ``scenario`` through the FMUs (built into ``options.fmu_dir`` if stale).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its disc, pin, contact, drive, load and simulation sections).
+    options : CosimOptions
+        Coupling method, communication step, stop time and the other master settings.
+
+    Returns
+    -------
+    CosimResult
+        Sampled channels, modal coordinates, vibrometer signals and the FMU call counts.
+    """
     sc = scenario
     stop = sc.simulation.stop_time if options.stop_time is None else options.stop_time
     h = options.step
@@ -253,71 +267,87 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
     coupling = ImplicitCoupling(disc, pin, contact, c_in, c_out, c_out_z, unit, options.hold, options.tolerance,
                                 options.max_iterations, verify)
     explicit = ExplicitLoop(coupling)
-    clock = DriveClock(i["drive"], i["drive"].port(["speed", "acceleration", "angle", "load"]), h, n_steps)
+    breaks = built.drive.times if isinstance(built.drive, SpeedProfile) else ()
+    clock = DriveClock(i["drive"], i["drive"].port(["speed", "acceleration", "angle", "load"]), h, n_steps, breaks)
     rec = Recorder(i, probe_v, disc.y.n, nd, npin, n_steps // stride + 1)
-    residual = np.full(n_steps, np.nan)
-    iters = np.zeros(n_steps, int)
-    lost_time = None
-    diverged = ""
-    interrupted = False
-
-    def extra(t0):
-        def at(tau):
-            sp, acc, ang, load = clock.at(t0 + tau)
-            return np.concatenate([[sp, acc, ang], rec.probes]), np.array([load])
-        return at
-
-    f = _first_sample(coupling, explicit, clock, rec, extra(0.0))
-    row = 0
-    bar = progress_bar(options.progress, f"cosim {options.method} H={options.step:g}", n_steps, h)
-    done = k = 0
-    t_contact = 0.0
+    loop = _Loop(coupling, explicit, clock, rec, contact, options, n_steps, stride, n_ldv)
     calls0 = sum(fmu.calls for fmu in i.values())
     start, cpu = time.perf_counter(), time.process_time()
-    t = 0.0
-    try:
-        for k in range(n_steps):
-            t = k * h
-            clock.advance(k)
-            sample = (k + 1) % stride == 0
-            if sample and n_ldv:
-                rec.aim((k + 1) * h)
-            f1, z, ch, rep = _couple(coupling, explicit, options.method, t, h, f, extra(t), clock.at(t + h)[0],
-                                     sample)
-            if k + 1 == clock.k1:  # the interface (no state) on the drive's period
-                contact.step(t_contact, (k + 1) * h - t_contact)
-                t_contact = (k + 1) * h
-            f = f1
-            residual[k], iters[k] = rep.residual, rep.iterations
-            diverged = _trouble(f1, z, ch, rec, row, sample, (k + 1) * h, options)
-            if diverged:
-                break
-            if sample:
-                row += 1
-                if lost_time is None and rec.rec[row, 10] < 0:
-                    lost_time = (k + 1) * h
-            done = k + 1
-            if bar is not None and done % 200 == 0:
-                bar.update(200)
-    except KeyboardInterrupt:
-        interrupted = True
-    except NumericalError as exc:
-        diverged = f"{exc} (at t = {t:.6g} s, {options.method}, H = {h:g} s)"
-    finally:
-        if bar is not None:
-            bar.update(done - bar.n)  # the steps since the last update: a whole run ends at 100 %
-            bar.close()
+    loop.run()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    row, k, diverged = loop.row, loop.k, loop.diverged
     t_, q_, qd_, channels, ldv = rec.arrays(row + 1)  # the samples up to the last good one
     fail_t = (k + 1) * h if diverged else None
     norm = float(np.linalg.norm(rec.Q[row])) if diverged else None
     calls = {nm: fmu.calls for nm, fmu in i.items()}
-    return CosimResult(t_, q_, qd_, channels, ldv, residual[:k + 1], iters[:k + 1], calls,
-                       {nm: fmu.steps for nm, fmu in i.items()}, wall, interrupted, diverged, fail_t, norm,
-                       lost_time is not None, lost_time, n_disc=nd, n_pin=npin,
+    return CosimResult(t_, q_, qd_, channels, ldv, loop.residual[:k + 1], loop.iters[:k + 1], calls,
+                       {nm: fmu.steps for nm, fmu in i.items()}, wall, loop.interrupted, diverged, fail_t, norm,
+                       loop.lost_time is not None, loop.lost_time, n_disc=nd, n_pin=npin,
                        substeps=coupling.substeps + explicit.substeps, cpu_time_s=cpu,
-                       loop_calls=int(sum(calls.values())) - calls0, steps=done,
+                       loop_calls=int(sum(calls.values())) - calls0, steps=loop.done,
                        compliance_refreshes=coupling.refreshes)
+
+
+class _Loop:
+    """The stepping loop of :func:`_run`: its state (last good sample ``row``, step ``k``, steps
+    ``done``, residuals, why it stopped) after :meth:`run`."""
+
+    def __init__(self, coupling, explicit, clock, rec, contact, options: CosimOptions, n_steps: int, stride: int,
+                 n_ldv: int):
+        self.coupling, self.explicit, self.clock, self.rec, self.contact = coupling, explicit, clock, rec, contact
+        self.options, self.n_steps, self.stride, self.n_ldv = options, n_steps, stride, n_ldv
+        self.residual = np.full(n_steps, np.nan)
+        self.iters = np.zeros(n_steps, int)
+        self.lost_time = None
+        self.diverged = ""
+        self.interrupted = False
+        self.row = self.done = self.k = 0
+
+    def extra(self, t0):
+        """The bodies' other inputs at t0 + tau: (disc speed, acceleration, angle, probes), (load)."""
+        def at(tau):
+            sp, acc, ang, load = self.clock.at(t0 + tau)
+            return np.concatenate([[sp, acc, ang], self.rec.probes]), np.array([load])
+        return at
+
+    def run(self) -> None:
+        options, h, rec, clock = self.options, self.options.step, self.rec, self.clock
+        f = _first_sample(self.coupling, self.explicit, clock, rec, self.extra(0.0))
+        bar = progress_bar(options.progress, f"cosim {options.method} H={options.step:g}", self.n_steps, h)
+        t_contact = t = 0.0
+        try:
+            for k in range(self.n_steps):
+                self.k = k
+                t = k * h
+                clock.advance(k)
+                sample = (k + 1) % self.stride == 0
+                if sample and self.n_ldv:
+                    rec.aim((k + 1) * h)
+                f1, z, ch, rep = _couple(self.coupling, self.explicit, options.method, t, h, f, self.extra(t),
+                                         clock.at(t + h)[0], sample)
+                if k + 1 == clock.k1:  # the interface (no state) on the drive's period
+                    self.contact.step(t_contact, (k + 1) * h - t_contact)
+                    t_contact = (k + 1) * h
+                f = f1
+                self.residual[k], self.iters[k] = rep.residual, rep.iterations
+                self.diverged = _trouble(f1, z, ch, rec, self.row, sample, (k + 1) * h, options)
+                if self.diverged:
+                    break
+                if sample:
+                    self.row += 1
+                    if self.lost_time is None and rec.rec[self.row, 10] < 0:
+                        self.lost_time = (k + 1) * h
+                self.done = k + 1
+                if bar is not None and self.done % 200 == 0:
+                    bar.update(200)
+        except KeyboardInterrupt:
+            self.interrupted = True
+        except NumericalError as exc:
+            self.diverged = f"{exc} (at t = {t:.6g} s, {options.method}, H = {h:g} s)"
+        finally:
+            if bar is not None:
+                bar.update(self.done - bar.n)  # the steps since the last update: a whole run ends at 100 %
+                bar.close()
 
 
 def _couple(coupling: ImplicitCoupling, explicit: ExplicitLoop, method: str, t: float, h: float, f, extra,

@@ -2,12 +2,13 @@
 sampled record.
 
 Rates: the disc-pin-contact loop advances every communication step H (:mod:`.coupling`,
-:mod:`.implicit`). The drive (a source: speed, acceleration, angle, load) is stepped every
-``drive_steps`` communication steps (a period of ~0.1 ms, :data:`DRIVE_PERIOD`), one period
-ahead; in between the master interpolates it: the speed linear between the drive's values
-at the two ends (its acceleration: the chord's slope), the angle its integral. This is exact
-for the rig's piecewise-linear speed profiles except within the one period that holds a
-profile breakpoint. The friction interface has no state: it is stepped on the same period
+:mod:`.implicit`). The drive (a source: speed, acceleration, angle, load) is stepped on a
+period of ~1 ms (:data:`DRIVE_PERIOD`), one period ahead, the periods ending also at the
+steps around each breakpoint of the speed profile; in between the master interpolates it:
+the speed linear between the drive's values at the two ends (its acceleration: the chord's
+slope), the angle its integral. This is exact for the rig's piecewise-linear speed profiles
+except within a communication step that holds a breakpoint (where the disc FMU's own ramp
+over the step is not exact either). The friction interface has no state: it is stepped on the same period
 (its outputs are evaluated at every step from the motions set). The vibrometers are stepped to
 each sample time and read there only: their beams go to the disc's probe inputs for the
 step ending at the sample, the disc's probe velocities to their inputs after it.
@@ -23,15 +24,18 @@ from ..assembly.monolithic import CHANNELS
 __all__ = ["DRIVE_PERIOD", "DriveClock", "Recorder", "SAMPLED", "DISC_SAMPLED", "PIN_SAMPLED", "CONTACT_SAMPLED",
            "sample_stride"]
 
-DRIVE_PERIOD = 1e-4  # [s] period of the drive and of the (stateless) friction interface (~0.1 ms)
+DRIVE_PERIOD = 1e-3  # [s] period of the drive and of the (stateless) friction interface (~1 ms)
 
 
 class DriveClock:
     """The drive stepped a period ahead and interpolated in between (see the module)."""
 
-    def __init__(self, fmu, port, h: float, n_steps: int):
+    def __init__(self, fmu, port, h: float, n_steps: int, breaks=()):
         self.fmu, self.port, self.h, self.n_steps = fmu, port, h, n_steps
         self.period = max(1, int(round(DRIVE_PERIOD / h)))
+        # steps at which a period ends besides its length: both ends of a step holding a breakpoint [s]
+        self.breaks = sorted({k for t in breaks for k in (math.floor(t / h + 1e-9), math.ceil(t / h - 1e-9))
+                              if 0 < k < n_steps})
         self.k0, self.k1 = 0, 0
         self.v0 = self.v1 = port.get()  # (speed, acceleration, angle, load) at the period's ends
 
@@ -40,7 +44,8 @@ class DriveClock:
         if k < self.k1 or k >= self.n_steps:
             return False
         self.k0, self.v0 = self.k1, self.v1
-        self.k1 = min(self.k0 + self.period, self.n_steps)
+        end = min(self.k0 + self.period, self.n_steps)
+        self.k1 = next((j for j in self.breaks if self.k0 < j < end), end)
         self.fmu.step(self.k0 * self.h, (self.k1 - self.k0) * self.h)
         self.v1 = self.port.get()
         return True

@@ -86,17 +86,17 @@ def _grid(args, record: dict, path: Path) -> dict:
     old = json.loads(path.read_text()) if path.is_file() else {}
     if old.get("stop_time_s") == args.stop_time:
         record["runs"] = [r for r in old.get("runs", []) if not r.get("skipped")]
-    if args.seed_record:
-        seed = json.loads(args.seed_record.read_text())
-        have = {(r["method"], r["step_s"]) for r in record["runs"]}
-        if seed.get("stop_time_s") == args.stop_time:
-            record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
-                               not in have]
     grid = {}
     for item in args.runs.split(","):
         method, h = item.split(":")
         grid.setdefault(method, ())
         grid[method] += (float(h),)
+    if args.seed_record:  # its rows where neither the existing record nor --runs has one
+        seed = json.loads(args.seed_record.read_text())
+        have = {(r["method"], r["step_s"]) for r in record["runs"]} | {(m, h) for m, hs in grid.items() for h in hs}
+        if seed.get("stop_time_s") == args.stop_time:
+            record["runs"] += [r for r in seed["runs"] if not r.get("skipped") and (r["method"], r["step_s"])
+                               not in have]
     done = {(r["method"], r["step_s"]) for r in record["runs"]}
     return {m: tuple(h for h in hs if (m, h) not in done) for m, hs in grid.items()}
 
@@ -134,7 +134,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", help="only these runs, e.g. 'jacobi:5e-7,implicit:2e-5'; merged into the "
                     "existing record (same stop time)")
     ap.add_argument("--seed-record", type=Path, help="with --runs: the other runs taken from this stored record "
-                    "(e.g. docs/cosim_convergence.json, same stop time) where the existing record has none")
+                    "(e.g. docs/cosim_convergence.json, same stop time) where the existing record has none "
+                    "(the runs of --runs are run)")
     args = ap.parse_args(argv)
     path = OUT / "cosim_convergence.json"
     if args.report:

@@ -6,9 +6,10 @@
   quotient is exact to round-off), at a state that is not zero.
 * The outputs the master does not read back after the corrector step (it predicts them from
   the compliance, eq. (1) of brakesqueal.cosim.implicit) equal the FMUs' own.
-* Calls per communication step: at most 20 FMU calls (all five FMUs, sub-steps included) is a
-  property of the design (one fmi2SetReal, one fmi2GetReal per body per step, one repeat of
-  the step, two interface evaluations), counted in the master.
+* Calls per communication step: at most 20 FMU calls (all five FMUs, sub-steps included) over
+  the build-up is a property of the design (one fmi2SetReal, one fmi2GetReal per body per
+  step, one repeat of the step, one or two interface evaluations from the interface linearized
+  at the last step's end), counted in the master.
 """
 from __future__ import annotations
 

@@ -21,7 +21,11 @@ or a new H, takes it again). One communication step:
 2. interface: Newton on R(f1) = f1 - g(y_p + S_y (f1 - f_p)) = 0 with the friction-interface
    FMU only (per evaluation one fmi2SetReal of motions and speed, one fmi2GetReal of forces and
    tangent), J = dg/dy from the tangent it reports (:meth:`FrictionInterfaceUnit.jacobian`),
-   backtracking on |R|;
+   backtracking on |R|. Its first start needs no FMU call: the interface linearized at the
+   last step's end, f = g0 + J0 (y_p + S_y (f - f_p) - y0) (in a step without stick-slip
+   transition it is within the tolerance after 1-2 evaluations); where it fails, the
+   predictor's forces f_p, then the forces that hold every node at stick, then at a reverse
+   slip (:meth:`ImplicitCoupling._start`);
 3. corrector: each body is rolled back (fmi2SetFMUstate: state and inputs at t), the input
    derivatives (f1 - f0) / H set and the step repeated; its outputs are (1), exactly (the
    FMUs' state is then the one of a step with f1), so they are not read again.

@@ -23,9 +23,9 @@ or a new H, takes it again). One communication step:
    tangent), J = dg/dy from the tangent it reports (:meth:`FrictionInterfaceUnit.jacobian`),
    backtracking on |R|. Its first start needs no FMU call: the interface linearized at the
    last step's end, f = g0 + J0 (y_p + S_y (f - f_p) - y0) (in a step without stick-slip
-   transition it is within the tolerance after 1-2 evaluations); where it fails, the
-   predictor's forces f_p, then the forces that hold every node at stick, then at a reverse
-   slip (:meth:`ImplicitCoupling._start`);
+   transition it is within the tolerance after 1-2 evaluations); where it fails, the forces
+   that hold every node at stick, then the predictor's forces f_p, then the forces of a
+   reverse slip (:meth:`ImplicitCoupling._start`);
 3. corrector: each body is rolled back (fmi2SetFMUstate: state and inputs at t), the input
    derivatives (f1 - f0) / H set and the step repeated; its outputs are (1), exactly (the
    FMUs' state is then the one of a step with f1), so they are not read again.
@@ -108,7 +108,7 @@ class ImplicitCoupling:
         self.newton_iterations = 8
         self.fallback = False  # first-order hold: the zero-order hold for a step it cannot solve
         # Newton's starts in this order, the first within ``accept`` taken (:meth:`_start`)
-        self.starts = ("linear", "predictor", "sticking", "reverse")
+        self.starts = ("linear", "sticking", "predictor", "reverse")
         self.reverse_slip = 0.1  # relative velocity of the "reverse" start, in units of -Omega r
         self.start_counts = dict.fromkeys(self.starts, 0)  # Newton runs per start
         self._lin = None  # (y, g, J) at the last accepted step's end

@@ -2,7 +2,7 @@
 
 Layers (imports point down only; ``tests/test_layering.py``): ``modal``, ``fe`` (plate,
 beam, 3D FE, modal data, UFF) < ``components`` (disc, pin, contact, friction, drive, LDV,
-co-simulation blocks) < ``assembly`` (pin-on-disc ODE, linear graph, export) < ``analysis``
+co-simulation units) < ``assembly`` (pin-on-disc ODE, linear graph, export) < ``analysis``
 (CEA, maps, tracking, energy, identification, signals, ODS) and ``cosim`` (FMUs, master,
 SSP) < ``reports`` (figures) < ``studies`` (scenario files, runners, parameter studies) <
 ``cli``. The root holds only shared helpers (errors, I/O, the parameter schema).
@@ -32,6 +32,7 @@ build_fmus(fmu_dir=None)
 ParameterError
     What every refused input raises: names the key, its value and the valid range.
 """
+
 from typing import Any
 
 __version__ = "0.1.0"
@@ -58,6 +59,7 @@ def __getattr__(name: str) -> Any:
     if name not in _API:
         raise AttributeError(f"module 'brakesqueal' has no attribute {name!r}")
     import importlib
+
     value = getattr(importlib.import_module(_API[name]), name)
     globals()[name] = value
     return value

@@ -5,6 +5,7 @@ source, flags and extra inputs; an existing library is reused without a compiler
 is written under a temporary name and renamed, so that a failed or interrupted build leaves
 nothing half-written.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -21,16 +22,32 @@ __all__ = ["find_compiler", "compile_shared", "cache_dir"]
 
 
 def find_compiler(purpose: str) -> list[str]:
-    """The C compiler command: ``$CC`` if set, else ``cc`` or ``gcc`` on PATH."""
+    """The C compiler command: ``$CC`` if set, else ``cc`` or ``gcc`` on PATH.
+
+    Parameters
+    ----------
+    purpose : str
+        What the compiler is needed for (e.g. "building the FMI wrapper"), named in the
+        error raised when there is none.
+
+    Returns
+    -------
+    list of str
+        The compiler's absolute path followed by the extra words of ``$CC`` (if any).
+        Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) when no compiler is found.
+    """
     env = os.environ.get("CC", "").strip()
     candidates = [shlex.split(env)] if env else [["cc"], ["gcc"]]
     for cmd in candidates:
         exe = shutil.which(cmd[0])
         if exe:
             return [exe, *cmd[1:]]
-    raise ParameterError("CC", env or None,
-                         f"{purpose} needs a C compiler: install gcc "
-                         "(Debian/Ubuntu: apt-get install gcc) or set CC to a compiler command")
+    raise ParameterError(
+        "CC",
+        env or None,
+        f"{purpose} needs a C compiler: install gcc "
+        "(Debian/Ubuntu: apt-get install gcc) or set CC to a compiler command",
+    )
 
 
 def cache_dir() -> Path:
@@ -43,12 +60,47 @@ def cache_dir() -> Path:
     return Path(base) / "brakesqueal"
 
 
-def compile_shared(src: Path, out_dir: Path, stem: str, flags: list[str], libs: list[str],
-                   purpose: str, extra: bytes = b"", include: Path | None = None) -> Path:
+def compile_shared(
+    src: Path,
+    out_dir: Path,
+    stem: str,
+    flags: list[str],
+    libs: list[str],
+    purpose: str,
+    extra: bytes = b"",
+    include: Path | None = None,
+) -> Path:
     """Compile ``src`` into ``out_dir/<stem>-<hash>.so`` (once) and return its path.
 
-    Raises :class:`~brakesqueal.errors.ParameterError` (``CC``) without a compiler and
-    ``RuntimeError`` with the compiler's output if compilation fails."""
+    The hash (SHA-256, first 16 hex digits) covers the source text, the flags and libraries
+    and ``extra``: a library with that name is reused without compiling.
+
+    Parameters
+    ----------
+    src : Path
+        The C source file.
+    out_dir : Path
+        The folder of the library (created when missing).
+    stem : str
+        The library's file name before ``-<hash>.so``.
+    flags : list of str
+        Compiler flags (e.g. ``["-shared", "-fPIC", "-O2"]``), before the source.
+    libs : list of str
+        Linker arguments (e.g. ``["-lm"]``), after the source.
+    purpose : str
+        What the library is for, named in the error raised without a compiler.
+    extra : bytes
+        Further inputs of the build hashed with the source (e.g. the headers' text).
+    include : Path or None
+        An include folder (``-I``), or None.
+
+    Returns
+    -------
+    Path
+        The shared library. Raises :class:`~brakesqueal.errors.ParameterError` (``CC``)
+        without a compiler and ``RuntimeError`` with the compiler's output if compilation
+        fails (nothing is left under the target name then).
+    """
     h = hashlib.sha256(Path(src).read_bytes())
     h.update(" ".join(flags + libs).encode())
     h.update(extra)
@@ -64,8 +116,9 @@ def compile_shared(src: Path, out_dir: Path, stem: str, flags: list[str], libs: 
     try:
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
-            raise RuntimeError(f"compiling {Path(src).name} failed ({shlex.join(cmd)}):\n"
-                               f"{res.stderr.strip() or res.stdout.strip()}")
+            raise RuntimeError(
+                f"compiling {Path(src).name} failed ({shlex.join(cmd)}):\n{res.stderr.strip() or res.stdout.strip()}"
+            )
         os.chmod(tmp, 0o755)
         os.replace(tmp, target)
     finally:

@@ -1,12 +1,13 @@
 """Numerical trouble in runs is detected at the step and reported.
 
-Expected behaviour is the documented interface (brakesqueal.assembly.fast / monolithic module
+Expected behaviour is the documented interface (brakesqueal.assembly.exponential_run / monolithic module
 notes, docs/robustness.md): a run made to diverge raises RunStopped with the status, the
 time, the last good state's norm and the samples up to the last good one (all finite, below
 the divergence limit); `brakesqueal run` writes those samples and a summary saying so, and
 nothing else. The models are made to diverge on purpose: a negative modal damping of
 -2000 1/s (growth e^(2000 t)), a NaN in the drive speed, a NaN in the right-hand side.
 """
+
 from __future__ import annotations
 
 import json
@@ -15,12 +16,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from brakesqueal.assembly import fast as fast_mod
-from brakesqueal.assembly.fast import DIVERGENCE_ENERGY_J, DivergenceGuard
+from brakesqueal.assembly import exponential_run
+from brakesqueal.assembly.exponential_run import DIVERGENCE_ENERGY_J, DivergenceGuard
 from brakesqueal.assembly.monolithic import simulate
 from brakesqueal.errors import NumericalError, RunStopped
 from brakesqueal.scenario import spec as scenario_mod
-from brakesqueal.studies.runner import run_scenario
+from brakesqueal.studies.run.runner import run_scenario
 
 pytestmark = pytest.mark.validation
 
@@ -32,6 +33,7 @@ def _negative_damping(monkeypatch, system, c: float = 4000.0):
     def patched(*args, **kwargs):
         M, C, K = orig(*args, **kwargs)
         return M, C - c * np.eye(system.n), K
+
     monkeypatch.setattr(system, "structural_matrices", patched)
 
 
@@ -50,7 +52,7 @@ def _check_partial(exc: RunStopped, system) -> None:
     assert exc.state_norm == pytest.approx(np.linalg.norm(X[-1]))
 
 
-def test_fast_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig55_system, monkeypatch):
     """Growth at 2000 1/s from the static equilibrium passes 1 kJ within a few ms: the run stops at the
     first sample above the limit; everything before is returned, nothing after."""
     _negative_damping(monkeypatch, fig55_system)
@@ -63,15 +65,15 @@ def test_fast_run_with_negative_damping_stops_at_the_runaway(fig55_scenario, fig
 
 
 @pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning")  # channels of the 1e79 states (limit disabled)
-def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fig55_system, monkeypatch):
     """Without the energy limit the state runs away (norm ~1e72) until the kernel's step fails (its
     contact equations lose their solution, or the state overflows); the kernel keeps its last good
     step, the failing chunk is replayed sample by sample: the samples returned equal those of an
     uninterrupted run to the last good sample."""
     _negative_damping(monkeypatch, fig55_system, c=8e5)
-    monkeypatch.setattr(fast_mod, "DIVERGENCE_ENERGY_J", np.inf)
+    monkeypatch.setattr(exponential_run, "DIVERGENCE_ENERGY_J", np.inf)
     opts = _options(fig55_scenario, stop_time=0.004, chunks=4)
-    with pytest.raises(RunStopped, match="fast solver: ") as exc:
+    with pytest.raises(RunStopped, match="exponential solver: ") as exc:
         simulate(fig55_system, opts)
     e = exc.value
     # the failing internal step starts at e.time, at or after the last good sample
@@ -82,8 +84,9 @@ def test_fast_kernel_non_finite_state_keeps_every_good_sample(fig55_scenario, fi
     np.testing.assert_array_equal(short.q, r.q)
 
 
-def test_fast_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenario, fig55_system, monkeypatch):
+def test_exponential_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenario, fig55_system, monkeypatch):
     """A NaN input is refused at its sample (status 'failed'), the samples before it returned."""
+
     class NanAfter2ms:
         def __init__(self, inner):
             self.inner = inner
@@ -93,6 +96,7 @@ def test_fast_run_with_nan_in_the_drive_speed_fails_at_that_sample(fig55_scenari
 
         def speed(self, t):
             return np.nan if t >= 0.002 else self.inner.speed(t)
+
     monkeypatch.setattr(fig55_system, "drive", NanAfter2ms(fig55_system.drive))
     with pytest.raises(RunStopped, match="not finite at t = 0.002") as exc:
         simulate(fig55_system, _options(fig55_scenario, stop_time=0.004))
@@ -120,8 +124,9 @@ def test_run_command_writes_the_good_part_and_says_diverged(tmp_path, fig55_scen
     monkeypatch.setattr(scenario_mod.Scenario, "build_system", lambda self: fig55_system)
     sc = replace(fig55_scenario, simulation=replace(fig55_scenario.simulation, stop_time=0.02))
     out = tmp_path / "run"
-    with pytest.raises(NumericalError,
-                       match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"):
+    with pytest.raises(
+        NumericalError, match=r"run diverged at t = .*written to .*run \(summary.json status 'diverged'\)"
+    ):
         run_scenario(sc, out, progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert sorted(p.name for p in out.iterdir()) == ["scenario.json", "summary.json", "timeseries.csv"]
@@ -139,6 +144,7 @@ def test_brake_unit_refuses_a_runaway_step(fig55_system, monkeypatch):
     samples run away raises NumericalError naming the vibration energy, the time of the first bad
     sample and the last good state's norm, instead of returning its outputs."""
     from brakesqueal.assembly.brake import BrakeOptions, BrakeUnit
+
     _negative_damping(monkeypatch, fig55_system, c=4e4)
     unit = BrakeUnit(fig55_system, BrakeOptions(), speed=fig55_system.drive.speed(0.0))
     with pytest.raises(NumericalError, match=r"brake: vibration energy .* at t = .* s \(norm of the last good state"):
@@ -153,14 +159,15 @@ def test_cosim_with_nan_interface_forces_stops_and_writes_the_good_part(tmp_path
     failure time and the state norm; `cosim` writes them with status 'diverged'."""
     from brakesqueal.cosim import master
     from brakesqueal.cosim.master import CosimOptions, cosimulate
-    from brakesqueal.studies.cosim_runner import run_cosim
+    from brakesqueal.studies.run.cosim_runner import run_cosim
 
     orig, calls = master._couple, {"n": 0}
 
-    def poisoned(loop, method, t, h, f, y, *args):
-        f1, y1, rep = orig(loop, method, t, h, f, y, *args)
+    def poisoned(*args):
+        f1, z, channels, rep = orig(*args)
         calls["n"] += 1
-        return (f1 * np.nan if calls["n"] > 25 else f1), y1, rep
+        return (f1 * np.nan if calls["n"] > 25 else f1), z, channels, rep
+
     monkeypatch.setattr(master, "_couple", poisoned)
     opts = CosimOptions(method="jacobi", step=1e-5, stop_time=5e-4, progress=False, with_ldv=False)
     r = cosimulate(fig55_scenario, opts)

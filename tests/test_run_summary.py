@@ -1,12 +1,13 @@
 """Run-summary quantities (squeal criterion, cycles per revolution, pin-tip checks) against signals built in closed
 form."""
+
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from brakesqueal.components.drive import ConstantSpeed
-from brakesqueal.studies.run_summary import _cycles_per_revolution
+from brakesqueal.studies.run.summary import _cycles_per_revolution
 
 pytestmark = pytest.mark.validation
 

@@ -14,8 +14,10 @@ advanced by :class:`.stepper.PinOnDiscStepper` at its own adaptive step, sampled
   window while the flag is set, else 0 [Hz];
 * contact loss: any node out of contact at a sample of the step, and the fraction of samples.
 
-Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the fast
-solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
+The level, the criterion and the frequency are in :mod:`brakesqueal.assembly.squeal` (re-exported here).
+
+Near rest the friction law (5.5), normalised by Omega r, steepens without bound and the
+exponential solver's contact equations lose their solution (seen at 0.03-0.04 rad/s in a stop); below
 ``hold_speed`` such a step ends the internal integration: the brake is ``held`` (the disc
 stuck to the pin), the torque stays at the last step's while the disc turns, and at rest
 (disc speed 0 over the step) the outputs are those of the static equilibrium under the load
@@ -27,6 +29,7 @@ way to learn a master's step before the first doStep (fmi2SetupExperiment passes
 the DefaultExperiment is only a suggestion), so the step is checked at every step and, if
 declared in ``communication_step`` (0: not declared), already at initialization.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -37,27 +40,41 @@ from ..components.drive import LOAD_RANGE, SPEED_RANGE
 from ..components.friction import MU_MAX
 from ..errors import FINITE, NumericalError, ParameterError
 from ..schema import Param, ParamTable
-from .fast import DivergenceGuard
+from .exponential_run import DivergenceGuard
 from .pin_on_disc import PinOnDisc
+from .squeal import (
+    SQUEAL_MAX_FALL_DB,
+    SQUEAL_PARTS,
+    SQUEAL_THRESHOLD,
+    VELOCITY_REFERENCE,
+    crossing_frequency,
+    level_db,
+    squeal_criterion,
+    squeal_levels_db,
+    squeal_present,
+)
 from .stepper import PinOnDiscStepper, StepperOptions
 
-__all__ = ["BRAKE_PARAMS", "BrakeOptions", "BrakeOutputs", "BrakeUnit", "crossing_frequency", "VELOCITY_REFERENCE",
-           "SQUEAL_THRESHOLD", "SQUEAL_PARTS", "SQUEAL_MAX_FALL_DB", "squeal_levels_db", "squeal_present",
-           "squeal_criterion", "level_db", "FRICTION_SCALE_RANGE"]
+__all__ = [
+    "BRAKE_PARAMS",
+    "BrakeOptions",
+    "BrakeOutputs",
+    "BrakeUnit",
+    "crossing_frequency",
+    "VELOCITY_REFERENCE",
+    "SQUEAL_THRESHOLD",
+    "SQUEAL_PARTS",
+    "SQUEAL_MAX_FALL_DB",
+    "squeal_levels_db",
+    "squeal_present",
+    "squeal_criterion",
+    "level_db",
+    "FRICTION_SCALE_RANGE",
+]
 
 # friction-level scale factor on mu [-]: 0 (no friction) up to the factor that takes a coefficient
 # of 1 to the largest one stated (friction.MU_MAX); a negative factor would turn friction around
 FRICTION_SCALE_RANGE = (0.0, MU_MAX)
-VELOCITY_REFERENCE = 1e-9  # reference of the velocity level in dB [m/s] (ISO 1683)
-# The "squeal present" criterion (see squeal_present). Threshold 1e-3 m/s RMS = 120 dB re 1e-9 m/s:
-# above coincidence (~630 Hz for the 20 mm steel disc) a disc face radiates with efficiency ~1, so
-# 1e-3 m/s RMS at the contact (a quarter of its mean square over both faces, 0.14 m^2) radiates
-# ~72 dB re 1 pW, ~68 dB(A) at 0.5 m: the order of the 70 dB(A) from which SAE J2521 counts a
-# squeal event. The thesis' smallest limit cycle (1 rev/min) is 13 dB above it, the suppressed
-# twelve-mass residual (Fig. 5.16) ~90 dB below it.
-SQUEAL_THRESHOLD = 1e-3  # [m/s] RMS
-SQUEAL_PARTS = 4  # the analysis window is split into this many equal parts
-SQUEAL_MAX_FALL_DB = 6.0  # largest fall from the first part's level to the last's [dB]
 # the brake's propagators are rebuilt when the disc speed has moved by this [rad/s] (in between the
 # rotation terms' residual is a held force, StepperOptions.speed_tolerance); measured on the stop of
 # scenarios/braking_stop.toml from 4.8 s (docs/braking_stop.md, "Cost"): the RMS level over 0.3 s
@@ -65,50 +82,27 @@ SQUEAL_MAX_FALL_DB = 6.0  # largest fall from the first part's level to the last
 SPEED_TOLERANCE = 0.2
 
 
-def level_db(level: float) -> float:
-    """20 log10(level / 1e-9 m/s) [dB], floored at -60 dB (a zero level)."""
-    return float(20 * np.log10(max(level, 1e-3 * VELOCITY_REFERENCE) / VELOCITY_REFERENCE))
-
-
-def squeal_levels_db(v: np.ndarray, parts: int = SQUEAL_PARTS) -> list[float]:
-    """RMS level [dB re 1e-9 m/s] of each of ``parts`` equal parts of the samples ``v``."""
-    return [level_db(float(np.sqrt(np.mean(p * p)))) for p in np.array_split(np.asarray(v, float), parts)]
-
-
-def squeal_criterion(threshold: float = SQUEAL_THRESHOLD) -> dict:
-    """The criterion of :func:`squeal_present` as reported in summaries."""
-    return {"threshold_m_per_s": threshold, "threshold_db": level_db(threshold), "parts": SQUEAL_PARTS,
-            "max_fall_db": SQUEAL_MAX_FALL_DB,
-            "rule": f"RMS disc out-of-plane velocity at the contact in each of {SQUEAL_PARTS} equal parts of the "
-                    f"analysis window >= threshold, last part at most {SQUEAL_MAX_FALL_DB:g} dB below the first"}
-
-
-def squeal_present(v: np.ndarray, threshold: float = SQUEAL_THRESHOLD) -> bool:
-    """The one "squeal present" criterion (brake FMU flag, run and stop summaries): over an
-    analysis window of samples ``v`` of the disc out-of-plane velocity at the contact [m/s],
-    (a) sustained: the RMS level of each of its SQUEAL_PARTS equal parts is at least
-    ``threshold`` (default 1e-3 m/s = 120 dB re 1e-9 m/s), and (b) growing or a limit
-    cycle: the last part's level is at most SQUEAL_MAX_FALL_DB below the first's (a dying
-    transient or a decaying ringing fails, even while still loud). False for fewer than two
-    samples per part."""
-    v = np.asarray(v, float)
-    if v.size < 2 * SQUEAL_PARTS:
-        return False
-    db = squeal_levels_db(v)
-    return bool(min(db) >= level_db(threshold) and db[-1] >= db[0] - SQUEAL_MAX_FALL_DB)
-
-
 # the brake unit's own settings (values: the defaults of BrakeOptions)
-BRAKE_PARAMS = ParamTable("", (
-    Param("max_step", 1e-5, "s", sign="positive", doc="Largest internal step"),
-    Param("rtol", 0.1, "-", sign="positive", doc="Relative tolerance of the internal step control"),
-    Param("sample_interval", 1e-5, "s", sign="positive", doc="Internal samples for level, torque, frequency"),
-    Param("window", 0.04, "s", sign="positive", doc="Sliding window of the squeal criterion and frequency"),
-    Param("squeal_threshold", SQUEAL_THRESHOLD, "m/s", sign="positive", doc="Level threshold of squeal_present"),
-    Param("hold_speed", 0.2, "rad/s", sign="nonnegative", doc="Below this disc speed a failed step holds the brake"),
-    Param("communication_step", 0.0, "s", sign="nonnegative",
-          doc="Declared step of the master, checked at start; 0: not declared"),
-))
+BRAKE_PARAMS = ParamTable(
+    "",
+    (
+        Param("max_step", 1e-5, "s", sign="positive", doc="Largest internal step"),
+        Param("rtol", 0.1, "-", sign="positive", doc="Relative tolerance of the internal step control"),
+        Param("sample_interval", 1e-5, "s", sign="positive", doc="Internal samples for level, torque, frequency"),
+        Param("window", 0.04, "s", sign="positive", doc="Sliding window of the squeal criterion and frequency"),
+        Param("squeal_threshold", SQUEAL_THRESHOLD, "m/s", sign="positive", doc="Level threshold of squeal_present"),
+        Param(
+            "hold_speed", 0.2, "rad/s", sign="nonnegative", doc="Below this disc speed a failed step holds the brake"
+        ),
+        Param(
+            "communication_step",
+            0.0,
+            "s",
+            sign="nonnegative",
+            doc="Declared step of the master, checked at start; 0: not declared",
+        ),
+    ),
+)
 _BO = BRAKE_PARAMS.defaults()
 
 
@@ -140,8 +134,11 @@ class BrakeOptions:
         ds = self.sample_interval
         k = int(round(h / ds))
         if k < 1 or abs(k * ds - h) > 1e-9 * h:
-            raise ParameterError(name, h, f"must be a positive multiple of sample_interval = {ds:g} s "
-                                          f"(e.g. {100 * ds:g}, {1000 * ds:g} s)")
+            raise ParameterError(
+                name,
+                h,
+                f"must be a positive multiple of sample_interval = {ds:g} s (e.g. {100 * ds:g}, {1000 * ds:g} s)",
+            )
         return k
 
 
@@ -165,32 +162,6 @@ class BrakeOutputs:
     held: bool = False  # internal integration ended near rest (see the module docstring)
 
 
-def crossing_frequency(x: np.ndarray, dt: float) -> float:
-    """Mean frequency of a sampled oscillation [Hz] from its upward zero crossings
-    (mean removed); a crossing counts only after the signal has been below -a and before
-    it reaches +a (a = 0.5 RMS), so harmonics and noise do not add crossings; crossing
-    times by linear interpolation. 0 if fewer than three crossings."""
-    x = np.asarray(x, float) - np.mean(x)
-    a = 0.5 * np.sqrt(np.mean(x * x))
-    if not a > 0:
-        return 0.0
-    up = np.flatnonzero((x[:-1] < a) & (x[1:] >= a)) + 1  # reaching +a
-    down = np.flatnonzero((x[:-1] > -a) & (x[1:] <= -a)) + 1  # reaching -a
-    events = np.concatenate([up, down])
-    kinds = np.concatenate([np.ones(up.size, bool), np.zeros(down.size, bool)])
-    order = np.argsort(events, kind="stable")
-    events, kinds = events[order], kinds[order]
-    armed = kinds[1:] & ~kinds[:-1]  # an up event right after a down event
-    ups = events[1:][armed]
-    zc = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))  # x[k] < 0 <= x[k+1]
-    j = np.searchsorted(zc, ups, side="right") - 1  # last zero crossing before each counted up event
-    k = zc[j[j >= 0]]
-    if k.size < 3:
-        return 0.0
-    tc = (k + x[k] / (x[k] - x[k + 1])) * dt
-    return float((k.size - 1) / (tc[-1] - tc[0]))
-
-
 class BrakeUnit:
     """The pin-on-disc brake advanced by communication steps (multiples of the sample interval).
 
@@ -199,17 +170,32 @@ class BrakeUnit:
 
     # valid range of each input (the PinOnDiscBrake FMU's min / max): speed and load as the drive
     # states them, any finite rate
-    INPUT_RANGES = {"disc_speed": SPEED_RANGE, "disc_acceleration": FINITE, "normal_load": LOAD_RANGE,
-                    "normal_load_rate": FINITE, "friction_scale": FRICTION_SCALE_RANGE}
+    INPUT_RANGES = {
+        "disc_speed": SPEED_RANGE,
+        "disc_acceleration": FINITE,
+        "normal_load": LOAD_RANGE,
+        "normal_load_rate": FINITE,
+        "friction_scale": FRICTION_SCALE_RANGE,
+    }
 
-    def __init__(self, system: PinOnDisc, options: BrakeOptions = BrakeOptions(), speed: float = 0.0,
-                 load: float | None = None, friction_scale: float = 1.0):
+    def __init__(
+        self,
+        system: PinOnDisc,
+        options: BrakeOptions = BrakeOptions(),
+        speed: float = 0.0,
+        load: float | None = None,
+        friction_scale: float = 1.0,
+    ):
         self.system, self.options = system, options
         o = options
         h0 = PinOnDiscStepper.step_for(o.sample_interval, o.max_step)
-        self.stepper = PinOnDiscStepper(system, StepperOptions(max_step=o.max_step, rtol=o.rtol,
-                                                               speed_tolerance=SPEED_TOLERANCE),
-                                        h0=h0, speed=speed, friction_scale=friction_scale)
+        self.stepper = PinOnDiscStepper(
+            system,
+            StepperOptions(max_step=o.max_step, rtol=o.rtol, speed_tolerance=SPEED_TOLERANCE),
+            h0=h0,
+            speed=speed,
+            friction_scale=friction_scale,
+        )
         load = system.static_load if load is None else float(load)
         self.stepper.set_state(self.initial_state(speed, load), 0.0, speed=speed, load=load, angle=0.0)
         self.window = np.zeros(int(round(o.window / o.sample_interval)))
@@ -244,8 +230,9 @@ class BrakeUnit:
     def friction_scale(self, value: float) -> None:
         self.stepper.model.friction_scale = float(value)
 
-    def step(self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None,
-             load_rate: float = 0.0) -> BrakeOutputs:
+    def step(
+        self, h: float, speed: float, speed_rate: float = 0.0, load: float | None = None, load_rate: float = 0.0
+    ) -> BrakeOutputs:
         """Advance by h [s]; returns (and keeps in ``outputs``) the interface values."""
         ds = self.options.sample_interval
         k = self.options.check_step("communication step size", h)
@@ -260,7 +247,7 @@ class BrakeUnit:
                 self.outputs = self._held(bool(speeds[0] != 0.0 or speeds[-1] != 0.0), loads[-1])
                 return self.outputs
             st.set_state(self.initial_state(speed, load), st.t, speed=speed, load=load, angle=st.angle)
-        angles = st.angle + speed * tau + 0.5 * speed_rate * tau ** 2
+        angles = st.angle + speed * tau + 0.5 * speed_rate * tau**2
         try:
             X = st.run(ds, speeds, loads, angles)
         except NumericalError:
@@ -271,8 +258,10 @@ class BrakeUnit:
         bad = self._guard.first_runaway(X)  # a finite but runaway state is no output either
         if bad is not None:
             norm = f"{np.linalg.norm(X[bad - 1]):.3g}" if bad else "that of the step's start"
-            raise NumericalError(f"brake: {self._guard.reason(X[bad])} at t = {st.t - (k - bad - 1) * ds:.6g} s "
-                                 f"(norm of the last good state {norm})")
+            raise NumericalError(
+                f"brake: {self._guard.reason(X[bad])} at t = {st.t - (k - bad - 1) * ds:.6g} s "
+                f"(norm of the last good state {norm})"
+            )
         self.outputs = self._outputs(X, speeds[1:])
         return self.outputs
 
@@ -282,13 +271,30 @@ class BrakeUnit:
         s, o = self.system, self.outputs
         if not moving:  # a model whose law is not linear in the clamp states its clamped state
             clamped = getattr(s, "clamped_state", None)
-            q = clamped(load) if clamped is not None else \
-                s.static_equilibrium() * (load / s.static_load if s.static_load != 0.0 else 1.0)
+            q = (
+                clamped(load)
+                if clamped is not None
+                else s.static_equilibrium() * (load / s.static_load if s.static_load != 0.0 else 1.0)
+            )
             o = self._outputs(np.concatenate([q, np.zeros(s.n)])[None, :], 0.0)
         self.window[:] = 0.0
         self.filled = 0
-        return BrakeOutputs(o.friction_torque, o.normal_force, o.friction_force, o.friction_coefficient, 0.0, 0.0,
-                            level_db(0.0), False, 0.0, False, 0.0, 0.0, self.stepper.stats["steps"], True)
+        return BrakeOutputs(
+            o.friction_torque,
+            o.normal_force,
+            o.friction_force,
+            o.friction_coefficient,
+            0.0,
+            0.0,
+            level_db(0.0),
+            False,
+            0.0,
+            False,
+            0.0,
+            0.0,
+            self.stepper.stats["steps"],
+            True,
+        )
 
     def _outputs(self, X: np.ndarray, speeds) -> BrakeOutputs:
         s, n = self.system, self.system.n
@@ -303,31 +309,43 @@ class BrakeUnit:
         level = float(np.sqrt(np.mean(vn * vn)))
         lost = np.any((Pt <= 0.0) & self._watched, axis=1)  # a node out of contact (unilateral) or in tension
         c = s.centre
-        w = self.window[self.window.size - self.filled:]
+        w = self.window[self.window.size - self.filled :]
         squeal = squeal_present(w, self.options.squeal_threshold)
         return BrakeOutputs(
-            friction_torque=float(np.mean(torque)), normal_force=float(Pt[-1].sum()),
-            friction_force=float((mu[-1] * Pt[-1]).sum()), friction_coefficient=float(mu[-1, c]),
-            relative_velocity=float(vrel[-1, c]), vibration_level=level,
-            vibration_level_db=level_db(level), squeal=squeal,
+            friction_torque=float(np.mean(torque)),
+            normal_force=float(Pt[-1].sum()),
+            friction_force=float((mu[-1] * Pt[-1]).sum()),
+            friction_coefficient=float(mu[-1, c]),
+            relative_velocity=float(vrel[-1, c]),
+            vibration_level=level,
+            vibration_level_db=level_db(level),
+            squeal=squeal,
             squeal_frequency=crossing_frequency(w, self.options.sample_interval) if squeal else 0.0,
-            contact_loss=bool(np.any(lost)), contact_loss_fraction=float(np.mean(lost)),
-            disc_normal_velocity=float(vn[-1]), internal_steps=self.stepper.stats["steps"])
+            contact_loss=bool(np.any(lost)),
+            contact_loss_fraction=float(np.mean(lost)),
+            disc_normal_velocity=float(vn[-1]),
+            internal_steps=self.stepper.stats["steps"],
+        )
 
     def _push(self, v: np.ndarray) -> None:
         m = self.window.size
         if v.size >= m:
             self.window[:] = v[-m:]
         else:
-            self.window[:-v.size] = self.window[v.size:]
-            self.window[-v.size:] = v
+            self.window[: -v.size] = self.window[v.size :]
+            self.window[-v.size :] = v
         self.filled = min(m, self.filled + v.size)
 
     # state ------------------------------------------------------------------------------
     def get_state(self) -> dict:
         """Stepper bytes (hex), the window and the outputs: everything a rollback needs."""
-        return {"stepper": self.stepper.get_state().hex(), "window": self.window.copy(), "filled": self.filled,
-                "outputs": dict(self.outputs.__dict__), "friction_scale": self.friction_scale}
+        return {
+            "stepper": self.stepper.get_state().hex(),
+            "window": self.window.copy(),
+            "filled": self.filled,
+            "outputs": dict(self.outputs.__dict__),
+            "friction_scale": self.friction_scale,
+        }
 
     def restore(self, state: dict) -> None:
         self.stepper.restore(bytes.fromhex(state["stepper"]))

@@ -1,7 +1,7 @@
 """A disc brake: the modal disc + pads (modal bodies on the two disc faces) + area contact.
 
-Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` gives the fast
-kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
+Interface (the quantities :class:`~brakesqueal.assembly.pin_on_disc.PinOnDisc` gives the
+exponential kernel and the CEA, with the same names and sign conventions, so the pin-on-disc model is the
 special case of one one-row pad, :meth:`~brakesqueal.components.pad.Pad.from_pin`):
 
 Coordinates q = [q_d, q_pad1, q_pad2, ... (, q_caliper)] (disc modes, then each pad's modes, then
@@ -44,7 +44,8 @@ the clamp goes through the contact), K_c the contact tangent over the active set
 mu_s = mu(V = 1) with K_s at the drive speed (``static_friction``: the sliding equilibrium, as
 PinOnDisc.sliding_initial_state; mu(V = -1) for a disc turning backwards, Omega(0) < 0), or at
 mu_s = 0 with the disc at rest (as PinOnDisc.static_equilibrium), found by iteration
-(drop nodes in tension, re-admit compressed ones, until the set repeats). Node pressures
+(drop nodes in tension, re-admit compressed ones, until the set repeats;
+:mod:`brakesqueal.assembly.disc_brake_static`). Node pressures
 ``pressure0`` = P0 / A. The dynamic load is F(t) ``load_vector`` with ``load_vector`` = Phi_F +
 S q0 / F (the support springs unstretched at q0); ``phi_load`` is its stator part (n - nd,
 the pin-on-disc's field), ``f_load`` = F ``load_vector``.
@@ -58,6 +59,7 @@ Linear model (eq. 4.18 generalised): :meth:`linear_matrices` (M, C + C_c, K + K_
 and speed; :meth:`linear_contact_arrays` for analysis code (M, C, K, Wn, Vt, coefficients, nd,
 labels, radii: the fields of :class:`~brakesqueal.analysis.energy.LinearContactModel`).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -72,20 +74,27 @@ from ..components.disc import Disc
 from ..components.drive import STATIC_LOAD, ConstantSpeed
 from ..components.pad import Pad
 from ..components.pad_contact import AreaContact, area_nodes
-from ..errors import NumericalError, ParameterError, check_nonnegative
+from ..errors import ParameterError, check_nonnegative
+from .disc_brake_static import clamped_active_set, normal_offset, static_active_set
 
 __all__ = ["DiscBrake"]
-
-#: active-set iterations of the static solve: each pass changes the set, a set cannot repeat
-MAX_ACTIVE_SET_PASSES = 50
 
 
 class DiscBrake:
     """Assembled disc brake (module docstring for the interface)."""
 
-    def __init__(self, disc: Disc, pads, contact: AreaContact | None = None, static_load: float = STATIC_LOAD,
-                 drive=None, disc_tangential_coupling: bool = True, static_friction: bool = True,
-                 caliper: Caliper | None = None, links=()):
+    def __init__(
+        self,
+        disc: Disc,
+        pads,
+        contact: AreaContact | None = None,
+        static_load: float = STATIC_LOAD,
+        drive=None,
+        disc_tangential_coupling: bool = True,
+        static_friction: bool = True,
+        caliper: Caliper | None = None,
+        links=(),
+    ):
         self.disc, self.pads = disc, tuple(pads)
         self.caliper, self.links = caliper, tuple(links)
         self.contact = contact if contact is not None else AreaContact()
@@ -106,22 +115,38 @@ class DiscBrake:
         self.angles = np.concatenate([p.node_angle for p in self.pads])
         self.areas = np.concatenate([p.node_area for p in self.pads])
         self.phi_dn = disc.normal_shapes(self.radii, self.angles)
-        self.phi_dt = disc.tangential_shapes(self.radii, self.angles) if self.disc_tangential_coupling \
+        self.phi_dt = (
+            disc.tangential_shapes(self.radii, self.angles)
+            if self.disc_tangential_coupling
             else np.zeros_like(self.phi_dn)
+        )
         self.Wn, self.Vt = self._rows()
         self._link_K, self._link_F = self._links()
         self.centre = self._centre_node()
         self._tuned = len(disc.masses) == 0
         self._solve_static()
 
-    def with_changes(self, *, static_load: float | None = None, contact: AreaContact | None = None,
-                     drive=None, disc: Disc | None = None) -> "DiscBrake":
+    def with_changes(
+        self,
+        *,
+        static_load: float | None = None,
+        contact: AreaContact | None = None,
+        drive=None,
+        disc: Disc | None = None,
+    ) -> "DiscBrake":
         """The same brake with another clamp force [N], contact, drive or disc (the static state
         solved again)."""
-        return DiscBrake(self.disc if disc is None else disc, self.pads, self.contact if contact is None else contact,
-                         self.static_load if static_load is None else static_load,
-                         self.drive if drive is None else drive, self.disc_tangential_coupling, self.static_friction,
-                         self.caliper, self.links)
+        return DiscBrake(
+            self.disc if disc is None else disc,
+            self.pads,
+            self.contact if contact is None else contact,
+            self.static_load if static_load is None else static_load,
+            self.drive if drive is None else drive,
+            self.disc_tangential_coupling,
+            self.static_friction,
+            self.caliper,
+            self.links,
+        )
 
     def _links(self):
         """(K_link (n x n), clamp reaction on the caliper per 1 N (n,)) of the caliper links
@@ -137,11 +162,14 @@ class DiscBrake:
                 raise ParameterError("disc_brake.links.pad", link.pad, f"must index one of {len(self.pads)} pads")
             p = self.pads[link.pad]
             if link.shapes.shape != (p.link_weights.size, self.caliper.n_modes):
-                raise ParameterError("disc_brake.links.shapes", link.shapes.shape,
-                                     f"must be ({p.link_weights.size}, {self.caliper.n_modes}): the caliper at the "
-                                     f"pad's actuation points")
+                raise ParameterError(
+                    "disc_brake.links.shapes",
+                    link.shapes.shape,
+                    f"must be ({p.link_weights.size}, {self.caliper.n_modes}): the caliper at the "
+                    f"pad's actuation points",
+                )
             B = np.zeros((p.link_weights.size, self.n))
-            B[:, self.offsets[link.pad + 1]:self.offsets[link.pad + 2]] = p.link_shapes
+            B[:, self.offsets[link.pad + 1] : self.offsets[link.pad + 2]] = p.link_shapes
             B[:, cal] = -link.shapes
             K += B.T @ ((link.stiffness * p.link_weights)[:, None] * B)
             F[cal] -= link.shapes.T @ p.link_weights
@@ -154,7 +182,7 @@ class DiscBrake:
         phi_dn, phi_dt = self.phi_dn, self.phi_dt
         Wn = np.zeros((self.radii.size, self.n))
         Vt = np.zeros_like(Wn)
-        Wn[:, :self.nd], Vt[:, :self.nd] = f * phi_dn, f * phi_dt
+        Wn[:, : self.nd], Vt[:, : self.nd] = f * phi_dn, f * phi_dt
         for k, p in enumerate(self.pads):
             rows = self.node_pad == k
             cols = slice(self.offsets[k + 1], self.offsets[k + 2])
@@ -204,8 +232,10 @@ class DiscBrake:
     def support_stiffness(self) -> np.ndarray:
         """S (n x n): the pads' normal support springs and the caliper links (zero on the disc block)."""
         extra = [np.zeros((self.caliper.n_modes,) * 2)] if self.caliper is not None else []
-        return linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads),
-                                 *extra) + self._link_K
+        return (
+            linalg.block_diag(np.zeros((self.nd, self.nd)), *(p.support_stiffness for p in self.pads), *extra)
+            + self._link_K
+        )
 
     def actuation_vector(self) -> np.ndarray:
         """Phi_F (n,): generalised force of 1 N clamp on every pad (and its reaction on the caliper)."""
@@ -223,62 +253,19 @@ class DiscBrake:
         nodes = area_nodes(self.contact, self.radii, self.areas)
         F = self.static_load if self.static_load > 0 else 1.0
         f = F * self.actuation_vector()
-        active = np.ones(self.n_nodes, bool)
-        seen = set()
-        for _ in range(MAX_ACTIVE_SET_PASSES):
-            q0 = self._static_solve(K, nodes, active, f)
-            delta = self.Wn @ q0
-            new = delta > 0 if self.contact.unilateral else np.ones_like(active)
-            key = new.tobytes()
-            if np.array_equal(new, active) or key in seen:
-                active = new
-                break
-            seen.add(key)
-            active = new
-        else:
-            raise NumericalError("disc brake static solve: the active set did not settle")
-        if not np.any(active):
-            raise NumericalError("disc brake static solve: no node is in contact (check the actuation shapes)")
-        q0 = self._static_solve(K, nodes, active, f)
+        active, q0 = static_active_set(K, self.Wn, self.Vt, nodes, f, self.static_mu, self.contact.unilateral)
         P0 = active * nodes.kn * (self.Wn @ q0)
         scale = self.static_load / F
         self.active, self.q0 = active, scale * q0
         self.normal_force0 = scale * P0
         self.pressure0 = self.normal_force0 / self.areas
         law_ = area_nodes(self.contact, self.radii, self.areas, self.pressure0)
-        self.normal_offset = self._normal_offset(nodes.kn, law_.kn, self.Wn @ self.q0)
+        self.normal_offset = normal_offset(self.active, nodes.kn, law_.kn, self.Wn @ self.q0)
         self.force_law = dataclasses.replace(law_, offset=self.normal_offset)
         self.kn, self.cn, self.kt, self.ct = law_.kn, law_.cn, law_.kt, law_.ct
         self.load_vector = self.actuation_vector() + self.support_stiffness() @ q0 / F
-        self.phi_load = self.load_vector[self.nd:]
+        self.phi_load = self.load_vector[self.nd :]
         self.f_load = self.static_load * self.load_vector
-
-    def _normal_offset(self, k0, kn, delta0):
-        """Per node the compression delta_off at which the tangent law about the static state,
-        P = P0 + k_n (delta - delta0) = k_n (delta - delta_off), is unloaded: P0 = k_hat_n A
-        delta0 (the static solve's law) and k_n = (k_hat_n + slope p0) A give delta_off = delta0
-        (k_n - k_hat_n A) / k_n (zero without a pressure slope and at nodes out of contact);
-        None when zero everywhere."""
-        off = np.where(self.active & (kn > 0), delta0 * (kn - k0) / np.where(kn > 0, kn, 1.0), 0.0)
-        return off if np.any(off) else None
-
-    def _static_solve(self, K, nodes, active, f) -> np.ndarray:
-        """q of (K + K_c(active, mu_s)) q = f; least squares where the pads' in-plane rigid motion
-        is free (no abutment, no tangential contact stiffness: then f has no part along it)."""
-        _, Kc = contact_matrices(self.Wn, self.Vt, nodes.kn * active, nodes.cn * 0, nodes.kt * active,
-                                 nodes.ct * 0, self.static_mu)
-        A = K + Kc
-        try:
-            q = np.linalg.solve(A, f)
-            if np.all(np.isfinite(q)) and np.linalg.norm(A @ q - f) <= 1e-8 * np.linalg.norm(f):
-                return q
-        except np.linalg.LinAlgError:
-            pass
-        q, *_ = np.linalg.lstsq(A, f, rcond=1e-12)
-        if np.linalg.norm(A @ q - f) > 1e-6 * np.linalg.norm(f):
-            raise NumericalError("disc brake static solve: the clamp has no equilibrium (a pad is free "
-                                 "in a direction the clamp or friction pushes: add support springs)")
-        return q
 
     # linear model ------------------------------------------------------------------------
     def linear_coefficients(self):
@@ -289,8 +276,9 @@ class DiscBrake:
     def friction_slope_damping(self, speed: float | None = None) -> np.ndarray:
         """P0 dmu/dV / V0 per node at V = 1 (the friction law's slope term of the linearisation)."""
         om = self.drive.speed(0.0) if speed is None else speed
-        return self.force_law.friction_damping(self.normal_force0, self.force_law.reference_speed(om),
-                                               self.force_law.reference_speed(om))
+        return self.force_law.friction_damping(
+            self.normal_force0, self.force_law.reference_speed(om), self.force_law.reference_speed(om)
+        )
 
     def linear_matrices(self, mu: float, speed: float = 0.0, with_friction_slope: bool = False):
         """(M, C, K) of the coupled linear model at constant mu: eq. (4.18) with more bodies
@@ -312,8 +300,20 @@ class DiscBrake:
         """Fields of :class:`~brakesqueal.analysis.energy.LinearContactModel` (active set)."""
         M, C, K = self.structural_matrices(speed=speed)
         kn, cn, kt, ct = self.linear_coefficients()
-        return dict(M=M, C=C, K=K, Wn=self.Wn, Vt=self.Vt, kn=kn, cn=cn, kt=kt, ct=ct, nd=self.nd,
-                    labels=tuple(self.coordinate_labels()), radii=np.asarray(self.radii))
+        return dict(
+            M=M,
+            C=C,
+            K=K,
+            Wn=self.Wn,
+            Vt=self.Vt,
+            kn=kn,
+            cn=cn,
+            kt=kt,
+            ct=ct,
+            nd=self.nd,
+            labels=tuple(self.coordinate_labels()),
+            radii=np.asarray(self.radii),
+        )
 
     # nonlinear model (reference right-hand side) -----------------------------------------
     def static_equilibrium(self) -> np.ndarray:
@@ -329,25 +329,26 @@ class DiscBrake:
         if self.normal_offset is None or load == F:
             return self.q0 * (load / F if F != 0.0 else 1.0)
         _, _, K = self.structural_matrices(speed=self.drive.speed(0.0) if self.static_friction else 0.0)
-        law, off = self.force_law, self.normal_offset
-        active, seen = self.active.copy(), set()
-        for _ in range(MAX_ACTIVE_SET_PASSES):
-            f = load * self.load_vector + (self.Wn + self.static_mu * self.Vt).T @ (law.kn * active * off)
-            q = self._static_solve(K, law, active, f)
-            new = (self.Wn @ q > off) if self.contact.unilateral else active
-            if np.array_equal(new, active) or new.tobytes() in seen:
-                return q
-            seen.add(active.tobytes())
-            active = new
-        raise NumericalError("disc brake clamped state: the active set did not settle")
+        return clamped_active_set(
+            K,
+            self.Wn,
+            self.Vt,
+            self.force_law,
+            self.active,
+            self.normal_offset,
+            self.load_vector,
+            load,
+            self.static_mu,
+            self.contact.unilateral,
+        )
 
     def sliding_initial_state(self, perturbation: float = 1e-6) -> np.ndarray:
         """[q0, q0'] with a stator velocity ``perturbation`` [m/s] in the sliding direction at the
         centre node (as :meth:`PinOnDisc.sliding_initial_state`)."""
         qd0 = np.zeros(self.n)
-        row = -self.Vt[self.centre, self.nd:]
+        row = -self.Vt[self.centre, self.nd :]
         if row @ row > 0:
-            qd0[self.nd:] = perturbation * row / (row @ row)
+            qd0[self.nd :] = perturbation * row / (row @ row)
         return np.concatenate([self.q0, qd0])
 
     def stator_bodies(self) -> list[dict]:
@@ -362,11 +363,26 @@ class DiscBrake:
             rows = self.node_pad == k
             sl = slice(self.offsets[k + 1], self.offsets[k + 2])
             _, C, K = p.structural_matrices()
-            out.append({"name": p.name, "C": C, "K": K, "normal": -p.face * p.face_shapes[:, :, 2],
-                        "tangential": p.face_shapes[:, :, 1].copy(), "load": self.load_vector[sl].copy(),
-                        "radius": self.radii[rows], "angle": self.angles[rows], "face": self.node_face[rows],
-                        "area": self.areas[rows], "kn": self.kn[rows], "cn": self.cn[rows], "kt": self.kt[rows],
-                        "ct": self.ct[rows], "active": self.active[rows], "offset": offset[rows]})
+            out.append(
+                {
+                    "name": p.name,
+                    "C": C,
+                    "K": K,
+                    "normal": -p.face * p.face_shapes[:, :, 2],
+                    "tangential": p.face_shapes[:, :, 1].copy(),
+                    "load": self.load_vector[sl].copy(),
+                    "radius": self.radii[rows],
+                    "angle": self.angles[rows],
+                    "face": self.node_face[rows],
+                    "area": self.areas[rows],
+                    "kn": self.kn[rows],
+                    "cn": self.cn[rows],
+                    "kt": self.kt[rows],
+                    "ct": self.ct[rows],
+                    "active": self.active[rows],
+                    "offset": offset[rows],
+                }
+            )
         return out
 
     def reference_speed(self, t: float) -> np.ndarray:
@@ -378,17 +394,24 @@ class DiscBrake:
         n = self.n
         q, qd = x[:n], x[n:]
         M, C, K = self.structural_matrices(t)
-        P, T, mu, _, _ = self.force_law.forces(self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q,
-                                               self.Vt @ qd)
+        P, T, mu, _, _ = self.force_law.forces(
+            self.drive.speed(t), self.Wn @ q, self.Wn @ qd, self.Vt @ q, self.Vt @ qd
+        )
         F = self.static_load if load is None else load
         force = F * self.load_vector - C @ qd - K @ q - self.Wn.T @ P - self.Vt.T @ (mu * P + T)
         return np.concatenate([qd, np.linalg.solve(M, force)])
 
     def describe(self) -> dict:
         """Derived quantities for reports."""
-        return {"disc_modes": self.nd, "pad_modes": [p.n_modes for p in self.pads], "contact_nodes": self.n_nodes,
-                "active_nodes": int(self.active.sum()), "pad_areas_m2": [p.area for p in self.pads],
-                "clamp_force_N": self.static_load, "static_friction_coefficient": self.static_mu,
-                "mean_pressure_Pa": float(self.normal_force0.sum() / self.areas[self.active].sum()),
-                "peak_pressure_Pa": float(self.pressure0.max()),
-                "disc_tangential_coupling": self.disc_tangential_coupling}
+        return {
+            "disc_modes": self.nd,
+            "pad_modes": [p.n_modes for p in self.pads],
+            "contact_nodes": self.n_nodes,
+            "active_nodes": int(self.active.sum()),
+            "pad_areas_m2": [p.area for p in self.pads],
+            "clamp_force_N": self.static_load,
+            "static_friction_coefficient": self.static_mu,
+            "mean_pressure_Pa": float(self.normal_force0.sum() / self.areas[self.active].sum()),
+            "peak_pressure_Pa": float(self.pressure0.max()),
+            "disc_tangential_coupling": self.disc_tangential_coupling,
+        }

@@ -28,6 +28,7 @@ disc's J term moves P0 by 2.3e-7 relative at 10.5 rad/s and 2.3e-5 at 105 rad/s 
 default scenario's 0.42 rad/s).
 :func:`reassembly_error` checks the split against :func:`~.linear.linear_model` at the model's speed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -49,8 +50,14 @@ def _disc_parts(s: PinOnDisc) -> dict:
     acc, ang = s.drive.acceleration(0.0), 0.0
     L, P1, S1 = d.mistuning_matrices(1.0, 0.0, ang)
     _, _, Sa = d.mistuning_matrices(0.0, acc, ang)
-    return {"M": np.eye(nd) + L, "D1": Dm, "DG": 2.0 * G + P1, "K1": np.diag(d.omega**2) + acc * G + Sa,
-            "KGEO": -np.diag(d.n.astype(float) ** 2) + S1, "KW": Dm @ G}
+    return {
+        "M": np.eye(nd) + L,
+        "D1": Dm,
+        "DG": 2.0 * G + P1,
+        "K1": np.diag(d.omega**2) + acc * G + Sa,
+        "KGEO": -np.diag(d.n.astype(float) ** 2) + S1,
+        "KW": Dm @ G,
+    }
 
 
 def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: bool = False) -> dict:
@@ -78,13 +85,18 @@ def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: 
     zp = np.zeros((npn, npn))
     Cc, Kc0 = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, mu)
     _, Kc_mu = contact_matrices(s.Wn, s.Vt, s.kn, s.cn, s.kt, s.ct, 0.0)
-    out = {"M": linalg.block_diag(disc["M"], Mp), "D1": linalg.block_diag(disc["D1"], Cp) + Cc,
-           "DG": linalg.block_diag(disc["DG"], zp), "K1": linalg.block_diag(disc["K1"], Kp) + Kc_mu,
-           "KR": Kc0 - Kc_mu, "KGEO": linalg.block_diag(disc["KGEO"], zp),
-           "KW": linalg.block_diag(disc["KW"], zp)}
+    out = {
+        "M": linalg.block_diag(disc["M"], Mp),
+        "D1": linalg.block_diag(disc["D1"], Cp) + Cc,
+        "DG": linalg.block_diag(disc["DG"], zp),
+        "K1": linalg.block_diag(disc["K1"], Kp) + Kc_mu,
+        "KR": Kc0 - Kc_mu,
+        "KGEO": linalg.block_diag(disc["KGEO"], zp),
+        "KW": linalg.block_diag(disc["KW"], zp),
+    }
     speed = float(s.drive.speed(0.0))
     if with_friction_slope:
-        q0 = s.sliding_initial_state(0.0)[:s.n]
+        q0 = s.sliding_initial_state(0.0)[: s.n]
         p0 = s.contact_state(0.0, q0, np.zeros(s.n)).normal_force
         slope = float(law.dmu(np.array(1.0)))
         v0 = s.reference_speed(0.0)
@@ -99,7 +111,25 @@ def speed_matrices(s: PinOnDisc, mu0: float | None = None, with_friction_slope: 
 
 def reassembly_error(s: PinOnDisc, mats: dict, mu0: float | None = None, with_friction_slope: bool = False) -> float:
     """max |M^-1 X(W0) - X_lin| / max |X_lin| over X = D, K at the model's speed W0, against the
-    second-order form of :func:`~.linear.linear_model` (its M = I, forces divided by the masses)."""
+    second-order form of :func:`~.linear.linear_model` (its M = I, forces divided by the masses):
+    D(W) = D1 + W DG + DR / W, K(W) = K1 + KR + W^2 KGEO + W KW.
+
+    Parameters
+    ----------
+    s : PinOnDisc
+        The model the matrices were built from.
+    mats : dict
+        :func:`speed_matrices`' dict (M, D1, DG (, DR), K1, KR, KGEO, KW, speed_rad_per_s).
+    mu0 : float, optional
+        Friction coefficient [-] of the reference linear model (default mu(V = 1)).
+    with_friction_slope : bool
+        Keep the friction law's slope term in the reference.
+
+    Returns
+    -------
+    float
+        The larger of the two relative errors [-] (rounding level when the forms agree).
+    """
     w = float(mats["speed_rad_per_s"])
     D = mats["D1"] + w * mats["DG"] + (mats["DR"] / w if "DR" in mats else 0.0)
     K = mats["K1"] + mats["KR"] + w * w * mats["KGEO"] + w * mats["KW"]

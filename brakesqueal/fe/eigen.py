@@ -26,6 +26,7 @@ Factorisation backends (measured on the Ch. 4 disc, ``benchmarks/bench_fe_modal.
 * ``"pardiso"``: MKL PARDISO, real SPD (``pypardiso``; a wheel with MKL, x86-64 only);
 * ``"auto"``: the first of pardiso, cholmod, superlu that imports.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -38,7 +39,15 @@ import scipy.sparse.linalg as spla
 from .._ordering import PermutedLU, have_metis, nested_dissection
 from ..errors import NumericalError, ParameterError, check_choice, check_count, check_positive
 
-__all__ = ["BACKENDS", "METHODS", "EigenSolver", "available_backends", "factorize", "shift_invert_modes"]
+__all__ = [
+    "BACKENDS",
+    "METHODS",
+    "EigenSolver",
+    "available_backends",
+    "factorize",
+    "shift_invert_modes",
+    "start_vector",
+]
 
 BACKENDS = ("auto", "superlu", "cholmod", "pardiso")
 METHODS = ("arpack", "block")
@@ -170,6 +179,26 @@ def _residual(Q, W, M, Y, theta) -> float:
     return float(np.max(np.sqrt(np.maximum(np.einsum("ij,ij->j", R, M @ R), 0.0)) / theta))
 
 
+def start_vector(n: int) -> np.ndarray:
+    """The fixed start vector of every Lanczos run of the package: n pseudo-random normal numbers
+    of seed 0 (numpy's PCG64, the same on every machine). scipy's ``eigsh`` draws a new random
+    start in every process when none is given, so its eigenvectors and its higher eigenvalues
+    (converged to ARPACK's tolerance, not to round-off) would change from run to run; a vector of
+    ones could be orthogonal to the antisymmetric modes of a symmetric body.
+
+    Parameters
+    ----------
+    n : int
+        Length (the number of degrees of freedom).
+
+    Returns
+    -------
+    ndarray
+        (n,) start vector.
+    """
+    return np.random.default_rng(0).standard_normal(n)
+
+
 def _block(K, M, n_modes, solve, s, opts: EigenSolver):
     n, b = K.shape[0], opts.block
     cap = opts.max_dim * n_modes + b
@@ -187,12 +216,16 @@ def _block(K, M, n_modes, solve, s, opts: EigenSolver):
             theta, Y = scipy.linalg.eigh(H[:m, :m], subset_by_index=[m - n_modes, m - 1])
             theta, Y = theta[::-1], Y[:, ::-1]
             # the highest modes converge last: their residuals first, all of them only then
-            if _residual(Q[:, :m], W[:, :m], M, Y[:, -8:], theta[-8:]) < opts.tol \
-                    and _residual(Q[:, :m], W[:, :m], M, Y, theta) < opts.tol:
+            if (
+                _residual(Q[:, :m], W[:, :m], M, Y[:, -8:], theta[-8:]) < opts.tol
+                and _residual(Q[:, :m], W[:, :m], M, Y, theta) < opts.tol
+            ):
                 return 1.0 / theta - s, Q[:, :m] @ Y
         V = _m_orth(W[:, start:m], Q[:, :m], M, MQ[:, :m])
-    raise NumericalError(f"block Krylov: {n_modes} modes not converged to tol {opts.tol:g} with a basis of {m} "
-                         f"(eigen.max_dim = {opts.max_dim})")
+    raise NumericalError(
+        f"block Krylov: {n_modes} modes not converged to tol {opts.tol:g} with a basis of {m} "
+        f"(eigen.max_dim = {opts.max_dim})"
+    )
 
 
 def shift_invert_modes(K, M, n_modes: int, sigma_hz: float = 10.0, opts: EigenSolver = EigenSolver()):
@@ -225,7 +258,7 @@ def shift_invert_modes(K, M, n_modes: int, sigma_hz: float = 10.0, opts: EigenSo
     if opts.method == "arpack":
         op = spla.LinearOperator(K.shape, matvec=lambda b: solve(np.asarray(b).ravel()), dtype=float)
         try:
-            lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=-s, which="LM", OPinv=op)
+            lam, vec = spla.eigsh(K, k=n_modes, M=M, sigma=-s, which="LM", OPinv=op, v0=start_vector(K.shape[0]))
         except (RuntimeError, spla.ArpackError) as exc:
             raise NumericalError(f"3D eigen-solution failed: {exc}") from exc
     else:

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..assembly.exponential_run import progress_bar
-from ..components.fmu_units import FrictionInterfaceUnit
 from ..components.drive import SpeedProfile
+from ..components.fmu_units import FrictionInterfaceUnit
 from ..errors import NumericalError, ParameterError, check_choice, check_positive
 from ..scenario import Scenario
 from .build import build_fmus

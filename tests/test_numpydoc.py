@@ -73,6 +73,7 @@ MODULES = (
     "analysis/modal_lsfd.py", "modal/beam_section.py", "schema_param.py",
     *(f"analysis/{m}.py" for m in ("continuation", "harmonic_balance", "hb_receptance", "limit_cycle")),
     "analysis/limit_cycle_branch.py", "analysis/limit_cycle_parts.py", "studies/run/limit_cycle_study.py",
+    "cosim/linearize.py", "cosim/master.py", "cosim/system.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)

@@ -32,6 +32,7 @@ test: $(STAMP)
 # formatting (ruff format --check) is not enforced yet
 lint: $(STAMP)
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
 test-slow: $(STAMP)

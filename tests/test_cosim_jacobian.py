@@ -11,6 +11,7 @@
   step, one repeat of the step, one or two interface evaluations from the interface linearized
   at the last step's end), counted in the master.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -52,8 +53,9 @@ def test_directional_compliance_equals_finite_differences(fig55_scenario, privat
         x0 = _sliding_state(lin, sc, built.nd, built.np_)
         m.initialise(x0 * 1e3, built.nd, built.np_)  # a larger state: the compliance must not depend on it
         disc, pin, _, (contact, c_in, c_out, c_out_z) = m.bodies(built.nd, built.np_, 0)
-        c = ImplicitCoupling(disc, pin, contact, c_in, c_out, c_out_z,
-                             FrictionInterfaceUnit(built.contact, built.pin.depth))
+        c = ImplicitCoupling(
+            disc, pin, contact, c_in, c_out, c_out_z, FrictionInterfaceUnit(built.contact, built.pin.depth)
+        )
         speed = built.drive.speed(0.0)
         extra = (np.array([speed, 0.0, 0.0]), np.array([built.static_load]))
         for b, e in zip((disc, pin), extra):
@@ -61,13 +63,18 @@ def test_directional_compliance_equals_finite_differences(fig55_scenario, privat
         ny = disc.y.n
         f = c.evaluate(np.concatenate([disc.y.get(), pin.y.get()]), speed, False)[0]
         for k in range(5):
-            f = c.step(k * H, H, f, lambda tau, k=k: (np.array([speed, 0.0, speed * (k * H + tau)]),
-                                                      np.array([built.static_load])), speed, False)[0]
+            f = c.step(
+                k * H,
+                H,
+                f,
+                lambda tau, k=k: (np.array([speed, 0.0, speed * (k * H + tau)]), np.array([built.static_load])),
+                speed,
+                False,
+            )[0]
         S = c.compliance(H, speed)
         assert c.refreshes == 1
         for b, Sb, e in zip((disc, pin), S["foh"], extra):
-            fd = finite_difference_compliance(b, 5 * H, H, f, np.array([speed, 0.0, speed * 5 * H])
-                                              if b is disc else e)
+            fd = finite_difference_compliance(b, 5 * H, H, f, np.array([speed, 0.0, speed * 5 * H]) if b is disc else e)
             assert Sb.shape == fd.shape == (b.z.n, b.df.n)
             assert np.abs(Sb[:ny]).max() > 0
             assert np.abs(Sb - fd).max() <= 1e-7 * np.abs(fd).max(), np.abs(Sb - fd).max() / np.abs(fd).max()
@@ -95,8 +102,9 @@ def test_calls_per_step_at_most_20(fig55_scenario, fmu_dir):
     20 FMU calls per communication step in the master's count (all FMUs, the step compliance
     taken once: one fmi2GetDirectionalDerivative per force input and body), and the coupling
     residual within the Newton tolerance."""
-    r = cosimulate(_sliding(fig55_scenario), CosimOptions(step=H, stop_time=0.004, progress=False, with_ldv=False,
-                                                          fmu_dir=fmu_dir))
+    r = cosimulate(
+        _sliding(fig55_scenario), CosimOptions(step=H, stop_time=0.004, progress=False, with_ldv=False, fmu_dir=fmu_dir)
+    )
     assert not r.diverged and r.steps == 200
     assert r.compliance_refreshes == 1
     assert r.loop_calls / r.steps <= 20.0, (r.loop_calls / r.steps, r.fmu_calls)

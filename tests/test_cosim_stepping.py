@@ -5,6 +5,7 @@ interpolated in between.
 Expected values: the analytic piecewise-linear speed profile and its exact integral
 (brakesqueal.components.drive.SpeedProfile), sampled by a stand-in of the drive FMU.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -48,8 +49,11 @@ def test_drive_clock_exact_between_breakpoints():
         for tau in (0.0, 0.4 * h):
             t = k * h + tau
             speed, _, angle, load = clock.at(t)
-            worst = max(worst, abs(speed - profile.speed(t)) / abs(profile.speed(t)),
-                        abs(angle - profile.angle(t)) / abs(profile.angle(t) or 1.0))
+            worst = max(
+                worst,
+                abs(speed - profile.speed(t)) / abs(profile.speed(t)),
+                abs(angle - profile.angle(t)) / abs(profile.angle(t) or 1.0),
+            )
             assert load == 98.0
     assert worst <= 1e-12, worst
     expected = int(np.ceil(n * h / DRIVE_PERIOD)) + 2 * 2  # two breakpoints, each ending two periods

@@ -13,6 +13,7 @@ How it is checked: the modules listed in :data:`MODULES` are parsed with :mod:`a
 is imported) and each docstring is read as text. The list names the modules checked so far,
 explicitly: a module is added when all of its public functions conform.
 """
+
 from __future__ import annotations
 
 import ast
@@ -25,55 +26,209 @@ ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
 #: modules (paths below brakesqueal/) whose public functions conform
 MODULES = (
-    "_io.py", "schema.py", "_linalg.py", "_ordering.py", "errors.py",
-    *(f"assembly/{m}.py" for m in (
-        "__init__", "disc_brake", "disc_brake_unit", "fe_brake", "nodal_brake", "pin_on_disc", "stepper")),
-    *(f"components/{m}.py" for m in (
-        "__init__", "caliper", "disc", "drive", "pad_contact", "predictive_contact", "subsystem", "vehicle")),
+    "_io.py",
+    "schema.py",
+    "_linalg.py",
+    "_ordering.py",
+    "errors.py",
+    *(
+        f"assembly/{m}.py"
+        for m in ("__init__", "disc_brake", "disc_brake_unit", "fe_brake", "nodal_brake", "pin_on_disc", "stepper")
+    ),
+    *(
+        f"components/{m}.py"
+        for m in ("__init__", "caliper", "disc", "drive", "pad_contact", "predictive_contact", "subsystem", "vehicle")
+    ),
     *(f"cosim/{m}.py" for m in ("__init__", "build_fmi3", "coupling", "fmu", "implicit", "metadata_fmi3", "stepping")),
-    "cli/__init__.py", "cli/__main__.py", "fe/layered.py", "fe/pad3d.py", "reports/disc_brake_plots.py",
-    "scenario/disc_brake.py", "studies/disc_brake/convergence.py", "studies/disc_brake/run.py",
-    *(f"analysis/{m}.py" for m in (
-        "__init__", "affine", "cea", "disc_brake", "hb_contact", "energy", "energy_tracking", "frf", "frf_poles",
-        "identify", "identify_closest",
-        "identify_damping", "identify_model", "identify_stiffness", "identify_table", "linear_contact", "map_eigen",
-        "map_reference", "map_result", "map_tracking", "maps", "modal_extraction", "mode_events", "ods",
-        "ods_sidebands", "qep", "qep_matrices", "qep_sparse", "qep_tracking", "signals", "tracking", "updating",
-        "updating_law")),
-    *(f"fe/{m}.py" for m in (
-        "__init__", "ch4", "disc3d", "eigen", "export", "families", "fourier", "geometry", "identify", "solid",
-        "tables")),
+    "cli/__init__.py",
+    "cli/__main__.py",
+    "fe/layered.py",
+    "fe/pad3d.py",
+    "reports/disc_brake_plots.py",
+    "scenario/disc_brake.py",
+    "studies/disc_brake/convergence.py",
+    "studies/disc_brake/run.py",
+    *(
+        f"analysis/{m}.py"
+        for m in (
+            "__init__",
+            "affine",
+            "cea",
+            "disc_brake",
+            "hb_contact",
+            "energy",
+            "energy_tracking",
+            "frf",
+            "frf_poles",
+            "identify",
+            "identify_closest",
+            "identify_damping",
+            "identify_model",
+            "identify_stiffness",
+            "identify_table",
+            "linear_contact",
+            "map_eigen",
+            "map_reference",
+            "map_result",
+            "map_tracking",
+            "maps",
+            "modal_extraction",
+            "mode_events",
+            "ods",
+            "ods_sidebands",
+            "qep",
+            "qep_matrices",
+            "qep_sparse",
+            "qep_tracking",
+            "signals",
+            "tracking",
+            "updating",
+            "updating_law",
+        )
+    ),
+    *(
+        f"fe/{m}.py"
+        for m in (
+            "__init__",
+            "ch4",
+            "disc3d",
+            "eigen",
+            "export",
+            "families",
+            "fourier",
+            "geometry",
+            "identify",
+            "solid",
+            "tables",
+        )
+    ),
     *(f"modal/{m}.py" for m in ("__init__", "beam", "data", "plate", "uff", "uff58", "uff_check")),
-    *(f"reports/{m}.py" for m in (
-        "__init__", "energy_plots", "fe_plots", "frf_plots", "identify_plots", "labels", "limit_cycle_plots",
-        "mistuning_search_plots", "plots", "qep_plots", "revolution_plots", "revolution_stats", "rotor_stator",
-        "speed_study_plots", "stop_plots", "study_plots", "sweep_plots")),
+    *(
+        f"reports/{m}.py"
+        for m in (
+            "__init__",
+            "energy_plots",
+            "fe_plots",
+            "frf_plots",
+            "identify_plots",
+            "labels",
+            "limit_cycle_plots",
+            "mistuning_search_plots",
+            "plots",
+            "qep_plots",
+            "revolution_plots",
+            "revolution_stats",
+            "rotor_stator",
+            "speed_study_plots",
+            "stop_plots",
+            "study_plots",
+            "sweep_plots",
+        )
+    ),
     *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
-    *(f"studies/{m}.py" for m in (
-        "__init__", "scripting", "disc_brake/__init__", "frf/__init__", "frf/run", "frf/spec", "frf/update",
-        "mistuning/__init__", "mistuning/patterns", "mistuning/screen", "mistuning/search", "mistuning/spec",
-        "model/__init__", "model/fe_report", "model/modelica_export", "qep/__init__", "qep/files", "qep/run",
-        "run/__init__", "run/cosim_runner", "run/runner", "run/speed_study", "run/status", "run/summary",
-        "study/__init__", "study/run", "study/spec", "study/summary", "sweep/__init__", "sweep/axes", "sweep/keys",
-        "sweep/points", "sweep/results", "sweep/run", "sweep/spec", "sweep/store")),
+    *(
+        f"studies/{m}.py"
+        for m in (
+            "__init__",
+            "scripting",
+            "disc_brake/__init__",
+            "frf/__init__",
+            "frf/run",
+            "frf/spec",
+            "frf/update",
+            "mistuning/__init__",
+            "mistuning/patterns",
+            "mistuning/screen",
+            "mistuning/search",
+            "mistuning/spec",
+            "model/__init__",
+            "model/fe_report",
+            "model/modelica_export",
+            "qep/__init__",
+            "qep/files",
+            "qep/run",
+            "run/__init__",
+            "run/cosim_runner",
+            "run/runner",
+            "run/speed_study",
+            "run/status",
+            "run/summary",
+            "study/__init__",
+            "study/run",
+            "study/spec",
+            "study/summary",
+            "sweep/__init__",
+            "sweep/axes",
+            "sweep/keys",
+            "sweep/points",
+            "sweep/results",
+            "sweep/run",
+            "sweep/spec",
+            "sweep/store",
+        )
+    ),
     *(f"studies/stop/{m}.py" for m in ("__init__", "disc_brake", "pair", "run", "spec", "ssp", "summary")),
-    *(f"assembly/{m}.py" for m in ("brake", "disc_brake_static", "export", "linear", "modal_form", "rotor_stator",
-                                   "rotor_stator_waves", "speed_matrices", "squeal")),
+    *(
+        f"assembly/{m}.py"
+        for m in (
+            "brake",
+            "disc_brake_static",
+            "export",
+            "linear",
+            "modal_form",
+            "rotor_stator",
+            "rotor_stator_waves",
+            "speed_matrices",
+            "squeal",
+        )
+    ),
     *(f"components/{m}.py" for m in ("contact", "friction", "ldv", "pad", "pad_areas", "pad_params", "pin")),
     "fe/pad_mesh.py",
-    *(f"cosim/{m}.py" for m in ("build", "fmu_boot", "fmu_documentation", "fmu_log", "metadata", "slave_checks",
-                                "slave_derivatives", "slave_description", "slave_fmi3", "slave_state",
-                                "slave_variables", "ssp", "ssp_ecos", "ssp_export", "ssp_format", "ssp_read",
-                                "ssp_run", "wrapper")),
+    *(
+        f"cosim/{m}.py"
+        for m in (
+            "build",
+            "fmu_boot",
+            "fmu_documentation",
+            "fmu_log",
+            "metadata",
+            "slave_checks",
+            "slave_derivatives",
+            "slave_description",
+            "slave_fmi3",
+            "slave_state",
+            "slave_variables",
+            "ssp",
+            "ssp_ecos",
+            "ssp_export",
+            "ssp_format",
+            "ssp_read",
+            "ssp_run",
+            "wrapper",
+        )
+    ),
     *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
-    "_ccompile.py", "_defaults.py", "_threads.py",
-    "assembly/exponential_run.py", "assembly/monolithic.py", "assembly/results.py", "components/fmu_units.py",
+    "_ccompile.py",
+    "_defaults.py",
+    "_threads.py",
+    "assembly/exponential_run.py",
+    "assembly/monolithic.py",
+    "assembly/results.py",
+    "components/fmu_units.py",
     "cosim/predictive_system.py",
-    "assembly/kernel.py", "assembly/checkpoint.py", "assembly/kernel_model.py",
-    "analysis/modal_lsfd.py", "modal/beam_section.py", "schema_param.py",
+    "assembly/kernel.py",
+    "assembly/checkpoint.py",
+    "assembly/kernel_model.py",
+    "analysis/modal_lsfd.py",
+    "modal/beam_section.py",
+    "schema_param.py",
     *(f"analysis/{m}.py" for m in ("continuation", "harmonic_balance", "hb_receptance", "limit_cycle")),
-    "analysis/limit_cycle_branch.py", "analysis/limit_cycle_parts.py", "studies/run/limit_cycle_study.py",
-    "cosim/linearize.py", "cosim/master.py", "cosim/system.py",
+    "analysis/limit_cycle_branch.py",
+    "analysis/limit_cycle_parts.py",
+    "studies/run/limit_cycle_study.py",
+    "cosim/linearize.py",
+    "cosim/master.py",
+    "cosim/system.py",
 )
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)
@@ -111,8 +266,9 @@ def _returns_value(fn: ast.FunctionDef) -> bool:
 def _sections(doc: str) -> dict[str, str]:
     """Section name -> its text (up to the next section header)."""
     heads = list(_SECTION.finditer(doc))
-    return {m.group(1): doc[m.end():heads[k + 1].start() if k + 1 < len(heads) else len(doc)]
-            for k, m in enumerate(heads)}
+    return {
+        m.group(1): doc[m.end() : heads[k + 1].start() if k + 1 < len(heads) else len(doc)] for k, m in enumerate(heads)
+    }
 
 
 def _documented(parameters: str) -> set[str]:
@@ -219,5 +375,9 @@ def _private(x):
     faults = [f.split(": ", 1)[1] if ": " in f else f for f in _faults(src, "m.py")]
     names = [f.split(" ")[1].rstrip(":") for f in _faults(src, "m.py")]
     assert names == ["bare", "bare", "partial", "no_returns"], faults
-    assert faults == ["no Parameters section", "returns a value but has no Returns section",
-                      "Parameters does not name kw", "returns a value but has no Returns section"], faults
+    assert faults == [
+        "no Parameters section",
+        "returns a value but has no Returns section",
+        "Parameters does not name kw",
+        "returns a value but has no Returns section",
+    ], faults

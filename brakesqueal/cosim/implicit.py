@@ -40,6 +40,7 @@ tip's local time constant falls to ~0.1-1 us: a step whose interface equation ha
 within ``accept`` is rolled back and redone as ``split`` sub-steps (recursively, down to
 H / split**max_depth).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -91,8 +92,20 @@ class ImplicitCoupling:
     (``contact_in``: motions then speed; ``contact_out``, ``contact_out_z``: forces, tangent
     (mu, friction damping) and, in the latter, the sampled channels)."""
 
-    def __init__(self, disc: Body, pin: Body, contact, contact_in, contact_out, contact_out_z, unit,
-                 hold: str = "foh", tolerance: float = 1e-8, max_iterations: int = 6, verify: bool = False):
+    def __init__(
+        self,
+        disc: Body,
+        pin: Body,
+        contact,
+        contact_in,
+        contact_out,
+        contact_out_z,
+        unit,
+        hold: str = "foh",
+        tolerance: float = 1e-8,
+        max_iterations: int = 6,
+        verify: bool = False,
+    ):
         self.bodies = (disc, pin)
         self.contact, self.c_in, self.c_out, self.c_out_z = contact, contact_in, contact_out, contact_out_z
         self.unit = unit
@@ -133,8 +146,7 @@ class ImplicitCoupling:
             S[kind] = []
             for b in self.bodies:
                 b.fmu.set_parameters({"compliance_step": h, "compliance_hold": choice_code("InputHold", hold)})
-                S[kind].append(np.column_stack([b.fmu.directional_derivative(b.z.vrs, [vr], [1.0])
-                                                for vr in b.df.vrs]))
+                S[kind].append(np.column_stack([b.fmu.directional_derivative(b.z.vrs, [vr], [1.0]) for vr in b.df.vrs]))
         self._S[h], self._speed_S[h] = S, speed
         self.refreshes += 1
         return S
@@ -148,9 +160,9 @@ class ImplicitCoupling:
         g = out[:nf]
         if not np.all(np.isfinite(g)):
             raise NumericalError("contact forces are not finite (the coupling diverged)")
-        self._last_mu = out[nf:nf + nc]
-        J = self.unit.jacobian(out[nf:nf + nc], out[nf + nc:nf + 2 * nc], y)
-        return g, J, out[nf + 2 * nc:]
+        self._last_mu = out[nf : nf + nc]
+        J = self.unit.jacobian(out[nf : nf + nc], out[nf + nc : nf + 2 * nc], y)
+        return g, J, out[nf + 2 * nc :]
 
     def _residual(self, c_y, M_y, speed, sample):
         """R(f1) = f1 - g(c_y + M_y f1) with its Jacobian I - J M_y, g, the channels and J."""
@@ -159,6 +171,7 @@ class ImplicitCoupling:
         def fun(f1):
             g, J, ch = self.evaluate(c_y + M_y @ f1, speed, sample)
             return f1 - g, identity - J @ M_y, g, ch, J
+
         return fun
 
     def _newton(self, fun, f1, at, scale, sample):
@@ -210,7 +223,7 @@ class ImplicitCoupling:
         disc, pin = self.bodies
         (cd, Md), (cp, Mp) = self._affine(S, kind, z_p, a, b, f0, self.ny)
         M_y = np.zeros((2 * self.ny, self.nf))
-        M_y[:self.ny, disc.forces], M_y[self.ny:, pin.forces] = Md, Mp
+        M_y[: self.ny, disc.forces], M_y[self.ny :, pin.forces] = Md, Mp
         c_y = np.concatenate([cd, cp])
         fun = self._residual(c_y, M_y, speed_end, sample)
         at_b = [None]
@@ -219,6 +232,7 @@ class ImplicitCoupling:
             if at_b[0] is None:
                 at_b[0] = (fun(b), self._last_mu)
             return at_b[0]
+
         best = None
         for start in self.starts:
             f, at = self._start(start, b, c_y, M_y, speed_end, predictor)
@@ -301,7 +315,7 @@ class ImplicitCoupling:
             for body, (c, M) in zip(self.bodies, maps):
                 body.fmu.set_state(body.state)
                 if kind == "zoh":
-                    body.u.set(np.concatenate([f1[body.forces], body.u.values()[body.df.n:]]))
+                    body.u.set(np.concatenate([f1[body.forces], body.u.values()[body.df.n :]]))
                     if np.any(body.rate):
                         body.set_rate(np.zeros(body.df.n))
                 else:
@@ -318,7 +332,7 @@ class ImplicitCoupling:
                 break
             # not exactly linear over the step (mistuned disc): iterate from the step just taken
             z_p, a, b = read, (f0 if kind == "foh" else f1).copy(), f1.copy()
-        self._lin = (np.concatenate([z[:self.ny] for z in z1]), g, J)
+        self._lin = (np.concatenate([z[: self.ny] for z in z1]), g, J)
         return g, z1, ch, StepReport(iterations, res)
 
     def _split(self, t, h, f0, extra, speed_end, sample, depth):
@@ -330,8 +344,9 @@ class ImplicitCoupling:
         for j in range(self.split):
             last = j == self.split - 1
             end = speed_end if last else float(extra((j + 1) * hs)[0][0])
-            f, z, ch, r = self.step(t + j * hs, hs, f, lambda tau, o=j * hs: extra(o + tau), end, sample and last,
-                                    depth + 1)
+            f, z, ch, r = self.step(
+                t + j * hs, hs, f, lambda tau, o=j * hs: extra(o + tau), end, sample and last, depth + 1
+            )
             its += r.iterations
             worst = max(worst, r.residual)
         self.substeps += self.split

@@ -13,6 +13,7 @@ Operating points: ``"sliding"`` (disc at the drive speed, zero relative motion: 
 mu(1), no friction-slope term, as :func:`brakesqueal.assembly.linear.linear_model`) and
 ``"rest"`` (speed 0, mu(0) = 0: the static problem of the rest start, Sec. 5.4.1).
 """
+
 from __future__ import annotations
 
 import tempfile
@@ -33,9 +34,20 @@ _LINEAR = ("disc", "pin", "contact")
 
 def _prefixed(ss: StateSpace, prefix: str) -> StateSpace:
     p = f"{prefix}."
-    return StateSpace(ss.A, ss.B, ss.C, ss.D, tuple(p + s for s in ss.states), tuple(p + s for s in ss.inputs),
-                      tuple(p + s for s in ss.outputs), ss.state_units, ss.input_units, ss.output_units,
-                      name=prefix, parameters=ss.parameters)
+    return StateSpace(
+        ss.A,
+        ss.B,
+        ss.C,
+        ss.D,
+        tuple(p + s for s in ss.states),
+        tuple(p + s for s in ss.inputs),
+        tuple(p + s for s in ss.outputs),
+        ss.state_units,
+        ss.input_units,
+        ss.output_units,
+        name=prefix,
+        parameters=ss.parameters,
+    )
 
 
 def linear_model_from_fmus(system: FmuSystem, fmu_paths: dict, speed: float) -> StateSpace:
@@ -73,8 +85,7 @@ def linear_model_from_fmus(system: FmuSystem, fmu_paths: dict, speed: float) -> 
                 models.append(_prefixed(load_linear_model(target), name))
             finally:
                 fmu.close()
-    conns = [(a, b) for a, b in system.connections
-             if a.split(".", 1)[0] in _LINEAR and b.split(".", 1)[0] in _LINEAR]
+    conns = [(a, b) for a, b in system.connections if a.split(".", 1)[0] in _LINEAR and b.split(".", 1)[0] in _LINEAR]
     return connect(models, conns, name=f"{system.name}_from_fmus")
 
 

@@ -9,6 +9,7 @@ step), the loop disc-pin-contact advances by the chosen method (:mod:`.coupling`
 vibrometers' beams at t + H go to the disc's probe points and the measured velocities are
 read back. Results are sampled on the scenario's sample grid (a multiple of H).
 """
+
 from __future__ import annotations
 
 import math
@@ -126,10 +127,11 @@ class _Master:
             if inst.name in i:
                 i[inst.name].setup(0.0)
                 i[inst.name].set_parameters(inst.parameters)
-        q0 = {"disc": (x0[:nd], x0[nd:2 * nd]), "pin": (x0[2 * nd:2 * nd + npin], x0[2 * nd + npin:])}
+        q0 = {"disc": (x0[:nd], x0[nd : 2 * nd]), "pin": (x0[2 * nd : 2 * nd + npin], x0[2 * nd + npin :])}
         for name, (q, qd) in q0.items():
-            i[name].set_parameters({**{f"q0[{k}]": v for k, v in enumerate(q)},
-                                    **{f"dq0[{k}]": v for k, v in enumerate(qd)}})
+            i[name].set_parameters(
+                {**{f"q0[{k}]": v for k, v in enumerate(q)}, **{f"dq0[{k}]": v for k, v in enumerate(qd)}}
+            )
         for fmu in i.values():
             fmu.enter_initialization()
         for fmu in i.values():
@@ -142,13 +144,21 @@ class _Master:
         probes = [f"probe_radius[{k}]" for k in range(n_ldv)] + [f"probe_angle[{k}]" for k in range(n_ldv)]
         ports = []
         for name, forces, kinds, extra, sampled, n in (
-                ("disc", ("f_n", "f_t"), _NODE_KINDS["disc_y"], ["speed", "acceleration", "angle"] + probes,
-                 DISC_SAMPLED, nd),
-                ("pin", ("f_x", "f_y"), _NODE_KINDS["pin_y"], ["static_load"], PIN_SAMPLED, npin)):
+            (
+                "disc",
+                ("f_n", "f_t"),
+                _NODE_KINDS["disc_y"],
+                ["speed", "acceleration", "angle"] + probes,
+                DISC_SAMPLED,
+                nd,
+            ),
+            ("pin", ("f_x", "f_y"), _NODE_KINDS["pin_y"], ["static_load"], PIN_SAMPLED, npin),
+        ):
             fmu, fn, yn = i[name], _names("", forces, nc), _names("", kinds, nc)
             modal = [f"q[{k}]" for k in range(n)] + [f"dq[{k}]" for k in range(n)]
-            ports.append((fmu, fmu.port(fn + extra), fmu.derivative_port(fn), fmu.port(yn),
-                          fmu.port(yn + list(sampled) + modal)))
+            ports.append(
+                (fmu, fmu.port(fn + extra), fmu.derivative_port(fn), fmu.port(yn), fmu.port(yn + list(sampled) + modal))
+            )
         (d, p), nf = ports, 2 * nc
         disc = Body(*d, forces=slice(0, nf))
         pin = Body(*p, forces=slice(nf, 2 * nf))
@@ -215,8 +225,8 @@ def _sliding_state(lin, sc: Scenario, nd: int, npin: int, perturbation: float = 
     c = sc.contact.nodes // 2
     a = math.radians(sc.contact.inclination_deg)
     rows = [lin.outputs.index(f"pin.du_x[{c}]"), lin.outputs.index(f"pin.du_y[{c}]")]
-    row = (math.sin(a) * lin.C[rows[0]] + math.cos(a) * lin.C[rows[1]])[2 * nd + npin:]
-    x[2 * nd + npin:] = perturbation * row / (row @ row)
+    row = (math.sin(a) * lin.C[rows[0]] + math.cos(a) * lin.C[rows[1]])[2 * nd + npin :]
+    x[2 * nd + npin :] = perturbation * row / (row @ row)
     return x
 
 
@@ -246,8 +256,10 @@ def _trouble(f1, z, ch, rec, row: int, sample: bool, t1: float, options: CosimOp
     else why the run diverged: non-finite forces or motions, or a recorded sample out of bounds."""
     where = f"({options.method}, H = {options.step:g} s)"
     if not (np.all(np.isfinite(f1)) and all(np.all(np.isfinite(x)) for x in z)):
-        return (f"non-finite interface forces or motions after the step to t = {t1:.6g} s: the co-simulation "
-                f"diverged {where}")
+        return (
+            f"non-finite interface forces or motions after the step to t = {t1:.6g} s: the co-simulation "
+            f"diverged {where}"
+        )
     if sample:
         rec.sample(row + 1, t1, z[0], z[1], ch)
         bad = rec.trouble(row + 1, options.max_force)
@@ -256,16 +268,18 @@ def _trouble(f1, z, ch, rec, row: int, sample: bool, t1: float, options: CosimOp
     return ""
 
 
-def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int,
-         verify: bool) -> CosimResult:
+def _run(
+    m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd: int, npin: int, verify: bool
+) -> CosimResult:
     """The communication steps from t = 0 to n_steps H, sampled every ``stride`` steps."""
     h = options.step
     i = m.inst
     n_ldv = len([nm for nm in ("ldv_circular", "ldv_line") if nm in i])
     disc, pin, probe_v, (contact, c_in, c_out, c_out_z) = m.bodies(nd, npin, n_ldv)
     unit = FrictionInterfaceUnit(built.contact, built.pin.depth)
-    coupling = ImplicitCoupling(disc, pin, contact, c_in, c_out, c_out_z, unit, options.hold, options.tolerance,
-                                options.max_iterations, verify)
+    coupling = ImplicitCoupling(
+        disc, pin, contact, c_in, c_out, c_out_z, unit, options.hold, options.tolerance, options.max_iterations, verify
+    )
     explicit = ExplicitLoop(coupling)
     breaks = built.drive.times if isinstance(built.drive, SpeedProfile) else ()
     clock = DriveClock(i["drive"], i["drive"].port(["speed", "acceleration", "angle", "load"]), h, n_steps, breaks)
@@ -280,20 +294,40 @@ def _run(m: _Master, built, options: CosimOptions, n_steps: int, stride: int, nd
     fail_t = (k + 1) * h if diverged else None
     norm = float(np.linalg.norm(rec.Q[row])) if diverged else None
     calls = {nm: fmu.calls for nm, fmu in i.items()}
-    return CosimResult(t_, q_, qd_, channels, ldv, loop.residual[:k + 1], loop.iters[:k + 1], calls,
-                       {nm: fmu.steps for nm, fmu in i.items()}, wall, loop.interrupted, diverged, fail_t, norm,
-                       loop.lost_time is not None, loop.lost_time, n_disc=nd, n_pin=npin,
-                       substeps=coupling.substeps + explicit.substeps, cpu_time_s=cpu,
-                       loop_calls=int(sum(calls.values())) - calls0, steps=loop.done,
-                       compliance_refreshes=coupling.refreshes)
+    return CosimResult(
+        t_,
+        q_,
+        qd_,
+        channels,
+        ldv,
+        loop.residual[: k + 1],
+        loop.iters[: k + 1],
+        calls,
+        {nm: fmu.steps for nm, fmu in i.items()},
+        wall,
+        loop.interrupted,
+        diverged,
+        fail_t,
+        norm,
+        loop.lost_time is not None,
+        loop.lost_time,
+        n_disc=nd,
+        n_pin=npin,
+        substeps=coupling.substeps + explicit.substeps,
+        cpu_time_s=cpu,
+        loop_calls=int(sum(calls.values())) - calls0,
+        steps=loop.done,
+        compliance_refreshes=coupling.refreshes,
+    )
 
 
 class _Loop:
     """The stepping loop of :func:`_run`: its state (last good sample ``row``, step ``k``, steps
     ``done``, residuals, why it stopped) after :meth:`run`."""
 
-    def __init__(self, coupling, explicit, clock, rec, contact, options: CosimOptions, n_steps: int, stride: int,
-                 n_ldv: int):
+    def __init__(
+        self, coupling, explicit, clock, rec, contact, options: CosimOptions, n_steps: int, stride: int, n_ldv: int
+    ):
         self.coupling, self.explicit, self.clock, self.rec, self.contact = coupling, explicit, clock, rec, contact
         self.options, self.n_steps, self.stride, self.n_ldv = options, n_steps, stride, n_ldv
         self.residual = np.full(n_steps, np.nan)
@@ -305,9 +339,11 @@ class _Loop:
 
     def extra(self, t0):
         """The bodies' other inputs at t0 + tau: (disc speed, acceleration, angle, probes), (load)."""
+
         def at(tau):
             sp, acc, ang, load = self.clock.at(t0 + tau)
             return np.concatenate([[sp, acc, ang], self.rec.probes]), np.array([load])
+
         return at
 
     def run(self) -> None:
@@ -323,8 +359,9 @@ class _Loop:
                 sample = (k + 1) % self.stride == 0
                 if sample and self.n_ldv:
                     rec.aim((k + 1) * h)
-                f1, z, ch, rep = _couple(self.coupling, self.explicit, options.method, t, h, f, self.extra(t),
-                                         clock.at(t + h)[0], sample)
+                f1, z, ch, rep = _couple(
+                    self.coupling, self.explicit, options.method, t, h, f, self.extra(t), clock.at(t + h)[0], sample
+                )
                 if k + 1 == clock.k1:  # the interface (no state) on the drive's period
                     self.contact.step(t_contact, (k + 1) * h - t_contact)
                     t_contact = (k + 1) * h
@@ -350,8 +387,17 @@ class _Loop:
                 bar.close()
 
 
-def _couple(coupling: ImplicitCoupling, explicit: ExplicitLoop, method: str, t: float, h: float, f, extra,
-            speed_end: float, sample: bool):
+def _couple(
+    coupling: ImplicitCoupling,
+    explicit: ExplicitLoop,
+    method: str,
+    t: float,
+    h: float,
+    f,
+    extra,
+    speed_end: float,
+    sample: bool,
+):
     """One step of the disc-pin-contact loop by ``method``; returns (f1, [z_disc, z_pin],
     contact channels, report)."""
     if method == "jacobi":

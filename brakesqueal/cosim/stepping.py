@@ -13,6 +13,7 @@ over the step is not exact either). The friction interface has no state: it is s
 each sample time and read there only: their beams go to the disc's probe inputs for the
 step ending at the sample, the disc's probe velocities to their inputs after it.
 """
+
 from __future__ import annotations
 
 import math
@@ -21,8 +22,16 @@ import numpy as np
 
 from ..assembly.monolithic import CHANNELS
 
-__all__ = ["DRIVE_PERIOD", "DriveClock", "Recorder", "SAMPLED", "DISC_SAMPLED", "PIN_SAMPLED", "CONTACT_SAMPLED",
-           "sample_stride"]
+__all__ = [
+    "DRIVE_PERIOD",
+    "DriveClock",
+    "Recorder",
+    "SAMPLED",
+    "DISC_SAMPLED",
+    "PIN_SAMPLED",
+    "CONTACT_SAMPLED",
+    "sample_stride",
+]
 
 DRIVE_PERIOD = 1e-3  # [s] period of the drive and of the (stateless) friction interface (~1 ms)
 
@@ -34,8 +43,9 @@ class DriveClock:
         self.fmu, self.port, self.h, self.n_steps = fmu, port, h, n_steps
         self.period = max(1, int(round(DRIVE_PERIOD / h)))
         # steps at which a period ends besides its length: both ends of a step holding a breakpoint [s]
-        self.breaks = sorted({k for t in breaks for k in (math.floor(t / h + 1e-9), math.ceil(t / h - 1e-9))
-                              if 0 < k < n_steps})
+        self.breaks = sorted(
+            {k for t in breaks for k in (math.floor(t / h + 1e-9), math.ceil(t / h - 1e-9)) if 0 < k < n_steps}
+        )
         self.k0, self.k1 = 0, 0
         self.v0 = self.v1 = port.get()  # (speed, acceleration, angle, load) at the period's ends
 
@@ -60,14 +70,32 @@ class DriveClock:
 
 
 #: the columns of :class:`Recorder` ``rec``: time, then the disc, pin and contact channels
-SAMPLED = ("time", "disc_normal_displacement", "disc_normal_velocity", "pin_tangential_displacement",
-           "pin_tangential_velocity", "normal_force", "friction_force", "friction_coefficient",
-           "relative_velocity", "disc_surface_speed", "min_node_normal_force", "nodes_in_contact")
+SAMPLED = (
+    "time",
+    "disc_normal_displacement",
+    "disc_normal_velocity",
+    "pin_tangential_displacement",
+    "pin_tangential_velocity",
+    "normal_force",
+    "friction_force",
+    "friction_coefficient",
+    "relative_velocity",
+    "disc_surface_speed",
+    "min_node_normal_force",
+    "nodes_in_contact",
+)
 #: the sampled outputs of the bodies after the contact motions (read with them, one fmi2GetReal)
 DISC_SAMPLED = ("disc_normal_displacement", "disc_normal_velocity")
 PIN_SAMPLED = ("pin_tangential_displacement", "pin_tangential_velocity")
-CONTACT_SAMPLED = ("normal_force", "friction_force", "friction_coefficient", "relative_velocity",
-                   "disc_surface_speed", "min_node_normal_force", "nodes_in_contact")
+CONTACT_SAMPLED = (
+    "normal_force",
+    "friction_force",
+    "friction_coefficient",
+    "relative_velocity",
+    "disc_surface_speed",
+    "min_node_normal_force",
+    "nodes_in_contact",
+)
 
 
 class Recorder:
@@ -106,8 +134,8 @@ class Recorder:
             for k, (li, lo) in enumerate(zip(self.ldv_in, self.ldv_out)):
                 li.set([v[k]])
                 self.L[row, k] = lo.get()[0]
-        self.rec[row] = [t, *z_disc[ny:ny + 2], *z_pin[ny:ny + 2], *channels]
-        self.Q[row] = np.concatenate([z_disc[ny + 2:ny + 2 + 2 * nd], z_pin[ny + 2:ny + 2 + 2 * npin]])
+        self.rec[row] = [t, *z_disc[ny : ny + 2], *z_pin[ny : ny + 2], *channels]
+        self.Q[row] = np.concatenate([z_disc[ny + 2 : ny + 2 + 2 * nd], z_pin[ny + 2 : ny + 2 + 2 * npin]])
 
     def trouble(self, row: int, max_force: float) -> str:
         """Why sample ``row`` is not good data ("" if it is): a non-finite channel or modal
@@ -123,8 +151,8 @@ class Recorder:
         rec, Q, L = self.rec[:rows], self.Q[:rows], self.L[:rows]
         cols = dict(zip(SAMPLED, rec.T))
         channels = {n: np.asarray(cols[n]) for n in CHANNELS}
-        qd_ = np.concatenate([Q[:, nd:2 * nd], Q[:, 2 * nd + npin:]], axis=1)
-        q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd:2 * nd + npin]], axis=1)
+        qd_ = np.concatenate([Q[:, nd : 2 * nd], Q[:, 2 * nd + npin :]], axis=1)
+        q_ = np.concatenate([Q[:, :nd], Q[:, 2 * nd : 2 * nd + npin]], axis=1)
         return rec[:, 0], q_, qd_, channels, {nm: L[:, j] for j, nm in enumerate(self.ldvs)}
 
 

@@ -6,6 +6,7 @@ pin_on_disc_graph` (``disc.f_n[h]`` <- ``contact.f_n[h]``, ``contact.disc.w[h]``
 (a 10 Hz circular scan at 0.9 a, Sec. 5.4.1, and a 20 Hz radial line scan, Sec. 7.4.1)
 wired to the disc's probe points. FMU parameters carry the scenario's keys.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -15,16 +16,41 @@ from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
 from ..scenario import Scenario
 from .metadata import choice_code
 
-__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ",
-           "LINE_SCAN_HZ"]
+__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
 
-_DISC_KEYS = ("outer_radius", "inner_radius", "thickness", "youngs_modulus", "density", "poisson_ratio",
-              "max_frequency", "damping_ratio", "tangential_coupling")
-_PIN_KEYS = ("length", "width", "depth", "youngs_modulus", "density", "poisson_ratio", "elements", "max_frequency",
-             "other_damping_ratio", "carriage_mass")
-_CONTACT_KEYS = ("radius", "normal_stiffness_per_length", "tangential_stiffness_per_length",
-                 "normal_damping_per_length", "tangential_damping_per_length", "inclination_deg", "friction_law",
-                 "min_reference_speed")
+_DISC_KEYS = (
+    "outer_radius",
+    "inner_radius",
+    "thickness",
+    "youngs_modulus",
+    "density",
+    "poisson_ratio",
+    "max_frequency",
+    "damping_ratio",
+    "tangential_coupling",
+)
+_PIN_KEYS = (
+    "length",
+    "width",
+    "depth",
+    "youngs_modulus",
+    "density",
+    "poisson_ratio",
+    "elements",
+    "max_frequency",
+    "other_damping_ratio",
+    "carriage_mass",
+)
+_CONTACT_KEYS = (
+    "radius",
+    "normal_stiffness_per_length",
+    "tangential_stiffness_per_length",
+    "normal_damping_per_length",
+    "tangential_damping_per_length",
+    "inclination_deg",
+    "friction_law",
+    "min_reference_speed",
+)
 
 
 @dataclass(frozen=True)
@@ -66,8 +92,7 @@ def friction_parameters(sc: Scenario, prefix: str = "") -> dict:
         Parameter name -> value.
     """
     law = sc.build_friction()
-    return {f"{prefix}friction.{sc.contact.friction_law}.{k}": float(getattr(law, k))
-            for k in law.__dataclass_fields__}
+    return {f"{prefix}friction.{sc.contact.friction_law}.{k}": float(getattr(law, k)) for k in law.__dataclass_fields__}
 
 
 def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> FmuSystem:
@@ -89,18 +114,31 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
     """
     if sc.contact.nodes != nodes:
         from ..errors import ParameterError
+
         raise ParameterError("contact.nodes", sc.contact.nodes, f"the FMUs are built for {nodes} contact nodes")
     c = sc.contact
     contact = {k: getattr(c, k) for k in _CONTACT_KEYS}
     contact["face_length"] = sc.pin.depth
     contact["friction_law"] = choice_code("FrictionLaw", c.friction_law)
     contact.update(friction_parameters(sc))
-    drive = {"speed_rpm": sc.drive.speed_rpm, "static_load": sc.load.static_load,
-             "profile": "; ".join(f"{t!r} {w!r}" for t, w in sc.drive.profile)}
-    instances = [Instance("drive", "RigDrive", drive), Instance("disc", "BrakeDisc", _disc_parameters(sc)),
-                 Instance("pin", "BrakePin", _pin_parameters(sc)), Instance("contact", "FrictionInterface", contact)]
-    conns = [("drive.speed", "disc.speed"), ("drive.acceleration", "disc.acceleration"),
-             ("drive.angle", "disc.angle"), ("drive.speed", "contact.speed"), ("drive.load", "pin.static_load")]
+    drive = {
+        "speed_rpm": sc.drive.speed_rpm,
+        "static_load": sc.load.static_load,
+        "profile": "; ".join(f"{t!r} {w!r}" for t, w in sc.drive.profile),
+    }
+    instances = [
+        Instance("drive", "RigDrive", drive),
+        Instance("disc", "BrakeDisc", _disc_parameters(sc)),
+        Instance("pin", "BrakePin", _pin_parameters(sc)),
+        Instance("contact", "FrictionInterface", contact),
+    ]
+    conns = [
+        ("drive.speed", "disc.speed"),
+        ("drive.acceleration", "disc.acceleration"),
+        ("drive.angle", "disc.angle"),
+        ("drive.speed", "contact.speed"),
+        ("drive.load", "pin.static_load"),
+    ]
     conns += contact_loop_connections(nodes)
     if with_ldv:
         ldvs, ldv_conns = _vibrometers(sc)
@@ -144,15 +182,29 @@ def _vibrometers(sc: Scenario) -> tuple[list, list]:
     if d.modal_file:
         a, b = sc.build_disc().outer_radius, sc.build_disc().inner_radius
     circle, line_start, line_end = rig_scan_radii(b, a)
-    instances = [Instance("ldv_circular", "LaserVibrometer",
-                          {"scan": choice_code("ScanPattern", "circular"), "radius": circle,
-                           "scan_frequency": CIRCULAR_SCAN_HZ}),
-                 Instance("ldv_line", "LaserVibrometer",
-                          {"scan": choice_code("ScanPattern", "line"), "line_start_radius": line_start,
-                           "line_end_radius": line_end, "line_angle": 0.0, "scan_frequency": LINE_SCAN_HZ})]
+    instances = [
+        Instance(
+            "ldv_circular",
+            "LaserVibrometer",
+            {"scan": choice_code("ScanPattern", "circular"), "radius": circle, "scan_frequency": CIRCULAR_SCAN_HZ},
+        ),
+        Instance(
+            "ldv_line",
+            "LaserVibrometer",
+            {
+                "scan": choice_code("ScanPattern", "line"),
+                "line_start_radius": line_start,
+                "line_end_radius": line_end,
+                "line_angle": 0.0,
+                "scan_frequency": LINE_SCAN_HZ,
+            },
+        ),
+    ]
     conns = []
     for k, ldv in enumerate(("ldv_circular", "ldv_line")):
-        conns += [(f"{ldv}.beam_radius", f"disc.probe_radius[{k}]"),
-                  (f"{ldv}.beam_angle", f"disc.probe_angle[{k}]"),
-                  (f"disc.probe_velocity[{k}]", f"{ldv}.surface_velocity")]
+        conns += [
+            (f"{ldv}.beam_radius", f"disc.probe_radius[{k}]"),
+            (f"{ldv}.beam_angle", f"disc.probe_angle[{k}]"),
+            (f"disc.probe_velocity[{k}]", f"{ldv}.surface_velocity"),
+        ]
     return instances, conns

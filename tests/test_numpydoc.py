@@ -9,9 +9,9 @@ Public: a module-level function named in the module's ``__all__`` (in a module w
 Arguments: all of them except ``self`` / ``cls`` of a method; ``*args`` and ``**kwargs``
 count as ``args`` / ``kwargs``; several arguments may share an entry ("lo, hi : float").
 
-How it is checked: the modules listed in :data:`MODULES` are parsed with :mod:`ast` (nothing
-is imported) and each docstring is read as text. The list names the modules checked so far,
-explicitly: a module is added when all of its public functions conform.
+How it is checked: every module of the package (:data:`MODULES`) is parsed with :mod:`ast`
+(nothing is imported) and each docstring is read as text. An ``__all__`` built with ``*names``
+counts its literal strings.
 """
 
 from __future__ import annotations
@@ -24,212 +24,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "brakesqueal"
 
-#: modules (paths below brakesqueal/) whose public functions conform
-MODULES = (
-    "_io.py",
-    "schema.py",
-    "_linalg.py",
-    "_ordering.py",
-    "errors.py",
-    *(
-        f"assembly/{m}.py"
-        for m in ("__init__", "disc_brake", "disc_brake_unit", "fe_brake", "nodal_brake", "pin_on_disc", "stepper")
-    ),
-    *(
-        f"components/{m}.py"
-        for m in ("__init__", "caliper", "disc", "drive", "pad_contact", "predictive_contact", "subsystem", "vehicle")
-    ),
-    *(f"cosim/{m}.py" for m in ("__init__", "build_fmi3", "coupling", "fmu", "implicit", "metadata_fmi3", "stepping")),
-    "cli/__init__.py",
-    "cli/__main__.py",
-    "fe/layered.py",
-    "fe/pad3d.py",
-    "reports/disc_brake_plots.py",
-    "scenario/disc_brake.py",
-    "studies/disc_brake/convergence.py",
-    "studies/disc_brake/run.py",
-    *(
-        f"analysis/{m}.py"
-        for m in (
-            "__init__",
-            "affine",
-            "cea",
-            "disc_brake",
-            "hb_contact",
-            "energy",
-            "energy_tracking",
-            "frf",
-            "frf_poles",
-            "identify",
-            "identify_closest",
-            "identify_damping",
-            "identify_model",
-            "identify_stiffness",
-            "identify_table",
-            "linear_contact",
-            "map_eigen",
-            "map_reference",
-            "map_result",
-            "map_tracking",
-            "maps",
-            "modal_extraction",
-            "mode_events",
-            "ods",
-            "ods_sidebands",
-            "qep",
-            "qep_matrices",
-            "qep_sparse",
-            "qep_tracking",
-            "signals",
-            "tracking",
-            "updating",
-            "updating_law",
-        )
-    ),
-    *(
-        f"fe/{m}.py"
-        for m in (
-            "__init__",
-            "ch4",
-            "disc3d",
-            "eigen",
-            "export",
-            "families",
-            "fourier",
-            "geometry",
-            "identify",
-            "solid",
-            "tables",
-        )
-    ),
-    *(f"modal/{m}.py" for m in ("__init__", "beam", "data", "plate", "uff", "uff58", "uff_check")),
-    *(
-        f"reports/{m}.py"
-        for m in (
-            "__init__",
-            "energy_plots",
-            "fe_plots",
-            "frf_plots",
-            "identify_plots",
-            "labels",
-            "limit_cycle_plots",
-            "mistuning_search_plots",
-            "plots",
-            "qep_plots",
-            "revolution_plots",
-            "revolution_stats",
-            "rotor_stator",
-            "speed_study_plots",
-            "stop_plots",
-            "study_plots",
-            "sweep_plots",
-        )
-    ),
-    *(f"scenario/{m}.py" for m in ("__init__", "parse", "ranges", "spec")),
-    *(
-        f"studies/{m}.py"
-        for m in (
-            "__init__",
-            "scripting",
-            "disc_brake/__init__",
-            "frf/__init__",
-            "frf/run",
-            "frf/spec",
-            "frf/update",
-            "mistuning/__init__",
-            "mistuning/patterns",
-            "mistuning/screen",
-            "mistuning/search",
-            "mistuning/spec",
-            "model/__init__",
-            "model/fe_report",
-            "model/modelica_export",
-            "qep/__init__",
-            "qep/files",
-            "qep/run",
-            "run/__init__",
-            "run/cosim_runner",
-            "run/runner",
-            "run/speed_study",
-            "run/status",
-            "run/summary",
-            "study/__init__",
-            "study/run",
-            "study/spec",
-            "study/summary",
-            "sweep/__init__",
-            "sweep/axes",
-            "sweep/keys",
-            "sweep/points",
-            "sweep/results",
-            "sweep/run",
-            "sweep/spec",
-            "sweep/store",
-        )
-    ),
-    *(f"studies/stop/{m}.py" for m in ("__init__", "disc_brake", "pair", "run", "spec", "ssp", "summary")),
-    *(
-        f"assembly/{m}.py"
-        for m in (
-            "brake",
-            "disc_brake_static",
-            "export",
-            "linear",
-            "modal_form",
-            "rotor_stator",
-            "rotor_stator_waves",
-            "speed_matrices",
-            "squeal",
-        )
-    ),
-    *(f"components/{m}.py" for m in ("contact", "friction", "ldv", "pad", "pad_areas", "pad_params", "pin")),
-    "fe/pad_mesh.py",
-    *(
-        f"cosim/{m}.py"
-        for m in (
-            "build",
-            "fmu_boot",
-            "fmu_documentation",
-            "fmu_log",
-            "metadata",
-            "slave_checks",
-            "slave_derivatives",
-            "slave_description",
-            "slave_fmi3",
-            "slave_state",
-            "slave_variables",
-            "ssp",
-            "ssp_ecos",
-            "ssp_export",
-            "ssp_format",
-            "ssp_read",
-            "ssp_run",
-            "wrapper",
-        )
-    ),
-    *(f"cli/{m}.py" for m in ("analysis", "commands", "disc_brake", "energy")),
-    "_ccompile.py",
-    "_defaults.py",
-    "_threads.py",
-    "assembly/exponential_run.py",
-    "assembly/monolithic.py",
-    "assembly/results.py",
-    "components/fmu_units.py",
-    "cosim/predictive_system.py",
-    "assembly/kernel.py",
-    "assembly/checkpoint.py",
-    "assembly/kernel_model.py",
-    "analysis/modal_lsfd.py",
-    "modal/beam_section.py",
-    "schema_param.py",
-    *(f"analysis/{m}.py" for m in ("continuation", "harmonic_balance", "hb_receptance", "limit_cycle")),
-    "analysis/limit_cycle_branch.py",
-    "analysis/limit_cycle_parts.py",
-    "studies/run/limit_cycle_study.py",
-    "cosim/linearize.py",
-    "cosim/master.py",
-    "cosim/system.py",
-)
+#: every module of the package (paths below brakesqueal/), new ones included
+MODULES = tuple(sorted(p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*.py") if "__pycache__" not in p.parts))
+
 
 _SECTION = re.compile(r"^(\w+)\n-+\n", re.M)
 
@@ -238,7 +35,8 @@ def _public_functions(tree: ast.Module):
     names = None
     for node in tree.body:
         if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets):
-            names = set(ast.literal_eval(node.value))
+            elts = node.value.elts if isinstance(node.value, (ast.List, ast.Tuple)) else []
+            names = {e.value for e in elts if isinstance(e, ast.Constant) and isinstance(e.value, str)}
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             if (node.name in names) if names is not None else not node.name.startswith("_"):
@@ -302,10 +100,13 @@ def _faults(source: str, rel: str) -> list[str]:
 
 
 @pytest.mark.conformance
-def test_listed_modules_exist():
-    """The list is kept in step with the package (a module renamed or moved is named here)."""
-    missing = [m for m in MODULES if not (ROOT / m).is_file()]
-    assert not missing, f"listed but not in brakesqueal/: {missing}"
+def test_every_subpackage_is_collected():
+    """The collection sees the whole package: each subpackage with an ``__init__.py`` (found
+    independently, by its folder) contributes modules, and the root's modules are in."""
+    folders = {p.parent.relative_to(ROOT).as_posix() for p in ROOT.rglob("__init__.py") if "__pycache__" not in p.parts}
+    seen = {m.rsplit("/", 1)[0] if "/" in m else "." for m in MODULES}
+    assert folders <= seen and "." in folders, sorted(folders - seen)
+    assert {"errors.py", "schema.py", "studies/scripting.py"} <= set(MODULES)
 
 
 @pytest.mark.conformance

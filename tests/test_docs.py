@@ -4,7 +4,8 @@ scenarios/, benchmarks/, python_slaves/ and modelica/, against the repository).
 Expected values: the repository itself. Every ``brakesqueal COMMAND`` a doc shows is a
 subcommand of the command-line parser (:func:`brakesqueal.cli.parser`, built, not imported
 through a handler) and every ``--flag`` after it one of that subcommand's options; a flag
-shown on its own is an option of some subcommand or of a script in benchmarks/ or tests/; a
+shown on its own is an option of some subcommand or of a script in benchmarks/ or tests/ (or of
+pytest or ruff, when the text names them); a
 ``python SCRIPT --flag`` names a script that defines the flag; a ``make`` target is in the
 Makefile; every repository path (``brakesqueal/...``, ``scenarios/...``, ``docs/...``, a glob
 such as ``scenarios/fig4_*.toml``, a package-relative ``cosim/ssp.py``) and every relative
@@ -38,6 +39,8 @@ _PATH = re.compile(r"(?<![\w./~$<>-])((?:%s)/[\w.*/-]*[\w*/])" % "|".join(_TOP +
 _TOPFILE = re.compile(r"(?<![\w./~-])((?:README|CHANGELOG)\.md|pyproject\.toml|Makefile|setup\.py)\b")
 _COMMAND = re.compile(r"(?<![\w./-])brakesqueal ([a-z][a-z0-9-]*)")
 _FLAG = re.compile(r"(?<![\w-])(--[a-z][a-z0-9-]*)")
+#: tools not of this repository whose options a doc may show (pytest's, ruff's)
+_EXTERNAL_TOOLS = ("pytest", "ruff")
 _SCRIPT = re.compile(r"(?:\bpython3? |^)((?:benchmarks|tests)/[\w/]+\.py)", re.M)  # run, or named at a unit's start
 _MODULE = re.compile(r"(?<![\w./])(brakesqueal(?:\.[A-Za-z_]\w*)+)")
 _MAKE = re.compile(r"(?<![\w-])make ([a-z][a-z-]*)")
@@ -100,7 +103,7 @@ def _problems(doc: Path, text: str, commands: dict[str, set[str]], loose_flags: 
                 continue
             seg = unit[m.end() :].split("\n")[0]
             out += [f"{m.group(1)} has no option {f}" for f in _FLAG.findall(seg) if f not in script.read_text()]
-        if not hits and not _SCRIPT.search(unit) and "pytest" not in unit:
+        if not hits and not _SCRIPT.search(unit) and not any(tool in unit for tool in _EXTERNAL_TOOLS):
             out += [f"option {f} of no command or script" for f in _FLAG.findall(unit) if f not in loose_flags]
         makefile = (ROOT / "Makefile").read_text()
         out += [f"no make target {t}" for t in _MAKE.findall(unit) if not re.search(rf"^{t}:", makefile, re.M)]

@@ -211,33 +211,39 @@ def test_line_deleted_in_node_records_refused(tmp_path):
 _SETTINGS = dict(deadline=2000, database=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
-def _check_case(path, raw: bytes, original: ModalData) -> None:
+#: what a damaged file may give: the intact data, or a clean refusal naming the file
+OUTCOMES = ("equal", "refused")
+
+
+def _check_case(path, raw: bytes, original: ModalData) -> str:
+    """Write ``raw`` to ``path`` and read it: 'equal' (read as ``original``), 'refused' (a clean
+    BrakeSquealError naming the file) or 'different' (read as other data: the fault)."""
     path.write_bytes(raw)
     try:
         back = read_uff(path)
     except BrakeSquealError as exc:
         _refused(path, exc)
-    else:
-        assert _same(back, original), "damaged file read as different data"
+        return "refused"
+    return "equal" if _same(back, original) else "different"
 
 
-def _property_truncation(tmp_path, offset_fraction: float) -> None:
+def _property_truncation(tmp_path, offset_fraction: float) -> str:
     path = tmp_path / "cut.uff"
     write_uff(path, _small())
     raw = path.read_bytes()
-    _check_case(path, raw[: int(offset_fraction * len(raw))], _small())
+    return _check_case(path, raw[: int(offset_fraction * len(raw))], _small())
 
 
-def _property_injection(tmp_path, token_fraction: float, bad: str) -> None:
+def _property_injection(tmp_path, token_fraction: float, bad: str) -> str:
     path = tmp_path / "nan.uff"
     write_uff(path, _small())
     raw = path.read_bytes()
     numbers = [m for m in re.finditer(rb"-?\d\.\d+[eE][-+]\d+", raw)]
     m = numbers[min(int(token_fraction * len(numbers)), len(numbers) - 1)]
-    _check_case(path, raw[: m.start()] + bad.encode().rjust(m.end() - m.start()) + raw[m.end() :], _small())
+    return _check_case(path, raw[: m.start()] + bad.encode().rjust(m.end() - m.start()) + raw[m.end() :], _small())
 
 
-def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: float) -> None:
+def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: float) -> str:
     path = tmp_path / "nodes.uff"
     write_uff(path, _small())
     lines = path.read_bytes().splitlines(keepends=True)
@@ -246,28 +252,28 @@ def _property_node_deletion(tmp_path, dataset_fraction: float, node_fraction: fl
     first = h + (1 if lines[h].strip() == b"2411" else 9)  # node records start here
     end = next(j for j in range(first, len(lines)) if lines[j].rstrip() == b"    -1")
     j = first + 2 * min(int(node_fraction * (end - first) / 2), (end - first) // 2 - 1)
-    _check_case(path, b"".join(lines[:j] + lines[j + 2 :]), _small())
+    return _check_case(path, b"".join(lines[:j] + lines[j + 2 :]), _small())
 
 
 @settings(max_examples=25, **_SETTINGS)
 @given(st.floats(0.0, 1.0))
 def test_generated_truncations(tmp_path, offset_fraction):
     """Property: a file cut at any byte reads equal to the intact one or is refused cleanly."""
-    _property_truncation(tmp_path, offset_fraction)
+    assert _property_truncation(tmp_path, offset_fraction) in OUTCOMES
 
 
 @settings(max_examples=25, **_SETTINGS)
 @given(st.floats(0.0, 1.0), st.sampled_from(["NaN", "nan", "inf", "-inf", "Infinity"]))
 def test_generated_nan_injection(tmp_path, token_fraction, bad):
     """Property: NaN / inf written over any number of the file: equal data or refused cleanly."""
-    _property_injection(tmp_path, token_fraction, bad)
+    assert _property_injection(tmp_path, token_fraction, bad) in OUTCOMES
 
 
 @settings(max_examples=20, **_SETTINGS)
 @given(st.floats(0.0, 1.0), st.floats(0.0, 1.0))
 def test_generated_node_deletions(tmp_path, dataset_fraction, node_fraction):
     """Property: a node record (label and values) deleted in 2411 or a 55: refused cleanly."""
-    _property_node_deletion(tmp_path, dataset_fraction, node_fraction)
+    assert _property_node_deletion(tmp_path, dataset_fraction, node_fraction) in OUTCOMES
 
 
 @pytest.mark.slow
@@ -275,9 +281,12 @@ def test_generated_node_deletions(tmp_path, dataset_fraction, node_fraction):
 @given(st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.floats(0.0, 1.0), st.sampled_from(["NaN", "inf", "-inf"]))
 def test_generated_damage_long(tmp_path, a, b, c, bad):
     """The three properties above with a long budget (slow tier)."""
-    _property_truncation(tmp_path, a)
-    _property_injection(tmp_path, b, bad)
-    _property_node_deletion(tmp_path, b, c)
+    outcomes = (
+        _property_truncation(tmp_path, a),
+        _property_injection(tmp_path, b, bad),
+        _property_node_deletion(tmp_path, b, c),
+    )
+    assert all(o in OUTCOMES for o in outcomes), outcomes
 
 
 # linear models read back (.mat / .npz) ----------------------------------------------------------

@@ -17,7 +17,15 @@ from dataclasses import replace
 from ..errors import ParameterError
 from ..scenario import Scenario
 from .metadata import choice_code
-from .system import FmuSystem, Instance, friction_parameters, pin_on_disc_system
+from .system import (
+    DISC_KEYS,
+    PIN_CALIBRATION_KEYS,
+    PIN_KEYS,
+    FmuSystem,
+    Instance,
+    friction_parameters,
+    pin_on_disc_system,
+)
 
 __all__ = ["PREDICTIVE_MODEL", "DISC_SLOTS", "PIN_SLOTS", "predictive_system", "INTERFACES"]
 
@@ -33,30 +41,6 @@ _CONTACT = (
     "inclination_deg",
     "min_reference_speed",
 )
-_DISC = (
-    "outer_radius",
-    "inner_radius",
-    "thickness",
-    "youngs_modulus",
-    "density",
-    "poisson_ratio",
-    "max_frequency",
-    "damping_ratio",
-    "tangential_coupling",
-)
-_PIN = (
-    "length",
-    "width",
-    "depth",
-    "youngs_modulus",
-    "density",
-    "poisson_ratio",
-    "elements",
-    "max_frequency",
-    "other_damping_ratio",
-    "carriage_mass",
-)
-_PAIRS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 
 
 def _interface_parameters(sc: Scenario, substep: float) -> dict:
@@ -67,11 +51,11 @@ def _interface_parameters(sc: Scenario, substep: float) -> dict:
     params["friction_law"] = choice_code("FrictionLaw", c.friction_law)
     params.update(friction_parameters(sc))  # friction.<law>.<parameter>, structured
     params["substep"] = float(substep)
-    params.update({f"disc.{k}": getattr(d, k) for k in _DISC})
+    params.update({f"disc.{k}": getattr(d, k) for k in DISC_KEYS})
     params["disc.modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
-    params.update({f"pin.{k}": getattr(p, k) for k in _PIN})
+    params.update({f"pin.{k}": getattr(p, k) for k in PIN_KEYS})
     params["pin.modal_file"] = str(sc._path(p.modal_file).resolve()) if p.modal_file else ""
-    for key in _PAIRS:
+    for key in PIN_CALIBRATION_KEYS:
         params.update({f"pin.{key}[{k}]": float(v) for k, v in enumerate(getattr(p, key))})
     return params
 

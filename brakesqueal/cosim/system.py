@@ -16,9 +16,21 @@ from ..components.ldv import CIRCULAR_SCAN_HZ, LINE_SCAN_HZ, rig_scan_radii
 from ..scenario import Scenario
 from .metadata import choice_code
 
-__all__ = ["Instance", "FmuSystem", "pin_on_disc_system", "friction_parameters", "CIRCULAR_SCAN_HZ", "LINE_SCAN_HZ"]
+__all__ = [
+    "Instance",
+    "FmuSystem",
+    "pin_on_disc_system",
+    "friction_parameters",
+    "CIRCULAR_SCAN_HZ",
+    "LINE_SCAN_HZ",
+    "DISC_KEYS",
+    "PIN_KEYS",
+    "PIN_CALIBRATION_KEYS",
+]
 
-_DISC_KEYS = (
+#: the disc section keys every FMU with a disc takes as parameters (``disc.<key>`` in the
+#: interface and brake FMUs)
+DISC_KEYS = (
     "outer_radius",
     "inner_radius",
     "thickness",
@@ -29,7 +41,8 @@ _DISC_KEYS = (
     "damping_ratio",
     "tangential_coupling",
 )
-_PIN_KEYS = (
+#: the pin section keys every FMU with a pin takes as parameters (``pin.<key>``)
+PIN_KEYS = (
     "length",
     "width",
     "depth",
@@ -41,6 +54,8 @@ _PIN_KEYS = (
     "other_damping_ratio",
     "carriage_mass",
 )
+#: the pin's clamp-calibration arrays, one parameter per element (``pin.<key>[k]``)
+PIN_CALIBRATION_KEYS = ("frequencies_y", "frequencies_z", "damping_y", "damping_z")
 _CONTACT_KEYS = (
     "radius",
     "normal_stiffness_per_length",
@@ -150,7 +165,7 @@ def pin_on_disc_system(sc: Scenario, nodes: int = 13, with_ldv: bool = True) -> 
 def _disc_parameters(sc: Scenario) -> dict:
     """The BrakeDisc instance's parameters: the [disc] keys, mistuning masses, contact radius."""
     d, c = sc.disc, sc.contact
-    disc = {k: getattr(d, k) for k in _DISC_KEYS}
+    disc = {k: getattr(d, k) for k in DISC_KEYS}
     disc["modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
     for k, m in enumerate(d.mistuning):
         disc[f"mistuning_mass[{k}]"] = m.mass
@@ -164,9 +179,9 @@ def _disc_parameters(sc: Scenario) -> dict:
 def _pin_parameters(sc: Scenario) -> dict:
     """The BrakePin instance's parameters: the [pin] keys, its modal table, the contact geometry."""
     p, c = sc.pin, sc.contact
-    pin = {k: getattr(p, k) for k in _PIN_KEYS}
+    pin = {k: getattr(p, k) for k in PIN_KEYS}
     pin["modal_file"] = str(sc._path(p.modal_file).resolve()) if p.modal_file else ""
-    for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
+    for key in PIN_CALIBRATION_KEYS:
         for k, v in enumerate(getattr(p, key)):
             pin[f"{key}[{k}]"] = float(v)
     pin["inclination_deg"] = c.inclination_deg

@@ -23,7 +23,7 @@ import json
 from pathlib import Path
 
 from ...cosim.metadata import choice_code
-from ...cosim.system import FmuSystem, Instance, friction_parameters
+from ...cosim.system import DISC_KEYS, PIN_CALIBRATION_KEYS, PIN_KEYS, FmuSystem, Instance, friction_parameters
 from ...scenario import Scenario
 from .pair import BRAKE_OUT, COLUMNS, VEHICLE_OUT, run_pair
 from .spec import VehicleSpec, load_stop, parse_stop, vehicle_parameters
@@ -99,20 +99,7 @@ def _disc_pin_parameters(sc: Scenario) -> dict:
     """The disc's and the pin's PinOnDiscBrake parameters (``disc.*``, ``pin.*``; modal files as
     absolute paths, mistuning masses and the pin's clamp calibration as indexed entries)."""
     d, p = sc.disc, sc.pin
-    out = {
-        f"disc.{k}": getattr(d, k)
-        for k in (
-            "outer_radius",
-            "inner_radius",
-            "thickness",
-            "youngs_modulus",
-            "density",
-            "poisson_ratio",
-            "max_frequency",
-            "damping_ratio",
-            "tangential_coupling",
-        )
-    }
+    out = {f"disc.{k}": getattr(d, k) for k in DISC_KEYS}
     out["disc.modal_file"] = str(sc._path(d.modal_file).resolve()) if d.modal_file else ""
     for k, m in enumerate(d.mistuning):
         out.update(
@@ -122,25 +109,9 @@ def _disc_pin_parameters(sc: Scenario) -> dict:
                 f"disc.mistuning_angle_deg[{k}]": m.angle_deg,
             }
         )
-    out.update(
-        {
-            f"pin.{k}": getattr(p, k)
-            for k in (
-                "length",
-                "width",
-                "depth",
-                "youngs_modulus",
-                "density",
-                "poisson_ratio",
-                "elements",
-                "max_frequency",
-                "other_damping_ratio",
-                "carriage_mass",
-            )
-        }
-    )
+    out.update({f"pin.{k}": getattr(p, k) for k in PIN_KEYS})
     out["pin.modal_file"] = str(sc._path(p.modal_file).resolve()) if p.modal_file else ""
-    for key in ("frequencies_y", "frequencies_z", "damping_y", "damping_z"):
+    for key in PIN_CALIBRATION_KEYS:
         out.update({f"pin.{key}[{k}]": float(v) for k, v in enumerate(getattr(p, key))})
     return out
 

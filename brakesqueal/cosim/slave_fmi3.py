@@ -9,8 +9,10 @@ range refuse the whole call (logged with category logStatusError; nothing set, N
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
+from types import SimpleNamespace
 
 __all__ = ["AccessChecksMixin"]
 
@@ -21,10 +23,17 @@ def _pythonfmu3(slave):
     (identical code is shared), while the slave's pythonfmu3 comes from an FMU's resources and is
     imported again from another FMU's when the folder it came from is gone; enums bound at this
     module's first import would then be another pythonfmu3's, and compare unequal."""
-    for c in type(slave).__mro__:
+    return _namespace(type(slave))
+
+
+@functools.cache
+def _namespace(cls: type) -> SimpleNamespace:
+    """The globals of the module that defined ``cls``'s pythonfmu3 ``Fmi3Slave`` (its own module object,
+    not ``sys.modules``' present entry, which a later import may have replaced), once per class."""
+    for c in cls.__mro__:
         if c.__name__ == "Fmi3Slave" and c.__module__.startswith("pythonfmu3."):
-            return sys.modules[c.__module__]
-    raise TypeError(f"{type(slave).__name__} does not derive from pythonfmu3's Fmi3Slave")
+            return SimpleNamespace(**c.__init__.__globals__)
+    raise TypeError(f"{cls.__name__} does not derive from pythonfmu3's Fmi3Slave")
 
 
 class AccessChecksMixin:

@@ -12,8 +12,8 @@ registration.
 
 from __future__ import annotations
 
-import sys
-from types import ModuleType
+import functools
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -26,17 +26,24 @@ __all__ = ["VariablesMixin"]
 _TYPES = {float: "Real", int: "Integer", bool: "Boolean", str: "String"}
 
 
-def _pythonfmu(slave) -> ModuleType:
+def _pythonfmu(slave) -> SimpleNamespace:
     """The module of the pythonfmu ``Fmi2Slave`` that ``slave``'s class derives from: its variable
     classes and enums are the ones its fmi2GetReal / fmi2SetReal check against. Not imported here:
     this module may be the host's own brakesqueal (identical code is shared), while the slave's
     pythonfmu comes from an FMU's resources and is imported again from another FMU's when the folder
     it came from is gone; classes bound at this module's first import would then be another
     pythonfmu's (its ``isinstance`` checks fail: "Variable ... is not of type Real")."""
-    for c in type(slave).__mro__:
+    return _namespace(type(slave))
+
+
+@functools.cache
+def _namespace(cls: type) -> SimpleNamespace:
+    """The globals of the module that defined ``cls``'s pythonfmu ``Fmi2Slave`` (its own module object,
+    not ``sys.modules``' present entry, which a later import may have replaced), once per class."""
+    for c in cls.__mro__:
         if c.__name__ == "Fmi2Slave" and c.__module__.startswith("pythonfmu."):
-            return sys.modules[c.__module__]
-    raise TypeError(f"{type(slave).__name__} does not derive from pythonfmu's Fmi2Slave")
+            return SimpleNamespace(**c.__init__.__globals__)
+    raise TypeError(f"{cls.__name__} does not derive from pythonfmu's Fmi2Slave")
 
 
 class VariablesMixin:
